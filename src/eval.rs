@@ -1,0 +1,166 @@
+//! `closedlight eval`: JSON lines in, one JSON line out per input line, in order.
+//!
+//! Input (one object per line):
+//!
+//! ```json
+//! {"method": "phong-exact", "light": {"corner": [0,0,2], "edge1": [1,0,0], "edge2": [0,1,0],
+//!  "radiance": [1,1,1]}, "p": [0,0,0], "n": [0,0,1], "r": [0,0,1], "shininess": 20}
+//! ```
+//!
+//! `light` is a rectangle (`corner`, `edge1`, `edge2`, `radiance`), a point
+//! (`position`, `normal`, `intensity`) or a line (`start`, `edge`, `normal`,
+//! `intensity`), each with an optional `"two_sided": true`. `r` and
+//! `shininess` are required by `phong-*` methods; for `mc-*` methods they
+//! select the lobe integral `S` instead of the irradiance `E`. `seed`
+//! (integer) seeds Monte Carlo. Output: `{"rgb": [r,g,b]}`, plus `"stderr"`
+//! for Monte Carlo; a line that cannot be evaluated yields `{"error": "..."}`
+//! and the batch goes on.
+
+use crate::shading::{AreaMethod, Lobe, RectLight, evaluate_area};
+use glam::DVec3;
+use serde_json::{Map, Value, json};
+use std::io::{self, BufRead, Write};
+
+type Obj = Map<String, Value>;
+
+fn vec3(o: &Obj, key: &str) -> Result<DVec3, String> {
+    let v = o.get(key).ok_or_else(|| format!("missing \"{key}\""))?;
+    let a = v
+        .as_array()
+        .filter(|a| a.len() == 3)
+        .ok_or_else(|| format!("\"{key}\" must be an array of 3 numbers"))?;
+    let mut out = [0.0; 3];
+    for (i, x) in a.iter().enumerate() {
+        out[i] = x
+            .as_f64()
+            .ok_or_else(|| format!("\"{key}\" must be an array of 3 numbers"))?;
+    }
+    Ok(DVec3::from_array(out))
+}
+
+fn check_keys(o: &Obj, allowed: &[&str], what: &str) -> Result<(), String> {
+    for k in o.keys() {
+        if !allowed.contains(&k.as_str()) {
+            return Err(format!(
+                "unknown key \"{k}\" in {what} (allowed: {})",
+                allowed.join(", ")
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Parses the `light` object of an input line.
+pub fn parse_light(v: &Value) -> Result<RectLight, String> {
+    let o = v.as_object().ok_or("\"light\" must be an object")?;
+    let two_sided = match o.get("two_sided") {
+        None => false,
+        Some(b) => b.as_bool().ok_or("\"two_sided\" must be true or false")?,
+    };
+    let light = if o.contains_key("corner") {
+        check_keys(
+            o,
+            &["corner", "edge1", "edge2", "radiance", "two_sided"],
+            "light",
+        )?;
+        RectLight::new(
+            vec3(o, "corner")?,
+            vec3(o, "edge1")?,
+            vec3(o, "edge2")?,
+            vec3(o, "radiance")?.to_array(),
+        )
+    } else if o.contains_key("position") {
+        check_keys(
+            o,
+            &["position", "normal", "intensity", "two_sided"],
+            "point light",
+        )?;
+        RectLight::point(
+            vec3(o, "position")?,
+            vec3(o, "normal")?,
+            vec3(o, "intensity")?.to_array(),
+        )
+    } else if o.contains_key("start") {
+        check_keys(
+            o,
+            &["start", "edge", "normal", "intensity", "two_sided"],
+            "line light",
+        )?;
+        RectLight::line(
+            vec3(o, "start")?,
+            vec3(o, "edge")?,
+            vec3(o, "normal")?,
+            vec3(o, "intensity")?.to_array(),
+        )
+    } else {
+        return Err(
+            "\"light\" needs corner/edge1/edge2/radiance, position/normal/intensity, or start/edge/normal/intensity"
+                .into(),
+        );
+    };
+    Ok(light.map_err(|e| e.to_string())?.two_sided(two_sided))
+}
+
+/// Evaluates one input line; never panics on bad input.
+pub fn eval_line(line: &str) -> Value {
+    match eval_line_inner(line) {
+        Ok(v) => v,
+        Err(e) => json!({ "error": e }),
+    }
+}
+
+fn eval_line_inner(line: &str) -> Result<Value, String> {
+    let v: Value = serde_json::from_str(line).map_err(|e| format!("invalid JSON: {e}"))?;
+    let o = v.as_object().ok_or("each line must be a JSON object")?;
+    check_keys(
+        o,
+        &["method", "light", "p", "n", "r", "shininess", "seed"],
+        "input line",
+    )?;
+    let method: AreaMethod = o
+        .get("method")
+        .and_then(Value::as_str)
+        .ok_or("missing \"method\" (a string)")?
+        .parse()
+        .map_err(|e: crate::shading::ShadingError| e.to_string())?;
+    let light = parse_light(o.get("light").ok_or("missing \"light\"")?)?;
+    let p = vec3(o, "p")?;
+    let n = vec3(o, "n")?;
+    let lobe = match (o.get("r"), o.get("shininess")) {
+        (Some(_), Some(s)) => Some(Lobe {
+            r: vec3(o, "r")?,
+            shininess: s.as_f64().ok_or("\"shininess\" must be a number")?,
+        }),
+        (None, None) => None,
+        _ => return Err("\"r\" and \"shininess\" go together".into()),
+    };
+    if lobe.is_some() && !method.is_phong() && !method.is_monte_carlo() {
+        return Err(format!(
+            "{method} computes E and takes no \"r\"/\"shininess\""
+        ));
+    }
+    let seed = match o.get("seed") {
+        None => 0,
+        Some(s) => s
+            .as_u64()
+            .ok_or("\"seed\" must be a non-negative integer")?,
+    };
+    let est = evaluate_area(method, &light, p, n, lobe, seed).map_err(|e| e.to_string())?;
+    let mut out = json!({ "rgb": est.rgb });
+    if let Some(se) = est.stderr {
+        out["stderr"] = json!(se);
+    }
+    Ok(out)
+}
+
+/// Reads JSON lines from `input` and writes one result line per input line.
+/// Errors only if reading or writing fails.
+pub fn eval_stream(input: impl BufRead, mut output: impl Write) -> io::Result<()> {
+    for line in input.lines() {
+        let line = line?;
+        let v = eval_line(&line);
+        serde_json::to_writer(&mut output, &v)?;
+        output.write_all(b"\n")?;
+    }
+    output.flush()
+}
