@@ -198,22 +198,33 @@ pub fn phong_paper_stable<T: Real>(
     s: T,
     model: DistanceModel,
 ) -> T {
-    let Some((poly, pre)) = paper_setup(g, p, n, r, model) else {
-        return T::zero();
-    };
+    phong_paper_stable_ln(g, p, n, r, s, model).map_or(T::zero(), T::exp)
+}
+
+/// `ln` of [`phong_paper_stable`] (`None` for 0): finite even where the model's
+/// value itself leaves the float range (with the centre distance and `s = 1e4`,
+/// points of the light farther than `d` make `(z/d)^s` exceed `f64::MAX`).
+pub fn phong_paper_stable_ln<T: Real>(
+    g: &LightGeom<T>,
+    p: V3<T>,
+    n: V3<T>,
+    r: V3<T>,
+    s: T,
+    model: DistanceModel,
+) -> Option<T> {
+    let (poly, pre) = paper_setup(g, p, n, r, model)?;
     let mut logs = [T::neg_infinity(); 8];
     let mut count = 0;
     for t in poly.fan() {
         let area2 = uv_double_area(&t).abs();
-        if let Some(l) =
-            ln_triangle_power_integral(area2, [t[0].vals[0], t[1].vals[0], t[2].vals[0]], s)
-        {
+        let vals = [t[0].vals[0], t[1].vals[0], t[2].vals[0]];
+        if let Some(l) = ln_triangle_power_integral(area2, vals, s) {
             logs[count] = l;
             count += 1;
         }
     }
     if count == 0 {
-        return T::zero();
+        return None;
     }
     let lmax = logs[..count]
         .iter()
@@ -221,7 +232,7 @@ pub fn phong_paper_stable<T: Real>(
     let sum = logs[..count]
         .iter()
         .fold(T::zero(), |acc, &l| acc + (l - lmax).exp());
-    (pre.ln() + lmax + sum.ln()).exp()
+    Some(pre.ln() + lmax + sum.ln())
 }
 
 /// Complete homogeneous symmetric polynomial `h_k(a, b, c)` by the positive
