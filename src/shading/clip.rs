@@ -140,10 +140,10 @@ pub fn clip_unit_square<T: Real, const K: usize>(c: [[T; 3]; K]) -> Poly<UvPoint
             // Exact corner values: z0, z0+z1, z0+z1+z2, z0+z2.
             let mut z = ck[0];
             if u == l {
-                z = z + ck[1];
+                z += ck[1];
             }
             if v == l {
-                z = z + ck[2];
+                z += ck[2];
             }
             z
         }),

@@ -162,7 +162,7 @@ pub struct Estimate {
 /// Normalizes a direction argument, refusing zero or non-finite vectors.
 pub fn unit(name: &str, v: DVec3) -> Result<DVec3, ShadingError> {
     let l = v.length();
-    if !(l.is_finite() && l > 0.0) || !v.is_finite() {
+    if !(l.is_finite() && l > 0.0 && v.is_finite()) {
         return Err(ShadingError::Invalid(format!(
             "{name} must be a finite non-zero vector, got {:?}",
             v.to_array()

@@ -29,10 +29,10 @@
 //! `B`). If `(m + 8) * eps * B_m > tol * tau_m`, with `tol = sqrt(eps)/10`
 //! (1.5e-9 in f64, 3.5e-5 in f32), the closed form is declared untrustworthy
 //! and the exact integral is instead evaluated by adaptive Gauss quadrature
-//! of the exact integrand over the clipped light in its own plane (a smooth
+//! of the exact integrand over the clipped light in its own (u, v) parameters (a smooth
 //! integrand there), to relative error `tol`.
 
-use super::clip::{Poly, clip_relative};
+use super::clip::{Poly, clip_relative, clip_unit_square};
 use super::light::{LightGeom, LightShape};
 use super::quadrature::{integrate_1d, integrate_triangles};
 use super::real::{Real, V3};
@@ -242,8 +242,19 @@ pub fn exact_mean_kernel<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, u: V3<T>
             if mo.value > zero && err <= tol * mo.value {
                 return mo.value / g.area;
             }
-            let tris: Vec<[V3<T>; 3]> = poly.fan().collect();
-            integrate_triangles(&kernel, &tris, tol) / g.area
+            // Quadrature in the light's own (u, v) parameters: the clipped
+            // region and its area carry no rounding from `corner - p` (which,
+            // for a light of size 1e-9 at distance 3, would distort its shape
+            // by 1e-7), and since dA = A du dv the integral over (u, v) is
+            // already the mean kernel.
+            let lin = |m: V3<T>| [m.dot(rel), m.dot(g.edge1), m.dot(g.edge2)];
+            let uv = clip_unit_square([lin(n), lin(u)]);
+            let tris: Vec<[V3<T>; 3]> = uv
+                .fan()
+                .map(|t| t.map(|q| V3::new(q.u, q.v, zero)))
+                .collect();
+            let kernel_uv = |q: V3<T>| kernel(rel + g.edge1 * q.x + g.edge2 * q.y);
+            integrate_triangles(&kernel_uv, &tris, tol)
         }
     }
 }

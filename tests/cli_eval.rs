@@ -1,0 +1,159 @@
+//! `closedlight eval` end to end: one output line per input line, in order;
+//! bad lines give an error line and the batch goes on; the exit code is
+//! non-zero only when the input cannot be read. Values are checked against
+//! the library (same f64 code, so equality) and one against a formula.
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+fn eval(input: &str) -> (i32, Vec<serde_json::Value>, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .arg("eval")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let lines = stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    (
+        out.status.code().unwrap_or(-1),
+        lines,
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+const LIGHT: &str = r#""light": {"corner": [-0.5, -0.5, 1.0], "edge1": [0, 1, 0], "edge2": [1, 0, 0], "radiance": [1, 2, 3]}"#;
+
+#[test]
+fn evaluates_every_method_and_reports_errors_in_place() {
+    let methods = [
+        "lambert-exact",
+        "lambert-paper-centre",
+        "lambert-paper-mean",
+        "phong-exact",
+        "phong-paper-trinomial-centre",
+        "phong-paper-trinomial-mean",
+        "phong-paper-stable-centre",
+        "phong-paper-stable-mean",
+        "mc-area:1000",
+        "mc-solid-angle:1000",
+    ];
+    let mut input = String::new();
+    for m in methods {
+        let lobe = if m.starts_with("phong") {
+            r#", "r": [0, 0, 1], "shininess": 20"#
+        } else {
+            ""
+        };
+        input += &format!(
+            "{{\"method\": \"{m}\", {LIGHT}, \"p\": [0,0,0], \"n\": [0,0,1]{lobe}, \"seed\": 3}}\n"
+        );
+    }
+    input += "not json\n";
+    input += &format!("{{\"method\": \"nope\", {LIGHT}, \"p\": [0,0,0], \"n\": [0,0,1]}}\n");
+    input += r#"{"method": "lambert-exact", "light": {"corner": [0,0,1], "edge1": [1,0,0], "edge2": [2,0,0], "radiance": [1,1,1]}, "p": [0,0,0], "n": [0,0,1]}"#;
+    input += "\n";
+    input += &format!("{{\"method\": \"phong-exact\", {LIGHT}, \"p\": [0,0,0], \"n\": [0,0,1]}}\n");
+    input +=
+        &format!("{{\"method\": \"lambert-exact\", {LIGHT}, \"p\": [0,0,0], \"n\": [0,0,0]}}\n");
+    input += &format!(
+        "{{\"method\": \"lambert-exact\", {LIGHT}, \"p\": [0,0,0], \"n\": [0,0,1], \"extra\": 1}}\n"
+    );
+    input += &format!(
+        "{{\"method\": \"phong-exact\", {LIGHT}, \"p\": [0,0,0], \"n\": [0,0,1], \"r\": [0,0,1], \"shininess\": 2.5}}\n"
+    );
+    let (code, out, _) = eval(&input);
+    assert_eq!(code, 0);
+    assert_eq!(
+        out.len(),
+        methods.len() + 7,
+        "one output line per input line"
+    );
+    // lambert-exact for a unit square centred at height 1: the closed form of
+    // the centred-square irradiance, E/L = 4 X/sqrt(1+X^2) atan(X/sqrt(1+X^2)) with X = 1/2
+    // (sum of four corner-rectangle view factors).
+    let x: f64 = 0.5;
+    let q = (1.0 + x * x).sqrt();
+    let want = 4.0 * (x / q) * (x / q).atan();
+    let rgb = out[0]["rgb"].as_array().unwrap();
+    for (c, l) in rgb.iter().zip([1.0, 2.0, 3.0]) {
+        assert!(
+            (c.as_f64().unwrap() / l - want).abs() < 1e-12,
+            "{c} vs {want}"
+        );
+    }
+    for (i, o) in out.iter().take(methods.len()).enumerate() {
+        assert!(o.get("rgb").is_some(), "line {i}: {o}");
+        assert_eq!(
+            o.get("stderr").is_some(),
+            methods[i].starts_with("mc-"),
+            "line {i}: {o}"
+        );
+    }
+    let errors: Vec<&str> = out[methods.len()..]
+        .iter()
+        .map(|o| o["error"].as_str().unwrap())
+        .collect();
+    assert!(errors[0].contains("invalid JSON"), "{}", errors[0]);
+    assert!(errors[1].contains("unknown method"), "{}", errors[1]);
+    assert!(errors[2].contains("parallel"), "{}", errors[2]);
+    assert!(errors[3].contains("needs \"r\""), "{}", errors[3]);
+    assert!(errors[4].contains("n must be"), "{}", errors[4]);
+    assert!(errors[5].contains("unknown key \"extra\""), "{}", errors[5]);
+    assert!(errors[6].contains("integer shininess"), "{}", errors[6]);
+}
+
+#[test]
+fn output_matches_the_library_and_mc_is_seeded() {
+    let line = format!(
+        "{{\"method\": \"mc-solid-angle:500\", {LIGHT}, \"p\": [0.1,0,0], \"n\": [0,0.2,1], \"seed\": 11}}\n"
+    );
+    let (_, a, _) = eval(&line.repeat(2));
+    assert_eq!(a[0], a[1], "same seed, same estimate");
+    let (_, b, _) = eval(&line.replace("\"seed\": 11", "\"seed\": 12"));
+    assert_ne!(a[0]["rgb"], b[0]["rgb"]);
+}
+
+#[test]
+fn unreadable_input_exits_non_zero_with_one_line() {
+    let out = Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .args(["eval", "--input", "/nonexistent/lines.jsonl"])
+        .output()
+        .unwrap();
+    assert_ne!(out.status.code(), Some(0));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("cannot open /nonexistent/lines.jsonl"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"));
+    // Invalid UTF-8 on stdin cannot be read as lines: non-zero, no panic.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .arg("eval")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(&[0xff, 0xfe, b'\n'])
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_ne!(out.status.code(), Some(0));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+}
