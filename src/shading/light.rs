@@ -287,3 +287,64 @@ fn unit_normal(n: DVec3) -> Result<DVec3, LightError> {
     }
     Ok(n / l)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn construction_rejects_bad_lights_with_a_reason() {
+        let (c, x, y) = (DVec3::ZERO, DVec3::X, DVec3::Y);
+        let nan = DVec3::new(f64::NAN, 0.0, 0.0);
+        assert!(matches!(
+            RectLight::new(nan, x, y, [1.0; 3]),
+            Err(LightError::NotFinite { what: "corner", .. })
+        ));
+        assert!(matches!(
+            RectLight::new(c, x * f64::INFINITY, y, [1.0; 3]),
+            Err(LightError::NotFinite { .. })
+        ));
+        assert!(matches!(
+            RectLight::new(c, x, y, [1.0, f64::NAN, 1.0]),
+            Err(LightError::NotFinite { .. })
+        ));
+        assert_eq!(
+            RectLight::new(c, x, y, [1.0, -0.1, 1.0]),
+            Err(LightError::Negative([1.0, -0.1, 1.0]))
+        );
+        assert_eq!(
+            RectLight::new(c, DVec3::ZERO, y, [1.0; 3]),
+            Err(LightError::ZeroEdge(1))
+        );
+        assert!(matches!(
+            RectLight::new(c, x, x * 2.0, [1.0; 3]),
+            Err(LightError::Degenerate { .. })
+        ));
+        assert!(matches!(
+            RectLight::new(c, x, x + y * 1e-12, [1.0; 3]),
+            Err(LightError::Degenerate { .. })
+        ));
+        assert!(matches!(
+            // |e|^2 underflows: rejected as a zero edge rather than computed with garbage
+            RectLight::new(c, x * 1e-200, y * 1e-200, [1.0; 3]),
+            Err(LightError::ZeroEdge(1) | LightError::Degenerate { .. })
+        ));
+        assert_eq!(
+            RectLight::point(c, DVec3::ZERO, [1.0; 3]),
+            Err(LightError::BadNormal)
+        );
+        assert!(matches!(
+            RectLight::line(c, x, x, [1.0; 3]),
+            Err(LightError::NormalNotPerpendicular(_))
+        ));
+        // Small but well-shaped is fine (the stiff cases use area 1e-12).
+        let l = RectLight::new(c, x * 1e-6, y * 1e-6, [2.0; 3]).unwrap();
+        assert!((l.area() - 1e-12).abs() < 1e-27);
+        assert_eq!(l.radiance(), Some([2.0; 3]));
+        // Every message is one line.
+        let e = RectLight::new(c, x, x * 2.0, [1.0; 3])
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains('\n') && e.contains("parallel"), "{e}");
+    }
+}

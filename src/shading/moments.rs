@@ -258,3 +258,64 @@ pub fn exact_mean_kernel<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, u: V3<T>
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shading::RectLight;
+    use glam::DVec3;
+
+    /// The regime the running bound exists for: a 0.05 x 0.05 light at height
+    /// 2, 30 degrees off the lobe axis, s = 100. Measured: tau_100 = 3.8e-10
+    /// from terms whose magnitudes sum to B = 5.4e-3. In f32 the recurrence is
+    /// off by 50%, and the bound flags it; in f64 it is right to 3e-9 and
+    /// within the bound's 108 eps B (which, being 100x pessimistic here,
+    /// also sends f64 to quadrature).
+    #[test]
+    fn running_bound_flags_the_cancelling_recurrence() {
+        let l = RectLight::new(
+            DVec3::new(-0.025, -0.025, 2.0),
+            DVec3::new(0.0, 0.05, 0.0),
+            DVec3::new(0.05, 0.0, 0.0),
+            [1.0; 3],
+        )
+        .unwrap();
+        let r = DVec3::new(0.5, 0.0, 0.75f64.sqrt());
+        let moment = || -> (f64, f64, f64, f64) {
+            let g64 = l.geom::<f64>();
+            let p64 = clip_relative(
+                &g64.corners(),
+                V3::zero(),
+                &[V3::from_d(DVec3::Z), V3::from_d(r)],
+            );
+            let m64 = polygon_moment(&p64, V3::from_d(r), 100);
+            let g32 = l.geom::<f32>();
+            let p32 = clip_relative(
+                &g32.corners(),
+                V3::zero(),
+                &[V3::from_d(DVec3::Z), V3::from_d(r)],
+            );
+            let m32 = polygon_moment(&p32, V3::from_d(r), 100);
+            (m64.value, m64.bound, m32.value as f64, m32.bound as f64)
+        };
+        let (v64, b64, v32, b32) = moment();
+        let exact = exact_mean_kernel(
+            &l.geom::<f64>(),
+            V3::zero(),
+            V3::from_d(DVec3::Z),
+            V3::from_d(r),
+            100,
+        ) * l.area();
+        // In f64 the recurrence is still within the bound's promise of the answer.
+        assert!(
+            (v64 - exact).abs() <= 108.0 * f64::EPSILON * b64,
+            "{v64} vs {exact}"
+        );
+        // f32 closed form is off by orders of magnitude, and the bound knows it.
+        assert!(
+            (v32 - exact).abs() > 0.2 * exact,
+            "f32 recurrence {v32} vs {exact}"
+        );
+        assert!(108.0 * f32::EPSILON as f64 * b32 > fallback_tolerance::<f32>() as f64 * v32.abs());
+    }
+}
