@@ -349,7 +349,7 @@ fn eval_f64(method: AreaMethod, c: &Case, lobe: bool, seed: u64) -> f64 {
     }
 }
 
-/// Median-free mean CPU time per evaluation in ns (best of 3 passes).
+/// Mean CPU time per evaluation in ns over `cases` (the best of 3 passes).
 fn time_method(method: AreaMethod, cases: &[Case], lobe: bool) -> f64 {
     let mut best = f64::INFINITY;
     for _ in 0..3 {

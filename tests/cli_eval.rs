@@ -6,7 +6,8 @@
 use std::io::Write;
 use std::process::{Command, Stdio};
 
-fn eval(input: &str) -> (i32, Vec<serde_json::Value>, String) {
+/// Runs `closedlight eval` on raw stdin bytes: (exit code, stdout, stderr).
+fn eval_bytes(input: &[u8]) -> (i32, String, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_closedlight"))
         .arg("eval")
         .stdin(Stdio::piped())
@@ -14,23 +15,22 @@ fn eval(input: &str) -> (i32, Vec<serde_json::Value>, String) {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
+    child.stdin.take().unwrap().write_all(input).unwrap();
     let out = child.wait_with_output().unwrap();
-    let stdout = String::from_utf8(out.stdout).unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn eval(input: &str) -> (i32, Vec<serde_json::Value>, String) {
+    let (code, stdout, stderr) = eval_bytes(input.as_bytes());
     let lines = stdout
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    (
-        out.status.code().unwrap_or(-1),
-        lines,
-        String::from_utf8(out.stderr).unwrap(),
-    )
+    (code, lines, stderr)
 }
 
 const LIGHT: &str = r#""light": {"corner": [-0.5, -0.5, 1.0], "edge1": [0, 1, 0], "edge2": [1, 0, 0], "radiance": [1, 2, 3]}"#;
@@ -140,20 +140,10 @@ fn unreadable_input_exits_non_zero_with_one_line() {
     );
     assert!(!err.contains("panicked"));
     // Invalid UTF-8 on stdin cannot be read as lines: non-zero, no panic.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_closedlight"))
-        .arg("eval")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(&[0xff, 0xfe, b'\n'])
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert_ne!(out.status.code(), Some(0));
-    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+    let (code, _, stderr) = eval_bytes(&[0xff, 0xfe, b'\n']);
+    assert_ne!(code, 0);
+    assert!(
+        stderr.contains("reading stdin") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
 }
