@@ -18,6 +18,7 @@
 pub mod area_lambert;
 pub mod area_phong;
 pub mod clip;
+pub mod env_dct;
 pub mod light;
 pub mod moments;
 pub mod monte_carlo;
