@@ -29,7 +29,7 @@ enum Command {
         #[arg(long)]
         input: Option<PathBuf>,
     },
-    /// Print error and run-time tables of every method (takes a minute or two).
+    /// Print error and run-time tables of every method (a few seconds).
     Report {
         /// Which tables: `area-error` (error vs exact at several d^2/A and CPU time per
         /// evaluation), `stiff` (f32 error on the stiff cases), `trinomial-f32`, or `all`.
