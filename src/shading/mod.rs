@@ -221,6 +221,11 @@ pub fn evaluate_area(
         )));
     }
     let (pv, nv) = (V3::from_d(p), V3::from_d(n));
+    // Only read by the Phong methods, which were checked above to have a lobe.
+    let l = lobe.unwrap_or(Lobe {
+        r: n,
+        shininess: 0.0,
+    });
     let closed = |g: &dyn Fn(&LightGeom<f64>) -> f64| Estimate {
         rgb: light.apply(g),
         stderr: None,
@@ -229,19 +234,11 @@ pub fn evaluate_area(
         AreaMethod::LambertExact => closed(&|g| area_lambert::lambert_exact(g, pv, nv)),
         AreaMethod::LambertPaper(m) => closed(&|g| area_lambert::lambert_paper(g, pv, nv, m)),
         AreaMethod::PhongExact => {
-            let l = lobe.unwrap_or(Lobe {
-                r: n,
-                shininess: 0.0,
-            });
             let s = integer_shininess(method, l.shininess, 1e6)?;
             let r = V3::from_d(l.r);
             closed(&|g| area_phong::phong_exact(g, pv, nv, r, s))
         }
         AreaMethod::PhongPaperTrinomial(m) => {
-            let l = lobe.unwrap_or(Lobe {
-                r: n,
-                shininess: 0.0,
-            });
             let s = integer_shininess(
                 method,
                 l.shininess,
@@ -251,10 +248,6 @@ pub fn evaluate_area(
             closed(&|g| area_phong::phong_paper_trinomial(g, pv, nv, r, s, m))
         }
         AreaMethod::PhongPaperStable(m) => {
-            let l = lobe.unwrap_or(Lobe {
-                r: n,
-                shininess: 0.0,
-            });
             let r = V3::from_d(l.r);
             closed(&|g| area_phong::phong_paper_stable(g, pv, nv, r, l.shininess, m))
         }
