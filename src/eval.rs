@@ -12,14 +12,31 @@
 //! `intensity`), each with an optional `"two_sided": true`. `r` and
 //! `shininess` are required by `phong-*` methods; for `mc-*` methods they
 //! select the lobe integral `S` instead of the irradiance `E`. `seed`
-//! (integer) seeds Monte Carlo. Output: `{"rgb": [r,g,b]}`, plus `"stderr"`
-//! for Monte Carlo; a line that cannot be evaluated yields `{"error": "..."}`
-//! and the batch goes on.
+//! (integer) seeds Monte Carlo.
+//!
+//! Environment lines (methods `env-*`, see [`crate::env::EnvMethod`]):
+//!
+//! ```json
+//! {"method": "env-dct:4", "env": "assets/env/studio.exr", "n": [0,1,0], "cube_size": 64}
+//! ```
+//!
+//! `env` is an equirect path (Mitsuba convention) or an array of six face
+//! paths; `cube_size` (default 64) is the face size `M`. Each map is loaded
+//! once per batch (and its precomputed data once per machine, through the
+//! cache). Output `rgb` is the irradiance `E(n)` in the map's units.
+//!
+//! Output: `{"rgb": [r,g,b]}`, plus `"stderr"` for Monte Carlo; a line that
+//! cannot be evaluated yields `{"error": "..."}` and the batch goes on.
 
+use crate::env::cache::Cache;
+use crate::env::{DEFAULT_CUBE_SIZE, EnvMethod, EnvSource, Environment};
 use crate::shading::{AreaMethod, Lobe, RectLight, evaluate_area};
 use glam::DVec3;
 use serde_json::{Map, Value, json};
+use std::collections::HashMap;
 use std::io::{self, BufRead, Write};
+use std::path::PathBuf;
+use std::sync::Arc;
 
 type Obj = Map<String, Value>;
 
@@ -101,17 +118,118 @@ pub fn parse_light(v: &Value) -> Result<RectLight, String> {
     Ok(light.map_err(|e| e.to_string())?.two_sided(two_sided))
 }
 
-/// Evaluates one input line; never panics on bad input.
-pub fn eval_line(line: &str) -> Value {
-    match eval_line_inner(line) {
-        Ok(v) => v,
-        Err(e) => json!({ "error": e }),
+/// Evaluates input lines, keeping each environment it loads for the lines
+/// that follow.
+pub struct Evaluator {
+    cache: Option<Cache>,
+    envs: HashMap<(EnvSource, usize), Result<Arc<Environment>, String>>,
+    /// Where warnings (e.g. clamped texels) go, once per loaded map.
+    warn: Box<dyn FnMut(&str)>,
+}
+
+impl Default for Evaluator {
+    fn default() -> Self {
+        Self::new(
+            Cache::from_env(),
+            Box::new(|w| eprintln!("closedlight: warning: {w}")),
+        )
     }
 }
 
-fn eval_line_inner(line: &str) -> Result<Value, String> {
-    let v: Value = serde_json::from_str(line).map_err(|e| format!("invalid JSON: {e}"))?;
-    let o = v.as_object().ok_or("each line must be a JSON object")?;
+impl Evaluator {
+    pub fn new(cache: Option<Cache>, warn: Box<dyn FnMut(&str)>) -> Self {
+        Evaluator {
+            cache,
+            envs: HashMap::new(),
+            warn,
+        }
+    }
+
+    /// Evaluates one input line; never panics on bad input.
+    pub fn line(&mut self, line: &str) -> Value {
+        match self.line_inner(line) {
+            Ok(v) => v,
+            Err(e) => json!({ "error": e }),
+        }
+    }
+
+    fn line_inner(&mut self, line: &str) -> Result<Value, String> {
+        let v: Value = serde_json::from_str(line).map_err(|e| format!("invalid JSON: {e}"))?;
+        let o = v.as_object().ok_or("each line must be a JSON object")?;
+        let method = o
+            .get("method")
+            .and_then(Value::as_str)
+            .ok_or("missing \"method\" (a string)")?;
+        if method.starts_with("env-") {
+            self.env_line(o, method)
+        } else {
+            area_line(o)
+        }
+    }
+
+    fn env_line(&mut self, o: &Obj, method: &str) -> Result<Value, String> {
+        check_keys(
+            o,
+            &["method", "env", "n", "cube_size", "seed"],
+            "environment line",
+        )?;
+        let method: EnvMethod = method
+            .parse()
+            .map_err(|e: crate::env::EnvError| e.to_string())?;
+        let source = match o
+            .get("env")
+            .ok_or("missing \"env\" (a path, or an array of six face paths)")?
+        {
+            Value::String(p) => EnvSource::Equirect(PathBuf::from(p)),
+            Value::Array(a) if a.len() == 6 && a.iter().all(Value::is_string) => {
+                EnvSource::Faces(Box::new(std::array::from_fn(|i| {
+                    PathBuf::from(a[i].as_str().unwrap_or_default())
+                })))
+            }
+            _ => return Err("\"env\" must be a path, or an array of six face paths".into()),
+        };
+        let cube_size = match o.get("cube_size") {
+            None => DEFAULT_CUBE_SIZE,
+            Some(v) => v
+                .as_u64()
+                .and_then(|x| usize::try_from(x).ok())
+                .ok_or("\"cube_size\" must be a positive integer")?,
+        };
+        let n = vec3(o, "n")?;
+        let seed = seed(o)?;
+        let key = (source, cube_size);
+        if !self.envs.contains_key(&key) {
+            let loaded =
+                Environment::load(&key.0, cube_size, self.cache.clone(), &mut |_, _, _| {})
+                    .map(|env| {
+                        for w in &env.warnings {
+                            (self.warn)(w);
+                        }
+                        Arc::new(env)
+                    })
+                    .map_err(|e| e.to_string());
+            self.envs.insert(key.clone(), loaded);
+        }
+        let env = self.envs[&key].clone()?;
+        let est = env.evaluate(method, n, seed).map_err(|e| e.to_string())?;
+        let mut out = json!({ "rgb": est.rgb });
+        if let Some(se) = est.stderr {
+            out["stderr"] = json!(se);
+        }
+        Ok(out)
+    }
+}
+
+fn seed(o: &Obj) -> Result<u64, String> {
+    match o.get("seed") {
+        None => Ok(0),
+        Some(s) => s
+            .as_u64()
+            .ok_or_else(|| "\"seed\" must be a non-negative integer".to_string()),
+    }
+}
+
+fn area_line(o: &Obj) -> Result<Value, String> {
     check_keys(
         o,
         &["method", "light", "p", "n", "r", "shininess", "seed"],
@@ -139,12 +257,7 @@ fn eval_line_inner(line: &str) -> Result<Value, String> {
             "{method} computes E and takes no \"r\"/\"shininess\""
         ));
     }
-    let seed = match o.get("seed") {
-        None => 0,
-        Some(s) => s
-            .as_u64()
-            .ok_or("\"seed\" must be a non-negative integer")?,
-    };
+    let seed = seed(o)?;
     let est = evaluate_area(method, &light, p, n, lobe, seed).map_err(|e| e.to_string())?;
     let mut out = json!({ "rgb": est.rgb });
     if let Some(se) = est.stderr {
@@ -156,9 +269,10 @@ fn eval_line_inner(line: &str) -> Result<Value, String> {
 /// Reads JSON lines from `input` and writes one result line per input line.
 /// Errors only if reading or writing fails.
 pub fn eval_stream(input: impl BufRead, mut output: impl Write) -> io::Result<()> {
+    let mut evaluator = Evaluator::default();
     for line in input.lines() {
         let line = line?;
-        let v = eval_line(&line);
+        let v = evaluator.line(&line);
         serde_json::to_writer(&mut output, &v)?;
         output.write_all(b"\n")?;
     }

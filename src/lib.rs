@@ -5,7 +5,12 @@
 // `!(x > 0)` is deliberate throughout the shading code: it is true for NaN,
 // which must take the same early-out as a non-positive value.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Per-channel and per-face arithmetic runs over several parallel arrays
+// (`rgb[ch]`, `coeffs[ch]`, `FACE_AXES[face]`); an index reads better than
+// zipped iterators there, as in the GLSL twins.
+#![allow(clippy::needless_range_loop)]
 
+pub mod env;
 pub mod eval;
 pub mod report;
 pub mod rng;

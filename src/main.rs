@@ -29,13 +29,26 @@ enum Command {
         #[arg(long)]
         input: Option<PathBuf>,
     },
+    /// Precompute and cache an environment's DCT, SH and irradiance-map data.
+    #[command(long_about = PRECOMPUTE_HELP)]
+    Precompute {
+        /// The environment: an equirect EXR or Radiance HDR (Mitsuba convention, +Y up).
+        env: PathBuf,
+        /// Cube face size M (texels per side) the map is resampled to.
+        #[arg(long, default_value_t = closedlight::env::DEFAULT_CUBE_SIZE)]
+        cube_size: usize,
+        /// Prefiltered irradiance map sizes R to build (repeat the flag for several).
+        #[arg(long = "irradiance-size", default_values_t = [16usize, 32])]
+        irradiance_sizes: Vec<usize>,
+    },
     /// Print error and run-time tables of every method (a few seconds).
     Report {
         /// Which tables: `area-error` (error vs exact at several d^2/A and CPU time per
-        /// evaluation), `stiff` (f32 error on the stiff cases), `trinomial-f32`, or `all`.
+        /// evaluation), `stiff` (f32 error on the stiff cases), `trinomial-f32`, `env-error`
+        /// (environment methods vs the exact texel sum on the bundled maps), or `all`.
         #[arg(default_value = "all")]
         table: String,
-        /// Random configurations per d^2/A bucket.
+        /// Random configurations per d^2/A bucket (area tables) or random normals (env-error).
         #[arg(long, default_value_t = 400)]
         count: usize,
     },
@@ -60,7 +73,29 @@ The exit code is non-zero only if the input cannot be read.
 
 Methods: lambert-exact, lambert-paper-centre, lambert-paper-mean, phong-exact (integer s),
 phong-paper-trinomial-centre|mean (integer s <= 1000), phong-paper-stable-centre|mean (real s),
-mc-area:N, mc-solid-angle:N.";
+mc-area:N, mc-solid-angle:N.
+
+Environment lines:
+  {\"method\": \"env-dct:4\", \"env\": \"assets/env/studio.exr\", \"n\": [0,1,0], \"cube_size\": 64}
+
+env: an equirect EXR/HDR (Mitsuba convention: u = atan2(d.x, -d.z)/(2 pi), v = acos(d.y)/pi,
++Y up) or an array of six face paths (+X, -X, +Y, -Y, +Z, -Z, Vulkan orientation). cube_size:
+face size M (default 64). Output rgb: the irradiance E(n) in the map's radiance units. Each map
+is loaded once per batch; precomputed data is cached (see `closedlight precompute --help`).
+
+Environment methods: env-dct:K (folded, exact parts exact, K <= M), env-dct-plain:K,
+env-dct-paper-centre:K, env-dct-paper-mean:K (the paper's model), env-sh:L (L <= 8),
+env-irradiance-map:R, env-mc:N (seed; adds stderr), env-reference (exact texel sum).";
+
+const PRECOMPUTE_HELP: &str = "Precompute and cache an environment's data.
+
+Decodes the map, resamples it to a cubemap of M x M texels per face, computes the full M x M
+DCT-II of every face and channel (radiance, Jacobian-folded radiance and its residual: every
+truncation K <= M is then available), the SH projection to order 8, and the prefiltered
+irradiance maps of the sizes asked for. Everything is stored in the cache directory
+($CLOSEDLIGHT_CACHE_DIR, else $XDG_CACHE_HOME/closedlight, else ~/.cache/closedlight) under
+the file's SHA-256 and the parameters, so later runs on the same map skip this work. Delete the
+directory to clear the cache.";
 
 fn main() {
     if let Err(e) = run() {
@@ -85,9 +120,75 @@ fn run() -> Result<()> {
                     .context("reading stdin")?,
             }
         }
+        Command::Precompute {
+            env,
+            cube_size,
+            irradiance_sizes,
+        } => precompute(env, cube_size, &irradiance_sizes)?,
         Command::Report { table, count } => {
             closedlight::report::run(&table, count, &mut io::stdout().lock())?;
         }
+    }
+    Ok(())
+}
+
+fn precompute(path: PathBuf, cube_size: usize, irradiance_sizes: &[usize]) -> Result<()> {
+    use closedlight::env::{EnvSource, Environment, cache::Cache};
+    use indicatif::{ProgressBar, ProgressStyle};
+    let cache =
+        Cache::from_env().context("no cache directory: set CLOSEDLIGHT_CACHE_DIR or HOME")?;
+    let bar = ProgressBar::new(1);
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>26} [{bar:40}] {pos}/{len} {elapsed}")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    let mut progress = |stage: &str, done: u64, total: u64| {
+        bar.set_message(stage.to_string());
+        bar.set_length(total);
+        bar.set_position(done);
+    };
+    let t0 = std::time::Instant::now();
+    let env = Environment::load(
+        &EnvSource::Equirect(path),
+        cube_size,
+        Some(cache),
+        &mut progress,
+    )?;
+    let t_env = t0.elapsed();
+    for &r in irradiance_sizes {
+        env.irradiance_map(r, &mut progress)?;
+    }
+    bar.finish_and_clear();
+    for w in &env.warnings {
+        eprintln!("closedlight: warning: {w}");
+    }
+    println!("environment  {}", env.source);
+    println!("sha256       {}", env.hash);
+    println!(
+        "cubemap      {cube_size} x {cube_size} x 6 texels ({})",
+        if env.from_cache {
+            "read from the cache"
+        } else {
+            "computed"
+        }
+    );
+    println!(
+        "dct          {cube_size} x {cube_size} coefficients x 6 faces x 3 channels x 3 images (radiance, folded, folded residual): every K <= {cube_size}"
+    );
+    println!("sh           order 8 (81 coefficients x 3 channels)");
+    println!("irradiance   maps of size {irradiance_sizes:?}");
+    println!(
+        "time         {:.2} s (cubemap, DCT, SH), {:.2} s in all",
+        t_env.as_secs_f64(),
+        t0.elapsed().as_secs_f64()
+    );
+    for (p, size) in env.cache_files() {
+        println!(
+            "stored       {} ({:.1} KiB)",
+            p.display(),
+            size as f64 / 1024.0
+        );
     }
     Ok(())
 }

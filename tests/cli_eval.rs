@@ -8,8 +8,10 @@ use std::process::{Command, Stdio};
 
 /// Runs `closedlight eval` on raw stdin bytes: (exit code, stdout, stderr).
 fn eval_bytes(input: &[u8]) -> (i32, String, String) {
+    let cache = std::env::temp_dir().join(format!("closedlight-cli-cache-{}", std::process::id()));
     let mut child = Command::new(env!("CARGO_BIN_EXE_closedlight"))
         .arg("eval")
+        .env("CLOSEDLIGHT_CACHE_DIR", cache)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -144,6 +146,101 @@ fn unreadable_input_exits_non_zero_with_one_line() {
     assert_ne!(code, 0);
     assert!(
         stderr.contains("reading stdin") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn environment_lines_match_the_library_and_load_each_map_once() {
+    use closedlight::env::{EnvMethod, EnvSource, Environment};
+    let studio = closedlight::report::env::bundled_maps()[0].clone();
+    let env = Environment::load(
+        &EnvSource::Equirect(studio.clone()),
+        16,
+        None,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    let methods = [
+        "env-dct:4",
+        "env-dct-plain:4",
+        "env-dct-paper-centre:1",
+        "env-dct-paper-mean:4",
+        "env-sh:2",
+        "env-irradiance-map:8",
+        "env-mc:500",
+        "env-reference",
+    ];
+    let n = [0.2, 0.9, -0.3];
+    let path = studio.display().to_string();
+    let mut input = String::new();
+    for m in methods {
+        input += &format!(
+            "{{\"method\": \"{m}\", \"env\": \"{path}\", \"n\": {n:?}, \"cube_size\": 16, \"seed\": 9}}\n"
+        );
+    }
+    // Errors in place, the batch goes on.
+    let bad = [
+        (
+            format!(
+                r#"{{"method": "env-dct:17", "env": "{path}", "n": [0,1,0], "cube_size": 16}}"#
+            ),
+            "exceeds the cube face size 16",
+        ),
+        (
+            format!(r#"{{"method": "env-sh:9", "env": "{path}", "n": [0,1,0]}}"#),
+            "SH order at most 8",
+        ),
+        (
+            format!(r#"{{"method": "env-fancy:2", "env": "{path}", "n": [0,1,0]}}"#),
+            "unknown environment method",
+        ),
+        (
+            r#"{"method": "env-dct:2", "env": "no/such/map.exr", "n": [0,1,0]}"#.to_string(),
+            "no/such/map.exr",
+        ),
+        (
+            format!(r#"{{"method": "env-dct:2", "env": "{path}", "n": [0,0,0]}}"#),
+            "normal must be finite and non-zero",
+        ),
+        (
+            format!(r#"{{"method": "env-dct:2", "env": "{path}", "n": [0,1,0], "p": [0,0,0]}}"#),
+            "unknown key \"p\"",
+        ),
+        (
+            format!(r#"{{"method": "env-dct:2", "env": "{path}", "n": [0,1,0], "cube_size": -4}}"#),
+            "cube_size",
+        ),
+    ];
+    for (line, _) in &bad {
+        input += line;
+        input += "\n";
+    }
+    let (code, lines, stderr) = eval(&input);
+    assert_eq!(code, 0);
+    assert_eq!(lines.len(), methods.len() + bad.len());
+    for (m, line) in methods.iter().zip(&lines) {
+        let method: EnvMethod = m.parse().unwrap();
+        let want = env.evaluate(method, glam::DVec3::from_array(n), 9).unwrap();
+        let got: Vec<f64> = line["rgb"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert_eq!(got, want.rgb, "{m}");
+        assert_eq!(line.get("stderr").is_some(), m.starts_with("env-mc"), "{m}");
+    }
+    for ((_, expect), line) in bad.iter().zip(&lines[methods.len()..]) {
+        let e = line["error"].as_str().unwrap();
+        assert!(e.contains(expect), "{e} lacks {expect}");
+    }
+    // studio.exr has 3 negative texel values: warned once per load, and a
+    // map is loaded once per batch and cube size - here 16 and the default
+    // 64 (the lines without "cube_size") - not once per line.
+    assert_eq!(
+        stderr.matches("clamped 3 negative texel values").count(),
+        2,
         "{stderr}"
     );
 }

@@ -18,10 +18,26 @@
 //! for `|t| < 1` their Taylor series `sum (it)^n/(n+1)!` and
 //! `sum (it)^n/(n! (n+2))` are used; `k = 0` is `area(Q) l(centroid)`.
 //!
-//! This module is the start of the environment core; the cubemap, the DCT
-//! coefficients and `E(n)` are not built yet.
+//! On top of `J_ij`, the irradiance `E(n)` of a cubemap from its per-face DCT
+//! coefficients (built by `crate::env::dct`), three ways:
+//!
+//! - [`env_dct_paper`]: the paper's model, `sum_f 4/d^4 sum c_ij(L_f) J_ij`
+//!   with a constant distance `d` (face centre `d = 1`, or the mean
+//!   `d^2 = 5/3`).
+//! - [`env_dct_plain`]: math.md 5b as written, the Jacobian folded into the
+//!   image (`W_f = L_f/|q|^4`) and truncated: `sum_f 4 sum c_ij(W_f) J_ij`.
+//! - [`env_dct`]: the folded model with the parts that need no truncation
+//!   done exactly. A face wholly above the horizon contributes
+//!   `n . sum_t L_t integral_texel w dw` (linear in `n`, three moments per
+//!   face and channel); a face the horizon cuts contributes its mean radiance
+//!   `Lbar_f` times the exact clipped-face cosine integral (Lambert's polygon
+//!   formula), plus the truncated folded DCT of the residual
+//!   `(L_f - Lbar_f)/|q|^4`. Its error is truncation of the residual on cut
+//!   faces only: a constant environment is exact at every `K`.
 
 use super::clip::{clip_unit_square, uv_double_area};
+use crate::env::cubemap::{FACE_AXES, clipped_cosine_integral, face_point};
+use glam::DVec3;
 use std::f64::consts::PI;
 
 /// A complex number as `(re, im)`.
@@ -92,6 +108,196 @@ fn plane_wave_integral(verts: &[(f64, f64, f64)], g: (f64, f64), k: (f64, f64)) 
     sum
 }
 
+/// `e0_e1` given `cis(t) = exp(i t)` already (from per-vertex tables).
+fn e0_e1_cis(t: f64, eit: C) -> (C, C) {
+    if t.abs() < SERIES_BELOW {
+        return e0_e1(t);
+    }
+    let e0 = C(eit.0 - 1.0, eit.1).mul(C(0.0, -1.0 / t));
+    let e1 = eit.mul(C(1.0, -t)).add(C(-1.0, 0.0)).scale(1.0 / (t * t));
+    (e0, e1)
+}
+
+/// The linear factor `l = c0 + c1 x + c2 y` of face `face` for normal `n`:
+/// `l = n.F + n.U (2x - 1) + n.V (2y - 1)`.
+pub fn face_linear_factor(face: usize, n: DVec3) -> [f64; 3] {
+    let [f, u, v] = FACE_AXES[face];
+    let (nf, nu, nv) = (n.dot(f), n.dot(u), n.dot(v));
+    [nf - nu - nv, 2.0 * nu, 2.0 * nv]
+}
+
+/// Largest number of clipped-square vertices (a square cut by one line).
+const MAX_QV: usize = 5;
+
+/// `sum_(i,j<k) coeffs[j k + i] J_ij` for one face, per channel, clipping
+/// the square once. Per-vertex tables `exp(i pi i x)`, `exp(i pi j y)` by
+/// repeated multiplication (the Chebyshev recurrence of math.md 5) leave no
+/// trigonometry in the inner loop.
+pub fn face_dct_sum(l: [f64; 3], coeffs: &[[f64; 3]], k: usize) -> [f64; 3] {
+    let poly = clip_unit_square([l]);
+    let mut out = [0.0; 3];
+    if poly.is_empty() || k == 0 {
+        return out;
+    }
+    let nv = poly.len();
+    debug_assert!(nv <= MAX_QV);
+    let mut vx = [(0.0, 0.0, 0.0); MAX_QV];
+    for (slot, q) in vx.iter_mut().zip(poly.verts()) {
+        *slot = (q.u, q.v, q.vals[0]);
+    }
+    let verts = &vx[..nv];
+    // k = 0 term: integral of l over the polygon.
+    let j00: f64 = poly
+        .fan()
+        .map(|t| uv_double_area(&t) / 6.0 * (t[0].vals[0] + t[1].vals[0] + t[2].vals[0]))
+        .sum();
+    for ch in 0..3 {
+        out[ch] += coeffs[0][ch] * j00;
+    }
+    // cis tables: xs[i][v] = exp(i pi i x_v), ys[j][v] = exp(i pi j y_v).
+    let mut xs = vec![[C(1.0, 0.0); MAX_QV]; k];
+    let mut ys = vec![[C(1.0, 0.0); MAX_QV]; k];
+    for v in 0..nv {
+        let (cx, cy) = (C::cis(PI * verts[v].0), C::cis(PI * verts[v].1));
+        for i in 1..k {
+            xs[i][v] = xs[i - 1][v].mul(cx);
+            ys[i][v] = ys[i - 1][v].mul(cy);
+        }
+    }
+    let (g0, g1) = (l[1], l[2]);
+    for j in 0..k {
+        for i in 0..k {
+            if i == 0 && j == 0 {
+                continue;
+            }
+            let mut acc = 0.0;
+            for sign in [1.0, -1.0] {
+                if j == 0 && sign < 0.0 {
+                    // k = (pi i, -0) is the same wave: counted twice below.
+                    continue;
+                }
+                let kv = (PI * i as f64, sign * PI * j as f64);
+                let k2 = kv.0 * kv.0 + kv.1 * kv.1;
+                let mut sum = C(0.0, 0.0);
+                for e in 0..nv {
+                    let b_idx = (e + 1) % nv;
+                    let (a, b) = (verts[e], verts[b_idx]);
+                    let ya = if sign > 0.0 {
+                        ys[j][e]
+                    } else {
+                        C(ys[j][e].0, -ys[j][e].1)
+                    };
+                    let yb = if sign > 0.0 {
+                        ys[j][b_idx]
+                    } else {
+                        C(ys[j][b_idx].0, -ys[j][b_idx].1)
+                    };
+                    let wa = xs[i][e].mul(ya);
+                    let wb = xs[i][b_idx].mul(yb);
+                    let d = (b.0 - a.0, b.1 - a.1);
+                    let t = kv.0 * d.0 + kv.1 * d.1;
+                    // exp(i t) = exp(i k.b) / exp(i k.a), |exp(i k.a)| = 1.
+                    let eit = wb.mul(C(wa.0, -wa.1));
+                    let (e0, e1) = e0_e1_cis(t, eit);
+                    let m = (d.1, -d.0);
+                    let km = kv.0 * m.0 + kv.1 * m.1;
+                    let gd = g0 * d.0 + g1 * d.1;
+                    let gm = g0 * m.0 + g1 * m.1;
+                    let first = e0.scale(a.2).add(e1.scale(gd)).mul(C(0.0, -km / k2));
+                    sum = sum.add(wa.mul(first.add(e0.scale(gm / k2))));
+                }
+                acc += if j == 0 { sum.0 } else { 0.5 * sum.0 };
+            }
+            let c = coeffs[j * k + i];
+            for ch in 0..3 {
+                out[ch] += c[ch] * acc;
+            }
+        }
+    }
+    out
+}
+
+/// Per-face DCT coefficients of one image, truncated to `k x k`: index
+/// `(face k + j) k + i`, `i` along the face's `x` (columns), `j` along `y`.
+#[derive(Clone, Debug)]
+pub struct FaceCoefficients {
+    pub k: usize,
+    pub c: Vec<[f64; 3]>,
+}
+
+impl FaceCoefficients {
+    pub fn face(&self, face: usize) -> &[[f64; 3]] {
+        let kk = self.k * self.k;
+        &self.c[face * kk..(face + 1) * kk]
+    }
+}
+
+/// What [`env_dct`] needs besides the residual's coefficients.
+#[derive(Clone, Debug)]
+pub struct FaceExactParts {
+    /// Solid-angle-weighted mean radiance per face.
+    pub mean: [[f64; 3]; 6],
+    /// `sum_t L_t integral_texel w dw` per face and channel.
+    pub moment: [[DVec3; 3]; 6],
+}
+
+/// The paper's DCT model: `sum_f 4/d^4 sum_(i,j<K) c_ij(L_f) J_ij`, with
+/// `d^2` the squared distance the model assumes (1: face centre, 5/3: mean).
+pub fn env_dct_paper(n: DVec3, radiance: &FaceCoefficients, d_sq: f64) -> [f64; 3] {
+    let mut e = [0.0; 3];
+    for face in 0..6 {
+        let s = face_dct_sum(face_linear_factor(face, n), radiance.face(face), radiance.k);
+        for ch in 0..3 {
+            e[ch] += 4.0 / (d_sq * d_sq) * s[ch];
+        }
+    }
+    e
+}
+
+/// Folded DCT on every face, truncated (math.md 5b as written):
+/// `sum_f 4 sum c_ij(L_f/|q|^4) J_ij`.
+pub fn env_dct_plain(n: DVec3, folded: &FaceCoefficients) -> [f64; 3] {
+    let mut e = [0.0; 3];
+    for face in 0..6 {
+        let s = face_dct_sum(face_linear_factor(face, n), folded.face(face), folded.k);
+        for ch in 0..3 {
+            e[ch] += 4.0 * s[ch];
+        }
+    }
+    e
+}
+
+/// Folded DCT with the untruncated parts exact (see the module docs):
+/// `residual` holds the coefficients of `(L_f - Lbar_f)/|q|^4`.
+pub fn env_dct(n: DVec3, residual: &FaceCoefficients, exact: &FaceExactParts) -> [f64; 3] {
+    let mut e = [0.0; 3];
+    for face in 0..6 {
+        let [f, u, v] = FACE_AXES[face];
+        let corners = [f - u - v, f + u - v, f + u + v, f - u + v];
+        let above = corners.iter().filter(|q| n.dot(**q) > 0.0).count();
+        if above == 0 {
+            continue;
+        }
+        if above == 4 {
+            for ch in 0..3 {
+                e[ch] += n.dot(exact.moment[face][ch]);
+            }
+            continue;
+        }
+        let omega = clipped_cosine_integral(&corners, n);
+        let s = face_dct_sum(face_linear_factor(face, n), residual.face(face), residual.k);
+        for ch in 0..3 {
+            e[ch] += exact.mean[face][ch] * omega + 4.0 * s[ch];
+        }
+    }
+    e
+}
+
+/// The unit-cube point of face-local `(x, y)` in `[0, 1]^2`.
+pub fn face_local_point(face: usize, x: f64, y: f64) -> DVec3 {
+    face_point(face, 2.0 * x - 1.0, 2.0 * y - 1.0)
+}
+
 /// `J_ij` for the face-local linear factor `l(x, y) = c0 + c1 x + c2 y` on
 /// the unit square, clipped to `l >= 0`.
 pub fn face_integral(i: u32, j: u32, c0: f64, c1: f64, c2: f64) -> f64 {
@@ -153,6 +359,38 @@ mod tests {
                 for j in 0..16 {
                     check(i, j, c);
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn face_dct_sum_equals_the_sum_of_face_integrals() {
+        // The table-driven sum against sum c_ij J_ij from face_integral, for
+        // random coefficients and horizons, K = 9.
+        let mut rng = Rng::new(11);
+        let k = 9;
+        for _ in 0..20 {
+            let n = rng.unit_vector();
+            let c = [n.z - n.x - n.y, 2.0 * n.x, 2.0 * n.y];
+            let coeffs: Vec<[f64; 3]> = (0..k * k)
+                .map(|_| {
+                    [
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                    ]
+                })
+                .collect();
+            let got = face_dct_sum(c, &coeffs, k);
+            for ch in 0..3 {
+                let mut want = 0.0;
+                for j in 0..k {
+                    for i in 0..k {
+                        want += coeffs[j * k + i][ch]
+                            * face_integral(i as u32, j as u32, c[0], c[1], c[2]);
+                    }
+                }
+                assert!((got[ch] - want).abs() < 1e-12, "{got:?} vs {want}");
             }
         }
     }

@@ -10,6 +10,11 @@
 //!   trinomial expansion (`phong_paper_trinomial`) and stably
 //!   (`phong_paper_stable`), and exact (`phong_exact`, Arvo's recurrence).
 //! - [`monte_carlo`]: unbiased estimators of the same integrals.
+//! - [`env_dct`]: the DCT cube-face integral `J_ij` and environment
+//!   irradiance by the paper's model and the folded variants.
+//! - [`env_sh`]: spherical-harmonics irradiance (Ramamoorthi-Hanrahan).
+//! - [`env_reference`]: the exact texel-sum ground truth and cosine-weighted
+//!   Monte Carlo for environments.
 //! - [`moments`], [`clip`], [`quadrature`]: shared machinery.
 //!
 //! The entry point for callers is [`evaluate_area`], which applies the light's
@@ -19,6 +24,8 @@ pub mod area_lambert;
 pub mod area_phong;
 pub mod clip;
 pub mod env_dct;
+pub mod env_reference;
+pub mod env_sh;
 pub mod light;
 pub mod moments;
 pub mod monte_carlo;

@@ -52,6 +52,13 @@ pub struct McEstimate {
     pub stderr: f64,
 }
 
+impl McEstimate {
+    /// Mean and standard error from the sum and sum of squares of `n` samples.
+    pub fn from_sums(sum: f64, sum_sq: f64, n: usize) -> McEstimate {
+        finish(sum, sum_sq, n)
+    }
+}
+
 fn finish(sum: f64, sum_sq: f64, n: usize) -> McEstimate {
     let nf = n as f64;
     let mean = sum / nf;

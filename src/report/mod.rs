@@ -6,6 +6,8 @@
 //! tests); times are CPU nanoseconds per evaluation measured in the same run,
 //! so ratios between methods are meaningful even on a noisy machine.
 
+pub mod env;
+
 use crate::rng::Rng;
 use crate::shading::monte_carlo::{Integrand, mc_area, mc_solid_angle};
 use crate::shading::{
@@ -459,9 +461,18 @@ pub fn run(which: &str, count: usize, out: &mut dyn Write) -> anyhow::Result<()>
         }
         any = true;
     }
+    if all || which == "env-error" {
+        env::env_error_table(
+            &env::bundled_maps(),
+            count,
+            crate::env::DEFAULT_CUBE_SIZE,
+            out,
+        )?;
+        any = true;
+    }
     if !any {
         anyhow::bail!(
-            "unknown report table {which:?} (expected area-error, stiff, trinomial-f32, all)"
+            "unknown report table {which:?} (expected area-error, stiff, trinomial-f32, env-error, all)"
         );
     }
     Ok(())

@@ -1,0 +1,137 @@
+//! Per-face 2D DCT-II coefficients of the cubemap's images (math.md 5, 5b),
+//! by `rustdct`.
+//!
+//! `rustdct`'s DCT-II is unnormalised, `X_k = sum_n x_n cos(pi k (n + 1/2)/M)`.
+//! The orthonormal coefficient is `C_k = alpha_k X_k` and the cosine series
+//! that passes through the texel centres `x_n = (n + 1/2)/M` is
+//! `f(x) = sum_k c_k cos(pi k x)` with `c_k = alpha_k C_k = alpha_k^2 X_k`,
+//! `alpha_0^2 = 1/M`, `alpha_k^2 = 2/M`; in 2D `c_ij = alpha_i^2 alpha_j^2 X_ij`.
+
+use super::cubemap::{Cubemap, texel_edge};
+use crate::shading::env_dct::FaceCoefficients;
+use rustdct::DctPlanner;
+
+/// Which image of a face is transformed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DctImage {
+    /// `L_f` (the paper's model).
+    Radiance,
+    /// `L_f / |q|^4` (math.md 5b).
+    Folded,
+    /// `(L_f - Lbar_f) / |q|^4`, `Lbar_f` the face's mean radiance.
+    FoldedResidual,
+}
+
+/// `|q|^4` at the centre of texel `(col, row)` of an `m`-sized face.
+pub fn q4(col: usize, row: usize, m: usize) -> f64 {
+    let h = 1.0 / m as f64;
+    let s = texel_edge(col, m) + h;
+    let t = texel_edge(row, m) + h;
+    let q2 = 1.0 + s * s + t * t;
+    q2 * q2
+}
+
+/// The full `M x M` coefficients `c_ij` of `image` on every face.
+pub fn dct_coefficients(cube: &Cubemap, image: DctImage) -> FaceCoefficients {
+    let m = cube.size;
+    let mut planner = DctPlanner::<f64>::new();
+    let dct = planner.plan_dct2(m);
+    let alpha2 = |k: usize| {
+        if k == 0 {
+            1.0 / m as f64
+        } else {
+            2.0 / m as f64
+        }
+    };
+    let mut c = vec![[0.0; 3]; 6 * m * m];
+    let mut buf = vec![0.0; m * m];
+    let mut column = vec![0.0; m];
+    for face in 0..6 {
+        let mean = cube.face_mean(face);
+        for ch in 0..3 {
+            for row in 0..m {
+                for col in 0..m {
+                    let l = cube.texels[cube.index(face, col, row)][ch];
+                    buf[row * m + col] = match image {
+                        DctImage::Radiance => l,
+                        DctImage::Folded => l / q4(col, row, m),
+                        DctImage::FoldedResidual => (l - mean[ch]) / q4(col, row, m),
+                    };
+                }
+            }
+            // Along x (each row), then along y (each column).
+            for row in buf.chunks_mut(m) {
+                dct.process_dct2(row);
+            }
+            for col in 0..m {
+                for row in 0..m {
+                    column[row] = buf[row * m + col];
+                }
+                dct.process_dct2(&mut column);
+                for row in 0..m {
+                    buf[row * m + col] = column[row];
+                }
+            }
+            for j in 0..m {
+                for i in 0..m {
+                    c[(face * m + j) * m + i][ch] = alpha2(i) * alpha2(j) * buf[j * m + i];
+                }
+            }
+        }
+    }
+    FaceCoefficients { k: m, c }
+}
+
+/// The leading `k x k` block of every face (`k <= coeffs.k`).
+pub fn truncate(coeffs: &FaceCoefficients, k: usize) -> FaceCoefficients {
+    let m = coeffs.k;
+    assert!(k <= m, "truncation K={k} above the stored {m}");
+    let mut c = Vec::with_capacity(6 * k * k);
+    for face in 0..6 {
+        for j in 0..k {
+            for i in 0..k {
+                c.push(coeffs.c[(face * m + j) * m + i]);
+            }
+        }
+    }
+    FaceCoefficients { k, c }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn cosine_series_passes_through_the_texels() {
+        // Our use of rustdct (normalisation, axis order) against the
+        // definition: with K = M the series reproduces every texel.
+        let m = 6;
+        let mut rng = Rng::new(1);
+        let texels = (0..6 * m * m)
+            .map(|_| [rng.uniform(), rng.uniform(), rng.uniform()])
+            .collect();
+        let cube = Cubemap::from_texels(m, texels);
+        let c = dct_coefficients(&cube, DctImage::Radiance);
+        for face in 0..6 {
+            for row in 0..m {
+                for col in 0..m {
+                    let (x, y) = ((col as f64 + 0.5) / m as f64, (row as f64 + 0.5) / m as f64);
+                    for ch in 0..3 {
+                        let mut f = 0.0;
+                        for j in 0..m {
+                            for i in 0..m {
+                                f += c.c[(face * m + j) * m + i][ch]
+                                    * (PI * i as f64 * x).cos()
+                                    * (PI * j as f64 * y).cos();
+                            }
+                        }
+                        let want = cube.texels[cube.index(face, col, row)][ch];
+                        assert!((f - want).abs() < 1e-13, "{f} vs {want}");
+                    }
+                }
+            }
+        }
+    }
+}

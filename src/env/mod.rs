@@ -1,0 +1,601 @@
+//! HDR environments: loading (EXR, Radiance HDR, six faces), the cubemap,
+//! and the precomputed data of every environment method (DCT coefficients,
+//! SH coefficients, prefiltered irradiance maps), cached on disk.
+//!
+//! [`Environment::load`] is the entry point; [`Environment::evaluate`]
+//! gives the irradiance `E(n)` for an [`EnvMethod`].
+
+pub mod cache;
+pub mod cubemap;
+pub mod dct;
+pub mod load;
+pub mod sh;
+
+use crate::shading::env_dct::{
+    FaceCoefficients, FaceExactParts, env_dct, env_dct_paper, env_dct_plain,
+};
+use crate::shading::env_reference::{env_reference, face_moments, mc_env_cosine};
+use crate::shading::env_sh::{SH_MAX_ORDER, sh_count, sh_irradiance};
+use crate::shading::{DistanceModel, Estimate};
+use cache::Cache;
+use cubemap::{Cubemap, sample_bilinear};
+use dct::DctImage;
+use glam::DVec3;
+use sha2::{Digest, Sha256};
+use std::collections::HashMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+use std::sync::{Arc, Mutex};
+use thiserror::Error;
+
+/// Default cube face size `M`: 6 x 64^2 texels resolve everything an
+/// irradiance (a low-pass quantity) sees, and match math.md's experiments.
+pub const DEFAULT_CUBE_SIZE: usize = 64;
+/// Largest cube face size accepted (6 x 1024^2 texels, ~150 MB of f64).
+pub const MAX_CUBE_SIZE: usize = 1024;
+/// Largest prefiltered irradiance map size accepted.
+pub const MAX_IRRADIANCE_SIZE: usize = 256;
+
+#[derive(Debug, Error)]
+pub enum EnvError {
+    #[error("{}: {reason}", path.display())]
+    Io { path: PathBuf, reason: String },
+    #[error("{}: {reason}", path.display())]
+    Decode { path: PathBuf, reason: String },
+    #[error("{}: {count} texel values are NaN or infinite", path.display())]
+    NonFinite { path: PathBuf, count: usize },
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// Where an environment comes from.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum EnvSource {
+    /// An equirectangular map (Mitsuba convention, see [`cubemap`]).
+    Equirect(PathBuf),
+    /// Six square faces in the order and orientation of [`cubemap`].
+    Faces(Box<[PathBuf; 6]>),
+}
+
+impl fmt::Display for EnvSource {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        match self {
+            EnvSource::Equirect(p) => write!(f, "{}", p.display()),
+            EnvSource::Faces(ps) => write!(f, "{} (+5 faces)", ps[0].display()),
+        }
+    }
+}
+
+/// An environment method: how `E(n)` is computed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EnvMethod {
+    /// Folded DCT, exact parts exact, residual truncated to `K x K`.
+    Dct(usize),
+    /// Folded DCT on every face, truncated (math.md 5b as written).
+    DctPlain(usize),
+    /// The paper's constant-distance DCT model.
+    DctPaper(DistanceModel, usize),
+    /// SH irradiance to order `L`.
+    Sh(usize),
+    /// Prefiltered irradiance cubemap of size `R`, bilinear.
+    IrradianceMap(usize),
+    /// Cosine-weighted Monte Carlo, `N` samples.
+    Mc(usize),
+    /// The exact texel sum.
+    Reference,
+}
+
+impl fmt::Display for EnvMethod {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        match *self {
+            EnvMethod::Dct(k) => write!(f, "env-dct:{k}"),
+            EnvMethod::DctPlain(k) => write!(f, "env-dct-plain:{k}"),
+            EnvMethod::DctPaper(DistanceModel::Centre, k) => write!(f, "env-dct-paper-centre:{k}"),
+            EnvMethod::DctPaper(DistanceModel::Mean, k) => write!(f, "env-dct-paper-mean:{k}"),
+            EnvMethod::Sh(l) => write!(f, "env-sh:{l}"),
+            EnvMethod::IrradianceMap(r) => write!(f, "env-irradiance-map:{r}"),
+            EnvMethod::Mc(n) => write!(f, "env-mc:{n}"),
+            EnvMethod::Reference => write!(f, "env-reference"),
+        }
+    }
+}
+
+/// Every method name pattern, for error messages and `--help`.
+pub const ENV_METHOD_NAMES: &str = "env-dct:K, env-dct-plain:K, env-dct-paper-centre:K, env-dct-paper-mean:K, env-sh:L (L <= 8), env-irradiance-map:R, env-mc:N, env-reference";
+
+impl FromStr for EnvMethod {
+    type Err = EnvError;
+    fn from_str(s: &str) -> Result<Self, EnvError> {
+        let bad = || {
+            EnvError::Invalid(format!(
+                "unknown environment method \"{s}\" (known: {ENV_METHOD_NAMES})"
+            ))
+        };
+        if s == "env-reference" {
+            return Ok(EnvMethod::Reference);
+        }
+        let (name, arg) = s.split_once(':').ok_or_else(bad)?;
+        let arg: usize = arg.parse().map_err(|_| {
+            EnvError::Invalid(format!(
+                "\"{s}\": the parameter after ':' must be a non-negative integer"
+            ))
+        })?;
+        let positive = |what: &str| {
+            if arg == 0 {
+                Err(EnvError::Invalid(format!(
+                    "\"{s}\": {what} must be at least 1"
+                )))
+            } else {
+                Ok(arg)
+            }
+        };
+        Ok(match name {
+            "env-dct" => EnvMethod::Dct(positive("K")?),
+            "env-dct-plain" => EnvMethod::DctPlain(positive("K")?),
+            "env-dct-paper-centre" => EnvMethod::DctPaper(DistanceModel::Centre, positive("K")?),
+            "env-dct-paper-mean" => EnvMethod::DctPaper(DistanceModel::Mean, positive("K")?),
+            "env-sh" if arg <= SH_MAX_ORDER => EnvMethod::Sh(arg),
+            "env-sh" => {
+                return Err(EnvError::Invalid(format!(
+                    "\"{s}\": SH order at most {SH_MAX_ORDER}"
+                )));
+            }
+            "env-irradiance-map" if arg <= MAX_IRRADIANCE_SIZE => {
+                EnvMethod::IrradianceMap(positive("R")?)
+            }
+            "env-irradiance-map" => {
+                return Err(EnvError::Invalid(format!(
+                    "\"{s}\": irradiance map size at most {MAX_IRRADIANCE_SIZE}"
+                )));
+            }
+            "env-mc" => EnvMethod::Mc(positive("N")?),
+            _ => return Err(bad()),
+        })
+    }
+}
+
+/// A loaded environment with everything its methods need.
+#[derive(Debug)]
+pub struct Environment {
+    pub source: EnvSource,
+    /// SHA-256 of the source file(s), hex.
+    pub hash: String,
+    pub cube: Cubemap,
+    /// Full `M x M` coefficients of `L_f`, `L_f/|q|^4`, `(L_f - Lbar_f)/|q|^4`.
+    pub radiance_dct: FaceCoefficients,
+    pub folded_dct: FaceCoefficients,
+    pub residual_dct: FaceCoefficients,
+    pub exact: FaceExactParts,
+    /// SH coefficients to order [`SH_MAX_ORDER`].
+    pub sh: Vec<[f64; 3]>,
+    /// Messages for the user (e.g. clamped negative texels).
+    pub warnings: Vec<String>,
+    /// Whether the precomputed data came from the cache.
+    pub from_cache: bool,
+    cache: Option<Cache>,
+    irradiance_maps: Mutex<HashMap<usize, Arc<Vec<[f64; 3]>>>>,
+}
+
+/// What [`Environment::load`] reports as it goes: `(stage, done, total)`.
+pub type Progress<'a> = &'a mut dyn FnMut(&str, u64, u64);
+
+fn source_paths(source: &EnvSource) -> Vec<&Path> {
+    match source {
+        EnvSource::Equirect(p) => vec![p],
+        EnvSource::Faces(ps) => ps.iter().map(|p| p.as_path()).collect(),
+    }
+}
+
+/// Reads the source file(s); returns their bytes and the combined SHA-256.
+fn read_source(source: &EnvSource) -> Result<(Vec<Vec<u8>>, String), EnvError> {
+    let mut hasher = Sha256::new();
+    let mut all = Vec::new();
+    for p in source_paths(source) {
+        let bytes = std::fs::read(p).map_err(|e| EnvError::Io {
+            path: p.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        hasher.update(Sha256::digest(&bytes));
+        all.push(bytes);
+    }
+    Ok((
+        all,
+        hasher
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect(),
+    ))
+}
+
+fn env_key(hash: &str, m: usize) -> String {
+    format!("env-{}-m{m}", hash.get(..32).unwrap_or("mem"))
+}
+
+fn irradiance_key(hash: &str, m: usize, r: usize) -> String {
+    format!("irr-{}-m{m}-r{r}", hash.get(..32).unwrap_or("mem"))
+}
+
+fn flatten(v: &[[f64; 3]]) -> Vec<f64> {
+    v.iter().flatten().copied().collect()
+}
+
+fn unflatten(v: &[f64]) -> Vec<[f64; 3]> {
+    v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+}
+
+fn build_cubemap(
+    source: &EnvSource,
+    images: &[load::HdrImage],
+    m: usize,
+) -> Result<Cubemap, EnvError> {
+    match source {
+        EnvSource::Equirect(_) => Ok(Cubemap::from_equirect(&images[0], m)),
+        EnvSource::Faces(ps) => {
+            let side = images[0].width;
+            for (img, p) in images.iter().zip(ps.iter()) {
+                if img.width != img.height || img.width != side {
+                    return Err(EnvError::Decode {
+                        path: p.clone(),
+                        reason: format!(
+                            "cube faces must be square and of one size; this face is {}x{}, the first {side}x{side}",
+                            img.width, img.height
+                        ),
+                    });
+                }
+            }
+            let faces: [load::HdrImage; 6] = std::array::from_fn(|i| images[i].clone());
+            Ok(Cubemap::from_faces(&faces, m))
+        }
+    }
+}
+
+impl Environment {
+    /// Loads `source` resampled to faces of `cube_size`, with its DCT and SH
+    /// data, from `cache` when it holds them (then the source is only hashed,
+    /// not decoded).
+    pub fn load(
+        source: &EnvSource,
+        cube_size: usize,
+        cache: Option<Cache>,
+        progress: Progress,
+    ) -> Result<Self, EnvError> {
+        if cube_size == 0 || cube_size > MAX_CUBE_SIZE {
+            return Err(EnvError::Invalid(format!(
+                "cube size must be 1..={MAX_CUBE_SIZE}, got {cube_size}"
+            )));
+        }
+        let m = cube_size;
+        let (bytes, hash) = read_source(source)?;
+        let key = env_key(&hash, m);
+        let n3 = 6 * m * m * 3;
+        if let Some(arrays) = cache.as_ref().and_then(|c| c.load(&key)) {
+            let parts = (
+                cache::get(&arrays, "texels", n3),
+                cache::get(&arrays, "radiance_dct", n3),
+                cache::get(&arrays, "folded_dct", n3),
+                cache::get(&arrays, "residual_dct", n3),
+                cache::get(&arrays, "sh", sh_count(SH_MAX_ORDER) * 3),
+                cache::get(&arrays, "clamped", 1),
+            );
+            if let (Some(t), Some(r), Some(f), Some(res), Some(sh), Some(cl)) = parts {
+                progress("loaded from cache", 1, 1);
+                let cube = Cubemap::from_texels(m, unflatten(t));
+                let coeffs = |v: &[f64]| FaceCoefficients {
+                    k: m,
+                    c: unflatten(v),
+                };
+                return Ok(Self::assemble(
+                    source,
+                    hash,
+                    cube,
+                    [coeffs(r), coeffs(f), coeffs(res)],
+                    unflatten(sh),
+                    cl[0] as usize,
+                    true,
+                    cache,
+                ));
+            }
+        }
+        progress("decode", 0, 4);
+        let images = source_paths(source)
+            .into_iter()
+            .zip(&bytes)
+            .map(|(p, b)| load::decode_hdr_image(p, b))
+            .collect::<Result<Vec<_>, _>>()?;
+        let clamped: usize = images.iter().map(|i| i.clamped_negative).sum();
+        progress("resample", 1, 4);
+        let cube = build_cubemap(source, &images, m)?;
+        progress("dct", 2, 4);
+        let dcts = [
+            dct::dct_coefficients(&cube, DctImage::Radiance),
+            dct::dct_coefficients(&cube, DctImage::Folded),
+            dct::dct_coefficients(&cube, DctImage::FoldedResidual),
+        ];
+        progress("sh", 3, 4);
+        let sh = sh::sh_project(&cube);
+        progress("done", 4, 4);
+        let env = Self::assemble(source, hash, cube, dcts, sh, clamped, false, cache);
+        if let Some(c) = &env.cache {
+            let (t, r, f, res, s) = (
+                flatten(&env.cube.texels),
+                flatten(&env.radiance_dct.c),
+                flatten(&env.folded_dct.c),
+                flatten(&env.residual_dct.c),
+                flatten(&env.sh),
+            );
+            // A cache that cannot be written costs time, not correctness.
+            let _ = c.store(
+                &key,
+                &[
+                    ("texels", &t),
+                    ("radiance_dct", &r),
+                    ("folded_dct", &f),
+                    ("residual_dct", &res),
+                    ("sh", &s),
+                    ("clamped", &[clamped as f64]),
+                ],
+            );
+        }
+        Ok(env)
+    }
+
+    /// An environment from a cubemap in memory (tests, synthetic maps); no cache.
+    pub fn from_cubemap(cube: Cubemap, name: &str) -> Self {
+        let dcts = [
+            dct::dct_coefficients(&cube, DctImage::Radiance),
+            dct::dct_coefficients(&cube, DctImage::Folded),
+            dct::dct_coefficients(&cube, DctImage::FoldedResidual),
+        ];
+        let sh = sh::sh_project(&cube);
+        Self::assemble(
+            &EnvSource::Equirect(PathBuf::from(name)),
+            String::new(),
+            cube,
+            dcts,
+            sh,
+            0,
+            false,
+            None,
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        source: &EnvSource,
+        hash: String,
+        cube: Cubemap,
+        [radiance_dct, folded_dct, residual_dct]: [FaceCoefficients; 3],
+        sh: Vec<[f64; 3]>,
+        clamped: usize,
+        from_cache: bool,
+        cache: Option<Cache>,
+    ) -> Self {
+        let exact = FaceExactParts {
+            mean: std::array::from_fn(|f| cube.face_mean(f)),
+            moment: face_moments(&cube),
+        };
+        let mut warnings = Vec::new();
+        if clamped > 0 {
+            warnings.push(format!(
+                "{source}: clamped {clamped} negative texel values to 0"
+            ));
+        }
+        Environment {
+            source: source.clone(),
+            hash,
+            cube,
+            radiance_dct,
+            folded_dct,
+            residual_dct,
+            exact,
+            sh,
+            warnings,
+            from_cache,
+            cache,
+            irradiance_maps: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// The cache files that hold this environment's data, with their sizes.
+    pub fn cache_files(&self) -> Vec<(PathBuf, u64)> {
+        let Some(cache) = &self.cache else {
+            return Vec::new();
+        };
+        let mut keys = vec![env_key(&self.hash, self.cube.size)];
+        let mut sizes: Vec<usize> = self
+            .irradiance_maps
+            .lock()
+            .unwrap()
+            .keys()
+            .copied()
+            .collect();
+        sizes.sort();
+        keys.extend(
+            sizes
+                .iter()
+                .map(|&r| irradiance_key(&self.hash, self.cube.size, r)),
+        );
+        keys.iter()
+            .filter_map(|k| {
+                let p = cache.path(k);
+                std::fs::metadata(&p).ok().map(|md| (p, md.len()))
+            })
+            .collect()
+    }
+
+    /// The DCT coefficients of `image`, truncated to `k` (checked against `M`).
+    pub fn dct(&self, image: DctImage, k: usize) -> Result<FaceCoefficients, EnvError> {
+        let m = self.cube.size;
+        if k > m {
+            return Err(EnvError::Invalid(format!(
+                "DCT truncation K={k} exceeds the cube face size {m}"
+            )));
+        }
+        let full = match image {
+            DctImage::Radiance => &self.radiance_dct,
+            DctImage::Folded => &self.folded_dct,
+            DctImage::FoldedResidual => &self.residual_dct,
+        };
+        Ok(dct::truncate(full, k))
+    }
+
+    /// The exact irradiance at normal `n` (see [`env_reference`]).
+    pub fn reference(&self, n: DVec3) -> [f64; 3] {
+        env_reference(n, &self.cube, &self.exact.moment)
+    }
+
+    /// The prefiltered irradiance map of size `r`: the exact irradiance at
+    /// each texel centre of an `r`-sized cube. Computed once per process and
+    /// cached on disk.
+    pub fn irradiance_map(
+        &self,
+        r: usize,
+        progress: Progress,
+    ) -> Result<Arc<Vec<[f64; 3]>>, EnvError> {
+        if r == 0 || r > MAX_IRRADIANCE_SIZE {
+            return Err(EnvError::Invalid(format!(
+                "irradiance map size must be 1..={MAX_IRRADIANCE_SIZE}, got {r}"
+            )));
+        }
+        if let Some(map) = self.irradiance_maps.lock().unwrap().get(&r) {
+            return Ok(map.clone());
+        }
+        let key = irradiance_key(&self.hash, self.cube.size, r);
+        let len = 6 * r * r;
+        let cached = self
+            .cache
+            .as_ref()
+            .filter(|_| !self.hash.is_empty())
+            .and_then(|c| c.load(&key))
+            .and_then(|a| cache::get(&a, "irradiance", len * 3).map(unflatten));
+        let map = match cached {
+            Some(m) => {
+                progress("irradiance map from cache", 1, 1);
+                m
+            }
+            None => {
+                let m = self.compute_irradiance_map(r, progress);
+                if let Some(c) = self.cache.as_ref().filter(|_| !self.hash.is_empty()) {
+                    let _ = c.store(&key, &[("irradiance", &flatten(&m))]);
+                }
+                m
+            }
+        };
+        let map = Arc::new(map);
+        self.irradiance_maps.lock().unwrap().insert(r, map.clone());
+        Ok(map)
+    }
+
+    fn compute_irradiance_map(&self, r: usize, progress: Progress) -> Vec<[f64; 3]> {
+        let grid = Cubemap::uniform(r, [0.0; 3]);
+        let len = 6 * r * r;
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(16);
+        let mut out = vec![[0.0; 3]; len];
+        // Rows of texels in chunks, spread over threads; progress per chunk.
+        let chunk = r.max(1);
+        let total = len.div_ceil(chunk) as u64;
+        let mut done = 0u64;
+        for block in out.chunks_mut(chunk * threads).enumerate() {
+            let (b, slice) = block;
+            std::thread::scope(|scope| {
+                for (t, part) in slice.chunks_mut(chunk).enumerate() {
+                    let start = (b * threads + t) * chunk;
+                    let grid = &grid;
+                    scope.spawn(move || {
+                        for (o, e) in part.iter_mut().enumerate() {
+                            *e = self.reference(grid.texel_direction(start + o));
+                        }
+                    });
+                }
+            });
+            done += slice.len().div_ceil(chunk) as u64;
+            progress("irradiance map", done, total);
+        }
+        out
+    }
+
+    /// Readies `method` for evaluation: truncates coefficients, builds the
+    /// irradiance map (once per size), checks parameters against `M`.
+    pub fn prepare(&self, method: EnvMethod) -> Result<Prepared<'_>, EnvError> {
+        let data = match method {
+            EnvMethod::Dct(k) => PreparedData::Coefficients(self.dct(DctImage::FoldedResidual, k)?),
+            EnvMethod::DctPlain(k) => PreparedData::Coefficients(self.dct(DctImage::Folded, k)?),
+            EnvMethod::DctPaper(_, k) => {
+                PreparedData::Coefficients(self.dct(DctImage::Radiance, k)?)
+            }
+            EnvMethod::IrradianceMap(r) => {
+                PreparedData::Map(self.irradiance_map(r, &mut |_, _, _| {})?)
+            }
+            _ => PreparedData::None,
+        };
+        Ok(Prepared {
+            env: self,
+            method,
+            data,
+        })
+    }
+
+    /// `E(n)` by `method` (`n` need not be unit; it must be non-zero and
+    /// finite). `seed` seeds Monte Carlo.
+    pub fn evaluate(&self, method: EnvMethod, n: DVec3, seed: u64) -> Result<Estimate, EnvError> {
+        self.prepare(method)?.eval(n, seed)
+    }
+}
+
+enum PreparedData {
+    None,
+    Coefficients(FaceCoefficients),
+    Map(Arc<Vec<[f64; 3]>>),
+}
+
+/// A method bound to an environment with its data ready (see [`Environment::prepare`]).
+pub struct Prepared<'a> {
+    env: &'a Environment,
+    pub method: EnvMethod,
+    data: PreparedData,
+}
+
+impl Prepared<'_> {
+    /// `E(n)`; `n` must be finite and non-zero (it is normalised here).
+    pub fn eval(&self, n: DVec3, seed: u64) -> Result<Estimate, EnvError> {
+        let len = n.length();
+        if !(len.is_finite() && len > 0.0) {
+            return Err(EnvError::Invalid(format!(
+                "normal must be finite and non-zero, got {n:?}"
+            )));
+        }
+        Ok(self.eval_unit(n / len, seed))
+    }
+
+    /// `E(n)` for a unit `n` (unchecked).
+    pub fn eval_unit(&self, n: DVec3, seed: u64) -> Estimate {
+        let env = self.env;
+        let rgb = match (self.method, &self.data) {
+            (EnvMethod::Dct(_), PreparedData::Coefficients(c)) => env_dct(n, c, &env.exact),
+            (EnvMethod::DctPlain(_), PreparedData::Coefficients(c)) => env_dct_plain(n, c),
+            (EnvMethod::DctPaper(model, _), PreparedData::Coefficients(c)) => {
+                let d_sq = match model {
+                    DistanceModel::Centre => 1.0,
+                    DistanceModel::Mean => 5.0 / 3.0,
+                };
+                env_dct_paper(n, c, d_sq)
+            }
+            (EnvMethod::Sh(l), _) => sh_irradiance(n, &env.sh, l),
+            (EnvMethod::IrradianceMap(r), PreparedData::Map(map)) => sample_bilinear(r, map, n),
+            (EnvMethod::Mc(count), _) => {
+                let est = mc_env_cosine(n, &env.cube, count, seed);
+                return Estimate {
+                    rgb: est.map(|e| e.mean),
+                    stderr: Some(est.map(|e| e.stderr)),
+                };
+            }
+            (EnvMethod::Reference, _) => env.reference(n),
+            _ => unreachable!("prepare() pairs every method with its data"),
+        };
+        Estimate { rgb, stderr: None }
+    }
+}

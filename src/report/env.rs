@@ -1,0 +1,117 @@
+//! `closedlight report env-error`: irradiance error of every environment
+//! method against the exact texel sum (`env-reference`), with CPU time per
+//! normal, on real maps.
+
+use crate::env::cache::Cache;
+use crate::env::{EnvMethod, EnvSource, Environment};
+use crate::rng::Rng;
+use crate::shading::DistanceModel;
+use glam::DVec3;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The bundled maps, found next to the working directory or the crate.
+pub fn bundled_maps() -> Vec<PathBuf> {
+    ["studio.exr", "forest.exr"]
+        .iter()
+        .map(|name| {
+            let local = Path::new("assets/env").join(name);
+            if local.exists() {
+                local
+            } else {
+                Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("assets/env")
+                    .join(name)
+            }
+        })
+        .collect()
+}
+
+/// The methods of the table, in order.
+pub fn table_methods() -> Vec<EnvMethod> {
+    let mut m: Vec<EnvMethod> = (1..=8).map(EnvMethod::Dct).collect();
+    m.extend([1, 2, 4, 8].map(EnvMethod::DctPlain));
+    for k in [1, 4] {
+        m.push(EnvMethod::DctPaper(DistanceModel::Centre, k));
+        m.push(EnvMethod::DctPaper(DistanceModel::Mean, k));
+    }
+    m.extend((1..=8).map(EnvMethod::Sh));
+    m.extend([16, 32].map(EnvMethod::IrradianceMap));
+    m.extend([16, 64, 256, 1024, 4096].map(EnvMethod::Mc));
+    m
+}
+
+/// Relative RMS `sqrt(sum |x - r|^2 / sum |r|^2)` over normals and channels,
+/// and the largest per-channel relative error where `r` exceeds 1e-3 of
+/// the mean reference.
+pub fn error_stats(got: &[[f64; 3]], reference: &[[f64; 3]]) -> (f64, f64) {
+    let (mut num, mut den) = (0.0, 0.0);
+    let mean = reference.iter().flatten().sum::<f64>() / (3 * reference.len()).max(1) as f64;
+    let mut max_rel: f64 = 0.0;
+    for (x, r) in got.iter().zip(reference) {
+        for ch in 0..3 {
+            num += (x[ch] - r[ch]).powi(2);
+            den += r[ch] * r[ch];
+            if r[ch] > 1e-3 * mean {
+                max_rel = max_rel.max((x[ch] - r[ch]).abs() / r[ch]);
+            }
+        }
+    }
+    ((num / den).sqrt(), max_rel)
+}
+
+/// `count` seeded uniform random unit normals.
+pub fn random_normals(count: usize, seed: u64) -> Vec<DVec3> {
+    let mut rng = Rng::new(seed);
+    (0..count).map(|_| rng.unit_vector()).collect()
+}
+
+/// The table for each map in `maps`.
+pub fn env_error_table(
+    maps: &[PathBuf],
+    count: usize,
+    cube_size: usize,
+    out: &mut dyn Write,
+) -> anyhow::Result<()> {
+    let normals = random_normals(count, 0xe4f1);
+    for path in maps {
+        let env = Environment::load(
+            &EnvSource::Equirect(path.clone()),
+            cube_size,
+            Cache::from_env(),
+            &mut |_, _, _| {},
+        )?;
+        let t0 = Instant::now();
+        let reference: Vec<[f64; 3]> = normals.iter().map(|&n| env.reference(n)).collect();
+        let ref_us = t0.elapsed().as_secs_f64() * 1e6 / count as f64;
+        writeln!(
+            out,
+            "\n## {}: irradiance error vs env-reference, {count} random normals, cube {cube_size}^2 per face\n",
+            path.display()
+        )?;
+        writeln!(out, "env-reference: {ref_us:.1} us per normal\n")?;
+        writeln!(
+            out,
+            "| method | rel. RMS | max rel. | us/normal | time vs reference |"
+        )?;
+        writeln!(out, "|---|---|---|---|---|")?;
+        for method in table_methods() {
+            let prepared = env.prepare(method)?;
+            let t0 = Instant::now();
+            let got: Vec<[f64; 3]> = normals
+                .iter()
+                .enumerate()
+                .map(|(i, &n)| prepared.eval_unit(n, i as u64).rgb)
+                .collect();
+            let us = t0.elapsed().as_secs_f64() * 1e6 / count as f64;
+            let (rms, max) = error_stats(&got, &reference);
+            writeln!(
+                out,
+                "| {method} | {rms:.2e} | {max:.2e} | {us:.2} | {:.3} |",
+                us / ref_us
+            )?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,194 @@
+//! Spherical-harmonics irradiance (Ramamoorthi and Hanrahan 2001, "An
+//! efficient representation for irradiance environment maps", SIGGRAPH):
+//! `E(n) = sum_l A_l sum_m L_lm Y_lm(n)`, the baseline of math.md 6.
+//!
+//! Real SH, orthonormal on the sphere, index `l^2 + l + m`:
+//! `Y_l0 = K_l0 P_l(z)`, `Y_lm = sqrt2 K_lm P_l^m(z) cos(m phi)` (`m > 0`),
+//! `Y_l-m = sqrt2 K_lm P_l^m(z) sin(m phi)`, `K_lm = sqrt((2l+1)/(4 pi) (l-m)!/(l+m)!)`,
+//! associated Legendre functions without the Condon-Shortley phase.
+//! `P_l^m(z) cos(m phi) = Ptilde_l^m(z) Re((x + i y)^m)` with `Ptilde` a
+//! polynomial, so the basis is evaluated from Cartesian `(x, y, z)` with no
+//! trigonometry.
+
+use glam::DVec3;
+use std::f64::consts::PI;
+
+/// Highest SH order supported (`(L+1)^2` coefficients).
+pub const SH_MAX_ORDER: usize = 8;
+
+/// Number of coefficients of order `l`: `(l+1)^2`.
+pub fn sh_count(order: usize) -> usize {
+    (order + 1) * (order + 1)
+}
+
+fn factorial(n: usize) -> f64 {
+    (1..=n).map(|k| k as f64).product()
+}
+
+/// All real SH basis functions up to `order` at the unit direction `d`.
+pub fn sh_basis(order: usize, d: DVec3) -> Vec<f64> {
+    let mut out = vec![0.0; sh_count(order)];
+    // (x + i y)^m
+    let mut re = 1.0;
+    let mut im = 0.0;
+    for m in 0..=order {
+        // Ptilde_m^m = (2m - 1)!!, Ptilde_{m+1}^m = z (2m + 1) Ptilde_m^m, then
+        // (l - m) P_l = (2l - 1) z P_{l-1} - (l + m - 1) P_{l-2}.
+        let mut p_prev = 0.0;
+        let mut p = (1..=m).map(|k| (2 * k - 1) as f64).product::<f64>();
+        for l in m..=order {
+            if l > m {
+                let next = if l == m + 1 {
+                    d.z * (2 * m + 1) as f64 * p
+                } else {
+                    ((2 * l - 1) as f64 * d.z * p - (l + m - 1) as f64 * p_prev) / (l - m) as f64
+                };
+                p_prev = p;
+                p = next;
+            }
+            let k = ((2 * l + 1) as f64 / (4.0 * PI) * factorial(l - m) / factorial(l + m)).sqrt();
+            let base = l * l + l;
+            if m == 0 {
+                out[base] = k * p;
+            } else {
+                out[base + m] = std::f64::consts::SQRT_2 * k * p * re;
+                out[base - m] = std::f64::consts::SQRT_2 * k * p * im;
+            }
+        }
+        let (r2, i2) = (re * d.x - im * d.y, re * d.y + im * d.x);
+        re = r2;
+        im = i2;
+    }
+    out
+}
+
+/// Ramamoorthi-Hanrahan's `A_l = 2 pi integral_0^1 z P_l(z) dz`: `pi`,
+/// `2 pi/3`, then 0 for odd `l` and
+/// `2 pi (-1)^(l/2-1) / ((l+2)(l-1)) l! / (2^l ((l/2)!)^2)` for even `l`.
+pub fn sh_irradiance_factor(l: usize) -> f64 {
+    match l {
+        0 => PI,
+        1 => 2.0 * PI / 3.0,
+        _ if l % 2 == 1 => 0.0,
+        _ => {
+            let sign = if (l / 2 - 1).is_multiple_of(2) {
+                1.0
+            } else {
+                -1.0
+            };
+            2.0 * PI * sign / (((l + 2) * (l - 1)) as f64) * factorial(l)
+                / (2f64.powi(l as i32) * factorial(l / 2).powi(2))
+        }
+    }
+}
+
+/// `E(n) = sum_(l <= order) A_l sum_m L_lm Y_lm(n)` from RGB coefficients
+/// `coeffs[l^2 + l + m]` (which may hold a higher order; extra ones are ignored).
+pub fn sh_irradiance(n: DVec3, coeffs: &[[f64; 3]], order: usize) -> [f64; 3] {
+    let y = sh_basis(order, n);
+    let mut e = [0.0; 3];
+    for l in 0..=order {
+        let a = sh_irradiance_factor(l);
+        if a == 0.0 {
+            continue;
+        }
+        for idx in l * l..sh_count(l) {
+            for ch in 0..3 {
+                e[ch] += a * coeffs[idx][ch] * y[idx];
+            }
+        }
+    }
+    e
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n).
+    fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+        (0..n)
+            .map(|i| {
+                let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+                for _ in 0..100 {
+                    let (mut p0, mut p1) = (1.0, x);
+                    for k in 2..=n {
+                        let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                        p0 = p1;
+                        p1 = p2;
+                    }
+                    let dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                    let dx = p1 / dp;
+                    x -= dx;
+                    if dx.abs() < 1e-16 {
+                        let w = 2.0 / ((1.0 - x * x) * dp * dp);
+                        return (x, w);
+                    }
+                }
+                panic!("Gauss-Legendre did not converge");
+            })
+            .collect()
+    }
+
+    #[test]
+    fn basis_is_orthonormal() {
+        // Product rule exact for degree <= 2 * SH_MAX_ORDER: Gauss-Legendre
+        // in z (12 nodes: degree 23) times 20 uniform azimuths (trig degree < 20).
+        let order = SH_MAX_ORDER;
+        let count = sh_count(order);
+        let mut gram = vec![0.0; count * count];
+        for (z, wz) in gauss_legendre(12) {
+            for k in 0..20 {
+                let phi = 2.0 * PI * k as f64 / 20.0;
+                let r = (1.0 - z * z).sqrt();
+                let y = sh_basis(order, DVec3::new(r * phi.cos(), r * phi.sin(), z));
+                let w = wz * 2.0 * PI / 20.0;
+                for a in 0..count {
+                    for b in 0..count {
+                        gram[a * count + b] += w * y[a] * y[b];
+                    }
+                }
+            }
+        }
+        for a in 0..count {
+            for b in 0..count {
+                let want = if a == b { 1.0 } else { 0.0 };
+                assert!(
+                    (gram[a * count + b] - want).abs() < 1e-12,
+                    "<Y{a}, Y{b}> = {}",
+                    gram[a * count + b]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn irradiance_factors_match_quadrature() {
+        // A_l = 2 pi integral_0^1 z P_l(z) dz; Gauss on [0, 1] is exact here.
+        for l in 0..=SH_MAX_ORDER {
+            let mut a = 0.0;
+            for (x, w) in gauss_legendre(10) {
+                let z = 0.5 * (x + 1.0);
+                let (mut p0, mut p1) = (1.0, z);
+                let pl = if l == 0 {
+                    1.0
+                } else {
+                    for k in 2..=l {
+                        let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
+                        p0 = p1;
+                        p1 = p2;
+                    }
+                    p1
+                };
+                a += 0.5 * w * 2.0 * PI * z * pl;
+            }
+            assert!(
+                (a - sh_irradiance_factor(l)).abs() < 1e-13,
+                "l={l}: {a} vs {}",
+                sh_irradiance_factor(l)
+            );
+        }
+        assert!((sh_irradiance_factor(2) - PI / 4.0).abs() < 1e-15);
+        assert!((sh_irradiance_factor(4) + PI / 24.0).abs() < 1e-15);
+    }
+}
