@@ -11,10 +11,11 @@ use super::EnvError;
 use std::io::Cursor;
 use std::path::Path;
 
-/// Largest accepted image side, in texels: far above any environment map in
-/// use (16k x 8k equirects exist), low enough that a corrupt header cannot
-/// ask for gigabytes.
+/// Largest accepted image side, in texels.
 pub const MAX_SIDE: usize = 32768;
+/// Largest accepted texel count: a 16k x 8k equirect (the largest Poly Haven
+/// ships), 1.5 GiB as f32 RGB; a corrupt header cannot ask for more.
+pub const MAX_TEXELS: usize = 16384 * 8192;
 
 /// A linear RGB image, row-major, row 0 first (for an equirect: `v = 0`, the
 /// `+Y` pole).
@@ -68,7 +69,7 @@ fn decode_exr(bytes: &[u8]) -> Result<(usize, usize, Vec<[f32; 3]>), String> {
             |resolution, _| {
                 let (w, h) = (resolution.width(), resolution.height());
                 // Refuse before allocating: the header alone sets the size.
-                if w > MAX_SIDE || h > MAX_SIDE {
+                if w > MAX_SIDE || h > MAX_SIDE || w * h > MAX_TEXELS {
                     (w, h, Vec::new())
                 } else {
                     (w, h, vec![[0.0f32; 3]; w * h])
@@ -103,6 +104,7 @@ fn decode_with_image(
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(MAX_SIDE as u32);
     limits.max_image_height = Some(MAX_SIDE as u32);
+    limits.max_alloc = Some((MAX_TEXELS * 16) as u64);
     reader.limits(limits);
     let img = reader
         .decode()

@@ -79,11 +79,7 @@ fn e0_e1(t: f64) -> (C, C) {
         }
         return (e0, e1);
     }
-    let eit = C::cis(t);
-    // (e^{it} - 1)/(it) = (e^{it} - 1) * (-i/t)
-    let e0 = C(eit.0 - 1.0, eit.1).mul(C(0.0, -1.0 / t));
-    let e1 = eit.mul(C(1.0, -t)).add(C(-1.0, 0.0)).scale(1.0 / (t * t));
-    (e0, e1)
+    e0_e1_cis(t, C::cis(t))
 }
 
 /// `integral_Q l(x) exp(i k.x) dA` for the polygon `Q` (counter-clockwise
@@ -113,6 +109,7 @@ fn e0_e1_cis(t: f64, eit: C) -> (C, C) {
     if t.abs() < SERIES_BELOW {
         return e0_e1(t);
     }
+    // (e^{it} - 1)/(it) = (e^{it} - 1) * (-i/t)
     let e0 = C(eit.0 - 1.0, eit.1).mul(C(0.0, -1.0 / t));
     let e1 = eit.mul(C(1.0, -t)).add(C(-1.0, 0.0)).scale(1.0 / (t * t));
     (e0, e1)
