@@ -12,6 +12,10 @@
 
 pub mod env;
 pub mod eval;
+pub mod gpu;
+pub mod render;
 pub mod report;
 pub mod rng;
+pub mod scene;
+pub mod shader_compiler;
 pub mod shading;

@@ -41,6 +41,41 @@ enum Command {
         #[arg(long = "irradiance-size", default_values_t = [16usize, 32])]
         irradiance_sizes: Vec<usize>,
     },
+    /// Render a scene (TOML; without one, the built-in demo) on Vulkan to a PNG or EXR.
+    #[command(long_about = RENDER_HELP)]
+    Render {
+        /// Scene file (TOML, see README). Omit it to render the built-in demo.
+        scene: Option<PathBuf>,
+        /// Output: `.png` (tonemapped) or `.exr` (linear float RGB).
+        #[arg(long)]
+        out: PathBuf,
+        /// Image size WIDTHxHEIGHT.
+        #[arg(long, default_value = "512x512")]
+        size: String,
+        /// Area-light method: lambert-exact, lambert-paper-centre|mean, phong-exact,
+        /// phong-paper-stable-centre|mean, phong-paper-trinomial-centre|mean, or none.
+        #[arg(long, default_value = "phong-exact")]
+        area_method: String,
+        /// Environment method: dct:K, dct-plain:K, dct-paper-centre:K, dct-paper-mean:K, sh:L,
+        /// irradiance-map:R, mc:N, or none.
+        #[arg(long, default_value = "dct:4")]
+        env_method: String,
+        /// With an .exr output, also write normal.XYZ, position.XYZ and albedo.RGB.
+        #[arg(long)]
+        aov: bool,
+        /// Print one JSON line with the GPU time of each pass (ms).
+        #[arg(long)]
+        timings: bool,
+        /// Exposure applied before tonemapping (PNG only).
+        #[arg(long, default_value_t = 1.0)]
+        exposure: f32,
+        /// Monte Carlo seed (env method mc:N).
+        #[arg(long, default_value_t = 1)]
+        seed: u32,
+        /// Enable the Vulkan validation layer; any message it reports fails the render.
+        #[arg(long)]
+        validation: bool,
+    },
     /// Print error and run-time tables of every method (a few seconds).
     Report {
         /// Which tables: `area-error` (error vs exact at several d^2/A and CPU time per
@@ -87,6 +122,20 @@ Environment methods: env-dct:K (folded, exact parts exact, K <= M), env-dct-plai
 env-dct-paper-centre:K, env-dct-paper-mean:K (the paper's model), env-sh:L (L <= 8),
 env-irradiance-map:R, env-mc:N (seed; adds stderr), env-reference (exact texel sum).";
 
+const RENDER_HELP: &str = "Render a scene on Vulkan (lavapipe without a GPU) to a PNG or EXR.
+
+The deferred renderer writes a G-buffer (world position, normal, albedo, specular colour and
+shininess, depth), then a fullscreen pass evaluates, per pixel, every area light with the area
+method and the environment with the environment method (compiled into that pass only if the
+scene has lights / an environment), then tonemaps (exposure, Reinhard c/(1+c) per channel, sRGB).
+Outgoing radiance: albedo/pi (E_area + intensity E_env) + specular (s+1)/(2 pi) S_area; lambert-*
+methods shade the diffuse term only, phong-* methods add the lobe (E from the matching Lambert
+method). Environment light is diffuse only. .exr output is linear; --aov adds world-space
+normal.XYZ, position.XYZ and albedo.RGB (background: zero normal).
+
+Without a SCENE: the built-in demo (a sphere on a floor, one area light, the bundled studio
+map). Needs a Vulkan driver: on Debian/Ubuntu without a GPU, `apt-get install mesa-vulkan-drivers`.";
+
 const PRECOMPUTE_HELP: &str = "Precompute and cache an environment's data.
 
 Decodes the map, resamples it to a cubemap of M x M texels per face, computes the full M x M
@@ -125,6 +174,32 @@ fn run() -> Result<()> {
             cube_size,
             irradiance_sizes,
         } => precompute(env, cube_size, &irradiance_sizes)?,
+        Command::Render {
+            scene,
+            out,
+            size,
+            area_method,
+            env_method,
+            aov,
+            timings,
+            exposure,
+            seed,
+            validation,
+        } => {
+            let opts = closedlight::render::cli::RenderArgs {
+                scene,
+                out,
+                size,
+                area_method,
+                env_method,
+                aov,
+                timings,
+                exposure,
+                seed,
+                validation,
+            };
+            closedlight::render::cli::run(&opts)?;
+        }
         Command::Report { table, count } => {
             closedlight::report::run(&table, count, &mut io::stdout().lock())?;
         }

@@ -1,0 +1,185 @@
+//! `closedlight render`: argument parsing, the built-in demo scene, and
+//! writing the outputs.
+
+use super::capture::{write_exr, write_png};
+use super::{RenderSettings, Renderer};
+use crate::env::cache::Cache;
+use crate::env::{EnvMethod, EnvSource, Environment};
+use crate::gpu::{Gpu, GpuOptions};
+use crate::scene::Scene;
+use crate::shading::AreaMethod;
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+
+pub struct RenderArgs {
+    pub scene: Option<PathBuf>,
+    pub out: PathBuf,
+    pub size: String,
+    pub area_method: String,
+    pub env_method: String,
+    pub aov: bool,
+    pub timings: bool,
+    pub exposure: f32,
+    pub seed: u32,
+    pub validation: bool,
+}
+
+/// The built-in demo: a glossy sphere on a floor, one area light, the
+/// bundled studio map (relative to the crate's assets).
+pub fn demo_scene_toml() -> String {
+    let studio = crate::report::env::bundled_maps()[0]
+        .display()
+        .to_string()
+        .replace('\\', "/");
+    format!(
+        r#"[camera]
+kind = "perspective"
+position = [0.0, 1.2, 4.5]
+target = [0.0, 0.1, 0.0]
+fov_y_degrees = 40.0
+
+[environment]
+path = "{studio}"
+intensity = 1.0
+cube_size = 64
+
+[[object]]
+shape = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+albedo = [0.75, 0.35, 0.25]
+specular = [0.25, 0.25, 0.25]
+shininess = 40.0
+
+[[object]]
+shape = "plane"
+point = [0.0, -1.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+size = 12.0
+albedo = [0.6, 0.6, 0.6]
+
+[[area_light]]
+corner = [-0.75, 2.5, -0.5]
+edge1 = [1.5, 0.0, 0.0]
+edge2 = [0.0, 0.0, 1.0]
+radiance = [12.0, 11.0, 10.0]
+"#
+    )
+}
+
+/// `none` or an area method name (closed forms only).
+pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
+    if s == "none" {
+        return Ok(None);
+    }
+    let m: AreaMethod = s
+        .parse()
+        .map_err(|e: crate::shading::ShadingError| anyhow::anyhow!("--area-method: {e}"))?;
+    if m.is_monte_carlo() {
+        bail!("--area-method {s}: Monte Carlo area methods are CPU-only (closedlight eval)");
+    }
+    Ok(Some(m))
+}
+
+/// `none` or an environment method without the `env-` prefix (`dct:4`).
+pub fn parse_env_method(s: &str) -> Result<Option<EnvMethod>> {
+    if s == "none" {
+        return Ok(None);
+    }
+    let m: EnvMethod = format!("env-{s}")
+        .parse()
+        .map_err(|e: crate::env::EnvError| anyhow::anyhow!("--env-method: {e}"))?;
+    if m == EnvMethod::Reference {
+        bail!("--env-method reference is CPU-only (closedlight eval)");
+    }
+    Ok(Some(m))
+}
+
+pub fn parse_size(s: &str) -> Result<(u32, u32)> {
+    let (w, h) = s
+        .split_once('x')
+        .with_context(|| format!("--size {s}: expected WIDTHxHEIGHT, e.g. 512x512"))?;
+    let w: u32 = w
+        .parse()
+        .with_context(|| format!("--size {s}: bad width"))?;
+    let h: u32 = h
+        .parse()
+        .with_context(|| format!("--size {s}: bad height"))?;
+    if w == 0 || h == 0 || w > 8192 || h > 8192 {
+        bail!("--size {s}: each side must be 1..=8192");
+    }
+    Ok((w, h))
+}
+
+pub fn run(a: &RenderArgs) -> Result<()> {
+    let (width, height) = parse_size(&a.size)?;
+    let area_method = parse_area_method(&a.area_method)?;
+    let env_method = parse_env_method(&a.env_method)?;
+    let ext = a
+        .out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("png") | Some("exr")) {
+        bail!(
+            "--out {}: the extension must be .png or .exr",
+            a.out.display()
+        );
+    }
+    if a.aov && ext.as_deref() != Some("exr") {
+        bail!("--aov needs an .exr output");
+    }
+    let scene = match &a.scene {
+        Some(p) => Scene::load(p)?,
+        None => Scene::parse(&demo_scene_toml(), Path::new("demo.toml"))?,
+    };
+    let env = match (&scene.environment, env_method) {
+        (Some(e), Some(_)) => {
+            let env = Environment::load(
+                &EnvSource::Equirect(e.path.clone()),
+                e.cube_size,
+                Cache::from_env(),
+                &mut |_, _, _| {},
+            )?;
+            for w in &env.warnings {
+                eprintln!("closedlight: warning: {w}");
+            }
+            Some(env)
+        }
+        _ => None,
+    };
+    let gpu = Gpu::new(&GpuOptions {
+        validation: a.validation,
+    })?;
+    let mut renderer = Renderer::new(&gpu)?;
+    let settings = RenderSettings {
+        width,
+        height,
+        area_method,
+        env_method,
+        exposure: a.exposure,
+        seed: a.seed,
+    };
+    let frame = renderer.render(&scene, env.as_ref(), &settings)?;
+    let messages = gpu.validation_messages();
+    if !messages.is_empty() {
+        bail!(
+            "the validation layer reported {} message(s); the first: {}",
+            messages.len(),
+            messages[0].replace('\n', " ")
+        );
+    }
+    match ext.as_deref() {
+        Some("png") => write_png(&frame, &a.out).map_err(anyhow::Error::msg)?,
+        _ => write_exr(&frame, &a.out, a.aov).map_err(anyhow::Error::msg)?,
+    }
+    if a.timings
+        && let Some(t) = frame.timings
+    {
+        println!(
+            "{}",
+            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "area_method": a.area_method, "env_method": a.env_method, "gbuffer_ms": t.gbuffer_ms, "lighting_ms": t.lighting_ms, "tonemap_ms": t.tonemap_ms, "total_ms": t.total_ms})
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,487 @@
+//! The renderer on lavapipe, validation layer on (any warning or error it
+//! reports fails the test): every GPU method against the f64 oracle,
+//! recomputed from the read-back G-buffer at every covered pixel; the image
+//! orientation and the environment convention; the demo from the CLI.
+
+#![allow(clippy::needless_range_loop)] // per-channel loops over parallel arrays
+
+use closedlight::env::{EnvMethod, EnvSource, Environment};
+use closedlight::gpu::{Gpu, GpuOptions};
+use closedlight::render::{Frame, RenderSettings, Renderer};
+use closedlight::report::env::bundled_maps;
+use closedlight::scene::Scene;
+use closedlight::shading::{AreaMethod, DistanceModel, Lobe, evaluate_area};
+use glam::DVec3;
+use std::f64::consts::PI;
+use std::path::Path;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// One device for the whole test binary (creating instances repeatedly is
+/// slow on lavapipe); tests take the renderer lock in turn.
+fn renderer() -> &'static Mutex<(Arc<Gpu>, Renderer)> {
+    static R: OnceLock<Mutex<(Arc<Gpu>, Renderer)>> = OnceLock::new();
+    R.get_or_init(|| {
+        let gpu = Gpu::new(&GpuOptions { validation: true }).expect(
+            "Vulkan with validation (CI installs mesa-vulkan-drivers and vulkan-validationlayers)",
+        );
+        let r = Renderer::new(&gpu).unwrap();
+        Mutex::new((gpu, r))
+    })
+}
+
+fn render(
+    scene: &Scene,
+    env: Option<&Environment>,
+    area: Option<AreaMethod>,
+    env_method: Option<EnvMethod>,
+    (w, h): (u32, u32),
+) -> Frame {
+    let mut guard = renderer().lock().unwrap_or_else(|e| e.into_inner());
+    let (gpu, r) = &mut *guard;
+    let settings = RenderSettings {
+        width: w,
+        height: h,
+        area_method: area,
+        env_method,
+        exposure: 1.0,
+        seed: 7,
+    };
+    let frame = r.render(scene, env, &settings).unwrap();
+    let msgs = gpu.validation_messages();
+    assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+    frame
+}
+
+const SCENE: &str = r#"
+[camera]
+kind = "perspective"
+position = [0.3, 1.0, 3.6]
+target = [0.0, -0.1, 0.0]
+fov_y_degrees = 45.0
+
+[environment]
+path = "ENV"
+intensity = 0.7
+cube_size = 16
+
+[[object]]
+shape = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 0.8
+albedo = [0.7, 0.5, 0.3]
+specular = [0.3, 0.3, 0.3]
+shininess = 24.0
+
+[[object]]
+shape = "plane"
+point = [0.0, -0.8, 0.0]
+normal = [0.0, 1.0, 0.0]
+size = 6.0
+albedo = [0.5, 0.6, 0.7]
+specular = [0.1, 0.1, 0.1]
+shininess = 8.0
+
+[[area_light]]
+corner = [-0.6, 1.6, -0.4]
+edge1 = [1.2, 0.0, 0.0]
+edge2 = [0.0, 0.2, 0.9]
+radiance = [6.0, 5.0, 4.0]
+
+[[area_light]]
+corner = [1.3, 0.2, 1.2]
+edge1 = [0.0, 0.0, -0.8]
+edge2 = [0.0, 0.7, 0.0]
+radiance = [2.0, 3.0, 4.0]
+"#;
+
+fn scene() -> Scene {
+    let studio = bundled_maps()[0].display().to_string();
+    Scene::parse(&SCENE.replace("ENV", &studio), Path::new("test.toml")).unwrap()
+}
+
+const SIZE: (u32, u32) = (64, 48);
+
+/// The E and S methods the shader pairs with an area method.
+fn lambert_of(m: AreaMethod) -> AreaMethod {
+    match m {
+        AreaMethod::PhongExact | AreaMethod::LambertExact => AreaMethod::LambertExact,
+        AreaMethod::PhongPaperStable(d)
+        | AreaMethod::PhongPaperTrinomial(d)
+        | AreaMethod::LambertPaper(d) => AreaMethod::LambertPaper(d),
+        m => m,
+    }
+}
+
+/// The oracle's outgoing radiance at pixel `i` from the read-back G-buffer.
+fn oracle(
+    frame: &Frame,
+    i: usize,
+    scene: &Scene,
+    area: Option<AreaMethod>,
+    env: Option<(&Environment, EnvMethod)>,
+) -> [f64; 3] {
+    let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+    let (p, n) = (d(frame.position[i]), d(frame.normal[i]));
+    let albedo = d(frame.albedo[i]);
+    let spec = frame.specular[i];
+    let shininess = spec[3] as f64;
+    let to_eye = (scene.camera.position.as_vec3().as_dvec3() - p).normalize();
+    let r = (-to_eye) - 2.0 * (-to_eye).dot(n) * n;
+    let mut e = [0.0; 3];
+    let mut s = [0.0; 3];
+    if let Some(m) = area {
+        for l in &scene.lights {
+            let ev = evaluate_area(lambert_of(m), l, p, n, None, 0).unwrap().rgb;
+            for c in 0..3 {
+                e[c] += ev[c];
+            }
+            if m.is_phong() {
+                let sv = evaluate_area(m, l, p, n, Some(Lobe { r, shininess }), 0)
+                    .unwrap()
+                    .rgb;
+                for c in 0..3 {
+                    s[c] += sv[c];
+                }
+            }
+        }
+    }
+    if let Some((env, method)) = env {
+        let intensity = scene.environment.as_ref().unwrap().intensity;
+        let ev = env.evaluate(method, n, 0).unwrap().rgb;
+        for c in 0..3 {
+            e[c] += intensity * ev[c];
+        }
+    }
+    std::array::from_fn(|c| {
+        albedo[c] / PI * e[c] + spec[c] as f64 * (shininess + 1.0) / (2.0 * PI) * s[c]
+    })
+}
+
+/// Per-channel errors relative to `|ref| + floor`, floor = 1e-3 of the
+/// image's largest reference value (dark pixels are judged against the
+/// image's scale), over covered pixels: (worst, 99th percentile, median,
+/// pixels compared).
+fn compare(frame: &Frame, reference: &dyn Fn(usize) -> [f64; 3]) -> (f64, f64, f64, usize) {
+    let covered: Vec<usize> = (0..frame.beauty.len())
+        .filter(|&i| frame.position[i][3] == 1.0)
+        .collect();
+    let refs: Vec<[f64; 3]> = covered.iter().map(|&i| reference(i)).collect();
+    let peak = refs.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
+    let floor = 1e-3 * peak;
+    let mut errs = Vec::new();
+    for (&i, r) in covered.iter().zip(&refs) {
+        for c in 0..3 {
+            let g = frame.beauty[i][c] as f64;
+            errs.push((g - r[c]).abs() / (r[c].abs() + floor));
+        }
+    }
+    errs.sort_by(|a, b| b.partial_cmp(a).unwrap());
+    (
+        errs[0],
+        errs[errs.len() / 100],
+        errs[errs.len() / 2],
+        covered.len(),
+    )
+}
+
+#[test]
+fn every_area_method_matches_the_oracle() {
+    // f32 shader vs f64 oracle on the same G-buffer inputs; limits on the
+    // worst pixel, the 99th percentile and the median, with the measured
+    // values (this scene, 64x48, s = 24 on the sphere, 8 on the floor):
+    // - lambert-paper-*: a few dozen f32 operations, measured worst 1e-6.
+    // - lambert-exact, phong-exact: worst 6.8e-4 / 3.8e-4, median 3e-6 /
+    //   1.4e-6. The worst pixels see a light mostly below their horizon:
+    //   the clipped polygon's edge terms (size ~ the unclipped sum) cancel
+    //   to a small E, so f32 leaves an absolute error of ~1e-6 of the peak.
+    //   The f64 twin detects that cancellation and integrates numerically;
+    //   the shader has no such fallback.
+    // - phong-paper-stable-*: logs and exps of s ln(z/d), worst 4e-5.
+    // - phong-paper-trinomial-*: median 1e-7 but worst 12%: the expansion
+    //   cancels catastrophically in f32 at s = 24 on part of the sphere
+    //   (there the CPU f32 evaluation of the same formula returns 0, 100%
+    //   off; the GPU's differs only by operation order). The limits say so.
+    let scene = scene();
+    // (method, worst, p99, median)
+    let cases = [
+        (AreaMethod::LambertExact, 2e-3, 5e-4, 1e-5),
+        (
+            AreaMethod::LambertPaper(DistanceModel::Centre),
+            1e-5,
+            1e-5,
+            1e-6,
+        ),
+        (
+            AreaMethod::LambertPaper(DistanceModel::Mean),
+            1e-5,
+            1e-5,
+            1e-6,
+        ),
+        (AreaMethod::PhongExact, 2e-3, 5e-4, 1e-5),
+        (
+            AreaMethod::PhongPaperStable(DistanceModel::Centre),
+            2e-4,
+            2e-5,
+            1e-6,
+        ),
+        (
+            AreaMethod::PhongPaperStable(DistanceModel::Mean),
+            2e-4,
+            2e-5,
+            1e-6,
+        ),
+        (
+            AreaMethod::PhongPaperTrinomial(DistanceModel::Centre),
+            0.3,
+            5e-3,
+            1e-5,
+        ),
+        (
+            AreaMethod::PhongPaperTrinomial(DistanceModel::Mean),
+            0.3,
+            5e-3,
+            1e-5,
+        ),
+    ];
+    let mut report = Vec::new();
+    for (m, worst_max, p99_max, median_max) in cases {
+        let frame = render(&scene, None, Some(m), None, SIZE);
+        let (worst, p99, median, count) =
+            compare(&frame, &|i| oracle(&frame, i, &scene, Some(m), None));
+        assert!(count >= 1000, "{count} covered pixels");
+        report.push(format!(
+            "{m}: worst {worst:.2e} p99 {p99:.2e} median {median:.2e}"
+        ));
+        assert!(
+            worst <= worst_max && p99 <= p99_max && median <= median_max,
+            "{m} over its limits: {report:#?}"
+        );
+    }
+    eprintln!("{report:#?}");
+}
+
+#[test]
+fn every_environment_method_matches_the_oracle() {
+    // Measured worst (K = 1..8): DCT 5e-6, paper DCT 5e-7, SH 9e-7,
+    // irradiance map 2.4e-7; limit 5e-5 for the DCTs (K^2 coefficients, 2
+    // plane waves, up to 5 edges per face in f32) and 1e-5 for the others.
+    let scene = scene();
+    let e = scene.environment.as_ref().unwrap();
+    let env = Environment::load(
+        &EnvSource::Equirect(e.path.clone()),
+        e.cube_size,
+        None,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    let cases = [
+        (EnvMethod::Dct(1), 5e-5),
+        (EnvMethod::Dct(4), 5e-5),
+        (EnvMethod::Dct(8), 5e-5),
+        (EnvMethod::DctPlain(3), 5e-5),
+        (EnvMethod::DctPaper(DistanceModel::Centre, 2), 5e-5),
+        (EnvMethod::DctPaper(DistanceModel::Mean, 4), 5e-5),
+        (EnvMethod::Sh(2), 1e-5),
+        (EnvMethod::Sh(8), 1e-5),
+        (EnvMethod::IrradianceMap(8), 1e-5),
+    ];
+    let mut report = Vec::new();
+    for (m, tol) in cases {
+        let frame = render(&scene, Some(&env), None, Some(m), SIZE);
+        let (worst, _, _, count) = compare(&frame, &|i| {
+            oracle(&frame, i, &scene, None, Some((&env, m)))
+        });
+        assert!(count >= 1000);
+        report.push(format!("{m}: {worst:.2e}"));
+        assert!(
+            worst <= tol,
+            "{m}: worst relative error {worst:.3e} > {tol:e} ({report:?})"
+        );
+    }
+    eprintln!("{report:?}");
+}
+
+#[test]
+fn monte_carlo_on_the_gpu_matches_in_distribution() {
+    // Per pixel, (GPU estimate - reference) / (CPU Monte Carlo's standard
+    // error at the same N): unbiased estimators of the same texel map give
+    // a mean near 0 and a spread near 1. Asserted over the covered pixels:
+    // |mean z| < 0.15 and RMS z within [0.7, 1.3] (the GPU's random numbers
+    // are its own; only their distribution is compared).
+    let scene = scene();
+    let e = scene.environment.as_ref().unwrap();
+    let env = Environment::load(
+        &EnvSource::Equirect(e.path.clone()),
+        e.cube_size,
+        None,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    let n_samples = 64;
+    let frame = render(
+        &scene,
+        Some(&env),
+        None,
+        Some(EnvMethod::Mc(n_samples)),
+        SIZE,
+    );
+    let mut zs = Vec::new();
+    for i in 0..frame.beauty.len() {
+        if frame.position[i][3] != 1.0 {
+            continue;
+        }
+        let n = DVec3::new(
+            frame.normal[i][0] as f64,
+            frame.normal[i][1] as f64,
+            frame.normal[i][2] as f64,
+        );
+        let scale = frame.albedo[i][1] as f64 / PI * e.intensity;
+        let reference = env.reference(n)[1] * scale;
+        // The estimator's standard deviation from a long CPU run at this normal.
+        let long = env.evaluate(EnvMethod::Mc(4096), n, i as u64).unwrap();
+        let sigma = long.stderr.unwrap()[1] * (4096.0f64 / n_samples as f64).sqrt() * scale;
+        if sigma > 0.0 {
+            zs.push((frame.beauty[i][1] as f64 - reference) / sigma);
+        }
+    }
+    assert!(zs.len() >= 1000);
+    let mean = zs.iter().sum::<f64>() / zs.len() as f64;
+    let rms = (zs.iter().map(|z| z * z).sum::<f64>() / zs.len() as f64).sqrt();
+    assert!(
+        mean.abs() < 0.15 && rms > 0.7 && rms < 1.3,
+        "mean z {mean:.3}, rms z {rms:.3} over {}",
+        zs.len()
+    );
+}
+
+#[test]
+fn image_is_not_flipped_and_the_environment_convention_holds() {
+    // An equirect lit only around u = 1/4 (which the docs say is +X), a
+    // white sphere at the origin seen from +Z, and a small sphere at +X +Y.
+    // +X must end up on the right of the image, +Y at the top, and the lit
+    // side of the big sphere must be its +X side.
+    let dir = std::env::temp_dir().join(format!("closedlight-orient-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let map = dir.join("east.exr");
+    let (w, h) = (64, 32);
+    exr::prelude::write_rgb_file(&map, w, h, |x, y| {
+        let u = (x as f32 + 0.5) / w as f32;
+        let v = (y as f32 + 0.5) / h as f32;
+        if (u - 0.25).abs() < 0.1 && (v - 0.5).abs() < 0.15 {
+            (50.0f32, 50.0f32, 50.0f32)
+        } else {
+            (0.0, 0.0, 0.0)
+        }
+    })
+    .unwrap();
+    let toml = format!(
+        r#"
+[camera]
+kind = "orthographic"
+position = [0.0, 0.0, 5.0]
+target = [0.0, 0.0, 0.0]
+height = 4.0
+[environment]
+path = "{}"
+cube_size = 16
+[[object]]
+shape = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+albedo = [1.0, 1.0, 1.0]
+[[object]]
+shape = "sphere"
+center = [1.5, 1.5, 0.0]
+radius = 0.3
+albedo = [1.0, 1.0, 1.0]
+"#,
+        map.display()
+    );
+    let scene = Scene::parse(&toml, Path::new("orient.toml")).unwrap();
+    let env = Environment::load(
+        &EnvSource::Equirect(map.clone()),
+        16,
+        None,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    let (w, h) = (64u32, 64u32);
+    let frame = render(&scene, Some(&env), None, Some(EnvMethod::Sh(2)), (w, h));
+    let at = |x: u32, y: u32| (y * w + x) as usize;
+    // Small sphere: world (1.5, 1.5) -> right half, top half of the image.
+    let small = at(
+        w / 2 + (1.5 / 2.0 * (w / 2) as f64) as u32,
+        h / 2 - (1.5 / 2.0 * (h / 2) as f64) as u32,
+    );
+    assert_eq!(
+        frame.position[small][3], 1.0,
+        "the +X+Y sphere is not at the top right"
+    );
+    assert!(frame.position[small][0] > 1.0 && frame.position[small][1] > 1.0);
+    let mirrored = at(
+        w / 2 - (1.5 / 2.0 * (w / 2) as f64) as u32,
+        h / 2 + (1.5 / 2.0 * (h / 2) as f64) as u32,
+    );
+    assert_eq!(frame.position[mirrored][3], 0.0);
+    // Big sphere: the +X side (right) is lit, the -X side (left) is dark.
+    let right = frame.beauty[at(w / 2 + 12, h / 2)][0];
+    let left = frame.beauty[at(w / 2 - 12, h / 2)][0];
+    assert!(
+        right > 10.0 * left.max(1e-6) && right > 0.1,
+        "right {right} left {left}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_scene_without_lights_or_environment_compiles_neither() {
+    // Leave out what the scene does not need: the variant is AREA_NONE /
+    // ENV_NONE whatever methods were asked for.
+    let mut scene = scene();
+    scene.lights.clear();
+    let frame = render(
+        &scene,
+        None,
+        Some(AreaMethod::PhongExact),
+        Some(EnvMethod::Dct(4)),
+        (16, 16),
+    );
+    assert_eq!((frame.variant.area, frame.variant.env), (0, 0));
+    assert!(frame.beauty.iter().all(|p| p[0] == 0.0));
+}
+
+#[test]
+fn demo_renders_from_the_cli() {
+    let dir = std::env::temp_dir().join(format!("closedlight-demo-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("demo.png");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .args(["render", "--out"])
+        .arg(&out)
+        .args([
+            "--size",
+            "96x64",
+            "--validation",
+            "--area-method",
+            "lambert-exact",
+            "--env-method",
+            "sh:2",
+        ])
+        .env("CLOSEDLIGHT_CACHE_DIR", dir.join("cache"))
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let img = image::open(&out).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (96, 64));
+    // Non-trivial: many distinct values, some bright, some dark.
+    let mut values: Vec<[u8; 3]> = img.pixels().map(|p| p.0).collect();
+    values.sort();
+    values.dedup();
+    assert!(values.len() > 100, "{} distinct colours", values.len());
+    assert!(img.pixels().any(|p| p.0[0] > 150) && img.pixels().any(|p| p.0[0] < 20));
+    std::fs::remove_dir_all(dir).unwrap();
+}
