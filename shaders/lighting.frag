@@ -65,7 +65,13 @@ void main() {
         vec3 e1 = area_lights[o + 1].xyz;
         vec3 e2 = area_lights[o + 2].xyz;
         vec3 intensity = area_lights[o + 3].rgb * length(cross(e1, e2));
-#if AREA_METHOD == AREA_LAMBERT_EXACT || AREA_METHOD == AREA_PHONG_EXACT
+#if AREA_METHOD == AREA_POINT
+        // Timing baseline: a point light at the centre with I = L A.
+        vec3 to_l = corner + 0.5 * (e1 + e2) - p;
+        float r2 = dot(to_l, to_l);
+        float cos_l = max(dot(normalize(cross(e1, e2)), -to_l), 0.0);
+        e_area += intensity * (cos_l * max(dot(n, to_l), 0.0) / (r2 * r2));
+#elif AREA_METHOD == AREA_LAMBERT_EXACT || AREA_METHOD == AREA_PHONG_EXACT
         e_area += intensity * lambert_exact(corner, e1, e2, p, n);
 #elif AREA_METHOD == AREA_LAMBERT_PAPER_CENTRE || AREA_METHOD == AREA_PHONG_PAPER_STABLE_CENTRE || AREA_METHOD == AREA_PHONG_PAPER_TRINOMIAL_CENTRE
         e_area += intensity * lambert_paper(corner, e1, e2, p, n, false);

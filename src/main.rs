@@ -53,7 +53,8 @@ enum Command {
         #[arg(long, default_value = "512x512")]
         size: String,
         /// Area-light method: lambert-exact, lambert-paper-centre|mean, phong-exact,
-        /// phong-paper-stable-centre|mean, phong-paper-trinomial-centre|mean, or none.
+        /// phong-paper-stable-centre|mean, phong-paper-trinomial-centre|mean, none, or `point`
+        /// (a timing baseline: each light as a point light at its centre, I = L A).
         #[arg(long, default_value = "phong-exact")]
         area_method: String,
         /// Environment method: dct:K, dct-plain:K, dct-paper-centre:K, dct-paper-mean:K, sh:L,
@@ -66,6 +67,10 @@ enum Command {
         /// Print one JSON line with the GPU time of each pass (ms).
         #[arg(long)]
         timings: bool,
+        /// Render this many frames and report the median time of each pass (the first
+        /// frame includes the driver's shader compilation on lavapipe).
+        #[arg(long, default_value_t = 1)]
+        frames: usize,
         /// Exposure applied before tonemapping (PNG only).
         #[arg(long, default_value_t = 1.0)]
         exposure: f32,
@@ -182,6 +187,7 @@ fn run() -> Result<()> {
             env_method,
             aov,
             timings,
+            frames,
             exposure,
             seed,
             validation,
@@ -194,6 +200,7 @@ fn run() -> Result<()> {
                 env_method,
                 aov,
                 timings,
+                frames,
                 exposure,
                 seed,
                 validation,

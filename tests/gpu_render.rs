@@ -45,6 +45,7 @@ fn render(
         env_method,
         exposure: 1.0,
         seed: 7,
+        point_baseline: false,
     };
     let frame = r.render(scene, env, &settings).unwrap();
     let msgs = gpu.validation_messages();

@@ -1,15 +1,31 @@
 // Irradiance from a rectangle light on a Lambertian surface. Twins:
 // src/shading/area_lambert.rs (lambert_paper, lambert_exact,
-// square_linear_integral) and src/shading/moments.rs (the tau_1 moment).
-// Each returns the mean kernel g: E = radiance * area * g.
+// square_linear_integral, distance_sq) and src/shading/moments.rs (the
+// tau_1 moment). Each returns the mean kernel g: E = radiance * area * g.
 
-// Integral over the unit square of max(0, z0 + z1 u + z2 v): one clip, fan
-// triangles, area times the vertex mean.
+// Integral over the unit square of max(0, z0 + z1 u + z2 v): the square
+// clipped to z >= 0, fan triangles from one apex, area times vertex mean
+// (one clip in place of the paper's Table I).
 float square_linear_integral(float z0, float z1, float z2) {
-    PolyUv q = clip_unit_square(vec3(z0, z1, z2), vec3(1.0, 0.0, 0.0));
+    vec3 c0 = vec3(z0, z1, z2);
+    vec3 c1 = vec3(1.0, 0.0, 0.0);
+    Clip4 st = clip4_start();
     float sum = 0.0;
-    for (int i = 1; i + 1 < q.n; i++) {
-        sum += uv_double_area(q.v[0], q.v[i], q.v[i + 1]) * (q.v[0].z + q.v[i].z + q.v[i + 1].z);
+    vec4 apex = vec4(0.0);
+    bool has_apex = false;
+    for (int i = 0; i < 4; i++) {
+        vec4 ka;
+        vec4 kb;
+        if (clip_edge4(unit_square_corner(i, c0, c1), unit_square_corner((i + 1) & 3, c0, c1), 2, st, ka, kb)) {
+            if (!has_apex) {
+                apex = ka;
+                has_apex = true;
+            }
+            sum += uv_double_area(apex, ka, kb) * (apex.z + ka.z + kb.z);
+        }
+    }
+    if (st.crossed) {
+        sum += uv_double_area(apex, st.exitp, st.entryp) * (apex.z + st.exitp.z + st.entryp.z);
     }
     return sum / 6.0;
 }
@@ -38,49 +54,71 @@ float lambert_paper(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, bool mean_mod
     return h / (d2 * d2) * max(i, 0.0);
 }
 
-// The light's corners relative to p (counter-clockwise about its normal).
-Poly3 light_polygon(vec3 corner, vec3 e1, vec3 e2, vec3 p) {
-    Poly3 q;
-    q.n = 4;
-    vec3 r = corner - p;
-    q.v[0] = r;
-    q.v[1] = r + e1;
-    q.v[2] = r + e1 + e2;
-    q.v[3] = r + e2;
-    return q;
+// Corner i of the light relative to p (counter-clockwise about its normal).
+vec3 light_corner(int i, vec3 r, vec3 e1, vec3 e2) {
+    if (i == 0) {
+        return r;
+    }
+    if (i == 1) {
+        return r + e1;
+    }
+    if (i == 2) {
+        return r + e1 + e2;
+    }
+    return r + e2;
 }
 
-// Lambert's polygon formula, tau_1 = -1/2 sum_k theta_k u.nu_k, nu_k the unit
-// normal of edge k's great circle, from the edge vector (precision for
-// short edges) as in polygon_moment.
-float polygon_tau1(Poly3 q, vec3 u) {
-    float tau = 0.0;
-    for (int k = 0; k < q.n; k++) {
-        vec3 a = q.v[k];
-        vec3 b = q.v[(k + 1 == q.n) ? 0 : k + 1];
-        vec3 cr = cross(a, b - a);
-        float s = length(cr);
-        if (s == 0.0) {
-            continue;
-        }
-        tau -= atan(s, dot(a, b)) * dot(u, cr / s);
+// One edge's term of Lambert's polygon formula, -1/2 theta u.nu, nu the
+// unit normal of the edge's great circle from the edge vector (precision
+// for short edges), as in polygon_moment.
+float edge_tau1(vec3 a, vec3 b, vec3 u) {
+    vec3 cr = cross(a, b - a);
+    float s = length(cr);
+    if (s == 0.0) {
+        return 0.0;
     }
-    return 0.5 * tau;
+    return -0.5 * atan(s, dot(a, b)) * dot(u, cr) / s;
+}
+
+// tau_1 = integral max(0, u.w) dw over the quad q0..q3 (relative to the
+// eye) clipped to m.x >= 0.
+float quad_tau1_clipped(vec3 q0, vec3 q1, vec3 q2, vec3 q3, vec3 m, vec3 u) {
+    Clip3 st = clip3_start();
+    float sum = 0.0;
+    vec3 ka;
+    vec3 kb;
+    float f0 = dot(m, q0);
+    float f1 = dot(m, q1);
+    float f2 = dot(m, q2);
+    float f3 = dot(m, q3);
+    if (clip_edge3(q0, q1, f0, f1, st, ka, kb)) {
+        sum += edge_tau1(ka, kb, u);
+    }
+    if (clip_edge3(q1, q2, f1, f2, st, ka, kb)) {
+        sum += edge_tau1(ka, kb, u);
+    }
+    if (clip_edge3(q2, q3, f2, f3, st, ka, kb)) {
+        sum += edge_tau1(ka, kb, u);
+    }
+    if (clip_edge3(q3, q0, f3, f0, st, ka, kb)) {
+        sum += edge_tau1(ka, kb, u);
+    }
+    if (st.crossed) {
+        sum += edge_tau1(st.exitp, st.entryp, u);
+    }
+    return sum;
 }
 
 // Exact irradiance (Lambert 1760; Arvo 1995): the light clipped to the
 // horizon n.x >= 0, then tau_1. The f64 twin falls back to quadrature where
-// its running error bound says tau_1 cancelled (lights ~1e-6 of their
-// distance); the shader has no fallback (see README, GPU methods).
+// its running error bound says tau_1 cancelled; the shader has no fallback.
 float lambert_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
     vec3 nl = normalize(cross(e1, e2));
     float h = dot(nl, p - corner);
     if (!(h > 0.0)) {
         return 0.0;
     }
-    Poly3 q = clip_plane(light_polygon(corner, e1, e2, p), n);
-    if (q.n == 0) {
-        return 0.0;
-    }
-    return max(polygon_tau1(q, n), 0.0) / length(cross(e1, e2));
+    vec3 r = corner - p;
+    float tau = quad_tau1_clipped(r, r + e1, r + e1 + e2, r + e2, n, n);
+    return max(tau, 0.0) / length(cross(e1, e2));
 }

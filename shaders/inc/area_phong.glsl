@@ -4,108 +4,116 @@
 // src/shading/moments.rs (solid_angle, polygon_moment). Each returns the
 // mean kernel g: S = radiance * area * g.
 
-// Van Oosterom and Strackee (1983) per fan triangle, triple product from
-// edge vectors.
-float solid_angle(Poly3 q) {
-    float omega = 0.0;
-    for (int i = 1; i + 1 < q.n; i++) {
-        vec3 a = q.v[0];
-        vec3 b = q.v[i];
-        vec3 c = q.v[i + 1];
-        float num = dot(a, cross(b - a, c - a));
-        float la = length(a);
-        float lb = length(b);
-        float lc = length(c);
-        float den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
-        omega += 2.0 * atan(num, den);
-    }
-    return abs(omega);
+// Arvo (1995), "Applications of irradiance tensors...", section 5, edge by
+// edge. The recurrence
+//   tau_m = [(m-1) tau_(m-2) - sum_k (u.nu_k) E_(k,m-1)] / (m+1),
+//   E_(k,j) = (j-1)/j c^2 E_(k,j-2) - [g^(j-1) g' |_0^theta] / j
+// is linear in the per-edge terms, so it splits into the start value times
+// prod (mm+1)/(mm+3) (which telescopes to 2/(m+1) from tau_1, 1/(m+1) from
+// tau_0) plus one scalar recurrence per edge: no per-edge arrays. Same
+// quantity as polygon_moment in src/shading/moments.rs (there without the
+// split, and with a running error bound and a quadrature fallback that the
+// shader does not have).
+struct Moment {
+    float tau1;     // sum of the edges' Lambert terms
+    float omega;    // solid angle, Van Oosterom-Strackee fan from apex
+    float edges;    // sum of the edges' recurrence contributions
+    vec3 apex;
+    bool has_apex;
+};
+
+Moment moment_start() {
+    Moment mo;
+    mo.tau1 = 0.0;
+    mo.omega = 0.0;
+    mo.edges = 0.0;
+    mo.apex = vec3(0.0);
+    mo.has_apex = false;
+    return mo;
 }
 
-// Arvo (1995), "Applications of irradiance tensors...", section 5:
-// tau_m = [(m-1) tau_(m-2) - sum_k (u.nu_k) E_(k,m-1)] / (m+1) with the
-// per-edge recurrence E_(k,j) = (j-1)/j c^2 E_(k,j-2) - [g^(j-1) g' |_0^theta]/j.
-// Without the f64 twin's running bound and quadrature fallback.
-float polygon_moment(Poly3 q, vec3 u, int m) {
-    float theta[MAX_POLY];
-    float u_nu[MAX_POLY];
-    float ga[MAX_POLY];
-    float dga[MAX_POLY];
-    float gb[MAX_POLY];
-    float dgb[MAX_POLY];
-    float c2[MAX_POLY];
-    float tau1 = 0.0;
-    for (int k = 0; k < q.n; k++) {
-        vec3 a = q.v[k];
-        vec3 b = q.v[(k + 1 == q.n) ? 0 : k + 1];
-        vec3 cr = cross(a, b - a);
-        float sl = length(cr);
-        theta[k] = 0.0;
-        u_nu[k] = 0.0;
-        ga[k] = 0.0;
-        dga[k] = 0.0;
-        gb[k] = 0.0;
-        dgb[k] = 0.0;
-        c2[k] = 0.0;
-        if (sl == 0.0) {
-            continue;
-        }
-        vec3 nu = cr / sl;
-        vec3 wa = normalize(a);
-        vec3 wb = normalize(b);
-        theta[k] = atan(sl, dot(a, b));
-        u_nu[k] = dot(u, nu);
-        ga[k] = dot(u, wa);
-        dga[k] = dot(u, cross(nu, wa));
-        gb[k] = dot(u, wb);
-        dgb[k] = dot(u, cross(nu, wb));
-        c2[k] = ga[k] * ga[k] + dga[k] * dga[k];
-        tau1 -= theta[k] * u_nu[k];
+// Adds edge a -> b of the (clipped) polygon for axis u and order m.
+void moment_edge(inout Moment mo, vec3 a, vec3 b, vec3 u, int m) {
+    if (!mo.has_apex) {
+        mo.apex = a;
+        mo.has_apex = true;
     }
-    tau1 *= 0.5;
-    if (m == 1) {
-        return tau1;
+    vec3 cr = cross(a, b - a);
+    float sl = length(cr);
+    if (sl == 0.0) {
+        return;
     }
-    float omega = solid_angle(q);
-    if (m == 0) {
-        return omega;
+    // Solid angle of the fan triangle (apex, a, b) (Van Oosterom and
+    // Strackee 1983), triple product from edge vectors.
+    vec3 x = mo.apex;
+    float num = dot(x, cross(a - x, b - x));
+    float lx = length(x);
+    float la = length(a);
+    float lb = length(b);
+    float den = lx * la * lb + dot(x, a) * lb + dot(x, b) * la + dot(a, b) * lx;
+    mo.omega += 2.0 * atan(num, den);
+    vec3 nu = cr / sl;
+    vec3 wa = a / la;
+    vec3 wb = b / lb;
+    float theta = atan(sl, dot(a, b));
+    float u_nu = dot(u, nu);
+    mo.tau1 -= 0.5 * theta * u_nu;
+    if (m <= 1) {
+        return;
     }
+    float ga = dot(u, wa);
+    float dga = dot(u, cross(nu, wa));
+    float gb = dot(u, wb);
+    float dgb = dot(u, cross(nu, wb));
+    float c2 = ga * ga + dga * dga;
     bool odd = (m % 2) == 1;
-    float e[MAX_POLY];
-    float pa[MAX_POLY];
-    float pb[MAX_POLY];
-    for (int k = 0; k < q.n; k++) {
-        if (odd) {
-            e[k] = (ga[k] * dga[k] - gb[k] * dgb[k]) * 0.5 + c2[k] * theta[k] * 0.5;
-            pa[k] = ga[k] * ga[k] * ga[k];
-            pb[k] = gb[k] * gb[k] * gb[k];
-        } else {
-            e[k] = dga[k] - dgb[k];
-            pa[k] = ga[k] * ga[k];
-            pb[k] = gb[k] * gb[k];
-        }
+    float e;
+    float pa;
+    float pb;
+    if (odd) {
+        e = (ga * dga - gb * dgb) * 0.5 + c2 * theta * 0.5;
+        pa = ga * ga * ga;
+        pb = gb * gb * gb;
+    } else {
+        e = dga - dgb;
+        pa = ga * ga;
+        pb = gb * gb;
     }
-    float tau = odd ? tau1 : omega;
+    float contrib = 0.0;
     int mm = odd ? 1 : 0;
     while (mm < m) {
-        float s = 0.0;
-        for (int k = 0; k < q.n; k++) {
-            s += u_nu[k] * e[k];
-        }
-        tau = (float(mm + 1) * tau - s) / float(mm + 3);
+        contrib = (float(mm + 1) * contrib - u_nu * e) / float(mm + 3);
         mm += 2;
         if (mm >= m) {
             break;
         }
         float j = float(mm + 1);
-        for (int k = 0; k < q.n; k++) {
-            float term = pa[k] * dga[k] - pb[k] * dgb[k];
-            e[k] = term / j + (j - 1.0) / j * c2[k] * e[k];
-            pa[k] = pa[k] * ga[k] * ga[k];
-            pb[k] = pb[k] * gb[k] * gb[k];
-        }
+        e = (pa * dga - pb * dgb) / j + (j - 1.0) / j * c2 * e;
+        pa *= ga * ga;
+        pb *= gb * gb;
     }
-    return tau;
+    mo.edges += contrib;
+}
+
+// tau_m of the accumulated polygon.
+float moment_value(Moment mo, int m) {
+    if (m == 0) {
+        return abs(mo.omega);
+    }
+    if (m == 1) {
+        return mo.tau1;
+    }
+    float start = (m % 2 == 1) ? 2.0 * mo.tau1 : abs(mo.omega);
+    return start / float(m + 1) + mo.edges;
+}
+
+// Edge a -> b clipped by the second plane (m2.x >= 0) into the moment.
+void moment_edge_clip2(inout Moment mo, inout Clip3 st2, vec3 a, vec3 b, vec3 m2, vec3 u, int m) {
+    vec3 ka;
+    vec3 kb;
+    if (clip_edge3(a, b, dot(m2, a), dot(m2, b), st2, ka, kb)) {
+        moment_edge(mo, ka, kb, u, m);
+    }
 }
 
 // Exact lobe integral: the light clipped to n.x >= 0 and R.x >= 0, then
@@ -116,63 +124,75 @@ float phong_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s) 
     if (!(h > 0.0)) {
         return 0.0;
     }
-    Poly3 q = clip_plane(light_polygon(corner, e1, e2, p), n);
-    q = clip_plane(q, r);
-    if (q.n == 0) {
+    vec3 rel = corner - p;
+    Clip3 st1 = clip3_start();
+    Clip3 st2 = clip3_start();
+    Moment mo = moment_start();
+    for (int i = 0; i < 4; i++) {
+        vec3 a = light_corner(i, rel, e1, e2);
+        vec3 b = light_corner((i + 1) & 3, rel, e1, e2);
+        vec3 ka;
+        vec3 kb;
+        if (clip_edge3(a, b, dot(n, a), dot(n, b), st1, ka, kb)) {
+            moment_edge_clip2(mo, st2, ka, kb, r, r, s);
+        }
+    }
+    if (st1.crossed) {
+        moment_edge_clip2(mo, st2, st1.exitp, st1.entryp, r, r, s);
+    }
+    if (st2.crossed) {
+        moment_edge(mo, st2.exitp, st2.entryp, r, s);
+    }
+    if (!mo.has_apex) {
         return 0.0;
     }
-    return max(polygon_moment(q, r, s), 0.0) / length(cross(e1, e2));
+    return max(moment_value(mo, s), 0.0) / length(cross(e1, e2));
 }
 
 // The paper's model (section 3): the unit square clipped to z_R/d >= 0 and
-// z_n >= 0; returns the polygon and h/d^3 in pre (0 when nothing is lit).
-PolyUv paper_setup(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, bool mean_model, out float pre) {
-    pre = 0.0;
-    PolyUv empty;
-    empty.n = 0;
+// z_n >= 0 (values (u, v, z_R/d, z_n)); visits its fan triangles from one
+// apex. paper_setup returns h/d^3 (0 when nothing is lit) and the two
+// linear functions.
+float paper_setup(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, bool mean_model, out vec3 c_r, out vec3 c_n) {
     vec3 nl = normalize(cross(e1, e2));
     float h = dot(nl, p - corner);
+    c_r = vec3(0.0);
+    c_n = vec3(0.0);
     if (!(h > 0.0)) {
-        return empty;
+        return 0.0;
     }
     float d2 = distance_sq(corner, e1, e2, p, mean_model);
     float d = sqrt(d2);
     vec3 rel = corner - p;
-    PolyUv q = clip_unit_square(vec3(dot(r, rel), dot(r, e1), dot(r, e2)) / d, vec3(dot(n, rel), dot(n, e1), dot(n, e2)));
-    pre = h / (d2 * d);
-    return q;
+    c_r = vec3(dot(r, rel), dot(r, e1), dot(r, e2)) / d;
+    c_n = vec3(dot(n, rel), dot(n, e1), dot(n, e2));
+    return h / (d2 * d);
 }
 
-// The paper's own evaluation: trinomial expansion of l^s per fan triangle,
-// 2|T|/((s+1)(s+2)) sum_a C(s+2,a) la^a sum_(b+c=s-a) (lb-la)^b (lc-la)^c.
-float phong_paper_trinomial(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s, bool mean_model) {
-    float pre;
-    PolyUv q = paper_setup(corner, e1, e2, p, n, r, mean_model, pre);
-    float sf = float(s);
-    float total = 0.0;
-    for (int t = 1; t + 1 < q.n; t++) {
-        float area2 = abs(uv_double_area(q.v[0], q.v[t], q.v[t + 1]));
-        float la = q.v[0].z;
-        float db = q.v[t].z - la;
-        float dc = q.v[t + 1].z - la;
-        float sum = 0.0;
-        float binom = 1.0;
-        float la_pow = 1.0;
-        for (int a = 0; a <= s; a++) {
-            int j = s - a;
-            float inner = 0.0;
-            float db_pow = 1.0;
-            for (int b = 0; b <= j; b++) {
-                inner += db_pow * powi_(dc, j - b);
-                db_pow *= db;
-            }
-            sum += binom * la_pow * inner;
-            binom = binom * float(s + 2 - a) / float(a + 1);
-            la_pow *= la;
+// The paper's own evaluation for one fan triangle: the trinomial
+// expansion 2|T|/((s+1)(s+2)) sum_a C(s+2,a) la^a sum_(b+c=s-a) (lb-la)^b (lc-la)^c.
+float trinomial_triangle(vec4 t0, vec4 t1, vec4 t2, int s) {
+    float area2 = abs(uv_double_area(t0, t1, t2));
+    float la = t0.z;
+    float db = t1.z - la;
+    float dc = t2.z - la;
+    float sum = 0.0;
+    float binom = 1.0;
+    float la_pow = 1.0;
+    for (int a = 0; a <= s; a++) {
+        int j = s - a;
+        float inner = 0.0;
+        float db_pow = 1.0;
+        for (int b = 0; b <= j; b++) {
+            inner += db_pow * powi_(dc, j - b);
+            db_pow *= db;
         }
-        total += area2 * sum / ((sf + 1.0) * (sf + 2.0));
+        sum += binom * la_pow * inner;
+        binom = binom * float(s + 2 - a) / float(a + 1);
+        la_pow *= la;
     }
-    return max(pre * total, 0.0);
+    float sf = float(s);
+    return area2 * sum / ((sf + 1.0) * (sf + 2.0));
 }
 
 // "No value" for a logarithm (the integral is 0); GLSL constants cannot be
@@ -244,29 +264,94 @@ float ln_triangle_power_integral(float area2, vec3 vals, float s) {
     return rest > 0.0 ? s * log(a) + log(rest) : NO_LOG;
 }
 
+// Fan triangles of the square clipped by both planes, for the paper's
+// model: visits (apex, a, b) for every edge a -> b. mode 0: trinomial with
+// integer s, mode 1: stable logarithms with real s (returns the log-sum).
+struct PaperAcc {
+    vec4 apex;
+    bool has_apex;
+    float trinomial;   // sum over triangles (mode 0)
+    float lmax;        // largest triangle log (mode 1)
+    float lsum;        // sum exp(L_T - lmax) (mode 1)
+};
+
+void paper_triangle(inout PaperAcc acc, vec4 a, vec4 b, float s, bool stable_mode) {
+    if (!acc.has_apex) {
+        acc.apex = a;
+        acc.has_apex = true;
+    }
+    if (stable_mode) {
+        float l = ln_triangle_power_integral(abs(uv_double_area(acc.apex, a, b)), vec3(acc.apex.z, a.z, b.z), s);
+        if (l > NO_LOG) {
+            if (l > acc.lmax) {
+                acc.lsum = acc.lsum * exp(acc.lmax - l) + 1.0;
+                acc.lmax = l;
+            } else {
+                acc.lsum += exp(l - acc.lmax);
+            }
+        }
+    } else {
+        acc.trinomial += trinomial_triangle(acc.apex, a, b, int(s + 0.5));
+    }
+}
+
+void paper_edge_clip2(inout PaperAcc acc, inout Clip4 st2, vec4 a, vec4 b, float s, bool stable_mode) {
+    vec4 ka;
+    vec4 kb;
+    if (clip_edge4(a, b, 3, st2, ka, kb)) {
+        paper_triangle(acc, ka, kb, s, stable_mode);
+    }
+}
+
+PaperAcc paper_integral(vec3 c_r, vec3 c_n, float s, bool stable_mode) {
+    PaperAcc acc;
+    acc.apex = vec4(0.0);
+    acc.has_apex = false;
+    acc.trinomial = 0.0;
+    acc.lmax = NO_LOG;
+    acc.lsum = 0.0;
+    Clip4 st1 = clip4_start();
+    Clip4 st2 = clip4_start();
+    for (int i = 0; i < 4; i++) {
+        vec4 ka;
+        vec4 kb;
+        if (clip_edge4(unit_square_corner(i, c_r, c_n), unit_square_corner((i + 1) & 3, c_r, c_n), 2, st1, ka, kb)) {
+            paper_edge_clip2(acc, st2, ka, kb, s, stable_mode);
+        }
+    }
+    if (st1.crossed) {
+        paper_edge_clip2(acc, st2, st1.exitp, st1.entryp, s, stable_mode);
+    }
+    if (st2.crossed) {
+        paper_triangle(acc, st2.exitp, st2.entryp, s, stable_mode);
+    }
+    return acc;
+}
+
+// The paper's model by its own method, the trinomial expansion (integer s).
+float phong_paper_trinomial(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s, bool mean_model) {
+    vec3 c_r;
+    vec3 c_n;
+    float pre = paper_setup(corner, e1, e2, p, n, r, mean_model, c_r, c_n);
+    if (!(pre > 0.0)) {
+        return 0.0;
+    }
+    PaperAcc acc = paper_integral(c_r, c_n, float(s), false);
+    return max(pre * acc.trinomial, 0.0);
+}
+
 // The paper's model evaluated stably for real s: per-triangle logarithms,
 // combined as exp(L_max) sum exp(L_T - L_max) with the prefactor h/d^3.
 float phong_paper_stable(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, float s, bool mean_model) {
-    float pre;
-    PolyUv q = paper_setup(corner, e1, e2, p, n, r, mean_model, pre);
-    float logs[MAX_POLY];
-    int count = 0;
-    float lmax = NO_LOG;
-    for (int t = 1; t + 1 < q.n; t++) {
-        float area2 = abs(uv_double_area(q.v[0], q.v[t], q.v[t + 1]));
-        float l = ln_triangle_power_integral(area2, vec3(q.v[0].z, q.v[t].z, q.v[t + 1].z), s);
-        if (l > NO_LOG) {
-            logs[count] = l;
-            count += 1;
-            lmax = max(lmax, l);
-        }
-    }
-    if (count == 0 || !(pre > 0.0)) {
+    vec3 c_r;
+    vec3 c_n;
+    float pre = paper_setup(corner, e1, e2, p, n, r, mean_model, c_r, c_n);
+    if (!(pre > 0.0)) {
         return 0.0;
     }
-    float sum = 0.0;
-    for (int i = 0; i < count; i++) {
-        sum += exp(logs[i] - lmax);
+    PaperAcc acc = paper_integral(c_r, c_n, s, true);
+    if (!(acc.lsum > 0.0)) {
+        return 0.0;
     }
-    return exp(log(pre) + lmax + log(sum));
+    return exp(log(pre) + acc.lmax + log(acc.lsum));
 }

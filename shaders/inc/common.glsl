@@ -1,91 +1,119 @@
-// Shared types and helpers of the lighting includes. Twins: src/shading/clip.rs.
+// Shared helpers of the lighting includes. Twins: src/shading/clip.rs.
+//
+// Clipping without polygons. The Rust twins clip a polygon and walk its
+// edges; a shader that stores polygons in local arrays indexes them
+// dynamically, which llvmpipe (lavapipe) turns into scratch memory and
+// which ran 10-30x slower here. So the shaders clip edge by edge: every
+// integral they need is a sum over the clipped polygon's edges (or over fan
+// triangles from one apex), and a convex polygon cut by one plane is its
+// surviving edge pieces plus the one edge along the plane, from where the
+// boundary leaves the half-space to where it comes back. Vertices exactly
+// on the plane are kept and crossings are inserted only where the signs
+// strictly differ, as in Sutherland-Hodgman (Poly::clip): the same
+// polygon, so the same integral.
 
 const float PI = 3.14159265358979;
-#define MAX_POLY 8
 
-// A convex polygon in 3D (vertices relative to the shading point).
-struct Poly3 {
-    vec3 v[MAX_POLY];
-    int n;
+// Where the boundary leaves (exitp) and re-enters (entryp) the half-space.
+struct Clip3 {
+    vec3 exitp;
+    vec3 entryp;
+    bool crossed;
 };
 
-// A convex polygon in a light's (u, v) square with two linear functions
-// attached: (u, v, value0, value1).
-struct PolyUv {
-    vec4 v[MAX_POLY];
-    int n;
+Clip3 clip3_start() {
+    Clip3 c;
+    c.exitp = vec3(0.0);
+    c.entryp = vec3(0.0);
+    c.crossed = false;
+    return c;
+}
+
+// The part of edge a -> b where f >= 0 (fa, fb: f at a, b), into ka -> kb;
+// false if nothing survives. Records the exit and entry points.
+bool clip_edge3(vec3 a, vec3 b, float fa, float fb, inout Clip3 st, out vec3 ka, out vec3 kb) {
+    ka = a;
+    kb = b;
+    if (fa >= 0.0 && fb >= 0.0) {
+        return true;
+    }
+    if (fa >= 0.0) {
+        vec3 p = fa > 0.0 ? a + (b - a) * (fa / (fa - fb)) : a;
+        st.exitp = p;
+        st.crossed = true;
+        kb = p;
+        return true;
+    }
+    if (fb >= 0.0) {
+        vec3 p = fb > 0.0 ? a + (b - a) * (fa / (fa - fb)) : b;
+        st.entryp = p;
+        ka = p;
+        return true;
+    }
+    return false;
+}
+
+// The same in a light's (u, v) square with values (u, v, z0, z1), clipping
+// on component k; new vertices get exactly 0 there.
+struct Clip4 {
+    vec4 exitp;
+    vec4 entryp;
+    bool crossed;
 };
 
-// clip_relative's plane step: keeps the part of p where m.x >= 0
-// (Sutherland-Hodgman; a vertex exactly on the plane is kept, a crossing is
-// inserted only where the signs strictly differ; fewer than 3 vertices
-// leave an empty polygon), as Poly::clip in src/shading/clip.rs.
-Poly3 clip_plane(Poly3 p, vec3 m) {
-    Poly3 o;
-    o.n = 0;
-    for (int i = 0; i < p.n; i++) {
-        int j = (i + 1 == p.n) ? 0 : i + 1;
-        vec3 a = p.v[i];
-        vec3 b = p.v[j];
-        float fa = dot(m, a);
-        float fb = dot(m, b);
-        if (fa >= 0.0 && o.n < MAX_POLY) {
-            o.v[o.n] = a;
-            o.n += 1;
-        }
-        if (((fa > 0.0 && fb < 0.0) || (fa < 0.0 && fb > 0.0)) && o.n < MAX_POLY) {
-            float t = fa / (fa - fb);
-            o.v[o.n] = a + (b - a) * t;
-            o.n += 1;
-        }
-    }
-    if (o.n < 3) {
-        o.n = 0;
-    }
-    return o;
+Clip4 clip4_start() {
+    Clip4 c;
+    c.exitp = vec4(0.0);
+    c.entryp = vec4(0.0);
+    c.crossed = false;
+    return c;
 }
 
-// Keeps the part of the (u, v) polygon where component k (2 or 3) >= 0; new
-// vertices get exactly 0 there.
-PolyUv clip_uv(PolyUv p, int k) {
-    PolyUv o;
-    o.n = 0;
-    for (int i = 0; i < p.n; i++) {
-        int j = (i + 1 == p.n) ? 0 : i + 1;
-        vec4 a = p.v[i];
-        vec4 b = p.v[j];
-        float fa = a[k];
-        float fb = b[k];
-        if (fa >= 0.0 && o.n < MAX_POLY) {
-            o.v[o.n] = a;
-            o.n += 1;
-        }
-        if (((fa > 0.0 && fb < 0.0) || (fa < 0.0 && fb > 0.0)) && o.n < MAX_POLY) {
-            float t = fa / (fa - fb);
-            vec4 q = a + (b - a) * t;
-            q[k] = 0.0;
-            o.v[o.n] = q;
-            o.n += 1;
-        }
+bool clip_edge4(vec4 a, vec4 b, int k, inout Clip4 st, out vec4 ka, out vec4 kb) {
+    float fa = a[k];
+    float fb = b[k];
+    ka = a;
+    kb = b;
+    if (fa >= 0.0 && fb >= 0.0) {
+        return true;
     }
-    if (o.n < 3) {
-        o.n = 0;
+    if (fa >= 0.0) {
+        vec4 p = a;
+        if (fa > 0.0) {
+            p = a + (b - a) * (fa / (fa - fb));
+            p[k] = 0.0;
+        }
+        st.exitp = p;
+        st.crossed = true;
+        kb = p;
+        return true;
     }
-    return o;
+    if (fb >= 0.0) {
+        vec4 p = b;
+        if (fb > 0.0) {
+            p = a + (b - a) * (fa / (fa - fb));
+            p[k] = 0.0;
+        }
+        st.entryp = p;
+        ka = p;
+        return true;
+    }
+    return false;
 }
 
-// clip_unit_square: the unit square with z_k = c_k.x + c_k.y u + c_k.z v,
-// corner values summed exactly, clipped to z_0 >= 0 and z_1 >= 0.
-PolyUv clip_unit_square(vec3 c0, vec3 c1) {
-    PolyUv p;
-    p.n = 4;
-    p.v[0] = vec4(0.0, 0.0, c0.x, c1.x);
-    p.v[1] = vec4(1.0, 0.0, c0.x + c0.y, c1.x + c1.y);
-    p.v[2] = vec4(1.0, 1.0, c0.x + c0.y + c0.z, c1.x + c1.y + c1.z);
-    p.v[3] = vec4(0.0, 1.0, c0.x + c0.z, c1.x + c1.z);
-    p = clip_uv(p, 2);
-    p = clip_uv(p, 3);
-    return p;
+// clip_unit_square's corners: (u, v, z0, z1) with z_k = c_k.x + c_k.y u +
+// c_k.z v summed exactly at the corners.
+vec4 unit_square_corner(int i, vec3 c0, vec3 c1) {
+    if (i == 0) {
+        return vec4(0.0, 0.0, c0.x, c1.x);
+    }
+    if (i == 1) {
+        return vec4(1.0, 0.0, c0.x + c0.y, c1.x + c1.y);
+    }
+    if (i == 2) {
+        return vec4(1.0, 1.0, c0.x + c0.y + c0.z, c1.x + c1.y + c1.z);
+    }
+    return vec4(0.0, 1.0, c0.x + c0.z, c1.x + c1.z);
 }
 
 // Twice the signed area of the (u, v) triangle a, b, c.

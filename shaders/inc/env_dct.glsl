@@ -12,14 +12,16 @@ vec2 cmul(vec2 a, vec2 b) {
 }
 
 // E0(t) = (exp(it) - 1)/(it), E1(t) = integral_0^1 tau exp(i t tau) dtau;
-// Taylor series below |t| = 1 (edges parallel to the wave fronts), where
-// the closed forms cancel. eit = exp(i t).
+// Taylor series below |t| = 1/2 (edges parallel to the wave fronts), where
+// the closed forms cancel: 8 terms leave 0.5^8/9! = 1e-8, below f32
+// rounding; above, the closed forms lose at most log10(1/t^2) = 0.6 digits.
+// eit = exp(i t). (The f64 twin switches at |t| = 1 with 24 terms.)
 void e0_e1(float t, vec2 eit, out vec2 e0, out vec2 e1) {
-    if (abs(t) < 1.0) {
+    if (abs(t) < 0.5) {
         e0 = vec2(0.0);
         e1 = vec2(0.0);
         vec2 powv = vec2(1.0, 0.0);
-        for (int n = 0; n < 12; n++) {
+        for (int n = 0; n < 8; n++) {
             float nf = float(n);
             e0 += powv / (nf + 1.0);
             e1 += powv / (nf + 2.0);
@@ -42,80 +44,88 @@ vec3 face_linear_factor(int face, vec3 n) {
     return vec3(nf - nu - nv, 2.0 * nu, 2.0 * nv);
 }
 
-// sum_(i,j<K) c_ij J_ij for one face (coefficients from env_data[base..]),
-// J_ij = integral over the horizon-clipped unit square of
-// cos(pi i x) cos(pi j y) l(x, y), by plane-wave edge sums with per-vertex
-// exp tables (no trigonometry in the inner loop).
-vec3 face_dct_sum(vec3 l, int base) {
-    PolyUv q = clip_unit_square(l, vec3(1.0, 0.0, 0.0));
+// One edge a -> b (values (x, y, l, -)) of the clipped face: its term of
+// sum_(i,j<K) c_ij J_ij for (i, j) != (0, 0), by the plane-wave edge formula
+// of math.md 5 with k = pi (i, +-j). exp(i k.x) at both ends by running
+// products of exp(i pi x), exp(i pi y) (the Chebyshev recurrence): no
+// trigonometry and no arrays in the loops.
+vec3 dct_edge(vec4 a, vec4 b, float g0, float g1, int base) {
     vec3 outv = vec3(0.0);
-    if (q.n == 0) {
-        return outv;
-    }
-    float j00 = 0.0;
-    for (int t = 1; t + 1 < q.n; t++) {
-        j00 += uv_double_area(q.v[0], q.v[t], q.v[t + 1]) / 6.0 * (q.v[0].z + q.v[t].z + q.v[t + 1].z);
-    }
-    outv += env_data[base].rgb * j00;
-    vec2 xs[DCT_K * MAX_POLY];
-    vec2 ys[DCT_K * MAX_POLY];
-    for (int v = 0; v < q.n; v++) {
-        vec2 cx = vec2(cos(PI * q.v[v].x), sin(PI * q.v[v].x));
-        vec2 cy = vec2(cos(PI * q.v[v].y), sin(PI * q.v[v].y));
-        xs[v] = vec2(1.0, 0.0);
-        ys[v] = vec2(1.0, 0.0);
-        for (int i = 1; i < DCT_K; i++) {
-            xs[i * MAX_POLY + v] = cmul(xs[(i - 1) * MAX_POLY + v], cx);
-            ys[i * MAX_POLY + v] = cmul(ys[(i - 1) * MAX_POLY + v], cy);
-        }
-    }
-    float g0 = l.y;
-    float g1 = l.z;
+    vec2 cxa = vec2(cos(PI * a.x), sin(PI * a.x));
+    vec2 cya = vec2(cos(PI * a.y), sin(PI * a.y));
+    vec2 cxb = vec2(cos(PI * b.x), sin(PI * b.x));
+    vec2 cyb = vec2(cos(PI * b.y), sin(PI * b.y));
+    vec2 d = b.xy - a.xy;
+    vec2 m = vec2(d.y, -d.x);
+    float gd = g0 * d.x + g1 * d.y;
+    float gm = g0 * m.x + g1 * m.y;
+    vec2 yja = vec2(1.0, 0.0);
+    vec2 yjb = vec2(1.0, 0.0);
     for (int j = 0; j < DCT_K; j++) {
+        vec2 xia = vec2(1.0, 0.0);
+        vec2 xib = vec2(1.0, 0.0);
         for (int i = 0; i < DCT_K; i++) {
-            if (i == 0 && j == 0) {
-                continue;
-            }
-            float acc = 0.0;
-            for (int sgn = 0; sgn < 2; sgn++) {
-                float sign = sgn == 0 ? 1.0 : -1.0;
-                if (j == 0 && sgn == 1) {
-                    continue;
-                }
-                vec2 kv = vec2(PI * float(i), sign * PI * float(j));
-                float k2 = dot(kv, kv);
-                vec2 sum = vec2(0.0);
-                for (int e = 0; e < q.n; e++) {
-                    int b = (e + 1 == q.n) ? 0 : e + 1;
-                    vec4 pa = q.v[e];
-                    vec4 pb = q.v[b];
-                    vec2 ya = ys[j * MAX_POLY + e];
-                    vec2 yb = ys[j * MAX_POLY + b];
-                    if (sgn == 1) {
-                        ya.y = -ya.y;
-                        yb.y = -yb.y;
+            if (i != 0 || j != 0) {
+                float acc = 0.0;
+                for (int sgn = 0; sgn < 2; sgn++) {
+                    if (j == 0 && sgn == 1) {
+                        break;
                     }
-                    vec2 wa = cmul(xs[i * MAX_POLY + e], ya);
-                    vec2 wb = cmul(xs[i * MAX_POLY + b], yb);
-                    vec2 d = pb.xy - pa.xy;
+                    float sign = sgn == 0 ? 1.0 : -1.0;
+                    vec2 ya = vec2(yja.x, sign * yja.y);
+                    vec2 yb = vec2(yjb.x, sign * yjb.y);
+                    vec2 wa = cmul(xia, ya);
+                    vec2 wb = cmul(xib, yb);
+                    vec2 kv = vec2(PI * float(i), sign * PI * float(j));
+                    float k2 = dot(kv, kv);
                     float t = dot(kv, d);
                     vec2 eit = cmul(wb, vec2(wa.x, -wa.y));
                     vec2 e0;
                     vec2 e1;
                     e0_e1(t, eit, e0, e1);
-                    vec2 m = vec2(d.y, -d.x);
                     float km = dot(kv, m);
-                    float gd = g0 * d.x + g1 * d.y;
-                    float gm = g0 * m.x + g1 * m.y;
-                    vec2 first = cmul(e0 * pa.z + e1 * gd, vec2(0.0, -km / k2));
-                    sum += cmul(wa, first + e0 * (gm / k2));
+                    vec2 first = cmul(e0 * a.z + e1 * gd, vec2(0.0, -km / k2));
+                    acc += cmul(wa, first + e0 * (gm / k2)).x;
                 }
-                acc += j == 0 ? sum.x : 0.5 * sum.x;
+                outv += env_data[base + j * DCT_K + i].rgb * (j == 0 ? acc : 0.5 * acc);
             }
-            outv += env_data[base + j * DCT_K + i].rgb * acc;
+            xia = cmul(xia, cxa);
+            xib = cmul(xib, cxb);
         }
+        yja = cmul(yja, cya);
+        yjb = cmul(yjb, cyb);
     }
     return outv;
+}
+
+// sum_(i,j<K) c_ij J_ij for one face (coefficients from env_data[base..]),
+// J_ij = integral over the horizon-clipped unit square of
+// cos(pi i x) cos(pi j y) l(x, y), edge by edge; the (0, 0) term is the
+// integral of l (fan triangles).
+vec3 face_dct_sum(vec3 l, int base) {
+    vec3 c1 = vec3(1.0, 0.0, 0.0);
+    Clip4 st = clip4_start();
+    vec3 outv = vec3(0.0);
+    float j00 = 0.0;
+    vec4 apex = vec4(0.0);
+    bool has_apex = false;
+    for (int e = 0; e < 4; e++) {
+        vec4 ka;
+        vec4 kb;
+        if (clip_edge4(unit_square_corner(e, l, c1), unit_square_corner((e + 1) & 3, l, c1), 2, st, ka, kb)) {
+            if (!has_apex) {
+                apex = ka;
+                has_apex = true;
+            }
+            j00 += uv_double_area(apex, ka, kb) * (apex.z + ka.z + kb.z);
+            outv += dct_edge(ka, kb, l.y, l.z, base);
+        }
+    }
+    if (st.crossed) {
+        j00 += uv_double_area(apex, st.exitp, st.entryp) * (apex.z + st.exitp.z + st.entryp.z);
+        outv += dct_edge(st.exitp, st.entryp, l.y, l.z, base);
+    }
+    return outv + env_data[base].rgb * (j00 / 6.0);
 }
 
 // The paper's model: sum_f 4/d^4 sum c_ij(L_f) J_ij (d^2 = 1 or 5/3).
@@ -139,16 +149,11 @@ vec3 env_dct(vec3 n) {
         vec3 u;
         vec3 v;
         face_axes(face, f, u, v);
-        Poly3 q;
-        q.n = 4;
-        q.v[0] = f - u - v;
-        q.v[1] = f + u - v;
-        q.v[2] = f + u + v;
-        q.v[3] = f - u + v;
-        int above = 0;
-        for (int k = 0; k < 4; k++) {
-            above += dot(n, q.v[k]) > 0.0 ? 1 : 0;
-        }
+        vec3 q0 = f - u - v;
+        vec3 q1 = f + u - v;
+        vec3 q2 = f + u + v;
+        vec3 q3 = f - u + v;
+        int above = (dot(n, q0) > 0.0 ? 1 : 0) + (dot(n, q1) > 0.0 ? 1 : 0) + (dot(n, q2) > 0.0 ? 1 : 0) + (dot(n, q3) > 0.0 ? 1 : 0);
         if (above == 0) {
             continue;
         }
@@ -156,8 +161,8 @@ vec3 env_dct(vec3 n) {
             e += vec3(dot(n, env_data[moments + 3 * face].xyz), dot(n, env_data[moments + 3 * face + 1].xyz), dot(n, env_data[moments + 3 * face + 2].xyz));
             continue;
         }
-        Poly3 c = clip_plane(q, n);
-        float omega = c.n == 0 ? 0.0 : abs(polygon_tau1(c, n));
+        // Lambert's formula over the face clipped by the horizon (Lbar_f's exact part).
+        float omega = abs(quad_tau1_clipped(q0, q1, q2, q3, n, n));
         e += env_data[means + face].rgb * omega + 4.0 * face_dct_sum(face_linear_factor(face, n), face * DCT_K * DCT_K);
     }
     return e;

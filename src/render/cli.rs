@@ -19,6 +19,7 @@ pub struct RenderArgs {
     pub env_method: String,
     pub aov: bool,
     pub timings: bool,
+    pub frames: usize,
     pub exposure: f32,
     pub seed: u32,
     pub validation: bool,
@@ -69,7 +70,7 @@ radiance = [12.0, 11.0, 10.0]
 
 /// `none` or an area method name (closed forms only).
 pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
-    if s == "none" {
+    if s == "none" || s == "point" {
         return Ok(None);
     }
     let m: AreaMethod = s
@@ -159,8 +160,22 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         env_method,
         exposure: a.exposure,
         seed: a.seed,
+        point_baseline: a.area_method == "point",
     };
-    let frame = renderer.render(&scene, env.as_ref(), &settings)?;
+    if a.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    let mut frame = renderer.render(&scene, env.as_ref(), &settings)?;
+    let mut all = vec![frame.timings];
+    for _ in 1..a.frames {
+        frame = renderer.render(&scene, env.as_ref(), &settings)?;
+        all.push(frame.timings);
+    }
+    let median = |f: fn(&super::Timings) -> f64| {
+        let mut v: Vec<f64> = all.iter().flatten().map(f).collect();
+        v.sort_by(|a, b| a.total_cmp(b));
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
     let messages = gpu.validation_messages();
     if !messages.is_empty() {
         bail!(
@@ -173,12 +188,10 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         Some("png") => write_png(&frame, &a.out).map_err(anyhow::Error::msg)?,
         _ => write_exr(&frame, &a.out, a.aov).map_err(anyhow::Error::msg)?,
     }
-    if a.timings
-        && let Some(t) = frame.timings
-    {
+    if a.timings {
         println!(
             "{}",
-            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "area_method": a.area_method, "env_method": a.env_method, "gbuffer_ms": t.gbuffer_ms, "lighting_ms": t.lighting_ms, "tonemap_ms": t.tonemap_ms, "total_ms": t.total_ms})
+            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "area_method": a.area_method, "env_method": a.env_method, "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms)})
         );
     }
     Ok(())

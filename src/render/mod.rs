@@ -67,6 +67,9 @@ pub struct RenderSettings {
     pub exposure: f32,
     /// Monte Carlo seed.
     pub seed: u32,
+    /// Timing baseline: shade each light as a point light at its centre
+    /// (`I = L A`) instead of `area_method`.
+    pub point_baseline: bool,
 }
 
 /// The lighting-pass variant: the defines its shader is compiled with.
@@ -90,6 +93,7 @@ impl Variant {
         s: &RenderSettings,
     ) -> Result<Variant, RenderError> {
         let area = match (s.area_method, scene.lights.is_empty()) {
+            _ if s.point_baseline && !scene.lights.is_empty() => AREA_POINT,
             (None, _) | (_, true) => AREA_NONE,
             (Some(m), false) => match m {
                 AreaMethod::LambertExact => AREA_LAMBERT_EXACT,
