@@ -85,7 +85,9 @@ enum Command {
     Report {
         /// Which tables: `area-error` (error vs exact at several d^2/A and CPU time per
         /// evaluation), `stiff` (f32 error on the stiff cases), `trinomial-f32`, `env-error`
-        /// (environment methods vs the exact texel sum on the bundled maps), or `all`.
+        /// (environment methods vs the exact texel sum on the bundled maps), `all` (those four), or
+        /// `gpu-timings` (GPU time per pass of every method at 1024x1024 on the demo scene, median
+        /// of --count frames; needs Vulkan, takes minutes on lavapipe).
         #[arg(default_value = "all")]
         table: String,
         /// Random configurations per d^2/A bucket (area tables) or random normals (env-error).

@@ -11,28 +11,6 @@ vec2 cmul(vec2 a, vec2 b) {
     return vec2(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
 }
 
-// E0(t) = (exp(it) - 1)/(it), E1(t) = integral_0^1 tau exp(i t tau) dtau;
-// Taylor series below |t| = 1/2 (edges parallel to the wave fronts), where
-// the closed forms cancel: 8 terms leave 0.5^8/9! = 1e-8, below f32
-// rounding; above, the closed forms lose at most log10(1/t^2) = 0.6 digits.
-// eit = exp(i t). (The f64 twin switches at |t| = 1 with 24 terms.)
-void e0_e1(float t, vec2 eit, out vec2 e0, out vec2 e1) {
-    if (abs(t) < 0.5) {
-        e0 = vec2(0.0);
-        e1 = vec2(0.0);
-        vec2 powv = vec2(1.0, 0.0);
-        for (int n = 0; n < 8; n++) {
-            float nf = float(n);
-            e0 += powv / (nf + 1.0);
-            e1 += powv / (nf + 2.0);
-            powv = cmul(powv, vec2(0.0, t)) / (nf + 1.0);
-        }
-        return;
-    }
-    e0 = cmul(vec2(eit.x - 1.0, eit.y), vec2(0.0, -1.0 / t));
-    e1 = (cmul(eit, vec2(1.0, -t)) + vec2(-1.0, 0.0)) / (t * t);
-}
-
 vec3 face_linear_factor(int face, vec3 n) {
     vec3 f;
     vec3 u;
@@ -46,24 +24,32 @@ vec3 face_linear_factor(int face, vec3 n) {
 
 // One edge a -> b (values (x, y, l, -)) of the clipped face: its term of
 // sum_(i,j<K) c_ij J_ij for (i, j) != (0, 0), by the plane-wave edge formula
-// of math.md 5 with k = pi (i, +-j). exp(i k.x) at both ends by running
-// products of exp(i pi x), exp(i pi y) (the Chebyshev recurrence): no
-// trigonometry and no arrays in the loops.
+// of math.md 5 with k = pi (i, +-j), written about the edge's midpoint so
+// that no branch is needed: with x = k.d/2,
+//   exp(i k.a) E0(2x) = exp(i k.mid) S(x),            S(x) = sin(x)/x,
+//   exp(i k.a) E1(2x) = exp(i k.mid) (S(x) + i G(x))/2, G(x) = (sin x - x cos x)/x^2,
+// S and G by their Taylor series below |x| = 1/2 (error < x^7/45360 =
+// 2e-7 of G there; the direct forms lose at most 6e-7 above). exp(i k.mid)
+// and exp(i x) come from running products of exp(i pi mid), exp(i pi d/2)
+// (the Chebyshev recurrence): no trigonometry in the loops, no arrays.
+// (The f64 twin evaluates E0, E1 at the edge start, series below |t| = 1.)
 vec3 dct_edge(vec4 a, vec4 b, float g0, float g1, int base) {
     vec3 outv = vec3(0.0);
-    vec2 cxa = vec2(cos(PI * a.x), sin(PI * a.x));
-    vec2 cya = vec2(cos(PI * a.y), sin(PI * a.y));
-    vec2 cxb = vec2(cos(PI * b.x), sin(PI * b.x));
-    vec2 cyb = vec2(cos(PI * b.y), sin(PI * b.y));
     vec2 d = b.xy - a.xy;
+    vec2 mid = 0.5 * (a.xy + b.xy);
+    vec2 cmx = vec2(cos(PI * mid.x), sin(PI * mid.x));
+    vec2 cmy = vec2(cos(PI * mid.y), sin(PI * mid.y));
+    vec2 chx = vec2(cos(0.5 * PI * d.x), sin(0.5 * PI * d.x));
+    vec2 chy = vec2(cos(0.5 * PI * d.y), sin(0.5 * PI * d.y));
     vec2 m = vec2(d.y, -d.x);
     float gd = g0 * d.x + g1 * d.y;
     float gm = g0 * m.x + g1 * m.y;
-    vec2 yja = vec2(1.0, 0.0);
-    vec2 yjb = vec2(1.0, 0.0);
+    float la = a.z;
+    vec2 ymj = vec2(1.0, 0.0);
+    vec2 yhj = vec2(1.0, 0.0);
     for (int j = 0; j < DCT_K; j++) {
-        vec2 xia = vec2(1.0, 0.0);
-        vec2 xib = vec2(1.0, 0.0);
+        vec2 xmi = vec2(1.0, 0.0);
+        vec2 xhi = vec2(1.0, 0.0);
         for (int i = 0; i < DCT_K; i++) {
             if (i != 0 || j != 0) {
                 float acc = 0.0;
@@ -72,28 +58,28 @@ vec3 dct_edge(vec4 a, vec4 b, float g0, float g1, int base) {
                         break;
                     }
                     float sign = sgn == 0 ? 1.0 : -1.0;
-                    vec2 ya = vec2(yja.x, sign * yja.y);
-                    vec2 yb = vec2(yjb.x, sign * yjb.y);
-                    vec2 wa = cmul(xia, ya);
-                    vec2 wb = cmul(xib, yb);
                     vec2 kv = vec2(PI * float(i), sign * PI * float(j));
                     float k2 = dot(kv, kv);
-                    float t = dot(kv, d);
-                    vec2 eit = cmul(wb, vec2(wa.x, -wa.y));
-                    vec2 e0;
-                    vec2 e1;
-                    e0_e1(t, eit, e0, e1);
                     float km = dot(kv, m);
-                    vec2 first = cmul(e0 * a.z + e1 * gd, vec2(0.0, -km / k2));
-                    acc += cmul(wa, first + e0 * (gm / k2)).x;
+                    float x = 0.5 * dot(kv, d);
+                    vec2 wm = cmul(xmi, vec2(ymj.x, sign * ymj.y));
+                    vec2 h = cmul(xhi, vec2(yhj.x, sign * yhj.y));
+                    float x2 = x * x;
+                    bool small_x = abs(x) < 0.5;
+                    float sx = small_x ? 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)) : h.y / x;
+                    float gx = small_x ? x / 3.0 - x * x2 / 30.0 + x * x2 * x2 / 840.0 - x * x2 * x2 * x2 / 45360.0 : (h.y - x * h.x) / x2;
+                    // (l_a E0 + gd E1) without the common factor, then times -i km/k2, plus gm/k2 E0.
+                    vec2 inner = vec2(la * sx + 0.5 * gd * sx, 0.5 * gd * gx);
+                    vec2 total = vec2(inner.y * km / k2 + gm / k2 * sx, -inner.x * km / k2);
+                    acc += wm.x * total.x - wm.y * total.y;
                 }
                 outv += env_data[base + j * DCT_K + i].rgb * (j == 0 ? acc : 0.5 * acc);
             }
-            xia = cmul(xia, cxa);
-            xib = cmul(xib, cxb);
+            xmi = cmul(xmi, cmx);
+            xhi = cmul(xhi, chx);
         }
-        yja = cmul(yja, cya);
-        yjb = cmul(yjb, cyb);
+        ymj = cmul(ymj, cmy);
+        yhj = cmul(yhj, chy);
     }
     return outv;
 }

@@ -242,7 +242,9 @@ pub fn env_buffer_data(env: &Environment, method: EnvMethod) -> Result<Vec<[f32;
             coeffs(env.dct(DctImage::Folded, k)?)
         }
         EnvMethod::DctPaper(_, k) => coeffs(env.dct(DctImage::Radiance, k)?),
-        EnvMethod::Sh(l) => rgb(&env.sh[..crate::shading::env_sh::sh_count(l)]),
+        EnvMethod::Sh(l) => rgb(&crate::shading::env_sh::sh_irradiance_gpu_coefficients(
+            &env.sh, l,
+        )),
         EnvMethod::IrradianceMap(r) => rgb(&env.irradiance_map(r, &mut |_, _, _| {})?),
         EnvMethod::Mc(_) => rgb(&env.cube.texels),
         EnvMethod::Reference => {

@@ -7,6 +7,7 @@
 //! so ratios between methods are meaningful even on a noisy machine.
 
 pub mod env;
+pub mod gpu;
 
 use crate::rng::Rng;
 use crate::shading::monte_carlo::{Integrand, mc_area, mc_solid_angle};
@@ -470,9 +471,14 @@ pub fn run(which: &str, count: usize, out: &mut dyn Write) -> anyhow::Result<()>
         )?;
         any = true;
     }
+    if which == "gpu-timings" {
+        // Not part of `all`: it needs a Vulkan device and takes minutes at 1024^2.
+        gpu::gpu_timings_table(1024, 1024, count.clamp(1, 100), out)?;
+        any = true;
+    }
     if !any {
         anyhow::bail!(
-            "unknown report table {which:?} (expected area-error, stiff, trinomial-f32, env-error, all)"
+            "unknown report table {which:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, all)"
         );
     }
     Ok(())

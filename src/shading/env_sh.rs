@@ -82,6 +82,31 @@ pub fn sh_irradiance_factor(l: usize) -> f64 {
     }
 }
 
+/// The coefficients the GPU twin reads: `A_l K_lm (sqrt 2 for m != 0) L_lm`,
+/// so the shader evaluates only the polynomial part `Ptilde_l^m(z)
+/// Re/Im (x + iy)^m` of each basis function (no factorials, no square roots
+/// per pixel). `sh_irradiance(n) = sum_idx folded[idx] * poly_idx(n)`.
+pub fn sh_irradiance_gpu_coefficients(coeffs: &[[f64; 3]], order: usize) -> Vec<[f64; 3]> {
+    let mut out = vec![[0.0; 3]; sh_count(order)];
+    for l in 0..=order {
+        let a = sh_irradiance_factor(l);
+        for m in 0..=l {
+            let k = ((2 * l + 1) as f64 / (4.0 * PI) * factorial(l - m) / factorial(l + m)).sqrt();
+            let scale = a
+                * k
+                * if m == 0 {
+                    1.0
+                } else {
+                    std::f64::consts::SQRT_2
+                };
+            for idx in [l * l + l + m, l * l + l - m] {
+                out[idx] = coeffs[idx].map(|c| c * scale);
+            }
+        }
+    }
+    out
+}
+
 /// `E(n) = sum_(l <= order) A_l sum_m L_lm Y_lm(n)` from RGB coefficients
 /// `coeffs[l^2 + l + m]` (which may hold a higher order; extra ones are ignored).
 pub fn sh_irradiance(n: DVec3, coeffs: &[[f64; 3]], order: usize) -> [f64; 3] {
@@ -158,6 +183,50 @@ mod tests {
                     "<Y{a}, Y{b}> = {}",
                     gram[a * count + b]
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn gpu_coefficients_give_the_same_irradiance() {
+        // sum folded[idx] * poly_idx(n) (the shader's evaluation, written
+        // here with the basis divided by its K_lm sqrt2 factors) = sh_irradiance.
+        let coeffs: Vec<[f64; 3]> = (0..sh_count(8))
+            .map(|i| [((i * 7919) % 13) as f64 - 6.0, 1.0, (i as f64).sin()])
+            .collect();
+        for order in 0..=SH_MAX_ORDER {
+            let folded = sh_irradiance_gpu_coefficients(&coeffs, order);
+            for n in [
+                DVec3::new(0.3, -0.5, 0.81).normalize(),
+                DVec3::Z,
+                DVec3::new(-1.0, 2.0, 0.5).normalize(),
+            ] {
+                let y = sh_basis(order, n);
+                let want = sh_irradiance(n, &coeffs, order);
+                let mut got = [0.0; 3];
+                for l in 0..=order {
+                    for m in -(l as i64)..=(l as i64) {
+                        let idx = (l * l + l) as i64 + m;
+                        let am = m.unsigned_abs() as usize;
+                        let k = ((2 * l + 1) as f64 / (4.0 * PI) * factorial(l - am)
+                            / factorial(l + am))
+                        .sqrt()
+                            * if am == 0 {
+                                1.0
+                            } else {
+                                std::f64::consts::SQRT_2
+                            };
+                        for ch in 0..3 {
+                            got[ch] += folded[idx as usize][ch] * y[idx as usize] / k;
+                        }
+                    }
+                }
+                for ch in 0..3 {
+                    assert!(
+                        (got[ch] - want[ch]).abs() < 1e-12 * (1.0 + want[ch].abs()),
+                        "order {order}: {got:?} vs {want:?}"
+                    );
+                }
             }
         }
     }

@@ -1,0 +1,146 @@
+//! `closedlight report gpu-timings`: GPU time per pass for every GPU method
+//! on the demo scene (median of N frames after one warm-up frame, which on
+//! lavapipe includes the driver's shader compilation), next to a trivial
+//! pass and a point-light pass on the same G-buffer.
+
+use crate::env::cache::Cache;
+use crate::env::{EnvMethod, EnvSource, Environment};
+use crate::gpu::{Gpu, GpuOptions};
+use crate::render::cli::demo_scene_toml;
+use crate::render::{RenderSettings, Renderer, Timings};
+use crate::scene::Scene;
+use crate::shading::{AreaMethod, CLOSED_FORM_METHODS, DistanceModel};
+use std::io::Write;
+use std::path::Path;
+
+/// One row: a label and what it renders.
+struct Row {
+    label: String,
+    area: Option<AreaMethod>,
+    env: Option<EnvMethod>,
+    point: bool,
+}
+
+pub fn gpu_timings_table(
+    width: u32,
+    height: u32,
+    frames: usize,
+    out: &mut dyn Write,
+) -> anyhow::Result<()> {
+    let scene = Scene::parse(&demo_scene_toml(), Path::new("demo.toml"))?;
+    let e = scene
+        .environment
+        .as_ref()
+        .expect("the demo has an environment");
+    let env = Environment::load(
+        &EnvSource::Equirect(e.path.clone()),
+        e.cube_size,
+        Cache::from_env(),
+        &mut |_, _, _| {},
+    )?;
+    let gpu = Gpu::new(&GpuOptions::default())?;
+    let mut renderer = Renderer::new(&gpu)?;
+    let mut rows = vec![
+        Row {
+            label: "trivial (G-buffer read, no light)".into(),
+            area: None,
+            env: None,
+            point: false,
+        },
+        Row {
+            label: "point light (timing baseline)".into(),
+            area: None,
+            env: None,
+            point: true,
+        },
+    ];
+    for m in CLOSED_FORM_METHODS {
+        rows.push(Row {
+            label: format!("area {m}"),
+            area: Some(m),
+            env: None,
+            point: false,
+        });
+    }
+    for m in [
+        EnvMethod::Dct(1),
+        EnvMethod::Dct(2),
+        EnvMethod::Dct(4),
+        EnvMethod::Dct(8),
+        EnvMethod::DctPlain(4),
+        EnvMethod::DctPaper(DistanceModel::Centre, 1),
+        EnvMethod::DctPaper(DistanceModel::Mean, 4),
+        EnvMethod::Sh(2),
+        EnvMethod::Sh(8),
+        EnvMethod::IrradianceMap(16),
+        EnvMethod::IrradianceMap(32),
+        EnvMethod::Mc(16),
+        EnvMethod::Mc(256),
+    ] {
+        rows.push(Row {
+            label: format!("env {m}"),
+            area: None,
+            env: Some(m),
+            point: false,
+        });
+    }
+    rows.push(Row {
+        label: "full: lambert-exact + env-dct:4".into(),
+        area: Some(AreaMethod::LambertExact),
+        env: Some(EnvMethod::Dct(4)),
+        point: false,
+    });
+    rows.push(Row {
+        label: "full: phong-exact + env-dct:4".into(),
+        area: Some(AreaMethod::PhongExact),
+        env: Some(EnvMethod::Dct(4)),
+        point: false,
+    });
+    writeln!(
+        out,
+        "\n## GPU time per pass, {width}x{height}, demo scene, median of {frames} frames ({})\n",
+        gpu.device_name
+    )?;
+    writeln!(
+        out,
+        "| pass | G-buffer ms | lighting ms | lighting vs point light | frame ms |"
+    )?;
+    writeln!(out, "|---|---|---|---|---|")?;
+    let mut point_ms = f64::NAN;
+    for row in rows {
+        let settings = RenderSettings {
+            width,
+            height,
+            area_method: row.area,
+            env_method: row.env,
+            exposure: 1.0,
+            seed: 1,
+            point_baseline: row.point,
+        };
+        renderer.render(&scene, Some(&env), &settings)?; // warm-up: driver shader compile
+        let mut t: Vec<Timings> = Vec::new();
+        for _ in 0..frames.max(1) {
+            t.extend(renderer.render(&scene, Some(&env), &settings)?.timings);
+        }
+        let median = |f: fn(&Timings) -> f64| {
+            let mut v: Vec<f64> = t.iter().map(f).collect();
+            v.sort_by(|a, b| a.total_cmp(b));
+            v[v.len() / 2]
+        };
+        let (g, l, total) = (
+            median(|t| t.gbuffer_ms),
+            median(|t| t.lighting_ms),
+            median(|t| t.total_ms),
+        );
+        if row.point {
+            point_ms = l;
+        }
+        writeln!(
+            out,
+            "| {} | {g:.2} | {l:.2} | {:.2} | {total:.2} |",
+            row.label,
+            l / point_ms
+        )?;
+    }
+    Ok(())
+}

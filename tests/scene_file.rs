@@ -1,0 +1,185 @@
+//! Scene files: the documented example parses, and bad input gives one
+//! clear line naming the file and the problem (and, through the CLI, a
+//! non-zero exit and no panic).
+
+use closedlight::scene::{Projection, Scene};
+use std::path::Path;
+
+const EXAMPLE: &str = r#"
+[camera]
+kind = "perspective"
+position = [0.0, 1.0, 4.0]
+target = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+fov_y_degrees = 40.0
+
+[environment]
+path = "env/studio.exr"
+intensity = 1.0
+cube_size = 64
+
+[[object]]
+shape = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+albedo = [0.8, 0.8, 0.8]
+specular = [0.0, 0.0, 0.0]
+shininess = 0.0
+
+[[object]]
+shape = "plane"
+point = [0.0, -1.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+size = 10.0
+
+[[area_light]]
+corner = [-0.5, 2.0, -0.5]
+edge1 = [1.0, 0.0, 0.0]
+edge2 = [0.0, 0.0, 1.0]
+radiance = [10.0, 10.0, 10.0]
+"#;
+
+fn err(text: &str) -> String {
+    let e = Scene::parse(text, Path::new("scenes/s.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(!e.contains('\n'), "one line: {e}");
+    assert!(e.starts_with("scenes/s.toml"), "names the file: {e}");
+    e
+}
+
+#[test]
+fn the_documented_example_parses() {
+    let s = Scene::parse(EXAMPLE, Path::new("scenes/s.toml")).unwrap();
+    assert_eq!(s.objects.len(), 2);
+    assert_eq!(s.lights.len(), 1);
+    assert!(
+        matches!(s.camera.projection, Projection::Perspective { fov_y_degrees } if fov_y_degrees == 40.0)
+    );
+    // Relative to the scene file's directory.
+    assert_eq!(
+        s.environment.unwrap().path,
+        Path::new("scenes/env/studio.exr")
+    );
+    // The sphere's vertices lie on the sphere, normals unit and radial.
+    for v in &s.objects[0].mesh.vertices {
+        let r = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        assert!((r - 1.0).abs() < 1e-6 && (v[3] - v[0]).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn bad_scenes_give_one_line_errors() {
+    let e = err("[camera\nkind = 1");
+    assert!(e.contains(":1:8:"), "line and column: {e}");
+    let e = err(&EXAMPLE.replace("radius = 1.0", "radius = 1.0\nradiu = 2.0"));
+    assert!(e.contains("unknown field `radiu`"), "{e}");
+    let e = err(&EXAMPLE.replace("edge2 = [0.0, 0.0, 1.0]", "edge2 = [2.0, 0.0, 0.0]"));
+    assert!(e.contains("area_light 1"), "degenerate light: {e}");
+    let e = err(&EXAMPLE.replace(
+        "radiance = [10.0, 10.0, 10.0]",
+        "radiance = [nan, 10.0, 10.0]",
+    ));
+    assert!(
+        e.contains("area_light 1") && e.contains("radiance"),
+        "NaN radiance: {e}"
+    );
+    let e = err(&EXAMPLE.replace("corner = [-0.5, 2.0, -0.5]", "corner = [-0.5, inf, -0.5]"));
+    assert!(e.contains("area_light 1"), "{e}");
+    let e = err(&EXAMPLE.replace("radius = 1.0", "radius = -1.0"));
+    assert!(e.contains("object 1"), "{e}");
+    let e = err(&EXAMPLE.replace("kind = \"perspective\"", "kind = \"fisheye\""));
+    assert!(e.contains("fisheye"), "{e}");
+    let e = err(&EXAMPLE.replace("target = [0.0, 0.0, 0.0]", "target = [0.0, 1.0, 4.0]"));
+    assert!(e.contains("camera"), "{e}");
+    let e = err(&EXAMPLE.replace("shape = \"plane\"", "shape = \"torus\""));
+    assert!(e.contains("torus"), "{e}");
+    let e = err(&EXAMPLE.replace("shininess = 0.0", "shininess = -3.0"));
+    assert!(e.contains("shininess"), "{e}");
+}
+
+#[test]
+fn the_cli_reports_bad_inputs_in_one_line_without_panicking() {
+    let dir = std::env::temp_dir().join(format!("closedlight-scene-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // An environment map with a NaN texel.
+    exr::prelude::write_rgb_file(dir.join("nan.exr"), 2, 1, |x, _| {
+        if x == 0 {
+            (f32::NAN, 0.0f32, 0.0f32)
+        } else {
+            (1.0, 1.0, 1.0)
+        }
+    })
+    .unwrap();
+    let cases = [
+        (
+            "missing-map.toml",
+            EXAMPLE.replace("env/studio.exr", "no/such/map.exr"),
+            "no/such/map.exr",
+        ),
+        (
+            "nan-map.toml",
+            EXAMPLE.replace("env/studio.exr", "nan.exr"),
+            "NaN or infinite",
+        ),
+        ("syntax.toml", "[camera\n".to_string(), "syntax.toml:1:"),
+        (
+            "unknown.toml",
+            EXAMPLE.replace("size = 10.0", "size = 10.0\ncolour = 1"),
+            "unknown field `colour`",
+        ),
+        (
+            "zero-light.toml",
+            EXAMPLE.replace("edge1 = [1.0, 0.0, 0.0]", "edge1 = [0.0, 0.0, 0.0]"),
+            "area_light 1",
+        ),
+    ];
+    for (name, text, expect) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+            .arg("render")
+            .arg(&path)
+            .arg("--out")
+            .arg(dir.join("x.png"))
+            .env("CLOSEDLIGHT_CACHE_DIR", dir.join("cache"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+        let last = stderr.lines().last().unwrap_or("");
+        assert!(
+            last.starts_with("closedlight: ") && last.contains(expect),
+            "{name}: {stderr}"
+        );
+        assert_eq!(
+            stderr.lines().filter(|l| !l.contains("warning")).count(),
+            1,
+            "{name}: one line: {stderr}"
+        );
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn no_vulkan_driver_is_a_one_line_error_naming_the_fix() {
+    let dir = std::env::temp_dir().join(format!("closedlight-novk-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .args(["render", "--env-method", "none", "--out"])
+        .arg(dir.join("x.png"))
+        .env("VK_ICD_FILENAMES", dir.join("no-such-icd.json"))
+        .env("VK_DRIVER_FILES", dir.join("no-such-icd.json"))
+        .env("CLOSEDLIGHT_CACHE_DIR", dir.join("cache"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("mesa-vulkan-drivers") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
