@@ -11,12 +11,15 @@ layout(push_constant) uniform Draw {
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec2 in_uv;
 
 layout(location = 0) out vec3 world_position;
 layout(location = 1) out vec3 world_normal;
+layout(location = 2) out vec2 uv;
 
 void main() {
     world_position = in_position;
     world_normal = in_normal;
+    uv = in_uv;
     gl_Position = draw.world_to_clip * vec4(in_position, 1.0);
 }

@@ -44,8 +44,12 @@ enum Command {
     /// Render a scene (TOML; without one, the built-in demo) on Vulkan to a PNG or EXR.
     #[command(long_about = RENDER_HELP)]
     Render {
-        /// Scene file (TOML, see README). Omit it to render the built-in demo.
+        /// Scene file (TOML, see README), or a glTF model (.glb/.gltf: framed by the camera,
+        /// with a default area light and floor). Omit it to render the built-in demo.
         scene: Option<PathBuf>,
+        /// Environment map (equirect EXR/HDR) to use instead of the scene's.
+        #[arg(long)]
+        env: Option<PathBuf>,
         /// Output: `.png` (tonemapped) or `.exr` (linear float RGB).
         #[arg(long)]
         out: PathBuf,
@@ -183,6 +187,7 @@ fn run() -> Result<()> {
         } => precompute(env, cube_size, &irradiance_sizes)?,
         Command::Render {
             scene,
+            env,
             out,
             size,
             area_method,
@@ -196,6 +201,7 @@ fn run() -> Result<()> {
         } => {
             let opts = closedlight::render::cli::RenderArgs {
                 scene,
+                env,
                 out,
                 size,
                 area_method,

@@ -535,6 +535,21 @@ impl Image {
         usage: vk::ImageUsageFlags,
         aspect: vk::ImageAspectFlags,
     ) -> Result<Image, GpuError> {
+        Self::with_mips(gpu, name, width, height, 1, format, usage, aspect)
+    }
+
+    /// An image with `mips` mip levels (the view covers all of them).
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_mips(
+        gpu: &Arc<Gpu>,
+        name: &str,
+        width: u32,
+        height: u32,
+        mips: u32,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+    ) -> Result<Image, GpuError> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
@@ -543,7 +558,7 @@ impl Image {
                 height,
                 depth: 1,
             })
-            .mip_levels(1)
+            .mip_levels(mips)
             .array_layers(1)
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
@@ -568,7 +583,10 @@ impl Image {
             .image(raw)
             .view_type(vk::ImageViewType::TYPE_2D)
             .format(format)
-            .subresource_range(subresource(aspect));
+            .subresource_range(vk::ImageSubresourceRange {
+                level_count: mips,
+                ..subresource(aspect)
+            });
         let view =
             unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
         gpu.name(raw, name);
@@ -867,6 +885,39 @@ impl Sampler {
             .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE);
+        // SAFETY: valid create info; destroyed in Drop.
+        let raw = unsafe { gpu.device.create_sampler(&info, None) }.vk("vkCreateSampler")?;
+        gpu.name(raw, name);
+        Ok(Sampler {
+            gpu: gpu.clone(),
+            raw,
+        })
+    }
+}
+
+impl Sampler {
+    /// A sampler with the given wrap modes and filters; `max_lod` limits
+    /// the mip levels used (0: base level only).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        name: &str,
+        wrap_u: vk::SamplerAddressMode,
+        wrap_v: vk::SamplerAddressMode,
+        mag: vk::Filter,
+        min: vk::Filter,
+        mip: vk::SamplerMipmapMode,
+        max_lod: f32,
+    ) -> Result<Sampler, GpuError> {
+        let info = vk::SamplerCreateInfo::default()
+            .mag_filter(mag)
+            .min_filter(min)
+            .mipmap_mode(mip)
+            .address_mode_u(wrap_u)
+            .address_mode_v(wrap_v)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .min_lod(0.0)
+            .max_lod(max_lod);
         // SAFETY: valid create info; destroyed in Drop.
         let raw = unsafe { gpu.device.create_sampler(&info, None) }.vk("vkCreateSampler")?;
         gpu.name(raw, name);

@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 
 pub struct RenderArgs {
     pub scene: Option<PathBuf>,
+    pub env: Option<PathBuf>,
     pub out: PathBuf,
     pub size: String,
     pub area_method: String,
@@ -130,10 +131,35 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.aov && ext.as_deref() != Some("exr") {
         bail!("--aov needs an .exr output");
     }
-    let scene = match &a.scene {
+    let is_model = |p: &Path| {
+        matches!(
+            p.extension()
+                .and_then(|e| e.to_str())
+                .map(str::to_ascii_lowercase)
+                .as_deref(),
+            Some("glb") | Some("gltf")
+        )
+    };
+    let mut scene = match &a.scene {
+        Some(p) if is_model(p) => Scene::from_model(p, a.env.as_deref())?,
         Some(p) => Scene::load(p)?,
         None => Scene::parse(&demo_scene_toml(), Path::new("demo.toml"))?,
     };
+    if let Some(env) = &a.env {
+        let cube_size = scene
+            .environment
+            .as_ref()
+            .map_or(crate::env::DEFAULT_CUBE_SIZE, |e| e.cube_size);
+        let intensity = scene.environment.as_ref().map_or(1.0, |e| e.intensity);
+        scene.environment = Some(crate::scene::EnvironmentRef {
+            path: env.clone(),
+            intensity,
+            cube_size,
+        });
+    }
+    for w in &scene.warnings {
+        eprintln!("closedlight: warning: {w}");
+    }
     let env = match (&scene.environment, env_method) {
         (Some(e), Some(_)) => {
             let env = Environment::load(

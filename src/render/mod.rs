@@ -13,7 +13,7 @@ use crate::gpu::{
     Buffer, DescriptorPool, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Sampler,
     subresource,
 };
-use crate::scene::Scene;
+use crate::scene::{Scene, Texture, Wrap};
 use crate::shader_compiler::{Resolved, compile};
 use crate::shading::env_dct::FaceCoefficients;
 use crate::shading::{AreaMethod, DistanceModel};
@@ -253,8 +253,18 @@ pub fn env_buffer_data(env: &Environment, method: EnvMethod) -> Result<Vec<[f32;
     })
 }
 
+/// A texture on the GPU: its image (all mip levels) and sampler.
+struct GpuTexture {
+    image: Image,
+    sampler: Sampler,
+    /// Keeps the CPU texture alive so its address stays a valid cache key.
+    _source: Option<Arc<Texture>>,
+}
+
 pub struct Renderer {
     pub gpu: Arc<Gpu>,
+    textures: HashMap<usize, GpuTexture>,
+    white: GpuTexture,
     gbuffer: Pipeline,
     tonemap: Pipeline,
     lighting: HashMap<Variant, Pipeline>,
@@ -343,6 +353,133 @@ const TRANSFER_SRC: (vk::ImageLayout, vk::PipelineStageFlags2, vk::AccessFlags2)
     vk::AccessFlags2::TRANSFER_READ,
 );
 
+/// Uploads all mip levels of `t` (sRGB format: the sampler decodes to linear).
+fn upload_texture(
+    gpu: &Arc<Gpu>,
+    t: &Texture,
+    source: Option<Arc<Texture>>,
+) -> Result<GpuTexture, RenderError> {
+    let (w, h, _) = t.levels[0];
+    let mips = t.levels.len() as u32;
+    let image = Image::with_mips(
+        gpu,
+        &t.name,
+        w,
+        h,
+        mips,
+        vk::Format::R8G8B8A8_SRGB,
+        vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+        vk::ImageAspectFlags::COLOR,
+    )?;
+    let bytes: Vec<u8> = t
+        .levels
+        .iter()
+        .flat_map(|(_, _, d)| d.iter().copied())
+        .collect();
+    let staging = Buffer::with_data(
+        gpu,
+        &format!("{} staging", t.name),
+        vk::BufferUsageFlags::TRANSFER_SRC,
+        &bytes,
+    )?;
+    let mut range = subresource(vk::ImageAspectFlags::COLOR);
+    range.level_count = mips;
+    gpu.submit_and_wait(|cmd| unsafe {
+        // SAFETY: the image and staging buffer outlive the wait.
+        let to_dst = [vk::ImageMemoryBarrier2::default()
+            .image(image.raw)
+            .subresource_range(range)
+            .old_layout(vk::ImageLayout::UNDEFINED)
+            .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+            .src_stage_mask(vk::PipelineStageFlags2::TOP_OF_PIPE)
+            .dst_stage_mask(vk::PipelineStageFlags2::COPY)
+            .dst_access_mask(vk::AccessFlags2::TRANSFER_WRITE)];
+        gpu.device.cmd_pipeline_barrier2(
+            cmd,
+            &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
+        );
+        let mut offset = 0u64;
+        let regions: Vec<vk::BufferImageCopy> = t
+            .levels
+            .iter()
+            .enumerate()
+            .map(|(level, (lw, lh, d))| {
+                let r = vk::BufferImageCopy::default()
+                    .buffer_offset(offset)
+                    .image_subresource(vk::ImageSubresourceLayers {
+                        aspect_mask: vk::ImageAspectFlags::COLOR,
+                        mip_level: level as u32,
+                        base_array_layer: 0,
+                        layer_count: 1,
+                    })
+                    .image_extent(vk::Extent3D {
+                        width: *lw,
+                        height: *lh,
+                        depth: 1,
+                    });
+                offset += d.len() as u64;
+                r
+            })
+            .collect();
+        gpu.device.cmd_copy_buffer_to_image(
+            cmd,
+            staging.raw,
+            image.raw,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            &regions,
+        );
+        let to_read = [vk::ImageMemoryBarrier2::default()
+            .image(image.raw)
+            .subresource_range(range)
+            .old_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+            .new_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)
+            .src_stage_mask(vk::PipelineStageFlags2::COPY)
+            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+            .dst_stage_mask(vk::PipelineStageFlags2::FRAGMENT_SHADER)
+            .dst_access_mask(vk::AccessFlags2::SHADER_SAMPLED_READ)];
+        gpu.device.cmd_pipeline_barrier2(
+            cmd,
+            &vk::DependencyInfo::default().image_memory_barriers(&to_read),
+        );
+    })?;
+    let wrap = |w: Wrap| match w {
+        Wrap::Repeat => vk::SamplerAddressMode::REPEAT,
+        Wrap::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
+        Wrap::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
+    };
+    let filter = |linear: bool| {
+        if linear {
+            vk::Filter::LINEAR
+        } else {
+            vk::Filter::NEAREST
+        }
+    };
+    let s = t.sampler;
+    let sampler = Sampler::new(
+        gpu,
+        &format!("{} sampler", t.name),
+        wrap(s.wrap_s),
+        wrap(s.wrap_t),
+        filter(s.mag_linear),
+        filter(s.min_linear),
+        if s.mip_linear == Some(true) {
+            vk::SamplerMipmapMode::LINEAR
+        } else {
+            vk::SamplerMipmapMode::NEAREST
+        },
+        if s.mip_linear.is_some() {
+            (mips - 1) as f32
+        } else {
+            0.0
+        },
+    )?;
+    Ok(GpuTexture {
+        image,
+        sampler,
+        _source: source,
+    })
+}
+
 impl Renderer {
     pub fn new(gpu: &Arc<Gpu>) -> Result<Renderer, RenderError> {
         let gbuffer = Pipeline::new(
@@ -354,13 +491,17 @@ impl Renderer {
                 color_formats: &[GBUF_FORMAT; 4],
                 depth_format: Some(DEPTH_FORMAT),
                 vertex: Some((
-                    24,
+                    32,
                     &[
                         (0, vk::Format::R32G32B32_SFLOAT, 0),
                         (1, vk::Format::R32G32B32_SFLOAT, 12),
+                        (2, vk::Format::R32G32_SFLOAT, 24),
                     ],
                 )),
-                bindings: &[],
+                bindings: &[
+                    binding(B_GBUF_TEXTURE, vk::DescriptorType::SAMPLED_IMAGE),
+                    binding(B_GBUF_TEXTURE_SAMPLER, vk::DescriptorType::SAMPLER),
+                ],
                 push_constant_bytes: 96,
             },
         )?;
@@ -391,8 +532,24 @@ impl Renderer {
                 .collect(),
             files: Vec::new(),
         };
+        let white_tex = Texture::new(
+            "white".into(),
+            1,
+            1,
+            vec![255; 4],
+            crate::scene::SamplerDesc {
+                wrap_s: Wrap::Repeat,
+                wrap_t: Wrap::Repeat,
+                mag_linear: false,
+                min_linear: false,
+                mip_linear: None,
+            },
+        );
+        let white = upload_texture(gpu, &white_tex, None)?;
         Ok(Renderer {
             gpu: gpu.clone(),
+            textures: HashMap::new(),
+            white,
             gbuffer,
             tonemap,
             lighting: HashMap::new(),
@@ -499,7 +656,7 @@ impl Renderer {
         let ldr = Image::new(&gpu, "ldr", w, h, LDR_FORMAT, color_usage, color)?;
 
         // Geometry: every object in one vertex and one index buffer.
-        let mut vertices: Vec<[f32; 6]> = Vec::new();
+        let mut vertices: Vec<[f32; 8]> = Vec::new();
         let mut indices: Vec<u32> = Vec::new();
         let mut draws = Vec::new();
         for o in &scene.objects {
@@ -507,14 +664,20 @@ impl Renderer {
             let first = indices.len() as u32;
             vertices.extend(&o.mesh.vertices);
             indices.extend(o.mesh.indices.iter().map(|i| i + base));
-            draws.push((first, o.mesh.indices.len() as u32, o.material));
+            if let Some(t) = &o.material.base_color_texture {
+                let key = Arc::as_ptr(t) as usize;
+                if let std::collections::hash_map::Entry::Vacant(slot) = self.textures.entry(key) {
+                    slot.insert(upload_texture(&gpu, t, Some(t.clone()))?);
+                }
+            }
+            draws.push((first, o.mesh.indices.len() as u32, o.material.clone()));
         }
         let vbuf = Buffer::with_data(
             &gpu,
             "vertices",
             vk::BufferUsageFlags::VERTEX_BUFFER,
             if vertices.is_empty() {
-                &[[0.0f32; 6]]
+                &[[0.0f32; 8]]
             } else {
                 &vertices
             },
@@ -615,10 +778,38 @@ impl Renderer {
         )?;
 
         // Descriptor sets.
-        let pool = DescriptorPool::new(&gpu, "frame descriptors", 2)?;
+        let pool = DescriptorPool::new(&gpu, "frame descriptors", 2 + draws.len() as u32)?;
         let lighting = &self.lighting[&variant];
         let lset = pool.allocate(lighting.set_layout)?;
         let tset = pool.allocate(self.tonemap.set_layout)?;
+        // One G-buffer set per draw: its material's texture (or white).
+        let mut draw_sets = Vec::with_capacity(draws.len());
+        for (_, _, m) in &draws {
+            let t = match &m.base_color_texture {
+                Some(t) => &self.textures[&(Arc::as_ptr(t) as usize)],
+                None => &self.white,
+            };
+            let set = pool.allocate(self.gbuffer.set_layout)?;
+            let ii = [vk::DescriptorImageInfo::default()
+                .image_view(t.image.view)
+                .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)];
+            let si = [vk::DescriptorImageInfo::default().sampler(t.sampler.raw)];
+            let w = [
+                vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(B_GBUF_TEXTURE)
+                    .descriptor_type(vk::DescriptorType::SAMPLED_IMAGE)
+                    .image_info(&ii),
+                vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(B_GBUF_TEXTURE_SAMPLER)
+                    .descriptor_type(vk::DescriptorType::SAMPLER)
+                    .image_info(&si),
+            ];
+            // SAFETY: the set is fresh and the texture outlives the frame.
+            unsafe { gpu.device.update_descriptor_sets(&w, &[]) };
+            draw_sets.push(set);
+        }
         let img_info = |i: &Image| {
             [vk::DescriptorImageInfo::default()
                 .image_view(i.view)
@@ -736,7 +927,15 @@ impl Renderer {
             d.cmd_set_scissor(cmd, 0, &scissor);
             d.cmd_bind_vertex_buffers(cmd, 0, &[vbuf.raw], &[0]);
             d.cmd_bind_index_buffer(cmd, ibuf.raw, 0, vk::IndexType::UINT32);
-            for (first, count, m) in &draws {
+            for ((first, count, m), set) in draws.iter().zip(&draw_sets) {
+                d.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.gbuffer.layout,
+                    0,
+                    &[*set],
+                    &[],
+                );
                 let push = DrawPush {
                     world_to_clip,
                     albedo: [

@@ -3,6 +3,8 @@
 //! optional environment. Every value is validated here, before the GPU
 //! sees it; errors are one line, naming the file and the problem.
 
+pub mod gltf_import;
+
 use crate::env::DEFAULT_CUBE_SIZE;
 use crate::shading::RectLight;
 use glam::{DMat4, DVec3, Mat4};
@@ -98,7 +100,28 @@ enum ObjectFile {
     },
     Mesh {
         path: String,
+        #[serde(default)]
+        translation: [f64; 3],
+        #[serde(default)]
+        rotation_degrees: [f64; 3],
+        #[serde(default = "unit_scale")]
+        scale: Scale,
+        albedo: Option<[f64; 3]>,
+        specular: Option<[f64; 3]>,
+        shininess: Option<f64>,
     },
+}
+
+/// A uniform (`2.0`) or per-axis (`[1, 2, 1]`) scale.
+#[derive(Deserialize, Clone, Copy)]
+#[serde(untagged)]
+enum Scale {
+    Uniform(f64),
+    Axes([f64; 3]),
+}
+
+fn unit_scale() -> Scale {
+    Scale::Uniform(1.0)
 }
 
 #[derive(Deserialize)]
@@ -201,18 +224,126 @@ impl Camera {
     }
 }
 
-/// A material: `albedo/pi` diffuse plus the normalised Phong-like lobe.
-#[derive(Clone, Copy, Debug)]
+/// A material: `albedo/pi` diffuse plus the normalised Phong-like lobe;
+/// the albedo is multiplied by the base colour texture where there is one.
+#[derive(Clone, Debug)]
 pub struct Material {
     pub albedo: [f64; 3],
     pub specular: [f64; 3],
     pub shininess: f64,
+    pub base_color_texture: Option<std::sync::Arc<Texture>>,
 }
 
-/// World-space triangles: vertices `(position, normal)` and indices.
+/// How a texture is sampled (glTF sampler semantics).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Wrap {
+    Repeat,
+    ClampToEdge,
+    MirroredRepeat,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SamplerDesc {
+    pub wrap_s: Wrap,
+    pub wrap_t: Wrap,
+    /// Linear (true) or nearest magnification.
+    pub mag_linear: bool,
+    /// Linear (true) or nearest minification within a level.
+    pub min_linear: bool,
+    /// Linear (true) or nearest between mip levels; `None`: base level only.
+    pub mip_linear: Option<bool>,
+}
+
+/// An sRGB-encoded RGBA8 image with its mip chain (level 0 first; each
+/// level half the previous, averaged in linear space).
+#[derive(Debug)]
+pub struct Texture {
+    pub name: String,
+    pub levels: Vec<(u32, u32, Vec<u8>)>,
+    pub sampler: SamplerDesc,
+}
+
+fn srgb_to_linear(c: u8) -> f64 {
+    let x = c as f64 / 255.0;
+    if x <= 0.04045 {
+        x / 12.92
+    } else {
+        ((x + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn linear_to_srgb(x: f64) -> u8 {
+    let y = if x <= 0.0031308 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    };
+    (y.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+}
+
+impl Texture {
+    /// Builds the mip chain of an sRGB RGBA8 image (box filter in linear
+    /// light; alpha averaged linearly).
+    pub fn new(
+        name: String,
+        width: u32,
+        height: u32,
+        rgba: Vec<u8>,
+        sampler: SamplerDesc,
+    ) -> Texture {
+        let mut levels = vec![(width, height, rgba)];
+        while sampler.mip_linear.is_some() {
+            let (w, h, ref prev) = *levels.last().unwrap();
+            if w == 1 && h == 1 {
+                break;
+            }
+            let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+            let mut next = vec![0u8; (nw * nh * 4) as usize];
+            for y in 0..nh {
+                for x in 0..nw {
+                    let mut acc = [0.0f64; 4];
+                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                        let sx = (2 * x + dx).min(w - 1);
+                        let sy = (2 * y + dy).min(h - 1);
+                        let i = ((sy * w + sx) * 4) as usize;
+                        for c in 0..3 {
+                            acc[c] += srgb_to_linear(prev[i + c]);
+                        }
+                        acc[3] += prev[i + 3] as f64 / 255.0;
+                    }
+                    let o = ((y * nw + x) * 4) as usize;
+                    for c in 0..3 {
+                        next[o + c] = linear_to_srgb(acc[c] / 4.0);
+                    }
+                    next[o + 3] = (acc[3] / 4.0 * 255.0 + 0.5) as u8;
+                }
+            }
+            levels.push((nw, nh, next));
+        }
+        Texture {
+            name,
+            levels,
+            sampler,
+        }
+    }
+
+    /// The linear RGB of texel `(x, y)` of level 0 (what the GPU's sRGB
+    /// decode returns, for tests).
+    pub fn linear_texel(&self, x: u32, y: u32) -> [f64; 3] {
+        let (w, _, ref data) = self.levels[0];
+        let i = ((y * w + x) * 4) as usize;
+        [
+            srgb_to_linear(data[i]),
+            srgb_to_linear(data[i + 1]),
+            srgb_to_linear(data[i + 2]),
+        ]
+    }
+}
+
+/// World-space triangles: vertices `(position, normal, uv)` and indices.
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
-    pub vertices: Vec<[f32; 6]>,
+    pub vertices: Vec<[f32; 8]>,
     pub indices: Vec<u32>,
 }
 
@@ -236,6 +367,18 @@ pub struct Scene {
     pub environment: Option<EnvironmentRef>,
     pub objects: Vec<Object>,
     pub lights: Vec<RectLight>,
+    /// Things the loader ignored or changed, for the user.
+    pub warnings: Vec<String>,
+}
+
+/// `translation * Rz * Ry * Rx * scale` (rotations about X first, degrees).
+pub fn placement_matrix(translation: DVec3, rotation_degrees: DVec3, scale: DVec3) -> DMat4 {
+    let r = rotation_degrees * (std::f64::consts::PI / 180.0);
+    DMat4::from_translation(translation)
+        * DMat4::from_rotation_z(r.z)
+        * DMat4::from_rotation_y(r.y)
+        * DMat4::from_rotation_x(r.x)
+        * DMat4::from_scale(scale)
 }
 
 /// UV sphere with `rings x segments` quads, smooth normals.
@@ -251,8 +394,10 @@ pub fn sphere_mesh(center: DVec3, radius: f64, rings: u32, segments: u32) -> Mes
                 theta.sin() * phi.sin(),
             );
             let p = center + radius * n;
+            let uv = [j as f32 / segments as f32, i as f32 / rings as f32];
             m.vertices.push([
-                p.x as f32, p.y as f32, p.z as f32, n.x as f32, n.y as f32, n.z as f32,
+                p.x as f32, p.y as f32, p.z as f32, n.x as f32, n.y as f32, n.z as f32, uv[0],
+                uv[1],
             ]);
         }
     }
@@ -282,10 +427,16 @@ pub fn plane_mesh(point: DVec3, normal: DVec3, size: f64) -> Mesh {
         point - h * t + h * b,
     ];
     let n = normal.as_vec3();
+    let uvs = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
     Mesh {
         vertices: corners
             .iter()
-            .map(|c| [c.x as f32, c.y as f32, c.z as f32, n.x, n.y, n.z])
+            .zip(uvs)
+            .map(|(c, uv)| {
+                [
+                    c.x as f32, c.y as f32, c.z as f32, n.x, n.y, n.z, uv[0], uv[1],
+                ]
+            })
             .collect(),
         indices: vec![0, 1, 2, 0, 2, 3],
     }
@@ -418,9 +569,11 @@ impl Scene {
                 albedo,
                 specular,
                 shininess,
+                base_color_texture: None,
             })
         };
         let mut objects = Vec::new();
+        let mut warnings = Vec::new();
         for (i, o) in file.object.iter().enumerate() {
             let what = format!("object {}", i + 1);
             objects.push(match o {
@@ -467,10 +620,24 @@ impl Scene {
                         material: material(&what, *albedo, *specular, *shininess)?,
                     }
                 }
-                ObjectFile::Mesh { path: p } => {
-                    return Err(invalid(format!(
-                        "{what}: mesh objects ({p}) are not supported yet: glTF import is not built"
-                    )));
+                ObjectFile::Mesh { path: p, translation, rotation_degrees, scale, albedo, specular, shininess } => {
+                    let scale = match scale {
+                        Scale::Uniform(s) => DVec3::splat(*s),
+                        Scale::Axes(a) => DVec3::from_array(*a),
+                    };
+                    if !(finite3(*translation) && finite3(*rotation_degrees) && scale.is_finite() && scale.min_element() > 0.0) {
+                        return Err(invalid(format!("{what}: translation, rotation_degrees must be finite and scale positive")));
+                    }
+                    let material_override = if albedo.is_some() || specular.is_some() || shininess.is_some() {
+                        Some(material(&what, albedo.unwrap_or(default_albedo()), specular.unwrap_or_default(), shininess.unwrap_or(0.0))?)
+                    } else {
+                        None
+                    };
+                    let placement = placement_matrix(DVec3::from_array(*translation), DVec3::from_array(*rotation_degrees), scale);
+                    let imported = gltf_import::import(&base.join(p), placement, material_override)?;
+                    warnings.extend(imported.warnings);
+                    objects.extend(imported.objects);
+                    continue;
                 }
             });
         }
@@ -490,6 +657,66 @@ impl Scene {
             environment,
             objects,
             lights,
+            warnings,
+        })
+    }
+}
+
+impl Scene {
+    /// A scene around one glTF model: the camera frames its bounds (from
+    /// the front, slightly above, 40 degrees vertical field of view), one
+    /// area light above and in front of it sized to it (radiance 8), a
+    /// floor below it, and `env` as the environment if given.
+    pub fn from_model(path: &Path, env: Option<&Path>) -> Result<Scene, SceneError> {
+        let imported = gltf_import::import(path, DMat4::IDENTITY, None)?;
+        let (lo, hi) = imported.bounds;
+        let centre = 0.5 * (lo + hi);
+        let radius = (0.5 * (hi - lo).length()).max(1e-6);
+        let fov: f64 = 40.0;
+        let distance = radius / (fov.to_radians() / 2.0).sin() * 1.1;
+        let dir = DVec3::new(0.0, 0.35, 1.0).normalize();
+        let camera = Camera {
+            position: centre + distance * dir,
+            target: centre,
+            up: DVec3::Y,
+            projection: Projection::Perspective { fov_y_degrees: fov },
+        };
+        let size = 1.5 * radius;
+        let light = RectLight::new(
+            centre + DVec3::new(-0.5 * size, 2.0 * radius, 0.5 * radius),
+            DVec3::new(size, 0.0, 0.0),
+            DVec3::new(0.0, 0.0, -size),
+            [8.0, 8.0, 8.0],
+        )
+        .map_err(|e| SceneError::Invalid {
+            path: path.to_path_buf(),
+            reason: format!("default light: {e}"),
+        })?;
+        let mut objects = imported.objects;
+        objects.push(Object {
+            name: "floor".into(),
+            mesh: plane_mesh(
+                DVec3::new(centre.x, lo.y, centre.z),
+                DVec3::Y,
+                20.0 * radius,
+            ),
+            material: Material {
+                albedo: [0.5, 0.5, 0.5],
+                specular: [0.0; 3],
+                shininess: 0.0,
+                base_color_texture: None,
+            },
+        });
+        Ok(Scene {
+            camera,
+            environment: env.map(|p| EnvironmentRef {
+                path: p.to_path_buf(),
+                intensity: 1.0,
+                cube_size: DEFAULT_CUBE_SIZE,
+            }),
+            objects,
+            lights: vec![light],
+            warnings: imported.warnings,
         })
     }
 }

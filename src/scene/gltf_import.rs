@@ -1,0 +1,744 @@
+//! glTF 2.0 import (`.glb`, or `.gltf` with external or data-URI buffers)
+//! through the `gltf` crate, with every input checked before it is read:
+//! buffers exist and are as long as declared, accessors have the types the
+//! spec requires and lie inside their buffers, indices are in range,
+//! positions are finite. Anything not supported is a warning naming it;
+//! a file that cannot be rendered faithfully is an error.
+//!
+//! Supported: the default scene's node hierarchy (TRS or matrix), every
+//! mesh primitive in triangle mode (indexed or not; other modes are skipped
+//! with a warning), normals (generated, area-weighted, when missing), the
+//! base colour factor, metallic/roughness mapped to the Phong-like
+//! material:
+//!
+//! ```text
+//! albedo    = baseColor (1 - metallic)
+//! specular  = 0.04 (1 - metallic) + baseColor metallic
+//! shininess = round(2 / alpha^2 - 2), alpha = roughness^2, in [0, 10000]
+//! ```
+//!
+//! (the Blinn-Phong exponent whose lobe width matches a GGX/Beckmann lobe of
+//! roughness `alpha`, Walter et al. 2007, section 5.2; rounded so the
+//! integer-shininess methods accept it).
+//!
+//! The base colour texture (UV set 0, PNG or JPEG, at most
+//! [`MAX_TEXTURE_SIDE`] per side) multiplies the albedo: decoded as sRGB,
+//! sampled with the glTF sampler's wrap modes and filters, mipmapped.
+//!
+//! Warned and ignored: the other textures (normal, occlusion, emissive,
+//! metallic-roughness), textures on UV sets other than 0, emissive, alpha modes other than OPAQUE, cameras, skins, animations,
+//! morph targets, `KHR_lights_punctual` lights (the renderer shades
+//! rectangle lights only), and any other extension used. Rejected: any
+//! required extension (e.g. Draco compression), sparse accessors.
+
+use super::{Material, Mesh, Object, SamplerDesc, SceneError, Texture, Wrap};
+use glam::{DMat3, DMat4, DVec3};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Largest texture side accepted (texels).
+pub const MAX_TEXTURE_SIDE: u32 = 8192;
+
+/// Largest glTF/GLB or buffer file accepted (bytes).
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
+/// Largest total triangle count accepted.
+pub const MAX_TRIANGLES: usize = 20_000_000;
+
+/// What an import yields.
+#[derive(Debug)]
+pub struct Imported {
+    pub objects: Vec<Object>,
+    pub warnings: Vec<String>,
+    pub triangles: usize,
+    /// Axis-aligned bounds of every vertex (world space).
+    pub bounds: (DVec3, DVec3),
+}
+
+fn invalid(path: &Path, reason: impl Into<String>) -> SceneError {
+    SceneError::Invalid {
+        path: path.to_path_buf(),
+        reason: reason.into(),
+    }
+}
+
+fn read_file(path: &Path) -> Result<Vec<u8>, SceneError> {
+    let md = std::fs::metadata(path).map_err(|e| SceneError::Io {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    if md.len() > MAX_FILE_BYTES {
+        return Err(invalid(
+            path,
+            format!("{} bytes; at most {MAX_FILE_BYTES} are accepted", md.len()),
+        ));
+    }
+    std::fs::read(path).map_err(|e| SceneError::Io {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })
+}
+
+fn decode_base64(s: &str) -> Option<Vec<u8>> {
+    let val = |c: u8| -> Option<u32> {
+        Some(match c {
+            b'A'..=b'Z' => (c - b'A') as u32,
+            b'a'..=b'z' => (c - b'a' + 26) as u32,
+            b'0'..=b'9' => (c - b'0' + 52) as u32,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            _ => return None,
+        })
+    };
+    let bytes: Vec<u8> = s
+        .bytes()
+        .filter(|c| !c.is_ascii_whitespace() && *c != b'=')
+        .collect();
+    let mut out = Vec::with_capacity(bytes.len() * 3 / 4);
+    for chunk in bytes.chunks(4) {
+        let mut acc = 0u32;
+        for (i, &c) in chunk.iter().enumerate() {
+            acc |= val(c)? << (18 - 6 * i);
+        }
+        let n = match chunk.len() {
+            4 => 3,
+            3 => 2,
+            2 => 1,
+            _ => return None,
+        };
+        for i in 0..n {
+            out.push((acc >> (16 - 8 * i)) as u8);
+        }
+    }
+    Some(out)
+}
+
+/// Checks that `accessor` has `dims` x `component` (one of `allowed`) and
+/// lies inside its (already length-checked) buffer.
+fn check_accessor(
+    path: &Path,
+    what: &str,
+    accessor: &gltf::Accessor,
+    dims: gltf::accessor::Dimensions,
+    allowed: &[gltf::accessor::DataType],
+    buffers: &[Vec<u8>],
+) -> Result<(), SceneError> {
+    let idx = accessor.index();
+    if accessor.sparse().is_some() {
+        return Err(invalid(
+            path,
+            format!("{what} (accessor {idx}): sparse accessors are not supported"),
+        ));
+    }
+    if accessor.dimensions() != dims || !allowed.contains(&accessor.data_type()) {
+        return Err(invalid(
+            path,
+            format!(
+                "{what} (accessor {idx}): {:?} {:?}, the glTF spec requires {dims:?} of {allowed:?}",
+                accessor.dimensions(),
+                accessor.data_type()
+            ),
+        ));
+    }
+    if accessor.count() == 0 {
+        return Err(invalid(
+            path,
+            format!("{what} (accessor {idx}) has count 0"),
+        ));
+    }
+    let view = accessor
+        .view()
+        .ok_or_else(|| invalid(path, format!("{what} (accessor {idx}) has no buffer view")))?;
+    let elem = accessor.size();
+    let stride = view.stride().unwrap_or(elem);
+    if stride < elem {
+        return Err(invalid(
+            path,
+            format!("{what} (accessor {idx}): stride {stride} below the element size {elem}"),
+        ));
+    }
+    let buf_len = buffers[view.buffer().index()].len() as u64;
+    let view_end = view.offset() as u64 + view.length() as u64;
+    if view_end > buf_len {
+        return Err(invalid(
+            path,
+            format!(
+                "buffer view {} ends at byte {view_end}, past its buffer's {buf_len} bytes",
+                view.index()
+            ),
+        ));
+    }
+    let need =
+        accessor.offset() as u64 + stride as u64 * (accessor.count() as u64 - 1) + elem as u64;
+    if need > view.length() as u64 {
+        return Err(invalid(
+            path,
+            format!(
+                "{what} (accessor {idx}) is out of range: needs {need} bytes of buffer view {} which has {}",
+                view.index(),
+                view.length()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The Phong-like material of a glTF material (formula in the module docs).
+pub fn material_from_pbr(base: [f64; 3], metallic: f64, roughness: f64) -> Material {
+    let metallic = metallic.clamp(0.0, 1.0);
+    let alpha = roughness.clamp(0.0, 1.0).powi(2).max(1e-3);
+    let shininess = (2.0 / (alpha * alpha) - 2.0).clamp(0.0, 10000.0).round();
+    Material {
+        albedo: base.map(|c| c * (1.0 - metallic)),
+        specular: base.map(|c| 0.04 * (1.0 - metallic) + c * metallic),
+        shininess,
+        base_color_texture: None,
+    }
+}
+
+fn sampler_desc(s: gltf::texture::Sampler) -> SamplerDesc {
+    use gltf::texture::{MagFilter, MinFilter, WrappingMode};
+    let wrap = |w: WrappingMode| match w {
+        WrappingMode::Repeat => Wrap::Repeat,
+        WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+        WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+    };
+    let (min_linear, mip_linear) = match s.min_filter() {
+        Some(MinFilter::Nearest) => (false, None),
+        Some(MinFilter::Linear) => (true, None),
+        Some(MinFilter::NearestMipmapNearest) => (false, Some(false)),
+        Some(MinFilter::LinearMipmapNearest) => (true, Some(false)),
+        Some(MinFilter::NearestMipmapLinear) => (false, Some(true)),
+        Some(MinFilter::LinearMipmapLinear) | None => (true, Some(true)),
+    };
+    SamplerDesc {
+        wrap_s: wrap(s.wrap_s()),
+        wrap_t: wrap(s.wrap_t()),
+        mag_linear: !matches!(s.mag_filter(), Some(MagFilter::Nearest)),
+        min_linear,
+        mip_linear,
+    }
+}
+
+/// Decodes texture `tex` (PNG or JPEG from a buffer view, a data URI or a
+/// file next to the model).
+fn load_texture(
+    path: &Path,
+    base: &Path,
+    tex: &gltf::Texture,
+    buffers: &[Vec<u8>],
+) -> Result<Texture, SceneError> {
+    let what = format!("texture {}", tex.index());
+    let bytes: Vec<u8> = match tex.source().source() {
+        gltf::image::Source::View { view, .. } => {
+            let buf = &buffers[view.buffer().index()];
+            let end = view.offset() as u64 + view.length() as u64;
+            if end > buf.len() as u64 {
+                return Err(invalid(
+                    path,
+                    format!(
+                        "{what}: image buffer view {} ends past its buffer",
+                        view.index()
+                    ),
+                ));
+            }
+            buf[view.offset()..end as usize].to_vec()
+        }
+        gltf::image::Source::Uri { uri, .. } => {
+            if let Some(rest) = uri.strip_prefix("data:") {
+                let (_, b64) = rest.split_once(";base64,").ok_or_else(|| {
+                    invalid(path, format!("{what}: only base64 data URIs are supported"))
+                })?;
+                decode_base64(b64)
+                    .ok_or_else(|| invalid(path, format!("{what}: malformed base64 data URI")))?
+            } else {
+                let file = base.join(percent_decode(uri));
+                read_file(&file).map_err(|e| invalid(path, format!("{what} ({uri}): {e}")))?
+            }
+        }
+    };
+    let reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+        .with_guessed_format()
+        .map_err(|e| invalid(path, format!("{what}: {e}")))?;
+    let (w, h) = reader.into_dimensions().map_err(|e| {
+        invalid(
+            path,
+            format!("{what}: not a readable PNG or JPEG image ({e})"),
+        )
+    })?;
+    if w == 0 || h == 0 || w > MAX_TEXTURE_SIDE || h > MAX_TEXTURE_SIDE {
+        return Err(invalid(
+            path,
+            format!(
+                "{what} is {w}x{h}; textures of 1..={MAX_TEXTURE_SIDE} texels per side are supported"
+            ),
+        ));
+    }
+    let img = image::load_from_memory(&bytes).map_err(|e| {
+        invalid(
+            path,
+            format!("{what}: not a readable PNG or JPEG image ({e})"),
+        )
+    })?;
+    let rgba = img.to_rgba8();
+    let name = format!("{} {what}", path.display());
+    Ok(Texture::new(
+        name,
+        w,
+        h,
+        rgba.into_raw(),
+        sampler_desc(tex.sampler()),
+    ))
+}
+
+/// Imports `path`, placing it with `placement` (applied after the file's own
+/// node transforms); `material` replaces every glTF material if given.
+pub fn import(
+    path: &Path,
+    placement: DMat4,
+    material: Option<Material>,
+) -> Result<Imported, SceneError> {
+    let bytes = read_file(path)?;
+    import_bytes(&bytes, path, placement, material)
+}
+
+/// [`import`] of a file's contents already in memory (`path` names it in
+/// messages; external buffers and images are looked up next to it).
+pub fn import_bytes(
+    bytes: &[u8],
+    path: &Path,
+    placement: DMat4,
+    material: Option<Material>,
+) -> Result<Imported, SceneError> {
+    let is_glb_name = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    if is_glb_name && !bytes.starts_with(b"glTF") {
+        return Err(invalid(
+            path,
+            "not a GLB file (its first bytes are not the magic \"glTF\")",
+        ));
+    }
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| {
+        let e = e.to_string().replace('\n', " ");
+        if bytes.starts_with(b"glTF") {
+            invalid(path, format!("truncated or corrupt GLB ({e})"))
+        } else {
+            invalid(path, format!("not a valid glTF 2.0 file: {e}"))
+        }
+    })?;
+    let mut warnings = Vec::new();
+    if let Some(ext) = gltf.extensions_required().next() {
+        return Err(invalid(
+            path,
+            format!("requires the extension {ext}, which is not supported"),
+        ));
+    }
+    for ext in gltf.extensions_used() {
+        if ext == "KHR_lights_punctual" {
+            // Reported once per file below, if the file has lights.
+            continue;
+        }
+        warnings.push(format!("{}: extension {ext} is ignored", path.display()));
+    }
+    let base = path.parent().unwrap_or(Path::new("."));
+    let mut buffers: Vec<Vec<u8>> = Vec::new();
+    for buffer in gltf.buffers() {
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
+                invalid(
+                    path,
+                    format!(
+                        "buffer {} refers to the GLB binary chunk, which is missing",
+                        buffer.index()
+                    ),
+                )
+            })?,
+            gltf::buffer::Source::Uri(uri) => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    let (_, b64) = rest.split_once(";base64,").ok_or_else(|| {
+                        invalid(
+                            path,
+                            format!(
+                                "buffer {}: only base64 data URIs are supported",
+                                buffer.index()
+                            ),
+                        )
+                    })?;
+                    decode_base64(b64).ok_or_else(|| {
+                        invalid(
+                            path,
+                            format!("buffer {}: malformed base64 data URI", buffer.index()),
+                        )
+                    })?
+                } else {
+                    let file: PathBuf = base.join(percent_decode(uri));
+                    read_file(&file).map_err(|e| {
+                        invalid(path, format!("buffer {} ({uri}): {e}", buffer.index()))
+                    })?
+                }
+            }
+        };
+        if (data.len() as u64) < buffer.length() as u64 {
+            return Err(invalid(
+                path,
+                format!(
+                    "buffer {} has {} bytes, the file declares {}",
+                    buffer.index(),
+                    data.len(),
+                    buffer.length()
+                ),
+            ));
+        }
+        buffers.push(data);
+    }
+    for m in gltf.materials() {
+        let name = m.name().unwrap_or("(unnamed)");
+        let others = [
+            ("normal", m.normal_texture().is_some()),
+            ("occlusion", m.occlusion_texture().is_some()),
+            ("emissive", m.emissive_texture().is_some()),
+            (
+                "metallic-roughness",
+                m.pbr_metallic_roughness()
+                    .metallic_roughness_texture()
+                    .is_some(),
+            ),
+        ];
+        for (kind, present) in others {
+            if present {
+                warnings.push(format!(
+                    "{}: material {name}: its {kind} texture is ignored",
+                    path.display()
+                ));
+            }
+        }
+    }
+    let mut textures: HashMap<usize, Arc<Texture>> = HashMap::new();
+    if gltf.animations().len() > 0 || gltf.skins().len() > 0 {
+        warnings.push(format!(
+            "{}: animations and skins are ignored",
+            path.display()
+        ));
+    }
+    if gltf.cameras().len() > 0 {
+        warnings.push(format!(
+            "{}: cameras are ignored (the scene's camera is used)",
+            path.display()
+        ));
+    }
+    for m in gltf.materials() {
+        if m.emissive_factor() != [0.0; 3] {
+            warnings.push(format!(
+                "{}: material {} is emissive; emission is not imported",
+                path.display(),
+                m.name().unwrap_or("(unnamed)")
+            ));
+        }
+        if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
+            warnings.push(format!(
+                "{}: material {} uses alpha mode {:?}; rendered opaque",
+                path.display(),
+                m.name().unwrap_or("(unnamed)"),
+                m.alpha_mode()
+            ));
+        }
+    }
+    let scene = gltf
+        .default_scene()
+        .or_else(|| gltf.scenes().next())
+        .ok_or_else(|| invalid(path, "has no scene"))?;
+    let mut objects = Vec::new();
+    let mut triangles = 0usize;
+    let mut stack: Vec<(gltf::Node, DMat4, usize)> =
+        scene.nodes().map(|n| (n, placement, 0)).collect();
+    let mut visited = vec![false; gltf.nodes().len()];
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    let mut light_warned = false;
+    while let Some((node, parent, depth)) = stack.pop() {
+        if depth > 256 || std::mem::replace(&mut visited[node.index()], true) {
+            return Err(invalid(
+                path,
+                format!(
+                    "node {} is reached twice (a cycle or a shared child)",
+                    node.index()
+                ),
+            ));
+        }
+        let local = DMat4::from_cols_array_2d(&node.transform().matrix().map(|c| c.map(f64::from)));
+        let world = parent * local;
+        if !world.is_finite() {
+            return Err(invalid(
+                path,
+                format!("node {} has a non-finite transform", node.index()),
+            ));
+        }
+        if node.light().is_some() && !light_warned {
+            warnings.push(format!(
+                "{}: KHR_lights_punctual lights are ignored (only rectangle lights are shaded)",
+                path.display()
+            ));
+            light_warned = true;
+        }
+        if let Some(mesh) = node.mesh() {
+            for prim in mesh.primitives() {
+                let what = format!("mesh {} primitive {}", mesh.index(), prim.index());
+                if prim.mode() != gltf::mesh::Mode::Triangles {
+                    warnings.push(format!(
+                        "{}: {what} has mode {:?}; skipped (triangles only)",
+                        path.display(),
+                        prim.mode()
+                    ));
+                    continue;
+                }
+                let pos_acc = prim
+                    .get(&gltf::Semantic::Positions)
+                    .ok_or_else(|| invalid(path, format!("{what} has no POSITION")))?;
+                use gltf::accessor::{DataType, Dimensions};
+                check_accessor(
+                    path,
+                    &format!("{what} POSITION"),
+                    &pos_acc,
+                    Dimensions::Vec3,
+                    &[DataType::F32],
+                    &buffers,
+                )?;
+                let normal_acc = prim.get(&gltf::Semantic::Normals);
+                if let Some(a) = &normal_acc {
+                    check_accessor(
+                        path,
+                        &format!("{what} NORMAL"),
+                        a,
+                        Dimensions::Vec3,
+                        &[DataType::F32],
+                        &buffers,
+                    )?;
+                }
+                if let Some(a) = prim.indices() {
+                    check_accessor(
+                        path,
+                        &format!("{what} indices"),
+                        &a,
+                        Dimensions::Scalar,
+                        &[DataType::U8, DataType::U16, DataType::U32],
+                        &buffers,
+                    )?;
+                }
+                let reader = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
+                let positions: Vec<[f32; 3]> = reader
+                    .read_positions()
+                    .ok_or_else(|| invalid(path, format!("{what}: POSITION unreadable")))?
+                    .collect();
+                if let Some(bad) = positions
+                    .iter()
+                    .position(|p| !p.iter().all(|x| x.is_finite()))
+                {
+                    return Err(invalid(
+                        path,
+                        format!("{what}: position {bad} is NaN or infinite"),
+                    ));
+                }
+                let indices: Vec<u32> = match reader.read_indices() {
+                    Some(it) => it.into_u32().collect(),
+                    None => (0..positions.len() as u32).collect(),
+                };
+                if let Some(&bad) = indices.iter().find(|&&i| i as usize >= positions.len()) {
+                    return Err(invalid(
+                        path,
+                        format!(
+                            "{what}: index {bad} is out of range ({} vertices)",
+                            positions.len()
+                        ),
+                    ));
+                }
+                let tri_count = indices.len() / 3;
+                if !indices.len().is_multiple_of(3) {
+                    warnings.push(format!(
+                        "{}: {what}: {} indices is not a multiple of 3; the last {} ignored",
+                        path.display(),
+                        indices.len(),
+                        indices.len() % 3
+                    ));
+                }
+                if tri_count == 0 {
+                    warnings.push(format!(
+                        "{}: {what} has no triangles; skipped",
+                        path.display()
+                    ));
+                    continue;
+                }
+                triangles += tri_count;
+                if triangles > MAX_TRIANGLES {
+                    return Err(invalid(
+                        path,
+                        format!("more than {MAX_TRIANGLES} triangles"),
+                    ));
+                }
+                let indices = &indices[..tri_count * 3];
+                let uv_acc = prim.get(&gltf::Semantic::TexCoords(0));
+                if let Some(a) = &uv_acc {
+                    check_accessor(
+                        path,
+                        &format!("{what} TEXCOORD_0"),
+                        a,
+                        Dimensions::Vec2,
+                        &[DataType::F32, DataType::U8, DataType::U16],
+                        &buffers,
+                    )?;
+                }
+                let uvs: Vec<[f32; 2]> = match (&uv_acc, reader.read_tex_coords(0)) {
+                    (Some(_), Some(it)) => it.into_f32().collect(),
+                    _ => vec![[0.0; 2]; positions.len()],
+                };
+                if uvs.len() != positions.len() || uvs.iter().flatten().any(|x| !x.is_finite()) {
+                    return Err(invalid(
+                        path,
+                        format!("{what}: TEXCOORD_0 must have one finite pair per vertex"),
+                    ));
+                }
+                let normals: Vec<[f32; 3]> = match (&normal_acc, reader.read_normals()) {
+                    (Some(_), Some(it)) => it.collect(),
+                    _ => {
+                        warnings.push(format!(
+                            "{}: {what} has no normals; generated (area-weighted)",
+                            path.display()
+                        ));
+                        generate_normals(&positions, indices)
+                    }
+                };
+                let normal_matrix = DMat3::from_mat4(world).inverse().transpose();
+                let mut vertices = Vec::with_capacity(positions.len());
+                if normals.len() != positions.len() {
+                    return Err(invalid(
+                        path,
+                        format!(
+                            "{what}: NORMAL has {} entries for {} positions",
+                            normals.len(),
+                            positions.len()
+                        ),
+                    ));
+                }
+                for ((p, n), uv) in positions.iter().zip(&normals).zip(&uvs) {
+                    let wp =
+                        world.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
+                    let mut wn = normal_matrix * DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64);
+                    wn = if wn.length() > 0.0 && wn.is_finite() {
+                        wn.normalize()
+                    } else {
+                        DVec3::Y
+                    };
+                    lo = lo.min(wp);
+                    hi = hi.max(wp);
+                    vertices.push([
+                        wp.x as f32,
+                        wp.y as f32,
+                        wp.z as f32,
+                        wn.x as f32,
+                        wn.y as f32,
+                        wn.z as f32,
+                        uv[0],
+                        uv[1],
+                    ]);
+                }
+                let m = match &material {
+                    Some(m) => m.clone(),
+                    None => {
+                        let pbr = prim.material().pbr_metallic_roughness();
+                        let c = pbr.base_color_factor();
+                        let mut m = material_from_pbr(
+                            [c[0] as f64, c[1] as f64, c[2] as f64],
+                            pbr.metallic_factor() as f64,
+                            pbr.roughness_factor() as f64,
+                        );
+                        if let Some(info) = pbr.base_color_texture() {
+                            if info.tex_coord() != 0 {
+                                warnings.push(format!("{}: {what}: base colour texture on UV set {} ignored (UV set 0 only)", path.display(), info.tex_coord()));
+                            } else {
+                                let tex = info.texture();
+                                let t = match textures.get(&tex.index()) {
+                                    Some(t) => t.clone(),
+                                    None => {
+                                        let t = Arc::new(load_texture(path, base, &tex, &buffers)?);
+                                        textures.insert(tex.index(), t.clone());
+                                        t
+                                    }
+                                };
+                                m.base_color_texture = Some(t);
+                            }
+                        }
+                        m
+                    }
+                };
+                objects.push(Object {
+                    name: format!("{} {what}", path.display()),
+                    mesh: Mesh {
+                        vertices,
+                        indices: indices.to_vec(),
+                    },
+                    material: m,
+                });
+            }
+        }
+        for child in node.children() {
+            stack.push((child, world, depth + 1));
+        }
+    }
+    if triangles == 0 {
+        return Err(invalid(path, "contains no triangles to render"));
+    }
+    Ok(Imported {
+        objects,
+        warnings,
+        triangles,
+        bounds: (lo, hi),
+    })
+}
+
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let hex = |c: u8| (c as char).to_digit(16).map(|d| d as u8);
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%'
+            && let (Some(h), Some(l)) = (
+                b.get(i + 1).and_then(|&c| hex(c)),
+                b.get(i + 2).and_then(|&c| hex(c)),
+            )
+        {
+            out.push(h * 16 + l);
+            i += 3;
+            continue;
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Area-weighted vertex normals (the face normal's length is twice the area).
+pub fn generate_normals(positions: &[[f32; 3]], indices: &[u32]) -> Vec<[f32; 3]> {
+    let mut acc = vec![DVec3::ZERO; positions.len()];
+    let p = |i: u32| {
+        let v = positions[i as usize];
+        DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)
+    };
+    for t in indices.chunks_exact(3) {
+        let n = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
+        for &i in t {
+            acc[i as usize] += n;
+        }
+    }
+    acc.iter()
+        .map(|n| {
+            let n = if n.length() > 0.0 {
+                n.normalize()
+            } else {
+                DVec3::Y
+            };
+            [n.x as f32, n.y as f32, n.z as f32]
+        })
+        .collect()
+}

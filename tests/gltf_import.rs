@@ -1,0 +1,509 @@
+//! glTF import: the bundled model (triangles, bounds, a lavapipe render
+//! against the oracle), a textured quad's G-buffer albedo against its
+//! sRGB-decoded texels, node transforms against hand-computed matrices,
+//! and a corpus of broken files through the CLI (one line, exit 1, never a
+//! panic).
+
+#![allow(clippy::needless_range_loop)] // per-channel loops over parallel arrays
+
+mod gpu_common;
+
+use closedlight::env::{EnvMethod, EnvSource, Environment};
+use closedlight::scene::gltf_import::{MAX_TEXTURE_SIDE, import};
+use closedlight::scene::{Scene, placement_matrix};
+use closedlight::shading::AreaMethod;
+use glam::{DMat4, DQuat, DVec3};
+use gpu_common::{compare, oracle, render};
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+
+fn model() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/suzanne.glb")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("closedlight-gltf-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn base64(data: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in data.chunks(3) {
+        let v = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
+        for i in 0..4 {
+            if i <= c.len() {
+                s.push(A[(v >> (18 - 6 * i) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+/// A one-mesh glTF: positions, optional UVs and indices in one data-URI
+/// buffer; `extra` is merged into the document.
+fn gltf_doc(
+    positions: &[[f32; 3]],
+    uvs: Option<&[[f32; 2]]>,
+    indices: &[u32],
+    extra: Value,
+) -> Value {
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views = vec![];
+    let mut push = |bytes: Vec<u8>, bin: &mut Vec<u8>| {
+        views.push(json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": bytes.len()}));
+        bin.extend(bytes);
+        views.len() - 1
+    };
+    let pos_view = push(
+        positions
+            .iter()
+            .flatten()
+            .flat_map(|x| x.to_le_bytes())
+            .collect(),
+        &mut bin,
+    );
+    let idx_view = push(
+        indices.iter().flat_map(|x| x.to_le_bytes()).collect(),
+        &mut bin,
+    );
+    let uv_view = uvs.map(|u| {
+        push(
+            u.iter().flatten().flat_map(|x| x.to_le_bytes()).collect(),
+            &mut bin,
+        )
+    });
+    // min/max are required for POSITION; from the finite values only, so
+    // the NaN/Inf cases reach the position check.
+    let bound = |f: fn(f32, f32) -> f32, init: f32| -> Vec<f32> {
+        (0..3)
+            .map(|c| {
+                positions
+                    .iter()
+                    .map(|p| p[c])
+                    .filter(|x| x.is_finite())
+                    .fold(init, f)
+            })
+            .collect()
+    };
+    let (lo, hi) = (bound(f32::min, f32::MAX), bound(f32::max, f32::MIN));
+    let mut accessors = vec![
+        json!({"bufferView": pos_view, "componentType": 5126, "count": positions.len(), "type": "VEC3", "min": lo, "max": hi}),
+        json!({"bufferView": idx_view, "componentType": 5125, "count": indices.len(), "type": "SCALAR"}),
+    ];
+    let mut attributes = json!({"POSITION": 0});
+    if let Some(v) = uv_view {
+        accessors.push(json!({"bufferView": v, "componentType": 5126, "count": positions.len(), "type": "VEC2"}));
+        attributes["TEXCOORD_0"] = json!(2);
+    }
+    let mut doc = json!({
+        "asset": {"version": "2.0"},
+        "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&bin))}],
+        "bufferViews": views,
+        "accessors": accessors,
+        "meshes": [{"primitives": [{"attributes": attributes, "indices": 1, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0}}],
+        "nodes": [{"mesh": 0}],
+        "scenes": [{"nodes": [0]}],
+        "scene": 0
+    });
+    merge(&mut doc, extra);
+    doc
+}
+
+fn merge(a: &mut Value, b: Value) {
+    match (a, b) {
+        (Value::Object(a), Value::Object(b)) => {
+            for (k, v) in b {
+                merge(a.entry(k).or_insert(Value::Null), v);
+            }
+        }
+        (a, b) => *a = b,
+    }
+}
+
+#[test]
+fn bundled_model_imports_with_its_triangles_and_bounds() {
+    let m = import(&model(), DMat4::IDENTITY, None).unwrap();
+    // From the decoded Draco mesh (assets/tools/decode_suzi.py) and the
+    // package's accessor min/max.
+    assert_eq!(m.triangles, 14842);
+    let (lo, hi) = m.bounds;
+    let want_lo = DVec3::new(-0.9297301, -0.6697948, -0.5447863);
+    let want_hi = DVec3::new(0.9297301, 0.66824925, 0.57613355);
+    assert!(
+        (lo - want_lo).abs().max_element() < 1e-6 && (hi - want_hi).abs().max_element() < 1e-6,
+        "{lo} {hi}"
+    );
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    // Default material: base colour 0.8, metallic 0, roughness 0.5.
+    let mat = &m.objects[0].material;
+    assert!(
+        mat.albedo.iter().all(|&a| (a - 0.8).abs() < 1e-7),
+        "{:?}",
+        mat.albedo
+    );
+    assert!((mat.specular[0] - 0.04).abs() < 1e-12);
+    assert_eq!(mat.shininess, 30.0); // 2/alpha^2 - 2, alpha = 0.25
+}
+
+#[test]
+fn bundled_model_renders_like_the_oracle() {
+    let scene = Scene::from_model(
+        &model(),
+        Some(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/env/forest.exr")),
+    )
+    .unwrap();
+    let e = scene.environment.as_ref().unwrap();
+    let env = Environment::load(
+        &EnvSource::Equirect(e.path.clone()),
+        16,
+        None,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    let m = AreaMethod::PhongExact;
+    let frame = render(
+        &scene,
+        Some(&env),
+        Some(m),
+        Some(EnvMethod::Sh(2)),
+        (64, 64),
+    );
+    let (worst, p99, median, count) = compare(&frame, &|i| {
+        oracle(&frame, i, &scene, Some(m), Some((&env, EnvMethod::Sh(2))))
+    });
+    assert!(count >= 1000, "{count}");
+    // Limits as for phong-exact in tests/gpu_render.rs (f32 recurrence,
+    // no fallback), plus SH's 1e-6.
+    assert!(
+        worst < 2e-3 && p99 < 5e-4 && median < 1e-5,
+        "worst {worst:.2e} p99 {p99:.2e} median {median:.2e}"
+    );
+}
+
+fn srgb_png(w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 3]) -> Vec<u8> {
+    let mut img = image::RgbaImage::new(w, h);
+    for (x, y, p) in img.enumerate_pixels_mut() {
+        let c = f(x, y);
+        *p = image::Rgba([c[0], c[1], c[2], 255]);
+    }
+    let mut out = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut out), image::ImageFormat::Png)
+        .unwrap();
+    out
+}
+
+#[test]
+fn textured_quad_albedo_is_the_srgb_decoded_texture() {
+    // A 4x4 texture on a quad that fills an orthographic view, nearest
+    // filtering: at each texel's centre the G-buffer albedo must be the
+    // base colour factor times the texel decoded from sRGB. Tolerance 2e-3
+    // absolute: the GPU decodes the sRGB format itself, and llvmpipe does
+    // it by a polynomial approximation (measured against the exact EOTF:
+    // 7.7e-5 at byte 10, 5.8e-4 at 80, 1.2e-3 at 220; relative <= 2.5%).
+    let dir = temp_dir("texture");
+    let texel = |x: u32, y: u32| [(x * 80) as u8, (y * 70 + 10) as u8, ((x + y) * 30) as u8];
+    std::fs::write(dir.join("tex.png"), srgb_png(4, 4, texel)).unwrap();
+    let positions = [
+        [-1.0, -1.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [-1.0, 1.0, 0.0],
+    ];
+    // glTF UV origin is the image's top-left: v = 0 at the top (y = +1).
+    let uvs = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
+    let factor = [0.5, 1.0, 0.25];
+    let doc = gltf_doc(
+        &positions,
+        Some(&uvs),
+        &[0, 1, 2, 0, 2, 3],
+        json!({
+            "images": [{"uri": "tex.png"}],
+            "samplers": [{"magFilter": 9728, "minFilter": 9728, "wrapS": 33071, "wrapT": 33071}],
+            "textures": [{"source": 0, "sampler": 0}],
+            "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [factor[0], factor[1], factor[2], 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0}}]
+        }),
+    );
+    std::fs::write(dir.join("quad.gltf"), doc.to_string()).unwrap();
+    let toml = r#"
+[camera]
+kind = "orthographic"
+position = [0.0, 0.0, 3.0]
+target = [0.0, 0.0, 0.0]
+height = 2.0
+[[object]]
+shape = "mesh"
+path = "quad.gltf"
+"#;
+    std::fs::write(dir.join("scene.toml"), toml).unwrap();
+    let scene = Scene::load(&dir.join("scene.toml")).unwrap();
+    let tex = scene.objects[0]
+        .material
+        .base_color_texture
+        .clone()
+        .expect("texture imported");
+    let (w, h) = (64u32, 64u32);
+    let frame = render(&scene, None, None, None, (w, h));
+    for ty in 0..4 {
+        for tx in 0..4 {
+            // Texel (tx, ty) spans pixels [16 tx, 16 tx + 16) x [16 ty, 16 ty + 16).
+            let (px, py) = (16 * tx + 8, 16 * ty + 8);
+            let got = frame.albedo[(py * w + px) as usize];
+            let lin = tex.linear_texel(tx, ty);
+            for c in 0..3 {
+                let want = factor[c] * lin[c];
+                assert!(
+                    (got[c] as f64 - want).abs() < 2e-3,
+                    "texel ({tx},{ty}) channel {c}: {} vs {want}",
+                    got[c]
+                );
+            }
+        }
+    }
+    // And the texture itself decoded as written.
+    assert_eq!(tex.levels[0].2[..3], texel(0, 0));
+    assert_eq!(
+        tex.levels.len(),
+        1,
+        "no mips for a nearest, non-mipmapped sampler"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn node_transforms_compose_as_hand_computed_matrices() {
+    // Parent: translation (1, 2, 3), 90 degrees about Y; child: scale 2,
+    // translation (0, 1, 0); the mesh is one triangle on the child. Then
+    // the scene file's placement: translation (0, 0, -5), scale 0.5.
+    let positions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+    let q = DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2);
+    let doc = gltf_doc(
+        &positions,
+        None,
+        &[0, 1, 2],
+        json!({
+            "nodes": [
+                {"translation": [1.0, 2.0, 3.0], "rotation": [q.x, q.y, q.z, q.w], "children": [1]},
+                {"mesh": 0, "scale": [2.0, 2.0, 2.0], "translation": [0.0, 1.0, 0.0]}
+            ],
+            "scenes": [{"nodes": [0]}]
+        }),
+    );
+    let dir = temp_dir("nodes");
+    let path = dir.join("nodes.gltf");
+    std::fs::write(&path, doc.to_string()).unwrap();
+    let placement = placement_matrix(DVec3::new(0.0, 0.0, -5.0), DVec3::ZERO, DVec3::splat(0.5));
+    let m = import(&path, placement, None).unwrap();
+    let parent = DMat4::from_translation(DVec3::new(1.0, 2.0, 3.0)) * DMat4::from_quat(q);
+    let child =
+        DMat4::from_translation(DVec3::new(0.0, 1.0, 0.0)) * DMat4::from_scale(DVec3::splat(2.0));
+    let world = placement * parent * child;
+    let v = &m.objects[0].mesh.vertices;
+    for (i, p) in positions.iter().enumerate() {
+        let want = world.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
+        let got = DVec3::new(v[i][0] as f64, v[i][1] as f64, v[i][2] as f64);
+        assert!((got - want).length() < 1e-5, "vertex {i}: {got} vs {want}");
+    }
+    // Generated normal: the triangle's (x cross z = -y in the mesh) rotated.
+    let n = DVec3::new(v[0][3] as f64, v[0][4] as f64, v[0][5] as f64);
+    assert!((n - DVec3::NEG_Y).length() < 1e-5, "{n}");
+    assert!(
+        m.warnings
+            .iter()
+            .any(|w| w.contains("no normals; generated"))
+    );
+    // Scene-file rotations: about X first, then Y, then Z.
+    let r = placement_matrix(DVec3::ZERO, DVec3::new(90.0, 90.0, 0.0), DVec3::ONE);
+    assert!((r.transform_vector3(DVec3::Y) - DVec3::X).length() < 1e-12);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Runs `closedlight render` on `input`; (exit code, stderr).
+fn render_cli(input: &Path, dir: &Path) -> (Option<i32>, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .arg("render")
+        .arg(input)
+        .args(["--size", "32x32", "--env-method", "none", "--out"])
+        .arg(dir.join("out.png"))
+        .env("CLOSEDLIGHT_CACHE_DIR", dir.join("cache"))
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn broken_files_fail_in_one_line_and_never_panic() {
+    let dir = temp_dir("corpus");
+    let glb = std::fs::read(model()).unwrap();
+    let tri = [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let good = gltf_doc(&tri, None, &[0, 1, 2], json!({}));
+    let with = |extra: Value| {
+        let mut d = good.clone();
+        merge(&mut d, extra);
+        d.to_string().into_bytes()
+    };
+    let mut huge_png = Vec::new();
+    image::RgbaImage::new(MAX_TEXTURE_SIDE + 1, 1)
+        .write_to(
+            &mut std::io::Cursor::new(&mut huge_png),
+            image::ImageFormat::Png,
+        )
+        .unwrap();
+    std::fs::write(dir.join("huge.png"), &huge_png).unwrap();
+    let texture = |uri: &str| {
+        with(json!({
+            "images": [{"uri": uri}],
+            "textures": [{"source": 0}],
+            "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]
+        }))
+    };
+    let nan_doc = gltf_doc(
+        &[[f32::NAN, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        None,
+        &[0, 1, 2],
+        json!({}),
+    );
+    let inf_doc = gltf_doc(
+        &[[0.0, f32::INFINITY, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        None,
+        &[0, 1, 2],
+        json!({}),
+    );
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        (
+            "truncated.glb",
+            glb[..glb.len() / 3].to_vec(),
+            "truncated or corrupt GLB",
+        ),
+        (
+            "magic.glb",
+            [b"glTX".as_slice(), &glb[4..]].concat(),
+            "not a GLB file",
+        ),
+        (
+            "notgltf.gltf",
+            br#"{"hello": "world"}"#.to_vec(),
+            "not a valid glTF",
+        ),
+        (
+            "notjson.gltf",
+            b"this is not json".to_vec(),
+            "not a valid glTF",
+        ),
+        (
+            "nobuffer.gltf",
+            with(json!({"buffers": [{"byteLength": 48, "uri": "missing.bin"}]})),
+            "missing.bin",
+        ),
+        (
+            "short-buffer.gltf",
+            with(
+                json!({"buffers": [{"byteLength": 4000, "uri": good["buffers"][0]["uri"].clone()}]}),
+            ),
+            "declares 4000",
+        ),
+        (
+            "accessor-range.gltf",
+            with(
+                json!({"accessors": [{"bufferView": 0, "componentType": 5126, "count": 300, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}, good["accessors"][1].clone()]}),
+            ),
+            "out of range",
+        ),
+        (
+            "accessor-type.gltf",
+            with(
+                json!({"accessors": [{"bufferView": 0, "componentType": 5121, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}, good["accessors"][1].clone()]}),
+            ),
+            "POSITION",
+        ),
+        (
+            "index-range.gltf",
+            gltf_doc(&tri, None, &[0, 1, 7], json!({}))
+                .to_string()
+                .into_bytes(),
+            "index 7 is out of range",
+        ),
+        (
+            "nan.gltf",
+            nan_doc.to_string().into_bytes(),
+            "NaN or infinite",
+        ),
+        (
+            "inf.gltf",
+            inf_doc.to_string().into_bytes(),
+            "NaN or infinite",
+        ),
+        (
+            "no-triangles.gltf",
+            gltf_doc(&tri, None, &[0, 1], json!({}))
+                .to_string()
+                .into_bytes(),
+            "no triangles",
+        ),
+        (
+            "points.gltf",
+            with(json!({"meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "mode": 0}]}]})),
+            "no triangles",
+        ),
+        (
+            "missing-texture.gltf",
+            texture("nowhere.png"),
+            "nowhere.png",
+        ),
+        ("huge-texture.gltf", texture("huge.png"), "8193x1"),
+        (
+            "draco.gltf",
+            with(
+                json!({"extensionsUsed": ["KHR_draco_mesh_compression"], "extensionsRequired": ["KHR_draco_mesh_compression"]}),
+            ),
+            "KHR_draco_mesh_compression",
+        ),
+        (
+            "cycle.gltf",
+            with(json!({"nodes": [{"mesh": 0, "children": [0]}]})),
+            "node",
+        ),
+        ("empty.glb", Vec::new(), "not a GLB file"),
+    ];
+    for (name, bytes, expect) in &cases {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let (code, stderr) = render_cli(&path, &dir);
+        let errors: Vec<&str> = stderr.lines().filter(|l| !l.contains("warning:")).collect();
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+        assert_eq!(code, Some(1), "{name}: {stderr}");
+        assert_eq!(errors.len(), 1, "{name}: one line: {stderr}");
+        assert!(
+            errors[0].starts_with("closedlight: ") && errors[0].contains(expect),
+            "{name}: expected {expect:?} in {stderr}"
+        );
+        assert!(
+            errors[0].contains(name),
+            "{name}: the error names the file: {stderr}"
+        );
+    }
+    // The same files as scene-file meshes: the same one-line errors.
+    for (name, _, expect) in &cases {
+        let toml = format!(
+            "[camera]\nkind = \"perspective\"\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\n[[object]]\nshape = \"mesh\"\npath = \"{name}\"\n"
+        );
+        let scene = dir.join(format!("{name}.toml"));
+        std::fs::write(&scene, toml).unwrap();
+        let (code, stderr) = render_cli(&scene, &dir);
+        assert!(
+            !stderr.contains("panicked") && code == Some(1) && stderr.contains(expect),
+            "{name} via TOML: {stderr}"
+        );
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}

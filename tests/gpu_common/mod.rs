@@ -1,0 +1,134 @@
+//! Shared by the Vulkan test binaries: one validated device per binary,
+//! rendering with the validation log checked, and the f64 oracle of a
+//! frame's pixels from its read-back G-buffer.
+
+#![allow(dead_code)]
+
+use closedlight::env::{EnvMethod, Environment};
+use closedlight::gpu::{Gpu, GpuOptions};
+use closedlight::render::{Frame, RenderSettings, Renderer};
+use closedlight::scene::Scene;
+use closedlight::shading::{AreaMethod, Lobe, evaluate_area};
+use glam::DVec3;
+use std::f64::consts::PI;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// One device for the whole test binary (creating instances repeatedly is
+/// slow on lavapipe); tests take the renderer lock in turn.
+pub fn renderer() -> &'static Mutex<(Arc<Gpu>, Renderer)> {
+    static R: OnceLock<Mutex<(Arc<Gpu>, Renderer)>> = OnceLock::new();
+    R.get_or_init(|| {
+        let gpu = Gpu::new(&GpuOptions { validation: true }).expect(
+            "Vulkan with validation (CI installs mesa-vulkan-drivers and vulkan-validationlayers)",
+        );
+        let r = Renderer::new(&gpu).unwrap();
+        Mutex::new((gpu, r))
+    })
+}
+
+pub fn render(
+    scene: &Scene,
+    env: Option<&Environment>,
+    area: Option<AreaMethod>,
+    env_method: Option<EnvMethod>,
+    (w, h): (u32, u32),
+) -> Frame {
+    let mut guard = renderer().lock().unwrap_or_else(|e| e.into_inner());
+    let (gpu, r) = &mut *guard;
+    let settings = RenderSettings {
+        width: w,
+        height: h,
+        area_method: area,
+        env_method,
+        exposure: 1.0,
+        seed: 7,
+        point_baseline: false,
+    };
+    let frame = r.render(scene, env, &settings).unwrap();
+    let msgs = gpu.validation_messages();
+    assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+    frame
+}
+
+/// The E and S methods the shader pairs with an area method.
+pub fn lambert_of(m: AreaMethod) -> AreaMethod {
+    match m {
+        AreaMethod::PhongExact | AreaMethod::LambertExact => AreaMethod::LambertExact,
+        AreaMethod::PhongPaperStable(d)
+        | AreaMethod::PhongPaperTrinomial(d)
+        | AreaMethod::LambertPaper(d) => AreaMethod::LambertPaper(d),
+        m => m,
+    }
+}
+
+/// The oracle's outgoing radiance at pixel `i` from the read-back G-buffer.
+pub fn oracle(
+    frame: &Frame,
+    i: usize,
+    scene: &Scene,
+    area: Option<AreaMethod>,
+    env: Option<(&Environment, EnvMethod)>,
+) -> [f64; 3] {
+    let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+    let (p, n) = (d(frame.position[i]), d(frame.normal[i]));
+    let albedo = d(frame.albedo[i]);
+    let spec = frame.specular[i];
+    let shininess = spec[3] as f64;
+    let to_eye = (scene.camera.position.as_vec3().as_dvec3() - p).normalize();
+    let r = (-to_eye) - 2.0 * (-to_eye).dot(n) * n;
+    let mut e = [0.0; 3];
+    let mut s = [0.0; 3];
+    if let Some(m) = area {
+        for l in &scene.lights {
+            let ev = evaluate_area(lambert_of(m), l, p, n, None, 0).unwrap().rgb;
+            for c in 0..3 {
+                e[c] += ev[c];
+            }
+            if m.is_phong() {
+                let sv = evaluate_area(m, l, p, n, Some(Lobe { r, shininess }), 0)
+                    .unwrap()
+                    .rgb;
+                for c in 0..3 {
+                    s[c] += sv[c];
+                }
+            }
+        }
+    }
+    if let Some((env, method)) = env {
+        let intensity = scene.environment.as_ref().unwrap().intensity;
+        let ev = env.evaluate(method, n, 0).unwrap().rgb;
+        for c in 0..3 {
+            e[c] += intensity * ev[c];
+        }
+    }
+    std::array::from_fn(|c| {
+        albedo[c] / PI * e[c] + spec[c] as f64 * (shininess + 1.0) / (2.0 * PI) * s[c]
+    })
+}
+
+/// Per-channel errors relative to `|ref| + floor`, floor = 1e-3 of the
+/// image's largest reference value (dark pixels are judged against the
+/// image's scale), over covered pixels: (worst, 99th percentile, median,
+/// pixels compared).
+pub fn compare(frame: &Frame, reference: &dyn Fn(usize) -> [f64; 3]) -> (f64, f64, f64, usize) {
+    let covered: Vec<usize> = (0..frame.beauty.len())
+        .filter(|&i| frame.position[i][3] == 1.0)
+        .collect();
+    let refs: Vec<[f64; 3]> = covered.iter().map(|&i| reference(i)).collect();
+    let peak = refs.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
+    let floor = 1e-3 * peak;
+    let mut errs = Vec::new();
+    for (&i, r) in covered.iter().zip(&refs) {
+        for c in 0..3 {
+            let g = frame.beauty[i][c] as f64;
+            errs.push((g - r[c]).abs() / (r[c].abs() + floor));
+        }
+    }
+    errs.sort_by(|a, b| b.partial_cmp(a).unwrap());
+    (
+        errs[0],
+        errs[errs.len() / 100],
+        errs[errs.len() / 2],
+        covered.len(),
+    )
+}
