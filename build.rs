@@ -92,6 +92,7 @@ fn run() -> Result<(), String> {
                         ("IRR_SIZE".to_string(), "4".to_string()),
                         ("MC_N".to_string(), "4".to_string()),
                         ("CUBE_SIZE".to_string(), "4".to_string()),
+                        ("POINT_LIGHTS".to_string(), (i % 2).to_string()),
                     ];
                     compile(&src, stage, &defines)
                         .map_err(|err| format!("shaders/{name} ({a}, {em}):\n{err}"))?;

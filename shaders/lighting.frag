@@ -13,7 +13,7 @@
 
 layout(set = 0, binding = B_FRAME) uniform Frame {
     vec4 camera_position; // xyz
-    uvec4 counts;         // x: area lights, y: Monte Carlo seed, z: image width
+    uvec4 counts;         // x: area lights, y: Monte Carlo seed, z: image width, w: point lights
     vec4 env_params;      // x: environment intensity
 } frame;
 
@@ -40,6 +40,7 @@ layout(std430, set = 0, binding = B_ENV_DATA) readonly buffer EnvData {
 #include "inc/env_sh.glsl"
 #include "inc/env_irradiance_map.glsl"
 #include "inc/monte_carlo.glsl"
+#include "inc/point_light.glsl"
 
 layout(location = 0) out vec4 out_color;
 
@@ -88,6 +89,19 @@ void main() {
         s_area += intensity * phong_paper_trinomial(corner, e1, e2, p, n, r, int(spec.w + 0.5), false);
 #elif AREA_METHOD == AREA_PHONG_PAPER_TRINOMIAL_MEAN
         s_area += intensity * phong_paper_trinomial(corner, e1, e2, p, n, r, int(spec.w + 0.5), true);
+#endif
+    }
+#endif
+#if POINT_LIGHTS
+    // Point lights (after the rectangles in the buffer: position, -, -,
+    // intensity) are exact with every method.
+    for (uint li = 0u; li < frame.counts.w; li++) {
+        int o = int(frame.counts.x + li) * AREA_LIGHT_VEC4S;
+        vec3 position = area_lights[o].xyz;
+        vec3 intensity = area_lights[o + 3].rgb;
+        e_area += intensity * point_light_e(position, p, n);
+#if AREA_METHOD == AREA_PHONG_EXACT || AREA_METHOD == AREA_PHONG_PAPER_STABLE_CENTRE || AREA_METHOD == AREA_PHONG_PAPER_STABLE_MEAN || AREA_METHOD == AREA_PHONG_PAPER_TRINOMIAL_CENTRE || AREA_METHOD == AREA_PHONG_PAPER_TRINOMIAL_MEAN
+        s_area += intensity * point_light_s(position, p, n, r, spec.w);
 #endif
     }
 #endif

@@ -474,6 +474,18 @@ fn broken_files_fail_in_one_line_and_never_panic() {
             "node",
         ),
         ("empty.glb", Vec::new(), "not a GLB file"),
+        // Found by fuzzing: a GLB header length below 12 overflowed inside the gltf crate.
+        (
+            "short-header.glb",
+            [
+                b"glTF".as_slice(),
+                &2u32.to_le_bytes(),
+                &3u32.to_le_bytes(),
+                &glb[12..40],
+            ]
+            .concat(),
+            "truncated or corrupt GLB",
+        ),
     ];
     for (name, bytes, expect) in &cases {
         let path = dir.join(name);
@@ -504,6 +516,70 @@ fn broken_files_fail_in_one_line_and_never_panic() {
             !stderr.contains("panicked") && code == Some(1) && stderr.contains(expect),
             "{name} via TOML: {stderr}"
         );
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn punctual_point_lights_import_and_render_like_the_oracle() {
+    // A floor lit by two KHR_lights_punctual point lights (one on a
+    // translated node, one under a scaled parent); no rectangle lights, so
+    // the shortcut adds none. GPU vs oracle at every covered pixel, as the
+    // closed-form area methods (the point kernel is a few f32 operations:
+    // 1e-5 worst).
+    let floor = [
+        [-2.0f32, 0.0, -2.0],
+        [2.0, 0.0, -2.0],
+        [2.0, 0.0, 2.0],
+        [-2.0, 0.0, 2.0],
+    ];
+    let doc = gltf_doc(
+        &floor,
+        None,
+        &[0, 2, 1, 0, 3, 2],
+        json!({
+            "extensionsUsed": ["KHR_lights_punctual"],
+            "extensions": {"KHR_lights_punctual": {"lights": [
+                {"type": "point", "color": [1.0, 0.5, 0.25], "intensity": 3.0},
+                {"type": "point", "color": [0.2, 0.4, 1.0], "intensity": 2.0},
+                {"type": "spot", "intensity": 1.0, "spot": {"innerConeAngle": 0.1, "outerConeAngle": 0.5}}
+            ]}},
+            "nodes": [
+                {"mesh": 0, "children": [1, 2, 3]},
+                {"translation": [0.5, 1.0, 0.2], "extensions": {"KHR_lights_punctual": {"light": 0}}},
+                {"scale": [2.0, 2.0, 2.0], "children": [4]},
+                {"extensions": {"KHR_lights_punctual": {"light": 2}}},
+                {"translation": [-0.5, 0.4, -0.3], "extensions": {"KHR_lights_punctual": {"light": 1}}}
+            ],
+            "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.9, 0.9, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.6}}]
+        }),
+    );
+    let dir = temp_dir("lights");
+    let path = dir.join("lights.gltf");
+    std::fs::write(&path, doc.to_string()).unwrap();
+    let scene = Scene::from_model(&path, None).unwrap();
+    assert!(scene.lights.is_empty());
+    assert_eq!(scene.point_lights.len(), 2);
+    let second = scene
+        .point_lights
+        .iter()
+        .find(|l| l.intensity[2] > 1.0)
+        .unwrap();
+    assert!(
+        (second.position - DVec3::new(-1.0, 0.8, -0.6)).length() < 1e-6,
+        "{}",
+        second.position
+    );
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("spot")),
+        "{:?}",
+        scene.warnings
+    );
+    for m in [AreaMethod::LambertExact, AreaMethod::PhongExact] {
+        let frame = render(&scene, None, Some(m), None, (48, 48));
+        let (worst, _, _, count) = compare(&frame, &|i| oracle(&frame, i, &scene, Some(m), None));
+        assert!(count >= 1000, "{count}");
+        assert!(worst < 1e-5, "{m}: worst {worst:.2e}");
     }
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -82,6 +82,8 @@ pub struct Variant {
     pub irr_size: usize,
     pub mc_n: usize,
     pub cube_size: usize,
+    /// The scene has point lights (and area lighting is on).
+    pub point_lights: bool,
 }
 
 impl Variant {
@@ -92,8 +94,9 @@ impl Variant {
         env: Option<&Environment>,
         s: &RenderSettings,
     ) -> Result<Variant, RenderError> {
-        let area = match (s.area_method, scene.lights.is_empty()) {
-            _ if s.point_baseline && !scene.lights.is_empty() => AREA_POINT,
+        let no_lights = scene.lights.is_empty() && scene.point_lights.is_empty();
+        let area = match (s.area_method, no_lights) {
+            _ if s.point_baseline && !no_lights => AREA_POINT,
             (None, _) | (_, true) => AREA_NONE,
             (Some(m), false) => match m {
                 AreaMethod::LambertExact => AREA_LAMBERT_EXACT,
@@ -125,6 +128,7 @@ impl Variant {
             irr_size: 1,
             mc_n: 1,
             cube_size: 1,
+            point_lights: area != AREA_NONE && area != AREA_POINT && !scene.point_lights.is_empty(),
         };
         if let (Some(m), Some(env)) = (s.env_method, env) {
             let size = env.cube.size;
@@ -163,6 +167,7 @@ impl Variant {
             ("IRR_SIZE", self.irr_size),
             ("MC_N", self.mc_n),
             ("CUBE_SIZE", self.cube_size),
+            ("POINT_LIGHTS", self.point_lights as usize),
         ]
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
@@ -615,10 +620,10 @@ impl Renderer {
                 }
             }
         }
-        if scene.lights.len() > MAX_AREA_LIGHTS as usize {
+        let light_count = scene.lights.len() + scene.point_lights.len();
+        if light_count > MAX_AREA_LIGHTS as usize {
             return Err(RenderError::Unsupported(format!(
-                "{} area lights; at most {MAX_AREA_LIGHTS}",
-                scene.lights.len()
+                "{light_count} lights; at most {MAX_AREA_LIGHTS}"
             )));
         }
         if s.width == 0 || s.height == 0 || s.width > 8192 || s.height > 8192 {
@@ -703,6 +708,15 @@ impl Renderer {
                 [rad[0] as f32, rad[1] as f32, rad[2] as f32, 0.0],
             ]);
         }
+        for pl in &scene.point_lights {
+            let (p, i) = (pl.position, pl.intensity);
+            lights.extend([
+                [p.x as f32, p.y as f32, p.z as f32, 0.0],
+                [0.0; 4],
+                [0.0; 4],
+                [i[0] as f32, i[1] as f32, i[2] as f32, 0.0],
+            ]);
+        }
         if lights.is_empty() {
             lights.push([0.0; 4]);
         }
@@ -733,7 +747,11 @@ impl Renderer {
                 },
                 s.seed,
                 w,
-                0,
+                if variant.point_lights {
+                    scene.point_lights.len() as u32
+                } else {
+                    0
+                },
             ],
             env_params: [
                 scene

@@ -25,13 +25,16 @@
 //! [`MAX_TEXTURE_SIDE`] per side) multiplies the albedo: decoded as sRGB,
 //! sampled with the glTF sampler's wrap modes and filters, mipmapped.
 //!
+//! `KHR_lights_punctual` point lights become isotropic point lights
+//! (intensity times colour, placed by their node; `range` is ignored).
+//!
 //! Warned and ignored: the other textures (normal, occlusion, emissive,
 //! metallic-roughness), textures on UV sets other than 0, emissive, alpha modes other than OPAQUE, cameras, skins, animations,
-//! morph targets, `KHR_lights_punctual` lights (the renderer shades
-//! rectangle lights only), and any other extension used. Rejected: any
+//! morph targets, spot and directional lights, and any other extension
+//! used. Rejected: any
 //! required extension (e.g. Draco compression), sparse accessors.
 
-use super::{Material, Mesh, Object, SamplerDesc, SceneError, Texture, Wrap};
+use super::{Material, Mesh, Object, PointLight, SamplerDesc, SceneError, Texture, Wrap};
 use glam::{DMat3, DMat4, DVec3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -49,6 +52,9 @@ pub const MAX_TRIANGLES: usize = 20_000_000;
 #[derive(Debug)]
 pub struct Imported {
     pub objects: Vec<Object>,
+    /// `KHR_lights_punctual` point lights (intensity in the file's units
+    /// times its colour, at the node's world position).
+    pub point_lights: Vec<PointLight>,
     pub warnings: Vec<String>,
     pub triangles: usize,
     /// Axis-aligned bounds of every vertex (world space).
@@ -320,6 +326,31 @@ pub fn import_bytes(
             "not a GLB file (its first bytes are not the magic \"glTF\")",
         ));
     }
+    // gltf 1.4.1 computes `header.length - 12` unchecked (found by fuzzing:
+    // an overflow panic with debug assertions, a wrapped length without).
+    if bytes.starts_with(b"glTF") {
+        let declared = bytes
+            .get(8..12)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+        match declared {
+            None => {
+                return Err(invalid(
+                    path,
+                    "truncated or corrupt GLB (shorter than its 12-byte header)",
+                ));
+            }
+            Some(n) if (n as usize) < 20 || n as usize > bytes.len() => {
+                return Err(invalid(
+                    path,
+                    format!(
+                        "truncated or corrupt GLB (header says {n} bytes, the file has {})",
+                        bytes.len()
+                    ),
+                ));
+            }
+            _ => {}
+        }
+    }
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| {
         let e = e.to_string().replace('\n', " ");
         if bytes.starts_with(b"glTF") {
@@ -456,7 +487,7 @@ pub fn import_bytes(
     let mut visited = vec![false; gltf.nodes().len()];
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    let mut light_warned = false;
+    let mut point_lights = Vec::new();
     while let Some((node, parent, depth)) = stack.pop() {
         if depth > 256 || std::mem::replace(&mut visited[node.index()], true) {
             return Err(invalid(
@@ -475,12 +506,41 @@ pub fn import_bytes(
                 format!("node {} has a non-finite transform", node.index()),
             ));
         }
-        if node.light().is_some() && !light_warned {
-            warnings.push(format!(
-                "{}: KHR_lights_punctual lights are ignored (only rectangle lights are shaded)",
-                path.display()
-            ));
-            light_warned = true;
+        if let Some(light) = node.light() {
+            use gltf::khr_lights_punctual::Kind;
+            match light.kind() {
+                Kind::Point => {
+                    let c = light.color();
+                    let i = light.intensity() as f64;
+                    let intensity = [c[0] as f64 * i, c[1] as f64 * i, c[2] as f64 * i];
+                    if !intensity.iter().all(|x| x.is_finite() && *x >= 0.0) {
+                        return Err(invalid(
+                            path,
+                            format!("light {}: intensity must be finite and >= 0", light.index()),
+                        ));
+                    }
+                    if light.range().is_some() {
+                        warnings.push(format!(
+                            "{}: light {}: range is ignored (inverse-square falloff everywhere)",
+                            path.display(),
+                            light.index()
+                        ));
+                    }
+                    point_lights.push(PointLight {
+                        position: world.transform_point3(DVec3::ZERO),
+                        intensity,
+                    });
+                }
+                other => warnings.push(format!(
+                    "{}: light {}: {} lights are not supported; ignored",
+                    path.display(),
+                    light.index(),
+                    match other {
+                        Kind::Directional => "directional",
+                        _ => "spot",
+                    }
+                )),
+            }
         }
         if let Some(mesh) = node.mesh() {
             for prim in mesh.primitives() {
@@ -690,6 +750,7 @@ pub fn import_bytes(
     }
     Ok(Imported {
         objects,
+        point_lights,
         warnings,
         triangles,
         bounds: (lo, hi),

@@ -354,6 +354,13 @@ pub struct Object {
     pub material: Material,
 }
 
+/// An isotropic point light: radiant intensity per channel at a position.
+#[derive(Clone, Copy, Debug)]
+pub struct PointLight {
+    pub position: DVec3,
+    pub intensity: [f64; 3],
+}
+
 #[derive(Clone, Debug)]
 pub struct EnvironmentRef {
     pub path: PathBuf,
@@ -367,6 +374,8 @@ pub struct Scene {
     pub environment: Option<EnvironmentRef>,
     pub objects: Vec<Object>,
     pub lights: Vec<RectLight>,
+    /// Isotropic point lights (from glTF `KHR_lights_punctual`).
+    pub point_lights: Vec<PointLight>,
     /// Things the loader ignored or changed, for the user.
     pub warnings: Vec<String>,
 }
@@ -574,6 +583,7 @@ impl Scene {
         };
         let mut objects = Vec::new();
         let mut warnings = Vec::new();
+        let mut point_lights = Vec::new();
         for (i, o) in file.object.iter().enumerate() {
             let what = format!("object {}", i + 1);
             objects.push(match o {
@@ -637,6 +647,7 @@ impl Scene {
                     let imported = gltf_import::import(&base.join(p), placement, material_override)?;
                     warnings.extend(imported.warnings);
                     objects.extend(imported.objects);
+                    point_lights.extend(imported.point_lights);
                     continue;
                 }
             });
@@ -657,6 +668,7 @@ impl Scene {
             environment,
             objects,
             lights,
+            point_lights,
             warnings,
         })
     }
@@ -665,8 +677,9 @@ impl Scene {
 impl Scene {
     /// A scene around one glTF model: the camera frames its bounds (from
     /// the front, slightly above, 40 degrees vertical field of view), one
-    /// area light above and in front of it sized to it (radiance 8), a
-    /// floor below it, and `env` as the environment if given.
+    /// area light above and in front of it sized to it (radiance 8) unless
+    /// the file brings its own lights, a floor below it, and `env` as the
+    /// environment if given.
     pub fn from_model(path: &Path, env: Option<&Path>) -> Result<Scene, SceneError> {
         let imported = gltf_import::import(path, DMat4::IDENTITY, None)?;
         let (lo, hi) = imported.bounds;
@@ -715,7 +728,12 @@ impl Scene {
                 cube_size: DEFAULT_CUBE_SIZE,
             }),
             objects,
-            lights: vec![light],
+            lights: if imported.point_lights.is_empty() {
+                vec![light]
+            } else {
+                Vec::new()
+            },
+            point_lights: imported.point_lights,
             warnings: imported.warnings,
         })
     }

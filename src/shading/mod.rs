@@ -29,6 +29,7 @@ pub mod env_sh;
 pub mod light;
 pub mod moments;
 pub mod monte_carlo;
+pub mod point_light;
 pub mod quadrature;
 pub mod real;
 

@@ -94,6 +94,21 @@ pub fn oracle(
             }
         }
     }
+    if area.is_some() {
+        use closedlight::shading::point_light::{point_light_e, point_light_s};
+        for l in &scene.point_lights {
+            let (ke, ks) = (
+                point_light_e(l.position, p, n),
+                point_light_s(l.position, p, n, r, shininess),
+            );
+            for c in 0..3 {
+                e[c] += l.intensity[c] * ke;
+                if area.is_some_and(|m| m.is_phong()) {
+                    s[c] += l.intensity[c] * ks;
+                }
+            }
+        }
+    }
     if let Some((env, method)) = env {
         let intensity = scene.environment.as_ref().unwrap().intensity;
         let ev = env.evaluate(method, n, 0).unwrap().rgb;
