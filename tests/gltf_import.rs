@@ -474,6 +474,14 @@ fn broken_files_fail_in_one_line_and_never_panic() {
             "node",
         ),
         ("empty.glb", Vec::new(), "not a GLB file"),
+        // Found by fuzzing: POSITION naming a missing accessor panicked inside gltf-json's validation.
+        (
+            "no-accessor.gltf",
+            with(
+                json!({"meshes": [{"primitives": [{"attributes": {"POSITION": 9}, "indices": 1}]}]}),
+            ),
+            "refers to accessor 9",
+        ),
         // Found by fuzzing: a GLB header length below 12 overflowed inside the gltf crate.
         (
             "short-header.glb",

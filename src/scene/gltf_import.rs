@@ -351,14 +351,44 @@ pub fn import_bytes(
             _ => {}
         }
     }
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| {
+    let corrupt = |e: gltf::Error| {
         let e = e.to_string().replace('\n', " ");
         if bytes.starts_with(b"glTF") {
             invalid(path, format!("truncated or corrupt GLB ({e})"))
         } else {
             invalid(path, format!("not a valid glTF 2.0 file: {e}"))
         }
-    })?;
+    };
+    let unvalidated = gltf::Gltf::from_slice_without_validation(bytes).map_err(corrupt)?;
+    // gltf-json 1.4.1's validation indexes the POSITION accessor before
+    // checking it exists (found by fuzzing: an index-out-of-bounds panic in
+    // release builds too), so check every primitive's accessor indices first.
+    {
+        let root = unvalidated.document.as_json();
+        let n = root.accessors.len();
+        for (mi, mesh) in root.meshes.iter().enumerate() {
+            for (pi, prim) in mesh.primitives.iter().enumerate() {
+                let bad = prim
+                    .attributes
+                    .values()
+                    .map(|a| a.value())
+                    .chain(prim.indices.as_ref().map(|a| a.value()))
+                    .find(|&a| a >= n);
+                if let Some(a) = bad {
+                    return Err(invalid(
+                        path,
+                        format!(
+                            "mesh {mi} primitive {pi} refers to accessor {a}, but the file has {n}"
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    let gltf = gltf::Gltf {
+        document: gltf::Document::from_json(unvalidated.document.into_json()).map_err(corrupt)?,
+        blob: unvalidated.blob,
+    };
     let mut warnings = Vec::new();
     if let Some(ext) = gltf.extensions_required().next() {
         return Err(invalid(
