@@ -62,6 +62,19 @@ pub fn decode_hdr_image(path: &Path, bytes: &[u8]) -> Result<HdrImage, EnvError>
 
 fn decode_exr(bytes: &[u8]) -> Result<(usize, usize, Vec<[f32; 3]>), String> {
     use exr::prelude::*;
+    // Size check on the headers before any pixel block is decompressed: the
+    // exr crate allocates each block's output from the header's sizes
+    // (found by fuzzing: a crafted DWAB file asked for 4.4 GB).
+    let meta = exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false)
+        .map_err(|e| format!("not a readable OpenEXR file ({e})"))?;
+    for h in meta.headers.iter() {
+        let (w, hh) = (h.layer_size.width(), h.layer_size.height());
+        if w > MAX_SIDE || hh > MAX_SIDE || w.saturating_mul(hh) > MAX_TEXELS {
+            return Err(format!(
+                "image is {w}x{hh}; at most {MAX_SIDE} per side and {MAX_TEXELS} texels are accepted"
+            ));
+        }
+    }
     let image = read()
         .no_deep_data()
         .largest_resolution_level()
