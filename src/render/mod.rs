@@ -298,6 +298,70 @@ fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 8] {
     ]
 }
 
+/// Records a fullscreen-triangle pass into `target` (cleared to 0) with
+/// `pipeline`, its descriptor set and optional push constants.
+fn fullscreen_pass(
+    gpu: &Gpu,
+    cmd: vk::CommandBuffer,
+    target: &Image,
+    pipeline: &Pipeline,
+    set: vk::DescriptorSet,
+    area: vk::Rect2D,
+    push: Option<&[u8]>,
+) {
+    let d = &gpu.device;
+    let clear = vk::ClearValue {
+        color: vk::ClearColorValue { float32: [0.0; 4] },
+    };
+    let att = [vk::RenderingAttachmentInfo::default()
+        .image_view(target.view)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(clear)];
+    let viewport = [vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: area.extent.width as f32,
+        height: area.extent.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    }];
+    // SAFETY: recording into a command buffer in the recording state; the
+    // caller keeps every object alive until the submission completes.
+    unsafe {
+        d.cmd_begin_rendering(
+            cmd,
+            &vk::RenderingInfo::default()
+                .render_area(area)
+                .layer_count(1)
+                .color_attachments(&att),
+        );
+        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+        d.cmd_set_viewport(cmd, 0, &viewport);
+        d.cmd_set_scissor(cmd, 0, &[area]);
+        d.cmd_bind_descriptor_sets(
+            cmd,
+            vk::PipelineBindPoint::GRAPHICS,
+            pipeline.layout,
+            0,
+            &[set],
+            &[],
+        );
+        if let Some(bytes) = push {
+            d.cmd_push_constants(
+                cmd,
+                pipeline.layout,
+                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                0,
+                bytes,
+            );
+        }
+        d.cmd_draw(cmd, 3, 1, 0, 0);
+        d.cmd_end_rendering(cmd);
+    }
+}
+
 /// A pipeline barrier for one image between layouts.
 #[allow(clippy::too_many_arguments)]
 fn transition(
@@ -984,68 +1048,20 @@ impl Renderer {
                 transition(&gpu, cmd, img, color, COLOR_WRITE, SHADER_READ);
             }
             // Lighting pass.
-            let hdr_att = [vk::RenderingAttachmentInfo::default()
-                .image_view(hdr.view)
-                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::STORE)
-                .clear_value(clear)];
-            d.cmd_begin_rendering(
-                cmd,
-                &vk::RenderingInfo::default()
-                    .render_area(area)
-                    .layer_count(1)
-                    .color_attachments(&hdr_att),
-            );
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, lighting.raw);
-            d.cmd_set_viewport(cmd, 0, &viewport);
-            d.cmd_set_scissor(cmd, 0, &scissor);
-            d.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                lighting.layout,
-                0,
-                &[lset],
-                &[],
-            );
-            d.cmd_draw(cmd, 3, 1, 0, 0);
-            d.cmd_end_rendering(cmd);
+            fullscreen_pass(&gpu, cmd, &hdr, lighting, lset, area, None);
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries.raw, 2);
             transition(&gpu, cmd, &hdr, color, COLOR_WRITE, SHADER_READ);
             // Tonemap pass.
-            let ldr_att = [vk::RenderingAttachmentInfo::default()
-                .image_view(ldr.view)
-                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::STORE)
-                .clear_value(clear)];
-            d.cmd_begin_rendering(
+            let exposure = [s.exposure, 0.0f32, 0.0, 0.0];
+            fullscreen_pass(
+                &gpu,
                 cmd,
-                &vk::RenderingInfo::default()
-                    .render_area(area)
-                    .layer_count(1)
-                    .color_attachments(&ldr_att),
+                &ldr,
+                tonemap,
+                tset,
+                area,
+                Some(bytemuck::bytes_of(&exposure)),
             );
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, tonemap.raw);
-            d.cmd_set_viewport(cmd, 0, &viewport);
-            d.cmd_set_scissor(cmd, 0, &scissor);
-            d.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                tonemap.layout,
-                0,
-                &[tset],
-                &[],
-            );
-            d.cmd_push_constants(
-                cmd,
-                tonemap.layout,
-                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                0,
-                bytemuck::bytes_of(&[s.exposure, 0.0f32, 0.0, 0.0]),
-            );
-            d.cmd_draw(cmd, 3, 1, 0, 0);
-            d.cmd_end_rendering(cmd);
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries.raw, 3);
             // Read back.
             let region = [vk::BufferImageCopy::default()
