@@ -68,7 +68,8 @@ enum Command {
         /// With an .exr output, also write normal.XYZ, position.XYZ and albedo.RGB.
         #[arg(long)]
         aov: bool,
-        /// Print one JSON line with the GPU time of each pass (ms).
+        /// Print one JSON line with the GPU time of each pass (ms), the scene + environment
+        /// load time (`load_ms`, CPU) and the triangle count.
         #[arg(long)]
         timings: bool,
         /// Render this many frames and report the median time of each pass (the first

@@ -131,6 +131,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.aov && ext.as_deref() != Some("exr") {
         bail!("--aov needs an .exr output");
     }
+    let t_load = std::time::Instant::now();
     let is_model = |p: &Path| {
         matches!(
             p.extension()
@@ -175,6 +176,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         }
         _ => None,
     };
+    let scene_ms = t_load.elapsed().as_secs_f64() * 1e3;
     let gpu = Gpu::new(&GpuOptions {
         validation: a.validation,
     })?;
@@ -217,7 +219,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.timings {
         println!(
             "{}",
-            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "area_method": a.area_method, "env_method": a.env_method, "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms)})
+            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "area_method": a.area_method, "env_method": a.env_method, "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>()})
         );
     }
     Ok(())
