@@ -2,8 +2,9 @@
 //
 // Clipping without polygons. The Rust twins clip a polygon and walk its
 // edges; a shader that stores polygons in local arrays indexes them
-// dynamically, which llvmpipe (lavapipe) turns into scratch memory and
-// which ran 10-30x slower here. So the shaders clip edge by edge: every
+// dynamically, which llvmpipe (lavapipe) turns into scratch memory (the
+// first frame at 256^2 took 5-15x longer than with the code below). So
+// the shaders clip edge by edge: every
 // integral they need is a sum over the clipped polygon's edges (or over fan
 // triangles from one apex), and a convex polygon cut by one plane is its
 // surviving edge pieces plus the one edge along the plane, from where the
