@@ -9,11 +9,13 @@ use std::path::PathBuf;
 #[command(
     name = "closedlight",
     version,
-    about = "Closed-form light integrals for rectangle lights, their exact variants and baselines",
+    about = "Closed-form light integrals for rectangle lights and HDR environments, their exact variants and baselines, on the CPU and in a Vulkan renderer",
     long_about = "closedlight evaluates the closed-form light integrals of Alnasser and Foroosh \
-(\"A Closed-Form Model for Image-Based Distant Lighting\") for rectangle lights, the exact \
-variants (Lambert's polygon formula, Arvo's recurrence), and Monte Carlo baselines, and reports \
-how much error each method buys for how much time."
+(\"A Closed-Form Model for Image-Based Distant Lighting\") for rectangle lights and HDR \
+environment maps (per-face DCT), the exact variants (Lambert's polygon formula, Arvo's \
+recurrence, the Jacobian-folded DCT), and the baselines (Monte Carlo, spherical harmonics, \
+prefiltered irradiance maps); renders glTF and TOML scenes with them on Vulkan (lavapipe without \
+a GPU); and reports how much error each method buys for how much time."
 )]
 struct Cli {
     #[command(subcommand)]
