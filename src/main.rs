@@ -88,6 +88,33 @@ enum Command {
         #[arg(long)]
         validation: bool,
     },
+    /// Show a scene (TOML, glTF model, or the demo) in a window; drag to orbit, wheel to zoom.
+    #[command(long_about = VIEW_HELP)]
+    View {
+        /// Scene file (TOML), or a glTF model; omit it for the built-in demo.
+        scene: Option<PathBuf>,
+        /// Environment map (equirect EXR/HDR) to use instead of the scene's.
+        #[arg(long)]
+        env: Option<PathBuf>,
+        /// Window size WIDTHxHEIGHT.
+        #[arg(long, default_value = "512x512")]
+        size: String,
+        /// Area-light method (as for render).
+        #[arg(long, default_value = "phong-exact")]
+        area_method: String,
+        /// Environment method (as for render).
+        #[arg(long, default_value = "sh:2")]
+        env_method: String,
+        /// Exposure applied before tonemapping.
+        #[arg(long, default_value_t = 1.0)]
+        exposure: f32,
+        /// Quit after this many frames (0: run until the window is closed).
+        #[arg(long, default_value_t = 0)]
+        frames: usize,
+        /// Enable the Vulkan validation layer; any message it reports ends the preview with an error.
+        #[arg(long)]
+        validation: bool,
+    },
     /// Print error and run-time tables of every method (a few seconds).
     Report {
         /// Which tables: `area-error` (error vs exact at several d^2/A and CPU time per
@@ -149,6 +176,14 @@ normal.XYZ, position.XYZ and albedo.RGB (background: zero normal).
 
 Without a SCENE: the built-in demo (a sphere on a floor, one area light, the bundled studio
 map). Needs a Vulkan driver: on Debian/Ubuntu without a GPU, `apt-get install mesa-vulkan-drivers`.";
+
+const VIEW_HELP: &str = "Show a scene in a window (X11), rendered by the same passes as `render`.
+
+Each frame is rendered offscreen exactly as `render` would write it and its tonemapped image is
+copied into the window's swapchain (FIFO), so the preview shows what capture writes. Left-drag
+orbits the camera about its target, the mouse wheel dollies, Escape or closing the window quits.
+Without a display, run it under `xvfb-run -a`. With --frames N it quits after N frames and prints
+{\"frames_drawn\": N}.";
 
 const PRECOMPUTE_HELP: &str = "Precompute and cache an environment's data.
 
@@ -217,6 +252,32 @@ fn run() -> Result<()> {
                 validation,
             };
             closedlight::render::cli::run(&opts)?;
+        }
+        Command::View {
+            scene,
+            env,
+            size,
+            area_method,
+            env_method,
+            exposure,
+            frames,
+            validation,
+        } => {
+            let opts = closedlight::render::cli::RenderArgs {
+                scene,
+                env,
+                out: PathBuf::new(),
+                size,
+                area_method,
+                env_method,
+                aov: false,
+                timings: false,
+                frames,
+                exposure,
+                seed: 1,
+                validation,
+            };
+            closedlight::render::cli::view(&opts)?;
         }
         Command::Report { table, count } => {
             closedlight::report::run(&table, count, &mut io::stdout().lock())?;

@@ -59,12 +59,17 @@ impl<T> VkContext<T> for Result<T, vk::Result> {
 pub struct GpuOptions {
     /// Enable `VK_LAYER_KHRONOS_validation` and record its messages.
     pub validation: bool,
+    /// Extra instance extensions (the window-system surface ones, for the
+    /// preview; `ash_window::enumerate_required_extensions`).
+    pub instance_extensions: Vec<*const std::ffi::c_char>,
+    /// Enable `VK_KHR_swapchain` on the device (the preview).
+    pub swapchain: bool,
 }
 
 type MessageLog = Mutex<Vec<String>>;
 
 pub struct Gpu {
-    _entry: ash::Entry,
+    pub entry: ash::Entry,
     pub instance: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     debug_device: Option<ash::ext::debug_utils::Device>,
@@ -150,11 +155,12 @@ impl Gpu {
         } else {
             vec![]
         };
-        let ext_ptrs: Vec<*const i8> = if has_debug_utils {
+        let mut ext_ptrs: Vec<*const i8> = if has_debug_utils {
             vec![ash::ext::debug_utils::NAME.as_ptr()]
         } else {
             vec![]
         };
+        ext_ptrs.extend(options.instance_extensions.iter().copied());
         let log: Arc<MessageLog> = Arc::new(Mutex::new(Vec::new()));
         let log_ptr = Arc::into_raw(log);
         let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()
@@ -201,7 +207,14 @@ impl Gpu {
         } else {
             None
         };
-        let result = Self::make_device(entry, instance, debug, has_debug_utils, log_ptr);
+        let result = Self::make_device(
+            entry,
+            instance,
+            debug,
+            has_debug_utils,
+            log_ptr,
+            options.swapchain,
+        );
         result.map(Arc::new)
     }
 
@@ -211,6 +224,7 @@ impl Gpu {
         debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
         has_debug_utils: bool,
         log_ptr: *const MessageLog,
+        swapchain: bool,
     ) -> Result<Gpu, GpuError> {
         let cleanup = |instance: &ash::Instance,
                        debug: &Option<(
@@ -268,8 +282,14 @@ impl Gpu {
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
             .synchronization2(true);
+        let device_exts: Vec<*const i8> = if swapchain {
+            vec![ash::khr::swapchain::NAME.as_ptr()]
+        } else {
+            vec![]
+        };
         let device_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
+            .enabled_extension_names(&device_exts)
             .push_next(&mut f13);
         // SAFETY: a valid physical device and create info.
         let device = match unsafe { instance.create_device(physical, &device_info, None) } {
@@ -304,7 +324,7 @@ impl Gpu {
             .map(|c| c.to_string_lossy().into_owned())
             .unwrap_or_default();
         Ok(Gpu {
-            _entry: entry,
+            entry,
             instance,
             debug,
             debug_device,
@@ -342,6 +362,17 @@ impl Gpu {
     /// Records commands with `f` into a one-time command buffer, submits it
     /// and waits for completion.
     pub fn submit_and_wait(&self, f: impl FnOnce(vk::CommandBuffer)) -> Result<(), GpuError> {
+        self.submit_and_wait_with(&[], &[], f)
+    }
+
+    /// [`Gpu::submit_and_wait`] that also waits on `wait` semaphores (at
+    /// their stages) and signals `signal` (the preview's swapchain).
+    pub fn submit_and_wait_with(
+        &self,
+        wait: &[(vk::Semaphore, vk::PipelineStageFlags)],
+        signal: &[vk::Semaphore],
+        f: impl FnOnce(vk::CommandBuffer),
+    ) -> Result<(), GpuError> {
         let d = &self.device;
         let alloc = vk::CommandBufferAllocateInfo::default()
             .command_pool(self.command_pool)
@@ -366,7 +397,13 @@ impl Gpu {
                 .create_fence(&vk::FenceCreateInfo::default(), None)
                 .vk("vkCreateFence")?;
             let cmds = [cmd];
-            let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+            let (wait_sems, wait_stages): (Vec<vk::Semaphore>, Vec<vk::PipelineStageFlags>) =
+                wait.iter().copied().unzip();
+            let submit = [vk::SubmitInfo::default()
+                .command_buffers(&cmds)
+                .wait_semaphores(&wait_sems)
+                .wait_dst_stage_mask(&wait_stages)
+                .signal_semaphores(signal)];
             let r = d
                 .queue_submit(self.queue, &submit, fence)
                 .vk("vkQueueSubmit")

@@ -113,24 +113,20 @@ pub fn parse_size(s: &str) -> Result<(u32, u32)> {
     Ok((w, h))
 }
 
-pub fn run(a: &RenderArgs) -> Result<()> {
+/// What `render` and `view` share: the scene (file, model or demo), its
+/// environment loaded (if the method uses one) and the frame settings.
+pub struct Prepared {
+    pub scene: Scene,
+    pub env: Option<Environment>,
+    pub settings: RenderSettings,
+    /// Scene and environment load time (CPU).
+    pub load_ms: f64,
+}
+
+pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
     let (width, height) = parse_size(&a.size)?;
     let area_method = parse_area_method(&a.area_method)?;
     let env_method = parse_env_method(&a.env_method)?;
-    let ext = a
-        .out
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    if !matches!(ext.as_deref(), Some("png") | Some("exr")) {
-        bail!(
-            "--out {}: the extension must be .png or .exr",
-            a.out.display()
-        );
-    }
-    if a.aov && ext.as_deref() != Some("exr") {
-        bail!("--aov needs an .exr output");
-    }
     let t_load = std::time::Instant::now();
     let is_model = |p: &Path| {
         matches!(
@@ -176,11 +172,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         }
         _ => None,
     };
-    let scene_ms = t_load.elapsed().as_secs_f64() * 1e3;
-    let gpu = Gpu::new(&GpuOptions {
-        validation: a.validation,
-    })?;
-    let mut renderer = Renderer::new(&gpu)?;
+    let load_ms = t_load.elapsed().as_secs_f64() * 1e3;
     let settings = RenderSettings {
         width,
         height,
@@ -190,6 +182,41 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         seed: a.seed,
         point_baseline: a.area_method == "point",
     };
+    Ok(Prepared {
+        scene,
+        env,
+        settings,
+        load_ms,
+    })
+}
+
+pub fn run(a: &RenderArgs) -> Result<()> {
+    let ext = a
+        .out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("png") | Some("exr")) {
+        bail!(
+            "--out {}: the extension must be .png or .exr",
+            a.out.display()
+        );
+    }
+    if a.aov && ext.as_deref() != Some("exr") {
+        bail!("--aov needs an .exr output");
+    }
+    let Prepared {
+        scene,
+        env,
+        settings,
+        load_ms: scene_ms,
+    } = prepare(a)?;
+    let (width, height) = (settings.width, settings.height);
+    let gpu = Gpu::new(&GpuOptions {
+        validation: a.validation,
+        ..Default::default()
+    })?;
+    let mut renderer = Renderer::new(&gpu)?;
     if a.frames == 0 {
         bail!("--frames must be at least 1");
     }
@@ -221,6 +248,17 @@ pub fn run(a: &RenderArgs) -> Result<()> {
             "{}",
             serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "area_method": a.area_method, "env_method": a.env_method, "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>()})
         );
+    }
+    Ok(())
+}
+
+/// `closedlight view`: the same scene in a window (see [`crate::preview`]).
+pub fn view(a: &RenderArgs) -> Result<()> {
+    let p = prepare(a)?;
+    let frames = (a.frames > 0).then_some(a.frames);
+    let drawn = crate::preview::run(p.scene, p.env, p.settings, frames, a.validation)?;
+    if frames.is_some() {
+        println!("{}", serde_json::json!({"frames_drawn": drawn}));
     }
     Ok(())
 }

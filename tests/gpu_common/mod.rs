@@ -18,7 +18,11 @@ use std::sync::{Arc, Mutex, OnceLock};
 pub fn renderer() -> &'static Mutex<(Arc<Gpu>, Renderer)> {
     static R: OnceLock<Mutex<(Arc<Gpu>, Renderer)>> = OnceLock::new();
     R.get_or_init(|| {
-        let gpu = Gpu::new(&GpuOptions { validation: true }).expect(
+        let gpu = Gpu::new(&GpuOptions {
+            validation: true,
+            ..Default::default()
+        })
+        .expect(
             "Vulkan with validation (CI installs mesa-vulkan-drivers and vulkan-validationlayers)",
         );
         let r = Renderer::new(&gpu).unwrap();

@@ -1,0 +1,498 @@
+//! `closedlight view`: a windowed preview (winit + ash-window + a FIFO
+//! swapchain) of the same renderer that captures frames. Each frame is
+//! rendered offscreen exactly as `render` does and its tonemapped image is
+//! copied into the swapchain image, so the preview shows what capture
+//! writes. Left-drag orbits the camera about its target, the wheel
+//! dollies, Escape quits. `--frames N` quits after N frames (tests run it
+//! under Xvfb).
+
+use crate::env::Environment;
+use crate::gpu::{Buffer, Gpu, GpuOptions, VkContext, subresource};
+use crate::render::{RenderSettings, Renderer};
+use crate::scene::Scene;
+use anyhow::{Context, Result, anyhow, bail};
+use ash::vk;
+use glam::DVec3;
+use std::sync::Arc;
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::keyboard::{Key, NamedKey};
+use winit::raw_window_handle::{HasDisplayHandle, HasWindowHandle};
+use winit::window::{Window, WindowId};
+
+struct Swapchain {
+    loader: ash::khr::swapchain::Device,
+    raw: vk::SwapchainKHR,
+    images: Vec<vk::Image>,
+    format: vk::Format,
+    extent: vk::Extent2D,
+}
+
+struct Surface {
+    loader: ash::khr::surface::Instance,
+    raw: vk::SurfaceKHR,
+}
+
+struct State {
+    window: Window,
+    surface: Surface,
+    swapchain: Option<Swapchain>,
+    acquired: vk::Semaphore,
+    copied: vk::Semaphore,
+}
+
+struct App {
+    gpu: Arc<Gpu>,
+    renderer: Renderer,
+    scene: Scene,
+    env: Option<Environment>,
+    settings: RenderSettings,
+    frames_left: Option<usize>,
+    validation: bool,
+    state: Option<State>,
+    error: Option<anyhow::Error>,
+    dragging: bool,
+    last_cursor: Option<(f64, f64)>,
+    drawn: usize,
+}
+
+fn create_swapchain(
+    gpu: &Gpu,
+    surface: &Surface,
+    size: (u32, u32),
+    old: vk::SwapchainKHR,
+) -> Result<Swapchain> {
+    // SAFETY: queries and creation on live objects of this instance/device.
+    unsafe {
+        if !surface
+            .loader
+            .get_physical_device_surface_support(gpu.physical, gpu.queue_family, surface.raw)
+            .vk("vkGetPhysicalDeviceSurfaceSupportKHR")?
+        {
+            bail!("the Vulkan device cannot present to this window");
+        }
+        let caps = surface
+            .loader
+            .get_physical_device_surface_capabilities(gpu.physical, surface.raw)
+            .vk("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?;
+        if !caps
+            .supported_usage_flags
+            .contains(vk::ImageUsageFlags::TRANSFER_DST)
+        {
+            bail!("the window's swapchain images cannot be copied to (no TRANSFER_DST usage)");
+        }
+        let formats = surface
+            .loader
+            .get_physical_device_surface_formats(gpu.physical, surface.raw)
+            .vk("vkGetPhysicalDeviceSurfaceFormatsKHR")?;
+        // The frame is already sRGB-encoded by the tonemap pass: a UNORM
+        // swapchain shows it unchanged.
+        let format = formats
+            .iter()
+            .find(|f| {
+                matches!(
+                    f.format,
+                    vk::Format::B8G8R8A8_UNORM | vk::Format::R8G8B8A8_UNORM
+                )
+            })
+            .copied()
+            .ok_or_else(|| anyhow!("no 8-bit UNORM swapchain format offered"))?;
+        let extent = if caps.current_extent.width != u32::MAX {
+            caps.current_extent
+        } else {
+            vk::Extent2D {
+                width: size.0,
+                height: size.1,
+            }
+        };
+        let count = if caps.max_image_count > 0 {
+            (caps.min_image_count + 1).min(caps.max_image_count)
+        } else {
+            caps.min_image_count + 1
+        };
+        let loader = ash::khr::swapchain::Device::new(&gpu.instance, &gpu.device);
+        let info = vk::SwapchainCreateInfoKHR::default()
+            .surface(surface.raw)
+            .min_image_count(count)
+            .image_format(format.format)
+            .image_color_space(format.color_space)
+            .image_extent(extent)
+            .image_array_layers(1)
+            .image_usage(vk::ImageUsageFlags::TRANSFER_DST)
+            .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .pre_transform(caps.current_transform)
+            .composite_alpha(vk::CompositeAlphaFlagsKHR::OPAQUE)
+            .present_mode(vk::PresentModeKHR::FIFO)
+            .clipped(true)
+            .old_swapchain(old);
+        let raw = loader
+            .create_swapchain(&info, None)
+            .vk("vkCreateSwapchainKHR")?;
+        gpu.name(raw, "preview swapchain");
+        let images = loader
+            .get_swapchain_images(raw)
+            .vk("vkGetSwapchainImagesKHR")?;
+        Ok(Swapchain {
+            loader,
+            raw,
+            images,
+            format: format.format,
+            extent,
+        })
+    }
+}
+
+impl App {
+    fn init(&mut self, el: &ActiveEventLoop) -> Result<()> {
+        let attrs = Window::default_attributes()
+            .with_title("closedlight")
+            .with_inner_size(winit::dpi::PhysicalSize::new(
+                self.settings.width,
+                self.settings.height,
+            ));
+        let window = el.create_window(attrs).context("cannot open a window")?;
+        let display = window
+            .display_handle()
+            .map_err(|e| anyhow!("{e}"))?
+            .as_raw();
+        let handle = window.window_handle().map_err(|e| anyhow!("{e}"))?.as_raw();
+        // SAFETY: the window outlives the surface (both live in State; the
+        // surface is destroyed first in Drop).
+        let raw = unsafe {
+            ash_window::create_surface(&self.gpu.entry, &self.gpu.instance, display, handle, None)
+        }
+        .vk("vkCreateSurfaceKHR")?;
+        let surface = Surface {
+            loader: ash::khr::surface::Instance::new(&self.gpu.entry, &self.gpu.instance),
+            raw,
+        };
+        let size = window.inner_size();
+        let swapchain = create_swapchain(
+            &self.gpu,
+            &surface,
+            (size.width, size.height),
+            vk::SwapchainKHR::null(),
+        )?;
+        // SAFETY: plain semaphore creation.
+        let (acquired, copied) = unsafe {
+            (
+                self.gpu
+                    .device
+                    .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+                    .vk("vkCreateSemaphore")?,
+                self.gpu
+                    .device
+                    .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+                    .vk("vkCreateSemaphore")?,
+            )
+        };
+        self.state = Some(State {
+            window,
+            surface,
+            swapchain: Some(swapchain),
+            acquired,
+            copied,
+        });
+        Ok(())
+    }
+
+    fn draw(&mut self) -> Result<()> {
+        let Some(state) = self.state.as_mut() else {
+            return Ok(());
+        };
+        let gpu = self.gpu.clone();
+        let size = state.window.inner_size();
+        if size.width == 0 || size.height == 0 {
+            return Ok(());
+        }
+        let sc = state
+            .swapchain
+            .as_ref()
+            .expect("swapchain exists between frames");
+        if sc.extent.width != size.width || sc.extent.height != size.height {
+            // SAFETY: the device is idle after every frame (submit waits).
+            unsafe { gpu.device.device_wait_idle().vk("vkDeviceWaitIdle")? };
+            let old = state.swapchain.take().expect("swapchain");
+            let new = create_swapchain(&gpu, &state.surface, (size.width, size.height), old.raw);
+            // SAFETY: retired and unused.
+            unsafe { old.loader.destroy_swapchain(old.raw, None) };
+            state.swapchain = Some(new?);
+        }
+        let sc = state.swapchain.as_ref().expect("swapchain");
+        let mut settings = self.settings.clone();
+        settings.width = sc.extent.width;
+        settings.height = sc.extent.height;
+        let frame = self
+            .renderer
+            .render(&self.scene, self.env.as_ref(), &settings)?;
+        let bgra = sc.format == vk::Format::B8G8R8A8_UNORM;
+        let pixels: Vec<[u8; 4]> = frame
+            .ldr
+            .iter()
+            .map(|p| {
+                if bgra {
+                    [p[2], p[1], p[0], 255]
+                } else {
+                    [p[0], p[1], p[2], 255]
+                }
+            })
+            .collect();
+        let staging = Buffer::with_data(
+            &gpu,
+            "preview staging",
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            &pixels,
+        )?;
+        // SAFETY: live swapchain and semaphore; the acquire is waited on by the submit below.
+        let acquire = unsafe {
+            sc.loader
+                .acquire_next_image(sc.raw, u64::MAX, state.acquired, vk::Fence::null())
+        };
+        let index = match acquire {
+            Ok((i, _)) => i,
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => return Ok(()), // recreated on the next resize
+            Err(e) => return Err(anyhow!("vkAcquireNextImageKHR: {e}")),
+        };
+        let image = sc.images[index as usize];
+        let extent = sc.extent;
+        gpu.submit_and_wait_with(
+            &[(state.acquired, vk::PipelineStageFlags::TRANSFER)],
+            &[state.copied],
+            |cmd| unsafe {
+                // SAFETY: recording; the staging buffer outlives the wait.
+                let range = subresource(vk::ImageAspectFlags::COLOR);
+                let to_dst = [vk::ImageMemoryBarrier2::default()
+                    .image(image)
+                    .subresource_range(range)
+                    .old_layout(vk::ImageLayout::UNDEFINED)
+                    .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+                    .src_stage_mask(vk::PipelineStageFlags2::COPY)
+                    .dst_stage_mask(vk::PipelineStageFlags2::COPY)
+                    .dst_access_mask(vk::AccessFlags2::TRANSFER_WRITE)];
+                gpu.device.cmd_pipeline_barrier2(
+                    cmd,
+                    &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
+                );
+                let region = [vk::BufferImageCopy::default()
+                    .image_subresource(vk::ImageSubresourceLayers {
+                        aspect_mask: vk::ImageAspectFlags::COLOR,
+                        mip_level: 0,
+                        base_array_layer: 0,
+                        layer_count: 1,
+                    })
+                    .image_extent(vk::Extent3D {
+                        width: extent.width,
+                        height: extent.height,
+                        depth: 1,
+                    })];
+                gpu.device.cmd_copy_buffer_to_image(
+                    cmd,
+                    staging.raw,
+                    image,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &region,
+                );
+                let to_present = [vk::ImageMemoryBarrier2::default()
+                    .image(image)
+                    .subresource_range(range)
+                    .old_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+                    .new_layout(vk::ImageLayout::PRESENT_SRC_KHR)
+                    .src_stage_mask(vk::PipelineStageFlags2::COPY)
+                    .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
+                    .dst_stage_mask(vk::PipelineStageFlags2::BOTTOM_OF_PIPE)];
+                gpu.device.cmd_pipeline_barrier2(
+                    cmd,
+                    &vk::DependencyInfo::default().image_memory_barriers(&to_present),
+                );
+            },
+        )?;
+        let swapchains = [sc.raw];
+        let indices = [index];
+        let waits = [state.copied];
+        let present = vk::PresentInfoKHR::default()
+            .wait_semaphores(&waits)
+            .swapchains(&swapchains)
+            .image_indices(&indices);
+        // SAFETY: the image was acquired and transitioned to PRESENT_SRC.
+        match unsafe { sc.loader.queue_present(gpu.queue, &present) } {
+            Ok(_) | Err(vk::Result::ERROR_OUT_OF_DATE_KHR) | Err(vk::Result::SUBOPTIMAL_KHR) => {}
+            Err(e) => return Err(anyhow!("vkQueuePresentKHR: {e}")),
+        }
+        // SAFETY: wait for the present to consume the semaphore before reuse.
+        unsafe {
+            gpu.device
+                .queue_wait_idle(gpu.queue)
+                .vk("vkQueueWaitIdle")?
+        };
+        if self.validation {
+            let msgs = gpu.validation_messages();
+            if !msgs.is_empty() {
+                bail!(
+                    "the validation layer reported {} message(s); the first: {}",
+                    msgs.len(),
+                    msgs[0].replace('\n', " ")
+                );
+            }
+        }
+        self.drawn += 1;
+        Ok(())
+    }
+
+    fn orbit(&mut self, dx: f64, dy: f64) {
+        let cam = &mut self.scene.camera;
+        let offset = cam.position - cam.target;
+        let r = offset.length();
+        let yaw = -dx * 0.01;
+        let pitch = -dy * 0.01;
+        let up = cam.up.normalize();
+        let rotated = glam::DQuat::from_axis_angle(up, yaw) * offset;
+        let side = rotated.cross(up).normalize_or_zero();
+        let candidate = glam::DQuat::from_axis_angle(side, pitch) * rotated;
+        // Stop short of the poles so `up` stays valid.
+        let next = if candidate.normalize().dot(up).abs() < 0.98 {
+            candidate
+        } else {
+            rotated
+        };
+        cam.position = cam.target + next.normalize() * r;
+    }
+
+    fn fail(&mut self, el: &ActiveEventLoop, e: anyhow::Error) {
+        self.error.get_or_insert(e);
+        el.exit();
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, el: &ActiveEventLoop) {
+        if self.state.is_none()
+            && let Err(e) = self.init(el)
+        {
+            self.fail(el, e);
+        }
+    }
+
+    fn window_event(&mut self, el: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => el.exit(),
+            WindowEvent::KeyboardInput { event, .. }
+                if event.state == ElementState::Pressed
+                    && event.logical_key == Key::Named(NamedKey::Escape) =>
+            {
+                el.exit()
+            }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left,
+                ..
+            } => self.dragging = state == ElementState::Pressed,
+            WindowEvent::CursorMoved { position, .. } => {
+                if let (true, Some((x, y))) = (self.dragging, self.last_cursor) {
+                    self.orbit(position.x - x, position.y - y);
+                }
+                self.last_cursor = Some((position.x, position.y));
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let step = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y as f64,
+                    MouseScrollDelta::PixelDelta(p) => p.y / 50.0,
+                };
+                let cam = &mut self.scene.camera;
+                let offset: DVec3 = cam.position - cam.target;
+                cam.position = cam.target + offset * (1.0 - 0.1 * step).clamp(0.2, 5.0);
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.draw() {
+                    self.fail(el, e);
+                    return;
+                }
+                if let Some(n) = self.frames_left.as_mut() {
+                    *n = n.saturating_sub(1);
+                    if *n == 0 {
+                        el.exit();
+                        return;
+                    }
+                }
+                if let Some(s) = &self.state {
+                    s.window.request_redraw();
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+impl Drop for App {
+    fn drop(&mut self) {
+        if let Some(state) = self.state.take() {
+            // SAFETY: idle device; destroy in reverse order of creation.
+            unsafe {
+                let _ = self.gpu.device.device_wait_idle();
+                if let Some(sc) = state.swapchain {
+                    sc.loader.destroy_swapchain(sc.raw, None);
+                }
+                self.gpu.device.destroy_semaphore(state.acquired, None);
+                self.gpu.device.destroy_semaphore(state.copied, None);
+                state
+                    .surface
+                    .loader
+                    .destroy_surface(state.surface.raw, None);
+            }
+        }
+    }
+}
+
+/// Opens the preview window on `scene`; returns the number of frames drawn.
+pub fn run(
+    scene: Scene,
+    env: Option<Environment>,
+    settings: RenderSettings,
+    frames: Option<usize>,
+    validation: bool,
+) -> Result<usize> {
+    let event_loop = EventLoop::new().map_err(|e| {
+        // winit prefixes its source location; keep the message.
+        let e = e.to_string();
+        let reason = e
+            .rsplit(": ")
+            .next()
+            .unwrap_or(&e)
+            .trim_end_matches('.')
+            .to_string();
+        anyhow!("cannot connect to a display ({reason}); set DISPLAY, or run under `xvfb-run -a`")
+    })?;
+    let display = event_loop
+        .display_handle()
+        .map_err(|e| anyhow!("{e}"))?
+        .as_raw();
+    let extensions = ash_window::enumerate_required_extensions(display)
+        .vk("vkEnumerateInstanceExtensionProperties (surface)")?;
+    let gpu = Gpu::new(&GpuOptions {
+        validation,
+        instance_extensions: extensions.to_vec(),
+        swapchain: true,
+    })?;
+    let renderer = Renderer::new(&gpu)?;
+    let mut app = App {
+        gpu,
+        renderer,
+        scene,
+        env,
+        settings,
+        frames_left: frames,
+        validation,
+        state: None,
+        error: None,
+        dragging: false,
+        last_cursor: None,
+        drawn: 0,
+    };
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| anyhow!("event loop: {e}"))?;
+    if let Some(e) = app.error.take() {
+        return Err(e);
+    }
+    Ok(app.drawn)
+}
