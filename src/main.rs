@@ -45,76 +45,10 @@ enum Command {
     },
     /// Render a scene (TOML; without one, the built-in demo) on Vulkan to a PNG or EXR.
     #[command(long_about = RENDER_HELP)]
-    Render {
-        /// Scene file (TOML, see README), or a glTF model (.glb/.gltf: framed by the camera,
-        /// with a default area light and floor). Omit it to render the built-in demo.
-        scene: Option<PathBuf>,
-        /// Environment map (equirect EXR/HDR) to use instead of the scene's.
-        #[arg(long)]
-        env: Option<PathBuf>,
-        /// Output: `.png` (tonemapped) or `.exr` (linear float RGB).
-        #[arg(long)]
-        out: PathBuf,
-        /// Image size WIDTHxHEIGHT.
-        #[arg(long, default_value = "512x512")]
-        size: String,
-        /// Area-light method: lambert-exact, lambert-paper-centre|mean, phong-exact,
-        /// phong-paper-stable-centre|mean, phong-paper-trinomial-centre|mean, none, or `point`
-        /// (a timing baseline: each light as a point light at its centre, I = L A).
-        #[arg(long, default_value = "phong-exact")]
-        area_method: String,
-        /// Environment method: dct:K, dct-plain:K, dct-paper-centre:K, dct-paper-mean:K, sh:L,
-        /// irradiance-map:R, mc:N, or none.
-        #[arg(long, default_value = "dct:4")]
-        env_method: String,
-        /// With an .exr output, also write normal.XYZ, position.XYZ and albedo.RGB.
-        #[arg(long)]
-        aov: bool,
-        /// Print one JSON line with the GPU time of each pass (ms), the scene + environment
-        /// load time (`load_ms`, CPU) and the triangle count.
-        #[arg(long)]
-        timings: bool,
-        /// Render this many frames and report the median time of each pass (the first
-        /// frame includes the driver's shader compilation on lavapipe).
-        #[arg(long, default_value_t = 1)]
-        frames: usize,
-        /// Exposure applied before tonemapping (PNG only).
-        #[arg(long, default_value_t = 1.0)]
-        exposure: f32,
-        /// Monte Carlo seed (env method mc:N).
-        #[arg(long, default_value_t = 1)]
-        seed: u32,
-        /// Enable the Vulkan validation layer; any message it reports fails the render.
-        #[arg(long)]
-        validation: bool,
-    },
+    Render(closedlight::render::cli::RenderArgs),
     /// Show a scene (TOML, glTF model, or the demo) in a window; drag to orbit, wheel to zoom.
     #[command(long_about = VIEW_HELP)]
-    View {
-        /// Scene file (TOML), or a glTF model; omit it for the built-in demo.
-        scene: Option<PathBuf>,
-        /// Environment map (equirect EXR/HDR) to use instead of the scene's.
-        #[arg(long)]
-        env: Option<PathBuf>,
-        /// Window size WIDTHxHEIGHT.
-        #[arg(long, default_value = "512x512")]
-        size: String,
-        /// Area-light method (as for render).
-        #[arg(long, default_value = "phong-exact")]
-        area_method: String,
-        /// Environment method (as for render).
-        #[arg(long, default_value = "sh:2")]
-        env_method: String,
-        /// Exposure applied before tonemapping.
-        #[arg(long, default_value_t = 1.0)]
-        exposure: f32,
-        /// Quit after this many frames (0: run until the window is closed).
-        #[arg(long, default_value_t = 0)]
-        frames: usize,
-        /// Enable the Vulkan validation layer; any message it reports ends the preview with an error.
-        #[arg(long)]
-        validation: bool,
-    },
+    View(closedlight::render::cli::ViewArgs),
     /// Print error and run-time tables of every method (a few seconds).
     Report {
         /// Which tables: `area-error` (error vs exact at several d^2/A and CPU time per
@@ -223,62 +157,8 @@ fn run() -> Result<()> {
             cube_size,
             irradiance_sizes,
         } => precompute(env, cube_size, &irradiance_sizes)?,
-        Command::Render {
-            scene,
-            env,
-            out,
-            size,
-            area_method,
-            env_method,
-            aov,
-            timings,
-            frames,
-            exposure,
-            seed,
-            validation,
-        } => {
-            let opts = closedlight::render::cli::RenderArgs {
-                scene,
-                env,
-                out,
-                size,
-                area_method,
-                env_method,
-                aov,
-                timings,
-                frames,
-                exposure,
-                seed,
-                validation,
-            };
-            closedlight::render::cli::run(&opts)?;
-        }
-        Command::View {
-            scene,
-            env,
-            size,
-            area_method,
-            env_method,
-            exposure,
-            frames,
-            validation,
-        } => {
-            let opts = closedlight::render::cli::RenderArgs {
-                scene,
-                env,
-                out: PathBuf::new(),
-                size,
-                area_method,
-                env_method,
-                aov: false,
-                timings: false,
-                frames,
-                exposure,
-                seed: 1,
-                validation,
-            };
-            closedlight::render::cli::view(&opts)?;
-        }
+        Command::Render(args) => closedlight::render::cli::run(&args)?,
+        Command::View(args) => closedlight::render::cli::view(&args)?,
         Command::Report { table, count } => {
             closedlight::report::run(&table, count, &mut io::stdout().lock())?;
         }

@@ -82,6 +82,17 @@ pub fn dct_coefficients(cube: &Cubemap, image: DctImage) -> FaceCoefficients {
     FaceCoefficients { k: m, c }
 }
 
+/// The full coefficients of the three images, in [`DctImage`] order
+/// (radiance, folded, folded residual).
+pub fn all_images(cube: &Cubemap) -> [FaceCoefficients; 3] {
+    [
+        DctImage::Radiance,
+        DctImage::Folded,
+        DctImage::FoldedResidual,
+    ]
+    .map(|image| dct_coefficients(cube, image))
+}
+
 /// The leading `k x k` block of every face (`k <= coeffs.k`).
 pub fn truncate(coeffs: &FaceCoefficients, k: usize) -> FaceCoefficients {
     let m = coeffs.k;

@@ -308,11 +308,7 @@ impl Environment {
         progress("resample", 1, 4);
         let cube = build_cubemap(source, &images, m)?;
         progress("dct", 2, 4);
-        let dcts = [
-            dct::dct_coefficients(&cube, DctImage::Radiance),
-            dct::dct_coefficients(&cube, DctImage::Folded),
-            dct::dct_coefficients(&cube, DctImage::FoldedResidual),
-        ];
+        let dcts = dct::all_images(&cube);
         progress("sh", 3, 4);
         let sh = sh::sh_project(&cube);
         progress("done", 4, 4);
@@ -343,11 +339,7 @@ impl Environment {
 
     /// An environment from a cubemap in memory (tests, synthetic maps); no cache.
     pub fn from_cubemap(cube: Cubemap, name: &str) -> Self {
-        let dcts = [
-            dct::dct_coefficients(&cube, DctImage::Radiance),
-            dct::dct_coefficients(&cube, DctImage::Folded),
-            dct::dct_coefficients(&cube, DctImage::FoldedResidual),
-        ];
+        let dcts = dct::all_images(&cube);
         let sh = sh::sh_project(&cube);
         Self::assemble(
             &EnvSource::Equirect(PathBuf::from(name)),

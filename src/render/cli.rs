@@ -11,19 +11,98 @@ use crate::shading::AreaMethod;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 
+/// `closedlight render`'s arguments (also built by `view`).
+#[derive(clap::Args, Debug, Clone)]
 pub struct RenderArgs {
+    /// Scene file (TOML, see README), or a glTF model (.glb/.gltf: framed by the camera,
+    /// with a default area light and floor). Omit it to render the built-in demo.
     pub scene: Option<PathBuf>,
+    /// Environment map (equirect EXR/HDR) to use instead of the scene's.
+    #[arg(long)]
     pub env: Option<PathBuf>,
+    /// Output: `.png` (tonemapped) or `.exr` (linear float RGB).
+    #[arg(long)]
     pub out: PathBuf,
+    /// Image size WIDTHxHEIGHT.
+    #[arg(long, default_value = "512x512")]
     pub size: String,
+    /// Area-light method: lambert-exact, lambert-paper-centre|mean, phong-exact,
+    /// phong-paper-stable-centre|mean, phong-paper-trinomial-centre|mean, none, or `point`
+    /// (a timing baseline: each light as a point light at its centre, I = L A).
+    #[arg(long, default_value = "phong-exact")]
     pub area_method: String,
+    /// Environment method: dct:K, dct-plain:K, dct-paper-centre:K, dct-paper-mean:K, sh:L,
+    /// irradiance-map:R, mc:N, or none.
+    #[arg(long, default_value = "dct:4")]
     pub env_method: String,
+    /// With an .exr output, also write normal.XYZ, position.XYZ and albedo.RGB.
+    #[arg(long)]
     pub aov: bool,
+    /// Print one JSON line with the GPU time of each pass (ms), the scene + environment
+    /// load time (`load_ms`, CPU) and the triangle count.
+    #[arg(long)]
     pub timings: bool,
+    /// Render this many frames and report the median time of each pass (the first
+    /// frame includes the driver's shader compilation on lavapipe).
+    #[arg(long, default_value_t = 1)]
     pub frames: usize,
+    /// Exposure applied before tonemapping (PNG only).
+    #[arg(long, default_value_t = 1.0)]
     pub exposure: f32,
+    /// Monte Carlo seed (env method mc:N).
+    #[arg(long, default_value_t = 1)]
     pub seed: u32,
+    /// Enable the Vulkan validation layer; any message it reports fails the render.
+    #[arg(long)]
     pub validation: bool,
+}
+
+/// `closedlight view`'s arguments.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ViewArgs {
+    /// Scene file (TOML), or a glTF model; omit it for the built-in demo.
+    pub scene: Option<PathBuf>,
+    /// Environment map (equirect EXR/HDR) to use instead of the scene's.
+    #[arg(long)]
+    pub env: Option<PathBuf>,
+    /// Window size WIDTHxHEIGHT.
+    #[arg(long, default_value = "512x512")]
+    pub size: String,
+    /// Area-light method (as for render).
+    #[arg(long, default_value = "phong-exact")]
+    pub area_method: String,
+    /// Environment method (as for render).
+    #[arg(long, default_value = "sh:2")]
+    pub env_method: String,
+    /// Exposure applied before tonemapping.
+    #[arg(long, default_value_t = 1.0)]
+    pub exposure: f32,
+    /// Quit after this many frames (0: run until the window is closed).
+    #[arg(long, default_value_t = 0)]
+    pub frames: usize,
+    /// Enable the Vulkan validation layer; any message it reports ends the preview with an error.
+    #[arg(long)]
+    pub validation: bool,
+}
+
+impl ViewArgs {
+    /// The same scene and methods as `render` would take them.
+    pub fn render_args(&self) -> RenderArgs {
+        RenderArgs {
+            scene: self.scene.clone(),
+            env: self.env.clone(),
+            out: PathBuf::new(),
+            size: self.size.clone(),
+            area_method: self.area_method.clone(),
+            env_method: self.env_method.clone(),
+            aov: false,
+            timings: false,
+            frames: self.frames,
+            exposure: self.exposure,
+            seed: 1,
+            validation: self.validation,
+        }
+    }
 }
 
 /// The built-in demo: a glossy sphere on a floor, one area light, the
@@ -253,7 +332,8 @@ pub fn run(a: &RenderArgs) -> Result<()> {
 }
 
 /// `closedlight view`: the same scene in a window (see [`crate::preview`]).
-pub fn view(a: &RenderArgs) -> Result<()> {
+pub fn view(v: &ViewArgs) -> Result<()> {
+    let a = &v.render_args();
     let p = prepare(a)?;
     let frames = (a.frames > 0).then_some(a.frames);
     let drawn = crate::preview::run(p.scene, p.env, p.settings, frames, a.validation)?;
