@@ -50,6 +50,11 @@ struct App {
     settings: RenderSettings,
     frames_left: Option<usize>,
     validation: bool,
+    orbit_degrees: f64,
+    /// When the first frame started drawing (the fps clock).
+    started: Option<std::time::Instant>,
+    /// Seconds from `started` to the end of the latest frame.
+    seconds: f64,
     state: Option<State>,
     error: Option<anyhow::Error>,
     dragging: bool,
@@ -198,6 +203,14 @@ impl App {
     }
 
     fn draw(&mut self) -> Result<()> {
+        if self.state.is_none() {
+            return Ok(());
+        }
+        self.started.get_or_insert_with(std::time::Instant::now);
+        if self.orbit_degrees != 0.0 && self.drawn > 0 {
+            // `orbit` turns by -dx / 100 radians.
+            self.orbit(-self.orbit_degrees.to_radians() * 100.0, 0.0);
+        }
         let Some(state) = self.state.as_mut() else {
             return Ok(());
         };
@@ -336,6 +349,7 @@ impl App {
             }
         }
         self.drawn += 1;
+        self.seconds = self.started.map_or(0.0, |t| t.elapsed().as_secs_f64());
         Ok(())
     }
 
@@ -443,14 +457,61 @@ impl Drop for App {
     }
 }
 
-/// Opens the preview window on `scene`; returns the number of frames drawn.
+/// How the preview runs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PreviewOptions {
+    /// Quit after this many frames (`None`: when the window closes).
+    pub frames: Option<usize>,
+    /// Fail on the first validation-layer message.
+    pub validation: bool,
+    /// Turn the camera about its up axis by this many degrees per frame.
+    pub orbit_degrees: f64,
+}
+
+/// What a preview run did.
+#[derive(Clone, Copy, Debug)]
+pub struct PreviewStats {
+    pub frames_drawn: usize,
+    /// Wall-clock time from the start of the first frame to the end of the last.
+    pub seconds: f64,
+}
+
+impl PreviewStats {
+    /// Frames per second over the run (0 when nothing was drawn).
+    pub fn fps(&self) -> f64 {
+        if self.seconds > 0.0 {
+            self.frames_drawn as f64 / self.seconds
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The process's peak resident set size in KiB (`VmHWM` of
+/// `/proc/self/status`; 0 where that file does not exist).
+pub fn max_rss_kb() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+/// Opens the preview window on `scene`; returns what it drew.
 pub fn run(
     scene: Scene,
     env: Option<Environment>,
     settings: RenderSettings,
-    frames: Option<usize>,
-    validation: bool,
-) -> Result<usize> {
+    options: PreviewOptions,
+) -> Result<PreviewStats> {
+    let PreviewOptions {
+        frames,
+        validation,
+        orbit_degrees,
+    } = options;
     let event_loop = EventLoop::new().map_err(|e| {
         // winit prefixes its source location; keep the message.
         let e = e.to_string();
@@ -482,6 +543,9 @@ pub fn run(
         settings,
         frames_left: frames,
         validation,
+        orbit_degrees,
+        started: None,
+        seconds: 0.0,
         state: None,
         error: None,
         dragging: false,
@@ -494,5 +558,8 @@ pub fn run(
     if let Some(e) = app.error.take() {
         return Err(e);
     }
-    Ok(app.drawn)
+    Ok(PreviewStats {
+        frames_drawn: app.drawn,
+        seconds: app.seconds,
+    })
 }

@@ -77,9 +77,14 @@ pub struct ViewArgs {
     /// Exposure applied before tonemapping.
     #[arg(long, default_value_t = 1.0)]
     pub exposure: f32,
-    /// Quit after this many frames (0: run until the window is closed).
+    /// Quit after this many frames (0: run until the window is closed); at exit, print one
+    /// JSON line with frames_drawn, fps and max_rss_kb.
     #[arg(long, default_value_t = 0)]
     pub frames: usize,
+    /// Turn the camera about its target by this many degrees per frame (about the up
+    /// axis), so that every frame is rendered anew: a benchmark of the whole frame.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub orbit: f64,
     /// Enable the Vulkan validation layer; any message it reports ends the preview with an error.
     #[arg(long)]
     pub validation: bool,
@@ -336,9 +341,31 @@ pub fn view(v: &ViewArgs) -> Result<()> {
     let a = &v.render_args();
     let p = prepare(a)?;
     let frames = (a.frames > 0).then_some(a.frames);
-    let drawn = crate::preview::run(p.scene, p.env, p.settings, frames, a.validation)?;
+    if !v.orbit.is_finite() {
+        anyhow::bail!(
+            "--orbit must be a finite number of degrees, got {}",
+            v.orbit
+        );
+    }
+    let stats = crate::preview::run(
+        p.scene,
+        p.env,
+        p.settings,
+        crate::preview::PreviewOptions {
+            frames,
+            validation: a.validation,
+            orbit_degrees: v.orbit,
+        },
+    )?;
     if frames.is_some() {
-        println!("{}", serde_json::json!({"frames_drawn": drawn}));
+        println!(
+            "{}",
+            serde_json::json!({
+                "frames_drawn": stats.frames_drawn,
+                "fps": stats.fps(),
+                "max_rss_kb": crate::preview::max_rss_kb(),
+            })
+        );
     }
     Ok(())
 }
