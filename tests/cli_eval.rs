@@ -153,7 +153,7 @@ fn unreadable_input_exits_non_zero_with_one_line() {
 #[test]
 fn environment_lines_match_the_library_and_load_each_map_once() {
     use closedlight::env::{EnvMethod, EnvSource, Environment};
-    let studio = closedlight::report::env::bundled_maps()[0].clone();
+    let studio = closedlight::scene::demo::bundled_maps()[0].clone();
     let env = Environment::load(
         &EnvSource::Equirect(studio.clone()),
         16,

@@ -6,8 +6,9 @@
 
 use closedlight::env::cubemap::Cubemap;
 use closedlight::env::{EnvMethod, EnvSource, Environment};
-use closedlight::report::env::{bundled_maps, error_stats, random_normals};
+use closedlight::report::env::{error_stats, random_normals};
 use closedlight::rng::Rng;
+use closedlight::scene::demo::bundled_maps;
 use closedlight::shading::DistanceModel;
 use closedlight::shading::env_dct::face_dct_sum;
 use closedlight::shading::quadrature::integrate_unit_square;

@@ -7,7 +7,7 @@
 use closedlight::env::cache::Cache;
 use closedlight::env::cubemap::{equirect_direction, face_point};
 use closedlight::env::{EnvError, EnvMethod, EnvSource, Environment};
-use closedlight::report::env::bundled_maps;
+use closedlight::scene::demo::bundled_maps;
 use exr::prelude::*;
 use glam::DVec3;
 use std::path::{Path, PathBuf};

@@ -8,8 +8,8 @@
 mod gpu_common;
 
 use closedlight::env::{EnvMethod, EnvSource, Environment};
-use closedlight::report::env::bundled_maps;
 use closedlight::scene::Scene;
+use closedlight::scene::demo::bundled_maps;
 use closedlight::shading::{AreaMethod, DistanceModel};
 use glam::DVec3;
 use gpu_common::{compare, oracle, render};

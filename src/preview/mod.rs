@@ -1,14 +1,14 @@
 //! `closedlight view`: a windowed preview (winit + ash-window + a FIFO
 //! swapchain) of the same renderer that captures frames. Each frame is
 //! rendered offscreen exactly as `render` does and its tonemapped image is
-//! copied into the swapchain image, so the preview shows what capture
-//! writes. Left-drag orbits the camera about its target, the wheel
+//! blitted into the swapchain image in the same submission (no trip
+//! through the CPU), so the preview shows what capture writes. Left-drag orbits the camera about its target, the wheel
 //! dollies, Escape quits. `--frames N` quits after N frames (tests run it
 //! under Xvfb).
 
 use crate::env::Environment;
-use crate::gpu::{Buffer, Gpu, GpuOptions, VkContext, subresource};
-use crate::render::{RenderSettings, Renderer};
+use crate::gpu::{Gpu, GpuOptions, Image, VkContext, barrier, subresource};
+use crate::render::{Present, Readback, RenderSettings, Renderer};
 use crate::scene::Scene;
 use anyhow::{Context, Result, anyhow, bail};
 use ash::vk;
@@ -25,7 +25,6 @@ struct Swapchain {
     loader: ash::khr::swapchain::Device,
     raw: vk::SwapchainKHR,
     images: Vec<vk::Image>,
-    format: vk::Format,
     extent: vk::Extent2D,
 }
 
@@ -103,6 +102,19 @@ fn create_swapchain(
             })
             .copied()
             .ok_or_else(|| anyhow!("no 8-bit UNORM swapchain format offered"))?;
+        let blit_dst = gpu
+            .instance
+            .get_physical_device_format_properties(gpu.physical, format.format)
+            .optimal_tiling_features
+            .contains(vk::FormatFeatureFlags::BLIT_DST);
+        let blit_src = gpu
+            .instance
+            .get_physical_device_format_properties(gpu.physical, crate::render::targets::LDR_FORMAT)
+            .optimal_tiling_features
+            .contains(vk::FormatFeatureFlags::BLIT_SRC);
+        if !(blit_dst && blit_src) {
+            bail!("the Vulkan device cannot blit the rendered image into the window's swapchain");
+        }
         let extent = if caps.current_extent.width != u32::MAX {
             caps.current_extent
         } else {
@@ -142,7 +154,6 @@ fn create_swapchain(
             loader,
             raw,
             images,
-            format: format.format,
             extent,
         })
     }
@@ -236,27 +247,8 @@ impl App {
         let mut settings = self.settings.clone();
         settings.width = sc.extent.width;
         settings.height = sc.extent.height;
-        let frame = self
-            .renderer
-            .render(&self.scene, self.env.as_ref(), &settings)?;
-        let bgra = sc.format == vk::Format::B8G8R8A8_UNORM;
-        let pixels: Vec<[u8; 4]> = frame
-            .ldr
-            .iter()
-            .map(|p| {
-                if bgra {
-                    [p[2], p[1], p[0], 255]
-                } else {
-                    [p[0], p[1], p[2], 255]
-                }
-            })
-            .collect();
-        let staging = Buffer::with_data(
-            &gpu,
-            "preview staging",
-            vk::BufferUsageFlags::TRANSFER_SRC,
-            &pixels,
-        )?;
+        // The window shows the GPU image itself: nothing is read back.
+        settings.readback = Readback::NONE;
         // SAFETY: live swapchain and semaphore; the acquire is waited on by the submit below.
         let acquire = unsafe {
             sc.loader
@@ -269,56 +261,64 @@ impl App {
         };
         let image = sc.images[index as usize];
         let extent = sc.extent;
-        gpu.submit_and_wait_with(
-            &[(state.acquired, vk::PipelineStageFlags::TRANSFER)],
-            &[state.copied],
-            |cmd| unsafe {
-                // SAFETY: recording; the staging buffer outlives the wait.
-                let range = subresource(vk::ImageAspectFlags::COLOR);
-                let to_dst = [vk::ImageMemoryBarrier2::default()
-                    .image(image)
-                    .subresource_range(range)
-                    .old_layout(vk::ImageLayout::UNDEFINED)
-                    .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-                    .src_stage_mask(vk::PipelineStageFlags2::COPY)
-                    .dst_stage_mask(vk::PipelineStageFlags2::COPY)
-                    .dst_access_mask(vk::AccessFlags2::TRANSFER_WRITE)];
-                gpu.device.cmd_pipeline_barrier2(
+        let device = gpu.device.clone();
+        // Blit the tonemapped image into the swapchain image (a blit, not a
+        // copy: it converts RGBA to the swapchain's BGRA order).
+        let mut blit = |cmd: vk::CommandBuffer, ldr: &Image| {
+            let range = subresource(vk::ImageAspectFlags::COLOR);
+            let acquired = (
+                vk::ImageLayout::UNDEFINED,
+                vk::PipelineStageFlags2::BLIT,
+                vk::AccessFlags2::NONE,
+            );
+            let layers = vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            };
+            let corner = vk::Offset3D {
+                x: extent.width as i32,
+                y: extent.height as i32,
+                z: 1,
+            };
+            let region = [vk::ImageBlit::default()
+                .src_subresource(layers)
+                .src_offsets([vk::Offset3D::default(), corner])
+                .dst_subresource(layers)
+                .dst_offsets([vk::Offset3D::default(), corner])];
+            // SAFETY: recording; the swapchain image was acquired (the
+            // submission waits on its semaphore before transfers).
+            unsafe {
+                barrier::transition(&device, cmd, image, range, acquired, barrier::TRANSFER_DST);
+                device.cmd_blit_image(
                     cmd,
-                    &vk::DependencyInfo::default().image_memory_barriers(&to_dst),
-                );
-                let region = [vk::BufferImageCopy::default()
-                    .image_subresource(vk::ImageSubresourceLayers {
-                        aspect_mask: vk::ImageAspectFlags::COLOR,
-                        mip_level: 0,
-                        base_array_layer: 0,
-                        layer_count: 1,
-                    })
-                    .image_extent(vk::Extent3D {
-                        width: extent.width,
-                        height: extent.height,
-                        depth: 1,
-                    })];
-                gpu.device.cmd_copy_buffer_to_image(
-                    cmd,
-                    staging.raw,
+                    ldr.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                     image,
                     vk::ImageLayout::TRANSFER_DST_OPTIMAL,
                     &region,
+                    vk::Filter::NEAREST,
                 );
-                let to_present = [vk::ImageMemoryBarrier2::default()
-                    .image(image)
-                    .subresource_range(range)
-                    .old_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-                    .new_layout(vk::ImageLayout::PRESENT_SRC_KHR)
-                    .src_stage_mask(vk::PipelineStageFlags2::COPY)
-                    .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-                    .dst_stage_mask(vk::PipelineStageFlags2::BOTTOM_OF_PIPE)];
-                gpu.device.cmd_pipeline_barrier2(
+                barrier::transition(
+                    &device,
                     cmd,
-                    &vk::DependencyInfo::default().image_memory_barriers(&to_present),
+                    image,
+                    range,
+                    barrier::TRANSFER_DST,
+                    barrier::PRESENT,
                 );
-            },
+            }
+        };
+        self.renderer.render_and_present(
+            &self.scene,
+            self.env.as_ref(),
+            &settings,
+            Some(Present {
+                wait: &[(state.acquired, vk::PipelineStageFlags::TRANSFER)],
+                signal: &[state.copied],
+                record: &mut blit,
+            }),
         )?;
         let swapchains = [sc.raw];
         let indices = [index];
@@ -533,6 +533,7 @@ pub fn run(
         validation,
         instance_extensions: extensions.to_vec(),
         swapchain: true,
+        ..Default::default()
     })?;
     let renderer = Renderer::new(&gpu)?;
     let mut app = App {

@@ -25,11 +25,14 @@ pub fn write_png(frame: &Frame, path: &Path) -> std::result::Result<(), String> 
 
 pub fn write_exr(frame: &Frame, path: &Path, aov: bool) -> std::result::Result<(), String> {
     let channel = |name: &str, src: &[[f32; 4]], k: usize, mask: bool| {
-        let data: Vec<f32> = src
-            .iter()
-            .zip(&frame.position)
-            .map(|(p, pos)| if mask && pos[3] == 0.0 { 0.0 } else { p[k] })
-            .collect();
+        let data: Vec<f32> = if mask {
+            src.iter()
+                .zip(&frame.position)
+                .map(|(p, pos)| if pos[3] == 0.0 { 0.0 } else { p[k] })
+                .collect()
+        } else {
+            src.iter().map(|p| p[k]).collect()
+        };
         AnyChannel::new(name, FlatSamples::F32(data))
     };
     let mut list: Vec<AnyChannel<FlatSamples>> = vec![

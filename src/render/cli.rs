@@ -2,7 +2,7 @@
 //! writing the outputs.
 
 use super::capture::{write_exr, write_png};
-use super::{RenderSettings, Renderer};
+use super::{Readback, RenderSettings, Renderer};
 use crate::env::cache::Cache;
 use crate::env::{EnvMethod, EnvSource, Environment};
 use crate::gpu::{Gpu, GpuOptions};
@@ -110,49 +110,6 @@ impl ViewArgs {
     }
 }
 
-/// The built-in demo: a glossy sphere on a floor, one area light, the
-/// bundled studio map (relative to the crate's assets).
-pub fn demo_scene_toml() -> String {
-    let studio = crate::report::env::bundled_maps()[0]
-        .display()
-        .to_string()
-        .replace('\\', "/");
-    format!(
-        r#"[camera]
-kind = "perspective"
-position = [0.0, 1.2, 4.5]
-target = [0.0, 0.1, 0.0]
-fov_y_degrees = 40.0
-
-[environment]
-path = "{studio}"
-intensity = 1.0
-cube_size = 64
-
-[[object]]
-shape = "sphere"
-center = [0.0, 0.0, 0.0]
-radius = 1.0
-albedo = [0.75, 0.35, 0.25]
-specular = [0.25, 0.25, 0.25]
-shininess = 40.0
-
-[[object]]
-shape = "plane"
-point = [0.0, -1.0, 0.0]
-normal = [0.0, 1.0, 0.0]
-size = 12.0
-albedo = [0.6, 0.6, 0.6]
-
-[[area_light]]
-corner = [-0.75, 2.5, -0.5]
-edge1 = [1.5, 0.0, 0.0]
-edge2 = [0.0, 0.0, 1.0]
-radiance = [12.0, 11.0, 10.0]
-"#
-    )
-}
-
 /// `none` or an area method name (closed forms only).
 pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
     if s == "none" || s == "point" {
@@ -224,7 +181,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
     let mut scene = match &a.scene {
         Some(p) if is_model(p) => Scene::from_model(p, a.env.as_deref())?,
         Some(p) => Scene::load(p)?,
-        None => Scene::parse(&demo_scene_toml(), Path::new("demo.toml"))?,
+        None => crate::scene::demo::scene()?,
     };
     if let Some(env) = &a.env {
         let cube_size = scene
@@ -265,6 +222,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         exposure: a.exposure,
         seed: a.seed,
         point_baseline: a.area_method == "point",
+        readback: readback_for(&a.out, a.aov),
     };
     Ok(Prepared {
         scene,
@@ -272,6 +230,21 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         settings,
         load_ms,
     })
+}
+
+/// What a capture to `out` reads back: the LDR image for PNG, the HDR
+/// image for EXR, the G-buffer too for `--aov`; nothing for the preview
+/// (an empty path: it presents the GPU image itself).
+fn readback_for(out: &Path, aov: bool) -> Readback {
+    let ext = out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    Readback {
+        ldr: ext.as_deref() == Some("png"),
+        hdr: ext.as_deref() == Some("exr"),
+        gbuffer: aov,
+    }
 }
 
 pub fn run(a: &RenderArgs) -> Result<()> {

@@ -8,25 +8,8 @@ use crate::rng::Rng;
 use crate::shading::DistanceModel;
 use glam::DVec3;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
-
-/// The bundled maps, found next to the working directory or the crate.
-pub fn bundled_maps() -> Vec<PathBuf> {
-    ["studio.exr", "forest.exr"]
-        .iter()
-        .map(|name| {
-            let local = Path::new("assets/env").join(name);
-            if local.exists() {
-                local
-            } else {
-                Path::new(env!("CARGO_MANIFEST_DIR"))
-                    .join("assets/env")
-                    .join(name)
-            }
-        })
-        .collect()
-}
 
 /// The methods of the table, in order.
 pub fn table_methods() -> Vec<EnvMethod> {

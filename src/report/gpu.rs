@@ -6,12 +6,9 @@
 use crate::env::cache::Cache;
 use crate::env::{EnvMethod, EnvSource, Environment};
 use crate::gpu::{Gpu, GpuOptions};
-use crate::render::cli::demo_scene_toml;
 use crate::render::{RenderSettings, Renderer, Timings};
-use crate::scene::Scene;
 use crate::shading::{AreaMethod, CLOSED_FORM_METHODS, DistanceModel};
 use std::io::Write;
-use std::path::Path;
 
 /// One row: a label and what it renders.
 struct Row {
@@ -27,7 +24,7 @@ pub fn gpu_timings_table(
     frames: usize,
     out: &mut dyn Write,
 ) -> anyhow::Result<()> {
-    let scene = Scene::parse(&demo_scene_toml(), Path::new("demo.toml"))?;
+    let scene = crate::scene::demo::scene()?;
     let e = scene
         .environment
         .as_ref()
@@ -116,6 +113,8 @@ pub fn gpu_timings_table(
             exposure: 1.0,
             seed: 1,
             point_baseline: row.point,
+            // Timings only: no copies to the CPU in the measured frames.
+            readback: crate::render::Readback::NONE,
         };
         renderer.render(&scene, Some(&env), &settings)?; // warm-up: driver shader compile
         let mut t: Vec<Timings> = Vec::new();

@@ -464,7 +464,7 @@ pub fn run(which: &str, count: usize, out: &mut dyn Write) -> anyhow::Result<()>
     }
     if all || which == "env-error" {
         env::env_error_table(
-            &env::bundled_maps(),
+            &crate::scene::demo::bundled_maps(),
             count,
             crate::env::DEFAULT_CUBE_SIZE,
             out,

@@ -3,6 +3,7 @@
 //! optional environment. Every value is validated here, before the GPU
 //! sees it; errors are one line, naming the file and the problem.
 
+pub mod demo;
 pub mod gltf_import;
 
 use crate::env::DEFAULT_CUBE_SIZE;

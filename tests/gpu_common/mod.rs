@@ -47,6 +47,7 @@ pub fn render(
         exposure: 1.0,
         seed: 7,
         point_baseline: false,
+        readback: closedlight::render::Readback::ALL,
     };
     let frame = r.render(scene, env, &settings).unwrap();
     let msgs = gpu.validation_messages();

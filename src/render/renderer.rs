@@ -1,0 +1,854 @@
+//! [`Renderer`]: the pipelines (the lighting pass compiled and cached per
+//! [`Variant`]), the scene's GPU data, the environment data, the frame
+//! uniforms, the render targets and the descriptor sets, all kept across
+//! frames. A frame writes the uniforms and lights, records the three
+//! passes, submits, and copies back only what [`Readback`] asks for.
+
+use super::layout::*;
+use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, upload_texture};
+use super::targets::{DEPTH_FORMAT, GBUF_FORMAT, HDR_FORMAT, LDR_FORMAT, Targets};
+use super::{Frame, RenderError, RenderSettings, Timings, Variant, env_buffer_data};
+use crate::env::Environment;
+use crate::gpu::barrier::{
+    self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, TRANSFER_SRC, UNDEFINED, subresource,
+};
+use crate::gpu::{
+    Buffer, DescriptorPool, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Resource,
+    Sampler, fragment_binding, write_set,
+};
+use crate::scene::{Scene, Texture, Wrap};
+use crate::shader_compiler::{Resolved, compile};
+use ash::vk;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+const GBUFFER_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer.vert.spv"));
+const GBUFFER_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer.frag.spv"));
+const FULLSCREEN_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/fullscreen.vert.spv"));
+const TONEMAP_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/tonemap.frag.spv"));
+const LIGHTING_SRC: &str = include_str!(concat!(env!("OUT_DIR"), "/lighting.frag.glsl"));
+const LIGHTING_LINES: &str = include_str!(concat!(env!("OUT_DIR"), "/lighting.frag.lines"));
+
+/// SPIR-V bytes as the 32-bit words Vulkan takes.
+fn spirv_words(bytes: &[u8]) -> Vec<u32> {
+    bytes
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect()
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct FrameUniform {
+    camera_position: [f32; 4],
+    counts: [u32; 4],
+    env_params: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct DrawPush {
+    world_to_clip: [f32; 16],
+    albedo: [f32; 4],
+    specular: [f32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<FrameUniform>() == 48);
+const _: () = assert!(std::mem::size_of::<DrawPush>() == 96);
+
+/// vec4s in the light buffer: room for every light the shader accepts.
+const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
+
+fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 8] {
+    use vk::DescriptorType as T;
+    [
+        fragment_binding(B_FRAME, T::UNIFORM_BUFFER),
+        fragment_binding(B_GBUF_POSITION, T::SAMPLED_IMAGE),
+        fragment_binding(B_GBUF_NORMAL, T::SAMPLED_IMAGE),
+        fragment_binding(B_GBUF_ALBEDO, T::SAMPLED_IMAGE),
+        fragment_binding(B_GBUF_SPECULAR, T::SAMPLED_IMAGE),
+        fragment_binding(B_GBUF_SAMPLER, T::SAMPLER),
+        fragment_binding(B_AREA_LIGHTS, T::STORAGE_BUFFER),
+        fragment_binding(B_ENV_DATA, T::STORAGE_BUFFER),
+    ]
+}
+
+/// The environment data on the GPU and the values it was made from.
+struct EnvGpu {
+    buffer: Buffer,
+    /// vec4s the buffer holds (its capacity).
+    capacity: usize,
+    data: Vec<[f32; 4]>,
+}
+
+/// Descriptor sets, valid while the targets, scene and environment buffer
+/// they point at are the same (`key`).
+struct FrameSets {
+    key: (u64, u64, u64),
+    _pool: DescriptorPool,
+    lighting: vk::DescriptorSet,
+    tonemap: vk::DescriptorSet,
+    /// One G-buffer set per draw: its material's texture (or white).
+    draws: Vec<vk::DescriptorSet>,
+}
+
+/// What the preview adds to a frame's command buffer: semaphores to wait
+/// on and signal, and commands recorded after the tonemap pass with the
+/// LDR image in `TRANSFER_SRC_OPTIMAL` (a blit into the swapchain image).
+pub struct Present<'a> {
+    pub wait: &'a [(vk::Semaphore, vk::PipelineStageFlags)],
+    pub signal: &'a [vk::Semaphore],
+    pub record: &'a mut dyn FnMut(vk::CommandBuffer, &Image),
+}
+
+pub struct Renderer {
+    pub gpu: Arc<Gpu>,
+    gbuffer: Pipeline,
+    tonemap: Pipeline,
+    lighting: HashMap<Variant, Pipeline>,
+    lighting_src: Resolved,
+    sampler: Sampler,
+    white: GpuTexture,
+    scene: Option<SceneGpu>,
+    lights: Buffer,
+    env: Option<EnvGpu>,
+    uniforms: Buffer,
+    queries: QueryPool,
+    targets: Option<Targets>,
+    sets: Option<FrameSets>,
+    /// Generations of the targets, scene and environment buffer (the sets' key).
+    generation: (u64, u64, u64),
+}
+
+impl Renderer {
+    pub fn new(gpu: &Arc<Gpu>) -> Result<Renderer, RenderError> {
+        let gbuffer = Pipeline::new(
+            gpu,
+            &PipelineDesc {
+                name: "gbuffer",
+                vertex_spv: &spirv_words(GBUFFER_VERT),
+                fragment_spv: &spirv_words(GBUFFER_FRAG),
+                color_formats: &[GBUF_FORMAT; 4],
+                depth_format: Some(DEPTH_FORMAT),
+                vertex: Some((
+                    32,
+                    &[
+                        (0, vk::Format::R32G32B32_SFLOAT, 0),
+                        (1, vk::Format::R32G32B32_SFLOAT, 12),
+                        (2, vk::Format::R32G32_SFLOAT, 24),
+                    ],
+                )),
+                bindings: &[
+                    fragment_binding(B_GBUF_TEXTURE, vk::DescriptorType::SAMPLED_IMAGE),
+                    fragment_binding(B_GBUF_TEXTURE_SAMPLER, vk::DescriptorType::SAMPLER),
+                ],
+                push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
+            },
+        )?;
+        let tonemap = Pipeline::new(
+            gpu,
+            &PipelineDesc {
+                name: "tonemap",
+                vertex_spv: &spirv_words(FULLSCREEN_VERT),
+                fragment_spv: &spirv_words(TONEMAP_FRAG),
+                color_formats: &[LDR_FORMAT],
+                depth_format: None,
+                vertex: None,
+                bindings: &[
+                    fragment_binding(B_TONEMAP_HDR, vk::DescriptorType::SAMPLED_IMAGE),
+                    fragment_binding(B_TONEMAP_SAMPLER, vk::DescriptorType::SAMPLER),
+                ],
+                push_constant_bytes: 16,
+            },
+        )?;
+        let lighting_src = Resolved {
+            text: LIGHTING_SRC.to_string(),
+            lines: LIGHTING_LINES
+                .lines()
+                .map(|l| {
+                    let (f, n) = l.rsplit_once(':').unwrap_or((l, "0"));
+                    (f.to_string(), n.parse().unwrap_or(0))
+                })
+                .collect(),
+            files: Vec::new(),
+        };
+        let white_tex = Texture::new(
+            "white".into(),
+            1,
+            1,
+            vec![255; 4],
+            crate::scene::SamplerDesc {
+                wrap_s: Wrap::Repeat,
+                wrap_t: Wrap::Repeat,
+                mag_linear: false,
+                min_linear: false,
+                mip_linear: None,
+            },
+        );
+        let white = upload_texture(gpu, &white_tex, None)?;
+        Ok(Renderer {
+            gpu: gpu.clone(),
+            gbuffer,
+            tonemap,
+            lighting: HashMap::new(),
+            lighting_src,
+            sampler: Sampler::nearest(gpu, "gbuffer sampler")?,
+            white,
+            scene: None,
+            lights: Buffer::with_data(
+                gpu,
+                "lights",
+                vk::BufferUsageFlags::STORAGE_BUFFER,
+                &vec![[0.0f32; 4]; LIGHT_VEC4S],
+            )?,
+            env: None,
+            uniforms: Buffer::with_data(
+                gpu,
+                "frame uniforms",
+                vk::BufferUsageFlags::UNIFORM_BUFFER,
+                &[FrameUniform::zeroed()],
+            )?,
+            queries: QueryPool::timestamps(gpu, "pass timestamps", 4)?,
+            targets: None,
+            sets: None,
+            generation: (0, 0, 0),
+        })
+    }
+
+    /// The lighting pipeline for `v`, compiled (naga, from the embedded
+    /// include-resolved source) on first use and kept.
+    pub fn lighting_pipeline(&mut self, v: Variant) -> Result<&Pipeline, RenderError> {
+        if !self.lighting.contains_key(&v) {
+            let spv = compile(
+                &self.lighting_src,
+                naga::ShaderStage::Fragment,
+                &v.defines(),
+            )
+            .map_err(|reason| GpuError::Shader {
+                name: format!("lighting.frag {v:?}"),
+                reason,
+            })?;
+            let p = Pipeline::new(
+                &self.gpu,
+                &PipelineDesc {
+                    name: &format!("lighting {}", v.label()),
+                    vertex_spv: &spirv_words(FULLSCREEN_VERT),
+                    fragment_spv: &spv,
+                    color_formats: &[HDR_FORMAT],
+                    depth_format: None,
+                    vertex: None,
+                    bindings: &lighting_bindings(),
+                    push_constant_bytes: 0,
+                },
+            )?;
+            self.lighting.insert(v, p);
+        }
+        Ok(&self.lighting[&v])
+    }
+
+    /// Renders `scene` (with `env` loaded for its environment, if any) and
+    /// reads back what `s.readback` asks for.
+    pub fn render(
+        &mut self,
+        scene: &Scene,
+        env: Option<&Environment>,
+        s: &RenderSettings,
+    ) -> Result<Frame, RenderError> {
+        self.render_and_present(scene, env, s, None)
+    }
+
+    /// [`Renderer::render`], with the preview's commands added to the same
+    /// submission (see [`Present`]).
+    pub fn render_and_present(
+        &mut self,
+        scene: &Scene,
+        env: Option<&Environment>,
+        s: &RenderSettings,
+        present: Option<Present>,
+    ) -> Result<Frame, RenderError> {
+        let variant = Variant::for_frame(scene, env, s)?;
+        super::check_frame(scene, s, variant)?;
+        self.lighting_pipeline(variant)?;
+        let gpu = self.gpu.clone();
+        let (w, h) = (s.width, s.height);
+        // Targets: recreated only when the size changes.
+        if self
+            .targets
+            .as_ref()
+            .is_none_or(|t| (t.width, t.height) != (w, h))
+        {
+            self.targets = None;
+            self.targets = Some(Targets::new(&gpu, w, h)?);
+            self.generation.0 += 1;
+        }
+        self.targets
+            .as_mut()
+            .expect("made above")
+            .ensure_readback(&gpu, s.readback)?;
+        // Geometry and textures: uploaded again only when they changed.
+        if self
+            .scene
+            .as_ref()
+            .is_none_or(|g| g.fingerprint != fingerprint(scene))
+        {
+            let keep = self.scene.take().map(|g| g.textures).unwrap_or_default();
+            self.sets = None;
+            self.scene = Some(SceneGpu::upload(&gpu, scene, keep)?);
+            self.generation.1 += 1;
+        }
+        self.write_lights(scene);
+        self.write_env(env, s, variant)?;
+        let cam = scene.camera.position;
+        let uniform = FrameUniform {
+            camera_position: [cam.x as f32, cam.y as f32, cam.z as f32, 1.0],
+            counts: [
+                if variant.area == AREA_NONE {
+                    0
+                } else {
+                    scene.lights.len() as u32
+                },
+                s.seed,
+                w,
+                if variant.point_lights {
+                    scene.point_lights.len() as u32
+                } else {
+                    0
+                },
+            ],
+            env_params: [
+                scene
+                    .environment
+                    .as_ref()
+                    .map_or(0.0, |e| e.intensity as f32),
+                0.0,
+                0.0,
+                0.0,
+            ],
+        };
+        self.uniforms.write(&[uniform]);
+        self.ensure_sets()?;
+        self.record_and_submit(scene, s, variant, present)?;
+        self.read_frame(s, variant)
+    }
+
+    /// Rectangles, then point lights, into the persistent light buffer.
+    fn write_lights(&mut self, scene: &Scene) {
+        let v4 = |v: glam::DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
+        let mut lights: Vec<[f32; 4]> = Vec::with_capacity(LIGHT_VEC4S);
+        for l in &scene.lights {
+            let rad = l.radiance().unwrap_or([0.0; 3]);
+            lights.extend([
+                v4(l.corner()),
+                v4(l.edge1()),
+                v4(l.edge2()),
+                [rad[0] as f32, rad[1] as f32, rad[2] as f32, 0.0],
+            ]);
+        }
+        for pl in &scene.point_lights {
+            let i = pl.intensity;
+            lights.extend([
+                v4(pl.position),
+                [0.0; 4],
+                [0.0; 4],
+                [i[0] as f32, i[1] as f32, i[2] as f32, 0.0],
+            ]);
+        }
+        // check_frame bounds the count by MAX_AREA_LIGHTS.
+        self.lights.write(&lights);
+    }
+
+    /// The environment data of this frame's method, written into the
+    /// persistent buffer (made larger only when it does not fit).
+    fn write_env(
+        &mut self,
+        env: Option<&Environment>,
+        s: &RenderSettings,
+        variant: Variant,
+    ) -> Result<(), RenderError> {
+        let data = match (env, s.env_method) {
+            (Some(e), Some(m)) if variant.env != ENV_NONE => env_buffer_data(e, m)?,
+            _ => vec![[0.0; 4]],
+        };
+        match &mut self.env {
+            Some(g) if g.data == data => {}
+            Some(g) if data.len() <= g.capacity => {
+                g.buffer.write(&data);
+                g.data = data;
+            }
+            _ => {
+                self.sets = None;
+                self.env = Some(EnvGpu {
+                    buffer: Buffer::with_data(
+                        &self.gpu,
+                        "environment data",
+                        vk::BufferUsageFlags::STORAGE_BUFFER,
+                        &data,
+                    )?,
+                    capacity: data.len(),
+                    data,
+                });
+                self.generation.2 += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// Descriptor sets for the current targets, scene and environment buffer.
+    fn ensure_sets(&mut self) -> Result<(), RenderError> {
+        if self.sets.as_ref().is_some_and(|s| s.key == self.generation) {
+            return Ok(());
+        }
+        self.sets = None;
+        let gpu = &self.gpu;
+        let (Some(t), Some(g), Some(e)) = (&self.targets, &self.scene, &self.env) else {
+            unreachable!("made before the sets");
+        };
+        let pool = DescriptorPool::new(gpu, "frame descriptors", 2 + g.draws.len() as u32)?;
+        // Every lighting variant is created from the same bindings, so the
+        // set layouts are identically defined and one set serves them all.
+        let any_lighting = self.lighting.values().next().expect("compiled first");
+        let lighting = pool.allocate(any_lighting.set_layout)?;
+        let tonemap = pool.allocate(self.tonemap.set_layout)?;
+        use vk::DescriptorType as T;
+        // SAFETY: the sets are fresh; every resource lives as long as the
+        // sets (they are dropped first whenever one of them changes).
+        unsafe {
+            write_set(
+                gpu,
+                lighting,
+                &[
+                    (
+                        B_FRAME,
+                        T::UNIFORM_BUFFER,
+                        Resource::Buffer(self.uniforms.raw),
+                    ),
+                    (
+                        B_GBUF_POSITION,
+                        T::SAMPLED_IMAGE,
+                        Resource::Image(t.gbuffer[0].view),
+                    ),
+                    (
+                        B_GBUF_NORMAL,
+                        T::SAMPLED_IMAGE,
+                        Resource::Image(t.gbuffer[1].view),
+                    ),
+                    (
+                        B_GBUF_ALBEDO,
+                        T::SAMPLED_IMAGE,
+                        Resource::Image(t.gbuffer[2].view),
+                    ),
+                    (
+                        B_GBUF_SPECULAR,
+                        T::SAMPLED_IMAGE,
+                        Resource::Image(t.gbuffer[3].view),
+                    ),
+                    (
+                        B_GBUF_SAMPLER,
+                        T::SAMPLER,
+                        Resource::Sampler(self.sampler.raw),
+                    ),
+                    (
+                        B_AREA_LIGHTS,
+                        T::STORAGE_BUFFER,
+                        Resource::Buffer(self.lights.raw),
+                    ),
+                    (
+                        B_ENV_DATA,
+                        T::STORAGE_BUFFER,
+                        Resource::Buffer(e.buffer.raw),
+                    ),
+                ],
+            );
+            write_set(
+                gpu,
+                tonemap,
+                &[
+                    (B_TONEMAP_HDR, T::SAMPLED_IMAGE, Resource::Image(t.hdr.view)),
+                    (
+                        B_TONEMAP_SAMPLER,
+                        T::SAMPLER,
+                        Resource::Sampler(self.sampler.raw),
+                    ),
+                ],
+            );
+        }
+        // Each draw's texture is written per frame (record_and_submit):
+        // it follows the object's material.
+        let draws = g
+            .draws
+            .iter()
+            .map(|_| pool.allocate(self.gbuffer.set_layout))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.sets = Some(FrameSets {
+            key: self.generation,
+            _pool: pool,
+            lighting,
+            tonemap,
+            draws,
+        });
+        Ok(())
+    }
+
+    fn record_and_submit(
+        &mut self,
+        scene: &Scene,
+        s: &RenderSettings,
+        variant: Variant,
+        present: Option<Present>,
+    ) -> Result<(), RenderError> {
+        let gpu = &self.gpu;
+        let d = &gpu.device;
+        let t = self.targets.as_ref().expect("made before recording");
+        let g = self.scene.as_ref().expect("made before recording");
+        let sets = self.sets.as_ref().expect("made before recording");
+        let lighting = &self.lighting[&variant];
+        // Each draw's texture (materials are per frame; the textures
+        // themselves were uploaded with the scene).
+        for ((_, _, object), set) in g.draws.iter().zip(&sets.draws) {
+            let tex = match &scene.objects[*object].material.base_color_texture {
+                Some(tex) => &g.textures[&(Arc::as_ptr(tex) as usize)],
+                None => &self.white,
+            };
+            // SAFETY: no submission using the set is pending (every frame waits).
+            unsafe {
+                write_set(
+                    gpu,
+                    *set,
+                    &[
+                        (
+                            B_GBUF_TEXTURE,
+                            vk::DescriptorType::SAMPLED_IMAGE,
+                            Resource::Image(tex.image.view),
+                        ),
+                        (
+                            B_GBUF_TEXTURE_SAMPLER,
+                            vk::DescriptorType::SAMPLER,
+                            Resource::Sampler(tex.sampler.raw),
+                        ),
+                    ],
+                )
+            };
+        }
+        let (w, h) = (t.width, t.height);
+        let area = t.hdr.rect();
+        let world_to_clip = scene
+            .camera
+            .world_to_clip(w as f64 / h as f64)
+            .to_cols_array();
+        let color = subresource(vk::ImageAspectFlags::COLOR);
+        let queries = self.queries.raw;
+        let (wait, signal) = present
+            .as_ref()
+            .map_or((&[][..], &[][..]), |p| (p.wait, p.signal));
+        let mut present_record = present.map(|p| p.record);
+        let record = |cmd: vk::CommandBuffer| unsafe {
+            // SAFETY: every object used below outlives the submission (waited on).
+            d.cmd_reset_query_pool(cmd, queries, 0, 4);
+            for img in t.gbuffer.iter().chain([&t.hdr, &t.ldr]) {
+                barrier::transition(d, cmd, img.raw, color, UNDEFINED, COLOR_WRITE);
+            }
+            barrier::transition(
+                d,
+                cmd,
+                t.depth.raw,
+                subresource(vk::ImageAspectFlags::DEPTH),
+                UNDEFINED,
+                DEPTH_WRITE,
+            );
+            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 0);
+            record_gbuffer(
+                d,
+                cmd,
+                t,
+                g,
+                &sets.draws,
+                &self.gbuffer,
+                scene,
+                world_to_clip,
+            );
+            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 1);
+            for img in &t.gbuffer {
+                barrier::transition(d, cmd, img.raw, color, COLOR_WRITE, SHADER_READ);
+            }
+            fullscreen_pass(d, cmd, &t.hdr, lighting, sets.lighting, area, None);
+            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 2);
+            barrier::transition(d, cmd, t.hdr.raw, color, COLOR_WRITE, SHADER_READ);
+            let exposure = [s.exposure, 0.0f32, 0.0, 0.0];
+            fullscreen_pass(
+                d,
+                cmd,
+                &t.ldr,
+                &self.tonemap,
+                sets.tonemap,
+                area,
+                Some(bytemuck::bytes_of(&exposure)),
+            );
+            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 3);
+            // Read back only what was asked for.
+            let region = [vk::BufferImageCopy::default()
+                .image_subresource(vk::ImageSubresourceLayers {
+                    aspect_mask: vk::ImageAspectFlags::COLOR,
+                    mip_level: 0,
+                    base_array_layer: 0,
+                    layer_count: 1,
+                })
+                .image_extent(vk::Extent3D {
+                    width: w,
+                    height: h,
+                    depth: 1,
+                })];
+            let copy = |img: &Image, buf: &Buffer, from| {
+                barrier::transition(d, cmd, img.raw, color, from, TRANSFER_SRC);
+                d.cmd_copy_image_to_buffer(
+                    cmd,
+                    img.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    buf.raw,
+                    &region,
+                );
+            };
+            if s.readback.gbuffer {
+                let bufs = t.readback_gbuffer.as_ref().expect("ensured");
+                for (img, buf) in t.gbuffer.iter().zip(bufs) {
+                    copy(img, buf, SHADER_READ);
+                }
+            }
+            if s.readback.hdr {
+                copy(
+                    &t.hdr,
+                    t.readback_hdr.as_ref().expect("ensured"),
+                    SHADER_READ,
+                );
+            }
+            if s.readback.ldr || present_record.is_some() {
+                barrier::transition(d, cmd, t.ldr.raw, color, COLOR_WRITE, TRANSFER_SRC);
+            }
+            if s.readback.ldr {
+                d.cmd_copy_image_to_buffer(
+                    cmd,
+                    t.ldr.raw,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    t.readback_ldr.as_ref().expect("ensured").raw,
+                    &region,
+                );
+            }
+            if let Some(rec) = present_record.as_mut() {
+                rec(cmd, &t.ldr);
+            }
+            barrier::transfer_to_host(d, cmd);
+        };
+        gpu.submit_and_wait_with(wait, signal, record)?;
+        Ok(())
+    }
+
+    fn read_frame(&self, s: &RenderSettings, variant: Variant) -> Result<Frame, RenderError> {
+        let t = self.targets.as_ref().expect("rendered");
+        let ts = self.queries.read_ns()?;
+        let timings = Some(Timings {
+            gbuffer_ms: (ts[1] - ts[0]) * 1e-6,
+            lighting_ms: (ts[2] - ts[1]) * 1e-6,
+            tonemap_ms: (ts[3] - ts[2]) * 1e-6,
+            total_ms: (ts[3] - ts[0]) * 1e-6,
+        });
+        let px = (t.width * t.height) as usize;
+        let read4 = |b: Option<&Buffer>| -> Vec<[f32; 4]> {
+            b.map(|b| bytemuck::cast_slice::<u8, [f32; 4]>(&b.mapped()[..px * 16]).to_vec())
+                .unwrap_or_default()
+        };
+        let gbuf = |i: usize| {
+            if s.readback.gbuffer {
+                read4(t.readback_gbuffer.as_ref().map(|b| &b[i]))
+            } else {
+                Vec::new()
+            }
+        };
+        let ldr = match (&t.readback_ldr, s.readback.ldr) {
+            (Some(b), true) => b.mapped()[..px * 4]
+                .chunks_exact(4)
+                .map(|c| [c[0], c[1], c[2], c[3]])
+                .collect(),
+            _ => Vec::new(),
+        };
+        Ok(Frame {
+            width: t.width,
+            height: t.height,
+            position: gbuf(0),
+            normal: gbuf(1),
+            albedo: gbuf(2),
+            specular: gbuf(3),
+            beauty: if s.readback.hdr {
+                read4(t.readback_hdr.as_ref())
+            } else {
+                Vec::new()
+            },
+            ldr,
+            timings,
+            variant,
+        })
+    }
+}
+
+/// The G-buffer pass: every draw with its material in push constants.
+#[allow(clippy::too_many_arguments)]
+unsafe fn record_gbuffer(
+    d: &ash::Device,
+    cmd: vk::CommandBuffer,
+    t: &Targets,
+    g: &SceneGpu,
+    sets: &[vk::DescriptorSet],
+    pipeline: &Pipeline,
+    scene: &Scene,
+    world_to_clip: [f32; 16],
+) {
+    let clear = vk::ClearValue {
+        color: vk::ClearColorValue { float32: [0.0; 4] },
+    };
+    let attachments: Vec<vk::RenderingAttachmentInfo> = t
+        .gbuffer
+        .iter()
+        .map(|i| {
+            vk::RenderingAttachmentInfo::default()
+                .image_view(i.view)
+                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .clear_value(clear)
+        })
+        .collect();
+    let depth_att = vk::RenderingAttachmentInfo::default()
+        .image_view(t.depth.view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .clear_value(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: 1.0,
+                stencil: 0,
+            },
+        });
+    let area = t.hdr.rect();
+    let viewport = [vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: t.width as f32,
+        height: t.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    }];
+    // SAFETY: the caller records into a command buffer in the recording
+    // state and keeps every object alive until the submission completes.
+    unsafe {
+        d.cmd_begin_rendering(
+            cmd,
+            &vk::RenderingInfo::default()
+                .render_area(area)
+                .layer_count(1)
+                .color_attachments(&attachments)
+                .depth_attachment(&depth_att),
+        );
+        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+        d.cmd_set_viewport(cmd, 0, &viewport);
+        d.cmd_set_scissor(cmd, 0, &[area]);
+        d.cmd_bind_vertex_buffers(cmd, 0, &[g.vertices.raw], &[0]);
+        d.cmd_bind_index_buffer(cmd, g.indices.raw, 0, vk::IndexType::UINT32);
+        for ((first, count, object), set) in g.draws.iter().zip(sets) {
+            d.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                pipeline.layout,
+                0,
+                &[*set],
+                &[],
+            );
+            let m = &scene.objects[*object].material;
+            let push = DrawPush {
+                world_to_clip,
+                albedo: [
+                    m.albedo[0] as f32,
+                    m.albedo[1] as f32,
+                    m.albedo[2] as f32,
+                    1.0,
+                ],
+                specular: [
+                    m.specular[0] as f32,
+                    m.specular[1] as f32,
+                    m.specular[2] as f32,
+                    m.shininess as f32,
+                ],
+            };
+            d.cmd_push_constants(
+                cmd,
+                pipeline.layout,
+                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                0,
+                bytemuck::bytes_of(&push),
+            );
+            d.cmd_draw_indexed(cmd, *count, 1, *first, 0, 0);
+        }
+        d.cmd_end_rendering(cmd);
+    }
+}
+
+/// Records a fullscreen-triangle pass into `target` (cleared to 0) with
+/// `pipeline`, its descriptor set and optional push constants.
+unsafe fn fullscreen_pass(
+    d: &ash::Device,
+    cmd: vk::CommandBuffer,
+    target: &Image,
+    pipeline: &Pipeline,
+    set: vk::DescriptorSet,
+    area: vk::Rect2D,
+    push: Option<&[u8]>,
+) {
+    let clear = vk::ClearValue {
+        color: vk::ClearColorValue { float32: [0.0; 4] },
+    };
+    let att = [vk::RenderingAttachmentInfo::default()
+        .image_view(target.view)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(clear)];
+    let viewport = [vk::Viewport {
+        x: 0.0,
+        y: 0.0,
+        width: area.extent.width as f32,
+        height: area.extent.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    }];
+    // SAFETY: the caller's contract, as for record_gbuffer.
+    unsafe {
+        d.cmd_begin_rendering(
+            cmd,
+            &vk::RenderingInfo::default()
+                .render_area(area)
+                .layer_count(1)
+                .color_attachments(&att),
+        );
+        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+        d.cmd_set_viewport(cmd, 0, &viewport);
+        d.cmd_set_scissor(cmd, 0, &[area]);
+        d.cmd_bind_descriptor_sets(
+            cmd,
+            vk::PipelineBindPoint::GRAPHICS,
+            pipeline.layout,
+            0,
+            &[set],
+            &[],
+        );
+        if let Some(bytes) = push {
+            d.cmd_push_constants(
+                cmd,
+                pipeline.layout,
+                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                0,
+                bytes,
+            );
+        }
+        d.cmd_draw(cmd, 3, 1, 0, 0);
+        d.cmd_end_rendering(cmd);
+    }
+}
+
+use bytemuck::Zeroable;

@@ -1,0 +1,228 @@
+//! A scene's geometry and textures on the GPU, uploaded once and kept until
+//! the scene's content changes (the renderer compares a fingerprint of the
+//! vertex, index and texture data every frame: a camera move re-uploads
+//! nothing).
+
+use super::RenderError;
+use crate::gpu::barrier::{self, TRANSFER_DST, UNDEFINED};
+use crate::gpu::{Buffer, Gpu, Image, Sampler, subresource};
+use crate::scene::{Scene, Texture, Wrap};
+use ash::vk;
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// A texture on the GPU: its image (all mip levels) and sampler.
+pub(super) struct GpuTexture {
+    pub image: Image,
+    pub sampler: Sampler,
+    /// Keeps the CPU texture alive so its address stays a valid cache key.
+    _source: Option<Arc<Texture>>,
+}
+
+/// One indexed draw: `(first index, index count, object index)`.
+pub(super) type Draw = (u32, u32, usize);
+
+pub(super) struct SceneGpu {
+    pub vertices: Buffer,
+    pub indices: Buffer,
+    pub draws: Vec<Draw>,
+    /// Textures by the address of their `Arc` (kept alive in [`GpuTexture`]).
+    pub textures: HashMap<usize, GpuTexture>,
+    pub fingerprint: u64,
+}
+
+/// A 64-bit fingerprint of what [`SceneGpu`] holds: every vertex and index
+/// word and the identity of every texture (FNV-1a over 64-bit words; a
+/// camera, light or material change leaves it unchanged, those are
+/// recorded per frame).
+pub(super) fn fingerprint(scene: &Scene) -> u64 {
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |w: u64| h = (h ^ w).wrapping_mul(PRIME);
+    for o in &scene.objects {
+        eat(o.mesh.vertices.len() as u64);
+        eat(o.mesh.indices.len() as u64);
+        let words: &[u32] = bytemuck::cast_slice(&o.mesh.vertices);
+        for pair in words.chunks(2) {
+            eat(pair[0] as u64 | (pair.get(1).copied().unwrap_or(0) as u64) << 32);
+        }
+        for pair in o.mesh.indices.chunks(2) {
+            eat(pair[0] as u64 | (pair.get(1).copied().unwrap_or(0) as u64) << 32);
+        }
+        eat(o
+            .material
+            .base_color_texture
+            .as_ref()
+            .map_or(0, |t| Arc::as_ptr(t) as u64));
+    }
+    h
+}
+
+impl SceneGpu {
+    /// Uploads every object into one vertex and one index buffer, and each
+    /// texture not in `keep` (textures already uploaded are reused).
+    pub fn upload(
+        gpu: &Arc<Gpu>,
+        scene: &Scene,
+        mut keep: HashMap<usize, GpuTexture>,
+    ) -> Result<SceneGpu, RenderError> {
+        let mut vertices: Vec<[f32; 8]> = Vec::new();
+        let mut indices: Vec<u32> = Vec::new();
+        let mut draws = Vec::new();
+        let mut textures = HashMap::new();
+        for (i, o) in scene.objects.iter().enumerate() {
+            let base = vertices.len() as u32;
+            let first = indices.len() as u32;
+            vertices.extend(&o.mesh.vertices);
+            indices.extend(o.mesh.indices.iter().map(|i| i + base));
+            if let Some(t) = &o.material.base_color_texture {
+                let key = Arc::as_ptr(t) as usize;
+                if let std::collections::hash_map::Entry::Vacant(slot) = textures.entry(key) {
+                    slot.insert(match keep.remove(&key) {
+                        Some(tex) => tex,
+                        None => upload_texture(gpu, t, Some(t.clone()))?,
+                    });
+                }
+            }
+            draws.push((first, o.mesh.indices.len() as u32, i));
+        }
+        let vertices = Buffer::with_data(
+            gpu,
+            "vertices",
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+            if vertices.is_empty() {
+                &[[0.0f32; 8]]
+            } else {
+                &vertices
+            },
+        )?;
+        let indices = Buffer::with_data(
+            gpu,
+            "indices",
+            vk::BufferUsageFlags::INDEX_BUFFER,
+            if indices.is_empty() {
+                &[0u32]
+            } else {
+                &indices
+            },
+        )?;
+        Ok(SceneGpu {
+            vertices,
+            indices,
+            draws,
+            textures,
+            fingerprint: fingerprint(scene),
+        })
+    }
+}
+
+/// Uploads all mip levels of `t` (sRGB format: the sampler decodes to linear).
+pub(super) fn upload_texture(
+    gpu: &Arc<Gpu>,
+    t: &Texture,
+    source: Option<Arc<Texture>>,
+) -> Result<GpuTexture, RenderError> {
+    let (w, h, _) = t.levels[0];
+    let mips = t.levels.len() as u32;
+    let image = Image::with_mips(
+        gpu,
+        &t.name,
+        w,
+        h,
+        mips,
+        vk::Format::R8G8B8A8_SRGB,
+        vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+        vk::ImageAspectFlags::COLOR,
+    )?;
+    let bytes: Vec<u8> = t
+        .levels
+        .iter()
+        .flat_map(|(_, _, d)| d.iter().copied())
+        .collect();
+    let staging = Buffer::with_data(
+        gpu,
+        &format!("{} staging", t.name),
+        vk::BufferUsageFlags::TRANSFER_SRC,
+        &bytes,
+    )?;
+    let mut range = subresource(vk::ImageAspectFlags::COLOR);
+    range.level_count = mips;
+    gpu.submit_and_wait(|cmd| unsafe {
+        // SAFETY: the image and staging buffer outlive the wait.
+        barrier::transition(&gpu.device, cmd, image.raw, range, UNDEFINED, TRANSFER_DST);
+        let mut offset = 0u64;
+        let regions: Vec<vk::BufferImageCopy> = t
+            .levels
+            .iter()
+            .enumerate()
+            .map(|(level, (lw, lh, d))| {
+                let r = vk::BufferImageCopy::default()
+                    .buffer_offset(offset)
+                    .image_subresource(vk::ImageSubresourceLayers {
+                        aspect_mask: vk::ImageAspectFlags::COLOR,
+                        mip_level: level as u32,
+                        base_array_layer: 0,
+                        layer_count: 1,
+                    })
+                    .image_extent(vk::Extent3D {
+                        width: *lw,
+                        height: *lh,
+                        depth: 1,
+                    });
+                offset += d.len() as u64;
+                r
+            })
+            .collect();
+        gpu.device.cmd_copy_buffer_to_image(
+            cmd,
+            staging.raw,
+            image.raw,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            &regions,
+        );
+        barrier::transition(
+            &gpu.device,
+            cmd,
+            image.raw,
+            range,
+            TRANSFER_DST,
+            barrier::SHADER_READ,
+        );
+    })?;
+    let wrap = |w: Wrap| match w {
+        Wrap::Repeat => vk::SamplerAddressMode::REPEAT,
+        Wrap::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
+        Wrap::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
+    };
+    let filter = |linear: bool| {
+        if linear {
+            vk::Filter::LINEAR
+        } else {
+            vk::Filter::NEAREST
+        }
+    };
+    let s = t.sampler;
+    let sampler = Sampler::new(
+        gpu,
+        &format!("{} sampler", t.name),
+        wrap(s.wrap_s),
+        wrap(s.wrap_t),
+        filter(s.mag_linear),
+        filter(s.min_linear),
+        if s.mip_linear == Some(true) {
+            vk::SamplerMipmapMode::LINEAR
+        } else {
+            vk::SamplerMipmapMode::NEAREST
+        },
+        if s.mip_linear.is_some() {
+            (mips - 1) as f32
+        } else {
+            0.0
+        },
+    )?;
+    Ok(GpuTexture {
+        image,
+        sampler,
+        _source: source,
+    })
+}

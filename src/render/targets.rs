@@ -1,0 +1,105 @@
+//! The render targets of one image size (G-buffer, depth, HDR, LDR) and the
+//! host-visible buffers that read them back, recreated only on resize.
+
+use super::RenderError;
+use crate::gpu::{Buffer, Gpu, Image};
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+use std::sync::Arc;
+
+/// G-buffer formats: all RGBA32F so the AOVs hold exactly what lighting read.
+pub const GBUF_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+pub const HDR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+pub const LDR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+
+/// G-buffer attachments in binding order: position, normal, albedo, specular.
+pub const GBUF_NAMES: [&str; 4] = [
+    "gbuffer position",
+    "gbuffer normal",
+    "gbuffer albedo",
+    "gbuffer specular",
+];
+
+pub(super) struct Targets {
+    pub width: u32,
+    pub height: u32,
+    pub gbuffer: [Image; 4],
+    pub depth: Image,
+    pub hdr: Image,
+    pub ldr: Image,
+    /// Read-back buffers, made on first use at this size: G-buffer (4), HDR, LDR.
+    pub readback_gbuffer: Option<[Buffer; 4]>,
+    pub readback_hdr: Option<Buffer>,
+    pub readback_ldr: Option<Buffer>,
+}
+
+impl Targets {
+    pub fn new(gpu: &Arc<Gpu>, width: u32, height: u32) -> Result<Targets, RenderError> {
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT
+            | vk::ImageUsageFlags::SAMPLED
+            | vk::ImageUsageFlags::TRANSFER_SRC;
+        let color = vk::ImageAspectFlags::COLOR;
+        let img = |name: &str, format| Image::new(gpu, name, width, height, format, usage, color);
+        let [a, b, c, d] = GBUF_NAMES;
+        Ok(Targets {
+            width,
+            height,
+            gbuffer: [
+                img(a, GBUF_FORMAT)?,
+                img(b, GBUF_FORMAT)?,
+                img(c, GBUF_FORMAT)?,
+                img(d, GBUF_FORMAT)?,
+            ],
+            depth: Image::new(
+                gpu,
+                "gbuffer depth",
+                width,
+                height,
+                DEPTH_FORMAT,
+                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+                vk::ImageAspectFlags::DEPTH,
+            )?,
+            hdr: img("hdr", HDR_FORMAT)?,
+            ldr: img("ldr", LDR_FORMAT)?,
+            readback_gbuffer: None,
+            readback_hdr: None,
+            readback_ldr: None,
+        })
+    }
+
+    fn readback(gpu: &Arc<Gpu>, name: &str, bytes: u64) -> Result<Buffer, RenderError> {
+        Ok(Buffer::new(
+            gpu,
+            name,
+            bytes,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?)
+    }
+
+    /// Makes the read-back buffers a frame asks for (once per size).
+    pub fn ensure_readback(
+        &mut self,
+        gpu: &Arc<Gpu>,
+        what: super::Readback,
+    ) -> Result<(), RenderError> {
+        let px = self.width as u64 * self.height as u64;
+        if what.gbuffer && self.readback_gbuffer.is_none() {
+            let [a, b, c, d] = GBUF_NAMES;
+            self.readback_gbuffer = Some([
+                Self::readback(gpu, &format!("readback {a}"), px * 16)?,
+                Self::readback(gpu, &format!("readback {b}"), px * 16)?,
+                Self::readback(gpu, &format!("readback {c}"), px * 16)?,
+                Self::readback(gpu, &format!("readback {d}"), px * 16)?,
+            ]);
+        }
+        if what.hdr && self.readback_hdr.is_none() {
+            self.readback_hdr = Some(Self::readback(gpu, "readback hdr", px * 16)?);
+        }
+        if what.ldr && self.readback_ldr.is_none() {
+            self.readback_ldr = Some(Self::readback(gpu, "readback ldr", px * 4)?);
+        }
+        Ok(())
+    }
+}
