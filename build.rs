@@ -4,8 +4,14 @@
 //! diagnostic and the original file and line. The lighting pass is also
 //! validated in every method variant, and its include-resolved source is
 //! kept for the renderer, which compiles the variant a scene needs at run
-//! time. Binding numbers and constants come from `shaders/layout.txt` only.
+//! time. Binding numbers and constants come from `shaders/layout.txt` only;
+//! method ids, parameter defines and the two dispatch includes
+//! (`generated/area_dispatch.glsl`, `generated/env_dispatch.glsl`) are
+//! generated from the method registry, `src/methods/table.rs`.
 
+#[path = "src/methods/table.rs"]
+#[allow(dead_code)]
+mod methods;
 #[path = "src/shader_compiler.rs"]
 #[allow(dead_code)]
 mod shader_compiler;
@@ -26,6 +32,7 @@ fn run() -> Result<(), String> {
     let out = PathBuf::from(std::env::var("OUT_DIR").map_err(|e| e.to_string())?);
     println!("cargo:rerun-if-changed=shaders");
     println!("cargo:rerun-if-changed=src/shader_compiler.rs");
+    println!("cargo:rerun-if-changed=src/methods/table.rs");
     let layout_text = std::fs::read_to_string(root.join("layout.txt"))
         .map_err(|e| format!("shaders/layout.txt: {e}"))?;
     println!("cargo:rerun-if-changed=shaders/layout.txt");
@@ -37,13 +44,23 @@ fn run() -> Result<(), String> {
     std::fs::write(out.join("layout.rs"), rs).map_err(|e| e.to_string())?;
     let mut virtual_files = BTreeMap::new();
     virtual_files.insert("generated/layout.glsl".to_string(), layout_glsl(&layout));
-    let value = |name: &str| {
-        layout
-            .iter()
-            .find(|(k, _)| k == name)
-            .map(|(_, v)| v.to_string())
-            .unwrap()
-    };
+    virtual_files.insert(
+        "generated/methods.glsl".to_string(),
+        methods::methods_glsl(),
+    );
+    virtual_files.insert(
+        "generated/area_dispatch.glsl".to_string(),
+        methods::area_dispatch_glsl(),
+    );
+    virtual_files.insert(
+        "generated/env_dispatch.glsl".to_string(),
+        methods::env_dispatch_glsl(),
+    );
+    for (name, text) in &virtual_files {
+        // Kept next to the SPIR-V for readers of the generated code.
+        let file = out.join(name.replace('/', "_"));
+        std::fs::write(file, text).map_err(|e| e.to_string())?;
+    }
 
     let mut names: Vec<String> = std::fs::read_dir(root)
         .map_err(|e| format!("shaders/: {e}"))?
@@ -60,42 +77,30 @@ fn run() -> Result<(), String> {
             println!("cargo:rerun-if-changed={}", f.display());
         }
         if name == "lighting.frag" {
-            // Every method once (with small K, L, N): each branch is checked
-            // by naga's validator at build time.
-            let area = [
-                "AREA_NONE",
-                "AREA_LAMBERT_EXACT",
-                "AREA_LAMBERT_PAPER_CENTRE",
-                "AREA_LAMBERT_PAPER_MEAN",
-                "AREA_PHONG_EXACT",
-                "AREA_PHONG_PAPER_STABLE_CENTRE",
-                "AREA_PHONG_PAPER_STABLE_MEAN",
-                "AREA_PHONG_PAPER_TRINOMIAL_CENTRE",
-                "AREA_PHONG_PAPER_TRINOMIAL_MEAN",
-            ];
-            let env = [
-                "ENV_NONE",
-                "ENV_DCT",
-                "ENV_DCT_PAPER_CENTRE",
-                "ENV_DCT_PAPER_MEAN",
-                "ENV_SH",
-                "ENV_IRRADIANCE_MAP",
-                "ENV_MC",
-            ];
-            for (i, a) in area.iter().enumerate() {
-                for em in env.iter().skip(i % 2).step_by(if i < 2 { 1 } else { 3 }) {
-                    let defines = vec![
-                        ("AREA_METHOD".to_string(), value(a)),
-                        ("ENV_METHOD".to_string(), value(em)),
-                        ("DCT_K".to_string(), "3".to_string()),
-                        ("SH_ORDER".to_string(), "2".to_string()),
-                        ("IRR_SIZE".to_string(), "4".to_string()),
-                        ("MC_N".to_string(), "4".to_string()),
+            // Every GPU method of the registry at least once (with small
+            // parameters), paired with environment methods in turn and with
+            // and without point lights: each branch is checked by naga's
+            // validator at build time.
+            let gpu = |t: &'static [methods::Entry]| -> Vec<&'static methods::Entry> {
+                t.iter().filter(|e| e.gpu.is_some()).collect()
+            };
+            let (area, env) = (gpu(methods::AREA_METHODS), gpu(methods::ENV_METHODS));
+            let rounds = area.len().max(env.len());
+            for i in 0..rounds {
+                let a = area[i % area.len()];
+                for em in [env[i % env.len()], env[(i + 3) % env.len()]] {
+                    let mut defines = vec![
+                        ("AREA_METHOD".to_string(), a.gpu.unwrap().define.to_string()),
+                        ("ENV_METHOD".to_string(), em.gpu.unwrap().define.to_string()),
                         ("CUBE_SIZE".to_string(), "4".to_string()),
                         ("POINT_LIGHTS".to_string(), (i % 2).to_string()),
                     ];
-                    compile(&src, stage, &defines)
-                        .map_err(|err| format!("shaders/{name} ({a}, {em}):\n{err}"))?;
+                    if let Some(p) = em.param {
+                        defines.push((p.define.to_string(), p.min.clamp(2, 4).to_string()));
+                    }
+                    compile(&src, stage, &defines).map_err(|err| {
+                        format!("shaders/{name} ({}, {}):\n{err}", a.name, em.name)
+                    })?;
                 }
             }
             std::fs::write(out.join("lighting.frag.glsl"), &src.text).map_err(|e| e.to_string())?;

@@ -10,6 +10,7 @@
 // paper's model with the same distance for phong-paper-*). Environment
 // light is diffuse only (the paper's scope).
 #include "generated/layout.glsl"
+#include "generated/methods.glsl"
 
 layout(set = 0, binding = B_FRAME) uniform Frame {
     vec4 camera_position; // xyz
@@ -34,13 +35,12 @@ layout(std430, set = 0, binding = B_ENV_DATA) readonly buffer EnvData {
 
 #include "inc/common.glsl"
 #include "inc/cubemap.glsl"
-#include "inc/area_lambert.glsl"
-#include "inc/area_phong.glsl"
-#include "inc/env_dct.glsl"
-#include "inc/env_sh.glsl"
-#include "inc/env_irradiance_map.glsl"
-#include "inc/monte_carlo.glsl"
 #include "inc/point_light.glsl"
+// One dispatch include per light kind, generated from the method registry
+// (src/methods/table.rs): each defines one function that evaluates the
+// frame's method; this file composes them and never branches on a method.
+#include "generated/area_dispatch.glsl"
+#include "generated/env_dispatch.glsl"
 
 layout(location = 0) out vec4 out_color;
 
@@ -66,30 +66,11 @@ void main() {
         vec3 e1 = area_lights[o + 1].xyz;
         vec3 e2 = area_lights[o + 2].xyz;
         vec3 intensity = area_lights[o + 3].rgb * length(cross(e1, e2));
-#if AREA_METHOD == AREA_POINT
-        // Timing baseline: a point light at the centre with I = L A.
-        vec3 to_l = corner + 0.5 * (e1 + e2) - p;
-        float r2 = dot(to_l, to_l);
-        float cos_l = max(dot(normalize(cross(e1, e2)), -to_l), 0.0);
-        e_area += intensity * (cos_l * max(dot(n, to_l), 0.0) / (r2 * r2));
-#elif AREA_METHOD == AREA_LAMBERT_EXACT || AREA_METHOD == AREA_PHONG_EXACT
-        e_area += intensity * lambert_exact(corner, e1, e2, p, n);
-#elif AREA_METHOD == AREA_LAMBERT_PAPER_CENTRE || AREA_METHOD == AREA_PHONG_PAPER_STABLE_CENTRE || AREA_METHOD == AREA_PHONG_PAPER_TRINOMIAL_CENTRE
-        e_area += intensity * lambert_paper(corner, e1, e2, p, n, false);
-#else
-        e_area += intensity * lambert_paper(corner, e1, e2, p, n, true);
-#endif
-#if AREA_METHOD == AREA_PHONG_EXACT
-        s_area += intensity * phong_exact(corner, e1, e2, p, n, r, int(spec.w + 0.5));
-#elif AREA_METHOD == AREA_PHONG_PAPER_STABLE_CENTRE
-        s_area += intensity * phong_paper_stable(corner, e1, e2, p, n, r, spec.w, false);
-#elif AREA_METHOD == AREA_PHONG_PAPER_STABLE_MEAN
-        s_area += intensity * phong_paper_stable(corner, e1, e2, p, n, r, spec.w, true);
-#elif AREA_METHOD == AREA_PHONG_PAPER_TRINOMIAL_CENTRE
-        s_area += intensity * phong_paper_trinomial(corner, e1, e2, p, n, r, int(spec.w + 0.5), false);
-#elif AREA_METHOD == AREA_PHONG_PAPER_TRINOMIAL_MEAN
-        s_area += intensity * phong_paper_trinomial(corner, e1, e2, p, n, r, int(spec.w + 0.5), true);
-#endif
+        float e_kernel;
+        float s_kernel;
+        area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
+        e_area += intensity * e_kernel;
+        s_area += intensity * s_kernel;
     }
 #endif
 #if POINT_LIGHTS
@@ -100,25 +81,12 @@ void main() {
         vec3 position = area_lights[o].xyz;
         vec3 intensity = area_lights[o + 3].rgb;
         e_area += intensity * point_light_e(position, p, n);
-#if AREA_METHOD == AREA_PHONG_EXACT || AREA_METHOD == AREA_PHONG_PAPER_STABLE_CENTRE || AREA_METHOD == AREA_PHONG_PAPER_STABLE_MEAN || AREA_METHOD == AREA_PHONG_PAPER_TRINOMIAL_CENTRE || AREA_METHOD == AREA_PHONG_PAPER_TRINOMIAL_MEAN
+#if AREA_HAS_LOBE
         s_area += intensity * point_light_s(position, p, n, r, spec.w);
 #endif
     }
 #endif
-    vec3 e_env = vec3(0.0);
-#if ENV_METHOD == ENV_DCT
-    e_env = env_dct(n);
-#elif ENV_METHOD == ENV_DCT_PAPER_CENTRE
-    e_env = env_dct_paper(n, 1.0);
-#elif ENV_METHOD == ENV_DCT_PAPER_MEAN
-    e_env = env_dct_paper(n, 5.0 / 3.0);
-#elif ENV_METHOD == ENV_SH
-    e_env = sh_irradiance(n);
-#elif ENV_METHOD == ENV_IRRADIANCE_MAP
-    e_env = sample_bilinear(n);
-#elif ENV_METHOD == ENV_MC
-    e_env = mc_env_cosine(n, pcg_hash(uint(px.y) * frame.counts.z + uint(px.x)) ^ frame.counts.y);
-#endif
+    vec3 e_env = env_irradiance(n, px);
     vec3 lo = albedo / PI * (e_area + frame.env_params.x * e_env) + spec.rgb * (spec.w + 1.0) / (2.0 * PI) * s_area;
     out_color = vec4(lo, 1.0);
 }

@@ -13,6 +13,7 @@
 pub mod env;
 pub mod eval;
 pub mod gpu;
+pub mod methods;
 pub mod preview;
 pub mod render;
 pub mod report;

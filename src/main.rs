@@ -25,7 +25,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Evaluate shading methods on JSON lines (stdin or --input), one result line per input line.
-    #[command(long_about = EVAL_HELP)]
+    #[command(long_about = eval_help())]
     Eval {
         /// Read input lines from this file instead of stdin.
         #[arg(long)]
@@ -81,9 +81,8 @@ phong-*: lobe integral S = integral L max(0, R.w)^s dw over n.w >= 0; no materia
 with \"stderr\" for Monte Carlo, or {\"error\": \"...\"} for a line that cannot be evaluated.
 The exit code is non-zero only if the input cannot be read.
 
-Methods: lambert-exact, lambert-paper-centre, lambert-paper-mean, phong-exact (integer s),
-phong-paper-trinomial-centre|mean (integer s <= 1000), phong-paper-stable-centre|mean (real s),
-mc-area:N, mc-solid-angle:N.
+Methods (the method registry; cpu: here, gpu: also in the renderer):
+{AREA}
 
 Environment lines:
   {\"method\": \"env-dct:4\", \"env\": \"assets/env/studio.exr\", \"n\": [0,1,0], \"cube_size\": 64}
@@ -93,9 +92,28 @@ env: an equirect EXR/HDR (Mitsuba convention: u = atan2(d.x, -d.z)/(2 pi), v = a
 face size M (default 64). Output rgb: the irradiance E(n) in the map's radiance units. Each map
 is loaded once per batch; precomputed data is cached (see `closedlight precompute --help`).
 
-Environment methods: env-dct:K (folded, exact parts exact, K <= M), env-dct-plain:K,
-env-dct-paper-centre:K, env-dct-paper-mean:K (the paper's model), env-sh:L (L <= 8),
-env-irradiance-map:R, env-mc:N (seed; adds stderr), env-reference (exact texel sum).";
+Environment methods (K <= M, the face size; env-mc takes seed and adds stderr):
+{ENV}";
+
+fn eval_help() -> String {
+    EVAL_HELP
+        .replace(
+            "{AREA}",
+            &closedlight::methods::help_lines(closedlight::methods::AREA_METHODS, "", false)
+                .lines()
+                .filter(|l| !l.contains(" gpu "))
+                .collect::<Vec<_>>()
+                .join("\n"),
+        )
+        .replace(
+            "{ENV}",
+            &closedlight::methods::help_lines(closedlight::methods::ENV_METHODS, "", false)
+                .lines()
+                .filter(|l| !l.contains(" gpu "))
+                .collect::<Vec<_>>()
+                .join("\n"),
+        )
+}
 
 const RENDER_HELP: &str = "Render a scene on Vulkan (lavapipe without a GPU) to a PNG or EXR.
 

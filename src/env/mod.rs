@@ -9,23 +9,22 @@ pub mod cache;
 pub mod cubemap;
 pub mod dct;
 pub mod load;
+pub mod method;
 pub mod sh;
 
-use crate::shading::env_dct::{
-    FaceCoefficients, FaceExactParts, env_dct, env_dct_paper, env_dct_plain,
-};
-use crate::shading::env_reference::{env_reference, face_moments, mc_env_cosine};
-use crate::shading::env_sh::{SH_MAX_ORDER, sh_count, sh_irradiance};
-use crate::shading::{DistanceModel, Estimate};
+pub use method::{EnvMethod, Prepared, env_method_names};
+
+use crate::shading::env_dct::{FaceCoefficients, FaceExactParts};
+use crate::shading::env_reference::{env_reference, face_moments};
+use crate::shading::env_sh::{SH_MAX_ORDER, sh_count};
 use cache::Cache;
-use cubemap::{Cubemap, sample_bilinear};
+use cubemap::Cubemap;
 use dct::DctImage;
 use glam::DVec3;
 use sha2::{Digest, Sha256};
 use std::collections::HashMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 use std::sync::{Arc, Mutex};
 use thiserror::Error;
 
@@ -64,94 +63,6 @@ impl fmt::Display for EnvSource {
             EnvSource::Equirect(p) => write!(f, "{}", p.display()),
             EnvSource::Faces(ps) => write!(f, "{} (+5 faces)", ps[0].display()),
         }
-    }
-}
-
-/// An environment method: how `E(n)` is computed.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum EnvMethod {
-    /// Folded DCT, exact parts exact, residual truncated to `K x K`.
-    Dct(usize),
-    /// Folded DCT on every face, truncated (math.md 5b as written).
-    DctPlain(usize),
-    /// The paper's constant-distance DCT model.
-    DctPaper(DistanceModel, usize),
-    /// SH irradiance to order `L`.
-    Sh(usize),
-    /// Prefiltered irradiance cubemap of size `R`, bilinear.
-    IrradianceMap(usize),
-    /// Cosine-weighted Monte Carlo, `N` samples.
-    Mc(usize),
-    /// The exact texel sum.
-    Reference,
-}
-
-impl fmt::Display for EnvMethod {
-    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        match *self {
-            EnvMethod::Dct(k) => write!(f, "env-dct:{k}"),
-            EnvMethod::DctPlain(k) => write!(f, "env-dct-plain:{k}"),
-            EnvMethod::DctPaper(DistanceModel::Centre, k) => write!(f, "env-dct-paper-centre:{k}"),
-            EnvMethod::DctPaper(DistanceModel::Mean, k) => write!(f, "env-dct-paper-mean:{k}"),
-            EnvMethod::Sh(l) => write!(f, "env-sh:{l}"),
-            EnvMethod::IrradianceMap(r) => write!(f, "env-irradiance-map:{r}"),
-            EnvMethod::Mc(n) => write!(f, "env-mc:{n}"),
-            EnvMethod::Reference => write!(f, "env-reference"),
-        }
-    }
-}
-
-/// Every method name pattern, for error messages and `--help`.
-pub const ENV_METHOD_NAMES: &str = "env-dct:K, env-dct-plain:K, env-dct-paper-centre:K, env-dct-paper-mean:K, env-sh:L (L <= 8), env-irradiance-map:R, env-mc:N, env-reference";
-
-impl FromStr for EnvMethod {
-    type Err = EnvError;
-    fn from_str(s: &str) -> Result<Self, EnvError> {
-        let bad = || {
-            EnvError::Invalid(format!(
-                "unknown environment method \"{s}\" (known: {ENV_METHOD_NAMES})"
-            ))
-        };
-        if s == "env-reference" {
-            return Ok(EnvMethod::Reference);
-        }
-        let (name, arg) = s.split_once(':').ok_or_else(bad)?;
-        let arg: usize = arg.parse().map_err(|_| {
-            EnvError::Invalid(format!(
-                "\"{s}\": the parameter after ':' must be a non-negative integer"
-            ))
-        })?;
-        let positive = |what: &str| {
-            if arg == 0 {
-                Err(EnvError::Invalid(format!(
-                    "\"{s}\": {what} must be at least 1"
-                )))
-            } else {
-                Ok(arg)
-            }
-        };
-        Ok(match name {
-            "env-dct" => EnvMethod::Dct(positive("K")?),
-            "env-dct-plain" => EnvMethod::DctPlain(positive("K")?),
-            "env-dct-paper-centre" => EnvMethod::DctPaper(DistanceModel::Centre, positive("K")?),
-            "env-dct-paper-mean" => EnvMethod::DctPaper(DistanceModel::Mean, positive("K")?),
-            "env-sh" if arg <= SH_MAX_ORDER => EnvMethod::Sh(arg),
-            "env-sh" => {
-                return Err(EnvError::Invalid(format!(
-                    "\"{s}\": SH order at most {SH_MAX_ORDER}"
-                )));
-            }
-            "env-irradiance-map" if arg <= MAX_IRRADIANCE_SIZE => {
-                EnvMethod::IrradianceMap(positive("R")?)
-            }
-            "env-irradiance-map" => {
-                return Err(EnvError::Invalid(format!(
-                    "\"{s}\": irradiance map size at most {MAX_IRRADIANCE_SIZE}"
-                )));
-            }
-            "env-mc" => EnvMethod::Mc(positive("N")?),
-            _ => return Err(bad()),
-        })
     }
 }
 
@@ -508,86 +419,5 @@ impl Environment {
             progress("irradiance map", done, total);
         }
         out
-    }
-
-    /// Readies `method` for evaluation: truncates coefficients, builds the
-    /// irradiance map (once per size), checks parameters against `M`.
-    pub fn prepare(&self, method: EnvMethod) -> Result<Prepared<'_>, EnvError> {
-        let data = match method {
-            EnvMethod::Dct(k) => PreparedData::Coefficients(self.dct(DctImage::FoldedResidual, k)?),
-            EnvMethod::DctPlain(k) => PreparedData::Coefficients(self.dct(DctImage::Folded, k)?),
-            EnvMethod::DctPaper(_, k) => {
-                PreparedData::Coefficients(self.dct(DctImage::Radiance, k)?)
-            }
-            EnvMethod::IrradianceMap(r) => {
-                PreparedData::Map(self.irradiance_map(r, &mut |_, _, _| {})?)
-            }
-            _ => PreparedData::None,
-        };
-        Ok(Prepared {
-            env: self,
-            method,
-            data,
-        })
-    }
-
-    /// `E(n)` by `method` (`n` need not be unit; it must be non-zero and
-    /// finite). `seed` seeds Monte Carlo.
-    pub fn evaluate(&self, method: EnvMethod, n: DVec3, seed: u64) -> Result<Estimate, EnvError> {
-        self.prepare(method)?.eval(n, seed)
-    }
-}
-
-enum PreparedData {
-    None,
-    Coefficients(FaceCoefficients),
-    Map(Arc<Vec<[f64; 3]>>),
-}
-
-/// A method bound to an environment with its data ready (see [`Environment::prepare`]).
-pub struct Prepared<'a> {
-    env: &'a Environment,
-    pub method: EnvMethod,
-    data: PreparedData,
-}
-
-impl Prepared<'_> {
-    /// `E(n)`; `n` must be finite and non-zero (it is normalised here).
-    pub fn eval(&self, n: DVec3, seed: u64) -> Result<Estimate, EnvError> {
-        let len = n.length();
-        if !(len.is_finite() && len > 0.0) {
-            return Err(EnvError::Invalid(format!(
-                "normal must be finite and non-zero, got {n:?}"
-            )));
-        }
-        Ok(self.eval_unit(n / len, seed))
-    }
-
-    /// `E(n)` for a unit `n` (unchecked).
-    pub fn eval_unit(&self, n: DVec3, seed: u64) -> Estimate {
-        let env = self.env;
-        let rgb = match (self.method, &self.data) {
-            (EnvMethod::Dct(_), PreparedData::Coefficients(c)) => env_dct(n, c, &env.exact),
-            (EnvMethod::DctPlain(_), PreparedData::Coefficients(c)) => env_dct_plain(n, c),
-            (EnvMethod::DctPaper(model, _), PreparedData::Coefficients(c)) => {
-                let d_sq = match model {
-                    DistanceModel::Centre => 1.0,
-                    DistanceModel::Mean => 5.0 / 3.0,
-                };
-                env_dct_paper(n, c, d_sq)
-            }
-            (EnvMethod::Sh(l), _) => sh_irradiance(n, &env.sh, l),
-            (EnvMethod::IrradianceMap(r), PreparedData::Map(map)) => sample_bilinear(r, map, n),
-            (EnvMethod::Mc(count), _) => {
-                let est = mc_env_cosine(n, &env.cube, count, seed);
-                return Estimate {
-                    rgb: est.map(|e| e.mean),
-                    stderr: Some(est.map(|e| e.stderr)),
-                };
-            }
-            (EnvMethod::Reference, _) => env.reference(n),
-            _ => unreachable!("prepare() pairs every method with its data"),
-        };
-        Estimate { rgb, stderr: None }
     }
 }

@@ -26,14 +26,11 @@ pub struct RenderArgs {
     /// Image size WIDTHxHEIGHT.
     #[arg(long, default_value = "512x512")]
     pub size: String,
-    /// Area-light method: lambert-exact, lambert-paper-centre|mean, phong-exact,
-    /// phong-paper-stable-centre|mean, phong-paper-trinomial-centre|mean, none, or `point`
-    /// (a timing baseline: each light as a point light at its centre, I = L A).
-    #[arg(long, default_value = "phong-exact")]
+    /// Area-light method (a GPU method of the registry, `none`, or the `point` baseline).
+    #[arg(long, default_value = "phong-exact", long_help = crate::methods::render_area_help())]
     pub area_method: String,
-    /// Environment method: dct:K, dct-plain:K, dct-paper-centre:K, dct-paper-mean:K, sh:L,
-    /// irradiance-map:R, mc:N, or none.
-    #[arg(long, default_value = "dct:4")]
+    /// Environment method without the `env-` prefix (dct:4, sh:2, ...), or none.
+    #[arg(long, default_value = "dct:4", long_help = crate::methods::render_env_help())]
     pub env_method: String,
     /// With an .exr output, also write normal.XYZ, position.XYZ and albedo.RGB.
     #[arg(long)]
@@ -69,10 +66,10 @@ pub struct ViewArgs {
     #[arg(long, default_value = "512x512")]
     pub size: String,
     /// Area-light method (as for render).
-    #[arg(long, default_value = "phong-exact")]
+    #[arg(long, default_value = "phong-exact", long_help = crate::methods::render_area_help())]
     pub area_method: String,
     /// Environment method (as for render).
-    #[arg(long, default_value = "sh:2")]
+    #[arg(long, default_value = "sh:2", long_help = crate::methods::render_env_help())]
     pub env_method: String,
     /// Exposure applied before tonemapping.
     #[arg(long, default_value_t = 1.0)]
@@ -110,7 +107,8 @@ impl ViewArgs {
     }
 }
 
-/// `none` or an area method name (closed forms only).
+/// `none`, `point` (both: no closed form; `point` sets the baseline flag) or
+/// an area method with a GPU form.
 pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
     if s == "none" || s == "point" {
         return Ok(None);
@@ -118,23 +116,26 @@ pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
     let m: AreaMethod = s
         .parse()
         .map_err(|e: crate::shading::ShadingError| anyhow::anyhow!("--area-method: {e}"))?;
-    if m.is_monte_carlo() {
-        bail!("--area-method {s}: Monte Carlo area methods are CPU-only (closedlight eval)");
+    if m.entry().gpu.is_none() {
+        bail!("--area-method {s}: {m} is CPU-only (closedlight eval)");
     }
     Ok(Some(m))
 }
 
-/// `none` or an environment method without the `env-` prefix (`dct:4`).
+/// `none` or an environment method with a GPU form, without the `env-`
+/// prefix (`dct:4`).
 pub fn parse_env_method(s: &str) -> Result<Option<EnvMethod>> {
     if s == "none" {
         return Ok(None);
     }
-    let m: EnvMethod = format!("env-{s}")
+    let name = format!("env-{s}");
+    let m: EnvMethod = name
         .parse()
         .map_err(|e: crate::env::EnvError| anyhow::anyhow!("--env-method: {e}"))?;
-    if m == EnvMethod::Reference {
-        bail!("--env-method reference is CPU-only (closedlight eval)");
+    if m.entry().gpu.is_none() {
+        bail!("--env-method {s} is CPU-only (closedlight eval)");
     }
+    EnvMethod::parse_gpu(&name).map_err(|e| anyhow::anyhow!("--env-method: {e}"))?;
     Ok(Some(m))
 }
 

@@ -8,6 +8,7 @@
 pub mod capture;
 pub mod cli;
 pub mod layout;
+pub mod passes;
 pub mod renderer;
 pub mod scene_gpu;
 pub mod targets;
@@ -16,9 +17,9 @@ pub use renderer::{Present, Renderer};
 
 use crate::env::{EnvMethod, Environment};
 use crate::gpu::GpuError;
+use crate::methods::{self, AREA_METHODS, ENV_METHODS, NONE_ID};
 use crate::scene::Scene;
-use crate::shading::env_dct::FaceCoefficients;
-use crate::shading::{AreaMethod, DistanceModel};
+use crate::shading::AreaMethod;
 use layout::*;
 use thiserror::Error;
 
@@ -92,15 +93,17 @@ impl Readback {
     };
 }
 
-/// The lighting-pass variant: the defines its shader is compiled with.
+/// The lighting-pass variant: the defines its shader is compiled with (ids
+/// and parameter defines from the method registry, [`crate::methods`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
+    /// GPU id of the area method (`AREA_METHOD`).
     pub area: u32,
+    /// GPU id of the environment method (`ENV_METHOD`).
     pub env: u32,
-    pub dct_k: usize,
-    pub sh_order: usize,
-    pub irr_size: usize,
-    pub mc_n: usize,
+    /// The environment method's parameter and the define it goes to.
+    pub env_param: Option<(&'static str, usize)>,
+    /// Cube face size of the environment (`CUBE_SIZE`; 1 without one).
     pub cube_size: usize,
     /// The scene has point lights (and area lighting is on).
     pub point_lights: bool,
@@ -115,64 +118,45 @@ impl Variant {
         s: &RenderSettings,
     ) -> Result<Variant, RenderError> {
         let no_lights = scene.lights.is_empty() && scene.point_lights.is_empty();
-        let area = match (s.area_method, no_lights) {
-            _ if s.point_baseline && !no_lights => AREA_POINT,
-            (None, _) | (_, true) => AREA_NONE,
-            (Some(m), false) => match m {
-                AreaMethod::LambertExact => AREA_LAMBERT_EXACT,
-                AreaMethod::LambertPaper(DistanceModel::Centre) => AREA_LAMBERT_PAPER_CENTRE,
-                AreaMethod::LambertPaper(DistanceModel::Mean) => AREA_LAMBERT_PAPER_MEAN,
-                AreaMethod::PhongExact => AREA_PHONG_EXACT,
-                AreaMethod::PhongPaperStable(DistanceModel::Centre) => {
-                    AREA_PHONG_PAPER_STABLE_CENTRE
-                }
-                AreaMethod::PhongPaperStable(DistanceModel::Mean) => AREA_PHONG_PAPER_STABLE_MEAN,
-                AreaMethod::PhongPaperTrinomial(DistanceModel::Centre) => {
-                    AREA_PHONG_PAPER_TRINOMIAL_CENTRE
-                }
-                AreaMethod::PhongPaperTrinomial(DistanceModel::Mean) => {
-                    AREA_PHONG_PAPER_TRINOMIAL_MEAN
-                }
-                m => {
-                    return Err(RenderError::Unsupported(format!(
-                        "area method {m} has no GPU implementation (Monte Carlo area methods are CPU-only)"
-                    )));
-                }
-            },
+        let area_name = match (s.area_method, no_lights) {
+            _ if s.point_baseline && !no_lights => "point",
+            (None, _) | (_, true) => "none",
+            (Some(m), false) => m.entry().name,
         };
+        let area = methods::gpu_id(AREA_METHODS, area_name).ok_or_else(|| {
+            RenderError::Unsupported(format!(
+                "area method {area_name} has no GPU implementation (Monte Carlo area methods are CPU-only)"
+            ))
+        })?;
         let mut v = Variant {
             area,
-            env: ENV_NONE,
-            dct_k: 1,
-            sh_order: 0,
-            irr_size: 1,
-            mc_n: 1,
+            env: NONE_ID,
+            env_param: None,
             cube_size: 1,
-            point_lights: area != AREA_NONE && area != AREA_POINT && !scene.point_lights.is_empty(),
+            point_lights: area != NONE_ID && area_name != "point" && !scene.point_lights.is_empty(),
         };
         if let (Some(m), Some(env)) = (s.env_method, env) {
+            let entry = m.entry();
             let size = env.cube.size;
-            match m {
-                EnvMethod::Dct(k) => (v.env, v.dct_k) = (ENV_DCT, k),
-                EnvMethod::DctPlain(k) => (v.env, v.dct_k) = (ENV_DCT_PAPER_CENTRE, k),
-                EnvMethod::DctPaper(DistanceModel::Centre, k) => (v.env, v.dct_k) = (ENV_DCT_PAPER_CENTRE, k),
-                EnvMethod::DctPaper(DistanceModel::Mean, k) => (v.env, v.dct_k) = (ENV_DCT_PAPER_MEAN, k),
-                EnvMethod::Sh(l) => (v.env, v.sh_order) = (ENV_SH, l),
-                EnvMethod::IrradianceMap(r) => (v.env, v.irr_size) = (ENV_IRRADIANCE_MAP, r),
-                EnvMethod::Mc(n) => (v.env, v.mc_n, v.cube_size) = (ENV_MC, n, size),
-                EnvMethod::Reference => return Err(RenderError::Unsupported("env-reference is CPU-only (the exact texel sum); use it through `closedlight eval`".into())),
-            }
-            if v.dct_k > size {
-                return Err(RenderError::Unsupported(format!(
-                    "DCT truncation K={} exceeds the cube face size {size}",
-                    v.dct_k
-                )));
-            }
-            if v.dct_k > 16 {
-                return Err(RenderError::Unsupported(format!(
-                    "the GPU DCT supports K <= 16, got {}",
-                    v.dct_k
-                )));
+            v.env = methods::gpu_id(ENV_METHODS, entry.name).ok_or_else(|| {
+                RenderError::Unsupported(format!(
+                    "{m} is CPU-only; use it through `closedlight eval`"
+                ))
+            })?;
+            v.cube_size = size;
+            if let (Some(p), (_, Some(value))) = (entry.param, m.registry_name()) {
+                if value > p.gpu_max {
+                    return Err(RenderError::Unsupported(format!(
+                        "the GPU {} supports {} <= {}, got {value}",
+                        entry.name, p.symbol, p.gpu_max
+                    )));
+                }
+                if p.symbol == "K" && value > size {
+                    return Err(RenderError::Unsupported(format!(
+                        "DCT truncation K={value} exceeds the cube face size {size}"
+                    )));
+                }
+                v.env_param = Some((p.define, value));
             }
         }
         Ok(v)
@@ -180,26 +164,36 @@ impl Variant {
 
     /// A short description for debug names.
     pub fn label(&self) -> String {
+        let name = |t: &'static [methods::Entry], id: u32| {
+            t.iter()
+                .filter(|e| e.gpu.is_some())
+                .nth(id as usize)
+                .map_or("?", |e| e.name)
+        };
         format!(
-            "area={} env={} K={} L={} R={} N={}",
-            self.area, self.env, self.dct_k, self.sh_order, self.irr_size, self.mc_n
+            "area={} env={}{}",
+            name(AREA_METHODS, self.area),
+            name(ENV_METHODS, self.env),
+            self.env_param
+                .map(|(_, v)| format!(":{v}"))
+                .unwrap_or_default()
         )
     }
 
     fn defines(&self) -> Vec<(String, String)> {
-        [
-            ("AREA_METHOD", self.area as usize),
-            ("ENV_METHOD", self.env as usize),
-            ("DCT_K", self.dct_k),
-            ("SH_ORDER", self.sh_order),
-            ("IRR_SIZE", self.irr_size),
-            ("MC_N", self.mc_n),
-            ("CUBE_SIZE", self.cube_size),
-            ("POINT_LIGHTS", self.point_lights as usize),
-        ]
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect()
+        let mut d = vec![
+            ("AREA_METHOD".to_string(), self.area.to_string()),
+            ("ENV_METHOD".to_string(), self.env.to_string()),
+            ("CUBE_SIZE".to_string(), self.cube_size.to_string()),
+            (
+                "POINT_LIGHTS".to_string(),
+                (self.point_lights as u32).to_string(),
+            ),
+        ];
+        if let Some((name, value)) = self.env_param {
+            d.push((name.to_string(), value.to_string()));
+        }
+        d
     }
 }
 
@@ -231,50 +225,11 @@ pub struct Frame {
     pub variant: Variant,
 }
 
-/// The environment data the lighting variant reads (`env_data`), as vec4s.
-pub fn env_buffer_data(env: &Environment, method: EnvMethod) -> Result<Vec<[f32; 4]>, RenderError> {
-    let rgb = |v: &[[f64; 3]]| -> Vec<[f32; 4]> {
-        v.iter()
-            .map(|c| [c[0] as f32, c[1] as f32, c[2] as f32, 0.0])
-            .collect()
-    };
-    let coeffs = |c: FaceCoefficients| rgb(&c.c);
-    use crate::env::dct::DctImage;
-    Ok(match method {
-        EnvMethod::Dct(k) => {
-            let mut data = coeffs(env.dct(DctImage::FoldedResidual, k)?);
-            data.extend(rgb(&env.exact.mean));
-            for face in 0..6 {
-                for ch in 0..3 {
-                    let m = env.exact.moment[face][ch];
-                    data.push([m.x as f32, m.y as f32, m.z as f32, 0.0]);
-                }
-            }
-            data
-        }
-        EnvMethod::DctPlain(k) => {
-            // env_dct_paper with d = 1 on the folded coefficients is the plain folded sum.
-            coeffs(env.dct(DctImage::Folded, k)?)
-        }
-        EnvMethod::DctPaper(_, k) => coeffs(env.dct(DctImage::Radiance, k)?),
-        EnvMethod::Sh(l) => rgb(&crate::shading::env_sh::sh_irradiance_gpu_coefficients(
-            &env.sh, l,
-        )),
-        EnvMethod::IrradianceMap(r) => rgb(&env.irradiance_map(r, &mut |_, _, _| {})?),
-        EnvMethod::Mc(_) => rgb(&env.cube.texels),
-        EnvMethod::Reference => {
-            return Err(RenderError::Unsupported("env-reference is CPU-only".into()));
-        }
-    })
-}
-
 /// Refuses a frame the shaders cannot draw: non-integer shininess for an
 /// integer-only method, too many lights, an image size out of range.
 fn check_frame(scene: &Scene, s: &RenderSettings, variant: Variant) -> Result<(), RenderError> {
-    if matches!(
-        variant.area,
-        AREA_PHONG_EXACT | AREA_PHONG_PAPER_TRINOMIAL_CENTRE | AREA_PHONG_PAPER_TRINOMIAL_MEAN
-    ) {
+    let point = methods::gpu_id(AREA_METHODS, "point");
+    if Some(variant.area) != point && s.area_method.is_some_and(|m| m.needs_integer_shininess()) {
         for o in &scene.objects {
             if o.material.shininess.fract() != 0.0 {
                 return Err(RenderError::Unsupported(format!(

@@ -5,9 +5,10 @@
 //! passes, submits, and copies back only what [`Readback`] asks for.
 
 use super::layout::*;
+use super::passes::{DrawPush, fullscreen_pass, record_gbuffer};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, upload_texture};
 use super::targets::{DEPTH_FORMAT, GBUF_FORMAT, HDR_FORMAT, LDR_FORMAT, Targets};
-use super::{Frame, RenderError, RenderSettings, Timings, Variant, env_buffer_data};
+use super::{Frame, RenderError, RenderSettings, Timings, Variant};
 use crate::env::Environment;
 use crate::gpu::barrier::{
     self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, TRANSFER_SRC, UNDEFINED, subresource,
@@ -16,6 +17,7 @@ use crate::gpu::{
     Buffer, DescriptorPool, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Resource,
     Sampler, fragment_binding, write_set,
 };
+use crate::methods::NONE_ID;
 use crate::scene::{Scene, Texture, Wrap};
 use crate::shader_compiler::{Resolved, compile};
 use ash::vk;
@@ -45,16 +47,7 @@ struct FrameUniform {
     env_params: [f32; 4],
 }
 
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct DrawPush {
-    world_to_clip: [f32; 16],
-    albedo: [f32; 4],
-    specular: [f32; 4],
-}
-
 const _: () = assert!(std::mem::size_of::<FrameUniform>() == 48);
-const _: () = assert!(std::mem::size_of::<DrawPush>() == 96);
 
 /// vec4s in the light buffer: room for every light the shader accepts.
 const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
@@ -302,7 +295,7 @@ impl Renderer {
         let uniform = FrameUniform {
             camera_position: [cam.x as f32, cam.y as f32, cam.z as f32, 1.0],
             counts: [
-                if variant.area == AREA_NONE {
+                if variant.area == NONE_ID {
                     0
                 } else {
                     scene.lights.len() as u32
@@ -366,7 +359,7 @@ impl Renderer {
         variant: Variant,
     ) -> Result<(), RenderError> {
         let data = match (env, s.env_method) {
-            (Some(e), Some(m)) if variant.env != ENV_NONE => env_buffer_data(e, m)?,
+            (Some(e), Some(m)) if variant.env != NONE_ID => e.gpu_data(m)?,
             _ => vec![[0.0; 4]],
         };
         match &mut self.env {
@@ -685,169 +678,6 @@ impl Renderer {
             timings,
             variant,
         })
-    }
-}
-
-/// The G-buffer pass: every draw with its material in push constants.
-#[allow(clippy::too_many_arguments)]
-unsafe fn record_gbuffer(
-    d: &ash::Device,
-    cmd: vk::CommandBuffer,
-    t: &Targets,
-    g: &SceneGpu,
-    sets: &[vk::DescriptorSet],
-    pipeline: &Pipeline,
-    scene: &Scene,
-    world_to_clip: [f32; 16],
-) {
-    let clear = vk::ClearValue {
-        color: vk::ClearColorValue { float32: [0.0; 4] },
-    };
-    let attachments: Vec<vk::RenderingAttachmentInfo> = t
-        .gbuffer
-        .iter()
-        .map(|i| {
-            vk::RenderingAttachmentInfo::default()
-                .image_view(i.view)
-                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::STORE)
-                .clear_value(clear)
-        })
-        .collect();
-    let depth_att = vk::RenderingAttachmentInfo::default()
-        .image_view(t.depth.view)
-        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .clear_value(vk::ClearValue {
-            depth_stencil: vk::ClearDepthStencilValue {
-                depth: 1.0,
-                stencil: 0,
-            },
-        });
-    let area = t.hdr.rect();
-    let viewport = [vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: t.width as f32,
-        height: t.height as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
-    }];
-    // SAFETY: the caller records into a command buffer in the recording
-    // state and keeps every object alive until the submission completes.
-    unsafe {
-        d.cmd_begin_rendering(
-            cmd,
-            &vk::RenderingInfo::default()
-                .render_area(area)
-                .layer_count(1)
-                .color_attachments(&attachments)
-                .depth_attachment(&depth_att),
-        );
-        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        d.cmd_set_viewport(cmd, 0, &viewport);
-        d.cmd_set_scissor(cmd, 0, &[area]);
-        d.cmd_bind_vertex_buffers(cmd, 0, &[g.vertices.raw], &[0]);
-        d.cmd_bind_index_buffer(cmd, g.indices.raw, 0, vk::IndexType::UINT32);
-        for ((first, count, object), set) in g.draws.iter().zip(sets) {
-            d.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                pipeline.layout,
-                0,
-                &[*set],
-                &[],
-            );
-            let m = &scene.objects[*object].material;
-            let push = DrawPush {
-                world_to_clip,
-                albedo: [
-                    m.albedo[0] as f32,
-                    m.albedo[1] as f32,
-                    m.albedo[2] as f32,
-                    1.0,
-                ],
-                specular: [
-                    m.specular[0] as f32,
-                    m.specular[1] as f32,
-                    m.specular[2] as f32,
-                    m.shininess as f32,
-                ],
-            };
-            d.cmd_push_constants(
-                cmd,
-                pipeline.layout,
-                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                0,
-                bytemuck::bytes_of(&push),
-            );
-            d.cmd_draw_indexed(cmd, *count, 1, *first, 0, 0);
-        }
-        d.cmd_end_rendering(cmd);
-    }
-}
-
-/// Records a fullscreen-triangle pass into `target` (cleared to 0) with
-/// `pipeline`, its descriptor set and optional push constants.
-unsafe fn fullscreen_pass(
-    d: &ash::Device,
-    cmd: vk::CommandBuffer,
-    target: &Image,
-    pipeline: &Pipeline,
-    set: vk::DescriptorSet,
-    area: vk::Rect2D,
-    push: Option<&[u8]>,
-) {
-    let clear = vk::ClearValue {
-        color: vk::ClearColorValue { float32: [0.0; 4] },
-    };
-    let att = [vk::RenderingAttachmentInfo::default()
-        .image_view(target.view)
-        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::STORE)
-        .clear_value(clear)];
-    let viewport = [vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: area.extent.width as f32,
-        height: area.extent.height as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
-    }];
-    // SAFETY: the caller's contract, as for record_gbuffer.
-    unsafe {
-        d.cmd_begin_rendering(
-            cmd,
-            &vk::RenderingInfo::default()
-                .render_area(area)
-                .layer_count(1)
-                .color_attachments(&att),
-        );
-        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        d.cmd_set_viewport(cmd, 0, &viewport);
-        d.cmd_set_scissor(cmd, 0, &[area]);
-        d.cmd_bind_descriptor_sets(
-            cmd,
-            vk::PipelineBindPoint::GRAPHICS,
-            pipeline.layout,
-            0,
-            &[set],
-            &[],
-        );
-        if let Some(bytes) = push {
-            d.cmd_push_constants(
-                cmd,
-                pipeline.layout,
-                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                0,
-                bytes,
-            );
-        }
-        d.cmd_draw(cmd, 3, 1, 0, 0);
-        d.cmd_end_rendering(cmd);
     }
 }
 

@@ -86,48 +86,29 @@ impl AreaMethod {
     }
 }
 
-fn model_name(m: DistanceModel) -> &'static str {
-    match m {
-        DistanceModel::Centre => "centre",
-        DistanceModel::Mean => "mean",
-    }
-}
-
-impl fmt::Display for AreaMethod {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            AreaMethod::LambertExact => write!(f, "lambert-exact"),
-            AreaMethod::LambertPaper(m) => write!(f, "lambert-paper-{}", model_name(*m)),
-            AreaMethod::PhongExact => write!(f, "phong-exact"),
-            AreaMethod::PhongPaperTrinomial(m) => {
-                write!(f, "phong-paper-trinomial-{}", model_name(*m))
-            }
-            AreaMethod::PhongPaperStable(m) => write!(f, "phong-paper-stable-{}", model_name(*m)),
-            AreaMethod::McArea(n) => write!(f, "mc-area:{n}"),
-            AreaMethod::McSolidAngle(n) => write!(f, "mc-solid-angle:{n}"),
-        }
-    }
-}
-
-impl FromStr for AreaMethod {
-    type Err = ShadingError;
-    fn from_str(s: &str) -> Result<Self, ShadingError> {
-        let bad = || ShadingError::UnknownMethod(s.to_string());
-        if let Some((name, n)) = s.split_once(':') {
-            let n: usize = n.parse().map_err(|_| bad())?;
-            if n == 0 {
-                return Err(ShadingError::Invalid(format!(
-                    "{name}: the sample count must be at least 1"
-                )));
-            }
-            return match name {
-                "mc-area" => Ok(AreaMethod::McArea(n)),
-                "mc-solid-angle" => Ok(AreaMethod::McSolidAngle(n)),
-                _ => Err(bad()),
-            };
-        }
+impl AreaMethod {
+    /// The method's registry name and parameter (see [`crate::methods::table`]).
+    pub fn registry_name(&self) -> (&'static str, Option<usize>) {
         use DistanceModel::{Centre, Mean};
-        Ok(match s {
+        match *self {
+            AreaMethod::LambertExact => ("lambert-exact", None),
+            AreaMethod::LambertPaper(Centre) => ("lambert-paper-centre", None),
+            AreaMethod::LambertPaper(Mean) => ("lambert-paper-mean", None),
+            AreaMethod::PhongExact => ("phong-exact", None),
+            AreaMethod::PhongPaperTrinomial(Centre) => ("phong-paper-trinomial-centre", None),
+            AreaMethod::PhongPaperTrinomial(Mean) => ("phong-paper-trinomial-mean", None),
+            AreaMethod::PhongPaperStable(Centre) => ("phong-paper-stable-centre", None),
+            AreaMethod::PhongPaperStable(Mean) => ("phong-paper-stable-mean", None),
+            AreaMethod::McArea(n) => ("mc-area", Some(n)),
+            AreaMethod::McSolidAngle(n) => ("mc-solid-angle", Some(n)),
+        }
+    }
+
+    /// The inverse of [`AreaMethod::registry_name`] for a parsed entry.
+    fn from_registry(name: &str, p: Option<usize>) -> AreaMethod {
+        use DistanceModel::{Centre, Mean};
+        let n = p.unwrap_or(0);
+        match name {
             "lambert-exact" => AreaMethod::LambertExact,
             "lambert-paper-centre" => AreaMethod::LambertPaper(Centre),
             "lambert-paper-mean" => AreaMethod::LambertPaper(Mean),
@@ -136,18 +117,48 @@ impl FromStr for AreaMethod {
             "phong-paper-trinomial-mean" => AreaMethod::PhongPaperTrinomial(Mean),
             "phong-paper-stable-centre" => AreaMethod::PhongPaperStable(Centre),
             "phong-paper-stable-mean" => AreaMethod::PhongPaperStable(Mean),
-            _ => return Err(bad()),
-        })
+            "mc-area" => AreaMethod::McArea(n),
+            "mc-solid-angle" => AreaMethod::McSolidAngle(n),
+            other => unreachable!("registry entry {other} without an AreaMethod"),
+        }
+    }
+
+    /// Its registry entry.
+    pub fn entry(&self) -> &'static crate::methods::Entry {
+        crate::methods::find(crate::methods::AREA_METHODS, self.registry_name().0)
+            .expect("every AreaMethod is registered")
+    }
+
+    /// Whether the method takes only integer shininess.
+    pub fn needs_integer_shininess(&self) -> bool {
+        matches!(
+            self,
+            AreaMethod::PhongExact | AreaMethod::PhongPaperTrinomial(_)
+        )
+    }
+}
+
+impl fmt::Display for AreaMethod {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.registry_name() {
+            (name, Some(n)) => write!(f, "{name}:{n}"),
+            (name, None) => write!(f, "{name}"),
+        }
+    }
+}
+
+impl FromStr for AreaMethod {
+    type Err = ShadingError;
+    fn from_str(s: &str) -> Result<Self, ShadingError> {
+        let (e, p) = crate::methods::parse(crate::methods::AREA_METHODS, s, "method", false)
+            .map_err(ShadingError::Invalid)?;
+        Ok(AreaMethod::from_registry(e.name, p))
     }
 }
 
 /// Why an evaluation was refused.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ShadingError {
-    #[error(
-        "unknown method {0:?} (expected lambert-exact, lambert-paper-centre|mean, phong-exact, phong-paper-trinomial-centre|mean, phong-paper-stable-centre|mean, mc-area:N, mc-solid-angle:N)"
-    )]
-    UnknownMethod(String),
     #[error("{0}")]
     Invalid(String),
     #[error(transparent)]

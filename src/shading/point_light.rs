@@ -37,3 +37,44 @@ pub fn point_light_s(position: DVec3, p: DVec3, n: DVec3, r: DVec3, s: f64) -> f
     let lobe = if s == 0.0 { 1.0 } else { c.powf(s) };
     lobe / r2
 }
+
+/// The timing baseline of `render --area-method point`: a rectangle
+/// (`corner`, `e1`, `e2`) shaded as a point light at its centre,
+/// `E / I = max(0, nl.(p - c)) max(0, n.(c - p)) / r^4` (one cosine at each
+/// end, `I = L A` applied by the caller; docs/math.md section 8). Not an
+/// approximation anyone should ship: the cheapest per-light cost to compare
+/// the closed forms' cost with.
+pub fn point_baseline_e(corner: DVec3, e1: DVec3, e2: DVec3, p: DVec3, n: DVec3) -> f64 {
+    let to_l = corner + 0.5 * (e1 + e2) - p;
+    let r2 = to_l.length_squared();
+    let cos_l = e1.cross(e2).normalize_or_zero().dot(-to_l).max(0.0);
+    cos_l * n.dot(to_l).max(0.0) / (r2 * r2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn point_baseline_is_the_far_field_of_the_rectangle() {
+        // A light 10 above a point, facing down at it: both cosines are 1,
+        // so E / I = 1/r^2 exactly (the centre is the only point used).
+        let e = point_baseline_e(
+            DVec3::new(-0.005, 10.0, -0.005),
+            DVec3::new(0.01, 0.0, 0.0),
+            DVec3::new(0.0, 0.0, 0.01),
+            DVec3::ZERO,
+            DVec3::Y,
+        );
+        assert!((e - 1.0 / 100.0).abs() < 1e-15, "{e}");
+        // Facing away: zero.
+        let away = point_baseline_e(
+            DVec3::new(-0.005, 10.0, -0.005),
+            DVec3::new(0.0, 0.0, 0.01),
+            DVec3::new(0.01, 0.0, 0.0),
+            DVec3::ZERO,
+            DVec3::Y,
+        );
+        assert_eq!(away, 0.0);
+    }
+}

@@ -1,0 +1,173 @@
+//! The method registry ([`table`]) and what the rest of the crate asks of
+//! it: parsing `name[:param]` against an entry's parameter range, the name
+//! lists and help text, and the GPU ids of the frame variants.
+
+pub mod table;
+
+pub use table::{AREA_METHODS, ENV_METHODS, Entry, GpuForm, Param, find, gpu_id, pattern};
+
+/// The GPU id of `none` in both tables (it is their first GPU entry).
+pub const NONE_ID: u32 = 0;
+
+/// The entry and parameter `s` names in `table`, among the methods with a
+/// CPU twin (`cpu_only`) or a GPU form; the error is one line that lists
+/// what is known.
+pub fn parse(
+    table: &'static [Entry],
+    s: &str,
+    what: &str,
+    gpu: bool,
+) -> Result<(&'static Entry, Option<usize>), String> {
+    let (name, arg) = match s.split_once(':') {
+        Some((n, a)) => (n, Some(a)),
+        None => (s, None),
+    };
+    let entry = find(table, name)
+        .filter(|e| if gpu { e.gpu.is_some() } else { e.cpu })
+        .ok_or_else(|| format!("unknown {what} \"{s}\" (known: {})", names(table, gpu)))?;
+    let value = match (entry.param, arg) {
+        (None, None) => None,
+        (None, Some(_)) => return Err(format!("\"{s}\": {name} takes no parameter")),
+        (Some(p), None) => {
+            return Err(format!(
+                "\"{s}\": {name} needs its parameter, as in {name}:{}",
+                p.symbol
+            ));
+        }
+        (Some(p), Some(a)) => {
+            let v: usize = a.parse().map_err(|_| {
+                format!("\"{s}\": the parameter after ':' must be a non-negative integer")
+            })?;
+            let max = if gpu { p.gpu_max } else { p.max };
+            if v < p.min {
+                return Err(format!("\"{s}\": {} must be at least {}", p.meaning, p.min));
+            }
+            if v > max {
+                return Err(format!("\"{s}\": {} at most {max}", p.meaning));
+            }
+            Some(v)
+        }
+    };
+    Ok((entry, value))
+}
+
+/// `name[:X]` of every method with a CPU twin (or a GPU form), joined by ", ".
+pub fn names(table: &[Entry], gpu: bool) -> String {
+    table
+        .iter()
+        .filter(|e| if gpu { e.gpu.is_some() } else { e.cpu })
+        .map(|e| {
+            let range = e.param.and_then(|p| {
+                let max = if gpu { p.gpu_max } else { p.max };
+                (max != usize::MAX).then(|| format!(" ({} <= {max})", p.symbol))
+            });
+            format!("{}{}", pattern(e), range.unwrap_or_default())
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One line per method (only those with a GPU form if `gpu_only`):
+/// `pattern  cpu|gpu|cpu+gpu  summary`, for `--help`; `strip_prefix` is
+/// left off the names (`render --env-method` takes `dct:4` for `env-dct:4`).
+pub fn help_lines(table: &[Entry], strip_prefix: &str, gpu_only: bool) -> String {
+    let shown = || table.iter().filter(move |e| !gpu_only || e.gpu.is_some());
+    let width = shown()
+        .map(|e| pattern(e).len() - strip_prefix.len().min(pattern(e).len()))
+        .max()
+        .unwrap_or(0);
+    shown()
+        .map(|e| {
+            let p = pattern(e);
+            let p = p.strip_prefix(strip_prefix).unwrap_or(&p).to_string();
+            let runs = match (e.cpu, e.gpu.is_some()) {
+                (true, true) => "cpu+gpu",
+                (true, false) => "cpu",
+                (false, true) => "gpu",
+                (false, false) => "-",
+            };
+            format!("  {p:width$}  {runs:7}  {}", e.summary)
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// `render`/`view --area-method`'s long help.
+pub fn render_area_help() -> String {
+    format!(
+        "Area-light method (the GPU methods of the registry; `none` turns area lights off, \
+`point` is the timing baseline):\n{}",
+        help_lines(AREA_METHODS, "", true)
+    )
+}
+
+/// `render`/`view --env-method`'s long help (names without the `env-` prefix).
+pub fn render_env_help() -> String {
+    format!(
+        "Environment method (the GPU methods of the registry, written without `env-`; \
+`none` turns the environment off):\n{}",
+        help_lines(ENV_METHODS, "env-", true)
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn none_is_the_first_gpu_method_of_both_tables() {
+        assert_eq!(gpu_id(AREA_METHODS, "none"), Some(NONE_ID));
+        assert_eq!(gpu_id(ENV_METHODS, "none"), Some(NONE_ID));
+    }
+
+    #[test]
+    fn names_are_unique_and_gpu_defines_distinct() {
+        for table in [AREA_METHODS, ENV_METHODS] {
+            let mut names: Vec<&str> = table.iter().map(|e| e.name).collect();
+            names.sort();
+            names.dedup();
+            assert_eq!(names.len(), table.len());
+            let mut defines: Vec<&str> = table
+                .iter()
+                .filter_map(|e| e.gpu.map(|g| g.define))
+                .collect();
+            defines.sort();
+            defines.dedup();
+            assert_eq!(
+                defines.len(),
+                table.iter().filter(|e| e.gpu.is_some()).count()
+            );
+        }
+    }
+
+    #[test]
+    fn parameters_are_checked_against_their_ranges() {
+        assert_eq!(
+            parse(ENV_METHODS, "env-dct:4", "method", true).unwrap().1,
+            Some(4)
+        );
+        let e = parse(ENV_METHODS, "env-dct:17", "method", true).unwrap_err();
+        assert!(e.contains("K at most 16"), "{e}");
+        assert!(parse(ENV_METHODS, "env-dct:17", "method", false).is_ok());
+        let e = parse(ENV_METHODS, "env-sh:9", "method", false).unwrap_err();
+        assert!(e.contains("SH order at most 8"), "{e}");
+        let e = parse(ENV_METHODS, "env-reference", "method", true).unwrap_err();
+        assert!(e.contains("unknown method"), "{e}");
+        assert!(parse(AREA_METHODS, "point", "method", false).is_err());
+        assert!(parse(AREA_METHODS, "point", "method", true).is_ok());
+        let e = parse(AREA_METHODS, "mc-area:0", "method", false).unwrap_err();
+        assert!(e.contains("at least 1"), "{e}");
+    }
+
+    #[test]
+    fn the_dispatch_includes_name_every_gpu_method() {
+        let area = table::area_dispatch_glsl();
+        let env = table::env_dispatch_glsl();
+        for e in AREA_METHODS.iter().filter_map(|e| e.gpu) {
+            assert!(area.contains(&format!("AREA_METHOD == {}", e.define)));
+        }
+        for e in ENV_METHODS.iter().filter_map(|e| e.gpu) {
+            assert!(env.contains(&format!("ENV_METHOD == {}", e.define)));
+        }
+    }
+}

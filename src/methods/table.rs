@@ -1,0 +1,457 @@
+//! The method registry: every area-light and environment method, declared
+//! once. This file is plain data with no dependencies, so that `build.rs`
+//! includes it too: the shader ids, the GLSL dispatch includes and the list
+//! of variants validated at build time are generated from it, and the CLI
+//! parsing, `--help`, `eval`, the frame variants and the reports read it.
+//!
+//! A GPU form names the GLSL includes that implement the method and the
+//! expression that evaluates it, in the names the generated dispatch
+//! functions give their arguments: `corner, e1, e2` (the rectangle), `p`,
+//! `n`, `r` (mirror direction), `spec` (`spec.w`: shininess) for area
+//! methods; `n` and `px` (the pixel) for environment methods.
+
+/// A method's one integer parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Param {
+    /// How `--help` writes it: `K` in `env-dct:K`.
+    pub symbol: &'static str,
+    /// What it is, for error messages ("SH order").
+    pub meaning: &'static str,
+    pub min: usize,
+    /// Largest value on the CPU (`usize::MAX`: bounded elsewhere, e.g. `K <= M`).
+    pub max: usize,
+    /// Largest value the shader accepts.
+    pub gpu_max: usize,
+    /// The preprocessor define the shader reads it from.
+    pub define: &'static str,
+}
+
+/// How a method runs in the lighting shader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GpuForm {
+    /// The method's id define (`ENV_DCT`); ids are positions in the table.
+    pub define: &'static str,
+    /// GLSL includes, in order (each spliced once).
+    pub includes: &'static [&'static str],
+    /// Area: the irradiance kernel `E / I`; environment: `E(n)` (vec3).
+    pub call: &'static str,
+    /// Area only: the lobe kernel `S / I`, for methods with a specular term.
+    pub lobe_call: Option<&'static str>,
+}
+
+/// One method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Entry {
+    /// The name users type (`env-dct`; with a parameter, `env-dct:4`).
+    pub name: &'static str,
+    pub param: Option<Param>,
+    /// Whether `closedlight eval` evaluates it (its f64 twin in `src/shading`).
+    pub cpu: bool,
+    pub gpu: Option<GpuForm>,
+    /// One line: what it computes, and where its mathematics is written
+    /// down (a section of docs/math.md).
+    pub summary: &'static str,
+}
+
+const N_SAMPLES: Param = Param {
+    symbol: "N",
+    meaning: "the sample count",
+    min: 1,
+    max: usize::MAX,
+    gpu_max: 65536,
+    define: "MC_N",
+};
+const DCT_K: Param = Param {
+    symbol: "K",
+    meaning: "K",
+    min: 1,
+    max: usize::MAX,
+    gpu_max: 16,
+    define: "DCT_K",
+};
+
+const LAMBERT_INC: &[&str] = &["inc/area_lambert.glsl"];
+const PHONG_INC: &[&str] = &["inc/area_lambert.glsl", "inc/area_phong.glsl"];
+const DCT_INC: &[&str] = &["inc/env_dct.glsl"];
+
+/// Area-light methods. `none` and `point` are GPU-only frame settings (no
+/// area lighting; each light as a point light at its centre, the timing
+/// baseline); the rest are `closedlight eval` methods too.
+pub const AREA_METHODS: &[Entry] = &[
+    Entry {
+        name: "none",
+        param: None,
+        cpu: false,
+        gpu: Some(GpuForm {
+            define: "AREA_NONE",
+            includes: &[],
+            call: "0.0",
+            lobe_call: None,
+        }),
+        summary: "no area lighting",
+    },
+    Entry {
+        name: "lambert-exact",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_LAMBERT_EXACT",
+            includes: LAMBERT_INC,
+            call: "lambert_exact(corner, e1, e2, p, n)",
+            lobe_call: None,
+        }),
+        summary: "irradiance E by Lambert's polygon formula on the horizon-clipped light (docs/math.md section 2)",
+    },
+    Entry {
+        name: "lambert-paper-centre",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_LAMBERT_PAPER_CENTRE",
+            includes: LAMBERT_INC,
+            call: "lambert_paper(corner, e1, e2, p, n, false)",
+            lobe_call: None,
+        }),
+        summary: "the paper's constant-distance E, d = distance to the light's centre (docs/math.md section 1)",
+    },
+    Entry {
+        name: "lambert-paper-mean",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_LAMBERT_PAPER_MEAN",
+            includes: LAMBERT_INC,
+            call: "lambert_paper(corner, e1, e2, p, n, true)",
+            lobe_call: None,
+        }),
+        summary: "the paper's constant-distance E, d^2 = mean squared distance over the light (docs/math.md section 1)",
+    },
+    Entry {
+        name: "phong-exact",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_PHONG_EXACT",
+            includes: PHONG_INC,
+            call: "lambert_exact(corner, e1, e2, p, n)",
+            lobe_call: Some("phong_exact(corner, e1, e2, p, n, r, int(spec.w + 0.5))"),
+        }),
+        summary: "lobe integral S by Arvo's irradiance-tensor recurrence, integer s (docs/math.md section 4)",
+    },
+    Entry {
+        name: "phong-paper-stable-centre",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_PHONG_PAPER_STABLE_CENTRE",
+            includes: PHONG_INC,
+            call: "lambert_paper(corner, e1, e2, p, n, false)",
+            lobe_call: Some("phong_paper_stable(corner, e1, e2, p, n, r, spec.w, false)"),
+        }),
+        summary: "the paper's constant-distance S evaluated without cancellation, real s, centre distance (docs/math.md section 3)",
+    },
+    Entry {
+        name: "phong-paper-stable-mean",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_PHONG_PAPER_STABLE_MEAN",
+            includes: PHONG_INC,
+            call: "lambert_paper(corner, e1, e2, p, n, true)",
+            lobe_call: Some("phong_paper_stable(corner, e1, e2, p, n, r, spec.w, true)"),
+        }),
+        summary: "the paper's constant-distance S evaluated without cancellation, real s, mean distance (docs/math.md section 3)",
+    },
+    Entry {
+        name: "phong-paper-trinomial-centre",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_PHONG_PAPER_TRINOMIAL_CENTRE",
+            includes: PHONG_INC,
+            call: "lambert_paper(corner, e1, e2, p, n, false)",
+            lobe_call: Some(
+                "phong_paper_trinomial(corner, e1, e2, p, n, r, int(spec.w + 0.5), false)",
+            ),
+        }),
+        summary: "the paper's S by its trinomial expansion as written, integer s <= 1000, centre distance (docs/math.md section 3)",
+    },
+    Entry {
+        name: "phong-paper-trinomial-mean",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_PHONG_PAPER_TRINOMIAL_MEAN",
+            includes: PHONG_INC,
+            call: "lambert_paper(corner, e1, e2, p, n, true)",
+            lobe_call: Some(
+                "phong_paper_trinomial(corner, e1, e2, p, n, r, int(spec.w + 0.5), true)",
+            ),
+        }),
+        summary: "the paper's S by its trinomial expansion as written, integer s <= 1000, mean distance (docs/math.md section 3)",
+    },
+    Entry {
+        name: "point",
+        param: None,
+        cpu: false,
+        gpu: Some(GpuForm {
+            define: "AREA_POINT",
+            includes: &["inc/point_light.glsl"],
+            call: "point_baseline_e(corner, e1, e2, p, n)",
+            lobe_call: None,
+        }),
+        summary: "timing baseline: each rectangle as a point light of intensity L A at its centre (docs/math.md section 8)",
+    },
+    Entry {
+        name: "mc-area",
+        param: Some(N_SAMPLES),
+        cpu: true,
+        gpu: None,
+        summary: "Monte Carlo, N points uniform on the light's area (docs/math.md section 6)",
+    },
+    Entry {
+        name: "mc-solid-angle",
+        param: Some(N_SAMPLES),
+        cpu: true,
+        gpu: None,
+        summary: "Monte Carlo, N directions uniform in the light's solid angle (docs/math.md section 6)",
+    },
+];
+
+/// Environment methods. `none` is the GPU frame setting "no environment".
+pub const ENV_METHODS: &[Entry] = &[
+    Entry {
+        name: "none",
+        param: None,
+        cpu: false,
+        gpu: Some(GpuForm {
+            define: "ENV_NONE",
+            includes: &[],
+            call: "vec3(0.0)",
+            lobe_call: None,
+        }),
+        summary: "no environment lighting",
+    },
+    Entry {
+        name: "env-dct",
+        param: Some(DCT_K),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_DCT",
+            includes: DCT_INC,
+            call: "env_dct(n)",
+            lobe_call: None,
+        }),
+        summary: "Jacobian-folded DCT, K x K per face: uncut faces exact by moments, cut faces by mean plus truncated residual (docs/math.md section 5.3)",
+    },
+    Entry {
+        name: "env-dct-plain",
+        param: Some(DCT_K),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_DCT_PLAIN",
+            includes: DCT_INC,
+            call: "env_dct_paper(n, 1.0)",
+            lobe_call: None,
+        }),
+        summary: "Jacobian-folded DCT truncated to K x K on every face, as first written (docs/math.md section 5.2)",
+    },
+    Entry {
+        name: "env-dct-paper-centre",
+        param: Some(DCT_K),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_DCT_PAPER_CENTRE",
+            includes: DCT_INC,
+            call: "env_dct_paper(n, 1.0)",
+            lobe_call: None,
+        }),
+        summary: "the paper's DCT model, constant distance d = 1 (face centre) (docs/math.md section 5.1)",
+    },
+    Entry {
+        name: "env-dct-paper-mean",
+        param: Some(DCT_K),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_DCT_PAPER_MEAN",
+            includes: DCT_INC,
+            call: "env_dct_paper(n, 5.0 / 3.0)",
+            lobe_call: None,
+        }),
+        summary: "the paper's DCT model, constant distance d^2 = 5/3 (face mean) (docs/math.md section 5.1)",
+    },
+    Entry {
+        name: "env-sh",
+        param: Some(Param {
+            symbol: "L",
+            meaning: "SH order",
+            min: 0,
+            max: 8,
+            gpu_max: 8,
+            define: "SH_ORDER",
+        }),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_SH",
+            includes: &["inc/env_sh.glsl"],
+            call: "sh_irradiance(n)",
+            lobe_call: None,
+        }),
+        summary: "spherical-harmonics irradiance to order L, Ramamoorthi and Hanrahan 2001 (docs/math.md section 6)",
+    },
+    Entry {
+        name: "env-irradiance-map",
+        param: Some(Param {
+            symbol: "R",
+            meaning: "irradiance map size",
+            min: 1,
+            max: 256,
+            gpu_max: 256,
+            define: "IRR_SIZE",
+        }),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_IRRADIANCE_MAP",
+            includes: &["inc/env_irradiance_map.glsl"],
+            call: "sample_bilinear(n)",
+            lobe_call: None,
+        }),
+        summary: "prefiltered irradiance cube of R x R per face, bilinear lookup (docs/math.md section 6)",
+    },
+    Entry {
+        name: "env-mc",
+        param: Some(N_SAMPLES),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_MC",
+            includes: &["inc/monte_carlo.glsl"],
+            call: "mc_env_cosine(n, pcg_hash(uint(px.y) * frame.counts.z + uint(px.x)) ^ frame.counts.y)",
+            lobe_call: None,
+        }),
+        summary: "cosine-weighted Monte Carlo with N samples (docs/math.md section 6)",
+    },
+    Entry {
+        name: "env-reference",
+        param: None,
+        cpu: true,
+        gpu: None,
+        summary: "ground truth: the exact sum over the cube's texels, horizon-cut texels clipped (docs/math.md section 7)",
+    },
+];
+
+/// Shader defines every lighting variant sets besides the methods' own
+/// parameters: the face size (Monte Carlo texel lookup) and whether point
+/// lights are shaded.
+pub const FRAME_DEFINES: [&str; 2] = ["CUBE_SIZE", "POINT_LIGHTS"];
+
+/// The entry named `name` in `table`.
+pub fn find(table: &'static [Entry], name: &str) -> Option<&'static Entry> {
+    table.iter().find(|e| e.name == name)
+}
+
+/// The GPU id of `entry` (its position among `table`'s GPU methods).
+pub fn gpu_id(table: &[Entry], name: &str) -> Option<u32> {
+    table
+        .iter()
+        .filter(|e| e.gpu.is_some())
+        .position(|e| e.name == name)
+        .map(|i| i as u32)
+}
+
+/// `name` or `name:K` as users write it.
+pub fn pattern(e: &Entry) -> String {
+    match e.param {
+        Some(p) => format!("{}:{}", e.name, p.symbol),
+        None => e.name.to_string(),
+    }
+}
+
+/// The method ids and the default value of every parameter define, as GLSL.
+pub fn methods_glsl() -> String {
+    let mut s = String::from("// Generated by build.rs from src/methods/table.rs. Do not edit.\n");
+    for table in [AREA_METHODS, ENV_METHODS] {
+        for (i, g) in table.iter().filter_map(|e| e.gpu).enumerate() {
+            s += &format!("#define {} {i}\n", g.define);
+        }
+    }
+    let mut params: Vec<&str> = AREA_METHODS
+        .iter()
+        .chain(ENV_METHODS)
+        .filter_map(|e| e.param.map(|p| p.define))
+        .chain(FRAME_DEFINES)
+        .collect();
+    params.sort();
+    params.dedup();
+    for d in params {
+        s += &format!("#ifndef {d}\n#define {d} 1\n#endif\n");
+    }
+    s
+}
+
+fn includes_of(table: &[Entry]) -> String {
+    let mut seen: Vec<&str> = Vec::new();
+    for inc in table.iter().filter_map(|e| e.gpu).flat_map(|g| g.includes) {
+        if !seen.contains(inc) {
+            seen.push(inc);
+        }
+    }
+    seen.iter().map(|i| format!("#include \"{i}\"\n")).collect()
+}
+
+/// The `#if` chain that picks `method_define`'s branch.
+fn chain(table: &[Entry], method_define: &str, body: impl Fn(&GpuForm) -> String) -> String {
+    let mut s = String::new();
+    for (i, g) in table.iter().filter_map(|e| e.gpu).enumerate() {
+        let kw = if i == 0 { "#if" } else { "#elif" };
+        s += &format!("{kw} {method_define} == {}\n{}", g.define, body(&g));
+    }
+    s + "#endif\n"
+}
+
+/// `generated/area_dispatch.glsl`: every area method's include and
+/// `area_kernels`, the kernels `E / I` and `S / I` of one rectangle by the
+/// frame's `AREA_METHOD`; `AREA_HAS_LOBE` says whether it has an `S`.
+pub fn area_dispatch_glsl() -> String {
+    let mut s = String::from(
+        "// Generated by build.rs from src/methods/table.rs (AREA_METHODS). Do not edit.\n",
+    );
+    s += &includes_of(AREA_METHODS);
+    let lobed: Vec<&str> = AREA_METHODS
+        .iter()
+        .filter_map(|e| e.gpu)
+        .filter(|g| g.lobe_call.is_some())
+        .map(|g| g.define)
+        .collect();
+    s += &format!(
+        "#if {}\n#define AREA_HAS_LOBE 1\n#else\n#define AREA_HAS_LOBE 0\n#endif\n",
+        lobed
+            .iter()
+            .map(|d| format!("AREA_METHOD == {d}"))
+            .collect::<Vec<_>>()
+            .join(" || ")
+    );
+    s += "// e: irradiance per unit intensity; s: lobe integral per unit intensity.\n";
+    s += "void area_kernels(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, vec4 spec, out float e, out float s) {\n";
+    s += &chain(AREA_METHODS, "AREA_METHOD", |g| {
+        format!(
+            "    e = {};\n    s = {};\n",
+            g.call,
+            g.lobe_call.unwrap_or("0.0")
+        )
+    });
+    s + "}\n"
+}
+
+/// `generated/env_dispatch.glsl`: every environment method's include and
+/// `env_irradiance`, `E(n)` by the frame's `ENV_METHOD`.
+pub fn env_dispatch_glsl() -> String {
+    let mut s = String::from(
+        "// Generated by build.rs from src/methods/table.rs (ENV_METHODS). Do not edit.\n",
+    );
+    s += &includes_of(ENV_METHODS);
+    s += "vec3 env_irradiance(vec3 n, ivec2 px) {\n";
+    s += &chain(ENV_METHODS, "ENV_METHOD", |g| {
+        format!("    return {};\n", g.call)
+    });
+    s + "}\n"
+}
