@@ -133,7 +133,7 @@ fn white_furnace_gives_pi_for_every_exact_method() {
             .evaluate(EnvMethod::DctPaper(DistanceModel::Mean, k), DVec3::Z, 0)
             .unwrap()
             .rgb[0];
-        // math.md 5: 8/d^4 with d = 1 (+155%) and d^2 = 5/3 (-8%).
+        // docs/math.md section 5.1: 8/d^4 with d = 1 (+155%) and d^2 = 5/3 (-8%).
         assert!((centre - 8.0).abs() < 1e-12, "K={k}: {centre}");
         assert!((mean - 8.0 * 9.0 / 25.0).abs() < 1e-12, "K={k}: {mean}");
     }
@@ -265,7 +265,7 @@ fn error_falls_with_k_and_sh_order_on_the_bundled_maps() {
     // studio 2.7e-1, 1.0e-1, 4.4e-2, 2.7e-2 ... 5.7e-3 (K = 1..8), forest
     // 3.0e-1, 3.9e-2, 2.0e-2, 8.3e-3 ... 1.0e-3. Asserted: each K at most
     // 1.05x the previous (monotone with margin), K = 8 below a quarter of
-    // K = 2, and K = 8 within 2x of math.md's independent numpy figures
+    // K = 2, and K = 8 within 2x of the independent numpy figures quoted in docs/math.md section 5.3
     // (0.52% studio, 0.10% forest). SH: even orders fall; odd orders add
     // nothing (A_l = 0 for odd l > 1) - asserted equal to 1e-12.
     let normals = random_normals(120, 11);

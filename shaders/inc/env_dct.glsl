@@ -1,4 +1,4 @@
-// Environment irradiance from per-face DCT coefficients (math.md 5, 5b).
+// Environment irradiance from per-face DCT coefficients (docs/math.md sections 5.1-5.3).
 // Twin: src/shading/env_dct.rs (face_linear_factor, face_dct_sum, env_dct,
 // env_dct_paper). Reads env_data (declared by lighting.frag):
 //   env-dct:K (folded, exact parts): [0, 6K^2) residual coefficients of
@@ -24,7 +24,7 @@ vec3 face_linear_factor(int face, vec3 n) {
 
 // One edge a -> b (values (x, y, l, -)) of the clipped face: its term of
 // sum_(i,j<K) c_ij J_ij for (i, j) != (0, 0), by the plane-wave edge formula
-// of math.md 5 with k = pi (i, +-j), written about the edge's midpoint so
+// of docs/math.md section 5.1 with k = pi (i, +-j), written about the edge's midpoint so
 // that no branch is needed: with x = k.d/2,
 //   exp(i k.a) E0(2x) = exp(i k.mid) S(x),            S(x) = sin(x)/x,
 //   exp(i k.a) E1(2x) = exp(i k.mid) (S(x) + i G(x))/2, G(x) = (sin x - x cos x)/x^2,

@@ -1,4 +1,4 @@
-//! Per-face 2D DCT-II coefficients of the cubemap's images (math.md 5, 5b),
+//! Per-face 2D DCT-II coefficients of the cubemap's images (docs/math.md sections 5.1-5.3),
 //! by `rustdct`.
 //!
 //! `rustdct`'s DCT-II is unnormalised, `X_k = sum_n x_n cos(pi k (n + 1/2)/M)`.
@@ -16,7 +16,7 @@ use rustdct::DctPlanner;
 pub enum DctImage {
     /// `L_f` (the paper's model).
     Radiance,
-    /// `L_f / |q|^4` (math.md 5b).
+    /// `L_f / |q|^4` (docs/math.md section 5.2).
     Folded,
     /// `(L_f - Lbar_f) / |q|^4`, `Lbar_f` the face's mean radiance.
     FoldedResidual,

@@ -22,7 +22,7 @@ use std::sync::Arc;
 pub enum EnvMethod {
     /// Folded DCT, exact parts exact, residual truncated to `K x K`.
     Dct(usize),
-    /// Folded DCT on every face, truncated (math.md 5b as written).
+    /// Folded DCT on every face, truncated (docs/math.md section 5.2).
     DctPlain(usize),
     /// The paper's constant-distance DCT model.
     DctPaper(DistanceModel, usize),

@@ -29,7 +29,7 @@ use std::sync::{Arc, Mutex};
 use thiserror::Error;
 
 /// Default cube face size `M`: 6 x 64^2 texels resolve everything an
-/// irradiance (a low-pass quantity) sees, and match math.md's experiments.
+/// irradiance (a low-pass quantity) sees, and match the experiments quoted in docs/math.md section 5.3.
 pub const DEFAULT_CUBE_SIZE: usize = 64;
 /// Largest cube face size accepted (6 x 1024^2 texels, ~150 MB of f64).
 pub const MAX_CUBE_SIZE: usize = 1024;

@@ -1,6 +1,6 @@
 //! Irradiance `E = integral L max(0, n.w) dw` from a constant rectangle light
-//! on a Lambertian surface: the paper's constant-distance model (math.md
-//! section 1) and the exact polygon formula (math.md section 2).
+//! on a Lambertian surface: the paper's constant-distance model (docs/math.md
+//! section 1) and the exact polygon formula (docs/math.md section 2).
 //!
 //! All functions return the *mean kernel* `g` (see [`super::light`]):
 //! `E = intensity * g`. The `f64` entry points in [`super`] apply the

@@ -1,7 +1,7 @@
 //! The Phong-like lobe integral `S = integral L max(0, R.w)^s dw` (over the
 //! upper hemisphere of `n`) from a constant rectangle light: the paper's
-//! constant-distance model, evaluated two ways (math.md section 3), and the
-//! exact value by Arvo's recurrence (math.md section 4).
+//! constant-distance model, evaluated two ways (docs/math.md section 3), and the
+//! exact value by Arvo's recurrence (docs/math.md section 4).
 //!
 //! As in [`super::area_lambert`], every function returns the mean kernel `g`,
 //! `S = intensity * g`.

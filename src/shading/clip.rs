@@ -5,7 +5,7 @@
 //! largest case here is a quadrilateral clipped twice (6 vertices), so a fixed
 //! capacity of 8 never overflows and nothing allocates.
 //!
-//! Stiff spot (math.md, section 1): the crossing parameter `t = fa/(fa - fb)`
+//! Stiff spot (docs/math.md section 1): the crossing parameter `t = fa/(fa - fb)`
 //! is only formed when `fa` and `fb` have strictly opposite signs, so the
 //! denominator is never zero and `t` lies in `(0, 1)`; a vertex exactly on
 //! the boundary (`f = 0`) is kept once and creates no new vertex, so no

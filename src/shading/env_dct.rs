@@ -1,9 +1,9 @@
-//! The closed-form cube-face integral of the DCT environment model (math.md
-//! section 5): `J_ij = integral_Q cos(pi i x) cos(pi j y) l(x, y) dx dy`, with
+//! The closed-form cube-face integral of the DCT environment model (docs/math.md
+//! section 5.1): `J_ij = integral_Q cos(pi i x) cos(pi j y) l(x, y) dx dy`, with
 //! `l` linear and `Q` the part of the unit square where `l >= 0` (the face
 //! clipped by the surface's horizon).
 //!
-//! Route (math.md 5): `cos A cos B = (cos(A+B) + cos(A-B))/2` turns `J_ij`
+//! Route (docs/math.md section 5.1): `cos A cos B = (cos(A+B) + cos(A-B))/2` turns `J_ij`
 //! into real parts of plane-wave integrals `integral_Q l exp(i k.x)` with
 //! `k = pi (i, +-j)`; the divergence theorem turns each into a sum over the
 //! edges of the convex polygon `Q`:
@@ -24,7 +24,7 @@
 //! - [`env_dct_paper`]: the paper's model, `sum_f 4/d^4 sum c_ij(L_f) J_ij`
 //!   with a constant distance `d` (face centre `d = 1`, or the mean
 //!   `d^2 = 5/3`).
-//! - [`env_dct_plain`]: math.md 5b as written, the Jacobian folded into the
+//! - [`env_dct_plain`]: docs/math.md section 5.2, the Jacobian folded into the
 //!   image (`W_f = L_f/|q|^4`) and truncated: `sum_f 4 sum c_ij(W_f) J_ij`.
 //! - [`env_dct`]: the folded model with the parts that need no truncation
 //!   done exactly. A face wholly above the horizon contributes
@@ -128,7 +128,7 @@ const MAX_QV: usize = 5;
 
 /// `sum_(i,j<k) coeffs[j k + i] J_ij` for one face, per channel, clipping
 /// the square once. Per-vertex tables `exp(i pi i x)`, `exp(i pi j y)` by
-/// repeated multiplication (the Chebyshev recurrence of math.md 5) leave no
+/// repeated multiplication (the Chebyshev recurrence of docs/math.md section 5.1) leave no
 /// trigonometry in the inner loop.
 pub fn face_dct_sum(l: [f64; 3], coeffs: &[[f64; 3]], k: usize) -> [f64; 3] {
     let poly = clip_unit_square([l]);
@@ -251,7 +251,7 @@ pub fn env_dct_paper(n: DVec3, radiance: &FaceCoefficients, d_sq: f64) -> [f64; 
     e
 }
 
-/// Folded DCT on every face, truncated (math.md 5b as written):
+/// Folded DCT on every face, truncated (docs/math.md section 5.2):
 /// `sum_f 4 sum c_ij(L_f/|q|^4) J_ij`.
 pub fn env_dct_plain(n: DVec3, folded: &FaceCoefficients) -> [f64; 3] {
     let mut e = [0.0; 3];

@@ -1,4 +1,4 @@
-//! Ground truth and Monte Carlo for environment irradiance (math.md 6).
+//! Ground truth and Monte Carlo for environment irradiance (docs/math.md sections 7 and 6).
 //!
 //! The cubemap is taken as what it is: piecewise-constant radiance over
 //! texels whose edges are great arcs. Its irradiance is then exactly

@@ -1,6 +1,6 @@
 //! Spherical-harmonics irradiance (Ramamoorthi and Hanrahan 2001, "An
 //! efficient representation for irradiance environment maps", SIGGRAPH):
-//! `E(n) = sum_l A_l sum_m L_lm Y_lm(n)`, the baseline of math.md 6.
+//! `E(n) = sum_l A_l sum_m L_lm Y_lm(n)`, the baseline of docs/math.md section 6.
 //!
 //! Real SH, orthonormal on the sphere, index `l^2 + l + m`:
 //! `Y_l0 = K_l0 P_l(z)`, `Y_lm = sqrt2 K_lm P_l^m(z) cos(m phi)` (`m > 0`),

@@ -49,7 +49,7 @@ pub enum LightShape {
 /// A constant-radiance, one-sided (or optionally two-sided) parallelogram light.
 ///
 /// Corners `corner, corner+edge1, corner+edge1+edge2, corner+edge2`; it emits
-/// toward `normal = normalize(edge1 x edge2)` (math.md, notation).
+/// toward `normal = normalize(edge1 x edge2)` (docs/math.md section 0).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RectLight {
     corner: DVec3,

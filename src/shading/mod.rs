@@ -15,6 +15,8 @@
 //! - [`env_sh`]: spherical-harmonics irradiance (Ramamoorthi-Hanrahan).
 //! - [`env_reference`]: the exact texel-sum ground truth and cosine-weighted
 //!   Monte Carlo for environments.
+//! - [`shade`]: the composition of a pixel's outgoing radiance (the twin of
+//!   `lighting.frag`'s last line).
 //! - [`moments`], [`clip`], [`quadrature`]: shared machinery.
 //!
 //! The entry point for callers is [`evaluate_area`], which applies the light's
@@ -32,6 +34,7 @@ pub mod monte_carlo;
 pub mod point_light;
 pub mod quadrature;
 pub mod real;
+pub mod shade;
 
 pub use area_lambert::DistanceModel;
 pub use light::{LightError, LightGeom, LightShape, RectLight};

@@ -1,6 +1,6 @@
 //! Exact polygon moments `tau_m = integral_A (u.w)^m dw` over the spherical
 //! projection `A` of a planar polygon (Arvo 1995, "Applications of irradiance
-//! tensors to the simulation of non-Lambertian phenomena", SIGGRAPH; math.md
+//! tensors to the simulation of non-Lambertian phenomena", SIGGRAPH; docs/math.md
 //! section 4), with a running error bound, and the exact mean kernel of a
 //! light built on them (used by `lambert_exact` with `u = n, m = 1` and by
 //! `phong_exact` with `u = R, m = s`).

@@ -1,4 +1,4 @@
-//! Monte Carlo estimators of the same integrals as the closed forms (math.md
+//! Monte Carlo estimators of the same integrals as the closed forms (docs/math.md
 //! section 6): uniform sampling of the light's area, and uniform sampling of
 //! its solid angle (two spherical triangles, Arvo 1995, "Stratified sampling
 //! of spherical triangles", SIGGRAPH). Unbiased; each returns the mean kernel

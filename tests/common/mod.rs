@@ -1,5 +1,5 @@
 //! Shared test helpers: random light configurations and brute-force
-//! reference integrands written from the definitions in math.md, sharing no
+//! reference integrands written from the definitions in docs/math.md, sharing no
 //! code with the methods under test (only the nested quadrature routine).
 #![allow(dead_code)]
 

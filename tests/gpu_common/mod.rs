@@ -8,9 +8,9 @@ use closedlight::env::{EnvMethod, Environment};
 use closedlight::gpu::{Gpu, GpuOptions};
 use closedlight::render::{Frame, RenderSettings, Renderer};
 use closedlight::scene::Scene;
+use closedlight::shading::shade::{Incident, SurfaceMaterial, shade};
 use closedlight::shading::{AreaMethod, Lobe, evaluate_area};
 use glam::DVec3;
-use std::f64::consts::PI;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// One device for the whole test binary (creating instances repeatedly is
@@ -55,15 +55,9 @@ pub fn render(
     frame
 }
 
-/// The E and S methods the shader pairs with an area method.
+/// The E method the shader pairs with an area method.
 pub fn lambert_of(m: AreaMethod) -> AreaMethod {
-    match m {
-        AreaMethod::PhongExact | AreaMethod::LambertExact => AreaMethod::LambertExact,
-        AreaMethod::PhongPaperStable(d)
-        | AreaMethod::PhongPaperTrinomial(d)
-        | AreaMethod::LambertPaper(d) => AreaMethod::LambertPaper(d),
-        m => m,
-    }
+    closedlight::shading::shade::irradiance_method(m)
 }
 
 /// The oracle's outgoing radiance at pixel `i` from the read-back G-buffer.
@@ -114,16 +108,23 @@ pub fn oracle(
             }
         }
     }
+    let mut incident = Incident {
+        e_area: e,
+        s_area: s,
+        ..Default::default()
+    };
     if let Some((env, method)) = env {
-        let intensity = scene.environment.as_ref().unwrap().intensity;
-        let ev = env.evaluate(method, n, 0).unwrap().rgb;
-        for c in 0..3 {
-            e[c] += intensity * ev[c];
-        }
+        incident.env_intensity = scene.environment.as_ref().unwrap().intensity;
+        incident.e_env = env.evaluate(method, n, 0).unwrap().rgb;
     }
-    std::array::from_fn(|c| {
-        albedo[c] / PI * e[c] + spec[c] as f64 * (shininess + 1.0) / (2.0 * PI) * s[c]
-    })
+    shade(
+        &SurfaceMaterial {
+            albedo: albedo.to_array(),
+            specular: [spec[0] as f64, spec[1] as f64, spec[2] as f64],
+            shininess,
+        },
+        &incident,
+    )
 }
 
 /// Per-channel errors relative to `|ref| + floor`, floor = 1e-3 of the
