@@ -30,7 +30,7 @@
 
 use crate::env::cache::Cache;
 use crate::env::{DEFAULT_CUBE_SIZE, EnvMethod, EnvSource, Environment};
-use crate::shading::{AreaMethod, Lobe, RectLight, evaluate_area};
+use crate::shading::{AreaMethod, Emitter, Lobe, evaluate_area};
 use glam::DVec3;
 use serde_json::{Map, Value, json};
 use std::collections::HashMap;
@@ -68,7 +68,7 @@ fn check_keys(o: &Obj, allowed: &[&str], what: &str) -> Result<(), String> {
 }
 
 /// Parses the `light` object of an input line.
-pub fn parse_light(v: &Value) -> Result<RectLight, String> {
+pub fn parse_light(v: &Value) -> Result<Emitter, String> {
     let o = v.as_object().ok_or("\"light\" must be an object")?;
     let two_sided = match o.get("two_sided") {
         None => false,
@@ -80,7 +80,7 @@ pub fn parse_light(v: &Value) -> Result<RectLight, String> {
             &["corner", "edge1", "edge2", "radiance", "two_sided"],
             "light",
         )?;
-        RectLight::new(
+        Emitter::new(
             vec3(o, "corner")?,
             vec3(o, "edge1")?,
             vec3(o, "edge2")?,
@@ -92,7 +92,7 @@ pub fn parse_light(v: &Value) -> Result<RectLight, String> {
             &["position", "normal", "intensity", "two_sided"],
             "point light",
         )?;
-        RectLight::point(
+        Emitter::point(
             vec3(o, "position")?,
             vec3(o, "normal")?,
             vec3(o, "intensity")?.to_array(),
@@ -103,7 +103,7 @@ pub fn parse_light(v: &Value) -> Result<RectLight, String> {
             &["start", "edge", "normal", "intensity", "two_sided"],
             "line light",
         )?;
-        RectLight::line(
+        Emitter::line(
             vec3(o, "start")?,
             vec3(o, "edge")?,
             vec3(o, "normal")?,

@@ -12,9 +12,9 @@
 
 pub mod env;
 pub mod eval;
+pub mod geometry;
 pub mod gpu;
 pub mod methods;
-pub mod preview;
 pub mod render;
 pub mod report;
 pub mod rng;

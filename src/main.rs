@@ -1,5 +1,8 @@
 //! The `closedlight` command line.
 
+mod cli;
+mod preview;
+
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::io::{self, BufReader};
@@ -45,10 +48,10 @@ enum Command {
     },
     /// Render a scene (TOML; without one, the built-in demo) on Vulkan to a PNG or EXR.
     #[command(long_about = RENDER_HELP)]
-    Render(closedlight::render::cli::RenderArgs),
+    Render(cli::RenderArgs),
     /// Show a scene (TOML, glTF model, or the demo) in a window; drag to orbit, wheel to zoom.
     #[command(long_about = VIEW_HELP)]
-    View(closedlight::render::cli::ViewArgs),
+    View(cli::ViewArgs),
     /// Print error and run-time tables of every method (a few seconds).
     Report {
         /// Which tables: `area-error` (error vs exact at several d^2/A and CPU time per
@@ -175,8 +178,8 @@ fn run() -> Result<()> {
             cube_size,
             irradiance_sizes,
         } => precompute(env, cube_size, &irradiance_sizes)?,
-        Command::Render(args) => closedlight::render::cli::run(&args)?,
-        Command::View(args) => closedlight::render::cli::view(&args)?,
+        Command::Render(args) => cli::run(&args)?,
+        Command::View(args) => cli::view(&args)?,
         Command::Report { table, count } => {
             closedlight::report::run(&table, count, &mut io::stdout().lock())?;
         }

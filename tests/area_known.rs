@@ -7,14 +7,14 @@ mod common;
 
 use closedlight::report::{mean_kernel, trinomial_f32_median_error, trinomial_f32_threshold};
 use closedlight::shading::{
-    AreaMethod, CLOSED_FORM_METHODS, DistanceModel, Lobe, RectLight, V3, area_phong as ap,
+    AreaMethod, DistanceModel, Emitter, Lobe, V3, area_phong as ap, closed_form_methods,
     evaluate_area,
 };
 use common::*;
 use glam::DVec3;
 
-fn all_methods_rgb(light: &RectLight, p: DVec3, n: DVec3, r: DVec3, s: f64) -> Vec<[f64; 3]> {
-    CLOSED_FORM_METHODS
+fn all_methods_rgb(light: &Emitter, p: DVec3, n: DVec3, r: DVec3, s: f64) -> Vec<[f64; 3]> {
+    closed_form_methods()
         .iter()
         .map(|&m| {
             let lobe = m.is_phong().then_some(Lobe { r, shininess: s });
@@ -26,7 +26,7 @@ fn all_methods_rgb(light: &RectLight, p: DVec3, n: DVec3, r: DVec3, s: f64) -> V
 #[test]
 fn light_covering_almost_the_whole_hemisphere_gives_pi_l() {
     // A 2000 x 2000 square at height 1: E/L = pi (1 - O(h^2/a^2)) = pi to 1e-6.
-    let l = RectLight::new(
+    let l = Emitter::new(
         DVec3::new(-1000.0, -1000.0, 1.0),
         DVec3::new(0.0, 2000.0, 0.0),
         DVec3::new(2000.0, 0.0, 0.0),
@@ -58,11 +58,11 @@ fn tiny_rectangle_agrees_with_the_point_light_formula() {
         let size = 1e-9;
         let rect = light_at(&mut rng, centre, p, false, size * size);
         let c = rect.corner() + (rect.edge1() + rect.edge2()) * 0.5;
-        let point = RectLight::point(c, rect.normal(), rect.intensity()).unwrap();
+        let point = Emitter::point(c, rect.normal(), rect.intensity()).unwrap();
         let r = ((c - p).normalize() + rng.unit_vector() * 0.1).normalize();
         let a = all_methods_rgb(&rect, p, n, r, 8.0);
         let b = all_methods_rgb(&point, p, n, r, 8.0);
-        for ((x, y), m) in a.iter().zip(&b).zip(CLOSED_FORM_METHODS) {
+        for ((x, y), m) in a.iter().zip(&b).zip(closed_form_methods()) {
             assert!(
                 (x[0] - y[0]).abs() <= 1e-9 * y[0].abs() + 1e-300,
                 "{m}: rect {} point {}",
@@ -95,8 +95,8 @@ fn thin_rectangle_agrees_with_the_line_light() {
     } else {
         (width, edge)
     };
-    let strip = RectLight::new(start, e1, e2, [1.0; 3]).unwrap();
-    let line = RectLight::line(start, edge, normal, strip.intensity()).unwrap();
+    let strip = Emitter::new(start, e1, e2, [1.0; 3]).unwrap();
+    let line = Emitter::line(start, edge, normal, strip.intensity()).unwrap();
     let (p, n) = (
         DVec3::new(0.1, -0.3, 0.0),
         DVec3::new(0.2, 0.1, 1.0).normalize(),
@@ -115,7 +115,7 @@ fn corner_relabelling_and_two_sided_swaps_leave_results_unchanged() {
     for c in configs(31, 100) {
         let l = &c.light;
         // Start the same parallelogram at another corner: same light.
-        let relabelled = RectLight::new(
+        let relabelled = Emitter::new(
             l.corner() + l.edge1(),
             l.edge2(),
             -l.edge1(),
@@ -126,12 +126,12 @@ fn corner_relabelling_and_two_sided_swaps_leave_results_unchanged() {
         let b = all_methods_rgb(&relabelled, c.p, c.n, c.r, c.s as f64);
         // Two-sided: swapping the edges (reversing the winding) changes nothing.
         let two = l.clone().two_sided(true);
-        let swapped = RectLight::new(l.corner(), l.edge2(), l.edge1(), [1.0, 0.5, 0.25])
+        let swapped = Emitter::new(l.corner(), l.edge2(), l.edge1(), [1.0, 0.5, 0.25])
             .unwrap()
             .two_sided(true);
         let x = all_methods_rgb(&two, c.p, c.n, c.r, c.s as f64);
         let y = all_methods_rgb(&swapped, c.p, c.n, c.r, c.s as f64);
-        for (i, m) in CLOSED_FORM_METHODS.iter().enumerate() {
+        for (i, m) in closed_form_methods().iter().enumerate() {
             if matches!(m, AreaMethod::PhongPaperTrinomial(_)) && c.s > 24 {
                 continue;
             }
@@ -157,7 +157,7 @@ fn one_sided_lights_give_zero_from_behind() {
     for c in configs(32, 100) {
         let l = &c.light;
         let h = l.normal().dot(c.p - l.corner());
-        let flipped = RectLight::new(l.corner(), l.edge2(), l.edge1(), [1.0, 0.5, 0.25]).unwrap();
+        let flipped = Emitter::new(l.corner(), l.edge2(), l.edge1(), [1.0, 0.5, 0.25]).unwrap();
         let behind = if h > 0.0 { &flipped } else { l };
         for rgb in all_methods_rgb(behind, c.p, c.n, c.r, c.s as f64) {
             assert_eq!(rgb, [0.0; 3]);
@@ -198,7 +198,7 @@ fn f32_trinomial_first_exceeds_one_percent_at_s_124() {
 fn f64_and_f32_agree_for_well_conditioned_lights() {
     // A unit light at d^2/A = 4, s = 20: every method's f32 value within 1e-4 of its f64.
     for c in closedlight::report::cases_at(4.0, 20, 100, 5) {
-        for m in CLOSED_FORM_METHODS {
+        for m in closed_form_methods() {
             let (a, b) = (mean_kernel::<f64>(m, &c), mean_kernel::<f32>(m, &c) as f64);
             assert!(
                 (a - b).abs() <= 1e-4 * a.abs() + 1e-30,

@@ -13,7 +13,7 @@ mod common;
 use closedlight::report::{Case, mean_kernel, stiff_cases};
 use closedlight::shading::area_phong::{TRINOMIAL_MAX_SHININESS, phong_paper_stable_ln};
 use closedlight::shading::quadrature::integrate_unit_square;
-use closedlight::shading::{AreaMethod, CLOSED_FORM_METHODS, DistanceModel, V3};
+use closedlight::shading::{AreaMethod, DistanceModel, V3, closed_form_methods};
 use common::*;
 use std::f64::consts::PI;
 
@@ -73,7 +73,7 @@ fn check_case_by_quadrature(name: &str, except: &[AreaMethod]) {
     let c = case(name);
     let cfg = config(&c);
     let floor = 1e-12 * ref_scale(&cfg);
-    for m in CLOSED_FORM_METHODS {
+    for m in closed_form_methods() {
         if except.contains(&m) {
             continue;
         }
@@ -111,7 +111,7 @@ fn edge_parallel_to_the_horizon_within_1e_12() {
         case("edge parallel to the horizon, n.e1 = 0"),
         case("edge parallel to the horizon, n.e1 = 1e-12"),
     );
-    for m in CLOSED_FORM_METHODS {
+    for m in closed_form_methods() {
         let (x, y) = (mean_kernel::<f64>(m, &a), mean_kernel::<f64>(m, &b));
         assert!((x - y).abs() <= 1e-10 * x.abs(), "{m}: {x} vs {y}");
     }
@@ -222,7 +222,7 @@ fn shininess_1e4() {
     check_high_shininess("shininess 1e4");
     let c = case("shininess 1e4");
     let cfg = config(&c);
-    for m in CLOSED_FORM_METHODS {
+    for m in closed_form_methods() {
         if !m.is_phong() {
             let got = mean_kernel::<f64>(m, &c);
             assert_close(
@@ -309,7 +309,7 @@ fn small_light_far_from_the_lobe_axis() {
 #[test]
 fn every_stiff_value_is_finite_and_non_negative_in_f64_and_f32() {
     for c in stiff_cases() {
-        for m in CLOSED_FORM_METHODS {
+        for m in closed_form_methods() {
             if matches!(m, AreaMethod::PhongPaperTrinomial(_)) && c.s > TRINOMIAL_MAX_SHININESS {
                 continue;
             }

@@ -51,6 +51,10 @@ pub struct Entry {
     /// One line: what it computes, and where its mathematics is written
     /// down (a section of docs/math.md).
     pub summary: &'static str,
+    /// Parameters `report env-error` tabulates (environment methods).
+    pub report: &'static [usize],
+    /// Parameters `report gpu-timings` renders (environment methods).
+    pub timing: &'static [usize],
 }
 
 const N_SAMPLES: Param = Param {
@@ -89,6 +93,8 @@ pub const AREA_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "no area lighting",
+        report: &[],
+        timing: &[],
     },
     Entry {
         name: "lambert-exact",
@@ -101,6 +107,8 @@ pub const AREA_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "irradiance E by Lambert's polygon formula on the horizon-clipped light (docs/math.md section 2)",
+        report: &[],
+        timing: &[],
     },
     Entry {
         name: "lambert-paper-centre",
@@ -113,6 +121,8 @@ pub const AREA_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "the paper's constant-distance E, d = distance to the light's centre (docs/math.md section 1)",
+        report: &[],
+        timing: &[],
     },
     Entry {
         name: "lambert-paper-mean",
@@ -125,6 +135,8 @@ pub const AREA_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "the paper's constant-distance E, d^2 = mean squared distance over the light (docs/math.md section 1)",
+        report: &[],
+        timing: &[],
     },
     Entry {
         name: "phong-exact",
@@ -137,30 +149,8 @@ pub const AREA_METHODS: &[Entry] = &[
             lobe_call: Some("phong_exact(corner, e1, e2, p, n, r, int(spec.w + 0.5))"),
         }),
         summary: "lobe integral S by Arvo's irradiance-tensor recurrence, integer s (docs/math.md section 4)",
-    },
-    Entry {
-        name: "phong-paper-stable-centre",
-        param: None,
-        cpu: true,
-        gpu: Some(GpuForm {
-            define: "AREA_PHONG_PAPER_STABLE_CENTRE",
-            includes: PHONG_INC,
-            call: "lambert_paper(corner, e1, e2, p, n, false)",
-            lobe_call: Some("phong_paper_stable(corner, e1, e2, p, n, r, spec.w, false)"),
-        }),
-        summary: "the paper's constant-distance S evaluated without cancellation, real s, centre distance (docs/math.md section 3)",
-    },
-    Entry {
-        name: "phong-paper-stable-mean",
-        param: None,
-        cpu: true,
-        gpu: Some(GpuForm {
-            define: "AREA_PHONG_PAPER_STABLE_MEAN",
-            includes: PHONG_INC,
-            call: "lambert_paper(corner, e1, e2, p, n, true)",
-            lobe_call: Some("phong_paper_stable(corner, e1, e2, p, n, r, spec.w, true)"),
-        }),
-        summary: "the paper's constant-distance S evaluated without cancellation, real s, mean distance (docs/math.md section 3)",
+        report: &[],
+        timing: &[],
     },
     Entry {
         name: "phong-paper-trinomial-centre",
@@ -175,6 +165,8 @@ pub const AREA_METHODS: &[Entry] = &[
             ),
         }),
         summary: "the paper's S by its trinomial expansion as written, integer s <= 1000, centre distance (docs/math.md section 3)",
+        report: &[],
+        timing: &[],
     },
     Entry {
         name: "phong-paper-trinomial-mean",
@@ -189,6 +181,36 @@ pub const AREA_METHODS: &[Entry] = &[
             ),
         }),
         summary: "the paper's S by its trinomial expansion as written, integer s <= 1000, mean distance (docs/math.md section 3)",
+        report: &[],
+        timing: &[],
+    },
+    Entry {
+        name: "phong-paper-stable-centre",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_PHONG_PAPER_STABLE_CENTRE",
+            includes: PHONG_INC,
+            call: "lambert_paper(corner, e1, e2, p, n, false)",
+            lobe_call: Some("phong_paper_stable(corner, e1, e2, p, n, r, spec.w, false)"),
+        }),
+        summary: "the paper's constant-distance S evaluated without cancellation, real s, centre distance (docs/math.md section 3)",
+        report: &[],
+        timing: &[],
+    },
+    Entry {
+        name: "phong-paper-stable-mean",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_PHONG_PAPER_STABLE_MEAN",
+            includes: PHONG_INC,
+            call: "lambert_paper(corner, e1, e2, p, n, true)",
+            lobe_call: Some("phong_paper_stable(corner, e1, e2, p, n, r, spec.w, true)"),
+        }),
+        summary: "the paper's constant-distance S evaluated without cancellation, real s, mean distance (docs/math.md section 3)",
+        report: &[],
+        timing: &[],
     },
     Entry {
         name: "point",
@@ -201,6 +223,8 @@ pub const AREA_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "timing baseline: each rectangle as a point light of intensity L A at its centre (docs/math.md section 8)",
+        report: &[],
+        timing: &[],
     },
     Entry {
         name: "mc-area",
@@ -208,6 +232,8 @@ pub const AREA_METHODS: &[Entry] = &[
         cpu: true,
         gpu: None,
         summary: "Monte Carlo, N points uniform on the light's area (docs/math.md section 6)",
+        report: &[],
+        timing: &[],
     },
     Entry {
         name: "mc-solid-angle",
@@ -215,6 +241,8 @@ pub const AREA_METHODS: &[Entry] = &[
         cpu: true,
         gpu: None,
         summary: "Monte Carlo, N directions uniform in the light's solid angle (docs/math.md section 6)",
+        report: &[],
+        timing: &[],
     },
 ];
 
@@ -231,6 +259,8 @@ pub const ENV_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "no environment lighting",
+        report: &[],
+        timing: &[],
     },
     Entry {
         name: "env-dct",
@@ -243,6 +273,8 @@ pub const ENV_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "Jacobian-folded DCT, K x K per face: uncut faces exact by moments, cut faces by mean plus truncated residual (docs/math.md section 5.3)",
+        report: &[1, 2, 3, 4, 5, 6, 7, 8],
+        timing: &[1, 2, 4, 8],
     },
     Entry {
         name: "env-dct-plain",
@@ -255,6 +287,8 @@ pub const ENV_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "Jacobian-folded DCT truncated to K x K on every face, as first written (docs/math.md section 5.2)",
+        report: &[1, 2, 4, 8],
+        timing: &[4],
     },
     Entry {
         name: "env-dct-paper-centre",
@@ -267,6 +301,8 @@ pub const ENV_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "the paper's DCT model, constant distance d = 1 (face centre) (docs/math.md section 5.1)",
+        report: &[1, 4],
+        timing: &[1],
     },
     Entry {
         name: "env-dct-paper-mean",
@@ -279,6 +315,8 @@ pub const ENV_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "the paper's DCT model, constant distance d^2 = 5/3 (face mean) (docs/math.md section 5.1)",
+        report: &[1, 4],
+        timing: &[4],
     },
     Entry {
         name: "env-sh",
@@ -298,6 +336,8 @@ pub const ENV_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "spherical-harmonics irradiance to order L, Ramamoorthi and Hanrahan 2001 (docs/math.md section 6)",
+        report: &[1, 2, 3, 4, 5, 6, 7, 8],
+        timing: &[2, 8],
     },
     Entry {
         name: "env-irradiance-map",
@@ -317,6 +357,8 @@ pub const ENV_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "prefiltered irradiance cube of R x R per face, bilinear lookup (docs/math.md section 6)",
+        report: &[16, 32],
+        timing: &[16, 32],
     },
     Entry {
         name: "env-mc",
@@ -329,6 +371,8 @@ pub const ENV_METHODS: &[Entry] = &[
             lobe_call: None,
         }),
         summary: "cosine-weighted Monte Carlo with N samples (docs/math.md section 6)",
+        report: &[16, 64, 256, 1024, 4096],
+        timing: &[16, 256],
     },
     Entry {
         name: "env-reference",
@@ -336,6 +380,8 @@ pub const ENV_METHODS: &[Entry] = &[
         cpu: true,
         gpu: None,
         summary: "ground truth: the exact sum over the cube's texels, horizon-cut texels clipped (docs/math.md section 7)",
+        report: &[],
+        timing: &[],
     },
 ];
 

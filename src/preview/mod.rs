@@ -6,12 +6,12 @@
 //! dollies, Escape quits. `--frames N` quits after N frames (tests run it
 //! under Xvfb).
 
-use crate::env::Environment;
-use crate::gpu::{Gpu, GpuOptions, Image, VkContext, barrier, subresource};
-use crate::render::{Present, Readback, RenderSettings, Renderer};
-use crate::scene::Scene;
 use anyhow::{Context, Result, anyhow, bail};
 use ash::vk;
+use closedlight::env::Environment;
+use closedlight::gpu::{Gpu, GpuOptions, Image, VkContext, barrier, subresource};
+use closedlight::render::{Present, Readback, RenderSettings, Renderer};
+use closedlight::scene::Scene;
 use glam::DVec3;
 use std::sync::Arc;
 use winit::application::ApplicationHandler;
@@ -109,7 +109,10 @@ fn create_swapchain(
             .contains(vk::FormatFeatureFlags::BLIT_DST);
         let blit_src = gpu
             .instance
-            .get_physical_device_format_properties(gpu.physical, crate::render::targets::LDR_FORMAT)
+            .get_physical_device_format_properties(
+                gpu.physical,
+                closedlight::render::targets::LDR_FORMAT,
+            )
             .optimal_tiling_features
             .contains(vk::FormatFeatureFlags::BLIT_SRC);
         if !(blit_dst && blit_src) {

@@ -4,9 +4,30 @@
 
 use super::Frame;
 use exr::prelude::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-pub fn write_png(frame: &Frame, path: &Path) -> std::result::Result<(), String> {
+/// A frame that could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {reason}", path.display())]
+pub struct CaptureError {
+    pub path: PathBuf,
+    pub reason: String,
+}
+
+fn failed(path: &Path, e: impl std::fmt::Display) -> CaptureError {
+    CaptureError {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    }
+}
+
+pub fn write_png(frame: &Frame, path: &Path) -> std::result::Result<(), CaptureError> {
+    if frame.ldr.len() != (frame.width * frame.height) as usize {
+        return Err(failed(
+            path,
+            "the frame has no LDR image (Readback::ldr was off)",
+        ));
+    }
     let bytes: Vec<u8> = frame
         .ldr
         .iter()
@@ -20,10 +41,17 @@ pub fn write_png(frame: &Frame, path: &Path) -> std::result::Result<(), String> 
         image::ExtendedColorType::Rgba8,
         image::ImageFormat::Png,
     )
-    .map_err(|e| format!("{}: {e}", path.display()))
+    .map_err(|e| failed(path, e))
 }
 
-pub fn write_exr(frame: &Frame, path: &Path, aov: bool) -> std::result::Result<(), String> {
+pub fn write_exr(frame: &Frame, path: &Path, aov: bool) -> std::result::Result<(), CaptureError> {
+    let px = (frame.width * frame.height) as usize;
+    if frame.beauty.len() != px || (aov && frame.position.len() != px) {
+        return Err(failed(
+            path,
+            "the frame lacks the HDR image or the G-buffer (Readback::hdr / gbuffer was off)",
+        ));
+    }
     let channel = |name: &str, src: &[[f32; 4]], k: usize, mask: bool| {
         let data: Vec<f32> = if mask {
             src.iter()
@@ -60,5 +88,5 @@ pub fn write_exr(frame: &Frame, path: &Path, aov: bool) -> std::result::Result<(
     Image::from_layer(layer)
         .write()
         .to_file(path)
-        .map_err(|e| format!("{}: {e}", path.display()))
+        .map_err(|e| failed(path, e))
 }

@@ -6,7 +6,6 @@
 //! only what its caller asks for ([`Readback`]).
 
 pub mod capture;
-pub mod cli;
 pub mod layout;
 pub mod passes;
 pub mod renderer;
@@ -240,6 +239,11 @@ fn check_frame(scene: &Scene, s: &RenderSettings, variant: Variant) -> Result<()
                 )));
             }
         }
+    }
+    if let Some(i) = scene.lights.iter().position(|l| l.radiance().is_none()) {
+        return Err(RenderError::Unsupported(format!(
+            "scene light {i} is a point or line emitter; the renderer takes rectangles here and point lights in `point_lights`"
+        )));
     }
     let light_count = scene.lights.len() + scene.point_lights.len();
     if light_count > MAX_AREA_LIGHTS as usize {

@@ -329,7 +329,8 @@ impl Renderer {
         let v4 = |v: glam::DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
         let mut lights: Vec<[f32; 4]> = Vec::with_capacity(LIGHT_VEC4S);
         for l in &scene.lights {
-            let rad = l.radiance().unwrap_or([0.0; 3]);
+            // check_frame refused lights without a radiance (points, lines).
+            let rad = l.radiance().unwrap_or_default();
             lights.extend([
                 v4(l.corner()),
                 v4(l.edge1()),

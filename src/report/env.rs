@@ -2,10 +2,10 @@
 //! method against the exact texel sum (`env-reference`), with CPU time per
 //! normal, on real maps.
 
+use super::ReportError;
 use crate::env::cache::Cache;
 use crate::env::{EnvMethod, EnvSource, Environment};
 use crate::rng::Rng;
-use crate::shading::DistanceModel;
 use glam::DVec3;
 use std::io::Write;
 use std::path::PathBuf;
@@ -13,16 +13,16 @@ use std::time::Instant;
 
 /// The methods of the table, in order.
 pub fn table_methods() -> Vec<EnvMethod> {
-    let mut m: Vec<EnvMethod> = (1..=8).map(EnvMethod::Dct).collect();
-    m.extend([1, 2, 4, 8].map(EnvMethod::DctPlain));
-    for k in [1, 4] {
-        m.push(EnvMethod::DctPaper(DistanceModel::Centre, k));
-        m.push(EnvMethod::DctPaper(DistanceModel::Mean, k));
-    }
-    m.extend((1..=8).map(EnvMethod::Sh));
-    m.extend([16, 32].map(EnvMethod::IrradianceMap));
-    m.extend([16, 64, 256, 1024, 4096].map(EnvMethod::Mc));
-    m
+    crate::methods::ENV_METHODS
+        .iter()
+        .flat_map(|e| {
+            e.report.iter().map(move |p| {
+                format!("{}:{p}", e.name)
+                    .parse()
+                    .expect("registry names parse")
+            })
+        })
+        .collect()
 }
 
 /// Relative RMS `sqrt(sum |x - r|^2 / sum |r|^2)` over normals and channels,
@@ -56,7 +56,7 @@ pub fn env_error_table(
     count: usize,
     cube_size: usize,
     out: &mut dyn Write,
-) -> anyhow::Result<()> {
+) -> Result<(), ReportError> {
     let normals = random_normals(count, 0xe4f1);
     for path in maps {
         let env = Environment::load(

@@ -3,11 +3,12 @@
 //! lavapipe includes the driver's shader compilation), next to a trivial
 //! pass and a point-light pass on the same G-buffer.
 
+use super::ReportError;
 use crate::env::cache::Cache;
 use crate::env::{EnvMethod, EnvSource, Environment};
 use crate::gpu::{Gpu, GpuOptions};
 use crate::render::{RenderSettings, Renderer, Timings};
-use crate::shading::{AreaMethod, CLOSED_FORM_METHODS, DistanceModel};
+use crate::shading::{AreaMethod, closed_form_methods};
 use std::io::Write;
 
 /// One row: a label and what it renders.
@@ -23,7 +24,7 @@ pub fn gpu_timings_table(
     height: u32,
     frames: usize,
     out: &mut dyn Write,
-) -> anyhow::Result<()> {
+) -> Result<(), ReportError> {
     let scene = crate::scene::demo::scene()?;
     let e = scene
         .environment
@@ -51,7 +52,7 @@ pub fn gpu_timings_table(
             point: true,
         },
     ];
-    for m in CLOSED_FORM_METHODS {
+    for m in closed_form_methods() {
         rows.push(Row {
             label: format!("area {m}"),
             area: Some(m),
@@ -59,27 +60,18 @@ pub fn gpu_timings_table(
             point: false,
         });
     }
-    for m in [
-        EnvMethod::Dct(1),
-        EnvMethod::Dct(2),
-        EnvMethod::Dct(4),
-        EnvMethod::Dct(8),
-        EnvMethod::DctPlain(4),
-        EnvMethod::DctPaper(DistanceModel::Centre, 1),
-        EnvMethod::DctPaper(DistanceModel::Mean, 4),
-        EnvMethod::Sh(2),
-        EnvMethod::Sh(8),
-        EnvMethod::IrradianceMap(16),
-        EnvMethod::IrradianceMap(32),
-        EnvMethod::Mc(16),
-        EnvMethod::Mc(256),
-    ] {
-        rows.push(Row {
-            label: format!("env {m}"),
-            area: None,
-            env: Some(m),
-            point: false,
-        });
+    for e in crate::methods::ENV_METHODS {
+        for p in e.timing {
+            let m: EnvMethod = format!("{}:{p}", e.name)
+                .parse()
+                .expect("registry names parse");
+            rows.push(Row {
+                label: format!("env {m}"),
+                area: None,
+                env: Some(m),
+                point: false,
+            });
+        }
     }
     rows.push(Row {
         label: "full: lambert-exact + env-dct:4".into(),

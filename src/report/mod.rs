@@ -12,8 +12,8 @@ pub mod gpu;
 use crate::rng::Rng;
 use crate::shading::monte_carlo::{Integrand, mc_area, mc_solid_angle};
 use crate::shading::{
-    AreaMethod, CLOSED_FORM_METHODS, DistanceModel, LightGeom, Real, RectLight, V3,
-    area_lambert as al, area_phong as ap,
+    AreaMethod, DistanceModel, Emitter, LightGeom, Real, V3, area_lambert as al, area_phong as ap,
+    closed_form_methods,
 };
 use glam::DVec3;
 use std::io::Write;
@@ -23,7 +23,7 @@ use std::time::Instant;
 #[derive(Debug, Clone)]
 pub struct Case {
     pub name: String,
-    pub light: RectLight,
+    pub light: Emitter,
     pub p: DVec3,
     pub n: DVec3,
     pub r: DVec3,
@@ -77,7 +77,7 @@ pub fn cases_at(d2_over_a: f64, s: u32, count: usize, seed: u64) -> Vec<Case> {
             } else {
                 (e2, e1)
             };
-            let light = RectLight::new(centre - (e1 + e2) * 0.5, e1, e2, [1.0; 3])
+            let light = Emitter::new(centre - (e1 + e2) * 0.5, e1, e2, [1.0; 3])
                 .expect("unit-area light is valid");
             let r = (dir + rng.unit_vector() * 0.25).normalize();
             let r = if r.dot(n) > 0.0 { r } else { dir };
@@ -96,8 +96,7 @@ pub fn cases_at(d2_over_a: f64, s: u32, count: usize, seed: u64) -> Vec<Case> {
 /// The named stiff configurations every method must survive (also used by
 /// `tests/area_stiff.rs`). `p = 0`, `n = +z` unless the case is about them.
 pub fn stiff_cases() -> Vec<Case> {
-    let sq =
-        |corner: DVec3, e1: DVec3, e2: DVec3| RectLight::new(corner, e1, e2, [1.0; 3]).unwrap();
+    let sq = |corner: DVec3, e1: DVec3, e2: DVec3| Emitter::new(corner, e1, e2, [1.0; 3]).unwrap();
     // A unit square at height 1 facing down (-z), centred over `x0`.
     let above = |x0: f64, size: f64, height: f64| {
         sq(
@@ -106,8 +105,8 @@ pub fn stiff_cases() -> Vec<Case> {
             DVec3::new(size, 0.0, 0.0),
         )
     };
-    let toward = |l: &RectLight| (l.corner() + (l.edge1() + l.edge2()) * 0.5).normalize();
-    let case = |name: &str, light: RectLight, n: DVec3, r: Option<DVec3>, s: u32| {
+    let toward = |l: &Emitter| (l.corner() + (l.edge1() + l.edge2()) * 0.5).normalize();
+    let case = |name: &str, light: Emitter, n: DVec3, r: Option<DVec3>, s: u32| {
         let r = r.unwrap_or_else(|| toward(&light));
         Case {
             name: name.into(),
@@ -125,7 +124,7 @@ pub fn stiff_cases() -> Vec<Case> {
         DVec3::new(0.0, 1.0, 0.0),
         DVec3::new(0.5, 0.0, 0.866_025_403_784_438_6),
     );
-    let standing = RectLight::new(
+    let standing = Emitter::new(
         standing.corner(),
         standing.edge2(),
         standing.edge1(),
@@ -292,7 +291,7 @@ pub fn area_error_table(count: usize, s: u32, out: &mut dyn Write) -> std::io::R
         "| method | d2/A=1 median | max | 4 median | max | 16 median | max | 64 median | max | ns/eval | time vs exact |"
     )?;
     writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|")?;
-    let mut methods: Vec<AreaMethod> = CLOSED_FORM_METHODS.to_vec();
+    let mut methods: Vec<AreaMethod> = closed_form_methods();
     methods.extend([
         AreaMethod::McArea(16),
         AreaMethod::McArea(256),
@@ -374,14 +373,15 @@ pub fn stiff_table(out: &mut dyn Write) -> std::io::Result<()> {
         "\n## Stiff cases: f64 value (mean kernel, E or S per unit intensity) and f32 relative error vs f64\n"
     )?;
     let mut header = "| case | s |".to_string();
-    for m in CLOSED_FORM_METHODS {
+    let closed = closed_form_methods();
+    for &m in &closed {
         header += &format!(" {m} |");
     }
     writeln!(out, "{header}")?;
-    writeln!(out, "|---|---|{}", "---|".repeat(CLOSED_FORM_METHODS.len()))?;
+    writeln!(out, "|---|---|{}", "---|".repeat(closed.len()))?;
     for c in stiff_cases() {
         let mut row = format!("| {} | {} |", c.name, c.s);
-        for m in CLOSED_FORM_METHODS {
+        for &m in &closed {
             if matches!(m, AreaMethod::PhongPaperTrinomial(_)) && c.s > ap::TRINOMIAL_MAX_SHININESS
             {
                 row += " n/a (s > 1000) |";
@@ -428,7 +428,26 @@ pub fn trinomial_f32_threshold(count: usize) -> Option<u32> {
 }
 
 /// Runs the tables named by `which` (`area-error`, `stiff`, `trinomial-f32`, `all`).
-pub fn run(which: &str, count: usize, out: &mut dyn Write) -> anyhow::Result<()> {
+/// Why a report could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    #[error(transparent)]
+    Env(#[from] crate::env::EnvError),
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
+    #[error(
+        "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, all)"
+    )]
+    UnknownTable(String),
+}
+
+pub fn run(which: &str, count: usize, out: &mut dyn Write) -> Result<(), ReportError> {
     let all = which == "all";
     let mut any = false;
     if all || which == "area-error" {
@@ -477,9 +496,7 @@ pub fn run(which: &str, count: usize, out: &mut dyn Write) -> anyhow::Result<()>
         any = true;
     }
     if !any {
-        anyhow::bail!(
-            "unknown report table {which:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, all)"
-        );
+        return Err(ReportError::UnknownTable(which.to_string()));
     }
     Ok(())
 }

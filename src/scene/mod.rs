@@ -7,7 +7,7 @@ pub mod demo;
 pub mod gltf_import;
 
 use crate::env::DEFAULT_CUBE_SIZE;
-use crate::shading::RectLight;
+use crate::shading::Emitter;
 use glam::{DMat4, DVec3, Mat4};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -374,7 +374,7 @@ pub struct Scene {
     pub camera: Camera,
     pub environment: Option<EnvironmentRef>,
     pub objects: Vec<Object>,
-    pub lights: Vec<RectLight>,
+    pub lights: Vec<Emitter>,
     /// Isotropic point lights (from glTF `KHR_lights_punctual`).
     pub point_lights: Vec<PointLight>,
     /// Things the loader ignored or changed, for the user.
@@ -655,7 +655,7 @@ impl Scene {
         }
         let mut lights = Vec::new();
         for (i, l) in file.area_light.iter().enumerate() {
-            let light = RectLight::new(
+            let light = Emitter::new(
                 DVec3::from_array(l.corner),
                 DVec3::from_array(l.edge1),
                 DVec3::from_array(l.edge2),
@@ -696,7 +696,7 @@ impl Scene {
             projection: Projection::Perspective { fov_y_degrees: fov },
         };
         let size = 1.5 * radius;
-        let light = RectLight::new(
+        let light = Emitter::new(
             centre + DVec3::new(-0.5 * size, 2.0 * radius, 0.5 * radius),
             DVec3::new(size, 0.0, 0.0),
             DVec3::new(0.0, 0.0, -size),

@@ -36,7 +36,7 @@
 //!   faces only: a constant environment is exact at every `K`.
 
 use super::clip::{clip_unit_square, uv_double_area};
-use crate::env::cubemap::{FACE_AXES, clipped_cosine_integral, face_point};
+use crate::geometry::cube::{FACE_AXES, clipped_cosine_integral, face_point};
 use glam::DVec3;
 use std::f64::consts::PI;
 

@@ -9,7 +9,7 @@
 //! so no subdivision is needed near the horizon (the exact clip replaces
 //! it). Faces wholly above the horizon use the per-face sums of `L_t m_t`.
 
-use crate::env::cubemap::{Cubemap, FACE_AXES, clipped_cosine_integral, face_point, texel_edge};
+use crate::geometry::cube::{Cubemap, FACE_AXES, clipped_cosine_integral, face_point, texel_edge};
 use crate::rng::Rng;
 use crate::shading::monte_carlo::McEstimate;
 use glam::DVec3;

@@ -1,5 +1,5 @@
-//! Rectangle (parallelogram) lights, and point and line lights as their
-//! zero-size limits (the paper, section 1: "a spot light or a directional linear
+//! [`Emitter`]: rectangle (parallelogram) lights, and point and line lights as
+//! their zero-size limits (the paper, section 1: "a spot light or a directional linear
 //! light can both be modeled as special cases of an area light source").
 //!
 //! Emission is stored as *intensity* `I = Le * A` (radiance times area, per RGB
@@ -22,7 +22,7 @@ pub enum LightError {
     #[error("light radiance/intensity must be >= 0 in every channel, got {0:?}")]
     Negative([f64; 3]),
     #[error(
-        "light edge{0} has zero length; use RectLight::line or RectLight::point for degenerate lights"
+        "light edge{0} has zero length; use Emitter::line or Emitter::point for degenerate lights"
     )]
     ZeroEdge(u8),
     #[error(
@@ -35,7 +35,7 @@ pub enum LightError {
     NormalNotPerpendicular(f64),
 }
 
-/// What kind of emitter a [`RectLight`] is: decides which exact evaluation applies.
+/// What kind of emitter a [`Emitter`] is: decides which exact evaluation applies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LightShape {
     /// A true parallelogram with positive area.
@@ -46,12 +46,14 @@ pub enum LightShape {
     Point,
 }
 
-/// A constant-radiance, one-sided (or optionally two-sided) parallelogram light.
+/// A constant emitter: a one-sided (or optionally two-sided) parallelogram
+/// of constant radiance, or its line ([`Emitter::line`]) or point
+/// ([`Emitter::point`]) limit, told apart by [`LightShape`].
 ///
 /// Corners `corner, corner+edge1, corner+edge1+edge2, corner+edge2`; it emits
 /// toward `normal = normalize(edge1 x edge2)` (docs/math.md section 0).
 #[derive(Debug, Clone, PartialEq)]
-pub struct RectLight {
+pub struct Emitter {
     corner: DVec3,
     edge1: DVec3,
     edge2: DVec3,
@@ -129,7 +131,7 @@ fn check_emission(what: &'static str, e: [f64; 3]) -> Result<(), LightError> {
 /// is then dominated by rounding of the cross product, not by geometry.
 const MIN_EDGE_SINE: f64 = 1e-9;
 
-impl RectLight {
+impl Emitter {
     /// A parallelogram light of constant radiance `radiance` (per RGB channel).
     pub fn new(
         corner: DVec3,
@@ -154,7 +156,7 @@ impl RectLight {
         if !(area > MIN_EDGE_SINE * product) || !area.is_normal() {
             return Err(LightError::Degenerate { area, product });
         }
-        Ok(RectLight {
+        Ok(Emitter {
             corner,
             edge1,
             edge2,
@@ -173,7 +175,7 @@ impl RectLight {
         check_finite("position", position)?;
         check_emission("intensity", intensity)?;
         let normal = unit_normal(normal)?;
-        Ok(RectLight {
+        Ok(Emitter {
             corner: position,
             edge1: DVec3::ZERO,
             edge2: DVec3::ZERO,
@@ -206,7 +208,7 @@ impl RectLight {
         if off > 1e-9 {
             return Err(LightError::NormalNotPerpendicular(off));
         }
-        Ok(RectLight {
+        Ok(Emitter {
             corner: start,
             edge1: edge,
             edge2: DVec3::ZERO,
@@ -297,52 +299,52 @@ mod tests {
         let (c, x, y) = (DVec3::ZERO, DVec3::X, DVec3::Y);
         let nan = DVec3::new(f64::NAN, 0.0, 0.0);
         assert!(matches!(
-            RectLight::new(nan, x, y, [1.0; 3]),
+            Emitter::new(nan, x, y, [1.0; 3]),
             Err(LightError::NotFinite { what: "corner", .. })
         ));
         assert!(matches!(
-            RectLight::new(c, x * f64::INFINITY, y, [1.0; 3]),
+            Emitter::new(c, x * f64::INFINITY, y, [1.0; 3]),
             Err(LightError::NotFinite { .. })
         ));
         assert!(matches!(
-            RectLight::new(c, x, y, [1.0, f64::NAN, 1.0]),
+            Emitter::new(c, x, y, [1.0, f64::NAN, 1.0]),
             Err(LightError::NotFinite { .. })
         ));
         assert_eq!(
-            RectLight::new(c, x, y, [1.0, -0.1, 1.0]),
+            Emitter::new(c, x, y, [1.0, -0.1, 1.0]),
             Err(LightError::Negative([1.0, -0.1, 1.0]))
         );
         assert_eq!(
-            RectLight::new(c, DVec3::ZERO, y, [1.0; 3]),
+            Emitter::new(c, DVec3::ZERO, y, [1.0; 3]),
             Err(LightError::ZeroEdge(1))
         );
         assert!(matches!(
-            RectLight::new(c, x, x * 2.0, [1.0; 3]),
+            Emitter::new(c, x, x * 2.0, [1.0; 3]),
             Err(LightError::Degenerate { .. })
         ));
         assert!(matches!(
-            RectLight::new(c, x, x + y * 1e-12, [1.0; 3]),
+            Emitter::new(c, x, x + y * 1e-12, [1.0; 3]),
             Err(LightError::Degenerate { .. })
         ));
         assert!(matches!(
             // |e|^2 underflows: rejected as a zero edge rather than computed with garbage
-            RectLight::new(c, x * 1e-200, y * 1e-200, [1.0; 3]),
+            Emitter::new(c, x * 1e-200, y * 1e-200, [1.0; 3]),
             Err(LightError::ZeroEdge(1) | LightError::Degenerate { .. })
         ));
         assert_eq!(
-            RectLight::point(c, DVec3::ZERO, [1.0; 3]),
+            Emitter::point(c, DVec3::ZERO, [1.0; 3]),
             Err(LightError::BadNormal)
         );
         assert!(matches!(
-            RectLight::line(c, x, x, [1.0; 3]),
+            Emitter::line(c, x, x, [1.0; 3]),
             Err(LightError::NormalNotPerpendicular(_))
         ));
         // Small but well-shaped is fine (the stiff cases use area 1e-12).
-        let l = RectLight::new(c, x * 1e-6, y * 1e-6, [2.0; 3]).unwrap();
+        let l = Emitter::new(c, x * 1e-6, y * 1e-6, [2.0; 3]).unwrap();
         assert!((l.area() - 1e-12).abs() < 1e-27);
         assert_eq!(l.radiance(), Some([2.0; 3]));
         // Every message is one line.
-        let e = RectLight::new(c, x, x * 2.0, [1.0; 3])
+        let e = Emitter::new(c, x, x * 2.0, [1.0; 3])
             .unwrap_err()
             .to_string();
         assert!(!e.contains('\n') && e.contains("parallel"), "{e}");

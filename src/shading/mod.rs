@@ -22,9 +22,10 @@
 //! The entry point for callers is [`evaluate_area`], which applies the light's
 //! intensity (and its second face, if two-sided) to a method's mean kernel.
 
+pub use crate::geometry::{clip, real};
+
 pub mod area_lambert;
 pub mod area_phong;
-pub mod clip;
 pub mod env_dct;
 pub mod env_reference;
 pub mod env_sh;
@@ -33,11 +34,10 @@ pub mod moments;
 pub mod monte_carlo;
 pub mod point_light;
 pub mod quadrature;
-pub mod real;
 pub mod shade;
 
 pub use area_lambert::DistanceModel;
-pub use light::{LightError, LightGeom, LightShape, RectLight};
+pub use light::{Emitter, LightError, LightGeom, LightShape};
 pub use real::{Real, V3};
 
 use crate::rng::Rng;
@@ -61,17 +61,15 @@ pub enum AreaMethod {
     McSolidAngle(usize),
 }
 
-/// Every closed-form method, in report order.
-pub const CLOSED_FORM_METHODS: [AreaMethod; 8] = [
-    AreaMethod::LambertExact,
-    AreaMethod::LambertPaper(DistanceModel::Centre),
-    AreaMethod::LambertPaper(DistanceModel::Mean),
-    AreaMethod::PhongExact,
-    AreaMethod::PhongPaperTrinomial(DistanceModel::Centre),
-    AreaMethod::PhongPaperTrinomial(DistanceModel::Mean),
-    AreaMethod::PhongPaperStable(DistanceModel::Centre),
-    AreaMethod::PhongPaperStable(DistanceModel::Mean),
-];
+/// Every closed-form method (an area method of the registry with both a
+/// CPU twin and a GPU form), in registry order: the reports' rows.
+pub fn closed_form_methods() -> Vec<AreaMethod> {
+    crate::methods::AREA_METHODS
+        .iter()
+        .filter(|e| e.cpu && e.gpu.is_some())
+        .map(|e| e.name.parse().expect("registry names parse"))
+        .collect()
+}
 
 impl AreaMethod {
     /// Whether the method computes the lobe integral `S` (needs `r`, `shininess`).
@@ -209,7 +207,7 @@ fn integer_shininess(method: AreaMethod, s: f64, max: f64) -> Result<u32, Shadin
 /// normalized; `seed` only affects Monte Carlo.
 pub fn evaluate_area(
     method: AreaMethod,
-    light: &RectLight,
+    light: &Emitter,
     p: DVec3,
     n: DVec3,
     lobe: Option<Lobe>,

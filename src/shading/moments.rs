@@ -272,7 +272,7 @@ pub fn exact_mean_kernel<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, u: V3<T>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shading::RectLight;
+    use crate::shading::Emitter;
     use glam::DVec3;
 
     /// The regime the running bound exists for: a 0.05 x 0.05 light at height
@@ -283,7 +283,7 @@ mod tests {
     /// also sends f64 to quadrature).
     #[test]
     fn running_bound_flags_the_cancelling_recurrence() {
-        let l = RectLight::new(
+        let l = Emitter::new(
             DVec3::new(-0.025, -0.025, 2.0),
             DVec3::new(0.0, 0.05, 0.0),
             DVec3::new(0.05, 0.0, 0.0),
@@ -291,7 +291,7 @@ mod tests {
         )
         .unwrap();
         let r = DVec3::new(0.5, 0.0, 0.75f64.sqrt());
-        fn moment<T: Real>(l: &RectLight, r: DVec3) -> Moment<T> {
+        fn moment<T: Real>(l: &Emitter, r: DVec3) -> Moment<T> {
             let g = l.geom::<T>();
             let planes = [V3::from_d(DVec3::Z), V3::from_d(r)];
             let poly = clip_relative(&g.corners(), V3::zero(), &planes);

@@ -4,7 +4,7 @@
 #![allow(dead_code)]
 
 use closedlight::rng::Rng;
-use closedlight::shading::RectLight;
+use closedlight::shading::Emitter;
 use closedlight::shading::quadrature::integrate_unit_square;
 use glam::DVec3;
 
@@ -33,7 +33,7 @@ pub const CATEGORIES: [Category; 5] = [
 
 #[derive(Debug, Clone)]
 pub struct Config {
-    pub light: RectLight,
+    pub light: Emitter,
     pub p: DVec3,
     pub n: DVec3,
     pub r: DVec3,
@@ -49,7 +49,7 @@ fn orthonormal(n: DVec3) -> (DVec3, DVec3) {
 
 /// A random unit-ish parallelogram light whose centre is at `centre`, oriented
 /// so that it faces `p` (or away from it when `away`).
-pub fn light_at(rng: &mut Rng, centre: DVec3, p: DVec3, away: bool, area: f64) -> RectLight {
+pub fn light_at(rng: &mut Rng, centre: DVec3, p: DVec3, away: bool, area: f64) -> Emitter {
     loop {
         let mut nl = rng.unit_vector();
         let to_p = p - centre;
@@ -77,7 +77,7 @@ pub fn light_at(rng: &mut Rng, centre: DVec3, p: DVec3, away: bool, area: f64) -
             (e2, e1)
         };
         let corner = centre - (e1 + e2) * 0.5;
-        if let Ok(l) = RectLight::new(corner, e1, e2, [1.0, 0.5, 0.25]) {
+        if let Ok(l) = Emitter::new(corner, e1, e2, [1.0, 0.5, 0.25]) {
             return l;
         }
     }
@@ -131,7 +131,7 @@ pub fn configs(seed: u64, count: usize) -> Vec<Config> {
                         .fold(f64::MIN, f64::max);
                     if lowest > 0.0 {
                         let shift = -n * (lowest + 0.01);
-                        light = RectLight::new(
+                        light = Emitter::new(
                             light.corner() + shift,
                             light.edge1(),
                             light.edge2(),
@@ -154,7 +154,7 @@ pub fn configs(seed: u64, count: usize) -> Vec<Config> {
                     } else {
                         (e2, e1)
                     };
-                    if let Ok(l) = RectLight::new(c, e1, e2, [1.0, 0.5, 0.25]) {
+                    if let Ok(l) = Emitter::new(c, e1, e2, [1.0, 0.5, 0.25]) {
                         light = l;
                     }
                 }
@@ -186,17 +186,17 @@ pub fn configs(seed: u64, count: usize) -> Vec<Config> {
         .collect()
 }
 
-pub fn light_corners(l: &RectLight) -> [DVec3; 4] {
+pub fn light_corners(l: &Emitter) -> [DVec3; 4] {
     let c = l.corner();
     [c, c + l.edge1(), c + l.edge1() + l.edge2(), c + l.edge2()]
 }
 
 /// Point on the light at `(u, v)`, relative to `p`.
-fn rel(l: &RectLight, p: DVec3, u: f64, v: f64) -> DVec3 {
+fn rel(l: &Emitter, p: DVec3, u: f64, v: f64) -> DVec3 {
     l.corner() + l.edge1() * u + l.edge2() * v - p
 }
 
-fn line(l: &RectLight, p: DVec3, m: DVec3) -> [f64; 3] {
+fn line(l: &Emitter, p: DVec3, m: DVec3) -> [f64; 3] {
     [m.dot(l.corner() - p), m.dot(l.edge1()), m.dot(l.edge2())]
 }
 
@@ -242,7 +242,7 @@ pub fn ref_phong_exact(c: &Config) -> f64 {
 }
 
 /// `d^2` of the paper's model, written from its definition.
-pub fn ref_d2(l: &RectLight, p: DVec3, mean: bool) -> f64 {
+pub fn ref_d2(l: &Emitter, p: DVec3, mean: bool) -> f64 {
     let c = l.corner() + (l.edge1() + l.edge2()) * 0.5;
     let d2 = (c - p).length_squared();
     if mean {

@@ -1,14 +1,14 @@
-//! `closedlight render`: argument parsing, the built-in demo scene, and
-//! writing the outputs.
+//! `closedlight render` and `view`: their arguments, the scene they share
+//! (file, model or the built-in demo), and writing the outputs.
 
-use super::capture::{write_exr, write_png};
-use super::{Readback, RenderSettings, Renderer};
-use crate::env::cache::Cache;
-use crate::env::{EnvMethod, EnvSource, Environment};
-use crate::gpu::{Gpu, GpuOptions};
-use crate::scene::Scene;
-use crate::shading::AreaMethod;
 use anyhow::{Context, Result, bail};
+use closedlight::env::cache::Cache;
+use closedlight::env::{EnvMethod, EnvSource, Environment};
+use closedlight::gpu::{Gpu, GpuOptions};
+use closedlight::render::capture::{write_exr, write_png};
+use closedlight::render::{Readback, RenderSettings, Renderer};
+use closedlight::scene::Scene;
+use closedlight::shading::AreaMethod;
 use std::path::{Path, PathBuf};
 
 /// `closedlight render`'s arguments (also built by `view`).
@@ -27,10 +27,10 @@ pub struct RenderArgs {
     #[arg(long, default_value = "512x512")]
     pub size: String,
     /// Area-light method (a GPU method of the registry, `none`, or the `point` baseline).
-    #[arg(long, default_value = "phong-exact", long_help = crate::methods::render_area_help())]
+    #[arg(long, default_value = "phong-exact", long_help = closedlight::methods::render_area_help())]
     pub area_method: String,
     /// Environment method without the `env-` prefix (dct:4, sh:2, ...), or none.
-    #[arg(long, default_value = "dct:4", long_help = crate::methods::render_env_help())]
+    #[arg(long, default_value = "dct:4", long_help = closedlight::methods::render_env_help())]
     pub env_method: String,
     /// With an .exr output, also write normal.XYZ, position.XYZ and albedo.RGB.
     #[arg(long)]
@@ -66,10 +66,10 @@ pub struct ViewArgs {
     #[arg(long, default_value = "512x512")]
     pub size: String,
     /// Area-light method (as for render).
-    #[arg(long, default_value = "phong-exact", long_help = crate::methods::render_area_help())]
+    #[arg(long, default_value = "phong-exact", long_help = closedlight::methods::render_area_help())]
     pub area_method: String,
     /// Environment method (as for render).
-    #[arg(long, default_value = "sh:2", long_help = crate::methods::render_env_help())]
+    #[arg(long, default_value = "sh:2", long_help = closedlight::methods::render_env_help())]
     pub env_method: String,
     /// Exposure applied before tonemapping.
     #[arg(long, default_value_t = 1.0)]
@@ -115,7 +115,7 @@ pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
     }
     let m: AreaMethod = s
         .parse()
-        .map_err(|e: crate::shading::ShadingError| anyhow::anyhow!("--area-method: {e}"))?;
+        .map_err(|e: closedlight::shading::ShadingError| anyhow::anyhow!("--area-method: {e}"))?;
     if m.entry().gpu.is_none() {
         bail!("--area-method {s}: {m} is CPU-only (closedlight eval)");
     }
@@ -131,7 +131,7 @@ pub fn parse_env_method(s: &str) -> Result<Option<EnvMethod>> {
     let name = format!("env-{s}");
     let m: EnvMethod = name
         .parse()
-        .map_err(|e: crate::env::EnvError| anyhow::anyhow!("--env-method: {e}"))?;
+        .map_err(|e: closedlight::env::EnvError| anyhow::anyhow!("--env-method: {e}"))?;
     if m.entry().gpu.is_none() {
         bail!("--env-method {s} is CPU-only (closedlight eval)");
     }
@@ -182,15 +182,15 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
     let mut scene = match &a.scene {
         Some(p) if is_model(p) => Scene::from_model(p, a.env.as_deref())?,
         Some(p) => Scene::load(p)?,
-        None => crate::scene::demo::scene()?,
+        None => closedlight::scene::demo::scene()?,
     };
     if let Some(env) = &a.env {
         let cube_size = scene
             .environment
             .as_ref()
-            .map_or(crate::env::DEFAULT_CUBE_SIZE, |e| e.cube_size);
+            .map_or(closedlight::env::DEFAULT_CUBE_SIZE, |e| e.cube_size);
         let intensity = scene.environment.as_ref().map_or(1.0, |e| e.intensity);
-        scene.environment = Some(crate::scene::EnvironmentRef {
+        scene.environment = Some(closedlight::scene::EnvironmentRef {
             path: env.clone(),
             intensity,
             cube_size,
@@ -284,7 +284,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         frame = renderer.render(&scene, env.as_ref(), &settings)?;
         all.push(frame.timings);
     }
-    let median = |f: fn(&super::Timings) -> f64| {
+    let median = |f: fn(&closedlight::render::Timings) -> f64| {
         let mut v: Vec<f64> = all.iter().flatten().map(f).collect();
         v.sort_by(|a, b| a.total_cmp(b));
         v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
@@ -298,8 +298,8 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         );
     }
     match ext.as_deref() {
-        Some("png") => write_png(&frame, &a.out).map_err(anyhow::Error::msg)?,
-        _ => write_exr(&frame, &a.out, a.aov).map_err(anyhow::Error::msg)?,
+        Some("png") => write_png(&frame, &a.out)?,
+        _ => write_exr(&frame, &a.out, a.aov)?,
     }
     if a.timings {
         println!(

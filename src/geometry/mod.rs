@@ -1,0 +1,8 @@
+//! Geometry below both the oracle (`crate::shading`) and the environment
+//! code (`crate::env`): the float trait the closed forms are generic over
+//! ([`real`]), polygon clipping ([`clip`]) and the cube's faces and texels
+//! ([`cube`]).
+
+pub mod clip;
+pub mod cube;
+pub mod real;
