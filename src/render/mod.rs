@@ -6,6 +6,7 @@
 //! only what its caller asks for ([`Readback`]).
 
 pub mod capture;
+pub mod frame_data;
 pub mod layout;
 pub mod passes;
 pub mod renderer;

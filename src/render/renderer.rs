@@ -4,6 +4,7 @@
 //! frames. A frame writes the uniforms and lights, records the three
 //! passes, submits, and copies back only what [`Readback`] asks for.
 
+use super::frame_data::{EnvGpu, FrameSets};
 use super::layout::*;
 use super::passes::{DrawPush, fullscreen_pass, record_gbuffer};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, upload_texture};
@@ -14,8 +15,8 @@ use crate::gpu::barrier::{
     self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, TRANSFER_SRC, UNDEFINED, subresource,
 };
 use crate::gpu::{
-    Buffer, DescriptorPool, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Resource,
-    Sampler, fragment_binding, write_set,
+    Buffer, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Resource, Sampler,
+    fragment_binding, write_set,
 };
 use crate::methods::NONE_ID;
 use crate::scene::{Scene, Texture, Wrap};
@@ -50,7 +51,7 @@ struct FrameUniform {
 const _: () = assert!(std::mem::size_of::<FrameUniform>() == 48);
 
 /// vec4s in the light buffer: room for every light the shader accepts.
-const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
+pub(super) const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
 
 fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 8] {
     use vk::DescriptorType as T;
@@ -66,25 +67,6 @@ fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 8] {
     ]
 }
 
-/// The environment data on the GPU and the values it was made from.
-struct EnvGpu {
-    buffer: Buffer,
-    /// vec4s the buffer holds (its capacity).
-    capacity: usize,
-    data: Vec<[f32; 4]>,
-}
-
-/// Descriptor sets, valid while the targets, scene and environment buffer
-/// they point at are the same (`key`).
-struct FrameSets {
-    key: (u64, u64, u64),
-    _pool: DescriptorPool,
-    lighting: vk::DescriptorSet,
-    tonemap: vk::DescriptorSet,
-    /// One G-buffer set per draw: its material's texture (or white).
-    draws: Vec<vk::DescriptorSet>,
-}
-
 /// What the preview adds to a frame's command buffer: semaphores to wait
 /// on and signal, and commands recorded after the tonemap pass with the
 /// LDR image in `TRANSFER_SRC_OPTIMAL` (a blit into the swapchain image).
@@ -96,21 +78,21 @@ pub struct Present<'a> {
 
 pub struct Renderer {
     pub gpu: Arc<Gpu>,
-    gbuffer: Pipeline,
-    tonemap: Pipeline,
-    lighting: HashMap<Variant, Pipeline>,
-    lighting_src: Resolved,
-    sampler: Sampler,
-    white: GpuTexture,
-    scene: Option<SceneGpu>,
-    lights: Buffer,
-    env: Option<EnvGpu>,
-    uniforms: Buffer,
-    queries: QueryPool,
-    targets: Option<Targets>,
-    sets: Option<FrameSets>,
+    pub(super) gbuffer: Pipeline,
+    pub(super) tonemap: Pipeline,
+    pub(super) lighting: HashMap<Variant, Pipeline>,
+    pub(super) lighting_src: Resolved,
+    pub(super) sampler: Sampler,
+    pub(super) white: GpuTexture,
+    pub(super) scene: Option<SceneGpu>,
+    pub(super) lights: Buffer,
+    pub(super) env: Option<EnvGpu>,
+    pub(super) uniforms: Buffer,
+    pub(super) queries: QueryPool,
+    pub(super) targets: Option<Targets>,
+    pub(super) sets: Option<FrameSets>,
     /// Generations of the targets, scene and environment buffer (the sets' key).
-    generation: (u64, u64, u64),
+    pub(super) generation: (u64, u64, u64),
 }
 
 impl Renderer {
@@ -322,165 +304,6 @@ impl Renderer {
         self.ensure_sets()?;
         self.record_and_submit(scene, s, variant, present)?;
         self.read_frame(s, variant)
-    }
-
-    /// Rectangles, then point lights, into the persistent light buffer.
-    fn write_lights(&mut self, scene: &Scene) {
-        let v4 = |v: glam::DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
-        let mut lights: Vec<[f32; 4]> = Vec::with_capacity(LIGHT_VEC4S);
-        for l in &scene.lights {
-            // check_frame refused lights without a radiance (points, lines).
-            let rad = l.radiance().unwrap_or_default();
-            lights.extend([
-                v4(l.corner()),
-                v4(l.edge1()),
-                v4(l.edge2()),
-                [rad[0] as f32, rad[1] as f32, rad[2] as f32, 0.0],
-            ]);
-        }
-        for pl in &scene.point_lights {
-            let i = pl.intensity;
-            lights.extend([
-                v4(pl.position),
-                [0.0; 4],
-                [0.0; 4],
-                [i[0] as f32, i[1] as f32, i[2] as f32, 0.0],
-            ]);
-        }
-        // check_frame bounds the count by MAX_AREA_LIGHTS.
-        self.lights.write(&lights);
-    }
-
-    /// The environment data of this frame's method, written into the
-    /// persistent buffer (made larger only when it does not fit).
-    fn write_env(
-        &mut self,
-        env: Option<&Environment>,
-        s: &RenderSettings,
-        variant: Variant,
-    ) -> Result<(), RenderError> {
-        let data = match (env, s.env_method) {
-            (Some(e), Some(m)) if variant.env != NONE_ID => e.gpu_data(m)?,
-            _ => vec![[0.0; 4]],
-        };
-        match &mut self.env {
-            Some(g) if g.data == data => {}
-            Some(g) if data.len() <= g.capacity => {
-                g.buffer.write(&data);
-                g.data = data;
-            }
-            _ => {
-                self.sets = None;
-                self.env = Some(EnvGpu {
-                    buffer: Buffer::with_data(
-                        &self.gpu,
-                        "environment data",
-                        vk::BufferUsageFlags::STORAGE_BUFFER,
-                        &data,
-                    )?,
-                    capacity: data.len(),
-                    data,
-                });
-                self.generation.2 += 1;
-            }
-        }
-        Ok(())
-    }
-
-    /// Descriptor sets for the current targets, scene and environment buffer.
-    fn ensure_sets(&mut self) -> Result<(), RenderError> {
-        if self.sets.as_ref().is_some_and(|s| s.key == self.generation) {
-            return Ok(());
-        }
-        self.sets = None;
-        let gpu = &self.gpu;
-        let (Some(t), Some(g), Some(e)) = (&self.targets, &self.scene, &self.env) else {
-            unreachable!("made before the sets");
-        };
-        let pool = DescriptorPool::new(gpu, "frame descriptors", 2 + g.draws.len() as u32)?;
-        // Every lighting variant is created from the same bindings, so the
-        // set layouts are identically defined and one set serves them all.
-        let any_lighting = self.lighting.values().next().expect("compiled first");
-        let lighting = pool.allocate(any_lighting.set_layout)?;
-        let tonemap = pool.allocate(self.tonemap.set_layout)?;
-        use vk::DescriptorType as T;
-        // SAFETY: the sets are fresh; every resource lives as long as the
-        // sets (they are dropped first whenever one of them changes).
-        unsafe {
-            write_set(
-                gpu,
-                lighting,
-                &[
-                    (
-                        B_FRAME,
-                        T::UNIFORM_BUFFER,
-                        Resource::Buffer(self.uniforms.raw),
-                    ),
-                    (
-                        B_GBUF_POSITION,
-                        T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[0].view),
-                    ),
-                    (
-                        B_GBUF_NORMAL,
-                        T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[1].view),
-                    ),
-                    (
-                        B_GBUF_ALBEDO,
-                        T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[2].view),
-                    ),
-                    (
-                        B_GBUF_SPECULAR,
-                        T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[3].view),
-                    ),
-                    (
-                        B_GBUF_SAMPLER,
-                        T::SAMPLER,
-                        Resource::Sampler(self.sampler.raw),
-                    ),
-                    (
-                        B_AREA_LIGHTS,
-                        T::STORAGE_BUFFER,
-                        Resource::Buffer(self.lights.raw),
-                    ),
-                    (
-                        B_ENV_DATA,
-                        T::STORAGE_BUFFER,
-                        Resource::Buffer(e.buffer.raw),
-                    ),
-                ],
-            );
-            write_set(
-                gpu,
-                tonemap,
-                &[
-                    (B_TONEMAP_HDR, T::SAMPLED_IMAGE, Resource::Image(t.hdr.view)),
-                    (
-                        B_TONEMAP_SAMPLER,
-                        T::SAMPLER,
-                        Resource::Sampler(self.sampler.raw),
-                    ),
-                ],
-            );
-        }
-        // Each draw's texture is written per frame (record_and_submit):
-        // it follows the object's material.
-        let draws = g
-            .draws
-            .iter()
-            .map(|_| pool.allocate(self.gbuffer.set_layout))
-            .collect::<Result<Vec<_>, _>>()?;
-        self.sets = Some(FrameSets {
-            key: self.generation,
-            _pool: pool,
-            lighting,
-            tonemap,
-            draws,
-        });
-        Ok(())
     }
 
     fn record_and_submit(

@@ -3,12 +3,19 @@
 //! optional environment. Every value is validated here, before the GPU
 //! sees it; errors are one line, naming the file and the problem.
 
+pub mod camera;
 pub mod demo;
 pub mod gltf_import;
+pub mod material;
+pub mod mesh;
+
+pub use camera::{Camera, Projection};
+pub use material::{Material, SamplerDesc, Texture, Wrap};
+pub use mesh::{Mesh, placement_matrix, plane_mesh, sphere_mesh};
 
 use crate::env::DEFAULT_CUBE_SIZE;
 use crate::shading::Emitter;
-use glam::{DMat4, DVec3, Mat4};
+use glam::{DMat4, DVec3};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -134,220 +141,6 @@ struct LightFile {
     radiance: [f64; 3],
 }
 
-/// A pinhole or orthographic camera.
-#[derive(Clone, Debug)]
-pub struct Camera {
-    pub position: DVec3,
-    pub target: DVec3,
-    pub up: DVec3,
-    pub projection: Projection,
-}
-
-#[derive(Clone, Copy, Debug)]
-pub enum Projection {
-    Perspective { fov_y_degrees: f64 },
-    Orthographic { height: f64 },
-}
-
-impl Camera {
-    /// World to Vulkan clip space (y down, depth 0..1) for `aspect = width/height`.
-    pub fn world_to_clip(&self, aspect: f64) -> Mat4 {
-        let (near, far) = (1e-3, 1e4);
-        // View (right-handed, looking down -z in view space).
-        let f = (self.target - self.position).normalize();
-        let side = f.cross(self.up).normalize();
-        let u = side.cross(f);
-        let e = self.position;
-        let view = DMat4::from_cols_array(&[
-            side.x,
-            u.x,
-            -f.x,
-            0.0,
-            side.y,
-            u.y,
-            -f.y,
-            0.0,
-            side.z,
-            u.z,
-            -f.z,
-            0.0,
-            -side.dot(e),
-            -u.dot(e),
-            f.dot(e),
-            1.0,
-        ]);
-        // Projections to Vulkan clip space: depth 0..1, y pointing down.
-        let proj = match self.projection {
-            Projection::Perspective { fov_y_degrees } => {
-                let h = 1.0 / (fov_y_degrees.to_radians() / 2.0).tan();
-                DMat4::from_cols_array(&[
-                    h / aspect,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    -h,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    far / (near - far),
-                    -1.0,
-                    0.0,
-                    0.0,
-                    near * far / (near - far),
-                    0.0,
-                ])
-            }
-            Projection::Orthographic { height } => {
-                let (hh, hw) = (height / 2.0, height * aspect / 2.0);
-                DMat4::from_cols_array(&[
-                    1.0 / hw,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    -1.0 / hh,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    1.0 / (near - far),
-                    0.0,
-                    0.0,
-                    0.0,
-                    near / (near - far),
-                    1.0,
-                ])
-            }
-        };
-        (proj * view).as_mat4()
-    }
-}
-
-/// A material: `albedo/pi` diffuse plus the normalised Phong-like lobe;
-/// the albedo is multiplied by the base colour texture where there is one.
-#[derive(Clone, Debug)]
-pub struct Material {
-    pub albedo: [f64; 3],
-    pub specular: [f64; 3],
-    pub shininess: f64,
-    pub base_color_texture: Option<std::sync::Arc<Texture>>,
-}
-
-/// How a texture is sampled (glTF sampler semantics).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Wrap {
-    Repeat,
-    ClampToEdge,
-    MirroredRepeat,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct SamplerDesc {
-    pub wrap_s: Wrap,
-    pub wrap_t: Wrap,
-    /// Linear (true) or nearest magnification.
-    pub mag_linear: bool,
-    /// Linear (true) or nearest minification within a level.
-    pub min_linear: bool,
-    /// Linear (true) or nearest between mip levels; `None`: base level only.
-    pub mip_linear: Option<bool>,
-}
-
-/// An sRGB-encoded RGBA8 image with its mip chain (level 0 first; each
-/// level half the previous, averaged in linear space).
-#[derive(Debug)]
-pub struct Texture {
-    pub name: String,
-    pub levels: Vec<(u32, u32, Vec<u8>)>,
-    pub sampler: SamplerDesc,
-}
-
-fn srgb_to_linear(c: u8) -> f64 {
-    let x = c as f64 / 255.0;
-    if x <= 0.04045 {
-        x / 12.92
-    } else {
-        ((x + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-fn linear_to_srgb(x: f64) -> u8 {
-    let y = if x <= 0.0031308 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    };
-    (y.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
-}
-
-impl Texture {
-    /// Builds the mip chain of an sRGB RGBA8 image (box filter in linear
-    /// light; alpha averaged linearly).
-    pub fn new(
-        name: String,
-        width: u32,
-        height: u32,
-        rgba: Vec<u8>,
-        sampler: SamplerDesc,
-    ) -> Texture {
-        let mut levels = vec![(width, height, rgba)];
-        while sampler.mip_linear.is_some() {
-            let (w, h, ref prev) = *levels.last().unwrap();
-            if w == 1 && h == 1 {
-                break;
-            }
-            let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
-            let mut next = vec![0u8; (nw * nh * 4) as usize];
-            for y in 0..nh {
-                for x in 0..nw {
-                    let mut acc = [0.0f64; 4];
-                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                        let sx = (2 * x + dx).min(w - 1);
-                        let sy = (2 * y + dy).min(h - 1);
-                        let i = ((sy * w + sx) * 4) as usize;
-                        for c in 0..3 {
-                            acc[c] += srgb_to_linear(prev[i + c]);
-                        }
-                        acc[3] += prev[i + 3] as f64 / 255.0;
-                    }
-                    let o = ((y * nw + x) * 4) as usize;
-                    for c in 0..3 {
-                        next[o + c] = linear_to_srgb(acc[c] / 4.0);
-                    }
-                    next[o + 3] = (acc[3] / 4.0 * 255.0 + 0.5) as u8;
-                }
-            }
-            levels.push((nw, nh, next));
-        }
-        Texture {
-            name,
-            levels,
-            sampler,
-        }
-    }
-
-    /// The linear RGB of texel `(x, y)` of level 0 (what the GPU's sRGB
-    /// decode returns, for tests).
-    pub fn linear_texel(&self, x: u32, y: u32) -> [f64; 3] {
-        let (w, _, ref data) = self.levels[0];
-        let i = ((y * w + x) * 4) as usize;
-        [
-            srgb_to_linear(data[i]),
-            srgb_to_linear(data[i + 1]),
-            srgb_to_linear(data[i + 2]),
-        ]
-    }
-}
-
-/// World-space triangles: vertices `(position, normal, uv)` and indices.
-#[derive(Clone, Debug, Default)]
-pub struct Mesh {
-    pub vertices: Vec<[f32; 8]>,
-    pub indices: Vec<u32>,
-}
-
 #[derive(Clone, Debug)]
 pub struct Object {
     pub name: String,
@@ -379,77 +172,6 @@ pub struct Scene {
     pub point_lights: Vec<PointLight>,
     /// Things the loader ignored or changed, for the user.
     pub warnings: Vec<String>,
-}
-
-/// `translation * Rz * Ry * Rx * scale` (rotations about X first, degrees).
-pub fn placement_matrix(translation: DVec3, rotation_degrees: DVec3, scale: DVec3) -> DMat4 {
-    let r = rotation_degrees * (std::f64::consts::PI / 180.0);
-    DMat4::from_translation(translation)
-        * DMat4::from_rotation_z(r.z)
-        * DMat4::from_rotation_y(r.y)
-        * DMat4::from_rotation_x(r.x)
-        * DMat4::from_scale(scale)
-}
-
-/// UV sphere with `rings x segments` quads, smooth normals.
-pub fn sphere_mesh(center: DVec3, radius: f64, rings: u32, segments: u32) -> Mesh {
-    let mut m = Mesh::default();
-    for i in 0..=rings {
-        let theta = std::f64::consts::PI * i as f64 / rings as f64;
-        for j in 0..=segments {
-            let phi = 2.0 * std::f64::consts::PI * j as f64 / segments as f64;
-            let n = DVec3::new(
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                theta.sin() * phi.sin(),
-            );
-            let p = center + radius * n;
-            let uv = [j as f32 / segments as f32, i as f32 / rings as f32];
-            m.vertices.push([
-                p.x as f32, p.y as f32, p.z as f32, n.x as f32, n.y as f32, n.z as f32, uv[0],
-                uv[1],
-            ]);
-        }
-    }
-    let w = segments + 1;
-    for i in 0..rings {
-        for j in 0..segments {
-            let (a, b, c, d) = (
-                i * w + j,
-                i * w + j + 1,
-                (i + 1) * w + j,
-                (i + 1) * w + j + 1,
-            );
-            m.indices.extend([a, c, b, b, c, d]);
-        }
-    }
-    m
-}
-
-/// A square of side `size` centred at `point`, facing `normal` (unit).
-pub fn plane_mesh(point: DVec3, normal: DVec3, size: f64) -> Mesh {
-    let (t, b) = normal.any_orthonormal_pair();
-    let h = size / 2.0;
-    let corners = [
-        point - h * t - h * b,
-        point + h * t - h * b,
-        point + h * t + h * b,
-        point - h * t + h * b,
-    ];
-    let n = normal.as_vec3();
-    let uvs = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
-    Mesh {
-        vertices: corners
-            .iter()
-            .zip(uvs)
-            .map(|(c, uv)| {
-                [
-                    c.x as f32, c.y as f32, c.z as f32, n.x, n.y, n.z, uv[0], uv[1],
-                ]
-            })
-            .collect(),
-        indices: vec![0, 1, 2, 0, 2, 3],
-    }
 }
 
 fn finite3(v: [f64; 3]) -> bool {

@@ -1,0 +1,94 @@
+//! The camera: a perspective or orthographic view and its world-to-clip matrix.
+
+use glam::{DMat4, DVec3, Mat4};
+
+/// A pinhole or orthographic camera.
+#[derive(Clone, Debug)]
+pub struct Camera {
+    pub position: DVec3,
+    pub target: DVec3,
+    pub up: DVec3,
+    pub projection: Projection,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub enum Projection {
+    Perspective { fov_y_degrees: f64 },
+    Orthographic { height: f64 },
+}
+
+impl Camera {
+    /// World to Vulkan clip space (y down, depth 0..1) for `aspect = width/height`.
+    pub fn world_to_clip(&self, aspect: f64) -> Mat4 {
+        let (near, far) = (1e-3, 1e4);
+        // View (right-handed, looking down -z in view space).
+        let f = (self.target - self.position).normalize();
+        let side = f.cross(self.up).normalize();
+        let u = side.cross(f);
+        let e = self.position;
+        let view = DMat4::from_cols_array(&[
+            side.x,
+            u.x,
+            -f.x,
+            0.0,
+            side.y,
+            u.y,
+            -f.y,
+            0.0,
+            side.z,
+            u.z,
+            -f.z,
+            0.0,
+            -side.dot(e),
+            -u.dot(e),
+            f.dot(e),
+            1.0,
+        ]);
+        // Projections to Vulkan clip space: depth 0..1, y pointing down.
+        let proj = match self.projection {
+            Projection::Perspective { fov_y_degrees } => {
+                let h = 1.0 / (fov_y_degrees.to_radians() / 2.0).tan();
+                DMat4::from_cols_array(&[
+                    h / aspect,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    -h,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    far / (near - far),
+                    -1.0,
+                    0.0,
+                    0.0,
+                    near * far / (near - far),
+                    0.0,
+                ])
+            }
+            Projection::Orthographic { height } => {
+                let (hh, hw) = (height / 2.0, height * aspect / 2.0);
+                DMat4::from_cols_array(&[
+                    1.0 / hw,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    -1.0 / hh,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    1.0 / (near - far),
+                    0.0,
+                    0.0,
+                    0.0,
+                    near / (near - far),
+                    1.0,
+                ])
+            }
+        };
+        (proj * view).as_mat4()
+    }
+}
