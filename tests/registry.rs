@@ -1,0 +1,66 @@
+//! The method registry is the one list of methods: the README's method
+//! tables and `eval --help` name exactly its methods (a method added to the
+//! registry without documentation, or documented without existing, fails).
+
+use closedlight::methods::{AREA_METHODS, ENV_METHODS};
+use std::collections::BTreeSet;
+use std::process::Command;
+
+/// Method names in the first column of the README's Markdown tables in the
+/// section headed `heading` (up to the next `## `): backticked, `a-x|y`
+/// expanded to `a-x`, `a-y`, a `:K` parameter dropped.
+fn readme_names(heading: &str) -> BTreeSet<String> {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+        .expect("README.md");
+    let start = readme.find(heading).expect("section");
+    let section = &readme[start + heading.len()..];
+    let section = &section[..section.find("\n## ").unwrap_or(section.len())];
+    let mut names = BTreeSet::new();
+    for line in section.lines().filter(|l| l.starts_with("| `")) {
+        let first = line.split(" | ").next().unwrap_or("");
+        for cell in first.split('`').skip(1).step_by(2) {
+            let base = cell.split(':').next().unwrap();
+            match base.split_once('|') {
+                Some((head, alt)) => {
+                    names.insert(head.to_string());
+                    let stem = head.rsplit_once('-').map_or("", |(s, _)| s);
+                    names.insert(format!("{stem}-{alt}"));
+                }
+                None => {
+                    names.insert(base.to_string());
+                }
+            }
+        }
+    }
+    names
+}
+
+fn registry(table: &[closedlight::methods::Entry]) -> BTreeSet<String> {
+    table
+        .iter()
+        .filter(|e| e.cpu)
+        .map(|e| e.name.to_string())
+        .collect()
+}
+
+#[test]
+fn the_readme_tables_list_exactly_the_registry() {
+    assert_eq!(readme_names("## Methods"), registry(AREA_METHODS));
+    assert_eq!(readme_names("## Environments"), registry(ENV_METHODS));
+}
+
+#[test]
+fn eval_help_names_every_method() {
+    let out = Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .args(["eval", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&out.stdout);
+    for e in AREA_METHODS.iter().chain(ENV_METHODS).filter(|e| e.cpu) {
+        assert!(
+            help.contains(&closedlight::methods::pattern(e)),
+            "{} missing from eval --help",
+            e.name
+        );
+    }
+}
