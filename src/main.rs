@@ -99,23 +99,17 @@ Environment methods (K <= M, the face size; env-mc takes seed and adds stderr):
 {ENV}";
 
 fn eval_help() -> String {
+    // The CPU methods of a registry table, one line each.
+    let cpu_lines = |table| {
+        closedlight::methods::help_lines(table, "", false)
+            .lines()
+            .filter(|l| !l.contains(" gpu "))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
     EVAL_HELP
-        .replace(
-            "{AREA}",
-            &closedlight::methods::help_lines(closedlight::methods::AREA_METHODS, "", false)
-                .lines()
-                .filter(|l| !l.contains(" gpu "))
-                .collect::<Vec<_>>()
-                .join("\n"),
-        )
-        .replace(
-            "{ENV}",
-            &closedlight::methods::help_lines(closedlight::methods::ENV_METHODS, "", false)
-                .lines()
-                .filter(|l| !l.contains(" gpu "))
-                .collect::<Vec<_>>()
-                .join("\n"),
-        )
+        .replace("{AREA}", &cpu_lines(closedlight::methods::AREA_METHODS))
+        .replace("{ENV}", &cpu_lines(closedlight::methods::ENV_METHODS))
 }
 
 const RENDER_HELP: &str = "Render a scene on Vulkan (lavapipe without a GPU) to a PNG or EXR.
