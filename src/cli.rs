@@ -289,6 +289,9 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         v.sort_by(|a, b| a.total_cmp(b));
         v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
     };
+    if let Some(w) = black_frame_warning(&scene, env.is_some(), &frame) {
+        eprintln!("closedlight: warning: {w}");
+    }
     let messages = gpu.validation_messages();
     if !messages.is_empty() {
         bail!(
@@ -308,6 +311,27 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// A warning when a frame that should show light is entirely black: the
+/// likely causes, so that a user is not left with a silent black image.
+fn black_frame_warning(
+    scene: &Scene,
+    has_env: bool,
+    frame: &closedlight::render::Frame,
+) -> Option<String> {
+    let lights = scene.lights.len() + scene.point_lights.len();
+    if lights == 0 && !has_env {
+        return None;
+    }
+    let black = frame.ldr.iter().all(|p| p[..3] == [0, 0, 0])
+        && frame.beauty.iter().all(|p| p[..3] == [0.0, 0.0, 0.0]);
+    black.then(|| {
+        format!(
+            "the image is entirely black although the scene has {lights} light(s){}: a light may face away from the scene (a rectangle emits toward edge1 x edge2 only), sit behind every visible surface, or the exposure may be too low",
+            if has_env { " and an environment" } else { "" }
+        )
+    })
 }
 
 /// `closedlight view`: the same scene in a window (see [`crate::preview`]).

@@ -183,3 +183,56 @@ fn no_vulkan_driver_is_a_one_line_error_naming_the_fix() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn a_light_facing_away_from_everything_is_a_warning_not_a_silent_black_frame() {
+    let dir = std::env::temp_dir().join(format!("closedlight-away-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("away.toml");
+    // edge1 x edge2 = +X x -Z = +Y: the light emits upward, away from the sphere.
+    std::fs::write(
+        &scene,
+        r#"[camera]
+kind = "perspective"
+position = [0.0, 1.0, 4.0]
+target = [0.0, 0.0, 0.0]
+[[object]]
+shape = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+[[area_light]]
+corner = [-0.5, 2.0, -0.5]
+edge1 = [1.0, 0.0, 0.0]
+edge2 = [0.0, 0.0, -1.0]
+radiance = [10.0, 10.0, 10.0]
+"#,
+    )
+    .unwrap();
+    let render = |scene: &std::path::Path| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+            .arg("render")
+            .arg(scene)
+            .args(["--size", "32x32", "--out"])
+            .arg(dir.join("away.png"))
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let stderr = render(&scene);
+    assert!(
+        stderr.contains("entirely black") && stderr.contains("face away"),
+        "{stderr}"
+    );
+    // Control: the same light turned to face the sphere gives no warning.
+    let facing = dir.join("facing.toml");
+    std::fs::write(
+        &facing,
+        std::fs::read_to_string(&scene)
+            .unwrap()
+            .replace("edge2 = [0.0, 0.0, -1.0]", "edge2 = [0.0, 0.0, 1.0]"),
+    )
+    .unwrap();
+    let stderr = render(&facing);
+    assert!(!stderr.contains("entirely black"), "{stderr}");
+}

@@ -23,7 +23,7 @@ pub enum DctImage {
 }
 
 /// `|q|^4` at the centre of texel `(col, row)` of an `m`-sized face.
-pub fn q4(col: usize, row: usize, m: usize) -> f64 {
+pub fn cube_point_length4(col: usize, row: usize, m: usize) -> f64 {
     let h = 1.0 / m as f64;
     let s = texel_edge(col, m) + h;
     let t = texel_edge(row, m) + h;
@@ -54,8 +54,10 @@ pub fn dct_coefficients(cube: &Cubemap, image: DctImage) -> FaceCoefficients {
                     let l = cube.texels[cube.index(face, col, row)][ch];
                     buf[row * m + col] = match image {
                         DctImage::Radiance => l,
-                        DctImage::Folded => l / q4(col, row, m),
-                        DctImage::FoldedResidual => (l - mean[ch]) / q4(col, row, m),
+                        DctImage::Folded => l / cube_point_length4(col, row, m),
+                        DctImage::FoldedResidual => {
+                            (l - mean[ch]) / cube_point_length4(col, row, m)
+                        }
                     };
                 }
             }

@@ -417,11 +417,18 @@ impl Scene {
             up: DVec3::Y,
             projection: Projection::Perspective { fov_y_degrees: fov },
         };
+        // A key light above, in front and to the left of the model, facing
+        // its centre: with t1 = normalize(k x Y) and t2 = t1 x k,
+        // t1 x t2 = -k, so the light emits along -k, toward the model.
         let size = 1.5 * radius;
+        let key = DVec3::new(-0.5, 1.0, 1.0).normalize();
+        let t1 = key.cross(DVec3::Y).normalize();
+        let t2 = t1.cross(key);
+        let (e1, e2) = (size * t1, size * t2);
         let light = Emitter::new(
-            centre + DVec3::new(-0.5 * size, 2.0 * radius, 0.5 * radius),
-            DVec3::new(size, 0.0, 0.0),
-            DVec3::new(0.0, 0.0, -size),
+            centre + 2.5 * radius * key - 0.5 * (e1 + e2),
+            e1,
+            e2,
             [8.0, 8.0, 8.0],
         )
         .map_err(|e| SceneError::Invalid {
