@@ -6,6 +6,8 @@
 //! shortcut on the bundled glTF model without a map and with each bundled
 //! map.
 
+#![allow(clippy::needless_range_loop)] // in gpu_common: per-channel loops
+
 mod gpu_common;
 
 use closedlight::env::{EnvMethod, EnvSource, Environment};
