@@ -4,7 +4,8 @@
 //! layer reports objects still alive when their device is destroyed (the
 //! control test shows that it does), and gpu-allocator's report of live
 //! allocations goes to the same log; the log is shared with the test so it
-//! is read after the device is gone.
+//! is read after the device is gone. And a frame remakes only what changed
+//! (the renderer's counts of rebuilt state).
 
 use closedlight::gpu::{CREATION_STEPS, Gpu, GpuError, GpuOptions, MessageLog};
 use closedlight::render::{RenderSettings, Renderer};
@@ -103,4 +104,61 @@ fn frames_leave_nothing_alive() {
     drop(gpu);
     let msgs = messages(&log);
     assert!(msgs.is_empty(), "{msgs:#?}");
+}
+
+#[test]
+fn a_frame_remakes_only_what_changed() {
+    let log = MessageLog::default();
+    let gpu = validated(&log, None).unwrap();
+    let mut renderer = Renderer::new(&gpu).unwrap();
+    let mut scene = closedlight::scene::demo::scene().unwrap();
+    let settings = RenderSettings {
+        width: 40,
+        height: 30,
+        area_method: Some(closedlight::shading::AreaMethod::LambertExact),
+        ..RenderSettings::default()
+    };
+    let stats = |r: &Renderer| {
+        let s = r.stats();
+        (
+            s.target_builds,
+            s.scene_uploads,
+            s.env_buffer_builds,
+            s.descriptor_set_builds,
+            s.lighting_variants,
+        )
+    };
+    renderer.render(&scene, None, &settings).unwrap();
+    assert_eq!(stats(&renderer), (1, 1, 1, 1, 1));
+    // The camera and a light move, the materials change: nothing is remade.
+    for i in 0..3 {
+        scene.camera.position.x += 0.1 * i as f64;
+        scene.objects[0].material.albedo = [0.1 * i as f64, 0.5, 0.5];
+        let l = &scene.lights[0];
+        scene.lights[0] = closedlight::shading::Emitter::new(
+            l.corner() + glam::DVec3::X * 0.1,
+            l.edge1(),
+            l.edge2(),
+            l.radiance().unwrap(),
+        )
+        .unwrap();
+        renderer.render(&scene, None, &settings).unwrap();
+    }
+    assert_eq!(stats(&renderer), (1, 1, 1, 1, 1));
+    // A resize remakes the targets and the sets that point at them.
+    let bigger = RenderSettings {
+        width: 48,
+        ..settings.clone()
+    };
+    renderer.render(&scene, None, &bigger).unwrap();
+    assert_eq!(stats(&renderer), (2, 1, 1, 2, 1));
+    // New geometry is uploaded again; another method compiles one more variant.
+    scene.objects.pop();
+    let phong = RenderSettings {
+        area_method: Some(closedlight::shading::AreaMethod::PhongExact),
+        ..bigger.clone()
+    };
+    renderer.render(&scene, None, &phong).unwrap();
+    assert_eq!(stats(&renderer), (2, 2, 1, 3, 2));
+    assert!(messages(&log).is_empty());
 }

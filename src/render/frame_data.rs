@@ -182,6 +182,7 @@ impl Renderer {
             .iter()
             .map(|_| pool.allocate(self.gbuffer.set_layout))
             .collect::<Result<Vec<_>, _>>()?;
+        self.set_builds += 1;
         self.sets = Some(FrameSets {
             key: self.generation,
             _pool: pool,

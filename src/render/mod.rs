@@ -13,7 +13,7 @@ pub mod renderer;
 pub mod scene_gpu;
 pub mod targets;
 
-pub use renderer::{Present, Renderer};
+pub use renderer::{Present, Renderer, RendererStats};
 
 use crate::env::{EnvMethod, Environment};
 use crate::gpu::GpuError;

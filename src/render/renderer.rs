@@ -76,6 +76,21 @@ pub struct Present<'a> {
     pub record: &'a mut dyn FnMut(vk::CommandBuffer, &Image),
 }
 
+/// Counts of the renderer's (re)built state, see [`Renderer::stats`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RendererStats {
+    /// Render targets made (first frame, then on every resize).
+    pub target_builds: u64,
+    /// Geometry and texture uploads (first frame, then when the scene's data changed).
+    pub scene_uploads: u64,
+    /// Environment buffers made (first frame, then when the data outgrew it).
+    pub env_buffer_builds: u64,
+    /// Descriptor-set rebuilds (when one of the above was replaced).
+    pub descriptor_set_builds: u64,
+    /// Lighting pipelines compiled.
+    pub lighting_variants: usize,
+}
+
 pub struct Renderer {
     pub gpu: Arc<Gpu>,
     pub(super) gbuffer: Pipeline,
@@ -93,6 +108,8 @@ pub struct Renderer {
     pub(super) sets: Option<FrameSets>,
     /// Generations of the targets, scene and environment buffer (the sets' key).
     pub(super) generation: (u64, u64, u64),
+    /// Descriptor-set rebuilds so far (see [`Renderer::stats`]).
+    pub(super) set_builds: u64,
 }
 
 impl Renderer {
@@ -187,7 +204,20 @@ impl Renderer {
             targets: None,
             sets: None,
             generation: (0, 0, 0),
+            set_builds: 0,
         })
+    }
+
+    /// How often the persistent state was (re)made: what a test of "nothing
+    /// is recreated that did not change" reads.
+    pub fn stats(&self) -> RendererStats {
+        RendererStats {
+            target_builds: self.generation.0,
+            scene_uploads: self.generation.1,
+            env_buffer_builds: self.generation.2,
+            descriptor_set_builds: self.set_builds,
+            lighting_variants: self.lighting.len(),
+        }
     }
 
     /// The lighting pipeline for `v`, compiled (naga, from the embedded
