@@ -43,9 +43,15 @@ pub struct RenderArgs {
     /// frame includes the driver's shader compilation on lavapipe).
     #[arg(long, default_value_t = 1)]
     pub frames: usize,
-    /// Exposure applied before tonemapping (PNG only).
-    #[arg(long, default_value_t = 1.0)]
+    /// Exposure in EV stops: the HDR image is scaled by 2^EV before tone mapping (PNG
+    /// only; the EXR stays linear).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
+    /// Tone-mapping operator for the PNG: pbr-neutral (Khronos PBR Neutral, the glTF
+    /// Sample Viewer's default), aces (Narkowicz's ACES filmic fit), reinhard
+    /// (c/(1+c) per channel) or linear (a clamp). The EXR stays linear.
+    #[arg(long, default_value = "pbr-neutral")]
+    pub tonemap: String,
     /// Monte Carlo seed (env method mc:N).
     #[arg(long, default_value_t = 1)]
     pub seed: u32,
@@ -71,9 +77,12 @@ pub struct ViewArgs {
     /// Environment method (as for render).
     #[arg(long, default_value = "sh:2", long_help = closedlight::methods::render_env_help())]
     pub env_method: String,
-    /// Exposure applied before tonemapping.
-    #[arg(long, default_value_t = 1.0)]
+    /// Exposure in EV stops (as for render).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
+    /// Tone-mapping operator (as for render).
+    #[arg(long, default_value = "pbr-neutral")]
+    pub tonemap: String,
     /// Quit after this many frames (0: run until the window is closed); at exit, print one
     /// JSON line with frames_drawn, fps and max_rss_kb.
     #[arg(long, default_value_t = 0)]
@@ -101,6 +110,7 @@ impl ViewArgs {
             timings: false,
             frames: self.frames,
             exposure: self.exposure,
+            tonemap: self.tonemap.clone(),
             seed: 1,
             validation: self.validation,
         }
@@ -166,6 +176,12 @@ pub struct Prepared {
 }
 
 pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
+    if !(a.exposure.is_finite() && a.exposure.abs() <= 64.0) {
+        bail!(
+            "--exposure {}: EV stops must be finite, within +-64",
+            a.exposure
+        );
+    }
     let (width, height) = parse_size(&a.size)?;
     let area_method = parse_area_method(&a.area_method)?;
     let env_method = parse_env_method(&a.env_method)?;
@@ -220,7 +236,11 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         height,
         area_method,
         env_method,
-        exposure: a.exposure,
+        exposure_ev: a.exposure,
+        tonemap: a
+            .tonemap
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("--tonemap: {e}"))?,
         seed: a.seed,
         point_baseline: a.area_method == "point",
         readback: readback_for(&a.out, a.aov),

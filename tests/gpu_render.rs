@@ -366,3 +366,44 @@ fn demo_renders_from_the_cli() {
     assert!(img.pixels().any(|p| p.0[0] > 150) && img.pixels().any(|p| p.0[0] < 20));
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn every_tonemap_operator_matches_its_twin() {
+    use closedlight::render::tonemap::display_transform;
+    use closedlight::render::{RenderSettings, Tonemap};
+    let scene = scene();
+    for (op, ev) in [
+        (Tonemap::PbrNeutral, 0.0f32),
+        (Tonemap::PbrNeutral, 2.0),
+        (Tonemap::Aces, 1.0),
+        (Tonemap::Reinhard, -1.0),
+        (Tonemap::Linear, 0.0),
+    ] {
+        let settings = RenderSettings {
+            width: 48,
+            height: 40,
+            area_method: Some(AreaMethod::LambertExact),
+            exposure_ev: ev,
+            tonemap: op,
+            ..RenderSettings::default()
+        };
+        let frame = gpu_common::render_with(&scene, None, &settings);
+        let mut worst = 0i32;
+        for (hdr, ldr) in frame.beauty.iter().zip(&frame.ldr) {
+            let want = display_transform(
+                [hdr[0] as f64, hdr[1] as f64, hdr[2] as f64],
+                2f64.powf(ev as f64),
+                op,
+            );
+            for c in 0..3 {
+                let w = (want[c] * 255.0).round() as i32;
+                worst = worst.max((ldr[c] as i32 - w).abs());
+            }
+        }
+        // The UNORM store rounds to nearest; f32 against f64 can move a
+        // value sitting on a rounding boundary by one code.
+        assert!(worst <= 1, "{op} at {ev} EV: off by {worst} codes");
+        let lit = frame.ldr.iter().filter(|p| p[0] > 0).count();
+        assert!(lit > frame.ldr.len() / 4, "{op}: {lit} lit pixels");
+    }
+}

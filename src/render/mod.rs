@@ -12,8 +12,10 @@ pub mod passes;
 pub mod renderer;
 pub mod scene_gpu;
 pub mod targets;
+pub mod tonemap;
 
 pub use renderer::{Present, Renderer, RendererStats};
+pub use tonemap::Tonemap;
 
 use crate::env::{EnvMethod, Environment};
 use crate::gpu::GpuError;
@@ -42,8 +44,11 @@ pub struct RenderSettings {
     pub area_method: Option<AreaMethod>,
     /// Environment method (`None`: environment off).
     pub env_method: Option<EnvMethod>,
-    /// Tonemap exposure (PNG only).
-    pub exposure: f32,
+    /// Exposure in EV stops (the HDR image is scaled by `2^EV` before
+    /// tone mapping; PNG and window only, the EXR stays linear).
+    pub exposure_ev: f32,
+    /// The tone-mapping operator (PNG and window only).
+    pub tonemap: Tonemap,
     /// Monte Carlo seed.
     pub seed: u32,
     /// Timing baseline: shade each light as a point light at its centre
@@ -54,14 +59,16 @@ pub struct RenderSettings {
 }
 
 impl Default for RenderSettings {
-    /// 64x64, no area or environment method, exposure 1, seed 1, everything read back.
+    /// 64x64, no area or environment method, exposure 0 EV, PBR Neutral,
+    /// seed 1, everything read back.
     fn default() -> Self {
         RenderSettings {
             width: 64,
             height: 64,
             area_method: None,
             env_method: None,
-            exposure: 1.0,
+            exposure_ev: 0.0,
+            tonemap: Tonemap::PbrNeutral,
             seed: 1,
             point_baseline: false,
             readback: Readback::ALL,

@@ -50,6 +50,18 @@ struct FrameUniform {
 
 const _: () = assert!(std::mem::size_of::<FrameUniform>() == 48);
 
+/// The tonemap pass's push constants (`shaders/tonemap.frag`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct TonemapPush {
+    /// x: the linear exposure scale `2^EV`.
+    exposure: [f32; 4],
+    /// x: the operator's `TONEMAP_*` id.
+    op: [i32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<TonemapPush>() == 32);
+
 /// vec4s in the light buffer: room for every light the shader accepts.
 pub(super) const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
 
@@ -150,7 +162,7 @@ impl Renderer {
                     fragment_binding(B_TONEMAP_HDR, vk::DescriptorType::SAMPLED_IMAGE),
                     fragment_binding(B_TONEMAP_SAMPLER, vk::DescriptorType::SAMPLER),
                 ],
-                push_constant_bytes: 16,
+                push_constant_bytes: std::mem::size_of::<TonemapPush>() as u32,
             },
         )?;
         let lighting_src = Resolved {
@@ -420,7 +432,10 @@ impl Renderer {
             fullscreen_pass(d, cmd, &t.hdr, lighting, sets.lighting, area, None);
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 2);
             barrier::transition(d, cmd, t.hdr.raw, color, COLOR_WRITE, SHADER_READ);
-            let exposure = [s.exposure, 0.0f32, 0.0, 0.0];
+            let tonemap_push = TonemapPush {
+                exposure: [2f32.powf(s.exposure_ev), 0.0, 0.0, 0.0],
+                op: [s.tonemap.id() as i32, 0, 0, 0],
+            };
             fullscreen_pass(
                 d,
                 cmd,
@@ -428,7 +443,7 @@ impl Renderer {
                 &self.tonemap,
                 sets.tonemap,
                 area,
-                Some(bytemuck::bytes_of(&exposure)),
+                Some(bytemuck::bytes_of(&tonemap_push)),
             );
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 3);
             // Read back only what was asked for.

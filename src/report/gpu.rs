@@ -102,7 +102,8 @@ pub fn gpu_timings_table(
             height,
             area_method: row.area,
             env_method: row.env,
-            exposure: 1.0,
+            exposure_ev: 0.0,
+            tonemap: Default::default(),
             seed: 1,
             point_baseline: row.point,
             // Timings only: no copies to the CPU in the measured frames.

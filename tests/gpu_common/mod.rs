@@ -30,6 +30,16 @@ pub fn renderer() -> &'static Mutex<(Arc<Gpu>, Renderer)> {
     })
 }
 
+/// Renders with `settings` as given, the validation log checked.
+pub fn render_with(scene: &Scene, env: Option<&Environment>, settings: &RenderSettings) -> Frame {
+    let mut guard = renderer().lock().unwrap_or_else(|e| e.into_inner());
+    let (gpu, r) = &mut *guard;
+    let frame = r.render(scene, env, settings).unwrap();
+    let msgs = gpu.validation_messages();
+    assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+    frame
+}
+
 pub fn render(
     scene: &Scene,
     env: Option<&Environment>,
@@ -44,7 +54,8 @@ pub fn render(
         height: h,
         area_method: area,
         env_method,
-        exposure: 1.0,
+        exposure_ev: 0.0,
+        tonemap: Default::default(),
         seed: 7,
         point_baseline: false,
         readback: closedlight::render::Readback::ALL,
