@@ -16,6 +16,9 @@ layout(set = 0, binding = B_FRAME) uniform Frame {
     vec4 camera_position; // xyz
     uvec4 counts;         // x: area lights, y: Monte Carlo seed, z: image width, w: point lights
     vec4 env_params;      // x: environment intensity
+    mat4 clip_to_world;   // the inverse of the camera's world_to_clip
+    vec4 background;      // rgb: colour (black, colour) or scale (environment); w: BACKGROUND_* mode
+    uvec4 background_size; // x: face size of the background cube
 } frame;
 
 layout(set = 0, binding = B_GBUF_POSITION) uniform texture2D gbuf_position;
@@ -32,10 +35,14 @@ layout(std430, set = 0, binding = B_AREA_LIGHTS) readonly buffer AreaLights {
 layout(std430, set = 0, binding = B_ENV_DATA) readonly buffer EnvData {
     vec4 env_data[];
 };
+layout(std430, set = 0, binding = B_BACKGROUND) readonly buffer BackgroundData {
+    vec4 background_data[];
+};
 
 #include "inc/common.glsl"
 #include "inc/cubemap.glsl"
 #include "inc/point_light.glsl"
+#include "inc/background.glsl"
 // One dispatch include per light kind, generated from the method registry
 // (src/methods/table.rs): each defines one function that evaluates the
 // frame's method; this file composes them and never branches on a method.
@@ -48,7 +55,8 @@ void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec4 pos = texelFetch(sampler2D(gbuf_position, gbuf_sampler), px, 0);
     if (pos.w == 0.0) {
-        out_color = vec4(0.0);
+        // Background: alpha 0 marks it for the EXR AOVs.
+        out_color = vec4(background_radiance(px), 0.0);
         return;
     }
     vec3 p = pos.xyz;

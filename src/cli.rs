@@ -52,6 +52,11 @@ pub struct RenderArgs {
     /// (c/(1+c) per channel) or linear (a clamp). The EXR stays linear.
     #[arg(long, default_value = "pbr-neutral")]
     pub tonemap: String,
+    /// What pixels no surface covers show: env (the environment map itself, the default;
+    /// black without a map), env:BLUR (the map box-filtered to 1/2^BLUR of its face
+    /// size, BLUR <= 8), black, or colour:R,G,B (linear radiance).
+    #[arg(long, default_value = "env")]
+    pub background: String,
     /// Monte Carlo seed (env method mc:N).
     #[arg(long, default_value_t = 1)]
     pub seed: u32,
@@ -83,6 +88,9 @@ pub struct ViewArgs {
     /// Tone-mapping operator (as for render).
     #[arg(long, default_value = "pbr-neutral")]
     pub tonemap: String,
+    /// Background (as for render).
+    #[arg(long, default_value = "env")]
+    pub background: String,
     /// Quit after this many frames (0: run until the window is closed); at exit, print one
     /// JSON line with frames_drawn, fps and max_rss_kb.
     #[arg(long, default_value_t = 0)]
@@ -111,6 +119,7 @@ impl ViewArgs {
             frames: self.frames,
             exposure: self.exposure,
             tonemap: self.tonemap.clone(),
+            background: self.background.clone(),
             seed: 1,
             validation: self.validation,
         }
@@ -241,6 +250,10 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
             .tonemap
             .parse()
             .map_err(|e: String| anyhow::anyhow!("--tonemap: {e}"))?,
+        background: a
+            .background
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("--background: {e}"))?,
         seed: a.seed,
         point_baseline: a.area_method == "point",
         readback: readback_for(&a.out, a.aov),

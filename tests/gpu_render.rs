@@ -407,3 +407,109 @@ fn every_tonemap_operator_matches_its_twin() {
         assert!(lit > frame.ldr.len() / 4, "{op}: {lit} lit pixels");
     }
 }
+
+/// A scene of no objects: every pixel is background.
+fn empty_scene(direction: [f64; 3]) -> closedlight::scene::Scene {
+    let studio = bundled_maps()[0].display().to_string();
+    let text = format!(
+        r#"[camera]
+kind = "perspective"
+position = [0.0, 0.0, 0.0]
+target = [{}, {}, {}]
+fov_y_degrees = 50.0
+[environment]
+path = "{studio}"
+intensity = 1.5
+"#,
+        direction[0], direction[1], direction[2]
+    );
+    closedlight::scene::Scene::parse(&text, std::path::Path::new("bg.toml")).unwrap()
+}
+
+#[test]
+fn the_background_is_the_environment_along_the_camera_ray() {
+    use closedlight::env::cubemap::Cubemap;
+    use closedlight::env::load::HdrImage;
+    use closedlight::render::background::{background_cube, background_radiance};
+    use closedlight::render::{Background, RenderSettings};
+    // An equirect that is red only around the u = 1/4 column (Mitsuba's
+    // convention puts +X there) and dim grey elsewhere.
+    let (w, h) = (64usize, 32usize);
+    let texels = (0..w * h)
+        .map(|i| {
+            let u = ((i % w) as f64 + 0.5) / w as f64;
+            if (u - 0.25).abs() < 0.05 {
+                [10.0, 0.0, 0.0]
+            } else {
+                [0.1, 0.1, 0.1]
+            }
+        })
+        .collect();
+    let img = HdrImage {
+        width: w,
+        height: h,
+        texels,
+        clamped_negative: 0,
+    };
+    let env = Environment::from_cubemap(Cubemap::from_equirect(&img, 16), "red column");
+    for (blur, tol) in [(0u32, 1e-4), (2, 1e-4)] {
+        let scene = empty_scene([1.0, 0.0, 0.0]);
+        let settings = RenderSettings {
+            width: 40,
+            height: 30,
+            background: Background::Environment { blur },
+            ..RenderSettings::default()
+        };
+        let frame = gpu_common::render_with(&scene, Some(&env), &settings);
+        let cube = background_cube(&env.cube, blur);
+        let mut worst: f64 = 0.0;
+        for y in 0..30u32 {
+            for x in 0..40u32 {
+                let want = background_radiance(&scene.camera, (40, 30), (x, y), &cube, 1.5);
+                let got = frame.beauty[(y * 40 + x) as usize];
+                for c in 0..3 {
+                    worst = worst.max((got[c] as f64 - want[c]).abs() / (want[c].abs() + 1e-3));
+                }
+            }
+        }
+        // f32 ray directions against f64 ones move a bilinear lookup by
+        // ~1e-6 of a texel; the radiance jumps 100x across the column edge.
+        assert!(worst < tol, "blur {blur}: worst relative error {worst:.2e}");
+        if blur == 0 {
+            let centre = frame.beauty[15 * 40 + 20];
+            assert!(centre[0] > 5.0 && centre[1] < 1.0, "looking +X: {centre:?}");
+        }
+    }
+    // Looking the other way (-X, u = 3/4) the centre is grey.
+    let frame = gpu_common::render_with(
+        &empty_scene([-1.0, 0.0, 0.0]),
+        Some(&env),
+        &RenderSettings {
+            width: 40,
+            height: 30,
+            ..RenderSettings::default()
+        },
+    );
+    let centre = frame.beauty[15 * 40 + 20];
+    assert!(
+        (centre[0] - 0.15).abs() < 1e-3 && (centre[1] - 0.15).abs() < 1e-3,
+        "{centre:?}"
+    );
+    // Black and colour backgrounds are what they say.
+    for (bg, want) in [
+        (Background::Colour([0.0; 3]), [0.0f32; 3]),
+        (Background::Colour([0.25, 0.5, 1.0]), [0.25, 0.5, 1.0]),
+    ] {
+        let frame = gpu_common::render_with(
+            &empty_scene([1.0, 0.0, 0.0]),
+            Some(&env),
+            &RenderSettings {
+                width: 8,
+                height: 8,
+                background: bg,
+                ..RenderSettings::default()
+            },
+        );
+        assert!(frame.beauty.iter().all(|p| p[..3] == want), "{bg}");
+    }
+}

@@ -39,3 +39,46 @@ int face_of(vec3 d, out float s, out float t) {
     t = dot(d, v) / ma;
     return face;
 }
+
+// The index of texel (ci, ri) of face `face` of an m-sized cube, where ci or
+// ri may be one texel outside the face: such a tap is the texel of the
+// face its extended face-plane direction falls on (seam-crossing bilinear
+// lookups). Twin: cube_tap_index in src/geometry/cube.rs.
+int cube_tap_index(int face, int ci, int ri, int m) {
+    if (ci >= 0 && ci < m && ri >= 0 && ri < m) {
+        return (face * m + ri) * m + ci;
+    }
+    float h = 1.0 / float(m);
+    vec3 q = face_point(face, -1.0 + 2.0 * float(ci) * h + h, -1.0 + 2.0 * float(ri) * h + h);
+    float s2;
+    float t2;
+    int f2 = face_of(q, s2, t2);
+    int c2 = clamp(int((s2 + 1.0) * 0.5 * float(m)), 0, m - 1);
+    int r2 = clamp(int((t2 + 1.0) * 0.5 * float(m)), 0, m - 1);
+    return (f2 * m + r2) * m + c2;
+}
+
+// Bilinear lookup setup for direction d on an m-sized cube: the four taps'
+// indices (c0 r0, c0+1 r0, c0 r0+1, c0+1 r0+1) and the weights (fx, fy).
+// Twin: cube_bilinear_taps in src/geometry/cube.rs.
+ivec4 cube_bilinear_taps(vec3 d, int m, out vec2 w) {
+    float s;
+    float t;
+    int face = face_of(d, s, t);
+    float x = (s + 1.0) * 0.5 * float(m) - 0.5;
+    float y = (t + 1.0) * 0.5 * float(m) - 0.5;
+    float x0 = floor(x);
+    float y0 = floor(y);
+    w = vec2(x - x0, y - y0);
+    int c0 = int(x0);
+    int r0 = int(y0);
+    return ivec4(
+        cube_tap_index(face, c0, r0, m),
+        cube_tap_index(face, c0 + 1, r0, m),
+        cube_tap_index(face, c0, r0 + 1, m),
+        cube_tap_index(face, c0 + 1, r0 + 1, m));
+}
+
+vec3 bilinear_mix(vec3 a, vec3 b, vec3 c, vec3 e, vec2 w) {
+    return (1.0 - w.y) * ((1.0 - w.x) * a + w.x * b) + w.y * ((1.0 - w.x) * c + w.x * e);
+}

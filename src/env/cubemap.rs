@@ -35,6 +35,16 @@ impl Cubemap {
 
     /// Resamples six square faces (order and orientation as in the module
     /// docs, all of one size) to faces of `m` texels.
+    /// This cube box-filtered to faces of `m` texels (bilinear samples
+    /// across seams, as for six-face input).
+    pub fn resampled(&self, m: usize) -> Self {
+        let n = self.size.div_ceil(m).clamp(1, 16);
+        Self::from_texels(
+            m,
+            box_filter(m, n, |d| sample_bilinear(self.size, &self.texels, d)),
+        )
+    }
+
     pub fn from_faces(faces: &[HdrImage; 6], m: usize) -> Self {
         let src = faces[0].width;
         let mut texels = Vec::with_capacity(6 * src * src);

@@ -202,46 +202,52 @@ impl Cubemap {
     }
 }
 
-/// Bilinear lookup in a cube field of `m x m` values per face (indexed like
-/// [`Cubemap::texels`]) that crosses face seams: a tap that falls outside
-/// the face is replaced by the texel of the neighbouring face that contains
-/// the tap's (extended face-plane) direction, so the filter is continuous
-/// across edges and corners.
-pub fn sample_bilinear(m: usize, field: &[[f64; 3]], d: DVec3) -> [f64; 3] {
+/// The index of texel `(ci, ri)` of face `face` of an `m`-sized cube,
+/// where `ci` or `ri` may be one texel outside the face: such a tap is the
+/// texel of the face its extended face-plane direction falls on.
+pub fn cube_tap_index(face: usize, ci: i64, ri: i64, m: usize) -> usize {
+    let mi = m as i64;
+    if (0..mi).contains(&ci) && (0..mi).contains(&ri) {
+        return (face * m + ri as usize) * m + ci as usize;
+    }
+    let h = 1.0 / m as f64;
+    let q = face_point(
+        face,
+        -1.0 + 2.0 * ci as f64 * h + h,
+        -1.0 + 2.0 * ri as f64 * h + h,
+    );
+    let (f2, s2, t2) = face_of(q);
+    let c2 = (((s2 + 1.0) * 0.5 * m as f64) as i64).clamp(0, mi - 1) as usize;
+    let r2 = (((t2 + 1.0) * 0.5 * m as f64) as i64).clamp(0, mi - 1) as usize;
+    (f2 * m + r2) * m + c2
+}
+
+/// The four bilinear taps of direction `d` on an `m`-sized cube (indices of
+/// `(c0, r0)`, `(c0+1, r0)`, `(c0, r0+1)`, `(c0+1, r0+1)`) and the weights
+/// `(fx, fy)`.
+pub fn cube_bilinear_taps(d: DVec3, m: usize) -> ([usize; 4], (f64, f64)) {
     let (face, s, t) = face_of(d);
     let x = (s + 1.0) * 0.5 * m as f64 - 0.5;
     let y = (t + 1.0) * 0.5 * m as f64 - 0.5;
     let (x0, y0) = (x.floor(), y.floor());
-    let (fx, fy) = (x - x0, y - y0);
-    let tap = |ci: i64, ri: i64| -> [f64; 3] {
-        let mi = m as i64;
-        let index = if (0..mi).contains(&ci) && (0..mi).contains(&ri) {
-            (face * m + ri as usize) * m + ci as usize
-        } else {
-            let h = 1.0 / m as f64;
-            let q = face_point(
-                face,
-                -1.0 + 2.0 * ci as f64 * h + h,
-                -1.0 + 2.0 * ri as f64 * h + h,
-            );
-            let (f2, s2, t2) = face_of(q);
-            let c2 = (((s2 + 1.0) * 0.5 * m as f64) as i64).clamp(0, mi - 1) as usize;
-            let r2 = (((t2 + 1.0) * 0.5 * m as f64) as i64).clamp(0, mi - 1) as usize;
-            (f2 * m + r2) * m + c2
-        };
-        field[index]
-    };
     let (c0, r0) = (x0 as i64, y0 as i64);
-    let (a, b, c, e) = (
-        tap(c0, r0),
-        tap(c0 + 1, r0),
-        tap(c0, r0 + 1),
-        tap(c0 + 1, r0 + 1),
-    );
-    let mut out = [0.0; 3];
-    for k in 0..3 {
-        out[k] =
-            (1.0 - fy) * ((1.0 - fx) * a[k] + fx * b[k]) + fy * ((1.0 - fx) * c[k] + fx * e[k]);
-    }
-    out
+    (
+        [
+            cube_tap_index(face, c0, r0, m),
+            cube_tap_index(face, c0 + 1, r0, m),
+            cube_tap_index(face, c0, r0 + 1, m),
+            cube_tap_index(face, c0 + 1, r0 + 1, m),
+        ],
+        (x - x0, y - y0),
+    )
+}
+
+/// Bilinear lookup of `field` (an `m`-sized cube of RGB values) in direction
+/// `d`, across face seams.
+pub fn sample_bilinear(m: usize, field: &[[f64; 3]], d: DVec3) -> [f64; 3] {
+    let ([a, b, c, e], (fx, fy)) = cube_bilinear_taps(d, m);
+    let (a, b, c, e) = (field[a], field[b], field[c], field[e]);
+    std::array::from_fn(|k| {
+        (1.0 - fy) * ((1.0 - fx) * a[k] + fx * b[k]) + fy * ((1.0 - fx) * c[k] + fx * e[k])
+    })
 }

@@ -4,6 +4,7 @@
 //! the environment buffer they point at were replaced.
 
 use super::RenderError;
+use super::background::{Background, background_cube};
 use super::layout::*;
 use super::renderer::{LIGHT_VEC4S, Renderer};
 use super::{RenderSettings, Variant};
@@ -24,12 +25,49 @@ pub(super) struct EnvGpu {
 /// Descriptor sets, valid while the targets, scene and environment buffer
 /// they point at are the same (`key`).
 pub(super) struct FrameSets {
-    pub key: (u64, u64, u64),
+    pub key: (u64, u64, u64, u64),
     pub _pool: DescriptorPool,
     pub lighting: vk::DescriptorSet,
     pub tonemap: vk::DescriptorSet,
     /// One G-buffer set per draw: its material's texture (or white).
     pub draws: Vec<vk::DescriptorSet>,
+}
+
+/// Writes `data` into the persistent buffer in `slot` (in place when it
+/// fits); whether the buffer was replaced (the descriptor sets then are stale).
+fn upload(
+    gpu: &std::sync::Arc<crate::gpu::Gpu>,
+    slot: &mut Option<EnvGpu>,
+    name: &str,
+    data: Vec<[f32; 4]>,
+) -> Result<bool, RenderError> {
+    match slot {
+        Some(g) if g.data == data => Ok(false),
+        Some(g) if data.len() <= g.capacity => {
+            g.buffer.write(&data);
+            g.data = data;
+            Ok(false)
+        }
+        _ => {
+            *slot = Some(EnvGpu {
+                buffer: Buffer::with_data(gpu, name, vk::BufferUsageFlags::STORAGE_BUFFER, &data)?,
+                capacity: data.len(),
+                data,
+            });
+            Ok(true)
+        }
+    }
+}
+
+/// FNV-1a over the bits of a cube's texels: tells one map from another
+/// without comparing them.
+fn texel_fingerprint(texels: &[[f64; 3]]) -> u64 {
+    texels
+        .iter()
+        .flatten()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, v| {
+            (h ^ v.to_bits()).wrapping_mul(0x0000_0100_0000_01b3)
+        })
 }
 
 impl Renderer {
@@ -72,26 +110,48 @@ impl Renderer {
             (Some(e), Some(m)) if variant.env != NONE_ID => e.gpu_data(m)?,
             _ => vec![[0.0; 4]],
         };
-        match &mut self.env {
-            Some(g) if g.data == data => {}
-            Some(g) if data.len() <= g.capacity => {
-                g.buffer.write(&data);
-                g.data = data;
-            }
+        if upload(&self.gpu, &mut self.env, "environment data", data)? {
+            self.sets = None;
+            self.generation.2 += 1;
+        }
+        Ok(())
+    }
+
+    /// The background cube (the environment's, blurred as asked; one texel
+    /// of zero without it), recomputed only when the map or blur changed.
+    pub(super) fn write_background(
+        &mut self,
+        env: Option<&Environment>,
+        s: &RenderSettings,
+    ) -> Result<(), RenderError> {
+        let (env, blur) = match (env, s.background) {
+            (Some(e), Background::Environment { blur }) => (e, blur),
             _ => {
-                self.sets = None;
-                self.env = Some(EnvGpu {
-                    buffer: Buffer::with_data(
-                        &self.gpu,
-                        "environment data",
-                        vk::BufferUsageFlags::STORAGE_BUFFER,
-                        &data,
-                    )?,
-                    capacity: data.len(),
-                    data,
-                });
-                self.generation.2 += 1;
+                if self.background.is_none() {
+                    let zero = vec![[0.0f32; 4]];
+                    upload(&self.gpu, &mut self.background, "background", zero)?;
+                    self.background_key = None;
+                    self.sets = None;
+                    self.generation.3 += 1;
+                }
+                return Ok(());
             }
+        };
+        let key = (texel_fingerprint(&env.cube.texels), env.cube.size, blur);
+        if self.background_key == Some(key) {
+            return Ok(());
+        }
+        let cube = background_cube(&env.cube, blur);
+        let data: Vec<[f32; 4]> = cube
+            .texels
+            .iter()
+            .map(|c| [c[0] as f32, c[1] as f32, c[2] as f32, 0.0])
+            .collect();
+        self.background_size = cube.size as u32;
+        self.background_key = Some(key);
+        if upload(&self.gpu, &mut self.background, "background", data)? {
+            self.sets = None;
+            self.generation.3 += 1;
         }
         Ok(())
     }
@@ -103,7 +163,9 @@ impl Renderer {
         }
         self.sets = None;
         let gpu = &self.gpu;
-        let (Some(t), Some(g), Some(e)) = (&self.targets, &self.scene, &self.env) else {
+        let (Some(t), Some(g), Some(e), Some(bg)) =
+            (&self.targets, &self.scene, &self.env, &self.background)
+        else {
             unreachable!("made before the sets");
         };
         let pool = DescriptorPool::new(gpu, "frame descriptors", 2 + g.draws.len() as u32)?;
@@ -159,6 +221,11 @@ impl Renderer {
                         B_ENV_DATA,
                         T::STORAGE_BUFFER,
                         Resource::Buffer(e.buffer.raw),
+                    ),
+                    (
+                        B_BACKGROUND,
+                        T::STORAGE_BUFFER,
+                        Resource::Buffer(bg.buffer.raw),
                     ),
                 ],
             );

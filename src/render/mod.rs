@@ -5,6 +5,7 @@
 //! frames ([`renderer`], [`scene_gpu`], [`targets`]); a frame reads back
 //! only what its caller asks for ([`Readback`]).
 
+pub mod background;
 pub mod capture;
 pub mod frame_data;
 pub mod layout;
@@ -14,6 +15,7 @@ pub mod scene_gpu;
 pub mod targets;
 pub mod tonemap;
 
+pub use background::Background;
 pub use renderer::{Present, Renderer, RendererStats};
 pub use tonemap::Tonemap;
 
@@ -49,6 +51,9 @@ pub struct RenderSettings {
     pub exposure_ev: f32,
     /// The tone-mapping operator (PNG and window only).
     pub tonemap: Tonemap,
+    /// What uncovered pixels show (the environment needs a map; without
+    /// one it is black).
+    pub background: Background,
     /// Monte Carlo seed.
     pub seed: u32,
     /// Timing baseline: shade each light as a point light at its centre
@@ -69,6 +74,7 @@ impl Default for RenderSettings {
             env_method: None,
             exposure_ev: 0.0,
             tonemap: Tonemap::PbrNeutral,
+            background: Background::default(),
             seed: 1,
             point_baseline: false,
             readback: Readback::ALL,
@@ -219,7 +225,7 @@ pub struct Timings {
 pub struct Frame {
     pub width: u32,
     pub height: u32,
-    /// Linear HDR radiance (alpha 0 for background).
+    /// Linear HDR radiance (alpha 0 for background, which shows [`Background`]).
     pub beauty: Vec<[f32; 4]>,
     /// Tonemapped sRGB, 8 bits.
     pub ldr: Vec<[u8; 4]>,

@@ -9,7 +9,7 @@ use super::layout::*;
 use super::passes::{DrawPush, fullscreen_pass, record_gbuffer};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, upload_texture};
 use super::targets::{DEPTH_FORMAT, GBUF_FORMAT, HDR_FORMAT, LDR_FORMAT, Targets};
-use super::{Frame, RenderError, RenderSettings, Timings, Variant};
+use super::{Background, Frame, RenderError, RenderSettings, Timings, Variant};
 use crate::env::Environment;
 use crate::gpu::barrier::{
     self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, TRANSFER_SRC, UNDEFINED, subresource,
@@ -46,9 +46,14 @@ struct FrameUniform {
     camera_position: [f32; 4],
     counts: [u32; 4],
     env_params: [f32; 4],
+    clip_to_world: [f32; 16],
+    /// rgb: colour, or the environment's scale; w: BACKGROUND_* mode.
+    background: [f32; 4],
+    /// x: the background cube's face size.
+    background_size: [u32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<FrameUniform>() == 48);
+const _: () = assert!(std::mem::size_of::<FrameUniform>() == 144);
 
 /// The tonemap pass's push constants (`shaders/tonemap.frag`).
 #[repr(C)]
@@ -65,7 +70,7 @@ const _: () = assert!(std::mem::size_of::<TonemapPush>() == 32);
 /// vec4s in the light buffer: room for every light the shader accepts.
 pub(super) const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
 
-fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 8] {
+fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 9] {
     use vk::DescriptorType as T;
     [
         fragment_binding(B_FRAME, T::UNIFORM_BUFFER),
@@ -76,6 +81,7 @@ fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 8] {
         fragment_binding(B_GBUF_SAMPLER, T::SAMPLER),
         fragment_binding(B_AREA_LIGHTS, T::STORAGE_BUFFER),
         fragment_binding(B_ENV_DATA, T::STORAGE_BUFFER),
+        fragment_binding(B_BACKGROUND, T::STORAGE_BUFFER),
     ]
 }
 
@@ -119,7 +125,11 @@ pub struct Renderer {
     pub(super) targets: Option<Targets>,
     pub(super) sets: Option<FrameSets>,
     /// Generations of the targets, scene and environment buffer (the sets' key).
-    pub(super) generation: (u64, u64, u64),
+    pub(super) generation: (u64, u64, u64, u64),
+    /// The background cube's buffer, its face size, and what it was made from.
+    pub(super) background: Option<EnvGpu>,
+    pub(super) background_size: u32,
+    pub(super) background_key: Option<(u64, usize, u32)>,
     /// Descriptor-set rebuilds so far (see [`Renderer::stats`]).
     pub(super) set_builds: u64,
 }
@@ -215,7 +225,10 @@ impl Renderer {
             queries: QueryPool::timestamps(gpu, "pass timestamps", 4)?,
             targets: None,
             sets: None,
-            generation: (0, 0, 0),
+            generation: (0, 0, 0, 0),
+            background: None,
+            background_size: 1,
+            background_key: None,
             set_builds: 0,
         })
     }
@@ -315,6 +328,21 @@ impl Renderer {
         }
         self.write_lights(scene);
         self.write_env(env, s, variant)?;
+        self.write_background(env, s)?;
+        let env_intensity = scene
+            .environment
+            .as_ref()
+            .map_or(0.0, |e| e.intensity as f32);
+        let background = match (env, s.background) {
+            (Some(_), Background::Environment { .. }) => [
+                env_intensity,
+                env_intensity,
+                env_intensity,
+                BACKGROUND_ENVIRONMENT as f32,
+            ],
+            (None, Background::Environment { .. }) => [0.0, 0.0, 0.0, BACKGROUND_COLOUR as f32],
+            (_, Background::Colour([r, g, b])) => [r, g, b, BACKGROUND_COLOUR as f32],
+        };
         let cam = scene.camera.position;
         let uniform = FrameUniform {
             camera_position: [cam.x as f32, cam.y as f32, cam.z as f32, 1.0],
@@ -332,15 +360,14 @@ impl Renderer {
                     0
                 },
             ],
-            env_params: [
-                scene
-                    .environment
-                    .as_ref()
-                    .map_or(0.0, |e| e.intensity as f32),
-                0.0,
-                0.0,
-                0.0,
-            ],
+            env_params: [env_intensity, 0.0, 0.0, 0.0],
+            clip_to_world: scene
+                .camera
+                .clip_to_world(w as f64 / h as f64)
+                .as_mat4()
+                .to_cols_array(),
+            background,
+            background_size: [self.background_size, 0, 0, 0],
         };
         self.uniforms.write(&[uniform]);
         self.ensure_sets()?;

@@ -104,6 +104,7 @@ pub fn gpu_timings_table(
             env_method: row.env,
             exposure_ev: 0.0,
             tonemap: Default::default(),
+            background: Default::default(),
             seed: 1,
             point_baseline: row.point,
             // Timings only: no copies to the CPU in the measured frames.

@@ -20,6 +20,25 @@ pub enum Projection {
 impl Camera {
     /// World to Vulkan clip space (y down, depth 0..1) for `aspect = width/height`.
     pub fn world_to_clip(&self, aspect: f64) -> Mat4 {
+        self.world_to_clip_f64(aspect).as_mat4()
+    }
+
+    /// The inverse of [`Camera::world_to_clip`], inverted in f64.
+    pub fn clip_to_world(&self, aspect: f64) -> DMat4 {
+        self.world_to_clip_f64(aspect).inverse()
+    }
+
+    /// The world-space direction of the ray through normalised device
+    /// coordinates `ndc` (Vulkan: x right, y down, in [-1, 1]): from its
+    /// point on the near plane to its point on the far plane.
+    pub fn ray_direction(&self, aspect: f64, ndc: glam::DVec2) -> DVec3 {
+        let inv = self.clip_to_world(aspect);
+        let near = inv.project_point3(DVec3::new(ndc.x, ndc.y, 0.0));
+        let far = inv.project_point3(DVec3::new(ndc.x, ndc.y, 1.0));
+        (far - near).normalize()
+    }
+
+    fn world_to_clip_f64(&self, aspect: f64) -> DMat4 {
         let (near, far) = (1e-3, 1e4);
         // View (right-handed, looking down -z in view space).
         let f = (self.target - self.position).normalize();
@@ -89,6 +108,6 @@ impl Camera {
                 ])
             }
         };
-        (proj * view).as_mat4()
+        proj * view
     }
 }

@@ -56,6 +56,7 @@ pub fn render(
         env_method,
         exposure_ev: 0.0,
         tonemap: Default::default(),
+        background: Default::default(),
         seed: 7,
         point_baseline: false,
         readback: closedlight::render::Readback::ALL,
