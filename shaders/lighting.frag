@@ -82,15 +82,19 @@ void main() {
     }
 #endif
 #if POINT_LIGHTS
-    // Point lights (after the rectangles in the buffer: position, -, -,
-    // intensity) are exact with every method.
+    // Punctual lights (after the rectangles in the buffer) are exact with
+    // every method.
     for (uint li = 0u; li < frame.counts.w; li++) {
         int o = int(frame.counts.x + li) * AREA_LIGHT_VEC4S;
-        vec3 position = area_lights[o].xyz;
+        vec4 head = area_lights[o];
         vec3 intensity = area_lights[o + 3].rgb;
-        e_area += intensity * point_light_e(position, p, n);
+        float e_kernel;
+        float s_kernel;
+        punctual_kernels(int(head.w + 0.5), head.xyz, area_lights[o + 1].xyz, area_lights[o + 2].xy,
+                         p, n, r, spec.w, e_kernel, s_kernel);
+        e_area += intensity * e_kernel;
 #if AREA_HAS_LOBE
-        s_area += intensity * point_light_s(position, p, n, r, spec.w);
+        s_area += intensity * s_kernel;
 #endif
     }
 #endif

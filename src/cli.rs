@@ -322,7 +322,12 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         v.sort_by(|a, b| a.total_cmp(b));
         v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
     };
-    if let Some(w) = black_frame_warning(&scene, env.is_some(), &frame) {
+    if let Some(w) = black_frame_warning(
+        &scene,
+        env.is_some(),
+        &frame,
+        settings.area_method.is_some() || settings.point_baseline,
+    ) {
         eprintln!("closedlight: warning: {w}");
     }
     let messages = gpu.validation_messages();
@@ -352,8 +357,14 @@ fn black_frame_warning(
     scene: &Scene,
     has_env: bool,
     frame: &closedlight::render::Frame,
+    area_on: bool,
 ) -> Option<String> {
-    let lights = scene.lights.len() + scene.point_lights.len();
+    // Lights only count when the frame shades them (not --area-method none).
+    let lights = if area_on {
+        scene.lights.len() + scene.punctual_lights.len()
+    } else {
+        0
+    };
     if lights == 0 && !has_env {
         return None;
     }

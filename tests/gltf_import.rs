@@ -531,8 +531,9 @@ fn broken_files_fail_in_one_line_and_never_panic() {
 #[test]
 fn punctual_point_lights_import_and_render_like_the_oracle() {
     // A floor lit by two KHR_lights_punctual point lights (one on a
-    // translated node, one under a scaled parent); no rectangle lights, so
-    // the shortcut adds none. GPU vs oracle at every covered pixel, as the
+    // translated node, one under a scaled parent) and a spot at the floor's
+    // height (it lights nothing there); no rectangle lights, so the shortcut
+    // adds none. GPU vs oracle at every covered pixel, as the
     // closed-form area methods (the point kernel is a few f32 operations:
     // 1e-5 worst).
     let floor = [
@@ -567,9 +568,25 @@ fn punctual_point_lights_import_and_render_like_the_oracle() {
     std::fs::write(&path, doc.to_string()).unwrap();
     let scene = Scene::from_model(&path, None).unwrap();
     assert!(scene.lights.is_empty());
-    assert_eq!(scene.point_lights.len(), 2);
+    // Two point lights and the spot (under the scaled parent, at its origin,
+    // aimed along the node's -Z).
+    assert_eq!(scene.punctual_lights.len(), 3);
+    let spot = scene
+        .punctual_lights
+        .iter()
+        .find_map(|l| match l.kind {
+            closedlight::scene::Punctual::Spot {
+                direction,
+                inner_cone,
+                outer_cone,
+            } => Some((l.position, direction, inner_cone, outer_cone)),
+            _ => None,
+        })
+        .expect("the spot is imported");
+    assert!(spot.0.length() < 1e-12 && (spot.1 + DVec3::Z).length() < 1e-12);
+    assert!((spot.2 - 0.1).abs() < 1e-7 && (spot.3 - 0.5).abs() < 1e-7);
     let second = scene
-        .point_lights
+        .punctual_lights
         .iter()
         .find(|l| l.intensity[2] > 1.0)
         .unwrap();
@@ -579,7 +596,7 @@ fn punctual_point_lights_import_and_render_like_the_oracle() {
         second.position
     );
     assert!(
-        scene.warnings.iter().any(|w| w.contains("spot")),
+        !scene.warnings.iter().any(|w| w.contains("spot")),
         "{:?}",
         scene.warnings
     );
@@ -588,6 +605,96 @@ fn punctual_point_lights_import_and_render_like_the_oracle() {
         let (worst, _, _, count) = compare(&frame, &|i| oracle(&frame, i, &scene, Some(m), None));
         assert!(count >= 1000, "{count}");
         assert!(worst < 1e-5, "{m}: worst {worst:.2e}");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn spot_and_directional_lights_import_and_render_like_the_oracle() {
+    // A floor under a spot aimed straight down (node rotated -90 degrees
+    // about X turns its -Z to -Y) and a directional light slanting in.
+    let floor = [
+        [-3.0f32, 0.0, -3.0],
+        [3.0, 0.0, -3.0],
+        [3.0, 0.0, 3.0],
+        [-3.0, 0.0, 3.0],
+    ];
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let doc = gltf_doc(
+        &floor,
+        None,
+        &[0, 2, 1, 0, 3, 2],
+        json!({
+            "extensionsUsed": ["KHR_lights_punctual"],
+            "extensions": {"KHR_lights_punctual": {"lights": [
+                {"type": "spot", "color": [1.0, 0.9, 0.8], "intensity": 4.0, "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.5}},
+                {"type": "directional", "color": [0.3, 0.4, 0.5], "intensity": 0.5}
+            ]}},
+            "nodes": [
+                {"mesh": 0, "children": [1, 2]},
+                {"translation": [0.3, 1.5, -0.2], "rotation": [-s, 0.0, 0.0, s], "extensions": {"KHR_lights_punctual": {"light": 0}}},
+                {"rotation": [-0.3826834, 0.0, 0.0, 0.9238795], "extensions": {"KHR_lights_punctual": {"light": 1}}}
+            ],
+            "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.9, 0.9, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.5}}]
+        }),
+    );
+    let dir = temp_dir("spot");
+    let path = dir.join("spot.gltf");
+    std::fs::write(&path, doc.to_string()).unwrap();
+    let scene = Scene::from_model(&path, None).unwrap();
+    assert!(scene.lights.is_empty());
+    assert_eq!(scene.punctual_lights.len(), 2);
+    for l in &scene.punctual_lights {
+        match l.kind {
+            closedlight::scene::Punctual::Spot { direction, .. } => {
+                assert!((direction + DVec3::Y).length() < 1e-6, "{direction}")
+            }
+            closedlight::scene::Punctual::Directional { direction } => {
+                // -Z rotated -45 degrees about X: (0, -1, -1)/sqrt(2).
+                let want = DVec3::new(0.0, -1.0, -1.0).normalize();
+                assert!((direction - want).length() < 1e-6, "{direction}")
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+    for m in [AreaMethod::LambertExact, AreaMethod::PhongExact] {
+        let frame = render(&scene, None, Some(m), None, (48, 48));
+        let (worst, _, _, count) = compare(&frame, &|i| oracle(&frame, i, &scene, Some(m), None));
+        assert!(count >= 1000, "{count}");
+        // As for point lights: a few f32 operations per light, plus the
+        // falloff's square (1e-5 measured headroom).
+        assert!(worst < 1e-5, "{m}: worst {worst:.2e}");
+        // The spot's pool: the floor is brighter under it than far out,
+        // where only the directional light reaches.
+        let lum = |i: usize| frame.beauty[i][0] + frame.beauty[i][1];
+        let covered: Vec<usize> = (0..frame.beauty.len())
+            .filter(|&i| frame.position[i][3] == 1.0)
+            .collect();
+        let under = covered
+            .iter()
+            .copied()
+            .min_by(|&a, &b| {
+                let d = |i: usize| {
+                    let q = frame.position[i];
+                    (q[0] - 0.3).powi(2) + (q[2] + 0.2).powi(2)
+                };
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        let outside = covered
+            .iter()
+            .copied()
+            .find(|&i| {
+                let q = frame.position[i];
+                (q[0] - 0.3).hypot(q[2] + 0.2) > 1.5 * 0.5f32.tan() + 0.2
+            })
+            .expect("floor outside the cone");
+        assert!(
+            lum(under) > 3.0 * lum(outside),
+            "{} vs {}",
+            lum(under),
+            lum(outside)
+        );
     }
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -37,6 +37,21 @@ corner = [-0.5, 2.0, -0.5]
 edge1 = [1.0, 0.0, 0.0]
 edge2 = [0.0, 0.0, 1.0]
 radiance = [10.0, 10.0, 10.0]
+
+[[spot_light]]
+position = [2.0, 3.0, 1.0]
+direction = [-0.5, -1.0, -0.3]
+intensity = [20.0, 20.0, 20.0]
+inner_cone_degrees = 15.0
+outer_cone_degrees = 30.0
+
+[[directional_light]]
+direction = [0.3, -1.0, -0.2]
+irradiance = [0.5, 0.5, 0.5]
+
+[[point_light]]
+position = [-2.0, 1.0, 2.0]
+intensity = [3.0, 3.0, 3.0]
 "#;
 
 fn err(text: &str) -> String {
@@ -53,6 +68,14 @@ fn the_documented_example_parses() {
     let s = Scene::parse(EXAMPLE, Path::new("scenes/s.toml")).unwrap();
     assert_eq!(s.objects.len(), 2);
     assert_eq!(s.lights.len(), 1);
+    assert_eq!(s.punctual_lights.len(), 3);
+    assert!(s.punctual_lights.iter().any(|l| matches!(
+        l.kind,
+        closedlight::scene::Punctual::Spot { inner_cone, outer_cone, direction }
+            if (inner_cone - 15f64.to_radians()).abs() < 1e-12
+                && (outer_cone - 30f64.to_radians()).abs() < 1e-12
+                && (direction.length() - 1.0).abs() < 1e-12
+    )));
     assert!(
         matches!(s.camera.projection, Projection::Perspective { fov_y_degrees } if fov_y_degrees == 40.0)
     );
@@ -96,6 +119,24 @@ fn bad_scenes_give_one_line_errors() {
     assert!(e.contains("torus"), "{e}");
     let e = err(&EXAMPLE.replace("shininess = 0.0", "shininess = -3.0"));
     assert!(e.contains("shininess"), "{e}");
+    let e = err(&EXAMPLE.replace("outer_cone_degrees = 30.0", "outer_cone_degrees = 10.0"));
+    assert!(e.contains("spot_light 1") && e.contains("cone"), "{e}");
+    let e = err(&EXAMPLE.replace(
+        "direction = [0.3, -1.0, -0.2]",
+        "direction = [0.0, 0.0, 0.0]",
+    ));
+    assert!(
+        e.contains("directional_light 1") && e.contains("direction"),
+        "{e}"
+    );
+    let e = err(&EXAMPLE.replace(
+        "intensity = [3.0, 3.0, 3.0]",
+        "intensity = [3.0, -1.0, 3.0]",
+    ));
+    assert!(
+        e.contains("point_light 1") && e.contains("intensity"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -11,8 +11,10 @@ use super::{RenderSettings, Variant};
 use crate::env::Environment;
 use crate::gpu::{Buffer, DescriptorPool, Resource, write_set};
 use crate::methods::NONE_ID;
-use crate::scene::Scene;
+use crate::scene::{Punctual, Scene};
+use crate::shading::point_light::spot_cone;
 use ash::vk;
+use glam::DVec3;
 
 /// The environment data on the GPU and the values it was made from.
 pub(super) struct EnvGpu {
@@ -85,12 +87,25 @@ impl Renderer {
                 [rad[0] as f32, rad[1] as f32, rad[2] as f32, 0.0],
             ]);
         }
-        for pl in &scene.point_lights {
+        for pl in &scene.punctual_lights {
             let i = pl.intensity;
+            let (kind, direction, cone) = match pl.kind {
+                Punctual::Point => (PUNCTUAL_POINT, DVec3::ZERO, (0.0, 0.0)),
+                Punctual::Spot {
+                    direction,
+                    inner_cone,
+                    outer_cone,
+                } => (PUNCTUAL_SPOT, direction, spot_cone(inner_cone, outer_cone)),
+                Punctual::Directional { direction } => {
+                    (PUNCTUAL_DIRECTIONAL, direction, (0.0, 0.0))
+                }
+            };
+            let mut head = v4(pl.position);
+            head[3] = kind as f32;
             lights.extend([
-                v4(pl.position),
-                [0.0; 4],
-                [0.0; 4],
+                head,
+                v4(direction),
+                [cone.0 as f32, cone.1 as f32, 0.0, 0.0],
                 [i[0] as f32, i[1] as f32, i[2] as f32, 0.0],
             ]);
         }

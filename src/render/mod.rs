@@ -119,7 +119,7 @@ pub struct Variant {
     /// Cube face size of the environment (`CUBE_SIZE`; 1 without one).
     pub cube_size: usize,
     /// The scene has point lights (and area lighting is on).
-    pub point_lights: bool,
+    pub punctual_lights: bool,
 }
 
 impl Variant {
@@ -130,7 +130,7 @@ impl Variant {
         env: Option<&Environment>,
         s: &RenderSettings,
     ) -> Result<Variant, RenderError> {
-        let no_lights = scene.lights.is_empty() && scene.point_lights.is_empty();
+        let no_lights = scene.lights.is_empty() && scene.punctual_lights.is_empty();
         let area_name = match (s.area_method, no_lights) {
             _ if s.point_baseline && !no_lights => "point",
             (None, _) | (_, true) => "none",
@@ -146,7 +146,9 @@ impl Variant {
             env: NONE_ID,
             env_param: None,
             cube_size: 1,
-            point_lights: area != NONE_ID && area_name != "point" && !scene.point_lights.is_empty(),
+            punctual_lights: area != NONE_ID
+                && area_name != "point"
+                && !scene.punctual_lights.is_empty(),
         };
         if let (Some(m), Some(env)) = (s.env_method, env) {
             let entry = m.entry();
@@ -200,7 +202,7 @@ impl Variant {
             ("CUBE_SIZE".to_string(), self.cube_size.to_string()),
             (
                 "POINT_LIGHTS".to_string(),
-                (self.point_lights as u32).to_string(),
+                (self.punctual_lights as u32).to_string(),
             ),
         ];
         if let Some((name, value)) = self.env_param {
@@ -256,10 +258,10 @@ fn check_frame(scene: &Scene, s: &RenderSettings, variant: Variant) -> Result<()
     }
     if let Some(i) = scene.lights.iter().position(|l| l.radiance().is_none()) {
         return Err(RenderError::Unsupported(format!(
-            "scene light {i} is a point or line emitter; the renderer takes rectangles here and point lights in `point_lights`"
+            "scene light {i} is a point or line emitter; the renderer takes rectangles here and point lights in `punctual_lights`"
         )));
     }
-    let light_count = scene.lights.len() + scene.point_lights.len();
+    let light_count = scene.lights.len() + scene.punctual_lights.len();
     if light_count > MAX_AREA_LIGHTS as usize {
         return Err(RenderError::Unsupported(format!(
             "{light_count} lights; at most {MAX_AREA_LIGHTS}"

@@ -354,8 +354,8 @@ impl Renderer {
                 },
                 s.seed,
                 w,
-                if variant.point_lights {
-                    scene.point_lights.len() as u32
+                if variant.punctual_lights {
+                    scene.punctual_lights.len() as u32
                 } else {
                     0
                 },

@@ -15,6 +15,7 @@ pub use mesh::{Mesh, placement_matrix, plane_mesh, sphere_mesh};
 
 use crate::env::DEFAULT_CUBE_SIZE;
 use crate::shading::Emitter;
+pub use crate::shading::point_light::Punctual;
 use glam::{DMat4, DVec3};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -44,6 +45,42 @@ struct SceneFile {
     object: Vec<ObjectFile>,
     #[serde(default)]
     area_light: Vec<LightFile>,
+    #[serde(default)]
+    point_light: Vec<PointLightFile>,
+    #[serde(default)]
+    spot_light: Vec<SpotLightFile>,
+    #[serde(default)]
+    directional_light: Vec<DirectionalLightFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointLightFile {
+    position: [f64; 3],
+    intensity: [f64; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpotLightFile {
+    position: [f64; 3],
+    direction: [f64; 3],
+    intensity: [f64; 3],
+    #[serde(default)]
+    inner_cone_degrees: f64,
+    #[serde(default = "default_outer_cone")]
+    outer_cone_degrees: f64,
+}
+
+fn default_outer_cone() -> f64 {
+    45.0
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DirectionalLightFile {
+    direction: [f64; 3],
+    irradiance: [f64; 3],
 }
 
 #[derive(Deserialize)]
@@ -148,11 +185,15 @@ pub struct Object {
     pub material: Material,
 }
 
-/// An isotropic point light: radiant intensity per channel at a position.
+/// A punctual light (point, spot or directional; docs/math.md section 8):
+/// intensity per channel (W/sr for point and spot lights, the irradiance
+/// for a directional one), a position (unused by directional lights) and
+/// the kind's geometry.
 #[derive(Clone, Copy, Debug)]
-pub struct PointLight {
+pub struct PunctualLight {
     pub position: DVec3,
     pub intensity: [f64; 3],
+    pub kind: Punctual,
 }
 
 #[derive(Clone, Debug)]
@@ -169,7 +210,7 @@ pub struct Scene {
     pub objects: Vec<Object>,
     pub lights: Vec<Emitter>,
     /// Isotropic point lights (from glTF `KHR_lights_punctual`).
-    pub point_lights: Vec<PointLight>,
+    pub punctual_lights: Vec<PunctualLight>,
     /// Things the loader ignored or changed, for the user.
     pub warnings: Vec<String>,
 }
@@ -306,7 +347,7 @@ impl Scene {
         };
         let mut objects = Vec::new();
         let mut warnings = Vec::new();
-        let mut point_lights = Vec::new();
+        let mut punctual_lights = Vec::new();
         for (i, o) in file.object.iter().enumerate() {
             let what = format!("object {}", i + 1);
             objects.push(match o {
@@ -370,7 +411,7 @@ impl Scene {
                     let imported = gltf_import::import(&base.join(p), placement, material_override)?;
                     warnings.extend(imported.warnings);
                     objects.extend(imported.objects);
-                    point_lights.extend(imported.point_lights);
+                    punctual_lights.extend(imported.punctual_lights);
                     continue;
                 }
             });
@@ -386,12 +427,76 @@ impl Scene {
             .map_err(|e| invalid(format!("area_light {}: {e}", i + 1)))?;
             lights.push(light);
         }
+        let intensity = |what: &str, v: [f64; 3]| {
+            if v.iter().all(|x| x.is_finite() && *x >= 0.0) {
+                Ok(v)
+            } else {
+                Err(invalid(format!(
+                    "{what}: intensity must be finite and >= 0, got {v:?}"
+                )))
+            }
+        };
+        let direction = |what: &str, v: [f64; 3]| {
+            let d = DVec3::from_array(v);
+            if d.is_finite() && d.length() > 0.0 {
+                Ok(d.normalize())
+            } else {
+                Err(invalid(format!(
+                    "{what}: direction must be finite and non-zero, got {v:?}"
+                )))
+            }
+        };
+        let position = |what: &str, v: [f64; 3]| {
+            if finite3(v) {
+                Ok(DVec3::from_array(v))
+            } else {
+                Err(invalid(format!(
+                    "{what}: position must be finite, got {v:?}"
+                )))
+            }
+        };
+        for (i, l) in file.point_light.iter().enumerate() {
+            let what = format!("point_light {}", i + 1);
+            punctual_lights.push(PunctualLight {
+                position: position(&what, l.position)?,
+                intensity: intensity(&what, l.intensity)?,
+                kind: Punctual::Point,
+            });
+        }
+        for (i, l) in file.spot_light.iter().enumerate() {
+            let what = format!("spot_light {}", i + 1);
+            let (inner, outer) = (l.inner_cone_degrees, l.outer_cone_degrees);
+            if !(0.0 <= inner && inner < outer && outer <= 90.0) {
+                return Err(invalid(format!(
+                    "{what}: cone angles must satisfy 0 <= inner_cone_degrees < outer_cone_degrees <= 90, got {inner} and {outer}"
+                )));
+            }
+            punctual_lights.push(PunctualLight {
+                position: position(&what, l.position)?,
+                intensity: intensity(&what, l.intensity)?,
+                kind: Punctual::Spot {
+                    direction: direction(&what, l.direction)?,
+                    inner_cone: inner.to_radians(),
+                    outer_cone: outer.to_radians(),
+                },
+            });
+        }
+        for (i, l) in file.directional_light.iter().enumerate() {
+            let what = format!("directional_light {}", i + 1);
+            punctual_lights.push(PunctualLight {
+                position: DVec3::ZERO,
+                intensity: intensity(&what, l.irradiance)?,
+                kind: Punctual::Directional {
+                    direction: direction(&what, l.direction)?,
+                },
+            });
+        }
         Ok(Scene {
             camera,
             environment,
             objects,
             lights,
-            point_lights,
+            punctual_lights,
             warnings,
         })
     }
@@ -458,12 +563,12 @@ impl Scene {
                 cube_size: DEFAULT_CUBE_SIZE,
             }),
             objects,
-            lights: if imported.point_lights.is_empty() {
+            lights: if imported.punctual_lights.is_empty() {
                 vec![light]
             } else {
                 Vec::new()
             },
-            point_lights: imported.point_lights,
+            punctual_lights: imported.punctual_lights,
             warnings: imported.warnings,
         })
     }

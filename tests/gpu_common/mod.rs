@@ -106,12 +106,9 @@ pub fn oracle(
         }
     }
     if area.is_some() {
-        use closedlight::shading::point_light::{point_light_e, point_light_s};
-        for l in &scene.point_lights {
-            let (ke, ks) = (
-                point_light_e(l.position, p, n),
-                point_light_s(l.position, p, n, r, shininess),
-            );
+        use closedlight::shading::point_light::punctual_kernels;
+        for l in &scene.punctual_lights {
+            let (ke, ks) = punctual_kernels(l.kind, l.position, p, n, r, shininess);
             for c in 0..3 {
                 e[c] += l.intensity[c] * ke;
                 if area.is_some_and(|m| m.is_phong()) {

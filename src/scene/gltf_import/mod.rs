@@ -25,12 +25,13 @@
 //! [`MAX_TEXTURE_SIDE`] per side) multiplies the albedo: decoded as sRGB,
 //! sampled with the glTF sampler's wrap modes and filters, mipmapped.
 //!
-//! `KHR_lights_punctual` point lights become isotropic point lights
-//! (intensity times colour, placed by their node; `range` is ignored).
+//! `KHR_lights_punctual` point, spot and directional lights become punctual
+//! lights (intensity times colour, placed and aimed by their node along its
+//! -Z; spot cones as given; `range` is ignored).
 //!
 //! Warned and ignored: the other textures (normal, occlusion, emissive,
 //! metallic-roughness), textures on UV sets other than 0, emissive, alpha modes other than OPAQUE, cameras, skins, animations,
-//! morph targets, spot and directional lights, and any other extension
+//! morph targets, and any other extension
 //! used. Rejected: any
 //! required extension (e.g. Draco compression), sparse accessors.
 
@@ -42,7 +43,7 @@ use inputs::{check_accessor, decode_base64, percent_decode, read_file};
 use textures::load_texture;
 pub use textures::material_from_pbr;
 
-use super::{Material, Mesh, Object, PointLight, SceneError, Texture};
+use super::{Material, Mesh, Object, Punctual, PunctualLight, SceneError, Texture};
 use glam::{DMat3, DMat4, DVec3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -62,7 +63,7 @@ pub struct Imported {
     pub objects: Vec<Object>,
     /// `KHR_lights_punctual` point lights (intensity in the file's units
     /// times its colour, at the node's world position).
-    pub point_lights: Vec<PointLight>,
+    pub punctual_lights: Vec<PunctualLight>,
     pub warnings: Vec<String>,
     pub triangles: usize,
     /// Axis-aligned bounds of every vertex (world space).
@@ -296,7 +297,7 @@ pub fn import_bytes(
     let mut visited = vec![false; gltf.nodes().len()];
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    let mut point_lights = Vec::new();
+    let mut punctual_lights = Vec::new();
     while let Some((node, parent, depth)) = stack.pop() {
         if depth > 256 || std::mem::replace(&mut visited[node.index()], true) {
             return Err(invalid(
@@ -317,39 +318,67 @@ pub fn import_bytes(
         }
         if let Some(light) = node.light() {
             use gltf::khr_lights_punctual::Kind;
-            match light.kind() {
-                Kind::Point => {
-                    let c = light.color();
-                    let i = light.intensity() as f64;
-                    let intensity = [c[0] as f64 * i, c[1] as f64 * i, c[2] as f64 * i];
-                    if !intensity.iter().all(|x| x.is_finite() && *x >= 0.0) {
+            let c = light.color();
+            let i = light.intensity() as f64;
+            let intensity = [c[0] as f64 * i, c[1] as f64 * i, c[2] as f64 * i];
+            if !intensity.iter().all(|x| x.is_finite() && *x >= 0.0) {
+                return Err(invalid(
+                    path,
+                    format!("light {}: intensity must be finite and >= 0", light.index()),
+                ));
+            }
+            if light.range().is_some() {
+                warnings.push(format!(
+                    "{}: light {}: range is ignored (inverse-square falloff everywhere)",
+                    path.display(),
+                    light.index()
+                ));
+            }
+            // Spot and directional lights shine along the node's -Z.
+            let axis = world.transform_vector3(-DVec3::Z);
+            let direction = axis.normalize_or_zero();
+            if !(direction.length() > 0.5) && !matches!(light.kind(), Kind::Point) {
+                return Err(invalid(
+                    path,
+                    format!(
+                        "light {}: its node's transform has no direction",
+                        light.index()
+                    ),
+                ));
+            }
+            let kind = match light.kind() {
+                Kind::Point => Punctual::Point,
+                Kind::Directional => Punctual::Directional { direction },
+                Kind::Spot {
+                    inner_cone_angle,
+                    outer_cone_angle,
+                } => {
+                    let (inner, outer) = (inner_cone_angle as f64, outer_cone_angle as f64);
+                    // The glTF constraint: 0 <= inner < outer <= pi/2.
+                    if !(0.0 <= inner
+                        && inner < outer
+                        && outer <= std::f64::consts::FRAC_PI_2 + 1e-6)
+                    {
                         return Err(invalid(
                             path,
-                            format!("light {}: intensity must be finite and >= 0", light.index()),
+                            format!(
+                                "light {}: spot cone angles must satisfy 0 <= inner < outer <= pi/2, got {inner} and {outer}",
+                                light.index()
+                            ),
                         ));
                     }
-                    if light.range().is_some() {
-                        warnings.push(format!(
-                            "{}: light {}: range is ignored (inverse-square falloff everywhere)",
-                            path.display(),
-                            light.index()
-                        ));
+                    Punctual::Spot {
+                        direction,
+                        inner_cone: inner,
+                        outer_cone: outer.min(std::f64::consts::FRAC_PI_2),
                     }
-                    point_lights.push(PointLight {
-                        position: world.transform_point3(DVec3::ZERO),
-                        intensity,
-                    });
                 }
-                other => warnings.push(format!(
-                    "{}: light {}: {} lights are not supported; ignored",
-                    path.display(),
-                    light.index(),
-                    match other {
-                        Kind::Directional => "directional",
-                        _ => "spot",
-                    }
-                )),
-            }
+            };
+            punctual_lights.push(PunctualLight {
+                position: world.transform_point3(DVec3::ZERO),
+                intensity,
+                kind,
+            });
         }
         if let Some(mesh) = node.mesh() {
             for prim in mesh.primitives() {
@@ -559,7 +588,7 @@ pub fn import_bytes(
     }
     Ok(Imported {
         objects,
-        point_lights,
+        punctual_lights,
         warnings,
         triangles,
         bounds: (lo, hi),
