@@ -94,6 +94,8 @@ fn run() -> Result<(), String> {
                         ("ENV_METHOD".to_string(), em.gpu.unwrap().define.to_string()),
                         ("CUBE_SIZE".to_string(), "4".to_string()),
                         ("POINT_LIGHTS".to_string(), (i % 2).to_string()),
+                        ("SHADOWS".to_string(), ((i / 2) % 2).to_string()),
+                        ("SHADOW_SIZE".to_string(), "8".to_string()),
                     ];
                     if let Some(p) = em.param {
                         defines.push((p.define.to_string(), p.min.clamp(2, 4).to_string()));

@@ -38,11 +38,13 @@ layout(std430, set = 0, binding = B_ENV_DATA) readonly buffer EnvData {
 layout(std430, set = 0, binding = B_BACKGROUND) readonly buffer BackgroundData {
     vec4 background_data[];
 };
+layout(set = 0, binding = B_SHADOW_MAP) uniform texture2DArray shadow_map;
 
 #include "inc/common.glsl"
 #include "inc/cubemap.glsl"
 #include "inc/point_light.glsl"
 #include "inc/background.glsl"
+#include "inc/shadow.glsl"
 // One dispatch include per light kind, generated from the method registry
 // (src/methods/table.rs): each defines one function that evaluates the
 // frame's method; this file composes them and never branches on a method.
@@ -77,6 +79,13 @@ void main() {
         float e_kernel;
         float s_kernel;
         area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
+#if SHADOWS
+        if (e_kernel > 0.0 || s_kernel > 0.0) {
+            float vis = light_visibility(int(li), corner + 0.5 * (e1 + e2), sqrt(length(cross(e1, e2))), p, n, shadow_angle(px));
+            e_kernel *= vis;
+            s_kernel *= vis;
+        }
+#endif
         e_area += intensity * e_kernel;
         s_area += intensity * s_kernel;
     }
@@ -92,6 +101,13 @@ void main() {
         float s_kernel;
         punctual_kernels(int(head.w + 0.5), head.xyz, area_lights[o + 1].xyz, area_lights[o + 2].xy,
                          p, n, r, spec.w, e_kernel, s_kernel);
+#if SHADOWS
+        if (int(head.w + 0.5) != PUNCTUAL_DIRECTIONAL && (e_kernel > 0.0 || s_kernel > 0.0)) {
+            float vis = light_visibility(int(frame.counts.x + li), head.xyz, 0.0, p, n, shadow_angle(px));
+            e_kernel *= vis;
+            s_kernel *= vis;
+        }
+#endif
         e_area += intensity * e_kernel;
 #if AREA_HAS_LOBE
         s_area += intensity * s_kernel;

@@ -57,6 +57,11 @@ pub struct RenderArgs {
     /// size, BLUR <= 8), black, or colour:R,G,B (linear radiance).
     #[arg(long, default_value = "env")]
     pub background: String,
+    /// Shadows from rectangle, point and spot lights: on (percentage-closer soft shadows
+    /// from distance cubes, penumbrae from the light's size) or off (the unshadowed
+    /// closed forms alone).
+    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
+    pub shadows: String,
     /// Monte Carlo seed (env method mc:N).
     #[arg(long, default_value_t = 1)]
     pub seed: u32,
@@ -91,6 +96,9 @@ pub struct ViewArgs {
     /// Background (as for render).
     #[arg(long, default_value = "env")]
     pub background: String,
+    /// Shadows (as for render).
+    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
+    pub shadows: String,
     /// Quit after this many frames (0: run until the window is closed); at exit, print one
     /// JSON line with frames_drawn, fps and max_rss_kb.
     #[arg(long, default_value_t = 0)]
@@ -120,6 +128,7 @@ impl ViewArgs {
             exposure: self.exposure,
             tonemap: self.tonemap.clone(),
             background: self.background.clone(),
+            shadows: self.shadows.clone(),
             seed: 1,
             validation: self.validation,
         }
@@ -254,6 +263,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
             .background
             .parse()
             .map_err(|e: String| anyhow::anyhow!("--background: {e}"))?,
+        shadows: a.shadows == "on",
         seed: a.seed,
         point_baseline: a.area_method == "point",
         readback: readback_for(&a.out, a.aov),
@@ -345,7 +355,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.timings {
         println!(
             "{}",
-            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "area_method": a.area_method, "env_method": a.env_method, "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>()})
+            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "area_method": a.area_method, "env_method": a.env_method, "shadow_ms": median(|t| t.shadow_ms), "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>()})
         );
     }
     Ok(())

@@ -17,6 +17,10 @@ pub struct Image {
     pub format: vk::Format,
     pub width: u32,
     pub height: u32,
+    /// Array layers (1 for a plain 2D image).
+    pub layers: u32,
+    /// For an array image: one 2D view per layer (render targets); empty otherwise.
+    pub layer_views: Vec<vk::ImageView>,
 }
 
 impl Image {
@@ -44,6 +48,56 @@ impl Image {
         usage: vk::ImageUsageFlags,
         aspect: vk::ImageAspectFlags,
     ) -> Result<Image, GpuError> {
+        Self::create(
+            gpu,
+            name,
+            (width, height),
+            mips,
+            None,
+            format,
+            usage,
+            aspect,
+        )
+    }
+
+    /// A 2D array image of `layers` layers: `view` is a 2D-array view of all
+    /// of them, `layer_views` one 2D view per layer.
+    #[allow(clippy::too_many_arguments)]
+    pub fn array(
+        gpu: &Arc<Gpu>,
+        name: &str,
+        width: u32,
+        height: u32,
+        layers: u32,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+    ) -> Result<Image, GpuError> {
+        Self::create(
+            gpu,
+            name,
+            (width, height),
+            1,
+            Some(layers.max(1)),
+            format,
+            usage,
+            aspect,
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn create(
+        gpu: &Arc<Gpu>,
+        name: &str,
+        (width, height): (u32, u32),
+        mips: u32,
+        array_layers: Option<u32>,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+    ) -> Result<Image, GpuError> {
+        let arrayed = array_layers.is_some();
+        let layers = array_layers.unwrap_or(1);
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
@@ -53,7 +107,7 @@ impl Image {
                 depth: 1,
             })
             .mip_levels(mips)
-            .array_layers(1)
+            .array_layers(layers)
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(usage)
@@ -69,6 +123,8 @@ impl Image {
             format,
             width,
             height,
+            layers,
+            layer_views: Vec::new(),
         };
         // SAFETY: a live image.
         let req = unsafe { gpu.device.get_image_memory_requirements(raw) };
@@ -83,15 +139,36 @@ impl Image {
         .vk("vkBindImageMemory")?;
         let view_info = vk::ImageViewCreateInfo::default()
             .image(raw)
-            .view_type(vk::ImageViewType::TYPE_2D)
+            .view_type(if arrayed {
+                vk::ImageViewType::TYPE_2D_ARRAY
+            } else {
+                vk::ImageViewType::TYPE_2D
+            })
             .format(format)
             .subresource_range(vk::ImageSubresourceRange {
                 level_count: mips,
+                layer_count: layers,
                 ..subresource(aspect)
             });
         // SAFETY: a live image with bound memory.
         image.view =
             unsafe { gpu.device.create_image_view(&view_info, None) }.vk("vkCreateImageView")?;
+        if arrayed {
+            for layer in 0..layers {
+                let info = vk::ImageViewCreateInfo::default()
+                    .image(raw)
+                    .view_type(vk::ImageViewType::TYPE_2D)
+                    .format(format)
+                    .subresource_range(vk::ImageSubresourceRange {
+                        base_array_layer: layer,
+                        ..subresource(aspect)
+                    });
+                // SAFETY: as above; each view is destroyed in Drop.
+                let v =
+                    unsafe { gpu.device.create_image_view(&info, None) }.vk("vkCreateImageView")?;
+                image.layer_views.push(v);
+            }
+        }
         gpu.name(raw, name);
         gpu.name(image.view, &format!("{name} view"));
         Ok(image)
@@ -113,6 +190,9 @@ impl Drop for Image {
     fn drop(&mut self) {
         // SAFETY: callers wait for the GPU before dropping resources in use.
         unsafe {
+            for &v in &self.layer_views {
+                self.gpu.device.destroy_image_view(v, None);
+            }
             if self.view != vk::ImageView::null() {
                 self.gpu.device.destroy_image_view(self.view, None);
             }

@@ -386,9 +386,9 @@ pub const ENV_METHODS: &[Entry] = &[
 ];
 
 /// Shader defines every lighting variant sets besides the methods' own
-/// parameters: the face size (Monte Carlo texel lookup) and whether point
-/// lights are shaded.
-pub const FRAME_DEFINES: [&str; 2] = ["CUBE_SIZE", "POINT_LIGHTS"];
+/// parameters: the face size (Monte Carlo texel lookup), whether point
+/// lights are shaded, whether shadows are, and the shadow cubes' face size.
+pub const FRAME_DEFINES: [&str; 4] = ["CUBE_SIZE", "POINT_LIGHTS", "SHADOWS", "SHADOW_SIZE"];
 
 /// The entry named `name` in `table`.
 pub fn find(table: &'static [Entry], name: &str) -> Option<&'static Entry> {

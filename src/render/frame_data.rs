@@ -27,7 +27,7 @@ pub(super) struct EnvGpu {
 /// Descriptor sets, valid while the targets, scene and environment buffer
 /// they point at are the same (`key`).
 pub(super) struct FrameSets {
-    pub key: (u64, u64, u64, u64),
+    pub key: (u64, u64, u64, u64, u64),
     pub _pool: DescriptorPool,
     pub lighting: vk::DescriptorSet,
     pub tonemap: vk::DescriptorSet,
@@ -178,9 +178,13 @@ impl Renderer {
         }
         self.sets = None;
         let gpu = &self.gpu;
-        let (Some(t), Some(g), Some(e), Some(bg)) =
-            (&self.targets, &self.scene, &self.env, &self.background)
-        else {
+        let (Some(t), Some(g), Some(e), Some(bg), Some(sh)) = (
+            &self.targets,
+            &self.scene,
+            &self.env,
+            &self.background,
+            &self.shadow,
+        ) else {
             unreachable!("made before the sets");
         };
         let pool = DescriptorPool::new(gpu, "frame descriptors", 2 + g.draws.len() as u32)?;
@@ -241,6 +245,11 @@ impl Renderer {
                         B_BACKGROUND,
                         T::STORAGE_BUFFER,
                         Resource::Buffer(bg.buffer.raw),
+                    ),
+                    (
+                        B_SHADOW_MAP,
+                        T::SAMPLED_IMAGE,
+                        Resource::Image(sh.atlas.view),
                     ),
                 ],
             );

@@ -12,6 +12,7 @@ pub mod layout;
 pub mod passes;
 pub mod renderer;
 pub mod scene_gpu;
+pub mod shadow;
 pub mod targets;
 pub mod tonemap;
 
@@ -54,6 +55,8 @@ pub struct RenderSettings {
     /// What uncovered pixels show (the environment needs a map; without
     /// one it is black).
     pub background: Background,
+    /// Shadows from rectangle, point and spot lights (docs/math.md section 12).
+    pub shadows: bool,
     /// Monte Carlo seed.
     pub seed: u32,
     /// Timing baseline: shade each light as a point light at its centre
@@ -75,6 +78,7 @@ impl Default for RenderSettings {
             exposure_ev: 0.0,
             tonemap: Tonemap::PbrNeutral,
             background: Background::default(),
+            shadows: true,
             seed: 1,
             point_baseline: false,
             readback: Readback::ALL,
@@ -120,6 +124,8 @@ pub struct Variant {
     pub cube_size: usize,
     /// The scene has point lights (and area lighting is on).
     pub punctual_lights: bool,
+    /// Shadows are on and some light is shaded by a closed form.
+    pub shadows: bool,
 }
 
 impl Variant {
@@ -149,6 +155,7 @@ impl Variant {
             punctual_lights: area != NONE_ID
                 && area_name != "point"
                 && !scene.punctual_lights.is_empty(),
+            shadows: s.shadows && area != NONE_ID && area_name != "point",
         };
         if let (Some(m), Some(env)) = (s.env_method, env) {
             let entry = m.entry();
@@ -208,6 +215,8 @@ impl Variant {
         if let Some((name, value)) = self.env_param {
             d.push((name.to_string(), value.to_string()));
         }
+        d.push(("SHADOWS".to_string(), (self.shadows as u32).to_string()));
+        d.push(("SHADOW_SIZE".to_string(), shadow::SHADOW_SIZE.to_string()));
         d
     }
 }
@@ -215,6 +224,8 @@ impl Variant {
 /// Per-pass GPU times in milliseconds (timestamp queries).
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct Timings {
+    /// The shadow cubes (0 when no light casts shadows).
+    pub shadow_ms: f64,
     pub gbuffer_ms: f64,
     pub lighting_ms: f64,
     pub tonemap_ms: f64,

@@ -8,6 +8,7 @@ use super::frame_data::{EnvGpu, FrameSets};
 use super::layout::*;
 use super::passes::{DrawPush, fullscreen_pass, record_gbuffer};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, upload_texture};
+use super::shadow::{SHADOW_DEPTH_FORMAT, SHADOW_FORMAT, SHADOW_SIZE, ShadowAtlas, casters};
 use super::targets::{DEPTH_FORMAT, GBUF_FORMAT, HDR_FORMAT, LDR_FORMAT, Targets};
 use super::{Background, Frame, RenderError, RenderSettings, Timings, Variant};
 use crate::env::Environment;
@@ -28,6 +29,7 @@ use std::sync::Arc;
 const GBUFFER_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer.vert.spv"));
 const GBUFFER_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer.frag.spv"));
 const FULLSCREEN_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/fullscreen.vert.spv"));
+const SHADOW_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/shadow.frag.spv"));
 const TONEMAP_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/tonemap.frag.spv"));
 const LIGHTING_SRC: &str = include_str!(concat!(env!("OUT_DIR"), "/lighting.frag.glsl"));
 const LIGHTING_LINES: &str = include_str!(concat!(env!("OUT_DIR"), "/lighting.frag.lines"));
@@ -70,7 +72,7 @@ const _: () = assert!(std::mem::size_of::<TonemapPush>() == 32);
 /// vec4s in the light buffer: room for every light the shader accepts.
 pub(super) const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
 
-fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 9] {
+fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 10] {
     use vk::DescriptorType as T;
     [
         fragment_binding(B_FRAME, T::UNIFORM_BUFFER),
@@ -82,6 +84,7 @@ fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 9] {
         fragment_binding(B_AREA_LIGHTS, T::STORAGE_BUFFER),
         fragment_binding(B_ENV_DATA, T::STORAGE_BUFFER),
         fragment_binding(B_BACKGROUND, T::STORAGE_BUFFER),
+        fragment_binding(B_SHADOW_MAP, T::SAMPLED_IMAGE),
     ]
 }
 
@@ -125,7 +128,10 @@ pub struct Renderer {
     pub(super) targets: Option<Targets>,
     pub(super) sets: Option<FrameSets>,
     /// Generations of the targets, scene and environment buffer (the sets' key).
-    pub(super) generation: (u64, u64, u64, u64),
+    pub(super) generation: (u64, u64, u64, u64, u64),
+    /// The shadow pass and the distance cubes.
+    shadow_pipeline: Pipeline,
+    pub(super) shadow: Option<ShadowAtlas>,
     /// The background cube's buffer, its face size, and what it was made from.
     pub(super) background: Option<EnvGpu>,
     pub(super) background_size: u32,
@@ -175,6 +181,26 @@ impl Renderer {
                 push_constant_bytes: std::mem::size_of::<TonemapPush>() as u32,
             },
         )?;
+        let shadow_pipeline = Pipeline::new(
+            gpu,
+            &PipelineDesc {
+                name: "shadow cubes",
+                vertex_spv: &spirv_words(GBUFFER_VERT),
+                fragment_spv: &spirv_words(SHADOW_FRAG),
+                color_formats: &[SHADOW_FORMAT],
+                depth_format: Some(SHADOW_DEPTH_FORMAT),
+                vertex: Some((
+                    32,
+                    &[
+                        (0, vk::Format::R32G32B32_SFLOAT, 0),
+                        (1, vk::Format::R32G32B32_SFLOAT, 12),
+                        (2, vk::Format::R32G32_SFLOAT, 24),
+                    ],
+                )),
+                bindings: &[],
+                push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
+            },
+        )?;
         let lighting_src = Resolved {
             text: LIGHTING_SRC.to_string(),
             lines: LIGHTING_LINES
@@ -222,10 +248,12 @@ impl Renderer {
                 vk::BufferUsageFlags::UNIFORM_BUFFER,
                 &[FrameUniform::zeroed()],
             )?,
-            queries: QueryPool::timestamps(gpu, "pass timestamps", 4)?,
+            queries: QueryPool::timestamps(gpu, "pass timestamps", 5)?,
             targets: None,
             sets: None,
-            generation: (0, 0, 0, 0),
+            generation: (0, 0, 0, 0, 0),
+            shadow_pipeline,
+            shadow: None,
             background: None,
             background_size: 1,
             background_key: None,
@@ -370,8 +398,28 @@ impl Renderer {
             background_size: [self.background_size, 0, 0, 0],
         };
         self.uniforms.write(&[uniform]);
+        let shadow_casters = if variant.shadows {
+            casters(scene)
+        } else {
+            Vec::new()
+        };
+        let size = if shadow_casters.is_empty() {
+            1
+        } else {
+            SHADOW_SIZE
+        };
+        if self
+            .shadow
+            .as_ref()
+            .is_none_or(|a| a.casters != shadow_casters.len() || a.atlas.width != size)
+        {
+            self.sets = None;
+            self.shadow = None;
+            self.shadow = Some(ShadowAtlas::new(&gpu, shadow_casters.len(), size)?);
+            self.generation.4 += 1;
+        }
         self.ensure_sets()?;
-        self.record_and_submit(scene, s, variant, present)?;
+        self.record_and_submit(scene, s, variant, &shadow_casters, present)?;
         self.read_frame(s, variant)
     }
 
@@ -380,6 +428,7 @@ impl Renderer {
         scene: &Scene,
         s: &RenderSettings,
         variant: Variant,
+        shadow_casters: &[super::shadow::ShadowCaster],
         present: Option<Present>,
     ) -> Result<(), RenderError> {
         let gpu = &self.gpu;
@@ -387,6 +436,7 @@ impl Renderer {
         let t = self.targets.as_ref().expect("made before recording");
         let g = self.scene.as_ref().expect("made before recording");
         let sets = self.sets.as_ref().expect("made before recording");
+        let atlas = self.shadow.as_ref().expect("made before recording");
         let lighting = &self.lighting[&variant];
         // Each draw's texture (materials are per frame; the textures
         // themselves were uploaded with the scene).
@@ -429,7 +479,9 @@ impl Renderer {
         let mut present_record = present.map(|p| p.record);
         let record = |cmd: vk::CommandBuffer| unsafe {
             // SAFETY: every object used below outlives the submission (waited on).
-            d.cmd_reset_query_pool(cmd, queries, 0, 4);
+            d.cmd_reset_query_pool(cmd, queries, 0, 5);
+            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 0);
+            atlas.record(d, cmd, &self.shadow_pipeline, g, shadow_casters);
             for img in t.gbuffer.iter().chain([&t.hdr, &t.ldr]) {
                 barrier::transition(d, cmd, img.raw, color, UNDEFINED, COLOR_WRITE);
             }
@@ -441,7 +493,7 @@ impl Renderer {
                 UNDEFINED,
                 DEPTH_WRITE,
             );
-            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 0);
+            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 1);
             record_gbuffer(
                 d,
                 cmd,
@@ -452,12 +504,12 @@ impl Renderer {
                 scene,
                 world_to_clip,
             );
-            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 1);
+            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 2);
             for img in &t.gbuffer {
                 barrier::transition(d, cmd, img.raw, color, COLOR_WRITE, SHADER_READ);
             }
             fullscreen_pass(d, cmd, &t.hdr, lighting, sets.lighting, area, None);
-            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 2);
+            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 3);
             barrier::transition(d, cmd, t.hdr.raw, color, COLOR_WRITE, SHADER_READ);
             let tonemap_push = TonemapPush {
                 exposure: [2f32.powf(s.exposure_ev), 0.0, 0.0, 0.0],
@@ -472,7 +524,7 @@ impl Renderer {
                 area,
                 Some(bytemuck::bytes_of(&tonemap_push)),
             );
-            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 3);
+            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 4);
             // Read back only what was asked for.
             let region = [vk::BufferImageCopy::default()
                 .image_subresource(vk::ImageSubresourceLayers {
@@ -534,10 +586,11 @@ impl Renderer {
         let t = self.targets.as_ref().expect("rendered");
         let ts = self.queries.read_ns()?;
         let timings = Some(Timings {
-            gbuffer_ms: (ts[1] - ts[0]) * 1e-6,
-            lighting_ms: (ts[2] - ts[1]) * 1e-6,
-            tonemap_ms: (ts[3] - ts[2]) * 1e-6,
-            total_ms: (ts[3] - ts[0]) * 1e-6,
+            shadow_ms: (ts[1] - ts[0]) * 1e-6,
+            gbuffer_ms: (ts[2] - ts[1]) * 1e-6,
+            lighting_ms: (ts[3] - ts[2]) * 1e-6,
+            tonemap_ms: (ts[4] - ts[3]) * 1e-6,
+            total_ms: (ts[4] - ts[0]) * 1e-6,
         });
         let px = (t.width * t.height) as usize;
         let read4 = |b: Option<&Buffer>| -> Vec<[f32; 4]> {

@@ -105,6 +105,7 @@ pub fn gpu_timings_table(
             exposure_ev: 0.0,
             tonemap: Default::default(),
             background: Default::default(),
+            shadows: true,
             seed: 1,
             point_baseline: row.point,
             // Timings only: no copies to the CPU in the measured frames.

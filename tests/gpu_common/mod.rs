@@ -57,6 +57,9 @@ pub fn render(
         exposure_ev: 0.0,
         tonemap: Default::default(),
         background: Default::default(),
+        // The oracle is the unshadowed closed form (tests/shadows.rs
+        // checks shadows against the unshadowed frame).
+        shadows: false,
         seed: 7,
         point_baseline: false,
         readback: closedlight::render::Readback::ALL,

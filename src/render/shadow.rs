@@ -1,0 +1,286 @@
+//! Shadows (docs/math.md section 12): one distance cube per shadowed light
+//! (six `SHADOW_SIZE^2` faces of distances from the light's centre, layers
+//! `6 i .. 6 i + 5` of one array image, in the cube's face order), rendered
+//! before the G-buffer and read by the lighting pass's percentage-closer
+//! soft shadows (`shaders/inc/shadow.glsl`). The closed forms stay
+//! unshadowed integrals; a light's `E` and `S` are scaled by its visibility,
+//! which is exactly 1 where nothing occludes it.
+
+use super::RenderError;
+use super::passes::DrawPush;
+use super::scene_gpu::SceneGpu;
+use crate::geometry::cube::FACE_AXES;
+use crate::gpu::barrier::{self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, UNDEFINED, subresource};
+use crate::gpu::{Gpu, Image, Pipeline};
+use crate::scene::{Punctual, Scene};
+use ash::vk;
+use glam::{DMat4, DVec3, DVec4};
+use std::sync::Arc;
+
+/// Texels per side of each shadow cube face.
+pub const SHADOW_SIZE: u32 = 256;
+/// The distance a face is cleared to (no surface): `SHADOW_FAR` in GLSL.
+pub const SHADOW_FAR: f32 = 1e30;
+pub const SHADOW_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+pub const SHADOW_DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+const NEAR: f64 = 1e-3;
+const FAR: f64 = 1e4;
+
+/// A light as the shadow pass sees it: its centre, and the axis of the
+/// half-space it emits into (none: every direction).
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowCaster {
+    pub centre: DVec3,
+    pub axis: Option<DVec3>,
+    /// Directional lights get no cube (their layers are only cleared).
+    pub skip: bool,
+}
+
+/// The casters of `scene` in the lighting pass's order: rectangles, then
+/// punctual lights.
+pub fn casters(scene: &Scene) -> Vec<ShadowCaster> {
+    let mut out: Vec<ShadowCaster> = scene
+        .lights
+        .iter()
+        .map(|l| ShadowCaster {
+            centre: l.corner() + 0.5 * (l.edge1() + l.edge2()),
+            axis: Some(l.edge1().cross(l.edge2()).normalize_or_zero()),
+            skip: false,
+        })
+        .collect();
+    out.extend(scene.punctual_lights.iter().map(|l| match l.kind {
+        Punctual::Point => ShadowCaster {
+            centre: l.position,
+            axis: None,
+            skip: false,
+        },
+        Punctual::Spot { direction, .. } => ShadowCaster {
+            centre: l.position,
+            axis: Some(direction),
+            skip: false,
+        },
+        Punctual::Directional { .. } => ShadowCaster {
+            centre: l.position,
+            axis: None,
+            skip: true,
+        },
+    }));
+    out
+}
+
+/// World to clip for face `face` of the cube centred at `c`: clip
+/// `(q.U, q.V, A q.F + B, q.F)` with `q = x - c`, so that the face's
+/// `(s, t)` are its NDC and its texels are those `face_of` finds.
+pub fn face_world_to_clip(c: DVec3, face: usize) -> DMat4 {
+    let [f, u, v] = FACE_AXES[face];
+    let a = FAR / (FAR - NEAR);
+    let b = -NEAR * FAR / (FAR - NEAR);
+    let row = |axis: DVec3, scale: f64, add: f64| {
+        DVec4::new(
+            axis.x * scale,
+            axis.y * scale,
+            axis.z * scale,
+            -scale * axis.dot(c) + add,
+        )
+    };
+    DMat4::from_cols(
+        row(u, 1.0, 0.0),
+        row(v, 1.0, 0.0),
+        row(f, a, b),
+        row(f, 1.0, 0.0),
+    )
+    .transpose()
+}
+
+/// Whether face `face` lies wholly behind the half-space the light emits
+/// into (every corner direction `F +- U +- V` has `axis . d <= 0`; the face
+/// is convex, so then all of it does).
+pub fn face_is_behind(axis: Option<DVec3>, face: usize) -> bool {
+    let Some(axis) = axis else {
+        return false;
+    };
+    let [f, u, v] = FACE_AXES[face];
+    [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+        .iter()
+        .all(|&(a, b)| axis.dot(f + a * u + b * v) <= 0.0)
+}
+
+/// The distance cubes of a frame's casters.
+pub(super) struct ShadowAtlas {
+    pub atlas: Image,
+    pub depth: Image,
+    pub casters: usize,
+}
+
+impl ShadowAtlas {
+    /// Room for `casters` cubes (at least one layer, so the lighting pass
+    /// always has an image to bind), `size` texels a side.
+    pub fn new(gpu: &Arc<Gpu>, casters: usize, size: u32) -> Result<ShadowAtlas, RenderError> {
+        Ok(ShadowAtlas {
+            atlas: Image::array(
+                gpu,
+                "shadow cubes",
+                size,
+                size,
+                (6 * casters).max(1) as u32,
+                SHADOW_FORMAT,
+                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
+                vk::ImageAspectFlags::COLOR,
+            )?,
+            depth: Image::new(
+                gpu,
+                "shadow depth",
+                size,
+                size,
+                SHADOW_DEPTH_FORMAT,
+                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+                vk::ImageAspectFlags::DEPTH,
+            )?,
+            casters,
+        })
+    }
+
+    /// Records every caster's six faces (or, with `casters` empty, just
+    /// readies the image for sampling), leaving the atlas in
+    /// `SHADER_READ_ONLY_OPTIMAL`.
+    ///
+    /// # Safety
+    /// `cmd` must be recording; every object must outlive the submission.
+    pub unsafe fn record(
+        &self,
+        d: &ash::Device,
+        cmd: vk::CommandBuffer,
+        pipeline: &Pipeline,
+        geometry: &SceneGpu,
+        casters: &[ShadowCaster],
+    ) {
+        let all = vk::ImageSubresourceRange {
+            layer_count: self.atlas.layers,
+            ..subresource(vk::ImageAspectFlags::COLOR)
+        };
+        // SAFETY: the caller's contract.
+        unsafe {
+            if casters.is_empty() {
+                barrier::transition(d, cmd, self.atlas.raw, all, UNDEFINED, SHADER_READ);
+                return;
+            }
+            barrier::transition(d, cmd, self.atlas.raw, all, UNDEFINED, COLOR_WRITE);
+            let area = self.depth.rect();
+            let viewport = [vk::Viewport {
+                x: 0.0,
+                y: 0.0,
+                width: area.extent.width as f32,
+                height: area.extent.height as f32,
+                min_depth: 0.0,
+                max_depth: 1.0,
+            }];
+            let depth_range = subresource(vk::ImageAspectFlags::DEPTH);
+            for (i, caster) in casters.iter().enumerate() {
+                for face in 0..6 {
+                    let layer = self.atlas.layer_views[6 * i + face];
+                    barrier::transition(
+                        d,
+                        cmd,
+                        self.depth.raw,
+                        depth_range,
+                        UNDEFINED,
+                        DEPTH_WRITE,
+                    );
+                    let colour = [vk::RenderingAttachmentInfo::default()
+                        .image_view(layer)
+                        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                        .load_op(vk::AttachmentLoadOp::CLEAR)
+                        .store_op(vk::AttachmentStoreOp::STORE)
+                        .clear_value(vk::ClearValue {
+                            color: vk::ClearColorValue {
+                                float32: [SHADOW_FAR, 0.0, 0.0, 0.0],
+                            },
+                        })];
+                    let depth = vk::RenderingAttachmentInfo::default()
+                        .image_view(self.depth.view)
+                        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+                        .load_op(vk::AttachmentLoadOp::CLEAR)
+                        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                        .clear_value(vk::ClearValue {
+                            depth_stencil: vk::ClearDepthStencilValue {
+                                depth: 1.0,
+                                stencil: 0,
+                            },
+                        });
+                    d.cmd_begin_rendering(
+                        cmd,
+                        &vk::RenderingInfo::default()
+                            .render_area(area)
+                            .layer_count(1)
+                            .color_attachments(&colour)
+                            .depth_attachment(&depth),
+                    );
+                    if !caster.skip && !face_is_behind(caster.axis, face) {
+                        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+                        d.cmd_set_viewport(cmd, 0, &viewport);
+                        d.cmd_set_scissor(cmd, 0, &[area]);
+                        d.cmd_bind_vertex_buffers(cmd, 0, &[geometry.vertices.raw], &[0]);
+                        d.cmd_bind_index_buffer(
+                            cmd,
+                            geometry.indices.raw,
+                            0,
+                            vk::IndexType::UINT32,
+                        );
+                        let c = caster.centre;
+                        let push = DrawPush {
+                            world_to_clip: face_world_to_clip(c, face).as_mat4().to_cols_array(),
+                            albedo: [c.x as f32, c.y as f32, c.z as f32, 0.0],
+                            specular: [0.0; 4],
+                        };
+                        d.cmd_push_constants(
+                            cmd,
+                            pipeline.layout,
+                            vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                            0,
+                            bytemuck::bytes_of(&push),
+                        );
+                        for (first, count, _) in &geometry.draws {
+                            d.cmd_draw_indexed(cmd, *count, 1, *first, 0, 0);
+                        }
+                    }
+                    d.cmd_end_rendering(cmd);
+                }
+            }
+            barrier::transition(d, cmd, self.atlas.raw, all, COLOR_WRITE, SHADER_READ);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::cube::face_of;
+
+    #[test]
+    fn a_face_matrix_maps_points_to_their_face_coordinates() {
+        let c = DVec3::new(0.3, -1.0, 2.0);
+        for face in 0..6 {
+            let m = face_world_to_clip(c, face);
+            for &(s, t) in &[(0.0, 0.0), (0.5, -0.25), (-0.9, 0.8)] {
+                let [f, u, v] = FACE_AXES[face];
+                let x = c + 2.5 * (f + s * u + t * v);
+                let clip = m * x.extend(1.0);
+                let ndc = clip.truncate() / clip.w;
+                assert!((ndc.x - s).abs() < 1e-12 && (ndc.y - t).abs() < 1e-12);
+                assert!(ndc.z > 0.0 && ndc.z < 1.0);
+                assert_eq!(face_of(x - c).0, face);
+            }
+        }
+    }
+
+    #[test]
+    fn faces_behind_a_downward_light_are_culled() {
+        let down = Some(-DVec3::Y);
+        // +Y (face 2) is wholly behind; -Y (3) and the sides are not.
+        assert!(face_is_behind(down, 2));
+        for face in [0, 1, 3, 4, 5] {
+            assert!(!face_is_behind(down, face), "{face}");
+        }
+        assert!(!face_is_behind(None, 2));
+    }
+}
