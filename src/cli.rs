@@ -43,6 +43,19 @@ pub struct RenderArgs {
     /// frame includes the driver's shader compilation on lavapipe).
     #[arg(long, default_value_t = 1)]
     pub frames: usize,
+    #[command(flatten)]
+    pub look: LookArgs,
+    /// Monte Carlo seed (env method mc:N).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u32,
+    /// Enable the Vulkan validation layer; any message it reports fails the render.
+    #[arg(long)]
+    pub validation: bool,
+}
+
+/// How a frame looks, shared by `render` and `view`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct LookArgs {
     /// Exposure in EV stops: the HDR image is scaled by 2^EV before tone mapping (PNG
     /// only; the EXR stays linear).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
@@ -62,12 +75,6 @@ pub struct RenderArgs {
     /// closed forms alone).
     #[arg(long, default_value = "on", value_parser = ["on", "off"])]
     pub shadows: String,
-    /// Monte Carlo seed (env method mc:N).
-    #[arg(long, default_value_t = 1)]
-    pub seed: u32,
-    /// Enable the Vulkan validation layer; any message it reports fails the render.
-    #[arg(long)]
-    pub validation: bool,
 }
 
 /// `closedlight view`'s arguments.
@@ -87,18 +94,8 @@ pub struct ViewArgs {
     /// Environment method (as for render).
     #[arg(long, default_value = "sh:2", long_help = closedlight::methods::render_env_help())]
     pub env_method: String,
-    /// Exposure in EV stops (as for render).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub exposure: f32,
-    /// Tone-mapping operator (as for render).
-    #[arg(long, default_value = "pbr-neutral")]
-    pub tonemap: String,
-    /// Background (as for render).
-    #[arg(long, default_value = "env")]
-    pub background: String,
-    /// Shadows (as for render).
-    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
-    pub shadows: String,
+    #[command(flatten)]
+    pub look: LookArgs,
     /// Quit after this many frames (0: run until the window is closed); at exit, print one
     /// JSON line with frames_drawn, fps and max_rss_kb.
     #[arg(long, default_value_t = 0)]
@@ -125,10 +122,7 @@ impl ViewArgs {
             aov: false,
             timings: false,
             frames: self.frames,
-            exposure: self.exposure,
-            tonemap: self.tonemap.clone(),
-            background: self.background.clone(),
-            shadows: self.shadows.clone(),
+            look: self.look.clone(),
             seed: 1,
             validation: self.validation,
         }
@@ -194,10 +188,10 @@ pub struct Prepared {
 }
 
 pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
-    if !(a.exposure.is_finite() && a.exposure.abs() <= 64.0) {
+    if !(a.look.exposure.is_finite() && a.look.exposure.abs() <= 64.0) {
         bail!(
             "--exposure {}: EV stops must be finite, within +-64",
-            a.exposure
+            a.look.exposure
         );
     }
     let (width, height) = parse_size(&a.size)?;
@@ -254,16 +248,18 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         height,
         area_method,
         env_method,
-        exposure_ev: a.exposure,
+        exposure_ev: a.look.exposure,
         tonemap: a
+            .look
             .tonemap
             .parse()
             .map_err(|e: String| anyhow::anyhow!("--tonemap: {e}"))?,
         background: a
+            .look
             .background
             .parse()
             .map_err(|e: String| anyhow::anyhow!("--background: {e}"))?,
-        shadows: a.shadows == "on",
+        shadows: a.look.shadows == "on",
         seed: a.seed,
         point_baseline: a.area_method == "point",
         readback: readback_for(&a.out, a.aov),

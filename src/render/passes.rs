@@ -18,6 +18,18 @@ pub(super) struct DrawPush {
 
 const _: () = assert!(std::mem::size_of::<DrawPush>() == 96);
 
+/// The viewport covering `area`, depth 0..1.
+pub(super) fn viewport(area: vk::Rect2D) -> vk::Viewport {
+    vk::Viewport {
+        x: area.offset.x as f32,
+        y: area.offset.y as f32,
+        width: area.extent.width as f32,
+        height: area.extent.height as f32,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    }
+}
+
 /// The G-buffer pass: every draw with its material in push constants.
 #[allow(clippy::too_many_arguments)]
 pub(super) unsafe fn record_gbuffer(
@@ -57,14 +69,7 @@ pub(super) unsafe fn record_gbuffer(
             },
         });
     let area = t.hdr.rect();
-    let viewport = [vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: t.width as f32,
-        height: t.height as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
-    }];
+    let viewport = [viewport(area)];
     // SAFETY: the caller records into a command buffer in the recording
     // state and keeps every object alive until the submission completes.
     unsafe {
@@ -139,14 +144,7 @@ pub(super) unsafe fn fullscreen_pass(
         .load_op(vk::AttachmentLoadOp::CLEAR)
         .store_op(vk::AttachmentStoreOp::STORE)
         .clear_value(clear)];
-    let viewport = [vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: area.extent.width as f32,
-        height: area.extent.height as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
-    }];
+    let viewport = [viewport(area)];
     // SAFETY: the caller's contract, as for record_gbuffer.
     unsafe {
         d.cmd_begin_rendering(

@@ -7,7 +7,7 @@
 //! which is exactly 1 where nothing occludes it.
 
 use super::RenderError;
-use super::passes::DrawPush;
+use super::passes::{DrawPush, viewport};
 use super::scene_gpu::SceneGpu;
 use crate::geometry::cube::FACE_AXES;
 use crate::gpu::barrier::{self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, UNDEFINED, subresource};
@@ -166,14 +166,7 @@ impl ShadowAtlas {
             }
             barrier::transition(d, cmd, self.atlas.raw, all, UNDEFINED, COLOR_WRITE);
             let area = self.depth.rect();
-            let viewport = [vk::Viewport {
-                x: 0.0,
-                y: 0.0,
-                width: area.extent.width as f32,
-                height: area.extent.height as f32,
-                min_depth: 0.0,
-                max_depth: 1.0,
-            }];
+            let viewport = [viewport(area)];
             let depth_range = subresource(vk::ImageAspectFlags::DEPTH);
             for (i, caster) in casters.iter().enumerate() {
                 for face in 0..6 {
