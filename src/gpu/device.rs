@@ -1,7 +1,7 @@
 //! [`Gpu`]: the instance, the validation messenger, one headless device
 //! with one graphics queue, the command pool and the gpu-allocator
 //! allocator. Creation is leak-free: each object made so far is owned by a
-//! [`Partial`] that destroys it, in reverse order, if a later step fails.
+//! `Partial` that destroys it, in reverse order, if a later step fails.
 
 use super::error::{GpuError, VkContext};
 use ash::vk;

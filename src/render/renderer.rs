@@ -1,8 +1,9 @@
 //! [`Renderer`]: the pipelines (the lighting pass compiled and cached per
 //! [`Variant`]), the scene's GPU data, the environment data, the frame
 //! uniforms, the render targets and the descriptor sets, all kept across
-//! frames. A frame writes the uniforms and lights, records the three
-//! passes, submits, and copies back only what [`Readback`] asks for.
+//! frames. A frame writes the uniforms and lights, records its passes
+//! (shadow cubes, G-buffer, lighting, tonemap), submits, and copies back
+//! only what [`super::Readback`] asks for.
 
 use super::frame_data::{EnvGpu, FrameSets};
 use super::layout::*;
@@ -127,7 +128,8 @@ pub struct Renderer {
     pub(super) queries: QueryPool,
     pub(super) targets: Option<Targets>,
     pub(super) sets: Option<FrameSets>,
-    /// Generations of the targets, scene and environment buffer (the sets' key).
+    /// Generations of the targets, the scene upload, the environment
+    /// buffer, the background buffer and the shadow cubes (the sets' key).
     pub(super) generation: (u64, u64, u64, u64, u64),
     /// The shadow pass and the distance cubes.
     shadow_pipeline: Pipeline,
