@@ -17,6 +17,9 @@ struct Row {
     area: Option<AreaMethod>,
     env: Option<EnvMethod>,
     point: bool,
+    /// Shadows on (only the last row: every other row times the closed
+    /// forms alone).
+    shadows: bool,
 }
 
 pub fn gpu_timings_table(
@@ -44,12 +47,14 @@ pub fn gpu_timings_table(
             area: None,
             env: None,
             point: false,
+            shadows: false,
         },
         Row {
             label: "point light (timing baseline)".into(),
             area: None,
             env: None,
             point: true,
+            shadows: false,
         },
     ];
     for m in closed_form_methods() {
@@ -58,6 +63,7 @@ pub fn gpu_timings_table(
             area: Some(m),
             env: None,
             point: false,
+            shadows: false,
         });
     }
     for e in crate::methods::ENV_METHODS {
@@ -70,6 +76,7 @@ pub fn gpu_timings_table(
                 area: None,
                 env: Some(m),
                 point: false,
+                shadows: false,
             });
         }
     }
@@ -78,12 +85,21 @@ pub fn gpu_timings_table(
         area: Some(AreaMethod::LambertExact),
         env: Some(EnvMethod::Dct(4)),
         point: false,
+        shadows: false,
     });
     rows.push(Row {
         label: "full: phong-exact + env-dct:4".into(),
         area: Some(AreaMethod::PhongExact),
         env: Some(EnvMethod::Dct(4)),
         point: false,
+        shadows: false,
+    });
+    rows.push(Row {
+        label: "full: phong-exact + env-dct:4 + shadows".into(),
+        area: Some(AreaMethod::PhongExact),
+        env: Some(EnvMethod::Dct(4)),
+        point: false,
+        shadows: true,
     });
     writeln!(
         out,
@@ -92,9 +108,9 @@ pub fn gpu_timings_table(
     )?;
     writeln!(
         out,
-        "| pass | G-buffer ms | lighting ms | lighting vs point light | frame ms |"
+        "| pass | shadow ms | G-buffer ms | lighting ms | lighting vs point light | frame ms |"
     )?;
-    writeln!(out, "|---|---|---|---|---|")?;
+    writeln!(out, "|---|---|---|---|---|---|")?;
     let mut point_ms = f64::NAN;
     for row in rows {
         let settings = RenderSettings {
@@ -105,7 +121,7 @@ pub fn gpu_timings_table(
             exposure_ev: 0.0,
             tonemap: Default::default(),
             background: Default::default(),
-            shadows: true,
+            shadows: row.shadows,
             seed: 1,
             point_baseline: row.point,
             // Timings only: no copies to the CPU in the measured frames.
@@ -121,7 +137,8 @@ pub fn gpu_timings_table(
             v.sort_by(|a, b| a.total_cmp(b));
             v[v.len() / 2]
         };
-        let (g, l, total) = (
+        let (sh, g, l, total) = (
+            median(|t| t.shadow_ms),
             median(|t| t.gbuffer_ms),
             median(|t| t.lighting_ms),
             median(|t| t.total_ms),
@@ -131,7 +148,7 @@ pub fn gpu_timings_table(
         }
         writeln!(
             out,
-            "| {} | {g:.2} | {l:.2} | {:.2} | {total:.2} |",
+            "| {} | {sh:.2} | {g:.2} | {l:.2} | {:.2} | {total:.2} |",
             row.label,
             l / point_ms
         )?;
