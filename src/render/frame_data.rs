@@ -1,7 +1,8 @@
 //! What a frame reads besides the G-buffer, kept on the GPU between frames:
-//! the light buffer and the environment data (rewritten in place), and the
-//! descriptor sets, rebuilt only when the targets, the scene's geometry or
-//! the environment buffer they point at were replaced.
+//! the light buffer, the environment data and the background cube
+//! (rewritten in place), and the descriptor sets, rebuilt only when a
+//! target, the scene's geometry, the environment or background buffer or
+//! the shadow cubes they point at were replaced.
 
 use super::RenderError;
 use super::background::{Background, background_cube};
@@ -24,8 +25,8 @@ pub(super) struct EnvGpu {
     pub data: Vec<[f32; 4]>,
 }
 
-/// Descriptor sets, valid while the targets, scene and environment buffer
-/// they point at are the same (`key`).
+/// Descriptor sets, valid while what they point at is the same (`key`: the
+/// renderer's generations).
 pub(super) struct FrameSets {
     pub key: (u64, u64, u64, u64, u64),
     pub _pool: DescriptorPool,
@@ -171,7 +172,7 @@ impl Renderer {
         Ok(())
     }
 
-    /// Descriptor sets for the current targets, scene and environment buffer.
+    /// Descriptor sets for the current targets, scene, buffers and shadow cubes.
     pub(super) fn ensure_sets(&mut self) -> Result<(), RenderError> {
         if self.sets.as_ref().is_some_and(|s| s.key == self.generation) {
             return Ok(());
