@@ -43,6 +43,9 @@ bool occludes(float stored, vec3 u, vec3 q, float dr, vec3 n) {
 // turned per pixel by `angle` (interleaved gradient noise), which trades
 // the filter's 49 levels of banding for fine noise.
 float light_visibility(int index, vec3 c, float w, vec3 p, vec3 n, float angle) {
+    if (index >= MAX_SHADOW_CASTERS) {
+        return 1.0;
+    }
     vec3 q = p - c;
     float dr = length(q);
     if (!(dr > 0.0)) {

@@ -37,7 +37,8 @@ pub struct ShadowCaster {
 }
 
 /// The casters of `scene` in the lighting pass's order: rectangles, then
-/// punctual lights.
+/// punctual lights; at most `MAX_SHADOW_CASTERS` (the lights after them are
+/// unshadowed).
 pub fn casters(scene: &Scene) -> Vec<ShadowCaster> {
     let mut out: Vec<ShadowCaster> = scene
         .lights
@@ -65,6 +66,7 @@ pub fn casters(scene: &Scene) -> Vec<ShadowCaster> {
             skip: true,
         },
     }));
+    out.truncate(super::layout::MAX_SHADOW_CASTERS as usize);
     out
 }
 
@@ -264,6 +266,18 @@ mod tests {
                 assert_eq!(face_of(x - c).0, face);
             }
         }
+    }
+
+    #[test]
+    fn at_most_max_shadow_casters_lights_cast_shadows() {
+        let mut scene = crate::scene::demo::scene().unwrap();
+        let light = scene.lights[0].clone();
+        scene.lights = vec![light; 20];
+        let c = casters(&scene);
+        assert_eq!(c.len(), crate::render::layout::MAX_SHADOW_CASTERS as usize);
+        // The rectangle's centre and emission axis.
+        assert!((c[0].axis.unwrap() + DVec3::Y).length() < 1e-12);
+        assert!((c[0].centre - DVec3::new(0.0, 2.5, 0.0)).length() < 1e-12);
     }
 
     #[test]
