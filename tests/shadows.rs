@@ -1,6 +1,7 @@
 //! Shadows (docs/math.md section 12) leave the closed forms untouched where
 //! nothing occludes a light, darken a floor under a sphere and not far from
-//! it, and widen their penumbrae with the light's size. Every frame is
+//! it, and widen their penumbrae with the light's size; the GPU's
+//! visibility matches its Rust twin on the read-back shadow cubes. Every frame is
 //! compared with the same frame rendered with shadows off (the unshadowed
 //! closed form, itself pinned against the oracle elsewhere).
 
@@ -159,4 +160,66 @@ fn the_penumbra_widens_with_the_light() {
         large >= small + 0.5,
         "penumbra {small} (light 0.3) vs {large} (light 2.0): {ps:?} {pl:?}"
     );
+}
+
+#[test]
+fn the_gpu_visibility_matches_its_twin() {
+    // One rectangle light, a diffuse sphere over a diffuse floor: the ratio
+    // shadowed / unshadowed of a pixel is its visibility. The twin
+    // (src/render/shadow.rs) reads the same cubes, read back, at the
+    // read-back G-buffer's position and normal.
+    let lambertian =
+        |t: &str| t.replace("specular = [0.2, 0.2, 0.2]", "specular = [0.0, 0.0, 0.0]");
+    let s = scene(&lambertian(&format!(
+        "{CAMERA}{FLOOR}{SPHERE}{}",
+        area_light(1.5)
+    )));
+    let settings = |shadows| RenderSettings {
+        width: 96,
+        height: 72,
+        area_method: Some(AreaMethod::LambertExact),
+        shadows,
+        ..RenderSettings::default()
+    };
+    let (on, cubes) = gpu_common::render_with_shadow_cubes(&s, None, &settings(true));
+    let off = gpu_common::render_with(&s, None, &settings(false));
+    let cubes = cubes.expect("one light casts shadows");
+    let l = &s.lights[0];
+    let (centre, width) = (
+        l.corner() + 0.5 * (l.edge1() + l.edge2()),
+        l.edge1().cross(l.edge2()).length().sqrt(),
+    );
+    let mut diffs = Vec::new();
+    for i in 0..on.beauty.len() {
+        let (p, n) = (on.position[i], on.normal[i]);
+        if p[3] != 1.0 || off.beauty[i][0] < 1e-4 {
+            continue;
+        }
+        let d = |v: [f32; 4]| glam::DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+        let (x, y) = ((i % 96) as u32, (i / 96) as u32);
+        let twin = closedlight::render::shadow::light_visibility(
+            &cubes,
+            0,
+            centre,
+            width,
+            d(p),
+            d(n),
+            closedlight::render::shadow::shadow_angle(x, y),
+        );
+        let gpu = (on.beauty[i][0] / off.beauty[i][0]) as f64;
+        diffs.push((gpu - twin).abs());
+    }
+    diffs.sort_by(|a, b| a.total_cmp(b));
+    let n = diffs.len();
+    let (median, p95, worst) = (diffs[n / 2], diffs[n * 95 / 100], diffs[n - 1]);
+    eprintln!(
+        "visibility vs twin over {n} pixels: median {median:.1e}, p95 {p95:.1e}, worst {worst:.2}"
+    );
+    // Measured: median 0, p95 6e-8, worst 0.02. f32 against f64 can move
+    // a tap across a texel edge (one of 49 PCF taps is 0.02): pixels agree
+    // to rounding but for a few taps; up to 4 taps (0.082) are allowed.
+    assert!(n > 2000, "{n} pixels");
+    assert!(median < 1e-6, "median {median:.2e}");
+    assert!(p95 < 1e-4, "p95 {p95:.2e}");
+    assert!(worst < 0.09, "worst {worst:.2}");
 }

@@ -9,7 +9,7 @@
 // the receiver's tangent plane: a convex receiver never shadows itself (the
 // closed form already clips the light to its horizon), a plane never
 // shadows itself, and an unoccluded point gets exactly 1, its closed-form
-// value untouched.
+// value untouched. Twins (same names): src/render/shadow.rs.
 
 const float SHADOW_FAR = 1e30;
 // Tolerance, relative to the receiver's distance from the light: 5e-3

@@ -126,7 +126,9 @@ impl ShadowAtlas {
                 size,
                 (6 * casters).max(1) as u32,
                 SHADOW_FORMAT,
-                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
+                vk::ImageUsageFlags::COLOR_ATTACHMENT
+                    | vk::ImageUsageFlags::SAMPLED
+                    | vk::ImageUsageFlags::TRANSFER_SRC,
                 vk::ImageAspectFlags::COLOR,
             )?,
             depth: Image::new(
@@ -244,6 +246,109 @@ impl ShadowAtlas {
             barrier::transition(d, cmd, self.atlas.raw, all, COLOR_WRITE, SHADER_READ);
         }
     }
+}
+
+/// The distance cubes read back to the CPU (tests): `layers` faces of
+/// `size^2` distances, layer `6 i + face`, row-major.
+#[derive(Clone, Debug)]
+pub struct ShadowCubes {
+    pub size: usize,
+    pub layers: usize,
+    pub distance: Vec<f32>,
+}
+
+/// Tolerance of the occlusion test, relative to the receiver's distance
+/// (`SHADOW_EPS` in GLSL).
+pub const SHADOW_EPS: f64 = 5e-3;
+
+/// The twin of `shadow_tap`: the distance stored for direction `d` in
+/// cube `base / 6`, and the direction through its texel's centre.
+pub fn shadow_tap(cubes: &ShadowCubes, base: usize, d: DVec3) -> (f64, DVec3) {
+    let (face, s, t) = crate::geometry::cube::face_of(d);
+    let size = cubes.size;
+    let col = (((s + 1.0) * 0.5 * size as f64) as i64).clamp(0, size as i64 - 1) as usize;
+    let row = (((t + 1.0) * 0.5 * size as f64) as i64).clamp(0, size as i64 - 1) as usize;
+    let h = 1.0 / size as f64;
+    let centre = crate::geometry::cube::face_point(
+        face,
+        -1.0 + (2.0 * col as f64 + 1.0) * h,
+        -1.0 + (2.0 * row as f64 + 1.0) * h,
+    )
+    .normalize();
+    let stored = cubes.distance[((base + face) * size + row) * size + col] as f64;
+    (stored, centre)
+}
+
+/// The twin of `occludes`.
+pub fn occludes(stored: f64, u: DVec3, q: DVec3, dr: f64, n: DVec3) -> bool {
+    stored < dr * (1.0 - SHADOW_EPS) && n.dot(stored * u - q) > SHADOW_EPS * dr
+}
+
+/// The twin of `shadow_angle`: interleaved gradient noise as an angle.
+pub fn shadow_angle(x: u32, y: u32) -> f64 {
+    let f = |v: f64| v - v.floor();
+    std::f64::consts::TAU * f(52.9829189 * f(0.06711056 * x as f64 + 0.00583715 * y as f64))
+}
+
+/// The twin of `light_visibility`: PCSS visibility of the light `index`
+/// (centre `c`, width `w`) from `p` with normal `n`.
+pub fn light_visibility(
+    cubes: &ShadowCubes,
+    index: usize,
+    c: DVec3,
+    w: f64,
+    p: DVec3,
+    n: DVec3,
+    angle: f64,
+) -> f64 {
+    if index >= super::layout::MAX_SHADOW_CASTERS as usize {
+        return 1.0;
+    }
+    let q = p - c;
+    let dr = q.length();
+    if !(dr > 0.0) {
+        return 1.0;
+    }
+    let axis = q / dr;
+    let helper = if axis.y.abs() < 0.9 {
+        DVec3::Y
+    } else {
+        DVec3::X
+    };
+    let tx0 = helper.cross(axis).normalize();
+    let ty0 = axis.cross(tx0);
+    let tx = angle.cos() * tx0 + angle.sin() * ty0;
+    let ty = axis.cross(tx);
+    let base = 6 * index;
+    let texel = 2.0 / cubes.size as f64;
+    let search = (w / dr).max(1.5 * texel);
+    let (mut blockers, mut blocker_sum) = (0.0, 0.0);
+    for i in -2..=2 {
+        for j in -2..=2 {
+            let d = axis + (i as f64 * tx + j as f64 * ty) * (0.5 * search);
+            let (stored, u) = shadow_tap(cubes, base, d);
+            if occludes(stored, u, q, dr, n) {
+                blockers += 1.0;
+                blocker_sum += stored;
+            }
+        }
+    }
+    if blockers == 0.0 {
+        return 1.0;
+    }
+    let db = blocker_sum / blockers;
+    let penumbra = (0.5 * w * (dr - db) / (dr * db.max(1e-6))).clamp(1.5 * texel, search);
+    let mut lit = 0.0;
+    for i in -3..=3 {
+        for j in -3..=3 {
+            let d = axis + (i as f64 * tx + j as f64 * ty) * (penumbra / 3.0);
+            let (stored, u) = shadow_tap(cubes, base, d);
+            if !occludes(stored, u, q, dr, n) {
+                lit += 1.0;
+            }
+        }
+    }
+    lit / 49.0
 }
 
 #[cfg(test)]

@@ -40,6 +40,21 @@ pub fn render_with(scene: &Scene, env: Option<&Environment>, settings: &RenderSe
     frame
 }
 
+/// [`render_with`], and the frame's shadow cubes read back.
+pub fn render_with_shadow_cubes(
+    scene: &Scene,
+    env: Option<&Environment>,
+    settings: &RenderSettings,
+) -> (Frame, Option<closedlight::render::shadow::ShadowCubes>) {
+    let mut guard = renderer().lock().unwrap_or_else(|e| e.into_inner());
+    let (gpu, r) = &mut *guard;
+    let frame = r.render(scene, env, settings).unwrap();
+    let cubes = r.read_shadow_cubes().unwrap();
+    let msgs = gpu.validation_messages();
+    assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+    (frame, cubes)
+}
+
 pub fn render(
     scene: &Scene,
     env: Option<&Environment>,
