@@ -79,6 +79,7 @@ ivec4 cube_bilinear_taps(vec3 d, int m, out vec2 w) {
         cube_tap_index(face, c0 + 1, r0 + 1, m));
 }
 
+// Twin: bilinear_mix in src/geometry/cube.rs.
 vec3 bilinear_mix(vec3 a, vec3 b, vec3 c, vec3 e, vec2 w) {
     return (1.0 - w.y) * ((1.0 - w.x) * a + w.x * b) + w.y * ((1.0 - w.x) * c + w.x * e);
 }

@@ -245,8 +245,19 @@ pub fn cube_bilinear_taps(d: DVec3, m: usize) -> ([usize; 4], (f64, f64)) {
 /// Bilinear lookup of `field` (an `m`-sized cube of RGB values) in direction
 /// `d`, across face seams.
 pub fn sample_bilinear(m: usize, field: &[[f64; 3]], d: DVec3) -> [f64; 3] {
-    let ([a, b, c, e], (fx, fy)) = cube_bilinear_taps(d, m);
-    let (a, b, c, e) = (field[a], field[b], field[c], field[e]);
+    let ([a, b, c, e], w) = cube_bilinear_taps(d, m);
+    bilinear_mix(field[a], field[b], field[c], field[e], w)
+}
+
+/// The bilinear blend of the taps `a` (c0 r0), `b` (c0+1 r0), `c` (c0
+/// r0+1), `e` (c0+1 r0+1) with weights `(fx, fy)`.
+pub fn bilinear_mix(
+    a: [f64; 3],
+    b: [f64; 3],
+    c: [f64; 3],
+    e: [f64; 3],
+    (fx, fy): (f64, f64),
+) -> [f64; 3] {
     std::array::from_fn(|k| {
         (1.0 - fy) * ((1.0 - fx) * a[k] + fx * b[k]) + fy * ((1.0 - fx) * c[k] + fx * e[k])
     })
