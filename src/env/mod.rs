@@ -72,6 +72,10 @@ pub struct Environment {
     pub source: EnvSource,
     /// SHA-256 of the source file(s), hex.
     pub hash: String,
+    /// A 64-bit fingerprint of the cube's size and texels, computed once:
+    /// tells one map from another without comparing them (the renderer
+    /// keys its GPU copies by it; in-memory maps have no `hash`).
+    pub content_id: u64,
     pub cube: Cubemap,
     /// Full `M x M` coefficients of `L_f`, `L_f/|q|^4`, `(L_f - Lbar_f)/|q|^4`.
     pub radiance_dct: FaceCoefficients,
@@ -126,6 +130,14 @@ fn env_key(hash: &str, m: usize) -> String {
 
 fn irradiance_key(hash: &str, m: usize, r: usize) -> String {
     format!("irr-{}-m{m}-r{r}", hash.get(..32).unwrap_or("mem"))
+}
+
+/// FNV-1a over a cube's size and the bits of its texels.
+fn content_id(cube: &Cubemap) -> u64 {
+    let start = (0xcbf2_9ce4_8422_2325u64 ^ cube.size as u64).wrapping_mul(0x0000_0100_0000_01b3);
+    cube.texels.iter().flatten().fold(start, |h, v| {
+        (h ^ v.to_bits()).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 fn flatten(v: &[[f64; 3]]) -> Vec<f64> {
@@ -288,6 +300,7 @@ impl Environment {
         Environment {
             source: source.clone(),
             hash,
+            content_id: content_id(&cube),
             cube,
             radiance_dct,
             folded_dct,

@@ -62,17 +62,6 @@ fn upload(
     }
 }
 
-/// FNV-1a over the bits of a cube's texels: tells one map from another
-/// without comparing them.
-fn texel_fingerprint(texels: &[[f64; 3]]) -> u64 {
-    texels
-        .iter()
-        .flatten()
-        .fold(0xcbf2_9ce4_8422_2325u64, |h, v| {
-            (h ^ v.to_bits()).wrapping_mul(0x0000_0100_0000_01b3)
-        })
-}
-
 impl Renderer {
     /// Rectangles, then point lights, into the persistent light buffer.
     pub(super) fn write_lights(&mut self, scene: &Scene) {
@@ -122,10 +111,21 @@ impl Renderer {
         s: &RenderSettings,
         variant: Variant,
     ) -> Result<(), RenderError> {
-        let data = match (env, s.env_method) {
-            (Some(e), Some(m)) if variant.env != NONE_ID => e.gpu_data(m)?,
-            _ => vec![[0.0; 4]],
+        let source = match (env, s.env_method) {
+            (Some(e), Some(m)) if variant.env != NONE_ID => Some((e, m)),
+            _ => None,
         };
+        // The data follows from the map and the method: made again only
+        // when either changed.
+        let key = source.map(|(e, m)| (e.content_id, m));
+        if self.env.is_some() && self.env_key == key {
+            return Ok(());
+        }
+        let data = match source {
+            Some((e, m)) => e.gpu_data(m)?,
+            None => vec![[0.0; 4]],
+        };
+        self.env_key = key;
         if upload(&self.gpu, &mut self.env, "environment data", data)? {
             self.sets = None;
             self.generation.2 += 1;
@@ -153,7 +153,7 @@ impl Renderer {
                 return Ok(());
             }
         };
-        let key = (texel_fingerprint(&env.cube.texels), env.cube.size, blur);
+        let key = (env.content_id, blur);
         if self.background_key == Some(key) {
             return Ok(());
         }
@@ -267,13 +267,33 @@ impl Renderer {
                 ],
             );
         }
-        // Each draw's texture is written per frame (record_and_submit):
-        // it follows the object's material.
-        let draws = g
-            .draws
-            .iter()
-            .map(|_| pool.allocate(self.gbuffer.set_layout))
-            .collect::<Result<Vec<_>, _>>()?;
+        // Each draw's texture: part of the scene's fingerprint, so fixed
+        // for as long as these sets live.
+        let mut draws = Vec::with_capacity(g.draws.len());
+        for texture in &g.draw_textures {
+            let tex = texture.map_or(&self.white, |key| &g.textures[&key]);
+            let set = pool.allocate(self.gbuffer.set_layout)?;
+            // SAFETY: a fresh set; the texture lives as long as the scene upload.
+            unsafe {
+                write_set(
+                    gpu,
+                    set,
+                    &[
+                        (
+                            B_GBUF_TEXTURE,
+                            T::SAMPLED_IMAGE,
+                            Resource::Image(tex.image.view),
+                        ),
+                        (
+                            B_GBUF_TEXTURE_SAMPLER,
+                            T::SAMPLER,
+                            Resource::Sampler(tex.sampler.raw),
+                        ),
+                    ],
+                )
+            };
+            draws.push(set);
+        }
         self.set_builds += 1;
         self.sets = Some(FrameSets {
             key: self.generation,

@@ -18,6 +18,22 @@ pub(super) struct DrawPush {
 
 const _: () = assert!(std::mem::size_of::<DrawPush>() == 96);
 
+/// A depth attachment cleared to 1 (far) and not stored: depth only orders
+/// a pass's fragments.
+pub(super) fn depth_attachment(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {
+    vk::RenderingAttachmentInfo::default()
+        .image_view(view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .clear_value(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: 1.0,
+                stencil: 0,
+            },
+        })
+}
+
 /// The viewport covering `area`, depth 0..1.
 pub(super) fn viewport(area: vk::Rect2D) -> vk::Viewport {
     vk::Viewport {
@@ -57,17 +73,7 @@ pub(super) unsafe fn record_gbuffer(
                 .clear_value(clear)
         })
         .collect();
-    let depth_att = vk::RenderingAttachmentInfo::default()
-        .image_view(t.depth.view)
-        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .clear_value(vk::ClearValue {
-            depth_stencil: vk::ClearDepthStencilValue {
-                depth: 1.0,
-                stencil: 0,
-            },
-        });
+    let depth_att = depth_attachment(t.depth.view);
     let area = t.hdr.rect();
     let viewport = [viewport(area)];
     // SAFETY: the caller records into a command buffer in the recording

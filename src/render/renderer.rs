@@ -17,8 +17,7 @@ use crate::gpu::barrier::{
     self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, TRANSFER_SRC, UNDEFINED, subresource,
 };
 use crate::gpu::{
-    Buffer, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Resource, Sampler,
-    fragment_binding, write_set,
+    Buffer, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Sampler, fragment_binding,
 };
 use crate::methods::NONE_ID;
 use crate::scene::{Scene, Texture, Wrap};
@@ -137,7 +136,9 @@ pub struct Renderer {
     /// The background cube's buffer, its face size, and what it was made from.
     pub(super) background: Option<EnvGpu>,
     pub(super) background_size: u32,
-    pub(super) background_key: Option<(u64, usize, u32)>,
+    pub(super) background_key: Option<(u64, u32)>,
+    /// What the environment buffer was made from (map content id, method).
+    pub(super) env_key: Option<(u64, crate::env::EnvMethod)>,
     /// Descriptor-set rebuilds so far (see [`Renderer::stats`]).
     pub(super) set_builds: u64,
 }
@@ -259,6 +260,7 @@ impl Renderer {
             background: None,
             background_size: 1,
             background_key: None,
+            env_key: None,
             set_builds: 0,
         })
     }
@@ -400,14 +402,15 @@ impl Renderer {
             .expect("made above")
             .ensure_readback(&gpu, s.readback)?;
         // Geometry and textures: uploaded again only when they changed.
+        let scene_fingerprint = fingerprint(scene);
         if self
             .scene
             .as_ref()
-            .is_none_or(|g| g.fingerprint != fingerprint(scene))
+            .is_none_or(|g| g.fingerprint != scene_fingerprint)
         {
             let keep = self.scene.take().map(|g| g.textures).unwrap_or_default();
             self.sets = None;
-            self.scene = Some(SceneGpu::upload(&gpu, scene, keep)?);
+            self.scene = Some(SceneGpu::upload(&gpu, scene, keep, scene_fingerprint)?);
             self.generation.1 += 1;
         }
         self.write_lights(scene);
@@ -494,33 +497,6 @@ impl Renderer {
         let sets = self.sets.as_ref().expect("made before recording");
         let atlas = self.shadow.as_ref().expect("made before recording");
         let lighting = &self.lighting[&variant];
-        // Each draw's texture (materials are per frame; the textures
-        // themselves were uploaded with the scene).
-        for ((_, _, object), set) in g.draws.iter().zip(&sets.draws) {
-            let tex = match &scene.objects[*object].material.base_color_texture {
-                Some(tex) => &g.textures[&(Arc::as_ptr(tex) as usize)],
-                None => &self.white,
-            };
-            // SAFETY: no submission using the set is pending (every frame waits).
-            unsafe {
-                write_set(
-                    gpu,
-                    *set,
-                    &[
-                        (
-                            B_GBUF_TEXTURE,
-                            vk::DescriptorType::SAMPLED_IMAGE,
-                            Resource::Image(tex.image.view),
-                        ),
-                        (
-                            B_GBUF_TEXTURE_SAMPLER,
-                            vk::DescriptorType::SAMPLER,
-                            Resource::Sampler(tex.sampler.raw),
-                        ),
-                    ],
-                )
-            };
-        }
         let (w, h) = (t.width, t.height);
         let area = t.hdr.rect();
         let world_to_clip = scene

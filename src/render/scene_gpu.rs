@@ -26,6 +26,8 @@ pub(super) struct SceneGpu {
     pub vertices: Buffer,
     pub indices: Buffer,
     pub draws: Vec<Draw>,
+    /// Each draw's base colour texture (a key of `textures`; `None`: white).
+    pub draw_textures: Vec<Option<usize>>,
     /// Textures by the address of their `Arc` (kept alive in [`GpuTexture`]).
     pub textures: HashMap<usize, GpuTexture>,
     pub fingerprint: u64,
@@ -60,22 +62,27 @@ pub(super) fn fingerprint(scene: &Scene) -> u64 {
 
 impl SceneGpu {
     /// Uploads every object into one vertex and one index buffer, and each
-    /// texture not in `keep` (textures already uploaded are reused).
+    /// texture not in `keep` (textures already uploaded are reused);
+    /// `fingerprint` is [`fingerprint`]`(scene)`, which the caller computed.
     pub fn upload(
         gpu: &Arc<Gpu>,
         scene: &Scene,
         mut keep: HashMap<usize, GpuTexture>,
+        fingerprint: u64,
     ) -> Result<SceneGpu, RenderError> {
         let mut vertices: Vec<[f32; 8]> = Vec::new();
         let mut indices: Vec<u32> = Vec::new();
         let mut draws = Vec::new();
+        let mut draw_textures = Vec::new();
         let mut textures = HashMap::new();
         for (i, o) in scene.objects.iter().enumerate() {
             let base = vertices.len() as u32;
             let first = indices.len() as u32;
             vertices.extend(&o.mesh.vertices);
             indices.extend(o.mesh.indices.iter().map(|i| i + base));
-            if let Some(t) = &o.material.base_color_texture {
+            let texture = o.material.base_color_texture.as_ref();
+            draw_textures.push(texture.map(|t| Arc::as_ptr(t) as usize));
+            if let Some(t) = texture {
                 let key = Arc::as_ptr(t) as usize;
                 if let std::collections::hash_map::Entry::Vacant(slot) = textures.entry(key) {
                     slot.insert(match keep.remove(&key) {
@@ -110,8 +117,9 @@ impl SceneGpu {
             vertices,
             indices,
             draws,
+            draw_textures,
             textures,
-            fingerprint: fingerprint(scene),
+            fingerprint,
         })
     }
 }

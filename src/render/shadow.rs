@@ -7,7 +7,7 @@
 //! which is exactly 1 where nothing occludes it.
 
 use super::RenderError;
-use super::passes::{DrawPush, viewport};
+use super::passes::{DrawPush, depth_attachment, viewport};
 use super::scene_gpu::SceneGpu;
 use crate::geometry::cube::FACE_AXES;
 use crate::gpu::barrier::{self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, UNDEFINED, subresource};
@@ -193,17 +193,7 @@ impl ShadowAtlas {
                                 float32: [SHADOW_FAR, 0.0, 0.0, 0.0],
                             },
                         })];
-                    let depth = vk::RenderingAttachmentInfo::default()
-                        .image_view(self.depth.view)
-                        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-                        .load_op(vk::AttachmentLoadOp::CLEAR)
-                        .store_op(vk::AttachmentStoreOp::DONT_CARE)
-                        .clear_value(vk::ClearValue {
-                            depth_stencil: vk::ClearDepthStencilValue {
-                                depth: 1.0,
-                                stencil: 0,
-                            },
-                        });
+                    let depth = depth_attachment(self.depth.view);
                     d.cmd_begin_rendering(
                         cmd,
                         &vk::RenderingInfo::default()
