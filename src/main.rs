@@ -61,9 +61,17 @@ enum Command {
         /// of --count frames; needs Vulkan, takes minutes on lavapipe).
         #[arg(default_value = "all")]
         table: String,
-        /// Random configurations per d^2/A bucket (area tables) or random normals (env-error).
+        /// Random configurations per d^2/A bucket (area tables) or random normals (env-error);
+        /// frames per row for gpu-timings (clamped to 1..=100).
         #[arg(long, default_value_t = 400)]
         count: usize,
+        /// gpu-timings: one JSON object per row on stdout instead of the Markdown table.
+        #[arg(long)]
+        json: bool,
+        /// gpu-timings: only the rows whose label contains one of these (comma-separated); the
+        /// trivial and point-light baselines always run.
+        #[arg(long, value_delimiter = ',')]
+        rows: Vec<String>,
     },
 }
 
@@ -177,8 +185,14 @@ fn run() -> Result<()> {
         } => precompute(env, cube_size, &irradiance_sizes)?,
         Command::Render(args) => cli::run(&args)?,
         Command::View(args) => cli::view(&args)?,
-        Command::Report { table, count } => {
-            closedlight::report::run(&table, count, &mut io::stdout().lock())?;
+        Command::Report {
+            table,
+            count,
+            json,
+            rows,
+        } => {
+            let options = closedlight::report::ReportOptions { count, json, rows };
+            closedlight::report::run(&table, &options, &mut io::stdout().lock())?;
         }
     }
     Ok(())

@@ -10,7 +10,7 @@ use closedlight::report::env::{error_stats, random_normals};
 use closedlight::rng::Rng;
 use closedlight::scene::demo::bundled_maps;
 use closedlight::shading::DistanceModel;
-use closedlight::shading::env_dct::face_dct_sum;
+use closedlight::shading::env_dct::{DctFace, face_dct_sum};
 use closedlight::shading::quadrature::integrate_unit_square;
 use glam::DVec3;
 use std::f64::consts::PI;
@@ -74,7 +74,7 @@ fn face_dct_sum_matches_quadrature_of_the_truncated_reconstruction() {
             s * lv
         };
         let want = integrate_unit_square(&f, &[l], 1e-12, 1e-14);
-        let got = face_dct_sum(l, &coeffs, k);
+        let got = face_dct_sum(l, &DctFace::new(&coeffs, k, |_, _| true));
         let abs_l = integrate_unit_square(
             &|x: f64, y: f64| (l[0] + l[1] * x + l[2] * y).max(0.0),
             &[l],

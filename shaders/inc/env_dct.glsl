@@ -1,11 +1,16 @@
-// Environment irradiance from per-face DCT coefficients (docs/math.md sections 5.1-5.3).
-// Twin: src/shading/env_dct.rs (face_linear_factor, face_dct_sum, env_dct,
-// env_dct_paper). Reads env_data (declared by lighting.frag):
-//   env-dct:K (folded, exact parts): [0, 6K^2) residual coefficients of
-//     (L - Lbar)/|q|^4, then 6 face means, then 6 x 3 face moments
-//     (sum_t L_t integral_texel w dw, one vec4 per channel);
-//   env-dct-paper-*:K: [0, 6K^2) coefficients of L.
-// Coefficient (i, j) of face f is index (f K + j) K + i (i along x).
+// Environment irradiance from per-face DCT coefficients (docs/math.md sections 5.1-5.4).
+// Twin: src/shading/env_dct.rs (face_linear_factor, sinc_from, dct_side,
+// dct_chord, face_dct_sum, env_dct, env_dct_paper). Reads env_data (declared
+// by lighting.frag), one block of DCT_FACE_BLOCK vec4s per face (DctFace):
+//   [0, K^2)       w: c_00 at 0, c_ij/(pi i)^2 (i >= 1), c_0j/(pi j)^2 (i = 0) at j K + i;
+//   [K^2, K^2+K)   U0_j = sum_(i>=1) c_ij/(pi i)^2          (side x = 0);
+//   [K^2+K, +K)    U1_j = sum_(i>=1) (-1)^i c_ij/(pi i)^2   (side x = 1);
+//   K^2+2K, +1     T0, T1 = sum_(j>=1) (+-1)^j c_0j/(pi j)^2 (sides y = 0, 1).
+// env-dct:K: the blocks of the residual (L - Lbar)/|q|^4, then 6 face
+// means, then 6 x 3 face moments (sum_t L_t integral_texel w dw, one vec4
+// per channel); env-dct-plain:K and env-dct-paper-*:K: the blocks only.
+
+const int DCT_FACE_BLOCK = DCT_K * DCT_K + 2 * DCT_K + 2;
 
 vec2 cmul(vec2 a, vec2 b) {
     return vec2(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
@@ -22,72 +27,79 @@ vec3 face_linear_factor(int face, vec3 n) {
     return vec3(nf - nu - nv, 2.0 * nu, 2.0 * nv);
 }
 
-// One edge a -> b (values (x, y, l, -)) of the clipped face: its term of
-// sum_(i,j<K) c_ij J_ij for (i, j) != (0, 0), by the plane-wave edge formula
-// of docs/math.md section 5.1 with k = pi (i, +-j), written about the edge's midpoint so
-// that no branch is needed: with x = k.d/2,
-//   exp(i k.a) E0(2x) = exp(i k.mid) S(x),            S(x) = sin(x)/x,
-//   exp(i k.a) E1(2x) = exp(i k.mid) (S(x) + i G(x))/2, G(x) = (sin x - x cos x)/x^2,
-// S and G by their Taylor series below |x| = 1/2 (error < x^7/45360 =
-// 2e-7 of G there; the direct forms lose at most 6e-7 above). exp(i k.mid)
-// and exp(i x) come from running products of exp(i pi mid), exp(i pi d/2)
-// (the Chebyshev recurrence): no trigonometry in the loops, no arrays.
-// (The f64 twin evaluates E0, E1 at the edge start, series below |t| = 1.)
-vec3 dct_edge(vec4 a, vec4 b, float g0, float g1, int base) {
-    vec3 outv = vec3(0.0);
-    vec2 d = b.xy - a.xy;
-    vec2 mid = 0.5 * (a.xy + b.xy);
+// sin(x)/x given s = sin x from a recurrence: Taylor below |x| = 1/2
+// (truncation < x^8/9! = 1.1e-8), s/x above (loses at most 2 ulp of s).
+float sinc_from(float s, float x) {
+    float x2 = x * x;
+    return abs(x) < 0.5 ? 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)) : s / x;
+}
+
+// sum_j env_data[at + j] integral_ya^yb cos(pi j y) dy: a side of the square
+// (x = 0 or 1), where the double sum factorises into the column sums U0 or
+// U1 times a 1-D sum. cos(pi j ym) and sin(pi j dy/2) by running products
+// (the Chebyshev recurrence): no trigonometry in the loop.
+vec3 dct_side(float ya, float yb, int at) {
+    float dy = yb - ya;
+    float ym = 0.5 * (ya + yb);
+    vec2 cm = vec2(cos(PI * ym), sin(PI * ym));
+    vec2 ch = vec2(cos(0.5 * PI * dy), sin(0.5 * PI * dy));
+    vec2 cj = vec2(1.0, 0.0);
+    vec2 hj = vec2(1.0, 0.0);
+    vec3 s = vec3(0.0);
+    for (int j = 0; j < DCT_K; j++) {
+        s += env_data[at + j].rgb * (cj.x * sinc_from(hj.y, 0.5 * PI * float(j) * dy));
+        cj = cmul(cj, cm);
+        hj = cmul(hj, ch);
+    }
+    return s * dy;
+}
+
+// The horizon chord a -> b (l = 0 on it), the one edge that needs the
+// double sum (docs/math.md section 5.4): with d = b - a, mid = (xm, ym),
+//   g0 d.y sum_(i>=1,j) w_ij (1/2) sum_(+-) cos(pi(i xm +- j ym)) S(pi(i d.x +- j d.y)/2)
+//   - g1 d.x sum_(j>=1) w_0j cos(pi j ym) S(pi j d.y/2),   S(x) = sin(x)/x.
+// cos(A +- B) and sin(a +- b) from running products of exp(i pi xm),
+// exp(i pi ym), exp(i pi d/2): two products and two sincs per (i, j).
+vec3 dct_chord(vec2 a, vec2 b, float g0, float g1, int base) {
+    vec2 d = b - a;
+    vec2 mid = 0.5 * (a + b);
     vec2 cmx = vec2(cos(PI * mid.x), sin(PI * mid.x));
     vec2 cmy = vec2(cos(PI * mid.y), sin(PI * mid.y));
     vec2 chx = vec2(cos(0.5 * PI * d.x), sin(0.5 * PI * d.x));
     vec2 chy = vec2(cos(0.5 * PI * d.y), sin(0.5 * PI * d.y));
-    vec2 m = vec2(d.y, -d.x);
-    float gd = g0 * d.x + g1 * d.y;
-    float gm = g0 * m.x + g1 * m.y;
-    float la = a.z;
+    vec3 col = vec3(0.0);
+    vec3 rest = vec3(0.0);
     vec2 ymj = vec2(1.0, 0.0);
     vec2 yhj = vec2(1.0, 0.0);
     for (int j = 0; j < DCT_K; j++) {
-        vec2 xmi = vec2(1.0, 0.0);
-        vec2 xhi = vec2(1.0, 0.0);
-        for (int i = 0; i < DCT_K; i++) {
-            if (i != 0 || j != 0) {
-                float acc = 0.0;
-                for (int sgn = 0; sgn < 2; sgn++) {
-                    if (j == 0 && sgn == 1) {
-                        break;
-                    }
-                    float sign = sgn == 0 ? 1.0 : -1.0;
-                    vec2 kv = vec2(PI * float(i), sign * PI * float(j));
-                    float k2 = dot(kv, kv);
-                    float km = dot(kv, m);
-                    float x = 0.5 * dot(kv, d);
-                    vec2 wm = cmul(xmi, vec2(ymj.x, sign * ymj.y));
-                    vec2 h = cmul(xhi, vec2(yhj.x, sign * yhj.y));
-                    float x2 = x * x;
-                    bool small_x = abs(x) < 0.5;
-                    float sx = small_x ? 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)) : h.y / x;
-                    float gx = small_x ? x / 3.0 - x * x2 / 30.0 + x * x2 * x2 / 840.0 - x * x2 * x2 * x2 / 45360.0 : (h.y - x * h.x) / x2;
-                    // (l_a E0 + gd E1) without the common factor, then times -i km/k2, plus gm/k2 E0.
-                    vec2 inner = vec2(la * sx + 0.5 * gd * sx, 0.5 * gd * gx);
-                    vec2 total = vec2(inner.y * km / k2 + gm / k2 * sx, -inner.x * km / k2);
-                    acc += wm.x * total.x - wm.y * total.y;
-                }
-                outv += env_data[base + j * DCT_K + i].rgb * (j == 0 ? acc : 0.5 * acc);
-            }
+        float yb = 0.5 * PI * float(j) * d.y;
+        if (j > 0) {
+            col += env_data[base + j * DCT_K].rgb * (ymj.x * sinc_from(yhj.y, yb));
+        }
+        vec2 xmi = cmx;
+        vec2 xhi = chx;
+        for (int i = 1; i < DCT_K; i++) {
+            float xa = 0.5 * PI * float(i) * d.x;
+            float p = xmi.x * ymj.x;
+            float q = xmi.y * ymj.y;
+            float sp = xhi.y * yhj.x + xhi.x * yhj.y;
+            float sm = xhi.y * yhj.x - xhi.x * yhj.y;
+            float t = 0.5 * ((p - q) * sinc_from(sp, xa + yb) + (p + q) * sinc_from(sm, xa - yb));
+            rest += env_data[base + j * DCT_K + i].rgb * t;
             xmi = cmul(xmi, cmx);
             xhi = cmul(xhi, chx);
         }
         ymj = cmul(ymj, cmy);
         yhj = cmul(yhj, chy);
     }
-    return outv;
+    return g0 * d.y * rest - g1 * d.x * col;
 }
 
-// sum_(i,j<K) c_ij J_ij for one face (coefficients from env_data[base..]),
-// J_ij = integral over the horizon-clipped unit square of
-// cos(pi i x) cos(pi j y) l(x, y), edge by edge; the (0, 0) term is the
-// integral of l (fan triangles).
+// sum_(i,j<K) c_ij J_ij for one face (block at env_data[base..]), J_ij =
+// integral over the horizon-clipped unit square of cos(pi i x) cos(pi j y)
+// l(x, y). Green's theorem (docs/math.md section 5.4): the sides x = 0, 1
+// cost O(K), the sides y = 0, 1 one constant each, the chord O(K^2); c_00
+// times the integral of l (fan triangles).
 vec3 face_dct_sum(vec3 l, int base) {
     vec3 c1 = vec3(1.0, 0.0, 0.0);
     Clip4 st = clip4_start();
@@ -95,6 +107,7 @@ vec3 face_dct_sum(vec3 l, int base) {
     float j00 = 0.0;
     vec4 apex = vec4(0.0);
     bool has_apex = false;
+    int kk = DCT_K * DCT_K;
     for (int e = 0; e < 4; e++) {
         vec4 ka;
         vec4 kb;
@@ -104,12 +117,30 @@ vec3 face_dct_sum(vec3 l, int base) {
                 has_apex = true;
             }
             j00 += uv_double_area(apex, ka, kb) * (apex.z + ka.z + kb.z);
-            outv += dct_edge(ka, kb, l.y, l.z, base);
+            // K = 1: only c_00 (every table below is zero).
+            if (DCT_K == 1) {
+                continue;
+            }
+            if (e == 0) {
+                outv -= l.z * (kb.x - ka.x) * env_data[base + kk + 2 * DCT_K].rgb;
+            } else if (e == 2) {
+                outv -= l.z * (kb.x - ka.x) * env_data[base + kk + 2 * DCT_K + 1].rgb;
+            } else {
+                int at = base + kk + (e == 1 ? DCT_K : 0);
+                // A whole side: integral_0^1 cos(pi j y) dy = [j = 0].
+                if (abs(kb.y - ka.y) == 1.0) {
+                    outv += l.y * (kb.y - ka.y) * env_data[at].rgb;
+                } else {
+                    outv += l.y * dct_side(ka.y, kb.y, at);
+                }
+            }
         }
     }
     if (st.crossed) {
         j00 += uv_double_area(apex, st.exitp, st.entryp) * (apex.z + st.exitp.z + st.entryp.z);
-        outv += dct_edge(st.exitp, st.entryp, l.y, l.z, base);
+        if (DCT_K > 1) {
+            outv += dct_chord(st.exitp.xy, st.entryp.xy, l.y, l.z, base);
+        }
     }
     return outv + env_data[base].rgb * (j00 / 6.0);
 }
@@ -118,7 +149,7 @@ vec3 face_dct_sum(vec3 l, int base) {
 vec3 env_dct_paper(vec3 n, float d_sq) {
     vec3 e = vec3(0.0);
     for (int face = 0; face < 6; face++) {
-        e += 4.0 / (d_sq * d_sq) * face_dct_sum(face_linear_factor(face, n), face * DCT_K * DCT_K);
+        e += 4.0 / (d_sq * d_sq) * face_dct_sum(face_linear_factor(face, n), face * DCT_FACE_BLOCK);
     }
     return e;
 }
@@ -128,7 +159,7 @@ vec3 env_dct_paper(vec3 n, float d_sq) {
 // integral (Lambert's formula) plus the truncated residual.
 vec3 env_dct(vec3 n) {
     vec3 e = vec3(0.0);
-    int means = 6 * DCT_K * DCT_K;
+    int means = 6 * DCT_FACE_BLOCK;
     int moments = means + 6;
     for (int face = 0; face < 6; face++) {
         vec3 f;
@@ -149,7 +180,7 @@ vec3 env_dct(vec3 n) {
         }
         // Lambert's formula over the face clipped by the horizon (Lbar_f's exact part).
         float omega = abs(quad_tau1_clipped(q0, q1, q2, q3, n, n));
-        e += env_data[means + face].rgb * omega + 4.0 * face_dct_sum(face_linear_factor(face, n), face * DCT_K * DCT_K);
+        e += env_data[means + face].rgb * omega + 4.0 * face_dct_sum(face_linear_factor(face, n), face * DCT_FACE_BLOCK);
     }
     return e;
 }

@@ -8,7 +8,7 @@ use super::cubemap::sample_bilinear;
 use super::dct::DctImage;
 use super::{EnvError, Environment};
 use crate::methods::{self, ENV_METHODS, Entry};
-use crate::shading::env_dct::{FaceCoefficients, env_dct, env_dct_paper, env_dct_plain};
+use crate::shading::env_dct::{DctTables, env_dct, env_dct_paper, env_dct_plain};
 use crate::shading::env_reference::mc_env_cosine;
 use crate::shading::env_sh::sh_irradiance;
 use crate::shading::{DistanceModel, Estimate};
@@ -109,10 +109,14 @@ impl Environment {
     /// irradiance map (once per size), checks parameters against `M`.
     pub fn prepare(&self, method: EnvMethod) -> Result<Prepared<'_>, EnvError> {
         let data = match method {
-            EnvMethod::Dct(k) => PreparedData::Coefficients(self.dct(DctImage::FoldedResidual, k)?),
-            EnvMethod::DctPlain(k) => PreparedData::Coefficients(self.dct(DctImage::Folded, k)?),
+            EnvMethod::Dct(k) => {
+                PreparedData::Coefficients(DctTables::new(&self.dct(DctImage::FoldedResidual, k)?))
+            }
+            EnvMethod::DctPlain(k) => {
+                PreparedData::Coefficients(DctTables::new(&self.dct(DctImage::Folded, k)?))
+            }
             EnvMethod::DctPaper(_, k) => {
-                PreparedData::Coefficients(self.dct(DctImage::Radiance, k)?)
+                PreparedData::Coefficients(DctTables::new(&self.dct(DctImage::Radiance, k)?))
             }
             EnvMethod::IrradianceMap(r) => {
                 PreparedData::Map(self.irradiance_map(r, &mut |_, _, _| {})?)
@@ -141,7 +145,7 @@ impl Environment {
                 .map(|c| [c[0] as f32, c[1] as f32, c[2] as f32, 0.0])
                 .collect()
         };
-        let coeffs = |c: FaceCoefficients| rgb(&c.c);
+        let coeffs = |c| DctTables::new(&c).gpu_data();
         Ok(match method {
             EnvMethod::Dct(k) => {
                 let mut data = coeffs(env.dct(DctImage::FoldedResidual, k)?);
@@ -173,7 +177,7 @@ impl Environment {
 
 enum PreparedData {
     None,
-    Coefficients(FaceCoefficients),
+    Coefficients(DctTables),
     Map(Arc<Vec<[f64; 3]>>),
 }
 

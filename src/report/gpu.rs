@@ -22,12 +22,28 @@ struct Row {
     shadows: bool,
 }
 
-pub fn gpu_timings_table(
-    width: u32,
-    height: u32,
-    frames: usize,
-    out: &mut dyn Write,
-) -> Result<(), ReportError> {
+/// What `report gpu-timings` renders and how it prints.
+#[derive(Clone, Debug)]
+pub struct TimingOptions {
+    pub width: u32,
+    pub height: u32,
+    /// Measured frames per row (after one warm-up frame).
+    pub frames: usize,
+    /// One JSON object per row instead of a Markdown table.
+    pub json: bool,
+    /// Keep only rows whose label contains one of these (empty: all); the
+    /// two baselines always run.
+    pub rows: Vec<String>,
+}
+
+/// The median, min and max of `v` (non-empty).
+fn spread(mut v: Vec<f64>) -> (f64, f64, f64) {
+    v.sort_by(|a, b| a.total_cmp(b));
+    (v[v.len() / 2], v[0], v[v.len() - 1])
+}
+
+pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), ReportError> {
+    let (width, height, frames) = (o.width, o.height, o.frames);
     let scene = crate::scene::demo::scene()?;
     let e = scene
         .environment
@@ -101,16 +117,25 @@ pub fn gpu_timings_table(
         point: false,
         shadows: true,
     });
-    writeln!(
-        out,
-        "\n## GPU time per pass, {width}x{height}, demo scene, median of {frames} frames ({})\n",
-        gpu.device_name
-    )?;
-    writeln!(
-        out,
-        "| pass | shadow ms | G-buffer ms | lighting ms | lighting vs point light | frame ms |"
-    )?;
-    writeln!(out, "|---|---|---|---|---|---|")?;
+    let keep = |r: &Row| {
+        r.label.starts_with("trivial")
+            || r.point
+            || o.rows.is_empty()
+            || o.rows.iter().any(|f| r.label.contains(f.as_str()))
+    };
+    rows.retain(keep);
+    if !o.json {
+        writeln!(
+            out,
+            "\n## GPU time per pass, {width}x{height}, demo scene, median of {frames} frames ({})\n",
+            gpu.device_name
+        )?;
+        writeln!(
+            out,
+            "| pass | shadow ms | G-buffer ms | lighting ms (min-max) | lighting vs point light | frame ms |"
+        )?;
+        writeln!(out, "|---|---|---|---|---|---|")?;
+    }
     let mut point_ms = f64::NAN;
     for row in rows {
         let settings = RenderSettings {
@@ -132,26 +157,36 @@ pub fn gpu_timings_table(
         for _ in 0..frames.max(1) {
             t.extend(renderer.render(&scene, Some(&env), &settings)?.timings);
         }
-        let median = |f: fn(&Timings) -> f64| {
-            let mut v: Vec<f64> = t.iter().map(f).collect();
-            v.sort_by(|a, b| a.total_cmp(b));
-            v[v.len() / 2]
-        };
-        let (sh, g, l, total) = (
-            median(|t| t.shadow_ms),
-            median(|t| t.gbuffer_ms),
-            median(|t| t.lighting_ms),
-            median(|t| t.total_ms),
+        let of = |f: fn(&Timings) -> f64| spread(t.iter().map(f).collect());
+        let (sh, g, (l, lmin, lmax), total) = (
+            of(|t| t.shadow_ms).0,
+            of(|t| t.gbuffer_ms).0,
+            of(|t| t.lighting_ms),
+            of(|t| t.total_ms).0,
         );
         if row.point {
             point_ms = l;
         }
-        writeln!(
-            out,
-            "| {} | {sh:.2} | {g:.2} | {l:.2} | {:.2} | {total:.2} |",
-            row.label,
-            l / point_ms
-        )?;
+        let ratio = l / point_ms;
+        if o.json {
+            let line = serde_json::json!({
+                "row": row.label,
+                "shadow_ms": sh,
+                "gbuffer_ms": g,
+                "lighting_ms": l,
+                "lighting_ms_min": lmin,
+                "lighting_ms_max": lmax,
+                "frame_ms": total,
+                "ratio_to_point": if ratio.is_finite() { Some(ratio) } else { None },
+            });
+            writeln!(out, "{line}")?;
+        } else {
+            writeln!(
+                out,
+                "| {} | {sh:.2} | {g:.2} | {l:.2} ({lmin:.1}-{lmax:.1}) | {ratio:.2} | {total:.2} |",
+                row.label,
+            )?;
+        }
     }
     Ok(())
 }

@@ -447,7 +447,29 @@ pub enum ReportError {
     UnknownTable(String),
 }
 
-pub fn run(which: &str, count: usize, out: &mut dyn Write) -> Result<(), ReportError> {
+/// What `closedlight report` was asked for besides the table.
+#[derive(Clone, Debug)]
+pub struct ReportOptions {
+    /// Configurations per bucket, random normals, or (gpu-timings) frames per row.
+    pub count: usize,
+    /// gpu-timings: JSON lines instead of Markdown.
+    pub json: bool,
+    /// gpu-timings: label filters (empty: every row).
+    pub rows: Vec<String>,
+}
+
+impl Default for ReportOptions {
+    fn default() -> Self {
+        ReportOptions {
+            count: 400,
+            json: false,
+            rows: Vec::new(),
+        }
+    }
+}
+
+pub fn run(which: &str, options: &ReportOptions, out: &mut dyn Write) -> Result<(), ReportError> {
+    let count = options.count;
     let all = which == "all";
     let mut any = false;
     if all || which == "area-error" {
@@ -492,7 +514,14 @@ pub fn run(which: &str, count: usize, out: &mut dyn Write) -> Result<(), ReportE
     }
     if which == "gpu-timings" {
         // Not part of `all`: it needs a Vulkan device and takes minutes at 1024^2.
-        gpu::gpu_timings_table(1024, 1024, count.clamp(1, 100), out)?;
+        let timing = gpu::TimingOptions {
+            width: 1024,
+            height: 1024,
+            frames: count.clamp(1, 100),
+            json: options.json,
+            rows: options.rows.clone(),
+        };
+        gpu::gpu_timings_table(&timing, out)?;
         any = true;
     }
     if !any {

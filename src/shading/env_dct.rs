@@ -18,6 +18,12 @@
 //! for `|t| < 1` their Taylor series `sum (it)^n/(n+1)!` and
 //! `sum (it)^n/(n! (n+2))` are used; `k = 0` is `area(Q) l(centroid)`.
 //!
+//! That route is [`face_integral`], the independent check. The sums the
+//! methods evaluate, [`face_dct_sum`], take docs/math.md section 5.4's
+//! cheaper route: Green's theorem with antiderivatives along one axis makes
+//! the square's sides O(K) column sums of precomputed tables ([`DctFace`])
+//! and leaves one O(K^2) sum, over the horizon chord, of real terms.
+//!
 //! On top of `J_ij`, the irradiance `E(n)` of a cubemap from its per-face DCT
 //! coefficients (built by `crate::env::dct`), three ways:
 //!
@@ -123,94 +129,227 @@ pub fn face_linear_factor(face: usize, n: DVec3) -> [f64; 3] {
     [nf - nu - nv, 2.0 * nu, 2.0 * nv]
 }
 
-/// Largest number of clipped-square vertices (a square cut by one line).
-const MAX_QV: usize = 5;
+/// `sin(x)/x` given `s = sin x` (from a recurrence): its Taylor series below
+/// `|x| = 1/2`, `s/x` above. The GLSL twin stops at `x^6` (truncation below
+/// `x^8/9! < 1.1e-8`, under f32 rounding); here the series runs to `x^16`
+/// (truncation below `1e-22`).
+pub fn sinc_from(s: f64, x: f64) -> f64 {
+    if x.abs() < 0.5 {
+        let x2 = x * x;
+        let mut term = 1.0;
+        let mut sum = 1.0;
+        for n in 1..=8 {
+            term *= -x2 / ((2 * n) as f64 * (2 * n + 1) as f64);
+            sum += term;
+        }
+        sum
+    } else {
+        s / x
+    }
+}
 
-/// `sum_(i,j<k) coeffs[j k + i] J_ij` for one face, per channel, clipping
-/// the square once. Per-vertex tables `exp(i pi i x)`, `exp(i pi j y)` by
-/// repeated multiplication (the Chebyshev recurrence of docs/math.md section 5.1) leave no
-/// trigonometry in the inner loop.
-pub fn face_dct_sum(l: [f64; 3], coeffs: &[[f64; 3]], k: usize) -> [f64; 3] {
+/// One face's DCT coefficients rearranged for the side-factorised edge sum
+/// of docs/math.md section 5.4: prescaled coefficients `w` and the sums
+/// that make the square's sides O(K).
+#[derive(Clone, Debug)]
+pub struct DctFace {
+    pub k: usize,
+    /// Index `j k + i`: `c_00` at 0, `c_ij/(pi i)^2` for `i >= 1`,
+    /// `c_0j/(pi j)^2` for `i = 0, j >= 1`.
+    pub w: Vec<[f64; 3]>,
+    /// `U0_j = sum_(i>=1) c_ij/(pi i)^2`: the side `x = 0`.
+    pub u0: Vec<[f64; 3]>,
+    /// `U1_j = sum_(i>=1) (-1)^i c_ij/(pi i)^2`: the side `x = 1`.
+    pub u1: Vec<[f64; 3]>,
+    /// `T0 = sum_(j>=1) c_0j/(pi j)^2`: the side `y = 0`.
+    pub t0: [f64; 3],
+    /// `T1 = sum_(j>=1) (-1)^j c_0j/(pi j)^2`: the side `y = 1`.
+    pub t1: [f64; 3],
+}
+
+impl DctFace {
+    /// The tables of `coeffs` (index `j k + i`, `k x k`), keeping only the
+    /// coefficients `keep` accepts (all, for the dense methods).
+    pub fn new(coeffs: &[[f64; 3]], k: usize, keep: impl Fn(usize, usize) -> bool) -> DctFace {
+        let mut face = DctFace {
+            k,
+            w: vec![[0.0; 3]; k * k],
+            u0: vec![[0.0; 3]; k],
+            u1: vec![[0.0; 3]; k],
+            t0: [0.0; 3],
+            t1: [0.0; 3],
+        };
+        for j in 0..k {
+            for i in 0..k {
+                if !keep(i, j) {
+                    continue;
+                }
+                let c = coeffs[j * k + i];
+                let s = match (i, j) {
+                    (0, 0) => 1.0,
+                    (0, j) => 1.0 / (PI * j as f64).powi(2),
+                    (i, _) => 1.0 / (PI * i as f64).powi(2),
+                };
+                let w = c.map(|v| v * s);
+                face.w[j * k + i] = w;
+                for ch in 0..3 {
+                    if i >= 1 {
+                        face.u0[j][ch] += w[ch];
+                        face.u1[j][ch] += if i % 2 == 0 { w[ch] } else { -w[ch] };
+                    } else if j >= 1 {
+                        face.t0[ch] += w[ch];
+                        face.t1[ch] += if j % 2 == 0 { w[ch] } else { -w[ch] };
+                    }
+                }
+            }
+        }
+        face
+    }
+
+    /// The GLSL layout (`shaders/inc/env_dct.glsl`): `w` (`k^2`), `U0`,
+    /// `U1` (`k` each), `T0`, `T1`.
+    pub fn gpu_block(&self) -> Vec<[f32; 4]> {
+        let v = |c: &[f64; 3]| [c[0] as f32, c[1] as f32, c[2] as f32, 0.0];
+        let mut out: Vec<[f32; 4]> = self.w.iter().map(v).collect();
+        out.extend(self.u0.iter().map(v));
+        out.extend(self.u1.iter().map(v));
+        out.push(v(&self.t0));
+        out.push(v(&self.t1));
+        out
+    }
+}
+
+/// The six faces' [`DctFace`] tables of one coefficient set.
+#[derive(Clone, Debug)]
+pub struct DctTables {
+    pub k: usize,
+    pub faces: Vec<DctFace>,
+}
+
+impl DctTables {
+    pub fn new(c: &FaceCoefficients) -> DctTables {
+        DctTables {
+            k: c.k,
+            faces: (0..6)
+                .map(|f| DctFace::new(c.face(f), c.k, |_, _| true))
+                .collect(),
+        }
+    }
+
+    /// The GLSL layout of all six faces, face after face.
+    pub fn gpu_data(&self) -> Vec<[f32; 4]> {
+        self.faces.iter().flat_map(|f| f.gpu_block()).collect()
+    }
+}
+
+/// `sum_j tab_j integral_ya^yb cos(pi j y) dy`: a side of the square, where
+/// the other coordinate is 0 or 1 and the double sum is the column sums
+/// `tab` times a 1-D sum. A whole side is `+-tab_0` (the integral of
+/// `cos(pi j y)` over `[0, 1]` is `[j = 0]`).
+pub fn dct_side(ya: f64, yb: f64, tab: &[[f64; 3]]) -> [f64; 3] {
+    let dy = yb - ya;
+    if dy.abs() == 1.0 {
+        return tab[0].map(|v| v * dy);
+    }
+    let ym = 0.5 * (ya + yb);
+    let (cm, ch) = (C::cis(PI * ym), C::cis(0.5 * PI * dy));
+    let (mut cj, mut hj) = (C(1.0, 0.0), C(1.0, 0.0));
+    let mut s = [0.0; 3];
+    for (j, t) in tab.iter().enumerate() {
+        let f = cj.0 * sinc_from(hj.1, 0.5 * PI * j as f64 * dy);
+        for ch in 0..3 {
+            s[ch] += t[ch] * f;
+        }
+        cj = cj.mul(cm);
+        hj = hj.mul(ch);
+    }
+    s.map(|v| v * dy)
+}
+
+/// The horizon chord `a -> b` (where `l = 0`) of a cut face: the only edge
+/// that needs the double sum. With `d = b - a` and midpoint `(xm, ym)`:
+/// `g0 d.y sum_(i>=1, j) w_ij (1/2) sum_(+-) cos(pi(i xm +- j ym)) S(pi(i d.x +- j d.y)/2)
+///  - g1 d.x sum_(j>=1) w_0j cos(pi j ym) S(pi j d.y/2)`, `S(x) = sin(x)/x`.
+pub fn dct_chord(a: (f64, f64), b: (f64, f64), g0: f64, g1: f64, face: &DctFace) -> [f64; 3] {
+    let k = face.k;
+    let d = (b.0 - a.0, b.1 - a.1);
+    let mid = (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1));
+    let (cmx, cmy) = (C::cis(PI * mid.0), C::cis(PI * mid.1));
+    let (chx, chy) = (C::cis(0.5 * PI * d.0), C::cis(0.5 * PI * d.1));
+    let mut col = [0.0; 3];
+    let mut rest = [0.0; 3];
+    let (mut ymj, mut yhj) = (C(1.0, 0.0), C(1.0, 0.0));
+    for j in 0..k {
+        let yb = 0.5 * PI * j as f64 * d.1;
+        if j > 0 {
+            let f = ymj.0 * sinc_from(yhj.1, yb);
+            for ch in 0..3 {
+                col[ch] += face.w[j * k][ch] * f;
+            }
+        }
+        let (mut xmi, mut xhi) = (cmx, chx);
+        for i in 1..k {
+            let xa = 0.5 * PI * i as f64 * d.0;
+            let p = xmi.0 * ymj.0;
+            let q = xmi.1 * ymj.1;
+            let sp = xhi.1 * yhj.0 + xhi.0 * yhj.1;
+            let sm = xhi.1 * yhj.0 - xhi.0 * yhj.1;
+            let t = 0.5 * ((p - q) * sinc_from(sp, xa + yb) + (p + q) * sinc_from(sm, xa - yb));
+            for ch in 0..3 {
+                rest[ch] += face.w[j * k + i][ch] * t;
+            }
+            xmi = xmi.mul(cmx);
+            xhi = xhi.mul(chx);
+        }
+        ymj = ymj.mul(cmy);
+        yhj = yhj.mul(chy);
+    }
+    std::array::from_fn(|ch| g0 * d.1 * rest[ch] - g1 * d.0 * col[ch])
+}
+
+/// `sum_(i,j<K) c_ij J_ij` for one face (docs/math.md sections 5.1 and
+/// 5.4), `J_ij` the integral over the horizon-clipped unit square of
+/// `cos(pi i x) cos(pi j y) l(x, y)`. Green's theorem with antiderivatives
+/// in `x` (for `i >= 1`) and in `y` (for `i = 0`) leaves: the sides `x = 0`,
+/// `x = 1` as O(K) column sums, the sides `y = 0`, `y = 1` as two
+/// constants, the horizon chord as the one double sum, and `c_00` times the
+/// integral of `l` (fan triangles).
+pub fn face_dct_sum(l: [f64; 3], face: &DctFace) -> [f64; 3] {
     let poly = clip_unit_square([l]);
     let mut out = [0.0; 3];
-    if poly.is_empty() || k == 0 {
+    if poly.is_empty() || face.k == 0 {
         return out;
     }
-    let nv = poly.len();
-    debug_assert!(nv <= MAX_QV);
-    let mut vx = [(0.0, 0.0, 0.0); MAX_QV];
-    for (slot, q) in vx.iter_mut().zip(poly.verts()) {
-        *slot = (q.u, q.v, q.vals[0]);
-    }
-    let verts = &vx[..nv];
-    // k = 0 term: integral of l over the polygon.
+    let (g0, g1) = (l[1], l[2]);
     let j00: f64 = poly
         .fan()
         .map(|t| uv_double_area(&t) / 6.0 * (t[0].vals[0] + t[1].vals[0] + t[2].vals[0]))
         .sum();
-    for ch in 0..3 {
-        out[ch] += coeffs[0][ch] * j00;
-    }
-    // cis tables: xs[i][v] = exp(i pi i x_v), ys[j][v] = exp(i pi j y_v).
-    let mut xs = vec![[C(1.0, 0.0); MAX_QV]; k];
-    let mut ys = vec![[C(1.0, 0.0); MAX_QV]; k];
-    for v in 0..nv {
-        let (cx, cy) = (C::cis(PI * verts[v].0), C::cis(PI * verts[v].1));
-        for i in 1..k {
-            xs[i][v] = xs[i - 1][v].mul(cx);
-            ys[i][v] = ys[i - 1][v].mul(cy);
+    let verts = poly.verts();
+    let add = |out: &mut [f64; 3], v: [f64; 3], s: f64| {
+        for ch in 0..3 {
+            out[ch] += s * v[ch];
+        }
+    };
+    for e in 0..verts.len() {
+        let (a, b) = (verts[e], verts[(e + 1) % verts.len()]);
+        if a.u == 0.0 && b.u == 0.0 {
+            add(&mut out, dct_side(a.v, b.v, &face.u0), g0);
+        } else if a.u == 1.0 && b.u == 1.0 {
+            add(&mut out, dct_side(a.v, b.v, &face.u1), g0);
+        } else if a.v == 0.0 && b.v == 0.0 {
+            add(&mut out, face.t0, -g1 * (b.u - a.u));
+        } else if a.v == 1.0 && b.v == 1.0 {
+            add(&mut out, face.t1, -g1 * (b.u - a.u));
+        } else {
+            add(
+                &mut out,
+                dct_chord((a.u, a.v), (b.u, b.v), g0, g1, face),
+                1.0,
+            );
         }
     }
-    let (g0, g1) = (l[1], l[2]);
-    for j in 0..k {
-        for i in 0..k {
-            if i == 0 && j == 0 {
-                continue;
-            }
-            let mut acc = 0.0;
-            for sign in [1.0, -1.0] {
-                if j == 0 && sign < 0.0 {
-                    // k = (pi i, -0) is the same wave: counted twice below.
-                    continue;
-                }
-                let kv = (PI * i as f64, sign * PI * j as f64);
-                let k2 = kv.0 * kv.0 + kv.1 * kv.1;
-                let mut sum = C(0.0, 0.0);
-                for e in 0..nv {
-                    let b_idx = (e + 1) % nv;
-                    let (a, b) = (verts[e], verts[b_idx]);
-                    let ya = if sign > 0.0 {
-                        ys[j][e]
-                    } else {
-                        C(ys[j][e].0, -ys[j][e].1)
-                    };
-                    let yb = if sign > 0.0 {
-                        ys[j][b_idx]
-                    } else {
-                        C(ys[j][b_idx].0, -ys[j][b_idx].1)
-                    };
-                    let wa = xs[i][e].mul(ya);
-                    let wb = xs[i][b_idx].mul(yb);
-                    let d = (b.0 - a.0, b.1 - a.1);
-                    let t = kv.0 * d.0 + kv.1 * d.1;
-                    // exp(i t) = exp(i k.b) / exp(i k.a), |exp(i k.a)| = 1.
-                    let eit = wb.mul(C(wa.0, -wa.1));
-                    let (e0, e1) = e0_e1_cis(t, eit);
-                    let m = (d.1, -d.0);
-                    let km = kv.0 * m.0 + kv.1 * m.1;
-                    let gd = g0 * d.0 + g1 * d.1;
-                    let gm = g0 * m.0 + g1 * m.1;
-                    let first = e0.scale(a.2).add(e1.scale(gd)).mul(C(0.0, -km / k2));
-                    sum = sum.add(wa.mul(first.add(e0.scale(gm / k2))));
-                }
-                acc += if j == 0 { sum.0 } else { 0.5 * sum.0 };
-            }
-            let c = coeffs[j * k + i];
-            for ch in 0..3 {
-                out[ch] += c[ch] * acc;
-            }
-        }
-    }
+    add(&mut out, face.w[0], j00);
     out
 }
 
@@ -240,10 +379,10 @@ pub struct FaceExactParts {
 
 /// The paper's DCT model: `sum_f 4/d^4 sum_(i,j<K) c_ij(L_f) J_ij`, with
 /// `d^2` the squared distance the model assumes (1: face centre, 5/3: mean).
-pub fn env_dct_paper(n: DVec3, radiance: &FaceCoefficients, d_sq: f64) -> [f64; 3] {
+pub fn env_dct_paper(n: DVec3, radiance: &DctTables, d_sq: f64) -> [f64; 3] {
     let mut e = [0.0; 3];
     for face in 0..6 {
-        let s = face_dct_sum(face_linear_factor(face, n), radiance.face(face), radiance.k);
+        let s = face_dct_sum(face_linear_factor(face, n), &radiance.faces[face]);
         for ch in 0..3 {
             e[ch] += 4.0 / (d_sq * d_sq) * s[ch];
         }
@@ -253,10 +392,10 @@ pub fn env_dct_paper(n: DVec3, radiance: &FaceCoefficients, d_sq: f64) -> [f64; 
 
 /// Folded DCT on every face, truncated (docs/math.md section 5.2):
 /// `sum_f 4 sum c_ij(L_f/|q|^4) J_ij`.
-pub fn env_dct_plain(n: DVec3, folded: &FaceCoefficients) -> [f64; 3] {
+pub fn env_dct_plain(n: DVec3, folded: &DctTables) -> [f64; 3] {
     let mut e = [0.0; 3];
     for face in 0..6 {
-        let s = face_dct_sum(face_linear_factor(face, n), folded.face(face), folded.k);
+        let s = face_dct_sum(face_linear_factor(face, n), &folded.faces[face]);
         for ch in 0..3 {
             e[ch] += 4.0 * s[ch];
         }
@@ -266,7 +405,7 @@ pub fn env_dct_plain(n: DVec3, folded: &FaceCoefficients) -> [f64; 3] {
 
 /// Folded DCT with the untruncated parts exact (see the module docs):
 /// `residual` holds the coefficients of `(L_f - Lbar_f)/|q|^4`.
-pub fn env_dct(n: DVec3, residual: &FaceCoefficients, exact: &FaceExactParts) -> [f64; 3] {
+pub fn env_dct(n: DVec3, residual: &DctTables, exact: &FaceExactParts) -> [f64; 3] {
     let mut e = [0.0; 3];
     for face in 0..6 {
         let [f, u, v] = FACE_AXES[face];
@@ -282,7 +421,7 @@ pub fn env_dct(n: DVec3, residual: &FaceCoefficients, exact: &FaceExactParts) ->
             continue;
         }
         let omega = clipped_cosine_integral(&corners, n);
-        let s = face_dct_sum(face_linear_factor(face, n), residual.face(face), residual.k);
+        let s = face_dct_sum(face_linear_factor(face, n), &residual.faces[face]);
         for ch in 0..3 {
             e[ch] += exact.mean[face][ch] * omega + 4.0 * s[ch];
         }
@@ -378,7 +517,7 @@ mod tests {
                     ]
                 })
                 .collect();
-            let got = face_dct_sum(c, &coeffs, k);
+            let got = face_dct_sum(c, &DctFace::new(&coeffs, k, |_, _| true));
             for ch in 0..3 {
                 let mut want = 0.0;
                 for j in 0..k {
