@@ -101,13 +101,28 @@ vec3 dct_chord(vec2 a, vec2 b, float g0, float g1, int base) {
 // cost O(K), the sides y = 0, 1 one constant each, the chord O(K^2); c_00
 // times the integral of l (fan triangles).
 vec3 face_dct_sum(vec3 l, int base) {
+    // l is linear: its extremes over the square are at the corners.
+    float lo = l.x + min(l.y, 0.0) + min(l.z, 0.0);
+    float hi = l.x + max(l.y, 0.0) + max(l.z, 0.0);
+    if (hi <= 0.0) {
+        return vec3(0.0);
+    }
+    int kk = DCT_K * DCT_K;
+    if (lo >= 0.0) {
+        // Unclipped: whole sides only, integral of l = l(1/2, 1/2).
+        vec3 s = env_data[base].rgb * (l.x + 0.5 * (l.y + l.z));
+        if (DCT_K > 1) {
+            s += l.y * (env_data[base + kk + DCT_K].rgb - env_data[base + kk].rgb);
+            s += l.z * (env_data[base + kk + 2 * DCT_K + 1].rgb - env_data[base + kk + 2 * DCT_K].rgb);
+        }
+        return s;
+    }
     vec3 c1 = vec3(1.0, 0.0, 0.0);
     Clip4 st = clip4_start();
     vec3 outv = vec3(0.0);
     float j00 = 0.0;
     vec4 apex = vec4(0.0);
     bool has_apex = false;
-    int kk = DCT_K * DCT_K;
     for (int e = 0; e < 4; e++) {
         vec4 ka;
         vec4 kb;

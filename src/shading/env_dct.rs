@@ -315,9 +315,25 @@ pub fn dct_chord(a: (f64, f64), b: (f64, f64), g0: f64, g1: f64, face: &DctFace)
 /// constants, the horizon chord as the one double sum, and `c_00` times the
 /// integral of `l` (fan triangles).
 pub fn face_dct_sum(l: [f64; 3], face: &DctFace) -> [f64; 3] {
-    let poly = clip_unit_square([l]);
     let mut out = [0.0; 3];
-    if poly.is_empty() || face.k == 0 {
+    // l is linear: its extremes over the square are at the corners.
+    let lo = l[0] + l[1].min(0.0) + l[2].min(0.0);
+    let hi = l[0] + l[1].max(0.0) + l[2].max(0.0);
+    if hi <= 0.0 || face.k == 0 {
+        return out;
+    }
+    if lo >= 0.0 {
+        // Unclipped: whole sides only (dct_side of a whole side is +-tab_0),
+        // and the integral of l is l(1/2, 1/2).
+        let lc = l[0] + 0.5 * (l[1] + l[2]);
+        return std::array::from_fn(|ch| {
+            face.w[0][ch] * lc
+                + l[1] * (face.u1[0][ch] - face.u0[0][ch])
+                + l[2] * (face.t1[ch] - face.t0[ch])
+        });
+    }
+    let poly = clip_unit_square([l]);
+    if poly.is_empty() {
         return out;
     }
     let (g0, g1) = (l[1], l[2]);
