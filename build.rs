@@ -96,6 +96,14 @@ fn run() -> Result<(), String> {
                         ("POINT_LIGHTS".to_string(), (i % 2).to_string()),
                         ("SHADOWS".to_string(), ((i / 2) % 2).to_string()),
                         ("SHADOW_SIZE".to_string(), "8".to_string()),
+                        (
+                            "SPECULAR".to_string(),
+                            (((i / 4) % 2 == 0) as u32).to_string(),
+                        ),
+                        (
+                            "HORIZON_EARLY_OUT".to_string(),
+                            ((i % 3 != 0) as u32).to_string(),
+                        ),
                     ];
                     if let Some(p) = em.param {
                         defines.push((p.define.to_string(), p.min.clamp(2, 4).to_string()));

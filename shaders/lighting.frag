@@ -64,7 +64,11 @@ void main() {
     vec3 p = pos.xyz;
     vec3 n = texelFetch(sampler2D(gbuf_normal, gbuf_sampler), px, 0).xyz;
     vec3 albedo = texelFetch(sampler2D(gbuf_albedo, gbuf_sampler), px, 0).rgb;
+#if SPECULAR
     vec4 spec = texelFetch(sampler2D(gbuf_specular, gbuf_sampler), px, 0);
+#else
+    vec4 spec = vec4(0.0);
+#endif
     vec3 to_eye = normalize(frame.camera_position.xyz - p);
     vec3 r = reflect(-to_eye, n);
     vec3 e_area = vec3(0.0);
@@ -76,6 +80,15 @@ void main() {
         vec3 e1 = area_lights[o + 1].xyz;
         vec3 e2 = area_lights[o + 2].xyz;
         vec3 intensity = area_lights[o + 3].rgb * length(cross(e1, e2));
+#if HORIZON_EARLY_OUT
+        // Every method's E and S vanish when p is behind the light or the
+        // light is wholly below p's horizon: skip it before any clipping.
+        vec3 rel = corner - p;
+        float top = max(max(dot(n, rel), dot(n, rel + e1)), max(dot(n, rel + e1 + e2), dot(n, rel + e2)));
+        if (!(dot(cross(e1, e2), -rel) > 0.0) || !(top > 0.0)) {
+            continue;
+        }
+#endif
         float e_kernel;
         float s_kernel;
         area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
@@ -115,6 +128,9 @@ void main() {
     }
 #endif
     vec3 e_env = env_irradiance(n, px);
-    vec3 lo = albedo / PI * (e_area + frame.env_params.x * e_env) + spec.rgb * (spec.w + 1.0) / (2.0 * PI) * s_area;
+    vec3 lo = albedo / PI * (e_area + frame.env_params.x * e_env);
+#if SPECULAR
+    lo += spec.rgb * (spec.w + 1.0) / (2.0 * PI) * s_area;
+#endif
     out_color = vec4(lo, 1.0);
 }

@@ -263,6 +263,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         seed: a.seed,
         point_baseline: a.area_method == "point",
         readback: readback_for(&a.out, a.aov),
+        omit: Default::default(),
     };
     Ok(Prepared {
         scene,

@@ -387,8 +387,17 @@ pub const ENV_METHODS: &[Entry] = &[
 
 /// Shader defines every lighting variant sets besides the methods' own
 /// parameters: the face size (Monte Carlo texel lookup), whether point
-/// lights are shaded, whether shadows are, and the shadow cubes' face size.
-pub const FRAME_DEFINES: [&str; 4] = ["CUBE_SIZE", "POINT_LIGHTS", "SHADOWS", "SHADOW_SIZE"];
+/// lights are shaded, whether shadows are, the shadow cubes' face size,
+/// whether any material has a specular term, and the per-pixel horizon
+/// early out.
+pub const FRAME_DEFINES: [&str; 6] = [
+    "CUBE_SIZE",
+    "POINT_LIGHTS",
+    "SHADOWS",
+    "SHADOW_SIZE",
+    "SPECULAR",
+    "HORIZON_EARLY_OUT",
+];
 
 /// The entry named `name` in `table`.
 pub fn find(table: &'static [Entry], name: &str) -> Option<&'static Entry> {
@@ -478,12 +487,14 @@ pub fn area_dispatch_glsl() -> String {
     );
     s += "// e: irradiance per unit intensity; s: lobe integral per unit intensity.\n";
     s += "void area_kernels(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, vec4 spec, out float e, out float s) {\n";
-    s += &chain(AREA_METHODS, "AREA_METHOD", |g| {
-        format!(
-            "    e = {};\n    s = {};\n",
-            g.call,
-            g.lobe_call.unwrap_or("0.0")
-        )
+    // SPECULAR 0 (no material has a specular term): the lobe integral is
+    // never multiplied by anything but zero, so it is not evaluated.
+    s += &chain(AREA_METHODS, "AREA_METHOD", |g| match g.lobe_call {
+        Some(lobe) => format!(
+            "    e = {};\n#if SPECULAR\n    s = {lobe};\n#else\n    s = 0.0;\n#endif\n",
+            g.call
+        ),
+        None => format!("    e = {};\n    s = 0.0;\n", g.call),
     });
     s + "}\n"
 }

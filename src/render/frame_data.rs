@@ -12,7 +12,8 @@ use super::{RenderSettings, Variant};
 use crate::env::Environment;
 use crate::gpu::{Buffer, DescriptorPool, Resource, write_set};
 use crate::methods::NONE_ID;
-use crate::scene::{Punctual, Scene};
+use crate::scene::{Punctual, PunctualLight};
+use crate::shading::Emitter;
 use crate::shading::point_light::spot_cone;
 use ash::vk;
 use glam::DVec3;
@@ -64,10 +65,10 @@ fn upload(
 
 impl Renderer {
     /// Rectangles, then point lights, into the persistent light buffer.
-    pub(super) fn write_lights(&mut self, scene: &Scene) {
+    pub(super) fn write_lights(&mut self, rects: &[Emitter], punctual: &[PunctualLight]) {
         let v4 = |v: glam::DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
         let mut lights: Vec<[f32; 4]> = Vec::with_capacity(LIGHT_VEC4S);
-        for l in &scene.lights {
+        for l in rects {
             // check_frame refused lights without a radiance (points, lines).
             let rad = l.radiance().unwrap_or_default();
             lights.extend([
@@ -77,7 +78,7 @@ impl Renderer {
                 [rad[0] as f32, rad[1] as f32, rad[2] as f32, 0.0],
             ]);
         }
-        for pl in &scene.punctual_lights {
+        for pl in punctual {
             let i = pl.intensity;
             let (kind, direction, cone) = match pl.kind {
                 Punctual::Point => (PUNCTUAL_POINT, DVec3::ZERO, (0.0, 0.0)),

@@ -64,6 +64,48 @@ pub struct RenderSettings {
     pub point_baseline: bool,
     /// What the frame copies back to the CPU.
     pub readback: Readback,
+    /// Work left out because the scene does not need it (all on by
+    /// default; `report gpu-timings` turns each off to measure it).
+    pub omit: Omissions,
+}
+
+/// Work a frame leaves out when its scene does not need it. Each is exact:
+/// it skips only terms that are zero. `false` keeps the work in (for
+/// measuring what an omission saves).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Omissions {
+    /// No specular code (lobe integrals, specular fetch) when no material
+    /// has a specular term.
+    pub specular: bool,
+    /// No punctual-light loop when the scene has no punctual lights.
+    pub punctual_loop: bool,
+    /// Per frame, one-sided rectangle lights whose emitting half-space
+    /// contains no part of any object's bounding box are not shaded.
+    pub light_culling: bool,
+    /// Per pixel, a light wholly below the pixel's horizon (or behind which
+    /// the pixel lies) is skipped before any clipping.
+    pub horizon_early_out: bool,
+}
+
+impl Omissions {
+    pub const ALL: Omissions = Omissions {
+        specular: true,
+        punctual_loop: true,
+        light_culling: true,
+        horizon_early_out: true,
+    };
+    pub const NONE: Omissions = Omissions {
+        specular: false,
+        punctual_loop: false,
+        light_culling: false,
+        horizon_early_out: false,
+    };
+}
+
+impl Default for Omissions {
+    fn default() -> Self {
+        Omissions::ALL
+    }
 }
 
 impl Default for RenderSettings {
@@ -82,6 +124,7 @@ impl Default for RenderSettings {
             seed: 1,
             point_baseline: false,
             readback: Readback::ALL,
+            omit: Omissions::ALL,
         }
     }
 }
@@ -126,6 +169,11 @@ pub struct Variant {
     pub punctual_lights: bool,
     /// Shadows are on and some light is shaded by a closed form.
     pub shadows: bool,
+    /// Some material has a specular term (`SPECULAR`; 0 leaves the lobe
+    /// integrals out).
+    pub specular: bool,
+    /// The per-pixel horizon early out (`HORIZON_EARLY_OUT`).
+    pub early_out: bool,
 }
 
 impl Variant {
@@ -154,8 +202,10 @@ impl Variant {
             cube_size: 1,
             punctual_lights: area != NONE_ID
                 && area_name != "point"
-                && !scene.punctual_lights.is_empty(),
+                && (!scene.punctual_lights.is_empty() || !s.omit.punctual_loop),
             shadows: s.shadows && area != NONE_ID && area_name != "point",
+            specular: !s.omit.specular || scene.objects.iter().any(|o| o.material.has_specular()),
+            early_out: s.omit.horizon_early_out,
         };
         if let (Some(m), Some(env)) = (s.env_method, env) {
             let entry = m.entry();
@@ -216,9 +266,45 @@ impl Variant {
             d.push((name.to_string(), value.to_string()));
         }
         d.push(("SHADOWS".to_string(), (self.shadows as u32).to_string()));
+        d.push(("SPECULAR".to_string(), (self.specular as u32).to_string()));
+        d.push((
+            "HORIZON_EARLY_OUT".to_string(),
+            (self.early_out as u32).to_string(),
+        ));
         d.push(("SHADOW_SIZE".to_string(), shadow::SHADOW_SIZE.to_string()));
         d
     }
+}
+
+/// The rectangle lights a frame shades, in scene order: all of them, or
+/// (`cull`) all but the one-sided lights whose emitting half-space holds no
+/// corner of any object's bounding box, which light nothing the camera can
+/// see (docs/math.md section 9).
+pub fn shaded_lights(
+    lights: &[crate::shading::light::Emitter],
+    bounds: &[scene_gpu::Bounds],
+    cull: bool,
+) -> Vec<crate::shading::light::Emitter> {
+    lights
+        .iter()
+        .filter(|l| {
+            if !cull || l.is_two_sided() {
+                return true;
+            }
+            let normal = l.edge1().cross(l.edge2());
+            bounds.iter().any(|&(lo, hi)| {
+                (0..8).any(|c| {
+                    let q = glam::DVec3::new(
+                        if c & 1 == 0 { lo.x } else { hi.x },
+                        if c & 2 == 0 { lo.y } else { hi.y },
+                        if c & 4 == 0 { lo.z } else { hi.z },
+                    );
+                    normal.dot(q - l.corner()) > 0.0
+                })
+            })
+        })
+        .cloned()
+        .collect()
 }
 
 /// Per-pass GPU times in milliseconds (timestamp queries).

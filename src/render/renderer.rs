@@ -413,7 +413,9 @@ impl Renderer {
             self.scene = Some(SceneGpu::upload(&gpu, scene, keep, scene_fingerprint)?);
             self.generation.1 += 1;
         }
-        self.write_lights(scene);
+        let bounds = self.scene.as_ref().map_or(&[][..], |g| &g.bounds[..]);
+        let lights = super::shaded_lights(&scene.lights, bounds, s.omit.light_culling);
+        self.write_lights(&lights, &scene.punctual_lights);
         self.write_env(env, s, variant)?;
         self.write_background(env, s)?;
         let env_intensity = scene
@@ -437,7 +439,7 @@ impl Renderer {
                 if variant.area == NONE_ID {
                     0
                 } else {
-                    scene.lights.len() as u32
+                    lights.len() as u32
                 },
                 s.seed,
                 w,
@@ -458,7 +460,7 @@ impl Renderer {
         };
         self.uniforms.write(&[uniform]);
         let shadow_casters = if variant.shadows {
-            casters(scene)
+            casters(&lights, &scene.punctual_lights)
         } else {
             Vec::new()
         };

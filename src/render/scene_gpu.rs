@@ -31,6 +31,21 @@ pub(super) struct SceneGpu {
     /// Textures by the address of their `Arc` (kept alive in [`GpuTexture`]).
     pub textures: HashMap<usize, GpuTexture>,
     pub fingerprint: u64,
+    /// Each object's world-space bounding box (light culling).
+    pub bounds: Vec<Bounds>,
+}
+
+/// An axis-aligned box `(min, max)`.
+pub type Bounds = (glam::DVec3, glam::DVec3);
+
+/// The bounding box of `mesh`'s vertices (`None`: no vertices).
+pub fn mesh_bounds(mesh: &crate::scene::Mesh) -> Option<Bounds> {
+    let mut it = mesh
+        .vertices
+        .iter()
+        .map(|v| glam::DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64));
+    let first = it.next()?;
+    Some(it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
 }
 
 /// A 64-bit fingerprint of what [`SceneGpu`] holds: every vertex and index
@@ -120,6 +135,11 @@ impl SceneGpu {
             draw_textures,
             textures,
             fingerprint,
+            bounds: scene
+                .objects
+                .iter()
+                .filter_map(|o| mesh_bounds(&o.mesh))
+                .collect(),
         })
     }
 }

@@ -12,7 +12,8 @@ use super::scene_gpu::SceneGpu;
 use crate::geometry::cube::FACE_AXES;
 use crate::gpu::barrier::{self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, UNDEFINED, subresource};
 use crate::gpu::{Gpu, Image, Pipeline};
-use crate::scene::{Punctual, Scene};
+use crate::scene::{Punctual, PunctualLight};
+use crate::shading::Emitter;
 use ash::vk;
 use glam::{DMat4, DVec3, DVec4};
 use std::sync::Arc;
@@ -39,9 +40,8 @@ pub struct ShadowCaster {
 /// The casters of `scene` in the lighting pass's order: rectangles, then
 /// punctual lights; at most `MAX_SHADOW_CASTERS` (the lights after them are
 /// unshadowed).
-pub fn casters(scene: &Scene) -> Vec<ShadowCaster> {
-    let mut out: Vec<ShadowCaster> = scene
-        .lights
+pub fn casters(rects: &[Emitter], punctual: &[PunctualLight]) -> Vec<ShadowCaster> {
+    let mut out: Vec<ShadowCaster> = rects
         .iter()
         .map(|l| ShadowCaster {
             centre: l.corner() + 0.5 * (l.edge1() + l.edge2()),
@@ -49,7 +49,7 @@ pub fn casters(scene: &Scene) -> Vec<ShadowCaster> {
             skip: false,
         })
         .collect();
-    out.extend(scene.punctual_lights.iter().map(|l| match l.kind {
+    out.extend(punctual.iter().map(|l| match l.kind {
         Punctual::Point => ShadowCaster {
             centre: l.position,
             axis: None,
@@ -368,7 +368,7 @@ mod tests {
         let mut scene = crate::scene::demo::scene().unwrap();
         let light = scene.lights[0].clone();
         scene.lights = vec![light; 20];
-        let c = casters(&scene);
+        let c = casters(&scene.lights, &scene.punctual_lights);
         assert_eq!(c.len(), crate::render::layout::MAX_SHADOW_CASTERS as usize);
         // The rectangle's centre and emission axis.
         assert!((c[0].axis.unwrap() + DVec3::Y).length() < 1e-12);

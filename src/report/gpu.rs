@@ -7,19 +7,115 @@ use super::ReportError;
 use crate::env::cache::Cache;
 use crate::env::{EnvMethod, EnvSource, Environment};
 use crate::gpu::{Gpu, GpuOptions};
-use crate::render::{RenderSettings, Renderer, Timings};
+use crate::render::{Omissions, RenderSettings, Renderer, Timings};
+use crate::scene::Scene;
+use crate::shading::Emitter;
 use crate::shading::{AreaMethod, closed_form_methods};
+use glam::DVec3;
 use std::io::Write;
+
+/// The scene a row renders.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum RowScene {
+    /// The demo: a glossy sphere on a floor, one rectangle light.
+    Demo,
+    /// The demo with every specular term zero.
+    Matte,
+    /// The demo with its light replaced by `n` rectangles on a ring above
+    /// the sphere, each facing it, their total power that of the one light.
+    Ring(usize),
+    /// `Ring(16)` plus 16 lights above it that face away from everything
+    /// (what per-frame culling removes).
+    RingAway(usize),
+}
 
 /// One row: a label and what it renders.
 struct Row {
     label: String,
+    scene: RowScene,
     area: Option<AreaMethod>,
     env: Option<EnvMethod>,
     point: bool,
-    /// Shadows on (only the last row: every other row times the closed
-    /// forms alone).
+    /// Shadows on (only the last full row: every other row times the
+    /// closed forms alone).
     shadows: bool,
+    omit: Omissions,
+}
+
+impl Row {
+    fn new(label: impl Into<String>, area: Option<AreaMethod>, env: Option<EnvMethod>) -> Row {
+        Row {
+            label: label.into(),
+            scene: RowScene::Demo,
+            area,
+            env,
+            point: false,
+            shadows: false,
+            omit: Omissions::ALL,
+        }
+    }
+    fn scene(mut self, scene: RowScene) -> Row {
+        self.scene = scene;
+        self
+    }
+    fn omit(mut self, omit: Omissions) -> Row {
+        self.omit = omit;
+        self
+    }
+}
+
+/// The scene of `kind`, made from the demo.
+fn row_scene(demo: &Scene, kind: RowScene) -> Scene {
+    let mut scene = demo.clone();
+    let ring = |n: usize, scene: &mut Scene| {
+        let one = demo.lights[0].clone();
+        let power = one.radiance().unwrap_or_default();
+        scene.lights.clear();
+        for k in 0..n {
+            let phi = std::f64::consts::TAU * k as f64 / n as f64;
+            let centre = DVec3::new(2.5 * phi.cos(), 2.5, 2.5 * phi.sin());
+            // Facing the sphere's centre; the same area each, radiance / n.
+            let axis = -centre.normalize();
+            let e1 = axis.cross(DVec3::Y).normalize() * 1.0;
+            let e2 = e1.cross(axis).normalize() * 1.0;
+            let (e1, e2) = if e1.cross(e2).dot(axis) > 0.0 {
+                (e1, e2)
+            } else {
+                (e2, e1)
+            };
+            let rad = power.map(|p| p * 1.5 / n as f64);
+            scene.lights.push(
+                Emitter::new(centre - 0.5 * (e1 + e2), e1, e2, rad)
+                    .expect("the report's fixed lights are valid"),
+            );
+        }
+    };
+    match kind {
+        RowScene::Demo => {}
+        RowScene::Matte => {
+            for o in &mut scene.objects {
+                o.material.specular = [0.0; 3];
+            }
+        }
+        RowScene::Ring(n) => ring(n, &mut scene),
+        RowScene::RingAway(n) => {
+            ring(n, &mut scene);
+            for k in 0..n {
+                let x = -4.0 + 8.0 * k as f64 / n as f64;
+                // At y = 6, emitting upwards: every object lies behind it.
+                scene.lights.push(
+                    Emitter::new(
+                        DVec3::new(x, 6.0, -0.5),
+                        DVec3::new(0.0, 0.0, 1.0),
+                        DVec3::new(0.4, 0.0, 0.0),
+                        [5.0; 3],
+                    )
+                    .expect("the report's fixed lights are valid"),
+                );
+            }
+        }
+    }
+    scene
 }
 
 /// What `report gpu-timings` renders and how it prints.
@@ -58,65 +154,84 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
     let gpu = Gpu::new(&GpuOptions::default())?;
     let mut renderer = Renderer::new(&gpu)?;
     let mut rows = vec![
+        Row::new("trivial (G-buffer read, no light)", None, None),
         Row {
-            label: "trivial (G-buffer read, no light)".into(),
-            area: None,
-            env: None,
-            point: false,
-            shadows: false,
-        },
-        Row {
-            label: "point light (timing baseline)".into(),
-            area: None,
-            env: None,
             point: true,
-            shadows: false,
+            ..Row::new("point light (timing baseline)", None, None)
         },
     ];
     for m in closed_form_methods() {
-        rows.push(Row {
-            label: format!("area {m}"),
-            area: Some(m),
-            env: None,
-            point: false,
-            shadows: false,
-        });
+        rows.push(Row::new(format!("area {m}"), Some(m), None));
     }
     for e in crate::methods::ENV_METHODS {
         for p in e.timing {
             let m: EnvMethod = format!("{}:{p}", e.name)
                 .parse()
                 .expect("registry names parse");
-            rows.push(Row {
-                label: format!("env {m}"),
-                area: None,
-                env: Some(m),
-                point: false,
-                shadows: false,
-            });
+            rows.push(Row::new(format!("env {m}"), None, Some(m)));
         }
     }
+    let (lambert, phong, dct4) = (
+        Some(AreaMethod::LambertExact),
+        Some(AreaMethod::PhongExact),
+        Some(EnvMethod::Dct(4)),
+    );
+    rows.push(Row::new("full: lambert-exact + env-dct:4", lambert, dct4));
+    rows.push(Row::new("full: phong-exact + env-dct:4", phong, dct4));
     rows.push(Row {
-        label: "full: lambert-exact + env-dct:4".into(),
-        area: Some(AreaMethod::LambertExact),
-        env: Some(EnvMethod::Dct(4)),
-        point: false,
-        shadows: false,
-    });
-    rows.push(Row {
-        label: "full: phong-exact + env-dct:4".into(),
-        area: Some(AreaMethod::PhongExact),
-        env: Some(EnvMethod::Dct(4)),
-        point: false,
-        shadows: false,
-    });
-    rows.push(Row {
-        label: "full: phong-exact + env-dct:4 + shadows".into(),
-        area: Some(AreaMethod::PhongExact),
-        env: Some(EnvMethod::Dct(4)),
-        point: false,
         shadows: true,
+        ..Row::new("full: phong-exact + env-dct:4 + shadows", phong, dct4)
     });
+    // Many lights: the time per light should stay about constant.
+    for n in [1, 4, 16, 64] {
+        rows.push(
+            Row::new(format!("lights: {n} x lambert-exact"), lambert, None)
+                .scene(RowScene::Ring(n)),
+        );
+        rows.push(
+            Row::new(format!("lights: {n} x phong-exact"), phong, None).scene(RowScene::Ring(n)),
+        );
+    }
+    // Each omission: the same scene with it (the default) and without it.
+    let without = |f: fn(&mut Omissions)| {
+        let mut o = Omissions::ALL;
+        f(&mut o);
+        o
+    };
+    let omissions: [(&str, RowScene, Option<AreaMethod>, Omissions); 4] = [
+        (
+            "no specular code (matte demo, phong-exact)",
+            RowScene::Matte,
+            phong,
+            without(|o| o.specular = false),
+        ),
+        (
+            "no punctual-light loop (demo, lambert-exact)",
+            RowScene::Demo,
+            lambert,
+            without(|o| o.punctual_loop = false),
+        ),
+        (
+            "light culling (16 lights + 16 facing away, lambert-exact)",
+            RowScene::RingAway(16),
+            lambert,
+            without(|o| o.light_culling = false),
+        ),
+        (
+            "horizon early out (16 lights, phong-exact)",
+            RowScene::Ring(16),
+            phong,
+            without(|o| o.horizon_early_out = false),
+        ),
+    ];
+    for (what, scene, area, off) in omissions {
+        rows.push(Row::new(format!("omit: {what}: on"), area, None).scene(scene));
+        rows.push(
+            Row::new(format!("omit: {what}: off"), area, None)
+                .scene(scene)
+                .omit(off),
+        );
+    }
     let keep = |r: &Row| {
         r.label.starts_with("trivial")
             || r.point
@@ -137,7 +252,16 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
         writeln!(out, "|---|---|---|---|---|---|")?;
     }
     let mut point_ms = f64::NAN;
+    let mut scenes: Vec<(RowScene, Scene)> = Vec::new();
     for row in rows {
+        if !scenes.iter().any(|(k, _)| *k == row.scene) {
+            scenes.push((row.scene, row_scene(&scene, row.scene)));
+        }
+        let scene = &scenes
+            .iter()
+            .find(|(k, _)| *k == row.scene)
+            .expect("made above")
+            .1;
         let settings = RenderSettings {
             width,
             height,
@@ -151,11 +275,12 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
             point_baseline: row.point,
             // Timings only: no copies to the CPU in the measured frames.
             readback: crate::render::Readback::NONE,
+            omit: row.omit,
         };
-        renderer.render(&scene, Some(&env), &settings)?; // warm-up: driver shader compile
+        renderer.render(scene, Some(&env), &settings)?; // warm-up: driver shader compile
         let mut t: Vec<Timings> = Vec::new();
         for _ in 0..frames.max(1) {
-            t.extend(renderer.render(&scene, Some(&env), &settings)?.timings);
+            t.extend(renderer.render(scene, Some(&env), &settings)?.timings);
         }
         let of = |f: fn(&Timings) -> f64| spread(t.iter().map(f).collect());
         let (sh, g, (l, lmin, lmax), total) = (

@@ -11,6 +11,13 @@ pub struct Material {
     pub base_color_texture: Option<std::sync::Arc<Texture>>,
 }
 
+impl Material {
+    /// Whether the material has a specular term (any channel above 0).
+    pub fn has_specular(&self) -> bool {
+        self.specular.iter().any(|&c| c > 0.0)
+    }
+}
+
 /// How a texture is sampled (glTF sampler semantics).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Wrap {

@@ -78,6 +78,7 @@ pub fn render(
         seed: 7,
         point_baseline: false,
         readback: closedlight::render::Readback::ALL,
+        omit: Default::default(),
     };
     let frame = r.render(scene, env, &settings).unwrap();
     let msgs = gpu.validation_messages();

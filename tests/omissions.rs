@@ -1,0 +1,154 @@
+//! What a frame leaves out when its scene does not need it (the
+//! `Omissions` of `RenderSettings`; docs/math.md section 9) changes no
+//! pixel: each skips only terms that are exactly zero. Every omission is
+//! compared, bit for bit, with the same frame rendered with it turned off,
+//! on a scene where it applies, and the scene is checked to be lit. The
+//! light limit is a clear error.
+
+#![allow(clippy::needless_range_loop)] // in gpu_common: per-channel loops
+
+mod gpu_common;
+
+use closedlight::render::{Frame, Omissions, RenderSettings, shaded_lights};
+use closedlight::scene::Scene;
+use closedlight::shading::{AreaMethod, Emitter};
+use glam::DVec3;
+
+/// The demo with 8 lights on a ring facing the sphere and 8 above
+/// everything facing up (nothing in front of them: culled), shadows off.
+fn scene(specular: bool) -> Scene {
+    let mut scene = closedlight::scene::demo::scene().unwrap();
+    scene.environment = None;
+    scene.lights.clear();
+    for k in 0..8 {
+        let phi = std::f64::consts::TAU * k as f64 / 8.0;
+        let c = DVec3::new(2.5 * phi.cos(), 2.0, 2.5 * phi.sin());
+        let axis = -c.normalize();
+        let e1 = axis.cross(DVec3::Y).normalize();
+        let e2 = axis.cross(e1).normalize();
+        let l = Emitter::new(c - 0.5 * (e1 + e2), e1, e2, [3.0; 3]).unwrap();
+        assert!(
+            l.edge1().cross(l.edge2()).dot(axis) > 0.0,
+            "faces the sphere"
+        );
+        scene.lights.push(l);
+        scene.lights.push(
+            Emitter::new(
+                DVec3::new(-3.0 + k as f64, 6.0, -0.5),
+                DVec3::new(0.0, 0.0, 1.0),
+                DVec3::new(0.5, 0.0, 0.0),
+                [50.0; 3],
+            )
+            .unwrap(),
+        );
+    }
+    if !specular {
+        for o in &mut scene.objects {
+            o.material.specular = [0.0; 3];
+        }
+    }
+    scene
+}
+
+fn frame(scene: &Scene, area: AreaMethod, omit: Omissions) -> Frame {
+    gpu_common::render_with(
+        scene,
+        None,
+        &RenderSettings {
+            width: 48,
+            height: 36,
+            area_method: Some(area),
+            shadows: false,
+            omit,
+            ..RenderSettings::default()
+        },
+    )
+}
+
+#[test]
+fn every_omission_leaves_the_image_bit_identical() {
+    // Bit-identical, not within a tolerance: what each omission skips adds
+    // exactly +0 (a kernel of a light behind the pixel or below its
+    // horizon, a lobe times a zero specular colour), so any difference is a
+    // term that was not zero.
+    type Off = fn(&mut Omissions);
+    let cases: [(&str, bool, AreaMethod, Off); 4] = [
+        ("specular", false, AreaMethod::PhongExact, |o| {
+            o.specular = false
+        }),
+        ("punctual loop", true, AreaMethod::LambertExact, |o| {
+            o.punctual_loop = false
+        }),
+        ("light culling", true, AreaMethod::PhongExact, |o| {
+            o.light_culling = false
+        }),
+        ("horizon early out", true, AreaMethod::PhongExact, |o| {
+            o.horizon_early_out = false
+        }),
+    ];
+    for (what, specular, area, off) in cases {
+        let scene = scene(specular);
+        let with = frame(&scene, area, Omissions::ALL);
+        let mut o = Omissions::ALL;
+        off(&mut o);
+        let without = frame(&scene, area, o);
+        if what != "light culling" {
+            // Culling changes the light buffer, not the shader.
+            assert_ne!(
+                with.variant, without.variant,
+                "{what}: a different variant ran"
+            );
+        }
+        let lit = with
+            .beauty
+            .iter()
+            .filter(|p| p[3] > 0.0 && p[0] > 0.05)
+            .count();
+        let covered = with.beauty.iter().filter(|p| p[3] > 0.0).count();
+        assert!(
+            lit * 2 > covered,
+            "{what}: only {lit} of {covered} pixels lit"
+        );
+        for (i, (a, b)) in with.beauty.iter().zip(&without.beauty).enumerate() {
+            assert!(
+                a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{what}: pixel {i}: {a:?} with the omission, {b:?} without"
+            );
+        }
+    }
+}
+
+#[test]
+fn culling_removes_exactly_the_lights_that_face_away_from_every_object() {
+    let scene = scene(true);
+    let bounds: Vec<_> = scene
+        .objects
+        .iter()
+        .filter_map(|o| closedlight::render::scene_gpu::mesh_bounds(&o.mesh))
+        .collect();
+    let kept = shaded_lights(&scene.lights, &bounds, true);
+    assert_eq!(kept.len(), 8);
+    assert!(kept.iter().all(|l| l.corner().y < 5.0), "the ring stays");
+    assert_eq!(shaded_lights(&scene.lights, &bounds, false).len(), 16);
+    // A two-sided light is never culled.
+    let mut two = scene.lights.clone();
+    two[1] = two[1].clone().two_sided(true);
+    assert_eq!(shaded_lights(&two, &bounds, true).len(), 9);
+}
+
+#[test]
+fn more_lights_than_the_limit_is_a_clear_error() {
+    let mut scene = scene(true);
+    let one = scene.lights[0].clone();
+    scene.lights = vec![one; closedlight::render::layout::MAX_AREA_LIGHTS as usize + 1];
+    let mut guard = gpu_common::renderer()
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let (_, r) = &mut *guard;
+    let err = r
+        .render(&scene, None, &RenderSettings::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("257 lights; at most 256"), "{err}");
+    assert!(!err.contains('\n'), "{err}");
+}
