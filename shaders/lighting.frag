@@ -15,7 +15,7 @@
 layout(set = 0, binding = B_FRAME) uniform Frame {
     vec4 camera_position; // xyz
     uvec4 counts;         // x: area lights, y: Monte Carlo seed, z: image width, w: point lights
-    vec4 env_params;      // x: environment intensity
+    vec4 env_params;      // x: environment intensity; y, z: exposure scale and TONEMAP_* id (FUSED_TONEMAP)
     mat4 clip_to_world;   // the inverse of the camera's world_to_clip
     vec4 background;      // rgb: colour (black, colour) or scale (environment); w: BACKGROUND_* mode
     uvec4 background_size; // x: face size of the background cube
@@ -45,6 +45,7 @@ layout(set = 0, binding = B_SHADOW_MAP) uniform texture2DArray shadow_map;
 #include "inc/point_light.glsl"
 #include "inc/background.glsl"
 #include "inc/shadow.glsl"
+#include "inc/tonemap.glsl"
 // One dispatch include per light kind, generated from the method registry
 // (src/methods/table.rs): each defines one function that evaluates the
 // frame's method; this file composes them and never branches on a method.
@@ -53,12 +54,22 @@ layout(set = 0, binding = B_SHADOW_MAP) uniform texture2DArray shadow_map;
 
 layout(location = 0) out vec4 out_color;
 
+// The pass's output: linear HDR radiance with alpha (0 marks background),
+// or, with FUSED_TONEMAP, display values as the tonemap pass writes them.
+void emit(vec3 radiance, float alpha) {
+#if FUSED_TONEMAP
+    out_color = vec4(display_transform(radiance, frame.env_params.y, int(frame.env_params.z + 0.5)), 1.0);
+#else
+    out_color = vec4(radiance, alpha);
+#endif
+}
+
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec4 pos = texelFetch(sampler2D(gbuf_position, gbuf_sampler), px, 0);
     if (pos.w == 0.0) {
         // Background: alpha 0 marks it for the EXR AOVs.
-        out_color = vec4(background_radiance(px), 0.0);
+        emit(background_radiance(px), 0.0);
         return;
     }
     vec3 p = pos.xyz;
@@ -132,5 +143,5 @@ void main() {
 #if SPECULAR
     lo += spec.rgb * (spec.w + 1.0) / (2.0 * PI) * s_area;
 #endif
-    out_color = vec4(lo, 1.0);
+    emit(lo, 1.0);
 }

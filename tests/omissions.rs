@@ -152,3 +152,68 @@ fn more_lights_than_the_limit_is_a_clear_error() {
     assert!(err.contains("257 lights; at most 256"), "{err}");
     assert!(!err.contains('\n'), "{err}");
 }
+
+#[test]
+fn fused_tonemap_writes_the_bytes_the_separate_pass_writes() {
+    // A PNG-only frame runs the display transform inside the lighting pass;
+    // a frame that also reads back HDR keeps the separate tonemap pass. Same
+    // f32 input, same GLSL function, so the 8-bit images must agree; one
+    // unit of the last place is allowed on at most 0.5% of pixels for a
+    // compiler contracting a multiply-add differently in the two shaders.
+    let mut scene = scene(true);
+    scene.environment = closedlight::scene::demo::scene().unwrap().environment;
+    let map = &closedlight::scene::demo::bundled_maps()[0];
+    let env = closedlight::env::Environment::load(
+        &closedlight::env::EnvSource::Equirect(map.clone()),
+        16,
+        None,
+        &mut |_, _, _| {},
+    )
+    .ok();
+    assert!(env.is_some());
+    for (tonemap, ev) in [
+        (closedlight::render::tonemap::Tonemap::PbrNeutral, 0.0),
+        (closedlight::render::tonemap::Tonemap::Aces, 1.5),
+    ] {
+        let settings = |readback| RenderSettings {
+            width: 48,
+            height: 36,
+            area_method: Some(AreaMethod::PhongExact),
+            env_method: Some(closedlight::env::EnvMethod::Sh(2)),
+            shadows: false,
+            tonemap,
+            exposure_ev: ev,
+            readback,
+            ..RenderSettings::default()
+        };
+        let fused = gpu_common::render_with(
+            &scene,
+            env.as_ref(),
+            &settings(closedlight::render::Readback {
+                ldr: true,
+                hdr: false,
+                gbuffer: false,
+            }),
+        );
+        let separate = gpu_common::render_with(
+            &scene,
+            env.as_ref(),
+            &settings(closedlight::render::Readback::ALL),
+        );
+        assert!(fused.variant.fused_tonemap && !separate.variant.fused_tonemap);
+        let mut off_by_one = 0;
+        for (i, (a, b)) in fused.ldr.iter().zip(&separate.ldr).enumerate() {
+            for c in 0..4 {
+                let d = (a[c] as i32 - b[c] as i32).abs();
+                assert!(d <= 1, "{tonemap:?}: pixel {i}: {a:?} vs {b:?}");
+                off_by_one += d as usize;
+            }
+        }
+        assert!(
+            off_by_one * 200 <= fused.ldr.len(),
+            "{off_by_one} values off by one"
+        );
+        let lit = fused.ldr.iter().filter(|p| p[0] > 20).count();
+        assert!(lit * 2 > fused.ldr.len(), "the frame is lit: {lit}");
+    }
+}

@@ -388,15 +388,16 @@ pub const ENV_METHODS: &[Entry] = &[
 /// Shader defines every lighting variant sets besides the methods' own
 /// parameters: the face size (Monte Carlo texel lookup), whether point
 /// lights are shaded, whether shadows are, the shadow cubes' face size,
-/// whether any material has a specular term, and the per-pixel horizon
-/// early out.
-pub const FRAME_DEFINES: [&str; 6] = [
+/// whether any material has a specular term, the per-pixel horizon early
+/// out, and whether the lighting pass applies the display transform.
+pub const FRAME_DEFINES: [&str; 7] = [
     "CUBE_SIZE",
     "POINT_LIGHTS",
     "SHADOWS",
     "SHADOW_SIZE",
     "SPECULAR",
     "HORIZON_EARLY_OUT",
+    "FUSED_TONEMAP",
 ];
 
 /// The entry named `name` in `table`.

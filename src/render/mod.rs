@@ -174,6 +174,10 @@ pub struct Variant {
     pub specular: bool,
     /// The per-pixel horizon early out (`HORIZON_EARLY_OUT`).
     pub early_out: bool,
+    /// The display transform done in the lighting pass, which then writes
+    /// the LDR image directly (`FUSED_TONEMAP`): when no HDR image is read
+    /// back (PNG and window; an EXR keeps the separate pass).
+    pub fused_tonemap: bool,
 }
 
 impl Variant {
@@ -206,6 +210,7 @@ impl Variant {
             shadows: s.shadows && area != NONE_ID && area_name != "point",
             specular: !s.omit.specular || scene.objects.iter().any(|o| o.material.has_specular()),
             early_out: s.omit.horizon_early_out,
+            fused_tonemap: !s.readback.hdr,
         };
         if let (Some(m), Some(env)) = (s.env_method, env) {
             let entry = m.entry();
@@ -270,6 +275,10 @@ impl Variant {
         d.push((
             "HORIZON_EARLY_OUT".to_string(),
             (self.early_out as u32).to_string(),
+        ));
+        d.push((
+            "FUSED_TONEMAP".to_string(),
+            (self.fused_tonemap as u32).to_string(),
         ));
         d.push(("SHADOW_SIZE".to_string(), shadow::SHADOW_SIZE.to_string()));
         d

@@ -350,7 +350,11 @@ impl Renderer {
                     name: &format!("lighting {}", v.label()),
                     vertex_spv: &spirv_words(FULLSCREEN_VERT),
                     fragment_spv: &spv,
-                    color_formats: &[HDR_FORMAT],
+                    color_formats: &[if v.fused_tonemap {
+                        LDR_FORMAT
+                    } else {
+                        HDR_FORMAT
+                    }],
                     depth_format: None,
                     vertex: None,
                     bindings: &lighting_bindings(),
@@ -449,7 +453,13 @@ impl Renderer {
                     0
                 },
             ],
-            env_params: [env_intensity, 0.0, 0.0, 0.0],
+            // y, z: the fused display transform's exposure scale and operator.
+            env_params: [
+                env_intensity,
+                2f32.powf(s.exposure_ev),
+                s.tonemap.id() as f32,
+                0.0,
+            ],
             clip_to_world: scene
                 .camera
                 .clip_to_world(w as f64 / h as f64)
@@ -542,22 +552,28 @@ impl Renderer {
             for img in &t.gbuffer {
                 barrier::transition(d, cmd, img.raw, color, COLOR_WRITE, SHADER_READ);
             }
-            fullscreen_pass(d, cmd, &t.hdr, lighting, sets.lighting, area, None);
-            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 3);
-            barrier::transition(d, cmd, t.hdr.raw, color, COLOR_WRITE, SHADER_READ);
-            let tonemap_push = TonemapPush {
-                exposure: [2f32.powf(s.exposure_ev), 0.0, 0.0, 0.0],
-                op: [s.tonemap.id() as i32, 0, 0, 0],
-            };
-            fullscreen_pass(
-                d,
-                cmd,
-                &t.ldr,
-                &self.tonemap,
-                sets.tonemap,
-                area,
-                Some(bytemuck::bytes_of(&tonemap_push)),
-            );
+            if variant.fused_tonemap {
+                // Lighting writes display values straight into the LDR image.
+                fullscreen_pass(d, cmd, &t.ldr, lighting, sets.lighting, area, None);
+                d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 3);
+            } else {
+                fullscreen_pass(d, cmd, &t.hdr, lighting, sets.lighting, area, None);
+                d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 3);
+                barrier::transition(d, cmd, t.hdr.raw, color, COLOR_WRITE, SHADER_READ);
+                let tonemap_push = TonemapPush {
+                    exposure: [2f32.powf(s.exposure_ev), 0.0, 0.0, 0.0],
+                    op: [s.tonemap.id() as i32, 0, 0, 0],
+                };
+                fullscreen_pass(
+                    d,
+                    cmd,
+                    &t.ldr,
+                    &self.tonemap,
+                    sets.tonemap,
+                    area,
+                    Some(bytemuck::bytes_of(&tonemap_push)),
+                );
+            }
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 4);
             // Read back only what was asked for.
             let region = [vk::BufferImageCopy::default()
