@@ -1,8 +1,10 @@
 #version 450
-// G-buffer pass, fragment stage: world position (w = 1 marks a covered
-// pixel; the clear value 0 marks background), unit world normal, albedo,
-// specular colour and shininess. All RGBA32F, so the lighting pass and the
-// AOVs see exactly the values the oracle is recomputed from. Albedo is the
+// G-buffer pass, fragment stage: what lighting reads and no more. The unit
+// world normal, octahedral in R16G16_SNORM; albedo in R16G16B16A16_UNORM;
+// specular colour and shininess in R16G16B16A16_SFLOAT (shininess exact to
+// 2048, to 1 part in 2048 above). Position is not stored: lighting
+// reconstructs it from the depth buffer (reversed Z, 0 = background). The
+// AOVs and the tests read what lighting decoded. Albedo is the
 // material's base colour factor times its base colour texture (an sRGB
 // image, so the sampler returns linear values; a white 1x1 texture when the
 // material has none), sampled with the glTF sampler's filters and wrap
@@ -22,14 +24,14 @@ layout(location = 0) in vec3 world_position;
 layout(location = 1) in vec3 world_normal;
 layout(location = 2) in vec2 uv;
 
-layout(location = 0) out vec4 out_position;
-layout(location = 1) out vec4 out_normal;
-layout(location = 2) out vec4 out_albedo;
-layout(location = 3) out vec4 out_specular;
+layout(location = 0) out vec2 out_normal;
+layout(location = 1) out vec4 out_albedo;
+layout(location = 2) out vec4 out_specular;
+
+#include "inc/octahedral.glsl"
 
 void main() {
-    out_position = vec4(world_position, 1.0);
-    out_normal = vec4(normalize(world_normal), 0.0);
+    out_normal = oct_encode(normalize(world_normal));
     out_albedo = vec4(draw.albedo.rgb * texture(sampler2D(base_color_texture, base_color_sampler), uv).rgb, 1.0);
     out_specular = draw.specular;
 }

@@ -16,12 +16,12 @@ layout(set = 0, binding = B_FRAME) uniform Frame {
     vec4 camera_position; // xyz
     uvec4 counts;         // x: area lights, y: Monte Carlo seed, z: image width, w: point lights
     vec4 env_params;      // x: environment intensity; y, z: exposure scale and TONEMAP_* id (FUSED_TONEMAP)
-    mat4 clip_to_world;   // the inverse of the camera's world_to_clip
+    mat4 clip_to_camera;  // the inverse of the camera's world_to_clip, then minus the camera position
     vec4 background;      // rgb: colour (black, colour) or scale (environment); w: BACKGROUND_* mode
     uvec4 background_size; // x: face size of the background cube
 } frame;
 
-layout(set = 0, binding = B_GBUF_POSITION) uniform texture2D gbuf_position;
+layout(set = 0, binding = B_GBUF_DEPTH) uniform texture2D gbuf_depth;
 layout(set = 0, binding = B_GBUF_NORMAL) uniform texture2D gbuf_normal;
 layout(set = 0, binding = B_GBUF_ALBEDO) uniform texture2D gbuf_albedo;
 layout(set = 0, binding = B_GBUF_SPECULAR) uniform texture2D gbuf_specular;
@@ -46,6 +46,7 @@ layout(set = 0, binding = B_SHADOW_MAP) uniform texture2DArray shadow_map;
 #include "inc/background.glsl"
 #include "inc/shadow.glsl"
 #include "inc/tonemap.glsl"
+#include "inc/octahedral.glsl"
 // One dispatch include per light kind, generated from the method registry
 // (src/methods/table.rs): each defines one function that evaluates the
 // frame's method; this file composes them and never branches on a method.
@@ -53,6 +54,14 @@ layout(set = 0, binding = B_SHADOW_MAP) uniform texture2DArray shadow_map;
 #include "generated/env_dispatch.glsl"
 
 layout(location = 0) out vec4 out_color;
+#if AOV
+// What this pass read, decoded (EXR --aov, the tests' oracle): position
+// (w = 1 covered, 0 background), normal, albedo, specular and shininess.
+layout(location = 1) out vec4 out_position;
+layout(location = 2) out vec4 out_normal;
+layout(location = 3) out vec4 out_albedo;
+layout(location = 4) out vec4 out_specular;
+#endif
 
 // The pass's output: linear HDR radiance with alpha (0 marks background),
 // or, with FUSED_TONEMAP, display values as the tonemap pass writes them.
@@ -66,19 +75,34 @@ void emit(vec3 radiance, float alpha) {
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
-    vec4 pos = texelFetch(sampler2D(gbuf_position, gbuf_sampler), px, 0);
-    if (pos.w == 0.0) {
-        // Background: alpha 0 marks it for the EXR AOVs.
+    float depth = texelFetch(sampler2D(gbuf_depth, gbuf_sampler), px, 0).r;
+#if AOV
+    out_position = vec4(0.0);
+    out_normal = vec4(0.0);
+    out_albedo = vec4(0.0);
+    out_specular = vec4(0.0);
+#endif
+    if (depth == 0.0) {
+        // Background (reversed Z: cleared to 0); alpha 0 marks it for the EXR AOVs.
         emit(background_radiance(px), 0.0);
         return;
     }
-    vec3 p = pos.xyz;
-    vec3 n = texelFetch(sampler2D(gbuf_normal, gbuf_sampler), px, 0).xyz;
+    // The position from depth: the pixel centre's point on the depth the
+    // rasteriser interpolated, unprojected (docs/math.md section 9).
+    vec4 hp = frame.clip_to_camera * vec4(pixel_ndc(px), depth, 1.0);
+    vec3 p = frame.camera_position.xyz + hp.xyz / hp.w;
+    vec3 n = oct_decode(texelFetch(sampler2D(gbuf_normal, gbuf_sampler), px, 0).xy);
     vec3 albedo = texelFetch(sampler2D(gbuf_albedo, gbuf_sampler), px, 0).rgb;
 #if SPECULAR
     vec4 spec = texelFetch(sampler2D(gbuf_specular, gbuf_sampler), px, 0);
 #else
     vec4 spec = vec4(0.0);
+#endif
+#if AOV
+    out_position = vec4(p, 1.0);
+    out_normal = vec4(n, 0.0);
+    out_albedo = vec4(albedo, 1.0);
+    out_specular = spec;
 #endif
     vec3 to_eye = normalize(frame.camera_position.xyz - p);
     vec3 r = reflect(-to_eye, n);

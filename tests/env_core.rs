@@ -308,3 +308,75 @@ fn error_falls_with_k_and_sh_order_on_the_bundled_maps() {
         }
     }
 }
+
+#[test]
+fn dct_auto_stays_within_its_error_budget() {
+    // env-dct-auto:1e-P drops residual coefficients while their summed bound
+    // 16 |c_ij| / (pi max(i, j))^2 stays <= EPS x the mean irradiance
+    // (docs/math.md section 5.5). Checked: the dropped bound is within the
+    // budget; on every normal (random, and horizons through face corners
+    // and along edges) |E_auto - E_full| <= the dropped bound, E_full being
+    // env-dct:M (every coefficient); so |E_auto - E_ref| <= EPS Ebar plus
+    // env-dct:M's own discretisation floor. On both bundled maps at M = 32
+    // and on a synthetic sun: one texel holding most of the flux (3x3 too).
+    let mut maps: Vec<(String, Environment)> = bundled_maps()
+        .iter()
+        .map(|p| (p.display().to_string(), load(p, 32)))
+        .collect();
+    for sun in [1usize, 3] {
+        let m = 16;
+        let mut cube = Cubemap::uniform(m, [0.05, 0.05, 0.08]);
+        for r in 0..sun {
+            for c in 0..sun {
+                cube.texels[(2 * m + 5 + r) * m + 9 + c] = [4e4, 3e4, 2e4];
+            }
+        }
+        maps.push((
+            format!("sun {sun}x{sun}"),
+            Environment::from_cubemap(cube, "sun"),
+        ));
+    }
+    let mut normals = test_normals(60);
+    normals.extend([
+        DVec3::new(1.0, 1.0, 0.0).normalize(),
+        DVec3::new(0.0, 1.0, -1.0).normalize(),
+        DVec3::new(1.0, 2.0, 0.3).normalize(),
+    ]);
+    for (name, env) in &maps {
+        let m = env.cube.size;
+        let ebar = env.mean_irradiance();
+        let full = env.prepare(EnvMethod::Dct(m)).unwrap();
+        for p in [2, 3] {
+            let eps = 10f64.powi(-p);
+            let (_, kept, dropped) = env.dct_auto(p as usize);
+            let auto = env.prepare(EnvMethod::DctAuto(p as usize)).unwrap();
+            let mut worst_ref = 0.0f64;
+            let mut floor = 0.0f64;
+            for ch in 0..3 {
+                assert!(dropped[ch] <= eps * ebar[ch] * (1.0 + 1e-12), "{name}");
+            }
+            for &n in &normals {
+                let a = auto.eval(n, 0).unwrap().rgb;
+                let f = full.eval(n, 0).unwrap().rgb;
+                let r = env.reference(n);
+                for ch in 0..3 {
+                    assert!(
+                        (a[ch] - f[ch]).abs() <= dropped[ch] + 1e-12 * ebar[ch],
+                        "{name} 1e-{p} n={n} ch={ch}: |{} - {}| > bound {}",
+                        a[ch],
+                        f[ch],
+                        dropped[ch]
+                    );
+                    worst_ref = worst_ref.max((a[ch] - r[ch]).abs() / ebar[ch]);
+                    floor = floor.max((f[ch] - r[ch]).abs() / ebar[ch]);
+                }
+            }
+            assert!(worst_ref <= eps + floor + 1e-12, "{name}");
+            eprintln!(
+                "{name} EPS=1e-{p}: kept {:?} of {} per face, worst |E - E_ref|/Ebar {worst_ref:.2e} (floor {floor:.2e})",
+                kept,
+                m * m - 1
+            );
+        }
+    }
+}

@@ -143,9 +143,10 @@ fn every_area_method_matches_the_oracle() {
 
 #[test]
 fn every_environment_method_matches_the_oracle() {
-    // Measured worst (K = 1..8): DCT 5e-6, paper DCT 5e-7, SH 9e-7,
-    // irradiance map 2.4e-7; limit 5e-5 for the DCTs (K^2 coefficients, 2
-    // plane waves, up to 5 edges per face in f32) and 1e-5 for the others.
+    // Measured worst (K = 1..8): DCT 5e-6, paper DCT 5e-7, dct-auto 5e-6,
+    // SH 9e-7, irradiance map 2.4e-7; limit 5e-5 for the DCTs (sums of up to
+    // K^2 terms per chord in f32, phases up to pi M for dct-auto) and 1e-5
+    // for the others.
     let scene = scene();
     let e = scene.environment.as_ref().unwrap();
     let env = Environment::load(
@@ -162,12 +163,19 @@ fn every_environment_method_matches_the_oracle() {
         (EnvMethod::DctPlain(3), 5e-5),
         (EnvMethod::DctPaper(DistanceModel::Centre, 2), 5e-5),
         (EnvMethod::DctPaper(DistanceModel::Mean, 4), 5e-5),
+        (EnvMethod::DctAuto(2), 5e-5),
+        (EnvMethod::DctAuto(3), 5e-5),
         (EnvMethod::Sh(2), 1e-5),
         (EnvMethod::Sh(8), 1e-5),
         (EnvMethod::IrradianceMap(8), 1e-5),
     ];
     let mut report = Vec::new();
     for (m, tol) in cases {
+        if let EnvMethod::DctAuto(p) = m {
+            // A budget that keeps a few coefficients per face, not none or all.
+            let kept: usize = env.dct_auto(p).1.iter().sum();
+            assert!(kept > 6 && kept < 6 * 64 * 64 / 4, "{m}: {kept} kept");
+        }
         let frame = render(&scene, Some(&env), None, Some(m), SIZE);
         let (worst, _, _, count) = compare(&frame, &|i| {
             oracle(&frame, i, &scene, None, Some((&env, m)))
@@ -512,4 +520,51 @@ fn the_background_is_the_environment_along_the_camera_ray() {
         );
         assert!(frame.beauty.iter().all(|p| p[..3] == want), "{bg}");
     }
+}
+
+#[test]
+fn position_from_reversed_depth_lies_on_the_surface_and_the_camera_ray() {
+    // The G-buffer stores no position: lighting unprojects each pixel's
+    // reversed-Z depth (and writes what it got to the position AOV). The
+    // demo's floor is the plane y = -1, exact in f32, so on it
+    // |y + 1| <= 1e-6 |p - camera|, and p lies on the pixel centre's camera
+    // ray (computed in f64 on the CPU) within 1e-6 |p - camera|. Bound:
+    // reversed-Z f32 depth keeps distance to ~6e-8 relative at every range
+    // and the f32 unprojection adds a few ulps; the old depth convention
+    // (near 1e-3, far 1e4) gave ~1e-4 here. The floor's octahedral normal
+    // decodes to exactly (0, 1, 0).
+    let scene = closedlight::scene::demo::scene().unwrap();
+    let (w, h) = (96u32, 64u32);
+    let frame = render(&scene, None, Some(AreaMethod::LambertExact), None, (w, h));
+    let cam = scene.camera.position;
+    let mut floor = 0;
+    let mut worst = 0.0f64;
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            if frame.position[i][3] != 1.0 {
+                continue;
+            }
+            let p = DVec3::new(
+                frame.position[i][0] as f64,
+                frame.position[i][1] as f64,
+                frame.position[i][2] as f64,
+            );
+            let dist = (p - cam).length();
+            let ray = closedlight::render::background::camera_ray(&scene.camera, w, h, x, y);
+            let off_ray = (p - cam).cross(ray).length() / dist;
+            worst = worst.max(off_ray);
+            assert!(off_ray <= 1e-6, "pixel ({x},{y}): {off_ray:e} off the ray");
+            if frame.normal[i][1] == 1.0 {
+                floor += 1;
+                assert_eq!(frame.normal[i][0], 0.0);
+                assert_eq!(frame.normal[i][2], 0.0);
+                let dy = (p.y + 1.0).abs() / dist;
+                worst = worst.max(dy);
+                assert!(dy <= 1e-6, "pixel ({x},{y}): y = {} ({dy:e})", p.y);
+            }
+        }
+    }
+    assert!(floor > 1000, "{floor} floor pixels");
+    eprintln!("worst relative position error {worst:.2e}");
 }

@@ -4,13 +4,18 @@
 // light that lights it, in the same orientation. Twin: background_radiance
 // in src/render/background.rs.
 
+// Pixel px's centre in normalised device coordinates (Vulkan: y down).
+vec2 pixel_ndc(ivec2 px) {
+    return (vec2(px) + 0.5) / vec2(textureSize(sampler2D(gbuf_depth, gbuf_sampler), 0)) * 2.0 - 1.0;
+}
+
 // The world-space direction of the camera ray through pixel px: the
-// difference of its points on the near and far planes (perspective and
-// orthographic alike).
+// difference of its points on the near (depth 1, reversed Z) and far
+// (depth 0) planes, perspective and orthographic alike.
 vec3 camera_ray(ivec2 px) {
-    vec2 ndc = (vec2(px) + 0.5) / vec2(textureSize(sampler2D(gbuf_position, gbuf_sampler), 0)) * 2.0 - 1.0;
-    vec4 near = frame.clip_to_world * vec4(ndc, 0.0, 1.0);
-    vec4 far = frame.clip_to_world * vec4(ndc, 1.0, 1.0);
+    vec2 ndc = pixel_ndc(px);
+    vec4 near = frame.clip_to_camera * vec4(ndc, 1.0, 1.0);
+    vec4 far = frame.clip_to_camera * vec4(ndc, 0.0, 1.0);
     return normalize(far.xyz / far.w - near.xyz / near.w);
 }
 

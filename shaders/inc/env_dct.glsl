@@ -199,3 +199,122 @@ vec3 env_dct(vec3 n) {
     }
     return e;
 }
+
+// env-dct-auto (docs/math.md section 5.5): env_dct over each face's kept
+// coefficients only. Twin: DctTables::sparse, env_dct in
+// src/shading/env_dct.rs. env_data: 6 face headers (offset, kept count,
+// column-sum count NJ, -), 6 face means, 6 x 3 face moments, then per face
+// at its offset: c_00, T0, T1, U0 (NJ), U1 (NJ), the kept (w_ij, i + 256 j).
+
+// sin(x)/x by direct trigonometry (the sparse terms have no recurrence).
+float sinc_direct(float x) {
+    return sinc_from(sin(x), x);
+}
+
+vec3 dct_side_auto(float ya, float yb, int at, int nj) {
+    float dy = yb - ya;
+    float ym = 0.5 * (ya + yb);
+    vec3 s = vec3(0.0);
+    for (int j = 0; j < nj; j++) {
+        s += env_data[at + j].rgb * (cos(PI * float(j) * ym) * sinc_direct(0.5 * PI * float(j) * dy));
+    }
+    return s * dy;
+}
+
+vec3 dct_chord_auto(vec2 a, vec2 b, float g0, float g1, int at, int count) {
+    vec2 d = b - a;
+    vec2 mid = 0.5 * (a + b);
+    vec3 col = vec3(0.0);
+    vec3 rest = vec3(0.0);
+    for (int k = 0; k < count; k++) {
+        vec4 e = env_data[at + k];
+        int code = int(e.w + 0.5);
+        float fi = float(code & 255);
+        float fj = float(code >> 8);
+        float yb = 0.5 * PI * fj * d.y;
+        if (fi == 0.0) {
+            col += e.rgb * (cos(PI * fj * mid.y) * sinc_direct(yb));
+        } else {
+            float aa = PI * fi * mid.x;
+            float bb = PI * fj * mid.y;
+            float xa = 0.5 * PI * fi * d.x;
+            rest += e.rgb * (0.5 * (cos(aa + bb) * sinc_direct(xa + yb) + cos(aa - bb) * sinc_direct(xa - yb)));
+        }
+    }
+    return g0 * d.y * rest - g1 * d.x * col;
+}
+
+// face_dct_sum over face `face`'s kept coefficients; a face with none
+// kept costs its c_00 term alone.
+vec3 face_dct_sum_auto(vec3 l, int face) {
+    vec4 hd = env_data[face];
+    int at = int(hd.x + 0.5);
+    int count = int(hd.y + 0.5);
+    int nj = int(hd.z + 0.5);
+    vec3 c1 = vec3(1.0, 0.0, 0.0);
+    Clip4 st = clip4_start();
+    vec3 outv = vec3(0.0);
+    float j00 = 0.0;
+    vec4 apex = vec4(0.0);
+    bool has_apex = false;
+    for (int e = 0; e < 4; e++) {
+        vec4 ka;
+        vec4 kb;
+        if (clip_edge4(unit_square_corner(e, l, c1), unit_square_corner((e + 1) & 3, l, c1), 2, st, ka, kb)) {
+            if (!has_apex) {
+                apex = ka;
+                has_apex = true;
+            }
+            j00 += uv_double_area(apex, ka, kb) * (apex.z + ka.z + kb.z);
+            if (count == 0) {
+                continue;
+            }
+            if (e == 0) {
+                outv -= l.z * (kb.x - ka.x) * env_data[at + 1].rgb;
+            } else if (e == 2) {
+                outv -= l.z * (kb.x - ka.x) * env_data[at + 2].rgb;
+            } else if (nj > 0) {
+                int u = at + 3 + (e == 1 ? nj : 0);
+                if (abs(kb.y - ka.y) == 1.0) {
+                    outv += l.y * (kb.y - ka.y) * env_data[u].rgb;
+                } else {
+                    outv += l.y * dct_side_auto(ka.y, kb.y, u, nj);
+                }
+            }
+        }
+    }
+    if (st.crossed) {
+        j00 += uv_double_area(apex, st.exitp, st.entryp) * (apex.z + st.exitp.z + st.entryp.z);
+        if (count > 0) {
+            outv += dct_chord_auto(st.exitp.xy, st.entryp.xy, l.y, l.z, at + 3 + 2 * nj, count);
+        }
+    }
+    return outv + env_data[at].rgb * (j00 / 6.0);
+}
+
+vec3 env_dct_auto(vec3 n) {
+    vec3 e = vec3(0.0);
+    int means = 6;
+    int moments = 12;
+    for (int face = 0; face < 6; face++) {
+        vec3 f;
+        vec3 u;
+        vec3 v;
+        face_axes(face, f, u, v);
+        vec3 q0 = f - u - v;
+        vec3 q1 = f + u - v;
+        vec3 q2 = f + u + v;
+        vec3 q3 = f - u + v;
+        int above = (dot(n, q0) > 0.0 ? 1 : 0) + (dot(n, q1) > 0.0 ? 1 : 0) + (dot(n, q2) > 0.0 ? 1 : 0) + (dot(n, q3) > 0.0 ? 1 : 0);
+        if (above == 0) {
+            continue;
+        }
+        if (above == 4) {
+            e += vec3(dot(n, env_data[moments + 3 * face].xyz), dot(n, env_data[moments + 3 * face + 1].xyz), dot(n, env_data[moments + 3 * face + 2].xyz));
+            continue;
+        }
+        float omega = abs(quad_tau1_clipped(q0, q1, q2, q3, n, n));
+        e += env_data[means + face].rgb * omega + 4.0 * face_dct_sum_auto(face_linear_factor(face, n), face);
+    }
+    return e;
+}

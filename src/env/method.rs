@@ -8,7 +8,7 @@ use super::cubemap::sample_bilinear;
 use super::dct::DctImage;
 use super::{EnvError, Environment};
 use crate::methods::{self, ENV_METHODS, Entry};
-use crate::shading::env_dct::{DctTables, env_dct, env_dct_paper, env_dct_plain};
+use crate::shading::env_dct::{DctTables, auto_keep, env_dct, env_dct_paper, env_dct_plain};
 use crate::shading::env_reference::mc_env_cosine;
 use crate::shading::env_sh::sh_irradiance;
 use crate::shading::{DistanceModel, Estimate};
@@ -26,6 +26,8 @@ pub enum EnvMethod {
     DctPlain(usize),
     /// The paper's constant-distance DCT model.
     DctPaper(DistanceModel, usize),
+    /// `env-dct` over the coefficients an error budget `1e-P` keeps.
+    DctAuto(usize),
     /// SH irradiance to order `L`.
     Sh(usize),
     /// Prefiltered irradiance cubemap of size `R`, bilinear.
@@ -44,6 +46,7 @@ impl EnvMethod {
             EnvMethod::DctPlain(k) => ("env-dct-plain", Some(k)),
             EnvMethod::DctPaper(DistanceModel::Centre, k) => ("env-dct-paper-centre", Some(k)),
             EnvMethod::DctPaper(DistanceModel::Mean, k) => ("env-dct-paper-mean", Some(k)),
+            EnvMethod::DctAuto(p) => ("env-dct-auto", Some(p)),
             EnvMethod::Sh(l) => ("env-sh", Some(l)),
             EnvMethod::IrradianceMap(r) => ("env-irradiance-map", Some(r)),
             EnvMethod::Mc(n) => ("env-mc", Some(n)),
@@ -60,6 +63,7 @@ impl EnvMethod {
             "env-dct-plain" => EnvMethod::DctPlain(k),
             "env-dct-paper-centre" => EnvMethod::DctPaper(DistanceModel::Centre, k),
             "env-dct-paper-mean" => EnvMethod::DctPaper(DistanceModel::Mean, k),
+            "env-dct-auto" => EnvMethod::DctAuto(k),
             "env-sh" => EnvMethod::Sh(k),
             "env-irradiance-map" => EnvMethod::IrradianceMap(k),
             "env-mc" => EnvMethod::Mc(k),
@@ -84,7 +88,7 @@ impl EnvMethod {
 impl fmt::Display for EnvMethod {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         match self.registry_name() {
-            (name, Some(p)) => write!(f, "{name}:{p}"),
+            (_, Some(p)) => write!(f, "{}", methods::spell(self.entry(), p)),
             (name, None) => write!(f, "{name}"),
         }
     }
@@ -105,6 +109,35 @@ impl FromStr for EnvMethod {
 }
 
 impl Environment {
+    /// `E` averaged over all normals, per channel: `pi` times the map's
+    /// solid-angle mean radiance (`sum_t L_t omega_t / 4`).
+    pub fn mean_irradiance(&self) -> [f64; 3] {
+        let c = &self.cube;
+        std::array::from_fn(|ch| {
+            c.texels
+                .iter()
+                .zip(&c.solid_angle)
+                .map(|(t, w)| t[ch] * w)
+                .sum::<f64>()
+                / 4.0
+        })
+    }
+
+    /// `env-dct-auto:1e-P`'s tables (docs/math.md section 5.5): the residual's
+    /// coefficients, of all `M x M` per face, kept by [`auto_keep`] at
+    /// `EPS = 1e-P`; with the kept count per face and the dropped bound per
+    /// channel (at most `EPS` times [`Environment::mean_irradiance`]).
+    pub fn dct_auto(&self, p: usize) -> (DctTables, [usize; 6], [f64; 3]) {
+        let eps = 10f64.powi(-(p as i32));
+        let (kept, dropped) = auto_keep(&self.residual_dct, self.mean_irradiance(), eps);
+        let counts = std::array::from_fn(|f| kept[f].len());
+        (
+            DctTables::sparse(&self.residual_dct, &kept),
+            counts,
+            dropped,
+        )
+    }
+
     /// Readies `method` for evaluation: truncates coefficients, builds the
     /// irradiance map (once per size), checks parameters against `M`.
     pub fn prepare(&self, method: EnvMethod) -> Result<Prepared<'_>, EnvError> {
@@ -118,6 +151,7 @@ impl Environment {
             EnvMethod::DctPaper(_, k) => {
                 PreparedData::Coefficients(DctTables::new(&self.dct(DctImage::Radiance, k)?))
             }
+            EnvMethod::DctAuto(p) => PreparedData::Coefficients(self.dct_auto(p).0),
             EnvMethod::IrradianceMap(r) => {
                 PreparedData::Map(self.irradiance_map(r, &mut |_, _, _| {})?)
             }
@@ -163,6 +197,7 @@ impl Environment {
                 coeffs(env.dct(DctImage::Folded, k)?)
             }
             EnvMethod::DctPaper(_, k) => coeffs(env.dct(DctImage::Radiance, k)?),
+            EnvMethod::DctAuto(p) => env.dct_auto(p).0.gpu_data_sparse(&env.exact),
             EnvMethod::Sh(l) => rgb(&crate::shading::env_sh::sh_irradiance_gpu_coefficients(
                 &env.sh, l,
             )),
@@ -204,7 +239,9 @@ impl Prepared<'_> {
     pub fn eval_unit(&self, n: DVec3, seed: u64) -> Estimate {
         let env = self.env;
         let rgb = match (self.method, &self.data) {
-            (EnvMethod::Dct(_), PreparedData::Coefficients(c)) => env_dct(n, c, &env.exact),
+            (EnvMethod::Dct(_) | EnvMethod::DctAuto(_), PreparedData::Coefficients(c)) => {
+                env_dct(n, c, &env.exact)
+            }
             (EnvMethod::DctPlain(_), PreparedData::Coefficients(c)) => env_dct_plain(n, c),
             (EnvMethod::DctPaper(model, _), PreparedData::Coefficients(c)) => {
                 let d_sq = match model {

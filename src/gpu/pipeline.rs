@@ -26,6 +26,8 @@ pub struct PipelineDesc<'a> {
     pub fragment_spv: &'a [u32],
     pub color_formats: &'a [vk::Format],
     pub depth_format: Option<vk::Format>,
+    /// The depth test (`LESS`; `GREATER` for reversed Z).
+    pub depth_compare: vk::CompareOp,
     /// Vertex stride and `(location, format, offset)` attributes; none for a fullscreen pass.
     pub vertex: Option<(u32, &'a [VertexAttribute])>,
     pub bindings: &'a [vk::DescriptorSetLayoutBinding<'a>],
@@ -145,7 +147,7 @@ impl Pipeline {
             let depth = vk::PipelineDepthStencilStateCreateInfo::default()
                 .depth_test_enable(desc.depth_format.is_some())
                 .depth_write_enable(desc.depth_format.is_some())
-                .depth_compare_op(vk::CompareOp::LESS);
+                .depth_compare_op(desc.depth_compare);
             let blend_attachments: Vec<vk::PipelineColorBlendAttachmentState> = desc
                 .color_formats
                 .iter()

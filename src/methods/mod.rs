@@ -35,10 +35,25 @@ pub fn parse(
             ));
         }
         (Some(p), Some(a)) => {
-            let v: usize = a.parse().map_err(|_| {
-                format!("\"{s}\": the parameter after ':' must be a non-negative integer")
-            })?;
+            let v: usize = if p.decades {
+                // 1e-P, written exactly so.
+                a.strip_prefix("1e-")
+                    .and_then(|d| d.parse().ok())
+                    .ok_or_else(|| {
+                        format!("\"{s}\": {} is written 1e-P, as in {name}:1e-3", p.meaning)
+                    })?
+            } else {
+                a.parse().map_err(|_| {
+                    format!("\"{s}\": the parameter after ':' must be a non-negative integer")
+                })?
+            };
             let max = if gpu { p.gpu_max } else { p.max };
+            if p.decades && !(p.min..=max).contains(&v) {
+                return Err(format!(
+                    "\"{s}\": {} must lie in 1e-{max}..=1e-{}",
+                    p.meaning, p.min
+                ));
+            }
             if v < p.min {
                 return Err(format!("\"{s}\": {} must be at least {}", p.meaning, p.min));
             }
@@ -51,6 +66,14 @@ pub fn parse(
     Ok((entry, value))
 }
 
+/// `name:value` as users write it (`env-dct:4`, `env-dct-auto:1e-3`).
+pub fn spell(e: &Entry, value: usize) -> String {
+    match e.param {
+        Some(p) if p.decades => format!("{}:1e-{value}", e.name),
+        _ => format!("{}:{value}", e.name),
+    }
+}
+
 /// `name[:X]` of every method with a CPU twin (or a GPU form), joined by ", ".
 pub fn names(table: &[Entry], gpu: bool) -> String {
     table
@@ -59,6 +82,9 @@ pub fn names(table: &[Entry], gpu: bool) -> String {
         .map(|e| {
             let range = e.param.and_then(|p| {
                 let max = if gpu { p.gpu_max } else { p.max };
+                if p.decades {
+                    return Some(format!(" ({} in 1e-{max}..1e-{})", p.symbol, p.min));
+                }
                 (max != usize::MAX).then(|| format!(" ({} <= {max})", p.symbol))
             });
             format!("{}{}", pattern(e), range.unwrap_or_default())

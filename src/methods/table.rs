@@ -24,6 +24,8 @@ pub struct Param {
     pub gpu_max: usize,
     /// The preprocessor define the shader reads it from.
     pub define: &'static str,
+    /// The value `P` is written `1e-P` (an error budget in decades).
+    pub decades: bool,
 }
 
 /// How a method runs in the lighting shader.
@@ -64,6 +66,7 @@ const N_SAMPLES: Param = Param {
     max: usize::MAX,
     gpu_max: 65536,
     define: "MC_N",
+    decades: false,
 };
 const DCT_K: Param = Param {
     symbol: "K",
@@ -72,6 +75,7 @@ const DCT_K: Param = Param {
     max: usize::MAX,
     gpu_max: 16,
     define: "DCT_K",
+    decades: false,
 };
 
 const LAMBERT_INC: &[&str] = &["inc/area_lambert.glsl"];
@@ -319,6 +323,28 @@ pub const ENV_METHODS: &[Entry] = &[
         timing: &[4],
     },
     Entry {
+        name: "env-dct-auto",
+        param: Some(Param {
+            symbol: "EPS",
+            meaning: "the error budget EPS",
+            min: 1,
+            max: 8,
+            gpu_max: 6,
+            define: "DCT_EPS",
+            decades: true,
+        }),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_DCT_AUTO",
+            includes: DCT_INC,
+            call: "env_dct_auto(n)",
+            lobe_call: None,
+        }),
+        summary: "env-dct with an error budget: per face, the residual's coefficients (of all M x M) whose bounded contribution to E matters, dropped ones bounded by EPS x the mean irradiance (docs/math.md section 5.5)",
+        report: &[2, 3, 4],
+        timing: &[2],
+    },
+    Entry {
         name: "env-sh",
         param: Some(Param {
             symbol: "L",
@@ -327,6 +353,7 @@ pub const ENV_METHODS: &[Entry] = &[
             max: 8,
             gpu_max: 8,
             define: "SH_ORDER",
+            decades: false,
         }),
         cpu: true,
         gpu: Some(GpuForm {
@@ -348,6 +375,7 @@ pub const ENV_METHODS: &[Entry] = &[
             max: 256,
             gpu_max: 256,
             define: "IRR_SIZE",
+            decades: false,
         }),
         cpu: true,
         gpu: Some(GpuForm {
@@ -389,8 +417,9 @@ pub const ENV_METHODS: &[Entry] = &[
 /// parameters: the face size (Monte Carlo texel lookup), whether point
 /// lights are shaded, whether shadows are, the shadow cubes' face size,
 /// whether any material has a specular term, the per-pixel horizon early
-/// out, and whether the lighting pass applies the display transform.
-pub const FRAME_DEFINES: [&str; 7] = [
+/// out, whether the lighting pass applies the display transform, and
+/// whether it writes the AOVs.
+pub const FRAME_DEFINES: [&str; 8] = [
     "CUBE_SIZE",
     "POINT_LIGHTS",
     "SHADOWS",
@@ -398,6 +427,7 @@ pub const FRAME_DEFINES: [&str; 7] = [
     "SPECULAR",
     "HORIZON_EARLY_OUT",
     "FUSED_TONEMAP",
+    "AOV",
 ];
 
 /// The entry named `name` in `table`.

@@ -209,24 +209,24 @@ impl Renderer {
                         Resource::Buffer(self.uniforms.raw),
                     ),
                     (
-                        B_GBUF_POSITION,
+                        B_GBUF_DEPTH,
                         T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[0].view),
+                        Resource::Image(t.depth.view),
                     ),
                     (
                         B_GBUF_NORMAL,
                         T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[1].view),
+                        Resource::Image(t.gbuffer[0].view),
                     ),
                     (
                         B_GBUF_ALBEDO,
                         T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[2].view),
+                        Resource::Image(t.gbuffer[1].view),
                     ),
                     (
                         B_GBUF_SPECULAR,
                         T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[3].view),
+                        Resource::Image(t.gbuffer[2].view),
                     ),
                     (
                         B_GBUF_SAMPLER,

@@ -178,6 +178,10 @@ pub struct Variant {
     /// the LDR image directly (`FUSED_TONEMAP`): when no HDR image is read
     /// back (PNG and window; an EXR keeps the separate pass).
     pub fused_tonemap: bool,
+    /// The lighting pass also writes what it read (position, normal,
+    /// albedo, specular) to the AOV targets (`AOV`): only when the frame
+    /// reads the G-buffer back (EXR `--aov`, the tests).
+    pub aov: bool,
 }
 
 impl Variant {
@@ -211,6 +215,7 @@ impl Variant {
             specular: !s.omit.specular || scene.objects.iter().any(|o| o.material.has_specular()),
             early_out: s.omit.horizon_early_out,
             fused_tonemap: !s.readback.hdr,
+            aov: s.readback.gbuffer,
         };
         if let (Some(m), Some(env)) = (s.env_method, env) {
             let entry = m.entry();
@@ -280,6 +285,7 @@ impl Variant {
             "FUSED_TONEMAP".to_string(),
             (self.fused_tonemap as u32).to_string(),
         ));
+        d.push(("AOV".to_string(), (self.aov as u32).to_string()));
         d.push(("SHADOW_SIZE".to_string(), shadow::SHADOW_SIZE.to_string()));
         d
     }

@@ -18,8 +18,8 @@ pub(super) struct DrawPush {
 
 const _: () = assert!(std::mem::size_of::<DrawPush>() == 96);
 
-/// A depth attachment cleared to 1 (far) and not stored: depth only orders
-/// a pass's fragments.
+/// A depth attachment cleared to 1 (far, for a `LESS` test) and not
+/// stored: depth only orders the shadow pass's fragments.
 pub(super) fn depth_attachment(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {
     vk::RenderingAttachmentInfo::default()
         .image_view(view)
@@ -29,6 +29,21 @@ pub(super) fn depth_attachment(view: vk::ImageView) -> vk::RenderingAttachmentIn
         .clear_value(vk::ClearValue {
             depth_stencil: vk::ClearDepthStencilValue {
                 depth: 1.0,
+                stencil: 0,
+            },
+        })
+}
+
+/// The G-buffer's depth: reversed Z (cleared to 0, the far plane, for a
+/// `GREATER` test) and stored, since lighting reconstructs position from it.
+pub(super) fn gbuffer_depth_attachment(
+    view: vk::ImageView,
+) -> vk::RenderingAttachmentInfo<'static> {
+    depth_attachment(view)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: 0.0,
                 stencil: 0,
             },
         })
@@ -73,7 +88,7 @@ pub(super) unsafe fn record_gbuffer(
                 .clear_value(clear)
         })
         .collect();
-    let depth_att = depth_attachment(t.depth.view);
+    let depth_att = gbuffer_depth_attachment(t.depth.view);
     let area = t.hdr.rect();
     let viewport = [viewport(area)];
     // SAFETY: the caller records into a command buffer in the recording
@@ -131,11 +146,12 @@ pub(super) unsafe fn record_gbuffer(
 }
 
 /// Records a fullscreen-triangle pass into `target` (cleared to 0) with
-/// `pipeline`, its descriptor set and optional push constants.
+/// `pipeline`, its descriptor set and optional push constants; `targets`
+/// are its colour attachments in location order.
 pub(super) unsafe fn fullscreen_pass(
     d: &ash::Device,
     cmd: vk::CommandBuffer,
-    target: &Image,
+    targets: &[&Image],
     pipeline: &Pipeline,
     set: vk::DescriptorSet,
     area: vk::Rect2D,
@@ -144,12 +160,17 @@ pub(super) unsafe fn fullscreen_pass(
     let clear = vk::ClearValue {
         color: vk::ClearColorValue { float32: [0.0; 4] },
     };
-    let att = [vk::RenderingAttachmentInfo::default()
-        .image_view(target.view)
-        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::STORE)
-        .clear_value(clear)];
+    let att: Vec<vk::RenderingAttachmentInfo> = targets
+        .iter()
+        .map(|target| {
+            vk::RenderingAttachmentInfo::default()
+                .image_view(target.view)
+                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .clear_value(clear)
+        })
+        .collect();
     let viewport = [viewport(area)];
     // SAFETY: the caller's contract, as for record_gbuffer.
     unsafe {

@@ -10,7 +10,7 @@ use super::layout::*;
 use super::passes::{DrawPush, fullscreen_pass, record_gbuffer};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, upload_texture};
 use super::shadow::{SHADOW_DEPTH_FORMAT, SHADOW_FORMAT, SHADOW_SIZE, ShadowAtlas, casters};
-use super::targets::{DEPTH_FORMAT, GBUF_FORMAT, HDR_FORMAT, LDR_FORMAT, Targets};
+use super::targets::{AOV_FORMAT, DEPTH_FORMAT, GBUF_FORMATS, HDR_FORMAT, LDR_FORMAT, Targets};
 use super::{Background, Frame, RenderError, RenderSettings, Timings, Variant};
 use crate::env::Environment;
 use crate::gpu::barrier::{
@@ -48,7 +48,9 @@ struct FrameUniform {
     camera_position: [f32; 4],
     counts: [u32; 4],
     env_params: [f32; 4],
-    clip_to_world: [f32; 16],
+    /// Clip space to world space relative to the camera (`world - camera`):
+    /// no large camera offset cancels in f32 when a position is unprojected.
+    clip_to_camera: [f32; 16],
     /// rgb: colour, or the environment's scale; w: BACKGROUND_* mode.
     background: [f32; 4],
     /// x: the background cube's face size.
@@ -76,7 +78,7 @@ fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 10] {
     use vk::DescriptorType as T;
     [
         fragment_binding(B_FRAME, T::UNIFORM_BUFFER),
-        fragment_binding(B_GBUF_POSITION, T::SAMPLED_IMAGE),
+        fragment_binding(B_GBUF_DEPTH, T::SAMPLED_IMAGE),
         fragment_binding(B_GBUF_NORMAL, T::SAMPLED_IMAGE),
         fragment_binding(B_GBUF_ALBEDO, T::SAMPLED_IMAGE),
         fragment_binding(B_GBUF_SPECULAR, T::SAMPLED_IMAGE),
@@ -151,8 +153,9 @@ impl Renderer {
                 name: "gbuffer",
                 vertex_spv: &spirv_words(GBUFFER_VERT),
                 fragment_spv: &spirv_words(GBUFFER_FRAG),
-                color_formats: &[GBUF_FORMAT; 4],
+                color_formats: &GBUF_FORMATS,
                 depth_format: Some(DEPTH_FORMAT),
+                depth_compare: vk::CompareOp::GREATER,
                 vertex: Some((
                     32,
                     &[
@@ -176,6 +179,7 @@ impl Renderer {
                 fragment_spv: &spirv_words(TONEMAP_FRAG),
                 color_formats: &[LDR_FORMAT],
                 depth_format: None,
+                depth_compare: vk::CompareOp::LESS,
                 vertex: None,
                 bindings: &[
                     fragment_binding(B_TONEMAP_HDR, vk::DescriptorType::SAMPLED_IMAGE),
@@ -192,6 +196,7 @@ impl Renderer {
                 fragment_spv: &spirv_words(SHADOW_FRAG),
                 color_formats: &[SHADOW_FORMAT],
                 depth_format: Some(SHADOW_DEPTH_FORMAT),
+                depth_compare: vk::CompareOp::LESS,
                 vertex: Some((
                     32,
                     &[
@@ -344,18 +349,23 @@ impl Renderer {
                 name: format!("lighting.frag {v:?}"),
                 reason,
             })?;
+            let mut formats = vec![if v.fused_tonemap {
+                LDR_FORMAT
+            } else {
+                HDR_FORMAT
+            }];
+            if v.aov {
+                formats.extend([AOV_FORMAT; 4]);
+            }
             let p = Pipeline::new(
                 &self.gpu,
                 &PipelineDesc {
                     name: &format!("lighting {}", v.label()),
                     vertex_spv: &spirv_words(FULLSCREEN_VERT),
                     fragment_spv: &spv,
-                    color_formats: &[if v.fused_tonemap {
-                        LDR_FORMAT
-                    } else {
-                        HDR_FORMAT
-                    }],
+                    color_formats: &formats,
                     depth_format: None,
+                    depth_compare: vk::CompareOp::LESS,
                     vertex: None,
                     bindings: &lighting_bindings(),
                     push_constant_bytes: 0,
@@ -460,11 +470,10 @@ impl Renderer {
                 s.tonemap.id() as f32,
                 0.0,
             ],
-            clip_to_world: scene
-                .camera
-                .clip_to_world(w as f64 / h as f64)
-                .as_mat4()
-                .to_cols_array(),
+            clip_to_camera: (glam::DMat4::from_translation(-cam)
+                * scene.camera.clip_to_world(w as f64 / h as f64))
+            .as_mat4()
+            .to_cols_array(),
             background,
             background_size: [self.background_size, 0, 0, 0],
         };
@@ -526,7 +535,16 @@ impl Renderer {
             d.cmd_reset_query_pool(cmd, queries, 0, 5);
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 0);
             atlas.record(d, cmd, &self.shadow_pipeline, g, shadow_casters);
-            for img in t.gbuffer.iter().chain([&t.hdr, &t.ldr]) {
+            let aov: Vec<&Image> = match (&t.aov, variant.aov) {
+                (Some(a), true) => a.iter().collect(),
+                _ => Vec::new(),
+            };
+            for img in t
+                .gbuffer
+                .iter()
+                .chain([&t.hdr, &t.ldr])
+                .chain(aov.iter().copied())
+            {
                 barrier::transition(d, cmd, img.raw, color, UNDEFINED, COLOR_WRITE);
             }
             barrier::transition(
@@ -552,12 +570,26 @@ impl Renderer {
             for img in &t.gbuffer {
                 barrier::transition(d, cmd, img.raw, color, COLOR_WRITE, SHADER_READ);
             }
+            barrier::transition(
+                d,
+                cmd,
+                t.depth.raw,
+                subresource(vk::ImageAspectFlags::DEPTH),
+                DEPTH_WRITE,
+                SHADER_READ,
+            );
+            // Lighting writes display values straight into the LDR image
+            // (fused) or HDR radiance, then the AOVs if asked.
+            let main = if variant.fused_tonemap {
+                &t.ldr
+            } else {
+                &t.hdr
+            };
+            let targets: Vec<&Image> = std::iter::once(main).chain(aov.iter().copied()).collect();
+            fullscreen_pass(d, cmd, &targets, lighting, sets.lighting, area, None);
             if variant.fused_tonemap {
-                // Lighting writes display values straight into the LDR image.
-                fullscreen_pass(d, cmd, &t.ldr, lighting, sets.lighting, area, None);
                 d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 3);
             } else {
-                fullscreen_pass(d, cmd, &t.hdr, lighting, sets.lighting, area, None);
                 d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 3);
                 barrier::transition(d, cmd, t.hdr.raw, color, COLOR_WRITE, SHADER_READ);
                 let tonemap_push = TonemapPush {
@@ -567,7 +599,7 @@ impl Renderer {
                 fullscreen_pass(
                     d,
                     cmd,
-                    &t.ldr,
+                    &[&t.ldr],
                     &self.tonemap,
                     sets.tonemap,
                     area,
@@ -600,8 +632,8 @@ impl Renderer {
             };
             if s.readback.gbuffer {
                 let bufs = t.readback_gbuffer.as_ref().expect("ensured");
-                for (img, buf) in t.gbuffer.iter().zip(bufs) {
-                    copy(img, buf, SHADER_READ);
+                for (img, buf) in aov.iter().zip(bufs) {
+                    copy(img, buf, COLOR_WRITE);
                 }
             }
             if s.readback.hdr {

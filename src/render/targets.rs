@@ -1,4 +1,4 @@
-//! The render targets of one image size (G-buffer, depth, HDR, LDR) and the
+//! The render targets of one image size (G-buffer, depth, HDR, LDR, AOVs) and the
 //! host-visible buffers that read them back, recreated only on resize.
 
 use super::RenderError;
@@ -7,28 +7,37 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
-/// G-buffer formats: all RGBA32F so the AOVs hold exactly what lighting read.
-pub const GBUF_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+/// G-buffer formats, in binding order: the octahedral normal, albedo,
+/// specular colour and shininess (16 bytes a pixel besides depth).
+pub const GBUF_FORMATS: [vk::Format; 3] = [
+    vk::Format::R16G16_SNORM,
+    vk::Format::R16G16B16A16_UNORM,
+    vk::Format::R16G16B16A16_SFLOAT,
+];
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 pub const HDR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 pub const LDR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+/// The AOVs the lighting pass writes when asked (position, normal,
+/// albedo, specular: what it read, decoded).
+pub const AOV_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 
-/// G-buffer attachments in binding order: position, normal, albedo, specular.
-pub const GBUF_NAMES: [&str; 4] = [
-    "gbuffer position",
-    "gbuffer normal",
-    "gbuffer albedo",
-    "gbuffer specular",
-];
+/// G-buffer attachments in binding order.
+pub const GBUF_NAMES: [&str; 3] = ["gbuffer normal", "gbuffer albedo", "gbuffer specular"];
+
+/// AOV attachments (lighting locations 1..4).
+pub const AOV_NAMES: [&str; 4] = ["aov position", "aov normal", "aov albedo", "aov specular"];
 
 pub(super) struct Targets {
     pub width: u32,
     pub height: u32,
-    pub gbuffer: [Image; 4],
+    pub gbuffer: [Image; 3],
+    /// Reversed-Z depth, sampled by lighting (position reconstruction).
     pub depth: Image,
     pub hdr: Image,
     pub ldr: Image,
-    /// Read-back buffers, made on first use at this size: G-buffer (4), HDR, LDR.
+    /// The AOV targets, made on first use at this size.
+    pub aov: Option<[Image; 4]>,
+    /// Read-back buffers, made on first use at this size: AOVs (4), HDR, LDR.
     pub readback_gbuffer: Option<[Buffer; 4]>,
     pub readback_hdr: Option<Buffer>,
     pub readback_ldr: Option<Buffer>,
@@ -41,27 +50,24 @@ impl Targets {
             | vk::ImageUsageFlags::TRANSFER_SRC;
         let color = vk::ImageAspectFlags::COLOR;
         let img = |name: &str, format| Image::new(gpu, name, width, height, format, usage, color);
-        let [a, b, c, d] = GBUF_NAMES;
+        let [a, b, c] = GBUF_NAMES;
+        let [fa, fb, fc] = GBUF_FORMATS;
         Ok(Targets {
             width,
             height,
-            gbuffer: [
-                img(a, GBUF_FORMAT)?,
-                img(b, GBUF_FORMAT)?,
-                img(c, GBUF_FORMAT)?,
-                img(d, GBUF_FORMAT)?,
-            ],
+            gbuffer: [img(a, fa)?, img(b, fb)?, img(c, fc)?],
             depth: Image::new(
                 gpu,
                 "gbuffer depth",
                 width,
                 height,
                 DEPTH_FORMAT,
-                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+                vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
                 vk::ImageAspectFlags::DEPTH,
             )?,
             hdr: img("hdr", HDR_FORMAT)?,
             ldr: img("ldr", LDR_FORMAT)?,
+            aov: None,
             readback_gbuffer: None,
             readback_hdr: None,
             readback_ldr: None,
@@ -85,8 +91,24 @@ impl Targets {
         what: super::Readback,
     ) -> Result<(), RenderError> {
         let px = self.width as u64 * self.height as u64;
+        if what.gbuffer && self.aov.is_none() {
+            let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+            let img = |name: &str| {
+                Image::new(
+                    gpu,
+                    name,
+                    self.width,
+                    self.height,
+                    AOV_FORMAT,
+                    usage,
+                    vk::ImageAspectFlags::COLOR,
+                )
+            };
+            let [a, b, c, d] = AOV_NAMES;
+            self.aov = Some([img(a)?, img(b)?, img(c)?, img(d)?]);
+        }
         if what.gbuffer && self.readback_gbuffer.is_none() {
-            let [a, b, c, d] = GBUF_NAMES;
+            let [a, b, c, d] = AOV_NAMES;
             self.readback_gbuffer = Some([
                 Self::readback(gpu, &format!("readback {a}"), px * 16)?,
                 Self::readback(gpu, &format!("readback {b}"), px * 16)?,

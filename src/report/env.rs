@@ -17,7 +17,7 @@ pub fn table_methods() -> Vec<EnvMethod> {
         .iter()
         .flat_map(|e| {
             e.report.iter().map(move |p| {
-                format!("{}:{p}", e.name)
+                crate::methods::spell(e, *p)
                     .parse()
                     .expect("registry names parse")
             })
@@ -95,6 +95,56 @@ pub fn env_error_table(
                 us / ref_us
             )?;
         }
+        dct_auto_table(&env, &normals, &reference, out)?;
+    }
+    Ok(())
+}
+
+/// `env-dct-auto`'s choice on one map (docs/math.md section 5.5): the kept
+/// coefficients per face at each budget, the dropped bound and the measured
+/// error (relative to the mean irradiance, the budget's unit), with
+/// `env-dct:M`'s error beside it (the floor every DCT shares).
+fn dct_auto_table(
+    env: &Environment,
+    normals: &[glam::DVec3],
+    reference: &[[f64; 3]],
+    out: &mut dyn Write,
+) -> Result<(), ReportError> {
+    let ebar = env.mean_irradiance();
+    let m = env.cube.size;
+    let worst = |method: EnvMethod| -> Result<f64, ReportError> {
+        let prepared = env.prepare(method)?;
+        let mut w = 0.0f64;
+        for (i, &n) in normals.iter().enumerate() {
+            let e = prepared.eval_unit(n, i as u64).rgb;
+            for ch in 0..3 {
+                w = w.max((e[ch] - reference[i][ch]).abs() / ebar[ch].max(f64::MIN_POSITIVE));
+            }
+        }
+        Ok(w)
+    };
+    let floor = worst(EnvMethod::Dct(m))?;
+    writeln!(
+        out,
+        "\nenv-dct-auto: coefficients kept of {} per face (+X -X +Y -Y +Z -Z), the dropped bound and the worst error, both / mean irradiance; env-dct:{m} (all kept): worst {floor:.2e}\n",
+        m * m
+    )?;
+    writeln!(
+        out,
+        "| EPS | kept per face | kept total | dropped bound | worst error |"
+    )?;
+    writeln!(out, "|---|---|---|---|---|")?;
+    for p in [2usize, 3, 4] {
+        let (_, kept, dropped) = env.dct_auto(p);
+        let bound = (0..3)
+            .map(|ch| dropped[ch] / ebar[ch].max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max);
+        writeln!(
+            out,
+            "| 1e-{p} | {kept:?} | {} | {bound:.2e} | {:.2e} |",
+            kept.iter().sum::<usize>(),
+            worst(EnvMethod::DctAuto(p))?
+        )?;
     }
     Ok(())
 }

@@ -165,7 +165,7 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
     }
     for e in crate::methods::ENV_METHODS {
         for p in e.timing {
-            let m: EnvMethod = format!("{}:{p}", e.name)
+            let m: EnvMethod = crate::methods::spell(e, *p)
                 .parse()
                 .expect("registry names parse");
             rows.push(Row::new(format!("env {m}"), None, Some(m)));
@@ -306,9 +306,15 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
             });
             writeln!(out, "{line}")?;
         } else {
+            // The trivial row runs before the point-light baseline exists.
+            let ratio = if ratio.is_finite() {
+                format!("{ratio:.2}")
+            } else {
+                "-".to_string()
+            };
             writeln!(
                 out,
-                "| {} | {sh:.2} | {g:.2} | {l:.2} ({lmin:.1}-{lmax:.1}) | {ratio:.2} | {total:.2} |",
+                "| {} | {sh:.2} | {g:.2} | {l:.2} ({lmin:.1}-{lmax:.1}) | {ratio} | {total:.2} |",
                 row.label,
             )?;
         }

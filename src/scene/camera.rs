@@ -18,7 +18,9 @@ pub enum Projection {
 }
 
 impl Camera {
-    /// World to Vulkan clip space (y down, depth 0..1) for `aspect = width/height`.
+    /// World to Vulkan clip space (y down, reversed depth: 1 at the near
+    /// plane, 0 at the far one, so f32 depth keeps ~7 significant digits of
+    /// distance at every range) for `aspect = width/height`.
     pub fn world_to_clip(&self, aspect: f64) -> Mat4 {
         self.world_to_clip_f64(aspect).as_mat4()
     }
@@ -30,16 +32,17 @@ impl Camera {
 
     /// The world-space direction of the ray through normalised device
     /// coordinates `ndc` (Vulkan: x right, y down, in [-1, 1]): from its
-    /// point on the near plane to its point on the far plane.
+    /// point on the near plane (depth 1) to its point on the far plane
+    /// (depth 0).
     pub fn ray_direction(&self, aspect: f64, ndc: glam::DVec2) -> DVec3 {
         let inv = self.clip_to_world(aspect);
-        let near = inv.project_point3(DVec3::new(ndc.x, ndc.y, 0.0));
-        let far = inv.project_point3(DVec3::new(ndc.x, ndc.y, 1.0));
+        let near = inv.project_point3(DVec3::new(ndc.x, ndc.y, 1.0));
+        let far = inv.project_point3(DVec3::new(ndc.x, ndc.y, 0.0));
         (far - near).normalize()
     }
 
     fn world_to_clip_f64(&self, aspect: f64) -> DMat4 {
-        let (near, far) = (1e-3, 1e4);
+        let (near, far) = (1e-2, 1e4);
         // View (right-handed, looking down -z in view space).
         let f = (self.target - self.position).normalize();
         let side = f.cross(self.up).normalize();
@@ -63,7 +66,8 @@ impl Camera {
             f.dot(e),
             1.0,
         ]);
-        // Projections to Vulkan clip space: depth 0..1, y pointing down.
+        // Projections to Vulkan clip space: y pointing down, reversed depth
+        // (near 1, far 0).
         let proj = match self.projection {
             Projection::Perspective { fov_y_degrees } => {
                 let h = 1.0 / (fov_y_degrees.to_radians() / 2.0).tan();
@@ -78,11 +82,11 @@ impl Camera {
                     0.0,
                     0.0,
                     0.0,
-                    far / (near - far),
+                    near / (far - near),
                     -1.0,
                     0.0,
                     0.0,
-                    near * far / (near - far),
+                    near * far / (far - near),
                     0.0,
                 ])
             }
@@ -99,11 +103,11 @@ impl Camera {
                     0.0,
                     0.0,
                     0.0,
-                    1.0 / (near - far),
+                    1.0 / (far - near),
                     0.0,
                     0.0,
                     0.0,
-                    near / (near - far),
+                    far / (far - near),
                     1.0,
                 ])
             }
