@@ -1,6 +1,7 @@
 // Environment irradiance from per-face DCT coefficients (docs/math.md sections 5.1-5.4).
 // Twin: src/shading/env_dct.rs (face_linear_factor, sinc_from, dct_side,
-// dct_chord, face_dct_sum, env_dct, env_dct_paper). Reads env_data (declared
+// dct_chord, face_dct_sum (here face_dct_sum_at, shared with env-dct-auto),
+// env_dct, env_dct_paper). Reads env_data (declared
 // by lighting.frag), one block of DCT_FACE_BLOCK vec4s per face (DctFace):
 //   [0, K^2)       w: c_00 at 0, c_ij/(pi i)^2 (i >= 1), c_0j/(pi j)^2 (i = 0) at j K + i;
 //   [K^2, K^2+K)   U0_j = sum_(i>=1) c_ij/(pi i)^2          (side x = 0);
@@ -95,111 +96,6 @@ vec3 dct_chord(vec2 a, vec2 b, float g0, float g1, int base) {
     return g0 * d.y * rest - g1 * d.x * col;
 }
 
-// sum_(i,j<K) c_ij J_ij for one face (block at env_data[base..]), J_ij =
-// integral over the horizon-clipped unit square of cos(pi i x) cos(pi j y)
-// l(x, y). Green's theorem (docs/math.md section 5.4): the sides x = 0, 1
-// cost O(K), the sides y = 0, 1 one constant each, the chord O(K^2); c_00
-// times the integral of l (fan triangles).
-vec3 face_dct_sum(vec3 l, int base) {
-    // l is linear: its extremes over the square are at the corners.
-    float lo = l.x + min(l.y, 0.0) + min(l.z, 0.0);
-    float hi = l.x + max(l.y, 0.0) + max(l.z, 0.0);
-    if (hi <= 0.0) {
-        return vec3(0.0);
-    }
-    int kk = DCT_K * DCT_K;
-    if (lo >= 0.0) {
-        // Unclipped: whole sides only, integral of l = l(1/2, 1/2).
-        vec3 s = env_data[base].rgb * (l.x + 0.5 * (l.y + l.z));
-        if (DCT_K > 1) {
-            s += l.y * (env_data[base + kk + DCT_K].rgb - env_data[base + kk].rgb);
-            s += l.z * (env_data[base + kk + 2 * DCT_K + 1].rgb - env_data[base + kk + 2 * DCT_K].rgb);
-        }
-        return s;
-    }
-    vec3 c1 = vec3(1.0, 0.0, 0.0);
-    Clip4 st = clip4_start();
-    vec3 outv = vec3(0.0);
-    float j00 = 0.0;
-    vec4 apex = vec4(0.0);
-    bool has_apex = false;
-    for (int e = 0; e < 4; e++) {
-        vec4 ka;
-        vec4 kb;
-        if (clip_edge4(unit_square_corner(e, l, c1), unit_square_corner((e + 1) & 3, l, c1), 2, st, ka, kb)) {
-            if (!has_apex) {
-                apex = ka;
-                has_apex = true;
-            }
-            j00 += uv_double_area(apex, ka, kb) * (apex.z + ka.z + kb.z);
-            // K = 1: only c_00 (every table below is zero).
-            if (DCT_K == 1) {
-                continue;
-            }
-            if (e == 0) {
-                outv -= l.z * (kb.x - ka.x) * env_data[base + kk + 2 * DCT_K].rgb;
-            } else if (e == 2) {
-                outv -= l.z * (kb.x - ka.x) * env_data[base + kk + 2 * DCT_K + 1].rgb;
-            } else {
-                int at = base + kk + (e == 1 ? DCT_K : 0);
-                // A whole side: integral_0^1 cos(pi j y) dy = [j = 0].
-                if (abs(kb.y - ka.y) == 1.0) {
-                    outv += l.y * (kb.y - ka.y) * env_data[at].rgb;
-                } else {
-                    outv += l.y * dct_side(ka.y, kb.y, at);
-                }
-            }
-        }
-    }
-    if (st.crossed) {
-        j00 += uv_double_area(apex, st.exitp, st.entryp) * (apex.z + st.exitp.z + st.entryp.z);
-        if (DCT_K > 1) {
-            outv += dct_chord(st.exitp.xy, st.entryp.xy, l.y, l.z, base);
-        }
-    }
-    return outv + env_data[base].rgb * (j00 / 6.0);
-}
-
-// The paper's model: sum_f 4/d^4 sum c_ij(L_f) J_ij (d^2 = 1 or 5/3).
-vec3 env_dct_paper(vec3 n, float d_sq) {
-    vec3 e = vec3(0.0);
-    for (int face = 0; face < 6; face++) {
-        e += 4.0 / (d_sq * d_sq) * face_dct_sum(face_linear_factor(face, n), face * DCT_FACE_BLOCK);
-    }
-    return e;
-}
-
-// Folded DCT with the untruncated parts exact: whole faces by their
-// moments, cut faces by Lbar_f times the exact clipped-face cosine
-// integral (Lambert's formula) plus the truncated residual.
-vec3 env_dct(vec3 n) {
-    vec3 e = vec3(0.0);
-    int means = 6 * DCT_FACE_BLOCK;
-    int moments = means + 6;
-    for (int face = 0; face < 6; face++) {
-        vec3 f;
-        vec3 u;
-        vec3 v;
-        face_axes(face, f, u, v);
-        vec3 q0 = f - u - v;
-        vec3 q1 = f + u - v;
-        vec3 q2 = f + u + v;
-        vec3 q3 = f - u + v;
-        int above = (dot(n, q0) > 0.0 ? 1 : 0) + (dot(n, q1) > 0.0 ? 1 : 0) + (dot(n, q2) > 0.0 ? 1 : 0) + (dot(n, q3) > 0.0 ? 1 : 0);
-        if (above == 0) {
-            continue;
-        }
-        if (above == 4) {
-            e += vec3(dot(n, env_data[moments + 3 * face].xyz), dot(n, env_data[moments + 3 * face + 1].xyz), dot(n, env_data[moments + 3 * face + 2].xyz));
-            continue;
-        }
-        // Lambert's formula over the face clipped by the horizon (Lbar_f's exact part).
-        float omega = abs(quad_tau1_clipped(q0, q1, q2, q3, n, n));
-        e += env_data[means + face].rgb * omega + 4.0 * face_dct_sum(face_linear_factor(face, n), face * DCT_FACE_BLOCK);
-    }
-    return e;
-}
-
 // env-dct-auto (docs/math.md section 5.5): env_dct over each face's kept
 // coefficients only. Twin: DctTables::sparse, env_dct in
 // src/shading/env_dct.rs. env_data: 6 face headers (offset, kept count,
@@ -244,13 +140,34 @@ vec3 dct_chord_auto(vec2 a, vec2 b, float g0, float g1, int at, int count) {
     return g0 * d.y * rest - g1 * d.x * col;
 }
 
-// face_dct_sum over face `face`'s kept coefficients; a face with none
-// kept costs its c_00 term alone.
-vec3 face_dct_sum_auto(vec3 l, int face) {
-    vec4 hd = env_data[face];
-    int at = int(hd.x + 0.5);
-    int count = int(hd.y + 0.5);
-    int nj = int(hd.z + 0.5);
+// sum_(i,j<K) c_ij J_ij for one face, J_ij = integral over the
+// horizon-clipped unit square of cos(pi i x) cos(pi j y) l(x, y). Green's
+// theorem (docs/math.md section 5.4): the sides x = 0, 1 cost O(K), the
+// sides y = 0, 1 one constant each, the chord O(K^2); c_00 times the
+// integral of l (fan triangles). The face's tables: c_00 at c00, T0 and T1
+// at t0, t0 + 1, U0 and U1 (nj each) at u0, u0 + nj; the chord's terms at
+// chord_at, dense (count < 0: face_dct_sum's block) or a list of count
+// kept (w_ij, i + 256 j) (env-dct-auto).
+vec3 face_dct_sum_at(vec3 l, int c00, int t0, int u0, int nj, int chord_at, int count) {
+    // l is linear: its extremes over the square are at the corners.
+    float lo = l.x + min(l.y, 0.0) + min(l.z, 0.0);
+    float hi = l.x + max(l.y, 0.0) + max(l.z, 0.0);
+    if (hi <= 0.0) {
+        return vec3(0.0);
+    }
+    // K = 1, or nothing kept: only c_00 (every table is zero).
+    bool tables = count < 0 ? DCT_K > 1 : count > 0;
+    if (lo >= 0.0) {
+        // Unclipped: whole sides only, integral of l = l(1/2, 1/2).
+        vec3 s = env_data[c00].rgb * (l.x + 0.5 * (l.y + l.z));
+        if (tables) {
+            if (nj > 0) {
+                s += l.y * (env_data[u0 + nj].rgb - env_data[u0].rgb);
+            }
+            s += l.z * (env_data[t0 + 1].rgb - env_data[t0].rgb);
+        }
+        return s;
+    }
     vec3 c1 = vec3(1.0, 0.0, 0.0);
     Clip4 st = clip4_start();
     vec3 outv = vec3(0.0);
@@ -266,36 +183,67 @@ vec3 face_dct_sum_auto(vec3 l, int face) {
                 has_apex = true;
             }
             j00 += uv_double_area(apex, ka, kb) * (apex.z + ka.z + kb.z);
-            if (count == 0) {
+            if (!tables) {
                 continue;
             }
-            if (e == 0) {
-                outv -= l.z * (kb.x - ka.x) * env_data[at + 1].rgb;
-            } else if (e == 2) {
-                outv -= l.z * (kb.x - ka.x) * env_data[at + 2].rgb;
+            if (e == 0 || e == 2) {
+                outv -= l.z * (kb.x - ka.x) * env_data[t0 + e / 2].rgb;
             } else if (nj > 0) {
-                int u = at + 3 + (e == 1 ? nj : 0);
+                int at = u0 + (e == 1 ? nj : 0);
+                // A whole side: integral_0^1 cos(pi j y) dy = [j = 0].
                 if (abs(kb.y - ka.y) == 1.0) {
-                    outv += l.y * (kb.y - ka.y) * env_data[u].rgb;
+                    outv += l.y * (kb.y - ka.y) * env_data[at].rgb;
+                } else if (count < 0) {
+                    outv += l.y * dct_side(ka.y, kb.y, at);
                 } else {
-                    outv += l.y * dct_side_auto(ka.y, kb.y, u, nj);
+                    outv += l.y * dct_side_auto(ka.y, kb.y, at, nj);
                 }
             }
         }
     }
     if (st.crossed) {
         j00 += uv_double_area(apex, st.exitp, st.entryp) * (apex.z + st.exitp.z + st.entryp.z);
-        if (count > 0) {
-            outv += dct_chord_auto(st.exitp.xy, st.entryp.xy, l.y, l.z, at + 3 + 2 * nj, count);
+        if (tables) {
+            outv += count < 0 ? dct_chord(st.exitp.xy, st.entryp.xy, l.y, l.z, chord_at)
+                              : dct_chord_auto(st.exitp.xy, st.entryp.xy, l.y, l.z, chord_at, count);
         }
     }
-    return outv + env_data[at].rgb * (j00 / 6.0);
+    return outv + env_data[c00].rgb * (j00 / 6.0);
 }
 
-vec3 env_dct_auto(vec3 n) {
+// The dense block at env_data[base..] (DctFace::gpu_block).
+vec3 face_dct_sum(vec3 l, int base) {
+    int kk = DCT_K * DCT_K;
+    return face_dct_sum_at(l, base, base + kk + 2 * DCT_K, base + kk, DCT_K, base, -1);
+}
+
+// The paper's model: sum_f 4/d^4 sum c_ij(L_f) J_ij (d^2 = 1 or 5/3).
+vec3 env_dct_paper(vec3 n, float d_sq) {
     vec3 e = vec3(0.0);
-    int means = 6;
-    int moments = 12;
+    for (int face = 0; face < 6; face++) {
+        e += 4.0 / (d_sq * d_sq) * face_dct_sum(face_linear_factor(face, n), face * DCT_FACE_BLOCK);
+    }
+    return e;
+}
+
+// face_dct_sum over face `face`'s kept coefficients; a face with none
+// kept costs its c_00 term alone.
+vec3 face_dct_sum_auto(vec3 l, int face) {
+    vec4 hd = env_data[face];
+    int at = int(hd.x + 0.5);
+    int count = int(hd.y + 0.5);
+    int nj = int(hd.z + 0.5);
+    return face_dct_sum_at(l, at, at + 1, at + 3, nj, at + 3 + 2 * nj, count);
+}
+
+// Folded DCT with the untruncated parts exact: whole faces by their
+// moments, cut faces by Lbar_f times the exact clipped-face cosine
+// integral (Lambert's formula) plus the truncated residual. The 6 means at
+// env_data[means..], the 6 x 3 moments after them; the residual's tables
+// dense (face_dct_sum) or sparse (face_dct_sum_auto).
+vec3 env_dct_exact(vec3 n, int means, bool sparse) {
+    vec3 e = vec3(0.0);
+    int moments = means + 6;
     for (int face = 0; face < 6; face++) {
         vec3 f;
         vec3 u;
@@ -313,8 +261,19 @@ vec3 env_dct_auto(vec3 n) {
             e += vec3(dot(n, env_data[moments + 3 * face].xyz), dot(n, env_data[moments + 3 * face + 1].xyz), dot(n, env_data[moments + 3 * face + 2].xyz));
             continue;
         }
+        // Lambert's formula over the face clipped by the horizon (Lbar_f's exact part).
         float omega = abs(quad_tau1_clipped(q0, q1, q2, q3, n, n));
-        e += env_data[means + face].rgb * omega + 4.0 * face_dct_sum_auto(face_linear_factor(face, n), face);
+        vec3 l = face_linear_factor(face, n);
+        vec3 s = sparse ? face_dct_sum_auto(l, face) : face_dct_sum(l, face * DCT_FACE_BLOCK);
+        e += env_data[means + face].rgb * omega + 4.0 * s;
     }
     return e;
+}
+
+vec3 env_dct(vec3 n) {
+    return env_dct_exact(n, 6 * DCT_FACE_BLOCK, false);
+}
+
+vec3 env_dct_auto(vec3 n) {
+    return env_dct_exact(n, 6, true);
 }
