@@ -121,6 +121,16 @@ fn run() -> Result<(), String> {
             let spv = compile(&src, stage, &[]).map_err(|e| format!("shaders/{name}:\n{e}"))?;
             let bytes: Vec<u8> = spv.iter().flat_map(|w| w.to_le_bytes()).collect();
             std::fs::write(out.join(format!("{name}.spv")), bytes).map_err(|e| e.to_string())?;
+            if name == "gbuffer.frag" {
+                // The G-buffer pass of scenes without a specular material:
+                // no specular attachment.
+                let defines = [("SPECULAR".to_string(), "0".to_string())];
+                let spv = compile(&src, stage, &defines)
+                    .map_err(|e| format!("shaders/{name} (SPECULAR 0):\n{e}"))?;
+                let bytes: Vec<u8> = spv.iter().flat_map(|w| w.to_le_bytes()).collect();
+                std::fs::write(out.join("gbuffer_matte.frag.spv"), bytes)
+                    .map_err(|e| e.to_string())?;
+            }
         }
     }
     Ok(())

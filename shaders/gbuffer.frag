@@ -24,14 +24,24 @@ layout(location = 0) in vec3 world_position;
 layout(location = 1) in vec3 world_normal;
 layout(location = 2) in vec2 uv;
 
+// SPECULAR 0 (built as gbuffer_matte.frag.spv): no material of the scene
+// has a specular term, and the pass has no specular attachment.
+#ifndef SPECULAR
+#define SPECULAR 1
+#endif
+
 layout(location = 0) out vec2 out_normal;
 layout(location = 1) out vec4 out_albedo;
+#if SPECULAR
 layout(location = 2) out vec4 out_specular;
+#endif
 
 #include "inc/octahedral.glsl"
 
 void main() {
     out_normal = oct_encode(normalize(world_normal));
     out_albedo = vec4(draw.albedo.rgb * texture(sampler2D(base_color_texture, base_color_sampler), uv).rgb, 1.0);
+#if SPECULAR
     out_specular = draw.specular;
+#endif
 }

@@ -61,12 +61,14 @@ pub(super) fn viewport(area: vk::Rect2D) -> vk::Viewport {
     }
 }
 
-/// The G-buffer pass: every draw with its material in push constants.
+/// The G-buffer pass: every draw with its material in push constants, into
+/// the first `channels` G-buffer targets.
 #[allow(clippy::too_many_arguments)]
 pub(super) unsafe fn record_gbuffer(
     d: &ash::Device,
     cmd: vk::CommandBuffer,
     t: &Targets,
+    channels: usize,
     g: &SceneGpu,
     sets: &[vk::DescriptorSet],
     pipeline: &Pipeline,
@@ -76,8 +78,7 @@ pub(super) unsafe fn record_gbuffer(
     let clear = vk::ClearValue {
         color: vk::ClearColorValue { float32: [0.0; 4] },
     };
-    let attachments: Vec<vk::RenderingAttachmentInfo> = t
-        .gbuffer
+    let attachments: Vec<vk::RenderingAttachmentInfo> = t.gbuffer[..channels]
         .iter()
         .map(|i| {
             vk::RenderingAttachmentInfo::default()

@@ -28,6 +28,8 @@ use std::sync::Arc;
 
 const GBUFFER_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer.vert.spv"));
 const GBUFFER_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer.frag.spv"));
+const GBUFFER_MATTE_FRAG: &[u8] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_matte.frag.spv"));
 const FULLSCREEN_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/fullscreen.vert.spv"));
 const SHADOW_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/shadow.frag.spv"));
 const TONEMAP_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/tonemap.frag.spv"));
@@ -117,6 +119,8 @@ pub struct RendererStats {
 pub struct Renderer {
     pub gpu: Arc<Gpu>,
     pub(super) gbuffer: Pipeline,
+    /// The G-buffer pass without the specular attachment (no specular material).
+    pub(super) gbuffer_matte: Pipeline,
     pub(super) tonemap: Pipeline,
     pub(super) lighting: HashMap<Variant, Pipeline>,
     pub(super) lighting_src: Resolved,
@@ -147,30 +151,35 @@ pub struct Renderer {
 
 impl Renderer {
     pub fn new(gpu: &Arc<Gpu>) -> Result<Renderer, RenderError> {
-        let gbuffer = Pipeline::new(
-            gpu,
-            &PipelineDesc {
-                name: "gbuffer",
-                vertex_spv: &spirv_words(GBUFFER_VERT),
-                fragment_spv: &spirv_words(GBUFFER_FRAG),
-                color_formats: &GBUF_FORMATS,
-                depth_format: Some(DEPTH_FORMAT),
-                depth_compare: vk::CompareOp::GREATER,
-                vertex: Some((
-                    32,
-                    &[
-                        (0, vk::Format::R32G32B32_SFLOAT, 0),
-                        (1, vk::Format::R32G32B32_SFLOAT, 12),
-                        (2, vk::Format::R32G32_SFLOAT, 24),
+        let gbuffer_pipeline = |name: &str, frag: &[u8], formats: &[vk::Format]| {
+            Pipeline::new(
+                gpu,
+                &PipelineDesc {
+                    name,
+                    vertex_spv: &spirv_words(GBUFFER_VERT),
+                    fragment_spv: &spirv_words(frag),
+                    color_formats: formats,
+                    depth_format: Some(DEPTH_FORMAT),
+                    depth_compare: vk::CompareOp::GREATER,
+                    vertex: Some((
+                        32,
+                        &[
+                            (0, vk::Format::R32G32B32_SFLOAT, 0),
+                            (1, vk::Format::R32G32B32_SFLOAT, 12),
+                            (2, vk::Format::R32G32_SFLOAT, 24),
+                        ],
+                    )),
+                    bindings: &[
+                        fragment_binding(B_GBUF_TEXTURE, vk::DescriptorType::SAMPLED_IMAGE),
+                        fragment_binding(B_GBUF_TEXTURE_SAMPLER, vk::DescriptorType::SAMPLER),
                     ],
-                )),
-                bindings: &[
-                    fragment_binding(B_GBUF_TEXTURE, vk::DescriptorType::SAMPLED_IMAGE),
-                    fragment_binding(B_GBUF_TEXTURE_SAMPLER, vk::DescriptorType::SAMPLER),
-                ],
-                push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
-            },
-        )?;
+                    push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
+                },
+            )
+        };
+        let gbuffer = gbuffer_pipeline("gbuffer", GBUFFER_FRAG, &GBUF_FORMATS)?;
+        let gbuffer_matte =
+            gbuffer_pipeline("gbuffer matte", GBUFFER_MATTE_FRAG, &GBUF_FORMATS[..2])?;
         let tonemap = Pipeline::new(
             gpu,
             &PipelineDesc {
@@ -237,6 +246,7 @@ impl Renderer {
         Ok(Renderer {
             gpu: gpu.clone(),
             gbuffer,
+            gbuffer_matte,
             tonemap,
             lighting: HashMap::new(),
             lighting_src,
@@ -556,13 +566,20 @@ impl Renderer {
                 DEPTH_WRITE,
             );
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 1);
+            // Without a specular material the pass writes no specular channel.
+            let (gbuffer, channels) = if variant.specular {
+                (&self.gbuffer, 3)
+            } else {
+                (&self.gbuffer_matte, 2)
+            };
             record_gbuffer(
                 d,
                 cmd,
                 t,
+                channels,
                 g,
                 &sets.draws,
-                &self.gbuffer,
+                gbuffer,
                 scene,
                 world_to_clip,
             );
