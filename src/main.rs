@@ -72,6 +72,10 @@ enum Command {
         /// trivial and point-light baselines always run.
         #[arg(long, value_delimiter = ',')]
         rows: Vec<String>,
+        /// gpu-timings: rounds over all rows, interleaved (each row's frames pooled), so that
+        /// the drift of a noisy machine spreads over every row.
+        #[arg(long, default_value_t = 1)]
+        rounds: usize,
     },
 }
 
@@ -190,8 +194,14 @@ fn run() -> Result<()> {
             count,
             json,
             rows,
+            rounds,
         } => {
-            let options = closedlight::report::ReportOptions { count, json, rows };
+            let options = closedlight::report::ReportOptions {
+                count,
+                json,
+                rows,
+                rounds,
+            };
             closedlight::report::run(&table, &options, &mut io::stdout().lock())?;
         }
     }

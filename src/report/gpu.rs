@@ -130,6 +130,8 @@ pub struct TimingOptions {
     /// Keep only rows whose label contains one of these (empty: all); the
     /// two baselines always run.
     pub rows: Vec<String>,
+    /// Rounds over all rows (interleaved), each row's frames pooled.
+    pub rounds: usize,
 }
 
 /// The median, min and max of `v` (non-empty).
@@ -242,7 +244,9 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
     if !o.json {
         writeln!(
             out,
-            "\n## GPU time per pass, {width}x{height}, demo scene, median of {frames} frames ({})\n",
+            "\n## GPU time per pass, {width}x{height}, demo scene, median of {} frames ({} round(s) of {frames}, rows interleaved) ({})\n",
+            frames * o.rounds.max(1),
+            o.rounds.max(1),
             gpu.device_name
         )?;
         writeln!(
@@ -251,37 +255,54 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
         )?;
         writeln!(out, "|---|---|---|---|---|---|")?;
     }
-    let mut point_ms = f64::NAN;
     let mut scenes: Vec<(RowScene, Scene)> = Vec::new();
-    for row in rows {
+    for row in &rows {
         if !scenes.iter().any(|(k, _)| *k == row.scene) {
             scenes.push((row.scene, row_scene(&scene, row.scene)));
         }
-        let scene = &scenes
-            .iter()
-            .find(|(k, _)| *k == row.scene)
-            .expect("made above")
-            .1;
-        let settings = RenderSettings {
-            width,
-            height,
-            area_method: row.area,
-            env_method: row.env,
-            exposure_ev: 0.0,
-            tonemap: Default::default(),
-            background: Default::default(),
-            shadows: row.shadows,
-            seed: 1,
-            point_baseline: row.point,
-            // Timings only: no copies to the CPU in the measured frames.
-            readback: crate::render::Readback::NONE,
-            omit: row.omit,
-        };
-        renderer.render(scene, Some(&env), &settings)?; // warm-up: driver shader compile
-        let mut t: Vec<Timings> = Vec::new();
-        for _ in 0..frames.max(1) {
-            t.extend(renderer.render(scene, Some(&env), &settings)?.timings);
+    }
+    // Rows interleaved round by round, so that slow drifts of a noisy
+    // machine spread over all of them; each row's frames pooled.
+    let mut samples: Vec<Vec<Timings>> = vec![Vec::new(); rows.len()];
+    let rounds = o.rounds.max(1);
+    for round in 0..rounds {
+        for (k, row) in rows.iter().enumerate() {
+            let scene = &scenes
+                .iter()
+                .find(|(kind, _)| *kind == row.scene)
+                .expect("made above")
+                .1;
+            let settings = RenderSettings {
+                width,
+                height,
+                area_method: row.area,
+                env_method: row.env,
+                exposure_ev: 0.0,
+                tonemap: Default::default(),
+                background: Default::default(),
+                shadows: row.shadows,
+                seed: 1,
+                point_baseline: row.point,
+                // Timings only: no copies to the CPU in the measured frames.
+                readback: crate::render::Readback::NONE,
+                omit: row.omit,
+            };
+            if round == 0 {
+                renderer.render(scene, Some(&env), &settings)?; // warm-up: driver shader compile
+            }
+            for _ in 0..frames.max(1) {
+                samples[k].extend(renderer.render(scene, Some(&env), &settings)?.timings);
+            }
         }
+    }
+    let point_ms = rows
+        .iter()
+        .zip(&samples)
+        .find(|(r, _)| r.point)
+        .map_or(f64::NAN, |(_, t)| {
+            spread(t.iter().map(|t| t.lighting_ms).collect()).0
+        });
+    for (row, t) in rows.iter().zip(&samples) {
         let of = |f: fn(&Timings) -> f64| spread(t.iter().map(f).collect());
         let (sh, g, (l, lmin, lmax), total) = (
             of(|t| t.shadow_ms).0,
@@ -289,9 +310,6 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
             of(|t| t.lighting_ms),
             of(|t| t.total_ms).0,
         );
-        if row.point {
-            point_ms = l;
-        }
         let ratio = l / point_ms;
         if o.json {
             let line = serde_json::json!({

@@ -456,6 +456,8 @@ pub struct ReportOptions {
     pub json: bool,
     /// gpu-timings: label filters (empty: every row).
     pub rows: Vec<String>,
+    /// gpu-timings: interleaved rounds over all rows.
+    pub rounds: usize,
 }
 
 impl Default for ReportOptions {
@@ -464,6 +466,7 @@ impl Default for ReportOptions {
             count: 400,
             json: false,
             rows: Vec::new(),
+            rounds: 1,
         }
     }
 }
@@ -520,6 +523,7 @@ pub fn run(which: &str, options: &ReportOptions, out: &mut dyn Write) -> Result<
             frames: count.clamp(1, 100),
             json: options.json,
             rows: options.rows.clone(),
+            rounds: options.rounds,
         };
         gpu::gpu_timings_table(&timing, out)?;
         any = true;
