@@ -51,6 +51,18 @@ pub struct RenderArgs {
     /// Enable the Vulkan validation layer; any message it reports fails the render.
     #[arg(long)]
     pub validation: bool,
+    /// Compare the render with a reference computed in f64 from the G-buffer the lighting pass
+    /// read (docs/math.md section 10) and print {"rel_rms", "rel_p99", "rel_max", "psnr_db",
+    /// "reference", "pixels"} as one JSON line: `exact` (lambert-exact, or phong-exact for a
+    /// phong-* render, and env-reference), or comma-separated methods of `closedlight eval`
+    /// (an area method and/or an env-* method; a light kind not named uses its exact method).
+    /// Shadows are left out of the compared frame (the reference is unshadowed).
+    #[arg(long, value_name = "REF")]
+    pub error_vs: Option<String>,
+    /// With --error-vs: write the per-pixel relative error as a false-colour PNG (log scale
+    /// 1e-7..1, colour bar below the image).
+    #[arg(long, value_name = "FILE", requires = "error_vs")]
+    pub error_out: Option<PathBuf>,
 }
 
 /// How a frame looks, shared by `render` and `view`.
@@ -121,6 +133,8 @@ impl ViewArgs {
             env_method: self.env_method.clone(),
             aov: false,
             timings: false,
+            error_vs: None,
+            error_out: None,
             frames: self.frames,
             look: self.look.clone(),
             seed: 1,
@@ -349,12 +363,100 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         Some("png") => write_png(&frame, &a.out)?,
         _ => write_exr(&frame, &a.out, a.aov)?,
     }
+    if let Some(reference) = &a.error_vs {
+        error_vs(
+            &mut renderer,
+            &scene,
+            env.as_ref(),
+            &settings,
+            reference,
+            a.error_out.as_deref(),
+        )?;
+    }
     if a.timings {
         println!(
             "{}",
             serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "area_method": a.area_method, "env_method": a.env_method, "shadow_ms": median(|t| t.shadow_ms), "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>()})
         );
     }
+    Ok(())
+}
+
+/// `render --error-vs`: the frame again with every G-buffer AOV and the HDR
+/// image read back and shadows off, the reference per pixel in f64 (two
+/// threads), the summary on stdout and the error image if asked.
+fn error_vs(
+    renderer: &mut Renderer,
+    scene: &closedlight::scene::Scene,
+    env: Option<&closedlight::env::Environment>,
+    settings: &closedlight::render::RenderSettings,
+    reference: &str,
+    out: Option<&Path>,
+) -> Result<()> {
+    use closedlight::render::error::{error_image, frame_error, reference_radiance};
+    let mut area = settings.area_method.map(|m| {
+        if m.is_phong() {
+            AreaMethod::PhongExact
+        } else {
+            AreaMethod::LambertExact
+        }
+    });
+    let mut env_ref = settings.env_method.map(|_| EnvMethod::Reference);
+    if reference != "exact" {
+        for part in reference.split(',').map(str::trim) {
+            if part.starts_with("env-") {
+                env_ref = Some(
+                    part.parse()
+                        .map_err(|e| anyhow::anyhow!("--error-vs {part}: {e}"))?,
+                );
+            } else {
+                area = Some(
+                    part.parse()
+                        .map_err(|e| anyhow::anyhow!("--error-vs {part}: {e}"))?,
+                );
+            }
+        }
+    }
+    if settings.point_baseline {
+        bail!("--error-vs: the point baseline has no reference; render a closed-form method");
+    }
+    let name = [
+        area.map(|m| m.to_string()),
+        env.and(env_ref).map(|m| m.to_string()),
+    ]
+    .into_iter()
+    .flatten()
+    .collect::<Vec<_>>()
+    .join(",");
+    let compared = closedlight::render::RenderSettings {
+        shadows: false,
+        readback: Readback::ALL,
+        ..settings.clone()
+    };
+    let frame = renderer.render(scene, env, &compared)?;
+    let n = frame.beauty.len();
+    let env_pair = env.zip(env_ref);
+    let reference_of = |i: usize| {
+        if frame.position[i][3] == 1.0 {
+            reference_radiance(&frame, i, scene, area, env_pair)
+        } else {
+            [0.0; 3]
+        }
+    };
+    let half = n / 2;
+    let (lo, hi) = std::thread::scope(|s| {
+        let a = s.spawn(|| (0..half).map(reference_of).collect::<Vec<_>>());
+        let b: Vec<[f64; 3]> = (half..n).map(reference_of).collect();
+        (a.join().expect("reference thread"), b)
+    });
+    let refs: Vec<[f64; 3]> = lo.into_iter().chain(hi).collect();
+    let (per_pixel, summary) = frame_error(&frame, &refs, &name);
+    if let Some(path) = out {
+        error_image(&per_pixel, frame.width, frame.height)
+            .save(path)
+            .map_err(|e| anyhow::anyhow!("--error-out {}: {e}", path.display()))?;
+    }
+    println!("{}", serde_json::to_string(&summary)?);
     Ok(())
 }
 

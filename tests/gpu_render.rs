@@ -568,3 +568,60 @@ fn position_from_reversed_depth_lies_on_the_surface_and_the_camera_ray() {
     assert!(floor > 1000, "{floor} floor pixels");
     eprintln!("worst relative position error {worst:.2e}");
 }
+
+#[test]
+fn error_vs_measures_a_render_against_its_f64_reference() {
+    // `render --error-vs exact`. Without a map: a lambert-exact render
+    // against lambert-exact in f64 is f32 rounding plus the shader's known
+    // cancellation where a light is mostly below the horizon (the oracle
+    // test's limits: worst 2e-3, p99 5e-4; here measured RMS 7.5e-5, max
+    // 9.1e-4), so RMS <= 5e-4 and max <= 2e-3; the paper's Lambert model
+    // errs by tens of percent at the demo's d^2/A (report area-error), so
+    // its RMS > 1e-2.
+    // With env-sh:8 against env-reference the error is SH's truncation:
+    // 1.1e-2 relative RMS over random normals on the studio map (report
+    // env-error), so between 1e-3 and 1e-1 here. The error image has the
+    // frame's size plus the colour bar (28 rows), and is not one colour.
+    let dir = std::env::temp_dir().join(format!("closedlight-errvs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |area: &str, env: &str| -> serde_json::Value {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+            .args(["render", "--out"])
+            .arg(dir.join("frame.png"))
+            .args(["--size", "96x64", "--validation", "--area-method", area])
+            .args(["--env-method", env, "--error-vs", "exact", "--error-out"])
+            .arg(dir.join(format!("{area}-{env}.png")))
+            .env("CLOSEDLIGHT_CACHE_DIR", dir.join("cache"))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let line = String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .last()
+            .unwrap()
+            .to_string();
+        serde_json::from_str(&line).unwrap()
+    };
+    let rms = |v: &serde_json::Value| v["rel_rms"].as_f64().unwrap();
+    let exact = run("lambert-exact", "none");
+    let paper = run("lambert-paper-centre", "none");
+    let sh = run("lambert-exact", "sh:8");
+    assert_eq!(exact["reference"], "lambert-exact");
+    assert_eq!(sh["reference"], "lambert-exact,env-reference");
+    assert!(rms(&exact) <= 5e-4, "exact: {exact}");
+    assert!(exact["rel_max"].as_f64().unwrap() <= 2e-3, "exact: {exact}");
+    assert!(rms(&paper) > 1e-2, "paper: {paper}");
+    assert!((1e-3..1e-1).contains(&rms(&sh)), "sh: {sh}");
+    assert!(exact["pixels"].as_u64().unwrap() > 2000);
+    assert!(exact["psnr_db"].as_f64().unwrap() > paper["psnr_db"].as_f64().unwrap());
+    let img = image::open(dir.join("lambert-exact-sh:8.png"))
+        .unwrap()
+        .to_rgb8();
+    assert_eq!(img.dimensions(), (96, 64 + 28));
+    let distinct: std::collections::HashSet<[u8; 3]> = img.pixels().map(|p| p.0).collect();
+    assert!(distinct.len() > 50, "{} colours", distinct.len());
+}

@@ -7,6 +7,7 @@
 
 pub mod background;
 pub mod capture;
+pub mod error;
 pub mod frame_data;
 pub mod layout;
 pub mod passes;

@@ -8,9 +8,7 @@ use closedlight::env::{EnvMethod, Environment};
 use closedlight::gpu::{Gpu, GpuOptions};
 use closedlight::render::{Frame, RenderSettings, Renderer};
 use closedlight::scene::Scene;
-use closedlight::shading::shade::{Incident, SurfaceMaterial, shade};
-use closedlight::shading::{AreaMethod, Lobe, evaluate_area};
-use glam::DVec3;
+use closedlight::shading::AreaMethod;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// One device for the whole test binary (creating instances repeatedly is
@@ -91,7 +89,8 @@ pub fn lambert_of(m: AreaMethod) -> AreaMethod {
     closedlight::shading::shade::irradiance_method(m)
 }
 
-/// The oracle's outgoing radiance at pixel `i` from the read-back G-buffer.
+/// The oracle's outgoing radiance at pixel `i` from the read-back G-buffer
+/// (`closedlight::render::error::reference_radiance`).
 pub fn oracle(
     frame: &Frame,
     i: usize,
@@ -99,60 +98,7 @@ pub fn oracle(
     area: Option<AreaMethod>,
     env: Option<(&Environment, EnvMethod)>,
 ) -> [f64; 3] {
-    let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
-    let (p, n) = (d(frame.position[i]), d(frame.normal[i]));
-    let albedo = d(frame.albedo[i]);
-    let spec = frame.specular[i];
-    let shininess = spec[3] as f64;
-    let to_eye = (scene.camera.position.as_vec3().as_dvec3() - p).normalize();
-    let r = (-to_eye) - 2.0 * (-to_eye).dot(n) * n;
-    let mut e = [0.0; 3];
-    let mut s = [0.0; 3];
-    if let Some(m) = area {
-        for l in &scene.lights {
-            let ev = evaluate_area(lambert_of(m), l, p, n, None, 0).unwrap().rgb;
-            for c in 0..3 {
-                e[c] += ev[c];
-            }
-            if m.is_phong() {
-                let sv = evaluate_area(m, l, p, n, Some(Lobe { r, shininess }), 0)
-                    .unwrap()
-                    .rgb;
-                for c in 0..3 {
-                    s[c] += sv[c];
-                }
-            }
-        }
-    }
-    if area.is_some() {
-        use closedlight::shading::point_light::punctual_kernels;
-        for l in &scene.punctual_lights {
-            let (ke, ks) = punctual_kernels(l.kind, l.position, p, n, r, shininess);
-            for c in 0..3 {
-                e[c] += l.intensity[c] * ke;
-                if area.is_some_and(|m| m.is_phong()) {
-                    s[c] += l.intensity[c] * ks;
-                }
-            }
-        }
-    }
-    let mut incident = Incident {
-        e_area: e,
-        s_area: s,
-        ..Default::default()
-    };
-    if let Some((env, method)) = env {
-        incident.env_intensity = scene.environment.as_ref().unwrap().intensity;
-        incident.e_env = env.evaluate(method, n, 0).unwrap().rgb;
-    }
-    shade(
-        &SurfaceMaterial {
-            albedo: albedo.to_array(),
-            specular: [spec[0] as f64, spec[1] as f64, spec[2] as f64],
-            shininess,
-        },
-        &incident,
-    )
+    closedlight::render::error::reference_radiance(frame, i, scene, area, env)
 }
 
 /// Per-channel errors relative to `|ref| + floor`, floor = 1e-3 of the

@@ -1,0 +1,237 @@
+//! A rendered frame's error against a reference computed in f64 from the
+//! G-buffer values the lighting pass read (docs/math.md section 10): the
+//! per-pixel relative error, its summary figures, and a false-colour image
+//! of it with a colour bar and its scale. What `render --error-vs` prints
+//! and writes, and what the GPU tests' oracle is.
+
+use super::Frame;
+use crate::env::{EnvMethod, Environment};
+use crate::scene::Scene;
+use crate::shading::shade::{Incident, SurfaceMaterial, irradiance_method, shade};
+use crate::shading::{AreaMethod, Lobe, evaluate_area, point_light::punctual_kernels};
+use glam::DVec3;
+
+/// The outgoing radiance at pixel `i` of `frame` (whose G-buffer AOVs were
+/// read back) by `area` for the scene's rectangle lights (its Lambert
+/// method for `E`, itself for the lobe; punctual lights exactly) and `env`
+/// for the environment: section 9's composition, in f64. `None` leaves that
+/// light out. A method that cannot evaluate a pixel contributes 0 there.
+pub fn reference_radiance(
+    frame: &Frame,
+    i: usize,
+    scene: &Scene,
+    area: Option<AreaMethod>,
+    env: Option<(&Environment, EnvMethod)>,
+) -> [f64; 3] {
+    let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+    let (p, n) = (d(frame.position[i]), d(frame.normal[i]));
+    let albedo = d(frame.albedo[i]);
+    let spec = frame.specular[i];
+    let shininess = spec[3] as f64;
+    let to_eye = (scene.camera.position.as_vec3().as_dvec3() - p).normalize();
+    let r = (-to_eye) - 2.0 * (-to_eye).dot(n) * n;
+    let mut incident = Incident::default();
+    let add = |acc: &mut [f64; 3], v: [f64; 3], k: f64| {
+        for c in 0..3 {
+            acc[c] += k * v[c];
+        }
+    };
+    if let Some(m) = area {
+        for l in &scene.lights {
+            if let Ok(e) = evaluate_area(irradiance_method(m), l, p, n, None, 0) {
+                add(&mut incident.e_area, e.rgb, 1.0);
+            }
+            if m.is_phong()
+                && let Ok(s) = evaluate_area(m, l, p, n, Some(Lobe { r, shininess }), 0)
+            {
+                add(&mut incident.s_area, s.rgb, 1.0);
+            }
+        }
+        for l in &scene.punctual_lights {
+            let (ke, ks) = punctual_kernels(l.kind, l.position, p, n, r, shininess);
+            add(&mut incident.e_area, l.intensity, ke);
+            if m.is_phong() {
+                add(&mut incident.s_area, l.intensity, ks);
+            }
+        }
+    }
+    if let (Some((env, method)), Some(e)) = (env, scene.environment.as_ref()) {
+        incident.env_intensity = e.intensity;
+        incident.e_env = env.evaluate(method, n, 0).map_or([0.0; 3], |x| x.rgb);
+    }
+    shade(
+        &SurfaceMaterial {
+            albedo: albedo.to_array(),
+            specular: [spec[0] as f64, spec[1] as f64, spec[2] as f64],
+            shininess,
+        },
+        &incident,
+    )
+}
+
+/// A frame's error against a reference image (docs/math.md section 10).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ErrorSummary {
+    /// `sqrt(mean e_i^2)` over covered pixels, `e_i` the pixel's relative error.
+    pub rel_rms: f64,
+    pub rel_p99: f64,
+    pub rel_max: f64,
+    /// `10 log10(peak^2 / MSE)`, peak the reference's largest value, MSE
+    /// over covered pixels and channels.
+    pub psnr_db: f64,
+    /// The reference, as methods are written on the CLI.
+    pub reference: String,
+    /// Covered pixels compared.
+    pub pixels: usize,
+}
+
+/// Per-pixel relative errors `e_i = max_c |g - r| / (|r| + 1e-3 peak)` of
+/// `frame`'s HDR image against `reference` (one value per pixel, covered
+/// pixels only; the floor judges dark pixels against the image's scale),
+/// `None` for background, and the summary.
+pub fn frame_error(
+    frame: &Frame,
+    reference: &[[f64; 3]],
+    name: &str,
+) -> (Vec<Option<f64>>, ErrorSummary) {
+    let covered = |i: usize| frame.position[i][3] == 1.0;
+    let peak = (0..reference.len())
+        .filter(|&i| covered(i))
+        .flat_map(|i| reference[i])
+        .fold(0.0f64, f64::max);
+    let floor = 1e-3 * peak;
+    let mut per_pixel = vec![None; reference.len()];
+    let mut errs = Vec::new();
+    let mut sq = 0.0;
+    let mut count = 0usize;
+    for (i, r) in reference.iter().enumerate() {
+        if !covered(i) {
+            continue;
+        }
+        let g = frame.beauty[i];
+        let mut e = 0.0f64;
+        for c in 0..3 {
+            let d = g[c] as f64 - r[c];
+            sq += d * d;
+            e = e.max(d.abs() / (r[c].abs() + floor));
+        }
+        count += 3;
+        per_pixel[i] = Some(e);
+        errs.push(e);
+    }
+    errs.sort_by(|a, b| a.total_cmp(b));
+    let pick = |q: f64| {
+        errs.get(((errs.len() as f64 - 1.0) * q).round() as usize)
+            .copied()
+            .unwrap_or(0.0)
+    };
+    let mse = sq / count.max(1) as f64;
+    let summary = ErrorSummary {
+        rel_rms: (errs.iter().map(|e| e * e).sum::<f64>() / errs.len().max(1) as f64).sqrt(),
+        rel_p99: pick(0.99),
+        rel_max: errs.last().copied().unwrap_or(0.0),
+        psnr_db: if mse > 0.0 {
+            10.0 * (peak * peak / mse).log10()
+        } else {
+            f64::INFINITY
+        },
+        reference: name.to_string(),
+        pixels: errs.len(),
+    };
+    (per_pixel, summary)
+}
+
+/// The false-colour scale: `log10 e` from `LOG_LO` (dark blue) to `LOG_HI`
+/// (white through yellow and red).
+const LOG_LO: f64 = -7.0;
+const LOG_HI: f64 = 0.0;
+
+/// A colour ramp over `[0, 1]`: blue, cyan, green, yellow, red, white.
+fn ramp(t: f64) -> [u8; 3] {
+    const STOPS: [[f64; 3]; 6] = [
+        [0.05, 0.05, 0.35],
+        [0.0, 0.6, 0.9],
+        [0.1, 0.75, 0.2],
+        [0.95, 0.85, 0.1],
+        [0.85, 0.1, 0.1],
+        [1.0, 1.0, 1.0],
+    ];
+    let x = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
+    let k = (x.floor() as usize).min(STOPS.len() - 2);
+    let f = x - k as f64;
+    std::array::from_fn(|c| ((STOPS[k][c] * (1.0 - f) + STOPS[k + 1][c] * f) * 255.0).round() as u8)
+}
+
+/// 3x5 glyphs for the scale's labels.
+fn glyph(ch: char) -> [u8; 5] {
+    match ch {
+        '0' => [7, 5, 5, 5, 7],
+        '1' => [2, 6, 2, 2, 7],
+        '2' => [7, 1, 7, 4, 7],
+        '3' => [7, 1, 7, 1, 7],
+        '4' => [5, 5, 7, 1, 1],
+        '5' => [7, 4, 7, 1, 7],
+        '6' => [7, 4, 7, 5, 7],
+        '7' => [7, 1, 1, 1, 1],
+        '8' => [7, 5, 7, 5, 7],
+        '9' => [7, 5, 7, 1, 7],
+        'e' => [0, 7, 7, 4, 7],
+        '-' => [0, 0, 7, 0, 0],
+        _ => [0; 5],
+    }
+}
+
+/// The error image: each covered pixel coloured by `log10 e` on the ramp
+/// (background grey), and below it a colour bar from `1e-7` to `1e0` with
+/// a tick and a label at every decade.
+pub fn error_image(per_pixel: &[Option<f64>], width: u32, height: u32) -> image::RgbImage {
+    let bar = 28u32;
+    let mut img =
+        image::RgbImage::from_pixel(width.max(96), height + bar, image::Rgb([40, 40, 40]));
+    let t_of = |e: f64| (e.max(1e-300).log10() - LOG_LO) / (LOG_HI - LOG_LO);
+    for y in 0..height {
+        for x in 0..width {
+            if let Some(e) = per_pixel[(y * width + x) as usize] {
+                img.put_pixel(x, y, image::Rgb(ramp(t_of(e))));
+            }
+        }
+    }
+    let w = img.width();
+    let (x0, x1) = (8u32, w - 8);
+    for x in x0..x1 {
+        let t = (x - x0) as f64 / (x1 - x0 - 1) as f64;
+        for y in height + 3..height + 11 {
+            img.put_pixel(x, y, image::Rgb(ramp(t)));
+        }
+    }
+    let decades = (LOG_HI - LOG_LO) as i32;
+    // Labels 16 pixels wide: every decade where they fit, else every other.
+    let spacing = (x1 - x0) as f64 / decades as f64;
+    let every = (18.0 / spacing).ceil().max(1.0) as i32;
+    for k in 0..=decades {
+        let x = x0 + ((x1 - x0 - 1) as f64 * k as f64 / decades as f64).round() as u32;
+        for y in height + 11..height + 14 {
+            img.put_pixel(x, y, image::Rgb([230, 230, 230]));
+        }
+        if k % every != 0 {
+            continue;
+        }
+        let label = format!("1e{}", LOG_LO as i32 + k);
+        let lw = label.len() as u32 * 4;
+        let lx = x.saturating_sub(lw / 2).min(w - lw);
+        for (n, ch) in label.chars().enumerate() {
+            for (row, bits) in glyph(ch).iter().enumerate() {
+                for col in 0..3 {
+                    if bits & (4 >> col) != 0 {
+                        img.put_pixel(
+                            lx + n as u32 * 4 + col,
+                            height + 16 + row as u32,
+                            image::Rgb([230, 230, 230]),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    img
+}
