@@ -89,17 +89,9 @@ pub fn lambert_of(m: AreaMethod) -> AreaMethod {
     closedlight::shading::shade::irradiance_method(m)
 }
 
-/// The oracle's outgoing radiance at pixel `i` from the read-back G-buffer
-/// (`closedlight::render::error::reference_radiance`).
-pub fn oracle(
-    frame: &Frame,
-    i: usize,
-    scene: &Scene,
-    area: Option<AreaMethod>,
-    env: Option<(&Environment, EnvMethod)>,
-) -> [f64; 3] {
-    closedlight::render::error::reference_radiance(frame, i, scene, area, env)
-}
+/// The oracle's outgoing radiance at pixel `i` from the read-back G-buffer.
+#[allow(unused_imports)] // not every test binary compares with the oracle
+pub use closedlight::render::error::reference_radiance as oracle;
 
 /// Per-channel errors relative to `|ref| + floor`, floor = 1e-3 of the
 /// image's largest reference value (dark pixels are judged against the
