@@ -294,8 +294,8 @@ impl Variant {
 
 /// The rectangle lights a frame shades, in scene order: all of them, or
 /// (`cull`) all but the one-sided lights whose emitting half-space holds no
-/// corner of any object's bounding box, which light nothing the camera can
-/// see (docs/math.md section 9).
+/// corner of any object's bounding box, which light no surface of the scene
+/// (docs/math.md section 9).
 pub fn shaded_lights(
     lights: &[crate::shading::light::Emitter],
     bounds: &[scene_gpu::Bounds],
