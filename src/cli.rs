@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result, bail};
 use closedlight::env::cache::Cache;
-use closedlight::env::{EnvMethod, EnvSource, Environment};
+use closedlight::env::{EnvMethod, Environment};
 use closedlight::gpu::{Gpu, GpuOptions};
 use closedlight::render::capture::{write_exr, write_png};
 use closedlight::render::{Readback, RenderSettings, Renderer};
@@ -243,12 +243,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
     }
     let env = match (&scene.environment, env_method) {
         (Some(e), Some(_)) => {
-            let env = Environment::load(
-                &EnvSource::Equirect(e.path.clone()),
-                e.cube_size,
-                Cache::from_env(),
-                &mut |_, _, _| {},
-            )?;
+            let env = Environment::load_scene_map(e, Cache::from_env())?;
             for w in &env.warnings {
                 eprintln!("closedlight: warning: {w}");
             }

@@ -149,13 +149,7 @@ fn every_environment_method_matches_the_oracle() {
     // for the others.
     let scene = scene();
     let e = scene.environment.as_ref().unwrap();
-    let env = Environment::load(
-        &EnvSource::Equirect(e.path.clone()),
-        e.cube_size,
-        None,
-        &mut |_, _, _| {},
-    )
-    .unwrap();
+    let env = Environment::load_scene_map(e, None).unwrap();
     let cases = [
         (EnvMethod::Dct(1), 5e-5),
         (EnvMethod::Dct(4), 5e-5),
@@ -199,13 +193,7 @@ fn monte_carlo_on_the_gpu_matches_in_distribution() {
     // are its own; only their distribution is compared).
     let scene = scene();
     let e = scene.environment.as_ref().unwrap();
-    let env = Environment::load(
-        &EnvSource::Equirect(e.path.clone()),
-        e.cube_size,
-        None,
-        &mut |_, _, _| {},
-    )
-    .unwrap();
+    let env = Environment::load_scene_map(e, None).unwrap();
     let n_samples = 64;
     let frame = render(
         &scene,

@@ -175,6 +175,19 @@ fn build_cubemap(
 }
 
 impl Environment {
+    /// The environment a scene names (an equirect map at its cube size).
+    pub fn load_scene_map(
+        r: &crate::scene::EnvironmentRef,
+        cache: Option<Cache>,
+    ) -> Result<Self, EnvError> {
+        Self::load(
+            &EnvSource::Equirect(r.path.clone()),
+            r.cube_size,
+            cache,
+            &mut |_, _, _| {},
+        )
+    }
+
     /// Loads `source` resampled to faces of `cube_size`, with its DCT and SH
     /// data, from `cache` when it holds them (then the source is only hashed,
     /// not decoded).

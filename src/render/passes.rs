@@ -18,6 +18,21 @@ pub(super) struct DrawPush {
 
 const _: () = assert!(std::mem::size_of::<DrawPush>() == 96);
 
+/// A colour attachment cleared to `clear` and stored.
+pub(super) fn color_attachment(
+    view: vk::ImageView,
+    clear: [f32; 4],
+) -> vk::RenderingAttachmentInfo<'static> {
+    vk::RenderingAttachmentInfo::default()
+        .image_view(view)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(vk::ClearValue {
+            color: vk::ClearColorValue { float32: clear },
+        })
+}
+
 /// A depth attachment cleared to 1 (far, for a `LESS` test) and not
 /// stored: depth only orders the shadow pass's fragments.
 pub(super) fn depth_attachment(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {
@@ -75,19 +90,9 @@ pub(super) unsafe fn record_gbuffer(
     scene: &Scene,
     world_to_clip: [f32; 16],
 ) {
-    let clear = vk::ClearValue {
-        color: vk::ClearColorValue { float32: [0.0; 4] },
-    };
     let attachments: Vec<vk::RenderingAttachmentInfo> = t.gbuffer[..channels]
         .iter()
-        .map(|i| {
-            vk::RenderingAttachmentInfo::default()
-                .image_view(i.view)
-                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::STORE)
-                .clear_value(clear)
-        })
+        .map(|i| color_attachment(i.view, [0.0; 4]))
         .collect();
     let depth_att = gbuffer_depth_attachment(t.depth.view);
     let area = t.hdr.rect();
@@ -158,19 +163,9 @@ pub(super) unsafe fn fullscreen_pass(
     area: vk::Rect2D,
     push: Option<&[u8]>,
 ) {
-    let clear = vk::ClearValue {
-        color: vk::ClearColorValue { float32: [0.0; 4] },
-    };
     let att: Vec<vk::RenderingAttachmentInfo> = targets
         .iter()
-        .map(|target| {
-            vk::RenderingAttachmentInfo::default()
-                .image_view(target.view)
-                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::STORE)
-                .clear_value(clear)
-        })
+        .map(|target| color_attachment(target.view, [0.0; 4]))
         .collect();
     let viewport = [viewport(area)];
     // SAFETY: the caller's contract, as for record_gbuffer.

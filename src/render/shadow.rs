@@ -7,7 +7,7 @@
 //! which is exactly 1 where nothing occludes it.
 
 use super::RenderError;
-use super::passes::{DrawPush, depth_attachment, viewport};
+use super::passes::{DrawPush, color_attachment, depth_attachment, viewport};
 use super::scene_gpu::SceneGpu;
 use crate::geometry::cube::FACE_AXES;
 use crate::gpu::barrier::{self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, UNDEFINED, subresource};
@@ -183,16 +183,7 @@ impl ShadowAtlas {
                         UNDEFINED,
                         DEPTH_WRITE,
                     );
-                    let colour = [vk::RenderingAttachmentInfo::default()
-                        .image_view(layer)
-                        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                        .load_op(vk::AttachmentLoadOp::CLEAR)
-                        .store_op(vk::AttachmentStoreOp::STORE)
-                        .clear_value(vk::ClearValue {
-                            color: vk::ClearColorValue {
-                                float32: [SHADOW_FAR, 0.0, 0.0, 0.0],
-                            },
-                        })];
+                    let colour = [color_attachment(layer, [SHADOW_FAR, 0.0, 0.0, 0.0])];
                     let depth = depth_attachment(self.depth.view);
                     d.cmd_begin_rendering(
                         cmd,

@@ -5,7 +5,7 @@
 
 use super::ReportError;
 use crate::env::cache::Cache;
-use crate::env::{EnvMethod, EnvSource, Environment};
+use crate::env::{EnvMethod, Environment};
 use crate::gpu::{Gpu, GpuOptions};
 use crate::render::{Omissions, RenderSettings, Renderer, Timings};
 use crate::scene::Scene;
@@ -147,12 +147,7 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
         .environment
         .as_ref()
         .expect("the demo has an environment");
-    let env = Environment::load(
-        &EnvSource::Equirect(e.path.clone()),
-        e.cube_size,
-        Cache::from_env(),
-        &mut |_, _, _| {},
-    )?;
+    let env = Environment::load_scene_map(e, Cache::from_env())?;
     let gpu = Gpu::new(&GpuOptions::default())?;
     let mut renderer = Renderer::new(&gpu)?;
     let mut rows = vec![
