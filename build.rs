@@ -104,6 +104,7 @@ fn run() -> Result<(), String> {
                             "HORIZON_EARLY_OUT".to_string(),
                             ((i % 3 != 0) as u32).to_string(),
                         ),
+                        ("PROBE".to_string(), ((i % 4 == 3) as u32).to_string()),
                     ];
                     if let Some(p) = em.param {
                         defines.push((p.define.to_string(), p.min.clamp(2, 4).to_string()));

@@ -73,6 +73,62 @@ void emit(vec3 radiance, float alpha) {
 #endif
 }
 
+// One rectangle light's E and S kernels times its intensity, added to
+// e_area and s_area (li: its shadow slot; px: the pixel, for the shadow
+// dither).
+void shade_rect(vec3 corner, vec3 e1, vec3 e2, vec3 radiance, int li, vec3 p, vec3 n, vec3 r, vec4 spec,
+                ivec2 px, inout vec3 e_area, inout vec3 s_area) {
+    vec3 intensity = radiance * length(cross(e1, e2));
+#if HORIZON_EARLY_OUT
+    // Every method's E and S vanish when p is behind the light or the
+    // light is wholly below p's horizon: skip it before any clipping.
+    vec3 rel = corner - p;
+    float top = max(max(dot(n, rel), dot(n, rel + e1)), max(dot(n, rel + e1 + e2), dot(n, rel + e2)));
+    if (!(dot(cross(e1, e2), -rel) > 0.0) || !(top > 0.0)) {
+        return;
+    }
+#endif
+    float e_kernel;
+    float s_kernel;
+    area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
+#if SHADOWS
+    if (e_kernel > 0.0 || s_kernel > 0.0) {
+        float vis = light_visibility(li, corner + 0.5 * (e1 + e2), sqrt(length(cross(e1, e2))), p, n, shadow_angle(px));
+        e_kernel *= vis;
+        s_kernel *= vis;
+    }
+#endif
+    e_area += intensity * e_kernel;
+    s_area += intensity * s_kernel;
+}
+
+#if PROBE
+// closedlight eval --gpu (src/render/probe.rs): no G-buffer; each pixel
+// reads its own inputs from the B_AREA_LIGHTS buffer, PROBE_VEC4S vec4s a
+// pixel: (p, kind), (n, shininess), (r, 1 for S), then a rectangle's corner,
+// edge1, edge2 and radiance. It writes E or S of the rectangle (the same
+// shade_rect as a frame), or the environment's irradiance, before any
+// material factor, intensity or display transform.
+void main() {
+    ivec2 px = ivec2(gl_FragCoord.xy);
+    int o = (px.y * int(frame.counts.z) + px.x) * PROBE_VEC4S;
+    vec4 head = area_lights[o];
+    vec4 nw = area_lights[o + 1];
+    vec4 rw = area_lights[o + 2];
+    int kind = int(head.w + 0.5);
+    vec3 value = vec3(0.0);
+    if (kind == PROBE_RECT) {
+        vec3 e_area = vec3(0.0);
+        vec3 s_area = vec3(0.0);
+        shade_rect(area_lights[o + 3].xyz, area_lights[o + 4].xyz, area_lights[o + 5].xyz, area_lights[o + 6].rgb,
+                   0, head.xyz, nw.xyz, rw.xyz, vec4(0.0, 0.0, 0.0, nw.w), px, e_area, s_area);
+        value = rw.w > 0.5 ? s_area : e_area;
+    } else if (kind == PROBE_ENV) {
+        value = env_irradiance(nw.xyz, px);
+    }
+    out_color = vec4(value, 1.0);
+}
+#else
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     float depth = texelFetch(sampler2D(gbuf_depth, gbuf_sampler), px, 0).r;
@@ -111,31 +167,8 @@ void main() {
 #if AREA_METHOD != AREA_NONE
     for (uint li = 0u; li < frame.counts.x; li++) {
         int o = int(li) * AREA_LIGHT_VEC4S;
-        vec3 corner = area_lights[o].xyz;
-        vec3 e1 = area_lights[o + 1].xyz;
-        vec3 e2 = area_lights[o + 2].xyz;
-        vec3 intensity = area_lights[o + 3].rgb * length(cross(e1, e2));
-#if HORIZON_EARLY_OUT
-        // Every method's E and S vanish when p is behind the light or the
-        // light is wholly below p's horizon: skip it before any clipping.
-        vec3 rel = corner - p;
-        float top = max(max(dot(n, rel), dot(n, rel + e1)), max(dot(n, rel + e1 + e2), dot(n, rel + e2)));
-        if (!(dot(cross(e1, e2), -rel) > 0.0) || !(top > 0.0)) {
-            continue;
-        }
-#endif
-        float e_kernel;
-        float s_kernel;
-        area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
-#if SHADOWS
-        if (e_kernel > 0.0 || s_kernel > 0.0) {
-            float vis = light_visibility(int(li), corner + 0.5 * (e1 + e2), sqrt(length(cross(e1, e2))), p, n, shadow_angle(px));
-            e_kernel *= vis;
-            s_kernel *= vis;
-        }
-#endif
-        e_area += intensity * e_kernel;
-        s_area += intensity * s_kernel;
+        shade_rect(area_lights[o].xyz, area_lights[o + 1].xyz, area_lights[o + 2].xyz, area_lights[o + 3].rgb,
+                   int(li), p, n, r, spec, px, e_area, s_area);
     }
 #endif
 #if POINT_LIGHTS
@@ -169,3 +202,4 @@ void main() {
 #endif
     emit(lo, 1.0);
 }
+#endif

@@ -33,6 +33,14 @@ enum Command {
         /// Read input lines from this file instead of stdin.
         #[arg(long)]
         input: Option<PathBuf>,
+        /// Evaluate through the renderer's lighting shader on the Vulkan device (f32), in batches:
+        /// one frame per method (and map), one pixel per line. Methods without a GPU form, point,
+        /// line and two-sided lights give a per-line error.
+        #[arg(long)]
+        gpu: bool,
+        /// --gpu: enable the Vulkan validation layer; any message it reports is an error.
+        #[arg(long)]
+        validation: bool,
     },
     /// Precompute and cache an environment's DCT, SH and irradiance-map data.
     #[command(long_about = PRECOMPUTE_HELP)]
@@ -94,7 +102,14 @@ to estimate S instead of E. seed: Monte Carlo only.
 Output per line: {\"rgb\": [..]} (lambert-*: irradiance E = integral L max(0, n.w) dw;
 phong-*: lobe integral S = integral L max(0, R.w)^s dw over n.w >= 0; no material factors),
 with \"stderr\" for Monte Carlo, or {\"error\": \"...\"} for a line that cannot be evaluated.
-The exit code is non-zero only if the input cannot be read.
+The exit code is non-zero only if the input cannot be read (with --gpu: or no Vulkan device opens).
+
+--gpu evaluates the same lines through the renderer's lighting shader (f32, lavapipe without a
+GPU): lines are read to the end, batched by method (and map), one frame per batch and one pixel
+per line, and answered in input order. Only methods marked cpu+gpu below; rectangle lights only
+(the shader's point lights are glTF's isotropic ones, not the cosine emitters here); env-mc
+seeds by pixel and line seed, and gives no stderr. The values are f32: `closedlight report
+gpu-stiff` measures how far they are from the f64 oracle.
 
 Methods (the method registry; cpu: here, gpu: also in the renderer):
 {AREA}
@@ -169,17 +184,39 @@ fn main() {
 fn run() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Eval { input } => {
+        Command::Eval {
+            input,
+            gpu,
+            validation,
+        } => {
             let stdout = io::stdout().lock();
-            match input {
+            let (reader, what): (Box<dyn io::BufRead>, String) = match &input {
                 Some(path) => {
-                    let f = std::fs::File::open(&path)
+                    let f = std::fs::File::open(path)
                         .with_context(|| format!("cannot open {}", path.display()))?;
-                    closedlight::eval::eval_stream(BufReader::new(f), stdout)
-                        .with_context(|| format!("reading {}", path.display()))?;
+                    (
+                        Box::new(BufReader::new(f)),
+                        format!("reading {}", path.display()),
+                    )
                 }
-                None => closedlight::eval::eval_stream(io::stdin().lock(), stdout)
-                    .context("reading stdin")?,
+                None => (Box::new(io::stdin().lock()), "reading stdin".to_string()),
+            };
+            if gpu {
+                let device = closedlight::gpu::Gpu::new(&closedlight::gpu::GpuOptions {
+                    validation,
+                    ..Default::default()
+                })?;
+                closedlight::eval::gpu::eval_stream_gpu(&device, reader, stdout).context(what)?;
+                let messages = device.validation_messages();
+                if !messages.is_empty() {
+                    anyhow::bail!(
+                        "the validation layer reported {} message(s); the first: {}",
+                        messages.len(),
+                        messages[0].replace('\n', " ")
+                    );
+                }
+            } else {
+                closedlight::eval::eval_stream(reader, stdout).context(what)?;
             }
         }
         Command::Precompute {

@@ -417,9 +417,10 @@ pub const ENV_METHODS: &[Entry] = &[
 /// parameters: the face size (Monte Carlo texel lookup), whether point
 /// lights are shaded, whether shadows are, the shadow cubes' face size,
 /// whether any material has a specular term, the per-pixel horizon early
-/// out, whether the lighting pass applies the display transform, and
-/// whether it writes the AOVs.
-pub const FRAME_DEFINES: [&str; 8] = [
+/// out, whether the lighting pass applies the display transform, whether
+/// it writes the AOVs, and whether it evaluates per-pixel inputs in place
+/// of a G-buffer (`closedlight eval --gpu`).
+pub const FRAME_DEFINES: [&str; 9] = [
     "CUBE_SIZE",
     "POINT_LIGHTS",
     "SHADOWS",
@@ -428,6 +429,7 @@ pub const FRAME_DEFINES: [&str; 8] = [
     "HORIZON_EARLY_OUT",
     "FUSED_TONEMAP",
     "AOV",
+    "PROBE",
 ];
 
 /// The entry named `name` in `table`.

@@ -11,6 +11,7 @@ pub mod error;
 pub mod frame_data;
 pub mod layout;
 pub mod passes;
+pub mod probe;
 pub mod renderer;
 pub mod scene_gpu;
 pub mod shadow;
@@ -183,6 +184,10 @@ pub struct Variant {
     /// albedo, specular) to the AOV targets (`AOV`): only when the frame
     /// reads the G-buffer back (EXR `--aov`, the tests).
     pub aov: bool,
+    /// Per-pixel inputs in place of the G-buffer (`PROBE`, `closedlight
+    /// eval --gpu`, [`probe`]): the pass writes E, S or the environment's
+    /// irradiance.
+    pub probe: bool,
 }
 
 impl Variant {
@@ -217,30 +222,10 @@ impl Variant {
             early_out: s.omit.horizon_early_out,
             fused_tonemap: !s.readback.hdr,
             aov: s.readback.gbuffer,
+            probe: false,
         };
         if let (Some(m), Some(env)) = (s.env_method, env) {
-            let entry = m.entry();
-            let size = env.cube.size;
-            v.env = methods::gpu_id(ENV_METHODS, entry.name).ok_or_else(|| {
-                RenderError::Unsupported(format!(
-                    "{m} is CPU-only; use it through `closedlight eval`"
-                ))
-            })?;
-            v.cube_size = size;
-            if let (Some(p), (_, Some(value))) = (entry.param, m.registry_name()) {
-                if value > p.gpu_max {
-                    return Err(RenderError::Unsupported(format!(
-                        "the GPU {} supports {} <= {}, got {value}",
-                        entry.name, p.symbol, p.gpu_max
-                    )));
-                }
-                if p.symbol == "K" && value > size {
-                    return Err(RenderError::Unsupported(format!(
-                        "DCT truncation K={value} exceeds the cube face size {size}"
-                    )));
-                }
-                v.env_param = Some((p.define, value));
-            }
+            (v.env, v.env_param, v.cube_size) = env_variant(m, env)?;
         }
         Ok(v)
     }
@@ -287,9 +272,42 @@ impl Variant {
             (self.fused_tonemap as u32).to_string(),
         ));
         d.push(("AOV".to_string(), (self.aov as u32).to_string()));
+        d.push(("PROBE".to_string(), (self.probe as u32).to_string()));
         d.push(("SHADOW_SIZE".to_string(), shadow::SHADOW_SIZE.to_string()));
         d
     }
+}
+
+/// The environment part of a variant: `m`'s GPU id, its parameter define
+/// and value, and the cube's face size; refuses CPU-only methods and
+/// parameters the shader does not take.
+fn env_variant(
+    m: EnvMethod,
+    env: &Environment,
+) -> Result<(u32, Option<(&'static str, usize)>, usize), RenderError> {
+    let entry = m.entry();
+    let size = env.cube.size;
+    let id = methods::gpu_id(ENV_METHODS, entry.name).ok_or_else(|| {
+        RenderError::Unsupported(format!(
+            "{m} is CPU-only; use it through `closedlight eval`"
+        ))
+    })?;
+    let mut param = None;
+    if let (Some(p), (_, Some(value))) = (entry.param, m.registry_name()) {
+        if value > p.gpu_max {
+            return Err(RenderError::Unsupported(format!(
+                "the GPU {} supports {} <= {}, got {value}",
+                entry.name, p.symbol, p.gpu_max
+            )));
+        }
+        if p.symbol == "K" && value > size {
+            return Err(RenderError::Unsupported(format!(
+                "DCT truncation K={value} exceeds the cube face size {size}"
+            )));
+        }
+        param = Some((p.define, value));
+    }
+    Ok((id, param, size))
 }
 
 /// The rectangle lights a frame shades, in scene order: all of them, or

@@ -46,17 +46,17 @@ fn spirv_words(bytes: &[u8]) -> Vec<u32> {
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct FrameUniform {
-    camera_position: [f32; 4],
-    counts: [u32; 4],
-    env_params: [f32; 4],
+pub(super) struct FrameUniform {
+    pub camera_position: [f32; 4],
+    pub counts: [u32; 4],
+    pub env_params: [f32; 4],
     /// Clip space to world space relative to the camera (`world - camera`):
     /// no large camera offset cancels in f32 when a position is unprojected.
-    clip_to_camera: [f32; 16],
+    pub clip_to_camera: [f32; 16],
     /// rgb: colour, or the environment's scale; w: BACKGROUND_* mode.
-    background: [f32; 4],
+    pub background: [f32; 4],
     /// x: the background cube's face size.
-    background_size: [u32; 4],
+    pub background_size: [u32; 4],
 }
 
 const _: () = assert!(std::mem::size_of::<FrameUniform>() == 144);

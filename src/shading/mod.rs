@@ -201,18 +201,16 @@ fn integer_shininess(method: AreaMethod, s: f64, max: f64) -> Result<u32, Shadin
     Ok(s as u32)
 }
 
-/// Evaluates `method` for `light` at `p` with normal `n`: the irradiance `E`
-/// for Lambert methods, the lobe integral `S` for Phong methods, and for Monte
-/// Carlo whichever `lobe` selects (`S` if given, else `E`). Directions are
-/// normalized; `seed` only affects Monte Carlo.
-pub fn evaluate_area(
+/// The checks [`evaluate_area`] makes before it evaluates, shared with the
+/// GPU's `eval --gpu`: `p` finite, `n` and `r` non-zero and finite (returned
+/// normalized), shininess finite and non-negative, a lobe for Phong
+/// methods, and an integer shininess where the method needs one.
+pub fn check_area_inputs(
     method: AreaMethod,
-    light: &Emitter,
     p: DVec3,
     n: DVec3,
     lobe: Option<Lobe>,
-    seed: u64,
-) -> Result<Estimate, ShadingError> {
+) -> Result<(DVec3, Option<Lobe>), ShadingError> {
     if !p.is_finite() {
         return Err(ShadingError::Invalid(format!(
             "p must be finite, got {:?}",
@@ -240,6 +238,37 @@ pub fn evaluate_area(
             "{method} needs \"r\" and \"shininess\""
         )));
     }
+    if let Some(l) = lobe {
+        match method {
+            AreaMethod::PhongExact => {
+                integer_shininess(method, l.shininess, 1e6)?;
+            }
+            AreaMethod::PhongPaperTrinomial(_) => {
+                integer_shininess(
+                    method,
+                    l.shininess,
+                    area_phong::TRINOMIAL_MAX_SHININESS as f64,
+                )?;
+            }
+            _ => {}
+        }
+    }
+    Ok((n, lobe))
+}
+
+/// Evaluates `method` for `light` at `p` with normal `n`: the irradiance `E`
+/// for Lambert methods, the lobe integral `S` for Phong methods, and for Monte
+/// Carlo whichever `lobe` selects (`S` if given, else `E`). Directions are
+/// normalized; `seed` only affects Monte Carlo.
+pub fn evaluate_area(
+    method: AreaMethod,
+    light: &Emitter,
+    p: DVec3,
+    n: DVec3,
+    lobe: Option<Lobe>,
+    seed: u64,
+) -> Result<Estimate, ShadingError> {
+    let (n, lobe) = check_area_inputs(method, p, n, lobe)?;
     let (pv, nv) = (V3::from_d(p), V3::from_d(n));
     // Only read by the Phong methods, which were checked above to have a lobe.
     let l = lobe.unwrap_or(Lobe {

@@ -28,6 +28,8 @@
 //! Output: `{"rgb": [r,g,b]}`, plus `"stderr"` for Monte Carlo; a line that
 //! cannot be evaluated yields `{"error": "..."}` and the batch goes on.
 
+pub mod gpu;
+
 use crate::env::cache::Cache;
 use crate::env::{DEFAULT_CUBE_SIZE, EnvMethod, EnvSource, Environment};
 use crate::shading::{AreaMethod, Emitter, Lobe, evaluate_area};
@@ -154,53 +156,33 @@ impl Evaluator {
     }
 
     fn line_inner(&mut self, line: &str) -> Result<Value, String> {
-        let v: Value = serde_json::from_str(line).map_err(|e| format!("invalid JSON: {e}"))?;
-        let o = v.as_object().ok_or("each line must be a JSON object")?;
-        let method = o
-            .get("method")
-            .and_then(Value::as_str)
-            .ok_or("missing \"method\" (a string)")?;
-        if method.starts_with("env-") {
-            self.env_line(o, method)
-        } else {
-            area_line(o)
+        match parse_line(line)? {
+            Request::Area(a) => {
+                let est = evaluate_area(a.method, &a.light, a.p, a.n, a.lobe, a.seed)
+                    .map_err(|e| e.to_string())?;
+                Ok(estimate_json(est))
+            }
+            Request::Env(e) => {
+                let env = self.environment(&e.source, e.cube_size)?;
+                let est = env
+                    .evaluate(e.method, e.n, e.seed)
+                    .map_err(|e| e.to_string())?;
+                Ok(estimate_json(est))
+            }
         }
     }
 
-    fn env_line(&mut self, o: &Obj, method: &str) -> Result<Value, String> {
-        check_keys(
-            o,
-            &["method", "env", "n", "cube_size", "seed"],
-            "environment line",
-        )?;
-        let method: EnvMethod = method
-            .parse()
-            .map_err(|e: crate::env::EnvError| e.to_string())?;
-        let source = match o
-            .get("env")
-            .ok_or("missing \"env\" (a path, or an array of six face paths)")?
-        {
-            Value::String(p) => EnvSource::Equirect(PathBuf::from(p)),
-            Value::Array(a) if a.len() == 6 && a.iter().all(Value::is_string) => {
-                EnvSource::Faces(Box::new(std::array::from_fn(|i| {
-                    PathBuf::from(a[i].as_str().unwrap_or_default())
-                })))
-            }
-            _ => return Err("\"env\" must be a path, or an array of six face paths".into()),
-        };
-        let cube_size = match o.get("cube_size") {
-            None => DEFAULT_CUBE_SIZE,
-            Some(v) => v
-                .as_u64()
-                .and_then(|x| usize::try_from(x).ok())
-                .ok_or("\"cube_size\" must be a positive integer")?,
-        };
-        let n = vec3(o, "n")?;
-        let seed = seed(o)?;
-        let key = (source, cube_size);
+    /// The map `source` at face size `cube_size`, loaded on first use (its
+    /// warnings reported once) and kept for the lines that follow.
+    pub fn environment(
+        &mut self,
+        source: &EnvSource,
+        cube_size: usize,
+    ) -> Result<Arc<Environment>, String> {
+        let key = (source.clone(), cube_size);
         if !self.envs.contains_key(&key) {
             let loaded =
-                Environment::load(&key.0, cube_size, self.cache.clone(), &mut |_, _, _| {})
+                Environment::load(source, cube_size, self.cache.clone(), &mut |_, _, _| {})
                     .map(|env| {
                         for w in &env.warnings {
                             (self.warn)(w);
@@ -210,14 +192,96 @@ impl Evaluator {
                     .map_err(|e| e.to_string());
             self.envs.insert(key.clone(), loaded);
         }
-        let env = self.envs[&key].clone()?;
-        let est = env.evaluate(method, n, seed).map_err(|e| e.to_string())?;
-        let mut out = json!({ "rgb": est.rgb });
-        if let Some(se) = est.stderr {
-            out["stderr"] = json!(se);
-        }
-        Ok(out)
+        self.envs[&key].clone()
     }
+}
+
+fn estimate_json(est: crate::shading::Estimate) -> Value {
+    let mut out = json!({ "rgb": est.rgb });
+    if let Some(se) = est.stderr {
+        out["stderr"] = json!(se);
+    }
+    out
+}
+
+/// An area input line, parsed and checked.
+#[derive(Clone, Debug)]
+pub struct AreaRequest {
+    pub method: AreaMethod,
+    pub light: Emitter,
+    pub p: DVec3,
+    pub n: DVec3,
+    pub lobe: Option<Lobe>,
+    pub seed: u64,
+}
+
+/// An environment input line, parsed.
+#[derive(Clone, Debug)]
+pub struct EnvRequest {
+    pub method: EnvMethod,
+    pub source: EnvSource,
+    pub cube_size: usize,
+    pub n: DVec3,
+    pub seed: u64,
+}
+
+/// One input line, parsed (the map of an environment line not loaded yet).
+#[derive(Clone, Debug)]
+pub enum Request {
+    Area(AreaRequest),
+    Env(EnvRequest),
+}
+
+/// Parses one input line; the error is the line's `{"error": ...}` text.
+pub fn parse_line(line: &str) -> Result<Request, String> {
+    let v: Value = serde_json::from_str(line).map_err(|e| format!("invalid JSON: {e}"))?;
+    let o = v.as_object().ok_or("each line must be a JSON object")?;
+    let method = o
+        .get("method")
+        .and_then(Value::as_str)
+        .ok_or("missing \"method\" (a string)")?;
+    if method.starts_with("env-") {
+        env_request(o, method).map(Request::Env)
+    } else {
+        area_request(o).map(Request::Area)
+    }
+}
+
+fn env_request(o: &Obj, method: &str) -> Result<EnvRequest, String> {
+    check_keys(
+        o,
+        &["method", "env", "n", "cube_size", "seed"],
+        "environment line",
+    )?;
+    let method: EnvMethod = method
+        .parse()
+        .map_err(|e: crate::env::EnvError| e.to_string())?;
+    let source = match o
+        .get("env")
+        .ok_or("missing \"env\" (a path, or an array of six face paths)")?
+    {
+        Value::String(p) => EnvSource::Equirect(PathBuf::from(p)),
+        Value::Array(a) if a.len() == 6 && a.iter().all(Value::is_string) => {
+            EnvSource::Faces(Box::new(std::array::from_fn(|i| {
+                PathBuf::from(a[i].as_str().unwrap_or_default())
+            })))
+        }
+        _ => return Err("\"env\" must be a path, or an array of six face paths".into()),
+    };
+    let cube_size = match o.get("cube_size") {
+        None => DEFAULT_CUBE_SIZE,
+        Some(v) => v
+            .as_u64()
+            .and_then(|x| usize::try_from(x).ok())
+            .ok_or("\"cube_size\" must be a positive integer")?,
+    };
+    Ok(EnvRequest {
+        method,
+        source,
+        cube_size,
+        n: vec3(o, "n")?,
+        seed: seed(o)?,
+    })
 }
 
 fn seed(o: &Obj) -> Result<u64, String> {
@@ -229,7 +293,7 @@ fn seed(o: &Obj) -> Result<u64, String> {
     }
 }
 
-fn area_line(o: &Obj) -> Result<Value, String> {
+fn area_request(o: &Obj) -> Result<AreaRequest, String> {
     check_keys(
         o,
         &["method", "light", "p", "n", "r", "shininess", "seed"],
@@ -257,13 +321,14 @@ fn area_line(o: &Obj) -> Result<Value, String> {
             "{method} computes E and takes no \"r\"/\"shininess\""
         ));
     }
-    let seed = seed(o)?;
-    let est = evaluate_area(method, &light, p, n, lobe, seed).map_err(|e| e.to_string())?;
-    let mut out = json!({ "rgb": est.rgb });
-    if let Some(se) = est.stderr {
-        out["stderr"] = json!(se);
-    }
-    Ok(out)
+    Ok(AreaRequest {
+        method,
+        light,
+        p,
+        n,
+        lobe,
+        seed: seed(o)?,
+    })
 }
 
 /// Reads JSON lines from `input` and writes one result line per input line.

@@ -1,0 +1,295 @@
+//! The lighting shader on inputs of the caller's choosing (`closedlight
+//! eval --gpu`, `report gpu-stiff`): each input becomes one pixel of a
+//! frame drawn by the lighting pass compiled with `PROBE 1`, which reads
+//! the pixel's position, normal, mirror direction, shininess and light from
+//! a storage buffer in place of the G-buffer and writes `E`, `S` or the
+//! environment's irradiance as the frame's pass computes it, before any
+//! material factor (see `shaders/lighting.frag`).
+
+use super::layout::*;
+use super::renderer::{FrameUniform, Renderer};
+use super::{RenderError, RenderSettings, Variant};
+use crate::env::{EnvMethod, Environment};
+use crate::gpu::barrier::{self, COLOR_WRITE, SHADER_READ, TRANSFER_SRC, UNDEFINED, subresource};
+use crate::gpu::{Buffer, DescriptorPool, Image, Resource, write_set};
+use crate::methods::{self, AREA_METHODS, NONE_ID};
+use crate::shading::AreaMethod;
+use ash::vk;
+use glam::DVec3;
+
+/// Pixels a probe frame is wide (inputs fill rows of this many).
+pub const PROBE_WIDTH: usize = 256;
+
+/// A rectangle light of a probe input: corner, edges (`edge1 x edge2` its
+/// emitting side) and radiance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProbeRect {
+    pub corner: DVec3,
+    pub edge1: DVec3,
+    pub edge2: DVec3,
+    pub radiance: [f64; 3],
+}
+
+/// One input: the surface point, its unit normal, and the lobe's mirror
+/// direction and shininess (read only by methods with a lobe).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProbeInput {
+    pub p: DVec3,
+    pub n: DVec3,
+    pub r: DVec3,
+    pub shininess: f64,
+    /// The light of an area input (`None` for environment inputs).
+    pub light: Option<ProbeRect>,
+}
+
+/// What a probe frame evaluates, for every input alike.
+#[derive(Clone, Copy, Debug)]
+pub enum ProbeMethod<'a> {
+    /// A rectangle-light method; `lobe` reads `S` (Phong methods) in place of `E`.
+    Area { method: AreaMethod, lobe: bool },
+    /// An environment method on a loaded map (its intensity is not applied).
+    Env {
+        method: EnvMethod,
+        env: &'a Environment,
+    },
+}
+
+/// The values a probe frame read back, in input order, and its lighting
+/// pass's GPU time.
+#[derive(Clone, Debug)]
+pub struct ProbeOutput {
+    pub values: Vec<[f32; 3]>,
+    pub lighting_ms: f64,
+}
+
+/// The f32 inputs the shader reads, as the f64 values they round to: what an
+/// oracle should be fed to measure the shader's error and not the rounding
+/// of its inputs.
+pub fn as_shader_sees(v: DVec3) -> DVec3 {
+    v.as_vec3().as_dvec3()
+}
+
+fn records(inputs: &[ProbeInput], lobe: bool, env: bool) -> Vec<[f32; 4]> {
+    let v4 = |v: DVec3, w: f32| [v.x as f32, v.y as f32, v.z as f32, w];
+    let pixels = inputs.len().div_ceil(PROBE_WIDTH) * PROBE_WIDTH;
+    let mut out = vec![[0.0f32; 4]; pixels.max(1) * PROBE_VEC4S as usize];
+    for (i, input) in inputs.iter().enumerate() {
+        let o = i * PROBE_VEC4S as usize;
+        let kind = match (env, input.light) {
+            (true, _) => PROBE_ENV,
+            (false, Some(_)) => PROBE_RECT,
+            (false, None) => PROBE_NONE,
+        };
+        out[o] = v4(input.p, kind as f32);
+        out[o + 1] = v4(input.n, input.shininess as f32);
+        out[o + 2] = v4(input.r, if lobe { 1.0 } else { 0.0 });
+        if let Some(l) = input.light {
+            out[o + 3] = v4(l.corner, 0.0);
+            out[o + 4] = v4(l.edge1, 0.0);
+            out[o + 5] = v4(l.edge2, 0.0);
+            let r = l.radiance;
+            out[o + 6] = [r[0] as f32, r[1] as f32, r[2] as f32, 0.0];
+        }
+    }
+    out
+}
+
+impl Renderer {
+    /// Evaluates `method` on every input through the lighting shader: one
+    /// frame, `PROBE_WIDTH` pixels wide, one pixel per input.
+    pub fn probe(
+        &mut self,
+        method: ProbeMethod,
+        inputs: &[ProbeInput],
+        seed: u32,
+    ) -> Result<ProbeOutput, RenderError> {
+        let (variant, settings, env) = probe_variant(method)?;
+        if inputs.is_empty() {
+            return Ok(ProbeOutput {
+                values: Vec::new(),
+                lighting_ms: 0.0,
+            });
+        }
+        let lobe = matches!(method, ProbeMethod::Area { lobe: true, .. });
+        let data = records(inputs, lobe, env.is_some());
+        let (w, h) = (
+            PROBE_WIDTH as u32,
+            inputs.len().div_ceil(PROBE_WIDTH) as u32,
+        );
+        if h > 8192 {
+            return Err(RenderError::Unsupported(format!(
+                "{} probe inputs; at most {}",
+                inputs.len(),
+                8192 * PROBE_WIDTH
+            )));
+        }
+        self.lighting_pipeline(variant)?;
+        self.write_env(env, &settings, variant)?;
+        let gpu = self.gpu.clone();
+        let records = Buffer::with_data(
+            &gpu,
+            "probe inputs",
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            &data,
+        )?;
+        let target = Image::new(
+            &gpu,
+            "probe values",
+            w,
+            h,
+            super::targets::HDR_FORMAT,
+            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            vk::ImageAspectFlags::COLOR,
+        )?;
+        let px = (w * h) as usize;
+        let readback = Buffer::new(
+            &gpu,
+            "probe readback",
+            px as u64 * 16,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            gpu_allocator::MemoryLocation::GpuToCpu,
+        )?;
+        let uniform = FrameUniform {
+            camera_position: [0.0, 0.0, 0.0, 1.0],
+            counts: [1, seed, w, 0],
+            env_params: [1.0, 1.0, 0.0, 0.0],
+            clip_to_camera: glam::Mat4::IDENTITY.to_cols_array(),
+            background: [0.0; 4],
+            background_size: [1, 0, 0, 0],
+        };
+        self.uniforms.write(&[uniform]);
+        // The bindings the probe does not read still get valid resources
+        // (lavapipe reads every descriptor of a bound set): the white
+        // texture for the G-buffer images, a one-layer shadow image, the
+        // background buffer.
+        self.write_background(None, &settings)?;
+        let shadow = super::shadow::ShadowAtlas::new(&gpu, 0, 1)?;
+        let pool = DescriptorPool::new(&gpu, "probe descriptors", 1)?;
+        let pipeline = &self.lighting[&variant];
+        let set = pool.allocate(pipeline.set_layout)?;
+        let env_buffer = self.env.as_ref().expect("written above").buffer.raw;
+        let background = self.background.as_ref().expect("written above").buffer.raw;
+        let white = self.white.image.view;
+        use vk::DescriptorType as T;
+        // SAFETY: a fresh set; every resource outlives the submission below.
+        unsafe {
+            write_set(
+                &gpu,
+                set,
+                &[
+                    (
+                        B_FRAME,
+                        T::UNIFORM_BUFFER,
+                        Resource::Buffer(self.uniforms.raw),
+                    ),
+                    (
+                        B_AREA_LIGHTS,
+                        T::STORAGE_BUFFER,
+                        Resource::Buffer(records.raw),
+                    ),
+                    (B_ENV_DATA, T::STORAGE_BUFFER, Resource::Buffer(env_buffer)),
+                    (B_GBUF_DEPTH, T::SAMPLED_IMAGE, Resource::Image(white)),
+                    (B_GBUF_NORMAL, T::SAMPLED_IMAGE, Resource::Image(white)),
+                    (B_GBUF_ALBEDO, T::SAMPLED_IMAGE, Resource::Image(white)),
+                    (B_GBUF_SPECULAR, T::SAMPLED_IMAGE, Resource::Image(white)),
+                    (
+                        B_GBUF_SAMPLER,
+                        T::SAMPLER,
+                        Resource::Sampler(self.sampler.raw),
+                    ),
+                    (
+                        B_BACKGROUND,
+                        T::STORAGE_BUFFER,
+                        Resource::Buffer(background),
+                    ),
+                    (
+                        B_SHADOW_MAP,
+                        T::SAMPLED_IMAGE,
+                        Resource::Image(shadow.atlas.view),
+                    ),
+                ],
+            );
+        }
+        let d = &gpu.device;
+        let color = subresource(vk::ImageAspectFlags::COLOR);
+        let queries = self.queries.raw;
+        gpu.submit_and_wait(|cmd| unsafe {
+            // SAFETY: every object used outlives the submission (waited on).
+            d.cmd_reset_query_pool(cmd, queries, 0, 5);
+            barrier::transition(d, cmd, target.raw, color, UNDEFINED, COLOR_WRITE);
+            barrier::transition(d, cmd, shadow.atlas.raw, color, UNDEFINED, SHADER_READ);
+            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 0);
+            super::passes::fullscreen_pass(d, cmd, &[&target], pipeline, set, target.rect(), None);
+            // The pool's other slots too: its results are read all at once.
+            for q in 1..5 {
+                d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, q);
+            }
+            barrier::transition(d, cmd, target.raw, color, COLOR_WRITE, TRANSFER_SRC);
+            let region = [vk::BufferImageCopy::default()
+                .image_subresource(vk::ImageSubresourceLayers {
+                    aspect_mask: vk::ImageAspectFlags::COLOR,
+                    mip_level: 0,
+                    base_array_layer: 0,
+                    layer_count: 1,
+                })
+                .image_extent(vk::Extent3D {
+                    width: w,
+                    height: h,
+                    depth: 1,
+                })];
+            d.cmd_copy_image_to_buffer(
+                cmd,
+                target.raw,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                readback.raw,
+                &region,
+            );
+            barrier::transfer_to_host(d, cmd);
+        })?;
+        let ts = self.queries.read_ns()?;
+        let texels = bytemuck::cast_slice::<u8, [f32; 4]>(&readback.mapped()[..px * 16]);
+        Ok(ProbeOutput {
+            values: texels[..inputs.len()]
+                .iter()
+                .map(|t| [t[0], t[1], t[2]])
+                .collect(),
+            lighting_ms: (ts[1] - ts[0]) * 1e-6,
+        })
+    }
+}
+
+/// The probe variant of `method`, with the settings and map its
+/// environment data is written from.
+fn probe_variant<'a>(
+    method: ProbeMethod<'a>,
+) -> Result<(Variant, RenderSettings, Option<&'a Environment>), RenderError> {
+    let mut v = Variant {
+        area: NONE_ID,
+        env: NONE_ID,
+        env_param: None,
+        cube_size: 1,
+        punctual_lights: false,
+        shadows: false,
+        specular: true,
+        early_out: true,
+        fused_tonemap: false,
+        aov: false,
+        probe: true,
+    };
+    let mut settings = RenderSettings::default();
+    let env = match method {
+        ProbeMethod::Area { method, .. } => {
+            let name = method.entry().name;
+            v.area = methods::gpu_id(AREA_METHODS, name).ok_or_else(|| {
+                RenderError::Unsupported(format!("{method} has no GPU implementation"))
+            })?;
+            None
+        }
+        ProbeMethod::Env { method, env } => {
+            settings.env_method = Some(method);
+            (v.env, v.env_param, v.cube_size) = super::env_variant(method, env)?;
+            Some(env)
+        }
+    };
+    Ok((v, settings, env))
+}
