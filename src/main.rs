@@ -66,14 +66,17 @@ enum Command {
         /// evaluation), `stiff` (f32 error on the stiff cases), `trinomial-f32`, `env-error`
         /// (environment methods vs the exact texel sum on the bundled maps), `all` (those four), or
         /// `gpu-timings` (GPU time per pass of every method at 1024x1024 on the demo scene, median
-        /// of --count frames; needs Vulkan, takes minutes on lavapipe).
+        /// of --count frames; needs Vulkan, takes minutes on lavapipe), or `gpu-stiff` (every GPU
+        /// closed form through the lighting shader on stiff and random inputs against its f64
+        /// twin: worst and median error, NaN/Inf/negative counts per method and regime; needs
+        /// Vulkan).
         #[arg(default_value = "all")]
         table: String,
         /// Random configurations per d^2/A bucket (area tables) or random normals (env-error);
         /// frames per row for gpu-timings (clamped to 1..=100).
         #[arg(long, default_value_t = 400)]
         count: usize,
-        /// gpu-timings: one JSON object per row on stdout instead of the Markdown table.
+        /// gpu-timings, gpu-stiff: one JSON object per row on stdout instead of the Markdown table.
         #[arg(long)]
         json: bool,
         /// gpu-timings: only the rows whose label contains one of these (comma-separated); the
@@ -84,6 +87,9 @@ enum Command {
         /// the drift of a noisy machine spreads over every row.
         #[arg(long, default_value_t = 1)]
         rounds: usize,
+        /// GPU tables: enable the Vulkan validation layer; any message it reports is an error.
+        #[arg(long)]
+        validation: bool,
     },
 }
 
@@ -232,12 +238,14 @@ fn run() -> Result<()> {
             json,
             rows,
             rounds,
+            validation,
         } => {
             let options = closedlight::report::ReportOptions {
                 count,
                 json,
                 rows,
                 rounds,
+                validation,
             };
             closedlight::report::run(&table, &options, &mut io::stdout().lock())?;
         }

@@ -81,7 +81,8 @@ float edge_tau1(vec3 a, vec3 b, vec3 u) {
 }
 
 // tau_1 = integral max(0, u.w) dw over the quad q0..q3 (relative to the
-// eye) clipped to m.x >= 0.
+// eye) clipped to m.x >= 0, by the plain edge sum (the cube faces of
+// env_dct.glsl: large polygons, which do not cancel).
 float quad_tau1_clipped(vec3 q0, vec3 q1, vec3 q2, vec3 q3, vec3 m, vec3 u) {
     Clip3 st = clip3_start();
     float sum = 0.0;
@@ -109,16 +110,75 @@ float quad_tau1_clipped(vec3 q0, vec3 q1, vec3 q2, vec3 q3, vec3 m, vec3 u) {
     return sum;
 }
 
-// Exact irradiance (Lambert 1760; Arvo 1995): the light clipped to the
-// horizon n.x >= 0, then tau_1. The f64 twin falls back to quadrature where
-// its running error bound says tau_1 cancelled; the shader has no fallback.
+// Corner i of a light as its offset from the centre (h1, h2: half edges),
+// counter-clockwise about its normal as light_corner.
+vec3 centre_offset(int i, vec3 h1, vec3 h2) {
+    if (i == 0) {
+        return -h1 - h2;
+    }
+    if (i == 1) {
+        return h1 - h2;
+    }
+    if (i == 2) {
+        return h1 + h2;
+    }
+    return h2 - h1;
+}
+
+// w(c + d) - w(c), w the unit vector, from the offset d without the
+// cancellation of subtracting two unit vectors (docs/math.md section 2):
+// d/|q| - w(c) (2 c.d + |d|^2)/(|q| (|c| + |q|)), q = c + d, lc = |c|.
+vec3 centred_direction(vec3 c, float lc, vec3 d) {
+    vec3 q = c + d;
+    float lq = length(q);
+    return d / lq - (c / lc) * ((2.0 * dot(c, d) + dot(d, d)) / (lq * (lc + lq)));
+}
+
+// Edge a -> b's Lambert term, -1/2 n.(theta/sin theta) (w_a x w_b), from
+// u_a = w_a - wc and u_b = w_b - wc: w_a x w_b = wc x (u_b - u_a) + u_a x u_b,
+// and the first part sums to zero around any closed polygon, so it is left
+// out; theta/sin theta - 1 by its series for small theta. Every term keeps
+// its relative precision however small the polygon (docs/math.md section 2).
+float edge_tau1_centred(vec3 ua, vec3 ub, vec3 wc, vec3 n) {
+    vec3 w = cross(ua, ub);
+    vec3 du = ub - ua;
+    vec3 x = cross(wc, du) + w;
+    float s = length(x);
+    float th = atan(s, 1.0 - 0.5 * dot(du, du));
+    float t2 = th * th;
+    float g = th < 0.03 ? t2 * (1.0 / 6.0 + t2 * (7.0 / 360.0)) : th / s - 1.0;
+    return -0.5 * dot(n, w + g * x);
+}
+
+// Exact irradiance (Lambert 1760; Arvo 1995): the light, as offsets d from
+// its centre c - p, clipped to the horizon n.(c + d) >= 0, then Lambert's
+// formula edge by edge in centred form (docs/math.md section 2), which does
+// not cancel for small or distant lights as the plain edge sum does.
 float lambert_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
     vec3 nl = normalize(cross(e1, e2));
     float h = dot(nl, p - corner);
     if (!(h > 0.0)) {
         return 0.0;
     }
-    vec3 r = corner - p;
-    float tau = quad_tau1_clipped(r, r + e1, r + e1 + e2, r + e2, n, n);
+    vec3 h1 = 0.5 * e1;
+    vec3 h2 = 0.5 * e2;
+    vec3 c = corner + h1 + h2 - p;
+    float lc = length(c);
+    vec3 wc = c / lc;
+    float nc = dot(n, c);
+    Clip3 st = clip3_start();
+    float tau = 0.0;
+    for (int i = 0; i < 4; i++) {
+        vec3 da = centre_offset(i, h1, h2);
+        vec3 db = centre_offset((i + 1) & 3, h1, h2);
+        vec3 ka;
+        vec3 kb;
+        if (clip_edge3(da, db, nc + dot(n, da), nc + dot(n, db), st, ka, kb)) {
+            tau += edge_tau1_centred(centred_direction(c, lc, ka), centred_direction(c, lc, kb), wc, n);
+        }
+    }
+    if (st.crossed) {
+        tau += edge_tau1_centred(centred_direction(c, lc, st.exitp), centred_direction(c, lc, st.entryp), wc, n);
+    }
     return max(tau, 0.0) / length(cross(e1, e2));
 }

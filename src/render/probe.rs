@@ -13,7 +13,6 @@ use crate::env::{EnvMethod, Environment};
 use crate::gpu::barrier::{self, COLOR_WRITE, SHADER_READ, TRANSFER_SRC, UNDEFINED, subresource};
 use crate::gpu::{Buffer, DescriptorPool, Image, Resource, write_set};
 use crate::methods::{self, AREA_METHODS, NONE_ID};
-use crate::shading::AreaMethod;
 use ash::vk;
 use glam::DVec3;
 
@@ -45,8 +44,10 @@ pub struct ProbeInput {
 /// What a probe frame evaluates, for every input alike.
 #[derive(Clone, Copy, Debug)]
 pub enum ProbeMethod<'a> {
-    /// A rectangle-light method; `lobe` reads `S` (Phong methods) in place of `E`.
-    Area { method: AreaMethod, lobe: bool },
+    /// A rectangle-light method of the registry with a GPU form (its
+    /// name, e.g. `lambert-exact` or `point`); `lobe` reads `S` (Phong
+    /// methods) in place of `E`.
+    Area { name: &'static str, lobe: bool },
     /// An environment method on a loaded map (its intensity is not applied).
     Env {
         method: EnvMethod,
@@ -278,10 +279,9 @@ fn probe_variant<'a>(
     };
     let mut settings = RenderSettings::default();
     let env = match method {
-        ProbeMethod::Area { method, .. } => {
-            let name = method.entry().name;
+        ProbeMethod::Area { name, .. } => {
             v.area = methods::gpu_id(AREA_METHODS, name).ok_or_else(|| {
-                RenderError::Unsupported(format!("{method} has no GPU implementation"))
+                RenderError::Unsupported(format!("{name} has no GPU implementation"))
             })?;
             None
         }

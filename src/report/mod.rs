@@ -8,6 +8,7 @@
 
 pub mod env;
 pub mod gpu;
+pub mod gpu_stiff;
 
 use crate::rng::Rng;
 use crate::shading::monte_carlo::{Integrand, mc_area, mc_solid_angle};
@@ -441,8 +442,10 @@ pub enum ReportError {
     Gpu(#[from] crate::gpu::GpuError),
     #[error(transparent)]
     Render(#[from] crate::render::RenderError),
+    #[error("the validation layer reported {0} message(s); the first: {1}")]
+    Validation(usize, String),
     #[error(
-        "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, all)"
+        "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, gpu-stiff, all)"
     )]
     UnknownTable(String),
 }
@@ -452,12 +455,14 @@ pub enum ReportError {
 pub struct ReportOptions {
     /// Configurations per bucket, random normals, or (gpu-timings) frames per row.
     pub count: usize,
-    /// gpu-timings: JSON lines instead of Markdown.
+    /// gpu-timings, gpu-stiff: JSON lines instead of Markdown.
     pub json: bool,
     /// gpu-timings: label filters (empty: every row).
     pub rows: Vec<String>,
     /// gpu-timings: interleaved rounds over all rows.
     pub rounds: usize,
+    /// GPU tables: the Vulkan validation layer on (gpu-stiff fails on any message).
+    pub validation: bool,
 }
 
 impl Default for ReportOptions {
@@ -467,6 +472,7 @@ impl Default for ReportOptions {
             json: false,
             rows: Vec::new(),
             rounds: 1,
+            validation: false,
         }
     }
 }
@@ -526,6 +532,11 @@ pub fn run(which: &str, options: &ReportOptions, out: &mut dyn Write) -> Result<
             rounds: options.rounds,
         };
         gpu::gpu_timings_table(&timing, out)?;
+        any = true;
+    }
+    if which == "gpu-stiff" {
+        // Not part of `all`: it needs a Vulkan device.
+        gpu_stiff::gpu_stiff_table(options.json, options.validation, out)?;
         any = true;
     }
     if !any {

@@ -70,3 +70,84 @@ pub fn lambert_paper<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, model: Dista
 pub fn lambert_exact<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>) -> T {
     exact_mean_kernel(g, p, n, n, 1)
 }
+
+/// Corner `i` of a light as its offset from the centre (`h1`, `h2`: half
+/// edges), in the order of [`LightGeom::corners`]. Twin of the shader's
+/// `centre_offset`.
+pub fn centre_offset<T: Real>(i: usize, h1: V3<T>, h2: V3<T>) -> V3<T> {
+    match i & 3 {
+        0 => V3::zero() - h1 - h2,
+        1 => h1 - h2,
+        2 => h1 + h2,
+        _ => h2 - h1,
+    }
+}
+
+/// `w(c + d) - w(c)` (`w` the unit vector, `lc = |c|`) from the offset `d`,
+/// without subtracting two unit vectors (docs/math.md section 2). Twin of
+/// the shader's `centred_direction`.
+pub fn centred_direction<T: Real>(c: V3<T>, lc: T, d: V3<T>) -> V3<T> {
+    let q = c + d;
+    let lq = q.length();
+    d * (T::one() / lq)
+        - c * (T::one() / lc) * ((T::c(2.0) * c.dot(d) + d.dot(d)) / (lq * (lc + lq)))
+}
+
+/// Edge `a -> b`'s Lambert term `-1/2 n.(theta/sin theta)(w_a x w_b)` from
+/// `u_a = w_a - wc`, `u_b = w_b - wc`, less its part `wc x (u_b - u_a)`
+/// that sums to zero around a closed polygon (docs/math.md section 2).
+/// Twin of the shader's `edge_tau1_centred`.
+pub fn edge_tau1_centred<T: Real>(ua: V3<T>, ub: V3<T>, wc: V3<T>, n: V3<T>) -> T {
+    let w = ua.cross(ub);
+    let du = ub - ua;
+    let x = wc.cross(du) + w;
+    let s = x.length();
+    let th = s.atan2(T::one() - T::c(0.5) * du.dot(du));
+    let t2 = th * th;
+    let g = if th < T::c(0.03) {
+        t2 * (T::c(1.0 / 6.0) + t2 * T::c(7.0 / 360.0))
+    } else {
+        th / s - T::one()
+    };
+    T::c(-0.5) * n.dot(w + x * g)
+}
+
+/// The closed form of `lambert_exact` as the shader evaluates it, with no
+/// fallback: the light as offsets from its centre, clipped to the horizon,
+/// Lambert's formula in centred form (docs/math.md section 2). Twin of the
+/// shader's `lambert_exact`; in f32 it is the shader's arithmetic.
+pub fn lambert_exact_centred<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>) -> T {
+    let zero = T::zero();
+    if !(g.height(p) > zero) {
+        return zero;
+    }
+    let (h1, h2) = (g.edge1 * T::c(0.5), g.edge2 * T::c(0.5));
+    let c = g.corner + h1 + h2 - p;
+    let lc = c.length();
+    let wc = c * (T::one() / lc);
+    let nc = n.dot(c);
+    // Sutherland-Hodgman on the four offsets against n.(c + d) >= 0.
+    let mut poly: Vec<V3<T>> = Vec::with_capacity(5);
+    for i in 0..4 {
+        let (a, b) = (centre_offset(i, h1, h2), centre_offset(i + 1, h1, h2));
+        let (fa, fb) = (nc + n.dot(a), nc + n.dot(b));
+        if fa >= zero {
+            poly.push(a);
+        }
+        if (fa >= zero) != (fb >= zero) && fa != zero && fb != zero {
+            poly.push(a + (b - a) * (fa / (fa - fb)));
+        }
+    }
+    let k = poly.len();
+    let mut tau = zero;
+    for i in 0..k {
+        let (a, b) = (poly[i], poly[(i + 1) % k]);
+        tau += edge_tau1_centred(
+            centred_direction(c, lc, a),
+            centred_direction(c, lc, b),
+            wc,
+            n,
+        );
+    }
+    tau.max(zero) / g.edge1.cross(g.edge2).length()
+}

@@ -1,0 +1,565 @@
+//! `closedlight report gpu-stiff`: every GPU closed form evaluated by the
+//! lighting shader (the probe of `eval --gpu`, [`crate::render::probe`]) on
+//! stiff and random inputs, against its own f64 twin fed the same f32
+//! inputs, so that the table measures the shader's arithmetic and not the
+//! method's approximation or the rounding of its inputs.
+//!
+//! Per method and regime: the worst and median relative error, the worst
+//! error relative to `max(|ref|, peak/200)` (`peak`: the same light seen
+//! head-on, or the map's largest irradiance on the 26 cube directions), so
+//! that 2e-4 on it means "within 2e-4 relative, or within 1e-6 of the
+//! peak", and the counts of NaN, Inf and negative outputs.
+
+use super::{Case, ReportError, cases_at, mean_kernel, stiff_cases};
+use crate::env::{EnvMethod, Environment};
+use crate::gpu::{Gpu, GpuOptions};
+use crate::render::Renderer;
+use crate::render::probe::{ProbeInput, ProbeMethod, ProbeRect, as_shader_sees};
+use crate::rng::Rng;
+use crate::shading::area_phong::TRINOMIAL_MAX_SHININESS;
+use crate::shading::point_light::point_baseline_e;
+use crate::shading::{AreaMethod, Emitter};
+use glam::DVec3;
+use std::io::Write;
+
+/// One row: a method on one regime's cases.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct StiffRow {
+    pub method: String,
+    pub regime: String,
+    pub cases: usize,
+    /// Worst and median of |gpu - ref| / |ref| (ref = 0: 0 if gpu = 0, else inf).
+    pub worst_rel: f64,
+    pub median_rel: f64,
+    /// Worst |gpu - ref| / max(|ref|, peak / 200).
+    pub worst_bounded: f64,
+    /// The case of the worst bounded error.
+    pub worst_case: String,
+    pub nan: usize,
+    pub inf: usize,
+    pub negative: usize,
+}
+
+/// The GPU area methods the sweep runs (every one but `none`), and whether
+/// each reads the lobe integral `S`.
+pub fn area_methods() -> Vec<(&'static str, bool)> {
+    crate::methods::AREA_METHODS
+        .iter()
+        .filter(|e| e.gpu.is_some() && e.name != "none")
+        .map(|e| (e.name, e.name.starts_with("phong")))
+        .collect()
+}
+
+/// The f64 twin of a GPU area method on `c` (E or S per unit intensity).
+fn twin(name: &str, c: &Case) -> f64 {
+    if name == "point" {
+        let l = &c.light;
+        return point_baseline_e(l.corner(), l.edge1(), l.edge2(), c.p, c.n);
+    }
+    let m: AreaMethod = name.parse().expect("a registry name");
+    mean_kernel::<f64>(m, c)
+}
+
+/// `c` with every input rounded to f32, as the shader reads it.
+fn as_seen(c: &Case) -> Case {
+    let l = &c.light;
+    let light = Emitter::new(
+        as_shader_sees(l.corner()),
+        as_shader_sees(l.edge1()),
+        as_shader_sees(l.edge2()),
+        [1.0; 3],
+    )
+    .unwrap_or_else(|_| l.clone());
+    Case {
+        name: c.name.clone(),
+        light,
+        p: as_shader_sees(c.p),
+        n: as_shader_sees(c.n),
+        r: as_shader_sees(c.r),
+        s: c.s,
+    }
+}
+
+/// The case with the normal (and mirror direction) toward the light's centre.
+fn head_on(c: &Case) -> Case {
+    let l = &c.light;
+    let to = (l.corner() + (l.edge1() + l.edge2()) * 0.5 - c.p).normalize();
+    Case {
+        n: to,
+        r: to,
+        ..c.clone()
+    }
+}
+
+fn square(corner: DVec3, e1: DVec3, e2: DVec3) -> Emitter {
+    Emitter::new(corner, e1, e2, [1.0; 3]).expect("a valid test light")
+}
+
+/// A square of side `size` at height `h` above `p = 0` facing down, its
+/// centre at `(x0, 0, h)`.
+fn above(x0: f64, size: f64, h: f64) -> Emitter {
+    square(
+        DVec3::new(x0 - size / 2.0, -size / 2.0, h),
+        DVec3::new(0.0, size, 0.0),
+        DVec3::new(size, 0.0, 0.0),
+    )
+}
+
+fn case(name: String, light: Emitter, n: DVec3, r: Option<DVec3>, s: u32) -> Case {
+    let to = (light.corner() + (light.edge1() + light.edge2()) * 0.5).normalize();
+    Case {
+        name,
+        light,
+        p: DVec3::ZERO,
+        n: n.normalize(),
+        r: r.unwrap_or(to),
+        s,
+    }
+}
+
+/// The area regimes: named stiff cases and sweeps, then random lights.
+pub fn area_regimes() -> Vec<(&'static str, Vec<Case>)> {
+    let z = DVec3::Z;
+    let named = stiff_cases();
+    let pick = |names: &[&str]| -> Vec<Case> {
+        named
+            .iter()
+            .filter(|c| names.iter().any(|n| c.name.starts_with(n)))
+            .cloned()
+            .collect()
+    };
+    let mut out = vec![(
+        "horizon through a corner, along an edge",
+        pick(&["corner exactly", "light standing"]),
+    )];
+    // Edges 0 and 1e-12 .. 1e-3 from parallel to the horizon.
+    let parallel: Vec<Case> = [0.0, 1e-12, 1e-9, 1e-6, 1e-3]
+        .iter()
+        .map(|&t| {
+            let c = DVec3::new(-0.5, 0.8, -0.3);
+            let (e1, e2) = (DVec3::new(1.0, 0.0, t), DVec3::new(0.0, 0.2, 1.0));
+            let l = square(c, e1, e2);
+            let l = if l.normal().dot(-c) > 0.0 {
+                l
+            } else {
+                square(c, e2, e1)
+            };
+            case(format!("edge n.e1 = {t:e}"), l, z, None, 20)
+        })
+        .collect();
+    out.push(("edge near parallel to the horizon", parallel));
+    let areas: Vec<Case> = (-12..=6)
+        .step_by(3)
+        .map(|e| {
+            let a = 10f64.powi(e);
+            case(
+                format!("area 1e{e}"),
+                above(0.2, a.sqrt(), 1.0),
+                z,
+                None,
+                20,
+            )
+        })
+        .collect();
+    out.push(("area 1e-12 .. 1e6 at distance 1", areas));
+    let mut distances = Vec::new();
+    for e in -6..=6 {
+        let d = 10f64.powi(e);
+        distances.push(case(
+            format!("distance 1e{e}"),
+            above(0.0, 1.0, d),
+            z,
+            None,
+            20,
+        ));
+        // Off to the side by 0.7 of the light: the horizon cuts it when near.
+        distances.push(case(
+            format!("distance 1e{e}, offset"),
+            above(0.7, 1.0, d),
+            DVec3::new(0.3, 0.0, 1.0),
+            None,
+            20,
+        ));
+    }
+    out.push(("distance 1e-6 .. 1e6 (unit light)", distances));
+    let grazing: Vec<Case> = [89.0f64, 89.9, 89.99, 89.999, 90.0]
+        .iter()
+        .map(|&deg| {
+            let t = deg.to_radians();
+            // The light straight above along z; n tilted deg from it.
+            case(
+                format!("normal {deg} deg from the light"),
+                above(0.0, 0.5, 2.0),
+                DVec3::new(t.sin(), 0.0, t.cos()),
+                None,
+                20,
+            )
+        })
+        .collect();
+    out.push(("grazing normal", grazing));
+    out.push((
+        "lobe: R on the light's edge, small light off the lobe axis",
+        pick(&["R exactly", "small light"]),
+    ));
+    let shininess: Vec<Case> = [0u32, 1, 24, 100, 1000, 10000]
+        .iter()
+        .flat_map(|&s| {
+            let l = above(0.4, 1.0, 1.5);
+            let edge = (l.corner() + l.edge1() * 0.5).normalize();
+            [
+                case(format!("s = {s}"), l.clone(), z, None, s),
+                case(format!("s = {s}, R on an edge"), l, z, Some(edge), s),
+            ]
+        })
+        .collect();
+    out.push(("shininess 0 .. 1e4", shininess));
+    let mut random = Vec::new();
+    for (i, &q) in [0.25, 1.0, 4.0, 16.0, 64.0].iter().enumerate() {
+        for (j, &s) in [1u32, 24, 100].iter().enumerate() {
+            random.extend(cases_at(q, s, 60, 500 + (i * 3 + j) as u64));
+        }
+    }
+    out.push(("random lights within 70 deg of n", random.clone()));
+    // The same lights with the normal turned at random: most cross the horizon.
+    let mut rng = Rng::new(91);
+    let turned: Vec<Case> = random
+        .iter()
+        .map(|c| {
+            let n = rng.unit_vector();
+            let n = if n.dot(c.light.corner() - c.p) > 0.0 {
+                n
+            } else {
+                -n
+            };
+            Case { n, ..c.clone() }
+        })
+        .collect();
+    out.push(("random lights, random normals", turned));
+    out
+}
+
+fn rel(x: f64, r: f64) -> f64 {
+    if r == 0.0 {
+        if x == 0.0 { 0.0 } else { f64::INFINITY }
+    } else {
+        (x - r).abs() / r.abs()
+    }
+}
+
+/// Collects one row from (gpu, reference, peak, case name) tuples.
+fn row(method: &str, regime: &str, values: &[(f64, f64, f64, String)]) -> StiffRow {
+    let mut rels: Vec<f64> = Vec::new();
+    let (mut nan, mut inf, mut negative) = (0, 0, 0);
+    let mut worst_bounded = 0.0;
+    let mut worst_case = String::new();
+    for (g, r, peak, name) in values {
+        if g.is_nan() {
+            nan += 1;
+        } else if g.is_infinite() {
+            inf += 1;
+        } else if *g < 0.0 {
+            negative += 1;
+        }
+        rels.push(if g.is_finite() { rel(*g, *r) } else { f64::NAN });
+        let b = if g.is_finite() {
+            (g - r).abs() / r.abs().max(peak / 200.0)
+        } else {
+            f64::INFINITY
+        };
+        let b = if b.is_nan() { 0.0 } else { b };
+        if worst_case.is_empty() || b > worst_bounded {
+            worst_bounded = b;
+            worst_case = name.clone();
+        }
+    }
+    let mut finite: Vec<f64> = rels.iter().copied().filter(|e| !e.is_nan()).collect();
+    finite.sort_by(f64::total_cmp);
+    StiffRow {
+        method: method.into(),
+        regime: regime.into(),
+        cases: values.len(),
+        worst_rel: finite.last().copied().unwrap_or(f64::NAN),
+        median_rel: finite.get(finite.len() / 2).copied().unwrap_or(f64::NAN),
+        worst_bounded,
+        worst_case,
+        nan,
+        inf,
+        negative,
+    }
+}
+
+/// Every GPU area method on every area regime.
+pub fn area_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportError> {
+    let mut rows = Vec::new();
+    for (regime, cases) in area_regimes() {
+        for (name, lobe) in area_methods() {
+            let cases: Vec<Case> = cases
+                .iter()
+                .filter(|c| !(name.contains("trinomial") && c.s > TRINOMIAL_MAX_SHININESS))
+                .map(as_seen)
+                .collect();
+            if cases.is_empty() {
+                continue;
+            }
+            let inputs: Vec<ProbeInput> = cases
+                .iter()
+                .map(|c| ProbeInput {
+                    p: c.p,
+                    n: c.n,
+                    r: c.r,
+                    shininess: c.s as f64,
+                    light: Some(ProbeRect {
+                        corner: c.light.corner(),
+                        edge1: c.light.edge1(),
+                        edge2: c.light.edge2(),
+                        radiance: [1.0; 3],
+                    }),
+                })
+                .collect();
+            let out = renderer.probe(ProbeMethod::Area { name, lobe }, &inputs, 1)?;
+            let values: Vec<(f64, f64, f64, String)> = cases
+                .iter()
+                .zip(&out.values)
+                .map(|(c, g)| {
+                    let a = c.light.area();
+                    let reference = a * twin(name, c);
+                    let peak = a * twin(name, &head_on(c)).abs();
+                    (
+                        g[0] as f64,
+                        reference,
+                        peak.max(reference.abs()),
+                        c.name.clone(),
+                    )
+                })
+                .collect();
+            rows.push(row(name, regime, &values));
+        }
+    }
+    Ok(rows)
+}
+
+/// Normals on the cube's face axes, edges and corners (exactly, and turned
+/// by 1e-6 rad), then `random` random ones.
+pub fn env_normals(random: usize) -> Vec<(&'static str, Vec<DVec3>)> {
+    let mut axes = Vec::new();
+    let mut edges = Vec::new();
+    let mut corners = Vec::new();
+    for x in -1..=1 {
+        for y in -1..=1 {
+            for z in -1..=1 {
+                let v = DVec3::new(x as f64, y as f64, z as f64);
+                match x * x + y * y + z * z {
+                    1 => axes.push(v),
+                    2 => edges.push(v.normalize()),
+                    3 => corners.push(v.normalize()),
+                    _ => {}
+                }
+            }
+        }
+    }
+    let nudge = |vs: &[DVec3]| -> Vec<DVec3> {
+        vs.iter()
+            .flat_map(|&v| {
+                let t = v.any_orthonormal_vector();
+                [v, (v + t * 1e-6).normalize(), (v - t * 1e-6).normalize()]
+            })
+            .collect()
+    };
+    let mut rng = Rng::new(17);
+    vec![
+        ("normals on cube face axes", nudge(&axes)),
+        ("normals on cube edges", nudge(&edges)),
+        ("normals on cube corners", nudge(&corners)),
+        (
+            "random normals",
+            (0..random).map(|_| rng.unit_vector()).collect(),
+        ),
+    ]
+}
+
+/// Every environment method and parameter the GPU takes (`mc` only for
+/// NaN, Inf and negative counts: its f64 twin draws other samples).
+pub fn env_methods() -> Vec<EnvMethod> {
+    let mut names: Vec<String> = Vec::new();
+    for k in 1..=16 {
+        for family in [
+            "env-dct",
+            "env-dct-plain",
+            "env-dct-paper-centre",
+            "env-dct-paper-mean",
+        ] {
+            names.push(format!("{family}:{k}"));
+        }
+    }
+    for p in [2, 4] {
+        names.push(format!("env-dct-auto:1e-{p}"));
+    }
+    for l in 0..=8 {
+        names.push(format!("env-sh:{l}"));
+    }
+    for r in [8, 16, 32, 64] {
+        names.push(format!("env-irradiance-map:{r}"));
+    }
+    for n in [16, 1024] {
+        names.push(format!("env-mc:{n}"));
+    }
+    names
+        .iter()
+        .map(|n| n.parse().expect("a registry name"))
+        .collect()
+}
+
+/// The maps of the environment sweep: the bundled ones and two suns (one
+/// texel and 3x3 texels at 1e4 on an otherwise black +Y face).
+pub fn env_maps() -> Result<Vec<Environment>, ReportError> {
+    let mut maps = Vec::new();
+    for path in crate::scene::demo::bundled_maps() {
+        let source = crate::env::EnvSource::Equirect(path);
+        maps.push(Environment::load(
+            &source,
+            crate::env::DEFAULT_CUBE_SIZE,
+            crate::env::cache::Cache::from_env(),
+            &mut |_, _, _| {},
+        )?);
+    }
+    let m = crate::env::DEFAULT_CUBE_SIZE;
+    for (name, half) in [("one-texel sun", 0usize), ("3x3-texel sun", 1)] {
+        let cube = crate::env::cubemap::Cubemap::from_texels(m, {
+            let mut t = vec![[0.0; 3]; 6 * m * m];
+            let probe = crate::env::cubemap::Cubemap::from_texels(m, vec![[0.0; 3]; 6 * m * m]);
+            for dj in 0..=2 * half {
+                for di in 0..=2 * half {
+                    t[probe.index(2, 20 + di, 9 + dj)] = [1e4, 5e3, 2.5e3];
+                }
+            }
+            t
+        });
+        maps.push(Environment::from_cubemap(cube, name));
+    }
+    Ok(maps)
+}
+
+/// A map's short name: its file stem, or the synthetic map's name.
+fn map_name(env: &Environment) -> String {
+    match &env.source {
+        crate::env::EnvSource::Equirect(p) => p
+            .file_stem()
+            .map_or_else(|| p.display().to_string(), |s| s.to_string_lossy().into()),
+        other => other.to_string(),
+    }
+}
+
+/// Every GPU environment method on every map and normal regime.
+pub fn env_rows(renderer: &mut Renderer, random: usize) -> Result<Vec<StiffRow>, ReportError> {
+    let mut rows = Vec::new();
+    let regimes = env_normals(random);
+    for env in env_maps()? {
+        let all: Vec<DVec3> = regimes
+            .iter()
+            .take(3)
+            .flat_map(|(_, v)| v.clone())
+            .collect();
+        let peak = all
+            .iter()
+            .map(|&n| env.reference(n).iter().copied().fold(0.0, f64::max))
+            .fold(0.0, f64::max);
+        for method in env_methods() {
+            let prepared = env.prepare(method)?;
+            let is_mc = method.entry().name == "env-mc";
+            for (regime, normals) in &regimes {
+                let seen: Vec<DVec3> = normals.iter().map(|&n| as_shader_sees(n)).collect();
+                let inputs: Vec<ProbeInput> = seen
+                    .iter()
+                    .map(|&n| ProbeInput {
+                        p: DVec3::ZERO,
+                        n,
+                        r: n,
+                        shininess: 0.0,
+                        light: None,
+                    })
+                    .collect();
+                let out = renderer.probe(ProbeMethod::Env { method, env: &env }, &inputs, 1)?;
+                let mut values = Vec::new();
+                for (n, g) in seen.iter().zip(&out.values) {
+                    let r = if is_mc {
+                        [g[0] as f64; 3]
+                    } else {
+                        prepared.eval(*n, 0)?.rgb
+                    };
+                    for c in 0..3 {
+                        values.push((g[c] as f64, r[c], peak, format!("n = {n:.3}, channel {c}")));
+                    }
+                }
+                let mut row = row(&method.to_string(), regime, &values);
+                row.regime = format!("{}: {regime}", map_name(&env));
+                if is_mc {
+                    row.worst_rel = f64::NAN;
+                    row.median_rel = f64::NAN;
+                    row.worst_bounded = f64::NAN;
+                }
+                rows.push(row);
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// Runs the sweep on a fresh device (validation as asked) and prints it as
+/// Markdown (per method, its worst regime first) or JSON lines.
+pub fn gpu_stiff_table(
+    json: bool,
+    validation: bool,
+    out: &mut dyn Write,
+) -> Result<(), ReportError> {
+    let gpu = Gpu::new(&GpuOptions {
+        validation,
+        ..Default::default()
+    })?;
+    let mut renderer = Renderer::new(&gpu)?;
+    let mut rows = area_rows(&mut renderer)?;
+    rows.extend(env_rows(&mut renderer, 200)?);
+    let messages = gpu.validation_messages();
+    if let Some(first) = messages.first() {
+        return Err(ReportError::Validation(
+            messages.len(),
+            first.replace('\n', " "),
+        ));
+    }
+    if json {
+        for r in &rows {
+            writeln!(out, "{}", serde_json::to_string(r).unwrap_or_default())?;
+        }
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "\n## GPU stiff cases: the lighting shader (f32, {}) against each method's f64 twin on the same f32 inputs\n",
+        gpu.device_name
+    )?;
+    writeln!(
+        out,
+        "bounded: |gpu - ref| / max(|ref|, peak/200), so <= 2e-4 means within 2e-4 relative or 1e-6 of the peak.\n"
+    )?;
+    writeln!(
+        out,
+        "| method | regime | cases | worst rel | median rel | worst bounded | worst case | NaN | Inf | < 0 |"
+    )?;
+    writeln!(out, "|---|---|---|---|---|---|---|---|---|---|")?;
+    for r in &rows {
+        writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.method,
+            r.regime,
+            r.cases,
+            super::fmt_err(r.worst_rel),
+            super::fmt_err(r.median_rel),
+            super::fmt_err(r.worst_bounded),
+            r.worst_case,
+            r.nan,
+            r.inf,
+            r.negative
+        )?;
+    }
+    Ok(())
+}
