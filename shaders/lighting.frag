@@ -66,6 +66,9 @@ layout(location = 4) out vec4 out_specular;
 // The pass's output: linear HDR radiance with alpha (0 marks background),
 // or, with FUSED_TONEMAP, display values as the tonemap pass writes them.
 void emit(vec3 radiance, float alpha) {
+    // Finite always: a model whose value passes f32's range (the paper's
+    // Phong model at s = 1e4) saturates instead of writing inf.
+    radiance = min(radiance, vec3(SATURATE));
 #if FUSED_TONEMAP
     out_color = vec4(display_transform(radiance, frame.env_params.y, int(frame.env_params.z + 0.5)), 1.0);
 #else
@@ -73,19 +76,18 @@ void emit(vec3 radiance, float alpha) {
 #endif
 }
 
-// One rectangle light's E and S kernels times its intensity, added to
-// e_area and s_area (li: its shadow slot; px: the pixel, for the shadow
-// dither).
-void shade_rect(vec3 corner, vec3 e1, vec3 e2, vec3 radiance, int li, vec3 p, vec3 n, vec3 r, vec4 spec,
-                ivec2 px, inout vec3 e_area, inout vec3 s_area) {
-    vec3 intensity = radiance * length(cross(e1, e2));
+// One rectangle light's E and S kernels (per unit intensity, times its
+// shadow visibility; li: its shadow slot; px: the pixel, for the shadow
+// dither). Returns vec2(0) for a light the pixel is behind or that is
+// wholly below its horizon.
+vec2 rect_kernels(vec3 corner, vec3 e1, vec3 e2, int li, vec3 p, vec3 n, vec3 r, vec4 spec, ivec2 px) {
 #if HORIZON_EARLY_OUT
     // Every method's E and S vanish when p is behind the light or the
     // light is wholly below p's horizon: skip it before any clipping.
     vec3 rel = corner - p;
     float top = max(max(dot(n, rel), dot(n, rel + e1)), max(dot(n, rel + e1 + e2), dot(n, rel + e2)));
     if (!(dot(cross(e1, e2), -rel) > 0.0) || !(top > 0.0)) {
-        return;
+        return vec2(0.0);
     }
 #endif
     float e_kernel;
@@ -98,8 +100,7 @@ void shade_rect(vec3 corner, vec3 e1, vec3 e2, vec3 radiance, int li, vec3 p, ve
         s_kernel *= vis;
     }
 #endif
-    e_area += intensity * e_kernel;
-    s_area += intensity * s_kernel;
+    return vec2(e_kernel, s_kernel);
 }
 
 #if PROBE
@@ -107,7 +108,7 @@ void shade_rect(vec3 corner, vec3 e1, vec3 e2, vec3 radiance, int li, vec3 p, ve
 // reads its own inputs from the B_AREA_LIGHTS buffer, PROBE_VEC4S vec4s a
 // pixel: (p, kind), (n, shininess), (r, 1 for S), then a rectangle's corner,
 // edge1, edge2 and radiance. It writes E or S of the rectangle (the same
-// shade_rect as a frame), or the environment's irradiance, before any
+// rect_kernels as a frame), or the environment's irradiance, before any
 // material factor, intensity or display transform.
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
@@ -118,15 +119,14 @@ void main() {
     int kind = int(head.w + 0.5);
     vec3 value = vec3(0.0);
     if (kind == PROBE_RECT) {
-        vec3 e_area = vec3(0.0);
-        vec3 s_area = vec3(0.0);
-        shade_rect(area_lights[o + 3].xyz, area_lights[o + 4].xyz, area_lights[o + 5].xyz, area_lights[o + 6].rgb,
-                   0, head.xyz, nw.xyz, rw.xyz, vec4(0.0, 0.0, 0.0, nw.w), px, e_area, s_area);
-        value = rw.w > 0.5 ? s_area : e_area;
+        vec3 e1 = area_lights[o + 4].xyz;
+        vec3 e2 = area_lights[o + 5].xyz;
+        vec2 k = rect_kernels(area_lights[o + 3].xyz, e1, e2, 0, head.xyz, nw.xyz, rw.xyz, vec4(0.0, 0.0, 0.0, nw.w), px);
+        value = area_lights[o + 6].rgb * length(cross(e1, e2)) * (rw.w > 0.5 ? k.y : k.x);
     } else if (kind == PROBE_ENV) {
-        value = env_irradiance(nw.xyz, px);
+        value = max(env_irradiance(nw.xyz, px), vec3(0.0));
     }
-    out_color = vec4(value, 1.0);
+    out_color = vec4(min(value, vec3(SATURATE)), 1.0);
 }
 #else
 void main() {
@@ -167,8 +167,12 @@ void main() {
 #if AREA_METHOD != AREA_NONE
     for (uint li = 0u; li < frame.counts.x; li++) {
         int o = int(li) * AREA_LIGHT_VEC4S;
-        shade_rect(area_lights[o].xyz, area_lights[o + 1].xyz, area_lights[o + 2].xyz, area_lights[o + 3].rgb,
-                   int(li), p, n, r, spec, px, e_area, s_area);
+        vec3 e1 = area_lights[o + 1].xyz;
+        vec3 e2 = area_lights[o + 2].xyz;
+        vec2 k = rect_kernels(area_lights[o].xyz, e1, e2, int(li), p, n, r, spec, px);
+        vec3 intensity = area_lights[o + 3].rgb * length(cross(e1, e2));
+        e_area += intensity * k.x;
+        s_area += intensity * k.y;
     }
 #endif
 #if POINT_LIGHTS
@@ -195,7 +199,9 @@ void main() {
 #endif
     }
 #endif
-    vec3 e_env = env_irradiance(n, px);
+    // A truncated expansion (DCT, SH) can ring below zero where the map is
+    // dark; irradiance cannot (docs/math.md section 6).
+    vec3 e_env = max(env_irradiance(n, px), vec3(0.0));
     vec3 lo = albedo / PI * (e_area + frame.env_params.x * e_env);
 #if SPECULAR
     lo += spec.rgb * (spec.w + 1.0) / (2.0 * PI) * s_area;

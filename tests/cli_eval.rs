@@ -244,3 +244,131 @@ fn environment_lines_match_the_library_and_load_each_map_once() {
         "{stderr}"
     );
 }
+
+/// `closedlight eval --gpu --validation` on stdin: (exit code, output lines, stderr).
+fn eval_gpu(input: &str) -> (i32, Vec<serde_json::Value>, String) {
+    let cache = std::env::temp_dir().join(format!("closedlight-cli-cache-{}", std::process::id()));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .args(["eval", "--gpu", "--validation"])
+        .env("CLOSEDLIGHT_CACHE_DIR", cache)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let lines = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    (
+        out.status.code().unwrap_or(-1),
+        lines,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn gpu_eval_matches_the_cpu_in_order_with_errors_in_place() {
+    // Every GPU area method, interleaved with lines the shader cannot take
+    // and environment lines, so that batching by method must restore the
+    // input order. The shader is f32: within 2e-5 relative of the CPU's f64
+    // (the bound `report gpu-stiff` holds these methods to on well-posed
+    // inputs is 2e-4; these lights measure below 3e-6).
+    let studio = closedlight::scene::demo::bundled_maps()[0]
+        .display()
+        .to_string();
+    let mut lines = Vec::new();
+    let mut gpu_ok = Vec::new();
+    for (i, m) in [
+        "lambert-exact",
+        "lambert-paper-centre",
+        "lambert-paper-mean",
+        "phong-exact",
+        "phong-paper-trinomial-centre",
+        "phong-paper-trinomial-mean",
+        "phong-paper-stable-centre",
+        "phong-paper-stable-mean",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let lobe = if m.starts_with("phong") {
+            r#", "r": [0, 0.1, 1], "shininess": 8"#
+        } else {
+            ""
+        };
+        let x = 0.1 * i as f64;
+        lines.push(format!(
+            "{{\"method\": \"{m}\", {LIGHT}, \"p\": [{x},0,0], \"n\": [0,0.2,1]{lobe}}}"
+        ));
+        gpu_ok.push(true);
+        // A CPU-only method, then an environment line, between GPU lines.
+        lines.push(format!(
+            "{{\"method\": \"mc-area:16\", {LIGHT}, \"p\": [0,0,0], \"n\": [0,0,1]}}"
+        ));
+        gpu_ok.push(false);
+        lines.push(format!(
+            "{{\"method\": \"env-dct:{}\", \"env\": \"{studio}\", \"n\": [0.1, 0.9, {x}], \"cube_size\": 16}}",
+            i + 1
+        ));
+        gpu_ok.push(true);
+    }
+    let point = r#"{"method": "lambert-exact", "light": {"position": [0,0,2], "normal": [0,0,-1], "intensity": [1,1,1]}, "p": [0,0,0], "n": [0,0,1]}"#;
+    let two_sided = format!(
+        "{{\"method\": \"lambert-exact\", {}, \"p\": [0,0,0], \"n\": [0,0,1]}}",
+        LIGHT.replace("[1, 2, 3]}", "[1, 2, 3], \"two_sided\": true}")
+    );
+    let reference = format!(
+        r#"{{"method": "env-reference", "env": "{studio}", "n": [0,1,0], "cube_size": 16}}"#
+    );
+    for (l, _) in [(point.to_string(), 0), (two_sided, 0), (reference, 0)] {
+        lines.push(l);
+        gpu_ok.push(false);
+    }
+    lines.push("not json".into());
+    gpu_ok.push(false);
+    let input = lines.join("\n") + "\n";
+    let (code, gpu, stderr) = eval_gpu(&input);
+    assert_eq!(code, 0, "{stderr}");
+    let (_, cpu, _) = eval(&input);
+    assert_eq!(gpu.len(), lines.len(), "one output line per input line");
+    for (i, ((g, c), ok)) in gpu.iter().zip(&cpu).zip(&gpu_ok).enumerate() {
+        if !ok {
+            assert!(g.get("error").is_some(), "line {i} should be an error: {g}");
+            continue;
+        }
+        let (g, c) = (g["rgb"].as_array().unwrap(), c["rgb"].as_array().unwrap());
+        for (a, b) in g.iter().zip(c) {
+            let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+            assert!(
+                (a - b).abs() <= 2e-5 * b.abs(),
+                "line {i}: gpu {a} vs cpu {b}"
+            );
+        }
+    }
+    let n = lines.len();
+    let errors: Vec<&str> = gpu[n - 4..]
+        .iter()
+        .map(|o| o["error"].as_str().unwrap())
+        .collect();
+    assert!(
+        errors[0].contains("point and line emitters are CPU-only"),
+        "{}",
+        errors[0]
+    );
+    assert!(errors[1].contains("two-sided"), "{}", errors[1]);
+    assert!(errors[2].contains("CPU-only"), "{}", errors[2]);
+    assert!(errors[3].contains("invalid JSON"), "{}", errors[3]);
+    assert!(
+        gpu[1]["error"].as_str().unwrap().contains("no GPU form"),
+        "{}",
+        gpu[1]
+    );
+}

@@ -77,7 +77,7 @@ float edge_tau1(vec3 a, vec3 b, vec3 u) {
     if (s == 0.0) {
         return 0.0;
     }
-    return -0.5 * atan(s, dot(a, b)) * dot(u, cr) / s;
+    return -0.5 * atan_pos(s, dot(a, b)) * dot(u, cr) / s;
 }
 
 // tau_1 = integral max(0, u.w) dw over the quad q0..q3 (relative to the
@@ -110,21 +110,6 @@ float quad_tau1_clipped(vec3 q0, vec3 q1, vec3 q2, vec3 q3, vec3 m, vec3 u) {
     return sum;
 }
 
-// Corner i of a light as its offset from the centre (h1, h2: half edges),
-// counter-clockwise about its normal as light_corner.
-vec3 centre_offset(int i, vec3 h1, vec3 h2) {
-    if (i == 0) {
-        return -h1 - h2;
-    }
-    if (i == 1) {
-        return h1 - h2;
-    }
-    if (i == 2) {
-        return h1 + h2;
-    }
-    return h2 - h1;
-}
-
 // w(c + d) - w(c), w the unit vector, from the offset d without the
 // cancellation of subtracting two unit vectors (docs/math.md section 2):
 // d/|q| - w(c) (2 c.d + |d|^2)/(|q| (|c| + |q|)), q = c + d, lc = |c|.
@@ -144,26 +129,31 @@ float edge_tau1_centred(vec3 ua, vec3 ub, vec3 wc, vec3 n) {
     vec3 du = ub - ua;
     vec3 x = cross(wc, du) + w;
     float s = length(x);
-    float th = atan(s, 1.0 - 0.5 * dot(du, du));
+    float th = atan_pos(s, 1.0 - 0.5 * dot(du, du));
     float t2 = th * th;
     float g = th < 0.03 ? t2 * (1.0 / 6.0 + t2 * (7.0 / 360.0)) : th / s - 1.0;
     return -0.5 * dot(n, w + g * x);
 }
 
-// Exact irradiance (Lambert 1760; Arvo 1995): the light, as offsets d from
-// its centre c - p, clipped to the horizon n.(c + d) >= 0, then Lambert's
-// formula edge by edge in centred form (docs/math.md section 2), which does
-// not cancel for small or distant lights as the plain edge sum does.
-float lambert_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
-    vec3 nl = normalize(cross(e1, e2));
-    float h = dot(nl, p - corner);
-    if (!(h > 0.0)) {
-        return 0.0;
+// Corner i of a light as its offset from the centre (h1, h2: half edges),
+// counter-clockwise about its normal as light_corner.
+vec3 centre_offset(int i, vec3 h1, vec3 h2) {
+    if (i == 0) {
+        return -h1 - h2;
     }
-    vec3 h1 = 0.5 * e1;
-    vec3 h2 = 0.5 * e2;
-    vec3 c = corner + h1 + h2 - p;
-    float lc = length(c);
+    if (i == 1) {
+        return h1 - h2;
+    }
+    if (i == 2) {
+        return h1 + h2;
+    }
+    return h2 - h1;
+}
+
+// tau_1 of the light (half edges h1, h2, centre c relative to the eye,
+// lc = |c|) clipped to n.(c + d) >= 0, in centred form: every term keeps
+// its relative precision however small the light (docs/math.md section 2).
+float quad_tau1_centred(vec3 h1, vec3 h2, vec3 c, float lc, vec3 n) {
     vec3 wc = c / lc;
     float nc = dot(n, c);
     Clip3 st = clip3_start();
@@ -179,6 +169,34 @@ float lambert_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
     }
     if (st.crossed) {
         tau += edge_tau1_centred(centred_direction(c, lc, st.exitp), centred_direction(c, lc, st.entryp), wc, n);
+    }
+    return tau;
+}
+
+// Above this angular diameter (about 2 alpha) the plain edge sum keeps f32
+// precision (docs/math.md section 2).
+const float LAMBERT_PLAIN_ALPHA = 0.2;
+
+// Exact irradiance (Lambert 1760; Arvo 1995): the light clipped to the
+// horizon n.x >= 0, then Lambert's formula edge by edge: the plain sum for
+// a light wider than LAMBERT_PLAIN_ALPHA as seen from p, the centred form
+// for a narrower one, where the plain sum cancels like eps/alpha
+// (docs/math.md section 2). The f64 twin falls back to quadrature where
+// its running error bound says tau_1 cancelled.
+float lambert_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
+    vec3 nl = normalize(cross(e1, e2));
+    float h = dot(nl, p - corner);
+    if (!(h > 0.0)) {
+        return 0.0;
+    }
+    vec3 r = corner - p;
+    vec3 c = r + 0.5 * (e1 + e2);
+    float lc = length(c);
+    float tau;
+    if (LAMBERT_PLAIN_ALPHA * lc < max(length(e1 + e2), length(e1 - e2))) {
+        tau = quad_tau1_clipped(r, r + e1, r + e1 + e2, r + e2, n, n);
+    } else {
+        tau = quad_tau1_centred(0.5 * e1, 0.5 * e2, c, lc, n);
     }
     return max(tau, 0.0) / length(cross(e1, e2));
 }

@@ -22,28 +22,28 @@ struct Moment {
     bool has_apex;
 };
 
-Moment moment_start() {
+// apex: the solid angle's fan apex, the light's centre (relative to the
+// eye): its triangles stay well-conditioned where those from a vertex of a
+// near-hemisphere polygon are nearly flat (docs/math.md section 4).
+Moment moment_start(vec3 apex) {
     Moment mo;
     mo.tau1 = 0.0;
     mo.omega = 0.0;
     mo.edges = 0.0;
-    mo.apex = vec3(0.0);
+    mo.apex = apex;
     mo.has_apex = false;
     return mo;
 }
 
 // Adds edge a -> b of the (clipped) polygon for axis u and order m.
 void moment_edge(inout Moment mo, vec3 a, vec3 b, vec3 u, int m) {
-    if (!mo.has_apex) {
-        mo.apex = a;
-        mo.has_apex = true;
-    }
+    mo.has_apex = true;
     vec3 cr = cross(a, b - a);
     float sl = length(cr);
     if (sl == 0.0) {
         return;
     }
-    // Solid angle of the fan triangle (apex, a, b) (Van Oosterom and
+    // Signed solid angle of the fan triangle (apex, a, b) (Van Oosterom and
     // Strackee 1983), triple product from edge vectors.
     vec3 x = mo.apex;
     float num = dot(x, cross(a - x, b - x));
@@ -51,11 +51,11 @@ void moment_edge(inout Moment mo, vec3 a, vec3 b, vec3 u, int m) {
     float la = length(a);
     float lb = length(b);
     float den = lx * la * lb + dot(x, a) * lb + dot(x, b) * la + dot(a, b) * lx;
-    mo.omega += 2.0 * atan(num, den);
+    mo.omega += 2.0 * atan2_(num, den);
     vec3 nu = cr / sl;
     vec3 wa = a / la;
     vec3 wb = b / lb;
-    float theta = atan(sl, dot(a, b));
+    float theta = atan_pos(sl, dot(a, b));
     float u_nu = dot(u, nu);
     mo.tau1 -= 0.5 * theta * u_nu;
     if (m <= 1) {
@@ -116,18 +116,65 @@ void moment_edge_clip2(inout Moment mo, inout Clip3 st2, vec3 a, vec3 b, vec3 m2
     }
 }
 
+// A light small enough that its lobe integral is smooth over it: angular
+// radius alpha below 0.02, wholly above both planes n.x = 0 and R.x = 0, and
+// the lobe's log varying by at most 0.5 across it (s alpha (tan phi +
+// alpha), phi the angle from R to the centre). Then the mean kernel by 3x3
+// Gauss-Legendre over the light's (u, v): relative error below 1e-6 there,
+// where the recurrence cancels like eps/alpha (docs/math.md section 4).
+// Writes the kernel to g and returns true, or returns false.
+bool phong_small_light(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, float s, float h, out float g) {
+    g = 0.0;
+    vec3 c = corner + 0.5 * (e1 + e2) - p;
+    float lc = length(c);
+    float alpha = 0.5 * max(length(e1 + e2), length(e1 - e2)) / lc;
+    if (!(alpha < 0.02)) {
+        return false;
+    }
+    vec3 rel = corner - p;
+    float lo_n = min(min(dot(n, rel), dot(n, rel + e1)), min(dot(n, rel + e1 + e2), dot(n, rel + e2)));
+    float lo_r = min(min(dot(r, rel), dot(r, rel + e1)), min(dot(r, rel + e1 + e2), dot(r, rel + e2)));
+    if (!(lo_n > 0.0) || !(lo_r > 0.0)) {
+        return false;
+    }
+    float cos_phi = dot(r, c) / lc;
+    float tan_phi = sqrt(max(1.0 - cos_phi * cos_phi, 0.0)) / cos_phi;
+    if (!(s * alpha * (tan_phi + alpha) <= 0.5)) {
+        return false;
+    }
+    vec3 node = vec3(0.11270166537925831, 0.5, 0.8872983346207417);
+    vec3 weight = vec3(5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0);
+    float sum = 0.0;
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+            vec3 x = c + e1 * (node[i] - 0.5) + e2 * (node[j] - 0.5);
+            float r2 = dot(x, x);
+            float lr = sqrt(r2);
+            float cl = dot(r, x) / lr;
+            float lobe = s == 0.0 ? 1.0 : pow(cl, s);
+            sum += weight[i] * weight[j] * lobe / (r2 * lr);
+        }
+    }
+    g = h * sum;
+    return true;
+}
+
 // Exact lobe integral: the light clipped to n.x >= 0 and R.x >= 0, then
-// tau_s (integer s).
+// tau_s (integer s); a small light by phong_small_light.
 float phong_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s) {
     vec3 nl = normalize(cross(e1, e2));
     float h = dot(nl, p - corner);
     if (!(h > 0.0)) {
         return 0.0;
     }
+    float small;
+    if (phong_small_light(corner, e1, e2, p, n, r, float(s), h, small)) {
+        return small;
+    }
     vec3 rel = corner - p;
     Clip3 st1 = clip3_start();
     Clip3 st2 = clip3_start();
-    Moment mo = moment_start();
+    Moment mo = moment_start(rel + 0.5 * (e1 + e2));
     for (int i = 0; i < 4; i++) {
         vec3 a = light_corner(i, rel, e1, e2);
         vec3 b = light_corner((i + 1) & 3, rel, e1, e2);
@@ -198,6 +245,9 @@ float trinomial_triangle(vec4 t0, vec4 t1, vec4 t2, int s) {
 // "No value" for a logarithm (the integral is 0); GLSL constants cannot be
 // infinite.
 const float NO_LOG = -3.0e38;
+// ln of the largest value a closed form returns (about 3.3e38, below f32's
+// 3.4e38), and that value.
+const float LN_SATURATE = 88.7;
 
 // f[1, 1 - delta] of x^m: (1 - (1 - delta)^m)/delta without cancellation.
 float first_dd_unit(float m, float delta) {
@@ -353,5 +403,8 @@ float phong_paper_stable(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, 
     if (!(acc.lsum > 0.0)) {
         return 0.0;
     }
-    return exp(log(pre) + acc.lmax + log(acc.lsum));
+    // Saturated below f32's largest value: with the centre distance the
+    // model's cosine exceeds 1 on part of the light and, at s = 1e4, its
+    // value passes f32's (and even f64's) range (docs/math.md section 3).
+    return exp(min(log(pre) + acc.lmax + log(acc.lsum), LN_SATURATE));
 }

@@ -117,31 +117,81 @@ vec4 unit_square_corner(int i, vec3 c0, vec3 c1) {
     return vec4(0.0, 1.0, c0.x + c0.z, c1.x + c1.z);
 }
 
+// The largest radiance, irradiance or lobe integral the lighting pass
+// writes (just below f32's 3.4e38): values past f32's range saturate here
+// rather than become inf.
+const float SATURATE = 3.0e38;
+
 // Twice the signed area of the (u, v) triangle a, b, c.
 float uv_double_area(vec4 a, vec4 b, vec4 c) {
     return (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
 }
 
-// Kahan's log1p and expm1 (GLSL has neither): exact at 0, no cancellation
-// for small arguments.
-float log1p_(float x) {
-    float u = 1.0 + x;
-    if (u == 1.0) {
-        return x;
+// atan2(y, x) for y >= 0, in [0, pi], to about 1 ulp: the driver's atan
+// (llvmpipe's) is off by up to ~1e-6 relative, which the edge sums of the
+// closed forms amplify where they cancel (docs/math.md section 2). Range
+// reduction to |u| <= tan(pi/12), then the Taylor series to u^11
+// (truncation below 3e-9). Twin: atan_pos in src/geometry/real.rs.
+float atan_pos(float y, float x) {
+    float ax = abs(x);
+    if (!(y > 0.0)) {
+        return x < 0.0 ? 3.14159265 : 0.0;
     }
-    return log(u) * x / (u - 1.0);
+    bool swap = y > ax;
+    float t = swap ? ax / y : y / ax;
+    bool reduced = t > 0.26794919;
+    float u = reduced ? (t * 1.7320508 - 1.0) / (t + 1.7320508) : t;
+    float u2 = u * u;
+    float r = u * (1.0 + u2 * (-1.0 / 3.0 + u2 * (0.2 + u2 * (-1.0 / 7.0 + u2 * (1.0 / 9.0 - u2 / 11.0)))));
+    if (reduced) {
+        r += 0.52359878;
+    }
+    if (swap) {
+        r = 1.57079633 - r;
+    }
+    if (x < 0.0) {
+        r = 3.14159265 - r;
+    }
+    return r;
+}
+
+// atan2(y, x) in [-pi, pi] by atan_pos. Twin: atan2_ in src/geometry/real.rs.
+float atan2_(float y, float x) {
+    float r = atan_pos(abs(y), x);
+    return y < 0.0 ? -r : r;
+}
+
+
+// log1p and expm1 (GLSL has neither; the Rust twins use std's ln_1p and
+// exp_m1). Not Kahan's log(u) x/(u - 1): that needs a log accurate relative
+// to u - 1 near u = 1, and llvmpipe's is not (10% off at x = 1e-6). Small
+// arguments by series instead: log1p(x) = 2 atanh(x/(2 + x)) to z^13 for
+// |x| < 0.5 (|z| < 0.2, truncation below 1e-10), expm1 by Taylor to x^11
+// for |x| < 0.5 (below 2e-11).
+float log1p_(float x) {
+    if (abs(x) < 0.5) {
+        float z = x / (2.0 + x);
+        float z2 = z * z;
+        return 2.0 * z * (1.0 + z2 * (1.0 / 3.0 + z2 * (0.2 + z2 * (1.0 / 7.0 + z2 * (1.0 / 9.0 + z2 * (1.0 / 11.0 + z2 / 13.0))))));
+    }
+    return log(1.0 + x);
 }
 
 float expm1_(float x) {
-    float u = exp(x);
-    if (u == 1.0) {
-        return x;
+    if (abs(x) < 0.5) {
+        float t = 1.0 + x / 11.0;
+        t = 1.0 + x * t / 10.0;
+        t = 1.0 + x * t / 9.0;
+        t = 1.0 + x * t / 8.0;
+        t = 1.0 + x * t / 7.0;
+        t = 1.0 + x * t / 6.0;
+        t = 1.0 + x * t / 5.0;
+        t = 1.0 + x * t / 4.0;
+        t = 1.0 + x * t / 3.0;
+        t = 1.0 + x * t / 2.0;
+        return x * t;
     }
-    float um1 = u - 1.0;
-    if (um1 == -1.0) {
-        return -1.0;
-    }
-    return um1 * x / log(u);
+    return exp(x) - 1.0;
 }
 
 // x^k for integer k >= 0 by squaring (pow() is undefined for x < 0), as

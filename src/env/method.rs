@@ -262,6 +262,12 @@ impl Prepared<'_> {
             (EnvMethod::Reference, _) => env.reference(n),
             _ => unreachable!("prepare() pairs every method with its data"),
         };
-        Estimate { rgb, stderr: None }
+        // A truncated expansion (DCT, SH) can ring below zero where the map
+        // is dark; irradiance cannot (docs/math.md section 6). The shader
+        // clamps the same way.
+        Estimate {
+            rgb: rgb.map(|x| x.max(0.0)),
+            stderr: None,
+        }
     }
 }

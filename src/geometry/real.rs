@@ -146,3 +146,71 @@ impl<T: Real> Neg for V3<T> {
         V3::new(-self.x, -self.y, -self.z)
     }
 }
+
+/// `atan2(y, x)` for `y >= 0`, in `[0, pi]`, as the shaders compute it
+/// (their `atan_pos`: llvmpipe's own `atan` is off by up to ~1e-6 relative,
+/// which the closed forms' edge sums amplify where they cancel): range
+/// reduction to `|u| <= tan(pi/12)`, then the Taylor series to `u^11`.
+pub fn atan_pos<T: Real>(y: T, x: T) -> T {
+    let ax = x.abs();
+    if !(y > T::zero()) {
+        return if x < T::zero() { T::PI() } else { T::zero() };
+    }
+    let swap = y > ax;
+    let t = if swap { ax / y } else { y / ax };
+    let reduced = t > T::c(0.267_949_192_431_122_7);
+    let s3 = T::c(3f64.sqrt());
+    let u = if reduced {
+        (t * s3 - T::one()) / (t + s3)
+    } else {
+        t
+    };
+    let u2 = u * u;
+    let c = |x: f64| T::c(x);
+    let mut r = u
+        * (T::one()
+            + u2 * (c(-1.0 / 3.0)
+                + u2 * (c(0.2) + u2 * (c(-1.0 / 7.0) + u2 * (c(1.0 / 9.0) - u2 / c(11.0))))));
+    if reduced {
+        r += T::PI() / c(6.0);
+    }
+    if swap {
+        r = T::FRAC_PI_2() - r;
+    }
+    if x < T::zero() {
+        r = T::PI() - r;
+    }
+    r
+}
+
+/// `atan2(y, x)` in `[-pi, pi]` by [`atan_pos`] (the shaders' `atan2_`).
+pub fn atan2_<T: Real>(y: T, x: T) -> T {
+    let r = atan_pos(y.abs(), x);
+    if y < T::zero() { -r } else { r }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atan_pos_is_within_a_few_ulp_of_atan2() {
+        // Over angles 1e-30 .. pi in f32, against f64 atan2 of the same f32
+        // inputs: the shaders' atan_pos within 2.5e-7 relative.
+        let mut worst = 0.0f64;
+        for i in 0..20000 {
+            let th = std::f64::consts::PI * (i as f64 + 0.5) / 20000.0;
+            for scale in [1e-30f64, 1e-3, 1.0, 1e20] {
+                let (y, x) = ((th.sin() * scale) as f32, (th.cos() * scale) as f32);
+                let want = (y as f64).atan2(x as f64);
+                let got = atan_pos(y, x) as f64;
+                worst = worst.max((got - want).abs() / want);
+                assert_eq!(atan2_(-y, x), -atan_pos(y, x));
+            }
+            let small = 1e-7 * (i as f64 + 1.0);
+            let got = atan_pos(small as f32, 1.0f32) as f64;
+            worst = worst.max((got - (small as f32 as f64).atan()).abs() / small);
+        }
+        assert!(worst < 2.5e-7, "worst relative error {worst:e}");
+    }
+}

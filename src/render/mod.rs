@@ -278,13 +278,13 @@ impl Variant {
     }
 }
 
+/// A variant's environment id, parameter define and value, and face size.
+type EnvPart = (u32, Option<(&'static str, usize)>, usize);
+
 /// The environment part of a variant: `m`'s GPU id, its parameter define
 /// and value, and the cube's face size; refuses CPU-only methods and
 /// parameters the shader does not take.
-fn env_variant(
-    m: EnvMethod,
-    env: &Environment,
-) -> Result<(u32, Option<(&'static str, usize)>, usize), RenderError> {
+fn env_variant(m: EnvMethod, env: &Environment) -> Result<EnvPart, RenderError> {
     let entry = m.entry();
     let size = env.cube.size;
     let id = methods::gpu_id(ENV_METHODS, entry.name).ok_or_else(|| {

@@ -38,6 +38,9 @@ pub struct StiffRow {
     pub nan: usize,
     pub inf: usize,
     pub negative: usize,
+    /// Cases whose f64 value is past f32's range (the shader saturates
+    /// them at 3e38; left out of the errors).
+    pub saturated: usize,
 }
 
 /// The GPU area methods the sweep runs (every one but `none`), and whether
@@ -216,7 +219,14 @@ pub fn area_regimes() -> Vec<(&'static str, Vec<Case>)> {
     let mut random = Vec::new();
     for (i, &q) in [0.25, 1.0, 4.0, 16.0, 64.0].iter().enumerate() {
         for (j, &s) in [1u32, 24, 100].iter().enumerate() {
-            random.extend(cases_at(q, s, 60, 500 + (i * 3 + j) as u64));
+            random.extend(
+                cases_at(q, s, 60, 500 + (i * 3 + j) as u64)
+                    .into_iter()
+                    .map(|c| Case {
+                        name: format!("d2/A = {q}, s = {s}, {}", c.name),
+                        ..c
+                    }),
+            );
         }
     }
     out.push(("random lights within 70 deg of n", random.clone()));
@@ -249,7 +259,7 @@ fn rel(x: f64, r: f64) -> f64 {
 /// Collects one row from (gpu, reference, peak, case name) tuples.
 fn row(method: &str, regime: &str, values: &[(f64, f64, f64, String)]) -> StiffRow {
     let mut rels: Vec<f64> = Vec::new();
-    let (mut nan, mut inf, mut negative) = (0, 0, 0);
+    let (mut nan, mut inf, mut negative, mut saturated) = (0, 0, 0, 0);
     let mut worst_bounded = 0.0;
     let mut worst_case = String::new();
     for (g, r, peak, name) in values {
@@ -260,6 +270,16 @@ fn row(method: &str, regime: &str, values: &[(f64, f64, f64, String)]) -> StiffR
         } else if *g < 0.0 {
             negative += 1;
         }
+        if r.abs() > f32::MAX as f64 {
+            saturated += 1;
+            continue;
+        }
+        // A value below f32's range is right as 0.
+        let r = &if (*r as f32) == 0.0 && *g == 0.0 {
+            0.0
+        } else {
+            *r
+        };
         rels.push(if g.is_finite() { rel(*g, *r) } else { f64::NAN });
         let b = if g.is_finite() {
             (g - r).abs() / r.abs().max(peak / 200.0)
@@ -285,6 +305,7 @@ fn row(method: &str, regime: &str, values: &[(f64, f64, f64, String)]) -> StiffR
         nan,
         inf,
         negative,
+        saturated,
     }
 }
 
@@ -542,13 +563,13 @@ pub fn gpu_stiff_table(
     )?;
     writeln!(
         out,
-        "| method | regime | cases | worst rel | median rel | worst bounded | worst case | NaN | Inf | < 0 |"
+        "| method | regime | cases | worst rel | median rel | worst bounded | worst case | NaN | Inf | < 0 | saturated |"
     )?;
-    writeln!(out, "|---|---|---|---|---|---|---|---|---|---|")?;
+    writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|")?;
     for r in &rows {
         writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.method,
             r.regime,
             r.cases,
@@ -558,7 +579,8 @@ pub fn gpu_stiff_table(
             r.worst_case,
             r.nan,
             r.inf,
-            r.negative
+            r.negative,
+            r.saturated
         )?;
     }
     Ok(())

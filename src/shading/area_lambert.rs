@@ -112,18 +112,13 @@ pub fn edge_tau1_centred<T: Real>(ua: V3<T>, ub: V3<T>, wc: V3<T>, n: V3<T>) -> 
     T::c(-0.5) * n.dot(w + x * g)
 }
 
-/// The closed form of `lambert_exact` as the shader evaluates it, with no
-/// fallback: the light as offsets from its centre, clipped to the horizon,
-/// Lambert's formula in centred form (docs/math.md section 2). Twin of the
-/// shader's `lambert_exact`; in f32 it is the shader's arithmetic.
-pub fn lambert_exact_centred<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>) -> T {
+/// `tau_1` of a light (half edges `h1`, `h2`, centre `c` relative to the
+/// eye, `lc = |c|`) clipped to `n.(c + d) >= 0`, in centred form
+/// (docs/math.md section 2): what the shader's `lambert_exact` sums for a
+/// light narrower than its `LAMBERT_PLAIN_ALPHA`. Twin of the shader's
+/// `quad_tau1_centred`; in f32 it is the shader's arithmetic.
+pub fn quad_tau1_centred<T: Real>(h1: V3<T>, h2: V3<T>, c: V3<T>, lc: T, n: V3<T>) -> T {
     let zero = T::zero();
-    if !(g.height(p) > zero) {
-        return zero;
-    }
-    let (h1, h2) = (g.edge1 * T::c(0.5), g.edge2 * T::c(0.5));
-    let c = g.corner + h1 + h2 - p;
-    let lc = c.length();
     let wc = c * (T::one() / lc);
     let nc = n.dot(c);
     // Sutherland-Hodgman on the four offsets against n.(c + d) >= 0.
@@ -139,15 +134,13 @@ pub fn lambert_exact_centred<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>) -> T
         }
     }
     let k = poly.len();
-    let mut tau = zero;
-    for i in 0..k {
+    (0..k).fold(zero, |tau, i| {
         let (a, b) = (poly[i], poly[(i + 1) % k]);
-        tau += edge_tau1_centred(
+        tau + edge_tau1_centred(
             centred_direction(c, lc, a),
             centred_direction(c, lc, b),
             wc,
             n,
-        );
-    }
-    tau.max(zero) / g.edge1.cross(g.edge2).length()
+        )
+    })
 }

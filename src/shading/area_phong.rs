@@ -262,6 +262,72 @@ pub fn phong_exact<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, s: u
     exact_mean_kernel(g, p, n, r, s)
 }
 
+/// The shader's small-light lobe integral (docs/math.md section 4): for a
+/// light of angular radius below 0.02, wholly above both planes `n.x = 0`
+/// and `R.x = 0`, over which the lobe's log varies by at most 0.5, the mean
+/// kernel by 3x3 Gauss-Legendre over its `(u, v)`; `None` outside that
+/// regime. Twin of the shader's `phong_small_light`, which `phong_exact`
+/// uses in place of the recurrence there (the f64 [`phong_exact`] keeps
+/// the recurrence and its fallback).
+pub fn phong_small_light<T: Real>(
+    g: &LightGeom<T>,
+    p: V3<T>,
+    n: V3<T>,
+    r: V3<T>,
+    s: T,
+) -> Option<T> {
+    let zero = T::zero();
+    let h = g.height(p);
+    if !(h > zero) {
+        return None;
+    }
+    let half = T::c(0.5);
+    let c = g.centre() - p;
+    let lc = c.length();
+    let alpha = half
+        * (g.edge1 + g.edge2)
+            .length()
+            .max((g.edge1 - g.edge2).length())
+        / lc;
+    if !(alpha < T::c(0.02)) {
+        return None;
+    }
+    let rel = g.corner - p;
+    let corners = [rel, rel + g.edge1, rel + g.edge1 + g.edge2, rel + g.edge2];
+    let lowest = |m: V3<T>| {
+        corners
+            .iter()
+            .map(|&q| m.dot(q))
+            .fold(T::infinity(), T::min)
+    };
+    if !(lowest(n) > zero) || !(lowest(r) > zero) {
+        return None;
+    }
+    let cos_phi = r.dot(c) / lc;
+    let tan_phi = (T::one() - cos_phi * cos_phi).max(zero).sqrt() / cos_phi;
+    if !(s * alpha * (tan_phi + alpha) <= half) {
+        return None;
+    }
+    let node = [
+        T::c(0.112_701_665_379_258_31),
+        half,
+        T::c(0.887_298_334_620_741_7),
+    ];
+    let weight = [T::c(5.0 / 18.0), T::c(8.0 / 18.0), T::c(5.0 / 18.0)];
+    let mut sum = zero;
+    for i in 0..3 {
+        for j in 0..3 {
+            let x = c + g.edge1 * (node[i] - half) + g.edge2 * (node[j] - half);
+            let r2 = x.length_squared();
+            let lr = r2.sqrt();
+            let cl = r.dot(x) / lr;
+            let lobe = if s == zero { T::one() } else { cl.powf(s) };
+            sum += weight[i] * weight[j] * lobe / (r2 * lr);
+        }
+    }
+    Some(h * sum)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -57,12 +57,16 @@ impl<T: Real> Moment<T> {
 }
 
 /// Solid angle of the spherical projection of a convex polygon (vertices
-/// relative to the eye), Van Oosterom-Strackee per fan triangle. The triple
+/// relative to the eye), Van Oosterom-Strackee per signed fan triangle
+/// from `apex` (the light's centre: unlike a vertex of a polygon that
+/// spans nearly a hemisphere, it makes no nearly flat triangle). The triple
 /// product is formed from edge vectors `b - a`, `c - a`, which keeps its
 /// relative precision for small polygons.
-pub fn solid_angle<T: Real>(poly: &Poly<V3<T>>) -> T {
+pub fn solid_angle<T: Real>(poly: &Poly<V3<T>>, apex: V3<T>) -> T {
+    let vs = poly.verts();
     let mut omega = T::zero();
-    for [a, b, c] in poly.fan() {
+    for k in 0..vs.len() {
+        let (a, b, c) = (apex, vs[k], vs[(k + 1) % vs.len()]);
         let num = a.dot((b - a).cross(c - a));
         let (la, lb, lc) = (a.length(), b.length(), c.length());
         let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
@@ -72,8 +76,9 @@ pub fn solid_angle<T: Real>(poly: &Poly<V3<T>>) -> T {
 }
 
 /// `tau_m` of the polygon (vertices relative to the eye, counter-clockwise
-/// about the light normal as seen from the lit side) for the axis `u`.
-pub fn polygon_moment<T: Real>(poly: &Poly<V3<T>>, u: V3<T>, m: u32) -> Moment<T> {
+/// about the light normal as seen from the lit side) for the axis `u`;
+/// `apex`: the solid angle's fan apex (see [`solid_angle`]).
+pub fn polygon_moment<T: Real>(poly: &Poly<V3<T>>, u: V3<T>, m: u32, apex: V3<T>) -> Moment<T> {
     let vs = poly.verts();
     let nv = vs.len();
     let half = T::c(0.5);
@@ -112,7 +117,7 @@ pub fn polygon_moment<T: Real>(poly: &Poly<V3<T>>, u: V3<T>, m: u32) -> Moment<T
             bound: b1,
         };
     }
-    let omega = solid_angle(poly);
+    let omega = solid_angle(poly, apex);
     if m == 0 {
         return Moment {
             value: omega,
@@ -248,7 +253,7 @@ pub fn exact_mean_kernel<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, u: V3<T>
             if poly.is_empty() {
                 return zero;
             }
-            let mo = polygon_moment(&poly, u, m);
+            let mo = polygon_moment(&poly, u, m, g.centre() - p);
             if mo.is_trusted(m) {
                 return mo.value / g.area;
             }
@@ -295,7 +300,7 @@ mod tests {
             let g = l.geom::<T>();
             let planes = [V3::from_d(DVec3::Z), V3::from_d(r)];
             let poly = clip_relative(&g.corners(), V3::zero(), &planes);
-            polygon_moment(&poly, V3::from_d(r), 100)
+            polygon_moment(&poly, V3::from_d(r), 100, g.centre())
         }
         let (m64, m32) = (moment::<f64>(&l, r), moment::<f32>(&l, r));
         let (v64, v32) = (m64.value, m32.value as f64);

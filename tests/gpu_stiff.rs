@@ -1,0 +1,134 @@
+//! The lighting shader's own numerics (`report gpu-stiff`'s sweep, through
+//! the probe of `eval --gpu`), with validation on: every GPU closed form on
+//! the stiff and random inputs against its f64 twin fed the same f32
+//! inputs. "bounded" is |gpu - ref| / max(|ref|, peak/200): at most 2e-4
+//! means within 2e-4 relative, or within 1e-6 of the peak (the same light
+//! seen head-on, the map's largest irradiance), where the true value is
+//! tiny. Bounds per method are stated below with the measured worst.
+
+#![allow(clippy::needless_range_loop)] // in gpu_common: per-channel loops
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // NaN fails a bound
+
+mod gpu_common;
+
+use closedlight::report::gpu_stiff::{StiffRow, area_rows, env_rows};
+use std::sync::OnceLock;
+
+/// The sweep, run once per test binary (about 40 s on lavapipe).
+fn rows() -> &'static Vec<StiffRow> {
+    static ROWS: OnceLock<Vec<StiffRow>> = OnceLock::new();
+    ROWS.get_or_init(|| {
+        let mut guard = gpu_common::renderer()
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        let (gpu, r) = &mut *guard;
+        let mut rows = area_rows(r).unwrap();
+        rows.extend(env_rows(r, 100).unwrap());
+        let msgs = gpu.validation_messages();
+        assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+        rows
+    })
+}
+
+fn family(method: &str) -> &str {
+    method.split(':').next().unwrap_or(method)
+}
+
+#[test]
+fn no_method_outputs_nan_inf_or_negative_values() {
+    let bad: Vec<String> = rows()
+        .iter()
+        .filter(|r| r.nan + r.inf + r.negative > 0)
+        .map(|r| {
+            format!(
+                "{} / {}: NaN {} Inf {} <0 {}",
+                r.method, r.regime, r.nan, r.inf, r.negative
+            )
+        })
+        .collect();
+    assert!(bad.is_empty(), "{bad:#?}");
+}
+
+#[test]
+fn closed_forms_hold_their_stated_bounds_on_every_case() {
+    // Stated bound per method family (measured worst on lavapipe in
+    // brackets). 2e-4 for every method but two regimes:
+    // - lambert-exact, unit light 1e-6 .. 1e-5 from its own plane, offset
+    //   so that p sees it edge-on [3.9e-3]: the spherical polygon is a
+    //   sliver 1e-5 rad thin whose long edges cancel to 1e-5 in either
+    //   form of Lambert's sum (docs/math.md section 2); 5e-3 there.
+    // - the trinomial: held to nothing (below), as the paper writes it.
+    // Everything else measured 1.3e-4 (env-dct-auto on a 3x3 sun) or less.
+    let mut fails = Vec::new();
+    for r in rows() {
+        let f = family(&r.method);
+        if f.starts_with("phong-paper-trinomial") || f == "env-mc" {
+            continue;
+        }
+        let bound = if f == "lambert-exact" && r.regime.starts_with("distance") {
+            5e-3
+        } else {
+            2e-4
+        };
+        if !(r.worst_bounded <= bound) {
+            fails.push(format!(
+                "{} / {}: {:.2e} > {bound:e} ({})",
+                r.method, r.regime, r.worst_bounded, r.worst_case
+            ));
+        }
+    }
+    assert!(fails.is_empty(), "{fails:#?}");
+}
+
+#[test]
+fn the_trinomial_failure_region_is_reported_not_hidden() {
+    // The paper's trinomial expansion, kept as written: in f32 its
+    // alternating sum loses every digit by s = 100 (measured median 0.4 on
+    // the random lights at s = 1, 24, 100; worst 1.0 at s = 100).
+    for name in ["phong-paper-trinomial-centre", "phong-paper-trinomial-mean"] {
+        let shininess = rows()
+            .iter()
+            .find(|r| r.method == name && r.regime.starts_with("shininess"))
+            .expect("a shininess row");
+        assert!(shininess.worst_rel > 0.1, "{shininess:?}");
+        let random = rows()
+            .iter()
+            .find(|r| r.method == name && r.regime.starts_with("random lights within"))
+            .expect("a random row");
+        assert!(random.median_rel > 0.01, "{random:?}");
+    }
+}
+
+#[test]
+fn only_the_papers_phong_model_leaves_the_f32_range_and_it_saturates() {
+    // With the centre distance the model's cosine exceeds 1 on part of the
+    // light; at s = 1e4 (and for the 1e6-area light) its f64 value passes
+    // f32's range (1e44 .. 1e197): the shader writes 3e38, not inf.
+    for r in rows() {
+        if r.saturated > 0 {
+            assert!(r.method.starts_with("phong-paper"), "{r:?}");
+        }
+    }
+    assert!(
+        rows()
+            .iter()
+            .any(|r| r.method == "phong-paper-stable-centre" && r.saturated > 0)
+    );
+}
+
+#[test]
+fn every_gpu_method_and_map_is_swept() {
+    let methods: std::collections::BTreeSet<&str> =
+        rows().iter().map(|r| family(&r.method)).collect();
+    for e in closedlight::methods::AREA_METHODS
+        .iter()
+        .chain(closedlight::methods::ENV_METHODS)
+    {
+        if e.gpu.is_some() && e.name != "none" {
+            assert!(methods.contains(e.name), "{} missing", e.name);
+        }
+    }
+    for map in ["studio", "forest", "one-texel sun", "3x3-texel sun"] {
+        assert!(rows().iter().any(|r| r.regime.starts_with(map)), "{map}");
+    }
+}
