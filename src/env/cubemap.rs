@@ -15,11 +15,12 @@
 //!
 //! # Resampling
 //!
-//! Each cube texel is the solid-angle-weighted mean of `n x n` bilinear
-//! samples of the source (a box filter over the texel's footprint; `n` is
-//! chosen so the samples are no sparser than the source's texels). Bilinear
-//! equirect samples wrap in `u` and clamp in `v`; cube-source samples cross
-//! face seams (see [`sample_bilinear`]).
+//! An equirect is resampled flux-exactly ([`super::source`]): every source
+//! texel's flux goes to the cube texels its footprint covers. Six-face and
+//! cube sources: each cube texel is the solid-angle-weighted mean of `n x n`
+//! bilinear samples of the source (a box filter over the texel's footprint;
+//! `n` is chosen so the samples are no sparser than the source's texels),
+//! crossing face seams (see [`sample_bilinear`]).
 
 use super::load::HdrImage;
 pub use crate::geometry::cube::*;
@@ -27,10 +28,12 @@ use glam::DVec3;
 use std::f64::consts::PI;
 
 impl Cubemap {
-    /// Resamples an equirect (Mitsuba convention) to faces of `m` texels.
+    /// Resamples an equirect (Mitsuba convention) to faces of `m` texels,
+    /// flux-exactly: each cube texel's value times its solid angle is the
+    /// source's integral over its footprint, the source piecewise constant
+    /// over its texels (see [`super::source::flux_exact_cube`]).
     pub fn from_equirect(img: &HdrImage, m: usize) -> Self {
-        let n = img.width.div_ceil(4 * m).clamp(1, 16);
-        Self::from_texels(m, box_filter(m, n, |d| sample_equirect(img, d)))
+        super::source::flux_exact_cube(img, m)
     }
 
     /// Resamples six square faces (order and orientation as in the module
@@ -111,31 +114,9 @@ pub fn equirect_direction(u: f64, v: f64) -> DVec3 {
     )
 }
 
-/// Bilinear equirect lookup: wraps in `u`, clamps in `v`.
-pub fn sample_equirect(img: &HdrImage, d: DVec3) -> [f64; 3] {
-    let (u, v) = equirect_uv(d);
-    let x = u * img.width as f64 - 0.5;
-    let y = (v * img.height as f64 - 0.5).clamp(0.0, (img.height - 1) as f64);
-    let (x0, y0) = (x.floor(), y.floor());
-    let (fx, fy) = (x - x0, y - y0);
-    let w = img.width as i64;
-    let xa = (x0 as i64).rem_euclid(w) as usize;
-    let xb = (x0 as i64 + 1).rem_euclid(w) as usize;
-    let ya = y0 as usize;
-    let yb = (ya + 1).min(img.height - 1);
-    let mut out = [0.0; 3];
-    for c in 0..3 {
-        let p = |x: usize, y: usize| f64::from(img.at(x, y)[c]);
-        out[c] = (1.0 - fy) * ((1.0 - fx) * p(xa, ya) + fx * p(xb, ya))
-            + fy * ((1.0 - fx) * p(xa, yb) + fx * p(xb, yb));
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rng::Rng;
 
     #[test]
     fn face_axes_round_trip_and_solid_angles_sum_to_4pi() {

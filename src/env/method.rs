@@ -34,8 +34,10 @@ pub enum EnvMethod {
     IrradianceMap(usize),
     /// Cosine-weighted Monte Carlo, `N` samples.
     Mc(usize),
-    /// The exact texel sum.
+    /// The exact texel sum over the cube.
     Reference,
+    /// The exact texel sum over the source equirect.
+    ReferenceSource,
 }
 
 impl EnvMethod {
@@ -51,6 +53,7 @@ impl EnvMethod {
             EnvMethod::IrradianceMap(r) => ("env-irradiance-map", Some(r)),
             EnvMethod::Mc(n) => ("env-mc", Some(n)),
             EnvMethod::Reference => ("env-reference", None),
+            EnvMethod::ReferenceSource => ("env-reference-source", None),
         }
     }
 
@@ -68,6 +71,7 @@ impl EnvMethod {
             "env-irradiance-map" => EnvMethod::IrradianceMap(k),
             "env-mc" => EnvMethod::Mc(k),
             "env-reference" => EnvMethod::Reference,
+            "env-reference-source" => EnvMethod::ReferenceSource,
             other => unreachable!("registry entry {other} without an EnvMethod"),
         }
     }
@@ -155,6 +159,7 @@ impl Environment {
             EnvMethod::IrradianceMap(r) => {
                 PreparedData::Map(self.irradiance_map(r, &mut |_, _, _| {})?)
             }
+            EnvMethod::ReferenceSource => PreparedData::Source(self.source_image()?),
             _ => PreparedData::None,
         };
         Ok(Prepared {
@@ -203,8 +208,8 @@ impl Environment {
             )),
             EnvMethod::IrradianceMap(r) => rgb(&env.irradiance_map(r, &mut |_, _, _| {})?),
             EnvMethod::Mc(_) => rgb(&env.cube.texels),
-            EnvMethod::Reference => {
-                return Err(EnvError::Invalid("env-reference is CPU-only".into()));
+            EnvMethod::Reference | EnvMethod::ReferenceSource => {
+                return Err(EnvError::Invalid(format!("{method} is CPU-only")));
             }
         })
     }
@@ -214,6 +219,7 @@ enum PreparedData {
     None,
     Coefficients(DctTables),
     Map(Arc<Vec<[f64; 3]>>),
+    Source(Arc<super::load::HdrImage>),
 }
 
 /// A method bound to an environment with its data ready (see [`Environment::prepare`]).
@@ -260,6 +266,9 @@ impl Prepared<'_> {
                 };
             }
             (EnvMethod::Reference, _) => env.reference(n),
+            (EnvMethod::ReferenceSource, PreparedData::Source(img)) => {
+                super::source::source_irradiance(img, n)
+            }
             _ => unreachable!("prepare() pairs every method with its data"),
         };
         // A truncated expansion (DCT, SH) can ring below zero where the map

@@ -11,6 +11,7 @@ pub mod dct;
 pub mod load;
 pub mod method;
 pub mod sh;
+pub mod source;
 
 pub use method::{EnvMethod, Prepared, env_method_names};
 
@@ -90,6 +91,8 @@ pub struct Environment {
     pub from_cache: bool,
     cache: Option<Cache>,
     irradiance_maps: Mutex<HashMap<usize, Arc<Vec<[f64; 3]>>>>,
+    /// The decoded source equirect (`env-reference-source`), kept once read.
+    source_image: Mutex<Option<Arc<load::HdrImage>>>,
 }
 
 /// What [`Environment::load`] reports as it goes: `(stage, done, total)`.
@@ -124,8 +127,11 @@ fn read_source(source: &EnvSource) -> Result<(Vec<Vec<u8>>, String), EnvError> {
     ))
 }
 
+/// The cache key of a map's cube data; `flux` names the resampling (the
+/// flux-exact one, docs/math.md section 7), so that data cached from an
+/// earlier resampling is not read back.
 fn env_key(hash: &str, m: usize) -> String {
-    format!("env-{}-m{m}", hash.get(..32).unwrap_or("mem"))
+    format!("env-{}-m{m}-flux", hash.get(..32).unwrap_or("mem"))
 }
 
 fn irradiance_key(hash: &str, m: usize, r: usize) -> String {
@@ -273,6 +279,37 @@ impl Environment {
         Ok(env)
     }
 
+    /// An environment from an equirect in memory (tests, synthetic maps),
+    /// resampled flux-exactly to faces of `m`; no cache. Its source image
+    /// is kept for `env-reference-source`.
+    pub fn from_equirect_image(img: load::HdrImage, m: usize, name: &str) -> Self {
+        let env = Self::from_cubemap(Cubemap::from_equirect(&img, m), name);
+        *env.source_image.lock().unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(img));
+        env
+    }
+
+    /// The source equirect, decoded (once) for `env-reference-source`;
+    /// six-face and in-memory cube sources have none.
+    pub fn source_image(&self) -> Result<Arc<load::HdrImage>, EnvError> {
+        let mut slot = self.source_image.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(img) = slot.as_ref() {
+            return Ok(img.clone());
+        }
+        let path = match &self.source {
+            EnvSource::Equirect(p) if !self.hash.is_empty() => p,
+            _ => {
+                return Err(EnvError::Invalid(format!(
+                    "env-reference-source needs an equirect file; {} has none",
+                    self.source
+                )));
+            }
+        };
+        let (img, _) = load::read_hdr_image(path)?;
+        let img = Arc::new(img);
+        *slot = Some(img.clone());
+        Ok(img)
+    }
+
     /// An environment from a cubemap in memory (tests, synthetic maps); no cache.
     pub fn from_cubemap(cube: Cubemap, name: &str) -> Self {
         let dcts = dct::all_images(&cube);
@@ -324,6 +361,7 @@ impl Environment {
             from_cache,
             cache,
             irradiance_maps: Mutex::new(HashMap::new()),
+            source_image: Mutex::new(None),
         }
     }
 

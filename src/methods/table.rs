@@ -411,6 +411,15 @@ pub const ENV_METHODS: &[Entry] = &[
         report: &[],
         timing: &[],
     },
+    Entry {
+        name: "env-reference-source",
+        param: None,
+        cpu: true,
+        gpu: None,
+        summary: "ground truth of the map itself: the exact sum over the source equirect's texels, horizon-cut texels clipped (docs/math.md section 7)",
+        report: &[],
+        timing: &[],
+    },
 ];
 
 /// Shader defines every lighting variant sets besides the methods' own

@@ -1,6 +1,8 @@
 //! `closedlight report env-error`: irradiance error of every environment
-//! method against the exact texel sum (`env-reference`), with CPU time per
-//! normal, on real maps.
+//! method against the exact texel sum over the cube (`env-reference`: the
+//! method's own error) and over the source equirect
+//! (`env-reference-source`: what the user sees, the cube's resampling
+//! included), with CPU time per normal, on real maps.
 
 use super::ReportError;
 use crate::env::cache::Cache;
@@ -68,17 +70,28 @@ pub fn env_error_table(
         let t0 = Instant::now();
         let reference: Vec<[f64; 3]> = normals.iter().map(|&n| env.reference(n)).collect();
         let ref_us = t0.elapsed().as_secs_f64() * 1e6 / count as f64;
+        let source = env.prepare(EnvMethod::ReferenceSource)?;
+        let t0 = Instant::now();
+        let source_ref: Vec<[f64; 3]> = normals
+            .iter()
+            .map(|&n| source.eval_unit(n, 0).rgb)
+            .collect();
+        let source_us = t0.elapsed().as_secs_f64() * 1e6 / count as f64;
+        let (resample_rms, resample_max) = error_stats(&reference, &source_ref);
         writeln!(
             out,
-            "\n## {}: irradiance error vs env-reference, {count} random normals, cube {cube_size}^2 per face\n",
+            "\n## {}: irradiance error vs env-reference (the cube) and env-reference-source (the map), {count} random normals, cube {cube_size}^2 per face\n",
             path.display()
         )?;
-        writeln!(out, "env-reference: {ref_us:.1} us per normal\n")?;
         writeln!(
             out,
-            "| method | rel. RMS | max rel. | us/normal | time vs reference |"
+            "env-reference: {ref_us:.1} us per normal; env-reference-source: {source_us:.1} us per normal; the cube's resampling error (env-reference vs env-reference-source): rel. RMS {resample_rms:.2e}, max rel. {resample_max:.2e}\n"
         )?;
-        writeln!(out, "|---|---|---|---|---|")?;
+        writeln!(
+            out,
+            "| method | rel. RMS vs cube | max rel. vs cube | rel. RMS vs map | max rel. vs map | us/normal | time vs reference |"
+        )?;
+        writeln!(out, "|---|---|---|---|---|---|---|")?;
         for method in table_methods() {
             let prepared = env.prepare(method)?;
             let t0 = Instant::now();
@@ -89,9 +102,10 @@ pub fn env_error_table(
                 .collect();
             let us = t0.elapsed().as_secs_f64() * 1e6 / count as f64;
             let (rms, max) = error_stats(&got, &reference);
+            let (srms, smax) = error_stats(&got, &source_ref);
             writeln!(
                 out,
-                "| {method} | {rms:.2e} | {max:.2e} | {us:.2} | {:.3} |",
+                "| {method} | {rms:.2e} | {max:.2e} | {srms:.2e} | {smax:.2e} | {us:.2} | {:.3} |",
                 us / ref_us
             )?;
         }

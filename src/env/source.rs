@@ -1,0 +1,233 @@
+//! The user's equirect itself, as a piecewise-constant function on the
+//! sphere (Mitsuba convention: texel `(x, y)` covers `phi in [2 pi x/W,
+//! 2 pi (x+1)/W]`, `theta in [pi y/H, pi (y+1)/H]`, `phi = atan2(d.x, -d.z)`,
+//! `d.y = cos theta`), and the two things built on it (docs/math.md
+//! section 7): the flux-exact cubemap, and `env-reference-source`, the
+//! irradiance integrated over the source texels themselves.
+//!
+//! In `(phi, z = cos theta)` the solid angle is `dphi dz`, so a source
+//! texel is a rectangle of area `Delta phi Delta z` and equal-area
+//! subdivision is plain bisection in `phi` and `z`.
+
+use super::cubemap::{Cubemap, face_of};
+use super::load::HdrImage;
+use glam::DVec3;
+use std::f64::consts::PI;
+
+/// Bisection levels for a source texel that straddles cube texels: the
+/// part assigned to the wrong neighbour is at most the flux of the finest
+/// cells the border cuts, about `2^-LEVELS` of that texel's flux.
+pub const FLUX_LEVELS: u32 = 5;
+
+/// The direction at `(phi, z)`.
+fn direction(phi: f64, z: f64) -> DVec3 {
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    DVec3::new(r * phi.sin(), z, -r * phi.cos())
+}
+
+/// The cube texel a direction falls in.
+fn cube_texel(m: usize, d: DVec3) -> usize {
+    let (face, s, t) = face_of(d);
+    let col = (((s + 1.0) * 0.5 * m as f64) as usize).min(m - 1);
+    let row = (((t + 1.0) * 0.5 * m as f64) as usize).min(m - 1);
+    (face * m + row) * m + col
+}
+
+/// The flux-exact cubemap of an equirect: every source texel's flux (its
+/// radiance times its solid angle) goes to the cube texels its footprint
+/// covers, in proportion to the area of each part (bisected to
+/// [`FLUX_LEVELS`] where a cube texel border crosses it); each cube
+/// texel's value is the flux it received over its exact solid angle. The
+/// total flux is the source's to rounding, and no flux moves farther than
+/// the source texel it came from.
+pub fn flux_exact_cube(img: &HdrImage, m: usize) -> Cubemap {
+    let (w, h) = (img.width, img.height);
+    let mut flux = vec![[0.0f64; 3]; 6 * m * m];
+    let dphi = 2.0 * PI / w as f64;
+    for y in 0..h {
+        let (z0, z1) = (
+            (PI * (y + 1) as f64 / h as f64).cos(),
+            (PI * y as f64 / h as f64).cos(),
+        );
+        for x in 0..w {
+            let l = img.at(x, y);
+            if l == [0.0; 3] {
+                continue;
+            }
+            let phi0 = dphi * x as f64;
+            let area = dphi * (z1 - z0);
+            let f = l.map(|c| c as f64 * area);
+            deposit(m, &mut flux, (phi0, phi0 + dphi), (z0, z1), f, FLUX_LEVELS);
+        }
+    }
+    let base = Cubemap::from_texels(m, vec![[0.0; 3]; 6 * m * m]);
+    let texels = flux
+        .iter()
+        .zip(&base.solid_angle)
+        .map(|(f, &sa)| f.map(|c| c / sa))
+        .collect();
+    Cubemap::from_texels(m, texels)
+}
+
+/// Adds `f`, the flux of the cell `phi x z`, to the cube texels it covers.
+fn deposit(
+    m: usize,
+    flux: &mut [[f64; 3]],
+    (p0, p1): (f64, f64),
+    (z0, z1): (f64, f64),
+    f: [f64; 3],
+    levels: u32,
+) {
+    let (pm, zm) = (0.5 * (p0 + p1), 0.5 * (z0 + z1));
+    let centre = cube_texel(m, direction(pm, zm));
+    let inside = [(p0, z0), (p1, z0), (p0, z1), (p1, z1), (pm, z0), (pm, z1)]
+        .iter()
+        .all(|&(p, z)| cube_texel(m, direction(p, z)) == centre);
+    if inside || levels == 0 {
+        for c in 0..3 {
+            flux[centre][c] += f[c];
+        }
+        return;
+    }
+    let q = f.map(|c| 0.25 * c);
+    for (pa, pb) in [(p0, pm), (pm, p1)] {
+        for (za, zb) in [(z0, zm), (zm, z1)] {
+            deposit(m, flux, (pa, pb), (za, zb), q, levels - 1);
+        }
+    }
+}
+
+/// `integral sqrt(1 - z^2) dz` from 0 to `z`.
+fn semicircle(z: f64) -> f64 {
+    0.5 * (z * (1.0 - z * z).max(0.0).sqrt() + z.clamp(-1.0, 1.0).asin())
+}
+
+/// `integral_{z0}^{z1} max(0, a z + b sqrt(1 - z^2)) dz`, exactly. In
+/// `z = cos theta` the integrand is `rho cos(theta - beta)`, which changes
+/// sign at most once on `theta in [0, pi]`: at `z_r = -sign(a) b / rho`,
+/// positive above it for `a > 0` (the integrand is `a` at `z = 1`), below
+/// it for `a < 0`.
+fn clipped_z_integral(a: f64, b: f64, z0: f64, z1: f64) -> f64 {
+    let g = |z: f64| 0.5 * a * z * z + b * semicircle(z);
+    if a == 0.0 {
+        return if b > 0.0 { g(z1) - g(z0) } else { 0.0 };
+    }
+    let zr = -a.signum() * b / a.hypot(b);
+    let (lo, hi) = if a > 0.0 {
+        (zr.max(z0), z1)
+    } else {
+        (z0, zr.min(z1))
+    };
+    if hi > lo { g(hi) - g(lo) } else { 0.0 }
+}
+
+/// Gauss-Legendre nodes and weights on `[0, 1]`, 16 points.
+fn gauss16() -> ([f64; 16], [f64; 16]) {
+    const X: [f64; 8] = [
+        0.095_012_509_837_637_44,
+        0.281_603_550_779_258_9,
+        0.458_016_777_657_227_4,
+        0.617_876_244_402_643_7,
+        0.755_404_408_355_003,
+        0.865_631_202_387_831_8,
+        0.944_575_023_073_232_6,
+        0.989_400_934_991_649_9,
+    ];
+    const W: [f64; 8] = [
+        0.189_450_610_455_068_5,
+        0.182_603_415_044_923_6,
+        0.169_156_519_395_002_5,
+        0.149_595_988_816_576_7,
+        0.124_628_971_255_533_9,
+        0.095_158_511_682_492_78,
+        0.062_253_523_938_647_89,
+        0.027_152_459_411_754_09,
+    ];
+    let mut x = [0.0; 16];
+    let mut w = [0.0; 16];
+    for i in 0..8 {
+        x[i] = 0.5 - 0.5 * X[i];
+        x[15 - i] = 0.5 + 0.5 * X[i];
+        w[i] = 0.5 * W[i];
+        w[15 - i] = 0.5 * W[i];
+    }
+    (x, w)
+}
+
+/// `integral_texel max(0, n.w) dw` of the source texel `phi x z`: in closed
+/// form where it lies wholly above the horizon, else the exact clipped
+/// `z`-integral, integrated in `phi` by 16-point Gauss-Legendre (the
+/// `z`-integral is smooth in `phi` but where the horizon leaves the texel).
+fn texel_cosine(n: DVec3, (p0, p1): (f64, f64), (z0, z1): (f64, f64), cut: bool) -> f64 {
+    if !cut {
+        // n.w = n_y z + sqrt(1 - z^2) (n_x sin phi - n_z cos phi).
+        let s = semicircle(z1) - semicircle(z0);
+        let y = n.y * (p1 - p0) * 0.5 * (z1 * z1 - z0 * z0);
+        let x = n.x * s * (p0.cos() - p1.cos());
+        let zc = -n.z * s * (p1.sin() - p0.sin());
+        return (x + y + zc).max(0.0);
+    }
+    let (xs, ws) = gauss16();
+    let mut sum = 0.0;
+    for (x, w) in xs.iter().zip(ws) {
+        let phi = p0 + (p1 - p0) * x;
+        let b = n.x * phi.sin() - n.z * phi.cos();
+        sum += w * clipped_z_integral(n.y, b, z0, z1);
+    }
+    sum * (p1 - p0)
+}
+
+/// `env-reference-source`: `E(n) = sum_texels L integral max(0, n.w) dw`
+/// over the source equirect's own texels, each texel's cosine-weighted
+/// solid angle in closed form, the horizon-cut ones by the exact clipped
+/// `z`-integral (docs/math.md section 7). `n` unit.
+pub fn source_irradiance(img: &HdrImage, n: DVec3) -> [f64; 3] {
+    let (w, h) = (img.width, img.height);
+    let dphi = 2.0 * PI / w as f64;
+    let mut e = [0.0f64; 3];
+    for y in 0..h {
+        let (t0, t1) = (PI * y as f64 / h as f64, PI * (y + 1) as f64 / h as f64);
+        let (z0, z1) = (t1.cos(), t0.cos());
+        // A texel is wholly on one side of the horizon when its centre is
+        // farther from it than the texel's angular half-diagonal (with a
+        // 1.5x margin for the curvature of its sides).
+        let tm = 0.5 * (t0 + t1);
+        let widest = dphi * tm.sin().max(t0.sin()).max(t1.sin());
+        let half = 0.5 * ((t1 - t0).powi(2) + widest * widest).sqrt();
+        let margin = (1.5 * half).min(0.5 * PI).sin();
+        for x in 0..w {
+            let l = img.at(x, y);
+            if l == [0.0; 3] {
+                continue;
+            }
+            let p0 = dphi * x as f64;
+            let c = direction(p0 + 0.5 * dphi, tm.cos());
+            let nc = n.dot(c);
+            if nc < -margin {
+                continue;
+            }
+            let k = texel_cosine(n, (p0, p0 + dphi), (z0, z1), nc <= margin);
+            for ch in 0..3 {
+                e[ch] += l[ch] as f64 * k;
+            }
+        }
+    }
+    e
+}
+
+/// The source's total flux per channel, `sum L Delta phi Delta z`.
+pub fn source_flux(img: &HdrImage) -> [f64; 3] {
+    let (w, h) = (img.width, img.height);
+    let dphi = 2.0 * PI / w as f64;
+    let mut total = [0.0; 3];
+    for y in 0..h {
+        let dz = (PI * y as f64 / h as f64).cos() - (PI * (y + 1) as f64 / h as f64).cos();
+        for x in 0..w {
+            let l = img.at(x, y);
+            for c in 0..3 {
+                total[c] += l[c] as f64 * dphi * dz;
+            }
+        }
+    }
+    total
+}
