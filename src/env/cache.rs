@@ -12,8 +12,9 @@
 use std::io;
 use std::path::PathBuf;
 
-/// Bumped whenever what is cached, or how it is computed, changes.
-pub const FORMAT_VERSION: u32 = 1;
+/// Bumped whenever what is cached, or how it is computed, changes (2: the
+/// flux-exact equirect resampling, docs/math.md section 7).
+pub const FORMAT_VERSION: u32 = 2;
 const MAGIC: &[u8; 8] = b"CLCACHE\0";
 
 #[derive(Clone, Debug)]

@@ -117,6 +117,7 @@ pub fn equirect_direction(u: f64, v: f64) -> DVec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng::Rng;
 
     #[test]
     fn face_axes_round_trip_and_solid_angles_sum_to_4pi() {

@@ -127,11 +127,8 @@ fn read_source(source: &EnvSource) -> Result<(Vec<Vec<u8>>, String), EnvError> {
     ))
 }
 
-/// The cache key of a map's cube data; `flux` names the resampling (the
-/// flux-exact one, docs/math.md section 7), so that data cached from an
-/// earlier resampling is not read back.
 fn env_key(hash: &str, m: usize) -> String {
-    format!("env-{}-m{m}-flux", hash.get(..32).unwrap_or("mem"))
+    format!("env-{}-m{m}", hash.get(..32).unwrap_or("mem"))
 }
 
 fn irradiance_key(hash: &str, m: usize, r: usize) -> String {
