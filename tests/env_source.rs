@@ -211,3 +211,30 @@ fn cube_reference_is_within_half_a_percent_of_the_source_reference() {
         }
     }
 }
+
+#[test]
+fn a_constant_map_gives_a_constant_cube_even_from_coarse_texels() {
+    // Each cube texel's value times its solid angle is the source's
+    // integral over its footprint: for a constant map, the constant, also
+    // where source texels are as large as cube texels (64 x 32 into 16^2:
+    // both about 5.6 degrees). Within 6e-3: the borders are resolved by
+    // bisection to 1/64 of a cube texel, not exactly; measured worst 2.5e-3,
+    // 3.2e-3 and 5.0e-3 for the three sizes (docs/math.md section 7).
+    for (w, h, m) in [(64usize, 32usize, 16usize), (256, 128, 32), (1024, 512, 64)] {
+        let img = HdrImage {
+            width: w,
+            height: h,
+            texels: vec![[0.7, 0.7, 0.7]; w * h],
+            clamped_negative: 0,
+        };
+        let env = Environment::from_equirect_image(img, m, "grey");
+        let worst = env
+            .cube
+            .texels
+            .iter()
+            .map(|t| (t[0] - 0.7).abs() / 0.7)
+            .fold(0.0, f64::max);
+        assert!(worst < 6e-3, "{w}x{h} -> {m}: worst {worst:e}");
+        eprintln!("{w}x{h} -> {m}: worst {worst:.1e}");
+    }
+}
