@@ -76,61 +76,27 @@ void emit(vec3 radiance, float alpha) {
 #endif
 }
 
-// One rectangle light's E and S kernels (per unit intensity, times its
-// shadow visibility; li: its shadow slot; px: the pixel, for the shadow
-// dither). Returns vec2(0) for a light the pixel is behind or that is
-// wholly below its horizon.
-vec2 rect_kernels(vec3 corner, vec3 e1, vec3 e2, int li, vec3 p, vec3 n, vec3 r, vec4 spec, ivec2 px) {
-#if HORIZON_EARLY_OUT
-    // Every method's E and S vanish when p is behind the light or the
-    // light is wholly below p's horizon: skip it before any clipping.
-    vec3 rel = corner - p;
-    float top = max(max(dot(n, rel), dot(n, rel + e1)), max(dot(n, rel + e1 + e2), dot(n, rel + e2)));
-    if (!(dot(cross(e1, e2), -rel) > 0.0) || !(top > 0.0)) {
-        return vec2(0.0);
-    }
-#endif
-    float e_kernel;
-    float s_kernel;
-    area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
-#if SHADOWS
-    if (e_kernel > 0.0 || s_kernel > 0.0) {
-        float vis = light_visibility(li, corner + 0.5 * (e1 + e2), sqrt(length(cross(e1, e2))), p, n, shadow_angle(px));
-        e_kernel *= vis;
-        s_kernel *= vis;
-    }
-#endif
-    return vec2(e_kernel, s_kernel);
-}
-
+void main() {
+    ivec2 px = ivec2(gl_FragCoord.xy);
 #if PROBE
-// closedlight eval --gpu (src/render/probe.rs): no G-buffer; each pixel
-// reads its own inputs from the B_AREA_LIGHTS buffer, PROBE_VEC4S vec4s a
-// pixel: (p, kind), (n, shininess), (r, 1 for S), then a rectangle's corner,
-// edge1, edge2 and radiance. It writes E or S of the rectangle (the same
-// rect_kernels as a frame), or the environment's irradiance, before any
-// material factor, intensity or display transform.
-void main() {
-    ivec2 px = ivec2(gl_FragCoord.xy);
-    int o = (px.y * int(frame.counts.z) + px.x) * PROBE_VEC4S;
-    vec4 head = area_lights[o];
-    vec4 nw = area_lights[o + 1];
-    vec4 rw = area_lights[o + 2];
+    // closedlight eval --gpu (src/render/probe.rs): no G-buffer; each
+    // pixel reads its own inputs from the B_AREA_LIGHTS buffer,
+    // PROBE_VEC4S vec4s a pixel: (p, kind), (n, shininess), (r, 1 for S),
+    // then a rectangle's corner, edge1, edge2 and radiance, which the light
+    // loop below reads as the frame's would read its one light. It writes
+    // E or S of the rectangle, or the environment's irradiance, before any
+    // material factor, intensity or display transform.
+    int record = (px.y * int(frame.counts.z) + px.x) * PROBE_VEC4S;
+    vec4 head = area_lights[record];
+    vec4 nw = area_lights[record + 1];
+    vec4 rw = area_lights[record + 2];
     int kind = int(head.w + 0.5);
-    vec3 value = vec3(0.0);
-    if (kind == PROBE_RECT) {
-        vec3 e1 = area_lights[o + 4].xyz;
-        vec3 e2 = area_lights[o + 5].xyz;
-        vec2 k = rect_kernels(area_lights[o + 3].xyz, e1, e2, 0, head.xyz, nw.xyz, rw.xyz, vec4(0.0, 0.0, 0.0, nw.w), px);
-        value = area_lights[o + 6].rgb * length(cross(e1, e2)) * (rw.w > 0.5 ? k.y : k.x);
-    } else if (kind == PROBE_ENV) {
-        value = max(env_irradiance(nw.xyz, px), vec3(0.0));
-    }
-    out_color = vec4(min(value, vec3(SATURATE)), 1.0);
-}
+    vec3 p = head.xyz;
+    vec3 n = nw.xyz;
+    vec3 r = rw.xyz;
+    vec4 spec = vec4(0.0, 0.0, 0.0, nw.w);
+    uint area_count = kind == PROBE_RECT ? 1u : 0u;
 #else
-void main() {
-    ivec2 px = ivec2(gl_FragCoord.xy);
     float depth = texelFetch(sampler2D(gbuf_depth, gbuf_sampler), px, 0).r;
 #if AOV
     out_position = vec4(0.0);
@@ -162,17 +128,42 @@ void main() {
 #endif
     vec3 to_eye = normalize(frame.camera_position.xyz - p);
     vec3 r = reflect(-to_eye, n);
+    uint area_count = frame.counts.x;
+#endif
     vec3 e_area = vec3(0.0);
     vec3 s_area = vec3(0.0);
 #if AREA_METHOD != AREA_NONE
-    for (uint li = 0u; li < frame.counts.x; li++) {
+    for (uint li = 0u; li < area_count; li++) {
+#if PROBE
+        int o = record + 3;
+#else
         int o = int(li) * AREA_LIGHT_VEC4S;
+#endif
+        vec3 corner = area_lights[o].xyz;
         vec3 e1 = area_lights[o + 1].xyz;
         vec3 e2 = area_lights[o + 2].xyz;
-        vec2 k = rect_kernels(area_lights[o].xyz, e1, e2, int(li), p, n, r, spec, px);
         vec3 intensity = area_lights[o + 3].rgb * length(cross(e1, e2));
-        e_area += intensity * k.x;
-        s_area += intensity * k.y;
+#if HORIZON_EARLY_OUT
+        // Every method's E and S vanish when p is behind the light or the
+        // light is wholly below p's horizon: skip it before any clipping.
+        vec3 rel = corner - p;
+        float top = max(max(dot(n, rel), dot(n, rel + e1)), max(dot(n, rel + e1 + e2), dot(n, rel + e2)));
+        if (!(dot(cross(e1, e2), -rel) > 0.0) || !(top > 0.0)) {
+            continue;
+        }
+#endif
+        float e_kernel;
+        float s_kernel;
+        area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
+#if SHADOWS
+        if (e_kernel > 0.0 || s_kernel > 0.0) {
+            float vis = light_visibility(int(li), corner + 0.5 * (e1 + e2), sqrt(length(cross(e1, e2))), p, n, shadow_angle(px));
+            e_kernel *= vis;
+            s_kernel *= vis;
+        }
+#endif
+        e_area += intensity * e_kernel;
+        s_area += intensity * s_kernel;
     }
 #endif
 #if POINT_LIGHTS
@@ -202,10 +193,14 @@ void main() {
     // A truncated expansion (DCT, SH) can ring below zero where the map is
     // dark; irradiance cannot (docs/math.md section 6).
     vec3 e_env = max(env_irradiance(n, px), vec3(0.0));
+#if PROBE
+    vec3 value = kind == PROBE_ENV ? e_env : (rw.w > 0.5 ? s_area : e_area);
+    out_color = vec4(min(value, vec3(SATURATE)), 1.0);
+#else
     vec3 lo = albedo / PI * (e_area + frame.env_params.x * e_env);
 #if SPECULAR
     lo += spec.rgb * (spec.w + 1.0) / (2.0 * PI) * s_area;
 #endif
     emit(lo, 1.0);
-}
 #endif
+}

@@ -121,7 +121,7 @@ fn case(name: String, light: Emitter, n: DVec3, r: Option<DVec3>, s: u32) -> Cas
 }
 
 /// The area regimes: named stiff cases and sweeps, then random lights.
-pub fn area_regimes() -> Vec<(&'static str, Vec<Case>)> {
+pub fn area_regimes() -> Vec<(String, Vec<Case>)> {
     let z = DVec3::Z;
     let named = stiff_cases();
     let pick = |names: &[&str]| -> Vec<Case> {
@@ -132,7 +132,7 @@ pub fn area_regimes() -> Vec<(&'static str, Vec<Case>)> {
             .collect()
     };
     let mut out = vec![(
-        "horizon through a corner, along an edge",
+        "horizon through a corner, along an edge".to_string(),
         pick(&["corner exactly", "light standing"]),
     )];
     // Edges 0 and 1e-12 .. 1e-3 from parallel to the horizon.
@@ -150,7 +150,7 @@ pub fn area_regimes() -> Vec<(&'static str, Vec<Case>)> {
             case(format!("edge n.e1 = {t:e}"), l, z, None, 20)
         })
         .collect();
-    out.push(("edge near parallel to the horizon", parallel));
+    out.push(("edge near parallel to the horizon".to_string(), parallel));
     let areas: Vec<Case> = (-12..=6)
         .step_by(3)
         .map(|e| {
@@ -164,7 +164,7 @@ pub fn area_regimes() -> Vec<(&'static str, Vec<Case>)> {
             )
         })
         .collect();
-    out.push(("area 1e-12 .. 1e6 at distance 1", areas));
+    out.push(("area 1e-12 .. 1e6 at distance 1".to_string(), areas));
     let mut distances = Vec::new();
     for e in -6..=6 {
         let d = 10f64.powi(e);
@@ -184,7 +184,7 @@ pub fn area_regimes() -> Vec<(&'static str, Vec<Case>)> {
             20,
         ));
     }
-    out.push(("distance 1e-6 .. 1e6 (unit light)", distances));
+    out.push(("distance 1e-6 .. 1e6 (unit light)".to_string(), distances));
     let grazing: Vec<Case> = [89.0f64, 89.9, 89.99, 89.999, 90.0]
         .iter()
         .map(|&deg| {
@@ -199,9 +199,9 @@ pub fn area_regimes() -> Vec<(&'static str, Vec<Case>)> {
             )
         })
         .collect();
-    out.push(("grazing normal", grazing));
+    out.push(("grazing normal".to_string(), grazing));
     out.push((
-        "lobe: R on the light's edge, small light off the lobe axis",
+        "lobe: R on the light's edge, small light off the lobe axis".to_string(),
         pick(&["R exactly", "small light"]),
     ));
     let shininess: Vec<Case> = [0u32, 1, 24, 100, 1000, 10000]
@@ -215,7 +215,7 @@ pub fn area_regimes() -> Vec<(&'static str, Vec<Case>)> {
             ]
         })
         .collect();
-    out.push(("shininess 0 .. 1e4", shininess));
+    out.push(("shininess 0 .. 1e4".to_string(), shininess));
     let mut random = Vec::new();
     for (i, &q) in [0.25, 1.0, 4.0, 16.0, 64.0].iter().enumerate() {
         for (j, &s) in [1u32, 24, 100].iter().enumerate() {
@@ -229,7 +229,17 @@ pub fn area_regimes() -> Vec<(&'static str, Vec<Case>)> {
             );
         }
     }
-    out.push(("random lights within 70 deg of n", random.clone()));
+    out.push((
+        "random lights within 70 deg of n".to_string(),
+        random.clone(),
+    ));
+    // Where the f32 trinomial fails: the same lights at one d^2/A, by s.
+    for s in [1u32, 4, 8, 12, 16, 20, 24, 32, 48, 64, 100] {
+        out.push((
+            format!("shininess sweep, d2/A = 4, s = {s}"),
+            cases_at(4.0, s, 40, 900 + s as u64),
+        ));
+    }
     // The same lights with the normal turned at random: most cross the horizon.
     let mut rng = Rng::new(91);
     let turned: Vec<Case> = random
@@ -244,7 +254,7 @@ pub fn area_regimes() -> Vec<(&'static str, Vec<Case>)> {
             Case { n, ..c.clone() }
         })
         .collect();
-    out.push(("random lights, random normals", turned));
+    out.push(("random lights, random normals".to_string(), turned));
     out
 }
 
@@ -353,7 +363,7 @@ pub fn area_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportError> 
                     )
                 })
                 .collect();
-            rows.push(row(name, regime, &values));
+            rows.push(row(name, &regime, &values));
         }
     }
     Ok(rows)
