@@ -1,16 +1,23 @@
 //! `closedlight eval` end to end: one output line per input line, in order;
 //! bad lines give an error line and the batch goes on; the exit code is
 //! non-zero only when the input cannot be read. Values are checked against
-//! the library (same f64 code, so equality) and one against a formula.
+//! the library (same f64 code, so equal to rounding) and one against a
+//! formula; `--gpu` against the CPU.
 
 use std::io::Write;
 use std::process::{Command, Stdio};
 
 /// Runs `closedlight eval` on raw stdin bytes: (exit code, stdout, stderr).
 fn eval_bytes(input: &[u8]) -> (i32, String, String) {
+    eval_bytes_with(&[], input)
+}
+
+/// The same with `extra` arguments after `eval`.
+fn eval_bytes_with(extra: &[&str], input: &[u8]) -> (i32, String, String) {
     let cache = std::env::temp_dir().join(format!("closedlight-cli-cache-{}", std::process::id()));
     let mut child = Command::new(env!("CARGO_BIN_EXE_closedlight"))
         .arg("eval")
+        .args(extra)
         .env("CLOSEDLIGHT_CACHE_DIR", cache)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -27,7 +34,11 @@ fn eval_bytes(input: &[u8]) -> (i32, String, String) {
 }
 
 fn eval(input: &str) -> (i32, Vec<serde_json::Value>, String) {
-    let (code, stdout, stderr) = eval_bytes(input.as_bytes());
+    eval_with(&[], input)
+}
+
+fn eval_with(extra: &[&str], input: &str) -> (i32, Vec<serde_json::Value>, String) {
+    let (code, stdout, stderr) = eval_bytes_with(extra, input.as_bytes());
     let lines = stdout
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
@@ -255,35 +266,6 @@ fn environment_lines_match_the_library_and_load_each_map_once() {
     );
 }
 
-/// `closedlight eval --gpu --validation` on stdin: (exit code, output lines, stderr).
-fn eval_gpu(input: &str) -> (i32, Vec<serde_json::Value>, String) {
-    let cache = std::env::temp_dir().join(format!("closedlight-cli-cache-{}", std::process::id()));
-    let mut child = Command::new(env!("CARGO_BIN_EXE_closedlight"))
-        .args(["eval", "--gpu", "--validation"])
-        .env("CLOSEDLIGHT_CACHE_DIR", cache)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    let lines = String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
-    (
-        out.status.code().unwrap_or(-1),
-        lines,
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
 #[test]
 fn gpu_eval_matches_the_cpu_in_order_with_errors_in_place() {
     // Every GPU area method, interleaved with lines the shader cannot take
@@ -296,19 +278,11 @@ fn gpu_eval_matches_the_cpu_in_order_with_errors_in_place() {
         .to_string();
     let mut lines = Vec::new();
     let mut gpu_ok = Vec::new();
-    for (i, m) in [
-        "lambert-exact",
-        "lambert-paper-centre",
-        "lambert-paper-mean",
-        "phong-exact",
-        "phong-paper-trinomial-centre",
-        "phong-paper-trinomial-mean",
-        "phong-paper-stable-centre",
-        "phong-paper-stable-mean",
-    ]
-    .iter()
-    .enumerate()
-    {
+    let area_methods = closedlight::methods::AREA_METHODS
+        .iter()
+        .filter(|e| e.cpu && e.gpu.is_some())
+        .map(|e| e.name);
+    for (i, m) in area_methods.enumerate() {
         let lobe = if m.starts_with("phong") {
             r#", "r": [0, 0.1, 1], "shininess": 8"#
         } else {
@@ -345,7 +319,7 @@ fn gpu_eval_matches_the_cpu_in_order_with_errors_in_place() {
     lines.push("not json".into());
     gpu_ok.push(false);
     let input = lines.join("\n") + "\n";
-    let (code, gpu, stderr) = eval_gpu(&input);
+    let (code, gpu, stderr) = eval_with(&["--gpu", "--validation"], &input);
     assert_eq!(code, 0, "{stderr}");
     let (_, cpu, _) = eval(&input);
     assert_eq!(gpu.len(), lines.len(), "one output line per input line");

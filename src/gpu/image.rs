@@ -24,6 +24,23 @@ pub struct Image {
 }
 
 impl Image {
+    /// The copy of this image's whole first layer (colour, mip 0) to a
+    /// tightly packed buffer.
+    pub fn whole_copy(&self) -> vk::BufferImageCopy {
+        vk::BufferImageCopy::default()
+            .image_subresource(vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            })
+            .image_extent(vk::Extent3D {
+                width: self.width,
+                height: self.height,
+                depth: 1,
+            })
+    }
+
     pub fn new(
         gpu: &Arc<Gpu>,
         name: &str,

@@ -226,18 +226,7 @@ impl Renderer {
                 d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, q);
             }
             barrier::transition(d, cmd, target.raw, color, COLOR_WRITE, TRANSFER_SRC);
-            let region = [vk::BufferImageCopy::default()
-                .image_subresource(vk::ImageSubresourceLayers {
-                    aspect_mask: vk::ImageAspectFlags::COLOR,
-                    mip_level: 0,
-                    base_array_layer: 0,
-                    layer_count: 1,
-                })
-                .image_extent(vk::Extent3D {
-                    width: w,
-                    height: h,
-                    depth: 1,
-                })];
+            let region = [target.whole_copy()];
             d.cmd_copy_image_to_buffer(
                 cmd,
                 target.raw,

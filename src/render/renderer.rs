@@ -625,18 +625,8 @@ impl Renderer {
             }
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 4);
             // Read back only what was asked for.
-            let region = [vk::BufferImageCopy::default()
-                .image_subresource(vk::ImageSubresourceLayers {
-                    aspect_mask: vk::ImageAspectFlags::COLOR,
-                    mip_level: 0,
-                    base_array_layer: 0,
-                    layer_count: 1,
-                })
-                .image_extent(vk::Extent3D {
-                    width: w,
-                    height: h,
-                    depth: 1,
-                })];
+            // Every target has the frame's size.
+            let region = [t.hdr.whole_copy()];
             let copy = |img: &Image, buf: &Buffer, from| {
                 barrier::transition(d, cmd, img.raw, color, from, TRANSFER_SRC);
                 d.cmd_copy_image_to_buffer(
