@@ -87,7 +87,7 @@ enum Command {
         /// the drift of a noisy machine spreads over every row.
         #[arg(long, default_value_t = 1)]
         rounds: usize,
-        /// GPU tables: enable the Vulkan validation layer; any message it reports is an error.
+        /// gpu-stiff: enable the Vulkan validation layer; any message it reports is an error.
         #[arg(long)]
         validation: bool,
     },

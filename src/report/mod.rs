@@ -461,7 +461,7 @@ pub struct ReportOptions {
     pub rows: Vec<String>,
     /// gpu-timings: interleaved rounds over all rows.
     pub rounds: usize,
-    /// GPU tables: the Vulkan validation layer on (gpu-stiff fails on any message).
+    /// gpu-stiff: the Vulkan validation layer on (any message fails it).
     pub validation: bool,
 }
 
