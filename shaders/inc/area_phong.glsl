@@ -1,6 +1,6 @@
 // The Phong-like lobe integral S = integral L max(0, R.w)^s dw over n.w >= 0
 // from a rectangle light. Twins: src/shading/area_phong.rs
-// (phong_paper_trinomial, phong_paper_stable, phong_exact) and
+// (phong_paper_trinomial, phong_paper_stable, phong_exact, phong_small_light) and
 // src/shading/moments.rs (solid_angle, polygon_moment). Each returns the
 // mean kernel g: S = radiance * area * g.
 
@@ -120,8 +120,9 @@ void moment_edge_clip2(inout Moment mo, inout Clip3 st2, vec3 a, vec3 b, vec3 m2
 // radius alpha below 0.02, wholly above both planes n.x = 0 and R.x = 0, and
 // the lobe's log varying by at most 0.5 across it (s alpha (tan phi +
 // alpha), phi the angle from R to the centre). Then the mean kernel by 3x3
-// Gauss-Legendre over the light's (u, v): relative error below 1e-6 there,
-// where the recurrence cancels like eps/alpha (docs/math.md section 4).
+// Gauss-Legendre over the light's (u, v): within 5e-6 of the recurrence in
+// f64 there (measured 2.1e-6 at the regime's edge), where the recurrence
+// cancels like eps/alpha (docs/math.md section 4).
 // Writes the kernel to g and returns true, or returns false.
 bool phong_small_light(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, float s, float h, out float g) {
     g = 0.0;

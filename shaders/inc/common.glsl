@@ -161,7 +161,6 @@ float atan2_(float y, float x) {
     return y < 0.0 ? -r : r;
 }
 
-
 // log1p and expm1 (GLSL has neither; the Rust twins use std's ln_1p and
 // exp_m1). Not Kahan's log(u) x/(u - 1): that needs a log accurate relative
 // to u - 1 near u = 1, and llvmpipe's is not (10% off at x = 1e-6). Small
