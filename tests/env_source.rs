@@ -217,9 +217,9 @@ fn a_constant_map_gives_a_constant_cube_even_from_coarse_texels() {
     // Each cube texel's value times its solid angle is the source's
     // integral over its footprint: for a constant map, the constant, also
     // where source texels are as large as cube texels (64 x 32 into 16^2:
-    // both about 5.6 degrees). Within 6e-3: the borders are resolved by
-    // bisection to 1/64 of a cube texel, not exactly; measured worst 2.5e-3,
-    // 3.2e-3 and 5.0e-3 for the three sizes (docs/math.md section 7).
+    // both about 5.6 degrees). Within 5e-4: the borders are cut as straight
+    // lines in cells below 1/64 of a cube texel (docs/math.md section 7);
+    // measured worst 7.4e-5, 6.9e-5 and 1.2e-4 for the three sizes.
     for (w, h, m) in [(64usize, 32usize, 16usize), (256, 128, 32), (1024, 512, 64)] {
         let img = HdrImage {
             width: w,
@@ -234,7 +234,7 @@ fn a_constant_map_gives_a_constant_cube_even_from_coarse_texels() {
             .iter()
             .map(|t| (t[0] - 0.7).abs() / 0.7)
             .fold(0.0, f64::max);
-        assert!(worst < 6e-3, "{w}x{h} -> {m}: worst {worst:e}");
+        assert!(worst < 5e-4, "{w}x{h} -> {m}: worst {worst:e}");
         eprintln!("{w}x{h} -> {m}: worst {worst:.1e}");
     }
 }

@@ -16,12 +16,12 @@ use std::f64::consts::PI;
 
 /// Fewest bisection levels for a source texel that straddles cube texels
 /// (more where cube texels are not much larger than source texels: the
-/// finest cells are kept below 1/64 of a cube texel). A finest cell the
-/// border still cuts is split by its four quarter-centres. Measured on a
-/// constant map (tests/env_source.rs): each cube texel within 5e-3 of the
-/// constant (1024 x 512 into 64^2), 3e-3 (256 x 128 into 32^2); the error
-/// falls with the finest cell's size, two more levels cut it 3.4x at 4x
-/// the time. The total flux is exact to rounding.
+/// finest cells are kept below 1/64 of a cube texel). A finest cell one
+/// border crosses is cut along it as a straight line ([`straight_cut`]);
+/// one with a cube texel corner inside, by its quarter centres. Measured on
+/// a constant map (tests/env_source.rs): each cube texel within 1.2e-4 of
+/// the constant (1024 x 512 into 64^2; 5e-3 with quarter centres alone).
+/// The total flux is exact to rounding.
 pub const FLUX_LEVELS: u32 = 5;
 
 /// The direction at `(phi, z)`.
@@ -40,8 +40,8 @@ fn cube_texel(m: usize, d: DVec3) -> usize {
 
 /// The flux-exact cubemap of an equirect: every source texel's flux (its
 /// radiance times its solid angle) goes to the cube texels its footprint
-/// covers, in proportion to the area of each part (bisected to
-/// [`FLUX_LEVELS`] where a cube texel border crosses it); each cube
+/// covers, in proportion to the area of each part (bisected from
+/// [`FLUX_LEVELS`] levels where a cube texel border crosses it); each cube
 /// texel's value is the flux it received over its exact solid angle. The
 /// total flux is the source's to rounding, and no flux moves farther than
 /// the source texel it came from.
@@ -102,13 +102,16 @@ fn deposit(
         return;
     }
     if levels == 0 {
-        for (p, z) in [
-            (0.5 * (p0 + pm), 0.5 * (z0 + zm)),
-            (0.5 * (pm + p1), 0.5 * (z0 + zm)),
-            (0.5 * (p0 + pm), 0.5 * (zm + z1)),
-            (0.5 * (pm + p1), 0.5 * (zm + z1)),
-        ] {
-            let t = cube_texel(m, direction(p, z));
+        let at = |a: f64, b: f64| cube_texel(m, direction(p0 + (p1 - p0) * a, z0 + (z1 - z0) * b));
+        if let Some((ta, tb, frac_a)) = straight_cut(&at) {
+            for c in 0..3 {
+                flux[ta][c] += frac_a * f[c];
+                flux[tb][c] += (1.0 - frac_a) * f[c];
+            }
+            return;
+        }
+        for (a, b) in [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)] {
+            let t = at(a, b);
             for c in 0..3 {
                 flux[t][c] += 0.25 * f[c];
             }
@@ -121,6 +124,58 @@ fn deposit(
             deposit(m, flux, (pa, pb), (za, zb), q, levels - 1);
         }
     }
+}
+
+/// A finest cell (the unit square in its own `(phi, z)` coordinates, `at`
+/// its cube texel at a point) that one border crosses as a straight line:
+/// its two cube texels and the area fraction of the first (that of corner
+/// `(0, 0)`), from the border's crossings of the sides, found by bisection.
+/// `None` if the corners are not in exactly two texels or the sides are not
+/// crossed exactly twice (a cube texel corner inside, a curved border).
+fn straight_cut(at: &dyn Fn(f64, f64) -> usize) -> Option<(usize, usize, f64)> {
+    let corners = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
+    let ids = corners.map(|(a, b)| at(a, b));
+    let ta = ids[0];
+    let tb = *ids.iter().find(|&&t| t != ta)?;
+    if ids.iter().any(|&t| t != ta && t != tb) {
+        return None;
+    }
+    // Walk the square's boundary, keeping the part in ta.
+    let mut poly: Vec<(f64, f64)> = Vec::with_capacity(6);
+    let mut crossings = 0;
+    for k in 0..4 {
+        let (pa, pb) = (corners[k], corners[(k + 1) % 4]);
+        if ids[k] == ta {
+            poly.push(pa);
+        }
+        if ids[k] != ids[(k + 1) % 4] {
+            crossings += 1;
+            // Bisect for the border between pa (in ids[k]) and pb.
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..24 {
+                let mid = 0.5 * (lo + hi);
+                let q = (pa.0 + (pb.0 - pa.0) * mid, pa.1 + (pb.1 - pa.1) * mid);
+                if at(q.0, q.1) == ids[k] {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let t = 0.5 * (lo + hi);
+            poly.push((pa.0 + (pb.0 - pa.0) * t, pa.1 + (pb.1 - pa.1) * t));
+        }
+    }
+    if crossings != 2 {
+        return None;
+    }
+    let area: f64 = (0..poly.len())
+        .map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+            a.0 * b.1 - b.0 * a.1
+        })
+        .sum::<f64>()
+        * 0.5;
+    Some((ta, tb, area.abs().clamp(0.0, 1.0)))
 }
 
 /// `integral sqrt(1 - z^2) dz` from 0 to `z`.
