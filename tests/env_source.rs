@@ -219,7 +219,7 @@ fn a_constant_map_gives_a_constant_cube_even_from_coarse_texels() {
     // where source texels are as large as cube texels (64 x 32 into 16^2:
     // both about 5.6 degrees). Within 5e-4: the borders are cut as straight
     // lines in cells below 1/64 of a cube texel (docs/math.md section 7);
-    // measured worst 7.4e-5, 6.9e-5 and 1.2e-4 for the three sizes.
+    // measured worst 8.3e-5, 6.0e-5 and 1.3e-4 for the three sizes.
     for (w, h, m) in [(64usize, 32usize, 16usize), (256, 128, 32), (1024, 512, 64)] {
         let img = HdrImage {
             width: w,

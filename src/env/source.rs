@@ -19,7 +19,7 @@ use std::f64::consts::PI;
 /// finest cells are kept below 1/64 of a cube texel). A finest cell one
 /// border crosses is cut along it as a straight line ([`straight_cut`]);
 /// one with a cube texel corner inside, by its quarter centres. Measured on
-/// a constant map (tests/env_source.rs): each cube texel within 1.2e-4 of
+/// a constant map (tests/env_source.rs): each cube texel within 1.3e-4 of
 /// the constant (1024 x 512 into 64^2; 5e-3 with quarter centres alone).
 /// The total flux is exact to rounding.
 pub const FLUX_LEVELS: u32 = 5;
@@ -150,9 +150,11 @@ fn straight_cut(at: &dyn Fn(f64, f64) -> usize) -> Option<(usize, usize, f64)> {
         }
         if ids[k] != ids[(k + 1) % 4] {
             crossings += 1;
-            // Bisect for the border between pa (in ids[k]) and pb.
+            // Bisect for the border between pa (in ids[k]) and pb, to 1/256
+            // of the side (8 steps; 24 gave the constant map's worst texel
+            // 1.2e-4 against 1.3e-4, at 2.3x the time).
             let (mut lo, mut hi) = (0.0, 1.0);
-            for _ in 0..24 {
+            for _ in 0..8 {
                 let mid = 0.5 * (lo + hi);
                 let q = (pa.0 + (pb.0 - pa.0) * mid, pa.1 + (pb.1 - pa.1) * mid);
                 if at(q.0, q.1) == ids[k] {
