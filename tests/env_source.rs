@@ -31,15 +31,9 @@ fn sun(w: usize, h: usize, (x, y): (usize, usize), k: usize) -> HdrImage {
     }
 }
 
+/// The cube's flux per channel, `sum L omega`: four times its mean irradiance.
 fn cube_flux(env: &Environment) -> [f64; 3] {
-    let c = &env.cube;
-    std::array::from_fn(|ch| {
-        c.texels
-            .iter()
-            .zip(&c.solid_angle)
-            .map(|(t, w)| t[ch] * w)
-            .sum()
-    })
+    env.mean_irradiance().map(|e| 4.0 * e)
 }
 
 fn suns() -> Vec<(&'static str, HdrImage)> {
