@@ -175,6 +175,11 @@ pub fn parse_env_method(s: &str) -> Result<Option<EnvMethod>> {
     Ok(Some(m))
 }
 
+/// [`parse_size`] for clap's `value_parser` (its error as a string).
+pub fn parse_size_arg(s: &str) -> std::result::Result<(u32, u32), String> {
+    parse_size(s).map_err(|e| e.to_string())
+}
+
 pub fn parse_size(s: &str) -> Result<(u32, u32)> {
     let (w, h) = s
         .split_once('x')
@@ -379,7 +384,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
 
 /// `render --error-vs`: the frame again with every G-buffer AOV and the HDR
 /// image read back and shadows off, the reference per pixel in f64 (two
-/// threads), the summary on stdout and the error image if asked.
+/// threads, Monte Carlo seeded per pixel), the summary on stdout and the error image if asked.
 fn error_vs(
     renderer: &mut Renderer,
     scene: &closedlight::scene::Scene,
@@ -388,7 +393,7 @@ fn error_vs(
     reference: &str,
     out: Option<&Path>,
 ) -> Result<()> {
-    use closedlight::render::error::{error_image, frame_error, reference_radiance};
+    use closedlight::render::error::{error_image, frame_error, reference_image};
     let mut area = settings.area_method.map(|m| {
         if m.is_phong() {
             AreaMethod::PhongExact
@@ -429,22 +434,7 @@ fn error_vs(
         ..settings.clone()
     };
     let frame = renderer.render(scene, env, &compared)?;
-    let n = frame.beauty.len();
-    let env_pair = env.zip(env_ref);
-    let reference_of = |i: usize| {
-        if frame.position[i][3] == 1.0 {
-            reference_radiance(&frame, i, scene, area, env_pair)
-        } else {
-            [0.0; 3]
-        }
-    };
-    let half = n / 2;
-    let (lo, hi) = std::thread::scope(|s| {
-        let a = s.spawn(|| (0..half).map(reference_of).collect::<Vec<_>>());
-        let b: Vec<[f64; 3]> = (half..n).map(reference_of).collect();
-        (a.join().expect("reference thread"), b)
-    });
-    let refs: Vec<[f64; 3]> = lo.into_iter().chain(hi).collect();
+    let refs = reference_image(&frame, scene, area, env.zip(env_ref), None);
     let (per_pixel, summary) = frame_error(&frame, &refs, &name);
     if let Some(path) = out {
         error_image(&per_pixel, frame.width, frame.height)

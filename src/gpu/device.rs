@@ -65,6 +65,9 @@ pub struct Gpu {
     /// Nanoseconds per timestamp tick.
     pub timestamp_period_ns: f64,
     pub device_name: String,
+    /// The driver's name and version string (`VkPhysicalDeviceDriverProperties`),
+    /// e.g. "llvmpipe: Mesa 22.3.6 (LLVM 15.0.6)".
+    pub driver: String,
 }
 
 unsafe extern "system" fn debug_callback(
@@ -295,6 +298,21 @@ impl Gpu {
             .device_name_as_c_str()
             .map(|c| c.to_string_lossy().into_owned())
             .unwrap_or_default();
+        let driver = {
+            let mut drv = vk::PhysicalDeviceDriverProperties::default();
+            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut drv);
+            // SAFETY: a live physical device of a Vulkan 1.3 instance.
+            unsafe { instance.get_physical_device_properties2(physical, &mut p2) };
+            let text = |c: Result<&std::ffi::CStr, _>| {
+                c.map(|c| c.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            };
+            format!(
+                "{}: {}",
+                text(drv.driver_name_as_c_str()),
+                text(drv.driver_info_as_c_str())
+            )
+        };
         let gpu = Gpu {
             entry: partial.entry.clone(),
             instance: partial.instance.take().expect("created above"),
@@ -312,6 +330,7 @@ impl Gpu {
             fault: Mutex::new(None),
             timestamp_period_ns: props.limits.timestamp_period as f64,
             device_name,
+            driver,
         };
         Ok(Arc::new(gpu))
     }

@@ -167,6 +167,22 @@ mod tests {
     }
 
     #[test]
+    fn every_gpu_parameter_list_parses_on_the_gpu() {
+        // What `report gpu-timings` and `report gpu-error` render: every
+        // parametrised GPU method has both lists, and each value is in range.
+        for e in ENV_METHODS.iter().filter(|e| e.gpu.is_some() && e.cpu) {
+            if e.param.is_none() {
+                continue;
+            }
+            assert!(!e.timing.is_empty() && !e.sweep.is_empty(), "{}", e.name);
+            for &v in e.timing.iter().chain(e.sweep) {
+                let name = spell(e, v);
+                assert!(parse(ENV_METHODS, &name, "method", true).is_ok(), "{name}");
+            }
+        }
+    }
+
+    #[test]
     fn parameters_are_checked_against_their_ranges() {
         assert_eq!(
             parse(ENV_METHODS, "env-dct:4", "method", true).unwrap().1,

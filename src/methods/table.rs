@@ -55,8 +55,12 @@ pub struct Entry {
     pub summary: &'static str,
     /// Parameters `report env-error` tabulates (environment methods).
     pub report: &'static [usize],
-    /// Parameters `report gpu-timings` renders (environment methods).
+    /// Parameters `report gpu-timings` renders (environment methods); also
+    /// what `report gpu-error --quick` renders.
     pub timing: &'static [usize],
+    /// Parameters `report gpu-error` renders (environment methods): the
+    /// error-against-GPU-time sweep.
+    pub sweep: &'static [usize],
 }
 
 const N_SAMPLES: Param = Param {
@@ -80,6 +84,8 @@ const DCT_K: Param = Param {
 
 const LAMBERT_INC: &[&str] = &["inc/area_lambert.glsl"];
 const PHONG_INC: &[&str] = &["inc/area_lambert.glsl", "inc/area_phong.glsl"];
+/// The K values `report gpu-error` renders for every DCT method.
+const DCT_SWEEP: &[usize] = &[1, 2, 3, 4, 6, 8, 12, 16];
 const DCT_INC: &[&str] = &["inc/env_dct.glsl"];
 
 /// Area-light methods. `none` and `point` are GPU-only frame settings (no
@@ -99,6 +105,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "no area lighting",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "lambert-exact",
@@ -113,6 +120,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "irradiance E by Lambert's polygon formula on the horizon-clipped light (docs/math.md section 2)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "lambert-paper-centre",
@@ -127,6 +135,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "the paper's constant-distance E, d = distance to the light's centre (docs/math.md section 1)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "lambert-paper-mean",
@@ -141,6 +150,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "the paper's constant-distance E, d^2 = mean squared distance over the light (docs/math.md section 1)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "phong-exact",
@@ -155,6 +165,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "lobe integral S by Arvo's irradiance-tensor recurrence, integer s (docs/math.md section 4)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "phong-paper-trinomial-centre",
@@ -171,6 +182,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "the paper's S by its trinomial expansion as written, integer s <= 1000, centre distance (docs/math.md section 3)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "phong-paper-trinomial-mean",
@@ -187,6 +199,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "the paper's S by its trinomial expansion as written, integer s <= 1000, mean distance (docs/math.md section 3)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "phong-paper-stable-centre",
@@ -201,6 +214,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "the paper's constant-distance S evaluated without cancellation, real s, centre distance (docs/math.md section 3)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "phong-paper-stable-mean",
@@ -215,6 +229,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "the paper's constant-distance S evaluated without cancellation, real s, mean distance (docs/math.md section 3)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "point",
@@ -229,6 +244,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "timing baseline: each rectangle as a point light of intensity L A at its centre (docs/math.md section 8)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "mc-area",
@@ -238,6 +254,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "Monte Carlo, N points uniform on the light's area (docs/math.md section 6)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "mc-solid-angle",
@@ -247,6 +264,7 @@ pub const AREA_METHODS: &[Entry] = &[
         summary: "Monte Carlo, N directions uniform in the light's solid angle (docs/math.md section 6)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
 ];
 
@@ -265,6 +283,7 @@ pub const ENV_METHODS: &[Entry] = &[
         summary: "no environment lighting",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "env-dct",
@@ -279,6 +298,7 @@ pub const ENV_METHODS: &[Entry] = &[
         summary: "Jacobian-folded DCT, K x K per face: uncut faces exact by moments, cut faces by mean plus truncated residual (docs/math.md section 5.3)",
         report: &[1, 2, 3, 4, 5, 6, 7, 8],
         timing: &[1, 2, 4, 8],
+        sweep: DCT_SWEEP,
     },
     Entry {
         name: "env-dct-plain",
@@ -293,6 +313,7 @@ pub const ENV_METHODS: &[Entry] = &[
         summary: "Jacobian-folded DCT truncated to K x K on every face, as first written (docs/math.md section 5.2)",
         report: &[1, 2, 4, 8],
         timing: &[4],
+        sweep: DCT_SWEEP,
     },
     Entry {
         name: "env-dct-paper-centre",
@@ -307,6 +328,7 @@ pub const ENV_METHODS: &[Entry] = &[
         summary: "the paper's DCT model, constant distance d = 1 (face centre) (docs/math.md section 5.1)",
         report: &[1, 4],
         timing: &[1],
+        sweep: DCT_SWEEP,
     },
     Entry {
         name: "env-dct-paper-mean",
@@ -321,6 +343,7 @@ pub const ENV_METHODS: &[Entry] = &[
         summary: "the paper's DCT model, constant distance d^2 = 5/3 (face mean) (docs/math.md section 5.1)",
         report: &[1, 4],
         timing: &[4],
+        sweep: DCT_SWEEP,
     },
     Entry {
         name: "env-dct-auto",
@@ -343,6 +366,7 @@ pub const ENV_METHODS: &[Entry] = &[
         summary: "env-dct with an error budget: per face, the residual's coefficients (of all M x M) whose bounded contribution to E matters, dropped ones bounded by EPS x the mean irradiance (docs/math.md section 5.5)",
         report: &[2, 3, 4],
         timing: &[2],
+        sweep: &[2, 3, 4],
     },
     Entry {
         name: "env-sh",
@@ -365,6 +389,7 @@ pub const ENV_METHODS: &[Entry] = &[
         summary: "spherical-harmonics irradiance to order L, Ramamoorthi and Hanrahan 2001 (docs/math.md section 6)",
         report: &[1, 2, 3, 4, 5, 6, 7, 8],
         timing: &[2, 8],
+        sweep: &[1, 2, 3, 4, 5, 6, 7, 8],
     },
     Entry {
         name: "env-irradiance-map",
@@ -387,6 +412,7 @@ pub const ENV_METHODS: &[Entry] = &[
         summary: "prefiltered irradiance cube of R x R per face, bilinear lookup (docs/math.md section 6)",
         report: &[16, 32],
         timing: &[16, 32],
+        sweep: &[8, 16, 32, 64],
     },
     Entry {
         name: "env-mc",
@@ -401,6 +427,7 @@ pub const ENV_METHODS: &[Entry] = &[
         summary: "cosine-weighted Monte Carlo with N samples (docs/math.md section 6)",
         report: &[16, 64, 256, 1024, 4096],
         timing: &[16, 256],
+        sweep: &[4, 16, 64, 256, 1024, 4096],
     },
     Entry {
         name: "env-reference",
@@ -410,6 +437,7 @@ pub const ENV_METHODS: &[Entry] = &[
         summary: "ground truth: the exact sum over the cube's texels, horizon-cut texels clipped (docs/math.md section 7)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
     Entry {
         name: "env-reference-source",
@@ -419,6 +447,7 @@ pub const ENV_METHODS: &[Entry] = &[
         summary: "ground truth of the map itself: the exact sum over the source equirect's texels, horizon-cut texels clipped (docs/math.md section 7)",
         report: &[],
         timing: &[],
+        sweep: &[],
     },
 ];
 

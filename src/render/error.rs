@@ -16,12 +16,60 @@ use glam::DVec3;
 /// method for `E`, itself for the lobe; punctual lights exactly) and `env`
 /// for the environment: section 9's composition, in f64. `None` leaves that
 /// light out. A method that cannot evaluate a pixel contributes 0 there.
+/// Monte Carlo methods draw the same samples at every pixel (seed 0); see
+/// [`reference_image`] for independent ones.
 pub fn reference_radiance(
     frame: &Frame,
     i: usize,
     scene: &Scene,
     area: Option<AreaMethod>,
     env: Option<(&Environment, EnvMethod)>,
+) -> [f64; 3] {
+    radiance_at(frame, i, scene, area, env, 0)
+}
+
+/// [`reference_radiance`] of every pixel in `pixels` (all pixels if
+/// `None`; background pixels are 0), on two threads, pixel `i` seeding
+/// Monte Carlo with `i` so that its noise is independent between pixels.
+pub fn reference_image(
+    frame: &Frame,
+    scene: &Scene,
+    area: Option<AreaMethod>,
+    env: Option<(&Environment, EnvMethod)>,
+    pixels: Option<&[usize]>,
+) -> Vec<[f64; 3]> {
+    let all: Vec<usize>;
+    let pixels = match pixels {
+        Some(p) => p,
+        None => {
+            all = (0..frame.position.len()).collect();
+            &all
+        }
+    };
+    let one = |&i: &usize| {
+        if frame.position[i][3] == 1.0 {
+            radiance_at(frame, i, scene, area, env, i as u64)
+        } else {
+            [0.0; 3]
+        }
+    };
+    let (lo, hi) = pixels.split_at(pixels.len() / 2);
+    std::thread::scope(|s| {
+        let a = s.spawn(|| lo.iter().map(one).collect::<Vec<_>>());
+        let b: Vec<[f64; 3]> = hi.iter().map(one).collect();
+        let mut v = a.join().expect("reference thread");
+        v.extend(b);
+        v
+    })
+}
+
+fn radiance_at(
+    frame: &Frame,
+    i: usize,
+    scene: &Scene,
+    area: Option<AreaMethod>,
+    env: Option<(&Environment, EnvMethod)>,
+    seed: u64,
 ) -> [f64; 3] {
     let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
     let (p, n) = (d(frame.position[i]), d(frame.normal[i]));
@@ -38,11 +86,11 @@ pub fn reference_radiance(
     };
     if let Some(m) = area {
         for l in &scene.lights {
-            if let Ok(e) = evaluate_area(irradiance_method(m), l, p, n, None, 0) {
+            if let Ok(e) = evaluate_area(irradiance_method(m), l, p, n, None, seed) {
                 add(&mut incident.e_area, e.rgb, 1.0);
             }
             if m.is_phong()
-                && let Ok(s) = evaluate_area(m, l, p, n, Some(Lobe { r, shininess }), 0)
+                && let Ok(s) = evaluate_area(m, l, p, n, Some(Lobe { r, shininess }), seed)
             {
                 add(&mut incident.s_area, s.rgb, 1.0);
             }
@@ -57,7 +105,7 @@ pub fn reference_radiance(
     }
     if let (Some((env, method)), Some(e)) = (env, scene.environment.as_ref()) {
         incident.env_intensity = e.intensity;
-        incident.e_env = env.evaluate(method, n, 0).map_or([0.0; 3], |x| x.rgb);
+        incident.e_env = env.evaluate(method, n, seed).map_or([0.0; 3], |x| x.rgb);
     }
     shade(
         &SurfaceMaterial {

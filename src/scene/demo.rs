@@ -65,3 +65,13 @@ radiance = [12.0, 11.0, 10.0]
 pub fn scene() -> Result<Scene, SceneError> {
     Scene::parse(&toml(), Path::new("demo.toml"))
 }
+
+/// The bundled glTF model (`assets/models/suzanne.glb`), found like the maps.
+pub fn bundled_model() -> PathBuf {
+    let local = Path::new("assets/models/suzanne.glb");
+    if local.exists() {
+        local.to_path_buf()
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/suzanne.glb")
+    }
+}
