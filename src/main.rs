@@ -69,7 +69,10 @@ enum Command {
         /// of --count frames; needs Vulkan, takes minutes on lavapipe), or `gpu-stiff` (every GPU
         /// closed form through the lighting shader on stiff and random inputs against its f64
         /// twin: worst and median error, NaN/Inf/negative counts per method and regime; needs
-        /// Vulkan).
+        /// Vulkan), or `gpu-error` (every GPU method on a fixed set of scenes: median GPU time of
+        /// the lighting pass next to its image error against an f64 reference from the G-buffer,
+        /// the paper's three experiments, Pareto chart and error images into --out; needs
+        /// Vulkan, about 15 minutes on lavapipe, under one with --quick).
         #[arg(default_value = "all")]
         table: String,
         /// Random configurations per d^2/A bucket (area tables) or random normals (env-error);
@@ -87,9 +90,26 @@ enum Command {
         /// the drift of a noisy machine spreads over every row.
         #[arg(long, default_value_t = 1)]
         rounds: usize,
-        /// gpu-stiff: enable the Vulkan validation layer; any message it reports is an error.
+        /// gpu-stiff, gpu-error: enable the Vulkan validation layer; any message it reports is an
+        /// error.
         #[arg(long)]
         validation: bool,
+        /// gpu-error: the directory to write report.md, results.json, pareto.svg/.png,
+        /// pareto.json, paper.json and errors/<scene>__<method>.png into (created).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// gpu-error: timed frames per (scene, method) after a warm-up frame (default 10; 3
+        /// with --quick).
+        #[arg(long)]
+        frames: Option<usize>,
+        /// gpu-error: the subset a test runs (one scene per area family, the demo and the
+        /// Lambertian sphere under the studio map, each method's gpu-timings parameters, 64x64):
+        /// under a minute on lavapipe.
+        #[arg(long)]
+        quick: bool,
+        /// gpu-error: image size WxH (default 512x512; 64x64 with --quick).
+        #[arg(long, value_parser = cli::parse_size_arg)]
+        size: Option<(u32, u32)>,
     },
 }
 
@@ -239,6 +259,10 @@ fn run() -> Result<()> {
             rows,
             rounds,
             validation,
+            out,
+            frames,
+            quick,
+            size,
         } => {
             let options = closedlight::report::ReportOptions {
                 count,
@@ -246,6 +270,10 @@ fn run() -> Result<()> {
                 rows,
                 rounds,
                 validation,
+                out,
+                frames,
+                quick,
+                size,
             };
             closedlight::report::run(&table, &options, &mut io::stdout().lock())?;
         }

@@ -8,6 +8,7 @@
 
 pub mod env;
 pub mod gpu;
+pub mod gpu_error;
 pub mod gpu_stiff;
 
 use crate::rng::Rng;
@@ -444,8 +445,10 @@ pub enum ReportError {
     Render(#[from] crate::render::RenderError),
     #[error("the validation layer reported {0} message(s); the first: {1}")]
     Validation(usize, String),
+    #[error("report gpu-error needs --out DIR")]
+    MissingOut,
     #[error(
-        "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, gpu-stiff, all)"
+        "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, gpu-stiff, gpu-error, all)"
     )]
     UnknownTable(String),
 }
@@ -461,8 +464,16 @@ pub struct ReportOptions {
     pub rows: Vec<String>,
     /// gpu-timings: interleaved rounds over all rows.
     pub rounds: usize,
-    /// gpu-stiff: the Vulkan validation layer on (any message fails it).
+    /// gpu-stiff, gpu-error: the Vulkan validation layer on (any message fails it).
     pub validation: bool,
+    /// gpu-error: the output directory (required there).
+    pub out: Option<std::path::PathBuf>,
+    /// gpu-error: timed frames per row (default 10, `quick` 3).
+    pub frames: Option<usize>,
+    /// gpu-error: the quick subset.
+    pub quick: bool,
+    /// gpu-error: image size (default 512x512, `quick` 64x64).
+    pub size: Option<(u32, u32)>,
 }
 
 impl Default for ReportOptions {
@@ -473,6 +484,10 @@ impl Default for ReportOptions {
             rows: Vec::new(),
             rounds: 1,
             validation: false,
+            out: None,
+            frames: None,
+            quick: false,
+            size: None,
         }
     }
 }
@@ -537,6 +552,20 @@ pub fn run(which: &str, options: &ReportOptions, out: &mut dyn Write) -> Result<
     if which == "gpu-stiff" {
         // Not part of `all`: it needs a Vulkan device.
         gpu_stiff::gpu_stiff_table(options.json, options.validation, out)?;
+        any = true;
+    }
+    if which == "gpu-error" {
+        // Not part of `all`: it needs a Vulkan device and writes a directory.
+        let dir = options.out.clone().ok_or(ReportError::MissingOut)?;
+        let mut o = gpu_error::GpuErrorOptions::new(dir, options.quick);
+        o.validation = options.validation;
+        if let Some(f) = options.frames {
+            o.frames = f.clamp(1, 1000);
+        }
+        if let Some((w, h)) = options.size {
+            (o.width, o.height) = (w, h);
+        }
+        gpu_error::gpu_error_report(&o, out)?;
         any = true;
     }
     if !any {
