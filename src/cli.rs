@@ -384,7 +384,8 @@ pub fn run(a: &RenderArgs) -> Result<()> {
 
 /// `render --error-vs`: the frame again with every G-buffer AOV and the HDR
 /// image read back and shadows off, the reference per pixel in f64 (two
-/// threads, Monte Carlo seeded per pixel), the summary on stdout and the error image if asked.
+/// threads, Monte Carlo seeded per pixel), the summary on stdout and the
+/// error image if asked.
 fn error_vs(
     renderer: &mut Renderer,
     scene: &closedlight::scene::Scene,

@@ -95,7 +95,8 @@ enum Command {
         #[arg(long)]
         validation: bool,
         /// gpu-error: the directory to write report.md, results.json, pareto.svg/.png,
-        /// pareto.json, paper.json and errors/<scene>__<method>.png into (created).
+        /// pareto.json, paper.json, errors/<scene>__<method>.png and scenes/<scene>__<reference>.png
+        /// into (created).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// gpu-error: timed frames per (scene, method) after a warm-up frame (default 10; 3
@@ -107,7 +108,7 @@ enum Command {
         /// under a minute on lavapipe.
         #[arg(long)]
         quick: bool,
-        /// gpu-error: image size WxH (default 512x512; 64x64 with --quick).
+        /// gpu-error: image size WxH (default 256x256; 64x64 with --quick).
         #[arg(long, value_parser = cli::parse_size_arg)]
         size: Option<(u32, u32)>,
     },

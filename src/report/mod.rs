@@ -472,7 +472,7 @@ pub struct ReportOptions {
     pub frames: Option<usize>,
     /// gpu-error: the quick subset.
     pub quick: bool,
-    /// gpu-error: image size (default 512x512, `quick` 64x64).
+    /// gpu-error: image size (default 256x256, `quick` 64x64).
     pub size: Option<(u32, u32)>,
 }
 
