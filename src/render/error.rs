@@ -133,6 +133,14 @@ pub struct ErrorSummary {
     pub pixels: usize,
 }
 
+/// A pixel's relative error `max_c |x_c - r_c| / (|r_c| + floor)`
+/// (docs/math.md section 10).
+pub fn pixel_error(x: [f64; 3], r: &[f64; 3], floor: f64) -> f64 {
+    (0..3)
+        .map(|c| (x[c] - r[c]).abs() / (r[c].abs() + floor))
+        .fold(0.0, f64::max)
+}
+
 /// Per-pixel relative errors `e_i = max_c |g - r| / (|r| + 1e-3 peak)` of
 /// `frame`'s HDR image against `reference` (one value per pixel, covered
 /// pixels only; the floor judges dark pixels against the image's scale),
@@ -157,12 +165,9 @@ pub fn frame_error(
             continue;
         }
         let g = frame.beauty[i];
-        let mut e = 0.0f64;
-        for c in 0..3 {
-            let d = g[c] as f64 - r[c];
-            sq += d * d;
-            e = e.max(d.abs() / (r[c].abs() + floor));
-        }
+        let x = [g[0] as f64, g[1] as f64, g[2] as f64];
+        sq += (0..3).map(|c| (x[c] - r[c]).powi(2)).sum::<f64>();
+        let e = pixel_error(x, r, floor);
         count += 3;
         per_pixel[i] = Some(e);
         errs.push(e);

@@ -3,7 +3,7 @@
 //! lavapipe includes the driver's shader compilation), next to a trivial
 //! pass and a point-light pass on the same G-buffer.
 
-use super::ReportError;
+use super::{ReportError, spread};
 use crate::env::cache::Cache;
 use crate::env::{EnvMethod, Environment};
 use crate::gpu::{Gpu, GpuOptions};
@@ -132,12 +132,6 @@ pub struct TimingOptions {
     pub rows: Vec<String>,
     /// Rounds over all rows (interleaved), each row's frames pooled.
     pub rounds: usize,
-}
-
-/// The median, min and max of `v` (non-empty).
-fn spread(mut v: Vec<f64>) -> (f64, f64, f64) {
-    v.sort_by(|a, b| a.total_cmp(b));
-    (v[v.len() / 2], v[0], v[v.len() - 1])
 }
 
 pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), ReportError> {

@@ -21,6 +21,16 @@ use glam::DVec3;
 use std::io::Write;
 use std::time::Instant;
 
+/// The median, min and max of `v` (NaN for an empty `v`): how the GPU
+/// reports give times.
+pub(crate) fn spread(mut v: Vec<f64>) -> (f64, f64, f64) {
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    (v[v.len() / 2], v[0], v[v.len() - 1])
+}
+
 /// One shading configuration.
 #[derive(Debug, Clone)]
 pub struct Case {

@@ -20,12 +20,12 @@
 pub mod paper;
 pub mod plot;
 
-use super::ReportError;
+use super::{ReportError, spread};
 use crate::env::cache::Cache;
 use crate::env::{EnvMethod, Environment};
 use crate::gpu::{Gpu, GpuOptions};
 use crate::methods::{self, ENV_METHODS};
-use crate::render::error::{ErrorSummary, error_image, frame_error, reference_image};
+use crate::render::error::{ErrorSummary, error_image, frame_error, pixel_error, reference_image};
 use crate::render::{Frame, Readback, RenderSettings, Renderer};
 use crate::scene::{EnvironmentRef, Scene};
 use crate::shading::{AreaMethod, closed_form_methods};
@@ -249,15 +249,6 @@ pub struct ResultRow {
 struct Baselines {
     trivial: (f64, f64, f64),
     point: (f64, f64, f64),
-}
-
-/// The median, min and max of `v` (NaN for an empty `v`).
-fn spread(mut v: Vec<f64>) -> (f64, f64, f64) {
-    if v.is_empty() {
-        return (f64::NAN, f64::NAN, f64::NAN);
-    }
-    v.sort_by(|a, b| a.total_cmp(b));
-    (v[v.len() / 2], v[0], v[v.len() - 1])
 }
 
 /// Map names (`studio`) from their paths.
@@ -565,20 +556,19 @@ fn subsample(frame: &Frame, count: usize) -> Vec<usize> {
     covered.into_iter().step_by(step).take(count).collect()
 }
 
-/// `sqrt(mean e_i^2)` of the per-pixel relative error (docs/math.md section
-/// 10) of `image` at `pixels` against `reference` (one value per pixel in
-/// `pixels`), the floor `1e-3 peak`.
-fn rel_rms_at(image: &[[f32; 4]], pixels: &[usize], reference: &[[f64; 3]], peak: f64) -> f64 {
-    let floor = 1e-3 * peak;
+/// `sqrt(mean e_i^2)` of the per-pixel relative error ([`pixel_error`],
+/// docs/math.md section 10) of `value(i)` at `pixels` against `reference`
+/// (one value per pixel in `pixels`), the floor `1e-3 peak`.
+fn rel_rms_at(
+    value: impl Fn(usize) -> [f64; 3],
+    pixels: &[usize],
+    reference: &[[f64; 3]],
+    peak: f64,
+) -> f64 {
     let sum: f64 = pixels
         .iter()
         .zip(reference)
-        .map(|(&i, r)| {
-            let e = (0..3)
-                .map(|c| (image[i][c] as f64 - r[c]).abs() / (r[c].abs() + floor))
-                .fold(0.0, f64::max);
-            e * e
-        })
+        .map(|(&i, r)| pixel_error(value(i), r, 1e-3 * peak).powi(2))
         .sum();
     (sum / pixels.len().max(1) as f64).sqrt()
 }
@@ -792,19 +782,23 @@ pub fn gpu_error_report(
                             Some((e, EnvMethod::ReferenceSource)),
                             Some(&pix),
                         );
-                        let as_f32: Vec<[f32; 4]> = reference
-                            .iter()
-                            .map(|r| [r[0] as f32, r[1] as f32, r[2] as f32, 1.0])
-                            .collect();
                         reference_vs_source.push((
                             s.name.clone(),
-                            rel_rms_at(&as_f32, &pix, &src, peak),
+                            rel_rms_at(|i| reference[i], &pix, &src, peak),
                             pix.len(),
                         ));
                         (pix, src)
                     });
                     (
-                        Some(rel_rms_at(&frame.beauty, pix, src, peak)),
+                        Some(rel_rms_at(
+                            |i| {
+                                let b = frame.beauty[i];
+                                [b[0] as f64, b[1] as f64, b[2] as f64]
+                            },
+                            pix,
+                            src,
+                            peak,
+                        )),
                         Some(pix.len()),
                     )
                 }

@@ -39,9 +39,8 @@ impl Panel {
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[v.len() / 2]
+fn median(v: Vec<f64>) -> f64 {
+    crate::report::spread(v).0
 }
 
 /// The panels of the results that have rows, each with its front marked.
