@@ -105,6 +105,7 @@ fn run() -> Result<(), String> {
                             ((i % 3 != 0) as u32).to_string(),
                         ),
                         ("PROBE".to_string(), ((i % 4 == 3) as u32).to_string()),
+                        ("EMISSIVE".to_string(), ((i % 5 < 2) as u32).to_string()),
                     ];
                     if let Some(p) = em.param {
                         defines.push((p.define.to_string(), p.min.clamp(2, 4).to_string()));
@@ -123,14 +124,24 @@ fn run() -> Result<(), String> {
             let bytes: Vec<u8> = spv.iter().flat_map(|w| w.to_le_bytes()).collect();
             std::fs::write(out.join(format!("{name}.spv")), bytes).map_err(|e| e.to_string())?;
             if name == "gbuffer.frag" {
-                // The G-buffer pass of scenes without a specular material:
-                // no specular attachment.
-                let defines = [("SPECULAR".to_string(), "0".to_string())];
-                let spv = compile(&src, stage, &defines)
-                    .map_err(|e| format!("shaders/{name} (SPECULAR 0):\n{e}"))?;
-                let bytes: Vec<u8> = spv.iter().flat_map(|w| w.to_le_bytes()).collect();
-                std::fs::write(out.join("gbuffer_matte.frag.spv"), bytes)
-                    .map_err(|e| e.to_string())?;
+                // The G-buffer pass without a specular attachment (no
+                // specular material) and with an emission attachment (an
+                // emissive material), in the four combinations.
+                for (file, specular, emissive) in [
+                    ("gbuffer_matte.frag.spv", 0, 0),
+                    ("gbuffer_emissive.frag.spv", 1, 1),
+                    ("gbuffer_matte_emissive.frag.spv", 0, 1),
+                ] {
+                    let defines = [
+                        ("SPECULAR".to_string(), specular.to_string()),
+                        ("EMISSIVE".to_string(), emissive.to_string()),
+                    ];
+                    let spv = compile(&src, stage, &defines).map_err(|e| {
+                        format!("shaders/{name} (SPECULAR {specular}, EMISSIVE {emissive}):\n{e}")
+                    })?;
+                    let bytes: Vec<u8> = spv.iter().flat_map(|w| w.to_le_bytes()).collect();
+                    std::fs::write(out.join(file), bytes).map_err(|e| e.to_string())?;
+                }
             }
         }
     }

@@ -1,33 +1,53 @@
 #version 450
 // G-buffer pass, fragment stage: what lighting reads and no more. The unit
-// world normal, octahedral in R16G16_SNORM; albedo in R16G16B16A16_UNORM;
-// specular colour and shininess in R16G16B16A16_SFLOAT (shininess exact to
-// 2048, to 1 part in 2048 above). Position is not stored: lighting
-// reconstructs it from the depth buffer (reversed Z, 0 = background). The
-// AOVs and the tests read what lighting decoded. Albedo is the
-// material's base colour factor times its base colour texture (an sRGB
-// image, so the sampler returns linear values; a white 1x1 texture when the
-// material has none), sampled with the glTF sampler's filters and wrap
-// modes and a CPU-built mip chain.
+// world normal, octahedral in R16G16_SNORM; albedo and ambient occlusion in
+// R16G16B16A16_UNORM; specular colour and shininess in R16G16B16A16_SFLOAT
+// (shininess exact to 2048, to 1 part in 2048 above); emitted radiance in
+// R16G16B16A16_SFLOAT. Position is not stored: lighting reconstructs it
+// from the depth buffer (reversed Z, 0 = background). The AOVs and the
+// tests read what lighting decoded.
+//
+// Each draw's material is a record in the B_GBUF_MATERIALS buffer (layout
+// in shaders/layout.txt) and five textures, each sampled with its glTF
+// sampler at its KHR_texture_transform of UV set 0 (a white 1x1 texture
+// where the material has none): base colour and emission are sRGB images
+// (the sampler returns linear values), metallic-roughness, normal and
+// occlusion maps linear ones. The per-pixel terms are docs/math.md
+// section 11.
 #include "generated/layout.glsl"
 
-layout(set = 0, binding = B_GBUF_TEXTURE) uniform texture2D base_color_texture;
-layout(set = 0, binding = B_GBUF_TEXTURE_SAMPLER) uniform sampler base_color_sampler;
+layout(set = 0, binding = B_GBUF_BASE_COLOR) uniform texture2D base_color_texture;
+layout(set = 0, binding = B_GBUF_METALLIC_ROUGHNESS) uniform texture2D metallic_roughness_texture;
+layout(set = 0, binding = B_GBUF_NORMAL_MAP) uniform texture2D normal_texture;
+layout(set = 0, binding = B_GBUF_OCCLUSION) uniform texture2D occlusion_texture;
+layout(set = 0, binding = B_GBUF_EMISSIVE) uniform texture2D emissive_texture;
+layout(set = 0, binding = B_GBUF_BASE_COLOR_SAMPLER) uniform sampler base_color_sampler;
+layout(set = 0, binding = B_GBUF_METALLIC_ROUGHNESS_SAMPLER) uniform sampler metallic_roughness_sampler;
+layout(set = 0, binding = B_GBUF_NORMAL_MAP_SAMPLER) uniform sampler normal_sampler;
+layout(set = 0, binding = B_GBUF_OCCLUSION_SAMPLER) uniform sampler occlusion_sampler;
+layout(set = 0, binding = B_GBUF_EMISSIVE_SAMPLER) uniform sampler emissive_sampler;
+layout(std430, set = 0, binding = B_GBUF_MATERIALS) readonly buffer Materials {
+    vec4 materials[];
+};
 
 layout(push_constant) uniform Draw {
     mat4 world_to_clip;
-    vec4 albedo;
-    vec4 specular;
+    vec4 material;      // x: the first vec4 of this draw's material record (exact in f32)
 } draw;
 
 layout(location = 0) in vec3 world_position;
 layout(location = 1) in vec3 world_normal;
 layout(location = 2) in vec2 uv;
+layout(location = 3) in vec4 world_tangent;
 
-// SPECULAR 0 (built as gbuffer_matte.frag.spv): no material of the scene
-// has a specular term, and the pass has no specular attachment.
+// SPECULAR 0: no material of the scene has a specular term, and the pass
+// has no specular attachment. EMISSIVE 0: none emits, and the pass has no
+// emission attachment. build.rs compiles the four combinations.
 #ifndef SPECULAR
 #define SPECULAR 1
+#endif
+#ifndef EMISSIVE
+#define EMISSIVE 0
 #endif
 
 layout(location = 0) out vec2 out_normal;
@@ -35,13 +55,76 @@ layout(location = 1) out vec4 out_albedo;
 #if SPECULAR
 layout(location = 2) out vec4 out_specular;
 #endif
+#if EMISSIVE
+#if SPECULAR
+layout(location = 3) out vec4 out_emission;
+#else
+layout(location = 2) out vec4 out_emission;
+#endif
+#endif
 
 #include "inc/octahedral.glsl"
 
+// KHR_texture_transform: the 2x3 matrix's rows applied to (u, v, 1).
+vec2 uv_transform(vec4 row0, vec4 row1, vec2 t) {
+    vec3 h = vec3(t, 1.0);
+    return vec2(dot(row0.xyz, h), dot(row1.xyz, h));
+}
+
+// glTF metallic-roughness to the Phong-like material (docs/math.md
+// section 11.1): albedo in rgb of the first result, specular and
+// shininess in the second.
+void material_from_pbr(vec3 base, float metallic, float roughness, out vec3 albedo, out vec4 spec) {
+    metallic = clamp(metallic, 0.0, 1.0);
+    float r = clamp(roughness, 0.0, 1.0);
+    float alpha = max(r * r, 1e-3);
+    albedo = base * (1.0 - metallic);
+    spec = vec4(0.04 * (1.0 - metallic) + base * metallic,
+                round(clamp(2.0 / (alpha * alpha) - 2.0, 0.0, 10000.0)));
+}
+
+// The MikkTSpace pixel-shader convention (docs/math.md section 11.2): the
+// interpolated vertex normal and tangent unnormalised, the bitangent
+// handedness (n x t), the map's xy scaled.
+vec3 perturb_normal(vec3 n, vec3 t, float handedness, vec3 texel, float scale) {
+    vec3 m = (2.0 * texel - 1.0) * vec3(scale, scale, 1.0);
+    vec3 b = handedness * cross(n, t);
+    vec3 v = m.x * t + m.y * b + m.z * n;
+    float len = length(v);
+    return len > 0.0 ? v / len : normalize(n);
+}
+
 void main() {
-    out_normal = oct_encode(normalize(world_normal));
-    out_albedo = vec4(draw.albedo.rgb * texture(sampler2D(base_color_texture, base_color_sampler), uv).rgb, 1.0);
+    int o = int(draw.material.x + 0.5);
+    vec4 head = materials[o];
+    vec4 spec_in = materials[o + 1];
+    vec4 params = materials[o + 2];
+    vec4 emission = materials[o + 3];
+    vec3 base = head.rgb * texture(sampler2D(base_color_texture, base_color_sampler),
+                                   uv_transform(materials[o + 4], materials[o + 5], uv)).rgb;
+    vec3 albedo = base;
+    vec4 spec = spec_in;
+    if (head.w > 0.5) {
+        vec3 mr = texture(sampler2D(metallic_roughness_texture, metallic_roughness_sampler),
+                          uv_transform(materials[o + 6], materials[o + 7], uv)).rgb;
+        material_from_pbr(base, params.x * mr.b, params.y * mr.g, albedo, spec);
+    }
+    vec3 n = world_normal;
+    if (emission.w > 0.5) {
+        vec3 texel = texture(sampler2D(normal_texture, normal_sampler),
+                             uv_transform(materials[o + 8], materials[o + 9], uv)).rgb;
+        n = perturb_normal(world_normal, world_tangent.xyz, world_tangent.w, texel, params.z);
+    }
+    float occlusion = texture(sampler2D(occlusion_texture, occlusion_sampler),
+                              uv_transform(materials[o + 10], materials[o + 11], uv)).r;
+    float ao = 1.0 + params.w * (occlusion - 1.0);
+    out_normal = oct_encode(normalize(n));
+    out_albedo = vec4(albedo, ao);
 #if SPECULAR
-    out_specular = draw.specular;
+    out_specular = spec;
+#endif
+#if EMISSIVE
+    out_emission = vec4(emission.rgb * texture(sampler2D(emissive_texture, emissive_sampler),
+                                               uv_transform(materials[o + 12], materials[o + 13], uv)).rgb, 1.0);
 #endif
 }

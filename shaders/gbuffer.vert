@@ -5,21 +5,23 @@
 
 layout(push_constant) uniform Draw {
     mat4 world_to_clip;
-    vec4 albedo;        // rgb
-    vec4 specular;      // rgb, w = shininess
+    vec4 material;      // x: the first vec4 of this draw's material record (exact in f32)
 } draw;
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec2 in_uv;
+layout(location = 3) in vec4 in_tangent;   // xyz, w = handedness; 0 without a normal map
 
 layout(location = 0) out vec3 world_position;
 layout(location = 1) out vec3 world_normal;
 layout(location = 2) out vec2 uv;
+layout(location = 3) out vec4 world_tangent;
 
 void main() {
     world_position = in_position;
     world_normal = in_normal;
     uv = in_uv;
+    world_tangent = in_tangent;
     gl_Position = draw.world_to_clip * vec4(in_position, 1.0);
 }

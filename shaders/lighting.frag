@@ -4,7 +4,9 @@
 // parameters DCT_K, SH_ORDER, IRR_SIZE, MC_N, CUBE_SIZE are preprocessor
 // defines set by the renderer, so a frame runs only the code its scene
 // uses). Reads the G-buffer as sampled images; writes linear HDR radiance
-//   Lo = albedo/pi (E_area + intensity E_env) + specular (s+1)/(2 pi) S_area.
+//   Lo = emission + albedo/pi (E_area + ao intensity E_env) + specular (s+1)/(2 pi) S_area
+// (ao: the material's ambient occlusion, which dims environment light only;
+// docs/math.md section 11.3).
 // lambert-* methods give E only (no specular term); phong-* give S and take
 // E from the matching Lambert method (lambert-exact for phong-exact, the
 // paper's model with the same distance for phong-paper-*). Environment
@@ -26,6 +28,7 @@ layout(set = 0, binding = B_GBUF_NORMAL) uniform texture2D gbuf_normal;
 layout(set = 0, binding = B_GBUF_ALBEDO) uniform texture2D gbuf_albedo;
 layout(set = 0, binding = B_GBUF_SPECULAR) uniform texture2D gbuf_specular;
 layout(set = 0, binding = B_GBUF_SAMPLER) uniform sampler gbuf_sampler;
+layout(set = 0, binding = B_GBUF_EMISSION) uniform texture2D gbuf_emission;
 
 // Only the runtime-sized array in each block: naga 30 rejects reading any
 // other member of such a block (counts live in Frame).
@@ -56,11 +59,16 @@ layout(set = 0, binding = B_SHADOW_MAP) uniform texture2DArray shadow_map;
 layout(location = 0) out vec4 out_color;
 #if AOV
 // What this pass read, decoded (EXR --aov, the tests' oracle): position
-// (w = 1 covered, 0 background), normal, albedo, specular and shininess.
+// (w = 1 covered, 0 background), normal, albedo and ambient occlusion,
+// specular and shininess, emission.
 layout(location = 1) out vec4 out_position;
 layout(location = 2) out vec4 out_normal;
 layout(location = 3) out vec4 out_albedo;
 layout(location = 4) out vec4 out_specular;
+layout(location = 5) out vec4 out_emission;
+#endif
+#ifndef EMISSIVE
+#define EMISSIVE 0
 #endif
 
 // The pass's output: linear HDR radiance with alpha (0 marks background),
@@ -103,6 +111,7 @@ void main() {
     out_normal = vec4(0.0);
     out_albedo = vec4(0.0);
     out_specular = vec4(0.0);
+    out_emission = vec4(0.0);
 #endif
     if (depth == 0.0) {
         // Background (reversed Z: cleared to 0); alpha 0 marks it for the EXR AOVs.
@@ -114,7 +123,14 @@ void main() {
     vec4 hp = frame.clip_to_camera * vec4(pixel_ndc(px), depth, 1.0);
     vec3 p = frame.camera_position.xyz + hp.xyz / hp.w;
     vec3 n = oct_decode(texelFetch(sampler2D(gbuf_normal, gbuf_sampler), px, 0).xy);
-    vec3 albedo = texelFetch(sampler2D(gbuf_albedo, gbuf_sampler), px, 0).rgb;
+    vec4 albedo_ao = texelFetch(sampler2D(gbuf_albedo, gbuf_sampler), px, 0);
+    vec3 albedo = albedo_ao.rgb;
+    float ao = albedo_ao.a;
+#if EMISSIVE
+    vec3 emission = texelFetch(sampler2D(gbuf_emission, gbuf_sampler), px, 0).rgb;
+#else
+    vec3 emission = vec3(0.0);
+#endif
 #if SPECULAR
     vec4 spec = texelFetch(sampler2D(gbuf_specular, gbuf_sampler), px, 0);
 #else
@@ -123,8 +139,9 @@ void main() {
 #if AOV
     out_position = vec4(p, 1.0);
     out_normal = vec4(n, 0.0);
-    out_albedo = vec4(albedo, 1.0);
+    out_albedo = vec4(albedo, ao);
     out_specular = spec;
+    out_emission = vec4(emission, 1.0);
 #endif
     vec3 to_eye = normalize(frame.camera_position.xyz - p);
     vec3 r = reflect(-to_eye, n);
@@ -197,7 +214,7 @@ void main() {
     vec3 value = kind == PROBE_ENV ? e_env : (rw.w > 0.5 ? s_area : e_area);
     out_color = vec4(min(value, vec3(SATURATE)), 1.0);
 #else
-    vec3 lo = albedo / PI * (e_area + frame.env_params.x * e_env);
+    vec3 lo = emission + albedo / PI * (e_area + ao * frame.env_params.x * e_env);
 #if SPECULAR
     lo += spec.rgb * (spec.w + 1.0) / (2.0 * PI) * s_area;
 #endif

@@ -54,6 +54,17 @@ fn gltf_doc(
     indices: &[u32],
     extra: Value,
 ) -> Value {
+    gltf_doc_with(positions, uvs, indices, &[], extra)
+}
+
+/// [`gltf_doc`] with more float vertex attributes: `(semantic, type, values)`.
+fn gltf_doc_with(
+    positions: &[[f32; 3]],
+    uvs: Option<&[[f32; 2]]>,
+    indices: &[u32],
+    more: &[(&str, &str, Vec<f32>)],
+    extra: Value,
+) -> Value {
     let mut bin: Vec<u8> = Vec::new();
     let mut views = vec![];
     let mut push = |bytes: Vec<u8>, bin: &mut Vec<u8>| {
@@ -101,6 +112,16 @@ fn gltf_doc(
     if let Some(v) = uv_view {
         accessors.push(json!({"bufferView": v, "componentType": 5126, "count": positions.len(), "type": "VEC2"}));
         attributes["TEXCOORD_0"] = json!(2);
+    }
+    for (semantic, ty, values) in more {
+        let v = push(
+            values.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            &mut bin,
+        );
+        accessors.push(
+            json!({"bufferView": v, "componentType": 5126, "count": positions.len(), "type": ty}),
+        );
+        attributes[*semantic] = json!(accessors.len() - 1);
     }
     let mut doc = json!({
         "asset": {"version": "2.0"},
@@ -696,5 +717,457 @@ fn spot_and_directional_lights_import_and_render_like_the_oracle() {
             lum(outside)
         );
     }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// A texel function: the sRGB bytes of texel `(x, y)`.
+type TexelFn = dyn Fn(u32, u32) -> [u8; 3];
+
+/// The quad of [`textured_quad_albedo_is_the_srgb_decoded_texture`] as
+/// `dir/quad.gltf`, with `material` and one 4x4 PNG per entry of `images`
+/// (`(file, texel function)`), nearest filtering with REPEAT wrapping;
+/// `more` vertex attributes as in [`gltf_doc_with`].
+fn write_material_quad(
+    dir: &Path,
+    images: &[(&str, &TexelFn)],
+    material: Value,
+    more: &[(&str, &str, Vec<f32>)],
+    extensions: &[&str],
+) -> PathBuf {
+    for (file, f) in images {
+        std::fs::write(dir.join(file), srgb_png(4, 4, f)).unwrap();
+    }
+    let positions = [
+        [-1.0, -1.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [-1.0, 1.0, 0.0],
+    ];
+    let uvs = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
+    let imgs: Vec<Value> = images.iter().map(|(f, _)| json!({"uri": f})).collect();
+    let textures: Vec<Value> = (0..images.len())
+        .map(|i| json!({"source": i, "sampler": 0}))
+        .collect();
+    let doc = gltf_doc_with(
+        &positions,
+        Some(&uvs),
+        &[0, 1, 2, 0, 2, 3],
+        more,
+        json!({
+            "extensionsUsed": extensions,
+            "images": imgs,
+            "samplers": [{"magFilter": 9728, "minFilter": 9728, "wrapS": 10497, "wrapT": 10497}],
+            "textures": textures,
+            "materials": [material],
+        }),
+    );
+    let path = dir.join("quad.gltf");
+    std::fs::write(&path, doc.to_string()).unwrap();
+    path
+}
+
+/// [`write_material_quad`], filling a 64x64 orthographic view (pixel
+/// `(x, y)` sees UV `((x + 0.5)/64, (y + 0.5)/64)`), imported and rendered
+/// unlit with its G-buffer read back.
+fn material_quad(
+    name: &str,
+    images: &[(&str, &TexelFn)],
+    material: Value,
+    more: &[(&str, &str, Vec<f32>)],
+    extensions: &[&str],
+) -> (Scene, closedlight::render::Frame) {
+    let dir = temp_dir(name);
+    write_material_quad(&dir, images, material, more, extensions);
+    let toml = r#"
+[camera]
+kind = "orthographic"
+position = [0.0, 0.0, 3.0]
+target = [0.0, 0.0, 0.0]
+height = 2.0
+[[object]]
+shape = "mesh"
+path = "quad.gltf"
+"#;
+    std::fs::write(dir.join("scene.toml"), toml).unwrap();
+    let scene = Scene::load(&dir.join("scene.toml")).unwrap();
+    let frame = render(&scene, None, None, None, (64, 64));
+    std::fs::remove_dir_all(dir).unwrap();
+    (scene, frame)
+}
+
+/// Pixel centres of the 64x64 quad with their UV, skipping those within
+/// `margin` texels of a texel edge after `rows` (a 2x3 UV transform; the
+/// texture is 4x4) and returning the texel they sample (REPEAT).
+fn sampled_texels(rows: [[f64; 3]; 2], margin: f64) -> Vec<(usize, (u32, u32))> {
+    let mut out = Vec::new();
+    for y in 0..64u32 {
+        for x in 0..64u32 {
+            let uv = [(x as f64 + 0.5) / 64.0, (y as f64 + 0.5) / 64.0];
+            let t = closedlight::scene::uv_transform(rows, uv).map(|c| c * 4.0);
+            if t.iter().any(|c| (c - c.round()).abs() < margin) {
+                continue;
+            }
+            let w = |c: f64| c.floor().rem_euclid(4.0) as u32;
+            out.push(((y * 64 + x) as usize, (w(t[0]), w(t[1]))));
+        }
+    }
+    out
+}
+
+const IDENTITY_UV: [[f64; 3]; 2] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+
+#[test]
+fn texture_transform_moves_the_base_colour_lookup() {
+    // KHR_texture_transform on the base colour texture: at each pixel the
+    // albedo must be the texel at T R S uv (the Rust twin uv_transform,
+    // checked on its own below against the extension's example). Pixels
+    // within 0.05 texels of a texel edge are skipped (f32 UVs, nearest
+    // filter); tolerance 2e-3 as for the untransformed test (llvmpipe's
+    // sRGB decode).
+    let texel = |x: u32, y: u32| [(x * 80) as u8, (y * 70 + 10) as u8, ((x + y) * 30) as u8];
+    let t = closedlight::scene::UvTransform {
+        offset: [0.25, -0.5],
+        rotation: 0.3,
+        scale: [2.0, 1.5],
+    };
+    // The extension's matrix T R S with R = [cos sin; -sin cos], by hand
+    // at one point: uv (0.5, 0.25) -> scale (1.0, 0.375) -> rotate.
+    let (s, c) = 0.3f64.sin_cos();
+    let want = [c * 1.0 + s * 0.375 + 0.25, -s * 1.0 + c * 0.375 - 0.5];
+    let got = closedlight::scene::uv_transform(t.rows(), [0.5, 0.25]);
+    assert!((got[0] - want[0]).abs() < 1e-15 && (got[1] - want[1]).abs() < 1e-15);
+    let material = json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "extensions": {"KHR_texture_transform": {"offset": t.offset, "rotation": t.rotation, "scale": t.scale}}}, "metallicFactor": 0.0}});
+    let (scene, frame) = material_quad(
+        "transform",
+        &[("base.png", &texel)],
+        material,
+        &[],
+        &["KHR_texture_transform"],
+    );
+    let tex = scene.objects[0]
+        .material
+        .base_color_texture
+        .clone()
+        .unwrap();
+    // Read as f32 from the JSON.
+    assert!((tex.transform.rotation - t.rotation).abs() < 1e-7);
+    assert_eq!(
+        (tex.transform.offset, tex.transform.scale),
+        (t.offset, t.scale)
+    );
+    let pixels = sampled_texels(t.rows(), 0.05);
+    assert!(pixels.len() > 3000, "{}", pixels.len());
+    let mut seen = std::collections::HashSet::new();
+    for (i, (tx, ty)) in pixels {
+        seen.insert((tx, ty));
+        let lin = tex.linear_texel(tx, ty);
+        let got = frame.albedo[i];
+        for c in 0..3 {
+            assert!(
+                (got[c] as f64 - lin[c]).abs() < 2e-3,
+                "pixel {i} texel ({tx},{ty}) channel {c}: {} vs {}",
+                got[c],
+                lin[c]
+            );
+        }
+    }
+    // The rotated, scaled lookup reaches every texel (it wraps).
+    assert_eq!(seen.len(), 16);
+}
+
+#[test]
+fn metallic_roughness_texture_sets_specular_and_shininess_per_pixel() {
+    // metallic = factor * blue, roughness = factor * green, mapped per
+    // pixel by material_from_pbr (the twin of the shader's function) with
+    // the base colour factor times its texture. Tolerances: the specular
+    // channel is R16G16B16A16_SFLOAT (half: relative 4.9e-4) of values
+    // made from an sRGB decode good to 2e-3 (base colour), so 3e-3
+    // absolute for colours; shininess is rounded to an integer in f32
+    // against f64 and stored in half, so within 1 or 1e-3 relative.
+    let mr = |x: u32, y: u32| [0, (40 + 50 * x) as u8, (60 * y) as u8];
+    let base = |x: u32, y: u32| [(200 - 30 * y) as u8, (60 + 40 * x) as u8, 120];
+    let factor = [0.9, 0.8, 1.0];
+    let material = json!({"pbrMetallicRoughness": {
+        "baseColorFactor": [factor[0], factor[1], factor[2], 1.0],
+        "baseColorTexture": {"index": 0},
+        "metallicRoughnessTexture": {"index": 1},
+        "metallicFactor": 1.0, "roughnessFactor": 0.9}});
+    let (scene, frame) = material_quad(
+        "metalrough",
+        &[("base.png", &base), ("mr.png", &mr)],
+        material,
+        &[],
+        &[],
+    );
+    let m = &scene.objects[0].material;
+    let pbr = m.pbr.clone().expect("metallic-roughness read per pixel");
+    let mr_tex = pbr.metallic_roughness_texture.clone().unwrap();
+    assert!(!mr_tex.srgb, "metallic-roughness is linear data");
+    let base_tex = m.base_color_texture.clone().unwrap();
+    let mut shininess_seen = Vec::new();
+    for (i, (tx, ty)) in sampled_texels(IDENTITY_UV, 0.05) {
+        let t = mr_tex.linear_texel(tx, ty);
+        let b = base_tex.linear_texel(tx, ty);
+        let want = closedlight::scene::material_from_pbr(
+            [factor[0] * b[0], factor[1] * b[1], factor[2] * b[2]],
+            pbr.metallic * t[2],
+            pbr.roughness * t[1],
+        );
+        let (ga, gs) = (frame.albedo[i], frame.specular[i]);
+        for c in 0..3 {
+            assert!(
+                (ga[c] as f64 - want.albedo[c]).abs() < 3e-3
+                    && (gs[c] as f64 - want.specular[c]).abs() < 3e-3,
+                "texel ({tx},{ty}) channel {c}: albedo {} vs {}, specular {} vs {}",
+                ga[c],
+                want.albedo[c],
+                gs[c],
+                want.specular[c]
+            );
+        }
+        let ds = (gs[3] as f64 - want.shininess).abs();
+        assert!(
+            ds <= 1.0 || ds <= 1e-3 * want.shininess,
+            "texel ({tx},{ty}): shininess {} vs {}",
+            gs[3],
+            want.shininess
+        );
+        shininess_seen.push(want.shininess as i64);
+    }
+    shininess_seen.sort();
+    shininess_seen.dedup();
+    assert!(shininess_seen.len() >= 4, "{shininess_seen:?}");
+}
+
+#[test]
+fn occlusion_texture_with_its_transform_is_the_g_buffer_occlusion() {
+    // ao = 1 + strength (red - 1), read through KHR_texture_transform on
+    // the occlusion texture (whose JSON the importer reads itself); in
+    // the albedo AOV's w (R16G16B16A16_UNORM: 1.5e-5), tolerance 1e-4.
+    let occ = |x: u32, y: u32| [(30 + 60 * x) as u8, (50 * y) as u8, 0];
+    let t = closedlight::scene::UvTransform {
+        offset: [0.5, 0.0],
+        rotation: 0.0,
+        scale: [-1.0, 1.0],
+    };
+    let strength = 0.75;
+    let material = json!({"occlusionTexture": {"index": 0, "strength": strength,
+        "extensions": {"KHR_texture_transform": {"offset": t.offset, "scale": t.scale}}},
+        "pbrMetallicRoughness": {"metallicFactor": 0.0}});
+    let (scene, frame) = material_quad(
+        "occlusion",
+        &[("occ.png", &occ)],
+        material,
+        &[],
+        &["KHR_texture_transform"],
+    );
+    let o = scene.objects[0].material.occlusion_texture.clone().unwrap();
+    assert_eq!((o.strength, o.texture.transform), (strength, t));
+    for (i, (tx, ty)) in sampled_texels(t.rows(), 0.05) {
+        let want = 1.0 + strength * (o.texture.linear_texel(tx, ty)[0] - 1.0);
+        let got = frame.albedo[i][3] as f64;
+        assert!(
+            (got - want).abs() < 1e-4,
+            "texel ({tx},{ty}): {got} vs {want}"
+        );
+    }
+}
+
+#[test]
+fn emissive_texture_and_strength_are_the_g_buffer_emission() {
+    // emission = emissiveFactor * emissiveStrength * sRGB texel; in the
+    // emission AOV (half floats: relative 4.9e-4) from an sRGB decode good
+    // to 2e-3 times the factor of up to 4.5, so 1e-2 absolute. Unlit
+    // (no light, no environment) the pixel's radiance is the emission.
+    let em = |x: u32, y: u32| [(60 * x) as u8, (255 - 60 * y) as u8, 128];
+    let factor = [0.9, 0.8, 0.7];
+    let strength = 5.0;
+    let material = json!({"emissiveTexture": {"index": 0}, "emissiveFactor": factor,
+        "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": strength}},
+        "pbrMetallicRoughness": {"metallicFactor": 0.0}});
+    let (scene, frame) = material_quad(
+        "emissive",
+        &[("em.png", &em)],
+        material,
+        &[],
+        &["KHR_materials_emissive_strength"],
+    );
+    let m = &scene.objects[0].material;
+    for c in 0..3 {
+        // emissiveFactor is read as f32.
+        assert!((m.emissive[c] - factor[c] * strength).abs() < 1e-6);
+    }
+    assert!(frame.variant.emissive);
+    let tex = m.emissive_texture.clone().unwrap();
+    for (i, (tx, ty)) in sampled_texels(IDENTITY_UV, 0.05) {
+        let lin = tex.linear_texel(tx, ty);
+        for c in 0..3 {
+            let want = m.emissive[c] * lin[c];
+            let (got, lit) = (frame.emission[i][c] as f64, frame.beauty[i][c] as f64);
+            assert!(
+                (got - want).abs() < 1e-2 && (lit - want).abs() < 1e-2,
+                "texel ({tx},{ty}) channel {c}: emission {got}, radiance {lit}, want {want}"
+            );
+        }
+    }
+}
+
+/// The normal map test's texels: a different tilt per texel.
+fn normal_texel(x: u32, y: u32) -> [u8; 3] {
+    [(70 + 40 * x) as u8, (200 - 35 * y) as u8, 230]
+}
+
+/// Checks the G-buffer normal against perturb_normal at every texel.
+fn check_normal_map(scene: &Scene, frame: &closedlight::render::Frame, scale: f64) {
+    let m = &scene.objects[0].material;
+    let nt = m.normal_texture.clone().expect("normal map imported");
+    assert!(!nt.texture.srgb, "normal maps are linear data");
+    assert!((nt.scale - scale).abs() < 1e-7, "{}", nt.scale);
+    let mesh = &scene.objects[0].mesh;
+    let t = mesh.tangents[0];
+    assert!(mesh.tangents.iter().all(|x| *x == t), "{:?}", mesh.tangents);
+    let n = glam::DVec3::new(0.0, 0.0, 1.0);
+    let tv = glam::DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64);
+    for (i, (tx, ty)) in sampled_texels(IDENTITY_UV, 0.05) {
+        let want = closedlight::scene::perturb_normal(
+            n,
+            tv,
+            t[3] as f64,
+            nt.texture.linear_texel(tx, ty),
+            scale,
+        );
+        let g = frame.normal[i];
+        let got = glam::DVec3::new(g[0] as f64, g[1] as f64, g[2] as f64);
+        assert!(
+            (got - want).length() < 2e-3,
+            "texel ({tx},{ty}): {got} vs {want}"
+        );
+    }
+}
+
+#[test]
+fn normal_map_with_file_tangents_perturbs_the_g_buffer_normal() {
+    // The file's TANGENT (here +x, handedness +1): n' = normalize(m.x t +
+    // m.y b + m.z n), b = w (n x t), m = (2 texel - 1)(scale, scale, 1)
+    // (perturb_normal, the twin of the shader's function; checked by hand
+    // below). Tolerance 2e-3: the octahedral R16G16_SNORM normal is good
+    // to ~1e-4, the UNORM8 texel decode is exact.
+    let n = closedlight::scene::perturb_normal(
+        glam::DVec3::Z,
+        glam::DVec3::X,
+        1.0,
+        [1.0, 0.5, 0.5],
+        1.0,
+    );
+    // m = (1, 0, 0): the normal turns fully into the tangent.
+    assert!((n - glam::DVec3::X).length() < 1e-12);
+    let scale = 0.8;
+    let tangents: Vec<f32> = [1.0f32, 0.0, 0.0, 1.0].repeat(4);
+    let normals: Vec<f32> = [0.0f32, 0.0, 1.0].repeat(4);
+    let (scene, frame) = material_quad(
+        "normalmap",
+        &[("n.png", &normal_texel)],
+        json!({"normalTexture": {"index": 0, "scale": scale}, "pbrMetallicRoughness": {"metallicFactor": 0.0}}),
+        &[("NORMAL", "VEC3", normals), ("TANGENT", "VEC4", tangents)],
+        &[],
+    );
+    assert_eq!(scene.objects[0].mesh.tangents[0], [1.0, 0.0, 0.0, 1.0]);
+    check_normal_map(&scene, &frame, scale);
+}
+
+#[test]
+fn normal_map_without_tangents_uses_mikktspace() {
+    // No TANGENT: MikkTSpace's tangent follows +u (world +x here) and its
+    // bitangent w (n x t) follows +v, which runs down the image (world -y),
+    // so w = -1; then the G-buffer normal is checked as with file tangents.
+    let (scene, frame) = material_quad(
+        "mikktspace",
+        &[("n.png", &normal_texel)],
+        json!({"normalTexture": {"index": 0}, "pbrMetallicRoughness": {"metallicFactor": 0.0}}),
+        &[],
+        &[],
+    );
+    let t = scene.objects[0].mesh.tangents[0];
+    assert!(
+        (t[0] - 1.0).abs() < 1e-6 && t[1].abs() < 1e-6 && t[2].abs() < 1e-6 && t[3] == -1.0,
+        "{t:?}"
+    );
+    check_normal_map(&scene, &frame, 1.0);
+}
+
+#[test]
+fn a_fully_textured_quad_renders_like_the_oracle_under_light_and_environment() {
+    // Every slot at once (base colour, metallic-roughness, normal,
+    // occlusion, emission), framed as a model with its default light and
+    // an environment: the radiance must match the oracle evaluated on the
+    // read-back G-buffer (occlusion on environment light only, emission
+    // added), with the limits of bundled_model_renders_like_the_oracle;
+    // and the quad must be lit beyond its emission.
+    let dir = temp_dir("fullquad");
+    let base = |x: u32, y: u32| [(120 + 40 * x) as u8, (90 + 30 * y) as u8, 200];
+    let mr = |x: u32, y: u32| [(40 + 60 * y) as u8, (80 + 40 * x) as u8, (60 * y) as u8];
+    let em = |x: u32, y: u32| [(20 * x) as u8, 0, (20 * y) as u8];
+    let path = write_material_quad(
+        &dir,
+        &[
+            ("b.png", &base),
+            ("mr.png", &mr),
+            ("n.png", &normal_texel),
+            ("e.png", &em),
+        ],
+        json!({
+            "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicRoughnessTexture": {"index": 1}},
+            "normalTexture": {"index": 2},
+            "occlusionTexture": {"index": 1, "strength": 0.5},
+            "emissiveTexture": {"index": 3}, "emissiveFactor": [1.0, 1.0, 1.0]
+        }),
+        &[],
+        &[],
+    );
+    let scene = Scene::from_model(
+        &path,
+        Some(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/env/forest.exr")),
+    )
+    .unwrap();
+    let e = scene.environment.as_ref().unwrap();
+    let env = Environment::load(
+        &EnvSource::Equirect(e.path.clone()),
+        16,
+        None,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    let m = AreaMethod::PhongExact;
+    let frame = render(
+        &scene,
+        Some(&env),
+        Some(m),
+        Some(EnvMethod::Sh(2)),
+        (64, 64),
+    );
+    assert!(frame.variant.emissive && frame.variant.specular);
+    let (worst, p99, median, count) = compare(&frame, &|i| {
+        oracle(&frame, i, &scene, Some(m), Some((&env, EnvMethod::Sh(2))))
+    });
+    assert!(count >= 1000, "{count}");
+    assert!(
+        worst < 2e-3 && p99 < 5e-4 && median < 1e-5,
+        "worst {worst:.2e} p99 {p99:.2e} median {median:.2e}"
+    );
+    // Lit: on the quad (the pixels with emission written), reflected light
+    // averages well above zero.
+    let quad: Vec<usize> = (0..frame.emission.len())
+        .filter(|&i| {
+            frame.position[i][3] == 1.0 && frame.albedo[i][0] > 0.05 && frame.emission[i][3] > 0.0
+        })
+        .filter(|&i| frame.emission[i][0] + frame.emission[i][2] > 0.0)
+        .collect();
+    assert!(quad.len() > 100, "{}", quad.len());
+    let reflected: f64 = quad
+        .iter()
+        .map(|&i| (frame.beauty[i][1] - frame.emission[i][1]) as f64)
+        .sum::<f64>()
+        / quad.len() as f64;
+    assert!(reflected > 0.02, "mean reflected green {reflected}");
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -73,11 +73,13 @@ pub fn write_exr(frame: &Frame, path: &Path, aov: bool) -> std::result::Result<(
             ("normal", &frame.normal, ["X", "Y", "Z"]),
             ("position", &frame.position, ["X", "Y", "Z"]),
             ("albedo", &frame.albedo, ["R", "G", "B"]),
+            ("emission", &frame.emission, ["R", "G", "B"]),
         ] {
             for (k, n) in names.iter().enumerate() {
                 list.push(channel(&format!("{prefix}.{n}"), src, k, true));
             }
         }
+        list.push(channel("occlusion.Y", &frame.albedo, 3, true));
     }
     let layer = Layer::new(
         (frame.width as usize, frame.height as usize),

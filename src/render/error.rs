@@ -112,6 +112,8 @@ fn radiance_at(
             albedo: albedo.to_array(),
             specular: [spec[0] as f64, spec[1] as f64, spec[2] as f64],
             shininess,
+            occlusion: frame.albedo[i][3] as f64,
+            emission: d(frame.emission[i]).to_array(),
         },
         &incident,
     )

@@ -33,7 +33,8 @@ pub(super) struct FrameSets {
     pub _pool: DescriptorPool,
     pub lighting: vk::DescriptorSet,
     pub tonemap: vk::DescriptorSet,
-    /// One G-buffer set per draw: its material's texture (or white).
+    /// One G-buffer set per draw: its material's textures (or white) and
+    /// the material records.
     pub draws: Vec<vk::DescriptorSet>,
 }
 
@@ -253,6 +254,11 @@ impl Renderer {
                         T::SAMPLED_IMAGE,
                         Resource::Image(sh.atlas.view),
                     ),
+                    (
+                        B_GBUF_EMISSION,
+                        T::SAMPLED_IMAGE,
+                        Resource::Image(t.gbuffer[3].view),
+                    ),
                 ],
             );
             write_set(
@@ -271,28 +277,31 @@ impl Renderer {
         // Each draw's texture: part of the scene's fingerprint, so fixed
         // for as long as these sets live.
         let mut draws = Vec::with_capacity(g.draws.len());
-        for texture in &g.draw_textures {
-            let tex = texture.map_or(&self.white, |key| &g.textures[&key]);
-            let set = pool.allocate(self.gbuffer.set_layout)?;
-            // SAFETY: a fresh set; the texture lives as long as the scene upload.
-            unsafe {
-                write_set(
-                    gpu,
-                    set,
-                    &[
-                        (
-                            B_GBUF_TEXTURE,
-                            T::SAMPLED_IMAGE,
-                            Resource::Image(tex.image.view),
-                        ),
-                        (
-                            B_GBUF_TEXTURE_SAMPLER,
-                            T::SAMPLER,
-                            Resource::Sampler(tex.sampler.raw),
-                        ),
-                    ],
-                )
-            };
+        for slots in &g.draw_textures {
+            let set = pool.allocate(self.gbuffer[0].set_layout)?;
+            let tex = slots.map(|k| k.map_or(&self.white, |key| &g.textures[&key]));
+            let mut writes: Vec<(u32, vk::DescriptorType, Resource)> = Vec::new();
+            for (i, t) in tex.iter().enumerate() {
+                let i = i as u32;
+                writes.push((
+                    B_GBUF_BASE_COLOR + i,
+                    T::SAMPLED_IMAGE,
+                    Resource::Image(t.image.view),
+                ));
+                writes.push((
+                    B_GBUF_BASE_COLOR_SAMPLER + i,
+                    T::SAMPLER,
+                    Resource::Sampler(t.sampler.raw),
+                ));
+            }
+            writes.push((
+                B_GBUF_MATERIALS,
+                T::STORAGE_BUFFER,
+                Resource::Buffer(g.materials.raw),
+            ));
+            // SAFETY: a fresh set; the textures and the material buffer
+            // live as long as the scene upload.
+            unsafe { write_set(gpu, set, &writes) };
             draws.push(set);
         }
         self.set_builds += 1;

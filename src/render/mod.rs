@@ -138,7 +138,8 @@ pub struct Readback {
     pub ldr: bool,
     /// The linear HDR image (EXR).
     pub hdr: bool,
-    /// Position, normal, albedo, specular (EXR AOVs, the oracle in tests).
+    /// Position, normal, albedo and occlusion, specular, emission (EXR
+    /// AOVs, the oracle in tests).
     pub gbuffer: bool,
 }
 
@@ -174,6 +175,9 @@ pub struct Variant {
     /// Some material has a specular term (`SPECULAR`; 0 leaves the lobe
     /// integrals out).
     pub specular: bool,
+    /// Some material emits (`EMISSIVE`; 0 leaves the emission attachment
+    /// and its fetch out).
+    pub emissive: bool,
     /// The per-pixel horizon early out (`HORIZON_EARLY_OUT`).
     pub early_out: bool,
     /// The display transform done in the lighting pass, which then writes
@@ -219,6 +223,7 @@ impl Variant {
                 && (!scene.punctual_lights.is_empty() || !s.omit.punctual_loop),
             shadows: s.shadows && area != NONE_ID && area_name != "point",
             specular: !s.omit.specular || scene.objects.iter().any(|o| o.material.has_specular()),
+            emissive: scene.objects.iter().any(|o| o.material.has_emission()),
             early_out: s.omit.horizon_early_out,
             fused_tonemap: !s.readback.hdr,
             aov: s.readback.gbuffer,
@@ -263,6 +268,7 @@ impl Variant {
         }
         d.push(("SHADOWS".to_string(), (self.shadows as u32).to_string()));
         d.push(("SPECULAR".to_string(), (self.specular as u32).to_string()));
+        d.push(("EMISSIVE".to_string(), (self.emissive as u32).to_string()));
         d.push((
             "HORIZON_EARLY_OUT".to_string(),
             (self.early_out as u32).to_string(),
@@ -364,9 +370,12 @@ pub struct Frame {
     pub ldr: Vec<[u8; 4]>,
     pub position: Vec<[f32; 4]>,
     pub normal: Vec<[f32; 4]>,
+    /// Albedo and ambient occlusion (w).
     pub albedo: Vec<[f32; 4]>,
     /// Specular colour and shininess (w).
     pub specular: Vec<[f32; 4]>,
+    /// Emitted radiance.
+    pub emission: Vec<[f32; 4]>,
     pub timings: Option<Timings>,
     pub variant: Variant,
 }

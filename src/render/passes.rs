@@ -1,22 +1,24 @@
-//! Recording the passes: the G-buffer pass (every draw, its material in
-//! push constants) and a fullscreen-triangle pass (lighting, tonemap).
+//! Recording the passes: the G-buffer pass (every draw, the offset of its
+//! material record in push constants) and a fullscreen-triangle pass
+//! (lighting, tonemap).
 
+use super::layout::MATERIAL_VEC4S;
 use super::scene_gpu::SceneGpu;
 use super::targets::Targets;
 use crate::gpu::{Image, Pipeline};
-use crate::scene::Scene;
 use ash::vk;
 
-/// Per-draw push constants of the G-buffer pass.
+/// Per-draw push constants of the G-buffer and shadow passes: the
+/// view-projection, then the first vec4 of the draw's material record
+/// (G-buffer, in x) or the light's centre (shadow, xyz).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub(super) struct DrawPush {
     pub world_to_clip: [f32; 16],
-    pub albedo: [f32; 4],
-    pub specular: [f32; 4],
+    pub extra: [f32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<DrawPush>() == 96);
+const _: () = assert!(std::mem::size_of::<DrawPush>() == 80);
 
 /// A colour attachment cleared to `clear` and stored.
 pub(super) fn color_attachment(
@@ -76,23 +78,23 @@ pub(super) fn viewport(area: vk::Rect2D) -> vk::Viewport {
     }
 }
 
-/// The G-buffer pass: every draw with its material in push constants, into
-/// the first `channels` G-buffer targets.
+/// The G-buffer pass: every draw with the offset of its material record
+/// in push constants, into the G-buffer targets `channels` (indices into
+/// [`Targets::gbuffer`]).
 #[allow(clippy::too_many_arguments)]
 pub(super) unsafe fn record_gbuffer(
     d: &ash::Device,
     cmd: vk::CommandBuffer,
     t: &Targets,
-    channels: usize,
+    channels: &[usize],
     g: &SceneGpu,
     sets: &[vk::DescriptorSet],
     pipeline: &Pipeline,
-    scene: &Scene,
     world_to_clip: [f32; 16],
 ) {
-    let attachments: Vec<vk::RenderingAttachmentInfo> = t.gbuffer[..channels]
+    let attachments: Vec<vk::RenderingAttachmentInfo> = channels
         .iter()
-        .map(|i| color_attachment(i.view, [0.0; 4]))
+        .map(|&i| color_attachment(t.gbuffer[i].view, [0.0; 4]))
         .collect();
     let depth_att = gbuffer_depth_attachment(t.depth.view);
     let area = t.hdr.rect();
@@ -122,21 +124,9 @@ pub(super) unsafe fn record_gbuffer(
                 &[*set],
                 &[],
             );
-            let m = &scene.objects[*object].material;
             let push = DrawPush {
                 world_to_clip,
-                albedo: [
-                    m.albedo[0] as f32,
-                    m.albedo[1] as f32,
-                    m.albedo[2] as f32,
-                    1.0,
-                ],
-                specular: [
-                    m.specular[0] as f32,
-                    m.specular[1] as f32,
-                    m.specular[2] as f32,
-                    m.shininess as f32,
-                ],
+                extra: [(*object * MATERIAL_VEC4S as usize) as f32, 0.0, 0.0, 0.0],
             };
             d.cmd_push_constants(
                 cmd,

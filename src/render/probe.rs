@@ -193,6 +193,7 @@ impl Renderer {
                     (B_GBUF_NORMAL, T::SAMPLED_IMAGE, Resource::Image(white)),
                     (B_GBUF_ALBEDO, T::SAMPLED_IMAGE, Resource::Image(white)),
                     (B_GBUF_SPECULAR, T::SAMPLED_IMAGE, Resource::Image(white)),
+                    (B_GBUF_EMISSION, T::SAMPLED_IMAGE, Resource::Image(white)),
                     (
                         B_GBUF_SAMPLER,
                         T::SAMPLER,
@@ -261,6 +262,7 @@ fn probe_variant<'a>(
         punctual_lights: false,
         shadows: false,
         specular: true,
+        emissive: false,
         early_out: true,
         fused_tonemap: false,
         aov: false,

@@ -8,7 +8,7 @@
 use super::frame_data::{EnvGpu, FrameSets};
 use super::layout::*;
 use super::passes::{DrawPush, fullscreen_pass, record_gbuffer};
-use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, upload_texture};
+use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, material_records, upload_texture};
 use super::shadow::{SHADOW_DEPTH_FORMAT, SHADOW_FORMAT, SHADOW_SIZE, ShadowAtlas, casters};
 use super::targets::{AOV_FORMAT, DEPTH_FORMAT, GBUF_FORMATS, HDR_FORMAT, LDR_FORMAT, Targets};
 use super::{Background, Frame, RenderError, RenderSettings, Timings, Variant};
@@ -30,6 +30,45 @@ const GBUFFER_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer.ve
 const GBUFFER_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer.frag.spv"));
 const GBUFFER_MATTE_FRAG: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_matte.frag.spv"));
+const GBUFFER_EMISSIVE_FRAG: &[u8] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_emissive.frag.spv"));
+const GBUFFER_MATTE_EMISSIVE_FRAG: &[u8] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_matte_emissive.frag.spv"));
+
+/// The vertex layout of the G-buffer and shadow passes: position, normal,
+/// uv, tangent (48 bytes).
+const VERTEX_ATTRIBUTES: [(u32, vk::Format, u32); 4] = [
+    (0, vk::Format::R32G32B32_SFLOAT, 0),
+    (1, vk::Format::R32G32B32_SFLOAT, 12),
+    (2, vk::Format::R32G32_SFLOAT, 24),
+    (3, vk::Format::R32G32B32A32_SFLOAT, 32),
+];
+const VERTEX_STRIDE: u32 = 48;
+
+/// The G-buffer pass's targets for a frame with (`specular`, `emissive`):
+/// indices into [`Targets::gbuffer`], in location order.
+pub(super) fn gbuffer_channels(specular: bool, emissive: bool) -> Vec<usize> {
+    let mut c = vec![0, 1];
+    if specular {
+        c.push(2);
+    }
+    if emissive {
+        c.push(3);
+    }
+    c
+}
+
+/// The G-buffer set's bindings: five textures, their samplers, the
+/// material records.
+fn gbuffer_bindings() -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
+    use vk::DescriptorType as T;
+    let mut b: Vec<_> = (0..5)
+        .map(|i| fragment_binding(B_GBUF_BASE_COLOR + i, T::SAMPLED_IMAGE))
+        .chain((0..5).map(|i| fragment_binding(B_GBUF_BASE_COLOR_SAMPLER + i, T::SAMPLER)))
+        .collect();
+    b.push(fragment_binding(B_GBUF_MATERIALS, T::STORAGE_BUFFER));
+    b
+}
 const FULLSCREEN_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/fullscreen.vert.spv"));
 const SHADOW_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/shadow.frag.spv"));
 const TONEMAP_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/tonemap.frag.spv"));
@@ -76,7 +115,7 @@ const _: () = assert!(std::mem::size_of::<TonemapPush>() == 32);
 /// vec4s in the light buffer: room for every light the shader accepts.
 pub(super) const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
 
-fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 10] {
+fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 11] {
     use vk::DescriptorType as T;
     [
         fragment_binding(B_FRAME, T::UNIFORM_BUFFER),
@@ -89,6 +128,7 @@ fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 10] {
         fragment_binding(B_ENV_DATA, T::STORAGE_BUFFER),
         fragment_binding(B_BACKGROUND, T::STORAGE_BUFFER),
         fragment_binding(B_SHADOW_MAP, T::SAMPLED_IMAGE),
+        fragment_binding(B_GBUF_EMISSION, T::SAMPLED_IMAGE),
     ]
 }
 
@@ -118,9 +158,9 @@ pub struct RendererStats {
 
 pub struct Renderer {
     pub gpu: Arc<Gpu>,
-    pub(super) gbuffer: Pipeline,
-    /// The G-buffer pass without the specular attachment (no specular material).
-    pub(super) gbuffer_matte: Pipeline,
+    /// The G-buffer pass with and without the specular and emission
+    /// attachments, indexed by `specular + 2 emissive`.
+    pub(super) gbuffer: [Pipeline; 4],
     pub(super) tonemap: Pipeline,
     pub(super) lighting: HashMap<Variant, Pipeline>,
     pub(super) lighting_src: Resolved,
@@ -161,25 +201,32 @@ impl Renderer {
                     color_formats: formats,
                     depth_format: Some(DEPTH_FORMAT),
                     depth_compare: vk::CompareOp::GREATER,
-                    vertex: Some((
-                        32,
-                        &[
-                            (0, vk::Format::R32G32B32_SFLOAT, 0),
-                            (1, vk::Format::R32G32B32_SFLOAT, 12),
-                            (2, vk::Format::R32G32_SFLOAT, 24),
-                        ],
-                    )),
-                    bindings: &[
-                        fragment_binding(B_GBUF_TEXTURE, vk::DescriptorType::SAMPLED_IMAGE),
-                        fragment_binding(B_GBUF_TEXTURE_SAMPLER, vk::DescriptorType::SAMPLER),
-                    ],
+                    vertex: Some((VERTEX_STRIDE, &VERTEX_ATTRIBUTES)),
+                    bindings: &gbuffer_bindings(),
                     push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
                 },
             )
         };
-        let gbuffer = gbuffer_pipeline("gbuffer", GBUFFER_FRAG, &GBUF_FORMATS)?;
-        let gbuffer_matte =
-            gbuffer_pipeline("gbuffer matte", GBUFFER_MATTE_FRAG, &GBUF_FORMATS[..2])?;
+        let formats = |specular, emissive| -> Vec<vk::Format> {
+            gbuffer_channels(specular, emissive)
+                .into_iter()
+                .map(|i| GBUF_FORMATS[i])
+                .collect()
+        };
+        let gbuffer = [
+            gbuffer_pipeline("gbuffer matte", GBUFFER_MATTE_FRAG, &formats(false, false))?,
+            gbuffer_pipeline("gbuffer", GBUFFER_FRAG, &formats(true, false))?,
+            gbuffer_pipeline(
+                "gbuffer matte emissive",
+                GBUFFER_MATTE_EMISSIVE_FRAG,
+                &formats(false, true),
+            )?,
+            gbuffer_pipeline(
+                "gbuffer emissive",
+                GBUFFER_EMISSIVE_FRAG,
+                &formats(true, true),
+            )?,
+        ];
         let tonemap = Pipeline::new(
             gpu,
             &PipelineDesc {
@@ -206,14 +253,7 @@ impl Renderer {
                 color_formats: &[SHADOW_FORMAT],
                 depth_format: Some(SHADOW_DEPTH_FORMAT),
                 depth_compare: vk::CompareOp::LESS,
-                vertex: Some((
-                    32,
-                    &[
-                        (0, vk::Format::R32G32B32_SFLOAT, 0),
-                        (1, vk::Format::R32G32B32_SFLOAT, 12),
-                        (2, vk::Format::R32G32_SFLOAT, 24),
-                    ],
-                )),
+                vertex: Some((VERTEX_STRIDE, &VERTEX_ATTRIBUTES)),
                 bindings: &[],
                 push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
             },
@@ -246,7 +286,6 @@ impl Renderer {
         Ok(Renderer {
             gpu: gpu.clone(),
             gbuffer,
-            gbuffer_matte,
             tonemap,
             lighting: HashMap::new(),
             lighting_src,
@@ -365,7 +404,7 @@ impl Renderer {
                 HDR_FORMAT
             }];
             if v.aov {
-                formats.extend([AOV_FORMAT; 4]);
+                formats.extend([AOV_FORMAT; 5]);
             }
             let p = Pipeline::new(
                 &self.gpu,
@@ -436,6 +475,10 @@ impl Renderer {
             self.sets = None;
             self.scene = Some(SceneGpu::upload(&gpu, scene, keep, scene_fingerprint)?);
             self.generation.1 += 1;
+        }
+        // Materials: rewritten every frame (the previous frame finished).
+        if let Some(g) = self.scene.as_mut() {
+            g.materials.write(&material_records(scene));
         }
         let bounds = self.scene.as_ref().map_or(&[][..], |g| &g.bounds[..]);
         let lights = super::shaded_lights(&scene.lights, bounds, s.omit.light_culling);
@@ -566,23 +609,11 @@ impl Renderer {
                 DEPTH_WRITE,
             );
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 1);
-            // Without a specular material the pass writes no specular channel.
-            let (gbuffer, channels) = if variant.specular {
-                (&self.gbuffer, 3)
-            } else {
-                (&self.gbuffer_matte, 2)
-            };
-            record_gbuffer(
-                d,
-                cmd,
-                t,
-                channels,
-                g,
-                &sets.draws,
-                gbuffer,
-                scene,
-                world_to_clip,
-            );
+            // Without a specular (emissive) material the pass writes no
+            // specular (emission) channel.
+            let gbuffer = &self.gbuffer[variant.specular as usize + 2 * variant.emissive as usize];
+            let channels = gbuffer_channels(variant.specular, variant.emissive);
+            record_gbuffer(d, cmd, t, &channels, g, &sets.draws, gbuffer, world_to_clip);
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 2);
             for img in &t.gbuffer {
                 barrier::transition(d, cmd, img.raw, color, COLOR_WRITE, SHADER_READ);
@@ -707,6 +738,7 @@ impl Renderer {
             normal: gbuf(1),
             albedo: gbuf(2),
             specular: gbuf(3),
+            emission: gbuf(4),
             beauty: if s.readback.hdr {
                 read4(t.readback_hdr.as_ref())
             } else {

@@ -4,9 +4,10 @@
 //! nothing).
 
 use super::RenderError;
+use super::layout::MATERIAL_VEC4S;
 use crate::gpu::barrier::{self, TRANSFER_DST, UNDEFINED};
 use crate::gpu::{Buffer, Gpu, Image, Sampler, subresource};
-use crate::scene::{Scene, Texture, Wrap};
+use crate::scene::{Scene, Texture, UvTransform, Wrap};
 use ash::vk;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -26,8 +27,12 @@ pub(super) struct SceneGpu {
     pub vertices: Buffer,
     pub indices: Buffer,
     pub draws: Vec<Draw>,
-    /// Each draw's base colour texture (a key of `textures`; `None`: white).
-    pub draw_textures: Vec<Option<usize>>,
+    /// Each draw's texture per material slot (a key of `textures`;
+    /// `None`: white), in [`crate::scene::material::TEXTURE_SLOTS`] order.
+    pub draw_textures: Vec<[Option<usize>; 5]>,
+    /// Every object's material record (`MATERIAL_VEC4S` vec4s each),
+    /// rewritten every frame: a material change needs no upload.
+    pub materials: Buffer,
     /// Textures by the address of their `Arc` (kept alive in [`GpuTexture`]).
     pub textures: HashMap<usize, GpuTexture>,
     pub fingerprint: u64,
@@ -66,11 +71,13 @@ pub(super) fn fingerprint(scene: &Scene) -> u64 {
         for pair in o.mesh.indices.chunks(2) {
             eat(pair[0] as u64 | (pair.get(1).copied().unwrap_or(0) as u64) << 32);
         }
-        eat(o
-            .material
-            .base_color_texture
-            .as_ref()
-            .map_or(0, |t| Arc::as_ptr(t) as u64));
+        for pair in o.mesh.tangents.chunks(2) {
+            let w: &[u32] = bytemuck::cast_slice(pair);
+            eat(w[0] as u64 | (w[1] as u64) << 32);
+        }
+        for slot in o.material.texture_slots() {
+            eat(slot.map_or(0, |t| Arc::as_ptr(&t.texture) as u64));
+        }
     }
     h
 }
@@ -85,7 +92,7 @@ impl SceneGpu {
         mut keep: HashMap<usize, GpuTexture>,
         fingerprint: u64,
     ) -> Result<SceneGpu, RenderError> {
-        let mut vertices: Vec<[f32; 8]> = Vec::new();
+        let mut vertices: Vec<[f32; 12]> = Vec::new();
         let mut indices: Vec<u32> = Vec::new();
         let mut draws = Vec::new();
         let mut draw_textures = Vec::new();
@@ -93,16 +100,22 @@ impl SceneGpu {
         for (i, o) in scene.objects.iter().enumerate() {
             let base = vertices.len() as u32;
             let first = indices.len() as u32;
-            vertices.extend(&o.mesh.vertices);
+            // Position, normal, uv, then the tangent (zero without one).
+            vertices.extend(o.mesh.vertices.iter().enumerate().map(|(i, v)| {
+                let t = o.mesh.tangents.get(i).copied().unwrap_or([0.0; 4]);
+                [
+                    v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], t[0], t[1], t[2], t[3],
+                ]
+            }));
             indices.extend(o.mesh.indices.iter().map(|i| i + base));
-            let texture = o.material.base_color_texture.as_ref();
-            draw_textures.push(texture.map(|t| Arc::as_ptr(t) as usize));
-            if let Some(t) = texture {
-                let key = Arc::as_ptr(t) as usize;
+            let slots = o.material.texture_slots();
+            draw_textures.push(slots.map(|t| t.map(|t| Arc::as_ptr(&t.texture) as usize)));
+            for t in slots.into_iter().flatten() {
+                let key = Arc::as_ptr(&t.texture) as usize;
                 if let std::collections::hash_map::Entry::Vacant(slot) = textures.entry(key) {
                     slot.insert(match keep.remove(&key) {
                         Some(tex) => tex,
-                        None => upload_texture(gpu, t, Some(t.clone()))?,
+                        None => upload_texture(gpu, t, Some(t.texture.clone()))?,
                     });
                 }
             }
@@ -113,7 +126,7 @@ impl SceneGpu {
             "vertices",
             vk::BufferUsageFlags::VERTEX_BUFFER,
             if vertices.is_empty() {
-                &[[0.0f32; 8]]
+                &[[0.0f32; 12]]
             } else {
                 &vertices
             },
@@ -128,11 +141,18 @@ impl SceneGpu {
                 &indices
             },
         )?;
+        let materials = Buffer::with_data(
+            gpu,
+            "materials",
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            &material_records(scene),
+        )?;
         Ok(SceneGpu {
             vertices,
             indices,
             draws,
             draw_textures,
+            materials,
             textures,
             fingerprint,
             bounds: scene
@@ -144,7 +164,45 @@ impl SceneGpu {
     }
 }
 
-/// Uploads all mip levels of `t` (sRGB format: the sampler decodes to linear).
+/// Every object's material record, in object order (the layout is
+/// `MATERIAL_VEC4S` in `shaders/layout.txt`; at least one record).
+pub(super) fn material_records(scene: &Scene) -> Vec<[f32; 4]> {
+    let f = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
+    let mut out = Vec::with_capacity(scene.objects.len().max(1) * MATERIAL_VEC4S as usize);
+    for o in &scene.objects {
+        let m = &o.material;
+        let (head, params) = match &m.pbr {
+            Some(p) => (f(p.base_color, 1.0), [p.metallic, p.roughness]),
+            None => (f(m.albedo, 0.0), [0.0, 1.0]),
+        };
+        out.push(head);
+        out.push(f(m.specular, m.shininess));
+        out.push([
+            params[0] as f32,
+            params[1] as f32,
+            m.normal_texture.as_ref().map_or(1.0, |n| n.scale as f32),
+            m.occlusion_texture
+                .as_ref()
+                .map_or(0.0, |t| t.strength as f32),
+        ]);
+        out.push(f(
+            m.emissive,
+            if m.normal_texture.is_some() { 1.0 } else { 0.0 },
+        ));
+        for slot in m.texture_slots() {
+            let rows = slot.map_or(UvTransform::default(), |t| t.transform).rows();
+            out.push(f([rows[0][0], rows[0][1], rows[0][2]], 0.0));
+            out.push(f([rows[1][0], rows[1][1], rows[1][2]], 0.0));
+        }
+    }
+    if out.is_empty() {
+        out.resize(MATERIAL_VEC4S as usize, [0.0; 4]);
+    }
+    out
+}
+
+/// Uploads all mip levels of `t` (an `_SRGB` format for colour, so the
+/// sampler decodes to linear; `_UNORM` for data maps).
 pub(super) fn upload_texture(
     gpu: &Arc<Gpu>,
     t: &Texture,
@@ -158,7 +216,11 @@ pub(super) fn upload_texture(
         w,
         h,
         mips,
-        vk::Format::R8G8B8A8_SRGB,
+        if t.srgb {
+            vk::Format::R8G8B8A8_SRGB
+        } else {
+            vk::Format::R8G8B8A8_UNORM
+        },
         vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
         vk::ImageAspectFlags::COLOR,
     )?;

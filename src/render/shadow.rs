@@ -207,8 +207,7 @@ impl ShadowAtlas {
                         let c = caster.centre;
                         let push = DrawPush {
                             world_to_clip: face_world_to_clip(c, face).as_mat4().to_cols_array(),
-                            albedo: [c.x as f32, c.y as f32, c.z as f32, 0.0],
-                            specular: [0.0; 4],
+                            extra: [c.x as f32, c.y as f32, c.z as f32, 0.0],
                         };
                         d.cmd_push_constants(
                             cmd,

@@ -7,11 +7,13 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
-/// G-buffer formats, in binding order: the octahedral normal, albedo,
-/// specular colour and shininess (16 bytes a pixel besides depth).
-pub const GBUF_FORMATS: [vk::Format; 3] = [
+/// G-buffer formats, in binding order: the octahedral normal, albedo and
+/// occlusion, specular colour and shininess, emission (24 bytes a pixel
+/// besides depth; a frame writes the last two only if its scene needs them).
+pub const GBUF_FORMATS: [vk::Format; 4] = [
     vk::Format::R16G16_SNORM,
     vk::Format::R16G16B16A16_UNORM,
+    vk::Format::R16G16B16A16_SFLOAT,
     vk::Format::R16G16B16A16_SFLOAT,
 ];
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
@@ -22,23 +24,34 @@ pub const LDR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 pub const AOV_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 
 /// G-buffer attachments in binding order.
-pub const GBUF_NAMES: [&str; 3] = ["gbuffer normal", "gbuffer albedo", "gbuffer specular"];
+pub const GBUF_NAMES: [&str; 4] = [
+    "gbuffer normal",
+    "gbuffer albedo",
+    "gbuffer specular",
+    "gbuffer emission",
+];
 
-/// AOV attachments (lighting locations 1..4).
-pub const AOV_NAMES: [&str; 4] = ["aov position", "aov normal", "aov albedo", "aov specular"];
+/// AOV attachments (lighting locations 1..5).
+pub const AOV_NAMES: [&str; 5] = [
+    "aov position",
+    "aov normal",
+    "aov albedo",
+    "aov specular",
+    "aov emission",
+];
 
 pub(super) struct Targets {
     pub width: u32,
     pub height: u32,
-    pub gbuffer: [Image; 3],
+    pub gbuffer: [Image; 4],
     /// Reversed-Z depth, sampled by lighting (position reconstruction).
     pub depth: Image,
     pub hdr: Image,
     pub ldr: Image,
     /// The AOV targets, made on first use at this size.
-    pub aov: Option<[Image; 4]>,
-    /// Read-back buffers, made on first use at this size: AOVs (4), HDR, LDR.
-    pub readback_gbuffer: Option<[Buffer; 4]>,
+    pub aov: Option<[Image; 5]>,
+    /// Read-back buffers, made on first use at this size: AOVs (5), HDR, LDR.
+    pub readback_gbuffer: Option<[Buffer; 5]>,
     pub readback_hdr: Option<Buffer>,
     pub readback_ldr: Option<Buffer>,
 }
@@ -50,12 +63,12 @@ impl Targets {
             | vk::ImageUsageFlags::TRANSFER_SRC;
         let color = vk::ImageAspectFlags::COLOR;
         let img = |name: &str, format| Image::new(gpu, name, width, height, format, usage, color);
-        let [a, b, c] = GBUF_NAMES;
-        let [fa, fb, fc] = GBUF_FORMATS;
+        let [a, b, c, e] = GBUF_NAMES;
+        let [fa, fb, fc, fe] = GBUF_FORMATS;
         Ok(Targets {
             width,
             height,
-            gbuffer: [img(a, fa)?, img(b, fb)?, img(c, fc)?],
+            gbuffer: [img(a, fa)?, img(b, fb)?, img(c, fc)?, img(e, fe)?],
             depth: Image::new(
                 gpu,
                 "gbuffer depth",
@@ -104,17 +117,17 @@ impl Targets {
                     vk::ImageAspectFlags::COLOR,
                 )
             };
-            let [a, b, c, d] = AOV_NAMES;
-            self.aov = Some([img(a)?, img(b)?, img(c)?, img(d)?]);
+            self.aov = Some([
+                img(AOV_NAMES[0])?,
+                img(AOV_NAMES[1])?,
+                img(AOV_NAMES[2])?,
+                img(AOV_NAMES[3])?,
+                img(AOV_NAMES[4])?,
+            ]);
         }
         if what.gbuffer && self.readback_gbuffer.is_none() {
-            let [a, b, c, d] = AOV_NAMES;
-            self.readback_gbuffer = Some([
-                Self::readback(gpu, &format!("readback {a}"), px * 16)?,
-                Self::readback(gpu, &format!("readback {b}"), px * 16)?,
-                Self::readback(gpu, &format!("readback {c}"), px * 16)?,
-                Self::readback(gpu, &format!("readback {d}"), px * 16)?,
-            ]);
+            let rb = |i: usize| Self::readback(gpu, &format!("readback {}", AOV_NAMES[i]), px * 16);
+            self.readback_gbuffer = Some([rb(0)?, rb(1)?, rb(2)?, rb(3)?, rb(4)?]);
         }
         if what.hdr && self.readback_hdr.is_none() {
             self.readback_hdr = Some(Self::readback(gpu, "readback hdr", px * 16)?);

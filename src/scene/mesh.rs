@@ -3,11 +3,14 @@
 
 use glam::{DMat4, DVec3};
 
-/// World-space triangles: vertices `(position, normal, uv)` and indices.
+/// World-space triangles: vertices `(position, normal, uv)`, indices,
+/// and per-vertex tangents `(xyz, handedness)` when the material has a
+/// normal map (empty otherwise; the G-buffer pass then reads zeros).
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
     pub vertices: Vec<[f32; 8]>,
     pub indices: Vec<u32>,
+    pub tangents: Vec<[f32; 4]>,
 }
 
 /// `translation * Rz * Ry * Rx * scale` (rotations about X first, degrees).
@@ -78,5 +81,6 @@ pub fn plane_mesh(point: DVec3, normal: DVec3, size: f64) -> Mesh {
             })
             .collect(),
         indices: vec![0, 1, 2, 0, 2, 3],
+        tangents: Vec::new(),
     }
 }

@@ -10,7 +10,10 @@ pub mod material;
 pub mod mesh;
 
 pub use camera::{Camera, Projection};
-pub use material::{Material, SamplerDesc, Texture, Wrap};
+pub use material::{
+    Material, NormalTexture, OcclusionTexture, Pbr, SamplerDesc, Texture, TextureRef, UvTransform,
+    Wrap, material_from_pbr, perturb_normal, uv_transform,
+};
 pub use mesh::{Mesh, placement_matrix, plane_mesh, sphere_mesh};
 
 use crate::env::DEFAULT_CUBE_SIZE;
@@ -342,7 +345,7 @@ impl Scene {
                 albedo,
                 specular,
                 shininess,
-                base_color_texture: None,
+                ..Material::default()
             })
         };
         let mut objects = Vec::new();
@@ -552,7 +555,7 @@ impl Scene {
                 albedo: [0.5, 0.5, 0.5],
                 specular: [0.0; 3],
                 shininess: 0.0,
-                base_color_texture: None,
+                ..Material::default()
             },
         });
         Ok(Scene {

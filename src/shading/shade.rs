@@ -2,7 +2,7 @@
 //! the CPU twin of `shaders/lighting.frag`'s last line:
 //!
 //! ```text
-//! Lo = albedo/pi (E_area + k_env E_env) + specular (s + 1)/(2 pi) S_area
+//! Lo = emission + albedo/pi (E_area + ao k_env E_env) + specular (s + 1)/(2 pi) S_area
 //! ```
 //!
 //! and which Lambert method supplies `E` for each area method.
@@ -16,6 +16,9 @@ pub struct SurfaceMaterial {
     pub albedo: [f64; 3],
     pub specular: [f64; 3],
     pub shininess: f64,
+    /// Ambient occlusion, scaling environment light only (1: none).
+    pub occlusion: f64,
+    pub emission: [f64; 3],
 }
 
 /// What lights a point: irradiance from area and point lights, the lobe
@@ -31,7 +34,8 @@ pub struct Incident {
 /// `Lo` of docs/math.md section 9.
 pub fn shade(m: &SurfaceMaterial, l: &Incident) -> [f64; 3] {
     std::array::from_fn(|c| {
-        m.albedo[c] / PI * (l.e_area[c] + l.env_intensity * l.e_env[c])
+        m.emission[c]
+            + m.albedo[c] / PI * (l.e_area[c] + m.occlusion * l.env_intensity * l.e_env[c])
             + m.specular[c] * (m.shininess + 1.0) / (2.0 * PI) * l.s_area[c]
     })
 }
@@ -60,6 +64,8 @@ mod tests {
             albedo: [0.5, 0.25, 1.0],
             specular: [0.0; 3],
             shininess: 0.0,
+            occlusion: 1.0,
+            emission: [0.0; 3],
         };
         let lo = shade(
             &m,
@@ -83,6 +89,8 @@ mod tests {
             albedo: [0.0; 3],
             specular: [0.04; 3],
             shininess: s,
+            occlusion: 1.0,
+            emission: [0.0; 3],
         };
         let lo = shade(
             &m,

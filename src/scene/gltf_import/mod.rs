@@ -36,18 +36,25 @@
 //! required extension (e.g. Draco compression), sparse accessors.
 
 mod inputs;
+mod materials;
 mod textures;
 
 pub use inputs::generate_normals;
 use inputs::{check_accessor, decode_base64, percent_decode, read_file};
-use textures::load_texture;
-pub use textures::material_from_pbr;
+pub use materials::generate_tangents;
+use materials::{MaterialInputs, TextureCache, import_material};
 
-use super::{Material, Mesh, Object, Punctual, PunctualLight, SceneError, Texture};
+use super::{Material, Mesh, Object, Punctual, PunctualLight, SceneError};
 use glam::{DMat3, DMat4, DVec3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+
+/// Extensions read (the rest are warned about, or refused when required).
+pub const SUPPORTED_EXTENSIONS: [&str; 3] = [
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_texture_transform",
+];
 
 /// Largest texture side accepted (texels).
 pub const MAX_TEXTURE_SIDE: u32 = 8192;
@@ -170,15 +177,17 @@ pub fn import_bytes(
         blob: unvalidated.blob,
     };
     let mut warnings = Vec::new();
-    if let Some(ext) = gltf.extensions_required().next() {
+    if let Some(ext) = gltf
+        .extensions_required()
+        .find(|e| !SUPPORTED_EXTENSIONS.contains(e))
+    {
         return Err(invalid(
             path,
             format!("requires the extension {ext}, which is not supported"),
         ));
     }
     for ext in gltf.extensions_used() {
-        if ext == "KHR_lights_punctual" {
-            // Reported once per file below, if the file has lights.
+        if SUPPORTED_EXTENSIONS.contains(&ext) {
             continue;
         }
         warnings.push(format!("{}: extension {ext} is ignored", path.display()));
@@ -234,29 +243,8 @@ pub fn import_bytes(
         }
         buffers.push(data);
     }
-    for m in gltf.materials() {
-        let name = m.name().unwrap_or("(unnamed)");
-        let others = [
-            ("normal", m.normal_texture().is_some()),
-            ("occlusion", m.occlusion_texture().is_some()),
-            ("emissive", m.emissive_texture().is_some()),
-            (
-                "metallic-roughness",
-                m.pbr_metallic_roughness()
-                    .metallic_roughness_texture()
-                    .is_some(),
-            ),
-        ];
-        for (kind, present) in others {
-            if present {
-                warnings.push(format!(
-                    "{}: material {name}: its {kind} texture is ignored",
-                    path.display()
-                ));
-            }
-        }
-    }
-    let mut textures: HashMap<usize, Arc<Texture>> = HashMap::new();
+    let mut textures = TextureCache::new();
+    let mut materials: HashMap<Option<usize>, Material> = HashMap::new();
     if gltf.animations().len() > 0 || gltf.skins().len() > 0 {
         warnings.push(format!(
             "{}: animations and skins are ignored",
@@ -268,23 +256,6 @@ pub fn import_bytes(
             "{}: cameras are ignored (the scene's camera is used)",
             path.display()
         ));
-    }
-    for m in gltf.materials() {
-        if m.emissive_factor() != [0.0; 3] {
-            warnings.push(format!(
-                "{}: material {} is emissive; emission is not imported",
-                path.display(),
-                m.name().unwrap_or("(unnamed)")
-            ));
-        }
-        if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
-            warnings.push(format!(
-                "{}: material {} uses alpha mode {:?}; rendered opaque",
-                path.display(),
-                m.name().unwrap_or("(unnamed)"),
-                m.alpha_mode()
-            ));
-        }
     }
     let scene = gltf
         .default_scene()
@@ -507,7 +478,6 @@ pub fn import_bytes(
                     }
                 };
                 let normal_matrix = DMat3::from_mat4(world).inverse().transpose();
-                let mut vertices = Vec::with_capacity(positions.len());
                 if normals.len() != positions.len() {
                     return Err(invalid(
                         path,
@@ -518,7 +488,99 @@ pub fn import_bytes(
                         ),
                     ));
                 }
-                for ((p, n), uv) in positions.iter().zip(&normals).zip(&uvs) {
+                // The material (imported once per glTF material, so its
+                // warnings are given once).
+                let m = match &material {
+                    Some(m) => m.clone(),
+                    None => {
+                        let gm = prim.material();
+                        match materials.get(&gm.index()) {
+                            Some(m) => m.clone(),
+                            None => {
+                                let mut inputs = MaterialInputs {
+                                    path,
+                                    base,
+                                    buffers: &buffers,
+                                    root: gltf.document.as_json(),
+                                    cache: &mut textures,
+                                    warnings: &mut warnings,
+                                };
+                                let m = import_material(gm, &mut inputs)?;
+                                materials.insert(prim.material().index(), m.clone());
+                                m
+                            }
+                        }
+                    }
+                };
+                // Tangents, where a normal map needs them: the file's, or
+                // MikkTSpace's (which may split vertices).
+                let (source, indices, tangents) = if m.normal_texture.is_some() {
+                    let tangent_acc = prim.get(&gltf::Semantic::Tangents);
+                    if let Some(a) = &tangent_acc {
+                        check_accessor(
+                            path,
+                            &format!("{what} TANGENT"),
+                            a,
+                            Dimensions::Vec4,
+                            &[DataType::F32],
+                            &buffers,
+                        )?;
+                    }
+                    match (&tangent_acc, reader.read_tangents()) {
+                        (Some(_), Some(it)) => {
+                            let t: Vec<[f32; 4]> = it.collect();
+                            if t.len() != positions.len()
+                                || t.iter().flatten().any(|x| !x.is_finite())
+                            {
+                                return Err(invalid(
+                                    path,
+                                    format!("{what}: TANGENT must have one finite vec4 per vertex"),
+                                ));
+                            }
+                            ((0..positions.len() as u32).collect(), indices.to_vec(), t)
+                        }
+                        _ => match generate_tangents(&positions, &normals, &uvs, indices) {
+                            Some(g) => g,
+                            None => {
+                                warnings.push(format!(
+                                    "{}: {what}: MikkTSpace found no tangent frame (degenerate UVs); its normal map is ignored",
+                                    path.display()
+                                ));
+                                (
+                                    (0..positions.len() as u32).collect(),
+                                    indices.to_vec(),
+                                    vec![[0.0; 4]; positions.len()],
+                                )
+                            }
+                        },
+                    }
+                } else {
+                    (
+                        (0..positions.len() as u32).collect::<Vec<u32>>(),
+                        indices.to_vec(),
+                        Vec::new(),
+                    )
+                };
+                // Tangents follow the model matrix; a mirroring transform
+                // flips the bitangent n x t, so the handedness flips too.
+                let linear = DMat3::from_mat4(world);
+                let handedness = linear.determinant().signum();
+                let tangents: Vec<[f32; 4]> = tangents
+                    .iter()
+                    .map(|t| {
+                        let wt = (linear * DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64))
+                            .normalize_or_zero();
+                        [
+                            wt.x as f32,
+                            wt.y as f32,
+                            wt.z as f32,
+                            t[3] * handedness as f32,
+                        ]
+                    })
+                    .collect();
+                let mut vertices = Vec::with_capacity(source.len());
+                for &i in &source {
+                    let (p, n, uv) = (positions[i as usize], normals[i as usize], uvs[i as usize]);
                     let wp =
                         world.transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
                     let mut wn = normal_matrix * DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64);
@@ -540,40 +602,12 @@ pub fn import_bytes(
                         uv[1],
                     ]);
                 }
-                let m = match &material {
-                    Some(m) => m.clone(),
-                    None => {
-                        let pbr = prim.material().pbr_metallic_roughness();
-                        let c = pbr.base_color_factor();
-                        let mut m = material_from_pbr(
-                            [c[0] as f64, c[1] as f64, c[2] as f64],
-                            pbr.metallic_factor() as f64,
-                            pbr.roughness_factor() as f64,
-                        );
-                        if let Some(info) = pbr.base_color_texture() {
-                            if info.tex_coord() != 0 {
-                                warnings.push(format!("{}: {what}: base colour texture on UV set {} ignored (UV set 0 only)", path.display(), info.tex_coord()));
-                            } else {
-                                let tex = info.texture();
-                                let t = match textures.get(&tex.index()) {
-                                    Some(t) => t.clone(),
-                                    None => {
-                                        let t = Arc::new(load_texture(path, base, &tex, &buffers)?);
-                                        textures.insert(tex.index(), t.clone());
-                                        t
-                                    }
-                                };
-                                m.base_color_texture = Some(t);
-                            }
-                        }
-                        m
-                    }
-                };
                 objects.push(Object {
                     name: format!("{} {what}", path.display()),
                     mesh: Mesh {
                         vertices,
-                        indices: indices.to_vec(),
+                        indices,
+                        tangents,
                     },
                     material: m,
                 });

@@ -1,23 +1,10 @@
-//! glTF materials: the metallic-roughness to Phong-like mapping, samplers,
-//! and base colour textures (decoded, checked, mipmapped).
+//! glTF textures: samplers, images (decoded, checked, mipmapped) as sRGB
+//! colour or linear data.
 
 use super::inputs::{decode_base64, percent_decode, read_file};
 use super::{MAX_TEXTURE_SIDE, invalid};
-use crate::scene::{Material, SamplerDesc, SceneError, Texture, Wrap};
+use crate::scene::{SamplerDesc, SceneError, Texture, Wrap};
 use std::path::Path;
-
-/// The Phong-like material of a glTF material (formula in the module docs).
-pub fn material_from_pbr(base: [f64; 3], metallic: f64, roughness: f64) -> Material {
-    let metallic = metallic.clamp(0.0, 1.0);
-    let alpha = roughness.clamp(0.0, 1.0).powi(2).max(1e-3);
-    let shininess = (2.0 / (alpha * alpha) - 2.0).clamp(0.0, 10000.0).round();
-    Material {
-        albedo: base.map(|c| c * (1.0 - metallic)),
-        specular: base.map(|c| 0.04 * (1.0 - metallic) + c * metallic),
-        shininess,
-        base_color_texture: None,
-    }
-}
 
 pub(super) fn sampler_desc(s: gltf::texture::Sampler) -> SamplerDesc {
     use gltf::texture::{MagFilter, MinFilter, WrappingMode};
@@ -44,12 +31,13 @@ pub(super) fn sampler_desc(s: gltf::texture::Sampler) -> SamplerDesc {
 }
 
 /// Decodes texture `tex` (PNG or JPEG from a buffer view, a data URI or a
-/// file next to the model).
+/// file next to the model) as sRGB colour (`srgb`) or linear data.
 pub(super) fn load_texture(
     path: &Path,
     base: &Path,
     tex: &gltf::Texture,
     buffers: &[Vec<u8>],
+    srgb: bool,
 ) -> Result<Texture, SceneError> {
     let what = format!("texture {}", tex.index());
     let bytes: Vec<u8> = match tex.source().source() {
@@ -105,11 +93,12 @@ pub(super) fn load_texture(
     })?;
     let rgba = img.to_rgba8();
     let name = format!("{} {what}", path.display());
-    Ok(Texture::new(
+    Ok(Texture::with_encoding(
         name,
         w,
         h,
         rgba.into_raw(),
         sampler_desc(tex.sampler()),
+        srgb,
     ))
 }
