@@ -119,6 +119,13 @@ pub struct ViewArgs {
     /// Enable the Vulkan validation layer; any message it reports ends the preview with an error.
     #[arg(long)]
     pub validation: bool,
+    /// Keys to play, comma-separated, one a frame from the second frame on (as typed:
+    /// `a,e,+,s,b,x,h`); for scripted runs and tests.
+    #[arg(long, value_delimiter = ',')]
+    pub keys: Vec<String>,
+    /// Write each presented frame (the image with its overlays) to DIR/frame-NNN.png.
+    #[arg(long, value_name = "DIR")]
+    pub key_frames: Option<PathBuf>,
 }
 
 impl ViewArgs {
@@ -492,6 +499,12 @@ pub fn view(v: &ViewArgs) -> Result<()> {
             frames,
             validation: a.validation,
             orbit_degrees: v.orbit,
+            keys: v.keys.clone(),
+            key_frames: v.key_frames.clone(),
+            reload: a.scene.clone().map(|path| {
+                let args = a.clone();
+                crate::preview::Reload::new(path, Box::new(move || prepare(&args).map(|p| p.scene)))
+            }),
         },
     )?;
     if frames.is_some() {

@@ -58,7 +58,7 @@ enum Command {
     #[command(long_about = RENDER_HELP)]
     Render(cli::RenderArgs),
     /// Show a scene (TOML, glTF model, or the demo) in a window; drag to orbit, wheel to zoom.
-    #[command(long_about = VIEW_HELP)]
+    #[command(long_about = VIEW_HELP, after_help = preview::controls::keys_help())]
     View(cli::ViewArgs),
     /// Print error and run-time tables of every method (a few seconds).
     Report {
@@ -186,10 +186,15 @@ map). Needs a Vulkan driver: on Debian/Ubuntu without a GPU, `apt-get install me
 const VIEW_HELP: &str = "Show a scene in a window (X11), rendered by the same passes as `render`.
 
 Each frame is rendered offscreen exactly as `render` would write it and its tonemapped image is
-copied into the window's swapchain (FIFO), so the preview shows what capture writes. Left-drag
-orbits the camera about its target, the mouse wheel dollies, Escape or closing the window quits.
-Without a display, run it under `xvfb-run -a`. With --frames N it quits after N frames and prints
-{\"frames_drawn\": N}.";
+copied into the window's swapchain (FIFO), so the preview shows what capture writes. An overlay
+shows the area and environment methods, each pass's GPU ms and the frame rate; the keys below
+switch methods and parameters live, toggle shadows and background, and show the error view (each
+pixel's relative error against the f64 exact reference, computed at most 128 pixels on a side
+and enlarged). Left-drag orbits the camera about its target, the mouse wheel dollies, Escape or
+closing the window quits. The window resizes; the scene file is reloaded when it changes on disk
+(the camera is kept). Without a display, run it under `xvfb-run -a`. With --frames N it quits
+after N frames and prints {\"frames_drawn\": N, \"fps\": ..., \"max_rss_kb\": ...}; --keys plays
+keys, one a frame, and --key-frames writes each presented frame.";
 
 const PRECOMPUTE_HELP: &str = "Precompute and cache an environment's data.
 

@@ -40,3 +40,83 @@ fn preview_without_a_display_is_a_one_line_error() {
         "{stderr}"
     );
 }
+
+#[test]
+fn keys_switch_methods_live_and_every_frame_passes_validation() {
+    // Scripted keys, one a frame: previous area method, next environment
+    // method, its parameter up, shadows off, error view; then two frames
+    // without a key. Each presented frame is written out (the image with
+    // its overlays). Below the overlay (rows 110..160 of 160; the overlay
+    // is 16 px a line, 5 lines here) a switch must change the image, and a
+    // frame without a key must repeat the one before it exactly (the
+    // frames are deterministic, so any change is the key's doing).
+    let dir = cache_dir().with_extension("keys");
+    let _ = std::fs::remove_dir_all(&dir);
+    let env = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/env/studio.exr");
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 640x480x24"])
+        .arg(env!("CARGO_BIN_EXE_closedlight"))
+        .args(["view", "--frames", "8", "--size", "160x160", "--validation"])
+        .args(["--env", env, "--keys", "A,e,+,s,x", "--key-frames"])
+        .arg(&dir)
+        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+        .output()
+        .expect("xvfb-run (Debian package xvfb; .ci/run installs it)");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let frames: Vec<image::RgbaImage> = (0..8)
+        .map(|i| {
+            image::open(dir.join(format!("frame-{i:03}.png")))
+                .unwrap()
+                .to_rgba8()
+        })
+        .collect();
+    let diff = |a: &image::RgbaImage, b: &image::RgbaImage| -> f64 {
+        let mut sum = 0.0;
+        for y in 110..160 {
+            for x in 0..160 {
+                let (p, q) = (a.get_pixel(x, y), b.get_pixel(x, y));
+                sum += (0..3)
+                    .map(|c| (p[c] as f64 - q[c] as f64).abs())
+                    .sum::<f64>();
+            }
+        }
+        sum / (50.0 * 160.0 * 3.0)
+    };
+    for (i, key) in ["A", "e", "+", "s", "x"].iter().enumerate() {
+        let d = diff(&frames[i], &frames[i + 1]);
+        assert!(d > 0.02, "key {key}: mean change {d} (8-bit levels)");
+    }
+    for i in 6..8 {
+        assert_eq!(
+            diff(&frames[i - 1], &frames[i]),
+            0.0,
+            "frame {i} without a key changed"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn view_help_lists_the_keys() {
+    let out = Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .args(["view", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&out.stdout);
+    for (key, what) in [
+        ("a / A", "area method"),
+        ("e / E", "environment method"),
+        ("+ / -", "parameter"),
+        ("s", "shadows"),
+        ("b", "background"),
+        ("x", "error view"),
+        ("h", "key list"),
+    ] {
+        assert!(
+            help.lines()
+                .any(|l| l.trim_start().starts_with(key) && l.contains(what)),
+            "{key}: {help}"
+        );
+    }
+}

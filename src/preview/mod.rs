@@ -2,17 +2,27 @@
 //! swapchain) of the same renderer that captures frames. Each frame is
 //! rendered offscreen exactly as `render` does and its tonemapped image is
 //! blitted into the swapchain image in the same submission (no trip
-//! through the CPU), so the preview shows what capture writes. Left-drag orbits the camera about its target, the wheel
-//! dollies, Escape quits. `--frames N` quits after N frames (tests run it
-//! under Xvfb).
+//! through the CPU), so the preview shows what capture writes; a text
+//! overlay (methods, per-pass GPU ms, fps) and, in the error view, the
+//! false-colour error image are copied over it in that submission.
+//! The keys ([`controls::KEYS`]) switch methods and parameters live;
+//! left-drag orbits the camera about its target, the wheel dollies,
+//! Escape quits; the window resizes; the scene file is reloaded when it
+//! changes on disk. `--frames N` quits after N frames and `--keys` plays
+//! keys, one a frame (tests run it under Xvfb).
+
+pub mod controls;
 
 use anyhow::{Context, Result, anyhow, bail};
 use ash::vk;
 use closedlight::env::Environment;
+use closedlight::gpu::buffer::Buffer;
 use closedlight::gpu::{Gpu, GpuOptions, Image, VkContext, barrier, subresource};
-use closedlight::render::{Present, Readback, RenderSettings, Renderer};
+use closedlight::render::{Present, Readback, RenderSettings, Renderer, Timings};
 use closedlight::scene::Scene;
+use controls::{Controls, text_image};
 use glam::DVec3;
+use std::path::PathBuf;
 use std::sync::Arc;
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -26,6 +36,8 @@ struct Swapchain {
     raw: vk::SwapchainKHR,
     images: Vec<vk::Image>,
     extent: vk::Extent2D,
+    /// Blue first (BGRA): images copied in are swizzled to match.
+    bgra: bool,
 }
 
 struct Surface {
@@ -59,6 +71,69 @@ struct App {
     dragging: bool,
     last_cursor: Option<(f64, f64)>,
     drawn: usize,
+    controls: Controls,
+    /// Keys still to play, one a frame (`--keys`).
+    script: std::collections::VecDeque<String>,
+    /// Where each frame's presented image goes (`--key-frames`).
+    key_frames: Option<PathBuf>,
+    reload: Option<Reload>,
+    /// The last frame's pass timings and the frame rate over the last frames.
+    timings: Option<Timings>,
+    frame_clock: std::collections::VecDeque<std::time::Instant>,
+    /// A line for the overlay (a reload error, an error-view summary).
+    note: String,
+    /// The error view's image and what it was computed for.
+    error_view: Option<(String, image::RgbaImage)>,
+    /// Host buffers copied into the swapchain image (error view, text).
+    uploads: Vec<Buffer>,
+}
+
+/// Reloading the scene when its file changes.
+pub struct Reload {
+    pub path: PathBuf,
+    pub load: Box<dyn Fn() -> Result<Scene>>,
+    modified: Option<std::time::SystemTime>,
+    checked: std::time::Instant,
+}
+
+impl Reload {
+    pub fn new(path: PathBuf, load: Box<dyn Fn() -> Result<Scene>>) -> Reload {
+        let modified = std::fs::metadata(&path).and_then(|m| m.modified()).ok();
+        Reload {
+            path,
+            load,
+            modified,
+            checked: std::time::Instant::now(),
+        }
+    }
+
+    /// The file's new scene if it changed since the last look (at most
+    /// every 250 ms).
+    fn poll(&mut self) -> Option<Result<Scene>> {
+        if self.checked.elapsed().as_millis() < 250 {
+            return None;
+        }
+        self.checked = std::time::Instant::now();
+        let m = std::fs::metadata(&self.path)
+            .and_then(|m| m.modified())
+            .ok();
+        if m == self.modified {
+            return None;
+        }
+        self.modified = m;
+        Some((self.load)())
+    }
+}
+
+/// An RGBA image as the bytes of the swapchain's format.
+fn swapchain_bytes(img: &image::RgbaImage, bgra: bool) -> Vec<u8> {
+    let mut b = img.as_raw().clone();
+    if bgra {
+        for p in b.chunks_exact_mut(4) {
+            p.swap(0, 2);
+        }
+    }
+    b
 }
 
 fn create_swapchain(
@@ -158,6 +233,7 @@ fn create_swapchain(
             raw,
             images,
             extent,
+            bgra: format.format == vk::Format::B8G8R8A8_UNORM,
         })
     }
 }
@@ -221,6 +297,28 @@ impl App {
             return Ok(());
         }
         self.started.get_or_insert_with(std::time::Instant::now);
+        if self.drawn > 0
+            && let Some(k) = self.script.pop_front()
+        {
+            self.controls.key(&k, &mut self.settings)?;
+        }
+        if let Some(r) = self.reload.as_mut()
+            && let Some(result) = r.poll()
+        {
+            match result {
+                Ok(mut scene) => {
+                    // Keep the user's view.
+                    scene.camera = self.scene.camera.clone();
+                    self.scene = scene;
+                    self.note = format!("reloaded {}", r.path.display());
+                }
+                Err(e) => {
+                    let e = format!("{e:#}").replace('\n', " ");
+                    eprintln!("closedlight: warning: reload: {e}");
+                    self.note = format!("reload failed: {e}");
+                }
+            }
+        }
         if self.orbit_degrees != 0.0 && self.drawn > 0 {
             // `orbit` turns by -dx / 100 radians.
             self.orbit(-self.orbit_degrees.to_radians() * 100.0, 0.0);
@@ -250,8 +348,64 @@ impl App {
         let mut settings = self.settings.clone();
         settings.width = sc.extent.width;
         settings.height = sc.extent.height;
-        // The window shows the GPU image itself: nothing is read back.
-        settings.readback = Readback::NONE;
+        // The window shows the GPU image itself: nothing is read back
+        // (but the LDR image when each frame is written out).
+        settings.readback = Readback {
+            ldr: self.key_frames.is_some(),
+            ..Readback::NONE
+        };
+        let extent = sc.extent;
+        let bgra = sc.bgra;
+        // What is copied over the frame: the error view, then the text.
+        let mut layers: Vec<image::RgbaImage> = Vec::new();
+        if self.controls.error_view {
+            let key = format!(
+                "{:?} {} {} {}x{}",
+                self.scene.camera.position,
+                self.controls.area_name(),
+                self.controls.env_name(),
+                extent.width,
+                extent.height
+            );
+            if self.error_view.as_ref().is_none_or(|(k, _)| *k != key) {
+                let (img, note) = error_view(
+                    &mut self.renderer,
+                    &self.scene,
+                    self.env.as_ref(),
+                    &settings,
+                )?;
+                self.note = note;
+                self.error_view = Some((key, img));
+            }
+            layers.push(self.error_view.as_ref().expect("made above").1.clone());
+        }
+        let fps = match (self.frame_clock.front(), self.frame_clock.back()) {
+            (Some(a), Some(b)) if self.frame_clock.len() > 1 => {
+                (self.frame_clock.len() - 1) as f64 / b.duration_since(*a).as_secs_f64().max(1e-9)
+            }
+            _ => 0.0,
+        };
+        let lines = self
+            .controls
+            .lines(&settings, self.timings.as_ref(), fps, &self.note);
+        layers.push(text_image(&lines, extent.width.min(460)));
+        let mut copies: Vec<(vk::Buffer, u32, u32)> = Vec::new();
+        self.uploads.clear();
+        for l in &layers {
+            let bytes = swapchain_bytes(l, bgra);
+            let mut b = Buffer::new(
+                &gpu,
+                "preview overlay",
+                bytes.len() as u64,
+                vk::BufferUsageFlags::TRANSFER_SRC,
+                gpu_allocator::MemoryLocation::CpuToGpu,
+            )?;
+            b.write(&bytes);
+            copies.push((b.raw, l.width(), l.height()));
+            self.uploads.push(b);
+        }
+        let state = self.state.as_mut().expect("checked above");
+        let sc = state.swapchain.as_ref().expect("swapchain");
         // SAFETY: live swapchain and semaphore; the acquire is waited on by the submit below.
         let acquire = unsafe {
             sc.loader
@@ -263,7 +417,6 @@ impl App {
             Err(e) => return Err(anyhow!("vkAcquireNextImageKHR: {e}")),
         };
         let image = sc.images[index as usize];
-        let extent = sc.extent;
         let device = gpu.device.clone();
         // Blit the tonemapped image into the swapchain image (a blit, not a
         // copy: it converts RGBA to the swapchain's BGRA order).
@@ -303,6 +456,36 @@ impl App {
                     &region,
                     vk::Filter::NEAREST,
                 );
+                // The overlays, clipped to the window (each copy after the
+                // previous one: transfer to transfer).
+                for &(buf, w, h) in &copies {
+                    let (w, h) = (w.min(extent.width), h.min(extent.height));
+                    if w == 0 || h == 0 {
+                        continue;
+                    }
+                    barrier::transition(
+                        &device,
+                        cmd,
+                        image,
+                        range,
+                        barrier::TRANSFER_DST,
+                        barrier::TRANSFER_DST,
+                    );
+                    device.cmd_copy_buffer_to_image(
+                        cmd,
+                        buf,
+                        image,
+                        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                        &[vk::BufferImageCopy::default()
+                            .buffer_row_length(0)
+                            .image_subresource(layers)
+                            .image_extent(vk::Extent3D {
+                                width: w,
+                                height: h,
+                                depth: 1,
+                            })],
+                    );
+                }
                 barrier::transition(
                     &device,
                     cmd,
@@ -313,7 +496,7 @@ impl App {
                 );
             }
         };
-        self.renderer.render_and_present(
+        let frame = self.renderer.render_and_present(
             &self.scene,
             self.env.as_ref(),
             &settings,
@@ -323,6 +506,15 @@ impl App {
                 record: &mut blit,
             }),
         )?;
+        self.timings = frame.timings;
+        let now = std::time::Instant::now();
+        self.frame_clock.push_back(now);
+        while self.frame_clock.len() > 30 {
+            self.frame_clock.pop_front();
+        }
+        if let Some(dir) = &self.key_frames {
+            write_presented(dir, self.drawn, &frame, &layers)?;
+        }
         let swapchains = [sc.raw];
         let indices = [index];
         let waits = [state.copied];
@@ -399,6 +591,13 @@ impl ApplicationHandler for App {
             {
                 el.exit()
             }
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                if let Key::Character(c) = &event.logical_key
+                    && let Err(e) = self.controls.key(c.as_str(), &mut self.settings)
+                {
+                    self.note = format!("{e:#}");
+                }
+            }
             WindowEvent::MouseInput {
                 state,
                 button: MouseButton::Left,
@@ -460,8 +659,74 @@ impl Drop for App {
     }
 }
 
+/// Longest side of the error view's reference (pixels): the f64 exact
+/// reference costs milliseconds a pixel with an environment.
+pub const ERROR_VIEW_SIDE: u32 = 128;
+
+/// The error view: the frame rendered at most [`ERROR_VIEW_SIDE`] on its
+/// longer side with the G-buffer read back, each pixel's relative error
+/// against the f64 exact reference (`phong-exact` for area lights,
+/// `env-reference` for the environment) from that G-buffer, as
+/// `render --error-out` draws it (colour bar below), enlarged to fill
+/// `s`'s size; and a line with its rms error.
+fn error_view(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    env: Option<&Environment>,
+    s: &RenderSettings,
+) -> Result<(image::RgbaImage, String)> {
+    use closedlight::render::error::{error_image, frame_error, reference_image};
+    let bar = 28;
+    let (w, h) = (s.width, s.height.saturating_sub(bar).max(1));
+    let k = (w.max(h) as f64 / ERROR_VIEW_SIDE as f64).max(1.0);
+    let mut small = s.clone();
+    small.width = ((w as f64 / k) as u32).max(1);
+    small.height = ((h as f64 / k) as u32).max(1);
+    small.readback = Readback::ALL;
+    let frame = renderer.render(scene, env, &small)?;
+    let area = (s.area_method.is_some() || s.point_baseline)
+        .then_some(closedlight::shading::AreaMethod::PhongExact);
+    let env_ref = match (env, s.env_method) {
+        (Some(e), Some(_)) => Some((e, closedlight::env::EnvMethod::Reference)),
+        _ => None,
+    };
+    let reference = reference_image(&frame, scene, area, env_ref, None);
+    let (per_pixel, summary) = frame_error(&frame, &reference, "exact");
+    let img = error_image(&per_pixel, small.width, small.height);
+    let big = image::imageops::resize(
+        &image::DynamicImage::ImageRgb8(img).to_rgba8(),
+        s.width,
+        s.height,
+        image::imageops::FilterType::Nearest,
+    );
+    let note = format!(
+        "error view ({}x{}): rel rms {:.2e}, max {:.2e} against f64 exact",
+        small.width, small.height, summary.rel_rms, summary.rel_max
+    );
+    Ok((big, note))
+}
+
+/// Writes what the window shows for frame `n` (the LDR image with the
+/// overlays) to `dir/frame-NNN.png`.
+fn write_presented(
+    dir: &std::path::Path,
+    n: usize,
+    frame: &closedlight::render::Frame,
+    layers: &[image::RgbaImage],
+) -> Result<()> {
+    let mut img = image::RgbaImage::from_fn(frame.width, frame.height, |x, y| {
+        image::Rgba(frame.ldr[(y * frame.width + x) as usize])
+    });
+    for l in layers {
+        image::imageops::replace(&mut img, l, 0, 0);
+    }
+    let path = dir.join(format!("frame-{n:03}.png"));
+    img.save(&path)
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
 /// How the preview runs.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Default)]
 pub struct PreviewOptions {
     /// Quit after this many frames (`None`: when the window closes).
     pub frames: Option<usize>,
@@ -469,6 +734,12 @@ pub struct PreviewOptions {
     pub validation: bool,
     /// Turn the camera about its up axis by this many degrees per frame.
     pub orbit_degrees: f64,
+    /// Keys to play, one a frame from the second frame on.
+    pub keys: Vec<String>,
+    /// Write each presented frame to this folder.
+    pub key_frames: Option<PathBuf>,
+    /// Reload the scene when this file changes.
+    pub reload: Option<Reload>,
 }
 
 /// What a preview run did.
@@ -514,7 +785,13 @@ pub fn run(
         frames,
         validation,
         orbit_degrees,
+        keys,
+        key_frames,
+        reload,
     } = options;
+    if let Some(d) = &key_frames {
+        std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
+    }
     let event_loop = EventLoop::new().map_err(|e| {
         // winit prefixes its source location; keep the message.
         let e = e.to_string();
@@ -539,7 +816,17 @@ pub fn run(
         ..Default::default()
     })?;
     let renderer = Renderer::new(&gpu)?;
+    let controls = Controls::new(&settings, env.is_some());
     let mut app = App {
+        controls,
+        script: keys.into(),
+        key_frames,
+        reload,
+        timings: None,
+        frame_clock: Default::default(),
+        note: String::new(),
+        error_view: None,
+        uploads: Vec::new(),
         gpu,
         renderer,
         scene,

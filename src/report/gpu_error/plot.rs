@@ -152,7 +152,8 @@ fn chart_size(n: usize) -> (u32, u32) {
     (PANEL.0 * COLUMNS, PANEL.1 * rows)
 }
 
-fn register_font() {
+/// Registers the embedded DejaVu Sans as plotters' "sans-serif" (once).
+pub fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The embedded font is valid; a failure would only lose the labels.

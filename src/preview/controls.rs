@@ -1,0 +1,238 @@
+//! The preview's keys (switching methods and their parameters, toggling
+//! shadows, background and the error view) and its on-screen text.
+
+use anyhow::Result;
+use closedlight::methods::{AREA_METHODS, ENV_METHODS, Entry};
+use closedlight::render::{Background, RenderSettings, Timings};
+
+/// The keys, as `view --help` and the `h` overlay list them.
+pub const KEYS: &[(&str, &str)] = &[
+    ("a / A", "next / previous area method"),
+    ("e / E", "next / previous environment method"),
+    (
+        "+ / -",
+        "the environment method's parameter (K, L, R or N) up / down",
+    ),
+    ("s", "shadows on / off"),
+    ("b", "background: environment / black"),
+    (
+        "x",
+        "error view: false-colour error against the exact reference",
+    ),
+    ("h", "this key list"),
+    ("drag, wheel", "orbit, dolly"),
+    ("Esc", "quit"),
+];
+
+/// The key list as one paragraph of `--help`.
+pub fn keys_help() -> String {
+    let mut s = String::from("Keys:");
+    for (k, what) in KEYS {
+        s += &format!("\n  {k:<12} {what}");
+    }
+    s
+}
+
+/// What the keys change, beside the render settings.
+pub struct Controls {
+    area: Vec<&'static str>,
+    area_i: usize,
+    env: Vec<&'static Entry>,
+    env_i: usize,
+    /// The current environment method's parameter.
+    env_param: Option<usize>,
+    has_env: bool,
+    pub help: bool,
+    pub error_view: bool,
+    /// The background the `b` key returns to, and whether it is black now.
+    background: Background,
+    black: bool,
+}
+
+fn gpu_names(t: &'static [Entry]) -> impl Iterator<Item = &'static Entry> {
+    t.iter().filter(|e| e.gpu.is_some())
+}
+
+impl Controls {
+    /// The controls for the methods `settings` starts with.
+    pub fn new(settings: &RenderSettings, has_env: bool) -> Controls {
+        let area: Vec<&str> = gpu_names(AREA_METHODS).map(|e| e.name).collect();
+        let current = if settings.point_baseline {
+            "point"
+        } else {
+            settings.area_method.map_or("none", |m| m.entry().name)
+        };
+        let env: Vec<&Entry> = gpu_names(ENV_METHODS).collect();
+        let (env_name, env_param) = settings
+            .env_method
+            .map_or(("none", None), |m| m.registry_name());
+        Controls {
+            area_i: area.iter().position(|n| *n == current).unwrap_or(0),
+            area,
+            env_i: env.iter().position(|e| e.name == env_name).unwrap_or(0),
+            env,
+            env_param,
+            has_env,
+            help: false,
+            error_view: false,
+            background: settings.background,
+            black: false,
+        }
+    }
+
+    /// The area method's name as on the command line.
+    pub fn area_name(&self) -> &'static str {
+        self.area[self.area_i]
+    }
+
+    /// The environment method as on the command line (`sh:2`, `none`).
+    pub fn env_name(&self) -> String {
+        let e = self.env[self.env_i];
+        let name = e.name.strip_prefix("env-").unwrap_or(e.name);
+        match (e.param, self.env_param) {
+            (Some(_), Some(v)) => format!("{name}:{v}"),
+            _ => name.to_string(),
+        }
+    }
+
+    /// Writes the current methods into `s`.
+    fn apply(&self, s: &mut RenderSettings) -> Result<()> {
+        let area = self.area_name();
+        s.area_method = crate::cli::parse_area_method(area)?;
+        s.point_baseline = area == "point";
+        s.env_method = if self.has_env {
+            crate::cli::parse_env_method(&self.env_name())?
+        } else {
+            None
+        };
+        Ok(())
+    }
+
+    /// Moves the environment selection by `step` entries, giving the new
+    /// method the middle of its sweep as parameter.
+    fn step_env(&mut self, step: isize) {
+        let n = self.env.len() as isize;
+        self.env_i = (self.env_i as isize + step).rem_euclid(n) as usize;
+        let e = self.env[self.env_i];
+        self.env_param = e
+            .param
+            .map(|p| e.sweep.get(e.sweep.len() / 2).copied().unwrap_or(p.min));
+    }
+
+    /// The parameter one step along the method's sweep list.
+    fn step_param(&mut self, up: bool) {
+        let e = self.env[self.env_i];
+        let (Some(p), Some(v)) = (e.param, self.env_param) else {
+            return;
+        };
+        let list: Vec<usize> = e
+            .sweep
+            .iter()
+            .copied()
+            .filter(|&x| x <= p.gpu_max)
+            .collect();
+        let next = if up {
+            list.iter().copied().find(|&x| x > v)
+        } else {
+            list.iter().rev().copied().find(|&x| x < v)
+        };
+        if let Some(x) = next {
+            self.env_param = Some(x);
+        }
+    }
+
+    /// Applies key `key` to the controls and `s`; whether anything changed.
+    pub fn key(&mut self, key: &str, s: &mut RenderSettings) -> Result<bool> {
+        let n = self.area.len() as isize;
+        match key {
+            "a" | "A" => {
+                let step = if key == "a" { 1 } else { -1 };
+                self.area_i = (self.area_i as isize + step).rem_euclid(n) as usize;
+            }
+            "e" | "E" if self.has_env => self.step_env(if key == "e" { 1 } else { -1 }),
+            "+" | "=" if self.has_env => self.step_param(true),
+            "-" if self.has_env => self.step_param(false),
+            "s" => s.shadows = !s.shadows,
+            "b" => {
+                self.black = !self.black;
+                s.background = if self.black {
+                    Background::Colour([0.0; 3])
+                } else {
+                    self.background
+                };
+            }
+            "x" => self.error_view = !self.error_view,
+            "h" => self.help = !self.help,
+            _ => return Ok(false),
+        }
+        self.apply(s)?;
+        Ok(true)
+    }
+
+    /// The overlay's lines.
+    pub fn lines(
+        &self,
+        s: &RenderSettings,
+        t: Option<&Timings>,
+        fps: f64,
+        note: &str,
+    ) -> Vec<String> {
+        let mut v = vec![format!(
+            "area {}   env {}",
+            self.area_name(),
+            if self.has_env {
+                self.env_name()
+            } else {
+                "none (no map)".into()
+            }
+        )];
+        if let Some(t) = t {
+            v.push(format!(
+                "shadow {:.2}  gbuffer {:.2}  lighting {:.2}  tonemap {:.2} ms",
+                t.shadow_ms, t.gbuffer_ms, t.lighting_ms, t.tonemap_ms
+            ));
+            v.push(format!(
+                "GPU {:.2} ms   {fps:.1} fps   {}x{}",
+                t.total_ms, s.width, s.height
+            ));
+        }
+        v.push(format!(
+            "shadows {}   background {}{}   h: keys",
+            if s.shadows { "on" } else { "off" },
+            match s.background {
+                Background::Environment { .. } => "environment",
+                Background::Colour(_) => "colour",
+            },
+            if self.error_view { "   ERROR VIEW" } else { "" }
+        ));
+        if !note.is_empty() {
+            v.push(note.to_string());
+        }
+        if self.help {
+            v.extend(KEYS.iter().map(|(k, w)| format!("{k:<12} {w}")));
+        }
+        v
+    }
+}
+
+/// `lines` drawn in white on dark grey with the embedded DejaVu Sans:
+/// RGBA8, `width` by 16 pixels a line.
+pub fn text_image(lines: &[String], width: u32) -> image::RgbaImage {
+    use plotters::prelude::*;
+    closedlight::report::gpu_error::plot::register_font();
+    let h = 16 * lines.len() as u32 + 6;
+    let mut rgb = vec![0u8; (width * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (width, h)).into_drawing_area();
+        let _ = root.fill(&RGBColor(24, 24, 28));
+        let font = ("sans-serif", 13).into_font().color(&WHITE);
+        for (i, l) in lines.iter().enumerate() {
+            let _ = root.draw(&Text::new(l.clone(), (6, 3 + 16 * i as i32), font.clone()));
+        }
+        let _ = root.present();
+    }
+    image::RgbaImage::from_fn(width, h, |x, y| {
+        let i = ((y * width + x) * 3) as usize;
+        image::Rgba([rgb[i], rgb[i + 1], rgb[i + 2], 255])
+    })
+}
