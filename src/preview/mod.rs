@@ -62,7 +62,7 @@ struct App {
     frames_left: Option<usize>,
     validation: bool,
     orbit_degrees: f64,
-    /// When the first frame started drawing (the fps clock).
+    /// When the first frame (which compiles the pipelines) ended: the fps clock.
     started: Option<std::time::Instant>,
     /// Seconds from `started` to the end of the latest frame.
     seconds: f64,
@@ -296,7 +296,6 @@ impl App {
         if self.state.is_none() {
             return Ok(());
         }
-        self.started.get_or_insert_with(std::time::Instant::now);
         if self.drawn > 0
             && let Some(k) = self.script.pop_front()
         {
@@ -544,6 +543,9 @@ impl App {
             }
         }
         self.drawn += 1;
+        if self.drawn == 1 {
+            self.started = Some(std::time::Instant::now());
+        }
         self.seconds = self.started.map_or(0.0, |t| t.elapsed().as_secs_f64());
         Ok(())
     }
@@ -746,15 +748,16 @@ pub struct PreviewOptions {
 #[derive(Clone, Copy, Debug)]
 pub struct PreviewStats {
     pub frames_drawn: usize,
-    /// Wall-clock time from the start of the first frame to the end of the last.
+    /// Wall-clock time from the end of the first frame (which compiles the
+    /// pipelines the scene needs) to the end of the last.
     pub seconds: f64,
 }
 
 impl PreviewStats {
-    /// Frames per second over the run (0 when nothing was drawn).
+    /// Frames per second after the first frame (0 with fewer than two).
     pub fn fps(&self) -> f64 {
-        if self.seconds > 0.0 {
-            self.frames_drawn as f64 / self.seconds
+        if self.seconds > 0.0 && self.frames_drawn > 1 {
+            (self.frames_drawn - 1) as f64 / self.seconds
         } else {
             0.0
         }
