@@ -13,7 +13,7 @@
 // where the material has none): base colour and emission are sRGB images
 // (the sampler returns linear values), metallic-roughness, normal and
 // occlusion maps linear ones. The per-pixel terms are docs/math.md
-// section 11.
+// section 13.
 #include "generated/layout.glsl"
 
 layout(set = 0, binding = B_GBUF_BASE_COLOR) uniform texture2D base_color_texture;
@@ -72,7 +72,7 @@ vec2 uv_transform(vec4 row0, vec4 row1, vec2 t) {
 }
 
 // glTF metallic-roughness to the Phong-like material (docs/math.md
-// section 11.1): albedo in rgb of the first result, specular and
+// section 13.1): albedo in rgb of the first result, specular and
 // shininess in the second.
 void material_from_pbr(vec3 base, float metallic, float roughness, out vec3 albedo, out vec4 spec) {
     metallic = clamp(metallic, 0.0, 1.0);
@@ -83,7 +83,7 @@ void material_from_pbr(vec3 base, float metallic, float roughness, out vec3 albe
                 round(clamp(2.0 / (alpha * alpha) - 2.0, 0.0, 10000.0)));
 }
 
-// The MikkTSpace pixel-shader convention (docs/math.md section 11.2): the
+// The MikkTSpace pixel-shader convention (docs/math.md section 13.2): the
 // interpolated vertex normal and tangent unnormalised, the bitangent
 // handedness (n x t), the map's xy scaled.
 vec3 perturb_normal(vec3 n, vec3 t, float handedness, vec3 texel, float scale) {

@@ -6,7 +6,7 @@
 // uses). Reads the G-buffer as sampled images; writes linear HDR radiance
 //   Lo = emission + albedo/pi (E_area + ao intensity E_env) + specular (s+1)/(2 pi) S_area
 // (ao: the material's ambient occlusion, which dims environment light only;
-// docs/math.md section 11.3).
+// docs/math.md section 13.3).
 // lambert-* methods give E only (no specular term); phong-* give S and take
 // E from the matching Lambert method (lambert-exact for phong-exact, the
 // paper's model with the same distance for phong-paper-*). Environment

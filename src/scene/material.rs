@@ -1,7 +1,7 @@
 //! Materials (the Phong-like model of docs/math.md section 0) and their
 //! textures: sRGB or linear texels, mip chains, samplers, UV transforms
 //! (`KHR_texture_transform`), and the per-pixel glTF terms the G-buffer
-//! pass evaluates (docs/math.md section 11): metallic-roughness mapped to
+//! pass evaluates (docs/math.md section 13): metallic-roughness mapped to
 //! the Phong-like material, tangent-space normal maps, occlusion and
 //! emission.
 
@@ -130,7 +130,7 @@ pub fn uv_transform(rows: [[f64; 3]; 2], uv: [f64; 2]) -> [f64; 2] {
 
 /// The Rust twin of `material_from_pbr` in `shaders/gbuffer.frag`: the
 /// Phong-like albedo, specular and shininess of a glTF metallic-roughness
-/// material (docs/math.md section 11.1):
+/// material (docs/math.md section 13.1):
 ///
 /// ```text
 /// albedo    = base (1 - metallic)
@@ -150,7 +150,7 @@ pub fn material_from_pbr(base: [f64; 3], metallic: f64, roughness: f64) -> Mater
 }
 
 /// The Rust twin of `perturb_normal` in `shaders/gbuffer.frag`: the
-/// MikkTSpace pixel-shader convention (docs/math.md section 11.2). `n` and
+/// MikkTSpace pixel-shader convention (docs/math.md section 13.2). `n` and
 /// `t` are the interpolated, unnormalised vertex normal and tangent, `sign`
 /// the tangent's handedness, `texel` the normal map's linear value in
 /// [0, 1]^3:

@@ -114,7 +114,7 @@ impl MaterialInputs<'_> {
 }
 
 /// The Phong-like material of glTF material `m` with every texture it
-/// uses (formulas in docs/math.md section 11).
+/// uses (formulas in docs/math.md section 13).
 pub(super) fn import_material(
     m: gltf::Material,
     inputs: &mut MaterialInputs,

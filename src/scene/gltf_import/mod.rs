@@ -7,36 +7,26 @@
 //!
 //! Supported: the default scene's node hierarchy (TRS or matrix), every
 //! mesh primitive in triangle mode (indexed or not; other modes are skipped
-//! with a warning), normals (generated, area-weighted, when missing), the
-//! base colour factor, metallic/roughness mapped to the Phong-like
-//! material:
-//!
-//! ```text
-//! albedo    = baseColor (1 - metallic)
-//! specular  = 0.04 (1 - metallic) + baseColor metallic
-//! shininess = round(2 / alpha^2 - 2), alpha = roughness^2, in [0, 10000]
-//! ```
-//!
-//! (the Blinn-Phong exponent whose lobe width matches a GGX/Beckmann lobe of
-//! roughness `alpha`, Walter et al. 2007, section 5.2; rounded so the
-//! integer-shininess methods accept it).
-//!
-//! The base colour texture (UV set 0, PNG or JPEG, at most
-//! [`MAX_TEXTURE_SIDE`] per side) multiplies the albedo: decoded as sRGB,
-//! sampled with the glTF sampler's wrap modes and filters, mipmapped.
+//! with a warning), normals (generated, area-weighted, when missing), and
+//! every material texture on UV set 0 with its `KHR_texture_transform`
+//! (base colour, metallic-roughness, normal with the file's or MikkTSpace
+//! tangents, occlusion, emissive with `KHR_materials_emissive_strength`),
+//! mapped to the Phong-like material per pixel as docs/math.md section 13
+//! gives ([`materials`]). Textures are PNG or JPEG, at most
+//! [`MAX_TEXTURE_SIDE`] per side, sampled with the glTF sampler's wrap
+//! modes and filters, mipmapped.
 //!
 //! `KHR_lights_punctual` point, spot and directional lights become punctual
 //! lights (intensity times colour, placed and aimed by their node along its
 //! -Z; spot cones as given; `range` is ignored).
 //!
-//! Warned and ignored: the other textures (normal, occlusion, emissive,
-//! metallic-roughness), textures on UV sets other than 0, emissive, alpha modes other than OPAQUE, cameras, skins, animations,
-//! morph targets, and any other extension
-//! used. Rejected: any
-//! required extension (e.g. Draco compression), sparse accessors.
+//! Warned and ignored: textures on UV sets other than 0, alpha modes other
+//! than OPAQUE, cameras, skins, animations, morph targets, and any other
+//! extension used. Rejected: any other required extension (e.g. Draco),
+//! sparse accessors.
 
 mod inputs;
-mod materials;
+pub mod materials;
 mod textures;
 
 pub use inputs::generate_normals;
