@@ -174,10 +174,13 @@ fn bundled_model_imports_with_its_triangles_and_bounds() {
     assert_eq!(mat.shininess, 30.0); // 2/alpha^2 - 2, alpha = 0.25
 }
 
-#[test]
-fn bundled_model_renders_like_the_oracle() {
+/// Renders the model at `path` framed with its default light under the
+/// forest map (phong-exact, sh:2, 64x64) and checks it against the oracle
+/// on the read-back G-buffer: limits as for phong-exact in
+/// tests/gpu_render.rs (f32 recurrence, no fallback), plus SH's 1e-6.
+fn model_matches_the_oracle(path: &Path) -> (Scene, closedlight::render::Frame) {
     let scene = Scene::from_model(
-        &model(),
+        path,
         Some(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/env/forest.exr")),
     )
     .unwrap();
@@ -201,12 +204,16 @@ fn bundled_model_renders_like_the_oracle() {
         oracle(&frame, i, &scene, Some(m), Some((&env, EnvMethod::Sh(2))))
     });
     assert!(count >= 1000, "{count}");
-    // Limits as for phong-exact in tests/gpu_render.rs (f32 recurrence,
-    // no fallback), plus SH's 1e-6.
     assert!(
         worst < 2e-3 && p99 < 5e-4 && median < 1e-5,
         "worst {worst:.2e} p99 {p99:.2e} median {median:.2e}"
     );
+    (scene, frame)
+}
+
+#[test]
+fn bundled_model_renders_like_the_oracle() {
+    model_matches_the_oracle(&model());
 }
 
 fn srgb_png(w: u32, h: u32, f: impl Fn(u32, u32) -> [u8; 3]) -> Vec<u8> {
@@ -1124,36 +1131,8 @@ fn a_fully_textured_quad_renders_like_the_oracle_under_light_and_environment() {
         &[],
         &[],
     );
-    let scene = Scene::from_model(
-        &path,
-        Some(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/env/forest.exr")),
-    )
-    .unwrap();
-    let e = scene.environment.as_ref().unwrap();
-    let env = Environment::load(
-        &EnvSource::Equirect(e.path.clone()),
-        16,
-        None,
-        &mut |_, _, _| {},
-    )
-    .unwrap();
-    let m = AreaMethod::PhongExact;
-    let frame = render(
-        &scene,
-        Some(&env),
-        Some(m),
-        Some(EnvMethod::Sh(2)),
-        (64, 64),
-    );
+    let (_, frame) = model_matches_the_oracle(&path);
     assert!(frame.variant.emissive && frame.variant.specular);
-    let (worst, p99, median, count) = compare(&frame, &|i| {
-        oracle(&frame, i, &scene, Some(m), Some((&env, EnvMethod::Sh(2))))
-    });
-    assert!(count >= 1000, "{count}");
-    assert!(
-        worst < 2e-3 && p99 < 5e-4 && median < 1e-5,
-        "worst {worst:.2e} p99 {p99:.2e} median {median:.2e}"
-    );
     // Lit: on the quad (the pixels with emission written), reflected light
     // averages well above zero.
     let quad: Vec<usize> = (0..frame.emission.len())

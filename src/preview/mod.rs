@@ -457,8 +457,8 @@ impl App {
                 );
                 // The overlays, clipped to the window (each copy after the
                 // previous one: transfer to transfer).
-                for &(buf, w, h) in &copies {
-                    let (w, h) = (w.min(extent.width), h.min(extent.height));
+                for &(buf, full_w, h) in &copies {
+                    let (w, h) = (full_w.min(extent.width), h.min(extent.height));
                     if w == 0 || h == 0 {
                         continue;
                     }
@@ -476,7 +476,7 @@ impl App {
                         image,
                         vk::ImageLayout::TRANSFER_DST_OPTIMAL,
                         &[vk::BufferImageCopy::default()
-                            .buffer_row_length(0)
+                            .buffer_row_length(full_w)
                             .image_subresource(layers)
                             .image_extent(vk::Extent3D {
                                 width: w,
