@@ -71,6 +71,11 @@ vec2 uv_transform(vec4 row0, vec4 row1, vec2 t) {
     return vec2(dot(row0.xyz, h), dot(row1.xyz, h));
 }
 
+// Its linear part, applied to a UV difference (a derivative).
+vec2 uv_linear(vec4 row0, vec4 row1, vec2 d) {
+    return vec2(dot(row0.xy, d), dot(row1.xy, d));
+}
+
 // glTF metallic-roughness to the Phong-like material (docs/math.md
 // section 13.1): albedo in rgb of the first result, specular and
 // shininess in the second.
@@ -95,28 +100,46 @@ vec3 perturb_normal(vec3 n, vec3 t, float handedness, vec3 texel, float scale) {
 }
 
 void main() {
+    // Texture footprints from the derivatives of the interpolated UV, taken
+    // first, outside any branch, and carried through each slot's transform
+    // by its linear part (textureGrad). Implicit derivatives of the
+    // transformed UV (which depends on values read from the material
+    // buffer) came out ~200 times too large on llvmpipe in the 2x2 quads
+    // along a triangle edge inside a face, where some lanes are helpers:
+    // those pixels sampled the coarsest mip level (a dotted line along
+    // every quad's diagonal).
+    vec2 dx = dFdx(uv);
+    vec2 dy = dFdy(uv);
     int o = int(draw.material.x + 0.5);
     vec4 head = materials[o];
     vec4 spec_in = materials[o + 1];
     vec4 params = materials[o + 2];
     vec4 emission = materials[o + 3];
-    vec3 base = head.rgb * texture(sampler2D(base_color_texture, base_color_sampler),
-                                   uv_transform(materials[o + 4], materials[o + 5], uv)).rgb;
+    vec4 r0 = materials[o + 4];
+    vec4 r1 = materials[o + 5];
+    vec3 base = head.rgb * textureGrad(sampler2D(base_color_texture, base_color_sampler),
+                                       uv_transform(r0, r1, uv), uv_linear(r0, r1, dx), uv_linear(r0, r1, dy)).rgb;
     vec3 albedo = base;
     vec4 spec = spec_in;
     if (head.w > 0.5) {
-        vec3 mr = texture(sampler2D(metallic_roughness_texture, metallic_roughness_sampler),
-                          uv_transform(materials[o + 6], materials[o + 7], uv)).rgb;
+        r0 = materials[o + 6];
+        r1 = materials[o + 7];
+        vec3 mr = textureGrad(sampler2D(metallic_roughness_texture, metallic_roughness_sampler),
+                              uv_transform(r0, r1, uv), uv_linear(r0, r1, dx), uv_linear(r0, r1, dy)).rgb;
         material_from_pbr(base, params.x * mr.b, params.y * mr.g, albedo, spec);
     }
     vec3 n = world_normal;
     if (emission.w > 0.5) {
-        vec3 texel = texture(sampler2D(normal_texture, normal_sampler),
-                             uv_transform(materials[o + 8], materials[o + 9], uv)).rgb;
+        r0 = materials[o + 8];
+        r1 = materials[o + 9];
+        vec3 texel = textureGrad(sampler2D(normal_texture, normal_sampler),
+                                 uv_transform(r0, r1, uv), uv_linear(r0, r1, dx), uv_linear(r0, r1, dy)).rgb;
         n = perturb_normal(world_normal, world_tangent.xyz, world_tangent.w, texel, params.z);
     }
-    float occlusion = texture(sampler2D(occlusion_texture, occlusion_sampler),
-                              uv_transform(materials[o + 10], materials[o + 11], uv)).r;
+    r0 = materials[o + 10];
+    r1 = materials[o + 11];
+    float occlusion = textureGrad(sampler2D(occlusion_texture, occlusion_sampler),
+                                  uv_transform(r0, r1, uv), uv_linear(r0, r1, dx), uv_linear(r0, r1, dy)).r;
     float ao = 1.0 + params.w * (occlusion - 1.0);
     out_normal = oct_encode(normalize(n));
     out_albedo = vec4(albedo, ao);
@@ -124,7 +147,9 @@ void main() {
     out_specular = spec;
 #endif
 #if EMISSIVE
-    out_emission = vec4(emission.rgb * texture(sampler2D(emissive_texture, emissive_sampler),
-                                               uv_transform(materials[o + 12], materials[o + 13], uv)).rgb, 1.0);
+    r0 = materials[o + 12];
+    r1 = materials[o + 13];
+    out_emission = vec4(emission.rgb * textureGrad(sampler2D(emissive_texture, emissive_sampler),
+                                                   uv_transform(r0, r1, uv), uv_linear(r0, r1, dx), uv_linear(r0, r1, dy)).rgb, 1.0);
 #endif
 }

@@ -741,8 +741,22 @@ fn write_material_quad(
     more: &[(&str, &str, Vec<f32>)],
     extensions: &[&str],
 ) -> PathBuf {
+    let nearest = json!({"magFilter": 9728, "minFilter": 9728, "wrapS": 10497, "wrapT": 10497});
+    write_material_quad_with(dir, 4, nearest, images, material, more, extensions)
+}
+
+/// [`write_material_quad`] with `side` x `side` images and `sampler`.
+fn write_material_quad_with(
+    dir: &Path,
+    side: u32,
+    sampler: Value,
+    images: &[(&str, &TexelFn)],
+    material: Value,
+    more: &[(&str, &str, Vec<f32>)],
+    extensions: &[&str],
+) -> PathBuf {
     for (file, f) in images {
-        std::fs::write(dir.join(file), srgb_png(4, 4, f)).unwrap();
+        std::fs::write(dir.join(file), srgb_png(side, side, f)).unwrap();
     }
     let positions = [
         [-1.0, -1.0, 0.0],
@@ -763,7 +777,7 @@ fn write_material_quad(
         json!({
             "extensionsUsed": extensions,
             "images": imgs,
-            "samplers": [{"magFilter": 9728, "minFilter": 9728, "wrapS": 10497, "wrapT": 10497}],
+            "samplers": [sampler],
             "textures": textures,
             "materials": [material],
         }),
@@ -783,8 +797,22 @@ fn material_quad(
     more: &[(&str, &str, Vec<f32>)],
     extensions: &[&str],
 ) -> (Scene, closedlight::render::Frame) {
+    let nearest = json!({"magFilter": 9728, "minFilter": 9728, "wrapS": 10497, "wrapT": 10497});
+    material_quad_with(name, 4, nearest, images, material, more, extensions)
+}
+
+/// [`material_quad`] with `side` x `side` images and `sampler`.
+fn material_quad_with(
+    name: &str,
+    side: u32,
+    sampler: Value,
+    images: &[(&str, &TexelFn)],
+    material: Value,
+    more: &[(&str, &str, Vec<f32>)],
+    extensions: &[&str],
+) -> (Scene, closedlight::render::Frame) {
     let dir = temp_dir(name);
-    write_material_quad(&dir, images, material, more, extensions);
+    write_material_quad_with(&dir, side, sampler, images, material, more, extensions);
     let toml = r#"
 [camera]
 kind = "orthographic"
@@ -880,6 +908,77 @@ fn texture_transform_moves_the_base_colour_lookup() {
     }
     // The rotated, scaled lookup reaches every texel (it wraps).
     assert_eq!(seen.len(), 16);
+}
+
+#[test]
+fn minified_textures_keep_their_footprint_along_the_triangle_edge() {
+    // A 256x256 texture, red on its left half and blue on its right,
+    // trilinear, tiled twice across the 64-pixel quad by a texture
+    // transform (scale (2, 1)): 8 texels a pixel across, 4 down, so the
+    // footprint is 4-16 texels and every pixel more than 4 pixels from a
+    // colour boundary (u' = 0.5, 1, 1.5, 2) sees one pure colour. The
+    // quad's two triangles meet on its diagonal, where a 2x2 quad of
+    // fragments has helper lanes: a footprint taken from anything but the
+    // interpolated UV's derivatives samples the coarsest level there (the
+    // average, purple). Tolerance 2e-2 on each channel of the decoded
+    // colour (llvmpipe's sRGB decode, 8-bit mips).
+    let halves = |x: u32, _y: u32| {
+        if x < 128 {
+            [200, 30, 30]
+        } else {
+            [30, 30, 200]
+        }
+    };
+    let trilinear = json!({"magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497});
+    let material = json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "extensions": {"KHR_texture_transform": {"scale": [2.0, 1.0]}}}, "metallicFactor": 0.0}});
+    let (scene, frame) = material_quad_with(
+        "footprint",
+        256,
+        trilinear,
+        &[("halves.png", &halves)],
+        material,
+        &[],
+        &["KHR_texture_transform"],
+    );
+    let tex = scene.objects[0]
+        .material
+        .base_color_texture
+        .clone()
+        .unwrap();
+    assert_eq!(tex.levels.len(), 9, "a full mip chain");
+    let (red, blue) = (tex.linear_texel(0, 0), tex.linear_texel(255, 0));
+    // The twin's linear part is the transform's difference quotient.
+    let rows = tex.transform.rows();
+    let (a, b) = ([0.3, 0.7], [0.1, 0.2]);
+    let (ta, tb) = (
+        closedlight::scene::uv_transform(rows, a),
+        closedlight::scene::uv_transform(rows, b),
+    );
+    let l = closedlight::scene::uv_linear(rows, [a[0] - b[0], a[1] - b[1]]);
+    assert!((ta[0] - tb[0] - l[0]).abs() < 1e-15 && (ta[1] - tb[1] - l[1]).abs() < 1e-15);
+    let mut checked = 0;
+    for y in 0..64u32 {
+        for x in 0..64u32 {
+            // u' = 2 (x + 0.5)/64: boundaries every 16 pixels.
+            let u = 2.0 * (x as f64 + 0.5) / 64.0;
+            let to_edge = ((u * 2.0).round() - u * 2.0).abs() * 16.0;
+            if to_edge < 4.0 {
+                continue;
+            }
+            let want = if u.fract() < 0.5 { red } else { blue };
+            let got = frame.albedo[(y * 64 + x) as usize];
+            for c in 0..3 {
+                assert!(
+                    (got[c] as f64 - want[c]).abs() < 2e-2,
+                    "pixel ({x},{y}) channel {c}: {} vs {}",
+                    got[c],
+                    want[c]
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 1500, "{checked}");
 }
 
 #[test]

@@ -128,6 +128,15 @@ pub fn uv_transform(rows: [[f64; 3]; 2], uv: [f64; 2]) -> [f64; 2] {
     [f(rows[0]), f(rows[1])]
 }
 
+/// The Rust twin of `uv_linear` in `shaders/gbuffer.frag`: the linear part
+/// of `rows` applied to a UV difference `d` (how the pass carries UV
+/// derivatives through a transform), so that
+/// `uv_transform(rows, a) - uv_transform(rows, b) = uv_linear(rows, a - b)`.
+pub fn uv_linear(rows: [[f64; 3]; 2], d: [f64; 2]) -> [f64; 2] {
+    let f = |r: [f64; 3]| r[0] * d[0] + r[1] * d[1];
+    [f(rows[0]), f(rows[1])]
+}
+
 /// The Rust twin of `material_from_pbr` in `shaders/gbuffer.frag`: the
 /// Phong-like albedo, specular and shininess of a glTF metallic-roughness
 /// material (docs/math.md section 13.1):

@@ -12,7 +12,7 @@ pub mod mesh;
 pub use camera::{Camera, Projection};
 pub use material::{
     Material, NormalTexture, OcclusionTexture, Pbr, SamplerDesc, Texture, TextureRef, UvTransform,
-    Wrap, material_from_pbr, perturb_normal, uv_transform,
+    Wrap, material_from_pbr, perturb_normal, uv_linear, uv_transform,
 };
 pub use mesh::{Mesh, placement_matrix, plane_mesh, sphere_mesh};
 
