@@ -546,8 +546,12 @@ impl Scene {
         let mut objects = imported.objects;
         objects.push(Object {
             name: "floor".into(),
+            // A hair below the model's lowest point, so that a model
+            // whose bottom is flat (a ground plane, a box) does not
+            // depth-fight the floor: 1e-3 of its radius, ~100 depth steps
+            // of the reversed-Z buffer at the framing distance.
             mesh: plane_mesh(
-                DVec3::new(centre.x, lo.y, centre.z),
+                DVec3::new(centre.x, lo.y - 1e-3 * radius, centre.z),
                 DVec3::Y,
                 20.0 * radius,
             ),
