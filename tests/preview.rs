@@ -1,6 +1,7 @@
 //! The windowed preview under Xvfb (CI installs xvfb): frames are drawn,
-//! presented and pass the validation layer; without a display the error
-//! is one line that names the fix.
+//! presented and pass the validation layer; scripted keys switch methods
+//! and toggles; the scene file is reloaded when it changes; the keys are
+//! in `--help`; without a display the error is one line that names the fix.
 
 use std::process::Command;
 
@@ -119,4 +120,83 @@ fn view_help_lists_the_keys() {
             "{key}: {help}"
         );
     }
+}
+
+#[test]
+fn the_scene_file_is_reloaded_when_it_changes() {
+    // A sphere under a light, in a scene file; once the preview has drawn
+    // its first frames the file's sphere turns from red to blue. Later
+    // frames must show blue where earlier ones showed red at the image
+    // centre (the sphere, below the overlay's reach on a 160x320 window).
+    let dir = cache_dir().with_extension("reload");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = |rgb: &str| {
+        format!(
+            r#"
+[camera]
+kind = "perspective"
+position = [0.0, 0.0, 4.0]
+target = [0.0, 0.0, 0.0]
+[[object]]
+shape = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+albedo = {rgb}
+[[area_light]]
+corner = [-1.0, 1.0, 3.0]
+edge1 = [0.0, 2.0, 0.0]
+edge2 = [2.0, 0.0, 0.0]
+radiance = [4.0, 4.0, 4.0]
+"#
+        )
+    };
+    let file = dir.join("scene.toml");
+    std::fs::write(&file, scene("[0.9, 0.1, 0.1]")).unwrap();
+    let frames = dir.join("frames");
+    let child = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 640x480x24"])
+        .arg(env!("CARGO_BIN_EXE_closedlight"))
+        .arg("view")
+        .arg(&file)
+        .args([
+            "--frames",
+            "150",
+            "--size",
+            "160x320",
+            "--validation",
+            "--key-frames",
+        ])
+        .arg(&frames)
+        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("xvfb-run (Debian package xvfb; .ci/run installs it)");
+    let frame = |i: usize| frames.join(format!("frame-{i:03}.png"));
+    let wait_for = |i: usize| {
+        let t = std::time::Instant::now();
+        while !frame(i).exists() {
+            assert!(t.elapsed().as_secs() < 120, "frame {i} not drawn in 120 s");
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+    };
+    wait_for(3);
+    // A later modification time, also on coarse-grained file systems.
+    std::thread::sleep(std::time::Duration::from_millis(1100));
+    std::fs::write(&file, scene("[0.1, 0.1, 0.9]")).unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let centre = |i: usize| {
+        let img = image::open(frame(i)).unwrap().to_rgba8();
+        let p = img.get_pixel(80, 160);
+        [p[0], p[1], p[2]]
+    };
+    let (before, after) = (centre(2), centre(149));
+    assert!(before[0] > 2 * before[2].max(1), "red at first: {before:?}");
+    assert!(
+        after[2] > 2 * after[0].max(1),
+        "blue after the reload: {after:?}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }
