@@ -189,8 +189,8 @@ Each frame is rendered offscreen exactly as `render` would write it and its tone
 copied into the window's swapchain (FIFO), so the preview shows what capture writes. An overlay
 shows the area and environment methods, each pass's GPU ms and the frame rate; the keys below
 switch methods and parameters live, toggle shadows and background, and show the error view (each
-pixel's relative error against the f64 exact reference, computed at most 128 pixels on a side
-and enlarged). Left-drag orbits the camera about its target, the mouse wheel dollies, Escape or
+pixel's relative error against the f64 exact reference, unshadowed, computed at most 128 pixels
+on a side and enlarged). Left-drag orbits the camera about its target, the mouse wheel dollies, Escape or
 closing the window quits. The window resizes; the scene file is reloaded when it changes on disk
 (the camera is kept). Without a display, run it under `xvfb-run -a`. With --frames N it quits
 after N frames and prints {\"frames_drawn\": N, \"fps\": ..., \"max_rss_kb\": ...}; --keys plays

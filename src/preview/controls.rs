@@ -17,7 +17,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("b", "background: environment / black"),
     (
         "x",
-        "error view: false-colour error against the exact reference",
+        "error view: false-colour error against the exact reference, unshadowed",
     ),
     ("h", "this key list"),
     ("drag, wheel", "orbit, dolly"),

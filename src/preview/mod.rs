@@ -387,7 +387,7 @@ impl App {
         let lines = self
             .controls
             .lines(&settings, self.timings.as_ref(), fps, &self.note);
-        layers.push(text_image(&lines, extent.width.min(460)));
+        layers.push(text_image(&lines, extent.width.min(600)));
         let mut copies: Vec<(vk::Buffer, u32, u32)> = Vec::new();
         self.uploads.clear();
         for l in &layers {
@@ -666,7 +666,7 @@ impl Drop for App {
 pub const ERROR_VIEW_SIDE: u32 = 128;
 
 /// The error view: the frame rendered at most [`ERROR_VIEW_SIDE`] on its
-/// longer side with the G-buffer read back, each pixel's relative error
+/// longer side, without shadows, with the G-buffer read back, each pixel's relative error
 /// against the f64 exact reference (`phong-exact` for area lights,
 /// `env-reference` for the environment) from that G-buffer, as
 /// `render --error-out` draws it (colour bar below), enlarged to fill
@@ -685,6 +685,8 @@ fn error_view(
     small.width = ((w as f64 / k) as u32).max(1);
     small.height = ((h as f64 / k) as u32).max(1);
     small.readback = Readback::ALL;
+    // The reference is unshadowed: the view measures the shading method.
+    small.shadows = false;
     let frame = renderer.render(scene, env, &small)?;
     let area = (s.area_method.is_some() || s.point_baseline)
         .then_some(closedlight::shading::AreaMethod::PhongExact);
@@ -702,7 +704,7 @@ fn error_view(
         image::imageops::FilterType::Nearest,
     );
     let note = format!(
-        "error view ({}x{}): rel rms {:.2e}, max {:.2e} against f64 exact",
+        "error view ({}x{}, unshadowed): rel rms {:.2e}, max {:.2e} against f64 exact",
         small.width, small.height, summary.rel_rms, summary.rel_max
     );
     Ok((big, note))
