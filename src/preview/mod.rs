@@ -84,6 +84,8 @@ struct App {
     note: String,
     /// The error view's image and what it was computed for.
     error_view: Option<(String, image::RgbaImage)>,
+    /// Scene reloads so far (part of the error view's key).
+    reloads: usize,
     /// Host buffers copied into the swapchain image (error view, text).
     uploads: Vec<Buffer>,
 }
@@ -309,6 +311,7 @@ impl App {
                     // Keep the user's view.
                     scene.camera = self.scene.camera.clone();
                     self.scene = scene;
+                    self.reloads += 1;
                     self.note = format!("reloaded {}", r.path.display());
                 }
                 Err(e) => {
@@ -359,7 +362,8 @@ impl App {
         let mut layers: Vec<image::RgbaImage> = Vec::new();
         if self.controls.error_view {
             let key = format!(
-                "{:?} {} {} {}x{}",
+                "{} {:?} {} {} {}x{}",
+                self.reloads,
                 self.scene.camera.position,
                 self.controls.area_name(),
                 self.controls.env_name(),
@@ -831,6 +835,7 @@ pub fn run(
         frame_clock: Default::default(),
         note: String::new(),
         error_view: None,
+        reloads: 0,
         uploads: Vec::new(),
         gpu,
         renderer,
