@@ -14,7 +14,13 @@
 #include "generated/layout.glsl"
 #include "generated/methods.glsl"
 
-layout(set = 0, binding = B_FRAME) uniform Frame {
+// A storage buffer, not a uniform block: lavapipe recompiles a shader
+// whose loop bounds or branches read uniform-block values with those values
+// inlined (its "inline uniforms"), at every draw, for shaders below its size
+// limit, and keeps every copy: the smaller lighting variants (point,
+// lambert-*) grew by ~4.7 MB a frame and spent part of each frame in the
+// compiler. Storage buffer loads are never inlined.
+layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
     vec4 camera_position; // xyz
     uvec4 counts;         // x: area lights, y: Monte Carlo seed, z: image width, w: point lights
     vec4 env_params;      // x: environment intensity; y, z: exposure scale and TONEMAP_* id (FUSED_TONEMAP)

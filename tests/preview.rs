@@ -200,3 +200,43 @@ radiance = [4.0, 4.0, 4.0]
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn memory_stays_flat_over_frames() {
+    // Peak RSS after 5 and after 45 frames of the same small lighting
+    // variant (point baseline, no map). lavapipe recompiles a small shader
+    // at every draw when its branches read uniform-block values, keeping
+    // each copy: the lighting pass's per-frame data once lived in one, and
+    // the peak grew by 92 MB over these 40 frames (measured with that
+    // build; 0.5 MB now). The limit, 40 MB, is far above allocator noise.
+    let rss = |frames: &str| -> i64 {
+        let out = Command::new("xvfb-run")
+            .args(["-a", "-s", "-screen 0 640x480x24"])
+            .arg(env!("CARGO_BIN_EXE_closedlight"))
+            .args([
+                "view",
+                "--frames",
+                frames,
+                "--size",
+                "256x256",
+                "--validation",
+            ])
+            .args(["--area-method", "point", "--env-method", "none"])
+            .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+            .output()
+            .expect("xvfb-run (Debian package xvfb; .ci/run installs it)");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+        v["max_rss_kb"].as_i64().unwrap()
+    };
+    let (few, many) = (rss("5"), rss("45"));
+    assert!(
+        many - few < 40 * 1024,
+        "peak RSS {few} KB after 5 frames, {many} KB after 45"
+    );
+}

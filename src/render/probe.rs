@@ -180,7 +180,7 @@ impl Renderer {
                 &[
                     (
                         B_FRAME,
-                        T::UNIFORM_BUFFER,
+                        T::STORAGE_BUFFER,
                         Resource::Buffer(self.uniforms.raw),
                     ),
                     (

@@ -118,7 +118,7 @@ pub(super) const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as us
 fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 11] {
     use vk::DescriptorType as T;
     [
-        fragment_binding(B_FRAME, T::UNIFORM_BUFFER),
+        fragment_binding(B_FRAME, T::STORAGE_BUFFER),
         fragment_binding(B_GBUF_DEPTH, T::SAMPLED_IMAGE),
         fragment_binding(B_GBUF_NORMAL, T::SAMPLED_IMAGE),
         fragment_binding(B_GBUF_ALBEDO, T::SAMPLED_IMAGE),
@@ -302,7 +302,7 @@ impl Renderer {
             uniforms: Buffer::with_data(
                 gpu,
                 "frame uniforms",
-                vk::BufferUsageFlags::UNIFORM_BUFFER,
+                vk::BufferUsageFlags::STORAGE_BUFFER,
                 &[FrameUniform::zeroed()],
             )?,
             queries: QueryPool::timestamps(gpu, "pass timestamps", 5)?,
