@@ -124,22 +124,25 @@ fn run() -> Result<(), String> {
             let bytes: Vec<u8> = spv.iter().flat_map(|w| w.to_le_bytes()).collect();
             std::fs::write(out.join(format!("{name}.spv")), bytes).map_err(|e| e.to_string())?;
             if name == "gbuffer.frag" {
-                // The G-buffer pass without a specular attachment (no
-                // specular material) and with an emission attachment (an
-                // emissive material), in the four combinations.
-                for (file, specular, emissive) in [
-                    ("gbuffer_matte.frag.spv", 0, 0),
-                    ("gbuffer_emissive.frag.spv", 1, 1),
-                    ("gbuffer_matte_emissive.frag.spv", 0, 1),
-                ] {
+                // The G-buffer pass with and without a specular attachment
+                // (no specular material), an emission attachment (an
+                // emissive material) and texture lookups (no texture):
+                // gbuffer_SET.frag.spv, one digit for each.
+                for variant in 0..8u32 {
+                    let (specular, emissive, textured) =
+                        (variant & 1, (variant >> 1) & 1, (variant >> 2) & 1);
                     let defines = [
                         ("SPECULAR".to_string(), specular.to_string()),
                         ("EMISSIVE".to_string(), emissive.to_string()),
+                        ("TEXTURED".to_string(), textured.to_string()),
                     ];
                     let spv = compile(&src, stage, &defines).map_err(|e| {
-                        format!("shaders/{name} (SPECULAR {specular}, EMISSIVE {emissive}):\n{e}")
+                        format!(
+                            "shaders/{name} (SPECULAR {specular}, EMISSIVE {emissive}, TEXTURED {textured}):\n{e}"
+                        )
                     })?;
                     let bytes: Vec<u8> = spv.iter().flat_map(|w| w.to_le_bytes()).collect();
+                    let file = format!("gbuffer_{specular}{emissive}{textured}.frag.spv");
                     std::fs::write(out.join(file), bytes).map_err(|e| e.to_string())?;
                 }
             }

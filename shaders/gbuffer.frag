@@ -42,12 +42,18 @@ layout(location = 3) in vec4 world_tangent;
 
 // SPECULAR 0: no material of the scene has a specular term, and the pass
 // has no specular attachment. EMISSIVE 0: none emits, and the pass has no
-// emission attachment. build.rs compiles the four combinations.
+// emission attachment. build.rs compiles the eight combinations with
+// TEXTURED (below).
 #ifndef SPECULAR
 #define SPECULAR 1
 #endif
 #ifndef EMISSIVE
 #define EMISSIVE 0
+#endif
+// TEXTURED 0: no material of the scene has a texture; every term is the
+// material record's (the five lookups would each return white).
+#ifndef TEXTURED
+#define TEXTURED 1
 #endif
 
 layout(location = 0) out vec2 out_normal;
@@ -100,6 +106,12 @@ vec3 perturb_normal(vec3 n, vec3 t, float handedness, vec3 texel, float scale) {
 }
 
 void main() {
+    int o = int(draw.material.x + 0.5);
+    vec4 head = materials[o];
+    vec4 spec_in = materials[o + 1];
+    vec4 params = materials[o + 2];
+    vec4 emission = materials[o + 3];
+#if TEXTURED
     // Texture footprints from the derivatives of the interpolated UV, taken
     // first, outside any branch, and carried through each slot's transform
     // by its linear part (textureGrad). Implicit derivatives of the
@@ -110,11 +122,6 @@ void main() {
     // every quad's diagonal).
     vec2 dx = dFdx(uv);
     vec2 dy = dFdy(uv);
-    int o = int(draw.material.x + 0.5);
-    vec4 head = materials[o];
-    vec4 spec_in = materials[o + 1];
-    vec4 params = materials[o + 2];
-    vec4 emission = materials[o + 3];
     vec4 r0 = materials[o + 4];
     vec4 r1 = materials[o + 5];
     vec3 base = head.rgb * textureGrad(sampler2D(base_color_texture, base_color_sampler),
@@ -141,15 +148,23 @@ void main() {
     float occlusion = textureGrad(sampler2D(occlusion_texture, occlusion_sampler),
                                   uv_transform(r0, r1, uv), uv_linear(r0, r1, dx), uv_linear(r0, r1, dy)).r;
     float ao = 1.0 + params.w * (occlusion - 1.0);
+#else
+    vec3 albedo = head.rgb;
+    vec4 spec = spec_in;
+    vec3 n = world_normal;
+    float ao = 1.0;
+#endif
     out_normal = oct_encode(normalize(n));
     out_albedo = vec4(albedo, ao);
 #if SPECULAR
     out_specular = spec;
 #endif
-#if EMISSIVE
+#if EMISSIVE && TEXTURED
     r0 = materials[o + 12];
     r1 = materials[o + 13];
     out_emission = vec4(emission.rgb * textureGrad(sampler2D(emissive_texture, emissive_sampler),
                                                    uv_transform(r0, r1, uv), uv_linear(r0, r1, dx), uv_linear(r0, r1, dy)).rgb, 1.0);
+#elif EMISSIVE
+    out_emission = vec4(emission.rgb, 1.0);
 #endif
 }

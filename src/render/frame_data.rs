@@ -175,7 +175,9 @@ impl Renderer {
     }
 
     /// Descriptor sets for the current targets, scene, buffers and shadow cubes.
-    pub(super) fn ensure_sets(&mut self) -> Result<(), RenderError> {
+    /// `gbuffer_variant`'s pipeline must exist (its set layout is every
+    /// G-buffer variant's).
+    pub(super) fn ensure_sets(&mut self, gbuffer_variant: usize) -> Result<(), RenderError> {
         if self.sets.as_ref().is_some_and(|s| s.key == self.generation) {
             return Ok(());
         }
@@ -278,7 +280,11 @@ impl Renderer {
         // for as long as these sets live.
         let mut draws = Vec::with_capacity(g.draws.len());
         for slots in &g.draw_textures {
-            let set = pool.allocate(self.gbuffer[0].set_layout)?;
+            let layout = self.gbuffer[gbuffer_variant]
+                .as_ref()
+                .expect("made before the sets")
+                .set_layout;
+            let set = pool.allocate(layout)?;
             let tex = slots.map(|k| k.map_or(&self.white, |key| &g.textures[&key]));
             let mut writes: Vec<(u32, vk::DescriptorType, Resource)> = Vec::new();
             for (i, t) in tex.iter().enumerate() {

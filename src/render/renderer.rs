@@ -27,14 +27,28 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 const GBUFFER_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer.vert.spv"));
-const GBUFFER_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer.frag.spv"));
-const GBUFFER_MATTE_FRAG: &[u8] =
-    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_matte.frag.spv"));
-const GBUFFER_EMISSIVE_FRAG: &[u8] =
-    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_emissive.frag.spv"));
-const GBUFFER_MATTE_EMISSIVE_FRAG: &[u8] =
-    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_matte_emissive.frag.spv"));
+/// The G-buffer fragment shader in each variant, indexed by
+/// `specular + 2 emissive + 4 textured` (see [`gbuffer_variant`]).
+const GBUFFER_FRAGS: [&[u8]; 8] = [
+    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_000.frag.spv")),
+    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_100.frag.spv")),
+    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_010.frag.spv")),
+    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_110.frag.spv")),
+    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_001.frag.spv")),
+    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_101.frag.spv")),
+    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_011.frag.spv")),
+    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_111.frag.spv")),
+];
 
+/// The G-buffer variant of a frame: `specular + 2 emissive + 4 textured`,
+/// textured when some material has a texture in any slot.
+pub(super) fn gbuffer_variant(scene: &Scene, variant: Variant) -> usize {
+    let textured = scene
+        .objects
+        .iter()
+        .any(|o| o.material.texture_slots().iter().any(Option::is_some));
+    variant.specular as usize + 2 * variant.emissive as usize + 4 * textured as usize
+}
 /// The vertex layout of the G-buffer and shadow passes: position, normal,
 /// uv, tangent (48 bytes).
 const VERTEX_ATTRIBUTES: [(u32, vk::Format, u32); 4] = [
@@ -158,9 +172,9 @@ pub struct RendererStats {
 
 pub struct Renderer {
     pub gpu: Arc<Gpu>,
-    /// The G-buffer pass with and without the specular and emission
-    /// attachments, indexed by `specular + 2 emissive`.
-    pub(super) gbuffer: [Pipeline; 4],
+    /// The G-buffer pass in each variant ([`gbuffer_variant`]), made on
+    /// first use.
+    pub(super) gbuffer: [Option<Pipeline>; 8],
     pub(super) tonemap: Pipeline,
     pub(super) lighting: HashMap<Variant, Pipeline>,
     pub(super) lighting_src: Resolved,
@@ -191,42 +205,6 @@ pub struct Renderer {
 
 impl Renderer {
     pub fn new(gpu: &Arc<Gpu>) -> Result<Renderer, RenderError> {
-        let gbuffer_pipeline = |name: &str, frag: &[u8], formats: &[vk::Format]| {
-            Pipeline::new(
-                gpu,
-                &PipelineDesc {
-                    name,
-                    vertex_spv: &spirv_words(GBUFFER_VERT),
-                    fragment_spv: &spirv_words(frag),
-                    color_formats: formats,
-                    depth_format: Some(DEPTH_FORMAT),
-                    depth_compare: vk::CompareOp::GREATER,
-                    vertex: Some((VERTEX_STRIDE, &VERTEX_ATTRIBUTES)),
-                    bindings: &gbuffer_bindings(),
-                    push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
-                },
-            )
-        };
-        let formats = |specular, emissive| -> Vec<vk::Format> {
-            gbuffer_channels(specular, emissive)
-                .into_iter()
-                .map(|i| GBUF_FORMATS[i])
-                .collect()
-        };
-        let gbuffer = [
-            gbuffer_pipeline("gbuffer matte", GBUFFER_MATTE_FRAG, &formats(false, false))?,
-            gbuffer_pipeline("gbuffer", GBUFFER_FRAG, &formats(true, false))?,
-            gbuffer_pipeline(
-                "gbuffer matte emissive",
-                GBUFFER_MATTE_EMISSIVE_FRAG,
-                &formats(false, true),
-            )?,
-            gbuffer_pipeline(
-                "gbuffer emissive",
-                GBUFFER_EMISSIVE_FRAG,
-                &formats(true, true),
-            )?,
-        ];
         let tonemap = Pipeline::new(
             gpu,
             &PipelineDesc {
@@ -285,7 +263,7 @@ impl Renderer {
         let white = upload_texture(gpu, &white_tex, None)?;
         Ok(Renderer {
             gpu: gpu.clone(),
-            gbuffer,
+            gbuffer: Default::default(),
             tonemap,
             lighting: HashMap::new(),
             lighting_src,
@@ -385,6 +363,34 @@ impl Renderer {
         }
     }
 
+    /// The G-buffer pipeline of variant `i` ([`gbuffer_variant`]), made on
+    /// first use and kept (every variant has the same set layout).
+    pub(super) fn gbuffer_pipeline(&mut self, i: usize) -> Result<&Pipeline, RenderError> {
+        if self.gbuffer[i].is_none() {
+            let (specular, emissive) = (i & 1 == 1, i & 2 == 2);
+            let formats: Vec<vk::Format> = gbuffer_channels(specular, emissive)
+                .into_iter()
+                .map(|c| GBUF_FORMATS[c])
+                .collect();
+            let p = Pipeline::new(
+                &self.gpu,
+                &PipelineDesc {
+                    name: &format!("gbuffer variant {i}"),
+                    vertex_spv: &spirv_words(GBUFFER_VERT),
+                    fragment_spv: &spirv_words(GBUFFER_FRAGS[i]),
+                    color_formats: &formats,
+                    depth_format: Some(DEPTH_FORMAT),
+                    depth_compare: vk::CompareOp::GREATER,
+                    vertex: Some((VERTEX_STRIDE, &VERTEX_ATTRIBUTES)),
+                    bindings: &gbuffer_bindings(),
+                    push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
+                },
+            )?;
+            self.gbuffer[i] = Some(p);
+        }
+        Ok(self.gbuffer[i].as_ref().expect("made above"))
+    }
+
     /// The lighting pipeline for `v`, compiled (naga, from the embedded
     /// include-resolved source) on first use and kept.
     pub fn lighting_pipeline(&mut self, v: Variant) -> Result<&Pipeline, RenderError> {
@@ -448,6 +454,8 @@ impl Renderer {
         let variant = Variant::for_frame(scene, env, s)?;
         super::check_frame(scene, s, variant)?;
         self.lighting_pipeline(variant)?;
+        let gbuffer_variant = gbuffer_variant(scene, variant);
+        self.gbuffer_pipeline(gbuffer_variant)?;
         let gpu = self.gpu.clone();
         let (w, h) = (s.width, s.height);
         // Targets: recreated only when the size changes.
@@ -551,8 +559,8 @@ impl Renderer {
             self.shadow = Some(ShadowAtlas::new(&gpu, shadow_casters.len(), size)?);
             self.generation.4 += 1;
         }
-        self.ensure_sets()?;
-        self.record_and_submit(scene, s, variant, &shadow_casters, present)?;
+        self.ensure_sets(gbuffer_variant)?;
+        self.record_and_submit(scene, s, variant, gbuffer_variant, &shadow_casters, present)?;
         self.read_frame(s, variant)
     }
 
@@ -561,6 +569,7 @@ impl Renderer {
         scene: &Scene,
         s: &RenderSettings,
         variant: Variant,
+        gbuffer_variant: usize,
         shadow_casters: &[super::shadow::ShadowCaster],
         present: Option<Present>,
     ) -> Result<(), RenderError> {
@@ -611,7 +620,9 @@ impl Renderer {
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 1);
             // Without a specular (emissive) material the pass writes no
             // specular (emission) channel.
-            let gbuffer = &self.gbuffer[variant.specular as usize + 2 * variant.emissive as usize];
+            let gbuffer = self.gbuffer[gbuffer_variant]
+                .as_ref()
+                .expect("made before recording");
             let channels = gbuffer_channels(variant.specular, variant.emissive);
             record_gbuffer(d, cmd, t, &channels, g, &sets.draws, gbuffer, world_to_clip);
             d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 2);
