@@ -730,23 +730,17 @@ fn spot_and_directional_lights_import_and_render_like_the_oracle() {
 /// A texel function: the sRGB bytes of texel `(x, y)`.
 type TexelFn = dyn Fn(u32, u32) -> [u8; 3];
 
-/// The quad of [`textured_quad_albedo_is_the_srgb_decoded_texture`] as
-/// `dir/quad.gltf`, with `material` and one 4x4 PNG per entry of `images`
-/// (`(file, texel function)`), nearest filtering with REPEAT wrapping;
-/// `more` vertex attributes as in [`gltf_doc_with`].
-fn write_material_quad(
-    dir: &Path,
-    images: &[(&str, &TexelFn)],
-    material: Value,
-    more: &[(&str, &str, Vec<f32>)],
-    extensions: &[&str],
-) -> PathBuf {
-    let nearest = json!({"magFilter": 9728, "minFilter": 9728, "wrapS": 10497, "wrapT": 10497});
-    write_material_quad_with(dir, 4, nearest, images, material, more, extensions)
+/// Nearest filtering, REPEAT wrapping, no mips (a glTF sampler).
+fn nearest() -> Value {
+    json!({"magFilter": 9728, "minFilter": 9728, "wrapS": 10497, "wrapT": 10497})
 }
 
-/// [`write_material_quad`] with `side` x `side` images and `sampler`.
-fn write_material_quad_with(
+/// The quad of [`textured_quad_albedo_is_the_srgb_decoded_texture`] as
+/// `dir/quad.gltf`, with `material` and one `side` x `side` PNG per entry
+/// of `images` (`(file, texel function)`), each sampled with `sampler`;
+/// `more` vertex attributes as in [`gltf_doc_with`].
+#[allow(clippy::too_many_arguments)]
+fn write_material_quad(
     dir: &Path,
     side: u32,
     sampler: Value,
@@ -790,19 +784,8 @@ fn write_material_quad_with(
 /// [`write_material_quad`], filling a 64x64 orthographic view (pixel
 /// `(x, y)` sees UV `((x + 0.5)/64, (y + 0.5)/64)`), imported and rendered
 /// unlit with its G-buffer read back.
+#[allow(clippy::too_many_arguments)]
 fn material_quad(
-    name: &str,
-    images: &[(&str, &TexelFn)],
-    material: Value,
-    more: &[(&str, &str, Vec<f32>)],
-    extensions: &[&str],
-) -> (Scene, closedlight::render::Frame) {
-    let nearest = json!({"magFilter": 9728, "minFilter": 9728, "wrapS": 10497, "wrapT": 10497});
-    material_quad_with(name, 4, nearest, images, material, more, extensions)
-}
-
-/// [`material_quad`] with `side` x `side` images and `sampler`.
-fn material_quad_with(
     name: &str,
     side: u32,
     sampler: Value,
@@ -812,7 +795,7 @@ fn material_quad_with(
     extensions: &[&str],
 ) -> (Scene, closedlight::render::Frame) {
     let dir = temp_dir(name);
-    write_material_quad_with(&dir, side, sampler, images, material, more, extensions);
+    write_material_quad(&dir, side, sampler, images, material, more, extensions);
     let toml = r#"
 [camera]
 kind = "orthographic"
@@ -874,6 +857,8 @@ fn texture_transform_moves_the_base_colour_lookup() {
     let material = json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "extensions": {"KHR_texture_transform": {"offset": t.offset, "rotation": t.rotation, "scale": t.scale}}}, "metallicFactor": 0.0}});
     let (scene, frame) = material_quad(
         "transform",
+        4,
+        nearest(),
         &[("base.png", &texel)],
         material,
         &[],
@@ -931,7 +916,7 @@ fn minified_textures_keep_their_footprint_along_the_triangle_edge() {
     };
     let trilinear = json!({"magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497});
     let material = json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "extensions": {"KHR_texture_transform": {"scale": [2.0, 1.0]}}}, "metallicFactor": 0.0}});
-    let (scene, frame) = material_quad_with(
+    let (scene, frame) = material_quad(
         "footprint",
         256,
         trilinear,
@@ -1000,6 +985,8 @@ fn metallic_roughness_texture_sets_specular_and_shininess_per_pixel() {
         "metallicFactor": 1.0, "roughnessFactor": 0.9}});
     let (scene, frame) = material_quad(
         "metalrough",
+        4,
+        nearest(),
         &[("base.png", &base), ("mr.png", &mr)],
         material,
         &[],
@@ -1062,6 +1049,8 @@ fn occlusion_texture_with_its_transform_is_the_g_buffer_occlusion() {
         "pbrMetallicRoughness": {"metallicFactor": 0.0}});
     let (scene, frame) = material_quad(
         "occlusion",
+        4,
+        nearest(),
         &[("occ.png", &occ)],
         material,
         &[],
@@ -1093,6 +1082,8 @@ fn emissive_texture_and_strength_are_the_g_buffer_emission() {
         "pbrMetallicRoughness": {"metallicFactor": 0.0}});
     let (scene, frame) = material_quad(
         "emissive",
+        4,
+        nearest(),
         &[("em.png", &em)],
         material,
         &[],
@@ -1172,6 +1163,8 @@ fn normal_map_with_file_tangents_perturbs_the_g_buffer_normal() {
     let normals: Vec<f32> = [0.0f32, 0.0, 1.0].repeat(4);
     let (scene, frame) = material_quad(
         "normalmap",
+        4,
+        nearest(),
         &[("n.png", &normal_texel)],
         json!({"normalTexture": {"index": 0, "scale": scale}, "pbrMetallicRoughness": {"metallicFactor": 0.0}}),
         &[("NORMAL", "VEC3", normals), ("TANGENT", "VEC4", tangents)],
@@ -1188,6 +1181,8 @@ fn normal_map_without_tangents_uses_mikktspace() {
     // so w = -1; then the G-buffer normal is checked as with file tangents.
     let (scene, frame) = material_quad(
         "mikktspace",
+        4,
+        nearest(),
         &[("n.png", &normal_texel)],
         json!({"normalTexture": {"index": 0}, "pbrMetallicRoughness": {"metallicFactor": 0.0}}),
         &[],
@@ -1215,6 +1210,8 @@ fn a_fully_textured_quad_renders_like_the_oracle_under_light_and_environment() {
     let em = |x: u32, y: u32| [(20 * x) as u8, 0, (20 * y) as u8];
     let path = write_material_quad(
         &dir,
+        4,
+        nearest(),
         &[
             ("b.png", &base),
             ("mr.png", &mr),
