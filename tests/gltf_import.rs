@@ -236,49 +236,25 @@ fn textured_quad_albedo_is_the_srgb_decoded_texture() {
     // absolute: the GPU decodes the sRGB format itself, and llvmpipe does
     // it by a polynomial approximation (measured against the exact EOTF:
     // 7.7e-5 at byte 10, 5.8e-4 at 80, 1.2e-3 at 220; relative <= 2.5%).
-    let dir = temp_dir("texture");
     let texel = |x: u32, y: u32| [(x * 80) as u8, (y * 70 + 10) as u8, ((x + y) * 30) as u8];
-    std::fs::write(dir.join("tex.png"), srgb_png(4, 4, texel)).unwrap();
-    let positions = [
-        [-1.0, -1.0, 0.0],
-        [1.0, -1.0, 0.0],
-        [1.0, 1.0, 0.0],
-        [-1.0, 1.0, 0.0],
-    ];
-    // glTF UV origin is the image's top-left: v = 0 at the top (y = +1).
-    let uvs = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
     let factor = [0.5, 1.0, 0.25];
-    let doc = gltf_doc(
-        &positions,
-        Some(&uvs),
-        &[0, 1, 2, 0, 2, 3],
-        json!({
-            "images": [{"uri": "tex.png"}],
-            "samplers": [{"magFilter": 9728, "minFilter": 9728, "wrapS": 33071, "wrapT": 33071}],
-            "textures": [{"source": 0, "sampler": 0}],
-            "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [factor[0], factor[1], factor[2], 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0}}]
-        }),
+    let clamp = json!({"magFilter": 9728, "minFilter": 9728, "wrapS": 33071, "wrapT": 33071});
+    let material = json!({"pbrMetallicRoughness": {"baseColorFactor": [factor[0], factor[1], factor[2], 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0}});
+    let (scene, frame) = material_quad(
+        "texture",
+        4,
+        clamp,
+        &[("tex.png", &texel)],
+        material,
+        &[],
+        &[],
     );
-    std::fs::write(dir.join("quad.gltf"), doc.to_string()).unwrap();
-    let toml = r#"
-[camera]
-kind = "orthographic"
-position = [0.0, 0.0, 3.0]
-target = [0.0, 0.0, 0.0]
-height = 2.0
-[[object]]
-shape = "mesh"
-path = "quad.gltf"
-"#;
-    std::fs::write(dir.join("scene.toml"), toml).unwrap();
-    let scene = Scene::load(&dir.join("scene.toml")).unwrap();
     let tex = scene.objects[0]
         .material
         .base_color_texture
         .clone()
         .expect("texture imported");
-    let (w, h) = (64u32, 64u32);
-    let frame = render(&scene, None, None, None, (w, h));
+    let w = 64u32;
     for ty in 0..4 {
         for tx in 0..4 {
             // Texel (tx, ty) spans pixels [16 tx, 16 tx + 16) x [16 ty, 16 ty + 16).
@@ -302,7 +278,6 @@ path = "quad.gltf"
         1,
         "no mips for a nearest, non-mipmapped sampler"
     );
-    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
