@@ -32,7 +32,8 @@ pub struct RenderArgs {
     /// Environment method without the `env-` prefix (dct:4, sh:2, ...), or none.
     #[arg(long, default_value = "dct:4", long_help = closedlight::methods::render_env_help())]
     pub env_method: String,
-    /// With an .exr output, also write normal.XYZ, position.XYZ and albedo.RGB.
+    /// With an .exr output, also write normal.XYZ, position.XYZ, albedo.RGB, occlusion.Y and
+    /// emission.RGB.
     #[arg(long)]
     pub aov: bool,
     /// Print one JSON line with the GPU time of each pass (ms), the scene + environment

@@ -177,7 +177,7 @@ ACES fit, Reinhard or linear; sRGB).
 Outgoing radiance: albedo/pi (E_area + intensity E_env) + specular (s+1)/(2 pi) S_area; lambert-*
 methods shade the diffuse term only, phong-* methods add the lobe (E from the matching Lambert
 method). Environment light is diffuse only. .exr output is linear; --aov adds world-space
-normal.XYZ, position.XYZ and albedo.RGB (background: zero normal). Uncovered pixels show the
+normal.XYZ, position.XYZ, albedo.RGB, occlusion.Y and emission.RGB (background: zero normal). Uncovered pixels show the
 environment map along the camera ray (--background: env, env:BLUR, black, colour:R,G,B).
 
 Without a SCENE: the built-in demo (a sphere on a floor, one area light, the bundled studio
