@@ -153,6 +153,14 @@ radiance = [4.0, 4.0, 4.0]
     };
     let file = dir.join("scene.toml");
     std::fs::write(&file, scene("[0.9, 0.1, 0.1]")).unwrap();
+    // Dated in the past, so that the rewrite below is seen as a change on
+    // any file system's timestamp resolution without waiting.
+    std::fs::File::options()
+        .write(true)
+        .open(&file)
+        .unwrap()
+        .set_modified(std::time::SystemTime::now() - std::time::Duration::from_secs(60))
+        .unwrap();
     let frames = dir.join("frames");
     let child = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 640x480x24"])
@@ -181,8 +189,6 @@ radiance = [4.0, 4.0, 4.0]
         }
     };
     wait_for(3);
-    // A later modification time, also on coarse-grained file systems.
-    std::thread::sleep(std::time::Duration::from_millis(1100));
     std::fs::write(&file, scene("[0.1, 0.1, 0.9]")).unwrap();
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
