@@ -82,12 +82,40 @@ struct App {
     frame_clock: std::collections::VecDeque<std::time::Instant>,
     /// A line for the overlay (a reload error, an error-view summary).
     note: String,
-    /// The error view's image and what it was computed for.
-    error_view: Option<(String, image::RgbaImage)>,
+    /// The error view's overlay and what it was computed for (uploaded
+    /// once, copied into every frame until the key changes).
+    error_view: Option<(String, Overlay)>,
     /// Scene reloads so far (part of the error view's key).
     reloads: usize,
-    /// Host buffers copied into the swapchain image (error view, text).
-    uploads: Vec<Buffer>,
+    /// The text overlay, remade every frame (kept until the next).
+    text: Option<Overlay>,
+}
+
+/// An image copied over the frame, and the host buffer holding it in the
+/// swapchain's byte order.
+struct Overlay {
+    image: image::RgbaImage,
+    buffer: Buffer,
+}
+
+impl Overlay {
+    fn new(gpu: &Arc<Gpu>, image: image::RgbaImage, bgra: bool) -> Result<Overlay> {
+        let bytes = swapchain_bytes(&image, bgra);
+        let mut buffer = Buffer::new(
+            gpu,
+            "preview overlay",
+            bytes.len() as u64,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            gpu_allocator::MemoryLocation::CpuToGpu,
+        )?;
+        buffer.write(&bytes);
+        Ok(Overlay { image, buffer })
+    }
+
+    /// What the copy into the swapchain image needs.
+    fn copy(&self) -> (vk::Buffer, u32, u32) {
+        (self.buffer.raw, self.image.width(), self.image.height())
+    }
 }
 
 /// Reloading the scene when its file changes.
@@ -359,10 +387,10 @@ impl App {
         let extent = sc.extent;
         let bgra = sc.bgra;
         // What is copied over the frame: the error view, then the text.
-        let mut layers: Vec<image::RgbaImage> = Vec::new();
+        let mut copies: Vec<(vk::Buffer, u32, u32)> = Vec::new();
         if self.controls.error_view {
             let key = format!(
-                "{} {:?} {} {} {}x{}",
+                "{} {bgra} {:?} {} {} {}x{}",
                 self.reloads,
                 self.scene.camera.position,
                 self.controls.area_name(),
@@ -378,9 +406,9 @@ impl App {
                     &settings,
                 )?;
                 self.note = note;
-                self.error_view = Some((key, img));
+                self.error_view = Some((key, Overlay::new(&gpu, img, bgra)?));
             }
-            layers.push(self.error_view.as_ref().expect("made above").1.clone());
+            copies.push(self.error_view.as_ref().expect("made above").1.copy());
         }
         let fps = match (self.frame_clock.front(), self.frame_clock.back()) {
             (Some(a), Some(b)) if self.frame_clock.len() > 1 => {
@@ -391,22 +419,11 @@ impl App {
         let lines = self
             .controls
             .lines(&settings, self.timings.as_ref(), fps, &self.note);
-        layers.push(text_image(&lines, extent.width.min(600)));
-        let mut copies: Vec<(vk::Buffer, u32, u32)> = Vec::new();
-        self.uploads.clear();
-        for l in &layers {
-            let bytes = swapchain_bytes(l, bgra);
-            let mut b = Buffer::new(
-                &gpu,
-                "preview overlay",
-                bytes.len() as u64,
-                vk::BufferUsageFlags::TRANSFER_SRC,
-                gpu_allocator::MemoryLocation::CpuToGpu,
-            )?;
-            b.write(&bytes);
-            copies.push((b.raw, l.width(), l.height()));
-            self.uploads.push(b);
-        }
+        // The previous frame finished (every frame waits): its text
+        // buffer can go.
+        let text = Overlay::new(&gpu, text_image(&lines, extent.width.min(600)), bgra)?;
+        copies.push(text.copy());
+        self.text = Some(text);
         let state = self.state.as_mut().expect("checked above");
         let sc = state.swapchain.as_ref().expect("swapchain");
         // SAFETY: live swapchain and semaphore; the acquire is waited on by the submit below.
@@ -516,6 +533,13 @@ impl App {
             self.frame_clock.pop_front();
         }
         if let Some(dir) = &self.key_frames {
+            let mut layers: Vec<&image::RgbaImage> = Vec::new();
+            if self.controls.error_view
+                && let Some((_, o)) = &self.error_view
+            {
+                layers.push(&o.image);
+            }
+            layers.extend(self.text.as_ref().map(|o| &o.image));
             write_presented(dir, self.drawn, &frame, &layers)?;
         }
         let swapchains = [sc.raw];
@@ -720,13 +744,13 @@ fn write_presented(
     dir: &std::path::Path,
     n: usize,
     frame: &closedlight::render::Frame,
-    layers: &[image::RgbaImage],
+    layers: &[&image::RgbaImage],
 ) -> Result<()> {
     let mut img = image::RgbaImage::from_fn(frame.width, frame.height, |x, y| {
         image::Rgba(frame.ldr[(y * frame.width + x) as usize])
     });
     for l in layers {
-        image::imageops::replace(&mut img, l, 0, 0);
+        image::imageops::replace(&mut img, *l, 0, 0);
     }
     let path = dir.join(format!("frame-{n:03}.png"));
     img.save(&path)
@@ -836,7 +860,7 @@ pub fn run(
         note: String::new(),
         error_view: None,
         reloads: 0,
-        uploads: Vec::new(),
+        text: None,
         gpu,
         renderer,
         scene,

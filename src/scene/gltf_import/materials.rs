@@ -96,6 +96,26 @@ impl MaterialInputs<'_> {
         Ok(Some(TextureRef { texture, transform }))
     }
 
+    /// A normal or occlusion texture (linear data): its slot, with the
+    /// transform read from its extensions' JSON `others`, and its factor
+    /// (`scale`, `strength`: `(name, value)`), checked finite.
+    fn data_slot(
+        &mut self,
+        what: &str,
+        (tex, tex_coord): (gltf::Texture, u32),
+        others: Option<&serde_json::Map<String, serde_json::Value>>,
+        (name, factor): (&str, f32),
+    ) -> Result<Option<(TextureRef, f64)>, SceneError> {
+        let factor = factor as f64;
+        if !factor.is_finite() {
+            return Err(invalid(self.path, format!("{what}: {name} must be finite")));
+        }
+        let transform = self.raw_transform(what, others)?;
+        Ok(self
+            .slot(what, tex, tex_coord, transform, false)?
+            .map(|t| (t, factor)))
+    }
+
     /// The transform of a normal or occlusion texture, from its
     /// extensions' JSON (the `gltf` crate reads it only for `textureInfo`).
     fn raw_transform(
@@ -159,46 +179,26 @@ pub(super) fn import_material(
     let json = m.index().map(|i| &inputs.root.materials[i]);
     if let Some(t) = m.normal_texture() {
         let ext = json.and_then(|j| j.normal_texture.as_ref()?.extensions.as_ref());
-        let transform = inputs.raw_transform(&what("normal"), ext.map(|e| &e.others))?;
-        let scale = t.scale() as f64;
-        if !scale.is_finite() {
-            return Err(invalid(
-                inputs.path,
-                format!("{}: scale must be finite", what("normal")),
-            ));
-        }
-        if let Some(texture) = inputs.slot(
+        let slot = inputs.data_slot(
             &what("normal"),
-            t.texture(),
-            t.tex_coord(),
-            transform,
-            false,
-        )? {
-            material.normal_texture = Some(NormalTexture { texture, scale });
-        }
+            (t.texture(), t.tex_coord()),
+            ext.map(|e| &e.others),
+            ("scale", t.scale()),
+        )?;
+        material.normal_texture = slot.map(|(texture, scale)| NormalTexture { texture, scale });
     }
     if let Some(t) = m.occlusion_texture() {
         let ext = json.and_then(|j| j.occlusion_texture.as_ref()?.extensions.as_ref());
-        let transform = inputs.raw_transform(&what("occlusion"), ext.map(|e| &e.others))?;
-        let strength = t.strength() as f64;
-        if !strength.is_finite() {
-            return Err(invalid(
-                inputs.path,
-                format!("{}: strength must be finite", what("occlusion")),
-            ));
-        }
-        if let Some(texture) = inputs.slot(
+        let slot = inputs.data_slot(
             &what("occlusion"),
-            t.texture(),
-            t.tex_coord(),
-            transform,
-            false,
-        )? {
-            material.occlusion_texture = Some(OcclusionTexture {
-                texture,
-                strength: strength.clamp(0.0, 1.0),
-            });
-        }
+            (t.texture(), t.tex_coord()),
+            ext.map(|e| &e.others),
+            ("strength", t.strength()),
+        )?;
+        material.occlusion_texture = slot.map(|(texture, strength)| OcclusionTexture {
+            texture,
+            strength: strength.clamp(0.0, 1.0),
+        });
     }
     let strength = m.emissive_strength().unwrap_or(1.0) as f64;
     let e = m.emissive_factor();
