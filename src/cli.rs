@@ -2,19 +2,20 @@
 //! (file, model or the built-in demo), and writing the outputs.
 
 use anyhow::{Context, Result, bail};
+use closedlight::env::Environment;
 use closedlight::env::cache::Cache;
-use closedlight::env::{EnvMethod, Environment};
 use closedlight::gpu::{Gpu, GpuOptions};
 use closedlight::render::capture::{write_exr, write_png};
 use closedlight::render::{Readback, RenderSettings, Renderer};
 use closedlight::scene::Scene;
-use closedlight::shading::AreaMethod;
+use closedlight::technique::AreaMethod;
+use closedlight::technique::EnvMethod;
 use std::path::{Path, PathBuf};
 
 /// `closedlight render`'s arguments (also built by `view`).
 #[derive(clap::Args, Debug, Clone)]
 pub struct RenderArgs {
-    /// Scene file (TOML, see README), or a glTF model (.glb/.gltf: framed by the camera,
+    /// Scene file (TOML, see docs/scene-format.md), or a glTF model (.glb/.gltf: framed by the camera,
     /// with a default area light and floor). Omit it to render the built-in demo.
     pub scene: Option<PathBuf>,
     /// Environment map (equirect EXR/HDR) to use instead of the scene's.
@@ -151,36 +152,14 @@ impl ViewArgs {
     }
 }
 
-/// `none`, `point` (both: no closed form; `point` sets the baseline flag) or
-/// an area method with a GPU form.
+/// `--area-method` (see [`AreaMethod::parse_frame`]).
 pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
-    if s == "none" || s == "point" {
-        return Ok(None);
-    }
-    let m: AreaMethod = s
-        .parse()
-        .map_err(|e: closedlight::shading::ShadingError| anyhow::anyhow!("--area-method: {e}"))?;
-    if m.entry().gpu.is_none() {
-        bail!("--area-method {s}: {m} is CPU-only (closedlight eval)");
-    }
-    Ok(Some(m))
+    AreaMethod::parse_frame(s).map_err(|e| anyhow::anyhow!("--area-method {s}: {e}"))
 }
 
-/// `none` or an environment method with a GPU form, without the `env-`
-/// prefix (`dct:4`).
+/// `--env-method` (see [`EnvMethod::parse_frame`]).
 pub fn parse_env_method(s: &str) -> Result<Option<EnvMethod>> {
-    if s == "none" {
-        return Ok(None);
-    }
-    let name = format!("env-{s}");
-    let m: EnvMethod = name
-        .parse()
-        .map_err(|e: closedlight::env::EnvError| anyhow::anyhow!("--env-method: {e}"))?;
-    if m.entry().gpu.is_none() {
-        bail!("--env-method {s} is CPU-only (closedlight eval)");
-    }
-    EnvMethod::parse_gpu(&name).map_err(|e| anyhow::anyhow!("--env-method: {e}"))?;
-    Ok(Some(m))
+    EnvMethod::parse_frame(s).map_err(|e| anyhow::anyhow!("--env-method {s}: {e}"))
 }
 
 /// [`parse_size`] for clap's `value_parser` (its error as a string).
@@ -256,7 +235,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
     }
     let env = match (&scene.environment, env_method) {
         (Some(e), Some(_)) => {
-            let env = Environment::load_scene_map(e, Cache::from_env())?;
+            let env = e.load(Cache::from_env())?;
             for w in &env.warnings {
                 eprintln!("closedlight: warning: {w}");
             }
@@ -283,7 +262,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
             .map_err(|e: String| anyhow::anyhow!("--background: {e}"))?,
         shadows: a.look.shadows == "on",
         seed: a.seed,
-        point_baseline: a.area_method == "point",
+        point_baseline: a.area_method == AreaMethod::Point.technique().name(),
         readback: readback_for(&a.out, a.aov),
         omit: Default::default(),
     };
@@ -403,17 +382,12 @@ fn error_vs(
     out: Option<&Path>,
 ) -> Result<()> {
     use closedlight::render::error::{error_image, frame_error, reference_image};
-    let mut area = settings.area_method.map(|m| {
-        if m.is_phong() {
-            AreaMethod::PhongExact
-        } else {
-            AreaMethod::LambertExact
-        }
-    });
+    let mut area = settings.area_method.map(AreaMethod::reference);
     let mut env_ref = settings.env_method.map(|_| EnvMethod::Reference);
     if reference != "exact" {
         for part in reference.split(',').map(str::trim) {
-            if part.starts_with("env-") {
+            let family = part.split_once(':').map_or(part, |(name, _)| name);
+            if closedlight::methods::find(closedlight::methods::ENV_METHODS, family).is_some() {
                 env_ref = Some(
                     part.parse()
                         .map_err(|e| anyhow::anyhow!("--error-vs {part}: {e}"))?,

@@ -1,6 +1,7 @@
 //! closedlight: closed-form light integrals for rectangle lights and HDR
 //! environments, their exact variants, and the baselines they are measured
-//! against. See README.md for the methods and how they are tested.
+//! against. README.md is the map;
+//! docs/methods.md lists the methods and tests/README.md how they are tested.
 
 // `!(x > 0)` is deliberate throughout the shading code: it is true for NaN,
 // which must take the same early-out as a non-positive value.
@@ -21,3 +22,4 @@ pub mod rng;
 pub mod scene;
 pub mod shader_compiler;
 pub mod shading;
+pub mod technique;

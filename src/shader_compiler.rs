@@ -102,6 +102,15 @@ pub fn compile(
     stage: naga::ShaderStage,
     defines: &[(String, String)],
 ) -> Result<Vec<u32>, String> {
+    compile_module(src, stage, defines).map(|(_, spv)| spv)
+}
+
+/// [`compile`], with the parsed module (for [`module_bindings`]).
+pub fn compile_module(
+    src: &Resolved,
+    stage: naga::ShaderStage,
+    defines: &[(String, String)],
+) -> Result<(naga::Module, Vec<u32>), String> {
     let mut options = naga::front::glsl::Options::from(stage);
     for (k, v) in defines {
         options.defines.insert(k.clone(), v.clone());
@@ -143,36 +152,219 @@ pub fn compile(
         shader_stage: stage,
         entry_point: "main".into(),
     };
-    naga::back::spv::write_vec(&module, &info, &spv_options, Some(&pipeline))
-        .map_err(|e| format!("SPIR-V writer: {e}"))
+    let spv = naga::back::spv::write_vec(&module, &info, &spv_options, Some(&pipeline))
+        .map_err(|e| format!("SPIR-V writer: {e}"))?;
+    Ok((module, spv))
 }
 
-/// Parses `layout.txt` lines `NAME VALUE` (`#` comments): the one source of
-/// binding numbers and shared constants.
-pub fn parse_layout(text: &str) -> Result<Vec<(String, u32)>, String> {
-    let mut out = Vec::new();
+/// What one descriptor binding holds, as the shaders declare it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BindingKind {
+    /// A storage buffer (`buffer` block).
+    Storage,
+    /// A sampled 2D image (`texture2D`).
+    Texture,
+    /// A sampled 2D array image (`texture2DArray`).
+    TextureArray,
+    /// A sampler.
+    Sampler,
+}
+
+impl BindingKind {
+    fn parse(word: &str) -> Option<BindingKind> {
+        Some(match word {
+            "storage" => BindingKind::Storage,
+            "texture" => BindingKind::Texture,
+            "texture_array" => BindingKind::TextureArray,
+            "sampler" => BindingKind::Sampler,
+            _ => return None,
+        })
+    }
+    /// Its Rust path, for generated code.
+    pub fn rust(self) -> &'static str {
+        match self {
+            BindingKind::Storage => "BindingKind::Storage",
+            BindingKind::Texture => "BindingKind::Texture",
+            BindingKind::TextureArray => "BindingKind::TextureArray",
+            BindingKind::Sampler => "BindingKind::Sampler",
+        }
+    }
+}
+
+/// One descriptor set of `layout.txt`: its name and its bindings
+/// (`B_NAME`, number, kind) in order.
+#[derive(Clone, Debug)]
+pub struct BindingSet {
+    pub name: String,
+    pub bindings: Vec<(String, u32, BindingKind)>,
+}
+
+/// `layout.txt`: constants (`NAME VALUE`, bindings among them) and the
+/// descriptor sets (`set NAME`, then `B_NAME VALUE KIND` lines).
+#[derive(Clone, Debug, Default)]
+pub struct Layout {
+    pub constants: Vec<(String, u32)>,
+    pub sets: Vec<BindingSet>,
+}
+
+/// Parses `layout.txt` (`#` comments): `NAME VALUE` constants, and
+/// descriptor sets, each a `set NAME` line followed by its bindings as
+/// `B_NAME VALUE KIND` (`storage`, `texture`, `texture_array`, `sampler`);
+/// a binding is a constant too. The one source of binding numbers and
+/// limits shared by the shaders and the Rust side.
+pub fn parse_layout(text: &str) -> Result<Layout, String> {
+    let mut out = Layout::default();
     for (i, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
             continue;
         }
-        let mut it = line.split_whitespace();
-        let (Some(name), Some(value), None) = (it.next(), it.next(), it.next()) else {
-            return Err(format!("layout.txt:{}: expected `NAME VALUE`", i + 1));
-        };
-        let value: u32 = value
-            .parse()
-            .map_err(|_| format!("layout.txt:{}: `{value}` is not an integer", i + 1))?;
-        out.push((name.to_string(), value));
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let at = || format!("layout.txt:{}", i + 1);
+        match words[..] {
+            ["set", name] => out.sets.push(BindingSet {
+                name: name.to_string(),
+                bindings: Vec::new(),
+            }),
+            [name, value, kind] => {
+                let kind = BindingKind::parse(kind).ok_or_else(|| {
+                    format!(
+                        "{}: `{kind}` is not storage, texture, texture_array or sampler",
+                        at()
+                    )
+                })?;
+                let value: u32 = value
+                    .parse()
+                    .map_err(|_| format!("{}: `{value}` is not an integer", at()))?;
+                let set = out
+                    .sets
+                    .last_mut()
+                    .ok_or_else(|| format!("{}: a binding before any `set NAME` line", at()))?;
+                if set.bindings.iter().any(|b| b.1 == value) {
+                    return Err(format!(
+                        "{}: binding {value} twice in set {}",
+                        at(),
+                        set.name
+                    ));
+                }
+                set.bindings.push((name.to_string(), value, kind));
+                // A binding another set shares (the probe's) is one constant.
+                match out.constants.iter().find(|c| c.0 == name) {
+                    Some(c) if c.1 != value => {
+                        return Err(format!("{}: {name} is {} elsewhere", at(), c.1));
+                    }
+                    Some(_) => {}
+                    None => out.constants.push((name.to_string(), value)),
+                }
+            }
+            [name, value] => {
+                let value: u32 = value
+                    .parse()
+                    .map_err(|_| format!("{}: `{value}` is not an integer", at()))?;
+                out.constants.push((name.to_string(), value));
+            }
+            _ => {
+                return Err(format!(
+                    "{}: expected `NAME VALUE`, `NAME VALUE KIND` or `set NAME`",
+                    at()
+                ));
+            }
+        }
     }
     Ok(out)
 }
 
 /// The GLSL form of the layout: `#define NAME VALUE` lines.
-pub fn layout_glsl(layout: &[(String, u32)]) -> String {
+pub fn layout_glsl(layout: &Layout) -> String {
     let mut s = String::from("// Generated by build.rs from shaders/layout.txt. Do not edit.\n");
-    for (k, v) in layout {
+    for (k, v) in &layout.constants {
         s += &format!("#define {k} {v}\n");
     }
     s
+}
+
+/// `B_GBUF_NORMAL` as a Rust variant name, `GbufNormal`.
+fn variant_name(define: &str) -> String {
+    define
+        .trim_start_matches("B_")
+        .split('_')
+        .map(|w| {
+            let mut c = w.chars();
+            c.next()
+                .map(|f| f.to_ascii_uppercase().to_string() + &c.as_str().to_ascii_lowercase())
+                .unwrap_or_default()
+        })
+        .collect()
+}
+
+/// The Rust form of the layout: `pub const NAME: u32` for every constant,
+/// and for each set an enum of its bindings (`LightingBinding`) with
+/// `ALL`, `binding()` and `kind()`, so that a binding added to
+/// `layout.txt` is a compile error wherever a set is written.
+pub fn layout_rust(layout: &Layout) -> String {
+    let mut rs = String::from("// Generated by build.rs from shaders/layout.txt. Do not edit.\n");
+    for (k, v) in &layout.constants {
+        rs += &format!("pub const {k}: u32 = {v};\n");
+    }
+    for set in &layout.sets {
+        let ty = variant_name(&format!("B_{}", set.name)) + "Binding";
+        let names: Vec<String> = set.bindings.iter().map(|b| variant_name(&b.0)).collect();
+        rs += &format!(
+            "/// The bindings of descriptor set `{}` (shaders/layout.txt).\n#[derive(Clone, Copy, Debug, PartialEq, Eq)]\npub enum {ty} {{\n",
+            set.name
+        );
+        for (n, b) in names.iter().zip(&set.bindings) {
+            rs += &format!("    /// `{}`\n    {n},\n", b.0);
+        }
+        rs += "}\n";
+        rs += &format!(
+            "impl {ty} {{\n    pub const ALL: [{ty}; {}] = [",
+            names.len()
+        );
+        rs += &names
+            .iter()
+            .map(|n| format!("{ty}::{n}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        rs += "];\n    pub const fn binding(self) -> u32 {\n        match self {\n";
+        for (n, b) in names.iter().zip(&set.bindings) {
+            rs += &format!("            {ty}::{n} => {},\n", b.1);
+        }
+        rs += "        }\n    }\n    pub const fn kind(self) -> BindingKind {\n        match self {\n";
+        for (n, b) in names.iter().zip(&set.bindings) {
+            rs += &format!("            {ty}::{n} => {},\n", b.2.rust());
+        }
+        rs += "        }\n    }\n}\n";
+    }
+    rs
+}
+
+/// The resource bindings a shader module declares in descriptor set 0:
+/// (binding, kind), sorted; an error for a kind the table has no name for.
+pub fn module_bindings(module: &naga::Module) -> Result<Vec<(u32, BindingKind)>, String> {
+    let mut out = Vec::new();
+    for (_, var) in module.global_variables.iter() {
+        let Some(rb) = &var.binding else { continue };
+        if rb.group != 0 {
+            return Err(format!(
+                "binding {} is in set {}, not 0",
+                rb.binding, rb.group
+            ));
+        }
+        let kind = match (&module.types[var.ty].inner, var.space) {
+            (_, naga::AddressSpace::Storage { .. }) => BindingKind::Storage,
+            (naga::TypeInner::Sampler { .. }, _) => BindingKind::Sampler,
+            (naga::TypeInner::Image { arrayed: false, .. }, _) => BindingKind::Texture,
+            (naga::TypeInner::Image { arrayed: true, .. }, _) => BindingKind::TextureArray,
+            (t, space) => {
+                return Err(format!(
+                    "binding {}: {t:?} in {space:?} has no kind in layout.txt",
+                    rb.binding
+                ));
+            }
+        };
+        out.push((rb.binding, kind));
+    }
+    out.sort_by_key(|b| b.0);
+    Ok(out)
 }

@@ -5,11 +5,9 @@
 
 mod common;
 
-use closedlight::report::{mean_kernel, trinomial_f32_median_error, trinomial_f32_threshold};
-use closedlight::shading::{
-    AreaMethod, DistanceModel, Emitter, Lobe, V3, area_phong as ap, closed_form_methods,
-    evaluate_area,
-};
+use closedlight::report::{trinomial_f32_median_error, trinomial_f32_threshold};
+use closedlight::shading::{DistanceModel, Emitter, Lobe, V3, area_phong as ap};
+use closedlight::technique::{AreaMethod, closed_form_methods, evaluate_area, mean_kernel};
 use common::*;
 use glam::DVec3;
 
@@ -197,7 +195,7 @@ fn f32_trinomial_first_exceeds_one_percent_at_s_124() {
 #[test]
 fn f64_and_f32_agree_for_well_conditioned_lights() {
     // A unit light at d^2/A = 4, s = 20: every method's f32 value within 1e-4 of its f64.
-    for c in closedlight::report::cases_at(4.0, 20, 100, 5) {
+    for c in closedlight::technique::cases_at(4.0, 20, 100, 5) {
         for m in closed_form_methods() {
             let (a, b) = (mean_kernel::<f64>(m, &c), mean_kernel::<f32>(m, &c) as f64);
             assert!(

@@ -1,4 +1,4 @@
-//! The named stiff cases (`closedlight::report::stiff_cases`, also tabulated by
+//! The named stiff cases (`closedlight::technique::stiff_cases`, also tabulated by
 //! `closedlight report stiff`): every method finite and non-negative, and
 //! within tolerance of brute-force quadrature of its own integrand, or of an
 //! exact or asymptotic formula where quadrature cannot resolve the integrand
@@ -10,10 +10,11 @@
 
 mod common;
 
-use closedlight::report::{Case, mean_kernel, stiff_cases};
 use closedlight::shading::area_phong::{TRINOMIAL_MAX_SHININESS, phong_paper_stable_ln};
 use closedlight::shading::quadrature::integrate_unit_square;
-use closedlight::shading::{AreaMethod, DistanceModel, V3, closed_form_methods};
+use closedlight::shading::{DistanceModel, V3};
+use closedlight::technique::{AreaMethod, closed_form_methods};
+use closedlight::technique::{Case, mean_kernel, stiff_cases};
 use common::*;
 use std::f64::consts::PI;
 

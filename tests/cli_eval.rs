@@ -4,6 +4,7 @@
 //! the library (same f64 code, so equal to rounding) and one against a
 //! formula; `--gpu` against the CPU.
 
+use closedlight::technique::AreaMethod;
 use std::io::Write;
 use std::process::{Command, Stdio};
 
@@ -50,21 +51,21 @@ const LIGHT: &str = r#""light": {"corner": [-0.5, -0.5, 1.0], "edge1": [0, 1, 0]
 
 #[test]
 fn evaluates_every_method_and_reports_errors_in_place() {
-    let methods = [
-        "lambert-exact",
-        "lambert-paper-centre",
-        "lambert-paper-mean",
-        "phong-exact",
-        "phong-paper-trinomial-centre",
-        "phong-paper-trinomial-mean",
-        "phong-paper-stable-centre",
-        "phong-paper-stable-mean",
-        "mc-area:1000",
-        "mc-solid-angle:1000",
-    ];
+    // Every area method `eval` takes, from the registry (lambert-exact first:
+    // its value is checked below), 1000 samples for Monte Carlo.
+    let methods: Vec<AreaMethod> = closedlight::methods::AREA_METHODS
+        .iter()
+        .filter(|e| e.cpu)
+        .map(|e| match e.param {
+            Some(_) => closedlight::methods::spell(e, 1000),
+            None => e.name.to_string(),
+        })
+        .map(|m| m.parse().unwrap())
+        .collect();
+    assert_eq!(methods[0], AreaMethod::LambertExact);
     let mut input = String::new();
-    for m in methods {
-        let lobe = if m.starts_with("phong") {
+    for m in &methods {
+        let lobe = if m.is_phong() {
             r#", "r": [0, 0, 1], "shininess": 20"#
         } else {
             ""
@@ -110,7 +111,7 @@ fn evaluates_every_method_and_reports_errors_in_place() {
         assert!(o.get("rgb").is_some(), "line {i}: {o}");
         assert_eq!(
             o.get("stderr").is_some(),
-            methods[i].starts_with("mc-"),
+            methods[i].is_monte_carlo(),
             "line {i}: {o}"
         );
     }
@@ -163,7 +164,8 @@ fn unreadable_input_exits_non_zero_with_one_line() {
 
 #[test]
 fn environment_lines_match_the_library_and_load_each_map_once() {
-    use closedlight::env::{EnvMethod, EnvSource, Environment};
+    use closedlight::env::{EnvSource, Environment};
+    use closedlight::technique::EnvMethod;
     let studio = closedlight::scene::demo::bundled_maps()[0].clone();
     let env = Environment::load(
         &EnvSource::Equirect(studio.clone()),
@@ -172,20 +174,20 @@ fn environment_lines_match_the_library_and_load_each_map_once() {
         &mut |_, _, _| {},
     )
     .unwrap();
-    let methods = [
-        "env-dct:4",
-        "env-dct-plain:4",
-        "env-dct-paper-centre:1",
-        "env-dct-paper-mean:4",
-        "env-sh:2",
-        "env-irradiance-map:8",
-        "env-mc:500",
-        "env-reference",
-    ];
+    // Every environment method `eval` takes, from the registry, at the first
+    // parameter `report env-error` tabulates.
+    let methods: Vec<String> = closedlight::methods::ENV_METHODS
+        .iter()
+        .filter(|e| e.cpu)
+        .map(|e| match e.param {
+            Some(p) => closedlight::methods::spell(e, e.report.first().copied().unwrap_or(p.min)),
+            None => e.name.to_string(),
+        })
+        .collect();
     let n = [0.2, 0.9, -0.3];
     let path = studio.display().to_string();
     let mut input = String::new();
-    for m in methods {
+    for m in &methods {
         input += &format!(
             "{{\"method\": \"{m}\", \"env\": \"{path}\", \"n\": {n:?}, \"cube_size\": 16, \"seed\": 9}}\n"
         );
@@ -250,7 +252,8 @@ fn environment_lines_match_the_library_and_load_each_map_once() {
                 want.rgb
             );
         }
-        assert_eq!(line.get("stderr").is_some(), m.starts_with("env-mc"), "{m}");
+        let mc = m.parse::<EnvMethod>().unwrap().is_monte_carlo();
+        assert_eq!(line.get("stderr").is_some(), mc, "{m}");
     }
     for ((_, expect), line) in bad.iter().zip(&lines[methods.len()..]) {
         let e = line["error"].as_str().unwrap();
@@ -283,7 +286,7 @@ fn gpu_eval_matches_the_cpu_in_order_with_errors_in_place() {
         .filter(|e| e.cpu && e.gpu.is_some())
         .map(|e| e.name);
     for (i, m) in area_methods.enumerate() {
-        let lobe = if m.starts_with("phong") {
+        let lobe = if m.parse::<AreaMethod>().unwrap().is_phong() {
             r#", "r": [0, 0.1, 1], "shininess": 8"#
         } else {
             ""

@@ -5,13 +5,14 @@
 #![allow(clippy::needless_range_loop)] // per-channel loops over parallel arrays
 
 use closedlight::env::cubemap::Cubemap;
-use closedlight::env::{EnvMethod, EnvSource, Environment};
+use closedlight::env::{EnvSource, Environment};
 use closedlight::report::env::{error_stats, random_normals};
 use closedlight::rng::Rng;
 use closedlight::scene::demo::bundled_maps;
 use closedlight::shading::DistanceModel;
 use closedlight::shading::env_dct::{DctFace, face_dct_sum};
 use closedlight::shading::quadrature::integrate_unit_square;
+use closedlight::technique::EnvMethod;
 use glam::DVec3;
 use std::f64::consts::PI;
 

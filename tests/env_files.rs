@@ -6,8 +6,9 @@
 
 use closedlight::env::cache::Cache;
 use closedlight::env::cubemap::{equirect_direction, face_point};
-use closedlight::env::{EnvError, EnvMethod, EnvSource, Environment};
+use closedlight::env::{EnvError, EnvSource, Environment};
 use closedlight::scene::demo::bundled_maps;
+use closedlight::technique::EnvMethod;
 use exr::prelude::*;
 use glam::DVec3;
 use std::path::{Path, PathBuf};

@@ -6,11 +6,12 @@
 
 #![allow(clippy::needless_range_loop)] // per-channel loops
 
+use closedlight::env::Environment;
 use closedlight::env::cubemap::Cubemap;
 use closedlight::env::load::HdrImage;
 use closedlight::env::source::{source_flux, source_irradiance};
-use closedlight::env::{EnvMethod, Environment};
 use closedlight::rng::Rng;
+use closedlight::technique::EnvMethod;
 use glam::DVec3;
 use std::f64::consts::PI;
 

@@ -8,10 +8,11 @@
 
 mod gpu_common;
 
-use closedlight::env::{EnvMethod, EnvSource, Environment};
+use closedlight::env::{EnvSource, Environment};
 use closedlight::scene::gltf_import::{MAX_TEXTURE_SIDE, import};
 use closedlight::scene::{Scene, placement_matrix};
-use closedlight::shading::AreaMethod;
+use closedlight::technique::AreaMethod;
+use closedlight::technique::EnvMethod;
 use glam::{DMat4, DQuat, DVec3};
 use gpu_common::{compare, oracle, render};
 use serde_json::{Value, json};

@@ -115,7 +115,7 @@ fn a_frame_remakes_only_what_changed() {
     let settings = RenderSettings {
         width: 40,
         height: 30,
-        area_method: Some(closedlight::shading::AreaMethod::LambertExact),
+        area_method: Some(closedlight::technique::AreaMethod::LambertExact),
         ..RenderSettings::default()
     };
     let stats = |r: &Renderer| {
@@ -155,7 +155,7 @@ fn a_frame_remakes_only_what_changed() {
     // New geometry is uploaded again; another method compiles one more variant.
     scene.objects.pop();
     let phong = RenderSettings {
-        area_method: Some(closedlight::shading::AreaMethod::PhongExact),
+        area_method: Some(closedlight::technique::AreaMethod::PhongExact),
         ..bigger.clone()
     };
     renderer.render(&scene, None, &phong).unwrap();

@@ -7,10 +7,12 @@
 
 mod gpu_common;
 
-use closedlight::env::{EnvMethod, EnvSource, Environment};
+use closedlight::env::{EnvSource, Environment};
 use closedlight::scene::Scene;
 use closedlight::scene::demo::bundled_maps;
-use closedlight::shading::{AreaMethod, DistanceModel};
+use closedlight::shading::DistanceModel;
+use closedlight::technique::AreaMethod;
+use closedlight::technique::EnvMethod;
 use glam::DVec3;
 use gpu_common::{compare, oracle, render};
 use std::f64::consts::PI;
@@ -124,6 +126,12 @@ fn every_area_method_matches_the_oracle() {
             1e-5,
         ),
     ];
+    // A closed form without a case here fails: every GPU method is checked
+    // against its oracle.
+    let covered: Vec<&str> = cases.iter().map(|c| c.0.technique().name()).collect();
+    for m in closedlight::technique::closed_form_methods() {
+        assert!(covered.contains(&m.technique().name()), "{m} has no case");
+    }
     let mut report = Vec::new();
     for (m, worst_max, p99_max, median_max) in cases {
         let frame = render(&scene, None, Some(m), None, SIZE);
@@ -149,7 +157,7 @@ fn every_environment_method_matches_the_oracle() {
     // for the others.
     let scene = scene();
     let e = scene.environment.as_ref().unwrap();
-    let env = Environment::load_scene_map(e, None).unwrap();
+    let env = e.load(None).unwrap();
     let cases = [
         (EnvMethod::Dct(1), 5e-5),
         (EnvMethod::Dct(4), 5e-5),
@@ -163,6 +171,20 @@ fn every_environment_method_matches_the_oracle() {
         (EnvMethod::Sh(8), 1e-5),
         (EnvMethod::IrradianceMap(8), 1e-5),
     ];
+    // A GPU method without a case here fails (Monte Carlo has its own test,
+    // in distribution, below).
+    let covered: Vec<&str> = cases.iter().map(|c| c.0.technique().name()).collect();
+    for e in closedlight::methods::ENV_METHODS
+        .iter()
+        .filter(|e| e.gpu.is_some() && e.cpu)
+    {
+        let t = closedlight::technique::env::find(e.name).unwrap();
+        assert!(
+            t.is_monte_carlo() || covered.contains(&e.name),
+            "{} has no case",
+            e.name
+        );
+    }
     let mut report = Vec::new();
     for (m, tol) in cases {
         if let EnvMethod::DctAuto(p) = m {
@@ -193,7 +215,7 @@ fn monte_carlo_on_the_gpu_matches_in_distribution() {
     // are its own; only their distribution is compared).
     let scene = scene();
     let e = scene.environment.as_ref().unwrap();
-    let env = Environment::load_scene_map(e, None).unwrap();
+    let env = e.load(None).unwrap();
     let n_samples = 64;
     let frame = render(
         &scene,

@@ -10,11 +10,12 @@
 
 mod gpu_common;
 
-use closedlight::env::{EnvMethod, EnvSource, Environment};
+use closedlight::env::{EnvSource, Environment};
 use closedlight::render::Frame;
 use closedlight::scene::Scene;
 use closedlight::scene::demo::bundled_maps;
-use closedlight::shading::AreaMethod;
+use closedlight::technique::AreaMethod;
+use closedlight::technique::EnvMethod;
 use glam::DVec3;
 use std::path::Path;
 

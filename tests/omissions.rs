@@ -11,7 +11,8 @@ mod gpu_common;
 
 use closedlight::render::{Frame, Omissions, RenderSettings, shaded_lights};
 use closedlight::scene::Scene;
-use closedlight::shading::{AreaMethod, Emitter};
+use closedlight::shading::Emitter;
+use closedlight::technique::AreaMethod;
 use glam::DVec3;
 
 /// The demo with 8 lights on a ring facing the sphere and 8 above
@@ -179,7 +180,7 @@ fn fused_tonemap_writes_the_bytes_the_separate_pass_writes() {
             width: 48,
             height: 36,
             area_method: Some(AreaMethod::PhongExact),
-            env_method: Some(closedlight::env::EnvMethod::Sh(2)),
+            env_method: Some(closedlight::technique::EnvMethod::Sh(2)),
             shadows: false,
             tonemap,
             exposure_ev: ev,

@@ -1,17 +1,17 @@
-//! The method registry is the one list of methods: the README's method
-//! tables and `eval --help` name exactly its methods (a method added to the
+//! The method registry is the one list of methods: the method tables of
+//! docs/methods.md and `eval --help` name exactly its methods (a method added to the
 //! registry without documentation, or documented without existing, fails).
 
 use closedlight::methods::{AREA_METHODS, ENV_METHODS};
 use std::collections::BTreeSet;
 use std::process::Command;
 
-/// Method names in the first column of the README's Markdown tables in the
+/// Method names in the first column of docs/methods.md's Markdown tables in the
 /// section headed `heading` (up to the next `## `): backticked, `a-x|y`
 /// expanded to `a-x`, `a-y`, a `:K` parameter dropped.
 fn readme_names(heading: &str) -> BTreeSet<String> {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
-        .expect("README.md");
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/methods.md"))
+        .expect("docs/methods.md");
     let start = readme.find(heading).expect("section");
     let section = &readme[start + heading.len()..];
     let section = &section[..section.find("\n## ").unwrap_or(section.len())];
@@ -44,7 +44,7 @@ fn registry(table: &[closedlight::methods::Entry]) -> BTreeSet<String> {
 }
 
 #[test]
-fn the_readme_tables_list_exactly_the_registry() {
+fn the_methods_doc_tables_list_exactly_the_registry() {
     assert_eq!(readme_names("## Methods"), registry(AREA_METHODS));
     assert_eq!(readme_names("## Environments"), registry(ENV_METHODS));
 }

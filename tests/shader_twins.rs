@@ -8,12 +8,12 @@
 
 mod common;
 
-use closedlight::report::stiff_cases;
 use closedlight::shading::area_lambert::{lambert_exact, quad_tau1_centred};
 use closedlight::shading::area_phong::{phong_exact, phong_small_light};
 use closedlight::shading::clip::clip_relative;
 use closedlight::shading::moments::polygon_moment;
 use closedlight::shading::{Emitter, Real, V3};
+use closedlight::technique::stiff_cases;
 use common::*;
 use glam::DVec3;
 

@@ -11,7 +11,7 @@ mod gpu_common;
 
 use closedlight::render::{Frame, RenderSettings};
 use closedlight::scene::Scene;
-use closedlight::shading::AreaMethod;
+use closedlight::technique::AreaMethod;
 use std::path::Path;
 
 fn frame(scene: &Scene, shadows: bool, size: (u32, u32)) -> Frame {

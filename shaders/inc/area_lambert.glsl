@@ -1,8 +1,8 @@
 // Irradiance from a rectangle light on a Lambertian surface. Twins:
 // src/shading/area_lambert.rs (lambert_paper, lambert_exact,
 // square_linear_integral, distance_sq, centre_offset, centred_direction,
-// edge_tau1_centred, quad_tau1_centred) and src/shading/moments.rs (the
-// tau_1 moment). Each returns the mean kernel g: E = radiance * area * g.
+// edge_tau1_centred, quad_tau1_centred) and src/shading/moments.rs
+// (polygon_moment, the first moment). Each returns the mean kernel g: E = radiance * area * g.
 
 // Integral over the unit square of max(0, z0 + z1 u + z2 v): the square
 // clipped to z >= 0, fan triangles from one apex, area times vertex mean

@@ -1,4 +1,5 @@
-// Shared helpers of the lighting includes. Twins: src/shading/clip.rs.
+// Shared helpers of the lighting includes. Twins: src/geometry/clip.rs
+// (clip_relative, clip_unit_square, uv_double_area) and src/geometry/real.rs.
 //
 // Clipping without polygons. The Rust twins clip a polygon and walk its
 // edges; a shader that stores polygons in local arrays indexes them

@@ -1,4 +1,4 @@
-// Cube faces, Vulkan/OpenGL order and orientation. Twin: src/env/cubemap.rs
+// Cube faces, Vulkan/OpenGL order and orientation. Twin: src/geometry/cube.rs
 // (FACE_AXES, face_point, face_of). Face texel (col, row) of an M-sized face
 // is index (face M + row) M + col of a vec4 array.
 

@@ -1,6 +1,7 @@
 // Environment irradiance from per-face DCT coefficients (docs/math.md sections 5.1-5.4).
 // Twin: src/shading/env_dct.rs (face_linear_factor, sinc_from, dct_side,
-// dct_chord, face_dct_sum (here face_dct_sum_at, shared with env-dct-auto),
+// dct_chord, face_dct_sum (here taking the face's data offset, so that
+// env-dct-auto shares it),
 // env_dct, env_dct_paper). Reads env_data (declared
 // by lighting.frag), one block of DCT_FACE_BLOCK vec4s per face (DctFace):
 //   [0, K^2)       w: c_00 at 0, c_ij/(pi i)^2 (i >= 1), c_0j/(pi j)^2 (i = 0) at j K + i;

@@ -2,20 +2,18 @@
 //! and the precomputed data of every environment method (DCT coefficients,
 //! SH coefficients, prefiltered irradiance maps), cached on disk.
 //!
-//! [`Environment::load`] is the entry point; [`Environment::evaluate`]
-//! gives the irradiance `E(n)` for an [`EnvMethod`].
+//! [`Environment::load`] is the entry point; each method's use of this
+//! data is its technique's (`crate::technique::env`), and
+//! `Environment::evaluate` gives the irradiance `E(n)` for an `EnvMethod`.
 
 pub mod cache;
 pub mod cubemap;
 pub mod dct;
 pub mod load;
-pub mod method;
 pub mod sh;
 pub mod source;
 
-pub use method::{EnvMethod, Prepared, env_method_names};
-
-use crate::shading::env_dct::{FaceCoefficients, FaceExactParts};
+use crate::shading::env_dct::{DctTables, FaceCoefficients, FaceExactParts, auto_keep};
 use crate::shading::env_reference::{env_reference, face_moments};
 use crate::shading::env_sh::{SH_MAX_ORDER, sh_count};
 use cache::Cache;
@@ -178,19 +176,6 @@ fn build_cubemap(
 }
 
 impl Environment {
-    /// The environment a scene names (an equirect map at its cube size).
-    pub fn load_scene_map(
-        r: &crate::scene::EnvironmentRef,
-        cache: Option<Cache>,
-    ) -> Result<Self, EnvError> {
-        Self::load(
-            &EnvSource::Equirect(r.path.clone()),
-            r.cube_size,
-            cache,
-            &mut |_, _, _| {},
-        )
-    }
-
     /// Loads `source` resampled to faces of `cube_size`, with its DCT and SH
     /// data, from `cache` when it holds them (then the source is only hashed,
     /// not decoded).
@@ -403,6 +388,35 @@ impl Environment {
             DctImage::FoldedResidual => &self.residual_dct,
         };
         Ok(dct::truncate(full, k))
+    }
+
+    /// `E` averaged over all normals, per channel: `pi` times the map's
+    /// solid-angle mean radiance (`sum_t L_t omega_t / 4`).
+    pub fn mean_irradiance(&self) -> [f64; 3] {
+        let c = &self.cube;
+        std::array::from_fn(|ch| {
+            c.texels
+                .iter()
+                .zip(&c.solid_angle)
+                .map(|(t, w)| t[ch] * w)
+                .sum::<f64>()
+                / 4.0
+        })
+    }
+
+    /// `env-dct-auto:1e-P`'s tables (docs/math.md section 5.5): the residual's
+    /// coefficients, of all `M x M` per face, kept by [`auto_keep`] at
+    /// `EPS = 1e-P`; with the kept count per face and the dropped bound per
+    /// channel (at most `EPS` times [`Environment::mean_irradiance`]).
+    pub fn dct_auto(&self, p: usize) -> (DctTables, [usize; 6], [f64; 3]) {
+        let eps = 10f64.powi(-(p as i32));
+        let (kept, dropped) = auto_keep(&self.residual_dct, self.mean_irradiance(), eps);
+        let counts = std::array::from_fn(|f| kept[f].len());
+        (
+            DctTables::sparse(&self.residual_dct, &kept),
+            counts,
+            dropped,
+        )
     }
 
     /// The exact irradiance at normal `n` (see [`env_reference`]).

@@ -7,11 +7,12 @@
 //! two-sided emitters), gets `{"error": ...}` in place.
 
 use super::{Evaluator, Request, estimate_json, parse_line};
-use crate::env::EnvMethod;
 use crate::gpu::Gpu;
 use crate::render::probe::{ProbeInput, ProbeMethod, ProbeRect};
 use crate::render::{RenderError, Renderer};
-use crate::shading::{AreaMethod, check_area_inputs, unit};
+use crate::shading::unit;
+use crate::technique::EnvMethod;
+use crate::technique::{AreaMethod, check_area_inputs};
 use glam::DVec3;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
@@ -181,11 +182,7 @@ fn batch_line(line: &str) -> Result<(BatchKey, Batched, ProbeInput), String> {
         }
         Request::Env(e) => {
             let n = unit("n", e.n).map_err(|e| e.to_string())?;
-            let seed = if e.method.entry().name == "env-mc" {
-                e.seed
-            } else {
-                0
-            };
+            let seed = if e.method.is_monte_carlo() { e.seed } else { 0 };
             let key = BatchKey::Env(
                 e.method.to_string(),
                 format!("{:?}", e.source),

@@ -14,7 +14,7 @@
 //! select the lobe integral `S` instead of the irradiance `E`. `seed`
 //! (integer) seeds Monte Carlo.
 //!
-//! Environment lines (methods `env-*`, see [`crate::env::EnvMethod`]):
+//! Environment lines (methods `env-*`, see [`crate::technique::EnvMethod`]):
 //!
 //! ```json
 //! {"method": "env-dct:4", "env": "assets/env/studio.exr", "n": [0,1,0], "cube_size": 64}
@@ -31,8 +31,10 @@
 pub mod gpu;
 
 use crate::env::cache::Cache;
-use crate::env::{DEFAULT_CUBE_SIZE, EnvMethod, EnvSource, Environment};
-use crate::shading::{AreaMethod, Emitter, Lobe, evaluate_area};
+use crate::env::{DEFAULT_CUBE_SIZE, EnvSource, Environment};
+use crate::shading::{Emitter, Lobe};
+use crate::technique::EnvMethod;
+use crate::technique::{AreaMethod, evaluate_area};
 use glam::DVec3;
 use serde_json::{Map, Value, json};
 use std::collections::HashMap;
@@ -240,7 +242,10 @@ pub fn parse_line(line: &str) -> Result<Request, String> {
         .get("method")
         .and_then(Value::as_str)
         .ok_or("missing \"method\" (a string)")?;
-    if method.starts_with("env-") {
+    // An environment line: an environment method's name, or an "env" map.
+    let family = method.split_once(':').map_or(method, |(name, _)| name);
+    if crate::methods::find(crate::methods::ENV_METHODS, family).is_some() || o.contains_key("env")
+    {
         env_request(o, method).map(Request::Env)
     } else {
         area_request(o).map(Request::Area)

@@ -146,72 +146,168 @@ impl Drop for Partial {
     }
 }
 
+/// Whether the instance can have the debug-utils extension (always, with
+/// validation); refuses `options.validation` without the validation layer.
+fn instance_support(entry: &ash::Entry, options: &GpuOptions) -> Result<bool, GpuError> {
+    // SAFETY: plain enumeration calls on a loaded entry.
+    let (layers, extensions) = unsafe {
+        let layers = entry
+            .enumerate_instance_layer_properties()
+            .vk("vkEnumerateInstanceLayerProperties")?;
+        let exts = entry
+            .enumerate_instance_extension_properties(None)
+            .vk("vkEnumerateInstanceExtensionProperties")?;
+        (layers, exts)
+    };
+    let has_layer = layers
+        .iter()
+        .any(|l| l.layer_name_as_c_str().ok() == Some(VALIDATION_LAYER));
+    if options.validation && !has_layer {
+        return Err(GpuError::NoValidationLayer);
+    }
+    Ok(extensions
+        .iter()
+        .any(|e| e.extension_name_as_c_str().ok() == Some(ash::ext::debug_utils::NAME))
+        || options.validation)
+}
+
+const VALIDATION_LAYER: &std::ffi::CStr = c"VK_LAYER_KHRONOS_validation";
+
+/// The messenger that sends warnings and errors to `log`.
+fn messenger_info(log: &MessageLog) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
+    vk::DebugUtilsMessengerCreateInfoEXT::default()
+        .message_severity(
+            vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+        )
+        .message_type(
+            vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+        )
+        .pfn_user_callback(Some(debug_callback))
+        .user_data(Arc::as_ptr(log) as *mut c_void)
+}
+
+/// The instance (Vulkan 1.3; the validation layer and its messenger if
+/// asked), owned by `partial`.
+fn create_instance(
+    partial: &mut Partial,
+    options: &GpuOptions,
+    has_debug_utils: bool,
+) -> Result<ash::Instance, GpuError> {
+    let app = vk::ApplicationInfo::default()
+        .application_name(c"closedlight")
+        .api_version(vk::API_VERSION_1_3);
+    let layer_ptrs: Vec<*const i8> = if options.validation {
+        vec![VALIDATION_LAYER.as_ptr()]
+    } else {
+        vec![]
+    };
+    let mut ext_ptrs: Vec<*const i8> = if has_debug_utils {
+        vec![ash::ext::debug_utils::NAME.as_ptr()]
+    } else {
+        vec![]
+    };
+    ext_ptrs.extend(options.instance_extensions.iter().copied());
+    let mut creation_messenger = messenger_info(&partial.log);
+    let mut info = vk::InstanceCreateInfo::default()
+        .application_info(&app)
+        .enabled_layer_names(&layer_ptrs)
+        .enabled_extension_names(&ext_ptrs);
+    if options.validation {
+        // Also catch messages from instance creation and destruction
+        // (among them: objects still alive when the instance goes).
+        info = info.push_next(&mut creation_messenger);
+    }
+    // SAFETY: valid create info; `partial` or the Gpu destroys it.
+    let instance = match unsafe { partial.entry.create_instance(&info, None) } {
+        Ok(i) => i,
+        Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER) => {
+            return Err(GpuError::NoDevice(
+                "no Vulkan 1.3 driver is installed".into(),
+            ));
+        }
+        Err(result) => {
+            return Err(GpuError::Vk {
+                what: "vkCreateInstance",
+                result,
+            });
+        }
+    };
+    let instance = partial.instance.insert(instance).clone();
+    partial.check("vkCreateInstance")?;
+    if options.validation {
+        let du = ash::ext::debug_utils::Instance::new(&partial.entry, &instance);
+        // SAFETY: a live instance; destroyed before it.
+        let m = unsafe { du.create_debug_utils_messenger(&messenger_info(&partial.log), None) }
+            .vk("vkCreateDebugUtilsMessengerEXT")?;
+        partial.debug = Some((du, m));
+    }
+    partial.check("vkCreateDebugUtilsMessengerEXT")?;
+    Ok(instance)
+}
+
+/// The device (dynamic rendering, synchronization2; the swapchain
+/// extension if asked) with one queue of `queue_family`, owned by `partial`.
+fn create_device(
+    partial: &mut Partial,
+    physical: vk::PhysicalDevice,
+    queue_family: u32,
+    swapchain: bool,
+) -> Result<ash::Device, GpuError> {
+    let instance = partial.instance.as_ref().expect("created first");
+    let priorities = [1.0f32];
+    let queue_info = [vk::DeviceQueueCreateInfo::default()
+        .queue_family_index(queue_family)
+        .queue_priorities(&priorities)];
+    let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
+        .dynamic_rendering(true)
+        .synchronization2(true);
+    let device_exts: Vec<*const i8> = if swapchain {
+        vec![ash::khr::swapchain::NAME.as_ptr()]
+    } else {
+        vec![]
+    };
+    let device_info = vk::DeviceCreateInfo::default()
+        .queue_create_infos(&queue_info)
+        .enabled_extension_names(&device_exts)
+        .push_next(&mut f13);
+    // SAFETY: a valid physical device and create info.
+    let device = unsafe { instance.create_device(physical, &device_info, None) }
+        .map_err(|e| GpuError::NoDevice(format!("vkCreateDevice: {e}")))?;
+    let device = partial.device.insert(device).clone();
+    partial.check("vkCreateDevice")?;
+    Ok(device)
+}
+
+/// "driver name: driver info" of `physical` (VkPhysicalDeviceDriverProperties).
+fn driver_text(instance: &ash::Instance, physical: vk::PhysicalDevice) -> String {
+    let mut drv = vk::PhysicalDeviceDriverProperties::default();
+    let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut drv);
+    // SAFETY: a live physical device of a Vulkan 1.3 instance.
+    unsafe { instance.get_physical_device_properties2(physical, &mut p2) };
+    let text = |c: Result<&std::ffi::CStr, _>| {
+        c.map(|c| c.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    format!(
+        "{}: {}",
+        text(drv.driver_name_as_c_str()),
+        text(drv.driver_info_as_c_str())
+    )
+}
+
 impl Gpu {
     /// Creates the instance and a headless device (prefers a discrete GPU,
     /// then any other; lavapipe on machines without one).
     pub fn new(options: &GpuOptions) -> Result<Arc<Gpu>, GpuError> {
         // SAFETY: loading the system Vulkan loader; failure is reported.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| GpuError::NoLoader(e.to_string()))?;
-        let layer_name = c"VK_LAYER_KHRONOS_validation";
-        // SAFETY: plain enumeration calls on a loaded entry.
-        let (layers, extensions) = unsafe {
-            let layers = entry
-                .enumerate_instance_layer_properties()
-                .vk("vkEnumerateInstanceLayerProperties")?;
-            let exts = entry
-                .enumerate_instance_extension_properties(None)
-                .vk("vkEnumerateInstanceExtensionProperties")?;
-            (layers, exts)
-        };
-        let has_layer = layers
-            .iter()
-            .any(|l| l.layer_name_as_c_str().ok() == Some(layer_name));
-        if options.validation && !has_layer {
-            return Err(GpuError::NoValidationLayer);
-        }
-        let has_debug_utils = extensions
-            .iter()
-            .any(|e| e.extension_name_as_c_str().ok() == Some(ash::ext::debug_utils::NAME))
-            || options.validation;
-        let app = vk::ApplicationInfo::default()
-            .application_name(c"closedlight")
-            .api_version(vk::API_VERSION_1_3);
-        let layer_ptrs: Vec<*const i8> = if options.validation {
-            vec![layer_name.as_ptr()]
-        } else {
-            vec![]
-        };
-        let mut ext_ptrs: Vec<*const i8> = if has_debug_utils {
-            vec![ash::ext::debug_utils::NAME.as_ptr()]
-        } else {
-            vec![]
-        };
-        ext_ptrs.extend(options.instance_extensions.iter().copied());
-        let log = options.log.clone().unwrap_or_default();
-        let mut messenger_info = vk::DebugUtilsMessengerCreateInfoEXT::default()
-            .message_severity(
-                vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
-                    | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
-            )
-            .message_type(
-                vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
-                    | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
-                    | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
-            )
-            .pfn_user_callback(Some(debug_callback))
-            .user_data(Arc::as_ptr(&log) as *mut c_void);
-        let mut info = vk::InstanceCreateInfo::default()
-            .application_info(&app)
-            .enabled_layer_names(&layer_ptrs)
-            .enabled_extension_names(&ext_ptrs);
-        if options.validation {
-            // Also catch messages from instance creation and destruction
-            // (among them: objects still alive when the instance goes).
-            info = info.push_next(&mut messenger_info);
-        }
+        let has_debug_utils = instance_support(&entry, options)?;
         let mut partial = Partial {
             entry,
-            log,
+            log: options.log.clone().unwrap_or_default(),
             instance: None,
             debug: None,
             device: None,
@@ -219,53 +315,9 @@ impl Gpu {
             command_pool: None,
             fail_after: options.fail_after,
         };
-        // SAFETY: valid create info; `partial` or the Gpu destroys it.
-        let instance = match unsafe { partial.entry.create_instance(&info, None) } {
-            Ok(i) => i,
-            Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER) => {
-                return Err(GpuError::NoDevice(
-                    "no Vulkan 1.3 driver is installed".into(),
-                ));
-            }
-            Err(result) => {
-                return Err(GpuError::Vk {
-                    what: "vkCreateInstance",
-                    result,
-                });
-            }
-        };
-        let instance = partial.instance.insert(instance).clone();
-        partial.check("vkCreateInstance")?;
-        if options.validation {
-            let du = ash::ext::debug_utils::Instance::new(&partial.entry, &instance);
-            // SAFETY: a live instance; destroyed before it.
-            let m = unsafe { du.create_debug_utils_messenger(&messenger_info, None) }
-                .vk("vkCreateDebugUtilsMessengerEXT")?;
-            partial.debug = Some((du, m));
-        }
-        partial.check("vkCreateDebugUtilsMessengerEXT")?;
+        let instance = create_instance(&mut partial, options, has_debug_utils)?;
         let (physical, queue_family, props) = pick_physical_device(&instance)?;
-        let priorities = [1.0f32];
-        let queue_info = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(queue_family)
-            .queue_priorities(&priorities)];
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
-            .dynamic_rendering(true)
-            .synchronization2(true);
-        let device_exts: Vec<*const i8> = if options.swapchain {
-            vec![ash::khr::swapchain::NAME.as_ptr()]
-        } else {
-            vec![]
-        };
-        let device_info = vk::DeviceCreateInfo::default()
-            .queue_create_infos(&queue_info)
-            .enabled_extension_names(&device_exts)
-            .push_next(&mut f13);
-        // SAFETY: a valid physical device and create info.
-        let device = unsafe { instance.create_device(physical, &device_info, None) }
-            .map_err(|e| GpuError::NoDevice(format!("vkCreateDevice: {e}")))?;
-        let device = partial.device.insert(device).clone();
-        partial.check("vkCreateDevice")?;
+        let device = create_device(&mut partial, physical, queue_family, options.swapchain)?;
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.clone(),
             device: device.clone(),
@@ -298,21 +350,6 @@ impl Gpu {
             .device_name_as_c_str()
             .map(|c| c.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let driver = {
-            let mut drv = vk::PhysicalDeviceDriverProperties::default();
-            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut drv);
-            // SAFETY: a live physical device of a Vulkan 1.3 instance.
-            unsafe { instance.get_physical_device_properties2(physical, &mut p2) };
-            let text = |c: Result<&std::ffi::CStr, _>| {
-                c.map(|c| c.to_string_lossy().into_owned())
-                    .unwrap_or_default()
-            };
-            format!(
-                "{}: {}",
-                text(drv.driver_name_as_c_str()),
-                text(drv.driver_info_as_c_str())
-            )
-        };
         let gpu = Gpu {
             entry: partial.entry.clone(),
             instance: partial.instance.take().expect("created above"),
@@ -330,7 +367,7 @@ impl Gpu {
             fault: Mutex::new(None),
             timestamp_period_ns: props.limits.timestamp_period as f64,
             device_name,
-            driver,
+            driver: driver_text(&instance, physical),
         };
         Ok(Arc::new(gpu))
     }

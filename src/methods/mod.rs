@@ -4,10 +4,18 @@
 
 pub mod table;
 
-pub use table::{AREA_METHODS, ENV_METHODS, Entry, GpuForm, Param, find, gpu_id, pattern};
+pub use table::{
+    AREA_METHODS, ENV_METHODS, Entry, FRAME_DEFINES, FrameDefine, GpuForm, Param, find, gpu_id,
+    pattern,
+};
 
 /// The GPU id of `none` in both tables (it is their first GPU entry).
 pub const NONE_ID: u32 = 0;
+/// The name of both tables' frame setting "no lighting of this kind".
+pub const NONE_NAME: &str = "none";
+/// Every environment method's name starts so; `render --env-method`
+/// takes the names without it (`dct:4`).
+pub const ENV_PREFIX: &str = "env-";
 
 /// The entry and parameter `s` names in `table`, among the methods with a
 /// CPU twin (`cpu_only`) or a GPU form; the error is one line that lists
@@ -142,8 +150,18 @@ mod tests {
 
     #[test]
     fn none_is_the_first_gpu_method_of_both_tables() {
-        assert_eq!(gpu_id(AREA_METHODS, "none"), Some(NONE_ID));
-        assert_eq!(gpu_id(ENV_METHODS, "none"), Some(NONE_ID));
+        assert_eq!(gpu_id(AREA_METHODS, NONE_NAME), Some(NONE_ID));
+        assert_eq!(gpu_id(ENV_METHODS, NONE_NAME), Some(NONE_ID));
+    }
+
+    #[test]
+    fn every_environment_method_has_the_prefix() {
+        for e in ENV_METHODS.iter().filter(|e| e.name != NONE_NAME) {
+            assert!(e.name.starts_with(ENV_PREFIX), "{}", e.name);
+        }
+        for e in AREA_METHODS {
+            assert!(!e.name.starts_with(ENV_PREFIX), "{}", e.name);
+        }
     }
 
     #[test]

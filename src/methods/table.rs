@@ -26,6 +26,8 @@ pub struct Param {
     pub define: &'static str,
     /// The value `P` is written `1e-P` (an error budget in decades).
     pub decades: bool,
+    /// The value may not exceed the cube's face size `M` (DCT truncation).
+    pub cube_bounded: bool,
 }
 
 /// How a method runs in the lighting shader.
@@ -71,6 +73,7 @@ const N_SAMPLES: Param = Param {
     gpu_max: 65536,
     define: "MC_N",
     decades: false,
+    cube_bounded: false,
 };
 const DCT_K: Param = Param {
     symbol: "K",
@@ -80,6 +83,7 @@ const DCT_K: Param = Param {
     gpu_max: 16,
     define: "DCT_K",
     decades: false,
+    cube_bounded: true,
 };
 
 const LAMBERT_INC: &[&str] = &["inc/area_lambert.glsl"];
@@ -355,6 +359,7 @@ pub const ENV_METHODS: &[Entry] = &[
             gpu_max: 6,
             define: "DCT_EPS",
             decades: true,
+            cube_bounded: false,
         }),
         cpu: true,
         gpu: Some(GpuForm {
@@ -378,6 +383,7 @@ pub const ENV_METHODS: &[Entry] = &[
             gpu_max: 8,
             define: "SH_ORDER",
             decades: false,
+            cube_bounded: false,
         }),
         cpu: true,
         gpu: Some(GpuForm {
@@ -401,6 +407,7 @@ pub const ENV_METHODS: &[Entry] = &[
             gpu_max: 256,
             define: "IRR_SIZE",
             decades: false,
+            cube_bounded: false,
         }),
         cpu: true,
         gpu: Some(GpuForm {
@@ -451,23 +458,69 @@ pub const ENV_METHODS: &[Entry] = &[
     },
 ];
 
-/// Shader defines every lighting variant sets besides the methods' own
-/// parameters: the face size (Monte Carlo texel lookup), whether point
-/// lights are shaded, whether shadows are, the shadow cubes' face size,
-/// whether any material has a specular term, the per-pixel horizon early
-/// out, whether the lighting pass applies the display transform, whether
-/// it writes the AOVs, and whether it evaluates per-pixel inputs in place
-/// of a G-buffer (`closedlight eval --gpu`).
-pub const FRAME_DEFINES: [&str; 9] = [
-    "CUBE_SIZE",
-    "POINT_LIGHTS",
-    "SHADOWS",
-    "SHADOW_SIZE",
-    "SPECULAR",
-    "HORIZON_EARLY_OUT",
-    "FUSED_TONEMAP",
-    "AOV",
-    "PROBE",
+/// A define every lighting variant sets besides the methods' own
+/// parameters: the one list `build.rs` validates (every value below at
+/// least once, in both entry points), the renderer's `Variant::defines`
+/// sets (a test fails for one it has no value for), and
+/// `generated/methods.glsl` gives a default.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameDefine {
+    pub name: &'static str,
+    /// What it switches or sizes.
+    pub meaning: &'static str,
+    /// The values `build.rs` compiles: both branches of a switch, a small
+    /// value of a size.
+    pub values: &'static [u32],
+}
+
+const SWITCH: &[u32] = &[0, 1];
+
+pub const FRAME_DEFINES: &[FrameDefine] = &[
+    FrameDefine {
+        name: "CUBE_SIZE",
+        meaning: "the cube's face size (Monte Carlo's texel lookup)",
+        values: &[4],
+    },
+    FrameDefine {
+        name: "POINT_LIGHTS",
+        meaning: "punctual lights are shaded",
+        values: SWITCH,
+    },
+    FrameDefine {
+        name: "SHADOWS",
+        meaning: "lights are shadowed by their distance cubes",
+        values: SWITCH,
+    },
+    FrameDefine {
+        name: "SHADOW_SIZE",
+        meaning: "the shadow cubes' face size",
+        values: &[8],
+    },
+    FrameDefine {
+        name: "SPECULAR",
+        meaning: "some material has a specular term (lobe integrals, the specular G-buffer channel)",
+        values: SWITCH,
+    },
+    FrameDefine {
+        name: "EMISSIVE",
+        meaning: "some material emits (the emission G-buffer channel)",
+        values: SWITCH,
+    },
+    FrameDefine {
+        name: "HORIZON_EARLY_OUT",
+        meaning: "the per-pixel early out for lights behind or below the horizon",
+        values: SWITCH,
+    },
+    FrameDefine {
+        name: "FUSED_TONEMAP",
+        meaning: "the lighting pass applies the display transform",
+        values: SWITCH,
+    },
+    FrameDefine {
+        name: "AOV",
+        meaning: "the lighting pass writes the AOVs (what it read, decoded)",
+        values: SWITCH,
+    },
 ];
 
 /// The entry named `name` in `table`.
@@ -504,7 +557,7 @@ pub fn methods_glsl() -> String {
         .iter()
         .chain(ENV_METHODS)
         .filter_map(|e| e.param.map(|p| p.define))
-        .chain(FRAME_DEFINES)
+        .chain(FRAME_DEFINES.iter().map(|d| d.name))
         .collect();
     params.sort();
     params.dedup();

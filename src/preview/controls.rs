@@ -2,8 +2,9 @@
 //! shadows, background and the error view) and its on-screen text.
 
 use anyhow::Result;
-use closedlight::methods::{AREA_METHODS, ENV_METHODS, Entry};
+use closedlight::methods::{AREA_METHODS, ENV_METHODS, ENV_PREFIX, Entry, NONE_NAME};
 use closedlight::render::{Background, RenderSettings, Timings};
+use closedlight::technique::AreaMethod;
 
 /// The keys, as `view --help` and the `h` overlay list them.
 pub const KEYS: &[(&str, &str)] = &[
@@ -58,14 +59,14 @@ impl Controls {
     pub fn new(settings: &RenderSettings, has_env: bool) -> Controls {
         let area: Vec<&str> = gpu_names(AREA_METHODS).map(|e| e.name).collect();
         let current = if settings.point_baseline {
-            "point"
+            AreaMethod::Point.technique().name()
         } else {
-            settings.area_method.map_or("none", |m| m.entry().name)
+            settings.area_method.map_or(NONE_NAME, |m| m.entry().name)
         };
         let env: Vec<&Entry> = gpu_names(ENV_METHODS).collect();
         let (env_name, env_param) = settings
             .env_method
-            .map_or(("none", None), |m| m.registry_name());
+            .map_or((NONE_NAME, None), |m| m.registry_name());
         Controls {
             area_i: area.iter().position(|n| *n == current).unwrap_or(0),
             area,
@@ -88,7 +89,7 @@ impl Controls {
     /// The environment method as on the command line (`sh:2`, `none`).
     pub fn env_name(&self) -> String {
         let e = self.env[self.env_i];
-        let name = e.name.strip_prefix("env-").unwrap_or(e.name);
+        let name = e.name.strip_prefix(ENV_PREFIX).unwrap_or(e.name);
         match (e.param, self.env_param) {
             (Some(_), Some(v)) => format!("{name}:{v}"),
             _ => name.to_string(),
@@ -98,10 +99,12 @@ impl Controls {
     /// Writes the current methods into `s`.
     fn apply(&self, s: &mut RenderSettings) -> Result<()> {
         let area = self.area_name();
-        s.area_method = crate::cli::parse_area_method(area)?;
-        s.point_baseline = area == "point";
+        s.area_method = closedlight::technique::AreaMethod::parse_frame(area)
+            .map_err(|e| anyhow::anyhow!("{area}: {e}"))?;
+        s.point_baseline = area == AreaMethod::Point.technique().name();
         s.env_method = if self.has_env {
-            crate::cli::parse_env_method(&self.env_name())?
+            closedlight::technique::EnvMethod::parse_frame(&self.env_name())
+                .map_err(|e| anyhow::anyhow!("{}: {e}", self.env_name()))?
         } else {
             None
         };

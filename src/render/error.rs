@@ -5,10 +5,12 @@
 //! and writes, and what the GPU tests' oracle is.
 
 use super::Frame;
-use crate::env::{EnvMethod, Environment};
+use crate::env::Environment;
 use crate::scene::Scene;
-use crate::shading::shade::{Incident, SurfaceMaterial, irradiance_method, shade};
-use crate::shading::{AreaMethod, Lobe, evaluate_area, point_light::punctual_kernels};
+use crate::shading::shade::{Incident, SurfaceMaterial, shade};
+use crate::shading::{Lobe, point_light::punctual_kernels};
+use crate::technique::EnvMethod;
+use crate::technique::{AreaMethod, evaluate_area};
 use glam::DVec3;
 
 /// The outgoing radiance at pixel `i` of `frame` (whose G-buffer AOVs were
@@ -86,7 +88,7 @@ fn radiance_at(
     };
     if let Some(m) = area {
         for l in &scene.lights {
-            if let Ok(e) = evaluate_area(irradiance_method(m), l, p, n, None, seed) {
+            if let Ok(e) = evaluate_area(m.irradiance_method(), l, p, n, None, seed) {
                 add(&mut incident.e_area, e.rgb, 1.0);
             }
             if m.is_phong()

@@ -198,83 +198,36 @@ impl Renderer {
         let any_lighting = self.lighting.values().next().expect("compiled first");
         let lighting = pool.allocate(any_lighting.set_layout)?;
         let tonemap = pool.allocate(self.tonemap.set_layout)?;
-        use vk::DescriptorType as T;
+        // One write per binding of each set's table (shaders/layout.txt):
+        // a binding added there is a compile error here until it is written.
+        let lighting_writes = LightingBinding::ALL.map(|b| {
+            let r = match b {
+                LightingBinding::Frame => Resource::Buffer(self.uniforms.raw),
+                LightingBinding::GbufDepth => Resource::Image(t.depth.view),
+                LightingBinding::GbufNormal => Resource::Image(t.gbuffer[0].view),
+                LightingBinding::GbufAlbedo => Resource::Image(t.gbuffer[1].view),
+                LightingBinding::GbufSpecular => Resource::Image(t.gbuffer[2].view),
+                LightingBinding::GbufEmission => Resource::Image(t.gbuffer[3].view),
+                LightingBinding::GbufSampler => Resource::Sampler(self.sampler.raw),
+                LightingBinding::AreaLights => Resource::Buffer(self.lights.raw),
+                LightingBinding::EnvData => Resource::Buffer(e.buffer.raw),
+                LightingBinding::Background => Resource::Buffer(bg.buffer.raw),
+                LightingBinding::ShadowMap => Resource::Image(sh.atlas.view),
+            };
+            (b.binding(), b.kind().descriptor_type(), r)
+        });
+        let tonemap_writes = TonemapBinding::ALL.map(|b| {
+            let r = match b {
+                TonemapBinding::TonemapHdr => Resource::Image(t.hdr.view),
+                TonemapBinding::TonemapSampler => Resource::Sampler(self.sampler.raw),
+            };
+            (b.binding(), b.kind().descriptor_type(), r)
+        });
         // SAFETY: the sets are fresh; every resource lives as long as the
         // sets (they are dropped first whenever one of them changes).
         unsafe {
-            write_set(
-                gpu,
-                lighting,
-                &[
-                    (
-                        B_FRAME,
-                        T::STORAGE_BUFFER,
-                        Resource::Buffer(self.uniforms.raw),
-                    ),
-                    (
-                        B_GBUF_DEPTH,
-                        T::SAMPLED_IMAGE,
-                        Resource::Image(t.depth.view),
-                    ),
-                    (
-                        B_GBUF_NORMAL,
-                        T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[0].view),
-                    ),
-                    (
-                        B_GBUF_ALBEDO,
-                        T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[1].view),
-                    ),
-                    (
-                        B_GBUF_SPECULAR,
-                        T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[2].view),
-                    ),
-                    (
-                        B_GBUF_SAMPLER,
-                        T::SAMPLER,
-                        Resource::Sampler(self.sampler.raw),
-                    ),
-                    (
-                        B_AREA_LIGHTS,
-                        T::STORAGE_BUFFER,
-                        Resource::Buffer(self.lights.raw),
-                    ),
-                    (
-                        B_ENV_DATA,
-                        T::STORAGE_BUFFER,
-                        Resource::Buffer(e.buffer.raw),
-                    ),
-                    (
-                        B_BACKGROUND,
-                        T::STORAGE_BUFFER,
-                        Resource::Buffer(bg.buffer.raw),
-                    ),
-                    (
-                        B_SHADOW_MAP,
-                        T::SAMPLED_IMAGE,
-                        Resource::Image(sh.atlas.view),
-                    ),
-                    (
-                        B_GBUF_EMISSION,
-                        T::SAMPLED_IMAGE,
-                        Resource::Image(t.gbuffer[3].view),
-                    ),
-                ],
-            );
-            write_set(
-                gpu,
-                tonemap,
-                &[
-                    (B_TONEMAP_HDR, T::SAMPLED_IMAGE, Resource::Image(t.hdr.view)),
-                    (
-                        B_TONEMAP_SAMPLER,
-                        T::SAMPLER,
-                        Resource::Sampler(self.sampler.raw),
-                    ),
-                ],
-            );
+            write_set(gpu, lighting, &lighting_writes);
+            write_set(gpu, tonemap, &tonemap_writes);
         }
         // Each draw's texture: part of the scene's fingerprint, so fixed
         // for as long as these sets live.
@@ -286,25 +239,23 @@ impl Renderer {
                 .set_layout;
             let set = pool.allocate(layout)?;
             let tex = slots.map(|k| k.map_or(&self.white, |key| &g.textures[&key]));
-            let mut writes: Vec<(u32, vk::DescriptorType, Resource)> = Vec::new();
-            for (i, t) in tex.iter().enumerate() {
-                let i = i as u32;
-                writes.push((
-                    B_GBUF_BASE_COLOR + i,
-                    T::SAMPLED_IMAGE,
-                    Resource::Image(t.image.view),
-                ));
-                writes.push((
-                    B_GBUF_BASE_COLOR_SAMPLER + i,
-                    T::SAMPLER,
-                    Resource::Sampler(t.sampler.raw),
-                ));
-            }
-            writes.push((
-                B_GBUF_MATERIALS,
-                T::STORAGE_BUFFER,
-                Resource::Buffer(g.materials.raw),
-            ));
+            let writes = GbufferBinding::ALL.map(|b| {
+                use GbufferBinding as G;
+                let r = match b {
+                    G::GbufBaseColor => Resource::Image(tex[0].image.view),
+                    G::GbufMetallicRoughness => Resource::Image(tex[1].image.view),
+                    G::GbufNormalMap => Resource::Image(tex[2].image.view),
+                    G::GbufOcclusion => Resource::Image(tex[3].image.view),
+                    G::GbufEmissive => Resource::Image(tex[4].image.view),
+                    G::GbufBaseColorSampler => Resource::Sampler(tex[0].sampler.raw),
+                    G::GbufMetallicRoughnessSampler => Resource::Sampler(tex[1].sampler.raw),
+                    G::GbufNormalMapSampler => Resource::Sampler(tex[2].sampler.raw),
+                    G::GbufOcclusionSampler => Resource::Sampler(tex[3].sampler.raw),
+                    G::GbufEmissiveSampler => Resource::Sampler(tex[4].sampler.raw),
+                    G::GbufMaterials => Resource::Buffer(g.materials.raw),
+                };
+                (b.binding(), b.kind().descriptor_type(), r)
+            });
             // SAFETY: a fresh set; the textures and the material buffer
             // live as long as the scene upload.
             unsafe { write_set(gpu, set, &writes) };

@@ -1,5 +1,6 @@
-//! The deferred renderer: a G-buffer pass (world position, normal, albedo,
-//! specular + shininess, depth), a fullscreen lighting pass compiled for
+//! The deferred renderer: a G-buffer pass (octahedral normal, albedo +
+//! occlusion, specular + shininess, emission, reversed-Z depth from which
+//! lighting reconstructs the world position), a fullscreen lighting pass compiled for
 //! exactly the methods and parameters a frame uses, and a tonemap pass,
 //! with GPU timestamps per pass. [`Renderer`] keeps its GPU state across
 //! frames ([`renderer`], [`scene_gpu`], [`targets`]); a frame reads back
@@ -22,11 +23,12 @@ pub use background::Background;
 pub use renderer::{Present, Renderer, RendererStats};
 pub use tonemap::Tonemap;
 
-use crate::env::{EnvMethod, Environment};
+use crate::env::Environment;
 use crate::gpu::GpuError;
 use crate::methods::{self, AREA_METHODS, ENV_METHODS, NONE_ID};
 use crate::scene::Scene;
-use crate::shading::AreaMethod;
+use crate::technique::AreaMethod;
+use crate::technique::EnvMethod;
 use layout::*;
 use thiserror::Error;
 
@@ -188,9 +190,9 @@ pub struct Variant {
     /// albedo, specular) to the AOV targets (`AOV`): only when the frame
     /// reads the G-buffer back (EXR `--aov`, the tests).
     pub aov: bool,
-    /// Per-pixel inputs in place of the G-buffer (`PROBE`, `closedlight
-    /// eval --gpu`, [`probe`]): the pass writes E, S or the environment's
-    /// irradiance.
+    /// The probe's entry point (`shaders/probe.frag`, `closedlight eval
+    /// --gpu`, [`probe`]) in place of `lighting.frag`: per-pixel inputs in
+    /// place of the G-buffer; it writes E, S or the environment's irradiance.
     pub probe: bool,
 }
 
@@ -203,25 +205,30 @@ impl Variant {
         s: &RenderSettings,
     ) -> Result<Variant, RenderError> {
         let no_lights = scene.lights.is_empty() && scene.punctual_lights.is_empty();
-        let area_name = match (s.area_method, no_lights) {
-            _ if s.point_baseline && !no_lights => "point",
-            (None, _) | (_, true) => "none",
-            (Some(m), false) => m.entry().name,
+        let shaded = match (s.area_method, no_lights) {
+            _ if s.point_baseline && !no_lights => Some(AreaMethod::Point),
+            (None, _) | (_, true) => None,
+            (Some(m), false) => Some(m),
         };
-        let area = methods::gpu_id(AREA_METHODS, area_name).ok_or_else(|| {
-            RenderError::Unsupported(format!(
-                "area method {area_name} has no GPU implementation (Monte Carlo area methods are CPU-only)"
-            ))
-        })?;
+        let area = match shaded {
+            None => NONE_ID,
+            Some(m) => methods::gpu_id(AREA_METHODS, m.technique().name()).ok_or_else(|| {
+                RenderError::Unsupported(format!(
+                    "area method {m} has no GPU implementation (Monte Carlo area methods are CPU-only)"
+                ))
+            })?,
+        };
+        // The point baseline times the rectangles alone: no punctual lights, no shadows.
+        let baseline = shaded == Some(AreaMethod::Point);
         let mut v = Variant {
             area,
             env: NONE_ID,
             env_param: None,
             cube_size: 1,
             punctual_lights: area != NONE_ID
-                && area_name != "point"
+                && !baseline
                 && (!scene.punctual_lights.is_empty() || !s.omit.punctual_loop),
-            shadows: s.shadows && area != NONE_ID && area_name != "point",
+            shadows: s.shadows && area != NONE_ID && !baseline,
             specular: !s.omit.specular || scene.objects.iter().any(|o| o.material.has_specular()),
             emissive: scene.objects.iter().any(|o| o.material.has_emission()),
             early_out: s.omit.horizon_early_out,
@@ -253,33 +260,38 @@ impl Variant {
         )
     }
 
+    /// The value of frame define `name` (`methods::table::FRAME_DEFINES`)
+    /// in this variant; `None` for a name it does not know, which
+    /// `every_frame_define_has_a_value` fails on.
+    fn frame_define(&self, name: &str) -> Option<u32> {
+        Some(match name {
+            "CUBE_SIZE" => self.cube_size as u32,
+            "POINT_LIGHTS" => self.punctual_lights as u32,
+            "SHADOWS" => self.shadows as u32,
+            "SHADOW_SIZE" => shadow::SHADOW_SIZE,
+            "SPECULAR" => self.specular as u32,
+            "EMISSIVE" => self.emissive as u32,
+            "HORIZON_EARLY_OUT" => self.early_out as u32,
+            "FUSED_TONEMAP" => self.fused_tonemap as u32,
+            "AOV" => self.aov as u32,
+            _ => return None,
+        })
+    }
+
+    /// The preprocessor defines of this variant: the two method ids, the
+    /// environment method's parameter, and every frame define.
     fn defines(&self) -> Vec<(String, String)> {
         let mut d = vec![
             ("AREA_METHOD".to_string(), self.area.to_string()),
             ("ENV_METHOD".to_string(), self.env.to_string()),
-            ("CUBE_SIZE".to_string(), self.cube_size.to_string()),
-            (
-                "POINT_LIGHTS".to_string(),
-                (self.punctual_lights as u32).to_string(),
-            ),
         ];
         if let Some((name, value)) = self.env_param {
             d.push((name.to_string(), value.to_string()));
         }
-        d.push(("SHADOWS".to_string(), (self.shadows as u32).to_string()));
-        d.push(("SPECULAR".to_string(), (self.specular as u32).to_string()));
-        d.push(("EMISSIVE".to_string(), (self.emissive as u32).to_string()));
-        d.push((
-            "HORIZON_EARLY_OUT".to_string(),
-            (self.early_out as u32).to_string(),
-        ));
-        d.push((
-            "FUSED_TONEMAP".to_string(),
-            (self.fused_tonemap as u32).to_string(),
-        ));
-        d.push(("AOV".to_string(), (self.aov as u32).to_string()));
-        d.push(("PROBE".to_string(), (self.probe as u32).to_string()));
-        d.push(("SHADOW_SIZE".to_string(), shadow::SHADOW_SIZE.to_string()));
+        for f in methods::FRAME_DEFINES {
+            let v = self.frame_define(f.name).unwrap_or(1);
+            d.push((f.name.to_string(), v.to_string()));
+        }
         d
     }
 }
@@ -306,7 +318,7 @@ fn env_variant(m: EnvMethod, env: &Environment) -> Result<EnvPart, RenderError> 
                 entry.name, p.symbol, p.gpu_max
             )));
         }
-        if p.symbol == "K" && value > size {
+        if p.cube_bounded && value > size {
             return Err(RenderError::Unsupported(format!(
                 "DCT truncation K={value} exceeds the cube face size {size}"
             )));
@@ -383,7 +395,7 @@ pub struct Frame {
 /// Refuses a frame the shaders cannot draw: non-integer shininess for an
 /// integer-only method, too many lights, an image size out of range.
 fn check_frame(scene: &Scene, s: &RenderSettings, variant: Variant) -> Result<(), RenderError> {
-    let point = methods::gpu_id(AREA_METHODS, "point");
+    let point = methods::gpu_id(AREA_METHODS, AreaMethod::Point.technique().name());
     if Some(variant.area) != point && s.area_method.is_some_and(|m| m.needs_integer_shininess()) {
         for o in &scene.objects {
             if o.material.shininess.fract() != 0.0 {
@@ -414,4 +426,34 @@ fn check_frame(scene: &Scene, s: &RenderSettings, variant: Variant) -> Result<()
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_frame_define_has_a_value() {
+        let v = Variant {
+            area: NONE_ID,
+            env: NONE_ID,
+            env_param: None,
+            cube_size: 1,
+            punctual_lights: false,
+            shadows: false,
+            specular: false,
+            emissive: false,
+            early_out: false,
+            fused_tonemap: false,
+            aov: false,
+            probe: false,
+        };
+        for d in methods::FRAME_DEFINES {
+            assert!(v.frame_define(d.name).is_some(), "{} has no value", d.name);
+        }
+        let names: Vec<String> = v.defines().into_iter().map(|(k, _)| k).collect();
+        for d in methods::FRAME_DEFINES {
+            assert!(names.iter().any(|n| n == d.name), "{}", d.name);
+        }
+    }
 }

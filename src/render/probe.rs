@@ -1,18 +1,22 @@
 //! The lighting shader on inputs of the caller's choosing (`closedlight
 //! eval --gpu`, `report gpu-stiff`): each input becomes one pixel of a
-//! frame drawn by the lighting pass compiled with `PROBE 1`, which reads
-//! the pixel's position, normal, mirror direction, shininess and light from
-//! a storage buffer in place of the G-buffer and writes `E`, `S` or the
+//! frame drawn by `shaders/probe.frag`, the lighting pass's own entry point
+//! for this (the same includes, dispatch and per-light accumulate
+//! functions, compiled in the same method variants), which reads the
+//! pixel's position, normal, mirror direction, shininess and light from a
+//! storage buffer in place of the G-buffer and writes `E`, `S` or the
 //! environment's irradiance as the frame's pass computes it, before any
-//! material factor (see `shaders/lighting.frag`).
+//! material factor.
 
 use super::layout::*;
+use super::passes::Stamp;
 use super::renderer::{FrameUniform, Renderer};
 use super::{RenderError, RenderSettings, Variant};
-use crate::env::{EnvMethod, Environment};
-use crate::gpu::barrier::{self, COLOR_WRITE, SHADER_READ, TRANSFER_SRC, UNDEFINED, subresource};
+use crate::env::Environment;
+use crate::gpu::barrier::{self, COLOR_WRITE, TRANSFER_SRC, UNDEFINED, subresource};
 use crate::gpu::{Buffer, DescriptorPool, Image, Resource, write_set};
 use crate::methods::{self, AREA_METHODS, NONE_ID};
+use crate::technique::EnvMethod;
 use ash::vk;
 use glam::DVec3;
 
@@ -159,73 +163,43 @@ impl Renderer {
             background_size: [1, 0, 0, 0],
         };
         self.uniforms.write(&[uniform]);
-        // The bindings the probe does not read still get valid resources
-        // (lavapipe reads every descriptor of a bound set): the white
-        // texture for the G-buffer images, a one-layer shadow image, the
-        // background buffer.
-        self.write_background(None, &settings)?;
-        let shadow = super::shadow::ShadowAtlas::new(&gpu, 0, 1)?;
         let pool = DescriptorPool::new(&gpu, "probe descriptors", 1)?;
         let pipeline = &self.lighting[&variant];
         let set = pool.allocate(pipeline.set_layout)?;
         let env_buffer = self.env.as_ref().expect("written above").buffer.raw;
-        let background = self.background.as_ref().expect("written above").buffer.raw;
-        let white = self.white.image.view;
-        use vk::DescriptorType as T;
+        let writes = ProbeBinding::ALL.map(|b| {
+            let r = match b {
+                ProbeBinding::Frame => Resource::Buffer(self.uniforms.raw),
+                ProbeBinding::AreaLights => Resource::Buffer(records.raw),
+                ProbeBinding::EnvData => Resource::Buffer(env_buffer),
+            };
+            (b.binding(), b.kind().descriptor_type(), r)
+        });
         // SAFETY: a fresh set; every resource outlives the submission below.
-        unsafe {
-            write_set(
-                &gpu,
-                set,
-                &[
-                    (
-                        B_FRAME,
-                        T::STORAGE_BUFFER,
-                        Resource::Buffer(self.uniforms.raw),
-                    ),
-                    (
-                        B_AREA_LIGHTS,
-                        T::STORAGE_BUFFER,
-                        Resource::Buffer(records.raw),
-                    ),
-                    (B_ENV_DATA, T::STORAGE_BUFFER, Resource::Buffer(env_buffer)),
-                    (B_GBUF_DEPTH, T::SAMPLED_IMAGE, Resource::Image(white)),
-                    (B_GBUF_NORMAL, T::SAMPLED_IMAGE, Resource::Image(white)),
-                    (B_GBUF_ALBEDO, T::SAMPLED_IMAGE, Resource::Image(white)),
-                    (B_GBUF_SPECULAR, T::SAMPLED_IMAGE, Resource::Image(white)),
-                    (B_GBUF_EMISSION, T::SAMPLED_IMAGE, Resource::Image(white)),
-                    (
-                        B_GBUF_SAMPLER,
-                        T::SAMPLER,
-                        Resource::Sampler(self.sampler.raw),
-                    ),
-                    (
-                        B_BACKGROUND,
-                        T::STORAGE_BUFFER,
-                        Resource::Buffer(background),
-                    ),
-                    (
-                        B_SHADOW_MAP,
-                        T::SAMPLED_IMAGE,
-                        Resource::Image(shadow.atlas.view),
-                    ),
-                ],
-            );
-        }
+        unsafe { write_set(&gpu, set, &writes) };
         let d = &gpu.device;
         let color = subresource(vk::ImageAspectFlags::COLOR);
         let queries = self.queries.raw;
         gpu.submit_and_wait(|cmd| unsafe {
             // SAFETY: every object used outlives the submission (waited on).
-            d.cmd_reset_query_pool(cmd, queries, 0, 5);
+            d.cmd_reset_query_pool(cmd, queries, 0, Stamp::COUNT);
             barrier::transition(d, cmd, target.raw, color, UNDEFINED, COLOR_WRITE);
-            barrier::transition(d, cmd, shadow.atlas.raw, color, UNDEFINED, SHADER_READ);
-            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 0);
+            let stamp = |s: Stamp| {
+                d.cmd_write_timestamp2(
+                    cmd,
+                    vk::PipelineStageFlags2::ALL_COMMANDS,
+                    queries,
+                    s.slot(),
+                )
+            };
+            // The probe is one lighting pass: every other slot is written
+            // around it (the pool's results are read all at once).
+            stamp(Stamp::Start);
+            stamp(Stamp::Shadow);
+            stamp(Stamp::Gbuffer);
             super::passes::fullscreen_pass(d, cmd, &[&target], pipeline, set, target.rect(), None);
-            // The pool's other slots too: its results are read all at once.
-            for q in 1..5 {
-                d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, q);
-            }
+            stamp(Stamp::Lighting);
+            stamp(Stamp::Tonemap);
             barrier::transition(d, cmd, target.raw, color, COLOR_WRITE, TRANSFER_SRC);
             let region = [target.whole_copy()];
             d.cmd_copy_image_to_buffer(
@@ -244,7 +218,7 @@ impl Renderer {
                 .iter()
                 .map(|t| [t[0], t[1], t[2]])
                 .collect(),
-            lighting_ms: (ts[1] - ts[0]) * 1e-6,
+            lighting_ms: super::passes::Stamp::timings(&ts).lighting_ms,
         })
     }
 }

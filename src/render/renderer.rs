@@ -7,18 +7,14 @@
 
 use super::frame_data::{EnvGpu, FrameSets};
 use super::layout::*;
-use super::passes::{DrawPush, fullscreen_pass, record_gbuffer};
+use super::passes::{DrawPush, FrameCtx, Stamp};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, material_records, upload_texture};
 use super::shadow::{SHADOW_DEPTH_FORMAT, SHADOW_FORMAT, SHADOW_SIZE, ShadowAtlas, casters};
 use super::targets::{AOV_FORMAT, DEPTH_FORMAT, GBUF_FORMATS, HDR_FORMAT, LDR_FORMAT, Targets};
-use super::{Background, Frame, RenderError, RenderSettings, Timings, Variant};
+use super::{Background, Frame, RenderError, RenderSettings, Variant};
 use crate::env::Environment;
-use crate::gpu::barrier::{
-    self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, TRANSFER_SRC, UNDEFINED, subresource,
-};
-use crate::gpu::{
-    Buffer, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Sampler, fragment_binding,
-};
+use crate::gpu::barrier::{self, SHADER_READ, TRANSFER_SRC, subresource};
+use crate::gpu::{Buffer, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Sampler};
 use crate::methods::NONE_ID;
 use crate::scene::{Scene, Texture, Wrap};
 use crate::shader_compiler::{Resolved, compile};
@@ -73,21 +69,17 @@ pub(super) fn gbuffer_channels(specular: bool, emissive: bool) -> Vec<usize> {
 }
 
 /// The G-buffer set's bindings: five textures, their samplers, the
-/// material records.
+/// material records (`shaders/layout.txt`, set `gbuffer`).
 fn gbuffer_bindings() -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
-    use vk::DescriptorType as T;
-    let mut b: Vec<_> = (0..5)
-        .map(|i| fragment_binding(B_GBUF_BASE_COLOR + i, T::SAMPLED_IMAGE))
-        .chain((0..5).map(|i| fragment_binding(B_GBUF_BASE_COLOR_SAMPLER + i, T::SAMPLER)))
-        .collect();
-    b.push(fragment_binding(B_GBUF_MATERIALS, T::STORAGE_BUFFER));
-    b
+    set_layout(GbufferBinding::ALL.map(|b| (b.binding(), b.kind())))
 }
 const FULLSCREEN_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/fullscreen.vert.spv"));
 const SHADOW_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/shadow.frag.spv"));
 const TONEMAP_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/tonemap.frag.spv"));
 const LIGHTING_SRC: &str = include_str!(concat!(env!("OUT_DIR"), "/lighting.frag.glsl"));
 const LIGHTING_LINES: &str = include_str!(concat!(env!("OUT_DIR"), "/lighting.frag.lines"));
+const PROBE_SRC: &str = include_str!(concat!(env!("OUT_DIR"), "/probe.frag.glsl"));
+const PROBE_LINES: &str = include_str!(concat!(env!("OUT_DIR"), "/probe.frag.lines"));
 
 /// SPIR-V bytes as the 32-bit words Vulkan takes.
 fn spirv_words(bytes: &[u8]) -> Vec<u32> {
@@ -114,36 +106,32 @@ pub(super) struct FrameUniform {
 
 const _: () = assert!(std::mem::size_of::<FrameUniform>() == 144);
 
-/// The tonemap pass's push constants (`shaders/tonemap.frag`).
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct TonemapPush {
-    /// x: the linear exposure scale `2^EV`.
-    exposure: [f32; 4],
-    /// x: the operator's `TONEMAP_*` id.
-    op: [i32; 4],
-}
-
-const _: () = assert!(std::mem::size_of::<TonemapPush>() == 32);
-
 /// vec4s in the light buffer: room for every light the shader accepts.
 pub(super) const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
 
-fn lighting_bindings() -> [vk::DescriptorSetLayoutBinding<'static>; 11] {
-    use vk::DescriptorType as T;
-    [
-        fragment_binding(B_FRAME, T::STORAGE_BUFFER),
-        fragment_binding(B_GBUF_DEPTH, T::SAMPLED_IMAGE),
-        fragment_binding(B_GBUF_NORMAL, T::SAMPLED_IMAGE),
-        fragment_binding(B_GBUF_ALBEDO, T::SAMPLED_IMAGE),
-        fragment_binding(B_GBUF_SPECULAR, T::SAMPLED_IMAGE),
-        fragment_binding(B_GBUF_SAMPLER, T::SAMPLER),
-        fragment_binding(B_AREA_LIGHTS, T::STORAGE_BUFFER),
-        fragment_binding(B_ENV_DATA, T::STORAGE_BUFFER),
-        fragment_binding(B_BACKGROUND, T::STORAGE_BUFFER),
-        fragment_binding(B_SHADOW_MAP, T::SAMPLED_IMAGE),
-        fragment_binding(B_GBUF_EMISSION, T::SAMPLED_IMAGE),
-    ]
+/// The lighting set's layout (`shaders/layout.txt`, set `lighting`).
+fn lighting_bindings() -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
+    set_layout(LightingBinding::ALL.map(|b| (b.binding(), b.kind())))
+}
+
+/// The probe's set layout (`shaders/layout.txt`, set `probe`).
+fn probe_bindings() -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
+    set_layout(ProbeBinding::ALL.map(|b| (b.binding(), b.kind())))
+}
+
+/// An embedded include-resolved shader source and its line map.
+fn resolved(text: &str, lines: &str) -> Resolved {
+    Resolved {
+        text: text.to_string(),
+        lines: lines
+            .lines()
+            .map(|l| {
+                let (f, n) = l.rsplit_once(':').unwrap_or((l, "0"));
+                (f.to_string(), n.parse().unwrap_or(0))
+            })
+            .collect(),
+        files: Vec::new(),
+    }
 }
 
 /// What the preview adds to a frame's command buffer: semaphores to wait
@@ -178,6 +166,8 @@ pub struct Renderer {
     pub(super) tonemap: Pipeline,
     pub(super) lighting: HashMap<Variant, Pipeline>,
     pub(super) lighting_src: Resolved,
+    /// `shaders/probe.frag`, compiled for a variant with `probe` set.
+    pub(super) probe_src: Resolved,
     pub(super) sampler: Sampler,
     pub(super) white: GpuTexture,
     pub(super) scene: Option<SceneGpu>,
@@ -198,7 +188,7 @@ pub struct Renderer {
     pub(super) background_size: u32,
     pub(super) background_key: Option<(u64, u32)>,
     /// What the environment buffer was made from (map content id, method).
-    pub(super) env_key: Option<(u64, crate::env::EnvMethod)>,
+    pub(super) env_key: Option<(u64, crate::technique::EnvMethod)>,
     /// Descriptor-set rebuilds so far (see [`Renderer::stats`]).
     pub(super) set_builds: u64,
 }
@@ -215,11 +205,8 @@ impl Renderer {
                 depth_format: None,
                 depth_compare: vk::CompareOp::LESS,
                 vertex: None,
-                bindings: &[
-                    fragment_binding(B_TONEMAP_HDR, vk::DescriptorType::SAMPLED_IMAGE),
-                    fragment_binding(B_TONEMAP_SAMPLER, vk::DescriptorType::SAMPLER),
-                ],
-                push_constant_bytes: std::mem::size_of::<TonemapPush>() as u32,
+                bindings: &set_layout(TonemapBinding::ALL.map(|b| (b.binding(), b.kind()))),
+                push_constant_bytes: super::passes::TONEMAP_PUSH_BYTES,
             },
         )?;
         let shadow_pipeline = Pipeline::new(
@@ -236,17 +223,8 @@ impl Renderer {
                 push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
             },
         )?;
-        let lighting_src = Resolved {
-            text: LIGHTING_SRC.to_string(),
-            lines: LIGHTING_LINES
-                .lines()
-                .map(|l| {
-                    let (f, n) = l.rsplit_once(':').unwrap_or((l, "0"));
-                    (f.to_string(), n.parse().unwrap_or(0))
-                })
-                .collect(),
-            files: Vec::new(),
-        };
+        let lighting_src = resolved(LIGHTING_SRC, LIGHTING_LINES);
+        let probe_src = resolved(PROBE_SRC, PROBE_LINES);
         let white_tex = Texture::new(
             "white".into(),
             1,
@@ -267,6 +245,7 @@ impl Renderer {
             tonemap,
             lighting: HashMap::new(),
             lighting_src,
+            probe_src,
             sampler: Sampler::nearest(gpu, "gbuffer sampler")?,
             white,
             scene: None,
@@ -283,7 +262,7 @@ impl Renderer {
                 vk::BufferUsageFlags::STORAGE_BUFFER,
                 &[FrameUniform::zeroed()],
             )?,
-            queries: QueryPool::timestamps(gpu, "pass timestamps", 5)?,
+            queries: QueryPool::timestamps(gpu, "pass timestamps", Stamp::COUNT)?,
             targets: None,
             sets: None,
             generation: (0, 0, 0, 0, 0),
@@ -391,25 +370,29 @@ impl Renderer {
         Ok(self.gbuffer[i].as_ref().expect("made above"))
     }
 
-    /// The lighting pipeline for `v`, compiled (naga, from the embedded
-    /// include-resolved source) on first use and kept.
+    /// The lighting pipeline for `v` (the probe's, `shaders/probe.frag`,
+    /// if `v.probe`), compiled (naga, from the embedded include-resolved
+    /// source) on first use and kept.
     pub fn lighting_pipeline(&mut self, v: Variant) -> Result<&Pipeline, RenderError> {
         if !self.lighting.contains_key(&v) {
-            let spv = compile(
-                &self.lighting_src,
-                naga::ShaderStage::Fragment,
-                &v.defines(),
-            )
-            .map_err(|reason| GpuError::Shader {
-                name: format!("lighting.frag {v:?}"),
-                reason,
-            })?;
-            let mut formats = vec![if v.fused_tonemap {
+            let (src, file, bindings) = if v.probe {
+                (&self.probe_src, "probe.frag", probe_bindings())
+            } else {
+                (&self.lighting_src, "lighting.frag", lighting_bindings())
+            };
+            let spv =
+                compile(src, naga::ShaderStage::Fragment, &v.defines()).map_err(|reason| {
+                    GpuError::Shader {
+                        name: format!("{file} {v:?}"),
+                        reason,
+                    }
+                })?;
+            let mut formats = vec![if v.fused_tonemap && !v.probe {
                 LDR_FORMAT
             } else {
                 HDR_FORMAT
             }];
-            if v.aov {
+            if v.aov && !v.probe {
                 formats.extend([AOV_FORMAT; 5]);
             }
             let p = Pipeline::new(
@@ -422,7 +405,7 @@ impl Renderer {
                     depth_format: None,
                     depth_compare: vk::CompareOp::LESS,
                     vertex: None,
-                    bindings: &lighting_bindings(),
+                    bindings: &bindings,
                     push_constant_bytes: 0,
                 },
             )?;
@@ -564,6 +547,8 @@ impl Renderer {
         self.read_frame(s, variant)
     }
 
+    /// Records the frame's passes ([`FrameCtx::record`]) and submits them,
+    /// with the preview's commands and semaphores if given, and waits.
     fn record_and_submit(
         &mut self,
         scene: &Scene,
@@ -573,156 +558,42 @@ impl Renderer {
         shadow_casters: &[super::shadow::ShadowCaster],
         present: Option<Present>,
     ) -> Result<(), RenderError> {
-        let gpu = &self.gpu;
-        let d = &gpu.device;
         let t = self.targets.as_ref().expect("made before recording");
-        let g = self.scene.as_ref().expect("made before recording");
-        let sets = self.sets.as_ref().expect("made before recording");
-        let atlas = self.shadow.as_ref().expect("made before recording");
-        let lighting = &self.lighting[&variant];
-        let (w, h) = (t.width, t.height);
-        let area = t.hdr.rect();
-        let world_to_clip = scene
-            .camera
-            .world_to_clip(w as f64 / h as f64)
-            .to_cols_array();
-        let color = subresource(vk::ImageAspectFlags::COLOR);
-        let queries = self.queries.raw;
+        let ctx = FrameCtx {
+            d: &self.gpu.device,
+            t,
+            scene: self.scene.as_ref().expect("made before recording"),
+            sets: self.sets.as_ref().expect("made before recording"),
+            atlas: self.shadow.as_ref().expect("made before recording"),
+            casters: shadow_casters,
+            shadow_pipeline: &self.shadow_pipeline,
+            gbuffer_pipeline: self.gbuffer[gbuffer_variant]
+                .as_ref()
+                .expect("made before recording"),
+            lighting_pipeline: &self.lighting[&variant],
+            tonemap_pipeline: &self.tonemap,
+            variant,
+            settings: s,
+            world_to_clip: scene
+                .camera
+                .world_to_clip(t.width as f64 / t.height as f64)
+                .to_cols_array(),
+            queries: self.queries.raw,
+        };
         let (wait, signal) = present
             .as_ref()
             .map_or((&[][..], &[][..]), |p| (p.wait, p.signal));
-        let mut present_record = present.map(|p| p.record);
-        let record = |cmd: vk::CommandBuffer| unsafe {
-            // SAFETY: every object used below outlives the submission (waited on).
-            d.cmd_reset_query_pool(cmd, queries, 0, 5);
-            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 0);
-            atlas.record(d, cmd, &self.shadow_pipeline, g, shadow_casters);
-            let aov: Vec<&Image> = match (&t.aov, variant.aov) {
-                (Some(a), true) => a.iter().collect(),
-                _ => Vec::new(),
-            };
-            for img in t
-                .gbuffer
-                .iter()
-                .chain([&t.hdr, &t.ldr])
-                .chain(aov.iter().copied())
-            {
-                barrier::transition(d, cmd, img.raw, color, UNDEFINED, COLOR_WRITE);
-            }
-            barrier::transition(
-                d,
-                cmd,
-                t.depth.raw,
-                subresource(vk::ImageAspectFlags::DEPTH),
-                UNDEFINED,
-                DEPTH_WRITE,
-            );
-            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 1);
-            // Without a specular (emissive) material the pass writes no
-            // specular (emission) channel.
-            let gbuffer = self.gbuffer[gbuffer_variant]
-                .as_ref()
-                .expect("made before recording");
-            let channels = gbuffer_channels(variant.specular, variant.emissive);
-            record_gbuffer(d, cmd, t, &channels, g, &sets.draws, gbuffer, world_to_clip);
-            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 2);
-            for img in &t.gbuffer {
-                barrier::transition(d, cmd, img.raw, color, COLOR_WRITE, SHADER_READ);
-            }
-            barrier::transition(
-                d,
-                cmd,
-                t.depth.raw,
-                subresource(vk::ImageAspectFlags::DEPTH),
-                DEPTH_WRITE,
-                SHADER_READ,
-            );
-            // Lighting writes display values straight into the LDR image
-            // (fused) or HDR radiance, then the AOVs if asked.
-            let main = if variant.fused_tonemap {
-                &t.ldr
-            } else {
-                &t.hdr
-            };
-            let targets: Vec<&Image> = std::iter::once(main).chain(aov.iter().copied()).collect();
-            fullscreen_pass(d, cmd, &targets, lighting, sets.lighting, area, None);
-            if variant.fused_tonemap {
-                d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 3);
-            } else {
-                d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 3);
-                barrier::transition(d, cmd, t.hdr.raw, color, COLOR_WRITE, SHADER_READ);
-                let tonemap_push = TonemapPush {
-                    exposure: [2f32.powf(s.exposure_ev), 0.0, 0.0, 0.0],
-                    op: [s.tonemap.id() as i32, 0, 0, 0],
-                };
-                fullscreen_pass(
-                    d,
-                    cmd,
-                    &[&t.ldr],
-                    &self.tonemap,
-                    sets.tonemap,
-                    area,
-                    Some(bytemuck::bytes_of(&tonemap_push)),
-                );
-            }
-            d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries, 4);
-            // Read back only what was asked for.
-            // Every target has the frame's size.
-            let region = [t.hdr.whole_copy()];
-            let copy = |img: &Image, buf: &Buffer, from| {
-                barrier::transition(d, cmd, img.raw, color, from, TRANSFER_SRC);
-                d.cmd_copy_image_to_buffer(
-                    cmd,
-                    img.raw,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    buf.raw,
-                    &region,
-                );
-            };
-            if s.readback.gbuffer {
-                let bufs = t.readback_gbuffer.as_ref().expect("ensured");
-                for (img, buf) in aov.iter().zip(bufs) {
-                    copy(img, buf, COLOR_WRITE);
-                }
-            }
-            if s.readback.hdr {
-                copy(
-                    &t.hdr,
-                    t.readback_hdr.as_ref().expect("ensured"),
-                    SHADER_READ,
-                );
-            }
-            if s.readback.ldr || present_record.is_some() {
-                barrier::transition(d, cmd, t.ldr.raw, color, COLOR_WRITE, TRANSFER_SRC);
-            }
-            if s.readback.ldr {
-                d.cmd_copy_image_to_buffer(
-                    cmd,
-                    t.ldr.raw,
-                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    t.readback_ldr.as_ref().expect("ensured").raw,
-                    &region,
-                );
-            }
-            if let Some(rec) = present_record.as_mut() {
-                rec(cmd, &t.ldr);
-            }
-            barrier::transfer_to_host(d, cmd);
-        };
-        gpu.submit_and_wait_with(wait, signal, record)?;
+        let present_record = present.map(|p| p.record);
+        self.gpu.submit_and_wait_with(wait, signal, move |cmd| {
+            // SAFETY: every object in `ctx` outlives the submission (waited on).
+            unsafe { ctx.record(cmd, present_record) }
+        })?;
         Ok(())
     }
 
     fn read_frame(&self, s: &RenderSettings, variant: Variant) -> Result<Frame, RenderError> {
         let t = self.targets.as_ref().expect("rendered");
-        let ts = self.queries.read_ns()?;
-        let timings = Some(Timings {
-            shadow_ms: (ts[1] - ts[0]) * 1e-6,
-            gbuffer_ms: (ts[2] - ts[1]) * 1e-6,
-            lighting_ms: (ts[3] - ts[2]) * 1e-6,
-            tonemap_ms: (ts[4] - ts[3]) * 1e-6,
-            total_ms: (ts[4] - ts[0]) * 1e-6,
-        });
+        let timings = Some(Stamp::timings(&self.queries.read_ns()?));
         let px = (t.width * t.height) as usize;
         let read4 = |b: Option<&Buffer>| -> Vec<[f32; 4]> {
             b.map(|b| bytemuck::cast_slice::<u8, [f32; 4]>(&b.mapped()[..px * 16]).to_vec())

@@ -8,14 +8,41 @@ use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
 /// G-buffer formats, in binding order: the octahedral normal, albedo and
-/// occlusion, specular colour and shininess, emission (24 bytes a pixel
-/// besides depth; a frame writes the last two only if its scene needs them).
+/// occlusion, specular colour and shininess, emission. A frame writes the
+/// last two only if its scene needs them: 12 bytes a pixel besides depth,
+/// plus 8 with a specular term and 8 with emission ([`gbuffer_bytes`]).
 pub const GBUF_FORMATS: [vk::Format; 4] = [
     vk::Format::R16G16_SNORM,
     vk::Format::R16G16B16A16_UNORM,
     vk::Format::R16G16B16A16_SFLOAT,
     vk::Format::R16G16B16A16_SFLOAT,
 ];
+/// Bytes a texel of the G-buffer formats takes.
+const fn texel_bytes(f: vk::Format) -> u32 {
+    match f {
+        vk::Format::R16G16_SNORM => 4,
+        vk::Format::R16G16B16A16_UNORM | vk::Format::R16G16B16A16_SFLOAT => 8,
+        _ => panic!("not a G-buffer format"),
+    }
+}
+
+/// G-buffer bytes a pixel (besides the 4-byte depth) for a frame with or
+/// without the specular and emission targets.
+pub const fn gbuffer_bytes(specular: bool, emissive: bool) -> u32 {
+    texel_bytes(GBUF_FORMATS[0])
+        + texel_bytes(GBUF_FORMATS[1])
+        + if specular {
+            texel_bytes(GBUF_FORMATS[2])
+        } else {
+            0
+        }
+        + if emissive {
+            texel_bytes(GBUF_FORMATS[3])
+        } else {
+            0
+        }
+}
+
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 pub const HDR_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 pub const LDR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
@@ -136,5 +163,19 @@ impl Targets {
             self.readback_ldr = Some(Self::readback(gpu, "readback ldr", px * 4)?);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_gbuffer_sizes_the_docs_quote_are_the_formats() {
+        // README/docs/rendering.md: "12 bytes a pixel besides depth, plus 8
+        // with a specular term and 8 with emission".
+        assert_eq!(gbuffer_bytes(false, false), 12);
+        assert_eq!(gbuffer_bytes(true, false), 20);
+        assert_eq!(gbuffer_bytes(true, true), 28);
     }
 }

@@ -6,8 +6,9 @@
 
 use super::ReportError;
 use crate::env::cache::Cache;
-use crate::env::{EnvMethod, EnvSource, Environment};
+use crate::env::{EnvSource, Environment};
 use crate::rng::Rng;
+use crate::technique::EnvMethod;
 use glam::DVec3;
 use std::io::Write;
 use std::path::PathBuf;

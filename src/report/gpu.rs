@@ -5,12 +5,12 @@
 
 use super::{ReportError, spread};
 use crate::env::cache::Cache;
-use crate::env::{EnvMethod, Environment};
 use crate::gpu::{Gpu, GpuOptions};
 use crate::render::{Omissions, RenderSettings, Renderer, Timings};
 use crate::scene::Scene;
 use crate::shading::Emitter;
-use crate::shading::{AreaMethod, closed_form_methods};
+use crate::technique::EnvMethod;
+use crate::technique::{AreaMethod, closed_form_methods};
 use glam::DVec3;
 use std::io::Write;
 
@@ -134,16 +134,37 @@ pub struct TimingOptions {
     pub rounds: usize,
 }
 
+/// `report gpu-timings`: GPU time per pass of every row, measured in one
+/// run with the rows interleaved, as a Markdown table or JSON lines.
 pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), ReportError> {
-    let (width, height, frames) = (o.width, o.height, o.frames);
     let scene = crate::scene::demo::scene()?;
     let e = scene
         .environment
         .as_ref()
         .expect("the demo has an environment");
-    let env = Environment::load_scene_map(e, Cache::from_env())?;
+    let env = e.load(Cache::from_env())?;
     let gpu = Gpu::new(&GpuOptions::default())?;
     let mut renderer = Renderer::new(&gpu)?;
+    let mut rows = timing_rows();
+    let keep = |r: &Row| {
+        r.label.starts_with("trivial")
+            || r.point
+            || o.rows.is_empty()
+            || o.rows.iter().any(|f| r.label.contains(f.as_str()))
+    };
+    rows.retain(keep);
+    rows.retain(keep);
+    if !o.json {
+        print_header(o, &gpu.device_name, out)?;
+    }
+    let samples = measure(&rows, &scene, &env, &mut renderer, o)?;
+    print_rows(&rows, &samples, o.json, out)
+}
+
+/// Every row: the two baselines, each closed form, each environment
+/// method at its registry timing parameters, full frames, light counts
+/// and the omissions.
+fn timing_rows() -> Vec<Row> {
     let mut rows = vec![
         Row::new("trivial (G-buffer read, no light)", None, None),
         Row {
@@ -183,7 +204,13 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
             Row::new(format!("lights: {n} x phong-exact"), phong, None).scene(RowScene::Ring(n)),
         );
     }
-    // Each omission: the same scene with it (the default) and without it.
+    rows.extend(omission_rows(lambert, phong));
+    rows
+}
+
+/// Each omission: the same scene with it (the default) and without it.
+fn omission_rows(lambert: Option<AreaMethod>, phong: Option<AreaMethod>) -> Vec<Row> {
+    let mut rows = Vec::new();
     let without = |f: fn(&mut Omissions)| {
         let mut o = Omissions::ALL;
         f(&mut o);
@@ -223,35 +250,42 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
                 .omit(off),
         );
     }
-    let keep = |r: &Row| {
-        r.label.starts_with("trivial")
-            || r.point
-            || o.rows.is_empty()
-            || o.rows.iter().any(|f| r.label.contains(f.as_str()))
-    };
-    rows.retain(keep);
-    if !o.json {
-        writeln!(
-            out,
-            "\n## GPU time per pass, {width}x{height}, demo scene, median of {} frames ({} round(s) of {frames}, rows interleaved) ({})\n",
-            frames * o.rounds.max(1),
-            o.rounds.max(1),
-            gpu.device_name
-        )?;
-        writeln!(
-            out,
-            "| pass | shadow ms | G-buffer ms | lighting ms (min-max) | lighting vs point light | frame ms |"
-        )?;
-        writeln!(out, "|---|---|---|---|---|---|")?;
-    }
+    rows
+}
+
+fn print_header(o: &TimingOptions, device: &str, out: &mut dyn Write) -> Result<(), ReportError> {
+    let (width, height, frames) = (o.width, o.height, o.frames);
+    writeln!(
+        out,
+        "\n## GPU time per pass, {width}x{height}, demo scene, median of {} frames ({} round(s) of {frames}, rows interleaved) ({})\n",
+        frames * o.rounds.max(1),
+        o.rounds.max(1),
+        device
+    )?;
+    writeln!(
+        out,
+        "| pass | shadow ms | G-buffer ms | lighting ms (min-max) | lighting vs point light | frame ms |"
+    )?;
+    writeln!(out, "|---|---|---|---|---|---|")?;
+    Ok(())
+}
+
+/// Each row's frames, rows interleaved round by round, so that slow drifts
+/// of a noisy machine spread over all of them; each row's frames pooled.
+fn measure(
+    rows: &[Row],
+    scene: &Scene,
+    env: &crate::env::Environment,
+    renderer: &mut Renderer,
+    o: &TimingOptions,
+) -> Result<Vec<Vec<Timings>>, ReportError> {
+    let (width, height, frames) = (o.width, o.height, o.frames);
     let mut scenes: Vec<(RowScene, Scene)> = Vec::new();
-    for row in &rows {
+    for row in rows {
         if !scenes.iter().any(|(k, _)| *k == row.scene) {
-            scenes.push((row.scene, row_scene(&scene, row.scene)));
+            scenes.push((row.scene, row_scene(scene, row.scene)));
         }
     }
-    // Rows interleaved round by round, so that slow drifts of a noisy
-    // machine spread over all of them; each row's frames pooled.
     let mut samples: Vec<Vec<Timings>> = vec![Vec::new(); rows.len()];
     let rounds = o.rounds.max(1);
     for round in 0..rounds {
@@ -277,21 +311,32 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
                 omit: row.omit,
             };
             if round == 0 {
-                renderer.render(scene, Some(&env), &settings)?; // warm-up: driver shader compile
+                renderer.render(scene, Some(env), &settings)?; // warm-up: driver shader compile
             }
             for _ in 0..frames.max(1) {
-                samples[k].extend(renderer.render(scene, Some(&env), &settings)?.timings);
+                samples[k].extend(renderer.render(scene, Some(env), &settings)?.timings);
             }
         }
     }
+    Ok(samples)
+}
+
+/// The table (or JSON lines) from each row's frames; lighting times as
+/// ratios to the point-light baseline's.
+fn print_rows(
+    rows: &[Row],
+    samples: &[Vec<Timings>],
+    json: bool,
+    out: &mut dyn Write,
+) -> Result<(), ReportError> {
     let point_ms = rows
         .iter()
-        .zip(&samples)
+        .zip(samples)
         .find(|(r, _)| r.point)
         .map_or(f64::NAN, |(_, t)| {
             spread(t.iter().map(|t| t.lighting_ms).collect()).0
         });
-    for (row, t) in rows.iter().zip(&samples) {
+    for (row, t) in rows.iter().zip(samples) {
         let of = |f: fn(&Timings) -> f64| spread(t.iter().map(f).collect());
         let (sh, g, (l, lmin, lmax), total) = (
             of(|t| t.shadow_ms).0,
@@ -300,7 +345,7 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
             of(|t| t.total_ms).0,
         );
         let ratio = l / point_ms;
-        if o.json {
+        if json {
             let line = serde_json::json!({
                 "row": row.label,
                 "shadow_ms": sh,

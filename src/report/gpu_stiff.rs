@@ -10,15 +10,17 @@
 //! that 2e-4 on it means "within 2e-4 relative, or within 1e-6 of the
 //! peak", and the counts of NaN, Inf and negative outputs.
 
-use super::{Case, ReportError, cases_at, mean_kernel, stiff_cases};
-use crate::env::{EnvMethod, Environment};
+use super::ReportError;
+use crate::env::Environment;
 use crate::gpu::{Gpu, GpuOptions};
 use crate::render::Renderer;
 use crate::render::probe::{ProbeInput, ProbeMethod, ProbeRect, as_shader_sees};
 use crate::rng::Rng;
-use crate::shading::area_phong::TRINOMIAL_MAX_SHININESS;
-use crate::shading::point_light::point_baseline_e;
-use crate::shading::{AreaMethod, Emitter};
+use crate::shading::Emitter;
+use crate::technique::env::stiff_methods;
+use crate::technique::{
+    AreaMethod, Case, Quantity, cases_at, gpu_methods, mean_kernel, stiff_cases,
+};
 use glam::DVec3;
 use std::io::Write;
 
@@ -45,22 +47,11 @@ pub struct StiffRow {
 
 /// The GPU area methods the sweep runs (every one but `none`), and whether
 /// each reads the lobe integral `S`.
-pub fn area_methods() -> Vec<(&'static str, bool)> {
-    crate::methods::AREA_METHODS
-        .iter()
-        .filter(|e| e.gpu.is_some() && e.name != "none")
-        .map(|e| (e.name, e.name.starts_with("phong")))
+pub fn area_methods() -> Vec<(AreaMethod, bool)> {
+    gpu_methods()
+        .into_iter()
+        .map(|m| (m, m.quantity() == Quantity::Lobe))
         .collect()
-}
-
-/// The f64 twin of a GPU area method on `c` (E or S per unit intensity).
-fn twin(name: &str, c: &Case) -> f64 {
-    if name == "point" {
-        let l = &c.light;
-        return point_baseline_e(l.corner(), l.edge1(), l.edge2(), c.p, c.n);
-    }
-    let m: AreaMethod = name.parse().expect("a registry name");
-    mean_kernel::<f64>(m, c)
 }
 
 /// `c` with every input rounded to f32, as the shader reads it.
@@ -323,10 +314,12 @@ fn row(method: &str, regime: &str, values: &[(f64, f64, f64, String)]) -> StiffR
 pub fn area_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportError> {
     let mut rows = Vec::new();
     for (regime, cases) in area_regimes() {
-        for (name, lobe) in area_methods() {
+        for (method, lobe) in area_methods() {
+            let name = method.technique().name();
+            let max_s = method.technique().integer_shininess_max();
             let cases: Vec<Case> = cases
                 .iter()
-                .filter(|c| !(name.contains("trinomial") && c.s > TRINOMIAL_MAX_SHININESS))
+                .filter(|c| max_s.is_none_or(|max| c.s as f64 <= max))
                 .map(as_seen)
                 .collect();
             if cases.is_empty() {
@@ -353,8 +346,8 @@ pub fn area_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportError> 
                 .zip(&out.values)
                 .map(|(c, g)| {
                     let a = c.light.area();
-                    let reference = a * twin(name, c);
-                    let peak = a * twin(name, &head_on(c)).abs();
+                    let reference = a * mean_kernel::<f64>(method, c);
+                    let peak = a * mean_kernel::<f64>(method, &head_on(c)).abs();
                     (
                         g[0] as f64,
                         reference,
@@ -406,38 +399,6 @@ pub fn env_normals(random: usize) -> Vec<(&'static str, Vec<DVec3>)> {
             (0..random).map(|_| rng.unit_vector()).collect(),
         ),
     ]
-}
-
-/// Every environment method and parameter the GPU takes (`mc` only for
-/// NaN, Inf and negative counts: its f64 twin draws other samples).
-pub fn env_methods() -> Vec<EnvMethod> {
-    let mut names: Vec<String> = Vec::new();
-    for k in 1..=16 {
-        for family in [
-            "env-dct",
-            "env-dct-plain",
-            "env-dct-paper-centre",
-            "env-dct-paper-mean",
-        ] {
-            names.push(format!("{family}:{k}"));
-        }
-    }
-    for p in [2, 4] {
-        names.push(format!("env-dct-auto:1e-{p}"));
-    }
-    for l in 0..=8 {
-        names.push(format!("env-sh:{l}"));
-    }
-    for r in [8, 16, 32, 64] {
-        names.push(format!("env-irradiance-map:{r}"));
-    }
-    for n in [16, 1024] {
-        names.push(format!("env-mc:{n}"));
-    }
-    names
-        .iter()
-        .map(|n| n.parse().expect("a registry name"))
-        .collect()
 }
 
 /// The maps of the environment sweep: the bundled ones and two suns (one
@@ -494,9 +455,9 @@ pub fn env_rows(renderer: &mut Renderer, random: usize) -> Result<Vec<StiffRow>,
             .iter()
             .map(|&n| env.reference(n).iter().copied().fold(0.0, f64::max))
             .fold(0.0, f64::max);
-        for method in env_methods() {
+        for method in stiff_methods() {
             let prepared = env.prepare(method)?;
-            let is_mc = method.entry().name == "env-mc";
+            let is_mc = method.is_monte_carlo();
             for (regime, normals) in &regimes {
                 let seen: Vec<DVec3> = normals.iter().map(|&n| as_shader_sees(n)).collect();
                 let inputs: Vec<ProbeInput> = seen

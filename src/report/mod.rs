@@ -12,12 +12,9 @@ pub mod gpu_error;
 pub mod gpu_stiff;
 
 use crate::rng::Rng;
-use crate::shading::monte_carlo::{Integrand, mc_area, mc_solid_angle};
-use crate::shading::{
-    AreaMethod, DistanceModel, Emitter, LightGeom, Real, V3, area_lambert as al, area_phong as ap,
-    closed_form_methods,
-};
-use glam::DVec3;
+use crate::shading::DistanceModel;
+use crate::shading::monte_carlo::Integrand;
+use crate::technique::{AreaMethod, Case, cases_at, closed_form_methods, mean_kernel, stiff_cases};
 use std::io::Write;
 use std::time::Instant;
 
@@ -29,235 +26,6 @@ pub(crate) fn spread(mut v: Vec<f64>) -> (f64, f64, f64) {
     }
     v.sort_by(|a, b| a.total_cmp(b));
     (v[v.len() / 2], v[0], v[v.len() - 1])
-}
-
-/// One shading configuration.
-#[derive(Debug, Clone)]
-pub struct Case {
-    pub name: String,
-    pub light: Emitter,
-    pub p: DVec3,
-    pub n: DVec3,
-    pub r: DVec3,
-    pub s: u32,
-}
-
-/// The mean kernel of `method` in precision `T` (closed forms only; Monte
-/// Carlo is handled by the caller).
-pub fn mean_kernel<T: Real>(method: AreaMethod, c: &Case) -> T {
-    let g: LightGeom<T> = c.light.geom();
-    let (p, n, r) = (V3::from_d(c.p), V3::from_d(c.n), V3::from_d(c.r));
-    match method {
-        AreaMethod::LambertExact => al::lambert_exact(&g, p, n),
-        AreaMethod::LambertPaper(m) => al::lambert_paper(&g, p, n, m),
-        AreaMethod::PhongExact => ap::phong_exact(&g, p, n, r, c.s),
-        AreaMethod::PhongPaperTrinomial(m) => ap::phong_paper_trinomial(&g, p, n, r, c.s, m),
-        AreaMethod::PhongPaperStable(m) => ap::phong_paper_stable(&g, p, n, r, T::c(c.s as f64), m),
-        AreaMethod::McArea(_) | AreaMethod::McSolidAngle(_) => T::nan(),
-    }
-}
-
-fn orthonormal(n: DVec3) -> (DVec3, DVec3) {
-    let a = if n.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
-    let t = n.cross(a).normalize();
-    (t, n.cross(t))
-}
-
-/// Random unit-area lights at a fixed `d^2/A` (distance to the centre), within
-/// 70 degrees of the normal `+z` at `p = 0`, tilted up to 45 degrees from facing
-/// `p`, aspect 1:2 to 2:1; the lobe axis `R` within ~15 degrees of the light.
-pub fn cases_at(d2_over_a: f64, s: u32, count: usize, seed: u64) -> Vec<Case> {
-    let mut rng = Rng::new(seed);
-    let n = DVec3::Z;
-    (0..count)
-        .map(|i| {
-            let cos_max = 70f64.to_radians().cos();
-            let z = rng.range(cos_max, 1.0);
-            let phi = rng.range(0.0, std::f64::consts::TAU);
-            let rr = (1.0 - z * z).sqrt();
-            let dir = DVec3::new(rr * phi.cos(), rr * phi.sin(), z);
-            let centre = dir * d2_over_a.sqrt();
-            let tilt = rng.range(0.0, 45f64.to_radians());
-            let (t, b) = orthonormal(-dir);
-            let az = rng.range(0.0, std::f64::consts::TAU);
-            let nl = -dir * tilt.cos() + (t * az.cos() + b * az.sin()) * tilt.sin();
-            let (u1, u2) = orthonormal(nl);
-            let aspect = rng.range(0.5, 2.0);
-            let (e1, e2) = (u1 * aspect.sqrt(), u2 / aspect.sqrt());
-            let (e1, e2) = if e1.cross(e2).dot(nl) > 0.0 {
-                (e1, e2)
-            } else {
-                (e2, e1)
-            };
-            let light = Emitter::new(centre - (e1 + e2) * 0.5, e1, e2, [1.0; 3])
-                .expect("unit-area light is valid");
-            let r = (dir + rng.unit_vector() * 0.25).normalize();
-            let r = if r.dot(n) > 0.0 { r } else { dir };
-            Case {
-                name: format!("random-{i}"),
-                light,
-                p: DVec3::ZERO,
-                n,
-                r,
-                s,
-            }
-        })
-        .collect()
-}
-
-/// The named stiff configurations every method must survive (also used by
-/// `tests/area_stiff.rs`). `p = 0`, `n = +z` unless the case is about them.
-pub fn stiff_cases() -> Vec<Case> {
-    let sq = |corner: DVec3, e1: DVec3, e2: DVec3| Emitter::new(corner, e1, e2, [1.0; 3]).unwrap();
-    // A unit square at height 1 facing down (-z), centred over `x0`.
-    let above = |x0: f64, size: f64, height: f64| {
-        sq(
-            DVec3::new(x0 - size / 2.0, -size / 2.0, height),
-            DVec3::new(0.0, size, 0.0),
-            DVec3::new(size, 0.0, 0.0),
-        )
-    };
-    let toward = |l: &Emitter| (l.corner() + (l.edge1() + l.edge2()) * 0.5).normalize();
-    let case = |name: &str, light: Emitter, n: DVec3, r: Option<DVec3>, s: u32| {
-        let r = r.unwrap_or_else(|| toward(&light));
-        Case {
-            name: name.into(),
-            light,
-            p: DVec3::ZERO,
-            n: n.normalize(),
-            r,
-            s,
-        }
-    };
-    let z = DVec3::Z;
-    // A light standing on the horizon: corner at z = 0, tilted 30 degrees.
-    let standing = sq(
-        DVec3::new(0.5, -0.5, 0.0),
-        DVec3::new(0.0, 1.0, 0.0),
-        DVec3::new(0.5, 0.0, 0.866_025_403_784_438_6),
-    );
-    let standing = Emitter::new(
-        standing.corner(),
-        standing.edge2(),
-        standing.edge1(),
-        [1.0; 3],
-    )
-    .map(|l| {
-        if l.normal().dot(-l.corner()) > 0.0 {
-            l
-        } else {
-            standing.clone()
-        }
-    })
-    .unwrap();
-    // Corner exactly on the horizon, the rest above it.
-    let corner_on = {
-        let c = DVec3::new(0.3, 0.2, 0.0);
-        let e1 = DVec3::new(0.8, 0.0, 0.6);
-        let e2 = DVec3::new(0.0, 0.9, 0.4);
-        let l = sq(c, e1, e2);
-        if l.normal().dot(-c) > 0.0 {
-            l
-        } else {
-            sq(c, e2, e1)
-        }
-    };
-    let parallel = |tilt: f64| {
-        // edge1 along x with n.e1 = tilt; the light crosses the horizon
-        let c = DVec3::new(-0.5, 0.8, -0.3);
-        let e1 = DVec3::new(1.0, 0.0, tilt);
-        let e2 = DVec3::new(0.0, 0.2, 1.0);
-        let l = sq(c, e1, e2);
-        if l.normal().dot(-c) > 0.0 {
-            l
-        } else {
-            sq(c, e2, e1)
-        }
-    };
-    let off_axis_small = above(0.0, 0.05, 2.0);
-    let r30 = DVec3::new(30f64.to_radians().sin(), 0.0, 30f64.to_radians().cos());
-    let edge_mid = {
-        let l = above(0.3, 1.0, 1.0);
-        (l.corner() + l.edge1() * 0.5).normalize()
-    };
-    vec![
-        case("corner exactly on the horizon", corner_on, z, None, 20),
-        case(
-            "edge parallel to the horizon, n.e1 = 0",
-            parallel(0.0),
-            z,
-            None,
-            20,
-        ),
-        case(
-            "edge parallel to the horizon, n.e1 = 1e-12",
-            parallel(1e-12),
-            z,
-            None,
-            20,
-        ),
-        case(
-            "light standing on the horizon (edge in it)",
-            standing,
-            z,
-            None,
-            20,
-        ),
-        case(
-            "area 1e-12 at distance 1",
-            above(0.2, 1e-6, 1.0),
-            z,
-            None,
-            20,
-        ),
-        case("area 1e6 at distance 1", above(0.0, 1e3, 1.0), z, None, 20),
-        case(
-            "distance 1e-6 (unit light)",
-            above(0.0, 1.0, 1e-6),
-            z,
-            None,
-            20,
-        ),
-        case(
-            "distance 1e6 (unit light)",
-            above(0.0, 1.0, 1e6),
-            z,
-            None,
-            20,
-        ),
-        case("shininess 0", above(0.4, 1.0, 1.5), z, None, 0),
-        case("shininess 1", above(0.4, 1.0, 1.5), z, None, 1),
-        case("shininess 1e3", above(0.4, 1.0, 1.5), z, None, 1000),
-        case("shininess 1e4", above(0.4, 1.0, 1.5), z, None, 10000),
-        case(
-            "grazing normal (89.9 deg to the light)",
-            above(0.0, 0.5, 2.0),
-            DVec3::new(1.0, 0.0, 0.001745),
-            None,
-            20,
-        ),
-        case(
-            "normal exactly perpendicular to the light's centre",
-            above(0.0, 0.5, 2.0),
-            DVec3::X,
-            None,
-            20,
-        ),
-        case(
-            "R exactly on the light's edge",
-            above(0.3, 1.0, 1.0),
-            z,
-            Some(edge_mid),
-            50,
-        ),
-        case(
-            "small light 30 deg off the lobe axis, s = 100",
-            off_axis_small,
-            z,
-            Some(r30),
-            100,
-        ),
-    ]
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -274,14 +42,6 @@ fn rel_err(x: f64, r: f64) -> f64 {
         if x == 0.0 { 0.0 } else { f64::INFINITY }
     } else {
         (x - r).abs() / r.abs()
-    }
-}
-
-fn exact_of(method: AreaMethod) -> AreaMethod {
-    if method.is_phong() {
-        AreaMethod::PhongExact
-    } else {
-        AreaMethod::LambertExact
     }
 }
 
@@ -321,7 +81,7 @@ pub fn area_error_table(count: usize, s: u32, out: &mut dyn Write) -> std::io::R
             let mut errs: Vec<f64> = set
                 .iter()
                 .map(|c| {
-                    let exact = mean_kernel::<f64>(exact_of(method), c);
+                    let exact = mean_kernel::<f64>(method.reference(), c);
                     rel_err(eval_f64(method, c, false, 7), exact)
                 })
                 .collect();
@@ -354,12 +114,12 @@ fn eval_f64(method: AreaMethod, c: &Case, lobe: bool, seed: u64) -> f64 {
     } else {
         Integrand::Irradiance
     };
-    let g = c.light.geom::<f64>();
-    let mut rng = Rng::new(seed);
-    match method {
-        AreaMethod::McArea(k) => mc_area(&g, c.p, c.n, &f, k, &mut rng).mean,
-        AreaMethod::McSolidAngle(k) => mc_solid_angle(&g, c.p, c.n, &f, k, &mut rng).mean,
-        m => mean_kernel::<f64>(m, c),
+    match method.technique().sampler() {
+        Some(sample) => {
+            let k = method.param().unwrap_or(1);
+            sample(&c.light.geom(), c.p, c.n, &f, k, &mut Rng::new(seed)).mean
+        }
+        None => mean_kernel::<f64>(method, c),
     }
 }
 
@@ -394,7 +154,8 @@ pub fn stiff_table(out: &mut dyn Write) -> std::io::Result<()> {
     for c in stiff_cases() {
         let mut row = format!("| {} | {} |", c.name, c.s);
         for &m in &closed {
-            if matches!(m, AreaMethod::PhongPaperTrinomial(_)) && c.s > ap::TRINOMIAL_MAX_SHININESS
+            if matches!(m, AreaMethod::PhongPaperTrinomial(_))
+                && c.s > crate::shading::area_phong::TRINOMIAL_MAX_SHININESS
             {
                 row += " n/a (s > 1000) |";
                 continue;
@@ -436,7 +197,8 @@ pub fn trinomial_f32_median_error(s: u32, count: usize) -> f64 {
 
 /// The first integer shininess at which the f32 trinomial's median error passes 1%.
 pub fn trinomial_f32_threshold(count: usize) -> Option<u32> {
-    (0..=ap::TRINOMIAL_MAX_SHININESS).find(|&s| trinomial_f32_median_error(s, count) > 0.01)
+    (0..=crate::shading::area_phong::TRINOMIAL_MAX_SHININESS)
+        .find(|&s| trinomial_f32_median_error(s, count) > 0.01)
 }
 
 /// Runs the tables named by `which` (`area-error`, `stiff`, `trinomial-f32`, `all`).

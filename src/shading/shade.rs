@@ -5,9 +5,9 @@
 //! Lo = emission + albedo/pi (E_area + ao k_env E_env) + specular (s + 1)/(2 pi) S_area
 //! ```
 //!
-//! and which Lambert method supplies `E` for each area method.
+//! (Which method supplies `E` for each area method is its technique's
+//! E pairing, `crate::technique::AreaMethod::irradiance_method`.)
 
-use super::AreaMethod;
 use std::f64::consts::PI;
 
 /// A surface point's material, as the G-buffer holds it.
@@ -38,19 +38,6 @@ pub fn shade(m: &SurfaceMaterial, l: &Incident) -> [f64; 3] {
             + m.albedo[c] / PI * (l.e_area[c] + m.occlusion * l.env_intensity * l.e_env[c])
             + m.specular[c] * (m.shininess + 1.0) / (2.0 * PI) * l.s_area[c]
     })
-}
-
-/// The method that gives `E` when shading with `m`: `lambert-exact` for
-/// `phong-exact`, the paper's Lambert model with the same distance for
-/// `phong-paper-*`, `m` itself otherwise.
-pub fn irradiance_method(m: AreaMethod) -> AreaMethod {
-    match m {
-        AreaMethod::PhongExact | AreaMethod::LambertExact => AreaMethod::LambertExact,
-        AreaMethod::PhongPaperStable(d)
-        | AreaMethod::PhongPaperTrinomial(d)
-        | AreaMethod::LambertPaper(d) => AreaMethod::LambertPaper(d),
-        m => m,
-    }
 }
 
 #[cfg(test)]

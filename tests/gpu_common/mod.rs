@@ -4,11 +4,12 @@
 
 #![allow(dead_code)]
 
-use closedlight::env::{EnvMethod, Environment};
+use closedlight::env::Environment;
 use closedlight::gpu::{Gpu, GpuOptions};
 use closedlight::render::{Frame, RenderSettings, Renderer};
 use closedlight::scene::Scene;
-use closedlight::shading::AreaMethod;
+use closedlight::technique::AreaMethod;
+use closedlight::technique::EnvMethod;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// One device for the whole test binary (creating instances repeatedly is
@@ -86,7 +87,7 @@ pub fn render(
 
 /// The E method the shader pairs with an area method.
 pub fn lambert_of(m: AreaMethod) -> AreaMethod {
-    closedlight::shading::shade::irradiance_method(m)
+    m.irradiance_method()
 }
 
 /// The oracle's outgoing radiance at pixel `i` from the read-back G-buffer.

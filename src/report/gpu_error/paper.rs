@@ -6,9 +6,12 @@
 //! measures and the HSI conversion are docs/math.md section 10.1.
 
 use super::{ErrScene, Family, ResultRow, Row};
-use crate::env::{EnvMethod, Environment};
+use crate::env::Environment;
 use crate::render::Frame;
-use crate::shading::AreaMethod;
+use crate::shading::DistanceModel;
+use crate::technique::AreaMethod;
+use crate::technique::EnvMethod;
+use crate::technique::env::Coefficients;
 use std::fmt::Write as _;
 
 /// Monte Carlo samples of the paper-style ground truth ("more than 1000").
@@ -193,12 +196,11 @@ impl PaperResults {
         more: &mut MoreRefs<'_>,
     ) {
         match s.family {
-            Family::Plane if row.family.starts_with("lambert-paper") => {
-                let mc = more(
-                    &format!("mc-area:{MC_TRUTH}"),
-                    Some(AreaMethod::McArea(MC_TRUTH)),
-                    None,
-                );
+            Family::Plane
+                if matches!(row.area, Some(AreaMethod::LambertPaper(_))) && !row.point =>
+            {
+                let truth = AreaMethod::McArea(MC_TRUTH);
+                let mc = more(&truth.to_string(), Some(truth), None);
                 let (x, r) = covered(frame, exact);
                 let (_, m) = covered(frame, &mc);
                 self.fig4.push(Fig4Row {
@@ -210,17 +212,11 @@ impl PaperResults {
                 });
             }
             Family::SphereEnv
-                if matches!(
-                    row.family,
-                    "env-dct" | "env-dct-paper-centre" | "env-dct-paper-mean"
-                ) =>
+                if matches!(row.env, Some(EnvMethod::Dct(_) | EnvMethod::DctPaper(..))) =>
             {
                 let Some(e) = env else { return };
-                let mc = more(
-                    &format!("env-mc:{MC_TRUTH}"),
-                    None,
-                    Some((e, EnvMethod::Mc(MC_TRUTH))),
-                );
+                let truth = EnvMethod::Mc(MC_TRUTH);
+                let mc = more(&truth.to_string(), None, Some((e, truth)));
                 let (x, r) = covered(frame, exact);
                 let (_, m) = covered(frame, &mc);
                 let (rel_exact, snr_exact) = pooled(&x, &r);
@@ -257,15 +253,10 @@ impl PaperResults {
                 .filter(|r| r.scene == scene)
                 .filter_map(|r| {
                     let p = param(&r.method)?;
-                    let count = match r.method_family.as_str() {
-                        "env-dct"
-                        | "env-dct-plain"
-                        | "env-dct-paper-centre"
-                        | "env-dct-paper-mean" => 6 * p * p,
-                        "env-sh" => (p + 1) * (p + 1),
-                        "env-irradiance-map" => 6 * p * p,
-                        "env-mc" => p,
-                        _ => return None,
+                    let count = match crate::technique::env::find(&r.method_family)?.coefficients(p)
+                    {
+                        Coefficients::Count(c) => c,
+                        Coefficients::Adaptive | Coefficients::None => return None,
                     };
                     Some(Fig5Point {
                         method: r.method.clone(),
@@ -290,77 +281,23 @@ impl PaperResults {
         let mean: Vec<&Fig4Row> = self
             .fig4
             .iter()
-            .filter(|r| r.method == "lambert-paper-mean")
+            .filter(|r| r.method == AreaMethod::LambertPaper(DistanceModel::Mean).to_string())
             .collect();
-        if let (Some(first), Some(last)) = (mean.first(), mean.last()) {
-            let min_s = mean.iter().map(|r| r.vs_mc.s).fold(f64::INFINITY, f64::min);
-            v.push(Verdict {
-                experiment: "Fig. 4".into(),
-                claim: "saturation PSNR over 33 dB even at small d^2/A (against MC with 1000+ samples)".into(),
-                ours: format!(
-                    "lambert-paper-mean: {:.1} dB at d^2/A = {} against MC-{MC_TRUTH} ({:.1} dB against the exact image); lowest {:.1} dB",
-                    first.vs_mc.s, first.d2a, first.vs_exact.s, min_s
-                ),
-                holds: min_s >= 33.0,
-            });
-            // Where the model first reaches 40 dB (within 2 dB), against MC.
-            let reach = mean.iter().find(|r| r.vs_mc.s >= 38.0);
-            v.push(Verdict {
-                experiment: "Fig. 4".into(),
-                claim: "saturation PSNR increases sharply with d^2/A to about 40 dB".into(),
-                ours: match reach {
-                    Some(r) => format!(
-                        "{:.1} dB at d^2/A = {} against MC-{MC_TRUTH}, {:.1} dB at d^2/A = {} ({:.1} dB against the exact image)",
-                        first.vs_mc.s, first.d2a, r.vs_mc.s, r.d2a, r.vs_exact.s
-                    ),
-                    None => format!(
-                        "{:.1} to {:.1} dB against MC-{MC_TRUTH} over d^2/A = {} to {}",
-                        first.vs_mc.s, last.vs_mc.s, first.d2a, last.d2a
-                    ),
-                },
-                holds: reach.is_some_and(|r| r.d2a > first.d2a),
-            });
-            if let Some(r) = reach.filter(|r| r.d2a < last.d2a) {
-                v.push(Verdict {
-                    experiment: "Fig. 4".into(),
-                    claim: "and remains approximately stable thereafter".into(),
-                    ours: format!(
-                        "from {:.1} dB at d^2/A = {} it keeps rising to {:.1} dB at {} against MC-{MC_TRUTH} ({:.1} dB against the exact image; MC-{MC_TRUTH} itself is {:.1} dB from exact there, {:.1} dB at d^2/A = {}): a flat curve would be the ground truth's noise, not the model",
-                        r.vs_mc.s,
-                        r.d2a,
-                        last.vs_mc.s,
-                        last.d2a,
-                        last.vs_exact.s,
-                        last.mc_vs_exact.s,
-                        first.mc_vs_exact.s,
-                        first.d2a
-                    ),
-                    holds: last.vs_mc.s - r.vs_mc.s <= 6.0,
-                });
-            }
-            let min_i = mean
-                .iter()
-                .map(|r| r.vs_exact.i.min(r.vs_exact.h))
-                .fold(f64::INFINITY, f64::min);
-            v.push(Verdict {
-                experiment: "Fig. 4".into(),
-                claim: "0% error in hue and intensity, independent of d^2/A".into(),
-                ours: format!(
-                    "lowest hue or intensity PSNR against the exact image {min_i:.1} dB (at d^2/A = {}: H {:.1} dB, I {:.1} dB)",
-                    first.d2a, first.vs_exact.h, first.vs_exact.i
-                ),
-                holds: min_i >= 60.0,
-            });
+        if !mean.is_empty() {
+            v.push(fig4_saturation(&mean));
+            v.push(fig4_rise(&mean));
+            v.extend(fig4_stable(&mean));
+            v.push(fig4_hue_intensity(&mean));
         }
         // Table II, per map and paper model.
         let mut maps: Vec<&str> = self.table2.iter().map(|r| r.map.as_str()).collect();
         maps.dedup();
         for map in maps {
-            for fam in ["env-dct-paper-centre", "env-dct-paper-mean"] {
+            for fam in PAPER_DCT {
                 let rows: Vec<&Table2Row> = self
                     .table2
                     .iter()
-                    .filter(|r| r.map == map && r.family == fam)
+                    .filter(|r| r.map == map && r.family == fam.technique().name())
                     .collect();
                 let Some(k1) = rows.iter().find(|r| r.k == 1) else {
                     continue;
@@ -369,111 +306,24 @@ impl PaperResults {
                     .iter()
                     .min_by(|a, b| a.rel_exact.total_cmp(&b.rel_exact))
                     .expect("non-empty");
-                v.push(Verdict {
-                    experiment: "Table II".into(),
-                    claim: format!("{map}: relative error 0.0075% (R, G) and 0.0049% (B); SNR 42.5 dB (H), 55.0 dB (S) ({fam})"),
-                    ours: format!(
-                        "lowest relative error over K {:.3} ({:.1}%) at K = {}, SNR {:.1} dB, S SNR {:.1} dB",
-                        best.rel_exact,
-                        100.0 * best.rel_exact,
-                        best.k,
-                        best.snr_exact,
-                        best.snr_s_exact
-                    ),
-                    holds: best.rel_exact <= 7.5e-4,
-                });
-                v.push(Verdict {
-                    experiment: "Table II".into(),
-                    claim: format!("{map}: one coefficient per face already reaches the lower bound of the error ({fam})"),
-                    ours: format!(
-                        "K = 1: relative error {:.3} (SNR {:.1} dB); lowest {:.3} at K = {} (SNR {:.1} dB); against MC-{MC_TRUTH}: {:.3} at K = 1",
-                        k1.rel_exact, k1.snr_exact, best.rel_exact, best.k, best.snr_exact, k1.rel_mc
-                    ),
-                    holds: k1.rel_exact <= 1.1 * best.rel_exact,
-                });
+                let fam = fam.technique().name();
+                v.push(table2_error(map, fam, best));
+                v.push(table2_one_coefficient(map, fam, k1, best));
             }
         }
-        // Fig. 5, per scene: the paper's DCT (centre) and ours against SH.
+        // Fig. 5, per scene: the paper's DCT (centre) and ours against SH
+        // and Monte Carlo.
         for f in &self.fig5 {
-            for fam in ["env-dct-paper-centre", "env-dct"] {
-                let (mut wins_n, mut wins_t, mut n) = (0, 0, 0);
-                let mut worst = String::new();
-                for d in f.points.iter().filter(|p| p.family == fam) {
-                    let sh = |key: &dyn Fn(&Fig5Point) -> f64| {
-                        f.points
-                            .iter()
-                            .filter(|p| p.family == "env-sh")
-                            .min_by(|a, b| key(a).total_cmp(&key(b)))
-                    };
-                    let by_count = sh(&|p| ((p.count as f64) / d.count as f64).ln().abs());
-                    let by_time = sh(&|p| (p.gpu_ms / d.gpu_ms).ln().abs());
-                    let (Some(c), Some(t)) = (by_count, by_time) else {
-                        continue;
-                    };
-                    n += 1;
-                    wins_n += usize::from(d.rel_rms < c.rel_rms);
-                    wins_t += usize::from(d.rel_rms < t.rel_rms);
-                    if worst.is_empty() && d.rel_rms >= t.rel_rms {
-                        worst = format!(
-                            "; e.g. {} {:.2e} against {} {:.2e} at {:.1} vs {:.1} ms",
-                            d.method, d.rel_rms, t.method, t.rel_rms, d.gpu_ms, t.gpu_ms
-                        );
-                    }
-                }
-                if n == 0 {
+            for fam in [
+                EnvMethod::DctPaper(DistanceModel::Centre, 1),
+                EnvMethod::Dct(1),
+            ] {
+                let fam = fam.technique().name();
+                let Some(sh) = fig5_vs_sh(f, fam) else {
                     continue;
-                }
-                // Against Monte Carlo: the cheapest env-mc at least as
-                // accurate, or (none in the sweep) the largest N as a bound.
-                let mc: Vec<&Fig5Point> =
-                    f.points.iter().filter(|p| p.family == "env-mc").collect();
-                let mut speedups = Vec::new();
-                for d in f.points.iter().filter(|p| p.family == fam) {
-                    let matched = mc
-                        .iter()
-                        .filter(|m| m.rel_rms <= d.rel_rms)
-                        .min_by(|a, b| a.gpu_ms.total_cmp(&b.gpu_ms));
-                    let (t, bound) = match matched {
-                        Some(m) => (m.gpu_ms, ""),
-                        None => match mc.iter().max_by_key(|m| m.count) {
-                            Some(m) => (m.gpu_ms, ">"),
-                            None => continue,
-                        },
-                    };
-                    speedups.push((t / d.gpu_ms, bound, d.method.clone()));
-                }
-                let pick = |better: fn(f64, f64) -> bool| {
-                    speedups
-                        .iter()
-                        .fold(None::<&(f64, &str, String)>, |best, x| match best {
-                            Some(b) if !better(x.0, b.0) => Some(b),
-                            _ => Some(x),
-                        })
                 };
-                let k1 = speedups.iter().find(|x| x.2.ends_with(":1"));
-                if let (Some(lo), Some(hi), Some(k1)) = (pick(|a, b| a < b), pick(|a, b| a > b), k1)
-                {
-                    v.push(Verdict {
-                        experiment: "Fig. 5".into(),
-                        claim: format!(
-                            "{}: an order of magnitude or more in time over Monte Carlo at the same error ({fam})",
-                            f.scene
-                        ),
-                        ours: format!(
-                            "the cheapest env-mc as accurate takes {}{:.1}x the time of {} (K = 1); over K from {}{:.1}x ({}) to {}{:.1}x ({})",
-                            k1.1, k1.0, k1.2, lo.1, lo.0, lo.2, hi.1, hi.0, hi.2
-                        ),
-                        holds: k1.0 >= 10.0,
-                    });
-                }
-                v.push(Verdict {
-                    experiment: "Fig. 5".into(),
-                    claim: format!("{}: the DCT ({fam}) is more accurate than spherical harmonics", f.scene),
-                    ours: format!(
-                        "{fam} beats the nearest SH order in {wins_n} of {n} K at matched coefficient count and in {wins_t} of {n} at matched GPU time{worst}"
-                    ),
-                    holds: wins_n == n && wins_t == n,
-                });
+                v.extend(fig5_vs_mc(f, fam));
+                v.push(sh);
             }
         }
         v
@@ -566,6 +416,219 @@ impl PaperResults {
         m.push('\n');
         m
     }
+}
+
+/// The paper's two DCT models (Table II's rows; the parameter is unused).
+const PAPER_DCT: [EnvMethod; 2] = [
+    EnvMethod::DctPaper(DistanceModel::Centre, 1),
+    EnvMethod::DctPaper(DistanceModel::Mean, 1),
+];
+
+/// Fig. 4: saturation PSNR over 33 dB at every `d^2/A`.
+fn fig4_saturation(mean: &[&Fig4Row]) -> Verdict {
+    let first = mean[0];
+    let min_s = mean.iter().map(|r| r.vs_mc.s).fold(f64::INFINITY, f64::min);
+    Verdict {
+        experiment: "Fig. 4".into(),
+        claim: "saturation PSNR over 33 dB even at small d^2/A (against MC with 1000+ samples)"
+            .into(),
+        ours: format!(
+            "lambert-paper-mean: {:.1} dB at d^2/A = {} against MC-{MC_TRUTH} ({:.1} dB against the exact image); lowest {:.1} dB",
+            first.vs_mc.s, first.d2a, first.vs_exact.s, min_s
+        ),
+        holds: min_s >= 33.0,
+    }
+}
+
+/// Fig. 4: PSNR rises sharply with `d^2/A` to about 40 dB.
+fn fig4_rise(mean: &[&Fig4Row]) -> Verdict {
+    let (first, last) = (mean[0], mean[mean.len() - 1]);
+    // Where the model first reaches 40 dB (within 2 dB), against MC.
+    let reach = mean.iter().find(|r| r.vs_mc.s >= 38.0);
+    Verdict {
+        experiment: "Fig. 4".into(),
+        claim: "saturation PSNR increases sharply with d^2/A to about 40 dB".into(),
+        ours: match reach {
+            Some(r) => format!(
+                "{:.1} dB at d^2/A = {} against MC-{MC_TRUTH}, {:.1} dB at d^2/A = {} ({:.1} dB against the exact image)",
+                first.vs_mc.s, first.d2a, r.vs_mc.s, r.d2a, r.vs_exact.s
+            ),
+            None => format!(
+                "{:.1} to {:.1} dB against MC-{MC_TRUTH} over d^2/A = {} to {}",
+                first.vs_mc.s, last.vs_mc.s, first.d2a, last.d2a
+            ),
+        },
+        holds: reach.is_some_and(|r| r.d2a > first.d2a),
+    }
+}
+
+/// Fig. 4: and stays about stable past where it reaches 38 dB.
+fn fig4_stable(mean: &[&Fig4Row]) -> Option<Verdict> {
+    let (first, last) = (mean[0], mean[mean.len() - 1]);
+    let reach = mean.iter().find(|r| r.vs_mc.s >= 38.0);
+    let r = reach.filter(|r| r.d2a < last.d2a)?;
+    Some(Verdict {
+        experiment: "Fig. 4".into(),
+        claim: "and remains approximately stable thereafter".into(),
+        ours: format!(
+            "from {:.1} dB at d^2/A = {} it keeps rising to {:.1} dB at {} against MC-{MC_TRUTH} ({:.1} dB against the exact image; MC-{MC_TRUTH} itself is {:.1} dB from exact there, {:.1} dB at d^2/A = {}): a flat curve would be the ground truth's noise, not the model",
+            r.vs_mc.s,
+            r.d2a,
+            last.vs_mc.s,
+            last.d2a,
+            last.vs_exact.s,
+            last.mc_vs_exact.s,
+            first.mc_vs_exact.s,
+            first.d2a
+        ),
+        holds: last.vs_mc.s - r.vs_mc.s <= 6.0,
+    })
+}
+
+/// Fig. 4: no hue or intensity error at any `d^2/A`.
+fn fig4_hue_intensity(mean: &[&Fig4Row]) -> Verdict {
+    let first = mean[0];
+    let min_i = mean
+        .iter()
+        .map(|r| r.vs_exact.i.min(r.vs_exact.h))
+        .fold(f64::INFINITY, f64::min);
+    Verdict {
+        experiment: "Fig. 4".into(),
+        claim: "0% error in hue and intensity, independent of d^2/A".into(),
+        ours: format!(
+            "lowest hue or intensity PSNR against the exact image {min_i:.1} dB (at d^2/A = {}: H {:.1} dB, I {:.1} dB)",
+            first.d2a, first.vs_exact.h, first.vs_exact.i
+        ),
+        holds: min_i >= 60.0,
+    }
+}
+
+/// Table II: the paper's relative error and SNR for `fam` on `map`.
+fn table2_error(map: &str, fam: &str, best: &Table2Row) -> Verdict {
+    Verdict {
+        experiment: "Table II".into(),
+        claim: format!(
+            "{map}: relative error 0.0075% (R, G) and 0.0049% (B); SNR 42.5 dB (H), 55.0 dB (S) ({fam})"
+        ),
+        ours: format!(
+            "lowest relative error over K {:.3} ({:.1}%) at K = {}, SNR {:.1} dB, S SNR {:.1} dB",
+            best.rel_exact,
+            100.0 * best.rel_exact,
+            best.k,
+            best.snr_exact,
+            best.snr_s_exact
+        ),
+        holds: best.rel_exact <= 7.5e-4,
+    }
+}
+
+/// Table II: one coefficient per face already reaches the error's floor.
+fn table2_one_coefficient(map: &str, fam: &str, k1: &Table2Row, best: &Table2Row) -> Verdict {
+    Verdict {
+        experiment: "Table II".into(),
+        claim: format!(
+            "{map}: one coefficient per face already reaches the lower bound of the error ({fam})"
+        ),
+        ours: format!(
+            "K = 1: relative error {:.3} (SNR {:.1} dB); lowest {:.3} at K = {} (SNR {:.1} dB); against MC-{MC_TRUTH}: {:.3} at K = 1",
+            k1.rel_exact, k1.snr_exact, best.rel_exact, best.k, best.snr_exact, k1.rel_mc
+        ),
+        holds: k1.rel_exact <= 1.1 * best.rel_exact,
+    }
+}
+
+/// Fig. 5: `fam` against the nearest SH order at matched coefficient count
+/// and matched GPU time; `None` if no point of `fam` has an SH match.
+fn fig5_vs_sh(f: &Fig5, fam: &str) -> Option<Verdict> {
+    let (mut wins_n, mut wins_t, mut n) = (0, 0, 0);
+    let mut worst = String::new();
+    for d in f.points.iter().filter(|p| p.family == fam) {
+        let sh = |key: &dyn Fn(&Fig5Point) -> f64| {
+            f.points
+                .iter()
+                .filter(|p| p.family == EnvMethod::Sh(0).technique().name())
+                .min_by(|a, b| key(a).total_cmp(&key(b)))
+        };
+        let by_count = sh(&|p| ((p.count as f64) / d.count as f64).ln().abs());
+        let by_time = sh(&|p| (p.gpu_ms / d.gpu_ms).ln().abs());
+        let (Some(c), Some(t)) = (by_count, by_time) else {
+            continue;
+        };
+        n += 1;
+        wins_n += usize::from(d.rel_rms < c.rel_rms);
+        wins_t += usize::from(d.rel_rms < t.rel_rms);
+        if worst.is_empty() && d.rel_rms >= t.rel_rms {
+            worst = format!(
+                "; e.g. {} {:.2e} against {} {:.2e} at {:.1} vs {:.1} ms",
+                d.method, d.rel_rms, t.method, t.rel_rms, d.gpu_ms, t.gpu_ms
+            );
+        }
+    }
+    if n == 0 {
+        return None;
+    }
+    Some(Verdict {
+        experiment: "Fig. 5".into(),
+        claim: format!(
+            "{}: the DCT ({fam}) is more accurate than spherical harmonics",
+            f.scene
+        ),
+        ours: format!(
+            "{fam} beats the nearest SH order in {wins_n} of {n} K at matched coefficient count and in {wins_t} of {n} at matched GPU time{worst}"
+        ),
+        holds: wins_n == n && wins_t == n,
+    })
+}
+
+/// Fig. 5: an order of magnitude or more in time over Monte Carlo at the
+/// same error, at K = 1 (the sweep's range beside it).
+fn fig5_vs_mc(f: &Fig5, fam: &str) -> Option<Verdict> {
+    // Against Monte Carlo: the cheapest env-mc at least as
+    // accurate, or (none in the sweep) the largest N as a bound.
+    let mc: Vec<&Fig5Point> = f
+        .points
+        .iter()
+        .filter(|p| EnvMethod::Mc(1).technique().name() == p.family)
+        .collect();
+    let mut speedups = Vec::new();
+    for d in f.points.iter().filter(|p| p.family == fam) {
+        let matched = mc
+            .iter()
+            .filter(|m| m.rel_rms <= d.rel_rms)
+            .min_by(|a, b| a.gpu_ms.total_cmp(&b.gpu_ms));
+        let (t, bound) = match matched {
+            Some(m) => (m.gpu_ms, ""),
+            None => match mc.iter().max_by_key(|m| m.count) {
+                Some(m) => (m.gpu_ms, ">"),
+                None => continue,
+            },
+        };
+        speedups.push((t / d.gpu_ms, bound, d.method.clone()));
+    }
+    let pick = |better: fn(f64, f64) -> bool| {
+        speedups
+            .iter()
+            .fold(None::<&(f64, &str, String)>, |best, x| match best {
+                Some(b) if !better(x.0, b.0) => Some(b),
+                _ => Some(x),
+            })
+    };
+    let k1 = speedups.iter().find(|x| x.2.ends_with(":1"));
+    let (Some(lo), Some(hi), Some(k1)) = (pick(|a, b| a < b), pick(|a, b| a > b), k1) else {
+        return None;
+    };
+    Some(Verdict {
+        experiment: "Fig. 5".into(),
+        claim: format!(
+            "{}: an order of magnitude or more in time over Monte Carlo at the same error ({fam})",
+            f.scene
+        ),
+        ours: format!(
+            "the cheapest env-mc as accurate takes {}{:.1}x the time of {} (K = 1); over K from {}{:.1}x ({}) to {}{:.1}x ({})",
+            k1.1, k1.0, k1.2, lo.1, lo.0, lo.2, hi.1, hi.0, hi.2
+        ),
+        holds: k1.0 >= 10.0,
+    })
 }
 
 #[cfg(test)]

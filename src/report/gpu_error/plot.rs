@@ -114,19 +114,23 @@ fn colour(family: &str) -> RGBColor {
         RGBColor(0, 0, 128),
         RGBColor(128, 0, 0),
     ];
-    let names: Vec<&str> = crate::methods::AREA_METHODS
+    // Area and environment families never share a panel: each table's GPU
+    // methods take the palette from its start, after `none` (the first GPU
+    // entry of both, `methods` tests).
+    let gpu_names = |t: &'static [crate::methods::Entry]| {
+        t.iter()
+            .filter(|e| e.gpu.is_some())
+            .skip(1)
+            .map(|e| e.name)
+            .collect::<Vec<_>>()
+    };
+    let area = gpu_names(crate::methods::AREA_METHODS);
+    let env = gpu_names(crate::methods::ENV_METHODS);
+    let k = area
         .iter()
-        .chain(crate::methods::ENV_METHODS)
-        .filter(|e| e.gpu.is_some() && e.name != "none")
-        .map(|e| e.name)
-        .collect();
-    let k = names.iter().position(|n| *n == family).unwrap_or(0);
-    // Area and environment families never share a panel: restart the palette.
-    let first_env = names
-        .iter()
-        .position(|n| n.starts_with("env-"))
+        .position(|n| *n == family)
+        .or_else(|| env.iter().position(|n| *n == family))
         .unwrap_or(0);
-    let k = if k >= first_env { k - first_env } else { k };
     PALETTE[k % PALETTE.len()]
 }
 

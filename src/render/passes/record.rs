@@ -1,10 +1,7 @@
-//! Recording the passes: the G-buffer pass (every draw, the offset of its
-//! material record in push constants) and a fullscreen-triangle pass
-//! (lighting, tonemap).
+//! What the passes record with: attachments, the viewport, the per-draw
+//! push constants, and the fullscreen-triangle draw (lighting, tonemap,
+//! the probe).
 
-use super::layout::MATERIAL_VEC4S;
-use super::scene_gpu::SceneGpu;
-use super::targets::Targets;
 use crate::gpu::{Image, Pipeline};
 use ash::vk;
 
@@ -13,7 +10,7 @@ use ash::vk;
 /// (G-buffer, in x) or the light's centre (shadow, xyz).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-pub(super) struct DrawPush {
+pub(in crate::render) struct DrawPush {
     pub world_to_clip: [f32; 16],
     pub extra: [f32; 4],
 }
@@ -21,7 +18,7 @@ pub(super) struct DrawPush {
 const _: () = assert!(std::mem::size_of::<DrawPush>() == 80);
 
 /// A colour attachment cleared to `clear` and stored.
-pub(super) fn color_attachment(
+pub(in crate::render) fn color_attachment(
     view: vk::ImageView,
     clear: [f32; 4],
 ) -> vk::RenderingAttachmentInfo<'static> {
@@ -37,7 +34,9 @@ pub(super) fn color_attachment(
 
 /// A depth attachment cleared to 1 (far, for a `LESS` test) and not
 /// stored: depth only orders the shadow pass's fragments.
-pub(super) fn depth_attachment(view: vk::ImageView) -> vk::RenderingAttachmentInfo<'static> {
+pub(in crate::render) fn depth_attachment(
+    view: vk::ImageView,
+) -> vk::RenderingAttachmentInfo<'static> {
     vk::RenderingAttachmentInfo::default()
         .image_view(view)
         .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
@@ -53,7 +52,7 @@ pub(super) fn depth_attachment(view: vk::ImageView) -> vk::RenderingAttachmentIn
 
 /// The G-buffer's depth: reversed Z (cleared to 0, the far plane, for a
 /// `GREATER` test) and stored, since lighting reconstructs position from it.
-pub(super) fn gbuffer_depth_attachment(
+pub(in crate::render) fn gbuffer_depth_attachment(
     view: vk::ImageView,
 ) -> vk::RenderingAttachmentInfo<'static> {
     depth_attachment(view)
@@ -67,7 +66,7 @@ pub(super) fn gbuffer_depth_attachment(
 }
 
 /// The viewport covering `area`, depth 0..1.
-pub(super) fn viewport(area: vk::Rect2D) -> vk::Viewport {
+pub(in crate::render) fn viewport(area: vk::Rect2D) -> vk::Viewport {
     vk::Viewport {
         x: area.offset.x as f32,
         y: area.offset.y as f32,
@@ -78,73 +77,10 @@ pub(super) fn viewport(area: vk::Rect2D) -> vk::Viewport {
     }
 }
 
-/// The G-buffer pass: every draw with the offset of its material record
-/// in push constants, into the G-buffer targets `channels` (indices into
-/// [`Targets::gbuffer`]).
-#[allow(clippy::too_many_arguments)]
-pub(super) unsafe fn record_gbuffer(
-    d: &ash::Device,
-    cmd: vk::CommandBuffer,
-    t: &Targets,
-    channels: &[usize],
-    g: &SceneGpu,
-    sets: &[vk::DescriptorSet],
-    pipeline: &Pipeline,
-    world_to_clip: [f32; 16],
-) {
-    let attachments: Vec<vk::RenderingAttachmentInfo> = channels
-        .iter()
-        .map(|&i| color_attachment(t.gbuffer[i].view, [0.0; 4]))
-        .collect();
-    let depth_att = gbuffer_depth_attachment(t.depth.view);
-    let area = t.hdr.rect();
-    let viewport = [viewport(area)];
-    // SAFETY: the caller records into a command buffer in the recording
-    // state and keeps every object alive until the submission completes.
-    unsafe {
-        d.cmd_begin_rendering(
-            cmd,
-            &vk::RenderingInfo::default()
-                .render_area(area)
-                .layer_count(1)
-                .color_attachments(&attachments)
-                .depth_attachment(&depth_att),
-        );
-        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        d.cmd_set_viewport(cmd, 0, &viewport);
-        d.cmd_set_scissor(cmd, 0, &[area]);
-        d.cmd_bind_vertex_buffers(cmd, 0, &[g.vertices.raw], &[0]);
-        d.cmd_bind_index_buffer(cmd, g.indices.raw, 0, vk::IndexType::UINT32);
-        for ((first, count, object), set) in g.draws.iter().zip(sets) {
-            d.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                pipeline.layout,
-                0,
-                &[*set],
-                &[],
-            );
-            let push = DrawPush {
-                world_to_clip,
-                extra: [(*object * MATERIAL_VEC4S as usize) as f32, 0.0, 0.0, 0.0],
-            };
-            d.cmd_push_constants(
-                cmd,
-                pipeline.layout,
-                vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                0,
-                bytemuck::bytes_of(&push),
-            );
-            d.cmd_draw_indexed(cmd, *count, 1, *first, 0, 0);
-        }
-        d.cmd_end_rendering(cmd);
-    }
-}
-
 /// Records a fullscreen-triangle pass into `target` (cleared to 0) with
 /// `pipeline`, its descriptor set and optional push constants; `targets`
 /// are its colour attachments in location order.
-pub(super) unsafe fn fullscreen_pass(
+pub(in crate::render) unsafe fn fullscreen_pass(
     d: &ash::Device,
     cmd: vk::CommandBuffer,
     targets: &[&Image],
@@ -158,7 +94,8 @@ pub(super) unsafe fn fullscreen_pass(
         .map(|target| color_attachment(target.view, [0.0; 4]))
         .collect();
     let viewport = [viewport(area)];
-    // SAFETY: the caller's contract, as for record_gbuffer.
+    // SAFETY: the caller records into a command buffer in the recording
+    // state and keeps every object alive until the submission completes.
     unsafe {
         d.cmd_begin_rendering(
             cmd,

@@ -1,0 +1,61 @@
+// One light's contribution to a pixel, the same for every entry point
+// (lighting.frag's light loops, probe.frag's one light): one function per
+// light kind with one signature (Bevy's pbr_lighting shape). Each adds the
+// light's E and S, times its intensity and (with SHADOWS) its visibility,
+// to e_area and s_area. Needs frame.glsl, the dispatch includes,
+// point_light.glsl and (with SHADOWS) shadow.glsl.
+
+// Rectangle light `li`, its 4 vec4s at area_lights[o]: corner, edge1,
+// edge2, radiance.
+void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 r, vec4 spec, ivec2 px,
+                     inout vec3 e_area, inout vec3 s_area) {
+    vec3 corner = area_lights[o].xyz;
+    vec3 e1 = area_lights[o + 1].xyz;
+    vec3 e2 = area_lights[o + 2].xyz;
+    vec3 intensity = area_lights[o + 3].rgb * length(cross(e1, e2));
+#if HORIZON_EARLY_OUT
+    // Every method's E and S vanish when p is behind the light or the
+    // light is wholly below p's horizon: skip it before any clipping.
+    vec3 rel = corner - p;
+    float top = max(max(dot(n, rel), dot(n, rel + e1)), max(dot(n, rel + e1 + e2), dot(n, rel + e2)));
+    if (!(dot(cross(e1, e2), -rel) > 0.0) || !(top > 0.0)) {
+        return;
+    }
+#endif
+    float e_kernel;
+    float s_kernel;
+    area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
+#if SHADOWS
+    if (e_kernel > 0.0 || s_kernel > 0.0) {
+        float vis = light_visibility(li, corner + 0.5 * (e1 + e2), sqrt(length(cross(e1, e2))), p, n, shadow_angle(px));
+        e_kernel *= vis;
+        s_kernel *= vis;
+    }
+#endif
+    e_area += intensity * e_kernel;
+    s_area += intensity * s_kernel;
+}
+
+// Punctual light `li` (after the rectangles in the buffer), its 4 vec4s
+// at area_lights[o]: (position, kind), (direction, -), (cone scale, cone
+// offset, -, -), intensity. Exact with every method.
+void accumulate_punctual(int o, int li, vec3 p, vec3 n, vec3 r, vec4 spec, ivec2 px,
+                         inout vec3 e_area, inout vec3 s_area) {
+    vec4 head = area_lights[o];
+    vec3 intensity = area_lights[o + 3].rgb;
+    float e_kernel;
+    float s_kernel;
+    punctual_kernels(int(head.w + 0.5), head.xyz, area_lights[o + 1].xyz, area_lights[o + 2].xy,
+                     p, n, r, spec.w, e_kernel, s_kernel);
+#if SHADOWS
+    if (int(head.w + 0.5) != PUNCTUAL_DIRECTIONAL && (e_kernel > 0.0 || s_kernel > 0.0)) {
+        float vis = light_visibility(li, head.xyz, 0.0, p, n, shadow_angle(px));
+        e_kernel *= vis;
+        s_kernel *= vis;
+    }
+#endif
+    e_area += intensity * e_kernel;
+#if AREA_HAS_LOBE
+    s_area += intensity * s_kernel;
+#endif
+}

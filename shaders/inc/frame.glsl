@@ -1,0 +1,27 @@
+// The per-frame data every lighting entry point reads (lighting.frag and
+// probe.frag): the frame block, the lights (or the probe's inputs) and the
+// environment method's data. Bindings: shaders/layout.txt, sets
+// `lighting` and `probe`.
+// A storage buffer, not a uniform block: lavapipe recompiles a shader
+// whose loop bounds or branches read uniform-block values with those values
+// inlined (its "inline uniforms"), at every draw, for shaders below its size
+// limit, and keeps every copy: the smaller lighting variants (point,
+// lambert-*) grew by ~4.7 MB a frame and spent part of each frame in the
+// compiler. Storage buffer loads are never inlined.
+layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
+    vec4 camera_position; // xyz
+    uvec4 counts;         // x: area lights, y: Monte Carlo seed, z: image width, w: point lights
+    vec4 env_params;      // x: environment intensity; y, z: exposure scale and TONEMAP_* id (FUSED_TONEMAP)
+    mat4 clip_to_camera;  // the inverse of the camera's world_to_clip, then minus the camera position
+    vec4 background;      // rgb: colour (black, colour) or scale (environment); w: BACKGROUND_* mode
+    uvec4 background_size; // x: face size of the background cube
+} frame;
+
+// Only the runtime-sized array in each block: naga 30 rejects reading any
+// other member of such a block (counts live in Frame).
+layout(std430, set = 0, binding = B_AREA_LIGHTS) readonly buffer AreaLights {
+    vec4 area_lights[];
+};
+layout(std430, set = 0, binding = B_ENV_DATA) readonly buffer EnvData {
+    vec4 env_data[];
+};

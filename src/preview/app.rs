@@ -1,0 +1,414 @@
+//! The preview's application: the window's events (keys, orbit, zoom,
+//! redraw) and the frame loop ([`App::draw`]).
+
+use super::controls::{Controls, text_image};
+use super::overlay::{Overlay, error_view, write_presented};
+use super::reload::Reload;
+use super::swapchain::{self, State, Surface, create_swapchain};
+use anyhow::{Context, Result, anyhow, bail};
+use ash::vk;
+use closedlight::env::Environment;
+use closedlight::gpu::{Gpu, Image, VkContext};
+use closedlight::render::{Present, Readback, RenderSettings, Renderer, Timings};
+use closedlight::scene::Scene;
+use glam::DVec3;
+use std::path::PathBuf;
+use std::sync::Arc;
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::ActiveEventLoop;
+use winit::keyboard::{Key, NamedKey};
+use winit::raw_window_handle::{HasDisplayHandle, HasWindowHandle};
+use winit::window::{Window, WindowId};
+
+pub(super) struct App {
+    pub gpu: Arc<Gpu>,
+    pub renderer: Renderer,
+    pub scene: Scene,
+    pub env: Option<Environment>,
+    pub settings: RenderSettings,
+    pub frames_left: Option<usize>,
+    pub validation: bool,
+    pub orbit_degrees: f64,
+    /// When the first frame (which compiles the pipelines) ended: the fps clock.
+    pub started: Option<std::time::Instant>,
+    /// Seconds from `started` to the end of the latest frame.
+    pub seconds: f64,
+    pub state: Option<State>,
+    pub error: Option<anyhow::Error>,
+    pub dragging: bool,
+    pub last_cursor: Option<(f64, f64)>,
+    pub drawn: usize,
+    pub controls: Controls,
+    /// Keys still to play, one a frame (`--keys`).
+    pub script: std::collections::VecDeque<String>,
+    /// Where each frame's presented image goes (`--key-frames`).
+    pub key_frames: Option<PathBuf>,
+    pub reload: Option<Reload>,
+    /// The last frame's pass timings and the frame rate over the last frames.
+    pub timings: Option<Timings>,
+    pub frame_clock: std::collections::VecDeque<std::time::Instant>,
+    /// A line for the overlay (a reload error, an error-view summary).
+    pub note: String,
+    /// The error view's overlay and what it was computed for (uploaded
+    /// once, copied into every frame until the key changes).
+    pub error_view: Option<(String, Overlay)>,
+    /// Scene reloads so far (part of the error view's key).
+    pub reloads: usize,
+    /// The text overlay, remade every frame (kept until the next).
+    pub text: Option<Overlay>,
+}
+
+impl App {
+    fn init(&mut self, el: &ActiveEventLoop) -> Result<()> {
+        let attrs = Window::default_attributes()
+            .with_title("closedlight")
+            .with_inner_size(winit::dpi::PhysicalSize::new(
+                self.settings.width,
+                self.settings.height,
+            ));
+        let window = el.create_window(attrs).context("cannot open a window")?;
+        let display = window
+            .display_handle()
+            .map_err(|e| anyhow!("{e}"))?
+            .as_raw();
+        let handle = window.window_handle().map_err(|e| anyhow!("{e}"))?.as_raw();
+        // SAFETY: the window outlives the surface (both live in State; the
+        // surface is destroyed first in Drop).
+        let raw = unsafe {
+            ash_window::create_surface(&self.gpu.entry, &self.gpu.instance, display, handle, None)
+        }
+        .vk("vkCreateSurfaceKHR")?;
+        let surface = Surface {
+            loader: ash::khr::surface::Instance::new(&self.gpu.entry, &self.gpu.instance),
+            raw,
+        };
+        let size = window.inner_size();
+        let swapchain = create_swapchain(
+            &self.gpu,
+            &surface,
+            (size.width, size.height),
+            vk::SwapchainKHR::null(),
+        )?;
+        // SAFETY: plain semaphore creation.
+        let (acquired, copied) = unsafe {
+            (
+                self.gpu
+                    .device
+                    .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+                    .vk("vkCreateSemaphore")?,
+                self.gpu
+                    .device
+                    .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+                    .vk("vkCreateSemaphore")?,
+            )
+        };
+        self.state = Some(State {
+            window,
+            surface,
+            swapchain: Some(swapchain),
+            acquired,
+            copied,
+        });
+        Ok(())
+    }
+
+    /// One frame: the next scripted key, a reload, the orbit; the
+    /// swapchain fitted to the window; the frame rendered, blitted and
+    /// overlaid in one submission, and presented.
+    fn draw(&mut self) -> Result<()> {
+        if self.state.is_none() {
+            return Ok(());
+        }
+        self.advance()?;
+        let Some((extent, bgra)) = self.fit_swapchain()? else {
+            return Ok(());
+        };
+        let mut settings = self.settings.clone();
+        settings.width = extent.width;
+        settings.height = extent.height;
+        // The window shows the GPU image itself: nothing is read back
+        // (but the LDR image when each frame is written out).
+        settings.readback = Readback {
+            ldr: self.key_frames.is_some(),
+            ..Readback::NONE
+        };
+        let copies = self.overlays(&settings, extent, bgra)?;
+        let gpu = self.gpu.clone();
+        let state = self.state.as_mut().expect("checked above");
+        let sc = state.swapchain.as_ref().expect("swapchain");
+        // SAFETY: live swapchain and semaphore; the acquire is waited on by the submit below.
+        let acquire = unsafe {
+            sc.loader
+                .acquire_next_image(sc.raw, u64::MAX, state.acquired, vk::Fence::null())
+        };
+        let index = match acquire {
+            Ok((i, _)) => i,
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => return Ok(()), // recreated on the next resize
+            Err(e) => return Err(anyhow!("vkAcquireNextImageKHR: {e}")),
+        };
+        let image = sc.images[index as usize];
+        let device = gpu.device.clone();
+        let mut record = |cmd: vk::CommandBuffer, ldr: &Image| {
+            swapchain::record_present(&device, cmd, ldr, image, extent, &copies)
+        };
+        let frame = self.renderer.render_and_present(
+            &self.scene,
+            self.env.as_ref(),
+            &settings,
+            Some(Present {
+                wait: &[(state.acquired, vk::PipelineStageFlags::TRANSFER)],
+                signal: &[state.copied],
+                record: &mut record,
+            }),
+        )?;
+        self.timings = frame.timings;
+        let now = std::time::Instant::now();
+        self.frame_clock.push_back(now);
+        while self.frame_clock.len() > 30 {
+            self.frame_clock.pop_front();
+        }
+        if let Some(dir) = &self.key_frames {
+            let mut layers: Vec<&image::RgbaImage> = Vec::new();
+            if self.controls.error_view
+                && let Some((_, o)) = &self.error_view
+            {
+                layers.push(&o.image);
+            }
+            layers.extend(self.text.as_ref().map(|o| &o.image));
+            write_presented(dir, self.drawn, &frame, &layers)?;
+        }
+        swapchain::present(&gpu, state, index)?;
+        if self.validation {
+            let msgs = gpu.validation_messages();
+            if !msgs.is_empty() {
+                bail!(
+                    "the validation layer reported {} message(s); the first: {}",
+                    msgs.len(),
+                    msgs[0].replace('\n', " ")
+                );
+            }
+        }
+        self.drawn += 1;
+        if self.drawn == 1 {
+            self.started = Some(std::time::Instant::now());
+        }
+        self.seconds = self.started.map_or(0.0, |t| t.elapsed().as_secs_f64());
+        Ok(())
+    }
+
+    /// Before a frame: the next scripted key (from the second frame on),
+    /// the scene file reloaded if it changed (the user's view kept), the
+    /// orbit turned.
+    fn advance(&mut self) -> Result<()> {
+        if self.drawn > 0
+            && let Some(k) = self.script.pop_front()
+        {
+            self.controls.key(&k, &mut self.settings)?;
+        }
+        if let Some(r) = self.reload.as_mut()
+            && let Some(result) = r.poll()
+        {
+            match result {
+                Ok(mut scene) => {
+                    // Keep the user's view.
+                    scene.camera = self.scene.camera.clone();
+                    self.scene = scene;
+                    self.reloads += 1;
+                    self.note = format!("reloaded {}", r.path.display());
+                }
+                Err(e) => {
+                    let e = format!("{e:#}").replace('\n', " ");
+                    eprintln!("closedlight: warning: reload: {e}");
+                    self.note = format!("reload failed: {e}");
+                }
+            }
+        }
+        if self.orbit_degrees != 0.0 && self.drawn > 0 {
+            // `orbit` turns by -dx / 100 radians.
+            self.orbit(-self.orbit_degrees.to_radians() * 100.0, 0.0);
+        }
+        Ok(())
+    }
+
+    /// The swapchain at the window's size (recreated if it changed): its
+    /// extent and byte order; `None` while the window has no area.
+    fn fit_swapchain(&mut self) -> Result<Option<(vk::Extent2D, bool)>> {
+        let gpu = self.gpu.clone();
+        let state = self.state.as_mut().expect("checked by draw");
+        let size = state.window.inner_size();
+        if size.width == 0 || size.height == 0 {
+            return Ok(None);
+        }
+        let sc = state
+            .swapchain
+            .as_ref()
+            .expect("swapchain exists between frames");
+        if sc.extent.width != size.width || sc.extent.height != size.height {
+            // SAFETY: the device is idle after every frame (submit waits).
+            unsafe { gpu.device.device_wait_idle().vk("vkDeviceWaitIdle")? };
+            let old = state.swapchain.take().expect("swapchain");
+            let new = create_swapchain(&gpu, &state.surface, (size.width, size.height), old.raw);
+            // SAFETY: retired and unused.
+            unsafe { old.loader.destroy_swapchain(old.raw, None) };
+            state.swapchain = Some(new?);
+        }
+        let sc = state.swapchain.as_ref().expect("swapchain");
+        Ok(Some((sc.extent, sc.bgra)))
+    }
+
+    /// What is copied over the frame: the error view (remade when its key
+    /// changes), then the text (remade every frame); (buffer, row length, height).
+    fn overlays(
+        &mut self,
+        settings: &RenderSettings,
+        extent: vk::Extent2D,
+        bgra: bool,
+    ) -> Result<Vec<(vk::Buffer, u32, u32)>> {
+        let gpu = self.gpu.clone();
+        let mut copies: Vec<(vk::Buffer, u32, u32)> = Vec::new();
+        if self.controls.error_view {
+            let key = format!(
+                "{} {bgra} {:?} {} {} {}x{}",
+                self.reloads,
+                self.scene.camera.position,
+                self.controls.area_name(),
+                self.controls.env_name(),
+                extent.width,
+                extent.height
+            );
+            if self.error_view.as_ref().is_none_or(|(k, _)| *k != key) {
+                let (img, note) =
+                    error_view(&mut self.renderer, &self.scene, self.env.as_ref(), settings)?;
+                self.note = note;
+                self.error_view = Some((key, Overlay::new(&gpu, img, bgra)?));
+            }
+            copies.push(self.error_view.as_ref().expect("made above").1.copy());
+        }
+        let fps = match (self.frame_clock.front(), self.frame_clock.back()) {
+            (Some(a), Some(b)) if self.frame_clock.len() > 1 => {
+                (self.frame_clock.len() - 1) as f64 / b.duration_since(*a).as_secs_f64().max(1e-9)
+            }
+            _ => 0.0,
+        };
+        let lines = self
+            .controls
+            .lines(settings, self.timings.as_ref(), fps, &self.note);
+        // The previous frame finished (every frame waits): its text
+        // buffer can go.
+        let text = Overlay::new(&gpu, text_image(&lines, extent.width.min(600)), bgra)?;
+        copies.push(text.copy());
+        self.text = Some(text);
+        Ok(copies)
+    }
+
+    fn orbit(&mut self, dx: f64, dy: f64) {
+        let cam = &mut self.scene.camera;
+        let offset = cam.position - cam.target;
+        let r = offset.length();
+        let yaw = -dx * 0.01;
+        let pitch = -dy * 0.01;
+        let up = cam.up.normalize();
+        let rotated = glam::DQuat::from_axis_angle(up, yaw) * offset;
+        let side = rotated.cross(up).normalize_or_zero();
+        let candidate = glam::DQuat::from_axis_angle(side, pitch) * rotated;
+        // Stop short of the poles so `up` stays valid.
+        let next = if candidate.normalize().dot(up).abs() < 0.98 {
+            candidate
+        } else {
+            rotated
+        };
+        cam.position = cam.target + next.normalize() * r;
+    }
+
+    fn fail(&mut self, el: &ActiveEventLoop, e: anyhow::Error) {
+        self.error.get_or_insert(e);
+        el.exit();
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, el: &ActiveEventLoop) {
+        if self.state.is_none()
+            && let Err(e) = self.init(el)
+        {
+            self.fail(el, e);
+        }
+    }
+
+    fn window_event(&mut self, el: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => el.exit(),
+            WindowEvent::KeyboardInput { event, .. }
+                if event.state == ElementState::Pressed
+                    && event.logical_key == Key::Named(NamedKey::Escape) =>
+            {
+                el.exit()
+            }
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                if let Key::Character(c) = &event.logical_key
+                    && let Err(e) = self.controls.key(c.as_str(), &mut self.settings)
+                {
+                    self.note = format!("{e:#}");
+                }
+            }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left,
+                ..
+            } => self.dragging = state == ElementState::Pressed,
+            WindowEvent::CursorMoved { position, .. } => {
+                if let (true, Some((x, y))) = (self.dragging, self.last_cursor) {
+                    self.orbit(position.x - x, position.y - y);
+                }
+                self.last_cursor = Some((position.x, position.y));
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let step = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y as f64,
+                    MouseScrollDelta::PixelDelta(p) => p.y / 50.0,
+                };
+                let cam = &mut self.scene.camera;
+                let offset: DVec3 = cam.position - cam.target;
+                cam.position = cam.target + offset * (1.0 - 0.1 * step).clamp(0.2, 5.0);
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.draw() {
+                    self.fail(el, e);
+                    return;
+                }
+                if let Some(n) = self.frames_left.as_mut() {
+                    *n = n.saturating_sub(1);
+                    if *n == 0 {
+                        el.exit();
+                        return;
+                    }
+                }
+                if let Some(s) = &self.state {
+                    s.window.request_redraw();
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+impl Drop for App {
+    fn drop(&mut self) {
+        if let Some(state) = self.state.take() {
+            // SAFETY: idle device; destroy in reverse order of creation.
+            unsafe {
+                let _ = self.gpu.device.device_wait_idle();
+                if let Some(sc) = state.swapchain {
+                    sc.loader.destroy_swapchain(sc.raw, None);
+                }
+                self.gpu.device.destroy_semaphore(state.acquired, None);
+                self.gpu.device.destroy_semaphore(state.copied, None);
+                state
+                    .surface
+                    .loader
+                    .destroy_surface(state.surface.raw, None);
+            }
+        }
+    }
+}

@@ -1,0 +1,108 @@
+//! What is copied over a preview frame: the text overlay and the error
+//! view (each an image in a host buffer in the swapchain's byte order), and
+//! writing what the window shows to a file (`--key-frames`).
+
+use super::swapchain::swapchain_bytes;
+use anyhow::{Context, Result};
+use ash::vk;
+use closedlight::env::Environment;
+use closedlight::gpu::Gpu;
+use closedlight::gpu::buffer::Buffer;
+use closedlight::render::{Readback, RenderSettings, Renderer};
+use closedlight::scene::Scene;
+use std::sync::Arc;
+
+/// An image copied over the frame, and the host buffer holding it in the
+/// swapchain's byte order.
+pub(super) struct Overlay {
+    pub image: image::RgbaImage,
+    buffer: Buffer,
+}
+
+impl Overlay {
+    pub(super) fn new(gpu: &Arc<Gpu>, image: image::RgbaImage, bgra: bool) -> Result<Overlay> {
+        let bytes = swapchain_bytes(&image, bgra);
+        let mut buffer = Buffer::new(
+            gpu,
+            "preview overlay",
+            bytes.len() as u64,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            gpu_allocator::MemoryLocation::CpuToGpu,
+        )?;
+        buffer.write(&bytes);
+        Ok(Overlay { image, buffer })
+    }
+
+    /// What the copy into the swapchain image needs.
+    pub(super) fn copy(&self) -> (vk::Buffer, u32, u32) {
+        (self.buffer.raw, self.image.width(), self.image.height())
+    }
+}
+
+/// Longest side of the error view's reference (pixels): the f64 exact
+/// reference costs milliseconds a pixel with an environment.
+pub const ERROR_VIEW_SIDE: u32 = 128;
+
+/// The error view: the frame rendered at most [`ERROR_VIEW_SIDE`] on its
+/// longer side, without shadows, with the G-buffer read back, each pixel's relative error
+/// against the f64 exact reference (`phong-exact` for area lights,
+/// `env-reference` for the environment) from that G-buffer, as
+/// `render --error-out` draws it (colour bar below), enlarged to fill
+/// `s`'s size; and a line with its rms error.
+pub(super) fn error_view(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    env: Option<&Environment>,
+    s: &RenderSettings,
+) -> Result<(image::RgbaImage, String)> {
+    use closedlight::render::error::{error_image, frame_error, reference_image};
+    let bar = 28;
+    let (w, h) = (s.width, s.height.saturating_sub(bar).max(1));
+    let k = (w.max(h) as f64 / ERROR_VIEW_SIDE as f64).max(1.0);
+    let mut small = s.clone();
+    small.width = ((w as f64 / k) as u32).max(1);
+    small.height = ((h as f64 / k) as u32).max(1);
+    small.readback = Readback::ALL;
+    // The reference is unshadowed: the view measures the shading method.
+    small.shadows = false;
+    let frame = renderer.render(scene, env, &small)?;
+    let area = (s.area_method.is_some() || s.point_baseline)
+        .then_some(closedlight::technique::AreaMethod::PhongExact);
+    let env_ref = match (env, s.env_method) {
+        (Some(e), Some(_)) => Some((e, closedlight::technique::EnvMethod::Reference)),
+        _ => None,
+    };
+    let reference = reference_image(&frame, scene, area, env_ref, None);
+    let (per_pixel, summary) = frame_error(&frame, &reference, "exact");
+    let img = error_image(&per_pixel, small.width, small.height);
+    let big = image::imageops::resize(
+        &image::DynamicImage::ImageRgb8(img).to_rgba8(),
+        s.width,
+        s.height,
+        image::imageops::FilterType::Nearest,
+    );
+    let note = format!(
+        "error view ({}x{}, unshadowed): rel rms {:.2e}, max {:.2e} against f64 exact",
+        small.width, small.height, summary.rel_rms, summary.rel_max
+    );
+    Ok((big, note))
+}
+
+/// Writes what the window shows for frame `n` (the LDR image with the
+/// overlays) to `dir/frame-NNN.png`.
+pub(super) fn write_presented(
+    dir: &std::path::Path,
+    n: usize,
+    frame: &closedlight::render::Frame,
+    layers: &[&image::RgbaImage],
+) -> Result<()> {
+    let mut img = image::RgbaImage::from_fn(frame.width, frame.height, |x, y| {
+        image::Rgba(frame.ldr[(y * frame.width + x) as usize])
+    });
+    for l in layers {
+        image::imageops::replace(&mut img, *l, 0, 0);
+    }
+    let path = dir.join(format!("frame-{n:03}.png"));
+    img.save(&path)
+        .with_context(|| format!("cannot write {}", path.display()))
+}

@@ -1,0 +1,481 @@
+//! One run of `report gpu-error`: every scene's baselines and rows, each
+//! row timed, compared with its f64 reference from the same G-buffer, and
+//! observed by the paper's experiments.
+
+use super::super::{ReportError, spread};
+use super::markdown::write_outputs;
+use super::scenes::{ErrScene, RefKind, Row, env_ref, rows, scene_rows, scenes, skip_reason};
+use super::{GpuErrorOptions, GpuErrorReport, ResultRow, SLOW_FRAMES, SLOW_MS, paper};
+use crate::env::Environment;
+use crate::env::cache::Cache;
+use crate::gpu::{Gpu, GpuOptions};
+use crate::render::error::{error_image, frame_error, pixel_error, reference_image};
+use crate::render::{Frame, Readback, RenderSettings, Renderer};
+use crate::scene::Scene;
+use crate::technique::{AreaMethod, EnvMethod};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// A scene's timing baselines.
+#[derive(Clone, Copy, Debug)]
+struct Baselines {
+    trivial: (f64, f64, f64),
+    point: (f64, f64, f64),
+}
+
+/// The frame settings of a row: shadows off (the reference is unshadowed),
+/// the HDR image read back (`gbuffer`: the AOVs too).
+fn settings(o: &GpuErrorOptions, row: Option<&Row>, point: bool, gbuffer: bool) -> RenderSettings {
+    RenderSettings {
+        width: o.width,
+        height: o.height,
+        area_method: row
+            .and_then(|r| r.area)
+            .or(point.then_some(AreaMethod::LambertExact)),
+        env_method: row.and_then(|r| r.env),
+        shadows: false,
+        point_baseline: point || row.is_some_and(|r| r.point),
+        readback: Readback {
+            ldr: false,
+            hdr: true,
+            gbuffer,
+        },
+        ..RenderSettings::default()
+    }
+}
+
+/// The references of one scene, computed on first use and checked to come
+/// from the same G-buffer.
+/// A G-buffer's positions and normals.
+type GbufferKey = (Vec<[f32; 4]>, Vec<[f32; 4]>);
+
+/// A row's timed lighting-pass times, and (if asked) the AOV frame holding
+/// the last timed image, with whether the two images were identical.
+type Measured = (Vec<f64>, Option<(Frame, bool)>);
+
+struct RefCache {
+    gbuffer: Option<GbufferKey>,
+    images: HashMap<String, Vec<[f64; 3]>>,
+}
+
+impl RefCache {
+    fn new() -> RefCache {
+        RefCache {
+            gbuffer: None,
+            images: HashMap::new(),
+        }
+    }
+    /// Forgets every image if `frame`'s G-buffer differs from the one they
+    /// were computed on.
+    fn check(&mut self, frame: &Frame) {
+        let same = self
+            .gbuffer
+            .as_ref()
+            .is_some_and(|(p, n)| *p == frame.position && *n == frame.normal);
+        if !same {
+            self.images.clear();
+            self.gbuffer = Some((frame.position.clone(), frame.normal.clone()));
+        }
+    }
+    fn get(
+        &mut self,
+        key: &str,
+        frame: &Frame,
+        scene: &Scene,
+        area: Option<AreaMethod>,
+        env: Option<(&Environment, EnvMethod)>,
+        pixels: Option<&[usize]>,
+    ) -> &Vec<[f64; 3]> {
+        self.images
+            .entry(key.to_string())
+            .or_insert_with(|| reference_image(frame, scene, area, env, pixels))
+    }
+}
+
+/// Up to `count` covered pixels, evenly spaced in scan order.
+fn subsample(frame: &Frame, count: usize) -> Vec<usize> {
+    let covered: Vec<usize> = (0..frame.position.len())
+        .filter(|&i| frame.position[i][3] == 1.0)
+        .collect();
+    let step = (covered.len() / count.max(1)).max(1);
+    covered.into_iter().step_by(step).take(count).collect()
+}
+
+/// `sqrt(mean e_i^2)` of the per-pixel relative error ([`pixel_error`],
+/// docs/math.md section 10) of `value(i)` at `pixels` against `reference`
+/// (one value per pixel in `pixels`), the floor `1e-3 peak`.
+fn rel_rms_at(
+    value: impl Fn(usize) -> [f64; 3],
+    pixels: &[usize],
+    reference: &[[f64; 3]],
+    peak: f64,
+) -> f64 {
+    let sum: f64 = pixels
+        .iter()
+        .zip(reference)
+        .map(|(&i, r)| pixel_error(value(i), r, 1e-3 * peak).powi(2))
+        .sum();
+    (sum / pixels.len().max(1) as f64).sqrt()
+}
+
+/// The reference image as the PNG capture shows it (PBR Neutral, 0 EV;
+/// background black): what the scene looks like.
+fn reference_picture(frame: &Frame, reference: &[[f64; 3]]) -> image::RgbImage {
+    image::RgbImage::from_fn(frame.width, frame.height, |x, y| {
+        let i = (y * frame.width + x) as usize;
+        let c = crate::render::tonemap::display_transform(
+            reference[i],
+            1.0,
+            crate::render::Tonemap::PbrNeutral,
+        );
+        image::Rgb(c.map(|v| (v * 255.0).round() as u8))
+    })
+}
+
+/// A name safe in file names: `:` becomes `_`.
+fn file_safe(s: &str) -> String {
+    s.replace(':', "_")
+}
+
+/// Today in UTC, `YYYY-MM-DD HH:MM UTC` (days to civil date: Hinnant's
+/// algorithm).
+fn utc_now() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs()) as i64;
+    let (days, rem) = (secs.div_euclid(86400), secs.rem_euclid(86400));
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02} {:02}:{:02} UTC",
+        rem / 3600,
+        rem % 3600 / 60
+    )
+}
+
+/// What a run holds while it measures, and what it has measured so far.
+struct Run<'a> {
+    o: &'a GpuErrorOptions,
+    envs: Vec<Environment>,
+    gpu: Arc<Gpu>,
+    renderer: Renderer,
+    bar: indicatif::ProgressBar,
+    /// Pixels on which environment rows are compared with `env-reference-source`.
+    source_count: usize,
+    results: Vec<ResultRow>,
+    reference_vs_source: Vec<(String, f64, usize)>,
+    paper: paper::PaperResults,
+    skipped: Vec<(String, String, String)>,
+}
+
+/// The images of one row's comparison, and the `env-reference-source`
+/// sums of its scene (made for its first environment row).
+struct SceneState {
+    base: Baselines,
+    refs: RefCache,
+    source: Option<(Vec<usize>, Vec<[f64; 3]>)>,
+}
+
+/// Runs the report and writes its files into `o.out`; a one-line summary
+/// of where they are goes to `log`.
+pub fn gpu_error_report(
+    o: &GpuErrorOptions,
+    log: &mut dyn std::io::Write,
+) -> Result<GpuErrorReport, ReportError> {
+    for dir in ["errors", "scenes"] {
+        let path = o.out.join(dir);
+        // Files of an earlier run would be taken for this one's.
+        if path.exists() {
+            std::fs::remove_dir_all(&path)?;
+        }
+        std::fs::create_dir_all(&path)?;
+    }
+    let mut maps = crate::scene::demo::bundled_maps();
+    if o.quick {
+        // Only the first map's data are computed (~11 s each, uncached).
+        maps.truncate(1);
+    }
+    let scenes = scenes(&maps, o.quick)?;
+    let mut run = Run::new(o, &maps, &scenes)?;
+    for s in &scenes {
+        run.scene(s)?;
+    }
+    let report = run.finish();
+    write_outputs(o, &report)?;
+    writeln!(
+        log,
+        "report gpu-error: {} rows; wrote {}",
+        report.results.len(),
+        o.out.join("report.md").display()
+    )?;
+    Ok(report)
+}
+
+impl<'a> Run<'a> {
+    fn new(
+        o: &'a GpuErrorOptions,
+        maps: &[std::path::PathBuf],
+        scenes: &[ErrScene],
+    ) -> Result<Run<'a>, ReportError> {
+        let envs: Vec<Environment> = maps
+            .iter()
+            .map(|m| env_ref(m).load(Cache::from_env()))
+            .collect::<Result<_, _>>()?;
+        let gpu = Gpu::new(&GpuOptions {
+            validation: o.validation,
+            ..Default::default()
+        })?;
+        let renderer = Renderer::new(&gpu)?;
+        let total: usize = scenes
+            .iter()
+            .map(|s| scene_rows(s, o.quick).len() + 2)
+            .sum();
+        let bar = indicatif::ProgressBar::new(total as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{msg:>40} [{bar:40}] {pos}/{len} {elapsed}/{duration}",
+            )
+            .expect("static template")
+            .progress_chars("=> "),
+        );
+        Ok(Run {
+            o,
+            envs,
+            gpu,
+            renderer,
+            bar,
+            source_count: if o.quick { 16 } else { 200 },
+            results: Vec::new(),
+            reference_vs_source: Vec::new(),
+            paper: paper::PaperResults::default(),
+            skipped: Vec::new(),
+        })
+    }
+
+    /// Renders a warm-up frame, `frames` timed ones and (with `aov`) the
+    /// AOV frame, holding the last timed image in the AOV frame's G-buffer.
+    fn measure(
+        &mut self,
+        s: &ErrScene,
+        row: Option<&Row>,
+        point: bool,
+        aov: bool,
+    ) -> Result<Measured, ReportError> {
+        let o = self.o;
+        let env = s.map.map(|k| &self.envs[k]);
+        let timed = settings(o, row, point, false);
+        let warm = self.renderer.render(&s.scene, env, &timed)?;
+        let slow = warm.timings.is_some_and(|t| t.lighting_ms > SLOW_MS);
+        let frames = o.frames.max(1);
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..if slow {
+            frames.min(SLOW_FRAMES)
+        } else {
+            frames
+        } {
+            let f = self.renderer.render(&s.scene, env, &timed)?;
+            times.push(f.timings.map_or(f64::NAN, |t| t.lighting_ms));
+            last = Some(f);
+        }
+        let frame = if aov {
+            Some(
+                self.renderer
+                    .render(&s.scene, env, &settings(o, row, point, true))?,
+            )
+        } else {
+            None
+        };
+        let messages = self.gpu.validation_messages();
+        if !messages.is_empty() {
+            return Err(ReportError::Validation(
+                messages.len(),
+                messages[0].replace('\n', " "),
+            ));
+        }
+        let Some(mut frame) = frame else {
+            return Ok((times, None));
+        };
+        let last = last.expect("at least one frame");
+        let identical = frame.beauty == last.beauty;
+        frame.beauty = last.beauty;
+        Ok((times, Some((frame, identical))))
+    }
+
+    /// The scene's baselines, then each of its rows.
+    fn scene(&mut self, s: &ErrScene) -> Result<(), ReportError> {
+        self.bar.set_message(format!("{} baselines", s.name));
+        let trivial = spread(self.measure(s, None, false, false)?.0);
+        let point = spread(self.measure(s, None, true, false)?.0);
+        self.bar.inc(2);
+        let mut state = SceneState {
+            base: Baselines { trivial, point },
+            refs: RefCache::new(),
+            source: None,
+        };
+        for row in rows(s.family, self.o.quick) {
+            if let Some(why) = skip_reason(s, &row) {
+                self.skipped.push((s.name.clone(), row.method.clone(), why));
+                continue;
+            }
+            self.bar.set_message(format!("{} {}", s.name, row.method));
+            self.row(s, &row, &mut state)?;
+            self.bar.inc(1);
+        }
+        Ok(())
+    }
+
+    /// One row: timed, its error image and reference picture written, its
+    /// error against the reference (and `env-reference-source`), observed
+    /// by the paper's experiments.
+    fn row(&mut self, s: &ErrScene, row: &Row, st: &mut SceneState) -> Result<(), ReportError> {
+        let o = self.o;
+        let (times, frame) = self.measure(s, Some(row), false, true)?;
+        let (frame, identical) = frame.expect("asked for the AOV frame");
+        st.refs.check(&frame);
+        if st.refs.images.is_empty() {
+            st.source = None;
+        }
+        let env = s.map.map(|k| &self.envs[k]);
+        let (area, env_m) = row.reference.methods();
+        let reference = st
+            .refs
+            .get(
+                row.reference.name(),
+                &frame,
+                &s.scene,
+                area,
+                env.zip(env_m),
+                None,
+            )
+            .clone();
+        let picture = format!(
+            "scenes/{}__{}.png",
+            file_safe(&s.name),
+            row.reference.name()
+        );
+        if !o.out.join(&picture).exists() {
+            reference_picture(&frame, &reference)
+                .save(o.out.join(&picture))
+                .map_err(|e| std::io::Error::other(format!("{picture}: {e}")))?;
+        }
+        let (per_pixel, summary) = frame_error(&frame, &reference, row.reference.name());
+        let image_name = format!(
+            "errors/{}__{}.png",
+            file_safe(&s.name),
+            file_safe(&row.method)
+        );
+        error_image(&per_pixel, frame.width, frame.height)
+            .save(o.out.join(&image_name))
+            .map_err(|e| std::io::Error::other(format!("{image_name}: {e}")))?;
+        let (rel_rms_source, source_pixels) = match (row.reference, env) {
+            (RefKind::Env, Some(e)) => {
+                let (err, n) = source_error(
+                    self.source_count,
+                    &mut self.reference_vs_source,
+                    s,
+                    &frame,
+                    &reference,
+                    e,
+                    &mut st.source,
+                );
+                (Some(err), Some(n))
+            }
+            _ => (None, None),
+        };
+        let refs = &mut st.refs;
+        self.paper
+            .observe(s, row, &frame, &reference, env, &mut |key, area, env_m| {
+                refs.get(key, &frame, &s.scene, area, env_m, None).clone()
+            });
+        let timed_frames = times.len();
+        let (gpu_ms, gpu_ms_min, gpu_ms_max) = spread(times);
+        let base = st.base;
+        self.results.push(ResultRow {
+            scene: s.name.clone(),
+            scene_family: s.family,
+            scene_param: s.param,
+            method: row.method.clone(),
+            method_family: row.family.to_string(),
+            kind: if row.reference == RefKind::Env {
+                "env"
+            } else {
+                "area"
+            },
+            gpu_ms,
+            gpu_ms_min,
+            gpu_ms_max,
+            trivial_ms: base.trivial.0,
+            point_ms: base.point.0,
+            ratio_to_point: gpu_ms / base.point.0,
+            ratio_to_trivial: gpu_ms / base.trivial.0,
+            error: summary,
+            rel_rms_source,
+            source_pixels,
+            frames: timed_frames,
+            width: o.width,
+            height: o.height,
+            error_image: image_name,
+            timed_image_identical: identical,
+        });
+        Ok(())
+    }
+
+    fn finish(mut self) -> GpuErrorReport {
+        self.bar.finish_and_clear();
+        self.paper.finish(&self.results);
+        GpuErrorReport {
+            device: self.gpu.device_name.clone(),
+            driver: self.gpu.driver.clone(),
+            date: utc_now(),
+            results: self.results,
+            reference_vs_source: self.reference_vs_source,
+            paper: self.paper,
+            skipped: self.skipped,
+        }
+    }
+}
+
+/// The relative RMS error of `frame` against `env-reference-source` on
+/// the scene's subsample (computed on the scene's first environment
+/// row, when `env-reference` against it is recorded too), and the
+/// subsample's size.
+fn source_error(
+    count: usize,
+    log: &mut Vec<(String, f64, usize)>,
+    s: &ErrScene,
+    frame: &Frame,
+    reference: &[[f64; 3]],
+    env: &Environment,
+    source: &mut Option<(Vec<usize>, Vec<[f64; 3]>)>,
+) -> (f64, usize) {
+    let peak = reference.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
+    let (pix, src) = source.get_or_insert_with(|| {
+        let pix = subsample(frame, count);
+        let src = reference_image(
+            frame,
+            &s.scene,
+            None,
+            Some((env, EnvMethod::ReferenceSource)),
+            Some(&pix),
+        );
+        log.push((
+            s.name.clone(),
+            rel_rms_at(|i| reference[i], &pix, &src, peak),
+            pix.len(),
+        ));
+        (pix, src)
+    });
+    let beauty = |i: usize| {
+        let b = frame.beauty[i];
+        [b[0] as f64, b[1] as f64, b[2] as f64]
+    };
+    (rel_rms_at(beauty, pix, src, peak), pix.len())
+}

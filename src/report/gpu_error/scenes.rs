@@ -1,0 +1,372 @@
+//! The scenes of `report gpu-error` (the demo, the plane at each `d^2/A`,
+//! the Phong sphere at each shininess, a Lambertian sphere under each
+//! bundled map, the bundled glTF model) and the rows each renders (every
+//! GPU method of its kind, from the registry).
+
+use super::super::ReportError;
+use crate::methods::{self, ENV_METHODS};
+use crate::scene::{EnvironmentRef, Scene};
+use crate::technique::{AreaMethod, EnvMethod, closed_form_methods};
+use std::path::{Path, PathBuf};
+
+/// A panel of the Pareto chart: scenes that differ in one parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Family {
+    /// The demo (glossy sphere on a floor) under its rectangle light.
+    DemoArea,
+    /// A Lambertian plane under two square lights (warm, cool) at `d^2/A`.
+    Plane,
+    /// A purely specular Phong sphere under a rectangle light, per `s`.
+    PhongSphere,
+    /// The bundled glTF model under its default rectangle light.
+    ModelArea,
+    /// The demo under each bundled map.
+    DemoEnv,
+    /// A Lambertian sphere under each bundled map (the paper's Table II).
+    SphereEnv,
+    /// The bundled glTF model under each bundled map.
+    ModelEnv,
+}
+
+impl Family {
+    pub const ALL: [Family; 7] = [
+        Family::DemoArea,
+        Family::Plane,
+        Family::PhongSphere,
+        Family::ModelArea,
+        Family::DemoEnv,
+        Family::SphereEnv,
+        Family::ModelEnv,
+    ];
+    pub fn title(self) -> &'static str {
+        match self {
+            Family::DemoArea => "demo, rectangle light",
+            Family::Plane => "Lambertian plane, d^2/A 0.25..64",
+            Family::PhongSphere => "Phong sphere, s 1..1000",
+            Family::ModelArea => "glTF model, rectangle light",
+            Family::DemoEnv => "demo, environment maps",
+            Family::SphereEnv => "Lambertian sphere, environment maps",
+            Family::ModelEnv => "glTF model, environment maps",
+        }
+    }
+    pub fn is_env(self) -> bool {
+        matches!(self, Family::DemoEnv | Family::SphereEnv | Family::ModelEnv)
+    }
+}
+
+/// One scene of the report.
+pub struct ErrScene {
+    /// File-name safe: `plane-d2a-0.25`, `demo-studio`.
+    pub name: String,
+    pub family: Family,
+    pub scene: Scene,
+    /// Index into the loaded maps (environment families).
+    pub map: Option<usize>,
+    /// `d^2/A` (plane) or `s` (Phong sphere).
+    pub param: Option<f64>,
+}
+
+/// The exact method a row is compared against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RefKind {
+    /// `lambert-exact` (E only: Lambert methods and the point baseline).
+    Lambert,
+    /// `lambert-exact` for E and `phong-exact` for S.
+    Phong,
+    /// `env-reference`, the cube's exact texel sum.
+    Env,
+}
+
+impl RefKind {
+    pub(super) fn methods(self) -> (Option<AreaMethod>, Option<EnvMethod>) {
+        match self {
+            RefKind::Lambert => (Some(AreaMethod::LambertExact), None),
+            RefKind::Phong => (Some(AreaMethod::PhongExact), None),
+            RefKind::Env => (None, Some(EnvMethod::Reference)),
+        }
+    }
+    pub(super) fn name(self) -> &'static str {
+        match self.methods() {
+            (Some(a), _) => a.technique().name(),
+            (_, Some(e)) => e.technique().name(),
+            (None, None) => unreachable!("every reference names a method"),
+        }
+    }
+}
+
+/// One method as a row renders it.
+#[derive(Clone, Debug)]
+pub struct Row {
+    /// As on the render CLI (`lambert-exact`, `point`, `dct:4`).
+    pub method: String,
+    /// The registry entry's name (`env-dct`): the chart's colour.
+    pub family: &'static str,
+    pub area: Option<AreaMethod>,
+    pub env: Option<EnvMethod>,
+    pub point: bool,
+    pub reference: RefKind,
+}
+
+impl Row {
+    fn area(m: AreaMethod) -> Row {
+        Row {
+            method: m.to_string(),
+            family: m.entry().name,
+            area: Some(m),
+            env: None,
+            point: false,
+            reference: if m.reference().is_phong() {
+                RefKind::Phong
+            } else {
+                RefKind::Lambert
+            },
+        }
+    }
+    fn point() -> Row {
+        Row {
+            method: AreaMethod::Point.to_string(),
+            family: AreaMethod::Point.technique().name(),
+            area: Some(AreaMethod::LambertExact),
+            env: None,
+            point: true,
+            reference: RefKind::Lambert,
+        }
+    }
+    fn env(m: EnvMethod) -> Row {
+        let name = m.to_string();
+        Row {
+            method: name
+                .strip_prefix(methods::ENV_PREFIX)
+                .unwrap_or(&name)
+                .to_string(),
+            family: m.entry().name,
+            area: None,
+            env: Some(m),
+            point: false,
+            reference: RefKind::Env,
+        }
+    }
+}
+
+/// Map names (`studio`) from their paths.
+fn map_name(p: &Path) -> String {
+    p.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "map".into())
+}
+
+pub(super) fn env_ref(path: &Path) -> EnvironmentRef {
+    EnvironmentRef {
+        path: path.to_path_buf(),
+        intensity: 1.0,
+        cube_size: crate::env::DEFAULT_CUBE_SIZE,
+    }
+}
+
+/// A number as TOML writes it.
+fn v3(v: [f64; 3]) -> String {
+    format!("[{:?}, {:?}, {:?}]", v[0], v[1], v[2])
+}
+
+/// A Lambertian plane (albedo 0.8) under two unit squares facing down at
+/// height `h = sqrt(d2a)`, 1.5 apart, one orange and one teal: with one
+/// light a Lambert render's hue and saturation would not depend on the
+/// kernel at all (a scalar), so the paper's HSI measures need two colours,
+/// chosen so that the saturation depends on the ratio of the two lights'
+/// irradiance everywhere (the least channel's weights are not in the
+/// proportion of the channel sums: with orange (1, 0.6, 0) and teal
+/// (0.3, 0.75, 0.6), `dS/dt` is about 1 at equal irradiance).
+pub fn plane_scene(d2a: f64) -> Result<Scene, ReportError> {
+    let h = d2a.sqrt();
+    // Irradiance about L A / h^2 far away: keep the image's scale near 1.
+    let k = 2.0 * d2a.max(1.0);
+    let light = |x: f64, c: [f64; 3]| {
+        format!(
+            "[[area_light]]\ncorner = {}\nedge1 = [1.0, 0.0, 0.0]\nedge2 = [0.0, 0.0, 1.0]\nradiance = {}\n",
+            v3([x - 0.5, h, -0.5]),
+            v3(c.map(|c| c * k))
+        )
+    };
+    let toml = format!(
+        "[camera]\nkind = \"perspective\"\nposition = [0.0, 3.0, 3.5]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n\
+         [[object]]\nshape = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\nsize = 12.0\nalbedo = [0.8, 0.8, 0.8]\n\n{}\n{}",
+        light(-0.75, [1.0, 0.6, 0.0]),
+        light(0.75, [0.3, 0.75, 0.6]),
+    );
+    Ok(Scene::parse(&toml, Path::new("plane.toml"))?)
+}
+
+/// A unit sphere with albedo 0 and specular 1 (only the lobe integral `S`
+/// shows) under a 1.5 x 1 light above and in front of it, facing it.
+pub fn phong_sphere_scene(s: u32) -> Result<Scene, ReportError> {
+    // d = (0, 0.6, 0.8): centre 3 d; e1 = 1.5 x, e2 = x cross d (so that
+    // e1 x e2 = -1.5 d: toward the sphere).
+    let centre = [0.0, 1.8, 2.4];
+    let (e1, e2) = ([1.5, 0.0, 0.0], [0.0, -0.8, 0.6]);
+    let corner = std::array::from_fn(|c| centre[c] - 0.5 * (e1[c] + e2[c]));
+    let toml = format!(
+        "[camera]\nkind = \"perspective\"\nposition = [0.0, 0.3, 4.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 35.0\n\n\
+         [[object]]\nshape = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\nalbedo = [0.0, 0.0, 0.0]\nspecular = [1.0, 1.0, 1.0]\nshininess = {s}.0\n\n\
+         [[area_light]]\ncorner = {}\nedge1 = {}\nedge2 = {}\nradiance = [4.0, 4.0, 4.0]\n",
+        v3(corner),
+        v3(e1),
+        v3(e2)
+    );
+    Ok(Scene::parse(&toml, Path::new("phong-sphere.toml"))?)
+}
+
+/// A Lambertian sphere (albedo 0.8) filling most of the frame, with the
+/// demo's rectangle light (used only by the point-light baseline).
+pub fn lambert_sphere_scene(map: &Path) -> Result<Scene, ReportError> {
+    let toml = "[camera]\nkind = \"perspective\"\nposition = [0.0, 0.0, 3.2]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 40.0\n\n\
+         [[object]]\nshape = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\nalbedo = [0.8, 0.8, 0.8]\n\n\
+         [[area_light]]\ncorner = [-0.75, 2.5, -0.5]\nedge1 = [1.5, 0.0, 0.0]\nedge2 = [0.0, 0.0, 1.0]\nradiance = [12.0, 11.0, 10.0]\n";
+    let mut scene = Scene::parse(toml, Path::new("sphere.toml"))?;
+    scene.environment = Some(env_ref(map));
+    Ok(scene)
+}
+
+/// The `d^2/A` values of the plane and the shininesses of the Phong sphere.
+pub const PLANE_D2A: [f64; 9] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
+pub const PHONG_S: [u32; 5] = [1, 8, 24, 100, 1000];
+
+/// The report's scenes under `maps` (`quick`: one of each area family but
+/// the model's, the demo and the Lambertian sphere under each map).
+pub fn scenes(maps: &[PathBuf], quick: bool) -> Result<Vec<ErrScene>, ReportError> {
+    let demo = crate::scene::demo::scene()?;
+    let model = crate::scene::demo::bundled_model();
+    let mut v = vec![ErrScene {
+        name: "demo".into(),
+        family: Family::DemoArea,
+        scene: demo.clone(),
+        map: None,
+        param: None,
+    }];
+    let d2as: &[f64] = if quick { &[1.0] } else { &PLANE_D2A };
+    for &d in d2as {
+        v.push(ErrScene {
+            name: format!("plane-d2a-{d}"),
+            family: Family::Plane,
+            scene: plane_scene(d)?,
+            map: None,
+            param: Some(d),
+        });
+    }
+    let ss: &[u32] = if quick { &[24] } else { &PHONG_S };
+    for &s in ss {
+        v.push(ErrScene {
+            name: format!("phong-sphere-s{s}"),
+            family: Family::PhongSphere,
+            scene: phong_sphere_scene(s)?,
+            map: None,
+            param: Some(s as f64),
+        });
+    }
+    if !quick {
+        let mut m = Scene::from_model(&model, None)?;
+        m.environment = None;
+        v.push(ErrScene {
+            name: "model".into(),
+            family: Family::ModelArea,
+            scene: m,
+            map: None,
+            param: None,
+        });
+    }
+    for (k, map) in maps.iter().enumerate() {
+        let name = map_name(map);
+        let mut d = demo.clone();
+        d.environment = Some(env_ref(map));
+        v.push(ErrScene {
+            name: format!("demo-{name}"),
+            family: Family::DemoEnv,
+            scene: d,
+            map: Some(k),
+            param: None,
+        });
+        v.push(ErrScene {
+            name: format!("sphere-{name}"),
+            family: Family::SphereEnv,
+            scene: lambert_sphere_scene(map)?,
+            map: Some(k),
+            param: None,
+        });
+        if !quick {
+            let mut m = Scene::from_model(&model, Some(map))?;
+            m.environment = Some(env_ref(map));
+            v.push(ErrScene {
+                name: format!("model-{name}"),
+                family: Family::ModelEnv,
+                scene: m,
+                map: Some(k),
+                param: None,
+            });
+        }
+    }
+    Ok(v)
+}
+
+/// The rows of a scene: on the plane the Lambert methods and the point
+/// baseline, on the Phong sphere the Phong methods, on the demo and the
+/// model every closed form and the point baseline; under a map every
+/// environment method at each parameter of its registry `sweep` (`quick`:
+/// of its `timing` list).
+pub fn rows(family: Family, quick: bool) -> Vec<Row> {
+    if family.is_env() {
+        let mut v = Vec::new();
+        for e in ENV_METHODS.iter().filter(|e| e.gpu.is_some() && e.cpu) {
+            let params: Vec<Option<usize>> = match e.param {
+                None => vec![None],
+                Some(_) => {
+                    let list = if quick { e.timing } else { e.sweep };
+                    list.iter().map(|&p| Some(p)).collect()
+                }
+            };
+            for p in params {
+                let name = p.map_or(e.name.to_string(), |p| methods::spell(e, p));
+                if let Ok(m) = name.parse::<EnvMethod>() {
+                    v.push(Row::env(m));
+                }
+            }
+        }
+        return v;
+    }
+    let closed = closed_form_methods();
+    let mut v: Vec<Row> = match family {
+        Family::Plane => closed
+            .into_iter()
+            .filter(|m| !m.is_phong())
+            .map(Row::area)
+            .collect(),
+        Family::PhongSphere => closed
+            .into_iter()
+            .filter(|m| m.is_phong())
+            .map(Row::area)
+            .collect(),
+        _ => closed.into_iter().map(Row::area).collect(),
+    };
+    if family != Family::PhongSphere {
+        v.push(Row::point());
+    }
+    v
+}
+
+/// Why `row` is not rendered on `s`, if it is not: its technique's
+/// [`crate::technique::AreaTechnique::report_limit`].
+pub fn skip_reason(s: &ErrScene, row: &Row) -> Option<String> {
+    let (max_s, why) = row
+        .area
+        .filter(|_| !row.point)?
+        .technique()
+        .report_limit()?;
+    s.param.is_some_and(|p| p > max_s).then_some(why)
+}
+
+/// The rows `s` renders (those without a [`skip_reason`]).
+pub fn scene_rows(s: &ErrScene, quick: bool) -> Vec<Row> {
+    rows(s.family, quick)
+        .into_iter()
+        .filter(|r| skip_reason(s, r).is_none())
+        .collect()
+}

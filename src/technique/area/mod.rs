@@ -1,0 +1,472 @@
+//! Area-light techniques. Each method of the registry's `AREA_METHODS`
+//! (but the frame setting `none`) is one [`AreaTechnique`] in its own file
+//! here, beside the GLSL include its registry entry names; [`TECHNIQUES`]
+//! lists them and [`AreaMethod`] is the small handle the rest of the crate
+//! passes around (a name and a parameter), resolved to its technique in
+//! one place, [`AreaMethod::technique`].
+//!
+//! What a technique states about itself: which quantity it computes
+//! ([`Quantity`]: `E`, the lobe integral `S`, or either for Monte Carlo),
+//! which method supplies `E` when it shades (its E pairing), whether it
+//! takes only integer shininess, its mean kernel in f64 and f32 (the
+//! oracle and the CPU f32 twin of its GLSL), and for Monte Carlo its
+//! sampler. The reference of a technique is the exact method of its
+//! quantity ([`Quantity::reference`]).
+
+mod lambert_exact;
+mod lambert_paper;
+mod monte_carlo;
+mod phong_exact;
+mod phong_paper_stable;
+mod phong_paper_trinomial;
+mod point;
+
+use crate::geometry::real::{Real, V3};
+use crate::methods::{self, AREA_METHODS, Entry};
+use crate::rng::Rng;
+use crate::shading::monte_carlo::{Integrand, McEstimate};
+use crate::shading::{DistanceModel, Emitter, Estimate, LightGeom, Lobe, ShadingError, unit};
+use glam::DVec3;
+use std::fmt;
+use std::str::FromStr;
+
+/// What a method computes per unit intensity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// The irradiance `E` (docs/math.md section 1).
+    Irradiance,
+    /// The Phong lobe integral `S` (docs/math.md section 3); needs `r` and `s`.
+    Lobe,
+    /// Either, chosen by whether a lobe is given (the Monte Carlo estimators).
+    Either,
+}
+
+impl Quantity {
+    /// The exact method of this quantity, every method's reference:
+    /// `lambert-exact` for `E`, `phong-exact` for `S` (both pinned to
+    /// quadrature by `tests/area_quadrature.rs`). Monte Carlo estimates `E`
+    /// unless given a lobe, so `E`'s.
+    pub fn reference(self) -> AreaMethod {
+        match self {
+            Quantity::Lobe => AreaMethod::PhongExact,
+            Quantity::Irradiance | Quantity::Either => AreaMethod::LambertExact,
+        }
+    }
+}
+
+/// A mean kernel's inputs in precision `T`: the light, the shading point
+/// and normal, and the lobe's mirror direction and shininess (read only by
+/// lobe methods).
+pub struct KernelArgs<'a, T> {
+    pub g: &'a LightGeom<T>,
+    pub p: V3<T>,
+    pub n: V3<T>,
+    pub r: V3<T>,
+    pub s: f64,
+}
+
+/// A Monte Carlo estimator of a one-sided light's mean kernel.
+pub type Sampler = fn(&LightGeom<f64>, DVec3, DVec3, &Integrand, usize, &mut Rng) -> McEstimate;
+
+/// One area-light method. Nothing here has a default but the sampler:
+/// a technique that forgets to say what it computes does not compile.
+pub trait AreaTechnique: Sync {
+    /// Its registry name (`methods::table::AREA_METHODS`).
+    fn name(&self) -> &'static str;
+    /// The handle of this technique with the parameter the registry parsed.
+    fn method(&self, param: Option<usize>) -> AreaMethod;
+    fn quantity(&self) -> Quantity;
+    /// The method that supplies `E` when a material is shaded with this
+    /// one (a lobe method's Lambert partner; itself for an `E` method).
+    fn irradiance_pair(&self) -> AreaMethod;
+    /// The largest shininess it takes, if it takes only integers.
+    fn integer_shininess_max(&self) -> Option<f64>;
+    /// The mean kernel `E / I` or `S / I` of one face in f64 (NaN for Monte
+    /// Carlo, which is sampled instead).
+    fn kernel_f64(&self, a: &KernelArgs<f64>) -> f64;
+    /// The same in f32: the CPU twin of the GLSL's arithmetic.
+    fn kernel_f32(&self, a: &KernelArgs<f32>) -> f32;
+    /// The largest shininess `report gpu-error` renders it at, and why, if
+    /// its cost makes a frame impractical above it on lavapipe.
+    fn report_limit(&self) -> Option<(f64, String)> {
+        None
+    }
+    /// Monte Carlo only: the estimator.
+    fn sampler(&self) -> Option<Sampler> {
+        None
+    }
+}
+
+/// Writes `kernel_f64` and `kernel_f32` from one generic kernel function.
+macro_rules! kernels {
+    ($f:path) => {
+        fn kernel_f64(&self, a: &super::KernelArgs<f64>) -> f64 {
+            $f(self, a)
+        }
+        fn kernel_f32(&self, a: &super::KernelArgs<f32>) -> f32 {
+            $f(self, a)
+        }
+    };
+}
+pub(crate) use kernels;
+
+/// Every area technique, in no particular order (the registry's order is
+/// the table's; `tests` check that the two name the same methods).
+pub static TECHNIQUES: &[&dyn AreaTechnique] = &[
+    &lambert_exact::LambertExact,
+    &lambert_paper::CENTRE,
+    &lambert_paper::MEAN,
+    &phong_exact::PhongExact,
+    &phong_paper_trinomial::CENTRE,
+    &phong_paper_trinomial::MEAN,
+    &phong_paper_stable::CENTRE,
+    &phong_paper_stable::MEAN,
+    &point::Point,
+    &monte_carlo::AREA,
+    &monte_carlo::SOLID_ANGLE,
+];
+
+/// The technique named `name` (a registry name).
+pub fn find(name: &str) -> Option<&'static dyn AreaTechnique> {
+    TECHNIQUES.iter().copied().find(|t| t.name() == name)
+}
+
+/// A way of evaluating a rectangle light's `E` or `S`: the handle of an
+/// [`AreaTechnique`] and its parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AreaMethod {
+    LambertExact,
+    LambertPaper(DistanceModel),
+    PhongExact,
+    PhongPaperTrinomial(DistanceModel),
+    PhongPaperStable(DistanceModel),
+    /// Each rectangle as a point light at its centre (GPU timing baseline).
+    Point,
+    /// Monte Carlo, uniform on the light's area, `N` samples.
+    McArea(usize),
+    /// Monte Carlo, uniform in the light's solid angle, `N` samples.
+    McSolidAngle(usize),
+}
+
+impl AreaMethod {
+    /// The technique this handle names: the one place a handle is matched.
+    pub fn technique(self) -> &'static dyn AreaTechnique {
+        use DistanceModel::{Centre, Mean};
+        match self {
+            AreaMethod::LambertExact => &lambert_exact::LambertExact,
+            AreaMethod::LambertPaper(Centre) => &lambert_paper::CENTRE,
+            AreaMethod::LambertPaper(Mean) => &lambert_paper::MEAN,
+            AreaMethod::PhongExact => &phong_exact::PhongExact,
+            AreaMethod::PhongPaperTrinomial(Centre) => &phong_paper_trinomial::CENTRE,
+            AreaMethod::PhongPaperTrinomial(Mean) => &phong_paper_trinomial::MEAN,
+            AreaMethod::PhongPaperStable(Centre) => &phong_paper_stable::CENTRE,
+            AreaMethod::PhongPaperStable(Mean) => &phong_paper_stable::MEAN,
+            AreaMethod::Point => &point::Point,
+            AreaMethod::McArea(_) => &monte_carlo::AREA,
+            AreaMethod::McSolidAngle(_) => &monte_carlo::SOLID_ANGLE,
+        }
+    }
+
+    /// Its parameter (Monte Carlo's sample count).
+    pub fn param(self) -> Option<usize> {
+        match self {
+            AreaMethod::McArea(n) | AreaMethod::McSolidAngle(n) => Some(n),
+            _ => None,
+        }
+    }
+
+    /// Its registry entry.
+    pub fn entry(self) -> &'static Entry {
+        methods::find(AREA_METHODS, self.technique().name()).expect("every technique is registered")
+    }
+
+    pub fn quantity(self) -> Quantity {
+        self.technique().quantity()
+    }
+
+    /// Whether the method computes the lobe integral `S` (needs `r`, `shininess`).
+    pub fn is_phong(self) -> bool {
+        self.quantity() == Quantity::Lobe
+    }
+
+    /// Whether the method is a Monte Carlo estimator (integrand chosen by the lobe).
+    pub fn is_monte_carlo(self) -> bool {
+        self.technique().sampler().is_some()
+    }
+
+    /// Whether the method takes only integer shininess.
+    pub fn needs_integer_shininess(self) -> bool {
+        self.technique().integer_shininess_max().is_some()
+    }
+
+    /// The method that gives `E` when shading with this one.
+    pub fn irradiance_method(self) -> AreaMethod {
+        match self.quantity() {
+            // Monte Carlo estimates E with its own sample count.
+            Quantity::Either => self,
+            _ => self.technique().irradiance_pair(),
+        }
+    }
+
+    /// The exact method of the same quantity: its reference.
+    pub fn reference(self) -> AreaMethod {
+        self.quantity().reference()
+    }
+
+    /// Parses a name the shader accepts (a GPU method of the registry but `none`).
+    pub fn parse_gpu(s: &str) -> Result<AreaMethod, ShadingError> {
+        let (e, p) =
+            methods::parse(AREA_METHODS, s, "method", true).map_err(ShadingError::Invalid)?;
+        from_entry(e, p)
+    }
+}
+
+impl AreaMethod {
+    /// A `render`/`view --area-method` value: a GPU method of the registry,
+    /// or one of its two frame settings, `none` (no area lighting) and
+    /// `point` (the timing baseline, which the frame takes as
+    /// `RenderSettings::point_baseline`): both `None` here.
+    pub fn parse_frame(s: &str) -> Result<Option<AreaMethod>, ShadingError> {
+        if s == methods::NONE_NAME {
+            return Ok(None);
+        }
+        let m = AreaMethod::parse_gpu(s).map_err(|gpu_err| {
+            // A CPU-only method: say so, not "unknown".
+            match s.parse::<AreaMethod>() {
+                Ok(m) => ShadingError::Invalid(format!("{m} is CPU-only (closedlight eval)")),
+                Err(_) => gpu_err,
+            }
+        })?;
+        Ok((m != AreaMethod::Point).then_some(m))
+    }
+}
+
+fn from_entry(e: &Entry, p: Option<usize>) -> Result<AreaMethod, ShadingError> {
+    find(e.name).map(|t| t.method(p)).ok_or_else(|| {
+        ShadingError::Invalid(format!("\"{}\" is a frame setting, not a method", e.name))
+    })
+}
+
+impl fmt::Display for AreaMethod {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.param() {
+            Some(n) => write!(f, "{}", methods::spell(self.entry(), n)),
+            None => write!(f, "{}", self.technique().name()),
+        }
+    }
+}
+
+impl FromStr for AreaMethod {
+    type Err = ShadingError;
+    /// A method `closedlight eval` evaluates (one with a CPU twin).
+    fn from_str(s: &str) -> Result<Self, ShadingError> {
+        let (e, p) =
+            methods::parse(AREA_METHODS, s, "method", false).map_err(ShadingError::Invalid)?;
+        from_entry(e, p)
+    }
+}
+
+/// Every closed-form method (an area method of the registry with both a
+/// CPU twin and a GPU form), in registry order: the reports' rows.
+pub fn closed_form_methods() -> Vec<AreaMethod> {
+    AREA_METHODS
+        .iter()
+        .filter(|e| e.cpu && e.gpu.is_some())
+        .filter_map(|e| find(e.name).map(|t| t.method(None)))
+        .collect()
+}
+
+/// Every GPU area method but `none`, in registry order: the rows of the
+/// gpu-stiff sweep and the GPU-vs-oracle tests.
+pub fn gpu_methods() -> Vec<AreaMethod> {
+    AREA_METHODS
+        .iter()
+        .filter(|e| e.gpu.is_some() && e.param.is_none())
+        .filter_map(|e| find(e.name).map(|t| t.method(None)))
+        .collect()
+}
+
+/// A float type a kernel runs in (f64: the oracle; f32: the shader's twin).
+pub trait KernelFloat: Real {
+    fn kernel(t: &dyn AreaTechnique, a: &KernelArgs<Self>) -> Self;
+}
+impl KernelFloat for f64 {
+    fn kernel(t: &dyn AreaTechnique, a: &KernelArgs<f64>) -> f64 {
+        t.kernel_f64(a)
+    }
+}
+impl KernelFloat for f32 {
+    fn kernel(t: &dyn AreaTechnique, a: &KernelArgs<f32>) -> f32 {
+        t.kernel_f32(a)
+    }
+}
+
+/// The mean kernel of `method` on one face of `c`'s light, in precision `T`
+/// (NaN for Monte Carlo).
+pub fn mean_kernel<T: KernelFloat>(method: AreaMethod, c: &super::cases::Case) -> T {
+    let g: LightGeom<T> = c.light.geom();
+    let a = KernelArgs {
+        g: &g,
+        p: V3::from_d(c.p),
+        n: V3::from_d(c.n),
+        r: V3::from_d(c.r),
+        s: c.s as f64,
+    };
+    T::kernel(method.technique(), &a)
+}
+
+fn integer_shininess(method: AreaMethod, s: f64, max: f64) -> Result<u32, ShadingError> {
+    if s.fract() != 0.0 || s > max {
+        return Err(ShadingError::Invalid(format!(
+            "{method} needs an integer shininess <= {max}, got {s}"
+        )));
+    }
+    Ok(s as u32)
+}
+
+/// The checks [`evaluate_area`] makes before it evaluates, shared with the
+/// GPU's `eval --gpu`: `p` finite, `n` and `r` non-zero and finite (returned
+/// normalized), shininess finite and non-negative, a lobe for lobe
+/// methods, and an integer shininess where the method needs one.
+pub fn check_area_inputs(
+    method: AreaMethod,
+    p: DVec3,
+    n: DVec3,
+    lobe: Option<Lobe>,
+) -> Result<(DVec3, Option<Lobe>), ShadingError> {
+    if !p.is_finite() {
+        return Err(ShadingError::Invalid(format!(
+            "p must be finite, got {:?}",
+            p.to_array()
+        )));
+    }
+    let n = unit("n", n)?;
+    let lobe = match lobe {
+        Some(l) => {
+            if !(l.shininess.is_finite() && l.shininess >= 0.0) {
+                return Err(ShadingError::Invalid(format!(
+                    "shininess must be finite and >= 0, got {}",
+                    l.shininess
+                )));
+            }
+            Some(Lobe {
+                r: unit("r", l.r)?,
+                shininess: l.shininess,
+            })
+        }
+        None => None,
+    };
+    if method.is_phong() && lobe.is_none() {
+        return Err(ShadingError::Invalid(format!(
+            "{method} needs \"r\" and \"shininess\""
+        )));
+    }
+    if let (Some(l), Some(max)) = (lobe, method.technique().integer_shininess_max()) {
+        integer_shininess(method, l.shininess, max)?;
+    }
+    Ok((n, lobe))
+}
+
+/// Evaluates `method` for `light` at `p` with normal `n`: the irradiance `E`
+/// for Lambert methods, the lobe integral `S` for Phong methods, and for Monte
+/// Carlo whichever `lobe` selects (`S` if given, else `E`). Directions are
+/// normalized; `seed` only affects Monte Carlo.
+pub fn evaluate_area(
+    method: AreaMethod,
+    light: &Emitter,
+    p: DVec3,
+    n: DVec3,
+    lobe: Option<Lobe>,
+    seed: u64,
+) -> Result<Estimate, ShadingError> {
+    let (n, lobe) = check_area_inputs(method, p, n, lobe)?;
+    let t = method.technique();
+    let Some(sample) = t.sampler() else {
+        // Only lobe methods read `r` and `s`, and they were checked above to have a lobe.
+        let l = lobe.unwrap_or(Lobe {
+            r: n,
+            shininess: 0.0,
+        });
+        let rgb = light.apply(|g| {
+            t.kernel_f64(&KernelArgs {
+                g,
+                p: V3::from_d(p),
+                n: V3::from_d(n),
+                r: V3::from_d(l.r),
+                s: l.shininess,
+            })
+        });
+        return Ok(Estimate { rgb, stderr: None });
+    };
+    let f = match lobe {
+        Some(l) => Integrand::Lobe {
+            r: l.r,
+            shininess: l.shininess,
+        },
+        None => Integrand::Irradiance,
+    };
+    let samples = method.param().unwrap_or(1);
+    let mut rng = Rng::new(seed);
+    let geom = light.geom::<f64>();
+    let mut est = sample(&geom, p, n, &f, samples, &mut rng);
+    if light.is_two_sided() {
+        let back = sample(&geom.flipped(), p, n, &f, samples, &mut rng);
+        est = McEstimate {
+            mean: est.mean + back.mean,
+            stderr: est.stderr.hypot(back.stderr),
+        };
+    }
+    let i = light.intensity();
+    Ok(Estimate {
+        rgb: i.map(|x| x * est.mean),
+        stderr: Some(i.map(|x| x * est.stderr)),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_registered_method_but_none_is_one_technique() {
+        for e in AREA_METHODS {
+            let t = find(e.name);
+            if e.name == "none" {
+                assert!(t.is_none(), "none is a frame setting");
+                continue;
+            }
+            let t = t.unwrap_or_else(|| panic!("{} has no technique file", e.name));
+            let m = t.method(e.param.map(|p| p.min));
+            assert_eq!(
+                m.technique().name(),
+                e.name,
+                "handle and technique disagree"
+            );
+            assert_eq!(m.param(), e.param.map(|p| p.min));
+            assert_eq!(m.to_string().split(':').next(), Some(e.name));
+        }
+        for t in TECHNIQUES {
+            assert!(
+                methods::find(AREA_METHODS, t.name()).is_some(),
+                "{}",
+                t.name()
+            );
+        }
+    }
+
+    #[test]
+    fn lobe_methods_pair_with_an_irradiance_method_and_monte_carlo_samples() {
+        for t in TECHNIQUES {
+            let pair = t.irradiance_pair();
+            assert_ne!(pair.quantity(), Quantity::Lobe, "{}", t.name());
+            if t.quantity() != Quantity::Lobe {
+                assert_eq!(
+                    pair.technique().name(),
+                    t.name(),
+                    "an E method is its own pair"
+                );
+            }
+            assert_eq!(t.sampler().is_some(), t.quantity() == Quantity::Either);
+        }
+    }
+}

@@ -1,0 +1,39 @@
+//! `env-irradiance-map:R`: a prefiltered irradiance cube of `R x R` per
+//! face (the exact irradiance at each texel centre, built once and cached
+//! on disk by [`Environment::irradiance_map`]), looked up bilinearly
+//! (docs/math.md section 6). GLSL: `shaders/inc/env_irradiance_map.glsl`,
+//! `sample_bilinear`; f64 twin [`crate::env::cubemap::sample_bilinear`].
+
+use super::{Coefficients, EnvMethod, EnvTechnique, Eval, clamped, rgb_vec4};
+use crate::env::cubemap::sample_bilinear;
+use crate::env::{EnvError, Environment};
+
+pub struct IrradianceMap;
+
+impl EnvTechnique for IrradianceMap {
+    fn name(&self) -> &'static str {
+        "env-irradiance-map"
+    }
+    fn method(&self, p: Option<usize>) -> EnvMethod {
+        EnvMethod::IrradianceMap(p.unwrap_or(1))
+    }
+    fn prepare<'a>(&self, env: &'a Environment, p: Option<usize>) -> Result<Eval<'a>, EnvError> {
+        let r = p.unwrap_or(1);
+        let map = env.irradiance_map(r, &mut |_, _, _| {})?;
+        Ok(Box::new(move |n, _| clamped(sample_bilinear(r, &map, n))))
+    }
+    fn gpu_data(&self, env: &Environment, p: Option<usize>) -> Result<Vec<[f32; 4]>, EnvError> {
+        Ok(rgb_vec4(
+            &env.irradiance_map(p.unwrap_or(1), &mut |_, _, _| {})?,
+        ))
+    }
+    fn coefficients(&self, p: usize) -> Coefficients {
+        Coefficients::Count(6 * p * p)
+    }
+    fn stiff_params(&self) -> &'static [usize] {
+        &[8, 16, 32, 64]
+    }
+    fn is_monte_carlo(&self) -> bool {
+        false
+    }
+}

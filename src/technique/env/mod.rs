@@ -1,0 +1,324 @@
+//! Environment techniques. Each method of the registry's `ENV_METHODS`
+//! (but the frame setting `none`) is one [`EnvTechnique`] in its own file
+//! here, beside the GLSL include its registry entry names; [`TECHNIQUES`]
+//! lists them and [`EnvMethod`] is the handle the rest of the crate passes
+//! around, resolved to its technique in one place, [`EnvMethod::technique`].
+//!
+//! A technique says how it readies `E(n)` from an [`Environment`]'s shared
+//! precomputation (the cube, its three DCT images, the exact parts, SH), what
+//! its shader reads, how many coefficients it stores (Fig. 5's axis), which
+//! parameters the gpu-stiff sweep runs, and whether it is Monte Carlo.
+//! Every environment method's reference is `env-reference`.
+
+mod dct;
+mod dct_auto;
+mod dct_paper;
+mod dct_plain;
+mod irradiance_map;
+mod monte_carlo;
+mod reference;
+mod reference_source;
+mod sh;
+
+use crate::env::{EnvError, Environment};
+use crate::methods::{self, ENV_METHODS, Entry};
+use crate::shading::{DistanceModel, Estimate};
+use glam::DVec3;
+use std::fmt;
+use std::str::FromStr;
+
+/// `E(n)` for a unit `n`, with its data bound; the `u64` seeds Monte Carlo.
+pub type Eval<'a> = Box<dyn Fn(DVec3, u64) -> Estimate + Send + Sync + 'a>;
+
+/// How many numbers (per channel) a method stores for its shader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coefficients {
+    /// A fixed count for the parameter.
+    Count(usize),
+    /// A count that depends on the map (an error budget's choice): not a
+    /// point on a fixed-count axis.
+    Adaptive,
+    /// Not stored: the method reads the map itself.
+    None,
+}
+
+/// One environment method. No defaults: a technique that forgets to state
+/// any of these does not compile.
+pub trait EnvTechnique: Sync {
+    /// Its registry name (`methods::table::ENV_METHODS`).
+    fn name(&self) -> &'static str;
+    /// The handle of this technique with the parameter the registry parsed.
+    fn method(&self, param: Option<usize>) -> EnvMethod;
+    /// Readies `E(n)` on `env`: truncates or builds what it reads and
+    /// checks the parameter against the cube.
+    fn prepare<'a>(&self, env: &'a Environment, param: Option<usize>)
+    -> Result<Eval<'a>, EnvError>;
+    /// What its GLSL include reads (the `env_data` buffer) as vec4s; an
+    /// error for a CPU-only method.
+    fn gpu_data(&self, env: &Environment, param: Option<usize>) -> Result<Vec<[f32; 4]>, EnvError>;
+    /// Stored coefficients per channel at parameter `p`.
+    fn coefficients(&self, p: usize) -> Coefficients;
+    /// The parameters `report gpu-stiff` sweeps (empty for a CPU-only method).
+    fn stiff_params(&self) -> &'static [usize];
+    /// Whether it is a Monte Carlo estimator (seeded, with a standard error).
+    fn is_monte_carlo(&self) -> bool;
+}
+
+/// A truncated expansion (DCT, SH) can ring below zero where the map is
+/// dark; irradiance cannot (docs/math.md section 6). The shaders clamp the
+/// same way.
+pub(crate) fn clamped(rgb: [f64; 3]) -> Estimate {
+    Estimate {
+        rgb: rgb.map(|x| x.max(0.0)),
+        stderr: None,
+    }
+}
+
+/// Every environment technique (registry order is the table's; the tests
+/// check that the two name the same methods).
+pub static TECHNIQUES: &[&dyn EnvTechnique] = &[
+    &dct::Dct,
+    &dct_plain::DctPlain,
+    &dct_paper::CENTRE,
+    &dct_paper::MEAN,
+    &dct_auto::DctAuto,
+    &sh::Sh,
+    &irradiance_map::IrradianceMap,
+    &monte_carlo::MonteCarlo,
+    &reference::Reference,
+    &reference_source::ReferenceSource,
+];
+
+/// The technique named `name` (a registry name).
+pub fn find(name: &str) -> Option<&'static dyn EnvTechnique> {
+    TECHNIQUES.iter().copied().find(|t| t.name() == name)
+}
+
+/// An environment method: how `E(n)` is computed (a technique's handle).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EnvMethod {
+    /// Folded DCT, exact parts exact, residual truncated to `K x K`.
+    Dct(usize),
+    /// Folded DCT on every face, truncated (docs/math.md section 5.2).
+    DctPlain(usize),
+    /// The paper's constant-distance DCT model.
+    DctPaper(DistanceModel, usize),
+    /// `env-dct` over the coefficients an error budget `1e-P` keeps.
+    DctAuto(usize),
+    /// SH irradiance to order `L`.
+    Sh(usize),
+    /// Prefiltered irradiance cubemap of size `R`, bilinear.
+    IrradianceMap(usize),
+    /// Cosine-weighted Monte Carlo, `N` samples.
+    Mc(usize),
+    /// The exact texel sum over the cube.
+    Reference,
+    /// The exact texel sum over the source equirect.
+    ReferenceSource,
+}
+
+impl EnvMethod {
+    /// The technique this handle names: the one place a handle is matched.
+    pub fn technique(self) -> &'static dyn EnvTechnique {
+        match self {
+            EnvMethod::Dct(_) => &dct::Dct,
+            EnvMethod::DctPlain(_) => &dct_plain::DctPlain,
+            EnvMethod::DctPaper(DistanceModel::Centre, _) => &dct_paper::CENTRE,
+            EnvMethod::DctPaper(DistanceModel::Mean, _) => &dct_paper::MEAN,
+            EnvMethod::DctAuto(_) => &dct_auto::DctAuto,
+            EnvMethod::Sh(_) => &sh::Sh,
+            EnvMethod::IrradianceMap(_) => &irradiance_map::IrradianceMap,
+            EnvMethod::Mc(_) => &monte_carlo::MonteCarlo,
+            EnvMethod::Reference => &reference::Reference,
+            EnvMethod::ReferenceSource => &reference_source::ReferenceSource,
+        }
+    }
+
+    /// Its parameter.
+    pub fn param(self) -> Option<usize> {
+        match self {
+            EnvMethod::Dct(k)
+            | EnvMethod::DctPlain(k)
+            | EnvMethod::DctPaper(_, k)
+            | EnvMethod::DctAuto(k)
+            | EnvMethod::Sh(k)
+            | EnvMethod::IrradianceMap(k)
+            | EnvMethod::Mc(k) => Some(k),
+            EnvMethod::Reference | EnvMethod::ReferenceSource => None,
+        }
+    }
+
+    /// The method's registry name and parameter (see [`crate::methods::table`]).
+    pub fn registry_name(self) -> (&'static str, Option<usize>) {
+        (self.technique().name(), self.param())
+    }
+
+    /// Its registry entry.
+    pub fn entry(self) -> &'static Entry {
+        methods::find(ENV_METHODS, self.technique().name()).expect("every technique is registered")
+    }
+
+    /// Whether it is a Monte Carlo estimator.
+    pub fn is_monte_carlo(self) -> bool {
+        self.technique().is_monte_carlo()
+    }
+
+    /// Parses a name the shader accepts (parameter within its GPU range).
+    pub fn parse_gpu(s: &str) -> Result<EnvMethod, EnvError> {
+        let (e, p) = methods::parse(ENV_METHODS, s, "environment method", true)
+            .map_err(EnvError::Invalid)?;
+        from_entry(e, p)
+    }
+}
+
+impl EnvMethod {
+    /// A `render`/`view --env-method` value: `none` (the frame setting "no
+    /// environment") or a GPU method of the registry written without its
+    /// `env-` prefix (`dct:4`).
+    pub fn parse_frame(s: &str) -> Result<Option<EnvMethod>, EnvError> {
+        if s == methods::NONE_NAME {
+            return Ok(None);
+        }
+        let name = format!("{}{s}", methods::ENV_PREFIX);
+        let m: EnvMethod = name.parse()?;
+        if m.entry().gpu.is_none() {
+            return Err(EnvError::Invalid(format!(
+                "{m} is CPU-only (closedlight eval)"
+            )));
+        }
+        EnvMethod::parse_gpu(&name)?;
+        Ok(Some(m))
+    }
+}
+
+fn from_entry(e: &Entry, p: Option<usize>) -> Result<EnvMethod, EnvError> {
+    find(e.name).map(|t| t.method(p)).ok_or_else(|| {
+        EnvError::Invalid(format!("\"{}\" is a frame setting, not a method", e.name))
+    })
+}
+
+impl fmt::Display for EnvMethod {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        match self.param() {
+            Some(p) => write!(f, "{}", methods::spell(self.entry(), p)),
+            None => write!(f, "{}", self.technique().name()),
+        }
+    }
+}
+
+/// Every CPU method name pattern, for error messages and `--help`.
+pub fn env_method_names() -> String {
+    methods::names(ENV_METHODS, false)
+}
+
+impl FromStr for EnvMethod {
+    type Err = EnvError;
+    fn from_str(s: &str) -> Result<Self, EnvError> {
+        let (e, p) = methods::parse(ENV_METHODS, s, "environment method", false)
+            .map_err(EnvError::Invalid)?;
+        from_entry(e, p)
+    }
+}
+
+/// Every GPU environment method at every parameter the gpu-stiff sweep
+/// runs, in registry order.
+pub fn stiff_methods() -> Vec<EnvMethod> {
+    ENV_METHODS
+        .iter()
+        .filter(|e| e.gpu.is_some())
+        .filter_map(|e| find(e.name))
+        .flat_map(|t| t.stiff_params().iter().map(move |&p| t.method(Some(p))))
+        .collect()
+}
+
+impl Environment {
+    /// Readies `method` for evaluation (see [`EnvTechnique::prepare`]).
+    pub fn prepare(&self, method: EnvMethod) -> Result<Prepared<'_>, EnvError> {
+        Ok(Prepared {
+            method,
+            eval: method.technique().prepare(self, method.param())?,
+        })
+    }
+
+    /// `E(n)` by `method` (`n` need not be unit; it must be non-zero and
+    /// finite). `seed` seeds Monte Carlo.
+    pub fn evaluate(&self, method: EnvMethod, n: DVec3, seed: u64) -> Result<Estimate, EnvError> {
+        self.prepare(method)?.eval(n, seed)
+    }
+
+    /// The data the lighting shader reads for `method` (its `env_data`
+    /// buffer), as vec4s, in the layout its GLSL include expects.
+    pub fn gpu_data(&self, method: EnvMethod) -> Result<Vec<[f32; 4]>, EnvError> {
+        method.technique().gpu_data(self, method.param())
+    }
+}
+
+/// RGB triples as the shader's vec4s.
+pub(crate) fn rgb_vec4(v: &[[f64; 3]]) -> Vec<[f32; 4]> {
+    v.iter()
+        .map(|c| [c[0] as f32, c[1] as f32, c[2] as f32, 0.0])
+        .collect()
+}
+
+/// The error of a CPU-only method's `gpu_data`.
+pub(crate) fn cpu_only(name: &str) -> EnvError {
+    EnvError::Invalid(format!("{name} is CPU-only"))
+}
+
+/// A method bound to an environment with its data ready (see [`Environment::prepare`]).
+pub struct Prepared<'a> {
+    pub method: EnvMethod,
+    eval: Eval<'a>,
+}
+
+impl Prepared<'_> {
+    /// `E(n)`; `n` must be finite and non-zero (it is normalised here).
+    pub fn eval(&self, n: DVec3, seed: u64) -> Result<Estimate, EnvError> {
+        let len = n.length();
+        if !(len.is_finite() && len > 0.0) {
+            return Err(EnvError::Invalid(format!(
+                "normal must be finite and non-zero, got {n:?}"
+            )));
+        }
+        Ok(self.eval_unit(n / len, seed))
+    }
+
+    /// `E(n)` for a unit `n` (unchecked).
+    pub fn eval_unit(&self, n: DVec3, seed: u64) -> Estimate {
+        (self.eval)(n, seed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_registered_method_but_none_is_one_technique() {
+        for e in ENV_METHODS {
+            let t = find(e.name);
+            if e.name == "none" {
+                assert!(t.is_none(), "none is a frame setting");
+                continue;
+            }
+            let t = t.unwrap_or_else(|| panic!("{} has no technique file", e.name));
+            let p = e.param.map(|p| p.min.max(1));
+            let m = t.method(p);
+            assert_eq!(m.technique().name(), e.name);
+            assert_eq!(m.param(), p);
+            // Every GPU method is in the gpu-stiff sweep; no CPU-only one is.
+            assert_eq!(!t.stiff_params().is_empty(), e.gpu.is_some(), "{}", e.name);
+            for &v in t.stiff_params() {
+                let name = methods::spell(e, v);
+                assert!(EnvMethod::parse_gpu(&name).is_ok(), "{name}");
+            }
+        }
+        for t in TECHNIQUES {
+            assert!(
+                methods::find(ENV_METHODS, t.name()).is_some(),
+                "{}",
+                t.name()
+            );
+        }
+    }
+}

@@ -1,0 +1,22 @@
+//! Techniques: every area-light and environment method of the registry
+//! ([`crate::methods::table`]) is one unit in one file under [`area`] or
+//! [`env`], implementing [`AreaTechnique`] or [`EnvTechnique`]. The
+//! registry holds what the build sees (names, parameters, GLSL includes and
+//! calls, sweep lists); the technique holds the Rust-side meaning (which
+//! quantity, its E pairing, integer-shininess needs, preparation, GPU data,
+//! coefficient count, stiff-sweep parameters, its reference). The rest of
+//! the crate asks the handle ([`AreaMethod`], [`EnvMethod`]) and never
+//! matches on a method or tests its name.
+//!
+//! [`cases`] holds the light configurations the area methods are measured on.
+
+pub mod area;
+pub mod cases;
+pub mod env;
+
+pub use area::{
+    AreaMethod, AreaTechnique, KernelArgs, KernelFloat, Quantity, check_area_inputs,
+    closed_form_methods, evaluate_area, gpu_methods, mean_kernel,
+};
+pub use cases::{Case, cases_at, stiff_cases};
+pub use env::{EnvMethod, EnvTechnique, Prepared};
