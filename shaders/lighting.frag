@@ -111,12 +111,17 @@ void main() {
     vec3 e_area = vec3(0.0);
     vec3 s_area = vec3(0.0);
 #if AREA_METHOD != AREA_NONE
-    for (uint li = 0u; li < frame.counts.x; li++) {
+    // The counts read once: a storage-buffer load in a loop condition is
+    // repeated every iteration (8% of the lighting pass with 16 lights on
+    // lavapipe, `report gpu-timings`).
+    uint area_count = frame.counts.x;
+    for (uint li = 0u; li < area_count; li++) {
         accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), p, n, r, spec, px, e_area, s_area);
     }
 #endif
 #if POINT_LIGHTS
-    for (uint li = 0u; li < frame.counts.w; li++) {
+    uint punctual_count = frame.counts.w;
+    for (uint li = 0u; li < punctual_count; li++) {
         int k = int(frame.counts.x + li);
         accumulate_punctual(k * AREA_LIGHT_VEC4S, k, p, n, r, spec, px, e_area, s_area);
     }

@@ -15,25 +15,27 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 r, vec4 spec, ivec2 px,
     vec3 intensity = area_lights[o + 3].rgb * length(cross(e1, e2));
 #if HORIZON_EARLY_OUT
     // Every method's E and S vanish when p is behind the light or the
-    // light is wholly below p's horizon: skip it before any clipping.
+    // light is wholly below p's horizon: skip it before any clipping (a
+    // branch, not an early return, which the driver lowers to extra flags).
     vec3 rel = corner - p;
     float top = max(max(dot(n, rel), dot(n, rel + e1)), max(dot(n, rel + e1 + e2), dot(n, rel + e2)));
-    if (!(dot(cross(e1, e2), -rel) > 0.0) || !(top > 0.0)) {
-        return;
-    }
+    if (dot(cross(e1, e2), -rel) > 0.0 && top > 0.0) {
+#else
+    {
 #endif
-    float e_kernel;
-    float s_kernel;
-    area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
+        float e_kernel;
+        float s_kernel;
+        area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
 #if SHADOWS
-    if (e_kernel > 0.0 || s_kernel > 0.0) {
-        float vis = light_visibility(li, corner + 0.5 * (e1 + e2), sqrt(length(cross(e1, e2))), p, n, shadow_angle(px));
-        e_kernel *= vis;
-        s_kernel *= vis;
-    }
+        if (e_kernel > 0.0 || s_kernel > 0.0) {
+            float vis = light_visibility(li, corner + 0.5 * (e1 + e2), sqrt(length(cross(e1, e2))), p, n, shadow_angle(px));
+            e_kernel *= vis;
+            s_kernel *= vis;
+        }
 #endif
-    e_area += intensity * e_kernel;
-    s_area += intensity * s_kernel;
+        e_area += intensity * e_kernel;
+        s_area += intensity * s_kernel;
+    }
 }
 
 // Punctual light `li` (after the rectangles in the buffer), its 4 vec4s

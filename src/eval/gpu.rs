@@ -83,14 +83,7 @@ impl GpuEvaluator {
                 Batched::Area(m) => {
                     let lobe = matches!(key, BatchKey::Area(_, true));
                     self.renderer
-                        .probe(
-                            ProbeMethod::Area {
-                                name: m.entry().name,
-                                lobe,
-                            },
-                            &inputs,
-                            1,
-                        )
+                        .probe(ProbeMethod::Area { method: *m, lobe }, &inputs, 1)
                         .map_err(|e| e.to_string())
                 }
                 Batched::Env(m, source, size, seed) => {

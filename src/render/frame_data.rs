@@ -214,14 +214,14 @@ impl Renderer {
                 LightingBinding::Background => Resource::Buffer(bg.buffer.raw),
                 LightingBinding::ShadowMap => Resource::Image(sh.atlas.view),
             };
-            (b.binding(), b.kind().descriptor_type(), r)
+            (b.binding(), descriptor_type(b.kind()), r)
         });
         let tonemap_writes = TonemapBinding::ALL.map(|b| {
             let r = match b {
                 TonemapBinding::TonemapHdr => Resource::Image(t.hdr.view),
                 TonemapBinding::TonemapSampler => Resource::Sampler(self.sampler.raw),
             };
-            (b.binding(), b.kind().descriptor_type(), r)
+            (b.binding(), descriptor_type(b.kind()), r)
         });
         // SAFETY: the sets are fresh; every resource lives as long as the
         // sets (they are dropped first whenever one of them changes).
@@ -254,7 +254,7 @@ impl Renderer {
                     G::GbufEmissiveSampler => Resource::Sampler(tex[4].sampler.raw),
                     G::GbufMaterials => Resource::Buffer(g.materials.raw),
                 };
-                (b.binding(), b.kind().descriptor_type(), r)
+                (b.binding(), descriptor_type(b.kind()), r)
             });
             // SAFETY: a fresh set; the textures and the material buffer
             // live as long as the scene upload.
@@ -270,5 +270,81 @@ impl Renderer {
             draws,
         });
         Ok(())
+    }
+}
+
+/// The lighting pass's frame block (`shaders/inc/frame.glsl`'s `Frame`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub(in crate::render) struct FrameUniform {
+    pub camera_position: [f32; 4],
+    pub counts: [u32; 4],
+    pub env_params: [f32; 4],
+    /// Clip space to world space relative to the camera (`world - camera`):
+    /// no large camera offset cancels in f32 when a position is unprojected.
+    pub clip_to_camera: [f32; 16],
+    /// rgb: colour, or the environment's scale; w: BACKGROUND_* mode.
+    pub background: [f32; 4],
+    /// x: the background cube's face size.
+    pub background_size: [u32; 4],
+}
+
+const _: () = assert!(std::mem::size_of::<FrameUniform>() == 144);
+
+/// The frame block of a frame of `scene` (`lights` rectangles shaded,
+/// with a map if `has_env`) in variant `variant`.
+pub(super) fn frame_uniform(
+    scene: &crate::scene::Scene,
+    has_env: bool,
+    s: &RenderSettings,
+    variant: Variant,
+    lights: usize,
+    background_size: u32,
+) -> FrameUniform {
+    let (w, h) = (s.width, s.height);
+    let env_intensity = scene
+        .environment
+        .as_ref()
+        .map_or(0.0, |e| e.intensity as f32);
+    let background = match (has_env, s.background) {
+        (true, Background::Environment { .. }) => [
+            env_intensity,
+            env_intensity,
+            env_intensity,
+            BACKGROUND_ENVIRONMENT as f32,
+        ],
+        (false, Background::Environment { .. }) => [0.0, 0.0, 0.0, BACKGROUND_COLOUR as f32],
+        (_, Background::Colour([r, g, b])) => [r, g, b, BACKGROUND_COLOUR as f32],
+    };
+    let cam = scene.camera.position;
+    FrameUniform {
+        camera_position: [cam.x as f32, cam.y as f32, cam.z as f32, 1.0],
+        counts: [
+            if variant.area == NONE_ID {
+                0
+            } else {
+                lights as u32
+            },
+            s.seed,
+            w,
+            if variant.punctual_lights {
+                scene.punctual_lights.len() as u32
+            } else {
+                0
+            },
+        ],
+        // y, z: the fused display transform's exposure scale and operator.
+        env_params: [
+            env_intensity,
+            2f32.powf(s.exposure_ev),
+            s.tonemap.id() as f32,
+            0.0,
+        ],
+        clip_to_camera: (glam::DMat4::from_translation(-cam)
+            * scene.camera.clip_to_world(w as f64 / h as f64))
+        .as_mat4()
+        .to_cols_array(),
+        background,
+        background_size: [background_size, 0, 0, 0],
     }
 }

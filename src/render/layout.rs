@@ -6,22 +6,14 @@
 
 use ash::vk;
 
-/// What one binding holds (`shaders/layout.txt`'s third column).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BindingKind {
-    Storage,
-    Texture,
-    TextureArray,
-    Sampler,
-}
+pub use crate::shader_compiler::BindingKind;
 
-impl BindingKind {
-    pub const fn descriptor_type(self) -> vk::DescriptorType {
-        match self {
-            BindingKind::Storage => vk::DescriptorType::STORAGE_BUFFER,
-            BindingKind::Texture | BindingKind::TextureArray => vk::DescriptorType::SAMPLED_IMAGE,
-            BindingKind::Sampler => vk::DescriptorType::SAMPLER,
-        }
+/// The Vulkan descriptor type of a binding kind.
+pub const fn descriptor_type(k: BindingKind) -> vk::DescriptorType {
+    match k {
+        BindingKind::Storage => vk::DescriptorType::STORAGE_BUFFER,
+        BindingKind::Texture | BindingKind::TextureArray => vk::DescriptorType::SAMPLED_IMAGE,
+        BindingKind::Sampler => vk::DescriptorType::SAMPLER,
     }
 }
 
@@ -33,6 +25,6 @@ pub fn set_layout(
 ) -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
     bindings
         .into_iter()
-        .map(|(b, k)| crate::gpu::fragment_binding(b, k.descriptor_type()))
+        .map(|(b, k)| crate::gpu::fragment_binding(b, descriptor_type(k)))
         .collect()
 }

@@ -160,7 +160,8 @@ impl Readback {
 
 /// The lighting-pass variant: the defines its shader is compiled with (ids
 /// and parameter defines from the method registry, [`crate::methods`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// The default: no area or environment method, every switch off.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Variant {
     /// GPU id of the area method (`AREA_METHOD`).
     pub area: u32,
@@ -434,20 +435,7 @@ mod tests {
 
     #[test]
     fn every_frame_define_has_a_value() {
-        let v = Variant {
-            area: NONE_ID,
-            env: NONE_ID,
-            env_param: None,
-            cube_size: 1,
-            punctual_lights: false,
-            shadows: false,
-            specular: false,
-            emissive: false,
-            early_out: false,
-            fused_tonemap: false,
-            aov: false,
-            probe: false,
-        };
+        let v = Variant::default();
         for d in methods::FRAME_DEFINES {
             assert!(v.frame_define(d.name).is_some(), "{} has no value", d.name);
         }

@@ -8,15 +8,16 @@
 //! environment's irradiance as the frame's pass computes it, before any
 //! material factor.
 
+use super::frame_data::FrameUniform;
 use super::layout::*;
 use super::passes::Stamp;
-use super::renderer::{FrameUniform, Renderer};
+use super::renderer::Renderer;
 use super::{RenderError, RenderSettings, Variant};
 use crate::env::Environment;
 use crate::gpu::barrier::{self, COLOR_WRITE, TRANSFER_SRC, UNDEFINED, subresource};
 use crate::gpu::{Buffer, DescriptorPool, Image, Resource, write_set};
-use crate::methods::{self, AREA_METHODS, NONE_ID};
-use crate::technique::EnvMethod;
+use crate::methods::{self, AREA_METHODS};
+use crate::technique::{AreaMethod, EnvMethod};
 use ash::vk;
 use glam::DVec3;
 
@@ -48,10 +49,9 @@ pub struct ProbeInput {
 /// What a probe frame evaluates, for every input alike.
 #[derive(Clone, Copy, Debug)]
 pub enum ProbeMethod<'a> {
-    /// A rectangle-light method of the registry with a GPU form (its
-    /// name, e.g. `lambert-exact` or `point`); `lobe` reads `S` (Phong
-    /// methods) in place of `E`.
-    Area { name: &'static str, lobe: bool },
+    /// A rectangle-light method with a GPU form (`lambert-exact`, `point`,
+    /// ...); `lobe` reads `S` (lobe methods) in place of `E`.
+    Area { method: AreaMethod, lobe: bool },
     /// An environment method on a loaded map (its intensity is not applied).
     Env {
         method: EnvMethod,
@@ -173,7 +173,7 @@ impl Renderer {
                 ProbeBinding::AreaLights => Resource::Buffer(records.raw),
                 ProbeBinding::EnvData => Resource::Buffer(env_buffer),
             };
-            (b.binding(), b.kind().descriptor_type(), r)
+            (b.binding(), descriptor_type(b.kind()), r)
         });
         // SAFETY: a fresh set; every resource outlives the submission below.
         unsafe { write_set(&gpu, set, &writes) };
@@ -229,24 +229,17 @@ fn probe_variant<'a>(
     method: ProbeMethod<'a>,
 ) -> Result<(Variant, RenderSettings, Option<&'a Environment>), RenderError> {
     let mut v = Variant {
-        area: NONE_ID,
-        env: NONE_ID,
-        env_param: None,
         cube_size: 1,
-        punctual_lights: false,
-        shadows: false,
         specular: true,
-        emissive: false,
         early_out: true,
-        fused_tonemap: false,
-        aov: false,
         probe: true,
+        ..Variant::default()
     };
     let mut settings = RenderSettings::default();
     let env = match method {
-        ProbeMethod::Area { name, .. } => {
-            v.area = methods::gpu_id(AREA_METHODS, name).ok_or_else(|| {
-                RenderError::Unsupported(format!("{name} has no GPU implementation"))
+        ProbeMethod::Area { method, .. } => {
+            v.area = methods::gpu_id(AREA_METHODS, method.technique().name()).ok_or_else(|| {
+                RenderError::Unsupported(format!("{method} has no GPU implementation"))
             })?;
             None
         }

@@ -5,17 +5,16 @@
 //! (shadow cubes, G-buffer, lighting, tonemap), submits, and copies back
 //! only what [`super::Readback`] asks for.
 
-use super::frame_data::{EnvGpu, FrameSets};
+use super::frame_data::{EnvGpu, FrameSets, FrameUniform, frame_uniform};
 use super::layout::*;
 use super::passes::{DrawPush, FrameCtx, Stamp};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, material_records, upload_texture};
 use super::shadow::{SHADOW_DEPTH_FORMAT, SHADOW_FORMAT, SHADOW_SIZE, ShadowAtlas, casters};
 use super::targets::{AOV_FORMAT, DEPTH_FORMAT, GBUF_FORMATS, HDR_FORMAT, LDR_FORMAT, Targets};
-use super::{Background, Frame, RenderError, RenderSettings, Variant};
+use super::{Frame, RenderError, RenderSettings, Variant};
 use crate::env::Environment;
 use crate::gpu::barrier::{self, SHADER_READ, TRANSFER_SRC, subresource};
 use crate::gpu::{Buffer, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Sampler};
-use crate::methods::NONE_ID;
 use crate::scene::{Scene, Texture, Wrap};
 use crate::shader_compiler::{Resolved, compile};
 use ash::vk;
@@ -88,23 +87,6 @@ fn spirv_words(bytes: &[u8]) -> Vec<u32> {
         .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
         .collect()
 }
-
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-pub(super) struct FrameUniform {
-    pub camera_position: [f32; 4],
-    pub counts: [u32; 4],
-    pub env_params: [f32; 4],
-    /// Clip space to world space relative to the camera (`world - camera`):
-    /// no large camera offset cancels in f32 when a position is unprojected.
-    pub clip_to_camera: [f32; 16],
-    /// rgb: colour, or the environment's scale; w: BACKGROUND_* mode.
-    pub background: [f32; 4],
-    /// x: the background cube's face size.
-    pub background_size: [u32; 4],
-}
-
-const _: () = assert!(std::mem::size_of::<FrameUniform>() == 144);
 
 /// vec4s in the light buffer: room for every light the shader accepts.
 pub(super) const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
@@ -476,51 +458,14 @@ impl Renderer {
         self.write_lights(&lights, &scene.punctual_lights);
         self.write_env(env, s, variant)?;
         self.write_background(env, s)?;
-        let env_intensity = scene
-            .environment
-            .as_ref()
-            .map_or(0.0, |e| e.intensity as f32);
-        let background = match (env, s.background) {
-            (Some(_), Background::Environment { .. }) => [
-                env_intensity,
-                env_intensity,
-                env_intensity,
-                BACKGROUND_ENVIRONMENT as f32,
-            ],
-            (None, Background::Environment { .. }) => [0.0, 0.0, 0.0, BACKGROUND_COLOUR as f32],
-            (_, Background::Colour([r, g, b])) => [r, g, b, BACKGROUND_COLOUR as f32],
-        };
-        let cam = scene.camera.position;
-        let uniform = FrameUniform {
-            camera_position: [cam.x as f32, cam.y as f32, cam.z as f32, 1.0],
-            counts: [
-                if variant.area == NONE_ID {
-                    0
-                } else {
-                    lights.len() as u32
-                },
-                s.seed,
-                w,
-                if variant.punctual_lights {
-                    scene.punctual_lights.len() as u32
-                } else {
-                    0
-                },
-            ],
-            // y, z: the fused display transform's exposure scale and operator.
-            env_params: [
-                env_intensity,
-                2f32.powf(s.exposure_ev),
-                s.tonemap.id() as f32,
-                0.0,
-            ],
-            clip_to_camera: (glam::DMat4::from_translation(-cam)
-                * scene.camera.clip_to_world(w as f64 / h as f64))
-            .as_mat4()
-            .to_cols_array(),
-            background,
-            background_size: [self.background_size, 0, 0, 0],
-        };
+        let uniform = frame_uniform(
+            scene,
+            env.is_some(),
+            s,
+            variant,
+            lights.len(),
+            self.background_size,
+        );
         self.uniforms.write(&[uniform]);
         let shadow_casters = if variant.shadows {
             casters(&lights, &scene.punctual_lights)

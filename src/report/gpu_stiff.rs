@@ -340,7 +340,7 @@ pub fn area_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportError> 
                     }),
                 })
                 .collect();
-            let out = renderer.probe(ProbeMethod::Area { name, lobe }, &inputs, 1)?;
+            let out = renderer.probe(ProbeMethod::Area { method, lobe }, &inputs, 1)?;
             let values: Vec<(f64, f64, f64, String)> = cases
                 .iter()
                 .zip(&out.values)

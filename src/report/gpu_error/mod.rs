@@ -16,17 +16,18 @@
 //! scene x method), `pareto.json`, `pareto.svg`, `pareto.png`, `paper.json`,
 //! `errors/<scene>__<method>.png` and `scenes/<scene>__<reference>.png`
 //! (each reference image, tone-mapped: what the scene looks like).
-
 //!
 //! Files: [`scenes`] (the scenes and the rows each renders), [`run`] (the
 //! measurement), [`markdown`] (the outputs), [`paper`] (the paper's
-//! experiments and verdicts), [`plot`] (Pareto fronts and the chart).
+//! experiments), `verdicts` (the paper's claims, one a function), [`plot`]
+//! (Pareto fronts and the chart).
 
 mod markdown;
 pub mod paper;
 pub mod plot;
 mod run;
 pub mod scenes;
+mod verdicts;
 
 pub use markdown::LEVELS;
 pub use run::gpu_error_report;

@@ -243,7 +243,13 @@ impl AreaMethod {
 
 fn from_entry(e: &Entry, p: Option<usize>) -> Result<AreaMethod, ShadingError> {
     find(e.name).map(|t| t.method(p)).ok_or_else(|| {
-        ShadingError::Invalid(format!("\"{}\" is a frame setting, not a method", e.name))
+        ShadingError::Invalid(if e.name == methods::NONE_NAME {
+            format!("\"{}\" is a frame setting, not a method", e.name)
+        } else {
+            // A registry entry without its technique file (the technique
+            // tests fail for one): an error, not a panic.
+            format!("\"{}\" has no implementation", e.name)
+        })
     })
 }
 

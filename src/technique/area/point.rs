@@ -27,25 +27,22 @@ impl AreaTechnique for Point {
         None
     }
     fn kernel_f64(&self, a: &KernelArgs<f64>) -> f64 {
-        let g = a.g;
-        point_baseline_e(
-            g.corner.to_d(),
-            g.edge1.to_d(),
-            g.edge2.to_d(),
-            a.p.to_d(),
-            a.n.to_d(),
-        )
+        baseline(a)
     }
     /// The baseline has no f32 twin of its own (four products and a
     /// division: nothing to lose to rounding); this is the f64 value rounded.
     fn kernel_f32(&self, a: &KernelArgs<f32>) -> f32 {
-        let g = a.g;
-        point_baseline_e(
-            g.corner.to_d(),
-            g.edge1.to_d(),
-            g.edge2.to_d(),
-            a.p.to_d(),
-            a.n.to_d(),
-        ) as f32
+        baseline(a) as f32
     }
+}
+
+fn baseline<T: crate::geometry::real::Real>(a: &KernelArgs<T>) -> f64 {
+    let g = a.g;
+    point_baseline_e(
+        g.corner.to_d(),
+        g.edge1.to_d(),
+        g.edge2.to_d(),
+        a.p.to_d(),
+        a.n.to_d(),
+    )
 }

@@ -193,7 +193,13 @@ impl EnvMethod {
 
 fn from_entry(e: &Entry, p: Option<usize>) -> Result<EnvMethod, EnvError> {
     find(e.name).map(|t| t.method(p)).ok_or_else(|| {
-        EnvError::Invalid(format!("\"{}\" is a frame setting, not a method", e.name))
+        EnvError::Invalid(if e.name == methods::NONE_NAME {
+            format!("\"{}\" is a frame setting, not a method", e.name)
+        } else {
+            // A registry entry without its technique file (the technique
+            // tests fail for one): an error, not a panic.
+            format!("\"{}\" has no implementation", e.name)
+        })
     })
 }
 
