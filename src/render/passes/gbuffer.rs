@@ -3,7 +3,7 @@
 //! material, emission with an emissive one) and the reversed-Z depth;
 //! then every target and the depth are made readable by the lighting pass.
 
-use super::record::{DrawPush, color_attachment, gbuffer_depth_attachment, viewport};
+use super::record::{DrawPush, begin_pass, color_attachment, gbuffer_depth_attachment};
 use super::{FrameCtx, PassInfo, Res, Stamp};
 use crate::gpu::Pipeline;
 use crate::gpu::barrier::{self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, UNDEFINED, subresource};
@@ -71,22 +71,17 @@ unsafe fn draws(
         .map(|&i| color_attachment(t.gbuffer[i].view, [0.0; 4]))
         .collect();
     let depth_att = gbuffer_depth_attachment(t.depth.view);
-    let area = t.hdr.rect();
-    let viewport = [viewport(area)];
     // SAFETY: the caller records into a command buffer in the recording
     // state and keeps every object alive until the submission completes.
     unsafe {
-        d.cmd_begin_rendering(
+        begin_pass(
+            d,
             cmd,
-            &vk::RenderingInfo::default()
-                .render_area(area)
-                .layer_count(1)
-                .color_attachments(&attachments)
-                .depth_attachment(&depth_att),
+            t.hdr.rect(),
+            &attachments,
+            Some(&depth_att),
+            pipeline,
         );
-        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        d.cmd_set_viewport(cmd, 0, &viewport);
-        d.cmd_set_scissor(cmd, 0, &[area]);
         d.cmd_bind_vertex_buffers(cmd, 0, &[g.vertices.raw], &[0]);
         d.cmd_bind_index_buffer(cmd, g.indices.raw, 0, vk::IndexType::UINT32);
         for ((first, count, object), set) in g.draws.iter().zip(sets) {

@@ -93,20 +93,10 @@ pub(in crate::render) unsafe fn fullscreen_pass(
         .iter()
         .map(|target| color_attachment(target.view, [0.0; 4]))
         .collect();
-    let viewport = [viewport(area)];
     // SAFETY: the caller records into a command buffer in the recording
     // state and keeps every object alive until the submission completes.
     unsafe {
-        d.cmd_begin_rendering(
-            cmd,
-            &vk::RenderingInfo::default()
-                .render_area(area)
-                .layer_count(1)
-                .color_attachments(&att),
-        );
-        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        d.cmd_set_viewport(cmd, 0, &viewport);
-        d.cmd_set_scissor(cmd, 0, &[area]);
+        begin_pass(d, cmd, area, &att, None, pipeline);
         d.cmd_bind_descriptor_sets(
             cmd,
             vk::PipelineBindPoint::GRAPHICS,
@@ -126,5 +116,35 @@ pub(in crate::render) unsafe fn fullscreen_pass(
         }
         d.cmd_draw(cmd, 3, 1, 0, 0);
         d.cmd_end_rendering(cmd);
+    }
+}
+
+/// Begins dynamic rendering into `colour` (and `depth`) over `area`, binds
+/// `pipeline` and sets the viewport and scissor to `area`: what every
+/// pass's draw starts with.
+///
+/// # Safety
+/// `cmd` must be recording; every object must outlive the submission.
+pub(in crate::render) unsafe fn begin_pass(
+    d: &ash::Device,
+    cmd: vk::CommandBuffer,
+    area: vk::Rect2D,
+    colour: &[vk::RenderingAttachmentInfo],
+    depth: Option<&vk::RenderingAttachmentInfo>,
+    pipeline: &Pipeline,
+) {
+    let mut info = vk::RenderingInfo::default()
+        .render_area(area)
+        .layer_count(1)
+        .color_attachments(colour);
+    if let Some(depth) = depth {
+        info = info.depth_attachment(depth);
+    }
+    // SAFETY: the caller's contract.
+    unsafe {
+        d.cmd_begin_rendering(cmd, &info);
+        d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+        d.cmd_set_viewport(cmd, 0, &[viewport(area)]);
+        d.cmd_set_scissor(cmd, 0, &[area]);
     }
 }

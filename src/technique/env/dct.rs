@@ -4,10 +4,10 @@
 //! `shaders/inc/env_dct.glsl`, `env_dct`; f64 twin
 //! [`crate::shading::env_dct::env_dct`].
 
-use super::{Coefficients, EnvMethod, EnvTechnique, Eval, clamped, rgb_vec4};
+use super::{Coefficients, EnvMethod, EnvTechnique, Eval, clamped, dct_tables, rgb_vec4};
 use crate::env::dct::DctImage;
 use crate::env::{EnvError, Environment};
-use crate::shading::env_dct::{DctTables, env_dct};
+use crate::shading::env_dct::env_dct;
 
 pub struct Dct;
 
@@ -22,12 +22,12 @@ impl EnvTechnique for Dct {
         EnvMethod::Dct(p.unwrap_or(1))
     }
     fn prepare<'a>(&self, env: &'a Environment, p: Option<usize>) -> Result<Eval<'a>, EnvError> {
-        let c = DctTables::new(&env.dct(DctImage::FoldedResidual, p.unwrap_or(1))?);
+        let c = dct_tables(env, DctImage::FoldedResidual, p)?;
         Ok(Box::new(move |n, _| clamped(env_dct(n, &c, &env.exact))))
     }
     fn gpu_data(&self, env: &Environment, p: Option<usize>) -> Result<Vec<[f32; 4]>, EnvError> {
         let k = p.unwrap_or(1);
-        let mut data = DctTables::new(&env.dct(DctImage::FoldedResidual, k)?).gpu_data();
+        let mut data = dct_tables(env, DctImage::FoldedResidual, Some(k))?.gpu_data();
         data.extend(rgb_vec4(&env.exact.mean));
         for face in 0..6 {
             for ch in 0..3 {

@@ -5,11 +5,11 @@
 //! [`crate::shading::env_dct::env_dct_paper`].
 
 use super::dct::DCT_STIFF;
-use super::{Coefficients, EnvMethod, EnvTechnique, Eval, clamped};
+use super::{Coefficients, EnvMethod, EnvTechnique, Eval, clamped, dct_tables};
 use crate::env::dct::DctImage;
 use crate::env::{EnvError, Environment};
 use crate::shading::DistanceModel;
-use crate::shading::env_dct::{DctTables, env_dct_paper};
+use crate::shading::env_dct::env_dct_paper;
 
 pub struct DctPaper(pub DistanceModel);
 pub const CENTRE: DctPaper = DctPaper(DistanceModel::Centre);
@@ -36,12 +36,12 @@ impl EnvTechnique for DctPaper {
         EnvMethod::DctPaper(self.0, p.unwrap_or(1))
     }
     fn prepare<'a>(&self, env: &'a Environment, p: Option<usize>) -> Result<Eval<'a>, EnvError> {
-        let c = DctTables::new(&env.dct(DctImage::Radiance, p.unwrap_or(1))?);
+        let c = dct_tables(env, DctImage::Radiance, p)?;
         let d_sq = self.d_sq();
         Ok(Box::new(move |n, _| clamped(env_dct_paper(n, &c, d_sq))))
     }
     fn gpu_data(&self, env: &Environment, p: Option<usize>) -> Result<Vec<[f32; 4]>, EnvError> {
-        Ok(DctTables::new(&env.dct(DctImage::Radiance, p.unwrap_or(1))?).gpu_data())
+        Ok(dct_tables(env, DctImage::Radiance, p)?.gpu_data())
     }
     fn coefficients(&self, p: usize) -> Coefficients {
         Coefficients::Count(6 * p * p)

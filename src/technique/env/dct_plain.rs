@@ -4,10 +4,10 @@
 //! coefficients; f64 twin [`crate::shading::env_dct::env_dct_plain`].
 
 use super::dct::DCT_STIFF;
-use super::{Coefficients, EnvMethod, EnvTechnique, Eval, clamped};
+use super::{Coefficients, EnvMethod, EnvTechnique, Eval, clamped, dct_tables};
 use crate::env::dct::DctImage;
 use crate::env::{EnvError, Environment};
-use crate::shading::env_dct::{DctTables, env_dct_plain};
+use crate::shading::env_dct::env_dct_plain;
 
 pub struct DctPlain;
 
@@ -19,12 +19,12 @@ impl EnvTechnique for DctPlain {
         EnvMethod::DctPlain(p.unwrap_or(1))
     }
     fn prepare<'a>(&self, env: &'a Environment, p: Option<usize>) -> Result<Eval<'a>, EnvError> {
-        let c = DctTables::new(&env.dct(DctImage::Folded, p.unwrap_or(1))?);
+        let c = dct_tables(env, DctImage::Folded, p)?;
         Ok(Box::new(move |n, _| clamped(env_dct_plain(n, &c))))
     }
     fn gpu_data(&self, env: &Environment, p: Option<usize>) -> Result<Vec<[f32; 4]>, EnvError> {
         // env_dct_paper with d = 1 on the folded coefficients is the plain folded sum.
-        Ok(DctTables::new(&env.dct(DctImage::Folded, p.unwrap_or(1))?).gpu_data())
+        Ok(dct_tables(env, DctImage::Folded, p)?.gpu_data())
     }
     fn coefficients(&self, p: usize) -> Coefficients {
         Coefficients::Count(6 * p * p)

@@ -259,6 +259,17 @@ impl Environment {
     }
 }
 
+/// The tables of `env`'s `image` truncated to `K x K` per face (`K = p`).
+pub(crate) fn dct_tables(
+    env: &Environment,
+    image: crate::env::dct::DctImage,
+    p: Option<usize>,
+) -> Result<crate::shading::env_dct::DctTables, EnvError> {
+    Ok(crate::shading::env_dct::DctTables::new(
+        &env.dct(image, p.unwrap_or(1))?,
+    ))
+}
+
 /// RGB triples as the shader's vec4s.
 pub(crate) fn rgb_vec4(v: &[[f64; 3]]) -> Vec<[f32; 4]> {
     v.iter()
