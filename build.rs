@@ -5,8 +5,9 @@
 //! validated in every method variant, and its include-resolved source is
 //! kept for the renderer, which compiles the variant a scene needs at run
 //! time. Binding numbers and constants come from `shaders/layout.txt` only;
-//! method ids, parameter defines and the two dispatch includes
-//! (`generated/area_dispatch.glsl`, `generated/env_dispatch.glsl`) are
+//! method ids, parameter defines and the three dispatch includes
+//! (`generated/area_dispatch.glsl`, `generated/env_dispatch.glsl`,
+//! `generated/env_phong_dispatch.glsl`) are
 //! generated from the method registry, `src/methods/table.rs`.
 
 #[path = "src/methods/table.rs"]
@@ -54,6 +55,10 @@ fn run() -> Result<(), String> {
     virtual_files.insert(
         "generated/env_dispatch.glsl".to_string(),
         methods::env_dispatch_glsl(),
+    );
+    virtual_files.insert(
+        "generated/env_phong_dispatch.glsl".to_string(),
+        methods::env_phong_dispatch_glsl(),
     );
     for (name, text) in &virtual_files {
         // Kept next to the SPIR-V for readers of the generated code.
@@ -169,12 +174,13 @@ fn validate_variants(
         t.iter().filter(|e| e.gpu.is_some()).collect()
     };
     let (area, env) = (gpu(methods::AREA_METHODS), gpu(methods::ENV_METHODS));
+    let glossy = gpu(methods::ENV_PHONG_METHODS);
     let widest = methods::FRAME_DEFINES
         .iter()
         .map(|d| d.values.len())
         .max()
         .unwrap_or(1);
-    let rounds = area.len().max(env.len()).max(2 * widest);
+    let rounds = area.len().max(env.len()).max(glossy.len()).max(2 * widest);
     let mut seen: Vec<Vec<bool>> = methods::FRAME_DEFINES
         .iter()
         .map(|d| vec![false; d.values.len()])
@@ -185,9 +191,14 @@ fn validate_variants(
             .into_iter()
             .enumerate()
         {
+            let gm = glossy[(i + j) % glossy.len()];
             let mut defines = vec![
                 ("AREA_METHOD".to_string(), a.gpu.unwrap().define.to_string()),
                 ("ENV_METHOD".to_string(), em.gpu.unwrap().define.to_string()),
+                (
+                    "ENV_PHONG_METHOD".to_string(),
+                    gm.gpu.unwrap().define.to_string(),
+                ),
             ];
             // Each define steps through its values at its own rate, so
             // that the combinations vary as well.
@@ -196,11 +207,15 @@ fn validate_variants(
                 seen[k][v] = true;
                 defines.push((d.name.to_string(), d.values[v].to_string()));
             }
-            if let Some(p) = em.param {
+            for p in [em.param, gm.param].into_iter().flatten() {
                 defines.push((p.define.to_string(), p.min.clamp(2, 4).to_string()));
             }
-            let (module, _) = compile_module(src, stage, &defines)
-                .map_err(|err| format!("shaders/{name} ({}, {}):\n{err}", a.name, em.name))?;
+            let (module, _) = compile_module(src, stage, &defines).map_err(|err| {
+                format!(
+                    "shaders/{name} ({}, {}, {}):\n{err}",
+                    a.name, em.name, gm.name
+                )
+            })?;
             check_bindings(name, &module, Some(set))?;
         }
     }

@@ -1,16 +1,19 @@
 #version 450
 // Lighting pass: per pixel, every area light and the environment with the
-// methods this variant was compiled for (AREA_METHOD, ENV_METHOD and their
-// parameters DCT_K, SH_ORDER, IRR_SIZE, MC_N, CUBE_SIZE are preprocessor
-// defines set by the renderer, so a frame runs only the code its scene
-// uses). Reads the G-buffer as sampled images; writes linear HDR radiance
-//   Lo = emission + albedo/pi (E_area + ao intensity E_env) + specular (s+1)/(2 pi) S_area
-// (ao: the material's ambient occlusion, which dims environment light only;
-// docs/math.md section 13.3).
+// methods this variant was compiled for (AREA_METHOD, ENV_METHOD,
+// ENV_PHONG_METHOD and their parameters are preprocessor defines set by
+// the renderer, so a frame runs only the code its scene uses). Reads the
+// G-buffer as sampled images; writes linear HDR radiance
+//   Lo = emission + albedo/pi (E_area + ao I E_env)
+//        + specular ((s+1)/(2 pi) S_area + ao I (s'+1)/(2 pi) S_env)
+// (s' = s rounded and clamped to MAX_SHININESS, at which S_env is taken)
+// (I: the environment's intensity; ao: the material's ambient occlusion,
+// which dims environment light only; docs/math.md sections 13.3 and 14).
 // lambert-* methods give E only (no specular term); phong-* give S and take
 // E from the matching Lambert method (lambert-exact for phong-exact, the
-// paper's model with the same distance for phong-paper-*). Environment
-// light is diffuse only (the paper's scope). Bindings: shaders/layout.txt,
+// paper's model with the same distance for phong-paper-*). The
+// environment's diffuse term is ENV_METHOD's E_env(n), its glossy term
+// ENV_PHONG_METHOD's S_env(n, R, s). Bindings: shaders/layout.txt,
 // set `lighting`; probe.frag is the same shading on chosen inputs.
 #include "generated/layout.glsl"
 #include "generated/methods.glsl"
@@ -39,6 +42,7 @@ layout(set = 0, binding = B_SHADOW_MAP) uniform texture2DArray shadow_map;
 // frame's method; this file composes them and never branches on a method.
 #include "generated/area_dispatch.glsl"
 #include "generated/env_dispatch.glsl"
+#include "generated/env_phong_dispatch.glsl"
 #include "inc/accumulate.glsl"
 
 layout(location = 0) out vec4 out_color;
@@ -106,7 +110,7 @@ void main() {
     out_specular = spec;
     out_emission = vec4(emission, 1.0);
 #endif
-    vec3 to_eye = normalize(frame.camera_position.xyz - p);
+    vec3 to_eye = view_to_eye(p);
     vec3 r = reflect(-to_eye, n);
     vec3 e_area = vec3(0.0);
     vec3 s_area = vec3(0.0);
@@ -132,6 +136,13 @@ void main() {
     vec3 lo = emission + albedo / PI * (e_area + ao * frame.env_params.x * e_env);
 #if SPECULAR
     lo += spec.rgb * (spec.w + 1.0) / (2.0 * PI) * s_area;
+#if ENV_PHONG_METHOD != ENV_PHONG_NONE
+    // S_env is taken at the shininess rounded and clamped to MAX_SHININESS,
+    // and normalised with the same: the mirror limit stays the map along R.
+    float s_env_exponent = clamp(floor(spec.w + 0.5), 0.0, float(MAX_SHININESS));
+    vec3 s_env = env_lobe(n, r, spec.w, px);
+    lo += spec.rgb * (s_env_exponent + 1.0) / (2.0 * PI) * ao * frame.env_params.x * s_env;
+#endif
 #endif
     emit(lo, 1.0);
 }

@@ -21,6 +21,7 @@
 #include "inc/point_light.glsl"
 #include "generated/area_dispatch.glsl"
 #include "generated/env_dispatch.glsl"
+#include "generated/env_phong_dispatch.glsl"
 #include "inc/accumulate.glsl"
 
 layout(location = 0) out vec4 out_color;

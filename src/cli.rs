@@ -9,7 +9,7 @@ use closedlight::render::capture::{write_exr, write_png};
 use closedlight::render::{Readback, RenderSettings, Renderer};
 use closedlight::scene::Scene;
 use closedlight::technique::AreaMethod;
-use closedlight::technique::EnvMethod;
+use closedlight::technique::{EnvMethod, EnvPhongMethod};
 use std::path::{Path, PathBuf};
 
 /// `closedlight render`'s arguments (also built by `view`).
@@ -33,6 +33,11 @@ pub struct RenderArgs {
     /// Environment method without the `env-` prefix (dct:4, sh:2, ...), or none.
     #[arg(long, default_value = "dct:4", long_help = closedlight::methods::render_env_help())]
     pub env_method: String,
+    /// Glossy environment method, the map reflected by specular materials, without the
+    /// `env-phong-` prefix (prefiltered:32, blocks:8, sh:8, mc:64), or none; off with
+    /// `--env-method none` (no environment).
+    #[arg(long, default_value = DEFAULT_ENV_PHONG, long_help = closedlight::methods::render_env_phong_help())]
+    pub env_phong_method: String,
     /// With an .exr output, also write normal.XYZ, position.XYZ, albedo.RGB, occlusion.Y and
     /// emission.RGB.
     #[arg(long)]
@@ -108,6 +113,9 @@ pub struct ViewArgs {
     /// Environment method (as for render).
     #[arg(long, default_value = "sh:2", long_help = closedlight::methods::render_env_help())]
     pub env_method: String,
+    /// Glossy environment method (as for render).
+    #[arg(long, default_value = DEFAULT_ENV_PHONG, long_help = closedlight::methods::render_env_phong_help())]
+    pub env_phong_method: String,
     #[command(flatten)]
     pub look: LookArgs,
     /// Quit after this many frames (0: run until the window is closed); at exit, print one
@@ -140,6 +148,7 @@ impl ViewArgs {
             size: self.size.clone(),
             area_method: self.area_method.clone(),
             env_method: self.env_method.clone(),
+            env_phong_method: self.env_phong_method.clone(),
             aov: false,
             timings: false,
             error_vs: None,
@@ -155,6 +164,14 @@ impl ViewArgs {
 /// `--area-method` (see [`AreaMethod::parse_frame`]).
 pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
     AreaMethod::parse_frame(s).map_err(|e| anyhow::anyhow!("--area-method {s}: {e}"))
+}
+
+/// `--env-phong-method`'s default (README: why this one).
+pub const DEFAULT_ENV_PHONG: &str = "prefiltered:32";
+
+/// `--env-phong-method` (see [`EnvPhongMethod::parse_frame`]).
+pub fn parse_env_phong_method(s: &str) -> Result<Option<EnvPhongMethod>> {
+    EnvPhongMethod::parse_frame(s).map_err(|e| anyhow::anyhow!("--env-phong-method {s}: {e}"))
 }
 
 /// `--env-method` (see [`EnvMethod::parse_frame`]).
@@ -203,6 +220,9 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
     let (width, height) = parse_size(&a.size)?;
     let area_method = parse_area_method(&a.area_method)?;
     let env_method = parse_env_method(&a.env_method)?;
+    // `--env-method none` turns the environment off, its reflections too.
+    let env_phong_method =
+        parse_env_phong_method(&a.env_phong_method)?.filter(|_| env_method.is_some());
     let t_load = std::time::Instant::now();
     let is_model = |p: &Path| {
         matches!(
@@ -233,8 +253,11 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
     for w in &scene.warnings {
         eprintln!("closedlight: warning: {w}");
     }
-    let env = match (&scene.environment, env_method) {
-        (Some(e), Some(_)) => {
+    let env = match (
+        &scene.environment,
+        env_method.is_some() || env_phong_method.is_some(),
+    ) {
+        (Some(e), true) => {
             let env = e.load(Cache::from_env())?;
             for w in &env.warnings {
                 eprintln!("closedlight: warning: {w}");
@@ -249,6 +272,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         height,
         area_method,
         env_method,
+        env_phong_method,
         exposure_ev: a.look.exposure,
         tonemap: a
             .look
@@ -384,10 +408,19 @@ fn error_vs(
     use closedlight::render::error::{error_image, frame_error, reference_image};
     let mut area = settings.area_method.map(AreaMethod::reference);
     let mut env_ref = settings.env_method.map(|_| EnvMethod::Reference);
+    let mut glossy_ref = settings.env_phong_method.map(|_| EnvPhongMethod::Reference);
     if reference != "exact" {
         for part in reference.split(',').map(str::trim) {
             let family = part.split_once(':').map_or(part, |(name, _)| name);
-            if closedlight::methods::find(closedlight::methods::ENV_METHODS, family).is_some() {
+            if closedlight::methods::find(closedlight::methods::ENV_PHONG_METHODS, family).is_some()
+            {
+                glossy_ref = Some(
+                    part.parse()
+                        .map_err(|e| anyhow::anyhow!("--error-vs {part}: {e}"))?,
+                );
+            } else if closedlight::methods::find(closedlight::methods::ENV_METHODS, family)
+                .is_some()
+            {
                 env_ref = Some(
                     part.parse()
                         .map_err(|e| anyhow::anyhow!("--error-vs {part}: {e}"))?,
@@ -406,6 +439,7 @@ fn error_vs(
     let name = [
         area.map(|m| m.to_string()),
         env.and(env_ref).map(|m| m.to_string()),
+        env.and(glossy_ref).map(|m| m.to_string()),
     ]
     .into_iter()
     .flatten()
@@ -417,7 +451,12 @@ fn error_vs(
         ..settings.clone()
     };
     let frame = renderer.render(scene, env, &compared)?;
-    let refs = reference_image(&frame, scene, area, env.zip(env_ref), None);
+    let light = env.map(|e| closedlight::render::error::EnvLight {
+        env: e,
+        diffuse: env_ref,
+        glossy: glossy_ref,
+    });
+    let refs = reference_image(&frame, scene, area, light, None);
     let (per_pixel, summary) = frame_error(&frame, &refs, &name);
     if let Some(path) = out {
         error_image(&per_pixel, frame.width, frame.height)

@@ -150,7 +150,17 @@ face size M (default 64). Output rgb: the irradiance E(n) in the map's radiance 
 is loaded once per batch; precomputed data is cached (see `closedlight precompute --help`).
 
 Environment methods (K <= M, the face size; env-mc takes seed and adds stderr):
-{ENV}";
+{ENV}
+
+Glossy environment lines (the map under a Phong lobe, docs/math.md section 14):
+  {\"method\": \"env-phong-blocks:8\", \"env\": \"assets/env/studio.exr\", \"n\": [0,1,0],
+   \"r\": [0.6,0.8,0], \"shininess\": 64, \"cube_size\": 64}
+
+Output rgb: S_env = integral L max(0, R.w)^s dw over n.w >= 0, s rounded and clamped to 10000.
+Not with --gpu yet (render and view run them on the GPU).
+
+Glossy environment methods (K divides M; env-phong-mc takes seed and adds stderr):
+{PHONG}";
 
 fn eval_help() -> String {
     // The CPU methods of a registry table, one line each.
@@ -164,6 +174,10 @@ fn eval_help() -> String {
     EVAL_HELP
         .replace("{AREA}", &cpu_lines(closedlight::methods::AREA_METHODS))
         .replace("{ENV}", &cpu_lines(closedlight::methods::ENV_METHODS))
+        .replace(
+            "{PHONG}",
+            &cpu_lines(closedlight::methods::ENV_PHONG_METHODS),
+        )
 }
 
 const RENDER_HELP: &str = "Render a scene on Vulkan (lavapipe without a GPU) to a PNG or EXR.
@@ -174,9 +188,10 @@ method and the environment with the environment method (compiled into that pass 
 scene has lights / an environment; rectangle, point and spot lights cast soft shadows from
 per-light distance cubes unless --shadows off), then tonemaps (exposure 2^EV, --tonemap: PBR Neutral by default,
 ACES fit, Reinhard or linear; sRGB).
-Outgoing radiance: albedo/pi (E_area + intensity E_env) + specular (s+1)/(2 pi) S_area; lambert-*
-methods shade the diffuse term only, phong-* methods add the lobe (E from the matching Lambert
-method). Environment light is diffuse only. .exr output is linear; --aov adds world-space
+Outgoing radiance: albedo/pi (E_area + intensity E_env) + specular (s+1)/(2 pi) (S_area +
+intensity S_env); lambert-* methods shade the diffuse term only, phong-* methods add the lobe (E
+from the matching Lambert method); the environment's glossy term S_env (the map reflected by
+specular materials) is --env-phong-method's. .exr output is linear; --aov adds world-space
 normal.XYZ, position.XYZ, albedo.RGB, occlusion.Y and emission.RGB (background: zero normal). Uncovered pixels show the
 environment map along the camera ray (--background: env, env:BLUR, black, colour:R,G,B).
 

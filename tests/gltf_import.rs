@@ -14,7 +14,7 @@ use closedlight::scene::{Scene, placement_matrix};
 use closedlight::technique::AreaMethod;
 use closedlight::technique::EnvMethod;
 use glam::{DMat4, DQuat, DVec3};
-use gpu_common::{compare, oracle, render};
+use gpu_common::{EnvLight, compare, oracle, render};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
@@ -202,7 +202,13 @@ fn model_matches_the_oracle(path: &Path) -> (Scene, closedlight::render::Frame) 
         (64, 64),
     );
     let (worst, p99, median, count) = compare(&frame, &|i| {
-        oracle(&frame, i, &scene, Some(m), Some((&env, EnvMethod::Sh(2))))
+        oracle(
+            &frame,
+            i,
+            &scene,
+            Some(m),
+            Some(EnvLight::diffuse(&env, EnvMethod::Sh(2))),
+        )
     });
     assert!(count >= 1000, "{count}");
     assert!(

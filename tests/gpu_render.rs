@@ -14,7 +14,7 @@ use closedlight::shading::DistanceModel;
 use closedlight::technique::AreaMethod;
 use closedlight::technique::EnvMethod;
 use glam::DVec3;
-use gpu_common::{compare, oracle, render};
+use gpu_common::{EnvLight, compare, oracle, render};
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -194,7 +194,7 @@ fn every_environment_method_matches_the_oracle() {
         }
         let frame = render(&scene, Some(&env), None, Some(m), SIZE);
         let (worst, _, _, count) = compare(&frame, &|i| {
-            oracle(&frame, i, &scene, None, Some((&env, m)))
+            oracle(&frame, i, &scene, None, Some(EnvLight::diffuse(&env, m)))
         });
         assert!(count >= 1000);
         report.push(format!("{m}: {worst:.2e}"));
@@ -599,6 +599,8 @@ fn error_vs_measures_a_render_against_its_f64_reference() {
             .args(["render", "--out"])
             .arg(dir.join("frame.png"))
             .args(["--size", "96x64", "--validation", "--area-method", area])
+            // The diffuse environment alone (tests/env_phong.rs checks the glossy term).
+            .args(["--env-phong-method", "none"])
             .args(["--env-method", env, "--error-vs", "exact", "--error-out"])
             .arg(dir.join(format!("{area}-{env}.png")))
             .env("CLOSEDLIGHT_CACHE_DIR", dir.join("cache"))

@@ -2,7 +2,7 @@
 //! docs/methods.md and `eval --help` name exactly its methods (a method added to the
 //! registry without documentation, or documented without existing, fails).
 
-use closedlight::methods::{AREA_METHODS, ENV_METHODS};
+use closedlight::methods::{AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS};
 use std::collections::BTreeSet;
 use std::process::Command;
 
@@ -47,6 +47,10 @@ fn registry(table: &[closedlight::methods::Entry]) -> BTreeSet<String> {
 fn the_methods_doc_tables_list_exactly_the_registry() {
     assert_eq!(readme_names("## Methods"), registry(AREA_METHODS));
     assert_eq!(readme_names("## Environments"), registry(ENV_METHODS));
+    assert_eq!(
+        readme_names("## Glossy environments"),
+        registry(ENV_PHONG_METHODS)
+    );
 }
 
 #[test]
@@ -56,7 +60,12 @@ fn eval_help_names_every_method() {
         .output()
         .unwrap();
     let help = String::from_utf8_lossy(&out.stdout);
-    for e in AREA_METHODS.iter().chain(ENV_METHODS).filter(|e| e.cpu) {
+    for e in AREA_METHODS
+        .iter()
+        .chain(ENV_METHODS)
+        .chain(ENV_PHONG_METHODS)
+        .filter(|e| e.cpu)
+    {
         assert!(
             help.contains(&closedlight::methods::pattern(e)),
             "{} missing from eval --help",

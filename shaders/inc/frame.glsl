@@ -15,7 +15,16 @@ layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
     mat4 clip_to_camera;  // the inverse of the camera's world_to_clip, then minus the camera position
     vec4 background;      // rgb: colour (black, colour) or scale (environment); w: BACKGROUND_* mode
     uvec4 background_size; // x: face size of the background cube
+    vec4 view_axis;       // xyz: unit direction toward the eye of an orthographic camera; w: 1 orthographic, 0 perspective
+    uvec4 env_layout;     // x: the glossy environment method's first vec4 in env_data
 } frame;
+
+// The unit direction from p toward the eye (V): toward the camera's
+// position, or for an orthographic camera along its axis at every point
+// (parallel view rays). Twin: Camera::to_eye in src/scene/camera.rs.
+vec3 view_to_eye(vec3 p) {
+    return frame.view_axis.w > 0.5 ? frame.view_axis.xyz : normalize(frame.camera_position.xyz - p);
+}
 
 // Only the runtime-sized array in each block: naga 30 rejects reading any
 // other member of such a block (counts live in Frame).

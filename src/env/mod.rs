@@ -89,6 +89,9 @@ pub struct Environment {
     pub from_cache: bool,
     cache: Option<Cache>,
     irradiance_maps: Mutex<HashMap<usize, Arc<Vec<[f64; 3]>>>>,
+    /// What the glossy methods derive from the cube (prefiltered cubes,
+    /// block means), by key, made once per process.
+    derived: Mutex<HashMap<String, Arc<Vec<[f64; 3]>>>>,
     /// The decoded source equirect (`env-reference-source`), kept once read.
     source_image: Mutex<Option<Arc<load::HdrImage>>>,
 }
@@ -343,6 +346,7 @@ impl Environment {
             from_cache,
             cache,
             irradiance_maps: Mutex::new(HashMap::new()),
+            derived: Mutex::new(HashMap::new()),
             source_image: Mutex::new(None),
         }
     }
@@ -417,6 +421,49 @@ impl Environment {
             counts,
             dropped,
         )
+    }
+
+    /// RGB data derived from this map under `key` (unique per kind and
+    /// parameter): made by `make` once per process, and kept on disk with
+    /// the map's other precomputation when `on_disk` gives its length (for
+    /// data that takes seconds, such as prefiltered cubes).
+    pub fn derived(
+        &self,
+        key: &str,
+        on_disk: Option<usize>,
+        make: impl FnOnce(&Cubemap) -> Result<Vec<[f64; 3]>, EnvError>,
+    ) -> Result<Arc<Vec<[f64; 3]>>, EnvError> {
+        if let Some(v) = self.derived.lock().unwrap().get(key) {
+            return Ok(v.clone());
+        }
+        let file_key = format!(
+            "{key}-{}-m{}",
+            self.hash.get(..32).unwrap_or("mem"),
+            self.cube.size
+        );
+        let disk = self
+            .cache
+            .as_ref()
+            .filter(|_| on_disk.is_some() && !self.hash.is_empty());
+        let cached = disk
+            .and_then(|c| c.load(&file_key))
+            .and_then(|a| cache::get(&a, "data", 3 * on_disk.unwrap_or(0)).map(unflatten));
+        let v = match cached {
+            Some(v) => v,
+            None => {
+                let v = make(&self.cube)?;
+                if let Some(c) = disk {
+                    let _ = c.store(&file_key, &[("data", &flatten(&v))]);
+                }
+                v
+            }
+        };
+        let v = Arc::new(v);
+        self.derived
+            .lock()
+            .unwrap()
+            .insert(key.to_string(), v.clone());
+        Ok(v)
     }
 
     /// The exact irradiance at normal `n` (see [`env_reference`]).

@@ -173,6 +173,10 @@ fn batch_line(line: &str) -> Result<(BatchKey, Batched, ProbeInput), String> {
             };
             Ok((key, Batched::Area(a.method), input))
         }
+        Request::Lobe(l) => Err(format!(
+            "{}: eval --gpu does not take glossy environment lines yet; render and view run them on the GPU, `closedlight eval` without --gpu evaluates their f64 twins",
+            l.method
+        )),
         Request::Env(e) => {
             let n = unit("n", e.n).map_err(|e| e.to_string())?;
             let seed = if e.method.is_monte_carlo() { e.seed } else { 0 };

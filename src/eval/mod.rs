@@ -25,6 +25,18 @@
 //! once per batch (and its precomputed data once per machine, through the
 //! cache). Output `rgb` is the irradiance `E(n)` in the map's units.
 //!
+//! Glossy environment lines (methods `env-phong-*`, see
+//! [`crate::technique::EnvPhongMethod`]) add the mirror direction and the
+//! shininess (rounded, clamped to 10000):
+//!
+//! ```json
+//! {"method": "env-phong-blocks:8", "env": "assets/env/studio.exr", "n": [0,1,0],
+//!  "r": [0.6,0.8,0], "shininess": 64, "cube_size": 64}
+//! ```
+//!
+//! Output `rgb` is the lobe integral `S_env(n, R, s)` before any material
+//! factor (docs/math.md section 14).
+//!
 //! Output: `{"rgb": [r,g,b]}`, plus `"stderr"` for Monte Carlo; a line that
 //! cannot be evaluated yields `{"error": "..."}` and the batch goes on.
 
@@ -33,8 +45,8 @@ pub mod gpu;
 use crate::env::cache::Cache;
 use crate::env::{DEFAULT_CUBE_SIZE, EnvSource, Environment};
 use crate::shading::{Emitter, Lobe};
-use crate::technique::EnvMethod;
 use crate::technique::{AreaMethod, evaluate_area};
+use crate::technique::{EnvMethod, EnvPhongMethod};
 use glam::DVec3;
 use serde_json::{Map, Value, json};
 use std::collections::HashMap;
@@ -171,6 +183,14 @@ impl Evaluator {
                     .map_err(|e| e.to_string())?;
                 Ok(estimate_json(est))
             }
+            Request::Lobe(l) => {
+                let env = self.environment(&l.env.source, l.env.cube_size)?;
+                let est = env
+                    .prepare_lobe(l.method)
+                    .and_then(|p| p.eval(l.env.n, l.r, l.shininess, l.env.seed))
+                    .map_err(|e| e.to_string())?;
+                Ok(estimate_json(est))
+            }
         }
     }
 
@@ -227,11 +247,22 @@ pub struct EnvRequest {
     pub seed: u64,
 }
 
+/// A glossy environment input line, parsed: the map, `n` and seed as an
+/// environment line's (its `method` unused), with `r` and the shininess.
+#[derive(Clone, Debug)]
+pub struct LobeRequest {
+    pub method: EnvPhongMethod,
+    pub env: EnvRequest,
+    pub r: DVec3,
+    pub shininess: f64,
+}
+
 /// One input line, parsed (the map of an environment line not loaded yet).
 #[derive(Clone, Debug)]
 pub enum Request {
     Area(AreaRequest),
     Env(EnvRequest),
+    Lobe(LobeRequest),
 }
 
 /// Parses one input line; the error is the line's `{"error": ...}` text.
@@ -244,12 +275,38 @@ pub fn parse_line(line: &str) -> Result<Request, String> {
         .ok_or("missing \"method\" (a string)")?;
     // An environment line: an environment method's name, or an "env" map.
     let family = method.split_once(':').map_or(method, |(name, _)| name);
-    if crate::methods::find(crate::methods::ENV_METHODS, family).is_some() || o.contains_key("env")
+    if crate::methods::find(crate::methods::ENV_PHONG_METHODS, family).is_some() {
+        lobe_request(o, method).map(Request::Lobe)
+    } else if crate::methods::find(crate::methods::ENV_METHODS, family).is_some()
+        || o.contains_key("env")
     {
         env_request(o, method).map(Request::Env)
     } else {
         area_request(o).map(Request::Area)
     }
+}
+
+fn lobe_request(o: &Obj, method: &str) -> Result<LobeRequest, String> {
+    check_keys(
+        o,
+        &["method", "env", "n", "r", "shininess", "cube_size", "seed"],
+        "glossy environment line",
+    )?;
+    let method: EnvPhongMethod = method
+        .parse()
+        .map_err(|e: crate::env::EnvError| e.to_string())?;
+    let shininess = o
+        .get("shininess")
+        .ok_or("missing \"shininess\"")?
+        .as_f64()
+        .filter(|s| s.is_finite() && *s >= 0.0)
+        .ok_or("\"shininess\" must be a finite number >= 0")?;
+    Ok(LobeRequest {
+        method,
+        env: env_fields(o, EnvMethod::Reference)?,
+        r: vec3(o, "r")?,
+        shininess,
+    })
 }
 
 fn env_request(o: &Obj, method: &str) -> Result<EnvRequest, String> {
@@ -261,6 +318,11 @@ fn env_request(o: &Obj, method: &str) -> Result<EnvRequest, String> {
     let method: EnvMethod = method
         .parse()
         .map_err(|e: crate::env::EnvError| e.to_string())?;
+    env_fields(o, method)
+}
+
+/// The map, `cube_size`, `n` and seed of an environment line.
+fn env_fields(o: &Obj, method: EnvMethod) -> Result<EnvRequest, String> {
     let source = match o
         .get("env")
         .ok_or("missing \"env\" (a path, or an array of six face paths)")?

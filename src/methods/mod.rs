@@ -5,8 +5,8 @@
 pub mod table;
 
 pub use table::{
-    AREA_METHODS, ENV_METHODS, Entry, FRAME_DEFINES, FrameDefine, GpuForm, Param, find, gpu_id,
-    pattern,
+    AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, Entry, FRAME_DEFINES, FrameDefine, GpuForm,
+    Param, find, gpu_id, pattern,
 };
 
 /// The GPU id of `none` in both tables (it is their first GPU entry).
@@ -139,8 +139,19 @@ pub fn render_area_help() -> String {
 pub fn render_env_help() -> String {
     format!(
         "Environment method (the GPU methods of the registry, written without `env-`; \
-`none` turns the environment off):\n{}",
+`none` turns the environment off, its reflections too):\n{}",
         help_lines(ENV_METHODS, "env-", true)
+    )
+}
+
+/// `render`/`view --env-phong-method`'s long help (names without `env-phong-`).
+pub fn render_env_phong_help() -> String {
+    format!(
+        "Glossy environment method: the map reflected by specular materials, S_env(n, R, s) \
+(docs/math.md section 14), a GPU method of the registry written without `env-phong-`; \
+`none` turns it off (and `--env-method none` with the whole environment). Shininess is \
+rounded and clamped to 10000 (the mirror limit):\n{}",
+        help_lines(ENV_PHONG_METHODS, "env-phong-", true)
     )
 }
 

@@ -91,6 +91,13 @@ const PHONG_INC: &[&str] = &["inc/area_lambert.glsl", "inc/area_phong.glsl"];
 /// The K values `report gpu-error` renders for every DCT method.
 const DCT_SWEEP: &[usize] = &[1, 2, 3, 4, 6, 8, 12, 16];
 const DCT_INC: &[&str] = &["inc/env_dct.glsl"];
+const ENV_PHONG_INC: &[&str] = &["inc/monte_carlo.glsl", "inc/env_phong.glsl"];
+const ENV_PHONG_BLOCKS_INC: &[&str] = &[
+    "inc/area_lambert.glsl",
+    "inc/area_phong.glsl",
+    "inc/monte_carlo.glsl",
+    "inc/env_phong.glsl",
+];
 
 /// Area-light methods. `none` and `point` are GPU-only frame settings (no
 /// area lighting; each light as a point light at its centre, the timing
@@ -458,6 +465,129 @@ pub const ENV_METHODS: &[Entry] = &[
     },
 ];
 
+/// Glossy environment methods: `S_env(n, R, s)`, the Phong lobe under the
+/// map (docs/math.md section 14). `none` is the GPU frame setting "no
+/// glossy environment light". A GPU form's `call` is `S_env` (vec3) in the
+/// names `n`, `r` (mirror direction), `s` (the integer shininess as a
+/// float, at most `MAX_SHININESS`) and `px` (the pixel).
+pub const ENV_PHONG_METHODS: &[Entry] = &[
+    Entry {
+        name: "none",
+        param: None,
+        cpu: false,
+        gpu: Some(GpuForm {
+            define: "ENV_PHONG_NONE",
+            includes: &[],
+            call: "vec3(0.0)",
+            lobe_call: None,
+        }),
+        summary: "no glossy environment light",
+        report: &[],
+        timing: &[],
+        sweep: &[],
+    },
+    Entry {
+        name: "env-phong-prefiltered",
+        param: Some(Param {
+            symbol: "R",
+            meaning: "prefiltered cube size",
+            min: 1,
+            max: 256,
+            gpu_max: 256,
+            define: "PREFILTER_SIZE",
+            decades: false,
+            cube_bounded: false,
+        }),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_PHONG_PREFILTERED",
+            includes: ENV_PHONG_INC,
+            call: "env_phong_prefiltered(r, s)",
+            lobe_call: None,
+        }),
+        summary: "what engines ship: cubes prefiltered with the lobe at s = 2^j (up to R x R per face), bilinear along R, blended in log s; no horizon clip (docs/math.md section 14.2)",
+        report: &[],
+        timing: &[32],
+        sweep: &[8, 16, 32, 64],
+    },
+    Entry {
+        name: "env-phong-blocks",
+        param: Some(Param {
+            symbol: "K",
+            meaning: "blocks per face side",
+            min: 1,
+            max: usize::MAX,
+            gpu_max: 64,
+            define: "BLOCKS_K",
+            decades: false,
+            cube_bounded: true,
+        }),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_PHONG_BLOCKS",
+            includes: ENV_PHONG_BLOCKS_INC,
+            call: "env_phong_blocks(n, r, s)",
+            lobe_call: None,
+        }),
+        summary: "the faces as K x K constant rectangles (block means), each by the exact lobe closed form with both clips; blocks beyond the lobe's reach skipped by a bound (docs/math.md section 14.3)",
+        report: &[],
+        timing: &[8],
+        sweep: &[2, 4, 8, 16],
+    },
+    Entry {
+        name: "env-phong-sh",
+        param: Some(Param {
+            symbol: "L",
+            meaning: "SH order",
+            min: 0,
+            max: 8,
+            gpu_max: 8,
+            define: "PHONG_SH_ORDER",
+            decades: false,
+            cube_bounded: false,
+        }),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_PHONG_SH",
+            includes: ENV_PHONG_INC,
+            call: "env_phong_sh(r, s)",
+            lobe_call: None,
+        }),
+        summary: "spherical harmonics to order L times the lobe's zonal factors (Ramamoorthi and Hanrahan's frequency-space analysis); no horizon clip (docs/math.md section 14.4)",
+        report: &[],
+        timing: &[8],
+        sweep: &[2, 4, 8],
+    },
+    Entry {
+        name: "env-phong-mc",
+        param: Some(Param {
+            define: "PHONG_MC_N",
+            ..N_SAMPLES
+        }),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "ENV_PHONG_MC",
+            includes: ENV_PHONG_INC,
+            call: "env_phong_mc(n, r, s, pcg_hash(uint(px.y) * frame.counts.z + uint(px.x)) ^ frame.counts.y ^ 0x9e3779b9u)",
+            lobe_call: None,
+        }),
+        summary: "lobe-importance Monte Carlo with N samples of the cube's texels (docs/math.md section 14.5)",
+        report: &[],
+        timing: &[64],
+        sweep: &[4, 16, 64, 256, 1024],
+    },
+    Entry {
+        name: "env-phong-reference",
+        param: None,
+        cpu: true,
+        gpu: None,
+        summary: "ground truth: every cube texel's lobe integral by the exact closed form with both clips, texels beyond the lobe's reach bounded and skipped (docs/math.md section 14.1)",
+        report: &[],
+        timing: &[],
+        sweep: &[],
+    },
+];
+
 /// A define every lighting variant sets besides the methods' own
 /// parameters: the one list `build.rs` validates (every value below at
 /// least once, in both entry points), the renderer's `Variant::defines`
@@ -548,7 +678,7 @@ pub fn pattern(e: &Entry) -> String {
 /// The method ids and the default value of every parameter define, as GLSL.
 pub fn methods_glsl() -> String {
     let mut s = String::from("// Generated by build.rs from src/methods/table.rs. Do not edit.\n");
-    for table in [AREA_METHODS, ENV_METHODS] {
+    for table in [AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS] {
         for (i, g) in table.iter().filter_map(|e| e.gpu).enumerate() {
             s += &format!("#define {} {i}\n", g.define);
         }
@@ -556,6 +686,7 @@ pub fn methods_glsl() -> String {
     let mut params: Vec<&str> = AREA_METHODS
         .iter()
         .chain(ENV_METHODS)
+        .chain(ENV_PHONG_METHODS)
         .filter_map(|e| e.param.map(|p| p.define))
         .chain(FRAME_DEFINES.iter().map(|d| d.name))
         .collect();
@@ -632,6 +763,23 @@ pub fn env_dispatch_glsl() -> String {
     s += &includes_of(ENV_METHODS);
     s += "vec3 env_irradiance(vec3 n, ivec2 px) {\n";
     s += &chain(ENV_METHODS, "ENV_METHOD", |g| {
+        format!("    return {};\n", g.call)
+    });
+    s + "}\n"
+}
+
+/// `generated/env_phong_dispatch.glsl`: every glossy environment method's
+/// include and `env_lobe`, `S_env(n, R, s)` by the frame's
+/// `ENV_PHONG_METHOD` (`s` rounded and clamped to `MAX_SHININESS`, as the
+/// f64 twins take it).
+pub fn env_phong_dispatch_glsl() -> String {
+    let mut s = String::from(
+        "// Generated by build.rs from src/methods/table.rs (ENV_PHONG_METHODS). Do not edit.\n",
+    );
+    s += &includes_of(ENV_PHONG_METHODS);
+    s += "vec3 env_lobe(vec3 n, vec3 r, float shininess, ivec2 px) {\n";
+    s += "    float s = clamp(floor(shininess + 0.5), 0.0, float(MAX_SHININESS));\n";
+    s += &chain(ENV_PHONG_METHODS, "ENV_PHONG_METHOD", |g| {
         format!("    return {};\n", g.call)
     });
     s + "}\n"

@@ -2,7 +2,9 @@
 //! shadows, background and the error view) and its on-screen text.
 
 use anyhow::Result;
-use closedlight::methods::{AREA_METHODS, ENV_METHODS, ENV_PREFIX, Entry, NONE_NAME};
+use closedlight::methods::{
+    AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, ENV_PREFIX, Entry, NONE_NAME,
+};
 use closedlight::render::{Background, RenderSettings, Timings};
 use closedlight::technique::AreaMethod;
 
@@ -13,6 +15,10 @@ pub const KEYS: &[(&str, &str)] = &[
     (
         "+ / -",
         "the environment method's parameter (K, L, R or N) up / down",
+    ),
+    (
+        "g / G",
+        "next / previous glossy environment method (the map in specular materials)",
     ),
     ("s", "shadows on / off"),
     ("b", "background: environment / black"),
@@ -42,6 +48,11 @@ pub struct Controls {
     env_i: usize,
     /// The current environment method's parameter.
     env_param: Option<usize>,
+    /// The glossy environment methods as on the command line (`none`,
+    /// `prefiltered:32`, ...: each GPU method at the middle of its sweep,
+    /// the one the preview started with in its place).
+    glossy: Vec<String>,
+    glossy_i: usize,
     has_env: bool,
     pub help: bool,
     pub error_view: bool,
@@ -67,7 +78,33 @@ impl Controls {
         let (env_name, env_param) = settings
             .env_method
             .map_or((NONE_NAME, None), |m| m.registry_name());
+        let prefix = closedlight::technique::env_phong::PREFIX;
+        let started = settings.env_phong_method.map(|m| m.to_string());
+        let glossy: Vec<String> = gpu_names(ENV_PHONG_METHODS)
+            .map(|e| {
+                let name = e.name.strip_prefix(prefix).unwrap_or(e.name);
+                match (&started, e.param) {
+                    (Some(st), _) if st.split(':').next() == Some(e.name) => {
+                        st.strip_prefix(prefix).unwrap_or(st).to_string()
+                    }
+                    (_, Some(p)) => format!(
+                        "{name}:{}",
+                        e.sweep.get(e.sweep.len() / 2).copied().unwrap_or(p.min)
+                    ),
+                    (_, None) => name.to_string(),
+                }
+            })
+            .collect();
+        let glossy_i = started
+            .as_ref()
+            .and_then(|st| {
+                let st = st.strip_prefix(prefix).unwrap_or(st);
+                glossy.iter().position(|g| g == st)
+            })
+            .unwrap_or(0);
         Controls {
+            glossy,
+            glossy_i,
             area_i: area.iter().position(|n| *n == current).unwrap_or(0),
             area,
             env_i: env.iter().position(|e| e.name == env_name).unwrap_or(0),
@@ -105,6 +142,14 @@ impl Controls {
         s.env_method = if self.has_env {
             closedlight::technique::EnvMethod::parse_frame(&self.env_name())
                 .map_err(|e| anyhow::anyhow!("{}: {e}", self.env_name()))?
+        } else {
+            None
+        };
+        let glossy = &self.glossy[self.glossy_i];
+        // No environment method: no environment, its reflections too.
+        s.env_phong_method = if self.has_env && s.env_method.is_some() {
+            closedlight::technique::EnvPhongMethod::parse_frame(glossy)
+                .map_err(|e| anyhow::anyhow!("{glossy}: {e}"))?
         } else {
             None
         };
@@ -153,6 +198,11 @@ impl Controls {
                 self.area_i = (self.area_i as isize + step).rem_euclid(n) as usize;
             }
             "e" | "E" if self.has_env => self.step_env(if key == "e" { 1 } else { -1 }),
+            "g" | "G" if self.has_env => {
+                let step = if key == "g" { 1 } else { -1 };
+                let k = self.glossy.len() as isize;
+                self.glossy_i = (self.glossy_i as isize + step).rem_euclid(k) as usize;
+            }
             "+" | "=" if self.has_env => self.step_param(true),
             "-" if self.has_env => self.step_param(false),
             "s" => s.shadows = !s.shadows,
@@ -181,12 +231,17 @@ impl Controls {
         note: &str,
     ) -> Vec<String> {
         let mut v = vec![format!(
-            "area {}   env {}",
+            "area {}   env {}   glossy {}",
             self.area_name(),
             if self.has_env {
                 self.env_name()
             } else {
                 "none (no map)".into()
+            },
+            if self.has_env {
+                self.glossy[self.glossy_i].as_str()
+            } else {
+                "none"
             }
         )];
         if let Some(t) = t {

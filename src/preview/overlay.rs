@@ -65,13 +65,20 @@ pub(super) fn error_view(
     small.readback = Readback::ALL;
     // The reference is unshadowed: the view measures the shading method.
     small.shadows = false;
+    // Without the glossy environment term: its reference (every texel's
+    // lobe integral) took 0.75 s a normal at s = 40 on a 64-sized map, too
+    // slow for a live view; `render --error-vs exact` measures it.
+    small.env_phong_method = None;
     let frame = renderer.render(scene, env, &small)?;
     let area = (s.area_method.is_some() || s.point_baseline)
         .then_some(closedlight::technique::AreaMethod::PhongExact);
-    let env_ref = match (env, s.env_method) {
-        (Some(e), Some(_)) => Some((e, closedlight::technique::EnvMethod::Reference)),
-        _ => None,
-    };
+    let env_ref = env.map(|e| closedlight::render::error::EnvLight {
+        env: e,
+        diffuse: s
+            .env_method
+            .map(|_| closedlight::technique::EnvMethod::Reference),
+        glossy: None,
+    });
     let reference = reference_image(&frame, scene, area, env_ref, None);
     let (per_pixel, summary) = frame_error(&frame, &reference, "exact");
     let img = error_image(&per_pixel, small.width, small.height);

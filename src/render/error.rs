@@ -9,14 +9,34 @@ use crate::env::Environment;
 use crate::scene::Scene;
 use crate::shading::shade::{Incident, SurfaceMaterial, shade};
 use crate::shading::{Lobe, point_light::punctual_kernels};
-use crate::technique::EnvMethod;
 use crate::technique::{AreaMethod, evaluate_area};
+use crate::technique::{EnvMethod, EnvPhongMethod};
+
+/// The environment's light a reference computes: its map, the diffuse
+/// method for `E_env` and the glossy one for `S_env` (`None`: left out).
+#[derive(Clone, Copy)]
+pub struct EnvLight<'a> {
+    pub env: &'a Environment,
+    pub diffuse: Option<EnvMethod>,
+    pub glossy: Option<EnvPhongMethod>,
+}
+
+impl<'a> EnvLight<'a> {
+    /// The diffuse term alone, by `method`.
+    pub fn diffuse(env: &'a Environment, method: EnvMethod) -> Self {
+        EnvLight {
+            env,
+            diffuse: Some(method),
+            glossy: None,
+        }
+    }
+}
 use glam::DVec3;
 
 /// The outgoing radiance at pixel `i` of `frame` (whose G-buffer AOVs were
 /// read back) by `area` for the scene's rectangle lights (its Lambert
 /// method for `E`, itself for the lobe; punctual lights exactly) and `env`
-/// for the environment: section 9's composition, in f64. `None` leaves that
+/// for the environment (diffuse and glossy): section 9's composition, in f64. `None` leaves that
 /// light out. A method that cannot evaluate a pixel contributes 0 there.
 /// Monte Carlo methods draw the same samples at every pixel (seed 0); see
 /// [`reference_image`] for independent ones.
@@ -25,7 +45,7 @@ pub fn reference_radiance(
     i: usize,
     scene: &Scene,
     area: Option<AreaMethod>,
-    env: Option<(&Environment, EnvMethod)>,
+    env: Option<EnvLight<'_>>,
 ) -> [f64; 3] {
     radiance_at(frame, i, scene, area, env, 0)
 }
@@ -37,7 +57,7 @@ pub fn reference_image(
     frame: &Frame,
     scene: &Scene,
     area: Option<AreaMethod>,
-    env: Option<(&Environment, EnvMethod)>,
+    env: Option<EnvLight<'_>>,
     pixels: Option<&[usize]>,
 ) -> Vec<[f64; 3]> {
     let all: Vec<usize>;
@@ -70,7 +90,7 @@ fn radiance_at(
     i: usize,
     scene: &Scene,
     area: Option<AreaMethod>,
-    env: Option<(&Environment, EnvMethod)>,
+    env: Option<EnvLight<'_>>,
     seed: u64,
 ) -> [f64; 3] {
     let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
@@ -78,7 +98,11 @@ fn radiance_at(
     let albedo = d(frame.albedo[i]);
     let spec = frame.specular[i];
     let shininess = spec[3] as f64;
-    let to_eye = (scene.camera.position.as_vec3().as_dvec3() - p).normalize();
+    // As the shader: the camera's position rounded to f32.
+    let mut camera = scene.camera.clone();
+    camera.position = camera.position.as_vec3().as_dvec3();
+    camera.target = camera.target.as_vec3().as_dvec3();
+    let to_eye = camera.to_eye(p);
     let r = (-to_eye) - 2.0 * (-to_eye).dot(n) * n;
     let mut incident = Incident::default();
     let add = |acc: &mut [f64; 3], v: [f64; 3], k: f64| {
@@ -105,9 +129,19 @@ fn radiance_at(
             }
         }
     }
-    if let (Some((env, method)), Some(e)) = (env, scene.environment.as_ref()) {
+    if let (Some(light), Some(e)) = (env, scene.environment.as_ref()) {
         incident.env_intensity = e.intensity;
-        incident.e_env = env.evaluate(method, n, seed).map_or([0.0; 3], |x| x.rgb);
+        if let Some(m) = light.diffuse {
+            incident.e_env = light.env.evaluate(m, n, seed).map_or([0.0; 3], |x| x.rgb);
+        }
+        // As the shader: no glossy term without a specular colour.
+        if let Some(m) = light.glossy.filter(|_| spec[..3].iter().any(|&c| c != 0.0)) {
+            incident.s_env = light
+                .env
+                .prepare_lobe(m)
+                .and_then(|p| p.eval(n, r, shininess, seed))
+                .map_or([0.0; 3], |x| x.rgb);
+        }
     }
     shade(
         &SurfaceMaterial {

@@ -105,7 +105,8 @@ impl Renderer {
         self.lights.write(&lights);
     }
 
-    /// The environment data of this frame's method, written into the
+    /// The environment data of this frame's methods, the diffuse method's
+    /// then the glossy one's (from `env_phong_base`), written into the
     /// persistent buffer (made larger only when it does not fit).
     pub(super) fn write_env(
         &mut self,
@@ -113,20 +114,23 @@ impl Renderer {
         s: &RenderSettings,
         variant: Variant,
     ) -> Result<(), RenderError> {
-        let source = match (env, s.env_method) {
-            (Some(e), Some(m)) if variant.env != NONE_ID => Some((e, m)),
-            _ => None,
-        };
-        // The data follows from the map and the method: made again only
-        // when either changed.
-        let key = source.map(|(e, m)| (e.content_id, m));
+        let env = env.filter(|_| variant.env != NONE_ID || variant.env_phong != NONE_ID);
+        let diffuse = s.env_method.filter(|_| variant.env != NONE_ID);
+        let glossy = s.env_phong_method.filter(|_| variant.env_phong != NONE_ID);
+        // The data follows from the map and the methods: made again only
+        // when one of them changed.
+        let key = env.map(|e| (e.content_id, diffuse, glossy));
         if self.env.is_some() && self.env_key == key {
             return Ok(());
         }
-        let data = match source {
-            Some((e, m)) => e.gpu_data(m)?,
-            None => vec![[0.0; 4]],
+        let mut data = match (env, diffuse) {
+            (Some(e), Some(m)) => e.gpu_data(m)?,
+            _ => vec![[0.0; 4]],
         };
+        self.env_phong_base = data.len() as u32;
+        if let (Some(e), Some(m)) = (env, glossy) {
+            data.extend(e.lobe_gpu_data(m)?);
+        }
         self.env_key = key;
         if upload(&self.gpu, &mut self.env, "environment data", data)? {
             self.sets = None;
@@ -287,9 +291,13 @@ pub(in crate::render) struct FrameUniform {
     pub background: [f32; 4],
     /// x: the background cube's face size.
     pub background_size: [u32; 4],
+    /// xyz: toward the eye of an orthographic camera; w: 1 orthographic.
+    pub view_axis: [f32; 4],
+    /// x: the glossy environment method's first vec4 in the environment data.
+    pub env_layout: [u32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<FrameUniform>() == 144);
+const _: () = assert!(std::mem::size_of::<FrameUniform>() == 176);
 
 /// The frame block of a frame of `scene` (`lights` rectangles shaded,
 /// with a map if `has_env`) in variant `variant`.
@@ -300,6 +308,7 @@ pub(super) fn frame_uniform(
     variant: Variant,
     lights: usize,
     background_size: u32,
+    env_phong_base: u32,
 ) -> FrameUniform {
     let (w, h) = (s.width, s.height);
     let env_intensity = scene
@@ -346,5 +355,21 @@ pub(super) fn frame_uniform(
         .to_cols_array(),
         background,
         background_size: [background_size, 0, 0, 0],
+        view_axis: match scene.camera.projection {
+            crate::scene::camera::Projection::Orthographic { .. } => {
+                let a = scene.camera.to_eye(cam).as_vec3();
+                [a.x, a.y, a.z, 1.0]
+            }
+            crate::scene::camera::Projection::Perspective { .. } => [0.0; 4],
+        },
+        env_layout: [env_phong_base, 0, 0, 0],
     }
 }
+
+/// What the environment buffer holds: the map's fingerprint, the diffuse
+/// method and the glossy one.
+pub(in crate::render) type EnvKey = (
+    u64,
+    Option<crate::technique::EnvMethod>,
+    Option<crate::technique::EnvPhongMethod>,
+);

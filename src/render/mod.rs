@@ -25,10 +25,10 @@ pub use tonemap::Tonemap;
 
 use crate::env::Environment;
 use crate::gpu::GpuError;
-use crate::methods::{self, AREA_METHODS, ENV_METHODS, NONE_ID};
+use crate::methods::{self, AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, NONE_ID};
 use crate::scene::Scene;
 use crate::technique::AreaMethod;
-use crate::technique::EnvMethod;
+use crate::technique::{EnvMethod, EnvPhongMethod};
 use layout::*;
 use thiserror::Error;
 
@@ -51,6 +51,9 @@ pub struct RenderSettings {
     pub area_method: Option<AreaMethod>,
     /// Environment method (`None`: environment off).
     pub env_method: Option<EnvMethod>,
+    /// Glossy environment method, the map in specular materials
+    /// (`None`: off; docs/math.md section 14).
+    pub env_phong_method: Option<EnvPhongMethod>,
     /// Exposure in EV stops (the HDR image is scaled by `2^EV` before
     /// tone mapping; PNG and window only, the EXR stays linear).
     pub exposure_ev: f32,
@@ -121,6 +124,7 @@ impl Default for RenderSettings {
             height: 64,
             area_method: None,
             env_method: None,
+            env_phong_method: None,
             exposure_ev: 0.0,
             tonemap: Tonemap::PbrNeutral,
             background: Background::default(),
@@ -169,6 +173,10 @@ pub struct Variant {
     pub env: u32,
     /// The environment method's parameter and the define it goes to.
     pub env_param: Option<(&'static str, usize)>,
+    /// GPU id of the glossy environment method (`ENV_PHONG_METHOD`).
+    pub env_phong: u32,
+    /// The glossy method's parameter and its define.
+    pub env_phong_param: Option<(&'static str, usize)>,
     /// Cube face size of the environment (`CUBE_SIZE`; 1 without one).
     pub cube_size: usize,
     /// The scene has point lights (and area lighting is on).
@@ -225,6 +233,8 @@ impl Variant {
             area,
             env: NONE_ID,
             env_param: None,
+            env_phong: NONE_ID,
+            env_phong_param: None,
             cube_size: 1,
             punctual_lights: area != NONE_ID
                 && !baseline
@@ -240,6 +250,11 @@ impl Variant {
         if let (Some(m), Some(env)) = (s.env_method, env) {
             (v.env, v.env_param, v.cube_size) = env_variant(m, env)?;
         }
+        // The glossy term needs a map and a specular material.
+        if let (Some(m), Some(env), true) = (s.env_phong_method, env, v.specular) {
+            (v.env_phong, v.env_phong_param) = env_phong_variant(m, env)?;
+            v.cube_size = env.cube.size;
+        }
         Ok(v)
     }
 
@@ -251,13 +266,14 @@ impl Variant {
                 .nth(id as usize)
                 .map_or("?", |e| e.name)
         };
+        let param = |p: Option<(&str, usize)>| p.map(|(_, v)| format!(":{v}")).unwrap_or_default();
         format!(
-            "area={} env={}{}",
+            "area={} env={}{} env-phong={}{}",
             name(AREA_METHODS, self.area),
             name(ENV_METHODS, self.env),
-            self.env_param
-                .map(|(_, v)| format!(":{v}"))
-                .unwrap_or_default()
+            param(self.env_param),
+            name(ENV_PHONG_METHODS, self.env_phong),
+            param(self.env_phong_param),
         )
     }
 
@@ -279,14 +295,15 @@ impl Variant {
         })
     }
 
-    /// The preprocessor defines of this variant: the two method ids, the
-    /// environment method's parameter, and every frame define.
+    /// The preprocessor defines of this variant: the three method ids, the
+    /// environment methods' parameters, and every frame define.
     fn defines(&self) -> Vec<(String, String)> {
         let mut d = vec![
             ("AREA_METHOD".to_string(), self.area.to_string()),
             ("ENV_METHOD".to_string(), self.env.to_string()),
+            ("ENV_PHONG_METHOD".to_string(), self.env_phong.to_string()),
         ];
-        if let Some((name, value)) = self.env_param {
+        for (name, value) in [self.env_param, self.env_phong_param].into_iter().flatten() {
             d.push((name.to_string(), value.to_string()));
         }
         for f in methods::FRAME_DEFINES {
@@ -300,19 +317,37 @@ impl Variant {
 /// A variant's environment id, parameter define and value, and face size.
 type EnvPart = (u32, Option<(&'static str, usize)>, usize);
 
+/// A method's GPU id and its parameter define and value.
+type GpuPart = (u32, Option<(&'static str, usize)>);
+
 /// The environment part of a variant: `m`'s GPU id, its parameter define
 /// and value, and the cube's face size; refuses CPU-only methods and
 /// parameters the shader does not take.
 fn env_variant(m: EnvMethod, env: &Environment) -> Result<EnvPart, RenderError> {
-    let entry = m.entry();
+    let (id, param) = gpu_part(ENV_METHODS, m.entry(), m.param(), &m.to_string(), env)?;
+    Ok((id, param, env.cube.size))
+}
+
+/// The glossy environment part of a variant: `m`'s GPU id and parameter.
+fn env_phong_variant(m: EnvPhongMethod, env: &Environment) -> Result<GpuPart, RenderError> {
+    gpu_part(ENV_PHONG_METHODS, m.entry(), m.param(), &m.to_string(), env)
+}
+
+fn gpu_part(
+    table: &[methods::Entry],
+    entry: &methods::Entry,
+    value: Option<usize>,
+    spelled: &str,
+    env: &Environment,
+) -> Result<GpuPart, RenderError> {
     let size = env.cube.size;
-    let id = methods::gpu_id(ENV_METHODS, entry.name).ok_or_else(|| {
+    let id = methods::gpu_id(table, entry.name).ok_or_else(|| {
         RenderError::Unsupported(format!(
-            "{m} is CPU-only; use it through `closedlight eval`"
+            "{spelled} is CPU-only; use it through `closedlight eval`"
         ))
     })?;
     let mut param = None;
-    if let (Some(p), (_, Some(value))) = (entry.param, m.registry_name()) {
+    if let (Some(p), Some(value)) = (entry.param, value) {
         if value > p.gpu_max {
             return Err(RenderError::Unsupported(format!(
                 "the GPU {} supports {} <= {}, got {value}",
@@ -321,12 +356,13 @@ fn env_variant(m: EnvMethod, env: &Environment) -> Result<EnvPart, RenderError> 
         }
         if p.cube_bounded && value > size {
             return Err(RenderError::Unsupported(format!(
-                "DCT truncation K={value} exceeds the cube face size {size}"
+                "{spelled}: {} = {value} exceeds the cube face size {size}",
+                p.symbol
             )));
         }
         param = Some((p.define, value));
     }
-    Ok((id, param, size))
+    Ok((id, param))
 }
 
 /// The rectangle lights a frame shades, in scene order: all of them, or

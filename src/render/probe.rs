@@ -161,6 +161,8 @@ impl Renderer {
             clip_to_camera: glam::Mat4::IDENTITY.to_cols_array(),
             background: [0.0; 4],
             background_size: [1, 0, 0, 0],
+            view_axis: [0.0; 4],
+            env_layout: [0; 4],
         };
         self.uniforms.write(&[uniform]);
         let pool = DescriptorPool::new(&gpu, "probe descriptors", 1)?;

@@ -5,7 +5,7 @@
 //! (shadow cubes, G-buffer, lighting, tonemap), submits, and copies back
 //! only what [`super::Readback`] asks for.
 
-use super::frame_data::{EnvGpu, FrameSets, FrameUniform, frame_uniform};
+use super::frame_data::{EnvGpu, EnvKey, FrameSets, FrameUniform, frame_uniform};
 use super::layout::*;
 use super::passes::{DrawPush, FrameCtx, Stamp};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, material_records, upload_texture};
@@ -170,7 +170,10 @@ pub struct Renderer {
     pub(super) background_size: u32,
     pub(super) background_key: Option<(u64, u32)>,
     /// What the environment buffer was made from (map content id, method).
-    pub(super) env_key: Option<(u64, crate::technique::EnvMethod)>,
+    pub(super) env_key: Option<EnvKey>,
+    /// Where the glossy environment method's data starts in the
+    /// environment buffer (after the diffuse method's).
+    pub(super) env_phong_base: u32,
     /// Descriptor-set rebuilds so far (see [`Renderer::stats`]).
     pub(super) set_builds: u64,
 }
@@ -254,6 +257,7 @@ impl Renderer {
             background_size: 1,
             background_key: None,
             env_key: None,
+            env_phong_base: 0,
             set_builds: 0,
         })
     }
@@ -465,6 +469,7 @@ impl Renderer {
             variant,
             lights.len(),
             self.background_size,
+            self.env_phong_base,
         );
         self.uniforms.write(&[uniform]);
         let shadow_casters = if variant.shadows {

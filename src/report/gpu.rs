@@ -300,6 +300,7 @@ fn measure(
                 height,
                 area_method: row.area,
                 env_method: row.env,
+                env_phong_method: None,
                 exposure_ev: 0.0,
                 tonemap: Default::default(),
                 background: Default::default(),

@@ -41,6 +41,19 @@ impl Camera {
         (far - near).normalize()
     }
 
+    /// The unit direction from `p` toward the eye, along which `p` is seen:
+    /// toward the camera's position for a perspective camera, and for an
+    /// orthographic one the camera's axis reversed, the same at every
+    /// point (its view rays are parallel). The shading's `V` (and so its
+    /// mirror direction `R`) in the lighting pass (`to_eye` in
+    /// `shaders/lighting.frag`) and every CPU twin and oracle.
+    pub fn to_eye(&self, p: DVec3) -> DVec3 {
+        match self.projection {
+            Projection::Perspective { .. } => (self.position - p).normalize(),
+            Projection::Orthographic { .. } => (self.position - self.target).normalize(),
+        }
+    }
+
     fn world_to_clip_f64(&self, aspect: f64) -> DMat4 {
         let (near, far) = (1e-2, 1e4);
         // View (right-handed, looking down -z in view space).
@@ -113,5 +126,49 @@ impl Camera {
             }
         };
         proj * view
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn camera(projection: Projection) -> Camera {
+        Camera {
+            position: DVec3::new(1.0, 2.0, 5.0),
+            target: DVec3::new(0.2, 0.1, -0.3),
+            up: DVec3::Y,
+            projection,
+        }
+    }
+
+    /// `to_eye` is the reverse of the ray the projection itself casts
+    /// through the point's pixel (`ray_direction`, from the inverse of the
+    /// clip matrix: an independent computation), off-centre as well, for
+    /// both projections. An orthographic camera's rays are parallel, so
+    /// toward-the-position would be wrong off-centre (up to 0.2 rad here).
+    #[test]
+    fn to_eye_is_the_reverse_of_the_projections_own_ray() {
+        for projection in [
+            Projection::Perspective {
+                fov_y_degrees: 50.0,
+            },
+            Projection::Orthographic { height: 6.0 },
+        ] {
+            let cam = camera(projection);
+            let aspect = 1.5;
+            let to_clip = cam.world_to_clip_f64(aspect);
+            for p in [
+                DVec3::new(0.2, 0.1, -0.3),
+                DVec3::new(-2.0, 1.5, 0.5),
+                DVec3::new(2.5, -1.0, -1.0),
+            ] {
+                let ndc = to_clip.project_point3(p);
+                let ray = cam.ray_direction(aspect, glam::DVec2::new(ndc.x, ndc.y));
+                let err = (cam.to_eye(p) + ray).length();
+                // Both are unit vectors from f64 matrices: 1e-9 is rounding.
+                assert!(err < 1e-9, "{projection:?} at {p}: {err}");
+            }
+        }
     }
 }

@@ -87,9 +87,22 @@ pub fn sh_irradiance_factor(l: usize) -> f64 {
 /// Re/Im (x + iy)^m` of each basis function (no factorials, no square roots
 /// per pixel). `sh_irradiance(n) = sum_idx folded[idx] * poly_idx(n)`.
 pub fn sh_irradiance_gpu_coefficients(coeffs: &[[f64; 3]], order: usize) -> Vec<[f64; 3]> {
+    sh_scaled_coefficients(coeffs, order, sh_irradiance_factor)
+}
+
+/// `factor(l) K_lm (sqrt 2 for m != 0) L_lm` for `l <= order`: the
+/// coefficients a shader reads when it evaluates only the polynomial part
+/// of each basis function ([`sh_irradiance_gpu_coefficients`] with `A_l`,
+/// the glossy environment's `env-phong-sh` with 1, its per-pixel zonal
+/// factors applied in the shader).
+pub fn sh_scaled_coefficients(
+    coeffs: &[[f64; 3]],
+    order: usize,
+    factor: impl Fn(usize) -> f64,
+) -> Vec<[f64; 3]> {
     let mut out = vec![[0.0; 3]; sh_count(order)];
     for l in 0..=order {
-        let a = sh_irradiance_factor(l);
+        let a = factor(l);
         for m in 0..=l {
             let k = ((2 * l + 1) as f64 / (4.0 * PI) * factorial(l - m) / factorial(l + m)).sqrt();
             let scale = a
@@ -130,30 +143,7 @@ pub fn sh_irradiance(n: DVec3, coeffs: &[[f64; 3]], order: usize) -> [f64; 3] {
 mod tests {
     use super::*;
 
-    /// Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n).
-    fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
-        (0..n)
-            .map(|i| {
-                let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-                for _ in 0..100 {
-                    let (mut p0, mut p1) = (1.0, x);
-                    for k in 2..=n {
-                        let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                        p0 = p1;
-                        p1 = p2;
-                    }
-                    let dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-                    let dx = p1 / dp;
-                    x -= dx;
-                    if dx.abs() < 1e-16 {
-                        let w = 2.0 / ((1.0 - x * x) * dp * dp);
-                        return (x, w);
-                    }
-                }
-                panic!("Gauss-Legendre did not converge");
-            })
-            .collect()
-    }
+    use crate::shading::quadrature::gauss_legendre;
 
     #[test]
     fn basis_is_orthonormal() {

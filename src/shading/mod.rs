@@ -27,6 +27,7 @@ pub use crate::geometry::{clip, real};
 pub mod area_lambert;
 pub mod area_phong;
 pub mod env_dct;
+pub mod env_phong;
 pub mod env_reference;
 pub mod env_sh;
 pub mod light;

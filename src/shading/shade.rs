@@ -2,12 +2,17 @@
 //! the CPU twin of `shaders/lighting.frag`'s last line:
 //!
 //! ```text
-//! Lo = emission + albedo/pi (E_area + ao k_env E_env) + specular (s + 1)/(2 pi) S_area
+//! Lo = emission + albedo/pi (E_area + ao k_env E_env)
+//!      + specular ((s + 1)/(2 pi) S_area + ao k_env (s' + 1)/(2 pi) S_env)
 //! ```
+//!
+//! with `s'` the shininess at which the glossy environment's `S_env` is
+//! taken (rounded, clamped to `MAX_SHININESS`: docs/math.md section 14).
 //!
 //! (Which method supplies `E` for each area method is its technique's
 //! E pairing, `crate::technique::AreaMethod::irradiance_method`.)
 
+use crate::shading::env_phong::lobe_exponent;
 use std::f64::consts::PI;
 
 /// A surface point's material, as the G-buffer holds it.
@@ -28,15 +33,21 @@ pub struct Incident {
     pub e_area: [f64; 3],
     pub s_area: [f64; 3],
     pub e_env: [f64; 3],
+    /// The glossy environment's lobe integral at the shininess
+    /// [`lobe_exponent`] gives.
+    pub s_env: [f64; 3],
     pub env_intensity: f64,
 }
 
 /// `Lo` of docs/math.md section 9.
 pub fn shade(m: &SurfaceMaterial, l: &Incident) -> [f64; 3] {
+    let env_norm = (lobe_exponent(m.shininess) as f64 + 1.0) / (2.0 * PI);
     std::array::from_fn(|c| {
         m.emission[c]
             + m.albedo[c] / PI * (l.e_area[c] + m.occlusion * l.env_intensity * l.e_env[c])
-            + m.specular[c] * (m.shininess + 1.0) / (2.0 * PI) * l.s_area[c]
+            + m.specular[c]
+                * ((m.shininess + 1.0) / (2.0 * PI) * l.s_area[c]
+                    + m.occlusion * l.env_intensity * env_norm * l.s_env[c])
     })
 }
 

@@ -13,6 +13,7 @@
 pub mod area;
 pub mod cases;
 pub mod env;
+pub mod env_phong;
 
 pub use area::{
     AreaMethod, AreaTechnique, KernelArgs, KernelFloat, Quantity, check_area_inputs,
@@ -20,3 +21,4 @@ pub use area::{
 };
 pub use cases::{Case, cases_at, stiff_cases};
 pub use env::{EnvMethod, EnvTechnique, Prepared};
+pub use env_phong::{EnvPhongMethod, EnvPhongTechnique, PreparedLobe};

@@ -9,7 +9,7 @@ use super::{GpuErrorOptions, GpuErrorReport, ResultRow, SLOW_FRAMES, SLOW_MS, pa
 use crate::env::Environment;
 use crate::env::cache::Cache;
 use crate::gpu::{Gpu, GpuOptions};
-use crate::render::error::{error_image, frame_error, pixel_error, reference_image};
+use crate::render::error::{EnvLight, error_image, frame_error, pixel_error, reference_image};
 use crate::render::{Frame, Readback, RenderSettings, Renderer};
 use crate::scene::Scene;
 use crate::technique::{AreaMethod, EnvMethod};
@@ -83,7 +83,7 @@ impl RefCache {
         frame: &Frame,
         scene: &Scene,
         area: Option<AreaMethod>,
-        env: Option<(&Environment, EnvMethod)>,
+        env: Option<EnvLight<'_>>,
         pixels: Option<&[usize]>,
     ) -> &Vec<[f64; 3]> {
         self.images
@@ -352,7 +352,7 @@ impl<'a> Run<'a> {
                 &frame,
                 &s.scene,
                 area,
-                env.zip(env_m),
+                env.zip(env_m).map(|(e, m)| EnvLight::diffuse(e, m)),
                 None,
             )
             .clone();
@@ -393,7 +393,8 @@ impl<'a> Run<'a> {
         let refs = &mut st.refs;
         self.paper
             .observe(s, row, &frame, &reference, env, &mut |key, area, env_m| {
-                refs.get(key, &frame, &s.scene, area, env_m, None).clone()
+                let light = env_m.map(|(e, m)| EnvLight::diffuse(e, m));
+                refs.get(key, &frame, &s.scene, area, light, None).clone()
             });
         let timed_frames = times.len();
         let (gpu_ms, gpu_ms_min, gpu_ms_max) = spread(times);
@@ -463,7 +464,7 @@ fn source_error(
             frame,
             &s.scene,
             None,
-            Some((env, EnvMethod::ReferenceSource)),
+            Some(EnvLight::diffuse(env, EnvMethod::ReferenceSource)),
             Some(&pix),
         );
         log.push((

@@ -1,0 +1,58 @@
+//! `env-phong-prefiltered:R`: what engines ship, cubes prefiltered with the
+//! lobe at `s = 2^j` and read along `R`, blended in `log2 s`; no horizon
+//! clip (docs/math.md section 14.2). GLSL: `shaders/inc/env_phong.glsl`,
+//! `env_phong_prefiltered`; f64 twin
+//! [`crate::shading::env_phong::env_phong_prefiltered`].
+
+use super::{EnvPhongMethod, EnvPhongTechnique, LobeEval};
+use crate::env::{EnvError, Environment};
+use crate::shading::Estimate;
+use crate::shading::env_phong::{
+    PREFILTER_LEVELS, env_phong_prefiltered, prefilter, prefilter_level_offset,
+};
+use std::sync::Arc;
+
+pub struct Prefiltered;
+
+fn cubes(env: &Environment, r: usize) -> Result<Arc<Vec<[f64; 3]>>, EnvError> {
+    let len = prefilter_level_offset(r, PREFILTER_LEVELS);
+    env.derived(&format!("phong-prefiltered-r{r}"), Some(len), |cube| {
+        Ok(prefilter(cube, r))
+    })
+}
+
+impl EnvPhongTechnique for Prefiltered {
+    fn name(&self) -> &'static str {
+        "env-phong-prefiltered"
+    }
+    fn method(&self, p: Option<usize>) -> EnvPhongMethod {
+        EnvPhongMethod::Prefiltered(p.unwrap_or(1))
+    }
+    fn prepare<'a>(
+        &self,
+        env: &'a Environment,
+        p: Option<usize>,
+    ) -> Result<LobeEval<'a>, EnvError> {
+        let r = p.unwrap_or(1);
+        let data = cubes(env, r)?;
+        Ok(Box::new(move |_, rd, s, _| Estimate {
+            rgb: env_phong_prefiltered(rd, s, &data, r),
+            stderr: None,
+        }))
+    }
+    fn gpu_data(&self, env: &Environment, p: Option<usize>) -> Result<Vec<[f32; 4]>, EnvError> {
+        Ok(crate::technique::env::rgb_vec4(&cubes(
+            env,
+            p.unwrap_or(1),
+        )?))
+    }
+    fn stiff_params(&self) -> &'static [usize] {
+        &[8, 32]
+    }
+    fn is_monte_carlo(&self) -> bool {
+        false
+    }
+    fn clips_horizon(&self) -> bool {
+        false
+    }
+}
