@@ -468,6 +468,32 @@ fn texel_nodes(cube: &Cubemap, q: usize) -> Vec<(DVec3, [f64; 3])> {
     out
 }
 
+/// `integral_texel L max(0, d.w)^s dw` over full-resolution texel `i` by the
+/// `q x q` Gauss-Legendre rule `rule` on its face-plane square, the nodes
+/// made here ([`texel_nodes`] keeps them for small `q`).
+fn texel_gauss(cube: &Cubemap, i: usize, d: DVec3, s: i32, rule: &[(f64, f64)]) -> [f64; 3] {
+    let m = cube.size;
+    let (face, rest) = (i / (m * m), i % (m * m));
+    let (row, col) = (rest / m, rest % m);
+    let (s0, s1) = (texel_edge(col, m), texel_edge(col + 1, m));
+    let (t0, t1) = (texel_edge(row, m), texel_edge(row + 1, m));
+    let (hs, ht) = (0.5 * (s1 - s0), 0.5 * (t1 - t0));
+    let mut w = 0.0;
+    for &(x, wx) in rule {
+        for &(y, wy) in rule {
+            let p = face_point(face, s0 + hs * (x + 1.0), t0 + ht * (y + 1.0));
+            let len = p.length();
+            let c = (d.dot(p) / len).max(0.0);
+            w += wx * wy * c.powi(s) / (len * len * len);
+        }
+    }
+    cube.texels[i].map(|l| l * w * hs * ht)
+}
+
+/// The most Gauss-Legendre nodes a side the prefilter gives a texel before
+/// it takes the polar rule.
+const MAX_GAUSS: usize = 16;
+
 /// The lobe's largest second-order variation over a texel of angular
 /// radius `rho` that a point rule may ignore: `s rho^2 <= POINT_RULE`.
 const POINT_RULE: f64 = 0.01;
@@ -484,7 +510,7 @@ fn cos_sum(a: f64, b: f64) -> f64 {
 /// Where the lobe is wide the map merged 2x2 (while its size stays even)
 /// is summed as points, at the coarsest merge whose texels keep
 /// `s rho^2 <= 0.01`; where it is narrow, each texel within reach by a
-/// `q x q` Gauss-Legendre rule, `q` growing with `s rho^2` (up to 8), and
+/// `q x q` Gauss-Legendre rule, `q` growing with `s rho^2` (up to 16), and
 /// narrower still by [`patch_lobe_polar`].
 /// Texels beyond the reach of [`METHOD_SKIP`] are skipped, by tile first.
 fn prefilter_level(cube: &Cubemap, r: usize, j: usize) -> Vec<[f64; 3]> {
@@ -503,16 +529,20 @@ fn prefilter_level(cube: &Cubemap, r: usize, j: usize) -> Vec<[f64; 3]> {
     let coarse = merged(cube, src);
     let rho_fine = std::f64::consts::SQRT_2 / cube.size as f64;
     let q_want = (s as f64 * rho_fine * rho_fine / POINT_RULE).sqrt().ceil() as usize;
-    let q = q_want.clamp(1, 8);
-    // Lobes too narrow for 8 x 8 nodes a texel: each texel by the polar
+    let q = q_want.clamp(1, MAX_GAUSS);
+    // Lobes too narrow for 16 x 16 nodes a texel: each texel by the polar
     // rule, exact along great semicircles (with n = d: no horizon).
-    let polar = q_want > 8;
+    let polar = q_want > MAX_GAUSS;
     let point_rule = src < cube.size || q == 1;
-    let nodes = if point_rule || polar {
-        Vec::new()
-    } else {
+    // The nodes of every texel are kept up to 8 x 8 (64 a texel); more are
+    // made as needed (a 64-sized cube's 16 x 16 would take 300 MB).
+    let stored = !point_rule && !polar && q <= 8;
+    let nodes = if stored {
         texel_nodes(cube, q)
+    } else {
+        Vec::new()
     };
+    let rule = gauss_legendre(q);
     let tile_cos: Vec<f64> = coarse.tiles.iter().map(|t| cos_sum(reach, t.1)).collect();
     let texel_cos: Vec<f64> = coarse
         .radius
@@ -555,12 +585,17 @@ fn prefilter_level(cube: &Cubemap, r: usize, j: usize) -> Vec<[f64; 3]> {
                     for ch in 0..3 {
                         acc[ch] += cube.texels[t][ch] * w;
                     }
-                } else {
+                } else if stored {
                     for (dir, wl) in &nodes[t * q * q..(t + 1) * q * q] {
                         let w = d.dot(*dir).max(0.0).powi(s);
                         for ch in 0..3 {
                             acc[ch] += wl[ch] * w;
                         }
+                    }
+                } else {
+                    let v = texel_gauss(cube, t, d, s, &rule);
+                    for ch in 0..3 {
+                        acc[ch] += v[ch];
                     }
                 }
             }
