@@ -253,11 +253,9 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
     for w in &scene.warnings {
         eprintln!("closedlight: warning: {w}");
     }
-    let env = match (
-        &scene.environment,
-        env_method.is_some() || env_phong_method.is_some(),
-    ) {
-        (Some(e), true) => {
+    // (No glossy term without an environment method: see above.)
+    let env = match (&scene.environment, env_method) {
+        (Some(e), Some(_)) => {
             let env = e.load(Cache::from_env())?;
             for w in &env.warnings {
                 eprintln!("closedlight: warning: {w}");
