@@ -8,7 +8,7 @@ use super::{EnvPhongMethod, EnvPhongTechnique, LobeEval};
 use crate::env::{EnvError, Environment};
 use crate::geometry::cube::{face_point, texel_edge};
 use crate::shading::Estimate;
-use crate::shading::env_phong::{block_means, env_phong_blocks};
+use crate::shading::env_phong::{block_means, env_phong_blocks, patch_cone};
 use std::sync::Arc;
 
 pub struct Blocks;
@@ -56,11 +56,7 @@ impl EnvPhongTechnique for Blocks {
                         face_point(face, s1, t1),
                         face_point(face, s0, t1),
                     ];
-                    let centre = ((c[0] + c[1] + c[2] + c[3]) * 0.25).normalize();
-                    let rho = c
-                        .iter()
-                        .map(|q| centre.dot(q.normalize()).clamp(-1.0, 1.0).acos())
-                        .fold(0.0, f64::max);
+                    let (centre, rho) = patch_cone(&c);
                     out.push([l[0] as f32, l[1] as f32, l[2] as f32, 0.0]);
                     let cv = centre.as_vec3();
                     // Rounded up so that f32 never skips a block f64 keeps.
