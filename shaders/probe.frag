@@ -5,8 +5,9 @@
 // B_AREA_LIGHTS buffer, PROBE_VEC4S vec4s a pixel: (p, kind), (n,
 // shininess), (r, 1 for S), then a rectangle's corner, edge1, edge2 and
 // radiance, which accumulate_area reads as lighting.frag's loop reads a
-// frame's light. It writes E or S of the rectangle, or the environment's
-// irradiance, before any material factor, intensity or display transform.
+// frame's light. It writes E or S of the rectangle, the environment's
+// irradiance, or the glossy environment's S_env(n, r, shininess), before
+// any material factor, intensity or display transform.
 // The same includes and dispatch as lighting.frag, compiled in the same
 // method variants. Bindings: shaders/layout.txt, set `probe`.
 #include "generated/layout.glsl"
@@ -48,5 +49,8 @@ void main() {
     // dark; irradiance cannot (docs/math.md section 6).
     vec3 e_env = max(env_irradiance(n, px), vec3(0.0));
     vec3 value = kind == PROBE_ENV ? e_env : (rw.w > 0.5 ? s_area : e_area);
+    if (kind == PROBE_LOBE) {
+        value = env_lobe(n, r, nw.w, px);
+    }
     out_color = vec4(min(value, vec3(SATURATE)), 1.0);
 }

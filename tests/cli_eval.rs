@@ -307,6 +307,26 @@ fn gpu_eval_matches_the_cpu_in_order_with_errors_in_place() {
         ));
         gpu_ok.push(true);
     }
+    // Glossy environment lines: every GPU glossy method, the shininess
+    // rounded on both sides (8.4 -> 8), between the others.
+    let glossy = [
+        "env-phong-prefiltered:8",
+        "env-phong-blocks:2",
+        "env-phong-sh:4",
+    ];
+    let glossy_from = lines.len();
+    for (i, m) in glossy.iter().enumerate() {
+        lines.push(format!(
+            "{{\"method\": \"{m}\", \"env\": \"{studio}\", \"n\": [0.1, 0.9, 0.2], \"r\": [0.5, 0.8, {}], \"shininess\": 8.4, \"cube_size\": 16}}",
+            0.1 * i as f64
+        ));
+        gpu_ok.push(true);
+    }
+    let glossy_reference = format!(
+        r#"{{"method": "env-phong-reference", "env": "{studio}", "n": [0,1,0], "r": [0,1,0], "shininess": 8, "cube_size": 16}}"#
+    );
+    lines.push(glossy_reference);
+    gpu_ok.push(false);
     let point = r#"{"method": "lambert-exact", "light": {"position": [0,0,2], "normal": [0,0,-1], "intensity": [1,1,1]}, "p": [0,0,0], "n": [0,0,1]}"#;
     let two_sided = format!(
         "{{\"method\": \"lambert-exact\", {}, \"p\": [0,0,0], \"n\": [0,0,1]}}",
@@ -331,15 +351,30 @@ fn gpu_eval_matches_the_cpu_in_order_with_errors_in_place() {
             assert!(g.get("error").is_some(), "line {i} should be an error: {g}");
             continue;
         }
+        // Glossy lines: 2e-4 relative, the bound gpu-stiff holds the glossy
+        // methods to (measured worst there 1.4e-4, blocks on a one-texel sun).
+        let tol = if (glossy_from..glossy_from + glossy.len()).contains(&i) {
+            2e-4
+        } else {
+            2e-5
+        };
         let (g, c) = (g["rgb"].as_array().unwrap(), c["rgb"].as_array().unwrap());
         for (a, b) in g.iter().zip(c) {
             let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
             assert!(
-                (a - b).abs() <= 2e-5 * b.abs(),
+                (a - b).abs() <= tol * b.abs(),
                 "line {i}: gpu {a} vs cpu {b}"
             );
         }
     }
+    assert!(
+        gpu[glossy_from + glossy.len()]["error"]
+            .as_str()
+            .unwrap()
+            .contains("no GPU form"),
+        "{}",
+        gpu[glossy_from + glossy.len()]
+    );
     let n = lines.len();
     let errors: Vec<&str> = gpu[n - 4..]
         .iter()

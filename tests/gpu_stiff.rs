@@ -11,7 +11,7 @@
 
 mod gpu_common;
 
-use closedlight::report::gpu_stiff::{StiffRow, area_rows, env_rows};
+use closedlight::report::gpu_stiff::{StiffRow, area_rows, env_rows, lobe_rows};
 use std::sync::OnceLock;
 
 /// The sweep, run once per test binary (about 40 s on lavapipe).
@@ -24,6 +24,7 @@ fn rows() -> &'static Vec<StiffRow> {
         let (gpu, r) = &mut *guard;
         let mut rows = area_rows(r).unwrap();
         rows.extend(env_rows(r, 100).unwrap());
+        rows.extend(lobe_rows(r, 100).unwrap());
         let msgs = gpu.validation_messages();
         assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
         rows
@@ -62,7 +63,7 @@ fn closed_forms_hold_their_stated_bounds_on_every_case() {
     let mut fails = Vec::new();
     for r in rows() {
         let f = family(&r.method);
-        if f.starts_with("phong-paper-trinomial") || f == "env-mc" {
+        if f.starts_with("phong-paper-trinomial") || f == "env-mc" || f == "env-phong-mc" {
             continue;
         }
         let bound = if f == "lambert-exact" && r.regime.starts_with("distance") {
@@ -123,6 +124,7 @@ fn every_gpu_method_and_map_is_swept() {
     for e in closedlight::methods::AREA_METHODS
         .iter()
         .chain(closedlight::methods::ENV_METHODS)
+        .chain(closedlight::methods::ENV_PHONG_METHODS)
     {
         if e.gpu.is_some() && e.name != "none" {
             assert!(methods.contains(e.name), "{} missing", e.name);

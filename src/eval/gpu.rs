@@ -2,17 +2,20 @@
 //! [`super::eval_stream`], evaluated by the lighting shader on the Vulkan
 //! device ([`crate::render::probe`]). Lines are parsed and checked as on the
 //! CPU, batched by method (and map, for environment lines) into one frame
-//! per batch, and answered in input order. A line whose method has no GPU
-//! form, or whose light the shader does not take (point, line or
+//! per batch, and answered in input order. Glossy environment lines
+//! (`env-phong-*`) are answered by the lighting pass's `env_lobe` at the
+//! shininess it would use (rounded, clamped to 1e4). A line whose method
+//! has no GPU form, or whose light the shader does not take (point, line or
 //! two-sided emitters), gets `{"error": ...}` in place.
 
 use super::{Evaluator, Request, estimate_json, parse_line};
 use crate::gpu::Gpu;
 use crate::render::probe::{ProbeInput, ProbeMethod, ProbeRect};
 use crate::render::{RenderError, Renderer};
+use crate::shading::env_phong::lobe_exponent;
 use crate::shading::unit;
-use crate::technique::EnvMethod;
 use crate::technique::{AreaMethod, check_area_inputs};
+use crate::technique::{EnvMethod, EnvPhongMethod};
 use glam::DVec3;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
@@ -27,11 +30,14 @@ enum BatchKey {
     /// The method's name, the map's key (source, face size), and the seed
     /// for Monte Carlo (0 for the others, which take none).
     Env(String, String, usize, u64),
+    /// As `Env`, for a glossy environment method.
+    Lobe(String, String, usize, u64),
 }
 
 enum Batched {
     Area(AreaMethod),
     Env(EnvMethod, crate::env::EnvSource, usize, u64),
+    Lobe(EnvPhongMethod, crate::env::EnvSource, usize, u64),
 }
 
 /// Evaluates input lines on the GPU; environments are loaded (and cached)
@@ -100,9 +106,23 @@ impl GpuEvaluator {
                             .map_err(|e| e.to_string())
                     })
                 }
+                Batched::Lobe(m, source, size, seed) => {
+                    self.cpu.environment(source, *size).and_then(|env| {
+                        self.renderer
+                            .probe(
+                                ProbeMethod::EnvPhong {
+                                    method: *m,
+                                    env: &env,
+                                },
+                                &inputs,
+                                (*seed as u32).max(1),
+                            )
+                            .map_err(|e| e.to_string())
+                    })
+                }
             };
             let name = match &key {
-                BatchKey::Area(n, _) | BatchKey::Env(n, ..) => n.clone(),
+                BatchKey::Area(n, _) | BatchKey::Env(n, ..) | BatchKey::Lobe(n, ..) => n.clone(),
             };
             match result {
                 Ok(probe) => {
@@ -173,10 +193,41 @@ fn batch_line(line: &str) -> Result<(BatchKey, Batched, ProbeInput), String> {
             };
             Ok((key, Batched::Area(a.method), input))
         }
-        Request::Lobe(l) => Err(format!(
-            "{}: eval --gpu does not take glossy environment lines yet; render and view run them on the GPU, `closedlight eval` without --gpu evaluates their f64 twins",
-            l.method
-        )),
+        Request::Lobe(l) => {
+            if crate::methods::gpu_id(crate::methods::ENV_PHONG_METHODS, l.method.entry().name)
+                .is_none()
+            {
+                return Err(format!(
+                    "{} has no GPU form; use `closedlight eval` without --gpu",
+                    l.method
+                ));
+            }
+            let n = unit("n", l.env.n).map_err(|e| e.to_string())?;
+            let r = unit("r", l.r).map_err(|e| e.to_string())?;
+            let seed = if l.method.is_monte_carlo() {
+                l.env.seed
+            } else {
+                0
+            };
+            let key = BatchKey::Lobe(
+                l.method.to_string(),
+                format!("{:?}", l.env.source),
+                l.env.cube_size,
+                seed,
+            );
+            let input = ProbeInput {
+                p: DVec3::ZERO,
+                n,
+                r,
+                shininess: lobe_exponent(l.shininess) as f64,
+                light: None,
+            };
+            Ok((
+                key,
+                Batched::Lobe(l.method, l.env.source, l.env.cube_size, seed),
+                input,
+            ))
+        }
         Request::Env(e) => {
             let n = unit("n", e.n).map_err(|e| e.to_string())?;
             let seed = if e.method.is_monte_carlo() { e.seed } else { 0 };

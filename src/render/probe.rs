@@ -17,7 +17,7 @@ use crate::env::Environment;
 use crate::gpu::barrier::{self, COLOR_WRITE, TRANSFER_SRC, UNDEFINED, subresource};
 use crate::gpu::{Buffer, DescriptorPool, Image, Resource, write_set};
 use crate::methods::{self, AREA_METHODS};
-use crate::technique::{AreaMethod, EnvMethod};
+use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod};
 use ash::vk;
 use glam::DVec3;
 
@@ -57,6 +57,12 @@ pub enum ProbeMethod<'a> {
         method: EnvMethod,
         env: &'a Environment,
     },
+    /// A glossy environment method on a loaded map: `S_env(n, r, s)`, the
+    /// shininess rounded and clamped as the lighting pass does.
+    EnvPhong {
+        method: EnvPhongMethod,
+        env: &'a Environment,
+    },
 }
 
 /// The values a probe frame read back, in input order, and its lighting
@@ -74,16 +80,25 @@ pub fn as_shader_sees(v: DVec3) -> DVec3 {
     v.as_vec3().as_dvec3()
 }
 
-fn records(inputs: &[ProbeInput], lobe: bool, env: bool) -> Vec<[f32; 4]> {
+/// What every pixel of a probe frame evaluates (`PROBE_*` of layout.txt).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Area,
+    Env,
+    Lobe,
+}
+
+fn records(inputs: &[ProbeInput], lobe: bool, kind: Kind) -> Vec<[f32; 4]> {
     let v4 = |v: DVec3, w: f32| [v.x as f32, v.y as f32, v.z as f32, w];
     let pixels = inputs.len().div_ceil(PROBE_WIDTH) * PROBE_WIDTH;
     let mut out = vec![[0.0f32; 4]; pixels.max(1) * PROBE_VEC4S as usize];
     for (i, input) in inputs.iter().enumerate() {
         let o = i * PROBE_VEC4S as usize;
-        let kind = match (env, input.light) {
-            (true, _) => PROBE_ENV,
-            (false, Some(_)) => PROBE_RECT,
-            (false, None) => PROBE_NONE,
+        let kind = match (kind, input.light) {
+            (Kind::Env, _) => PROBE_ENV,
+            (Kind::Lobe, _) => PROBE_LOBE,
+            (Kind::Area, Some(_)) => PROBE_RECT,
+            (Kind::Area, None) => PROBE_NONE,
         };
         out[o] = v4(input.p, kind as f32);
         out[o + 1] = v4(input.n, input.shininess as f32);
@@ -116,7 +131,12 @@ impl Renderer {
             });
         }
         let lobe = matches!(method, ProbeMethod::Area { lobe: true, .. });
-        let data = records(inputs, lobe, env.is_some());
+        let kind = match method {
+            ProbeMethod::Area { .. } => Kind::Area,
+            ProbeMethod::Env { .. } => Kind::Env,
+            ProbeMethod::EnvPhong { .. } => Kind::Lobe,
+        };
+        let data = records(inputs, lobe, kind);
         let (w, h) = (
             PROBE_WIDTH as u32,
             inputs.len().div_ceil(PROBE_WIDTH) as u32,
@@ -162,7 +182,7 @@ impl Renderer {
             background: [0.0; 4],
             background_size: [1, 0, 0, 0],
             view_axis: [0.0; 4],
-            env_layout: [0; 4],
+            env_layout: [self.env_phong_base, 0, 0, 0],
         };
         self.uniforms.write(&[uniform]);
         let pool = DescriptorPool::new(&gpu, "probe descriptors", 1)?;
@@ -248,6 +268,12 @@ fn probe_variant<'a>(
         ProbeMethod::Env { method, env } => {
             settings.env_method = Some(method);
             (v.env, v.env_param, v.cube_size) = super::env_variant(method, env)?;
+            Some(env)
+        }
+        ProbeMethod::EnvPhong { method, env } => {
+            settings.env_phong_method = Some(method);
+            (v.env_phong, v.env_phong_param) = super::env_phong_variant(method, env)?;
+            v.cube_size = env.cube.size;
             Some(env)
         }
     };

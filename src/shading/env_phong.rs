@@ -606,7 +606,7 @@ fn prefilter_level(cube: &Cubemap, r: usize, j: usize) -> Vec<[f64; 3]> {
 }
 
 /// `f(0..count)` on two threads.
-fn parallel_map(count: usize, f: impl Fn(usize) -> [f64; 3] + Sync) -> Vec<[f64; 3]> {
+pub fn parallel_map(count: usize, f: impl Fn(usize) -> [f64; 3] + Sync) -> Vec<[f64; 3]> {
     let half = count / 2;
     std::thread::scope(|sc| {
         let a = sc.spawn(|| (0..half).map(&f).collect::<Vec<_>>());
