@@ -220,12 +220,16 @@ pub fn patch_lobe_polar_nodes(c: &[DVec3; 4], n: DVec3, r: DVec3, s: u32, nodes:
 /// within 1.4e-7 of the lobe's `2 pi/(s+1)` of the closed form: test).
 pub const REFERENCE_POLAR_NODES: usize = 64;
 
-/// The reference's lobe integral of a patch: the recurrence where its own
+/// The reference's lobe integral of a patch: Gauss-Legendre where neither
+/// clip cuts it ([`reference_gauss_nodes`]), else the recurrence where its own
 /// running bound trusts it (section 4), else the polar rule at
 /// [`REFERENCE_POLAR_NODES`] (in place of `phong-exact`'s adaptive
 /// quadrature, which is 10 to 100 times slower on the thousands of texels
 /// far from `R` that a map has).
 pub fn patch_lobe_reference(c: &[DVec3; 4], n: DVec3, r: DVec3, s: u32) -> f64 {
+    if let Some(q) = reference_gauss_nodes(c, n, r, s) {
+        return patch_lobe_gauss(c, r, s, q);
+    }
     let corners = c.map(V3::from);
     let (nv, rv) = (V3::from(n), V3::from(r));
     let planes = [nv, rv];
@@ -241,6 +245,65 @@ pub fn patch_lobe_reference(c: &[DVec3; 4], n: DVec3, r: DVec3, s: u32) -> f64 {
     } else {
         patch_lobe_polar_nodes(c, n, r, s, REFERENCE_POLAR_NODES)
     }
+}
+
+/// The most Gauss-Legendre nodes a side the reference gives an unclipped
+/// patch before it takes the recurrence or the polar rule.
+pub const REFERENCE_MAX_GAUSS: usize = 48;
+
+/// The nodes a side of the reference's tensor Gauss-Legendre rule for a
+/// patch that neither clip cuts (every corner above `n`'s horizon and on
+/// `R`'s side: `n.q` and `R.q` are linear on the patch's plane, so its
+/// corners decide), or `None` for a cut patch or one the rule would need
+/// more than [`REFERENCE_MAX_GAUSS`] nodes for. Over such a patch the lobe
+/// is smooth, and its log varies by about `k = 2 rho (sqrt s + s tan theta)`
+/// (`theta` from `R` to the patch's centre, `rho` its angular radius), the
+/// solid angle's density `|q.N|/|q|^3` on the scale of `rho` itself:
+/// `4 + 2k + 20 rho` nodes a side hold the patch's integral within 1e-11 of the
+/// lobe's `2 pi/(s+1)` (tested against adaptive quadrature, measured 6.7e-13;
+/// docs/math.md section 14.1).
+pub fn reference_gauss_nodes(c: &[DVec3; 4], n: DVec3, r: DVec3, s: u32) -> Option<usize> {
+    if c.iter().any(|q| n.dot(*q) <= 0.0 || r.dot(*q) <= 0.0) {
+        return None;
+    }
+    let (centre, rho) = patch_cone(c);
+    let cos_t = r.dot(centre).clamp(-1.0, 1.0);
+    let tan_t = (1.0 - cos_t * cos_t).max(0.0).sqrt() / cos_t.max(1e-300);
+    let s = s as f64;
+    let k = 2.0 * rho * (s.sqrt() + s * tan_t);
+    let q = 4.0 + (2.0 * k + 20.0 * rho).ceil();
+    (q <= REFERENCE_MAX_GAUSS as f64).then_some(q as usize)
+}
+
+/// `integral_patch max(0, R.w)^s dw` of a planar patch with corners `c`
+/// (in order) seen from the origin, by the `q x q` Gauss-Legendre rule on
+/// the patch (`dw = |q.N| dA / |q|^3`); no horizon clip (the caller has
+/// checked that none cuts it, [`reference_gauss_nodes`]).
+pub fn patch_lobe_gauss(c: &[DVec3; 4], r: DVec3, s: u32, q: usize) -> f64 {
+    let (e1, e2) = (c[1] - c[0], c[3] - c[0]);
+    let cross = e1.cross(e2);
+    let area = cross.length();
+    let normal = cross / area;
+    static RULES: std::sync::OnceLock<Vec<Vec<(f64, f64)>>> = std::sync::OnceLock::new();
+    let rules = RULES.get_or_init(|| (0..=REFERENCE_MAX_GAUSS).map(gauss_legendre).collect());
+    let made;
+    let rule = match rules.get(q) {
+        Some(r) => r,
+        None => {
+            made = gauss_legendre(q);
+            &made
+        }
+    };
+    let mut sum = 0.0;
+    for &(x, wx) in rule {
+        for &(y, wy) in rule {
+            let p = c[0] + e1 * (0.5 * (x + 1.0)) + e2 * (0.5 * (y + 1.0));
+            let len = p.length();
+            let cos = (r.dot(p) / len).max(0.0);
+            sum += wx * wy * cos.powi(s as i32) * p.dot(normal).abs() / (len * len * len);
+        }
+    }
+    sum * 0.25 * area
 }
 
 /// The corners of the patch `[s0, s1] x [t0, t1]` of face `face`.
@@ -299,9 +362,11 @@ fn patch_sum(
 }
 
 /// `env-phong-reference`: the exact `S_env` of the piecewise-constant cube,
-/// every texel's lobe integral with both clips by the exact closed form
-/// where its running bound trusts it and by the polar rule elsewhere
-/// (within 1e-6 of the lobe's `2 pi/(s+1)`, measured 1.4e-7) ([`patch_lobe_reference`]); texels beyond the reach of
+/// every texel's lobe integral with both clips by Gauss-Legendre where no
+/// clip cuts it (within 1e-11 of the lobe's `2 pi/(s+1)`), by the exact
+/// closed form where its running bound trusts it and by the polar rule
+/// elsewhere (within 1e-6, measured 1.4e-7) ([`patch_lobe_reference`]);
+/// texels beyond the reach of
 /// [`REFERENCE_SKIP`] are left out, which drops at most
 /// `REFERENCE_SKIP/(s+1)` times the map's `sum L_t Omega_t`.
 pub fn env_phong_reference(n: DVec3, r: DVec3, s: u32, cube: &Cubemap) -> [f64; 3] {

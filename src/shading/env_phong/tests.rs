@@ -320,3 +320,51 @@ fn polar_rule_matches_the_closed_form() {
     eprintln!("polar rule: {worst:.2e} at 16 nodes, {worst_fine:.2e} at 64");
     assert!(worst_fine < 1e-6, "{worst_fine}");
 }
+
+#[test]
+fn reference_gauss_rule_matches_adaptive_quadrature_on_unclipped_patches() {
+    // Unclipped texels of 3-, 8- and 64-sized cubes at every shininess the
+    // methods see, R within a few lobe widths of the texel, against nested
+    // adaptive Gauss-Kronrod on the texel's face-plane square (relative
+    // 1e-13): within 1e-11 of the lobe's 2 pi/(s+1) (measured below).
+    let mut rng = crate::rng::Rng::new(5);
+    let mut worst: f64 = 0.0;
+    let mut used = 0;
+    for m in [3usize, 8, 64] {
+        let cube = Cubemap::uniform(m, [1.0; 3]);
+        for s in [0u32, 1, 2, 8, 64, 512, 4096, 10_000] {
+            for _ in 0..150 {
+                let face = (rng.uniform() * 6.0) as usize % 6;
+                let (col, row) = (
+                    (rng.uniform() * m as f64) as usize % m,
+                    (rng.uniform() * m as f64) as usize % m,
+                );
+                let c = cube.texel_corners(face, col, row);
+                let centre = (c[0] + c[1] + c[2] + c[3]).normalize();
+                let spread = (4.0 / (s as f64 + 1.0).sqrt()).min(1.2);
+                let t = centre.any_orthonormal_vector();
+                let r = (centre + t * spread * rng.range(-1.0, 1.0)).normalize();
+                let n = (centre + rng.unit_vector() * 0.5).normalize();
+                let Some(q) = reference_gauss_nodes(&c, n, r, s) else {
+                    continue;
+                };
+                used += 1;
+                let g = patch_lobe_gauss(&c, r, s, q);
+                let (e1, e2) = (c[1] - c[0], c[3] - c[0]);
+                let cross = e1.cross(e2);
+                let integrand = |a: f64, b: f64| {
+                    let p = c[0] + e1 * a + e2 * b;
+                    let len = p.length();
+                    let cos = (r.dot(p) / len).max(0.0);
+                    cos.powi(s as i32) * p.dot(cross).abs() / (len * len * len)
+                };
+                let want = integrate_unit_square(&integrand, &[], 1e-13, 1e-18);
+                let e = (g - want).abs() / (2.0 * PI / (s as f64 + 1.0));
+                worst = worst.max(e);
+            }
+        }
+    }
+    eprintln!("gauss vs quadrature: {used} patches, worst {worst:.2e} of the lobe");
+    assert!(used > 2500, "{used}");
+    assert!(worst <= 1e-11, "{worst:e}");
+}
