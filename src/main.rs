@@ -72,7 +72,7 @@ enum Command {
         /// Vulkan), or `gpu-error` (every GPU method on a fixed set of scenes: median GPU time of
         /// the lighting pass next to its image error against an f64 reference from the G-buffer,
         /// the paper's three experiments, Pareto chart and error images into --out; needs
-        /// Vulkan, about 15 minutes on lavapipe, under one with --quick).
+        /// Vulkan, about an hour on lavapipe, under two minutes with --quick).
         #[arg(default_value = "all")]
         table: String,
         /// Random configurations per d^2/A bucket (area tables) or random normals (env-error);
@@ -103,14 +103,19 @@ enum Command {
         /// with --quick).
         #[arg(long)]
         frames: Option<usize>,
-        /// gpu-error: the subset a test runs (one scene per area family, the demo and the
-        /// Lambertian sphere under the studio map, each method's gpu-timings parameters, 64x64):
-        /// under a minute on lavapipe.
+        /// gpu-error: the subset a test runs (one scene per area family, the demo, the Lambertian
+        /// sphere and the glossy sphere at s = 64 under the studio map, each method's gpu-timings
+        /// parameters, 64x64): under two minutes on lavapipe.
         #[arg(long)]
         quick: bool,
-        /// gpu-error: image size WxH (default 256x256; 64x64 with --quick).
+        /// gpu-error: image size WxH (default 256x256; 64x64 with --quick). The glossy panels
+        /// render at half of it (their f64 reference is every cube texel at every pixel).
         #[arg(long, value_parser = cli::parse_size_arg)]
         size: Option<(u32, u32)>,
+        /// gpu-error: only these panels (comma-separated): demo-area, plane, phong-sphere,
+        /// model-area, demo-env, sphere-env, model-env, phong-sphere-env, model-env-glossy.
+        #[arg(long, value_delimiter = ',')]
+        panels: Vec<String>,
     },
 }
 
@@ -284,6 +289,7 @@ fn run() -> Result<()> {
             frames,
             quick,
             size,
+            panels,
         } => {
             let options = closedlight::report::ReportOptions {
                 count,
@@ -295,6 +301,7 @@ fn run() -> Result<()> {
                 frames,
                 quick,
                 size,
+                panels,
             };
             closedlight::report::run(&table, &options, &mut io::stdout().lock())?;
         }

@@ -32,6 +32,22 @@ fn sun(w: usize, h: usize, (x, y): (usize, usize), k: usize) -> HdrImage {
     }
 }
 
+/// The bundled maps' flux-exact 64-sized cubes (built once: ~20 s each).
+fn bundled_at_64() -> &'static Vec<(String, Environment)> {
+    static MAPS: std::sync::OnceLock<Vec<(String, Environment)>> = std::sync::OnceLock::new();
+    MAPS.get_or_init(|| {
+        closedlight::scene::demo::bundled_maps()
+            .into_iter()
+            .map(|path| {
+                let img = closedlight::env::load::read_hdr_image(&path).unwrap().0;
+                let name = path.display().to_string();
+                let env = Environment::from_equirect_image(img, 64, &name);
+                (name, env)
+            })
+            .collect()
+    })
+}
+
 /// The cube's flux per channel, `sum L omega`: four times its mean irradiance.
 fn cube_flux(env: &Environment) -> [f64; 3] {
     env.mean_irradiance().map(|e| 4.0 * e)
@@ -162,7 +178,7 @@ fn cube_reference_is_within_half_a_percent_of_the_source_reference() {
     // over 300 random normals: relative RMS over normals and channels
     // within 0.5% at M = 64 and 128, for the suns (the hard case: all flux
     // in a few texels) and the bundled maps.
-    let mut maps: Vec<(String, Environment, Environment)> = suns()
+    let maps: Vec<(String, Environment, Environment)> = suns()
         .into_iter()
         .map(|(name, img)| {
             (
@@ -172,20 +188,13 @@ fn cube_reference_is_within_half_a_percent_of_the_source_reference() {
             )
         })
         .collect();
-    for path in closedlight::scene::demo::bundled_maps() {
-        let img = closedlight::env::load::read_hdr_image(&path).unwrap().0;
-        let name = path.display().to_string();
-        // (M = 64 only for these: M = 128 measured 5.8e-5 and 2.3e-5.)
-        let e64 = Environment::from_equirect_image(img, 64, &name);
-        maps.push((
-            name.clone(),
-            e64,
-            Environment::from_cubemap(Cubemap::uniform(1, [0.0; 3]), "none"),
-        ));
-    }
+    // (M = 64 only for the bundled maps: M = 128 measured 5.8e-5 and 2.3e-5.)
+    let none = Environment::from_cubemap(Cubemap::uniform(1, [0.0; 3]), "none");
     let mut rng = Rng::new(11);
     let normals: Vec<DVec3> = (0..300).map(|_| rng.unit_vector()).collect();
-    for (name, e64, e128) in &maps {
+    let bundled = bundled_at_64().iter().map(|(n, e)| (n.clone(), e, &none));
+    let suns = maps.iter().map(|(n, a, b)| (n.clone(), a, b));
+    for (name, e64, e128) in suns.chain(bundled) {
         let source = e64.prepare(EnvMethod::ReferenceSource).unwrap();
         let want: Vec<[f64; 3]> = normals
             .iter()
@@ -231,5 +240,123 @@ fn a_constant_map_gives_a_constant_cube_even_from_coarse_texels() {
             .fold(0.0, f64::max);
         assert!(worst < 5e-4, "{w}x{h} -> {m}: worst {worst:e}");
         eprintln!("{w}x{h} -> {m}: worst {worst:.1e}");
+    }
+}
+
+#[test]
+fn source_lobe_white_furnace_matches_the_cube_and_one_texel_quadrature() {
+    use closedlight::env::source::source_lobe;
+    use closedlight::shading::env_phong::env_phong_reference;
+    // White furnace: with n = R the lobe over the hemisphere, 2 pi/(s+1);
+    // with R elsewhere, the cube reference on a white cube (another
+    // discretisation of the same sphere, within 1e-8 by its own white
+    // furnace, docs/math.md section 14.1). Both to 1e-8 relative.
+    let (w, h) = (64, 32);
+    let white = HdrImage {
+        width: w,
+        height: h,
+        texels: vec![[1.0; 3]; w * h],
+        clamped_negative: 0,
+    };
+    let cube = Cubemap::uniform(8, [1.0; 3]);
+    let mut rng = Rng::new(13);
+    for s in [0u32, 1, 8, 64, 512, 10_000] {
+        for _ in 0..4 {
+            let n = rng.unit_vector();
+            let lobe = 2.0 * PI / (s as f64 + 1.0);
+            let got = source_lobe(&white, n, n, s)[0];
+            assert!(
+                (got - lobe).abs() < 1e-8 * lobe,
+                "s = {s}, n = R = {n}: {got} vs {lobe}"
+            );
+            let r = (n + rng.unit_vector()).normalize();
+            let got = source_lobe(&white, n, r, s)[0];
+            let want = env_phong_reference(n, r, s, &cube)[0];
+            assert!(
+                (got - want).abs() < 1e-8 * lobe,
+                "s = {s}, n = {n}, r = {r}: {got} vs {want}"
+            );
+        }
+    }
+    // One texel: against brute-force midpoint quadrature over its (phi, z)
+    // rectangle, 2000^2 points, R at the texel's centre and off it, normals
+    // whose horizon cuts the texel; within 1e-5 of the texel's unclipped
+    // lobe integral with R at its centre (the midpoint rule's error there).
+    let img = sun(64, 32, (20, 9), 1);
+    let (p0, p1) = (2.0 * PI * 20.0 / 64.0, 2.0 * PI * 21.0 / 64.0);
+    let (z0, z1) = ((PI * 10.0 / 32.0).cos(), (PI * 9.0 / 32.0).cos());
+    let dir = |phi: f64, z: f64| {
+        let q = (1.0f64 - z * z).sqrt();
+        DVec3::new(q * phi.sin(), z, -q * phi.cos())
+    };
+    let centre = dir(0.5 * (p0 + p1), 0.5 * (z0 + z1));
+    let brute = |n: DVec3, r: DVec3, s: u32| {
+        let k = 2000;
+        let mut sum = 0.0;
+        for i in 0..k {
+            let phi = p0 + (p1 - p0) * (i as f64 + 0.5) / k as f64;
+            for j in 0..k {
+                let d = dir(phi, z0 + (z1 - z0) * (j as f64 + 0.5) / k as f64);
+                if n.dot(d) >= 0.0 && r.dot(d) >= 0.0 {
+                    sum += r.dot(d).powi(s as i32);
+                }
+            }
+        }
+        1e4 * sum * (p1 - p0) * (z1 - z0) / (k * k) as f64
+    };
+    let t = centre.any_orthonormal_vector();
+    let b = centre.cross(t);
+    for s in [1u32, 64, 2000] {
+        let full = brute(centre, centre, s);
+        for (tilt, off) in [
+            (0.0, 0.0),
+            (1.45, 0.02),
+            (PI / 2.0, 0.05),
+            (PI / 2.0 + 0.05, -0.03),
+        ] {
+            let n = (centre * f64::cos(tilt) + t * f64::sin(tilt)).normalize();
+            let r = (centre + b * off).normalize();
+            let got = source_lobe(&img, n, r, s)[0];
+            let want = brute(n, r, s);
+            assert!(
+                (got - want).abs() < 1e-5 * full,
+                "s = {s}, tilt {tilt}, off {off}: {got} vs {want} (full {full})"
+            );
+        }
+    }
+}
+
+#[test]
+fn cube_glossy_reference_is_near_the_source_glossy_reference() {
+    // env-phong-reference on the flux-exact 64-sized cube against
+    // env-phong-reference-source on the bundled maps, 12 random (n, R):
+    // the cube's resampling as the glossy term sees it, which grows with
+    // s as the lobe narrows to the texels (bounds from the measured values
+    // printed below, with margin).
+    use closedlight::technique::EnvPhongMethod;
+    let mut rng = Rng::new(17);
+    let pairs: Vec<(DVec3, DVec3)> = (0..12)
+        .map(|_| {
+            let n = rng.unit_vector();
+            (n, (n + 0.8 * rng.unit_vector()).normalize())
+        })
+        .collect();
+    for (name, env) in bundled_at_64() {
+        let cube = env.prepare_lobe(EnvPhongMethod::Reference).unwrap();
+        let source = env.prepare_lobe(EnvPhongMethod::ReferenceSource).unwrap();
+        for (s, bound) in [(1u32, 1e-3), (8, 3e-3), (64, 2e-2)] {
+            let (mut num, mut den) = (0.0, 0.0);
+            for &(n, r) in &pairs {
+                let got = cube.eval_unit(n, r, s, 0).rgb;
+                let want = source.eval_unit(n, r, s, 0).rgb;
+                for c in 0..3 {
+                    num += (got[c] - want[c]).powi(2);
+                    den += want[c].powi(2);
+                }
+            }
+            let rms = (num / den).sqrt();
+            eprintln!("{name} s = {s}: cube vs source glossy rel RMS {rms:.2e}");
+            assert!(rms < bound, "{name} s = {s}: {rms:e}");
+        }
     }
 }

@@ -68,6 +68,7 @@ fn quick_report_is_complete_finite_and_honest() {
     for e in closedlight::methods::AREA_METHODS
         .iter()
         .chain(closedlight::methods::ENV_METHODS)
+        .chain(closedlight::methods::ENV_PHONG_METHODS)
         .filter(|e| e.gpu.is_some() && (e.cpu || e.name == "point"))
     {
         assert!(
@@ -97,13 +98,24 @@ fn quick_report_is_complete_finite_and_honest() {
         assert!(
             num(r, "gpu_ms_min") <= num(r, "gpu_ms") && num(r, "gpu_ms") <= num(r, "gpu_ms_max")
         );
-        assert!(["area", "env"].contains(&r["kind"].as_str().unwrap()));
+        assert!(["area", "env", "glossy"].contains(&r["kind"].as_str().unwrap()));
         // The reference is the f64 exact method of the same quantity; for
         // the exact methods themselves that measures the shader's f32
         // arithmetic against its f64 twin, never a method against itself.
         let reference = r["reference"].as_str().unwrap();
         assert!(
-            ["lambert-exact", "phong-exact", "env-reference"].contains(&reference),
+            [
+                "lambert-exact",
+                "phong-exact",
+                "env-reference",
+                "env-phong-reference"
+            ]
+            .contains(&reference),
+            "{r}"
+        );
+        assert_eq!(
+            r["kind"] == "glossy",
+            reference == "env-phong-reference",
             "{r}"
         );
         let phong = r["method"].as_str().unwrap().starts_with("phong-");
@@ -113,8 +125,15 @@ fn quick_report_is_complete_finite_and_honest() {
         assert_eq!(r["timed_image_identical"], true, "{r}");
         let img = image::open(dir.join(r["error_image"].as_str().unwrap())).unwrap();
         assert!(img.width() >= num(r, "width") as u32 && img.height() > num(r, "height") as u32);
-        if r["kind"] == "env" {
+        if r["kind"] == "env" || r["kind"] == "glossy" {
             assert!(num(r, "rel_rms_source").is_finite(), "{r}");
+        }
+        if r["kind"] == "glossy" {
+            // The glossy scenes render at a quarter of the report's size
+            // each way; the sphere's silhouette has pixels.
+            assert_eq!(num(r, "width"), 16.0, "{r}");
+            assert!(num(r, "rel_rms_silhouette").is_finite(), "{r}");
+            assert!(num(r, "silhouette_pixels") >= 4.0, "{r}");
         }
     }
 

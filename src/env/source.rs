@@ -298,6 +298,169 @@ pub fn source_irradiance(img: &HdrImage, n: DVec3) -> [f64; 3] {
     e
 }
 
+/// The `z` interval within `[z0, z1]` where `a z + b sqrt(1 - z^2) >= 0`
+/// (one interval: in `z = cos theta` it is `rho cos(theta - beta)`, which
+/// changes sign at most once on `[0, pi]`, see [`clipped_z_integral`]), or
+/// `None` where it is empty.
+fn positive_z(a: f64, b: f64, z0: f64, z1: f64) -> Option<(f64, f64)> {
+    let (lo, hi) = if a == 0.0 {
+        if b <= 0.0 {
+            return None;
+        }
+        (z0, z1)
+    } else {
+        let zr = -a.signum() * b / a.hypot(b);
+        if a > 0.0 {
+            (zr.max(z0), z1)
+        } else {
+            (z0, zr.min(z1))
+        }
+    };
+    (hi > lo).then_some((lo, hi))
+}
+
+/// The azimuths in `(p0, p1)` where the plane `m.w = 0` crosses the
+/// latitude circles `z = z0` and `z = z1`: with `q = sqrt(1 - z^2)`,
+/// `m.w = m_y z + q (m_x sin phi - m_z cos phi) = m_y z + q h sin(phi - d)`,
+/// `h = hypot(m_x, m_z)`, `d = atan2(m_z, m_x)`.
+fn plane_crossings(m: DVec3, (p0, p1): (f64, f64), zs: [f64; 2], out: &mut Vec<f64>) {
+    let h = m.x.hypot(m.z);
+    if h == 0.0 {
+        return;
+    }
+    let d = m.z.atan2(m.x);
+    for z in zs {
+        let q = (1.0 - z * z).max(0.0).sqrt();
+        if q == 0.0 {
+            continue;
+        }
+        let c = -m.y * z / (q * h);
+        if c.abs() > 1.0 {
+            continue;
+        }
+        let a = c.asin();
+        for phi in [d + a, d + PI - a] {
+            // Into the texel's period.
+            let k = ((p0 - phi) / (2.0 * PI)).ceil();
+            let phi = phi + k * 2.0 * PI;
+            if phi > p0 && phi < p1 {
+                out.push(phi);
+            }
+        }
+    }
+}
+
+/// The largest Gauss-Legendre rule [`source_lobe`] takes per arc and side.
+pub const SOURCE_LOBE_MAX_NODES: usize = 64;
+
+/// `env-phong-reference-source`: `S_env(n, R, s) = sum_texels L
+/// integral_texel max(0, R.w)^s [n.w >= 0] dw` over the source equirect's
+/// own texels (docs/math.md section 14.1). In `(phi, z)` a texel is a
+/// rectangle with `dw = dphi dz`; at fixed `phi` each clip keeps one
+/// interval of `z` ([`positive_z`]), so the clipped `z`-range is exact and
+/// the integrand smooth on it. The azimuth is split where either clip's
+/// plane crosses the texel's latitude circles ([`plane_crossings`]) and
+/// where the two clips' circles meet (`+-n x R`), so that
+/// the range's ends are smooth on each arc; the range is integrated in
+/// `theta` (`dz = sin theta dtheta`, smooth at the poles); both take
+/// Gauss-Legendre with `4 + ceil(2k + 20 rho)` nodes, `k = 2 rho (sqrt s +
+/// s tan theta)` as the cube reference's (at most
+/// [`SOURCE_LOBE_MAX_NODES`]). Texels beyond the lobe's reach of
+/// `REFERENCE_SKIP` (1.5 half-diagonals of margin) or wholly below the
+/// horizon are skipped. `n`, `r` unit.
+pub fn source_lobe(img: &HdrImage, n: DVec3, r: DVec3, s: u32) -> [f64; 3] {
+    use crate::shading::env_phong::{REFERENCE_SKIP, lobe_reach_cos};
+    use crate::shading::quadrature::gauss_legendre;
+    static RULES: std::sync::OnceLock<Vec<Vec<(f64, f64)>>> = std::sync::OnceLock::new();
+    let rules = RULES.get_or_init(|| (0..=SOURCE_LOBE_MAX_NODES).map(gauss_legendre).collect());
+    let reach = lobe_reach_cos(s, REFERENCE_SKIP).clamp(-1.0, 1.0).acos();
+    let (w, h) = (img.width, img.height);
+    let dphi = 2.0 * PI / w as f64;
+    let sf = s as f64;
+    let mut out = [0.0f64; 3];
+    let mut cuts = Vec::new();
+    let meet = n.cross(r);
+    let meets = if meet.length() > 1e-12 {
+        let m = meet.normalize();
+        vec![m, -m]
+    } else {
+        Vec::new()
+    };
+    for y in 0..h {
+        let (t0, t1) = (PI * y as f64 / h as f64, PI * (y + 1) as f64 / h as f64);
+        let (z0, z1) = (t1.cos(), t0.cos());
+        let tm = 0.5 * (t0 + t1);
+        let widest = dphi * tm.sin().max(t0.sin()).max(t1.sin());
+        let half = 0.5 * ((t1 - t0).powi(2) + widest * widest).sqrt();
+        let margin = 1.5 * half;
+        for x in 0..w {
+            let l = img.at(x, y);
+            if l == [0.0; 3] {
+                continue;
+            }
+            let p0 = dphi * x as f64;
+            let p1 = p0 + dphi;
+            let c = direction(p0 + 0.5 * dphi, tm.cos());
+            let theta = r.dot(c).clamp(-1.0, 1.0).acos();
+            if theta - margin > reach || n.dot(c) < -margin.min(0.5 * PI).sin() {
+                continue;
+            }
+            let tan_t = theta.min(0.5 * PI - 1e-9).tan();
+            let k = 2.0 * half * (sf.sqrt() + sf * tan_t);
+            let q =
+                (4.0 + (2.0 * k + 20.0 * half).ceil()).min(SOURCE_LOBE_MAX_NODES as f64) as usize;
+            let rule = &rules[q];
+            cuts.clear();
+            cuts.push(p0);
+            plane_crossings(n, (p0, p1), [z0, z1], &mut cuts);
+            plane_crossings(r, (p0, p1), [z0, z1], &mut cuts);
+            // Where the two clips' circles meet, the range's end passes
+            // from one to the other.
+            for m in &meets {
+                if m.y > z0 && m.y < z1 {
+                    let phi = m.x.atan2(-m.z).rem_euclid(2.0 * PI);
+                    if phi > p0 && phi < p1 {
+                        cuts.push(phi);
+                    }
+                }
+            }
+            cuts.push(p1);
+            cuts.sort_by(f64::total_cmp);
+            let mut sum = 0.0;
+            for arc in cuts.windows(2) {
+                let (a0, a1) = (arc[0], arc[1]);
+                let ha = 0.5 * (a1 - a0);
+                for &(u, wu) in rule {
+                    let phi = a0 + ha * (u + 1.0);
+                    let (sp, cp) = phi.sin_cos();
+                    let bn = n.x * sp - n.z * cp;
+                    let br = r.x * sp - r.z * cp;
+                    let Some((lo, hi)) =
+                        positive_z(n.y, bn, z0, z1).and_then(|(a, b)| positive_z(r.y, br, a, b))
+                    else {
+                        continue;
+                    };
+                    // In theta (dz = sin theta dtheta): smooth at the poles,
+                    // where sqrt(1 - z^2) is not.
+                    let (ta, tb) = (hi.clamp(-1.0, 1.0).acos(), lo.clamp(-1.0, 1.0).acos());
+                    let ht = 0.5 * (tb - ta);
+                    let mut inner = 0.0;
+                    for &(v, wv) in rule {
+                        let (st, ct) = (ta + ht * (v + 1.0)).sin_cos();
+                        let rw = r.y * ct + st * br;
+                        inner += wv * rw.max(0.0).powi(s as i32) * st;
+                    }
+                    sum += wu * ha * inner * ht;
+                }
+            }
+            for ch in 0..3 {
+                out[ch] += l[ch] as f64 * sum;
+            }
+        }
+    }
+    out
+}
+
 /// The source's total flux per channel, `sum L Delta phi Delta z`.
 pub fn source_flux(img: &HdrImage) -> [f64; 3] {
     let (w, h) = (img.width, img.height);

@@ -586,6 +586,16 @@ pub const ENV_PHONG_METHODS: &[Entry] = &[
         timing: &[],
         sweep: &[],
     },
+    Entry {
+        name: "env-phong-reference-source",
+        param: None,
+        cpu: true,
+        gpu: None,
+        summary: "ground truth of the map itself: the lobe over the source equirect's own texels, both clips exact in z, Gauss-Legendre split at the clips' crossings in the azimuth (docs/math.md section 14.1)",
+        report: &[],
+        timing: &[],
+        sweep: &[],
+    },
 ];
 
 /// A define every lighting variant sets besides the methods' own

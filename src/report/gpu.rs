@@ -9,8 +9,8 @@ use crate::gpu::{Gpu, GpuOptions};
 use crate::render::{Omissions, RenderSettings, Renderer, Timings};
 use crate::scene::Scene;
 use crate::shading::Emitter;
-use crate::technique::EnvMethod;
 use crate::technique::{AreaMethod, closed_form_methods};
+use crate::technique::{EnvMethod, EnvPhongMethod};
 use glam::DVec3;
 use std::io::Write;
 
@@ -35,6 +35,9 @@ struct Row {
     scene: RowScene,
     area: Option<AreaMethod>,
     env: Option<EnvMethod>,
+    /// The glossy environment method (the demo's glossy sphere and floor
+    /// reflect the map).
+    glossy: Option<EnvPhongMethod>,
     point: bool,
     /// Shadows on (only the last full row: every other row times the
     /// closed forms alone).
@@ -49,6 +52,7 @@ impl Row {
             scene: RowScene::Demo,
             area,
             env,
+            glossy: None,
             point: false,
             shadows: false,
             omit: Omissions::ALL,
@@ -56,6 +60,10 @@ impl Row {
     }
     fn scene(mut self, scene: RowScene) -> Row {
         self.scene = scene;
+        self
+    }
+    fn glossy(mut self, m: EnvPhongMethod) -> Row {
+        self.glossy = Some(m);
         self
     }
     fn omit(mut self, omit: Omissions) -> Row {
@@ -161,9 +169,9 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
     print_rows(&rows, &samples, o.json, out)
 }
 
-/// Every row: the two baselines, each closed form, each environment
-/// method at its registry timing parameters, full frames, light counts
-/// and the omissions.
+/// Every row: the two baselines, each closed form, each environment and
+/// glossy environment method at its registry timing parameters, full
+/// frames, light counts and the omissions.
 fn timing_rows() -> Vec<Row> {
     let mut rows = vec![
         Row::new("trivial (G-buffer read, no light)", None, None),
@@ -183,6 +191,14 @@ fn timing_rows() -> Vec<Row> {
             rows.push(Row::new(format!("env {m}"), None, Some(m)));
         }
     }
+    for e in crate::methods::ENV_PHONG_METHODS {
+        for p in e.timing {
+            let m: EnvPhongMethod = crate::methods::spell(e, *p)
+                .parse()
+                .expect("registry names parse");
+            rows.push(Row::new(format!("glossy {m}"), None, None).glossy(m));
+        }
+    }
     let (lambert, phong, dct4) = (
         Some(AreaMethod::LambertExact),
         Some(AreaMethod::PhongExact),
@@ -190,6 +206,14 @@ fn timing_rows() -> Vec<Row> {
     );
     rows.push(Row::new("full: lambert-exact + env-dct:4", lambert, dct4));
     rows.push(Row::new("full: phong-exact + env-dct:4", phong, dct4));
+    rows.push(
+        Row::new(
+            "full: phong-exact + env-dct:4 + env-phong-prefiltered:32",
+            phong,
+            dct4,
+        )
+        .glossy(EnvPhongMethod::Prefiltered(32)),
+    );
     rows.push(Row {
         shadows: true,
         ..Row::new("full: phong-exact + env-dct:4 + shadows", phong, dct4)
@@ -300,7 +324,7 @@ fn measure(
                 height,
                 area_method: row.area,
                 env_method: row.env,
-                env_phong_method: None,
+                env_phong_method: row.glossy,
                 exposure_ev: 0.0,
                 tonemap: Default::default(),
                 background: Default::default(),

@@ -223,6 +223,10 @@ pub enum ReportError {
         "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, gpu-stiff, gpu-error, all)"
     )]
     UnknownTable(String),
+    #[error(
+        "unknown gpu-error panel {0:?} (expected demo-area, plane, phong-sphere, model-area, demo-env, sphere-env, model-env, phong-sphere-env, model-env-glossy)"
+    )]
+    UnknownPanel(String),
 }
 
 /// What `closedlight report` was asked for besides the table.
@@ -246,6 +250,8 @@ pub struct ReportOptions {
     pub quick: bool,
     /// gpu-error: image size (default 256x256, `quick` 64x64).
     pub size: Option<(u32, u32)>,
+    /// gpu-error: the panels to run, by their kebab-case names (empty: all).
+    pub panels: Vec<String>,
 }
 
 impl Default for ReportOptions {
@@ -260,6 +266,7 @@ impl Default for ReportOptions {
             frames: None,
             quick: false,
             size: None,
+            panels: Vec::new(),
         }
     }
 }
@@ -336,6 +343,13 @@ pub fn run(which: &str, options: &ReportOptions, out: &mut dyn Write) -> Result<
         }
         if let Some((w, h)) = options.size {
             (o.width, o.height) = (w, h);
+        }
+        for name in &options.panels {
+            let family = gpu_error::Family::ALL
+                .into_iter()
+                .find(|f| f.name() == name)
+                .ok_or_else(|| ReportError::UnknownPanel(name.clone()))?;
+            o.panels.push(family);
         }
         gpu_error::gpu_error_report(&o, out)?;
         any = true;

@@ -259,8 +259,9 @@ pub const REFERENCE_MAX_GAUSS: usize = 48;
 /// is smooth, and its log varies by about `k = 2 rho (sqrt s + s tan theta)`
 /// (`theta` from `R` to the patch's centre, `rho` its angular radius), the
 /// solid angle's density `|q.N|/|q|^3` on the scale of `rho` itself:
-/// `4 + 2k + 20 rho` nodes a side hold the patch's integral within 1e-11 of the
-/// lobe's `2 pi/(s+1)` (tested against adaptive quadrature, measured 6.7e-13;
+/// `3 + ceil(2k + 20 rho)` nodes a side hold the patch's integral within
+/// 1e-11 of the lobe's `2 pi/(s+1)` (tested against adaptive quadrature,
+/// measured 3.1e-13; 2.8e-11 with one node fewer;
 /// docs/math.md section 14.1).
 pub fn reference_gauss_nodes(c: &[DVec3; 4], n: DVec3, r: DVec3, s: u32) -> Option<usize> {
     if c.iter().any(|q| n.dot(*q) <= 0.0 || r.dot(*q) <= 0.0) {
@@ -271,7 +272,7 @@ pub fn reference_gauss_nodes(c: &[DVec3; 4], n: DVec3, r: DVec3, s: u32) -> Opti
     let tan_t = (1.0 - cos_t * cos_t).max(0.0).sqrt() / cos_t.max(1e-300);
     let s = s as f64;
     let k = 2.0 * rho * (s.sqrt() + s * tan_t);
-    let q = 4.0 + (2.0 * k + 20.0 * rho).ceil();
+    let q = 3.0 + (2.0 * k + 20.0 * rho).ceil();
     (q <= REFERENCE_MAX_GAUSS as f64).then_some(q as usize)
 }
 

@@ -14,6 +14,7 @@ pub mod area;
 pub mod cases;
 pub mod env;
 pub mod env_phong;
+pub mod handle;
 
 pub use area::{
     AreaMethod, AreaTechnique, KernelArgs, KernelFloat, Quantity, check_area_inputs,

@@ -112,13 +112,14 @@ fn markdown(o: &GpuErrorOptions, r: &GpuErrorReport, panels: &[plot::Panel]) -> 
     let _ = writeln!(m, "## Environment references\n");
     let _ = writeln!(
         m,
-        "`env-reference` (the exact sum over the 64^2 cube's texels) against `env-reference-source` (over the equirect map's own texels), on evenly spaced covered pixels: the part of every environment row's error that is the cube's resampling.\n"
+        "`env-reference` (the exact sum over the 64^2 cube's texels) against `env-reference-source` (over the equirect map's own texels), and for the glossy scenes `env-phong-reference` against `env-phong-reference-source`, on evenly spaced covered pixels: the part of every environment row's error that is the cube's resampling.\n"
     );
     let _ = writeln!(m, "| scene | pixels | rel_rms |\n|---|---|---|");
     for (s, e, n) in &r.reference_vs_source {
         let _ = writeln!(m, "| {s} | {n} | {e:.2e} |");
     }
     m.push('\n');
+    glossy_silhouettes(&mut m, r);
     let _ = writeln!(m, "## Every scene and method\n");
     let mut scene = String::new();
     for x in &r.results {
@@ -131,12 +132,12 @@ fn markdown(o: &GpuErrorOptions, r: &GpuErrorReport, panels: &[plot::Panel]) -> 
             );
             let _ = writeln!(
                 m,
-                "| method | frames | GPU ms (min-max) | vs point | vs trivial | rel_rms | rel_p99 | rel_max | PSNR dB | vs source |\n|---|---|---|---|---|---|---|---|---|---|"
+                "| method | frames | GPU ms (min-max) | vs point | vs trivial | rel_rms | rel_p99 | rel_max | PSNR dB | vs source | silhouette |\n|---|---|---|---|---|---|---|---|---|---|---|"
             );
         }
         let _ = writeln!(
             m,
-            "| {} | {} | {:.2} ({:.2}-{:.2}) | {:.2} | {:.2} | {:.2e} | {:.2e} | {:.2e} | {:.1} | {} |",
+            "| {} | {} | {:.2} ({:.2}-{:.2}) | {:.2} | {:.2} | {:.2e} | {:.2e} | {:.2e} | {:.1} | {} | {} |",
             x.method,
             x.frames,
             x.gpu_ms,
@@ -148,8 +149,45 @@ fn markdown(o: &GpuErrorOptions, r: &GpuErrorReport, panels: &[plot::Panel]) -> 
             x.error.rel_p99,
             x.error.rel_max,
             x.error.psnr_db,
-            x.rel_rms_source.map_or("-".into(), |e| format!("{e:.2e}"))
+            x.rel_rms_source.map_or("-".into(), |e| format!("{e:.2e}")),
+            x.rel_rms_silhouette
+                .map_or("-".into(), |e| format!("{e:.2e}"))
         );
     }
     m
+}
+
+/// The glossy rows' error over the silhouette (`n.v <= 0.25`) beside the
+/// whole frame's: what leaving out the horizon clip costs where it matters.
+fn glossy_silhouettes(m: &mut String, r: &GpuErrorReport) {
+    let glossy: Vec<_> = r.results.iter().filter(|x| x.kind == "glossy").collect();
+    if glossy.is_empty() {
+        return;
+    }
+    let _ = writeln!(m, "## Glossy reflections at the silhouette\n");
+    let _ = writeln!(
+        m,
+        "Glossy rows render the glossy environment term alone (the diffuse environment method off) at a quarter of the report's size in each direction. Prefiltered cubes and spherical harmonics know `R` only, so they cannot clip the lobe by the horizon `n.w >= 0`; blocks and Monte Carlo do. Per glossy scene and method: `rel_rms` over the whole frame and over the silhouette's covered pixels (`n.v <= {}`), where the lobe about `R` reaches below the horizon.\n",
+        super::run::SILHOUETTE_NV
+    );
+    let _ = writeln!(
+        m,
+        "| scene | method | clips the horizon | rel_rms | silhouette rel_rms | silhouette pixels |\n|---|---|---|---|---|---|"
+    );
+    for x in glossy {
+        let clips = crate::technique::env_phong::find(&x.method_family)
+            .map_or("?", |t| if t.clips_horizon() { "yes" } else { "no" });
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} | {:.2e} | {} | {} |",
+            x.scene,
+            x.method,
+            clips,
+            x.error.rel_rms,
+            x.rel_rms_silhouette
+                .map_or("-".into(), |e| format!("{e:.2e}")),
+            x.silhouette_pixels.map_or("-".into(), |n| n.to_string())
+        );
+    }
+    m.push('\n');
 }

@@ -6,8 +6,10 @@
 //! the G-buffer AOVs read back. The compared image is the last timed
 //! frame's; the AOV frame gives the G-buffer the lighting pass read, from
 //! which the reference is computed in f64 by the exact method of the same
-//! quantity (`lambert-exact`, `phong-exact`, `env-reference`), never by the
-//! method under test. The AOV frame's image is checked to be bit-identical
+//! quantity (`lambert-exact`, `phong-exact`, `env-reference`,
+//! `env-phong-reference`), never by the method under test. Glossy rows
+//! render the glossy environment term alone (diffuse environment method
+//! off) at a quarter of the report's size (each side), the reference's cost. The AOV frame's image is checked to be bit-identical
 //! to the timed one (`timed_image_identical`). Environment rows are also
 //! compared with `env-reference-source` (the equirect's own texels) on a
 //! subsample of pixels, since that sum costs ~20 ms per normal.
@@ -51,12 +53,14 @@ pub struct GpuErrorOptions {
     pub out: PathBuf,
     /// Timed frames per row, after one warm-up frame.
     pub frames: usize,
-    /// The subset a test runs (under a minute on lavapipe).
+    /// The subset a test runs (under two minutes on lavapipe).
     pub quick: bool,
     pub width: u32,
     pub height: u32,
     /// The Vulkan validation layer on; any message fails the report.
     pub validation: bool,
+    /// The panels to run (empty: every one).
+    pub panels: Vec<Family>,
 }
 
 impl GpuErrorOptions {
@@ -70,6 +74,7 @@ impl GpuErrorOptions {
             width: size,
             height: size,
             validation: false,
+            panels: Vec::new(),
         }
     }
 }
@@ -85,7 +90,7 @@ pub struct ResultRow {
     pub method: String,
     /// The registry entry.
     pub method_family: String,
-    /// `area` or `env`.
+    /// `area`, `env` or `glossy`.
     pub kind: &'static str,
     /// Median lighting-pass GPU time over the timed frames, and its spread.
     pub gpu_ms: f64,
@@ -100,10 +105,15 @@ pub struct ResultRow {
     /// (flattened into the row, as `render --error-vs` prints them).
     #[serde(flatten)]
     pub error: ErrorSummary,
-    /// Environment rows: relative RMS against `env-reference-source` on a
-    /// pixel subsample (same per-pixel measure).
+    /// Environment rows: relative RMS against `env-reference-source` (glossy
+    /// rows: `env-phong-reference-source`) on a pixel subsample (same
+    /// per-pixel measure).
     pub rel_rms_source: Option<f64>,
     pub source_pixels: Option<usize>,
+    /// Glossy rows: relative RMS over the silhouette's covered pixels
+    /// (`n.v <= 0.25`), where the horizon clips the lobe, and their count.
+    pub rel_rms_silhouette: Option<f64>,
+    pub silhouette_pixels: Option<usize>,
     pub frames: usize,
     pub width: u32,
     pub height: u32,

@@ -12,7 +12,7 @@ use crate::gpu::{Gpu, GpuOptions};
 use crate::render::error::{EnvLight, error_image, frame_error, pixel_error, reference_image};
 use crate::render::{Frame, Readback, RenderSettings, Renderer};
 use crate::scene::Scene;
-use crate::technique::{AreaMethod, EnvMethod};
+use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -25,14 +25,22 @@ struct Baselines {
 
 /// The frame settings of a row: shadows off (the reference is unshadowed),
 /// the HDR image read back (`gbuffer`: the AOVs too).
-fn settings(o: &GpuErrorOptions, row: Option<&Row>, point: bool, gbuffer: bool) -> RenderSettings {
+fn settings(
+    o: &GpuErrorOptions,
+    s: &ErrScene,
+    row: Option<&Row>,
+    point: bool,
+    gbuffer: bool,
+) -> RenderSettings {
+    let (width, height) = frame_size(o, s);
     RenderSettings {
-        width: o.width,
-        height: o.height,
+        width,
+        height,
         area_method: row
             .and_then(|r| r.area)
             .or(point.then_some(AreaMethod::LambertExact)),
         env_method: row.and_then(|r| r.env),
+        env_phong_method: row.and_then(|r| r.glossy),
         shadows: false,
         point_baseline: point || row.is_some_and(|r| r.point),
         readback: Readback {
@@ -42,6 +50,13 @@ fn settings(o: &GpuErrorOptions, row: Option<&Row>, point: bool, gbuffer: bool) 
         },
         ..RenderSettings::default()
     }
+}
+
+/// The frame size of scene `s`: the report's, divided by its family's
+/// [`super::Family::size_divisor`].
+fn frame_size(o: &GpuErrorOptions, s: &ErrScene) -> (u32, u32) {
+    let d = s.family.size_divisor();
+    ((o.width / d).max(1), (o.height / d).max(1))
 }
 
 /// The references of one scene, computed on first use and checked to come
@@ -202,7 +217,10 @@ pub fn gpu_error_report(
         // Only the first map's data are computed (~11 s each, uncached).
         maps.truncate(1);
     }
-    let scenes = scenes(&maps, o.quick)?;
+    let mut scenes = scenes(&maps, o.quick)?;
+    if !o.panels.is_empty() {
+        scenes.retain(|s| o.panels.contains(&s.family));
+    }
     let mut run = Run::new(o, &maps, &scenes)?;
     for s in &scenes {
         run.scene(s)?;
@@ -270,7 +288,7 @@ impl<'a> Run<'a> {
     ) -> Result<Measured, ReportError> {
         let o = self.o;
         let env = s.map.map(|k| &self.envs[k]);
-        let timed = settings(o, row, point, false);
+        let timed = settings(o, s, row, point, false);
         let warm = self.renderer.render(&s.scene, env, &timed)?;
         let slow = warm.timings.is_some_and(|t| t.lighting_ms > SLOW_MS);
         let frames = o.frames.max(1);
@@ -288,7 +306,7 @@ impl<'a> Run<'a> {
         let frame = if aov {
             Some(
                 self.renderer
-                    .render(&s.scene, env, &settings(o, row, point, true))?,
+                    .render(&s.scene, env, &settings(o, s, row, point, true))?,
             )
         } else {
             None
@@ -344,7 +362,7 @@ impl<'a> Run<'a> {
             st.source = None;
         }
         let env = s.map.map(|k| &self.envs[k]);
-        let (area, env_m) = row.reference.methods();
+        let (area, _) = row.reference.methods();
         let reference = st
             .refs
             .get(
@@ -352,7 +370,7 @@ impl<'a> Run<'a> {
                 &frame,
                 &s.scene,
                 area,
-                env.zip(env_m).map(|(e, m)| EnvLight::diffuse(e, m)),
+                env.and_then(|e| row.reference.env_light(e)),
                 None,
             )
             .clone();
@@ -367,6 +385,8 @@ impl<'a> Run<'a> {
                 .map_err(|e| std::io::Error::other(format!("{picture}: {e}")))?;
         }
         let (per_pixel, summary) = frame_error(&frame, &reference, row.reference.name());
+        let silhouette = (row.reference == RefKind::EnvPhong)
+            .then(|| silhouette_error(&frame, &s.scene, &per_pixel));
         let image_name = format!(
             "errors/{}__{}.png",
             file_safe(&s.name),
@@ -375,20 +395,35 @@ impl<'a> Run<'a> {
         error_image(&per_pixel, frame.width, frame.height)
             .save(o.out.join(&image_name))
             .map_err(|e| std::io::Error::other(format!("{image_name}: {e}")))?;
-        let (rel_rms_source, source_pixels) = match (row.reference, env) {
-            (RefKind::Env, Some(e)) => {
+        let source_light = |e| match row.reference {
+            RefKind::Env => Some(EnvLight::diffuse(e, EnvMethod::ReferenceSource)),
+            RefKind::EnvPhong => Some(EnvLight {
+                env: e,
+                diffuse: None,
+                glossy: Some(EnvPhongMethod::ReferenceSource),
+            }),
+            RefKind::Lambert | RefKind::Phong => None,
+        };
+        // The glossy source sum costs 0.3 to 0.5 s a pixel on the bundled
+        // maps' source texels: a quarter of the pixels.
+        let count = match row.reference {
+            RefKind::EnvPhong => (self.source_count / 4).max(4),
+            _ => self.source_count,
+        };
+        let (rel_rms_source, source_pixels) = match env.and_then(source_light) {
+            Some(light) => {
                 let (err, n) = source_error(
-                    self.source_count,
+                    count,
                     &mut self.reference_vs_source,
                     s,
                     &frame,
                     &reference,
-                    e,
+                    light,
                     &mut st.source,
                 );
                 (Some(err), Some(n))
             }
-            _ => (None, None),
+            None => (None, None),
         };
         let refs = &mut st.refs;
         self.paper
@@ -405,10 +440,10 @@ impl<'a> Run<'a> {
             scene_param: s.param,
             method: row.method.clone(),
             method_family: row.family.to_string(),
-            kind: if row.reference == RefKind::Env {
-                "env"
-            } else {
-                "area"
+            kind: match row.reference {
+                RefKind::Env => "env",
+                RefKind::EnvPhong => "glossy",
+                RefKind::Lambert | RefKind::Phong => "area",
             },
             gpu_ms,
             gpu_ms_min,
@@ -420,9 +455,11 @@ impl<'a> Run<'a> {
             error: summary,
             rel_rms_source,
             source_pixels,
+            rel_rms_silhouette: silhouette.map(|x| x.0),
+            silhouette_pixels: silhouette.map(|x| x.1),
             frames: timed_frames,
-            width: o.width,
-            height: o.height,
+            width: frame.width,
+            height: frame.height,
             error_image: image_name,
             timed_image_identical: identical,
         });
@@ -444,6 +481,31 @@ impl<'a> Run<'a> {
     }
 }
 
+/// The largest `n.v` of a silhouette pixel: the view within about 76
+/// degrees of grazing, where a lobe about `R` reaches below the horizon.
+pub const SILHOUETTE_NV: f64 = 0.25;
+
+/// The relative RMS of `per_pixel` (the frame's per-pixel error) over the
+/// covered pixels whose normal is within [`SILHOUETTE_NV`] of facing away
+/// from the eye (`n.v <= 0.25`), and their count: what a method that
+/// ignores the horizon clip (prefiltered cubes, SH) costs there.
+fn silhouette_error(frame: &Frame, scene: &Scene, per_pixel: &[Option<f64>]) -> (f64, usize) {
+    let d = |v: [f32; 4]| glam::DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+    let mut camera = scene.camera.clone();
+    camera.position = camera.position.as_vec3().as_dvec3();
+    camera.target = camera.target.as_vec3().as_dvec3();
+    let (mut sum, mut count) = (0.0, 0usize);
+    for (i, e) in per_pixel.iter().enumerate() {
+        let Some(e) = e else { continue };
+        let (p, n) = (d(frame.position[i]), d(frame.normal[i]));
+        if n.dot(camera.to_eye(p)) <= SILHOUETTE_NV {
+            sum += e * e;
+            count += 1;
+        }
+    }
+    ((sum / count.max(1) as f64).sqrt(), count)
+}
+
 /// The relative RMS error of `frame` against `env-reference-source` on
 /// the scene's subsample (computed on the scene's first environment
 /// row, when `env-reference` against it is recorded too), and the
@@ -454,19 +516,13 @@ fn source_error(
     s: &ErrScene,
     frame: &Frame,
     reference: &[[f64; 3]],
-    env: &Environment,
+    light: EnvLight<'_>,
     source: &mut Option<(Vec<usize>, Vec<[f64; 3]>)>,
 ) -> (f64, usize) {
     let peak = reference.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
     let (pix, src) = source.get_or_insert_with(|| {
         let pix = subsample(frame, count);
-        let src = reference_image(
-            frame,
-            &s.scene,
-            None,
-            Some(EnvLight::diffuse(env, EnvMethod::ReferenceSource)),
-            Some(&pix),
-        );
+        let src = reference_image(frame, &s.scene, None, Some(light), Some(&pix));
         log.push((
             s.name.clone(),
             rel_rms_at(|i| reference[i], &pix, &src, peak),

@@ -1,12 +1,16 @@
 //! The scenes of `report gpu-error` (the demo, the plane at each `d^2/A`,
 //! the Phong sphere at each shininess, a Lambertian sphere under each
-//! bundled map, the bundled glTF model) and the rows each renders (every
-//! GPU method of its kind, from the registry).
+//! bundled map, the bundled glTF model, and for the glossy environment a
+//! Phong sphere under each map at each shininess and the model made
+//! metallic) and the rows each renders (every GPU method of its kind, from
+//! the registry).
 
 use super::super::ReportError;
-use crate::methods::{self, ENV_METHODS};
+use crate::env::Environment;
+use crate::methods::{self, ENV_METHODS, ENV_PHONG_METHODS};
+use crate::render::error::EnvLight;
 use crate::scene::{EnvironmentRef, Scene};
-use crate::technique::{AreaMethod, EnvMethod, closed_form_methods};
+use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod, closed_form_methods};
 use std::path::{Path, PathBuf};
 
 /// A panel of the Pareto chart: scenes that differ in one parameter.
@@ -27,10 +31,16 @@ pub enum Family {
     SphereEnv,
     /// The bundled glTF model under each bundled map.
     ModelEnv,
+    /// A purely specular Phong sphere under each bundled map, per `s`
+    /// (the glossy term `S_env` alone).
+    PhongSphereEnv,
+    /// The bundled glTF model made metallic under each bundled map (the
+    /// glossy term alone).
+    ModelEnvGlossy,
 }
 
 impl Family {
-    pub const ALL: [Family; 7] = [
+    pub const ALL: [Family; 9] = [
         Family::DemoArea,
         Family::Plane,
         Family::PhongSphere,
@@ -38,7 +48,23 @@ impl Family {
         Family::DemoEnv,
         Family::SphereEnv,
         Family::ModelEnv,
+        Family::PhongSphereEnv,
+        Family::ModelEnvGlossy,
     ];
+    /// Its name for `report gpu-error --panels` (as `results.json` writes it).
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::DemoArea => "demo-area",
+            Family::Plane => "plane",
+            Family::PhongSphere => "phong-sphere",
+            Family::ModelArea => "model-area",
+            Family::DemoEnv => "demo-env",
+            Family::SphereEnv => "sphere-env",
+            Family::ModelEnv => "model-env",
+            Family::PhongSphereEnv => "phong-sphere-env",
+            Family::ModelEnvGlossy => "model-env-glossy",
+        }
+    }
     pub fn title(self) -> &'static str {
         match self {
             Family::DemoArea => "demo, rectangle light",
@@ -48,10 +74,24 @@ impl Family {
             Family::DemoEnv => "demo, environment maps",
             Family::SphereEnv => "Lambertian sphere, environment maps",
             Family::ModelEnv => "glTF model, environment maps",
+            Family::PhongSphereEnv => "Phong sphere under maps, s 1..1e4",
+            Family::ModelEnvGlossy => "glTF model under maps, glossy",
         }
     }
+    /// Whether its scenes are lit by a map (diffuse or glossy rows).
     pub fn is_env(self) -> bool {
-        matches!(self, Family::DemoEnv | Family::SphereEnv | Family::ModelEnv)
+        matches!(self, Family::DemoEnv | Family::SphereEnv | Family::ModelEnv) || self.is_glossy()
+    }
+    /// Whether its rows are glossy environment methods.
+    pub fn is_glossy(self) -> bool {
+        matches!(self, Family::PhongSphereEnv | Family::ModelEnvGlossy)
+    }
+    /// The report's frame size is divided by this for the family's scenes:
+    /// 4 for the glossy ones, whose f64 reference (`env-phong-reference`,
+    /// every texel of the cube at every pixel) costs up to 80 ms a pixel
+    /// (`s = 8` on a 64-sized cube).
+    pub fn size_divisor(self) -> u32 {
+        if self.is_glossy() { 4 } else { 1 }
     }
 }
 
@@ -76,6 +116,8 @@ pub enum RefKind {
     Phong,
     /// `env-reference`, the cube's exact texel sum.
     Env,
+    /// `env-phong-reference`, the glossy term's exact texel sum.
+    EnvPhong,
 }
 
 impl RefKind {
@@ -84,13 +126,26 @@ impl RefKind {
             RefKind::Lambert => (Some(AreaMethod::LambertExact), None),
             RefKind::Phong => (Some(AreaMethod::PhongExact), None),
             RefKind::Env => (None, Some(EnvMethod::Reference)),
+            RefKind::EnvPhong => (None, None),
         }
     }
     pub(super) fn name(self) -> &'static str {
         match self.methods() {
             (Some(a), _) => a.technique().name(),
             (_, Some(e)) => e.technique().name(),
-            (None, None) => unreachable!("every reference names a method"),
+            (None, None) => EnvPhongMethod::Reference.technique().name(),
+        }
+    }
+    /// The reference's environment light on `env` (`None` for area references).
+    pub(super) fn env_light(self, env: &Environment) -> Option<EnvLight<'_>> {
+        match self {
+            RefKind::Env => Some(EnvLight::diffuse(env, EnvMethod::Reference)),
+            RefKind::EnvPhong => Some(EnvLight {
+                env,
+                diffuse: None,
+                glossy: Some(EnvPhongMethod::Reference),
+            }),
+            RefKind::Lambert | RefKind::Phong => None,
         }
     }
 }
@@ -104,6 +159,8 @@ pub struct Row {
     pub family: &'static str,
     pub area: Option<AreaMethod>,
     pub env: Option<EnvMethod>,
+    /// A glossy row's method (its diffuse environment term off).
+    pub glossy: Option<EnvPhongMethod>,
     pub point: bool,
     pub reference: RefKind,
 }
@@ -115,6 +172,7 @@ impl Row {
             family: m.entry().name,
             area: Some(m),
             env: None,
+            glossy: None,
             point: false,
             reference: if m.reference().is_phong() {
                 RefKind::Phong
@@ -129,6 +187,7 @@ impl Row {
             family: AreaMethod::Point.technique().name(),
             area: Some(AreaMethod::LambertExact),
             env: None,
+            glossy: None,
             point: true,
             reference: RefKind::Lambert,
         }
@@ -143,8 +202,24 @@ impl Row {
             family: m.entry().name,
             area: None,
             env: Some(m),
+            glossy: None,
             point: false,
             reference: RefKind::Env,
+        }
+    }
+    fn glossy(m: EnvPhongMethod) -> Row {
+        let name = m.to_string();
+        Row {
+            method: name
+                .strip_prefix(crate::technique::env_phong::PREFIX)
+                .unwrap_or(&name)
+                .to_string(),
+            family: m.entry().name,
+            area: None,
+            env: None,
+            glossy: Some(m),
+            point: false,
+            reference: RefKind::EnvPhong,
         }
     }
 }
@@ -227,9 +302,48 @@ pub fn lambert_sphere_scene(map: &Path) -> Result<Scene, ReportError> {
     Ok(scene)
 }
 
-/// The `d^2/A` values of the plane and the shininesses of the Phong sphere.
+/// A unit sphere with albedo 0 and specular 1 at shininess `s` under `map`
+/// (the glossy term alone), framed as the Lambertian sphere, with its
+/// rectangle light (used only by the point-light baseline).
+pub fn phong_sphere_env_scene(map: &Path, s: u32) -> Result<Scene, ReportError> {
+    let mut scene = lambert_sphere_scene(map)?;
+    for o in &mut scene.objects {
+        o.material.albedo = [0.0; 3];
+        o.material.specular = [1.0; 3];
+        o.material.shininess = s as f64;
+    }
+    Ok(scene)
+}
+
+/// The bundled model under `map`, made metallic: glTF materials get
+/// metallic 1 and roughness 0.3 (shininess 245 by docs/math.md section
+/// 13.1's mapping, their textures kept), the others specular gold at the
+/// same shininess.
+pub fn glossy_model_scene(model: &Path, map: &Path) -> Result<Scene, ReportError> {
+    let mut scene = Scene::from_model(model, Some(map))?;
+    scene.environment = Some(env_ref(map));
+    for o in &mut scene.objects {
+        let m = &mut o.material;
+        match &mut m.pbr {
+            Some(p) => {
+                p.metallic = 1.0;
+                p.roughness = 0.3;
+            }
+            None => {
+                m.albedo = [0.05, 0.04, 0.02];
+                m.specular = [1.0, 0.78, 0.34];
+                m.shininess = 245.0;
+            }
+        }
+    }
+    Ok(scene)
+}
+
+/// The `d^2/A` values of the plane and the shininesses of the Phong sphere
+/// (under a rectangle light, and under a map).
 pub const PLANE_D2A: [f64; 9] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
 pub const PHONG_S: [u32; 5] = [1, 8, 24, 100, 1000];
+pub const PHONG_ENV_S: [u32; 5] = [1, 8, 64, 512, 10_000];
 
 /// The report's scenes under `maps` (`quick`: one of each area family but
 /// the model's, the demo and the Lambertian sphere under each map).
@@ -303,6 +417,25 @@ pub fn scenes(maps: &[PathBuf], quick: bool) -> Result<Vec<ErrScene>, ReportErro
                 param: None,
             });
         }
+        let ss: &[u32] = if quick { &[64] } else { &PHONG_ENV_S };
+        for &sh in ss {
+            v.push(ErrScene {
+                name: format!("phong-sphere-{name}-s{sh}"),
+                family: Family::PhongSphereEnv,
+                scene: phong_sphere_env_scene(map, sh)?,
+                map: Some(k),
+                param: Some(sh as f64),
+            });
+        }
+        if !quick {
+            v.push(ErrScene {
+                name: format!("model-glossy-{name}"),
+                family: Family::ModelEnvGlossy,
+                scene: glossy_model_scene(&model, map)?,
+                map: Some(k),
+                param: None,
+            });
+        }
     }
     Ok(v)
 }
@@ -311,8 +444,24 @@ pub fn scenes(maps: &[PathBuf], quick: bool) -> Result<Vec<ErrScene>, ReportErro
 /// baseline, on the Phong sphere the Phong methods, on the demo and the
 /// model every closed form and the point baseline; under a map every
 /// environment method at each parameter of its registry `sweep` (`quick`:
-/// of its `timing` list).
+/// of its `timing` list), and in the glossy families every glossy method
+/// the same way.
 pub fn rows(family: Family, quick: bool) -> Vec<Row> {
+    if family.is_glossy() {
+        let mut v = Vec::new();
+        for e in ENV_PHONG_METHODS
+            .iter()
+            .filter(|e| e.gpu.is_some() && e.cpu)
+        {
+            let list = if quick { e.timing } else { e.sweep };
+            for &p in list {
+                if let Ok(m) = methods::spell(e, p).parse::<EnvPhongMethod>() {
+                    v.push(Row::glossy(m));
+                }
+            }
+        }
+        return v;
+    }
     if family.is_env() {
         let mut v = Vec::new();
         for e in ENV_METHODS.iter().filter(|e| e.gpu.is_some() && e.cpu) {
@@ -369,4 +518,17 @@ pub fn scene_rows(s: &ErrScene, quick: bool) -> Vec<Row> {
         .into_iter()
         .filter(|r| skip_reason(s, r).is_none())
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Family;
+
+    #[test]
+    fn panel_names_are_the_serialised_names() {
+        for f in Family::ALL {
+            let json = serde_json::to_string(&f).unwrap();
+            assert_eq!(json, format!("\"{}\"", f.name()));
+        }
+    }
 }

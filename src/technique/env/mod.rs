@@ -20,6 +20,7 @@ mod reference;
 mod reference_source;
 mod sh;
 
+use super::handle::{self, Handle};
 use crate::env::{EnvError, Environment};
 use crate::methods::{self, ENV_METHODS, Entry};
 use crate::shading::{DistanceModel, Estimate};
@@ -165,9 +166,7 @@ impl EnvMethod {
 
     /// Parses a name the shader accepts (parameter within its GPU range).
     pub fn parse_gpu(s: &str) -> Result<EnvMethod, EnvError> {
-        let (e, p) = methods::parse(ENV_METHODS, s, "environment method", true)
-            .map_err(EnvError::Invalid)?;
-        from_entry(e, p)
+        handle::parse(s, true)
     }
 }
 
@@ -176,39 +175,28 @@ impl EnvMethod {
     /// environment") or a GPU method of the registry written without its
     /// `env-` prefix (`dct:4`).
     pub fn parse_frame(s: &str) -> Result<Option<EnvMethod>, EnvError> {
-        if s == methods::NONE_NAME {
-            return Ok(None);
-        }
-        let name = format!("{}{s}", methods::ENV_PREFIX);
-        let m: EnvMethod = name.parse()?;
-        if m.entry().gpu.is_none() {
-            return Err(EnvError::Invalid(format!(
-                "{m} is CPU-only (closedlight eval)"
-            )));
-        }
-        EnvMethod::parse_gpu(&name)?;
-        Ok(Some(m))
+        handle::parse_frame(s)
     }
 }
 
-fn from_entry(e: &Entry, p: Option<usize>) -> Result<EnvMethod, EnvError> {
-    find(e.name).map(|t| t.method(p)).ok_or_else(|| {
-        EnvError::Invalid(if e.name == methods::NONE_NAME {
-            format!("\"{}\" is a frame setting, not a method", e.name)
-        } else {
-            // A registry entry without its technique file (the technique
-            // tests fail for one): an error, not a panic.
-            format!("\"{}\" has no implementation", e.name)
-        })
-    })
+impl Handle for EnvMethod {
+    const TABLE: &'static [Entry] = ENV_METHODS;
+    const KIND: &'static str = "environment method";
+    const PREFIX: &'static str = methods::ENV_PREFIX;
+    fn resolve(e: &Entry, p: Option<usize>) -> Option<EnvMethod> {
+        find(e.name).map(|t| t.method(p))
+    }
+    fn entry(self) -> &'static Entry {
+        EnvMethod::entry(self)
+    }
+    fn param(self) -> Option<usize> {
+        EnvMethod::param(self)
+    }
 }
 
 impl fmt::Display for EnvMethod {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        match self.param() {
-            Some(p) => write!(f, "{}", methods::spell(self.entry(), p)),
-            None => write!(f, "{}", self.technique().name()),
-        }
+        handle::write(*self, f)
     }
 }
 
@@ -220,9 +208,7 @@ pub fn env_method_names() -> String {
 impl FromStr for EnvMethod {
     type Err = EnvError;
     fn from_str(s: &str) -> Result<Self, EnvError> {
-        let (e, p) = methods::parse(ENV_METHODS, s, "environment method", false)
-            .map_err(EnvError::Invalid)?;
-        from_entry(e, p)
+        handle::parse(s, false)
     }
 }
 

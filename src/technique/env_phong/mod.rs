@@ -10,8 +10,10 @@ mod blocks;
 mod monte_carlo;
 mod prefiltered;
 mod reference;
+mod reference_source;
 mod sh;
 
+use super::handle::{self, Handle};
 use crate::env::{EnvError, Environment};
 use crate::methods::{self, ENV_PHONG_METHODS, Entry};
 use crate::shading::Estimate;
@@ -59,6 +61,7 @@ pub static TECHNIQUES: &[&dyn EnvPhongTechnique] = &[
     &sh::Sh,
     &monte_carlo::MonteCarlo,
     &reference::Reference,
+    &reference_source::ReferenceSource,
 ];
 
 /// The technique named `name`.
@@ -79,6 +82,8 @@ pub enum EnvPhongMethod {
     Mc(usize),
     /// The exact texel sum over the cube.
     Reference,
+    /// The texel sum over the source equirect's own texels.
+    ReferenceSource,
 }
 
 impl EnvPhongMethod {
@@ -90,6 +95,7 @@ impl EnvPhongMethod {
             EnvPhongMethod::Sh(_) => &sh::Sh,
             EnvPhongMethod::Mc(_) => &monte_carlo::MonteCarlo,
             EnvPhongMethod::Reference => &reference::Reference,
+            EnvPhongMethod::ReferenceSource => &reference_source::ReferenceSource,
         }
     }
 
@@ -100,7 +106,7 @@ impl EnvPhongMethod {
             | EnvPhongMethod::Blocks(k)
             | EnvPhongMethod::Sh(k)
             | EnvPhongMethod::Mc(k) => Some(k),
-            EnvPhongMethod::Reference => None,
+            EnvPhongMethod::Reference | EnvPhongMethod::ReferenceSource => None,
         }
     }
 
@@ -117,55 +123,42 @@ impl EnvPhongMethod {
 
     /// Parses a name the shader accepts (parameter within its GPU range).
     pub fn parse_gpu(s: &str) -> Result<EnvPhongMethod, EnvError> {
-        let (e, p) = methods::parse(ENV_PHONG_METHODS, s, "glossy environment method", true)
-            .map_err(EnvError::Invalid)?;
-        from_entry(e, p)
+        handle::parse(s, true)
     }
 
     /// A `render`/`view --env-phong-method` value: `none` (no glossy
     /// environment light) or a GPU method written without `env-phong-`
     /// (`blocks:8`).
     pub fn parse_frame(s: &str) -> Result<Option<EnvPhongMethod>, EnvError> {
-        if s == methods::NONE_NAME {
-            return Ok(None);
-        }
-        let name = format!("{PREFIX}{s}");
-        let m: EnvPhongMethod = name.parse()?;
-        if m.entry().gpu.is_none() {
-            return Err(EnvError::Invalid(format!(
-                "{m} is CPU-only (closedlight eval)"
-            )));
-        }
-        EnvPhongMethod::parse_gpu(&name)?;
-        Ok(Some(m))
+        handle::parse_frame(s)
     }
 }
 
-fn from_entry(e: &Entry, p: Option<usize>) -> Result<EnvPhongMethod, EnvError> {
-    find(e.name).map(|t| t.method(p)).ok_or_else(|| {
-        EnvError::Invalid(if e.name == methods::NONE_NAME {
-            format!("\"{}\" is a frame setting, not a method", e.name)
-        } else {
-            format!("\"{}\" has no implementation", e.name)
-        })
-    })
+impl Handle for EnvPhongMethod {
+    const TABLE: &'static [Entry] = ENV_PHONG_METHODS;
+    const KIND: &'static str = "glossy environment method";
+    const PREFIX: &'static str = PREFIX;
+    fn resolve(e: &Entry, p: Option<usize>) -> Option<EnvPhongMethod> {
+        find(e.name).map(|t| t.method(p))
+    }
+    fn entry(self) -> &'static Entry {
+        EnvPhongMethod::entry(self)
+    }
+    fn param(self) -> Option<usize> {
+        EnvPhongMethod::param(self)
+    }
 }
 
 impl fmt::Display for EnvPhongMethod {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        match self.param() {
-            Some(p) => write!(f, "{}", methods::spell(self.entry(), p)),
-            None => write!(f, "{}", self.technique().name()),
-        }
+        handle::write(*self, f)
     }
 }
 
 impl FromStr for EnvPhongMethod {
     type Err = EnvError;
     fn from_str(s: &str) -> Result<Self, EnvError> {
-        let (e, p) = methods::parse(ENV_PHONG_METHODS, s, "glossy environment method", false)
-            .map_err(EnvError::Invalid)?;
-        from_entry(e, p)
+        handle::parse(s, false)
     }
 }
 
