@@ -72,7 +72,8 @@ enum Command {
         /// Vulkan), or `gpu-error` (every GPU method on a fixed set of scenes: median GPU time of
         /// the lighting pass next to its image error against an f64 reference from the G-buffer,
         /// the paper's three experiments, Pareto chart and error images into --out; needs
-        /// Vulkan, about an hour on lavapipe, under two minutes with --quick).
+        /// Vulkan, about 40 minutes on lavapipe, 22 of them the glossy panels, under two minutes
+        /// with --quick).
         #[arg(default_value = "all")]
         table: String,
         /// Random configurations per d^2/A bucket (area tables) or random normals (env-error);

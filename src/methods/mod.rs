@@ -9,7 +9,7 @@ pub use table::{
     Param, find, gpu_id, pattern,
 };
 
-/// The GPU id of `none` in both tables (it is their first GPU entry).
+/// The GPU id of `none` in every table (it is their first GPU entry).
 pub const NONE_ID: u32 = 0;
 /// The name of both tables' frame setting "no lighting of this kind".
 pub const NONE_NAME: &str = "none";
@@ -160,9 +160,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn none_is_the_first_gpu_method_of_both_tables() {
+    fn none_is_the_first_gpu_method_of_every_table() {
         assert_eq!(gpu_id(AREA_METHODS, NONE_NAME), Some(NONE_ID));
         assert_eq!(gpu_id(ENV_METHODS, NONE_NAME), Some(NONE_ID));
+        assert_eq!(gpu_id(ENV_PHONG_METHODS, NONE_NAME), Some(NONE_ID));
     }
 
     #[test]

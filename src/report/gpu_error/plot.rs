@@ -114,9 +114,9 @@ fn colour(family: &str) -> RGBColor {
         RGBColor(0, 0, 128),
         RGBColor(128, 0, 0),
     ];
-    // Area and environment families never share a panel: each table's GPU
-    // methods take the palette from its start, after `none` (the first GPU
-    // entry of both, `methods` tests).
+    // Area, environment and glossy families never share a panel: each
+    // table's GPU methods take the palette from its start, after `none`
+    // (the first GPU entry of each, `methods` tests).
     let gpu_names = |t: &'static [crate::methods::Entry]| {
         t.iter()
             .filter(|e| e.gpu.is_some())
@@ -126,10 +126,10 @@ fn colour(family: &str) -> RGBColor {
     };
     let area = gpu_names(crate::methods::AREA_METHODS);
     let env = gpu_names(crate::methods::ENV_METHODS);
-    let k = area
+    let glossy = gpu_names(crate::methods::ENV_PHONG_METHODS);
+    let k = [area, env, glossy]
         .iter()
-        .position(|n| *n == family)
-        .or_else(|| env.iter().position(|n| *n == family))
+        .find_map(|t| t.iter().position(|n| *n == family))
         .unwrap_or(0);
     PALETTE[k % PALETTE.len()]
 }
