@@ -93,30 +93,20 @@ impl GpuEvaluator {
                         .map_err(|e| e.to_string())
                 }
                 Batched::Env(m, source, size, seed) => {
+                    let (method, seed) = (*m, (*seed as u32).max(1));
                     self.cpu.environment(source, *size).and_then(|env| {
+                        let p = ProbeMethod::Env { method, env: &env };
                         self.renderer
-                            .probe(
-                                ProbeMethod::Env {
-                                    method: *m,
-                                    env: &env,
-                                },
-                                &inputs,
-                                (*seed as u32).max(1),
-                            )
+                            .probe(p, &inputs, seed)
                             .map_err(|e| e.to_string())
                     })
                 }
                 Batched::Lobe(m, source, size, seed) => {
+                    let (method, seed) = (*m, (*seed as u32).max(1));
                     self.cpu.environment(source, *size).and_then(|env| {
+                        let p = ProbeMethod::EnvPhong { method, env: &env };
                         self.renderer
-                            .probe(
-                                ProbeMethod::EnvPhong {
-                                    method: *m,
-                                    env: &env,
-                                },
-                                &inputs,
-                                (*seed as u32).max(1),
-                            )
+                            .probe(p, &inputs, seed)
                             .map_err(|e| e.to_string())
                     })
                 }

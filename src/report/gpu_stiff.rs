@@ -311,6 +311,26 @@ fn row(method: &str, regime: &str, values: &[(f64, f64, f64, String)]) -> StiffR
     }
 }
 
+/// A map's row: the method on `regime` of `env`; a Monte Carlo method's
+/// errors left out (its values are random: only NaN, Inf and negative
+/// counts are compared).
+fn map_row(
+    method: &str,
+    env: &Environment,
+    regime: &str,
+    values: &[(f64, f64, f64, String)],
+    is_mc: bool,
+) -> StiffRow {
+    let mut row = row(method, regime, values);
+    row.regime = format!("{}: {regime}", map_name(env));
+    if is_mc {
+        row.worst_rel = f64::NAN;
+        row.median_rel = f64::NAN;
+        row.worst_bounded = f64::NAN;
+    }
+    row
+}
+
 /// Every GPU area method on every area regime.
 pub fn area_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportError> {
     let mut rows = Vec::new();
@@ -483,14 +503,7 @@ pub fn env_rows(renderer: &mut Renderer, random: usize) -> Result<Vec<StiffRow>,
                         values.push((g[c] as f64, r[c], peak, format!("n = {n:.3}, channel {c}")));
                     }
                 }
-                let mut row = row(&method.to_string(), regime, &values);
-                row.regime = format!("{}: {regime}", map_name(&env));
-                if is_mc {
-                    row.worst_rel = f64::NAN;
-                    row.median_rel = f64::NAN;
-                    row.worst_bounded = f64::NAN;
-                }
-                rows.push(row);
+                rows.push(map_row(&method.to_string(), &env, regime, &values, is_mc));
             }
         }
     }
@@ -685,14 +698,7 @@ pub fn lobe_rows(renderer: &mut Renderer, random: usize) -> Result<Vec<StiffRow>
                         ));
                     }
                 }
-                let mut row = row(&method.to_string(), regime, &values);
-                row.regime = format!("{}: {regime}", map_name(&env));
-                if is_mc {
-                    row.worst_rel = f64::NAN;
-                    row.median_rel = f64::NAN;
-                    row.worst_bounded = f64::NAN;
-                }
-                rows.push(row);
+                rows.push(map_row(&method.to_string(), &env, regime, &values, is_mc));
             }
         }
     }
