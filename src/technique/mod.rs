@@ -8,7 +8,8 @@
 //! the crate asks the handle ([`AreaMethod`], [`EnvMethod`]) and never
 //! matches on a method or tests its name.
 //!
-//! [`cases`] holds the light configurations the area methods are measured on.
+//! [`cases`] holds the light configurations the area methods are measured on;
+//! [`handle`] the parsing the two environment kinds' handles share.
 
 pub mod area;
 pub mod cases;
