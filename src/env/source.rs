@@ -357,9 +357,9 @@ pub const SOURCE_LOBE_MAX_NODES: usize = 64;
 /// integral_texel max(0, R.w)^s [n.w >= 0] dw` over the source equirect's
 /// own texels (docs/math.md section 14.1). In `(phi, z)` a texel is a
 /// rectangle with `dw = dphi dz`; at fixed `phi` each clip keeps one
-/// interval of `z` ([`positive_z`]), so the clipped `z`-range is exact and
+/// interval of `z` (`positive_z`), so the clipped `z`-range is exact and
 /// the integrand smooth on it. The azimuth is split where either clip's
-/// plane crosses the texel's latitude circles ([`plane_crossings`]) and
+/// plane crosses the texel's latitude circles (`plane_crossings`) and
 /// where the two clips' circles meet (`+-n x R`), so that
 /// the range's ends are smooth on each arc; the range is integrated in
 /// `theta` (`dz = sin theta dtheta`, smooth at the poles); both take
