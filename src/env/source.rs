@@ -260,6 +260,27 @@ fn texel_cosine(n: DVec3, (p0, p1): (f64, f64), (z0, z1): (f64, f64), cut: bool)
     sum * (p1 - p0)
 }
 
+/// Row `y` of an `h`-row equirect whose texels are `dphi` wide: its `z`
+/// range, its centre's polar angle and its texels' angular half-diagonal.
+struct Row {
+    z0: f64,
+    z1: f64,
+    tm: f64,
+    half: f64,
+}
+
+fn row(y: usize, h: usize, dphi: f64) -> Row {
+    let (t0, t1) = (PI * y as f64 / h as f64, PI * (y + 1) as f64 / h as f64);
+    let tm = 0.5 * (t0 + t1);
+    let widest = dphi * tm.sin().max(t0.sin()).max(t1.sin());
+    Row {
+        z0: t1.cos(),
+        z1: t0.cos(),
+        tm,
+        half: 0.5 * ((t1 - t0).powi(2) + widest * widest).sqrt(),
+    }
+}
+
 /// `env-reference-source`: `E(n) = sum_texels L integral max(0, n.w) dw`
 /// over the source equirect's own texels, each texel's cosine-weighted
 /// solid angle in closed form, the horizon-cut ones by the exact clipped
@@ -269,14 +290,10 @@ pub fn source_irradiance(img: &HdrImage, n: DVec3) -> [f64; 3] {
     let dphi = 2.0 * PI / w as f64;
     let mut e = [0.0f64; 3];
     for y in 0..h {
-        let (t0, t1) = (PI * y as f64 / h as f64, PI * (y + 1) as f64 / h as f64);
-        let (z0, z1) = (t1.cos(), t0.cos());
+        let Row { z0, z1, tm, half } = row(y, h, dphi);
         // A texel is wholly on one side of the horizon when its centre is
         // farther from it than the texel's angular half-diagonal (with a
         // 1.5x margin for the curvature of its sides).
-        let tm = 0.5 * (t0 + t1);
-        let widest = dphi * tm.sin().max(t0.sin()).max(t1.sin());
-        let half = 0.5 * ((t1 - t0).powi(2) + widest * widest).sqrt();
         let margin = (1.5 * half).min(0.5 * PI).sin();
         for x in 0..w {
             let l = img.at(x, y);
@@ -387,11 +404,7 @@ pub fn source_lobe(img: &HdrImage, n: DVec3, r: DVec3, s: u32) -> [f64; 3] {
         Vec::new()
     };
     for y in 0..h {
-        let (t0, t1) = (PI * y as f64 / h as f64, PI * (y + 1) as f64 / h as f64);
-        let (z0, z1) = (t1.cos(), t0.cos());
-        let tm = 0.5 * (t0 + t1);
-        let widest = dphi * tm.sin().max(t0.sin()).max(t1.sin());
-        let half = 0.5 * ((t1 - t0).powi(2) + widest * widest).sqrt();
+        let Row { z0, z1, tm, half } = row(y, h, dphi);
         let margin = 1.5 * half;
         for x in 0..w {
             let l = img.at(x, y);

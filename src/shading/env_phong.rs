@@ -639,14 +639,7 @@ fn prefilter_level(cube: &Cubemap, r: usize, j: usize) -> Vec<[f64; 3]> {
                 } else if polar {
                     let m = cube.size;
                     let (face, rest) = (t / (m * m), t % (m * m));
-                    let (row, col) = (rest / m, rest % m);
-                    let c = patch_corners(
-                        face,
-                        texel_edge(col, m),
-                        texel_edge(col + 1, m),
-                        texel_edge(row, m),
-                        texel_edge(row + 1, m),
-                    );
+                    let c = cube.texel_corners(face, rest % m, rest / m);
                     let w = patch_lobe_polar(&c, d, d, s as u32);
                     for ch in 0..3 {
                         acc[ch] += cube.texels[t][ch] * w;
