@@ -1,6 +1,7 @@
 #version 450
 // G-buffer pass, fragment stage: what lighting reads and no more. The unit
-// world normal, octahedral in R16G16_SNORM; albedo and ambient occlusion in
+// world normal and the facet's geometric normal (oriented as the vertex
+// normals, from which shadow rays start), octahedral in R16G16B16A16_SNORM; albedo and ambient occlusion in
 // R16G16B16A16_UNORM; specular colour and shininess in R16G16B16A16_SFLOAT
 // (shininess exact to 2048, to 1 part in 2048 above); emitted radiance in
 // R16G16B16A16_SFLOAT. Position is not stored: lighting reconstructs it
@@ -56,7 +57,7 @@ layout(location = 3) in vec4 world_tangent;
 #define TEXTURED 1
 #endif
 
-layout(location = 0) out vec2 out_normal;
+layout(location = 0) out vec4 out_normal;
 layout(location = 1) out vec4 out_albedo;
 #if SPECULAR
 layout(location = 2) out vec4 out_specular;
@@ -106,6 +107,10 @@ vec3 perturb_normal(vec3 n, vec3 t, float handedness, vec3 texel, float scale) {
 }
 
 void main() {
+    // The facet's plane from the derivatives of the interpolated position
+    // (exact within a triangle: a quad's helper lanes extrapolate the same
+    // plane), taken first, outside any branch.
+    vec3 facet = cross(dFdx(world_position), dFdy(world_position));
     int o = int(draw.material.x + 0.5);
     vec4 head = materials[o];
     vec4 spec_in = materials[o + 1];
@@ -154,7 +159,10 @@ void main() {
     vec3 n = world_normal;
     float ao = 1.0;
 #endif
-    out_normal = oct_encode(normalize(n));
+    float facet_len = length(facet);
+    vec3 ng = facet_len > 0.0 ? facet / facet_len : normalize(world_normal);
+    ng = dot(ng, world_normal) < 0.0 ? -ng : ng;
+    out_normal = vec4(oct_encode(normalize(n)), oct_encode(ng));
     out_albedo = vec4(albedo, ao);
 #if SPECULAR
     out_specular = spec;

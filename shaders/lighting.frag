@@ -29,12 +29,21 @@ layout(std430, set = 0, binding = B_BACKGROUND) readonly buffer BackgroundData {
     vec4 background_data[];
 };
 layout(set = 0, binding = B_SHADOW_MAP) uniform texture2DArray shadow_map;
+// The scene's BVH (inc/bvh.glsl; read with ray-traced shadows only).
+layout(std430, set = 0, binding = B_BVH) readonly buffer BvhData {
+    vec4 bvh_data[];
+};
 
 #include "inc/common.glsl"
 #include "inc/cubemap.glsl"
 #include "inc/point_light.glsl"
 #include "inc/background.glsl"
+#if SHADOWS == SHADOW_PCSS
 #include "inc/shadow.glsl"
+#elif SHADOWS == SHADOW_RT
+#include "inc/bvh.glsl"
+#include "inc/visibility.glsl"
+#endif
 #include "inc/tonemap.glsl"
 #include "inc/octahedral.glsl"
 // One dispatch include per light kind, generated from the method registry
@@ -49,7 +58,8 @@ layout(location = 0) out vec4 out_color;
 #if AOV
 // What this pass read, decoded (EXR --aov, the tests' oracle): position
 // (w = 1 covered, 0 background), normal, albedo and ambient occlusion,
-// specular and shininess, emission.
+// specular and shininess, emission; the geometric normal's two
+// octahedral coordinates in the normal's w and the emission's w.
 layout(location = 1) out vec4 out_position;
 layout(location = 2) out vec4 out_normal;
 layout(location = 3) out vec4 out_albedo;
@@ -89,7 +99,9 @@ void main() {
     // rasteriser interpolated, unprojected (docs/math.md section 9).
     vec4 hp = frame.clip_to_camera * vec4(pixel_ndc(px), depth, 1.0);
     vec3 p = frame.camera_position.xyz + hp.xyz / hp.w;
-    vec3 n = oct_decode(texelFetch(sampler2D(gbuf_normal, gbuf_sampler), px, 0).xy);
+    vec4 normals = texelFetch(sampler2D(gbuf_normal, gbuf_sampler), px, 0);
+    vec3 n = oct_decode(normals.xy);
+    vec3 ng = oct_decode(normals.zw);
     vec4 albedo_ao = texelFetch(sampler2D(gbuf_albedo, gbuf_sampler), px, 0);
     vec3 albedo = albedo_ao.rgb;
     float ao = albedo_ao.a;
@@ -105,10 +117,10 @@ void main() {
 #endif
 #if AOV
     out_position = vec4(p, 1.0);
-    out_normal = vec4(n, 0.0);
+    out_normal = vec4(n, normals.z);
     out_albedo = vec4(albedo, ao);
     out_specular = spec;
-    out_emission = vec4(emission, 1.0);
+    out_emission = vec4(emission, normals.w);
 #endif
     vec3 to_eye = view_to_eye(p);
     vec3 r = reflect(-to_eye, n);
@@ -120,14 +132,14 @@ void main() {
     // lavapipe, `report gpu-timings`).
     uint area_count = frame.counts.x;
     for (uint li = 0u; li < area_count; li++) {
-        accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), p, n, r, spec, px, e_area, s_area);
+        accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), p, n, ng, r, spec, px, e_area, s_area);
     }
 #endif
 #if POINT_LIGHTS
     uint punctual_count = frame.counts.w;
     for (uint li = 0u; li < punctual_count; li++) {
         int k = int(frame.counts.x + li);
-        accumulate_punctual(k * AREA_LIGHT_VEC4S, k, p, n, r, spec, px, e_area, s_area);
+        accumulate_punctual(k * AREA_LIGHT_VEC4S, k, p, n, ng, r, spec, px, e_area, s_area);
     }
 #endif
     // A truncated expansion (DCT, SH) can ring below zero where the map is

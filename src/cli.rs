@@ -89,11 +89,13 @@ pub struct LookArgs {
     /// size, BLUR <= 8), black, or colour:R,G,B (linear radiance).
     #[arg(long, default_value = "env")]
     pub background: String,
-    /// Shadows from rectangle, point and spot lights: on (percentage-closer soft shadows
-    /// from distance cubes, penumbrae from the light's size) or off (the unshadowed
-    /// closed forms alone).
-    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
-    pub shadows: String,
+    /// Shadows: rt:N (N ray-traced samples per light and pixel through a BVH of the
+    /// scene, the ratio estimator keeping each light's closed form: exact as N grows;
+    /// rt alone is rt:16), pcss (percentage-closer soft shadows from distance cubes, an
+    /// approximation) or off (the unshadowed closed forms alone). Default: rt:16 for
+    /// render, pcss for view.
+    #[arg(long)]
+    pub shadows: Option<String>,
 }
 
 /// `closedlight view`'s arguments.
@@ -154,12 +156,20 @@ impl ViewArgs {
             error_vs: None,
             error_out: None,
             frames: self.frames,
-            look: self.look.clone(),
+            look: LookArgs {
+                shadows: self.look.shadows.clone().or(Some(VIEW_SHADOWS.into())),
+                ..self.look.clone()
+            },
             seed: 1,
             validation: self.validation,
         }
     }
 }
+
+/// `render`'s shadows without `--shadows`: accuracy first for a capture.
+pub const RENDER_SHADOWS: &str = "rt:16";
+/// `view`'s: what keeps interactive rates on lavapipe at 512x512.
+pub const VIEW_SHADOWS: &str = "pcss";
 
 /// `--area-method` (see [`AreaMethod::parse_frame`]).
 pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
@@ -282,7 +292,13 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
             .background
             .parse()
             .map_err(|e: String| anyhow::anyhow!("--background: {e}"))?,
-        shadows: a.look.shadows == "on",
+        shadows: a
+            .look
+            .shadows
+            .as_deref()
+            .unwrap_or(RENDER_SHADOWS)
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("--shadows: {e}"))?,
         seed: a.seed,
         point_baseline: a.area_method == AreaMethod::Point.technique().name(),
         readback: readback_for(&a.out, a.aov),
@@ -443,8 +459,15 @@ fn error_vs(
     .flatten()
     .collect::<Vec<_>>()
     .join(",");
+    // Against the exact reference, a shadowed frame is compared with the
+    // exact shadowed reference (section 12.2); against a named method, the
+    // shading alone, unshadowed.
+    let shadows = match settings.shadows {
+        s if reference == "exact" => s,
+        _ => closedlight::render::Shadows::Off,
+    };
     let compared = closedlight::render::RenderSettings {
-        shadows: false,
+        shadows,
         readback: Readback::ALL,
         ..settings.clone()
     };
@@ -454,7 +477,14 @@ fn error_vs(
         diffuse: env_ref,
         glossy: glossy_ref,
     });
-    let refs = reference_image(&frame, scene, area, light, None);
+    let bvh = shadows
+        .is_on()
+        .then(|| closedlight::bvh::Bvh::from_scene(scene))
+        .transpose()?;
+    let occlusion = bvh
+        .as_ref()
+        .map(|bvh| closedlight::render::visibility::Occlusion::Reference { bvh });
+    let refs = reference_image(&frame, scene, area, light, occlusion, None);
     let (per_pixel, summary) = frame_error(&frame, &refs, &name);
     if let Some(path) = out {
         error_image(&per_pixel, frame.width, frame.height)

@@ -11,6 +11,7 @@
 // zipped iterators there, as in the GLSL twins.
 #![allow(clippy::needless_range_loop)]
 
+pub mod bvh;
 pub mod env;
 pub mod eval;
 pub mod geometry;

@@ -191,8 +191,10 @@ const RENDER_HELP: &str = "Render a scene on Vulkan (lavapipe without a GPU) to 
 The deferred renderer writes a G-buffer (world position, normal, albedo, specular colour and
 shininess, depth), then a fullscreen pass evaluates, per pixel, every area light with the area
 method and the environment with the environment method (compiled into that pass only if the
-scene has lights / an environment; rectangle, point and spot lights cast soft shadows from
-per-light distance cubes unless --shadows off), then tonemaps (exposure 2^EV, --tonemap: PBR Neutral by default,
+scene has lights / an environment; shadows by --shadows: by default 16 ray-traced samples per
+light and pixel through a BVH of the scene, scaling each light's exact closed form by the
+visible fraction of its samples (rt:N for N, pcss for soft shadows from distance cubes, off),
+then tonemaps (exposure 2^EV, --tonemap: PBR Neutral by default,
 ACES fit, Reinhard or linear; sRGB).
 Outgoing radiance: albedo/pi (E_area + intensity E_env) + specular (s+1)/(2 pi) (S_area +
 intensity S_env); lambert-* methods shade the diffuse term only, phong-* methods add the lobe (E

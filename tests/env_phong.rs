@@ -91,7 +91,7 @@ fn settings(
         area_method: area,
         env_method: None,
         env_phong_method: Some(glossy),
-        shadows: false,
+        shadows: closedlight::render::Shadows::Off,
         readback: Readback::ALL,
         ..RenderSettings::default()
     }

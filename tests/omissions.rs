@@ -59,7 +59,7 @@ fn frame(scene: &Scene, area: AreaMethod, omit: Omissions) -> Frame {
             width: 48,
             height: 36,
             area_method: Some(area),
-            shadows: false,
+            shadows: closedlight::render::Shadows::Off,
             omit,
             ..RenderSettings::default()
         },
@@ -181,7 +181,7 @@ fn fused_tonemap_writes_the_bytes_the_separate_pass_writes() {
             height: 36,
             area_method: Some(AreaMethod::PhongExact),
             env_method: Some(closedlight::technique::EnvMethod::Sh(2)),
-            shadows: false,
+            shadows: closedlight::render::Shadows::Off,
             tonemap,
             exposure_ev: ev,
             readback,

@@ -1,7 +1,9 @@
-//! Shadows (docs/math.md section 12) leave the closed forms untouched where
-//! nothing occludes a light, darken a floor under a sphere and not far from
-//! it, and widen their penumbrae with the light's size; the GPU's
-//! visibility matches its Rust twin on the read-back shadow cubes. Every frame is
+//! Shadows (docs/math.md section 12), PCSS and ray-traced, leave the
+//! closed forms untouched where nothing occludes a light, darken a floor
+//! under a sphere and not far from it, and widen their penumbrae with the
+//! light's size; the GPU's visibility matches its Rust twin (PCSS: on the
+//! read-back shadow cubes; rt: the same samples through the f64 BVH), and
+//! rt:256 converges on the exact shadowed reference. Every frame is
 //! compared with the same frame rendered with shadows off (the unshadowed
 //! closed form, itself pinned against the oracle elsewhere).
 
@@ -9,12 +11,15 @@
 
 mod gpu_common;
 
-use closedlight::render::{Frame, RenderSettings};
+use closedlight::bvh::Bvh;
+use closedlight::render::error::reference_image;
+use closedlight::render::visibility::Occlusion;
+use closedlight::render::{Frame, RenderSettings, Shadows};
 use closedlight::scene::Scene;
 use closedlight::technique::AreaMethod;
 use std::path::Path;
 
-fn frame(scene: &Scene, shadows: bool, size: (u32, u32)) -> Frame {
+fn frame(scene: &Scene, shadows: Shadows, size: (u32, u32)) -> Frame {
     gpu_common::render_with(
         scene,
         None,
@@ -89,21 +94,24 @@ outer_cone_degrees = 35.0
 #[test]
 fn without_an_occluder_shadows_change_nothing() {
     // A floor alone (a plane cannot shadow itself) and a sphere alone (a
-    // convex body's self-occlusion is the closed form's horizon clip), under
-    // a rectangle, a point and a spot light: bit for bit the same frame.
-    for (what, objects) in [("floor", FLOOR), ("sphere", SPHERE)] {
-        let s = scene(&format!("{CAMERA}{objects}{}{PUNCTUAL}", area_light(1.0)));
-        let on = frame(&s, true, (96, 72));
-        let off = frame(&s, false, (96, 72));
-        let lit = off.beauty.iter().filter(|p| p[0] > 1e-3).count();
-        assert!(lit > 100, "{what}: only {lit} lit pixels");
-        let differ = on
-            .beauty
-            .iter()
-            .zip(&off.beauty)
-            .filter(|(a, b)| a != b)
-            .count();
-        assert_eq!(differ, 0, "{what}: {differ} pixels changed");
+    // convex body's self-occlusion is the closed form's horizon clip; its
+    // smooth-shaded terminator included), under a rectangle, a point and a
+    // spot light: bit for bit the same frame, with PCSS and ray-traced.
+    for shadows in [Shadows::Pcss, Shadows::Rt(16)] {
+        for (what, objects) in [("floor", FLOOR), ("sphere", SPHERE)] {
+            let s = scene(&format!("{CAMERA}{objects}{}{PUNCTUAL}", area_light(1.0)));
+            let on = frame(&s, shadows, (96, 72));
+            let off = frame(&s, Shadows::Off, (96, 72));
+            let lit = off.beauty.iter().filter(|p| p[0] > 1e-3).count();
+            assert!(lit > 100, "{what}: only {lit} lit pixels");
+            let differ = on
+                .beauty
+                .iter()
+                .zip(&off.beauty)
+                .filter(|(a, b)| a != b)
+                .count();
+            assert_eq!(differ, 0, "{shadows} {what}: {differ} pixels changed");
+        }
     }
 }
 
@@ -129,18 +137,25 @@ fn floor_profile(on: &Frame, off: &Frame) -> Vec<f64> {
 #[test]
 fn a_sphere_darkens_the_floor_beneath_it_and_not_far_from_it() {
     let s = scene(&format!("{CAMERA}{FLOOR}{SPHERE}{}", area_light(1.0)));
-    let (on, off) = (frame(&s, true, (160, 120)), frame(&s, false, (160, 120)));
-    let profile = floor_profile(&on, &off);
-    eprintln!("shadowed/unshadowed along the floor: {profile:.3?}");
-    // Beneath the sphere (x < 0.25): the light's centre and most of the
-    // light are hidden; far out (x > 3): nothing is between floor and light.
-    assert!(profile[0] < 0.2, "beneath: {:.3}", profile[0]);
-    for (bin, r) in profile.iter().enumerate().skip(13) {
-        assert!((r - 1.0).abs() < 1e-6, "x = {}: {r}", bin as f64 * 0.25);
-    }
-    // Monotone recovery outward (up to the filter's noise).
-    for w in profile.windows(2) {
-        assert!(w[1] >= w[0] - 0.05, "{profile:?}");
+    let off = frame(&s, Shadows::Off, (160, 120));
+    for shadows in [Shadows::Pcss, Shadows::Rt(16)] {
+        let on = frame(&s, shadows, (160, 120));
+        let profile = floor_profile(&on, &off);
+        eprintln!("{shadows}: shadowed/unshadowed along the floor: {profile:.3?}");
+        // Beneath the sphere (x < 0.25): the light's centre and most of the
+        // light are hidden; far out (x > 3): nothing is between floor and light.
+        assert!(profile[0] < 0.2, "{shadows} beneath: {:.3}", profile[0]);
+        for (bin, r) in profile.iter().enumerate().skip(13) {
+            assert!(
+                (r - 1.0).abs() < 1e-6,
+                "{shadows} x = {}: {r}",
+                bin as f64 * 0.25
+            );
+        }
+        // Monotone recovery outward (up to the filter's or the samples' noise).
+        for w in profile.windows(2) {
+            assert!(w[1] >= w[0] - 0.05, "{shadows}: {profile:?}");
+        }
     }
 }
 
@@ -149,7 +164,10 @@ fn the_penumbra_widens_with_the_light() {
     // The width of the floor band where the ratio is between 0.1 and 0.9.
     let width = |size: f64| {
         let s = scene(&format!("{CAMERA}{FLOOR}{SPHERE}{}", area_light(size)));
-        let profile = floor_profile(&frame(&s, true, (160, 120)), &frame(&s, false, (160, 120)));
+        let profile = floor_profile(
+            &frame(&s, Shadows::Pcss, (160, 120)),
+            &frame(&s, Shadows::Off, (160, 120)),
+        );
         let band = profile.iter().filter(|r| (0.1..0.9).contains(*r)).count();
         (band as f64 * 0.25, profile)
     };
@@ -181,8 +199,8 @@ fn the_gpu_visibility_matches_its_twin() {
         shadows,
         ..RenderSettings::default()
     };
-    let (on, cubes) = gpu_common::render_with_shadow_cubes(&s, None, &settings(true));
-    let off = gpu_common::render_with(&s, None, &settings(false));
+    let (on, cubes) = gpu_common::render_with_shadow_cubes(&s, None, &settings(Shadows::Pcss));
+    let off = gpu_common::render_with(&s, None, &settings(Shadows::Off));
     let cubes = cubes.expect("one light casts shadows");
     let l = &s.lights[0];
     let (centre, width) = (
@@ -222,4 +240,181 @@ fn the_gpu_visibility_matches_its_twin() {
     assert!(median < 1e-6, "median {median:.2e}");
     assert!(p95 < 1e-4, "p95 {p95:.2e}");
     assert!(worst < 0.09, "worst {worst:.2}");
+}
+
+/// The floor, the sphere and a rectangle light, Lambertian: the ratio
+/// shadowed / unshadowed of a pixel is its visibility `V_E`.
+fn lambertian_scene(light: f64) -> Scene {
+    let lambertian =
+        |t: &str| t.replace("specular = [0.2, 0.2, 0.2]", "specular = [0.0, 0.0, 0.0]");
+    scene(&lambertian(&format!(
+        "{CAMERA}{FLOOR}{SPHERE}{}",
+        area_light(light)
+    )))
+}
+
+fn rt_frame(s: &Scene, shadows: Shadows, area: AreaMethod, size: (u32, u32)) -> Frame {
+    gpu_common::render_with(
+        s,
+        None,
+        &RenderSettings {
+            width: size.0,
+            height: size.1,
+            area_method: Some(area),
+            shadows,
+            ..RenderSettings::default()
+        },
+    )
+}
+
+/// The ray-traced visibility, per pixel, equals its twin's: the same R2
+/// samples, shifts and ratio estimator in f64 through the f64 BVH, at the
+/// read-back positions and normals. Phong, so both ratios are compared
+/// (the image mixes them).
+#[test]
+fn the_ray_traced_visibility_matches_its_twin() {
+    let s = scene(&format!(
+        "{CAMERA}{FLOOR}{SPHERE}{}{PUNCTUAL}",
+        area_light(1.5)
+    ));
+    let (w, h) = (96, 72);
+    let on = rt_frame(&s, Shadows::Rt(8), AreaMethod::PhongExact, (w, h));
+    let bvh = Bvh::from_scene(&s).unwrap();
+    let twin = Occlusion::Twin {
+        bvh: &bvh,
+        count: 8,
+        width: w,
+        seed: RenderSettings::default().seed,
+    };
+    let exact = reference_image(
+        &on,
+        &s,
+        Some(AreaMethod::PhongExact),
+        None,
+        Some(twin),
+        None,
+    );
+    let peak = exact.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
+    let mut errs: Vec<f64> = (0..on.beauty.len())
+        .filter(|&i| on.position[i][3] == 1.0)
+        .map(|i| {
+            (0..3)
+                .map(|c| {
+                    (on.beauty[i][c] as f64 - exact[i][c]).abs() / (exact[i][c].abs() + 1e-3 * peak)
+                })
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    errs.sort_by(|a, b| a.total_cmp(b));
+    let n = errs.len();
+    let (median, p99) = (errs[n / 2], errs[n * 99 / 100]);
+    let bad = errs.iter().filter(|&&e| e > 1e-3).count();
+    eprintln!("rt:8 vs twin over {n} pixels: median {median:.1e}, p99 {p99:.1e}, {bad} above 1e-3");
+    // Measured: median 1.5e-7, p99 1.2e-6, none above 1e-3. f32 against
+    // f64 moves a sample point by ~1e-7 and can flip a ray that grazes a
+    // silhouette (one of 8 samples is up to 1/8 of a pixel's light), so up
+    // to 0.5% of pixels may differ; the rest agree to the closed form's
+    // f32 rounding (1e-5 median, 2e-5 p99 allowed).
+    assert!(n > 5000, "{n} pixels");
+    assert!(median < 1e-5, "median {median:.1e}");
+    assert!(p99 < 2e-5, "p99 {p99:.1e}");
+    assert!(
+        bad * 200 < n,
+        "{bad} of {n} pixels differ by more than 1e-3"
+    );
+}
+
+/// rt:256 is within 0.4% RMS in visibility (the shadowed pixel over the
+/// unshadowed one, penumbra pixels included) of the exact shadowed
+/// reference (a jittered 32 x 32 grid per light, independent of the GPU's
+/// lattice, through the f64 BVH), each pixel within 0.04, and the error
+/// falls with N. Measured RMS (worst): rt:4 0.033 (0.59), rt:16 0.013
+/// (0.16), rt:64 0.0041 (0.054), rt:256 0.0016 (0.018); the reference's
+/// own noise is about 0.003 in a penumbra pixel.
+#[test]
+fn rt_converges_on_the_exact_shadowed_reference() {
+    let s = lambertian_scene(1.5);
+    let size = (96, 72);
+    let off = rt_frame(&s, Shadows::Off, AreaMethod::LambertExact, size);
+    let bvh = Bvh::from_scene(&s).unwrap();
+    let exact = reference_image(
+        &off,
+        &s,
+        Some(AreaMethod::LambertExact),
+        None,
+        Some(Occlusion::Reference { bvh: &bvh }),
+        None,
+    );
+    let mut errs_by_n = Vec::new();
+    for n in [4, 16, 64, 256] {
+        let on = rt_frame(&s, Shadows::Rt(n), AreaMethod::LambertExact, size);
+        let (mut sq, mut count, mut worst, mut penumbra) = (0.0, 0, 0.0f64, 0);
+        for i in 0..on.beauty.len() {
+            let unshadowed = off.beauty[i][0] as f64;
+            if off.position[i][3] != 1.0 || unshadowed < 1e-4 {
+                continue;
+            }
+            let (v_gpu, v_ref) = (
+                on.beauty[i][0] as f64 / unshadowed,
+                exact[i][0] / unshadowed,
+            );
+            sq += (v_gpu - v_ref).powi(2);
+            count += 1;
+            worst = worst.max((v_gpu - v_ref).abs());
+            penumbra += (v_ref > 0.02 && v_ref < 0.98) as usize;
+        }
+        let rms = (sq / count as f64).sqrt();
+        eprintln!(
+            "rt:{n}: visibility RMS {rms:.4} worst {worst:.3} over {count} pixels ({penumbra} in penumbra)"
+        );
+        assert!(penumbra > 200, "{penumbra} penumbra pixels");
+        errs_by_n.push((n, rms, worst));
+    }
+    let (_, rms, worst) = errs_by_n[3];
+    assert!(rms < 0.004, "rt:256 visibility RMS {rms:.4}");
+    assert!(worst < 0.04, "rt:256 worst {worst:.3}");
+    // And it converges: rt:256 at most half rt:4's RMS.
+    assert!(rms < 0.5 * errs_by_n[0].1, "{errs_by_n:?}");
+}
+
+/// Under a large opaque square between a floor and a small light, the
+/// floor's umbra is exactly 0 with rt (no light leaks), with PCSS not
+/// necessarily; outside the occluder's shadow the floor keeps its closed
+/// form bit for bit.
+#[test]
+fn an_occluded_pixel_is_exactly_zero() {
+    let s = scene(&format!(
+        r#"{CAMERA}{FLOOR}
+[[object]]
+shape = "plane"
+point = [0.0, 1.5, 0.0]
+normal = [0.0, 1.0, 0.0]
+size = 2.0
+albedo = [0.5, 0.5, 0.5]
+{}"#,
+        area_light(0.2)
+    ));
+    let off = rt_frame(&s, Shadows::Off, AreaMethod::PhongExact, (96, 72));
+    let on = rt_frame(&s, Shadows::Rt(4), AreaMethod::PhongExact, (96, 72));
+    let (mut umbra, mut open) = (0, 0);
+    for i in 0..on.beauty.len() {
+        let p = on.position[i];
+        if p[3] != 1.0 || p[1].abs() > 1e-3 {
+            continue;
+        }
+        // The square's umbra on the floor: |x|, |z| < 0.5 (the light, 0.2
+        // wide at height 3, and the 2-wide square at 1.5 hide it there).
+        if p[0].abs() < 0.5 && p[2].abs() < 0.5 {
+            assert_eq!(on.beauty[i][..3], [0.0; 3], "umbra pixel {i} at {p:?}");
+            umbra += 1;
+        }
+        if p[0].abs() > 3.5 || p[2].abs() > 3.5 {
+            assert_eq!(on.beauty[i], off.beauty[i], "open floor pixel {i} at {p:?}");
+            open += 1;
+        }
+    }
+    assert!(
+        umbra > 20 && open > 100,
+        "{umbra} umbra, {open} open pixels"
+    );
 }

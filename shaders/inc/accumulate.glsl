@@ -2,12 +2,14 @@
 // (lighting.frag's light loops, probe.frag's one light): one function per
 // light kind with one signature (Bevy's pbr_lighting shape). Each adds the
 // light's E and S, times its intensity and (with SHADOWS) its visibility,
-// to e_area and s_area. Needs frame.glsl, the dispatch includes,
-// point_light.glsl and (with SHADOWS) shadow.glsl.
+// to e_area and s_area; ng is the geometric normal (the facet's, oriented
+// as n), from which shadow rays start. Needs frame.glsl, the dispatch
+// includes, point_light.glsl and with SHADOWS shadow.glsl (SHADOW_PCSS) or
+// bvh.glsl and visibility.glsl (SHADOW_RT).
 
 // Rectangle light `li`, its 4 vec4s at area_lights[o]: corner, edge1,
 // edge2, radiance.
-void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 r, vec4 spec, ivec2 px,
+void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, ivec2 px,
                      inout vec3 e_area, inout vec3 s_area) {
     vec3 corner = area_lights[o].xyz;
     vec3 e1 = area_lights[o + 1].xyz;
@@ -26,11 +28,17 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 r, vec4 spec, ivec2 px,
         float e_kernel;
         float s_kernel;
         area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
-#if SHADOWS
+#if SHADOWS == SHADOW_PCSS
         if (e_kernel > 0.0 || s_kernel > 0.0) {
             float vis = light_visibility(li, corner + 0.5 * (e1 + e2), sqrt(length(cross(e1, e2))), p, n, shadow_angle(px));
             e_kernel *= vis;
             s_kernel *= vis;
+        }
+#elif SHADOWS == SHADOW_RT
+        if (e_kernel > 0.0 || s_kernel > 0.0) {
+            vec2 vis = area_visibility(corner, e1, e2, p, ng, n, r, spec.w, px, uint(li));
+            e_kernel *= vis.x;
+            s_kernel *= vis.y;
         }
 #endif
         e_area += intensity * e_kernel;
@@ -41,7 +49,7 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 r, vec4 spec, ivec2 px,
 // Punctual light `li` (after the rectangles in the buffer), its 4 vec4s
 // at area_lights[o]: (position, kind), (direction, -), (cone scale, cone
 // offset, -, -), intensity. Exact with every method.
-void accumulate_punctual(int o, int li, vec3 p, vec3 n, vec3 r, vec4 spec, ivec2 px,
+void accumulate_punctual(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, ivec2 px,
                          inout vec3 e_area, inout vec3 s_area) {
     vec4 head = area_lights[o];
     vec3 intensity = area_lights[o + 3].rgb;
@@ -49,11 +57,22 @@ void accumulate_punctual(int o, int li, vec3 p, vec3 n, vec3 r, vec4 spec, ivec2
     float s_kernel;
     punctual_kernels(int(head.w + 0.5), head.xyz, area_lights[o + 1].xyz, area_lights[o + 2].xy,
                      p, n, r, spec.w, e_kernel, s_kernel);
-#if SHADOWS
+#if SHADOWS == SHADOW_PCSS
     if (int(head.w + 0.5) != PUNCTUAL_DIRECTIONAL && (e_kernel > 0.0 || s_kernel > 0.0)) {
         float vis = light_visibility(li, head.xyz, 0.0, p, n, shadow_angle(px));
         e_kernel *= vis;
         s_kernel *= vis;
+    }
+#elif SHADOWS == SHADOW_RT
+    // One ray: toward the position, or against a directional light's travel.
+    if (e_kernel > 0.0 || s_kernel > 0.0) {
+        bool directional = int(head.w + 0.5) == PUNCTUAL_DIRECTIONAL;
+        vec3 w = directional ? -area_lights[o + 1].xyz : head.xyz - p;
+        float dist = directional ? 1e30 : length(w);
+        if (!segment_visible(p, ng, n, normalize(w), dist)) {
+            e_kernel = 0.0;
+            s_kernel = 0.0;
+        }
     }
 #endif
     e_area += intensity * e_kernel;

@@ -209,3 +209,16 @@ float powi_(float x, int k) {
     }
     return r;
 }
+
+// PCG-RXS-M-XS 32-bit hash (Jarzynski and Olano 2020, "Hash Functions for
+// GPU Rendering", JCGT 9(3)).
+uint pcg_hash(uint v) {
+    uint state = v * 747796405u + 2891336453u;
+    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+float uniform_float(inout uint state) {
+    state = pcg_hash(state);
+    return float(state >> 8) * (1.0 / 16777216.0);
+}

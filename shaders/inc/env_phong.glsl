@@ -3,8 +3,8 @@
 // section 14). Each method reads its data from env_data at
 // frame.env_layout.x (after the diffuse method's). Twins:
 // src/shading/env_phong.rs (env_phong_prefiltered, env_phong_blocks,
-// env_phong_sh, env_phong_mc). Needs frame.glsl, common.glsl, cubemap.glsl
-// and monte_carlo.glsl (pcg_hash, uniform_float); env_phong_blocks also
+// env_phong_sh, env_phong_mc). Needs frame.glsl, common.glsl (pcg_hash,
+// uniform_float among them) and cubemap.glsl; env_phong_blocks also
 // area_phong.glsl (phong_exact).
 
 int env_phong_base() {

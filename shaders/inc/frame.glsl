@@ -17,6 +17,7 @@ layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
     uvec4 background_size; // x: face size of the background cube
     vec4 view_axis;       // xyz: unit direction toward the eye of an orthographic camera; w: 1 orthographic, 0 perspective
     uvec4 env_layout;     // x: the glossy environment method's first vec4 in env_data
+    uvec4 shadow_params;  // ray-traced shadows: x: samples per light, y: the first triangle's vec4 in bvh_data, z: triangles, w: environment samples
 } frame;
 
 // The unit direction from p toward the eye (V): toward the camera's

@@ -3,20 +3,7 @@
 // env_data[0, 6 M^2)), so it is unbiased for env-reference. Twin:
 // src/shading/env_reference.rs (mc_env_cosine). The random numbers differ
 // from the twin's (PCG hash here, SplitMix64 there): tests compare in
-// distribution.
-
-// PCG-RXS-M-XS 32-bit hash (Jarzynski and Olano 2020, "Hash Functions for
-// GPU Rendering", JCGT 9(3)).
-uint pcg_hash(uint v) {
-    uint state = v * 747796405u + 2891336453u;
-    uint word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
-    return (word >> 22u) ^ word;
-}
-
-float uniform_float(inout uint state) {
-    state = pcg_hash(state);
-    return float(state >> 8) * (1.0 / 16777216.0);
-}
+// distribution (pcg_hash and uniform_float are in common.glsl).
 
 vec3 sample_nearest(vec3 d) {
     float s;

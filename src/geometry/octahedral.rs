@@ -32,7 +32,7 @@ pub fn oct_decode(e: DVec2) -> DVec3 {
     n.normalize()
 }
 
-/// What an `R16G16_SNORM` texel holds for `v` (round to nearest of
+/// What a 16-bit `SNORM` texel channel holds for `v` (round to nearest of
 /// `k/32767`, clamped to `[-1, 1]`).
 pub fn snorm16(v: f64) -> f64 {
     (v.clamp(-1.0, 1.0) * 32767.0).round() / 32767.0

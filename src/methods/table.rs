@@ -628,8 +628,8 @@ pub const FRAME_DEFINES: &[FrameDefine] = &[
     },
     FrameDefine {
         name: "SHADOWS",
-        meaning: "lights are shadowed by their distance cubes",
-        values: SWITCH,
+        meaning: "the shadow mode: off, PCSS from the distance cubes, or ray-traced through the BVH",
+        values: &[0, 1, 2],
     },
     FrameDefine {
         name: "SHADOW_SIZE",

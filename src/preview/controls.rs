@@ -5,10 +5,19 @@ use anyhow::Result;
 use closedlight::methods::{
     AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, ENV_PREFIX, Entry, NONE_NAME,
 };
-use closedlight::render::{Background, RenderSettings, Timings};
+use closedlight::render::{Background, RenderSettings, Shadows, Timings};
 use closedlight::technique::AreaMethod;
 
 /// The keys, as `view --help` and the `h` overlay list them.
+/// The shadow modes the `s` key steps through.
+const SHADOW_CYCLE: [Shadows; 5] = [
+    Shadows::Off,
+    Shadows::Pcss,
+    Shadows::Rt(1),
+    Shadows::Rt(4),
+    Shadows::Rt(16),
+];
+
 pub const KEYS: &[(&str, &str)] = &[
     ("a / A", "next / previous area method"),
     ("e / E", "next / previous environment method"),
@@ -20,7 +29,7 @@ pub const KEYS: &[(&str, &str)] = &[
         "g / G",
         "next / previous glossy environment method (the map in specular materials)",
     ),
-    ("s", "shadows on / off"),
+    ("s", "shadows: off, pcss, rt:1, rt:4, rt:16 in turn"),
     ("b", "background: environment / black"),
     (
         "x",
@@ -205,7 +214,10 @@ impl Controls {
             }
             "+" | "=" if self.has_env => self.step_param(true),
             "-" if self.has_env => self.step_param(false),
-            "s" => s.shadows = !s.shadows,
+            "s" => {
+                let i = SHADOW_CYCLE.iter().position(|&m| m == s.shadows);
+                s.shadows = i.map_or(Shadows::Off, |i| SHADOW_CYCLE[(i + 1) % SHADOW_CYCLE.len()]);
+            }
             "b" => {
                 self.black = !self.black;
                 s.background = if self.black {
@@ -256,7 +268,7 @@ impl Controls {
         }
         v.push(format!(
             "shadows {}   background {}{}   h: keys",
-            if s.shadows { "on" } else { "off" },
+            s.shadows,
             match s.background {
                 Background::Environment { .. } => "environment",
                 Background::Colour(_) => "colour",

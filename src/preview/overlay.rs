@@ -64,7 +64,7 @@ pub(super) fn error_view(
     small.height = ((h as f64 / k) as u32).max(1);
     small.readback = Readback::ALL;
     // The reference is unshadowed: the view measures the shading method.
-    small.shadows = false;
+    small.shadows = closedlight::render::Shadows::Off;
     // Without the glossy environment term: its reference (every texel's
     // lobe integral) took 0.75 s a normal at s = 40 on a 64-sized map, too
     // slow for a live view; `render --error-vs exact` measures it.
@@ -79,7 +79,7 @@ pub(super) fn error_view(
             .map(|_| closedlight::technique::EnvMethod::Reference),
         glossy: None,
     });
-    let reference = reference_image(&frame, scene, area, env_ref, None);
+    let reference = reference_image(&frame, scene, area, env_ref, None, None);
     let (per_pixel, summary) = frame_error(&frame, &reference, "exact");
     let img = error_image(&per_pixel, small.width, small.height);
     let big = image::imageops::resize(

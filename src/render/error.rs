@@ -31,6 +31,8 @@ impl<'a> EnvLight<'a> {
         }
     }
 }
+use super::visibility::{Occlusion, Receiver};
+use crate::geometry::octahedral::oct_decode;
 use glam::DVec3;
 
 /// The outgoing radiance at pixel `i` of `frame` (whose G-buffer AOVs were
@@ -47,17 +49,20 @@ pub fn reference_radiance(
     area: Option<AreaMethod>,
     env: Option<EnvLight<'_>>,
 ) -> [f64; 3] {
-    radiance_at(frame, i, scene, area, env, 0)
+    radiance_at(frame, i, scene, area, env, None, 0)
 }
 
 /// [`reference_radiance`] of every pixel in `pixels` (all pixels if
 /// `None`; background pixels are 0), on two threads, pixel `i` seeding
-/// Monte Carlo with `i` so that its noise is independent between pixels.
+/// Monte Carlo with `i` so that its noise is independent between pixels;
+/// with `shadow`, each rectangle and punctual light scaled by its
+/// visibility from the pixel (docs/math.md section 12.2).
 pub fn reference_image(
     frame: &Frame,
     scene: &Scene,
     area: Option<AreaMethod>,
     env: Option<EnvLight<'_>>,
+    shadow: Option<Occlusion<'_>>,
     pixels: Option<&[usize]>,
 ) -> Vec<[f64; 3]> {
     let all: Vec<usize>;
@@ -70,7 +75,7 @@ pub fn reference_image(
     };
     let one = |&i: &usize| {
         if frame.position[i][3] == 1.0 {
-            radiance_at(frame, i, scene, area, env, i as u64)
+            radiance_at(frame, i, scene, area, env, shadow, i as u64)
         } else {
             [0.0; 3]
         }
@@ -85,12 +90,32 @@ pub fn reference_image(
     })
 }
 
+/// The receiver of pixel `i` as the shadow rays see it (its geometric
+/// normal from the two octahedral coordinates the lighting pass wrote in
+/// the normal's and the emission's w).
+pub fn receiver(frame: &Frame, i: usize, r: DVec3, shininess: f64) -> Receiver {
+    let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+    let ng = oct_decode(glam::DVec2::new(
+        frame.normal[i][3] as f64,
+        frame.emission[i][3] as f64,
+    ));
+    Receiver {
+        p: d(frame.position[i]),
+        ng,
+        n: d(frame.normal[i]),
+        r,
+        shininess,
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
 fn radiance_at(
     frame: &Frame,
     i: usize,
     scene: &Scene,
     area: Option<AreaMethod>,
     env: Option<EnvLight<'_>>,
+    shadow: Option<Occlusion<'_>>,
     seed: u64,
 ) -> [f64; 3] {
     let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
@@ -110,22 +135,38 @@ fn radiance_at(
             acc[c] += k * v[c];
         }
     };
+    let px = (i as u32 % frame.width, i as u32 / frame.width);
+    let x = receiver(frame, i, r, shininess);
     if let Some(m) = area {
-        for l in &scene.lights {
-            if let Ok(e) = evaluate_area(m.irradiance_method(), l, p, n, None, seed) {
-                add(&mut incident.e_area, e.rgb, 1.0);
+        for (k, l) in scene.lights.iter().enumerate() {
+            let e = evaluate_area(m.irradiance_method(), l, p, n, None, seed).ok();
+            let s = m
+                .is_phong()
+                .then(|| evaluate_area(m, l, p, n, Some(Lobe { r, shininess }), seed).ok())
+                .flatten();
+            let lit = |v: &Option<crate::shading::Estimate>| {
+                v.as_ref().is_some_and(|v| v.rgb.iter().any(|&c| c > 0.0))
+            };
+            let vis = match shadow {
+                Some(o) if lit(&e) || lit(&s) => o.area_visibility(l, &x, px, k as u32),
+                _ => [1.0, 1.0],
+            };
+            if let Some(e) = e {
+                add(&mut incident.e_area, e.rgb, vis[0]);
             }
-            if m.is_phong()
-                && let Ok(s) = evaluate_area(m, l, p, n, Some(Lobe { r, shininess }), seed)
-            {
-                add(&mut incident.s_area, s.rgb, 1.0);
+            if let Some(s) = s {
+                add(&mut incident.s_area, s.rgb, vis[1]);
             }
         }
         for l in &scene.punctual_lights {
             let (ke, ks) = punctual_kernels(l.kind, l.position, p, n, r, shininess);
-            add(&mut incident.e_area, l.intensity, ke);
+            let vis = match shadow {
+                Some(o) if ke > 0.0 || ks > 0.0 => o.punctual_visibility(l, &x),
+                _ => 1.0,
+            };
+            add(&mut incident.e_area, l.intensity, ke * vis);
             if m.is_phong() {
-                add(&mut incident.s_area, l.intensity, ks);
+                add(&mut incident.s_area, l.intensity, ks * vis);
             }
         }
     }

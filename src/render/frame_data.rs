@@ -29,7 +29,7 @@ pub(super) struct EnvGpu {
 /// Descriptor sets, valid while what they point at is the same (`key`: the
 /// renderer's generations).
 pub(super) struct FrameSets {
-    pub key: (u64, u64, u64, u64, u64),
+    pub key: (u64, u64, u64, u64, u64, u64),
     pub _pool: DescriptorPool,
     pub lighting: vk::DescriptorSet,
     pub tonemap: vk::DescriptorSet,
@@ -217,6 +217,10 @@ impl Renderer {
                 LightingBinding::EnvData => Resource::Buffer(e.buffer.raw),
                 LightingBinding::Background => Resource::Buffer(bg.buffer.raw),
                 LightingBinding::ShadowMap => Resource::Image(sh.atlas.view),
+                // Without ray-traced shadows nothing reads it: any buffer serves.
+                LightingBinding::Bvh => {
+                    Resource::Buffer(g.bvh.as_ref().map_or(self.uniforms.raw, |b| b.buffer.raw))
+                }
             };
             (b.binding(), descriptor_type(b.kind()), r)
         });
@@ -295,12 +299,16 @@ pub(in crate::render) struct FrameUniform {
     pub view_axis: [f32; 4],
     /// x: the glossy environment method's first vec4 in the environment data.
     pub env_layout: [u32; 4],
+    /// Ray-traced shadows: samples per light, the first triangle's vec4 in
+    /// the BVH buffer, the triangle count, environment samples.
+    pub shadow_params: [u32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<FrameUniform>() == 176);
+const _: () = assert!(std::mem::size_of::<FrameUniform>() == 192);
 
 /// The frame block of a frame of `scene` (`lights` rectangles shaded,
 /// with a map if `has_env`) in variant `variant`.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn frame_uniform(
     scene: &crate::scene::Scene,
     has_env: bool,
@@ -309,6 +317,7 @@ pub(super) fn frame_uniform(
     lights: usize,
     background_size: u32,
     env_phong_base: u32,
+    depth: (f64, f64),
 ) -> FrameUniform {
     let (w, h) = (s.width, s.height);
     let env_intensity = scene
@@ -350,7 +359,7 @@ pub(super) fn frame_uniform(
             0.0,
         ],
         clip_to_camera: (glam::DMat4::from_translation(-cam)
-            * scene.camera.clip_to_world(w as f64 / h as f64))
+            * scene.camera.clip_to_world(w as f64 / h as f64, depth))
         .as_mat4()
         .to_cols_array(),
         background,
@@ -363,6 +372,8 @@ pub(super) fn frame_uniform(
             crate::scene::camera::Projection::Perspective { .. } => [0.0; 4],
         },
         env_layout: [env_phong_base, 0, 0, 0],
+        // Set by the renderer once the BVH is on the GPU.
+        shadow_params: [0; 4],
     }
 }
 

@@ -18,10 +18,12 @@ pub mod scene_gpu;
 pub mod shadow;
 pub mod targets;
 pub mod tonemap;
+pub mod visibility;
 
 pub use background::Background;
 pub use renderer::{Present, Renderer, RendererStats};
 pub use tonemap::Tonemap;
+pub use visibility::Shadows;
 
 use crate::env::Environment;
 use crate::gpu::GpuError;
@@ -62,8 +64,8 @@ pub struct RenderSettings {
     /// What uncovered pixels show (the environment needs a map; without
     /// one it is black).
     pub background: Background,
-    /// Shadows from rectangle, point and spot lights (docs/math.md section 12).
-    pub shadows: bool,
+    /// How lights are shadowed (docs/math.md section 12).
+    pub shadows: Shadows,
     /// Monte Carlo seed.
     pub seed: u32,
     /// Timing baseline: shade each light as a point light at its centre
@@ -117,7 +119,7 @@ impl Default for Omissions {
 
 impl Default for RenderSettings {
     /// 64x64, no area or environment method, exposure 0 EV, PBR Neutral,
-    /// seed 1, everything read back.
+    /// PCSS shadows, seed 1, everything read back.
     fn default() -> Self {
         RenderSettings {
             width: 64,
@@ -128,7 +130,7 @@ impl Default for RenderSettings {
             exposure_ev: 0.0,
             tonemap: Tonemap::PbrNeutral,
             background: Background::default(),
-            shadows: true,
+            shadows: Shadows::Pcss,
             seed: 1,
             point_baseline: false,
             readback: Readback::ALL,
@@ -181,8 +183,9 @@ pub struct Variant {
     pub cube_size: usize,
     /// The scene has point lights (and area lighting is on).
     pub punctual_lights: bool,
-    /// Shadows are on and some light is shaded by a closed form.
-    pub shadows: bool,
+    /// The shadow mode (`SHADOW_*`; off unless some light is shaded by a
+    /// closed form).
+    pub shadows: u32,
     /// Some material has a specular term (`SPECULAR`; 0 leaves the lobe
     /// integrals out).
     pub specular: bool,
@@ -239,7 +242,11 @@ impl Variant {
             punctual_lights: area != NONE_ID
                 && !baseline
                 && (!scene.punctual_lights.is_empty() || !s.omit.punctual_loop),
-            shadows: s.shadows && area != NONE_ID && !baseline,
+            shadows: if area != NONE_ID && !baseline {
+                s.shadows.mode()
+            } else {
+                SHADOW_OFF
+            },
             specular: !s.omit.specular || scene.objects.iter().any(|o| o.material.has_specular()),
             emissive: scene.objects.iter().any(|o| o.material.has_emission()),
             early_out: s.omit.horizon_early_out,
@@ -284,7 +291,7 @@ impl Variant {
         Some(match name {
             "CUBE_SIZE" => self.cube_size as u32,
             "POINT_LIGHTS" => self.punctual_lights as u32,
-            "SHADOWS" => self.shadows as u32,
+            "SHADOWS" => self.shadows,
             "SHADOW_SIZE" => shadow::SHADOW_SIZE,
             "SPECULAR" => self.specular as u32,
             "EMISSIVE" => self.emissive as u32,

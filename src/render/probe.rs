@@ -175,6 +175,7 @@ impl Renderer {
             gpu_allocator::MemoryLocation::GpuToCpu,
         )?;
         let uniform = FrameUniform {
+            shadow_params: [0; 4],
             camera_position: [0.0, 0.0, 0.0, 1.0],
             counts: [1, seed, w, 0],
             env_params: [1.0, 1.0, 0.0, 0.0],

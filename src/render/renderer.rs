@@ -11,7 +11,7 @@ use super::passes::{DrawPush, FrameCtx, Stamp};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, material_records, upload_texture};
 use super::shadow::{SHADOW_DEPTH_FORMAT, SHADOW_FORMAT, SHADOW_SIZE, ShadowAtlas, casters};
 use super::targets::{AOV_FORMAT, DEPTH_FORMAT, GBUF_FORMATS, HDR_FORMAT, LDR_FORMAT, Targets};
-use super::{Frame, RenderError, RenderSettings, Variant};
+use super::{Frame, RenderError, RenderSettings, Shadows, Variant};
 use crate::env::Environment;
 use crate::gpu::barrier::{self, SHADER_READ, TRANSFER_SRC, subresource};
 use crate::gpu::{Buffer, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Sampler};
@@ -126,7 +126,7 @@ pub struct Present<'a> {
 }
 
 /// Counts of the renderer's (re)built state, see [`Renderer::stats`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RendererStats {
     /// Render targets made (first frame, then on every resize).
     pub target_builds: u64,
@@ -138,6 +138,8 @@ pub struct RendererStats {
     pub descriptor_set_builds: u64,
     /// Lighting pipelines compiled.
     pub lighting_variants: usize,
+    /// The current scene's BVH, once a frame traced shadow rays.
+    pub bvh: Option<crate::bvh::BvhStats>,
 }
 
 pub struct Renderer {
@@ -160,8 +162,9 @@ pub struct Renderer {
     pub(super) targets: Option<Targets>,
     pub(super) sets: Option<FrameSets>,
     /// Generations of the targets, the scene upload, the environment
-    /// buffer, the background buffer and the shadow cubes (the sets' key).
-    pub(super) generation: (u64, u64, u64, u64, u64),
+    /// buffer, the background buffer, the shadow cubes and the BVH (the
+    /// sets' key).
+    pub(super) generation: (u64, u64, u64, u64, u64, u64),
     /// The shadow pass and the distance cubes.
     shadow_pipeline: Pipeline,
     pub(super) shadow: Option<ShadowAtlas>,
@@ -176,6 +179,8 @@ pub struct Renderer {
     pub(super) env_phong_base: u32,
     /// Descriptor-set rebuilds so far (see [`Renderer::stats`]).
     pub(super) set_builds: u64,
+    /// The current frame's near and far planes (fit to the scene's box).
+    depth_range: (f64, f64),
 }
 
 impl Renderer {
@@ -250,7 +255,7 @@ impl Renderer {
             queries: QueryPool::timestamps(gpu, "pass timestamps", Stamp::COUNT)?,
             targets: None,
             sets: None,
-            generation: (0, 0, 0, 0, 0),
+            generation: (0, 0, 0, 0, 0, 0),
             shadow_pipeline,
             shadow: None,
             background: None,
@@ -259,6 +264,7 @@ impl Renderer {
             env_key: None,
             env_phong_base: 0,
             set_builds: 0,
+            depth_range: crate::scene::camera::DEFAULT_DEPTH_RANGE,
         })
     }
 
@@ -325,6 +331,11 @@ impl Renderer {
             env_buffer_builds: self.generation.2,
             descriptor_set_builds: self.set_builds,
             lighting_variants: self.lighting.len(),
+            bvh: self
+                .scene
+                .as_ref()
+                .and_then(|g| g.bvh.as_ref())
+                .map(|b| b.stats),
         }
     }
 
@@ -453,6 +464,20 @@ impl Renderer {
             self.scene = Some(SceneGpu::upload(&gpu, scene, keep, scene_fingerprint)?);
             self.generation.1 += 1;
         }
+        // The BVH: built once per scene upload, when a frame first traces rays.
+        if variant.shadows == SHADOW_RT
+            && self
+                .scene
+                .as_mut()
+                .expect("uploaded above")
+                .ensure_bvh(&gpu, scene)?
+        {
+            self.sets = None;
+            self.generation.5 += 1;
+        }
+        let depth = scene.camera.depth_range(super::scene_gpu::union(
+            &self.scene.as_ref().expect("uploaded").bounds,
+        ));
         // Materials: rewritten every frame (the previous frame finished).
         if let Some(g) = self.scene.as_mut() {
             g.materials.write(&material_records(scene));
@@ -462,7 +487,7 @@ impl Renderer {
         self.write_lights(&lights, &scene.punctual_lights);
         self.write_env(env, s, variant)?;
         self.write_background(env, s)?;
-        let uniform = frame_uniform(
+        let mut uniform = frame_uniform(
             scene,
             env.is_some(),
             s,
@@ -470,9 +495,15 @@ impl Renderer {
             lights.len(),
             self.background_size,
             self.env_phong_base,
+            depth,
         );
+        if let (Some(b), Shadows::Rt(n)) =
+            (self.scene.as_ref().and_then(|g| g.bvh.as_ref()), s.shadows)
+        {
+            uniform.shadow_params = [n, b.first_triangle, b.triangles, 0];
+        }
         self.uniforms.write(&[uniform]);
-        let shadow_casters = if variant.shadows {
+        let shadow_casters = if variant.shadows == SHADOW_PCSS {
             casters(&lights, &scene.punctual_lights)
         } else {
             Vec::new()
@@ -493,6 +524,7 @@ impl Renderer {
             self.generation.4 += 1;
         }
         self.ensure_sets(gbuffer_variant)?;
+        self.depth_range = depth;
         self.record_and_submit(scene, s, variant, gbuffer_variant, &shadow_casters, present)?;
         self.read_frame(s, variant)
     }
@@ -526,7 +558,7 @@ impl Renderer {
             settings: s,
             world_to_clip: scene
                 .camera
-                .world_to_clip(t.width as f64 / t.height as f64)
+                .world_to_clip(t.width as f64 / t.height as f64, self.depth_range)
                 .to_cols_array(),
             queries: self.queries.raw,
         };

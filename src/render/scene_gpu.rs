@@ -36,8 +36,10 @@ pub(super) struct SceneGpu {
     /// Textures by the address of their `Arc` (kept alive in [`GpuTexture`]).
     pub textures: HashMap<usize, GpuTexture>,
     pub fingerprint: u64,
-    /// Each object's world-space bounding box (light culling).
+    /// Each object's world-space bounding box (light culling, depth range).
     pub bounds: Vec<Bounds>,
+    /// The BVH, once a frame needed it.
+    pub bvh: Option<BvhGpu>,
 }
 
 /// An axis-aligned box `(min, max)`.
@@ -51,6 +53,24 @@ pub fn mesh_bounds(mesh: &crate::scene::Mesh) -> Option<Bounds> {
         .map(|v| glam::DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64));
     let first = it.next()?;
     Some(it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+}
+
+/// The box around every box of `bounds` (`None`: none).
+pub fn union(bounds: &[Bounds]) -> Option<Bounds> {
+    bounds
+        .iter()
+        .copied()
+        .reduce(|(alo, ahi), (blo, bhi)| (alo.min(blo), ahi.max(bhi)))
+}
+
+/// The scene's BVH on the GPU ([`crate::bvh::Bvh::gpu_data`]), built when a
+/// frame first traces shadow rays and kept with the geometry.
+pub(super) struct BvhGpu {
+    pub buffer: Buffer,
+    /// The first triangle's vec4 in the buffer, and the triangle count.
+    pub first_triangle: u32,
+    pub triangles: u32,
+    pub stats: crate::bvh::BvhStats,
 }
 
 /// A 64-bit fingerprint of what [`SceneGpu`] holds: every vertex and index
@@ -160,7 +180,29 @@ impl SceneGpu {
                 .iter()
                 .filter_map(|o| mesh_bounds(&o.mesh))
                 .collect(),
+            bvh: None,
         })
+    }
+
+    /// Builds the BVH of `scene` (whose upload this is) and uploads it,
+    /// unless there is one; whether it was made.
+    pub fn ensure_bvh(&mut self, gpu: &Arc<Gpu>, scene: &Scene) -> Result<bool, RenderError> {
+        if self.bvh.is_some() {
+            return Ok(false);
+        }
+        let start = std::time::Instant::now();
+        let bvh = crate::bvh::Bvh::from_scene(scene)
+            .map_err(|e| RenderError::Unsupported(e.to_string()))?;
+        let build_ms = start.elapsed().as_secs_f64() * 1e3;
+        let data = bvh.gpu_data();
+        let first = bvh.nodes.len() * crate::bvh::NODE_VEC4S;
+        self.bvh = Some(BvhGpu {
+            buffer: Buffer::with_data(gpu, "bvh", vk::BufferUsageFlags::STORAGE_BUFFER, &data)?,
+            first_triangle: first as u32,
+            triangles: bvh.triangles.len() as u32,
+            stats: bvh.stats(build_ms),
+        });
+        Ok(true)
     }
 }
 

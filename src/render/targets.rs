@@ -7,12 +7,13 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
-/// G-buffer formats, in binding order: the octahedral normal, albedo and
-/// occlusion, specular colour and shininess, emission. A frame writes the
-/// last two only if its scene needs them: 12 bytes a pixel besides depth,
-/// plus 8 with a specular term and 8 with emission ([`gbuffer_bytes`]).
+/// G-buffer formats, in binding order: the octahedral shading and
+/// geometric normals, albedo and occlusion, specular colour and
+/// shininess, emission. A frame writes the last two only if its scene
+/// needs them: 16 bytes a pixel besides depth, plus 8 with a specular term
+/// and 8 with emission ([`gbuffer_bytes`]).
 pub const GBUF_FORMATS: [vk::Format; 4] = [
-    vk::Format::R16G16_SNORM,
+    vk::Format::R16G16B16A16_SNORM,
     vk::Format::R16G16B16A16_UNORM,
     vk::Format::R16G16B16A16_SFLOAT,
     vk::Format::R16G16B16A16_SFLOAT,
@@ -20,8 +21,9 @@ pub const GBUF_FORMATS: [vk::Format; 4] = [
 /// Bytes a texel of the G-buffer formats takes.
 const fn texel_bytes(f: vk::Format) -> u32 {
     match f {
-        vk::Format::R16G16_SNORM => 4,
-        vk::Format::R16G16B16A16_UNORM | vk::Format::R16G16B16A16_SFLOAT => 8,
+        vk::Format::R16G16B16A16_SNORM
+        | vk::Format::R16G16B16A16_UNORM
+        | vk::Format::R16G16B16A16_SFLOAT => 8,
         _ => panic!("not a G-buffer format"),
     }
 }
@@ -172,10 +174,10 @@ mod tests {
 
     #[test]
     fn the_gbuffer_sizes_the_docs_quote_are_the_formats() {
-        // README/docs/rendering.md: "12 bytes a pixel besides depth, plus 8
+        // README/docs/rendering.md: "16 bytes a pixel besides depth, plus 8
         // with a specular term and 8 with emission".
-        assert_eq!(gbuffer_bytes(false, false), 12);
-        assert_eq!(gbuffer_bytes(true, false), 20);
-        assert_eq!(gbuffer_bytes(true, true), 28);
+        assert_eq!(gbuffer_bytes(false, false), 16);
+        assert_eq!(gbuffer_bytes(true, false), 24);
+        assert_eq!(gbuffer_bytes(true, true), 32);
     }
 }

@@ -6,7 +6,7 @@
 use super::{ReportError, spread};
 use crate::env::cache::Cache;
 use crate::gpu::{Gpu, GpuOptions};
-use crate::render::{Omissions, RenderSettings, Renderer, Timings};
+use crate::render::{Omissions, RenderSettings, Renderer, Shadows, Timings};
 use crate::scene::Scene;
 use crate::shading::Emitter;
 use crate::technique::{AreaMethod, closed_form_methods};
@@ -39,9 +39,9 @@ struct Row {
     /// reflect the map).
     glossy: Option<EnvPhongMethod>,
     point: bool,
-    /// Shadows on (only the last full row: every other row times the
-    /// closed forms alone).
-    shadows: bool,
+    /// The shadow mode (only the full rows that name one: every other row
+    /// times the closed forms alone).
+    shadows: Shadows,
     omit: Omissions,
 }
 
@@ -54,7 +54,7 @@ impl Row {
             env,
             glossy: None,
             point: false,
-            shadows: false,
+            shadows: Shadows::Off,
             omit: Omissions::ALL,
         }
     }
@@ -214,10 +214,21 @@ fn timing_rows() -> Vec<Row> {
         )
         .glossy(EnvPhongMethod::Prefiltered(32)),
     );
-    rows.push(Row {
-        shadows: true,
-        ..Row::new("full: phong-exact + env-dct:4 + shadows", phong, dct4)
-    });
+    for shadows in [
+        Shadows::Pcss,
+        Shadows::Rt(1),
+        Shadows::Rt(4),
+        Shadows::Rt(16),
+    ] {
+        rows.push(Row {
+            shadows,
+            ..Row::new(
+                format!("full: phong-exact + env-dct:4 + shadows {shadows}"),
+                phong,
+                dct4,
+            )
+        });
+    }
     // Many lights: the time per light should stay about constant.
     for n in [1, 4, 16, 64] {
         rows.push(

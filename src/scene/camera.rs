@@ -17,17 +17,59 @@ pub enum Projection {
     Orthographic { height: f64 },
 }
 
+/// Near and far distances along the view axis when nothing bounds the
+/// scene.
+pub const DEFAULT_DEPTH_RANGE: (f64, f64) = (1e-2, 1e4);
+
 impl Camera {
     /// World to Vulkan clip space (y down, reversed depth: 1 at the near
     /// plane, 0 at the far one, so f32 depth keeps ~7 significant digits of
-    /// distance at every range) for `aspect = width/height`.
-    pub fn world_to_clip(&self, aspect: f64) -> Mat4 {
-        self.world_to_clip_f64(aspect).as_mat4()
+    /// distance at every range) for `aspect = width/height`, between the
+    /// distances `depth = (near, far)` along the view axis
+    /// ([`Camera::depth_range`]).
+    pub fn world_to_clip(&self, aspect: f64, depth: (f64, f64)) -> Mat4 {
+        self.world_to_clip_f64(aspect, depth).as_mat4()
     }
 
     /// The inverse of [`Camera::world_to_clip`], inverted in f64.
-    pub fn clip_to_world(&self, aspect: f64) -> DMat4 {
-        self.world_to_clip_f64(aspect).inverse()
+    pub fn clip_to_world(&self, aspect: f64, depth: (f64, f64)) -> DMat4 {
+        self.world_to_clip_f64(aspect, depth).inverse()
+    }
+
+    /// Near and far planes fit to the box `bounds` (the scene's), padded
+    /// by 1e-3 of its diagonal, so that depth's resolution is spent on the
+    /// scene: an orthographic camera's depth is linear, so a position
+    /// rebuilt from f32 depth is within about 6e-8 of the box's depth
+    /// extent instead of the default range's 1e4. A perspective near plane
+    /// stays in front of the camera (at least 1e-5 of the far one: a camera
+    /// inside the box). Without a box, or with it wholly behind a
+    /// perspective camera, [`DEFAULT_DEPTH_RANGE`].
+    pub fn depth_range(&self, bounds: Option<(DVec3, DVec3)>) -> (f64, f64) {
+        let Some((lo, hi)) = bounds else {
+            return DEFAULT_DEPTH_RANGE;
+        };
+        let f = (self.target - self.position).normalize();
+        let (mut near, mut far) = (f64::INFINITY, f64::NEG_INFINITY);
+        for k in 0..8 {
+            let c = DVec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            );
+            let z = (c - self.position).dot(f);
+            near = near.min(z);
+            far = far.max(z);
+        }
+        let pad = 1e-3 * (hi - lo).length().max(1e-6);
+        let (near, far) = (near - pad, far + pad);
+        if !(near.is_finite() && far.is_finite()) {
+            return DEFAULT_DEPTH_RANGE;
+        }
+        match self.projection {
+            Projection::Perspective { .. } if far <= 0.0 => DEFAULT_DEPTH_RANGE,
+            Projection::Perspective { .. } => (near.max(1e-5 * far), far),
+            Projection::Orthographic { .. } => (near, far),
+        }
     }
 
     /// The world-space direction of the ray through normalised device
@@ -35,7 +77,7 @@ impl Camera {
     /// point on the near plane (depth 1) to its point on the far plane
     /// (depth 0).
     pub fn ray_direction(&self, aspect: f64, ndc: glam::DVec2) -> DVec3 {
-        let inv = self.clip_to_world(aspect);
+        let inv = self.clip_to_world(aspect, DEFAULT_DEPTH_RANGE);
         let near = inv.project_point3(DVec3::new(ndc.x, ndc.y, 1.0));
         let far = inv.project_point3(DVec3::new(ndc.x, ndc.y, 0.0));
         (far - near).normalize()
@@ -54,8 +96,7 @@ impl Camera {
         }
     }
 
-    fn world_to_clip_f64(&self, aspect: f64) -> DMat4 {
-        let (near, far) = (1e-2, 1e4);
+    fn world_to_clip_f64(&self, aspect: f64, (near, far): (f64, f64)) -> DMat4 {
         // View (right-handed, looking down -z in view space).
         let f = (self.target - self.position).normalize();
         let side = f.cross(self.up).normalize();
@@ -157,7 +198,7 @@ mod tests {
         ] {
             let cam = camera(projection);
             let aspect = 1.5;
-            let to_clip = cam.world_to_clip_f64(aspect);
+            let to_clip = cam.world_to_clip_f64(aspect, DEFAULT_DEPTH_RANGE);
             for p in [
                 DVec3::new(0.2, 0.1, -0.3),
                 DVec3::new(-2.0, 1.5, 0.5),

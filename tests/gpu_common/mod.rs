@@ -74,7 +74,7 @@ pub fn render(
         background: Default::default(),
         // The oracle is the unshadowed closed form (tests/shadows.rs
         // checks shadows against the unshadowed frame).
-        shadows: false,
+        shadows: closedlight::render::Shadows::Off,
         seed: 7,
         point_baseline: false,
         readback: closedlight::render::Readback::ALL,

@@ -41,7 +41,7 @@ fn settings(
             .or(point.then_some(AreaMethod::LambertExact)),
         env_method: row.and_then(|r| r.env),
         env_phong_method: row.and_then(|r| r.glossy),
-        shadows: false,
+        shadows: crate::render::Shadows::Off,
         point_baseline: point || row.is_some_and(|r| r.point),
         readback: Readback {
             ldr: false,
@@ -103,7 +103,7 @@ impl RefCache {
     ) -> &Vec<[f64; 3]> {
         self.images
             .entry(key.to_string())
-            .or_insert_with(|| reference_image(frame, scene, area, env, pixels))
+            .or_insert_with(|| reference_image(frame, scene, area, env, None, pixels))
     }
 }
 
@@ -522,7 +522,7 @@ fn source_error(
     let peak = reference.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
     let (pix, src) = source.get_or_insert_with(|| {
         let pix = subsample(frame, count);
-        let src = reference_image(frame, &s.scene, None, Some(light), Some(&pix));
+        let src = reference_image(frame, &s.scene, None, Some(light), None, Some(&pix));
         log.push((
             s.name.clone(),
             rel_rms_at(|i| reference[i], &pix, &src, peak),

@@ -1,0 +1,94 @@
+// Ray-traced visibility by the ratio estimator (docs/math.md section 12.2;
+// Heitz, Hill and McGuire, "Combining analytic direct illumination and
+// stochastic shadows", I3D 2018): a light's closed-form E and S are kept
+// and scaled by sum V f / sum f over N samples of the light, f the
+// unshadowed integrand of each, V each sample's shadow ray through the
+// BVH (bvh.glsl). A pixel whose rays all reach the light keeps its closed
+// form bit for bit (the ratio is then 1 without a division); one whose
+// weighted rays are all blocked gets exactly 0. Samples are a rank-1
+// lattice (the R2 sequence) turned per pixel and light by a hashed
+// Cranley-Patterson shift. Twins: src/render/visibility.rs (r2_point,
+// sample_shift, segment_visible, area_visibility).
+
+// Point i of the R2 sequence (Roberts 2018: the plastic number's powers),
+// shifted by `shift` on the torus.
+vec2 r2_point(int i, vec2 shift) {
+    return fract(shift + float(i) * vec2(0.7548776662466927, 0.5698402909980532));
+}
+
+// The shift of pixel px for light (or environment) `key` in frame `seed`.
+vec2 sample_shift(ivec2 px, uint key, uint seed) {
+    uint h = pcg_hash(uint(px.y) * frame.counts.z + uint(px.x) ^ pcg_hash(key ^ seed * 0x9e3779b9u));
+    uint h2 = pcg_hash(h);
+    return vec2(float(h >> 8), float(h2 >> 8)) * (1.0 / 16777216.0);
+}
+
+// Whether the segment from p (geometric normal ng, shading normal ns)
+// along unit d for `dist` reaches its end: its origin is p offset off the
+// surface on d's side of ng, and it stops 1e-4 short of the light. A
+// direction above the shading horizon but below the facet (d.ng < 0 <
+// d.ns, near a smooth-shaded terminator) first crosses the receiver's own
+// solid: its exit (the nearest hit, facing away from d) does not block,
+// since the smooth surface the shading normal stands for lies above it;
+// anything entered before it does.
+bool segment_visible(vec3 p, vec3 ng, vec3 ns, vec3 d, float dist) {
+    float side = dot(d, ng);
+    vec3 o = offset_ray(p, side >= 0.0 ? ng : -ng);
+    float tmax = dist * (1.0 - 1e-4);
+    vec3 hn;
+    if (side < 0.0 && dot(d, ns) > 0.0) {
+        float t = bvh_trace(o, d, tmax, true, hn);
+        if (t < 0.0) {
+            return true;
+        }
+        if (dot(hn, d) <= 0.0) {
+            return false;
+        }
+        o = offset_ray(o + t * d, hn);
+        tmax -= t;
+    }
+    return bvh_trace(o, d, tmax, false, hn) < 0.0;
+}
+
+// max(0, x)^s with 0^0 = 1 (the lobe at s = 0 is the hemisphere).
+float lobe_power(float x, float s) {
+    return s == 0.0 ? 1.0 : (x > 0.0 ? pow(x, s) : 0.0);
+}
+
+// The visibility ratios of rectangle light `key` (corner, edges e1, e2,
+// emitting toward +e1 x e2) for E (vis.x, f = n.w cos_l / r^2) and for S
+// (vis.y, f = max(0, R.w)^s cos_l / r^2 above the horizon; E's ratio where
+// no sample falls in the lobe), from frame.shadow_params.x samples.
+vec2 area_visibility(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 ng, vec3 ns, vec3 r, float s,
+                     ivec2 px, uint key) {
+    vec3 nl = normalize(cross(e1, e2));
+    vec2 shift = sample_shift(px, key, frame.counts.y);
+    int count = int(frame.shadow_params.x);
+    vec2 lit = vec2(0.0);
+    vec2 total = vec2(0.0);
+    bool blocked = false;
+    for (int i = 0; i < count; i++) {
+        vec2 uv = r2_point(i, shift);
+        vec3 w = corner + uv.x * e1 + uv.y * e2 - p;
+        float dist = length(w);
+        vec3 d = w / dist;
+        float cl = -dot(nl, d);
+        float cn = dot(ns, d);
+        if (!(cl > 0.0 && cn > 0.0)) {
+            continue;
+        }
+        float g = cl / (dist * dist);
+        vec2 f = vec2(cn * g, lobe_power(dot(r, d), s) * g);
+        total += f;
+        if (segment_visible(p, ng, ns, d, dist)) {
+            lit += f;
+        } else {
+            blocked = true;
+        }
+    }
+    if (!blocked) {
+        return vec2(1.0);
+    }
+    float ve = total.x > 0.0 ? lit.x / total.x : 1.0;
+    return vec2(ve, total.y > 0.0 ? lit.y / total.y : ve);
+}

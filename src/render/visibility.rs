@@ -1,0 +1,346 @@
+//! Shadows by ray-traced visibility (docs/math.md section 12.2): the frame
+//! setting ([`Shadows`]), the CPU twins of `shaders/inc/visibility.glsl`
+//! and `shaders/inc/bvh.glsl`'s `offset_ray` (the same samples, the same
+//! ratio estimator, in f64 through [`crate::bvh::Bvh`]), and the exact
+//! shadowed reference ([`Occlusion::Reference`]): each light's visibility
+//! from a 32 x 32 jittered grid over it, independent of the lattice the
+//! GPU samples.
+
+use crate::bvh::Bvh;
+use crate::rng::Rng;
+use crate::scene::{Punctual, PunctualLight};
+use crate::shading::Emitter;
+use glam::{DVec2, DVec3};
+use std::fmt;
+use std::str::FromStr;
+
+/// Samples per light of `rt` when no count is given.
+pub const DEFAULT_RT_SAMPLES: u32 = 16;
+/// The most samples per light `rt:N` takes.
+pub const MAX_RT_SAMPLES: u32 = 4096;
+/// The exact reference's grid: `REFERENCE_GRID^2` jittered samples per light.
+pub const REFERENCE_GRID: usize = 32;
+
+/// How a frame shadows its lights.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Shadows {
+    /// Unshadowed: the closed forms alone.
+    Off,
+    /// Percentage-closer soft shadows from distance cubes (section 12.1).
+    Pcss,
+    /// `N` ray-traced samples per light and pixel by the ratio estimator
+    /// (section 12.2).
+    Rt(u32),
+}
+
+impl Shadows {
+    /// The `SHADOWS` define's value (`SHADOW_*` in shaders/layout.txt).
+    pub fn mode(self) -> u32 {
+        use super::layout::{SHADOW_OFF, SHADOW_PCSS, SHADOW_RT};
+        match self {
+            Shadows::Off => SHADOW_OFF,
+            Shadows::Pcss => SHADOW_PCSS,
+            Shadows::Rt(_) => SHADOW_RT,
+        }
+    }
+
+    pub fn is_on(self) -> bool {
+        self != Shadows::Off
+    }
+}
+
+impl fmt::Display for Shadows {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        match self {
+            Shadows::Off => write!(f, "off"),
+            Shadows::Pcss => write!(f, "pcss"),
+            Shadows::Rt(n) => write!(f, "rt:{n}"),
+        }
+    }
+}
+
+impl FromStr for Shadows {
+    type Err = String;
+    /// `off`, `pcss`, `rt` ([`DEFAULT_RT_SAMPLES`]) or `rt:N`, `N` in
+    /// `1..=4096`.
+    fn from_str(s: &str) -> Result<Shadows, String> {
+        match s {
+            "off" => return Ok(Shadows::Off),
+            "pcss" => return Ok(Shadows::Pcss),
+            "rt" => return Ok(Shadows::Rt(DEFAULT_RT_SAMPLES)),
+            _ => {}
+        }
+        let bad = || {
+            format!(
+                "shadows \"{s}\": expected off, pcss, rt or rt:N with N in 1..={MAX_RT_SAMPLES}"
+            )
+        };
+        let n: u32 = s
+            .strip_prefix("rt:")
+            .ok_or_else(bad)?
+            .parse()
+            .map_err(|_| bad())?;
+        if !(1..=MAX_RT_SAMPLES).contains(&n) {
+            return Err(bad());
+        }
+        Ok(Shadows::Rt(n))
+    }
+}
+
+/// PCG-RXS-M-XS, as `pcg_hash` in shaders/inc/common.glsl.
+pub fn pcg_hash(v: u32) -> u32 {
+    let state = v.wrapping_mul(747796405).wrapping_add(2891336453);
+    let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277803737);
+    (word >> 22) ^ word
+}
+
+/// Point `i` of the R2 sequence shifted by `shift` on the unit torus.
+pub fn r2_point(i: u32, shift: DVec2) -> DVec2 {
+    let g = DVec2::new(0.754_877_666_246_692_7, 0.569_840_290_998_053_2);
+    (shift + i as f64 * g).fract()
+}
+
+/// The per-pixel shift of light `key` in frame `seed` (`width`: the
+/// image's, as the shader's `frame.counts.z`).
+pub fn sample_shift(px: (u32, u32), width: u32, key: u32, seed: u32) -> DVec2 {
+    let h = pcg_hash(
+        px.1.wrapping_mul(width).wrapping_add(px.0)
+            ^ pcg_hash(key ^ seed.wrapping_mul(0x9e37_79b9)),
+    );
+    let h2 = pcg_hash(h);
+    DVec2::new((h >> 8) as f64, (h2 >> 8) as f64) / 16_777_216.0
+}
+
+/// Wachter and Binder's origin offset in f32, as the shader (the
+/// geometry and the G-buffer's positions are f32, so the offset must
+/// cover f32 rounding; f64 ulps would not).
+pub fn offset_ray(p: DVec3, n: DVec3) -> DVec3 {
+    let (p, n) = (p.as_vec3(), n.as_vec3());
+    let one = |p: f32, n: f32| {
+        let k = (256.0 * n) as i32;
+        let q =
+            f32::from_bits((p.to_bits() as i32).wrapping_add(if p < 0.0 { -k } else { k }) as u32);
+        if p.abs() < 1.0 / 32.0 {
+            p + n / 65536.0
+        } else {
+            q
+        }
+    };
+    DVec3::new(
+        one(p.x, n.x) as f64,
+        one(p.y, n.y) as f64,
+        one(p.z, n.z) as f64,
+    )
+}
+
+/// A shading point as the shadow rays see it: position, geometric normal
+/// (the facet's, oriented as the shading normal), shading normal, and
+/// mirror direction.
+#[derive(Clone, Copy, Debug)]
+pub struct Receiver {
+    pub p: DVec3,
+    pub ng: DVec3,
+    pub n: DVec3,
+    pub r: DVec3,
+    pub shininess: f64,
+}
+
+/// Whether the segment from the receiver along unit `d` for `dist`
+/// reaches its end (the shader's rule: offset origin, 1e-4 short of the
+/// end, the receiver's own solid crossed near a smooth terminator).
+pub fn segment_visible(bvh: &Bvh, x: &Receiver, d: DVec3, dist: f64) -> bool {
+    let side = d.dot(x.ng);
+    let mut o = offset_ray(x.p, if side >= 0.0 { x.ng } else { -x.ng });
+    let mut tmax = dist * (1.0 - 1e-4);
+    if side < 0.0 && d.dot(x.n) > 0.0 {
+        let Some(hit) = bvh.closest(o, d, tmax) else {
+            return true;
+        };
+        let hn = bvh.triangles[hit.triangle].normal();
+        if hn.dot(d) <= 0.0 {
+            return false;
+        }
+        o = offset_ray(o + hit.t * d, hn.normalize());
+        tmax -= hit.t;
+    }
+    !bvh.occluded(o, d, tmax)
+}
+
+/// `max(0, x)^s`, `0^0 = 1`.
+fn lobe_power(x: f64, s: f64) -> f64 {
+    if s == 0.0 {
+        1.0
+    } else if x > 0.0 {
+        x.powf(s)
+    } else {
+        0.0
+    }
+}
+
+/// Where a light's samples come from.
+#[derive(Clone, Copy, Debug)]
+pub enum Occlusion<'a> {
+    /// The GPU's: `count` R2 points shifted per pixel (`px`, image
+    /// `width`) in frame `seed`: the shader's twin.
+    Twin {
+        bvh: &'a Bvh,
+        count: u32,
+        width: u32,
+        seed: u32,
+    },
+    /// The exact reference: a jittered `REFERENCE_GRID^2` grid.
+    Reference { bvh: &'a Bvh },
+}
+
+impl Occlusion<'_> {
+    fn bvh(&self) -> &Bvh {
+        match self {
+            Occlusion::Twin { bvh, .. } | Occlusion::Reference { bvh } => bvh,
+        }
+    }
+
+    /// The visibility ratios `(V_E, V_S)` of rectangle light `light`
+    /// (index `key`) at the receiver seen in pixel `px`
+    /// (`area_visibility` in shaders/inc/visibility.glsl).
+    pub fn area_visibility(
+        &self,
+        light: &Emitter,
+        x: &Receiver,
+        px: (u32, u32),
+        key: u32,
+    ) -> [f64; 2] {
+        let (corner, e1, e2) = (light.corner(), light.edge1(), light.edge2());
+        let nl = e1.cross(e2).normalize();
+        let points: Vec<DVec2> = match *self {
+            Occlusion::Twin {
+                count, width, seed, ..
+            } => {
+                let shift = sample_shift(px, width, key, seed);
+                (0..count).map(|i| r2_point(i, shift)).collect()
+            }
+            Occlusion::Reference { .. } => {
+                let g = REFERENCE_GRID;
+                let mut rng = Rng::new(((px.1 as u64) << 32 | px.0 as u64) ^ (key as u64) << 20);
+                (0..g * g)
+                    .map(|k| {
+                        let (i, j) = (k % g, k / g);
+                        DVec2::new(
+                            (i as f64 + rng.uniform()) / g as f64,
+                            (j as f64 + rng.uniform()) / g as f64,
+                        )
+                    })
+                    .collect()
+            }
+        };
+        let (mut lit, mut total) = ([0.0; 2], [0.0; 2]);
+        let mut blocked = false;
+        for uv in points {
+            let w = corner + uv.x * e1 + uv.y * e2 - x.p;
+            let dist = w.length();
+            let d = w / dist;
+            let (cl, cn) = (-nl.dot(d), x.n.dot(d));
+            if !(cl > 0.0 && cn > 0.0) {
+                continue;
+            }
+            let g = cl / (dist * dist);
+            let f = [cn * g, lobe_power(x.r.dot(d), x.shininess) * g];
+            total = [total[0] + f[0], total[1] + f[1]];
+            if segment_visible(self.bvh(), x, d, dist) {
+                lit = [lit[0] + f[0], lit[1] + f[1]];
+            } else {
+                blocked = true;
+            }
+        }
+        if !blocked {
+            return [1.0, 1.0];
+        }
+        let ve = if total[0] > 0.0 {
+            lit[0] / total[0]
+        } else {
+            1.0
+        };
+        [
+            ve,
+            if total[1] > 0.0 {
+                lit[1] / total[1]
+            } else {
+                ve
+            },
+        ]
+    }
+
+    /// A punctual light's visibility, 0 or 1: one ray to its position,
+    /// or against a directional light's travel.
+    pub fn punctual_visibility(&self, light: &PunctualLight, x: &Receiver) -> f64 {
+        let (w, dist) = match light.kind {
+            Punctual::Directional { direction } => (-direction, 1e30),
+            _ => {
+                let w = light.position - x.p;
+                (w, w.length())
+            }
+        };
+        if segment_visible(self.bvh(), x, w.normalize(), dist) {
+            1.0
+        } else {
+            0.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shadows_parse_and_print() {
+        for (s, v) in [
+            ("off", Shadows::Off),
+            ("pcss", Shadows::Pcss),
+            ("rt", Shadows::Rt(DEFAULT_RT_SAMPLES)),
+            ("rt:1", Shadows::Rt(1)),
+            ("rt:4096", Shadows::Rt(4096)),
+        ] {
+            assert_eq!(s.parse::<Shadows>(), Ok(v));
+        }
+        assert_eq!(Shadows::Rt(64).to_string(), "rt:64");
+        for bad in ["on", "rt:0", "rt:4097", "rt:x", "rt:", "RT:4"] {
+            let e = bad.parse::<Shadows>().unwrap_err();
+            assert!(e.contains("expected off, pcss, rt or rt:N"), "{bad}: {e}");
+        }
+    }
+
+    /// The offset moves each coordinate off the surface on the side of n
+    /// by 256 f32 ulps (1/65536 of n near zero), and the moved point is
+    /// on n's side of the plane through p.
+    #[test]
+    fn offset_ray_leaves_the_surface_on_the_normals_side() {
+        let mut rng = Rng::new(5);
+        for _ in 0..10_000 {
+            let p = DVec3::new(
+                rng.range(-50.0, 50.0),
+                rng.range(-50.0, 50.0),
+                rng.range(-50.0, 50.0),
+            )
+            .as_vec3()
+            .as_dvec3();
+            let n = rng.unit_vector();
+            let o = offset_ray(p, n);
+            assert!((o - p).dot(n) > 0.0, "{p} {n}");
+            // At most 256 ulps of the largest coordinate (2^-23 relative
+            // each), or 1/65536 near zero.
+            let bound = (256.0 * p.abs().max_element() * 2f64.powi(-23)).max(1.0 / 65536.0) * 2.0;
+            assert!((o - p).length() < bound, "{p} {n} {}", (o - p).length());
+        }
+    }
+
+    /// The R2 points of a shifted lattice are equidistributed: the mean of
+    /// a smooth function over 4096 of them is within 1e-3 of its integral.
+    #[test]
+    fn r2_points_integrate_smooth_functions() {
+        let shift = sample_shift((3, 7), 64, 2, 1);
+        let f = |p: DVec2| (std::f64::consts::PI * p.x).sin() * (1.0 + p.y * p.y);
+        let mean = (0..4096).map(|i| f(r2_point(i, shift))).sum::<f64>() / 4096.0;
+        let exact = 2.0 / std::f64::consts::PI * (4.0 / 3.0);
+        assert!((mean - exact).abs() < 1e-3, "{mean} vs {exact}");
+    }
+}
