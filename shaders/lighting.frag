@@ -145,6 +145,11 @@ void main() {
     // A truncated expansion (DCT, SH) can ring below zero where the map is
     // dark; irradiance cannot (docs/math.md section 6).
     vec3 e_env = max(env_irradiance(n, px), vec3(0.0));
+#if SHADOWS == SHADOW_RT && ENV_METHOD != ENV_NONE
+    if (frame.shadow_params.w > 0u) {
+        e_env *= env_visibility(p, ng, n, px);
+    }
+#endif
     vec3 lo = emission + albedo / PI * (e_area + ao * frame.env_params.x * e_env);
 #if SPECULAR
     lo += spec.rgb * (spec.w + 1.0) / (2.0 * PI) * s_area;
@@ -153,6 +158,11 @@ void main() {
     // and normalised with the same: the mirror limit stays the map along R.
     float s_env_exponent = clamp(floor(spec.w + 0.5), 0.0, float(MAX_SHININESS));
     vec3 s_env = env_lobe(n, r, spec.w, px);
+#if SHADOWS == SHADOW_RT
+    if (frame.shadow_params.w > 0u && any(greaterThan(s_env, vec3(0.0)))) {
+        s_env *= env_lobe_visibility(p, ng, n, r, s_env_exponent, px);
+    }
+#endif
     lo += spec.rgb * (s_env_exponent + 1.0) / (2.0 * PI) * ao * frame.env_params.x * s_env;
 #endif
 #endif

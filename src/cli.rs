@@ -481,9 +481,16 @@ fn error_vs(
         .is_on()
         .then(|| closedlight::bvh::Bvh::from_scene(scene))
         .transpose()?;
+    let sampler = env.map(|e| closedlight::env::importance::EnvSampler::new(&e.cube));
     let occlusion = bvh
         .as_ref()
-        .map(|bvh| closedlight::render::visibility::Occlusion::Reference { bvh });
+        .map(|bvh| closedlight::render::visibility::Occlusion {
+            bvh,
+            env: sampler
+                .as_ref()
+                .filter(|_| matches!(shadows, closedlight::render::Shadows::Rt(_))),
+            samples: closedlight::render::visibility::Samples::Reference,
+        });
     let refs = reference_image(&frame, scene, area, light, occlusion, None);
     let (per_pixel, summary) = frame_error(&frame, &refs, &name);
     if let Some(path) = out {

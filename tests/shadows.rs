@@ -13,7 +13,7 @@ mod gpu_common;
 
 use closedlight::bvh::Bvh;
 use closedlight::render::error::reference_image;
-use closedlight::render::visibility::Occlusion;
+use closedlight::render::visibility::{Occlusion, Samples};
 use closedlight::render::{Frame, RenderSettings, Shadows};
 use closedlight::scene::Scene;
 use closedlight::technique::AreaMethod;
@@ -280,11 +280,14 @@ fn the_ray_traced_visibility_matches_its_twin() {
     let (w, h) = (96, 72);
     let on = rt_frame(&s, Shadows::Rt(8), AreaMethod::PhongExact, (w, h));
     let bvh = Bvh::from_scene(&s).unwrap();
-    let twin = Occlusion::Twin {
+    let twin = Occlusion {
         bvh: &bvh,
-        count: 8,
-        width: w,
-        seed: RenderSettings::default().seed,
+        env: None,
+        samples: Samples::Twin {
+            count: 8,
+            width: w,
+            seed: RenderSettings::default().seed,
+        },
     };
     let exact = reference_image(
         &on,
@@ -342,7 +345,11 @@ fn rt_converges_on_the_exact_shadowed_reference() {
         &s,
         Some(AreaMethod::LambertExact),
         None,
-        Some(Occlusion::Reference { bvh: &bvh }),
+        Some(Occlusion {
+            bvh: &bvh,
+            env: None,
+            samples: Samples::Reference,
+        }),
         None,
     );
     let mut errs_by_n = Vec::new();
@@ -417,4 +424,151 @@ albedo = [0.5, 0.5, 0.5]
         umbra > 20 && open > 100,
         "{umbra} umbra, {open} open pixels"
     );
+}
+
+/// The sphere over the floor under the studio map alone (no light),
+/// Lambertian floor and a glossy sphere: the environment's ray-traced
+/// visibility (diffuse and glossy) equals its twin per pixel (the same
+/// alias-table draws and lobe directions), the floor beneath the sphere
+/// gets its contact shadow, and rt:256 converges on the exact reference
+/// (2048 independent draws per pixel and term) in visibility, the
+/// shadowed frame over the unshadowed one, so the environment method's
+/// own error cancels.
+#[test]
+fn the_environment_is_shadowed_like_its_twin_and_converges() {
+    use closedlight::env::importance::EnvSampler;
+    use closedlight::render::error::EnvLight;
+    use closedlight::technique::{EnvMethod, EnvPhongMethod};
+    let studio = closedlight::scene::demo::bundled_maps()[0]
+        .display()
+        .to_string();
+    // The sphere just above the floor (a 0.02 gap): its contact shadow.
+    let sphere = SPHERE.replace("center = [0.0, 1.0, 0.0]", "center = [0.0, 0.62, 0.0]");
+    let s = scene(&format!(
+        "{CAMERA}{FLOOR}{sphere}\n[environment]\npath = \"{studio}\"\nintensity = 1.0\ncube_size = 16\n"
+    ));
+    let env = s.environment.as_ref().unwrap().load(None).unwrap();
+    let (w, h) = (64, 48);
+    let settings = |shadows| RenderSettings {
+        width: w,
+        height: h,
+        area_method: None,
+        env_method: Some(EnvMethod::Dct(8)),
+        env_phong_method: Some(EnvPhongMethod::Prefiltered(16)),
+        shadows,
+        ..RenderSettings::default()
+    };
+    let light = EnvLight {
+        env: &env,
+        diffuse: Some(EnvMethod::Dct(8)),
+        glossy: Some(EnvPhongMethod::Prefiltered(16)),
+    };
+    let bvh = Bvh::from_scene(&s).unwrap();
+    let sampler = EnvSampler::new(&env.cube);
+    let occlusion = |samples| Occlusion {
+        bvh: &bvh,
+        env: Some(&sampler),
+        samples,
+    };
+    let off = gpu_common::render_with(&s, Some(&env), &settings(Shadows::Off));
+    // 1. The twin, at rt:8.
+    let on = gpu_common::render_with(&s, Some(&env), &settings(Shadows::Rt(8)));
+    let twin = reference_image(
+        &on,
+        &s,
+        None,
+        Some(light),
+        Some(occlusion(Samples::Twin {
+            count: 8,
+            width: w,
+            seed: RenderSettings::default().seed,
+        })),
+        None,
+    );
+    let covered: Vec<usize> = (0..on.beauty.len())
+        .filter(|&i| on.position[i][3] == 1.0)
+        .collect();
+    let peak = twin.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
+    let mut errs: Vec<f64> = covered
+        .iter()
+        .map(|&i| {
+            (0..3)
+                .map(|c| {
+                    (on.beauty[i][c] as f64 - twin[i][c]).abs() / (twin[i][c].abs() + 1e-3 * peak)
+                })
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    errs.sort_by(|a, b| a.total_cmp(b));
+    let n = errs.len();
+    let bad = errs.iter().filter(|&&e| e > 1e-3).count();
+    eprintln!(
+        "environment rt:8 vs twin over {n} pixels: median {:.1e}, p99 {:.1e}, {bad} above 1e-3",
+        errs[n / 2],
+        errs[n * 99 / 100]
+    );
+    // Measured: median 1.7e-7, p99 2.7e-7, none above 1e-3. The
+    // environment methods' own f32 rounding is the oracle's 2e-4 at most;
+    // a flipped grazing ray moves a pixel by up to 1/8 of a term.
+    assert!(errs[n * 99 / 100] < 2e-4, "p99 {:.1e}", errs[n * 99 / 100]);
+    assert!(
+        bad * 100 < n,
+        "{bad} of {n} pixels differ by more than 1e-3"
+    );
+    // 2. The contact shadow: the floor around the sphere's foot (within
+    // 0.7 of it, where the sphere fills much of the sky) loses much of the
+    // map's light, the floor far off keeps it.
+    let (mut below, mut far) = (Vec::new(), Vec::new());
+    for &i in &covered {
+        let p = on.position[i];
+        if p[1].abs() > 1e-3 {
+            continue;
+        }
+        let ratio = on.beauty[i][0] as f64 / off.beauty[i][0] as f64;
+        if p[0].hypot(p[2]) < 0.7 {
+            below.push(ratio);
+        } else if p[0].abs() > 4.0 || p[2] > 3.0 {
+            far.push(ratio);
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    eprintln!(
+        "floor under the map: {:.3} below the sphere ({} px), {:.3} far off ({} px)",
+        mean(&below),
+        below.len(),
+        mean(&far),
+        far.len()
+    );
+    assert!(below.len() > 5 && far.len() > 50);
+    // Measured 0.739 and 0.995 (the sphere's shadow of the map's low
+    // lights still reaches some far pixels).
+    assert!(mean(&below) < 0.85, "below {:.3}", mean(&below));
+    assert!(mean(&far) > 0.97, "far {:.3}", mean(&far));
+    // 3. Convergence on the exact reference, in visibility.
+    let on = gpu_common::render_with(&s, Some(&env), &settings(Shadows::Rt(256)));
+    let unshadowed = reference_image(&off, &s, None, Some(light), None, None);
+    let exact = reference_image(
+        &off,
+        &s,
+        None,
+        Some(light),
+        Some(occlusion(Samples::Reference)),
+        None,
+    );
+    let (mut sq, mut count) = (0.0, 0);
+    for &i in &covered {
+        if unshadowed[i][0] < 1e-3 * peak {
+            continue;
+        }
+        let v_gpu = on.beauty[i][0] as f64 / off.beauty[i][0] as f64;
+        let v_ref = exact[i][0] / unshadowed[i][0];
+        sq += (v_gpu - v_ref).powi(2);
+        count += 1;
+    }
+    let rms = (sq / count as f64).sqrt();
+    eprintln!(
+        "environment rt:256 vs the exact reference: visibility RMS {rms:.4} over {count} pixels"
+    );
+    // Measured 0.0072 (the reference's 2048 draws carry about 0.003).
+    assert!(rms < 0.015, "visibility RMS {rms:.4}");
 }

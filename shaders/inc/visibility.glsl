@@ -7,8 +7,11 @@
 // form bit for bit (the ratio is then 1 without a division); one whose
 // weighted rays are all blocked gets exactly 0. Samples are a rank-1
 // lattice (the R2 sequence) turned per pixel and light by a hashed
-// Cranley-Patterson shift. Twins: src/render/visibility.rs (r2_point,
-// sample_shift, segment_visible, area_visibility).
+// Cranley-Patterson shift. The environment's light is shadowed the same
+// way, its directions drawn by the map's importance (E_env) or from the
+// lobe (S_env). Twins: src/render/visibility.rs (r2_point, r3_point,
+// sample_shift, segment_visible, area_visibility, env_visibility,
+// env_lobe_visibility, channel_ratios).
 
 // Point i of the R2 sequence (Roberts 2018: the plastic number's powers),
 // shifted by `shift` on the torus.
@@ -91,4 +94,114 @@ vec2 area_visibility(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 ng, vec3 ns, ve
     }
     float ve = total.x > 0.0 ? lit.x / total.x : 1.0;
     return vec2(ve, total.y > 0.0 ? lit.y / total.y : ve);
+}
+
+// The sample-shift keys of the environment's rays (lights use their index).
+const uint ENV_SHADOW_KEY = 0x51ed5u;
+const uint ENV_LOBE_SHADOW_KEY = 0x10be5u;
+
+// Point i of the R3 sequence (the 3D analogue of R2), shifted by `shift`.
+vec3 r3_point(int i, vec3 shift) {
+    return fract(shift + float(i) * vec3(0.8191725133961645, 0.6710436067037893, 0.5497004779019703));
+}
+
+// Per channel sum V f / sum f: 1 where no ray was blocked (no division)
+// or no sample carried weight.
+vec3 channel_ratios(vec3 lit, vec3 total, bool blocked) {
+    if (!blocked) {
+        return vec3(1.0);
+    }
+    return vec3(total.x > 0.0 ? lit.x / total.x : 1.0,
+                total.y > 0.0 ? lit.y / total.y : 1.0,
+                total.z > 0.0 ? lit.z / total.z : 1.0);
+}
+
+// The environment's shadow-sampling table (src/env/importance.rs): per
+// texel (radiance, P_t), (alias threshold, alias), from env_data at
+// frame.env_layout.y; the cube's face size in frame.env_layout.z.
+int env_sampler_base() {
+    return int(frame.env_layout.y);
+}
+
+// The visibility ratios of the environment's light per channel, for E_env
+// (f = L max(0, n.w) / pdf, w drawn by the map's importance: texel by the
+// alias table, a point uniform in its face-plane square) from
+// frame.shadow_params.w directions; each ray runs to infinity.
+vec3 env_visibility(vec3 p, vec3 ng, vec3 n, ivec2 px) {
+    int base = env_sampler_base();
+    int m = int(frame.env_layout.z);
+    int texels = 6 * m * m;
+    float h = 2.0 / float(m);
+    vec3 shift = vec3(sample_shift(px, ENV_SHADOW_KEY, frame.counts.y),
+                      sample_shift(px, ENV_SHADOW_KEY + 1u, frame.counts.y).x);
+    int count = int(frame.shadow_params.w);
+    vec3 lit = vec3(0.0);
+    vec3 total = vec3(0.0);
+    bool blocked = false;
+    for (int i = 0; i < count; i++) {
+        vec3 u = r3_point(i, shift);
+        float x = u.x * float(texels);
+        int k = min(int(x), texels - 1);
+        vec4 bucket = env_data[base + 2 * k + 1];
+        int t = x - float(k) < bucket.x ? k : int(bucket.y);
+        vec4 texel = env_data[base + 2 * t];
+        int face = t / (m * m);
+        int rc = t - face * m * m;
+        int row = rc / m;
+        int col = rc - row * m;
+        vec3 q = face_point(face, -1.0 + (float(col) + u.y) * h, -1.0 + (float(row) + u.z) * h);
+        float len = length(q);
+        vec3 d = q / len;
+        float c = dot(n, d);
+        if (!(c > 0.0)) {
+            continue;
+        }
+        vec3 f = texel.rgb * (c * h * h / (texel.w * len * len * len));
+        total += f;
+        if (segment_visible(p, ng, n, d, 1e30)) {
+            lit += f;
+        } else {
+            blocked = true;
+        }
+    }
+    return channel_ratios(lit, total, blocked);
+}
+
+// The same for S_env: directions drawn from the lobe max(0, R.w)^s about
+// R (cos theta = u^(1/(s+1))), so f = L(w) [n.w > 0] (the lobe over its
+// density is constant), L the texel w falls in.
+vec3 env_lobe_visibility(vec3 p, vec3 ng, vec3 n, vec3 r, float s, ivec2 px) {
+    int base = env_sampler_base();
+    int m = int(frame.env_layout.z);
+    vec3 a = abs(r.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
+    vec3 tx = normalize(cross(r, a));
+    vec3 ty = cross(r, tx);
+    vec2 shift = sample_shift(px, ENV_LOBE_SHADOW_KEY, frame.counts.y);
+    int count = int(frame.shadow_params.w);
+    vec3 lit = vec3(0.0);
+    vec3 total = vec3(0.0);
+    bool blocked = false;
+    for (int i = 0; i < count; i++) {
+        vec2 u = r2_point(i, shift);
+        float z = pow(max(u.x, 1e-30), 1.0 / (s + 1.0));
+        float sr = sqrt(max(1.0 - z * z, 0.0));
+        float phi = 2.0 * PI * u.y;
+        vec3 d = normalize(sr * cos(phi) * tx + sr * sin(phi) * ty + z * r);
+        if (!(dot(n, d) > 0.0)) {
+            continue;
+        }
+        float fs;
+        float ft;
+        int face = face_of(d, fs, ft);
+        int col = clamp(int((fs + 1.0) * 0.5 * float(m)), 0, m - 1);
+        int row = clamp(int((ft + 1.0) * 0.5 * float(m)), 0, m - 1);
+        vec3 f = env_data[base + 2 * ((face * m + row) * m + col)].rgb;
+        total += f;
+        if (segment_visible(p, ng, n, d, 1e30)) {
+            lit += f;
+        } else {
+            blocked = true;
+        }
+    }
+    return channel_ratios(lit, total, blocked);
 }

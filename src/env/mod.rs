@@ -9,6 +9,7 @@
 pub mod cache;
 pub mod cubemap;
 pub mod dct;
+pub mod importance;
 pub mod load;
 pub mod sh;
 pub mod source;

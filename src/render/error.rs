@@ -174,6 +174,10 @@ fn radiance_at(
         incident.env_intensity = e.intensity;
         if let Some(m) = light.diffuse {
             incident.e_env = light.env.evaluate(m, n, seed).map_or([0.0; 3], |x| x.rgb);
+            if let Some(o) = shadow.filter(|_| incident.e_env.iter().any(|&c| c > 0.0)) {
+                let v = o.env_visibility(&x, px);
+                incident.e_env = std::array::from_fn(|c| incident.e_env[c] * v[c]);
+            }
         }
         // As the shader: no glossy term without a specular colour.
         if let Some(m) = light.glossy.filter(|_| spec[..3].iter().any(|&c| c != 0.0)) {
@@ -182,6 +186,20 @@ fn radiance_at(
                 .prepare_lobe(m)
                 .and_then(|p| p.eval(n, r, shininess, seed))
                 .map_or([0.0; 3], |x| x.rgb);
+            if let Some(o) = shadow.filter(|_| incident.s_env.iter().any(|&c| c > 0.0)) {
+                // At the shininess the shader takes S_env at (rounded, clamped).
+                let s_env = shininess
+                    .round()
+                    .clamp(0.0, crate::shading::env_phong::MAX_SHININESS as f64);
+                let v = o.env_lobe_visibility(
+                    &Receiver {
+                        shininess: s_env,
+                        ..x
+                    },
+                    px,
+                );
+                incident.s_env = std::array::from_fn(|c| incident.s_env[c] * v[c]);
+            }
         }
     }
     shade(

@@ -119,7 +119,9 @@ impl Renderer {
         let glossy = s.env_phong_method.filter(|_| variant.env_phong != NONE_ID);
         // The data follows from the map and the methods: made again only
         // when one of them changed.
-        let key = env.map(|e| (e.content_id, diffuse, glossy));
+        // Ray-traced shadows sample the map by its importance.
+        let sampled = variant.shadows == SHADOW_RT;
+        let key = env.map(|e| (e.content_id, diffuse, glossy, sampled));
         if self.env.is_some() && self.env_key == key {
             return Ok(());
         }
@@ -130,6 +132,11 @@ impl Renderer {
         self.env_phong_base = data.len() as u32;
         if let (Some(e), Some(m)) = (env, glossy) {
             data.extend(e.lobe_gpu_data(m)?);
+        }
+        self.env_sampler_base = 0;
+        if let (Some(e), true) = (env, sampled) {
+            self.env_sampler_base = data.len() as u32;
+            data.extend(crate::env::importance::EnvSampler::new(&e.cube).gpu_data());
         }
         self.env_key = key;
         if upload(&self.gpu, &mut self.env, "environment data", data)? {
@@ -378,9 +385,10 @@ pub(super) fn frame_uniform(
 }
 
 /// What the environment buffer holds: the map's fingerprint, the diffuse
-/// method and the glossy one.
+/// method, the glossy one, and whether the shadow rays' sampling table.
 pub(in crate::render) type EnvKey = (
     u64,
     Option<crate::technique::EnvMethod>,
     Option<crate::technique::EnvPhongMethod>,
+    bool,
 );

@@ -262,6 +262,14 @@ impl Variant {
             (v.env_phong, v.env_phong_param) = env_phong_variant(m, env)?;
             v.cube_size = env.cube.size;
         }
+        // Ray-traced shadows also shadow the environment's light, so a
+        // frame lit by a map alone traces rays too (PCSS has no cube for it).
+        if matches!(s.shadows, Shadows::Rt(_))
+            && !baseline
+            && (v.env != NONE_ID || v.env_phong != NONE_ID)
+        {
+            v.shadows = SHADOW_RT;
+        }
         Ok(v)
     }
 

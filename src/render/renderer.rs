@@ -177,6 +177,9 @@ pub struct Renderer {
     /// Where the glossy environment method's data starts in the
     /// environment buffer (after the diffuse method's).
     pub(super) env_phong_base: u32,
+    /// Where the shadow rays' sampling table of the map starts in the
+    /// environment buffer (0: none).
+    pub(super) env_sampler_base: u32,
     /// Descriptor-set rebuilds so far (see [`Renderer::stats`]).
     pub(super) set_builds: u64,
     /// The current frame's near and far planes (fit to the scene's box).
@@ -263,6 +266,7 @@ impl Renderer {
             background_key: None,
             env_key: None,
             env_phong_base: 0,
+            env_sampler_base: 0,
             set_builds: 0,
             depth_range: crate::scene::camera::DEFAULT_DEPTH_RANGE,
         })
@@ -497,10 +501,17 @@ impl Renderer {
             self.env_phong_base,
             depth,
         );
-        if let (Some(b), Shadows::Rt(n)) =
-            (self.scene.as_ref().and_then(|g| g.bvh.as_ref()), s.shadows)
-        {
-            uniform.shadow_params = [n, b.first_triangle, b.triangles, 0];
+        if let (Some(b), Shadows::Rt(n), true) = (
+            self.scene.as_ref().and_then(|g| g.bvh.as_ref()),
+            s.shadows,
+            variant.shadows == SHADOW_RT,
+        ) {
+            let env_rays = if self.env_sampler_base > 0 { n } else { 0 };
+            uniform.shadow_params = [n, b.first_triangle, b.triangles, env_rays];
+            if let Some(e) = env {
+                uniform.env_layout[1] = self.env_sampler_base;
+                uniform.env_layout[2] = e.cube.size as u32;
+            }
         }
         self.uniforms.write(&[uniform]);
         let shadow_casters = if variant.shadows == SHADOW_PCSS {

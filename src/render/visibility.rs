@@ -2,11 +2,12 @@
 //! setting ([`Shadows`]), the CPU twins of `shaders/inc/visibility.glsl`
 //! and `shaders/inc/bvh.glsl`'s `offset_ray` (the same samples, the same
 //! ratio estimator, in f64 through [`crate::bvh::Bvh`]), and the exact
-//! shadowed reference ([`Occlusion::Reference`]): each light's visibility
-//! from a 32 x 32 jittered grid over it, independent of the lattice the
-//! GPU samples.
+//! shadowed reference ([`Samples::Reference`]): each light's visibility
+//! from a 32 x 32 jittered grid over it and the map's from 2048
+//! independent draws, independent of the lattice the GPU samples.
 
 use crate::bvh::Bvh;
+use crate::env::importance::EnvSampler;
 use crate::rng::Rng;
 use crate::scene::{Punctual, PunctualLight};
 use crate::shading::Emitter;
@@ -179,24 +180,59 @@ fn lobe_power(x: f64, s: f64) -> f64 {
 
 /// Where a light's samples come from.
 #[derive(Clone, Copy, Debug)]
-pub enum Occlusion<'a> {
-    /// The GPU's: `count` R2 points shifted per pixel (`px`, image
+pub enum Samples {
+    /// The GPU's: `count` R2 (R3) points shifted per pixel (`px`, image
     /// `width`) in frame `seed`: the shader's twin.
-    Twin {
-        bvh: &'a Bvh,
-        count: u32,
-        width: u32,
-        seed: u32,
-    },
-    /// The exact reference: a jittered `REFERENCE_GRID^2` grid.
-    Reference { bvh: &'a Bvh },
+    Twin { count: u32, width: u32, seed: u32 },
+    /// The exact reference: a jittered `REFERENCE_GRID^2` grid over each
+    /// rectangle, [`REFERENCE_ENV_SAMPLES`] independent draws for the map.
+    Reference,
 }
 
-impl Occlusion<'_> {
-    fn bvh(&self) -> &Bvh {
-        match self {
-            Occlusion::Twin { bvh, .. } | Occlusion::Reference { bvh } => bvh,
+/// Draws per pixel of the exact reference for each environment term.
+pub const REFERENCE_ENV_SAMPLES: usize = 2048;
+
+/// What shadows a reference: the scene's BVH, the map's sampler (its
+/// light unshadowed without one), and the samples.
+#[derive(Clone, Copy, Debug)]
+pub struct Occlusion<'a> {
+    pub bvh: &'a Bvh,
+    pub env: Option<&'a EnvSampler>,
+    pub samples: Samples,
+}
+
+/// Per channel `sum V f / sum f` (`channel_ratios` in the shader).
+pub fn channel_ratios(lit: [f64; 3], total: [f64; 3], blocked: bool) -> [f64; 3] {
+    if !blocked {
+        return [1.0; 3];
+    }
+    std::array::from_fn(|c| {
+        if total[c] > 0.0 {
+            lit[c] / total[c]
+        } else {
+            1.0
         }
+    })
+}
+
+/// Point `i` of the R3 sequence shifted by `shift`.
+pub fn r3_point(i: u32, shift: DVec3) -> DVec3 {
+    let g = DVec3::new(
+        0.819_172_513_396_164_5,
+        0.671_043_606_703_789_3,
+        0.549_700_477_901_970_3,
+    );
+    (shift + i as f64 * g).fract()
+}
+
+/// The sample-shift keys of the environment's rays (`ENV_SHADOW_KEY`,
+/// `ENV_LOBE_SHADOW_KEY` in the shader).
+const ENV_SHADOW_KEY: u32 = 0x51ed5;
+const ENV_LOBE_SHADOW_KEY: u32 = 0x10be5;
+
+impl Occlusion<'_> {
+    fn rng(px: (u32, u32), key: u32) -> Rng {
+        Rng::new(((px.1 as u64) << 32 | px.0 as u64) ^ (key as u64) << 20)
     }
 
     /// The visibility ratios `(V_E, V_S)` of rectangle light `light`
@@ -211,16 +247,14 @@ impl Occlusion<'_> {
     ) -> [f64; 2] {
         let (corner, e1, e2) = (light.corner(), light.edge1(), light.edge2());
         let nl = e1.cross(e2).normalize();
-        let points: Vec<DVec2> = match *self {
-            Occlusion::Twin {
-                count, width, seed, ..
-            } => {
+        let points: Vec<DVec2> = match self.samples {
+            Samples::Twin { count, width, seed } => {
                 let shift = sample_shift(px, width, key, seed);
                 (0..count).map(|i| r2_point(i, shift)).collect()
             }
-            Occlusion::Reference { .. } => {
+            Samples::Reference => {
                 let g = REFERENCE_GRID;
-                let mut rng = Rng::new(((px.1 as u64) << 32 | px.0 as u64) ^ (key as u64) << 20);
+                let mut rng = Self::rng(px, key);
                 (0..g * g)
                     .map(|k| {
                         let (i, j) = (k % g, k / g);
@@ -245,7 +279,7 @@ impl Occlusion<'_> {
             let g = cl / (dist * dist);
             let f = [cn * g, lobe_power(x.r.dot(d), x.shininess) * g];
             total = [total[0] + f[0], total[1] + f[1]];
-            if segment_visible(self.bvh(), x, d, dist) {
+            if segment_visible(self.bvh, x, d, dist) {
                 lit = [lit[0] + f[0], lit[1] + f[1]];
             } else {
                 blocked = true;
@@ -279,11 +313,97 @@ impl Occlusion<'_> {
                 (w, w.length())
             }
         };
-        if segment_visible(self.bvh(), x, w.normalize(), dist) {
+        if segment_visible(self.bvh, x, w.normalize(), dist) {
             1.0
         } else {
             0.0
         }
+    }
+
+    /// The uniform points of one environment term: the shader's shifted
+    /// lattice, or independent draws.
+    fn env_points(&self, px: (u32, u32), key: u32, dims: usize) -> Vec<DVec3> {
+        match self.samples {
+            Samples::Twin { count, width, seed } => {
+                let a = sample_shift(px, width, key, seed);
+                let shift = if dims == 3 {
+                    DVec3::new(a.x, a.y, sample_shift(px, width, key + 1, seed).x)
+                } else {
+                    DVec3::new(a.x, a.y, 0.0)
+                };
+                (0..count)
+                    .map(|i| {
+                        if dims == 3 {
+                            r3_point(i, shift)
+                        } else {
+                            r2_point(i, shift.truncate()).extend(0.0)
+                        }
+                    })
+                    .collect()
+            }
+            Samples::Reference => {
+                let mut rng = Self::rng(px, key);
+                (0..REFERENCE_ENV_SAMPLES)
+                    .map(|_| DVec3::new(rng.uniform(), rng.uniform(), rng.uniform()))
+                    .collect()
+            }
+        }
+    }
+
+    /// The environment's visibility ratios per channel for `E_env`
+    /// (`env_visibility` in the shader); 1 without a sampler.
+    pub fn env_visibility(&self, x: &Receiver, px: (u32, u32)) -> [f64; 3] {
+        let Some(sampler) = self.env else {
+            return [1.0; 3];
+        };
+        let (mut lit, mut total, mut blocked) = ([0.0; 3], [0.0; 3], false);
+        for u in self.env_points(px, ENV_SHADOW_KEY, 3) {
+            let smp = sampler.sample(u);
+            let c = x.n.dot(smp.w);
+            if !(c > 0.0) {
+                continue;
+            }
+            let l = sampler.radiance[smp.texel];
+            let f: [f64; 3] = std::array::from_fn(|k| l[k] * c / smp.pdf);
+            let vis = segment_visible(self.bvh, x, smp.w, 1e30);
+            for k in 0..3 {
+                total[k] += f[k];
+                lit[k] += if vis { f[k] } else { 0.0 };
+            }
+            blocked |= !vis;
+        }
+        channel_ratios(lit, total, blocked)
+    }
+
+    /// The same for `S_env`, directions from the lobe about `R`
+    /// (`env_lobe_visibility`).
+    pub fn env_lobe_visibility(&self, x: &Receiver, px: (u32, u32)) -> [f64; 3] {
+        let Some(sampler) = self.env else {
+            return [1.0; 3];
+        };
+        let r = x.r;
+        let a = if r.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+        let tx = r.cross(a).normalize();
+        let ty = r.cross(tx);
+        let s = x.shininess;
+        let (mut lit, mut total, mut blocked) = ([0.0; 3], [0.0; 3], false);
+        for u in self.env_points(px, ENV_LOBE_SHADOW_KEY, 2) {
+            let z = u.x.max(1e-30).powf(1.0 / (s + 1.0));
+            let sr = (1.0 - z * z).max(0.0).sqrt();
+            let phi = std::f64::consts::TAU * u.y;
+            let d = (sr * phi.cos() * tx + sr * phi.sin() * ty + z * r).normalize();
+            if !(x.n.dot(d) > 0.0) {
+                continue;
+            }
+            let f = sampler.radiance[sampler.texel_of(d)];
+            let vis = segment_visible(self.bvh, x, d, 1e30);
+            for k in 0..3 {
+                total[k] += f[k];
+                lit[k] += if vis { f[k] } else { 0.0 };
+            }
+            blocked |= !vis;
+        }
+        channel_ratios(lit, total, blocked)
     }
 }
 
