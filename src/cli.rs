@@ -303,6 +303,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         point_baseline: a.area_method == AreaMethod::Point.technique().name(),
         readback: readback_for(&a.out, a.aov),
         omit: Default::default(),
+        accumulate: None,
     };
     Ok(Prepared {
         scene,
@@ -401,16 +402,17 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.timings {
         println!(
             "{}",
-            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "area_method": a.area_method, "env_method": a.env_method, "shadow_ms": median(|t| t.shadow_ms), "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>()})
+            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "area_method": a.area_method, "env_method": a.env_method, "shadow_ms": median(|t| t.shadow_ms), "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>(), "shadows": settings.shadows.to_string(), "bvh": renderer.stats().bvh})
         );
     }
     Ok(())
 }
 
 /// `render --error-vs`: the frame again with every G-buffer AOV and the HDR
-/// image read back and shadows off, the reference per pixel in f64 (two
-/// threads, Monte Carlo seeded per pixel), the summary on stdout and the
-/// error image if asked.
+/// image read back (shadows kept against `exact`, which is then the exact
+/// shadowed reference; off against named methods), the reference per
+/// pixel in f64 (two threads, Monte Carlo seeded per pixel), the summary
+/// on stdout and the error image if asked.
 fn error_vs(
     renderer: &mut Renderer,
     scene: &closedlight::scene::Scene,
@@ -492,6 +494,11 @@ fn error_vs(
             samples: closedlight::render::visibility::Samples::Reference,
         });
     let refs = reference_image(&frame, scene, area, light, occlusion, None);
+    let name = if shadows.is_on() {
+        format!("{name},exact-shadowed")
+    } else {
+        name
+    };
     let (per_pixel, summary) = frame_error(&frame, &refs, &name);
     if let Some(path) = out {
         error_image(&per_pixel, frame.width, frame.height)

@@ -1211,12 +1211,10 @@ fn a_fully_textured_quad_renders_like_the_oracle_under_light_and_environment() {
     );
     let (_, frame) = model_matches_the_oracle(&path);
     assert!(frame.variant.emissive && frame.variant.specular);
-    // Lit: on the quad (the pixels with emission written), reflected light
+    // Lit: on the quad (covered pixels with emission), reflected light
     // averages well above zero.
     let quad: Vec<usize> = (0..frame.emission.len())
-        .filter(|&i| {
-            frame.position[i][3] == 1.0 && frame.albedo[i][0] > 0.05 && frame.emission[i][3] > 0.0
-        })
+        .filter(|&i| frame.position[i][3] == 1.0 && frame.albedo[i][0] > 0.05)
         .filter(|&i| frame.emission[i][0] + frame.emission[i][2] > 0.0)
         .collect();
     assert!(quad.len() > 100, "{}", quad.len());

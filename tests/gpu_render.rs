@@ -579,6 +579,76 @@ fn position_from_reversed_depth_lies_on_the_surface_and_the_camera_ray() {
     eprintln!("worst relative position error {worst:.2e}");
 }
 
+/// An orthographic camera's depth is linear between its planes, so its
+/// resolution is their distance apart: with the planes fit to the scene's
+/// box (`Camera::depth_range`), positions rebuilt from f32 depth lie on a
+/// tilted plane within 2e-6 (the scene is about 8 across), and never
+/// outside a unit sphere by more than 2e-6 (its facets lie inside it, by
+/// up to 1.1e-3 at a facet's centre for the 48 x 96 tessellation). The
+/// fixed range 1e-2..1e4 put them up to 1.8e-3 off.
+#[test]
+fn orthographic_positions_are_exact_to_the_scene_size() {
+    let toml = r#"
+[camera]
+kind = "orthographic"
+position = [0.3, 0.2, 5.0]
+target = [0.0, 0.0, 0.0]
+height = 3.0
+[[object]]
+shape = "plane"
+point = [0.0, 0.0, -1.5]
+normal = [0.06, 0.04, 1.0]
+size = 8.0
+albedo = [1.0, 1.0, 1.0]
+[[object]]
+shape = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+albedo = [1.0, 1.0, 1.0]
+[[point_light]]
+position = [0.0, 0.0, 4.0]
+intensity = [1.0, 1.0, 1.0]
+"#;
+    let scene = Scene::parse(toml, Path::new("ortho.toml")).unwrap();
+    let (w, h) = (96u32, 96u32);
+    let frame = render(&scene, None, Some(AreaMethod::LambertExact), None, (w, h));
+    let plane_n = DVec3::new(0.06, 0.04, 1.0).normalize();
+    let (mut plane_worst, mut sphere_lo, mut sphere_hi, mut planes, mut spheres) =
+        (0.0f64, f64::INFINITY, f64::NEG_INFINITY, 0, 0);
+    for i in 0..(w * h) as usize {
+        if frame.position[i][3] != 1.0 {
+            continue;
+        }
+        let p = DVec3::new(
+            frame.position[i][0] as f64,
+            frame.position[i][1] as f64,
+            frame.position[i][2] as f64,
+        );
+        let r = p.length();
+        if r < 1.01 {
+            spheres += 1;
+            sphere_lo = sphere_lo.min(r);
+            sphere_hi = sphere_hi.max(r);
+        } else {
+            planes += 1;
+            plane_worst = plane_worst.max((p - DVec3::new(0.0, 0.0, -1.5)).dot(plane_n).abs());
+        }
+    }
+    eprintln!(
+        "orthographic: plane within {plane_worst:.1e} ({planes} px), sphere radius {sphere_lo:.7}..{sphere_hi:.7} ({spheres} px)"
+    );
+    assert!(planes > 1000 && spheres > 1000);
+    // The plane's vertices are f32: its own rounding is ~1e-7.
+    assert!(plane_worst < 2e-6, "plane {plane_worst:e}");
+    // Radius 1 to within the facets (1.1e-3 inside) plus 2e-6.
+    assert!(sphere_hi < 1.0 + 2e-6, "outside by {:e}", sphere_hi - 1.0);
+    assert!(
+        sphere_lo > 1.0 - 1.1e-3 - 2e-6,
+        "inside by {:e}",
+        1.0 - sphere_lo
+    );
+}
+
 #[test]
 fn error_vs_measures_a_render_against_its_f64_reference() {
     // `render --error-vs exact`. Without a map: a lambert-exact render
@@ -594,11 +664,12 @@ fn error_vs_measures_a_render_against_its_f64_reference() {
     // frame's size plus the colour bar (28 rows), and is not one colour.
     let dir = std::env::temp_dir().join(format!("closedlight-errvs-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let run = |area: &str, env: &str| -> serde_json::Value {
+    let run_with = |area: &str, env: &str, shadows: &str| -> serde_json::Value {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
             .args(["render", "--out"])
             .arg(dir.join("frame.png"))
             .args(["--size", "96x64", "--validation", "--area-method", area])
+            .args(["--shadows", shadows])
             // The diffuse environment alone (tests/env_phong.rs checks the glossy term).
             .args(["--env-phong-method", "none"])
             .args(["--env-method", env, "--error-vs", "exact", "--error-out"])
@@ -618,6 +689,8 @@ fn error_vs_measures_a_render_against_its_f64_reference() {
             .to_string();
         serde_json::from_str(&line).unwrap()
     };
+    // The shading alone: shadows off (the demo's sphere shadows its floor).
+    let run = |area: &str, env: &str| run_with(area, env, "off");
     let rms = |v: &serde_json::Value| v["rel_rms"].as_f64().unwrap();
     let exact = run("lambert-exact", "none");
     let paper = run("lambert-paper-centre", "none");
@@ -629,6 +702,18 @@ fn error_vs_measures_a_render_against_its_f64_reference() {
     assert!(rms(&paper) > 1e-2, "paper: {paper}");
     assert!((1e-3..1e-1).contains(&rms(&sh)), "sh: {sh}");
     assert!(exact["pixels"].as_u64().unwrap() > 2000);
+    // With shadows the frame keeps them and the reference is the exact
+    // shadowed one (docs/math.md section 12.2): rt:256 is near it, rt:1
+    // far off (its penumbrae are 0 or 1 a pixel). Measured rel_rms 0.042
+    // and 0.87 (PSNR 68 and 32 dB): the per-pixel relative error is large
+    // where little of the light is visible (0.002 of visibility is 4% of a
+    // pixel that sees 5% of the light).
+    let rt256 = run_with("lambert-exact", "none", "rt:256");
+    let rt1 = run_with("lambert-exact", "none", "rt:1");
+    assert_eq!(rt256["reference"], "lambert-exact,exact-shadowed");
+    eprintln!("shadowed: rt:256 {rt256}, rt:1 {rt1}");
+    assert!(rms(&rt256) <= 0.1, "rt:256: {rt256}");
+    assert!(rms(&rt1) > 4.0 * rms(&rt256), "rt:1: {rt1}");
     assert!(exact["psnr_db"].as_f64().unwrap() > paper["psnr_db"].as_f64().unwrap());
     let img = image::open(dir.join("lambert-exact-sh:8.png"))
         .unwrap()

@@ -203,10 +203,7 @@ fn the_gpu_visibility_matches_its_twin() {
     let off = gpu_common::render_with(&s, None, &settings(Shadows::Off));
     let cubes = cubes.expect("one light casts shadows");
     let l = &s.lights[0];
-    let (centre, width) = (
-        l.corner() + 0.5 * (l.edge1() + l.edge2()),
-        l.edge1().cross(l.edge2()).length().sqrt(),
-    );
+    let centre = l.corner() + 0.5 * (l.edge1() + l.edge2());
     let mut diffs = Vec::new();
     for i in 0..on.beauty.len() {
         let (p, n) = (on.position[i], on.normal[i]);
@@ -219,7 +216,8 @@ fn the_gpu_visibility_matches_its_twin() {
             &cubes,
             0,
             centre,
-            width,
+            l.edge1(),
+            l.edge2(),
             d(p),
             d(n),
             closedlight::render::shadow::shadow_angle(x, y),
@@ -571,4 +569,189 @@ fn the_environment_is_shadowed_like_its_twin_and_converges() {
     );
     // Measured 0.0072 (the reference's 2048 draws carry about 0.003).
     assert!(rms < 0.015, "visibility RMS {rms:.4}");
+}
+
+/// Accumulation (the preview's, while nothing moves): 8 frames of rt:2
+/// with seeds 1..8, each blended into the HDR image's running mean, equal
+/// the mean of the same 8 frames rendered alone (to 1e-5 of the image's
+/// peak: the blend's f32 rounding), and the mean is nearer the exact
+/// shadowed reference than one frame. A changed size starts a new mean.
+#[test]
+fn accumulated_frames_are_the_mean_of_their_samples() {
+    let s = lambertian_scene(1.5);
+    let (w, h) = (64, 48);
+    let base = |seed, accumulate| RenderSettings {
+        width: w,
+        height: h,
+        area_method: Some(AreaMethod::LambertExact),
+        shadows: Shadows::Rt(2),
+        seed,
+        accumulate,
+        ..RenderSettings::default()
+    };
+    let mut guard = gpu_common::renderer()
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let (gpu, r) = &mut *guard;
+    let mut singles = Vec::new();
+    for k in 0..8u32 {
+        singles.push(r.render(&s, None, &base(1 + k, None)).unwrap());
+    }
+    let mut acc = None;
+    for k in 0..8u32 {
+        acc = Some(r.render(&s, None, &base(1 + k, Some(k))).unwrap());
+        assert_eq!(r.stats().accumulated_frames, k + 1);
+    }
+    let acc = acc.unwrap();
+    // A new size: the mean starts again (Some(8) with nothing to add to).
+    let other = r
+        .render(
+            &s,
+            None,
+            &RenderSettings {
+                width: 32,
+                height: 24,
+                ..base(9, Some(8))
+            },
+        )
+        .unwrap();
+    assert_eq!(r.stats().accumulated_frames, 1);
+    let alone = r
+        .render(
+            &s,
+            None,
+            &RenderSettings {
+                width: 32,
+                height: 24,
+                ..base(9, None)
+            },
+        )
+        .unwrap();
+    let restart = other
+        .beauty
+        .iter()
+        .zip(&alone.beauty)
+        .flat_map(|(a, b)| (0..4).map(move |c| (a[c] - b[c]).abs()))
+        .fold(0.0f32, f32::max);
+    assert_eq!(
+        restart, 0.0,
+        "a new mean differs from the frame alone by {restart:e}"
+    );
+    let msgs = gpu.validation_messages();
+    assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+    drop(guard);
+    let peak = singles[0]
+        .beauty
+        .iter()
+        .map(|p| p[0])
+        .fold(0.0f32, f32::max) as f64;
+    let mut worst = 0.0f64;
+    for i in 0..acc.beauty.len() {
+        for c in 0..3 {
+            let mean = singles.iter().map(|f| f.beauty[i][c] as f64).sum::<f64>() / 8.0;
+            worst = worst.max((acc.beauty[i][c] as f64 - mean).abs());
+        }
+    }
+    eprintln!(
+        "accumulated vs mean of singles: worst {:.1e} of the peak",
+        worst / peak
+    );
+    assert!(
+        worst < 1e-5 * peak,
+        "worst {:.1e} of the peak",
+        worst / peak
+    );
+    // Nearer the reference: visibility RMS over covered, lit pixels.
+    let off = gpu_common::render_with(
+        &s,
+        None,
+        &RenderSettings {
+            shadows: Shadows::Off,
+            ..base(1, None)
+        },
+    );
+    let bvh = Bvh::from_scene(&s).unwrap();
+    let exact = reference_image(
+        &off,
+        &s,
+        Some(AreaMethod::LambertExact),
+        None,
+        Some(Occlusion {
+            bvh: &bvh,
+            env: None,
+            samples: Samples::Reference,
+        }),
+        None,
+    );
+    let rms = |f: &Frame| {
+        let (mut sq, mut n) = (0.0, 0);
+        for i in 0..f.beauty.len() {
+            let u = off.beauty[i][0] as f64;
+            if off.position[i][3] == 1.0 && u > 1e-4 {
+                sq += (f.beauty[i][0] as f64 / u - exact[i][0] / u).powi(2);
+                n += 1;
+            }
+        }
+        (sq / n as f64).sqrt()
+    };
+    let (one, mean) = (rms(&singles[0]), rms(&acc));
+    eprintln!("visibility RMS: one frame of rt:2 {one:.4}, the mean of 8 {mean:.4}");
+    assert!(mean < 0.6 * one, "one {one:.4}, mean of 8 {mean:.4}");
+}
+
+/// PCSS never darkens a pixel that sees all of its light: where the exact
+/// reference's 1024 rays per pixel all reach the light, the PCSS frame is
+/// the unshadowed one bit for bit (its blocker search counts only
+/// blockers in the receiver's frustum of the light), but for pixels
+/// within a filter's reach of a real penumbra whose sliver the reference's
+/// grid missed (at most 1% of them, measured below).
+#[test]
+fn pcss_never_darkens_a_fully_lit_pixel() {
+    let s = lambertian_scene(1.5);
+    let size = (96, 72);
+    let off = rt_frame(&s, Shadows::Off, AreaMethod::LambertExact, size);
+    let pcss = rt_frame(&s, Shadows::Pcss, AreaMethod::LambertExact, size);
+    let bvh = Bvh::from_scene(&s).unwrap();
+    let exact = reference_image(
+        &off,
+        &s,
+        Some(AreaMethod::LambertExact),
+        None,
+        Some(Occlusion {
+            bvh: &bvh,
+            env: None,
+            samples: Samples::Reference,
+        }),
+        None,
+    );
+    let (mut lit, mut darkened, mut worst) = (0, 0, 0.0f64);
+    for i in 0..off.beauty.len() {
+        let u = off.beauty[i][0] as f64;
+        if off.position[i][3] != 1.0 || u < 1e-4 {
+            continue;
+        }
+        // The reference is the closed form times exactly 1 where every ray is lit.
+        let reference = reference_image(
+            &off,
+            &s,
+            Some(AreaMethod::LambertExact),
+            None,
+            None,
+            Some(&[i]),
+        )[0][0];
+        if exact[i][0] != reference {
+            continue;
+        }
+        lit += 1;
+        if pcss.beauty[i] != off.beauty[i] {
+            darkened += 1;
+            worst = worst.max(1.0 - pcss.beauty[i][0] as f64 / u);
+        }
+    }
+    eprintln!("PCSS on {lit} fully lit pixels: {darkened} darkened, by at most {worst:.3}");
+    assert!(lit > 3000, "{lit} fully lit pixels");
+    assert!(
+        darkened * 100 <= lit,
+        "{darkened} of {lit} fully lit pixels darkened (worst {worst:.3})"
+    );
 }

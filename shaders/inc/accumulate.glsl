@@ -30,7 +30,7 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, 
         area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
 #if SHADOWS == SHADOW_PCSS
         if (e_kernel > 0.0 || s_kernel > 0.0) {
-            float vis = light_visibility(li, corner + 0.5 * (e1 + e2), sqrt(length(cross(e1, e2))), p, n, shadow_angle(px));
+            float vis = light_visibility(li, corner + 0.5 * (e1 + e2), e1, e2, p, n, shadow_angle(px));
             e_kernel *= vis;
             s_kernel *= vis;
         }
@@ -59,7 +59,7 @@ void accumulate_punctual(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 sp
                      p, n, r, spec.w, e_kernel, s_kernel);
 #if SHADOWS == SHADOW_PCSS
     if (int(head.w + 0.5) != PUNCTUAL_DIRECTIONAL && (e_kernel > 0.0 || s_kernel > 0.0)) {
-        float vis = light_visibility(li, head.xyz, 0.0, p, n, shadow_angle(px));
+        float vis = light_visibility(li, head.xyz, vec3(0.0), vec3(0.0), p, n, shadow_angle(px));
         e_kernel *= vis;
         s_kernel *= vis;
     }

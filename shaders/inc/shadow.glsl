@@ -9,7 +9,8 @@
 // the receiver's tangent plane: a convex receiver never shadows itself (the
 // closed form already clips the light to its horizon), a plane never
 // shadows itself, and an unoccluded point gets exactly 1, its closed-form
-// value untouched. Twins (same names): src/render/shadow.rs.
+// value untouched; the blocker search counts only blockers inside the
+// receiver's frustum of the light, so a fully lit point gets 1 too. Twins (same names): src/render/shadow.rs.
 
 const float SHADOW_FAR = 1e30;
 // Tolerance, relative to the receiver's distance from the light: 5e-3
@@ -38,14 +39,52 @@ bool occludes(float stored, vec3 u, vec3 q, float dr, vec3 n) {
     return stored < dr * (1.0 - SHADOW_EPS) && dot(n, stored * u - q) > SHADOW_EPS * dr;
 }
 
-// Visibility in [0, 1] of the light whose centre is c (width w: 0 for a
-// point) from p with normal n; layers from 6 index. The sampling grids are
-// turned per pixel by `angle` (interleaved gradient noise), which trades
-// the filter's 49 levels of banding for fine noise.
-float light_visibility(int index, vec3 c, float w, vec3 p, vec3 n, float angle) {
+// Whether the blocker at distance `stored` along unit u from the light's
+// centre can hide part of the light (edges e1, e2 about its centre; a
+// point when both are 0) from the receiver at q = p - c (distance dr): the
+// line from the receiver through it meets the light's plane inside the
+// light, grown by the blocker's texel (`texel` wide seen from the centre)
+// carried to that plane. A blocker outside the receiver's frustum of the
+// light shadows other receivers, not this one: only these count in the
+// blocker search, so a receiver that sees all of the light keeps V = 1.
+bool blocks_light(float stored, vec3 u, vec3 q, float dr, vec3 e1, vec3 e2, float texel) {
+    vec3 dir = stored * u - q;
+    vec3 g = cross(e1, e2);
+    float area = length(g);
+    vec3 nl = area > 0.0 ? g / area : -q / dr;
+    float denom = dot(nl, dir);
+    if (denom == 0.0) {
+        return false;
+    }
+    float t = -dot(nl, q) / denom;
+    if (!(t > 0.0)) {
+        return false;
+    }
+    vec3 x = q + t * dir;
+    float pad = texel * stored * t;
+    if (!(area > 0.0)) {
+        return length(x) <= pad;
+    }
+    float g11 = dot(e1, e1);
+    float g12 = dot(e1, e2);
+    float g22 = dot(e2, e2);
+    float det = g11 * g22 - g12 * g12;
+    float r1 = dot(x, e1);
+    float r2 = dot(x, e2);
+    float a = (g22 * r1 - g12 * r2) / det;
+    float b = (g11 * r2 - g12 * r1) / det;
+    return abs(a) <= 0.5 + pad / sqrt(g11) && abs(b) <= 0.5 + pad / sqrt(g22);
+}
+
+// Visibility in [0, 1] of the light whose centre is c (edges e1, e2: 0
+// for a point) from p with normal n; layers from 6 index. The sampling
+// grids are turned per pixel by `angle` (interleaved gradient noise),
+// which trades the filter's 49 levels of banding for fine noise.
+float light_visibility(int index, vec3 c, vec3 e1, vec3 e2, vec3 p, vec3 n, float angle) {
     if (index >= MAX_SHADOW_CASTERS) {
         return 1.0;
     }
+    float w = sqrt(length(cross(e1, e2)));
     vec3 q = p - c;
     float dr = length(q);
     if (!(dr > 0.0)) {
@@ -73,7 +112,7 @@ float light_visibility(int index, vec3 c, float w, vec3 p, vec3 n, float angle) 
             vec3 d = axis + (float(i) * tx + float(j) * ty) * (0.5 * search);
             vec3 u;
             float stored = shadow_tap(base, d, u);
-            if (occludes(stored, u, q, dr, n)) {
+            if (occludes(stored, u, q, dr, n) && blocks_light(stored, u, q, dr, e1, e2, texel)) {
                 blockers += 1.0;
                 blocker_sum += stored;
             }

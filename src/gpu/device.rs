@@ -68,6 +68,10 @@ pub struct Gpu {
     /// The driver's name and version string (`VkPhysicalDeviceDriverProperties`),
     /// e.g. "llvmpipe: Mesa 22.3.6 (LLVM 15.0.6)".
     pub driver: String,
+    /// `independentBlend` is on (the device has it): attachments may blend
+    /// differently, which accumulation needs (its HDR image blends, the
+    /// AOVs do not).
+    pub independent_blend: bool,
 }
 
 unsafe extern "system" fn debug_callback(
@@ -255,6 +259,7 @@ fn create_device(
     physical: vk::PhysicalDevice,
     queue_family: u32,
     swapchain: bool,
+    independent_blend: bool,
 ) -> Result<ash::Device, GpuError> {
     let instance = partial.instance.as_ref().expect("created first");
     let priorities = [1.0f32];
@@ -269,9 +274,11 @@ fn create_device(
     } else {
         vec![]
     };
+    let features = vk::PhysicalDeviceFeatures::default().independent_blend(independent_blend);
     let device_info = vk::DeviceCreateInfo::default()
         .queue_create_infos(&queue_info)
         .enabled_extension_names(&device_exts)
+        .enabled_features(&features)
         .push_next(&mut f13);
     // SAFETY: a valid physical device and create info.
     let device = unsafe { instance.create_device(physical, &device_info, None) }
@@ -317,7 +324,17 @@ impl Gpu {
         };
         let instance = create_instance(&mut partial, options, has_debug_utils)?;
         let (physical, queue_family, props) = pick_physical_device(&instance)?;
-        let device = create_device(&mut partial, physical, queue_family, options.swapchain)?;
+        // SAFETY: a live physical device of this instance.
+        let independent_blend = unsafe { instance.get_physical_device_features(physical) }
+            .independent_blend
+            == vk::TRUE;
+        let device = create_device(
+            &mut partial,
+            physical,
+            queue_family,
+            options.swapchain,
+            independent_blend,
+        )?;
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.clone(),
             device: device.clone(),
@@ -368,6 +385,7 @@ impl Gpu {
             timestamp_period_ns: props.limits.timestamp_period as f64,
             device_name,
             driver: driver_text(&instance, physical),
+            independent_blend,
         };
         Ok(Arc::new(gpu))
     }

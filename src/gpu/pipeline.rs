@@ -32,6 +32,10 @@ pub struct PipelineDesc<'a> {
     pub vertex: Option<(u32, &'a [VertexAttribute])>,
     pub bindings: &'a [vk::DescriptorSetLayoutBinding<'a>],
     pub push_constant_bytes: u32,
+    /// The first colour attachment blends `a src + (1 - a) dst`, `a` the
+    /// dynamic blend constants' alpha (a running mean: the preview's
+    /// accumulation of ray-traced shadow samples).
+    pub blend_first: bool,
 }
 
 /// The two shader modules, destroyed when this goes out of scope.
@@ -151,16 +155,36 @@ impl Pipeline {
             let blend_attachments: Vec<vk::PipelineColorBlendAttachmentState> = desc
                 .color_formats
                 .iter()
-                .map(|_| {
-                    vk::PipelineColorBlendAttachmentState::default()
-                        .color_write_mask(vk::ColorComponentFlags::RGBA)
+                .enumerate()
+                .map(|(i, _)| {
+                    let a = vk::PipelineColorBlendAttachmentState::default()
+                        .color_write_mask(vk::ColorComponentFlags::RGBA);
+                    if desc.blend_first && i == 0 {
+                        a.blend_enable(true)
+                            .src_color_blend_factor(vk::BlendFactor::CONSTANT_ALPHA)
+                            .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_CONSTANT_ALPHA)
+                            .color_blend_op(vk::BlendOp::ADD)
+                            .src_alpha_blend_factor(vk::BlendFactor::CONSTANT_ALPHA)
+                            .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_CONSTANT_ALPHA)
+                            .alpha_blend_op(vk::BlendOp::ADD)
+                    } else {
+                        a
+                    }
                 })
                 .collect();
             let blend =
                 vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
-            let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+            let dynamic_states: &[vk::DynamicState] = if desc.blend_first {
+                &[
+                    vk::DynamicState::VIEWPORT,
+                    vk::DynamicState::SCISSOR,
+                    vk::DynamicState::BLEND_CONSTANTS,
+                ]
+            } else {
+                &[vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR]
+            };
             let dynamic =
-                vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+                vk::PipelineDynamicStateCreateInfo::default().dynamic_states(dynamic_states);
             let mut rendering = vk::PipelineRenderingCreateInfo::default()
                 .color_attachment_formats(desc.color_formats);
             if let Some(df) = desc.depth_format {

@@ -9,7 +9,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use ash::vk;
 use closedlight::env::Environment;
 use closedlight::gpu::{Gpu, Image, VkContext};
-use closedlight::render::{Present, Readback, RenderSettings, Renderer, Timings};
+use closedlight::render::{Present, Readback, RenderSettings, Renderer, Shadows, Timings};
 use closedlight::scene::Scene;
 use glam::DVec3;
 use std::path::PathBuf;
@@ -57,7 +57,14 @@ pub(super) struct App {
     pub reloads: usize,
     /// The text overlay, remade every frame (kept until the next).
     pub text: Option<Overlay>,
+    /// What the last frame rendered (settings, camera, reloads) and the
+    /// frames accumulated since it last changed (ray-traced shadows).
+    pub still: Option<(String, u32)>,
 }
+
+/// Frames the preview averages at most: past this the mean changes by
+/// less than f32 resolves in a frame.
+const MAX_ACCUMULATED: u32 = 4096;
 
 impl App {
     fn init(&mut self, el: &ActiveEventLoop) -> Result<()> {
@@ -127,6 +134,21 @@ impl App {
         let mut settings = self.settings.clone();
         settings.width = extent.width;
         settings.height = extent.height;
+        // Ray-traced shadows converge while nothing moves: each frame with
+        // the same scene, camera and settings as the last adds its samples
+        // (a new seed) to the running mean; anything else starts it again.
+        if let Shadows::Rt(_) = settings.shadows {
+            let key = format!("{settings:?} {:?} {}", self.scene.camera, self.reloads);
+            let k = match &self.still {
+                Some((last, k)) if *last == key => *k + 1,
+                _ => 0,
+            };
+            settings.accumulate = Some(k.min(MAX_ACCUMULATED));
+            settings.seed = settings.seed.wrapping_add(k);
+            self.still = Some((key, k));
+        } else {
+            self.still = None;
+        }
         // The window shows the GPU image itself: nothing is read back
         // (but the LDR image when each frame is written out).
         settings.readback = Readback {

@@ -268,7 +268,10 @@ impl Controls {
         }
         v.push(format!(
             "shadows {}   background {}{}   h: keys",
-            s.shadows,
+            match s.accumulate {
+                Some(k) => format!("{} (mean of {} frames)", s.shadows, k + 1),
+                None => s.shadows.to_string(),
+            },
             match s.background {
                 Background::Environment { .. } => "environment",
                 Background::Colour(_) => "colour",

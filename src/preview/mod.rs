@@ -139,6 +139,7 @@ pub fn run(
         error_view: None,
         reloads: 0,
         text: None,
+        still: None,
         gpu,
         renderer,
         scene,

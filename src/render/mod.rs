@@ -76,6 +76,14 @@ pub struct RenderSettings {
     /// Work left out because the scene does not need it (all on by
     /// default; `report gpu-timings` turns each off to measure it).
     pub omit: Omissions,
+    /// Accumulate: `Some(k)` blends this frame into the mean of the `k`
+    /// frames the HDR image holds (the renderer's last `k` frames, of the
+    /// same scene, settings and size, each with its own seed), `Some(0)`
+    /// starts a mean. The preview's convergence of ray-traced shadows while
+    /// nothing moves; the image goes through the separate tonemap pass. A
+    /// device without `independentBlend` does not accumulate with AOVs
+    /// read back (each frame is then its own).
+    pub accumulate: Option<u32>,
 }
 
 /// Work a frame leaves out when its scene does not need it. Each is exact:
@@ -135,6 +143,7 @@ impl Default for RenderSettings {
             point_baseline: false,
             readback: Readback::ALL,
             omit: Omissions::ALL,
+            accumulate: None,
         }
     }
 }
@@ -202,6 +211,9 @@ pub struct Variant {
     /// albedo, specular) to the AOV targets (`AOV`): only when the frame
     /// reads the G-buffer back (EXR `--aov`, the tests).
     pub aov: bool,
+    /// The lighting pass blends into the HDR image's running mean
+    /// ([`RenderSettings::accumulate`]; pipeline state only, no define).
+    pub accumulate: bool,
     /// The probe's entry point (`shaders/probe.frag`, `closedlight eval
     /// --gpu`, [`probe`]) in place of `lighting.frag`: per-pixel inputs in
     /// place of the G-buffer; it writes E, S or the environment's irradiance.
@@ -250,7 +262,8 @@ impl Variant {
             specular: !s.omit.specular || scene.objects.iter().any(|o| o.material.has_specular()),
             emissive: scene.objects.iter().any(|o| o.material.has_emission()),
             early_out: s.omit.horizon_early_out,
-            fused_tonemap: !s.readback.hdr,
+            fused_tonemap: !s.readback.hdr && s.accumulate.is_none(),
+            accumulate: s.accumulate.is_some(),
             aov: s.readback.gbuffer,
             probe: false,
         };
@@ -432,13 +445,17 @@ pub struct Frame {
     pub beauty: Vec<[f32; 4]>,
     /// Tonemapped sRGB, 8 bits.
     pub ldr: Vec<[u8; 4]>,
+    /// World position (w: 1 covered, 0 background).
     pub position: Vec<[f32; 4]>,
+    /// Shading normal (w: the geometric normal's first octahedral
+    /// coordinate, [`error::receiver`]).
     pub normal: Vec<[f32; 4]>,
     /// Albedo and ambient occlusion (w).
     pub albedo: Vec<[f32; 4]>,
     /// Specular colour and shininess (w).
     pub specular: Vec<[f32; 4]>,
-    /// Emitted radiance.
+    /// Emitted radiance (w: the geometric normal's second octahedral
+    /// coordinate).
     pub emission: Vec<[f32; 4]>,
     pub timings: Option<Timings>,
     pub variant: Variant,

@@ -220,7 +220,16 @@ impl Renderer {
             stamp(Stamp::Start);
             stamp(Stamp::Shadow);
             stamp(Stamp::Gbuffer);
-            super::passes::fullscreen_pass(d, cmd, &[&target], pipeline, set, target.rect(), None);
+            super::passes::fullscreen_pass(
+                d,
+                cmd,
+                &[&target],
+                pipeline,
+                set,
+                target.rect(),
+                None,
+                None,
+            );
             stamp(Stamp::Lighting);
             stamp(Stamp::Tonemap);
             barrier::transition(d, cmd, target.raw, color, COLOR_WRITE, TRANSFER_SRC);

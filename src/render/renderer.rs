@@ -140,6 +140,8 @@ pub struct RendererStats {
     pub lighting_variants: usize,
     /// The current scene's BVH, once a frame traced shadow rays.
     pub bvh: Option<crate::bvh::BvhStats>,
+    /// Frames the HDR image averages after an accumulating frame (0: none).
+    pub accumulated_frames: u32,
 }
 
 pub struct Renderer {
@@ -184,6 +186,9 @@ pub struct Renderer {
     pub(super) set_builds: u64,
     /// The current frame's near and far planes (fit to the scene's box).
     depth_range: (f64, f64),
+    /// After an accumulating frame: the targets' generation, the frames
+    /// the HDR image averages, and the access it was left in.
+    accumulated: Option<(u64, u32, crate::gpu::barrier::Access)>,
 }
 
 impl Renderer {
@@ -200,6 +205,7 @@ impl Renderer {
                 vertex: None,
                 bindings: &set_layout(TonemapBinding::ALL.map(|b| (b.binding(), b.kind()))),
                 push_constant_bytes: super::passes::TONEMAP_PUSH_BYTES,
+                blend_first: false,
             },
         )?;
         let shadow_pipeline = Pipeline::new(
@@ -214,6 +220,7 @@ impl Renderer {
                 vertex: Some((VERTEX_STRIDE, &VERTEX_ATTRIBUTES)),
                 bindings: &[],
                 push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
+                blend_first: false,
             },
         )?;
         let lighting_src = resolved(LIGHTING_SRC, LIGHTING_LINES);
@@ -269,6 +276,7 @@ impl Renderer {
             env_sampler_base: 0,
             set_builds: 0,
             depth_range: crate::scene::camera::DEFAULT_DEPTH_RANGE,
+            accumulated: None,
         })
     }
 
@@ -340,6 +348,7 @@ impl Renderer {
                 .as_ref()
                 .and_then(|g| g.bvh.as_ref())
                 .map(|b| b.stats),
+            accumulated_frames: self.accumulated.map_or(0, |a| a.1),
         }
     }
 
@@ -364,6 +373,7 @@ impl Renderer {
                     vertex: Some((VERTEX_STRIDE, &VERTEX_ATTRIBUTES)),
                     bindings: &gbuffer_bindings(),
                     push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
+                    blend_first: false,
                 },
             )?;
             self.gbuffer[i] = Some(p);
@@ -408,6 +418,7 @@ impl Renderer {
                     vertex: None,
                     bindings: &bindings,
                     push_constant_bytes: 0,
+                    blend_first: v.accumulate,
                 },
             )?;
             self.lighting.insert(v, p);
@@ -435,7 +446,12 @@ impl Renderer {
         s: &RenderSettings,
         present: Option<Present>,
     ) -> Result<Frame, RenderError> {
-        let variant = Variant::for_frame(scene, env, s)?;
+        let mut variant = Variant::for_frame(scene, env, s)?;
+        // Without independent blending the AOVs would blend as the image does.
+        if variant.accumulate && variant.aov && !self.gpu.independent_blend {
+            variant.accumulate = false;
+            variant.fused_tonemap = !s.readback.hdr;
+        }
         super::check_frame(scene, s, variant)?;
         self.lighting_pipeline(variant)?;
         let gbuffer_variant = gbuffer_variant(scene, variant);
@@ -572,7 +588,25 @@ impl Renderer {
                 .world_to_clip(t.width as f64 / t.height as f64, self.depth_range)
                 .to_cols_array(),
             queries: self.queries.raw,
+            accumulated: match (s.accumulate, self.accumulated) {
+                (Some(k), Some((generation, done, access)))
+                    if k > 0 && done == k && generation == self.generation.0 =>
+                {
+                    Some((k, access))
+                }
+                _ => None,
+            },
         };
+        // What the HDR image holds after this frame, for the next one.
+        let next = variant.accumulate.then(|| {
+            let done = ctx.accumulated.map_or(1, |(k, _)| k + 1);
+            let access = if s.readback.hdr {
+                barrier::TRANSFER_SRC
+            } else {
+                SHADER_READ
+            };
+            (self.generation.0, done, access)
+        });
         let (wait, signal) = present
             .as_ref()
             .map_or((&[][..], &[][..]), |p| (p.wait, p.signal));
@@ -581,6 +615,7 @@ impl Renderer {
             // SAFETY: every object in `ctx` outlives the submission (waited on).
             unsafe { ctx.record(cmd, present_record) }
         })?;
+        self.accumulated = next;
         Ok(())
     }
 

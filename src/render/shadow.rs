@@ -270,13 +270,52 @@ pub fn shadow_angle(x: u32, y: u32) -> f64 {
     std::f64::consts::TAU * f(52.9829189 * f(0.06711056 * x as f64 + 0.00583715 * y as f64))
 }
 
+/// The twin of `blocks_light`: whether the blocker at `stored` along `u`
+/// from the light's centre lies in the frustum from `q = p - c` to the
+/// light (edges `e1`, `e2`; zero for a point), grown by its texel.
+pub fn blocks_light(
+    stored: f64,
+    u: DVec3,
+    q: DVec3,
+    dr: f64,
+    e1: DVec3,
+    e2: DVec3,
+    texel: f64,
+) -> bool {
+    let dir = stored * u - q;
+    let g = e1.cross(e2);
+    let area = g.length();
+    let nl = if area > 0.0 { g / area } else { -q / dr };
+    let denom = nl.dot(dir);
+    if denom == 0.0 {
+        return false;
+    }
+    let t = -nl.dot(q) / denom;
+    if !(t > 0.0) {
+        return false;
+    }
+    let x = q + t * dir;
+    let pad = texel * stored * t;
+    if !(area > 0.0) {
+        return x.length() <= pad;
+    }
+    let (g11, g12, g22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+    let det = g11 * g22 - g12 * g12;
+    let (r1, r2) = (x.dot(e1), x.dot(e2));
+    let a = (g22 * r1 - g12 * r2) / det;
+    let b = (g11 * r2 - g12 * r1) / det;
+    a.abs() <= 0.5 + pad / g11.sqrt() && b.abs() <= 0.5 + pad / g22.sqrt()
+}
+
 /// The twin of `light_visibility`: PCSS visibility of the light `index`
-/// (centre `c`, width `w`) from `p` with normal `n`.
+/// (centre `c`, edges `e1`, `e2`, zero for a point) from `p` with normal `n`.
+#[allow(clippy::too_many_arguments)]
 pub fn light_visibility(
     cubes: &ShadowCubes,
     index: usize,
     c: DVec3,
-    w: f64,
+    e1: DVec3,
+    e2: DVec3,
     p: DVec3,
     n: DVec3,
     angle: f64,
@@ -284,6 +323,7 @@ pub fn light_visibility(
     if index >= super::layout::MAX_SHADOW_CASTERS as usize {
         return 1.0;
     }
+    let w = e1.cross(e2).length().sqrt();
     let q = p - c;
     let dr = q.length();
     if !(dr > 0.0) {
@@ -307,7 +347,7 @@ pub fn light_visibility(
         for j in -2..=2 {
             let d = axis + (i as f64 * tx + j as f64 * ty) * (0.5 * search);
             let (stored, u) = shadow_tap(cubes, base, d);
-            if occludes(stored, u, q, dr, n) {
+            if occludes(stored, u, q, dr, n) && blocks_light(stored, u, q, dr, e1, e2, texel) {
                 blockers += 1.0;
                 blocker_sum += stored;
             }

@@ -345,6 +345,7 @@ fn measure(
                 // Timings only: no copies to the CPU in the measured frames.
                 readback: crate::render::Readback::NONE,
                 omit: row.omit,
+                accumulate: None,
             };
             if round == 0 {
                 renderer.render(scene, Some(env), &settings)?; // warm-up: driver shader compile

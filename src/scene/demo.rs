@@ -8,16 +8,7 @@ use std::path::{Path, PathBuf};
 pub fn bundled_maps() -> Vec<PathBuf> {
     ["studio.exr", "forest.exr"]
         .iter()
-        .map(|name| {
-            let local = Path::new("assets/env").join(name);
-            if local.exists() {
-                local
-            } else {
-                Path::new(env!("CARGO_MANIFEST_DIR"))
-                    .join("assets/env")
-                    .join(name)
-            }
-        })
+        .map(|name| bundled(&format!("assets/env/{name}")))
         .collect()
 }
 
@@ -68,10 +59,21 @@ pub fn scene() -> Result<Scene, SceneError> {
 
 /// The bundled glTF model (`assets/models/suzanne.glb`), found like the maps.
 pub fn bundled_model() -> PathBuf {
-    let local = Path::new("assets/models/suzanne.glb");
+    bundled("assets/models/suzanne.glb")
+}
+
+/// The bundled bunny (`assets/models/bunny.glb`, 5648 triangles: a model
+/// that shadows itself, for the shadow tests and the report).
+pub fn bundled_bunny() -> PathBuf {
+    bundled("assets/models/bunny.glb")
+}
+
+/// `rel` under the working directory if there, else under the crate's.
+fn bundled(rel: &str) -> PathBuf {
+    let local = Path::new(rel);
     if local.exists() {
         local.to_path_buf()
     } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/suzanne.glb")
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
     }
 }

@@ -79,6 +79,7 @@ pub fn render(
         point_baseline: false,
         readback: closedlight::render::Readback::ALL,
         omit: Default::default(),
+        accumulate: None,
     };
     let frame = r.render(scene, env, &settings).unwrap();
     let msgs = gpu.validation_messages();

@@ -19,6 +19,7 @@ pub const INFO: PassInfo = PassInfo {
         Res::EnvData,
         Res::Background,
         Res::FrameData,
+        Res::Bvh,
     ],
     writes: &[Res::Hdr, Res::Ldr, Res::Aov],
     stamp: Some(Stamp::Lighting),
@@ -36,9 +37,19 @@ pub(super) unsafe fn record(f: &FrameCtx, cmd: vk::CommandBuffer) {
     let targets: Vec<&Image> = std::iter::once(main).chain(f.aovs()).collect();
     let color = subresource(vk::ImageAspectFlags::COLOR);
     // SAFETY: the caller's contract.
+    // Accumulation: the HDR target holds the mean of k frames; this one
+    // blends in with weight 1/(k + 1), kept from the access it was left in.
+    let blend = f.variant.accumulate.then(|| match f.accumulated {
+        Some((k, _)) => (true, 1.0 / (k as f32 + 1.0)),
+        None => (false, 1.0),
+    });
     unsafe {
-        for img in &targets {
-            barrier::transition(f.d, cmd, img.raw, color, UNDEFINED, COLOR_WRITE);
+        for (i, img) in targets.iter().enumerate() {
+            let from = match f.accumulated {
+                Some((_, access)) if i == 0 && f.variant.accumulate => access,
+                _ => UNDEFINED,
+            };
+            barrier::transition(f.d, cmd, img.raw, color, from, COLOR_WRITE);
         }
         fullscreen_pass(
             f.d,
@@ -48,6 +59,7 @@ pub(super) unsafe fn record(f: &FrameCtx, cmd: vk::CommandBuffer) {
             f.sets.lighting,
             t.hdr.rect(),
             None,
+            blend,
         );
     }
 }

@@ -34,7 +34,7 @@ pub(in crate::render) type PresentFn<'a> = &'a mut dyn FnMut(vk::CommandBuffer, 
 pub enum Res {
     /// Uploaded before the frame: vertices and indices, material records,
     /// textures, the light buffer, the environment method's data, the
-    /// background cube, the frame block.
+    /// background cube, the frame block, the BVH (ray-traced shadows).
     Geometry,
     Materials,
     Textures,
@@ -42,6 +42,7 @@ pub enum Res {
     EnvData,
     Background,
     FrameData,
+    Bvh,
     /// Made by the passes.
     ShadowCubes,
     Gbuffer,
@@ -66,6 +67,7 @@ impl Res {
                 | Res::EnvData
                 | Res::Background
                 | Res::FrameData
+                | Res::Bvh
         )
     }
 }
@@ -138,6 +140,9 @@ pub(in crate::render) struct FrameCtx<'a> {
     pub settings: &'a RenderSettings,
     pub world_to_clip: [f32; 16],
     pub queries: vk::QueryPool,
+    /// With accumulation: the frames already averaged in the HDR target
+    /// and the access it was left in (`None`: none, the pass clears it).
+    pub accumulated: Option<(u32, crate::gpu::barrier::Access)>,
 }
 
 impl FrameCtx<'_> {

@@ -77,9 +77,12 @@ pub(in crate::render) fn viewport(area: vk::Rect2D) -> vk::Viewport {
     }
 }
 
-/// Records a fullscreen-triangle pass into `target` (cleared to 0) with
-/// `pipeline`, its descriptor set and optional push constants; `targets`
-/// are its colour attachments in location order.
+/// Records a fullscreen-triangle pass into `targets` (its colour
+/// attachments in location order, cleared to 0) with `pipeline`, its
+/// descriptor set and optional push constants. `blend`: `(load, a)` for a
+/// pipeline made with `blend_first`: its blend constant `a`, and the first
+/// attachment loaded instead of cleared if `load`.
+#[allow(clippy::too_many_arguments)]
 pub(in crate::render) unsafe fn fullscreen_pass(
     d: &ash::Device,
     cmd: vk::CommandBuffer,
@@ -88,15 +91,27 @@ pub(in crate::render) unsafe fn fullscreen_pass(
     set: vk::DescriptorSet,
     area: vk::Rect2D,
     push: Option<&[u8]>,
+    blend: Option<(bool, f32)>,
 ) {
     let att: Vec<vk::RenderingAttachmentInfo> = targets
         .iter()
-        .map(|target| color_attachment(target.view, [0.0; 4]))
+        .enumerate()
+        .map(|(i, target)| {
+            let a = color_attachment(target.view, [0.0; 4]);
+            if i == 0 && blend.is_some_and(|(load, _)| load) {
+                a.load_op(vk::AttachmentLoadOp::LOAD)
+            } else {
+                a
+            }
+        })
         .collect();
     // SAFETY: the caller records into a command buffer in the recording
     // state and keeps every object alive until the submission completes.
     unsafe {
         begin_pass(d, cmd, area, &att, None, pipeline);
+        if let Some((_, a)) = blend {
+            d.cmd_set_blend_constants(cmd, &[0.0, 0.0, 0.0, a]);
+        }
         d.cmd_bind_descriptor_sets(
             cmd,
             vk::PipelineBindPoint::GRAPHICS,

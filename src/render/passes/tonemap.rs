@@ -51,6 +51,7 @@ pub(super) unsafe fn record(f: &FrameCtx, cmd: vk::CommandBuffer) {
             f.sets.tonemap,
             t.hdr.rect(),
             Some(bytemuck::bytes_of(&push)),
+            None,
         );
     }
 }

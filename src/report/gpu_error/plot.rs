@@ -127,7 +127,8 @@ fn colour(family: &str) -> RGBColor {
     let area = gpu_names(crate::methods::AREA_METHODS);
     let env = gpu_names(crate::methods::ENV_METHODS);
     let glossy = gpu_names(crate::methods::ENV_PHONG_METHODS);
-    let k = [area, env, glossy]
+    let shadow = super::scenes::SHADOW_FAMILIES.to_vec();
+    let k = [area, env, glossy, shadow]
         .iter()
         .find_map(|t| t.iter().position(|n| *n == family))
         .unwrap_or(0);

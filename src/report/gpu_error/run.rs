@@ -6,10 +6,13 @@ use super::super::{ReportError, spread};
 use super::markdown::write_outputs;
 use super::scenes::{ErrScene, RefKind, Row, env_ref, rows, scene_rows, scenes, skip_reason};
 use super::{GpuErrorOptions, GpuErrorReport, ResultRow, SLOW_FRAMES, SLOW_MS, paper};
+use crate::bvh::Bvh;
 use crate::env::Environment;
 use crate::env::cache::Cache;
+use crate::env::importance::EnvSampler;
 use crate::gpu::{Gpu, GpuOptions};
 use crate::render::error::{EnvLight, error_image, frame_error, pixel_error, reference_image};
+use crate::render::visibility::{Occlusion, Samples};
 use crate::render::{Frame, Readback, RenderSettings, Renderer};
 use crate::scene::Scene;
 use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod};
@@ -23,8 +26,9 @@ struct Baselines {
     point: (f64, f64, f64),
 }
 
-/// The frame settings of a row: shadows off (the reference is unshadowed),
-/// the HDR image read back (`gbuffer`: the AOVs too).
+/// The frame settings of a row: the row's shadows (off but in the shadowed
+/// panel: the other references are unshadowed), the HDR image read back
+/// (`gbuffer`: the AOVs too).
 fn settings(
     o: &GpuErrorOptions,
     s: &ErrScene,
@@ -41,7 +45,7 @@ fn settings(
             .or(point.then_some(AreaMethod::LambertExact)),
         env_method: row.and_then(|r| r.env),
         env_phong_method: row.and_then(|r| r.glossy),
-        shadows: crate::render::Shadows::Off,
+        shadows: row.map_or(crate::render::Shadows::Off, |r| r.shadows),
         point_baseline: point || row.is_some_and(|r| r.point),
         readback: Readback {
             ldr: false,
@@ -92,6 +96,7 @@ impl RefCache {
             self.gbuffer = Some((frame.position.clone(), frame.normal.clone()));
         }
     }
+    #[allow(clippy::too_many_arguments)]
     fn get(
         &mut self,
         key: &str,
@@ -99,11 +104,12 @@ impl RefCache {
         scene: &Scene,
         area: Option<AreaMethod>,
         env: Option<EnvLight<'_>>,
+        shadow: Option<Occlusion<'_>>,
         pixels: Option<&[usize]>,
     ) -> &Vec<[f64; 3]> {
         self.images
             .entry(key.to_string())
-            .or_insert_with(|| reference_image(frame, scene, area, env, None, pixels))
+            .or_insert_with(|| reference_image(frame, scene, area, env, shadow, pixels))
     }
 }
 
@@ -196,6 +202,8 @@ struct SceneState {
     base: Baselines,
     refs: RefCache,
     source: Option<(Vec<usize>, Vec<[f64; 3]>)>,
+    /// The shadowed panel's: the scene's BVH and the map's sampler.
+    occluders: Option<(Bvh, Option<EnvSampler>)>,
 }
 
 /// Runs the report and writes its files into `o.out`; a one-line summary
@@ -337,6 +345,7 @@ impl<'a> Run<'a> {
             base: Baselines { trivial, point },
             refs: RefCache::new(),
             source: None,
+            occluders: None,
         };
         for row in rows(s.family, self.o.quick) {
             if let Some(why) = skip_reason(s, &row) {
@@ -362,18 +371,45 @@ impl<'a> Run<'a> {
             st.source = None;
         }
         let env = s.map.map(|k| &self.envs[k]);
-        let (area, _) = row.reference.methods();
-        let reference = st
-            .refs
-            .get(
-                row.reference.name(),
-                &frame,
-                &s.scene,
-                area,
-                env.and_then(|e| row.reference.env_light(e)),
-                None,
-            )
-            .clone();
+        let reference = if row.reference == RefKind::Shadowed {
+            // The row's own shading with the exact visibility.
+            if st.occluders.is_none() {
+                let bvh = Bvh::from_scene(&s.scene).map_err(|e| {
+                    ReportError::Render(crate::render::RenderError::Unsupported(e.to_string()))
+                })?;
+                st.occluders = Some((bvh, env.map(|e| EnvSampler::new(&e.cube))));
+            }
+            let (bvh, sampler) = st.occluders.as_ref().expect("made above");
+            let occlusion = Occlusion {
+                bvh,
+                env: sampler.as_ref(),
+                samples: Samples::Reference,
+            };
+            st.refs
+                .get(
+                    row.reference.name(),
+                    &frame,
+                    &s.scene,
+                    row.area,
+                    env.zip(row.env).map(|(e, m)| EnvLight::diffuse(e, m)),
+                    Some(occlusion),
+                    None,
+                )
+                .clone()
+        } else {
+            let (area, _) = row.reference.methods();
+            st.refs
+                .get(
+                    row.reference.name(),
+                    &frame,
+                    &s.scene,
+                    area,
+                    env.and_then(|e| row.reference.env_light(e)),
+                    None,
+                    None,
+                )
+                .clone()
+        };
         let picture = format!(
             "scenes/{}__{}.png",
             file_safe(&s.name),
@@ -402,7 +438,7 @@ impl<'a> Run<'a> {
                 diffuse: None,
                 glossy: Some(EnvPhongMethod::ReferenceSource),
             }),
-            RefKind::Lambert | RefKind::Phong => None,
+            RefKind::Lambert | RefKind::Phong | RefKind::Shadowed => None,
         };
         // The glossy source sum costs 0.3 to 0.5 s a pixel on the bundled
         // maps' source texels: a quarter of the pixels.
@@ -429,7 +465,8 @@ impl<'a> Run<'a> {
         self.paper
             .observe(s, row, &frame, &reference, env, &mut |key, area, env_m| {
                 let light = env_m.map(|(e, m)| EnvLight::diffuse(e, m));
-                refs.get(key, &frame, &s.scene, area, light, None).clone()
+                refs.get(key, &frame, &s.scene, area, light, None, None)
+                    .clone()
             });
         let timed_frames = times.len();
         let (gpu_ms, gpu_ms_min, gpu_ms_max) = spread(times);
@@ -443,6 +480,7 @@ impl<'a> Run<'a> {
             kind: match row.reference {
                 RefKind::Env => "env",
                 RefKind::EnvPhong => "glossy",
+                RefKind::Shadowed => "shadow",
                 RefKind::Lambert | RefKind::Phong => "area",
             },
             gpu_ms,

@@ -8,6 +8,7 @@
 use super::super::ReportError;
 use crate::env::Environment;
 use crate::methods::{self, ENV_METHODS, ENV_PHONG_METHODS};
+use crate::render::Shadows;
 use crate::render::error::EnvLight;
 use crate::scene::{EnvironmentRef, Scene};
 use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod, closed_form_methods};
@@ -37,10 +38,15 @@ pub enum Family {
     /// The bundled glTF model made metallic under each bundled map (the
     /// glossy term alone).
     ModelEnvGlossy,
+    /// Shadows: a sphere over a floor, the bundled model and the bunny on
+    /// a floor, each under a rectangle light and under the first map, with
+    /// every shadow mode (the shading methods fixed, so the error is the
+    /// visibility's).
+    Shadowed,
 }
 
 impl Family {
-    pub const ALL: [Family; 9] = [
+    pub const ALL: [Family; 10] = [
         Family::DemoArea,
         Family::Plane,
         Family::PhongSphere,
@@ -50,6 +56,7 @@ impl Family {
         Family::ModelEnv,
         Family::PhongSphereEnv,
         Family::ModelEnvGlossy,
+        Family::Shadowed,
     ];
     /// Its name for `report gpu-error --panels` (as `results.json` writes it).
     pub fn name(self) -> &'static str {
@@ -63,6 +70,7 @@ impl Family {
             Family::ModelEnv => "model-env",
             Family::PhongSphereEnv => "phong-sphere-env",
             Family::ModelEnvGlossy => "model-env-glossy",
+            Family::Shadowed => "shadowed",
         }
     }
     pub fn title(self) -> &'static str {
@@ -76,6 +84,7 @@ impl Family {
             Family::ModelEnv => "glTF model, environment maps",
             Family::PhongSphereEnv => "Phong sphere under maps, s 1..1e4",
             Family::ModelEnvGlossy => "glTF model under maps, glossy",
+            Family::Shadowed => "shadows: sphere, model, bunny on a floor",
         }
     }
     /// Whether its scenes are lit by a map (diffuse or glossy rows).
@@ -90,8 +99,14 @@ impl Family {
     /// 4 for the glossy ones, whose f64 reference (`env-phong-reference`,
     /// every texel of the cube at every pixel) costs up to 80 ms a pixel
     /// (`s = 8` on a 64-sized cube).
+    /// 2 for the shadowed one, whose exact reference traces 1024 rays per
+    /// light and 2048 per map term at every pixel.
     pub fn size_divisor(self) -> u32 {
-        if self.is_glossy() { 4 } else { 1 }
+        match self {
+            _ if self.is_glossy() => 4,
+            Family::Shadowed => 2,
+            _ => 1,
+        }
     }
 }
 
@@ -118,6 +133,9 @@ pub enum RefKind {
     Env,
     /// `env-phong-reference`, the glossy term's exact texel sum.
     EnvPhong,
+    /// The row's own shading methods with the exact shadowed visibility
+    /// (docs/math.md section 12.2): the shadows' error alone.
+    Shadowed,
 }
 
 impl RefKind {
@@ -126,10 +144,13 @@ impl RefKind {
             RefKind::Lambert => (Some(AreaMethod::LambertExact), None),
             RefKind::Phong => (Some(AreaMethod::PhongExact), None),
             RefKind::Env => (None, Some(EnvMethod::Reference)),
-            RefKind::EnvPhong => (None, None),
+            RefKind::EnvPhong | RefKind::Shadowed => (None, None),
         }
     }
     pub(super) fn name(self) -> &'static str {
+        if self == RefKind::Shadowed {
+            return "exact-shadowed";
+        }
         match self.methods() {
             (Some(a), _) => a.technique().name(),
             (_, Some(e)) => e.technique().name(),
@@ -145,7 +166,7 @@ impl RefKind {
                 diffuse: None,
                 glossy: Some(EnvPhongMethod::Reference),
             }),
-            RefKind::Lambert | RefKind::Phong => None,
+            RefKind::Lambert | RefKind::Phong | RefKind::Shadowed => None,
         }
     }
 }
@@ -162,6 +183,8 @@ pub struct Row {
     /// A glossy row's method (its diffuse environment term off).
     pub glossy: Option<EnvPhongMethod>,
     pub point: bool,
+    /// The shadow mode (off but in the shadowed panel).
+    pub shadows: Shadows,
     pub reference: RefKind,
 }
 
@@ -174,6 +197,7 @@ impl Row {
             env: None,
             glossy: None,
             point: false,
+            shadows: Shadows::Off,
             reference: if m.reference().is_phong() {
                 RefKind::Phong
             } else {
@@ -189,6 +213,7 @@ impl Row {
             env: None,
             glossy: None,
             point: true,
+            shadows: Shadows::Off,
             reference: RefKind::Lambert,
         }
     }
@@ -204,6 +229,7 @@ impl Row {
             env: Some(m),
             glossy: None,
             point: false,
+            shadows: Shadows::Off,
             reference: RefKind::Env,
         }
     }
@@ -219,9 +245,93 @@ impl Row {
             env: None,
             glossy: Some(m),
             point: false,
+            shadows: Shadows::Off,
             reference: RefKind::EnvPhong,
         }
     }
+}
+
+impl Row {
+    /// Shadow mode `shadows` with the shadowed panel's fixed shading:
+    /// `phong-exact` for rectangle lights, `env-dct:8` for the map.
+    fn shadow(shadows: Shadows) -> Row {
+        Row {
+            method: shadows.to_string(),
+            family: match shadows {
+                Shadows::Off => "off",
+                Shadows::Pcss => "pcss",
+                Shadows::Rt(_) => "rt",
+            },
+            area: Some(AreaMethod::PhongExact),
+            env: Some(EnvMethod::Dct(8)),
+            glossy: None,
+            point: false,
+            shadows,
+            reference: RefKind::Shadowed,
+        }
+    }
+}
+
+/// The shadow modes of the shadowed panel (`quick`: off, pcss, rt:4).
+pub const SHADOW_ROWS: [Shadows; 7] = [
+    Shadows::Off,
+    Shadows::Pcss,
+    Shadows::Rt(1),
+    Shadows::Rt(4),
+    Shadows::Rt(16),
+    Shadows::Rt(64),
+    Shadows::Rt(256),
+];
+
+/// The families of the shadowed panel's rows, for the chart's colours.
+pub const SHADOW_FAMILIES: [&str; 3] = ["off", "pcss", "rt"];
+
+/// The sphere (radius 0.6, 0.4 above the floor) over a floor under a
+/// 1.5-wide square light 3 up, as the shadow tests have it.
+pub fn shadow_sphere_scene() -> Result<Scene, ReportError> {
+    let toml = "[camera]\nkind = \"perspective\"\nposition = [0.0, 4.0, 6.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n\
+         [[object]]\nshape = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\nsize = 12.0\nalbedo = [0.7, 0.7, 0.7]\nspecular = [0.1, 0.1, 0.1]\nshininess = 8.0\n\n\
+         [[object]]\nshape = \"sphere\"\ncenter = [0.0, 1.0, 0.0]\nradius = 0.6\nalbedo = [0.8, 0.4, 0.3]\nspecular = [0.2, 0.2, 0.2]\nshininess = 20.0\n\n\
+         [[area_light]]\ncorner = [-0.75, 3.0, -0.75]\nedge1 = [1.5, 0.0, 0.0]\nedge2 = [0.0, 0.0, 1.5]\nradiance = [5.0, 5.0, 5.0]\n";
+    Ok(Scene::parse(toml, Path::new("shadow-sphere.toml"))?)
+}
+
+/// The shadowed panel's scenes: each geometry under its rectangle light,
+/// then under `map` alone.
+fn shadow_scenes(map: &Path, quick: bool) -> Result<Vec<ErrScene>, ReportError> {
+    let mut geometry = vec![("sphere", shadow_sphere_scene()?)];
+    if !quick {
+        for (name, model) in [
+            ("model", crate::scene::demo::bundled_model()),
+            ("bunny", crate::scene::demo::bundled_bunny()),
+        ] {
+            let mut m = Scene::from_model(&model, None)?;
+            m.environment = None;
+            geometry.push((name, m));
+        }
+    }
+    let mut v = Vec::new();
+    for (name, scene) in geometry {
+        let mut lit_by_map = scene.clone();
+        lit_by_map.lights.clear();
+        lit_by_map.punctual_lights.clear();
+        lit_by_map.environment = Some(env_ref(map));
+        v.push(ErrScene {
+            name: format!("shadow-{name}-light"),
+            family: Family::Shadowed,
+            scene,
+            map: None,
+            param: None,
+        });
+        v.push(ErrScene {
+            name: format!("shadow-{name}-{}", map_name(map)),
+            family: Family::Shadowed,
+            scene: lit_by_map,
+            map: Some(0),
+            param: None,
+        });
+    }
+    Ok(v)
 }
 
 /// Map names (`studio`) from their paths.
@@ -437,6 +547,9 @@ pub fn scenes(maps: &[PathBuf], quick: bool) -> Result<Vec<ErrScene>, ReportErro
             });
         }
     }
+    if let Some(map) = maps.first() {
+        v.extend(shadow_scenes(map, quick)?);
+    }
     Ok(v)
 }
 
@@ -447,6 +560,13 @@ pub fn scenes(maps: &[PathBuf], quick: bool) -> Result<Vec<ErrScene>, ReportErro
 /// of its `timing` list), and in the glossy families every glossy method
 /// the same way.
 pub fn rows(family: Family, quick: bool) -> Vec<Row> {
+    if family == Family::Shadowed {
+        return SHADOW_ROWS
+            .iter()
+            .filter(|m| !quick || matches!(m, Shadows::Off | Shadows::Pcss | Shadows::Rt(4)))
+            .map(|&m| Row::shadow(m))
+            .collect();
+    }
     if family.is_glossy() {
         let mut v = Vec::new();
         for e in ENV_PHONG_METHODS

@@ -1,13 +1,17 @@
-"""Makes assets/models/suzanne.glb from npm @pmndrs/assets 1.7.0 (CC0).
+"""Makes assets/models/suzanne.glb and bunny.glb from npm @pmndrs/assets
+1.7.0 (CC0).
 
-The package ships models/suzi.glb.js: a base64 data URI of a GLB whose one
-primitive is Draco-compressed (KHR_draco_mesh_compression). This decodes it
-once with DracoPy and writes a plain GLB (positions, normals, u32 indices,
-the package's material "base"), so the renderer needs no Draco decoder.
+The package ships models/suzi.glb.js and models/bunny.glb.js: each a base64
+data URI of a GLB whose one primitive is Draco-compressed
+(KHR_draco_mesh_compression). This decodes one once with DracoPy and writes
+a plain GLB (positions, normals, u32 indices, one opaque single-sided
+material: base colour 0.8, metallic 0, roughness 0.5), so the renderer
+needs no Draco decoder.
 
     npm pack @pmndrs/assets@1.7.0 && tar xzf pmndrs-assets-1.7.0.tgz
     pip install DracoPy numpy
-    python3 assets/tools/decode_suzi.py package/models/suzi.glb.js assets/models/suzanne.glb
+    python3 assets/tools/decode_pmndrs.py package/models/suzi.glb.js assets/models/suzanne.glb suzanne suzi.glb
+    python3 assets/tools/decode_pmndrs.py package/models/bunny.glb.js assets/models/bunny.glb bunny bunny.glb
 """
 import base64
 import json
@@ -18,7 +22,7 @@ import DracoPy
 import numpy as np
 
 
-def main(src, dst):
+def main(src, dst, name, source_name):
     text = open(src).read()
     glb = base64.b64decode(text.split("base64,", 1)[1].rsplit("'", 1)[0])
     magic, _version, _length = struct.unpack("<III", glb[:12])
@@ -43,7 +47,7 @@ def main(src, dst):
         offset += (len(b) + 3) // 4 * 4
     body = b"".join(b + b"\0" * ((-len(b)) % 4) for b in blobs)
     out = {
-        "asset": {"version": "2.0", "generator": "closedlight assets/tools/decode_suzi.py (from @pmndrs/assets suzi.glb, CC0)"},
+        "asset": {"version": "2.0", "generator": f"closedlight assets/tools/decode_pmndrs.py (from @pmndrs/assets {source_name}, CC0)"},
         "buffers": [{"byteLength": len(body)}],
         "bufferViews": views,
         "accessors": [
@@ -53,8 +57,8 @@ def main(src, dst):
             {"bufferView": 2, "componentType": 5126, "count": int(len(nrm)), "type": "VEC3"},
         ],
         "materials": [{"name": "base", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.5}}],
-        "meshes": [{"name": "suzanne", "primitives": [{"attributes": {"POSITION": 1, "NORMAL": 2}, "indices": 0, "material": 0, "mode": 4}]}],
-        "nodes": [{"name": "suzanne", "mesh": 0}],
+        "meshes": [{"name": name, "primitives": [{"attributes": {"POSITION": 1, "NORMAL": 2}, "indices": 0, "material": 0, "mode": 4}]}],
+        "nodes": [{"name": name, "mesh": 0}],
         "scenes": [{"name": "Scene", "nodes": [0]}],
         "scene": 0,
     }
@@ -69,4 +73,4 @@ def main(src, dst):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    main(sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4])
