@@ -63,7 +63,9 @@ pub struct RenderArgs {
     /// "reference", "pixels"} as one JSON line: `exact` (lambert-exact, or phong-exact for a
     /// phong-* render, and env-reference), or comma-separated methods of `closedlight eval`
     /// (an area method and/or an env-* method; a light kind not named uses its exact method).
-    /// Shadows are left out of the compared frame (the reference is unshadowed).
+    /// Against `exact` with shadows on, the frame keeps them and the reference is the exact
+    /// shadowed one (rays through the scene's BVH, 1024 a light and 2048 per map term at each
+    /// pixel: slow); against named methods shadows are left out of the compared frame.
     #[arg(long, value_name = "REF")]
     pub error_vs: Option<String>,
     /// With --error-vs: write the per-pixel relative error as a false-colour PNG (log scale
@@ -488,9 +490,8 @@ fn error_vs(
         .as_ref()
         .map(|bvh| closedlight::render::visibility::Occlusion {
             bvh,
-            env: sampler
-                .as_ref()
-                .filter(|_| matches!(shadows, closedlight::render::Shadows::Rt(_))),
+            // The truth shadows the map too (PCSS does not: that is its error).
+            env: sampler.as_ref(),
             samples: closedlight::render::visibility::Samples::Reference,
         });
     let refs = reference_image(&frame, scene, area, light, occlusion, None);

@@ -110,11 +110,13 @@ enum Command {
         #[arg(long)]
         quick: bool,
         /// gpu-error: image size WxH (default 256x256; 64x64 with --quick). The glossy panels
-        /// render at half of it (their f64 reference is every cube texel at every pixel).
+        /// render at a quarter of it each way (their f64 reference is every cube texel at every
+        /// pixel), the shadowed one at half (its reference traces 1024 rays a light).
         #[arg(long, value_parser = cli::parse_size_arg)]
         size: Option<(u32, u32)>,
         /// gpu-error: only these panels (comma-separated): demo-area, plane, phong-sphere,
-        /// model-area, demo-env, sphere-env, model-env, phong-sphere-env, model-env-glossy.
+        /// model-area, demo-env, sphere-env, model-env, phong-sphere-env, model-env-glossy,
+        /// shadowed.
         #[arg(long, value_delimiter = ',')]
         panels: Vec<String>,
     },
@@ -211,9 +213,11 @@ const VIEW_HELP: &str = "Show a scene in a window (X11), rendered by the same pa
 Each frame is rendered offscreen exactly as `render` would write it and its tonemapped image is
 copied into the window's swapchain (FIFO), so the preview shows what capture writes. An overlay
 shows the area and environment methods, each pass's GPU ms and the frame rate; the keys below
-switch methods and parameters live, toggle shadows and background, and show the error view (each
-pixel's relative error against the f64 exact reference, unshadowed, computed at most 128 pixels
-on a side and enlarged). Left-drag orbits the camera about its target, the mouse wheel dollies, Escape or
+switch methods and parameters live, step the shadow mode (off, pcss, rt:1, rt:4, rt:16; pcss by
+default, the mode that keeps interactive rates on lavapipe), toggle the background, and show the
+error view (each pixel's relative error against the f64 exact reference, unshadowed, computed at
+most 128 pixels on a side and enlarged). With ray-traced shadows each frame adds its samples to a
+running mean while nothing moves, so the shadows converge on screen. Left-drag orbits the camera about its target, the mouse wheel dollies, Escape or
 closing the window quits. The window resizes; the scene file is reloaded when it changes on disk
 (the camera is kept). Without a display, run it under `xvfb-run -a`. With --frames N it quits
 after N frames and prints {\"frames_drawn\": N, \"fps\": ..., \"max_rss_kb\": ...}; --keys plays

@@ -98,7 +98,7 @@ fn quick_report_is_complete_finite_and_honest() {
         assert!(
             num(r, "gpu_ms_min") <= num(r, "gpu_ms") && num(r, "gpu_ms") <= num(r, "gpu_ms_max")
         );
-        assert!(["area", "env", "glossy"].contains(&r["kind"].as_str().unwrap()));
+        assert!(["area", "env", "glossy", "shadow"].contains(&r["kind"].as_str().unwrap()));
         // The reference is the f64 exact method of the same quantity; for
         // the exact methods themselves that measures the shader's f32
         // arithmetic against its f64 twin, never a method against itself.
@@ -108,11 +108,14 @@ fn quick_report_is_complete_finite_and_honest() {
                 "lambert-exact",
                 "phong-exact",
                 "env-reference",
-                "env-phong-reference"
+                "env-phong-reference",
+                "exact-shadowed"
             ]
             .contains(&reference),
             "{r}"
         );
+        // Shadow rows: the same shading with the exact shadowed visibility.
+        assert_eq!(r["kind"] == "shadow", reference == "exact-shadowed", "{r}");
         assert_eq!(
             r["kind"] == "glossy",
             reference == "env-phong-reference",
@@ -136,6 +139,28 @@ fn quick_report_is_complete_finite_and_honest() {
             assert!(num(r, "silhouette_pixels") >= 4.0, "{r}");
         }
     }
+
+    // The shadowed panel (quick: the sphere over a floor under its light
+    // and under the studio map; off, pcss, rt:4): under the light, PCSS
+    // and rt:4 are nearer the exact shadowed reference than no shadows,
+    // rt:4 nearer than PCSS (measured at 256x256 / 2: 15, 4.2 and 0.17).
+    let shadow = |scene: &str, method: &str| {
+        let r = results
+            .iter()
+            .find(|r| r["scene"] == scene && r["method"] == method)
+            .unwrap_or_else(|| panic!("no {scene} {method} row"));
+        num(r, "rel_rms")
+    };
+    let (off, pcss, rt4) = (
+        shadow("shadow-sphere-light", "off"),
+        shadow("shadow-sphere-light", "pcss"),
+        shadow("shadow-sphere-light", "rt:4"),
+    );
+    assert!(
+        rt4 < pcss && pcss < off,
+        "off {off}, pcss {pcss}, rt:4 {rt4}"
+    );
+    shadow("shadow-sphere-studio", "rt:4");
 
     // The exact methods against the f64 reference: within the limits
     // tests/gpu_render.rs states for them on the GPU (worst pixel 2e-3,

@@ -251,6 +251,24 @@ fn lambertian_scene(light: f64) -> Scene {
     )))
 }
 
+/// The exact shadowed reference of `frame`'s G-buffer under `s`'s lights,
+/// `lambert-exact` (docs/math.md section 12.2).
+fn exact_lambert(frame: &Frame, s: &Scene) -> Vec<[f64; 3]> {
+    let bvh = Bvh::from_scene(s).unwrap();
+    reference_image(
+        frame,
+        s,
+        Some(AreaMethod::LambertExact),
+        None,
+        Some(Occlusion {
+            bvh: &bvh,
+            env: None,
+            samples: Samples::Reference,
+        }),
+        None,
+    )
+}
+
 fn rt_frame(s: &Scene, shadows: Shadows, area: AreaMethod, size: (u32, u32)) -> Frame {
     gpu_common::render_with(
         s,
@@ -337,19 +355,7 @@ fn rt_converges_on_the_exact_shadowed_reference() {
     let s = lambertian_scene(1.5);
     let size = (96, 72);
     let off = rt_frame(&s, Shadows::Off, AreaMethod::LambertExact, size);
-    let bvh = Bvh::from_scene(&s).unwrap();
-    let exact = reference_image(
-        &off,
-        &s,
-        Some(AreaMethod::LambertExact),
-        None,
-        Some(Occlusion {
-            bvh: &bvh,
-            env: None,
-            samples: Samples::Reference,
-        }),
-        None,
-    );
+    let exact = exact_lambert(&off, &s);
     let mut errs_by_n = Vec::new();
     for n in [4, 16, 64, 256] {
         let on = rt_frame(&s, Shadows::Rt(n), AreaMethod::LambertExact, size);
@@ -670,19 +676,7 @@ fn accumulated_frames_are_the_mean_of_their_samples() {
             ..base(1, None)
         },
     );
-    let bvh = Bvh::from_scene(&s).unwrap();
-    let exact = reference_image(
-        &off,
-        &s,
-        Some(AreaMethod::LambertExact),
-        None,
-        Some(Occlusion {
-            bvh: &bvh,
-            env: None,
-            samples: Samples::Reference,
-        }),
-        None,
-    );
+    let exact = exact_lambert(&off, &s);
     let rms = |f: &Frame| {
         let (mut sq, mut n) = (0.0, 0);
         for i in 0..f.beauty.len() {
@@ -711,19 +705,7 @@ fn pcss_never_darkens_a_fully_lit_pixel() {
     let size = (96, 72);
     let off = rt_frame(&s, Shadows::Off, AreaMethod::LambertExact, size);
     let pcss = rt_frame(&s, Shadows::Pcss, AreaMethod::LambertExact, size);
-    let bvh = Bvh::from_scene(&s).unwrap();
-    let exact = reference_image(
-        &off,
-        &s,
-        Some(AreaMethod::LambertExact),
-        None,
-        Some(Occlusion {
-            bvh: &bvh,
-            env: None,
-            samples: Samples::Reference,
-        }),
-        None,
-    );
+    let exact = exact_lambert(&off, &s);
     let (mut lit, mut darkened, mut worst) = (0, 0, 0.0f64);
     for i in 0..off.beauty.len() {
         let u = off.beauty[i][0] as f64;
@@ -753,5 +735,40 @@ fn pcss_never_darkens_a_fully_lit_pixel() {
     assert!(
         darkened * 100 <= lit,
         "{darkened} of {lit} fully lit pixels darkened (worst {worst:.3})"
+    );
+}
+
+/// No self-shadowing on the bundled model's lit side: where the exact
+/// reference (f64 traversal) finds every one of its 1024 rays reaching the
+/// light, the GPU's rt:16 (f32 traversal from f32 positions) keeps the
+/// closed form bit for bit; a ray that hit the model's own surface near
+/// its origin would darken such a pixel. A few pixels may see a sliver of
+/// occlusion the reference's grid missed: at most 0.5% of them
+/// (measured at 96x96: 0 of 5338, 973 of them on the model).
+#[test]
+fn the_bundled_model_does_not_shadow_its_lit_side() {
+    let path = closedlight::scene::demo::bundled_model();
+    let mut s = Scene::from_model(&path, None).unwrap();
+    s.environment = None;
+    let size = (96, 96);
+    let off = rt_frame(&s, Shadows::Off, AreaMethod::LambertExact, size);
+    let on = rt_frame(&s, Shadows::Rt(16), AreaMethod::LambertExact, size);
+    let exact = exact_lambert(&off, &s);
+    let unshadowed = reference_image(&off, &s, Some(AreaMethod::LambertExact), None, None, None);
+    let (mut lit, mut darkened, mut model) = (0, 0, 0);
+    for i in 0..off.beauty.len() {
+        if off.position[i][3] != 1.0 || off.beauty[i][0] < 1e-4 || exact[i] != unshadowed[i] {
+            continue;
+        }
+        lit += 1;
+        // The floor is the plane at the model's lowest point; the rest is the model.
+        model += (on.normal[i][1] < 0.999) as usize;
+        darkened += (on.beauty[i] != off.beauty[i]) as usize;
+    }
+    eprintln!("bundled model: {lit} fully lit pixels ({model} on the model), {darkened} darkened");
+    assert!(model > 500, "{model} fully lit model pixels");
+    assert!(
+        darkened * 200 <= lit,
+        "{darkened} of {lit} fully lit pixels darkened"
     );
 }

@@ -11,12 +11,20 @@
 // way, its directions drawn by the map's importance (E_env) or from the
 // lobe (S_env). Twins: src/render/visibility.rs (r2_point, r3_point,
 // sample_shift, segment_visible, area_visibility, env_visibility,
-// env_lobe_visibility, channel_ratios).
+// env_lobe_visibility, channel_ratios, add_sample, lattice_coord,
+// alias_draw).
 
-// Point i of the R2 sequence (Roberts 2018: the plastic number's powers),
-// shifted by `shift` on the torus.
+// i times a generator in 32-bit fixed point (wrapping: exactly mod 1), as
+// a float in [0, 1) to 2^-24: float(i) * g loses the fraction's low bits
+// as i grows (2e-4 at i = 4096).
+float lattice_coord(int i, uint g) {
+    return float((uint(i) * g) >> 8) * (1.0 / 16777216.0);
+}
+
+// Point i of the R2 sequence (Roberts 2018: the plastic number's powers,
+// 1/g and 1/g^2 as 32-bit fractions), shifted by `shift` on the torus.
 vec2 r2_point(int i, vec2 shift) {
-    return fract(shift + float(i) * vec2(0.7548776662466927, 0.5698402909980532));
+    return fract(shift + vec2(lattice_coord(i, 3242174889u), lattice_coord(i, 2447445414u)));
 }
 
 // The shift of pixel px for light (or environment) `key` in frame `seed`.
@@ -102,7 +110,30 @@ const uint ENV_LOBE_SHADOW_KEY = 0x10be5u;
 
 // Point i of the R3 sequence (the 3D analogue of R2), shifted by `shift`.
 vec3 r3_point(int i, vec3 shift) {
-    return fract(shift + float(i) * vec3(0.8191725133961645, 0.6710436067037893, 0.5497004779019703));
+    return fract(shift + vec3(lattice_coord(i, 3518319155u), lattice_coord(i, 2882110345u),
+                              lattice_coord(i, 2360945575u)));
+}
+
+// The alias table's keep-or-alias draw for sample i of pixel px: a hashed
+// uniform of its own. The lattice's x picks the bucket; its fraction
+// within the bucket is not an independent uniform (a lattice's digits are
+// correlated with its other coordinates, and f32 keeps few of them), and
+// deciding by it drew texels with the wrong probabilities (a bias that
+// grew with N).
+float alias_draw(ivec2 px, int i) {
+    uint state = pcg_hash(uint(px.y) * frame.counts.z + uint(px.x)) ^ pcg_hash(uint(i) ^ frame.counts.y * 0x9e3779b9u);
+    return uniform_float(state);
+}
+
+// Sample weight f into the sums: always into the total, into `lit` if
+// its ray reached the light.
+void add_sample(vec3 f, bool reached, inout vec3 lit, inout vec3 total, inout bool blocked) {
+    total += f;
+    if (reached) {
+        lit += f;
+    } else {
+        blocked = true;
+    }
 }
 
 // Per channel sum V f / sum f: 1 where no ray was blocked (no division)
@@ -143,7 +174,7 @@ vec3 env_visibility(vec3 p, vec3 ng, vec3 n, ivec2 px) {
         float x = u.x * float(texels);
         int k = min(int(x), texels - 1);
         vec4 bucket = env_data[base + 2 * k + 1];
-        int t = x - float(k) < bucket.x ? k : int(bucket.y);
+        int t = alias_draw(px, i) < bucket.x ? k : int(bucket.y);
         vec4 texel = env_data[base + 2 * t];
         int face = t / (m * m);
         int rc = t - face * m * m;
@@ -157,12 +188,7 @@ vec3 env_visibility(vec3 p, vec3 ng, vec3 n, ivec2 px) {
             continue;
         }
         vec3 f = texel.rgb * (c * h * h / (texel.w * len * len * len));
-        total += f;
-        if (segment_visible(p, ng, n, d, 1e30)) {
-            lit += f;
-        } else {
-            blocked = true;
-        }
+        add_sample(f, segment_visible(p, ng, n, d, 1e30), lit, total, blocked);
     }
     return channel_ratios(lit, total, blocked);
 }
@@ -196,12 +222,7 @@ vec3 env_lobe_visibility(vec3 p, vec3 ng, vec3 n, vec3 r, float s, ivec2 px) {
         int col = clamp(int((fs + 1.0) * 0.5 * float(m)), 0, m - 1);
         int row = clamp(int((ft + 1.0) * 0.5 * float(m)), 0, m - 1);
         vec3 f = env_data[base + 2 * ((face * m + row) * m + col)].rgb;
-        total += f;
-        if (segment_visible(p, ng, n, d, 1e30)) {
-            lit += f;
-        } else {
-            blocked = true;
-        }
+        add_sample(f, segment_visible(p, ng, n, d, 1e30), lit, total, blocked);
     }
     return channel_ratios(lit, total, blocked);
 }

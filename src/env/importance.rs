@@ -2,7 +2,8 @@
 //! (docs/math.md section 12.3): texel `t` is drawn with probability
 //! `P_t` proportional to its mean radiance times its solid angle, by
 //! Walker's alias method (Vose's construction, "A linear algorithm for
-//! generating random numbers with a given distribution", 1991), then a
+//! generating random numbers with a given distribution", 1991: a uniform
+//! bucket, then a second uniform keeps it or takes its alias), then a
 //! point uniform in its face-plane square. The density of a direction `w`
 //! in texel `t` is `P_t |q|^3 / h^2` (`q` its face-plane point, `h = 2/M`
 //! the texel's side: `dw = ds dt / |q|^3`). The GPU's copy is
@@ -89,13 +90,13 @@ impl EnvSampler {
         out
     }
 
-    /// The direction for uniform `u` in `[0, 1)^3`: `u.x` picks the texel
-    /// (bucket and fraction), `(u.y, u.z)` the point in its square.
-    pub fn sample(&self, u: DVec3) -> EnvSample {
+    /// The direction for uniform `u` in `[0, 1)^3` and `keep` in `[0, 1)`:
+    /// `u.x` picks the bucket, `keep` its texel or its alias, `(u.y, u.z)`
+    /// the point in the texel's square.
+    pub fn sample(&self, u: DVec3, keep: f64) -> EnvSample {
         let n = self.prob.len();
-        let x = u.x * n as f64;
-        let k = (x as usize).min(n - 1);
-        let t = if x - (k as f64) < self.threshold[k] {
+        let k = ((u.x * n as f64) as usize).min(n - 1);
+        let t = if keep < self.threshold[k] {
             k
         } else {
             self.alias[k] as usize
@@ -200,7 +201,10 @@ mod tests {
             let draws = 200_000;
             let mean: f64 = (0..draws)
                 .map(|_| {
-                    let x = s.sample(DVec3::new(rng.uniform(), rng.uniform(), rng.uniform()));
+                    let x = s.sample(
+                        DVec3::new(rng.uniform(), rng.uniform(), rng.uniform()),
+                        rng.uniform(),
+                    );
                     assert_eq!(s.texel_of(x.w), x.texel);
                     s.radiance[x.texel][0] * x.w.dot(n).max(0.0) / x.pdf
                 })

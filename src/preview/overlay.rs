@@ -63,8 +63,9 @@ pub(super) fn error_view(
     small.width = ((w as f64 / k) as u32).max(1);
     small.height = ((h as f64 / k) as u32).max(1);
     small.readback = Readback::ALL;
-    // The reference is unshadowed: the view measures the shading method.
-    small.shadows = closedlight::render::Shadows::Off;
+    // Shadows kept: the reference is then the exact shadowed one
+    // (docs/math.md section 12.2), one frame of samples (no accumulation).
+    small.accumulate = None;
     // Without the glossy environment term: its reference (every texel's
     // lobe integral) took 0.75 s a normal at s = 40 on a 64-sized map, too
     // slow for a live view; `render --error-vs exact` measures it.
@@ -79,7 +80,20 @@ pub(super) fn error_view(
             .map(|_| closedlight::technique::EnvMethod::Reference),
         glossy: None,
     });
-    let reference = reference_image(&frame, scene, area, env_ref, None, None);
+    let bvh = s
+        .shadows
+        .is_on()
+        .then(|| closedlight::bvh::Bvh::from_scene(scene))
+        .transpose()?;
+    let sampler = env.map(|e| closedlight::env::importance::EnvSampler::new(&e.cube));
+    let occlusion = bvh
+        .as_ref()
+        .map(|bvh| closedlight::render::visibility::Occlusion {
+            bvh,
+            env: sampler.as_ref(),
+            samples: closedlight::render::visibility::Samples::Reference,
+        });
+    let reference = reference_image(&frame, scene, area, env_ref, occlusion, None);
     let (per_pixel, summary) = frame_error(&frame, &reference, "exact");
     let img = error_image(&per_pixel, small.width, small.height);
     let big = image::imageops::resize(
@@ -89,8 +103,8 @@ pub(super) fn error_view(
         image::imageops::FilterType::Nearest,
     );
     let note = format!(
-        "error view ({}x{}, unshadowed): rel rms {:.2e}, max {:.2e} against f64 exact",
-        small.width, small.height, summary.rel_rms, summary.rel_max
+        "error view ({}x{}, shadows {}): rel rms {:.2e}, max {:.2e} against f64 exact",
+        small.width, small.height, s.shadows, summary.rel_rms, summary.rel_max
     );
     Ok((big, note))
 }

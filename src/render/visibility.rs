@@ -95,10 +95,28 @@ pub fn pcg_hash(v: u32) -> u32 {
     (word >> 22) ^ word
 }
 
+/// `i g` as a 32-bit fraction (exact mod 1), to 2^-24 (`lattice_coord`).
+pub fn lattice_coord(i: u32, g: u32) -> f64 {
+    (i.wrapping_mul(g) >> 8) as f64 / 16_777_216.0
+}
+
 /// Point `i` of the R2 sequence shifted by `shift` on the unit torus.
 pub fn r2_point(i: u32, shift: DVec2) -> DVec2 {
-    let g = DVec2::new(0.754_877_666_246_692_7, 0.569_840_290_998_053_2);
-    (shift + i as f64 * g).fract()
+    (shift
+        + DVec2::new(
+            lattice_coord(i, 3_242_174_889),
+            lattice_coord(i, 2_447_445_414),
+        ))
+    .fract()
+}
+
+/// The alias table's keep-or-alias uniform of sample `i` at pixel `px`
+/// (`alias_draw`; `width` and `seed` as the shader's frame block).
+pub fn alias_draw(px: (u32, u32), width: u32, seed: u32, i: u32) -> f64 {
+    let mut state = pcg_hash(px.1.wrapping_mul(width).wrapping_add(px.0))
+        ^ pcg_hash(i ^ seed.wrapping_mul(0x9e37_79b9));
+    state = pcg_hash(state);
+    (state >> 8) as f64 / 16_777_216.0
 }
 
 /// The per-pixel shift of light `key` in frame `seed` (`width`: the
@@ -201,6 +219,23 @@ pub struct Occlusion<'a> {
     pub samples: Samples,
 }
 
+/// Sample weight `f` into the sums (`add_sample` in the shader).
+fn add_sample(
+    f: [f64; 3],
+    reached: bool,
+    lit: &mut [f64; 3],
+    total: &mut [f64; 3],
+    blocked: &mut bool,
+) {
+    for k in 0..3 {
+        total[k] += f[k];
+        if reached {
+            lit[k] += f[k];
+        }
+    }
+    *blocked |= !reached;
+}
+
 /// Per channel `sum V f / sum f` (`channel_ratios` in the shader).
 pub fn channel_ratios(lit: [f64; 3], total: [f64; 3], blocked: bool) -> [f64; 3] {
     if !blocked {
@@ -217,12 +252,13 @@ pub fn channel_ratios(lit: [f64; 3], total: [f64; 3], blocked: bool) -> [f64; 3]
 
 /// Point `i` of the R3 sequence shifted by `shift`.
 pub fn r3_point(i: u32, shift: DVec3) -> DVec3 {
-    let g = DVec3::new(
-        0.819_172_513_396_164_5,
-        0.671_043_606_703_789_3,
-        0.549_700_477_901_970_3,
-    );
-    (shift + i as f64 * g).fract()
+    (shift
+        + DVec3::new(
+            lattice_coord(i, 3_518_319_155),
+            lattice_coord(i, 2_882_110_345),
+            lattice_coord(i, 2_360_945_575),
+        ))
+    .fract()
 }
 
 /// The sample-shift keys of the environment's rays (`ENV_SHADOW_KEY`,
@@ -320,9 +356,10 @@ impl Occlusion<'_> {
         }
     }
 
-    /// The uniform points of one environment term: the shader's shifted
-    /// lattice, or independent draws.
-    fn env_points(&self, px: (u32, u32), key: u32, dims: usize) -> Vec<DVec3> {
+    /// The uniform points of one environment term, each with its alias
+    /// draw: the shader's shifted lattice and hashed draws, or independent
+    /// draws.
+    fn env_points(&self, px: (u32, u32), key: u32, dims: usize) -> Vec<(DVec3, f64)> {
         match self.samples {
             Samples::Twin { count, width, seed } => {
                 let a = sample_shift(px, width, key, seed);
@@ -333,18 +370,22 @@ impl Occlusion<'_> {
                 };
                 (0..count)
                     .map(|i| {
-                        if dims == 3 {
+                        let u = if dims == 3 {
                             r3_point(i, shift)
                         } else {
                             r2_point(i, shift.truncate()).extend(0.0)
-                        }
+                        };
+                        (u, alias_draw(px, width, seed, i))
                     })
                     .collect()
             }
             Samples::Reference => {
                 let mut rng = Self::rng(px, key);
                 (0..REFERENCE_ENV_SAMPLES)
-                    .map(|_| DVec3::new(rng.uniform(), rng.uniform(), rng.uniform()))
+                    .map(|_| {
+                        let u = DVec3::new(rng.uniform(), rng.uniform(), rng.uniform());
+                        (u, rng.uniform())
+                    })
                     .collect()
             }
         }
@@ -357,20 +398,16 @@ impl Occlusion<'_> {
             return [1.0; 3];
         };
         let (mut lit, mut total, mut blocked) = ([0.0; 3], [0.0; 3], false);
-        for u in self.env_points(px, ENV_SHADOW_KEY, 3) {
-            let smp = sampler.sample(u);
+        for (u, keep) in self.env_points(px, ENV_SHADOW_KEY, 3) {
+            let smp = sampler.sample(u, keep);
             let c = x.n.dot(smp.w);
             if !(c > 0.0) {
                 continue;
             }
             let l = sampler.radiance[smp.texel];
             let f: [f64; 3] = std::array::from_fn(|k| l[k] * c / smp.pdf);
-            let vis = segment_visible(self.bvh, x, smp.w, 1e30);
-            for k in 0..3 {
-                total[k] += f[k];
-                lit[k] += if vis { f[k] } else { 0.0 };
-            }
-            blocked |= !vis;
+            let reached = segment_visible(self.bvh, x, smp.w, 1e30);
+            add_sample(f, reached, &mut lit, &mut total, &mut blocked);
         }
         channel_ratios(lit, total, blocked)
     }
@@ -387,7 +424,7 @@ impl Occlusion<'_> {
         let ty = r.cross(tx);
         let s = x.shininess;
         let (mut lit, mut total, mut blocked) = ([0.0; 3], [0.0; 3], false);
-        for u in self.env_points(px, ENV_LOBE_SHADOW_KEY, 2) {
+        for (u, _) in self.env_points(px, ENV_LOBE_SHADOW_KEY, 2) {
             let z = u.x.max(1e-30).powf(1.0 / (s + 1.0));
             let sr = (1.0 - z * z).max(0.0).sqrt();
             let phi = std::f64::consts::TAU * u.y;
@@ -396,12 +433,8 @@ impl Occlusion<'_> {
                 continue;
             }
             let f = sampler.radiance[sampler.texel_of(d)];
-            let vis = segment_visible(self.bvh, x, d, 1e30);
-            for k in 0..3 {
-                total[k] += f[k];
-                lit[k] += if vis { f[k] } else { 0.0 };
-            }
-            blocked |= !vis;
+            let reached = segment_visible(self.bvh, x, d, 1e30);
+            add_sample(f, reached, &mut lit, &mut total, &mut blocked);
         }
         channel_ratios(lit, total, blocked)
     }

@@ -44,7 +44,7 @@ fn markdown(o: &GpuErrorOptions, r: &GpuErrorReport, panels: &[plot::Panel]) -> 
     let _ = writeln!(m, "# Error against GPU time\n");
     let _ = writeln!(
         m,
-        "`closedlight report gpu-error --out {}{}` on **{}** ({}), {}. {}x{} pixels, lighting-pass GPU time: median of {} frames after a warm-up frame (timestamps around the pass; shadows off, HDR output; rows whose warm-up pass took over {SLOW_MS} ms: {SLOW_FRAMES} frames, see `frames`). Errors: per covered pixel `e = max_c |x - r| / (|r| + 1e-3 peak)` of the last timed frame against an f64 reference computed from the G-buffer that pass read, by the exact method of the same quantity (docs/math.md section 10); `rel_rms = sqrt(mean e^2)`; PSNR with the reference's peak.\n",
+        "`closedlight report gpu-error --out {}{}` on **{}** ({}), {}. {}x{} pixels, lighting-pass GPU time: median of {} frames after a warm-up frame (timestamps around the pass; shadows off but in the shadowed panel, HDR output; rows whose warm-up pass took over {SLOW_MS} ms: {SLOW_FRAMES} frames, see `frames`). Errors: per covered pixel `e = max_c |x - r| / (|r| + 1e-3 peak)` of the last timed frame against an f64 reference computed from the G-buffer that pass read, by the exact method of the same quantity (docs/math.md section 10); `rel_rms = sqrt(mean e^2)`; PSNR with the reference's peak.\n",
         o.out.display(),
         if o.quick { " --quick" } else { "" },
         r.device,
