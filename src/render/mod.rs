@@ -193,7 +193,7 @@ pub struct Variant {
     /// The scene has point lights (and area lighting is on).
     pub punctual_lights: bool,
     /// The shadow mode (`SHADOW_*`; off unless some light is shaded by a
-    /// closed form).
+    /// closed form or, ray-traced, the map's light is shaded).
     pub shadows: u32,
     /// Some material has a specular term (`SPECULAR`; 0 leaves the lobe
     /// integrals out).

@@ -589,8 +589,11 @@ impl Renderer {
                 .to_cols_array(),
             queries: self.queries.raw,
             accumulated: match (s.accumulate, self.accumulated) {
+                // The image holds at least the k frames the caller counts
+                // (more once the caller's count stops growing: a mean over
+                // its last frames then).
                 (Some(k), Some((generation, done, access)))
-                    if k > 0 && done == k && generation == self.generation.0 =>
+                    if k > 0 && done >= k && generation == self.generation.0 =>
                 {
                     Some((k, access))
                 }
