@@ -481,19 +481,12 @@ fn error_vs(
         diffuse: env_ref,
         glossy: glossy_ref,
     });
-    let bvh = shadows
+    // The truth shadows the map too (PCSS does not: that is its error).
+    let occluders = shadows
         .is_on()
-        .then(|| closedlight::bvh::Bvh::from_scene(scene))
+        .then(|| closedlight::render::visibility::Occluders::new(scene, env))
         .transpose()?;
-    let sampler = env.map(|e| closedlight::env::importance::EnvSampler::new(&e.cube));
-    let occlusion = bvh
-        .as_ref()
-        .map(|bvh| closedlight::render::visibility::Occlusion {
-            bvh,
-            // The truth shadows the map too (PCSS does not: that is its error).
-            env: sampler.as_ref(),
-            samples: closedlight::render::visibility::Samples::Reference,
-        });
+    let occlusion = occluders.as_ref().map(|o| o.exact());
     let refs = reference_image(&frame, scene, area, light, occlusion, None);
     let name = if shadows.is_on() {
         format!("{name},exact-shadowed")

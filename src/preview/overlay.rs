@@ -80,19 +80,12 @@ pub(super) fn error_view(
             .map(|_| closedlight::technique::EnvMethod::Reference),
         glossy: None,
     });
-    let bvh = s
+    let occluders = s
         .shadows
         .is_on()
-        .then(|| closedlight::bvh::Bvh::from_scene(scene))
+        .then(|| closedlight::render::visibility::Occluders::new(scene, env))
         .transpose()?;
-    let sampler = env.map(|e| closedlight::env::importance::EnvSampler::new(&e.cube));
-    let occlusion = bvh
-        .as_ref()
-        .map(|bvh| closedlight::render::visibility::Occlusion {
-            bvh,
-            env: sampler.as_ref(),
-            samples: closedlight::render::visibility::Samples::Reference,
-        });
+    let occlusion = occluders.as_ref().map(|o| o.exact());
     let reference = reference_image(&frame, scene, area, env_ref, occlusion, None);
     let (per_pixel, summary) = frame_error(&frame, &reference, "exact");
     let img = error_image(&per_pixel, small.width, small.height);

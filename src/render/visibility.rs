@@ -236,6 +236,36 @@ fn add_sample(
     *blocked |= !reached;
 }
 
+/// What the exact shadowed reference of a scene traces against, owned:
+/// the scene's BVH and its map's sampler (the truth shadows the map too,
+/// whatever the frame's mode).
+pub struct Occluders {
+    pub bvh: Bvh,
+    pub env: Option<EnvSampler>,
+}
+
+impl Occluders {
+    /// Those of `scene` under `env`.
+    pub fn new(
+        scene: &crate::scene::Scene,
+        env: Option<&crate::env::Environment>,
+    ) -> Result<Occluders, crate::bvh::BvhError> {
+        Ok(Occluders {
+            bvh: Bvh::from_scene(scene)?,
+            env: env.map(|e| EnvSampler::new(&e.cube)),
+        })
+    }
+
+    /// The exact reference's occlusion ([`Samples::Reference`]).
+    pub fn exact(&self) -> Occlusion<'_> {
+        Occlusion {
+            bvh: &self.bvh,
+            env: self.env.as_ref(),
+            samples: Samples::Reference,
+        }
+    }
+}
+
 /// Per channel `sum V f / sum f` (`channel_ratios` in the shader).
 pub fn channel_ratios(lit: [f64; 3], total: [f64; 3], blocked: bool) -> [f64; 3] {
     if !blocked {

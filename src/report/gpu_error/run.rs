@@ -6,13 +6,11 @@ use super::super::{ReportError, spread};
 use super::markdown::write_outputs;
 use super::scenes::{ErrScene, RefKind, Row, env_ref, rows, scene_rows, scenes, skip_reason};
 use super::{GpuErrorOptions, GpuErrorReport, ResultRow, SLOW_FRAMES, SLOW_MS, paper};
-use crate::bvh::Bvh;
 use crate::env::Environment;
 use crate::env::cache::Cache;
-use crate::env::importance::EnvSampler;
 use crate::gpu::{Gpu, GpuOptions};
 use crate::render::error::{EnvLight, error_image, frame_error, pixel_error, reference_image};
-use crate::render::visibility::{Occlusion, Samples};
+use crate::render::visibility::{Occluders, Occlusion};
 use crate::render::{Frame, Readback, RenderSettings, Renderer};
 use crate::scene::Scene;
 use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod};
@@ -203,7 +201,7 @@ struct SceneState {
     refs: RefCache,
     source: Option<(Vec<usize>, Vec<[f64; 3]>)>,
     /// The shadowed panel's: the scene's BVH and the map's sampler.
-    occluders: Option<(Bvh, Option<EnvSampler>)>,
+    occluders: Option<Occluders>,
 }
 
 /// Runs the report and writes its files into `o.out`; a one-line summary
@@ -374,17 +372,11 @@ impl<'a> Run<'a> {
         let reference = if row.reference == RefKind::Shadowed {
             // The row's own shading with the exact visibility.
             if st.occluders.is_none() {
-                let bvh = Bvh::from_scene(&s.scene).map_err(|e| {
+                st.occluders = Some(Occluders::new(&s.scene, env).map_err(|e| {
                     ReportError::Render(crate::render::RenderError::Unsupported(e.to_string()))
-                })?;
-                st.occluders = Some((bvh, env.map(|e| EnvSampler::new(&e.cube))));
+                })?);
             }
-            let (bvh, sampler) = st.occluders.as_ref().expect("made above");
-            let occlusion = Occlusion {
-                bvh,
-                env: sampler.as_ref(),
-                samples: Samples::Reference,
-            };
+            let occlusion = st.occluders.as_ref().expect("made above").exact();
             st.refs
                 .get(
                     row.reference.name(),
