@@ -269,6 +269,16 @@ fn exact_lambert(frame: &Frame, s: &Scene) -> Vec<[f64; 3]> {
     )
 }
 
+/// The report's per-pixel error (`max_c |x - r| / (|r| + 1e-3 peak)`,
+/// docs/math.md section 10) of `frame` against `reference` over covered
+/// pixels, ascending.
+fn sorted_errors(frame: &Frame, reference: &[[f64; 3]]) -> Vec<f64> {
+    let (per_pixel, _) = closedlight::render::error::frame_error(frame, reference, "twin");
+    let mut errs: Vec<f64> = per_pixel.into_iter().flatten().collect();
+    errs.sort_by(|a, b| a.total_cmp(b));
+    errs
+}
+
 fn rt_frame(s: &Scene, shadows: Shadows, area: AreaMethod, size: (u32, u32)) -> Frame {
     gpu_common::render_with(
         s,
@@ -313,18 +323,7 @@ fn the_ray_traced_visibility_matches_its_twin() {
         Some(twin),
         None,
     );
-    let peak = exact.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
-    let mut errs: Vec<f64> = (0..on.beauty.len())
-        .filter(|&i| on.position[i][3] == 1.0)
-        .map(|i| {
-            (0..3)
-                .map(|c| {
-                    (on.beauty[i][c] as f64 - exact[i][c]).abs() / (exact[i][c].abs() + 1e-3 * peak)
-                })
-                .fold(0.0, f64::max)
-        })
-        .collect();
-    errs.sort_by(|a, b| a.total_cmp(b));
+    let errs = sorted_errors(&on, &exact);
     let n = errs.len();
     let (median, p99) = (errs[n / 2], errs[n * 99 / 100]);
     let bad = errs.iter().filter(|&&e| e > 1e-3).count();
@@ -493,17 +492,7 @@ fn the_environment_is_shadowed_like_its_twin_and_converges() {
         .filter(|&i| on.position[i][3] == 1.0)
         .collect();
     let peak = twin.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
-    let mut errs: Vec<f64> = covered
-        .iter()
-        .map(|&i| {
-            (0..3)
-                .map(|c| {
-                    (on.beauty[i][c] as f64 - twin[i][c]).abs() / (twin[i][c].abs() + 1e-3 * peak)
-                })
-                .fold(0.0, f64::max)
-        })
-        .collect();
-    errs.sort_by(|a, b| a.total_cmp(b));
+    let errs = sorted_errors(&on, &twin);
     let n = errs.len();
     let bad = errs.iter().filter(|&&e| e > 1e-3).count();
     eprintln!(
