@@ -500,7 +500,7 @@ fn the_environment_is_shadowed_like_its_twin_and_converges() {
         errs[n / 2],
         errs[n * 99 / 100]
     );
-    // Measured: median 1.7e-7, p99 2.7e-7, none above 1e-3. The
+    // Measured: median 1.7e-7, p99 2.9e-7, none above 1e-3. The
     // environment methods' own f32 rounding is the oracle's 2e-4 at most;
     // a flipped grazing ray moves a pixel by up to 1/8 of a term.
     assert!(errs[n * 99 / 100] < 2e-4, "p99 {:.1e}", errs[n * 99 / 100]);
@@ -533,7 +533,7 @@ fn the_environment_is_shadowed_like_its_twin_and_converges() {
         far.len()
     );
     assert!(below.len() > 5 && far.len() > 50);
-    // Measured 0.739 and 0.995 (the sphere's shadow of the map's low
+    // Measured 0.757 and 0.994 (the sphere's shadow of the map's low
     // lights still reaches some far pixels).
     assert!(mean(&below) < 0.85, "below {:.3}", mean(&below));
     assert!(mean(&far) > 0.97, "far {:.3}", mean(&far));
@@ -562,7 +562,7 @@ fn the_environment_is_shadowed_like_its_twin_and_converges() {
     eprintln!(
         "environment rt:256 vs the exact reference: visibility RMS {rms:.4} over {count} pixels"
     );
-    // Measured 0.0072 (the reference's 2048 draws carry about 0.003).
+    // Measured 0.0081 (the reference's 2048 draws carry about 0.003).
     assert!(rms < 0.015, "visibility RMS {rms:.4}");
 }
 
