@@ -114,14 +114,15 @@ vec3 r3_point(int i, vec3 shift) {
                               lattice_coord(i, 2360945575u)));
 }
 
-// The alias table's keep-or-alias draw for sample i of pixel px: a hashed
+// The alias table's keep-or-alias draw for sample i of the pixel whose
+// index hashes to `pixel` (pcg_hash, taken once per pixel): a hashed
 // uniform of its own. The lattice's x picks the bucket; its fraction
 // within the bucket is not an independent uniform (a lattice's digits are
 // correlated with its other coordinates, and f32 keeps few of them), and
 // deciding by it drew texels with the wrong probabilities (a bias that
 // grew with N).
-float alias_draw(ivec2 px, int i) {
-    uint state = pcg_hash(uint(px.y) * frame.counts.z + uint(px.x)) ^ pcg_hash(uint(i) ^ frame.counts.y * 0x9e3779b9u);
+float alias_draw(uint pixel, int i) {
+    uint state = pixel ^ pcg_hash(uint(i) ^ frame.counts.y * 0x9e3779b9u);
     return uniform_float(state);
 }
 
@@ -166,6 +167,7 @@ vec3 env_visibility(vec3 p, vec3 ng, vec3 n, ivec2 px) {
     vec3 shift = vec3(sample_shift(px, ENV_SHADOW_KEY, frame.counts.y),
                       sample_shift(px, ENV_SHADOW_KEY + 1u, frame.counts.y).x);
     int count = int(frame.shadow_params.w);
+    uint pixel = pcg_hash(uint(px.y) * frame.counts.z + uint(px.x));
     vec3 lit = vec3(0.0);
     vec3 total = vec3(0.0);
     bool blocked = false;
@@ -174,7 +176,7 @@ vec3 env_visibility(vec3 p, vec3 ng, vec3 n, ivec2 px) {
         float x = u.x * float(texels);
         int k = min(int(x), texels - 1);
         vec4 bucket = env_data[base + 2 * k + 1];
-        int t = alias_draw(px, i) < bucket.x ? k : int(bucket.y);
+        int t = alias_draw(pixel, i) < bucket.x ? k : int(bucket.y);
         vec4 texel = env_data[base + 2 * t];
         int face = t / (m * m);
         int rc = t - face * m * m;

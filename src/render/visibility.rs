@@ -110,11 +110,11 @@ pub fn r2_point(i: u32, shift: DVec2) -> DVec2 {
     .fract()
 }
 
-/// The alias table's keep-or-alias uniform of sample `i` at pixel `px`
-/// (`alias_draw`; `width` and `seed` as the shader's frame block).
-pub fn alias_draw(px: (u32, u32), width: u32, seed: u32, i: u32) -> f64 {
-    let mut state = pcg_hash(px.1.wrapping_mul(width).wrapping_add(px.0))
-        ^ pcg_hash(i ^ seed.wrapping_mul(0x9e37_79b9));
+/// The alias table's keep-or-alias uniform of sample `i` at the pixel
+/// whose index hashes to `pixel` (`alias_draw`; `seed` as the shader's
+/// frame block).
+pub fn alias_draw(pixel: u32, seed: u32, i: u32) -> f64 {
+    let mut state = pixel ^ pcg_hash(i ^ seed.wrapping_mul(0x9e37_79b9));
     state = pcg_hash(state);
     (state >> 8) as f64 / 16_777_216.0
 }
@@ -392,6 +392,7 @@ impl Occlusion<'_> {
     fn env_points(&self, px: (u32, u32), key: u32, dims: usize) -> Vec<(DVec3, f64)> {
         match self.samples {
             Samples::Twin { count, width, seed } => {
+                let pixel = pcg_hash(px.1.wrapping_mul(width).wrapping_add(px.0));
                 let a = sample_shift(px, width, key, seed);
                 let shift = if dims == 3 {
                     DVec3::new(a.x, a.y, sample_shift(px, width, key + 1, seed).x)
@@ -405,7 +406,7 @@ impl Occlusion<'_> {
                         } else {
                             r2_point(i, shift.truncate()).extend(0.0)
                         };
-                        (u, alias_draw(px, width, seed, i))
+                        (u, alias_draw(pixel, seed, i))
                     })
                     .collect()
             }
