@@ -53,11 +53,21 @@ fn no_method_outputs_nan_inf_or_negative_values() {
 #[test]
 fn closed_forms_hold_their_stated_bounds_on_every_case() {
     // Stated bound per method family (measured worst on lavapipe in
-    // brackets). 2e-4 for every method but two regimes:
+    // brackets). 2e-4 for every method but these:
     // - lambert-exact, unit light 1e-6 .. 1e-5 from its own plane, offset
     //   so that p sees it edge-on [3.9e-3]: the spherical polygon is a
     //   sliver 1e-5 rad thin whose long edges cancel to 1e-5 in either
     //   form of Lambert's sum (docs/math.md section 2); 5e-3 there.
+    // - a light nearly touching p away from the origin (1e-6 .. 1e-3 over
+    //   its centre, 1e-4 .. 1e-3 over a point off it; docs/math.md
+    //   section 1): over the centre the constant-distance models and the
+    //   point baseline hold 2e-4 [2.4e-7, 3.7e-7, 1.3e-7; 2e-3 before the
+    //   compensated centre offset], phong-exact 5e-3 [2.7e-3]. Off the
+    //   centre, 1e-4 over a corner, the f32 light normal's rounding times
+    //   the centre's offset over the height: the paper's models (Lambert
+    //   and stable Phong) and the point baseline 5e-4 [2.04e-4],
+    //   lambert-exact 5e-3 [1.3e-3]; phong-exact is held to nothing there
+    //   [0.39, 1e-4 over a corner]: a known failure, reported by the sweep.
     // - the trinomial: held to nothing (below), as the paper writes it.
     // Everything else measured 1.3e-4 (env-dct-auto on a 3x3 sun) or less.
     let mut fails = Vec::new();
@@ -66,10 +76,22 @@ fn closed_forms_hold_their_stated_bounds_on_every_case() {
         if f.starts_with("phong-paper-trinomial") || f == "env-mc" || f == "env-phong-mc" {
             continue;
         }
-        let bound = if f == "lambert-exact" && r.regime.starts_with("distance") {
-            5e-3
-        } else {
-            2e-4
+        let over_centre = r.regime.ends_with("over its centre");
+        let off_centre = r.regime.ends_with("off its centre");
+        let bound = match f {
+            "lambert-exact" if r.regime.starts_with("distance") || off_centre => 5e-3,
+            "phong-exact" if over_centre => 5e-3,
+            "phong-exact" if off_centre => continue,
+            "lambert-paper-centre"
+            | "lambert-paper-mean"
+            | "phong-paper-stable-centre"
+            | "phong-paper-stable-mean"
+            | "point"
+                if off_centre =>
+            {
+                5e-4
+            }
+            _ => 2e-4,
         };
         if !(r.worst_bounded <= bound) {
             fails.push(format!(
@@ -79,6 +101,22 @@ fn closed_forms_hold_their_stated_bounds_on_every_case() {
         }
     }
     assert!(fails.is_empty(), "{fails:#?}");
+}
+
+#[test]
+fn the_constant_distance_models_hold_over_a_nearly_touching_light() {
+    // The hidden stiff case: the paper's Lambert models were 2e-3 off
+    // their own f64 value 1e-4 .. 1e-5 over a light's centre (the
+    // centre's offset lost to rounding, then raised to the 4th power).
+    // With the compensated offset: 2e-4 over the centre, on every case.
+    for name in ["lambert-paper-centre", "lambert-paper-mean"] {
+        let r = rows()
+            .iter()
+            .find(|r| r.method == name && r.regime.ends_with("over its centre"))
+            .expect("the nearly-touching regime is swept");
+        assert!(r.cases >= 24, "{r:?}");
+        assert!(r.worst_bounded <= 2e-4 && r.worst_rel <= 2e-4, "{r:?}");
+    }
 }
 
 #[test]

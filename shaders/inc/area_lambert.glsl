@@ -31,10 +31,9 @@ float square_linear_integral(float z0, float z1, float z2) {
     return sum / 6.0;
 }
 
-// The paper's squared distance: centre (mean_model false) or the exact mean
-// of |q - p|^2 over the parallelogram.
-float distance_sq(vec3 corner, vec3 e1, vec3 e2, vec3 p, bool mean_model) {
-    vec3 c = corner + 0.5 * (e1 + e2) - p;
+// The paper's squared distance from the centre's offset c: |c|^2
+// (mean_model false) or the exact mean of |q - p|^2 over the parallelogram.
+float distance_sq(vec3 c, vec3 e1, vec3 e2, bool mean_model) {
     float d2 = dot(c, c);
     if (mean_model) {
         d2 += (dot(e1, e1) + dot(e2, e2)) / 12.0;
@@ -43,15 +42,18 @@ float distance_sq(vec3 corner, vec3 e1, vec3 e2, vec3 p, bool mean_model) {
 }
 
 // Alnasser and Foroosh, section 3: E ~= I h/d^4 integral max(0, z) du dv,
-// the distance |q - p| replaced by the constant d.
+// the distance |q - p| replaced by the constant d. h, d and z at the
+// corner come from the centre's offset (accurate near the light).
 float lambert_paper(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, bool mean_model) {
-    vec3 nl = normalize(cross(e1, e2));
-    float h = dot(nl, p - corner);
+    vec3 c = centre_from(corner, e1, e2, p);
+    float h = -dot(normalize(cross(e1, e2)), c);
     if (!(h > 0.0)) {
         return 0.0;
     }
-    float d2 = distance_sq(corner, e1, e2, p, mean_model);
-    float i = square_linear_integral(dot(n, corner - p), dot(n, e1), dot(n, e2));
+    float d2 = distance_sq(c, e1, e2, mean_model);
+    float z1 = dot(n, e1);
+    float z2 = dot(n, e2);
+    float i = square_linear_integral(dot(n, c) - 0.5 * (z1 + z2), z1, z2);
     return h / (d2 * d2) * max(i, 0.0);
 }
 

@@ -202,18 +202,21 @@ float phong_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s) 
 // apex. paper_setup returns h/d^3 (0 when nothing is lit) and the two
 // linear functions.
 float paper_setup(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, bool mean_model, out vec3 c_r, out vec3 c_n) {
-    vec3 nl = normalize(cross(e1, e2));
-    float h = dot(nl, p - corner);
+    vec3 c = centre_from(corner, e1, e2, p);
+    float h = -dot(normalize(cross(e1, e2)), c);
     c_r = vec3(0.0);
     c_n = vec3(0.0);
     if (!(h > 0.0)) {
         return 0.0;
     }
-    float d2 = distance_sq(corner, e1, e2, p, mean_model);
+    float d2 = distance_sq(c, e1, e2, mean_model);
     float d = sqrt(d2);
-    vec3 rel = corner - p;
-    c_r = vec3(dot(r, rel), dot(r, e1), dot(r, e2)) / d;
-    c_n = vec3(dot(n, rel), dot(n, e1), dot(n, e2));
+    float r1 = dot(r, e1);
+    float r2 = dot(r, e2);
+    float n1 = dot(n, e1);
+    float n2 = dot(n, e2);
+    c_r = vec3(dot(r, c) - 0.5 * (r1 + r2), r1, r2) / d;
+    c_n = vec3(dot(n, c) - 0.5 * (n1 + n2), n1, n2);
     return h / (d2 * d);
 }
 

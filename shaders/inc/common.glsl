@@ -16,6 +16,29 @@
 
 const float PI = 3.14159265358979;
 
+// Compensated sums (docs/math.md section 1). Twins: src/shading/area_lambert.rs
+// (two_sum_err, centre_from).
+// The rounding error (a + b) - s of s = a + b, exactly (Knuth's TwoSum);
+// the caller computes s. s times the frame's opaque 1.0 keeps the compiler
+// from folding (a + b) - a to b, which would make the error 0.
+vec3 two_sum_err(vec3 a, vec3 b, vec3 s) {
+    vec3 bb = s * opaque_one() - a;
+    return (a - (s - bb)) + (b - bb);
+}
+
+// The light's centre relative to p, corner + (e1 + e2)/2 - p, accurate
+// relative to its own length however near p is: the three sums of exact
+// inputs carry their rounding errors into one last sum.
+vec3 centre_from(vec3 corner, vec3 e1, vec3 e2, vec3 p) {
+    vec3 a = corner - p;
+    vec3 ea = two_sum_err(corner, -p, a);
+    vec3 b = 0.5 * e1 + 0.5 * e2;
+    vec3 eb = two_sum_err(0.5 * e1, 0.5 * e2, b);
+    vec3 s = a + b;
+    vec3 es = two_sum_err(a, b, s);
+    return s + (ea + eb + es);
+}
+
 // Where the boundary leaves (exitp) and re-enters (entryp) the half-space.
 struct Clip3 {
     vec3 exitp;

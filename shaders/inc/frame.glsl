@@ -11,7 +11,7 @@
 layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
     vec4 camera_position; // xyz
     uvec4 counts;         // x: area lights, y: Monte Carlo seed, z: image width, w: point lights
-    vec4 env_params;      // x: environment intensity; y, z: exposure scale and TONEMAP_* id (FUSED_TONEMAP)
+    vec4 env_params;      // x: environment intensity; y, z: exposure scale and TONEMAP_* id (FUSED_TONEMAP); w: 1.0 (opaque_one)
     mat4 clip_to_camera;  // the inverse of the camera's world_to_clip, then minus the camera position
     vec4 background;      // rgb: colour (black, colour) or scale (environment); w: BACKGROUND_* mode
     uvec4 background_size; // x: face size of the background cube
@@ -25,6 +25,14 @@ layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
 // (parallel view rays). Twin: Camera::to_eye in src/scene/camera.rs.
 vec3 view_to_eye(vec3 p) {
     return frame.view_axis.w > 0.5 ? frame.view_axis.xyz : normalize(frame.camera_position.xyz - p);
+}
+
+// 1.0, read from the frame: a factor no compiler can fold. TwoSum's
+// (a + b) - a is rewritten to b by Mesa's NIR (and by other drivers) for
+// float operations not marked exact, which naga cannot mark; through this
+// factor the pattern is not there to match.
+float opaque_one() {
+    return frame.env_params.w;
 }
 
 // Only the runtime-sized array in each block: naga 30 rejects reading any

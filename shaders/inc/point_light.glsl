@@ -61,10 +61,11 @@ void punctual_kernels(int kind, vec3 position, vec3 direction, vec2 cone, vec3 p
 
 // Timing baseline (render --area-method point): a rectangle shaded as a
 // point light at its centre, E / I = max(0, nl.(p-c)) max(0, n.(c-p)) / r^4
-// with I = L A applied by the caller. Twin: point_baseline_e in
-// src/shading/point_light.rs.
+// with I = L A applied by the caller; the centre's offset compensated as
+// in lambert_paper (1/r^4 amplifies its rounding near the light). Twin:
+// point_baseline_e in src/shading/point_light.rs.
 float point_baseline_e(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
-    vec3 to_l = corner + 0.5 * (e1 + e2) - p;
+    vec3 to_l = centre_from(corner, e1, e2, p);
     float r2 = dot(to_l, to_l);
     float cos_l = max(dot(normalize(cross(e1, e2)), -to_l), 0.0);
     return cos_l * max(dot(n, to_l), 0.0) / (r2 * r2);

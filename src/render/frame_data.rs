@@ -358,12 +358,14 @@ pub(super) fn frame_uniform(
                 0
             },
         ],
-        // y, z: the fused display transform's exposure scale and operator.
+        // y, z: the fused display transform's exposure scale and operator;
+        // w: 1.0, the shader's opaque_one.
         env_params: [
             env_intensity,
             2f32.powf(s.exposure_ev),
             s.tonemap.id() as f32,
-            0.0,
+            // The shader's opaque_one (shaders/inc/frame.glsl).
+            1.0,
         ],
         clip_to_camera: (glam::DMat4::from_translation(-cam)
             * scene.camera.clip_to_world(w as f64 / h as f64, depth))

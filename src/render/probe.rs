@@ -178,7 +178,7 @@ impl Renderer {
             shadow_params: [0; 4],
             camera_position: [0.0, 0.0, 0.0, 1.0],
             counts: [1, seed, w, 0],
-            env_params: [1.0, 1.0, 0.0, 0.0],
+            env_params: [1.0, 1.0, 0.0, 1.0], // w: opaque_one
             clip_to_camera: glam::Mat4::IDENTITY.to_cols_array(),
             background: [0.0; 4],
             background_size: [1, 0, 0, 0],

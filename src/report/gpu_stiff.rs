@@ -78,7 +78,8 @@ fn as_seen(c: &Case) -> Case {
 /// The case with the normal (and mirror direction) toward the light's centre.
 fn head_on(c: &Case) -> Case {
     let l = &c.light;
-    let to = (l.corner() + (l.edge1() + l.edge2()) * 0.5 - c.p).normalize();
+    // Facing the light where p is its centre (a light touching p).
+    let to = (l.corner() + (l.edge1() + l.edge2()) * 0.5 - c.p).normalize_or(-l.normal());
     Case {
         n: to,
         r: to,
@@ -177,6 +178,14 @@ pub fn area_regimes() -> Vec<(String, Vec<Case>)> {
         ));
     }
     out.push(("distance 1e-6 .. 1e6 (unit light)".to_string(), distances));
+    let (centred, off): (Vec<Case>, Vec<Case>) = touching_cases()
+        .into_iter()
+        .partition(|c| c.name.contains("centre"));
+    out.push((
+        "light nearly touching p, over its centre".to_string(),
+        centred,
+    ));
+    out.push(("light nearly touching p, off its centre".to_string(), off));
     let grazing: Vec<Case> = [89.0f64, 89.9, 89.99, 89.999, 90.0]
         .iter()
         .map(|&deg| {
@@ -247,6 +256,58 @@ pub fn area_regimes() -> Vec<(String, Vec<Case>)> {
         })
         .collect();
     out.push(("random lights, random normals".to_string(), turned));
+    out
+}
+
+/// Lights nearly touching a point `p` away from the origin, turned at
+/// random: `p` 1e-6 .. 1e-3 in front of the light's centre, and 1e-4 and
+/// 1e-3 in front of a point inside it, on its edge or at its corner, so
+/// that the light's centre relative to `p` is small against (or, off the
+/// centre, its height is small against) the coordinates it is computed
+/// from. The constant-distance models' `1/d^4` amplifies every bit lost
+/// there (docs/math.md section 1). Height 0 is left out: with the inputs
+/// rounded to f32, which side of the light `p` is on is decided by the
+/// rounding, and the paper's value there is that of a point 1e-8 away.
+pub fn touching_cases() -> Vec<Case> {
+    let mut rng = Rng::new(2501);
+    let mut out = Vec::new();
+    // (u, v) of the point's foot on the light, from its centre, in edges,
+    // and the heights above it.
+    let feet: [(&str, f64, f64, &[f64]); 4] = [
+        ("centre", 0.0, 0.0, &[1e-6, 1e-5, 1e-4, 1e-3]),
+        ("inside", 0.3, -0.2, &[1e-4, 1e-3]),
+        ("edge", 0.5, 0.1, &[1e-4, 1e-3]),
+        ("corner", 0.5, 0.5, &[1e-4, 1e-3]),
+    ];
+    for k in 0..6 {
+        let nl = rng.unit_vector();
+        let a = if nl.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+        let t = nl.cross(a).normalize();
+        let b = nl.cross(t);
+        let (e1, e2) = (t * rng.range(0.5, 2.0), b * rng.range(0.5, 2.0));
+        // e1 x e2 along nl: the light emits toward nl.
+        let p = DVec3::new(
+            rng.range(-2.0, 2.0),
+            rng.range(-2.0, 2.0),
+            rng.range(-2.0, 2.0),
+        );
+        let n = (-nl + rng.unit_vector() * 0.3).normalize();
+        for (foot, u, v, heights) in feet {
+            for &d in heights {
+                let centre = p - nl * d - e1 * u - e2 * v;
+                let light = square(centre - (e1 + e2) * 0.5, e1, e2);
+                let to = (centre - p).normalize();
+                out.push(Case {
+                    name: format!("light {k}, {foot}, height {d:e}"),
+                    light,
+                    p,
+                    n,
+                    r: to,
+                    s: 20,
+                });
+            }
+        }
+    }
     out
 }
 

@@ -21,9 +21,42 @@ pub enum DistanceModel {
     Mean,
 }
 
-/// The paper's squared distance `d^2` for `p`.
-pub fn distance_sq<T: Real>(g: &LightGeom<T>, p: V3<T>, model: DistanceModel) -> T {
-    let dc = (g.centre() - p).length_squared();
+/// The rounding error `(a + b) - s` of `s = fl(a + b)`, exactly (Knuth's
+/// TwoSum: six operations, no branch). Twin of the shader's `two_sum_err`.
+pub fn two_sum_err<T: Real>(a: T, b: T, s: T) -> T {
+    let bb = s - a;
+    (a - (s - bb)) + (b - bb)
+}
+
+/// The light's centre relative to `p`, `c = P0 + (e1 + e2)/2 - p`, to the
+/// working precision relative to `|c|` however close `p` is to the centre:
+/// the three sums of exact inputs carry their rounding errors (TwoSum) into
+/// one final sum (docs/math.md section 1). Plain arithmetic loses
+/// `eps |P0 - p| / |c|` relative, which the constant-distance model's
+/// `1/d^4` turned into 2e-3 at a distance of 1e-5 in f32. Twin of the
+/// shader's `centre_from`.
+pub fn centre_from<T: Real>(g: &LightGeom<T>, p: V3<T>) -> V3<T> {
+    let half = T::c(0.5);
+    let axis = |corner: T, e1: T, e2: T, p: T| {
+        let a = corner - p;
+        let ea = two_sum_err(corner, -p, a);
+        let b = e1 * half + e2 * half;
+        let eb = two_sum_err(e1 * half, e2 * half, b);
+        let s = a + b;
+        let es = two_sum_err(a, b, s);
+        s + (ea + eb + es)
+    };
+    V3::new(
+        axis(g.corner.x, g.edge1.x, g.edge2.x, p.x),
+        axis(g.corner.y, g.edge1.y, g.edge2.y, p.y),
+        axis(g.corner.z, g.edge1.z, g.edge2.z, p.z),
+    )
+}
+
+/// The paper's squared distance `d^2`, from the centre relative to the
+/// point (`c`, [`centre_from`]).
+pub fn distance_sq<T: Real>(g: &LightGeom<T>, c: V3<T>, model: DistanceModel) -> T {
+    let dc = c.length_squared();
     match model {
         DistanceModel::Centre => dc,
         DistanceModel::Mean => {
@@ -50,12 +83,17 @@ pub fn square_linear_integral<T: Real>(z0: T, z1: T, z2: T) -> T {
 /// Source: Alnasser and Foroosh, "A Closed-Form Model for Image-Based Distant
 /// Lighting", section 3 (the distance `|q - p|` replaced by a constant `d`).
 pub fn lambert_paper<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, model: DistanceModel) -> T {
-    let h = g.height(p);
+    // Everything from the centre's offset, accurate near the light: the
+    // height `h = nl.(p - c)` (nl is orthogonal to the edges) and `z` at
+    // the corner as `n.c - (n.e1 + n.e2)/2` (docs/math.md section 1).
+    let c = centre_from(g, p);
+    let h = -g.normal.dot(c);
     if !(h > T::zero()) {
         return T::zero();
     }
-    let d2 = distance_sq(g, p, model);
-    let i = square_linear_integral(n.dot(g.corner - p), n.dot(g.edge1), n.dot(g.edge2));
+    let d2 = distance_sq(g, c, model);
+    let (z1, z2) = (n.dot(g.edge1), n.dot(g.edge2));
+    let i = square_linear_integral(n.dot(c) - (z1 + z2) * T::c(0.5), z1, z2);
     h / (d2 * d2) * i.max(T::zero())
 }
 
@@ -143,4 +181,65 @@ pub fn quad_tau1_centred<T: Real>(h1: V3<T>, h2: V3<T>, c: V3<T>, lc: T, n: V3<T
             n,
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shading::Emitter;
+    use glam::DVec3;
+
+    /// A turned light whose centre is 1e-5 in front of a point with
+    /// coordinates near 1, given exactly in f32 (what the shader reads).
+    fn near_light() -> (Emitter, DVec3, DVec3) {
+        let f = |v: DVec3| v.as_vec3().as_dvec3();
+        let nl = DVec3::new(0.3, -0.5, 0.81).normalize();
+        let t = nl.cross(DVec3::X).normalize();
+        let (e1, e2) = (f(t * 0.9), f(nl.cross(t) * 1.3));
+        let p = f(DVec3::new(0.71, -1.37, 0.93));
+        let corner = f(p - nl * 1e-5 - (e1 + e2) * 0.5);
+        let l = Emitter::new(corner, e1, e2, [1.0; 3]).unwrap();
+        (l, p, f(-nl))
+    }
+
+    #[test]
+    fn the_compensated_centre_offset_is_right_to_f32_precision_of_itself() {
+        let (l, p, _) = near_light();
+        let exact = l.corner() + (l.edge1() + l.edge2()) * 0.5 - p;
+        let g32 = l.geom::<f32>();
+        let p32 = V3::<f32>::from_d(p);
+        let c = centre_from(&g32, p32).to_d();
+        // f32's unit roundoff (6e-8) of |c|, against the same inputs in f64.
+        assert!(
+            (c - exact).length() <= 1.2e-7 * exact.length(),
+            "{c:?} {exact:?}"
+        );
+        // Plain arithmetic loses eps |P0 - p| / |c|: orders of magnitude more.
+        let plain = (g32.corner + (g32.edge1 + g32.edge2) * 0.5 - p32).to_d();
+        assert!(
+            (plain - exact).length() > 1e-4 * exact.length(),
+            "{plain:?}"
+        );
+    }
+
+    #[test]
+    fn the_papers_model_in_f32_matches_f64_over_a_nearly_touching_light() {
+        // 2e-3 off with the plain offset (d^4 of a 5e-4 error in d); the
+        // rest of the evaluation loses a few units of f32's roundoff.
+        let (l, p, n) = near_light();
+        for model in [DistanceModel::Centre, DistanceModel::Mean] {
+            let want = lambert_paper(&l.geom::<f64>(), V3::from_d(p), V3::from_d(n), model);
+            let got = lambert_paper(
+                &l.geom::<f32>(),
+                V3::<f32>::from_d(p),
+                V3::<f32>::from_d(n),
+                model,
+            ) as f64;
+            assert!(want > 0.0);
+            assert!(
+                (got - want).abs() <= 2e-6 * want,
+                "{model:?}: {got} vs {want}"
+            );
+        }
+    }
 }

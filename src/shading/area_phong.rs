@@ -14,7 +14,7 @@
 //! this same function over the same `Q` (fan triangles of the clipped square),
 //! with `z` normalised by `d` so that `S ~= I h/d^3 integral_Q (z/d)^s`.
 
-use super::area_lambert::{DistanceModel, distance_sq};
+use super::area_lambert::{DistanceModel, centre_from, distance_sq};
 use super::clip::{UvPoint, clip_unit_square, uv_double_area};
 use super::light::LightGeom;
 use super::moments::exact_mean_kernel;
@@ -32,21 +32,26 @@ fn paper_setup<T: Real>(
     r: V3<T>,
     model: DistanceModel,
 ) -> Option<(super::clip::Poly<UvPoint<T, 2>>, T)> {
-    let h = g.height(p);
+    // As lambert_paper: h, d and the corner's values from the centre's
+    // offset (docs/math.md section 1).
+    let c = centre_from(g, p);
+    let h = -g.normal.dot(c);
     if !(h > T::zero()) {
         return None;
     }
-    let d2 = distance_sq(g, p, model);
+    let d2 = distance_sq(g, c, model);
     let d = d2.sqrt();
     let inv_d = T::one() / d;
-    let rel = g.corner - p;
+    let half = T::c(0.5);
+    let (r1, r2) = (r.dot(g.edge1), r.dot(g.edge2));
+    let (n1, n2) = (n.dot(g.edge1), n.dot(g.edge2));
     let poly = clip_unit_square([
         [
-            r.dot(rel) * inv_d,
-            r.dot(g.edge1) * inv_d,
-            r.dot(g.edge2) * inv_d,
+            (r.dot(c) - (r1 + r2) * half) * inv_d,
+            r1 * inv_d,
+            r2 * inv_d,
         ],
-        [n.dot(rel), n.dot(g.edge1), n.dot(g.edge2)],
+        [n.dot(c) - (n1 + n2) * half, n1, n2],
     ]);
     if poly.is_empty() {
         return None;
