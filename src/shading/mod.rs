@@ -17,6 +17,8 @@
 //!   Monte Carlo for environments.
 //! - [`shade`]: the composition of a pixel's outgoing radiance (the twin of
 //!   `lighting.frag`'s last line).
+//! - [`error_bounds`]: a priori bounds on the cheap irradiance forms'
+//!   relative error against the exact `E`.
 //! - [`moments`], [`clip`], [`quadrature`]: shared machinery.
 //!
 //! Which function a method calls, and how a light's intensity and second
@@ -30,6 +32,7 @@ pub mod env_dct;
 pub mod env_phong;
 pub mod env_reference;
 pub mod env_sh;
+pub mod error_bounds;
 pub mod light;
 pub mod moments;
 pub mod monte_carlo;
