@@ -359,12 +359,11 @@ pub(super) fn frame_uniform(
             },
         ],
         // y, z: the fused display transform's exposure scale and operator;
-        // w: 1.0, the shader's opaque_one.
+        // w: 1.0, the shader's opaque_one (shaders/inc/frame.glsl).
         env_params: [
             env_intensity,
             2f32.powf(s.exposure_ev),
             s.tonemap.id() as f32,
-            // The shader's opaque_one (shaders/inc/frame.glsl).
             1.0,
         ],
         clip_to_camera: (glam::DMat4::from_translation(-cam)
