@@ -57,6 +57,8 @@ fn evaluates_every_method_and_reports_errors_in_place() {
         .iter()
         .filter(|e| e.cpu)
         .map(|e| match e.param {
+            // An error budget 1e-3; Monte Carlo's sample count 1000.
+            Some(p) if p.decades => closedlight::methods::spell(e, 3),
             Some(_) => closedlight::methods::spell(e, 1000),
             None => e.name.to_string(),
         })
@@ -284,7 +286,10 @@ fn gpu_eval_matches_the_cpu_in_order_with_errors_in_place() {
     let area_methods = closedlight::methods::AREA_METHODS
         .iter()
         .filter(|e| e.cpu && e.gpu.is_some())
-        .map(|e| e.name);
+        .map(|e| match e.param {
+            Some(_) => closedlight::methods::spell(e, 3),
+            None => e.name.to_string(),
+        });
     for (i, m) in area_methods.enumerate() {
         let lobe = if m.parse::<AreaMethod>().unwrap().is_phong() {
             r#", "r": [0, 0.1, 1], "shininess": 8"#

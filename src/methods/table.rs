@@ -86,7 +86,24 @@ const DCT_K: Param = Param {
     cube_bounded: true,
 };
 
+/// An area method's error budget `EPS = 1e-P`, `P` in 1 ..= 6.
+const AREA_EPS: Param = Param {
+    symbol: "EPS",
+    meaning: "the error budget EPS",
+    min: 1,
+    max: 6,
+    gpu_max: 6,
+    define: "AREA_EPS",
+    decades: true,
+    cube_bounded: false,
+};
+
 const LAMBERT_INC: &[&str] = &["inc/area_lambert.glsl"];
+const AUTO_INC: &[&str] = &[
+    "inc/area_lambert.glsl",
+    "inc/area_phong.glsl",
+    "inc/area_auto.glsl",
+];
 const PHONG_INC: &[&str] = &["inc/area_lambert.glsl", "inc/area_phong.glsl"];
 /// The K values `report gpu-error` renders for every DCT method.
 const DCT_SWEEP: &[usize] = &[1, 2, 3, 4, 6, 8, 12, 16];
@@ -241,6 +258,36 @@ pub const AREA_METHODS: &[Entry] = &[
         report: &[],
         timing: &[],
         sweep: &[],
+    },
+    Entry {
+        name: "lambert-auto",
+        param: Some(AREA_EPS),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_LAMBERT_AUTO",
+            includes: AUTO_INC,
+            call: "lambert_auto(corner, e1, e2, p, n, AREA_BUDGET)",
+            lobe_call: None,
+        }),
+        summary: "E with an error budget: per light and point the point form or the paper's mean-distance model where its a priori bound is <= EPS, else lambert-exact (docs/math.md section 15)",
+        report: &[],
+        timing: &[2, 4],
+        sweep: &[2, 3, 4, 5],
+    },
+    Entry {
+        name: "phong-auto",
+        param: Some(AREA_EPS),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "AREA_PHONG_AUTO",
+            includes: AUTO_INC,
+            call: "lambert_auto(corner, e1, e2, p, n, AREA_BUDGET)",
+            lobe_call: Some("phong_auto(corner, e1, e2, p, n, r, int(spec.w + 0.5), AREA_BUDGET)"),
+        }),
+        summary: "S with an error budget: per light and point the point form where its a priori bound is <= EPS, else phong-exact; E by lambert-auto, integer s (docs/math.md section 15)",
+        report: &[],
+        timing: &[2, 4],
+        sweep: &[2, 3, 4, 5],
     },
     Entry {
         name: "point",

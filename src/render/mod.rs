@@ -180,6 +180,9 @@ impl Readback {
 pub struct Variant {
     /// GPU id of the area method (`AREA_METHOD`).
     pub area: u32,
+    /// The area method's parameter and the define it goes to (an auto
+    /// method's budget).
+    pub area_param: Option<(&'static str, usize)>,
     /// GPU id of the environment method (`ENV_METHOD`).
     pub env: u32,
     /// The environment method's parameter and the define it goes to.
@@ -234,18 +237,15 @@ impl Variant {
             (None, _) | (_, true) => None,
             (Some(m), false) => Some(m),
         };
-        let area = match shaded {
-            None => NONE_ID,
-            Some(m) => methods::gpu_id(AREA_METHODS, m.technique().name()).ok_or_else(|| {
-                RenderError::Unsupported(format!(
-                    "area method {m} has no GPU implementation (Monte Carlo area methods are CPU-only)"
-                ))
-            })?,
+        let (area, area_param) = match shaded {
+            None => (NONE_ID, None),
+            Some(m) => area_part(m)?,
         };
         // The point baseline times the rectangles alone: no punctual lights, no shadows.
         let baseline = shaded == Some(AreaMethod::Point);
         let mut v = Variant {
             area,
+            area_param,
             env: NONE_ID,
             env_param: None,
             env_phong: NONE_ID,
@@ -296,8 +296,9 @@ impl Variant {
         };
         let param = |p: Option<(&str, usize)>| p.map(|(_, v)| format!(":{v}")).unwrap_or_default();
         format!(
-            "area={} env={}{} env-phong={}{}",
+            "area={}{} env={}{} env-phong={}{}",
             name(AREA_METHODS, self.area),
+            param(self.area_param),
             name(ENV_METHODS, self.env),
             param(self.env_param),
             name(ENV_PHONG_METHODS, self.env_phong),
@@ -324,14 +325,17 @@ impl Variant {
     }
 
     /// The preprocessor defines of this variant: the three method ids, the
-    /// environment methods' parameters, and every frame define.
+    /// methods' parameters, and every frame define.
     fn defines(&self) -> Vec<(String, String)> {
         let mut d = vec![
             ("AREA_METHOD".to_string(), self.area.to_string()),
             ("ENV_METHOD".to_string(), self.env.to_string()),
             ("ENV_PHONG_METHOD".to_string(), self.env_phong.to_string()),
         ];
-        for (name, value) in [self.env_param, self.env_phong_param].into_iter().flatten() {
+        for (name, value) in [self.area_param, self.env_param, self.env_phong_param]
+            .into_iter()
+            .flatten()
+        {
             d.push((name.to_string(), value.to_string()));
         }
         for f in methods::FRAME_DEFINES {
@@ -340,6 +344,29 @@ impl Variant {
         }
         d
     }
+}
+
+/// The area part of a variant: `m`'s GPU id and its parameter define and
+/// value; refuses CPU-only methods.
+pub(crate) fn area_part(m: AreaMethod) -> Result<GpuPart, RenderError> {
+    let id = methods::gpu_id(AREA_METHODS, m.technique().name()).ok_or_else(|| {
+        RenderError::Unsupported(format!(
+            "area method {m} has no GPU implementation (Monte Carlo area methods are CPU-only)"
+        ))
+    })?;
+    let param = match (m.entry().param, m.param()) {
+        (Some(p), Some(value)) if value <= p.gpu_max => Some((p.define, value)),
+        (Some(p), Some(value)) => {
+            return Err(RenderError::Unsupported(format!(
+                "the GPU {} supports {} <= {}, got {value}",
+                m.entry().name,
+                p.symbol,
+                p.gpu_max
+            )));
+        }
+        _ => None,
+    };
+    Ok((id, param))
 }
 
 /// A variant's environment id, parameter define and value, and face size.

@@ -16,7 +16,6 @@ use super::{RenderError, RenderSettings, Variant};
 use crate::env::Environment;
 use crate::gpu::barrier::{self, COLOR_WRITE, TRANSFER_SRC, UNDEFINED, subresource};
 use crate::gpu::{Buffer, DescriptorPool, Image, Resource, write_set};
-use crate::methods::{self, AREA_METHODS};
 use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod};
 use ash::vk;
 use glam::DVec3;
@@ -270,9 +269,7 @@ fn probe_variant<'a>(
     let mut settings = RenderSettings::default();
     let env = match method {
         ProbeMethod::Area { method, .. } => {
-            v.area = methods::gpu_id(AREA_METHODS, method.technique().name()).ok_or_else(|| {
-                RenderError::Unsupported(format!("{method} has no GPU implementation"))
-            })?;
+            (v.area, v.area_param) = super::area_part(method)?;
             None
         }
         ProbeMethod::Env { method, env } => {

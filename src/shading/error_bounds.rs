@@ -5,118 +5,207 @@
 //! geometry and the shading point and normal alone, never from the exact
 //! value. f64.
 
-use super::area_lambert::{DistanceModel, distance_sq};
+use super::area_lambert::{DistanceModel, centre_from, lambert_exact, lambert_paper};
+use super::area_phong::phong_exact;
 use super::light::LightGeom;
-use super::real::V3;
-use glam::DVec3;
+use super::real::{Real, V3};
 
-/// What the bounds read of a light seen from `p`.
-struct Shape {
-    /// The centre relative to `p`, its length, and `p`'s height over the
-    /// light's plane.
-    c: DVec3,
-    d: f64,
-    h: f64,
-    /// The largest `|q - c|` over the light (half its longer diagonal).
-    rho: f64,
-    /// The smallest and largest `|q - p|` over the light, bounded:
-    /// `max(h, d - rho)` and `d + rho`.
-    r_min: f64,
-    r_max: f64,
+/// "No bound": the cheap form may be anything off.
+fn unbounded<T: Real>() -> T {
+    T::c(1e30)
 }
 
-fn shape(g: &LightGeom<f64>, p: DVec3) -> Shape {
-    let (e1, e2) = (g.edge1.to_d(), g.edge2.to_d());
-    let c = g.corner.to_d() + (e1 + e2) * 0.5 - p;
+/// Half the light's longer diagonal: the largest `|q - c|` over it.
+fn rho<T: Real>(e1: V3<T>, e2: V3<T>) -> T {
+    T::c(0.5) * (e1 + e2).length().max((e1 - e2).length())
+}
+
+/// A bound on `|E_paper - E| / E` for the constant-distance model `model`,
+/// from the light's centre relative to the point (`c`, [`centre_from`])
+/// and the point's height `h > 0` over the light's plane. Both forms
+/// integrate the same `max(0, z)` over the light, one against `1/|q - p|^4`,
+/// the other against `1/dbar^4`, so `E / E_paper` is a weighted mean of
+/// `(dbar/|q - p|)^4` and lies between its extremes; the normal does not
+/// enter. First order in `rho/d` against an error of second order: loose
+/// (docs/math.md section 15 gives the measured factor). Twin of the
+/// shader's `lambert_paper_bound` (the mean model).
+pub fn lambert_paper_bound<T: Real>(
+    c: V3<T>,
+    h: T,
+    e1: V3<T>,
+    e2: V3<T>,
+    model: DistanceModel,
+) -> T {
+    let one = T::one();
     let d = c.length();
-    let h = -g.normal.to_d().dot(c);
-    let rho = 0.5 * (e1 + e2).length().max((e1 - e2).length());
-    Shape {
-        c,
-        d,
-        h,
-        rho,
-        r_min: h.max(d - rho),
-        r_max: d + rho,
-    }
-}
-
-/// A bound on `|E_paper - E| / E` for the constant-distance model `model`
-/// at `p` (0 behind the light, where both are 0). Both integrate the same
-/// `max(0, z)` over the light, one against `1/|q - p|^4`, the other against
-/// `1/dbar^4`, so `E / E_paper` is a weighted mean of `(dbar/|q - p|)^4`
-/// and lies between its extremes; the normal does not enter. First order
-/// in `rho/d` against an error of second order: loose (docs/math.md
-/// section 15 gives the measured factor).
-pub fn lambert_paper_bound(g: &LightGeom<f64>, p: DVec3, model: DistanceModel) -> f64 {
-    let s = shape(g, p);
-    if !(s.h > 0.0) {
-        return 0.0;
-    }
-    let dbar = distance_sq(g, V3::from_d(s.c), model).sqrt();
-    ((s.r_max / dbar).powi(4) - 1.0).max(1.0 - (s.r_min / dbar).powi(4))
+    let rho = rho(e1, e2);
+    let (r_min, r_max) = (h.max(d - rho), d + rho);
+    let dbar2 = match model {
+        DistanceModel::Centre => d * d,
+        DistanceModel::Mean => {
+            d * d + (e1.length_squared() + e2.length_squared()) * T::c(1.0 / 12.0)
+        }
+    };
+    let (a, b) = (r_max * r_max / dbar2, r_min * r_min / dbar2);
+    (a * a - one).max(one - b * b)
 }
 
 /// A bound on `|E_point - E| / E` for the point baseline (the light as a
-/// point of intensity `L A` at its centre) at `p` with normal `n`: infinite
-/// where the horizon may cut the light (the point form cannot see that),
-/// 0 behind the light or wholly below the horizon (both 0). Second order
-/// in the light's angular size `rho/d` but for a term `4 t rho/d`, `t` the
-/// normal's variation over the light relative to its value at the centre.
-pub fn point_bound(g: &LightGeom<f64>, p: DVec3, n: DVec3) -> f64 {
-    let s = shape(g, p);
-    let (e1, e2) = (g.edge1.to_d(), g.edge2.to_d());
+/// point of intensity `L A` at its centre), from `c`, `h > 0` and the
+/// normal `n`: unbounded where the horizon may cut the light (the point
+/// form cannot see that), 0 wholly below the horizon (both 0). Second
+/// order in the light's angular size `rho/d` but for a term `4 t rho/d`,
+/// `t` the normal's variation over the light relative to its value at the
+/// centre (docs/math.md section 15). Twin of the shader's `point_bound`.
+pub fn point_bound<T: Real>(c: V3<T>, h: T, e1: V3<T>, e2: V3<T>, n: V3<T>) -> T {
+    let one = T::one();
+    let rho = rho(e1, e2);
+    let d = c.length();
+    let (r_min, r_max) = (h.max(d - rho), d + rho);
     // z = n.(q - p) over the light: n.c at the centre, +- spread at corners.
-    let zc = n.dot(s.c);
-    let spread = 0.5 * (n.dot(e1).abs() + n.dot(e2).abs());
-    if !(s.h > 0.0) || zc + spread <= 0.0 {
-        return 0.0;
+    let zc = n.dot(c);
+    let spread = T::c(0.5) * (n.dot(e1).abs() + n.dot(e2).abs());
+    if zc + spread <= T::zero() {
+        return T::zero();
     }
-    if !(zc > spread) {
-        return f64::INFINITY;
+    if !(zc > spread) || !(r_min > T::zero()) {
+        return unbounded();
     }
     let t = spread / zc;
-    let (d, d2) = (s.d, s.d * s.d);
+    let d2 = d * d;
     // Second moments over the light (exact for a parallelogram):
     // mean |q - c|^2 and mean (w.(q - c))^2, w the unit direction to c.
-    let m2 = (e1.length_squared() + e2.length_squared()) / 12.0;
-    let w = s.c / d;
-    let q2 = (w.dot(e1).powi(2) + w.dot(e2).powi(2)) / 12.0;
+    let twelfth = T::c(1.0 / 12.0);
+    let m2 = (e1.length_squared() + e2.length_squared()) * twelfth;
+    let w = c * (one / d);
+    let q2 = (w.dot(e1) * w.dot(e1) + w.dot(e2) * w.dot(e2)) * twelfth;
     // g = (d/|q - p|)^4 = (1 + u)^-2, u = (2 c.(q - c) + |q - c|^2)/d^2:
     // g - 1 = -2u + R, 0 <= R <= 3 u^2 (r_min/d)^-8; the means of u's
     // linear part and of n.(q - c) vanish.
-    let big_g = ((d / s.r_min).powi(4) - 1.0).max(1.0 - (d / s.r_max).powi(4));
-    let mean_u2 = 8.0 * q2 / d2 + 2.0 * s.rho * s.rho * m2 / (d2 * d2);
-    let r_max = 3.0 * mean_u2 / (s.r_min / d).powi(8);
-    let lower = -2.0 * m2 / d2 - t * big_g;
-    let upper = -2.0 * m2 / d2 + r_max + t * big_g;
-    let x = lower.abs().max(upper.abs());
-    if x < 1.0 {
-        x / (1.0 - x)
-    } else {
-        f64::INFINITY
+    let (lo, hi) = (r_min / d, r_max / d);
+    let big_g = (one / (lo * lo * lo * lo) - one).max(one - one / (hi * hi * hi * hi));
+    let mean_u2 = T::c(8.0) * q2 / d2 + T::c(2.0) * rho * rho * m2 / (d2 * d2);
+    let lo8 = lo * lo * lo * lo * lo * lo * lo * lo;
+    let r = T::c(3.0) * mean_u2 / lo8;
+    let x = (T::c(2.0) * m2 / d2 + t * big_g).max(r - T::c(2.0) * m2 / d2 + t * big_g);
+    if x < one { x / (one - x) } else { unbounded() }
+}
+
+/// A bound on `|S_point - S| / S` for the lobe integral's point form
+/// `S_point = A h / d^3 max(0, R.w)^s` (the light's solid angle at its
+/// centre's direction `w` times the lobe there): unbounded where the
+/// horizon may cut the light or the lobe's edge `R.w = 0` may cross it.
+/// Every direction to the light lies within `alpha = asin(rho/d)` of `w`,
+/// so the lobe over it lies between `cos(theta +- alpha)^s`, and the solid
+/// angle's density `h/|q - p|^3` between its values at `r_max` and `r_min`
+/// (docs/math.md section 15). First order in `alpha` but for `theta = 0`.
+/// Twin of the shader's `phong_point_bound`.
+pub fn phong_point_bound<T: Real>(
+    c: V3<T>,
+    h: T,
+    e1: V3<T>,
+    e2: V3<T>,
+    n: V3<T>,
+    r: V3<T>,
+    s: u32,
+) -> T {
+    let one = T::one();
+    let rho = rho(e1, e2);
+    let d = c.length();
+    let (r_min, r_max) = (h.max(d - rho), d + rho);
+    let spread = T::c(0.5) * (n.dot(e1).abs() + n.dot(e2).abs());
+    if !(n.dot(c) > spread) || !(r_min > T::zero()) || !(rho < d) {
+        return unbounded();
     }
+    let half_pi = T::c(std::f64::consts::FRAC_PI_2);
+    let theta = (r.dot(c) / d).max(-one).min(one).acos();
+    let alpha = (rho / d).asin();
+    if !(theta + alpha < half_pi) {
+        return unbounded();
+    }
+    let cos_t = theta.cos();
+    let si = s as i32;
+    let lower = ((theta + alpha).cos() / cos_t).powi(si) * (d / r_max).powi(3);
+    let upper = ((theta - alpha).max(T::zero()).cos() / cos_t).powi(si) * (d / r_min).powi(3);
+    if !(lower > T::zero()) || !upper.is_finite() {
+        return unbounded();
+    }
+    (one / lower - one).max(one - one / upper)
+}
+
+/// The error budget `1e-P` of an auto method's parameter `P`.
+pub fn budget(p: usize) -> f64 {
+    10f64.powi(-(p as i32))
+}
+
+/// The light's centre relative to `p` and `p`'s height over its plane.
+fn centre_and_height<T: Real>(g: &LightGeom<T>, p: V3<T>) -> (V3<T>, T) {
+    let c = centre_from(g, p);
+    (c, -g.normal.dot(c))
+}
+
+/// `lambert-auto:EPS`: the mean kernel `E / I` by the cheapest form whose
+/// a priori bound is at most `eps`: the point form ([`point_bound`]), the
+/// paper's mean-distance model ([`lambert_paper_bound`]), else the exact
+/// form (docs/math.md section 15). Twin of the shader's `lambert_auto`.
+pub fn lambert_auto<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, eps: T) -> T {
+    let (c, h) = centre_and_height(g, p);
+    if !(h > T::zero()) {
+        return T::zero();
+    }
+    if point_bound(c, h, g.edge1, g.edge2, n) <= eps {
+        let d2 = c.length_squared();
+        return h * n.dot(c).max(T::zero()) / (d2 * d2);
+    }
+    if lambert_paper_bound(c, h, g.edge1, g.edge2, DistanceModel::Mean) <= eps {
+        return lambert_paper(g, p, n, DistanceModel::Mean);
+    }
+    lambert_exact(g, p, n)
+}
+
+/// `phong-auto:EPS`: the mean kernel `S / I` by the point form where
+/// [`phong_point_bound`] is at most `eps`, else `phong-exact` (docs/math.md
+/// section 15). Twin of the shader's `phong_auto`.
+pub fn phong_auto<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, s: u32, eps: T) -> T {
+    let (c, h) = centre_and_height(g, p);
+    if !(h > T::zero()) {
+        return T::zero();
+    }
+    if phong_point_bound(c, h, g.edge1, g.edge2, n, r, s) <= eps {
+        let d = c.length();
+        let lobe = (r.dot(c) / d).max(T::zero()).powi(s as i32);
+        return h / (d * d * d) * lobe;
+    }
+    phong_exact(g, p, n, r, s)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::rng::Rng;
-    use crate::shading::area_lambert::{lambert_exact, lambert_paper};
     use crate::shading::point_light::point_baseline_e;
     use crate::technique::{Case, cases_at, stiff_cases};
+
+    /// `c`, `h` and the edges of a case's light, in f64.
+    fn seen(c: &Case) -> (V3<f64>, f64, V3<f64>, V3<f64>) {
+        let g = c.light.geom::<f64>();
+        let (cc, h) = centre_and_height(&g, V3::from_d(c.p));
+        (cc, h, g.edge1, g.edge2)
+    }
+
+    fn rel(x: f64, exact: f64) -> f64 {
+        if exact == 0.0 {
+            if x == 0.0 { 0.0 } else { f64::INFINITY }
+        } else {
+            (x - exact).abs() / exact
+        }
+    }
 
     fn measured(c: &Case) -> (f64, f64, f64) {
         let g = c.light.geom::<f64>();
         let (p, n) = (V3::from_d(c.p), V3::from_d(c.n));
         let exact = lambert_exact(&g, p, n);
-        let rel = |x: f64| {
-            if exact == 0.0 {
-                if x == 0.0 { 0.0 } else { f64::INFINITY }
-            } else {
-                (x - exact).abs() / exact
-            }
-        };
+        let rel = |x: f64| rel(x, exact);
         let l = &c.light;
         (
             rel(lambert_paper(&g, p, n, DistanceModel::Centre)),
@@ -154,12 +243,15 @@ mod tests {
         // light (its quadrature fallback, section 2), ~1e-14 elsewhere.
         let mut checked = [0usize; 3];
         for c in all_cases() {
-            let g = c.light.geom::<f64>();
+            let (cc, h, e1, e2) = seen(&c);
+            if !(h > 0.0) {
+                continue; // behind the light: every form is 0
+            }
             let (centre, mean, point) = measured(&c);
             let bounds = [
-                lambert_paper_bound(&g, c.p, DistanceModel::Centre),
-                lambert_paper_bound(&g, c.p, DistanceModel::Mean),
-                point_bound(&g, c.p, c.n),
+                lambert_paper_bound(cc, h, e1, e2, DistanceModel::Centre),
+                lambert_paper_bound(cc, h, e1, e2, DistanceModel::Mean),
+                point_bound(cc, h, e1, e2, V3::from_d(c.n)),
             ];
             for (k, (m, b)) in [centre, mean, point].into_iter().zip(bounds).enumerate() {
                 assert!(
@@ -167,7 +259,7 @@ mod tests {
                     "{} form {k}: measured {m:e} > bound {b:e}",
                     c.name
                 );
-                if b.is_finite() {
+                if b < unbounded() {
                     checked[k] += 1;
                 }
             }
@@ -189,12 +281,12 @@ mod tests {
             let mut rows: Vec<[f64; 4]> = cases
                 .iter()
                 .map(|c| {
-                    let g = c.light.geom::<f64>();
+                    let (cc, h, e1, e2) = seen(c);
                     let (_, mean, point) = measured(c);
                     [
-                        lambert_paper_bound(&g, c.p, DistanceModel::Mean),
+                        lambert_paper_bound(cc, h, e1, e2, DistanceModel::Mean),
                         mean,
-                        point_bound(&g, c.p, c.n),
+                        point_bound(cc, h, e1, e2, V3::from_d(c.n)),
                         point,
                     ]
                 })
@@ -216,6 +308,89 @@ mod tests {
             eprintln!(
                 "d2/A {q}: paper-mean bound {bm:.2e} (measured {mm:.2e}); point bound {bp:.2e} (measured {mp:.2e})"
             );
+        }
+    }
+
+    #[test]
+    fn the_lobes_point_bound_is_never_below_its_measured_error() {
+        // S_point = A h/d^3 max(0, R.w)^s against phong-exact, at s = 1,
+        // 24, 100, 1000 with R near the light and normals at random.
+        let mut rng = Rng::new(77);
+        let mut checked = 0;
+        for s in [1u32, 24, 100, 1000] {
+            for c in all_cases() {
+                let (cc, h, e1, e2) = seen(&c);
+                if !(h > 0.0) {
+                    continue;
+                }
+                let r = if rng.range(0.0, 1.0) < 0.5 {
+                    c.r
+                } else {
+                    (cc.to_d().normalize() + rng.unit_vector() * 0.05).normalize()
+                };
+                let (p, n, rr) = (V3::from_d(c.p), V3::from_d(c.n), V3::from_d(r));
+                let g = c.light.geom::<f64>();
+                let exact = phong_exact(&g, p, n, rr, s);
+                let d = cc.length();
+                let point = h / (d * d * d) * (rr.dot(cc) / d).max(0.0).powi(s as i32);
+                let b = phong_point_bound(cc, h, e1, e2, n, rr, s);
+                let m = rel(point, exact);
+                if b >= unbounded() {
+                    continue; // no claim
+                }
+                // The recurrence's own error (1e-9 relative at s = 1000).
+                assert!(
+                    m <= b * (1.0 + 1e-6) + 1e-8,
+                    "{} s = {s}: {m:e} > {b:e}",
+                    c.name
+                );
+                if b < 1.0 {
+                    checked += 1;
+                }
+            }
+        }
+        // Bounds below 1 checked (few are small: the lobe's bound is first
+        // order in alpha s tan(theta)).
+        assert!(checked > 1000, "{checked}");
+    }
+
+    #[test]
+    fn the_auto_forms_hold_their_budget_on_every_case() {
+        // The rule picks by the bounds, so its error is at most EPS; in
+        // f64 against the exact forms, every case, 1e-1 .. 1e-6.
+        for p in 1..=6 {
+            let eps = budget(p);
+            let mut picked_cheap = 0;
+            for c in all_cases() {
+                let g = c.light.geom::<f64>();
+                let (pp, n, r) = (V3::from_d(c.p), V3::from_d(c.n), V3::from_d(c.r));
+                let e = lambert_auto(&g, pp, n, eps);
+                let exact = lambert_exact(&g, pp, n);
+                let m = rel(e, exact);
+                assert!(
+                    m <= eps * (1.0 + 1e-9) + 1e-10,
+                    "{} eps {eps:e}: E {m:e}",
+                    c.name
+                );
+                if e != exact {
+                    picked_cheap += 1;
+                }
+                let sv = phong_auto(&g, pp, n, r, 24, eps);
+                let se = phong_exact(&g, pp, n, r, 24);
+                let m = rel(sv, se);
+                assert!(
+                    m <= eps * (1.0 + 1e-6) + 1e-8,
+                    "{} eps {eps:e}: S {m:e}",
+                    c.name
+                );
+            }
+            eprintln!("eps {eps:e}: E by a cheap form on {picked_cheap} cases");
+            if p <= 2 {
+                assert!(
+                    picked_cheap > 100,
+                    "eps {eps:e}: {picked_cheap} cheap picks"
+                );
+            }
         }
     }
 }

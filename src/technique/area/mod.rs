@@ -13,6 +13,7 @@
 //! sampler. The reference of a technique is the exact method of its
 //! quantity ([`Quantity::reference`]).
 
+mod auto;
 mod lambert_exact;
 mod lambert_paper;
 mod monte_carlo;
@@ -63,6 +64,8 @@ pub struct KernelArgs<'a, T> {
     pub n: V3<T>,
     pub r: V3<T>,
     pub s: f64,
+    /// The handle's parameter (an auto method's budget `P` of `1e-P`).
+    pub param: Option<usize>,
 }
 
 /// A Monte Carlo estimator of a one-sided light's mean kernel.
@@ -124,6 +127,8 @@ pub static TECHNIQUES: &[&dyn AreaTechnique] = &[
     &point::Point,
     &monte_carlo::AREA,
     &monte_carlo::SOLID_ANGLE,
+    &auto::LambertAuto,
+    &auto::PhongAuto,
 ];
 
 /// The technique named `name` (a registry name).
@@ -146,6 +151,10 @@ pub enum AreaMethod {
     McArea(usize),
     /// Monte Carlo, uniform in the light's solid angle, `N` samples.
     McSolidAngle(usize),
+    /// `E` to the budget `1e-P` (docs/math.md section 15).
+    LambertAuto(usize),
+    /// `S` to the budget `1e-P`.
+    PhongAuto(usize),
 }
 
 impl AreaMethod {
@@ -164,13 +173,18 @@ impl AreaMethod {
             AreaMethod::Point => &point::Point,
             AreaMethod::McArea(_) => &monte_carlo::AREA,
             AreaMethod::McSolidAngle(_) => &monte_carlo::SOLID_ANGLE,
+            AreaMethod::LambertAuto(_) => &auto::LambertAuto,
+            AreaMethod::PhongAuto(_) => &auto::PhongAuto,
         }
     }
 
-    /// Its parameter (Monte Carlo's sample count).
+    /// Its parameter (Monte Carlo's sample count, an auto method's `P`).
     pub fn param(self) -> Option<usize> {
         match self {
-            AreaMethod::McArea(n) | AreaMethod::McSolidAngle(n) => Some(n),
+            AreaMethod::McArea(n)
+            | AreaMethod::McSolidAngle(n)
+            | AreaMethod::LambertAuto(n)
+            | AreaMethod::PhongAuto(n) => Some(n),
             _ => None,
         }
     }
@@ -204,7 +218,15 @@ impl AreaMethod {
         match self.quantity() {
             // Monte Carlo estimates E with its own sample count.
             Quantity::Either => self,
-            _ => self.technique().irradiance_pair(),
+            // The pair takes this method's parameter where it has one
+            // (phong-auto's budget for lambert-auto).
+            _ => {
+                let pair = self.technique().irradiance_pair();
+                match pair.param() {
+                    Some(_) => pair.technique().method(self.param()),
+                    None => pair,
+                }
+            }
         }
     }
 
@@ -272,12 +294,13 @@ impl FromStr for AreaMethod {
     }
 }
 
-/// Every closed-form method (an area method of the registry with both a
-/// CPU twin and a GPU form), in registry order: the reports' rows.
+/// Every closed-form method without a parameter (an area method of the
+/// registry with both a CPU twin and a GPU form), in registry order: the
+/// reports' rows (the auto methods have theirs, by budget).
 pub fn closed_form_methods() -> Vec<AreaMethod> {
     AREA_METHODS
         .iter()
-        .filter(|e| e.cpu && e.gpu.is_some())
+        .filter(|e| e.cpu && e.gpu.is_some() && e.param.is_none())
         .filter_map(|e| find(e.name).map(|t| t.method(None)))
         .collect()
 }
@@ -317,6 +340,7 @@ pub fn mean_kernel<T: KernelFloat>(method: AreaMethod, c: &super::cases::Case) -
         n: V3::from_d(c.n),
         r: V3::from_d(c.r),
         s: c.s as f64,
+        param: method.param(),
     };
     T::kernel(method.technique(), &a)
 }
@@ -400,6 +424,7 @@ pub fn evaluate_area(
                 n: V3::from_d(n),
                 r: V3::from_d(l.r),
                 s: l.shininess,
+                param: method.param(),
             })
         });
         return Ok(Estimate { rgb, stderr: None });

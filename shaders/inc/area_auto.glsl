@@ -1,0 +1,128 @@
+// Error budgets for rectangle lights (docs/math.md section 15): per light
+// and point, the cheapest form whose a priori relative error bound is at
+// most the budget. Twins: src/shading/error_bounds.rs (lambert_paper_bound,
+// point_bound, phong_point_bound, lambert_auto, phong_auto). Needs
+// area_lambert.glsl, area_phong.glsl and point_light.glsl.
+
+// The budget 1e-AREA_EPS as a literal.
+#if AREA_EPS == 1
+const float AREA_BUDGET = 1e-1;
+#elif AREA_EPS == 2
+const float AREA_BUDGET = 1e-2;
+#elif AREA_EPS == 3
+const float AREA_BUDGET = 1e-3;
+#elif AREA_EPS == 4
+const float AREA_BUDGET = 1e-4;
+#elif AREA_EPS == 5
+const float AREA_BUDGET = 1e-5;
+#else
+const float AREA_BUDGET = 1e-6;
+#endif
+
+// "No bound".
+const float AUTO_UNBOUNDED = 1e30;
+
+// Half the light's longer diagonal.
+float auto_rho(vec3 e1, vec3 e2) {
+    return 0.5 * max(length(e1 + e2), length(e1 - e2));
+}
+
+// The paper's mean-distance model: E / E_paper is a weighted mean of
+// (dbar/|q - p|)^4, so it lies between the values at r_min and r_max.
+float lambert_paper_bound(vec3 c, float h, vec3 e1, vec3 e2) {
+    float d = length(c);
+    float rho = auto_rho(e1, e2);
+    float r_min = max(h, d - rho);
+    float r_max = d + rho;
+    float dbar2 = d * d + (dot(e1, e1) + dot(e2, e2)) / 12.0;
+    float a = r_max * r_max / dbar2;
+    float b = r_min * r_min / dbar2;
+    return max(a * a - 1.0, 1.0 - b * b);
+}
+
+// The point form of E: second order in rho/d, but for 4 t rho/d; no bound
+// where the horizon may cut the light.
+float point_bound(vec3 c, float h, vec3 e1, vec3 e2, vec3 n) {
+    float rho = auto_rho(e1, e2);
+    float d = length(c);
+    float r_min = max(h, d - rho);
+    float r_max = d + rho;
+    float zc = dot(n, c);
+    float spread = 0.5 * (abs(dot(n, e1)) + abs(dot(n, e2)));
+    if (zc + spread <= 0.0) {
+        return 0.0;
+    }
+    if (!(zc > spread) || !(r_min > 0.0)) {
+        return AUTO_UNBOUNDED;
+    }
+    float t = spread / zc;
+    float d2 = d * d;
+    float m2 = (dot(e1, e1) + dot(e2, e2)) / 12.0;
+    vec3 w = c * (1.0 / d);
+    float q2 = (dot(w, e1) * dot(w, e1) + dot(w, e2) * dot(w, e2)) / 12.0;
+    float lo = r_min / d;
+    float hi = r_max / d;
+    float big_g = max(1.0 / (lo * lo * lo * lo) - 1.0, 1.0 - 1.0 / (hi * hi * hi * hi));
+    float mean_u2 = 8.0 * q2 / d2 + 2.0 * rho * rho * m2 / (d2 * d2);
+    float lo8 = lo * lo * lo * lo * lo * lo * lo * lo;
+    float r = 3.0 * mean_u2 / lo8;
+    float x = max(2.0 * m2 / d2 + t * big_g, r - 2.0 * m2 / d2 + t * big_g);
+    return x < 1.0 ? x / (1.0 - x) : AUTO_UNBOUNDED;
+}
+
+// The point form of S: the lobe within cos(theta +- alpha)^s, alpha =
+// asin(rho/d), and the solid angle's density between r_min and r_max.
+float phong_point_bound(vec3 c, float h, vec3 e1, vec3 e2, vec3 n, vec3 r, int s) {
+    float rho = auto_rho(e1, e2);
+    float d = length(c);
+    float r_min = max(h, d - rho);
+    float r_max = d + rho;
+    float spread = 0.5 * (abs(dot(n, e1)) + abs(dot(n, e2)));
+    if (!(dot(n, c) > spread) || !(r_min > 0.0) || !(rho < d)) {
+        return AUTO_UNBOUNDED;
+    }
+    float theta = acos(clamp(dot(r, c) / d, -1.0, 1.0));
+    float alpha = asin(rho / d);
+    if (!(theta + alpha < 0.5 * PI)) {
+        return AUTO_UNBOUNDED;
+    }
+    float cos_t = cos(theta);
+    float lower = powi_(cos(theta + alpha) / cos_t, s) * powi_(d / r_max, 3);
+    float upper = powi_(cos(max(theta - alpha, 0.0)) / cos_t, s) * powi_(d / r_min, 3);
+    if (!(lower > 0.0) || !(upper < AUTO_UNBOUNDED)) {
+        return AUTO_UNBOUNDED;
+    }
+    return max(1.0 / lower - 1.0, 1.0 - 1.0 / upper);
+}
+
+// E / I by the point form, the paper's mean-distance model or exactly,
+// whichever is cheapest within eps.
+float lambert_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, float eps) {
+    vec3 c = centre_from(corner, e1, e2, p);
+    float h = -dot(normalize(cross(e1, e2)), c);
+    if (!(h > 0.0)) {
+        return 0.0;
+    }
+    if (point_bound(c, h, e1, e2, n) <= eps) {
+        float d2 = dot(c, c);
+        return h * max(dot(n, c), 0.0) / (d2 * d2);
+    }
+    if (lambert_paper_bound(c, h, e1, e2) <= eps) {
+        return lambert_paper(corner, e1, e2, p, n, true);
+    }
+    return lambert_exact(corner, e1, e2, p, n);
+}
+
+// S / I by the point form within eps, else exactly.
+float phong_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s, float eps) {
+    vec3 c = centre_from(corner, e1, e2, p);
+    float h = -dot(normalize(cross(e1, e2)), c);
+    if (!(h > 0.0)) {
+        return 0.0;
+    }
+    if (phong_point_bound(c, h, e1, e2, n, r, s) <= eps) {
+        float d = length(c);
+        return h / (d * d * d) * powi_(max(dot(r, c) / d, 0.0), s);
+    }
+    return phong_exact(corner, e1, e2, p, n, r, s);
+}

@@ -1,0 +1,72 @@
+//! `lambert-auto:EPS` and `phong-auto:EPS`: per light and point, the
+//! cheapest form whose a priori relative error bound is at most the budget
+//! `EPS = 1e-P`, else the exact form (docs/math.md section 15). GLSL:
+//! `shaders/inc/area_auto.glsl`, `lambert_auto` and `phong_auto`; f64 twins
+//! [`crate::shading::error_bounds::lambert_auto`] and
+//! [`crate::shading::error_bounds::phong_auto`]. `phong-auto` shades with
+//! `lambert-auto` of the same budget.
+
+use super::{AreaMethod, AreaTechnique, KernelArgs, Quantity, kernels};
+use crate::geometry::real::Real;
+use crate::shading::error_bounds::{budget, lambert_auto, phong_auto};
+
+pub struct LambertAuto;
+pub struct PhongAuto;
+
+/// The budget of a handle's parameter (`P` of `1e-P`; the registry's
+/// smallest where none is given).
+fn eps<T: Real>(a: &KernelArgs<T>) -> T {
+    T::c(budget(a.param.unwrap_or(1)))
+}
+
+fn lambert_kernel<T: Real>(_: &LambertAuto, a: &KernelArgs<T>) -> T {
+    lambert_auto(a.g, a.p, a.n, eps(a))
+}
+
+fn phong_kernel<T: Real>(_: &PhongAuto, a: &KernelArgs<T>) -> T {
+    phong_auto(a.g, a.p, a.n, a.r, a.s as u32, eps(a))
+}
+
+/// As phong-exact's: past 1e6 the lobe is a mirror far below f32's
+/// resolution, and the recurrence's cost is linear in `s`.
+const MAX_SHININESS: f64 = 1e6;
+
+impl AreaTechnique for LambertAuto {
+    fn name(&self) -> &'static str {
+        "lambert-auto"
+    }
+    fn method(&self, param: Option<usize>) -> AreaMethod {
+        AreaMethod::LambertAuto(param.unwrap_or(1))
+    }
+    fn quantity(&self) -> Quantity {
+        Quantity::Irradiance
+    }
+    fn irradiance_pair(&self) -> AreaMethod {
+        AreaMethod::LambertAuto(1)
+    }
+    fn integer_shininess_max(&self) -> Option<f64> {
+        None
+    }
+    kernels!(lambert_kernel);
+}
+
+impl AreaTechnique for PhongAuto {
+    fn name(&self) -> &'static str {
+        "phong-auto"
+    }
+    fn method(&self, param: Option<usize>) -> AreaMethod {
+        AreaMethod::PhongAuto(param.unwrap_or(1))
+    }
+    fn quantity(&self) -> Quantity {
+        Quantity::Lobe
+    }
+    /// `lambert-auto`; [`AreaMethod::irradiance_method`] gives it this
+    /// method's budget.
+    fn irradiance_pair(&self) -> AreaMethod {
+        AreaMethod::LambertAuto(1)
+    }
+    fn integer_shininess_max(&self) -> Option<f64> {
+        Some(MAX_SHININESS)
+    }
+    kernels!(phong_kernel);
+}
