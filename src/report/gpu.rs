@@ -183,6 +183,21 @@ fn timing_rows() -> Vec<Row> {
     for m in closed_form_methods() {
         rows.push(Row::new(format!("area {m}"), Some(m), None));
     }
+    // The auto methods at their registry timing budgets.
+    let autos: Vec<AreaMethod> = crate::methods::AREA_METHODS
+        .iter()
+        .filter(|e| e.param.is_some_and(|p| p.decades) && e.gpu.is_some())
+        .flat_map(|e| {
+            e.timing.iter().map(|&p| {
+                crate::methods::spell(e, p)
+                    .parse::<AreaMethod>()
+                    .expect("registry names parse")
+            })
+        })
+        .collect();
+    for &m in &autos {
+        rows.push(Row::new(format!("area {m}"), Some(m), None));
+    }
     for e in crate::methods::ENV_METHODS {
         for p in e.timing {
             let m: EnvMethod = crate::methods::spell(e, *p)
@@ -238,6 +253,9 @@ fn timing_rows() -> Vec<Row> {
         rows.push(
             Row::new(format!("lights: {n} x phong-exact"), phong, None).scene(RowScene::Ring(n)),
         );
+    }
+    for &m in &autos {
+        rows.push(Row::new(format!("lights: 64 x {m}"), Some(m), None).scene(RowScene::Ring(64)));
     }
     rows.extend(omission_rows(lambert, phong));
     rows

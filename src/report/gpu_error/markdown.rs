@@ -120,6 +120,7 @@ fn markdown(o: &GpuErrorOptions, r: &GpuErrorReport, panels: &[plot::Panel]) -> 
     }
     m.push('\n');
     glossy_silhouettes(&mut m, r);
+    budgets(&mut m, r);
     let _ = writeln!(m, "## Every scene and method\n");
     let mut scene = String::new();
     for x in &r.results {
@@ -187,6 +188,51 @@ fn glossy_silhouettes(m: &mut String, r: &GpuErrorReport) {
             x.rel_rms_silhouette
                 .map_or("-".into(), |e| format!("{e:.2e}")),
             x.silhouette_pixels.map_or("-".into(), |n| n.to_string())
+        );
+    }
+    m.push('\n');
+}
+
+/// The auto rows' worst pixel beside their budget, and their time against
+/// the exact method's on the same scene (docs/math.md section 15).
+fn budgets(m: &mut String, r: &GpuErrorReport) {
+    let autos: Vec<_> = r
+        .results
+        .iter()
+        .filter(|x| x.method_family.ends_with("-auto") && x.kind == "area")
+        .collect();
+    if autos.is_empty() {
+        return;
+    }
+    let _ = writeln!(m, "\n## Error budgets\n");
+    let _ = writeln!(
+        m,
+        "Each auto row's worst pixel error against the exact method's f64 oracle beside its budget (the budget bounds the method; the shader's f32 error, the exact row's own `rel_max`, adds to it), and its GPU time against the exact method's on the same scene.\n"
+    );
+    let _ = writeln!(
+        m,
+        "| scene | method | budget | worst pixel | exact row's worst | time / exact |"
+    );
+    let _ = writeln!(m, "|---|---|---|---|---|---|");
+    for x in autos {
+        let exact = if x.method_family == "phong-auto" {
+            "phong-exact"
+        } else {
+            "lambert-exact"
+        };
+        let e = r
+            .results
+            .iter()
+            .find(|y| y.scene == x.scene && y.method == exact);
+        let budget = x.method.split(':').nth(1).unwrap_or("-");
+        let _ = writeln!(
+            m,
+            "| {} | {} | {budget} | {:.2e} | {} | {} |",
+            x.scene,
+            x.method,
+            x.error.rel_max,
+            e.map_or("-".into(), |e| format!("{:.2e}", e.error.rel_max)),
+            e.map_or("-".into(), |e| format!("{:.2}", x.gpu_ms / e.gpu_ms))
         );
     }
     m.push('\n');

@@ -7,7 +7,7 @@
 
 use super::super::ReportError;
 use crate::env::Environment;
-use crate::methods::{self, ENV_METHODS, ENV_PHONG_METHODS};
+use crate::methods::{self, AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS};
 use crate::render::Shadows;
 use crate::render::error::EnvLight;
 use crate::scene::{EnvironmentRef, Scene};
@@ -601,7 +601,18 @@ pub fn rows(family: Family, quick: bool) -> Vec<Row> {
         }
         return v;
     }
-    let closed = closed_form_methods();
+    let mut closed = closed_form_methods();
+    // The auto methods at their budgets (the sweep's, or the timing ones
+    // with --quick).
+    for e in AREA_METHODS.iter().filter(|e| e.gpu.is_some() && e.cpu) {
+        if e.param.is_some_and(|p| p.decades) {
+            for &v in if quick { e.timing } else { e.sweep } {
+                if let Ok(m) = methods::spell(e, v).parse::<AreaMethod>() {
+                    closed.push(m);
+                }
+            }
+        }
+    }
     let mut v: Vec<Row> = match family {
         Family::Plane => closed
             .into_iter()
