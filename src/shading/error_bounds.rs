@@ -215,10 +215,14 @@ mod tests {
     }
 
     /// Random lights at d^2/A 0.25 .. 1024, normals toward them and at
-    /// random, and the named stiff cases.
+    /// random, the named stiff cases and every case of `report
+    /// gpu-stiff`'s area sweep.
     fn all_cases() -> Vec<Case> {
         let mut rng = Rng::new(1501);
         let mut out = stiff_cases();
+        for (_, cases) in crate::report::gpu_stiff::area_regimes() {
+            out.extend(cases);
+        }
         for (i, q) in [0.25, 1.0, 4.0, 16.0, 64.0, 256.0, 1024.0]
             .into_iter()
             .enumerate()
@@ -242,7 +246,9 @@ mod tests {
         // Slack for the exact form's own error: 1.3e-11 on the 1e-12-area
         // light (its quadrature fallback, section 2), ~1e-14 elsewhere.
         let mut checked = [0usize; 3];
-        for c in all_cases() {
+        let cases = all_cases();
+        eprintln!("{} cases", cases.len());
+        for c in cases {
             let (cc, h, e1, e2) = seen(&c);
             if !(h > 0.0) {
                 continue; // behind the light: every form is 0
