@@ -70,9 +70,15 @@ fn closed_forms_hold_their_stated_bounds_on_every_case() {
     //   [0.39, 1e-4 over a corner]: a known failure, reported by the sweep.
     // - the trinomial: held to nothing (below), as the paper writes it.
     // Everything else measured 1.3e-4 (env-dct-auto on a 3x3 sun) or less.
+    // The auto methods are held to their exact form's bounds (where they
+    // take a cheap form, its bound is 2e-4 or tighter).
     let mut fails = Vec::new();
     for r in rows() {
-        let f = family(&r.method);
+        let f = match family(&r.method) {
+            "lambert-auto" => "lambert-exact",
+            "phong-auto" => "phong-exact",
+            f => f,
+        };
         if f.starts_with("phong-paper-trinomial") || f == "env-mc" || f == "env-phong-mc" {
             continue;
         }

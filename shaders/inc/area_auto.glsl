@@ -108,7 +108,7 @@ float lambert_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, float eps) {
         return h * max(dot(n, c), 0.0) / (d2 * d2);
     }
     if (lambert_paper_bound(c, h, e1, e2) <= eps) {
-        return lambert_paper(corner, e1, e2, p, n, true);
+        return lambert_paper_at(c, h, e1, e2, n, true);
     }
     return lambert_exact(corner, e1, e2, p, n);
 }

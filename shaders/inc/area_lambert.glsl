@@ -1,6 +1,6 @@
 // Irradiance from a rectangle light on a Lambertian surface. Twins:
 // src/shading/area_lambert.rs (lambert_paper, lambert_exact,
-// square_linear_integral, distance_sq, centre_offset, centred_direction,
+// square_linear_integral, distance_sq, lambert_paper_at, centre_offset, centred_direction,
 // edge_tau1_centred, quad_tau1_centred) and src/shading/moments.rs
 // (polygon_moment, the first moment). Each returns the mean kernel g: E = radiance * area * g.
 
@@ -41,6 +41,16 @@ float distance_sq(vec3 c, vec3 e1, vec3 e2, bool mean_model) {
     return d2;
 }
 
+// The same from the centre's offset c and the height h > 0 (what
+// lambert_auto has already computed).
+float lambert_paper_at(vec3 c, float h, vec3 e1, vec3 e2, vec3 n, bool mean_model) {
+    float d2 = distance_sq(c, e1, e2, mean_model);
+    float z1 = dot(n, e1);
+    float z2 = dot(n, e2);
+    float i = square_linear_integral(dot(n, c) - 0.5 * (z1 + z2), z1, z2);
+    return h / (d2 * d2) * max(i, 0.0);
+}
+
 // Alnasser and Foroosh, section 3: E ~= I h/d^4 integral max(0, z) du dv,
 // the distance |q - p| replaced by the constant d. h, d and z at the
 // corner come from the centre's offset (accurate near the light).
@@ -50,12 +60,9 @@ float lambert_paper(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, bool mean_mod
     if (!(h > 0.0)) {
         return 0.0;
     }
-    float d2 = distance_sq(c, e1, e2, mean_model);
-    float z1 = dot(n, e1);
-    float z2 = dot(n, e2);
-    float i = square_linear_integral(dot(n, c) - 0.5 * (z1 + z2), z1, z2);
-    return h / (d2 * d2) * max(i, 0.0);
+    return lambert_paper_at(c, h, e1, e2, n, mean_model);
 }
+
 
 // Corner i of the light relative to p (counter-clockwise about its normal).
 vec3 light_corner(int i, vec3 r, vec3 e1, vec3 e2) {

@@ -46,11 +46,21 @@ pub struct StiffRow {
     pub saturated: usize,
 }
 
-/// The GPU area methods the sweep runs (every one but `none`), and whether
-/// each reads the lobe integral `S`.
+/// The GPU area methods the sweep runs (every one but `none`; the auto
+/// methods at their registry timing budgets), and whether each reads the
+/// lobe integral `S`.
 pub fn area_methods() -> Vec<(AreaMethod, bool)> {
+    let autos = crate::methods::AREA_METHODS
+        .iter()
+        .filter(|e| e.gpu.is_some() && e.param.is_some_and(|p| p.decades))
+        .flat_map(|e| {
+            e.timing
+                .iter()
+                .filter_map(move |&p| crate::methods::spell(e, p).parse::<AreaMethod>().ok())
+        });
     gpu_methods()
         .into_iter()
+        .chain(autos)
         .map(|m| (m, m.quantity() == Quantity::Lobe))
         .collect()
 }

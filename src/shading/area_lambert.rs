@@ -91,6 +91,19 @@ pub fn lambert_paper<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, model: Dista
     if !(h > T::zero()) {
         return T::zero();
     }
+    lambert_paper_at(g, c, h, n, model)
+}
+
+/// [`lambert_paper`] from the centre's offset `c` ([`centre_from`]) and the
+/// height `h > 0`, which `lambert-auto` has already computed. Twin of the
+/// shader's `lambert_paper_at`.
+pub fn lambert_paper_at<T: Real>(
+    g: &LightGeom<T>,
+    c: V3<T>,
+    h: T,
+    n: V3<T>,
+    model: DistanceModel,
+) -> T {
     let d2 = distance_sq(g, c, model);
     let (z1, z2) = (n.dot(g.edge1), n.dot(g.edge2));
     let i = square_linear_integral(n.dot(c) - (z1 + z2) * T::c(0.5), z1, z2);

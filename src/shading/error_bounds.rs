@@ -5,7 +5,7 @@
 //! geometry and the shading point and normal alone, never from the exact
 //! value. f64.
 
-use super::area_lambert::{DistanceModel, centre_from, lambert_exact, lambert_paper};
+use super::area_lambert::{DistanceModel, centre_from, lambert_exact, lambert_paper_at};
 use super::area_phong::phong_exact;
 use super::light::LightGeom;
 use super::real::{Real, V3};
@@ -158,7 +158,7 @@ pub fn lambert_auto<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, eps: T) -> T 
         return h * n.dot(c).max(T::zero()) / (d2 * d2);
     }
     if lambert_paper_bound(c, h, g.edge1, g.edge2, DistanceModel::Mean) <= eps {
-        return lambert_paper(g, p, n, DistanceModel::Mean);
+        return lambert_paper_at(g, c, h, n, DistanceModel::Mean);
     }
     lambert_exact(g, p, n)
 }
@@ -183,6 +183,7 @@ pub fn phong_auto<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, s: u3
 mod tests {
     use super::*;
     use crate::rng::Rng;
+    use crate::shading::area_lambert::lambert_paper;
     use crate::shading::point_light::point_baseline_e;
     use crate::technique::{Case, cases_at, stiff_cases};
 
