@@ -407,7 +407,7 @@ pub fn area_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportError> 
     let mut rows = Vec::new();
     for (regime, cases) in area_regimes() {
         for (method, lobe) in area_methods() {
-            let name = method.technique().name();
+            let name = method.to_string();
             let max_s = method.technique().integer_shininess_max();
             let cases: Vec<Case> = cases
                 .iter()
@@ -448,7 +448,7 @@ pub fn area_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportError> 
                     )
                 })
                 .collect();
-            rows.push(row(name, &regime, &values));
+            rows.push(row(&name, &regime, &values));
         }
     }
     Ok(rows)
