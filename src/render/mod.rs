@@ -347,26 +347,9 @@ impl Variant {
 }
 
 /// The area part of a variant: `m`'s GPU id and its parameter define and
-/// value; refuses CPU-only methods.
+/// value; refuses CPU-only methods and parameters the shader does not take.
 pub(crate) fn area_part(m: AreaMethod) -> Result<GpuPart, RenderError> {
-    let id = methods::gpu_id(AREA_METHODS, m.technique().name()).ok_or_else(|| {
-        RenderError::Unsupported(format!(
-            "area method {m} has no GPU implementation (Monte Carlo area methods are CPU-only)"
-        ))
-    })?;
-    let param = match (m.entry().param, m.param()) {
-        (Some(p), Some(value)) if value <= p.gpu_max => Some((p.define, value)),
-        (Some(p), Some(value)) => {
-            return Err(RenderError::Unsupported(format!(
-                "the GPU {} supports {} <= {}, got {value}",
-                m.entry().name,
-                p.symbol,
-                p.gpu_max
-            )));
-        }
-        _ => None,
-    };
-    Ok((id, param))
+    gpu_part(AREA_METHODS, m.entry(), m.param(), &m.to_string(), None)
 }
 
 /// A variant's environment id, parameter define and value, and face size.
@@ -379,23 +362,33 @@ type GpuPart = (u32, Option<(&'static str, usize)>);
 /// and value, and the cube's face size; refuses CPU-only methods and
 /// parameters the shader does not take.
 fn env_variant(m: EnvMethod, env: &Environment) -> Result<EnvPart, RenderError> {
-    let (id, param) = gpu_part(ENV_METHODS, m.entry(), m.param(), &m.to_string(), env)?;
+    let size = Some(env.cube.size);
+    let (id, param) = gpu_part(ENV_METHODS, m.entry(), m.param(), &m.to_string(), size)?;
     Ok((id, param, env.cube.size))
 }
 
 /// The glossy environment part of a variant: `m`'s GPU id and parameter.
 fn env_phong_variant(m: EnvPhongMethod, env: &Environment) -> Result<GpuPart, RenderError> {
-    gpu_part(ENV_PHONG_METHODS, m.entry(), m.param(), &m.to_string(), env)
+    let size = Some(env.cube.size);
+    gpu_part(
+        ENV_PHONG_METHODS,
+        m.entry(),
+        m.param(),
+        &m.to_string(),
+        size,
+    )
 }
 
+/// `entry`'s GPU id in `table` and its parameter's define and value, the
+/// value checked against the shader's range and (`cube_size`, for the
+/// environment's DCT) the cube's face size.
 fn gpu_part(
     table: &[methods::Entry],
     entry: &methods::Entry,
     value: Option<usize>,
     spelled: &str,
-    env: &Environment,
+    cube_size: Option<usize>,
 ) -> Result<GpuPart, RenderError> {
-    let size = env.cube.size;
     let id = methods::gpu_id(table, entry.name).ok_or_else(|| {
         RenderError::Unsupported(format!(
             "{spelled} is CPU-only; use it through `closedlight eval`"
@@ -409,7 +402,7 @@ fn gpu_part(
                 entry.name, p.symbol, p.gpu_max
             )));
         }
-        if p.cube_bounded && value > size {
+        if let Some(size) = cube_size.filter(|&size| p.cube_bounded && value > size) {
             return Err(RenderError::Unsupported(format!(
                 "{spelled}: {} = {value} exceeds the cube face size {size}",
                 p.symbol
