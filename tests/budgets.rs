@@ -14,8 +14,9 @@ mod gpu_common;
 use closedlight::render::error::{frame_error, reference_image};
 use closedlight::render::{Frame, RenderSettings, Shadows};
 use closedlight::scene::Scene;
+use closedlight::shading::Emitter;
 use closedlight::technique::AreaMethod;
-use std::path::Path;
+use glam::DVec3;
 
 fn frame(scene: &Scene, m: AreaMethod) -> Frame {
     gpu_common::render_with(
@@ -34,57 +35,32 @@ fn frame(scene: &Scene, m: AreaMethod) -> Frame {
     )
 }
 
-/// The demo's sphere and floor under `lights`, no map.
-fn scene(lights: &str) -> Scene {
-    let text = format!(
-        r#"[camera]
-kind = "perspective"
-position = [0.0, 1.2, 4.5]
-target = [0.0, 0.1, 0.0]
-fov_y_degrees = 40.0
-
-[[object]]
-shape = "sphere"
-center = [0.0, 0.0, 0.0]
-radius = 1.0
-albedo = [0.75, 0.35, 0.25]
-specular = [0.25, 0.25, 0.25]
-shininess = 40.0
-
-[[object]]
-shape = "plane"
-point = [0.0, -1.0, 0.0]
-normal = [0.0, 1.0, 0.0]
-size = 12.0
-albedo = [0.6, 0.6, 0.6]
-{lights}"#
-    );
-    Scene::parse(&text, Path::new("budgets.toml")).unwrap()
-}
-
-/// The demo's light, near (d^2/A about 4 over the sphere).
-const NEAR: &str = r#"
-[[area_light]]
-corner = [-0.75, 2.5, -0.5]
-edge1 = [1.5, 0.0, 0.0]
-edge2 = [0.0, 0.0, 1.0]
-radiance = [12.0, 11.0, 10.0]
-"#;
-
-/// Sixteen small lights 3 to 5 above the sphere (d^2/A 300 to 2000): far
-/// enough for the cheap forms at the looser budgets.
-fn far() -> String {
-    let mut s = String::new();
-    for i in 0..4 {
-        for j in 0..4 {
-            let (x, z) = (-2.0 + 1.2 * i as f64, -2.0 + 1.2 * j as f64);
-            let y = 4.0 + 0.3 * ((i + j) % 3) as f64;
-            s += &format!(
-                "\n[[area_light]]\ncorner = [{x}, {y}, {z}]\nedge1 = [0.15, 0.0, 0.0]\nedge2 = [0.0, 0.0, 0.12]\nradiance = [300.0, 290.0, 280.0]\n"
-            );
+/// The demo's sphere and floor, no map: under the demo's own light
+/// (`far = false`; near: d^2/A about 4 over the sphere) or under sixteen
+/// small lights 4 to 4.6 above it (d^2/A 300 to 2000), far enough for the
+/// cheap forms at the looser budgets.
+fn scene(far: bool) -> Scene {
+    let mut scene = closedlight::scene::demo::scene().unwrap();
+    scene.environment = None;
+    if far {
+        scene.lights.clear();
+        for i in 0..4 {
+            for j in 0..4 {
+                let (x, z) = (-2.0 + 1.2 * i as f64, -2.0 + 1.2 * j as f64);
+                let y = 4.0 + 0.3 * ((i + j) % 3) as f64;
+                scene.lights.push(
+                    Emitter::new(
+                        DVec3::new(x, y, z),
+                        DVec3::new(0.15, 0.0, 0.0),
+                        DVec3::new(0.0, 0.0, 0.12),
+                        [300.0, 290.0, 280.0],
+                    )
+                    .unwrap(),
+                );
+            }
         }
     }
-    s
+    scene
 }
 
 /// The worst pixel error of `m`'s frame against `exact`'s f64 oracle.
@@ -96,8 +72,8 @@ fn worst(scene: &Scene, m: AreaMethod, exact: AreaMethod) -> (f64, Frame) {
 
 #[test]
 fn every_pixel_is_within_the_budget_of_the_exact_method() {
-    for (name, lights) in [("near", NEAR.to_string()), ("far", far())] {
-        let scene = scene(&lights);
+    for (name, far) in [("near", false), ("far", true)] {
+        let scene = scene(far);
         for (exact, auto) in [
             (
                 AreaMethod::LambertExact,
@@ -134,7 +110,7 @@ fn far_lights_take_the_cheap_forms_at_a_loose_budget() {
     // At 1e-2 the sixteen far lights' E is by the point form on most of
     // the frame, so the frame differs from lambert-exact's (and from the
     // tightest budget's, which keeps the exact form).
-    let scene = scene(&far());
+    let scene = scene(true);
     let exact = frame(&scene, AreaMethod::LambertExact);
     let loose = frame(&scene, AreaMethod::LambertAuto(2));
     let tight = frame(&scene, AreaMethod::LambertAuto(6));
