@@ -171,7 +171,10 @@ fn validate_variants(
     set: &BindingSet,
 ) -> Result<(), String> {
     let gpu = |t: &'static [methods::Entry]| -> Vec<&'static methods::Entry> {
-        t.iter().filter(|e| e.gpu.is_some()).collect()
+        // A chosen form (env-auto) has no shader: the frame replaces it.
+        t.iter()
+            .filter(|e| e.gpu.is_some_and(|g| !g.is_chosen()))
+            .collect()
     };
     let (area, env) = (gpu(methods::AREA_METHODS), gpu(methods::ENV_METHODS));
     let glossy = gpu(methods::ENV_PHONG_METHODS);

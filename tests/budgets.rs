@@ -133,3 +133,90 @@ fn far_lights_take_the_cheap_forms_at_a_loose_budget() {
         differs(&exact, &tight)
     );
 }
+
+#[test]
+fn environment_budgets_hold_on_the_gpu() {
+    // env-auto:1e-P and env-dct-auto:1e-P (docs/math.md section 5.5) through
+    // the lighting shader (`probe`, validation on) at 4,000 random normals
+    // none of which chose them, on the studio map at the default M = 64:
+    // every normal's `max_c |E - E_ref| / Ebar_c` is within the budget,
+    // E_ref the exact f64 texel sum. The shader's own f32 error is below
+    // 5e-5 of E (tests/gpu_render.rs), under the 20% the budget keeps for
+    // the error between the normals that chose. Where a budget is refused
+    // on the map, the refusal is checked instead (no candidate measures
+    // within it).
+    use closedlight::env::budget::MEASURED_SHARE;
+    use closedlight::render::probe::{ProbeInput, ProbeMethod, as_shader_sees};
+    use closedlight::technique::EnvMethod;
+    let path = closedlight::scene::demo::bundled_maps()[0].clone();
+    let env = closedlight::env::Environment::load(
+        &closedlight::env::EnvSource::Equirect(path),
+        closedlight::env::DEFAULT_CUBE_SIZE,
+        None,
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    let ebar = env.mean_irradiance();
+    let normals: Vec<DVec3> = closedlight::report::env::random_normals(4000, 0x5eed)
+        .into_iter()
+        .map(as_shader_sees)
+        .collect();
+    let reference: Vec<[f64; 3]> = normals.iter().map(|&n| env.reference(n)).collect();
+    let inputs: Vec<ProbeInput> = normals
+        .iter()
+        .map(|&n| ProbeInput {
+            p: DVec3::ZERO,
+            n,
+            r: n,
+            shininess: 0.0,
+            light: None,
+        })
+        .collect();
+    let mut checked = 0;
+    for method in [
+        EnvMethod::Auto(1),
+        EnvMethod::Auto(2),
+        EnvMethod::Auto(3),
+        EnvMethod::DctAuto(1),
+        EnvMethod::DctAuto(2),
+    ] {
+        let eps = 10f64.powi(-(method.param().unwrap() as i32));
+        let chosen = match method {
+            EnvMethod::Auto(p) => env.auto_choice(p).map(|c| c.method.to_string()),
+            EnvMethod::DctAuto(p) => env.dct_auto_choice(p).map(|c| format!("K {:?}", c.ks)),
+            _ => unreachable!(),
+        };
+        let chosen = match chosen {
+            Ok(c) => c,
+            Err(e) => {
+                let floor = env.measured_error(EnvMethod::Dct(env.cube.size)).unwrap();
+                assert!(floor > MEASURED_SHARE * eps, "{method} refused: {e}");
+                eprintln!("{method}: refused ({e})");
+                continue;
+            }
+        };
+        let out = {
+            let mut guard = gpu_common::renderer()
+                .lock()
+                .unwrap_or_else(|e| e.into_inner());
+            let (gpu, r) = &mut *guard;
+            let out = r
+                .probe(ProbeMethod::Env { method, env: &env }, &inputs, 1)
+                .unwrap();
+            let msgs = gpu.validation_messages();
+            assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+            out
+        };
+        let mut worst = 0.0f64;
+        for (g, r) in out.values.iter().zip(&reference) {
+            for ch in 0..3 {
+                worst = worst.max((g[ch] as f64 - r[ch]).abs() / ebar[ch]);
+            }
+        }
+        eprintln!("{method} ({chosen}): worst GPU |E - E_ref| / Ebar {worst:.2e}");
+        assert!(worst <= eps, "{method} ({chosen}): {worst:e} > {eps:e}");
+        checked += 1;
+    }
+    // The loose budgets are met on this map: the test is not vacuous.
+    assert!(checked >= 4, "{checked} budgets checked");
+}

@@ -75,7 +75,7 @@ fn face_dct_sum_matches_quadrature_of_the_truncated_reconstruction() {
             s * lv
         };
         let want = integrate_unit_square(&f, &[l], 1e-12, 1e-14);
-        let got = face_dct_sum(l, &DctFace::new(&coeffs, k, |_, _| true));
+        let got = face_dct_sum(l, &DctFace::new(&coeffs, k, k));
         let abs_l = integrate_unit_square(
             &|x: f64, y: f64| (l[0] + l[1] * x + l[2] * y).max(0.0),
             &[l],
@@ -311,15 +311,19 @@ fn error_falls_with_k_and_sh_order_on_the_bundled_maps() {
 }
 
 #[test]
-fn dct_auto_stays_within_its_error_budget() {
-    // env-dct-auto:1e-P drops residual coefficients while their summed bound
-    // 16 |c_ij| / (pi max(i, j))^2 stays <= EPS x the mean irradiance
-    // (docs/math.md section 5.5). Checked: the dropped bound is within the
-    // budget; on every normal (random, and horizons through face corners
-    // and along edges) |E_auto - E_full| <= the dropped bound, E_full being
-    // env-dct:M (every coefficient); so |E_auto - E_ref| <= EPS Ebar plus
-    // env-dct:M's own discretisation floor. On both bundled maps at M = 32
-    // and on a synthetic sun: one texel holding most of the flux (3x3 too).
+fn budgets_hold_off_the_normals_that_chose_them() {
+    // env-dct-auto:1e-P and env-auto:1e-P are chosen from errors measured
+    // on the 4096 budget normals (docs/math.md section 5.5). Checked here,
+    // on the bundled maps at M = 32 and on one- and nine-texel suns at
+    // M = 16: the choice's measured error is within the budget's share;
+    // on 20,000 random normals (none of them a budget normal) the error is
+    // within the budget itself; the face-split sum that chose K_f gives
+    // what env-dct:K measures on its own (an independent evaluation of the
+    // same quantity; the split sums before the shaders' clamp at zero,
+    // which only lowers an error, so it may read higher); env-dct-auto's truncation is never more chord terms
+    // than the uniform env-dct:K it starts from, which is the smallest
+    // uniform K within the share; env-auto's choice is the first candidate
+    // within the share; and a budget refused is one no candidate meets.
     let mut maps: Vec<(String, Environment)> = bundled_maps()
         .iter()
         .map(|p| (p.display().to_string(), load(p, 32)))
@@ -337,47 +341,90 @@ fn dct_auto_stays_within_its_error_budget() {
             Environment::from_cubemap(cube, "sun"),
         ));
     }
-    let mut normals = test_normals(60);
-    normals.extend([
-        DVec3::new(1.0, 1.0, 0.0).normalize(),
-        DVec3::new(0.0, 1.0, -1.0).normalize(),
-        DVec3::new(1.0, 2.0, 0.3).normalize(),
-    ]);
+    let normals = random_normals(20_000, 0xb0d9e7);
+    let share = closedlight::env::budget::MEASURED_SHARE;
     for (name, env) in &maps {
         let m = env.cube.size;
         let ebar = env.mean_irradiance();
-        let full = env.prepare(EnvMethod::Dct(m)).unwrap();
-        for p in [2, 3] {
-            let eps = 10f64.powi(-p);
-            let (_, kept, dropped) = env.dct_auto(p as usize);
-            let auto = env.prepare(EnvMethod::DctAuto(p as usize)).unwrap();
-            let mut worst_ref = 0.0f64;
-            let mut floor = 0.0f64;
-            for ch in 0..3 {
-                assert!(dropped[ch] <= eps * ebar[ch] * (1.0 + 1e-12), "{name}");
-            }
-            for &n in &normals {
-                let a = auto.eval(n, 0).unwrap().rgb;
-                let f = full.eval(n, 0).unwrap().rgb;
-                let r = env.reference(n);
+        let reference: Vec<[f64; 3]> = normals.iter().map(|&n| env.reference(n)).collect();
+        let worst = |method: EnvMethod| -> f64 {
+            let prepared = env.prepare(method).unwrap();
+            let mut w = 0.0f64;
+            for (n, r) in normals.iter().zip(&reference) {
+                let e = prepared.eval_unit(*n, 0).rgb;
                 for ch in 0..3 {
-                    assert!(
-                        (a[ch] - f[ch]).abs() <= dropped[ch] + 1e-12 * ebar[ch],
-                        "{name} 1e-{p} n={n} ch={ch}: |{} - {}| > bound {}",
-                        a[ch],
-                        f[ch],
-                        dropped[ch]
-                    );
-                    worst_ref = worst_ref.max((a[ch] - r[ch]).abs() / ebar[ch]);
-                    floor = floor.max((f[ch] - r[ch]).abs() / ebar[ch]);
+                    w = w.max((e[ch] - r[ch]).abs() / ebar[ch]);
                 }
             }
-            assert!(worst_ref <= eps + floor + 1e-12, "{name}");
-            eprintln!(
-                "{name} EPS=1e-{p}: kept {:?} of {} per face, worst |E - E_ref|/Ebar {worst_ref:.2e} (floor {floor:.2e})",
-                kept,
-                m * m - 1
-            );
+            w
+        };
+        let floor = env.measured_error(EnvMethod::Dct(m)).unwrap();
+        for p in [1usize, 2, 3] {
+            let eps = 10f64.powi(-(p as i32));
+            match env.dct_auto_choice(p) {
+                Ok(c) => {
+                    assert!(c.error <= share * eps, "{name} 1e-{p}: {c:?}");
+                    let uniform = env.measured_error(EnvMethod::Dct(c.uniform_k)).unwrap();
+                    assert!(
+                        uniform <= c.uniform_error + 1e-9 * eps
+                            && (uniform < c.uniform_error - 1e-9 * eps
+                                || (uniform - c.uniform_error).abs() <= 1e-9 * eps),
+                        "{name} 1e-{p}: the face split {} vs env-dct:{} {uniform}",
+                        c.uniform_error,
+                        c.uniform_k
+                    );
+                    assert!(uniform <= share * eps, "{name}");
+                    let terms: usize = c.ks.iter().map(|k| k * k).sum();
+                    assert!(terms <= 6 * c.uniform_k * c.uniform_k, "{name}: {c:?}");
+                    assert!(c.ks.iter().all(|&k| k <= c.uniform_k), "{name}: {c:?}");
+                    if c.uniform_k > 1 && c.uniform_k <= 16 {
+                        let below = env.measured_error(EnvMethod::Dct(c.uniform_k - 1)).unwrap();
+                        assert!(below > share * eps, "{name} 1e-{p}: {c:?}, K-1 {below}");
+                    }
+                    let w = worst(EnvMethod::DctAuto(p));
+                    eprintln!(
+                        "{name} env-dct-auto:1e-{p}: K {:?} (env-dct:{} {:.2e}), measured {:.2e}, random normals {w:.2e}",
+                        c.ks, c.uniform_k, c.uniform_error, c.error
+                    );
+                    assert!(
+                        w <= eps,
+                        "{name} env-dct-auto:1e-{p}: {w:e} on random normals"
+                    );
+                }
+                Err(e) => {
+                    eprintln!("{name} env-dct-auto:1e-{p}: refused ({e})");
+                    assert!(
+                        floor > share * eps,
+                        "{name} 1e-{p} refused, floor {floor:e}"
+                    );
+                }
+            }
+            match env.auto_choice(p) {
+                Ok(c) => {
+                    assert!(c.error <= share * eps, "{name} 1e-{p}: {c:?}");
+                    let w = worst(EnvMethod::Auto(p));
+                    eprintln!(
+                        "{name} env-auto:1e-{p}: {} measured {:.2e}, random normals {w:.2e}",
+                        c.method, c.error
+                    );
+                    assert!(w <= eps, "{name} env-auto:1e-{p}: {w:e} on random normals");
+                    // Every irradiance map smaller than the choice misses.
+                    if let EnvMethod::IrradianceMap(r) = c.method {
+                        let mut s = 8;
+                        while s < r {
+                            let e = env.measured_error(EnvMethod::IrradianceMap(s)).unwrap();
+                            assert!(e > share * eps, "{name}: irradiance-map:{s} {e:e}");
+                            s *= 2;
+                        }
+                    }
+                }
+                Err(e) => {
+                    eprintln!("{name} env-auto:1e-{p}: refused ({e})");
+                    let e256 = env.measured_error(EnvMethod::IrradianceMap(256)).unwrap();
+                    assert!(e256 > share * eps, "{name}");
+                    assert!(env.dct_auto_choice(p).is_err(), "{name}");
+                }
+            }
         }
     }
 }

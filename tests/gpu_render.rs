@@ -152,6 +152,7 @@ fn every_area_method_matches_the_oracle() {
 #[test]
 fn every_environment_method_matches_the_oracle() {
     // Measured worst (K = 1..8): DCT 5e-6, paper DCT 5e-7, dct-auto 5e-6,
+    // env-auto renders as an irradiance map here,
     // SH 9e-7, irradiance map 2.4e-7; limit 5e-5 for the DCTs (sums of up to
     // K^2 terms per chord in f32, phases up to pi M for dct-auto) and 1e-5
     // for the others.
@@ -165,8 +166,10 @@ fn every_environment_method_matches_the_oracle() {
         (EnvMethod::DctPlain(3), 5e-5),
         (EnvMethod::DctPaper(DistanceModel::Centre, 2), 5e-5),
         (EnvMethod::DctPaper(DistanceModel::Mean, 4), 5e-5),
-        (EnvMethod::DctAuto(2), 5e-5),
-        (EnvMethod::DctAuto(3), 5e-5),
+        // (1e-2 is refused on this 16^2-per-face cube: env-dct:16 measures 8.8e-3.)
+        (EnvMethod::DctAuto(1), 5e-5),
+        (EnvMethod::Auto(1), 1e-5),
+        (EnvMethod::Auto(2), 1e-5),
         (EnvMethod::Sh(2), 1e-5),
         (EnvMethod::Sh(8), 1e-5),
         (EnvMethod::IrradianceMap(8), 1e-5),
@@ -188,9 +191,10 @@ fn every_environment_method_matches_the_oracle() {
     let mut report = Vec::new();
     for (m, tol) in cases {
         if let EnvMethod::DctAuto(p) = m {
-            // A budget that keeps a few coefficients per face, not none or all.
-            let kept: usize = env.dct_auto(p).1.iter().sum();
-            assert!(kept > 6 && kept < 6 * 64 * 64 / 4, "{m}: {kept} kept");
+            // Faces truncated differently: the per-face layout is exercised.
+            let ks = env.dct_auto_choice(p).unwrap().ks;
+            assert!(ks.iter().any(|&k| k != ks[0]), "{m}: {ks:?}");
+            assert!(ks.iter().any(|&k| k > 1), "{m}: {ks:?}");
         }
         let frame = render(&scene, Some(&env), None, Some(m), SIZE);
         let (worst, _, _, count) = compare(&frame, &|i| {

@@ -1,16 +1,17 @@
 // Environment irradiance from per-face DCT coefficients (docs/math.md sections 5.1-5.4).
 // Twin: src/shading/env_dct.rs (face_linear_factor, sinc_from, dct_side,
-// dct_chord, face_dct_sum (here taking the face's data offset, so that
-// env-dct-auto shares it),
-// env_dct, env_dct_paper). Reads env_data (declared
-// by lighting.frag), one block of DCT_FACE_BLOCK vec4s per face (DctFace):
+// dct_chord, face_dct_sum (here taking the face's data offset and its K,
+// so that env-dct-auto's per-face K shares them), env_dct, env_dct_paper).
+// Reads env_data (declared by lighting.frag), one block of
+// K^2 + 2K + 2 vec4s per face (DctFace::gpu_block):
 //   [0, K^2)       w: c_00 at 0, c_ij/(pi i)^2 (i >= 1), c_0j/(pi j)^2 (i = 0) at j K + i;
 //   [K^2, K^2+K)   U0_j = sum_(i>=1) c_ij/(pi i)^2          (side x = 0);
 //   [K^2+K, +K)    U1_j = sum_(i>=1) (-1)^i c_ij/(pi i)^2   (side x = 1);
 //   K^2+2K, +1     T0, T1 = sum_(j>=1) (+-1)^j c_0j/(pi j)^2 (sides y = 0, 1).
 // env-dct:K: the blocks of the residual (L - Lbar)/|q|^4, then 6 face
 // means, then 6 x 3 face moments (sum_t L_t integral_texel w dw, one vec4
-// per channel); env-dct-plain:K and env-dct-paper-*:K: the blocks only.
+// per channel); env-dct-plain:K and env-dct-paper-*:K: the blocks only;
+// env-dct-auto: see env_dct_auto below.
 
 const int DCT_FACE_BLOCK = DCT_K * DCT_K + 2 * DCT_K + 2;
 
@@ -36,11 +37,11 @@ float sinc_from(float s, float x) {
     return abs(x) < 0.5 ? 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)) : s / x;
 }
 
-// sum_j env_data[at + j] integral_ya^yb cos(pi j y) dy: a side of the square
+// sum_(j<k) env_data[at + j] integral_ya^yb cos(pi j y) dy: a side of the square
 // (x = 0 or 1), where the double sum factorises into the column sums U0 or
 // U1 times a 1-D sum. cos(pi j ym) and sin(pi j dy/2) by running products
 // (the Chebyshev recurrence): no trigonometry in the loop.
-vec3 dct_side(float ya, float yb, int at) {
+vec3 dct_side(float ya, float yb, int at, int k) {
     float dy = yb - ya;
     float ym = 0.5 * (ya + yb);
     vec2 cm = vec2(cos(PI * ym), sin(PI * ym));
@@ -48,7 +49,7 @@ vec3 dct_side(float ya, float yb, int at) {
     vec2 cj = vec2(1.0, 0.0);
     vec2 hj = vec2(1.0, 0.0);
     vec3 s = vec3(0.0);
-    for (int j = 0; j < DCT_K; j++) {
+    for (int j = 0; j < k; j++) {
         s += env_data[at + j].rgb * (cj.x * sinc_from(hj.y, 0.5 * PI * float(j) * dy));
         cj = cmul(cj, cm);
         hj = cmul(hj, ch);
@@ -62,7 +63,7 @@ vec3 dct_side(float ya, float yb, int at) {
 //   - g1 d.x sum_(j>=1) w_0j cos(pi j ym) S(pi j d.y/2),   S(x) = sin(x)/x.
 // cos(A +- B) and sin(a +- b) from running products of exp(i pi xm),
 // exp(i pi ym), exp(i pi d/2): two products and two sincs per (i, j).
-vec3 dct_chord(vec2 a, vec2 b, float g0, float g1, int base) {
+vec3 dct_chord(vec2 a, vec2 b, float g0, float g1, int base, int k) {
     vec2 d = b - a;
     vec2 mid = 0.5 * (a + b);
     vec2 cmx = vec2(cos(PI * mid.x), sin(PI * mid.x));
@@ -73,21 +74,21 @@ vec3 dct_chord(vec2 a, vec2 b, float g0, float g1, int base) {
     vec3 rest = vec3(0.0);
     vec2 ymj = vec2(1.0, 0.0);
     vec2 yhj = vec2(1.0, 0.0);
-    for (int j = 0; j < DCT_K; j++) {
+    for (int j = 0; j < k; j++) {
         float yb = 0.5 * PI * float(j) * d.y;
         if (j > 0) {
-            col += env_data[base + j * DCT_K].rgb * (ymj.x * sinc_from(yhj.y, yb));
+            col += env_data[base + j * k].rgb * (ymj.x * sinc_from(yhj.y, yb));
         }
         vec2 xmi = cmx;
         vec2 xhi = chx;
-        for (int i = 1; i < DCT_K; i++) {
+        for (int i = 1; i < k; i++) {
             float xa = 0.5 * PI * float(i) * d.x;
             float p = xmi.x * ymj.x;
             float q = xmi.y * ymj.y;
             float sp = xhi.y * yhj.x + xhi.x * yhj.y;
             float sm = xhi.y * yhj.x - xhi.x * yhj.y;
             float t = 0.5 * ((p - q) * sinc_from(sp, xa + yb) + (p + q) * sinc_from(sm, xa - yb));
-            rest += env_data[base + j * DCT_K + i].rgb * t;
+            rest += env_data[base + j * k + i].rgb * t;
             xmi = cmul(xmi, cmx);
             xhi = cmul(xhi, chx);
         }
@@ -97,74 +98,28 @@ vec3 dct_chord(vec2 a, vec2 b, float g0, float g1, int base) {
     return g0 * d.y * rest - g1 * d.x * col;
 }
 
-// env-dct-auto (docs/math.md section 5.5): env_dct over each face's kept
-// coefficients only. Twin: DctTables::sparse, env_dct in
-// src/shading/env_dct.rs. env_data: 6 face headers (offset, kept count,
-// column-sum count NJ, -), 6 face means, 6 x 3 face moments, then per face
-// at its offset: c_00, T0, T1, U0 (NJ), U1 (NJ), the kept (w_ij, i + 256 j).
-
-// sin(x)/x by direct trigonometry (the sparse terms have no recurrence).
-float sinc_direct(float x) {
-    return sinc_from(sin(x), x);
-}
-
-vec3 dct_side_auto(float ya, float yb, int at, int nj) {
-    float dy = yb - ya;
-    float ym = 0.5 * (ya + yb);
-    vec3 s = vec3(0.0);
-    for (int j = 0; j < nj; j++) {
-        s += env_data[at + j].rgb * (cos(PI * float(j) * ym) * sinc_direct(0.5 * PI * float(j) * dy));
-    }
-    return s * dy;
-}
-
-vec3 dct_chord_auto(vec2 a, vec2 b, float g0, float g1, int at, int count) {
-    vec2 d = b - a;
-    vec2 mid = 0.5 * (a + b);
-    vec3 col = vec3(0.0);
-    vec3 rest = vec3(0.0);
-    for (int k = 0; k < count; k++) {
-        vec4 e = env_data[at + k];
-        int code = int(e.w + 0.5);
-        float fi = float(code & 255);
-        float fj = float(code >> 8);
-        float yb = 0.5 * PI * fj * d.y;
-        if (fi == 0.0) {
-            col += e.rgb * (cos(PI * fj * mid.y) * sinc_direct(yb));
-        } else {
-            float aa = PI * fi * mid.x;
-            float bb = PI * fj * mid.y;
-            float xa = 0.5 * PI * fi * d.x;
-            rest += e.rgb * (0.5 * (cos(aa + bb) * sinc_direct(xa + yb) + cos(aa - bb) * sinc_direct(xa - yb)));
-        }
-    }
-    return g0 * d.y * rest - g1 * d.x * col;
-}
-
-// sum_(i,j<K) c_ij J_ij for one face, J_ij = integral over the
+// sum_(i,j<k) c_ij J_ij for one face, J_ij = integral over the
 // horizon-clipped unit square of cos(pi i x) cos(pi j y) l(x, y). Green's
-// theorem (docs/math.md section 5.4): the sides x = 0, 1 cost O(K), the
-// sides y = 0, 1 one constant each, the chord O(K^2); c_00 times the
-// integral of l (fan triangles). The face's tables: c_00 at c00, T0 and T1
-// at t0, t0 + 1, U0 and U1 (nj each) at u0, u0 + nj; the chord's terms at
-// chord_at, dense (count < 0: face_dct_sum's block) or a list of count
-// kept (w_ij, i + 256 j) (env-dct-auto).
-vec3 face_dct_sum_at(vec3 l, int c00, int t0, int u0, int nj, int chord_at, int count) {
+// theorem (docs/math.md section 5.4): the sides x = 0, 1 cost O(k), the
+// sides y = 0, 1 one constant each, the chord O(k^2); c_00 times the
+// integral of l (fan triangles). The face's block at env_data[base..]
+// (DctFace::gpu_block): w (k^2), U0, U1 (k each), T0, T1.
+vec3 face_dct_sum(vec3 l, int base, int k) {
+    int u0 = base + k * k;
+    int t0 = u0 + 2 * k;
     // l is linear: its extremes over the square are at the corners.
     float lo = l.x + min(l.y, 0.0) + min(l.z, 0.0);
     float hi = l.x + max(l.y, 0.0) + max(l.z, 0.0);
     if (hi <= 0.0) {
         return vec3(0.0);
     }
-    // K = 1, or nothing kept: only c_00 (every table is zero).
-    bool tables = count < 0 ? DCT_K > 1 : count > 0;
+    // K = 1: only c_00 (every table is zero).
+    bool tables = k > 1;
     if (lo >= 0.0) {
         // Unclipped: whole sides only, integral of l = l(1/2, 1/2).
-        vec3 s = env_data[c00].rgb * (l.x + 0.5 * (l.y + l.z));
+        vec3 s = env_data[base].rgb * (l.x + 0.5 * (l.y + l.z));
         if (tables) {
-            if (nj > 0) {
-                s += l.y * (env_data[u0 + nj].rgb - env_data[u0].rgb);
-            }
+            s += l.y * (env_data[u0 + k].rgb - env_data[u0].rgb);
             s += l.z * (env_data[t0 + 1].rgb - env_data[t0].rgb);
         }
         return s;
@@ -189,15 +144,13 @@ vec3 face_dct_sum_at(vec3 l, int c00, int t0, int u0, int nj, int chord_at, int 
             }
             if (e == 0 || e == 2) {
                 outv -= l.z * (kb.x - ka.x) * env_data[t0 + e / 2].rgb;
-            } else if (nj > 0) {
-                int at = u0 + (e == 1 ? nj : 0);
+            } else {
+                int at = u0 + (e == 1 ? k : 0);
                 // A whole side: integral_0^1 cos(pi j y) dy = [j = 0].
                 if (abs(kb.y - ka.y) == 1.0) {
                     outv += l.y * (kb.y - ka.y) * env_data[at].rgb;
-                } else if (count < 0) {
-                    outv += l.y * dct_side(ka.y, kb.y, at);
                 } else {
-                    outv += l.y * dct_side_auto(ka.y, kb.y, at, nj);
+                    outv += l.y * dct_side(ka.y, kb.y, at, k);
                 }
             }
         }
@@ -205,44 +158,28 @@ vec3 face_dct_sum_at(vec3 l, int c00, int t0, int u0, int nj, int chord_at, int 
     if (st.crossed) {
         j00 += uv_double_area(apex, st.exitp, st.entryp) * (apex.z + st.exitp.z + st.entryp.z);
         if (tables) {
-            outv += count < 0 ? dct_chord(st.exitp.xy, st.entryp.xy, l.y, l.z, chord_at)
-                              : dct_chord_auto(st.exitp.xy, st.entryp.xy, l.y, l.z, chord_at, count);
+            outv += dct_chord(st.exitp.xy, st.entryp.xy, l.y, l.z, base, k);
         }
     }
-    return outv + env_data[c00].rgb * (j00 / 6.0);
-}
-
-// The dense block at env_data[base..] (DctFace::gpu_block).
-vec3 face_dct_sum(vec3 l, int base) {
-    int kk = DCT_K * DCT_K;
-    return face_dct_sum_at(l, base, base + kk + 2 * DCT_K, base + kk, DCT_K, base, -1);
+    return outv + env_data[base].rgb * (j00 / 6.0);
 }
 
 // The paper's model: sum_f 4/d^4 sum c_ij(L_f) J_ij (d^2 = 1 or 5/3).
 vec3 env_dct_paper(vec3 n, float d_sq) {
     vec3 e = vec3(0.0);
     for (int face = 0; face < 6; face++) {
-        e += 4.0 / (d_sq * d_sq) * face_dct_sum(face_linear_factor(face, n), face * DCT_FACE_BLOCK);
+        e += 4.0 / (d_sq * d_sq) * face_dct_sum(face_linear_factor(face, n), face * DCT_FACE_BLOCK, DCT_K);
     }
     return e;
-}
-
-// face_dct_sum over face `face`'s kept coefficients; a face with none
-// kept costs its c_00 term alone.
-vec3 face_dct_sum_auto(vec3 l, int face) {
-    vec4 hd = env_data[face];
-    int at = int(hd.x + 0.5);
-    int count = int(hd.y + 0.5);
-    int nj = int(hd.z + 0.5);
-    return face_dct_sum_at(l, at, at + 1, at + 3, nj, at + 3 + 2 * nj, count);
 }
 
 // Folded DCT with the untruncated parts exact: whole faces by their
 // moments, cut faces by Lbar_f times the exact clipped-face cosine
 // integral (Lambert's formula) plus the truncated residual. The 6 means at
-// env_data[means..], the 6 x 3 moments after them; the residual's tables
-// dense (face_dct_sum) or sparse (face_dct_sum_auto).
-vec3 env_dct_exact(vec3 n, int means, bool sparse) {
+// env_data[means..], the 6 x 3 moments after them; the residual's blocks
+// DCT_K x DCT_K each, face after face (per_face false), or at the offset
+// and with the K_f of each face's header env_data[face] (per_face true).
+vec3 env_dct_exact(vec3 n, int means, bool per_face) {
     vec3 e = vec3(0.0);
     int moments = means + 6;
     for (int face = 0; face < 6; face++) {
@@ -265,7 +202,9 @@ vec3 env_dct_exact(vec3 n, int means, bool sparse) {
         // Lambert's formula over the face clipped by the horizon (Lbar_f's exact part).
         float omega = abs(quad_tau1_clipped(q0, q1, q2, q3, n, n));
         vec3 l = face_linear_factor(face, n);
-        vec3 s = sparse ? face_dct_sum_auto(l, face) : face_dct_sum(l, face * DCT_FACE_BLOCK);
+        vec4 hd = env_data[face];
+        vec3 s = per_face ? face_dct_sum(l, int(hd.x + 0.5), int(hd.y + 0.5))
+                          : face_dct_sum(l, face * DCT_FACE_BLOCK, DCT_K);
         e += env_data[means + face].rgb * omega + 4.0 * s;
     }
     return e;
@@ -275,6 +214,11 @@ vec3 env_dct(vec3 n) {
     return env_dct_exact(n, 6 * DCT_FACE_BLOCK, false);
 }
 
+// env-dct-auto (docs/math.md section 5.5): env_dct with face f's residual
+// truncated to K_f x K_f, the K_f chosen per map from measured errors.
+// Twin: DctTables::per_face, env_dct in src/shading/env_dct.rs. env_data: 6
+// face headers (offset, K_f, -, -), 6 face means, 6 x 3 face moments, then
+// each face's block (K_f^2 + 2 K_f + 2 vec4s) at its offset.
 vec3 env_dct_auto(vec3 n) {
     return env_dct_exact(n, 6, true);
 }

@@ -13,8 +13,9 @@ use std::io;
 use std::path::PathBuf;
 
 /// Bumped whenever what is cached, or how it is computed, changes (2: the
-/// flux-exact equirect resampling, docs/math.md section 7).
-pub const FORMAT_VERSION: u32 = 2;
+/// flux-exact equirect resampling, docs/math.md section 7; 3: the measured
+/// budgets of docs/math.md section 5.5).
+pub const FORMAT_VERSION: u32 = 3;
 const MAGIC: &[u8; 8] = b"CLCACHE\0";
 
 #[derive(Clone, Debug)]

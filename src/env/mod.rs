@@ -6,6 +6,7 @@
 //! data is its technique's (`crate::technique::env`), and
 //! `Environment::evaluate` gives the irradiance `E(n)` for an `EnvMethod`.
 
+pub mod budget;
 pub mod cache;
 pub mod cubemap;
 pub mod dct;
@@ -14,7 +15,7 @@ pub mod load;
 pub mod sh;
 pub mod source;
 
-use crate::shading::env_dct::{DctTables, FaceCoefficients, FaceExactParts, auto_keep};
+use crate::shading::env_dct::{FaceCoefficients, FaceExactParts};
 use crate::shading::env_reference::{env_reference, face_moments};
 use crate::shading::env_sh::{SH_MAX_ORDER, sh_count};
 use cache::Cache;
@@ -407,21 +408,6 @@ impl Environment {
                 .sum::<f64>()
                 / 4.0
         })
-    }
-
-    /// `env-dct-auto:1e-P`'s tables (docs/math.md section 5.5): the residual's
-    /// coefficients, of all `M x M` per face, kept by [`auto_keep`] at
-    /// `EPS = 1e-P`; with the kept count per face and the dropped bound per
-    /// channel (at most `EPS` times [`Environment::mean_irradiance`]).
-    pub fn dct_auto(&self, p: usize) -> (DctTables, [usize; 6], [f64; 3]) {
-        let eps = 10f64.powi(-(p as i32));
-        let (kept, dropped) = auto_keep(&self.residual_dct, self.mean_irradiance(), eps);
-        let counts = std::array::from_fn(|f| kept[f].len());
-        (
-            DctTables::sparse(&self.residual_dct, &kept),
-            counts,
-            dropped,
-        )
     }
 
     /// RGB data derived from this map under `key` (unique per kind and

@@ -239,7 +239,13 @@ mod tests {
             assert!(area.contains(&format!("AREA_METHOD == {}", e.define)));
         }
         for e in ENV_METHODS.iter().filter_map(|e| e.gpu) {
-            assert!(env.contains(&format!("ENV_METHOD == {}", e.define)));
+            // A chosen form never reaches a shader (see GpuForm::chosen).
+            assert_eq!(
+                env.contains(&format!("ENV_METHOD == {}", e.define)),
+                !e.is_chosen(),
+                "{}",
+                e.define
+            );
         }
     }
 }

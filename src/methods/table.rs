@@ -43,6 +43,25 @@ pub struct GpuForm {
     pub lobe_call: Option<&'static str>,
 }
 
+impl GpuForm {
+    /// A method with no GLSL of its own: the frame replaces it, per map,
+    /// by the method it chooses (`env-auto`) before it picks a variant, so
+    /// no shader ever dispatches on its id.
+    pub const fn chosen(define: &'static str) -> GpuForm {
+        GpuForm {
+            define,
+            includes: &[],
+            call: "",
+            lobe_call: None,
+        }
+    }
+
+    /// Whether this is [`GpuForm::chosen`]'s form.
+    pub fn is_chosen(&self) -> bool {
+        self.call.is_empty()
+    }
+}
+
 /// One method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Entry {
@@ -409,7 +428,7 @@ pub const ENV_METHODS: &[Entry] = &[
             symbol: "EPS",
             meaning: "the error budget EPS",
             min: 1,
-            max: 8,
+            max: 6,
             gpu_max: 6,
             define: "DCT_EPS",
             decades: true,
@@ -422,10 +441,29 @@ pub const ENV_METHODS: &[Entry] = &[
             call: "env_dct_auto(n)",
             lobe_call: None,
         }),
-        summary: "env-dct with an error budget: per face, the residual's coefficients (of all M x M) whose bounded contribution to E matters, dropped ones bounded by EPS x the mean irradiance (docs/math.md section 5.5)",
-        report: &[2, 3, 4],
-        timing: &[2],
-        sweep: &[2, 3, 4],
+        summary: "env-dct with each face's residual truncated to its own K_f, the cheapest truncation whose error against env-reference, measured on 4096 normals, is at most EPS x the mean irradiance (docs/math.md section 5.5)",
+        report: &[2, 3],
+        timing: &[2, 3],
+        sweep: &[2, 3],
+    },
+    Entry {
+        name: "env-auto",
+        param: Some(Param {
+            symbol: "EPS",
+            meaning: "the error budget EPS",
+            min: 1,
+            max: 6,
+            gpu_max: 6,
+            define: "ENV_AUTO_EPS",
+            decades: true,
+            cube_bounded: false,
+        }),
+        cpu: true,
+        gpu: Some(GpuForm::chosen("ENV_AUTO")),
+        summary: "the cheapest environment method and parameter (irradiance map size, SH order, env-dct-auto) whose error against env-reference, measured on 4096 normals, is at most EPS x the mean irradiance; renders as that method (docs/math.md section 5.5)",
+        report: &[2, 3],
+        timing: &[2, 3],
+        sweep: &[2, 3],
     },
     Entry {
         name: "env-sh",
@@ -768,7 +806,12 @@ fn includes_of(table: &[Entry]) -> String {
 /// The `#if` chain that picks `method_define`'s branch.
 fn chain(table: &[Entry], method_define: &str, body: impl Fn(&GpuForm) -> String) -> String {
     let mut s = String::new();
-    for (i, g) in table.iter().filter_map(|e| e.gpu).enumerate() {
+    // A chosen form has no branch: no variant is ever built for it.
+    let forms = table
+        .iter()
+        .filter_map(|e| e.gpu)
+        .filter(|g| !g.is_chosen());
+    for (i, g) in forms.enumerate() {
         let kw = if i == 0 { "#if" } else { "#elif" };
         s += &format!("{kw} {method_define} == {}\n{}", g.define, body(&g));
     }

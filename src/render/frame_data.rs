@@ -126,6 +126,7 @@ impl Renderer {
             return Ok(());
         }
         let mut data = match (env, diffuse) {
+            // (env-auto's data is its choice's: `gpu_data` resolves it.)
             (Some(e), Some(m)) => e.gpu_data(m)?,
             _ => vec![[0.0; 4]],
         };

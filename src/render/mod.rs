@@ -362,6 +362,8 @@ type GpuPart = (u32, Option<(&'static str, usize)>);
 /// and value, and the cube's face size; refuses CPU-only methods and
 /// parameters the shader does not take.
 fn env_variant(m: EnvMethod, env: &Environment) -> Result<EnvPart, RenderError> {
+    // env-auto renders as the method it chooses on this map.
+    let m = env.resolve(m)?;
     let size = Some(env.cube.size);
     let (id, param) = gpu_part(ENV_METHODS, m.entry(), m.param(), &m.to_string(), size)?;
     Ok((id, param, env.cube.size))
@@ -389,11 +391,13 @@ fn gpu_part(
     spelled: &str,
     cube_size: Option<usize>,
 ) -> Result<GpuPart, RenderError> {
-    let id = methods::gpu_id(table, entry.name).ok_or_else(|| {
-        RenderError::Unsupported(format!(
-            "{spelled} is CPU-only; use it through `closedlight eval`"
-        ))
-    })?;
+    let id = methods::gpu_id(table, entry.name)
+        .filter(|_| entry.gpu.is_some_and(|g| !g.is_chosen()))
+        .ok_or_else(|| {
+            RenderError::Unsupported(format!(
+                "{spelled} is CPU-only, or chosen per map; use it through `closedlight eval`"
+            ))
+        })?;
     let mut param = None;
     if let (Some(p), Some(value)) = (entry.param, value) {
         if value > p.gpu_max {

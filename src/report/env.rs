@@ -115,10 +115,12 @@ pub fn env_error_table(
     Ok(())
 }
 
-/// `env-dct-auto`'s choice on one map (docs/math.md section 5.5): the kept
-/// coefficients per face at each budget, the dropped bound and the measured
-/// error (relative to the mean irradiance, the budget's unit), with
-/// `env-dct:M`'s error beside it (the floor every DCT shares).
+/// The budgeted methods' choices on one map (docs/math.md section 5.5):
+/// at each budget, `env-dct-auto`'s truncation per face beside the
+/// uniform `env-dct:K` it starts from, and `env-auto`'s method; each with
+/// the error measured on the budget normals (what chose it) and on this
+/// table's random normals (an independent check), both relative to the
+/// mean irradiance, the budget's unit.
 fn dct_auto_table(
     env: &Environment,
     normals: &[glam::DVec3],
@@ -126,7 +128,6 @@ fn dct_auto_table(
     out: &mut dyn Write,
 ) -> Result<(), ReportError> {
     let ebar = env.mean_irradiance();
-    let m = env.cube.size;
     let worst = |method: EnvMethod| -> Result<f64, ReportError> {
         let prepared = env.prepare(method)?;
         let mut w = 0.0f64;
@@ -138,28 +139,42 @@ fn dct_auto_table(
         }
         Ok(w)
     };
-    let floor = worst(EnvMethod::Dct(m))?;
+    let m = env.cube.size;
     writeln!(
         out,
-        "\nenv-dct-auto: coefficients kept of {} per face (+X -X +Y -Y +Z -Z), the dropped bound and the worst error, both / mean irradiance; env-dct:{m} (all kept): worst {floor:.2e}\n",
-        m * m
+        "\nError budgets (errors / mean irradiance; measured: on the {} budget normals, which chose; check: on the random normals above). env-dct:{m}, every coefficient: measured {:.2e}\n",
+        crate::env::budget::BUDGET_NORMALS,
+        env.measured_error(EnvMethod::Dct(m))?
     )?;
     writeln!(
         out,
-        "| EPS | kept per face | kept total | dropped bound | worst error |"
+        "| EPS | env-dct-auto K per face (+X -X +Y -Y +Z -Z) | measured | check | chord terms vs env-dct:K | env-dct:K (uniform) measured | env-auto renders as | measured | check |"
     )?;
-    writeln!(out, "|---|---|---|---|---|")?;
+    writeln!(out, "|---|---|---|---|---|---|---|---|---|")?;
     for p in [2usize, 3, 4] {
-        let (_, kept, dropped) = env.dct_auto(p);
-        let bound = (0..3)
-            .map(|ch| dropped[ch] / ebar[ch].max(f64::MIN_POSITIVE))
-            .fold(0.0, f64::max);
-        writeln!(
-            out,
-            "| 1e-{p} | {kept:?} | {} | {bound:.2e} | {:.2e} |",
-            kept.iter().sum::<usize>(),
-            worst(EnvMethod::DctAuto(p))?
-        )?;
+        let dct = match env.dct_auto_choice(p) {
+            Ok(c) => format!(
+                "{:?} | {:.2e} | {:.2e} | {} vs {} | env-dct:{}: {:.2e}",
+                c.ks,
+                c.error,
+                worst(EnvMethod::DctAuto(p))?,
+                c.ks.iter().map(|k| k * k).sum::<usize>(),
+                6 * c.uniform_k * c.uniform_k,
+                c.uniform_k,
+                c.uniform_error
+            ),
+            Err(_) => "none meets it | - | - | - | -".to_string(),
+        };
+        let auto = match env.auto_choice(p) {
+            Ok(c) => format!(
+                "{} | {:.2e} | {:.2e}",
+                c.method,
+                c.error,
+                worst(EnvMethod::Auto(p))?
+            ),
+            Err(_) => "none meets it | - | -".to_string(),
+        };
+        writeln!(out, "| 1e-{p} | {dct} | {auto} |")?;
     }
     Ok(())
 }

@@ -165,15 +165,12 @@ pub struct DctFace {
     pub t0: [f64; 3],
     /// `T1 = sum_(j>=1) (-1)^j c_0j/(pi j)^2`: the side `y = 1`.
     pub t1: [f64; 3],
-    /// `env-dct-auto`: the kept `(i, j) != (0, 0)`, by `j` then `i` (the
-    /// chord visits only these); `None`: every `(i, j) < k`.
-    pub kept: Option<Vec<(usize, usize)>>,
 }
 
 impl DctFace {
-    /// The tables of `coeffs` (index `j k + i`, `k x k`), keeping only the
-    /// coefficients `keep` accepts (all, for the dense methods).
-    pub fn new(coeffs: &[[f64; 3]], k: usize, keep: impl Fn(usize, usize) -> bool) -> DctFace {
+    /// The tables of the first `k x k` of `coeffs` (index `j m + i`, `m x m`,
+    /// `k <= m`).
+    pub fn new(coeffs: &[[f64; 3]], m: usize, k: usize) -> DctFace {
         let mut face = DctFace {
             k,
             w: vec![[0.0; 3]; k * k],
@@ -181,14 +178,10 @@ impl DctFace {
             u1: vec![[0.0; 3]; k],
             t0: [0.0; 3],
             t1: [0.0; 3],
-            kept: None,
         };
         for j in 0..k {
             for i in 0..k {
-                if !keep(i, j) {
-                    continue;
-                }
-                let c = coeffs[j * k + i];
+                let c = coeffs[j * m + i];
                 let s = match (i, j) {
                     (0, 0) => 1.0,
                     (0, j) => 1.0 / (PI * j as f64).powi(2),
@@ -223,69 +216,6 @@ impl DctFace {
     }
 }
 
-/// The bound on one coefficient's contribution to `E` in `env-dct`
-/// (docs/math.md section 5.5): `4 |J_ij| <= 16/(pi max(i, j))^2` for any
-/// normal, per unit of `|c_ij|`; infinite for `(0, 0)` (always kept).
-pub fn coefficient_bound(i: usize, j: usize) -> f64 {
-    if i == 0 && j == 0 {
-        return f64::INFINITY;
-    }
-    let m = PI * i.max(j) as f64;
-    16.0 / (m * m)
-}
-
-/// `env-dct-auto`'s choice (docs/math.md section 5.5): of all `k x k`
-/// coefficients of every face, drop those of smallest bound
-/// `|c_ij| coefficient_bound(i, j)` (the largest over channels, each
-/// relative to its `mean_irradiance`) while the dropped bounds sum, in
-/// every channel, to at most `eps` times that channel's mean irradiance.
-/// Returns, per face, the kept `(i, j) != (0, 0)` by `j` then `i`, and the
-/// dropped bound per channel.
-pub fn auto_keep(
-    full: &FaceCoefficients,
-    mean_irradiance: [f64; 3],
-    eps: f64,
-) -> (Vec<Vec<(usize, usize)>>, [f64; 3]) {
-    let k = full.k;
-    let scale = mean_irradiance.map(|e| e.max(f64::MIN_POSITIVE));
-    let mut all: Vec<(f64, usize, usize, usize)> = Vec::new();
-    for f in 0..6 {
-        for j in 0..k {
-            for i in 0..k {
-                if i == 0 && j == 0 {
-                    continue;
-                }
-                let c = full.face(f)[j * k + i];
-                let b = (0..3)
-                    .map(|ch| c[ch].abs() * coefficient_bound(i, j) / scale[ch])
-                    .fold(0.0, f64::max);
-                all.push((b, f, i, j));
-            }
-        }
-    }
-    all.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut dropped = [0.0; 3];
-    let mut cut = all.len();
-    for (n, &(_, f, i, j)) in all.iter().enumerate() {
-        let c = full.face(f)[j * k + i];
-        let next: [f64; 3] =
-            std::array::from_fn(|ch| dropped[ch] + c[ch].abs() * coefficient_bound(i, j));
-        if (0..3).any(|ch| next[ch] > eps * scale[ch]) {
-            cut = n;
-            break;
-        }
-        dropped = next;
-    }
-    let mut kept = vec![Vec::new(); 6];
-    for &(_, f, i, j) in &all[cut..] {
-        kept[f].push((i, j));
-    }
-    for list in &mut kept {
-        list.sort_by_key(|&(i, j)| (j, i));
-    }
-    (kept, dropped)
-}
-
 /// The six faces' [`DctFace`] tables of one coefficient set.
 #[derive(Clone, Debug)]
 pub struct DctTables {
@@ -294,77 +224,45 @@ pub struct DctTables {
 }
 
 impl DctTables {
-    /// `env-dct-auto`'s tables: only the coefficients `kept` (per face, from
-    /// [`auto_keep`]) and each face's `c_00`.
-    pub fn sparse(c: &FaceCoefficients, kept: &[Vec<(usize, usize)>]) -> DctTables {
+    /// `env-dct-auto`'s tables: face `f` truncated to `ks[f] x ks[f]`
+    /// (each `<= c.k`).
+    pub fn per_face(c: &FaceCoefficients, ks: [usize; 6]) -> DctTables {
         DctTables {
-            k: c.k,
+            k: ks.iter().copied().max().unwrap_or(0),
             faces: (0..6)
-                .map(|f| {
-                    let mut mask = vec![false; c.k * c.k];
-                    mask[0] = true;
-                    for &(i, j) in &kept[f] {
-                        mask[j * c.k + i] = true;
-                    }
-                    let mut face = DctFace::new(c.face(f), c.k, |i, j| mask[j * c.k + i]);
-                    face.kept = Some(kept[f].clone());
-                    face
-                })
+                .map(|f| DctFace::new(c.face(f), c.k, ks[f].min(c.k)))
                 .collect(),
         }
     }
 
     /// The GLSL layout of `env-dct-auto` (`shaders/inc/env_dct.glsl`): 6
-    /// face headers `(offset, kept count, column-sum count, 0)`, then `exact`'s
-    /// 6 means and 18 moments, then per face `c_00`, `T0`, `T1`, `U0`, `U1`
-    /// (column-sum count each) and the kept `(w_ij, i + 256 j)`.
-    pub fn gpu_data_sparse(&self, exact: &FaceExactParts) -> Vec<[f32; 4]> {
-        let v = |c: &[f64; 3], w: f32| [c[0] as f32, c[1] as f32, c[2] as f32, w];
-        let mut head = Vec::new();
-        let mut body = Vec::new();
-        let start = 6 + 6 + 18;
+    /// face headers `(offset, K_f, 0, 0)`, then `exact`'s 6 means and 18
+    /// moments, then each face's [`DctFace::gpu_block`] at its offset.
+    pub fn gpu_data_per_face(&self, exact: &FaceExactParts) -> Vec<[f32; 4]> {
+        let v = |c: &[f64; 3]| [c[0] as f32, c[1] as f32, c[2] as f32, 0.0];
+        let mut out: Vec<[f32; 4]> = Vec::new();
+        let mut at = 6 + 6 + 18;
         for face in &self.faces {
-            let kept = face.kept.as_deref().unwrap_or(&[]);
-            // Column sums up to the largest j with a kept (i >= 1, j) entry.
-            let nj = kept
-                .iter()
-                .filter(|p| p.0 >= 1)
-                .map(|p| p.1 + 1)
-                .max()
-                .unwrap_or(0);
-            head.push([
-                (start + body.len()) as f32,
-                kept.len() as f32,
-                nj as f32,
-                0.0,
-            ]);
-            body.push(v(&face.w[0], 0.0));
-            body.push(v(&face.t0, 0.0));
-            body.push(v(&face.t1, 0.0));
-            body.extend(face.u0[..nj].iter().map(|c| v(c, 0.0)));
-            body.extend(face.u1[..nj].iter().map(|c| v(c, 0.0)));
-            for &(i, j) in kept {
-                body.push(v(&face.w[j * face.k + i], (i + 256 * j) as f32));
-            }
+            out.push([at as f32, face.k as f32, 0.0, 0.0]);
+            at += face.k * face.k + 2 * face.k + 2;
         }
-        let mut out = head;
-        out.extend(exact.mean.iter().map(|m| v(m, 0.0)));
+        out.extend(exact.mean.iter().map(v));
         for f in 0..6 {
             for ch in 0..3 {
                 let m = exact.moment[f][ch];
                 out.push([m.x as f32, m.y as f32, m.z as f32, 0.0]);
             }
         }
-        out.extend(body);
+        for face in &self.faces {
+            out.extend(face.gpu_block());
+        }
         out
     }
 
     pub fn new(c: &FaceCoefficients) -> DctTables {
         DctTables {
             k: c.k,
-            faces: (0..6)
-                .map(|f| DctFace::new(c.face(f), c.k, |_, _| true))
-                .collect(),
+            faces: (0..6).map(|f| DctFace::new(c.face(f), c.k, c.k)).collect(),
         }
     }
 
@@ -406,9 +304,6 @@ pub fn dct_chord(a: (f64, f64), b: (f64, f64), g0: f64, g1: f64, face: &DctFace)
     let k = face.k;
     let d = (b.0 - a.0, b.1 - a.1);
     let mid = (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1));
-    if let Some(kept) = &face.kept {
-        return dct_chord_auto(d, mid, g0, g1, face, kept);
-    }
     let (cmx, cmy) = (C::cis(PI * mid.0), C::cis(PI * mid.1));
     let (chx, chy) = (C::cis(0.5 * PI * d.0), C::cis(0.5 * PI * d.1));
     let mut col = [0.0; 3];
@@ -438,40 +333,6 @@ pub fn dct_chord(a: (f64, f64), b: (f64, f64), g0: f64, g1: f64, face: &DctFace)
         }
         ymj = ymj.mul(cmy);
         yhj = yhj.mul(chy);
-    }
-    std::array::from_fn(|ch| g0 * d.1 * rest[ch] - g1 * d.0 * col[ch])
-}
-
-/// [`dct_chord`] over a sparse list of `(i, j)` (`env-dct-auto`), each
-/// term's phases by direct trigonometry (no recurrence across a gap).
-fn dct_chord_auto(
-    d: (f64, f64),
-    mid: (f64, f64),
-    g0: f64,
-    g1: f64,
-    face: &DctFace,
-    kept: &[(usize, usize)],
-) -> [f64; 3] {
-    let sinc = |x: f64| sinc_from(x.sin(), x);
-    let mut col = [0.0; 3];
-    let mut rest = [0.0; 3];
-    for &(i, j) in kept {
-        let (fi, fj) = (i as f64, j as f64);
-        let w = face.w[j * face.k + i];
-        let yb = 0.5 * PI * fj * d.1;
-        if i == 0 {
-            let f = (PI * fj * mid.1).cos() * sinc(yb);
-            for ch in 0..3 {
-                col[ch] += w[ch] * f;
-            }
-        } else {
-            let (aa, bb) = (PI * fi * mid.0, PI * fj * mid.1);
-            let xa = 0.5 * PI * fi * d.0;
-            let t = 0.5 * ((aa + bb).cos() * sinc(xa + yb) + (aa - bb).cos() * sinc(xa - yb));
-            for ch in 0..3 {
-                rest[ch] += w[ch] * t;
-            }
-        }
     }
     std::array::from_fn(|ch| g0 * d.1 * rest[ch] - g1 * d.0 * col[ch])
 }
@@ -588,27 +449,39 @@ pub fn env_dct_plain(n: DVec3, folded: &DctTables) -> [f64; 3] {
     e
 }
 
+/// Face `face`'s part of [`env_dct`] at `n` that needs no truncation, and
+/// whether the horizon cuts the face (then the truncated residual adds
+/// `4 face_dct_sum`): nothing below the horizon, `n . moment` wholly above
+/// it, `Lbar_f` times the exact clipped-face cosine integral when cut.
+pub fn face_exact_part(n: DVec3, face: usize, exact: &FaceExactParts) -> ([f64; 3], bool) {
+    let [f, u, v] = FACE_AXES[face];
+    let corners = [f - u - v, f + u - v, f + u + v, f - u + v];
+    match corners.iter().filter(|q| n.dot(**q) > 0.0).count() {
+        0 => ([0.0; 3], false),
+        4 => (
+            std::array::from_fn(|ch| n.dot(exact.moment[face][ch])),
+            false,
+        ),
+        _ => {
+            let omega = clipped_cosine_integral(&corners, n);
+            (exact.mean[face].map(|m| m * omega), true)
+        }
+    }
+}
+
 /// Folded DCT with the untruncated parts exact (see the module docs):
 /// `residual` holds the coefficients of `(L_f - Lbar_f)/|q|^4`.
 pub fn env_dct(n: DVec3, residual: &DctTables, exact: &FaceExactParts) -> [f64; 3] {
     let mut e = [0.0; 3];
     for face in 0..6 {
-        let [f, u, v] = FACE_AXES[face];
-        let corners = [f - u - v, f + u - v, f + u + v, f - u + v];
-        let above = corners.iter().filter(|q| n.dot(**q) > 0.0).count();
-        if above == 0 {
-            continue;
-        }
-        if above == 4 {
-            for ch in 0..3 {
-                e[ch] += n.dot(exact.moment[face][ch]);
-            }
-            continue;
-        }
-        let omega = clipped_cosine_integral(&corners, n);
-        let s = face_dct_sum(face_linear_factor(face, n), &residual.faces[face]);
+        let (part, cut) = face_exact_part(n, face, exact);
+        let s = if cut {
+            face_dct_sum(face_linear_factor(face, n), &residual.faces[face])
+        } else {
+            [0.0; 3]
+        };
         for ch in 0..3 {
-            e[ch] += exact.mean[face][ch] * omega + 4.0 * s[ch];
+            e[ch] += part[ch] + 4.0 * s[ch];
         }
     }
     e
@@ -702,7 +575,7 @@ mod tests {
                     ]
                 })
                 .collect();
-            let got = face_dct_sum(c, &DctFace::new(&coeffs, k, |_, _| true));
+            let got = face_dct_sum(c, &DctFace::new(&coeffs, k, k));
             for ch in 0..3 {
                 let mut want = 0.0;
                 for j in 0..k {

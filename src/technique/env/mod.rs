@@ -10,6 +10,7 @@
 //! parameters the gpu-stiff sweep runs, and whether it is Monte Carlo.
 //! Every environment method's reference is `env-reference`.
 
+mod auto;
 mod dct;
 mod dct_auto;
 mod dct_paper;
@@ -83,6 +84,7 @@ pub static TECHNIQUES: &[&dyn EnvTechnique] = &[
     &dct_paper::CENTRE,
     &dct_paper::MEAN,
     &dct_auto::DctAuto,
+    &auto::Auto,
     &sh::Sh,
     &irradiance_map::IrradianceMap,
     &monte_carlo::MonteCarlo,
@@ -104,8 +106,10 @@ pub enum EnvMethod {
     DctPlain(usize),
     /// The paper's constant-distance DCT model.
     DctPaper(DistanceModel, usize),
-    /// `env-dct` over the coefficients an error budget `1e-P` keeps.
+    /// `env-dct` truncated per face to an error budget `1e-P`.
     DctAuto(usize),
+    /// The cheapest method that meets an error budget `1e-P` on the map.
+    Auto(usize),
     /// SH irradiance to order `L`.
     Sh(usize),
     /// Prefiltered irradiance cubemap of size `R`, bilinear.
@@ -127,6 +131,7 @@ impl EnvMethod {
             EnvMethod::DctPaper(DistanceModel::Centre, _) => &dct_paper::CENTRE,
             EnvMethod::DctPaper(DistanceModel::Mean, _) => &dct_paper::MEAN,
             EnvMethod::DctAuto(_) => &dct_auto::DctAuto,
+            EnvMethod::Auto(_) => &auto::Auto,
             EnvMethod::Sh(_) => &sh::Sh,
             EnvMethod::IrradianceMap(_) => &irradiance_map::IrradianceMap,
             EnvMethod::Mc(_) => &monte_carlo::MonteCarlo,
@@ -142,6 +147,7 @@ impl EnvMethod {
             | EnvMethod::DctPlain(k)
             | EnvMethod::DctPaper(_, k)
             | EnvMethod::DctAuto(k)
+            | EnvMethod::Auto(k)
             | EnvMethod::Sh(k)
             | EnvMethod::IrradianceMap(k)
             | EnvMethod::Mc(k) => Some(k),
