@@ -320,8 +320,9 @@ fn budgets_hold_off_the_normals_that_chose_them() {
     // within the budget itself; the face-split sum that chose K_f gives
     // what env-dct:K measures on its own (an independent evaluation of the
     // same quantity; the split sums before the shaders' clamp at zero,
-    // which only lowers an error, so it may read higher); env-dct-auto's truncation is never more chord terms
-    // than the uniform env-dct:K it starts from, which is the smallest
+    // which only lowers an error, so it may read higher); env-dct-auto's
+    // truncation is never more chord terms than the uniform env-dct:K it
+    // starts from, which is the smallest
     // uniform K within the share; env-auto's choice is the first candidate
     // within the share; and a budget refused is one no candidate meets.
     let mut maps: Vec<(String, Environment)> = bundled_maps()

@@ -151,11 +151,10 @@ fn every_area_method_matches_the_oracle() {
 
 #[test]
 fn every_environment_method_matches_the_oracle() {
-    // Measured worst (K = 1..8): DCT 5e-6, paper DCT 5e-7, dct-auto 5e-6,
-    // env-auto renders as an irradiance map here,
-    // SH 9e-7, irradiance map 2.4e-7; limit 5e-5 for the DCTs (sums of up to
-    // K^2 terms per chord in f32, phases up to pi M for dct-auto) and 1e-5
-    // for the others.
+    // Measured worst (K = 1..8): DCT 7e-7, paper DCT 4e-7, dct-auto 6e-7,
+    // SH 9e-7, irradiance map 2.4e-7 (env-auto renders as one here: 2.6e-7);
+    // limit 5e-5 for the DCTs (sums of up to K^2 terms per chord in f32)
+    // and 1e-5 for the others.
     let scene = scene();
     let e = scene.environment.as_ref().unwrap();
     let env = e.load(None).unwrap();

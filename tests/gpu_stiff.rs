@@ -69,7 +69,9 @@ fn closed_forms_hold_their_stated_bounds_on_every_case() {
     //   lambert-exact 5e-3 [1.3e-3]; phong-exact is held to nothing there
     //   [0.39, 1e-4 over a corner]: a known failure, reported by the sweep.
     // - the trinomial: held to nothing (below), as the paper writes it.
-    // Everything else measured 1.3e-4 (env-dct-auto on a 3x3 sun) or less.
+    // Everything else measured 1.5e-4 or less (env-phong-blocks:1 on a 3x3
+    // sun 1.4e-4; the diffuse environment methods 7.9e-5, env-dct-paper on
+    // a one-texel sun, env-dct-auto 6.9e-5).
     // The auto methods are held to their exact form's bounds (where they
     // take a cheap form, its bound is 2e-4 or tighter).
     let mut fails = Vec::new();

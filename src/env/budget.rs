@@ -145,7 +145,9 @@ impl Environment {
     /// `env-dct-auto:1e-P`'s choice (docs/math.md section 5.5), cached with
     /// the map; an error where no truncation up to `M` meets the budget.
     pub fn dct_auto_choice(&self, p: usize) -> Result<DctAutoChoice, EnvError> {
-        let v = self.derived(&format!("dct-auto-1e-{p}"), Some(3), |_| {
+        // The key names the share: a choice made under another is not read.
+        let key = format!("dct-auto-1e-{p}-share-{MEASURED_SHARE}");
+        let v = self.derived(&key, Some(3), |_| {
             let c = self.choose_dct_auto(budget(p))?;
             let f = |k: usize| k as f64;
             Ok(vec![
@@ -308,6 +310,17 @@ impl Environment {
             "env-auto:1e-{p}: no environment method meets this budget on this map (measured, of the mean irradiance, against {MEASURED_SHARE} of it: {})",
             tried.join(", ")
         )))
+    }
+
+    /// What a budgeted method chose on this map, in words (`as
+    /// env-irradiance-map:64`, `K [13, 14, 1, 3, 8, 1]`); `None` for a
+    /// method without a budget; an error where the budget is refused.
+    pub fn budget_choice(&self, m: EnvMethod) -> Result<Option<String>, EnvError> {
+        Ok(match m {
+            EnvMethod::Auto(p) => Some(format!("as {}", self.auto_choice(p)?.method)),
+            EnvMethod::DctAuto(p) => Some(format!("K {:?}", self.dct_auto_choice(p)?.ks)),
+            _ => None,
+        })
     }
 
     /// The method `m` renders as on this map: `env-auto`'s choice, else `m`.

@@ -94,6 +94,10 @@ pub fn env_error_table(
         )?;
         writeln!(out, "|---|---|---|---|---|---|---|")?;
         for method in table_methods() {
+            if let Err(e) = env.budget_choice(method) {
+                writeln!(out, "| {method} | refused: {e} | | | | | |")?;
+                continue;
+            }
             let prepared = env.prepare(method)?;
             let t0 = Instant::now();
             let got: Vec<[f64; 3]> = normals

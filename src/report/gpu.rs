@@ -161,7 +161,34 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
             || o.rows.iter().any(|f| r.label.contains(f.as_str()))
     };
     rows.retain(keep);
-    rows.retain(keep);
+    // A budgeted row says what it chose on the demo's map; a budget the map
+    // refuses is left out, with a line saying so.
+    let mut kept = Vec::new();
+    for mut r in rows {
+        match r.env.map(|m| env.budget_choice(m)) {
+            Some(Err(e)) => eprintln!("closedlight: {}: left out: {e}", r.label),
+            Some(Ok(Some(choice))) => {
+                r.label = format!("{} ({choice})", r.label);
+                // env-dct-auto beside the uniform env-dct:K it starts from
+                // (the fixed K of about the same measured error).
+                let uniform = match r.env {
+                    Some(EnvMethod::DctAuto(p)) => Some((p, env.dct_auto_choice(p)?.uniform_k)),
+                    _ => None,
+                }
+                .filter(|&(_, k)| EnvMethod::parse_gpu(&format!("env-dct:{k}")).is_ok());
+                kept.push(r);
+                if let Some((p, k)) = uniform {
+                    kept.push(Row::new(
+                        format!("env env-dct:{k} (env-dct-auto:1e-{p}'s uniform K)"),
+                        None,
+                        Some(EnvMethod::Dct(k)),
+                    ));
+                }
+            }
+            _ => kept.push(r),
+        }
+    }
+    let rows = kept;
     if !o.json {
         print_header(o, &gpu.device_name, out)?;
     }

@@ -18,7 +18,7 @@ use crate::render::Renderer;
 use crate::render::probe::{ProbeInput, ProbeMethod, ProbeRect, as_shader_sees};
 use crate::rng::Rng;
 use crate::shading::Emitter;
-use crate::technique::env::{Coefficients, stiff_methods};
+use crate::technique::env::stiff_methods;
 use crate::technique::{
     AreaMethod, Case, Quantity, cases_at, gpu_methods, mean_kernel, stiff_cases,
 };
@@ -548,13 +548,12 @@ pub fn env_rows(renderer: &mut Renderer, random: usize) -> Result<Vec<StiffRow>,
             .map(|&n| env.reference(n).iter().copied().fold(0.0, f64::max))
             .fold(0.0, f64::max);
         for method in stiff_methods() {
-            let prepared = match env.prepare(method) {
-                Ok(p) => p,
-                // A budget that no candidate meets on this map is refused
-                // (users get the one-line error); the sweep goes on.
-                Err(_) if method.technique().coefficients(1) == Coefficients::Adaptive => continue,
-                Err(e) => return Err(e.into()),
-            };
+            // A budget that no candidate meets on this map is refused
+            // (users get the one-line error); the sweep goes on.
+            if env.budget_choice(method).is_err() {
+                continue;
+            }
+            let prepared = env.prepare(method)?;
             let is_mc = method.is_monte_carlo();
             for (regime, normals) in &regimes {
                 let seen: Vec<DVec3> = normals.iter().map(|&n| as_shader_sees(n)).collect();

@@ -70,7 +70,7 @@ fn markdown(o: &GpuErrorOptions, r: &GpuErrorReport, panels: &[plot::Panel]) -> 
     let _ = writeln!(m, "## Pareto fronts\n");
     let _ = writeln!(
         m,
-        "Per panel, each method's median GPU time over the panel's scenes against its worst `rel_rms` over them; the front is the methods no other method beats in both. Chart: `pareto.svg`, `pareto.png`.\n"
+        "Per panel, each method's median GPU time over the panel's scenes against its worst `rel_rms` over them; the front is the methods no other method beats in both; a method not rendered on every scene of the panel (above) is left out. Chart: `pareto.svg`, `pareto.png`.\n"
     );
     for p in panels {
         let _ = writeln!(m, "### {} ({} scenes)\n", p.title, p.scenes);

@@ -55,22 +55,29 @@ pub fn panels(results: &[ResultRow]) -> Vec<Panel> {
             continue;
         }
         let mut scenes: Vec<&str> = rows.iter().map(|r| r.scene.as_str()).collect();
+        scenes.sort();
         scenes.dedup();
         let mut methods: Vec<&str> = rows.iter().map(|r| r.method.as_str()).collect();
         methods.sort();
         methods.dedup();
+        // A method some scene refused (a budget its map does not reach) has
+        // no worst over the panel: it stays in the per-scene tables only.
         let mut points: Vec<PanelPoint> = methods
             .iter()
-            .map(|m| {
+            .filter_map(|m| {
                 let of: Vec<&&ResultRow> = rows.iter().filter(|r| r.method == *m).collect();
-                PanelPoint {
-                    method: m.to_string(),
-                    family: of[0].method_family.clone(),
-                    gpu_ms: median(of.iter().map(|r| r.gpu_ms).collect()),
-                    ratio_to_point: median(of.iter().map(|r| r.ratio_to_point).collect()),
-                    rel_rms: of.iter().map(|r| r.error.rel_rms).fold(0.0, f64::max),
-                    on_front: false,
-                }
+                let mut seen: Vec<&str> = of.iter().map(|r| r.scene.as_str()).collect();
+                seen.sort();
+                seen.dedup();
+                (seen.len() == scenes.len()).then_some(of)
+            })
+            .map(|of| PanelPoint {
+                method: of[0].method.clone(),
+                family: of[0].method_family.clone(),
+                gpu_ms: median(of.iter().map(|r| r.gpu_ms).collect()),
+                ratio_to_point: median(of.iter().map(|r| r.ratio_to_point).collect()),
+                rel_rms: of.iter().map(|r| r.error.rel_rms).fold(0.0, f64::max),
+                on_front: false,
             })
             .collect();
         points.sort_by(|a, b| {

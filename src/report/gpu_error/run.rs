@@ -350,6 +350,15 @@ impl<'a> Run<'a> {
                 self.skipped.push((s.name.clone(), row.method.clone(), why));
                 continue;
             }
+            // A budget the scene's map refuses (no candidate meets it).
+            let map = s.map.map(|k| &self.envs[k]);
+            if let (Some(env), Some(m)) = (map, row.env)
+                && let Err(e) = env.budget_choice(m)
+            {
+                self.skipped
+                    .push((s.name.clone(), row.method.clone(), e.to_string()));
+                continue;
+            }
             self.bar.set_message(format!("{} {}", s.name, row.method));
             self.row(s, &row, &mut state)?;
             self.bar.inc(1);
