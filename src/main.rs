@@ -54,6 +54,14 @@ enum Command {
         #[arg(long = "irradiance-size", default_values_t = [16usize, 32])]
         irradiance_sizes: Vec<usize>,
     },
+    /// Fit the linearly transformed cosines of `phong-ltc` to this project's Phong lobe and
+    /// write the table (docs/math.md section 16), with its fit error; the checked-in table is
+    /// this command's output.
+    FitLtc {
+        /// Where to write the table.
+        #[arg(long, default_value = "assets/ltc/phong_ltc.txt")]
+        out: PathBuf,
+    },
     /// Render a scene (TOML; without one, the built-in demo) on Vulkan to a PNG or EXR.
     #[command(long_about = RENDER_HELP)]
     Render(cli::RenderArgs),
@@ -283,6 +291,7 @@ fn run() -> Result<()> {
             cube_size,
             irradiance_sizes,
         } => precompute(env, cube_size, &irradiance_sizes)?,
+        Command::FitLtc { out } => fit_ltc(&out)?,
         Command::Render(args) => cli::run(&args)?,
         Command::View(args) => cli::view(&args)?,
         Command::Report {
@@ -313,6 +322,35 @@ fn run() -> Result<()> {
             closedlight::report::run(&table, &options, &mut io::stdout().lock())?;
         }
     }
+    Ok(())
+}
+
+fn fit_ltc(out: &std::path::Path) -> Result<()> {
+    use closedlight::shading::ltc::{NS, NT, fit_table, format};
+    let t0 = std::time::Instant::now();
+    let table = fit_table(&|done| eprint!("\rfit-ltc: {done}/{NS} rows"));
+    eprintln!();
+    std::fs::write(out, format(&table)).with_context(|| format!("{}", out.display()))?;
+    let mut l1 = table.l1.clone();
+    l1.sort_by(f64::total_cmp);
+    let worst = table
+        .l1
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(k, e)| (k / NT, k % NT, *e))
+        .expect("a table has nodes");
+    println!(
+        "{}: {} nodes in {:.1} s; fit error integral |D_ltc - D| dw: median {:.3e}, 90th percentile {:.3e}, worst {:.3e} at s = {:.4}, theta = {:.2} deg",
+        out.display(),
+        NS * NT,
+        t0.elapsed().as_secs_f64(),
+        l1[l1.len() / 2],
+        l1[l1.len() * 9 / 10],
+        worst.2,
+        closedlight::shading::ltc::s_of(worst.0),
+        closedlight::shading::ltc::theta_of(worst.1).to_degrees()
+    );
     Ok(())
 }
 

@@ -162,16 +162,7 @@ fn environment_budgets_hold_on_the_gpu() {
         .map(as_shader_sees)
         .collect();
     let reference: Vec<[f64; 3]> = normals.iter().map(|&n| env.reference(n)).collect();
-    let inputs: Vec<ProbeInput> = normals
-        .iter()
-        .map(|&n| ProbeInput {
-            p: DVec3::ZERO,
-            n,
-            r: n,
-            shininess: 0.0,
-            light: None,
-        })
-        .collect();
+    let inputs: Vec<ProbeInput> = normals.iter().map(|&n| ProbeInput::env(n)).collect();
     let mut checked = 0;
     for method in [
         EnvMethod::Auto(1),

@@ -215,6 +215,16 @@ pub const AREA_METHODS: &[Entry] = &[
         sweep: &[],
     },
     Entry {
+        name: "phong-ltc",
+        param: None,
+        cpu: true,
+        gpu: None,
+        summary: "lobe integral S by a linearly transformed cosine fitted to this lobe (Heitz et al. 2016; table assets/ltc/phong_ltc.txt, closedlight fit-ltc), what engines ship; CPU only so far (docs/math.md section 16)",
+        report: &[],
+        timing: &[],
+        sweep: &[],
+    },
+    Entry {
         name: "phong-paper-trinomial-centre",
         param: None,
         cpu: true,

@@ -45,6 +45,20 @@ pub struct ProbeInput {
     pub light: Option<ProbeRect>,
 }
 
+impl ProbeInput {
+    /// An environment input: the irradiance at unit normal `n` (no light,
+    /// no lobe).
+    pub fn env(n: DVec3) -> ProbeInput {
+        ProbeInput {
+            p: DVec3::ZERO,
+            n,
+            r: n,
+            shininess: 0.0,
+            light: None,
+        }
+    }
+}
+
 /// What a probe frame evaluates, for every input alike.
 #[derive(Clone, Copy, Debug)]
 pub enum ProbeMethod<'a> {

@@ -557,16 +557,7 @@ pub fn env_rows(renderer: &mut Renderer, random: usize) -> Result<Vec<StiffRow>,
             let is_mc = method.is_monte_carlo();
             for (regime, normals) in &regimes {
                 let seen: Vec<DVec3> = normals.iter().map(|&n| as_shader_sees(n)).collect();
-                let inputs: Vec<ProbeInput> = seen
-                    .iter()
-                    .map(|&n| ProbeInput {
-                        p: DVec3::ZERO,
-                        n,
-                        r: n,
-                        shininess: 0.0,
-                        light: None,
-                    })
-                    .collect();
+                let inputs: Vec<ProbeInput> = seen.iter().map(|&n| ProbeInput::env(n)).collect();
                 let out = renderer.probe(ProbeMethod::Env { method, env: &env }, &inputs, 1)?;
                 let mut values = Vec::new();
                 for (n, g) in seen.iter().zip(&out.values) {

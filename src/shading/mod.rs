@@ -34,6 +34,7 @@ pub mod env_reference;
 pub mod env_sh;
 pub mod error_bounds;
 pub mod light;
+pub mod ltc;
 pub mod moments;
 pub mod monte_carlo;
 pub mod point_light;

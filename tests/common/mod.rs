@@ -221,7 +221,12 @@ pub fn ref_lambert_exact(c: &Config) -> f64 {
 
 /// Exact mean kernel of `S`: `max(0, R.w)^s [n.w >= 0] h / r^3`.
 pub fn ref_phong_exact(c: &Config) -> f64 {
-    let (l, p, n, rr, s) = (&c.light, c.p, c.n, c.r, c.s as f64);
+    ref_phong_real(c, c.s as f64)
+}
+
+/// [`ref_phong_exact`] at a real shininess `s` (the config's is ignored).
+pub fn ref_phong_real(c: &Config, s: f64) -> f64 {
+    let (l, p, n, rr) = (&c.light, c.p, c.n, c.r);
     let f = |u: f64, v: f64| {
         let x = rel(l, p, u, v);
         let r = x.length();

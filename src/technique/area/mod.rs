@@ -18,6 +18,7 @@ mod lambert_exact;
 mod lambert_paper;
 mod monte_carlo;
 mod phong_exact;
+mod phong_ltc;
 mod phong_paper_stable;
 mod phong_paper_trinomial;
 mod point;
@@ -120,6 +121,7 @@ pub static TECHNIQUES: &[&dyn AreaTechnique] = &[
     &lambert_paper::CENTRE,
     &lambert_paper::MEAN,
     &phong_exact::PhongExact,
+    &phong_ltc::PhongLtc,
     &phong_paper_trinomial::CENTRE,
     &phong_paper_trinomial::MEAN,
     &phong_paper_stable::CENTRE,
@@ -143,6 +145,8 @@ pub enum AreaMethod {
     LambertExact,
     LambertPaper(DistanceModel),
     PhongExact,
+    /// `S` by a linearly transformed cosine (docs/math.md section 16).
+    PhongLtc,
     PhongPaperTrinomial(DistanceModel),
     PhongPaperStable(DistanceModel),
     /// Each rectangle as a point light at its centre (GPU timing baseline).
@@ -166,6 +170,7 @@ impl AreaMethod {
             AreaMethod::LambertPaper(Centre) => &lambert_paper::CENTRE,
             AreaMethod::LambertPaper(Mean) => &lambert_paper::MEAN,
             AreaMethod::PhongExact => &phong_exact::PhongExact,
+            AreaMethod::PhongLtc => &phong_ltc::PhongLtc,
             AreaMethod::PhongPaperTrinomial(Centre) => &phong_paper_trinomial::CENTRE,
             AreaMethod::PhongPaperTrinomial(Mean) => &phong_paper_trinomial::MEAN,
             AreaMethod::PhongPaperStable(Centre) => &phong_paper_stable::CENTRE,

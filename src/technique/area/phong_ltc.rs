@@ -1,0 +1,38 @@
+//! `phong-ltc`: the lobe integral `S` by a linearly transformed cosine
+//! fitted to this project's lobe (docs/math.md section 16), the
+//! approximation engines ship for rectangle lights (Heitz, Dupuy, Hill and
+//! Neubelt 2016). CPU only so far; f64 twin
+//! [`crate::shading::ltc::phong_ltc`] on the table
+//! `assets/ltc/phong_ltc.txt` (`closedlight fit-ltc`). Shades with
+//! `lambert-exact`'s `E`, as engines pair an LTC lobe with an exact diffuse
+//! term.
+
+use super::{AreaMethod, AreaTechnique, KernelArgs, Quantity, kernels};
+use crate::geometry::real::Real;
+use crate::shading::ltc::phong_ltc;
+
+pub struct PhongLtc;
+
+fn kernel<T: Real>(_: &PhongLtc, a: &KernelArgs<T>) -> T {
+    phong_ltc(a.g, a.p, a.n, a.r, a.s)
+}
+
+impl AreaTechnique for PhongLtc {
+    fn name(&self) -> &'static str {
+        "phong-ltc"
+    }
+    fn method(&self, _: Option<usize>) -> AreaMethod {
+        AreaMethod::PhongLtc
+    }
+    fn quantity(&self) -> Quantity {
+        Quantity::Lobe
+    }
+    fn irradiance_pair(&self) -> AreaMethod {
+        AreaMethod::LambertExact
+    }
+    /// Real `s`, tabulated up to `S_MAX` (clamped above).
+    fn integer_shininess_max(&self) -> Option<f64> {
+        None
+    }
+    kernels!(kernel);
+}
