@@ -101,6 +101,10 @@ fn every_area_method_matches_the_oracle() {
             1e-6,
         ),
         (AreaMethod::PhongExact, 2e-3, 5e-4, 1e-5),
+        // Measured 3.1e-4 / 1.5e-4 / 3.8e-6: the table's lookup in f32
+        // (acos of a cosine near 1 moves theta by 3e-4 rad) on top of
+        // lambert-exact's own f32 error on the transformed light.
+        (AreaMethod::PhongLtc, 1e-3, 5e-4, 2e-5),
         (
             AreaMethod::PhongPaperStable(DistanceModel::Centre),
             2e-4,

@@ -90,6 +90,12 @@ fn closed_forms_hold_their_stated_bounds_on_every_case() {
             "lambert-exact" if r.regime.starts_with("distance") || off_centre => 5e-3,
             "phong-exact" if over_centre => 5e-3,
             "phong-exact" if off_centre => continue,
+            // phong-ltc: lambert-exact in f32 on the light M^-1 stretches
+            // (up to 76x at s = 1e4), after an f32 table lookup: measured
+            // 2.2e-3 on random lights at s = 100 (median 2e-5), 6.3e-4 near
+            // a touching light; its own error against phong-exact is 0.17
+            // (median, tests/ltc.rs), far above either.
+            "phong-ltc" => 5e-3,
             "lambert-paper-centre"
             | "lambert-paper-mean"
             | "phong-paper-stable-centre"

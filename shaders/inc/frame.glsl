@@ -16,7 +16,7 @@ layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
     vec4 background;      // rgb: colour (black, colour) or scale (environment); w: BACKGROUND_* mode
     uvec4 background_size; // x: face size of the background cube
     vec4 view_axis;       // xyz: unit direction toward the eye of an orthographic camera; w: 1 orthographic, 0 perspective
-    uvec4 env_layout;     // x: the glossy environment method's first vec4 in env_data
+    uvec4 env_layout;     // x: the glossy environment method's first vec4 in env_data; y: the map's sampling table's; z: the cube's face size; w: phong-ltc's table's
     uvec4 shadow_params;  // ray-traced shadows: x: samples per light, y: the first triangle's vec4 in bvh_data, z: triangles, w: environment samples
 } frame;
 

@@ -124,6 +124,7 @@ const AUTO_INC: &[&str] = &[
     "inc/area_auto.glsl",
 ];
 const PHONG_INC: &[&str] = &["inc/area_lambert.glsl", "inc/area_phong.glsl"];
+const LTC_INC: &[&str] = &["inc/area_lambert.glsl", "inc/area_ltc.glsl"];
 /// The K values `report gpu-error` renders for every DCT method.
 const DCT_SWEEP: &[usize] = &[1, 2, 3, 4, 6, 8, 12, 16];
 const DCT_INC: &[&str] = &["inc/env_dct.glsl"];
@@ -218,8 +219,13 @@ pub const AREA_METHODS: &[Entry] = &[
         name: "phong-ltc",
         param: None,
         cpu: true,
-        gpu: None,
-        summary: "lobe integral S by a linearly transformed cosine fitted to this lobe (Heitz et al. 2016; table assets/ltc/phong_ltc.txt, closedlight fit-ltc), what engines ship; CPU only so far (docs/math.md section 16)",
+        gpu: Some(GpuForm {
+            define: "AREA_PHONG_LTC",
+            includes: LTC_INC,
+            call: "lambert_exact(corner, e1, e2, p, n)",
+            lobe_call: Some("phong_ltc(corner, e1, e2, p, n, r, spec.w)"),
+        }),
+        summary: "lobe integral S by a linearly transformed cosine fitted to this lobe (Heitz et al. 2016; table assets/ltc/phong_ltc.txt, closedlight fit-ltc), what engines ship; E by lambert-exact (docs/math.md section 16)",
         report: &[],
         timing: &[],
         sweep: &[],

@@ -11,7 +11,8 @@ use super::renderer::{LIGHT_VEC4S, Renderer};
 use super::{RenderSettings, Variant};
 use crate::env::Environment;
 use crate::gpu::{Buffer, DescriptorPool, Resource, write_set};
-use crate::methods::NONE_ID;
+use crate::methods::{self, AREA_METHODS, NONE_ID};
+use crate::technique::AreaMethod;
 use crate::scene::{Punctual, PunctualLight};
 use crate::shading::Emitter;
 use crate::shading::point_light::spot_cone;
@@ -121,7 +122,10 @@ impl Renderer {
         // when one of them changed.
         // Ray-traced shadows sample the map by its importance.
         let sampled = variant.shadows == SHADOW_RT;
-        let key = env.map(|e| (e.content_id, diffuse, glossy, sampled));
+        // phong-ltc reads its table from the same buffer.
+        let ltc = methods::gpu_id(AREA_METHODS, AreaMethod::PhongLtc.technique().name())
+            == Some(variant.area);
+        let key = (env.map(|e| (e.content_id, diffuse, glossy, sampled)), ltc);
         if self.env.is_some() && self.env_key == key {
             return Ok(());
         }
@@ -138,6 +142,11 @@ impl Renderer {
         if let (Some(e), true) = (env, sampled) {
             self.env_sampler_base = data.len() as u32;
             data.extend(crate::env::importance::EnvSampler::new(&e.cube).gpu_data());
+        }
+        self.ltc_base = 0;
+        if ltc {
+            self.ltc_base = data.len() as u32;
+            data.extend(crate::shading::ltc::ltc_gpu_data());
         }
         self.env_key = key;
         if upload(&self.gpu, &mut self.env, "environment data", data)? {
@@ -305,7 +314,9 @@ pub(in crate::render) struct FrameUniform {
     pub background_size: [u32; 4],
     /// xyz: toward the eye of an orthographic camera; w: 1 orthographic.
     pub view_axis: [f32; 4],
-    /// x: the glossy environment method's first vec4 in the environment data.
+    /// x: the glossy environment method's first vec4 in the environment
+    /// data; y: the map's sampling table's; z: the cube's face size; w:
+    /// `phong-ltc`'s table's.
     pub env_layout: [u32; 4],
     /// Ray-traced shadows: samples per light, the first triangle's vec4 in
     /// the BVH buffer, the triangle count, environment samples.
@@ -325,6 +336,7 @@ pub(super) fn frame_uniform(
     lights: usize,
     background_size: u32,
     env_phong_base: u32,
+    ltc_base: u32,
     depth: (f64, f64),
 ) -> FrameUniform {
     let (w, h) = (s.width, s.height);
@@ -380,7 +392,7 @@ pub(super) fn frame_uniform(
             }
             crate::scene::camera::Projection::Perspective { .. } => [0.0; 4],
         },
-        env_layout: [env_phong_base, 0, 0, 0],
+        env_layout: [env_phong_base, 0, 0, ltc_base],
         // Set by the renderer once the BVH is on the GPU.
         shadow_params: [0; 4],
     }

@@ -196,7 +196,7 @@ impl Renderer {
             background: [0.0; 4],
             background_size: [1, 0, 0, 0],
             view_axis: [0.0; 4],
-            env_layout: [self.env_phong_base, 0, 0, 0],
+            env_layout: [self.env_phong_base, 0, 0, self.ltc_base],
         };
         self.uniforms.write(&[uniform]);
         let pool = DescriptorPool::new(&gpu, "probe descriptors", 1)?;

@@ -174,14 +174,17 @@ pub struct Renderer {
     pub(super) background: Option<EnvGpu>,
     pub(super) background_size: u32,
     pub(super) background_key: Option<(u64, u32)>,
-    /// What the environment buffer was made from (map content id, method).
-    pub(super) env_key: Option<EnvKey>,
+    /// What the environment buffer was made from (map content id, method;
+    /// whether it holds `phong-ltc`'s table).
+    pub(super) env_key: (Option<EnvKey>, bool),
     /// Where the glossy environment method's data starts in the
     /// environment buffer (after the diffuse method's).
     pub(super) env_phong_base: u32,
     /// Where the shadow rays' sampling table of the map starts in the
     /// environment buffer (0: none).
     pub(super) env_sampler_base: u32,
+    /// Where `phong-ltc`'s table starts in the environment buffer (0: none).
+    pub(super) ltc_base: u32,
     /// Descriptor-set rebuilds so far (see [`Renderer::stats`]).
     pub(super) set_builds: u64,
     /// The current frame's near and far planes (fit to the scene's box).
@@ -271,9 +274,10 @@ impl Renderer {
             background: None,
             background_size: 1,
             background_key: None,
-            env_key: None,
+            env_key: (None, false),
             env_phong_base: 0,
             env_sampler_base: 0,
+            ltc_base: 0,
             set_builds: 0,
             depth_range: crate::scene::camera::DEFAULT_DEPTH_RANGE,
             accumulated: None,
@@ -515,6 +519,7 @@ impl Renderer {
             lights.len(),
             self.background_size,
             self.env_phong_base,
+            self.ltc_base,
             depth,
         );
         if let (Some(b), Shadows::Rt(n), true) = (

@@ -172,6 +172,22 @@ impl Table {
     }
 }
 
+/// The table as `shaders/inc/area_ltc.glsl` reads it (appended to the
+/// frame's environment data at `frame.env_layout.w`): per node, i-major,
+/// `(m00, m02, m11, m20)` and `(m22, N, 0, 0)`.
+pub fn ltc_gpu_data() -> Vec<[f32; 4]> {
+    table()
+        .nodes
+        .iter()
+        .flat_map(|n| {
+            [
+                [n.m00 as f32, n.m02 as f32, n.m11 as f32, n.m20 as f32],
+                [n.m22 as f32, n.norm as f32, 0.0, 0.0],
+            ]
+        })
+        .collect()
+}
+
 /// `phong-ltc`'s mean kernel `S / I` of a one-sided light (docs/math.md
 /// section 16): `N(s, theta) lambert(M^-1 P) / (pi A)`, the light taken
 /// into the shading frame (`z = n`, `x` toward `R`) and through the

@@ -1,7 +1,7 @@
 //! `phong-ltc`: the lobe integral `S` by a linearly transformed cosine
 //! fitted to this project's lobe (docs/math.md section 16), the
 //! approximation engines ship for rectangle lights (Heitz, Dupuy, Hill and
-//! Neubelt 2016). CPU only so far; f64 twin
+//! Neubelt 2016). GLSL: `shaders/inc/area_ltc.glsl`, `phong_ltc`; f64 twin
 //! [`crate::shading::ltc::phong_ltc`] on the table
 //! `assets/ltc/phong_ltc.txt` (`closedlight fit-ltc`). Shades with
 //! `lambert-exact`'s `E`, as engines pair an LTC lobe with an exact diffuse
