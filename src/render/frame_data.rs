@@ -12,10 +12,10 @@ use super::{RenderSettings, Variant};
 use crate::env::Environment;
 use crate::gpu::{Buffer, DescriptorPool, Resource, write_set};
 use crate::methods::{self, AREA_METHODS, NONE_ID};
-use crate::technique::AreaMethod;
 use crate::scene::{Punctual, PunctualLight};
 use crate::shading::Emitter;
 use crate::shading::point_light::spot_cone;
+use crate::technique::AreaMethod;
 use ash::vk;
 use glam::DVec3;
 
