@@ -42,6 +42,7 @@ fn quadrature_reference(m: AreaMethod, c: &Config) -> f64 {
         AreaMethod::LambertExact => ref_lambert_exact(c),
         AreaMethod::LambertPaper(d) => ref_lambert_paper(c, d == DistanceModel::Mean),
         AreaMethod::PhongExact => ref_phong_exact(c),
+        AreaMethod::PhongLtc => ref_phong_ltc(c),
         AreaMethod::PhongPaperTrinomial(d) | AreaMethod::PhongPaperStable(d) => {
             ref_phong_paper(c, d == DistanceModel::Mean)
         }
@@ -51,7 +52,7 @@ fn quadrature_reference(m: AreaMethod, c: &Config) -> f64 {
 
 fn tolerance(m: AreaMethod) -> f64 {
     match m {
-        AreaMethod::LambertExact | AreaMethod::PhongExact => 1e-7,
+        AreaMethod::LambertExact | AreaMethod::PhongExact | AreaMethod::PhongLtc => 1e-7,
         _ => 1e-9,
     }
 }

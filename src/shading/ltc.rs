@@ -224,6 +224,33 @@ pub fn ltc_kernel<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, m: &N
         let (x, y, z) = (t1.dot(d), t2.dot(d), n.dot(d));
         V3::new(m00 * x + m02 * z, m11 * y, m20 * x + m22 * z)
     };
+    if g.shape != LightShape::Area {
+        // A point or a segment: the limit of a vanishing light, N D_ltc(w)
+        // h / r^3 at the point, integrated along the segment (as
+        // phong-exact's limits, src/shading/moments.rs).
+        let det = m11 * (m00 * m22 - m02 * m20);
+        let kernel = |x: V3<T>| -> T {
+            let r2 = x.length_squared();
+            let r = r2.sqrt();
+            let h = T::zero() - g.normal.dot(x);
+            if !(h > T::zero()) {
+                return T::zero();
+            }
+            let wo = tr(x * (T::one() / r));
+            let l = wo.length();
+            let d = (wo.z / l).max(T::zero()) / T::PI() * det / (l * l * l);
+            T::c(m.norm) * d * h / (r2 * r)
+        };
+        let rel = g.corner - p;
+        return match g.shape {
+            LightShape::Point => kernel(rel),
+            _ => {
+                let f = |t: T| kernel(rel + g.edge1 * t);
+                let coarse = integrate_1d(&f, T::zero(), T::one(), T::infinity(), 0);
+                integrate_1d(&f, T::zero(), T::one(), coarse.abs() * T::c(1e-6), 30)
+            }
+        };
+    }
     let (e1, e2) = (tr(g.edge1), tr(g.edge2));
     let cross = e1.cross(e2);
     let area = cross.length();

@@ -246,6 +246,37 @@ pub fn ref_phong_real(c: &Config, s: f64) -> f64 {
     integrate_unit_square(&f, &[line(l, p, n), line(l, p, rr)], QUAD_TOL, floor(c))
 }
 
+/// `phong-ltc`'s own integrand by quadrature (docs/math.md section 16):
+/// `N D_ltc(w) h / r^3` over the light, the node looked up at `c.s` and
+/// `n.R`, `D_ltc` in the shading frame `phong_ltc` builds (`x` toward
+/// `R`; an arbitrary tangent when `R` is along `n`), without the horizon
+/// clip (the LTC's own support ends where `(M^-1 w).z = 0`).
+pub fn ref_phong_ltc(c: &Config) -> f64 {
+    use closedlight::shading::ltc::{ltc_density, table};
+    let (l, p, n, rr) = (&c.light, c.p, c.n, c.r);
+    let m = table().lookup(c.s as f64, n.dot(rr));
+    let mut t1 = rr - n * n.dot(rr);
+    if t1.length() < 1e-6 {
+        let a = if n.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
+        t1 = a - n * n.dot(a);
+    }
+    let t1 = t1.normalize();
+    let t2 = n.cross(t1);
+    let f = |u: f64, v: f64| {
+        let x = rel(l, p, u, v);
+        let r = x.length();
+        let h = -l.normal().dot(x);
+        if h <= 0.0 {
+            return 0.0;
+        }
+        let w = x / r;
+        m.norm * ltc_density(&m, [t1.dot(w), t2.dot(w), n.dot(w)]) * h / (r * r * r)
+    };
+    // The kink where (M^-1 w).z = 0: a plane through p.
+    let k = t1 * m.m20 + n * m.m22;
+    integrate_unit_square(&f, &[line(l, p, k)], QUAD_TOL, floor(c))
+}
+
 /// `d^2` of the paper's model, written from its definition.
 pub fn ref_d2(l: &Emitter, p: DVec3, mean: bool) -> f64 {
     let c = l.corner() + (l.edge1() + l.edge2()) * 0.5;
