@@ -168,6 +168,12 @@ fn batch_line(line: &str) -> Result<(BatchKey, Batched, ProbeInput), String> {
                         .into(),
                 );
             }
+            if a.light.texture().is_some() {
+                return Err(format!(
+                    "{} takes constant lights on the GPU; a textured light needs a textured method",
+                    a.method
+                ));
+            }
             let key = BatchKey::Area(a.method.to_string(), lobe.is_some());
             let input = ProbeInput {
                 p: a.p,
@@ -183,6 +189,10 @@ fn batch_line(line: &str) -> Result<(BatchKey, Batched, ProbeInput), String> {
             };
             Ok((key, Batched::Area(a.method), input))
         }
+        Request::Textured(t) => Err(format!(
+            "{}: `eval --gpu` probes constant lights only; the GPU's textured methods are measured in frames (report gpu-error's textured panel); use `closedlight eval` without --gpu",
+            t.method
+        )),
         Request::Lobe(l) => {
             if crate::methods::gpu_id(crate::methods::ENV_PHONG_METHODS, l.method.entry().name)
                 .is_none()

@@ -9,7 +9,11 @@
 //!
 //! `light` is a rectangle (`corner`, `edge1`, `edge2`, `radiance`), a point
 //! (`position`, `normal`, `intensity`) or a line (`start`, `edge`, `normal`,
-//! `intensity`), each with an optional `"two_sided": true`. `r` and
+//! `intensity`), each with an optional `"two_sided": true`; a rectangle
+//! may take `"texture": FILE` (PNG from sRGB, EXR or Radiance HDR linear;
+//! docs/math.md section 17), which the textured methods
+//! (`lambert-textured-*`, `phong-textured-*`) and Monte Carlo honour and the
+//! constant-light closed forms refuse. `r` and
 //! `shininess` are required by `phong-*` methods; for `mc-*` methods they
 //! select the lobe integral `S` instead of the irradiance `E`. `seed`
 //! (integer) seeds Monte Carlo.
@@ -44,9 +48,10 @@ pub mod gpu;
 
 use crate::env::cache::Cache;
 use crate::env::{DEFAULT_CUBE_SIZE, EnvSource, Environment};
+use crate::shading::light_texture::LightTexture;
 use crate::shading::{Emitter, Lobe};
 use crate::technique::{AreaMethod, evaluate_area};
-use crate::technique::{EnvMethod, EnvPhongMethod};
+use crate::technique::{EnvMethod, EnvPhongMethod, TexturedMethod, evaluate_textured};
 use glam::DVec3;
 use serde_json::{Map, Value, json};
 use std::collections::HashMap;
@@ -83,6 +88,19 @@ fn check_keys(o: &Obj, allowed: &[&str], what: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// A light texture, read once per process and path.
+fn load_texture(path: &std::path::Path) -> Result<Arc<LightTexture>, String> {
+    static LOADED: std::sync::Mutex<Vec<(PathBuf, Arc<LightTexture>)>> =
+        std::sync::Mutex::new(Vec::new());
+    let mut loaded = LOADED.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, t)) = loaded.iter().find(|(p, _)| p == path) {
+        return Ok(t.clone());
+    }
+    let t = LightTexture::load(path).map_err(|e| e.to_string())?;
+    loaded.push((path.to_path_buf(), t.clone()));
+    Ok(t)
+}
+
 /// Parses the `light` object of an input line.
 pub fn parse_light(v: &Value) -> Result<Emitter, String> {
     let o = v.as_object().ok_or("\"light\" must be an object")?;
@@ -93,15 +111,30 @@ pub fn parse_light(v: &Value) -> Result<Emitter, String> {
     let light = if o.contains_key("corner") {
         check_keys(
             o,
-            &["corner", "edge1", "edge2", "radiance", "two_sided"],
+            &[
+                "corner",
+                "edge1",
+                "edge2",
+                "radiance",
+                "two_sided",
+                "texture",
+            ],
             "light",
         )?;
-        Emitter::new(
+        let light = Emitter::new(
             vec3(o, "corner")?,
             vec3(o, "edge1")?,
             vec3(o, "edge2")?,
             vec3(o, "radiance")?.to_array(),
-        )
+        );
+        match o.get("texture") {
+            None => light,
+            Some(t) => {
+                let path = t.as_str().ok_or("\"texture\" must be a file name")?;
+                let tex = load_texture(std::path::Path::new(path))?;
+                light.and_then(|l| l.with_texture(tex))
+            }
+        }
     } else if o.contains_key("position") {
         check_keys(
             o,
@@ -176,6 +209,11 @@ impl Evaluator {
                     .map_err(|e| e.to_string())?;
                 Ok(estimate_json(est))
             }
+            Request::Textured(t) => {
+                let est = evaluate_textured(t.method, &t.light, t.p, t.n, t.lobe)
+                    .map_err(|e| e.to_string())?;
+                Ok(estimate_json(est))
+            }
             Request::Env(e) => {
                 let env = self.environment(&e.source, e.cube_size)?;
                 let est = env
@@ -237,6 +275,17 @@ pub struct AreaRequest {
     pub seed: u64,
 }
 
+/// A textured-light input line (a `lambert-textured-*` or
+/// `phong-textured-*` method), parsed.
+#[derive(Clone, Debug)]
+pub struct TexturedRequest {
+    pub method: TexturedMethod,
+    pub light: Emitter,
+    pub p: DVec3,
+    pub n: DVec3,
+    pub lobe: Option<Lobe>,
+}
+
 /// An environment input line, parsed.
 #[derive(Clone, Debug)]
 pub struct EnvRequest {
@@ -261,6 +310,7 @@ pub struct LobeRequest {
 #[derive(Clone, Debug)]
 pub enum Request {
     Area(AreaRequest),
+    Textured(TexturedRequest),
     Env(EnvRequest),
     Lobe(LobeRequest),
 }
@@ -281,8 +331,47 @@ pub fn parse_line(line: &str) -> Result<Request, String> {
         || o.contains_key("env")
     {
         env_request(o, method).map(Request::Env)
+    } else if crate::methods::find(crate::methods::TEXTURED_METHODS, family).is_some() {
+        textured_request(o, method).map(Request::Textured)
     } else {
         area_request(o).map(Request::Area)
+    }
+}
+
+fn textured_request(o: &Obj, method: &str) -> Result<TexturedRequest, String> {
+    check_keys(
+        o,
+        &["method", "light", "p", "n", "r", "shininess"],
+        "textured-light line",
+    )?;
+    let method: TexturedMethod = method
+        .parse()
+        .map_err(|e: crate::shading::ShadingError| e.to_string())?;
+    let light = parse_light(o.get("light").ok_or("missing \"light\"")?)?;
+    let lobe = lobe_fields(o)?;
+    if lobe.is_some() && !method.is_phong() {
+        return Err(format!(
+            "{method} computes E and takes no \"r\"/\"shininess\""
+        ));
+    }
+    Ok(TexturedRequest {
+        method,
+        light,
+        p: vec3(o, "p")?,
+        n: vec3(o, "n")?,
+        lobe,
+    })
+}
+
+/// The optional `r` and `shininess` of a line: both or neither.
+fn lobe_fields(o: &Obj) -> Result<Option<Lobe>, String> {
+    match (o.get("r"), o.get("shininess")) {
+        (Some(_), Some(s)) => Ok(Some(Lobe {
+            r: vec3(o, "r")?,
+            shininess: s.as_f64().ok_or("\"shininess\" must be a number")?,
+        })),
+        (None, None) => Ok(None),
+        _ => Err("\"r\" and \"shininess\" go together".into()),
     }
 }
 
@@ -375,14 +464,7 @@ fn area_request(o: &Obj) -> Result<AreaRequest, String> {
     let light = parse_light(o.get("light").ok_or("missing \"light\"")?)?;
     let p = vec3(o, "p")?;
     let n = vec3(o, "n")?;
-    let lobe = match (o.get("r"), o.get("shininess")) {
-        (Some(_), Some(s)) => Some(Lobe {
-            r: vec3(o, "r")?,
-            shininess: s.as_f64().ok_or("\"shininess\" must be a number")?,
-        }),
-        (None, None) => None,
-        _ => return Err("\"r\" and \"shininess\" go together".into()),
-    };
+    let lobe = lobe_fields(o)?;
     if lobe.is_some() && !method.is_phong() && !method.is_monte_carlo() {
         return Err(format!(
             "{method} computes E and takes no \"r\"/\"shininess\""

@@ -6,7 +6,7 @@ pub mod table;
 
 pub use table::{
     AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, Entry, FRAME_DEFINES, FrameDefine, GpuForm,
-    Param, find, gpu_id, pattern,
+    Param, TEXTURED_METHODS, find, gpu_id, pattern,
 };
 
 /// The GPU id of `none` in every table (it is their first GPU entry).
@@ -155,6 +155,17 @@ rounded and clamped to 10000 (the mirror limit):\n{}",
     )
 }
 
+/// `render`/`view --textured-method`'s long help.
+pub fn render_textured_help() -> String {
+    format!(
+        "Method for textured rectangle lights (`texture = \"file\"` in the scene; untextured \
+lights keep --area-method), a GPU method of the registry; `none` turns textured lights \
+off. Default: phong-textured-blocks:8 when a material is specular, else \
+lambert-textured-blocks:8, the lowest measured error for its cost (docs/results.md):\n{}",
+        help_lines(TEXTURED_METHODS, "", true)
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -164,6 +175,7 @@ mod tests {
         assert_eq!(gpu_id(AREA_METHODS, NONE_NAME), Some(NONE_ID));
         assert_eq!(gpu_id(ENV_METHODS, NONE_NAME), Some(NONE_ID));
         assert_eq!(gpu_id(ENV_PHONG_METHODS, NONE_NAME), Some(NONE_ID));
+        assert_eq!(gpu_id(TEXTURED_METHODS, NONE_NAME), Some(NONE_ID));
     }
 
     #[test]

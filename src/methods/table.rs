@@ -699,6 +699,147 @@ pub const ENV_PHONG_METHODS: &[Entry] = &[
     },
 ];
 
+const TEX_K: Param = Param {
+    symbol: "K",
+    meaning: "K",
+    min: 1,
+    max: 32,
+    gpu_max: 16,
+    define: "TEX_K",
+    decades: false,
+    cube_bounded: false,
+};
+const TEXTURED_INC: &[&str] = &[
+    "inc/area_lambert.glsl",
+    "inc/area_phong.glsl",
+    "inc/area_ltc.glsl",
+    "inc/env_dct.glsl",
+    "inc/area_textured.glsl",
+];
+/// The K values `report gpu-error` renders for the textured block and DCT methods.
+const TEX_SWEEP: &[usize] = &[1, 2, 4, 8, 16];
+
+/// Methods for textured rectangle lights (docs/math.md section 17): each
+/// returns per-channel kernels, the texture's pattern weighted by the
+/// light's `E` or `S` kernel. `none` is the GPU frame setting "textured
+/// lights off". A GPU form's `call` is `E / I` (vec3) and its `lobe_call`
+/// `S / I` in the names of the area methods plus `base`, the light's first
+/// vec4 of method data in `env_data`.
+pub const TEXTURED_METHODS: &[Entry] = &[
+    Entry {
+        name: "none",
+        param: None,
+        cpu: false,
+        gpu: Some(GpuForm {
+            define: "TEXTURED_NONE",
+            includes: &[],
+            call: "vec3(0.0)",
+            lobe_call: None,
+        }),
+        summary: "no textured area lighting",
+        report: &[],
+        timing: &[],
+        sweep: &[],
+    },
+    Entry {
+        name: "lambert-textured-reference",
+        param: None,
+        cpu: true,
+        gpu: None,
+        summary: "E exact for the texture: every texel's rectangle by Lambert's formula with the horizon clip, summed (docs/math.md section 17.1)",
+        report: &[],
+        timing: &[],
+        sweep: &[],
+    },
+    Entry {
+        name: "lambert-textured-dct",
+        param: Some(TEX_K),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "TEXTURED_LAMBERT_DCT",
+            includes: TEXTURED_INC,
+            call: "lambert_textured_dct(corner, e1, e2, base, p, n)",
+            lobe_call: None,
+        }),
+        summary: "the paper's non-constant light at finite distance: the texture's cosine series truncated to K x K, E in closed form over the horizon-clipped light, its constant part exact (docs/math.md section 17.3)",
+        report: &[],
+        timing: &[4],
+        sweep: TEX_SWEEP,
+    },
+    Entry {
+        name: "lambert-textured-blocks",
+        param: Some(TEX_K),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "TEXTURED_LAMBERT_BLOCKS",
+            includes: TEXTURED_INC,
+            call: "lambert_textured_blocks(corner, e1, e2, base, p, n)",
+            lobe_call: None,
+        }),
+        summary: "E on K x K block means of the texture, each block by Lambert's formula (docs/math.md section 17.2)",
+        report: &[],
+        timing: &[4],
+        sweep: TEX_SWEEP,
+    },
+    Entry {
+        name: "lambert-textured-ltc",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "TEXTURED_LAMBERT_LTC",
+            includes: TEXTURED_INC,
+            call: "lambert_textured_ltc(corner, e1, e2, base, p, n)",
+            lobe_call: None,
+        }),
+        summary: "what engines ship (Heitz et al. 2016, section 5.3): the untextured exact E times the prefiltered texture at the point's foot on the light (docs/math.md section 17.4)",
+        report: &[],
+        timing: &[],
+        sweep: &[],
+    },
+    Entry {
+        name: "phong-textured-reference",
+        param: None,
+        cpu: true,
+        gpu: None,
+        summary: "S exact for the texture (integer s): every texel's rectangle by phong-exact, summed; E by lambert-textured-reference (docs/math.md section 17.1)",
+        report: &[],
+        timing: &[],
+        sweep: &[],
+    },
+    Entry {
+        name: "phong-textured-blocks",
+        param: Some(TEX_K),
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "TEXTURED_PHONG_BLOCKS",
+            includes: TEXTURED_INC,
+            call: "lambert_textured_blocks(corner, e1, e2, base, p, n)",
+            lobe_call: Some(
+                "phong_textured_blocks(corner, e1, e2, base, p, n, r, int(spec.w + 0.5))",
+            ),
+        }),
+        summary: "S on K x K block means, each block by phong-exact (integer s); E by lambert-textured-blocks:K (docs/math.md section 17.2)",
+        report: &[],
+        timing: &[4],
+        sweep: TEX_SWEEP,
+    },
+    Entry {
+        name: "phong-textured-ltc",
+        param: None,
+        cpu: true,
+        gpu: Some(GpuForm {
+            define: "TEXTURED_PHONG_LTC",
+            includes: TEXTURED_INC,
+            call: "lambert_textured_ltc(corner, e1, e2, base, p, n)",
+            lobe_call: Some("phong_textured_ltc(corner, e1, e2, base, p, n, r, spec.w)"),
+        }),
+        summary: "S by phong-ltc times the prefiltered texture fetched after the LTC's transform (Heitz et al. 2016, section 5.3); E by lambert-textured-ltc (docs/math.md section 17.4)",
+        report: &[],
+        timing: &[],
+        sweep: &[],
+    },
+];
+
 /// A define every lighting variant sets besides the methods' own
 /// parameters: the one list `build.rs` validates (every value below at
 /// least once, in both entry points), the renderer's `Variant::defines`
@@ -789,7 +930,12 @@ pub fn pattern(e: &Entry) -> String {
 /// The method ids and the default value of every parameter define, as GLSL.
 pub fn methods_glsl() -> String {
     let mut s = String::from("// Generated by build.rs from src/methods/table.rs. Do not edit.\n");
-    for table in [AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS] {
+    for table in [
+        AREA_METHODS,
+        ENV_METHODS,
+        ENV_PHONG_METHODS,
+        TEXTURED_METHODS,
+    ] {
         for (i, g) in table.iter().filter_map(|e| e.gpu).enumerate() {
             s += &format!("#define {} {i}\n", g.define);
         }
@@ -798,6 +944,7 @@ pub fn methods_glsl() -> String {
         .iter()
         .chain(ENV_METHODS)
         .chain(ENV_PHONG_METHODS)
+        .chain(TEXTURED_METHODS)
         .filter_map(|e| e.param.map(|p| p.define))
         .chain(FRAME_DEFINES.iter().map(|d| d.name))
         .collect();
@@ -866,6 +1013,25 @@ pub fn area_dispatch_glsl() -> String {
             g.call
         ),
         None => format!("    e = {};\n    s = 0.0;\n", g.call),
+    });
+    s + "}\n"
+}
+
+/// `generated/textured_dispatch.glsl`: every textured-light method's
+/// include and `textured_kernels`, the per-channel kernels of one textured
+/// rectangle by the frame's `TEXTURED_METHOD` (its data at `base`).
+pub fn textured_dispatch_glsl() -> String {
+    let mut s = String::from(
+        "// Generated by build.rs from src/methods/table.rs (TEXTURED_METHODS). Do not edit.\n",
+    );
+    s += &includes_of(TEXTURED_METHODS);
+    s += "void textured_kernels(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, vec3 n, vec3 r, vec4 spec, out vec3 e, out vec3 s) {\n";
+    s += &chain(TEXTURED_METHODS, "TEXTURED_METHOD", |g| match g.lobe_call {
+        Some(lobe) => format!(
+            "    e = {};\n#if SPECULAR\n    s = {lobe};\n#else\n    s = vec3(0.0);\n#endif\n",
+            g.call
+        ),
+        None => format!("    e = {};\n    s = vec3(0.0);\n", g.call),
     });
     s + "}\n"
 }

@@ -117,7 +117,7 @@ fn eval_f64(method: AreaMethod, c: &Case, lobe: bool, seed: u64) -> f64 {
     match method.technique().sampler() {
         Some(sample) => {
             let k = method.param().unwrap_or(1);
-            sample(&c.light.geom(), c.p, c.n, &f, k, &mut Rng::new(seed)).mean
+            sample(&c.light.geom(), c.p, c.n, &f, None, k, &mut Rng::new(seed)).mean
         }
         None => mean_kernel::<f64>(method, c),
     }

@@ -10,8 +10,10 @@
 //! continuous: a `1e-9`-sized rectangle of radiance `Le` and a point light of
 //! intensity `Le * 1e-18` give the same `g` to rounding (tested).
 
+use super::light_texture::LightTexture;
 use super::real::{Real, V3};
 use glam::DVec3;
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a light was rejected.
@@ -31,6 +33,8 @@ pub enum LightError {
     Degenerate { area: f64, product: f64 },
     #[error("light normal is zero or not finite")]
     BadNormal,
+    #[error("only rectangle lights take a texture (a point or line light has no area)")]
+    TextureOnDegenerate,
     #[error("line light normal must be perpendicular to its edge (|n.e|/|e| = {0:e})")]
     NormalNotPerpendicular(f64),
 }
@@ -62,6 +66,9 @@ pub struct Emitter {
     intensity: [f64; 3],
     shape: LightShape,
     two_sided: bool,
+    /// The radiance pattern of a textured rectangle (docs/math.md section
+    /// 17): radiance at `q(u, v)` is `radiance x texel(u, v)`.
+    texture: Option<Arc<LightTexture>>,
 }
 
 /// A light's geometry rounded to the working precision `T`.
@@ -165,6 +172,7 @@ impl Emitter {
             intensity: radiance.map(|x| x * area),
             shape: LightShape::Area,
             two_sided: false,
+            texture: None,
         })
     }
 
@@ -184,6 +192,7 @@ impl Emitter {
             intensity,
             shape: LightShape::Point,
             two_sided: false,
+            texture: None,
         })
     }
 
@@ -217,6 +226,7 @@ impl Emitter {
             intensity,
             shape: LightShape::Line,
             two_sided: false,
+            texture: None,
         })
     }
 
@@ -225,6 +235,21 @@ impl Emitter {
     pub fn two_sided(mut self, yes: bool) -> Self {
         self.two_sided = yes;
         self
+    }
+
+    /// Gives a rectangle a texture (point and line lights have no area to
+    /// carry one: refused).
+    pub fn with_texture(mut self, texture: Arc<LightTexture>) -> Result<Self, LightError> {
+        if self.shape != LightShape::Area {
+            return Err(LightError::TextureOnDegenerate);
+        }
+        self.texture = Some(texture);
+        Ok(self)
+    }
+
+    /// The texture of a textured rectangle.
+    pub fn texture(&self) -> Option<&Arc<LightTexture>> {
+        self.texture.as_ref()
     }
 
     pub fn corner(&self) -> DVec3 {

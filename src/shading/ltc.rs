@@ -197,9 +197,10 @@ pub fn phong_ltc<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, s: f64
     ltc_kernel(g, p, n, r, &m)
 }
 
-/// `N lambert(M^-1 P) / (pi A)` for one node `m` (what [`phong_ltc`]
-/// evaluates after the table lookup).
-pub fn ltc_kernel<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, m: &Node) -> T {
+/// The map `d -> M^-1 B^T d` of a node: a direction (or offset) into the
+/// shading frame (`z = n`, `x` toward `R`'s tangent part) and through the
+/// node's `M^-1`. Linear, so it takes a rectangle to a parallelogram.
+pub fn ltc_transform<T: Real>(n: V3<T>, r: V3<T>, m: &Node) -> impl Fn(V3<T>) -> V3<T> + use<T> {
     let cos_t = n.dot(r);
     let mut t1 = r - n * cos_t;
     if t1.length() < T::c(1e-6) {
@@ -220,10 +221,23 @@ pub fn ltc_kernel<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, m: &N
         T::c(m.m20),
         T::c(m.m22),
     );
-    let tr = |d: V3<T>| {
+    move |d: V3<T>| {
         let (x, y, z) = (t1.dot(d), t2.dot(d), n.dot(d));
         V3::new(m00 * x + m02 * z, m11 * y, m20 * x + m22 * z)
-    };
+    }
+}
+
+/// `N lambert(M^-1 P) / (pi A)` for one node `m` (what [`phong_ltc`]
+/// evaluates after the table lookup).
+pub fn ltc_kernel<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, m: &Node) -> T {
+    let tr = ltc_transform(n, r, m);
+    let (m00, m02, m11, m20, m22) = (
+        T::c(m.m00),
+        T::c(m.m02),
+        T::c(m.m11),
+        T::c(m.m20),
+        T::c(m.m22),
+    );
     if g.shape != LightShape::Area {
         // A point or a segment: the limit of a vanishing light, N D_ltc(w)
         // h / r^3 at the point, integrated along the segment (as

@@ -28,12 +28,14 @@ pub use crate::geometry::{clip, real};
 
 pub mod area_lambert;
 pub mod area_phong;
+pub mod area_textured;
 pub mod env_dct;
 pub mod env_phong;
 pub mod env_reference;
 pub mod env_sh;
 pub mod error_bounds;
 pub mod light;
+pub mod light_texture;
 pub mod ltc;
 pub mod moments;
 pub mod monte_carlo;

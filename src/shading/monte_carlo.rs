@@ -85,12 +85,39 @@ fn area_kernel(g: &LightGeom<f64>, q: DVec3, p: DVec3, n: DVec3, f: &Integrand) 
     f.at(x / r, n) * h / (r2 * r)
 }
 
+/// A weight on the light's points by their `(u, v)` (a textured light's
+/// texture channel, docs/math.md section 17.5); `None`: 1.
+pub type Weight<'a> = Option<&'a (dyn Fn(f64, f64) -> f64 + Sync)>;
+
+/// `(u, v)` of the light point `q = P0 + u e1 + v e2` (on its plane).
+fn uv_of(g: &LightGeom<f64>, q: DVec3) -> (f64, f64) {
+    let (e1, e2) = (g.edge1.to_d(), g.edge2.to_d());
+    let rel = q - g.corner.to_d();
+    let (g11, g12, g22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+    let (r1, r2) = (e1.dot(rel), e2.dot(rel));
+    let det = g11 * g22 - g12 * g12;
+    ((g22 * r1 - g12 * r2) / det, (g11 * r2 - g12 * r1) / det)
+}
+
 /// Mean kernel by uniform area sampling: `mean of f(w(q)) h/r^3`, `q` uniform on the light.
 pub fn mc_area(
     g: &LightGeom<f64>,
     p: DVec3,
     n: DVec3,
     f: &Integrand,
+    samples: usize,
+    rng: &mut Rng,
+) -> McEstimate {
+    mc_area_weighted(g, p, n, f, None, samples, rng)
+}
+
+/// [`mc_area`] with each sample weighted by `weight(u, v)`.
+pub fn mc_area_weighted(
+    g: &LightGeom<f64>,
+    p: DVec3,
+    n: DVec3,
+    f: &Integrand,
+    weight: Weight,
     samples: usize,
     rng: &mut Rng,
 ) -> McEstimate {
@@ -104,7 +131,10 @@ pub fn mc_area(
     let (mut s, mut s2) = (0.0, 0.0);
     for _ in 0..samples {
         let (u, v) = (rng.uniform(), rng.uniform());
-        let k = area_kernel(g, c + e1 * u + e2 * v, p, n, f);
+        let mut k = area_kernel(g, c + e1 * u + e2 * v, p, n, f);
+        if let Some(w) = weight {
+            k *= w(u, v);
+        }
         s += k;
         s2 += k * k;
     }
@@ -144,8 +174,22 @@ pub fn mc_solid_angle(
     samples: usize,
     rng: &mut Rng,
 ) -> McEstimate {
+    mc_solid_angle_weighted(g, p, n, f, None, samples, rng)
+}
+
+/// [`mc_solid_angle`] with each sample weighted by `weight(u, v)` of the
+/// light point its direction hits.
+pub fn mc_solid_angle_weighted(
+    g: &LightGeom<f64>,
+    p: DVec3,
+    n: DVec3,
+    f: &Integrand,
+    weight: Weight,
+    samples: usize,
+    rng: &mut Rng,
+) -> McEstimate {
     if g.shape != LightShape::Area {
-        return mc_area(g, p, n, f, samples, rng);
+        return mc_area_weighted(g, p, n, f, weight, samples, rng);
     }
     if g.height(V3::from_d(p)) <= 0.0 || samples == 0 {
         return McEstimate {
@@ -158,8 +202,9 @@ pub fn mc_solid_angle(
     let areas = tris.map(|t| triangle_solid_angle(t[0], t[1], t[2]));
     let omega = areas[0] + areas[1];
     if !(omega > 0.0) {
-        return mc_area(g, p, n, f, samples, rng);
+        return mc_area_weighted(g, p, n, f, weight, samples, rng);
     }
+    let (nl, p0l) = (g.normal.to_d(), g.corner.to_d());
     let p0 = areas[0] / omega;
     let (mut s, mut s2) = (0.0, 0.0);
     for _ in 0..samples {
@@ -168,7 +213,13 @@ pub fn mc_solid_angle(
         let i = usize::from(pick >= p0);
         let t = tris[i];
         let dir = sample_spherical_triangle(t[0], t[1], t[2], areas[i], xi1, xi2);
-        let k = f.at(dir, n) * omega / g.area;
+        let mut k = f.at(dir, n) * omega / g.area;
+        if let Some(w) = weight {
+            // The plane hit along dir: p + dir t, t = nl.(P0 - p) / nl.dir.
+            let q = p + dir * (nl.dot(p0l - p) / nl.dot(dir));
+            let (u, v) = uv_of(g, q);
+            k *= w(u, v);
+        }
         s += k;
         s2 += k * k;
     }

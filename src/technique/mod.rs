@@ -1,6 +1,7 @@
 //! Techniques: every area-light and environment method of the registry
 //! ([`crate::methods::table`]) is one unit in one file under [`area`] or
-//! [`env`], implementing [`AreaTechnique`] or [`EnvTechnique`]. The
+//! [`env`], [`env_phong`] or [`textured`], implementing [`AreaTechnique`],
+//! [`EnvTechnique`], [`EnvPhongTechnique`] or [`TexturedTechnique`]. The
 //! registry holds what the build sees (names, parameters, GLSL includes and
 //! calls, sweep lists); the technique holds the Rust-side meaning (which
 //! quantity, its E pairing, integer-shininess needs, preparation, GPU data,
@@ -16,6 +17,7 @@ pub mod cases;
 pub mod env;
 pub mod env_phong;
 pub mod handle;
+pub mod textured;
 
 pub use area::{
     AreaMethod, AreaTechnique, KernelArgs, KernelFloat, Quantity, check_area_inputs,
@@ -24,3 +26,4 @@ pub use area::{
 pub use cases::{Case, cases_at, stiff_cases};
 pub use env::{EnvMethod, EnvTechnique, Prepared};
 pub use env_phong::{EnvPhongMethod, EnvPhongTechnique, PreparedLobe};
+pub use textured::{TexturedMethod, TexturedTechnique, evaluate_textured};

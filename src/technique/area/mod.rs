@@ -26,7 +26,7 @@ mod point;
 use crate::geometry::real::{Real, V3};
 use crate::methods::{self, AREA_METHODS, Entry};
 use crate::rng::Rng;
-use crate::shading::monte_carlo::{Integrand, McEstimate};
+use crate::shading::monte_carlo::{Integrand, McEstimate, Weight};
 use crate::shading::{DistanceModel, Emitter, Estimate, LightGeom, Lobe, ShadingError, unit};
 use glam::DVec3;
 use std::fmt;
@@ -69,8 +69,10 @@ pub struct KernelArgs<'a, T> {
     pub param: Option<usize>,
 }
 
-/// A Monte Carlo estimator of a one-sided light's mean kernel.
-pub type Sampler = fn(&LightGeom<f64>, DVec3, DVec3, &Integrand, usize, &mut Rng) -> McEstimate;
+/// A Monte Carlo estimator of a one-sided light's mean kernel, each sample
+/// weighted by the light's texture channel at its `(u, v)` if given.
+pub type Sampler =
+    fn(&LightGeom<f64>, DVec3, DVec3, &Integrand, Weight, usize, &mut Rng) -> McEstimate;
 
 /// One area-light method. Nothing here has a default but the sampler:
 /// a technique that forgets to say what it computes does not compile.
@@ -416,6 +418,11 @@ pub fn evaluate_area(
 ) -> Result<Estimate, ShadingError> {
     let (n, lobe) = check_area_inputs(method, p, n, lobe)?;
     let t = method.technique();
+    if light.texture().is_some() && t.sampler().is_none() {
+        return Err(ShadingError::Invalid(format!(
+            "the light has a texture and {method} takes constant lights: use a textured method (lambert-textured-*, phong-textured-*) or mc-area:N / mc-solid-angle:N"
+        )));
+    }
     let Some(sample) = t.sampler() else {
         // Only lobe methods read `r` and `s`, and they were checked above to have a lobe.
         let l = lobe.unwrap_or(Lobe {
@@ -442,17 +449,38 @@ pub fn evaluate_area(
         None => Integrand::Irradiance,
     };
     let samples = method.param().unwrap_or(1);
-    let mut rng = Rng::new(seed);
     let geom = light.geom::<f64>();
-    let mut est = sample(&geom, p, n, &f, samples, &mut rng);
+    let i = light.intensity();
+    if let Some(tex) = light.texture() {
+        if light.is_two_sided() {
+            return Err(ShadingError::Invalid(
+                "a textured light is one-sided (\"two_sided\" with a texture)".into(),
+            ));
+        }
+        // One estimate per channel on the same samples (the same seed),
+        // each weighted by that channel of the texture.
+        let mut rgb = [0.0; 3];
+        let mut err = [0.0; 3];
+        for c in 0..3 {
+            let w = |u: f64, v: f64| tex.at(u, v)[c];
+            let est = sample(&geom, p, n, &f, Some(&w), samples, &mut Rng::new(seed));
+            rgb[c] = i[c] * est.mean;
+            err[c] = i[c] * est.stderr;
+        }
+        return Ok(Estimate {
+            rgb,
+            stderr: Some(err),
+        });
+    }
+    let mut rng = Rng::new(seed);
+    let mut est = sample(&geom, p, n, &f, None, samples, &mut rng);
     if light.is_two_sided() {
-        let back = sample(&geom.flipped(), p, n, &f, samples, &mut rng);
+        let back = sample(&geom.flipped(), p, n, &f, None, samples, &mut rng);
         est = McEstimate {
             mean: est.mean + back.mean,
             stderr: est.stderr.hypot(back.stderr),
         };
     }
-    let i = light.intensity();
     Ok(Estimate {
         rgb: i.map(|x| x * est.mean),
         stderr: Some(i.map(|x| x * est.stderr)),

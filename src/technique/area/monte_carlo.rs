@@ -1,10 +1,11 @@
 //! `mc-area:N` and `mc-solid-angle:N`: unbiased Monte Carlo estimators of
 //! `E` or `S` (whichever a lobe selects), `N` points uniform on the
 //! light's area or directions uniform in its solid angle (docs/math.md
-//! section 6). CPU only; [`crate::shading::monte_carlo`].
+//! section 6), a textured light's texture honoured (section 17.5). CPU
+//! only; [`crate::shading::monte_carlo`].
 
 use super::{AreaMethod, AreaTechnique, KernelArgs, Quantity, Sampler};
-use crate::shading::monte_carlo::{mc_area, mc_solid_angle};
+use crate::shading::monte_carlo::{mc_area_weighted, mc_solid_angle_weighted};
 
 pub struct MonteCarlo {
     name: &'static str,
@@ -13,12 +14,12 @@ pub struct MonteCarlo {
 }
 pub const AREA: MonteCarlo = MonteCarlo {
     name: "mc-area",
-    sampler: mc_area,
+    sampler: mc_area_weighted,
     handle: AreaMethod::McArea,
 };
 pub const SOLID_ANGLE: MonteCarlo = MonteCarlo {
     name: "mc-solid-angle",
-    sampler: mc_solid_angle,
+    sampler: mc_solid_angle_weighted,
     handle: AreaMethod::McSolidAngle,
 };
 
