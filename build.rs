@@ -5,9 +5,9 @@
 //! validated in every method variant, and its include-resolved source is
 //! kept for the renderer, which compiles the variant a scene needs at run
 //! time. Binding numbers and constants come from `shaders/layout.txt` only;
-//! method ids, parameter defines and the three dispatch includes
+//! method ids, parameter defines and the four dispatch includes
 //! (`generated/area_dispatch.glsl`, `generated/env_dispatch.glsl`,
-//! `generated/env_phong_dispatch.glsl`) are
+//! `generated/env_phong_dispatch.glsl`, `generated/textured_dispatch.glsl`) are
 //! generated from the method registry, `src/methods/table.rs`.
 
 #[path = "src/methods/table.rs"]
@@ -59,6 +59,10 @@ fn run() -> Result<(), String> {
     virtual_files.insert(
         "generated/env_phong_dispatch.glsl".to_string(),
         methods::env_phong_dispatch_glsl(),
+    );
+    virtual_files.insert(
+        "generated/textured_dispatch.glsl".to_string(),
+        methods::textured_dispatch_glsl(),
     );
     for (name, text) in &virtual_files {
         // Kept next to the SPIR-V for readers of the generated code.
@@ -178,12 +182,18 @@ fn validate_variants(
     };
     let (area, env) = (gpu(methods::AREA_METHODS), gpu(methods::ENV_METHODS));
     let glossy = gpu(methods::ENV_PHONG_METHODS);
+    let textured = gpu(methods::TEXTURED_METHODS);
     let widest = methods::FRAME_DEFINES
         .iter()
         .map(|d| d.values.len())
         .max()
         .unwrap_or(1);
-    let rounds = area.len().max(env.len()).max(glossy.len()).max(2 * widest);
+    let rounds = area
+        .len()
+        .max(env.len())
+        .max(glossy.len())
+        .max(textured.len())
+        .max(2 * widest);
     let mut seen: Vec<Vec<bool>> = methods::FRAME_DEFINES
         .iter()
         .map(|d| vec![false; d.values.len()])
@@ -195,12 +205,17 @@ fn validate_variants(
             .enumerate()
         {
             let gm = glossy[(i + j) % glossy.len()];
+            let tm = textured[(i + j) % textured.len()];
             let mut defines = vec![
                 ("AREA_METHOD".to_string(), a.gpu.unwrap().define.to_string()),
                 ("ENV_METHOD".to_string(), em.gpu.unwrap().define.to_string()),
                 (
                     "ENV_PHONG_METHOD".to_string(),
                     gm.gpu.unwrap().define.to_string(),
+                ),
+                (
+                    "TEXTURED_METHOD".to_string(),
+                    tm.gpu.unwrap().define.to_string(),
                 ),
             ];
             // Each define steps through its values at its own rate, so
@@ -210,13 +225,13 @@ fn validate_variants(
                 seen[k][v] = true;
                 defines.push((d.name.to_string(), d.values[v].to_string()));
             }
-            for p in [em.param, gm.param].into_iter().flatten() {
+            for p in [em.param, gm.param, tm.param].into_iter().flatten() {
                 defines.push((p.define.to_string(), p.min.clamp(2, 4).to_string()));
             }
             let (module, _) = compile_module(src, stage, &defines).map_err(|err| {
                 format!(
-                    "shaders/{name} ({}, {}, {}):\n{err}",
-                    a.name, em.name, gm.name
+                    "shaders/{name} ({}, {}, {}, {}):\n{err}",
+                    a.name, em.name, gm.name, tm.name
                 )
             })?;
             check_bindings(name, &module, Some(set))?;

@@ -50,6 +50,7 @@ layout(std430, set = 0, binding = B_BVH) readonly buffer BvhData {
 // (src/methods/table.rs): each defines one function that evaluates the
 // frame's method; this file composes them and never branches on a method.
 #include "generated/area_dispatch.glsl"
+#include "generated/textured_dispatch.glsl"
 #include "generated/env_dispatch.glsl"
 #include "generated/env_phong_dispatch.glsl"
 #include "inc/accumulate.glsl"
@@ -126,7 +127,7 @@ void main() {
     vec3 r = reflect(-to_eye, n);
     vec3 e_area = vec3(0.0);
     vec3 s_area = vec3(0.0);
-#if AREA_METHOD != AREA_NONE
+#if AREA_METHOD != AREA_NONE || TEXTURED_METHOD != TEXTURED_NONE
     // The counts read once: a storage-buffer load in a loop condition is
     // repeated every iteration (8% of the lighting pass with 16 lights on
     // lavapipe, `report gpu-timings`).

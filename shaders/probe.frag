@@ -21,6 +21,7 @@
 #include "inc/cubemap.glsl"
 #include "inc/point_light.glsl"
 #include "generated/area_dispatch.glsl"
+#include "generated/textured_dispatch.glsl"
 #include "generated/env_dispatch.glsl"
 #include "generated/env_phong_dispatch.glsl"
 #include "inc/accumulate.glsl"

@@ -9,7 +9,7 @@ use closedlight::render::capture::{write_exr, write_png};
 use closedlight::render::{Readback, RenderSettings, Renderer};
 use closedlight::scene::Scene;
 use closedlight::technique::AreaMethod;
-use closedlight::technique::{EnvMethod, EnvPhongMethod};
+use closedlight::technique::{EnvMethod, EnvPhongMethod, TexturedMethod};
 use std::path::{Path, PathBuf};
 
 /// `closedlight render`'s arguments (also built by `view`).
@@ -30,6 +30,9 @@ pub struct RenderArgs {
     /// Area-light method (a GPU method of the registry, `none`, or the `point` baseline).
     #[arg(long, default_value = "phong-exact", long_help = closedlight::methods::render_area_help())]
     pub area_method: String,
+    /// Method of the textured rectangle lights (a GPU textured method of the registry, or none).
+    #[arg(long, default_value = DEFAULT_TEXTURED, long_help = closedlight::methods::render_textured_help())]
+    pub textured_method: String,
     /// Environment method without the `env-` prefix (dct:4, sh:2, ...), or none.
     #[arg(long, default_value = "dct:4", long_help = closedlight::methods::render_env_help())]
     pub env_method: String,
@@ -114,6 +117,9 @@ pub struct ViewArgs {
     /// Area-light method (as for render).
     #[arg(long, default_value = "phong-exact", long_help = closedlight::methods::render_area_help())]
     pub area_method: String,
+    /// Textured-light method (as for render).
+    #[arg(long, default_value = DEFAULT_TEXTURED, long_help = closedlight::methods::render_textured_help())]
+    pub textured_method: String,
     /// Environment method (as for render).
     #[arg(long, default_value = "sh:2", long_help = closedlight::methods::render_env_help())]
     pub env_method: String,
@@ -151,6 +157,7 @@ impl ViewArgs {
             out: PathBuf::new(),
             size: self.size.clone(),
             area_method: self.area_method.clone(),
+            textured_method: self.textured_method.clone(),
             env_method: self.env_method.clone(),
             env_phong_method: self.env_phong_method.clone(),
             aov: false,
@@ -176,6 +183,14 @@ pub const VIEW_SHADOWS: &str = "pcss";
 /// `--area-method` (see [`AreaMethod::parse_frame`]).
 pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
     AreaMethod::parse_frame(s).map_err(|e| anyhow::anyhow!("--area-method {s}: {e}"))
+}
+
+/// `--textured-method`'s default (README: why this one).
+pub const DEFAULT_TEXTURED: &str = "phong-textured-blocks:8";
+
+/// `--textured-method` (see [`TexturedMethod::parse_frame`]).
+pub fn parse_textured_method(s: &str) -> Result<Option<TexturedMethod>> {
+    TexturedMethod::parse_frame(s).map_err(|e| anyhow::anyhow!("--textured-method {s}: {e}"))
 }
 
 /// `--env-phong-method`'s default (README: why this one).
@@ -231,6 +246,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
     }
     let (width, height) = parse_size(&a.size)?;
     let area_method = parse_area_method(&a.area_method)?;
+    let textured_method = parse_textured_method(&a.textured_method)?;
     let env_method = parse_env_method(&a.env_method)?;
     // `--env-method none` turns the environment off, its reflections too.
     let env_phong_method =
@@ -281,6 +297,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         width,
         height,
         area_method,
+        textured_method,
         env_method,
         env_phong_method,
         exposure_ev: a.look.exposure,

@@ -4,6 +4,9 @@
 //! engines' LTC approximation's exact cases, and Monte Carlo honouring the
 //! texture.
 
+#![allow(clippy::needless_range_loop)] // per-channel loops over parallel arrays
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // !(x > 0) is true for NaN too
+
 mod common;
 
 use closedlight::geometry::real::V3;

@@ -8,13 +8,16 @@
 // bvh.glsl and visibility.glsl (SHADOW_RT).
 
 // Rectangle light `li`, its 4 vec4s at area_lights[o]: corner, edge1,
-// edge2, radiance.
+// edge2, (radiance, textured data base + 1 or 0). An untextured light
+// takes AREA_METHOD's scalar kernels; a textured one TEXTURED_METHOD's
+// per-channel kernels (docs/math.md section 17), its data at the base.
 void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, ivec2 px,
                      inout vec3 e_area, inout vec3 s_area) {
     vec3 corner = area_lights[o].xyz;
     vec3 e1 = area_lights[o + 1].xyz;
     vec3 e2 = area_lights[o + 2].xyz;
-    vec3 intensity = area_lights[o + 3].rgb * length(cross(e1, e2));
+    vec4 rad = area_lights[o + 3];
+    vec3 intensity = rad.rgb * length(cross(e1, e2));
 #if HORIZON_EARLY_OUT
     // Every method's E and S vanish when p is behind the light or the
     // light is wholly below p's horizon: skip it before any clipping (a
@@ -25,17 +28,30 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, 
 #else
     {
 #endif
-        float e_kernel;
-        float s_kernel;
-        area_kernels(corner, e1, e2, p, n, r, spec, e_kernel, s_kernel);
+        vec3 e_kernel = vec3(0.0);
+        vec3 s_kernel = vec3(0.0);
+#if TEXTURED_METHOD != TEXTURED_NONE
+        if (rad.w > 0.5) {
+            textured_kernels(corner, e1, e2, int(rad.w + 0.5) - 1, p, n, r, spec, e_kernel, s_kernel);
+        } else
+#endif
+        {
+            float e_k;
+            float s_k;
+            area_kernels(corner, e1, e2, p, n, r, spec, e_k, s_k);
+            e_kernel = vec3(e_k);
+            s_kernel = vec3(s_k);
+        }
+        bool lit = max(max(e_kernel.x, e_kernel.y), e_kernel.z) > 0.0
+                   || max(max(s_kernel.x, s_kernel.y), s_kernel.z) > 0.0;
 #if SHADOWS == SHADOW_PCSS
-        if (e_kernel > 0.0 || s_kernel > 0.0) {
+        if (lit) {
             float vis = light_visibility(li, corner + 0.5 * (e1 + e2), e1, e2, p, n, shadow_angle(px));
             e_kernel *= vis;
             s_kernel *= vis;
         }
 #elif SHADOWS == SHADOW_RT
-        if (e_kernel > 0.0 || s_kernel > 0.0) {
+        if (lit) {
             vec2 vis = area_visibility(corner, e1, e2, p, ng, n, r, spec.w, px, uint(li));
             e_kernel *= vis.x;
             s_kernel *= vis.y;

@@ -34,17 +34,25 @@ vec3 ltc_apply(vec4 a, vec4 b, vec3 t1, vec3 t2, vec3 n, vec3 d) {
     return vec3(a.x * x + a.y * z, a.z * y, a.w * x + b.x * z);
 }
 
-// N lambert(M^-1 P) / (pi A) for one node (a, b).
-float ltc_kernel(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, vec4 a, vec4 b) {
+// The shading frame: z = n, x toward R's tangent part (any tangent when R
+// is along n, where the lobe is symmetric about n). Twin: ltc_transform
+// in src/shading/ltc.rs.
+void ltc_frame(vec3 n, vec3 r, out vec3 t1, out vec3 t2) {
     float cos_t = dot(n, r);
-    vec3 t1 = r - n * cos_t;
+    t1 = r - n * cos_t;
     if (length(t1) < 1e-6) {
-        // R along n: the lobe is symmetric about n, any tangent will do.
         vec3 ax = abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
         t1 = ax - n * dot(n, ax);
     }
     t1 = normalize(t1);
-    vec3 t2 = cross(n, t1);
+    t2 = cross(n, t1);
+}
+
+// N lambert(M^-1 P) / (pi A) for one node (a, b).
+float ltc_kernel(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, vec4 a, vec4 b) {
+    vec3 t1;
+    vec3 t2;
+    ltc_frame(n, r, t1, t2);
     vec3 f1 = ltc_apply(a, b, t1, t2, n, e1);
     vec3 f2 = ltc_apply(a, b, t1, t2, n, e2);
     float area = length(cross(f1, f2));

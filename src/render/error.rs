@@ -10,7 +10,7 @@ use crate::scene::Scene;
 use crate::shading::shade::{Incident, SurfaceMaterial, shade};
 use crate::shading::{Lobe, point_light::punctual_kernels};
 use crate::technique::{AreaMethod, evaluate_area};
-use crate::technique::{EnvMethod, EnvPhongMethod};
+use crate::technique::{EnvMethod, EnvPhongMethod, TexturedMethod, evaluate_textured};
 
 /// The environment's light a reference computes: its map, the diffuse
 /// method for `E_env` and the glossy one for `S_env` (`None`: left out).
@@ -49,7 +49,21 @@ pub fn reference_radiance(
     area: Option<AreaMethod>,
     env: Option<EnvLight<'_>>,
 ) -> [f64; 3] {
-    radiance_at(frame, i, scene, area, env, None, 0)
+    radiance_at(frame, i, scene, (area, None), env, None, 0)
+}
+
+/// [`reference_radiance`] with the textured rectangles by `textured`
+/// (docs/math.md section 17; `None` leaves them out, as the untextured
+/// ones without `area`).
+pub fn reference_radiance_textured(
+    frame: &Frame,
+    i: usize,
+    scene: &Scene,
+    area: Option<AreaMethod>,
+    textured: Option<TexturedMethod>,
+    env: Option<EnvLight<'_>>,
+) -> [f64; 3] {
+    radiance_at(frame, i, scene, (area, textured), env, None, 0)
 }
 
 /// [`reference_radiance`] of every pixel in `pixels` (all pixels if
@@ -65,6 +79,19 @@ pub fn reference_image(
     shadow: Option<Occlusion<'_>>,
     pixels: Option<&[usize]>,
 ) -> Vec<[f64; 3]> {
+    reference_image_textured(frame, scene, (area, None), env, shadow, pixels)
+}
+
+/// [`reference_image`] with the textured rectangles by the second method
+/// of `methods` (see [`reference_radiance_textured`]).
+pub fn reference_image_textured(
+    frame: &Frame,
+    scene: &Scene,
+    methods: (Option<AreaMethod>, Option<TexturedMethod>),
+    env: Option<EnvLight<'_>>,
+    shadow: Option<Occlusion<'_>>,
+    pixels: Option<&[usize]>,
+) -> Vec<[f64; 3]> {
     let all: Vec<usize>;
     let pixels = match pixels {
         Some(p) => p,
@@ -75,7 +102,7 @@ pub fn reference_image(
     };
     let one = |&i: &usize| {
         if frame.position[i][3] == 1.0 {
-            radiance_at(frame, i, scene, area, env, shadow, i as u64)
+            radiance_at(frame, i, scene, methods, env, shadow, i as u64)
         } else {
             [0.0; 3]
         }
@@ -113,7 +140,7 @@ fn radiance_at(
     frame: &Frame,
     i: usize,
     scene: &Scene,
-    area: Option<AreaMethod>,
+    (area, textured): (Option<AreaMethod>, Option<TexturedMethod>),
     env: Option<EnvLight<'_>>,
     shadow: Option<Occlusion<'_>>,
     seed: u64,
@@ -137,13 +164,24 @@ fn radiance_at(
     };
     let px = (i as u32 % frame.width, i as u32 / frame.width);
     let x = receiver(frame, i, r, shininess);
-    if let Some(m) = area {
+    if area.is_some() || textured.is_some() {
+        let lobe = Some(Lobe { r, shininess });
         for (k, l) in scene.lights.iter().enumerate() {
-            let e = evaluate_area(m.irradiance_method(), l, p, n, None, seed).ok();
-            let s = m
-                .is_phong()
-                .then(|| evaluate_area(m, l, p, n, Some(Lobe { r, shininess }), seed).ok())
-                .flatten();
+            let (e, s) = match (l.texture(), area, textured) {
+                (Some(_), _, Some(t)) => (
+                    evaluate_textured(t.irradiance_method(), l, p, n, None).ok(),
+                    t.is_phong()
+                        .then(|| evaluate_textured(t, l, p, n, lobe).ok())
+                        .flatten(),
+                ),
+                (None, Some(m), _) => (
+                    evaluate_area(m.irradiance_method(), l, p, n, None, seed).ok(),
+                    m.is_phong()
+                        .then(|| evaluate_area(m, l, p, n, lobe, seed).ok())
+                        .flatten(),
+                ),
+                _ => continue,
+            };
             let lit = |v: &Option<crate::shading::Estimate>| {
                 v.as_ref().is_some_and(|v| v.rgb.iter().any(|&c| c > 0.0))
             };
@@ -158,14 +196,15 @@ fn radiance_at(
                 add(&mut incident.s_area, s.rgb, vis[1]);
             }
         }
-        for l in &scene.punctual_lights {
+        // Punctual lights are shaded with the untextured method's frame.
+        for l in scene.punctual_lights.iter().filter(|_| area.is_some()) {
             let (ke, ks) = punctual_kernels(l.kind, l.position, p, n, r, shininess);
             let vis = match shadow {
                 Some(o) if ke > 0.0 || ks > 0.0 => o.punctual_visibility(l, &x),
                 _ => 1.0,
             };
             add(&mut incident.e_area, l.intensity, ke * vis);
-            if m.is_phong() {
+            if area.is_some_and(|m| m.is_phong()) {
                 add(&mut incident.s_area, l.intensity, ks * vis);
             }
         }

@@ -15,7 +15,7 @@ use crate::methods::{self, AREA_METHODS, NONE_ID};
 use crate::scene::{Punctual, PunctualLight};
 use crate::shading::Emitter;
 use crate::shading::point_light::spot_cone;
-use crate::technique::AreaMethod;
+use crate::technique::{AreaMethod, TexturedMethod};
 use ash::vk;
 use glam::DVec3;
 
@@ -67,17 +67,36 @@ fn upload(
 
 impl Renderer {
     /// Rectangles, then point lights, into the persistent light buffer.
-    pub(super) fn write_lights(&mut self, rects: &[Emitter], punctual: &[PunctualLight]) {
+    /// A textured rectangle without its method's data (`textured_bases` 0)
+    /// is dark, or with `textured_as_mean` (the point baseline) its mean
+    /// radiance.
+    pub(super) fn write_lights(
+        &mut self,
+        rects: &[Emitter],
+        punctual: &[PunctualLight],
+        textured_as_mean: bool,
+    ) {
         let v4 = |v: glam::DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
         let mut lights: Vec<[f32; 4]> = Vec::with_capacity(LIGHT_VEC4S);
-        for l in rects {
+        for (i, l) in rects.iter().enumerate() {
             // check_frame refused lights without a radiance (points, lines).
-            let rad = l.radiance().unwrap_or_default();
+            let mut rad = l.radiance().unwrap_or_default();
+            // w: a textured light's data base plus one (write_env), else 0.
+            let base = self.textured_bases.get(i).copied().unwrap_or(0);
+            if let (Some(t), 0) = (l.texture(), base) {
+                rad = std::array::from_fn(|c| {
+                    if textured_as_mean {
+                        rad[c] * t.mean[c]
+                    } else {
+                        0.0
+                    }
+                });
+            }
             lights.extend([
                 v4(l.corner()),
                 v4(l.edge1()),
                 v4(l.edge2()),
-                [rad[0] as f32, rad[1] as f32, rad[2] as f32, 0.0],
+                [rad[0] as f32, rad[1] as f32, rad[2] as f32, base as f32],
             ]);
         }
         for pl in punctual {
@@ -114,6 +133,7 @@ impl Renderer {
         env: Option<&Environment>,
         s: &RenderSettings,
         variant: Variant,
+        rects: &[Emitter],
     ) -> Result<(), RenderError> {
         let env = env.filter(|_| variant.env != NONE_ID || variant.env_phong != NONE_ID);
         let diffuse = s.env_method.filter(|_| variant.env != NONE_ID);
@@ -122,10 +142,33 @@ impl Renderer {
         // when one of them changed.
         // Ray-traced shadows sample the map by its importance.
         let sampled = variant.shadows == SHADOW_RT;
-        // phong-ltc reads its table from the same buffer.
+        // phong-ltc and phong-textured-ltc read the LTC table from the same buffer.
         let ltc = methods::gpu_id(AREA_METHODS, AreaMethod::PhongLtc.technique().name())
-            == Some(variant.area);
-        let key = (env.map(|e| (e.content_id, diffuse, glossy, sampled)), ltc);
+            == Some(variant.area)
+            || methods::gpu_id(
+                methods::TEXTURED_METHODS,
+                TexturedMethod::PhongLtc.technique().name(),
+            ) == Some(variant.textured);
+        // Textured lights read their method's data from it too, one block
+        // per light (its textures known by identity: they never change).
+        let textured = s
+            .textured_method
+            .filter(|_| variant.textured != NONE_ID)
+            .map(|m| {
+                let ids = rects
+                    .iter()
+                    .map(|l| {
+                        l.texture()
+                            .map_or(0, |t| std::sync::Arc::as_ptr(t) as usize)
+                    })
+                    .collect::<Vec<_>>();
+                (m, ids)
+            });
+        let key = (
+            env.map(|e| (e.content_id, diffuse, glossy, sampled)),
+            ltc,
+            textured.clone(),
+        );
         if self.env.is_some() && self.env_key == key {
             return Ok(());
         }
@@ -147,6 +190,24 @@ impl Renderer {
         if ltc {
             self.ltc_base = data.len() as u32;
             data.extend(crate::shading::ltc::ltc_gpu_data());
+        }
+        self.textured_bases = vec![0; rects.len()];
+        if let Some((m, _)) = &textured {
+            for (i, l) in rects.iter().enumerate() {
+                if let Some(t) = l.texture() {
+                    let block = m.gpu_data(t).ok_or_else(|| {
+                        RenderError::Unsupported(format!("{m} is CPU-only (closedlight eval)"))
+                    })?;
+                    self.textured_bases[i] = data.len() as u32 + 1;
+                    data.extend(block);
+                }
+            }
+            if data.len() >= 1 << 24 {
+                return Err(RenderError::Unsupported(format!(
+                    "the textured lights' data ({} vec4s) exceeds what the light buffer can address (2^24)",
+                    data.len()
+                )));
+            }
         }
         self.env_key = key;
         if upload(&self.gpu, &mut self.env, "environment data", data)? {
@@ -358,7 +419,7 @@ pub(super) fn frame_uniform(
     FrameUniform {
         camera_position: [cam.x as f32, cam.y as f32, cam.z as f32, 1.0],
         counts: [
-            if variant.area == NONE_ID {
+            if variant.area == NONE_ID && variant.textured == NONE_ID {
                 0
             } else {
                 lights as u32
@@ -397,6 +458,10 @@ pub(super) fn frame_uniform(
         shadow_params: [0; 4],
     }
 }
+
+/// What the textured lights' data was made from: the method and each
+/// shaded rectangle's texture by identity (0: none).
+pub(in crate::render) type TexturedKey = (crate::technique::TexturedMethod, Vec<usize>);
 
 /// What the environment buffer holds: the map's fingerprint, the diffuse
 /// method, the glossy one, and whether the shadow rays' sampling table.

@@ -27,10 +27,12 @@ pub use visibility::Shadows;
 
 use crate::env::Environment;
 use crate::gpu::GpuError;
-use crate::methods::{self, AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, NONE_ID};
+use crate::methods::{
+    self, AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, NONE_ID, TEXTURED_METHODS,
+};
 use crate::scene::Scene;
 use crate::technique::AreaMethod;
-use crate::technique::{EnvMethod, EnvPhongMethod};
+use crate::technique::{EnvMethod, EnvPhongMethod, TexturedMethod};
 use layout::*;
 use thiserror::Error;
 
@@ -49,8 +51,11 @@ pub enum RenderError {
 pub struct RenderSettings {
     pub width: u32,
     pub height: u32,
-    /// Closed-form area method (`None`: area lights off).
+    /// Closed-form area method of the untextured rectangles (`None`: off).
     pub area_method: Option<AreaMethod>,
+    /// Method of the textured rectangles (`None`: off; docs/math.md
+    /// section 17).
+    pub textured_method: Option<TexturedMethod>,
     /// Environment method (`None`: environment off).
     pub env_method: Option<EnvMethod>,
     /// Glossy environment method, the map in specular materials
@@ -133,6 +138,7 @@ impl Default for RenderSettings {
             width: 64,
             height: 64,
             area_method: None,
+            textured_method: None,
             env_method: None,
             env_phong_method: None,
             exposure_ev: 0.0,
@@ -183,6 +189,11 @@ pub struct Variant {
     /// The area method's parameter and the define it goes to (an auto
     /// method's budget).
     pub area_param: Option<(&'static str, usize)>,
+    /// GPU id of the textured-light method (`TEXTURED_METHOD`; none
+    /// unless the scene has a textured light).
+    pub textured: u32,
+    /// The textured method's parameter and its define.
+    pub textured_param: Option<(&'static str, usize)>,
     /// GPU id of the environment method (`ENV_METHOD`).
     pub env: u32,
     /// The environment method's parameter and the define it goes to.
@@ -243,9 +254,19 @@ impl Variant {
         };
         // The point baseline times the rectangles alone: no punctual lights, no shadows.
         let baseline = shaded == Some(AreaMethod::Point);
+        // Textured rectangles: their own method, only when the scene has one
+        // (the baseline takes them as points, untextured).
+        let textured_lights = scene.lights.iter().any(|l| l.texture().is_some());
+        let (textured, textured_param) = match s.textured_method {
+            Some(m) if textured_lights && !baseline => textured_part(m)?,
+            _ => (NONE_ID, None),
+        };
+        let lit = area != NONE_ID || textured != NONE_ID;
         let mut v = Variant {
             area,
             area_param,
+            textured,
+            textured_param,
             env: NONE_ID,
             env_param: None,
             env_phong: NONE_ID,
@@ -254,7 +275,7 @@ impl Variant {
             punctual_lights: area != NONE_ID
                 && !baseline
                 && (!scene.punctual_lights.is_empty() || !s.omit.punctual_loop),
-            shadows: if area != NONE_ID && !baseline {
+            shadows: if lit && !baseline {
                 s.shadows.mode()
             } else {
                 SHADOW_OFF
@@ -296,9 +317,11 @@ impl Variant {
         };
         let param = |p: Option<(&str, usize)>| p.map(|(_, v)| format!(":{v}")).unwrap_or_default();
         format!(
-            "area={}{} env={}{} env-phong={}{}",
+            "area={}{} textured={}{} env={}{} env-phong={}{}",
             name(AREA_METHODS, self.area),
             param(self.area_param),
+            name(TEXTURED_METHODS, self.textured),
+            param(self.textured_param),
             name(ENV_METHODS, self.env),
             param(self.env_param),
             name(ENV_PHONG_METHODS, self.env_phong),
@@ -331,10 +354,16 @@ impl Variant {
             ("AREA_METHOD".to_string(), self.area.to_string()),
             ("ENV_METHOD".to_string(), self.env.to_string()),
             ("ENV_PHONG_METHOD".to_string(), self.env_phong.to_string()),
+            ("TEXTURED_METHOD".to_string(), self.textured.to_string()),
         ];
-        for (name, value) in [self.area_param, self.env_param, self.env_phong_param]
-            .into_iter()
-            .flatten()
+        for (name, value) in [
+            self.area_param,
+            self.env_param,
+            self.env_phong_param,
+            self.textured_param,
+        ]
+        .into_iter()
+        .flatten()
         {
             d.push((name.to_string(), value.to_string()));
         }
@@ -350,6 +379,11 @@ impl Variant {
 /// value; refuses CPU-only methods and parameters the shader does not take.
 pub(crate) fn area_part(m: AreaMethod) -> Result<GpuPart, RenderError> {
     gpu_part(AREA_METHODS, m.entry(), m.param(), &m.to_string(), None)
+}
+
+/// The textured part of a variant: `m`'s GPU id and its parameter.
+pub(crate) fn textured_part(m: TexturedMethod) -> Result<GpuPart, RenderError> {
+    gpu_part(TEXTURED_METHODS, m.entry(), m.param(), &m.to_string(), None)
 }
 
 /// A variant's environment id, parameter define and value, and face size.
@@ -486,7 +520,8 @@ pub struct Frame {
 }
 
 /// Refuses a frame the shaders cannot draw: non-integer shininess for an
-/// integer-only method, too many lights, an image size out of range.
+/// integer-only method, a two-sided textured light, too many lights, an
+/// image size out of range.
 fn check_frame(scene: &Scene, s: &RenderSettings, variant: Variant) -> Result<(), RenderError> {
     let point = methods::gpu_id(AREA_METHODS, AreaMethod::Point.technique().name());
     if Some(variant.area) != point && s.area_method.is_some_and(|m| m.needs_integer_shininess()) {
@@ -500,6 +535,30 @@ fn check_frame(scene: &Scene, s: &RenderSettings, variant: Variant) -> Result<()
                 )));
             }
         }
+    }
+    let integer_textured = variant.textured != NONE_ID
+        && s.textured_method
+            .is_some_and(|m| m.is_phong() && m.technique().integer_shininess());
+    if let Some(o) = scene
+        .objects
+        .iter()
+        .find(|o| integer_textured && o.material.shininess.fract() != 0.0)
+    {
+        return Err(RenderError::Unsupported(format!(
+            "{}: shininess {} is not an integer, which {} needs",
+            o.name,
+            o.material.shininess,
+            s.textured_method.map(|m| m.to_string()).unwrap_or_default()
+        )));
+    }
+    if let Some(i) = scene
+        .lights
+        .iter()
+        .position(|l| l.texture().is_some() && l.is_two_sided())
+    {
+        return Err(RenderError::Unsupported(format!(
+            "scene light {i} is textured and two-sided; a textured light is one-sided"
+        )));
     }
     if let Some(i) = scene.lights.iter().position(|l| l.radiance().is_none()) {
         return Err(RenderError::Unsupported(format!(

@@ -162,7 +162,7 @@ impl Renderer {
             )));
         }
         self.lighting_pipeline(variant)?;
-        self.write_env(env, &settings, variant)?;
+        self.write_env(env, &settings, variant, &[])?;
         let gpu = self.gpu.clone();
         let records = Buffer::with_data(
             &gpu,

@@ -5,7 +5,7 @@
 //! (shadow cubes, G-buffer, lighting, tonemap), submits, and copies back
 //! only what [`super::Readback`] asks for.
 
-use super::frame_data::{EnvGpu, EnvKey, FrameSets, FrameUniform, frame_uniform};
+use super::frame_data::{EnvGpu, EnvKey, FrameSets, FrameUniform, TexturedKey, frame_uniform};
 use super::layout::*;
 use super::passes::{DrawPush, FrameCtx, Stamp};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, material_records, upload_texture};
@@ -175,8 +175,12 @@ pub struct Renderer {
     pub(super) background_size: u32,
     pub(super) background_key: Option<(u64, u32)>,
     /// What the environment buffer was made from (map content id, method;
-    /// whether it holds `phong-ltc`'s table).
-    pub(super) env_key: (Option<EnvKey>, bool),
+    /// whether it holds `phong-ltc`'s table; the textured method and the
+    /// textures of the shaded lights).
+    pub(super) env_key: (Option<EnvKey>, bool, Option<TexturedKey>),
+    /// Per shaded rectangle, its textured data's first vec4 in the
+    /// environment buffer plus one (0: untextured, or textured lights off).
+    pub(super) textured_bases: Vec<u32>,
     /// Where the glossy environment method's data starts in the
     /// environment buffer (after the diffuse method's).
     pub(super) env_phong_base: u32,
@@ -274,7 +278,8 @@ impl Renderer {
             background: None,
             background_size: 1,
             background_key: None,
-            env_key: (None, false),
+            env_key: (None, false, None),
+            textured_bases: Vec::new(),
             env_phong_base: 0,
             env_sampler_base: 0,
             ltc_base: 0,
@@ -508,8 +513,8 @@ impl Renderer {
         }
         let bounds = self.scene.as_ref().map_or(&[][..], |g| &g.bounds[..]);
         let lights = super::shaded_lights(&scene.lights, bounds, s.omit.light_culling);
-        self.write_lights(&lights, &scene.punctual_lights);
-        self.write_env(env, s, variant)?;
+        self.write_env(env, s, variant, &lights)?;
+        self.write_lights(&lights, &scene.punctual_lights, s.point_baseline);
         self.write_background(env, s)?;
         let mut uniform = frame_uniform(
             scene,

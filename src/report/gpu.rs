@@ -379,6 +379,7 @@ fn measure(
                 width,
                 height,
                 area_method: row.area,
+                textured_method: None,
                 env_method: row.env,
                 env_phong_method: row.glossy,
                 exposure_ev: 0.0,

@@ -8,9 +8,10 @@ use super::{
 };
 use crate::env::{DEFAULT_CUBE_SIZE, MAX_CUBE_SIZE};
 use crate::shading::Emitter;
+use crate::shading::light_texture::LightTexture;
 use glam::DVec3;
 use serde::Deserialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -152,6 +153,8 @@ struct LightFile {
     edge1: [f64; 3],
     edge2: [f64; 3],
     radiance: [f64; 3],
+    /// The radiance pattern, relative to the file (docs/math.md section 17).
+    texture: Option<PathBuf>,
 }
 
 fn finite3(v: [f64; 3]) -> bool {
@@ -222,6 +225,16 @@ pub(super) fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
             l.radiance,
         )
         .map_err(|e| ck.invalid(format!("area_light {}: {e}", i + 1)))?;
+        let light = match &l.texture {
+            None => light,
+            Some(t) => {
+                let tex = LightTexture::load(&base.join(t))
+                    .map_err(|e| ck.invalid(format!("area_light {}: {e}", i + 1)))?;
+                light
+                    .with_texture(tex)
+                    .map_err(|e| ck.invalid(format!("area_light {}: {e}", i + 1)))?
+            }
+        };
         lights.push(light);
     }
     punctual_lights.extend(punctual(&file, &ck)?);

@@ -59,8 +59,11 @@ pub struct LightTexture {
     pub mean: [f64; 3],
     dct: OnceLock<Vec<[f64; 3]>>,
     pyramid: OnceLock<Vec<Level>>,
-    blocks: Mutex<Vec<(usize, Arc<Vec<[f64; 3]>>)>>,
+    blocks: Mutex<Vec<(usize, Blocks)>>,
 }
+
+/// A `k x k` grid of block means, shared.
+pub type Blocks = Arc<Vec<[f64; 3]>>;
 
 impl PartialEq for LightTexture {
     fn eq(&self, other: &Self) -> bool {
@@ -217,7 +220,7 @@ impl LightTexture {
 
     /// [`LightTexture::block_means`] on a `k x k` grid, computed once per
     /// `k` and kept (the block methods read it at every shading point).
-    pub fn blocks(&self, k: usize) -> Arc<Vec<[f64; 3]>> {
+    pub fn blocks(&self, k: usize) -> Blocks {
         let mut cache = self.blocks.lock().unwrap_or_else(|e| e.into_inner());
         if let Some((_, b)) = cache.iter().find(|(kk, _)| *kk == k) {
             return b.clone();

@@ -67,6 +67,7 @@ pub fn render(
         width: w,
         height: h,
         area_method: area,
+        textured_method: None,
         env_method,
         env_phong_method: None,
         exposure_ev: 0.0,
