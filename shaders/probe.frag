@@ -4,8 +4,8 @@
 // shadows, no background. Each pixel reads its own inputs from the
 // B_AREA_LIGHTS buffer, PROBE_VEC4S vec4s a pixel: (p, kind), (n,
 // shininess), (r, 1 for S), then a rectangle's corner, edge1, edge2 and
-// radiance, which accumulate_area reads as lighting.frag's loop reads a
-// frame's light. It writes E or S of the rectangle, the environment's
+// radiance (w: a textured probe's data base plus one), which
+// accumulate_area reads as lighting.frag's loop reads a frame's light. It writes E or S of the rectangle, the environment's
 // irradiance, or the glossy environment's S_env(n, r, shininess), before
 // any material factor, intensity or display transform.
 // The same includes and dispatch as lighting.frag, compiled in the same
@@ -41,7 +41,7 @@ void main() {
     vec4 spec = vec4(0.0, 0.0, 0.0, nw.w);
     vec3 e_area = vec3(0.0);
     vec3 s_area = vec3(0.0);
-#if AREA_METHOD != AREA_NONE
+#if AREA_METHOD != AREA_NONE || TEXTURED_METHOD != TEXTURED_NONE
     if (kind == PROBE_RECT) {
         accumulate_area(record + 3, 0, p, n, n, r, spec, px, e_area, s_area);
     }

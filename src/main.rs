@@ -124,7 +124,7 @@ enum Command {
         size: Option<(u32, u32)>,
         /// gpu-error: only these panels (comma-separated): demo-area, plane, phong-sphere,
         /// model-area, demo-env, sphere-env, model-env, phong-sphere-env, model-env-glossy,
-        /// shadowed.
+        /// shadowed, textured-plane.
         #[arg(long, value_delimiter = ',')]
         panels: Vec<String>,
     },
@@ -156,6 +156,14 @@ gpu-stiff` measures how far they are from the f64 oracle.
 
 Methods (the method registry; cpu: here, gpu: also in the renderer):
 {AREA}
+
+Textured lights: a rectangle light may take \"texture\": FILE (PNG decoded from sRGB, EXR or
+Radiance HDR linear; docs/math.md section 17): its radiance at (u, v) is radiance x the texel
+there, texel (row i from the top, column j from the left) covering u in [j/W, (j+1)/W] along
+edge1 and v in [i/H, (i+1)/H] along edge2. The textured methods below (and mc-*) honour it; the
+constant-light methods above refuse it; a light without one is the constant texture 1. Not
+with --gpu (render and view run them on the GPU):
+{TEXTURED}
 
 Environment lines:
   {\"method\": \"env-dct:4\", \"env\": \"assets/env/studio.exr\", \"n\": [0,1,0], \"cube_size\": 64}
@@ -193,6 +201,10 @@ fn eval_help() -> String {
         .replace(
             "{PHONG}",
             &cpu_lines(closedlight::methods::ENV_PHONG_METHODS),
+        )
+        .replace(
+            "{TEXTURED}",
+            &cpu_lines(closedlight::methods::TEXTURED_METHODS),
         )
 }
 

@@ -399,3 +399,109 @@ fn gpu_eval_matches_the_cpu_in_order_with_errors_in_place() {
         gpu[1]
     );
 }
+
+#[test]
+fn textured_lights_evaluate_and_bad_textures_are_one_line_errors() {
+    // The bundled stained-glass texture through `eval`: every CPU textured
+    // method and Monte Carlo; the reference against the library; a
+    // constant-light closed form refused; bad textures (missing,
+    // undecodable, NaN texels, zero-sized) each one line naming the file.
+    let dir = std::env::temp_dir().join(format!("closedlight-tex-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let tex = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/textures/stained_glass.png")
+        .display()
+        .to_string();
+    let garbage = dir.join("garbage.png");
+    std::fs::write(&garbage, b"\x89PNG not really").unwrap();
+    // NaN texels: a float EXR (RGBE cannot hold a NaN).
+    {
+        use exr::prelude::*;
+        let pixels = SpecificChannels::rgb(|_: Vec2<usize>| (f32::NAN, 0.0f32, 0.0f32));
+        let img = Image::from_channels((2, 1), pixels);
+        img.write().to_file(dir.join("nan.exr")).unwrap();
+    }
+    let light = |t: &str| {
+        format!(
+            r#"{{"corner": [-0.5,-0.5,1], "edge1": [0,1,0], "edge2": [1,0,0], "radiance": [1,1,1], "texture": "{t}"}}"#
+        )
+    };
+    let line = |m: &str, t: &str, lobe: bool| {
+        let extra = if lobe {
+            r#", "r": [0,0,1], "shininess": 12"#
+        } else {
+            ""
+        };
+        format!(
+            r#"{{"method": "{m}", "light": {}, "p": [0.1,0.2,0], "n": [0,0.2,1]{extra}}}"#,
+            light(t)
+        )
+    };
+    let input = [
+        line("lambert-textured-reference", &tex, false),
+        line("lambert-textured-dct:8", &tex, false),
+        line("lambert-textured-blocks:4", &tex, false),
+        line("lambert-textured-ltc", &tex, false),
+        line("phong-textured-reference", &tex, true),
+        line("phong-textured-blocks:4", &tex, true),
+        line("phong-textured-ltc", &tex, true),
+        line("mc-area:4000", &tex, false),
+        line("lambert-exact", &tex, false),
+        line(
+            "lambert-textured-reference",
+            "/nonexistent/window.png",
+            false,
+        ),
+        line(
+            "lambert-textured-reference",
+            &garbage.display().to_string(),
+            false,
+        ),
+        line(
+            "lambert-textured-reference",
+            &dir.join("nan.exr").display().to_string(),
+            false,
+        ),
+    ]
+    .join("\n");
+    let (code, out, _) = eval(&input);
+    assert_eq!(code, 0);
+    assert_eq!(out.len(), 12);
+    for v in &out[..8] {
+        assert!(v.get("rgb").is_some(), "{v}");
+    }
+    // The reference as the library computes it.
+    let t = closedlight::shading::light_texture::LightTexture::load(std::path::Path::new(&tex))
+        .unwrap();
+    let l = closedlight::shading::Emitter::new(
+        glam::DVec3::new(-0.5, -0.5, 1.0),
+        glam::DVec3::Y,
+        glam::DVec3::X,
+        [1.0; 3],
+    )
+    .unwrap()
+    .with_texture(t)
+    .unwrap();
+    let want = closedlight::technique::evaluate_textured(
+        closedlight::technique::TexturedMethod::LambertReference,
+        &l,
+        glam::DVec3::new(0.1, 0.2, 0.0),
+        glam::DVec3::new(0.0, 0.2, 1.0),
+        None,
+    )
+    .unwrap();
+    for (c, want) in want.rgb.iter().enumerate() {
+        let got = out[0]["rgb"][c].as_f64().unwrap();
+        assert!((got - want).abs() <= 1e-15 * want.abs(), "{got} vs {want}");
+    }
+    let err = |v: &serde_json::Value| v["error"].as_str().unwrap_or("").to_string();
+    assert!(err(&out[8]).contains("texture"), "{}", out[8]);
+    for (v, name) in out[9..]
+        .iter()
+        .zip(["window.png", "garbage.png", "nan.exr"])
+    {
+        let e = err(v);
+        assert!(e.contains(name) && !e.contains('\n'), "{e}");
+    }
+    assert!(err(&out[11]).contains("NaN"), "{}", out[11]);
+}

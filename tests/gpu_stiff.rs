@@ -11,7 +11,7 @@
 
 mod gpu_common;
 
-use closedlight::report::gpu_stiff::{StiffRow, area_rows, env_rows, lobe_rows};
+use closedlight::report::gpu_stiff::{StiffRow, area_rows, env_rows, lobe_rows, textured_rows};
 use std::sync::OnceLock;
 
 /// The sweep, run once per test binary (about 40 s on lavapipe).
@@ -23,6 +23,7 @@ fn rows() -> &'static Vec<StiffRow> {
             .unwrap_or_else(|e| e.into_inner());
         let (gpu, r) = &mut *guard;
         let mut rows = area_rows(r).unwrap();
+        rows.extend(textured_rows(r).unwrap());
         rows.extend(env_rows(r, 100).unwrap());
         rows.extend(lobe_rows(r, 100).unwrap());
         let msgs = gpu.validation_messages();
@@ -82,6 +83,45 @@ fn closed_forms_hold_their_stated_bounds_on_every_case() {
             f => f,
         };
         if f.starts_with("phong-paper-trinomial") || f == "env-mc" || f == "env-phong-mc" {
+            continue;
+        }
+        if f.contains("-textured-") {
+            // Textured lights (docs/math.md section 17), measured worst in
+            // brackets, each method against its own f64 twin:
+            // - seen edge-on from 1e-6 above its plane, 1.5 light widths to
+            //   the side: held to nothing for the Lambert ones. It is
+            //   lambert-exact's own f32 sliver [0.14 for the untextured
+            //   light there too, `eval --gpu` against `eval`: 1.12e-7
+            //   against 9.80e-8], which dct and ltc multiply and every
+            //   block of blocks repeats on a thinner sliver [1.4, 2.2].
+            // - nearly touching p (1e-6 .. 1e-3): held to nothing but ltc.
+            //   The blocks' cells put p over a cell's corner or edge at
+            //   1e-6, where lambert-exact and phong-exact fail off the
+            //   centre [7.7e-2 .. 1.85]; dct's f32 face sum on a horizon
+            //   through the light 1e-4 from p [0.39 .. 3.3].
+            // - the LTC ones: 5e-3, phong-ltc's bound [1.4e-3 on random
+            //   lights, 1.3e-3 near a touching light]; phong-textured-
+            //   blocks 5e-3 [1.5e-3 on random lights at d2/A 0.25, the
+            //   one-texel hot spot: K^2 f32 phong_exact sums]; the rest
+            //   2e-4.
+            let lambert = f.starts_with("lambert-");
+            let ltc = f.ends_with("-ltc");
+            let edge_on = r.regime.ends_with("edge-on") && lambert;
+            let touching = r.regime.ends_with("nearly touching p") && !ltc;
+            if edge_on || touching {
+                continue;
+            }
+            let bound = if ltc || f == "phong-textured-blocks" {
+                5e-3
+            } else {
+                2e-4
+            };
+            if !(r.worst_bounded <= bound) {
+                fails.push(format!(
+                    "{} / {}: {:.2e} > {bound:e} ({})",
+                    r.method, r.regime, r.worst_bounded, r.worst_case
+                ));
+            }
             continue;
         }
         let over_centre = r.regime.ends_with("over its centre");
@@ -177,6 +217,7 @@ fn every_gpu_method_and_map_is_swept() {
         .iter()
         .chain(closedlight::methods::ENV_METHODS)
         .chain(closedlight::methods::ENV_PHONG_METHODS)
+        .chain(closedlight::methods::TEXTURED_METHODS)
     {
         if e.gpu.is_some() && e.name != "none" {
             assert!(methods.contains(e.name), "{} missing", e.name);

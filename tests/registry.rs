@@ -2,7 +2,7 @@
 //! docs/methods.md and `eval --help` name exactly its methods (a method added to the
 //! registry without documentation, or documented without existing, fails).
 
-use closedlight::methods::{AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS};
+use closedlight::methods::{AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, TEXTURED_METHODS};
 use std::collections::BTreeSet;
 use std::process::Command;
 
@@ -51,6 +51,10 @@ fn the_methods_doc_tables_list_exactly_the_registry() {
         readme_names("## Glossy environments"),
         registry(ENV_PHONG_METHODS)
     );
+    assert_eq!(
+        readme_names("## Textured lights"),
+        registry(TEXTURED_METHODS)
+    );
 }
 
 #[test]
@@ -64,6 +68,7 @@ fn eval_help_names_every_method() {
         .iter()
         .chain(ENV_METHODS)
         .chain(ENV_PHONG_METHODS)
+        .chain(TEXTURED_METHODS)
         .filter(|e| e.cpu)
     {
         assert!(

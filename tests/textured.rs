@@ -440,3 +440,42 @@ fn the_ltc_fetch_is_exact_where_its_assumption_holds() {
         );
     }
 }
+
+#[test]
+fn the_dct_sees_only_the_mean_from_a_receiver_parallel_to_the_light() {
+    // The paper's model flattens the weight h/r^4; what is left is the
+    // receiver's cosine l(u, v), constant when the receiver is parallel to
+    // the light: every non-constant cosine term then integrates to zero
+    // over the whole square, and the method returns E times the mean
+    // texel at every K (docs/math.md 17.3). The reference does not.
+    let tex = photo_like();
+    let l = Emitter::new(
+        DVec3::new(-0.5, 1.0, -0.5),
+        DVec3::new(1.0, 0.0, 0.0),
+        DVec3::new(0.0, 0.0, 1.0),
+        [1.0; 3],
+    )
+    .unwrap();
+    assert!(l.normal().y < 0.0, "facing down, toward p");
+    let g = l.geom::<f64>();
+    let (p, n) = (v3(DVec3::new(0.3, 0.0, 0.2)), v3(DVec3::Y));
+    let e = lambert_exact(&g, p, n);
+    let reference = lambert_textured_reference(&g, p, n, &tex);
+    for k in [1, 4, 16, 32] {
+        let got = lambert_textured_dct(&g, p, n, &tex, k);
+        for ch in 0..3 {
+            assert!(
+                (got[ch] - e * tex.mean[ch]).abs() <= 1e-12 * got[ch],
+                "K = {k}"
+            );
+        }
+    }
+    let off: f64 = (0..3)
+        .map(|ch| (e * tex.mean[ch] - reference[ch]).abs() / reference[ch])
+        .fold(0.0, f64::max);
+    eprintln!("parallel receiver: mean x E is {off:.2e} off the reference");
+    assert!(
+        off > 1e-2,
+        "the test's light should show its texture: {off}"
+    );
+}

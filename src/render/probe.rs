@@ -16,9 +16,12 @@ use super::{RenderError, RenderSettings, Variant};
 use crate::env::Environment;
 use crate::gpu::barrier::{self, COLOR_WRITE, TRANSFER_SRC, UNDEFINED, subresource};
 use crate::gpu::{Buffer, DescriptorPool, Image, Resource, write_set};
-use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod};
+use crate::shading::Emitter;
+use crate::shading::light_texture::LightTexture;
+use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod, TexturedMethod};
 use ash::vk;
 use glam::DVec3;
+use std::sync::Arc;
 
 /// Pixels a probe frame is wide (inputs fill rows of this many).
 pub const PROBE_WIDTH: usize = 256;
@@ -76,6 +79,13 @@ pub enum ProbeMethod<'a> {
         method: EnvPhongMethod,
         env: &'a Environment,
     },
+    /// A textured-light method (docs/math.md section 17), every input's
+    /// rectangle textured by `texture`; `lobe` reads `S` in place of `E`.
+    Textured {
+        method: TexturedMethod,
+        texture: &'a Arc<LightTexture>,
+        lobe: bool,
+    },
 }
 
 /// The values a probe frame read back, in input order, and its lighting
@@ -101,7 +111,9 @@ enum Kind {
     Lobe,
 }
 
-fn records(inputs: &[ProbeInput], lobe: bool, kind: Kind) -> Vec<[f32; 4]> {
+/// `base`: the textured data's first vec4 plus one, in every rectangle's
+/// fourth `w` (0: untextured).
+fn records(inputs: &[ProbeInput], lobe: bool, kind: Kind, base: u32) -> Vec<[f32; 4]> {
     let v4 = |v: DVec3, w: f32| [v.x as f32, v.y as f32, v.z as f32, w];
     let pixels = inputs.len().div_ceil(PROBE_WIDTH) * PROBE_WIDTH;
     let mut out = vec![[0.0f32; 4]; pixels.max(1) * PROBE_VEC4S as usize];
@@ -121,7 +133,7 @@ fn records(inputs: &[ProbeInput], lobe: bool, kind: Kind) -> Vec<[f32; 4]> {
             out[o + 4] = v4(l.edge1, 0.0);
             out[o + 5] = v4(l.edge2, 0.0);
             let r = l.radiance;
-            out[o + 6] = [r[0] as f32, r[1] as f32, r[2] as f32, 0.0];
+            out[o + 6] = [r[0] as f32, r[1] as f32, r[2] as f32, base as f32];
         }
     }
     out
@@ -143,13 +155,26 @@ impl Renderer {
                 lighting_ms: 0.0,
             });
         }
-        let lobe = matches!(method, ProbeMethod::Area { lobe: true, .. });
+        let lobe = matches!(
+            method,
+            ProbeMethod::Area { lobe: true, .. } | ProbeMethod::Textured { lobe: true, .. }
+        );
         let kind = match method {
-            ProbeMethod::Area { .. } => Kind::Area,
+            ProbeMethod::Area { .. } | ProbeMethod::Textured { .. } => Kind::Area,
             ProbeMethod::Env { .. } => Kind::Env,
             ProbeMethod::EnvPhong { .. } => Kind::Lobe,
         };
-        let data = records(inputs, lobe, kind);
+        // A textured probe's one texture: its method's data, as a frame's
+        // one textured light.
+        let rects: Vec<Emitter> = match method {
+            ProbeMethod::Textured { texture, .. } => {
+                let l = Emitter::new(DVec3::ZERO, DVec3::X, DVec3::Y, [1.0; 3])
+                    .and_then(|l| l.with_texture(texture.clone()))
+                    .map_err(|e| RenderError::Unsupported(e.to_string()))?;
+                vec![l]
+            }
+            _ => Vec::new(),
+        };
         let (w, h) = (
             PROBE_WIDTH as u32,
             inputs.len().div_ceil(PROBE_WIDTH) as u32,
@@ -162,7 +187,9 @@ impl Renderer {
             )));
         }
         self.lighting_pipeline(variant)?;
-        self.write_env(env, &settings, variant, &[])?;
+        self.write_env(env, &settings, variant, &rects)?;
+        let base = self.textured_bases.first().copied().unwrap_or(0);
+        let data = records(inputs, lobe, kind, base);
         let gpu = self.gpu.clone();
         let records = Buffer::with_data(
             &gpu,
@@ -296,6 +323,11 @@ fn probe_variant<'a>(
             (v.env_phong, v.env_phong_param) = super::env_phong_variant(method, env)?;
             v.cube_size = env.cube.size;
             Some(env)
+        }
+        ProbeMethod::Textured { method, .. } => {
+            settings.textured_method = Some(method);
+            (v.textured, v.textured_param) = super::textured_part(method)?;
+            None
         }
     };
     Ok((v, settings, env))

@@ -224,7 +224,7 @@ pub enum ReportError {
     )]
     UnknownTable(String),
     #[error(
-        "unknown gpu-error panel {0:?} (expected demo-area, plane, phong-sphere, model-area, demo-env, sphere-env, model-env, phong-sphere-env, model-env-glossy)"
+        "unknown gpu-error panel {0:?} (expected demo-area, plane, phong-sphere, model-area, demo-env, sphere-env, model-env, phong-sphere-env, model-env-glossy, shadowed, textured-plane)"
     )]
     UnknownPanel(String),
 }

@@ -230,6 +230,14 @@ pub(super) fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
             Some(t) => {
                 let tex = LightTexture::load(&base.join(t))
                     .map_err(|e| ck.invalid(format!("area_light {}: {e}", i + 1)))?;
+                if tex.clamped_negative > 0 {
+                    warnings.push(format!(
+                        "area_light {}: light texture {}: {} negative texel values clamped to 0",
+                        i + 1,
+                        tex.name,
+                        tex.clamped_negative
+                    ));
+                }
                 light
                     .with_texture(tex)
                     .map_err(|e| ck.invalid(format!("area_light {}: {e}", i + 1)))?

@@ -57,6 +57,9 @@ pub struct LightTexture {
     pub texels: Vec<[f64; 3]>,
     /// The mean texel: the light's mean radiance factor.
     pub mean: [f64; 3],
+    /// Negative values of the file clamped to 0 (as environment maps'; a
+    /// filtered EXR often has a few), for the loader's warning.
+    pub clamped_negative: usize,
     dct: OnceLock<Vec<[f64; 3]>>,
     pyramid: OnceLock<Vec<Level>>,
     blocks: Mutex<Vec<(usize, Blocks)>>,
@@ -133,13 +136,15 @@ impl LightTexture {
             height,
             texels,
             mean: mean.map(|m| m / n),
+            clamped_negative: 0,
             dct: OnceLock::new(),
             pyramid: OnceLock::new(),
             blocks: Mutex::new(Vec::new()),
         })
     }
 
-    /// Reads PNG (decoded from sRGB), OpenEXR or Radiance HDR (linear).
+    /// Reads PNG (decoded from sRGB), OpenEXR or Radiance HDR (linear);
+    /// negative values are clamped to 0 and counted in `clamped_negative`.
     pub fn load(path: &Path) -> Result<Arc<LightTexture>, TextureError> {
         let bytes = std::fs::read(path).map_err(|e| TextureError::Io {
             path: path.to_path_buf(),
@@ -165,19 +170,15 @@ impl LightTexture {
                 },
             }
         })?;
-        if img.clamped_negative > 0 {
-            return Err(TextureError::Negative {
-                path: path.to_path_buf(),
-                count: img.clamped_negative,
-            });
-        }
         let texels = img
             .texels
             .iter()
             .map(|t| t.map(|c| if png { srgb_decode(c) } else { c as f64 }))
             .collect();
         let name = path.display().to_string();
-        LightTexture::new(&name, img.width, img.height, texels).map(Arc::new)
+        let mut t = LightTexture::new(&name, img.width, img.height, texels)?;
+        t.clamped_negative = img.clamped_negative;
+        Ok(Arc::new(t))
     }
 
     /// The texel at `(u, v)` (clamped to the square): what the light

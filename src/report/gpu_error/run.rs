@@ -9,11 +9,13 @@ use super::{GpuErrorOptions, GpuErrorReport, ResultRow, SLOW_FRAMES, SLOW_MS, pa
 use crate::env::Environment;
 use crate::env::cache::Cache;
 use crate::gpu::{Gpu, GpuOptions};
-use crate::render::error::{EnvLight, error_image, frame_error, pixel_error, reference_image};
+use crate::render::error::{
+    EnvLight, error_image, frame_error, pixel_error, reference_image_textured,
+};
 use crate::render::visibility::{Occluders, Occlusion};
 use crate::render::{Frame, Readback, RenderSettings, Renderer};
 use crate::scene::Scene;
-use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod};
+use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod, TexturedMethod};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -41,6 +43,7 @@ fn settings(
         area_method: row
             .and_then(|r| r.area)
             .or(point.then_some(AreaMethod::LambertExact)),
+        textured_method: row.and_then(|r| r.textured),
         env_method: row.and_then(|r| r.env),
         env_phong_method: row.and_then(|r| r.glossy),
         shadows: row.map_or(crate::render::Shadows::Off, |r| r.shadows),
@@ -100,14 +103,14 @@ impl RefCache {
         key: &str,
         frame: &Frame,
         scene: &Scene,
-        area: Option<AreaMethod>,
+        methods: (Option<AreaMethod>, Option<TexturedMethod>),
         env: Option<EnvLight<'_>>,
         shadow: Option<Occlusion<'_>>,
         pixels: Option<&[usize]>,
     ) -> &Vec<[f64; 3]> {
         self.images
             .entry(key.to_string())
-            .or_insert_with(|| reference_image(frame, scene, area, env, shadow, pixels))
+            .or_insert_with(|| reference_image_textured(frame, scene, methods, env, shadow, pixels))
     }
 }
 
@@ -391,7 +394,7 @@ impl<'a> Run<'a> {
                     row.reference.name(),
                     &frame,
                     &s.scene,
-                    row.area,
+                    (row.area, row.textured),
                     env.zip(row.env).map(|(e, m)| EnvLight::diffuse(e, m)),
                     Some(occlusion),
                     None,
@@ -404,7 +407,7 @@ impl<'a> Run<'a> {
                     row.reference.name(),
                     &frame,
                     &s.scene,
-                    area,
+                    (area, row.reference.textured()),
                     env.and_then(|e| row.reference.env_light(e)),
                     None,
                     None,
@@ -439,7 +442,11 @@ impl<'a> Run<'a> {
                 diffuse: None,
                 glossy: Some(EnvPhongMethod::ReferenceSource),
             }),
-            RefKind::Lambert | RefKind::Phong | RefKind::Shadowed => None,
+            RefKind::Lambert
+            | RefKind::Phong
+            | RefKind::Shadowed
+            | RefKind::TexturedLambert
+            | RefKind::TexturedPhong => None,
         };
         // The glossy source sum costs 0.3 to 0.5 s a pixel on the bundled
         // maps' source texels: a quarter of the pixels.
@@ -466,7 +473,7 @@ impl<'a> Run<'a> {
         self.paper
             .observe(s, row, &frame, &reference, env, &mut |key, area, env_m| {
                 let light = env_m.map(|(e, m)| EnvLight::diffuse(e, m));
-                refs.get(key, &frame, &s.scene, area, light, None, None)
+                refs.get(key, &frame, &s.scene, (area, None), light, None, None)
                     .clone()
             });
         let timed_frames = times.len();
@@ -483,6 +490,7 @@ impl<'a> Run<'a> {
                 RefKind::EnvPhong => "glossy",
                 RefKind::Shadowed => "shadow",
                 RefKind::Lambert | RefKind::Phong => "area",
+                RefKind::TexturedLambert | RefKind::TexturedPhong => "textured",
             },
             gpu_ms,
             gpu_ms_min,
@@ -561,7 +569,8 @@ fn source_error(
     let peak = reference.iter().flatten().fold(0.0f64, |a, &b| a.max(b));
     let (pix, src) = source.get_or_insert_with(|| {
         let pix = subsample(frame, count);
-        let src = reference_image(frame, &s.scene, None, Some(light), None, Some(&pix));
+        let src =
+            reference_image_textured(frame, &s.scene, (None, None), Some(light), None, Some(&pix));
         log.push((
             s.name.clone(),
             rel_rms_at(|i| reference[i], &pix, &src, peak),

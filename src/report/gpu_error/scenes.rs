@@ -7,12 +7,16 @@
 
 use super::super::ReportError;
 use crate::env::Environment;
-use crate::methods::{self, AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS};
+use crate::methods::{self, AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, TEXTURED_METHODS};
 use crate::render::Shadows;
 use crate::render::error::EnvLight;
 use crate::scene::{EnvironmentRef, Scene};
-use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod, closed_form_methods};
+use crate::shading::light_texture::LightTexture;
+use crate::technique::{
+    AreaMethod, EnvMethod, EnvPhongMethod, TexturedMethod, closed_form_methods,
+};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// A panel of the Pareto chart: scenes that differ in one parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
@@ -43,10 +47,14 @@ pub enum Family {
     /// every shadow mode (the shading methods fixed, so the error is the
     /// visibility's).
     Shadowed,
+    /// A glossy plane under one textured square light at `d^2/A`, the
+    /// texture a photo or a checker with one hot texel (docs/math.md
+    /// section 17): the textured methods against the texel sums.
+    TexturedPlane,
 }
 
 impl Family {
-    pub const ALL: [Family; 10] = [
+    pub const ALL: [Family; 11] = [
         Family::DemoArea,
         Family::Plane,
         Family::PhongSphere,
@@ -57,6 +65,7 @@ impl Family {
         Family::PhongSphereEnv,
         Family::ModelEnvGlossy,
         Family::Shadowed,
+        Family::TexturedPlane,
     ];
     /// Its name for `report gpu-error --panels` (as `results.json` writes it).
     pub fn name(self) -> &'static str {
@@ -71,6 +80,7 @@ impl Family {
             Family::PhongSphereEnv => "phong-sphere-env",
             Family::ModelEnvGlossy => "model-env-glossy",
             Family::Shadowed => "shadowed",
+            Family::TexturedPlane => "textured-plane",
         }
     }
     pub fn title(self) -> &'static str {
@@ -85,6 +95,7 @@ impl Family {
             Family::PhongSphereEnv => "Phong sphere under maps, s 1..1e4",
             Family::ModelEnvGlossy => "glTF model under maps, glossy",
             Family::Shadowed => "shadows: sphere, model, bunny on a floor",
+            Family::TexturedPlane => "textured light over a plane, d^2/A 0.25..64",
         }
     }
     /// Whether its scenes are lit by a map (diffuse or glossy rows).
@@ -136,6 +147,10 @@ pub enum RefKind {
     /// The row's own shading methods with the exact shadowed visibility
     /// (docs/math.md section 12.2): the shadows' error alone.
     Shadowed,
+    /// `lambert-textured-reference` (E of textured lights only).
+    TexturedLambert,
+    /// `lambert-textured-reference` for E, `phong-textured-reference` for S.
+    TexturedPhong,
 }
 
 impl RefKind {
@@ -144,12 +159,26 @@ impl RefKind {
             RefKind::Lambert => (Some(AreaMethod::LambertExact), None),
             RefKind::Phong => (Some(AreaMethod::PhongExact), None),
             RefKind::Env => (None, Some(EnvMethod::Reference)),
-            RefKind::EnvPhong | RefKind::Shadowed => (None, None),
+            RefKind::EnvPhong
+            | RefKind::Shadowed
+            | RefKind::TexturedLambert
+            | RefKind::TexturedPhong => (None, None),
+        }
+    }
+    /// The reference's textured-light method.
+    pub(super) fn textured(self) -> Option<TexturedMethod> {
+        match self {
+            RefKind::TexturedLambert => Some(TexturedMethod::LambertReference),
+            RefKind::TexturedPhong => Some(TexturedMethod::PhongReference),
+            _ => None,
         }
     }
     pub(super) fn name(self) -> &'static str {
         if self == RefKind::Shadowed {
             return "exact-shadowed";
+        }
+        if let Some(t) = self.textured() {
+            return t.technique().name();
         }
         match self.methods() {
             (Some(a), _) => a.technique().name(),
@@ -166,7 +195,11 @@ impl RefKind {
                 diffuse: None,
                 glossy: Some(EnvPhongMethod::Reference),
             }),
-            RefKind::Lambert | RefKind::Phong | RefKind::Shadowed => None,
+            RefKind::Lambert
+            | RefKind::Phong
+            | RefKind::Shadowed
+            | RefKind::TexturedLambert
+            | RefKind::TexturedPhong => None,
         }
     }
 }
@@ -179,6 +212,8 @@ pub struct Row {
     /// The registry entry's name (`env-dct`): the chart's colour.
     pub family: &'static str,
     pub area: Option<AreaMethod>,
+    /// A textured-light row's method.
+    pub textured: Option<TexturedMethod>,
     pub env: Option<EnvMethod>,
     /// A glossy row's method (its diffuse environment term off).
     pub glossy: Option<EnvPhongMethod>,
@@ -194,6 +229,7 @@ impl Row {
             method: m.to_string(),
             family: m.entry().name,
             area: Some(m),
+            textured: None,
             env: None,
             glossy: None,
             point: false,
@@ -210,6 +246,7 @@ impl Row {
             method: AreaMethod::Point.to_string(),
             family: AreaMethod::Point.technique().name(),
             area: Some(AreaMethod::LambertExact),
+            textured: None,
             env: None,
             glossy: None,
             point: true,
@@ -226,6 +263,7 @@ impl Row {
                 .to_string(),
             family: m.entry().name,
             area: None,
+            textured: None,
             env: Some(m),
             glossy: None,
             point: false,
@@ -242,6 +280,7 @@ impl Row {
                 .to_string(),
             family: m.entry().name,
             area: None,
+            textured: None,
             env: None,
             glossy: Some(m),
             point: false,
@@ -252,6 +291,25 @@ impl Row {
 }
 
 impl Row {
+    /// A textured-light method (its untextured lights off: the panel has none).
+    fn textured(m: TexturedMethod) -> Row {
+        Row {
+            method: m.to_string(),
+            family: m.entry().name,
+            area: None,
+            textured: Some(m),
+            env: None,
+            glossy: None,
+            point: false,
+            shadows: Shadows::Off,
+            reference: if m.is_phong() {
+                RefKind::TexturedPhong
+            } else {
+                RefKind::TexturedLambert
+            },
+        }
+    }
+
     /// Shadow mode `shadows` with the shadowed panel's fixed shading:
     /// `phong-exact` for rectangle lights, `env-dct:8` for the map.
     fn shadow(shadows: Shadows) -> Row {
@@ -263,6 +321,7 @@ impl Row {
                 Shadows::Rt(_) => "rt",
             },
             area: Some(AreaMethod::PhongExact),
+            textured: None,
             env: Some(EnvMethod::Dct(8)),
             glossy: None,
             point: false,
@@ -382,6 +441,57 @@ pub fn plane_scene(d2a: f64) -> Result<Scene, ReportError> {
     Ok(Scene::parse(&toml, Path::new("plane.toml"))?)
 }
 
+/// The textured panel's two textures: `photo`, the bundled forest map (a
+/// photograph) as exact 32 x 16 block means; `checker`, 8 x 8 texels of
+/// 0.2 and 1 with one texel (row 2, column 5) at 40, a hot spot the
+/// light's cheap forms must place.
+pub fn panel_textures(
+    forest: &Path,
+) -> Result<[(&'static str, Arc<LightTexture>); 2], ReportError> {
+    let photo = LightTexture::load(forest)
+        .map_err(|e| ReportError::Render(crate::render::RenderError::Unsupported(e.to_string())))?;
+    let photo = LightTexture::new(
+        "photo (forest.exr, 32x16 block means)",
+        32,
+        16,
+        photo.block_means(32, 16),
+    )
+    .map_err(|e| ReportError::Render(crate::render::RenderError::Unsupported(e.to_string())))?;
+    let checker: Vec<[f64; 3]> = (0..64)
+        .map(|k| match (k / 8, k % 8) {
+            (2, 5) => [40.0; 3],
+            (i, j) if (i + j) % 2 == 0 => [1.0; 3],
+            _ => [0.2; 3],
+        })
+        .collect();
+    let checker = LightTexture::new("checker with one hot texel", 8, 8, checker)
+        .map_err(|e| ReportError::Render(crate::render::RenderError::Unsupported(e.to_string())))?;
+    Ok([("photo", Arc::new(photo)), ("checker", Arc::new(checker))])
+}
+
+/// A plane (albedo 0.8, specular 0.2 at s = 16) under one unit square
+/// light facing down at height `sqrt(d2a)`, textured by `tex` (its
+/// radiance scaled by `2 max(d2a, 1)` over the texture's mean luminance,
+/// as the plane panel's, to keep the image's scale near 1).
+pub fn textured_plane_scene(d2a: f64, tex: &Arc<LightTexture>) -> Result<Scene, ReportError> {
+    let h = d2a.sqrt();
+    let mean = (tex.mean[0] + tex.mean[1] + tex.mean[2]) / 3.0;
+    let k = 2.0 * d2a.max(1.0) / mean.max(1e-9);
+    let toml = format!(
+        "[camera]\nkind = \"perspective\"\nposition = [0.0, 3.0, 3.5]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n\
+         [[object]]\nshape = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\nsize = 12.0\nalbedo = [0.8, 0.8, 0.8]\nspecular = [0.2, 0.2, 0.2]\nshininess = 16.0\n\n\
+         [[area_light]]\ncorner = {}\nedge1 = [1.0, 0.0, 0.0]\nedge2 = [0.0, 0.0, 1.0]\nradiance = {}\n",
+        v3([-0.5, h, -0.5]),
+        v3([k, k, k]),
+    );
+    let mut scene = Scene::parse(&toml, Path::new("textured-plane.toml"))?;
+    scene.lights[0] = scene.lights[0]
+        .clone()
+        .with_texture(tex.clone())
+        .map_err(|e| ReportError::Render(crate::render::RenderError::Unsupported(e.to_string())))?;
+    Ok(scene)
+}
+
 /// A unit sphere with albedo 0 and specular 1 (only the lobe integral `S`
 /// shows) under a 1.5 x 1 light above and in front of it, facing it.
 pub fn phong_sphere_scene(s: u32) -> Result<Scene, ReportError> {
@@ -453,6 +563,9 @@ pub fn glossy_model_scene(model: &Path, map: &Path) -> Result<Scene, ReportError
 /// (under a rectangle light, and under a map).
 pub const PLANE_D2A: [f64; 9] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
 pub const PHONG_S: [u32; 5] = [1, 8, 24, 100, 1000];
+/// The textured panel's heights (fewer than the plane's: every row's
+/// reference sums every texel's rectangle at every pixel).
+pub const TEXTURED_D2A: [f64; 5] = [0.25, 1.0, 4.0, 16.0, 64.0];
 pub const PHONG_ENV_S: [u32; 5] = [1, 8, 64, 512, 10_000];
 
 /// The report's scenes under `maps` (`quick`: one of each area family but
@@ -476,6 +589,23 @@ pub fn scenes(maps: &[PathBuf], quick: bool) -> Result<Vec<ErrScene>, ReportErro
             map: None,
             param: Some(d),
         });
+    }
+    let forest = crate::scene::demo::bundled_maps()
+        .into_iter()
+        .find(|m| map_name(m) == "forest");
+    if let Some(forest) = forest {
+        let d2as: &[f64] = if quick { &[1.0] } else { &TEXTURED_D2A };
+        for (name, tex) in panel_textures(&forest)? {
+            for &d in d2as {
+                v.push(ErrScene {
+                    name: format!("textured-{name}-d2a-{d}"),
+                    family: Family::TexturedPlane,
+                    scene: textured_plane_scene(d, &tex)?,
+                    map: None,
+                    param: Some(d),
+                });
+            }
+        }
     }
     let ss: &[u32] = if quick { &[24] } else { &PHONG_S };
     for &s in ss {
@@ -560,6 +690,25 @@ pub fn scenes(maps: &[PathBuf], quick: bool) -> Result<Vec<ErrScene>, ReportErro
 /// of its `timing` list), and in the glossy families every glossy method
 /// the same way.
 pub fn rows(family: Family, quick: bool) -> Vec<Row> {
+    if family == Family::TexturedPlane {
+        let mut v = Vec::new();
+        for e in TEXTURED_METHODS.iter().filter(|e| e.gpu.is_some() && e.cpu) {
+            let params: Vec<Option<usize>> = match e.param {
+                None => vec![None],
+                Some(_) => {
+                    let list = if quick { e.timing } else { e.sweep };
+                    list.iter().map(|&p| Some(p)).collect()
+                }
+            };
+            for p in params {
+                let name = p.map_or(e.name.to_string(), |p| methods::spell(e, p));
+                if let Ok(m) = name.parse::<TexturedMethod>() {
+                    v.push(Row::textured(m));
+                }
+            }
+        }
+        return v;
+    }
     if family == Family::Shadowed {
         return SHADOW_ROWS
             .iter()
