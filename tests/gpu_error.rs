@@ -69,6 +69,7 @@ fn quick_report_is_complete_finite_and_honest() {
         .iter()
         .chain(closedlight::methods::ENV_METHODS)
         .chain(closedlight::methods::ENV_PHONG_METHODS)
+        .chain(closedlight::methods::TEXTURED_METHODS)
         .filter(|e| e.gpu.is_some() && (e.cpu || e.name == "point"))
     {
         assert!(
@@ -98,7 +99,9 @@ fn quick_report_is_complete_finite_and_honest() {
         assert!(
             num(r, "gpu_ms_min") <= num(r, "gpu_ms") && num(r, "gpu_ms") <= num(r, "gpu_ms_max")
         );
-        assert!(["area", "env", "glossy", "shadow"].contains(&r["kind"].as_str().unwrap()));
+        assert!(
+            ["area", "env", "glossy", "shadow", "textured"].contains(&r["kind"].as_str().unwrap())
+        );
         // The reference is the f64 exact method of the same quantity; for
         // the exact methods themselves that measures the shader's f32
         // arithmetic against its f64 twin, never a method against itself.
@@ -109,11 +112,22 @@ fn quick_report_is_complete_finite_and_honest() {
                 "phong-exact",
                 "env-reference",
                 "env-phong-reference",
-                "exact-shadowed"
+                "exact-shadowed",
+                "lambert-textured-reference",
+                "phong-textured-reference"
             ]
             .contains(&reference),
             "{r}"
         );
+        // Textured rows: against the texel sum of their quantity.
+        if r["kind"] == "textured" {
+            let want = if r["method"].as_str().unwrap().starts_with("phong-") {
+                "phong-textured-reference"
+            } else {
+                "lambert-textured-reference"
+            };
+            assert_eq!(reference, want, "{r}");
+        }
         // Shadow rows: the same shading with the exact shadowed visibility.
         assert_eq!(r["kind"] == "shadow", reference == "exact-shadowed", "{r}");
         assert_eq!(
@@ -144,7 +158,7 @@ fn quick_report_is_complete_finite_and_honest() {
     // and under the studio map; off, pcss, rt:4): under the light, PCSS
     // and rt:4 are nearer the exact shadowed reference than no shadows,
     // rt:4 nearer than PCSS (measured at 256x256 / 2: 15, 4.2 and 0.17).
-    let shadow = |scene: &str, method: &str| {
+    let rms = |scene: &str, method: &str| {
         let r = results
             .iter()
             .find(|r| r["scene"] == scene && r["method"] == method)
@@ -152,15 +166,22 @@ fn quick_report_is_complete_finite_and_honest() {
         num(r, "rel_rms")
     };
     let (off, pcss, rt4) = (
-        shadow("shadow-sphere-light", "off"),
-        shadow("shadow-sphere-light", "pcss"),
-        shadow("shadow-sphere-light", "rt:4"),
+        rms("shadow-sphere-light", "off"),
+        rms("shadow-sphere-light", "pcss"),
+        rms("shadow-sphere-light", "rt:4"),
     );
     assert!(
         rt4 < pcss && pcss < off,
         "off {off}, pcss {pcss}, rt:4 {rt4}"
     );
-    shadow("shadow-sphere-studio", "rt:4");
+    rms("shadow-sphere-studio", "rt:4");
+
+    // The textured panel (quick: the photo and the checker at d^2/A = 1):
+    // 4 x 4 blocks are nearer the texel sum than one fetch of the mean
+    // (measured at 128x128: 1.6e-2 against 3.9e-1 on the photo).
+    let blocks = rms("textured-photo-d2a-1", "lambert-textured-blocks:4");
+    let ltc = rms("textured-photo-d2a-1", "lambert-textured-ltc");
+    assert!(blocks < 0.5 * ltc, "blocks:4 {blocks}, ltc {ltc}");
 
     // The exact methods against the f64 reference: within the limits
     // tests/gpu_render.rs states for them on the GPU (worst pixel 2e-3,

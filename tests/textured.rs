@@ -321,7 +321,7 @@ fn the_dct_converges_in_k_to_its_limit_and_to_the_reference_far_away() {
     );
     assert!(by_k[3] < 0.02, "{by_k:?}");
     // Far away (d^2/A = 400) the flattened weight is nearly the true one:
-    // K = 32 within 1% of the reference.
+    // K = 32 within 1e-3 of the reference (measured 3.7e-5).
     let mut c = configs(77, 1)[0].clone();
     let l = &c.light;
     let centre = l.corner() + (l.edge1() + l.edge2()) * 0.5;
@@ -334,7 +334,7 @@ fn the_dct_converges_in_k_to_its_limit_and_to_the_reference_far_away() {
         far_worst = far_worst.max((got - want).abs() / want);
     }
     eprintln!("lambert-textured-dct:32 at d^2/A = 400: {far_worst:.2e}");
-    assert!(far_worst < 1e-2);
+    assert!(far_worst < 1e-3);
 }
 
 #[test]

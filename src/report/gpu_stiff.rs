@@ -406,6 +406,25 @@ fn map_row(
     row
 }
 
+/// The probe's inputs of `cases`: each light at unit radiance.
+fn probe_inputs(cases: &[Case]) -> Vec<ProbeInput> {
+    cases
+        .iter()
+        .map(|c| ProbeInput {
+            p: c.p,
+            n: c.n,
+            r: c.r,
+            shininess: c.s as f64,
+            light: Some(ProbeRect {
+                corner: c.light.corner(),
+                edge1: c.light.edge1(),
+                edge2: c.light.edge2(),
+                radiance: [1.0; 3],
+            }),
+        })
+        .collect()
+}
+
 /// Every GPU area method on every area regime.
 pub fn area_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportError> {
     let mut rows = Vec::new();
@@ -421,21 +440,7 @@ pub fn area_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportError> 
             if cases.is_empty() {
                 continue;
             }
-            let inputs: Vec<ProbeInput> = cases
-                .iter()
-                .map(|c| ProbeInput {
-                    p: c.p,
-                    n: c.n,
-                    r: c.r,
-                    shininess: c.s as f64,
-                    light: Some(ProbeRect {
-                        corner: c.light.corner(),
-                        edge1: c.light.edge1(),
-                        edge2: c.light.edge2(),
-                        radiance: [1.0; 3],
-                    }),
-                })
-                .collect();
+            let inputs = probe_inputs(&cases);
             let out = renderer.probe(ProbeMethod::Area { method, lobe }, &inputs, 1)?;
             let values: Vec<(f64, f64, f64, String)> = cases
                 .iter()
@@ -552,21 +557,7 @@ pub fn textured_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportErr
             let cases: Vec<Case> = cases.iter().map(as_seen).collect();
             for &method in &methods {
                 let lobe = method.is_phong();
-                let inputs: Vec<ProbeInput> = cases
-                    .iter()
-                    .map(|c| ProbeInput {
-                        p: c.p,
-                        n: c.n,
-                        r: c.r,
-                        shininess: c.s as f64,
-                        light: Some(ProbeRect {
-                            corner: c.light.corner(),
-                            edge1: c.light.edge1(),
-                            edge2: c.light.edge2(),
-                            radiance: [1.0; 3],
-                        }),
-                    })
-                    .collect();
+                let inputs = probe_inputs(&cases);
                 let probe = ProbeMethod::Textured {
                     method,
                     texture: &tex,

@@ -691,23 +691,13 @@ pub fn scenes(maps: &[PathBuf], quick: bool) -> Result<Vec<ErrScene>, ReportErro
 /// the same way.
 pub fn rows(family: Family, quick: bool) -> Vec<Row> {
     if family == Family::TexturedPlane {
-        let mut v = Vec::new();
-        for e in TEXTURED_METHODS.iter().filter(|e| e.gpu.is_some() && e.cpu) {
-            let params: Vec<Option<usize>> = match e.param {
-                None => vec![None],
-                Some(_) => {
-                    let list = if quick { e.timing } else { e.sweep };
-                    list.iter().map(|&p| Some(p)).collect()
-                }
-            };
-            for p in params {
-                let name = p.map_or(e.name.to_string(), |p| methods::spell(e, p));
-                if let Ok(m) = name.parse::<TexturedMethod>() {
-                    v.push(Row::textured(m));
-                }
-            }
-        }
-        return v;
+        return TEXTURED_METHODS
+            .iter()
+            .filter(|e| e.gpu.is_some() && e.cpu)
+            .flat_map(|e| spelled(e, quick))
+            .filter_map(|name| name.parse::<TexturedMethod>().ok())
+            .map(Row::textured)
+            .collect();
     }
     if family == Family::Shadowed {
         return SHADOW_ROWS
@@ -734,15 +724,7 @@ pub fn rows(family: Family, quick: bool) -> Vec<Row> {
     if family.is_env() {
         let mut v = Vec::new();
         for e in ENV_METHODS.iter().filter(|e| e.gpu.is_some() && e.cpu) {
-            let params: Vec<Option<usize>> = match e.param {
-                None => vec![None],
-                Some(_) => {
-                    let list = if quick { e.timing } else { e.sweep };
-                    list.iter().map(|&p| Some(p)).collect()
-                }
-            };
-            for p in params {
-                let name = p.map_or(e.name.to_string(), |p| methods::spell(e, p));
+            for name in spelled(e, quick) {
                 if let Ok(m) = name.parse::<EnvMethod>() {
                     v.push(Row::env(m));
                 }
@@ -779,6 +761,18 @@ pub fn rows(family: Family, quick: bool) -> Vec<Row> {
         v.push(Row::point());
     }
     v
+}
+
+/// `e` as each row writes it: its name, or with a parameter each of its
+/// `sweep` values (its `timing` ones when `quick`).
+fn spelled(e: &methods::Entry, quick: bool) -> Vec<String> {
+    match e.param {
+        None => vec![e.name.to_string()],
+        Some(_) => {
+            let list = if quick { e.timing } else { e.sweep };
+            list.iter().map(|&p| methods::spell(e, p)).collect()
+        }
+    }
 }
 
 /// Why `row` is not rendered on `s`, if it is not: its technique's
