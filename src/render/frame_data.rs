@@ -150,17 +150,14 @@ impl Renderer {
                 TexturedMethod::PhongLtc.technique().name(),
             ) == Some(variant.textured);
         // Textured lights read their method's data from it too, one block
-        // per light (its textures known by identity: they never change).
+        // per light (their textures known by their content ids).
         let textured = s
             .textured_method
             .filter(|_| variant.textured != NONE_ID)
             .map(|m| {
                 let ids = rects
                     .iter()
-                    .map(|l| {
-                        l.texture()
-                            .map_or(0, |t| std::sync::Arc::as_ptr(t) as usize)
-                    })
+                    .map(|l| l.texture().map(|t| t.content_id))
                     .collect::<Vec<_>>();
                 (m, ids)
             });
@@ -460,8 +457,8 @@ pub(super) fn frame_uniform(
 }
 
 /// What the textured lights' data was made from: the method and each
-/// shaded rectangle's texture by identity (0: none).
-pub(in crate::render) type TexturedKey = (crate::technique::TexturedMethod, Vec<usize>);
+/// shaded rectangle's texture's content id (`None`: untextured).
+pub(in crate::render) type TexturedKey = (crate::technique::TexturedMethod, Vec<Option<u64>>);
 
 /// What the environment buffer holds: the map's fingerprint, the diffuse
 /// method, the glossy one, and whether the shadow rays' sampling table.

@@ -60,6 +60,10 @@ pub struct LightTexture {
     /// Negative values of the file clamped to 0 (as environment maps'; a
     /// filtered EXR often has a few), for the loader's warning.
     pub clamped_negative: usize,
+    /// A 64-bit fingerprint of the size and texels (FNV-1a of their bits):
+    /// tells one texture from another without comparing them (the
+    /// renderer keys its GPU copies by it).
+    pub content_id: u64,
     dct: OnceLock<Vec<[f64; 3]>>,
     pyramid: OnceLock<Vec<Level>>,
     blocks: Mutex<Vec<(usize, Blocks)>>,
@@ -130,7 +134,15 @@ impl LightTexture {
             }
         }
         let n = texels.len() as f64;
+        let mut content_id: u64 = 0xcbf2_9ce4_8422_2325;
+        let bits = [width as u64, height as u64]
+            .into_iter()
+            .chain(texels.iter().flatten().map(|x| x.to_bits()));
+        for b in bits {
+            content_id = (content_id ^ b).wrapping_mul(0x0000_0100_0000_01b3);
+        }
         Ok(LightTexture {
+            content_id,
             name: name.to_string(),
             width,
             height,
@@ -410,6 +422,18 @@ mod tests {
         assert!(e.to_string().contains("x.exr") && !e.to_string().contains('\n'));
         let e = LightTexture::new("big.exr", MAX_SIDE + 1, 1, vec![[0.0; 3]; MAX_SIDE + 1]);
         assert!(matches!(e, Err(TextureError::TooLarge { .. })));
+    }
+
+    #[test]
+    fn the_content_id_tells_textures_apart() {
+        let a = checker();
+        let mut texels = a.texels.clone();
+        texels[7][1] += 1e-9;
+        let b = LightTexture::new("b", 5, 3, texels).unwrap();
+        assert_ne!(a.content_id, b.content_id);
+        assert_eq!(a.content_id, checker().content_id);
+        let c = LightTexture::new("c", 3, 5, a.texels.clone()).unwrap();
+        assert_ne!(a.content_id, c.content_id, "the size counts");
     }
 
     #[test]
