@@ -1,7 +1,7 @@
 // phong-ltc (docs/math.md section 16): the lobe integral S by a linearly
 // transformed cosine fitted to this project's lobe, S / I =
 // N(s, theta) lambert(M^-1 P) / (pi A). Twins: src/shading/ltc.rs
-// (phong_ltc, ltc_kernel, Table::lookup, ltc_gpu_data). The table is in
+// (phong_ltc, ltc_kernel, ltc_kernel_moved, Table::lookup, ltc_gpu_data). The table is in
 // env_data from frame.env_layout.w: node (i, j) (s_i, theta_j; i-major)
 // at 2 (i LTC_NT + j): (m00, m02, m11, m20), (m22, N, -, -), M^-1's rows
 // (m00 0 m02) (0 m11 0) (m20 0 m22) in the frame z = n, x toward R.
@@ -48,6 +48,17 @@ void ltc_frame(vec3 n, vec3 r, out vec3 t1, out vec3 t2) {
     t2 = cross(n, t1);
 }
 
+// N lambert(M^-1 P) / (pi A) of a light already through M^-1 (corner c
+// relative to the point, edges f1, f2), area0 its area A before it.
+float ltc_kernel_moved(vec3 c, vec3 f1, vec3 f2, float area0, vec4 b) {
+    float area = length(cross(f1, f2));
+    if (!(area > 0.0)) {
+        return 0.0;
+    }
+    float k = lambert_exact(c, f1, f2, vec3(0.0), vec3(0.0, 0.0, 1.0));
+    return b.y * k * area / (PI * area0);
+}
+
 // N lambert(M^-1 P) / (pi A) for one node (a, b).
 float ltc_kernel(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, vec4 a, vec4 b) {
     vec3 t1;
@@ -55,13 +66,8 @@ float ltc_kernel(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, vec4 a, 
     ltc_frame(n, r, t1, t2);
     vec3 f1 = ltc_apply(a, b, t1, t2, n, e1);
     vec3 f2 = ltc_apply(a, b, t1, t2, n, e2);
-    float area = length(cross(f1, f2));
-    if (!(area > 0.0)) {
-        return 0.0;
-    }
     vec3 c = ltc_apply(a, b, t1, t2, n, corner - p);
-    float k = lambert_exact(c, f1, f2, vec3(0.0), vec3(0.0, 0.0, 1.0));
-    return b.y * k * area / (PI * length(cross(e1, e2)));
+    return ltc_kernel_moved(c, f1, f2, length(cross(e1, e2)), b);
 }
 
 float phong_ltc(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, float s) {

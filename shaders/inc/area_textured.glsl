@@ -156,18 +156,21 @@ vec3 lambert_textured_ltc(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, vec3 
     return e * ltc_texture_fetch(corner - p, e1, e2, base);
 }
 
-// phong-ltc's S x the prefiltered texture fetched after the LTC's M^-1.
+// phong-ltc's S x the prefiltered texture fetched after the LTC's M^-1
+// (the light transformed once, for both).
 vec3 phong_textured_ltc(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, vec3 n, vec3 r, float s) {
     vec4 a;
     vec4 b;
     ltc_lookup(s, dot(n, r), a, b);
-    float k = ltc_kernel(corner, e1, e2, p, n, r, a, b);
-    if (!(k > 0.0)) {
-        return vec3(0.0);
-    }
     vec3 t1;
     vec3 t2;
     ltc_frame(n, r, t1, t2);
-    return k * ltc_texture_fetch(ltc_apply(a, b, t1, t2, n, corner - p), ltc_apply(a, b, t1, t2, n, e1),
-                                 ltc_apply(a, b, t1, t2, n, e2), base);
+    vec3 f1 = ltc_apply(a, b, t1, t2, n, e1);
+    vec3 f2 = ltc_apply(a, b, t1, t2, n, e2);
+    vec3 c = ltc_apply(a, b, t1, t2, n, corner - p);
+    float k = ltc_kernel_moved(c, f1, f2, length(cross(e1, e2)), b);
+    if (!(k > 0.0)) {
+        return vec3(0.0);
+    }
+    return k * ltc_texture_fetch(c, f1, f2, base);
 }

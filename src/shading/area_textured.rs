@@ -23,10 +23,10 @@
 use super::area_lambert::lambert_exact;
 use super::area_phong::phong_exact;
 use super::clip::{clip_unit_square, uv_double_area};
-use super::env_dct::{DctFace, face_dct_sum};
+use super::env_dct::face_dct_sum;
 use super::light::LightGeom;
 use super::light_texture::{DCT_MAX, Level, LightTexture};
-use super::ltc::{ltc_kernel, ltc_transform, table};
+use super::ltc::{ltc_kernel_moved, ltc_transform, table};
 use super::real::V3;
 
 /// Cell `(a, b)` of a `kw x kh` grid on the light: column `a` along `edge1`,
@@ -163,8 +163,7 @@ pub fn lambert_textured_dct(
         // The clipped part is below rounding: its mean texel.
         return tex.mean.map(|t| t * e);
     }
-    let face = DctFace::new(tex.dct(), DCT_MAX, k.min(DCT_MAX));
-    face_dct_sum(l, &face).map(|x| (e * x / j00).max(0.0))
+    face_dct_sum(l, &tex.dct_face(k.min(DCT_MAX))).map(|x| (e * x / j00).max(0.0))
 }
 
 /// The prefiltered texture's value at the foot of the origin on the
@@ -181,12 +180,8 @@ pub fn ltc_texture_fetch(corner: V3<f64>, e1: V3<f64>, e2: V3<f64>, levels: &[Le
     }
     let nc = nrm.dot(corner);
     // The foot of the origin, relative to the corner.
-    let rel = nrm * (nc / a2) - corner;
-    let (g11, g12, g22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
-    let (r1, r2) = (e1.dot(rel), e2.dot(rel));
-    let det = g11 * g22 - g12 * g12;
-    let u = ((g22 * r1 - g12 * r2) / det).clamp(0.0, 1.0);
-    let v = ((g11 * r2 - g12 * r1) / det).clamp(0.0, 1.0);
+    let (u, v) = parallelogram_uv(e1, e2, nrm * (nc / a2) - corner);
+    let (u, v) = (u.clamp(0.0, 1.0), v.clamp(0.0, 1.0));
     let dist = nc.abs() / a2.sqrt();
     let side = a2.sqrt().sqrt();
     let top = (levels.len() - 1) as f64;
@@ -200,6 +195,15 @@ pub fn ltc_texture_fetch(corner: V3<f64>, e1: V3<f64>, e2: V3<f64>, levels: &[Le
     }
     let b = bilinear(&levels[l0 + 1], u, v);
     std::array::from_fn(|c| a[c] * (1.0 - f) + b[c] * f)
+}
+
+/// `(u, v)` of the point `rel = u e1 + v e2` of the parallelogram's plane
+/// (relative to its corner), by the dual basis.
+pub fn parallelogram_uv(e1: V3<f64>, e2: V3<f64>, rel: V3<f64>) -> (f64, f64) {
+    let (g11, g12, g22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+    let (r1, r2) = (e1.dot(rel), e2.dot(rel));
+    let det = g11 * g22 - g12 * g12;
+    ((g22 * r1 - g12 * r2) / det, (g11 * r2 - g12 * r1) / det)
 }
 
 /// A level's bilinear value at `(u, v)`, texel centres at `(j + 1/2)/w`,
@@ -247,11 +251,12 @@ pub fn phong_textured_ltc(
     tex: &LightTexture,
 ) -> [f64; 3] {
     let m = table().lookup(s, n.dot(r));
-    let k = ltc_kernel(g, p, n, r, &m);
+    // The light through M^-1 once: for the kernel and for the fetch.
+    let tr = ltc_transform(n, r, &m);
+    let (c, f1, f2) = (tr(g.corner - p), tr(g.edge1), tr(g.edge2));
+    let k = ltc_kernel_moved(c, f1, f2, g.area, &m);
     if !(k > 0.0) {
         return [0.0; 3];
     }
-    let tr = ltc_transform(n, r, &m);
-    let t = ltc_texture_fetch(tr(g.corner - p), tr(g.edge1), tr(g.edge2), tex.pyramid());
-    t.map(|x| x * k)
+    ltc_texture_fetch(c, f1, f2, tex.pyramid()).map(|x| x * k)
 }

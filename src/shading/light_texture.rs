@@ -7,6 +7,7 @@
 //! (block means, the mip pyramid, the DCT) is computed from that function
 //! exactly, not from point samples.
 
+use super::env_dct::DctFace;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 use thiserror::Error;
@@ -67,6 +68,7 @@ pub struct LightTexture {
     dct: OnceLock<Vec<[f64; 3]>>,
     pyramid: OnceLock<Vec<Level>>,
     blocks: Mutex<Vec<(usize, Blocks)>>,
+    dct_faces: Mutex<Vec<(usize, Arc<DctFace>)>>,
 }
 
 /// A `k x k` grid of block means, shared.
@@ -152,6 +154,7 @@ impl LightTexture {
             dct: OnceLock::new(),
             pyramid: OnceLock::new(),
             blocks: Mutex::new(Vec::new()),
+            dct_faces: Mutex::new(Vec::new()),
         })
     }
 
@@ -305,6 +308,18 @@ impl LightTexture {
             }
             out
         })
+    }
+
+    /// The side-and-chord tables of [`LightTexture::dct`] truncated to
+    /// `k x k` (`k <= DCT_MAX`), made once per `k` and kept.
+    pub fn dct_face(&self, k: usize) -> Arc<DctFace> {
+        let mut cache = self.dct_faces.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, f)) = cache.iter().find(|(kk, _)| *kk == k) {
+            return f.clone();
+        }
+        let f = Arc::new(DctFace::new(self.dct(), DCT_MAX, k));
+        cache.push((k, f.clone()));
+        f
     }
 
     /// Whether every texel is the same (the constant texture).

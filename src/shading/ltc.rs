@@ -265,22 +265,29 @@ pub fn ltc_kernel<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, m: &N
             }
         };
     }
-    let (e1, e2) = (tr(g.edge1), tr(g.edge2));
-    let cross = e1.cross(e2);
+    ltc_kernel_moved(tr(g.corner - p), tr(g.edge1), tr(g.edge2), g.area, m)
+}
+
+/// `N lambert(M^-1 P) / (pi A)` of a rectangle already through `M^-1`
+/// (corner `c` relative to the shading point, edges `f1`, `f2`), `area0`
+/// its own area `A` before the transform: the part of [`ltc_kernel`] that
+/// `phong_textured_ltc` shares, having transformed the light once.
+pub fn ltc_kernel_moved<T: Real>(c: V3<T>, f1: V3<T>, f2: V3<T>, area0: T, m: &Node) -> T {
+    let cross = f1.cross(f2);
     let area = cross.length();
     if !(area > T::zero()) {
         return T::zero();
     }
     let moved = LightGeom {
-        corner: tr(g.corner - p),
-        edge1: e1,
-        edge2: e2,
+        corner: c,
+        edge1: f1,
+        edge2: f2,
         normal: cross * (T::one() / area),
         area,
         shape: LightShape::Area,
     };
     let z = V3::new(T::zero(), T::zero(), T::one());
-    T::c(m.norm) * lambert_exact(&moved, V3::zero(), z) * area / (T::PI() * g.area)
+    T::c(m.norm) * lambert_exact(&moved, V3::zero(), z) * area / (T::PI() * area0)
 }
 
 /// `N(s, theta) = integral over w.z > 0 of max(0, R.w)^s dw`: with

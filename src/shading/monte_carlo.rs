@@ -7,6 +7,7 @@
 //! Point and line lights have no solid angle; both estimators sample them by
 //! position (a point light's estimate is then exact, with zero error).
 
+use super::area_textured::parallelogram_uv;
 use super::light::{LightGeom, LightShape};
 use super::real::V3;
 use crate::rng::Rng;
@@ -88,16 +89,6 @@ fn area_kernel(g: &LightGeom<f64>, q: DVec3, p: DVec3, n: DVec3, f: &Integrand) 
 /// A weight on the light's points by their `(u, v)` (a textured light's
 /// texture channel, docs/math.md section 17.5); `None`: 1.
 pub type Weight<'a> = Option<&'a (dyn Fn(f64, f64) -> f64 + Sync)>;
-
-/// `(u, v)` of the light point `q = P0 + u e1 + v e2` (on its plane).
-fn uv_of(g: &LightGeom<f64>, q: DVec3) -> (f64, f64) {
-    let (e1, e2) = (g.edge1.to_d(), g.edge2.to_d());
-    let rel = q - g.corner.to_d();
-    let (g11, g12, g22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
-    let (r1, r2) = (e1.dot(rel), e2.dot(rel));
-    let det = g11 * g22 - g12 * g12;
-    ((g22 * r1 - g12 * r2) / det, (g11 * r2 - g12 * r1) / det)
-}
 
 /// Mean kernel by uniform area sampling: `mean of f(w(q)) h/r^3`, `q` uniform on the light.
 pub fn mc_area(
@@ -217,7 +208,7 @@ pub fn mc_solid_angle_weighted(
         if let Some(w) = weight {
             // The plane hit along dir: p + dir t, t = nl.(P0 - p) / nl.dir.
             let q = p + dir * (nl.dot(p0l - p) / nl.dot(dir));
-            let (u, v) = uv_of(g, q);
+            let (u, v) = parallelogram_uv(g.edge1, g.edge2, V3::from_d(q) - g.corner);
             k *= w(u, v);
         }
         s += k;

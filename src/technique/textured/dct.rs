@@ -8,7 +8,6 @@
 
 use super::{TexturedArgs, TexturedMethod, TexturedTechnique};
 use crate::shading::area_textured::lambert_textured_dct;
-use crate::shading::env_dct::DctFace;
 use crate::shading::light_texture::{DCT_MAX, LightTexture};
 use crate::technique::area::Quantity;
 
@@ -39,7 +38,7 @@ impl TexturedTechnique for LambertDct {
         let k = p.unwrap_or(1).min(DCT_MAX);
         let m = tex.mean;
         let mut out = vec![[k as f32, m[0] as f32, m[1] as f32, m[2] as f32]];
-        out.extend(DctFace::new(tex.dct(), DCT_MAX, k).gpu_block());
+        out.extend(tex.dct_face(k).gpu_block());
         Some(out)
     }
 }

@@ -17,11 +17,11 @@ mod dct;
 mod ltc;
 mod reference;
 
-use super::area::Quantity;
+use super::area::{AreaMethod, Quantity, check_area_inputs};
 use crate::geometry::real::V3;
 use crate::methods::{self, Entry, TEXTURED_METHODS};
 use crate::shading::light_texture::LightTexture;
-use crate::shading::{Emitter, Estimate, LightGeom, Lobe, ShadingError, unit};
+use crate::shading::{Emitter, Estimate, LightGeom, Lobe, ShadingError};
 use glam::DVec3;
 use std::fmt;
 use std::str::FromStr;
@@ -223,13 +223,9 @@ pub fn evaluate_textured(
     n: DVec3,
     lobe: Option<Lobe>,
 ) -> Result<Estimate, ShadingError> {
-    if !p.is_finite() {
-        return Err(ShadingError::Invalid(format!(
-            "p must be finite, got {:?}",
-            p.to_array()
-        )));
-    }
-    let n = unit("n", n)?;
+    // The checks every area method makes (p finite, n and r unit, the
+    // shininess finite and non-negative), then the textured ones.
+    let (n, lobe) = check_area_inputs(AreaMethod::LambertExact, p, n, lobe)?;
     if light.shape() != crate::shading::LightShape::Area {
         return Err(ShadingError::Invalid(format!(
             "{method} takes a rectangle light (a point or line light has no texture)"
@@ -241,15 +237,7 @@ pub fn evaluate_textured(
         ));
     }
     let (r, s) = match lobe {
-        Some(l) => {
-            if !(l.shininess.is_finite() && l.shininess >= 0.0) {
-                return Err(ShadingError::Invalid(format!(
-                    "shininess must be finite and >= 0, got {}",
-                    l.shininess
-                )));
-            }
-            (unit("r", l.r)?, l.shininess)
-        }
+        Some(l) => (l.r, l.shininess),
         None if method.is_phong() => {
             return Err(ShadingError::Invalid(format!(
                 "{method} needs \"r\" and \"shininess\""
@@ -262,8 +250,7 @@ pub fn evaluate_textured(
         && (s.fract() != 0.0 || s > EXACT_MAX_SHININESS)
     {
         return Err(ShadingError::Invalid(format!(
-            "{method} needs an integer shininess <= {}, got {s}",
-            EXACT_MAX_SHININESS
+            "{method} needs an integer shininess <= {EXACT_MAX_SHININESS}, got {s}"
         )));
     }
     let tex: &LightTexture = match light.texture() {
