@@ -5,10 +5,9 @@
 //! validated in every method variant, and its include-resolved source is
 //! kept for the renderer, which compiles the variant a scene needs at run
 //! time. Binding numbers and constants come from `shaders/layout.txt` only;
-//! method ids, parameter defines and the four dispatch includes
-//! (`generated/area_dispatch.glsl`, `generated/env_dispatch.glsl`,
-//! `generated/env_phong_dispatch.glsl`, `generated/textured_dispatch.glsl`) are
-//! generated from the method registry, `src/methods/table.rs`.
+//! method ids, parameter defines and one dispatch include per kind (the
+//! rows of `DISPATCHES` in `src/methods/codegen.rs`) are generated from the
+//! method registry, `src/methods/table.rs`.
 
 #[path = "src/methods/table.rs"]
 #[allow(dead_code)]
@@ -36,7 +35,7 @@ fn run() -> Result<(), String> {
     let out = PathBuf::from(std::env::var("OUT_DIR").map_err(|e| e.to_string())?);
     println!("cargo:rerun-if-changed=shaders");
     println!("cargo:rerun-if-changed=src/shader_compiler.rs");
-    println!("cargo:rerun-if-changed=src/methods/table.rs");
+    println!("cargo:rerun-if-changed=src/methods");
     let layout_text = std::fs::read_to_string(root.join("layout.txt"))
         .map_err(|e| format!("shaders/layout.txt: {e}"))?;
     println!("cargo:rerun-if-changed=shaders/layout.txt");
@@ -48,22 +47,9 @@ fn run() -> Result<(), String> {
         "generated/methods.glsl".to_string(),
         methods::methods_glsl(),
     );
-    virtual_files.insert(
-        "generated/area_dispatch.glsl".to_string(),
-        methods::area_dispatch_glsl(),
-    );
-    virtual_files.insert(
-        "generated/env_dispatch.glsl".to_string(),
-        methods::env_dispatch_glsl(),
-    );
-    virtual_files.insert(
-        "generated/env_phong_dispatch.glsl".to_string(),
-        methods::env_phong_dispatch_glsl(),
-    );
-    virtual_files.insert(
-        "generated/textured_dispatch.glsl".to_string(),
-        methods::textured_dispatch_glsl(),
-    );
+    for d in methods::DISPATCHES {
+        virtual_files.insert(d.file.to_string(), methods::codegen::dispatch_glsl(d));
+    }
     for (name, text) in &virtual_files {
         // Kept next to the SPIR-V for readers of the generated code.
         let file = out.join(name.replace('/', "_"));
@@ -174,50 +160,47 @@ fn validate_variants(
     stage: naga::ShaderStage,
     set: &BindingSet,
 ) -> Result<(), String> {
-    let gpu = |t: &'static [methods::Entry]| -> Vec<&'static methods::Entry> {
-        // A chosen form (env-auto) has no shader: the frame replaces it.
-        t.iter()
-            .filter(|e| e.gpu.is_some_and(|g| !g.is_chosen()))
-            .collect()
-    };
-    let (area, env) = (gpu(methods::AREA_METHODS), gpu(methods::ENV_METHODS));
-    let glossy = gpu(methods::ENV_PHONG_METHODS);
-    let textured = gpu(methods::TEXTURED_METHODS);
+    // Every kind's GPU methods; a chosen form (env-auto) has no shader: the
+    // frame replaces it.
+    let kinds: Vec<(&methods::Dispatch, Vec<&'static methods::Entry>)> = methods::DISPATCHES
+        .iter()
+        .map(|d| {
+            let forms = d
+                .table
+                .iter()
+                .filter(|e| e.gpu.is_some_and(|g| !g.is_chosen()))
+                .collect();
+            (d, forms)
+        })
+        .collect();
     let widest = methods::FRAME_DEFINES
         .iter()
         .map(|d| d.values.len())
         .max()
         .unwrap_or(1);
-    let rounds = area
-        .len()
-        .max(env.len())
-        .max(glossy.len())
-        .max(textured.len())
+    let rounds = kinds
+        .iter()
+        .map(|(_, forms)| forms.len())
+        .max()
+        .unwrap_or(1)
         .max(2 * widest);
     let mut seen: Vec<Vec<bool>> = methods::FRAME_DEFINES
         .iter()
         .map(|d| vec![false; d.values.len()])
         .collect();
     for i in 0..rounds {
-        let a = area[i % area.len()];
-        for (j, em) in [env[i % env.len()], env[(i + 3) % env.len()]]
-            .into_iter()
-            .enumerate()
-        {
-            let gm = glossy[(i + j) % glossy.len()];
-            let tm = textured[(i + j) % textured.len()];
-            let mut defines = vec![
-                ("AREA_METHOD".to_string(), a.gpu.unwrap().define.to_string()),
-                ("ENV_METHOD".to_string(), em.gpu.unwrap().define.to_string()),
-                (
-                    "ENV_PHONG_METHOD".to_string(),
-                    gm.gpu.unwrap().define.to_string(),
-                ),
-                (
-                    "TEXTURED_METHOD".to_string(),
-                    tm.gpu.unwrap().define.to_string(),
-                ),
-            ];
+        // Two variants a round: kind k's method steps by k between them, so
+        // that every method of every kind appears and the pairings vary.
+        for j in 0..2 {
+            let picked: Vec<(&methods::Dispatch, &methods::Entry)> = kinds
+                .iter()
+                .enumerate()
+                .map(|(k, (d, forms))| (*d, forms[(i + j * k) % forms.len()]))
+                .collect();
+            let mut defines: Vec<(String, String)> = picked
+                .iter()
+                .map(|(d, e)| (d.method_define.to_string(), e.gpu.unwrap().define.to_string()))
+                .collect();
             // Each define steps through its values at its own rate, so
             // that the combinations vary as well.
             for (k, d) in methods::FRAME_DEFINES.iter().enumerate() {
@@ -225,14 +208,14 @@ fn validate_variants(
                 seen[k][v] = true;
                 defines.push((d.name.to_string(), d.values[v].to_string()));
             }
-            for p in [em.param, gm.param, tm.param].into_iter().flatten() {
-                defines.push((p.define.to_string(), p.min.clamp(2, 4).to_string()));
+            for p in picked.iter().filter_map(|(_, e)| e.param) {
+                if !defines.iter().any(|(n, _)| n == p.define) {
+                    defines.push((p.define.to_string(), p.min.clamp(2, 4).to_string()));
+                }
             }
             let (module, _) = compile_module(src, stage, &defines).map_err(|err| {
-                format!(
-                    "shaders/{name} ({}, {}, {}, {}):\n{err}",
-                    a.name, em.name, gm.name, tm.name
-                )
+                let names: Vec<&str> = picked.iter().map(|(_, e)| e.name).collect();
+                format!("shaders/{name} ({}):\n{err}", names.join(", "))
             })?;
             check_bindings(name, &module, Some(set))?;
         }

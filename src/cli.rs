@@ -440,7 +440,7 @@ fn error_vs(
     reference: &str,
     out: Option<&Path>,
 ) -> Result<()> {
-    use closedlight::render::error::{error_image, frame_error, reference_image};
+    use closedlight::reference::image::{error_image, frame_error, reference_image};
     let mut area = settings.area_method.map(AreaMethod::reference);
     let mut env_ref = settings.env_method.map(|_| EnvMethod::Reference);
     let mut glossy_ref = settings.env_phong_method.map(|_| EnvPhongMethod::Reference);
@@ -493,7 +493,7 @@ fn error_vs(
         ..settings.clone()
     };
     let frame = renderer.render(scene, env, &compared)?;
-    let light = env.map(|e| closedlight::render::error::EnvLight {
+    let light = env.map(|e| closedlight::reference::image::EnvLight {
         env: e,
         diffuse: env_ref,
         glossy: glossy_ref,
@@ -501,7 +501,7 @@ fn error_vs(
     // The truth shadows the map too (PCSS does not: that is its error).
     let occluders = shadows
         .is_on()
-        .then(|| closedlight::render::visibility::Occluders::new(scene, env))
+        .then(|| closedlight::reference::visibility::Occluders::new(scene, env))
         .transpose()?;
     let occlusion = occluders.as_ref().map(|o| o.exact());
     let refs = reference_image(&frame, scene, area, light, occlusion, None);

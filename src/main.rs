@@ -338,7 +338,8 @@ fn run() -> Result<()> {
 }
 
 fn fit_ltc(out: &std::path::Path) -> Result<()> {
-    use closedlight::shading::ltc::{NS, NT, fit_table, format};
+    use closedlight::shading::ltc::{NS, NT, format};
+    use closedlight::shading::ltc_fit::fit_table;
     let t0 = std::time::Instant::now();
     let table = fit_table(&|done| eprint!("\rfit-ltc: {done}/{NS} rows"));
     eprintln!();

@@ -11,7 +11,7 @@
 
 mod gpu_common;
 
-use closedlight::render::error::{frame_error, reference_image};
+use closedlight::reference::image::{frame_error, reference_image};
 use closedlight::render::{Frame, RenderSettings, Shadows};
 use closedlight::scene::Scene;
 use closedlight::shading::Emitter;
@@ -145,9 +145,9 @@ fn environment_budgets_hold_on_the_gpu() {
     // the error between the normals that chose. Where a budget is refused
     // on the map, the refusal is checked instead (no candidate measures
     // within it).
-    use closedlight::env::budget::MEASURED_SHARE;
     use closedlight::render::probe::{ProbeInput, ProbeMethod, as_shader_sees};
     use closedlight::technique::EnvMethod;
+    use closedlight::technique::env::budget::MEASURED_SHARE;
     let path = closedlight::scene::demo::bundled_maps()[0].clone();
     let env = closedlight::env::Environment::load(
         &closedlight::env::EnvSource::Equirect(path),

@@ -343,7 +343,7 @@ fn budgets_hold_off_the_normals_that_chose_them() {
         ));
     }
     let normals = random_normals(20_000, 0xb0d9e7);
-    let share = closedlight::env::budget::MEASURED_SHARE;
+    let share = closedlight::technique::env::budget::MEASURED_SHARE;
     for (name, env) in &maps {
         let m = env.cube.size;
         let ebar = env.mean_irradiance();

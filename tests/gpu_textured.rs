@@ -100,7 +100,7 @@ fn every_textured_method_matches_its_twin() {
             covered.push(m.technique().name());
             let frame = render_with(&scene, None, &settings(Some(m)));
             let (worst, p99, median, count) = compare(&frame, &|i| {
-                closedlight::render::error::reference_radiance_textured(
+                closedlight::reference::image::reference_radiance_textured(
                     &frame,
                     i,
                     &scene,

@@ -14,8 +14,9 @@ use closedlight::shading::LightGeom;
 use closedlight::shading::area_lambert::lambert_exact;
 use closedlight::shading::area_phong::phong_exact;
 use closedlight::shading::ltc::{
-    NS, NT, Node, fit_row, ltc_density, ltc_kernel, phong_ltc, s_of, table, theta_of,
+    NS, NT, Node, ltc_density, ltc_kernel, phong_ltc, s_of, table, theta_of,
 };
+use closedlight::shading::ltc_fit::fit_row;
 use common::{Config, configs, ref_phong_real};
 use glam::DVec3;
 

@@ -12,8 +12,8 @@
 mod gpu_common;
 
 use closedlight::bvh::Bvh;
-use closedlight::render::error::reference_image;
-use closedlight::render::visibility::{Occlusion, Samples};
+use closedlight::reference::image::reference_image;
+use closedlight::reference::visibility::{Occlusion, Samples};
 use closedlight::render::{Frame, RenderSettings, Shadows};
 use closedlight::scene::Scene;
 use closedlight::technique::AreaMethod;
@@ -273,7 +273,7 @@ fn exact_lambert(frame: &Frame, s: &Scene) -> Vec<[f64; 3]> {
 /// docs/math.md section 10) of `frame` against `reference` over covered
 /// pixels, ascending.
 fn sorted_errors(frame: &Frame, reference: &[[f64; 3]]) -> Vec<f64> {
-    let (per_pixel, _) = closedlight::render::error::frame_error(frame, reference, "twin");
+    let (per_pixel, _) = closedlight::reference::image::frame_error(frame, reference, "twin");
     let mut errs: Vec<f64> = per_pixel.into_iter().flatten().collect();
     errs.sort_by(|a, b| a.total_cmp(b));
     errs
@@ -440,7 +440,7 @@ albedo = [0.5, 0.5, 0.5]
 #[test]
 fn the_environment_is_shadowed_like_its_twin_and_converges() {
     use closedlight::env::importance::EnvSampler;
-    use closedlight::render::error::EnvLight;
+    use closedlight::reference::image::EnvLight;
     use closedlight::technique::{EnvMethod, EnvPhongMethod};
     let studio = closedlight::scene::demo::bundled_maps()[0]
         .display()

@@ -3,9 +3,20 @@
 // light kind with one signature (Bevy's pbr_lighting shape). Each adds the
 // light's E and S, times its intensity and (with SHADOWS) its visibility,
 // to e_area and s_area; ng is the geometric normal (the facet's, oriented
-// as n), from which shadow rays start. Needs frame.glsl, the dispatch
-// includes, point_light.glsl and with SHADOWS shadow.glsl (SHADOW_PCSS) or
-// bvh.glsl and visibility.glsl (SHADOW_RT).
+// as n), from which shadow rays start. The entry point declares the
+// bindings the shadow includes read (shadow_map, bvh_data).
+#include "inc/frame.glsl"
+#include "inc/point_light.glsl"
+#if SHADOWS == SHADOW_PCSS
+#include "inc/shadow.glsl"
+#elif SHADOWS == SHADOW_RT
+#include "inc/bvh.glsl"
+#include "inc/visibility.glsl"
+#endif
+#include "generated/area_dispatch.glsl"
+#include "generated/textured_dispatch.glsl"
+#include "generated/env_dispatch.glsl"
+#include "generated/env_phong_dispatch.glsl"
 
 // Rectangle light `li`, its 4 vec4s at area_lights[o]: corner, edge1,
 // edge2, (radiance, textured data base + 1 or 0). An untextured light

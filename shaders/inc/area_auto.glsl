@@ -1,8 +1,10 @@
 // Error budgets for rectangle lights (docs/math.md section 15): per light
 // and point, the cheapest form whose a priori relative error bound is at
 // most the budget. Twins: src/shading/error_bounds.rs (lambert_paper_bound,
-// point_bound, phong_point_bound, lambert_auto, phong_auto). Needs
-// area_lambert.glsl, area_phong.glsl and point_light.glsl.
+// point_bound, phong_point_bound, lambert_auto, phong_auto).
+#include "inc/common.glsl"
+#include "inc/area_lambert.glsl"
+#include "inc/area_phong.glsl"
 
 // The budget 1e-AREA_EPS as a literal.
 #if AREA_EPS == 1

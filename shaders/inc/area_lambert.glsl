@@ -3,6 +3,7 @@
 // square_linear_integral, distance_sq, lambert_paper_at, centre_offset, centred_direction,
 // edge_tau1_centred, quad_tau1_centred) and src/shading/moments.rs
 // (polygon_moment, the first moment). Each returns the mean kernel g: E = radiance * area * g.
+#include "inc/common.glsl"
 
 // Integral over the unit square of max(0, z0 + z1 u + z2 v): the square
 // clipped to z >= 0, fan triangles from one apex, area times vertex mean

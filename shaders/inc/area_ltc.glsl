@@ -5,6 +5,8 @@
 // env_data from frame.env_layout.w: node (i, j) (s_i, theta_j; i-major)
 // at 2 (i LTC_NT + j): (m00, m02, m11, m20), (m22, N, -, -), M^-1's rows
 // (m00 0 m02) (0 m11 0) (m20 0 m22) in the frame z = n, x toward R.
+#include "inc/common.glsl"
+#include "inc/area_lambert.glsl"
 
 const int LTC_NS = 32;
 const int LTC_NT = 32;

@@ -3,6 +3,8 @@
 // (phong_paper_trinomial, phong_paper_stable, phong_exact, phong_small_light) and
 // src/shading/moments.rs (solid_angle, polygon_moment). Each returns the
 // mean kernel g: S = radiance * area * g.
+#include "inc/common.glsl"
+#include "inc/area_lambert.glsl"
 
 // Arvo (1995), "Applications of irradiance tensors...", section 5, edge by
 // edge. The recurrence

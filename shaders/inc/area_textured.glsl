@@ -1,15 +1,19 @@
 // Textured rectangle lights (docs/math.md section 17): per-channel mean
 // kernels, the light's texture weighted by the E or S kernel. Twins:
 // src/shading/area_textured.rs (lambert_textured_blocks,
-// phong_textured_blocks, lambert_textured_dct, clipped_linear_integral,
+// phong_textured_blocks, lambert_textured_dct,
 // ltc_texture_fetch, bilinear, lambert_textured_ltc, phong_textured_ltc).
 // Each light's data is at env_data[base..] (TexturedTechnique::gpu_data):
 //   blocks:K  (K, -, -, -), then the K^2 block means row by row (rgb);
 //   dct:K     (K, mean rgb), then the DctFace::gpu_block face_dct_sum reads;
 //   ltc       (levels, -, -, -), one (offset from base, w, h, -) per
 //             level, then each level's texels row by row (rgb).
-// K is the variant's TEX_K. Needs area_lambert.glsl, area_phong.glsl,
-// area_ltc.glsl and env_dct.glsl.
+// K is the variant's TEX_K.
+#include "inc/common.glsl"
+#include "inc/area_lambert.glsl"
+#include "inc/area_phong.glsl"
+#include "inc/area_ltc.glsl"
+#include "inc/env_dct.glsl"
 
 // sum over the K x K cells of mean_c kernel(cell) / K^2, E by lambert_exact.
 vec3 lambert_textured_blocks(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, vec3 n) {
@@ -43,39 +47,6 @@ vec3 phong_textured_blocks(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, vec3
     return sum / float(TEX_K * TEX_K);
 }
 
-// The integral of l over the part of the unit square where l >= 0 (fan
-// triangles of the clipped square, as face_dct_sum's c_00 term).
-float clipped_linear_integral(vec3 l) {
-    float lo = l.x + min(l.y, 0.0) + min(l.z, 0.0);
-    float hi = l.x + max(l.y, 0.0) + max(l.z, 0.0);
-    if (hi <= 0.0) {
-        return 0.0;
-    }
-    if (lo >= 0.0) {
-        return l.x + 0.5 * (l.y + l.z);
-    }
-    vec3 c1 = vec3(1.0, 0.0, 0.0);
-    Clip4 st = clip4_start();
-    float j00 = 0.0;
-    vec4 apex = vec4(0.0);
-    bool has_apex = false;
-    for (int e = 0; e < 4; e++) {
-        vec4 ka;
-        vec4 kb;
-        if (clip_edge4(unit_square_corner(e, l, c1), unit_square_corner((e + 1) & 3, l, c1), 2, st, ka, kb)) {
-            if (!has_apex) {
-                apex = ka;
-                has_apex = true;
-            }
-            j00 += uv_double_area(apex, ka, kb) * (apex.z + ka.z + kb.z);
-        }
-    }
-    if (st.crossed) {
-        j00 += uv_double_area(apex, st.exitp, st.entryp) * (apex.z + st.exitp.z + st.entryp.z);
-    }
-    return j00 / 6.0;
-}
-
 // E_exact x sum c_ij J_ij / J_00 (docs/math.md section 17.3), clamped at 0.
 vec3 lambert_textured_dct(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, vec3 n) {
     float e = lambert_exact(corner, e1, e2, p, n);
@@ -87,7 +58,7 @@ vec3 lambert_textured_dct(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, vec3 
     if (m > 0.0) {
         l /= m;
     }
-    float j00 = clipped_linear_integral(l);
+    float j00 = square_linear_integral(l.x, l.y, l.z);
     if (!(j00 > 0.0)) {
         return env_data[base].yzw * e;
     }

@@ -3,6 +3,7 @@
 // seams, scaled by the environment's intensity), so the picture shows the
 // light that lights it, in the same orientation. Twin: background_radiance
 // in src/render/background.rs.
+#include "inc/cubemap.glsl"
 
 // Pixel px's centre in normalised device coordinates (Vulkan: y down).
 vec2 pixel_ndc(ivec2 px) {

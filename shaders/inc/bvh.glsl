@@ -1,11 +1,12 @@
 // Ray queries against the scene's BVH (docs/math.md section 12.2), built on
-// the CPU by src/bvh.rs and uploaded once per scene: nodes of two vec4s,
+// the CPU by src/bvh/mod.rs and uploaded once per scene: nodes of two vec4s,
 // (lo, index) and (hi, count) (count 0: children index and index + 1),
 // then from frame.shadow_params.y triangles of three vec4s, (v0, outward),
 // v1 - v0, v2 - v0. Every triangle blocks from both sides. Twins:
-// src/bvh.rs (Bvh::occluded, Bvh::closest, intersect); offset_ray in
-// src/render/visibility.rs. Needs frame.glsl and bvh_data (the B_BVH
-// buffer, lighting.frag).
+// src/bvh/mod.rs (Bvh::occluded, Bvh::closest, intersect); offset_ray in
+// src/reference/visibility.rs. Reads bvh_data (the B_BVH buffer), which
+// the entry point declares (lighting.frag).
+#include "inc/frame.glsl"
 
 // A ray origin just off the surface at p on the side of n (Wachter and
 // Binder, "A Fast and Robust Method for Avoiding Self-Intersection", Ray

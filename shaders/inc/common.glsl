@@ -13,6 +13,7 @@
 // on the plane are kept and crossings are inserted only where the signs
 // strictly differ, as in Sutherland-Hodgman (Poly::clip): the same
 // polygon, so the same integral.
+#include "inc/frame.glsl"
 
 const float PI = 3.14159265358979;
 

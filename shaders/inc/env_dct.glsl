@@ -12,6 +12,9 @@
 // means, then 6 x 3 face moments (sum_t L_t integral_texel w dw, one vec4
 // per channel); env-dct-plain:K and env-dct-paper-*:K: the blocks only;
 // env-dct-auto: see env_dct_auto below.
+#include "inc/common.glsl"
+#include "inc/cubemap.glsl"
+#include "inc/area_lambert.glsl"
 
 const int DCT_FACE_BLOCK = DCT_K * DCT_K + 2 * DCT_K + 2;
 

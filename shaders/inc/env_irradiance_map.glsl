@@ -2,6 +2,7 @@
 // the texel centres of an IRR_SIZE cube, read bilinearly across face
 // seams (docs/math.md section 6). Twin: sample_bilinear in
 // src/geometry/cube.rs. env_data[0, 6 R^2).
+#include "inc/cubemap.glsl"
 
 vec3 sample_bilinear(vec3 d) {
     vec2 w;

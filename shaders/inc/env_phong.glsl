@@ -3,9 +3,11 @@
 // section 14). Each method reads its data from env_data at
 // frame.env_layout.x (after the diffuse method's). Twins:
 // src/shading/env_phong.rs (env_phong_prefiltered, env_phong_blocks,
-// env_phong_sh, env_phong_mc). Needs frame.glsl, common.glsl (pcg_hash,
-// uniform_float among them) and cubemap.glsl; env_phong_blocks also
-// area_phong.glsl (phong_exact).
+// env_phong_sh, env_phong_mc).
+#include "inc/common.glsl"
+#include "inc/cubemap.glsl"
+#include "inc/area_phong.glsl"
+#include "inc/monte_carlo.glsl"
 
 int env_phong_base() {
     return int(frame.env_layout.x);

@@ -8,6 +8,7 @@
 // limit, and keeps every copy: the smaller lighting variants (point,
 // lambert-*) grew by ~4.7 MB a frame and spent part of each frame in the
 // compiler. Storage buffer loads are never inlined.
+#include "generated/layout.glsl"
 layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
     vec4 camera_position; // xyz
     uvec4 counts;         // x: area lights, y: Monte Carlo seed, z: image width, w: point lights

@@ -4,6 +4,8 @@
 // src/shading/env_reference.rs (mc_env_cosine). The random numbers differ
 // from the twin's (PCG hash here, SplitMix64 there): tests compare in
 // distribution (pcg_hash and uniform_float are in common.glsl).
+#include "inc/common.glsl"
+#include "inc/cubemap.glsl"
 
 vec3 sample_nearest(vec3 d) {
     float s;

@@ -2,6 +2,7 @@
 // Point: E = I max(0, n.w)/r^2, S = I max(0, R.w)^s / r^2 on n.w >= 0; a
 // spot multiplies both by glTF's cone falloff; a directional light gives
 // E = I max(0, n.l), S = I max(0, R.l)^s. Twin: src/shading/point_light.rs.
+#include "inc/common.glsl"
 
 float point_light_e(vec3 position, vec3 p, vec3 n) {
     vec3 d = position - p;

@@ -11,6 +11,7 @@
 // shadows itself, and an unoccluded point gets exactly 1, its closed-form
 // value untouched; the blocker search counts only blockers inside the
 // receiver's frustum of the light, so a fully lit point gets 1 too. Twins (same names): src/render/shadow.rs.
+#include "inc/cubemap.glsl"
 
 const float SHADOW_FAR = 1e30;
 // Tolerance, relative to the receiver's distance from the light: 5e-3

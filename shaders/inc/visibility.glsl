@@ -9,10 +9,13 @@
 // lattice (the R2 sequence) turned per pixel and light by a hashed
 // Cranley-Patterson shift. The environment's light is shadowed the same
 // way, its directions drawn by the map's importance (E_env) or from the
-// lobe (S_env). Twins: src/render/visibility.rs (r2_point, r3_point,
+// lobe (S_env). Twins: src/reference/visibility.rs (r2_point, r3_point,
 // sample_shift, segment_visible, area_visibility, env_visibility,
 // env_lobe_visibility, channel_ratios, add_sample, lattice_coord,
 // alias_draw).
+#include "inc/common.glsl"
+#include "inc/cubemap.glsl"
+#include "inc/bvh.glsl"
 
 // i times a generator in 32-bit fixed point (wrapping: exactly mod 1), as
 // a float in [0, 1) to 2^-24: float(i) * g loses the fraction's low bits

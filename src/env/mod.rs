@@ -6,12 +6,12 @@
 //! data is its technique's (`crate::technique::env`), and
 //! `Environment::evaluate` gives the irradiance `E(n)` for an `EnvMethod`.
 
-pub mod budget;
 pub mod cache;
 pub mod cubemap;
 pub mod dct;
 pub mod importance;
 pub mod load;
+pub mod prefilter;
 pub mod sh;
 pub mod source;
 

@@ -395,11 +395,6 @@ impl Gpu {
         std::mem::take(&mut *self.log.lock().unwrap())
     }
 
-    /// The log validation messages go to (it outlives this value).
-    pub fn message_log(&self) -> MessageLog {
-        self.log.clone()
-    }
-
     /// Tests only: the next creation step named `step` (e.g.
     /// `"vkCreatePipelineLayout"` in [`crate::gpu::Pipeline::new`]) fails
     /// with [`GpuError::Injected`].

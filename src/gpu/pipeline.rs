@@ -58,37 +58,11 @@ impl Drop for Modules<'_> {
 impl Pipeline {
     pub fn new(gpu: &Arc<Gpu>, desc: &PipelineDesc) -> Result<Pipeline, GpuError> {
         let d = &gpu.device;
-        let mut p = Pipeline {
-            gpu: gpu.clone(),
-            raw: vk::Pipeline::null(),
-            layout: vk::PipelineLayout::null(),
-            set_layout: vk::DescriptorSetLayout::null(),
-        };
+        let mut p =
+            Pipeline::with_layouts(gpu, desc.name, desc.bindings, desc.push_constant_bytes)?;
         // SAFETY: every handle made here is stored in `p` (or `modules`)
         // at once, and their Drop destroys it on any later error.
         unsafe {
-            gpu.check_fault("vkCreateDescriptorSetLayout")?;
-            p.set_layout = d
-                .create_descriptor_set_layout(
-                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(desc.bindings),
-                    None,
-                )
-                .vk("vkCreateDescriptorSetLayout")?;
-            gpu.name(p.set_layout, &format!("{} set layout", desc.name));
-            let set_layouts = [p.set_layout];
-            let ranges = [vk::PushConstantRange::default()
-                .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
-                .offset(0)
-                .size(desc.push_constant_bytes)];
-            let mut layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
-            if desc.push_constant_bytes > 0 {
-                layout_info = layout_info.push_constant_ranges(&ranges);
-            }
-            gpu.check_fault("vkCreatePipelineLayout")?;
-            p.layout = d
-                .create_pipeline_layout(&layout_info, None)
-                .vk("vkCreatePipelineLayout")?;
-            gpu.name(p.layout, &format!("{} layout", desc.name));
             let mut modules = Modules {
                 device: d,
                 raw: [vk::ShaderModule::null(); 2],
@@ -110,29 +84,7 @@ impl Pipeline {
                     .module(modules.raw[1])
                     .name(entry),
             ];
-            let (bindings, attrs): (
-                Vec<vk::VertexInputBindingDescription>,
-                Vec<vk::VertexInputAttributeDescription>,
-            ) = match desc.vertex {
-                Some((stride, list)) => (
-                    vec![vk::VertexInputBindingDescription {
-                        binding: 0,
-                        stride,
-                        input_rate: vk::VertexInputRate::VERTEX,
-                    }],
-                    list.iter()
-                        .map(
-                            |&(location, format, offset)| vk::VertexInputAttributeDescription {
-                                location,
-                                binding: 0,
-                                format,
-                                offset,
-                            },
-                        )
-                        .collect(),
-                ),
-                None => (vec![], vec![]),
-            };
+            let (bindings, attrs) = vertex_input(desc);
             let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
                 .vertex_binding_descriptions(&bindings)
                 .vertex_attribute_descriptions(&attrs);
@@ -152,26 +104,7 @@ impl Pipeline {
                 .depth_test_enable(desc.depth_format.is_some())
                 .depth_write_enable(desc.depth_format.is_some())
                 .depth_compare_op(desc.depth_compare);
-            let blend_attachments: Vec<vk::PipelineColorBlendAttachmentState> = desc
-                .color_formats
-                .iter()
-                .enumerate()
-                .map(|(i, _)| {
-                    let a = vk::PipelineColorBlendAttachmentState::default()
-                        .color_write_mask(vk::ColorComponentFlags::RGBA);
-                    if desc.blend_first && i == 0 {
-                        a.blend_enable(true)
-                            .src_color_blend_factor(vk::BlendFactor::CONSTANT_ALPHA)
-                            .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_CONSTANT_ALPHA)
-                            .color_blend_op(vk::BlendOp::ADD)
-                            .src_alpha_blend_factor(vk::BlendFactor::CONSTANT_ALPHA)
-                            .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_CONSTANT_ALPHA)
-                            .alpha_blend_op(vk::BlendOp::ADD)
-                    } else {
-                        a
-                    }
-                })
-                .collect();
+            let blend_attachments = blend_attachments(desc);
             let blend =
                 vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
             let dynamic_states: &[vk::DynamicState] = if desc.blend_first {
@@ -213,6 +146,103 @@ impl Pipeline {
             Ok(p)
         }
     }
+
+    /// A pipeline value with its descriptor-set layout (`bindings`) and
+    /// pipeline layout (push constants of `push_constant_bytes` for both
+    /// stages) made, its pipeline still null: what any kind of pipeline
+    /// starts from.
+    fn with_layouts(
+        gpu: &Arc<Gpu>,
+        name: &str,
+        bindings: &[vk::DescriptorSetLayoutBinding],
+        push_constant_bytes: u32,
+    ) -> Result<Pipeline, GpuError> {
+        let d = &gpu.device;
+        let mut p = Pipeline {
+            gpu: gpu.clone(),
+            raw: vk::Pipeline::null(),
+            layout: vk::PipelineLayout::null(),
+            set_layout: vk::DescriptorSetLayout::null(),
+        };
+        // SAFETY: every handle made here is stored in `p` at once, and its
+        // Drop destroys it on any later error.
+        unsafe {
+            gpu.check_fault("vkCreateDescriptorSetLayout")?;
+            p.set_layout = d
+                .create_descriptor_set_layout(
+                    &vk::DescriptorSetLayoutCreateInfo::default().bindings(bindings),
+                    None,
+                )
+                .vk("vkCreateDescriptorSetLayout")?;
+            gpu.name(p.set_layout, &format!("{name} set layout"));
+            let set_layouts = [p.set_layout];
+            let ranges = [vk::PushConstantRange::default()
+                .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
+                .offset(0)
+                .size(push_constant_bytes)];
+            let mut layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
+            if push_constant_bytes > 0 {
+                layout_info = layout_info.push_constant_ranges(&ranges);
+            }
+            gpu.check_fault("vkCreatePipelineLayout")?;
+            p.layout = d
+                .create_pipeline_layout(&layout_info, None)
+                .vk("vkCreatePipelineLayout")?;
+            gpu.name(p.layout, &format!("{name} layout"));
+        }
+        Ok(p)
+    }
+}
+
+/// The vertex buffer's binding and attributes (none for a fullscreen pass).
+fn vertex_input(
+    desc: &PipelineDesc,
+) -> (
+    Vec<vk::VertexInputBindingDescription>,
+    Vec<vk::VertexInputAttributeDescription>,
+) {
+    match desc.vertex {
+        Some((stride, list)) => (
+            vec![vk::VertexInputBindingDescription {
+                binding: 0,
+                stride,
+                input_rate: vk::VertexInputRate::VERTEX,
+            }],
+            list.iter()
+                .map(
+                    |&(location, format, offset)| vk::VertexInputAttributeDescription {
+                        location,
+                        binding: 0,
+                        format,
+                        offset,
+                    },
+                )
+                .collect(),
+        ),
+        None => (vec![], vec![]),
+    }
+}
+
+/// One blend state per colour attachment: writes all channels; the first
+/// blends by the constant alpha where `blend_first` asks.
+fn blend_attachments(desc: &PipelineDesc) -> Vec<vk::PipelineColorBlendAttachmentState> {
+    (0..desc.color_formats.len())
+        .map(|i| {
+            let a = vk::PipelineColorBlendAttachmentState::default()
+                .color_write_mask(vk::ColorComponentFlags::RGBA);
+            if desc.blend_first && i == 0 {
+                a.blend_enable(true)
+                    .src_color_blend_factor(vk::BlendFactor::CONSTANT_ALPHA)
+                    .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_CONSTANT_ALPHA)
+                    .color_blend_op(vk::BlendOp::ADD)
+                    .src_alpha_blend_factor(vk::BlendFactor::CONSTANT_ALPHA)
+                    .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_CONSTANT_ALPHA)
+                    .alpha_blend_op(vk::BlendOp::ADD)
+            } else {
+                a
+            }
+        })
+        .collect()
 }
 
 impl Drop for Pipeline {

@@ -5,8 +5,8 @@
 pub mod table;
 
 pub use table::{
-    AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, Entry, FRAME_DEFINES, FrameDefine, GpuForm,
-    Param, TEXTURED_METHODS, find, gpu_id, pattern,
+    AREA_METHODS, DISPATCHES, Dispatch, ENV_METHODS, ENV_PHONG_METHODS, Entry, FRAME_DEFINES,
+    FrameDefine, GpuForm, Param, TEXTURED_METHODS, codegen, find, gpu_id, pattern,
 };
 
 /// The GPU id of `none` in every table (it is their first GPU entry).
@@ -245,19 +245,33 @@ mod tests {
 
     #[test]
     fn the_dispatch_includes_name_every_gpu_method() {
-        let area = table::area_dispatch_glsl();
-        let env = table::env_dispatch_glsl();
-        for e in AREA_METHODS.iter().filter_map(|e| e.gpu) {
-            assert!(area.contains(&format!("AREA_METHOD == {}", e.define)));
+        for d in DISPATCHES {
+            let glsl = codegen::dispatch_glsl(d);
+            for e in d.table.iter().filter_map(|e| e.gpu) {
+                // A chosen form never reaches a shader (see GpuForm::chosen).
+                assert_eq!(
+                    glsl.contains(&format!("{} == {}", d.method_define, e.define)),
+                    !e.is_chosen(),
+                    "{}",
+                    e.define
+                );
+            }
         }
-        for e in ENV_METHODS.iter().filter_map(|e| e.gpu) {
-            // A chosen form never reaches a shader (see GpuForm::chosen).
-            assert_eq!(
-                env.contains(&format!("ENV_METHOD == {}", e.define)),
-                !e.is_chosen(),
-                "{}",
-                e.define
-            );
+    }
+
+    #[test]
+    fn every_table_has_one_dispatch() {
+        for t in [
+            AREA_METHODS,
+            ENV_METHODS,
+            ENV_PHONG_METHODS,
+            TEXTURED_METHODS,
+        ] {
+            let n = DISPATCHES
+                .iter()
+                .filter(|d| std::ptr::eq(d.table, t))
+                .count();
+            assert_eq!(n, 1, "{}", t[1].name);
         }
     }
 }

@@ -55,7 +55,7 @@ pub(super) fn error_view(
     env: Option<&Environment>,
     s: &RenderSettings,
 ) -> Result<(image::RgbaImage, String)> {
-    use closedlight::render::error::{error_image, frame_error, reference_image};
+    use closedlight::reference::image::{error_image, frame_error, reference_image};
     let bar = 28;
     let (w, h) = (s.width, s.height.saturating_sub(bar).max(1));
     let k = (w.max(h) as f64 / ERROR_VIEW_SIDE as f64).max(1.0);
@@ -73,7 +73,7 @@ pub(super) fn error_view(
     let frame = renderer.render(scene, env, &small)?;
     let area = (s.area_method.is_some() || s.point_baseline)
         .then_some(closedlight::technique::AreaMethod::PhongExact);
-    let env_ref = env.map(|e| closedlight::render::error::EnvLight {
+    let env_ref = env.map(|e| closedlight::reference::image::EnvLight {
         env: e,
         diffuse: s
             .env_method
@@ -83,7 +83,7 @@ pub(super) fn error_view(
     let occluders = s
         .shadows
         .is_on()
-        .then(|| closedlight::render::visibility::Occluders::new(scene, env))
+        .then(|| closedlight::reference::visibility::Occluders::new(scene, env))
         .transpose()?;
     let occlusion = occluders.as_ref().map(|o| o.exact());
     let reference = reference_image(&frame, scene, area, env_ref, occlusion, None);

@@ -92,3 +92,28 @@ pub fn write_exr(frame: &Frame, path: &Path, aov: bool) -> std::result::Result<(
         .to_file(path)
         .map_err(|e| failed(path, e))
 }
+
+/// What the CPU references read of a frame.
+impl crate::reference::image::Aovs for super::Frame {
+    fn width(&self) -> u32 {
+        self.width
+    }
+    fn beauty(&self) -> &[[f32; 4]] {
+        &self.beauty
+    }
+    fn position(&self) -> &[[f32; 4]] {
+        &self.position
+    }
+    fn normal(&self) -> &[[f32; 4]] {
+        &self.normal
+    }
+    fn albedo(&self) -> &[[f32; 4]] {
+        &self.albedo
+    }
+    fn specular(&self) -> &[[f32; 4]] {
+        &self.specular
+    }
+    fn emission(&self) -> &[[f32; 4]] {
+        &self.emission
+    }
+}

@@ -8,13 +8,13 @@
 
 pub mod background;
 pub mod capture;
-pub mod error;
 pub mod frame_data;
 pub mod layout;
 pub mod passes;
 pub mod probe;
 pub mod renderer;
 pub mod scene_gpu;
+mod shaders;
 pub mod shadow;
 pub mod targets;
 pub mod tonemap;
@@ -506,7 +506,7 @@ pub struct Frame {
     /// World position (w: 1 covered, 0 background).
     pub position: Vec<[f32; 4]>,
     /// Shading normal (w: the geometric normal's first octahedral
-    /// coordinate, [`error::receiver`]).
+    /// coordinate, [`crate::reference::image::receiver`]).
     pub normal: Vec<[f32; 4]>,
     /// Albedo and ambient occlusion (w).
     pub albedo: Vec<[f32; 4]>,

@@ -15,7 +15,7 @@ use super::renderer::Renderer;
 use super::{RenderError, RenderSettings, Variant};
 use crate::env::Environment;
 use crate::gpu::barrier::{self, COLOR_WRITE, TRANSFER_SRC, UNDEFINED, subresource};
-use crate::gpu::{Buffer, DescriptorPool, Image, Resource, write_set};
+use crate::gpu::{Buffer, DescriptorPool, Gpu, Image, Pipeline, Resource, write_set};
 use crate::shading::Emitter;
 use crate::shading::light_texture::LightTexture;
 use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod, TexturedMethod};
@@ -155,26 +155,7 @@ impl Renderer {
                 lighting_ms: 0.0,
             });
         }
-        let lobe = matches!(
-            method,
-            ProbeMethod::Area { lobe: true, .. } | ProbeMethod::Textured { lobe: true, .. }
-        );
-        let kind = match method {
-            ProbeMethod::Area { .. } | ProbeMethod::Textured { .. } => Kind::Area,
-            ProbeMethod::Env { .. } => Kind::Env,
-            ProbeMethod::EnvPhong { .. } => Kind::Lobe,
-        };
-        // A textured probe's one texture: its method's data, as a frame's
-        // one textured light.
-        let rects: Vec<Emitter> = match method {
-            ProbeMethod::Textured { texture, .. } => {
-                let l = Emitter::new(DVec3::ZERO, DVec3::X, DVec3::Y, [1.0; 3])
-                    .and_then(|l| l.with_texture(texture.clone()))
-                    .map_err(|e| RenderError::Unsupported(e.to_string()))?;
-                vec![l]
-            }
-            _ => Vec::new(),
-        };
+        let (lobe, kind, rects) = probe_shape(&method)?;
         let (w, h) = (
             PROBE_WIDTH as u32,
             inputs.len().div_ceil(PROBE_WIDTH) as u32,
@@ -240,49 +221,7 @@ impl Renderer {
         });
         // SAFETY: a fresh set; every resource outlives the submission below.
         unsafe { write_set(&gpu, set, &writes) };
-        let d = &gpu.device;
-        let color = subresource(vk::ImageAspectFlags::COLOR);
-        let queries = self.queries.raw;
-        gpu.submit_and_wait(|cmd| unsafe {
-            // SAFETY: every object used outlives the submission (waited on).
-            d.cmd_reset_query_pool(cmd, queries, 0, Stamp::COUNT);
-            barrier::transition(d, cmd, target.raw, color, UNDEFINED, COLOR_WRITE);
-            let stamp = |s: Stamp| {
-                d.cmd_write_timestamp2(
-                    cmd,
-                    vk::PipelineStageFlags2::ALL_COMMANDS,
-                    queries,
-                    s.slot(),
-                )
-            };
-            // The probe is one lighting pass: every other slot is written
-            // around it (the pool's results are read all at once).
-            stamp(Stamp::Start);
-            stamp(Stamp::Shadow);
-            stamp(Stamp::Gbuffer);
-            super::passes::fullscreen_pass(
-                d,
-                cmd,
-                &[&target],
-                pipeline,
-                set,
-                target.rect(),
-                None,
-                None,
-            );
-            stamp(Stamp::Lighting);
-            stamp(Stamp::Tonemap);
-            barrier::transition(d, cmd, target.raw, color, COLOR_WRITE, TRANSFER_SRC);
-            let region = [target.whole_copy()];
-            d.cmd_copy_image_to_buffer(
-                cmd,
-                target.raw,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                readback.raw,
-                &region,
-            );
-            barrier::transfer_to_host(d, cmd);
-        })?;
+        record_probe(&gpu, self.queries.raw, &target, &readback, pipeline, set)?;
         let ts = self.queries.read_ns()?;
         let texels = bytemuck::cast_slice::<u8, [f32; 4]>(&readback.mapped()[..px * 16]);
         Ok(ProbeOutput {
@@ -293,6 +232,78 @@ impl Renderer {
             lighting_ms: super::passes::Stamp::timings(&ts).lighting_ms,
         })
     }
+}
+
+/// Whether `method` reads the lobe integral, its record kind, and a
+/// textured probe's one light (its texture's data, as a frame's one
+/// textured light).
+fn probe_shape(method: &ProbeMethod) -> Result<(bool, Kind, Vec<Emitter>), RenderError> {
+    let lobe = matches!(
+        method,
+        ProbeMethod::Area { lobe: true, .. } | ProbeMethod::Textured { lobe: true, .. }
+    );
+    let kind = match method {
+        ProbeMethod::Area { .. } | ProbeMethod::Textured { .. } => Kind::Area,
+        ProbeMethod::Env { .. } => Kind::Env,
+        ProbeMethod::EnvPhong { .. } => Kind::Lobe,
+    };
+    let rects: Vec<Emitter> = match method {
+        ProbeMethod::Textured { texture, .. } => {
+            let l = Emitter::new(DVec3::ZERO, DVec3::X, DVec3::Y, [1.0; 3])
+                .and_then(|l| l.with_texture((*texture).clone()))
+                .map_err(|e| RenderError::Unsupported(e.to_string()))?;
+            vec![l]
+        }
+        _ => Vec::new(),
+    };
+    Ok((lobe, kind, rects))
+}
+
+/// Records and runs the probe's one lighting pass into `target` and its
+/// copy into `readback`, stamped as a frame (every other slot written
+/// around it).
+fn record_probe(
+    gpu: &Gpu,
+    queries: vk::QueryPool,
+    target: &Image,
+    readback: &Buffer,
+    pipeline: &Pipeline,
+    set: vk::DescriptorSet,
+) -> Result<(), RenderError> {
+    let d = &gpu.device;
+    let color = subresource(vk::ImageAspectFlags::COLOR);
+    gpu.submit_and_wait(|cmd| unsafe {
+        // SAFETY: every object used outlives the submission (waited on).
+        d.cmd_reset_query_pool(cmd, queries, 0, Stamp::COUNT);
+        barrier::transition(d, cmd, target.raw, color, UNDEFINED, COLOR_WRITE);
+        let stamp = |s: Stamp| {
+            d.cmd_write_timestamp2(
+                cmd,
+                vk::PipelineStageFlags2::ALL_COMMANDS,
+                queries,
+                s.slot(),
+            )
+        };
+        // The probe is one lighting pass: every other slot is written
+        // around it (the pool's results are read all at once).
+        stamp(Stamp::Start);
+        stamp(Stamp::Shadow);
+        stamp(Stamp::Gbuffer);
+        super::passes::fullscreen_pass(d, cmd, &[target], pipeline, set, target.rect(), None, None);
+        stamp(Stamp::Lighting);
+        stamp(Stamp::Tonemap);
+        barrier::transition(d, cmd, target.raw, color, COLOR_WRITE, TRANSFER_SRC);
+        let region = [target.whole_copy()];
+        d.cmd_copy_image_to_buffer(
+            cmd,
+            target.raw,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            readback.raw,
+            &region,
+        );
+        barrier::transfer_to_host(d, cmd);
+    })?;
+    Ok(())
 }
 
 /// The probe variant of `method`, with the settings and map its

@@ -9,6 +9,7 @@ use super::frame_data::{EnvGpu, EnvKey, FrameSets, FrameUniform, TexturedKey, fr
 use super::layout::*;
 use super::passes::{DrawPush, FrameCtx, Stamp};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, material_records, upload_texture};
+use super::shaders::*;
 use super::shadow::{SHADOW_DEPTH_FORMAT, SHADOW_FORMAT, SHADOW_SIZE, ShadowAtlas, casters};
 use super::targets::{AOV_FORMAT, DEPTH_FORMAT, GBUF_FORMATS, HDR_FORMAT, LDR_FORMAT, Targets};
 use super::{Frame, RenderError, RenderSettings, Shadows, Variant};
@@ -21,100 +22,8 @@ use ash::vk;
 use std::collections::HashMap;
 use std::sync::Arc;
 
-const GBUFFER_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer.vert.spv"));
-/// The G-buffer fragment shader in each variant, indexed by
-/// `specular + 2 emissive + 4 textured` (see [`gbuffer_variant`]).
-const GBUFFER_FRAGS: [&[u8]; 8] = [
-    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_000.frag.spv")),
-    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_100.frag.spv")),
-    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_010.frag.spv")),
-    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_110.frag.spv")),
-    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_001.frag.spv")),
-    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_101.frag.spv")),
-    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_011.frag.spv")),
-    include_bytes!(concat!(env!("OUT_DIR"), "/gbuffer_111.frag.spv")),
-];
-
-/// The G-buffer variant of a frame: `specular + 2 emissive + 4 textured`,
-/// textured when some material has a texture in any slot.
-pub(super) fn gbuffer_variant(scene: &Scene, variant: Variant) -> usize {
-    let textured = scene
-        .objects
-        .iter()
-        .any(|o| o.material.texture_slots().iter().any(Option::is_some));
-    variant.specular as usize + 2 * variant.emissive as usize + 4 * textured as usize
-}
-/// The vertex layout of the G-buffer and shadow passes: position, normal,
-/// uv, tangent (48 bytes).
-const VERTEX_ATTRIBUTES: [(u32, vk::Format, u32); 4] = [
-    (0, vk::Format::R32G32B32_SFLOAT, 0),
-    (1, vk::Format::R32G32B32_SFLOAT, 12),
-    (2, vk::Format::R32G32_SFLOAT, 24),
-    (3, vk::Format::R32G32B32A32_SFLOAT, 32),
-];
-const VERTEX_STRIDE: u32 = 48;
-
-/// The G-buffer pass's targets for a frame with (`specular`, `emissive`):
-/// indices into [`Targets::gbuffer`], in location order.
-pub(super) fn gbuffer_channels(specular: bool, emissive: bool) -> Vec<usize> {
-    let mut c = vec![0, 1];
-    if specular {
-        c.push(2);
-    }
-    if emissive {
-        c.push(3);
-    }
-    c
-}
-
-/// The G-buffer set's bindings: five textures, their samplers, the
-/// material records (`shaders/layout.txt`, set `gbuffer`).
-fn gbuffer_bindings() -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
-    set_layout(GbufferBinding::ALL.map(|b| (b.binding(), b.kind())))
-}
-const FULLSCREEN_VERT: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/fullscreen.vert.spv"));
-const SHADOW_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/shadow.frag.spv"));
-const TONEMAP_FRAG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/tonemap.frag.spv"));
-const LIGHTING_SRC: &str = include_str!(concat!(env!("OUT_DIR"), "/lighting.frag.glsl"));
-const LIGHTING_LINES: &str = include_str!(concat!(env!("OUT_DIR"), "/lighting.frag.lines"));
-const PROBE_SRC: &str = include_str!(concat!(env!("OUT_DIR"), "/probe.frag.glsl"));
-const PROBE_LINES: &str = include_str!(concat!(env!("OUT_DIR"), "/probe.frag.lines"));
-
-/// SPIR-V bytes as the 32-bit words Vulkan takes.
-fn spirv_words(bytes: &[u8]) -> Vec<u32> {
-    bytes
-        .chunks_exact(4)
-        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-        .collect()
-}
-
 /// vec4s in the light buffer: room for every light the shader accepts.
 pub(super) const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
-
-/// The lighting set's layout (`shaders/layout.txt`, set `lighting`).
-fn lighting_bindings() -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
-    set_layout(LightingBinding::ALL.map(|b| (b.binding(), b.kind())))
-}
-
-/// The probe's set layout (`shaders/layout.txt`, set `probe`).
-fn probe_bindings() -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
-    set_layout(ProbeBinding::ALL.map(|b| (b.binding(), b.kind())))
-}
-
-/// An embedded include-resolved shader source and its line map.
-fn resolved(text: &str, lines: &str) -> Resolved {
-    Resolved {
-        text: text.to_string(),
-        lines: lines
-            .lines()
-            .map(|l| {
-                let (f, n) = l.rsplit_once(':').unwrap_or((l, "0"));
-                (f.to_string(), n.parse().unwrap_or(0))
-            })
-            .collect(),
-        files: Vec::new(),
-    }
-}
 
 /// What the preview adds to a frame's command buffer: semaphores to wait
 /// on and signal, and commands recorded after the tonemap pass with the

@@ -147,7 +147,7 @@ fn dct_auto_table(
     writeln!(
         out,
         "\nError budgets (errors / mean irradiance; measured: on the {} budget normals, which chose; check: on the random normals above). env-dct:{m}, every coefficient: measured {:.2e}\n",
-        crate::env::budget::BUDGET_NORMALS,
+        crate::technique::env::budget::BUDGET_NORMALS,
         env.measured_error(EnvMethod::Dct(m))?
     )?;
     writeln!(

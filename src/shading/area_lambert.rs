@@ -68,13 +68,17 @@ pub fn distance_sq<T: Real>(g: &LightGeom<T>, c: V3<T>, model: DistanceModel) ->
 /// Integral over the unit square of `max(0, z0 + z1 u + z2 v)`: clip to the
 /// half-plane, fan-triangulate, and sum `area * (za + zb + zc)/3` (the linear
 /// function's mean over a triangle is its vertex mean). One general clip in
-/// place of the paper's 16 cases of Table I; exact in exact arithmetic.
+/// place of the paper's 16 cases of Table I; exact in exact arithmetic. The
+/// one copy of this integral, in the shader's operation order (the sum of
+/// double areas times vertex sums, over 6 at the end); `E`'s paper model,
+/// the textured DCT's `J_00` and their twins all call it.
 pub fn square_linear_integral<T: Real>(z0: T, z1: T, z2: T) -> T {
     let poly = clip_unit_square([[z0, z1, z2]]);
-    let third = T::c(1.0 / 6.0); // (1/2 of double area) * (1/3 of the vertex sum)
-    poly.fan()
-        .map(|t| uv_double_area(&t) * (t[0].vals[0] + t[1].vals[0] + t[2].vals[0]) * third)
-        .fold(T::zero(), |a, b| a + b)
+    let sum = poly
+        .fan()
+        .map(|t| uv_double_area(&t) * (t[0].vals[0] + t[1].vals[0] + t[2].vals[0]))
+        .fold(T::zero(), |a, b| a + b);
+    sum / T::c(6.0)
 }
 
 /// The paper's model (section 1): `E ~= I h / d^4 * integral_[0,1]^2 max(0, z) du dv`,

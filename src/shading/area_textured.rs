@@ -20,9 +20,8 @@
 //!   shading point's foot on the light, with a footprint set by its
 //!   distance.
 
-use super::area_lambert::lambert_exact;
+use super::area_lambert::{lambert_exact, square_linear_integral};
 use super::area_phong::phong_exact;
-use super::clip::{clip_unit_square, uv_double_area};
 use super::env_dct::face_dct_sum;
 use super::light::LightGeom;
 use super::light_texture::{DCT_MAX, Level, LightTexture};
@@ -130,14 +129,6 @@ pub fn receiver_linear_factor(g: &LightGeom<f64>, p: V3<f64>, n: V3<f64>) -> [f6
     if m > 0.0 { l.map(|x| x / m) } else { l }
 }
 
-/// `integral over the part of the unit square where l >= 0 of l`.
-pub fn clipped_linear_integral(l: [f64; 3]) -> f64 {
-    clip_unit_square([l])
-        .fan()
-        .map(|t| uv_double_area(&t) / 6.0 * (t[0].vals[0] + t[1].vals[0] + t[2].vals[0]))
-        .sum()
-}
-
 /// `E` by the texture's cosine series truncated to `k x k` (docs/math.md
 /// section 17.3): `E_exact(untextured) x sum c_ij J_ij / J_00`, `J_ij` the
 /// integral of `cos(pi i u) cos(pi j v) l(u, v)` over the horizon-clipped
@@ -158,7 +149,7 @@ pub fn lambert_textured_dct(
         return [0.0; 3];
     }
     let l = receiver_linear_factor(g, p, n);
-    let j00 = clipped_linear_integral(l);
+    let j00 = square_linear_integral(l[0], l[1], l[2]);
     if !(j00 > 0.0) {
         // The clipped part is below rounding: its mean texel.
         return tex.mean.map(|t| t * e);

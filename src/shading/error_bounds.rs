@@ -184,8 +184,8 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
     use crate::shading::area_lambert::lambert_paper;
+    use crate::shading::cases::{Case, cases_at, stiff_cases};
     use crate::shading::point_light::point_baseline_e;
-    use crate::technique::{Case, cases_at, stiff_cases};
 
     /// `c`, `h` and the edges of a case's light, in f64.
     fn seen(c: &Case) -> (V3<f64>, f64, V3<f64>, V3<f64>) {
@@ -221,7 +221,7 @@ mod tests {
     fn all_cases() -> Vec<Case> {
         let mut rng = Rng::new(1501);
         let mut out = stiff_cases();
-        for (_, cases) in crate::report::gpu_stiff::area_regimes() {
+        for (_, cases) in crate::shading::cases::area_regimes() {
             out.extend(cases);
         }
         for (i, q) in [0.25, 1.0, 4.0, 16.0, 64.0, 256.0, 1024.0]

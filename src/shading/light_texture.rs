@@ -166,23 +166,19 @@ impl LightTexture {
             reason: e.to_string(),
         })?;
         let png = bytes.starts_with(b"\x89PNG");
-        let img = crate::env::load::decode_hdr_image(path, &bytes).map_err(|e| {
-            use crate::env::EnvError;
+        let img = crate::image_io::decode_hdr_image(path, &bytes).map_err(|e| {
+            use crate::image_io::ImageError;
             match e {
-                EnvError::NonFinite { count, .. } => TextureError::NonFinite {
+                ImageError::NonFinite { count, .. } => TextureError::NonFinite {
                     path: path.to_path_buf(),
                     count,
                 },
-                EnvError::Decode { reason, .. } | EnvError::Io { reason, .. } => {
+                ImageError::Decode { reason, .. } | ImageError::Io { reason, .. } => {
                     TextureError::Decode {
                         path: path.to_path_buf(),
                         reason,
                     }
                 }
-                EnvError::Invalid(reason) => TextureError::Decode {
-                    path: path.to_path_buf(),
-                    reason,
-                },
             }
         })?;
         let texels = img
@@ -320,11 +316,6 @@ impl LightTexture {
         let f = Arc::new(DctFace::new(self.dct(), DCT_MAX, k));
         cache.push((k, f.clone()));
         f
-    }
-
-    /// Whether every texel is the same (the constant texture).
-    pub fn is_constant(&self) -> bool {
-        self.texels.iter().all(|t| *t == self.texels[0])
     }
 }
 

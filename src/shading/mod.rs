@@ -20,6 +20,7 @@
 //! - [`error_bounds`]: a priori bounds on the cheap irradiance forms'
 //!   relative error against the exact `E`.
 //! - [`moments`], [`clip`], [`quadrature`]: shared machinery.
+//! - [`cases`]: the light configurations the area methods are measured on.
 //!
 //! Which function a method calls, and how a light's intensity and second
 //! face apply to it, is the method's technique's (`crate::technique`).
@@ -29,6 +30,7 @@ pub use crate::geometry::{clip, real};
 pub mod area_lambert;
 pub mod area_phong;
 pub mod area_textured;
+pub mod cases;
 pub mod env_dct;
 pub mod env_phong;
 pub mod env_reference;
@@ -37,6 +39,7 @@ pub mod error_bounds;
 pub mod light;
 pub mod light_texture;
 pub mod ltc;
+pub mod ltc_fit;
 pub mod moments;
 pub mod monte_carlo;
 pub mod point_light;

@@ -13,17 +13,16 @@
 //! [`handle`] the parsing the two environment kinds' handles share.
 
 pub mod area;
-pub mod cases;
 pub mod env;
 pub mod env_phong;
 pub mod handle;
 pub mod textured;
 
+pub use crate::shading::cases::{self, Case, cases_at, stiff_cases};
 pub use area::{
     AreaMethod, AreaTechnique, KernelArgs, KernelFloat, Quantity, check_area_inputs,
     closed_form_methods, evaluate_area, gpu_methods, mean_kernel,
 };
-pub use cases::{Case, cases_at, stiff_cases};
 pub use env::{EnvMethod, EnvTechnique, Prepared};
 pub use env_phong::{EnvPhongMethod, EnvPhongTechnique, PreparedLobe};
 pub use textured::{TexturedMethod, TexturedTechnique, evaluate_textured};

@@ -95,7 +95,7 @@ pub fn lambert_of(m: AreaMethod) -> AreaMethod {
 
 /// The oracle's outgoing radiance at pixel `i` from the read-back G-buffer.
 #[allow(unused_imports)] // not every test binary compares with the oracle
-pub use closedlight::render::error::{EnvLight, reference_radiance as oracle};
+pub use closedlight::reference::image::{EnvLight, reference_radiance as oracle};
 
 /// Per-channel errors relative to `|ref| + floor`, floor = 1e-3 of the
 /// image's largest reference value (dark pixels are judged against the

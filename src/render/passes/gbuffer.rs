@@ -8,8 +8,8 @@ use super::{FrameCtx, PassInfo, Res, Stamp};
 use crate::gpu::Pipeline;
 use crate::gpu::barrier::{self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, UNDEFINED, subresource};
 use crate::render::layout::MATERIAL_VEC4S;
-use crate::render::renderer::gbuffer_channels;
 use crate::render::scene_gpu::SceneGpu;
+use crate::render::shaders::gbuffer_channels;
 use crate::render::targets::Targets;
 use ash::vk;
 

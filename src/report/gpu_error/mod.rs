@@ -19,12 +19,13 @@
 //! `errors/<scene>__<method>.png` and `scenes/<scene>__<reference>.png`
 //! (each reference image, tone-mapped: what the scene looks like).
 //!
-//! Files: [`scenes`] (the scenes and the rows each renders), [`run`] (the
+//! Files: `panels` (the scenes), [`scenes`] (the families and the rows each renders), [`run`] (the
 //! measurement), [`markdown`] (the outputs), [`paper`] (the paper's
 //! experiments), `verdicts` (the paper's claims, one a function), [`plot`]
 //! (Pareto fronts and the chart).
 
 mod markdown;
+mod panels;
 pub mod paper;
 pub mod plot;
 mod run;
@@ -38,7 +39,7 @@ pub use scenes::{
     plane_scene, rows, scene_rows, scenes, skip_reason,
 };
 
-use crate::render::error::ErrorSummary;
+use crate::reference::image::ErrorSummary;
 use std::path::PathBuf;
 
 /// A row whose warm-up frame's lighting pass takes longer than this (ms)

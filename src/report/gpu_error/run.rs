@@ -9,13 +9,13 @@ use super::{GpuErrorOptions, GpuErrorReport, ResultRow, SLOW_FRAMES, SLOW_MS, pa
 use crate::env::Environment;
 use crate::env::cache::Cache;
 use crate::gpu::{Gpu, GpuOptions};
-use crate::render::error::{
+use crate::reference::image::{
     EnvLight, error_image, frame_error, pixel_error, reference_image_textured,
 };
-use crate::render::visibility::{Occluders, Occlusion};
+use crate::reference::visibility::{Occluders, Occlusion};
 use crate::render::{Frame, Readback, RenderSettings, Renderer};
 use crate::scene::Scene;
-use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod, TexturedMethod};
+use crate::technique::{AreaMethod, TexturedMethod};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -207,6 +207,52 @@ struct SceneState {
     occluders: Option<Occluders>,
 }
 
+/// The reference image a row is measured against: the row's own shading
+/// with the exact visibility on the shadowed panel, else its reference
+/// kind's methods (made once per scene and key).
+fn row_reference(
+    s: &ErrScene,
+    row: &Row,
+    st: &mut SceneState,
+    frame: &Frame,
+    env: Option<&Environment>,
+) -> Result<Vec<[f64; 3]>, ReportError> {
+    let reference = if row.reference == RefKind::Shadowed {
+        // The row's own shading with the exact visibility.
+        if st.occluders.is_none() {
+            st.occluders = Some(Occluders::new(&s.scene, env).map_err(|e| {
+                ReportError::Render(crate::render::RenderError::Unsupported(e.to_string()))
+            })?);
+        }
+        let occlusion = st.occluders.as_ref().expect("made above").exact();
+        st.refs
+            .get(
+                row.reference.name(),
+                frame,
+                &s.scene,
+                (row.area, row.textured),
+                env.zip(row.env).map(|(e, m)| EnvLight::diffuse(e, m)),
+                Some(occlusion),
+                None,
+            )
+            .clone()
+    } else {
+        let (area, _) = row.reference.methods();
+        st.refs
+            .get(
+                row.reference.name(),
+                frame,
+                &s.scene,
+                (area, row.reference.textured()),
+                env.and_then(|e| row.reference.env_light(e)),
+                None,
+                None,
+            )
+            .clone()
+    };
+    Ok(reference)
+}
+
 /// Runs the report and writes its files into `o.out`; a one-line summary
 /// of where they are goes to `log`.
 pub fn gpu_error_report(
@@ -381,39 +427,7 @@ impl<'a> Run<'a> {
             st.source = None;
         }
         let env = s.map.map(|k| &self.envs[k]);
-        let reference = if row.reference == RefKind::Shadowed {
-            // The row's own shading with the exact visibility.
-            if st.occluders.is_none() {
-                st.occluders = Some(Occluders::new(&s.scene, env).map_err(|e| {
-                    ReportError::Render(crate::render::RenderError::Unsupported(e.to_string()))
-                })?);
-            }
-            let occlusion = st.occluders.as_ref().expect("made above").exact();
-            st.refs
-                .get(
-                    row.reference.name(),
-                    &frame,
-                    &s.scene,
-                    (row.area, row.textured),
-                    env.zip(row.env).map(|(e, m)| EnvLight::diffuse(e, m)),
-                    Some(occlusion),
-                    None,
-                )
-                .clone()
-        } else {
-            let (area, _) = row.reference.methods();
-            st.refs
-                .get(
-                    row.reference.name(),
-                    &frame,
-                    &s.scene,
-                    (area, row.reference.textured()),
-                    env.and_then(|e| row.reference.env_light(e)),
-                    None,
-                    None,
-                )
-                .clone()
-        };
+        let reference = row_reference(s, row, st, &frame, env)?;
         let picture = format!(
             "scenes/{}__{}.png",
             file_safe(&s.name),
@@ -435,26 +449,14 @@ impl<'a> Run<'a> {
         error_image(&per_pixel, frame.width, frame.height)
             .save(o.out.join(&image_name))
             .map_err(|e| std::io::Error::other(format!("{image_name}: {e}")))?;
-        let source_light = |e| match row.reference {
-            RefKind::Env => Some(EnvLight::diffuse(e, EnvMethod::ReferenceSource)),
-            RefKind::EnvPhong => Some(EnvLight {
-                env: e,
-                diffuse: None,
-                glossy: Some(EnvPhongMethod::ReferenceSource),
-            }),
-            RefKind::Lambert
-            | RefKind::Phong
-            | RefKind::Shadowed
-            | RefKind::TexturedLambert
-            | RefKind::TexturedPhong => None,
-        };
         // The glossy source sum costs 0.3 to 0.5 s a pixel on the bundled
         // maps' source texels: a quarter of the pixels.
         let count = match row.reference {
             RefKind::EnvPhong => (self.source_count / 4).max(4),
             _ => self.source_count,
         };
-        let (rel_rms_source, source_pixels) = match env.and_then(source_light) {
+        let (rel_rms_source, source_pixels) = match env.and_then(|e| row.reference.source_light(e))
+        {
             Some(light) => {
                 let (err, n) = source_error(
                     count,
@@ -485,13 +487,7 @@ impl<'a> Run<'a> {
             scene_param: s.param,
             method: row.method.clone(),
             method_family: row.family.to_string(),
-            kind: match row.reference {
-                RefKind::Env => "env",
-                RefKind::EnvPhong => "glossy",
-                RefKind::Shadowed => "shadow",
-                RefKind::Lambert | RefKind::Phong => "area",
-                RefKind::TexturedLambert | RefKind::TexturedPhong => "textured",
-            },
+            kind: row.reference.kind(),
             gpu_ms,
             gpu_ms_min,
             gpu_ms_max,

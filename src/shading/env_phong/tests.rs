@@ -195,41 +195,6 @@ fn blocks_at_the_cube_size_are_the_reference() {
     assert!(rel(p(&coarse), p(&cube)) < 1e-13);
 }
 
-/// Each prefiltered level, read at one of its texel centres `d`, is the
-/// normalised reference with `n = R = d` (with `n = R` the horizon clip is
-/// the lobe's own, so the reference is the unclipped lobe prefiltering
-/// computes): the point and Gauss rules to 2e-3.
-#[test]
-fn prefiltered_levels_are_the_unclipped_lobe() {
-    let cube = random_cube(16, 6);
-    let size = 8;
-    let data = prefilter(&cube, size);
-    for j in [0, 3, 6, 10, 14] {
-        let m = prefilter_level_size(size, j);
-        let o = prefilter_level_offset(size, j);
-        let s = 1u32 << j;
-        for i in [0, 6 * m * m / 3, 6 * m * m - 1] {
-            let h = 1.0 / m as f64;
-            let (face, rest) = (i / (m * m), i % (m * m));
-            let d = face_point(
-                face,
-                texel_edge(rest % m, m) + h,
-                texel_edge(rest / m, m) + h,
-            )
-            .normalize();
-            let want = env_phong_reference(d, d, s, &cube)[1] * (s as f64 + 1.0) / (2.0 * PI);
-            assert!(
-                rel(data[o + i][1], want) < 2e-3,
-                "level {j} texel {i}: {} vs {want}",
-                data[o + i][1]
-            );
-            // The lookup at a texel centre of a level is that texel.
-            let got = env_phong_prefiltered(d, s, &data, size)[1] * (s as f64 + 1.0) / (2.0 * PI);
-            assert!(rel(got, data[o + i][1]) < 1e-9);
-        }
-    }
-}
-
 /// `kappa_l` against Gauss-Legendre on `[0, 1]`, exact for the polynomial
 /// `t^s P_l(t)` with enough nodes, and the white map's SH value.
 #[test]

@@ -11,6 +11,7 @@
 //! Every environment method's reference is `env-reference`.
 
 mod auto;
+pub mod budget;
 mod dct;
 mod dct_auto;
 mod dct_paper;
@@ -204,11 +205,6 @@ impl fmt::Display for EnvMethod {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         handle::write(*self, f)
     }
-}
-
-/// Every CPU method name pattern, for error messages and `--help`.
-pub fn env_method_names() -> String {
-    methods::names(ENV_METHODS, false)
 }
 
 impl FromStr for EnvMethod {

@@ -162,11 +162,6 @@ impl FromStr for EnvPhongMethod {
     }
 }
 
-/// Every CPU glossy method name pattern, for error messages and `--help`.
-pub fn env_phong_method_names() -> String {
-    methods::names(ENV_PHONG_METHODS, false)
-}
-
 /// Every GPU glossy method at every parameter the gpu-stiff sweep runs.
 pub fn stiff_methods() -> Vec<EnvPhongMethod> {
     ENV_PHONG_METHODS
@@ -257,7 +252,7 @@ mod tests {
     #[test]
     fn the_shaders_shininess_bound_is_the_twins() {
         assert_eq!(
-            crate::render::layout::MAX_SHININESS,
+            crate::layout::MAX_SHININESS,
             crate::shading::env_phong::MAX_SHININESS
         );
     }

@@ -5,11 +5,10 @@
 //! [`crate::shading::env_phong::env_phong_prefiltered`].
 
 use super::{EnvPhongMethod, EnvPhongTechnique, LobeEval};
+use crate::env::prefilter::prefilter;
 use crate::env::{EnvError, Environment};
 use crate::shading::Estimate;
-use crate::shading::env_phong::{
-    PREFILTER_LEVELS, env_phong_prefiltered, prefilter, prefilter_level_offset,
-};
+use crate::shading::env_phong::{PREFILTER_LEVELS, env_phong_prefiltered, prefilter_level_offset};
 use std::sync::Arc;
 
 pub struct Prefiltered;

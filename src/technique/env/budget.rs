@@ -8,9 +8,9 @@
 //! The measurements and the choices are cached with the map's other
 //! precomputation.
 
-use super::{EnvError, Environment};
+use super::EnvMethod;
+use crate::env::{EnvError, Environment};
 use crate::shading::env_dct::{DctTables, face_dct_sum, face_exact_part, face_linear_factor};
-use crate::technique::EnvMethod;
 use glam::DVec3;
 use std::sync::Arc;
 

@@ -2,15 +2,34 @@
 //! G-buffer values the lighting pass read (docs/math.md section 10): the
 //! per-pixel relative error, its summary figures, and a false-colour image
 //! of it with a colour bar and its scale. What `render --error-vs` prints
-//! and writes, and what the GPU tests' oracle is.
+//! and writes, and what the GPU tests' oracle is. It reads a frame
+//! through [`Aovs`] only, so that nothing here depends on the GPU layer.
 
-use super::Frame;
 use crate::env::Environment;
 use crate::scene::Scene;
 use crate::shading::shade::{Incident, SurfaceMaterial, shade};
 use crate::shading::{Lobe, point_light::punctual_kernels};
 use crate::technique::{AreaMethod, evaluate_area};
 use crate::technique::{EnvMethod, EnvPhongMethod, TexturedMethod, evaluate_textured};
+
+/// What a reference reads of a rendered frame: its width and the AOVs the
+/// lighting pass read (`render::Frame` implements it), one `[f32; 4]` per
+/// pixel, row-major.
+pub trait Aovs {
+    fn width(&self) -> u32;
+    /// Linear HDR radiance (what is compared).
+    fn beauty(&self) -> &[[f32; 4]];
+    /// World position (w: 1 covered, 0 background).
+    fn position(&self) -> &[[f32; 4]];
+    /// Shading normal (w: the geometric normal's first octahedral coordinate).
+    fn normal(&self) -> &[[f32; 4]];
+    /// Albedo and ambient occlusion (w).
+    fn albedo(&self) -> &[[f32; 4]];
+    /// Specular colour and shininess (w).
+    fn specular(&self) -> &[[f32; 4]];
+    /// Emitted radiance (w: the geometric normal's second octahedral coordinate).
+    fn emission(&self) -> &[[f32; 4]];
+}
 
 /// The environment's light a reference computes: its map, the diffuse
 /// method for `E_env` and the glossy one for `S_env` (`None`: left out).
@@ -43,7 +62,7 @@ use glam::DVec3;
 /// Monte Carlo methods draw the same samples at every pixel (seed 0); see
 /// [`reference_image`] for independent ones.
 pub fn reference_radiance(
-    frame: &Frame,
+    frame: &(dyn Aovs + Sync),
     i: usize,
     scene: &Scene,
     area: Option<AreaMethod>,
@@ -56,7 +75,7 @@ pub fn reference_radiance(
 /// (docs/math.md section 17; `None` leaves them out, as the untextured
 /// ones without `area`).
 pub fn reference_radiance_textured(
-    frame: &Frame,
+    frame: &(dyn Aovs + Sync),
     i: usize,
     scene: &Scene,
     area: Option<AreaMethod>,
@@ -72,7 +91,7 @@ pub fn reference_radiance_textured(
 /// with `shadow`, each rectangle and punctual light scaled by its
 /// visibility from the pixel (docs/math.md section 12.2).
 pub fn reference_image(
-    frame: &Frame,
+    frame: &(dyn Aovs + Sync),
     scene: &Scene,
     area: Option<AreaMethod>,
     env: Option<EnvLight<'_>>,
@@ -85,7 +104,7 @@ pub fn reference_image(
 /// [`reference_image`] with the textured rectangles by the second method
 /// of `methods` (see [`reference_radiance_textured`]).
 pub fn reference_image_textured(
-    frame: &Frame,
+    frame: &(dyn Aovs + Sync),
     scene: &Scene,
     methods: (Option<AreaMethod>, Option<TexturedMethod>),
     env: Option<EnvLight<'_>>,
@@ -96,12 +115,12 @@ pub fn reference_image_textured(
     let pixels = match pixels {
         Some(p) => p,
         None => {
-            all = (0..frame.position.len()).collect();
+            all = (0..frame.position().len()).collect();
             &all
         }
     };
     let one = |&i: &usize| {
-        if frame.position[i][3] == 1.0 {
+        if frame.position()[i][3] == 1.0 {
             radiance_at(frame, i, scene, methods, env, shadow, i as u64)
         } else {
             [0.0; 3]
@@ -120,16 +139,16 @@ pub fn reference_image_textured(
 /// The receiver of pixel `i` as the shadow rays see it (its geometric
 /// normal from the two octahedral coordinates the lighting pass wrote in
 /// the normal's and the emission's w).
-pub fn receiver(frame: &Frame, i: usize, r: DVec3, shininess: f64) -> Receiver {
+pub fn receiver(frame: &(dyn Aovs + Sync), i: usize, r: DVec3, shininess: f64) -> Receiver {
     let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
     let ng = oct_decode(glam::DVec2::new(
-        frame.normal[i][3] as f64,
-        frame.emission[i][3] as f64,
+        frame.normal()[i][3] as f64,
+        frame.emission()[i][3] as f64,
     ));
     Receiver {
-        p: d(frame.position[i]),
+        p: d(frame.position()[i]),
         ng,
-        n: d(frame.normal[i]),
+        n: d(frame.normal()[i]),
         r,
         shininess,
     }
@@ -137,7 +156,7 @@ pub fn receiver(frame: &Frame, i: usize, r: DVec3, shininess: f64) -> Receiver {
 
 #[allow(clippy::too_many_arguments)]
 fn radiance_at(
-    frame: &Frame,
+    frame: &(dyn Aovs + Sync),
     i: usize,
     scene: &Scene,
     (area, textured): (Option<AreaMethod>, Option<TexturedMethod>),
@@ -146,9 +165,9 @@ fn radiance_at(
     seed: u64,
 ) -> [f64; 3] {
     let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
-    let (p, n) = (d(frame.position[i]), d(frame.normal[i]));
-    let albedo = d(frame.albedo[i]);
-    let spec = frame.specular[i];
+    let (p, n) = (d(frame.position()[i]), d(frame.normal()[i]));
+    let albedo = d(frame.albedo()[i]);
+    let spec = frame.specular()[i];
     let shininess = spec[3] as f64;
     // As the shader: the camera's position rounded to f32.
     let mut camera = scene.camera.clone();
@@ -162,7 +181,7 @@ fn radiance_at(
             acc[c] += k * v[c];
         }
     };
-    let px = (i as u32 % frame.width, i as u32 / frame.width);
+    let px = (i as u32 % frame.width(), i as u32 / frame.width());
     let x = receiver(frame, i, r, shininess);
     if area.is_some() || textured.is_some() {
         let lobe = Some(Lobe { r, shininess });
@@ -246,8 +265,8 @@ fn radiance_at(
             albedo: albedo.to_array(),
             specular: [spec[0] as f64, spec[1] as f64, spec[2] as f64],
             shininess,
-            occlusion: frame.albedo[i][3] as f64,
-            emission: d(frame.emission[i]).to_array(),
+            occlusion: frame.albedo()[i][3] as f64,
+            emission: d(frame.emission()[i]).to_array(),
         },
         &incident,
     )
@@ -282,11 +301,11 @@ pub fn pixel_error(x: [f64; 3], r: &[f64; 3], floor: f64) -> f64 {
 /// pixels only; the floor judges dark pixels against the image's scale),
 /// `None` for background, and the summary.
 pub fn frame_error(
-    frame: &Frame,
+    frame: &(dyn Aovs + Sync),
     reference: &[[f64; 3]],
     name: &str,
 ) -> (Vec<Option<f64>>, ErrorSummary) {
-    let covered = |i: usize| frame.position[i][3] == 1.0;
+    let covered = |i: usize| frame.position()[i][3] == 1.0;
     let peak = (0..reference.len())
         .filter(|&i| covered(i))
         .flat_map(|i| reference[i])
@@ -300,7 +319,7 @@ pub fn frame_error(
         if !covered(i) {
             continue;
         }
-        let g = frame.beauty[i];
+        let g = frame.beauty()[i];
         let x = [g[0] as f64, g[1] as f64, g[2] as f64];
         sq += (0..3).map(|c| (x[c] - r[c]).powi(2)).sum::<f64>();
         let e = pixel_error(x, r, floor);

@@ -1,0 +1,213 @@
+//! `closedlight report gpu-stiff`: every GPU closed form evaluated by the
+//! lighting shader (the probe of `eval --gpu`, [`crate::render::probe`]) on
+//! stiff and random inputs, against its own f64 twin fed the same f32
+//! inputs, so that the table measures the shader's arithmetic and not the
+//! method's approximation or the rounding of its inputs.
+//!
+//! Per method and regime: the worst and median relative error, the worst
+//! error relative to `max(|ref|, peak/200)` (`peak`: the same light seen
+//! head-on, the map's largest irradiance on the 26 cube directions, or for
+//! a glossy method its largest `S_env` with `R = n` there), so
+//! that 2e-4 on it means "within 2e-4 relative, or within 1e-6 of the
+//! peak", and the counts of NaN, Inf and negative outputs.
+//!
+//! One file per kind: [`area`], [`textured`], [`env`] (irradiance from a
+//! map) and [`lobe`] (glossy light from a map); the light configurations
+//! of the area regimes are [`crate::shading::cases`]'s.
+
+use super::ReportError;
+use crate::gpu::{Gpu, GpuOptions};
+use crate::render::Renderer;
+use crate::render::probe::{ProbeInput, ProbeMethod, ProbeRect};
+use crate::technique::Case;
+use std::io::Write;
+
+mod area;
+mod env;
+mod lobe;
+mod textured;
+
+pub use area::{area_methods, area_rows};
+pub use env::{env_maps, env_normals, env_rows};
+pub use lobe::{lobe_regimes, lobe_rows};
+pub use textured::{textured_regimes, textured_rows, textured_textures};
+
+/// One row: a method on one regime's cases.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct StiffRow {
+    pub method: String,
+    pub regime: String,
+    pub cases: usize,
+    /// Worst and median of |gpu - ref| / |ref| (ref = 0: 0 if gpu = 0, else inf).
+    pub worst_rel: f64,
+    pub median_rel: f64,
+    /// Worst |gpu - ref| / max(|ref|, peak / 200).
+    pub worst_bounded: f64,
+    /// The case of the worst bounded error.
+    pub worst_case: String,
+    pub nan: usize,
+    pub inf: usize,
+    pub negative: usize,
+    /// Cases whose f64 value is past f32's range (the shader saturates
+    /// them at 3e38; left out of the errors).
+    pub saturated: usize,
+}
+
+fn rel(x: f64, r: f64) -> f64 {
+    if r == 0.0 {
+        if x == 0.0 { 0.0 } else { f64::INFINITY }
+    } else {
+        (x - r).abs() / r.abs()
+    }
+}
+
+/// Collects one row from (gpu, reference, peak, case name) tuples.
+fn row(method: &str, regime: &str, values: &[(f64, f64, f64, String)]) -> StiffRow {
+    let mut rels: Vec<f64> = Vec::new();
+    let (mut nan, mut inf, mut negative, mut saturated) = (0, 0, 0, 0);
+    let mut worst_bounded = 0.0;
+    let mut worst_case = String::new();
+    for (g, r, peak, name) in values {
+        if g.is_nan() {
+            nan += 1;
+        } else if g.is_infinite() {
+            inf += 1;
+        } else if *g < 0.0 {
+            negative += 1;
+        }
+        if r.abs() > f32::MAX as f64 {
+            saturated += 1;
+            continue;
+        }
+        // A value below f32's range is right as 0.
+        let r = &if (*r as f32) == 0.0 && *g == 0.0 {
+            0.0
+        } else {
+            *r
+        };
+        rels.push(if g.is_finite() { rel(*g, *r) } else { f64::NAN });
+        let b = if g.is_finite() {
+            (g - r).abs() / r.abs().max(peak / 200.0)
+        } else {
+            f64::INFINITY
+        };
+        let b = if b.is_nan() { 0.0 } else { b };
+        if worst_case.is_empty() || b > worst_bounded {
+            worst_bounded = b;
+            worst_case = name.clone();
+        }
+    }
+    let mut finite: Vec<f64> = rels.iter().copied().filter(|e| !e.is_nan()).collect();
+    finite.sort_by(f64::total_cmp);
+    StiffRow {
+        method: method.into(),
+        regime: regime.into(),
+        cases: values.len(),
+        worst_rel: finite.last().copied().unwrap_or(f64::NAN),
+        median_rel: finite.get(finite.len() / 2).copied().unwrap_or(f64::NAN),
+        worst_bounded,
+        worst_case,
+        nan,
+        inf,
+        negative,
+        saturated,
+    }
+}
+
+/// The probe's inputs of `cases`: each light at unit radiance.
+fn probe_inputs(cases: &[Case]) -> Vec<ProbeInput> {
+    cases
+        .iter()
+        .map(|c| ProbeInput {
+            p: c.p,
+            n: c.n,
+            r: c.r,
+            shininess: c.s as f64,
+            light: Some(ProbeRect {
+                corner: c.light.corner(),
+                edge1: c.light.edge1(),
+                edge2: c.light.edge2(),
+                radiance: [1.0; 3],
+            }),
+        })
+        .collect()
+}
+
+/// `renderer.probe` of `method` on every group of inputs in one frame
+/// (one submission per method and map, not per regime), the values split
+/// back by group.
+fn probe_groups(
+    renderer: &mut Renderer,
+    method: ProbeMethod,
+    groups: &[Vec<ProbeInput>],
+) -> Result<Vec<Vec<[f32; 3]>>, ReportError> {
+    let all: Vec<ProbeInput> = groups.iter().flatten().copied().collect();
+    let mut values = renderer.probe(method, &all, 1)?.values.into_iter();
+    Ok(groups
+        .iter()
+        .map(|g| values.by_ref().take(g.len()).collect())
+        .collect())
+}
+
+/// Runs the sweep on a fresh device (validation as asked) and prints it as
+/// Markdown (per method, its worst regime first) or JSON lines.
+pub fn gpu_stiff_table(
+    json: bool,
+    validation: bool,
+    out: &mut dyn Write,
+) -> Result<(), ReportError> {
+    let gpu = Gpu::new(&GpuOptions {
+        validation,
+        ..Default::default()
+    })?;
+    let mut renderer = Renderer::new(&gpu)?;
+    let mut rows = area_rows(&mut renderer)?;
+    rows.extend(textured_rows(&mut renderer)?);
+    rows.extend(env_rows(&mut renderer, 200)?);
+    rows.extend(lobe_rows(&mut renderer, 200)?);
+    let messages = gpu.validation_messages();
+    if let Some(first) = messages.first() {
+        return Err(ReportError::Validation(
+            messages.len(),
+            first.replace('\n', " "),
+        ));
+    }
+    if json {
+        for r in &rows {
+            writeln!(out, "{}", serde_json::to_string(r).unwrap_or_default())?;
+        }
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "\n## GPU stiff cases: the lighting shader (f32, {}) against each method's f64 twin on the same f32 inputs\n",
+        gpu.device_name
+    )?;
+    writeln!(
+        out,
+        "bounded: |gpu - ref| / max(|ref|, peak/200), so <= 2e-4 means within 2e-4 relative or 1e-6 of the peak.\n"
+    )?;
+    writeln!(
+        out,
+        "| method | regime | cases | worst rel | median rel | worst bounded | worst case | NaN | Inf | < 0 | saturated |"
+    )?;
+    writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|")?;
+    for r in &rows {
+        writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.method,
+            r.regime,
+            r.cases,
+            super::fmt_err(r.worst_rel),
+            super::fmt_err(r.median_rel),
+            super::fmt_err(r.worst_bounded),
+            r.worst_case,
+            r.nan,
+            r.inf,
+            r.negative,
+            r.saturated
+        )?;
+    }
+    Ok(())
+}

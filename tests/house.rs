@@ -1,0 +1,247 @@
+//! The shape of the source tree, checked: the top-level modules of `src/`
+//! import one another without a cycle (from `crate::` paths, comments left
+//! out; production code and the code with its `#[cfg(test)]` parts each),
+//! no source file is longer than 750 lines (600 is the aim), and README.md's
+//! "Where things are" names every top-level module and every technique
+//! directory. A module that needs something of one above it moves that
+//! thing down into a leaf instead.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fs;
+use std::path::{Path, PathBuf};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn rust_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// `text` without `//` and `/* */` comments (string contents are kept:
+/// a `crate::` path in a string is rare enough to count).
+fn strip_comments(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let b = text.as_bytes();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'/' && b.get(i + 1) == Some(&b'/') {
+            while i < b.len() && b[i] != b'\n' {
+                i += 1;
+            }
+        } else if b[i] == b'/' && b.get(i + 1) == Some(&b'*') {
+            i += 2;
+            while i + 1 < b.len() && !(b[i] == b'*' && b[i + 1] == b'/') {
+                i += 1;
+            }
+            i += 2;
+        } else {
+            out.push(b[i] as char);
+            i += 1;
+        }
+    }
+    out
+}
+
+fn is_ident(c: char) -> bool {
+    c.is_ascii_alphanumeric() || c == '_'
+}
+
+/// The top-level module names `text` reaches by `crate::NAME` or
+/// `use crate::{NAME, ...}`.
+fn crate_uses(text: &str) -> BTreeSet<String> {
+    let mut names = BTreeSet::new();
+    let mut rest = text;
+    while let Some(i) = rest.find("crate::") {
+        let after = &rest[i + 7..];
+        if let Some(group) = after.strip_prefix('{') {
+            let end = group.find('}').unwrap_or(group.len());
+            for part in group[..end].split(',') {
+                let name: String = part.trim().chars().take_while(|&c| is_ident(c)).collect();
+                names.insert(name);
+            }
+        } else {
+            names.insert(after.chars().take_while(|&c| is_ident(c)).collect());
+        }
+        rest = after;
+    }
+    names
+}
+
+/// Module -> the modules it uses (with the tests' code or without).
+fn module_graph(with_tests: bool) -> BTreeMap<String, BTreeSet<String>> {
+    let src = Path::new(ROOT).join("src");
+    let mut mods = BTreeMap::new();
+    for e in fs::read_dir(&src).unwrap().flatten() {
+        let name = e
+            .file_name()
+            .to_string_lossy()
+            .trim_end_matches(".rs")
+            .to_string();
+        if !["main", "lib", "bin"].contains(&name.as_str()) {
+            mods.insert(name, e.path());
+        }
+    }
+    let names: BTreeSet<String> = mods.keys().cloned().collect();
+    let mut graph = BTreeMap::new();
+    for (m, path) in &mods {
+        let files = if path.is_dir() {
+            rust_files(path)
+        } else {
+            vec![path.clone()]
+        };
+        let mut edges = BTreeSet::new();
+        for f in files {
+            let text = strip_comments(&fs::read_to_string(&f).unwrap());
+            let part = if with_tests {
+                &text[..]
+            } else {
+                text.split("#[cfg(test)]").next().unwrap()
+            };
+            edges.extend(
+                crate_uses(part)
+                    .into_iter()
+                    .filter(|t| t != m && names.contains(t)),
+            );
+        }
+        graph.insert(m.clone(), edges);
+    }
+    graph
+}
+
+/// A cycle of `graph` as a path `a -> b -> ... -> a`, if it has one.
+fn find_cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    // 0: unvisited, 1: on the stack, 2: done.
+    fn visit(
+        v: &str,
+        g: &BTreeMap<String, BTreeSet<String>>,
+        state: &mut BTreeMap<String, u8>,
+        stack: &mut Vec<String>,
+    ) -> Option<Vec<String>> {
+        state.insert(v.to_string(), 1);
+        stack.push(v.to_string());
+        for w in &g[v] {
+            match state.get(w).copied().unwrap_or(0) {
+                1 => {
+                    let at = stack.iter().position(|x| x == w).unwrap();
+                    let mut c = stack[at..].to_vec();
+                    c.push(w.clone());
+                    return Some(c);
+                }
+                0 => {
+                    if let Some(c) = visit(w, g, state, stack) {
+                        return Some(c);
+                    }
+                }
+                _ => {}
+            }
+        }
+        stack.pop();
+        state.insert(v.to_string(), 2);
+        None
+    }
+    let mut state = BTreeMap::new();
+    for v in graph.keys() {
+        if state.get(v).copied().unwrap_or(0) == 0
+            && let Some(c) = visit(v, graph, &mut state, &mut Vec::new())
+        {
+            return Some(c);
+        }
+    }
+    None
+}
+
+#[test]
+fn the_cycle_finder_finds_a_cycle() {
+    let g: BTreeMap<String, BTreeSet<String>> = [
+        ("a", vec!["b"]),
+        ("b", vec!["c"]),
+        ("c", vec!["a"]),
+        ("d", vec![]),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.into(), v.into_iter().map(String::from).collect()))
+    .collect();
+    assert_eq!(find_cycle(&g).unwrap(), ["a", "b", "c", "a"]);
+    assert_eq!(
+        crate_uses("use crate::{env::X, shading};\nlet x = crate::bvh::Bvh;"),
+        ["bvh", "env", "shading"].map(String::from).into()
+    );
+}
+
+#[test]
+fn top_level_modules_have_no_cycle() {
+    for with_tests in [false, true] {
+        let g = module_graph(with_tests);
+        assert!(g.len() > 10, "found only {:?}", g.keys());
+        if let Some(c) = find_cycle(&g) {
+            panic!(
+                "module cycle ({}): {}",
+                if with_tests {
+                    "with the tests' code"
+                } else {
+                    "production code"
+                },
+                c.join(" -> ")
+            );
+        }
+    }
+}
+
+#[test]
+fn no_source_file_is_over_750_lines() {
+    let mut files = rust_files(&Path::new(ROOT).join("src"));
+    for e in fs::read_dir(Path::new(ROOT).join("shaders/inc"))
+        .unwrap()
+        .flatten()
+    {
+        files.push(e.path());
+    }
+    for f in files {
+        let n = fs::read_to_string(&f).unwrap().lines().count();
+        assert!(n <= 750, "{} has {n} lines", f.display());
+    }
+}
+
+#[test]
+fn the_readme_map_names_every_module_and_technique_directory() {
+    let readme = fs::read_to_string(Path::new(ROOT).join("README.md")).unwrap();
+    let start = readme.find("## Where things are").expect("README's map");
+    let map = &readme[start..];
+    let map = &map[..map[3..].find("\n## ").map_or(map.len(), |i| i + 3)];
+    let mut wanted = Vec::new();
+    for e in fs::read_dir(Path::new(ROOT).join("src")).unwrap().flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        wanted.push(if e.path().is_dir() {
+            format!("src/{name}/")
+        } else {
+            name
+        });
+    }
+    for e in fs::read_dir(Path::new(ROOT).join("src/technique"))
+        .unwrap()
+        .flatten()
+    {
+        if e.path().is_dir() {
+            wanted.push(format!("{}/", e.file_name().to_string_lossy()));
+        }
+    }
+    for w in wanted {
+        assert!(map.contains(&w), "README's \"Where things are\" lacks {w}");
+    }
+    assert!(
+        readme.lines().count() <= 200,
+        "README.md is a map: at most 200 lines"
+    );
+}
