@@ -199,7 +199,12 @@ fn validate_variants(
                 .collect();
             let mut defines: Vec<(String, String)> = picked
                 .iter()
-                .map(|(d, e)| (d.method_define.to_string(), e.gpu.unwrap().define.to_string()))
+                .map(|(d, e)| {
+                    (
+                        d.method_define.to_string(),
+                        e.gpu.unwrap().define.to_string(),
+                    )
+                })
                 .collect();
             // Each define steps through its values at its own rate, so
             // that the combinations vary as well.
