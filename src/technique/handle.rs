@@ -1,22 +1,27 @@
-//! What the environment and glossy environment handles share: parsing a
-//! name against their registry table (CPU or GPU range), the frame setting
-//! of `render`/`view` (`none` or a GPU method without its prefix), and the
-//! name as written. [`EnvMethod`](super::EnvMethod) and
-//! [`EnvPhongMethod`](super::EnvPhongMethod) implement [`Handle`]; their
-//! `FromStr`, `Display`, `parse_gpu` and `parse_frame` are these.
+//! One method handle for every kind: parsing a name against the kind's
+//! registry table (CPU or GPU range), the frame setting of `render`/`view`
+//! (`none` or a GPU method without the kind's prefix), the name as written,
+//! and the registry's agreement with the kind's technique files, all
+//! generic over [`Handle`]. [`AreaMethod`](super::AreaMethod),
+//! [`TexturedMethod`](super::TexturedMethod), [`EnvMethod`](super::EnvMethod)
+//! and [`EnvPhongMethod`](super::EnvPhongMethod) implement it; their
+//! `FromStr`, `Display` and `parse_gpu` are these functions.
 
-use crate::env::EnvError;
 use crate::methods::{self, Entry};
 use std::fmt;
 
 /// A method handle resolved from one registry table.
-pub trait Handle: Copy + fmt::Display {
+pub trait Handle: Copy + fmt::Display + fmt::Debug + PartialEq + 'static {
     /// The registry table of its kind.
     const TABLE: &'static [Entry];
     /// What a parse error calls it ("environment method").
     const KIND: &'static str;
-    /// The prefix `render`/`view` leave out (`env-`, `env-phong-`).
+    /// The prefix `render`/`view` leave out (`env-`, `env-phong-`; empty
+    /// for the kinds they take by their full names).
     const PREFIX: &'static str;
+    /// The kind's error type, made from a one-line message.
+    type Error: fmt::Display + fmt::Debug;
+    fn invalid(message: String) -> Self::Error;
     /// The handle of entry `e`'s technique with parameter `p`, if the entry
     /// has a technique.
     fn resolve(e: &Entry, p: Option<usize>) -> Option<Self>;
@@ -24,14 +29,16 @@ pub trait Handle: Copy + fmt::Display {
     fn entry(self) -> &'static Entry;
     /// Its parameter.
     fn param(self) -> Option<usize>;
+    /// The registry names of the kind's technique files, registered or not.
+    fn technique_names() -> Vec<&'static str>;
 }
 
 /// Parses `s` as a method of `H`'s table; `gpu`: its parameter within the
 /// shader's range.
-pub fn parse<H: Handle>(s: &str, gpu: bool) -> Result<H, EnvError> {
-    let (e, p) = methods::parse(H::TABLE, s, H::KIND, gpu).map_err(EnvError::Invalid)?;
+pub fn parse<H: Handle>(s: &str, gpu: bool) -> Result<H, H::Error> {
+    let (e, p) = methods::parse(H::TABLE, s, H::KIND, gpu).map_err(H::invalid)?;
     H::resolve(e, p).ok_or_else(|| {
-        EnvError::Invalid(if e.name == methods::NONE_NAME {
+        H::invalid(if e.name == methods::NONE_NAME {
             format!("\"{}\" is a frame setting, not a method", e.name)
         } else {
             // A registry entry without its technique file (the technique
@@ -43,16 +50,14 @@ pub fn parse<H: Handle>(s: &str, gpu: bool) -> Result<H, EnvError> {
 
 /// A `render`/`view` value: `none` (the term off) or a GPU method of `H`'s
 /// table written without its prefix.
-pub fn parse_frame<H: Handle>(s: &str) -> Result<Option<H>, EnvError> {
+pub fn parse_frame<H: Handle>(s: &str) -> Result<Option<H>, H::Error> {
     if s == methods::NONE_NAME {
         return Ok(None);
     }
     let name = format!("{}{s}", H::PREFIX);
     let m: H = parse(&name, false)?;
     if m.entry().gpu.is_none() {
-        return Err(EnvError::Invalid(format!(
-            "{m} is CPU-only (closedlight eval)"
-        )));
+        return Err(H::invalid(format!("{m} is CPU-only (closedlight eval)")));
     }
     parse::<H>(&name, true)?;
     Ok(Some(m))
@@ -63,5 +68,35 @@ pub fn write<H: Handle>(h: H, f: &mut fmt::Formatter) -> fmt::Result {
     match h.param() {
         Some(p) => write!(f, "{}", methods::spell(h.entry(), p)),
         None => write!(f, "{}", h.entry().name),
+    }
+}
+
+/// Panics unless `H`'s registry table and its technique files agree: every
+/// entry but `none` resolves to a technique of its own name and parameter
+/// that prints as the registry spells it and parses back to itself, `none`
+/// to nothing, and every technique file is registered. The test of every
+/// kind (`technique::tests`).
+pub fn check_registry<H: Handle>() {
+    for e in H::TABLE {
+        let p = e.param.map(|p| p.min.max(1));
+        let h = H::resolve(e, p);
+        if e.name == methods::NONE_NAME {
+            assert!(h.is_none(), "{}: none is a frame setting", H::KIND);
+            continue;
+        }
+        let h = h.unwrap_or_else(|| panic!("{} has no technique file", e.name));
+        assert_eq!(h.entry().name, e.name, "handle and technique disagree");
+        assert_eq!(h.param(), p, "{}", e.name);
+        let name = h.to_string();
+        assert_eq!(name.split(':').next(), Some(e.name));
+        // A GPU-only entry (the point baseline) parses in the GPU range.
+        let back: H = parse(&name, !e.cpu).unwrap_or_else(|err| panic!("{name}: {err}"));
+        assert_eq!(back, h, "{name}");
+    }
+    for name in H::technique_names() {
+        assert!(
+            methods::find(H::TABLE, name).is_some(),
+            "the technique {name} is not registered"
+        );
     }
 }

@@ -10,7 +10,8 @@
 //! matches on a method or tests its name.
 //!
 //! [`cases`] holds the light configurations the area methods are measured on;
-//! [`handle`] the parsing the two environment kinds' handles share.
+//! [`handle`] the one handle every kind implements: parsing, printing and
+//! the registry check, generic over [`handle::Handle`].
 
 pub mod area;
 pub mod env;
@@ -26,3 +27,18 @@ pub use area::{
 pub use env::{EnvMethod, EnvTechnique, Prepared};
 pub use env_phong::{EnvPhongMethod, EnvPhongTechnique, PreparedLobe};
 pub use textured::{TexturedMethod, TexturedTechnique, evaluate_textured};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every kind's registry table and technique files agree, by the one
+    /// generic check ([`handle::check_registry`]).
+    #[test]
+    fn every_kind_registers_exactly_its_techniques() {
+        handle::check_registry::<AreaMethod>();
+        handle::check_registry::<TexturedMethod>();
+        handle::check_registry::<EnvMethod>();
+        handle::check_registry::<EnvPhongMethod>();
+    }
+}

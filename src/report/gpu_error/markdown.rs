@@ -215,11 +215,12 @@ fn budgets(m: &mut String, r: &GpuErrorReport) {
     );
     let _ = writeln!(m, "|---|---|---|---|---|---|");
     for x in autos {
-        let exact = if x.method_family == "phong-auto" {
-            "phong-exact"
-        } else {
-            "lambert-exact"
-        };
+        // The exact method of the auto method's quantity.
+        let exact = x
+            .method
+            .parse::<crate::technique::AreaMethod>()
+            .map(|a| a.reference().to_string())
+            .unwrap_or_default();
         let e = r
             .results
             .iter()

@@ -23,6 +23,7 @@ mod phong_paper_stable;
 mod phong_paper_trinomial;
 mod point;
 
+use super::handle::{self, Handle};
 use crate::geometry::real::{Real, V3};
 use crate::methods::{self, AREA_METHODS, Entry};
 use crate::rng::Rng;
@@ -244,9 +245,7 @@ impl AreaMethod {
 
     /// Parses a name the shader accepts (a GPU method of the registry but `none`).
     pub fn parse_gpu(s: &str) -> Result<AreaMethod, ShadingError> {
-        let (e, p) =
-            methods::parse(AREA_METHODS, s, "method", true).map_err(ShadingError::Invalid)?;
-        from_entry(e, p)
+        handle::parse(s, true)
     }
 }
 
@@ -270,24 +269,31 @@ impl AreaMethod {
     }
 }
 
-fn from_entry(e: &Entry, p: Option<usize>) -> Result<AreaMethod, ShadingError> {
-    find(e.name).map(|t| t.method(p)).ok_or_else(|| {
-        ShadingError::Invalid(if e.name == methods::NONE_NAME {
-            format!("\"{}\" is a frame setting, not a method", e.name)
-        } else {
-            // A registry entry without its technique file (the technique
-            // tests fail for one): an error, not a panic.
-            format!("\"{}\" has no implementation", e.name)
-        })
-    })
+impl Handle for AreaMethod {
+    const TABLE: &'static [Entry] = AREA_METHODS;
+    const KIND: &'static str = "method";
+    const PREFIX: &'static str = "";
+    type Error = ShadingError;
+    fn invalid(message: String) -> ShadingError {
+        ShadingError::Invalid(message)
+    }
+    fn resolve(e: &Entry, p: Option<usize>) -> Option<AreaMethod> {
+        find(e.name).map(|t| t.method(p))
+    }
+    fn entry(self) -> &'static Entry {
+        AreaMethod::entry(self)
+    }
+    fn param(self) -> Option<usize> {
+        AreaMethod::param(self)
+    }
+    fn technique_names() -> Vec<&'static str> {
+        TECHNIQUES.iter().map(|t| t.name()).collect()
+    }
 }
 
 impl fmt::Display for AreaMethod {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.param() {
-            Some(n) => write!(f, "{}", methods::spell(self.entry(), n)),
-            None => write!(f, "{}", self.technique().name()),
-        }
+        handle::write(*self, f)
     }
 }
 
@@ -295,9 +301,7 @@ impl FromStr for AreaMethod {
     type Err = ShadingError;
     /// A method `closedlight eval` evaluates (one with a CPU twin).
     fn from_str(s: &str) -> Result<Self, ShadingError> {
-        let (e, p) =
-            methods::parse(AREA_METHODS, s, "method", false).map_err(ShadingError::Invalid)?;
-        from_entry(e, p)
+        handle::parse(s, false)
     }
 }
 
@@ -490,33 +494,6 @@ pub fn evaluate_area(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn every_registered_method_but_none_is_one_technique() {
-        for e in AREA_METHODS {
-            let t = find(e.name);
-            if e.name == "none" {
-                assert!(t.is_none(), "none is a frame setting");
-                continue;
-            }
-            let t = t.unwrap_or_else(|| panic!("{} has no technique file", e.name));
-            let m = t.method(e.param.map(|p| p.min));
-            assert_eq!(
-                m.technique().name(),
-                e.name,
-                "handle and technique disagree"
-            );
-            assert_eq!(m.param(), e.param.map(|p| p.min));
-            assert_eq!(m.to_string().split(':').next(), Some(e.name));
-        }
-        for t in TECHNIQUES {
-            assert!(
-                methods::find(AREA_METHODS, t.name()).is_some(),
-                "{}",
-                t.name()
-            );
-        }
-    }
 
     #[test]
     fn lobe_methods_pair_with_an_irradiance_method_and_monte_carlo_samples() {

@@ -138,6 +138,13 @@ impl Handle for EnvPhongMethod {
     const TABLE: &'static [Entry] = ENV_PHONG_METHODS;
     const KIND: &'static str = "glossy environment method";
     const PREFIX: &'static str = PREFIX;
+    type Error = EnvError;
+    fn invalid(message: String) -> EnvError {
+        EnvError::Invalid(message)
+    }
+    fn technique_names() -> Vec<&'static str> {
+        TECHNIQUES.iter().map(|t| t.name()).collect()
+    }
     fn resolve(e: &Entry, p: Option<usize>) -> Option<EnvPhongMethod> {
         find(e.name).map(|t| t.method(p))
     }
@@ -221,30 +228,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_registered_method_but_none_is_one_technique() {
-        for e in ENV_PHONG_METHODS {
-            let t = find(e.name);
-            if e.name == methods::NONE_NAME {
-                assert!(t.is_none());
-                continue;
-            }
-            let t = t.unwrap_or_else(|| panic!("{} has no technique file", e.name));
-            let p = e.param.map(|p| p.min.max(1));
-            let m = t.method(p);
-            assert_eq!(m.technique().name(), e.name);
-            assert_eq!(m.param(), p);
+    fn every_gpu_method_and_no_cpu_one_is_in_the_stiff_sweep() {
+        for e in ENV_PHONG_METHODS
+            .iter()
+            .filter(|e| e.name != methods::NONE_NAME)
+        {
+            let t = find(e.name).expect("checked by technique::tests");
             assert_eq!(!t.stiff_params().is_empty(), e.gpu.is_some(), "{}", e.name);
             for &v in t.stiff_params() {
                 let name = methods::spell(e, v);
                 assert!(EnvPhongMethod::parse_gpu(&name).is_ok(), "{name}");
             }
-        }
-        for t in TECHNIQUES {
-            assert!(
-                methods::find(ENV_PHONG_METHODS, t.name()).is_some(),
-                "{}",
-                t.name()
-            );
         }
     }
 

@@ -18,6 +18,7 @@ mod ltc;
 mod reference;
 
 use super::area::{AreaMethod, Quantity, check_area_inputs};
+use super::handle::{self, Handle};
 use crate::geometry::real::V3;
 use crate::methods::{self, Entry, TEXTURED_METHODS};
 use crate::shading::light_texture::LightTexture;
@@ -143,9 +144,7 @@ impl TexturedMethod {
 
     /// Parses a name the shader accepts.
     pub fn parse_gpu(s: &str) -> Result<TexturedMethod, ShadingError> {
-        let (e, p) = methods::parse(TEXTURED_METHODS, s, "textured-light method", true)
-            .map_err(ShadingError::Invalid)?;
-        from_entry(e, p)
+        handle::parse(s, true)
     }
 
     /// A `render`/`view --textured-method` value: `none` (textured lights
@@ -168,22 +167,31 @@ impl TexturedMethod {
     }
 }
 
-fn from_entry(e: &Entry, p: Option<usize>) -> Result<TexturedMethod, ShadingError> {
-    find(e.name).map(|t| t.method(p)).ok_or_else(|| {
-        ShadingError::Invalid(if e.name == methods::NONE_NAME {
-            format!("\"{}\" is a frame setting, not a method", e.name)
-        } else {
-            format!("\"{}\" has no implementation", e.name)
-        })
-    })
+impl Handle for TexturedMethod {
+    const TABLE: &'static [Entry] = TEXTURED_METHODS;
+    const KIND: &'static str = "textured-light method";
+    const PREFIX: &'static str = "";
+    type Error = ShadingError;
+    fn invalid(message: String) -> ShadingError {
+        ShadingError::Invalid(message)
+    }
+    fn resolve(e: &Entry, p: Option<usize>) -> Option<TexturedMethod> {
+        find(e.name).map(|t| t.method(p))
+    }
+    fn entry(self) -> &'static Entry {
+        TexturedMethod::entry(self)
+    }
+    fn param(self) -> Option<usize> {
+        TexturedMethod::param(self)
+    }
+    fn technique_names() -> Vec<&'static str> {
+        TECHNIQUES.iter().map(|t| t.name()).collect()
+    }
 }
 
 impl fmt::Display for TexturedMethod {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.param() {
-            Some(n) => write!(f, "{}", methods::spell(self.entry(), n)),
-            None => write!(f, "{}", self.technique().name()),
-        }
+        handle::write(*self, f)
     }
 }
 
@@ -191,9 +199,7 @@ impl FromStr for TexturedMethod {
     type Err = ShadingError;
     /// A method `closedlight eval` evaluates.
     fn from_str(s: &str) -> Result<Self, ShadingError> {
-        let (e, p) = methods::parse(TEXTURED_METHODS, s, "textured-light method", false)
-            .map_err(ShadingError::Invalid)?;
-        from_entry(e, p)
+        handle::parse(s, false)
     }
 }
 
@@ -296,24 +302,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_registered_method_but_none_is_one_technique() {
-        for e in TEXTURED_METHODS {
-            let t = find(e.name);
-            if e.name == "none" {
-                assert!(t.is_none(), "none is a frame setting");
-                continue;
-            }
-            let t = t.unwrap_or_else(|| panic!("{} has no technique file", e.name));
-            let m = t.method(e.param.map(|p| p.min));
-            assert_eq!(m.technique().name(), e.name);
-            assert_eq!(m.param(), e.param.map(|p| p.min));
-            assert_eq!(m.to_string().parse::<TexturedMethod>().unwrap(), m);
+    fn gpu_methods_have_gpu_data_and_pair_with_an_irradiance_method() {
+        for e in TEXTURED_METHODS
+            .iter()
+            .filter(|e| e.name != methods::NONE_NAME)
+        {
+            let m = find(e.name)
+                .expect("checked by technique::tests")
+                .method(e.param.map(|p| p.min));
             assert_eq!(m.gpu_data(white()).is_some(), e.gpu.is_some(), "{}", e.name);
             let pair = m.irradiance_method();
             assert_eq!(pair.quantity(), Quantity::Irradiance);
-        }
-        for t in TECHNIQUES {
-            assert!(methods::find(TEXTURED_METHODS, t.name()).is_some());
         }
     }
 }
