@@ -6,6 +6,7 @@
 
 use closedlight::env::cubemap::Cubemap;
 use closedlight::env::{EnvSource, Environment};
+use closedlight::parallel::parallel_map;
 use closedlight::report::env::{error_stats, random_normals};
 use closedlight::rng::Rng;
 use closedlight::scene::demo::bundled_maps;
@@ -221,14 +222,35 @@ fn one_texel_sun_against_the_analytic_point_source() {
     }
 }
 
-fn load(path: &std::path::Path, m: usize) -> Environment {
-    Environment::load(
-        &EnvSource::Equirect(path.to_path_buf()),
-        m,
-        None,
-        &mut |_, _, _| {},
-    )
-    .unwrap()
+/// The bundled map at `path` with cube size `m`, loaded once per test
+/// binary (no disk cache: the tests measure the precompute itself) and
+/// shared by the tests that use the same size.
+fn load(path: &std::path::Path, m: usize) -> &'static Environment {
+    type Slot = std::sync::Arc<std::sync::OnceLock<&'static Environment>>;
+    static LOADED: std::sync::Mutex<Vec<((std::path::PathBuf, usize), Slot)>> =
+        std::sync::Mutex::new(Vec::new());
+    let slot = {
+        let mut all = LOADED.lock().unwrap_or_else(|e| e.into_inner());
+        let key = (path.to_path_buf(), m);
+        match all.iter().find(|(k, _)| *k == key) {
+            Some((_, s)) => s.clone(),
+            None => {
+                let s = Slot::default();
+                all.push((key, s.clone()));
+                s
+            }
+        }
+    };
+    slot.get_or_init(|| {
+        let env = Environment::load(
+            &EnvSource::Equirect(path.to_path_buf()),
+            m,
+            None,
+            &mut |_, _, _| {},
+        )
+        .unwrap();
+        Box::leak(Box::new(env))
+    })
 }
 
 #[test]
@@ -325,10 +347,7 @@ fn budgets_hold_off_the_normals_that_chose_them() {
     // starts from, which is the smallest
     // uniform K within the share; env-auto's choice is the first candidate
     // within the share; and a budget refused is one no candidate meets.
-    let mut maps: Vec<(String, Environment)> = bundled_maps()
-        .iter()
-        .map(|p| (p.display().to_string(), load(p, 32)))
-        .collect();
+    let mut suns: Vec<(String, Environment)> = Vec::new();
     for sun in [1usize, 3] {
         let m = 16;
         let mut cube = Cubemap::uniform(m, [0.05, 0.05, 0.08]);
@@ -337,27 +356,39 @@ fn budgets_hold_off_the_normals_that_chose_them() {
                 cube.texels[(2 * m + 5 + r) * m + 9 + c] = [4e4, 3e4, 2e4];
             }
         }
-        maps.push((
+        suns.push((
             format!("sun {sun}x{sun}"),
             Environment::from_cubemap(cube, "sun"),
         ));
     }
+    let maps: Vec<(String, &Environment)> = bundled_maps()
+        .iter()
+        .map(|p| (p.display().to_string(), load(p, 32)))
+        .chain(suns.iter().map(|(n, e)| (n.clone(), e)))
+        .collect();
     let normals = random_normals(20_000, 0xb0d9e7);
     let share = closedlight::technique::env::budget::MEASURED_SHARE;
-    for (name, env) in &maps {
+    for &(ref name, env) in &maps {
         let m = env.cube.size;
         let ebar = env.mean_irradiance();
-        let reference: Vec<[f64; 3]> = normals.iter().map(|&n| env.reference(n)).collect();
+        // Both cores: this test alone outlasts the rest of the binary.
+        let reference = parallel_map(normals.len(), |i| env.reference(normals[i]));
         let worst = |method: EnvMethod| -> f64 {
             let prepared = env.prepare(method).unwrap();
-            let mut w = 0.0f64;
-            for (n, r) in normals.iter().zip(&reference) {
-                let e = prepared.eval_unit(*n, 0).rgb;
-                for ch in 0..3 {
-                    w = w.max((e[ch] - r[ch]).abs() / ebar[ch]);
-                }
-            }
-            w
+            parallel_map(normals.len(), |i| {
+                let e = prepared.eval_unit(normals[i], 0).rgb;
+                let r = reference[i];
+                [
+                    (0..3)
+                        .map(|ch| (e[ch] - r[ch]).abs() / ebar[ch])
+                        .fold(0.0, f64::max),
+                    0.0,
+                    0.0,
+                ]
+            })
+            .iter()
+            .map(|w| w[0])
+            .fold(0.0, f64::max)
         };
         let floor = env.measured_error(EnvMethod::Dct(m)).unwrap();
         for p in [1usize, 2, 3] {

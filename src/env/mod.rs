@@ -16,7 +16,7 @@ pub mod sh;
 pub mod source;
 
 use crate::shading::env_dct::{FaceCoefficients, FaceExactParts};
-use crate::shading::env_reference::{env_reference, face_moments};
+use crate::shading::env_reference::{env_reference, face_moments, row_moment_sums};
 use crate::shading::env_sh::{SH_MAX_ORDER, sh_count};
 use cache::Cache;
 use cubemap::Cubemap;
@@ -96,6 +96,9 @@ pub struct Environment {
     derived: Mutex<HashMap<String, Arc<Vec<[f64; 3]>>>>,
     /// The decoded source equirect (`env-reference-source`), kept once read.
     source_image: Mutex<Option<Arc<load::HdrImage>>>,
+    /// [`row_moment_sums`] of the cube, made on the first exact
+    /// evaluation.
+    row_sums: std::sync::OnceLock<Vec<[DVec3; 3]>>,
 }
 
 /// What [`Environment::load`] reports as it goes: `(stage, done, total)`.
@@ -350,6 +353,7 @@ impl Environment {
             irradiance_maps: Mutex::new(HashMap::new()),
             derived: Mutex::new(HashMap::new()),
             source_image: Mutex::new(None),
+            row_sums: std::sync::OnceLock::new(),
         }
     }
 
@@ -455,7 +459,8 @@ impl Environment {
 
     /// The exact irradiance at normal `n` (see [`env_reference`]).
     pub fn reference(&self, n: DVec3) -> [f64; 3] {
-        env_reference(n, &self.cube, &self.exact.moment)
+        let rows = self.row_sums.get_or_init(|| row_moment_sums(&self.cube));
+        env_reference(n, &self.cube, &self.exact.moment, rows)
     }
 
     /// The prefiltered irradiance map of size `r`: the exact irradiance at

@@ -24,6 +24,10 @@ use std::f64::consts::PI;
 /// The total flux is exact to rounding.
 pub const FLUX_LEVELS: u32 = 5;
 
+/// The bands of source rows [`flux_exact_cube`] deposits apart (on as many
+/// cores as there are, up to this) and sums in order.
+const FLUX_BANDS: usize = 8;
+
 /// The direction at `(phi, z)`.
 fn direction(phi: f64, z: f64) -> DVec3 {
     let r = (1.0 - z * z).max(0.0).sqrt();
@@ -47,26 +51,63 @@ fn cube_texel(m: usize, d: DVec3) -> usize {
 /// the source texel it came from.
 pub fn flux_exact_cube(img: &HdrImage, m: usize) -> Cubemap {
     let (w, h) = (img.width, img.height);
-    let mut flux = vec![[0.0f64; 3]; 6 * m * m];
     let dphi = 2.0 * PI / w as f64;
     // Source texel size over a cube texel's narrowest (at a face corner,
     // about 0.6 of the face-centre width 2/m).
     let ratio = dphi.max(PI / h as f64) / (0.6 * 2.0 / m as f64);
     let levels = ((64.0 * ratio).log2().ceil().max(0.0) as u32).clamp(FLUX_LEVELS, 10);
-    for y in 0..h {
-        let (z0, z1) = (
-            (PI * (y + 1) as f64 / h as f64).cos(),
-            (PI * y as f64 / h as f64).cos(),
-        );
-        for x in 0..w {
-            let l = img.at(x, y);
-            if l == [0.0; 3] {
-                continue;
+    // The rows in FLUX_BANDS bands, each deposited into its own flux array
+    // on the machine's cores, then summed in band order: the same result
+    // on any number of cores.
+    let band_rows = h.div_ceil(FLUX_BANDS).max(1);
+    let deposit_rows = |rows: std::ops::Range<usize>| {
+        let mut flux = vec![[0.0f64; 3]; 6 * m * m];
+        for y in rows {
+            let (z0, z1) = (
+                (PI * (y + 1) as f64 / h as f64).cos(),
+                (PI * y as f64 / h as f64).cos(),
+            );
+            for x in 0..w {
+                let l = img.at(x, y);
+                if l == [0.0; 3] {
+                    continue;
+                }
+                let phi0 = dphi * x as f64;
+                let area = dphi * (z1 - z0);
+                let f = l.map(|c| c as f64 * area);
+                deposit(m, &mut flux, (phi0, phi0 + dphi), (z0, z1), f, levels);
             }
-            let phi0 = dphi * x as f64;
-            let area = dphi * (z1 - z0);
-            let f = l.map(|c| c as f64 * area);
-            deposit(m, &mut flux, (phi0, phi0 + dphi), (z0, z1), f, levels);
+        }
+        flux
+    };
+    let bands: Vec<std::ops::Range<usize>> = (0..h)
+        .step_by(band_rows)
+        .map(|y| y..(y + band_rows).min(h))
+        .collect();
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, bands.len().max(1));
+    let mut per_band: Vec<Option<Vec<[f64; 3]>>> = vec![None; bands.len()];
+    std::thread::scope(|scope| {
+        let slots: Vec<_> = per_band.chunks_mut(bands.len().div_ceil(threads)).collect();
+        let mut start = 0;
+        for slot in slots {
+            let mine = &bands[start..start + slot.len()];
+            start += slot.len();
+            let deposit_rows = &deposit_rows;
+            scope.spawn(move || {
+                for (out, rows) in slot.iter_mut().zip(mine) {
+                    *out = Some(deposit_rows(rows.clone()));
+                }
+            });
+        }
+    });
+    let mut flux = vec![[0.0f64; 3]; 6 * m * m];
+    for band in per_band.into_iter().flatten() {
+        for (acc, f) in flux.iter_mut().zip(&band) {
+            for c in 0..3 {
+                acc[c] += f[c];
+            }
         }
     }
     let base = Cubemap::from_texels(m, vec![[0.0; 3]; 6 * m * m]);

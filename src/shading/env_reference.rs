@@ -27,9 +27,46 @@ pub fn face_moments(cube: &Cubemap) -> [[DVec3; 3]; 6] {
     })
 }
 
+/// Per face and row, the running sums over the row's columns of `L_t m_t`
+/// per channel: entry `(face M + row)(M + 1) + col` is the sum over the
+/// row's first `col` texels (what [`env_reference`] takes for the texels
+/// wholly above the horizon, a run of each row).
+pub fn row_moment_sums(cube: &Cubemap) -> Vec<[DVec3; 3]> {
+    let m = cube.size;
+    let mut out = Vec::with_capacity(6 * m * (m + 1));
+    for face in 0..6 {
+        for row in 0..m {
+            let mut acc = [DVec3::ZERO; 3];
+            out.push(acc);
+            for col in 0..m {
+                let i = cube.index(face, col, row);
+                for ch in 0..3 {
+                    acc[ch] += cube.texels[i][ch] * cube.moment[i];
+                }
+                out.push(acc);
+            }
+        }
+    }
+    out
+}
+
 /// The exact irradiance of the piecewise-constant cubemap at normal `n`
-/// (unit). `face_moment` is [`face_moments`] of the same cubemap.
-pub fn env_reference(n: DVec3, cube: &Cubemap, face_moment: &[[DVec3; 3]; 6]) -> [f64; 3] {
+/// (unit). `face_moment` is [`face_moments`] and `rows`
+/// [`row_moment_sums`] of the same cubemap.
+///
+/// On a face the horizon cuts, `n.q` is linear, so along a row of texels it
+/// changes monotonically (with `n.u`'s sign): the texels wholly above the
+/// horizon are one run at one end of the row, found by binary search on the
+/// same corner values a texel-by-texel test computes, and add `n` dotted
+/// with their running sum; those wholly below are a run at the other end;
+/// only the few the horizon cuts between them are clipped and integrated.
+/// The cost per normal is `O(M log M)` per cut face, not `O(M^2)`.
+pub fn env_reference(
+    n: DVec3,
+    cube: &Cubemap,
+    face_moment: &[[DVec3; 3]; 6],
+    rows: &[[DVec3; 3]],
+) -> [f64; 3] {
     let m = cube.size;
     let mut e = [0.0; 3];
     for face in 0..6 {
@@ -49,6 +86,79 @@ pub fn env_reference(n: DVec3, cube: &Cubemap, face_moment: &[[DVec3; 3]; 6]) ->
         }
         for row in 0..m {
             let (t0, t1) = (texel_edge(row, m), texel_edge(row + 1, m));
+            let corners = |col: usize| {
+                let (s0, s1) = (texel_edge(col, m), texel_edge(col + 1, m));
+                [
+                    nf + s0 * nu + t0 * nv,
+                    nf + s1 * nu + t0 * nv,
+                    nf + s1 * nu + t1 * nv,
+                    nf + s0 * nu + t1 * nv,
+                ]
+            };
+            let above = |col: usize| corners(col).iter().all(|&x| x > 0.0);
+            let below = |col: usize| corners(col).iter().all(|&x| x <= 0.0);
+            let (lit, cut) = if nu >= 0.0 {
+                let first_above = partition_point(m, |c| !above(c));
+                let first_not_below = partition_point(m, below);
+                (first_above..m, first_not_below..first_above)
+            } else {
+                let first_not_above = partition_point(m, above);
+                let first_below = partition_point(m, |c| !below(c));
+                (0..first_not_above, first_not_above..first_below)
+            };
+            if !lit.is_empty() {
+                let base = (face * m + row) * (m + 1);
+                for ch in 0..3 {
+                    e[ch] += n.dot(rows[base + lit.end][ch] - rows[base + lit.start][ch]);
+                }
+            }
+            for col in cut {
+                let (s0, s1) = (texel_edge(col, m), texel_edge(col + 1, m));
+                let w = clipped_cosine_integral(
+                    &[
+                        face_point(face, s0, t0),
+                        face_point(face, s1, t0),
+                        face_point(face, s1, t1),
+                        face_point(face, s0, t1),
+                    ],
+                    n,
+                );
+                let l = cube.texels[cube.index(face, col, row)];
+                for ch in 0..3 {
+                    e[ch] += l[ch] * w;
+                }
+            }
+        }
+    }
+    e
+}
+
+/// The first `i < m` where `pred` turns false (`pred` true on a prefix of
+/// `0..m`), by bisection.
+fn partition_point(m: usize, pred: impl Fn(usize) -> bool) -> usize {
+    let (mut lo, mut hi) = (0, m);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if pred(mid) {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// [`env_reference`] texel by texel, as it was first written: every texel
+/// of a cut face tested and summed on its own. The independent check of
+/// the run-and-running-sum form (its unit tests).
+pub fn env_reference_texelwise(n: DVec3, cube: &Cubemap) -> [f64; 3] {
+    let m = cube.size;
+    let mut e = [0.0; 3];
+    for face in 0..6 {
+        let [f, u, v] = FACE_AXES[face];
+        let (nf, nu, nv) = (n.dot(f), n.dot(u), n.dot(v));
+        for row in 0..m {
+            let (t0, t1) = (texel_edge(row, m), texel_edge(row + 1, m));
             for col in 0..m {
                 let (s0, s1) = (texel_edge(col, m), texel_edge(col + 1, m));
                 let c = [
@@ -58,7 +168,6 @@ pub fn env_reference(n: DVec3, cube: &Cubemap, face_moment: &[[DVec3; 3]; 6]) ->
                     nf + s0 * nu + t1 * nv,
                 ];
                 let i = cube.index(face, col, row);
-                let l = cube.texels[i];
                 let w = if c.iter().all(|&x| x > 0.0) {
                     n.dot(cube.moment[i])
                 } else if c.iter().all(|&x| x <= 0.0) {
@@ -75,7 +184,7 @@ pub fn env_reference(n: DVec3, cube: &Cubemap, face_moment: &[[DVec3; 3]; 6]) ->
                     )
                 };
                 for ch in 0..3 {
-                    e[ch] += l[ch] * w;
+                    e[ch] += cube.texels[i][ch] * w;
                 }
             }
         }
@@ -107,4 +216,55 @@ pub fn mc_env_cosine(n: DVec3, cube: &Cubemap, count: usize, seed: u64) -> [McEs
         }
     }
     std::array::from_fn(|ch| McEstimate::from_sums(sum[ch], sum_sq[ch], count))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The run-and-running-sum form against the texel-by-texel sum on a
+    /// noisy cube and on a sun (one texel 1e5 times the rest, the case
+    /// where a running sum's difference loses most), at random normals and
+    /// normals along the faces' axes and diagonals (where a row's runs are
+    /// empty or whole): within 1e-12 of the value, or of 1e-12 of the map's
+    /// peak irradiance where the value is far below it.
+    #[test]
+    fn runs_and_running_sums_match_the_texelwise_sum() {
+        let mut rng = Rng::new(7);
+        let m = 24;
+        let noisy = Cubemap::from_texels(
+            m,
+            (0..6 * m * m)
+                .map(|_| [rng.uniform(), 2.0 * rng.uniform(), 0.1 + rng.uniform()])
+                .collect(),
+        );
+        let mut sun = Cubemap::uniform(m, [0.05, 0.04, 0.03]);
+        sun.texels[(2 * m + 7) * m + 11] = [5e3, 4e3, 3e3];
+        let mut normals: Vec<DVec3> = (0..400).map(|_| rng.unit_vector()).collect();
+        for x in [-1.0, 0.0, 1.0] {
+            for y in [-1.0, 0.0, 1.0] {
+                for z in [-1.0, 0.0, 1.0] {
+                    let d = DVec3::new(x, y, z);
+                    if d != DVec3::ZERO {
+                        normals.push(d.normalize());
+                    }
+                }
+            }
+        }
+        for cube in [noisy, sun] {
+            let (faces, rows) = (face_moments(&cube), row_moment_sums(&cube));
+            let peak = normals
+                .iter()
+                .map(|&n| env_reference_texelwise(n, &cube)[0])
+                .fold(0.0, f64::max);
+            for &n in &normals {
+                let got = env_reference(n, &cube, &faces, &rows);
+                let want = env_reference_texelwise(n, &cube);
+                for ch in 0..3 {
+                    let err = (got[ch] - want[ch]).abs() / want[ch].abs().max(1e-12 * peak);
+                    assert!(err < 1e-12, "n = {n}: {} vs {}", got[ch], want[ch]);
+                }
+            }
+        }
+    }
 }

@@ -107,11 +107,15 @@ impl Family {
     /// every texel of the cube at every pixel) costs up to 80 ms a pixel
     /// (`s = 8` on a 64-sized cube).
     /// 2 for the shadowed one, whose exact reference traces 1024 rays per
-    /// light and 2048 per map term at every pixel.
+    /// light and 2048 per map term at every pixel, and for the textured
+    /// planes, whose `phong-textured-reference` takes every texel by
+    /// `phong-exact`, most of them by its quadrature fallback (texels are
+    /// small lights, where Arvo's recurrence cancels): about half of the
+    /// quick report's time at full size.
     pub fn size_divisor(self) -> u32 {
         match self {
             _ if self.is_glossy() => 4,
-            Family::Shadowed => 2,
+            Family::Shadowed | Family::TexturedPlane => 2,
             _ => 1,
         }
     }

@@ -189,30 +189,35 @@ impl Environment {
     fn choose_dct_auto(&self, eps: f64) -> Result<DctAutoChoice, EnvError> {
         let m = self.residual_dct.k;
         let ks: Vec<usize> = DCT_AUTO_KS.iter().copied().filter(|&k| k <= m).collect();
-        let tables: Vec<DctTables> = ks
-            .iter()
-            .map(|&k| DctTables::per_face(&self.residual_dct, [k; 6]))
-            .collect();
         let reference = self.budget_reference()?;
-        let normals = budget_normals();
         let nk = ks.len();
-        // Per normal: a(n), then r_f(n; K) at index 1 + f nk + ki.
-        let parts: Vec<Vec<[f64; 3]>> = over_normals(&normals, |n| {
-            let mut row = vec![[0.0; 3]; 1 + 6 * nk];
-            for f in 0..6 {
-                let (part, cut) = face_exact_part(n, f, &self.exact);
-                for ch in 0..3 {
-                    row[0][ch] += part[ch];
-                }
-                if cut {
-                    let l = face_linear_factor(f, n);
-                    for (ki, t) in tables.iter().enumerate() {
-                        row[1 + f * nk + ki] = face_dct_sum(l, &t.faces[f]).map(|v| 4.0 * v);
+        // Per normal: a(n), then r_f(n; K) at index 1 + f nk + ki; the same
+        // for every budget, so made once per map and process.
+        let stride = 1 + 6 * nk;
+        let flat = self.derived("dct-auto-parts", None, |_| {
+            let tables: Vec<DctTables> = ks
+                .iter()
+                .map(|&k| DctTables::per_face(&self.residual_dct, [k; 6]))
+                .collect();
+            let rows = over_normals(&budget_normals(), |n| {
+                let mut row = vec![[0.0; 3]; stride];
+                for f in 0..6 {
+                    let (part, cut) = face_exact_part(n, f, &self.exact);
+                    for ch in 0..3 {
+                        row[0][ch] += part[ch];
+                    }
+                    if cut {
+                        let l = face_linear_factor(f, n);
+                        for (ki, t) in tables.iter().enumerate() {
+                            row[1 + f * nk + ki] = face_dct_sum(l, &t.faces[f]).map(|v| 4.0 * v);
+                        }
                     }
                 }
-            }
-            row
-        });
+                row
+            });
+            Ok(rows.into_iter().flatten().collect())
+        })?;
+        let parts: Vec<&[[f64; 3]]> = flat.chunks(stride).collect();
         let ebar = self.mean_irradiance().map(|e| e.max(f64::MIN_POSITIVE));
         let error = |config: &[usize; 6]| -> f64 {
             let mut worst = 0.0f64;
