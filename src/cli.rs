@@ -12,6 +12,9 @@ use closedlight::technique::AreaMethod;
 use closedlight::technique::{EnvMethod, EnvPhongMethod, TexturedMethod};
 use std::path::{Path, PathBuf};
 
+mod error_vs;
+use error_vs::error_vs;
+
 /// `closedlight render`'s arguments (also built by `view`).
 #[derive(clap::Args, Debug, Clone)]
 pub struct RenderArgs {
@@ -248,9 +251,17 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
     let area_method = parse_area_method(&a.area_method)?;
     let textured_method = parse_textured_method(&a.textured_method)?;
     let env_method = parse_env_method(&a.env_method)?;
-    // `--env-method none` turns the environment off, its reflections too.
-    let env_phong_method =
-        parse_env_phong_method(&a.env_phong_method)?.filter(|_| env_method.is_some());
+    // `--env-method none` turns the environment off, its reflections too:
+    // said, where the user named a glossy method.
+    let env_phong_method = parse_env_phong_method(&a.env_phong_method)?;
+    if env_method.is_none() && env_phong_method.is_some() && a.env_phong_method != DEFAULT_ENV_PHONG
+    {
+        eprintln!(
+            "closedlight: warning: --env-phong-method {} is off with --env-method none (no environment light)",
+            a.env_phong_method
+        );
+    }
+    let env_phong_method = env_phong_method.filter(|_| env_method.is_some());
     let t_load = std::time::Instant::now();
     let is_model = |p: &Path| {
         matches!(
@@ -424,99 +435,6 @@ pub fn run(a: &RenderArgs) -> Result<()> {
             serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "area_method": a.area_method, "env_method": a.env_method, "shadow_ms": median(|t| t.shadow_ms), "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>(), "shadows": settings.shadows.to_string(), "bvh": renderer.stats().bvh})
         );
     }
-    Ok(())
-}
-
-/// `render --error-vs`: the frame again with every G-buffer AOV and the HDR
-/// image read back (shadows kept against `exact`, which is then the exact
-/// shadowed reference; off against named methods), the reference per
-/// pixel in f64 (two threads, Monte Carlo seeded per pixel), the summary
-/// on stdout and the error image if asked.
-fn error_vs(
-    renderer: &mut Renderer,
-    scene: &closedlight::scene::Scene,
-    env: Option<&closedlight::env::Environment>,
-    settings: &closedlight::render::RenderSettings,
-    reference: &str,
-    out: Option<&Path>,
-) -> Result<()> {
-    use closedlight::reference::image::{error_image, frame_error, reference_image};
-    let mut area = settings.area_method.map(AreaMethod::reference);
-    let mut env_ref = settings.env_method.map(|_| EnvMethod::Reference);
-    let mut glossy_ref = settings.env_phong_method.map(|_| EnvPhongMethod::Reference);
-    if reference != "exact" {
-        for part in reference.split(',').map(str::trim) {
-            let family = part.split_once(':').map_or(part, |(name, _)| name);
-            if closedlight::methods::find(closedlight::methods::ENV_PHONG_METHODS, family).is_some()
-            {
-                glossy_ref = Some(
-                    part.parse()
-                        .map_err(|e| anyhow::anyhow!("--error-vs {part}: {e}"))?,
-                );
-            } else if closedlight::methods::find(closedlight::methods::ENV_METHODS, family)
-                .is_some()
-            {
-                env_ref = Some(
-                    part.parse()
-                        .map_err(|e| anyhow::anyhow!("--error-vs {part}: {e}"))?,
-                );
-            } else {
-                area = Some(
-                    part.parse()
-                        .map_err(|e| anyhow::anyhow!("--error-vs {part}: {e}"))?,
-                );
-            }
-        }
-    }
-    if settings.point_baseline {
-        bail!("--error-vs: the point baseline has no reference; render a closed-form method");
-    }
-    let name = [
-        area.map(|m| m.to_string()),
-        env.and(env_ref).map(|m| m.to_string()),
-        env.and(glossy_ref).map(|m| m.to_string()),
-    ]
-    .into_iter()
-    .flatten()
-    .collect::<Vec<_>>()
-    .join(",");
-    // Against the exact reference, a shadowed frame is compared with the
-    // exact shadowed reference (section 12.2); against a named method, the
-    // shading alone, unshadowed.
-    let shadows = match settings.shadows {
-        s if reference == "exact" => s,
-        _ => closedlight::render::Shadows::Off,
-    };
-    let compared = closedlight::render::RenderSettings {
-        shadows,
-        readback: Readback::ALL,
-        ..settings.clone()
-    };
-    let frame = renderer.render(scene, env, &compared)?;
-    let light = env.map(|e| closedlight::reference::image::EnvLight {
-        env: e,
-        diffuse: env_ref,
-        glossy: glossy_ref,
-    });
-    // The truth shadows the map too (PCSS does not: that is its error).
-    let occluders = shadows
-        .is_on()
-        .then(|| closedlight::reference::visibility::Occluders::new(scene, env))
-        .transpose()?;
-    let occlusion = occluders.as_ref().map(|o| o.exact());
-    let refs = reference_image(&frame, scene, area, light, occlusion, None);
-    let name = if shadows.is_on() {
-        format!("{name},exact-shadowed")
-    } else {
-        name
-    };
-    let (per_pixel, summary) = frame_error(&frame, &refs, &name);
-    if let Some(path) = out {
-        error_image(&per_pixel, frame.width, frame.height)
-            .save(path)
-            .map_err(|e| anyhow::anyhow!("--error-out {}: {e}", path.display()))?;
-    }
-    println!("{}", serde_json::to_string(&summary)?);
     Ok(())
 }
 

@@ -68,7 +68,7 @@ enum Command {
     /// Show a scene (TOML, glTF model, or the demo) in a window; drag to orbit, wheel to zoom.
     #[command(long_about = VIEW_HELP, after_help = preview::controls::keys_help())]
     View(cli::ViewArgs),
-    /// Print error and run-time tables of every method (a few seconds).
+    /// Print error and run-time tables of every method (the CPU tables about a minute on 2 cores; the GPU ones as each says).
     Report {
         /// Which tables: `area-error` (error vs exact at several d^2/A and CPU time per
         /// evaluation), `stiff` (f32 error on the stiff cases), `trinomial-f32`, `env-error`
@@ -119,7 +119,7 @@ enum Command {
         quick: bool,
         /// gpu-error: image size WxH (default 256x256; 64x64 with --quick). The glossy panels
         /// render at a quarter of it each way (their f64 reference is every cube texel at every
-        /// pixel), the shadowed one at half (its reference traces 1024 rays a light).
+        /// pixel), the shadowed one and the textured planes at half (their references trace 1024 rays a light, and take most texels by quadrature).
         #[arg(long, value_parser = cli::parse_size_arg)]
         size: Option<(u32, u32)>,
         /// gpu-error: only these panels (comma-separated): demo-area, plane, phong-sphere,

@@ -729,3 +729,48 @@ fn error_vs_measures_a_render_against_its_f64_reference() {
     let distinct: std::collections::HashSet<[u8; 3]> = img.pixels().map(|p| p.0).collect();
     assert!(distinct.len() > 50, "{} colours", distinct.len());
 }
+
+#[test]
+fn error_vs_takes_textured_lights_against_their_texel_sums() {
+    // `render --error-vs exact` on a scene with a textured light: the
+    // window by lambert-textured-blocks:16 (16 x 16 exact block means of
+    // its 48 x 32 texels) against lambert-textured-reference (every texel
+    // by Lambert's formula), the fill light by lambert-exact. A number,
+    // not a silent null: finite, and the block means' error (measured
+    // rel_rms 1.3e-2 at 48x36; held to 5e-2). And `--env-method none`
+    // with a named glossy method says, on stderr, that the glossy term is
+    // off with it.
+    let dir = std::env::temp_dir().join(format!("closedlight-errvs-tex-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .arg("render")
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/assets/scenes/textured.toml"
+        ))
+        .args(["--size", "48x36", "--validation", "--shadows", "off"])
+        .args(["--area-method", "lambert-exact"])
+        .args(["--textured-method", "lambert-textured-blocks:16"])
+        .args(["--env-method", "none", "--env-phong-method", "blocks:8"])
+        .args(["--error-vs", "exact", "--out"])
+        .arg(dir.join("frame.png"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("--env-phong-method blocks:8 is off with --env-method none"),
+        "{stderr}"
+    );
+    let line = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .last()
+        .unwrap()
+        .to_string();
+    let v: serde_json::Value = serde_json::from_str(&line).unwrap();
+    eprintln!("textured error-vs: {v}");
+    assert_eq!(v["reference"], "lambert-exact,lambert-textured-reference");
+    let rms = v["rel_rms"].as_f64().unwrap_or(f64::NAN);
+    assert!(rms.is_finite() && rms < 5e-2, "{v}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -257,15 +257,8 @@ pub fn prefilter(cube: &Cubemap, r: usize) -> Vec<[f64; 3]> {
 mod tests {
     use super::*;
     use crate::geometry::cube::{face_point, texel_edge};
-    use crate::rng::Rng;
 
-    fn random_cube(m: usize, seed: u64) -> Cubemap {
-        let mut rng = Rng::new(seed);
-        let texels = (0..6 * m * m)
-            .map(|_| [rng.uniform(), 2.0 * rng.uniform(), 0.5 + rng.uniform()])
-            .collect();
-        Cubemap::from_texels(m, texels)
-    }
+    use crate::geometry::cube::random_test_cube as random_cube;
 
     fn rel(a: f64, b: f64) -> f64 {
         (a - b).abs() / b.abs().max(1e-300)

@@ -262,3 +262,14 @@ pub fn bilinear_mix(
         (1.0 - fy) * ((1.0 - fx) * a[k] + fx * b[k]) + fy * ((1.0 - fx) * c[k] + fx * e[k])
     })
 }
+
+/// A cube of size `m` with random texels, `[0, 1) x [0, 2) x [0.5, 1.5)`
+/// per channel (seeded): the unit tests' map.
+#[cfg(test)]
+pub fn random_test_cube(m: usize, seed: u64) -> Cubemap {
+    let mut rng = crate::rng::Rng::new(seed);
+    let texels = (0..6 * m * m)
+        .map(|_| [rng.uniform(), 2.0 * rng.uniform(), 0.5 + rng.uniform()])
+        .collect();
+    Cubemap::from_texels(m, texels)
+}

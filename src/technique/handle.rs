@@ -100,3 +100,47 @@ pub fn check_registry<H: Handle>() {
         );
     }
 }
+
+/// Implements [`Handle`], `Display` and `FromStr` (a CPU method's name)
+/// for a kind's handle, in the kind's module (whose `find` and
+/// `TECHNIQUES` it uses): `kind_handle!(Handle, TABLE, "what errors call
+/// it", "the prefix render/view leave out", ErrorType, ErrorType::Variant)`.
+macro_rules! kind_handle {
+    ($handle:ty, $table:expr, $kind:expr, $prefix:expr, $err:ty, $invalid:path) => {
+        impl $crate::technique::handle::Handle for $handle {
+            const TABLE: &'static [$crate::methods::Entry] = $table;
+            const KIND: &'static str = $kind;
+            const PREFIX: &'static str = $prefix;
+            type Error = $err;
+            fn invalid(message: String) -> $err {
+                $invalid(message)
+            }
+            fn technique_names() -> Vec<&'static str> {
+                TECHNIQUES.iter().map(|t| t.name()).collect()
+            }
+            fn resolve(e: &$crate::methods::Entry, p: Option<usize>) -> Option<Self> {
+                find(e.name).map(|t| t.method(p))
+            }
+            fn entry(self) -> &'static $crate::methods::Entry {
+                <$handle>::entry(self)
+            }
+            fn param(self) -> Option<usize> {
+                <$handle>::param(self)
+            }
+        }
+
+        impl std::fmt::Display for $handle {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                $crate::technique::handle::write(*self, f)
+            }
+        }
+
+        impl std::str::FromStr for $handle {
+            type Err = $err;
+            fn from_str(s: &str) -> Result<Self, $err> {
+                $crate::technique::handle::parse(s, false)
+            }
+        }
+    };
+}
+pub(crate) use kind_handle;

@@ -7,13 +7,7 @@ use super::*;
 use crate::geometry::cube::FACE_AXES;
 use crate::shading::quadrature::integrate_unit_square;
 
-fn random_cube(m: usize, seed: u64) -> Cubemap {
-    let mut rng = Rng::new(seed);
-    let texels = (0..6 * m * m)
-        .map(|_| [rng.uniform(), 2.0 * rng.uniform(), 0.5 + rng.uniform()])
-        .collect();
-    Cubemap::from_texels(m, texels)
-}
+use crate::geometry::cube::random_test_cube as random_cube;
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)

@@ -23,15 +23,13 @@ mod phong_paper_stable;
 mod phong_paper_trinomial;
 mod point;
 
-use super::handle::{self, Handle};
+use super::handle;
 use crate::geometry::real::{Real, V3};
 use crate::methods::{self, AREA_METHODS, Entry};
 use crate::rng::Rng;
 use crate::shading::monte_carlo::{Integrand, McEstimate, Weight};
 use crate::shading::{DistanceModel, Emitter, Estimate, LightGeom, Lobe, ShadingError, unit};
 use glam::DVec3;
-use std::fmt;
-use std::str::FromStr;
 
 /// What a method computes per unit intensity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -269,41 +267,14 @@ impl AreaMethod {
     }
 }
 
-impl Handle for AreaMethod {
-    const TABLE: &'static [Entry] = AREA_METHODS;
-    const KIND: &'static str = "method";
-    const PREFIX: &'static str = "";
-    type Error = ShadingError;
-    fn invalid(message: String) -> ShadingError {
-        ShadingError::Invalid(message)
-    }
-    fn resolve(e: &Entry, p: Option<usize>) -> Option<AreaMethod> {
-        find(e.name).map(|t| t.method(p))
-    }
-    fn entry(self) -> &'static Entry {
-        AreaMethod::entry(self)
-    }
-    fn param(self) -> Option<usize> {
-        AreaMethod::param(self)
-    }
-    fn technique_names() -> Vec<&'static str> {
-        TECHNIQUES.iter().map(|t| t.name()).collect()
-    }
-}
-
-impl fmt::Display for AreaMethod {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        handle::write(*self, f)
-    }
-}
-
-impl FromStr for AreaMethod {
-    type Err = ShadingError;
-    /// A method `closedlight eval` evaluates (one with a CPU twin).
-    fn from_str(s: &str) -> Result<Self, ShadingError> {
-        handle::parse(s, false)
-    }
-}
+handle::kind_handle!(
+    AreaMethod,
+    AREA_METHODS,
+    "method",
+    "",
+    ShadingError,
+    ShadingError::Invalid
+);
 
 /// Every closed-form method without a parameter (an area method of the
 /// registry with both a CPU twin and a GPU form), in registry order: the

@@ -22,13 +22,11 @@ mod reference;
 mod reference_source;
 mod sh;
 
-use super::handle::{self, Handle};
+use super::handle;
 use crate::env::{EnvError, Environment};
 use crate::methods::{self, ENV_METHODS, Entry};
 use crate::shading::{DistanceModel, Estimate};
 use glam::DVec3;
-use std::fmt;
-use std::str::FromStr;
 
 /// `E(n)` for a unit `n`, with its data bound; the `u64` seeds Monte Carlo.
 pub type Eval<'a> = Box<dyn Fn(DVec3, u64) -> Estimate + Send + Sync + 'a>;
@@ -186,40 +184,14 @@ impl EnvMethod {
     }
 }
 
-impl Handle for EnvMethod {
-    const TABLE: &'static [Entry] = ENV_METHODS;
-    const KIND: &'static str = "environment method";
-    const PREFIX: &'static str = methods::ENV_PREFIX;
-    type Error = EnvError;
-    fn invalid(message: String) -> EnvError {
-        EnvError::Invalid(message)
-    }
-    fn technique_names() -> Vec<&'static str> {
-        TECHNIQUES.iter().map(|t| t.name()).collect()
-    }
-    fn resolve(e: &Entry, p: Option<usize>) -> Option<EnvMethod> {
-        find(e.name).map(|t| t.method(p))
-    }
-    fn entry(self) -> &'static Entry {
-        EnvMethod::entry(self)
-    }
-    fn param(self) -> Option<usize> {
-        EnvMethod::param(self)
-    }
-}
-
-impl fmt::Display for EnvMethod {
-    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        handle::write(*self, f)
-    }
-}
-
-impl FromStr for EnvMethod {
-    type Err = EnvError;
-    fn from_str(s: &str) -> Result<Self, EnvError> {
-        handle::parse(s, false)
-    }
-}
+handle::kind_handle!(
+    EnvMethod,
+    ENV_METHODS,
+    "environment method",
+    methods::ENV_PREFIX,
+    EnvError,
+    EnvError::Invalid
+);
 
 /// Every GPU environment method at every parameter the gpu-stiff sweep
 /// runs, in registry order.

@@ -13,14 +13,12 @@ mod reference;
 mod reference_source;
 mod sh;
 
-use super::handle::{self, Handle};
+use super::handle;
 use crate::env::{EnvError, Environment};
 use crate::methods::{self, ENV_PHONG_METHODS, Entry};
 use crate::shading::Estimate;
 use crate::shading::env_phong::lobe_exponent;
 use glam::DVec3;
-use std::fmt;
-use std::str::FromStr;
 
 /// `S_env(n, R, s)` for unit `n`, `R` and the integer shininess `s`, with
 /// its data bound; the `u64` seeds Monte Carlo.
@@ -134,40 +132,14 @@ impl EnvPhongMethod {
     }
 }
 
-impl Handle for EnvPhongMethod {
-    const TABLE: &'static [Entry] = ENV_PHONG_METHODS;
-    const KIND: &'static str = "glossy environment method";
-    const PREFIX: &'static str = PREFIX;
-    type Error = EnvError;
-    fn invalid(message: String) -> EnvError {
-        EnvError::Invalid(message)
-    }
-    fn technique_names() -> Vec<&'static str> {
-        TECHNIQUES.iter().map(|t| t.name()).collect()
-    }
-    fn resolve(e: &Entry, p: Option<usize>) -> Option<EnvPhongMethod> {
-        find(e.name).map(|t| t.method(p))
-    }
-    fn entry(self) -> &'static Entry {
-        EnvPhongMethod::entry(self)
-    }
-    fn param(self) -> Option<usize> {
-        EnvPhongMethod::param(self)
-    }
-}
-
-impl fmt::Display for EnvPhongMethod {
-    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        handle::write(*self, f)
-    }
-}
-
-impl FromStr for EnvPhongMethod {
-    type Err = EnvError;
-    fn from_str(s: &str) -> Result<Self, EnvError> {
-        handle::parse(s, false)
-    }
-}
+handle::kind_handle!(
+    EnvPhongMethod,
+    ENV_PHONG_METHODS,
+    "glossy environment method",
+    PREFIX,
+    EnvError,
+    EnvError::Invalid
+);
 
 /// Every GPU glossy method at every parameter the gpu-stiff sweep runs.
 pub fn stiff_methods() -> Vec<EnvPhongMethod> {

@@ -18,14 +18,12 @@ mod ltc;
 mod reference;
 
 use super::area::{AreaMethod, Quantity, check_area_inputs};
-use super::handle::{self, Handle};
+use super::handle;
 use crate::geometry::real::V3;
 use crate::methods::{self, Entry, TEXTURED_METHODS};
 use crate::shading::light_texture::LightTexture;
 use crate::shading::{Emitter, Estimate, LightGeom, Lobe, ShadingError};
 use glam::DVec3;
-use std::fmt;
-use std::str::FromStr;
 use std::sync::OnceLock;
 
 /// A textured kernel's inputs: the light, its texture, the shading point
@@ -167,41 +165,14 @@ impl TexturedMethod {
     }
 }
 
-impl Handle for TexturedMethod {
-    const TABLE: &'static [Entry] = TEXTURED_METHODS;
-    const KIND: &'static str = "textured-light method";
-    const PREFIX: &'static str = "";
-    type Error = ShadingError;
-    fn invalid(message: String) -> ShadingError {
-        ShadingError::Invalid(message)
-    }
-    fn resolve(e: &Entry, p: Option<usize>) -> Option<TexturedMethod> {
-        find(e.name).map(|t| t.method(p))
-    }
-    fn entry(self) -> &'static Entry {
-        TexturedMethod::entry(self)
-    }
-    fn param(self) -> Option<usize> {
-        TexturedMethod::param(self)
-    }
-    fn technique_names() -> Vec<&'static str> {
-        TECHNIQUES.iter().map(|t| t.name()).collect()
-    }
-}
-
-impl fmt::Display for TexturedMethod {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        handle::write(*self, f)
-    }
-}
-
-impl FromStr for TexturedMethod {
-    type Err = ShadingError;
-    /// A method `closedlight eval` evaluates.
-    fn from_str(s: &str) -> Result<Self, ShadingError> {
-        handle::parse(s, false)
-    }
-}
+handle::kind_handle!(
+    TexturedMethod,
+    TEXTURED_METHODS,
+    "textured-light method",
+    "",
+    ShadingError,
+    ShadingError::Invalid
+);
 
 /// Every GPU textured method at `K` (for the parameterised ones), in
 /// registry order.
