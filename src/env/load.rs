@@ -3,20 +3,10 @@
 //! error type.
 
 use super::EnvError;
-use crate::image_io::{self, ImageError};
+use crate::image_io;
 use std::path::Path;
 
 pub use crate::image_io::{HdrImage, MAX_SIDE, MAX_TEXELS};
-
-impl From<ImageError> for EnvError {
-    fn from(e: ImageError) -> EnvError {
-        match e {
-            ImageError::Io { path, reason } => EnvError::Io { path, reason },
-            ImageError::Decode { path, reason } => EnvError::Decode { path, reason },
-            ImageError::NonFinite { path, count } => EnvError::NonFinite { path, count },
-        }
-    }
-}
 
 /// Reads an EXR, Radiance HDR or PNG file from `bytes` (`path` names it in
 /// errors) and sanitises it.

@@ -39,12 +39,9 @@ pub const MAX_IRRADIANCE_SIZE: usize = 256;
 
 #[derive(Debug, Error)]
 pub enum EnvError {
-    #[error("{}: {reason}", path.display())]
-    Io { path: PathBuf, reason: String },
-    #[error("{}: {reason}", path.display())]
-    Decode { path: PathBuf, reason: String },
-    #[error("{}: {count} texel values are NaN or infinite", path.display())]
-    NonFinite { path: PathBuf, count: usize },
+    /// A file that could not be read or decoded (each names the file).
+    #[error(transparent)]
+    Image(#[from] crate::image_io::ImageError),
     #[error("{0}")]
     Invalid(String),
 }
@@ -116,9 +113,11 @@ fn read_source(source: &EnvSource) -> Result<(Vec<Vec<u8>>, String), EnvError> {
     let mut hasher = Sha256::new();
     let mut all = Vec::new();
     for p in source_paths(source) {
-        let bytes = std::fs::read(p).map_err(|e| EnvError::Io {
-            path: p.to_path_buf(),
-            reason: e.to_string(),
+        let bytes = std::fs::read(p).map_err(|e| {
+            EnvError::from(crate::image_io::ImageError::Io {
+                path: p.to_path_buf(),
+                reason: e.to_string(),
+            })
         })?;
         hasher.update(Sha256::digest(&bytes));
         all.push(bytes);
@@ -168,13 +167,13 @@ fn build_cubemap(
             let side = images[0].width;
             for (img, p) in images.iter().zip(ps.iter()) {
                 if img.width != img.height || img.width != side {
-                    return Err(EnvError::Decode {
+                    return Err(EnvError::from(crate::image_io::ImageError::Decode {
                         path: p.clone(),
                         reason: format!(
                             "cube faces must be square and of one size; this face is {}x{}, the first {side}x{side}",
                             img.width, img.height
                         ),
-                    });
+                    }));
                 }
             }
             let faces: [load::HdrImage; 6] = std::array::from_fn(|i| images[i].clone());
