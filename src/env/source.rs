@@ -128,15 +128,40 @@ fn deposit(
     f: [f64; 3],
     levels: u32,
 ) {
+    let at = |p: f64, z: f64| cube_texel(m, direction(p, z));
+    let pm = 0.5 * (p0 + p1);
+    let known = [
+        at(p0, z0),
+        at(p1, z0),
+        at(p0, z1),
+        at(p1, z1),
+        at(pm, z0),
+        at(pm, z1),
+    ];
+    deposit_cell(m, flux, (p0, p1), (z0, z1), f, levels, known);
+}
+
+/// [`deposit`] with the cube texels of the cell's corners and of its
+/// sides' midpoints in `phi` already known (`[(p0, z0), (p1, z0), (p0,
+/// z1), (p1, z1), (pm, z0), (pm, z1)]`): a parent's points are its
+/// children's, so each split evaluates 8 new points, not 24. The points and
+/// the order flux is added in are those of a cell-by-cell test.
+fn deposit_cell(
+    m: usize,
+    flux: &mut [[f64; 3]],
+    (p0, p1): (f64, f64),
+    (z0, z1): (f64, f64),
+    f: [f64; 3],
+    levels: u32,
+    known: [usize; 6],
+) {
+    let at = |p: f64, z: f64| cube_texel(m, direction(p, z));
     let (pm, zm) = (0.5 * (p0 + p1), 0.5 * (z0 + z1));
-    let centre = cube_texel(m, direction(pm, zm));
+    let centre = at(pm, zm);
     // Inside one cube texel if its corners and side midpoints are (denser
     // tests, a 16-point ring and a 5 x 5 grid, changed no texel of the
     // tests' maps).
-    let inside = [(p0, z0), (p1, z0), (p0, z1), (p1, z1), (pm, z0), (pm, z1)]
-        .iter()
-        .all(|&(p, z)| cube_texel(m, direction(p, z)) == centre);
-    if inside {
+    if known.iter().all(|&t| t == centre) {
         for c in 0..3 {
             flux[centre][c] += f[c];
         }
@@ -159,11 +184,20 @@ fn deposit(
         }
         return;
     }
+    let [c00, c10, c01, c11, m0, m1] = known;
+    let (left, right) = (at(p0, zm), at(p1, zm));
+    let (q0, q1) = (0.5 * (p0 + pm), 0.5 * (pm + p1));
+    let (q00, q0m, q01) = (at(q0, z0), at(q0, zm), at(q0, z1));
+    let (q10, q1m, q11) = (at(q1, z0), at(q1, zm), at(q1, z1));
     let q = f.map(|c| 0.25 * c);
-    for (pa, pb) in [(p0, pm), (pm, p1)] {
-        for (za, zb) in [(z0, zm), (zm, z1)] {
-            deposit(m, flux, (pa, pb), (za, zb), q, levels - 1);
-        }
+    let children = [
+        ((p0, pm), (z0, zm), [c00, m0, left, centre, q00, q0m]),
+        ((p0, pm), (zm, z1), [left, centre, c01, m1, q0m, q01]),
+        ((pm, p1), (z0, zm), [m0, c10, centre, right, q10, q1m]),
+        ((pm, p1), (zm, z1), [centre, right, m1, c11, q1m, q11]),
+    ];
+    for (ps, zs, k) in children {
+        deposit_cell(m, flux, ps, zs, q, levels - 1, k);
     }
 }
 
