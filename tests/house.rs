@@ -1,9 +1,9 @@
 //! The shape of the source tree, checked: the top-level modules of `src/`
 //! import one another without a cycle (from `crate::` paths, comments left
 //! out; production code and the code with its `#[cfg(test)]` parts each),
-//! no source file is longer than 750 lines (600 is the aim), and README.md's
-//! "Where things are" names every top-level module and every technique
-//! directory. A module that needs something of one above it moves that
+//! each uses only the modules README.md's "Where things are" lists below
+//! it, no source file is longer than 750 lines (600 is the aim), and that
+//! map names every top-level module and every technique directory. A module that needs something of one above it moves that
 //! thing down into a leaf instead.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -194,6 +194,45 @@ fn top_level_modules_have_no_cycle() {
                     "production code"
                 },
                 c.join(" -> ")
+            );
+        }
+    }
+}
+
+/// The top-level modules in the order README.md's "Where things are"
+/// lists them (`src/NAME`; the binary's line names `cli.rs` too).
+fn readme_order() -> Vec<String> {
+    let readme = fs::read_to_string(Path::new(ROOT).join("README.md")).unwrap();
+    let start = readme.find("## Where things are").expect("README's map");
+    let map = &readme[start..];
+    let map = &map[..map[3..].find("\n## ").map_or(map.len(), |i| i + 3)];
+    let mut order: Vec<String> = Vec::new();
+    for line in map.lines() {
+        let Some(rest) = line.strip_prefix("    src/") else {
+            continue;
+        };
+        let name: String = rest.chars().take_while(|&c| is_ident(c)).collect();
+        if !order.contains(&name) {
+            order.push(name.clone());
+        }
+        if name == "main" {
+            order.push("cli".into());
+        }
+    }
+    order
+}
+
+#[test]
+fn every_module_uses_only_those_the_readme_lists_below_it() {
+    let order = readme_order();
+    let pos = |m: &str| order.iter().position(|x| x == m);
+    for (m, uses) in module_graph(true) {
+        let at = pos(&m).unwrap_or_else(|| panic!("README's map lacks src/{m}"));
+        for u in uses {
+            let below = pos(&u).unwrap_or_else(|| panic!("README's map lacks src/{u}"));
+            assert!(
+                below > at,
+                "{m} uses {u}, which README's map lists above it: move the shared part down"
             );
         }
     }
