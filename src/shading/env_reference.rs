@@ -148,50 +148,6 @@ fn partition_point(m: usize, pred: impl Fn(usize) -> bool) -> usize {
     lo
 }
 
-/// [`env_reference`] texel by texel, as it was first written: every texel
-/// of a cut face tested and summed on its own. The independent check of
-/// the run-and-running-sum form (its unit tests).
-pub fn env_reference_texelwise(n: DVec3, cube: &Cubemap) -> [f64; 3] {
-    let m = cube.size;
-    let mut e = [0.0; 3];
-    for face in 0..6 {
-        let [f, u, v] = FACE_AXES[face];
-        let (nf, nu, nv) = (n.dot(f), n.dot(u), n.dot(v));
-        for row in 0..m {
-            let (t0, t1) = (texel_edge(row, m), texel_edge(row + 1, m));
-            for col in 0..m {
-                let (s0, s1) = (texel_edge(col, m), texel_edge(col + 1, m));
-                let c = [
-                    nf + s0 * nu + t0 * nv,
-                    nf + s1 * nu + t0 * nv,
-                    nf + s1 * nu + t1 * nv,
-                    nf + s0 * nu + t1 * nv,
-                ];
-                let i = cube.index(face, col, row);
-                let w = if c.iter().all(|&x| x > 0.0) {
-                    n.dot(cube.moment[i])
-                } else if c.iter().all(|&x| x <= 0.0) {
-                    continue;
-                } else {
-                    clipped_cosine_integral(
-                        &[
-                            face_point(face, s0, t0),
-                            face_point(face, s1, t0),
-                            face_point(face, s1, t1),
-                            face_point(face, s0, t1),
-                        ],
-                        n,
-                    )
-                };
-                for ch in 0..3 {
-                    e[ch] += cube.texels[i][ch] * w;
-                }
-            }
-        }
-    }
-    e
-}
-
 /// Monte Carlo with `count` cosine-weighted directions about `n`:
 /// `E ~= pi/N sum L(w_k)`, `L` read from the texel `w_k` falls in (so the
 /// estimator is unbiased for [`env_reference`]). Per channel mean and
@@ -221,6 +177,50 @@ pub fn mc_env_cosine(n: DVec3, cube: &Cubemap, count: usize, seed: u64) -> [McEs
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`env_reference`] texel by texel, as it was first written: every texel
+    /// of a cut face tested and summed on its own. The independent check of
+    /// the run-and-running-sum form (its unit tests).
+    fn env_reference_texelwise(n: DVec3, cube: &Cubemap) -> [f64; 3] {
+        let m = cube.size;
+        let mut e = [0.0; 3];
+        for face in 0..6 {
+            let [f, u, v] = FACE_AXES[face];
+            let (nf, nu, nv) = (n.dot(f), n.dot(u), n.dot(v));
+            for row in 0..m {
+                let (t0, t1) = (texel_edge(row, m), texel_edge(row + 1, m));
+                for col in 0..m {
+                    let (s0, s1) = (texel_edge(col, m), texel_edge(col + 1, m));
+                    let c = [
+                        nf + s0 * nu + t0 * nv,
+                        nf + s1 * nu + t0 * nv,
+                        nf + s1 * nu + t1 * nv,
+                        nf + s0 * nu + t1 * nv,
+                    ];
+                    let i = cube.index(face, col, row);
+                    let w = if c.iter().all(|&x| x > 0.0) {
+                        n.dot(cube.moment[i])
+                    } else if c.iter().all(|&x| x <= 0.0) {
+                        continue;
+                    } else {
+                        clipped_cosine_integral(
+                            &[
+                                face_point(face, s0, t0),
+                                face_point(face, s1, t0),
+                                face_point(face, s1, t1),
+                                face_point(face, s0, t1),
+                            ],
+                            n,
+                        )
+                    };
+                    for ch in 0..3 {
+                        e[ch] += cube.texels[i][ch] * w;
+                    }
+                }
+            }
+        }
+        e
+    }
 
     /// The run-and-running-sum form against the texel-by-texel sum on a
     /// noisy cube and on a sun (one texel 1e5 times the rest, the case
