@@ -5,6 +5,7 @@ use anyhow::{Context, Result, bail};
 use closedlight::env::Environment;
 use closedlight::env::cache::Cache;
 use closedlight::gpu::{Gpu, GpuOptions};
+use closedlight::methods::defaults;
 use closedlight::render::capture::{write_exr, write_png};
 use closedlight::render::{Readback, RenderSettings, Renderer};
 use closedlight::scene::Scene;
@@ -31,13 +32,13 @@ pub struct RenderArgs {
     #[arg(long, default_value = "512x512")]
     pub size: String,
     /// Area-light method (a GPU method of the registry, `none`, or the `point` baseline).
-    #[arg(long, default_value = "phong-exact", long_help = closedlight::methods::render_area_help())]
+    #[arg(long, default_value = defaults::AREA, long_help = closedlight::methods::render_area_help())]
     pub area_method: String,
     /// Method of the textured rectangle lights (a GPU textured method of the registry, or none).
     #[arg(long, default_value = DEFAULT_TEXTURED, long_help = closedlight::methods::render_textured_help())]
     pub textured_method: String,
     /// Environment method without the `env-` prefix (dct:4, sh:2, ...), or none.
-    #[arg(long, default_value = "dct:4", long_help = closedlight::methods::render_env_help())]
+    #[arg(long, default_value = defaults::RENDER_ENV, long_help = closedlight::methods::render_env_help())]
     pub env_method: String,
     /// Glossy environment method, the map reflected by specular materials, without the
     /// `env-phong-` prefix (prefiltered:32, blocks:8, sh:8, mc:64), or none; off with
@@ -118,13 +119,13 @@ pub struct ViewArgs {
     #[arg(long, default_value = "512x512")]
     pub size: String,
     /// Area-light method (as for render).
-    #[arg(long, default_value = "phong-exact", long_help = closedlight::methods::render_area_help())]
+    #[arg(long, default_value = defaults::AREA, long_help = closedlight::methods::render_area_help())]
     pub area_method: String,
     /// Textured-light method (as for render).
     #[arg(long, default_value = DEFAULT_TEXTURED, long_help = closedlight::methods::render_textured_help())]
     pub textured_method: String,
     /// Environment method (as for render).
-    #[arg(long, default_value = "sh:2", long_help = closedlight::methods::render_env_help())]
+    #[arg(long, default_value = defaults::VIEW_ENV, long_help = closedlight::methods::render_env_help())]
     pub env_method: String,
     /// Glossy environment method (as for render).
     #[arg(long, default_value = DEFAULT_ENV_PHONG, long_help = closedlight::methods::render_env_phong_help())]
@@ -189,7 +190,7 @@ pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
 }
 
 /// `--textured-method`'s default (README: why this one).
-pub const DEFAULT_TEXTURED: &str = "phong-textured-blocks:8";
+pub const DEFAULT_TEXTURED: &str = defaults::TEXTURED;
 
 /// `--textured-method` (see [`TexturedMethod::parse_frame`]).
 pub fn parse_textured_method(s: &str) -> Result<Option<TexturedMethod>> {
@@ -197,7 +198,7 @@ pub fn parse_textured_method(s: &str) -> Result<Option<TexturedMethod>> {
 }
 
 /// `--env-phong-method`'s default (README: why this one).
-pub const DEFAULT_ENV_PHONG: &str = "prefiltered:32";
+pub const DEFAULT_ENV_PHONG: &str = defaults::ENV_PHONG;
 
 /// `--env-phong-method` (see [`EnvPhongMethod::parse_frame`]).
 pub fn parse_env_phong_method(s: &str) -> Result<Option<EnvPhongMethod>> {
@@ -330,7 +331,6 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
             .parse()
             .map_err(|e: String| anyhow::anyhow!("--shadows: {e}"))?,
         seed: a.seed,
-        point_baseline: a.area_method == AreaMethod::Point.technique().name(),
         readback: readback_for(&a.out, a.aov),
         omit: Default::default(),
         accumulate: None,
@@ -403,7 +403,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
         &scene,
         env.is_some(),
         &frame,
-        settings.area_method.is_some() || settings.point_baseline,
+        settings.area_method.is_some(),
     ) {
         eprintln!("closedlight: warning: {w}");
     }

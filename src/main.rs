@@ -150,7 +150,8 @@ The exit code is non-zero only if the input cannot be read (with --gpu: or no Vu
 --gpu evaluates the same lines through the renderer's lighting shader (f32, lavapipe without a
 GPU): lines are read to the end, batched by method (and map), one frame per batch and one pixel
 per line, and answered in input order. Only methods marked cpu+gpu below; rectangle lights only
-(the shader's point lights are glTF's isotropic ones, not the cosine emitters here); env-mc
+(the shader's point lights are glTF's isotropic ones, not the cosine emitters here), and for a
+textured method a textured light (batched by texture); env-mc
 seeds by pixel and line seed, and gives no stderr. The values are f32: `closedlight report
 gpu-stiff` measures how far they are from the f64 oracle.
 

@@ -5,8 +5,10 @@
 
 mod common;
 
-use closedlight::report::{trinomial_f32_median_error, trinomial_f32_threshold};
 use closedlight::shading::{DistanceModel, Emitter, Lobe, V3, area_phong as ap};
+use closedlight::technique::area::phong_paper_trinomial::{
+    trinomial_f32_median_error, trinomial_f32_threshold,
+};
 use closedlight::technique::{AreaMethod, closed_form_methods, evaluate_area, mean_kernel};
 use common::*;
 use glam::DVec3;

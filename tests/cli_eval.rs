@@ -401,6 +401,83 @@ fn gpu_eval_matches_the_cpu_in_order_with_errors_in_place() {
 }
 
 #[test]
+fn gpu_eval_takes_every_textured_method() {
+    // Every textured method of the registry on the bundled stained-glass
+    // texture, through `eval --gpu` and `eval`: the GPU forms within 1e-4
+    // relative of their f64 twins (measured: 2.5e-5 for phong-textured-ltc,
+    // the f32 LTC table's interpolation, below 3e-7 for the others; the
+    // bound gpu-stiff holds the LTC ones to is 5e-3), the CPU-only ones an
+    // error in place, and an untextured light refused in one line.
+    let tex = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/textures/stained_glass.png")
+        .display()
+        .to_string();
+    let light = |t: &str| {
+        format!(
+            r#""light": {{"corner": [-0.5,-0.5,1], "edge1": [0,1,0], "edge2": [1,0,0], "radiance": [1,2,3]{t}}}"#
+        )
+    };
+    let textured = light(&format!(r#", "texture": "{tex}""#));
+    let mut lines = Vec::new();
+    let mut on_gpu = Vec::new();
+    for (i, e) in closedlight::methods::TEXTURED_METHODS
+        .iter()
+        .filter(|e| e.cpu)
+        .enumerate()
+    {
+        let m = match e.param {
+            Some(_) => closedlight::methods::spell(e, 4),
+            None => e.name.to_string(),
+        };
+        let lobe = if m
+            .parse::<closedlight::technique::TexturedMethod>()
+            .unwrap()
+            .is_phong()
+        {
+            r#", "r": [0,0.1,1], "shininess": 12"#
+        } else {
+            ""
+        };
+        let x = 0.05 * i as f64;
+        lines.push(format!(
+            r#"{{"method": "{m}", {textured}, "p": [{x},0.2,0], "n": [0,0.2,1]{lobe}}}"#
+        ));
+        on_gpu.push(e.gpu.is_some());
+    }
+    lines.push(format!(
+        r#"{{"method": "lambert-textured-ltc", {}, "p": [0,0,0], "n": [0,0,1]}}"#,
+        light("")
+    ));
+    let input = lines.join("\n") + "\n";
+    let (code, gpu, stderr) = eval_with(&["--gpu", "--validation"], &input);
+    assert_eq!(code, 0, "{stderr}");
+    let (_, cpu, _) = eval(&input);
+    assert_eq!(gpu.len(), lines.len());
+    assert!(on_gpu.iter().filter(|&&g| g).count() >= 5, "{on_gpu:?}");
+    for (i, ok) in on_gpu.iter().enumerate() {
+        if !ok {
+            let e = gpu[i]["error"].as_str().unwrap_or_default();
+            assert!(e.contains("no GPU form"), "line {i}: {}", gpu[i]);
+            continue;
+        }
+        let (g, c) = (gpu[i]["rgb"].as_array(), cpu[i]["rgb"].as_array().unwrap());
+        let g = g.unwrap_or_else(|| panic!("line {i}: {}", gpu[i]));
+        for (a, b) in g.iter().zip(c) {
+            let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+            assert!(
+                b > 0.0 && (a - b).abs() <= 1e-4 * b,
+                "line {i}: gpu {a} vs cpu {b}"
+            );
+        }
+    }
+    let last = gpu[lines.len() - 1]["error"].as_str().unwrap_or_default();
+    assert!(
+        last.contains("textured rectangle") && !last.contains('\n'),
+        "{last}"
+    );
+}
+
+#[test]
 fn textured_lights_evaluate_and_bad_textures_are_one_line_errors() {
     // The bundled stained-glass texture through `eval`: every CPU textured
     // method and Monte Carlo; the reference against the library; a

@@ -284,3 +284,117 @@ fn the_readme_map_names_every_module_and_technique_directory() {
         "README.md is a map: at most 200 lines"
     );
 }
+
+/// Every place in `src/` outside the registry (`src/methods/`) and the
+/// technique files (`src/technique/`) that names a method: a handle's
+/// variant (`AreaMethod::PhongExact`, in a match or a hand list) or a
+/// string literal that is a registry name (`"phong-exact"`, `"env-dct:{k}"`;
+/// `none`, the frame setting, is not a method). Comments are left out.
+fn method_knowledge() -> Vec<String> {
+    use closedlight::methods::{AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, TEXTURED_METHODS};
+    let names: BTreeSet<&str> = [
+        AREA_METHODS,
+        ENV_METHODS,
+        ENV_PHONG_METHODS,
+        TEXTURED_METHODS,
+    ]
+    .iter()
+    .flat_map(|t| t.iter().map(|e| e.name))
+    .filter(|n| *n != closedlight::methods::NONE_NAME)
+    .collect();
+    let handles = [
+        "AreaMethod",
+        "EnvMethod",
+        "EnvPhongMethod",
+        "TexturedMethod",
+    ];
+    let src = Path::new(ROOT).join("src");
+    let mut hits = Vec::new();
+    for f in rust_files(&src) {
+        let rel = f.strip_prefix(ROOT).unwrap().display().to_string();
+        if rel.starts_with("src/technique/") || rel.starts_with("src/methods/") {
+            continue;
+        }
+        let text = strip_comments(&fs::read_to_string(&f).unwrap());
+        for (i, line) in text.lines().enumerate() {
+            for h in handles {
+                let pat = format!("{h}::");
+                for (at, _) in line.match_indices(&pat) {
+                    let before = line[..at].chars().next_back();
+                    let next = line[at + pat.len()..].chars().next();
+                    if !before.is_some_and(is_ident) && next.is_some_and(|c| c.is_ascii_uppercase())
+                    {
+                        hits.push(format!("{rel}:{}: {}", i + 1, line.trim()));
+                    }
+                }
+            }
+            let quoted: Vec<(usize, &str)> = line.match_indices('"').collect();
+            for w in quoted.windows(2) {
+                let (a, b) = (w[0].0, w[1].0);
+                if line[..a].ends_with('\\') {
+                    continue;
+                }
+                let lit = &line[a + 1..b];
+                let (name, param) = lit.split_once(':').unwrap_or((lit, ""));
+                let param_like = param
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "{}._".contains(c));
+                if names.contains(name) && param_like {
+                    hits.push(format!("{rel}:{}: {}", i + 1, line.trim()));
+                }
+            }
+        }
+    }
+    hits.dedup();
+    hits
+}
+
+/// The reports whose subject is named methods, each with what it studies:
+/// the rows they choose are the study, not a decision the registry should
+/// make. Every other file asks the handle, a technique or the registry; a
+/// file here that no longer names a method must leave the list.
+const STUDIES: &[(&str, &str)] = &[
+    (
+        "src/report/gpu_error/paper.rs",
+        "the paper's figures: its models and DCT against its Monte Carlo truth",
+    ),
+    (
+        "src/report/gpu_error/verdicts.rs",
+        "the verdicts on the paper's claims, by the methods they are about",
+    ),
+    (
+        "src/report/env.rs",
+        "the budget study: env-dct-auto and env-auto beside the full DCT",
+    ),
+    (
+        "src/report/gpu.rs",
+        "gpu-timings' full-frame rows and env-dct-auto's uniform-K companion row",
+    ),
+    (
+        "src/report/gpu_error/scenes.rs",
+        "the shadow panel's fixed map shading (env-dct:8)",
+    ),
+];
+
+#[test]
+fn no_method_is_named_outside_the_registry_and_the_technique_files() {
+    let hits = method_knowledge();
+    let study = |h: &&String| STUDIES.iter().any(|(f, _)| h.starts_with(&format!("{f}:")));
+    let outside: Vec<&String> = hits.iter().filter(|h| !study(h)).collect();
+    assert!(
+        outside.is_empty(),
+        "{} places name a method (ask the handle, a technique or the registry instead):\n{}",
+        outside.len(),
+        outside
+            .iter()
+            .map(|h| h.as_str())
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    for (f, what) in STUDIES {
+        assert!(
+            hits.iter().any(|h| h.starts_with(&format!("{f}:"))),
+            "{f} ({what}) names no method now: remove it from STUDIES"
+        );
+    }
+}

@@ -2,7 +2,7 @@
 // transformed cosine fitted to this project's lobe, S / I =
 // N(s, theta) lambert(M^-1 P) / (pi A). Twins: src/shading/ltc.rs
 // (phong_ltc, ltc_kernel, ltc_kernel_moved, Table::lookup, ltc_gpu_data). The table is in
-// env_data from frame.env_layout.w: node (i, j) (s_i, theta_j; i-major)
+// env_data from its slot's base, data_base(DATA_LTC): node (i, j) (s_i, theta_j; i-major)
 // at 2 (i LTC_NT + j): (m00, m02, m11, m20), (m22, N, -, -), M^-1's rows
 // (m00 0 m02) (0 m11 0) (m20 0 m22) in the frame z = n, x toward R.
 #include "inc/common.glsl"
@@ -21,7 +21,7 @@ void ltc_lookup(float s, float cos_theta, out vec4 a, out vec4 b) {
     int j0 = min(int(floor(v)), LTC_NT - 2);
     float fu = u - float(i0);
     float fv = v - float(j0);
-    int base = int(frame.env_layout.w);
+    int base = data_base(DATA_LTC);
     int k00 = base + 2 * (i0 * LTC_NT + j0);
     int k10 = k00 + 2 * LTC_NT;
     a = mix(mix(env_data[k00], env_data[k00 + 2], fv), mix(env_data[k10], env_data[k10 + 2], fv), fu);

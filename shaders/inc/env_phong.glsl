@@ -1,7 +1,7 @@
 // Glossy environment light: S_env(n, R, s) = integral L(w) max(0, R.w)^s
 // [n.w >= 0] dw, the Phong lobe under the map, at integer s (docs/math.md
-// section 14). Each method reads its data from env_data at
-// frame.env_layout.x (after the diffuse method's). Twins:
+// section 14). Each method reads its data from env_data at its slot's
+// base, data_base(DATA_LOBE). Twins:
 // src/shading/env_phong.rs (env_phong_prefiltered, env_phong_blocks,
 // env_phong_sh, env_phong_mc).
 #include "inc/common.glsl"
@@ -10,7 +10,7 @@
 #include "inc/monte_carlo.glsl"
 
 int env_phong_base() {
-    return int(frame.env_layout.x);
+    return data_base(DATA_LOBE);
 }
 
 // The cosine of the lobe's reach: max(0, R.w)^s <= tau/(s+1) beyond it

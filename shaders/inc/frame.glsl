@@ -15,9 +15,9 @@ layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
     vec4 env_params;      // x: environment intensity; y, z: exposure scale and TONEMAP_* id (FUSED_TONEMAP); w: 1.0 (opaque_one)
     mat4 clip_to_camera;  // the inverse of the camera's world_to_clip, then minus the camera position
     vec4 background;      // rgb: colour (black, colour) or scale (environment); w: BACKGROUND_* mode
-    uvec4 background_size; // x: face size of the background cube
+    uvec4 cube_sizes;     // x: face size of the background cube; y: the environment cube's (its sampling table's texel lookup)
     vec4 view_axis;       // xyz: unit direction toward the eye of an orthographic camera; w: 1 orthographic, 0 perspective
-    uvec4 env_layout;     // x: the glossy environment method's first vec4 in env_data; y: the map's sampling table's; z: the cube's face size; w: phong-ltc's table's
+    uvec4 data_base;      // the first vec4 in env_data of each frame-data slot the frame laid out (index: DATA_* in generated/methods.glsl, from DATA_SLOTS in src/methods/table.rs)
     uvec4 shadow_params;  // ray-traced shadows: x: samples per light, y: the first triangle's vec4 in bvh_data, z: triangles, w: environment samples
 } frame;
 
@@ -26,6 +26,12 @@ layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
 // (parallel view rays). Twin: Camera::to_eye in src/scene/camera.rs.
 vec3 view_to_eye(vec3 p) {
     return frame.view_axis.w > 0.5 ? frame.view_axis.xyz : normalize(frame.camera_position.xyz - p);
+}
+
+// The first vec4 in env_data of frame-data slot `slot` (a DATA_* define):
+// the frame lays out the slots its methods declare (src/methods/table.rs).
+int data_base(int slot) {
+    return int(frame.data_base[slot]);
 }
 
 // 1.0, read from the frame: a factor no compiler can fold. TwoSum's

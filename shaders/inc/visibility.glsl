@@ -153,9 +153,10 @@ vec3 channel_ratios(vec3 lit, vec3 total, bool blocked) {
 
 // The environment's shadow-sampling table (src/env/importance.rs): per
 // texel (radiance, P_t), (alias threshold, alias), from env_data at
-// frame.env_layout.y; the cube's face size in frame.env_layout.z.
+// its slot's base, data_base(DATA_ENV_SAMPLER); the cube's face size in
+// frame.cube_sizes.y.
 int env_sampler_base() {
-    return int(frame.env_layout.y);
+    return data_base(DATA_ENV_SAMPLER);
 }
 
 // The visibility ratios of the environment's light per channel, for E_env
@@ -164,7 +165,7 @@ int env_sampler_base() {
 // frame.shadow_params.w directions; each ray runs to infinity.
 vec3 env_visibility(vec3 p, vec3 ng, vec3 n, ivec2 px) {
     int base = env_sampler_base();
-    int m = int(frame.env_layout.z);
+    int m = int(frame.cube_sizes.y);
     int texels = 6 * m * m;
     float h = 2.0 / float(m);
     vec3 shift = vec3(sample_shift(px, ENV_SHADOW_KEY, frame.counts.y),
@@ -203,7 +204,7 @@ vec3 env_visibility(vec3 p, vec3 ng, vec3 n, ivec2 px) {
 // density is constant), L the texel w falls in.
 vec3 env_lobe_visibility(vec3 p, vec3 ng, vec3 n, vec3 r, float s, ivec2 px) {
     int base = env_sampler_base();
-    int m = int(frame.env_layout.z);
+    int m = int(frame.cube_sizes.y);
     vec3 a = abs(r.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
     vec3 tx = normalize(cross(r, a));
     vec3 ty = cross(r, tx);

@@ -25,8 +25,8 @@ pub(super) fn error_vs(
     let mut textured = settings
         .textured_method
         .map(closedlight::technique::TexturedMethod::reference);
-    let mut env_ref = settings.env_method.map(|_| EnvMethod::Reference);
-    let mut glossy_ref = settings.env_phong_method.map(|_| EnvPhongMethod::Reference);
+    let mut env_ref = settings.env_method.map(EnvMethod::reference);
+    let mut glossy_ref = settings.env_phong_method.map(EnvPhongMethod::reference);
     if reference != "exact" {
         for part in reference.split(',').map(str::trim) {
             let family = part.split_once(':').map_or(part, |(name, _)| name);
@@ -58,7 +58,7 @@ pub(super) fn error_vs(
             }
         }
     }
-    if settings.point_baseline {
+    if settings.area_method.is_some_and(AreaMethod::is_baseline) {
         bail!("--error-vs: the point baseline has no reference; render a closed-form method");
     }
     let has_textured = scene.lights.iter().any(|l| l.texture().is_some());

@@ -4,7 +4,8 @@
 //! CPU, batched by method (and map, for environment lines) into one frame
 //! per batch, and answered in input order. Glossy environment lines
 //! (`env-phong-*`) are answered by the lighting pass's `env_lobe` at the
-//! shininess it would use (rounded, clamped to 1e4). A line whose method
+//! shininess it would use (rounded, clamped to 1e4); textured lines by the
+//! textured dispatch, batched by method and texture. A line whose method
 //! has no GPU form, or whose light the shader does not take (point, line or
 //! two-sided emitters), gets `{"error": ...}` in place.
 
@@ -13,8 +14,10 @@ use crate::gpu::Gpu;
 use crate::render::probe::{ProbeInput, ProbeMethod, ProbeRect};
 use crate::render::{RenderError, Renderer};
 use crate::shading::env_phong::lobe_exponent;
+use crate::shading::light_texture::LightTexture;
 use crate::shading::unit;
-use crate::technique::{AreaMethod, check_area_inputs};
+use crate::technique::textured::check_textured_inputs;
+use crate::technique::{AreaMethod, TexturedMethod, check_area_inputs};
 use crate::technique::{EnvMethod, EnvPhongMethod};
 use glam::DVec3;
 use serde_json::{Value, json};
@@ -32,10 +35,14 @@ enum BatchKey {
     Env(String, String, usize, u64),
     /// As `Env`, for a glossy environment method.
     Lobe(String, String, usize, u64),
+    /// A textured method's name, its light texture's content id, and
+    /// whether the lines read `S`.
+    Textured(String, u64, bool),
 }
 
 enum Batched {
     Area(AreaMethod),
+    Textured(TexturedMethod, Arc<LightTexture>),
     Env(EnvMethod, crate::env::EnvSource, usize, u64),
     Lobe(EnvPhongMethod, crate::env::EnvSource, usize, u64),
 }
@@ -92,6 +99,17 @@ impl GpuEvaluator {
                         .probe(ProbeMethod::Area { method: *m, lobe }, &inputs, 1)
                         .map_err(|e| e.to_string())
                 }
+                Batched::Textured(method, texture) => {
+                    let lobe = matches!(key, BatchKey::Textured(_, _, true));
+                    let p = ProbeMethod::Textured {
+                        method: *method,
+                        texture,
+                        lobe,
+                    };
+                    self.renderer
+                        .probe(p, &inputs, 1)
+                        .map_err(|e| e.to_string())
+                }
                 Batched::Env(m, source, size, seed) => {
                     let (method, seed) = (*m, (*seed as u32).max(1));
                     self.cpu.environment(source, *size).and_then(|env| {
@@ -112,7 +130,10 @@ impl GpuEvaluator {
                 }
             };
             let name = match &key {
-                BatchKey::Area(n, _) | BatchKey::Env(n, ..) | BatchKey::Lobe(n, ..) => n.clone(),
+                BatchKey::Area(n, _)
+                | BatchKey::Env(n, ..)
+                | BatchKey::Lobe(n, ..)
+                | BatchKey::Textured(n, ..) => n.clone(),
             };
             match result {
                 Ok(probe) => {
@@ -189,10 +210,7 @@ fn batch_line(line: &str) -> Result<(BatchKey, Batched, ProbeInput), String> {
             };
             Ok((key, Batched::Area(a.method), input))
         }
-        Request::Textured(t) => Err(format!(
-            "{}: `eval --gpu` probes constant lights only; the GPU's textured methods are measured in frames (report gpu-error's textured panel); use `closedlight eval` without --gpu",
-            t.method
-        )),
+        Request::Textured(t) => textured_line(t),
         Request::Lobe(l) => {
             if crate::methods::gpu_id(crate::methods::ENV_PHONG_METHODS, l.method.entry().name)
                 .is_none()
@@ -251,6 +269,40 @@ fn batch_line(line: &str) -> Result<(BatchKey, Batched, ProbeInput), String> {
             ))
         }
     }
+}
+
+/// A textured line's batch and pixel: the CPU's checks, then what the
+/// probe takes (a textured, one-sided rectangle; the method's GPU form).
+fn textured_line(t: super::TexturedRequest) -> Result<(BatchKey, Batched, ProbeInput), String> {
+    let (n, r, s) =
+        check_textured_inputs(t.method, &t.light, t.p, t.n, t.lobe).map_err(|e| e.to_string())?;
+    if crate::methods::gpu_id(crate::methods::TEXTURED_METHODS, t.method.entry().name).is_none() {
+        return Err(format!(
+            "{} has no GPU form; use `closedlight eval` without --gpu",
+            t.method
+        ));
+    }
+    let (Some(radiance), Some(texture)) = (t.light.radiance(), t.light.texture()) else {
+        return Err(format!(
+            "{} on the GPU takes a textured rectangle light (an untextured one is an area method's)",
+            t.method
+        ));
+    };
+    let lobe = t.method.is_phong();
+    let key = BatchKey::Textured(t.method.to_string(), texture.content_id, lobe);
+    let input = ProbeInput {
+        p: t.p,
+        n,
+        r,
+        shininess: s,
+        light: Some(ProbeRect {
+            corner: t.light.corner(),
+            edge1: t.light.edge1(),
+            edge2: t.light.edge2(),
+            radiance,
+        }),
+    };
+    Ok((key, Batched::Textured(t.method, texture.clone()), input))
 }
 
 /// Reads every JSON line from `input`, evaluates them on the GPU in

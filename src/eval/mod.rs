@@ -286,10 +286,11 @@ pub struct TexturedRequest {
     pub lobe: Option<Lobe>,
 }
 
-/// An environment input line, parsed.
+/// An environment input line, parsed (`M`: its method; `()` for the map
+/// and normal of a glossy line, whose method is its own).
 #[derive(Clone, Debug)]
-pub struct EnvRequest {
-    pub method: EnvMethod,
+pub struct EnvRequest<M = EnvMethod> {
+    pub method: M,
     pub source: EnvSource,
     pub cube_size: usize,
     pub n: DVec3,
@@ -297,11 +298,11 @@ pub struct EnvRequest {
 }
 
 /// A glossy environment input line, parsed: the map, `n` and seed as an
-/// environment line's (its `method` unused), with `r` and the shininess.
+/// environment line's, with `r` and the shininess.
 #[derive(Clone, Debug)]
 pub struct LobeRequest {
     pub method: EnvPhongMethod,
-    pub env: EnvRequest,
+    pub env: EnvRequest<()>,
     pub r: DVec3,
     pub shininess: f64,
 }
@@ -392,7 +393,7 @@ fn lobe_request(o: &Obj, method: &str) -> Result<LobeRequest, String> {
         .ok_or("\"shininess\" must be a finite number >= 0")?;
     Ok(LobeRequest {
         method,
-        env: env_fields(o, EnvMethod::Reference)?,
+        env: env_fields(o, ())?,
         r: vec3(o, "r")?,
         shininess,
     })
@@ -411,7 +412,7 @@ fn env_request(o: &Obj, method: &str) -> Result<EnvRequest, String> {
 }
 
 /// The map, `cube_size`, `n` and seed of an environment line.
-fn env_fields(o: &Obj, method: EnvMethod) -> Result<EnvRequest, String> {
+fn env_fields<M>(o: &Obj, method: M) -> Result<EnvRequest<M>, String> {
     let source = match o
         .get("env")
         .ok_or("missing \"env\" (a path, or an array of six face paths)")?

@@ -13,6 +13,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_NONE",
             include: "",
+            data: &[],
             call: "0.0",
             lobe_call: None,
         }),
@@ -28,6 +29,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_LAMBERT_EXACT",
             include: "inc/area_lambert.glsl",
+            data: &[],
             call: "lambert_exact(corner, e1, e2, p, n)",
             lobe_call: None,
         }),
@@ -43,6 +45,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_LAMBERT_PAPER_CENTRE",
             include: "inc/area_lambert.glsl",
+            data: &[],
             call: "lambert_paper(corner, e1, e2, p, n, false)",
             lobe_call: None,
         }),
@@ -58,6 +61,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_LAMBERT_PAPER_MEAN",
             include: "inc/area_lambert.glsl",
+            data: &[],
             call: "lambert_paper(corner, e1, e2, p, n, true)",
             lobe_call: None,
         }),
@@ -73,6 +77,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_PHONG_EXACT",
             include: "inc/area_phong.glsl",
+            data: &[],
             call: "lambert_exact(corner, e1, e2, p, n)",
             lobe_call: Some("phong_exact(corner, e1, e2, p, n, r, int(spec.w + 0.5))"),
         }),
@@ -88,6 +93,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_PHONG_LTC",
             include: "inc/area_ltc.glsl",
+            data: &[DATA_LTC],
             call: "lambert_exact(corner, e1, e2, p, n)",
             lobe_call: Some("phong_ltc(corner, e1, e2, p, n, r, spec.w)"),
         }),
@@ -103,6 +109,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_PHONG_PAPER_TRINOMIAL_CENTRE",
             include: "inc/area_phong.glsl",
+            data: &[],
             call: "lambert_paper(corner, e1, e2, p, n, false)",
             lobe_call: Some(
                 "phong_paper_trinomial(corner, e1, e2, p, n, r, int(spec.w + 0.5), false)",
@@ -120,6 +127,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_PHONG_PAPER_TRINOMIAL_MEAN",
             include: "inc/area_phong.glsl",
+            data: &[],
             call: "lambert_paper(corner, e1, e2, p, n, true)",
             lobe_call: Some(
                 "phong_paper_trinomial(corner, e1, e2, p, n, r, int(spec.w + 0.5), true)",
@@ -137,6 +145,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_PHONG_PAPER_STABLE_CENTRE",
             include: "inc/area_phong.glsl",
+            data: &[],
             call: "lambert_paper(corner, e1, e2, p, n, false)",
             lobe_call: Some("phong_paper_stable(corner, e1, e2, p, n, r, spec.w, false)"),
         }),
@@ -152,6 +161,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_PHONG_PAPER_STABLE_MEAN",
             include: "inc/area_phong.glsl",
+            data: &[],
             call: "lambert_paper(corner, e1, e2, p, n, true)",
             lobe_call: Some("phong_paper_stable(corner, e1, e2, p, n, r, spec.w, true)"),
         }),
@@ -167,6 +177,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_LAMBERT_AUTO",
             include: "inc/area_auto.glsl",
+            data: &[],
             call: "lambert_auto(corner, e1, e2, p, n, AREA_BUDGET)",
             lobe_call: None,
         }),
@@ -182,6 +193,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_PHONG_AUTO",
             include: "inc/area_auto.glsl",
+            data: &[],
             call: "lambert_auto(corner, e1, e2, p, n, AREA_BUDGET)",
             lobe_call: Some("phong_auto(corner, e1, e2, p, n, r, int(spec.w + 0.5), AREA_BUDGET)"),
         }),
@@ -197,6 +209,7 @@ pub const AREA_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "AREA_POINT",
             include: "inc/point_light.glsl",
+            data: &[],
             call: "point_baseline_e(corner, e1, e2, p, n)",
             lobe_call: None,
         }),
@@ -211,7 +224,7 @@ pub const AREA_METHODS: &[Entry] = &[
         cpu: true,
         gpu: None,
         summary: "Monte Carlo, N points uniform on the light's area (docs/math.md section 6)",
-        report: &[],
+        report: &[16, 256],
         timing: &[],
         sweep: &[],
     },
@@ -221,7 +234,7 @@ pub const AREA_METHODS: &[Entry] = &[
         cpu: true,
         gpu: None,
         summary: "Monte Carlo, N directions uniform in the light's solid angle (docs/math.md section 6)",
-        report: &[],
+        report: &[16, 256],
         timing: &[],
         sweep: &[],
     },

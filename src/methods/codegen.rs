@@ -5,7 +5,8 @@
 //! row's file and `lighting.frag` / `probe.frag` include them.
 
 use super::{
-    AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, Entry, FRAME_DEFINES, GpuForm, TEXTURED_METHODS,
+    AREA_METHODS, DATA_SLOTS, ENV_METHODS, ENV_PHONG_METHODS, Entry, FRAME_DEFINES, GpuForm,
+    TEXTURED_METHODS,
 };
 
 /// How a kind's dispatch function returns its methods' values.
@@ -96,6 +97,10 @@ pub fn methods_glsl() -> String {
         for (i, g) in d.table.iter().filter_map(|e| e.gpu).enumerate() {
             s += &format!("#define {} {i}\n", g.define);
         }
+    }
+    // The frame-data slots' indices in frame.data_base.
+    for d in DATA_SLOTS {
+        s += &format!("#define {} {}\n", d.define, d.index);
     }
     let mut params: Vec<&str> = DISPATCHES
         .iter()

@@ -11,6 +11,7 @@ pub const ENV_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_NONE",
             include: "",
+            data: &[],
             call: "vec3(0.0)",
             lobe_call: None,
         }),
@@ -26,6 +27,7 @@ pub const ENV_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_DCT",
             include: "inc/env_dct.glsl",
+            data: &[DATA_ENV],
             call: "env_dct(n)",
             lobe_call: None,
         }),
@@ -41,6 +43,7 @@ pub const ENV_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_DCT_PLAIN",
             include: "inc/env_dct.glsl",
+            data: &[DATA_ENV],
             call: "env_dct_paper(n, 1.0)",
             lobe_call: None,
         }),
@@ -56,6 +59,7 @@ pub const ENV_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_DCT_PAPER_CENTRE",
             include: "inc/env_dct.glsl",
+            data: &[DATA_ENV],
             call: "env_dct_paper(n, 1.0)",
             lobe_call: None,
         }),
@@ -71,6 +75,7 @@ pub const ENV_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_DCT_PAPER_MEAN",
             include: "inc/env_dct.glsl",
+            data: &[DATA_ENV],
             call: "env_dct_paper(n, 5.0 / 3.0)",
             lobe_call: None,
         }),
@@ -95,6 +100,7 @@ pub const ENV_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_DCT_AUTO",
             include: "inc/env_dct.glsl",
+            data: &[DATA_ENV],
             call: "env_dct_auto(n)",
             lobe_call: None,
         }),
@@ -116,7 +122,7 @@ pub const ENV_METHODS: &[Entry] = &[
             cube_bounded: false,
         }),
         cpu: true,
-        gpu: Some(GpuForm::chosen("ENV_AUTO")),
+        gpu: Some(GpuForm::chosen("ENV_AUTO", &[DATA_ENV])),
         summary: "the cheapest environment method and parameter (irradiance map size, SH order, env-dct-auto) whose error against env-reference, measured on 4096 normals, is at most EPS x the mean irradiance; renders as that method (docs/math.md section 5.5)",
         report: &[1, 2],
         timing: &[2, 3],
@@ -138,6 +144,7 @@ pub const ENV_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_SH",
             include: "inc/env_sh.glsl",
+            data: &[DATA_ENV],
             call: "sh_irradiance(n)",
             lobe_call: None,
         }),
@@ -162,6 +169,7 @@ pub const ENV_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_IRRADIANCE_MAP",
             include: "inc/env_irradiance_map.glsl",
+            data: &[DATA_ENV],
             call: "sample_bilinear(n)",
             lobe_call: None,
         }),
@@ -177,6 +185,7 @@ pub const ENV_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_MC",
             include: "inc/monte_carlo.glsl",
+            data: &[DATA_ENV],
             call: "mc_env_cosine(n, pcg_hash(uint(px.y) * frame.counts.z + uint(px.x)) ^ frame.counts.y)",
             lobe_call: None,
         }),

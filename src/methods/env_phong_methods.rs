@@ -15,6 +15,7 @@ pub const ENV_PHONG_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_PHONG_NONE",
             include: "",
+            data: &[],
             call: "vec3(0.0)",
             lobe_call: None,
         }),
@@ -39,6 +40,7 @@ pub const ENV_PHONG_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_PHONG_PREFILTERED",
             include: "inc/env_phong.glsl",
+            data: &[DATA_LOBE],
             call: "env_phong_prefiltered(r, s)",
             lobe_call: None,
         }),
@@ -63,6 +65,7 @@ pub const ENV_PHONG_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_PHONG_BLOCKS",
             include: "inc/env_phong.glsl",
+            data: &[DATA_LOBE],
             call: "env_phong_blocks(n, r, s)",
             lobe_call: None,
         }),
@@ -87,6 +90,7 @@ pub const ENV_PHONG_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_PHONG_SH",
             include: "inc/env_phong.glsl",
+            data: &[DATA_LOBE],
             call: "env_phong_sh(r, s)",
             lobe_call: None,
         }),
@@ -105,6 +109,7 @@ pub const ENV_PHONG_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "ENV_PHONG_MC",
             include: "inc/env_phong.glsl",
+            data: &[DATA_LOBE],
             call: "env_phong_mc(n, r, s, pcg_hash(uint(px.y) * frame.counts.z + uint(px.x)) ^ frame.counts.y ^ 0x9e3779b9u)",
             lobe_call: None,
         }),

@@ -5,9 +5,26 @@
 pub mod table;
 
 pub use table::{
-    AREA_METHODS, DISPATCHES, Dispatch, ENV_METHODS, ENV_PHONG_METHODS, Entry, FRAME_DEFINES,
-    FrameDefine, GpuForm, Param, TEXTURED_METHODS, codegen, find, gpu_id, pattern,
+    AREA_METHODS, DATA_SLOTS, DISPATCHES, DataSlot, Dispatch, ENV_METHODS, ENV_PHONG_METHODS,
+    Entry, FRAME_DEFINES, FrameDefine, GpuForm, Param, TEXTURED_METHODS, codegen, find, gpu_id,
+    pattern,
 };
+
+/// The frame's methods when none is named, as `render` and `view` spell
+/// them (README and docs/results.md: why these), and what the reports'
+/// full frames use; a test parses each.
+pub mod defaults {
+    /// `--area-method`, `render` and `view`.
+    pub const AREA: &str = "phong-exact";
+    /// `--textured-method`.
+    pub const TEXTURED: &str = "phong-textured-blocks:8";
+    /// `render --env-method`: accuracy first for a capture.
+    pub const RENDER_ENV: &str = "dct:4";
+    /// `view --env-method`: what keeps interactive rates on lavapipe.
+    pub const VIEW_ENV: &str = "sh:2";
+    /// `--env-phong-method`.
+    pub const ENV_PHONG: &str = "prefiltered:32";
+}
 
 /// The GPU id of `none` in every table (it is their first GPU entry).
 pub const NONE_ID: u32 = 0;

@@ -65,18 +65,22 @@ pub struct GpuForm {
     pub call: &'static str,
     /// Area only: the lobe kernel `S / I`, for methods with a specular term.
     pub lobe_call: Option<&'static str>,
+    /// The frame-data slots the method reads (see [`DataSlot`]).
+    pub data: &'static [DataSlot],
 }
 
 impl GpuForm {
     /// A method with no GLSL of its own: the frame replaces it, per map,
     /// by the method it chooses (`env-auto`) before it picks a variant, so
-    /// no shader ever dispatches on its id.
-    pub const fn chosen(define: &'static str) -> GpuForm {
+    /// no shader ever dispatches on its id. `data`: the slots its choices
+    /// read (the frame lays them out from the choice's data).
+    pub const fn chosen(define: &'static str, data: &'static [DataSlot]) -> GpuForm {
         GpuForm {
             define,
             include: "",
             call: "",
             lobe_call: None,
+            data,
         }
     }
 
@@ -85,6 +89,50 @@ impl GpuForm {
         self.call.is_empty()
     }
 }
+
+/// A block of frame data beside the lights that a technique reads from the
+/// frame's environment buffer (`env_data`), at the first vec4 the frame
+/// writes in `frame.data_base[index]` (GLSL: `data_base(define)`). The frame
+/// lays out, in this table's order, each slot that one of its methods (or
+/// its shadow mode) declares, once however many declare it; the technique
+/// supplies the data. The first slot is at vec4 0 whenever it is laid
+/// out, so the diffuse environment methods index `env_data` directly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct DataSlot {
+    /// Its index in `frame.data_base` and its position in [`DATA_SLOTS`].
+    pub index: usize,
+    /// The GLSL define of its index.
+    pub define: &'static str,
+    pub meaning: &'static str,
+}
+
+/// The diffuse environment method's data (every such method's).
+pub const DATA_ENV: DataSlot = DataSlot {
+    index: 0,
+    define: "DATA_ENV",
+    meaning: "the diffuse environment method's data",
+};
+/// The glossy environment method's data.
+pub const DATA_LOBE: DataSlot = DataSlot {
+    index: 1,
+    define: "DATA_LOBE",
+    meaning: "the glossy environment method's data",
+};
+/// The map's importance table, which environment shadow rays draw from.
+pub const DATA_ENV_SAMPLER: DataSlot = DataSlot {
+    index: 2,
+    define: "DATA_ENV_SAMPLER",
+    meaning: "the map's importance-sampling table",
+};
+/// The fitted LTC table (docs/math.md section 13).
+pub const DATA_LTC: DataSlot = DataSlot {
+    index: 3,
+    define: "DATA_LTC",
+    meaning: "the fitted LTC table",
+};
+
+/// Every slot, in layout order (`frame.data_base` holds four).
+pub const DATA_SLOTS: &[DataSlot] = &[DATA_ENV, DATA_LOBE, DATA_ENV_SAMPLER, DATA_LTC];
 
 /// One method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -98,7 +146,8 @@ pub struct Entry {
     /// One line: what it computes, and where its mathematics is written
     /// down (a section of docs/math.md).
     pub summary: &'static str,
-    /// Parameters `report env-error` tabulates (environment methods).
+    /// Parameters `report env-error` tabulates (environment methods), or
+    /// `report area-error` beside the closed forms (Monte Carlo's counts).
     pub report: &'static [usize],
     /// Parameters `report gpu-timings` renders (environment methods); also
     /// what `report gpu-error --quick` renders.

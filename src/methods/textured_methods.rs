@@ -29,6 +29,7 @@ pub const TEXTURED_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "TEXTURED_NONE",
             include: "",
+            data: &[],
             call: "vec3(0.0)",
             lobe_call: None,
         }),
@@ -54,6 +55,7 @@ pub const TEXTURED_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "TEXTURED_LAMBERT_DCT",
             include: "inc/area_textured.glsl",
+            data: &[],
             call: "lambert_textured_dct(corner, e1, e2, base, p, n)",
             lobe_call: None,
         }),
@@ -69,6 +71,7 @@ pub const TEXTURED_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "TEXTURED_LAMBERT_BLOCKS",
             include: "inc/area_textured.glsl",
+            data: &[],
             call: "lambert_textured_blocks(corner, e1, e2, base, p, n)",
             lobe_call: None,
         }),
@@ -84,6 +87,7 @@ pub const TEXTURED_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "TEXTURED_LAMBERT_LTC",
             include: "inc/area_textured.glsl",
+            data: &[],
             call: "lambert_textured_ltc(corner, e1, e2, base, p, n)",
             lobe_call: None,
         }),
@@ -109,6 +113,7 @@ pub const TEXTURED_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "TEXTURED_PHONG_BLOCKS",
             include: "inc/area_textured.glsl",
+            data: &[],
             call: "lambert_textured_blocks(corner, e1, e2, base, p, n)",
             lobe_call: Some(
                 "phong_textured_blocks(corner, e1, e2, base, p, n, r, int(spec.w + 0.5))",
@@ -126,6 +131,7 @@ pub const TEXTURED_METHODS: &[Entry] = &[
         gpu: Some(GpuForm {
             define: "TEXTURED_PHONG_LTC",
             include: "inc/area_textured.glsl",
+            data: &[DATA_LTC],
             call: "lambert_textured_ltc(corner, e1, e2, base, p, n)",
             lobe_call: Some("phong_textured_ltc(corner, e1, e2, base, p, n, r, spec.w)"),
         }),

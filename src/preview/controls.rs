@@ -6,7 +6,6 @@ use closedlight::methods::{
     AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, ENV_PREFIX, Entry, NONE_NAME,
 };
 use closedlight::render::{Background, RenderSettings, Shadows, Timings};
-use closedlight::technique::AreaMethod;
 
 /// The keys, as `view --help` and the `h` overlay list them.
 /// The shadow modes the `s` key steps through.
@@ -78,11 +77,7 @@ impl Controls {
     /// The controls for the methods `settings` starts with.
     pub fn new(settings: &RenderSettings, has_env: bool) -> Controls {
         let area: Vec<&str> = gpu_names(AREA_METHODS).map(|e| e.name).collect();
-        let current = if settings.point_baseline {
-            AreaMethod::Point.technique().name()
-        } else {
-            settings.area_method.map_or(NONE_NAME, |m| m.entry().name)
-        };
+        let current = settings.area_method.map_or(NONE_NAME, |m| m.entry().name);
         let env: Vec<&Entry> = gpu_names(ENV_METHODS).collect();
         let (env_name, env_param) = settings
             .env_method
@@ -147,7 +142,6 @@ impl Controls {
         let area = self.area_name();
         s.area_method = closedlight::technique::AreaMethod::parse_frame(area)
             .map_err(|e| anyhow::anyhow!("{area}: {e}"))?;
-        s.point_baseline = area == AreaMethod::Point.technique().name();
         s.env_method = if self.has_env {
             closedlight::technique::EnvMethod::parse_frame(&self.env_name())
                 .map_err(|e| anyhow::anyhow!("{}: {e}", self.env_name()))?

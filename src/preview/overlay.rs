@@ -71,13 +71,14 @@ pub(super) fn error_view(
     // slow for a live view; `render --error-vs exact` measures it.
     small.env_phong_method = None;
     let frame = renderer.render(scene, env, &small)?;
-    let area = (s.area_method.is_some() || s.point_baseline)
-        .then_some(closedlight::technique::AreaMethod::PhongExact);
+    let area = s
+        .area_method
+        .map(|_| closedlight::technique::area::FRAME_REFERENCE);
     let env_ref = env.map(|e| closedlight::reference::image::EnvLight {
         env: e,
         diffuse: s
             .env_method
-            .map(|_| closedlight::technique::EnvMethod::Reference),
+            .map(closedlight::technique::EnvMethod::reference),
         glossy: None,
     });
     let occluders = s

@@ -11,11 +11,12 @@ use super::renderer::{LIGHT_VEC4S, Renderer};
 use super::{RenderSettings, Variant};
 use crate::env::Environment;
 use crate::gpu::{Buffer, DescriptorPool, Resource, write_set};
-use crate::methods::{self, AREA_METHODS, NONE_ID};
+use crate::methods::{self, NONE_ID};
 use crate::scene::{Punctual, PunctualLight};
 use crate::shading::Emitter;
 use crate::shading::point_light::spot_cone;
-use crate::technique::{AreaMethod, TexturedMethod};
+use crate::technique::data::{self, DataBases, FrameData};
+use crate::technique::handle::Handle;
 use ash::vk;
 use glam::DVec3;
 
@@ -63,6 +64,18 @@ fn upload(
             Ok(true)
         }
     }
+}
+
+/// The frame setting `m` if the variant shades it (its GPU id is
+/// `id`, or it is a chosen form, such as env-auto, that the variant
+/// replaced by its choice); `None` for a term the variant leaves out.
+fn shaded<H: Handle>(m: Option<H>, id: u32) -> Option<H> {
+    m.filter(|m| {
+        id != NONE_ID
+            && m.entry().gpu.is_some_and(|g| {
+                g.is_chosen() || methods::gpu_id(H::TABLE, m.entry().name) == Some(id)
+            })
+    })
 }
 
 impl Renderer {
@@ -125,9 +138,10 @@ impl Renderer {
         self.lights.write(&lights);
     }
 
-    /// The environment data of this frame's methods, the diffuse method's
-    /// then the glossy one's (from `env_phong_base`), written into the
-    /// persistent buffer (made larger only when it does not fit).
+    /// The frame data of this frame's methods and shadow mode, each slot
+    /// they declare once (`technique::data`), then the textured lights'
+    /// blocks, written into the persistent buffer (made larger only when it
+    /// does not fit).
     pub(super) fn write_env(
         &mut self,
         env: Option<&Environment>,
@@ -136,58 +150,43 @@ impl Renderer {
         rects: &[Emitter],
     ) -> Result<(), RenderError> {
         let env = env.filter(|_| variant.env != NONE_ID || variant.env_phong != NONE_ID);
-        let diffuse = s.env_method.filter(|_| variant.env != NONE_ID);
-        let glossy = s.env_phong_method.filter(|_| variant.env_phong != NONE_ID);
-        // The data follows from the map and the methods: made again only
-        // when one of them changed.
-        // Ray-traced shadows sample the map by its importance.
-        let sampled = variant.shadows == SHADOW_RT;
-        // phong-ltc and phong-textured-ltc read the LTC table from the same buffer.
-        let ltc = methods::gpu_id(AREA_METHODS, AreaMethod::PhongLtc.technique().name())
-            == Some(variant.area)
-            || methods::gpu_id(
-                methods::TEXTURED_METHODS,
-                TexturedMethod::PhongLtc.technique().name(),
-            ) == Some(variant.textured);
+        let area = shaded(s.area_method, variant.area);
+        let textured_m = shaded(s.textured_method, variant.textured);
+        let diffuse = shaded(s.env_method, variant.env);
+        let glossy = shaded(s.env_phong_method, variant.env_phong);
+        let shadows = Some(s.shadows).filter(|sh| sh.mode() == variant.shadows);
+        // Every part of the frame that may read frame data.
+        let parts: Vec<&dyn FrameData> = [
+            area.as_ref().map(|m| m as &dyn FrameData),
+            textured_m.as_ref().map(|m| m as &dyn FrameData),
+            diffuse.as_ref().map(|m| m as &dyn FrameData),
+            glossy.as_ref().map(|m| m as &dyn FrameData),
+            shadows.as_ref().map(|m| m as &dyn FrameData),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
         // Textured lights read their method's data from it too, one block
         // per light (their textures known by their content ids).
-        let textured = s
-            .textured_method
-            .filter(|_| variant.textured != NONE_ID)
-            .map(|m| {
-                let ids = rects
-                    .iter()
-                    .map(|l| l.texture().map(|t| t.content_id))
-                    .collect::<Vec<_>>();
-                (m, ids)
-            });
+        let textured = textured_m.map(|m| {
+            let ids = rects
+                .iter()
+                .map(|l| l.texture().map(|t| t.content_id))
+                .collect::<Vec<_>>();
+            (m, ids)
+        });
+        // The data follows from the map and the parts: made again only
+        // when one of them changed.
         let key = (
-            env.map(|e| (e.content_id, diffuse, glossy, sampled)),
-            ltc,
+            env.map(|e| e.content_id),
+            data::layout_key(&parts),
             textured.clone(),
         );
         if self.env.is_some() && self.env_key == key {
             return Ok(());
         }
-        let mut data = match (env, diffuse) {
-            // (env-auto's data is its choice's: `gpu_data` resolves it.)
-            (Some(e), Some(m)) => e.gpu_data(m)?,
-            _ => vec![[0.0; 4]],
-        };
-        self.env_phong_base = data.len() as u32;
-        if let (Some(e), Some(m)) = (env, glossy) {
-            data.extend(e.lobe_gpu_data(m)?);
-        }
-        self.env_sampler_base = 0;
-        if let (Some(e), true) = (env, sampled) {
-            self.env_sampler_base = data.len() as u32;
-            data.extend(crate::env::importance::EnvSampler::new(&e.cube).gpu_data());
-        }
-        self.ltc_base = 0;
-        if ltc {
-            self.ltc_base = data.len() as u32;
-            data.extend(crate::shading::ltc::ltc_gpu_data());
-        }
+        let (mut data, bases) = data::lay_out(&parts, env)?;
+        self.data_base = bases;
         self.textured_bases = vec![0; rects.len()];
         if let Some((m, _)) = &textured {
             for (i, l) in rects.iter().enumerate() {
@@ -368,14 +367,13 @@ pub(in crate::render) struct FrameUniform {
     pub clip_to_camera: [f32; 16],
     /// rgb: colour, or the environment's scale; w: BACKGROUND_* mode.
     pub background: [f32; 4],
-    /// x: the background cube's face size.
-    pub background_size: [u32; 4],
+    /// x: the background cube's face size; y: the environment cube's.
+    pub cube_sizes: [u32; 4],
     /// xyz: toward the eye of an orthographic camera; w: 1 orthographic.
     pub view_axis: [f32; 4],
-    /// x: the glossy environment method's first vec4 in the environment
-    /// data; y: the map's sampling table's; z: the cube's face size; w:
-    /// `phong-ltc`'s table's.
-    pub env_layout: [u32; 4],
+    /// Each frame-data slot's first vec4 in the environment buffer
+    /// (`technique::data`; 0 where not laid out).
+    pub data_base: [u32; 4],
     /// Ray-traced shadows: samples per light, the first triangle's vec4 in
     /// the BVH buffer, the triangle count, environment samples.
     pub shadow_params: [u32; 4],
@@ -392,9 +390,8 @@ pub(super) fn frame_uniform(
     s: &RenderSettings,
     variant: Variant,
     lights: usize,
-    background_size: u32,
-    env_phong_base: u32,
-    ltc_base: u32,
+    cube_sizes: [u32; 2],
+    data_base: DataBases,
     depth: (f64, f64),
 ) -> FrameUniform {
     let (w, h) = (s.width, s.height);
@@ -442,7 +439,7 @@ pub(super) fn frame_uniform(
         .as_mat4()
         .to_cols_array(),
         background,
-        background_size: [background_size, 0, 0, 0],
+        cube_sizes: [cube_sizes[0], cube_sizes[1], 0, 0],
         view_axis: match scene.camera.projection {
             crate::scene::camera::Projection::Orthographic { .. } => {
                 let a = scene.camera.to_eye(cam).as_vec3();
@@ -450,7 +447,7 @@ pub(super) fn frame_uniform(
             }
             crate::scene::camera::Projection::Perspective { .. } => [0.0; 4],
         },
-        env_layout: [env_phong_base, 0, 0, ltc_base],
+        data_base: data_base.map(|b| b.unwrap_or(0)),
         // Set by the renderer once the BVH is on the GPU.
         shadow_params: [0; 4],
     }
@@ -460,11 +457,6 @@ pub(super) fn frame_uniform(
 /// shaded rectangle's texture's content id (`None`: untextured).
 pub(in crate::render) type TexturedKey = (crate::technique::TexturedMethod, Vec<Option<u64>>);
 
-/// What the environment buffer holds: the map's fingerprint, the diffuse
-/// method, the glossy one, and whether the shadow rays' sampling table.
-pub(in crate::render) type EnvKey = (
-    u64,
-    Option<crate::technique::EnvMethod>,
-    Option<crate::technique::EnvPhongMethod>,
-    bool,
-);
+/// What the frame-data buffer was made from: the map's fingerprint, the
+/// slots laid out with their parts' keys, and the textured lights'.
+pub(in crate::render) type EnvKey = (Option<u64>, Vec<(usize, String)>, Option<TexturedKey>);

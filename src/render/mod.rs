@@ -73,9 +73,6 @@ pub struct RenderSettings {
     pub shadows: Shadows,
     /// Monte Carlo seed.
     pub seed: u32,
-    /// Timing baseline: shade each light as a point light at its centre
-    /// (`I = L A`) instead of `area_method`.
-    pub point_baseline: bool,
     /// What the frame copies back to the CPU.
     pub readback: Readback,
     /// Work left out because the scene does not need it (all on by
@@ -146,7 +143,6 @@ impl Default for RenderSettings {
             background: Background::default(),
             shadows: Shadows::Pcss,
             seed: 1,
-            point_baseline: false,
             readback: Readback::ALL,
             omit: Omissions::ALL,
             accumulate: None,
@@ -243,17 +239,13 @@ impl Variant {
         s: &RenderSettings,
     ) -> Result<Variant, RenderError> {
         let no_lights = scene.lights.is_empty() && scene.punctual_lights.is_empty();
-        let shaded = match (s.area_method, no_lights) {
-            _ if s.point_baseline && !no_lights => Some(AreaMethod::Point),
-            (None, _) | (_, true) => None,
-            (Some(m), false) => Some(m),
-        };
+        let shaded = s.area_method.filter(|_| !no_lights);
         let (area, area_param) = match shaded {
             None => (NONE_ID, None),
             Some(m) => area_part(m)?,
         };
         // The point baseline times the rectangles alone: no punctual lights, no shadows.
-        let baseline = shaded == Some(AreaMethod::Point);
+        let baseline = shaded.is_some_and(AreaMethod::is_baseline);
         // Textured rectangles: their own method, only when the scene has one
         // (the baseline takes them as points, untextured).
         let textured_lights = scene.lights.iter().any(|l| l.texture().is_some());
@@ -523,8 +515,7 @@ pub struct Frame {
 /// integer-only method, a two-sided textured light, too many lights, an
 /// image size out of range.
 fn check_frame(scene: &Scene, s: &RenderSettings, variant: Variant) -> Result<(), RenderError> {
-    let point = methods::gpu_id(AREA_METHODS, AreaMethod::Point.technique().name());
-    if Some(variant.area) != point && s.area_method.is_some_and(|m| m.needs_integer_shininess()) {
+    if s.area_method.is_some_and(|m| m.needs_integer_shininess()) {
         for o in &scene.objects {
             if o.material.shininess.fract() != 0.0 {
                 return Err(RenderError::Unsupported(format!(

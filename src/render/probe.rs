@@ -202,9 +202,9 @@ impl Renderer {
             env_params: [1.0, 1.0, 0.0, 1.0], // w: opaque_one
             clip_to_camera: glam::Mat4::IDENTITY.to_cols_array(),
             background: [0.0; 4],
-            background_size: [1, 0, 0, 0],
+            cube_sizes: [1, 0, 0, 0],
             view_axis: [0.0; 4],
-            env_layout: [self.env_phong_base, 0, 0, self.ltc_base],
+            data_base: self.data_base.map(|b| b.unwrap_or(0)),
         };
         self.uniforms.write(&[uniform]);
         let pool = DescriptorPool::new(&gpu, "probe descriptors", 1)?;
@@ -306,8 +306,9 @@ fn record_probe(
     Ok(())
 }
 
-/// The probe variant of `method`, with the settings and map its
-/// environment data is written from.
+/// The probe variant of `method`, with the settings (the method in its
+/// kind's field, the others left out by the variant) and map its frame
+/// data is written from.
 fn probe_variant<'a>(
     method: ProbeMethod<'a>,
 ) -> Result<(Variant, RenderSettings, Option<&'a Environment>), RenderError> {
@@ -321,6 +322,7 @@ fn probe_variant<'a>(
     let mut settings = RenderSettings::default();
     let env = match method {
         ProbeMethod::Area { method, .. } => {
+            settings.area_method = Some(method);
             (v.area, v.area_param) = super::area_part(method)?;
             None
         }

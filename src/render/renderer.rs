@@ -5,7 +5,7 @@
 //! (shadow cubes, G-buffer, lighting, tonemap), submits, and copies back
 //! only what [`super::Readback`] asks for.
 
-use super::frame_data::{EnvGpu, EnvKey, FrameSets, FrameUniform, TexturedKey, frame_uniform};
+use super::frame_data::{EnvGpu, EnvKey, FrameSets, FrameUniform, frame_uniform};
 use super::layout::*;
 use super::passes::{DrawPush, FrameCtx, Stamp};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, material_records, upload_texture};
@@ -16,8 +16,10 @@ use super::{Frame, RenderError, RenderSettings, Shadows, Variant};
 use crate::env::Environment;
 use crate::gpu::barrier::{self, SHADER_READ, TRANSFER_SRC, subresource};
 use crate::gpu::{Buffer, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Sampler};
+use crate::methods::table::DATA_ENV_SAMPLER;
 use crate::scene::{Scene, Texture, Wrap};
 use crate::shader_compiler::{Resolved, compile};
+use crate::technique::data::DataBases;
 use ash::vk;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -83,21 +85,14 @@ pub struct Renderer {
     pub(super) background: Option<EnvGpu>,
     pub(super) background_size: u32,
     pub(super) background_key: Option<(u64, u32)>,
-    /// What the environment buffer was made from (map content id, method;
-    /// whether it holds `phong-ltc`'s table; the textured method and the
-    /// textures of the shaded lights).
-    pub(super) env_key: (Option<EnvKey>, bool, Option<TexturedKey>),
+    /// What the environment buffer was made from (see [`EnvKey`]).
+    pub(super) env_key: EnvKey,
     /// Per shaded rectangle, its textured data's first vec4 in the
     /// environment buffer plus one (0: untextured, or textured lights off).
     pub(super) textured_bases: Vec<u32>,
-    /// Where the glossy environment method's data starts in the
-    /// environment buffer (after the diffuse method's).
-    pub(super) env_phong_base: u32,
-    /// Where the shadow rays' sampling table of the map starts in the
-    /// environment buffer (0: none).
-    pub(super) env_sampler_base: u32,
-    /// Where `phong-ltc`'s table starts in the environment buffer (0: none).
-    pub(super) ltc_base: u32,
+    /// Each frame-data slot's first vec4 in the environment buffer, where
+    /// laid out (`technique::data`).
+    pub(super) data_base: DataBases,
     /// Descriptor-set rebuilds so far (see [`Renderer::stats`]).
     pub(super) set_builds: u64,
     /// The current frame's near and far planes (fit to the scene's box).
@@ -187,11 +182,9 @@ impl Renderer {
             background: None,
             background_size: 1,
             background_key: None,
-            env_key: (None, false, None),
+            env_key: (None, Vec::new(), None),
             textured_bases: Vec::new(),
-            env_phong_base: 0,
-            env_sampler_base: 0,
-            ltc_base: 0,
+            data_base: [None; 4],
             set_builds: 0,
             depth_range: crate::scene::camera::DEFAULT_DEPTH_RANGE,
             accumulated: None,
@@ -423,7 +416,10 @@ impl Renderer {
         let bounds = self.scene.as_ref().map_or(&[][..], |g| &g.bounds[..]);
         let lights = super::shaded_lights(&scene.lights, bounds, s.omit.light_culling);
         self.write_env(env, s, variant, &lights)?;
-        self.write_lights(&lights, &scene.punctual_lights, s.point_baseline);
+        let baseline = s
+            .area_method
+            .is_some_and(crate::technique::AreaMethod::is_baseline);
+        self.write_lights(&lights, &scene.punctual_lights, baseline);
         self.write_background(env, s)?;
         let mut uniform = frame_uniform(
             scene,
@@ -431,9 +427,8 @@ impl Renderer {
             s,
             variant,
             lights.len(),
-            self.background_size,
-            self.env_phong_base,
-            self.ltc_base,
+            [self.background_size, env.map_or(0, |e| e.cube.size as u32)],
+            self.data_base,
             depth,
         );
         if let (Some(b), Shadows::Rt(n), true) = (
@@ -441,12 +436,13 @@ impl Renderer {
             s.shadows,
             variant.shadows == SHADOW_RT,
         ) {
-            let env_rays = if self.env_sampler_base > 0 { n } else { 0 };
+            // Environment rays where the map's sampling table is laid out.
+            let env_rays = if self.data_base[DATA_ENV_SAMPLER.index].is_some() {
+                n
+            } else {
+                0
+            };
             uniform.shadow_params = [n, b.first_triangle, b.triangles, env_rays];
-            if let Some(e) = env {
-                uniform.env_layout[1] = self.env_sampler_base;
-                uniform.env_layout[2] = e.cube.size as u32;
-            }
         }
         self.uniforms.write(&[uniform]);
         let shadow_casters = if variant.shadows == SHADOW_PCSS {

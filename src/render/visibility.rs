@@ -38,6 +38,28 @@ impl Shadows {
     }
 }
 
+/// Ray-traced shadows read the map's importance table (environment rays
+/// draw from it); the other modes read no frame data.
+impl crate::technique::data::FrameData for Shadows {
+    fn slots(&self) -> &'static [crate::methods::DataSlot] {
+        match self {
+            Shadows::Rt(_) => &[crate::methods::table::DATA_ENV_SAMPLER],
+            Shadows::Off | Shadows::Pcss => &[],
+        }
+    }
+    fn slot_data(
+        &self,
+        _: crate::methods::DataSlot,
+        env: Option<&crate::env::Environment>,
+    ) -> Result<Option<Vec<[f32; 4]>>, crate::env::EnvError> {
+        Ok(env.map(|e| crate::env::importance::EnvSampler::new(&e.cube).gpu_data()))
+    }
+    /// The table depends on the map alone, not on the sample count.
+    fn data_key(&self) -> String {
+        "rt".to_string()
+    }
+}
+
 impl fmt::Display for Shadows {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         match self {

@@ -378,7 +378,11 @@ fn measure(
             let settings = RenderSettings {
                 width,
                 height,
-                area_method: row.area,
+                area_method: if row.point {
+                    Some(crate::technique::area::BASELINE)
+                } else {
+                    row.area
+                },
                 textured_method: None,
                 env_method: row.env,
                 env_phong_method: row.glossy,
@@ -387,7 +391,6 @@ fn measure(
                 background: Default::default(),
                 shadows: row.shadows,
                 seed: 1,
-                point_baseline: row.point,
                 // Timings only: no copies to the CPU in the measured frames.
                 readback: crate::render::Readback::NONE,
                 omit: row.omit,

@@ -12,9 +12,13 @@ pub mod gpu_error;
 pub mod gpu_stiff;
 
 use crate::rng::Rng;
-use crate::shading::DistanceModel;
 use crate::shading::monte_carlo::Integrand;
-use crate::technique::{AreaMethod, Case, cases_at, closed_form_methods, mean_kernel, stiff_cases};
+use crate::technique::area::phong_paper_trinomial::{
+    trinomial_f32_median_error, trinomial_f32_threshold,
+};
+use crate::technique::{
+    AreaMethod, Case, Quantity, cases_at, closed_form_methods, mean_kernel, stiff_cases,
+};
 use std::io::Write;
 use std::time::Instant;
 
@@ -63,17 +67,11 @@ pub fn area_error_table(count: usize, s: u32, out: &mut dyn Write) -> std::io::R
         "| method | d2/A=1 median | max | 4 median | max | 16 median | max | 64 median | max | ns/eval | time vs exact |"
     )?;
     writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|")?;
-    let mut methods: Vec<AreaMethod> = closed_form_methods();
-    methods.extend([
-        AreaMethod::McArea(16),
-        AreaMethod::McArea(256),
-        AreaMethod::McSolidAngle(16),
-        AreaMethod::McSolidAngle(256),
-    ]);
+    let methods = crate::technique::area::report_methods();
     let exact_ns = |m: AreaMethod| time_method(m, &sets[1], false);
     let (lambert_ns, phong_ns) = (
-        exact_ns(AreaMethod::LambertExact),
-        exact_ns(AreaMethod::PhongExact),
+        exact_ns(Quantity::Irradiance.reference()),
+        exact_ns(Quantity::Lobe.reference()),
     );
     for method in methods {
         let mut row = format!("| {method} |");
@@ -154,10 +152,8 @@ pub fn stiff_table(out: &mut dyn Write) -> std::io::Result<()> {
     for c in stiff_cases() {
         let mut row = format!("| {} | {} |", c.name, c.s);
         for &m in &closed {
-            if matches!(m, AreaMethod::PhongPaperTrinomial(_))
-                && c.s > crate::shading::area_phong::TRINOMIAL_MAX_SHININESS
-            {
-                row += " n/a (s > 1000) |";
+            if let Some(max) = m.integer_shininess_max().filter(|&max| c.s as f64 > max) {
+                row += &format!(" n/a (s > {max}) |");
                 continue;
             }
             let v64 = mean_kernel::<f64>(m, &c);
@@ -177,28 +173,6 @@ fn fmt_err(e: f64) -> String {
     } else {
         format!("{e:.1e}")
     }
-}
-
-/// Median f32 relative error of the trinomial expansion (vs the stable
-/// evaluation of the same integral in f64) over `count` configurations at
-/// `d^2/A = 4`, for shininess `s`.
-pub fn trinomial_f32_median_error(s: u32, count: usize) -> f64 {
-    let mut errs: Vec<f64> = cases_at(4.0, s, count, 77)
-        .iter()
-        .map(|c| {
-            let want = mean_kernel::<f64>(AreaMethod::PhongPaperStable(DistanceModel::Mean), c);
-            let got =
-                mean_kernel::<f32>(AreaMethod::PhongPaperTrinomial(DistanceModel::Mean), c) as f64;
-            rel_err(got, want)
-        })
-        .collect();
-    median(&mut errs)
-}
-
-/// The first integer shininess at which the f32 trinomial's median error passes 1%.
-pub fn trinomial_f32_threshold(count: usize) -> Option<u32> {
-    (0..=crate::shading::area_phong::TRINOMIAL_MAX_SHININESS)
-        .find(|&s| trinomial_f32_median_error(s, count) > 0.01)
 }
 
 /// Runs the tables named by `which` (`area-error`, `stiff`, `trinomial-f32`, `all`).

@@ -173,7 +173,7 @@ impl Table {
 }
 
 /// The table as `shaders/inc/area_ltc.glsl` reads it (appended to the
-/// frame's environment data at `frame.env_layout.w`): per node, i-major,
+/// frame's environment data at its slot, `DATA_LTC`): per node, i-major,
 /// `(m00, m02, m11, m20)` and `(m22, N, 0, 0)`.
 pub fn ltc_gpu_data() -> Vec<[f32; 4]> {
     table()

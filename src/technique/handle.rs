@@ -29,6 +29,9 @@ pub trait Handle: Copy + fmt::Display + fmt::Debug + PartialEq + 'static {
     fn entry(self) -> &'static Entry;
     /// Its parameter.
     fn param(self) -> Option<usize>;
+    /// The method its error is measured against: the exact one of its
+    /// quantity (`eval`'s reference and `render --error-vs exact`'s).
+    fn reference(self) -> Self;
     /// The registry names of the kind's technique files, registered or not.
     fn technique_names() -> Vec<&'static str>;
 }
@@ -92,6 +95,9 @@ pub fn check_registry<H: Handle>() {
         // A GPU-only entry (the point baseline) parses in the GPU range.
         let back: H = parse(&name, !e.cpu).unwrap_or_else(|err| panic!("{name}: {err}"));
         assert_eq!(back, h, "{name}");
+        // Its reference is a CPU method of the kind, its own reference.
+        let r = h.reference();
+        assert!(r.entry().cpu && r.reference() == r, "{name}: reference {r}");
     }
     for name in H::technique_names() {
         assert!(
@@ -126,6 +132,9 @@ macro_rules! kind_handle {
             }
             fn param(self) -> Option<usize> {
                 <$handle>::param(self)
+            }
+            fn reference(self) -> Self {
+                <$handle>::reference(self)
             }
         }
 

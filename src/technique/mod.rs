@@ -11,9 +11,11 @@
 //!
 //! [`cases`] holds the light configurations the area methods are measured on;
 //! [`handle`] the one handle every kind implements: parsing, printing and
-//! the registry check, generic over [`handle::Handle`].
+//! the registry check, generic over [`handle::Handle`]; [`data`] the frame
+//! data each method declares and supplies, laid out by the frame.
 
 pub mod area;
+pub mod data;
 pub mod env;
 pub mod env_phong;
 pub mod handle;
@@ -40,5 +42,63 @@ mod tests {
         handle::check_registry::<TexturedMethod>();
         handle::check_registry::<EnvMethod>();
         handle::check_registry::<EnvPhongMethod>();
+    }
+
+    /// Every slot a GPU method's registry row declares has its data (the
+    /// frame lays out only what a method supplies, and a shader reading a
+    /// slot nobody wrote reads another method's data). Chosen forms
+    /// (env-auto) supply their choice's, checked as that method.
+    fn check_declared_slots<H: handle::Handle + data::FrameData>(env: &crate::env::Environment) {
+        for e in H::TABLE {
+            let Some(g) = e.gpu else { continue };
+            if g.is_chosen() {
+                // Its choices are the table's methods: it declares what
+                // they read.
+                let others = H::TABLE.iter().filter_map(|o| o.gpu);
+                let same = others.filter(|o| !o.is_chosen() && o.data == g.data);
+                assert!(same.count() > 0, "{} declares its choices' slots", e.name);
+                continue;
+            }
+            let Some(h) = H::resolve(e, e.param.map(|p| p.min.max(1))) else {
+                assert!(g.data.is_empty(), "{} declares data", e.name);
+                continue;
+            };
+            assert_eq!(h.slots(), g.data, "{}", e.name);
+            for slot in h.slots() {
+                let d = h.slot_data(*slot, Some(env)).unwrap().unwrap_or_default();
+                assert!(
+                    !d.is_empty(),
+                    "{h} declares {} but supplies none",
+                    slot.define
+                );
+            }
+        }
+    }
+
+    /// The registry's frame defaults are GPU methods of their kinds.
+    #[test]
+    fn the_defaults_parse_as_frame_settings() {
+        use crate::methods::defaults as d;
+        assert!(matches!(AreaMethod::parse_frame(d::AREA), Ok(Some(_))));
+        assert!(matches!(
+            TexturedMethod::parse_frame(d::TEXTURED),
+            Ok(Some(_))
+        ));
+        assert!(matches!(EnvMethod::parse_frame(d::RENDER_ENV), Ok(Some(_))));
+        assert!(matches!(EnvMethod::parse_frame(d::VIEW_ENV), Ok(Some(_))));
+        assert!(matches!(
+            EnvPhongMethod::parse_frame(d::ENV_PHONG),
+            Ok(Some(_))
+        ));
+    }
+
+    #[test]
+    fn every_declared_data_slot_is_supplied() {
+        let cube = crate::geometry::cube::random_test_cube(4, 7);
+        let env = crate::env::Environment::from_cubemap(cube, "random");
+        check_declared_slots::<AreaMethod>(&env);
+        check_declared_slots::<TexturedMethod>(&env);
+        check_declared_slots::<EnvMethod>(&env);
+        check_declared_slots::<EnvPhongMethod>(&env);
     }
 }

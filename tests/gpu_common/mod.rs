@@ -77,7 +77,6 @@ pub fn render(
         // checks shadows against the unshadowed frame).
         shadows: closedlight::render::Shadows::Off,
         seed: 7,
-        point_baseline: false,
         readback: closedlight::render::Readback::ALL,
         omit: Default::default(),
         accumulate: None,

@@ -40,14 +40,15 @@ fn settings(
     RenderSettings {
         width,
         height,
-        area_method: row
-            .and_then(|r| r.area)
-            .or(point.then_some(AreaMethod::LambertExact)),
+        area_method: if point || row.is_some_and(|r| r.point) {
+            Some(crate::technique::area::BASELINE)
+        } else {
+            row.and_then(|r| r.area)
+        },
         textured_method: row.and_then(|r| r.textured),
         env_method: row.and_then(|r| r.env),
         env_phong_method: row.and_then(|r| r.glossy),
         shadows: row.map_or(crate::render::Shadows::Off, |r| r.shadows),
-        point_baseline: point || row.is_some_and(|r| r.point),
         readback: Readback {
             ldr: false,
             hdr: true,

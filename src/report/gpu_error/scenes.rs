@@ -10,8 +10,10 @@ use crate::methods::{self, AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, TEXTURE
 use crate::reference::image::EnvLight;
 use crate::render::Shadows;
 use crate::scene::Scene;
+use crate::technique::area::{BASELINE, FRAME_REFERENCE};
 use crate::technique::{
-    AreaMethod, EnvMethod, EnvPhongMethod, TexturedMethod, closed_form_methods,
+    AreaMethod, EnvMethod, EnvPhongMethod, Quantity, TexturedMethod, closed_form_methods, env,
+    env_phong, textured,
 };
 
 /// A panel of the Pareto chart: scenes that differ in one parameter.
@@ -169,11 +171,11 @@ impl RefKind {
     /// the environment kinds (`None`: the kind has none).
     pub(super) fn source_light(self, e: &Environment) -> Option<EnvLight<'_>> {
         match self {
-            RefKind::Env => Some(EnvLight::diffuse(e, EnvMethod::ReferenceSource)),
+            RefKind::Env => Some(EnvLight::diffuse(e, env::SOURCE_REFERENCE)),
             RefKind::EnvPhong => Some(EnvLight {
                 env: e,
                 diffuse: None,
-                glossy: Some(EnvPhongMethod::ReferenceSource),
+                glossy: Some(env_phong::SOURCE_REFERENCE),
             }),
             RefKind::Lambert
             | RefKind::Phong
@@ -185,9 +187,9 @@ impl RefKind {
 
     pub(super) fn methods(self) -> (Option<AreaMethod>, Option<EnvMethod>) {
         match self {
-            RefKind::Lambert => (Some(AreaMethod::LambertExact), None),
-            RefKind::Phong => (Some(AreaMethod::PhongExact), None),
-            RefKind::Env => (None, Some(EnvMethod::Reference)),
+            RefKind::Lambert => (Some(Quantity::Irradiance.reference()), None),
+            RefKind::Phong => (Some(Quantity::Lobe.reference()), None),
+            RefKind::Env => (None, Some(env::REFERENCE)),
             RefKind::EnvPhong
             | RefKind::Shadowed
             | RefKind::TexturedLambert
@@ -197,8 +199,8 @@ impl RefKind {
     /// The reference's textured-light method.
     pub(super) fn textured(self) -> Option<TexturedMethod> {
         match self {
-            RefKind::TexturedLambert => Some(TexturedMethod::LambertReference),
-            RefKind::TexturedPhong => Some(TexturedMethod::PhongReference),
+            RefKind::TexturedLambert => Some(textured::reference_of(Quantity::Irradiance)),
+            RefKind::TexturedPhong => Some(textured::reference_of(Quantity::Lobe)),
             _ => None,
         }
     }
@@ -212,17 +214,17 @@ impl RefKind {
         match self.methods() {
             (Some(a), _) => a.technique().name(),
             (_, Some(e)) => e.technique().name(),
-            (None, None) => EnvPhongMethod::Reference.technique().name(),
+            (None, None) => env_phong::REFERENCE.technique().name(),
         }
     }
     /// The reference's environment light on `env` (`None` for area references).
     pub(super) fn env_light(self, env: &Environment) -> Option<EnvLight<'_>> {
         match self {
-            RefKind::Env => Some(EnvLight::diffuse(env, EnvMethod::Reference)),
+            RefKind::Env => Some(EnvLight::diffuse(env, env::REFERENCE)),
             RefKind::EnvPhong => Some(EnvLight {
                 env,
                 diffuse: None,
-                glossy: Some(EnvPhongMethod::Reference),
+                glossy: Some(env_phong::REFERENCE),
             }),
             RefKind::Lambert
             | RefKind::Phong
@@ -272,9 +274,9 @@ impl Row {
     }
     fn point() -> Row {
         Row {
-            method: AreaMethod::Point.to_string(),
-            family: AreaMethod::Point.technique().name(),
-            area: Some(AreaMethod::LambertExact),
+            method: BASELINE.to_string(),
+            family: BASELINE.technique().name(),
+            area: Some(Quantity::Irradiance.reference()),
             textured: None,
             env: None,
             glossy: None,
@@ -339,8 +341,8 @@ impl Row {
         }
     }
 
-    /// Shadow mode `shadows` with the shadowed panel's fixed shading:
-    /// `phong-exact` for rectangle lights, `env-dct:8` for the map.
+    /// Shadow mode `shadows` with the shadowed panel's fixed shading: the
+    /// exact frame reference for rectangle lights, `env-dct:8` for the map.
     fn shadow(shadows: Shadows) -> Row {
         Row {
             method: shadows.to_string(),
@@ -349,7 +351,7 @@ impl Row {
                 Shadows::Pcss => "pcss",
                 Shadows::Rt(_) => "rt",
             },
-            area: Some(AreaMethod::PhongExact),
+            area: Some(FRAME_REFERENCE),
             textured: None,
             env: Some(EnvMethod::Dct(8)),
             glossy: None,

@@ -20,10 +20,10 @@ mod monte_carlo;
 mod phong_exact;
 mod phong_ltc;
 mod phong_paper_stable;
-mod phong_paper_trinomial;
+pub mod phong_paper_trinomial;
 mod point;
 
-use super::handle;
+use super::{data, handle};
 use crate::geometry::real::{Real, V3};
 use crate::methods::{self, AREA_METHODS, Entry};
 use crate::rng::Rng;
@@ -41,6 +41,14 @@ pub enum Quantity {
     /// Either, chosen by whether a lobe is given (the Monte Carlo estimators).
     Either,
 }
+
+/// The timing baseline (the one technique whose
+/// [`AreaTechnique::is_baseline`] holds; a test checks it).
+pub const BASELINE: AreaMethod = AreaMethod::Point;
+
+/// The area light of a whole frame's reference: `E` and `S` both exact
+/// (the lobe's exact method, paired with the irradiance's).
+pub const FRAME_REFERENCE: AreaMethod = AreaMethod::PhongExact;
 
 impl Quantity {
     /// The exact method of this quantity, every method's reference:
@@ -99,6 +107,17 @@ pub trait AreaTechnique: Sync {
     /// Monte Carlo only: the estimator.
     fn sampler(&self) -> Option<Sampler> {
         None
+    }
+    /// The data of `slot`, one of the frame-data slots its registry row
+    /// declares (`technique::data`; a test asks every declared slot).
+    fn frame_data(&self, _slot: crate::methods::DataSlot) -> Vec<[f32; 4]> {
+        Vec::new()
+    }
+    /// Whether it is the timing baseline: a frame shades the rectangles
+    /// alone with it (no punctual lights, no shadows, textured lights by
+    /// their mean radiance), and no reference measures its error.
+    fn is_baseline(&self) -> bool {
+        false
     }
 }
 
@@ -219,6 +238,11 @@ impl AreaMethod {
         self.technique().integer_shininess_max().is_some()
     }
 
+    /// The largest shininess it takes, if it takes only integers.
+    pub fn integer_shininess_max(self) -> Option<f64> {
+        self.technique().integer_shininess_max()
+    }
+
     /// The method that gives `E` when shading with this one.
     pub fn irradiance_method(self) -> AreaMethod {
         match self.quantity() {
@@ -248,10 +272,9 @@ impl AreaMethod {
 }
 
 impl AreaMethod {
-    /// A `render`/`view --area-method` value: a GPU method of the registry,
-    /// or one of its two frame settings, `none` (no area lighting) and
-    /// `point` (the timing baseline, which the frame takes as
-    /// `RenderSettings::point_baseline`): both `None` here.
+    /// A `render`/`view --area-method` value: a GPU method of the registry
+    /// (`point`, the timing baseline, among them), or `None` for its frame
+    /// setting `none` (no area lighting).
     pub fn parse_frame(s: &str) -> Result<Option<AreaMethod>, ShadingError> {
         if s == methods::NONE_NAME {
             return Ok(None);
@@ -263,7 +286,12 @@ impl AreaMethod {
                 Err(_) => gpu_err,
             }
         })?;
-        Ok((m != AreaMethod::Point).then_some(m))
+        Ok(Some(m))
+    }
+
+    /// Whether it is the timing baseline ([`AreaTechnique::is_baseline`]).
+    pub fn is_baseline(self) -> bool {
+        self.technique().is_baseline()
     }
 }
 
@@ -276,6 +304,10 @@ handle::kind_handle!(
     ShadingError::Invalid
 );
 
+data::method_frame_data!(AreaMethod, |m, slot, _env| Ok(Some(
+    m.technique().frame_data(slot)
+)));
+
 /// Every closed-form method without a parameter (an area method of the
 /// registry with both a CPU twin and a GPU form), in registry order: the
 /// reports' rows (the auto methods have theirs, by budget).
@@ -285,6 +317,18 @@ pub fn closed_form_methods() -> Vec<AreaMethod> {
         .filter(|e| e.cpu && e.gpu.is_some() && e.param.is_none())
         .filter_map(|e| find(e.name).map(|t| t.method(None)))
         .collect()
+}
+
+/// `report area-error`'s rows: the closed forms, then each method at the
+/// parameters its registry row's `report` lists (Monte Carlo's counts).
+pub fn report_methods() -> Vec<AreaMethod> {
+    let mut out = closed_form_methods();
+    for e in AREA_METHODS {
+        for &p in e.report {
+            out.extend(find(e.name).map(|t| t.method(Some(p))));
+        }
+    }
+    out
 }
 
 /// Every GPU area method but `none`, in registry order: the rows of the
@@ -480,5 +524,22 @@ mod tests {
             }
             assert_eq!(t.sampler().is_some(), t.quantity() == Quantity::Either);
         }
+    }
+
+    /// One technique is the baseline, `BASELINE`; the frame reference is
+    /// the lobe's reference, which pairs with the irradiance's.
+    #[test]
+    fn one_baseline_and_an_exact_frame_reference() {
+        let baselines: Vec<&str> = TECHNIQUES
+            .iter()
+            .filter(|t| t.is_baseline())
+            .map(|t| t.name())
+            .collect();
+        assert_eq!(baselines, [BASELINE.entry().name]);
+        assert_eq!(FRAME_REFERENCE, Quantity::Lobe.reference());
+        assert_eq!(
+            FRAME_REFERENCE.irradiance_method(),
+            Quantity::Irradiance.reference()
+        );
     }
 }

@@ -35,4 +35,8 @@ impl AreaTechnique for PhongLtc {
         None
     }
     kernels!(kernel);
+    /// Its one slot, `DATA_LTC`: the fitted table.
+    fn frame_data(&self, _: crate::methods::DataSlot) -> Vec<[f32; 4]> {
+        crate::shading::ltc::ltc_gpu_data()
+    }
 }

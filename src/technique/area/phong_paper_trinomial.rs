@@ -51,3 +51,31 @@ impl AreaTechnique for PhongPaperTrinomial {
     }
     kernels!(kernel);
 }
+
+/// Median f32 relative error of the trinomial expansion (vs the stable
+/// evaluation of the same integral in f64) over `count` configurations at
+/// `d^2/A = 4`, for shininess `s` (`report trinomial-f32`).
+pub fn trinomial_f32_median_error(s: u32, count: usize) -> f64 {
+    use super::{AreaMethod as M, mean_kernel};
+    use crate::shading::cases::cases_at;
+    let mut errs: Vec<f64> = cases_at(4.0, s, count, 77)
+        .iter()
+        .map(|c| {
+            let want = mean_kernel::<f64>(M::PhongPaperStable(DistanceModel::Mean), c);
+            let got = mean_kernel::<f32>(M::PhongPaperTrinomial(DistanceModel::Mean), c) as f64;
+            if want == 0.0 {
+                if got == 0.0 { 0.0 } else { f64::INFINITY }
+            } else {
+                (got - want).abs() / want.abs()
+            }
+        })
+        .collect();
+    errs.sort_by(f64::total_cmp);
+    errs.get(errs.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// The first integer shininess at which the f32 trinomial's median error
+/// passes 1%.
+pub fn trinomial_f32_threshold(count: usize) -> Option<u32> {
+    (0..=TRINOMIAL_MAX_SHININESS).find(|&s| trinomial_f32_median_error(s, count) > 0.01)
+}

@@ -34,6 +34,9 @@ impl AreaTechnique for Point {
     fn kernel_f32(&self, a: &KernelArgs<f32>) -> f32 {
         baseline(a) as f32
     }
+    fn is_baseline(&self) -> bool {
+        true
+    }
 }
 
 fn baseline<T: crate::geometry::real::Real>(a: &KernelArgs<T>) -> f64 {

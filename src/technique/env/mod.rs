@@ -22,7 +22,7 @@ mod reference;
 mod reference_source;
 mod sh;
 
-use super::handle;
+use super::{data, handle};
 use crate::env::{EnvError, Environment};
 use crate::methods::{self, ENV_METHODS, Entry};
 use crate::shading::{DistanceModel, Estimate};
@@ -140,6 +140,12 @@ impl EnvMethod {
     }
 
     /// Its parameter.
+    /// Its reference: the exact sum over the cube's texels (every
+    /// method's, Monte Carlo's too).
+    pub fn reference(self) -> EnvMethod {
+        REFERENCE
+    }
+
     pub fn param(self) -> Option<usize> {
         match self {
             EnvMethod::Dct(k)
@@ -184,6 +190,12 @@ impl EnvMethod {
     }
 }
 
+/// Every method's reference: the exact sum over the cube's texels.
+pub const REFERENCE: EnvMethod = EnvMethod::Reference;
+/// The same sum over the source map's texels (the cube's resampling
+/// error apart).
+pub const SOURCE_REFERENCE: EnvMethod = EnvMethod::ReferenceSource;
+
 handle::kind_handle!(
     EnvMethod,
     ENV_METHODS,
@@ -192,6 +204,11 @@ handle::kind_handle!(
     EnvError,
     EnvError::Invalid
 );
+
+// Its one slot, DATA_ENV (env-auto's data is its choice's).
+data::method_frame_data!(EnvMethod, |m, _slot, env| env
+    .map(|e| e.gpu_data(m))
+    .transpose());
 
 /// Every GPU environment method at every parameter the gpu-stiff sweep
 /// runs, in registry order.

@@ -13,7 +13,7 @@ mod reference;
 mod reference_source;
 mod sh;
 
-use super::handle;
+use super::{data, handle};
 use crate::env::{EnvError, Environment};
 use crate::methods::{self, ENV_PHONG_METHODS, Entry};
 use crate::shading::Estimate;
@@ -98,6 +98,12 @@ impl EnvPhongMethod {
     }
 
     /// Its parameter.
+    /// Its reference: the exact sum over the cube's texels (every
+    /// method's, Monte Carlo's too).
+    pub fn reference(self) -> EnvPhongMethod {
+        REFERENCE
+    }
+
     pub fn param(self) -> Option<usize> {
         match self {
             EnvPhongMethod::Prefiltered(k)
@@ -132,6 +138,12 @@ impl EnvPhongMethod {
     }
 }
 
+/// Every method's reference: the exact sum over the cube's texels.
+pub const REFERENCE: EnvPhongMethod = EnvPhongMethod::Reference;
+/// The same sum over the source map's texels (the cube's resampling
+/// error apart).
+pub const SOURCE_REFERENCE: EnvPhongMethod = EnvPhongMethod::ReferenceSource;
+
 handle::kind_handle!(
     EnvPhongMethod,
     ENV_PHONG_METHODS,
@@ -140,6 +152,11 @@ handle::kind_handle!(
     EnvError,
     EnvError::Invalid
 );
+
+// Its one slot, DATA_LOBE.
+data::method_frame_data!(EnvPhongMethod, |m, _slot, env| env
+    .map(|e| e.lobe_gpu_data(m))
+    .transpose());
 
 /// Every GPU glossy method at every parameter the gpu-stiff sweep runs.
 pub fn stiff_methods() -> Vec<EnvPhongMethod> {

@@ -74,4 +74,12 @@ impl TexturedTechnique for Ltc {
         }
         Some(out)
     }
+    /// `phong-textured-ltc`'s one slot, `DATA_LTC`: the fitted table.
+    fn frame_data(&self, _: crate::methods::DataSlot) -> Vec<[f32; 4]> {
+        if self.lobe {
+            crate::shading::ltc::ltc_gpu_data()
+        } else {
+            Vec::new()
+        }
+    }
 }

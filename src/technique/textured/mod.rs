@@ -18,7 +18,7 @@ mod ltc;
 mod reference;
 
 use super::area::{AreaMethod, Quantity, check_area_inputs};
-use super::handle;
+use super::{data, handle};
 use crate::geometry::real::V3;
 use crate::methods::{self, Entry, TEXTURED_METHODS};
 use crate::shading::light_texture::LightTexture;
@@ -60,6 +60,11 @@ pub trait TexturedTechnique: Sync {
     /// What its GLSL reads for one light from `env_data` at the light's
     /// base, as vec4s (`None` for a CPU-only method).
     fn gpu_data(&self, tex: &LightTexture, param: Option<usize>) -> Option<Vec<[f32; 4]>>;
+    /// The data of `slot`, one of the frame-data slots its registry row
+    /// declares (`technique::data`; a test asks every declared slot).
+    fn frame_data(&self, _slot: crate::methods::DataSlot) -> Vec<[f32; 4]> {
+        Vec::new()
+    }
 }
 
 /// Every textured technique.
@@ -134,10 +139,7 @@ impl TexturedMethod {
 
     /// The texel sum of the same quantity: its reference.
     pub fn reference(self) -> TexturedMethod {
-        match self.quantity() {
-            Quantity::Lobe => TexturedMethod::PhongReference,
-            _ => TexturedMethod::LambertReference,
-        }
+        reference_of(self.quantity())
     }
 
     /// Parses a name the shader accepts.
@@ -165,6 +167,15 @@ impl TexturedMethod {
     }
 }
 
+/// The texel sum of quantity `q`: the reference of every textured method
+/// of that quantity.
+pub fn reference_of(q: Quantity) -> TexturedMethod {
+    match q {
+        Quantity::Lobe => TexturedMethod::PhongReference,
+        _ => TexturedMethod::LambertReference,
+    }
+}
+
 handle::kind_handle!(
     TexturedMethod,
     TEXTURED_METHODS,
@@ -173,6 +184,10 @@ handle::kind_handle!(
     ShadingError,
     ShadingError::Invalid
 );
+
+data::method_frame_data!(TexturedMethod, |m, slot, _env| Ok(Some(
+    m.technique().frame_data(slot)
+)));
 
 /// Every GPU textured method at `K` (for the parameterised ones), in
 /// registry order.
@@ -190,16 +205,16 @@ pub fn white() -> &'static LightTexture {
     WHITE.get_or_init(|| LightTexture::new("(constant)", 1, 1, vec![[1.0; 3]]).expect("valid"))
 }
 
-/// Evaluates `method` for `light` (its texture, or the constant 1) at `p`
-/// with normal `n`: `E` for Lambert methods, `S` for Phong methods, which
-/// need `lobe` (and the integer-shininess ones an integer `s`).
-pub fn evaluate_textured(
+/// The inputs `method` takes for `light` at `p`, `n` (the CPU's and the
+/// GPU's: `eval` and `eval --gpu` refuse the same lines): the unit normal
+/// and the mirror direction and shininess (`n` and 0 for a Lambert method).
+pub fn check_textured_inputs(
     method: TexturedMethod,
     light: &Emitter,
     p: DVec3,
     n: DVec3,
     lobe: Option<Lobe>,
-) -> Result<Estimate, ShadingError> {
+) -> Result<(DVec3, DVec3, f64), ShadingError> {
     // The checks every area method makes (p finite, n and r unit, the
     // shininess finite and non-negative), then the textured ones.
     let (n, lobe) = check_area_inputs(AreaMethod::LambertExact, p, n, lobe)?;
@@ -230,6 +245,20 @@ pub fn evaluate_textured(
             "{method} needs an integer shininess <= {EXACT_MAX_SHININESS}, got {s}"
         )));
     }
+    Ok((n, r, s))
+}
+
+/// Evaluates `method` for `light` (its texture, or the constant 1) at `p`
+/// with normal `n`: `E` for Lambert methods, `S` for Phong methods, which
+/// need `lobe` (and the integer-shininess ones an integer `s`).
+pub fn evaluate_textured(
+    method: TexturedMethod,
+    light: &Emitter,
+    p: DVec3,
+    n: DVec3,
+    lobe: Option<Lobe>,
+) -> Result<Estimate, ShadingError> {
+    let (n, r, s) = check_textured_inputs(method, light, p, n, lobe)?;
     let tex: &LightTexture = match light.texture() {
         Some(t) => t,
         None => white(),
