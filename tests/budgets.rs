@@ -10,6 +10,7 @@
 #![allow(clippy::needless_range_loop)] // in gpu_common: per-channel loops
 
 mod gpu_common;
+mod map_cache;
 
 use closedlight::reference::image::{frame_error, reference_image};
 use closedlight::render::{Frame, RenderSettings, Shadows};
@@ -152,7 +153,7 @@ fn environment_budgets_hold_on_the_gpu() {
     let env = closedlight::env::Environment::load(
         &closedlight::env::EnvSource::Equirect(path),
         closedlight::env::DEFAULT_CUBE_SIZE,
-        None,
+        Some(map_cache::cache()),
         &mut |_, _, _| {},
     )
     .unwrap();

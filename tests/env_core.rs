@@ -4,6 +4,8 @@
 
 #![allow(clippy::needless_range_loop)] // per-channel loops over parallel arrays
 
+mod map_cache;
+
 use closedlight::env::cubemap::Cubemap;
 use closedlight::env::{EnvSource, Environment};
 use closedlight::parallel::parallel_map;
@@ -245,7 +247,7 @@ fn load(path: &std::path::Path, m: usize) -> &'static Environment {
         let env = Environment::load(
             &EnvSource::Equirect(path.to_path_buf()),
             m,
-            None,
+            Some(map_cache::cache()),
             &mut |_, _, _| {},
         )
         .unwrap();

@@ -8,6 +8,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod gpu_common;
+mod map_cache;
 
 use closedlight::env::Environment;
 use closedlight::geometry::cube::Cubemap;
@@ -102,7 +103,12 @@ fn settings(
 #[test]
 fn every_glossy_method_matches_its_twin() {
     let scene = scene("perspective");
-    let env = scene.environment.as_ref().unwrap().load(None).unwrap();
+    let env = scene
+        .environment
+        .as_ref()
+        .unwrap()
+        .load(Some(map_cache::cache()))
+        .unwrap();
     // (method, worst). Measured worst: prefiltered 6.6e-6 (bilinear taps
     // and a blend in f32), blocks 8e-6 / 1.4e-5 / 3.1e-5 for K = 1, 4, 16
     // (the recurrence where it keeps 5 digits, the polar rule's f32 sums
@@ -284,7 +290,12 @@ fn glossy_monte_carlo_matches_in_distribution() {
 #[test]
 fn orthographic_views_reflect_along_the_camera_axis() {
     let scene = scene("orthographic");
-    let env = scene.environment.as_ref().unwrap().load(None).unwrap();
+    let env = scene
+        .environment
+        .as_ref()
+        .unwrap()
+        .load(Some(map_cache::cache()))
+        .unwrap();
     let m = EnvPhongMethod::Blocks(4);
     let frame = render_with(&scene, Some(&env), &settings(None, m));
     let light = EnvLight {

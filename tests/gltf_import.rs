@@ -8,6 +8,8 @@
 
 mod gpu_common;
 
+mod map_cache;
+
 use closedlight::env::{EnvSource, Environment};
 use closedlight::scene::gltf_import::{MAX_TEXTURE_SIDE, import};
 use closedlight::scene::{Scene, placement_matrix};
@@ -189,7 +191,7 @@ fn model_matches_the_oracle(path: &Path) -> (Scene, closedlight::render::Frame) 
     let env = Environment::load(
         &EnvSource::Equirect(e.path.clone()),
         16,
-        None,
+        Some(map_cache::cache()),
         &mut |_, _, _| {},
     )
     .unwrap();

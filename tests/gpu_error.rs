@@ -6,16 +6,19 @@
 //! paper's one-coefficient DCT model is visibly wrong on a real map, and
 //! every Pareto front is non-empty and monotone and dominates the rest.
 
+mod map_cache;
+
 use serde_json::Value;
 use std::path::Path;
 use std::process::Command;
 
 fn run_quick(dir: &Path) -> String {
-    // The maps' precomputed data are shared with the other tests' runs when
-    // a cache is set; a cold cache adds ~15 s of precompute.
+    // The maps' precomputed data are shared with the other tests' runs
+    // (tests/map_cache; or the cache set for this run); a cold cache adds
+    // ~15 s of precompute.
     let cache = std::env::var_os("CLOSEDLIGHT_CACHE_DIR")
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| std::env::temp_dir().join("closedlight-gpu-error-cache"));
+        .unwrap_or_else(map_cache::dir);
     let out = Command::new(env!("CARGO_BIN_EXE_closedlight"))
         .args(["report", "gpu-error", "--quick", "--validation", "--out"])
         .arg(dir)

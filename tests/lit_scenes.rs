@@ -9,6 +9,7 @@
 #![allow(clippy::needless_range_loop)] // in gpu_common: per-channel loops
 
 mod gpu_common;
+mod map_cache;
 
 use closedlight::env::{EnvSource, Environment};
 use closedlight::render::Frame;
@@ -96,7 +97,7 @@ fn load(path: &Path) -> Environment {
     Environment::load(
         &EnvSource::Equirect(path.to_path_buf()),
         16,
-        None,
+        Some(map_cache::cache()),
         &mut |_, _, _| {},
     )
     .unwrap()

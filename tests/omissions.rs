@@ -8,6 +8,7 @@
 #![allow(clippy::needless_range_loop)] // in gpu_common: per-channel loops
 
 mod gpu_common;
+mod map_cache;
 
 use closedlight::render::{Frame, Omissions, RenderSettings, shaded_lights};
 use closedlight::scene::Scene;
@@ -167,7 +168,7 @@ fn fused_tonemap_writes_the_bytes_the_separate_pass_writes() {
     let env = closedlight::env::Environment::load(
         &closedlight::env::EnvSource::Equirect(map.clone()),
         16,
-        None,
+        Some(map_cache::cache()),
         &mut |_, _, _| {},
     )
     .ok();

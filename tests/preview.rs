@@ -3,10 +3,29 @@
 //! and toggles; the scene file is reloaded when it changes; the keys are
 //! in `--help`; without a display the error is one line that names the fix.
 
+mod map_cache;
+
 use std::process::Command;
 
+/// The map cache every preview here shares, filled before the first one
+/// starts: the default map's cube and glossy bake take ~20 s cold, and
+/// tests running side by side each made them while the other did.
 fn cache_dir() -> std::path::PathBuf {
-    std::env::temp_dir().join(format!("closedlight-preview-cache-{}", std::process::id()))
+    static WARM: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+    WARM.get_or_init(|| {
+        let dir = map_cache::dir();
+        let out = Command::new("xvfb-run")
+            .args(["-a", "-s", "-screen 0 640x480x24"])
+            .arg(env!("CARGO_BIN_EXE_closedlight"))
+            .args(["view", "--frames", "1", "--size", "16x16"])
+            .env("CLOSEDLIGHT_CACHE_DIR", &dir)
+            .output()
+            .expect("xvfb-run (Debian package xvfb; .ci/run installs it)");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "warming the cache: {stderr}");
+        dir
+    })
+    .clone()
 }
 
 #[test]
@@ -108,6 +127,7 @@ fn view_help_lists_the_keys() {
     for (key, what) in [
         ("a / A", "area method"),
         ("e / E", "environment method"),
+        ("t / T", "textured-light method"),
         ("+ / -", "parameter"),
         ("s", "shadows"),
         ("b", "background"),

@@ -112,6 +112,18 @@ fn texel_nodes(cube: &Cubemap, q: usize) -> Vec<(DVec3, [f64; 3])> {
     out
 }
 
+/// `x^(2^j)` by `j` squarings: bit for bit `x.powi(2^j)` (binary
+/// exponentiation of a power of two squares `j` times and multiplies by
+/// one once), without its library call in the bake's innermost loops.
+#[inline]
+fn pow_two_power(x: f64, j: u32) -> f64 {
+    let mut w = x;
+    for _ in 0..j {
+        w *= w;
+    }
+    w
+}
+
 /// `integral_texel L max(0, d.w)^s dw` over full-resolution texel `i` by the
 /// `q x q` Gauss-Legendre rule `rule` on its face-plane square, the nodes
 /// made here ([`texel_nodes`] keeps them for small `q`).
@@ -128,7 +140,8 @@ fn texel_gauss(cube: &Cubemap, i: usize, d: DVec3, s: i32, rule: &[(f64, f64)]) 
             let p = face_point(face, s0 + hs * (x + 1.0), t0 + ht * (y + 1.0));
             let len = p.length();
             let c = (d.dot(p) / len).max(0.0);
-            w += wx * wy * c.powi(s) / (len * len * len);
+            // s = 2^j (every level's exponent).
+            w += wx * wy * pow_two_power(c, s.trailing_zeros()) / (len * len * len);
         }
     }
     cube.texels[i].map(|l| l * w * hs * ht)
@@ -210,7 +223,7 @@ fn prefilter_level(cube: &Cubemap, r: usize, j: usize) -> Vec<[f64; 3]> {
                     continue;
                 }
                 if point_rule {
-                    let w = cd.max(0.0).powi(s);
+                    let w = pow_two_power(cd.max(0.0), j as u32);
                     for ch in 0..3 {
                         acc[ch] += coarse.power[t][ch] * w;
                     }
@@ -224,7 +237,7 @@ fn prefilter_level(cube: &Cubemap, r: usize, j: usize) -> Vec<[f64; 3]> {
                     }
                 } else if stored {
                     for (dir, wl) in &nodes[t * q * q..(t + 1) * q * q] {
-                        let w = d.dot(*dir).max(0.0).powi(s);
+                        let w = pow_two_power(d.dot(*dir).max(0.0), j as u32);
                         for ch in 0..3 {
                             acc[ch] += wl[ch] * w;
                         }
@@ -255,6 +268,21 @@ pub fn prefilter(cube: &Cubemap, r: usize) -> Vec<[f64; 3]> {
 
 #[cfg(test)]
 mod tests {
+    /// The squarings give powi's bits at every level's exponent.
+    #[test]
+    fn squaring_is_powi_bit_for_bit() {
+        let mut rng = crate::rng::Rng::new(5);
+        for _ in 0..10_000 {
+            let x = rng.uniform();
+            for j in 0..=14 {
+                assert_eq!(
+                    pow_two_power(x, j).to_bits(),
+                    x.powi(1 << j).to_bits(),
+                    "{x} {j}"
+                );
+            }
+        }
+    }
     use super::*;
     use crate::geometry::cube::{face_point, texel_edge};
 

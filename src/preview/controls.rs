@@ -3,7 +3,7 @@
 
 use anyhow::Result;
 use closedlight::methods::{
-    AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, ENV_PREFIX, Entry, NONE_NAME,
+    AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, ENV_PREFIX, Entry, NONE_NAME, TEXTURED_METHODS,
 };
 use closedlight::render::{Background, RenderSettings, Shadows, Timings};
 
@@ -28,6 +28,7 @@ pub const KEYS: &[(&str, &str)] = &[
         "g / G",
         "next / previous glossy environment method (the map in specular materials)",
     ),
+    ("t / T", "next / previous textured-light method"),
     ("s", "shadows: off, pcss, rt:1, rt:4, rt:16 in turn"),
     ("b", "background: environment / black"),
     (
@@ -50,7 +51,9 @@ pub fn keys_help() -> String {
 
 /// What the keys change, beside the render settings.
 pub struct Controls {
-    area: Vec<&'static str>,
+    /// The area methods as on the command line (each GPU method, one with
+    /// a parameter at the middle of its sweep, the started one in its place).
+    area: Vec<String>,
     area_i: usize,
     env: Vec<&'static Entry>,
     env_i: usize,
@@ -61,6 +64,9 @@ pub struct Controls {
     /// the one the preview started with in its place).
     glossy: Vec<String>,
     glossy_i: usize,
+    /// The textured-light methods, the same way.
+    textured: Vec<String>,
+    textured_i: usize,
     has_env: bool,
     pub help: bool,
     pub error_view: bool,
@@ -73,43 +79,64 @@ fn gpu_names(t: &'static [Entry]) -> impl Iterator<Item = &'static Entry> {
     t.iter().filter(|e| e.gpu.is_some())
 }
 
+/// `table`'s GPU methods as the command line writes them (without
+/// `prefix`), each at the middle of its sweep but the one the preview
+/// started with (`started`, as written), which keeps its parameter; and
+/// the position of `started`'s entry (0: `none`).
+fn frame_choices(
+    table: &'static [Entry],
+    prefix: &str,
+    started: Option<String>,
+) -> (Vec<String>, usize) {
+    let started = started.map(|st| st.strip_prefix(prefix).unwrap_or(&st).to_string());
+    let list: Vec<String> = gpu_names(table)
+        .map(|e| {
+            let name = e.name.strip_prefix(prefix).unwrap_or(e.name);
+            match (&started, e.param) {
+                (Some(st), _) if st.split(':').next() == Some(name) => st.clone(),
+                (_, Some(p)) => {
+                    let v = e.sweep.get(e.sweep.len() / 2).copied().unwrap_or(p.min);
+                    let spelled = closedlight::methods::spell(e, v);
+                    spelled.strip_prefix(prefix).unwrap_or(&spelled).to_string()
+                }
+                (_, None) => name.to_string(),
+            }
+        })
+        .collect();
+    let at = started
+        .and_then(|st| list.iter().position(|g| *g == st))
+        .unwrap_or(0);
+    (list, at)
+}
+
 impl Controls {
     /// The controls for the methods `settings` starts with.
     pub fn new(settings: &RenderSettings, has_env: bool) -> Controls {
-        let area: Vec<&str> = gpu_names(AREA_METHODS).map(|e| e.name).collect();
-        let current = settings.area_method.map_or(NONE_NAME, |m| m.entry().name);
+        let (area, area_i) = frame_choices(
+            AREA_METHODS,
+            "",
+            settings.area_method.map(|m| m.to_string()),
+        );
         let env: Vec<&Entry> = gpu_names(ENV_METHODS).collect();
         let (env_name, env_param) = settings
             .env_method
             .map_or((NONE_NAME, None), |m| m.registry_name());
-        let prefix = closedlight::technique::env_phong::PREFIX;
-        let started = settings.env_phong_method.map(|m| m.to_string());
-        let glossy: Vec<String> = gpu_names(ENV_PHONG_METHODS)
-            .map(|e| {
-                let name = e.name.strip_prefix(prefix).unwrap_or(e.name);
-                match (&started, e.param) {
-                    (Some(st), _) if st.split(':').next() == Some(e.name) => {
-                        st.strip_prefix(prefix).unwrap_or(st).to_string()
-                    }
-                    (_, Some(p)) => format!(
-                        "{name}:{}",
-                        e.sweep.get(e.sweep.len() / 2).copied().unwrap_or(p.min)
-                    ),
-                    (_, None) => name.to_string(),
-                }
-            })
-            .collect();
-        let glossy_i = started
-            .as_ref()
-            .and_then(|st| {
-                let st = st.strip_prefix(prefix).unwrap_or(st);
-                glossy.iter().position(|g| g == st)
-            })
-            .unwrap_or(0);
+        let (glossy, glossy_i) = frame_choices(
+            ENV_PHONG_METHODS,
+            closedlight::technique::env_phong::PREFIX,
+            settings.env_phong_method.map(|m| m.to_string()),
+        );
+        let (textured, textured_i) = frame_choices(
+            TEXTURED_METHODS,
+            "",
+            settings.textured_method.map(|m| m.to_string()),
+        );
         Controls {
             glossy,
             glossy_i,
-            area_i: area.iter().position(|n| *n == current).unwrap_or(0),
+            textured,
+            textured_i,
+            area_i,
             area,
             env_i: env.iter().position(|e| e.name == env_name).unwrap_or(0),
             env,
@@ -123,8 +150,8 @@ impl Controls {
     }
 
     /// The area method's name as on the command line.
-    pub fn area_name(&self) -> &'static str {
-        self.area[self.area_i]
+    pub fn area_name(&self) -> &str {
+        &self.area[self.area_i]
     }
 
     /// The environment method as on the command line (`sh:2`, `none`).
@@ -132,7 +159,13 @@ impl Controls {
         let e = self.env[self.env_i];
         let name = e.name.strip_prefix(ENV_PREFIX).unwrap_or(e.name);
         match (e.param, self.env_param) {
-            (Some(_), Some(v)) => format!("{name}:{v}"),
+            (Some(_), Some(v)) => {
+                let spelled = closedlight::methods::spell(e, v);
+                spelled
+                    .strip_prefix(ENV_PREFIX)
+                    .unwrap_or(&spelled)
+                    .to_string()
+            }
             _ => name.to_string(),
         }
     }
@@ -148,6 +181,9 @@ impl Controls {
         } else {
             None
         };
+        let textured = &self.textured[self.textured_i];
+        s.textured_method = closedlight::technique::TexturedMethod::parse_frame(textured)
+            .map_err(|e| anyhow::anyhow!("{textured}: {e}"))?;
         let glossy = &self.glossy[self.glossy_i];
         // No environment method: no environment, its reflections too.
         s.env_phong_method = if self.has_env && s.env_method.is_some() {
@@ -206,6 +242,11 @@ impl Controls {
                 let k = self.glossy.len() as isize;
                 self.glossy_i = (self.glossy_i as isize + step).rem_euclid(k) as usize;
             }
+            "t" | "T" => {
+                let step = if key == "t" { 1 } else { -1 };
+                let k = self.textured.len() as isize;
+                self.textured_i = (self.textured_i as isize + step).rem_euclid(k) as usize;
+            }
             "+" | "=" if self.has_env => self.step_param(true),
             "-" if self.has_env => self.step_param(false),
             "s" => {
@@ -237,8 +278,9 @@ impl Controls {
         note: &str,
     ) -> Vec<String> {
         let mut v = vec![format!(
-            "area {}   env {}   glossy {}",
+            "area {}   textured {}   env {}   glossy {}",
             self.area_name(),
+            self.textured[self.textured_i],
             if self.has_env {
                 self.env_name()
             } else {
@@ -302,4 +344,72 @@ pub fn text_image(lines: &[String], width: u32) -> image::RgbaImage {
         let i = ((y * width + x) * 3) as usize;
         image::Rgba([rgb[i], rgb[i + 1], rgb[i + 2], 255])
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The names `pressing` visits, `n` presses from the defaults.
+    fn visit(key: &str, n: usize, name: impl Fn(&RenderSettings) -> String) -> Vec<String> {
+        let mut s = RenderSettings {
+            env_method: closedlight::technique::EnvMethod::parse_frame("dct:4").unwrap(),
+            ..RenderSettings::default()
+        };
+        let mut c = Controls::new(&s, true);
+        (0..n)
+            .map(|_| {
+                c.key(key, &mut s).unwrap();
+                name(&s)
+            })
+            .collect()
+    }
+
+    fn gpu_set(table: &'static [Entry]) -> std::collections::BTreeSet<String> {
+        gpu_names(table).map(|e| e.name.to_string()).collect()
+    }
+
+    /// Each method key steps through every GPU method of its kind's
+    /// registry table (`none` included) and comes back to the start.
+    #[test]
+    fn the_method_keys_visit_every_gpu_method_of_their_kind() {
+        let family = |n: Option<String>| {
+            n.map_or(NONE_NAME.to_string(), |n| {
+                n.split(':').next().unwrap_or_default().to_string()
+            })
+        };
+        let kinds: [(
+            &str,
+            &'static [Entry],
+            Box<dyn Fn(&RenderSettings) -> String>,
+        ); 4] = [
+            (
+                "a",
+                AREA_METHODS,
+                Box::new(move |s| family(s.area_method.map(|m| m.to_string()))),
+            ),
+            (
+                "t",
+                TEXTURED_METHODS,
+                Box::new(move |s| family(s.textured_method.map(|m| m.to_string()))),
+            ),
+            (
+                "e",
+                ENV_METHODS,
+                Box::new(move |s| family(s.env_method.map(|m| m.to_string()))),
+            ),
+            (
+                "g",
+                ENV_PHONG_METHODS,
+                Box::new(move |s| family(s.env_phong_method.map(|m| m.to_string()))),
+            ),
+        ];
+        for (key, table, name) in kinds {
+            let n = gpu_names(table).count();
+            let seen = visit(key, 2 * n, name);
+            let got: std::collections::BTreeSet<String> = seen.iter().cloned().collect();
+            assert_eq!(got, gpu_set(table), "key {key}: {seen:?}");
+            assert_eq!(seen[..n], seen[n..], "key {key} cycles");
+        }
+    }
 }

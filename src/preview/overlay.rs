@@ -44,9 +44,10 @@ impl Overlay {
 pub const ERROR_VIEW_SIDE: u32 = 128;
 
 /// The error view: the frame rendered at most [`ERROR_VIEW_SIDE`] on its
-/// longer side, without shadows, with the G-buffer read back, each pixel's relative error
-/// against the f64 exact reference (`phong-exact` for area lights,
-/// `env-reference` for the environment) from that G-buffer, as
+/// longer side, with the G-buffer read back, each pixel's relative error
+/// against the f64 exact reference (the exact frame reference for area
+/// lights, the texel sums for textured ones, `env-reference` for the
+/// environment; shadows exact) from that G-buffer, as
 /// `render --error-out` draws it (colour bar below), enlarged to fill
 /// `s`'s size; and a line with its rms error.
 pub(super) fn error_view(
@@ -55,7 +56,7 @@ pub(super) fn error_view(
     env: Option<&Environment>,
     s: &RenderSettings,
 ) -> Result<(image::RgbaImage, String)> {
-    use closedlight::reference::image::{error_image, frame_error, reference_image};
+    use closedlight::reference::image::{error_image, frame_error, reference_image_textured};
     let bar = 28;
     let (w, h) = (s.width, s.height.saturating_sub(bar).max(1));
     let k = (w.max(h) as f64 / ERROR_VIEW_SIDE as f64).max(1.0);
@@ -87,7 +88,10 @@ pub(super) fn error_view(
         .then(|| closedlight::reference::visibility::Occluders::new(scene, env))
         .transpose()?;
     let occlusion = occluders.as_ref().map(|o| o.exact());
-    let reference = reference_image(&frame, scene, area, env_ref, occlusion, None);
+    // Textured lights against their texel sums (their method's quantity).
+    let textured = s.textured_method.map(|m| m.reference());
+    let methods = (area, textured);
+    let reference = reference_image_textured(&frame, scene, methods, env_ref, occlusion, None);
     let (per_pixel, summary) = frame_error(&frame, &reference, "exact");
     let img = error_image(&per_pixel, small.width, small.height);
     let big = image::imageops::resize(

@@ -75,6 +75,39 @@ mod tests {
         }
     }
 
+    /// The E pairing is stated by the technique (`irradiance_pair`) and in
+    /// the registry (a lobe method's GPU `call`, the `E` the shader takes
+    /// with its lobe): a lobe method's `call` is its pair's, and its pair
+    /// a GPU method of the same kind, so the two cannot drift apart.
+    #[test]
+    fn a_lobe_methods_e_call_is_its_pairs() {
+        let mut lobed = 0;
+        for m in area::gpu_methods() {
+            let (g, pair) = (m.entry().gpu.unwrap(), m.irradiance_method());
+            let pg = pair
+                .entry()
+                .gpu
+                .unwrap_or_else(|| panic!("{m}'s pair {pair} has no GPU form"));
+            if g.lobe_call.is_some() {
+                assert_eq!(g.call, pg.call, "{m} pairs with {pair}");
+                lobed += 1;
+            }
+        }
+        for m in textured::gpu_methods_at(4) {
+            let (g, pair) = (m.entry().gpu.unwrap(), m.irradiance_method());
+            let pg = pair
+                .entry()
+                .gpu
+                .unwrap_or_else(|| panic!("{m}'s pair {pair} has no GPU form"));
+            if g.lobe_call.is_some() {
+                assert_eq!(g.call, pg.call, "{m} pairs with {pair}");
+                assert_eq!(pair.param(), m.param(), "{m}");
+                lobed += 1;
+            }
+        }
+        assert!(lobed >= 8, "{lobed} lobe methods");
+    }
+
     /// The registry's frame defaults are GPU methods of their kinds.
     #[test]
     fn the_defaults_parse_as_frame_settings() {

@@ -4,6 +4,7 @@
 use super::area::{as_seen, head_on};
 use super::{StiffRow, probe_groups, probe_inputs, row};
 use crate::geometry::real::V3;
+use crate::parallel::parallel_map;
 use crate::render::Renderer;
 use crate::render::probe::ProbeMethod;
 use crate::report::ReportError;
@@ -132,10 +133,12 @@ pub fn textured_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportErr
             };
             let mut method_rows = Vec::new();
             for ((regime, cases), out) in regimes.iter().zip(&outs) {
+                // The f64 twins on both cores (the sweep's longest part).
+                let ks = parallel_map(cases.len(), |i| kernel(&cases[i]));
+                let heads = parallel_map(cases.len(), |i| kernel(&head_on(&cases[i])));
                 let mut values = Vec::new();
-                for (c, g) in cases.iter().zip(out) {
+                for (((c, g), k), head) in cases.iter().zip(out).zip(ks).zip(heads) {
                     let a = c.light.area();
-                    let (k, head) = (kernel(c), kernel(&head_on(c)));
                     for ch in 0..3 {
                         let reference = a * k[ch];
                         let peak = (a * head[ch]).abs().max(reference.abs());
