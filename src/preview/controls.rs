@@ -369,6 +369,13 @@ mod tests {
         gpu_names(table).map(|e| e.name.to_string()).collect()
     }
 
+    /// A method key, its kind's table and the name of the frame's method.
+    type KeyKind = (
+        &'static str,
+        &'static [Entry],
+        Box<dyn Fn(&RenderSettings) -> String>,
+    );
+
     /// Each method key steps through every GPU method of its kind's
     /// registry table (`none` included) and comes back to the start.
     #[test]
@@ -378,11 +385,7 @@ mod tests {
                 n.split(':').next().unwrap_or_default().to_string()
             })
         };
-        let kinds: [(
-            &str,
-            &'static [Entry],
-            Box<dyn Fn(&RenderSettings) -> String>,
-        ); 4] = [
+        let kinds: [KeyKind; 4] = [
             (
                 "a",
                 AREA_METHODS,
