@@ -10,8 +10,11 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // NaN fails a bound
 
 mod gpu_common;
+mod map_cache;
 
-use closedlight::report::gpu_stiff::{StiffRow, area_rows, env_rows, lobe_rows, textured_rows};
+use closedlight::report::gpu_stiff::{
+    StiffRow, area_rows, env_maps, env_rows, lobe_rows, textured_rows,
+};
 use std::sync::OnceLock;
 
 /// The sweep, run once per test binary (about 40 s on lavapipe).
@@ -24,8 +27,10 @@ fn rows() -> &'static Vec<StiffRow> {
         let (gpu, r) = &mut *guard;
         let mut rows = area_rows(r).unwrap();
         rows.extend(textured_rows(r).unwrap());
-        rows.extend(env_rows(r, 100).unwrap());
-        rows.extend(lobe_rows(r, 100).unwrap());
+        // The bundled maps from the tests' shared cache (tests/map_cache).
+        let maps = env_maps(Some(map_cache::cache())).unwrap();
+        rows.extend(env_rows(r, &maps, 100).unwrap());
+        rows.extend(lobe_rows(r, &maps, 100).unwrap());
         let msgs = gpu.validation_messages();
         assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
         rows

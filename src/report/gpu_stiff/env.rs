@@ -52,14 +52,14 @@ pub fn env_normals(random: usize) -> Vec<(&'static str, Vec<DVec3>)> {
 
 /// The maps of the environment sweep: the bundled ones and two suns (one
 /// texel and 3x3 texels at 1e4 on an otherwise black +Y face).
-pub fn env_maps() -> Result<Vec<Environment>, ReportError> {
+pub fn env_maps(cache: Option<crate::env::cache::Cache>) -> Result<Vec<Environment>, ReportError> {
     let mut maps = Vec::new();
     for path in crate::scene::demo::bundled_maps() {
         let source = crate::env::EnvSource::Equirect(path);
         maps.push(Environment::load(
             &source,
             crate::env::DEFAULT_CUBE_SIZE,
-            crate::env::cache::Cache::from_env(),
+            cache.clone(),
             &mut |_, _, _| {},
         )?);
     }
@@ -110,11 +110,16 @@ pub(super) fn map_row(
     row
 }
 
-/// Every GPU environment method on every map and normal regime.
-pub fn env_rows(renderer: &mut Renderer, random: usize) -> Result<Vec<StiffRow>, ReportError> {
+/// Every GPU environment method on every map of `maps` ([`env_maps`]) and
+/// normal regime.
+pub fn env_rows(
+    renderer: &mut Renderer,
+    maps: &[Environment],
+    random: usize,
+) -> Result<Vec<StiffRow>, ReportError> {
     let mut rows = Vec::new();
     let regimes = env_normals(random);
-    for env in env_maps()? {
+    for env in maps {
         let all: Vec<DVec3> = regimes
             .iter()
             .take(3)

@@ -1,7 +1,7 @@
 //! The glossy sweep: every GPU glossy environment method on every map and
 //! glossy regime, against its f64 twin.
 
-use super::env::{env_maps, env_normals, map_row};
+use super::env::{env_normals, map_row};
 use super::{StiffRow, probe_groups};
 use crate::env::Environment;
 use crate::render::Renderer;
@@ -125,10 +125,14 @@ pub fn lobe_regimes(env: &Environment, random: usize) -> Vec<(String, Vec<LobeCa
     out
 }
 
-/// Every GPU glossy method on every map and glossy regime, against its f64
-/// twin (`peak`: the twin's largest value with `R = n` on the 26 cube
-/// directions at the case's shininess).
-pub fn lobe_rows(renderer: &mut Renderer, random: usize) -> Result<Vec<StiffRow>, ReportError> {
+/// Every GPU glossy method on every map of `maps` ([`env_maps`](super::env_maps)) and
+/// glossy regime, against its f64 twin (`peak`: the twin's largest value
+/// with `R = n` on the 26 cube directions at the case's shininess).
+pub fn lobe_rows(
+    renderer: &mut Renderer,
+    maps: &[Environment],
+    random: usize,
+) -> Result<Vec<StiffRow>, ReportError> {
     use crate::parallel::parallel_map;
     use crate::shading::env_phong::lobe_exponent;
     let mut rows = Vec::new();
@@ -137,8 +141,8 @@ pub fn lobe_rows(renderer: &mut Renderer, random: usize) -> Result<Vec<StiffRow>
         .take(3)
         .flat_map(|(_, v)| v)
         .collect();
-    for env in env_maps()? {
-        let regimes = lobe_regimes(&env, random);
+    for env in maps {
+        let regimes = lobe_regimes(env, random);
         let mut exponents: Vec<u32> = regimes
             .iter()
             .flat_map(|(_, c)| c.iter().map(|x| lobe_exponent(x.2 as f64)))

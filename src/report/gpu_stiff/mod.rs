@@ -163,8 +163,9 @@ pub fn gpu_stiff_table(
     let mut renderer = Renderer::new(&gpu)?;
     let mut rows = area_rows(&mut renderer)?;
     rows.extend(textured_rows(&mut renderer)?);
-    rows.extend(env_rows(&mut renderer, 200)?);
-    rows.extend(lobe_rows(&mut renderer, 200)?);
+    let maps = env_maps(crate::env::cache::Cache::from_env())?;
+    rows.extend(env_rows(&mut renderer, &maps, 200)?);
+    rows.extend(lobe_rows(&mut renderer, &maps, 200)?);
     let messages = gpu.validation_messages();
     if let Some(first) = messages.first() {
         return Err(ReportError::Validation(
