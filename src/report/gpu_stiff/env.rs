@@ -145,7 +145,7 @@ pub fn env_rows(
                 .iter()
                 .map(|v| v.iter().map(|&n| ProbeInput::env(n)).collect())
                 .collect();
-            let outs = probe_groups(renderer, ProbeMethod::Env { method, env: &env }, &inputs)?;
+            let outs = probe_groups(renderer, ProbeMethod::Env { method, env }, &inputs)?;
             for (((regime, _), seen), out) in regimes.iter().zip(&seen).zip(&outs) {
                 let mut values = Vec::new();
                 for (n, g) in seen.iter().zip(out) {
@@ -158,7 +158,7 @@ pub fn env_rows(
                         values.push((g[c] as f64, r[c], peak, format!("n = {n:.3}, channel {c}")));
                     }
                 }
-                rows.push(map_row(&method.to_string(), &env, regime, &values, is_mc));
+                rows.push(map_row(&method.to_string(), env, regime, &values, is_mc));
             }
         }
     }

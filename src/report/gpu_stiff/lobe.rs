@@ -192,11 +192,7 @@ pub fn lobe_rows(
                         .collect()
                 })
                 .collect();
-            let outs = probe_groups(
-                renderer,
-                ProbeMethod::EnvPhong { method, env: &env },
-                &inputs,
-            )?;
+            let outs = probe_groups(renderer, ProbeMethod::EnvPhong { method, env }, &inputs)?;
             for (((regime, cases), seen), out) in regimes.iter().zip(&seen).zip(&outs) {
                 let wants = parallel_map(if is_mc { 0 } else { seen.len() }, |i| {
                     let (n, r, s) = seen[i];
@@ -216,7 +212,7 @@ pub fn lobe_rows(
                         ));
                     }
                 }
-                rows.push(map_row(&method.to_string(), &env, regime, &values, is_mc));
+                rows.push(map_row(&method.to_string(), env, regime, &values, is_mc));
             }
         }
     }
