@@ -98,17 +98,18 @@ fn settings(
     }
 }
 
+/// The scene's map, through the tests' shared cache.
+fn load_map(scene: &Scene) -> Environment {
+    let map = scene.environment.as_ref().expect("the scene names a map");
+    map.load(Some(map_cache::cache())).unwrap()
+}
+
 /// Each GPU glossy method against its f64 twin, the diffuse environment
 /// off so that the environment's part of every pixel is its glossy term.
 #[test]
 fn every_glossy_method_matches_its_twin() {
     let scene = scene("perspective");
-    let env = scene
-        .environment
-        .as_ref()
-        .unwrap()
-        .load(Some(map_cache::cache()))
-        .unwrap();
+    let env = load_map(&scene);
     // (method, worst). Measured worst: prefiltered 6.6e-6 (bilinear taps
     // and a blend in f32), blocks 8e-6 / 1.4e-5 / 3.1e-5 for K = 1, 4, 16
     // (the recurrence where it keeps 5 digits, the polar rule's f32 sums
@@ -290,12 +291,7 @@ fn glossy_monte_carlo_matches_in_distribution() {
 #[test]
 fn orthographic_views_reflect_along_the_camera_axis() {
     let scene = scene("orthographic");
-    let env = scene
-        .environment
-        .as_ref()
-        .unwrap()
-        .load(Some(map_cache::cache()))
-        .unwrap();
+    let env = load_map(&scene);
     let m = EnvPhongMethod::Blocks(4);
     let frame = render_with(&scene, Some(&env), &settings(None, m));
     let light = EnvLight {

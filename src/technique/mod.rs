@@ -81,30 +81,32 @@ mod tests {
     /// a GPU method of the same kind, so the two cannot drift apart.
     #[test]
     fn a_lobe_methods_e_call_is_its_pairs() {
-        let mut lobed = 0;
-        for m in area::gpu_methods() {
-            let (g, pair) = (m.entry().gpu.unwrap(), m.irradiance_method());
-            let pg = pair
-                .entry()
-                .gpu
-                .unwrap_or_else(|| panic!("{m}'s pair {pair} has no GPU form"));
-            if g.lobe_call.is_some() {
-                assert_eq!(g.call, pg.call, "{m} pairs with {pair}");
-                lobed += 1;
+        /// The lobe methods of `methods` checked against `pair`'s answer.
+        fn check<H: handle::Handle>(methods: Vec<H>, pair: impl Fn(H) -> H) -> usize {
+            let mut lobed = 0;
+            for m in methods {
+                let (g, p) = (m.entry().gpu.unwrap(), pair(m));
+                let pg = p
+                    .entry()
+                    .gpu
+                    .unwrap_or_else(|| panic!("{m}'s pair {p} has no GPU form"));
+                if g.lobe_call.is_some() {
+                    assert_eq!(g.call, pg.call, "{m} pairs with {p}");
+                    assert_eq!(
+                        p.param(),
+                        m.param().filter(|_| p.entry().param.is_some()),
+                        "{m}"
+                    );
+                    lobed += 1;
+                }
             }
+            lobed
         }
-        for m in textured::gpu_methods_at(4) {
-            let (g, pair) = (m.entry().gpu.unwrap(), m.irradiance_method());
-            let pg = pair
-                .entry()
-                .gpu
-                .unwrap_or_else(|| panic!("{m}'s pair {pair} has no GPU form"));
-            if g.lobe_call.is_some() {
-                assert_eq!(g.call, pg.call, "{m} pairs with {pair}");
-                assert_eq!(pair.param(), m.param(), "{m}");
-                lobed += 1;
-            }
-        }
+        let lobed = check(area::gpu_methods(), AreaMethod::irradiance_method)
+            + check(
+                textured::gpu_methods_at(4),
+                TexturedMethod::irradiance_method,
+            );
         assert!(lobed >= 8, "{lobed} lobe methods");
     }
 
