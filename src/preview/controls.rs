@@ -350,10 +350,14 @@ pub fn text_image(lines: &[String], width: u32) -> image::RgbaImage {
 mod tests {
     use super::*;
 
-    /// The names `pressing` visits, `n` presses from the defaults.
+    /// The methods that `n` presses of `key` visit (`name` of each frame's
+    /// settings), from the defaults with `render`'s environment method.
     fn visit(key: &str, n: usize, name: impl Fn(&RenderSettings) -> String) -> Vec<String> {
         let mut s = RenderSettings {
-            env_method: closedlight::technique::EnvMethod::parse_frame("dct:4").unwrap(),
+            env_method: closedlight::technique::EnvMethod::parse_frame(
+                closedlight::methods::defaults::RENDER_ENV,
+            )
+            .unwrap(),
             ..RenderSettings::default()
         };
         let mut c = Controls::new(&s, true);
