@@ -367,10 +367,6 @@ const STUDIES: &[(&str, &str)] = &[
         "the budget study: env-dct-auto and env-auto beside the full DCT",
     ),
     (
-        "src/report/gpu.rs",
-        "gpu-timings' full-frame rows and env-dct-auto's uniform-K companion row",
-    ),
-    (
         "src/report/gpu_error/scenes.rs",
         "the shadow panel's fixed map shading (env-dct:8)",
     ),

@@ -6,10 +6,11 @@
 use super::{ReportError, spread};
 use crate::env::cache::Cache;
 use crate::gpu::{Gpu, GpuOptions};
+use crate::methods::defaults;
 use crate::render::{Omissions, RenderSettings, Renderer, Shadows, Timings};
 use crate::scene::Scene;
 use crate::shading::Emitter;
-use crate::technique::{AreaMethod, closed_form_methods};
+use crate::technique::{AreaMethod, Quantity, closed_form_methods};
 use crate::technique::{EnvMethod, EnvPhongMethod};
 use glam::DVec3;
 use std::io::Write;
@@ -169,19 +170,19 @@ pub fn gpu_timings_table(o: &TimingOptions, out: &mut dyn Write) -> Result<(), R
             Some(Err(e)) => eprintln!("closedlight: {}: left out: {e}", r.label),
             Some(Ok(Some(choice))) => {
                 r.label = format!("{} ({choice})", r.label);
-                // env-dct-auto beside the uniform env-dct:K it starts from
-                // (the fixed K of about the same measured error).
-                let uniform = match r.env {
-                    Some(EnvMethod::DctAuto(p)) => Some((p, env.dct_auto_choice(p)?.uniform_k)),
-                    _ => None,
-                }
-                .filter(|&(_, k)| EnvMethod::parse_gpu(&format!("env-dct:{k}")).is_ok());
+                // A budget method beside the fixed method its technique
+                // names (env-dct-auto: the uniform env-dct:K it starts from).
+                let companion = match r.env {
+                    Some(m) => m.technique().timing_companion(&env, m.param())?,
+                    None => None,
+                };
+                let budget = r.env;
                 kept.push(r);
-                if let Some((p, k)) = uniform {
+                if let (Some(c), Some(b)) = (companion, budget) {
                     kept.push(Row::new(
-                        format!("env env-dct:{k} (env-dct-auto:1e-{p}'s uniform K)"),
+                        format!("env {c} ({b}'s uniform K)"),
                         None,
-                        Some(EnvMethod::Dct(k)),
+                        Some(c),
                     ));
                 }
             }
@@ -241,21 +242,25 @@ fn timing_rows() -> Vec<Row> {
             rows.push(Row::new(format!("glossy {m}"), None, None).glossy(m));
         }
     }
-    let (lambert, phong, dct4) = (
-        Some(AreaMethod::LambertExact),
-        Some(AreaMethod::PhongExact),
-        Some(EnvMethod::Dct(4)),
+    // The exact methods (the per-light and omission rows), and the full
+    // frames of render's defaults (the area method with its E pair).
+    let (lambert, phong) = (
+        Some(Quantity::Irradiance.reference()),
+        Some(Quantity::Lobe.reference()),
     );
-    rows.push(Row::new("full: lambert-exact + env-dct:4", lambert, dct4));
-    rows.push(Row::new("full: phong-exact + env-dct:4", phong, dct4));
-    rows.push(
-        Row::new(
-            "full: phong-exact + env-dct:4 + env-phong-prefiltered:32",
-            phong,
-            dct4,
-        )
-        .glossy(EnvPhongMethod::Prefiltered(32)),
-    );
+    let area = AreaMethod::parse_frame(defaults::AREA).expect("the defaults parse");
+    let env_m = EnvMethod::parse_frame(defaults::RENDER_ENV).expect("the defaults parse");
+    let glossy = EnvPhongMethod::parse_frame(defaults::ENV_PHONG).expect("the defaults parse");
+    let pair = area.map(AreaMethod::irradiance_method);
+    let (a, e, pr) = (name(area), name(env_m), name(pair));
+    rows.push(Row::new(format!("full: {pr} + {e}"), pair, env_m));
+    rows.push(Row::new(format!("full: {a} + {e}"), area, env_m));
+    let g = name(glossy);
+    let mut full_glossy = Row::new(format!("full: {a} + {e} + {g}"), area, env_m);
+    if let Some(m) = glossy {
+        full_glossy = full_glossy.glossy(m);
+    }
+    rows.push(full_glossy);
     for shadows in [
         Shadows::Pcss,
         Shadows::Rt(1),
@@ -264,28 +269,27 @@ fn timing_rows() -> Vec<Row> {
     ] {
         rows.push(Row {
             shadows,
-            ..Row::new(
-                format!("full: phong-exact + env-dct:4 + shadows {shadows}"),
-                phong,
-                dct4,
-            )
+            ..Row::new(format!("full: {a} + {e} + shadows {shadows}"), area, env_m)
         });
     }
     // Many lights: the time per light should stay about constant.
     for n in [1, 4, 16, 64] {
-        rows.push(
-            Row::new(format!("lights: {n} x lambert-exact"), lambert, None)
-                .scene(RowScene::Ring(n)),
-        );
-        rows.push(
-            Row::new(format!("lights: {n} x phong-exact"), phong, None).scene(RowScene::Ring(n)),
-        );
+        for m in [lambert, phong] {
+            rows.push(
+                Row::new(format!("lights: {n} x {}", name(m)), m, None).scene(RowScene::Ring(n)),
+            );
+        }
     }
     for &m in &autos {
         rows.push(Row::new(format!("lights: 64 x {m}"), Some(m), None).scene(RowScene::Ring(64)));
     }
     rows.extend(omission_rows(lambert, phong));
     rows
+}
+
+/// A row's method as its label writes it (`none` for no method).
+fn name(m: Option<impl std::fmt::Display>) -> String {
+    m.map_or_else(|| crate::methods::NONE_NAME.to_string(), |m| m.to_string())
 }
 
 /// Each omission: the same scene with it (the default) and without it.
@@ -296,27 +300,28 @@ fn omission_rows(lambert: Option<AreaMethod>, phong: Option<AreaMethod>) -> Vec<
         f(&mut o);
         o
     };
-    let omissions: [(&str, RowScene, Option<AreaMethod>, Omissions); 4] = [
+    let (l, p) = (name(lambert), name(phong));
+    let omissions: [(String, RowScene, Option<AreaMethod>, Omissions); 4] = [
         (
-            "no specular code (matte demo, phong-exact)",
+            format!("no specular code (matte demo, {p})"),
             RowScene::Matte,
             phong,
             without(|o| o.specular = false),
         ),
         (
-            "no punctual-light loop (demo, lambert-exact)",
+            format!("no punctual-light loop (demo, {l})"),
             RowScene::Demo,
             lambert,
             without(|o| o.punctual_loop = false),
         ),
         (
-            "light culling (16 lights + 16 facing away, lambert-exact)",
+            format!("light culling (16 lights + 16 facing away, {l})"),
             RowScene::RingAway(16),
             lambert,
             without(|o| o.light_culling = false),
         ),
         (
-            "horizon early out (16 lights, phong-exact)",
+            format!("horizon early out (16 lights, {p})"),
             RowScene::Ring(16),
             phong,
             without(|o| o.horizon_early_out = false),

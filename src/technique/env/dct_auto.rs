@@ -37,6 +37,22 @@ impl EnvTechnique for DctAuto {
     fn stiff_params(&self) -> &'static [usize] {
         &[1, 2]
     }
+    /// The uniform `env-dct:K` of about the same measured error, where the
+    /// shader takes it.
+    fn timing_companion(
+        &self,
+        env: &Environment,
+        p: Option<usize>,
+    ) -> Result<Option<EnvMethod>, EnvError> {
+        let k = env.dct_auto_choice(p.unwrap_or(1))?.uniform_k;
+        let m = EnvMethod::Dct(k);
+        Ok(
+            crate::methods::find(crate::methods::ENV_METHODS, m.entry().name)
+                .and_then(|e| e.param)
+                .filter(|param| k <= param.gpu_max)
+                .map(|_| m),
+        )
+    }
     fn is_monte_carlo(&self) -> bool {
         false
     }

@@ -63,6 +63,15 @@ pub trait EnvTechnique: Sync {
     fn stiff_params(&self) -> &'static [usize];
     /// Whether it is a Monte Carlo estimator (seeded, with a standard error).
     fn is_monte_carlo(&self) -> bool;
+    /// The fixed method gpu-timings times beside it on `env` (env-dct-auto:
+    /// the uniform `env-dct:K` its choice starts from), if it has one.
+    fn timing_companion(
+        &self,
+        _env: &Environment,
+        _param: Option<usize>,
+    ) -> Result<Option<EnvMethod>, EnvError> {
+        Ok(None)
+    }
 }
 
 /// A truncated expansion (DCT, SH) can ring below zero where the map is
