@@ -162,3 +162,48 @@ fn a_frame_remakes_only_what_changed() {
     assert_eq!(stats(&renderer), (2, 2, 1, 3, 2));
     assert!(messages(&log).is_empty());
 }
+
+#[test]
+fn frames_after_probes_in_one_renderer_pass_validation() {
+    // The probe's variants live in the renderer's map of lighting
+    // pipelines; a frame's descriptor set was once allocated from
+    // whichever pipeline the map (in random order) gave first, so a probe
+    // variant's layout crashed the validation layer in about half the
+    // processes that probed before rendering (tests/budgets.rs). Seven
+    // probe variants before each frame: the old code picked one of them
+    // with probability 7/8 a set rebuild.
+    use closedlight::render::probe::{ProbeInput, ProbeMethod};
+    use closedlight::technique::AreaMethod;
+    let log = MessageLog::default();
+    let gpu = validated(&log, None).unwrap();
+    let mut renderer = Renderer::new(&gpu).unwrap();
+    let input = [ProbeInput {
+        light: Some(closedlight::render::probe::ProbeRect {
+            corner: glam::DVec3::new(-0.5, -0.5, 1.0),
+            edge1: glam::DVec3::Y,
+            edge2: glam::DVec3::X,
+            radiance: [1.0; 3],
+        }),
+        ..ProbeInput::env(glam::DVec3::Z)
+    }];
+    for m in closedlight::technique::area::gpu_methods()
+        .into_iter()
+        .take(7)
+    {
+        let lobe = m.is_phong();
+        let probe = ProbeMethod::Area { method: m, lobe };
+        renderer.probe(probe, &input, 1).unwrap();
+    }
+    let scene = closedlight::scene::demo::scene().unwrap();
+    for area in [AreaMethod::LambertExact, AreaMethod::PhongExact] {
+        let settings = RenderSettings {
+            width: 32,
+            height: 24,
+            area_method: Some(area),
+            ..RenderSettings::default()
+        };
+        renderer.render(&scene, None, &settings).unwrap();
+    }
+    let msgs = messages(&log);
+    assert!(msgs.is_empty(), "{msgs:#?}");
+}

@@ -273,7 +273,16 @@ impl Renderer {
         let pool = DescriptorPool::new(gpu, "frame descriptors", 2 + g.draws.len() as u32)?;
         // Every lighting variant is created from the same bindings, so the
         // set layouts are identically defined and one set serves them all.
-        let any_lighting = self.lighting.values().next().expect("compiled first");
+        // Not the probe's variants, kept in the same map: their set has the
+        // probe's bindings (a frame set allocated from one crashed the
+        // validation layer's descriptor update, in whichever process the
+        // map's random order put a probe variant first).
+        let any_lighting = self
+            .lighting
+            .iter()
+            .find(|(v, _)| !v.probe)
+            .map(|(_, p)| p)
+            .expect("the frame's variant is compiled first");
         let lighting = pool.allocate(any_lighting.set_layout)?;
         let tonemap = pool.allocate(self.tonemap.set_layout)?;
         // One write per binding of each set's table (shaders/layout.txt):
