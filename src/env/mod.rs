@@ -475,33 +475,71 @@ impl Environment {
                 "irradiance map size must be 1..={MAX_IRRADIANCE_SIZE}, got {r}"
             )));
         }
+        if let Some(map) = self.stored_irradiance_map(r) {
+            progress("irradiance map from cache", 1, 1);
+            return Ok(map);
+        }
+        let m = self.compute_irradiance_map(r, progress);
+        if let Some(c) = self.cache.as_ref().filter(|_| !self.hash.is_empty()) {
+            let key = irradiance_key(&self.hash, self.cube.size, r);
+            let _ = c.store(&key, &[("irradiance", &flatten(&m))]);
+        }
+        let map = Arc::new(m);
+        self.irradiance_maps.lock().unwrap().insert(r, map.clone());
+        Ok(map)
+    }
+
+    /// The irradiance map of size `r` if this process or the disk cache
+    /// holds it.
+    fn stored_irradiance_map(&self, r: usize) -> Option<Arc<Vec<[f64; 3]>>> {
         if let Some(map) = self.irradiance_maps.lock().unwrap().get(&r) {
-            return Ok(map.clone());
+            return Some(map.clone());
         }
         let key = irradiance_key(&self.hash, self.cube.size, r);
-        let len = 6 * r * r;
-        let cached = self
+        let map = self
             .cache
             .as_ref()
             .filter(|_| !self.hash.is_empty())
             .and_then(|c| c.load(&key))
-            .and_then(|a| cache::get(&a, "irradiance", len * 3).map(unflatten));
-        let map = match cached {
-            Some(m) => {
-                progress("irradiance map from cache", 1, 1);
-                m
-            }
-            None => {
-                let m = self.compute_irradiance_map(r, progress);
-                if let Some(c) = self.cache.as_ref().filter(|_| !self.hash.is_empty()) {
-                    let _ = c.store(&key, &[("irradiance", &flatten(&m))]);
-                }
-                m
-            }
-        };
+            .and_then(|a| cache::get(&a, "irradiance", 6 * r * r * 3).map(unflatten))?;
         let map = Arc::new(map);
         self.irradiance_maps.lock().unwrap().insert(r, map.clone());
-        Ok(map)
+        Some(map)
+    }
+
+    /// The irradiance map of size `r` where bilinear lookups along
+    /// `normals` read it, zero elsewhere: the same texels as
+    /// [`Environment::irradiance_map`]'s, for a budget that measures the map
+    /// at a few thousand normals (at `r = 256`, 16k of its 393k texels).
+    /// Not kept: a map the budget chooses is then built whole.
+    pub fn irradiance_map_at(
+        &self,
+        r: usize,
+        normals: &[DVec3],
+    ) -> Result<Arc<Vec<[f64; 3]>>, EnvError> {
+        if r == 0 || r > MAX_IRRADIANCE_SIZE {
+            return Err(EnvError::Invalid(format!(
+                "irradiance map size must be 1..={MAX_IRRADIANCE_SIZE}, got {r}"
+            )));
+        }
+        if let Some(map) = self.stored_irradiance_map(r) {
+            return Ok(map);
+        }
+        let mut taps: Vec<usize> = normals
+            .iter()
+            .flat_map(|&n| crate::geometry::cube::cube_bilinear_taps(n, r).0)
+            .collect();
+        taps.sort_unstable();
+        taps.dedup();
+        let grid = Cubemap::uniform(r, [0.0; 3]);
+        let values = crate::parallel::parallel_map(taps.len(), |k| {
+            self.reference(grid.texel_direction(taps[k]))
+        });
+        let mut map = vec![[0.0; 3]; 6 * r * r];
+        for (&i, v) in taps.iter().zip(values) {
+            map[i] = v;
+        }
+        Ok(Arc::new(map))
     }
 
     fn compute_irradiance_map(&self, r: usize, progress: Progress) -> Vec<[f64; 3]> {

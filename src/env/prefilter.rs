@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 /// coarsest size whose texels the lobe sees as points (see
 /// [`prefilter_level`]), with each merged texel's cone, grouped in tiles
 /// of up to 8 x 8 with their own cones (a lobe's reach rejects a tile with
-/// one dot product).
+/// one dot product); black texels are in no tile.
 struct Merged {
     /// `sum L_t Omega_t` per merged texel.
     power: Vec<[f64; 3]>,
@@ -67,9 +67,15 @@ fn merged(cube: &Cubemap, size: usize) -> Merged {
             for tc in 0..per {
                 let (r0, r1) = (tr * tile, ((tr + 1) * tile).min(size));
                 let (c0, c1) = (tc * tile, ((tc + 1) * tile).min(size));
+                // Black texels add nothing (radiance is never negative):
+                // left out, a sun on a black map costs its own texels.
                 let texels: Vec<usize> = (r0..r1)
                     .flat_map(|row| (c0..c1).map(move |col| (face * size + row) * size + col))
+                    .filter(|&o| power[o] != [0.0; 3])
                     .collect();
+                if texels.is_empty() {
+                    continue;
+                }
                 let (s0, s1) = (texel_edge(c0, size), texel_edge(c1, size));
                 let (t0, t1) = (texel_edge(r0, size), texel_edge(r1, size));
                 let c = patch_corners(face, s0, s1, t0, t1);

@@ -57,7 +57,7 @@ fn markdown(o: &GpuErrorOptions, r: &GpuErrorReport, panels: &[plot::Panel]) -> 
     let identical = r.results.iter().filter(|x| x.timed_image_identical).count();
     let _ = writeln!(
         m,
-        "The AOV frame's image equalled the last timed frame's bit for bit in {identical} of {} rows.\n",
+        "Every timed frame's image equalled the warm-up frame's bit for bit in {identical} of {} rows.\n",
         r.results.len()
     );
     if !r.skipped.is_empty() {

@@ -1,16 +1,18 @@
 //! `closedlight report gpu-error`: error against GPU time for every GPU
 //! method, measured in one run on one device (docs/math.md section 10.1).
 //!
-//! Every (scene, method) row renders a warm-up frame and `frames` timed
-//! frames (shadows off, the HDR image read back), then one more frame with
-//! the G-buffer AOVs read back. The compared image is the last timed
-//! frame's; the AOV frame gives the G-buffer the lighting pass read, from
-//! which the reference is computed in f64 by the exact method of the same
-//! quantity (`lambert-exact`, `phong-exact`, `env-reference`,
-//! `env-phong-reference`), never by the method under test. Glossy rows
-//! render the glossy environment term alone (diffuse environment method
-//! off) at a quarter of the report's size (each side), the reference's cost. The AOV frame's image is checked to be bit-identical
-//! to the timed one (`timed_image_identical`). Environment rows are also
+//! Every scene reads its G-buffer AOVs back once (they do not depend on
+//! the method); every (scene, method) row renders a warm-up frame and
+//! `frames` timed frames (shadows off, the HDR image read back). The
+//! compared image is the last timed frame's; the G-buffer is what the
+//! lighting pass read, from which the reference is computed in f64 by the
+//! exact method of the same quantity (`lambert-exact`, `phong-exact`,
+//! `env-reference`, `env-phong-reference`), never by the method under
+//! test. Glossy rows render the glossy environment term alone (diffuse
+//! environment method off) at a quarter of the report's size (each side),
+//! the reference's cost. Every timed image is checked to equal the
+//! warm-up's bit for bit (`timed_image_identical`: the measured image is
+//! the one that was timed, seeds included). Environment rows are also
 //! compared with `env-reference-source` (the equirect's own texels) on a
 //! subsample of pixels, since that sum costs ~20 ms per normal.
 //!
@@ -120,7 +122,7 @@ pub struct ResultRow {
     pub height: u32,
     /// Relative to the output directory.
     pub error_image: String,
-    /// The AOV frame's image equals the last timed frame's, bit for bit.
+    /// Every timed frame's image equals the warm-up frame's, bit for bit.
     pub timed_image_identical: bool,
 }
 

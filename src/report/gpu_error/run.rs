@@ -70,9 +70,13 @@ fn frame_size(o: &GpuErrorOptions, s: &ErrScene) -> (u32, u32) {
 /// A G-buffer's positions and normals.
 type GbufferKey = (Vec<[f32; 4]>, Vec<[f32; 4]>);
 
-/// A row's timed lighting-pass times, and (if asked) the AOV frame holding
-/// the last timed image, with whether the two images were identical.
-type Measured = (Vec<f64>, Option<(Frame, bool)>);
+/// A row's timed lighting-pass times, its last timed frame, and whether
+/// every timed image equalled the warm-up's.
+struct Measured {
+    times: Vec<f64>,
+    last: Frame,
+    identical: bool,
+}
 
 struct RefCache {
     gbuffer: Option<GbufferKey>,
@@ -202,6 +206,8 @@ struct Run<'a> {
 /// sums of its scene (made for its first environment row).
 struct SceneState {
     base: Baselines,
+    /// The scene's G-buffer AOVs (its beauty the point baseline's).
+    gbuffer: Frame,
     refs: RefCache,
     source: Option<(Vec<usize>, Vec<[f64; 3]>)>,
     /// The shadowed panel's: the scene's BVH and the map's sampler.
@@ -333,14 +339,14 @@ impl<'a> Run<'a> {
         })
     }
 
-    /// Renders a warm-up frame, `frames` timed ones and (with `aov`) the
-    /// AOV frame, holding the last timed image in the AOV frame's G-buffer.
+    /// Renders a warm-up frame and `frames` timed ones: their lighting-pass
+    /// times, the last timed frame, and whether every timed image equalled
+    /// the warm-up's bit for bit.
     fn measure(
         &mut self,
         s: &ErrScene,
         row: Option<&Row>,
         point: bool,
-        aov: bool,
     ) -> Result<Measured, ReportError> {
         let o = self.o;
         let env = s.map.map(|k| &self.envs[k]);
@@ -349,6 +355,7 @@ impl<'a> Run<'a> {
         let slow = warm.timings.is_some_and(|t| t.lighting_ms > SLOW_MS);
         let frames = o.frames.max(1);
         let mut times = Vec::new();
+        let mut identical = true;
         let mut last = None;
         for _ in 0..if slow {
             frames.min(SLOW_FRAMES)
@@ -357,40 +364,49 @@ impl<'a> Run<'a> {
         } {
             let f = self.renderer.render(&s.scene, env, &timed)?;
             times.push(f.timings.map_or(f64::NAN, |t| t.lighting_ms));
+            identical &= f.beauty == warm.beauty;
             last = Some(f);
         }
-        let frame = if aov {
-            Some(
-                self.renderer
-                    .render(&s.scene, env, &settings(o, s, row, point, true))?,
-            )
-        } else {
-            None
-        };
+        self.check_validation()?;
+        Ok(Measured {
+            times,
+            last: last.expect("at least one frame"),
+            identical,
+        })
+    }
+
+    /// The scene's G-buffer AOVs, read back once (they do not depend on
+    /// the method: the point baseline's frame).
+    fn gbuffer(&mut self, s: &ErrScene) -> Result<Frame, ReportError> {
+        let env = s.map.map(|k| &self.envs[k]);
+        let frame = self
+            .renderer
+            .render(&s.scene, env, &settings(self.o, s, None, true, true))?;
+        self.check_validation()?;
+        Ok(frame)
+    }
+
+    fn check_validation(&self) -> Result<(), ReportError> {
         let messages = self.gpu.validation_messages();
-        if !messages.is_empty() {
-            return Err(ReportError::Validation(
+        match messages.first() {
+            Some(first) => Err(ReportError::Validation(
                 messages.len(),
-                messages[0].replace('\n', " "),
-            ));
+                first.replace('\n', " "),
+            )),
+            None => Ok(()),
         }
-        let Some(mut frame) = frame else {
-            return Ok((times, None));
-        };
-        let last = last.expect("at least one frame");
-        let identical = frame.beauty == last.beauty;
-        frame.beauty = last.beauty;
-        Ok((times, Some((frame, identical))))
     }
 
     /// The scene's baselines, then each of its rows.
     fn scene(&mut self, s: &ErrScene) -> Result<(), ReportError> {
         self.bar.set_message(format!("{} baselines", s.name));
-        let trivial = spread(self.measure(s, None, false, false)?.0);
-        let point = spread(self.measure(s, None, true, false)?.0);
+        let trivial = spread(self.measure(s, None, false)?.times);
+        let point = spread(self.measure(s, None, true)?.times);
+        let gbuffer = self.gbuffer(s)?;
         self.bar.inc(2);
         let mut state = SceneState {
             base: Baselines { trivial, point },
+            gbuffer,
             refs: RefCache::new(),
             source: None,
             occluders: None,
@@ -421,8 +437,14 @@ impl<'a> Run<'a> {
     /// by the paper's experiments.
     fn row(&mut self, s: &ErrScene, row: &Row, st: &mut SceneState) -> Result<(), ReportError> {
         let o = self.o;
-        let (times, frame) = self.measure(s, Some(row), false, true)?;
-        let (frame, identical) = frame.expect("asked for the AOV frame");
+        let Measured {
+            times,
+            last,
+            identical,
+        } = self.measure(s, Some(row), false)?;
+        // The row's image over the scene's G-buffer.
+        let mut frame = st.gbuffer.clone();
+        frame.beauty = last.beauty;
         st.refs.check(&frame);
         if st.refs.images.is_empty() {
             st.source = None;

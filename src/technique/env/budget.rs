@@ -126,8 +126,9 @@ impl Environment {
         let key = format!("measured-{}", m.to_string().replace(':', "_"));
         let v = self.derived(&key, Some(1), |_| {
             let reference = self.budget_reference()?;
-            let prepared = self.prepare(m)?;
-            let got = over_normals(&budget_normals(), |n| prepared.eval_unit(n, 0).rgb);
+            let normals = budget_normals();
+            let prepared = self.prepare_at(m, &normals)?;
+            let got = over_normals(&normals, |n| prepared.eval_unit(n, 0).rgb);
             Ok(vec![[self.relative_worst(&got, &reference), 0.0, 0.0]])
         })?;
         Ok(v[0][0])

@@ -22,6 +22,16 @@ impl EnvTechnique for IrradianceMap {
         let map = env.irradiance_map(r, &mut |_, _, _| {})?;
         Ok(Box::new(move |n, _| clamped(sample_bilinear(r, &map, n))))
     }
+    fn prepare_at<'a>(
+        &self,
+        env: &'a Environment,
+        p: Option<usize>,
+        normals: &[glam::DVec3],
+    ) -> Result<Eval<'a>, EnvError> {
+        let r = p.unwrap_or(1);
+        let map = env.irradiance_map_at(r, normals)?;
+        Ok(Box::new(move |n, _| clamped(sample_bilinear(r, &map, n))))
+    }
     fn gpu_data(&self, env: &Environment, p: Option<usize>) -> Result<Vec<[f32; 4]>, EnvError> {
         Ok(rgb_vec4(
             &env.irradiance_map(p.unwrap_or(1), &mut |_, _, _| {})?,
@@ -35,5 +45,28 @@ impl EnvTechnique for IrradianceMap {
     }
     fn is_monte_carlo(&self) -> bool {
         false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::env::Environment;
+    use crate::geometry::cube::random_test_cube;
+    use crate::technique::env::EnvMethod;
+
+    /// What a budget measures the map with reads the same values as the
+    /// map built whole, bit for bit, at every normal it was made for.
+    #[test]
+    fn the_map_at_normals_is_the_whole_map_there() {
+        let env = Environment::from_cubemap(random_test_cube(8, 3), "random");
+        let mut rng = crate::rng::Rng::new(9);
+        let normals: Vec<glam::DVec3> = (0..200).map(|_| rng.unit_vector()).collect();
+        let m = EnvMethod::IrradianceMap(12);
+        let at = env.prepare_at(m, &normals).unwrap();
+        let whole = env.prepare(m).unwrap();
+        for &n in &normals {
+            let (a, b) = (at.eval_unit(n, 0).rgb, whole.eval_unit(n, 0).rgb);
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "{n}");
+        }
     }
 }

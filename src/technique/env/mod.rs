@@ -54,6 +54,17 @@ pub trait EnvTechnique: Sync {
     /// checks the parameter against the cube.
     fn prepare<'a>(&self, env: &'a Environment, param: Option<usize>)
     -> Result<Eval<'a>, EnvError>;
+    /// [`prepare`](Self::prepare), valid only at `normals` (what a budget
+    /// measures a candidate with): a technique whose data is a table over
+    /// directions may build only the entries those normals read.
+    fn prepare_at<'a>(
+        &self,
+        env: &'a Environment,
+        param: Option<usize>,
+        _normals: &[DVec3],
+    ) -> Result<Eval<'a>, EnvError> {
+        self.prepare(env, param)
+    }
     /// What its GLSL include reads (the `env_data` buffer) as vec4s; an
     /// error for a CPU-only method.
     fn gpu_data(&self, env: &Environment, param: Option<usize>) -> Result<Vec<[f32; 4]>, EnvError>;
@@ -236,6 +247,21 @@ impl Environment {
         Ok(Prepared {
             method,
             eval: method.technique().prepare(self, method.param())?,
+        })
+    }
+
+    /// [`Environment::prepare`], valid only at `normals` (see
+    /// [`EnvTechnique::prepare_at`]).
+    pub fn prepare_at(
+        &self,
+        method: EnvMethod,
+        normals: &[DVec3],
+    ) -> Result<Prepared<'_>, EnvError> {
+        Ok(Prepared {
+            method,
+            eval: method
+                .technique()
+                .prepare_at(self, method.param(), normals)?,
         })
     }
 
