@@ -236,9 +236,11 @@ vec3 env_phong_blocks(vec3 n, vec3 r, float s) {
                     vec3 c[4] = vec3[4](c0, c0 + e1, c0 + e1 + e2, c0 + e2);
                     w = patch_lobe_polar(c, n, r, s);
                 } else {
-                    float g = inward ? phong_exact(c0, e1, e2, vec3(0.0), n, r, int(s))
-                                     : phong_exact(c0, e2, e1, vec3(0.0), n, r, int(s));
-                    w = h * h * g;
+                    // One call site: calls are inlined, and a second copy of
+                    // phong_exact cost 0.45 s of lavapipe's JIT per variant.
+                    vec3 ea = inward ? e1 : e2;
+                    vec3 eb = inward ? e2 : e1;
+                    w = h * h * phong_exact(c0, ea, eb, vec3(0.0), n, r, int(s));
                 }
                 sum += env_data[b].rgb * w;
             }
