@@ -113,6 +113,12 @@ pub fn env_reference(
                 }
             }
             for col in cut {
+                // A black texel adds nothing: no clip (a sun on a black
+                // map costs its own texels, not the horizon's).
+                let l = cube.texels[cube.index(face, col, row)];
+                if l == [0.0; 3] {
+                    continue;
+                }
                 let (s0, s1) = (texel_edge(col, m), texel_edge(col + 1, m));
                 let w = clipped_cosine_integral(
                     &[
@@ -123,7 +129,6 @@ pub fn env_reference(
                     ],
                     n,
                 );
-                let l = cube.texels[cube.index(face, col, row)];
                 for ch in 0..3 {
                     e[ch] += l[ch] * w;
                 }

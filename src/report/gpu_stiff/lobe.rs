@@ -2,7 +2,7 @@
 //! glossy regime, against its f64 twin.
 
 use super::env::{env_normals, map_row};
-use super::{StiffRow, probe_groups};
+use super::{StiffRow, overlapped, probe_groups};
 use crate::env::Environment;
 use crate::render::Renderer;
 use crate::render::probe::ProbeMethod;
@@ -149,19 +149,78 @@ pub fn lobe_rows(
             .collect();
         exponents.sort_unstable();
         exponents.dedup();
-        for method in crate::technique::env_phong::stiff_methods() {
-            let prepared = env.prepare_lobe(method)?;
-            let is_mc = method.is_monte_carlo();
-            // The twins on two threads: blocks:16 is 1536 exact blocks a value.
-            let peak_of = parallel_map(exponents.len() * dirs.len(), |k| {
-                let (e, d) = (exponents[k / dirs.len()], dirs[k % dirs.len()]);
-                [prepared
-                    .eval_unit(d, d, e, 0)
-                    .rgb
+        let seen: Vec<Vec<(DVec3, DVec3, u32)>> = regimes
+            .iter()
+            .map(|(_, cases)| {
+                cases
                     .iter()
-                    .copied()
-                    .fold(0.0, f64::max); 3]
-            });
+                    .map(|(n, r, s, _)| (as_shader_sees(*n), as_shader_sees(*r), *s))
+                    .collect()
+            })
+            .collect();
+        let inputs: Vec<Vec<ProbeInput>> = seen
+            .iter()
+            .map(|v| {
+                v.iter()
+                    .map(|&(n, r, s)| ProbeInput {
+                        p: DVec3::ZERO,
+                        n,
+                        r,
+                        shininess: s as f64,
+                        light: None,
+                    })
+                    .collect()
+            })
+            .collect();
+        let methods = crate::technique::env_phong::stiff_methods();
+        // Prepared here, once: the shader's data and the twin's are the
+        // same derived tables.
+        let prepared = methods
+            .iter()
+            .map(|&m| env.prepare_lobe(m))
+            .collect::<Result<Vec<_>, _>>()?;
+        // Per method: the shader's values, and meanwhile the twins on the
+        // other cores (blocks:16 is 1536 exact blocks a value): the peak
+        // per exponent and direction, then each regime's values.
+        let per_method = overlapped(
+            methods.len(),
+            |i| {
+                probe_groups(
+                    renderer,
+                    ProbeMethod::EnvPhong {
+                        method: methods[i],
+                        env,
+                    },
+                    &inputs,
+                )
+            },
+            |i| {
+                let prepared = &prepared[i];
+                let peak_of = parallel_map(exponents.len() * dirs.len(), |k| {
+                    let (e, d) = (exponents[k / dirs.len()], dirs[k % dirs.len()]);
+                    [prepared
+                        .eval_unit(d, d, e, 0)
+                        .rgb
+                        .iter()
+                        .copied()
+                        .fold(0.0, f64::max); 3]
+                });
+                let is_mc = methods[i].is_monte_carlo();
+                let wants: Vec<Vec<[f64; 3]>> = seen
+                    .iter()
+                    .map(|seen| {
+                        parallel_map(if is_mc { 0 } else { seen.len() }, |j| {
+                            let (n, r, s) = seen[j];
+                            let e = lobe_exponent(s as f64);
+                            prepared.eval_unit(n.normalize(), r.normalize(), e, 0).rgb
+                        })
+                    })
+                    .collect();
+                (peak_of, wants)
+            },
+        )?;
+        for (method, (outs, (peak_of, wants))) in methods.iter().zip(per_method) {
+            let is_mc = method.is_monte_carlo();
             let peak = |e: u32| {
                 let i = exponents.binary_search(&e).unwrap_or(0) * dirs.len();
                 peak_of[i..i + dirs.len()]
@@ -169,36 +228,9 @@ pub fn lobe_rows(
                     .map(|p| p[0])
                     .fold(0.0, f64::max)
             };
-            let seen: Vec<Vec<(DVec3, DVec3, u32)>> = regimes
-                .iter()
-                .map(|(_, cases)| {
-                    cases
-                        .iter()
-                        .map(|(n, r, s, _)| (as_shader_sees(*n), as_shader_sees(*r), *s))
-                        .collect()
-                })
-                .collect();
-            let inputs: Vec<Vec<ProbeInput>> = seen
-                .iter()
-                .map(|v| {
-                    v.iter()
-                        .map(|&(n, r, s)| ProbeInput {
-                            p: DVec3::ZERO,
-                            n,
-                            r,
-                            shininess: s as f64,
-                            light: None,
-                        })
-                        .collect()
-                })
-                .collect();
-            let outs = probe_groups(renderer, ProbeMethod::EnvPhong { method, env }, &inputs)?;
-            for (((regime, cases), seen), out) in regimes.iter().zip(&seen).zip(&outs) {
-                let wants = parallel_map(if is_mc { 0 } else { seen.len() }, |i| {
-                    let (n, r, s) = seen[i];
-                    let e = lobe_exponent(s as f64);
-                    prepared.eval_unit(n.normalize(), r.normalize(), e, 0).rgb
-                });
+            for ((((regime, cases), seen), out), wants) in
+                regimes.iter().zip(&seen).zip(&outs).zip(&wants)
+            {
                 let mut values = Vec::new();
                 for (i, ((_, _, s), g)) in seen.iter().zip(out).enumerate() {
                     let want = if is_mc { [g[0] as f64; 3] } else { wants[i] };

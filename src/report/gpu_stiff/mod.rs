@@ -149,6 +149,23 @@ fn probe_groups(
         .collect())
 }
 
+/// `gpu(i)` for every job on this thread (the renderer's) while `cpu(i)`
+/// runs for every job on a second one: lavapipe compiles each new shader
+/// variant on one core, and the f64 twins need none of its output, so the
+/// two overlap. Both in job order; the first error of either is returned.
+fn overlapped<G, C: Send>(
+    jobs: usize,
+    mut gpu: impl FnMut(usize) -> Result<G, ReportError>,
+    cpu: impl Fn(usize) -> C + Sync,
+) -> Result<Vec<(G, C)>, ReportError> {
+    std::thread::scope(|scope| {
+        let twins = scope.spawn(|| (0..jobs).map(&cpu).collect::<Vec<C>>());
+        let outs: Result<Vec<G>, ReportError> = (0..jobs).map(&mut gpu).collect();
+        let twins = twins.join().expect("the twins' thread");
+        Ok(outs?.into_iter().zip(twins).collect())
+    })
+}
+
 /// Runs the sweep on a fresh device (validation as asked) and prints it as
 /// Markdown (per method, its worst regime first) or JSON lines.
 pub fn gpu_stiff_table(

@@ -2,7 +2,7 @@
 //! and textures, channel by channel against its f64 twin.
 
 use super::area::{as_seen, head_on};
-use super::{StiffRow, probe_groups, probe_inputs, row};
+use super::{StiffRow, overlapped, probe_groups, probe_inputs, row};
 use crate::geometry::real::V3;
 use crate::parallel::parallel_map;
 use crate::render::Renderer;
@@ -10,7 +10,7 @@ use crate::render::probe::ProbeMethod;
 use crate::report::ReportError;
 use crate::shading::cases::{above, case, touching_cases};
 use crate::shading::light_texture::LightTexture;
-use crate::technique::textured;
+use crate::technique::textured::{self, TexturedMethod};
 use crate::technique::{Case, cases_at};
 use glam::DVec3;
 use std::sync::Arc;
@@ -110,32 +110,47 @@ pub fn textured_rows(renderer: &mut Renderer) -> Result<Vec<StiffRow>, ReportErr
     let inputs: Vec<_> = regimes.iter().map(|(_, c)| probe_inputs(c)).collect();
     let mut rows = Vec::new();
     for (tex_name, tex) in textured_textures() {
+        let kernel = |method: TexturedMethod, c: &Case| {
+            let g = c.light.geom::<f64>();
+            method.technique().kernel(&textured::TexturedArgs {
+                g: &g,
+                tex: &tex,
+                p: V3::from_d(c.p),
+                n: V3::from_d(c.n),
+                r: V3::from_d(c.r),
+                s: c.s as f64,
+                param: method.param(),
+            })
+        };
+        // Per method: the shader's values, and the f64 twins (at the cases
+        // and head-on) per regime on the other cores meanwhile.
+        let per_method = overlapped(
+            methods.len(),
+            |i| {
+                let method = methods[i];
+                let probe = ProbeMethod::Textured {
+                    method,
+                    texture: &tex,
+                    lobe: method.is_phong(),
+                };
+                probe_groups(renderer, probe, &inputs)
+            },
+            |i| {
+                regimes
+                    .iter()
+                    .map(|(_, cases)| {
+                        let ks = parallel_map(cases.len(), |j| kernel(methods[i], &cases[j]));
+                        let heads =
+                            parallel_map(cases.len(), |j| kernel(methods[i], &head_on(&cases[j])));
+                        (ks, heads)
+                    })
+                    .collect::<Vec<_>>()
+            },
+        )?;
         let mut by_method: Vec<Vec<Option<StiffRow>>> = Vec::new();
-        for &method in &methods {
-            let lobe = method.is_phong();
-            let probe = ProbeMethod::Textured {
-                method,
-                texture: &tex,
-                lobe,
-            };
-            let outs = probe_groups(renderer, probe, &inputs)?;
-            let kernel = |c: &Case| {
-                let g = c.light.geom::<f64>();
-                method.technique().kernel(&textured::TexturedArgs {
-                    g: &g,
-                    tex: &tex,
-                    p: V3::from_d(c.p),
-                    n: V3::from_d(c.n),
-                    r: V3::from_d(c.r),
-                    s: c.s as f64,
-                    param: method.param(),
-                })
-            };
+        for (method, (outs, twins)) in methods.iter().zip(per_method) {
             let mut method_rows = Vec::new();
-            for ((regime, cases), out) in regimes.iter().zip(&outs) {
-                // The f64 twins on both cores (the sweep's longest part).
-                let ks = parallel_map(cases.len(), |i| kernel(&cases[i]));
-                let heads = parallel_map(cases.len(), |i| kernel(&head_on(&cases[i])));
+            for (((regime, cases), out), (ks, heads)) in regimes.iter().zip(&outs).zip(twins) {
                 let mut values = Vec::new();
                 for (((c, g), k), head) in cases.iter().zip(out).zip(ks).zip(heads) {
                     let a = c.light.area();
