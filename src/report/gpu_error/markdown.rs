@@ -169,7 +169,7 @@ fn glossy_silhouettes(m: &mut String, r: &GpuErrorReport) {
     let _ = writeln!(
         m,
         "Glossy rows render the glossy environment term alone (the diffuse environment method off) at a quarter of the report's size in each direction. Prefiltered cubes and spherical harmonics know `R` only, so they cannot clip the lobe by the horizon `n.w >= 0`; blocks and Monte Carlo do. Per glossy scene and method: `rel_rms` over the whole frame and over the silhouette's covered pixels (`n.v <= {}`), where the lobe about `R` reaches below the horizon.\n",
-        super::run::SILHOUETTE_NV
+        super::silhouette::SILHOUETTE_NV
     );
     let _ = writeln!(
         m,

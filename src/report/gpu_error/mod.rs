@@ -24,7 +24,8 @@
 //! Files: `panels` (the scenes), [`scenes`] (the families and the rows each renders), [`run`] (the
 //! measurement), [`markdown`] (the outputs), [`paper`] (the paper's
 //! experiments), `verdicts` (the paper's claims, one a function), [`plot`]
-//! (Pareto fronts and the chart).
+//! (Pareto fronts and the chart), `silhouette` (a glossy row's error at
+//! the silhouette).
 
 mod markdown;
 mod panels;
@@ -32,6 +33,7 @@ pub mod paper;
 pub mod plot;
 mod run;
 pub mod scenes;
+mod silhouette;
 mod verdicts;
 
 pub use markdown::LEVELS;

@@ -133,7 +133,6 @@ pub fn lobe_rows(
     maps: &[Environment],
     random: usize,
 ) -> Result<Vec<StiffRow>, ReportError> {
-    use crate::parallel::parallel_map;
     use crate::shading::env_phong::lobe_exponent;
     let mut rows = Vec::new();
     let dirs: Vec<DVec3> = env_normals(0)
@@ -194,30 +193,7 @@ pub fn lobe_rows(
                     &inputs,
                 )
             },
-            |i| {
-                let prepared = &prepared[i];
-                let peak_of = parallel_map(exponents.len() * dirs.len(), |k| {
-                    let (e, d) = (exponents[k / dirs.len()], dirs[k % dirs.len()]);
-                    [prepared
-                        .eval_unit(d, d, e, 0)
-                        .rgb
-                        .iter()
-                        .copied()
-                        .fold(0.0, f64::max); 3]
-                });
-                let is_mc = methods[i].is_monte_carlo();
-                let wants: Vec<Vec<[f64; 3]>> = seen
-                    .iter()
-                    .map(|seen| {
-                        parallel_map(if is_mc { 0 } else { seen.len() }, |j| {
-                            let (n, r, s) = seen[j];
-                            let e = lobe_exponent(s as f64);
-                            prepared.eval_unit(n.normalize(), r.normalize(), e, 0).rgb
-                        })
-                    })
-                    .collect();
-                (peak_of, wants)
-            },
+            |i| lobe_twins(&prepared[i], &exponents, &dirs, &seen),
         )?;
         for (method, (outs, (peak_of, wants))) in methods.iter().zip(per_method) {
             let is_mc = method.is_monte_carlo();
@@ -249,4 +225,38 @@ pub fn lobe_rows(
         }
     }
     Ok(rows)
+}
+
+/// A glossy method's f64 twin on the sweep's inputs (none for Monte Carlo):
+/// its peak per exponent and direction (`R = n = d`), then each regime's
+/// values, on the machine's cores.
+fn lobe_twins(
+    prepared: &crate::technique::env_phong::PreparedLobe<'_>,
+    exponents: &[u32],
+    dirs: &[DVec3],
+    seen: &[Vec<(DVec3, DVec3, u32)>],
+) -> (Vec<[f64; 3]>, Vec<Vec<[f64; 3]>>) {
+    use crate::parallel::parallel_map;
+    use crate::shading::env_phong::lobe_exponent;
+    let peak_of = parallel_map(exponents.len() * dirs.len(), |k| {
+        let (e, d) = (exponents[k / dirs.len()], dirs[k % dirs.len()]);
+        [prepared
+            .eval_unit(d, d, e, 0)
+            .rgb
+            .iter()
+            .copied()
+            .fold(0.0, f64::max); 3]
+    });
+    let is_mc = prepared.method.is_monte_carlo();
+    let wants = seen
+        .iter()
+        .map(|seen| {
+            parallel_map(if is_mc { 0 } else { seen.len() }, |j| {
+                let (n, r, s) = seen[j];
+                let e = lobe_exponent(s as f64);
+                prepared.eval_unit(n.normalize(), r.normalize(), e, 0).rgb
+            })
+        })
+        .collect();
+    (peak_of, wants)
 }
