@@ -136,6 +136,16 @@ fn env_key(hash: &str, m: usize) -> String {
     format!("env-{}-m{m}", hash.get(..32).unwrap_or("mem"))
 }
 
+/// An irradiance map size `irradiance_map` builds: `1..=MAX_IRRADIANCE_SIZE`.
+fn check_irradiance_size(r: usize) -> Result<(), EnvError> {
+    if r == 0 || r > MAX_IRRADIANCE_SIZE {
+        return Err(EnvError::Invalid(format!(
+            "irradiance map size must be 1..={MAX_IRRADIANCE_SIZE}, got {r}"
+        )));
+    }
+    Ok(())
+}
+
 fn irradiance_key(hash: &str, m: usize, r: usize) -> String {
     format!("irr-{}-m{m}-r{r}", hash.get(..32).unwrap_or("mem"))
 }
@@ -470,11 +480,7 @@ impl Environment {
         r: usize,
         progress: Progress,
     ) -> Result<Arc<Vec<[f64; 3]>>, EnvError> {
-        if r == 0 || r > MAX_IRRADIANCE_SIZE {
-            return Err(EnvError::Invalid(format!(
-                "irradiance map size must be 1..={MAX_IRRADIANCE_SIZE}, got {r}"
-            )));
-        }
+        check_irradiance_size(r)?;
         if let Some(map) = self.stored_irradiance_map(r) {
             progress("irradiance map from cache", 1, 1);
             return Ok(map);
@@ -517,11 +523,7 @@ impl Environment {
         r: usize,
         normals: &[DVec3],
     ) -> Result<Arc<Vec<[f64; 3]>>, EnvError> {
-        if r == 0 || r > MAX_IRRADIANCE_SIZE {
-            return Err(EnvError::Invalid(format!(
-                "irradiance map size must be 1..={MAX_IRRADIANCE_SIZE}, got {r}"
-            )));
-        }
+        check_irradiance_size(r)?;
         if let Some(map) = self.stored_irradiance_map(r) {
             return Ok(map);
         }

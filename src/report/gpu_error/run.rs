@@ -66,11 +66,6 @@ fn frame_size(o: &GpuErrorOptions, s: &ErrScene) -> (u32, u32) {
     ((o.width / d).max(1), (o.height / d).max(1))
 }
 
-/// The references of one scene, computed on first use and checked to come
-/// from the same G-buffer.
-/// A G-buffer's positions and normals.
-type GbufferKey = (Vec<[f32; 4]>, Vec<[f32; 4]>);
-
 /// A row's timed lighting-pass times, its last timed frame, and whether
 /// every timed image equalled the warm-up's.
 struct Measured {
@@ -79,28 +74,16 @@ struct Measured {
     identical: bool,
 }
 
+/// The references of one scene (its G-buffer is read once), computed on
+/// first use.
 struct RefCache {
-    gbuffer: Option<GbufferKey>,
     images: HashMap<String, Vec<[f64; 3]>>,
 }
 
 impl RefCache {
     fn new() -> RefCache {
         RefCache {
-            gbuffer: None,
             images: HashMap::new(),
-        }
-    }
-    /// Forgets every image if `frame`'s G-buffer differs from the one they
-    /// were computed on.
-    fn check(&mut self, frame: &Frame) {
-        let same = self
-            .gbuffer
-            .as_ref()
-            .is_some_and(|(p, n)| *p == frame.position && *n == frame.normal);
-        if !same {
-            self.images.clear();
-            self.gbuffer = Some((frame.position.clone(), frame.normal.clone()));
         }
     }
     #[allow(clippy::too_many_arguments)]
@@ -446,10 +429,6 @@ impl<'a> Run<'a> {
         // The row's image over the scene's G-buffer.
         let mut frame = st.gbuffer.clone();
         frame.beauty = last.beauty;
-        st.refs.check(&frame);
-        if st.refs.images.is_empty() {
-            st.source = None;
-        }
         let env = s.map.map(|k| &self.envs[k]);
         let reference = row_reference(s, row, st, &frame, env)?;
         let picture = format!(

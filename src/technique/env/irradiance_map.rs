@@ -10,6 +10,11 @@ use crate::env::{EnvError, Environment};
 
 pub struct IrradianceMap;
 
+/// `E(n)` read bilinearly from the `r`-sized `map`.
+fn lookup<'a>(r: usize, map: std::sync::Arc<Vec<[f64; 3]>>) -> Eval<'a> {
+    Box::new(move |n, _| clamped(sample_bilinear(r, &map, n)))
+}
+
 impl EnvTechnique for IrradianceMap {
     fn name(&self) -> &'static str {
         "env-irradiance-map"
@@ -19,8 +24,7 @@ impl EnvTechnique for IrradianceMap {
     }
     fn prepare<'a>(&self, env: &'a Environment, p: Option<usize>) -> Result<Eval<'a>, EnvError> {
         let r = p.unwrap_or(1);
-        let map = env.irradiance_map(r, &mut |_, _, _| {})?;
-        Ok(Box::new(move |n, _| clamped(sample_bilinear(r, &map, n))))
+        Ok(lookup(r, env.irradiance_map(r, &mut |_, _, _| {})?))
     }
     fn prepare_at<'a>(
         &self,
@@ -29,8 +33,7 @@ impl EnvTechnique for IrradianceMap {
         normals: &[glam::DVec3],
     ) -> Result<Eval<'a>, EnvError> {
         let r = p.unwrap_or(1);
-        let map = env.irradiance_map_at(r, normals)?;
-        Ok(Box::new(move |n, _| clamped(sample_bilinear(r, &map, n))))
+        Ok(lookup(r, env.irradiance_map_at(r, normals)?))
     }
     fn gpu_data(&self, env: &Environment, p: Option<usize>) -> Result<Vec<[f32; 4]>, EnvError> {
         Ok(rgb_vec4(
