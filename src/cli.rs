@@ -5,12 +5,12 @@ use anyhow::{Context, Result, bail};
 use closedlight::env::Environment;
 use closedlight::env::cache::Cache;
 use closedlight::gpu::{Gpu, GpuOptions};
-use closedlight::methods::defaults;
+use closedlight::methods::defaults::{self, RENDER_SHADOWS, VIEW_SHADOWS};
 use closedlight::render::capture::{write_exr, write_png};
 use closedlight::render::{Readback, RenderSettings, Renderer};
 use closedlight::scene::Scene;
 use closedlight::technique::AreaMethod;
-use closedlight::technique::{EnvMethod, EnvPhongMethod, TexturedMethod};
+use closedlight::technique::{EnvMethod, EnvPhongMethod, Shadows, TexturedMethod};
 use std::path::{Path, PathBuf};
 
 mod error_vs;
@@ -179,10 +179,10 @@ impl ViewArgs {
     }
 }
 
-/// `render`'s shadows without `--shadows`: accuracy first for a capture.
-pub const RENDER_SHADOWS: &str = "rt:16";
-/// `view`'s: what keeps interactive rates on lavapipe at 512x512.
-pub const VIEW_SHADOWS: &str = "pcss";
+/// `--shadows` (see [`Shadows::parse_frame`]).
+pub fn parse_shadows(s: &str) -> Result<Shadows> {
+    Shadows::parse_frame(s).map_err(|e| anyhow::anyhow!("--shadows {s}: {e}"))
+}
 
 /// `--area-method` (see [`AreaMethod::parse_frame`]).
 pub fn parse_area_method(s: &str) -> Result<Option<AreaMethod>> {
@@ -323,13 +323,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
             .background
             .parse()
             .map_err(|e: String| anyhow::anyhow!("--background: {e}"))?,
-        shadows: a
-            .look
-            .shadows
-            .as_deref()
-            .unwrap_or(RENDER_SHADOWS)
-            .parse()
-            .map_err(|e: String| anyhow::anyhow!("--shadows: {e}"))?,
+        shadows: parse_shadows(a.look.shadows.as_deref().unwrap_or(RENDER_SHADOWS))?,
         seed: a.seed,
         readback: readback_for(&a.out, a.aov),
         omit: Default::default(),

@@ -236,8 +236,9 @@ copied into the window's swapchain (FIFO), so the preview shows what capture wri
 shows the area and environment methods, each pass's GPU ms and the frame rate; the keys below
 switch methods and parameters live, step the shadow mode (off, pcss, rt:1, rt:4, rt:16; pcss by
 default, the mode that keeps interactive rates on lavapipe), toggle the background, and show the
-error view (each pixel's relative error against the f64 exact reference, unshadowed, computed at
-most 128 pixels on a side and enlarged). With ray-traced shadows each frame adds its samples to a
+error view (each pixel's relative error against the f64 exact reference, with the frame's
+shadows and glossy term, computed at most 128 pixels on a side, 64 with a glossy term, and
+enlarged). With ray-traced shadows each frame adds its samples to a
 running mean while nothing moves, so the shadows converge on screen. Left-drag orbits the camera about its target, the mouse wheel dollies, Escape or
 closing the window quits. The window resizes; the scene file is reloaded when it changes on disk
 (the camera is kept). Without a display, run it under `xvfb-run -a`. With --frames N it quits

@@ -291,12 +291,15 @@ fn the_readme_map_names_every_module_and_technique_directory() {
 /// string literal that is a registry name (`"phong-exact"`, `"env-dct:{k}"`;
 /// `none`, the frame setting, is not a method). Comments are left out.
 fn method_knowledge() -> Vec<String> {
-    use closedlight::methods::{AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, TEXTURED_METHODS};
+    use closedlight::methods::{
+        AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, SHADOW_METHODS, TEXTURED_METHODS,
+    };
     let names: BTreeSet<&str> = [
         AREA_METHODS,
         ENV_METHODS,
         ENV_PHONG_METHODS,
         TEXTURED_METHODS,
+        SHADOW_METHODS,
     ]
     .iter()
     .flat_map(|t| t.iter().map(|e| e.name))
@@ -307,6 +310,7 @@ fn method_knowledge() -> Vec<String> {
         "EnvMethod",
         "EnvPhongMethod",
         "TexturedMethod",
+        "Shadows",
     ];
     let src = Path::new(ROOT).join("src");
     let mut hits = Vec::new();

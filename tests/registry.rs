@@ -2,7 +2,9 @@
 //! docs/methods.md and `eval --help` name exactly its methods (a method added to the
 //! registry without documentation, or documented without existing, fails).
 
-use closedlight::methods::{AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, TEXTURED_METHODS};
+use closedlight::methods::{
+    AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, SHADOW_METHODS, TEXTURED_METHODS,
+};
 use std::collections::BTreeSet;
 use std::process::Command;
 
@@ -55,6 +57,7 @@ fn the_methods_doc_tables_list_exactly_the_registry() {
         readme_names("## Textured lights"),
         registry(TEXTURED_METHODS)
     );
+    assert_eq!(readme_names("## Shadows"), registry(SHADOW_METHODS));
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! shadow rays (docs/math.md section 12.2): built on the CPU when the scene
 //! loads by binned SAH (Wald, "On fast construction of SAH-based bounding
 //! volume hierarchies", 2007), traversed here in f64 (the exact shadowed
-//! reference, [`crate::render::visibility`]) and in
+//! reference, `crate::reference::visibility`) and in
 //! `shaders/inc/bvh.glsl` from the words of [`Bvh::gpu_data`], uploaded
 //! once per scene. Every triangle blocks light from both sides; triangles
 //! of zero area are left out (they cannot block a ray), so no degenerate

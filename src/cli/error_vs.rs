@@ -77,7 +77,7 @@ pub(super) fn error_vs(
     // shading alone, unshadowed.
     let shadows = match settings.shadows {
         s if reference == "exact" => s,
-        _ => closedlight::render::Shadows::Off,
+        _ => closedlight::technique::shadows::UNSHADOWED,
     };
     let compared = closedlight::render::RenderSettings {
         shadows,
@@ -98,7 +98,7 @@ pub(super) fn error_vs(
     let occlusion = occluders.as_ref().map(|o| o.exact());
     let refs = reference_image_textured(&frame, scene, (area, textured), light, occlusion, None);
     let name = if shadows.is_on() {
-        format!("{name},exact-shadowed")
+        format!("{name},{}", shadows.reference())
     } else {
         name
     };

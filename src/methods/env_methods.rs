@@ -95,6 +95,7 @@ pub const ENV_METHODS: &[Entry] = &[
             define: "DCT_EPS",
             decades: true,
             cube_bounded: false,
+            default: None,
         }),
         cpu: true,
         gpu: Some(GpuForm {
@@ -120,6 +121,7 @@ pub const ENV_METHODS: &[Entry] = &[
             define: "ENV_AUTO_EPS",
             decades: true,
             cube_bounded: false,
+            default: None,
         }),
         cpu: true,
         gpu: Some(GpuForm::chosen("ENV_AUTO", &[DATA_ENV])),
@@ -139,6 +141,7 @@ pub const ENV_METHODS: &[Entry] = &[
             define: "SH_ORDER",
             decades: false,
             cube_bounded: false,
+            default: None,
         }),
         cpu: true,
         gpu: Some(GpuForm {
@@ -164,6 +167,7 @@ pub const ENV_METHODS: &[Entry] = &[
             define: "IRR_SIZE",
             decades: false,
             cube_bounded: false,
+            default: None,
         }),
         cpu: true,
         gpu: Some(GpuForm {

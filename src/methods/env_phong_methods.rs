@@ -35,6 +35,7 @@ pub const ENV_PHONG_METHODS: &[Entry] = &[
             define: "PREFILTER_SIZE",
             decades: false,
             cube_bounded: false,
+            default: None,
         }),
         cpu: true,
         gpu: Some(GpuForm {
@@ -60,6 +61,7 @@ pub const ENV_PHONG_METHODS: &[Entry] = &[
             define: "BLOCKS_K",
             decades: false,
             cube_bounded: true,
+            default: None,
         }),
         cpu: true,
         gpu: Some(GpuForm {
@@ -85,6 +87,7 @@ pub const ENV_PHONG_METHODS: &[Entry] = &[
             define: "PHONG_SH_ORDER",
             decades: false,
             cube_bounded: false,
+            default: None,
         }),
         cpu: true,
         gpu: Some(GpuForm {

@@ -6,8 +6,8 @@ pub mod table;
 
 pub use table::{
     AREA_METHODS, DATA_SLOTS, DISPATCHES, DataSlot, Dispatch, ENV_METHODS, ENV_PHONG_METHODS,
-    Entry, FRAME_DEFINES, FrameDefine, GpuForm, Param, TEXTURED_METHODS, codegen, find, gpu_id,
-    pattern,
+    Entry, FRAME_DEFINES, FrameDefine, GpuForm, Param, SHADOW_METHODS, TEXTURED_METHODS, codegen,
+    find, gpu_id, pattern,
 };
 
 /// The frame's methods when none is named, as `render` and `view` spell
@@ -24,9 +24,14 @@ pub mod defaults {
     pub const VIEW_ENV: &str = "sh:2";
     /// `--env-phong-method`.
     pub const ENV_PHONG: &str = "prefiltered:32";
+    /// `render --shadows`: accuracy first for a capture.
+    pub const RENDER_SHADOWS: &str = "rt:16";
+    /// `view --shadows`: what keeps interactive rates on lavapipe at 512x512.
+    pub const VIEW_SHADOWS: &str = "pcss";
 }
 
-/// The GPU id of `none` in every table (it is their first GPU entry).
+/// The GPU id of `none` in every table (it is their first GPU entry), and
+/// of the shadow modes' `off`.
 pub const NONE_ID: u32 = 0;
 /// The name of both tables' frame setting "no lighting of this kind".
 pub const NONE_NAME: &str = "none";
@@ -53,6 +58,7 @@ pub fn parse(
     let value = match (entry.param, arg) {
         (None, None) => None,
         (None, Some(_)) => return Err(format!("\"{s}\": {name} takes no parameter")),
+        (Some(p), None) if p.default.is_some() => p.default,
         (Some(p), None) => {
             return Err(format!(
                 "\"{s}\": {name} needs its parameter, as in {name}:{}",

@@ -11,7 +11,8 @@
 //! methods; `n` and `px` (the pixel) for environment methods.
 //!
 //! Each kind's rows are a file of their own (`area_methods.rs`,
-//! `env_methods.rs`, `env_phong_methods.rs`, `textured_methods.rs`); the
+//! `env_methods.rs`, `env_phong_methods.rs`, `textured_methods.rs`,
+//! `shadow_methods.rs`); the
 //! GLSL the build generates from them is [`codegen`]'s. Every file here is
 //! plain data or string building with no dependencies.
 
@@ -23,6 +24,8 @@ pub mod codegen;
 mod env_methods;
 #[path = "env_phong_methods.rs"]
 mod env_phong_methods;
+#[path = "shadow_methods.rs"]
+mod shadow_methods;
 #[path = "textured_methods.rs"]
 mod textured_methods;
 
@@ -31,6 +34,7 @@ pub use area_methods::AREA_METHODS;
 pub use codegen::{DISPATCHES, Dispatch, methods_glsl};
 pub use env_methods::ENV_METHODS;
 pub use env_phong_methods::ENV_PHONG_METHODS;
+pub use shadow_methods::SHADOW_METHODS;
 pub use textured_methods::TEXTURED_METHODS;
 
 /// A method's one integer parameter.
@@ -45,12 +49,16 @@ pub struct Param {
     pub max: usize,
     /// Largest value the shader accepts.
     pub gpu_max: usize,
-    /// The preprocessor define the shader reads it from.
+    /// The preprocessor define the shader reads it from (empty: a uniform,
+    /// as `rt:N`'s ray count, which changes no variant).
     pub define: &'static str,
     /// The value `P` is written `1e-P` (an error budget in decades).
     pub decades: bool,
     /// The value may not exceed the cube's face size `M` (DCT truncation).
     pub cube_bounded: bool,
+    /// The value a name without `:value` means (`rt` is `rt:16`); `None`:
+    /// the parameter must be written.
+    pub default: Option<usize>,
 }
 
 /// How a method runs in the lighting shader.
@@ -166,6 +174,7 @@ const N_SAMPLES: Param = Param {
     define: "MC_N",
     decades: false,
     cube_bounded: false,
+    default: None,
 };
 const DCT_K: Param = Param {
     symbol: "K",
@@ -176,6 +185,7 @@ const DCT_K: Param = Param {
     define: "DCT_K",
     decades: false,
     cube_bounded: true,
+    default: None,
 };
 
 /// An area method's error budget `EPS = 1e-P`, `P` in 1 ..= 6.
@@ -188,6 +198,7 @@ const AREA_EPS: Param = Param {
     define: "AREA_EPS",
     decades: true,
     cube_bounded: false,
+    default: None,
 };
 
 /// The K values `report gpu-error` renders for every DCT method.

@@ -11,6 +11,7 @@ const TEX_K: Param = Param {
     define: "TEX_K",
     decades: false,
     cube_bounded: false,
+    default: None,
 };
 /// The K values `report gpu-error` renders for the textured block and DCT methods.
 const TEX_SWEEP: &[usize] = &[1, 2, 4, 8, 16];

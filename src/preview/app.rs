@@ -9,7 +9,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use ash::vk;
 use closedlight::env::Environment;
 use closedlight::gpu::{Gpu, Image, VkContext};
-use closedlight::render::{Present, Readback, RenderSettings, Renderer, Shadows, Timings};
+use closedlight::render::{Present, Readback, RenderSettings, Renderer, Timings};
 use closedlight::scene::Scene;
 use glam::DVec3;
 use std::path::PathBuf;
@@ -137,7 +137,7 @@ impl App {
         // Ray-traced shadows converge while nothing moves: each frame with
         // the same scene, camera and settings as the last adds its samples
         // (a new seed) to the running mean; anything else starts it again.
-        if let Shadows::Rt(_) = settings.shadows {
+        if settings.shadows.is_monte_carlo() {
             let key = format!("{settings:?} {:?} {}", self.scene.camera, self.reloads);
             let k = match &self.still {
                 Some((last, k)) if *last == key => *k + 1,

@@ -5,18 +5,9 @@ use anyhow::Result;
 use closedlight::methods::{
     AREA_METHODS, ENV_METHODS, ENV_PHONG_METHODS, ENV_PREFIX, Entry, NONE_NAME, TEXTURED_METHODS,
 };
-use closedlight::render::{Background, RenderSettings, Shadows, Timings};
+use closedlight::render::{Background, RenderSettings, Timings};
 
 /// The keys, as `view --help` and the `h` overlay list them.
-/// The shadow modes the `s` key steps through.
-const SHADOW_CYCLE: [Shadows; 5] = [
-    Shadows::Off,
-    Shadows::Pcss,
-    Shadows::Rt(1),
-    Shadows::Rt(4),
-    Shadows::Rt(16),
-];
-
 pub const KEYS: &[(&str, &str)] = &[
     ("a / A", "next / previous area method"),
     ("e / E", "next / previous environment method"),
@@ -29,7 +20,7 @@ pub const KEYS: &[(&str, &str)] = &[
         "next / previous glossy environment method (the map in specular materials)",
     ),
     ("t / T", "next / previous textured-light method"),
-    ("s", "shadows: off, pcss, rt:1, rt:4, rt:16 in turn"),
+    ("s", "next shadow mode (off, pcss, rt:1, rt:4, rt:16)"),
     ("b", "background: environment / black"),
     (
         "x",
@@ -250,8 +241,10 @@ impl Controls {
             "+" | "=" if self.has_env => self.step_param(true),
             "-" if self.has_env => self.step_param(false),
             "s" => {
-                let i = SHADOW_CYCLE.iter().position(|&m| m == s.shadows);
-                s.shadows = i.map_or(Shadows::Off, |i| SHADOW_CYCLE[(i + 1) % SHADOW_CYCLE.len()]);
+                // The registry's modes at its timed ray counts, in turn.
+                let cycle = closedlight::technique::shadows::gpu_modes(|e| e.timing);
+                let i = cycle.iter().position(|&m| m == s.shadows);
+                s.shadows = cycle[i.map_or(0, |i| (i + 1) % cycle.len())];
             }
             "b" => {
                 self.black = !self.black;
@@ -389,7 +382,7 @@ mod tests {
                 n.split(':').next().unwrap_or_default().to_string()
             })
         };
-        let kinds: [KeyKind; 4] = [
+        let kinds: [KeyKind; 5] = [
             (
                 "a",
                 AREA_METHODS,
@@ -410,9 +403,20 @@ mod tests {
                 ENV_PHONG_METHODS,
                 Box::new(move |s| family(s.env_phong_method.map(|m| m.to_string()))),
             ),
+            (
+                "s",
+                closedlight::methods::SHADOW_METHODS,
+                Box::new(|s| s.shadows.entry().name.to_string()),
+            ),
         ];
         for (key, table, name) in kinds {
-            let n = gpu_names(table).count();
+            // A method with a parameter once, but shadows: every ray count
+            // the registry times.
+            let n = if key == "s" {
+                closedlight::technique::shadows::gpu_modes(|e| e.timing).len()
+            } else {
+                gpu_names(table).count()
+            };
             let seen = visit(key, 2 * n, name);
             let got: std::collections::BTreeSet<String> = seen.iter().cloned().collect();
             assert_eq!(got, gpu_set(table), "key {key}: {seen:?}");

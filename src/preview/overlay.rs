@@ -42,12 +42,19 @@ impl Overlay {
 /// Longest side of the error view's reference (pixels): the f64 exact
 /// reference costs milliseconds a pixel with an environment.
 pub const ERROR_VIEW_SIDE: u32 = 128;
+/// The same where the frame has a glossy environment term: its reference
+/// (every texel's lobe integral) costs about 3 ms a pixel on the forest
+/// map, so that a 64-pixel view takes as long as a 128-pixel one without
+/// it (about 9 s on 2 cores, `render --error-vs exact` at both sizes).
+pub const ERROR_VIEW_GLOSSY_SIDE: u32 = 64;
 
 /// The error view: the frame rendered at most [`ERROR_VIEW_SIDE`] on its
 /// longer side, with the G-buffer read back, each pixel's relative error
 /// against the f64 exact reference (the exact frame reference for area
 /// lights, the texel sums for textured ones, `env-reference` for the
-/// environment; shadows exact) from that G-buffer, as
+/// environment, `env-phong-reference` for its glossy term, at
+/// [`ERROR_VIEW_GLOSSY_SIDE`] where there is one; shadows exact) from that
+/// G-buffer, as
 /// `render --error-out` draws it (colour bar below), enlarged to fill
 /// `s`'s size; and a line with its rms error.
 pub(super) fn error_view(
@@ -59,7 +66,15 @@ pub(super) fn error_view(
     use closedlight::reference::image::{error_image, frame_error, reference_image_textured};
     let bar = 28;
     let (w, h) = (s.width, s.height.saturating_sub(bar).max(1));
-    let k = (w.max(h) as f64 / ERROR_VIEW_SIDE as f64).max(1.0);
+    let glossy = s
+        .env_phong_method
+        .filter(|_| env.is_some() && scene.objects.iter().any(|o| o.material.has_specular()));
+    let side = if glossy.is_some() {
+        ERROR_VIEW_GLOSSY_SIDE
+    } else {
+        ERROR_VIEW_SIDE
+    };
+    let k = (w.max(h) as f64 / side as f64).max(1.0);
     let mut small = s.clone();
     small.width = ((w as f64 / k) as u32).max(1);
     small.height = ((h as f64 / k) as u32).max(1);
@@ -67,10 +82,6 @@ pub(super) fn error_view(
     // Shadows kept: the reference is then the exact shadowed one
     // (docs/math.md section 12.2), one frame of samples (no accumulation).
     small.accumulate = None;
-    // Without the glossy environment term: its reference (every texel's
-    // lobe integral) took 0.75 s a normal at s = 40 on a 64-sized map, too
-    // slow for a live view; `render --error-vs exact` measures it.
-    small.env_phong_method = None;
     let frame = renderer.render(scene, env, &small)?;
     let area = s
         .area_method
@@ -80,7 +91,7 @@ pub(super) fn error_view(
         diffuse: s
             .env_method
             .map(closedlight::technique::EnvMethod::reference),
-        glossy: None,
+        glossy: glossy.map(closedlight::technique::EnvPhongMethod::reference),
     });
     let occluders = s
         .shadows
@@ -101,8 +112,17 @@ pub(super) fn error_view(
         image::imageops::FilterType::Nearest,
     );
     let note = format!(
-        "error view ({}x{}, shadows {}): rel rms {:.2e}, max {:.2e} against f64 exact",
-        small.width, small.height, s.shadows, summary.rel_rms, summary.rel_max
+        "error view ({}x{}, shadows {}{}): rel rms {:.2e}, max {:.2e} against f64 exact",
+        small.width,
+        small.height,
+        s.shadows,
+        if glossy.is_some() {
+            ", glossy term"
+        } else {
+            ""
+        },
+        summary.rel_rms,
+        summary.rel_max
     );
     Ok((big, note))
 }

@@ -154,7 +154,7 @@ impl Renderer {
         let textured_m = shaded(s.textured_method, variant.textured);
         let diffuse = shaded(s.env_method, variant.env);
         let glossy = shaded(s.env_phong_method, variant.env_phong);
-        let shadows = Some(s.shadows).filter(|sh| sh.mode() == variant.shadows);
+        let shadows = Some(s.shadows).filter(|sh| sh.mode() == Ok(variant.shadows));
         // Every part of the frame that may read frame data.
         let parts: Vec<&dyn FrameData> = [
             area.as_ref().map(|m| m as &dyn FrameData),

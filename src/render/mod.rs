@@ -18,12 +18,11 @@ mod shaders;
 pub mod shadow;
 pub mod targets;
 pub mod tonemap;
-pub mod visibility;
 
+pub use crate::technique::Shadows;
 pub use background::Background;
 pub use renderer::{Present, Renderer, RendererStats};
 pub use tonemap::Tonemap;
-pub use visibility::Shadows;
 
 use crate::env::Environment;
 use crate::gpu::GpuError;
@@ -141,7 +140,8 @@ impl Default for RenderSettings {
             exposure_ev: 0.0,
             tonemap: Tonemap::PbrNeutral,
             background: Background::default(),
-            shadows: Shadows::Pcss,
+            shadows: Shadows::parse_frame(crate::methods::defaults::VIEW_SHADOWS)
+                .expect("the view's default shadows parse (technique tests)"),
             seed: 1,
             readback: Readback::ALL,
             omit: Omissions::ALL,
@@ -202,8 +202,9 @@ pub struct Variant {
     pub cube_size: usize,
     /// The scene has point lights (and area lighting is on).
     pub punctual_lights: bool,
-    /// The shadow mode (`SHADOW_*`; off unless some light is shaded by a
-    /// closed form or, ray-traced, the map's light is shaded).
+    /// The shadow mode's GPU id (the `SHADOWS` define; off unless some
+    /// light is shaded by a closed form or, ray-traced, the map's light is
+    /// shaded).
     pub shadows: u32,
     /// Some material has a specular term (`SPECULAR`; 0 leaves the lobe
     /// integrals out).
@@ -254,6 +255,7 @@ impl Variant {
             _ => (NONE_ID, None),
         };
         let lit = area != NONE_ID || textured != NONE_ID;
+        let shadow_mode = s.shadows.mode().map_err(RenderError::Unsupported)?;
         let mut v = Variant {
             area,
             area_param,
@@ -267,10 +269,11 @@ impl Variant {
             punctual_lights: area != NONE_ID
                 && !baseline
                 && (!scene.punctual_lights.is_empty() || !s.omit.punctual_loop),
+            // `off` is the first mode, as `none` is every table's first.
             shadows: if lit && !baseline {
-                s.shadows.mode()
+                shadow_mode
             } else {
-                SHADOW_OFF
+                NONE_ID
             },
             specular: !s.omit.specular || scene.objects.iter().any(|o| o.material.has_specular()),
             emissive: scene.objects.iter().any(|o| o.material.has_emission()),
@@ -290,11 +293,11 @@ impl Variant {
         }
         // Ray-traced shadows also shadow the environment's light, so a
         // frame lit by a map alone traces rays too (PCSS has no cube for it).
-        if matches!(s.shadows, Shadows::Rt(_))
+        if s.shadows.technique().traces_rays()
             && !baseline
             && (v.env != NONE_ID || v.env_phong != NONE_ID)
         {
-            v.shadows = SHADOW_RT;
+            v.shadows = shadow_mode;
         }
         Ok(v)
     }
@@ -515,32 +518,27 @@ pub struct Frame {
 /// integer-only method, a two-sided textured light, too many lights, an
 /// image size out of range.
 fn check_frame(scene: &Scene, s: &RenderSettings, variant: Variant) -> Result<(), RenderError> {
-    if s.area_method.is_some_and(|m| m.needs_integer_shininess()) {
-        for o in &scene.objects {
-            if o.material.shininess.fract() != 0.0 {
-                return Err(RenderError::Unsupported(format!(
-                    "{}: shininess {} is not an integer, which {} needs",
-                    o.name,
-                    o.material.shininess,
-                    s.area_method.map(|m| m.to_string()).unwrap_or_default()
-                )));
-            }
+    // The frame's methods that take only integer shininess (a textured
+    // method where the frame shades textured lights).
+    let integer_only = [
+        s.area_method
+            .filter(|m| m.integer_shininess_max().is_some())
+            .map(|m| m.to_string()),
+        s.textured_method
+            .filter(|m| variant.textured != NONE_ID && m.integer_shininess_max().is_some())
+            .map(|m| m.to_string()),
+    ];
+    for method in integer_only.iter().flatten() {
+        if let Some(o) = scene
+            .objects
+            .iter()
+            .find(|o| o.material.shininess.fract() != 0.0)
+        {
+            return Err(RenderError::Unsupported(format!(
+                "{}: shininess {} is not an integer, which {method} needs",
+                o.name, o.material.shininess,
+            )));
         }
-    }
-    let integer_textured = variant.textured != NONE_ID
-        && s.textured_method
-            .is_some_and(|m| m.is_phong() && m.technique().integer_shininess());
-    if let Some(o) = scene
-        .objects
-        .iter()
-        .find(|o| integer_textured && o.material.shininess.fract() != 0.0)
-    {
-        return Err(RenderError::Unsupported(format!(
-            "{}: shininess {} is not an integer, which {} needs",
-            o.name,
-            o.material.shininess,
-            s.textured_method.map(|m| m.to_string()).unwrap_or_default()
-        )));
     }
     if let Some(i) = scene
         .lights

@@ -12,7 +12,7 @@ use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, material_records, uplo
 use super::shaders::*;
 use super::shadow::{SHADOW_DEPTH_FORMAT, SHADOW_FORMAT, SHADOW_SIZE, ShadowAtlas, casters};
 use super::targets::{AOV_FORMAT, DEPTH_FORMAT, GBUF_FORMATS, HDR_FORMAT, LDR_FORMAT, Targets};
-use super::{Frame, RenderError, RenderSettings, Shadows, Variant};
+use super::{Frame, RenderError, RenderSettings, Variant};
 use crate::env::Environment;
 use crate::gpu::barrier::{self, SHADER_READ, TRANSFER_SRC, subresource};
 use crate::gpu::{Buffer, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Sampler};
@@ -396,7 +396,8 @@ impl Renderer {
             self.generation.1 += 1;
         }
         // The BVH: built once per scene upload, when a frame first traces rays.
-        if variant.shadows == SHADOW_RT
+        let shadow_mode = crate::technique::shadows::by_id(variant.shadows);
+        if shadow_mode.traces_rays()
             && self
                 .scene
                 .as_mut()
@@ -431,21 +432,17 @@ impl Renderer {
             self.data_base,
             depth,
         );
-        if let (Some(b), Shadows::Rt(n), true) = (
+        if let (Some(b), n @ 1.., true) = (
             self.scene.as_ref().and_then(|g| g.bvh.as_ref()),
-            s.shadows,
-            variant.shadows == SHADOW_RT,
+            s.shadows.rays(),
+            shadow_mode.traces_rays(),
         ) {
             // Environment rays where the map's sampling table is laid out.
-            let env_rays = if self.data_base[DATA_ENV_SAMPLER.index].is_some() {
-                n
-            } else {
-                0
-            };
+            let env_rays = n * self.data_base[DATA_ENV_SAMPLER.index].is_some() as u32;
             uniform.shadow_params = [n, b.first_triangle, b.triangles, env_rays];
         }
         self.uniforms.write(&[uniform]);
-        let shadow_casters = if variant.shadows == SHADOW_PCSS {
+        let shadow_casters = if shadow_mode.renders_cubes() {
             casters(&lights, &scene.punctual_lights)
         } else {
             Vec::new()

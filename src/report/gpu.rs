@@ -55,7 +55,7 @@ impl Row {
             env,
             glossy: None,
             point: false,
-            shadows: Shadows::Off,
+            shadows: crate::technique::shadows::UNSHADOWED,
             omit: Omissions::ALL,
         }
     }
@@ -261,12 +261,8 @@ fn timing_rows() -> Vec<Row> {
         full_glossy = full_glossy.glossy(m);
     }
     rows.push(full_glossy);
-    for shadows in [
-        Shadows::Pcss,
-        Shadows::Rt(1),
-        Shadows::Rt(4),
-        Shadows::Rt(16),
-    ] {
+    let modes = crate::technique::shadows::gpu_modes(|e| e.timing);
+    for shadows in modes.into_iter().filter(|m| m.is_on()) {
         rows.push(Row {
             shadows,
             ..Row::new(format!("full: {a} + {e} + shadows {shadows}"), area, env_m)

@@ -32,6 +32,13 @@ pub trait Handle: Copy + fmt::Display + fmt::Debug + PartialEq + 'static {
     /// The method its error is measured against: the exact one of its
     /// quantity (`eval`'s reference and `render --error-vs exact`'s).
     fn reference(self) -> Self;
+    /// The largest shininess it takes if it takes only integers (`None`:
+    /// any, or no shininess at all; the glossy environment methods round
+    /// and clamp it themselves).
+    fn integer_shininess_max(self) -> Option<f64>;
+    /// Whether it is a Monte Carlo estimate: its value depends on the seed,
+    /// and frames with new seeds average towards its expectation.
+    fn is_monte_carlo(self) -> bool;
     /// The registry names of the kind's technique files, registered or not.
     fn technique_names() -> Vec<&'static str>;
 }
@@ -95,9 +102,11 @@ pub fn check_registry<H: Handle>() {
         // A GPU-only entry (the point baseline) parses in the GPU range.
         let back: H = parse(&name, !e.cpu).unwrap_or_else(|err| panic!("{name}: {err}"));
         assert_eq!(back, h, "{name}");
-        // Its reference is a CPU method of the kind, its own reference.
+        // Its reference is a CPU method of the kind, its own reference, and
+        // exact: no Monte Carlo estimate.
         let r = h.reference();
         assert!(r.entry().cpu && r.reference() == r, "{name}: reference {r}");
+        assert!(!r.is_monte_carlo(), "{name}: reference {r} is Monte Carlo");
     }
     for name in H::technique_names() {
         assert!(
@@ -135,6 +144,12 @@ macro_rules! kind_handle {
             }
             fn reference(self) -> Self {
                 <$handle>::reference(self)
+            }
+            fn integer_shininess_max(self) -> Option<f64> {
+                <$handle>::integer_shininess_max(self)
+            }
+            fn is_monte_carlo(self) -> bool {
+                <$handle>::is_monte_carlo(self)
             }
         }
 

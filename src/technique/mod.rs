@@ -19,6 +19,7 @@ pub mod data;
 pub mod env;
 pub mod env_phong;
 pub mod handle;
+pub mod shadows;
 pub mod textured;
 
 pub use crate::shading::cases::{self, Case, cases_at, stiff_cases};
@@ -28,6 +29,7 @@ pub use area::{
 };
 pub use env::{EnvMethod, EnvTechnique, Prepared};
 pub use env_phong::{EnvPhongMethod, EnvPhongTechnique, PreparedLobe};
+pub use shadows::Shadows;
 pub use textured::{TexturedMethod, TexturedTechnique, evaluate_textured};
 
 #[cfg(test)]
@@ -42,6 +44,7 @@ mod tests {
         handle::check_registry::<TexturedMethod>();
         handle::check_registry::<EnvMethod>();
         handle::check_registry::<EnvPhongMethod>();
+        handle::check_registry::<Shadows>();
     }
 
     /// Every slot a GPU method's registry row declares has its data (the
@@ -125,6 +128,9 @@ mod tests {
             EnvPhongMethod::parse_frame(d::ENV_PHONG),
             Ok(Some(_))
         ));
+        for s in [d::RENDER_SHADOWS, d::VIEW_SHADOWS] {
+            assert!(Shadows::parse_frame(s).is_ok_and(Shadows::is_on), "{s}");
+        }
     }
 
     #[test]
@@ -135,5 +141,6 @@ mod tests {
         check_declared_slots::<TexturedMethod>(&env);
         check_declared_slots::<EnvMethod>(&env);
         check_declared_slots::<EnvPhongMethod>(&env);
+        check_declared_slots::<Shadows>(&env);
     }
 }

@@ -11,19 +11,11 @@ use crate::shading::light_texture::LightTexture;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// The shadow modes of the shadowed panel (`quick`: off, pcss, rt:4).
-pub const SHADOW_ROWS: [Shadows; 7] = [
-    Shadows::Off,
-    Shadows::Pcss,
-    Shadows::Rt(1),
-    Shadows::Rt(4),
-    Shadows::Rt(16),
-    Shadows::Rt(64),
-    Shadows::Rt(256),
-];
-
-/// The families of the shadowed panel's rows, for the chart's colours.
-pub const SHADOW_FAMILIES: [&str; 3] = ["off", "pcss", "rt"];
+/// The shadow modes of the shadowed panel: the registry's sweep (`quick`:
+/// its quick counts).
+pub fn shadow_rows(quick: bool) -> Vec<Shadows> {
+    crate::technique::shadows::gpu_modes(if quick { |e| e.report } else { |e| e.sweep })
+}
 
 /// The sphere (radius 0.6, 0.4 above the floor) over a floor under a
 /// 1.5-wide square light 3 up, as the shadow tests have it.

@@ -134,7 +134,12 @@ fn colour(family: &str) -> RGBColor {
     let area = gpu_names(crate::methods::AREA_METHODS);
     let env = gpu_names(crate::methods::ENV_METHODS);
     let glossy = gpu_names(crate::methods::ENV_PHONG_METHODS);
-    let shadow = super::scenes::SHADOW_FAMILIES.to_vec();
+    // The shadow modes from the first: `off` is a row of the panel.
+    let shadow: Vec<&str> = crate::methods::SHADOW_METHODS
+        .iter()
+        .filter(|e| e.gpu.is_some())
+        .map(|e| e.name)
+        .collect();
     let k = [area, env, glossy, shadow]
         .iter()
         .find_map(|t| t.iter().position(|n| *n == family))

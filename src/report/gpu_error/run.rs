@@ -49,7 +49,7 @@ fn settings(
         textured_method: row.and_then(|r| r.textured),
         env_method: row.and_then(|r| r.env),
         env_phong_method: row.and_then(|r| r.glossy),
-        shadows: row.map_or(crate::render::Shadows::Off, |r| r.shadows),
+        shadows: row.map_or(crate::technique::shadows::UNSHADOWED, |r| r.shadows),
         readback: Readback {
             ldr: false,
             hdr: true,

@@ -206,7 +206,10 @@ impl RefKind {
     }
     pub(super) fn name(self) -> &'static str {
         if self == RefKind::Shadowed {
-            return "exact-shadowed";
+            return crate::technique::shadows::UNSHADOWED
+                .reference()
+                .entry()
+                .name;
         }
         if let Some(t) = self.textured() {
             return t.technique().name();
@@ -346,11 +349,7 @@ impl Row {
     fn shadow(shadows: Shadows) -> Row {
         Row {
             method: shadows.to_string(),
-            family: match shadows {
-                Shadows::Off => "off",
-                Shadows::Pcss => "pcss",
-                Shadows::Rt(_) => "rt",
-            },
+            family: shadows.entry().name,
             area: Some(FRAME_REFERENCE),
             textured: None,
             env: Some(EnvMethod::Dct(8)),
@@ -381,11 +380,7 @@ pub fn rows(family: Family, quick: bool) -> Vec<Row> {
             .collect();
     }
     if family == Family::Shadowed {
-        return SHADOW_ROWS
-            .iter()
-            .filter(|m| !quick || matches!(m, Shadows::Off | Shadows::Pcss | Shadows::Rt(4)))
-            .map(|&m| Row::shadow(m))
-            .collect();
+        return shadow_rows(quick).into_iter().map(Row::shadow).collect();
     }
     if family.is_glossy() {
         let mut v = Vec::new();

@@ -233,11 +233,6 @@ impl AreaMethod {
         self.technique().sampler().is_some()
     }
 
-    /// Whether the method takes only integer shininess.
-    pub fn needs_integer_shininess(self) -> bool {
-        self.technique().integer_shininess_max().is_some()
-    }
-
     /// The largest shininess it takes, if it takes only integers.
     pub fn integer_shininess_max(self) -> Option<f64> {
         self.technique().integer_shininess_max()

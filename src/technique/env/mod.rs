@@ -195,6 +195,11 @@ impl EnvMethod {
         self.technique().is_monte_carlo()
     }
 
+    /// None: it takes no shininess.
+    pub fn integer_shininess_max(self) -> Option<f64> {
+        None
+    }
+
     /// Parses a name the shader accepts (parameter within its GPU range).
     pub fn parse_gpu(s: &str) -> Result<EnvMethod, EnvError> {
         handle::parse(s, true)

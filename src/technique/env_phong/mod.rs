@@ -125,6 +125,12 @@ impl EnvPhongMethod {
         self.technique().is_monte_carlo()
     }
 
+    /// None: it takes any shininess, rounded and clamped to
+    /// `MAX_SHININESS` ([`lobe_exponent`]).
+    pub fn integer_shininess_max(self) -> Option<f64> {
+        None
+    }
+
     /// Parses a name the shader accepts (parameter within its GPU range).
     pub fn parse_gpu(s: &str) -> Result<EnvPhongMethod, EnvError> {
         handle::parse(s, true)

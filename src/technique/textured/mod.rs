@@ -132,6 +132,17 @@ impl TexturedMethod {
         self.quantity() == Quantity::Lobe
     }
 
+    /// The largest shininess it takes if it takes only integers: the
+    /// exact lobe forms' (an `E` method takes no shininess).
+    pub fn integer_shininess_max(self) -> Option<f64> {
+        (self.is_phong() && self.technique().integer_shininess()).then_some(EXACT_MAX_SHININESS)
+    }
+
+    /// None is (Monte Carlo on a textured light is an area method's).
+    pub fn is_monte_carlo(self) -> bool {
+        false
+    }
+
     /// The method that gives `E` when shading with this one.
     pub fn irradiance_method(self) -> TexturedMethod {
         self.technique().irradiance_pair(self.param())
@@ -237,9 +248,9 @@ pub fn check_textured_inputs(
         }
         None => (n, 0.0),
     };
-    if method.is_phong()
-        && method.technique().integer_shininess()
-        && (s.fract() != 0.0 || s > EXACT_MAX_SHININESS)
+    if method
+        .integer_shininess_max()
+        .is_some_and(|max| s.fract() != 0.0 || s > max)
     {
         return Err(ShadingError::Invalid(format!(
             "{method} needs an integer shininess <= {EXACT_MAX_SHININESS}, got {s}"
