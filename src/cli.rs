@@ -7,7 +7,7 @@ use closedlight::env::cache::Cache;
 use closedlight::gpu::{Gpu, GpuOptions};
 use closedlight::methods::defaults::{self, RENDER_SHADOWS, VIEW_SHADOWS};
 use closedlight::render::capture::{write_exr, write_png};
-use closedlight::render::{Readback, RenderSettings, Renderer};
+use closedlight::render::{Accumulation, Readback, RenderSettings, Renderer, render_accumulated};
 use closedlight::scene::Scene;
 use closedlight::technique::AreaMethod;
 use closedlight::technique::{EnvMethod, EnvPhongMethod, Shadows, TexturedMethod};
@@ -54,9 +54,24 @@ pub struct RenderArgs {
     #[arg(long)]
     pub timings: bool,
     /// Render this many frames and report the median time of each pass (the first
-    /// frame includes the driver's shader compilation on lavapipe).
+    /// frame includes the driver's shader compilation on lavapipe; with --spp, each frame's
+    /// last sample).
     #[arg(long, default_value_t = 1)]
     pub frames: usize,
+    /// Samples per pixel: render N frames, each with the camera moved by a sub-pixel offset
+    /// (the R2 sequence through --filter) and its own seed (new shadow rays and Monte Carlo
+    /// samples), and average them in linear radiance before the tonemap: anti-aliased
+    /// silhouettes and texture detail, and the grain of rt:N and mc:N averaged down. The
+    /// last frame is sample 0, at pixel centres: the AOVs and --error-vs read its G-buffer.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    pub spp: u32,
+    /// The reconstruction filter --spp draws its offsets from: box (uniform over the pixel)
+    /// or tent (radius one pixel, reaching the neighbours' centres: smoother edges).
+    #[arg(long, default_value = "box")]
+    pub filter: String,
+    /// Print no progress (--spp renders longer than two seconds show it on stderr).
+    #[arg(long)]
+    pub quiet: bool,
     #[command(flatten)]
     pub look: LookArgs,
     /// Monte Carlo seed (env method mc:N).
@@ -169,6 +184,9 @@ impl ViewArgs {
             error_vs: None,
             error_out: None,
             frames: self.frames,
+            spp: 1,
+            filter: "box".into(),
+            quiet: true,
             look: LookArgs {
                 shadows: self.look.shadows.clone().or(Some(VIEW_SHADOWS.into())),
                 ..self.look.clone()
@@ -328,6 +346,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         readback: readback_for(&a.out, a.aov),
         omit: Default::default(),
         accumulate: None,
+        jitter: [0.0; 2],
     };
     Ok(Prepared {
         scene,
@@ -382,12 +401,28 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.frames == 0 {
         bail!("--frames must be at least 1");
     }
-    let mut frame = renderer.render(&scene, env.as_ref(), &settings)?;
-    let mut all = vec![frame.timings];
-    for _ in 1..a.frames {
-        frame = renderer.render(&scene, env.as_ref(), &settings)?;
-        all.push(frame.timings);
+    let accumulation = Accumulation {
+        spp: a.spp,
+        filter: a
+            .filter
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("--filter: {e}"))?,
+        progress: !a.quiet,
+    };
+    let mut all = Vec::new();
+    let mut frame = None;
+    for _ in 0..a.frames {
+        let f = render_accumulated(
+            &mut renderer,
+            &scene,
+            env.as_ref(),
+            &settings,
+            &accumulation,
+        )?;
+        all.push(f.timings);
+        frame = Some(f);
     }
+    let frame = frame.expect("--frames is at least 1");
     let median = |f: fn(&closedlight::render::Timings) -> f64| {
         let mut v: Vec<f64> = all.iter().flatten().map(f).collect();
         v.sort_by(|a, b| a.total_cmp(b));
@@ -426,7 +461,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.timings {
         println!(
             "{}",
-            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "area_method": a.area_method, "env_method": a.env_method, "shadow_ms": median(|t| t.shadow_ms), "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>(), "shadows": settings.shadows.to_string(), "bvh": renderer.stats().bvh})
+            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "spp": a.spp, "area_method": a.area_method, "env_method": a.env_method, "shadow_ms": median(|t| t.shadow_ms), "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>(), "shadows": settings.shadows.to_string(), "bvh": renderer.stats().bvh})
         );
     }
     Ok(())

@@ -444,7 +444,10 @@ pub(super) fn frame_uniform(
             1.0,
         ],
         clip_to_camera: (glam::DMat4::from_translation(-cam)
-            * scene.camera.clip_to_world(w as f64 / h as f64, depth))
+            * scene
+                .camera
+                .world_to_clip_jittered((w, h), depth, s.jitter)
+                .inverse())
         .as_mat4()
         .to_cols_array(),
         background,

@@ -6,6 +6,7 @@
 //! frames ([`renderer`], [`scene_gpu`], [`targets`]); a frame reads back
 //! only what its caller asks for ([`Readback`]).
 
+pub mod accumulate;
 pub mod background;
 pub mod capture;
 pub mod frame_data;
@@ -20,6 +21,7 @@ pub mod targets;
 pub mod tonemap;
 
 pub use crate::technique::Shadows;
+pub use accumulate::{Accumulation, PixelFilter, render_accumulated};
 pub use background::Background;
 pub use renderer::{Present, Renderer, RendererStats};
 pub use tonemap::Tonemap;
@@ -85,6 +87,10 @@ pub struct RenderSettings {
     /// device without `independentBlend` does not accumulate with AOVs
     /// read back (each frame is then its own).
     pub accumulate: Option<u32>,
+    /// Every sample's offset from its pixel's centre, in pixels (x right,
+    /// y down the image): the sub-pixel jitter of one frame of
+    /// `render --spp` ([`accumulate`]); `[0, 0]` samples pixel centres.
+    pub jitter: [f64; 2],
 }
 
 /// Work a frame leaves out when its scene does not need it. Each is exact:
@@ -146,6 +152,7 @@ impl Default for RenderSettings {
             readback: Readback::ALL,
             omit: Omissions::ALL,
             accumulate: None,
+            jitter: [0.0; 2],
         }
     }
 }

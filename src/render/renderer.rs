@@ -245,6 +245,12 @@ impl Renderer {
         }))
     }
 
+    /// Whether the device blends each attachment on its own: accumulating
+    /// frames with AOVs needs it ([`RenderSettings::accumulate`]).
+    pub fn independent_blend(&self) -> bool {
+        self.gpu.independent_blend
+    }
+
     /// How often the persistent state was (re)made: what a test of "nothing
     /// is recreated that did not change" reads.
     pub fn stats(&self) -> RendererStats {
@@ -497,7 +503,8 @@ impl Renderer {
             settings: s,
             world_to_clip: scene
                 .camera
-                .world_to_clip(t.width as f64 / t.height as f64, self.depth_range)
+                .world_to_clip_jittered((t.width, t.height), self.depth_range, s.jitter)
+                .as_mat4()
                 .to_cols_array(),
             queries: self.queries.raw,
             accumulated: match (s.accumulate, self.accumulated) {

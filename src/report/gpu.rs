@@ -396,6 +396,7 @@ fn measure(
                 readback: crate::render::Readback::NONE,
                 omit: row.omit,
                 accumulate: None,
+                jitter: [0.0; 2],
             };
             if round == 0 {
                 renderer.render(scene, Some(env), &settings)?; // warm-up: driver shader compile

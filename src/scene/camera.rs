@@ -31,6 +31,31 @@ impl Camera {
         self.world_to_clip_f64(aspect, depth).as_mat4()
     }
 
+    /// [`Camera::world_to_clip`] in f64 for a `width x height` image whose
+    /// samples sit `offset` pixels from the pixel centres (x right, y down
+    /// the image): a translation in clip space after the projection, the
+    /// sub-pixel jitter of `render --spp`. A zero offset leaves the matrix
+    /// as it is, bit for bit.
+    pub fn world_to_clip_jittered(
+        &self,
+        (width, height): (u32, u32),
+        depth: (f64, f64),
+        offset: [f64; 2],
+    ) -> DMat4 {
+        let m = self.world_to_clip_f64(width as f64 / height as f64, depth);
+        if offset == [0.0, 0.0] {
+            return m;
+        }
+        // Moving the image by -d moves the sample that a pixel centre
+        // takes by +d (Vulkan's clip y points down the image).
+        let d = DVec3::new(
+            -2.0 * offset[0] / width as f64,
+            -2.0 * offset[1] / height as f64,
+            0.0,
+        );
+        DMat4::from_translation(d) * m
+    }
+
     /// The inverse of [`Camera::world_to_clip`], inverted in f64.
     pub fn clip_to_world(&self, aspect: f64, depth: (f64, f64)) -> DMat4 {
         self.world_to_clip_f64(aspect, depth).inverse()

@@ -80,6 +80,7 @@ pub fn render(
         readback: closedlight::render::Readback::ALL,
         omit: Default::default(),
         accumulate: None,
+        jitter: [0.0; 2],
     };
     let frame = r.render(scene, env, &settings).unwrap();
     let msgs = gpu.validation_messages();

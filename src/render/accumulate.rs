@@ -1,0 +1,205 @@
+//! Sub-pixel accumulation (`render --spp N`; docs/rendering.md, "Samples
+//! per pixel"): `N` frames, each with its camera moved by a sub-pixel
+//! offset and its own seed, averaged in linear radiance in the HDR target
+//! (the renderer's running mean, [`RenderSettings::accumulate`]). The
+//! offsets are the R2 sequence (Roberts 2018, the plastic number's
+//! rank-1 lattice) turned so that sample 0 lies at the pixel centre, drawn
+//! through the reconstruction filter's inverse distribution per axis: the
+//! average of equally weighted samples so drawn is the filter-weighted
+//! mean over the pixel's neighbourhood (filter importance sampling,
+//! Ernst, Stamminger and Greiner 2006). The last frame rendered is sample
+//! 0, so the AOVs read back with it are the G-buffer at pixel centres.
+
+use super::{Frame, RenderError, RenderSettings, Renderer};
+use crate::env::Environment;
+use crate::scene::Scene;
+use std::fmt;
+use std::str::FromStr;
+
+/// The reconstruction filter a pixel's samples are drawn from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PixelFilter {
+    /// Uniform over the pixel's own square: each pixel the mean of the
+    /// radiance over its footprint, no overlap.
+    #[default]
+    Box,
+    /// The separable tent `(1 - |x|)(1 - |y|)` of radius one pixel: each
+    /// sample reaches the neighbouring pixels' centres, smoother edges and
+    /// a slightly softer image.
+    Tent,
+}
+
+impl fmt::Display for PixelFilter {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(match self {
+            PixelFilter::Box => "box",
+            PixelFilter::Tent => "tent",
+        })
+    }
+}
+
+impl FromStr for PixelFilter {
+    type Err = String;
+    fn from_str(s: &str) -> Result<PixelFilter, String> {
+        match s {
+            "box" => Ok(PixelFilter::Box),
+            "tent" => Ok(PixelFilter::Tent),
+            _ => Err(format!("filter \"{s}\": expected box or tent")),
+        }
+    }
+}
+
+/// The plastic number `g` (the real root of `x^3 = x + 1`): R2's
+/// generators are `1/g` and `1/g^2`.
+const PLASTIC: f64 = 1.324_717_957_244_746;
+
+/// Sample `k`'s point of the unit square: R2 shifted by one half, so that
+/// sample 0 is `(0.5, 0.5)`.
+pub fn r2_pixel_point(k: u32) -> [f64; 2] {
+    let a = [1.0 / PLASTIC, 1.0 / (PLASTIC * PLASTIC)];
+    a.map(|a| (0.5 + k as f64 * a).fract())
+}
+
+impl PixelFilter {
+    /// The offset from the pixel centre (pixels) of `u in [0, 1)` on one
+    /// axis: the filter's inverse distribution; `u = 0.5` gives 0.
+    pub fn inverse_cdf(self, u: f64) -> f64 {
+        match self {
+            PixelFilter::Box => u - 0.5,
+            // The tent's distribution is 2u = (1 + x)^2 below its peak.
+            PixelFilter::Tent if u < 0.5 => (2.0 * u).sqrt() - 1.0,
+            PixelFilter::Tent => 1.0 - (2.0 * (1.0 - u)).sqrt(),
+        }
+    }
+
+    /// Sample `k`'s offset from the pixel centre, in pixels (x right, y
+    /// down the image); sample 0's is `(0, 0)`.
+    pub fn subpixel_offset(self, k: u32) -> [f64; 2] {
+        r2_pixel_point(k).map(|u| self.inverse_cdf(u))
+    }
+}
+
+/// How a sub-pixel accumulation goes: the samples per pixel, the filter,
+/// and whether it reports its progress.
+#[derive(Clone, Copy, Debug)]
+pub struct Accumulation {
+    pub spp: u32,
+    pub filter: PixelFilter,
+    /// Print progress on stderr once a render has taken two seconds.
+    pub progress: bool,
+}
+
+/// `s`'s frame as the mean of `a.spp` jittered frames: sample `j` has
+/// offset `a.filter.subpixel_offset(j)` and seed `s.seed + j`, so that its
+/// shadow rays and Monte Carlo samples are new; with one sample this is
+/// `renderer.render(s)` exactly. The frame returned is the last one, sample
+/// 0 (pixel centres, `s`'s seed), with the mean image and the AOVs of its
+/// G-buffer; its timings are that frame's.
+pub fn render_accumulated(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    env: Option<&Environment>,
+    s: &RenderSettings,
+    a: &Accumulation,
+) -> Result<Frame, RenderError> {
+    if a.spp <= 1 {
+        return renderer.render(scene, env, s);
+    }
+    if s.readback.gbuffer && !renderer.independent_blend() {
+        return Err(RenderError::Unsupported(
+            "accumulating samples with AOVs needs independentBlend, which this device lacks".into(),
+        ));
+    }
+    let start = std::time::Instant::now();
+    let mut shown = None;
+    let mut frame = None;
+    for i in 0..a.spp {
+        // Sample 0 last: its frame's AOVs are read at pixel centres.
+        let j = (i + 1) % a.spp;
+        let last = i + 1 == a.spp;
+        let sample = RenderSettings {
+            seed: s.seed.wrapping_add(j),
+            jitter: a.filter.subpixel_offset(j),
+            accumulate: Some(i),
+            readback: if last {
+                s.readback
+            } else {
+                super::Readback {
+                    ldr: false,
+                    hdr: false,
+                    // The same variant every frame (no second compile).
+                    gbuffer: s.readback.gbuffer,
+                }
+            },
+            ..s.clone()
+        };
+        frame = Some(renderer.render(scene, env, &sample)?);
+        let t = start.elapsed().as_secs_f64();
+        if a.progress && t > 2.0 && shown.is_none_or(|at| t - at >= 0.5 || last) {
+            let left = t / (i + 1) as f64 * (a.spp - i - 1) as f64;
+            eprint!(
+                "\rclosedlight: {}/{} samples, {t:.1} s, about {left:.0} s left   ",
+                i + 1,
+                a.spp
+            );
+            shown = Some(t);
+        }
+    }
+    if shown.is_some() {
+        eprintln!();
+    }
+    Ok(frame.expect("spp > 1 frames rendered"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sample 0 is the pixel centre; the offsets stay within the filter's
+    /// support; their mean is the centre and their distribution the
+    /// filter's (the fraction within half a pixel: 1 for the box, 3/4 for
+    /// the tent's marginal, per axis), to the R2 lattice's discrepancy at
+    /// 4096 points (within 1e-3).
+    #[test]
+    fn offsets_follow_the_filter() {
+        for (f, radius, inner) in [(PixelFilter::Box, 0.5, 1.0), (PixelFilter::Tent, 1.0, 0.75)] {
+            assert_eq!(f.subpixel_offset(0), [0.0, 0.0]);
+            let n = 4096;
+            let mut mean = [0.0; 2];
+            let mut within = [0usize; 2];
+            for k in 0..n {
+                let o = f.subpixel_offset(k);
+                for a in 0..2 {
+                    assert!(o[a].abs() <= radius, "{f} {k}: {o:?}");
+                    mean[a] += o[a] / n as f64;
+                    within[a] += (o[a].abs() < 0.5) as usize;
+                }
+            }
+            for a in 0..2 {
+                assert!(mean[a].abs() < 1e-3, "{f}: mean {mean:?}");
+                let frac = within[a] as f64 / n as f64;
+                assert!(
+                    (frac - inner).abs() < 1e-3,
+                    "{f}: {frac} within half a pixel"
+                );
+            }
+            assert_eq!(f.to_string().parse::<PixelFilter>(), Ok(f));
+        }
+        assert!("gauss".parse::<PixelFilter>().is_err());
+    }
+
+    /// The tent's inverse distribution inverts its distribution
+    /// `F(x) = (1 + x)^2 / 2` below 0, `1 - (1 - x)^2 / 2` above.
+    #[test]
+    fn the_tents_inverse_cdf_inverts_its_cdf() {
+        for i in 0..=100 {
+            let x = -1.0 + 0.02 * i as f64;
+            let f = if x < 0.0 {
+                (1.0 + x).powi(2) / 2.0
+            } else {
+                1.0 - (1.0 - x).powi(2) / 2.0
+            };
+            assert!((PixelFilter::Tent.inverse_cdf(f) - x).abs() < 1e-12, "{x}");
+        }
+    }
+}

@@ -1,0 +1,255 @@
+//! Sub-pixel accumulation (`render --spp`, `closedlight::render::accumulate`)
+//! on lavapipe, validation layer on: a silhouette pixel's value is the
+//! share of its jittered samples that land on the surface, counted here on
+//! the CPU from the offsets and the plane's edges (geometry, not a twin);
+//! and the accumulated image is the f64 mean of the same samples rendered
+//! one by one, seeds included.
+
+#![allow(clippy::needless_range_loop)]
+
+mod gpu_common;
+
+use closedlight::env::Environment;
+use closedlight::geometry::cube::Cubemap;
+use closedlight::render::{
+    Accumulation, Background, PixelFilter, Readback, RenderSettings, render_accumulated,
+};
+use closedlight::scene::Scene;
+use closedlight::scene::demo::bundled_maps;
+use closedlight::technique::{AreaMethod, Shadows};
+use std::path::Path;
+
+/// [`render_accumulated`] on the shared device, the validation log checked.
+fn accumulated(
+    scene: &Scene,
+    env: Option<&Environment>,
+    s: &RenderSettings,
+    spp: u32,
+    filter: PixelFilter,
+) -> closedlight::render::Frame {
+    let mut guard = gpu_common::renderer()
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let (gpu, r) = &mut *guard;
+    let a = Accumulation {
+        spp,
+        filter,
+        progress: false,
+    };
+    let frame = render_accumulated(r, scene, env, s, &a).unwrap();
+    let msgs = gpu.validation_messages();
+    assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+    frame
+}
+
+/// An orthographic view 2 wide of a square facing it, x in
+/// `[X0, X1]`, y in `[-0.3, 0.3]`, under a constant white map (so every
+/// point of it has the same radiance) on a black background.
+const SQUARE: &str = r#"
+[camera]
+kind = "orthographic"
+position = [0.0, 0.0, 5.0]
+target = [0.0, 0.0, 0.0]
+height = 2.0
+
+[environment]
+path = "ENV"
+
+[[object]]
+shape = "plane"
+point = [0.02, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+size = 0.6
+albedo = [0.5, 0.5, 0.5]
+"#;
+const X0: f64 = 0.02 - 0.3;
+const X1: f64 = 0.02 + 0.3;
+const SIDE: u32 = 16;
+
+/// Column `c`'s world x at an offset `dx` (pixels) from its centre.
+fn world_x(c: u32, dx: f64) -> f64 {
+    -1.0 + 2.0 / SIDE as f64 * (c as f64 + 0.5 + dx)
+}
+
+/// The share of the filter's weight that falls in `[lo, hi]` (pixels from
+/// the centre): its distribution, written from the filter's definition.
+fn filter_mass(f: PixelFilter, lo: f64, hi: f64) -> f64 {
+    let cdf = |d: f64| match f {
+        PixelFilter::Box => (d + 0.5).clamp(0.0, 1.0),
+        PixelFilter::Tent if d < 0.0 => (1.0 + d.max(-1.0)).powi(2) / 2.0,
+        PixelFilter::Tent => 1.0 - (1.0 - d.min(1.0)).powi(2) / 2.0,
+    };
+    cdf(hi) - cdf(lo)
+}
+
+/// Along the square's left and right edges (columns 5 and 10, cut at
+/// 0.24 and 0.56 of their width), each pixel's radiance over the
+/// interior's is the share of its samples inside the square, within 1e-5
+/// (the running mean's f32 rounding over 256 frames), a sample within the
+/// rasterizer's snapping of the edge counted either way; the alpha channel
+/// the same share. The shares converge to the filter's weight over the
+/// square (the box's: the cut fractions): within 0.01 at 256 samples,
+/// for both filters (the R2 lattice's x-coordinates have a star
+/// discrepancy of 0.0056 at 256, 0.05 at 64, 0.19 at 16).
+#[test]
+fn a_silhouette_pixel_is_the_share_of_its_samples_on_the_surface() {
+    let studio = bundled_maps()[0].display().to_string();
+    let scene = Scene::parse(&SQUARE.replace("ENV", &studio), Path::new("t.toml")).unwrap();
+    let env = Environment::from_cubemap(Cubemap::uniform(4, [1.0; 3]), "white");
+    let s = RenderSettings {
+        width: SIDE,
+        height: SIDE,
+        env_method: Some("env-sh:2".parse().unwrap()),
+        env_phong_method: None,
+        shadows: Shadows::parse_frame("off").unwrap(),
+        background: Background::Colour([0.0; 3]),
+        readback: Readback::ALL,
+        ..RenderSettings::default()
+    };
+    let n = 256;
+    for filter in [PixelFilter::Box, PixelFilter::Tent] {
+        let f = accumulated(&scene, Some(&env), &s, n, filter);
+        let px = |c: u32, r: u32| f.beauty[(r * SIDE + c) as usize];
+        let inside = px(8, 8);
+        assert!(inside[0] > 0.1 && inside[3] == 1.0, "{filter}: {inside:?}");
+        for c in [5, 10] {
+            let centre = world_x(c, 0.0);
+            let mass = filter_mass(filter, (X0 - centre) / 0.125, (X1 - centre) / 0.125);
+            // The samples surely inside, and those inside or within the
+            // rasterizer's snapping of the edge (lavapipe's 8 sub-pixel
+            // bits: 1/256 pixel) of it, which may fall either way.
+            let share_within = |band: f64| {
+                let band = band * 2.0 / SIDE as f64;
+                (0..n)
+                    .filter(|&k| {
+                        let x = world_x(c, filter.subpixel_offset(k)[0]);
+                        (X0 - band..=X1 + band).contains(&x)
+                    })
+                    .count() as f64
+                    / n as f64
+            };
+            let (sure, maybe) = (share_within(-1.0 / 256.0), share_within(1.0 / 256.0));
+            let share = share_within(0.0);
+            assert!(
+                (share - mass).abs() < 0.01,
+                "{filter} column {c}: {share} vs {mass}"
+            );
+            // Rows 7 and 8 lie inside the square's y range at every offset
+            // of either filter (at most one pixel).
+            for r in 7..9 {
+                let p = px(c, r);
+                let got = p[0] as f64 / inside[0] as f64;
+                for v in [got, p[3] as f64] {
+                    assert!(
+                        sure - 1e-5 <= v && v <= maybe + 1e-5,
+                        "{filter} ({c}, {r}): {v} not in {sure}..={maybe} ({p:?})"
+                    );
+                }
+            }
+        }
+        // The AOVs are sample 0's: pixel centres, so the edge column's
+        // coverage is its centre's.
+        let centre_in = (X0..=X1).contains(&world_x(10, 0.0));
+        assert_eq!(f.position[(8 * SIDE + 10) as usize][3] == 1.0, centre_in);
+    }
+}
+
+/// A lit sphere on a floor with ray-traced shadows (rt:2: grain that each
+/// seed changes): the accumulated frame of 4 samples is the f64 mean of the
+/// 4 frames rendered alone with sample `j`'s offset and seed `seed + j`,
+/// within 2e-6 of the brightest pixel (f32 blending in the running mean);
+/// the samples differ from one another (the seeds and offsets reach the
+/// shader), so the check is not of four copies.
+#[test]
+fn the_accumulated_frame_is_the_mean_of_its_samples() {
+    let scene = Scene::parse(
+        r#"
+[camera]
+kind = "perspective"
+position = [0.0, 1.2, 3.0]
+target = [0.0, 0.0, 0.0]
+
+[[object]]
+shape = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 0.5
+
+[[object]]
+shape = "plane"
+point = [0.0, -0.5, 0.0]
+normal = [0.0, 1.0, 0.0]
+size = 4.0
+
+[[area_light]]
+corner = [-0.4, 1.5, -0.4]
+edge1 = [0.8, 0.0, 0.0]
+edge2 = [0.0, 0.0, 0.8]
+radiance = [8.0, 8.0, 8.0]
+"#,
+        Path::new("t.toml"),
+    )
+    .unwrap();
+    let s = RenderSettings {
+        width: 24,
+        height: 18,
+        area_method: Some(AreaMethod::LambertExact),
+        shadows: Shadows::parse_frame("rt:2").unwrap(),
+        seed: 7,
+        readback: Readback::ALL,
+        ..RenderSettings::default()
+    };
+    let spp = 4;
+    let acc = accumulated(&scene, None, &s, spp, PixelFilter::Box);
+    let mut mean = vec![[0.0f64; 3]; acc.beauty.len()];
+    let mut samples = Vec::new();
+    for j in 0..spp {
+        let one = RenderSettings {
+            seed: s.seed + j,
+            jitter: PixelFilter::Box.subpixel_offset(j),
+            ..s.clone()
+        };
+        let f = gpu_common::render_with(&scene, None, &one);
+        for (m, p) in mean.iter_mut().zip(&f.beauty) {
+            for k in 0..3 {
+                m[k] += p[k] as f64 / spp as f64;
+            }
+        }
+        samples.push(f.beauty);
+    }
+    assert!(samples.windows(2).all(|w| w[0] != w[1]), "samples differ");
+    let peak = mean.iter().map(|m| m[0]).fold(0.0, f64::max);
+    assert!(peak > 0.1, "lit: {peak}");
+    for (i, (m, p)) in mean.iter().zip(&acc.beauty).enumerate() {
+        for k in 0..3 {
+            let d = (p[k] as f64 - m[k]).abs();
+            assert!(d < 2e-6 * peak, "pixel {i}: {} vs {}", p[k], m[k]);
+        }
+    }
+}
+
+/// `render --spp` end to end: a jittered accumulation writes its PNG with
+/// the validation layer on, and a filter it does not know is a one-line
+/// error with a non-zero exit, before any frame.
+#[test]
+fn render_takes_spp_and_refuses_an_unknown_filter() {
+    let out = std::env::temp_dir().join(format!("closedlight-spp-{}.png", std::process::id()));
+    let run = |filter: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+            .args(["render", "--size", "16x12", "--env-method", "none"])
+            .args(["--shadows", "off", "--spp", "3", "--quiet", "--validation"])
+            .args(["--filter", filter, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let ok = run("tent");
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let img = image::open(&out).unwrap();
+    assert_eq!((img.width(), img.height()), (16, 12));
+    let _ = std::fs::remove_file(&out);
+    let bad = run("gauss");
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success());
+    assert!(err.contains("--filter: filter \"gauss\": expected box or tent"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}
