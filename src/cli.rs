@@ -62,8 +62,9 @@ pub struct RenderArgs {
     /// (the R2 sequence through --filter) and its own seed (new shadow rays and Monte Carlo
     /// samples), and average them in linear radiance before the tonemap: anti-aliased
     /// silhouettes and texture detail, and the grain of rt:N and mc:N averaged down. The
-    /// last frame is sample 0, at pixel centres: the AOVs and --error-vs read its G-buffer.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    /// last frame is sample 0, at pixel centres: the AOVs are its G-buffer. --error-vs
+    /// measures one frame at pixel centres, not the average. --spp 1: one frame, unjittered.
+    #[arg(long, default_value_t = defaults::RENDER_SPP, value_parser = clap::value_parser!(u32).range(1..=65536))]
     pub spp: u32,
     /// The reconstruction filter --spp draws its offsets from: box (uniform over the pixel)
     /// or tent (radius one pixel, reaching the neighbours' centres: smoother edges).
@@ -116,8 +117,8 @@ pub struct LookArgs {
     /// Shadows: rt:N (N ray-traced samples per light and pixel through a BVH of the
     /// scene, the ratio estimator keeping each light's closed form: exact as N grows;
     /// rt alone is rt:16), pcss (percentage-closer soft shadows from distance cubes, an
-    /// approximation) or off (the unshadowed closed forms alone). Default: rt:16 for
-    /// render, pcss for view.
+    /// approximation) or off (the unshadowed closed forms alone). Default: rt:4 for
+    /// render (with its default --spp 4: 16 rays a light and pixel), pcss for view.
     #[arg(long)]
     pub shadows: Option<String>,
 }

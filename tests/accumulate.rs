@@ -243,13 +243,20 @@ fn render_takes_spp_and_refuses_an_unknown_filter() {
             .unwrap()
     };
     let ok = run("tent");
-    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
     let img = image::open(&out).unwrap();
     assert_eq!((img.width(), img.height()), (16, 12));
     let _ = std::fs::remove_file(&out);
     let bad = run("gauss");
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(!bad.status.success());
-    assert!(err.contains("--filter: filter \"gauss\": expected box or tent"), "{err}");
+    assert!(
+        err.contains("--filter: filter \"gauss\": expected box or tent"),
+        "{err}"
+    );
     assert_eq!(err.trim().lines().count(), 1, "{err}");
 }

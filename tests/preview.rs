@@ -68,8 +68,9 @@ fn keys_switch_methods_live_and_every_frame_passes_validation() {
     // without a key. Each presented frame is written out (the image with
     // its overlays). Below the overlay (rows 110..160 of 160; the overlay
     // is 16 px a line, 5 lines here) a switch must change the image, and a
-    // frame without a key must repeat the one before it exactly (the
-    // frames are deterministic, so any change is the key's doing).
+    // frame without a key must repeat the one before it exactly: the error
+    // view, made once for its camera and methods, covers the frame (the
+    // still samples under it are a_still_view_converges_to_render_spp's).
     let dir = cache_dir().with_extension("keys");
     let _ = std::fs::remove_dir_all(&dir);
     let env = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/env/studio.exr");
@@ -114,6 +115,91 @@ fn keys_switch_methods_live_and_every_frame_passes_validation() {
             "frame {i} without a key changed"
         );
     }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A still view converges to `render --spp N`'s picture: after a first
+/// frame at pixel centres, N still frames are `render --spp N`'s samples,
+/// so its frame N + 1 equals render's PNG of the same camera and settings
+/// below the overlay within one 8-bit level, 0.05 levels on average (the
+/// two running means add the same samples in another order: f32
+/// rounding); and it differs from the first frame (the samples did
+/// arrive: rt:2's grain and the silhouettes).
+#[test]
+fn a_still_view_converges_to_render_spp() {
+    let n = 4;
+    let dir = cache_dir().with_extension("still");
+    let _ = std::fs::remove_dir_all(&dir);
+    let look = [
+        "--size",
+        "160x160",
+        "--env-method",
+        "sh:2",
+        "--shadows",
+        "rt:2",
+    ];
+    let view = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 640x480x24"])
+        .arg(env!("CARGO_BIN_EXE_closedlight"))
+        .args(["view", "--frames", &(n + 1).to_string(), "--validation"])
+        .args(look)
+        .arg("--key-frames")
+        .arg(&dir)
+        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+        .output()
+        .expect("xvfb-run (Debian package xvfb; .ci/run installs it)");
+    assert!(
+        view.status.success(),
+        "{}",
+        String::from_utf8_lossy(&view.stderr)
+    );
+    let png = dir.join("render.png");
+    let render = Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .args(["render", "--spp", &n.to_string(), "--quiet", "--validation"])
+        .args(look)
+        .arg("--out")
+        .arg(&png)
+        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+        .output()
+        .unwrap();
+    assert!(
+        render.status.success(),
+        "{}",
+        String::from_utf8_lossy(&render.stderr)
+    );
+    let open = |p: std::path::PathBuf| image::open(p).unwrap().to_rgba8();
+    let (first, last, want) = (
+        open(dir.join("frame-000.png")),
+        open(dir.join(format!("frame-{n:03}.png"))),
+        open(png),
+    );
+    let (mut worst, mut sum, mut moved) = (0i32, 0.0, 0.0);
+    for y in 110..160 {
+        for x in 0..160 {
+            let (p, q, f) = (
+                last.get_pixel(x, y),
+                want.get_pixel(x, y),
+                first.get_pixel(x, y),
+            );
+            for c in 0..3 {
+                let d = (p[c] as i32 - q[c] as i32).abs();
+                worst = worst.max(d);
+                sum += d as f64;
+                moved += (p[c] as f64 - f[c] as f64).abs();
+            }
+        }
+    }
+    let count = 50.0 * 160.0 * 3.0;
+    assert!(
+        worst <= 1 && sum / count < 0.05,
+        "worst {worst}, mean {}",
+        sum / count
+    );
+    assert!(
+        moved / count > 0.05,
+        "the still frames changed nothing: {}",
+        moved / count
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -24,8 +24,14 @@ pub mod defaults {
     pub const VIEW_ENV: &str = "sh:2";
     /// `--env-phong-method`.
     pub const ENV_PHONG: &str = "prefiltered:32";
-    /// `render --shadows`: accuracy first for a capture.
-    pub const RENDER_SHADOWS: &str = "rt:16";
+    /// `render --shadows`: with [`RENDER_SPP`] samples a pixel, 16 rays a
+    /// light and pixel spread over its footprint (docs/rendering.md,
+    /// "Samples per pixel": less grain than `rt:16` in one frame, in 1.2x
+    /// its time).
+    pub const RENDER_SHADOWS: &str = "rt:4";
+    /// `render --spp`: anti-aliased silhouettes and the rays above spread
+    /// over the pixel.
+    pub const RENDER_SPP: u32 = 4;
     /// `view --shadows`: what keeps interactive rates on lavapipe at 512x512.
     pub const VIEW_SHADOWS: &str = "pcss";
 }

@@ -9,7 +9,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use ash::vk;
 use closedlight::env::Environment;
 use closedlight::gpu::{Gpu, Image, VkContext};
-use closedlight::render::{Present, Readback, RenderSettings, Renderer, Timings};
+use closedlight::render::{PixelFilter, Present, Readback, RenderSettings, Renderer, Timings};
 use closedlight::scene::Scene;
 use glam::DVec3;
 use std::path::PathBuf;
@@ -58,7 +58,7 @@ pub(super) struct App {
     /// The text overlay, remade every frame (kept until the next).
     pub text: Option<Overlay>,
     /// What the last frame rendered (settings, camera, reloads) and the
-    /// frames accumulated since it last changed (ray-traced shadows).
+    /// frames since it last changed (the still view's samples, one fewer).
     pub still: Option<(String, u32)>,
 }
 
@@ -134,20 +134,22 @@ impl App {
         let mut settings = self.settings.clone();
         settings.width = extent.width;
         settings.height = extent.height;
-        // Ray-traced shadows converge while nothing moves: each frame with
-        // the same scene, camera and settings as the last adds its samples
-        // (a new seed) to the running mean; anything else starts it again.
-        if settings.shadows.is_monte_carlo() {
-            let key = format!("{settings:?} {:?} {}", self.scene.camera, self.reloads);
-            let k = match &self.still {
-                Some((last, k)) if *last == key => *k + 1,
-                _ => 0,
-            };
-            settings.accumulate = Some(k.min(MAX_ACCUMULATED));
-            settings.seed = settings.seed.wrapping_add(k);
-            self.still = Some((key, k));
-        } else {
-            self.still = None;
+        // While nothing moves the view converges to `render --spp`'s
+        // picture: a frame with a new scene, camera or settings is one
+        // sample at pixel centres (the fused frame of a moving view); each
+        // frame after it with the same ones is sample j = 0, 1, ... of
+        // `render --spp` (its sub-pixel offset through the box filter, seed
+        // + j) added to a running mean that sample 0 starts.
+        let key = format!("{settings:?} {:?} {}", self.scene.camera, self.reloads);
+        let k = match &self.still {
+            Some((last, k)) if *last == key => *k + 1,
+            _ => 0,
+        };
+        self.still = Some((key, k));
+        if let Some(j) = k.checked_sub(1) {
+            settings.accumulate = Some(j.min(MAX_ACCUMULATED));
+            settings.seed = settings.seed.wrapping_add(j);
+            settings.jitter = PixelFilter::Box.subpixel_offset(j);
         }
         // The window shows the GPU image itself: nothing is read back
         // (but the LDR image when each frame is written out).

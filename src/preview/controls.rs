@@ -298,7 +298,7 @@ impl Controls {
         v.push(format!(
             "shadows {}   background {}{}   h: keys",
             match s.accumulate {
-                Some(k) => format!("{} (mean of {} frames)", s.shadows, k + 1),
+                Some(k) => format!("{} (still: {} samples a pixel)", s.shadows, k + 1),
                 None => s.shadows.to_string(),
             },
             match s.background {

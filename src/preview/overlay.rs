@@ -82,6 +82,7 @@ pub(super) fn error_view(
     // Shadows kept: the reference is then the exact shadowed one
     // (docs/math.md section 12.2), one frame of samples (no accumulation).
     small.accumulate = None;
+    small.jitter = [0.0; 2];
     let frame = renderer.render(scene, env, &small)?;
     let area = s
         .area_method

@@ -188,6 +188,34 @@ mod tests {
         assert!("gauss".parse::<PixelFilter>().is_err());
     }
 
+    /// An edge's coverage converges as the sequence promises: each
+    /// coordinate is a Kronecker sequence, whose star discrepancy (the
+    /// worst error of the share of samples below any cut) falls as
+    /// `log N / N`; here at most `(1 + ln N) / N` for N = 16 to 4096
+    /// (measured 2.0/N to 4.3/N, the largest at 4096), so a box-filtered
+    /// edge pixel is within that of its coverage.
+    #[test]
+    fn edges_converge_as_one_over_n() {
+        for n in [16u32, 64, 256, 1024, 4096] {
+            for axis in 0..2 {
+                let mut u: Vec<f64> = (0..n).map(|k| r2_pixel_point(k)[axis]).collect();
+                u.sort_by(f64::total_cmp);
+                let nf = n as f64;
+                let d = u
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &p)| ((i + 1) as f64 / nf - p).max(p - i as f64 / nf))
+                    .fold(0.0, f64::max);
+                let bound = (1.0 + nf.ln()) / nf;
+                assert!(
+                    d <= bound,
+                    "N = {n}, axis {axis}: D* = {d} = {} / N",
+                    d * nf
+                );
+            }
+        }
+    }
+
     /// The tent's inverse distribution inverts its distribution
     /// `F(x) = (1 + x)^2 / 2` below 0, `1 - (1 - x)^2 / 2` above.
     #[test]
