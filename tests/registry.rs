@@ -81,3 +81,14 @@ fn eval_help_names_every_method() {
         );
     }
 }
+
+#[test]
+fn the_methods_doc_holds_the_techniques_stated_gpu_bounds() {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/methods.md"))
+        .expect("docs/methods.md");
+    let table = closedlight::technique::bounds::bounds_table();
+    assert!(
+        doc.contains(&table),
+        "docs/methods.md's \"GPU bounds\" table differs from the techniques' bounds; it is:\n{table}"
+    );
+}

@@ -15,6 +15,7 @@
 //! data each method declares and supplies, laid out by the frame.
 
 pub mod area;
+pub mod bounds;
 pub mod data;
 pub mod env;
 pub mod env_phong;

@@ -227,5 +227,87 @@ pub fn gpu_stiff_table(
             r.saturated
         )?;
     }
+    bounds_summary(&rows, out)
+}
+
+/// Per method, its worst row and the bounds its technique states looser
+/// than [`DEFAULT_BOUND`] or none (`technique::bounds`), each with the
+/// regimes it covers and their worst; and the count of all such regimes:
+/// the exemptions.
+fn bounds_summary(rows: &[StiffRow], out: &mut dyn Write) -> Result<(), ReportError> {
+    use crate::technique::bounds::{DEFAULT_BOUND, Regimes, stated};
+    writeln!(
+        out,
+        "\n## Stated bounds: each method's worst regime, and the bounds its technique states looser than {DEFAULT_BOUND:e}\n"
+    )?;
+    writeln!(
+        out,
+        "| method | worst bounded | on | looser bounds: regimes, bound, their worst |"
+    )?;
+    writeln!(out, "|---|---|---|---|")?;
+    let mut methods: Vec<&str> = Vec::new();
+    for r in rows {
+        if !methods.contains(&r.method.as_str()) {
+            methods.push(&r.method);
+        }
+    }
+    let (mut exemptions, mut exempt_methods) = (0, 0);
+    for m in methods {
+        let mine: Vec<&StiffRow> = rows.iter().filter(|r| r.method == m).collect();
+        let worst = mine
+            .iter()
+            .max_by(|a, b| a.worst_bounded.total_cmp(&b.worst_bounded))
+            .expect("a method has rows");
+        let looser = match stated(m) {
+            None => "not a known method".to_string(),
+            Some(None) => "Monte Carlo: measured in distribution, not bounded".to_string(),
+            Some(Some(bounds)) => {
+                let mut parts = Vec::new();
+                for b in bounds
+                    .iter()
+                    .filter(|b| b.bound.is_none_or(|v| v > DEFAULT_BOUND))
+                {
+                    // The rows this bound is the first to cover.
+                    let covered: Vec<&&StiffRow> = mine
+                        .iter()
+                        .filter(|r| bounds.iter().find(|x| x.regimes.covers(&r.regime)) == Some(b))
+                        .collect();
+                    if covered.is_empty() {
+                        continue;
+                    }
+                    exemptions += covered.len();
+                    let w = covered.iter().map(|r| r.worst_bounded).fold(0.0, f64::max);
+                    let which = match b.regimes {
+                        Regimes::Every => "every regime".to_string(),
+                        Regimes::Starting(s) => format!("\"{s} ...\""),
+                        Regimes::Ending(s) => format!("\"... {s}\""),
+                    };
+                    let bound = b.bound.map_or("none".to_string(), |v| format!("{v:e}"));
+                    parts.push(format!(
+                        "{which} ({} regime{}): {bound}, worst {}",
+                        covered.len(),
+                        if covered.len() == 1 { "" } else { "s" },
+                        super::fmt_err(w)
+                    ));
+                }
+                exempt_methods += !parts.is_empty() as usize;
+                if parts.is_empty() {
+                    "-".to_string()
+                } else {
+                    parts.join("; ")
+                }
+            }
+        };
+        writeln!(
+            out,
+            "| {m} | {} | {} | {looser} |",
+            super::fmt_err(worst.worst_bounded),
+            worst.regime,
+        )?;
+    }
+    writeln!(
+        out,
+        "\nexemptions: {exemptions} (regimes held looser than {DEFAULT_BOUND:e} or to nothing, over {exempt_methods} methods; each bound's reason is in its technique's file; Monte Carlo, measured in distribution, not counted)"
+    )?;
     Ok(())
 }

@@ -9,6 +9,7 @@
 use super::{AreaMethod, AreaTechnique, KernelArgs, Quantity, kernels};
 use crate::geometry::real::Real;
 use crate::shading::error_bounds::{budget, lambert_auto, phong_auto};
+use crate::technique::bounds::StiffBound;
 
 pub struct LambertAuto;
 pub struct PhongAuto;
@@ -47,6 +48,11 @@ impl AreaTechnique for LambertAuto {
     fn integer_shininess_max(&self) -> Option<f64> {
         None
     }
+    /// Its exact form's: where it takes a cheap form, that form's bound is
+    /// 2e-4 or tighter.
+    fn stiff_bounds(&self) -> &'static [StiffBound] {
+        super::lambert_exact::STIFF_BOUNDS
+    }
     kernels!(lambert_kernel);
 }
 
@@ -67,6 +73,10 @@ impl AreaTechnique for PhongAuto {
     }
     fn integer_shininess_max(&self) -> Option<f64> {
         Some(MAX_SHININESS)
+    }
+    /// Its exact form's, as `lambert-auto`'s.
+    fn stiff_bounds(&self) -> &'static [StiffBound] {
+        super::phong_exact::STIFF_BOUNDS
     }
     kernels!(phong_kernel);
 }

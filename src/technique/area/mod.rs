@@ -113,6 +113,11 @@ pub trait AreaTechnique: Sync {
     fn frame_data(&self, _slot: crate::methods::DataSlot) -> Vec<[f32; 4]> {
         Vec::new()
     }
+    /// Its GPU form's bounds on `report gpu-stiff`'s regimes where it does
+    /// not hold [`super::bounds::DEFAULT_BOUND`] (`technique::bounds`).
+    fn stiff_bounds(&self) -> &'static [super::bounds::StiffBound] {
+        &[]
+    }
     /// Whether it is the timing baseline: a frame shades the rectangles
     /// alone with it (no punctual lights, no shadows, textured lights by
     /// their mean radiance), and no reference measures its error.
@@ -226,6 +231,11 @@ impl AreaMethod {
     /// Whether the method computes the lobe integral `S` (needs `r`, `shininess`).
     pub fn is_phong(self) -> bool {
         self.quantity() == Quantity::Lobe
+    }
+
+    /// Its GPU form's stated bounds ([`AreaTechnique::stiff_bounds`]).
+    pub fn stiff_bounds(self) -> &'static [super::bounds::StiffBound] {
+        self.technique().stiff_bounds()
     }
 
     /// Whether the method is a Monte Carlo estimator (integrand chosen by the lobe).

@@ -7,8 +7,23 @@
 use super::{AreaMethod, AreaTechnique, KernelArgs, Quantity, kernels};
 use crate::geometry::real::Real;
 use crate::shading::area_phong::phong_exact;
+use crate::technique::bounds::{Regimes, StiffBound};
 
 pub struct PhongExact;
+
+/// On lavapipe, against its f64 twin (measured worst in brackets).
+pub const STIFF_BOUNDS: &[StiffBound] = &[
+    StiffBound {
+        regimes: Regimes::Ending("over its centre"),
+        bound: Some(5e-3),
+        why: "a light nearly touching p, 1e-6 .. 1e-3 over its centre [2.7e-3]",
+    },
+    StiffBound {
+        regimes: Regimes::Ending("off its centre"),
+        bound: None,
+        why: "a light nearly touching p, 1e-4 .. 1e-3 over a point off its centre [0.39, 1e-4 over a corner]: a known failure, reported by the sweep",
+    },
+];
 
 /// The recurrence's cost is linear in `s`; past 1e6 the lobe is a mirror
 /// to far below f32's resolution anyway.
@@ -33,6 +48,9 @@ impl AreaTechnique for PhongExact {
     }
     fn integer_shininess_max(&self) -> Option<f64> {
         Some(MAX_SHININESS)
+    }
+    fn stiff_bounds(&self) -> &'static [StiffBound] {
+        STIFF_BOUNDS
     }
     kernels!(kernel);
 }

@@ -10,6 +10,7 @@
 use super::{AreaMethod, AreaTechnique, KernelArgs, Quantity, kernels};
 use crate::geometry::real::Real;
 use crate::shading::ltc::phong_ltc;
+use crate::technique::bounds::{Regimes, StiffBound};
 
 pub struct PhongLtc;
 
@@ -33,6 +34,15 @@ impl AreaTechnique for PhongLtc {
     /// Real `s`, tabulated up to `S_MAX` (clamped above).
     fn integer_shininess_max(&self) -> Option<f64> {
         None
+    }
+    /// `lambert-exact` in f32 on the light `M^-1` stretches (up to 76x at
+    /// s = 1e4), after an f32 table lookup.
+    fn stiff_bounds(&self) -> &'static [StiffBound] {
+        &[StiffBound {
+            regimes: Regimes::Every,
+            bound: Some(5e-3),
+            why: "lambert-exact in f32 on the stretched light after an f32 table lookup [2.2e-3 on random lights at s = 100, median 2e-5; 6.3e-4 near a touching light]; its own error against phong-exact is 0.17 (median, tests/ltc.rs), far above either",
+        }]
     }
     kernels!(kernel);
     /// Its one slot, `DATA_LTC`: the fitted table.

@@ -9,6 +9,7 @@ use super::{AreaMethod, AreaTechnique, KernelArgs, Quantity, kernels};
 use crate::geometry::real::Real;
 use crate::shading::DistanceModel;
 use crate::shading::area_phong::{TRINOMIAL_MAX_SHININESS, phong_paper_trinomial};
+use crate::technique::bounds::{Regimes, StiffBound};
 
 pub struct PhongPaperTrinomial(pub DistanceModel);
 pub const CENTRE: PhongPaperTrinomial = PhongPaperTrinomial(DistanceModel::Centre);
@@ -48,6 +49,13 @@ impl AreaTechnique for PhongPaperTrinomial {
                 "the trinomial expansion is O(s^2) per fan triangle; not rendered above s = {MAX_S} (in f32 it is wholly wrong from s ~ 48 on, see report gpu-stiff)"
             ),
         ))
+    }
+    fn stiff_bounds(&self) -> &'static [StiffBound] {
+        &[StiffBound {
+            regimes: Regimes::Every,
+            bound: None,
+            why: "the paper's trinomial expansion as written: in f32 its alternating sum loses every digit by s = 100 [median 0.4 on the random lights at s = 1, 24, 100; worst 1.0 at s = 100]",
+        }]
     }
     kernels!(kernel);
 }

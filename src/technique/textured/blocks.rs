@@ -11,12 +11,39 @@ use super::{TexturedArgs, TexturedMethod, TexturedTechnique};
 use crate::shading::area_textured::{lambert_textured_blocks, phong_textured_blocks};
 use crate::shading::light_texture::LightTexture;
 use crate::technique::area::Quantity;
+use crate::technique::bounds::{Regimes, StiffBound};
 
 pub struct Blocks {
     lobe: bool,
 }
 pub const LAMBERT: Blocks = Blocks { lobe: false };
 pub const PHONG: Blocks = Blocks { lobe: true };
+
+/// On lavapipe, against its f64 twin (measured worst in brackets).
+const LAMBERT_BOUNDS: &[StiffBound] = &[
+    StiffBound {
+        regimes: Regimes::Ending("edge-on"),
+        bound: None,
+        why: "seen edge-on from 1e-6 above its plane, 1.5 light widths to the side: lambert-exact's own f32 sliver [0.14 for the untextured light there too], which every block repeats on a thinner sliver [1.4, 2.2]",
+    },
+    StiffBound {
+        regimes: Regimes::Ending("nearly touching p"),
+        bound: None,
+        why: "nearly touching p (1e-6 .. 1e-3): the cells put p over a cell's corner or edge, where lambert-exact fails off the centre [7.7e-2 .. 1.85]",
+    },
+];
+const PHONG_BOUNDS: &[StiffBound] = &[
+    StiffBound {
+        regimes: Regimes::Ending("nearly touching p"),
+        bound: None,
+        why: "nearly touching p (1e-6 .. 1e-3): the cells put p over a cell's corner or edge, where phong-exact fails off the centre [7.7e-2 .. 1.85]",
+    },
+    StiffBound {
+        regimes: Regimes::Every,
+        bound: Some(5e-3),
+        why: "K^2 f32 phong_exact sums [1.5e-3 on random lights at d2/A 0.25, the one-texel hot spot]",
+    },
+];
 
 impl TexturedTechnique for Blocks {
     fn name(&self) -> &'static str {
@@ -56,6 +83,13 @@ impl TexturedTechnique for Blocks {
         }
     }
     /// `(K, 0, 0, 0)`, then the `K^2` block means row by row (`(rgb, 0)`).
+    fn stiff_bounds(&self) -> &'static [StiffBound] {
+        if self.lobe {
+            PHONG_BOUNDS
+        } else {
+            LAMBERT_BOUNDS
+        }
+    }
     fn gpu_data(&self, tex: &LightTexture, p: Option<usize>) -> Option<Vec<[f32; 4]>> {
         let k = p.unwrap_or(1);
         let mut out = vec![[k as f32, 0.0, 0.0, 0.0]];

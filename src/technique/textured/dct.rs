@@ -10,8 +10,23 @@ use super::{TexturedArgs, TexturedMethod, TexturedTechnique};
 use crate::shading::area_textured::lambert_textured_dct;
 use crate::shading::light_texture::{DCT_MAX, LightTexture};
 use crate::technique::area::Quantity;
+use crate::technique::bounds::{Regimes, StiffBound};
 
 pub struct LambertDct;
+
+/// On lavapipe, against its f64 twin (measured worst in brackets).
+const STIFF_BOUNDS: &[StiffBound] = &[
+    StiffBound {
+        regimes: Regimes::Ending("edge-on"),
+        bound: None,
+        why: "seen edge-on from 1e-6 above its plane, 1.5 light widths to the side: lambert-exact's own f32 sliver [0.14 for the untextured light there too], which the series multiplies",
+    },
+    StiffBound {
+        regimes: Regimes::Ending("nearly touching p"),
+        bound: None,
+        why: "nearly touching p (1e-6 .. 1e-3): the f32 face sum on a horizon through the light 1e-4 from p [0.39 .. 3.3]",
+    },
+];
 
 impl TexturedTechnique for LambertDct {
     fn name(&self) -> &'static str {
@@ -34,6 +49,9 @@ impl TexturedTechnique for LambertDct {
     }
     /// `(K, mean rgb)`, then the face block `shaders/inc/env_dct.glsl`'s
     /// `face_dct_sum` reads ([`DctFace::gpu_block`]).
+    fn stiff_bounds(&self) -> &'static [StiffBound] {
+        STIFF_BOUNDS
+    }
     fn gpu_data(&self, tex: &LightTexture, p: Option<usize>) -> Option<Vec<[f32; 4]>> {
         let k = p.unwrap_or(1).min(DCT_MAX);
         let m = tex.mean;

@@ -12,12 +12,29 @@ use super::{TexturedArgs, TexturedMethod, TexturedTechnique};
 use crate::shading::area_textured::{lambert_textured_ltc, phong_textured_ltc};
 use crate::shading::light_texture::LightTexture;
 use crate::technique::area::Quantity;
+use crate::technique::bounds::{Regimes, StiffBound};
 
 pub struct Ltc {
     lobe: bool,
 }
 pub const LAMBERT: Ltc = Ltc { lobe: false };
 pub const PHONG: Ltc = Ltc { lobe: true };
+
+/// The LTC forms' bound, phong-ltc's (measured worst in brackets).
+const LTC_BOUND: StiffBound = StiffBound {
+    regimes: Regimes::Every,
+    bound: Some(5e-3),
+    why: "phong-ltc's bound [1.4e-3 on random lights, 1.3e-3 near a touching light]",
+};
+const LAMBERT_BOUNDS: &[StiffBound] = &[
+    StiffBound {
+        regimes: Regimes::Ending("edge-on"),
+        bound: None,
+        why: "seen edge-on from 1e-6 above its plane, 1.5 light widths to the side: lambert-exact's own f32 sliver [0.14 for the untextured light there too], which the prefiltered texture multiplies",
+    },
+    LTC_BOUND,
+];
+const PHONG_BOUNDS: &[StiffBound] = &[LTC_BOUND];
 
 impl TexturedTechnique for Ltc {
     fn name(&self) -> &'static str {
@@ -57,6 +74,13 @@ impl TexturedTechnique for Ltc {
     /// The mip pyramid: `(levels, 0, 0, 0)`, one header per level
     /// `(offset from the base, w, h, 0)`, then each level's texels row by
     /// row (`(rgb, 0)`).
+    fn stiff_bounds(&self) -> &'static [StiffBound] {
+        if self.lobe {
+            PHONG_BOUNDS
+        } else {
+            LAMBERT_BOUNDS
+        }
+    }
     fn gpu_data(&self, tex: &LightTexture, _: Option<usize>) -> Option<Vec<[f32; 4]>> {
         let levels = tex.pyramid();
         let mut out = vec![[levels.len() as f32, 0.0, 0.0, 0.0]];

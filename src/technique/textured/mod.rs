@@ -65,6 +65,11 @@ pub trait TexturedTechnique: Sync {
     fn frame_data(&self, _slot: crate::methods::DataSlot) -> Vec<[f32; 4]> {
         Vec::new()
     }
+    /// Its GPU form's bounds on `report gpu-stiff`'s regimes where it does
+    /// not hold [`crate::technique::bounds::DEFAULT_BOUND`].
+    fn stiff_bounds(&self) -> &'static [crate::technique::bounds::StiffBound] {
+        &[]
+    }
 }
 
 /// Every textured technique.
@@ -136,6 +141,11 @@ impl TexturedMethod {
     /// exact lobe forms' (an `E` method takes no shininess).
     pub fn integer_shininess_max(self) -> Option<f64> {
         (self.is_phong() && self.technique().integer_shininess()).then_some(EXACT_MAX_SHININESS)
+    }
+
+    /// Its GPU form's stated bounds ([`TexturedTechnique::stiff_bounds`]).
+    pub fn stiff_bounds(self) -> &'static [crate::technique::bounds::StiffBound] {
+        self.technique().stiff_bounds()
     }
 
     /// None is (Monte Carlo on a textured light is an area method's).
