@@ -42,9 +42,9 @@ fn accumulated(
     frame
 }
 
-/// An orthographic view 2 wide of a square facing it, x in
-/// `[X0, X1]`, y in `[-0.3, 0.3]`, under a constant white map (so every
-/// point of it has the same radiance) on a black background.
+/// An orthographic view 2 high (16 x 12 pixels: 8/3 wide) of a square
+/// facing it, x in `[X0, X1]`, y in `[Y0, Y1]`, under a constant white map
+/// (so every point of it has the same radiance) on a black background.
 const SQUARE: &str = r#"
 [camera]
 kind = "orthographic"
@@ -57,18 +57,26 @@ path = "ENV"
 
 [[object]]
 shape = "plane"
-point = [0.02, 0.0, 0.0]
+point = [0.02, 0.05, 0.0]
 normal = [0.0, 0.0, 1.0]
 size = 0.6
 albedo = [0.5, 0.5, 0.5]
 "#;
-const X0: f64 = 0.02 - 0.3;
-const X1: f64 = 0.02 + 0.3;
-const SIDE: u32 = 16;
+const X: (f64, f64) = (0.02 - 0.3, 0.02 + 0.3);
+const Y: (f64, f64) = (0.05 - 0.3, 0.05 + 0.3);
+const W: u32 = 16;
+const H: u32 = 12;
+/// A pixel's side in world units (square pixels: the height over H).
+const PX: f64 = 2.0 / H as f64;
 
-/// Column `c`'s world x at an offset `dx` (pixels) from its centre.
-fn world_x(c: u32, dx: f64) -> f64 {
-    -1.0 + 2.0 / SIDE as f64 * (c as f64 + 0.5 + dx)
+/// Pixel `c`'s world coordinate along `axis` (0: x, right; 1: y, up, rows
+/// counted down the image) at an offset `d` (pixels, x right, y down) from
+/// its centre.
+fn world(axis: usize, c: u32, d: f64) -> f64 {
+    match axis {
+        0 => -(W as f64) * PX / 2.0 + PX * (c as f64 + 0.5 + d),
+        _ => 1.0 - PX * (c as f64 + 0.5 + d),
+    }
 }
 
 /// The share of the filter's weight that falls in `[lo, hi]` (pixels from
@@ -82,23 +90,25 @@ fn filter_mass(f: PixelFilter, lo: f64, hi: f64) -> f64 {
     cdf(hi) - cdf(lo)
 }
 
-/// Along the square's left and right edges (columns 5 and 10, cut at
-/// 0.24 and 0.56 of their width), each pixel's radiance over the
-/// interior's is the share of its samples inside the square, within 1e-5
-/// (the running mean's f32 rounding over 256 frames), a sample within the
-/// rasterizer's snapping of the edge counted either way; the alpha channel
-/// the same share. The shares converge to the filter's weight over the
-/// square (the box's: the cut fractions): within 0.01 at 256 samples,
-/// for both filters (the R2 lattice's x-coordinates have a star
-/// discrepancy of 0.0056 at 256, 0.05 at 64, 0.19 at 16).
+/// Along the square's four edges (columns 6 and 9, rows 3 and 7 of a
+/// 16 x 12 image, each cut by an edge), each pixel's radiance over the
+/// interior's is the share of its samples inside the square along the
+/// axis across the edge, within 1e-5 (the running mean's f32 rounding over
+/// 256 frames), a sample within the rasterizer's snapping of the edge
+/// counted either way; the alpha channel the same share. So the offsets
+/// reach the image in both axes with their signs and per-axis scales. The
+/// shares converge to the filter's weight over the square (the box's: the
+/// cut fractions): within 0.01 at 256 samples, for both filters (the R2
+/// lattice's x-coordinates have a star discrepancy of 0.0058 at 256, 0.05
+/// at 64, 0.19 at 16).
 #[test]
 fn a_silhouette_pixel_is_the_share_of_its_samples_on_the_surface() {
     let studio = bundled_maps()[0].display().to_string();
     let scene = Scene::parse(&SQUARE.replace("ENV", &studio), Path::new("t.toml")).unwrap();
     let env = Environment::from_cubemap(Cubemap::uniform(4, [1.0; 3]), "white");
     let s = RenderSettings {
-        width: SIDE,
-        height: SIDE,
+        width: W,
+        height: H,
         env_method: Some("env-sh:2".parse().unwrap()),
         env_phong_method: None,
         shadows: Shadows::parse_frame("off").unwrap(),
@@ -107,23 +117,38 @@ fn a_silhouette_pixel_is_the_share_of_its_samples_on_the_surface() {
         ..RenderSettings::default()
     };
     let n = 256;
+    // (axis across the edge, the edge pixels' index on it, the pixel on
+    // the other axis: one whose span, one pixel either way, is inside).
+    let edges = [(0, 6, 5), (0, 9, 5), (1, 3, 8), (1, 7, 8)];
     for filter in [PixelFilter::Box, PixelFilter::Tent] {
         let f = accumulated(&scene, Some(&env), &s, n, filter);
-        let px = |c: u32, r: u32| f.beauty[(r * SIDE + c) as usize];
-        let inside = px(8, 8);
+        let px = |c: u32, r: u32| f.beauty[(r * W + c) as usize];
+        let inside = px(8, 5);
         assert!(inside[0] > 0.1 && inside[3] == 1.0, "{filter}: {inside:?}");
-        for c in [5, 10] {
-            let centre = world_x(c, 0.0);
-            let mass = filter_mass(filter, (X0 - centre) / 0.125, (X1 - centre) / 0.125);
+        for (axis, at, other) in edges {
+            let (lo, hi) = if axis == 0 { X } else { Y };
+            let span = (world(1 - axis, other, -1.0), world(1 - axis, other, 1.0));
+            assert!([span.0, span.1].iter().all(|v| {
+                let (a, b) = if axis == 0 { Y } else { X };
+                (a..=b).contains(v)
+            }));
+            let centre = world(axis, at, 0.0);
+            // World y falls as the offset grows down the image.
+            let (d0, d1) = if axis == 0 {
+                ((lo - centre) / PX, (hi - centre) / PX)
+            } else {
+                ((centre - hi) / PX, (centre - lo) / PX)
+            };
+            let mass = filter_mass(filter, d0, d1);
             // The samples surely inside, and those inside or within the
             // rasterizer's snapping of the edge (lavapipe's 8 sub-pixel
             // bits: 1/256 pixel) of it, which may fall either way.
             let share_within = |band: f64| {
-                let band = band * 2.0 / SIDE as f64;
+                let band = band * PX;
                 (0..n)
                     .filter(|&k| {
-                        let x = world_x(c, filter.subpixel_offset(k)[0]);
-                        (X0 - band..=X1 + band).contains(&x)
+                        let v = world(axis, at, filter.subpixel_offset(k)[axis]);
+                        (lo - band..=hi + band).contains(&v)
                     })
                     .count() as f64
                     / n as f64
@@ -131,26 +156,30 @@ fn a_silhouette_pixel_is_the_share_of_its_samples_on_the_surface() {
             let (sure, maybe) = (share_within(-1.0 / 256.0), share_within(1.0 / 256.0));
             let share = share_within(0.0);
             assert!(
-                (share - mass).abs() < 0.01,
-                "{filter} column {c}: {share} vs {mass}"
+                share > 0.05 && share < 0.95,
+                "{filter} axis {axis} pixel {at}: {share} is not an edge"
             );
-            // Rows 7 and 8 lie inside the square's y range at every offset
-            // of either filter (at most one pixel).
-            for r in 7..9 {
-                let p = px(c, r);
-                let got = p[0] as f64 / inside[0] as f64;
-                for v in [got, p[3] as f64] {
-                    assert!(
-                        sure - 1e-5 <= v && v <= maybe + 1e-5,
-                        "{filter} ({c}, {r}): {v} not in {sure}..={maybe} ({p:?})"
-                    );
-                }
+            assert!(
+                (share - mass).abs() < 0.01,
+                "{filter} axis {axis} pixel {at}: {share} vs {mass}"
+            );
+            let p = if axis == 0 {
+                px(at, other)
+            } else {
+                px(other, at)
+            };
+            let got = p[0] as f64 / inside[0] as f64;
+            for v in [got, p[3] as f64] {
+                assert!(
+                    sure - 1e-5 <= v && v <= maybe + 1e-5,
+                    "{filter} axis {axis} pixel {at}: {v} not in {sure}..={maybe} ({p:?})"
+                );
             }
         }
-        // The AOVs are sample 0's: pixel centres, so the edge column's
+        // The AOVs are sample 0's: pixel centres, so the edge pixel's
         // coverage is its centre's.
-        let centre_in = (X0..=X1).contains(&world_x(10, 0.0));
-        assert_eq!(f.position[(8 * SIDE + 10) as usize][3] == 1.0, centre_in);
+        let centre_in = (X.0..=X.1).contains(&world(0, 9, 0.0));
+        assert_eq!(f.position[(5 * W + 9) as usize][3] == 1.0, centre_in);
     }
 }
 

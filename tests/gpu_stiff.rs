@@ -88,44 +88,65 @@ fn closed_forms_hold_their_stated_bounds_on_every_case() {
 fn the_nearly_touching_regime_is_swept_for_every_area_form() {
     // The hidden stiff case: the paper's Lambert models were 2e-3 off
     // their own f64 value 1e-4 .. 1e-5 over a light's centre (the
-    // centre's offset lost to rounding, then raised to the 4th power);
-    // with the compensated offset they hold 2e-4 there, which the bounds
-    // test checks. Here: every area form meets that regime, on enough
-    // cases to find it.
+    // centre's offset lost to rounding, then raised to the 4th power).
+    // Every GPU area form meets that regime, on 24 cases or more, and
+    // every irradiance form held to the default bound there holds it in
+    // plain relative error too (with the compensated offset the paper's
+    // Lambert models measure 2.4e-7 and 3.7e-7).
+    use closedlight::technique::bounds::{DEFAULT_BOUND, Held, held};
     let over: Vec<&closedlight::report::gpu_stiff::StiffRow> = rows()
         .iter()
         .filter(|r| r.regime.ends_with("over its centre"))
         .collect();
-    assert!(
-        over.len() >= 8,
-        "{} methods over a light's centre",
-        over.len()
-    );
+    let swept: std::collections::BTreeSet<&str> = over.iter().map(|r| family(&r.method)).collect();
+    for e in closedlight::methods::AREA_METHODS
+        .iter()
+        .filter(|e| e.gpu.is_some())
+    {
+        if e.name != closedlight::methods::NONE_NAME {
+            assert!(
+                swept.contains(e.name),
+                "{} is not swept over a light's centre",
+                e.name
+            );
+        }
+    }
     for r in over {
         assert!(r.cases >= 24, "{r:?}");
+        let m: closedlight::technique::AreaMethod =
+            closedlight::technique::AreaMethod::parse_gpu(&r.method).unwrap();
+        if !m.is_phong() && held(&r.method, &r.regime) == Some(Held::To(DEFAULT_BOUND)) {
+            assert!(r.worst_rel <= DEFAULT_BOUND, "{r:?}");
+        }
     }
 }
 
 #[test]
 fn every_stated_failure_still_fails() {
-    // A technique that states it is held to nothing on some regimes (the
+    // Each bound a technique states as "none" (held to nothing: the
     // paper's trinomial everywhere; phong-exact off a touching light's
-    // centre) must still fail there: a failure fixed and still exempted
-    // hides the fix. At least one of its exempted rows is above the
-    // default bound.
-    use closedlight::technique::bounds::{DEFAULT_BOUND, Held, held};
-    let mut exempted: std::collections::BTreeMap<&str, f64> = Default::default();
+    // centre; the textured forms edge-on or nearly touching) must still
+    // fail on some regime it covers: a failure fixed and still exempted
+    // hides the fix. Per method and stated bound, the worst of the rows it
+    // covers is above the default bound.
+    use closedlight::technique::bounds::{DEFAULT_BOUND, stated};
+    let mut exempted: std::collections::BTreeMap<(&str, usize), f64> = Default::default();
     for r in rows() {
-        if held(&r.method, &r.regime) == Some(Held::Nothing) {
-            let worst = exempted.entry(&r.method).or_insert(0.0);
+        let Some(Some(bounds)) = stated(&r.method) else {
+            continue;
+        };
+        if let Some(i) = bounds.iter().position(|b| b.regimes.covers(&r.regime))
+            && bounds[i].bound.is_none()
+        {
+            let worst = exempted.entry((&r.method, i)).or_insert(0.0);
             *worst = worst.max(r.worst_bounded);
         }
     }
     assert!(!exempted.is_empty(), "no stated failure is swept");
-    for (m, worst) in exempted {
+    for ((m, i), worst) in exempted {
         assert!(
             worst > DEFAULT_BOUND,
-            "{m} holds {worst:.2e} where it says it fails"
+            "{m} holds {worst:.2e} where its bound {i} says it fails"
         );
     }
 }

@@ -124,7 +124,9 @@ fn keys_switch_methods_live_and_every_frame_passes_validation() {
 /// below the overlay within one 8-bit level, 0.05 levels on average (the
 /// two running means add the same samples in another order: f32
 /// rounding); and it differs from the first frame (the samples did
-/// arrive: rt:2's grain and the silhouettes).
+/// arrive: rt:2's grain and the silhouettes). The first still frame
+/// repeats the frame before it exactly: it is sample 0 again (the still
+/// view spends one frame on it).
 #[test]
 fn a_still_view_converges_to_render_spp() {
     let n = 4;
@@ -195,6 +197,16 @@ fn a_still_view_converges_to_render_spp() {
         "worst {worst}, mean {}",
         sum / count
     );
+    // The first still frame is sample 0, the frame before it again
+    // (pixel centres, the same seed), through the separate tonemap pass in
+    // place of the fused one: the same image, as the frames are
+    // deterministic.
+    let second = open(dir.join("frame-001.png"));
+    for y in 110..160 {
+        for x in 0..160 {
+            assert_eq!(first.get_pixel(x, y), second.get_pixel(x, y), "({x}, {y})");
+        }
+    }
     assert!(
         moved / count > 0.05,
         "the still frames changed nothing: {}",

@@ -292,20 +292,24 @@ impl App {
         let gpu = self.gpu.clone();
         let mut copies: Vec<(vk::Buffer, u32, u32)> = Vec::new();
         if self.controls.error_view {
+            // Every setting but the still samples' (seed, offset, count).
+            let methods = RenderSettings {
+                seed: self.settings.seed,
+                accumulate: None,
+                jitter: [0.0; 2],
+                ..settings.clone()
+            };
             let key = format!(
-                "{} {bgra} {:?} {} {} {}x{}",
-                self.reloads,
-                self.scene.camera.position,
-                self.controls.area_name(),
-                self.controls.env_name(),
-                extent.width,
-                extent.height
+                "{} {bgra} {:?} {methods:?}",
+                self.reloads, self.scene.camera
             );
             if self.error_view.as_ref().is_none_or(|(k, _)| *k != key) {
                 let (img, note) =
                     error_view(&mut self.renderer, &self.scene, self.env.as_ref(), settings)?;
                 self.note = note;
                 self.error_view = Some((key, Overlay::new(&gpu, img, bgra)?));
+                // Its frame, of another size, restarted the renderer's mean.
+                self.still = None;
             }
             copies.push(self.error_view.as_ref().expect("made above").1.copy());
         }

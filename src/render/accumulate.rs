@@ -107,7 +107,9 @@ pub fn render_accumulated(
     }
     if s.readback.gbuffer && !renderer.independent_blend() {
         return Err(RenderError::Unsupported(
-            "accumulating samples with AOVs needs independentBlend, which this device lacks".into(),
+            "accumulating samples with AOVs needs independentBlend, which this device lacks: \
+             render one sample (--spp 1) with --aov"
+                .into(),
         ));
     }
     let start = std::time::Instant::now();

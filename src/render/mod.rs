@@ -81,8 +81,9 @@ pub struct RenderSettings {
     pub omit: Omissions,
     /// Accumulate: `Some(k)` blends this frame into the mean of the `k`
     /// frames the HDR image holds (the renderer's last `k` frames, of the
-    /// same scene, settings and size, each with its own seed), `Some(0)`
-    /// starts a mean. The preview's convergence of ray-traced shadows while
+    /// same scene, settings and size, each with its own seed; fewer, and
+    /// a mean of those, when a frame of another size or without
+    /// accumulation came in between), `Some(0)` starts a mean. The preview's convergence of ray-traced shadows while
     /// nothing moves; the image goes through the separate tonemap pass. A
     /// device without `independentBlend` does not accumulate with AOVs
     /// read back (each frame is then its own).

@@ -508,13 +508,15 @@ impl Renderer {
                 .to_cols_array(),
             queries: self.queries.raw,
             accumulated: match (s.accumulate, self.accumulated) {
-                // The image holds at least the k frames the caller counts
-                // (more once the caller's count stops growing: a mean over
-                // its last frames then).
+                // The mean of the k frames the caller counts, or of the
+                // fewer the image holds when something in between reset it
+                // (the mean then restarts and grows again instead of
+                // staying one frame); more once the caller's count stops
+                // growing: a mean over its last frames then.
                 (Some(k), Some((generation, done, access)))
-                    if k > 0 && done >= k && generation == self.generation.0 =>
+                    if k > 0 && generation == self.generation.0 =>
                 {
-                    Some((k, access))
+                    Some((k.min(done), access))
                 }
                 _ => None,
             },

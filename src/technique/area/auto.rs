@@ -48,8 +48,9 @@ impl AreaTechnique for LambertAuto {
     fn integer_shininess_max(&self) -> Option<f64> {
         None
     }
-    /// Its exact form's: where it takes a cheap form, that form's bound is
-    /// 2e-4 or tighter.
+    /// Its exact form's: the cheap forms it takes are the paper's models
+    /// and the point light, whose bounds are 2e-4 but off a touching
+    /// light's centre (5e-4, within the exact form's 5e-3 there).
     fn stiff_bounds(&self) -> &'static [StiffBound] {
         super::lambert_exact::STIFF_BOUNDS
     }

@@ -28,7 +28,7 @@ pub trait ShadowTechnique: Sync {
     /// Whether it changes any light (`off` does not).
     fn shadows(&self) -> bool;
     /// Whether it is a Monte Carlo estimate, so that frames with new seeds
-    /// average towards its expectation (the preview accumulates them).
+    /// average towards its expectation.
     fn is_monte_carlo(&self) -> bool {
         false
     }

@@ -15,7 +15,11 @@ impl ShadowTechnique for Rt {
         "rt"
     }
     fn method(&self, p: Option<usize>) -> Shadows {
-        Shadows::Rt(p.unwrap_or(1) as u32)
+        // The registry's default count where none is given.
+        let default = crate::methods::find(crate::methods::SHADOW_METHODS, self.name())
+            .and_then(|e| e.param?.default)
+            .unwrap_or(1);
+        Shadows::Rt(p.unwrap_or(default) as u32)
     }
     fn shadows(&self) -> bool {
         true
