@@ -50,6 +50,10 @@ fn run() -> Result<(), String> {
     for d in methods::DISPATCHES {
         virtual_files.insert(d.file.to_string(), methods::codegen::dispatch_glsl(d));
     }
+    virtual_files.insert(
+        methods::codegen::SHADOW_INCLUDES.to_string(),
+        methods::codegen::shadow_includes_glsl(),
+    );
     for (name, text) in &virtual_files {
         // Kept next to the SPIR-V for readers of the generated code.
         let file = out.join(name.replace('/', "_"));

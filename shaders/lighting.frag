@@ -38,12 +38,9 @@ layout(std430, set = 0, binding = B_BVH) readonly buffer BvhData {
 #include "inc/cubemap.glsl"
 #include "inc/point_light.glsl"
 #include "inc/background.glsl"
-#if SHADOWS == SHADOW_PCSS
-#include "inc/shadow.glsl"
-#elif SHADOWS == SHADOW_RT
-#include "inc/bvh.glsl"
-#include "inc/visibility.glsl"
-#endif
+// Each shadow mode's include under its SHADOWS value, generated from the
+// registry's shadow modes.
+#include "generated/shadow_includes.glsl"
 #include "inc/tonemap.glsl"
 #include "inc/octahedral.glsl"
 // One dispatch include per light kind, generated from the method registry

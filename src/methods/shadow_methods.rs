@@ -8,11 +8,11 @@ use super::*;
 /// the GPU ones by name. A GPU form's `define` is the value of the frame's
 /// `SHADOWS` define (`generated/methods.glsl` numbers them in this order,
 /// and `lighting.frag` and `inc/accumulate.glsl` branch on it: shadows have
-/// no generated dispatch function). `include` and `call` are documentation
-/// only, nothing is generated from them: the GLSL file the mode adds (which
-/// `lighting.frag` includes by hand) and the visibility a rectangle
-/// light's `E` and `S` are multiplied by, as `inc/accumulate.glsl` calls it
-/// (punctual lights have their own call there). `cpu`: the mode has f64 twins that the
+/// no generated dispatch function). `include` is the GLSL file the mode
+/// adds (`generated/shadow_includes.glsl` includes each under its value);
+/// `call` is documentation only: the visibility a rectangle light's `E`
+/// and `S` are multiplied by, as `inc/accumulate.glsl` calls it (punctual
+/// lights have their own call there). `cpu`: the mode has f64 twins that the
 /// shadowed references run (`closedlight eval` takes no shadows). The ray
 /// counts each place runs: `timing`, `report gpu-timings` and the
 /// preview's `s` key; `sweep`, `report gpu-error`'s shadowed panel;
