@@ -152,6 +152,11 @@ pub struct ViewArgs {
     /// JSON line with frames_drawn, fps and max_rss_kb.
     #[arg(long, default_value_t = 0)]
     pub frames: usize,
+    /// With --frames: the JSON line also lists each frame (`frames`: its GPU pass times in
+    /// ms, size, samples a pixel and shadow mode), so a frame-time budget can be checked
+    /// without a window.
+    #[arg(long, requires = "frames")]
+    pub json: bool,
     /// Turn the camera about its target by this many degrees per frame (about the up
     /// axis), so that every frame is rendered anew: a benchmark of the whole frame.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
@@ -516,6 +521,7 @@ pub fn view(v: &ViewArgs) -> Result<()> {
             orbit_degrees: v.orbit,
             keys: v.keys.clone(),
             key_frames: v.key_frames.clone(),
+            record_frames: v.json,
             reload: a.scene.clone().map(|path| {
                 let args = a.clone();
                 crate::preview::Reload::new(path, Box::new(move || prepare(&args).map(|p| p.scene)))
@@ -523,14 +529,15 @@ pub fn view(v: &ViewArgs) -> Result<()> {
         },
     )?;
     if frames.is_some() {
-        println!(
-            "{}",
-            serde_json::json!({
-                "frames_drawn": stats.frames_drawn,
-                "fps": stats.fps(),
-                "max_rss_kb": crate::preview::max_rss_kb(),
-            })
-        );
+        let mut line = serde_json::json!({
+            "frames_drawn": stats.frames_drawn,
+            "fps": stats.fps(),
+            "max_rss_kb": crate::preview::max_rss_kb(),
+        });
+        if v.json {
+            line["frames"] = serde_json::to_value(&stats.frames)?;
+        }
+        println!("{line}");
     }
     Ok(())
 }

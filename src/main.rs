@@ -243,7 +243,8 @@ sequence (a sub-pixel offset, box filter, a new seed) to a running mean: a still
 to `render --spp N`'s picture, anti-aliased and its shadows converged. Left-drag orbits the camera about its target, the mouse wheel dollies, Escape or
 closing the window quits. The window resizes; the scene file is reloaded when it changes on disk
 (the camera is kept). Without a display, run it under `xvfb-run -a`. With --frames N it quits
-after N frames and prints {\"frames_drawn\": N, \"fps\": ..., \"max_rss_kb\": ...}; --keys plays
+after N frames and prints {\"frames_drawn\": N, \"fps\": ..., \"max_rss_kb\": ...} (with --json also
+\"frames\": each frame's GPU pass times, size, samples a pixel and shadow mode); --keys plays
 keys, one a frame, and --key-frames writes each presented frame.";
 
 const PRECOMPUTE_HELP: &str = "Precompute and cache an environment's data.

@@ -33,7 +33,15 @@ fn preview_draws_frames_under_xvfb_with_validation() {
     let out = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 640x480x24"])
         .arg(env!("CARGO_BIN_EXE_closedlight"))
-        .args(["view", "--frames", "3", "--size", "96x64", "--validation"])
+        .args([
+            "view",
+            "--frames",
+            "3",
+            "--size",
+            "96x64",
+            "--validation",
+            "--json",
+        ])
         .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
         .output()
         .expect("xvfb-run (Debian package xvfb; .ci/run installs it)");
@@ -41,6 +49,28 @@ fn preview_draws_frames_under_xvfb_with_validation() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(stdout.contains("\"frames_drawn\":3"), "{stdout} {stderr}");
+    // --json: each frame's size, GPU pass times and samples a pixel; the
+    // view is still, so the second frame is sample 0 of its mean and the
+    // third averages two.
+    let line: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let frames = line["frames"].as_array().expect("frames");
+    assert_eq!(frames.len(), 3, "{line}");
+    for (f, samples) in frames.iter().zip([1, 1, 2]) {
+        assert_eq!(
+            (f["width"].as_u64(), f["height"].as_u64()),
+            (Some(96), Some(64)),
+            "{f}"
+        );
+        assert_eq!(f["samples"].as_u64(), Some(samples), "{f}");
+        assert_eq!(f["shadows"], "pcss", "{f}");
+        let t = &f["timings"];
+        let total = t["total_ms"].as_f64().expect("timestamps");
+        let parts: f64 = ["shadow_ms", "gbuffer_ms", "lighting_ms", "tonemap_ms"]
+            .iter()
+            .map(|k| t[k].as_f64().unwrap())
+            .sum();
+        assert!(total > 0.0 && parts <= total * 1.001, "{t}");
+    }
 }
 
 #[test]

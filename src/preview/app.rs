@@ -39,6 +39,9 @@ pub(super) struct App {
     pub dragging: bool,
     pub last_cursor: Option<(f64, f64)>,
     pub drawn: usize,
+    /// Each frame's record, kept when `record_frames`.
+    pub records: Vec<super::FrameRecord>,
+    pub record_frames: bool,
     pub controls: Controls,
     /// Keys still to play, one a frame (`--keys`).
     pub script: std::collections::VecDeque<String>,
@@ -187,6 +190,15 @@ impl App {
             }),
         )?;
         self.timings = frame.timings;
+        if self.record_frames {
+            self.records.push(super::FrameRecord {
+                timings: frame.timings,
+                width: settings.width,
+                height: settings.height,
+                samples: settings.accumulate.map_or(1, |k| k + 1),
+                shadows: settings.shadows.to_string(),
+            });
+        }
         let now = std::time::Instant::now();
         self.frame_clock.push_back(now);
         while self.frame_clock.len() > 30 {

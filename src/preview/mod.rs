@@ -48,17 +48,34 @@ pub struct PreviewOptions {
     pub keys: Vec<String>,
     /// Write each presented frame to this folder.
     pub key_frames: Option<PathBuf>,
+    /// Keep each frame's record ([`FrameRecord`]) for the stats.
+    pub record_frames: bool,
     /// Reload the scene when this file changes.
     pub reload: Option<Reload>,
 }
 
 /// What a preview run did.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct PreviewStats {
     pub frames_drawn: usize,
     /// Wall-clock time from the end of the first frame (which compiles the
     /// pipelines the scene needs) to the end of the last.
     pub seconds: f64,
+    /// Each frame's record, with [`PreviewOptions::record_frames`].
+    pub frames: Vec<FrameRecord>,
+}
+
+/// One drawn frame, as `view --frames N --json` prints it.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct FrameRecord {
+    /// The GPU time of each pass (timestamps), where the device has them.
+    pub timings: Option<closedlight::render::Timings>,
+    pub width: u32,
+    pub height: u32,
+    /// The samples a pixel its image averages (1 while the view moves).
+    pub samples: u32,
+    /// Its shadow mode, as the registry spells it.
+    pub shadows: String,
 }
 
 impl PreviewStats {
@@ -98,6 +115,7 @@ pub fn run(
         orbit_degrees,
         keys,
         key_frames,
+        record_frames,
         reload,
     } = options;
     if let Some(d) = &key_frames {
@@ -155,6 +173,8 @@ pub fn run(
         dragging: false,
         last_cursor: None,
         drawn: 0,
+        records: Vec::new(),
+        record_frames,
     };
     event_loop
         .run_app(&mut app)
@@ -165,5 +185,6 @@ pub fn run(
     Ok(PreviewStats {
         frames_drawn: app.drawn,
         seconds: app.seconds,
+        frames: std::mem::take(&mut app.records),
     })
 }
