@@ -277,3 +277,25 @@ radiance = [10.0, 10.0, 10.0]
     let stderr = render(&facing);
     assert!(!stderr.contains("entirely black"), "{stderr}");
 }
+
+/// Every bundled scene loads (its meshes, textures and map paths resolve),
+/// so a scene added to `assets/scenes` cannot ship broken.
+#[test]
+fn every_bundled_scene_loads() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap().flatten() {
+        let p = e.path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let s = closedlight::scene::Scene::load(&p)
+                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            assert!(
+                !s.objects.is_empty() && !s.lights.is_empty(),
+                "{}",
+                p.display()
+            );
+            n += 1;
+        }
+    }
+    assert!(n >= 4, "{n} scenes");
+}
