@@ -113,6 +113,11 @@ pub fn render_accumulated(
         ));
     }
     let start = std::time::Instant::now();
+    // On a terminal one line rewritten twice a second; in a log a line
+    // every five seconds.
+    use std::io::IsTerminal;
+    let tty = std::io::stderr().is_terminal();
+    let every = if tty { 0.5 } else { 5.0 };
     let mut shown = None;
     let mut frame = None;
     for i in 0..a.spp {
@@ -137,17 +142,22 @@ pub fn render_accumulated(
         };
         frame = Some(renderer.render(scene, env, &sample)?);
         let t = start.elapsed().as_secs_f64();
-        if a.progress && t > 2.0 && shown.is_none_or(|at| t - at >= 0.5 || last) {
+        if a.progress && t > 2.0 && shown.is_none_or(|at| t - at >= every || last) {
             let left = t / (i + 1) as f64 * (a.spp - i - 1) as f64;
-            eprint!(
-                "\rclosedlight: {}/{} samples, {t:.1} s, about {left:.0} s left   ",
+            let text = format!(
+                "closedlight: {}/{} samples, {t:.1} s, about {left:.0} s left",
                 i + 1,
                 a.spp
             );
+            if tty {
+                eprint!("\r{text}   ");
+            } else {
+                eprintln!("{text}");
+            }
             shown = Some(t);
         }
     }
-    if shown.is_some() {
+    if tty && shown.is_some() {
         eprintln!();
     }
     Ok(frame.expect("spp > 1 frames rendered"))
