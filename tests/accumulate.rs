@@ -27,19 +27,12 @@ fn accumulated(
     spp: u32,
     filter: PixelFilter,
 ) -> closedlight::render::Frame {
-    let mut guard = gpu_common::renderer()
-        .lock()
-        .unwrap_or_else(|e| e.into_inner());
-    let (gpu, r) = &mut *guard;
     let a = Accumulation {
         spp,
         filter,
         progress: false,
     };
-    let frame = render_accumulated(r, scene, env, s, &a).unwrap();
-    let msgs = gpu.validation_messages();
-    assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
-    frame
+    gpu_common::with_renderer(|r| render_accumulated(r, scene, env, s, &a).unwrap())
 }
 
 /// An orthographic view 2 high (16 x 12 pixels: 8/3 wide) of a square

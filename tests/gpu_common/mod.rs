@@ -29,6 +29,16 @@ pub fn renderer() -> &'static Mutex<(Arc<Gpu>, Renderer)> {
     })
 }
 
+/// `f` with the shared renderer, the validation log checked after it.
+pub fn with_renderer<T>(f: impl FnOnce(&mut Renderer) -> T) -> T {
+    let mut guard = renderer().lock().unwrap_or_else(|e| e.into_inner());
+    let (gpu, r) = &mut *guard;
+    let out = f(r);
+    let msgs = gpu.validation_messages();
+    assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+    out
+}
+
 /// Renders with `settings` as given, the validation log checked.
 pub fn render_with(scene: &Scene, env: Option<&Environment>, settings: &RenderSettings) -> Frame {
     let mut guard = renderer().lock().unwrap_or_else(|e| e.into_inner());
