@@ -24,6 +24,17 @@ pub enum Regimes {
     Every,
 }
 
+/// As the bounds table and `report gpu-stiff` write it.
+impl std::fmt::Display for Regimes {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            Regimes::Every => write!(f, "every regime"),
+            Regimes::Starting(s) => write!(f, "`{s} ...`"),
+            Regimes::Ending(s) => write!(f, "`... {s}`"),
+        }
+    }
+}
+
 impl Regimes {
     pub fn covers(self, regime: &str) -> bool {
         match self {
@@ -62,17 +73,14 @@ pub enum Held {
 /// for a name no kind knows. The diffuse and glossy environment methods
 /// state none.
 pub fn stated(method: &str) -> Option<Option<&'static [StiffBound]>> {
-    fn look<H: Handle>(
-        name: &str,
-        bounds: fn(H) -> &'static [StiffBound],
-    ) -> Option<Option<&'static [StiffBound]>> {
+    fn look<H: Handle>(name: &str) -> Option<Option<&'static [StiffBound]>> {
         let m: H = handle::parse(name, true).ok()?;
-        Some((!m.is_monte_carlo()).then(|| bounds(m)))
+        Some((!m.is_monte_carlo()).then(|| m.stiff_bounds()))
     }
-    look::<AreaMethod>(method, AreaMethod::stiff_bounds)
-        .or_else(|| look::<TexturedMethod>(method, TexturedMethod::stiff_bounds))
-        .or_else(|| look::<EnvMethod>(method, |_| &[]))
-        .or_else(|| look::<EnvPhongMethod>(method, |_| &[]))
+    look::<AreaMethod>(method)
+        .or_else(|| look::<TexturedMethod>(method))
+        .or_else(|| look::<EnvMethod>(method))
+        .or_else(|| look::<EnvPhongMethod>(method))
 }
 
 /// What `method` is held to on `regime` (the first of its technique's
@@ -93,21 +101,16 @@ pub fn held(method: &str, regime: &str) -> Option<Held> {
 /// holds it verbatim: `tests/registry.rs`): the area and textured methods
 /// of the registry whose techniques state one, in table order.
 pub fn bounds_table() -> String {
-    fn rows<H: Handle>(out: &mut String, bounds: fn(H) -> &'static [StiffBound]) {
+    fn rows<H: Handle>(out: &mut String) {
         for e in H::TABLE.iter().filter(|e| e.gpu.is_some()) {
             let Some(m) = H::resolve(e, e.param.map(|p| p.min.max(1))) else {
                 continue;
             };
-            for b in bounds(m) {
-                let regimes = match b.regimes {
-                    Regimes::Every => "every regime".to_string(),
-                    Regimes::Starting(s) => format!("`{s} ...`"),
-                    Regimes::Ending(s) => format!("`... {s}`"),
-                };
+            for b in m.stiff_bounds() {
                 let bound = b.bound.map_or("none".to_string(), |v| format!("{v:e}"));
                 out.push_str(&format!(
-                    "| `{}` | {regimes} | {bound} | {} |\n",
-                    e.name, b.why
+                    "| `{}` | {} | {bound} | {} |\n",
+                    e.name, b.regimes, b.why
                 ));
             }
         }
@@ -115,7 +118,7 @@ pub fn bounds_table() -> String {
     let mut s = String::from(
         "| method | regimes | bound | measured worst [in brackets] and why |\n|---|---|---|---|\n",
     );
-    rows::<AreaMethod>(&mut s, AreaMethod::stiff_bounds);
-    rows::<TexturedMethod>(&mut s, TexturedMethod::stiff_bounds);
+    rows::<AreaMethod>(&mut s);
+    rows::<TexturedMethod>(&mut s);
     s
 }

@@ -39,6 +39,9 @@ pub trait Handle: Copy + fmt::Display + fmt::Debug + PartialEq + 'static {
     /// Whether it is a Monte Carlo estimate: its value depends on the seed,
     /// and frames with new seeds average towards its expectation.
     fn is_monte_carlo(self) -> bool;
+    /// Its GPU form's bounds on `report gpu-stiff`'s regimes where it does
+    /// not hold the default (`technique::bounds`; none for most kinds).
+    fn stiff_bounds(self) -> &'static [super::bounds::StiffBound];
     /// The registry names of the kind's technique files, registered or not.
     fn technique_names() -> Vec<&'static str>;
 }
@@ -150,6 +153,9 @@ macro_rules! kind_handle {
             }
             fn is_monte_carlo(self) -> bool {
                 <$handle>::is_monte_carlo(self)
+            }
+            fn stiff_bounds(self) -> &'static [$crate::technique::bounds::StiffBound] {
+                <$handle>::stiff_bounds(self)
             }
         }
 

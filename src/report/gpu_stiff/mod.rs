@@ -235,7 +235,7 @@ pub fn gpu_stiff_table(
 /// regimes it covers and their worst; and the count of all such regimes:
 /// the exemptions.
 fn bounds_summary(rows: &[StiffRow], out: &mut dyn Write) -> Result<(), ReportError> {
-    use crate::technique::bounds::{DEFAULT_BOUND, Regimes, stated};
+    use crate::technique::bounds::{DEFAULT_BOUND, stated};
     writeln!(
         out,
         "\n## Stated bounds: each method's worst regime, and the bounds its technique states looser than {DEFAULT_BOUND:e}\n"
@@ -277,11 +277,7 @@ fn bounds_summary(rows: &[StiffRow], out: &mut dyn Write) -> Result<(), ReportEr
                     }
                     exemptions += covered.len();
                     let w = covered.iter().map(|r| r.worst_bounded).fold(0.0, f64::max);
-                    let which = match b.regimes {
-                        Regimes::Every => "every regime".to_string(),
-                        Regimes::Starting(s) => format!("\"{s} ...\""),
-                        Regimes::Ending(s) => format!("\"... {s}\""),
-                    };
+                    let which = b.regimes;
                     let bound = b.bound.map_or("none".to_string(), |v| format!("{v:e}"));
                     parts.push(format!(
                         "{which} ({} regime{}): {bound}, worst {}",

@@ -131,6 +131,11 @@ impl EnvPhongMethod {
         None
     }
 
+    /// None: its GPU form holds the default bound on every regime.
+    pub fn stiff_bounds(self) -> &'static [crate::technique::bounds::StiffBound] {
+        &[]
+    }
+
     /// Parses a name the shader accepts (parameter within its GPU range).
     pub fn parse_gpu(s: &str) -> Result<EnvPhongMethod, EnvError> {
         handle::parse(s, true)

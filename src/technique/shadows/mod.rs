@@ -149,12 +149,14 @@ impl Shadows {
         None
     }
 
+    /// None: the stiff sweep measures the light methods, not visibility.
+    pub fn stiff_bounds(self) -> &'static [crate::technique::bounds::StiffBound] {
+        &[]
+    }
+
     /// The rays per light and pixel the shader traces (0: none).
     pub fn rays(self) -> u32 {
-        match self.entry().gpu {
-            Some(_) => self.param().unwrap_or(0) as u32,
-            None => 0,
-        }
+        self.param().unwrap_or(0) as u32
     }
 
     /// A `render`/`view --shadows` value: a GPU mode by name (`rt` alone is
