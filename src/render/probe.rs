@@ -323,23 +323,23 @@ fn probe_variant<'a>(
     let env = match method {
         ProbeMethod::Area { method, .. } => {
             settings.area_method = Some(method);
-            (v.area, v.area_param) = super::area_part(method)?;
+            (v.area, v.area_param) = super::variant::area_part(method)?;
             None
         }
         ProbeMethod::Env { method, env } => {
             settings.env_method = Some(method);
-            (v.env, v.env_param, v.cube_size) = super::env_variant(method, env)?;
+            (v.env, v.env_param, v.cube_size) = super::variant::env_variant(method, env)?;
             Some(env)
         }
         ProbeMethod::EnvPhong { method, env } => {
             settings.env_phong_method = Some(method);
-            (v.env_phong, v.env_phong_param) = super::env_phong_variant(method, env)?;
+            (v.env_phong, v.env_phong_param) = super::variant::env_phong_variant(method, env)?;
             v.cube_size = env.cube.size;
             Some(env)
         }
         ProbeMethod::Textured { method, .. } => {
             settings.textured_method = Some(method);
-            (v.textured, v.textured_param) = super::textured_part(method)?;
+            (v.textured, v.textured_param) = super::variant::textured_part(method)?;
             None
         }
     };
