@@ -93,6 +93,15 @@ fn run() -> Result<(), String> {
             check_bindings(name, &module, set)?;
             let bytes: Vec<u8> = spv.iter().flat_map(|w| w.to_le_bytes()).collect();
             std::fs::write(out.join(format!("{name}.spv")), bytes).map_err(|e| e.to_string())?;
+            if name == "denoise.frag" {
+                // The last level, which also writes the frame's image.
+                let defines = [("DENOISE_FINAL".to_string(), "1".to_string())];
+                let spv = compile(&src, stage, &defines)
+                    .map_err(|e| format!("shaders/{name} (DENOISE_FINAL 1):\n{e}"))?;
+                let bytes: Vec<u8> = spv.iter().flat_map(|w| w.to_le_bytes()).collect();
+                std::fs::write(out.join("denoise_final.frag.spv"), bytes)
+                    .map_err(|e| e.to_string())?;
+            }
             if name == "gbuffer.frag" {
                 // The G-buffer pass with and without a specular attachment
                 // (no specular material), an emission attachment (an
@@ -129,6 +138,7 @@ fn set_of(name: &str) -> Option<&'static str> {
         "probe.frag" => Some("probe"),
         "gbuffer.frag" => Some("gbuffer"),
         "tonemap.frag" => Some("tonemap"),
+        "denoise.frag" => Some("denoise"),
         _ => None,
     }
 }

@@ -64,6 +64,18 @@ layout(location = 3) out vec4 out_albedo;
 layout(location = 4) out vec4 out_specular;
 layout(location = 5) out vec4 out_emission;
 #endif
+#if SHADOWS == SHADOW_RT && DENOISE
+// The stochastically shadowed terms' radiance with their ratios and
+// without (docs/math.md section 12.4), after the AOVs: what
+// shaders/denoise.frag filters.
+#if AOV
+#define RATIO_LOCATION 6
+#else
+#define RATIO_LOCATION 1
+#endif
+layout(location = RATIO_LOCATION) out vec4 out_shadowed;
+layout(location = RATIO_LOCATION + 1) out vec4 out_unshadowed;
+#endif
 
 // The pass's output: linear HDR radiance with alpha (0 marks background),
 // or, with FUSED_TONEMAP, display values as the tonemap pass writes them.
@@ -87,6 +99,10 @@ void main() {
     out_albedo = vec4(0.0);
     out_specular = vec4(0.0);
     out_emission = vec4(0.0);
+#endif
+#if SHADOWS == SHADOW_RT && DENOISE
+    out_shadowed = vec4(0.0);
+    out_unshadowed = vec4(0.0);
 #endif
     if (depth == 0.0) {
         // Background (reversed Z: cleared to 0); alpha 0 marks it for the EXR AOVs.
@@ -143,26 +159,70 @@ void main() {
     // A truncated expansion (DCT, SH) can ring below zero where the map is
     // dark; irradiance cannot (docs/math.md section 6).
     vec3 e_env = max(env_irradiance(n, px), vec3(0.0));
+#if SHADOWS == SHADOW_RT && DENOISE
+    // The environment's terms join the pair only where rays shadow them.
+    bool env_rays = frame.shadow_params.w > 0u;
+    vec3 e_env_free = env_rays ? e_env : vec3(0.0);
+#endif
 #if SHADOWS == SHADOW_RT && ENV_METHOD != ENV_NONE
     if (frame.shadow_params.w > 0u) {
-        e_env *= env_visibility(p, ng, n, px);
+        vec3 env_vis = env_visibility(p, ng, n, px);
+#if DENOISE
+        ratio_blocked = ratio_blocked || any(notEqual(env_vis, vec3(1.0)));
+#endif
+        e_env *= env_vis;
     }
 #endif
     vec3 lo = emission + albedo / PI * (e_area + ao * frame.env_params.x * e_env);
+#if SHADOWS == SHADOW_RT && DENOISE
+    vec3 e_env_shadowed = env_rays ? e_env : vec3(0.0);
+    vec3 ratio_s = albedo / PI * (ratio_e_shadowed + ao * frame.env_params.x * e_env_shadowed);
+    vec3 ratio_u = albedo / PI * (ratio_e_unshadowed + ao * frame.env_params.x * e_env_free);
+#endif
 #if SPECULAR
     lo += spec.rgb * (spec.w + 1.0) / (2.0 * PI) * s_area;
+#if SHADOWS == SHADOW_RT && DENOISE
+    // A lobe sharper than DENOISE_SHARP_LOBE keeps its own ratio: its rays
+    // agree, and a neighbour's would blur the reflected occluder's edge.
+    bool filter_lobe = spec.w < DENOISE_SHARP_LOBE;
+    if (filter_lobe) {
+        ratio_s += spec.rgb * (spec.w + 1.0) / (2.0 * PI) * ratio_s_shadowed;
+        ratio_u += spec.rgb * (spec.w + 1.0) / (2.0 * PI) * ratio_s_unshadowed;
+    }
+#endif
 #if ENV_PHONG_METHOD != ENV_PHONG_NONE
     // S_env is taken at the shininess rounded and clamped to MAX_SHININESS,
     // and normalised with the same: the mirror limit stays the map along R.
     float s_env_exponent = clamp(floor(spec.w + 0.5), 0.0, float(MAX_SHININESS));
     vec3 s_env = env_lobe(n, r, spec.w, px);
+#if SHADOWS == SHADOW_RT && DENOISE
+    vec3 s_env_free = s_env;
+#endif
 #if SHADOWS == SHADOW_RT
     if (frame.shadow_params.w > 0u && any(greaterThan(s_env, vec3(0.0)))) {
-        s_env *= env_lobe_visibility(p, ng, n, r, s_env_exponent, px);
+        vec3 lobe_vis = env_lobe_visibility(p, ng, n, r, s_env_exponent, px);
+#if DENOISE
+        ratio_blocked = ratio_blocked || (filter_lobe && any(notEqual(lobe_vis, vec3(1.0))));
+#endif
+        s_env *= lobe_vis;
     }
 #endif
-    lo += spec.rgb * (s_env_exponent + 1.0) / (2.0 * PI) * ao * frame.env_params.x * s_env;
+    vec3 s_env_scale = spec.rgb * (s_env_exponent + 1.0) / (2.0 * PI) * ao * frame.env_params.x;
+    lo += s_env_scale * s_env;
+#if SHADOWS == SHADOW_RT && DENOISE
+    if (env_rays && filter_lobe) {
+        ratio_s += s_env_scale * s_env;
+        ratio_u += s_env_scale * s_env_free;
+    }
 #endif
+#endif
+#endif
+#if SHADOWS == SHADOW_RT && DENOISE
+    if (!ratio_blocked) {
+        ratio_s = ratio_u;
+    }
+    out_shadowed = vec4(min(ratio_s, vec3(SATURATE)), 1.0);
+    out_unshadowed = vec4(min(ratio_u, vec3(SATURATE)), 1.0);
 #endif
     emit(lo, 1.0);
 }

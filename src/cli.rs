@@ -121,6 +121,14 @@ pub struct LookArgs {
     /// render (with its default --spp 4: 16 rays a light and pixel), pcss for view.
     #[arg(long)]
     pub shadows: Option<String>,
+    /// With rt shadows: filter each pixel's shadow ratio with its neighbours' (an a-trous
+    /// filter guided by depth and normals; the unshadowed closed form times the filtered
+    /// ratio, so fully lit and fully shadowed regions stay exact and only penumbrae are
+    /// smoothed). on (atrous:2: two levels, reaching 6 pixels), atrous:K (K in 1..=5 levels,
+    /// reaching 2 (2^K - 1) pixels)
+    /// or off (each pixel's own ratio, the unbiased estimator with its grain).
+    #[arg(long, default_value = "on")]
+    pub denoise: String,
 }
 
 /// `closedlight view`'s arguments.
@@ -353,6 +361,11 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         omit: Default::default(),
         accumulate: None,
         jitter: [0.0; 2],
+        denoise: a
+            .look
+            .denoise
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("--denoise: {e}"))?,
     };
     Ok(Prepared {
         scene,
@@ -467,7 +480,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.timings {
         println!(
             "{}",
-            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "spp": a.spp, "area_method": a.area_method, "env_method": a.env_method, "shadow_ms": median(|t| t.shadow_ms), "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>(), "shadows": settings.shadows.to_string(), "bvh": renderer.stats().bvh})
+            serde_json::json!({"device": gpu.device_name, "width": width, "height": height, "frames": a.frames, "spp": a.spp, "area_method": a.area_method, "env_method": a.env_method, "shadow_ms": median(|t| t.shadow_ms), "gbuffer_ms": median(|t| t.gbuffer_ms), "lighting_ms": median(|t| t.lighting_ms), "denoise_ms": median(|t| t.denoise_ms), "tonemap_ms": median(|t| t.tonemap_ms), "total_ms": median(|t| t.total_ms), "load_ms": scene_ms, "triangles": scene.objects.iter().map(|o| o.mesh.indices.len() / 3).sum::<usize>(), "shadows": settings.shadows.to_string(), "bvh": renderer.stats().bvh})
         );
     }
     Ok(())

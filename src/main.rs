@@ -81,14 +81,18 @@ enum Command {
         /// the lighting pass next to its image error against an f64 reference from the G-buffer,
         /// the paper's three experiments, Pareto chart and error images into --out; needs
         /// Vulkan, about 40 minutes on lavapipe, 22 of them the glossy panels, under two minutes
-        /// with --quick).
+        /// with --quick), or `denoise` (the ray-traced shadows' ratio filtered and not, at
+        /// several samples x rays, on the demo, the bundled model under the forest map and
+        /// reflective.toml: time, seed-to-seed noise and error by region against 4 x rt:256;
+        /// --size, default 128x128; needs Vulkan, minutes on lavapipe).
         #[arg(default_value = "all")]
         table: String,
         /// Random configurations per d^2/A bucket (area tables) or random normals (env-error);
         /// frames per row for gpu-timings (clamped to 1..=100).
         #[arg(long, default_value_t = 400)]
         count: usize,
-        /// gpu-timings, gpu-stiff: one JSON object per row on stdout instead of the Markdown table.
+        /// gpu-timings, gpu-stiff, denoise: one JSON object per row on stdout instead of the
+        /// Markdown table.
         #[arg(long)]
         json: bool,
         /// gpu-timings: only the rows whose label contains one of these (comma-separated); the
@@ -99,8 +103,8 @@ enum Command {
         /// the drift of a noisy machine spreads over every row.
         #[arg(long, default_value_t = 1)]
         rounds: usize,
-        /// gpu-stiff, gpu-error: enable the Vulkan validation layer; any message it reports is an
-        /// error.
+        /// gpu-stiff, gpu-error, denoise: enable the Vulkan validation layer; any message it
+        /// reports is an error.
         #[arg(long)]
         validation: bool,
         /// gpu-error: the directory to write report.md, results.json, pareto.svg/.png,
@@ -117,7 +121,8 @@ enum Command {
         /// parameters, 64x64): under two minutes on lavapipe.
         #[arg(long)]
         quick: bool,
-        /// gpu-error: image size WxH (default 256x256; 64x64 with --quick). The glossy panels
+        /// gpu-error, denoise: image size WxH (gpu-error: default 256x256, 64x64 with --quick;
+        /// denoise: 128x128). The glossy panels
         /// render at a quarter of it each way (their f64 reference is every cube texel at every
         /// pixel), the shadowed one and the textured planes at half (their references trace 1024 rays a light, and take most texels by quadrature).
         #[arg(long, value_parser = cli::parse_size_arg)]

@@ -677,6 +677,9 @@ fn error_vs_measures_a_render_against_its_f64_reference() {
             .arg(dir.join("frame.png"))
             .args(["--size", "96x64", "--validation", "--area-method", area])
             .args(["--shadows", shadows])
+            // The estimator itself (the filter's error: tests/denoise.rs,
+            // `report denoise`).
+            .args(["--denoise", "off"])
             // The diffuse environment alone (tests/env_phong.rs checks the glossy term).
             .args(["--env-phong-method", "none"])
             .args(["--env-method", env, "--error-vs", "exact", "--error-out"])

@@ -374,6 +374,10 @@ const STUDIES: &[(&str, &str)] = &[
         "src/report/gpu_error/scenes.rs",
         "the shadow panel's fixed map shading (env-dct:8)",
     ),
+    (
+        "src/report/denoise.rs",
+        "the ratio's filter on rt:N against rt:256 and the unshadowed frame",
+    ),
 ];
 
 #[test]

@@ -156,7 +156,11 @@ fn keys_switch_methods_live_and_every_frame_passes_validation() {
 /// rounding); and it differs from the first frame (the samples did
 /// arrive: rt:2's grain and the silhouettes). The first still frame
 /// repeats the frame before it exactly: it is sample 0 again (the still
-/// view spends one frame on it).
+/// view spends one frame on it). The ratio's filter is off here: with it,
+/// each still frame filters the accumulated pair with its own sample's
+/// G-buffer as the guide (jittered), render with sample 0's (pixel
+/// centres), so the two differ in penumbrae and at silhouettes (measured
+/// on this crop: 0.12 levels on average, 57 at worst).
 #[test]
 fn a_still_view_converges_to_render_spp() {
     let n = 4;
@@ -169,6 +173,8 @@ fn a_still_view_converges_to_render_spp() {
         "sh:2",
         "--shadows",
         "rt:2",
+        "--denoise",
+        "off",
     ];
     let view = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 640x480x24"])

@@ -18,6 +18,23 @@
 #include "generated/env_dispatch.glsl"
 #include "generated/env_phong_dispatch.glsl"
 
+#if SHADOWS == SHADOW_RT && DENOISE
+// The rectangles' E and S (times intensity) that the ratio estimator
+// shadows, with their ratios and without: what the denoiser filters
+// (shaders/denoise.frag; docs/math.md section 12.4). Punctual lights' one
+// ray is exact and stays out.
+// The shininess from which a specular term stays out of the pair: a lobe
+// whose half maximum is within 2.1 degrees (cos^s = 1/2 at s = 1000).
+const float DENOISE_SHARP_LOBE = 1000.0;
+vec3 ratio_e_shadowed = vec3(0.0);
+vec3 ratio_s_shadowed = vec3(0.0);
+vec3 ratio_e_unshadowed = vec3(0.0);
+vec3 ratio_s_unshadowed = vec3(0.0);
+// Whether any ray of those terms was blocked: where none was, the pair is
+// written equal, bit for bit, however the compiler fuses its products.
+bool ratio_blocked = false;
+#endif
+
 // Rectangle light `li`, its 4 vec4s at area_lights[o]: corner, edge1,
 // edge2, (radiance, textured data base + 1 or 0). An untextured light
 // takes AREA_METHOD's scalar kernels; a textured one TEXTURED_METHOD's
@@ -64,8 +81,17 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, 
 #elif SHADOWS == SHADOW_RT
         if (lit) {
             vec2 vis = area_visibility(corner, e1, e2, p, ng, n, r, spec.w, px, uint(li));
+#if DENOISE
+            ratio_e_unshadowed += intensity * e_kernel;
+            ratio_s_unshadowed += intensity * s_kernel;
+#endif
             e_kernel *= vis.x;
             s_kernel *= vis.y;
+#if DENOISE
+            ratio_e_shadowed += intensity * e_kernel;
+            ratio_s_shadowed += intensity * s_kernel;
+            ratio_blocked = ratio_blocked || any(notEqual(vis, vec2(1.0)));
+#endif
         }
 #endif
         e_area += intensity * e_kernel;

@@ -32,10 +32,10 @@ pub struct PipelineDesc<'a> {
     pub vertex: Option<(u32, &'a [VertexAttribute])>,
     pub bindings: &'a [vk::DescriptorSetLayoutBinding<'a>],
     pub push_constant_bytes: u32,
-    /// The first colour attachment blends `a src + (1 - a) dst`, `a` the
-    /// dynamic blend constants' alpha (a running mean: the preview's
-    /// accumulation of ray-traced shadow samples).
-    pub blend_first: bool,
+    /// The colour attachments (bit `i`: location `i`) that blend
+    /// `a src + (1 - a) dst`, `a` the dynamic blend constants' alpha (a
+    /// running mean: accumulated samples); 0 blends none.
+    pub blend: u32,
 }
 
 /// The two shader modules, destroyed when this goes out of scope.
@@ -107,7 +107,7 @@ impl Pipeline {
             let blend_attachments = blend_attachments(desc);
             let blend =
                 vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
-            let dynamic_states: &[vk::DynamicState] = if desc.blend_first {
+            let dynamic_states: &[vk::DynamicState] = if desc.blend != 0 {
                 &[
                     vk::DynamicState::VIEWPORT,
                     vk::DynamicState::SCISSOR,
@@ -223,14 +223,14 @@ fn vertex_input(
     }
 }
 
-/// One blend state per colour attachment: writes all channels; the first
-/// blends by the constant alpha where `blend_first` asks.
+/// One blend state per colour attachment: writes all channels; those in
+/// `blend`'s mask blend by the constant alpha.
 fn blend_attachments(desc: &PipelineDesc) -> Vec<vk::PipelineColorBlendAttachmentState> {
     (0..desc.color_formats.len())
         .map(|i| {
             let a = vk::PipelineColorBlendAttachmentState::default()
                 .color_write_mask(vk::ColorComponentFlags::RGBA);
-            if desc.blend_first && i == 0 {
+            if desc.blend & (1 << i) != 0 {
                 a.blend_enable(true)
                     .src_color_blend_factor(vk::BlendFactor::CONSTANT_ALPHA)
                     .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_CONSTANT_ALPHA)

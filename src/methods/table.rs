@@ -267,6 +267,11 @@ pub const FRAME_DEFINES: &[FrameDefine] = &[
         meaning: "the lighting pass writes the AOVs (what it read, decoded)",
         values: SWITCH,
     },
+    FrameDefine {
+        name: "DENOISE",
+        meaning: "the lighting pass writes the ray-traced shadows' terms with and without their ratios, for the denoiser",
+        values: SWITCH,
+    },
 ];
 
 /// The entry named `name` in `table`.

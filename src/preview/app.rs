@@ -197,6 +197,7 @@ impl App {
                 height: settings.height,
                 samples: settings.accumulate.map_or(1, |k| k + 1),
                 shadows: settings.shadows.to_string(),
+                denoise: settings.denoise.to_string(),
             });
         }
         let now = std::time::Instant::now();

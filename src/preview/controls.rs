@@ -287,8 +287,8 @@ impl Controls {
         )];
         if let Some(t) = t {
             v.push(format!(
-                "shadow {:.2}  gbuffer {:.2}  lighting {:.2}  tonemap {:.2} ms",
-                t.shadow_ms, t.gbuffer_ms, t.lighting_ms, t.tonemap_ms
+                "shadow {:.2}  gbuffer {:.2}  lighting {:.2}  denoise {:.2}  tonemap {:.2} ms",
+                t.shadow_ms, t.gbuffer_ms, t.lighting_ms, t.denoise_ms, t.tonemap_ms
             ));
             v.push(format!(
                 "GPU {:.2} ms   {fps:.1} fps   {}x{}",
@@ -297,9 +297,18 @@ impl Controls {
         }
         v.push(format!(
             "shadows {}   background {}{}   h: keys",
-            match s.accumulate {
-                Some(k) => format!("{} (still: {} samples a pixel)", s.shadows, k + 1),
-                None => s.shadows.to_string(),
+            {
+                // The ratio's filter applies to ray-traced shadows only.
+                let filtered = match (s.shadows.technique().traces_rays(), s.denoise) {
+                    (true, d) if d != closedlight::render::Denoise::Off => format!(", denoise {d}"),
+                    _ => String::new(),
+                };
+                match s.accumulate {
+                    Some(k) => {
+                        format!("{}{filtered} (still: {} samples a pixel)", s.shadows, k + 1)
+                    }
+                    None => format!("{}{filtered}", s.shadows),
+                }
             },
             match s.background {
                 Background::Environment { .. } => "environment",

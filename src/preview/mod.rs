@@ -76,6 +76,8 @@ pub struct FrameRecord {
     pub samples: u32,
     /// Its shadow mode, as the registry spells it.
     pub shadows: String,
+    /// The ratio's filter (`off`, `atrous:K`; it acts on `rt` shadows only).
+    pub denoise: String,
 }
 
 impl PreviewStats {

@@ -9,6 +9,7 @@
 pub mod accumulate;
 pub mod background;
 pub mod capture;
+pub mod denoise;
 pub mod frame_data;
 pub mod layout;
 pub mod passes;
@@ -24,6 +25,7 @@ pub mod variant;
 pub use crate::technique::Shadows;
 pub use accumulate::{Accumulation, PixelFilter, render_accumulated};
 pub use background::Background;
+pub use denoise::Denoise;
 pub use renderer::{Present, Renderer, RendererStats};
 pub use tonemap::Tonemap;
 pub use variant::Variant;
@@ -91,6 +93,9 @@ pub struct RenderSettings {
     /// y down the image): the sub-pixel jitter of one frame of
     /// `render --spp` ([`accumulate`]); `[0, 0]` samples pixel centres.
     pub jitter: [f64; 2],
+    /// The filter of ray-traced shadows' ratio ([`denoise`]; off here,
+    /// on in `render` and `view`): frames with other shadows ignore it.
+    pub denoise: Denoise,
 }
 
 /// Work a frame leaves out when its scene does not need it. Each is exact:
@@ -153,6 +158,7 @@ impl Default for RenderSettings {
             omit: Omissions::ALL,
             accumulate: None,
             jitter: [0.0; 2],
+            denoise: Denoise::Off,
         }
     }
 }
@@ -220,6 +226,8 @@ pub struct Timings {
     pub shadow_ms: f64,
     pub gbuffer_ms: f64,
     pub lighting_ms: f64,
+    /// The ratio's denoiser (0 when the frame does not denoise).
+    pub denoise_ms: f64,
     pub tonemap_ms: f64,
     pub total_ms: f64,
 }
@@ -246,6 +254,11 @@ pub struct Frame {
     /// Emitted radiance (w: the geometric normal's second octahedral
     /// coordinate).
     pub emission: Vec<[f32; 4]>,
+    /// With the AOVs of a denoised frame: the lighting pass's pair, the
+    /// ray-shadowed terms' radiance with their ratios and without
+    /// ([`denoise`]); empty otherwise.
+    pub ratio_shadowed: Vec<[f32; 4]>,
+    pub ratio_unshadowed: Vec<[f32; 4]>,
     pub timings: Option<Timings>,
     pub variant: Variant,
 }

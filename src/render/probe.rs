@@ -291,6 +291,7 @@ fn record_probe(
         stamp(Stamp::Gbuffer);
         super::passes::fullscreen_pass(d, cmd, &[target], pipeline, set, target.rect(), None, None);
         stamp(Stamp::Lighting);
+        stamp(Stamp::Denoise);
         stamp(Stamp::Tonemap);
         barrier::transition(d, cmd, target.raw, color, COLOR_WRITE, TRANSFER_SRC);
         let region = [target.whole_copy()];

@@ -5,16 +5,17 @@
 //! (shadow cubes, G-buffer, lighting, tonemap), submits, and copies back
 //! only what [`super::Readback`] asks for.
 
+use super::denoise::gpu::{Denoiser, RATIO_FORMAT};
 use super::frame_data::{EnvGpu, EnvKey, FrameSets, FrameUniform, frame_uniform};
 use super::layout::*;
-use super::passes::{DrawPush, FrameCtx, Stamp};
+use super::passes::{DenoiseCtx, DrawPush, FrameCtx, Stamp};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, material_records, upload_texture};
 use super::shaders::*;
 use super::shadow::{SHADOW_DEPTH_FORMAT, SHADOW_FORMAT, SHADOW_SIZE, ShadowAtlas, casters};
 use super::targets::{AOV_FORMAT, DEPTH_FORMAT, GBUF_FORMATS, HDR_FORMAT, LDR_FORMAT, Targets};
 use super::{Frame, RenderError, RenderSettings, Variant};
 use crate::env::Environment;
-use crate::gpu::barrier::{self, SHADER_READ, TRANSFER_SRC, subresource};
+use crate::gpu::barrier::{self, SHADER_READ};
 use crate::gpu::{Buffer, Gpu, GpuError, Image, Pipeline, PipelineDesc, QueryPool, Sampler};
 use crate::methods::table::DATA_ENV_SAMPLER;
 use crate::scene::{Scene, Texture, Wrap};
@@ -98,8 +99,11 @@ pub struct Renderer {
     /// The current frame's near and far planes (fit to the scene's box).
     depth_range: (f64, f64),
     /// After an accumulating frame: the targets' generation, the frames
-    /// the HDR image averages, and the access it was left in.
-    accumulated: Option<(u64, u32, crate::gpu::barrier::Access)>,
+    /// the HDR image (or the denoiser's inputs) averages, the access it was
+    /// left in, and whether the frame was denoised (which images hold it).
+    accumulated: Option<(u64, u32, crate::gpu::barrier::Access, bool)>,
+    /// The ratio's denoiser, made on the first denoised frame.
+    denoiser: Option<Denoiser>,
 }
 
 impl Renderer {
@@ -116,7 +120,7 @@ impl Renderer {
                 vertex: None,
                 bindings: &set_layout(TonemapBinding::ALL.map(|b| (b.binding(), b.kind()))),
                 push_constant_bytes: super::passes::TONEMAP_PUSH_BYTES,
-                blend_first: false,
+                blend: 0,
             },
         )?;
         let shadow_pipeline = Pipeline::new(
@@ -131,7 +135,7 @@ impl Renderer {
                 vertex: Some((VERTEX_STRIDE, &VERTEX_ATTRIBUTES)),
                 bindings: &[],
                 push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
-                blend_first: false,
+                blend: 0,
             },
         )?;
         let lighting_src = resolved(LIGHTING_SRC, LIGHTING_LINES);
@@ -188,61 +192,8 @@ impl Renderer {
             set_builds: 0,
             depth_range: crate::scene::camera::DEFAULT_DEPTH_RANGE,
             accumulated: None,
+            denoiser: None,
         })
-    }
-
-    /// The last frame's shadow cubes, read back (tests: the twin of the
-    /// lighting pass's visibility reads them); `None` without shadows.
-    pub fn read_shadow_cubes(&self) -> Result<Option<super::shadow::ShadowCubes>, RenderError> {
-        let Some(atlas) = self.shadow.as_ref().filter(|a| a.casters > 0) else {
-            return Ok(None);
-        };
-        let a = &atlas.atlas;
-        let size = a.width as usize;
-        let bytes = (a.layers as usize * size * size * 4) as u64;
-        let buffer = Buffer::new(
-            &self.gpu,
-            "shadow readback",
-            bytes,
-            vk::BufferUsageFlags::TRANSFER_DST,
-            gpu_allocator::MemoryLocation::GpuToCpu,
-        )?;
-        let range = vk::ImageSubresourceRange {
-            layer_count: a.layers,
-            ..subresource(vk::ImageAspectFlags::COLOR)
-        };
-        let d = &self.gpu.device;
-        self.gpu.submit_and_wait(|cmd| unsafe {
-            // SAFETY: the last frame finished (every frame waits); the
-            // buffer outlives the wait.
-            barrier::transition(d, cmd, a.raw, range, SHADER_READ, TRANSFER_SRC);
-            let region = [vk::BufferImageCopy::default()
-                .image_subresource(vk::ImageSubresourceLayers {
-                    aspect_mask: vk::ImageAspectFlags::COLOR,
-                    mip_level: 0,
-                    base_array_layer: 0,
-                    layer_count: a.layers,
-                })
-                .image_extent(vk::Extent3D {
-                    width: a.width,
-                    height: a.height,
-                    depth: 1,
-                })];
-            d.cmd_copy_image_to_buffer(
-                cmd,
-                a.raw,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                buffer.raw,
-                &region,
-            );
-            barrier::transition(d, cmd, a.raw, range, TRANSFER_SRC, SHADER_READ);
-            barrier::transfer_to_host(d, cmd);
-        })?;
-        Ok(Some(super::shadow::ShadowCubes {
-            size,
-            layers: a.layers as usize,
-            distance: bytemuck::cast_slice::<u8, f32>(&buffer.mapped()[..bytes as usize]).to_vec(),
-        }))
     }
 
     /// Whether the device blends each attachment on its own: accumulating
@@ -290,7 +241,7 @@ impl Renderer {
                     vertex: Some((VERTEX_STRIDE, &VERTEX_ATTRIBUTES)),
                     bindings: &gbuffer_bindings(),
                     push_constant_bytes: std::mem::size_of::<DrawPush>() as u32,
-                    blend_first: false,
+                    blend: 0,
                 },
             )?;
             self.gbuffer[i] = Some(p);
@@ -323,6 +274,12 @@ impl Renderer {
             if v.aov && !v.probe {
                 formats.extend([AOV_FORMAT; 5]);
             }
+            // The denoiser's pair after the AOVs, accumulated as the image is.
+            let mut blend = v.accumulate as u32;
+            if v.denoise && !v.probe {
+                blend |= (v.accumulate as u32 * 3) << formats.len();
+                formats.extend([RATIO_FORMAT; 2]);
+            }
             let p = Pipeline::new(
                 &self.gpu,
                 &PipelineDesc {
@@ -335,7 +292,7 @@ impl Renderer {
                     vertex: None,
                     bindings: &bindings,
                     push_constant_bytes: 0,
-                    blend_first: v.accumulate,
+                    blend,
                 },
             )?;
             self.lighting.insert(v, p);
@@ -367,7 +324,7 @@ impl Renderer {
         // Without independent blending the AOVs would blend as the image does.
         if variant.accumulate && variant.aov && !self.gpu.independent_blend {
             variant.accumulate = false;
-            variant.fused_tonemap = !s.readback.hdr;
+            variant.fused_tonemap = !s.readback.hdr && !variant.denoise;
         }
         super::check_frame(scene, s, variant)?;
         self.lighting_pipeline(variant)?;
@@ -453,25 +410,50 @@ impl Renderer {
         } else {
             Vec::new()
         };
-        let size = if shadow_casters.is_empty() {
-            1
-        } else {
-            SHADOW_SIZE
-        };
+        self.ensure_shadow_atlas(shadow_casters.len())?;
+        self.ensure_sets(gbuffer_variant)?;
+        if variant.denoise {
+            self.ensure_denoiser(s.readback.gbuffer)?;
+        }
+        self.depth_range = depth;
+        let clip_to_camera = uniform.clip_to_camera;
+        self.record_and_submit(
+            scene,
+            s,
+            (variant, gbuffer_variant, clip_to_camera),
+            &shadow_casters,
+            present,
+        )?;
+        self.read_frame(s, variant)
+    }
+
+    /// The shadow cubes of `count` casters (a 1x1 atlas for none), made
+    /// anew only when the count changed.
+    fn ensure_shadow_atlas(&mut self, count: usize) -> Result<(), RenderError> {
+        let size = if count == 0 { 1 } else { SHADOW_SIZE };
         if self
             .shadow
             .as_ref()
-            .is_none_or(|a| a.casters != shadow_casters.len() || a.atlas.width != size)
+            .is_none_or(|a| a.casters != count || a.atlas.width != size)
         {
             self.sets = None;
             self.shadow = None;
-            self.shadow = Some(ShadowAtlas::new(&gpu, shadow_casters.len(), size)?);
+            self.shadow = Some(ShadowAtlas::new(&self.gpu, count, size)?);
             self.generation.4 += 1;
         }
-        self.ensure_sets(gbuffer_variant)?;
-        self.depth_range = depth;
-        self.record_and_submit(scene, s, variant, gbuffer_variant, &shadow_casters, present)?;
-        self.read_frame(s, variant)
+        Ok(())
+    }
+
+    /// The denoiser's pipelines (first use) and its images for the
+    /// current targets, with the pair's read-back buffers if `readback`.
+    fn ensure_denoiser(&mut self, readback: bool) -> Result<(), RenderError> {
+        let gpu = self.gpu.clone();
+        let dn = match &mut self.denoiser {
+            Some(dn) => dn,
+            none => none.insert(Denoiser::new(&gpu)?),
+        };
+        let t = self.targets.as_ref().expect("made before the denoiser");
+        dn.ensure(&gpu, t, self.generation.0, self.sampler.raw, readback)
     }
 
     /// Records the frame's passes ([`FrameCtx::record`]) and submits them,
@@ -480,8 +462,7 @@ impl Renderer {
         &mut self,
         scene: &Scene,
         s: &RenderSettings,
-        variant: Variant,
-        gbuffer_variant: usize,
+        (variant, gbuffer_variant, clip_to_camera): (Variant, usize, [f32; 16]),
         shadow_casters: &[super::shadow::ShadowCaster],
         present: Option<Present>,
     ) -> Result<(), RenderError> {
@@ -513,23 +494,40 @@ impl Renderer {
                 // (the mean then restarts and grows again instead of
                 // staying one frame); more once the caller's count stops
                 // growing: a mean over its last frames then.
-                (Some(k), Some((generation, done, access)))
-                    if k > 0 && generation == self.generation.0 =>
+                (Some(k), Some((generation, done, access, denoised)))
+                    if k > 0 && generation == self.generation.0 && denoised == variant.denoise =>
                 {
                     Some((k.min(done), access))
                 }
+                _ => None,
+            },
+            denoise: match (&self.denoiser, variant.denoise) {
+                (Some(dn), true) => Some(DenoiseCtx {
+                    level: &dn.level,
+                    last: &dn.last,
+                    images: dn.images.as_ref().expect("made before recording"),
+                    levels: s.denoise.levels().min(DENOISE_MAX_LEVELS),
+                    clip_to_camera,
+                    // A frame that shows or reads back no image (one of
+                    // `render --spp`'s first samples) has nothing to filter.
+                    filter: s.readback.ldr || s.readback.hdr || present.is_some(),
+                }),
                 _ => None,
             },
         };
         // What the HDR image holds after this frame, for the next one.
         let next = variant.accumulate.then(|| {
             let done = ctx.accumulated.map_or(1, |(k, _)| k + 1);
-            let access = if s.readback.hdr {
+            // The denoiser read the accumulated images; else the readback
+            // may have copied the HDR target.
+            let access = if variant.denoise {
+                SHADER_READ
+            } else if s.readback.hdr {
                 barrier::TRANSFER_SRC
             } else {
                 SHADER_READ
             };
-            (self.generation.0, done, access)
+            (self.generation.0, done, access, variant.denoise)
         });
         let (wait, signal) = present
             .as_ref()
@@ -558,6 +556,15 @@ impl Renderer {
                 Vec::new()
             }
         };
+        let pair = |i: usize| match (&self.denoiser, variant.denoise && s.readback.gbuffer) {
+            (Some(dn), true) => read4(
+                dn.images
+                    .as_ref()
+                    .and_then(|im| im.readback.as_ref())
+                    .map(|b| &b[i]),
+            ),
+            _ => Vec::new(),
+        };
         let ldr = match (&t.readback_ldr, s.readback.ldr) {
             (Some(b), true) => b.mapped()[..px * 4]
                 .chunks_exact(4)
@@ -573,6 +580,8 @@ impl Renderer {
             albedo: gbuf(2),
             specular: gbuf(3),
             emission: gbuf(4),
+            ratio_shadowed: pair(0),
+            ratio_unshadowed: pair(1),
             beauty: if s.readback.hdr {
                 read4(t.readback_hdr.as_ref())
             } else {

@@ -10,8 +10,10 @@ use super::RenderError;
 use super::passes::{DrawPush, color_attachment, depth_attachment, viewport};
 use super::scene_gpu::SceneGpu;
 use crate::geometry::cube::FACE_AXES;
-use crate::gpu::barrier::{self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, UNDEFINED, subresource};
-use crate::gpu::{Gpu, Image, Pipeline};
+use crate::gpu::barrier::{
+    self, COLOR_WRITE, DEPTH_WRITE, SHADER_READ, TRANSFER_SRC, UNDEFINED, subresource,
+};
+use crate::gpu::{Buffer, Gpu, Image, Pipeline};
 use crate::scene::{Punctual, PunctualLight};
 use crate::shading::Emitter;
 use ash::vk;
@@ -369,6 +371,62 @@ pub fn light_visibility(
         }
     }
     lit / 49.0
+}
+
+impl super::Renderer {
+    /// The last frame's shadow cubes, read back (tests: the twin of the
+    /// lighting pass's visibility reads them); `None` without shadows.
+    pub fn read_shadow_cubes(&self) -> Result<Option<ShadowCubes>, super::RenderError> {
+        let Some(atlas) = self.shadow.as_ref().filter(|a| a.casters > 0) else {
+            return Ok(None);
+        };
+        let a = &atlas.atlas;
+        let size = a.width as usize;
+        let bytes = (a.layers as usize * size * size * 4) as u64;
+        let buffer = Buffer::new(
+            &self.gpu,
+            "shadow readback",
+            bytes,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            gpu_allocator::MemoryLocation::GpuToCpu,
+        )?;
+        let range = vk::ImageSubresourceRange {
+            layer_count: a.layers,
+            ..subresource(vk::ImageAspectFlags::COLOR)
+        };
+        let d = &self.gpu.device;
+        self.gpu.submit_and_wait(|cmd| unsafe {
+            // SAFETY: the last frame finished (every frame waits); the
+            // buffer outlives the wait.
+            barrier::transition(d, cmd, a.raw, range, SHADER_READ, TRANSFER_SRC);
+            let region = [vk::BufferImageCopy::default()
+                .image_subresource(vk::ImageSubresourceLayers {
+                    aspect_mask: vk::ImageAspectFlags::COLOR,
+                    mip_level: 0,
+                    base_array_layer: 0,
+                    layer_count: a.layers,
+                })
+                .image_extent(vk::Extent3D {
+                    width: a.width,
+                    height: a.height,
+                    depth: 1,
+                })];
+            d.cmd_copy_image_to_buffer(
+                cmd,
+                a.raw,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buffer.raw,
+                &region,
+            );
+            barrier::transition(d, cmd, a.raw, range, TRANSFER_SRC, SHADER_READ);
+            barrier::transfer_to_host(d, cmd);
+        })?;
+        Ok(Some(ShadowCubes {
+            size,
+            layers: a.layers as usize,
+            distance: bytemuck::cast_slice::<u8, f32>(&buffer.mapped()[..bytes as usize]).to_vec(),
+        }))
+    }
 }
 
 #[cfg(test)]

@@ -57,6 +57,10 @@ pub struct Variant {
     /// albedo, specular) to the AOV targets (`AOV`): only when the frame
     /// reads the G-buffer back (EXR `--aov`, the tests).
     pub aov: bool,
+    /// The lighting pass writes the pair the denoiser filters
+    /// (`DENOISE`; ray-traced shadows with [`RenderSettings::denoise`]
+    /// on), its image into the denoiser's input instead of the HDR target.
+    pub denoise: bool,
     /// The lighting pass blends into the HDR image's running mean
     /// ([`RenderSettings::accumulate`]; pipeline state only, no define).
     pub accumulate: bool,
@@ -116,6 +120,7 @@ impl Variant {
             fused_tonemap: !s.readback.hdr && s.accumulate.is_none(),
             accumulate: s.accumulate.is_some(),
             aov: s.readback.gbuffer,
+            denoise: false,
             probe: false,
         };
         if let (Some(m), Some(env)) = (s.env_method, env) {
@@ -133,6 +138,11 @@ impl Variant {
             && (v.env != NONE_ID || v.env_phong != NONE_ID)
         {
             v.shadows = shadow_mode;
+        }
+        // The denoiser filters what rays shadow, in HDR.
+        if s.denoise.levels() > 0 && crate::technique::shadows::by_id(v.shadows).traces_rays() {
+            v.denoise = true;
+            v.fused_tonemap = false;
         }
         Ok(v)
     }
@@ -173,6 +183,7 @@ impl Variant {
             "HORIZON_EARLY_OUT" => self.early_out as u32,
             "FUSED_TONEMAP" => self.fused_tonemap as u32,
             "AOV" => self.aov as u32,
+            "DENOISE" => self.denoise as u32,
             _ => return None,
         })
     }

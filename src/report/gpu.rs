@@ -397,6 +397,7 @@ fn measure(
                 omit: row.omit,
                 accumulate: None,
                 jitter: [0.0; 2],
+                denoise: crate::render::Denoise::Off,
             };
             if round == 0 {
                 renderer.render(scene, Some(env), &settings)?; // warm-up: driver shader compile

@@ -6,6 +6,7 @@
 //! tests); times are CPU nanoseconds per evaluation measured in the same run,
 //! so ratios between methods are meaningful even on a noisy machine.
 
+pub mod denoise;
 pub mod env;
 pub mod gpu;
 pub mod gpu_error;
@@ -300,6 +301,12 @@ pub fn run(which: &str, options: &ReportOptions, out: &mut dyn Write) -> Result<
             rounds: options.rounds,
         };
         gpu::gpu_timings_table(&timing, out)?;
+        any = true;
+    }
+    if which == "denoise" {
+        // Not part of `all`: it needs a Vulkan device (minutes on lavapipe).
+        let size = options.size.unwrap_or((128, 128));
+        denoise::denoise_table(size, options.json, options.validation, out)?;
         any = true;
     }
     if which == "gpu-stiff" {

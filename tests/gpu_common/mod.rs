@@ -91,6 +91,7 @@ pub fn render(
         omit: Default::default(),
         accumulate: None,
         jitter: [0.0; 2],
+        denoise: Default::default(),
     };
     let frame = r.render(scene, env, &settings).unwrap();
     let msgs = gpu.validation_messages();

@@ -21,7 +21,7 @@ pub const INFO: PassInfo = PassInfo {
         Res::FrameData,
         Res::Bvh,
     ],
-    writes: &[Res::Hdr, Res::Ldr, Res::Aov],
+    writes: &[Res::Hdr, Res::Ldr, Res::Aov, Res::RatioPair],
     stamp: Some(Stamp::Lighting),
 };
 
@@ -29,24 +29,33 @@ pub const INFO: PassInfo = PassInfo {
 /// As [`FrameCtx::record`].
 pub(super) unsafe fn record(f: &FrameCtx, cmd: vk::CommandBuffer) {
     let t = f.t;
-    let main = if f.variant.fused_tonemap {
-        &t.ldr
-    } else {
-        &t.hdr
+    // With the denoiser the image and the pair go to its inputs (after
+    // the AOVs, as the shader's locations are), which it reads back into
+    // the HDR target.
+    let main = match (&f.denoise, f.variant.fused_tonemap) {
+        (Some(dn), _) => &dn.images.lit,
+        (None, true) => &t.ldr,
+        (None, false) => &t.hdr,
     };
-    let targets: Vec<&Image> = std::iter::once(main).chain(f.aovs()).collect();
+    let mut targets: Vec<&Image> = std::iter::once(main).chain(f.aovs()).collect();
+    // The attachments that accumulate: the image, and the pair if any.
+    let mut accumulating = 1u32;
+    if let Some(dn) = &f.denoise {
+        accumulating |= 3 << targets.len();
+        targets.extend(&dn.images.pairs[0]);
+    }
     let color = subresource(vk::ImageAspectFlags::COLOR);
     // SAFETY: the caller's contract.
     // Accumulation: the HDR target holds the mean of k frames; this one
     // blends in with weight 1/(k + 1), kept from the access it was left in.
     let blend = f.variant.accumulate.then(|| match f.accumulated {
-        Some((k, _)) => (true, 1.0 / (k as f32 + 1.0)),
-        None => (false, 1.0),
+        Some((k, _)) => (accumulating, 1.0 / (k as f32 + 1.0)),
+        None => (0, 1.0),
     });
     unsafe {
         for (i, img) in targets.iter().enumerate() {
             let from = match f.accumulated {
-                Some((_, access)) if i == 0 && f.variant.accumulate => access,
+                Some((_, access)) if accumulating & (1 << i) != 0 && f.variant.accumulate => access,
                 _ => UNDEFINED,
             };
             barrier::transition(f.d, cmd, img.raw, color, from, COLOR_WRITE);

@@ -1,10 +1,11 @@
 //! A frame is passes: [`shadow`] -> [`gbuffer`] -> [`lighting`] ->
-//! [`tonemap`] -> [`readback`], one file each, each declaring what it reads
+//! [`denoise`] -> [`tonemap`] -> [`readback`], one file each, each declaring what it reads
 //! and writes ([`PassInfo`], checked for order by the tests) and recording
 //! itself from one [`FrameCtx`]. [`FrameCtx::record`] is the frame: the
 //! passes in order, a named timestamp ([`Stamp`]) after each.
 //! [`record`] holds what they record with (attachments, the fullscreen draw).
 
+mod denoise;
 mod gbuffer;
 mod lighting;
 mod readback;
@@ -17,6 +18,7 @@ pub(in crate::render) use record::{
 };
 pub(in crate::render) use tonemap::PUSH_BYTES as TONEMAP_PUSH_BYTES;
 
+use super::denoise::gpu::DenoiseImages;
 use super::frame_data::FrameSets;
 use super::scene_gpu::SceneGpu;
 use super::shadow::{ShadowAtlas, ShadowCaster};
@@ -47,6 +49,9 @@ pub enum Res {
     ShadowCubes,
     Gbuffer,
     Depth,
+    /// The stochastically shadowed terms with and without their ratios
+    /// (ray-traced shadows with `--denoise`).
+    RatioPair,
     Hdr,
     Ldr,
     Aov,
@@ -83,10 +88,11 @@ pub struct PassInfo {
 }
 
 /// The passes of a frame, in recording order.
-pub const PASSES: [PassInfo; 5] = [
+pub const PASSES: [PassInfo; 6] = [
     shadow::INFO,
     gbuffer::INFO,
     lighting::INFO,
+    denoise::INFO,
     tonemap::INFO,
     readback::INFO,
 ];
@@ -98,12 +104,13 @@ pub enum Stamp {
     Shadow,
     Gbuffer,
     Lighting,
+    Denoise,
     Tonemap,
 }
 
 impl Stamp {
     /// Slots in the query pool.
-    pub const COUNT: u32 = 5;
+    pub const COUNT: u32 = 6;
 
     pub fn slot(self) -> u32 {
         self as u32
@@ -117,7 +124,8 @@ impl Stamp {
             shadow_ms: ms(Stamp::Start, Stamp::Shadow),
             gbuffer_ms: ms(Stamp::Shadow, Stamp::Gbuffer),
             lighting_ms: ms(Stamp::Gbuffer, Stamp::Lighting),
-            tonemap_ms: ms(Stamp::Lighting, Stamp::Tonemap),
+            denoise_ms: ms(Stamp::Lighting, Stamp::Denoise),
+            tonemap_ms: ms(Stamp::Denoise, Stamp::Tonemap),
             total_ms: ms(Stamp::Start, Stamp::Tonemap),
         }
     }
@@ -143,6 +151,20 @@ pub(in crate::render) struct FrameCtx<'a> {
     /// With accumulation: the frames already averaged in the HDR target
     /// and the access it was left in (`None`: none, the pass clears it).
     pub accumulated: Option<(u32, crate::gpu::barrier::Access)>,
+    /// With a denoised frame: its pipelines, images and levels.
+    pub denoise: Option<DenoiseCtx<'a>>,
+}
+
+/// What the denoise pass records with.
+pub(in crate::render) struct DenoiseCtx<'a> {
+    pub level: &'a Pipeline,
+    pub last: &'a Pipeline,
+    pub images: &'a DenoiseImages,
+    pub levels: u32,
+    /// The frame block's `clip_to_camera` (the guides' positions).
+    pub clip_to_camera: [f32; 16],
+    /// Whether the levels run (the lighting pass writes the inputs always).
+    pub filter: bool,
 }
 
 impl FrameCtx<'_> {
@@ -184,6 +206,8 @@ impl FrameCtx<'_> {
             stamp(Stamp::Gbuffer);
             lighting::record(self, cmd);
             stamp(Stamp::Lighting);
+            denoise::record(self, cmd);
+            stamp(Stamp::Denoise);
             tonemap::record(self, cmd);
             stamp(Stamp::Tonemap);
             readback::record(self, cmd, present);
@@ -229,6 +253,7 @@ mod tests {
                 Stamp::Shadow,
                 Stamp::Gbuffer,
                 Stamp::Lighting,
+                Stamp::Denoise,
                 Stamp::Tonemap
             ]
         );

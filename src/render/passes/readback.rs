@@ -10,7 +10,7 @@ use ash::vk;
 
 pub const INFO: PassInfo = PassInfo {
     name: "readback",
-    reads: &[Res::Hdr, Res::Ldr, Res::Aov],
+    reads: &[Res::Hdr, Res::Ldr, Res::Aov, Res::RatioPair],
     writes: &[Res::Readback, Res::Swapchain],
     stamp: None,
 };
@@ -39,6 +39,16 @@ pub(super) unsafe fn record(f: &FrameCtx, cmd: vk::CommandBuffer, present: Optio
         let bufs = t.readback_gbuffer.as_ref().expect("ensured");
         for (img, buf) in f.aovs().into_iter().zip(bufs) {
             copy(img, buf, COLOR_WRITE);
+        }
+    }
+    // The denoiser's input pair with the AOVs, left as the next frame's
+    // accumulation expects it.
+    if let (Some(dn), true) = (&f.denoise, s.readback.gbuffer) {
+        let bufs = dn.images.readback.as_ref().expect("ensured with the AOVs");
+        for (img, buf) in dn.images.pairs[0].iter().zip(bufs) {
+            copy(img, buf, SHADER_READ);
+            // SAFETY: the caller's contract.
+            unsafe { barrier::transition(d, cmd, img.raw, color, TRANSFER_SRC, SHADER_READ) };
         }
     }
     if s.readback.hdr {

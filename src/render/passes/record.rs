@@ -80,8 +80,8 @@ pub(in crate::render) fn viewport(area: vk::Rect2D) -> vk::Viewport {
 /// Records a fullscreen-triangle pass into `targets` (its colour
 /// attachments in location order, cleared to 0) with `pipeline`, its
 /// descriptor set and optional push constants. `blend`: `(load, a)` for a
-/// pipeline made with `blend_first`: its blend constant `a`, and the first
-/// attachment loaded instead of cleared if `load`.
+/// pipeline made with a `blend` mask: its blend constant `a`, and the
+/// attachments whose bit is in `load` loaded instead of cleared.
 #[allow(clippy::too_many_arguments)]
 pub(in crate::render) unsafe fn fullscreen_pass(
     d: &ash::Device,
@@ -91,14 +91,14 @@ pub(in crate::render) unsafe fn fullscreen_pass(
     set: vk::DescriptorSet,
     area: vk::Rect2D,
     push: Option<&[u8]>,
-    blend: Option<(bool, f32)>,
+    blend: Option<(u32, f32)>,
 ) {
     let att: Vec<vk::RenderingAttachmentInfo> = targets
         .iter()
         .enumerate()
         .map(|(i, target)| {
             let a = color_attachment(target.view, [0.0; 4]);
-            if i == 0 && blend.is_some_and(|(load, _)| load) {
+            if blend.is_some_and(|(load, _)| load & (1 << i) != 0) {
                 a.load_op(vk::AttachmentLoadOp::LOAD)
             } else {
                 a

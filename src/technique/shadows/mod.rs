@@ -10,6 +10,7 @@
 //! the f64 twins are `crate::render::shadow` and
 //! `crate::reference::visibility`.
 
+pub mod denoise;
 mod exact;
 mod off;
 mod pcss;

@@ -1,0 +1,277 @@
+//! `report denoise`: what filtering the ratio of ray-traced shadows buys
+//! and costs (docs/results.md, "Denoising the ratio"). Per bundled scene at
+//! `render`'s default methods, each row (samples a pixel x rays a light,
+//! denoiser) is rendered twice with seeds far apart (the seed drives every
+//! stochastic term); its noise is the two renders' difference over root
+//! two, its error the first render's against `4 x rt:256` without the
+//! filter (1024 rays a light and pixel), both by region of that reference
+//! (lit: every ray reached, bit for bit the unshadowed frame; umbra: under
+//! 2% of the unshadowed luminance; penumbra: between), as fractions of the
+//! region's mean reference luminance. Times are the accumulated render's
+//! wall clock, after a warm-up render of the same variant, in one run, and
+//! the GPU time of the denoise pass (the last sample's: the others do not
+//! filter).
+
+use super::ReportError;
+use crate::env::Environment;
+use crate::env::cache::Cache;
+use crate::gpu::{Gpu, GpuOptions};
+use crate::methods::defaults;
+use crate::render::{
+    Accumulation, Denoise, Frame, PixelFilter, Readback, RenderSettings, Renderer, Shadows,
+    render_accumulated,
+};
+use crate::scene::Scene;
+use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod, TexturedMethod};
+use std::io::Write;
+use std::path::Path;
+use std::time::Instant;
+
+/// One configuration of the table.
+struct Row {
+    spp: u32,
+    rays: u32,
+    denoise: Denoise,
+}
+
+impl Row {
+    fn label(&self) -> String {
+        format!("{} x rt:{}, {}", self.spp, self.rays, self.denoise)
+    }
+}
+
+fn rows() -> Vec<Row> {
+    let row = |spp, rays, denoise| Row { spp, rays, denoise };
+    vec![
+        row(1, 16, Denoise::Off),
+        row(1, 16, Denoise::Atrous(2)),
+        row(4, 4, Denoise::Off),
+        row(4, 4, Denoise::Atrous(1)),
+        row(4, 4, Denoise::Atrous(2)),
+        row(4, 4, Denoise::Atrous(3)),
+        row(4, 4, Denoise::Atrous(4)),
+        row(4, 16, Denoise::Off),
+        row(4, 16, Denoise::Atrous(2)),
+    ]
+}
+
+/// The scenes `render`'s default is judged on (README's pictures).
+fn scenes() -> Result<Vec<(&'static str, Scene)>, ReportError> {
+    let mut model = Scene::from_model(&crate::scene::demo::bundled_model(), None)?;
+    model.environment = Some(crate::scene::EnvironmentRef {
+        path: "assets/env/forest.exr".into(),
+        intensity: 1.0,
+        cube_size: crate::env::DEFAULT_CUBE_SIZE,
+    });
+    Ok(vec![
+        ("demo", crate::scene::demo::scene()?),
+        ("suzanne.glb --env forest.exr", model),
+        (
+            "reflective.toml",
+            Scene::load(Path::new("assets/scenes/reflective.toml"))?,
+        ),
+    ])
+}
+
+/// Linear luminance (Rec. 709) of a pixel.
+fn luminance(p: [f32; 4]) -> f64 {
+    0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64
+}
+
+/// The regions of a reference frame against the same frame unshadowed:
+/// 0 lit, 1 penumbra, 2 umbra, `None` background.
+fn regions(reference: &Frame, unshadowed: &Frame) -> Vec<Option<usize>> {
+    reference
+        .beauty
+        .iter()
+        .zip(&unshadowed.beauty)
+        .map(|(r, u)| {
+            if r[3] == 0.0 {
+                None
+            } else if r == u {
+                Some(0)
+            } else if luminance(*r) <= 0.02 * luminance(*u) {
+                Some(2)
+            } else {
+                Some(1)
+            }
+        })
+        .collect()
+}
+
+/// Per region: (noise, RMS error, mean signed error, mean absolute
+/// error), each over the region's mean reference luminance; NaN for an
+/// empty region.
+fn measure(a: &Frame, b: &Frame, reference: &Frame, region: &[Option<usize>]) -> [[f64; 4]; 3] {
+    let mut sums = [[0.0f64; 6]; 3];
+    for i in 0..region.len() {
+        let Some(k) = region[i] else { continue };
+        let (la, lb, lr) = (
+            luminance(a.beauty[i]),
+            luminance(b.beauty[i]),
+            luminance(reference.beauty[i]),
+        );
+        let s = &mut sums[k];
+        s[0] += 1.0;
+        s[1] += lr;
+        s[2] += (la - lb).powi(2) / 2.0;
+        s[3] += (la - lr).powi(2);
+        s[4] += la - lr;
+        s[5] += (la - lr).abs();
+    }
+    sums.map(|s| {
+        let mean = s[1] / s[0];
+        [
+            (s[2] / s[0]).sqrt() / mean,
+            (s[3] / s[0]).sqrt() / mean,
+            s[4] / s[0] / mean,
+            s[5] / s[0] / mean,
+        ]
+    })
+}
+
+fn accumulated(
+    r: &mut Renderer,
+    scene: &Scene,
+    env: Option<&Environment>,
+    s: &RenderSettings,
+    spp: u32,
+) -> Result<Frame, ReportError> {
+    let a = Accumulation {
+        spp,
+        filter: PixelFilter::Box,
+        progress: false,
+    };
+    Ok(render_accumulated(r, scene, env, s, &a)?)
+}
+
+/// A scene's heading: the reference's time, its regions, the columns.
+fn scene_header(
+    out: &mut dyn Write,
+    name: &str,
+    reference_s: f64,
+    [lit, penumbra, umbra]: [usize; 3],
+) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "### {name}\n\nReference {reference_s:.1} s; pixels lit {lit}, penumbra {penumbra}, umbra {umbra}.\n"
+    )?;
+    writeln!(
+        out,
+        "| samples x rays, filter | time (s) | denoise pass (ms) | penumbra noise | penumbra mean abs error | penumbra RMS error | penumbra mean error | lit mean abs error | umbra mean abs error |"
+    )?;
+    writeln!(out, "|---|---|---|---|---|---|---|---|---|")
+}
+
+/// Prints the table (Markdown, or with `json` one object per row).
+pub fn denoise_table(
+    size: (u32, u32),
+    json: bool,
+    validation: bool,
+    out: &mut dyn Write,
+) -> Result<(), ReportError> {
+    let gpu = Gpu::new(&GpuOptions {
+        validation,
+        ..Default::default()
+    })?;
+    let mut renderer = Renderer::new(&gpu)?;
+    let base = RenderSettings {
+        width: size.0,
+        height: size.1,
+        area_method: AreaMethod::parse_frame(defaults::AREA).expect("the defaults parse"),
+        textured_method: TexturedMethod::parse_frame(defaults::TEXTURED)
+            .expect("the defaults parse"),
+        env_method: EnvMethod::parse_frame(defaults::RENDER_ENV).expect("the defaults parse"),
+        env_phong_method: EnvPhongMethod::parse_frame(defaults::ENV_PHONG)
+            .expect("the defaults parse"),
+        readback: Readback {
+            ldr: false,
+            hdr: true,
+            gbuffer: false,
+        },
+        ..RenderSettings::default()
+    };
+    if !json {
+        writeln!(
+            out,
+            "\n## Denoising the ratio: noise and error by region against 4 x rt:256, {}x{}\n",
+            size.0, size.1
+        )?;
+    }
+    for (name, scene) in scenes()? {
+        let env = match &scene.environment {
+            Some(e) => Some(e.load(Cache::from_env())?),
+            None => None,
+        };
+        let env = env.as_ref();
+        let with = |spp_rays: u32, seed: u32, denoise: Denoise| RenderSettings {
+            shadows: Shadows::Rt(spp_rays),
+            seed,
+            denoise,
+            ..base.clone()
+        };
+        let t = Instant::now();
+        let reference = accumulated(&mut renderer, &scene, env, &with(256, 1, Denoise::Off), 4)?;
+        let reference_s = t.elapsed().as_secs_f64();
+        let unshadowed = RenderSettings {
+            shadows: Shadows::Off,
+            ..with(256, 1, Denoise::Off)
+        };
+        let unshadowed = accumulated(&mut renderer, &scene, env, &unshadowed, 4)?;
+        let region = regions(&reference, &unshadowed);
+        let count = |k| region.iter().filter(|&&r| r == Some(k)).count();
+        if !json {
+            let count = [0, 1, 2].map(count);
+            scene_header(out, name, reference_s, count)?;
+        }
+        for row in rows() {
+            // Seeds 1 and 1001: no sample of one is a sample of the other.
+            let b = accumulated(
+                &mut renderer,
+                &scene,
+                env,
+                &with(row.rays, 1001, row.denoise),
+                row.spp,
+            )?;
+            let t = Instant::now();
+            let a = accumulated(
+                &mut renderer,
+                &scene,
+                env,
+                &with(row.rays, 1, row.denoise),
+                row.spp,
+            )?;
+            let seconds = t.elapsed().as_secs_f64();
+            // The last sample's denoise pass: the only one that filters.
+            let denoise_ms = a.timings.map_or(f64::NAN, |t| t.denoise_ms);
+            let [lit, pen, umbra] = measure(&a, &b, &reference, &region);
+            if json {
+                writeln!(
+                    out,
+                    "{}",
+                    serde_json::json!({"scene": name, "spp": row.spp, "rays": row.rays, "denoise": row.denoise.to_string(), "seconds": seconds, "denoise_ms": denoise_ms, "penumbra_noise": pen[0], "penumbra_abs_error": pen[3], "penumbra_rms_error": pen[1], "penumbra_mean_error": pen[2], "lit_abs_error": lit[3], "umbra_abs_error": umbra[3]})
+                )?;
+            } else {
+                writeln!(
+                    out,
+                    "| {} | {seconds:.2} | {denoise_ms:.1} | {:.4} | {:.4} | {:.4} | {:+.4} | {:.4} | {:.4} |",
+                    row.label(),
+                    pen[0],
+                    pen[3],
+                    pen[1],
+                    pen[2],
+                    lit[3],
+                    umbra[3]
+                )?;
+            }
+        }
+        if !json {
+            writeln!(out)?;
+        }
+        let msgs = gpu.validation_messages();
+        if let Some(first) = msgs.first() {
+            return Err(ReportError::Validation(msgs.len(), first.clone()));
+        }
+    }
+    Ok(())
+}
