@@ -61,9 +61,11 @@ pub struct RenderArgs {
     /// Samples per pixel: render N frames, each with the camera moved by a sub-pixel offset
     /// (the R2 sequence through --filter) and its own seed (new shadow rays and Monte Carlo
     /// samples), and average them in linear radiance before the tonemap: anti-aliased
-    /// silhouettes and texture detail, and the grain of rt:N and mc:N averaged down. The
-    /// last frame is sample 0, at pixel centres: the AOVs are its G-buffer. --error-vs
-    /// measures one frame at pixel centres, not the average. --spp 1: one frame, unjittered.
+    /// silhouettes and texture detail, and the grain of rt:N and mc:N averaged down (rt's
+    /// ratio is then filtered once, over the mean: --denoise). The last frame is sample 0, at
+    /// pixel centres: the AOVs are its G-buffer and the filter's guide. --error-vs
+    /// measures one frame at pixel centres (filtered, with --denoise), not the average.
+    /// --spp 1: one frame, unjittered.
     #[arg(long, default_value_t = defaults::RENDER_SPP, value_parser = clap::value_parser!(u32).range(1..=65536))]
     pub spp: u32,
     /// The reconstruction filter --spp draws its offsets from: box (uniform over the pixel)
@@ -122,11 +124,11 @@ pub struct LookArgs {
     #[arg(long)]
     pub shadows: Option<String>,
     /// With rt shadows: filter each pixel's shadow ratio with its neighbours' (an a-trous
-    /// filter guided by depth and normals; the unshadowed closed form times the filtered
-    /// ratio, so fully lit and fully shadowed regions stay exact and only penumbrae are
-    /// smoothed). on (atrous:2: two levels, reaching 6 pixels), atrous:K (K in 1..=5 levels,
-    /// reaching 2 (2^K - 1) pixels)
-    /// or off (each pixel's own ratio, the unbiased estimator with its grain).
+    /// filter guided by depth, normals and the unshadowed radiance; the unshadowed closed
+    /// form times the filtered ratio, so fully lit and fully shadowed regions stay exact and
+    /// only penumbrae are smoothed; docs/math.md section 12.4). on (atrous:2: two levels,
+    /// reaching 6 pixels), atrous:K (K in 1..=5 levels, reaching 2 (2^K - 1) pixels) or off
+    /// (each pixel's own ratio: the consistent estimator with its grain).
     #[arg(long, default_value = "on")]
     pub denoise: String,
 }
