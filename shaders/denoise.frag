@@ -56,11 +56,10 @@ const float DENOISE_NORMAL_POWER = 32.0;
 // luminances, so that a neighbour n times brighter unshadowed (a highlight
 // beside its surround, a textured albedo) weighs on the ratio as 1/n of
 // the pixel itself, not n times: its ratio is another lobe's.
-const float DENOISE_RADIANCE_POWER = 2.0;
-
 float radiance_weight(float lu_p, float lu_q) {
     float hi = max(lu_p, lu_q);
-    return hi > 0.0 ? pow(min(lu_p, lu_q) / hi, DENOISE_RADIANCE_POWER) : 1.0;
+    float r = min(lu_p, lu_q) / hi;
+    return hi > 0.0 ? r * r : 1.0;
 }
 
 float denoise_luminance(vec3 c) {

@@ -246,7 +246,8 @@ shadows and glossy term, computed at most 128 pixels on a side, 64 with a glossy
 enlarged). While nothing moves, each frame after the first adds one sample of `render --spp`'s
 sequence (a sub-pixel offset, box filter, a new seed) to a running mean: a still view converges
 to `render --spp N`'s picture, anti-aliased and its shadows converged (with rt shadows and
---denoise on, filtered with each frame's own G-buffer as the guide). Left-drag orbits the camera about its target, the mouse wheel dollies, Escape or
+--denoise on, filtered with each frame's own jittered G-buffer as the guide, so close to it but
+not equal). Left-drag orbits the camera about its target, the mouse wheel dollies, Escape or
 closing the window quits. The window resizes; the scene file is reloaded when it changes on disk
 (the camera is kept). Without a display, run it under `xvfb-run -a`. With --frames N it quits
 after N frames and prints {\"frames_drawn\": N, \"fps\": ..., \"max_rss_kb\": ...} (with --json also

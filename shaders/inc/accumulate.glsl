@@ -90,7 +90,8 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, 
 #if DENOISE
             ratio_e_shadowed += intensity * e_kernel;
             ratio_s_shadowed += intensity * s_kernel;
-            ratio_blocked = ratio_blocked || any(notEqual(vis, vec2(1.0)));
+            // Only the ratios the pair holds (a sharp lobe's stays out).
+            ratio_blocked = ratio_blocked || vis.x != 1.0 || (spec.w < DENOISE_SHARP_LOBE && vis.y != 1.0);
 #endif
         }
 #endif

@@ -27,6 +27,16 @@ pub const COLOR_WRITE: Access = (
     vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
     vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
 );
+/// A colour attachment loaded and blended into (accumulation): read and
+/// written.
+pub const COLOR_BLEND: Access = (
+    vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+    vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+    vk::AccessFlags2::from_raw(
+        vk::AccessFlags2::COLOR_ATTACHMENT_READ.as_raw()
+            | vk::AccessFlags2::COLOR_ATTACHMENT_WRITE.as_raw(),
+    ),
+);
 pub const DEPTH_WRITE: Access = (
     vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
     vk::PipelineStageFlags2::from_raw(

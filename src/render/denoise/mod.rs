@@ -28,17 +28,14 @@ pub const DENOISE_PLANE_SIGMA: f64 = 1.0;
 /// `DENOISE_NORMAL_POWER`: shading normals agree as `max(0, n_p . n_q)^32`.
 pub const DENOISE_NORMAL_POWER: f64 = 32.0;
 
-/// `DENOISE_RADIANCE_POWER`: unshadowed luminances agree as
-/// `(smaller / larger)^2`.
-pub const DENOISE_RADIANCE_POWER: f64 = 2.0;
-
 /// The unshadowed radiances' agreement: `(min / max)^2` of the two
 /// luminances (1 when both are 0), so that a neighbour `n` times brighter
 /// weighs on the ratio as `1/n` of the pixel itself.
 pub fn radiance_weight(lu_p: f64, lu_q: f64) -> f64 {
     let hi = lu_p.max(lu_q);
     if hi > 0.0 {
-        (lu_p.min(lu_q) / hi).powf(DENOISE_RADIANCE_POWER)
+        let r = lu_p.min(lu_q) / hi;
+        r * r
     } else {
         1.0
     }

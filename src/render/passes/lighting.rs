@@ -6,7 +6,7 @@
 use super::record::fullscreen_pass;
 use super::{FrameCtx, PassInfo, Res, Stamp};
 use crate::gpu::Image;
-use crate::gpu::barrier::{self, COLOR_WRITE, UNDEFINED, subresource};
+use crate::gpu::barrier::{self, COLOR_BLEND, COLOR_WRITE, UNDEFINED, subresource};
 use ash::vk;
 
 pub const INFO: PassInfo = PassInfo {
@@ -54,11 +54,14 @@ pub(super) unsafe fn record(f: &FrameCtx, cmd: vk::CommandBuffer) {
     });
     unsafe {
         for (i, img) in targets.iter().enumerate() {
-            let from = match f.accumulated {
-                Some((_, access)) if accumulating & (1 << i) != 0 && f.variant.accumulate => access,
-                _ => UNDEFINED,
+            // A loaded target is blended into: read as well as written.
+            let (from, to) = match f.accumulated {
+                Some((_, access)) if accumulating & (1 << i) != 0 && f.variant.accumulate => {
+                    (access, COLOR_BLEND)
+                }
+                _ => (UNDEFINED, COLOR_WRITE),
             };
-            barrier::transition(f.d, cmd, img.raw, color, from, COLOR_WRITE);
+            barrier::transition(f.d, cmd, img.raw, color, from, to);
         }
         fullscreen_pass(
             f.d,
