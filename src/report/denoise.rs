@@ -10,7 +10,8 @@
 //! region's mean reference luminance. Times are the accumulated render's
 //! wall clock, after a warm-up render of the same variant, in one run, and
 //! the GPU time of the denoise pass (the last sample's: the others do not
-//! filter).
+//! filter). A row is on the front when no other row of its scene is both
+//! faster and closer in the penumbra (mean absolute error).
 
 use super::ReportError;
 use crate::env::Environment;
@@ -158,9 +159,9 @@ fn scene_header(
     )?;
     writeln!(
         out,
-        "| samples x rays, filter | time (s) | denoise pass (ms) | penumbra noise | penumbra mean abs error | penumbra RMS error | penumbra mean error | lit mean abs error | umbra mean abs error |"
+        "| samples x rays, filter | time (s) | denoise pass (ms) | penumbra noise | penumbra mean abs error | penumbra RMS error | penumbra mean error | lit mean abs error | umbra mean abs error | on the front |"
     )?;
-    writeln!(out, "|---|---|---|---|---|---|---|---|---|")
+    writeln!(out, "|---|---|---|---|---|---|---|---|---|---|")
 }
 
 /// Prints the table (Markdown, or with `json` one object per row).
@@ -224,6 +225,7 @@ pub fn denoise_table(
             let count = [0, 1, 2].map(count);
             scene_header(out, name, reference_s, count)?;
         }
+        let mut measured = Vec::new();
         for row in rows() {
             // Seeds 1 and 1001: no sample of one is a sample of the other.
             let b = accumulated(
@@ -244,24 +246,41 @@ pub fn denoise_table(
             let seconds = t.elapsed().as_secs_f64();
             // The last sample's denoise pass: the only one that filters.
             let denoise_ms = a.timings.map_or(f64::NAN, |t| t.denoise_ms);
-            let [lit, pen, umbra] = measure(&a, &b, &reference, &region);
+            measured.push((
+                row,
+                seconds,
+                denoise_ms,
+                measure(&a, &b, &reference, &region),
+            ));
+        }
+        // The front of time against the penumbra's mean absolute error: no
+        // other row is both faster and closer (one run's wall times).
+        let on_front = |k: usize| {
+            let (t, e) = (measured[k].1, measured[k].3[1][3]);
+            !measured
+                .iter()
+                .any(|m| m.1 <= t && m.3[1][3] <= e && (m.1 < t || m.3[1][3] < e))
+        };
+        for (k, (row, seconds, denoise_ms, [lit, pen, umbra])) in measured.iter().enumerate() {
+            let front = on_front(k);
             if json {
                 writeln!(
                     out,
                     "{}",
-                    serde_json::json!({"scene": name, "spp": row.spp, "rays": row.rays, "denoise": row.denoise.to_string(), "seconds": seconds, "denoise_ms": denoise_ms, "penumbra_noise": pen[0], "penumbra_abs_error": pen[3], "penumbra_rms_error": pen[1], "penumbra_mean_error": pen[2], "lit_abs_error": lit[3], "umbra_abs_error": umbra[3]})
+                    serde_json::json!({"scene": name, "spp": row.spp, "rays": row.rays, "denoise": row.denoise.to_string(), "seconds": seconds, "denoise_ms": denoise_ms, "penumbra_noise": pen[0], "penumbra_abs_error": pen[3], "penumbra_rms_error": pen[1], "penumbra_mean_error": pen[2], "lit_abs_error": lit[3], "umbra_abs_error": umbra[3], "on_front": front})
                 )?;
             } else {
                 writeln!(
                     out,
-                    "| {} | {seconds:.2} | {denoise_ms:.1} | {:.4} | {:.4} | {:.4} | {:+.4} | {:.4} | {:.4} |",
+                    "| {} | {seconds:.2} | {denoise_ms:.1} | {:.4} | {:.4} | {:.4} | {:+.4} | {:.4} | {:.4} | {} |",
                     row.label(),
                     pen[0],
                     pen[3],
                     pen[1],
                     pen[2],
                     lit[3],
-                    umbra[3]
+                    umbra[3],
+                    if front { "yes" } else { "" }
                 )?;
             }
         }
