@@ -434,3 +434,55 @@ fn the_filter_trades_grain_for_bias_level_by_level() {
         );
     }
 }
+
+/// `report denoise --json` (16x16: the command's shape, not its figures):
+/// nine rows a scene for the three scenes, every field a number (the umbra
+/// may be empty), each scene with a front, and the filter lowering the
+/// noise of the same rays on every scene.
+#[test]
+fn report_denoise_prints_its_rows() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .args([
+            "report",
+            "denoise",
+            "--size",
+            "16x16",
+            "--json",
+            "--validation",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows.len(), 27);
+    for scene in rows.chunks(9) {
+        assert!(scene.iter().any(|r| r["on_front"] == true), "{scene:?}");
+        let noise = |denoise: &str| {
+            scene
+                .iter()
+                .find(|r| r["spp"] == 4 && r["rays"] == 4 && r["denoise"] == denoise)
+                .unwrap()["penumbra_noise"]
+                .as_f64()
+                .unwrap()
+        };
+        assert!(noise("atrous:2") < noise("off"), "{scene:?}");
+        for r in scene {
+            for k in [
+                "seconds",
+                "denoise_ms",
+                "penumbra_noise",
+                "penumbra_abs_error",
+                "lit_abs_error",
+            ] {
+                assert!(r[k].as_f64().is_some_and(f64::is_finite), "{k}: {r}");
+            }
+        }
+    }
+}

@@ -164,6 +164,51 @@ fn scene_header(
     writeln!(out, "|---|---|---|---|---|---|---|---|---|---|")
 }
 
+/// One row's measures: the row, wall seconds, the denoise pass's ms, and
+/// [`measure`]'s per-region figures.
+type Measured = (Row, f64, f64, [[f64; 4]; 3]);
+
+/// A scene's rows, each marked whether it is on the scene's front.
+fn write_rows(
+    out: &mut dyn Write,
+    name: &str,
+    json: bool,
+    measured: &[Measured],
+) -> std::io::Result<()> {
+    // The front of time against the penumbra's mean absolute error: no
+    // other row is both faster and closer (one run's wall times).
+    let on_front = |k: usize| {
+        let (t, e) = (measured[k].1, measured[k].3[1][3]);
+        !measured
+            .iter()
+            .any(|m| m.1 <= t && m.3[1][3] <= e && (m.1 < t || m.3[1][3] < e))
+    };
+    for (k, (row, seconds, denoise_ms, [lit, pen, umbra])) in measured.iter().enumerate() {
+        let front = on_front(k);
+        if json {
+            writeln!(
+                out,
+                "{}",
+                serde_json::json!({"scene": name, "spp": row.spp, "rays": row.rays, "denoise": row.denoise.to_string(), "seconds": seconds, "denoise_ms": denoise_ms, "penumbra_noise": pen[0], "penumbra_abs_error": pen[3], "penumbra_rms_error": pen[1], "penumbra_mean_error": pen[2], "lit_abs_error": lit[3], "umbra_abs_error": umbra[3], "on_front": front})
+            )?;
+        } else {
+            writeln!(
+                out,
+                "| {} | {seconds:.2} | {denoise_ms:.1} | {:.4} | {:.4} | {:.4} | {:+.4} | {:.4} | {:.4} | {} |",
+                row.label(),
+                pen[0],
+                pen[3],
+                pen[1],
+                pen[2],
+                lit[3],
+                umbra[3],
+                if front { "yes" } else { "" }
+            )?;
+        }
+    }
+    Ok(())
+}
+
 /// Prints the table (Markdown, or with `json` one object per row).
 pub fn denoise_table(
     size: (u32, u32),
@@ -253,37 +298,7 @@ pub fn denoise_table(
                 measure(&a, &b, &reference, &region),
             ));
         }
-        // The front of time against the penumbra's mean absolute error: no
-        // other row is both faster and closer (one run's wall times).
-        let on_front = |k: usize| {
-            let (t, e) = (measured[k].1, measured[k].3[1][3]);
-            !measured
-                .iter()
-                .any(|m| m.1 <= t && m.3[1][3] <= e && (m.1 < t || m.3[1][3] < e))
-        };
-        for (k, (row, seconds, denoise_ms, [lit, pen, umbra])) in measured.iter().enumerate() {
-            let front = on_front(k);
-            if json {
-                writeln!(
-                    out,
-                    "{}",
-                    serde_json::json!({"scene": name, "spp": row.spp, "rays": row.rays, "denoise": row.denoise.to_string(), "seconds": seconds, "denoise_ms": denoise_ms, "penumbra_noise": pen[0], "penumbra_abs_error": pen[3], "penumbra_rms_error": pen[1], "penumbra_mean_error": pen[2], "lit_abs_error": lit[3], "umbra_abs_error": umbra[3], "on_front": front})
-                )?;
-            } else {
-                writeln!(
-                    out,
-                    "| {} | {seconds:.2} | {denoise_ms:.1} | {:.4} | {:.4} | {:.4} | {:+.4} | {:.4} | {:.4} | {} |",
-                    row.label(),
-                    pen[0],
-                    pen[3],
-                    pen[1],
-                    pen[2],
-                    lit[3],
-                    umbra[3],
-                    if front { "yes" } else { "" }
-                )?;
-            }
-        }
+        write_rows(out, name, json, &measured)?;
         if !json {
             writeln!(out)?;
         }
