@@ -1,8 +1,9 @@
 //! The deferred renderer: a G-buffer pass (octahedral normal, albedo +
 //! occlusion, specular + shininess, emission, reversed-Z depth from which
 //! lighting reconstructs the world position), a fullscreen lighting pass compiled for
-//! exactly the methods and parameters a frame uses, and a tonemap pass,
-//! with GPU timestamps per pass. [`Renderer`] keeps its GPU state across
+//! exactly the methods and parameters a frame uses, with ray-traced shadows
+//! a pass that filters their ratio ([`denoise`]), and a tonemap pass, with
+//! GPU timestamps per pass. [`Renderer`] keeps its GPU state across
 //! frames ([`renderer`], [`scene_gpu`], [`targets`]); a frame reads back
 //! only what its caller asks for ([`Readback`]).
 

@@ -1,9 +1,10 @@
 //! [`Renderer`]: the pipelines (the lighting pass compiled and cached per
 //! [`Variant`]), the scene's GPU data, the environment data, the frame
 //! uniforms, the render targets and the descriptor sets, all kept across
-//! frames. A frame writes the uniforms and lights, records its passes
-//! (shadow cubes, G-buffer, lighting, tonemap), submits, and copies back
-//! only what [`super::Readback`] asks for.
+//! frames, and the ratio's denoiser, made on first use. A frame writes the
+//! uniforms and lights, records its passes (shadow cubes, G-buffer,
+//! lighting, denoise, tonemap), submits, and copies back only what
+//! [`super::Readback`] asks for.
 
 use super::denoise::gpu::{Denoiser, RATIO_FORMAT};
 use super::frame_data::{EnvGpu, EnvKey, FrameSets, FrameUniform, frame_uniform};
