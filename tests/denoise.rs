@@ -13,7 +13,9 @@ mod gpu_common;
 use closedlight::env::Environment;
 use closedlight::geometry::cube::Cubemap;
 use closedlight::geometry::octahedral::oct_decode;
-use closedlight::render::denoise::{DenoiseInputs, denoise_reference};
+use closedlight::render::denoise::{
+    DenoiseInputs, denoise_luminance as luminance, denoise_reference,
+};
 use closedlight::render::{
     Accumulation, Denoise, Frame, PixelFilter, Readback, RenderSettings, Shadows,
     render_accumulated,
@@ -68,11 +70,7 @@ fn scene() -> Scene {
 }
 
 fn frame(s: &Scene, rays: u32, denoise: Denoise, seed: u32) -> Frame {
-    frame_sized(s, rays, denoise, seed, SIZE)
-}
-
-fn frame_sized(s: &Scene, rays: u32, denoise: Denoise, seed: u32, size: (u32, u32)) -> Frame {
-    frame_under(s, None, rays, denoise, seed, size)
+    frame_under(s, None, rays, denoise, seed, SIZE)
 }
 
 /// With `env`: its diffuse light by `dct:4` and its glossy light by
@@ -105,10 +103,6 @@ fn frame_under(
 
 fn rgb(p: [f32; 4]) -> [f64; 3] {
     [p[0] as f64, p[1] as f64, p[2] as f64]
-}
-
-fn luminance(p: [f64; 3]) -> f64 {
-    0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]
 }
 
 /// The twin's inputs from a denoised frame's AOVs and pair, and the

@@ -18,6 +18,7 @@ use crate::env::Environment;
 use crate::env::cache::Cache;
 use crate::gpu::{Gpu, GpuOptions};
 use crate::methods::defaults;
+use crate::render::denoise::denoise_luminance;
 use crate::render::{
     Accumulation, Denoise, Frame, PixelFilter, Readback, RenderSettings, Renderer, Shadows,
     render_accumulated,
@@ -74,9 +75,9 @@ fn scenes() -> Result<Vec<(&'static str, Scene)>, ReportError> {
     ])
 }
 
-/// Linear luminance (Rec. 709) of a pixel.
+/// Linear luminance (Rec. 709) of a pixel, as the denoiser weighs it.
 fn luminance(p: [f32; 4]) -> f64 {
-    0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64
+    denoise_luminance([p[0], p[1], p[2]].map(f64::from))
 }
 
 /// The regions of a reference frame against the same frame unshadowed:
@@ -302,10 +303,7 @@ pub fn denoise_table(
         if !json {
             writeln!(out)?;
         }
-        let msgs = gpu.validation_messages();
-        if let Some(first) = msgs.first() {
-            return Err(ReportError::Validation(msgs.len(), first.clone()));
-        }
+        super::validated(&gpu)?;
     }
     Ok(())
 }

@@ -23,6 +23,19 @@ use crate::technique::{
 use std::io::Write;
 use std::time::Instant;
 
+/// `Ok` if the validation layer reported nothing on `gpu`, else its count
+/// and first message (on one line): every GPU report ends on it.
+pub(crate) fn validated(gpu: &crate::gpu::Gpu) -> Result<(), ReportError> {
+    let messages = gpu.validation_messages();
+    match messages.first() {
+        Some(first) => Err(ReportError::Validation(
+            messages.len(),
+            first.replace('\n', " "),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// The median, min and max of `v` (NaN for an empty `v`): how the GPU
 /// reports give times.
 pub(crate) fn spread(mut v: Vec<f64>) -> (f64, f64, f64) {

@@ -371,14 +371,7 @@ impl<'a> Run<'a> {
     }
 
     fn check_validation(&self) -> Result<(), ReportError> {
-        let messages = self.gpu.validation_messages();
-        match messages.first() {
-            Some(first) => Err(ReportError::Validation(
-                messages.len(),
-                first.replace('\n', " "),
-            )),
-            None => Ok(()),
-        }
+        super::super::validated(&self.gpu)
     }
 
     /// The scene's baselines, then each of its rows.

@@ -183,13 +183,7 @@ pub fn gpu_stiff_table(
     let maps = env_maps(crate::env::cache::Cache::from_env())?;
     rows.extend(env_rows(&mut renderer, &maps, 200)?);
     rows.extend(lobe_rows(&mut renderer, &maps, 200)?);
-    let messages = gpu.validation_messages();
-    if let Some(first) = messages.first() {
-        return Err(ReportError::Validation(
-            messages.len(),
-            first.replace('\n', " "),
-        ));
-    }
+    super::validated(&gpu)?;
     if json {
         for r in &rows {
             writeln!(out, "{}", serde_json::to_string(r).unwrap_or_default())?;
