@@ -15,8 +15,8 @@
 // lit being the lighting pass's image (the same terms, unfiltered, plus
 // everything exact: emission, punctual lights). Bindings: shaders/layout.txt,
 // set `denoise`. Twins: src/render/denoise/mod.rs (atrous_tap, guide_weight,
-// radiance_weight, denoise_luminance, pixel_footprint, filtered_ratio,
-// ratio_combine, denoise_reference).
+// radiance_weight, denoise_luminance, pixel_footprint, straddles_edge,
+// filtered_ratio, ratio_combine, denoise_reference).
 #include "generated/layout.glsl"
 #include "inc/octahedral.glsl"
 
@@ -37,7 +37,8 @@ layout(push_constant) uniform Push {
     // The frame's clip_to_camera (inc/frame.glsl): positions relative to
     // the camera, which is all the guides compare.
     mat4 clip_to_camera;
-    // x: the taps' spacing in pixels (2^level).
+    // x: the taps' spacing in pixels (2^level); y: 1 when the image
+    // averages jittered samples (silhouette pixels then mix surfaces).
     ivec4 step;
 } pc;
 
@@ -94,6 +95,36 @@ float pixel_footprint(vec2 pixel, vec2 size, float depth) {
     return length(denoise_position(pixel + vec2(1.0, 0.0), size, depth) - denoise_position(pixel, size, depth));
 }
 
+// A tangent-plane weight below which a neighbour one pixel away is
+// another surface.
+const float DENOISE_EDGE = 0.5;
+
+// Whether pixel px's footprint may straddle a silhouette: a neighbour one
+// pixel away is background or another surface by the guides. Its
+// accumulated samples then mix surfaces whose ratios differ, and no single
+// neighbourhood's ratio is right for it: it keeps its own.
+bool straddles_edge(ivec2 px, ivec2 isize, vec3 pp, vec3 ng_p, vec3 ns_p, float footprint) {
+    vec2 size = vec2(isize);
+    for (int j = -1; j <= 1; j++) {
+        for (int i = -1; i <= 1; i++) {
+            ivec2 q = px + ivec2(i, j);
+            if ((i == 0 && j == 0) || any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, isize))) {
+                continue;
+            }
+            float dq = texelFetch(sampler2D(gbuf_depth, nearest), q, 0).r;
+            if (dq == 0.0) {
+                return true;
+            }
+            vec3 pq = denoise_position(vec2(q) + 0.5, size, dq);
+            vec3 ns_q = oct_decode(texelFetch(sampler2D(gbuf_normal, nearest), q, 0).xy);
+            if (guide_weight(pp, ng_p, ns_p, footprint, pq, ns_q, length(vec2(i, j))) < DENOISE_EDGE) {
+                return true;
+            }
+        }
+    }
+    return false;
+}
+
 // The frame's image from its unfiltered image `lit`, the pixel's own pair
 // (s0, u0) and the filtered pair (fs, fu): the unshadowed closed form times
 // the filtered ratio, in place of the pixel's own ratio. Where the filtered
@@ -131,6 +162,12 @@ void main() {
     vec3 ns_p = oct_decode(normals.xy);
     vec3 ng_p = oct_decode(normals.zw);
     float footprint = pixel_footprint(centre, size, depth);
+#if DENOISE_FINAL
+    if (pc.step.y != 0 && straddles_edge(px, isize, pp, ng_p, ns_p, footprint)) {
+        out_first = lit_px;
+        return;
+    }
+#endif
     float lu_p = denoise_luminance(texelFetch(sampler2D(base_unshadowed, nearest), px, 0).rgb);
     int step = pc.step.x;
     vec3 sum_s = vec3(0.0);

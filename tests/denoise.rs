@@ -107,7 +107,7 @@ fn rgb(p: [f32; 4]) -> [f64; 3] {
 
 /// The twin's inputs from a denoised frame's AOVs and pair, and the
 /// unfiltered image of the same seed.
-fn inputs(s: &Scene, on: &Frame, off: &Frame) -> DenoiseInputs {
+fn inputs(s: &Scene, on: &Frame, off: &Frame, mixed: bool) -> DenoiseInputs {
     let n = on.beauty.len();
     // Any near and far planes: the footprint at a point does not depend on them.
     let depth = closedlight::scene::camera::DEFAULT_DEPTH_RANGE;
@@ -135,6 +135,7 @@ fn inputs(s: &Scene, on: &Frame, off: &Frame) -> DenoiseInputs {
         shadowed: on.ratio_shadowed.iter().map(|&p| rgb(p)).collect(),
         unshadowed: on.ratio_unshadowed.iter().map(|&p| rgb(p)).collect(),
         lit: off.beauty.iter().map(|&p| rgb(p)).collect(),
+        mixed,
     }
 }
 
@@ -178,13 +179,14 @@ fn the_pair_is_the_frame_with_and_without_its_ratios() {
 /// The worst difference between a denoised frame and the f64 twin run on
 /// its read-back pair, over the pixel's unshadowed value, and the pixels
 /// the filter had to change (its penumbra).
-fn twin_error(s: &Scene, on: &Frame, off: &Frame, levels: u32) -> (f64, usize) {
+/// `mixed`: the pair averages jittered samples.
+fn twin_error(s: &Scene, on: &Frame, off: &Frame, levels: u32, mixed: bool) -> (f64, usize) {
     assert_eq!(
         on.ratio_shadowed.len(),
         on.beauty.len(),
         "the pair is read back"
     );
-    let inp = inputs(s, on, off);
+    let inp = inputs(s, on, off, mixed);
     let twin = denoise_reference(&inp, levels);
     let mut worst: f64 = 0.0;
     let mut filtered = 0;
@@ -209,7 +211,7 @@ fn the_denoiser_matches_its_twin() {
     let off = frame(&s, 4, Denoise::Off, 3);
     for levels in [Denoise::ON, Denoise::Atrous(4)] {
         let on = frame(&s, 4, levels, 3);
-        let (worst, filtered) = twin_error(&s, &on, &off, levels.levels());
+        let (worst, filtered) = twin_error(&s, &on, &off, levels.levels(), false);
         eprintln!(
             "{levels} vs twin: worst {worst:.2e} of the unshadowed value; {filtered} pixels in penumbra"
         );
@@ -249,7 +251,7 @@ fn accumulated_samples_are_filtered_as_their_mean() {
     };
     let on = accumulated(Denoise::ON);
     let off = accumulated(Denoise::Off);
-    let (worst, filtered) = twin_error(&s, &on, &off, Denoise::ON.levels());
+    let (worst, filtered) = twin_error(&s, &on, &off, Denoise::ON.levels(), true);
     eprintln!(
         "3 samples, {}: worst {worst:.2e}; {filtered} pixels in penumbra",
         Denoise::ON

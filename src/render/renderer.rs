@@ -468,6 +468,19 @@ impl Renderer {
         present: Option<Present>,
     ) -> Result<(), RenderError> {
         let t = self.targets.as_ref().expect("made before recording");
+        let accumulated = match (s.accumulate, self.accumulated) {
+            // The mean of the k frames the caller counts, or of the
+            // fewer the image holds when something in between reset it
+            // (the mean then restarts and grows again instead of
+            // staying one frame); more once the caller's count stops
+            // growing: a mean over its last frames then.
+            (Some(k), Some((generation, done, access, denoised)))
+                if k > 0 && generation == self.generation.0 && denoised == variant.denoise =>
+            {
+                Some((k.min(done), access))
+            }
+            _ => None,
+        };
         let ctx = FrameCtx {
             d: &self.gpu.device,
             t,
@@ -489,19 +502,7 @@ impl Renderer {
                 .as_mat4()
                 .to_cols_array(),
             queries: self.queries.raw,
-            accumulated: match (s.accumulate, self.accumulated) {
-                // The mean of the k frames the caller counts, or of the
-                // fewer the image holds when something in between reset it
-                // (the mean then restarts and grows again instead of
-                // staying one frame); more once the caller's count stops
-                // growing: a mean over its last frames then.
-                (Some(k), Some((generation, done, access, denoised)))
-                    if k > 0 && generation == self.generation.0 && denoised == variant.denoise =>
-                {
-                    Some((k.min(done), access))
-                }
-                _ => None,
-            },
+            accumulated,
             denoise: match (&self.denoiser, variant.denoise) {
                 (Some(dn), true) => Some(DenoiseCtx {
                     level: &dn.level,
@@ -512,6 +513,7 @@ impl Renderer {
                     // A frame that shows or reads back no image (one of
                     // `render --spp`'s first samples) has nothing to filter.
                     filter: s.readback.ldr || s.readback.hdr || present.is_some(),
+                    mixed: accumulated.is_some(),
                 }),
                 _ => None,
             },

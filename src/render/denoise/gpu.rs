@@ -23,6 +23,7 @@ pub const RATIO_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub(in crate::render) struct DenoisePush {
     pub clip_to_camera: [f32; 16],
+    /// x: the taps' spacing; y: 1 when the image averages jittered samples.
     pub step: [i32; 4],
 }
 

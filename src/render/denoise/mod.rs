@@ -89,6 +89,47 @@ pub fn pixel_footprint(clip_to_world: DMat4, pixel: [f64; 2], size: [f64; 2], de
         .length()
 }
 
+/// `DENOISE_EDGE`: a tangent-plane weight below which a neighbour one
+/// pixel away is another surface.
+pub const DENOISE_EDGE: f64 = 0.5;
+
+/// Whether pixel `i`'s footprint may straddle a silhouette: a neighbour one
+/// pixel away is background or, by [`guide_weight`], another surface (its
+/// accumulated samples then mix surfaces; it keeps its own ratio).
+pub fn straddles_edge(inp: &DenoiseInputs, footprint: &[f64], i: usize) -> bool {
+    let (w, h) = (inp.width as i64, inp.height as i64);
+    let (x, y) = ((i % inp.width) as i64, (i / inp.width) as i64);
+    let Some(pp) = inp.position[i] else {
+        return false;
+    };
+    for j in -1..=1i64 {
+        for k in -1..=1i64 {
+            let (qx, qy) = (x + k, y + j);
+            if (k == 0 && j == 0) || qx < 0 || qy < 0 || qx >= w || qy >= h {
+                continue;
+            }
+            let q = (qy * w + qx) as usize;
+            let Some(pq) = inp.position[q] else {
+                return true;
+            };
+            let dist = ((k * k + j * j) as f64).sqrt();
+            let weight = guide_weight(
+                pp,
+                inp.geometric_normal[i],
+                inp.shading_normal[i],
+                footprint[i],
+                pq,
+                inp.shading_normal[q],
+                dist,
+            );
+            if weight < DENOISE_EDGE {
+                return true;
+            }
+        }
+    }
+    false
+}
+
 /// The filtered ratio of one channel: 1 where the filtered pair agrees
 /// exactly, 0 where nothing unshadowed reaches the neighbourhood.
 pub fn filtered_ratio(fs: f64, fu: f64) -> f64 {
@@ -128,6 +169,9 @@ pub struct DenoiseInputs {
     pub shadowed: Vec<[f64; 3]>,
     pub unshadowed: Vec<[f64; 3]>,
     pub lit: Vec<[f64; 3]>,
+    /// The pair averages jittered samples: pixels that [`straddles_edge`]
+    /// keep `lit`.
+    pub mixed: bool,
 }
 
 /// The whole filter in f64: `levels` a-trous levels of the pair, then
@@ -203,6 +247,7 @@ pub fn denoise_reference(inp: &DenoiseInputs, levels: u32) -> Vec<[f64; 3]> {
         .map(|i| match inp.position[i] {
             None => inp.lit[i],
             Some(_) if levels == 0 => inp.lit[i],
+            Some(_) if inp.mixed && straddles_edge(inp, &footprint, i) => inp.lit[i],
             Some(_) => ratio_combine(
                 inp.lit[i],
                 inp.shadowed[i],
@@ -316,6 +361,7 @@ mod tests {
             shadowed: Vec::new(),
             unshadowed: vec![[0.5; 3]; w * h],
             lit: Vec::new(),
+            mixed: false,
         };
         for i in 0..w * h {
             let (x, y) = (i % w, i / w);

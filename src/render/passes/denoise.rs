@@ -51,7 +51,7 @@ pub(super) unsafe fn record(f: &FrameCtx, cmd: vk::CommandBuffer) {
             let last = i + 1 == dn.levels;
             let push = DenoisePush {
                 clip_to_camera: dn.clip_to_camera,
-                step: [1 << i, 0, 0, 0],
+                step: [1 << i, dn.mixed as i32, 0, 0],
             };
             let dst = &im.pairs[DenoiseImages::destination(i)];
             let targets = if last {

@@ -165,6 +165,9 @@ pub(in crate::render) struct DenoiseCtx<'a> {
     pub clip_to_camera: [f32; 16],
     /// Whether the levels run (the lighting pass writes the inputs always).
     pub filter: bool,
+    /// Whether the pair averages more than one jittered sample (silhouette
+    /// pixels then keep their own ratio).
+    pub mixed: bool,
 }
 
 impl FrameCtx<'_> {
