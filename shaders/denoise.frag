@@ -95,12 +95,13 @@ float pixel_footprint(vec2 pixel, vec2 size, float depth) {
     return length(denoise_position(pixel + vec2(1.0, 0.0), size, depth) - denoise_position(pixel, size, depth));
 }
 
-// A tangent-plane weight below which a neighbour one pixel away is
-// another surface.
+// A tangent-plane weight (the plane term of guide_weight alone: a
+// silhouette is a step in depth, a curved surface is not) below which a
+// neighbour one pixel away is another surface.
 const float DENOISE_EDGE = 0.5;
 
 // Whether pixel px's footprint may straddle a silhouette: a neighbour one
-// pixel away is background or another surface by the guides. Its
+// pixel away is background or off its tangent plane. Its
 // accumulated samples then mix surfaces whose ratios differ, and no single
 // neighbourhood's ratio is right for it: it keeps its own.
 bool straddles_edge(ivec2 px, ivec2 isize, vec3 pp, vec3 ng_p, vec3 ns_p, float footprint) {
@@ -116,8 +117,7 @@ bool straddles_edge(ivec2 px, ivec2 isize, vec3 pp, vec3 ng_p, vec3 ns_p, float 
                 return true;
             }
             vec3 pq = denoise_position(vec2(q) + 0.5, size, dq);
-            vec3 ns_q = oct_decode(texelFetch(sampler2D(gbuf_normal, nearest), q, 0).xy);
-            if (guide_weight(pp, ng_p, ns_p, footprint, pq, ns_q, length(vec2(i, j))) < DENOISE_EDGE) {
+            if (guide_weight(pp, ng_p, ns_p, footprint, pq, ns_p, length(vec2(i, j))) < DENOISE_EDGE) {
                 return true;
             }
         }

@@ -89,12 +89,14 @@ pub fn pixel_footprint(clip_to_world: DMat4, pixel: [f64; 2], size: [f64; 2], de
         .length()
 }
 
-/// `DENOISE_EDGE`: a tangent-plane weight below which a neighbour one
-/// pixel away is another surface.
+/// `DENOISE_EDGE`: a tangent-plane weight (the plane term alone: a
+/// silhouette is a step in depth, a curved surface is not) below which a
+/// neighbour one pixel away is another surface.
 pub const DENOISE_EDGE: f64 = 0.5;
 
 /// Whether pixel `i`'s footprint may straddle a silhouette: a neighbour one
-/// pixel away is background or, by [`guide_weight`], another surface (its
+/// pixel away is background or off its tangent plane ([`guide_weight`]'s
+/// plane term; its
 /// accumulated samples then mix surfaces; it keeps its own ratio).
 pub fn straddles_edge(inp: &DenoiseInputs, footprint: &[f64], i: usize) -> bool {
     let (w, h) = (inp.width as i64, inp.height as i64);
@@ -119,7 +121,7 @@ pub fn straddles_edge(inp: &DenoiseInputs, footprint: &[f64], i: usize) -> bool 
                 inp.shading_normal[i],
                 footprint[i],
                 pq,
-                inp.shading_normal[q],
+                inp.shading_normal[i],
                 dist,
             );
             if weight < DENOISE_EDGE {
