@@ -64,7 +64,8 @@ pub struct RenderArgs {
     /// silhouettes and texture detail, and the grain of rt:N and mc:N averaged down (rt's
     /// ratio is then filtered once, over the mean: --denoise). The last frame is sample 0, at
     /// pixel centres: the AOVs are its G-buffer and the filter's guide. --error-vs
-    /// measures one frame at pixel centres (filtered, with --denoise), not the average.
+    /// measures one frame at pixel centres (filtered, with --denoise), not the average;
+    /// with --footprint, the average.
     /// --spp 1: one frame, unjittered.
     #[arg(long, default_value_t = defaults::RENDER_SPP, value_parser = clap::value_parser!(u32).range(1..=65536))]
     pub spp: u32,
@@ -91,8 +92,19 @@ pub struct RenderArgs {
     /// Against `exact` with shadows on, the frame keeps them and the reference is the exact
     /// shadowed one (rays through the scene's BVH, 1024 a light and 2048 per map term at each
     /// pixel: slow); against named methods shadows are left out of the compared frame.
+    /// With --footprint, the picture instead: see there.
     #[arg(long, value_name = "REF")]
     pub error_vs: Option<String>,
+    /// With --error-vs exact: measure the picture, the mean of the --spp samples through
+    /// --filter, against the f64 reference integrated over each pixel's footprint with the
+    /// same filter (docs/math.md section 10.2): M x M stratified rays through the scene's
+    /// triangles (not the G-buffer) per pixel, (4M)^2 on silhouette pixels, each shaded
+    /// by the exact reference. Adds "regions" (silhouette, penumbra, interior),
+    /// "reference_noise" (the reference's own standard error, a bound), "footprint", "filter"
+    /// and "rays" to the JSON line. It costs M^2 reference evaluations a pixel, 16 M^2 on
+    /// silhouettes (at M = 4, 69 s for the demo at 16x16 on two cores).
+    #[arg(long, value_name = "M", requires = "error_vs", value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub footprint: Option<u32>,
     /// With --error-vs: write the per-pixel relative error as a false-colour PNG (log scale
     /// 1e-7..1, colour bar below the image).
     #[arg(long, value_name = "FILE", requires = "error_vs")]
@@ -199,6 +211,7 @@ impl ViewArgs {
             timings: false,
             error_vs: None,
             error_out: None,
+            footprint: None,
             frames: self.frames,
             spp: 1,
             filter: "box".into(),
@@ -477,6 +490,13 @@ pub fn run(a: &RenderArgs) -> Result<()> {
             &settings,
             reference,
             a.error_out.as_deref(),
+            a.footprint.map(|grid| {
+                let fp = closedlight::reference::footprint::Footprint {
+                    grid,
+                    filter: accumulation.filter,
+                };
+                (fp, &accumulation)
+            }),
         )?;
     }
     if a.timings {

@@ -20,6 +20,7 @@ pub mod image_io;
 pub mod layout;
 pub mod methods;
 pub mod parallel;
+pub mod pixel_filter;
 pub mod reference;
 pub mod render;
 pub mod report;

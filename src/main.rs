@@ -122,14 +122,17 @@ enum Command {
         #[arg(long)]
         quick: bool,
         /// gpu-error, denoise: image size WxH (gpu-error: default 256x256, 64x64 with --quick;
-        /// denoise: 128x128). The glossy panels
+        /// its picture panel 48x48; denoise: 128x128). The glossy panels
         /// render at a quarter of it each way (their f64 reference is every cube texel at every
         /// pixel), the shadowed one and the textured planes at half (their references trace 1024 rays a light, and take most texels by quadrature).
         #[arg(long, value_parser = cli::parse_size_arg)]
         size: Option<(u32, u32)>,
         /// gpu-error: only these panels (comma-separated): demo-area, plane, phong-sphere,
         /// model-area, demo-env, sphere-env, model-env, phong-sphere-env, model-env-glossy,
-        /// shadowed, textured-plane.
+        /// shadowed, textured-plane, or picture (not part of the default set: the picture a
+        /// user keeps, render's accumulated frame at samples x rays x denoiser x method,
+        /// against the f64 reference integrated over each pixel's footprint; writes
+        /// picture.md, picture.json and picture.svg/.png; about 19 minutes at its 48x48).
         #[arg(long, value_delimiter = ',')]
         panels: Vec<String>,
     },

@@ -62,6 +62,25 @@ const H: u32 = 12;
 /// A pixel's side in world units (square pixels: the height over H).
 const PX: f64 = 2.0 / H as f64;
 
+/// [`SQUARE`], its constant map and its settings (SH:2, exact for a
+/// constant map; no shadows; black background), reading back `readback`.
+fn square(readback: Readback) -> (Scene, Environment, RenderSettings) {
+    let studio = bundled_maps()[0].display().to_string();
+    let scene = Scene::parse(&SQUARE.replace("ENV", &studio), Path::new("t.toml")).unwrap();
+    let env = Environment::from_cubemap(Cubemap::uniform(4, [1.0; 3]), "white");
+    let s = RenderSettings {
+        width: W,
+        height: H,
+        env_method: Some("env-sh:2".parse().unwrap()),
+        env_phong_method: None,
+        shadows: Shadows::parse_frame("off").unwrap(),
+        background: Background::Colour([0.0; 3]),
+        readback,
+        ..RenderSettings::default()
+    };
+    (scene, env, s)
+}
+
 /// Pixel `c`'s world coordinate along `axis` (0: x, right; 1: y, up, rows
 /// counted down the image) at an offset `d` (pixels, x right, y down) from
 /// its centre.
@@ -96,19 +115,7 @@ fn filter_mass(f: PixelFilter, lo: f64, hi: f64) -> f64 {
 /// at 64, 0.19 at 16).
 #[test]
 fn a_silhouette_pixel_is_the_share_of_its_samples_on_the_surface() {
-    let studio = bundled_maps()[0].display().to_string();
-    let scene = Scene::parse(&SQUARE.replace("ENV", &studio), Path::new("t.toml")).unwrap();
-    let env = Environment::from_cubemap(Cubemap::uniform(4, [1.0; 3]), "white");
-    let s = RenderSettings {
-        width: W,
-        height: H,
-        env_method: Some("env-sh:2".parse().unwrap()),
-        env_phong_method: None,
-        shadows: Shadows::parse_frame("off").unwrap(),
-        background: Background::Colour([0.0; 3]),
-        readback: Readback::ALL,
-        ..RenderSettings::default()
-    };
+    let (scene, env, s) = square(Readback::ALL);
     let n = 256;
     // (axis across the edge, the edge pixels' index on it, the pixel on
     // the other axis: one whose span, one pixel either way, is inside).
@@ -281,4 +288,81 @@ fn render_takes_spp_and_refuses_an_unknown_filter() {
         "{err}"
     );
     assert_eq!(err.trim().lines().count(), 1, "{err}");
+}
+
+/// The picture against its footprint reference (docs/math.md section
+/// 10.2) on the square of the first test: the accumulated GPU frame and
+/// the CPU's integral over each pixel's footprint (8 x 8 stratified rays,
+/// 32 x 32 on the silhouettes, through the scene's triangles) agree where
+/// the square covers the whole footprint, to 1e-4 relative (the constant
+/// map's SH:2 irradiance in f32 and the G-buffer's 16-bit albedo; the
+/// reference there is 0.5 exactly), and across its edges the error of the
+/// share of the footprint on the square falls with the samples:
+/// point-sampled, a silhouette pixel is all square or all background (its
+/// worst error above 0.3); at 64 samples within 0.1 (twice the R2
+/// lattice's star discrepancy at 64, 0.05, which bounds an interval's
+/// count), and the silhouettes' RMS falls by at least 5 (measured: 0.29
+/// to 0.032, worst 0.5 to 0.053).
+#[test]
+fn the_accumulated_picture_converges_to_its_footprint_reference() {
+    use closedlight::reference::footprint::{
+        Footprint, Lights, Region, footprint_image, picture_error,
+    };
+    use closedlight::reference::image::EnvLight;
+    use closedlight::reference::surface::SceneSurfaces;
+    use closedlight::technique::EnvMethod;
+    let (scene, env, s) = square(Readback {
+        hdr: true,
+        ..Readback::NONE
+    });
+    let fp = Footprint {
+        grid: 8,
+        filter: PixelFilter::Box,
+    };
+    let lights = Lights {
+        area: None,
+        textured: None,
+        env: Some(EnvLight::diffuse(&env, EnvMethod::Reference)),
+        shadow: None,
+    };
+    let surfaces = SceneSurfaces::new(&scene).unwrap();
+    let reference = footprint_image(&scene, &surfaces, (W, H), fp, lights, &|_| [0.0; 3]);
+    let interior: Vec<usize> = (0..reference.region.len())
+        .filter(|&i| reference.region[i] == Region::Interior)
+        .collect();
+    assert!(interior.len() >= 4, "{} interior pixels", interior.len());
+    for &i in &interior {
+        assert!((reference.radiance[i][0] - 0.5).abs() < 1e-12);
+    }
+    // Across an edge the relative error of a pixel the square barely
+    // touches is large at any count; the share of the footprint is what
+    // the samples estimate, so the silhouettes are judged by it: the
+    // pixel's error over the interior's radiance.
+    let silhouette = |spp: u32| {
+        let f = accumulated(&scene, Some(&env), &s, spp, PixelFilter::Box);
+        let (per_pixel, e) = picture_error(&f.beauty, &reference, fp, "footprint");
+        let worst_inside = interior
+            .iter()
+            .map(|&i| per_pixel[i].unwrap())
+            .fold(0.0, f64::max);
+        assert!(
+            worst_inside < 1e-4,
+            "{spp} spp: interior {worst_inside:.2e}"
+        );
+        let share: Vec<f64> = (0..reference.region.len())
+            .filter(|&i| reference.region[i] == Region::Silhouette)
+            .map(|i| (f.beauty[i][0] as f64 - reference.radiance[i][0]).abs() / 0.5)
+            .collect();
+        let rms = (share.iter().map(|d| d * d).sum::<f64>() / share.len() as f64).sqrt();
+        let worst = share.iter().copied().fold(0.0, f64::max);
+        (e.regions["silhouette"].pixels, rms, worst)
+    };
+    let ((pixels, rms1, worst1), (_, rms64, worst64)) = (silhouette(1), silhouette(64));
+    assert!(pixels >= 12, "{pixels} silhouette pixels");
+    assert!(worst1 > 0.3, "one sample: worst share error {worst1:.3}");
+    assert!(worst64 < 0.1, "64 samples: worst share error {worst64:.3}");
+    assert!(
+        rms64 * 5.0 < rms1,
+        "silhouette share RMS {rms1:.3} at 1 spp, {rms64:.3} at 64"
+    );
 }

@@ -1211,7 +1211,7 @@ fn a_fully_textured_quad_renders_like_the_oracle_under_light_and_environment() {
         &[],
         &[],
     );
-    let (_, frame) = model_matches_the_oracle(&path);
+    let (scene, frame) = model_matches_the_oracle(&path);
     assert!(frame.variant.emissive && frame.variant.specular);
     // Lit: on the quad (covered pixels with emission), reflected light
     // averages well above zero.
@@ -1226,5 +1226,95 @@ fn a_fully_textured_quad_renders_like_the_oracle_under_light_and_environment() {
         .sum::<f64>()
         / quad.len() as f64;
     assert!(reflected > 0.02, "mean reflected green {reflected}");
+    gbuffer_twin_matches(&scene, &frame);
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// The footprint reference's geometry (docs/math.md section 10.2): at each
+/// pixel centre, the ray through the scene's triangles
+/// (`SceneSurfaces::trace`, perspective `Camera::image_ray`) finds the
+/// G-buffer's surface: position within 1e-4 of the camera distance (the
+/// lighting pass rebuilds it from f32 depth), shading and geometric normal
+/// within 2e-3 (16-bit octahedral, f32 tangent frame), albedo, specular,
+/// occlusion and emission within 2e-3 (16-bit targets; the GPU's sRGB
+/// decode), shininess within 1 (its rounding of an f32 roughness). Pixels
+/// within 1% of a texel edge of the 4x4 nearest-sampled textures are left
+/// out (f32 and f64 UVs may fall either side), and at most 2% of the
+/// covered pixels may disagree on coverage (the rasterizer's edge rule).
+fn gbuffer_twin_matches(scene: &Scene, frame: &closedlight::render::Frame) {
+    use closedlight::reference::surface::{SceneSurfaces, Surface};
+    let surfaces = SceneSurfaces::new(scene).unwrap();
+    let (w, h) = (frame.width, frame.height);
+    let dist = (scene.camera.position - scene.camera.target).length();
+    let (mut compared, mut coverage_differs, mut covered) = (0, 0, 0);
+    for i in 0..(w * h) as usize {
+        let at = [(i as u32 % w) as f64 + 0.5, (i as u32 / w) as f64 + 0.5];
+        let (o, d) = scene.camera.image_ray((w, h), at);
+        let hit = surfaces.trace(o, d);
+        let gpu = frame.position[i][3] == 1.0;
+        covered += gpu as usize;
+        let Some(hit) = hit.filter(|_| gpu) else {
+            coverage_differs += (hit.is_some() != gpu) as usize;
+            continue;
+        };
+        let edge = hit.uv.iter().any(|u| {
+            let f = (u * 4.0).rem_euclid(1.0);
+            !(0.01..=0.99).contains(&f)
+        });
+        if edge {
+            continue;
+        }
+        let (a, b): (Surface, Surface) = (hit.surface, Surface::of_frame(frame, i));
+        let close3 =
+            |x: [f64; 3], y: [f64; 3], tol: f64| (0..3).all(|c| (x[c] - y[c]).abs() <= tol);
+        assert!(
+            (a.p - b.p).length() < 1e-4 * dist,
+            "pixel {i}: {:?} vs {:?}",
+            a.p,
+            b.p
+        );
+        assert!(
+            (a.n - b.n).length() < 2e-3,
+            "pixel {i}: n {:?} vs {:?}",
+            a.n,
+            b.n
+        );
+        assert!(
+            (a.ng - b.ng).length() < 2e-3,
+            "pixel {i}: ng {:?} vs {:?}",
+            a.ng,
+            b.ng
+        );
+        assert!(
+            close3(a.albedo, b.albedo, 2e-3),
+            "pixel {i}: {:?} vs {:?}",
+            a.albedo,
+            b.albedo
+        );
+        assert!(
+            close3(a.specular, b.specular, 2e-3),
+            "pixel {i}: {:?} vs {:?}",
+            a.specular,
+            b.specular
+        );
+        assert!(
+            close3(a.emission, b.emission, 2e-3),
+            "pixel {i}: {:?} vs {:?}",
+            a.emission,
+            b.emission
+        );
+        assert!((a.occlusion - b.occlusion).abs() < 2e-3, "pixel {i}: ao");
+        assert!(
+            (a.shininess - b.shininess).abs() <= 1.0,
+            "pixel {i}: {} vs {}",
+            a.shininess,
+            b.shininess
+        );
+        compared += 1;
+    }
+    assert!(compared >= 1000, "{compared} pixels compared");
+    assert!(
+        coverage_differs * 50 <= covered,
+        "{coverage_differs} of {covered}"
+    );
 }

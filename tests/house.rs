@@ -378,6 +378,10 @@ const STUDIES: &[(&str, &str)] = &[
         "src/report/denoise.rs",
         "the ratio's filter on rt:N against rt:256 and the unshadowed frame",
     ),
+    (
+        "src/report/gpu_error/picture.rs",
+        "the picture panel: samples x rt:N x the filter, and one cheaper method a term",
+    ),
 ];
 
 #[test]

@@ -91,6 +91,9 @@ pub struct Bvh {
     pub depth: usize,
     /// Triangles of zero area, left out.
     pub dropped: usize,
+    /// Each triangle's index in the list it was built from, in leaf order
+    /// (for [`scene_triangles`], the scene's triangles in object order).
+    pub source: Vec<u32>,
 }
 
 /// What a build made, for users: counts, depth and time.
@@ -158,10 +161,11 @@ impl Bvh {
     pub fn build(triangles: Vec<Triangle>) -> Result<Bvh, BvhError> {
         check_count(triangles.len())?;
         let before = triangles.len();
-        let tris: Vec<Triangle> = triangles
+        let (tris, kept): (Vec<Triangle>, Vec<u32>) = triangles
             .into_iter()
-            .filter(|t| t.normal().length_squared() > 0.0)
-            .collect();
+            .zip(0u32..)
+            .filter(|(t, _)| t.normal().length_squared() > 0.0)
+            .unzip();
         let dropped = before - tris.len();
         let prims: Vec<Prim> = tris
             .iter()
@@ -186,11 +190,13 @@ impl Bvh {
         b.split(0, 0, tris.len(), 0);
         let (nodes, depth) = (b.nodes, b.depth);
         let triangles = order.iter().map(|&i| tris[i as usize]).collect();
+        let source = order.iter().map(|&i| kept[i as usize]).collect();
         Ok(Bvh {
             nodes,
             triangles,
             depth,
             dropped,
+            source,
         })
     }
 

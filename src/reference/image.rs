@@ -50,8 +50,8 @@ impl<'a> EnvLight<'a> {
         }
     }
 }
+use super::surface::Surface;
 use super::visibility::{Occlusion, Receiver};
-use crate::geometry::octahedral::oct_decode;
 use glam::DVec3;
 
 /// The outgoing radiance at pixel `i` of `frame` (whose G-buffer AOVs were
@@ -140,35 +140,51 @@ pub fn reference_image_textured(
 /// normal from the two octahedral coordinates the lighting pass wrote in
 /// the normal's and the emission's w).
 pub fn receiver(frame: &(dyn Aovs + Sync), i: usize, r: DVec3, shininess: f64) -> Receiver {
-    let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
-    let ng = oct_decode(glam::DVec2::new(
-        frame.normal()[i][3] as f64,
-        frame.emission()[i][3] as f64,
-    ));
+    let s = Surface::of_frame(frame, i);
     Receiver {
-        p: d(frame.position()[i]),
-        ng,
-        n: d(frame.normal()[i]),
+        p: s.p,
+        ng: s.ng,
+        n: s.n,
         r,
         shininess,
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 fn radiance_at(
     frame: &(dyn Aovs + Sync),
     i: usize,
+    scene: &Scene,
+    methods: (Option<AreaMethod>, Option<TexturedMethod>),
+    env: Option<EnvLight<'_>>,
+    shadow: Option<Occlusion<'_>>,
+    seed: u64,
+) -> [f64; 3] {
+    let px = (i as u32 % frame.width(), i as u32 / frame.width());
+    surface_radiance(
+        &Surface::of_frame(frame, i),
+        px,
+        scene,
+        methods,
+        env,
+        shadow,
+        seed,
+    )
+}
+
+/// The outgoing radiance toward the camera of surface `x` seen in pixel
+/// `px` (which draws the shadow reference's samples): section 9's
+/// composition in f64, each light by the methods given, `None` left out.
+pub fn surface_radiance(
+    surf: &Surface,
+    px: (u32, u32),
     scene: &Scene,
     (area, textured): (Option<AreaMethod>, Option<TexturedMethod>),
     env: Option<EnvLight<'_>>,
     shadow: Option<Occlusion<'_>>,
     seed: u64,
 ) -> [f64; 3] {
-    let d = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
-    let (p, n) = (d(frame.position()[i]), d(frame.normal()[i]));
-    let albedo = d(frame.albedo()[i]);
-    let spec = frame.specular()[i];
-    let shininess = spec[3] as f64;
+    let (p, n) = (surf.p, surf.n);
+    let shininess = surf.shininess;
     // As the shader: the camera's position rounded to f32.
     let mut camera = scene.camera.clone();
     camera.position = camera.position.as_vec3().as_dvec3();
@@ -181,8 +197,13 @@ fn radiance_at(
             acc[c] += k * v[c];
         }
     };
-    let px = (i as u32 % frame.width(), i as u32 / frame.width());
-    let x = receiver(frame, i, r, shininess);
+    let x = Receiver {
+        p,
+        ng: surf.ng,
+        n,
+        r,
+        shininess,
+    };
     if area.is_some() || textured.is_some() {
         let lobe = Some(Lobe { r, shininess });
         for (k, l) in scene.lights.iter().enumerate() {
@@ -238,7 +259,10 @@ fn radiance_at(
             }
         }
         // As the shader: no glossy term without a specular colour.
-        if let Some(m) = light.glossy.filter(|_| spec[..3].iter().any(|&c| c != 0.0)) {
+        if let Some(m) = light
+            .glossy
+            .filter(|_| surf.specular.iter().any(|&c| c != 0.0))
+        {
             incident.s_env = light
                 .env
                 .prepare_lobe(m)
@@ -262,11 +286,11 @@ fn radiance_at(
     }
     shade(
         &SurfaceMaterial {
-            albedo: albedo.to_array(),
-            specular: [spec[0] as f64, spec[1] as f64, spec[2] as f64],
+            albedo: surf.albedo,
+            specular: surf.specular,
             shininess,
-            occlusion: frame.albedo()[i][3] as f64,
-            emission: d(frame.emission()[i]).to_array(),
+            occlusion: surf.occlusion,
+            emission: surf.emission,
         },
         &incident,
     )
@@ -306,10 +330,34 @@ pub fn frame_error(
     name: &str,
 ) -> (Vec<Option<f64>>, ErrorSummary) {
     let covered = |i: usize| frame.position()[i][3] == 1.0;
-    let peak = (0..reference.len())
+    image_error(
+        frame.beauty(),
+        reference,
+        &covered,
+        reference_peak(reference, &covered),
+        name,
+    )
+}
+
+/// The largest channel of `reference` over the pixels `covered` selects:
+/// the scale of [`image_error`]'s floor.
+pub fn reference_peak(reference: &[[f64; 3]], covered: &dyn Fn(usize) -> bool) -> f64 {
+    (0..reference.len())
         .filter(|&i| covered(i))
         .flat_map(|i| reference[i])
-        .fold(0.0f64, f64::max);
+        .fold(0.0f64, f64::max)
+}
+
+/// [`frame_error`] of an HDR image over the pixels `covered` selects,
+/// the floor `1e-3 peak` and the PSNR's peak given (a region of an image
+/// is judged against the whole image's scale).
+pub fn image_error(
+    beauty: &[[f32; 4]],
+    reference: &[[f64; 3]],
+    covered: &dyn Fn(usize) -> bool,
+    peak: f64,
+    name: &str,
+) -> (Vec<Option<f64>>, ErrorSummary) {
     let floor = 1e-3 * peak;
     let mut per_pixel = vec![None; reference.len()];
     let mut errs = Vec::new();
@@ -319,7 +367,7 @@ pub fn frame_error(
         if !covered(i) {
             continue;
         }
-        let g = frame.beauty()[i];
+        let g = beauty[i];
         let x = [g[0] as f64, g[1] as f64, g[2] as f64];
         sq += (0..3).map(|c| (x[c] - r[c]).powi(2)).sum::<f64>();
         let e = pixel_error(x, r, floor);

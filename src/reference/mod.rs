@@ -4,5 +4,7 @@
 //! reference). The GPU layer (`crate::render`) does not contain them; it
 //! implements [`image::Aovs`] for its frames.
 
+pub mod footprint;
 pub mod image;
+pub mod surface;
 pub mod visibility;

@@ -111,6 +111,28 @@ pub fn background_radiance(
     sample_bilinear(cube.size, &cube.texels, d).map(|v| v * scale)
 }
 
+/// What a ray with unit direction `d` that meets no surface sees, as the
+/// background pass draws it: `background`'s colour, or `scale` times the
+/// blurred cube of `cube` (the environment's; black without one). Build
+/// once per image: the blurred cube is made here.
+pub fn background_along(
+    background: Background,
+    cube: Option<&Cubemap>,
+    scale: f64,
+) -> impl Fn(DVec3) -> [f64; 3] + Sync {
+    let (colour, cube) = match (background, cube) {
+        (Background::Colour(c), _) => (c.map(|v| v as f64), None),
+        (Background::Environment { blur }, Some(cube)) => {
+            ([0.0; 3], Some(background_cube(cube, blur)))
+        }
+        (Background::Environment { .. }, None) => ([0.0; 3], None),
+    };
+    move |d| match &cube {
+        Some(c) => sample_bilinear(c.size, &c.texels, d).map(|v| v * scale),
+        None => colour,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -17,16 +17,13 @@ use super::ReportError;
 use crate::env::Environment;
 use crate::env::cache::Cache;
 use crate::gpu::{Gpu, GpuOptions};
-use crate::methods::defaults;
 use crate::render::denoise::denoise_luminance;
 use crate::render::{
-    Accumulation, Denoise, Frame, PixelFilter, Readback, RenderSettings, Renderer, Shadows,
+    Accumulation, Denoise, Frame, PixelFilter, RenderSettings, Renderer, Shadows,
     render_accumulated,
 };
 use crate::scene::Scene;
-use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod, TexturedMethod};
 use std::io::Write;
-use std::path::Path;
 use std::time::Instant;
 
 /// One configuration of the table.
@@ -55,24 +52,6 @@ fn rows() -> Vec<Row> {
         row(4, 16, Denoise::Off),
         row(4, 16, Denoise::Atrous(2)),
     ]
-}
-
-/// The scenes `render`'s default is judged on (README's pictures).
-fn scenes() -> Result<Vec<(&'static str, Scene)>, ReportError> {
-    let mut model = Scene::from_model(&crate::scene::demo::bundled_model(), None)?;
-    model.environment = Some(crate::scene::EnvironmentRef {
-        path: "assets/env/forest.exr".into(),
-        intensity: 1.0,
-        cube_size: crate::env::DEFAULT_CUBE_SIZE,
-    });
-    Ok(vec![
-        ("demo", crate::scene::demo::scene()?),
-        ("suzanne.glb --env forest.exr", model),
-        (
-            "reflective.toml",
-            Scene::load(Path::new("assets/scenes/reflective.toml"))?,
-        ),
-    ])
 }
 
 /// Linear luminance (Rec. 709) of a pixel, as the denoiser weighs it.
@@ -222,22 +201,7 @@ pub fn denoise_table(
         ..Default::default()
     })?;
     let mut renderer = Renderer::new(&gpu)?;
-    let base = RenderSettings {
-        width: size.0,
-        height: size.1,
-        area_method: AreaMethod::parse_frame(defaults::AREA).expect("the defaults parse"),
-        textured_method: TexturedMethod::parse_frame(defaults::TEXTURED)
-            .expect("the defaults parse"),
-        env_method: EnvMethod::parse_frame(defaults::RENDER_ENV).expect("the defaults parse"),
-        env_phong_method: EnvPhongMethod::parse_frame(defaults::ENV_PHONG)
-            .expect("the defaults parse"),
-        readback: Readback {
-            ldr: false,
-            hdr: true,
-            gbuffer: false,
-        },
-        ..RenderSettings::default()
-    };
+    let base = super::render_defaults(size);
     if !json {
         writeln!(
             out,
@@ -245,7 +209,7 @@ pub fn denoise_table(
             size.0, size.1
         )?;
     }
-    for (name, scene) in scenes()? {
+    for (name, scene) in super::default_scenes()? {
         let env = match &scene.environment {
             Some(e) => Some(e.load(Cache::from_env())?),
             None => None,

@@ -36,6 +36,46 @@ pub(crate) fn validated(gpu: &crate::gpu::Gpu) -> Result<(), ReportError> {
     }
 }
 
+/// The scenes `render`'s default is judged on (README's pictures): the
+/// demo, the bundled model under the forest map, `reflective.toml`.
+pub(crate) fn default_scenes() -> Result<Vec<(&'static str, crate::scene::Scene)>, ReportError> {
+    let mut model = crate::scene::Scene::from_model(&crate::scene::demo::bundled_model(), None)?;
+    model.environment = Some(crate::scene::EnvironmentRef {
+        path: "assets/env/forest.exr".into(),
+        intensity: 1.0,
+        cube_size: crate::env::DEFAULT_CUBE_SIZE,
+    });
+    Ok(vec![
+        ("demo", crate::scene::demo::scene()?),
+        ("suzanne.glb --env forest.exr", model),
+        (
+            "reflective.toml",
+            crate::scene::Scene::load(std::path::Path::new("assets/scenes/reflective.toml"))?,
+        ),
+    ])
+}
+
+/// `render`'s default methods at `size`, the HDR image alone read back:
+/// what the reports that judge `render`'s picture start from.
+pub(crate) fn render_defaults(size: (u32, u32)) -> crate::render::RenderSettings {
+    use crate::methods::defaults;
+    use crate::technique::{AreaMethod, EnvMethod, EnvPhongMethod, TexturedMethod};
+    let ok = "the defaults parse";
+    crate::render::RenderSettings {
+        width: size.0,
+        height: size.1,
+        area_method: AreaMethod::parse_frame(defaults::AREA).expect(ok),
+        textured_method: TexturedMethod::parse_frame(defaults::TEXTURED).expect(ok),
+        env_method: EnvMethod::parse_frame(defaults::RENDER_ENV).expect(ok),
+        env_phong_method: EnvPhongMethod::parse_frame(defaults::ENV_PHONG).expect(ok),
+        readback: crate::render::Readback {
+            hdr: true,
+            ..crate::render::Readback::NONE
+        },
+        ..crate::render::RenderSettings::default()
+    }
+}
+
 /// The median, min and max of `v` (NaN for an empty `v`): how the GPU
 /// reports give times.
 pub(crate) fn spread(mut v: Vec<f64>) -> (f64, f64, f64) {
@@ -203,16 +243,18 @@ pub enum ReportError {
     Gpu(#[from] crate::gpu::GpuError),
     #[error(transparent)]
     Render(#[from] crate::render::RenderError),
+    #[error(transparent)]
+    Bvh(#[from] crate::bvh::BvhError),
     #[error("the validation layer reported {0} message(s); the first: {1}")]
     Validation(usize, String),
     #[error("report gpu-error needs --out DIR")]
     MissingOut,
     #[error(
-        "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, gpu-stiff, gpu-error, all)"
+        "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, denoise, gpu-stiff, gpu-error, all)"
     )]
     UnknownTable(String),
     #[error(
-        "unknown gpu-error panel {0:?} (expected demo-area, plane, phong-sphere, model-area, demo-env, sphere-env, model-env, phong-sphere-env, model-env-glossy, shadowed, textured-plane)"
+        "unknown gpu-error panel {0:?} (expected demo-area, plane, phong-sphere, model-area, demo-env, sphere-env, model-env, phong-sphere-env, model-env-glossy, shadowed, textured-plane, picture)"
     )]
     UnknownPanel(String),
 }
@@ -338,14 +380,25 @@ pub fn run(which: &str, options: &ReportOptions, out: &mut dyn Write) -> Result<
         if let Some((w, h)) = options.size {
             (o.width, o.height) = (w, h);
         }
-        for name in &options.panels {
+        // The picture panel measures whole accumulated renders, not the
+        // lighting pass: its own run and outputs.
+        let picture = options.panels.iter().any(|p| p == "picture");
+        for name in options.panels.iter().filter(|p| *p != "picture") {
             let family = gpu_error::Family::ALL
                 .into_iter()
                 .find(|f| f.name() == name)
                 .ok_or_else(|| ReportError::UnknownPanel(name.clone()))?;
             o.panels.push(family);
         }
-        gpu_error::gpu_error_report(&o, out)?;
+        if !picture || !o.panels.is_empty() {
+            gpu_error::gpu_error_report(&o, out)?;
+        }
+        if picture {
+            // Its reference costs about 10 ms a ray: 48x48 unless asked.
+            let (width, height) = options.size.unwrap_or(gpu_error::PICTURE_SIZE);
+            let o = gpu_error::GpuErrorOptions { width, height, ..o };
+            gpu_error::picture_panel(&o, out)?;
+        }
         any = true;
     }
     if !any {

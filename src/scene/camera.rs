@@ -108,6 +108,23 @@ impl Camera {
         (far - near).normalize()
     }
 
+    /// The ray of a `width x height` image through the image point `at`
+    /// (pixels from the top-left corner, x right, y down: a pixel's centre
+    /// is `(x + 0.5, y + 0.5)`): its origin on the near plane (depth 1 of
+    /// the default range) and its unit direction toward the far plane. For a
+    /// jittered frame ([`Camera::world_to_clip_jittered`]) the sample a
+    /// pixel centre takes is the ray through the centre plus the offset.
+    pub fn image_ray(&self, (width, height): (u32, u32), at: [f64; 2]) -> (DVec3, DVec3) {
+        let ndc = glam::DVec2::new(
+            at[0] / width as f64 * 2.0 - 1.0,
+            at[1] / height as f64 * 2.0 - 1.0,
+        );
+        let inv = self.clip_to_world(width as f64 / height as f64, DEFAULT_DEPTH_RANGE);
+        let near = inv.project_point3(DVec3::new(ndc.x, ndc.y, 1.0));
+        let far = inv.project_point3(DVec3::new(ndc.x, ndc.y, 0.0));
+        (near, (far - near).normalize())
+    }
+
     /// The unit direction from `p` toward the eye, along which `p` is seen:
     /// toward the camera's position for a perspective camera, and for an
     /// orthographic one the camera's axis reversed, the same at every

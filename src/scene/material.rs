@@ -333,6 +333,46 @@ impl Texture {
         }
     }
 
+    /// The texture as a function of `uv` (unnormalised coordinates, wrapped
+    /// by its sampler): level 0's linear texels (decoded before filtering,
+    /// as the GPU's sRGB formats are), bilinear between texel centres, or
+    /// the nearest texel where the sampler magnifies by nearest (its
+    /// magnification filter decides, whatever its minification). The CPU
+    /// footprint reference reads textures so: what the pixel's footprint
+    /// then averages is the image itself, not a mip level.
+    pub fn sample_level0(&self, uv: [f64; 2]) -> [f64; 3] {
+        let (w, h, _) = self.levels[0];
+        let wrap = |i: i64, n: u32, mode: Wrap| -> u32 {
+            let n = n as i64;
+            (match mode {
+                Wrap::Repeat => i.rem_euclid(n),
+                Wrap::ClampToEdge => i.clamp(0, n - 1),
+                Wrap::MirroredRepeat => {
+                    let k = i.rem_euclid(2 * n);
+                    if k < n { k } else { 2 * n - 1 - k }
+                }
+            }) as u32
+        };
+        let texel = |x: i64, y: i64| {
+            self.linear_texel(
+                wrap(x, w, self.sampler.wrap_s),
+                wrap(y, h, self.sampler.wrap_t),
+            )
+        };
+        let (x, y) = (uv[0] * w as f64 - 0.5, uv[1] * h as f64 - 0.5);
+        if !self.sampler.mag_linear {
+            return texel((x + 0.5).floor() as i64, (y + 0.5).floor() as i64);
+        }
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let (a, b) = (texel(x0, y0), texel(x0 + 1, y0));
+        let (c, d) = (texel(x0, y0 + 1), texel(x0 + 1, y0 + 1));
+        std::array::from_fn(|k| {
+            (a[k] * (1.0 - fx) + b[k] * fx) * (1.0 - fy) + (c[k] * (1.0 - fx) + d[k] * fx) * fy
+        })
+    }
+
     /// The linear RGB of texel `(x, y)` of level 0 (what the GPU's decode
     /// returns, for tests).
     pub fn linear_texel(&self, x: u32, y: u32) -> [f64; 3] {

@@ -25,11 +25,13 @@
 //! measurement), [`markdown`] (the outputs), [`paper`] (the paper's
 //! experiments), `verdicts` (the paper's claims, one a function), [`plot`]
 //! (Pareto fronts and the chart), `silhouette` (a glossy row's error at
-//! the silhouette).
+//! the silhouette), `picture` (the picture panel, `--panels picture`: the
+//! accumulated frame against its footprint reference, its own outputs).
 
 mod markdown;
 mod panels;
 pub mod paper;
+mod picture;
 pub mod plot;
 mod run;
 pub mod scenes;
@@ -37,6 +39,7 @@ mod silhouette;
 mod verdicts;
 
 pub use markdown::LEVELS;
+pub use picture::{PICTURE_FOOTPRINT, PICTURE_SIZE, picture_panel};
 pub use run::gpu_error_report;
 pub use scenes::{
     ErrScene, Family, PHONG_S, PLANE_D2A, RefKind, Row, lambert_sphere_scene, phong_sphere_scene,

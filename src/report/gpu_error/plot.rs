@@ -21,12 +21,16 @@ pub struct PanelPoint {
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Panel {
-    pub family: Family,
+    /// The gpu-error panel's scene family (`None`: the picture panel's).
+    pub family: Option<Family>,
     pub title: String,
     pub scenes: usize,
     pub points: Vec<PanelPoint>,
     /// The front, by increasing GPU time (strictly decreasing error).
     pub front: Vec<String>,
+    /// The axes' titles.
+    pub x_desc: String,
+    pub y_desc: String,
 }
 
 impl Panel {
@@ -95,18 +99,22 @@ pub fn panels(results: &[ResultRow]) -> Vec<Panel> {
             }
         }
         out.push(Panel {
-            family,
+            family: Some(family),
             title: family.title().to_string(),
             scenes: scenes.len(),
             points,
             front,
+            x_desc: "lighting pass, GPU ms (median over scenes)".into(),
+            y_desc: "worst rel_rms over scenes".into(),
         });
     }
     out
 }
 
-/// A colour per method family, fixed by its place in the registry.
-fn colour(family: &str) -> RGBColor {
+/// A colour per method family, fixed by its place in the registry; a
+/// group that is no registry family (the picture panel's sample counts)
+/// takes its place `k` in the panel's legend.
+fn colour(family: &str, k: usize) -> RGBColor {
     const PALETTE: [RGBColor; 12] = [
         RGBColor(31, 119, 180),
         RGBColor(255, 127, 14),
@@ -143,7 +151,7 @@ fn colour(family: &str) -> RGBColor {
     let k = [area, env, glossy, shadow]
         .iter()
         .find_map(|t| t.iter().position(|n| *n == family))
-        .unwrap_or(0);
+        .unwrap_or(k);
     PALETTE[k % PALETTE.len()]
 }
 
@@ -222,8 +230,8 @@ fn draw_panels<DB: DrawingBackend>(
             .map_err(e)?;
         chart
             .configure_mesh()
-            .x_desc("lighting pass, GPU ms (median over scenes)")
-            .y_desc("worst rel_rms over scenes")
+            .x_desc(p.x_desc.as_str())
+            .y_desc(p.y_desc.as_str())
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .x_label_formatter(&|v| short(*v))
             .label_style(("sans-serif", 13))
@@ -239,8 +247,8 @@ fn draw_panels<DB: DrawingBackend>(
                 families.push(&q.family);
             }
         }
-        for f in &families {
-            let c = colour(f);
+        for (k, f) in families.iter().enumerate() {
+            let c = colour(f, k);
             let of = || p.points.iter().filter(move |q| q.family == *f);
             chart
                 .draw_series(
@@ -269,7 +277,7 @@ fn draw_panels<DB: DrawingBackend>(
             .map_err(e)?;
         for (k, f) in families.iter().enumerate() {
             legend_area
-                .draw(&Circle::new((17, y(k + 1)), 5, colour(f).filled()))
+                .draw(&Circle::new((17, y(k + 1)), 5, colour(f, k).filled()))
                 .map_err(e)?;
             legend_area
                 .draw(&Text::new(f.to_string(), (32, y(k + 1) - 7), font.clone()))
