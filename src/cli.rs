@@ -420,6 +420,9 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.aov && ext.as_deref() != Some("exr") {
         bail!("--aov needs an .exr output");
     }
+    if a.footprint.is_some() && a.error_vs.as_deref() != Some("exact") {
+        bail!("--footprint measures against --error-vs exact");
+    }
     let Prepared {
         scene,
         env,

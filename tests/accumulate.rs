@@ -257,8 +257,9 @@ radiance = [8.0, 8.0, 8.0]
 }
 
 /// `render --spp` end to end: a jittered accumulation writes its PNG with
-/// the validation layer on, and a filter it does not know is a one-line
-/// error with a non-zero exit, before any frame.
+/// the validation layer on, and a filter it does not know, or
+/// `--footprint` against a named method, is a one-line error with a
+/// non-zero exit, before any frame.
 #[test]
 fn render_takes_spp_and_refuses_an_unknown_filter() {
     let out = std::env::temp_dir().join(format!("closedlight-spp-{}.png", std::process::id()));
@@ -285,6 +286,21 @@ fn render_takes_spp_and_refuses_an_unknown_filter() {
     assert!(!bad.status.success());
     assert!(
         err.contains("--filter: filter \"gauss\": expected box or tent"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    // The footprint reference is the exact one's: named methods are
+    // refused before any frame is rendered or written.
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .args(["render", "--size", "8x8", "--error-vs", "phong-ltc"])
+        .args(["--footprint", "2", "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success() && !out.exists(), "{err}");
+    assert!(
+        err.contains("--footprint measures against --error-vs exact"),
         "{err}"
     );
     assert_eq!(err.trim().lines().count(), 1, "{err}");

@@ -68,9 +68,8 @@ pub(super) fn error_vs(
     };
     let (per_pixel, size, summary) = match footprint {
         Some((fp, acc)) => {
-            if reference != "exact" {
-                bail!("--footprint measures against --error-vs exact");
-            }
+            // run() refuses --footprint without `exact` before any frame.
+            debug_assert_eq!(reference, "exact");
             // The picture: the accumulated mean, against its footprint.
             let compared = closedlight::render::RenderSettings {
                 readback: Readback {
