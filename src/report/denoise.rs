@@ -16,7 +16,6 @@
 use super::ReportError;
 use crate::env::Environment;
 use crate::env::cache::Cache;
-use crate::gpu::{Gpu, GpuOptions};
 use crate::render::denoise::denoise_luminance;
 use crate::render::{
     Accumulation, Denoise, Frame, PixelFilter, RenderSettings, Renderer, Shadows,
@@ -196,11 +195,7 @@ pub fn denoise_table(
     validation: bool,
     out: &mut dyn Write,
 ) -> Result<(), ReportError> {
-    let gpu = Gpu::new(&GpuOptions {
-        validation,
-        ..Default::default()
-    })?;
-    let mut renderer = Renderer::new(&gpu)?;
+    let (gpu, mut renderer) = crate::report::device(validation)?;
     let base = super::render_defaults(size);
     if !json {
         writeln!(

@@ -36,6 +36,19 @@ pub(crate) fn validated(gpu: &crate::gpu::Gpu) -> Result<(), ReportError> {
     }
 }
 
+/// A fresh device (the validation layer on if asked) and a renderer on
+/// it: how every GPU report starts.
+pub(crate) fn device(
+    validation: bool,
+) -> Result<(std::sync::Arc<crate::gpu::Gpu>, crate::render::Renderer), ReportError> {
+    let gpu = crate::gpu::Gpu::new(&crate::gpu::GpuOptions {
+        validation,
+        ..Default::default()
+    })?;
+    let renderer = crate::render::Renderer::new(&gpu)?;
+    Ok((gpu, renderer))
+}
+
 /// The scenes `render`'s default is judged on (README's pictures): the
 /// demo, the bundled model under the forest map, `reflective.toml`.
 pub(crate) fn default_scenes() -> Result<Vec<(&'static str, crate::scene::Scene)>, ReportError> {

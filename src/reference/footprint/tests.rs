@@ -113,6 +113,17 @@ fn tent_coverage(col: u32, row: u32) -> f64 {
     tent_mass((x0 - c[0]) / PX, (x1 - c[0]) / PX) * tent_mass((c[1] - y1) / PX, (c[1] - y0) / PX)
 }
 
+/// A share within 1e-15 of 0 or 1 (rounding of an exact 0 or 1) as that.
+fn snap(share: f64) -> f64 {
+    if share < 1e-15 {
+        0.0
+    } else if share > 1.0 - 1e-15 {
+        1.0
+    } else {
+        share
+    }
+}
+
 fn reference(scene: &Scene, grid: u32, filter: PixelFilter) -> FootprintImage {
     let surfaces = SceneSurfaces::new(scene).unwrap();
     let lights = Lights {
@@ -174,16 +185,7 @@ fn a_turned_square_edge_has_its_closed_form_coverage() {
     let turn = 23f64.to_radians();
     let scene = square_scene(turn);
     let q = corners(turn);
-    let want = |c, r| {
-        let a = box_coverage(&q, c, r);
-        if a < 1e-15 {
-            0.0
-        } else if a > 1.0 - 1e-15 {
-            1.0
-        } else {
-            a
-        }
-    };
+    let want = |c, r| snap(box_coverage(&q, c, r));
     let (worst, _) = errors(&reference(&scene, 64, PixelFilter::Box), &want);
     assert!(worst < 1e-3, "M = 64: worst {worst:.2e}");
     let (_, rms4) = errors(&reference(&scene, 4, PixelFilter::Box), &want);
@@ -200,16 +202,7 @@ fn a_turned_square_edge_has_its_closed_form_coverage() {
 #[test]
 fn a_square_under_the_tent_has_the_tents_mass_over_it() {
     let scene = square_scene(0.0);
-    let want = |c, r| {
-        let m = tent_coverage(c, r);
-        if m < 1e-15 {
-            0.0
-        } else if m > 1.0 - 1e-15 {
-            1.0
-        } else {
-            m
-        }
-    };
+    let want = |c, r| snap(tent_coverage(c, r));
     let (worst, rms) = errors(&reference(&scene, 64, PixelFilter::Tent), &want);
     assert!(worst < 1e-3, "M = 64: worst {worst:.2e} (RMS {rms:.2e})");
 }

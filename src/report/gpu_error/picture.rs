@@ -18,7 +18,6 @@ use super::GpuErrorOptions;
 use super::plot::{Panel, PanelPoint, draw};
 use crate::env::Environment;
 use crate::env::cache::Cache;
-use crate::gpu::{Gpu, GpuOptions};
 use crate::reference::footprint::{
     Footprint, FootprintImage, Lights, PictureError, Region, footprint_image, picture_error,
 };
@@ -27,7 +26,7 @@ use crate::reference::surface::SceneSurfaces;
 use crate::reference::visibility::Occluders;
 use crate::render::background::background_along;
 use crate::render::{
-    Accumulation, Denoise, PixelFilter, RenderSettings, Renderer, Shadows, render_accumulated,
+    Accumulation, Denoise, PixelFilter, RenderSettings, Shadows, render_accumulated,
 };
 use crate::report::ReportError;
 use crate::scene::Scene;
@@ -158,11 +157,7 @@ struct Measured {
 /// Runs the panel and writes its outputs into `o.out`.
 pub fn picture_panel(o: &GpuErrorOptions, log: &mut dyn Write) -> Result<(), ReportError> {
     std::fs::create_dir_all(&o.out)?;
-    let gpu = Gpu::new(&GpuOptions {
-        validation: o.validation,
-        ..Default::default()
-    })?;
-    let mut renderer = Renderer::new(&gpu)?;
+    let (gpu, mut renderer) = crate::report::device(o.validation)?;
     let base = crate::report::render_defaults((o.width, o.height));
     let fp = Footprint {
         grid: PICTURE_FOOTPRINT,

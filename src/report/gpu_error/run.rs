@@ -9,7 +9,7 @@ use super::silhouette::silhouette_error;
 use super::{GpuErrorOptions, GpuErrorReport, ResultRow, SLOW_FRAMES, SLOW_MS, paper};
 use crate::env::Environment;
 use crate::env::cache::Cache;
-use crate::gpu::{Gpu, GpuOptions};
+use crate::gpu::Gpu;
 use crate::reference::image::{
     EnvLight, error_image, frame_error, pixel_error, reference_image_textured,
 };
@@ -292,11 +292,7 @@ impl<'a> Run<'a> {
             .iter()
             .map(|m| env_ref(m).load(Cache::from_env()))
             .collect::<Result<_, _>>()?;
-        let gpu = Gpu::new(&GpuOptions {
-            validation: o.validation,
-            ..Default::default()
-        })?;
-        let renderer = Renderer::new(&gpu)?;
+        let (gpu, renderer) = crate::report::device(o.validation)?;
         let total: usize = scenes
             .iter()
             .map(|s| scene_rows(s, o.quick).len() + 2)

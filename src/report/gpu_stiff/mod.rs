@@ -16,7 +16,6 @@
 //! of the area regimes are [`crate::shading::cases`]'s.
 
 use super::ReportError;
-use crate::gpu::{Gpu, GpuOptions};
 use crate::render::Renderer;
 use crate::render::probe::{ProbeInput, ProbeMethod, ProbeRect};
 use crate::technique::Case;
@@ -173,11 +172,7 @@ pub fn gpu_stiff_table(
     validation: bool,
     out: &mut dyn Write,
 ) -> Result<(), ReportError> {
-    let gpu = Gpu::new(&GpuOptions {
-        validation,
-        ..Default::default()
-    })?;
-    let mut renderer = Renderer::new(&gpu)?;
+    let (gpu, mut renderer) = crate::report::device(validation)?;
     let mut rows = area_rows(&mut renderer)?;
     rows.extend(textured_rows(&mut renderer)?);
     let maps = env_maps(crate::env::cache::Cache::from_env())?;
