@@ -52,7 +52,7 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, 
     // branch, not an early return, which the driver lowers to extra flags).
     vec3 rel = corner - p;
     float top = max(max(dot(n, rel), dot(n, rel + e1)), max(dot(n, rel + e1 + e2), dot(n, rel + e2)));
-    if (dot(cross(e1, e2), -rel) > 0.0 && top > 0.0) {
+    if (light_height(corner, e1, e2, p) > 0.0 && top > 0.0) {
 #else
     {
 #endif

@@ -101,7 +101,7 @@ float phong_point_bound(vec3 c, float h, vec3 e1, vec3 e2, vec3 n, vec3 r, int s
 // whichever is cheapest within eps.
 float lambert_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, float eps) {
     vec3 c = centre_from(corner, e1, e2, p);
-    float h = -dot(normalize(cross(e1, e2)), c);
+    float h = light_height(corner, e1, e2, p);
     if (!(h > 0.0)) {
         return 0.0;
     }
@@ -118,7 +118,7 @@ float lambert_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, float eps) {
 // S / I by the point form within eps, else exactly.
 float phong_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s, float eps) {
     vec3 c = centre_from(corner, e1, e2, p);
-    float h = -dot(normalize(cross(e1, e2)), c);
+    float h = light_height(corner, e1, e2, p);
     if (!(h > 0.0)) {
         return 0.0;
     }

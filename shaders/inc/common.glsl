@@ -40,6 +40,118 @@ vec3 centre_from(vec3 corner, vec3 e1, vec3 e2, vec3 p) {
     return s + (ea + eb + es);
 }
 
+// Double-float arithmetic: a value as hi + lo, about twice f32's
+// precision, by TwoSum and Dekker's product with Veltkamp's split; no fused
+// multiply-add needed (and a fused one changes nothing). Used on the
+// ill-conditioned path only (docs/math.md section 2.1). Twins:
+// src/geometry/double_float.rs (df_two_sum, df_split, df_two_prod, df_add,
+// df_mul_f, df_mul, df_vec_sum, df_vec_add, df_cross, df_cross_f, df_dot).
+// The opaque 1.0 keeps the compiler from folding the error terms to 0.
+vec2 df_two_sum(float a, float b) {
+    float s = a + b;
+    float bb = s * opaque_one() - a;
+    return vec2(s, (a - (s - bb)) + (b - bb));
+}
+
+vec2 df_split(float a) {
+    float c = (4097.0 * opaque_one()) * a;
+    float hi = c - (c - a);
+    return vec2(hi, a - hi);
+}
+
+vec2 df_two_prod(float a, float b) {
+    float p = a * b;
+    vec2 sa = df_split(a);
+    vec2 sb = df_split(b);
+    return vec2(p, ((sa.x * sb.x - p) + sa.x * sb.y + sa.y * sb.x) + sa.y * sb.y);
+}
+
+vec2 df_add(vec2 a, vec2 b) {
+    vec2 s = df_two_sum(a.x, b.x);
+    return vec2(s.x, s.y + (a.y + b.y));
+}
+
+vec2 df_mul_f(vec2 a, float b) {
+    vec2 p = df_two_prod(a.x, b);
+    return vec2(p.x, p.y + a.y * b);
+}
+
+vec2 df_mul(vec2 a, vec2 b) {
+    vec2 p = df_two_prod(a.x, b.x);
+    return vec2(p.x, p.y + (a.x * b.y + a.y * b.x));
+}
+
+struct DfV3 {
+    vec3 hi;
+    vec3 lo;
+};
+
+DfV3 df_vec_sum(vec3 a, vec3 b) {
+    vec2 x = df_two_sum(a.x, b.x);
+    vec2 y = df_two_sum(a.y, b.y);
+    vec2 z = df_two_sum(a.z, b.z);
+    DfV3 r;
+    r.hi = vec3(x.x, y.x, z.x);
+    r.lo = vec3(x.y, y.y, z.y);
+    return r;
+}
+
+DfV3 df_vec_add(DfV3 a, vec3 b) {
+    DfV3 s = df_vec_sum(a.hi, b);
+    s.lo = s.lo + a.lo;
+    return s;
+}
+
+DfV3 df_from3(vec2 x, vec2 y, vec2 z) {
+    DfV3 r;
+    r.hi = vec3(x.x, y.x, z.x);
+    r.lo = vec3(x.y, y.y, z.y);
+    return r;
+}
+
+DfV3 df_cross(vec3 a, vec3 b) {
+    vec2 x = df_add(df_two_prod(a.y, b.z), -df_two_prod(a.z, b.y));
+    vec2 y = df_add(df_two_prod(a.z, b.x), -df_two_prod(a.x, b.z));
+    vec2 z = df_add(df_two_prod(a.x, b.y), -df_two_prod(a.y, b.x));
+    return df_from3(x, y, z);
+}
+
+DfV3 df_cross_f(DfV3 a, vec3 b) {
+    vec2 ax = vec2(a.hi.x, a.lo.x);
+    vec2 ay = vec2(a.hi.y, a.lo.y);
+    vec2 az = vec2(a.hi.z, a.lo.z);
+    vec2 x = df_add(df_mul_f(ay, b.z), -df_mul_f(az, b.y));
+    vec2 y = df_add(df_mul_f(az, b.x), -df_mul_f(ax, b.z));
+    vec2 z = df_add(df_mul_f(ax, b.y), -df_mul_f(ay, b.x));
+    return df_from3(x, y, z);
+}
+
+vec2 df_dot(DfV3 a, DfV3 b) {
+    vec2 x = df_mul(vec2(a.hi.x, a.lo.x), vec2(b.hi.x, b.lo.x));
+    vec2 y = df_mul(vec2(a.hi.y, a.lo.y), vec2(b.hi.y, b.lo.y));
+    vec2 z = df_mul(vec2(a.hi.z, a.lo.z), vec2(b.hi.z, b.lo.z));
+    return df_add(df_add(x, y), z);
+}
+
+// The height of p over the light's plane, nl.(p - corner): in f32 where
+// that is sure of its digits, else by the double-float triple product, so
+// that every method agrees with its twin on which side of the light a
+// point just off its plane is (docs/math.md section 2.1). Twin:
+// light_height in src/shading/area_planar.rs.
+const float LIGHT_HEIGHT_SURE = 0.01;
+
+float light_height(vec3 corner, vec3 e1, vec3 e2, vec3 p) {
+    vec3 rel = p - corner;
+    vec3 d = cross(e1, e2);
+    float h = dot(d, rel) / length(d);
+    if (abs(h) > LIGHT_HEIGHT_SURE * length(rel)) {
+        return h;
+    }
+    DfV3 dxe = df_cross(e1, e2);
+    vec2 hd = df_dot(df_vec_sum(corner, -p), dxe);
+    return -(hd.x + hd.y) / length(dxe.hi);
+}
+
 // Where the boundary leaves (exitp) and re-enters (entryp) the half-space.
 struct Clip3 {
     vec3 exitp;

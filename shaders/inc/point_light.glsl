@@ -68,6 +68,6 @@ void punctual_kernels(int kind, vec3 position, vec3 direction, vec2 cone, vec3 p
 float point_baseline_e(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
     vec3 to_l = centre_from(corner, e1, e2, p);
     float r2 = dot(to_l, to_l);
-    float cos_l = max(dot(normalize(cross(e1, e2)), -to_l), 0.0);
+    float cos_l = max(light_height(corner, e1, e2, p), 0.0);
     return cos_l * max(dot(n, to_l), 0.0) / (r2 * r2);
 }

@@ -6,5 +6,6 @@
 
 pub mod clip;
 pub mod cube;
+pub mod double_float;
 pub mod octahedral;
 pub mod real;

@@ -6,6 +6,7 @@
 //! `E = intensity * g`. The `f64` entry points in [`super`] apply the
 //! intensity; these generic cores also run in `f32`.
 
+use super::area_planar::light_height;
 use super::clip::{clip_unit_square, uv_double_area};
 use super::light::LightGeom;
 use super::moments::exact_mean_kernel;
@@ -91,7 +92,7 @@ pub fn lambert_paper<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, model: Dista
     // height `h = nl.(p - c)` (nl is orthogonal to the edges) and `z` at
     // the corner as `n.c - (n.e1 + n.e2)/2` (docs/math.md section 1).
     let c = centre_from(g, p);
-    let h = -g.normal.dot(c);
+    let h = light_height(g, p);
     if !(h > T::zero()) {
         return T::zero();
     }
@@ -173,6 +174,20 @@ pub fn edge_tau1_centred<T: Real>(ua: V3<T>, ub: V3<T>, wc: V3<T>, n: V3<T>) -> 
 /// light narrower than its `LAMBERT_PLAIN_ALPHA`. Twin of the shader's
 /// `quad_tau1_centred`; in f32 it is the shader's arithmetic.
 pub fn quad_tau1_centred<T: Real>(h1: V3<T>, h2: V3<T>, c: V3<T>, lc: T, n: V3<T>) -> T {
+    quad_tau1_centred_axis(h1, h2, c, lc, n, n)
+}
+
+/// [`quad_tau1_centred`] with the moment's axis `u` apart from the
+/// horizon's normal `n` (`lambert_planar` takes the in-plane part of `n`).
+/// Twin of the shader's `quad_tau1_centred_axis`.
+pub fn quad_tau1_centred_axis<T: Real>(
+    h1: V3<T>,
+    h2: V3<T>,
+    c: V3<T>,
+    lc: T,
+    n: V3<T>,
+    u: V3<T>,
+) -> T {
     let zero = T::zero();
     let wc = c * (T::one() / lc);
     let nc = n.dot(c);
@@ -195,7 +210,7 @@ pub fn quad_tau1_centred<T: Real>(h1: V3<T>, h2: V3<T>, c: V3<T>, lc: T, n: V3<T
             centred_direction(c, lc, a),
             centred_direction(c, lc, b),
             wc,
-            n,
+            u,
         )
     })
 }

@@ -35,7 +35,7 @@ fn paper_setup<T: Real>(
     // As lambert_paper: h, d and the corner's values from the centre's
     // offset (docs/math.md section 1).
     let c = centre_from(g, p);
-    let h = -g.normal.dot(c);
+    let h = super::area_planar::light_height(g, p);
     if !(h > T::zero()) {
         return None;
     }

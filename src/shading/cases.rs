@@ -258,6 +258,14 @@ pub fn area_regimes() -> Vec<(String, Vec<Case>)> {
         centred,
     ));
     out.push(("light nearly touching p, off its centre".to_string(), off));
+    out.push((
+        "random lights nearly touching p at a corner or an edge".to_string(),
+        touching_edge_cases(200, 3801),
+    ));
+    out.push((
+        "random lights seen edge-on".to_string(),
+        edge_on_cases(240, 3802),
+    ));
     out.push(("grazing normal".to_string(), grazing_cases()));
     out.push((
         "lobe: R on the light's edge, small light off the lobe axis".to_string(),
@@ -453,4 +461,118 @@ pub fn touching_cases() -> Vec<Case> {
         }
     }
     out
+}
+
+/// A random light (edges 0.5 .. 2 at a random orientation, emitting toward
+/// its normal) and a random point `p` with coordinates up to 2: what the
+/// harder regimes below place against each other.
+fn random_light(rng: &mut Rng) -> (DVec3, DVec3, DVec3, DVec3) {
+    let nl = rng.unit_vector();
+    let (t, b) = orthonormal(nl);
+    // A parallelogram: e2 leans up to 30 degrees off the perpendicular.
+    let lean = rng.range(-0.5, 0.5);
+    let e1 = t * rng.range(0.5, 2.0);
+    let e2 = (b + t * lean).normalize() * rng.range(0.5, 2.0);
+    let p = DVec3::new(
+        rng.range(-2.0, 2.0),
+        rng.range(-2.0, 2.0),
+        rng.range(-2.0, 2.0),
+    );
+    (nl, e1, e2, p)
+}
+
+/// A normal at `p` turned at random about the direction to `centre`, up
+/// to about 80 degrees, so the horizon crosses the light on many cases.
+fn turned_normal(rng: &mut Rng, to: DVec3) -> DVec3 {
+    (to.normalize() + rng.unit_vector() * rng.range(0.0, 1.2)).normalize()
+}
+
+/// Random lights nearly touching `p` at a corner or an edge (issue 38's
+/// harder regime): the point's foot on the light's plane at a corner or at
+/// a random point of an edge, or off it by `0.3 .. 3` heights inside or
+/// outside, at heights `1e-7 .. 1e-3`; the normal turned at random. Seeded:
+/// the same cases every run.
+pub fn touching_edge_cases(count: usize, seed: u64) -> Vec<Case> {
+    let mut rng = Rng::new(seed);
+    let heights = [1e-7, 1e-6, 1e-5, 1e-4, 1e-3];
+    (0..count)
+        .map(|i| {
+            let (nl, e1, e2, p) = random_light(&mut rng);
+            let d = heights[i % heights.len()];
+            let at_corner = (i / heights.len()) % 2 == 0;
+            // (u, v) of the foot in the light's own coordinates.
+            let (mut u, mut v) = if at_corner {
+                (0.0, 0.0)
+            } else {
+                (rng.range(0.05, 0.95), 0.0)
+            };
+            let off = d * rng.range(0.3, 3.0) * if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+            if rng.uniform() < 0.5 {
+                v += off / e2.length();
+                if at_corner {
+                    u += off / e1.length();
+                }
+            }
+            // Which corner or edge, by symmetry: flip u and/or v.
+            if rng.uniform() < 0.5 {
+                u = 1.0 - u;
+            }
+            if rng.uniform() < 0.5 {
+                v = 1.0 - v;
+            }
+            let corner = p - nl * d - e1 * u - e2 * v;
+            let light = square(corner, e1, e2);
+            let centre = corner + (e1 + e2) * 0.5;
+            let n = turned_normal(&mut rng, centre - p);
+            Case {
+                name: format!(
+                    "{} {i}, height {d:e}",
+                    if at_corner { "corner" } else { "edge" }
+                ),
+                light,
+                p,
+                n,
+                r: (centre - p).normalize(),
+                s: 20,
+            }
+        })
+        .collect()
+}
+
+/// Random lights seen edge-on (issue 38's harder regime): `p` at heights
+/// `1e-7 .. 1e-2` light sizes above the light's plane, its foot `0.5 .. 10`
+/// light sizes beside the light's edge in a random direction; the normal
+/// turned at random about the light's centre. Seeded.
+pub fn edge_on_cases(count: usize, seed: u64) -> Vec<Case> {
+    let mut rng = Rng::new(seed);
+    let heights = [1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2];
+    let sides = [0.5, 1.5, 4.0, 10.0];
+    (0..count)
+        .map(|i| {
+            let (nl, e1, e2, p) = random_light(&mut rng);
+            let size = e1.length().max(e2.length());
+            let d = heights[i % heights.len()] * size;
+            let side = sides[(i / heights.len()) % sides.len()] * size;
+            let phi = rng.range(0.0, std::f64::consts::TAU);
+            let (t, b) = orthonormal(nl);
+            let dir = t * phi.cos() + b * phi.sin();
+            // Half the light's extent along dir, from its centre.
+            let reach = 0.5 * (e1.dot(dir).abs() + e2.dot(dir).abs());
+            let centre = p - nl * d - dir * (reach + side);
+            let light = square(centre - (e1 + e2) * 0.5, e1, e2);
+            let n = turned_normal(&mut rng, centre - p);
+            Case {
+                name: format!(
+                    "edge-on {i}, height {:e}, {} sizes beside",
+                    d / size,
+                    side / size
+                ),
+                light,
+                p,
+                n,
+                r: (centre - p).normalize(),
+                s: 20,
+            }
+        })
+        .collect()
 }

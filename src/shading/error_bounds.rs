@@ -141,7 +141,7 @@ pub fn budget(p: usize) -> f64 {
 /// The light's centre relative to `p` and `p`'s height over its plane.
 fn centre_and_height<T: Real>(g: &LightGeom<T>, p: V3<T>) -> (V3<T>, T) {
     let c = centre_from(g, p);
-    (c, -g.normal.dot(c))
+    (c, super::area_planar::light_height(g, p))
 }
 
 /// `lambert-auto:EPS`: the mean kernel `E / I` by the cheapest form whose

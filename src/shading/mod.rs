@@ -29,6 +29,7 @@ pub use crate::geometry::{clip, real};
 
 pub mod area_lambert;
 pub mod area_phong;
+pub mod area_planar;
 pub mod area_textured;
 pub mod cases;
 pub mod env_dct;
@@ -42,6 +43,7 @@ pub mod ltc;
 pub mod ltc_fit;
 pub mod moments;
 pub mod monte_carlo;
+pub mod phong_planar;
 pub mod point_light;
 pub mod quadrature;
 pub mod shade;

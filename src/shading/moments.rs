@@ -61,14 +61,24 @@ impl<T: Real> Moment<T> {
 /// from `apex` (the light's centre: unlike a vertex of a polygon that
 /// spans nearly a hemisphere, it makes no nearly flat triangle). The triple
 /// product is formed from edge vectors `b - a`, `c - a`, which keeps its
-/// relative precision for small polygons.
+/// relative precision for small polygons, or from the vertices where those
+/// are shorter (vertices near the eye).
 pub fn solid_angle<T: Real>(poly: &Poly<V3<T>>, apex: V3<T>) -> T {
     let vs = poly.verts();
     let mut omega = T::zero();
     for k in 0..vs.len() {
         let (a, b, c) = (apex, vs[k], vs[(k + 1) % vs.len()]);
-        let num = a.dot((b - a).cross(c - a));
         let (la, lb, lc) = (a.length(), b.length(), c.length());
+        // The same triple product from whichever vectors are shorter: the
+        // edges for a small polygon far away, the vertices for two vertices
+        // near the eye (1e-7 from it, the edge form lost 1e-2 of this
+        // triangle: docs/math.md section 4.1).
+        let (ab, ac) = (b - a, c - a);
+        let num = if ab.length() * ac.length() <= lb * lc {
+            a.dot(ab.cross(ac))
+        } else {
+            a.dot(b.cross(c))
+        };
         let den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
         omega += T::c(2.0) * num.atan2(den);
     }

@@ -8,7 +8,7 @@ use crate::parallel::parallel_map;
 use crate::render::Renderer;
 use crate::render::probe::ProbeMethod;
 use crate::report::ReportError;
-use crate::shading::cases::{above, case, touching_cases};
+use crate::shading::cases::{above, case, edge_on_cases, touching_cases, touching_edge_cases};
 use crate::shading::light_texture::LightTexture;
 use crate::technique::textured::{self, TexturedMethod};
 use crate::technique::{Case, cases_at};
@@ -48,7 +48,8 @@ pub fn textured_textures() -> Vec<(&'static str, Arc<LightTexture>)> {
 }
 
 /// The textured regimes: the light seen edge-on, cut by the horizon,
-/// nearly touching the point, and random lights.
+/// nearly touching the point, and random lights; random lights edge-on and
+/// nearly touching at a corner or an edge.
 pub fn textured_regimes() -> Vec<(String, Vec<Case>)> {
     let edge_on: Vec<Case> = [1e-6, 1e-4, 1e-2]
         .iter()
@@ -90,6 +91,14 @@ pub fn textured_regimes() -> Vec<(String, Vec<Case>)> {
         ("textured: cut by the horizon".to_string(), cut),
         ("textured: nearly touching p".to_string(), touching_cases()),
         ("textured: random lights".to_string(), random),
+        (
+            "textured: random lights edge-on".to_string(),
+            edge_on_cases(48, 3803),
+        ),
+        (
+            "textured: random lights at a corner or an edge, nearly touching p".to_string(),
+            touching_edge_cases(40, 3804),
+        ),
     ]
 }
 

@@ -7,23 +7,15 @@
 use super::{AreaMethod, AreaTechnique, KernelArgs, Quantity, kernels};
 use crate::geometry::real::Real;
 use crate::shading::area_phong::phong_exact;
-use crate::technique::bounds::{Regimes, StiffBound};
+use crate::technique::bounds::StiffBound;
 
 pub struct PhongExact;
 
-/// On lavapipe, against its f64 twin (measured worst in brackets).
-pub const STIFF_BOUNDS: &[StiffBound] = &[
-    StiffBound {
-        regimes: Regimes::Ending("over its centre"),
-        bound: Some(5e-3),
-        why: "a light nearly touching p, 1e-6 .. 1e-3 over its centre [2.7e-3]",
-    },
-    StiffBound {
-        regimes: Regimes::Ending("off its centre"),
-        bound: None,
-        why: "a light nearly touching p, 1e-4 .. 1e-3 over a point off its centre [0.39, 1e-4 over a corner]: a known failure, reported by the sweep",
-    },
-];
+/// On lavapipe, against its f64 twin: none looser than the default. Near
+/// the light's plane the shader takes `phong_planar` (docs/math.md section
+/// 4.1); the worst measured anywhere is 6.0e-5 (random lights and normals
+/// at s = 100: the recurrence's own growth).
+pub const STIFF_BOUNDS: &[StiffBound] = &[];
 
 /// The recurrence's cost is linear in `s`; past 1e6 the lobe is a mirror
 /// to far below f32's resolution anyway.

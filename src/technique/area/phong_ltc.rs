@@ -38,11 +38,23 @@ impl AreaTechnique for PhongLtc {
     /// `lambert-exact` in f32 on the light `M^-1` stretches (up to 76x at
     /// s = 1e4), after an f32 table lookup.
     fn stiff_bounds(&self) -> &'static [StiffBound] {
-        &[StiffBound {
-            regimes: Regimes::Every,
-            bound: Some(5e-3),
-            why: "lambert-exact in f32 on the stretched light after an f32 table lookup [2.2e-3 on random lights at s = 100, median 2e-5; 6.3e-4 near a touching light]; its own error against phong-exact is 0.17 (median, tests/ltc.rs), far above either",
-        }]
+        &[
+            StiffBound {
+                regimes: Regimes::Ending("nearly touching p at a corner or an edge"),
+                bound: None,
+                why: "random lights 1e-7 .. 1e-3 from p at a corner or an edge [1.0 at 1e-7 over a corner]: the clip and Lambert's sum in the LTC's space start from f32 vertices relative to p, where lambert_planar's exact height and edge lines do not reach",
+            },
+            StiffBound {
+                regimes: Regimes::Ending("seen edge-on"),
+                bound: None,
+                why: "random lights seen edge-on from 1e-7 .. 1e-2 of their size above their plane [7.9 at 1e-7, 4 sizes beside]: the same, for the sliver",
+            },
+            StiffBound {
+                regimes: Regimes::Every,
+                bound: Some(5e-3),
+                why: "lambert-exact in f32 on the stretched light after an f32 table lookup [2.2e-3 on random lights at s = 100, median 2e-5; 6.3e-4 near a touching light]; its own error against phong-exact is 0.17 (median, tests/ltc.rs), far above either",
+            },
+        ]
     }
     kernels!(kernel);
     /// Its one slot, `DATA_LTC`: the fitted table.

@@ -8,7 +8,6 @@ use super::{AreaMethod, AreaTechnique, KernelArgs, Quantity, kernels};
 use crate::geometry::real::Real;
 use crate::shading::DistanceModel;
 use crate::shading::area_phong::phong_paper_stable;
-use crate::technique::bounds::{Regimes, StiffBound};
 
 pub struct PhongPaperStable(pub DistanceModel);
 pub const CENTRE: PhongPaperStable = PhongPaperStable(DistanceModel::Centre);
@@ -36,13 +35,6 @@ impl AreaTechnique for PhongPaperStable {
     }
     fn integer_shininess_max(&self) -> Option<f64> {
         None
-    }
-    fn stiff_bounds(&self) -> &'static [StiffBound] {
-        &[StiffBound {
-            regimes: Regimes::Ending("off its centre"),
-            bound: Some(5e-4),
-            why: "a light nearly touching p, 1e-4 over a corner [2.04e-4]: the f32 light normal's rounding times the centre's offset over the height; h is not exact there because llvmpipe does not fuse fma",
-        }]
     }
     kernels!(kernel);
 }

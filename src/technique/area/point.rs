@@ -7,7 +7,6 @@
 
 use super::{AreaMethod, AreaTechnique, KernelArgs, Quantity};
 use crate::shading::point_light::point_baseline_e;
-use crate::technique::bounds::{Regimes, StiffBound};
 
 pub struct Point;
 
@@ -37,13 +36,6 @@ impl AreaTechnique for Point {
     }
     fn is_baseline(&self) -> bool {
         true
-    }
-    fn stiff_bounds(&self) -> &'static [StiffBound] {
-        &[StiffBound {
-            regimes: Regimes::Ending("off its centre"),
-            bound: Some(5e-4),
-            why: "a light nearly touching p, 1e-4 over a corner [2.04e-4]: the f32 light normal's rounding times the centre's offset over the height; h is not exact there because llvmpipe does not fuse fma",
-        }]
     }
 }
 

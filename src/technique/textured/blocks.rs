@@ -24,19 +24,24 @@ const LAMBERT_BOUNDS: &[StiffBound] = &[
     StiffBound {
         regimes: Regimes::Ending("edge-on"),
         bound: None,
-        why: "seen edge-on from 1e-6 above its plane, 1.5 light widths to the side: lambert-exact's own f32 sliver [0.14 for the untextured light there too], which every block repeats on a thinner sliver [1.4, 2.2]",
+        why: "random lights seen edge-on from 1e-7 of their size [1.0 at K = 4, 5.0 at K = 16; the fixed unit light 1e-6 .. 1e-2 above its plane now 2.3e-6]: the K^2 cells are built in f32 (corner + e1 a/K + e2 b/K), which moves each cell's plane by eps |corner| against p's height, a large part of a height of 1e-7 .. 1e-6; lambert_planar then evaluates the wrong cell exactly",
     },
     StiffBound {
         regimes: Regimes::Ending("nearly touching p"),
         bound: None,
-        why: "nearly touching p (1e-6 .. 1e-3): the cells put p over a cell's corner or edge, where lambert-exact fails off the centre [7.7e-2 .. 1.85]",
+        why: "nearly touching p (1e-7 .. 1e-3) [5.8e-2 .. 0.4]: the cells' f32 corners, as edge-on",
     },
 ];
 const PHONG_BOUNDS: &[StiffBound] = &[
     StiffBound {
         regimes: Regimes::Ending("nearly touching p"),
         bound: None,
-        why: "nearly touching p (1e-6 .. 1e-3): the cells put p over a cell's corner or edge, where phong-exact fails off the centre [7.7e-2 .. 1.85]",
+        why: "nearly touching p (1e-7 .. 1e-3) [4.5e-2 .. 0.37]: the cells' f32 corners, as lambert-textured-blocks",
+    },
+    StiffBound {
+        regimes: Regimes::Ending("random lights edge-on"),
+        bound: None,
+        why: "random lights seen edge-on from 1e-7 of their size [0.52 .. 1.0]: the cells' f32 corners, as lambert-textured-blocks",
     },
     StiffBound {
         regimes: Regimes::Every,

@@ -15,18 +15,11 @@ use crate::technique::bounds::{Regimes, StiffBound};
 pub struct LambertDct;
 
 /// On lavapipe, against its f64 twin (measured worst in brackets).
-const STIFF_BOUNDS: &[StiffBound] = &[
-    StiffBound {
-        regimes: Regimes::Ending("edge-on"),
-        bound: None,
-        why: "seen edge-on from 1e-6 above its plane, 1.5 light widths to the side: lambert-exact's own f32 sliver [0.14 for the untextured light there too], which the series multiplies",
-    },
-    StiffBound {
-        regimes: Regimes::Ending("nearly touching p"),
-        bound: None,
-        why: "nearly touching p (1e-6 .. 1e-3): the f32 face sum on a horizon through the light 1e-4 from p [0.39 .. 3.3]",
-    },
-];
+const STIFF_BOUNDS: &[StiffBound] = &[StiffBound {
+    regimes: Regimes::Ending("nearly touching p"),
+    bound: None,
+    why: "nearly touching p (1e-6 .. 1e-3) [0.39 .. 3.3 on the fixed lights, 1.3e-5 on the random corners and edges]: the f32 face sum on a horizon through the light 1e-4 from p",
+}];
 
 impl TexturedTechnique for LambertDct {
     fn name(&self) -> &'static str {

@@ -26,15 +26,20 @@ const LTC_BOUND: StiffBound = StiffBound {
     bound: Some(5e-3),
     why: "phong-ltc's bound [1.4e-3 on random lights, 1.3e-3 near a touching light]",
 };
-const LAMBERT_BOUNDS: &[StiffBound] = &[
+const LAMBERT_BOUNDS: &[StiffBound] = &[LTC_BOUND];
+const PHONG_BOUNDS: &[StiffBound] = &[
     StiffBound {
-        regimes: Regimes::Ending("edge-on"),
+        regimes: Regimes::Ending("random lights edge-on"),
         bound: None,
-        why: "seen edge-on from 1e-6 above its plane, 1.5 light widths to the side: lambert-exact's own f32 sliver [0.14 for the untextured light there too], which the prefiltered texture multiplies",
+        why: "random lights seen edge-on from 1e-7 of their size [3.7]: phong-ltc's clip in the LTC's space from f32 vertices relative to p",
+    },
+    StiffBound {
+        regimes: Regimes::Ending("corner or an edge, nearly touching p"),
+        bound: None,
+        why: "random lights 1e-7 .. 1e-3 from p at a corner or an edge [0.11]: the same",
     },
     LTC_BOUND,
 ];
-const PHONG_BOUNDS: &[StiffBound] = &[LTC_BOUND];
 
 impl TexturedTechnique for Ltc {
     fn name(&self) -> &'static str {
