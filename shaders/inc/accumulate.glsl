@@ -52,7 +52,12 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, 
     // branch, not an early return, which the driver lowers to extra flags).
     vec3 rel = corner - p;
     float top = max(max(dot(n, rel), dot(n, rel + e1)), max(dot(n, rel + e1 + e2), dot(n, rel + e2)));
-    if (light_height(corner, e1, e2, p) > 0.0 && top > 0.0) {
+    // The side test with f32's own error allowed for (eps |rel| |e1 x e2|
+    // and more): a point just behind the light goes on to the methods, each
+    // of which decides by light_height (its double-float path here, on
+    // every pixel, cost lavapipe, which runs a branch no pixel takes).
+    vec3 d = cross(e1, e2);
+    if (dot(d, -rel) > -1e-6 * length(d) * length(rel) && top > 0.0) {
 #else
     {
 #endif

@@ -191,8 +191,9 @@ float quad_tau1_centred(vec3 h1, vec3 h2, vec3 c, float lc, vec3 n) {
 
 // Lambert's formula in the light's own plane, for a point close to it: a
 // light seen edge-on or nearly touching (docs/math.md section 2.1). Twins:
-// src/shading/area_planar.rs (planar_frame, planar_edge, planar_meet,
-// planar_cross, planar_clip, planar_side, lambert_planar) and
+// src/shading/area_planar.rs (planar_frame_df, planar_light_df, planar_edge,
+// planar_meet, planar_cross, planar_clip, planar_side, lambert_planar,
+// lambert_planar_df, planar_block_corner, planar_near) and
 // src/shading/area_lambert.rs (quad_tau1_centred_axis). A line in the
 // plane is vec3(direction, delta): delta the foot's signed distance from it,
 // positive on its left.
@@ -232,6 +233,9 @@ float planar_edge(inout PlanarSum acc, float delta, float ta, float tb, float h,
     }
     float d2 = delta * delta + h * h;
     float dd = sqrt(d2);
+    if (!(dd > 0.0)) {
+        return 0.0;
+    }
     float theta = atan_pos(l * dd, d2 + ta * tb);
     acc.y += theta * h * nm / dd;
     float zp = theta * delta / dd;
@@ -334,11 +338,10 @@ void planar_side(inout PlanarSum acc, vec2 a, vec2 b, vec3 edge, vec3 horizon, v
 // The height of p over the light and each edge line's signed distance
 // from the foot, by double-float triple products; |e1 x e2| and its
 // direction.
-float planar_frame(vec3 corner, vec3 e1, vec3 e2, vec3 p, out vec4 delta, out float area, out vec3 nl) {
+float planar_frame_df(DfV3 v0, vec3 e1, vec3 e2, out vec4 delta, out float area, out vec3 nl) {
     DfV3 dxe = df_cross(e1, e2);
     area = length(dxe.hi);
     nl = dxe.hi * (1.0 / area);
-    DfV3 v0 = df_vec_sum(corner, -p);
     DfV3 v1 = df_vec_add(v0, e1);
     DfV3 v2 = df_vec_add(v1, e2);
     DfV3 v3 = df_vec_add(v0, e2);
@@ -378,12 +381,14 @@ struct PlanarLight {
 };
 
 // front: whether p is in front of the light (the rest is valid only then).
-PlanarLight planar_light(vec3 corner, vec3 e1, vec3 e2, vec3 p, out bool front) {
+// The corner v0 relative to p as a double-float (a texture block's keeps
+// the light's plane exactly).
+PlanarLight planar_light_df(DfV3 v0, vec3 e1, vec3 e2, out bool front) {
     PlanarLight pl;
     vec4 delta;
     float area;
     vec3 nl;
-    float h = planar_frame(corner, e1, e2, p, delta, area, nl);
+    float h = planar_frame_df(v0, e1, e2, delta, area, nl);
     front = h > 0.0;
     float l1 = length(e1);
     float l2 = length(e2);
@@ -450,9 +455,9 @@ const float PLANAR_CENTRED_ALPHA = 0.5;
 // edge distances exact, the normal's component Z of the edge sum as
 // -sum G outside the polygon (it cancels to O(h^2) there as a plain sum),
 // each crossing where two lines meet.
-float lambert_planar(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
+float lambert_planar_df(DfV3 v0, vec3 e1, vec3 e2, vec3 n) {
     bool front;
-    PlanarLight pl = planar_light(corner, e1, e2, p, front);
+    PlanarLight pl = planar_light_df(v0, e1, e2, front);
     if (!front) {
         return 0.0;
     }
@@ -486,11 +491,29 @@ float lambert_planar(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
     return max(0.5 * (y - nn.z * z), 0.0) / pl.area;
 }
 
+float lambert_planar(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
+    return lambert_planar_df(df_vec_sum(corner, -p), e1, e2, n);
+}
+
+// The corner of block (a, b) of a k x k grid over the light, relative to p,
+// as a double-float with exact products: every block in the light's plane.
+DfV3 planar_block_corner(DfV3 v0, vec3 e1, vec3 e2, int a, int b, int k) {
+    return df_vec_mul_add(df_vec_mul_add(v0, e1, float(a) / float(k)), e2, float(b) / float(k));
+}
+
 // lambert_exact takes lambert_planar where |h| is below this fraction of
 // the light centre's distance and the light is wider than
 // LAMBERT_PLANAR_ALPHA of it (docs/math.md section 2.1).
 const float LAMBERT_PLANAR_H = 0.05;
 const float LAMBERT_PLANAR_ALPHA = 0.01;
+
+// Whether p is near enough the light's plane for the planar forms.
+bool planar_near(vec3 corner, vec3 e1, vec3 e2, vec3 p, float alpha) {
+    float h = light_height(corner, e1, e2, p);
+    float lc = length(corner + 0.5 * (e1 + e2) - p);
+    float reach = max(length(e1 + e2), length(e1 - e2));
+    return abs(h) < LAMBERT_PLANAR_H * max(lc, reach) && reach > alpha * lc;
+}
 
 // Above this angular diameter (about 2 alpha) the plain edge sum keeps f32
 // precision (docs/math.md section 2).
@@ -504,8 +527,7 @@ const float LAMBERT_PLAIN_ALPHA = 0.2;
 // plane, where both lose eps |c| / h (section 2.1). The f64 twin falls back to quadrature where
 // its running error bound says tau_1 cancelled.
 float lambert_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
-    vec3 nl = normalize(cross(e1, e2));
-    float h = dot(nl, p - corner);
+    float h = light_height(corner, e1, e2, p);
     vec3 r = corner - p;
     vec3 c = r + 0.5 * (e1 + e2);
     float lc = length(c);

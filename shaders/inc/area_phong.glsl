@@ -165,7 +165,7 @@ bool phong_small_light(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, fl
 // Arvo's recurrence in the light's own plane, for a point close to it
 // (docs/math.md section 4.1). Twins: src/shading/phong_planar.rs
 // (moment_edge_terms, planar_point, phong_planar_edge, phong_planar_clip2,
-// phong_planar).
+// phong_planar, phong_planar_df).
 struct PlanarMoment {
     float edges;
     bool any;
@@ -232,6 +232,9 @@ void phong_planar_edge(inout PlanarSum acc, inout PlanarMoment mo, vec3 line, fl
     vec3 a = vec3(planar_point(line, ta), -hs);
     float la = length(a);
     float dd = sqrt(line.z * line.z + hs * hs);
+    if (!(dd > 0.0) || !(la > 0.0)) {
+        return;
+    }
     vec3 nu = vec3(hs * line.y, -hs * line.x, line.z) * (1.0 / dd);
     mo.edges += moment_edge_terms(a * (1.0 / la), nu, theta, u, m);
 }
@@ -257,9 +260,9 @@ void phong_planar_side(inout PlanarSum acc, inout PlanarMoment mo, vec2 a, vec2 
 // Exact lobe integral mean kernel from the light's own plane: the light
 // clipped twice in its plane, every edge's data for the recurrence in
 // closed form, the start values as planar sums.
-float phong_planar(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s) {
+float phong_planar_df(DfV3 v0, vec3 e1, vec3 e2, vec3 n, vec3 r, int s) {
     bool front;
-    PlanarLight pl = planar_light(corner, e1, e2, p, front);
+    PlanarLight pl = planar_light_df(v0, e1, e2, front);
     if (!front) {
         return 0.0;
     }
@@ -302,9 +305,13 @@ float phong_planar(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s)
     return max(value, 0.0) / pl.area;
 }
 
-// phong_exact takes phong_planar where |h| is below LAMBERT_PLANAR_H of the
-// light centre's distance and the light is wider than this fraction of it
-// (narrower ones: phong_small_light where it applies).
+float phong_planar(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s) {
+    return phong_planar_df(df_vec_sum(corner, -p), e1, e2, n, r, s);
+}
+
+// phong_exact takes phong_planar where lambert_exact takes lambert_planar,
+// first for a light wider than this fraction of its centre's distance, and
+// for a narrower one where phong_small_light does not apply.
 const float PHONG_PLANAR_ALPHA = 0.02;
 
 // Exact lobe integral: the light clipped to n.x >= 0 and R.x >= 0, then
@@ -314,14 +321,19 @@ float phong_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s) 
     float h = light_height(corner, e1, e2, p);
     float lc = length(corner + 0.5 * (e1 + e2) - p);
     float reach = max(length(e1 + e2), length(e1 - e2));
-    if (abs(h) < LAMBERT_PLANAR_H * max(lc, reach) && reach > PHONG_PLANAR_ALPHA * lc) {
+    bool near = abs(h) < LAMBERT_PLANAR_H * max(lc, reach) && reach > LAMBERT_PLANAR_ALPHA * lc;
+    // A small light by the quadrature where it applies (near the plane too);
+    // phong_planar has one call site, as lavapipe pays for each.
+    float small = 0.0;
+    bool quadrature = !(near && reach > PHONG_PLANAR_ALPHA * lc) && h > 0.0
+                      && phong_small_light(corner, e1, e2, p, n, r, float(s), h, small);
+    if (near && !quadrature) {
         return phong_planar(corner, e1, e2, p, n, r, s);
     }
     if (!(h > 0.0)) {
         return 0.0;
     }
-    float small;
-    if (phong_small_light(corner, e1, e2, p, n, r, float(s), h, small)) {
+    if (quadrature) {
         return small;
     }
     vec3 rel = corner - p;

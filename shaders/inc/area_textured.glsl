@@ -16,10 +16,26 @@
 #include "inc/env_dct.glsl"
 
 // sum over the K x K cells of mean_c kernel(cell) / K^2, E by lambert_exact.
+// Near the light's plane each block by lambert_planar_df from its corner
+// as a double-float (planar_block_corner): the blocks' f32 corners moved
+// each block's plane by eps |corner| against p's height (docs/math.md
+// section 17.2).
 vec3 lambert_textured_blocks(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, vec3 n) {
     vec3 f1 = e1 / float(TEX_K);
     vec3 f2 = e2 / float(TEX_K);
     vec3 sum = vec3(0.0);
+    if (planar_near(corner, e1, e2, p, LAMBERT_PLANAR_ALPHA)) {
+        DfV3 v0 = df_vec_sum(corner, -p);
+        for (int b = 0; b < TEX_K; b++) {
+            for (int a = 0; a < TEX_K; a++) {
+                vec3 t = env_data[base + 1 + b * TEX_K + a].rgb;
+                if (t.x + t.y + t.z > 0.0) {
+                    sum += t * lambert_planar_df(planar_block_corner(v0, e1, e2, a, b, TEX_K), f1, f2, n);
+                }
+            }
+        }
+        return sum / float(TEX_K * TEX_K);
+    }
     for (int b = 0; b < TEX_K; b++) {
         for (int a = 0; a < TEX_K; a++) {
             vec3 t = env_data[base + 1 + b * TEX_K + a].rgb;
@@ -36,6 +52,18 @@ vec3 phong_textured_blocks(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, vec3
     vec3 f1 = e1 / float(TEX_K);
     vec3 f2 = e2 / float(TEX_K);
     vec3 sum = vec3(0.0);
+    if (planar_near(corner, e1, e2, p, PHONG_PLANAR_ALPHA)) {
+        DfV3 v0 = df_vec_sum(corner, -p);
+        for (int b = 0; b < TEX_K; b++) {
+            for (int a = 0; a < TEX_K; a++) {
+                vec3 t = env_data[base + 1 + b * TEX_K + a].rgb;
+                if (t.x + t.y + t.z > 0.0) {
+                    sum += t * phong_planar_df(planar_block_corner(v0, e1, e2, a, b, TEX_K), f1, f2, n, r, s);
+                }
+            }
+        }
+        return sum / float(TEX_K * TEX_K);
+    }
     for (int b = 0; b < TEX_K; b++) {
         for (int a = 0; a < TEX_K; a++) {
             vec3 t = env_data[base + 1 + b * TEX_K + a].rgb;

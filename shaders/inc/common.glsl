@@ -42,10 +42,12 @@ vec3 centre_from(vec3 corner, vec3 e1, vec3 e2, vec3 p) {
 
 // Double-float arithmetic: a value as hi + lo, about twice f32's
 // precision, by TwoSum and Dekker's product with Veltkamp's split; no fused
-// multiply-add needed (and a fused one changes nothing). Used on the
+// multiply-add needed (llvmpipe fuses none; where a driver contracts, the
+// opaque 1.0 below keeps every rounding the unfused code has). Used on the
 // ill-conditioned path only (docs/math.md section 2.1). Twins:
 // src/geometry/double_float.rs (df_two_sum, df_split, df_two_prod, df_add,
-// df_mul_f, df_mul, df_vec_sum, df_vec_add, df_cross, df_cross_f, df_dot).
+// df_mul_f, df_mul, df_vec_sum, df_vec_add, df_vec_mul_add, df_cross,
+// df_cross_f, df_dot).
 // The opaque 1.0 keeps the compiler from folding the error terms to 0.
 vec2 df_two_sum(float a, float b) {
     float s = a + b;
@@ -54,13 +56,17 @@ vec2 df_two_sum(float a, float b) {
 }
 
 vec2 df_split(float a) {
-    float c = (4097.0 * opaque_one()) * a;
+    // c rounded before the opaque 1.0: a driver that contracts c - a into
+    // an fma then computes exactly what the unfused code does.
+    float c = (4097.0 * a) * opaque_one();
     float hi = c - (c - a);
     return vec2(hi, a - hi);
 }
 
 vec2 df_two_prod(float a, float b) {
-    float p = a * b;
+    // p rounded before the opaque 1.0, so that no contraction forms a * b
+    // exactly inside the error term; the halves' products are exact anyway.
+    float p = (a * b) * opaque_one();
     vec2 sa = df_split(a);
     vec2 sb = df_split(b);
     return vec2(p, ((sa.x * sb.x - p) + sa.x * sb.y + sa.y * sb.x) + sa.y * sb.y);
@@ -100,6 +106,16 @@ DfV3 df_vec_add(DfV3 a, vec3 b) {
     DfV3 s = df_vec_sum(a.hi, b);
     s.lo = s.lo + a.lo;
     return s;
+}
+
+DfV3 df_vec_mul_add(DfV3 v, vec3 e, float k) {
+    vec2 x = df_add(vec2(v.hi.x, v.lo.x), df_two_prod(e.x, k));
+    vec2 y = df_add(vec2(v.hi.y, v.lo.y), df_two_prod(e.y, k));
+    vec2 z = df_add(vec2(v.hi.z, v.lo.z), df_two_prod(e.z, k));
+    DfV3 r;
+    r.hi = vec3(x.x, y.x, z.x);
+    r.lo = vec3(x.y, y.y, z.y);
+    return r;
 }
 
 DfV3 df_from3(vec2 x, vec2 y, vec2 z) {

@@ -121,6 +121,13 @@ pub fn df_vec_add<T: Real>(a: DfV3<T>, b: V3<T>) -> DfV3<T> {
     }
 }
 
+/// `v + e k` of a double-float vector, a float vector and a float, the
+/// products exact.
+pub fn df_vec_mul_add<T: Real>(v: DfV3<T>, e: V3<T>, k: T) -> DfV3<T> {
+    let c = |i: usize, ei: T| df_add(at(v, i), df_two_prod(ei, k));
+    from3([c(0, e.x), c(1, e.y), c(2, e.z)])
+}
+
 fn at<T: Real>(v: DfV3<T>, i: usize) -> Df<T> {
     let pick = |w: V3<T>| [w.x, w.y, w.z][i];
     Df {

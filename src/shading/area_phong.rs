@@ -282,7 +282,7 @@ pub fn phong_small_light<T: Real>(
     s: T,
 ) -> Option<T> {
     let zero = T::zero();
-    let h = g.height(p);
+    let h = super::area_planar::light_height(g, p);
     if !(h > zero) {
         return None;
     }

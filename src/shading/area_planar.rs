@@ -18,9 +18,11 @@
 //! `lambert_exact` calls there.
 
 use super::area_lambert::quad_tau1_centred_axis;
-use super::light::LightGeom;
+use super::light::{LightGeom, LightShape};
 use super::real::{Real, V3, atan_pos, atan2_};
-use crate::geometry::double_float::{DfV3, df_cross, df_cross_f, df_dot, df_vec_add, df_vec_sum};
+use crate::geometry::double_float::{
+    DfV3, df_cross, df_cross_f, df_dot, df_vec_add, df_vec_mul_add, df_vec_sum,
+};
 
 /// The per-edge sums of [`lambert_planar`].
 #[derive(Clone, Copy, Debug)]
@@ -77,6 +79,9 @@ pub fn planar_edge<T: Real>(acc: &mut PlanarSum<T>, delta: T, ta: T, tb: T, h: T
     }
     let d2 = delta * delta + h * h;
     let dd = d2.sqrt();
+    if !(dd > T::zero()) {
+        return T::zero();
+    }
     let theta = atan_pos(l * dd, d2 + ta * tb);
     acc.y += theta * h * nm / dd;
     let zp = theta * delta / dd;
@@ -249,6 +254,10 @@ pub const LIGHT_HEIGHT_SURE: f64 = 0.01;
 /// GPU method's side test and height (docs/math.md section 2.1). Twin of
 /// the shader's `light_height`.
 pub fn light_height<T: Real>(g: &LightGeom<T>, p: V3<T>) -> T {
+    if g.shape != LightShape::Area {
+        // A point or a segment: no plane of its own, only its normal.
+        return g.height(p);
+    }
     let rel = p - g.corner;
     let d = g.edge1.cross(g.edge2);
     let h = d.dot(rel) / d.length();
@@ -263,12 +272,13 @@ pub fn light_height<T: Real>(g: &LightGeom<T>, p: V3<T>) -> T {
 /// line's signed distance from the foot (positive: the foot on its left),
 /// both by double-float triple products; `e1 x e2`'s length and direction.
 /// `h <= 0`: `p` is behind the light.
-pub fn planar_frame<T: Real>(g: &LightGeom<T>, p: V3<T>) -> (T, [T; 4], T, V3<T>) {
-    let (e1, e2) = (g.edge1, g.edge2);
+/// The light's corner `v0` relative to `p` is a double-float (a texture
+/// block's keeps the light's plane exactly); its edges `e1`, `e2`. Twin
+/// of the shader's `planar_frame_df`.
+pub fn planar_frame_df<T: Real>(v0: DfV3<T>, e1: V3<T>, e2: V3<T>) -> (T, [T; 4], T, V3<T>) {
     let dxe = df_cross(e1, e2);
     let area = dxe.hi.length();
     let nl = dxe.hi * (T::one() / area);
-    let v0 = df_vec_sum(g.corner, -p);
     let v1 = df_vec_add(v0, e1);
     let v2 = df_vec_add(v1, e2);
     let v3 = df_vec_add(v0, e2);
@@ -333,12 +343,12 @@ impl<T: Real> PlanarLight<T> {
     }
 }
 
-/// [`PlanarLight`] of the light seen from `p`, or `None` when `p` is
-/// behind it. Twin of the shader's `planar_light`.
-pub fn planar_light<T: Real>(g: &LightGeom<T>, p: V3<T>) -> Option<PlanarLight<T>> {
+/// [`PlanarLight`] of the light seen from `p` (its corner `v0` relative to
+/// `p` as a double-float), or `None` when `p` is behind it. Twin of the
+/// shader's `planar_light_df`.
+pub fn planar_light_df<T: Real>(v0: DfV3<T>, e1: V3<T>, e2: V3<T>) -> Option<PlanarLight<T>> {
     let zero = T::zero();
-    let (e1, e2) = (g.edge1, g.edge2);
-    let (h, delta, area, nl) = planar_frame(g, p);
+    let (h, delta, area, nl) = planar_frame_df(v0, e1, e2);
     if !(h > zero) {
         return None;
     }
@@ -397,11 +407,47 @@ pub fn planar_omega<T: Real>(acc: &PlanarSum<T>, inside: bool) -> T {
 /// plane (module doc): accurate however close `p` is to the plane, edge-on
 /// or nearly touching. Twin of the shader's `lambert_planar`.
 pub fn lambert_planar<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>) -> T {
+    lambert_planar_df(df_vec_sum(g.corner, -p), g.edge1, g.edge2, n)
+}
+
+/// The corner of block `(a, b)` of a `k x k` grid over the light (corner
+/// `v0` relative to `p`, edges `e1`, `e2`) relative to `p`, as a
+/// double-float: `v0 + e1 a/k + e2 b/k` with exact products, so that every
+/// block lies in the light's own plane and shares its neighbours' edges
+/// (for `k` a power of two, `e/k` is exact too). Twin of the shader's
+/// `planar_block_corner`.
+pub fn planar_block_corner<T: Real>(
+    v0: DfV3<T>,
+    e1: V3<T>,
+    e2: V3<T>,
+    a: usize,
+    b: usize,
+    k: usize,
+) -> DfV3<T> {
+    let (fa, fb) = (T::c(a as f64 / k as f64), T::c(b as f64 / k as f64));
+    df_vec_mul_add(df_vec_mul_add(v0, e1, fa), e2, fb)
+}
+
+/// Whether `p` is near enough the light's plane for the planar forms:
+/// `|h|` below [`LAMBERT_PLANAR_H`] of the larger of the centre's distance
+/// and the light's diagonal, and the light wider than `alpha` of that
+/// distance. Twin of the shader's `planar_near`.
+pub fn planar_near<T: Real>(g: &LightGeom<T>, p: V3<T>, alpha: f64) -> bool {
+    let h = light_height(g, p);
+    let lc = (g.corner + (g.edge1 + g.edge2) * T::c(0.5) - p).length();
+    let reach = (g.edge1 + g.edge2)
+        .length()
+        .max((g.edge1 - g.edge2).length());
+    h.abs() < T::c(LAMBERT_PLANAR_H) * lc.max(reach) && reach > T::c(alpha) * lc
+}
+
+/// [`lambert_planar`] of the light with corner `v0` relative to `p` as a
+/// double-float. Twin of the shader's `lambert_planar_df`.
+pub fn lambert_planar_df<T: Real>(v0: DfV3<T>, e1: V3<T>, e2: V3<T>, n: V3<T>) -> T {
     let zero = T::zero();
-    let Some(pl) = planar_light(g, p) else {
+    let Some(pl) = planar_light_df(v0, e1, e2) else {
         return zero;
     };
-    let (e1, e2) = (g.edge1, g.edge2);
     let nn = pl.local(n);
     let hs = pl.hs;
     let horizon = planar_horizon(nn, hs);

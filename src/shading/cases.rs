@@ -481,8 +481,10 @@ fn random_light(rng: &mut Rng) -> (DVec3, DVec3, DVec3, DVec3) {
     (nl, e1, e2, p)
 }
 
-/// A normal at `p` turned at random about the direction to `centre`, up
-/// to about 80 degrees, so the horizon crosses the light on many cases.
+/// A normal at `p` turned at random away from the direction to `centre`
+/// (by a random vector up to 1.2 long: from head-on to past the light's
+/// side), so the horizon crosses the light on many cases and leaves it
+/// wholly below on some.
 fn turned_normal(rng: &mut Rng, to: DVec3) -> DVec3 {
     (to.normalize() + rng.unit_vector() * rng.range(0.0, 1.2)).normalize()
 }
@@ -491,7 +493,10 @@ fn turned_normal(rng: &mut Rng, to: DVec3) -> DVec3 {
 /// harder regime): the point's foot on the light's plane at a corner or at
 /// a random point of an edge, or off it by `0.3 .. 3` heights inside or
 /// outside, at heights `1e-7 .. 1e-3`; the normal turned at random. Seeded:
-/// the same cases every run.
+/// the same cases every run. Rounding the inputs to f32 moves the height
+/// by up to about `1e-7` (coordinates up to 2): at the nominal `1e-7` the
+/// heights spread around it and a few cases fall behind the light (0 on
+/// both sides; the tests count the lit ones).
 pub fn touching_edge_cases(count: usize, seed: u64) -> Vec<Case> {
     let mut rng = Rng::new(seed);
     let heights = [1e-7, 1e-6, 1e-5, 1e-4, 1e-3];
@@ -542,7 +547,8 @@ pub fn touching_edge_cases(count: usize, seed: u64) -> Vec<Case> {
 /// Random lights seen edge-on (issue 38's harder regime): `p` at heights
 /// `1e-7 .. 1e-2` light sizes above the light's plane, its foot `0.5 .. 10`
 /// light sizes beside the light's edge in a random direction; the normal
-/// turned at random about the light's centre. Seeded.
+/// turned at random about the light's centre. Seeded; the f32 rounding of
+/// the inputs spreads the smallest heights as in [`touching_edge_cases`].
 pub fn edge_on_cases(count: usize, seed: u64) -> Vec<Case> {
     let mut rng = Rng::new(seed);
     let heights = [1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2];

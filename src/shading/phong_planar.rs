@@ -16,11 +16,12 @@
 //! (`shaders/inc/area_phong.glsl`).
 
 use super::area_planar::{
-    Line2, PlanarLight, PlanarSum, planar_clip, planar_edge, planar_horizon, planar_light,
+    Line2, PlanarLight, PlanarSum, planar_clip, planar_edge, planar_horizon, planar_light_df,
     planar_omega, planar_z,
 };
 use super::light::LightGeom;
 use super::real::{Real, V3};
+use crate::geometry::double_float::{DfV3, df_vec_sum};
 
 /// The recurrence's running sums.
 #[derive(Clone, Copy, Debug)]
@@ -117,6 +118,9 @@ pub fn phong_planar_edge<T: Real>(
     let a = V3::new(pa[0], pa[1], -hs);
     let la = a.length();
     let dd = (delta * delta + hs * hs).sqrt();
+    if !(dd > T::zero()) || !(la > T::zero()) {
+        return;
+    }
     let nu = V3::new(hs * d[1], -hs * d[0], delta) * (T::one() / dd);
     let ct = moment_edge_terms(a * (T::one() / la), nu, theta, u, m);
     mo.edges += ct;
@@ -149,8 +153,21 @@ fn phong_planar_clip2<T: Real>(
 /// Exact lobe integral mean kernel (as `phong_exact`) from the light's own
 /// plane (module doc). Twin of the shader's `phong_planar`.
 pub fn phong_planar<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, s: u32) -> T {
+    phong_planar_df(df_vec_sum(g.corner, -p), g.edge1, g.edge2, n, r, s)
+}
+
+/// [`phong_planar`] of the light with corner `v0` relative to `p` as a
+/// double-float (a texture block's). Twin of the shader's `phong_planar_df`.
+pub fn phong_planar_df<T: Real>(
+    v0: DfV3<T>,
+    e1: V3<T>,
+    e2: V3<T>,
+    n: V3<T>,
+    r: V3<T>,
+    s: u32,
+) -> T {
     let zero = T::zero();
-    let Some(pl) = planar_light(g, p) else {
+    let Some(pl) = planar_light_df(v0, e1, e2) else {
         return zero;
     };
     let hs = pl.hs;

@@ -83,6 +83,19 @@ pub fn stated(method: &str) -> Option<Option<&'static [StiffBound]>> {
         .or_else(|| look::<EnvPhongMethod>(method))
 }
 
+/// Whether `method` is one of the exact GPU forms (the exact `E` and `S`,
+/// and the textured blocks, each block exact), which issue no exemption
+/// lightly: `report gpu-stiff` counts their exemptions apart.
+pub fn is_exact_form(method: &str) -> bool {
+    if let Ok(m) = handle::parse::<AreaMethod>(method, true) {
+        return m.reference() == m;
+    }
+    matches!(
+        handle::parse::<TexturedMethod>(method, true),
+        Ok(TexturedMethod::LambertBlocks(_) | TexturedMethod::PhongBlocks(_))
+    )
+}
+
 /// What `method` is held to on `regime` (the first of its technique's
 /// bounds that covers the regime, else [`DEFAULT_BOUND`]), or `None` for
 /// a name no kind knows.

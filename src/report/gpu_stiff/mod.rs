@@ -224,7 +224,7 @@ pub fn gpu_stiff_table(
 /// regimes it covers and their worst; and the count of all such regimes:
 /// the exemptions.
 fn bounds_summary(rows: &[StiffRow], out: &mut dyn Write) -> Result<(), ReportError> {
-    use crate::technique::bounds::{DEFAULT_BOUND, stated};
+    use crate::technique::bounds::{DEFAULT_BOUND, is_exact_form, stated};
     writeln!(
         out,
         "\n## Stated bounds: each method's worst regime, and the bounds its technique states looser than {DEFAULT_BOUND:e}\n"
@@ -240,7 +240,7 @@ fn bounds_summary(rows: &[StiffRow], out: &mut dyn Write) -> Result<(), ReportEr
             methods.push(&r.method);
         }
     }
-    let (mut exemptions, mut exempt_methods) = (0, 0);
+    let (mut exemptions, mut exempt_methods, mut exact_exemptions) = (0, 0, 0);
     for m in methods {
         let mine: Vec<&StiffRow> = rows.iter().filter(|r| r.method == m).collect();
         let worst = mine
@@ -265,6 +265,9 @@ fn bounds_summary(rows: &[StiffRow], out: &mut dyn Write) -> Result<(), ReportEr
                         continue;
                     }
                     exemptions += covered.len();
+                    if is_exact_form(m) {
+                        exact_exemptions += covered.len();
+                    }
                     let w = covered.iter().map(|r| r.worst_bounded).fold(0.0, f64::max);
                     let which = b.regimes;
                     let bound = b.bound.map_or("none".to_string(), |v| format!("{v:e}"));
@@ -293,6 +296,10 @@ fn bounds_summary(rows: &[StiffRow], out: &mut dyn Write) -> Result<(), ReportEr
     writeln!(
         out,
         "\nexemptions: {exemptions} (regimes held looser than {DEFAULT_BOUND:e} or to nothing, over {exempt_methods} methods; each bound's reason is in its technique's file; Monte Carlo, measured in distribution, not counted)"
+    )?;
+    writeln!(
+        out,
+        "exemptions of the exact forms (the exact E and S and the textured blocks: technique::bounds::is_exact_form): {exact_exemptions}"
     )?;
     Ok(())
 }

@@ -21,6 +21,7 @@ fn f32_case(c: &Case) -> (Emitter, DVec3, DVec3) {
 /// the normal toward the light's centre), in f64 and in f32.
 fn worst(cases: &[Case]) -> (f64, f64, String) {
     let (mut w64, mut w32, mut at) = (0.0f64, 0.0f64, String::new());
+    let mut lit = 0;
     for c in cases {
         let (l, p, n) = f32_case(c);
         let g = l.geom::<f64>();
@@ -28,6 +29,7 @@ fn worst(cases: &[Case]) -> (f64, f64, String) {
         let to = (l.corner() + (l.edge1() + l.edge2()) * 0.5 - p).normalize();
         let peak = lambert_exact(&g, V3::from_d(p), V3::from_d(to));
         let floor = want.abs().max(peak / 200.0);
+        lit += (want > 0.0) as usize;
         let got64 = lambert_planar(&g, V3::from_d(p), V3::from_d(n));
         let got32 = lambert_planar(&l.geom::<f32>(), V3::<f32>::from_d(p), V3::<f32>::from_d(n));
         // Behind the light after rounding: every value is 0.
@@ -45,7 +47,12 @@ fn worst(cases: &[Case]) -> (f64, f64, String) {
             at = format!("{} ({got32:e} vs {want:e})", c.name);
         }
     }
-    eprintln!("worst bounded: f64 {w64:.1e}, f32 {w32:.1e} at {at}");
+    eprintln!(
+        "worst bounded: f64 {w64:.1e}, f32 {w32:.1e} at {at}; {lit} of {} lit",
+        cases.len()
+    );
+    // The cases measure what they say only where the light is lit: most.
+    assert!(lit * 10 >= cases.len() * 7, "{lit} of {} lit", cases.len());
     (w64, w32, at)
 }
 
@@ -86,4 +93,47 @@ fn lights_seen_edge_on_hold_f32_precision() {
     let (w64, w32, at) = worst(&cases);
     assert!(w64 <= 1e-7, "{w64:e}");
     assert!(w32 <= 1e-5, "{w32:e} at {at}");
+}
+
+#[test]
+fn blocks_from_double_float_corners_hold_f32_precision_near_the_plane() {
+    // The textured blocks' path near the plane: each K x K block by
+    // lambert_planar_df from planar_block_corner, in f32, against the f64
+    // oracle on the exact blocks, with weights per block (a texture's
+    // block means). The blocks' f32 corners measured 0.4 .. 5.0 bounded
+    // here on the GPU.
+    let mut cases = touching_edge_cases(60, 40);
+    cases.extend(edge_on_cases(48, 41));
+    let mut worst = 0.0f64;
+    for k in [4usize, 16] {
+        for c in &cases {
+            let (l, p, n) = f32_case(c);
+            let weight = |a: usize, b: usize| 0.2 + ((a * 7 + b * 3) % 5) as f64 * 0.3;
+            let (mut want, mut got, mut peak) = (0.0, 0.0, 0.0);
+            let to = (l.corner() + (l.edge1() + l.edge2()) * 0.5 - p).normalize();
+            let (e1, e2) = (l.edge1() / k as f64, l.edge2() / k as f64);
+            let g32 = l.geom::<f32>();
+            let v0 = crate::geometry::double_float::df_vec_sum(g32.corner, -V3::<f32>::from_d(p));
+            let (f1, f2) = (g32.edge1 * (1.0 / k as f32), g32.edge2 * (1.0 / k as f32));
+            for b in 0..k {
+                for a in 0..k {
+                    let w = weight(a, b);
+                    let cell =
+                        Emitter::new(l.corner() + e1 * a as f64 + e2 * b as f64, e1, e2, [1.0; 3])
+                            .unwrap();
+                    let cg = cell.geom::<f64>();
+                    want += w * lambert_exact(&cg, V3::from_d(p), V3::from_d(n));
+                    peak += w * lambert_exact(&cg, V3::from_d(p), V3::from_d(to));
+                    let corner = planar_block_corner(v0, g32.edge1, g32.edge2, a, b, k);
+                    got += w * lambert_planar_df(corner, f1, f2, V3::<f32>::from_d(n)) as f64;
+                }
+            }
+            let d = (got - want).abs();
+            if d > 0.0 {
+                worst = worst.max(d / want.abs().max(peak / 200.0));
+            }
+        }
+    }
+    eprintln!("blocks near the plane: worst bounded {worst:.1e}");
+    assert!(worst <= 2e-5, "{worst:e}");
 }

@@ -19,34 +19,22 @@ pub struct Blocks {
 pub const LAMBERT: Blocks = Blocks { lobe: false };
 pub const PHONG: Blocks = Blocks { lobe: true };
 
+/// On lavapipe, against its f64 twin: none looser than the default. Near
+/// the light's plane every block is taken by `lambert_planar_df` from its
+/// corner as a double-float (`planar_block_corner`); the worst measured
+/// anywhere is 2.5e-5.
+const LAMBERT_BOUNDS: &[StiffBound] = &[];
 /// On lavapipe, against its f64 twin (measured worst in brackets).
-const LAMBERT_BOUNDS: &[StiffBound] = &[
-    StiffBound {
-        regimes: Regimes::Ending("edge-on"),
-        bound: None,
-        why: "random lights seen edge-on from 1e-7 of their size [1.0 at K = 4, 5.0 at K = 16; the fixed unit light 1e-6 .. 1e-2 above its plane now 2.3e-6]: the K^2 cells are built in f32 (corner + e1 a/K + e2 b/K), which moves each cell's plane by eps |corner| against p's height, a large part of a height of 1e-7 .. 1e-6; lambert_planar then evaluates the wrong cell exactly",
-    },
-    StiffBound {
-        regimes: Regimes::Ending("nearly touching p"),
-        bound: None,
-        why: "nearly touching p (1e-7 .. 1e-3) [5.8e-2 .. 0.4]: the cells' f32 corners, as edge-on",
-    },
-];
 const PHONG_BOUNDS: &[StiffBound] = &[
     StiffBound {
-        regimes: Regimes::Ending("nearly touching p"),
-        bound: None,
-        why: "nearly touching p (1e-7 .. 1e-3) [4.5e-2 .. 0.37]: the cells' f32 corners, as lambert-textured-blocks",
+        regimes: Regimes::Ending("textured: random lights"),
+        bound: Some(5e-3),
+        why: "K^2 f32 phong_exact sums, the one-texel hot spot's block dominating [1.5e-3 on random lights at d2/A 0.25]: the recurrence on a block a sixteenth of the light, off its axis at s = 24",
     },
     StiffBound {
         regimes: Regimes::Ending("random lights edge-on"),
-        bound: None,
-        why: "random lights seen edge-on from 1e-7 of their size [0.52 .. 1.0]: the cells' f32 corners, as lambert-textured-blocks",
-    },
-    StiffBound {
-        regimes: Regimes::Every,
         bound: Some(5e-3),
-        why: "K^2 f32 phong_exact sums [1.5e-3 on random lights at d2/A 0.25, the one-texel hot spot]",
+        why: "the same on a random light seen edge-on from 1e-7 of its size, 10 sizes beside, K = 16 [7.0e-4]",
     },
 ];
 
