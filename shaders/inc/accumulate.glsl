@@ -45,7 +45,8 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, 
     vec3 e1 = area_lights[o + 1].xyz;
     vec3 e2 = area_lights[o + 2].xyz;
     vec4 rad = area_lights[o + 3];
-    vec3 intensity = rad.rgb * length(cross(e1, e2));
+    vec3 d = cross(e1, e2);
+    vec3 intensity = rad.rgb * length(d);
 #if HORIZON_EARLY_OUT
     // Every method's E and S vanish when p is behind the light or the
     // light is wholly below p's horizon: skip it before any clipping (a
@@ -56,7 +57,6 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, 
     // and more): a point just behind the light goes on to the methods, each
     // of which decides by light_height (its double-float path here, on
     // every pixel, cost lavapipe, which runs a branch no pixel takes).
-    vec3 d = cross(e1, e2);
     if (dot(d, -rel) > -1e-6 * length(d) * length(rel) && top > 0.0) {
 #else
     {

@@ -129,6 +129,12 @@ pub fn planar_edge<T: Real>(acc: &mut PlanarSum<T>, delta: T, ta: T, tb: T, h: T
 /// distance `delta` from it (positive on its left): `x cross d = delta` on it.
 pub type Line2<T> = ([T; 2], T);
 
+/// `q`'s coordinate along the unit direction `d` (a line's along-line
+/// coordinate of a point on it): GLSL's `dot(q, d)`.
+pub fn planar_along<T: Real>(d: [T; 2], q: [T; 2]) -> T {
+    q[0] * d[0] + q[1] * d[1]
+}
+
 /// Where two lines meet (`det = a cross b`, nonzero): accurate to the
 /// working precision of the larger distance, however near the foot.
 /// Twin of the shader's `planar_meet`.
@@ -154,8 +160,7 @@ pub fn planar_cross<T: Real>(
     fa: T,
     fb: T,
 ) -> [T; 2] {
-    let d = edge.0;
-    let along = |q: [T; 2]| q[0] * d[0] + q[1] * d[1];
+    let along = |q: [T; 2]| planar_along(edge.0, q);
     let q = planar_meet(edge, horizon);
     let (lo, hi, t) = (along(a), along(b), along(q));
     if t >= lo && t <= hi {
@@ -190,8 +195,7 @@ pub fn planar_clip<T: Real>(
     entry: &mut Option<[T; 2]>,
 ) -> Option<(T, T)> {
     let zero = T::zero();
-    let d = edge.0;
-    let along = |q: [T; 2]| q[0] * d[0] + q[1] * d[1];
+    let along = |q: [T; 2]| planar_along(edge.0, q);
     if fa >= zero && fb >= zero {
         return Some((along(a), along(b)));
     }
@@ -472,8 +476,7 @@ pub fn lambert_planar_df<T: Real>(v0: DfV3<T>, e1: V3<T>, e2: V3<T>, n: V3<T>) -
     if let (Some(x), Some(y)) = (exit, entry) {
         // The closing edge on the horizon's line; its left normal is n's
         // in-plane part, so n.m = |n_xy|.
-        let dc = horizon.0;
-        let along = |q: [T; 2]| q[0] * dc[0] + q[1] * dc[1];
+        let along = |q: [T; 2]| planar_along(horizon.0, q);
         let nxy = (nn.x * nn.x + nn.y * nn.y).sqrt();
         planar_edge(&mut acc, horizon.1, along(x), along(y), hs, nxy);
     }

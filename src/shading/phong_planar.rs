@@ -16,8 +16,8 @@
 //! (`shaders/inc/area_phong.glsl`).
 
 use super::area_planar::{
-    Line2, PlanarLight, PlanarSum, planar_clip, planar_edge, planar_horizon, planar_light_df,
-    planar_omega, planar_z,
+    Line2, PlanarLight, PlanarSum, planar_along, planar_clip, planar_edge, planar_horizon,
+    planar_light_df, planar_omega, planar_z,
 };
 use super::light::LightGeom;
 use super::real::{Real, V3};
@@ -190,8 +190,7 @@ pub fn phong_planar_df<T: Real>(
         }
     }
     if let (Some(x), Some(y)) = (exit, entry) {
-        let d = hor1.0;
-        let along = |q: [T; 2]| q[0] * d[0] + q[1] * d[1];
+        let along = |q: [T; 2]| planar_along(hor1.0, q);
         phong_planar_clip2(
             &mut acc,
             &mut mo,
@@ -205,8 +204,7 @@ pub fn phong_planar_df<T: Real>(
         );
     }
     if let (Some(x), Some(y)) = state2 {
-        let d = hor2.0.0;
-        let along = |q: [T; 2]| q[0] * d[0] + q[1] * d[1];
+        let along = |q: [T; 2]| planar_along(hor2.0.0, q);
         phong_planar_edge(&mut acc, &mut mo, hor2.0, along(x), along(y), hs, rr, s);
     }
     if !mo.any {
