@@ -9,7 +9,7 @@
 mod common;
 
 use closedlight::shading::area_lambert::{lambert_exact, quad_tau1_centred};
-use closedlight::shading::area_phong::{phong_exact, phong_small_light};
+use closedlight::shading::area_phong::{phong_exact, phong_small_light, small_light_rule};
 use closedlight::shading::clip::clip_relative;
 use closedlight::shading::moments::polygon_moment;
 use closedlight::shading::{Emitter, Real, V3};
@@ -118,58 +118,95 @@ fn centred_sum_keeps_f32_precision_for_small_and_distant_lights() {
 
 #[test]
 fn phong_small_light_matches_the_oracle_in_its_regime() {
-    // In its regime (angular radius < 0.02, lobe log varying < 0.5 over the
-    // light, nothing clipped) 3x3 Gauss-Legendre is within 5e-6 relative
-    // of Arvo's recurrence in f64 (measured worst 2.1e-6, at s = 1000 near
-    // the regime's edge; the shader's f32 error on these inputs is larger);
-    // outside it, None.
+    // In its regime (angular radius < 0.25, lobe log varying <= 8 over the
+    // light, wholly above R.x = 0; the horizon may cut it) the product or
+    // fan Gauss-Legendre rule is within 1e-6 relative of Arvo's recurrence
+    // in f64 (measured worst 1.6e-8; 7.8e-7 with the 6- and 8-point rules
+    // taken wherever they apply); in f32, as the shader computes it,
+    // within 3e-5 (measured 1.3e-5: at large s the exponent s (1 - R.w)
+    // carries f32's rounding of the light's corners); outside it, None.
+    // Normals tilted so that the horizon cuts about a quarter of the lights.
     let mut rng = closedlight::rng::Rng::new(5);
-    let mut used = 0;
-    for i in 0..400 {
-        let size = 10f64.powf(rng.range(-6.0, -1.3));
+    let (mut used, mut cut, mut worst64, mut worst32) = (0, 0, 0f64, 0f64);
+    let mut rules = std::collections::BTreeSet::new();
+    for i in 0..1500 {
+        let size = 10f64.powf(rng.range(-6.0, -0.3));
         let height = rng.range(0.8, 3.0);
         let l = square_above(size, height);
         let centre = (l.corner() + (l.edge1() + l.edge2()) * 0.5).normalize();
-        let r = (centre + rng.unit_vector() * rng.range(0.0, 0.3)).normalize();
-        let s = [0u32, 1, 20, 100, 1000][i % 5];
-        let (g, p, n, rv) = (
-            l.geom::<f64>(),
-            V3::zero(),
-            V3::from_d(DVec3::Z),
-            V3::from_d(r),
-        );
-        let Some(small) = phong_small_light(&g, p, n, rv, s as f64) else {
+        let r = (centre + rng.unit_vector() * rng.range(0.0, 0.6)).normalize();
+        // Every other normal nearly perpendicular to the light's direction,
+        // so that the horizon cuts the light often.
+        let n = if i % 2 == 0 {
+            (DVec3::Z + rng.unit_vector() * rng.range(0.0, 1.2)).normalize()
+        } else {
+            let t = centre.cross(rng.unit_vector()).normalize();
+            (t + centre * rng.range(-0.3, 0.3)).normalize()
+        };
+        let s = [0u32, 1, 20, 100, 1000, 10_000][(i / 2) % 6];
+        let (g, p, nv, rv) = (l.geom::<f64>(), V3::zero(), V3::from_d(n), V3::from_d(r));
+        let Some(small) = phong_small_light(&g, p, nv, rv, s as f64) else {
             continue;
         };
         used += 1;
-        let want = phong_exact(&g, p, n, rv, s);
-        assert!(
-            (small - want).abs() <= 5e-6 * want,
-            "size {size:e} s {s}: {small} vs {want}"
-        );
-        // f32, as the shader computes it.
+        let corners = [
+            l.corner(),
+            l.corner() + l.edge1(),
+            l.corner() + l.edge1() + l.edge2(),
+            l.corner() + l.edge2(),
+        ];
+        if corners.iter().any(|c| n.dot(*c) <= 0.0) {
+            cut += 1;
+        }
+        let alpha =
+            0.5 * size * 2f64.sqrt() / centre.dot(l.corner() + (l.edge1() + l.edge2()) * 0.5);
+        let cos_phi = r.dot(centre);
+        let v = s as f64 * alpha * ((1.0 - cos_phi * cos_phi).sqrt() / cos_phi + alpha);
+        rules.insert(small_light_rule(alpha, v, s as f64, cos_phi).map(|(_, count)| count));
+        let want = phong_exact(&g, p, nv, rv, s);
+        if want < 1e-300 {
+            continue;
+        }
+        let e64 = (small - want).abs() / want;
+        assert!(e64 <= 1e-6, "size {size:e} s {s}: {small} vs {want}");
+        worst64 = worst64.max(e64);
         let small32 = phong_small_light(
             &l.geom::<f32>(),
             V3::zero(),
-            V3::from_d(DVec3::Z),
+            V3::from_d(n),
             V3::from_d(r),
             s as f32,
-        )
-        .expect("the same regime in f32") as f64;
-        assert!(
-            (small32 - want).abs() <= 1e-4 * want,
-            "f32, size {size:e} s {s}: {small32} vs {want}"
         );
+        // The f32 inputs may fall just outside the regime; values near
+        // f32's subnormals keep fewer digits.
+        if let Some(small32) = small32.filter(|_| want > 1e-30) {
+            let e32 = (small32 as f64 - want).abs() / want;
+            assert!(e32 <= 3e-5, "f32, size {size:e} s {s}: {small32} vs {want}");
+            worst32 = worst32.max(e32);
+        }
     }
-    assert!(used > 100, "only {used} cases in the regime");
-    // Outside the regime: too wide, clipped by the horizon, lobe too steep.
+    eprintln!(
+        "phong_small_light: {used} in the regime, {cut} cut by the horizon; worst f64 {worst64:.1e}, f32 {worst32:.1e}; rules {rules:?}"
+    );
+    assert!(
+        used > 300 && cut > 50,
+        "only {used} cases in the regime, {cut} cut"
+    );
+    assert!(
+        [Some(3), Some(6), Some(8)]
+            .iter()
+            .all(|r| rules.contains(r)),
+        "not every rule taken: {rules:?}"
+    );
+    // Outside the regime: too wide, across R's plane, lobe too steep.
     let g = square_above(0.5, 1.0).geom::<f64>();
     let up = V3::from_d(DVec3::Z);
     assert!(phong_small_light(&g, V3::zero(), up, up, 20.0).is_none());
     let g = square_above(1e-3, 1.0).geom::<f64>();
-    // The horizon through the light's centre (0.2, 0, 1).
-    let side = V3::from_d(DVec3::new(1.0, 0.0, -0.2).normalize());
-    assert!(phong_small_light(&g, V3::zero(), side, up, 20.0).is_none());
+    // R's plane through the light's centre (0.2, 0, 1).
+    let across = V3::from_d(DVec3::new(1.0, 0.0, -0.2).normalize());
+    assert!(phong_small_light(&g, V3::zero(), up, across, 20.0).is_none());
+    let g = square_above(0.1, 1.0).geom::<f64>();
     let off = V3::from_d(DVec3::new(0.5, 0.0, 0.8).normalize());
     assert!(phong_small_light(&g, V3::zero(), up, off, 1e4).is_none());
 }

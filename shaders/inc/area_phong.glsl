@@ -5,6 +5,7 @@
 // mean kernel g: S = radiance * area * g.
 #include "inc/common.glsl"
 #include "inc/area_lambert.glsl"
+#include "inc/phong_planar.glsl"
 
 // Arvo (1995), "Applications of irradiance tensors...", section 5, edge by
 // edge. The recurrence
@@ -118,225 +119,150 @@ void moment_edge_clip2(inout Moment mo, inout Clip3 st2, vec3 a, vec3 b, vec3 m2
     }
 }
 
-// A light small enough that its lobe integral is smooth over it: angular
-// radius alpha below 0.02, wholly above both planes n.x = 0 and R.x = 0, and
-// the lobe's log varying by at most 0.5 across it (s alpha (tan phi +
-// alpha), phi the angle from R to the centre). Then the mean kernel by 3x3
-// Gauss-Legendre over the light's (u, v): within 5e-6 of the recurrence in
-// f64 there (measured 2.1e-6 at the regime's edge), where the recurrence
-// cancels like eps/alpha (docs/math.md section 4).
-// Writes the kernel to g and returns true, or returns false.
-bool phong_small_light(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, float s, float h, out float g) {
-    g = 0.0;
-    vec3 c = corner + 0.5 * (e1 + e2) - p;
+// Gauss-Legendre rules on [0, 1], 3, 6 and 8 points one after another.
+// Twins: SMALL_LIGHT_NODES, SMALL_LIGHT_WEIGHTS in src/shading/area_phong.rs.
+const float SMALL_LIGHT_NODES[17] = float[17](
+    0.1127016653792583, 0.5, 0.8872983346207417,
+    0.03376524289842403, 0.16939530676686776, 0.38069040695840156, 0.61930959304159849, 0.83060469323313224, 0.96623475710157591,
+    0.019855071751231912, 0.10166676129318664, 0.2372337950418355, 0.40828267875217511, 0.59171732124782483, 0.7627662049581645, 0.89833323870681336, 0.98014492824876809);
+const float SMALL_LIGHT_WEIGHTS[17] = float[17](
+    0.27777777777777785, 0.44444444444444442, 0.27777777777777785,
+    0.085662246189585137, 0.18038078652406936, 0.23395696728634552, 0.23395696728634552, 0.18038078652406936, 0.085662246189585137,
+    0.050614268145188532, 0.11119051722668721, 0.15685332293894344, 0.18134189168918083, 0.18134189168918083, 0.15685332293894344, 0.11119051722668721, 0.050614268145188532);
+
+// Node and weight k of the rules above.
+vec2 small_light_node(int k) {
+    return vec2(SMALL_LIGHT_NODES[k], SMALL_LIGHT_WEIGHTS[k]);
+}
+
+// Twins: SMALL_LIGHT_ALPHA, SMALL_LIGHT_TRUST in src/shading/area_phong.rs.
+const float SMALL_LIGHT_ALPHA = 0.25;
+const float SMALL_LIGHT_TRUST = 1e-4;
+
+// The lobe kernel (R.w)^s / r^3 at x (relative to p), (R.w)^s as
+// exp(s log1p(-(1 - R.w))), 1 - R.w = |R x x|^2 / (|x| (|x| + R.x)): pow's
+// log is not accurate near 1 on llvmpipe. Twin: small_light_kernel in
+// src/shading/area_phong.rs.
+float small_light_kernel(vec3 x, vec3 r, float s) {
+    float r2 = dot(x, x);
+    float lr = sqrt(r2);
+    vec3 rx = cross(r, x);
+    float t = dot(rx, rx) / (lr * (lr + dot(r, x)));
+    float lobe = s == 0.0 ? 1.0 : exp(s * log1p_(-t));
+    return lobe / (r2 * lr);
+}
+
+// The triangle (apex, a, b) of the light's plane (unit normal nl: the sign
+// of its orientation) by the collapsed product rule x = apex + u (a - apex
+// + v (b - a)), dA = u D du dv, D the signed double area; count points a
+// side from SMALL_LIGHT_NODES[first]. Twin: small_light_triangle in
+// src/shading/area_phong.rs.
+float small_light_triangle(vec3 apex, vec3 a, vec3 b, vec3 nl, vec3 r, float s, int first, int count) {
+    float d = dot(cross(a - apex, b - apex), nl);
+    if (d == 0.0) {
+        return 0.0;
+    }
+    float sum = 0.0;
+    for (int i = 0; i < count; i++) {
+        vec2 ui = small_light_node(first + i);
+        for (int j = 0; j < count; j++) {
+            vec2 vj = small_light_node(first + j);
+            vec3 x = apex + (a - apex + (b - a) * vj.x) * ui.x;
+            sum += ui.y * vj.y * ui.x * small_light_kernel(x, r, s);
+        }
+    }
+    return d * sum;
+}
+
+// A light over which the lobe integral is smooth: angular radius alpha below
+// SMALL_LIGHT_ALPHA, wholly above the plane R.x = 0, and the lobe's log
+// varying by v = s alpha (tan phi + alpha) <= 8 across it (phi the angle
+// from R to the centre). Then the mean kernel by product Gauss-Legendre
+// over the light's (u, v), 3 points a side below alpha 0.02 and v 0.25;
+// else, where the recurrence's predicted f32 error (s + 8) eps / (alpha
+// cos^s phi) passes SMALL_LIGHT_TRUST, 6 up to v 4 and 8 up to v 8 (-1
+// otherwise: the recurrence is cheaper); where the horizon n.x = 0 cuts the light, over each
+// triangle of a fan from its centre to the clipped polygon's edges. Within
+// 1e-6 of the recurrence in f64, where the f32 recurrence cancels like
+// cos^-s phi / alpha (docs/math.md section 4). rel = corner - p, h the
+// height. Returns the kernel, or -1 outside the regime. Twins:
+// phong_small_light, small_light_rule in src/shading/area_phong.rs.
+float phong_small_light(vec3 rel, vec3 e1, vec3 e2, vec3 n, vec3 r, float s, float h) {
+
+    vec3 c = rel + 0.5 * (e1 + e2);
     float lc = length(c);
     float alpha = 0.5 * max(length(e1 + e2), length(e1 - e2)) / lc;
-    if (!(alpha < 0.02)) {
-        return false;
+    if (!(alpha < SMALL_LIGHT_ALPHA)) {
+        return -1.0;
     }
-    vec3 rel = corner - p;
-    float lo_n = min(min(dot(n, rel), dot(n, rel + e1)), min(dot(n, rel + e1 + e2), dot(n, rel + e2)));
     float lo_r = min(min(dot(r, rel), dot(r, rel + e1)), min(dot(r, rel + e1 + e2), dot(r, rel + e2)));
-    if (!(lo_n > 0.0) || !(lo_r > 0.0)) {
-        return false;
+    if (!(lo_r > 0.0)) {
+        return -1.0;
     }
     float cos_phi = dot(r, c) / lc;
     float tan_phi = sqrt(max(1.0 - cos_phi * cos_phi, 0.0)) / cos_phi;
-    if (!(s * alpha * (tan_phi + alpha) <= 0.5)) {
-        return false;
+    float v = s * alpha * (tan_phi + alpha);
+    int first = 0;
+    int count = 0;
+    if (alpha < 0.02 && v <= 0.25) {
+        first = 0;
+        count = 3;
+    } else if (!((s + 8.0) * 1.1920929e-7 > SMALL_LIGHT_TRUST * alpha * exp(s * log(cos_phi)))) {
+        // The recurrence keeps f32 precision here, at less cost.
+        return -1.0;
+    } else if (v <= 4.0) {
+        first = 3;
+        count = 6;
+    } else if (v <= 8.0) {
+        first = 9;
+        count = 8;
+    } else {
+        return -1.0;
     }
-    vec3 node = vec3(0.11270166537925831, 0.5, 0.8872983346207417);
-    vec3 weight = vec3(5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0);
+    float lo_n = min(min(dot(n, rel), dot(n, rel + e1)), min(dot(n, rel + e1 + e2), dot(n, rel + e2)));
     float sum = 0.0;
-    for (int i = 0; i < 3; i++) {
-        for (int j = 0; j < 3; j++) {
-            vec3 x = c + e1 * (node[i] - 0.5) + e2 * (node[j] - 0.5);
-            float r2 = dot(x, x);
-            float lr = sqrt(r2);
-            float cl = dot(r, x) / lr;
-            float lobe = s == 0.0 ? 1.0 : pow(cl, s);
-            sum += weight[i] * weight[j] * lobe / (r2 * lr);
+    if (lo_n > 0.0) {
+        for (int i = 0; i < count; i++) {
+            vec2 ui = small_light_node(first + i);
+            for (int j = 0; j < count; j++) {
+                vec2 vj = small_light_node(first + j);
+                vec3 x = c + e1 * (ui.x - 0.5) + e2 * (vj.x - 0.5);
+                sum += ui.y * vj.y * small_light_kernel(x, r, s);
+            }
+        }
+        return h * sum;
+    }
+    vec3 nrm = cross(e1, e2);
+    float area = length(nrm);
+    vec3 nl = nrm / area;
+    // The clipped polygon's edges, the closing one (exit to entry) fifth:
+    // one call site of the triangle rule, as lavapipe pays for each copy.
+    Clip3 st = clip3_start();
+    for (int i = 0; i < 5; i++) {
+        vec3 ka = st.exitp;
+        vec3 kb = st.entryp;
+        bool edge = st.crossed;
+        if (i < 4) {
+            vec3 a = light_corner(i, rel, e1, e2);
+            vec3 b = light_corner((i + 1) & 3, rel, e1, e2);
+            edge = clip_edge3(a, b, dot(n, a), dot(n, b), st, ka, kb);
+        }
+        if (edge) {
+            sum += small_light_triangle(c, ka, kb, nl, r, s, first, count);
         }
     }
-    g = h * sum;
-    return true;
+    return h * sum / area;
 }
 
-// Arvo's recurrence in the light's own plane, for a point close to it
-// (docs/math.md section 4.1). Twins: src/shading/phong_planar.rs
-// (moment_edge_terms, planar_point, phong_planar_edge, phong_planar_clip2,
-// phong_planar, phong_planar_df).
-struct PlanarMoment {
-    float edges;
-    bool any;
-};
-
-// One edge's recurrence contribution from the unit vector wa to its start,
-// its great circle's normal nu and angle theta: the end is wa turned by
-// theta about nu, and the recurrence runs on the differences between the
-// ends, which an edge seen end-on loses when the ends are subtracted.
-float moment_edge_terms(vec3 wa, vec3 nu, float theta, vec3 u, int m) {
-    if (m <= 1) {
-        return 0.0;
-    }
-    float u_nu = dot(u, nu);
-    float ga = dot(u, wa);
-    float dga = dot(u, cross(nu, wa));
-    float sn = sin(theta);
-    float hv = sin(theta * 0.5);
-    float vers = 2.0 * hv * hv;
-    float dg = sn * dga - vers * ga;
-    float ddg = -(sn * ga) - vers * dga;
-    float gb = ga + dg;
-    float c2 = ga * ga + dga * dga;
-    bool odd = (m % 2) == 1;
-    float e;
-    float pa;
-    float dp;
-    if (odd) {
-        e = -(ga * ddg + dg * dga + dg * ddg) * 0.5 + c2 * theta * 0.5;
-        pa = ga * ga * ga;
-        dp = dg * (gb * gb + gb * ga + ga * ga);
-    } else {
-        e = -ddg;
-        pa = ga * ga;
-        dp = dg * (gb + ga);
-    }
-    float contrib = 0.0;
-    int mm = odd ? 1 : 0;
-    while (mm < m) {
-        contrib = (float(mm + 1) * contrib - u_nu * e) / float(mm + 3);
-        mm += 2;
-        if (mm >= m) {
-            break;
-        }
-        float j = float(mm + 1);
-        e = -(pa * ddg + dp * dga + dp * ddg) / j + (j - 1.0) / j * c2 * e;
-        dp = dp * gb * gb + pa * dg * (gb + ga);
-        pa = pa * ga * ga;
-    }
-    return contrib;
-}
-
-// The point at coordinate t along a line.
-vec2 planar_point(vec3 line, float t) {
-    return vec2(t * line.x + line.z * line.y, t * line.y - line.z * line.x);
-}
-
-void phong_planar_edge(inout PlanarSum acc, inout PlanarMoment mo, vec3 line, float ta, float tb, float hs, vec3 u, int m) {
-    if (!(tb - ta > 0.0)) {
-        return;
-    }
-    mo.any = true;
-    float theta = planar_edge(acc, line.z, ta, tb, hs, u.y * line.x - u.x * line.y);
-    vec3 a = vec3(planar_point(line, ta), -hs);
-    float la = length(a);
-    float dd = sqrt(line.z * line.z + hs * hs);
-    if (!(dd > 0.0) || !(la > 0.0)) {
-        return;
-    }
-    vec3 nu = vec3(hs * line.y, -hs * line.x, line.z) * (1.0 / dd);
-    mo.edges += moment_edge_terms(a * (1.0 / la), nu, theta, u, m);
-}
-
-// The edge on line from ta to tb (already clipped by the first plane),
-// clipped by the second (line hor2, axis u), into the sums.
-void phong_planar_clip2(inout PlanarSum acc, inout PlanarMoment mo, vec3 line, float ta, float tb, float hs, vec3 hor2, vec3 u, inout Clip2 st2, int m) {
-    vec2 a = planar_point(line, ta);
-    vec2 b = planar_point(line, tb);
-    vec2 t;
-    if (planar_clip(a, b, line, hor2, u.x * a.x + u.y * a.y - u.z * hs, u.x * b.x + u.y * b.y - u.z * hs, st2, t)) {
-        phong_planar_edge(acc, mo, line, t.x, t.y, hs, u, m);
-    }
-}
-
-void phong_planar_side(inout PlanarSum acc, inout PlanarMoment mo, vec2 a, vec2 b, vec3 line, vec3 hor1, vec3 nn, float hs, inout Clip2 st1, vec3 hor2, vec3 rr, inout Clip2 st2, int m) {
-    vec2 t;
-    if (planar_clip(a, b, line, hor1, nn.x * a.x + nn.y * a.y - nn.z * hs, nn.x * b.x + nn.y * b.y - nn.z * hs, st1, t)) {
-        phong_planar_clip2(acc, mo, line, t.x, t.y, hs, hor2, rr, st2, m);
-    }
-}
-
-// Exact lobe integral mean kernel from the light's own plane: the light
-// clipped twice in its plane, every edge's data for the recurrence in
-// closed form, the start values as planar sums.
-float phong_planar_df(DfV3 v0, vec3 e1, vec3 e2, vec3 n, vec3 r, int s) {
-    bool front;
-    PlanarLight pl = planar_light_df(v0, e1, e2, front);
-    if (!front) {
-        return 0.0;
-    }
-    float hs = pl.hs;
-    vec3 nn = planar_local(pl, n);
-    vec3 rr = planar_local(pl, r);
-    vec3 hor1 = planar_horizon(nn, hs);
-    vec3 hor2 = planar_horizon(rr, hs);
-    PlanarSum acc = planar_sum_start();
-    PlanarMoment mo;
-    mo.edges = 0.0;
-    mo.any = false;
-    Clip2 st1 = clip2_start();
-    Clip2 st2 = clip2_start();
-    phong_planar_side(acc, mo, pl.p0, pl.p1, pl.line0, hor1, nn, hs, st1, hor2, rr, st2, s);
-    phong_planar_side(acc, mo, pl.p1, pl.p2, pl.line1, hor1, nn, hs, st1, hor2, rr, st2, s);
-    phong_planar_side(acc, mo, pl.p2, pl.p3, pl.line2, hor1, nn, hs, st1, hor2, rr, st2, s);
-    phong_planar_side(acc, mo, pl.p3, pl.p0, pl.line3, hor1, nn, hs, st1, hor2, rr, st2, s);
-    if (st1.exited && st1.entered) {
-        phong_planar_clip2(acc, mo, hor1, dot(st1.exitp, hor1.xy), dot(st1.entryp, hor1.xy), hs, hor2, rr, st2, s);
-    }
-    if (st2.exited && st2.entered) {
-        phong_planar_edge(acc, mo, hor2, dot(st2.exitp, hor2.xy), dot(st2.entryp, hor2.xy), hs, rr, s);
-    }
-    if (!mo.any) {
-        return 0.0;
-    }
-    bool inside = planar_foot_inside(pl) && nn.z <= 0.0 && rr.z <= 0.0;
-    float tau1 = 0.5 * (acc.y - rr.z * planar_z(acc, inside));
-    float omega = abs(planar_omega(acc, inside));
-    float value;
-    if (s == 0) {
-        value = omega;
-    } else if (s == 1) {
-        value = tau1;
-    } else {
-        float start = (s % 2 == 1) ? 2.0 * tau1 : omega;
-        value = start / float(s + 1) + mo.edges;
-    }
-    return max(value, 0.0) / pl.area;
-}
-
-float phong_planar(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s) {
-    return phong_planar_df(df_vec_sum(corner, -p), e1, e2, n, r, s);
-}
-
-// phong_exact takes phong_planar where lambert_exact takes lambert_planar,
+// phong_exact takes phong_planar_df where lambert_exact takes lambert_planar,
 // first for a light wider than this fraction of its centre's distance, and
 // for a narrower one where phong_small_light does not apply.
 const float PHONG_PLANAR_ALPHA = 0.02;
 
-// Exact lobe integral: the light clipped to n.x >= 0 and R.x >= 0, then
-// tau_s (integer s); a small light by phong_small_light; a point near the
-// light's plane by phong_planar (docs/math.md section 4.1).
-float phong_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s) {
-    float h = light_height(corner, e1, e2, p);
-    float lc = length(corner + 0.5 * (e1 + e2) - p);
-    float reach = max(length(e1 + e2), length(e1 - e2));
-    bool near = abs(h) < LAMBERT_PLANAR_H * max(lc, reach) && reach > LAMBERT_PLANAR_ALPHA * lc;
-    // A small light by the quadrature where it applies (near the plane too);
-    // phong_planar has one call site, as lavapipe pays for each.
-    float small = 0.0;
-    bool quadrature = !(near && reach > PHONG_PLANAR_ALPHA * lc) && h > 0.0
-                      && phong_small_light(corner, e1, e2, p, n, r, float(s), h, small);
-    if (near && !quadrature) {
-        return phong_planar(corner, e1, e2, p, n, r, s);
-    }
-    if (!(h > 0.0)) {
-        return 0.0;
-    }
-    if (quadrature) {
-        return small;
-    }
-    vec3 rel = corner - p;
+// Arvo's recurrence for tau_s on the light (corner rel relative to p)
+// clipped to n.x >= 0 and R.x >= 0: its mean kernel. Twins: polygon_moment,
+// exact_mean_kernel in src/shading/moments.rs.
+float phong_recurrence(vec3 rel, vec3 e1, vec3 e2, vec3 n, vec3 r, int s) {
     Clip3 st1 = clip3_start();
     Clip3 st2 = clip3_start();
     Moment mo = moment_start(rel + 0.5 * (e1 + e2));
@@ -359,6 +285,43 @@ float phong_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s) 
         return 0.0;
     }
     return max(moment_value(mo, s), 0.0) / length(cross(e1, e2));
+}
+
+// Exact lobe integral of the light with corner v0 relative to p (a
+// double-float: a texture block's corner from planar_block_corner), h the
+// point's height over its plane: the light clipped to n.x >= 0 and
+// R.x >= 0, then tau_s (integer s); a small light by phong_small_light; a
+// point near the light's plane by phong_planar_df (docs/math.md section
+// 4.1), and wherever plane_near says so (a texture block of a light whose
+// plane p is near: there the recurrence's f32 corners lose h);
+// quadrature_ok false leaves phong_small_light out (env_phong_blocks). Twin:
+// phong_exact_df in src/shading/area_phong.rs.
+float phong_exact_df(DfV3 v0, vec3 e1, vec3 e2, vec3 n, vec3 r, int s, float h, bool plane_near, bool quadrature_ok) {
+    vec3 rel = v0.hi;
+    float lc = length(rel + 0.5 * (e1 + e2));
+    float reach = max(length(e1 + e2), length(e1 - e2));
+    bool near = plane_near || (abs(h) < LAMBERT_PLANAR_H * max(lc, reach) && reach > LAMBERT_PLANAR_ALPHA * lc);
+    // A small light by the quadrature where it applies (near the plane too);
+    // phong_planar_df has one call site, as lavapipe pays for each.
+    float small = -1.0;
+    if (quadrature_ok && !(near && reach > PHONG_PLANAR_ALPHA * lc) && h > 0.0) {
+        small = phong_small_light(rel, e1, e2, n, r, float(s), h);
+    }
+    float result = 0.0;
+    if (near && small < 0.0) {
+        result = phong_planar_df(v0, e1, e2, n, r, s);
+    } else if (small >= 0.0) {
+        result = small;
+    } else if (h > 0.0) {
+        result = phong_recurrence(rel, e1, e2, n, r, s);
+    }
+    return result;
+}
+
+// The same for a light given by its corner (phong_exact_df from corner - p
+// as a double-float).
+float phong_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s) {
+    return phong_exact_df(df_vec_sum(corner, -p), e1, e2, n, r, s, light_height(corner, e1, e2, p), false, true);
 }
 
 // The paper's model (section 3): the unit square clipped to z_R/d >= 0 and

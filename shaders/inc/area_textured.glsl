@@ -47,28 +47,22 @@ vec3 lambert_textured_blocks(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, ve
     return sum / float(TEX_K * TEX_K);
 }
 
-// The same for S, each cell by phong_exact (integer s).
+// The same for S, each cell by phong_exact_df (integer s) from its corner
+// relative to p as a double-float, at the light's height: near the light's
+// plane (planar_near) a cell takes phong_planar_df unless it is small enough
+// for phong_small_light (docs/math.md section 17.2).
 vec3 phong_textured_blocks(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, vec3 n, vec3 r, int s) {
     vec3 f1 = e1 / float(TEX_K);
     vec3 f2 = e2 / float(TEX_K);
     vec3 sum = vec3(0.0);
-    if (planar_near(corner, e1, e2, p, PHONG_PLANAR_ALPHA)) {
-        DfV3 v0 = df_vec_sum(corner, -p);
-        for (int b = 0; b < TEX_K; b++) {
-            for (int a = 0; a < TEX_K; a++) {
-                vec3 t = env_data[base + 1 + b * TEX_K + a].rgb;
-                if (t.x + t.y + t.z > 0.0) {
-                    sum += t * phong_planar_df(planar_block_corner(v0, e1, e2, a, b, TEX_K), f1, f2, n, r, s);
-                }
-            }
-        }
-        return sum / float(TEX_K * TEX_K);
-    }
+    bool near = planar_near(corner, e1, e2, p, PHONG_PLANAR_ALPHA);
+    float h = light_height(corner, e1, e2, p);
+    DfV3 v0 = df_vec_sum(corner, -p);
     for (int b = 0; b < TEX_K; b++) {
         for (int a = 0; a < TEX_K; a++) {
             vec3 t = env_data[base + 1 + b * TEX_K + a].rgb;
             if (t.x + t.y + t.z > 0.0) {
-                sum += t * phong_exact(corner + f1 * float(a) + f2 * float(b), f1, f2, p, n, r, s);
+                sum += t * phong_exact_df(planar_block_corner(v0, e1, e2, a, b, TEX_K), f1, f2, n, r, s, h, near, true);
             }
         }
     }

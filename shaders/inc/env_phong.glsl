@@ -238,9 +238,15 @@ vec3 env_phong_blocks(vec3 n, vec3 r, float s) {
                 } else {
                     // One call site: calls are inlined, and a second copy of
                     // phong_exact cost 0.45 s of lavapipe's JIT per variant.
+                    // Without phong_small_light: llvmpipe ends every loop of
+                    // an invocation once they have run 65535 iterations
+                    // together (Mesa's LP_MAX_TGSI_LOOP_ITERATIONS), and its
+                    // 36 to 64 a block over 1536 blocks (K = 16) passed that:
+                    // 0 for 1.75e-4 at s = 64 (docs/math.md section 14.3).
                     vec3 ea = inward ? e1 : e2;
                     vec3 eb = inward ? e2 : e1;
-                    w = h * h * phong_exact(c0, ea, eb, vec3(0.0), n, r, int(s));
+                    w = h * h * phong_exact_df(df_vec_sum(c0, vec3(0.0)), ea, eb, n, r, int(s),
+                                               light_height(c0, ea, eb, vec3(0.0)), false, false);
                 }
                 sum += env_data[b].rgb * w;
             }

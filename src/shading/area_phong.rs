@@ -15,10 +15,11 @@
 //! with `z` normalised by `d` so that `S ~= I h/d^3 integral_Q (z/d)^s`.
 
 use super::area_lambert::{DistanceModel, centre_from, distance_sq};
-use super::clip::{UvPoint, clip_unit_square, uv_double_area};
-use super::light::LightGeom;
+use super::clip::{UvPoint, clip_relative, clip_unit_square, uv_double_area};
+use super::light::{LightGeom, LightShape};
 use super::moments::exact_mean_kernel;
 use super::real::{Real, V3};
+use crate::geometry::double_float::DfV3;
 
 /// Largest shininess the trinomial expansion accepts: its binomial
 /// coefficients `C(s+2, k)` pass `f64::MAX` near `s = 1020`.
@@ -267,13 +268,109 @@ pub fn phong_exact<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, s: u
     exact_mean_kernel(g, p, n, r, s)
 }
 
+/// [`phong_exact`] of the light with corner `v0` relative to `p` (a
+/// double-float, as a texture block's corner is in the shader) and edges
+/// `e1`, `e2`. Twin of the shader's `phong_exact_df`, whose dispatch (the
+/// small-light quadrature, the planar form near the light's plane, the
+/// recurrence) evaluates this one integral.
+pub fn phong_exact_df<T: Real>(v0: DfV3<T>, e1: V3<T>, e2: V3<T>, n: V3<T>, r: V3<T>, s: u32) -> T {
+    let nrm = e1.cross(e2);
+    let area = nrm.length();
+    let g = LightGeom {
+        corner: v0.hi + v0.lo,
+        edge1: e1,
+        edge2: e2,
+        normal: nrm * (T::one() / area),
+        area,
+        shape: LightShape::Area,
+    };
+    phong_exact(&g, V3::zero(), n, r, s)
+}
+
+/// Gauss-Legendre nodes on `[0, 1]` of the rules [`phong_small_light`]
+/// takes, 3, 6 and 8 points, one after another (weights in
+/// [`SMALL_LIGHT_WEIGHTS`]); the shader's `SMALL_LIGHT_NODES`.
+pub const SMALL_LIGHT_NODES: [f64; 17] = [
+    0.112_701_665_379_258_3,
+    0.5,
+    0.887_298_334_620_741_7,
+    0.033_765_242_898_424_03,
+    0.169_395_306_766_867_76,
+    0.380_690_406_958_401_56,
+    0.619_309_593_041_598_5,
+    0.830_604_693_233_132_2,
+    0.966_234_757_101_575_9,
+    0.019_855_071_751_231_912,
+    0.101_666_761_293_186_64,
+    0.237_233_795_041_835_5,
+    0.408_282_678_752_175_1,
+    0.591_717_321_247_824_8,
+    0.762_766_204_958_164_5,
+    0.898_333_238_706_813_4,
+    0.980_144_928_248_768_1,
+];
+/// The weights of [`SMALL_LIGHT_NODES`] (each rule's sum 1).
+pub const SMALL_LIGHT_WEIGHTS: [f64; 17] = [
+    0.277_777_777_777_777_85,
+    0.444_444_444_444_444_4,
+    0.277_777_777_777_777_85,
+    0.085_662_246_189_585_14,
+    0.180_380_786_524_069_36,
+    0.233_956_967_286_345_52,
+    0.233_956_967_286_345_52,
+    0.180_380_786_524_069_36,
+    0.085_662_246_189_585_14,
+    0.050_614_268_145_188_53,
+    0.111_190_517_226_687_21,
+    0.156_853_322_938_943_44,
+    0.181_341_891_689_180_83,
+    0.181_341_891_689_180_83,
+    0.156_853_322_938_943_44,
+    0.111_190_517_226_687_21,
+    0.050_614_268_145_188_53,
+];
+
+/// The largest angular radius `alpha` the small-light quadrature takes.
+pub const SMALL_LIGHT_ALPHA: f64 = 0.25;
+
+/// The f32 recurrence's predicted relative error on a light of angular
+/// radius `alpha` at angle `phi` from `R`, `(s + 8) eps / (alpha cos^s
+/// phi)` (its terms are of the light's angle, its value of the light's
+/// solid angle times the lobe: docs/math.md section 4), above which the 6-
+/// and 8-point rules take over from it.
+pub const SMALL_LIGHT_TRUST: f64 = 1e-4;
+
+/// The Gauss-Legendre rule (first node's index in [`SMALL_LIGHT_NODES`],
+/// points per axis) for a light of angular radius `alpha` at angle `phi`
+/// from `R` (`cos_phi`), over which the lobe's log varies by `v`, or `None`
+/// where none of them is within 1e-6 or the recurrence is trusted
+/// (docs/math.md section 4): 3 points below `alpha` 0.02 and `v` 0.25;
+/// else, where the recurrence's predicted f32 error passes
+/// [`SMALL_LIGHT_TRUST`], 6 up to `v` 4, 8 up to `v` 8.
+pub fn small_light_rule(alpha: f64, v: f64, s: f64, cos_phi: f64) -> Option<(usize, usize)> {
+    let eps = f32::EPSILON as f64;
+    if alpha < 0.02 && v <= 0.25 {
+        Some((0, 3))
+    } else if !((s + 8.0) * eps > SMALL_LIGHT_TRUST * alpha * (s * cos_phi.ln()).exp()) {
+        None
+    } else if v <= 4.0 {
+        Some((3, 6))
+    } else if v <= 8.0 {
+        Some((9, 8))
+    } else {
+        None
+    }
+}
+
 /// The shader's small-light lobe integral (docs/math.md section 4): for a
-/// light of angular radius below 0.02, wholly above both planes `n.x = 0`
-/// and `R.x = 0`, over which the lobe's log varies by at most 0.5, the mean
-/// kernel by 3x3 Gauss-Legendre over its `(u, v)`; `None` outside that
-/// regime. Twin of the shader's `phong_small_light`, which `phong_exact`
-/// uses in place of the recurrence there (the f64 [`phong_exact`] keeps
-/// the recurrence and its fallback).
+/// light of angular radius below [`SMALL_LIGHT_ALPHA`], wholly above the
+/// plane `R.x = 0` (and cut by the horizon `n.x = 0` or not), over which the lobe's log varies by `v
+/// = s alpha (tan phi + alpha)` at most 8, the mean kernel by the
+/// [`small_light_rule`] product Gauss-Legendre rule over its `(u, v)`, or
+/// where the horizon cuts it, over each triangle of a fan from its centre;
+/// `None` outside that regime. Twin of the shader's `phong_small_light`,
+/// which `phong_exact` uses in place of the recurrence there (the f64
+/// [`phong_exact`] keeps the recurrence and its fallback).
 pub fn phong_small_light<T: Real>(
     g: &LightGeom<T>,
     p: V3<T>,
@@ -294,7 +391,7 @@ pub fn phong_small_light<T: Real>(
             .length()
             .max((g.edge1 - g.edge2).length())
         / lc;
-    if !(alpha < T::c(0.02)) {
+    if !(alpha < T::c(SMALL_LIGHT_ALPHA)) {
         return None;
     }
     let rel = g.corner - p;
@@ -305,32 +402,96 @@ pub fn phong_small_light<T: Real>(
             .map(|&q| m.dot(q))
             .fold(T::infinity(), T::min)
     };
-    if !(lowest(n) > zero) || !(lowest(r) > zero) {
+    if !(lowest(r) > zero) {
         return None;
     }
     let cos_phi = r.dot(c) / lc;
     let tan_phi = (T::one() - cos_phi * cos_phi).max(zero).sqrt() / cos_phi;
-    if !(s * alpha * (tan_phi + alpha) <= half) {
-        return None;
+    let v = s * alpha * (tan_phi + alpha);
+    let (first, count) =
+        small_light_rule(alpha.to_f64(), v.to_f64(), s.to_f64(), cos_phi.to_f64())?;
+    let rule = SmallLightRule { first, count, r, s };
+    if lowest(n) > zero {
+        let node = |i: usize| rule.node(i) - half;
+        let mut sum = zero;
+        for i in 0..count {
+            for j in 0..count {
+                let x = c + g.edge1 * node(i) + g.edge2 * node(j);
+                sum += rule.weight(i) * rule.weight(j) * small_light_kernel(x, r, s);
+            }
+        }
+        return Some(h * sum);
     }
-    let node = [
-        T::c(0.112_701_665_379_258_31),
-        half,
-        T::c(0.887_298_334_620_741_7),
-    ];
-    let weight = [T::c(5.0 / 18.0), T::c(8.0 / 18.0), T::c(5.0 / 18.0)];
-    let mut sum = zero;
-    for i in 0..3 {
-        for j in 0..3 {
-            let x = c + g.edge1 * (node[i] - half) + g.edge2 * (node[j] - half);
-            let r2 = x.length_squared();
-            let lr = r2.sqrt();
-            let cl = r.dot(x) / lr;
-            let lobe = if s == zero { T::one() } else { cl.powf(s) };
-            sum += weight[i] * weight[j] * lobe / (r2 * lr);
+    // Cut by the horizon: the clipped polygon as a fan of signed triangles
+    // from the light's centre, each by the collapsed rule.
+    let poly = clip_relative(&g.corners(), p, &[n]);
+    let vs = poly.verts();
+    let nrm = g.edge1.cross(g.edge2);
+    let (area, nl) = (nrm.length(), nrm.normalize_or_zero());
+    let sum = (0..vs.len()).fold(zero, |acc, k| {
+        acc + small_light_triangle(c, vs[k], vs[(k + 1) % vs.len()], nl, &rule)
+    });
+    Some(h * sum / area)
+}
+
+/// A [`small_light_rule`] rule (its first node, its points per axis) and
+/// the lobe (axis `r`, exponent `s`) it integrates.
+pub struct SmallLightRule<T> {
+    pub first: usize,
+    pub count: usize,
+    pub r: V3<T>,
+    pub s: T,
+}
+
+impl<T: Real> SmallLightRule<T> {
+    fn weight(&self, i: usize) -> T {
+        T::c(SMALL_LIGHT_WEIGHTS[self.first + i])
+    }
+    fn node(&self, i: usize) -> T {
+        T::c(SMALL_LIGHT_NODES[self.first + i])
+    }
+}
+
+/// The lobe kernel `(R.w)^s / r^3` at `x` (relative to the point), `(R.w)^s`
+/// as `exp(s log1p(-(1 - R.w)))` with `1 - R.w = |R x x|^2 / (|x| (|x| +
+/// R.x))`: accurate where `R.w` is near 1. Twin of the shader's
+/// `small_light_kernel`.
+pub fn small_light_kernel<T: Real>(x: V3<T>, r: V3<T>, s: T) -> T {
+    let r2 = x.length_squared();
+    let lr = r2.sqrt();
+    let lobe = if s == T::zero() {
+        T::one()
+    } else {
+        let t = r.cross(x).length_squared() / (lr * (lr + r.dot(x)));
+        (s * (-t).ln_1p()).exp()
+    };
+    lobe / (r2 * lr)
+}
+
+/// The triangle `(apex, a, b)` of the light's plane (unit normal `nl`, the
+/// sign of its orientation about it) integrated by the collapsed product
+/// rule `x = apex + u (a - apex + v (b - a))`, `dA = u D du dv`, `D` the
+/// signed double area. Twin of the shader's `small_light_triangle`.
+pub fn small_light_triangle<T: Real>(
+    apex: V3<T>,
+    a: V3<T>,
+    b: V3<T>,
+    nl: V3<T>,
+    rule: &SmallLightRule<T>,
+) -> T {
+    let d = (a - apex).cross(b - apex).dot(nl);
+    if d == T::zero() {
+        return d;
+    }
+    let mut sum = T::zero();
+    for i in 0..rule.count {
+        let u = rule.node(i);
+        for j in 0..rule.count {
+            let x = apex + (a - apex + (b - a) * rule.node(j)) * u;
+            sum += rule.weight(i) * rule.weight(j) * u * small_light_kernel(x, rule.r, rule.s);
         }
     }
-    Some(h * sum)
+    d * sum
 }
 
 #[cfg(test)]

@@ -12,9 +12,10 @@ use crate::technique::bounds::StiffBound;
 pub struct PhongExact;
 
 /// On lavapipe, against its f64 twin: none looser than the default. Near
-/// the light's plane the shader takes `phong_planar` (docs/math.md section
-/// 4.1); the worst measured anywhere is 6.0e-5 (random lights and normals
-/// at s = 100: the recurrence's own growth).
+/// the light's plane the shader takes `phong_planar_df` (docs/math.md
+/// section 4.1), a light small or far from `R` `phong_small_light`'s
+/// quadrature (section 4); the worst measured anywhere is 6.0e-5 (random
+/// lights and normals at s = 100: the recurrence's own growth).
 pub const STIFF_BOUNDS: &[StiffBound] = &[];
 
 /// The recurrence's cost is linear in `s`; past 1e6 the lobe is a mirror

@@ -11,7 +11,7 @@ use super::{TexturedArgs, TexturedMethod, TexturedTechnique};
 use crate::shading::area_textured::{lambert_textured_blocks, phong_textured_blocks};
 use crate::shading::light_texture::LightTexture;
 use crate::technique::area::Quantity;
-use crate::technique::bounds::{Regimes, StiffBound};
+use crate::technique::bounds::StiffBound;
 
 pub struct Blocks {
     lobe: bool,
@@ -24,19 +24,14 @@ pub const PHONG: Blocks = Blocks { lobe: true };
 /// corner as a double-float (`planar_block_corner`); the worst measured
 /// anywhere is 2.5e-5.
 const LAMBERT_BOUNDS: &[StiffBound] = &[];
-/// On lavapipe, against its f64 twin (measured worst in brackets).
-const PHONG_BOUNDS: &[StiffBound] = &[
-    StiffBound {
-        regimes: Regimes::Ending("textured: random lights"),
-        bound: Some(5e-3),
-        why: "K^2 f32 phong_exact sums, the one-texel hot spot's block dominating [1.5e-3 on random lights at d2/A 0.25]: the recurrence on a block a sixteenth of the light, off its axis at s = 24",
-    },
-    StiffBound {
-        regimes: Regimes::Ending("random lights edge-on"),
-        bound: Some(5e-3),
-        why: "the same on a random light seen edge-on from 1e-7 of its size, 10 sizes beside, K = 16 [7.0e-4]",
-    },
-];
+/// None looser than the default either. Each block is `phong_exact_df`
+/// from its corner as a double-float at the light's height: a block small
+/// and smooth enough by `phong_small_light`'s quadrature (the one-texel hot
+/// spot's block at K = 16, a sixteenth of a light at d2/A 0.25, s = 24,
+/// was 1.5e-3 off by the f32 recurrence, which cancels there), near the
+/// plane otherwise by `phong_planar_df`; the worst measured anywhere is
+/// 5.1e-5, edge-on at K = 16.
+const PHONG_BOUNDS: &[StiffBound] = &[];
 
 impl TexturedTechnique for Blocks {
     fn name(&self) -> &'static str {
