@@ -74,7 +74,7 @@ fn every_omission_leaves_the_image_bit_identical() {
     // horizon, a lobe times a zero specular colour), so any difference is a
     // term that was not zero.
     type Off = fn(&mut Omissions);
-    let cases: [(&str, bool, AreaMethod, Off); 4] = [
+    let cases: [(&str, bool, AreaMethod, Off); 6] = [
         ("specular", false, AreaMethod::PhongExact, |o| {
             o.specular = false
         }),
@@ -87,9 +87,25 @@ fn every_omission_leaves_the_image_bit_identical() {
         ("horizon early out", true, AreaMethod::PhongExact, |o| {
             o.horizon_early_out = false
         }),
+        // On the demo under its one light, whose plane no object comes
+        // near (the ring's tilted planes meet the floor): the near-plane
+        // forms would run on no pixel.
+        ("near-plane forms", true, AreaMethod::PhongExact, |o| {
+            o.planar_forms = false
+        }),
+        // phong-ltc keeps Lambert's near-plane form for its stretched light.
+        ("near-plane forms, ltc", true, AreaMethod::PhongLtc, |o| {
+            o.planar_forms = false
+        }),
     ];
     for (what, specular, area, off) in cases {
-        let scene = scene(specular);
+        let scene = if what.starts_with("near-plane forms") {
+            let mut demo = closedlight::scene::demo::scene().unwrap();
+            demo.environment = None;
+            demo
+        } else {
+            scene(specular)
+        };
         let with = frame(&scene, area, Omissions::ALL);
         let mut o = Omissions::ALL;
         off(&mut o);
@@ -218,4 +234,50 @@ fn fused_tonemap_writes_the_bytes_the_separate_pass_writes() {
         let lit = fused.ldr.iter().filter(|p| p[0] > 20).count();
         assert!(lit * 2 > fused.ldr.len(), "the frame is lit: {lit}");
     }
+}
+
+#[test]
+fn near_planes_are_found_exactly_where_an_object_reaches_a_lights_plane() {
+    use closedlight::render::near_light_planes;
+    // A unit light at y = 2 emitting down (edge1 x edge2 along -y).
+    let light = Emitter::new(
+        DVec3::new(-0.5, 2.0, -0.5),
+        DVec3::new(1.0, 0.0, 0.0),
+        DVec3::new(0.0, 0.0, 1.0),
+        [1.0; 3],
+    )
+    .unwrap();
+    let bx = |lo: [f64; 3], hi: [f64; 3]| (DVec3::from(lo), DVec3::from(hi));
+    let lights = [light.clone()];
+    // A floor 2 below, 4 wide: its farthest corner is 3.5 from the light's
+    // centre, so the wedge there is 0.05 (3.5 + 1.41) = 0.25 high: not near.
+    assert!(!near_light_planes(
+        &lights,
+        &[bx([-2.0, 0.0, -2.0], [2.0, 0.0, 2.0])]
+    ));
+    // A wall reaching up to 1e-3 below the light's plane: near.
+    assert!(near_light_planes(
+        &lights,
+        &[bx([-2.0, 0.0, -0.6], [2.0, 1.999, -0.6])]
+    ));
+    // A ceiling just above the light, behind it: not near for a one-sided
+    // light, near for a two-sided one.
+    let ceiling = [bx([-2.0, 2.01, -2.0], [2.0, 2.01, 2.0])];
+    assert!(!near_light_planes(&lights, &ceiling));
+    assert!(near_light_planes(
+        &[light.clone().two_sided(true)],
+        &ceiling
+    ));
+    // A ceiling in the light's own plane counts (depth-reconstructed
+    // positions may land just in front of it).
+    assert!(near_light_planes(
+        &lights,
+        &[bx([-2.0, 2.0, -2.0], [2.0, 2.0, 2.0])]
+    ));
+    // A far floor that the plane's 0.05 wedge reaches: 0.5 below the plane
+    // but 12 away.
+    assert!(near_light_planes(
+        &lights,
+        &[bx([10.0, 1.5, -1.0], [12.0, 1.5, 1.0])]
+    ));
 }

@@ -524,16 +524,17 @@ const float LAMBERT_PLAIN_ALPHA = 0.2;
 // a light wider than LAMBERT_PLAIN_ALPHA as seen from p, the centred form
 // for a narrower one, where the plain sum cancels like eps/alpha
 // (docs/math.md section 2); lambert_planar for a point near the light's
-// plane, where both lose eps |c| / h (section 2.1). The f64 twin falls back to quadrature where
-// its running error bound says tau_1 cancelled.
-float lambert_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
+// plane, where both lose eps |c| / h (section 2.1; planar false leaves it
+// out). The f64 twin falls back to quadrature where its running error
+// bound says tau_1 cancelled.
+float lambert_exact_in(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, bool planar) {
     float h = light_height(corner, e1, e2, p);
     vec3 r = corner - p;
     vec3 c = r + 0.5 * (e1 + e2);
     float lc = length(c);
     float reach = max(length(e1 + e2), length(e1 - e2));
     // Near the light's plane f32's h is not even sure of its sign.
-    if (abs(h) < LAMBERT_PLANAR_H * max(lc, reach) && reach > LAMBERT_PLANAR_ALPHA * lc) {
+    if (planar && abs(h) < LAMBERT_PLANAR_H * max(lc, reach) && reach > LAMBERT_PLANAR_ALPHA * lc) {
         return lambert_planar(corner, e1, e2, p, n);
     }
     if (!(h > 0.0)) {
@@ -546,4 +547,13 @@ float lambert_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
         tau = quad_tau1_centred(0.5 * e1, 0.5 * e2, c, lc, n);
     }
     return max(tau, 0.0) / length(cross(e1, e2));
+}
+
+// lambert_exact with the near-plane form where the frame has it
+// (PLANAR_FORMS: no object near a light's plane leaves it out);
+// ltc_kernel_moved keeps it, as its stretched light may be seen nearly
+// edge-on from where the light itself is not. Twin: lambert_exact in
+// src/shading/area_lambert.rs.
+float lambert_exact(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n) {
+    return lambert_exact_in(corner, e1, e2, p, n, PLANAR_FORMS != 0);
 }

@@ -57,7 +57,7 @@ float ltc_kernel_moved(vec3 c, vec3 f1, vec3 f2, float area0, vec4 b) {
     if (!(area > 0.0)) {
         return 0.0;
     }
-    float k = lambert_exact(c, f1, f2, vec3(0.0), vec3(0.0, 0.0, 1.0));
+    float k = lambert_exact_in(c, f1, f2, vec3(0.0), vec3(0.0, 0.0, 1.0), true);
     return b.y * k * area / (PI * area0);
 }
 

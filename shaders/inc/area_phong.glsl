@@ -308,9 +308,12 @@ float phong_exact_df(DfV3 v0, vec3 e1, vec3 e2, vec3 n, vec3 r, int s, float h, 
         small = phong_small_light(rel, e1, e2, n, r, float(s), h);
     }
     float result = 0.0;
+#if PLANAR_FORMS
     if (near && small < 0.0) {
         result = phong_planar_df(v0, e1, e2, n, r, s);
-    } else if (small >= 0.0) {
+    } else
+#endif
+    if (small >= 0.0) {
         result = small;
     } else if (h > 0.0) {
         result = phong_recurrence(rel, e1, e2, n, r, s);

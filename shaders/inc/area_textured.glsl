@@ -24,6 +24,7 @@ vec3 lambert_textured_blocks(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, ve
     vec3 f1 = e1 / float(TEX_K);
     vec3 f2 = e2 / float(TEX_K);
     vec3 sum = vec3(0.0);
+#if PLANAR_FORMS
     if (planar_near(corner, e1, e2, p, LAMBERT_PLANAR_ALPHA)) {
         DfV3 v0 = df_vec_sum(corner, -p);
         for (int b = 0; b < TEX_K; b++) {
@@ -36,6 +37,7 @@ vec3 lambert_textured_blocks(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, ve
         }
         return sum / float(TEX_K * TEX_K);
     }
+#endif
     for (int b = 0; b < TEX_K; b++) {
         for (int a = 0; a < TEX_K; a++) {
             vec3 t = env_data[base + 1 + b * TEX_K + a].rgb;
@@ -55,7 +57,7 @@ vec3 phong_textured_blocks(vec3 corner, vec3 e1, vec3 e2, int base, vec3 p, vec3
     vec3 f1 = e1 / float(TEX_K);
     vec3 f2 = e2 / float(TEX_K);
     vec3 sum = vec3(0.0);
-    bool near = planar_near(corner, e1, e2, p, PHONG_PLANAR_ALPHA);
+    bool near = PLANAR_FORMS != 0 && planar_near(corner, e1, e2, p, PHONG_PLANAR_ALPHA);
     float h = light_height(corner, e1, e2, p);
     DfV3 v0 = df_vec_sum(corner, -p);
     for (int b = 0; b < TEX_K; b++) {

@@ -156,6 +156,12 @@ vec2 df_dot(DfV3 a, DfV3 b) {
 // light_height in src/shading/area_planar.rs.
 const float LIGHT_HEIGHT_SURE = 0.01;
 
+// The near-plane forms (lambert_planar, phong_planar_df): a frame leaves
+// them out (PLANAR_FORMS 0) when no object comes near any light's plane.
+#ifndef PLANAR_FORMS
+#define PLANAR_FORMS 1
+#endif
+
 float light_height(vec3 corner, vec3 e1, vec3 e2, vec3 p) {
     vec3 rel = p - corner;
     vec3 d = cross(e1, e2);

@@ -253,6 +253,11 @@ pub const FRAME_DEFINES: &[FrameDefine] = &[
         values: SWITCH,
     },
     FrameDefine {
+        name: "PLANAR_FORMS",
+        meaning: "the near-plane forms of the exact shaders (lambert_planar, phong_planar_df): some object comes near a rectangle light's plane",
+        values: SWITCH,
+    },
+    FrameDefine {
         name: "HORIZON_EARLY_OUT",
         meaning: "the per-pixel early out for lights behind or below the horizon",
         values: SWITCH,

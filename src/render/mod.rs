@@ -115,6 +115,10 @@ pub struct Omissions {
     /// Per pixel, a light wholly below the pixel's horizon (or behind which
     /// the pixel lies) is skipped before any clipping.
     pub horizon_early_out: bool,
+    /// Per frame, no near-plane forms of the exact shaders when no
+    /// object's bounding box comes near any rectangle light's plane
+    /// ([`near_light_planes`]).
+    pub planar_forms: bool,
 }
 
 impl Omissions {
@@ -123,12 +127,14 @@ impl Omissions {
         punctual_loop: true,
         light_culling: true,
         horizon_early_out: true,
+        planar_forms: true,
     };
     pub const NONE: Omissions = Omissions {
         specular: false,
         punctual_loop: false,
         light_culling: false,
         horizon_early_out: false,
+        planar_forms: false,
     };
 }
 
@@ -218,6 +224,53 @@ pub fn shaded_lights(
         })
         .cloned()
         .collect()
+}
+
+/// Whether some box of `bounds` may hold a point the exact shaders take by
+/// their near-plane forms for some rectangle light: a point in front of
+/// the light's plane (either side for a two-sided light) with height `h <
+/// 0.05 (|p - c| + diagonal)`, which holds the shaders' tests
+/// (`LAMBERT_PLANAR_H`, a texture block's centre within half a diagonal of
+/// the light's; docs/math.md section 2.1). Conservative: over a box, `h`
+/// is bounded by its corners' and `|p - c|` by its farthest corner's, and
+/// a box in the plane itself counts as in front.
+pub fn near_light_planes(
+    lights: &[crate::shading::light::Emitter],
+    bounds: &[scene_gpu::Bounds],
+) -> bool {
+    use crate::shading::light::LightShape;
+    lights
+        .iter()
+        .filter(|l| l.shape() == LightShape::Area)
+        .any(|l| {
+            let (nl, c) = (l.normal(), l.corner() + (l.edge1() + l.edge2()) * 0.5);
+            let reach = (l.edge1() + l.edge2())
+                .length()
+                .max((l.edge1() - l.edge2()).length());
+            bounds.iter().any(|&(lo, hi)| {
+                let corners = (0..8).map(|k| {
+                    glam::DVec3::new(
+                        if k & 1 == 0 { lo.x } else { hi.x },
+                        if k & 2 == 0 { lo.y } else { hi.y },
+                        if k & 4 == 0 { lo.z } else { hi.z },
+                    )
+                });
+                let (mut h_lo, mut h_hi, mut far) = (f64::INFINITY, f64::NEG_INFINITY, 0f64);
+                for q in corners {
+                    let h = nl.dot(q - l.corner());
+                    (h_lo, h_hi, far) = (h_lo.min(h), h_hi.max(h), far.max((q - c).length()));
+                }
+                let bound = crate::shading::area_planar::LAMBERT_PLANAR_H * (far + reach);
+                // A box in the plane itself (a ceiling flush with its
+                // panel) counts: its pixels' positions, reconstructed from
+                // depth, and the light's, rounded to f32, may put them just
+                // in front of it.
+                let slack = 1e-4 * (far + reach + c.length());
+                let front = h_hi > -slack && h_lo.max(0.0) < bound;
+                let back = l.is_two_sided() && h_lo < slack && (-h_hi).max(0.0) < bound;
+                front || back
+            })
+        })
 }
 
 /// Per-pass GPU times in milliseconds (timestamp queries).

@@ -317,6 +317,7 @@ fn probe_variant<'a>(
         cube_size: 1,
         specular: true,
         early_out: true,
+        planar: true,
         probe: true,
         ..Variant::default()
     };

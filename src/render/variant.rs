@@ -49,6 +49,9 @@ pub struct Variant {
     pub emissive: bool,
     /// The per-pixel horizon early out (`HORIZON_EARLY_OUT`).
     pub early_out: bool,
+    /// The exact shaders' near-plane forms (`PLANAR_FORMS`): some object
+    /// comes near a rectangle light's plane, or the omission is off.
+    pub planar: bool,
     /// The display transform done in the lighting pass, which then writes
     /// the LDR image directly (`FUSED_TONEMAP`): when no HDR image is read
     /// back (PNG and window; an EXR keeps the separate pass).
@@ -68,6 +71,17 @@ pub struct Variant {
     /// --gpu`, [`probe`]) in place of `lighting.frag`: per-pixel inputs in
     /// place of the G-buffer; it writes E, S or the environment's irradiance.
     pub probe: bool,
+}
+
+/// Whether some object's box comes near a rectangle light's plane
+/// ([`super::near_light_planes`]).
+fn near_planes(scene: &Scene) -> bool {
+    let bounds: Vec<_> = scene
+        .objects
+        .iter()
+        .filter_map(|o| super::scene_gpu::mesh_bounds(&o.mesh))
+        .collect();
+    super::near_light_planes(&scene.lights, &bounds)
 }
 
 impl Variant {
@@ -117,6 +131,7 @@ impl Variant {
             specular: !s.omit.specular || scene.objects.iter().any(|o| o.material.has_specular()),
             emissive: scene.objects.iter().any(|o| o.material.has_emission()),
             early_out: s.omit.horizon_early_out,
+            planar: !s.omit.planar_forms || near_planes(scene),
             fused_tonemap: !s.readback.hdr && s.accumulate.is_none(),
             accumulate: s.accumulate.is_some(),
             aov: s.readback.gbuffer,
@@ -181,6 +196,7 @@ impl Variant {
             "SPECULAR" => self.specular as u32,
             "EMISSIVE" => self.emissive as u32,
             "HORIZON_EARLY_OUT" => self.early_out as u32,
+            "PLANAR_FORMS" => self.planar as u32,
             "FUSED_TONEMAP" => self.fused_tonemap as u32,
             "AOV" => self.aov as u32,
             "DENOISE" => self.denoise as u32,

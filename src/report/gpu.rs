@@ -297,7 +297,7 @@ fn omission_rows(lambert: Option<AreaMethod>, phong: Option<AreaMethod>) -> Vec<
         o
     };
     let (l, p) = (name(lambert), name(phong));
-    let omissions: [(String, RowScene, Option<AreaMethod>, Omissions); 4] = [
+    let omissions: [(String, RowScene, Option<AreaMethod>, Omissions); 5] = [
         (
             format!("no specular code (matte demo, {p})"),
             RowScene::Matte,
@@ -321,6 +321,12 @@ fn omission_rows(lambert: Option<AreaMethod>, phong: Option<AreaMethod>) -> Vec<
             RowScene::Ring(16),
             phong,
             without(|o| o.horizon_early_out = false),
+        ),
+        (
+            format!("near-plane forms (demo, {p})"),
+            RowScene::Demo,
+            phong,
+            without(|o| o.planar_forms = false),
         ),
     ];
     for (what, scene, area, off) in omissions {
