@@ -181,14 +181,14 @@ float small_light_triangle(vec3 apex, vec3 a, vec3 b, vec3 nl, vec3 r, float s, 
 // over the light's (u, v), 3 points a side below alpha 0.02 and v 0.25;
 // else, where the recurrence's predicted f32 error (s + 8) eps / (alpha
 // cos^s phi) passes SMALL_LIGHT_TRUST, 6 up to v 4 and 8 up to v 8 (-1
-// otherwise: the recurrence is cheaper); where the horizon n.x = 0 cuts the light, over each
-// triangle of a fan from its centre to the clipped polygon's edges. Within
+// otherwise: the recurrence is cheaper); where the horizon n.x = 0 cuts
+// the light, over each triangle of a fan from its centre to the clipped
+// polygon's edges. Within
 // 1e-6 of the recurrence in f64, where the f32 recurrence cancels like
 // cos^-s phi / alpha (docs/math.md section 4). rel = corner - p, h the
 // height. Returns the kernel, or -1 outside the regime. Twins:
 // phong_small_light, small_light_rule in src/shading/area_phong.rs.
 float phong_small_light(vec3 rel, vec3 e1, vec3 e2, vec3 n, vec3 r, float s, float h) {
-
     vec3 c = rel + 0.5 * (e1 + e2);
     float lc = length(c);
     float alpha = 0.5 * max(length(e1 + e2), length(e1 - e2)) / lc;
