@@ -163,14 +163,17 @@ pub fn planar_cross<T: Real>(
     let along = |q: [T; 2]| planar_along(edge.0, q);
     let q = planar_meet(edge, horizon);
     let (lo, hi, t) = (along(a), along(b), along(q));
+    // From end p toward end q, where the function (fp, fq at them) is 0.
+    let from = |p: [T; 2], q: [T; 2], fp: T, fq: T| {
+        let k = fp / (fp - fq);
+        [p[0] + (q[0] - p[0]) * k, p[1] + (q[1] - p[1]) * k]
+    };
     if t >= lo && t <= hi {
         q
     } else if fa.abs() <= fb.abs() {
-        let k = fa / (fa - fb);
-        [a[0] + (b[0] - a[0]) * k, a[1] + (b[1] - a[1]) * k]
+        from(a, b, fa, fb)
     } else {
-        let k = fb / (fb - fa);
-        [b[0] + (a[0] - b[0]) * k, b[1] + (a[1] - b[1]) * k]
+        from(b, a, fb, fa)
     }
 }
 
