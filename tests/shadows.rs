@@ -14,7 +14,7 @@ mod gpu_common;
 use closedlight::bvh::Bvh;
 use closedlight::reference::image::reference_image;
 use closedlight::reference::visibility::{Occlusion, Samples};
-use closedlight::render::{Frame, RenderSettings, Shadows};
+use closedlight::render::{Denoise, Frame, RenderSettings, Shadows};
 use closedlight::scene::Scene;
 use closedlight::technique::AreaMethod;
 use std::path::Path;
@@ -112,6 +112,49 @@ fn without_an_occluder_shadows_change_nothing() {
                 .count();
             assert_eq!(differ, 0, "{shadows} {what}: {differ} pixels changed");
         }
+    }
+}
+
+/// Lights flush with the surfaces around them (`assets/scenes/flush.toml`
+/// without its sphere: a ceiling panel 1e-5 below the ceiling, a floor
+/// strip, a wall light and a textured window 1e-5 off the wall and floor,
+/// nothing between them and any surface): rt keeps every pixel's closed
+/// form bit for bit, a ratio of exactly 1, with the ratio's filter on and
+/// off. The camera sees the back wall's diagonal, an edge its two
+/// triangles share, through pixel centres, where llvmpipe's depth puts
+/// positions up to 8.4e-5 of their distance behind the wall: with
+/// offset_ray's lift alone (3e-5 there) those pixels were fully shadowed,
+/// and the filter spread them into a dark line six pixels wide. A ray lifted
+/// by DEPTH_SLACK and not aimed again from its origin would pass through
+/// the ceiling at the panel instead (2297 of the 4096 pixels darkened).
+#[test]
+fn lights_flush_with_surfaces_keep_their_closed_forms_where_nothing_occludes() {
+    let mut s = Scene::load(Path::new("assets/scenes/flush.toml")).unwrap();
+    s.objects.retain(|o| !o.name.ends_with("(sphere)"));
+    assert_eq!(s.objects.len(), 3, "the floor, the ceiling and the wall");
+    let size = (64, 64);
+    let settings = |shadows, denoise| RenderSettings {
+        width: size.0,
+        height: size.1,
+        area_method: Some(AreaMethod::PhongExact),
+        shadows,
+        denoise,
+        ..RenderSettings::default()
+    };
+    let off = gpu_common::render_with(&s, None, &settings(Shadows::Off, Denoise::Off));
+    let lit = off.beauty.iter().filter(|p| p[0] > 1e-3).count();
+    assert!(lit > 3000, "only {lit} lit pixels");
+    for denoise in [Denoise::Off, Denoise::ON] {
+        let on = gpu_common::render_with(&s, None, &settings(Shadows::Rt(4), denoise));
+        let differ: Vec<usize> = (0..on.beauty.len())
+            .filter(|&i| on.beauty[i] != off.beauty[i])
+            .collect();
+        assert!(
+            differ.is_empty(),
+            "denoise {denoise:?}: {} pixels changed, first {:?}",
+            differ.len(),
+            differ.first().map(|&i| (i % 64, i / 64))
+        );
     }
 }
 

@@ -127,7 +127,7 @@ void accumulate_punctual(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 sp
     if (e_kernel > 0.0 || s_kernel > 0.0) {
         bool directional = int(head.w + 0.5) == PUNCTUAL_DIRECTIONAL;
         vec3 w = directional ? -area_lights[o + 1].xyz : head.xyz - p;
-        float dist = directional ? 1e30 : length(w);
+        float dist = directional ? INFINITE_RAY : length(w);
         if (!segment_visible(p, ng, n, normalize(w), dist)) {
             e_kernel = 0.0;
             s_kernel = 0.0;

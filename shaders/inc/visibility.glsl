@@ -37,9 +37,23 @@ vec2 sample_shift(ivec2 px, uint key, uint seed) {
     return vec2(float(h >> 8), float(h2 >> 8)) * (1.0 / 16777216.0);
 }
 
+// How far past offset_ray's a ray's origin is lifted off its surface, per
+// unit of distance to the eye: a position reconstructed from depth can lie
+// behind its surface by more than f32 rounding (llvmpipe, on pixels whose
+// centres fall on an edge two triangles share: 8.4e-5 of the distance, a
+// line of fully shadowed pixels; docs/math.md section 12.2), and a ray
+// from behind a surface is blocked by that surface. Twin: DEPTH_SLACK in
+// src/reference/visibility.rs.
+const float DEPTH_SLACK = 2e-4;
+
+// The length of a ray to infinity (an environment direction).
+const float INFINITE_RAY = 1e30;
+
 // Whether the segment from p (geometric normal ng, shading normal ns)
 // along unit d for `dist` reaches its end: its origin is p offset off the
-// surface on d's side of ng, and it stops 1e-4 short of the light. A
+// surface on d's side of ng (offset_ray, then DEPTH_SLACK times the
+// distance to the eye), aimed from there at the end of a finite segment,
+// and it stops 1e-4 short of the light. A
 // direction above the shading horizon but below the facet (d.ng < 0 <
 // d.ns, near a smooth-shaded terminator) first crosses the receiver's own
 // solid: its exit (the nearest hit, facing away from d) does not block,
@@ -47,8 +61,18 @@ vec2 sample_shift(ivec2 px, uint key, uint seed) {
 // anything entered before it does.
 bool segment_visible(vec3 p, vec3 ng, vec3 ns, vec3 d, float dist) {
     float side = dot(d, ng);
-    vec3 o = offset_ray(p, side >= 0.0 ? ng : -ng);
-    float tmax = dist * (1.0 - 1e-4);
+    vec3 lift = side >= 0.0 ? ng : -ng;
+    vec3 o = offset_ray(p, lift) + lift * (DEPTH_SLACK * length(p - frame.camera_position.xyz));
+    float tmax = dist;
+    if (dist < INFINITE_RAY) {
+        // Aimed again from the lifted origin: the lift moved parallel, its
+        // end would pass the light by as much (through a surface it is
+        // flush with).
+        vec3 w = p + dist * d - o;
+        tmax = length(w);
+        d = w / tmax;
+        tmax *= 1.0 - 1e-4;
+    }
     vec3 hn;
     if (side < 0.0 && dot(d, ns) > 0.0) {
         float t = bvh_trace(o, d, tmax, true, hn);
@@ -194,7 +218,7 @@ vec3 env_visibility(vec3 p, vec3 ng, vec3 n, ivec2 px) {
             continue;
         }
         vec3 f = texel.rgb * (c * h * h / (texel.w * len * len * len));
-        add_sample(f, segment_visible(p, ng, n, d, 1e30), lit, total, blocked);
+        add_sample(f, segment_visible(p, ng, n, d, INFINITE_RAY), lit, total, blocked);
     }
     return channel_ratios(lit, total, blocked);
 }
@@ -228,7 +252,7 @@ vec3 env_lobe_visibility(vec3 p, vec3 ng, vec3 n, vec3 r, float s, ivec2 px) {
         int col = clamp(int((fs + 1.0) * 0.5 * float(m)), 0, m - 1);
         int row = clamp(int((ft + 1.0) * 0.5 * float(m)), 0, m - 1);
         vec3 f = env_data[base + 2 * ((face * m + row) * m + col)].rgb;
-        add_sample(f, segment_visible(p, ng, n, d, 1e30), lit, total, blocked);
+        add_sample(f, segment_visible(p, ng, n, d, INFINITE_RAY), lit, total, blocked);
     }
     return channel_ratios(lit, total, blocked);
 }

@@ -52,7 +52,6 @@ impl<'a> EnvLight<'a> {
 }
 use super::surface::Surface;
 use super::visibility::{Occlusion, Receiver};
-use glam::DVec3;
 
 /// The outgoing radiance at pixel `i` of `frame` (whose G-buffer AOVs were
 /// read back) by `area` for the scene's rectangle lights (its Lambert
@@ -136,20 +135,6 @@ pub fn reference_image_textured(
     })
 }
 
-/// The receiver of pixel `i` as the shadow rays see it (its geometric
-/// normal from the two octahedral coordinates the lighting pass wrote in
-/// the normal's and the emission's w).
-pub fn receiver(frame: &(dyn Aovs + Sync), i: usize, r: DVec3, shininess: f64) -> Receiver {
-    let s = Surface::of_frame(frame, i);
-    Receiver {
-        p: s.p,
-        ng: s.ng,
-        n: s.n,
-        r,
-        shininess,
-    }
-}
-
 fn radiance_at(
     frame: &(dyn Aovs + Sync),
     i: usize,
@@ -203,6 +188,7 @@ pub fn surface_radiance(
         n,
         r,
         shininess,
+        eye: camera.position,
     };
     if area.is_some() || textured.is_some() {
         let lobe = Some(Lobe { r, shininess });

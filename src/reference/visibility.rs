@@ -80,9 +80,21 @@ pub fn offset_ray(p: DVec3, n: DVec3) -> DVec3 {
     )
 }
 
+/// How far past [`offset_ray`]'s a ray's origin is lifted off its surface,
+/// per unit of distance to the eye (`DEPTH_SLACK` in the shader): the
+/// G-buffer's position, reconstructed from depth, can lie behind its
+/// surface by more than f32 rounding. On llvmpipe, pixels whose centres
+/// fall on an edge two triangles share had 8.4e-5 of their distance
+/// (`assets/scenes/flush.toml`'s wall diagonal); elsewhere 4e-7.
+pub const DEPTH_SLACK: f64 = 2e-4;
+
+/// The length of a ray to infinity (an environment direction).
+pub const INFINITE_RAY: f64 = 1e30;
+
 /// A shading point as the shadow rays see it: position, geometric normal
-/// (the facet's, oriented as the shading normal), shading normal, and
-/// mirror direction.
+/// (the facet's, oriented as the shading normal), shading normal, mirror
+/// direction, and the eye it was seen from (the camera's position as the
+/// shader reads it, rounded to f32), whose distance sets the origin's lift.
 #[derive(Clone, Copy, Debug)]
 pub struct Receiver {
     pub p: DVec3,
@@ -90,15 +102,27 @@ pub struct Receiver {
     pub n: DVec3,
     pub r: DVec3,
     pub shininess: f64,
+    pub eye: DVec3,
 }
 
 /// Whether the segment from the receiver along unit `d` for `dist`
-/// reaches its end (the shader's rule: offset origin, 1e-4 short of the
-/// end, the receiver's own solid crossed near a smooth terminator).
+/// reaches its end (the shader's rule: offset origin lifted by
+/// [`DEPTH_SLACK`] times the distance to the eye, aimed from there at the
+/// end of a finite segment, 1e-4 short of it,
+/// the receiver's own solid crossed near a smooth terminator).
 pub fn segment_visible(bvh: &Bvh, x: &Receiver, d: DVec3, dist: f64) -> bool {
     let side = d.dot(x.ng);
-    let mut o = offset_ray(x.p, if side >= 0.0 { x.ng } else { -x.ng });
-    let mut tmax = dist * (1.0 - 1e-4);
+    let lift = if side >= 0.0 { x.ng } else { -x.ng };
+    // In f32, as the shader adds it.
+    let slack = DEPTH_SLACK as f32 * (x.p.as_vec3() - x.eye.as_vec3()).length();
+    let mut o = (offset_ray(x.p, lift).as_vec3() + lift.as_vec3() * slack).as_dvec3();
+    let (d, mut tmax) = if dist < INFINITE_RAY {
+        // Aimed again from the lifted origin (the shader's comment).
+        let w = x.p + dist * d - o;
+        (w.normalize(), w.length() * (1.0 - 1e-4))
+    } else {
+        (d, dist)
+    };
     if side < 0.0 && d.dot(x.n) > 0.0 {
         let Some(hit) = bvh.closest(o, d, tmax) else {
             return true;
@@ -301,7 +325,7 @@ impl Occlusion<'_> {
     /// or against a directional light's travel.
     pub fn punctual_visibility(&self, light: &PunctualLight, x: &Receiver) -> f64 {
         let (w, dist) = match light.kind {
-            Punctual::Directional { direction } => (-direction, 1e30),
+            Punctual::Directional { direction } => (-direction, INFINITE_RAY),
             _ => {
                 let w = light.position - x.p;
                 (w, w.length())
@@ -365,7 +389,7 @@ impl Occlusion<'_> {
             }
             let l = sampler.radiance[smp.texel];
             let f: [f64; 3] = std::array::from_fn(|k| l[k] * c / smp.pdf);
-            let reached = segment_visible(self.bvh, x, smp.w, 1e30);
+            let reached = segment_visible(self.bvh, x, smp.w, INFINITE_RAY);
             add_sample(f, reached, &mut lit, &mut total, &mut blocked);
         }
         channel_ratios(lit, total, blocked)
@@ -392,7 +416,7 @@ impl Occlusion<'_> {
                 continue;
             }
             let f = sampler.radiance[sampler.texel_of(d)];
-            let reached = segment_visible(self.bvh, x, d, 1e30);
+            let reached = segment_visible(self.bvh, x, d, INFINITE_RAY);
             add_sample(f, reached, &mut lit, &mut total, &mut blocked);
         }
         channel_ratios(lit, total, blocked)

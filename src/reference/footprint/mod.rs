@@ -375,6 +375,7 @@ fn in_penumbra(scene: &Scene, h: &SurfaceHit, px: (u32, u32), lights: &Lights<'_
         n: s.n,
         r: s.n,
         shininess: s.shininess,
+        eye: scene.camera.position.as_vec3().as_dvec3(),
     };
     scene.lights.iter().zip(0u32..).any(|(l, k)| {
         let v = o.area_visibility(l, &x, px, k)[0];
