@@ -158,6 +158,41 @@ fn every_glossy_method_matches_its_twin() {
 /// reflection `(s'+1)/(2 pi) S_env` is `L` whatever the method (the white
 /// furnace), so each sphere pixel whose `R` is well above its horizon
 /// reads `specular I L` (the spheres' albedo and the area light off).
+/// On llvmpipe `env-phong-blocks` above K = 16 passes the driver's 65535
+/// loop iterations an invocation and its frame is silently wrong (docs/math.md
+/// section 14.3): the renderer refuses it with that reason, renders K =
+/// 16, and on another driver renders both.
+#[test]
+fn blocks_past_llvmpipes_loop_limit_are_refused_there() {
+    let scene = scene("perspective");
+    let env = Environment::from_cubemap(Cubemap::uniform(32, [0.5; 3]), "grey");
+    let mut guard = gpu_common::renderer()
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    let (gpu, r) = &mut *guard;
+    let llvmpipe = gpu.device_name.starts_with("llvmpipe");
+    let small = RenderSettings {
+        width: 8,
+        height: 8,
+        ..settings(None, EnvPhongMethod::Blocks(32))
+    };
+    match r.render(&scene, Some(&env), &small) {
+        Err(e) if llvmpipe => {
+            let e = e.to_string();
+            assert!(e.contains("65535") && e.contains("section 14.3"), "{e}");
+        }
+        Ok(_) if !llvmpipe => {}
+        other => panic!("{}: {:?}", gpu.device_name, other.map(|_| ())),
+    }
+    let at_limit = RenderSettings {
+        env_phong_method: Some(EnvPhongMethod::Blocks(16)),
+        ..small
+    };
+    r.render(&scene, Some(&env), &at_limit).unwrap();
+    let msgs = gpu.validation_messages();
+    assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+}
+
 #[test]
 fn a_white_furnace_reflects_the_map() {
     let scene = scene("perspective");

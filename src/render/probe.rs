@@ -148,6 +148,11 @@ impl Renderer {
         inputs: &[ProbeInput],
         seed: u32,
     ) -> Result<ProbeOutput, RenderError> {
+        if let ProbeMethod::EnvPhong { method, .. } = method {
+            method
+                .check_driver(&self.gpu.device_name)
+                .map_err(RenderError::Unsupported)?;
+        }
         let (variant, settings, env) = probe_variant(method)?;
         if inputs.is_empty() {
             return Ok(ProbeOutput {

@@ -328,6 +328,10 @@ impl Renderer {
             variant.fused_tonemap = !s.readback.hdr && !variant.denoise;
         }
         super::check_frame(scene, s, variant)?;
+        if let Some(m) = s.env_phong_method.filter(|_| env.is_some()) {
+            m.check_driver(&self.gpu.device_name)
+                .map_err(RenderError::Unsupported)?;
+        }
         self.lighting_pipeline(variant)?;
         let gbuffer_variant = gbuffer_variant(scene, variant);
         self.gbuffer_pipeline(gbuffer_variant)?;

@@ -13,6 +13,13 @@ use std::sync::Arc;
 
 pub struct Blocks;
 
+/// The largest `K` whose shader stays within llvmpipe's loop limit: Mesa's
+/// gallivm ends every loop of an invocation once they have run 65535
+/// iterations together (`LP_MAX_TGSI_LOOP_ITERATIONS`), without an error
+/// (docs/math.md section 14.3). Measured: `K = 16` holds its sweep, `K =
+/// 32` was 36% low and `K = 64` 0 for 1.76e-4.
+pub const LLVMPIPE_MAX_K: usize = 16;
+
 fn means(env: &Environment, k: usize) -> Result<Arc<Vec<[f64; 3]>>, EnvError> {
     env.derived(&format!("phong-blocks-k{k}"), None, |cube| {
         block_means(cube, k).map_err(EnvError::Invalid)
@@ -74,5 +81,15 @@ impl EnvPhongTechnique for Blocks {
     }
     fn clips_horizon(&self) -> bool {
         true
+    }
+    fn driver_limit(&self, p: Option<usize>, device: &str) -> Option<String> {
+        let k = p.unwrap_or(1);
+        (device.starts_with("llvmpipe") && k > LLVMPIPE_MAX_K).then(|| {
+            format!(
+                "K above {LLVMPIPE_MAX_K} passes llvmpipe's 65535 loop iterations an invocation, \
+                 after which its loops end without an error and the frame is wrong \
+                 (docs/math.md section 14.3); use env-phong-blocks:{LLVMPIPE_MAX_K} or less on this driver"
+            )
+        })
     }
 }

@@ -50,6 +50,11 @@ pub trait EnvPhongTechnique: Sync {
     /// Whether it clips the lobe by the horizon `n.w >= 0` (the reference
     /// does; prefiltering and SH cannot: they know `R` only).
     fn clips_horizon(&self) -> bool;
+    /// Why the driver named `device` (the Vulkan device name) renders it
+    /// wrong at `param`, if it does.
+    fn driver_limit(&self, _param: Option<usize>, _device: &str) -> Option<String> {
+        None
+    }
 }
 
 /// Every glossy technique.
@@ -97,7 +102,15 @@ impl EnvPhongMethod {
         }
     }
 
-    /// Its parameter.
+    /// An error where the driver named `device` would render it wrong
+    /// (a frame that is silently wrong is refused, not drawn).
+    pub fn check_driver(self, device: &str) -> Result<(), String> {
+        match self.technique().driver_limit(self.param(), device) {
+            Some(why) => Err(format!("{self} on {device}: {why}")),
+            None => Ok(()),
+        }
+    }
+
     /// Its reference: the exact sum over the cube's texels (every
     /// method's, Monte Carlo's too).
     pub fn reference(self) -> EnvPhongMethod {
