@@ -158,6 +158,63 @@ fn lights_flush_with_surfaces_keep_their_closed_forms_where_nothing_occludes() {
     }
 }
 
+/// The same lights under a shelf (an opaque plane across the room 0.3
+/// above the eye, below the ceiling panel that lies 1e-5 under the
+/// ceiling and touches the wall): every pixel the camera sees is below
+/// the shelf, so the panel's ratio is exactly 0 there and the other
+/// lights' (below the shelf) exactly 1, and the frame is bit for bit the
+/// unshadowed frame without the panel (adding its exact 0 changes no
+/// sum). A pixel whose panel samples all carried no weight would keep
+/// the panel's closed form (the estimator's fallback) and differ.
+#[test]
+fn a_flush_light_behind_an_occluder_is_exactly_zero() {
+    let mut s = Scene::load(Path::new("assets/scenes/flush.toml")).unwrap();
+    s.objects.retain(|o| !o.name.ends_with("(sphere)"));
+    let shelf = scene(&format!(
+        r#"{CAMERA}
+[[object]]
+shape = "plane"
+point = [0.0, 1.5, 0.0]
+normal = [0.0, -1.0, 0.0]
+size = 6.0
+albedo = [0.5, 0.5, 0.5]
+"#
+    ));
+    s.objects.extend(shelf.objects);
+    let panel = s.lights[0].clone();
+    assert!(
+        panel.corner().y > 2.39 && panel.normal().y < -0.99,
+        "the ceiling panel"
+    );
+    let size = (64, 64);
+    let settings = |shadows| RenderSettings {
+        width: size.0,
+        height: size.1,
+        area_method: Some(AreaMethod::PhongExact),
+        shadows,
+        ..RenderSettings::default()
+    };
+    let on = gpu_common::render_with(&s, None, &settings(Shadows::Rt(4)));
+    let unshadowed = gpu_common::render_with(&s, None, &settings(Shadows::Off));
+    s.lights.remove(0);
+    let without = gpu_common::render_with(&s, None, &settings(Shadows::Off));
+    // The panel lights what the shelf hides from it: the frame is changed.
+    let blocked = (0..on.beauty.len())
+        .filter(|&i| unshadowed.beauty[i][0] > without.beauty[i][0] * (1.0 + 1e-3))
+        .count();
+    eprintln!("{blocked} of 4096 pixels lit by the panel unshadowed");
+    assert!(blocked > 2000, "only {blocked} pixels lit by the panel");
+    let differ: Vec<usize> = (0..on.beauty.len())
+        .filter(|&i| on.beauty[i] != without.beauty[i])
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "{} pixels differ, first {:?}",
+        differ.len(),
+        differ.first().map(|&i| (i % 64, i / 64))
+    );
+}
+
 /// Ratio shadowed / unshadowed of the floor's red channel at floor points
 /// `(x, 0, 0)`, `x` in bins of width 0.25 from 0 to 4 (NaN where no pixel).
 fn floor_profile(on: &Frame, off: &Frame) -> Vec<f64> {
