@@ -158,7 +158,7 @@ void main() {
 #endif
     // A truncated expansion (DCT, SH) can ring below zero where the map is
     // dark; irradiance cannot (docs/math.md section 6).
-    vec3 e_env = max(env_irradiance(n, px), vec3(0.0));
+    vec3 e_env = max(env_irradiance(env_to_map(n), px), vec3(0.0));
 #if SHADOWS == SHADOW_RT && DENOISE
     // The environment's terms join the pair only where rays shadow them.
     bool env_rays = frame.shadow_params.w > 0u;
@@ -194,7 +194,7 @@ void main() {
     // S_env is taken at the shininess rounded and clamped to MAX_SHININESS,
     // and normalised with the same: the mirror limit stays the map along R.
     float s_env_exponent = clamp(floor(spec.w + 0.5), 0.0, float(MAX_SHININESS));
-    vec3 s_env = env_lobe(n, r, spec.w, px);
+    vec3 s_env = env_lobe(env_to_map(n), env_to_map(r), spec.w, px);
 #if SHADOWS == SHADOW_RT && DENOISE
     vec3 s_env_free = s_env;
 #endif

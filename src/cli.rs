@@ -118,6 +118,17 @@ pub struct LookArgs {
     /// only; the EXR stays linear).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
+    /// Turn the environment about the up axis (+y) by DEG degrees, its light, reflections,
+    /// shadow rays and the background alike (right-handed: a positive angle turns +z
+    /// toward +x; docs/math.md section 5.6). Nothing is precomputed again: the frame looks
+    /// the map up along turned directions.
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub env_rotation: f64,
     /// Tone-mapping operator for the PNG: pbr-neutral (Khronos PBR Neutral, the glTF
     /// Sample Viewer's default), aces (Narkowicz's ACES filmic fit), reinhard
     /// (c/(1+c) per channel) or linear (a clamp). The EXR stays linear.
@@ -295,6 +306,12 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
             a.look.exposure
         );
     }
+    if !a.look.env_rotation.is_finite() {
+        bail!(
+            "--env-rotation {}: degrees must be finite",
+            a.look.env_rotation
+        );
+    }
     let (width, height) = parse_size(&a.size)?;
     let area_method = parse_area_method(&a.area_method)?;
     let textured_method = parse_textured_method(&a.textured_method)?;
@@ -360,6 +377,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         env_method,
         env_phong_method,
         exposure_ev: a.look.exposure,
+        env_rotation_deg: a.look.env_rotation,
         tonemap: a
             .look
             .tonemap

@@ -158,6 +158,95 @@ fn every_glossy_method_matches_its_twin() {
 /// reflection `(s'+1)/(2 pi) S_env` is `L` whatever the method (the white
 /// furnace), so each sphere pixel whose `R` is well above its horizon
 /// reads `specular I L` (the spheres' albedo and the area light off).
+/// A glossy sphere at the origin on a square floor centred under it,
+/// both mapped onto themselves by a quarter turn about +y (the sphere's
+/// 96 segments, the square's corners), seen from `EYE`.
+const TURNTABLE: &str = r#"
+[camera]
+kind = "perspective"
+position = EYE
+target = [0.0, 0.0, 0.0]
+fov_y_degrees = 40.0
+
+[environment]
+path = "ENV"
+cube_size = 16
+
+[[object]]
+shape = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 0.6
+albedo = [0.3, 0.3, 0.3]
+specular = [0.6, 0.6, 0.6]
+shininess = 64.0
+
+[[object]]
+shape = "plane"
+point = [0.0, -0.6, 0.0]
+normal = [0.0, 1.0, 0.0]
+size = 4.0
+albedo = [0.5, 0.5, 0.5]
+specular = [0.2, 0.2, 0.2]
+shininess = 8.0
+"#;
+
+/// Turning the map by a quarter turn about +y (`--env-rotation 90`,
+/// docs/math.md section 5.6) and the eye with it, from +z to +x, gives
+/// the unturned frame: the diffuse and glossy light, the background and
+/// the environment's shadow rays (the floor under the sphere) all turn
+/// together, and in the stated sense. The unturned frame is pinned to the
+/// oracle by the other tests; this one checks the turn against the
+/// geometry, independently of the shader's own rotation. Turning the map
+/// the other way must fail it, so the check can fail.
+#[test]
+fn turning_the_map_with_the_eye_changes_nothing() {
+    let studio = bundled_maps()[0].display().to_string();
+    let at = |eye: &str| {
+        let text = TURNTABLE.replace("ENV", &studio).replace("EYE", eye);
+        Scene::parse(&text, Path::new("turntable.toml")).unwrap()
+    };
+    let (front, side) = (at("[0.0, 1.2, 4.0]"), at("[4.0, 1.2, 0.0]"));
+    let env = load_map(&front);
+    let settings = |deg| RenderSettings {
+        width: 48,
+        height: 48,
+        env_method: Some(closedlight::technique::EnvMethod::Sh(2)),
+        env_phong_method: Some(EnvPhongMethod::Prefiltered(16)),
+        shadows: closedlight::render::Shadows::Rt(4),
+        env_rotation_deg: deg,
+        ..RenderSettings::default()
+    };
+    let unturned = render_with(&front, Some(&env), &settings(0.0));
+    let diff = |deg: f64| {
+        let turned = render_with(&side, Some(&env), &settings(deg));
+        let mut d: Vec<f64> = (0..turned.beauty.len())
+            .map(|i| {
+                let (a, b) = (turned.beauty[i], unturned.beauty[i]);
+                (0..3)
+                    .map(|c| (a[c] - b[c]).abs() as f64 / (b[c].abs() as f64).max(1e-3))
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        d.sort_by(f64::total_cmp);
+        (d[d.len() / 2], d[d.len() * 99 / 100], d.len())
+    };
+    let (median, p99, n) = diff(90.0);
+    eprintln!("turned with the eye: median {median:.1e}, p99 {p99:.1e} over {n} pixels");
+    // Measured: median 0 (most pixels bit for bit), p99 7.2e-5, two
+    // pixels at 1.3e-3. f32 rounding of the turned geometry and
+    // directions (1e-7) moves lookups and can flip a shadow ray that
+    // grazes the sphere; a silhouette pixel whose coverage flips may
+    // differ wholly (1% of pixels allowed past 1e-3).
+    assert!(median < 1e-5, "median {median:.1e}");
+    assert!(p99 < 1e-3, "p99 {p99:.1e}");
+    let (median_wrong, _, _) = diff(-90.0);
+    eprintln!("turned against the eye: median {median_wrong:.1e}");
+    assert!(
+        median_wrong > 1e-2,
+        "the wrong sense passes: {median_wrong:.1e}"
+    );
+}
+
 /// On llvmpipe `env-phong-blocks` above K = 16 passes the driver's 65535
 /// loop iterations an invocation and its frame is silently wrong (docs/math.md
 /// section 14.3): the renderer refuses it with that reason, renders K =

@@ -26,7 +26,7 @@ vec3 background_radiance(ivec2 px) {
         return frame.background.rgb;
     }
     vec2 w;
-    ivec4 i = cube_bilinear_taps(camera_ray(px), int(frame.cube_sizes.x), w);
+    ivec4 i = cube_bilinear_taps(env_to_map(camera_ray(px)), int(frame.cube_sizes.x), w);
     vec3 l = bilinear_mix(background_data[i.x].rgb, background_data[i.y].rgb,
                           background_data[i.z].rgb, background_data[i.w].rgb, w);
     return frame.background.rgb * l;

@@ -19,7 +19,25 @@ layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
     vec4 view_axis;       // xyz: unit direction toward the eye of an orthographic camera; w: 1 orthographic, 0 perspective
     uvec4 data_base;      // the first vec4 in env_data of each frame-data slot the frame laid out (index: DATA_* in generated/methods.glsl, from DATA_SLOTS in src/methods/table.rs)
     uvec4 shadow_params;  // ray-traced shadows: x: samples per light, y: the first triangle's vec4 in bvh_data, z: triangles, w: environment samples
+    vec4 env_rotation;    // x, y: cosine and sine of the map's turn about +y (docs/math.md section 5.6); z, w: 0
 } frame;
+
+// World direction w in the environment map's own frame (turned back by
+// the map's turn about +y; right-handed, +z toward +x). Twin: env_to_map
+// in src/env/rotation.rs.
+vec3 env_to_map(vec3 w) {
+    float c = frame.env_rotation.x;
+    float s = frame.env_rotation.y;
+    return vec3(c * w.x - s * w.z, w.y, s * w.x + c * w.z);
+}
+
+// A map-frame direction in the world. Twin: env_to_world in
+// src/env/rotation.rs.
+vec3 env_to_world(vec3 w) {
+    float c = frame.env_rotation.x;
+    float s = frame.env_rotation.y;
+    return vec3(c * w.x + s * w.z, w.y, -s * w.x + c * w.z);
+}
 
 // The unit direction from p toward the eye (V): toward the camera's
 // position, or for an orthographic camera along its axis at every point

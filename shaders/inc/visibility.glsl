@@ -186,8 +186,11 @@ int env_sampler_base() {
 // The visibility ratios of the environment's light per channel, for E_env
 // (f = L max(0, n.w) / pdf, w drawn by the map's importance: texel by the
 // alias table, a point uniform in its face-plane square) from
-// frame.shadow_params.w directions; each ray runs to infinity.
+// frame.shadow_params.w directions; each ray runs to infinity. The
+// directions are drawn in the map's frame (env_to_map) and traced in the
+// world's.
 vec3 env_visibility(vec3 p, vec3 ng, vec3 n, ivec2 px) {
+    vec3 n_map = env_to_map(n);
     int base = env_sampler_base();
     int m = int(frame.cube_sizes.y);
     int texels = 6 * m * m;
@@ -213,25 +216,29 @@ vec3 env_visibility(vec3 p, vec3 ng, vec3 n, ivec2 px) {
         vec3 q = face_point(face, -1.0 + (float(col) + u.y) * h, -1.0 + (float(row) + u.z) * h);
         float len = length(q);
         vec3 d = q / len;
-        float c = dot(n, d);
+        float c = dot(n_map, d);
         if (!(c > 0.0)) {
             continue;
         }
         vec3 f = texel.rgb * (c * h * h / (texel.w * len * len * len));
-        add_sample(f, segment_visible(p, ng, n, d, INFINITE_RAY), lit, total, blocked);
+        add_sample(f, segment_visible(p, ng, n, env_to_world(d), INFINITE_RAY), lit, total, blocked);
     }
     return channel_ratios(lit, total, blocked);
 }
 
 // The same for S_env: directions drawn from the lobe max(0, R.w)^s about
 // R (cos theta = u^(1/(s+1))), so f = L(w) [n.w > 0] (the lobe over its
-// density is constant), L the texel w falls in.
+// density is constant), L the texel w falls in (in the map's frame).
 vec3 env_lobe_visibility(vec3 p, vec3 ng, vec3 n, vec3 r, float s, ivec2 px) {
     int base = env_sampler_base();
     int m = int(frame.cube_sizes.y);
-    vec3 a = abs(r.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
-    vec3 tx = normalize(cross(r, a));
-    vec3 ty = cross(r, tx);
+    // The lobe's frame is built in the map's frame, so that turning the
+    // map and the scene together turns the samples with them.
+    vec3 n_map = env_to_map(n);
+    vec3 r_map = env_to_map(r);
+    vec3 a = abs(r_map.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
+    vec3 tx = normalize(cross(r_map, a));
+    vec3 ty = cross(r_map, tx);
     vec2 shift = sample_shift(px, ENV_LOBE_SHADOW_KEY, frame.counts.y);
     int count = int(frame.shadow_params.w);
     vec3 lit = vec3(0.0);
@@ -242,8 +249,8 @@ vec3 env_lobe_visibility(vec3 p, vec3 ng, vec3 n, vec3 r, float s, ivec2 px) {
         float z = pow(max(u.x, 1e-30), 1.0 / (s + 1.0));
         float sr = sqrt(max(1.0 - z * z, 0.0));
         float phi = 2.0 * PI * u.y;
-        vec3 d = normalize(sr * cos(phi) * tx + sr * sin(phi) * ty + z * r);
-        if (!(dot(n, d) > 0.0)) {
+        vec3 d = normalize(sr * cos(phi) * tx + sr * sin(phi) * ty + z * r_map);
+        if (!(dot(n_map, d) > 0.0)) {
             continue;
         }
         float fs;
@@ -252,7 +259,7 @@ vec3 env_lobe_visibility(vec3 p, vec3 ng, vec3 n, vec3 r, float s, ivec2 px) {
         int col = clamp(int((fs + 1.0) * 0.5 * float(m)), 0, m - 1);
         int row = clamp(int((ft + 1.0) * 0.5 * float(m)), 0, m - 1);
         vec3 f = env_data[base + 2 * ((face * m + row) * m + col)].rgb;
-        add_sample(f, segment_visible(p, ng, n, d, INFINITE_RAY), lit, total, blocked);
+        add_sample(f, segment_visible(p, ng, n, env_to_world(d), INFINITE_RAY), lit, total, blocked);
     }
     return channel_ratios(lit, total, blocked);
 }

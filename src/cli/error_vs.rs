@@ -29,6 +29,9 @@ pub(super) fn error_vs(
 ) -> Result<()> {
     use closedlight::reference::image::{error_image, frame_error, reference_image_textured};
     let (area, textured, env_ref, glossy_ref) = reference_methods(settings, reference)?;
+    if env.is_some() && settings.env_rotation_deg.rem_euclid(360.0) != 0.0 {
+        bail!("--error-vs: the references read the map unturned; render with --env-rotation 0");
+    }
     if settings.area_method.is_some_and(AreaMethod::is_baseline) {
         bail!("--error-vs: the point baseline has no reference; render a closed-form method");
     }

@@ -12,6 +12,7 @@ pub mod dct;
 pub mod importance;
 pub mod load;
 pub mod prefilter;
+pub mod rotation;
 pub mod sh;
 pub mod source;
 

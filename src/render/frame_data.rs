@@ -386,9 +386,12 @@ pub(in crate::render) struct FrameUniform {
     /// Ray-traced shadows: samples per light, the first triangle's vec4 in
     /// the BVH buffer, the triangle count, environment samples.
     pub shadow_params: [u32; 4],
+    /// x, y: the cosine and sine of the map's turn about +y
+    /// (`crate::env::rotation`); z, w: 0.
+    pub env_rotation: [f32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<FrameUniform>() == 192);
+const _: () = assert!(std::mem::size_of::<FrameUniform>() == 208);
 
 /// The frame block of a frame of `scene` (`lights` rectangles shaded,
 /// with a map if `has_env`) in variant `variant`.
@@ -462,6 +465,10 @@ pub(super) fn frame_uniform(
         data_base: data_base.map(|b| b.unwrap_or(0)),
         // Set by the renderer once the BVH is on the GPU.
         shadow_params: [0; 4],
+        env_rotation: {
+            let (c, s) = crate::env::rotation::rotation_cos_sin(s.env_rotation_deg);
+            [c as f32, s as f32, 0.0, 0.0]
+        },
     }
 }
 

@@ -67,6 +67,9 @@ pub struct RenderSettings {
     /// Exposure in EV stops (the HDR image is scaled by `2^EV` before
     /// tone mapping; PNG and window only, the EXR stays linear).
     pub exposure_ev: f32,
+    /// The environment's turn about +y in degrees (right-handed: +z toward
+    /// +x), light and background alike (docs/math.md section 5.6).
+    pub env_rotation_deg: f64,
     /// The tone-mapping operator (PNG and window only).
     pub tonemap: Tonemap,
     /// What uncovered pixels show (the environment needs a map; without
@@ -156,6 +159,7 @@ impl Default for RenderSettings {
             env_method: None,
             env_phong_method: None,
             exposure_ev: 0.0,
+            env_rotation_deg: 0.0,
             tonemap: Tonemap::PbrNeutral,
             background: Background::default(),
             shadows: Shadows::parse_frame(crate::methods::defaults::VIEW_SHADOWS)
@@ -317,10 +321,26 @@ pub struct Frame {
     pub variant: Variant,
 }
 
-/// Refuses a frame the shaders cannot draw: non-integer shininess for an
+/// Refuses a frame the driver named `device` would render wrong (a
+/// technique's `driver_limit`).
+fn check_driver(device: &str, s: &RenderSettings, has_env: bool) -> Result<(), RenderError> {
+    match s.env_phong_method.filter(|_| has_env) {
+        Some(m) => m.check_driver(device).map_err(RenderError::Unsupported),
+        None => Ok(()),
+    }
+}
+
+/// Refuses a frame the shaders cannot draw: one the driver named `device`
+/// would render wrong ([`check_driver`]), non-integer shininess for an
 /// integer-only method, a two-sided textured light, too many lights, an
 /// image size out of range.
-fn check_frame(scene: &Scene, s: &RenderSettings, variant: Variant) -> Result<(), RenderError> {
+fn check_frame(
+    scene: &Scene,
+    s: &RenderSettings,
+    variant: Variant,
+    (device, has_env): (&str, bool),
+) -> Result<(), RenderError> {
+    check_driver(device, s, has_env)?;
     // The frame's methods that take only integer shininess (a textured
     // method where the frame shades textured lights).
     let integer_only = [

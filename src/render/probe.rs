@@ -210,6 +210,8 @@ impl Renderer {
             cube_sizes: [1, 0, 0, 0],
             view_axis: [0.0; 4],
             data_base: self.data_base.map(|b| b.unwrap_or(0)),
+            // The probe's directions are the map's own.
+            env_rotation: [1.0, 0.0, 0.0, 0.0],
         };
         self.uniforms.write(&[uniform]);
         let pool = DescriptorPool::new(&gpu, "probe descriptors", 1)?;

@@ -327,11 +327,7 @@ impl Renderer {
             variant.accumulate = false;
             variant.fused_tonemap = !s.readback.hdr && !variant.denoise;
         }
-        super::check_frame(scene, s, variant)?;
-        if let Some(m) = s.env_phong_method.filter(|_| env.is_some()) {
-            m.check_driver(&self.gpu.device_name)
-                .map_err(RenderError::Unsupported)?;
-        }
+        super::check_frame(scene, s, variant, (&self.gpu.device_name, env.is_some()))?;
         self.lighting_pipeline(variant)?;
         let gbuffer_variant = gbuffer_variant(scene, variant);
         self.gbuffer_pipeline(gbuffer_variant)?;

@@ -394,6 +394,7 @@ fn measure(
                 env_method: row.env,
                 env_phong_method: row.glossy,
                 exposure_ev: 0.0,
+                env_rotation_deg: 0.0,
                 tonemap: Default::default(),
                 background: Default::default(),
                 shadows: row.shadows,

@@ -81,6 +81,7 @@ pub fn render(
         env_method,
         env_phong_method: None,
         exposure_ev: 0.0,
+        env_rotation_deg: 0.0,
         tonemap: Default::default(),
         background: Default::default(),
         // The oracle is the unshadowed closed form (tests/shadows.rs
