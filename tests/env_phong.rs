@@ -142,6 +142,7 @@ fn every_glossy_method_matches_its_twin() {
             env: &env,
             diffuse: None,
             glossy: Some(m),
+            turn: closedlight::env::rotation::UNTURNED,
         };
         let (worst, p99, median, count) =
             compare(&frame, &|i| oracle(&frame, i, &scene, None, Some(light)));
@@ -245,6 +246,37 @@ fn turning_the_map_with_the_eye_changes_nothing() {
         median_wrong > 1e-2,
         "the wrong sense passes: {median_wrong:.1e}"
     );
+    // The f64 reference turns the map too (`EnvLight::turn`, for
+    // `--error-vs` and the error view): a turned frame, unshadowed, holds
+    // its twin as an unturned one does (every_glossy_method_matches_its_twin
+    // allows 5e-5 for prefiltered), at an angle that is no quarter turn.
+    // Measured: worst 8.4e-7; against an unturned reference it fails.
+    let deg = 37.0;
+    let s = RenderSettings {
+        shadows: closedlight::render::Shadows::Off,
+        ..settings(deg)
+    };
+    let frame = render_with(&front, Some(&env), &s);
+    let light = EnvLight {
+        env: &env,
+        diffuse: s.env_method,
+        glossy: s.env_phong_method,
+        turn: closedlight::env::rotation::rotation_cos_sin(deg),
+    };
+    let (worst, p99, median, count) =
+        compare(&frame, &|i| oracle(&frame, i, &front, None, Some(light)));
+    eprintln!(
+        "turned by {deg} against its twin: worst {worst:.1e} p99 {p99:.1e} median {median:.1e} over {count}"
+    );
+    assert!(count > 1000 && worst < 5e-5, "worst {worst:.1e}");
+    let unturned_light = EnvLight {
+        turn: closedlight::env::rotation::UNTURNED,
+        ..light
+    };
+    let (wrong, _, _, _) = compare(&frame, &|i| {
+        oracle(&frame, i, &front, None, Some(unturned_light))
+    });
+    assert!(wrong > 1e-2, "an unturned reference passes: {wrong:.1e}");
 }
 
 /// On llvmpipe `env-phong-blocks` above K = 16 passes the driver's 65535
@@ -422,6 +454,7 @@ fn orthographic_views_reflect_along_the_camera_axis() {
         env: &env,
         diffuse: None,
         glossy: Some(m),
+        turn: closedlight::env::rotation::UNTURNED,
     };
     let (worst, p99, _, count) = compare(&frame, &|i| oracle(&frame, i, &scene, None, Some(light)));
     let mut toward_position = scene.clone();

@@ -400,3 +400,50 @@ fn memory_stays_flat_over_frames() {
         "peak RSS {few} KB after 5 frames, {many} KB after 45"
     );
 }
+
+/// `--env-spin`: the map turns with wall-clock time from `--env-rotation`
+/// (every frame's turn in its JSON record), and the still view does not
+/// accumulate while it turns (each frame one sample).
+#[test]
+fn the_environment_spins_and_the_view_does_not_accumulate() {
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 640x480x24"])
+        .arg(env!("CARGO_BIN_EXE_closedlight"))
+        .args([
+            "view",
+            "--frames",
+            "3",
+            "--size",
+            "64x48",
+            "--validation",
+            "--json",
+            "--env-rotation",
+            "10",
+            "--env-spin",
+            "3600",
+        ])
+        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+        .output()
+        .expect("xvfb-run (Debian package xvfb; .ci/run installs it)");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let frames = line["frames"].as_array().expect("frames");
+    let turns: Vec<f64> = frames
+        .iter()
+        .map(|f| f["env_rotation_deg"].as_f64().unwrap())
+        .collect();
+    let samples: Vec<u64> = frames
+        .iter()
+        .map(|f| f["samples"].as_u64().unwrap())
+        .collect();
+    // The first frame at the start; each later one turned by 3600 degrees
+    // a second times the time between them (a frame takes milliseconds).
+    assert_eq!(turns[0], 10.0, "{turns:?}");
+    assert!(turns[1] != turns[0] && turns[2] != turns[1], "{turns:?}");
+    assert_eq!(samples, [1, 1, 1], "{line}");
+}

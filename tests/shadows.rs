@@ -364,6 +364,7 @@ fn exact_lambert(frame: &Frame, s: &Scene) -> Vec<[f64; 3]> {
             bvh: &bvh,
             env: None,
             samples: Samples::Reference,
+            turn: closedlight::env::rotation::UNTURNED,
         }),
         None,
     )
@@ -414,6 +415,7 @@ fn the_ray_traced_visibility_matches_its_twin() {
             width: w,
             seed: RenderSettings::default().seed,
         },
+        turn: closedlight::env::rotation::UNTURNED,
     };
     let exact = reference_image(
         &on,
@@ -565,6 +567,7 @@ fn the_environment_is_shadowed_like_its_twin_and_converges() {
         env: &env,
         diffuse: Some(EnvMethod::Dct(8)),
         glossy: Some(EnvPhongMethod::Prefiltered(16)),
+        turn: closedlight::env::rotation::UNTURNED,
     };
     let bvh = Bvh::from_scene(&s).unwrap();
     let sampler = EnvSampler::new(&env.cube);
@@ -572,6 +575,7 @@ fn the_environment_is_shadowed_like_its_twin_and_converges() {
         bvh: &bvh,
         env: Some(&sampler),
         samples,
+        turn: closedlight::env::rotation::UNTURNED,
     };
     let off = gpu_common::render_with(&s, Some(&env), &settings(Shadows::Off));
     // 1. The twin, at rt:8.

@@ -29,9 +29,6 @@ pub(super) fn error_vs(
 ) -> Result<()> {
     use closedlight::reference::image::{error_image, frame_error, reference_image_textured};
     let (area, textured, env_ref, glossy_ref) = reference_methods(settings, reference)?;
-    if env.is_some() && settings.env_rotation_deg.rem_euclid(360.0) != 0.0 {
-        bail!("--error-vs: the references read the map unturned; render with --env-rotation 0");
-    }
     if settings.area_method.is_some_and(AreaMethod::is_baseline) {
         bail!("--error-vs: the point baseline has no reference; render a closed-form method");
     }
@@ -57,13 +54,15 @@ pub(super) fn error_vs(
         env: e,
         diffuse: env_ref,
         glossy: glossy_ref,
+        turn: closedlight::env::rotation::rotation_cos_sin(settings.env_rotation_deg),
     });
     // The truth shadows the map too (PCSS does not: that is its error).
     let occluders = shadows
         .is_on()
         .then(|| closedlight::reference::visibility::Occluders::new(scene, env))
         .transpose()?;
-    let occlusion = occluders.as_ref().map(|o| o.exact());
+    let turn = closedlight::env::rotation::rotation_cos_sin(settings.env_rotation_deg);
+    let occlusion = occluders.as_ref().map(|o| o.exact().turned(turn));
     let name = if shadows.is_on() {
         format!("{name},{}", shadows.reference())
     } else {
@@ -89,7 +88,8 @@ pub(super) fn error_vs(
                 shadow: occlusion,
             };
             let scale = scene.environment.as_ref().map_or(1.0, |e| e.intensity);
-            let background = background_along(settings.background, env.map(|e| &e.cube), scale);
+            let along = background_along(settings.background, env.map(|e| &e.cube), scale);
+            let background = |d| along(closedlight::env::rotation::env_to_map(d, turn));
             let surfaces = SceneSurfaces::new(scene)?;
             let size = (frame.width, frame.height);
             let refs = footprint_image(scene, &surfaces, size, fp, lights, &background);

@@ -8,6 +8,9 @@
 
 use glam::DVec3;
 
+/// The cosine and sine of no turn.
+pub const UNTURNED: (f64, f64) = (1.0, 0.0);
+
 /// The cosine and sine of `degrees`, exact at multiples of 90 (so a
 /// quarter turn maps the axes onto each other without rounding).
 pub fn rotation_cos_sin(degrees: f64) -> (f64, f64) {

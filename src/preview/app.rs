@@ -30,6 +30,10 @@ pub(super) struct App {
     pub frames_left: Option<usize>,
     pub validation: bool,
     pub orbit_degrees: f64,
+    /// Degrees a second the environment turns (`--env-spin`), and when it
+    /// last turned.
+    pub env_spin: f64,
+    pub spun_at: Option<std::time::Instant>,
     /// When the first frame (which compiles the pipelines) ended: the fps clock.
     pub started: Option<std::time::Instant>,
     /// Seconds from `started` to the end of the latest frame.
@@ -198,6 +202,7 @@ impl App {
                 samples: settings.accumulate.map_or(1, |k| k + 1),
                 shadows: settings.shadows.to_string(),
                 denoise: settings.denoise.to_string(),
+                env_rotation_deg: settings.env_rotation_deg,
             });
         }
         let now = std::time::Instant::now();
@@ -236,7 +241,7 @@ impl App {
 
     /// Before a frame: the next scripted key (from the second frame on),
     /// the scene file reloaded if it changed (the user's view kept), the
-    /// orbit turned.
+    /// orbit and the environment's spin turned.
     fn advance(&mut self) -> Result<()> {
         if self.drawn > 0
             && let Some(k) = self.script.pop_front()
@@ -264,6 +269,15 @@ impl App {
         if self.orbit_degrees != 0.0 && self.drawn > 0 {
             // `orbit` turns by -dx / 100 radians.
             self.orbit(-self.orbit_degrees.to_radians() * 100.0, 0.0);
+        }
+        if self.env_spin != 0.0 {
+            let now = std::time::Instant::now();
+            if let Some(then) = self.spun_at {
+                let turned = self.env_spin * now.duration_since(then).as_secs_f64();
+                self.settings.env_rotation_deg =
+                    (self.settings.env_rotation_deg + turned).rem_euclid(360.0);
+            }
+            self.spun_at = Some(now);
         }
         Ok(())
     }

@@ -310,9 +310,12 @@ impl Controls {
                     None => format!("{}{filtered}", s.shadows),
                 }
             },
-            match s.background {
-                Background::Environment { .. } => "environment",
-                Background::Colour(_) => "colour",
+            match (s.background, self.has_env) {
+                (Background::Environment { .. }, true) if s.env_rotation_deg != 0.0 => {
+                    format!("environment (turned {:.1} deg)", s.env_rotation_deg)
+                }
+                (Background::Environment { .. }, _) => "environment".into(),
+                (Background::Colour(_), _) => "colour".into(),
             },
             if self.error_view { "   ERROR VIEW" } else { "" }
         ));

@@ -44,6 +44,8 @@ pub struct PreviewOptions {
     pub validation: bool,
     /// Turn the camera about its up axis by this many degrees per frame.
     pub orbit_degrees: f64,
+    /// Turn the environment about +y by this many degrees a second.
+    pub env_spin: f64,
     /// Keys to play, one a frame from the second frame on.
     pub keys: Vec<String>,
     /// Write each presented frame to this folder.
@@ -78,6 +80,8 @@ pub struct FrameRecord {
     pub shadows: String,
     /// The ratio's filter (`off`, `atrous:K`; it acts on `rt` shadows only).
     pub denoise: String,
+    /// The environment's turn about +y, degrees (`--env-spin` moves it).
+    pub env_rotation_deg: f64,
 }
 
 impl PreviewStats {
@@ -115,6 +119,7 @@ pub fn run(
         frames,
         validation,
         orbit_degrees,
+        env_spin,
         keys,
         key_frames,
         record_frames,
@@ -168,6 +173,8 @@ pub fn run(
         frames_left: frames,
         validation,
         orbit_degrees,
+        env_spin,
+        spun_at: None,
         started: None,
         seconds: 0.0,
         state: None,

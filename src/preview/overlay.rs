@@ -93,13 +93,15 @@ pub(super) fn error_view(
             .env_method
             .map(closedlight::technique::EnvMethod::reference),
         glossy: glossy.map(closedlight::technique::EnvPhongMethod::reference),
+        turn: closedlight::env::rotation::rotation_cos_sin(s.env_rotation_deg),
     });
     let occluders = s
         .shadows
         .is_on()
         .then(|| closedlight::reference::visibility::Occluders::new(scene, env))
         .transpose()?;
-    let occlusion = occluders.as_ref().map(|o| o.exact());
+    let turn = closedlight::env::rotation::rotation_cos_sin(s.env_rotation_deg);
+    let occlusion = occluders.as_ref().map(|o| o.exact().turned(turn));
     // Textured lights against their texel sums (their method's quantity).
     let textured = s.textured_method.map(|m| m.reference());
     let methods = (area, textured);

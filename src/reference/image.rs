@@ -38,6 +38,9 @@ pub struct EnvLight<'a> {
     pub env: &'a Environment,
     pub diffuse: Option<EnvMethod>,
     pub glossy: Option<EnvPhongMethod>,
+    /// The map's turn about +y as a cosine and sine
+    /// ([`crate::env::rotation`]; the frame's `env_rotation_deg`).
+    pub turn: (f64, f64),
 }
 
 impl<'a> EnvLight<'a> {
@@ -47,11 +50,13 @@ impl<'a> EnvLight<'a> {
             env,
             diffuse: Some(method),
             glossy: None,
+            turn: crate::env::rotation::UNTURNED,
         }
     }
 }
 use super::surface::Surface;
 use super::visibility::{Occlusion, Receiver};
+use crate::env::rotation::env_to_map;
 
 /// The outgoing radiance at pixel `i` of `frame` (whose G-buffer AOVs were
 /// read back) by `area` for the scene's rectangle lights (its Lambert
@@ -238,7 +243,11 @@ pub fn surface_radiance(
     if let (Some(light), Some(e)) = (env, scene.environment.as_ref()) {
         incident.env_intensity = e.intensity;
         if let Some(m) = light.diffuse {
-            incident.e_env = light.env.evaluate(m, n, seed).map_or([0.0; 3], |x| x.rgb);
+            let n_map = env_to_map(n, light.turn);
+            incident.e_env = light
+                .env
+                .evaluate(m, n_map, seed)
+                .map_or([0.0; 3], |x| x.rgb);
             if let Some(o) = shadow.filter(|_| incident.e_env.iter().any(|&c| c > 0.0)) {
                 let v = o.env_visibility(&x, px);
                 incident.e_env = std::array::from_fn(|c| incident.e_env[c] * v[c]);
@@ -252,7 +261,10 @@ pub fn surface_radiance(
             incident.s_env = light
                 .env
                 .prepare_lobe(m)
-                .and_then(|p| p.eval(n, r, shininess, seed))
+                .and_then(|p| {
+                    let t = light.turn;
+                    p.eval(env_to_map(n, t), env_to_map(r, t), shininess, seed)
+                })
                 .map_or([0.0; 3], |x| x.rgb);
             if let Some(o) = shadow.filter(|_| incident.s_env.iter().any(|&c| c > 0.0)) {
                 // At the shininess the shader takes S_env at (rounded, clamped).

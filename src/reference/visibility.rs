@@ -8,6 +8,7 @@
 
 use crate::bvh::Bvh;
 use crate::env::importance::EnvSampler;
+use crate::env::rotation::{UNTURNED, env_to_map, env_to_world};
 use crate::rng::Rng;
 use crate::scene::{Punctual, PunctualLight};
 use crate::shading::Emitter;
@@ -169,6 +170,10 @@ pub struct Occlusion<'a> {
     pub bvh: &'a Bvh,
     pub env: Option<&'a EnvSampler>,
     pub samples: Samples,
+    /// The map's turn about +y as a cosine and sine: the environment's
+    /// directions are drawn in the map's frame and traced turned into the
+    /// world's ([`crate::env::rotation`]).
+    pub turn: (f64, f64),
 }
 
 /// Sample weight `f` into the sums (`add_sample` in the shader).
@@ -214,6 +219,7 @@ impl Occluders {
             bvh: &self.bvh,
             env: self.env.as_ref(),
             samples: Samples::Reference,
+            turn: UNTURNED,
         }
     }
 }
@@ -249,6 +255,11 @@ const ENV_SHADOW_KEY: u32 = 0x51ed5;
 const ENV_LOBE_SHADOW_KEY: u32 = 0x10be5;
 
 impl Occlusion<'_> {
+    /// The same, under a map turned by the cosine and sine `turn`.
+    pub fn turned(self, turn: (f64, f64)) -> Self {
+        Occlusion { turn, ..self }
+    }
+
     fn rng(px: (u32, u32), key: u32) -> Rng {
         Rng::new(((px.1 as u64) << 32 | px.0 as u64) ^ (key as u64) << 20)
     }
@@ -381,15 +392,17 @@ impl Occlusion<'_> {
             return [1.0; 3];
         };
         let (mut lit, mut total, mut blocked) = ([0.0; 3], [0.0; 3], false);
+        let n_map = env_to_map(x.n, self.turn);
         for (u, keep) in self.env_points(px, ENV_SHADOW_KEY, 3) {
             let smp = sampler.sample(u, keep);
-            let c = x.n.dot(smp.w);
+            let c = n_map.dot(smp.w);
             if !(c > 0.0) {
                 continue;
             }
             let l = sampler.radiance[smp.texel];
             let f: [f64; 3] = std::array::from_fn(|k| l[k] * c / smp.pdf);
-            let reached = segment_visible(self.bvh, x, smp.w, INFINITE_RAY);
+            let world = env_to_world(smp.w, self.turn);
+            let reached = segment_visible(self.bvh, x, world, INFINITE_RAY);
             add_sample(f, reached, &mut lit, &mut total, &mut blocked);
         }
         channel_ratios(lit, total, blocked)
@@ -401,7 +414,8 @@ impl Occlusion<'_> {
         let Some(sampler) = self.env else {
             return [1.0; 3];
         };
-        let r = x.r;
+        // The lobe's frame in the map's frame, as the shader.
+        let (r, n_map) = (env_to_map(x.r, self.turn), env_to_map(x.n, self.turn));
         let a = if r.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
         let tx = r.cross(a).normalize();
         let ty = r.cross(tx);
@@ -412,11 +426,12 @@ impl Occlusion<'_> {
             let sr = (1.0 - z * z).max(0.0).sqrt();
             let phi = std::f64::consts::TAU * u.y;
             let d = (sr * phi.cos() * tx + sr * phi.sin() * ty + z * r).normalize();
-            if !(x.n.dot(d) > 0.0) {
+            if !(n_map.dot(d) > 0.0) {
                 continue;
             }
             let f = sampler.radiance[sampler.texel_of(d)];
-            let reached = segment_visible(self.bvh, x, d, INFINITE_RAY);
+            let world = env_to_world(d, self.turn);
+            let reached = segment_visible(self.bvh, x, world, INFINITE_RAY);
             add_sample(f, reached, &mut lit, &mut total, &mut blocked);
         }
         channel_ratios(lit, total, blocked)

@@ -129,6 +129,7 @@ fn reference(
             env: e,
             diffuse: base.env_method.map(EnvMethod::reference),
             glossy: base.env_phong_method.map(EnvPhongMethod::reference),
+            turn: crate::env::rotation::UNTURNED,
         }),
         shadow: Some(occluders.exact()),
     };

@@ -176,6 +176,7 @@ impl RefKind {
                 env: e,
                 diffuse: None,
                 glossy: Some(env_phong::SOURCE_REFERENCE),
+                turn: crate::env::rotation::UNTURNED,
             }),
             RefKind::Lambert
             | RefKind::Phong
@@ -228,6 +229,7 @@ impl RefKind {
                 env,
                 diffuse: None,
                 glossy: Some(env_phong::REFERENCE),
+                turn: crate::env::rotation::UNTURNED,
             }),
             RefKind::Lambert
             | RefKind::Phong

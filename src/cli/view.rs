@@ -1,0 +1,149 @@
+//! `closedlight view`'s arguments and entry point: the scene and methods
+//! as `render` takes them ([`ViewArgs::render_args`]), then the preview
+//! window ([`crate::preview`]).
+
+use super::{DEFAULT_ENV_PHONG, DEFAULT_TEXTURED, LookArgs, RenderArgs, prepare};
+use anyhow::{Result, bail};
+use closedlight::methods::defaults::{self, VIEW_SHADOWS};
+use std::path::PathBuf;
+
+/// `closedlight view`'s arguments.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ViewArgs {
+    /// Scene file (TOML), or a glTF model; omit it for the built-in demo.
+    pub scene: Option<PathBuf>,
+    /// Environment map (equirect EXR/HDR) to use instead of the scene's.
+    #[arg(long)]
+    pub env: Option<PathBuf>,
+    /// Window size WIDTHxHEIGHT.
+    #[arg(long, default_value = "512x512")]
+    pub size: String,
+    /// Area-light method (as for render).
+    #[arg(long, default_value = defaults::AREA, long_help = closedlight::methods::render_area_help())]
+    pub area_method: String,
+    /// Textured-light method (as for render).
+    #[arg(long, default_value = DEFAULT_TEXTURED, long_help = closedlight::methods::render_textured_help())]
+    pub textured_method: String,
+    /// Environment method (as for render).
+    #[arg(long, default_value = defaults::VIEW_ENV, long_help = closedlight::methods::render_env_help())]
+    pub env_method: String,
+    /// Glossy environment method (as for render).
+    #[arg(long, default_value = DEFAULT_ENV_PHONG, long_help = closedlight::methods::render_env_phong_help())]
+    pub env_phong_method: String,
+    #[command(flatten)]
+    pub look: LookArgs,
+    /// Quit after this many frames (0: run until the window is closed); at exit, print one
+    /// JSON line with frames_drawn, fps and max_rss_kb.
+    #[arg(long, default_value_t = 0)]
+    pub frames: usize,
+    /// With --frames: the JSON line also lists each frame (`frames`: its GPU pass times in
+    /// ms, size, samples a pixel and shadow mode), so a frame-time budget can be checked
+    /// without a window.
+    #[arg(long, requires = "frames")]
+    pub json: bool,
+    /// Turn the camera about its target by this many degrees per frame (about the up
+    /// axis), so that every frame is rendered anew: a benchmark of the whole frame.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub orbit: f64,
+    /// Turn the environment about the up axis by this many degrees a second of wall-clock
+    /// time, from --env-rotation (right-handed: +z toward +x; docs/math.md section 5.6):
+    /// its light, reflections, shadow rays and background turn together, nothing is
+    /// precomputed again, and the still view does not accumulate while it turns.
+    #[arg(
+        long,
+        value_name = "DEG_PER_S",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub env_spin: f64,
+    /// Enable the Vulkan validation layer; any message it reports ends the preview with an error.
+    #[arg(long)]
+    pub validation: bool,
+    /// Keys to play, comma-separated, one a frame from the second frame on (as typed:
+    /// `a,e,+,s,b,x,h`); for scripted runs and tests.
+    #[arg(long, value_delimiter = ',')]
+    pub keys: Vec<String>,
+    /// Write each presented frame (the image with its overlays) to DIR/frame-NNN.png.
+    #[arg(long, value_name = "DIR")]
+    pub key_frames: Option<PathBuf>,
+}
+
+impl ViewArgs {
+    /// The same scene and methods as `render` would take them.
+    pub fn render_args(&self) -> RenderArgs {
+        RenderArgs {
+            scene: self.scene.clone(),
+            env: self.env.clone(),
+            out: PathBuf::new(),
+            size: self.size.clone(),
+            area_method: self.area_method.clone(),
+            textured_method: self.textured_method.clone(),
+            env_method: self.env_method.clone(),
+            env_phong_method: self.env_phong_method.clone(),
+            aov: false,
+            timings: false,
+            error_vs: None,
+            error_out: None,
+            footprint: None,
+            frames: self.frames,
+            spp: 1,
+            filter: "box".into(),
+            quiet: true,
+            look: LookArgs {
+                shadows: self.look.shadows.clone().or(Some(VIEW_SHADOWS.into())),
+                ..self.look.clone()
+            },
+            seed: 1,
+            validation: self.validation,
+        }
+    }
+}
+
+/// `closedlight view`: the same scene in a window (see [`crate::preview`]).
+pub fn view(v: &ViewArgs) -> Result<()> {
+    let a = &v.render_args();
+    let p = prepare(a)?;
+    let frames = (a.frames > 0).then_some(a.frames);
+    if !v.env_spin.is_finite() {
+        bail!(
+            "--env-spin must be a finite number of degrees a second, got {}",
+            v.env_spin
+        );
+    }
+    if !v.orbit.is_finite() {
+        bail!(
+            "--orbit must be a finite number of degrees, got {}",
+            v.orbit
+        );
+    }
+    let stats = crate::preview::run(
+        p.scene,
+        p.env,
+        p.settings,
+        crate::preview::PreviewOptions {
+            frames,
+            validation: a.validation,
+            orbit_degrees: v.orbit,
+            env_spin: v.env_spin,
+            keys: v.keys.clone(),
+            key_frames: v.key_frames.clone(),
+            record_frames: v.json,
+            reload: a.scene.clone().map(|path| {
+                let args = a.clone();
+                crate::preview::Reload::new(path, Box::new(move || prepare(&args).map(|p| p.scene)))
+            }),
+        },
+    )?;
+    if frames.is_some() {
+        let mut line = serde_json::json!({
+            "frames_drawn": stats.frames_drawn,
+            "fps": stats.fps(),
+            "max_rss_kb": crate::preview::max_rss_kb(),
+        });
+        if v.json {
+            line["frames"] = serde_json::to_value(&stats.frames)?;
+        }
+        println!("{line}");
+    }
+    Ok(())
+}
