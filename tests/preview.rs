@@ -101,6 +101,8 @@ fn keys_switch_methods_live_and_every_frame_passes_validation() {
     // frame without a key must repeat the one before it exactly: the error
     // view, made once for its camera and methods, covers the frame (the
     // still samples under it are a_still_view_converges_to_render_spp's).
+    // Without a frame budget: each frame after a key would be a moving one,
+    // rendered smaller (the_frame_budget_shrinks_moving_frames_only).
     let dir = cache_dir().with_extension("keys");
     let _ = std::fs::remove_dir_all(&dir);
     let env = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/env/studio.exr");
@@ -108,7 +110,15 @@ fn keys_switch_methods_live_and_every_frame_passes_validation() {
         .args(["-a", "-s", "-screen 0 640x480x24"])
         .arg(env!("CARGO_BIN_EXE_closedlight"))
         .args(["view", "--frames", "8", "--size", "160x160", "--validation"])
-        .args(["--env", env, "--keys", "A,e,+,s,x", "--key-frames"])
+        .args([
+            "--env",
+            env,
+            "--keys",
+            "A,e,+,s,x",
+            "--target-fps",
+            "0",
+            "--key-frames",
+        ])
         .arg(&dir)
         .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
         .output()
@@ -446,4 +456,44 @@ fn the_environment_spins_and_the_view_does_not_accumulate() {
     assert_eq!(turns[0], 10.0, "{turns:?}");
     assert!(turns[1] != turns[0] && turns[2] != turns[1], "{turns:?}");
     assert_eq!(samples, [1, 1, 1], "{line}");
+}
+
+/// `--target-fps`: a moving view renders smaller once a frame is over
+/// the budget (here an impossible 1000 fps: down to a quarter of each side
+/// after the first frame), a still view at the window's size whatever the
+/// budget, and `--target-fps 0` always at the window's size.
+#[test]
+fn the_frame_budget_shrinks_moving_frames_only() {
+    let run = |extra: &[&str]| {
+        let out = Command::new("xvfb-run")
+            .args(["-a", "-s", "-screen 0 640x480x24"])
+            .arg(env!("CARGO_BIN_EXE_closedlight"))
+            .args(["view", "--frames", "4", "--size", "128x96", "--validation"])
+            .args(["--json", "--env-method", "sh:2", "--shadows", "off"])
+            .args(extra)
+            .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+            .output()
+            .expect("xvfb-run (Debian package xvfb; .ci/run installs it)");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let line: serde_json::Value =
+            serde_json::from_str(String::from_utf8_lossy(&out.stdout).trim()).unwrap();
+        line["frames"]
+            .as_array()
+            .expect("frames")
+            .iter()
+            .map(|f| (f["width"].as_u64().unwrap(), f["height"].as_u64().unwrap()))
+            .collect::<Vec<_>>()
+    };
+    let full = (128, 96);
+    let moving = run(&["--orbit", "5", "--target-fps", "1000"]);
+    assert_eq!(moving[0], full, "no frame measured yet: {moving:?}");
+    assert!(moving[1..].iter().all(|&s| s == (32, 24)), "{moving:?}");
+    let still = run(&["--target-fps", "1000"]);
+    assert!(still.iter().all(|&s| s == full), "{still:?}");
+    let unbudgeted = run(&["--orbit", "5", "--target-fps", "0"]);
+    assert!(unbudgeted.iter().all(|&s| s == full), "{unbudgeted:?}");
 }

@@ -56,6 +56,13 @@ pub struct ViewArgs {
         allow_negative_numbers = true
     )]
     pub env_spin: f64,
+    /// The frame rate to hold while the view moves: moving frames render at a fraction
+    /// of the window's size (at least 1/4 of each side) chosen from the GPU time of the
+    /// frames before, stretched to the window bilinearly; a still view renders at full
+    /// size and accumulates (docs/rendering.md, "The preview's frame budget"). 0: every
+    /// frame at the window's size.
+    #[arg(long, value_name = "F", default_value_t = 30.0)]
+    pub target_fps: f64,
     /// Enable the Vulkan validation layer; any message it reports ends the preview with an error.
     #[arg(long)]
     pub validation: bool,
@@ -104,6 +111,12 @@ pub fn view(v: &ViewArgs) -> Result<()> {
     let a = &v.render_args();
     let p = prepare(a)?;
     let frames = (a.frames > 0).then_some(a.frames);
+    if !(v.target_fps.is_finite() && v.target_fps >= 0.0) {
+        bail!(
+            "--target-fps must be a finite rate >= 0, got {}",
+            v.target_fps
+        );
+    }
     if !v.env_spin.is_finite() {
         bail!(
             "--env-spin must be a finite number of degrees a second, got {}",
@@ -125,6 +138,7 @@ pub fn view(v: &ViewArgs) -> Result<()> {
             validation: a.validation,
             orbit_degrees: v.orbit,
             env_spin: v.env_spin,
+            target_fps: v.target_fps,
             keys: v.keys.clone(),
             key_frames: v.key_frames.clone(),
             record_frames: v.json,

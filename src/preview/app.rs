@@ -34,6 +34,8 @@ pub(super) struct App {
     /// last turned.
     pub env_spin: f64,
     pub spun_at: Option<std::time::Instant>,
+    /// The moving frames' resolution (`--target-fps`).
+    pub budget: super::budget::FrameBudget,
     /// When the first frame (which compiles the pipelines) ended: the fps clock.
     pub started: Option<std::time::Instant>,
     /// Seconds from `started` to the end of the latest frame.
@@ -135,36 +137,11 @@ impl App {
             return Ok(());
         }
         self.advance()?;
-        let Some((extent, bgra)) = self.fit_swapchain()? else {
+        let Some((extent, bgra, linear)) = self.fit_swapchain()? else {
             return Ok(());
         };
-        let mut settings = self.settings.clone();
-        settings.width = extent.width;
-        settings.height = extent.height;
-        // While nothing moves the view converges to `render --spp`'s
-        // picture: a frame with a new scene, camera or settings is one
-        // sample at pixel centres (the fused frame of a moving view); each
-        // frame after it with the same ones is sample j = 0, 1, ... of
-        // `render --spp` (its sub-pixel offset through the box filter, seed
-        // + j) added to a running mean that sample 0 starts.
-        let key = format!("{settings:?} {:?} {}", self.scene.camera, self.reloads);
-        let k = match &self.still {
-            Some((last, k)) if *last == key => *k + 1,
-            _ => 0,
-        };
-        self.still = Some((key, k));
-        if let Some(j) = k.checked_sub(1) {
-            settings.accumulate = Some(j.min(MAX_ACCUMULATED));
-            settings.seed = settings.seed.wrapping_add(j);
-            settings.jitter = PixelFilter::Box.subpixel_offset(j);
-        }
-        // The window shows the GPU image itself: nothing is read back
-        // (but the LDR image when each frame is written out).
-        settings.readback = Readback {
-            ldr: self.key_frames.is_some(),
-            ..Readback::NONE
-        };
-        let copies = self.overlays(&settings, extent, bgra)?;
+        let (settings, full, moving) = self.frame_settings(extent);
+        let copies = self.overlays(&full, (settings.width, settings.height), extent, bgra)?;
         let gpu = self.gpu.clone();
         let state = self.state.as_mut().expect("checked above");
         let sc = state.swapchain.as_ref().expect("swapchain");
@@ -181,7 +158,7 @@ impl App {
         let image = sc.images[index as usize];
         let device = gpu.device.clone();
         let mut record = |cmd: vk::CommandBuffer, ldr: &Image| {
-            swapchain::record_present(&device, cmd, ldr, image, extent, &copies)
+            swapchain::record_present(&device, cmd, ldr, (image, extent, linear), &copies)
         };
         let frame = self.renderer.render_and_present(
             &self.scene,
@@ -194,6 +171,9 @@ impl App {
             }),
         )?;
         self.timings = frame.timings;
+        if let Some(t) = frame.timings.filter(|_| moving) {
+            self.budget.update(t.total_ms);
+        }
         if self.record_frames {
             self.records.push(super::FrameRecord {
                 timings: frame.timings,
@@ -203,6 +183,7 @@ impl App {
                 shadows: settings.shadows.to_string(),
                 denoise: settings.denoise.to_string(),
                 env_rotation_deg: settings.env_rotation_deg,
+                scale: settings.width as f64 / extent.width as f64,
             });
         }
         let now = std::time::Instant::now();
@@ -218,7 +199,13 @@ impl App {
                 layers.push(&o.image);
             }
             layers.extend(self.text.as_ref().map(|o| &o.image));
-            write_presented(dir, self.drawn, &frame, &layers)?;
+            write_presented(
+                dir,
+                self.drawn,
+                &frame,
+                (extent.width, extent.height),
+                &layers,
+            )?;
         }
         swapchain::present(&gpu, state, index)?;
         if self.validation {
@@ -237,6 +224,46 @@ impl App {
         }
         self.seconds = self.started.map_or(0.0, |t| t.elapsed().as_secs_f64());
         Ok(())
+    }
+
+    /// The settings of the next frame in a window of `extent`: the frame's
+    /// (at the budget's size if it moves, a still sample if not), the same
+    /// at the window's size (the overlays'), and whether it moves.
+    fn frame_settings(&mut self, extent: vk::Extent2D) -> (RenderSettings, RenderSettings, bool) {
+        let mut settings = self.settings.clone();
+        settings.width = extent.width;
+        settings.height = extent.height;
+        let full = settings.clone();
+        // While nothing moves the view converges to `render --spp`'s
+        // picture: a frame with a new scene, camera or settings is one
+        // sample at pixel centres (the fused frame of a moving view); each
+        // frame after it with the same ones is sample j = 0, 1, ... of
+        // `render --spp` (its sub-pixel offset through the box filter, seed
+        // + j) added to a running mean that sample 0 starts.
+        let key = format!("{settings:?} {:?} {}", self.scene.camera, self.reloads);
+        let k = match &self.still {
+            Some((last, k)) if *last == key => *k + 1,
+            _ => 0,
+        };
+        self.still = Some((key, k));
+        // A moving frame at the budget's scale, stretched to the window; a
+        // still one at the window's size.
+        let moving = k == 0;
+        if moving {
+            (settings.width, settings.height) = self.budget.size(extent.width, extent.height);
+        }
+        if let Some(j) = k.checked_sub(1) {
+            settings.accumulate = Some(j.min(MAX_ACCUMULATED));
+            settings.seed = settings.seed.wrapping_add(j);
+            settings.jitter = PixelFilter::Box.subpixel_offset(j);
+        }
+        // The window shows the GPU image itself: nothing is read back
+        // (but the LDR image when each frame is written out).
+        settings.readback = Readback {
+            ldr: self.key_frames.is_some(),
+            ..Readback::NONE
+        };
+        (settings, full, moving)
     }
 
     /// Before a frame: the next scripted key (from the second frame on),
@@ -283,8 +310,9 @@ impl App {
     }
 
     /// The swapchain at the window's size (recreated if it changed): its
-    /// extent and byte order; `None` while the window has no area.
-    fn fit_swapchain(&mut self) -> Result<Option<(vk::Extent2D, bool)>> {
+    /// extent, byte order and whether it blits linearly; `None` while the
+    /// window has no area.
+    fn fit_swapchain(&mut self) -> Result<Option<(vk::Extent2D, bool, bool)>> {
         let gpu = self.gpu.clone();
         let state = self.state.as_mut().expect("checked by draw");
         let size = state.window.inner_size();
@@ -305,14 +333,17 @@ impl App {
             state.swapchain = Some(new?);
         }
         let sc = state.swapchain.as_ref().expect("swapchain");
-        Ok(Some((sc.extent, sc.bgra)))
+        Ok(Some((sc.extent, sc.bgra, sc.linear)))
     }
 
     /// What is copied over the frame: the error view (remade when its key
-    /// changes), then the text (remade every frame); (buffer, row length, height).
+    /// changes), then the text (remade every frame); (buffer, row length,
+    /// height). `settings` at the window's size, `rendered` the size the
+    /// frame renders at.
     fn overlays(
         &mut self,
         settings: &RenderSettings,
+        rendered: (u32, u32),
         extent: vk::Extent2D,
         bgra: bool,
     ) -> Result<Vec<(vk::Buffer, u32, u32)>> {
@@ -348,7 +379,10 @@ impl App {
         };
         let lines = self
             .controls
-            .lines(settings, self.timings.as_ref(), fps, &self.note);
+            .lines(settings, self.timings.as_ref(), fps, &self.note)
+            .into_iter()
+            .chain(budget_line(&self.budget, rendered, extent))
+            .collect::<Vec<_>>();
         // The previous frame finished (every frame waits): its text
         // buffer can go.
         let text = Overlay::new(&gpu, text_image(&lines, extent.width.min(600)), bgra)?;
@@ -466,4 +500,21 @@ impl Drop for App {
             }
         }
     }
+}
+
+/// The overlay's line on the frame budget: the size rendered against the
+/// window's, and the rate aimed at (none without a budget).
+fn budget_line(
+    budget: &super::budget::FrameBudget,
+    (w, h): (u32, u32),
+    extent: vk::Extent2D,
+) -> Option<String> {
+    let budget_ms = budget.pass_budget_ms()?;
+    Some(format!(
+        "target {:.0} fps ({budget_ms:.1} ms of passes): {w}x{h} of {}x{} (scale {:.2} moving)",
+        budget.target_fps,
+        extent.width,
+        extent.height,
+        budget.scale()
+    ))
 }

@@ -14,9 +14,11 @@
 //!
 //! Files: [`app`] (events and the frame loop), [`swapchain`] (surface,
 //! swapchain, the present commands), [`overlay`] (text, error view),
-//! [`reload`] (the scene file watcher), [`controls`] (keys and overlay text).
+//! [`reload`] (the scene file watcher), [`controls`] (keys and overlay text),
+//! [`budget`] (the moving frames' resolution under `--target-fps`).
 
 mod app;
+pub mod budget;
 pub mod controls;
 mod overlay;
 mod reload;
@@ -46,6 +48,8 @@ pub struct PreviewOptions {
     pub orbit_degrees: f64,
     /// Turn the environment about +y by this many degrees a second.
     pub env_spin: f64,
+    /// The frame rate moving frames aim at (0: every frame at the window's size).
+    pub target_fps: f64,
     /// Keys to play, one a frame from the second frame on.
     pub keys: Vec<String>,
     /// Write each presented frame to this folder.
@@ -82,6 +86,8 @@ pub struct FrameRecord {
     pub denoise: String,
     /// The environment's turn about +y, degrees (`--env-spin` moves it).
     pub env_rotation_deg: f64,
+    /// The fraction of the window's width it rendered at (the frame budget's).
+    pub scale: f64,
 }
 
 impl PreviewStats {
@@ -120,6 +126,7 @@ pub fn run(
         validation,
         orbit_degrees,
         env_spin,
+        target_fps,
         keys,
         key_frames,
         record_frames,
@@ -175,6 +182,7 @@ pub fn run(
         orbit_degrees,
         env_spin,
         spun_at: None,
+        budget: budget::FrameBudget::new(target_fps),
         started: None,
         seconds: 0.0,
         state: None,

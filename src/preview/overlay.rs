@@ -131,16 +131,27 @@ pub(super) fn error_view(
 }
 
 /// Writes what the window shows for frame `n` (the LDR image with the
-/// overlays) to `dir/frame-NNN.png`.
+/// overlays) to `dir/frame-NNN.png`: a frame the budget rendered smaller
+/// than the `window` is stretched to it bilinearly on the CPU, as the blit
+/// stretches it (to within its rounding, not bit for bit).
 pub(super) fn write_presented(
     dir: &std::path::Path,
     n: usize,
     frame: &closedlight::render::Frame,
+    window: (u32, u32),
     layers: &[&image::RgbaImage],
 ) -> Result<()> {
     let mut img = image::RgbaImage::from_fn(frame.width, frame.height, |x, y| {
         image::Rgba(frame.ldr[(y * frame.width + x) as usize])
     });
+    if (frame.width, frame.height) != window {
+        img = image::imageops::resize(
+            &img,
+            window.0,
+            window.1,
+            image::imageops::FilterType::Triangle,
+        );
+    }
     for l in layers {
         image::imageops::replace(&mut img, *l, 0, 0);
     }

@@ -15,6 +15,9 @@ pub(super) struct Swapchain {
     pub extent: vk::Extent2D,
     /// Blue first (BGRA): images copied in are swizzled to match.
     pub bgra: bool,
+    /// Whether the rendered image can be blitted with a linear filter
+    /// (a frame rendered smaller than the window is stretched so).
+    pub linear: bool,
 }
 
 pub(super) struct Surface {
@@ -98,6 +101,14 @@ pub(super) fn create_swapchain(
             )
             .optimal_tiling_features
             .contains(vk::FormatFeatureFlags::BLIT_SRC);
+        let linear = gpu
+            .instance
+            .get_physical_device_format_properties(
+                gpu.physical,
+                closedlight::render::targets::LDR_FORMAT,
+            )
+            .optimal_tiling_features
+            .contains(vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR);
         if !(blit_dst && blit_src) {
             bail!("the Vulkan device cannot blit the rendered image into the window's swapchain");
         }
@@ -142,19 +153,20 @@ pub(super) fn create_swapchain(
             images,
             extent,
             bgra: format.format == vk::Format::B8G8R8A8_UNORM,
+            linear,
         })
     }
 }
 
-/// Records the blit of `ldr` into the acquired swapchain `image`, the
-/// overlay copies `copies` (buffer, row length, height) over it, clipped to
-/// the window, and its transition for presenting.
+/// Records the blit of `ldr` into the acquired swapchain `image`
+/// (stretched to the window where it is smaller, bilinearly if `linear`),
+/// the overlay copies `copies` (buffer, row length, height) over it,
+/// clipped to the window, and its transition for presenting.
 pub(super) fn record_present(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     ldr: &Image,
-    image: vk::Image,
-    extent: vk::Extent2D,
+    (image, extent, linear): (vk::Image, vk::Extent2D, bool),
     copies: &[(vk::Buffer, u32, u32)],
 ) {
     let range = subresource(vk::ImageAspectFlags::COLOR);
@@ -174,10 +186,20 @@ pub(super) fn record_present(
         y: extent.height as i32,
         z: 1,
     };
+    let src_corner = vk::Offset3D {
+        x: ldr.width as i32,
+        y: ldr.height as i32,
+        z: 1,
+    };
+    let filter = if linear && src_corner != corner {
+        vk::Filter::LINEAR
+    } else {
+        vk::Filter::NEAREST
+    };
     // A blit, not a copy: it converts RGBA to the swapchain's BGRA order.
     let region = [vk::ImageBlit::default()
         .src_subresource(layers)
-        .src_offsets([vk::Offset3D::default(), corner])
+        .src_offsets([vk::Offset3D::default(), src_corner])
         .dst_subresource(layers)
         .dst_offsets([vk::Offset3D::default(), corner])];
     // SAFETY: recording; the swapchain image was acquired (the
@@ -191,7 +213,7 @@ pub(super) fn record_present(
             image,
             vk::ImageLayout::TRANSFER_DST_OPTIMAL,
             &region,
-            vk::Filter::NEAREST,
+            filter,
         );
         // The overlays, clipped to the window (each copy after the
         // previous one: transfer to transfer).
