@@ -25,7 +25,9 @@ pub(super) struct App {
     pub gpu: Arc<Gpu>,
     pub renderer: Renderer,
     pub scene: Scene,
-    pub env: Option<Environment>,
+    pub env: Option<std::sync::Arc<Environment>>,
+    /// Settings a key stepped to, waiting for their environment data.
+    pub env_job: Option<super::precompute::EnvJob>,
     pub settings: RenderSettings,
     pub frames_left: Option<usize>,
     pub validation: bool,
@@ -162,7 +164,7 @@ impl App {
         };
         let frame = self.renderer.render_and_present(
             &self.scene,
-            self.env.as_ref(),
+            self.env.as_deref(),
             &settings,
             Some(Present {
                 wait: &[(state.acquired, vk::PipelineStageFlags::TRANSFER)],
@@ -266,14 +268,71 @@ impl App {
         (settings, full, moving)
     }
 
+    /// Key `key`: its settings at once, or, where it steps to environment
+    /// methods whose data must be made, on a thread beside the frames
+    /// ([`super::precompute`]) while the previous settings draw; a
+    /// `scripted` key (`--keys`) waits for it, so that each frame after a
+    /// key shows what the key does.
+    fn press(&mut self, key: &str, scripted: bool) -> Result<()> {
+        let mut next = self
+            .env_job
+            .as_ref()
+            .map_or_else(|| self.settings.clone(), |j| j.settings.clone());
+        self.controls.key(key, &mut next)?;
+        let same_env = (next.env_method, next.env_phong_method)
+            == (self.settings.env_method, self.settings.env_phong_method);
+        match &self.env {
+            Some(env) if !same_env => {
+                match self.env_job.as_mut().filter(|j| j.serves(&next)) {
+                    Some(job) => job.settings = next,
+                    None => {
+                        let job = super::precompute::EnvJob::start(env.clone(), next);
+                        self.note = format!(
+                            "preparing {} (the previous methods draw until it is ready)",
+                            job.what()
+                        );
+                        self.env_job = Some(job);
+                    }
+                }
+                self.finish_env_job(scripted);
+            }
+            _ => {
+                self.settings = next;
+                self.env_job = None;
+            }
+        }
+        Ok(())
+    }
+
+    /// The waiting settings take over once their data is made (at once if
+    /// `wait`).
+    fn finish_env_job(&mut self, wait: bool) {
+        let Some(job) = self.env_job.as_mut() else {
+            return;
+        };
+        let outcome = if wait { job.wait() } else { job.poll() };
+        let Some(outcome) = outcome else {
+            return;
+        };
+        let job = self.env_job.take().expect("polled above");
+        match outcome {
+            Ok(()) => {
+                self.note = format!("ready: {}", job.what());
+                self.settings = job.settings;
+            }
+            Err(e) => self.note = format!("{}: {e}", job.what()),
+        }
+    }
+
     /// Before a frame: the next scripted key (from the second frame on),
     /// the scene file reloaded if it changed (the user's view kept), the
     /// orbit and the environment's spin turned.
     fn advance(&mut self) -> Result<()> {
+        self.finish_env_job(false);
         if self.drawn > 0
             && let Some(k) = self.script.pop_front()
         {
-            self.controls.key(&k, &mut self.settings)?;
+            self.press(&k, true)?;
         }
         if let Some(r) = self.reload.as_mut()
             && let Some(result) = r.poll()
@@ -362,8 +421,12 @@ impl App {
                 self.reloads, self.scene.camera
             );
             if self.error_view.as_ref().is_none_or(|(k, _)| *k != key) {
-                let (img, note) =
-                    error_view(&mut self.renderer, &self.scene, self.env.as_ref(), settings)?;
+                let (img, note) = error_view(
+                    &mut self.renderer,
+                    &self.scene,
+                    self.env.as_deref(),
+                    settings,
+                )?;
                 self.note = note;
                 self.error_view = Some((key, Overlay::new(&gpu, img, bgra)?));
                 // Its frame, of another size, restarted the renderer's mean.
@@ -436,7 +499,7 @@ impl ApplicationHandler for App {
             }
             WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
                 if let Key::Character(c) = &event.logical_key
-                    && let Err(e) = self.controls.key(c.as_str(), &mut self.settings)
+                    && let Err(e) = self.press(c.as_str(), false)
                 {
                     self.note = format!("{e:#}");
                 }

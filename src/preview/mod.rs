@@ -15,12 +15,14 @@
 //! Files: [`app`] (events and the frame loop), [`swapchain`] (surface,
 //! swapchain, the present commands), [`overlay`] (text, error view),
 //! [`reload`] (the scene file watcher), [`controls`] (keys and overlay text),
-//! [`budget`] (the moving frames' resolution under `--target-fps`).
+//! [`budget`] (the moving frames' resolution under `--target-fps`),
+//! [`precompute`] (a method's environment data made beside the frames).
 
 mod app;
 pub mod budget;
 pub mod controls;
 mod overlay;
+mod precompute;
 mod reload;
 mod swapchain;
 
@@ -175,7 +177,8 @@ pub fn run(
         gpu,
         renderer,
         scene,
-        env,
+        env: env.map(std::sync::Arc::new),
+        env_job: None,
         settings,
         frames_left: frames,
         validation,

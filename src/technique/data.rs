@@ -28,6 +28,26 @@ pub trait FrameData {
     fn data_key(&self) -> String;
 }
 
+/// Makes what the environment methods `diffuse` and `glossy` read from
+/// `env` (the map's precomputes: irradiance maps, prefiltered cubes,
+/// measured budgets, each kept in `env` once made), so that a frame with
+/// them finds it made: the preview runs this beside its frames when a key
+/// steps to a method whose precompute is slow.
+pub fn prepare_env(
+    env: &Environment,
+    diffuse: Option<crate::technique::EnvMethod>,
+    glossy: Option<crate::technique::EnvPhongMethod>,
+) -> Result<(), EnvError> {
+    let parts: Vec<&dyn FrameData> = [
+        diffuse.as_ref().map(|m| m as &dyn FrameData),
+        glossy.as_ref().map(|m| m as &dyn FrameData),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    lay_out(&parts, Some(env)).map(|_| ())
+}
+
 /// Each slot's first vec4 in the frame's data buffer, `None` where the
 /// frame does not lay it out.
 pub type DataBases = [Option<u32>; 4];
