@@ -84,14 +84,18 @@ enum Command {
         /// with --quick), or `denoise` (the ray-traced shadows' ratio filtered and not, at
         /// several samples x rays, on the demo, the bundled model under the forest map and
         /// reflective.toml: time, seed-to-seed noise and error by region against 4 x rt:256;
-        /// --size, default 128x128; needs Vulkan, minutes on lavapipe).
+        /// --size, default 128x128; needs Vulkan, minutes on lavapipe), or `preview` (the
+        /// preview's frame budget on those three scenes at view's default methods: the moving
+        /// frames' size, GPU time and error against the converged still picture, and the still
+        /// view's time and error after 1, 4 and 16 samples; --size, default 512x512; needs
+        /// Vulkan, a few minutes on lavapipe).
         #[arg(default_value = "all")]
         table: String,
         /// Random configurations per d^2/A bucket (area tables) or random normals (env-error);
         /// frames per row for gpu-timings (clamped to 1..=100).
         #[arg(long, default_value_t = 400)]
         count: usize,
-        /// gpu-timings, gpu-stiff, denoise: one JSON object per row on stdout instead of the
+        /// gpu-timings, gpu-stiff, denoise, preview: one JSON object per row on stdout instead of the
         /// Markdown table.
         #[arg(long)]
         json: bool,
@@ -103,7 +107,7 @@ enum Command {
         /// the drift of a noisy machine spreads over every row.
         #[arg(long, default_value_t = 1)]
         rounds: usize,
-        /// gpu-stiff, gpu-error, denoise: enable the Vulkan validation layer; any message it
+        /// gpu-stiff, gpu-error, denoise, preview: enable the Vulkan validation layer; any message it
         /// reports is an error.
         #[arg(long)]
         validation: bool,
@@ -121,8 +125,8 @@ enum Command {
         /// parameters, 64x64): under two minutes on lavapipe.
         #[arg(long)]
         quick: bool,
-        /// gpu-error, denoise: image size WxH (gpu-error: default 256x256, 64x64 with --quick;
-        /// its picture panel 48x48; denoise: 128x128). The glossy panels
+        /// gpu-error, denoise, preview: image size WxH (gpu-error: default 256x256, 64x64 with --quick;
+        /// its picture panel 48x48; denoise: 128x128; preview: 512x512). The glossy panels
         /// render at a quarter of it each way (their f64 reference is every cube texel at every
         /// pixel), the shadowed one and the textured planes at half (their references trace 1024 rays a light, and take most texels by quadrature).
         #[arg(long, value_parser = cli::parse_size_arg)]

@@ -459,9 +459,10 @@ fn the_environment_spins_and_the_view_does_not_accumulate() {
 }
 
 /// `--target-fps`: a moving view renders smaller once a frame is over
-/// the budget (here an impossible 1000 fps: down to a quarter of each side
-/// after the first frame), a still view at the window's size whatever the
-/// budget, and `--target-fps 0` always at the window's size.
+/// the budget (here 100000 fps, 0.008 ms of passes, which no device meets
+/// at 128x96: down to the floor, a quarter of each side, after the first
+/// frame), a still view at the window's size whatever the budget, and
+/// `--target-fps 0` always at the window's size.
 #[test]
 fn the_frame_budget_shrinks_moving_frames_only() {
     let run = |extra: &[&str]| {
@@ -489,11 +490,103 @@ fn the_frame_budget_shrinks_moving_frames_only() {
             .collect::<Vec<_>>()
     };
     let full = (128, 96);
-    let moving = run(&["--orbit", "5", "--target-fps", "1000"]);
+    let moving = run(&["--orbit", "5", "--target-fps", "100000"]);
     assert_eq!(moving[0], full, "no frame measured yet: {moving:?}");
     assert!(moving[1..].iter().all(|&s| s == (32, 24)), "{moving:?}");
-    let still = run(&["--target-fps", "1000"]);
+    let still = run(&["--target-fps", "100000"]);
     assert!(still.iter().all(|&s| s == full), "{still:?}");
     let unbudgeted = run(&["--orbit", "5", "--target-fps", "0"]);
     assert!(unbudgeted.iter().all(|&s| s == full), "{unbudgeted:?}");
+}
+
+/// `report preview` (offscreen, no window): one row a bundled scene, the
+/// moving size between a quarter of the window and the window, every
+/// figure finite, and the still view closer to converged after 4 samples
+/// than after 1.
+#[test]
+fn report_preview_prints_its_rows() {
+    let out = Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .args([
+            "report",
+            "preview",
+            "--size",
+            "32x32",
+            "--json",
+            "--validation",
+        ])
+        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows.len(), 3, "{rows:?}");
+    for r in &rows {
+        let w = r["moving_width"].as_u64().unwrap();
+        assert!((8..=32).contains(&w), "{r}");
+        for k in [
+            "moving_passes_ms",
+            "moving_error",
+            "full_frame_ms",
+            "still_s",
+        ] {
+            let v = r[k].as_f64().unwrap_or(f64::NAN);
+            assert!(v.is_finite() && v > 0.0, "{k}: {r}");
+        }
+        let (one, four) = (
+            r["error_after_1"].as_f64().unwrap(),
+            r["error_after_4"].as_f64().unwrap(),
+        );
+        assert!(four < one, "{r}");
+    }
+}
+
+/// Starting returns before the data is made, and polling gives it once
+/// it is, after which a frame's data for the same methods is a lookup.
+#[test]
+fn a_slow_precompute_does_not_block_its_caller() {
+    let texels = (0..6 * 16 * 16)
+        .map(|i| [(i % 7) as f64, (i % 5) as f64, 1.0])
+        .collect();
+    let env = std::sync::Arc::new(closedlight::env::Environment::from_cubemap(
+        closedlight::env::cubemap::Cubemap::from_texels(16, texels),
+        "test",
+    ));
+    let settings = closedlight::render::RenderSettings {
+        env_method: Some(closedlight::technique::EnvMethod::IrradianceMap(16)),
+        env_phong_method: Some(closedlight::technique::EnvPhongMethod::Prefiltered(8)),
+        ..closedlight::render::RenderSettings::default()
+    };
+    let t = std::time::Instant::now();
+    let mut job = closedlight::render::precompute::EnvJob::start(env.clone(), settings.clone());
+    let started = t.elapsed().as_secs_f64();
+    assert!(job.serves(&settings));
+    let first_poll = job.poll();
+    let outcome = loop {
+        if let Some(r) = job.poll() {
+            break r;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    };
+    let made = t.elapsed().as_secs_f64();
+    outcome.unwrap();
+    assert!(job.poll().is_none(), "given once");
+    let t = std::time::Instant::now();
+    closedlight::technique::data::prepare_env(&env, settings.env_method, settings.env_phong_method)
+        .unwrap();
+    let again = t.elapsed().as_secs_f64();
+    eprintln!("start {started:.4} s, made after {made:.3} s, again {again:.4} s");
+    // The data takes a tenth of a second or more here; starting it
+    // takes a thread's start.
+    assert!(
+        first_poll.is_none() && made > 10.0 * started,
+        "{started} {made}"
+    );
+    assert!(again < 0.5 * made, "{again} against {made}");
 }

@@ -51,8 +51,9 @@ const float INFINITE_RAY = 1e30;
 
 // Whether the segment from p (geometric normal ng, shading normal ns)
 // along unit d for `dist` reaches its end: its origin is p offset off the
-// surface on d's side of ng (offset_ray, then DEPTH_SLACK times the
-// distance to the eye), aimed from there at the end of a finite segment,
+// surface on d's side of ng (offset_ray, then, off the surface's front,
+// DEPTH_SLACK times the distance to the eye), aimed from there at the end
+// of a finite segment,
 // and it stops 1e-4 short of the light. A
 // direction above the shading horizon but below the facet (d.ng < 0 <
 // d.ns, near a smooth-shaded terminator) first crosses the receiver's own
@@ -62,7 +63,10 @@ const float INFINITE_RAY = 1e30;
 bool segment_visible(vec3 p, vec3 ng, vec3 ns, vec3 d, float dist) {
     float side = dot(d, ng);
     vec3 lift = side >= 0.0 ? ng : -ng;
-    vec3 o = offset_ray(p, lift) + lift * (DEPTH_SLACK * length(p - frame.camera_position.xyz));
+    // The slack only off the surface: a ray into the receiver's own solid
+    // (below) would be pushed deeper, through a thin one.
+    float slack = side >= 0.0 ? DEPTH_SLACK * length(p - frame.camera_position.xyz) : 0.0;
+    vec3 o = offset_ray(p, lift) + lift * slack;
     float tmax = dist;
     if (dist < INFINITE_RAY) {
         // Aimed again from the lifted origin: the lift moved parallel, its

@@ -27,7 +27,7 @@ pub(super) struct App {
     pub scene: Scene,
     pub env: Option<std::sync::Arc<Environment>>,
     /// Settings a key stepped to, waiting for their environment data.
-    pub env_job: Option<super::precompute::EnvJob>,
+    pub env_job: Option<closedlight::render::precompute::EnvJob>,
     pub settings: RenderSettings,
     pub frames_left: Option<usize>,
     pub validation: bool,
@@ -37,7 +37,7 @@ pub(super) struct App {
     pub env_spin: f64,
     pub spun_at: Option<std::time::Instant>,
     /// The moving frames' resolution (`--target-fps`).
-    pub budget: super::budget::FrameBudget,
+    pub budget: closedlight::render::budget::FrameBudget,
     /// When the first frame (which compiles the pipelines) ended: the fps clock.
     pub started: Option<std::time::Instant>,
     /// Seconds from `started` to the end of the latest frame.
@@ -201,13 +201,8 @@ impl App {
                 layers.push(&o.image);
             }
             layers.extend(self.text.as_ref().map(|o| &o.image));
-            write_presented(
-                dir,
-                self.drawn,
-                &frame,
-                (extent.width, extent.height),
-                &layers,
-            )?;
+            let window = (extent.width, extent.height, linear);
+            write_presented(dir, self.drawn, &frame, window, &layers)?;
         }
         swapchain::present(&gpu, state, index)?;
         if self.validation {
@@ -270,7 +265,7 @@ impl App {
 
     /// Key `key`: its settings at once, or, where it steps to environment
     /// methods whose data must be made, on a thread beside the frames
-    /// ([`super::precompute`]) while the previous settings draw; a
+    /// (`closedlight::render::precompute`) while the previous settings draw; a
     /// `scripted` key (`--keys`) waits for it, so that each frame after a
     /// key shows what the key does.
     fn press(&mut self, key: &str, scripted: bool) -> Result<()> {
@@ -286,7 +281,7 @@ impl App {
                 match self.env_job.as_mut().filter(|j| j.serves(&next)) {
                     Some(job) => job.settings = next,
                     None => {
-                        let job = super::precompute::EnvJob::start(env.clone(), next);
+                        let job = closedlight::render::precompute::EnvJob::start(env.clone(), next);
                         self.note = format!(
                             "preparing {} (the previous methods draw until it is ready)",
                             job.what()
@@ -298,7 +293,9 @@ impl App {
             }
             _ => {
                 self.settings = next;
-                self.env_job = None;
+                if self.env_job.take().is_some() {
+                    self.note = String::new();
+                }
             }
         }
         Ok(())
@@ -315,12 +312,19 @@ impl App {
             return;
         };
         let job = self.env_job.take().expect("polled above");
+        // The map's spin went on meanwhile; the keys' settings are the job's.
+        let turn = self.settings.env_rotation_deg;
+        let (env_method, glossy) = (self.settings.env_method, self.settings.env_phong_method);
+        let what = job.what();
+        self.settings = job.settings;
+        self.settings.env_rotation_deg = turn;
         match outcome {
-            Ok(()) => {
-                self.note = format!("ready: {}", job.what());
-                self.settings = job.settings;
+            Ok(()) => self.note = format!("ready: {what}"),
+            Err(e) => {
+                // The other keys' changes kept, the environment's methods not.
+                (self.settings.env_method, self.settings.env_phong_method) = (env_method, glossy);
+                self.note = format!("{what}: {e} (the overlay names the method stepped to)");
             }
-            Err(e) => self.note = format!("{}: {e}", job.what()),
         }
     }
 
@@ -429,8 +433,11 @@ impl App {
                 )?;
                 self.note = note;
                 self.error_view = Some((key, Overlay::new(&gpu, img, bgra)?));
-                // Its frame, of another size, restarted the renderer's mean.
-                self.still = None;
+                // Its frame, of another size, restarted the renderer's mean:
+                // the next frame starts it again (a still one, not moving).
+                if let Some((_, k)) = self.still.as_mut() {
+                    *k = 0;
+                }
             }
             copies.push(self.error_view.as_ref().expect("made above").1.copy());
         }
@@ -440,9 +447,15 @@ impl App {
             }
             _ => 0.0,
         };
+        // The overlay's size is the one rendered.
+        let shown = RenderSettings {
+            width: rendered.0,
+            height: rendered.1,
+            ..settings.clone()
+        };
         let lines = self
             .controls
-            .lines(settings, self.timings.as_ref(), fps, &self.note)
+            .lines(&shown, self.timings.as_ref(), fps, &self.note)
             .into_iter()
             .chain(budget_line(&self.budget, rendered, extent))
             .collect::<Vec<_>>();
@@ -568,7 +581,7 @@ impl Drop for App {
 /// The overlay's line on the frame budget: the size rendered against the
 /// window's, and the rate aimed at (none without a budget).
 fn budget_line(
-    budget: &super::budget::FrameBudget,
+    budget: &closedlight::render::budget::FrameBudget,
     (w, h): (u32, u32),
     extent: vk::Extent2D,
 ) -> Option<String> {

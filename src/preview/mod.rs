@@ -15,14 +15,12 @@
 //! Files: [`app`] (events and the frame loop), [`swapchain`] (surface,
 //! swapchain, the present commands), [`overlay`] (text, error view),
 //! [`reload`] (the scene file watcher), [`controls`] (keys and overlay text),
-//! [`budget`] (the moving frames' resolution under `--target-fps`),
-//! [`precompute`] (a method's environment data made beside the frames).
+//! and `closedlight::render::precompute` (a method's environment data made
+//! beside the frames).
 
 mod app;
-pub mod budget;
 pub mod controls;
 mod overlay;
-mod precompute;
 mod reload;
 mod swapchain;
 
@@ -185,7 +183,7 @@ pub fn run(
         orbit_degrees,
         env_spin,
         spun_at: None,
-        budget: budget::FrameBudget::new(target_fps),
+        budget: closedlight::render::budget::FrameBudget::new(target_fps),
         started: None,
         seconds: 0.0,
         state: None,

@@ -132,25 +132,26 @@ pub(super) fn error_view(
 
 /// Writes what the window shows for frame `n` (the LDR image with the
 /// overlays) to `dir/frame-NNN.png`: a frame the budget rendered smaller
-/// than the `window` is stretched to it bilinearly on the CPU, as the blit
-/// stretches it (to within its rounding, not bit for bit).
+/// than the window (`width`, `height`) is stretched to it on the CPU as the
+/// blit stretches it (bilinearly where `linear`, else nearest; to within
+/// the blit's rounding, not bit for bit).
 pub(super) fn write_presented(
     dir: &std::path::Path,
     n: usize,
     frame: &closedlight::render::Frame,
-    window: (u32, u32),
+    (width, height, linear): (u32, u32, bool),
     layers: &[&image::RgbaImage],
 ) -> Result<()> {
     let mut img = image::RgbaImage::from_fn(frame.width, frame.height, |x, y| {
         image::Rgba(frame.ldr[(y * frame.width + x) as usize])
     });
-    if (frame.width, frame.height) != window {
-        img = image::imageops::resize(
-            &img,
-            window.0,
-            window.1,
-            image::imageops::FilterType::Triangle,
-        );
+    if (frame.width, frame.height) != (width, height) {
+        let filter = if linear {
+            image::imageops::FilterType::Triangle
+        } else {
+            image::imageops::FilterType::Nearest
+        };
+        img = image::imageops::resize(&img, width, height, filter);
     }
     for l in layers {
         image::imageops::replace(&mut img, *l, 0, 0);

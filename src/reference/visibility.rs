@@ -114,8 +114,12 @@ pub struct Receiver {
 pub fn segment_visible(bvh: &Bvh, x: &Receiver, d: DVec3, dist: f64) -> bool {
     let side = d.dot(x.ng);
     let lift = if side >= 0.0 { x.ng } else { -x.ng };
-    // In f32, as the shader adds it.
-    let slack = DEPTH_SLACK as f32 * (x.p.as_vec3() - x.eye.as_vec3()).length();
+    // In f32, as the shader adds it; only off the surface's front.
+    let slack = if side >= 0.0 {
+        DEPTH_SLACK as f32 * (x.p.as_vec3() - x.eye.as_vec3()).length()
+    } else {
+        0.0
+    };
     let mut o = (offset_ray(x.p, lift).as_vec3() + lift.as_vec3() * slack).as_dvec3();
     let (d, mut tmax) = if dist < INFINITE_RAY {
         // Aimed again from the lifted origin (the shader's comment).

@@ -9,11 +9,13 @@
 
 pub mod accumulate;
 pub mod background;
+pub mod budget;
 pub mod capture;
 pub mod denoise;
 pub mod frame_data;
 pub mod layout;
 pub mod passes;
+pub mod precompute;
 pub mod probe;
 pub mod renderer;
 pub mod scene_gpu;

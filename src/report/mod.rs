@@ -11,6 +11,7 @@ pub mod env;
 pub mod gpu;
 pub mod gpu_error;
 pub mod gpu_stiff;
+pub mod preview;
 
 use crate::rng::Rng;
 use crate::shading::monte_carlo::Integrand;
@@ -263,7 +264,7 @@ pub enum ReportError {
     #[error("report gpu-error needs --out DIR")]
     MissingOut,
     #[error(
-        "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, denoise, gpu-stiff, gpu-error, all)"
+        "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, denoise, preview, gpu-stiff, gpu-error, all)"
     )]
     UnknownTable(String),
     #[error(
@@ -375,6 +376,12 @@ pub fn run(which: &str, options: &ReportOptions, out: &mut dyn Write) -> Result<
         // Not part of `all`: it needs a Vulkan device (minutes on lavapipe).
         let size = options.size.unwrap_or((128, 128));
         denoise::denoise_table(size, options.json, options.validation, out)?;
+        any = true;
+    }
+    if which == "preview" {
+        // Not part of `all`: it needs a Vulkan device (a minute on lavapipe).
+        let size = options.size.unwrap_or((512, 512));
+        preview::preview_table(size, 30.0, options.json, options.validation, out)?;
         any = true;
     }
     if which == "gpu-stiff" {

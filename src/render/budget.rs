@@ -1,5 +1,6 @@
 //! The preview's frame-time budget (`view --target-fps F`,
-//! docs/rendering.md, "The preview's frame budget"): while the view moves,
+//! docs/rendering.md, "The preview's frame budget"; `report preview`
+//! measures it): while the view moves,
 //! the frame renders at a fraction of the window's width and height,
 //! chosen from the GPU time (the passes' timestamps) of the moving frame
 //! before, and is stretched to the window by a bilinear blit; once the

@@ -1,0 +1,67 @@
+//! A method's precompute beside the frames: when a key steps to an
+//! environment method whose data the map does not have yet (a new
+//! irradiance map size, prefiltered cubes, `auto:EPS`'s measurements), the
+//! data is made on a thread of its own ([`crate::technique::data::prepare_env`],
+//! which keeps it in the map) while the previous settings keep drawing;
+//! the new settings take over on the first frame after it is made.
+
+use super::RenderSettings;
+use crate::env::Environment;
+use std::sync::Arc;
+use std::thread::JoinHandle;
+
+/// Settings waiting for their environment data.
+pub struct EnvJob {
+    pub settings: RenderSettings,
+    job: Option<JoinHandle<Result<(), String>>>,
+}
+
+impl EnvJob {
+    /// Starts making `settings`' environment data for `env`; returns at once.
+    pub fn start(env: Arc<Environment>, settings: RenderSettings) -> Self {
+        let (diffuse, glossy) = (settings.env_method, settings.env_phong_method);
+        let job = std::thread::spawn(move || {
+            crate::technique::data::prepare_env(&env, diffuse, glossy).map_err(|e| e.to_string())
+        });
+        EnvJob {
+            settings,
+            job: Some(job),
+        }
+    }
+
+    /// Whether it makes the data `s` needs (the same environment methods).
+    pub fn serves(&self, s: &RenderSettings) -> bool {
+        (s.env_method, s.env_phong_method)
+            == (self.settings.env_method, self.settings.env_phong_method)
+    }
+
+    /// `None` while the data is being made; then its outcome, once.
+    pub fn poll(&mut self) -> Option<Result<(), String>> {
+        if !self.job.as_ref()?.is_finished() {
+            return None;
+        }
+        self.wait()
+    }
+
+    /// Waits for the data (scripted keys: each frame after one shows it).
+    pub fn wait(&mut self) -> Option<Result<(), String>> {
+        let job = self.job.take()?;
+        Some(
+            job.join()
+                .unwrap_or_else(|_| Err("the precompute thread panicked".into())),
+        )
+    }
+
+    /// The methods it prepares, as the overlay names them.
+    pub fn what(&self) -> String {
+        let s = &self.settings;
+        [
+            s.env_method.map(|m| m.to_string()),
+            s.env_phong_method.map(|m| m.to_string()),
+        ]
+        .into_iter()
+        .flatten()
+        .collect::<Vec<_>>()
+        .join(" + ")
+    }
+}
