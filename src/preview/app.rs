@@ -71,6 +71,8 @@ pub(super) struct App {
     /// What the last frame rendered (settings, camera, reloads) and the
     /// frames since it last changed (the still view's samples, one fewer).
     pub still: Option<(String, u32)>,
+    /// When the view last became still (its first accumulated frame).
+    pub still_since: Option<std::time::Instant>,
 }
 
 /// Frames the preview averages at most: past this the mean changes by
@@ -246,6 +248,11 @@ impl App {
         // A moving frame at the budget's scale, stretched to the window; a
         // still one at the window's size.
         let moving = k == 0;
+        match k {
+            0 => self.still_since = None,
+            1 => self.still_since = Some(std::time::Instant::now()),
+            _ => {}
+        }
         if moving {
             (settings.width, settings.height) = self.budget.size(extent.width, extent.height);
         }
@@ -458,6 +465,12 @@ impl App {
             .lines(&shown, self.timings.as_ref(), fps, &self.note)
             .into_iter()
             .chain(budget_line(&self.budget, rendered, extent))
+            .chain(self.still_since.map(|t| {
+                format!(
+                    "still for {:.1} s: converging to render --spp (samples a pixel above)",
+                    t.elapsed().as_secs_f64()
+                )
+            }))
             .collect::<Vec<_>>();
         // The previous frame finished (every frame waits): its text
         // buffer can go.

@@ -172,6 +172,7 @@ pub fn run(
         reloads: 0,
         text: None,
         still: None,
+        still_since: None,
         gpu,
         renderer,
         scene,
