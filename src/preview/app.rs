@@ -2,7 +2,7 @@
 //! redraw) and the frame loop ([`App::draw`]).
 
 use super::controls::{Controls, text_image};
-use super::overlay::{Overlay, error_view, write_presented};
+use super::overlay::{Overlay, budget_line, error_view, write_presented};
 use super::reload::Reload;
 use super::swapchain::{self, State, Surface, create_swapchain};
 use anyhow::{Context, Result, anyhow, bail};
@@ -589,21 +589,4 @@ impl Drop for App {
             }
         }
     }
-}
-
-/// The overlay's line on the frame budget: the size rendered against the
-/// window's, and the rate aimed at (none without a budget).
-fn budget_line(
-    budget: &closedlight::render::budget::FrameBudget,
-    (w, h): (u32, u32),
-    extent: vk::Extent2D,
-) -> Option<String> {
-    let budget_ms = budget.pass_budget_ms()?;
-    Some(format!(
-        "target {:.0} fps ({budget_ms:.1} ms of passes): {w}x{h} of {}x{} (scale {:.2} moving)",
-        budget.target_fps,
-        extent.width,
-        extent.height,
-        budget.scale()
-    ))
 }

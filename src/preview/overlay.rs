@@ -160,3 +160,20 @@ pub(super) fn write_presented(
     img.save(&path)
         .with_context(|| format!("cannot write {}", path.display()))
 }
+
+/// The overlay's line on the frame budget: the size rendered against the
+/// window's, and the rate aimed at (none without a budget).
+pub(super) fn budget_line(
+    budget: &closedlight::render::budget::FrameBudget,
+    (w, h): (u32, u32),
+    extent: ash::vk::Extent2D,
+) -> Option<String> {
+    let budget_ms = budget.pass_budget_ms()?;
+    Some(format!(
+        "target {:.0} fps ({budget_ms:.1} ms of passes): {w}x{h} of {}x{} (scale {:.2} moving)",
+        budget.target_fps,
+        extent.width,
+        extent.height,
+        budget.scale()
+    ))
+}

@@ -5,9 +5,12 @@
 //! chosen from the GPU time (the passes' timestamps) of the moving frame
 //! before, and is stretched to the window by a bilinear blit; once the
 //! view is still it renders at the window's size again and accumulates.
-//! The pass costs are taken to grow with the pixels, so the scale moves
-//! by the square root of budget over time; measured frames correct what
-//! that model misses (the shadow pass, fixed costs).
+//! The pass costs are taken to grow with the pixels: each moving frame's
+//! time over its scale squared is a sample of the full-size cost, the
+//! samples are smoothed ([`SMOOTHING`]) so that a few milliseconds of
+//! noise do not remake the targets, and the scale is the square root of
+//! budget over that cost; measured frames correct what the model misses
+//! (the shadow pass, fixed costs).
 
 /// The smallest fraction of the window's width and height a moving frame
 /// renders at: below it the picture is too coarse to steer by.
@@ -21,12 +24,18 @@ pub const SCALE_STEP: f64 = 1.0 / 16.0;
 /// is the present, the overlay and the CPU's part of the frame.
 pub const PASS_SHARE: f64 = 0.8;
 
+/// The weight of each new frame in the smoothed full-size cost: a frame
+/// 15% off the mean moves it by 4%, one twice the mean by 25%.
+pub const SMOOTHING: f64 = 0.25;
+
 /// The scale of moving frames and the rate it aims at.
 #[derive(Clone, Copy, Debug)]
 pub struct FrameBudget {
     /// Frames a second (0: no budget, every frame at the window's size).
     pub target_fps: f64,
     scale: f64,
+    /// The smoothed passes' time of a full-size frame, ms.
+    cost: Option<f64>,
 }
 
 impl FrameBudget {
@@ -34,6 +43,7 @@ impl FrameBudget {
         FrameBudget {
             target_fps,
             scale: 1.0,
+            cost: None,
         }
     }
 
@@ -48,9 +58,9 @@ impl FrameBudget {
     }
 
     /// A moving frame rendered at the current scale took `gpu_ms` on the
-    /// GPU: the scale for the next, a step down as soon as the time is
-    /// over budget, a step up only once a whole step and a half fits
-    /// (so that it does not flip between two sizes).
+    /// GPU: the scale for the next, a step down as soon as the smoothed
+    /// cost is over budget, a step up only once a whole step and a half
+    /// fits (so that it does not flip between two sizes).
     pub fn update(&mut self, gpu_ms: f64) {
         let Some(budget) = self.pass_budget_ms() else {
             self.scale = 1.0;
@@ -59,7 +69,13 @@ impl FrameBudget {
         if gpu_ms.is_nan() || gpu_ms <= 0.0 {
             return;
         }
-        let ideal = self.scale * (budget / gpu_ms).sqrt();
+        let sample = gpu_ms / (self.scale * self.scale);
+        let cost = match self.cost {
+            Some(c) => c + SMOOTHING * (sample - c),
+            None => sample,
+        };
+        self.cost = Some(cost);
+        let ideal = (budget / cost).sqrt();
         let stepped = ((ideal / SCALE_STEP).floor() * SCALE_STEP).clamp(MIN_SCALE, 1.0);
         if stepped < self.scale || ideal >= self.scale + 1.5 * SCALE_STEP {
             self.scale = stepped.max(MIN_SCALE);
@@ -77,18 +93,41 @@ impl FrameBudget {
 mod tests {
     use super::*;
 
+    /// A device whose passes take `full` ms at the window's size, with a
+    /// repeating noise of `noise` (fractions), `frames` moving frames:
+    /// the scales it renders at.
+    fn run(b: &mut FrameBudget, full: f64, noise: &[f64], frames: usize) -> Vec<f64> {
+        (0..frames)
+            .map(|i| {
+                let s = b.scale();
+                b.update(full * s * s * (1.0 + noise[i % noise.len()]));
+                s
+            })
+            .collect()
+    }
+
     #[test]
-    fn the_scale_falls_to_fit_and_rises_only_by_whole_steps() {
-        // 30 fps: 26.7 ms for the passes.
+    fn the_scale_settles_where_the_frame_fits_and_holds_through_noise() {
+        // 30 fps: 26.7 ms of passes. A 106 ms frame: half the size fits.
         let mut b = FrameBudget::new(30.0);
-        b.update(106.0); // 4x over: half the size
-        assert_eq!(b.scale(), 0.5);
+        let scales = run(&mut b, 106.0, &[0.0], 10);
+        assert_eq!(scales[1..], [0.5; 9]);
         assert_eq!(b.size(512, 300), (256, 150));
-        b.update(20.0); // fits, ideal 0.577: not a step and a half up
-        assert_eq!(b.scale(), 0.5);
-        b.update(10.0); // ideal 0.816: up to 0.8125
-        assert_eq!(b.scale(), 0.8125);
-        b.update(1e6); // hopeless: the floor
+        // 15% noise either way about a frame that fits by 16% (90 ms full
+        // size, 22.5 at half): the size stays put. (At 106 ms, 0.6% inside
+        // the budget, the noise takes it a step down, and it stays there.)
+        let scales = run(&mut b, 90.0, &[0.15, -0.15, 0.1, -0.1], 100);
+        assert!(scales.iter().all(|&s| s == 0.5), "{scales:?}");
+        // A frame 2.25x cheaper (40 ms full size; 0.8165 would fit): up
+        // within ten frames, to 0.75, since the step beyond (0.8125) is
+        // taken only where a step and a half fits (0.84).
+        let scales = run(&mut b, 40.0, &[0.0], 30);
+        assert_eq!(scales[10..], [0.75; 20], "{scales:?}");
+        // Twice as dear: down at the next frame.
+        let scales = run(&mut b, 80.0, &[0.0], 2);
+        assert!(scales[1] < 0.75, "{scales:?}");
+        // Hopeless: the floor.
+        run(&mut b, 1e6, &[0.0], 3);
         assert_eq!(b.scale(), MIN_SCALE);
         let mut none = FrameBudget::new(0.0);
         none.update(1e6);
