@@ -7,6 +7,14 @@ mod map_cache;
 
 use std::process::Command;
 
+/// The binary under Xvfb (CI installs xvfb), arguments to follow.
+fn xvfb_closedlight() -> Command {
+    let mut c = Command::new("xvfb-run");
+    c.args(["-a", "-s", "-screen 0 640x480x24"])
+        .arg(env!("CARGO_BIN_EXE_closedlight"));
+    c
+}
+
 /// The map cache every preview here shares, filled before the first one
 /// starts: the default map's cube and glossy bake take ~20 s cold, and
 /// tests running side by side each made them while the other did.
@@ -14,9 +22,7 @@ fn cache_dir() -> std::path::PathBuf {
     static WARM: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
     WARM.get_or_init(|| {
         let dir = map_cache::dir();
-        let out = Command::new("xvfb-run")
-            .args(["-a", "-s", "-screen 0 640x480x24"])
-            .arg(env!("CARGO_BIN_EXE_closedlight"))
+        let out = xvfb_closedlight()
             .args(["view", "--frames", "1", "--size", "16x16"])
             .env("CLOSEDLIGHT_CACHE_DIR", &dir)
             .output()
@@ -30,9 +36,7 @@ fn cache_dir() -> std::path::PathBuf {
 
 #[test]
 fn preview_draws_frames_under_xvfb_with_validation() {
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 640x480x24"])
-        .arg(env!("CARGO_BIN_EXE_closedlight"))
+    let out = xvfb_closedlight()
         .args([
             "view",
             "--frames",
@@ -106,9 +110,7 @@ fn keys_switch_methods_live_and_every_frame_passes_validation() {
     let dir = cache_dir().with_extension("keys");
     let _ = std::fs::remove_dir_all(&dir);
     let env = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/env/studio.exr");
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 640x480x24"])
-        .arg(env!("CARGO_BIN_EXE_closedlight"))
+    let out = xvfb_closedlight()
         .args(["view", "--frames", "8", "--size", "160x160", "--validation"])
         .args([
             "--env",
@@ -186,9 +188,7 @@ fn a_still_view_converges_to_render_spp() {
         "--denoise",
         "off",
     ];
-    let view = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 640x480x24"])
-        .arg(env!("CARGO_BIN_EXE_closedlight"))
+    let view = xvfb_closedlight()
         .args(["view", "--frames", &(n + 1).to_string(), "--validation"])
         .args(look)
         .arg("--key-frames")
@@ -326,9 +326,7 @@ radiance = [4.0, 4.0, 4.0]
         .set_modified(std::time::SystemTime::now() - std::time::Duration::from_secs(60))
         .unwrap();
     let frames = dir.join("frames");
-    let child = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 640x480x24"])
-        .arg(env!("CARGO_BIN_EXE_closedlight"))
+    let child = xvfb_closedlight()
         .arg("view")
         .arg(&file)
         .args([
@@ -380,9 +378,7 @@ fn memory_stays_flat_over_frames() {
     // the peak grew by 92 MB over these 40 frames (measured with that
     // build; 0.5 MB now). The limit, 40 MB, is far above allocator noise.
     let rss = |frames: &str| -> i64 {
-        let out = Command::new("xvfb-run")
-            .args(["-a", "-s", "-screen 0 640x480x24"])
-            .arg(env!("CARGO_BIN_EXE_closedlight"))
+        let out = xvfb_closedlight()
             .args([
                 "view",
                 "--frames",
@@ -416,9 +412,7 @@ fn memory_stays_flat_over_frames() {
 /// accumulate while it turns (each frame one sample).
 #[test]
 fn the_environment_spins_and_the_view_does_not_accumulate() {
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 640x480x24"])
-        .arg(env!("CARGO_BIN_EXE_closedlight"))
+    let out = xvfb_closedlight()
         .args([
             "view",
             "--frames",
@@ -466,9 +460,7 @@ fn the_environment_spins_and_the_view_does_not_accumulate() {
 #[test]
 fn the_frame_budget_shrinks_moving_frames_only() {
     let run = |extra: &[&str]| {
-        let out = Command::new("xvfb-run")
-            .args(["-a", "-s", "-screen 0 640x480x24"])
-            .arg(env!("CARGO_BIN_EXE_closedlight"))
+        let out = xvfb_closedlight()
             .args(["view", "--frames", "4", "--size", "128x96", "--validation"])
             .args(["--json", "--env-method", "sh:2", "--shadows", "off"])
             .args(extra)

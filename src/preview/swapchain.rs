@@ -88,27 +88,16 @@ pub(super) fn create_swapchain(
             })
             .copied()
             .ok_or_else(|| anyhow!("no 8-bit UNORM swapchain format offered"))?;
-        let blit_dst = gpu
-            .instance
-            .get_physical_device_format_properties(gpu.physical, format.format)
-            .optimal_tiling_features
-            .contains(vk::FormatFeatureFlags::BLIT_DST);
-        let blit_src = gpu
-            .instance
-            .get_physical_device_format_properties(
-                gpu.physical,
-                closedlight::render::targets::LDR_FORMAT,
-            )
-            .optimal_tiling_features
-            .contains(vk::FormatFeatureFlags::BLIT_SRC);
-        let linear = gpu
-            .instance
-            .get_physical_device_format_properties(
-                gpu.physical,
-                closedlight::render::targets::LDR_FORMAT,
-            )
-            .optimal_tiling_features
-            .contains(vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR);
+        let supports = |f: vk::Format, what: vk::FormatFeatureFlags| {
+            gpu.instance
+                .get_physical_device_format_properties(gpu.physical, f)
+                .optimal_tiling_features
+                .contains(what)
+        };
+        let ldr = closedlight::render::targets::LDR_FORMAT;
+        let blit_dst = supports(format.format, vk::FormatFeatureFlags::BLIT_DST);
+        let blit_src = supports(ldr, vk::FormatFeatureFlags::BLIT_SRC);
+        let linear = supports(ldr, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR);
         if !(blit_dst && blit_src) {
             bail!("the Vulkan device cannot blit the rendered image into the window's swapchain");
         }
