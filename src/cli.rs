@@ -2,8 +2,9 @@
 //! (file, model or the built-in demo), and writing the outputs.
 
 use anyhow::{Context, Result, bail};
-use closedlight::env::Environment;
 use closedlight::env::cache::Cache;
+use closedlight::env::sky::Sky;
+use closedlight::env::{EnvSource, Environment};
 use closedlight::gpu::{Gpu, GpuOptions};
 use closedlight::methods::defaults::{self, RENDER_SHADOWS};
 use closedlight::render::capture::{write_exr, write_png};
@@ -18,15 +19,43 @@ mod view;
 use error_vs::error_vs;
 pub use view::{ViewArgs, view};
 
+/// The environment in place of the scene's: a map or the sky (`render`
+/// and `view`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct EnvArgs {
+    /// Environment map (equirect EXR/HDR) to use instead of the scene's.
+    #[arg(long, conflicts_with = "sky")]
+    pub env: Option<PathBuf>,
+    /// Light the scene with a procedural daylight sky at this local solar time, hours (12 is
+    /// solar noon): Preetham, Shirley and Smits 1999, with its sun, in kcd/m^2 (so a sunlit
+    /// white floor is near 30: try --exposure -5); +y up, +x east, +z north; black below the
+    /// horizon. Instead of the scene's map (docs/math.md section 18).
+    #[arg(long, value_name = "HOUR")]
+    pub sky: Option<f64>,
+    /// The sky's atmospheric turbidity (2 very clear .. 10 hazy).
+    #[arg(long, default_value_t = 3.0, requires = "sky")]
+    pub sky_turbidity: f64,
+    /// The sky's latitude, degrees north.
+    #[arg(
+        long,
+        default_value_t = 45.0,
+        requires = "sky",
+        allow_hyphen_values = true
+    )]
+    pub sky_latitude: f64,
+    /// The sky's day of the year (1..=365; 172 is the June solstice).
+    #[arg(long, default_value_t = 172, requires = "sky")]
+    pub sky_day: u32,
+}
+
 /// `closedlight render`'s arguments (also built by `view`).
 #[derive(clap::Args, Debug, Clone)]
 pub struct RenderArgs {
     /// Scene file (TOML, see docs/scene-format.md), or a glTF model (.glb/.gltf: framed by the camera,
     /// with a default area light and floor). Omit it to render the built-in demo.
     pub scene: Option<PathBuf>,
-    /// Environment map (equirect EXR/HDR) to use instead of the scene's.
-    #[arg(long)]
-    pub env: Option<PathBuf>,
+    #[command(flatten)]
+    pub light: EnvArgs,
     /// Output: `.png` (tonemapped) or `.exr` (linear float RGB).
     #[arg(long)]
     pub out: PathBuf,
@@ -210,6 +239,18 @@ pub fn parse_size(s: &str) -> Result<(u32, u32)> {
     Ok((w, h))
 }
 
+/// The environment `--env` or `--sky` names in place of the scene's, if any.
+pub fn env_source(a: &EnvArgs) -> Result<Option<EnvSource>> {
+    Ok(match (&a.env, a.sky) {
+        (Some(p), _) => Some(EnvSource::Equirect(p.clone())),
+        (None, Some(hour)) => Some(EnvSource::Sky(
+            Sky::new(hour, a.sky_turbidity, a.sky_latitude, a.sky_day)
+                .map_err(|e| anyhow::anyhow!("--sky: {e}"))?,
+        )),
+        (None, None) => None,
+    })
+}
+
 /// What `render` and `view` share: the scene (file, model or demo), its
 /// environment loaded (if the method uses one) and the frame settings.
 pub struct Prepared {
@@ -259,18 +300,18 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
         )
     };
     let mut scene = match &a.scene {
-        Some(p) if is_model(p) => Scene::from_model(p, a.env.as_deref())?,
+        Some(p) if is_model(p) => Scene::from_model(p, a.light.env.as_deref())?,
         Some(p) => Scene::load(p)?,
         None => closedlight::scene::demo::scene()?,
     };
-    if let Some(env) = &a.env {
+    if let Some(source) = env_source(&a.light)? {
         let cube_size = scene
             .environment
             .as_ref()
             .map_or(closedlight::env::DEFAULT_CUBE_SIZE, |e| e.cube_size);
         let intensity = scene.environment.as_ref().map_or(1.0, |e| e.intensity);
         scene.environment = Some(closedlight::scene::EnvironmentRef {
-            path: env.clone(),
+            source,
             intensity,
             cube_size,
         });

@@ -10,7 +10,7 @@ mod gpu_common;
 
 mod map_cache;
 
-use closedlight::env::{EnvSource, Environment};
+use closedlight::env::Environment;
 use closedlight::scene::gltf_import::{MAX_TEXTURE_SIDE, import};
 use closedlight::scene::{Scene, placement_matrix};
 use closedlight::technique::AreaMethod;
@@ -188,13 +188,8 @@ fn model_matches_the_oracle(path: &Path) -> (Scene, closedlight::render::Frame) 
     )
     .unwrap();
     let e = scene.environment.as_ref().unwrap();
-    let env = Environment::load(
-        &EnvSource::Equirect(e.path.clone()),
-        16,
-        Some(map_cache::cache()),
-        &mut |_, _, _| {},
-    )
-    .unwrap();
+    let env =
+        Environment::load(&e.source, 16, Some(map_cache::cache()), &mut |_, _, _| {}).unwrap();
     let m = AreaMethod::PhongExact;
     let frame = render(
         &scene,

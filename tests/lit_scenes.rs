@@ -93,20 +93,14 @@ fn check(scene: &Scene, env: Option<&Environment>, env_method: Option<EnvMethod>
     );
 }
 
-fn load(path: &Path) -> Environment {
-    Environment::load(
-        &EnvSource::Equirect(path.to_path_buf()),
-        16,
-        Some(map_cache::cache()),
-        &mut |_, _, _| {},
-    )
-    .unwrap()
+fn load(source: &EnvSource) -> Environment {
+    Environment::load(source, 16, Some(map_cache::cache()), &mut |_, _, _| {}).unwrap()
 }
 
 #[test]
 fn the_demo_is_lit_with_and_without_its_map() {
     let scene = closedlight::scene::demo::scene().unwrap();
-    let env = load(&scene.environment.as_ref().unwrap().path);
+    let env = load(&scene.environment.as_ref().unwrap().source);
     check(&scene, None, None, "demo without map");
     check(
         &scene,
@@ -123,7 +117,7 @@ fn the_model_shortcut_is_lit_without_a_map_and_with_each_bundled_map() {
     check(&scene, None, None, "suzanne without a map");
     for map in bundled_maps() {
         let scene = Scene::from_model(&model, Some(&map)).unwrap();
-        let env = load(&map);
+        let env = load(&EnvSource::Equirect(map.clone()));
         check(
             &scene,
             Some(&env),

@@ -582,3 +582,40 @@ fn a_slow_precompute_does_not_block_its_caller() {
     );
     assert!(again < 0.5 * made, "{again} against {made}");
 }
+
+#[test]
+fn the_sky_keys_step_the_hour_beside_the_frames() {
+    // June at 45 N: the sun rises near 4.3h. `]` makes the sky at 5h, `[`
+    // the one at 4.5h again, and a second `[` (4h, the sun down) is
+    // refused in the overlay and changes nothing. Each new sky restarts
+    // the still view's mean; the refused key does not.
+    let out = xvfb_closedlight()
+        .args([
+            "view", "--sky", "4.5", "--keys", "],[,[", "--frames", "5", "--json",
+        ])
+        .args([
+            "--size",
+            "48x48",
+            "--env-phong-method",
+            "none",
+            "--validation",
+        ])
+        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+        .output()
+        .expect("xvfb-run");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let line: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let frames = line["frames"].as_array().expect("frames");
+    let hours: Vec<f64> = frames
+        .iter()
+        .map(|f| f["sky_hour"].as_f64().unwrap())
+        .collect();
+    assert_eq!(hours, [4.5, 5.0, 4.5, 4.5, 4.5], "{stdout}");
+    let samples: Vec<u64> = frames
+        .iter()
+        .map(|f| f["samples"].as_u64().unwrap())
+        .collect();
+    assert_eq!(samples, [1, 1, 1, 1, 2], "{stdout}");
+}

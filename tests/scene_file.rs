@@ -81,8 +81,8 @@ fn the_documented_example_parses() {
     );
     // Relative to the scene file's directory.
     assert_eq!(
-        s.environment.unwrap().path,
-        Path::new("scenes/env/studio.exr")
+        s.environment.unwrap().source,
+        closedlight::env::EnvSource::Equirect("scenes/env/studio.exr".into())
     );
     // The sphere's vertices lie on the sphere, normals unit and radial.
     for v in &s.objects[0].mesh.vertices {

@@ -2,7 +2,7 @@
 //! as `render` takes them ([`ViewArgs::render_args`]), then the preview
 //! window ([`crate::preview`]).
 
-use super::{DEFAULT_ENV_PHONG, DEFAULT_TEXTURED, LookArgs, RenderArgs, prepare};
+use super::{DEFAULT_ENV_PHONG, DEFAULT_TEXTURED, EnvArgs, LookArgs, RenderArgs, prepare};
 use anyhow::{Result, bail};
 use closedlight::methods::defaults::{self, VIEW_SHADOWS};
 use std::path::PathBuf;
@@ -12,9 +12,8 @@ use std::path::PathBuf;
 pub struct ViewArgs {
     /// Scene file (TOML), or a glTF model; omit it for the built-in demo.
     pub scene: Option<PathBuf>,
-    /// Environment map (equirect EXR/HDR) to use instead of the scene's.
-    #[arg(long)]
-    pub env: Option<PathBuf>,
+    #[command(flatten)]
+    pub light: EnvArgs,
     /// Window size WIDTHxHEIGHT.
     #[arg(long, default_value = "512x512")]
     pub size: String,
@@ -80,7 +79,7 @@ impl ViewArgs {
     pub fn render_args(&self) -> RenderArgs {
         RenderArgs {
             scene: self.scene.clone(),
-            env: self.env.clone(),
+            light: self.light.clone(),
             out: PathBuf::new(),
             size: self.size.clone(),
             area_method: self.area_method.clone(),

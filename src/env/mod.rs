@@ -14,6 +14,7 @@ pub mod load;
 pub mod prefilter;
 pub mod rotation;
 pub mod sh;
+pub mod sky;
 pub mod source;
 
 use crate::shading::env_dct::{FaceCoefficients, FaceExactParts};
@@ -54,6 +55,8 @@ pub enum EnvSource {
     Equirect(PathBuf),
     /// Six square faces in the order and orientation of [`cubemap`].
     Faces(Box<[PathBuf; 6]>),
+    /// The procedural daylight sky of [`sky`], made at the cube's size.
+    Sky(sky::Sky),
 }
 
 impl fmt::Display for EnvSource {
@@ -61,6 +64,7 @@ impl fmt::Display for EnvSource {
         match self {
             EnvSource::Equirect(p) => write!(f, "{}", p.display()),
             EnvSource::Faces(ps) => write!(f, "{} (+5 faces)", ps[0].display()),
+            EnvSource::Sky(sky) => write!(f, "{sky}"),
         }
     }
 }
@@ -106,12 +110,17 @@ fn source_paths(source: &EnvSource) -> Vec<&Path> {
     match source {
         EnvSource::Equirect(p) => vec![p],
         EnvSource::Faces(ps) => ps.iter().map(|p| p.as_path()).collect(),
+        EnvSource::Sky(_) => Vec::new(),
     }
 }
 
-/// Reads the source file(s); returns their bytes and the combined SHA-256.
+/// Reads the source file(s); returns their bytes and the combined SHA-256
+/// (a sky's: that of its parameters' [`sky::Sky::key`]).
 fn read_source(source: &EnvSource) -> Result<(Vec<Vec<u8>>, String), EnvError> {
     let mut hasher = Sha256::new();
+    if let EnvSource::Sky(sky) = source {
+        hasher.update(sky.key().as_bytes());
+    }
     let mut all = Vec::new();
     for p in source_paths(source) {
         let bytes = std::fs::read(p).map_err(|e| {
@@ -174,6 +183,7 @@ fn build_cubemap(
 ) -> Result<Cubemap, EnvError> {
     match source {
         EnvSource::Equirect(_) => Ok(Cubemap::from_equirect(&images[0], m)),
+        EnvSource::Sky(sky) => Ok(sky.cubemap(m)),
         EnvSource::Faces(ps) => {
             let side = images[0].width;
             for (img, p) in images.iter().zip(ps.iter()) {

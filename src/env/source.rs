@@ -9,7 +9,7 @@
 //! texel is a rectangle of area `Delta phi Delta z` and equal-area
 //! subdivision is plain bisection in `phi` and `z`.
 
-use super::cubemap::{Cubemap, face_of};
+use super::cubemap::{Cubemap, texel_of};
 use super::load::HdrImage;
 use glam::DVec3;
 use std::f64::consts::PI;
@@ -32,14 +32,6 @@ const FLUX_BANDS: usize = 8;
 fn direction(phi: f64, z: f64) -> DVec3 {
     let r = (1.0 - z * z).max(0.0).sqrt();
     DVec3::new(r * phi.sin(), z, -r * phi.cos())
-}
-
-/// The cube texel a direction falls in.
-fn cube_texel(m: usize, d: DVec3) -> usize {
-    let (face, s, t) = face_of(d);
-    let col = (((s + 1.0) * 0.5 * m as f64) as usize).min(m - 1);
-    let row = (((t + 1.0) * 0.5 * m as f64) as usize).min(m - 1);
-    (face * m + row) * m + col
 }
 
 /// The flux-exact cubemap of an equirect: every source texel's flux (its
@@ -128,7 +120,7 @@ fn deposit(
     f: [f64; 3],
     levels: u32,
 ) {
-    let at = |p: f64, z: f64| cube_texel(m, direction(p, z));
+    let at = |p: f64, z: f64| texel_of(m, direction(p, z));
     let pm = 0.5 * (p0 + p1);
     let known = [
         at(p0, z0),
@@ -155,7 +147,7 @@ fn deposit_cell(
     levels: u32,
     known: [usize; 6],
 ) {
-    let at = |p: f64, z: f64| cube_texel(m, direction(p, z));
+    let at = |p: f64, z: f64| texel_of(m, direction(p, z));
     let (pm, zm) = (0.5 * (p0 + p1), 0.5 * (z0 + z1));
     let centre = at(pm, zm);
     // Inside one cube texel if its corners and side midpoints are (denser
@@ -168,7 +160,7 @@ fn deposit_cell(
         return;
     }
     if levels == 0 {
-        let at = |a: f64, b: f64| cube_texel(m, direction(p0 + (p1 - p0) * a, z0 + (z1 - z0) * b));
+        let at = |a: f64, b: f64| texel_of(m, direction(p0 + (p1 - p0) * a, z0 + (z1 - z0) * b));
         if let Some((ta, tb, frac_a)) = straight_cut(&at) {
             for c in 0..3 {
                 flux[ta][c] += frac_a * f[c];

@@ -111,6 +111,15 @@ pub struct Cubemap {
     pub moment: Vec<DVec3>,
 }
 
+/// The index of the texel of an `m`-sized cubemap that `d` (non-zero)
+/// falls in.
+pub fn texel_of(m: usize, d: DVec3) -> usize {
+    let (face, s, t) = face_of(d);
+    let col = (((s + 1.0) * 0.5 * m as f64) as usize).min(m - 1);
+    let row = (((t + 1.0) * 0.5 * m as f64) as usize).min(m - 1);
+    (face * m + row) * m + col
+}
+
 /// Face-plane coordinate of texel edge `i` of `m`.
 pub fn texel_edge(i: usize, m: usize) -> f64 {
     -1.0 + 2.0 * i as f64 / m as f64
@@ -180,11 +189,7 @@ impl Cubemap {
 
     /// The radiance of the texel `d` falls in (the map as piecewise constant).
     pub fn sample_nearest(&self, d: DVec3) -> [f64; 3] {
-        let (face, s, t) = face_of(d);
-        let m = self.size;
-        let col = (((s + 1.0) * 0.5 * m as f64) as usize).min(m - 1);
-        let row = (((t + 1.0) * 0.5 * m as f64) as usize).min(m - 1);
-        self.texels[self.index(face, col, row)]
+        self.texels[texel_of(self.size, d)]
     }
 
     /// Solid-angle-weighted mean radiance of one face.

@@ -28,6 +28,8 @@ pub(super) struct App {
     pub env: Option<std::sync::Arc<Environment>>,
     /// Settings a key stepped to, waiting for their environment data.
     pub env_job: Option<closedlight::render::precompute::EnvJob>,
+    /// A new environment a key asked for (the sky at another hour), being made.
+    pub map_job: Option<closedlight::render::precompute::MapJob>,
     pub settings: RenderSettings,
     pub frames_left: Option<usize>,
     pub validation: bool,
@@ -64,7 +66,8 @@ pub(super) struct App {
     /// The error view's overlay and what it was computed for (uploaded
     /// once, copied into every frame until the key changes).
     pub error_view: Option<(String, Overlay)>,
-    /// Scene reloads so far (part of the error view's key).
+    /// Scene reloads and environment changes so far (part of the still
+    /// view's and the error view's keys).
     pub reloads: usize,
     /// The text overlay, remade every frame (kept until the next).
     pub text: Option<Overlay>,
@@ -188,6 +191,10 @@ impl App {
                 denoise: settings.denoise.to_string(),
                 env_rotation_deg: settings.env_rotation_deg,
                 scale: settings.width as f64 / extent.width as f64,
+                sky_hour: match self.scene.environment.as_ref().map(|e| &e.source) {
+                    Some(closedlight::env::EnvSource::Sky(sky)) => Some(sky.hour),
+                    _ => None,
+                },
             });
         }
         let now = std::time::Instant::now();
@@ -270,76 +277,12 @@ impl App {
         (settings, full, moving)
     }
 
-    /// Key `key`: its settings at once, or, where it steps to environment
-    /// methods whose data must be made, on a thread beside the frames
-    /// (`closedlight::render::precompute`) while the previous settings draw; a
-    /// `scripted` key (`--keys`) waits for it, so that each frame after a
-    /// key shows what the key does.
-    fn press(&mut self, key: &str, scripted: bool) -> Result<()> {
-        let mut next = self
-            .env_job
-            .as_ref()
-            .map_or_else(|| self.settings.clone(), |j| j.settings.clone());
-        self.controls.key(key, &mut next)?;
-        let same_env = (next.env_method, next.env_phong_method)
-            == (self.settings.env_method, self.settings.env_phong_method);
-        match &self.env {
-            Some(env) if !same_env => {
-                match self.env_job.as_mut().filter(|j| j.serves(&next)) {
-                    Some(job) => job.settings = next,
-                    None => {
-                        let job = closedlight::render::precompute::EnvJob::start(env.clone(), next);
-                        self.note = format!(
-                            "preparing {} (the previous methods draw until it is ready)",
-                            job.what()
-                        );
-                        self.env_job = Some(job);
-                    }
-                }
-                self.finish_env_job(scripted);
-            }
-            _ => {
-                self.settings = next;
-                if self.env_job.take().is_some() {
-                    self.note = String::new();
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// The waiting settings take over once their data is made (at once if
-    /// `wait`).
-    fn finish_env_job(&mut self, wait: bool) {
-        let Some(job) = self.env_job.as_mut() else {
-            return;
-        };
-        let outcome = if wait { job.wait() } else { job.poll() };
-        let Some(outcome) = outcome else {
-            return;
-        };
-        let job = self.env_job.take().expect("polled above");
-        // The map's spin went on meanwhile; the keys' settings are the job's.
-        let turn = self.settings.env_rotation_deg;
-        let (env_method, glossy) = (self.settings.env_method, self.settings.env_phong_method);
-        let what = job.what();
-        self.settings = job.settings;
-        self.settings.env_rotation_deg = turn;
-        match outcome {
-            Ok(()) => self.note = format!("ready: {what}"),
-            Err(e) => {
-                // The other keys' changes kept, the environment's methods not.
-                (self.settings.env_method, self.settings.env_phong_method) = (env_method, glossy);
-                self.note = format!("{what}: {e} (the overlay names the method stepped to)");
-            }
-        }
-    }
-
     /// Before a frame: the next scripted key (from the second frame on),
     /// the scene file reloaded if it changed (the user's view kept), the
     /// orbit and the environment's spin turned.
     fn advance(&mut self) -> Result<()> {
         self.finish_env_job(false);
+        self.finish_map_job(false);
         if self.drawn > 0
             && let Some(k) = self.script.pop_front()
         {

@@ -21,6 +21,10 @@ pub const KEYS: &[(&str, &str)] = &[
     ),
     ("t / T", "next / previous textured-light method"),
     ("s", "next shadow mode (off, pcss, rt:1, rt:4, rt:16)"),
+    (
+        "[ / ]",
+        "the sky half an hour earlier / later (with --sky; made beside the frames)",
+    ),
     ("b", "background: environment / black"),
     (
         "x",

@@ -20,6 +20,7 @@
 
 mod app;
 pub mod controls;
+mod jobs;
 mod overlay;
 mod reload;
 mod swapchain;
@@ -88,6 +89,8 @@ pub struct FrameRecord {
     pub env_rotation_deg: f64,
     /// The fraction of the window's width it rendered at (the frame budget's).
     pub scale: f64,
+    /// The sky's hour, where the environment is a sky (`--sky`; `[`, `]` step it).
+    pub sky_hour: Option<f64>,
 }
 
 impl PreviewStats {
@@ -178,6 +181,7 @@ pub fn run(
         scene,
         env: env.map(std::sync::Arc::new),
         env_job: None,
+        map_job: None,
         settings,
         frames_left: frames,
         validation,

@@ -54,11 +54,9 @@ pub(crate) fn device(
 /// demo, the bundled model under the forest map, `reflective.toml`.
 pub(crate) fn default_scenes() -> Result<Vec<(&'static str, crate::scene::Scene)>, ReportError> {
     let mut model = crate::scene::Scene::from_model(&crate::scene::demo::bundled_model(), None)?;
-    model.environment = Some(crate::scene::EnvironmentRef {
-        path: "assets/env/forest.exr".into(),
-        intensity: 1.0,
-        cube_size: crate::env::DEFAULT_CUBE_SIZE,
-    });
+    model.environment = Some(crate::scene::EnvironmentRef::equirect(
+        "assets/env/forest.exr".as_ref(),
+    ));
     Ok(vec![
         ("demo", crate::scene::demo::scene()?),
         ("suzanne.glb --env forest.exr", model),

@@ -314,7 +314,7 @@ fn environment(e: &EnvFile, base: &Path, ck: &Checker) -> Result<EnvironmentRef,
         )));
     }
     Ok(EnvironmentRef {
-        path: base.join(&e.path),
+        source: crate::env::EnvSource::Equirect(base.join(&e.path)),
         intensity: e.intensity,
         cube_size: e.cube_size,
     })

@@ -59,23 +59,28 @@ pub struct PunctualLight {
 
 #[derive(Clone, Debug)]
 pub struct EnvironmentRef {
-    pub path: PathBuf,
+    /// The map file(s), or the procedural sky.
+    pub source: crate::env::EnvSource,
     pub intensity: f64,
     pub cube_size: usize,
 }
 
 impl EnvironmentRef {
-    /// The environment this names (an equirect map at its cube size).
+    /// An equirect map at the default cube size and intensity 1.
+    pub fn equirect(path: &Path) -> Self {
+        EnvironmentRef {
+            source: crate::env::EnvSource::Equirect(path.to_path_buf()),
+            intensity: 1.0,
+            cube_size: DEFAULT_CUBE_SIZE,
+        }
+    }
+
+    /// The environment this names, at its cube size.
     pub fn load(
         &self,
         cache: Option<crate::env::cache::Cache>,
     ) -> Result<crate::env::Environment, crate::env::EnvError> {
-        crate::env::Environment::load(
-            &crate::env::EnvSource::Equirect(self.path.clone()),
-            self.cube_size,
-            cache,
-            &mut |_, _, _| {},
-        )
+        crate::env::Environment::load(&self.source, self.cube_size, cache, &mut |_, _, _| {})
     }
 }
 
@@ -167,11 +172,7 @@ impl Scene {
         });
         Ok(Scene {
             camera,
-            environment: env.map(|p| EnvironmentRef {
-                path: p.to_path_buf(),
-                intensity: 1.0,
-                cube_size: DEFAULT_CUBE_SIZE,
-            }),
+            environment: env.map(EnvironmentRef::equirect),
             objects,
             lights: if imported.punctual_lights.is_empty() {
                 vec![light]

@@ -73,11 +73,7 @@ fn map_name(p: &Path) -> String {
 }
 
 pub(super) fn env_ref(path: &Path) -> EnvironmentRef {
-    EnvironmentRef {
-        path: path.to_path_buf(),
-        intensity: 1.0,
-        cube_size: crate::env::DEFAULT_CUBE_SIZE,
-    }
+    EnvironmentRef::equirect(path)
 }
 
 /// A number as TOML writes it.
