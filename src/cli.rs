@@ -28,7 +28,7 @@ pub struct EnvArgs {
     pub env: Option<PathBuf>,
     /// Light the scene with a procedural daylight sky at this local solar time, hours (12 is
     /// solar noon): Preetham, Shirley and Smits 1999, with its sun, in kcd/m^2 (so a sunlit
-    /// white floor is near 30: try --exposure -5); +y up, +x east, +z north; black below the
+    /// white floor is near 30: try --exposure -5); +y up, +x east, +z south; black below the
     /// horizon. Instead of the scene's map (docs/math.md section 18).
     #[arg(long, value_name = "HOUR")]
     pub sky: Option<f64>,

@@ -161,15 +161,22 @@ fn the_sun_is_where_spherical_astronomy_puts_it() {
     assert!((set + DVec3::X).length() < 1e-9, "equinox sunset {set}");
     // Day 172: declination 0.4093 sin(2 pi 91 / 368) = 23.4477 degrees
     // (the true solstice value is 23.44); at 45 N the noon sun stands at
-    // 90 - 45 + 23.4477, due south (-z).
+    // 90 - 45 + 23.4477, due south (+z).
     let june = Sky::new(12.0, 3.0, 45.0, 172).unwrap();
     assert!((june.declination().to_degrees() - 23.4477).abs() < 1e-4);
     assert!((elevation(&june) - 68.4477).abs() < 1e-4);
     let noon = june.sun_direction();
-    assert!(noon.x.abs() < 1e-12 && noon.z < 0.0, "noon sun {noon}");
-    // South of the equator the noon sun is due north (+z).
+    assert!(noon.x.abs() < 1e-12 && noon.z > 0.0, "noon sun {noon}");
+    // South of the equator the noon sun is due north (-z).
     let south = Sky::new(12.0, 3.0, -40.0, 172).unwrap().sun_direction();
-    assert!(south.z > 0.0);
+    assert!(south.z < 0.0);
+    // Right-handed: facing the noon sun (+z, south) with +y up, the left
+    // hand is +x, east, where the morning sun is: up x toward-sun = left.
+    let left = DVec3::Y.cross(noon.with_y(0.0).normalize());
+    assert!(
+        (left - DVec3::X).length() < 1e-12,
+        "left of the noon sun {left}"
+    );
     // Mornings are east, afternoons west, mirror images about noon.
     let (am, pm) = (
         Sky::new(9.0, 3.0, 45.0, 172).unwrap().sun_direction(),
@@ -234,7 +241,7 @@ fn dome_irradiance(dome: &Dome, n: DVec3, cells: usize) -> [f64; 3] {
 
 #[test]
 fn the_skys_cube_keeps_the_domes_and_the_suns_light() {
-    // 10:00 on the June solstice at 45 N: the sun 55 degrees up, south-east.
+    // 10:00 on the June solstice at 45 N: the sun 57.5 degrees up, south-east.
     let sky = Sky::new(10.0, 3.0, 45.0, 172).unwrap();
     let (dome, sun) = (sky.dome(), sky.sun_direction());
     let env = Environment::from_cubemap(sky.cubemap(32), "sky");
@@ -296,8 +303,8 @@ fn the_skys_cube_keeps_the_domes_and_the_suns_light() {
         }
     }
     // The direct sun on the horizontal: 128 klx outside the atmosphere,
-    // times the transmittance (about 0.71 at air mass 1.22, T = 3), times
-    // sin 55 degrees: 70 to 80 klx, as measured clear skies give. The
+    // times the transmittance (about 0.70 at air mass 1.19, T = 3), times
+    // sin 57.5 degrees: 70 to 80 klx, as measured clear skies give. The
     // dome's own figure is printed, not asserted (docs/math.md section 18:
     // it is above what measured clear skies give).
     let lum = |c: [f64; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];

@@ -6,8 +6,8 @@
 //! are the model's: luminance in kcd/m^2, as linear sRGB (a white of
 //! luminance `Y` is `(Y, Y, Y)`).
 //!
-//! Frame: `+y` up, `+x` east, `+z` north (Mitsuba's `sky`), so the
-//! noon sun of the northern hemisphere is toward `-z`. Below the horizon
+//! Frame: `+y` up, `+x` east, `+z` south (right-handed, as Mitsuba's
+//! `sky`), so the noon sun of the northern hemisphere is toward `+z`. Below the horizon
 //! the sky is black (Mitsuba's default, `extend = false`). The sun's
 //! position is that of local apparent solar time: noon is when the sun
 //! crosses the meridian (no longitude, time zone or equation of time).
@@ -95,10 +95,11 @@ impl Sky {
         if !(1..=365).contains(&day) {
             return Err(format!("day {day}: must be 1..=365"));
         }
+        // `+ 0.0` makes -0 +0, so that equal skies have equal bits (Hash).
         let sky = Sky {
-            hour,
+            hour: hour + 0.0,
             turbidity,
-            latitude_deg,
+            latitude_deg: latitude_deg + 0.0,
             day,
         };
         let elevation = sky.sun_direction().y.asin().to_degrees();
@@ -116,7 +117,7 @@ impl Sky {
     /// the model's version.
     pub fn key(&self) -> String {
         format!(
-            "preetham-1999-v1 hour={:016x} turbidity={:016x} latitude={:016x} day={}",
+            "preetham-1999-v2 hour={:016x} turbidity={:016x} latitude={:016x} day={}",
             self.hour.to_bits(),
             self.turbidity.to_bits(),
             self.latitude_deg.to_bits(),
@@ -133,15 +134,15 @@ impl Sky {
     /// The unit direction to the sun's centre. With hour angle
     /// `h = pi (hour - 12) / 12` (west positive), the sun is
     /// `sin d P + cos d (cos h Q + sin h W)`, `P` the celestial pole
-    /// `(0, sin l, cos l)`, `Q` the meridian's equator point
-    /// `(0, cos l, -sin l)` and `W = -x` west.
+    /// `(0, sin l, -cos l)` (north is `-z`), `Q` the meridian's equator
+    /// point `(0, cos l, sin l)` and `W = -x` west.
     pub fn sun_direction(&self) -> DVec3 {
         let (d, l) = (self.declination(), self.latitude_deg.to_radians());
         let h = PI * (self.hour - 12.0) / 12.0;
         DVec3::new(
             -d.cos() * h.sin(),
             d.sin() * l.sin() + d.cos() * h.cos() * l.cos(),
-            d.sin() * l.cos() - d.cos() * h.cos() * l.sin(),
+            -d.sin() * l.cos() + d.cos() * h.cos() * l.sin(),
         )
     }
 
@@ -294,7 +295,7 @@ pub fn zenith_chromaticity(t: f64, theta_s: f64) -> [f64; 2] {
 
 /// The relative optical air mass at solar zenith angle `theta_s` (Kasten's
 /// formula, as Appendix 1 gives it): `1 / (cos theta_s + 0.15 (93.885 -
-/// theta_s in degrees)^-1.253)`; about 38 at the horizon.
+/// theta_s in degrees)^-1.253)`; 36.5 at the horizon.
 pub fn air_mass(theta_s: f64) -> f64 {
     1.0 / (theta_s.cos() + 0.15 * (93.885 - theta_s.to_degrees()).powf(-1.253))
 }
@@ -310,7 +311,8 @@ pub fn sun_transmittance(t: f64, theta_s: f64, lambda: f64) -> f64 {
     (-m * (0.008735 * lambda.powf(-4.08) + beta * lambda.powf(-1.3))).exp()
 }
 
-/// CIE `xyY` to linear sRGB (D65 white; IEC 61966-2-1's matrix), negative
+/// CIE `xyY` to linear sRGB (D65 white; IEC 61966-2-1's primaries, the
+/// matrix to 7 digits as Lindbloom tabulates it), negative
 /// channels (out of gamut) clamped to 0.
 pub fn xyy_to_linear_srgb([x, y, big_y]: [f64; 3]) -> [f64; 3] {
     let (bx, bz) = (x * big_y / y, (1.0 - x - y).max(0.0) * big_y / y);

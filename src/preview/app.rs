@@ -28,8 +28,10 @@ pub(super) struct App {
     pub env: Option<std::sync::Arc<Environment>>,
     /// Settings a key stepped to, waiting for their environment data.
     pub env_job: Option<closedlight::render::precompute::EnvJob>,
-    /// A new environment a key asked for (the sky at another hour), being made.
+    /// A new environment a key asked for (the sky at another hour), being
+    /// made, and the one asked for since, made after it.
     pub map_job: Option<closedlight::render::precompute::MapJob>,
+    pub next_map: Option<closedlight::env::EnvSource>,
     pub settings: RenderSettings,
     pub frames_left: Option<usize>,
     pub validation: bool,
@@ -293,8 +295,9 @@ impl App {
         {
             match result {
                 Ok(mut scene) => {
-                    // Keep the user's view.
+                    // Keep the user's view and the sky the keys stepped to.
                     scene.camera = self.scene.camera.clone();
+                    super::jobs::keep_stepped_sky(self.scene.environment.as_ref(), &mut scene);
                     self.scene = scene;
                     self.reloads += 1;
                     self.note = format!("reloaded {}", r.path.display());

@@ -21,6 +21,22 @@ fn sky_step(key: &str) -> Option<f64> {
     }
 }
 
+/// A reloaded scene keeps the sky the keys stepped to, `showing` (the
+/// reload's is the command line's hour).
+pub(super) fn keep_stepped_sky(
+    showing: Option<&closedlight::scene::EnvironmentRef>,
+    scene: &mut closedlight::scene::Scene,
+) {
+    if let (Some(new), Some(old)) = (scene.environment.as_mut(), showing)
+        && matches!(
+            (&new.source, &old.source),
+            (EnvSource::Sky(_), EnvSource::Sky(_))
+        )
+    {
+        new.source = old.source.clone();
+    }
+}
+
 impl App {
     /// Key `key`: its settings at once, or, where it steps to environment
     /// methods whose data must be made, on a thread beside the frames
@@ -105,32 +121,50 @@ impl App {
     /// being made, made beside the frames; nothing if the scene's
     /// environment is not a sky, or the sun would be down (said in the
     /// overlay).
+    /// A sky being made when a key asks for another waits for it (one at
+    /// most: the latest), so held keys do not pile up threads.
     fn step_sky(&mut self, hours: f64, scripted: bool) {
-        let Some(e) = self.scene.environment.as_ref() else {
+        let showing = self.scene.environment.as_ref().map(|e| &e.source);
+        let latest = self
+            .next_map
+            .as_ref()
+            .or(self.map_job.as_ref().map(|j| &j.source))
+            .or(showing);
+        let Some(EnvSource::Sky(from)) = latest.cloned() else {
+            self.note = "[ and ] step the sky's hour: start the view with --sky HOUR".into();
             return;
         };
-        let from = match self.map_job.as_ref().map_or(&e.source, |j| &j.source) {
-            EnvSource::Sky(sky) => *sky,
-            _ => {
-                self.note = "[ and ] step the sky's hour: start the view with --sky HOUR".into();
-                return;
-            }
-        };
-        let hour = from.hour + hours;
+        // Past midnight (a polar day) the hour wraps.
+        let hour = (from.hour + hours).rem_euclid(24.0);
         match Sky::new(hour, from.turbidity, from.latitude_deg, from.day) {
+            Ok(sky) if self.map_job.is_some() => {
+                self.next_map = Some(EnvSource::Sky(sky));
+                self.note = format!("the sky at {hour}h comes after the one being made");
+            }
             Ok(sky) => {
                 self.note =
                     format!("making the sky at {hour}h (the previous one draws until it is ready)");
-                self.map_job = Some(MapJob::start(
-                    EnvSource::Sky(sky),
-                    e.cube_size,
-                    Cache::from_env(),
-                    self.wanted_methods(),
-                ));
+                self.start_map(EnvSource::Sky(sky));
                 self.finish_map_job(scripted);
             }
             Err(reason) => self.note = format!("sky: {reason}"),
         }
+    }
+
+    /// Starts making `source` with the data of the methods the frames will
+    /// draw with.
+    fn start_map(&mut self, source: EnvSource) {
+        let cube_size = self
+            .scene
+            .environment
+            .as_ref()
+            .map_or(closedlight::env::DEFAULT_CUBE_SIZE, |e| e.cube_size);
+        self.map_job = Some(MapJob::start(
+            source,
+            cube_size,
+            Cache::from_env(),
+            self.wanted_methods(),
+        ));
     }
 
     /// The new environment takes over once it is made with the data of the
@@ -149,6 +183,7 @@ impl App {
             Ok(env) => env,
             Err(e) => {
                 self.note = format!("{}: {e}", job.source);
+                self.start_next_map();
                 return;
             }
         };
@@ -170,5 +205,14 @@ impl App {
         self.env = Some(env);
         // A new environment restarts the still view's mean and the error view.
         self.reloads += 1;
+        self.start_next_map();
+    }
+
+    /// The environment a key asked for while another was made, if any.
+    fn start_next_map(&mut self) {
+        if let Some(source) = self.next_map.take() {
+            self.note = format!("making {source} (the previous one draws until it is ready)");
+            self.start_map(source);
+        }
     }
 }

@@ -182,6 +182,7 @@ pub fn run(
         env: env.map(std::sync::Arc::new),
         env_job: None,
         map_job: None,
+        next_map: None,
         settings,
         frames_left: frames,
         validation,
