@@ -139,6 +139,8 @@ fn set_of(name: &str) -> Option<&'static str> {
         "gbuffer.frag" => Some("gbuffer"),
         "tonemap.frag" => Some("tonemap"),
         "denoise.frag" => Some("denoise"),
+        "sh_project.comp" => Some("sh_project"),
+        "sh_reduce.comp" => Some("sh_reduce"),
         _ => None,
     }
 }

@@ -108,7 +108,7 @@ fn every_twin_a_shader_cites_exists_in_rust() {
         for e in fs::read_dir(root.join(dir)).unwrap() {
             let p = e.unwrap().path();
             if p.extension()
-                .is_some_and(|x| ["glsl", "frag", "vert"].contains(&x.to_str().unwrap()))
+                .is_some_and(|x| ["glsl", "frag", "vert", "comp"].contains(&x.to_str().unwrap()))
             {
                 shaders.push(p);
             }

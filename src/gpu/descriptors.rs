@@ -7,11 +7,20 @@ use std::sync::Arc;
 
 /// A fragment-stage binding of one descriptor.
 pub fn fragment_binding(b: u32, ty: vk::DescriptorType) -> vk::DescriptorSetLayoutBinding<'static> {
+    stage_binding(b, ty, vk::ShaderStageFlags::FRAGMENT)
+}
+
+/// A binding of one descriptor for the shader stages `stages`.
+pub fn stage_binding(
+    b: u32,
+    ty: vk::DescriptorType,
+    stages: vk::ShaderStageFlags,
+) -> vk::DescriptorSetLayoutBinding<'static> {
     vk::DescriptorSetLayoutBinding::default()
         .binding(b)
         .descriptor_type(ty)
         .descriptor_count(1)
-        .stage_flags(vk::ShaderStageFlags::FRAGMENT)
+        .stage_flags(stages)
 }
 
 /// What one binding of a set points at.

@@ -1,5 +1,6 @@
-//! [`Pipeline`]: a graphics pipeline for dynamic rendering, with its
-//! pipeline layout and descriptor-set layout. Built step by step into a
+//! [`Pipeline`]: a graphics pipeline for dynamic rendering, or a compute
+//! pipeline ([`Pipeline::compute`]), with its pipeline layout and
+//! descriptor-set layout. Built step by step into a
 //! value whose `Drop` destroys whatever exists, so a failure at any step
 //! leaks nothing.
 
@@ -58,8 +59,13 @@ impl Drop for Modules<'_> {
 impl Pipeline {
     pub fn new(gpu: &Arc<Gpu>, desc: &PipelineDesc) -> Result<Pipeline, GpuError> {
         let d = &gpu.device;
-        let mut p =
-            Pipeline::with_layouts(gpu, desc.name, desc.bindings, desc.push_constant_bytes)?;
+        let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+        let mut p = Pipeline::with_layouts(
+            gpu,
+            desc.name,
+            desc.bindings,
+            (desc.push_constant_bytes, stages),
+        )?;
         // SAFETY: every handle made here is stored in `p` (or `modules`)
         // at once, and their Drop destroys it on any later error.
         unsafe {
@@ -147,15 +153,58 @@ impl Pipeline {
         }
     }
 
+    /// A compute pipeline of the shader `spv` (entry `main`), its set's
+    /// `bindings` and `push_constant_bytes` of push constants.
+    pub fn compute(
+        gpu: &Arc<Gpu>,
+        name: &str,
+        spv: &[u32],
+        bindings: &[vk::DescriptorSetLayoutBinding],
+        push_constant_bytes: u32,
+    ) -> Result<Pipeline, GpuError> {
+        let d = &gpu.device;
+        let stage = vk::ShaderStageFlags::COMPUTE;
+        let mut p = Pipeline::with_layouts(gpu, name, bindings, (push_constant_bytes, stage))?;
+        // SAFETY: the module is destroyed by `modules` on every path; the
+        // pipeline is stored in `p` at once.
+        unsafe {
+            let mut modules = Modules {
+                device: d,
+                raw: [vk::ShaderModule::null(); 2],
+            };
+            gpu.check_fault("vkCreateShaderModule")?;
+            modules.raw[0] = d
+                .create_shader_module(&vk::ShaderModuleCreateInfo::default().code(spv), None)
+                .vk("vkCreateShaderModule")?;
+            let info = vk::ComputePipelineCreateInfo::default()
+                .stage(
+                    vk::PipelineShaderStageCreateInfo::default()
+                        .stage(stage)
+                        .module(modules.raw[0])
+                        .name(c"main"),
+                )
+                .layout(p.layout);
+            gpu.check_fault("vkCreateComputePipelines")?;
+            p.raw = d
+                .create_compute_pipelines(vk::PipelineCache::null(), &[info], None)
+                .map_err(|(_, e)| GpuError::Vk {
+                    what: "vkCreateComputePipelines",
+                    result: e,
+                })?[0];
+            gpu.name(p.raw, name);
+        }
+        Ok(p)
+    }
+
     /// A pipeline value with its descriptor-set layout (`bindings`) and
-    /// pipeline layout (push constants of `push_constant_bytes` for both
-    /// stages) made, its pipeline still null: what any kind of pipeline
+    /// pipeline layout (push constants of `push.0` bytes for the stages
+    /// `push.1`) made, its pipeline still null: what any kind of pipeline
     /// starts from.
     fn with_layouts(
         gpu: &Arc<Gpu>,
         name: &str,
         bindings: &[vk::DescriptorSetLayoutBinding],
-        push_constant_bytes: u32,
+        (push_constant_bytes, push_stages): (u32, vk::ShaderStageFlags),
     ) -> Result<Pipeline, GpuError> {
         let d = &gpu.device;
         let mut p = Pipeline {
@@ -177,7 +226,7 @@ impl Pipeline {
             gpu.name(p.set_layout, &format!("{name} set layout"));
             let set_layouts = [p.set_layout];
             let ranges = [vk::PushConstantRange::default()
-                .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
+                .stage_flags(push_stages)
                 .offset(0)
                 .size(push_constant_bytes)];
             let mut layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);

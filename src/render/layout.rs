@@ -18,8 +18,16 @@ pub const fn descriptor_type(k: BindingKind) -> vk::DescriptorType {
 pub fn set_layout(
     bindings: impl IntoIterator<Item = (u32, BindingKind)>,
 ) -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
+    stage_set_layout(bindings, vk::ShaderStageFlags::FRAGMENT)
+}
+
+/// A set's layout bindings for the shader stages `stages`.
+pub fn stage_set_layout(
+    bindings: impl IntoIterator<Item = (u32, BindingKind)>,
+    stages: vk::ShaderStageFlags,
+) -> Vec<vk::DescriptorSetLayoutBinding<'static>> {
     bindings
         .into_iter()
-        .map(|(b, k)| crate::gpu::fragment_binding(b, descriptor_type(k)))
+        .map(|(b, k)| crate::gpu::descriptors::stage_binding(b, descriptor_type(k), stages))
         .collect()
 }

@@ -12,6 +12,7 @@ pub mod background;
 pub mod budget;
 pub mod capture;
 pub mod denoise;
+pub mod env_compute;
 pub mod frame_data;
 pub mod layout;
 pub mod passes;

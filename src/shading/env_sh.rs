@@ -25,8 +25,35 @@ fn factorial(n: usize) -> f64 {
     (1..=n).map(|k| k as f64).product()
 }
 
-/// All real SH basis functions up to `order` at the unit direction `d`.
+/// All real SH basis functions up to `order` at the unit direction `d`:
+/// [`sh_polynomials`] times [`sh_norm`].
 pub fn sh_basis(order: usize, d: DVec3) -> Vec<f64> {
+    let mut out = sh_polynomials(order, d);
+    for l in 0..=order {
+        for m in -(l as i64)..=l as i64 {
+            out[((l * l + l) as i64 + m) as usize] *= sh_norm(l, m);
+        }
+    }
+    out
+}
+
+/// The real basis functions' normalisation `K_lm = sqrt((2l + 1) / (4 pi)
+/// (l - |m|)! / (l + |m|)!)`, times `sqrt 2` for `m != 0`.
+pub fn sh_norm(l: usize, m: i64) -> f64 {
+    let a = m.unsigned_abs() as usize;
+    let k = ((2 * l + 1) as f64 / (4.0 * PI) * factorial(l - a) / factorial(l + a)).sqrt();
+    if m == 0 {
+        k
+    } else {
+        std::f64::consts::SQRT_2 * k
+    }
+}
+
+/// The polynomial part of every real basis function up to `order` at the
+/// unit direction `d`, index `l^2 + l + m`: the associated Legendre
+/// polynomial `Ptilde_l^m(z)` (no Condon-Shortley phase) times `Re (x +
+/// iy)^m` for `m >= 0` and `Im (x + iy)^|m|` for `m < 0`.
+pub fn sh_polynomials(order: usize, d: DVec3) -> Vec<f64> {
     let mut out = vec![0.0; sh_count(order)];
     // (x + i y)^m
     let mut re = 1.0;
@@ -46,13 +73,12 @@ pub fn sh_basis(order: usize, d: DVec3) -> Vec<f64> {
                 p_prev = p;
                 p = next;
             }
-            let k = ((2 * l + 1) as f64 / (4.0 * PI) * factorial(l - m) / factorial(l + m)).sqrt();
             let base = l * l + l;
             if m == 0 {
-                out[base] = k * p;
+                out[base] = p;
             } else {
-                out[base + m] = std::f64::consts::SQRT_2 * k * p * re;
-                out[base - m] = std::f64::consts::SQRT_2 * k * p * im;
+                out[base + m] = p * re;
+                out[base - m] = p * im;
             }
         }
         let (r2, i2) = (re * d.x - im * d.y, re * d.y + im * d.x);
