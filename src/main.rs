@@ -88,15 +88,21 @@ enum Command {
         /// preview's frame budget on those three scenes at view's default methods: the moving
         /// frames' size, GPU time and error against the converged still picture, and the still
         /// view's time and error after 1, 4 and 16 samples; --size, default 512x512; needs
-        /// Vulkan, a few minutes on lavapipe).
+        /// Vulkan, a few minutes on lavapipe), or `dynamic-env` (each environment method when
+        /// its map changes: the daylight sky at three hours, the cube, each method's own
+        /// precompute (the SH projection also on the GPU), the lighting pass and the error
+        /// against that sky's env-reference, the frame's cost when the map changes every frame,
+        /// every 10th and never, and the paper's model against Monte Carlo at each; --size,
+        /// default 128x128; with --out DIR, dynamic-env.svg/.png; needs Vulkan).
         #[arg(default_value = "all")]
         table: String,
         /// Random configurations per d^2/A bucket (area tables) or random normals (env-error);
         /// frames per row for gpu-timings (clamped to 1..=100).
         #[arg(long, default_value_t = 400)]
         count: usize,
-        /// gpu-timings, gpu-stiff, denoise, preview: one JSON object per row on stdout instead of the
-        /// Markdown table.
+        /// gpu-timings, gpu-stiff, denoise, preview, dynamic-env: one JSON object per row on stdout
+        /// instead of the Markdown table (dynamic-env: one per method and rate, with method,
+        /// change_every, precompute_ms, shading_ms, error).
         #[arg(long)]
         json: bool,
         /// gpu-timings: only the rows whose label contains one of these (comma-separated); the
@@ -107,11 +113,12 @@ enum Command {
         /// the drift of a noisy machine spreads over every row.
         #[arg(long, default_value_t = 1)]
         rounds: usize,
-        /// gpu-stiff, gpu-error, denoise, preview: enable the Vulkan validation layer; any message it
-        /// reports is an error.
+        /// gpu-stiff, gpu-error, denoise, preview, dynamic-env: enable the Vulkan validation layer;
+        /// any message it reports is an error.
         #[arg(long)]
         validation: bool,
-        /// gpu-error: the directory to write report.md, results.json, pareto.svg/.png,
+        /// dynamic-env: the directory for dynamic-env.svg/.png. gpu-error: the directory to
+        /// write report.md, results.json, pareto.svg/.png,
         /// pareto.json, paper.json, errors/<scene>__<method>.png and scenes/<scene>__<reference>.png
         /// into (created).
         #[arg(long, value_name = "DIR")]
@@ -125,8 +132,9 @@ enum Command {
         /// parameters, 64x64): under two minutes on lavapipe.
         #[arg(long)]
         quick: bool,
-        /// gpu-error, denoise, preview: image size WxH (gpu-error: default 256x256, 64x64 with --quick;
-        /// its picture panel 48x48; denoise: 128x128; preview: 512x512). The glossy panels
+        /// gpu-error, denoise, preview, dynamic-env: image size WxH (gpu-error: default 256x256,
+        /// 64x64 with --quick; its picture panel 48x48; denoise and dynamic-env: 128x128;
+        /// preview: 512x512). The glossy panels
         /// render at a quarter of it each way (their f64 reference is every cube texel at every
         /// pixel), the shadowed one and the textured planes at half (their references trace 1024 rays a light, and take most texels by quadrature).
         #[arg(long, value_parser = cli::parse_size_arg)]

@@ -93,3 +93,68 @@ fn the_gpu_sh_projection_is_its_twins_and_the_cpus() {
         assert!(to_oracle < *bound, "{what}: {to_oracle:.2e} from the CPU");
     }
 }
+
+#[test]
+fn report_dynamic_env_prints_its_rows() {
+    // 32x32, validation on: every method at every rate, the frame's cost
+    // as the sum the docs state, and what must hold whatever the timing.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+        .args([
+            "report",
+            "dynamic-env",
+            "--json",
+            "--size",
+            "32x32",
+            "--validation",
+        ])
+        .env("CLOSEDLIGHT_CACHE_DIR", map_cache::dir())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<serde_json::Value> = stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows.len(), 12 * 3, "12 methods x 3 rates:\n{stdout}");
+    let get = |m: &str, every: Option<u64>, f: &str| -> f64 {
+        rows.iter()
+            .find(|r| r["method"] == m && r["change_every"].as_u64() == every)
+            .unwrap_or_else(|| panic!("no row {m} {every:?}"))[f]
+            .as_f64()
+            .unwrap()
+    };
+    for r in &rows {
+        let (s, p, f) = (
+            r["shading_ms"].as_f64().unwrap(),
+            r["precompute_ms"].as_f64().unwrap(),
+            r["frame_ms"].as_f64().unwrap(),
+        );
+        let want = s + r["change_every"].as_f64().map_or(0.0, |c| p / c);
+        assert!((f - want).abs() <= 1e-9 * want, "{r}");
+        assert!(p >= r["cube_ms"].as_f64().unwrap() && s > 0.0, "{r}");
+    }
+    // The GPU's projection and the CPU's give the same picture (they
+    // differ by 1e-7 of the coefficients: section 5.7).
+    let (gpu, cpu) = (
+        get("sh:2 (SH on the GPU)", Some(1), "error"),
+        get("sh:2 (SH on the CPU)", Some(1), "error"),
+    );
+    assert!((gpu - cpu).abs() <= 1e-4 * cpu, "GPU {gpu} CPU {cpu}");
+    // Monte Carlo's error falls with N (fixed seeds); the paper's
+    // constant-distance model is biased well above env-dct at the same K.
+    let mc: Vec<f64> = ["mc:16", "mc:64", "mc:256"]
+        .iter()
+        .map(|m| get(m, None, "error"))
+        .collect();
+    assert!(mc[0] > mc[1] && mc[1] > mc[2], "{mc:?}");
+    let (paper, dct) = (
+        get("dct-paper-mean:8", None, "error"),
+        get("dct:8", None, "error"),
+    );
+    assert!(paper > 5.0 * dct, "paper {paper}, dct {dct}");
+}

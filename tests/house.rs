@@ -379,6 +379,10 @@ const STUDIES: &[(&str, &str)] = &[
         "the ratio's filter on rt:N against rt:256 and the unshadowed frame",
     ),
     (
+        "src/report/dynamic_env.rs",
+        "the changing map: each environment method's precompute beside its shading",
+    ),
+    (
         "src/report/gpu_error/picture.rs",
         "the picture panel: samples x rt:N x the filter, and one cheaper method a term",
     ),

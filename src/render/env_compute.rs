@@ -19,7 +19,9 @@ const SH_REDUCE_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sh_reduc
 const WORKGROUP: u32 = 64;
 
 /// What a compute precompute returns beside its data: the GPU time of its
-/// passes (timestamps), ms.
+/// passes (timestamps), ms. On lavapipe these read the work on a device's
+/// first call only (1.1 ms on later calls that take 50 ms): time the call
+/// where the cost of a change matters (`report dynamic-env` does).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ComputeTime {
     pub gpu_ms: f64,

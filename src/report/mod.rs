@@ -7,6 +7,7 @@
 //! so ratios between methods are meaningful even on a noisy machine.
 
 pub mod denoise;
+pub mod dynamic_env;
 pub mod env;
 pub mod gpu;
 pub mod gpu_error;
@@ -262,7 +263,7 @@ pub enum ReportError {
     #[error("report gpu-error needs --out DIR")]
     MissingOut,
     #[error(
-        "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, denoise, preview, gpu-stiff, gpu-error, all)"
+        "unknown report table {0:?} (expected area-error, stiff, trinomial-f32, env-error, gpu-timings, denoise, preview, dynamic-env, gpu-stiff, gpu-error, all)"
     )]
     UnknownTable(String),
     #[error(
@@ -311,6 +312,34 @@ impl Default for ReportOptions {
             panels: Vec::new(),
         }
     }
+}
+
+/// The tables of whole frames at one size (not part of `all`: each needs
+/// a Vulkan device and takes a minute or more on lavapipe): whether
+/// `which` was one.
+fn frame_tables(
+    which: &str,
+    options: &ReportOptions,
+    out: &mut dyn Write,
+) -> Result<bool, ReportError> {
+    let (json, validation) = (options.json, options.validation);
+    match which {
+        "denoise" => {
+            let size = options.size.unwrap_or((128, 128));
+            denoise::denoise_table(size, json, validation, out)?;
+        }
+        "preview" => {
+            let size = options.size.unwrap_or((512, 512));
+            preview::preview_table(size, 30.0, json, validation, out)?;
+        }
+        "dynamic-env" => {
+            let size = options.size.unwrap_or((128, 128));
+            let dir = options.out.as_deref();
+            dynamic_env::dynamic_env_table(size, json, validation, dir, out)?;
+        }
+        _ => return Ok(false),
+    }
+    Ok(true)
 }
 
 pub fn run(which: &str, options: &ReportOptions, out: &mut dyn Write) -> Result<(), ReportError> {
@@ -370,18 +399,7 @@ pub fn run(which: &str, options: &ReportOptions, out: &mut dyn Write) -> Result<
         gpu::gpu_timings_table(&timing, out)?;
         any = true;
     }
-    if which == "denoise" {
-        // Not part of `all`: it needs a Vulkan device (minutes on lavapipe).
-        let size = options.size.unwrap_or((128, 128));
-        denoise::denoise_table(size, options.json, options.validation, out)?;
-        any = true;
-    }
-    if which == "preview" {
-        // Not part of `all`: it needs a Vulkan device (a minute on lavapipe).
-        let size = options.size.unwrap_or((512, 512));
-        preview::preview_table(size, 30.0, options.json, options.validation, out)?;
-        any = true;
-    }
+    any |= frame_tables(which, options, out)?;
     if which == "gpu-stiff" {
         // Not part of `all`: it needs a Vulkan device.
         gpu_stiff::gpu_stiff_table(options.json, options.validation, out)?;
