@@ -102,7 +102,7 @@ enum Command {
         count: usize,
         /// gpu-timings, gpu-stiff, denoise, preview, dynamic-env: one JSON object per row on stdout
         /// instead of the Markdown table (dynamic-env: one per method and rate, with method,
-        /// change_every, precompute_ms, shading_ms, error).
+        /// change_every, precompute_ms = cube_ms + own_ms, shading_ms, frame_ms, error).
         #[arg(long)]
         json: bool,
         /// gpu-timings: only the rows whose label contains one of these (comma-separated); the

@@ -78,10 +78,11 @@ fn the_gpu_sh_projection_is_its_twins_and_the_cpus() {
             time.gpu_ms
         );
         // f32 against f64, the same sums in the same order: each row adds
-        // 4 M terms and the reduction 6 M rows, so rounding grows like
-        // sqrt(24) M eps, 1.8e-5 of the largest term at M = 64 at worst
-        // and far less in practice (the terms' signs vary). Measured: at
-        // most 8.7e-8 of the norm. 1e-6.
+        // 4 M terms and the reduction 6 M rows, so as a random walk the
+        // rounding grows like sqrt(24) M eps, 1.8e-5 of the largest term
+        // at M = 64 (the linear worst case is 3.8e-5 of the sum of the
+        // terms' sizes). Measured: at most 8.7e-8 of the norm; the bound
+        // 1e-6 rests on that measurement, these sums being deterministic.
         assert!(to_twin < 1e-6, "{what}: {to_twin:.2e} from its twin");
         // The CPU projects `L - Lbar` and adds `Lbar` exactly; the plain
         // quadrature differs from it by `Lbar` times the 2 x 2 Gauss
@@ -120,7 +121,7 @@ fn report_dynamic_env_prints_its_rows() {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    assert_eq!(rows.len(), 12 * 3, "12 methods x 3 rates:\n{stdout}");
+    assert_eq!(rows.len(), 13 * 3, "13 methods x 3 rates:\n{stdout}");
     let get = |m: &str, every: Option<u64>, f: &str| -> f64 {
         rows.iter()
             .find(|r| r["method"] == m && r["change_every"].as_u64() == every)
@@ -136,10 +137,14 @@ fn report_dynamic_env_prints_its_rows() {
         );
         let want = s + r["change_every"].as_f64().map_or(0.0, |c| p / c);
         assert!((f - want).abs() <= 1e-9 * want, "{r}");
-        assert!(p >= r["cube_ms"].as_f64().unwrap() && s > 0.0, "{r}");
+        // Monte Carlo reads the cube; every other method makes something.
+        let own = r["own_ms"].as_f64().unwrap();
+        let mc = r["method"].as_str().unwrap().starts_with("mc:");
+        assert!(if mc { own == 0.0 } else { own > 0.0 } && s > 0.0, "{r}");
     }
-    // The GPU's projection and the CPU's give the same picture (they
-    // differ by 1e-7 of the coefficients: section 5.7).
+    // The frames from the GPU's coefficients and from the CPU's agree (the
+    // coefficients differ by 1e-7 of their norm: section 5.7; the GPU rows
+    // render an environment carrying the GPU's).
     let (gpu, cpu) = (
         get("sh:2 (SH on the GPU)", Some(1), "error"),
         get("sh:2 (SH on the CPU)", Some(1), "error"),
@@ -147,11 +152,11 @@ fn report_dynamic_env_prints_its_rows() {
     assert!((gpu - cpu).abs() <= 1e-4 * cpu, "GPU {gpu} CPU {cpu}");
     // Monte Carlo's error falls with N (fixed seeds); the paper's
     // constant-distance model is biased well above env-dct at the same K.
-    let mc: Vec<f64> = ["mc:16", "mc:64", "mc:256"]
+    let mc: Vec<f64> = ["mc:16", "mc:64", "mc:256", "mc:4096"]
         .iter()
         .map(|m| get(m, None, "error"))
         .collect();
-    assert!(mc[0] > mc[1] && mc[1] > mc[2], "{mc:?}");
+    assert!(mc.windows(2).all(|w| w[0] > w[1]), "{mc:?}");
     let (paper, dct) = (
         get("dct-paper-mean:8", None, "error"),
         get("dct:8", None, "error"),

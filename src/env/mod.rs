@@ -377,6 +377,18 @@ impl Environment {
         }
     }
 
+    /// This environment with SH coefficients made elsewhere (the GPU's
+    /// projection, `crate::render::env_compute`), its fingerprint changed
+    /// with them: the renderer keys its GPU copies by it.
+    pub fn with_sh(mut self, sh: Vec<[f64; 3]>) -> Self {
+        assert_eq!(sh.len(), self.sh.len(), "SH coefficient count");
+        self.content_id = sh.iter().flatten().fold(self.content_id, |h, v| {
+            (h ^ v.to_bits()).wrapping_mul(0x0000_0100_0000_01b3)
+        });
+        self.sh = sh;
+        self
+    }
+
     /// The cache files that hold this environment's data, with their sizes.
     pub fn cache_files(&self) -> Vec<(PathBuf, u64)> {
         let Some(cache) = &self.cache else {

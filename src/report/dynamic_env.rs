@@ -55,6 +55,7 @@ const STUDY: &[(&str, Own)] = &[
     ("mc:16", Own::Nothing),
     ("mc:64", Own::Nothing),
     ("mc:256", Own::Nothing),
+    ("mc:4096", Own::Nothing),
     ("sh:2", Own::ShCpu),
     ("sh:2", Own::ShGpu),
     ("sh:4", Own::ShGpu),
@@ -133,10 +134,13 @@ pub fn measure(size: (u32, u32), validation: bool) -> Result<Vec<DynamicRow>, Re
         let t = Instant::now();
         let cube = sky.cubemap(crate::env::DEFAULT_CUBE_SIZE);
         let cube_ms = ms_since(t);
+        // All three DCT images (each DCT method reads one or two) and the
+        // faces' exact parts that env-dct takes for uncut faces.
         let t = Instant::now();
         let dct = crate::env::dct::all_images(&cube);
+        let moments = crate::shading::env_reference::face_moments(&cube);
         let dct_ms = ms_since(t);
-        drop(dct);
+        drop((dct, moments));
         let t = Instant::now();
         let sh = crate::env::sh::sh_project(&cube);
         let sh_cpu_ms = ms_since(t);
@@ -144,9 +148,11 @@ pub fn measure(size: (u32, u32), validation: bool) -> Result<Vec<DynamicRow>, Re
         // Its wall time, the upload and readback included: what a change
         // costs the frame on this machine.
         let t = Instant::now();
-        let (_, gpu_time) = compute.sh_project(&cube)?;
+        let (gpu_sh, gpu_time) = compute.sh_project(&cube)?;
         let sh_gpu_ms = ms_since(t);
         super::validated(&gpu)?;
+        // The GPU rows' frames read the GPU's coefficients.
+        let gpu_env = Environment::from_cubemap(cube.clone(), &sky.to_string()).with_sh(gpu_sh);
         let env = Environment::from_cubemap(cube, &sky.to_string());
         scene.environment = Some(crate::scene::EnvironmentRef {
             source: crate::env::EnvSource::Sky(sky),
@@ -159,10 +165,11 @@ pub fn measure(size: (u32, u32), validation: bool) -> Result<Vec<DynamicRow>, Re
         );
         let mut reference: Option<Vec<[f64; 3]>> = None;
         for (k, &(name, own)) in STUDY.iter().enumerate() {
+            let env = if own == Own::ShGpu { &gpu_env } else { &env };
             let method = EnvMethod::parse_frame(name)?
                 .ok_or_else(|| crate::env::EnvError::Invalid(format!("{name}: no method")))?;
             let t = Instant::now();
-            crate::technique::data::prepare_env(&env, Some(method), None)?;
+            crate::technique::data::prepare_env(env, Some(method), None)?;
             let prepared_ms = ms_since(t);
             let own_ms = match own {
                 Own::Nothing => 0.0,
@@ -175,18 +182,19 @@ pub fn measure(size: (u32, u32), validation: bool) -> Result<Vec<DynamicRow>, Re
                 env_method: Some(method),
                 ..base.clone()
             };
-            renderer.render(&scene, Some(&env), &settings)?;
+            renderer.render(&scene, Some(env), &settings)?;
             let mut times = Vec::new();
             let mut last = None;
             for _ in 0..FRAMES {
-                let frame = renderer.render(&scene, Some(&env), &settings)?;
+                let frame = renderer.render(&scene, Some(env), &settings)?;
                 times.push(frame.timings.map_or(f64::NAN, |t| t.lighting_ms));
                 last = Some(frame);
             }
             super::validated(&gpu)?;
             let frame = last.expect("FRAMES > 0");
+            // Every row's G-buffer is the same (only the method differs).
             let r = reference.get_or_insert_with(|| {
-                let light = EnvLight::diffuse(&env, EnvMethod::Reference);
+                let light = EnvLight::diffuse(env, EnvMethod::Reference);
                 reference_image(&frame, &scene, None, Some(light), None, None)
             });
             let (_, summary) = frame_error(&frame, r, name);
@@ -220,7 +228,11 @@ pub fn panel(rows: &[DynamicRow], every: Option<usize>) -> Panel {
             on_front: false,
         })
         .collect();
-    points.sort_by(|a, b| a.gpu_ms.total_cmp(&b.gpu_ms));
+    points.sort_by(|a, b| {
+        a.gpu_ms
+            .total_cmp(&b.gpu_ms)
+            .then(a.rel_rms.total_cmp(&b.rel_rms))
+    });
     let mut best = f64::INFINITY;
     let mut front = Vec::new();
     for p in &mut points {
@@ -257,6 +269,10 @@ fn mc_at(rows: &[&DynamicRow], error: f64) -> Option<(f64, f64, f64)> {
         return None;
     };
     let b = (r0.error / r1.error).ln() / (n1 / n0).ln();
+    if !(b.is_finite() && b > 0.0) {
+        // Not falling with N: nothing to extrapolate.
+        return None;
+    }
     let n = n1 * (r1.error / error).powf(1.0 / b);
     let per_sample = (r1.shading_ms - r0.shading_ms) / (n1 - n0);
     Some((n, r1.shading_ms + per_sample * (n - n1), b))
@@ -342,6 +358,7 @@ pub fn dynamic_env_table(
                     "change_every": every,
                     "precompute_ms": r.precompute_ms(),
                     "cube_ms": r.cube_ms,
+                    "own_ms": r.own_ms,
                     "shading_ms": r.shading_ms,
                     "frame_ms": r.frame_ms(every),
                     "error": r.error,
