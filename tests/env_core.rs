@@ -7,7 +7,7 @@
 mod map_cache;
 
 use closedlight::env::cubemap::Cubemap;
-use closedlight::env::{EnvSource, Environment};
+use closedlight::env::{EnvError, EnvSource, Environment};
 use closedlight::parallel::parallel_map;
 use closedlight::report::env::{error_stats, random_normals};
 use closedlight::rng::Rng;
@@ -461,4 +461,95 @@ fn budgets_hold_off_the_normals_that_chose_them() {
             }
         }
     }
+}
+
+#[test]
+fn a_cross_fade_of_two_maps_is_the_map_of_their_cross_fade() {
+    // docs/math.md section 5.8: every datum a frame reads is linear in the
+    // texels, so the mix of two maps' data is the data of the mixed map,
+    // made apart from it here (f64, FFT and sums: rounding only).
+    use closedlight::env::sky::Sky;
+    use closedlight::technique::EnvPhongMethod;
+    use closedlight::technique::data::prepare_env;
+    let m = 16;
+    let a = Sky::new(9.0, 3.0, 45.0, 172).unwrap().cubemap(m);
+    let b = Sky::new(16.5, 6.0, 30.0, 300).unwrap().cubemap(m);
+    let t = 0.3;
+    let mixed_cube = Cubemap::from_texels(
+        m,
+        a.texels
+            .iter()
+            .zip(&b.texels)
+            .map(|(x, y)| std::array::from_fn(|c| (1.0 - t) * x[c] + t * y[c]))
+            .collect(),
+    );
+    let (ea, eb) = (
+        Environment::from_cubemap(a, "a"),
+        Environment::from_cubemap(b, "b"),
+    );
+    let glossy = [
+        EnvPhongMethod::parse_frame("prefiltered:8").unwrap(),
+        EnvPhongMethod::parse_frame("blocks:4").unwrap(),
+    ];
+    for e in [&ea, &eb] {
+        e.irradiance_map(8, &mut |_, _, _| {}).unwrap();
+        for g in glossy {
+            prepare_env(e, None, g).unwrap();
+        }
+    }
+    let linear = closedlight::technique::env::budget::linear_in_the_map;
+    let mix = Environment::mix(&ea, &eb, t, &linear).unwrap();
+    let direct = Environment::from_cubemap(mixed_cube, "a + b");
+    let rel = |x: &[[f64; 3]], y: &[[f64; 3]]| {
+        let scale = y.iter().flatten().fold(0.0f64, |s, v| s.max(v.abs()));
+        x.iter()
+            .flatten()
+            .zip(y.iter().flatten())
+            .fold(0.0f64, |w, (p, q)| w.max((p - q).abs()))
+            / scale
+    };
+    let checks = [
+        ("texels", rel(&mix.cube.texels, &direct.cube.texels)),
+        (
+            "radiance DCT",
+            rel(&mix.radiance_dct.c, &direct.radiance_dct.c),
+        ),
+        ("folded DCT", rel(&mix.folded_dct.c, &direct.folded_dct.c)),
+        (
+            "residual DCT",
+            rel(&mix.residual_dct.c, &direct.residual_dct.c),
+        ),
+        ("SH", rel(&mix.sh, &direct.sh)),
+        ("face means", rel(&mix.exact.mean, &direct.exact.mean)),
+        (
+            "irradiance map 8",
+            rel(
+                &mix.irradiance_map(8, &mut |_, _, _| {}).unwrap(),
+                &direct.irradiance_map(8, &mut |_, _, _| {}).unwrap(),
+            ),
+        ),
+    ];
+    for (what, e) in checks {
+        assert!(e < 1e-12, "{what}: {e:.2e}");
+    }
+    // The glossy data is carried (the mix does not make it again: a key
+    // it lacks would call `make`) and equals the mixed map's own.
+    for key in ["phong-prefiltered-r8", "phong-blocks-k4"] {
+        let carried = mix
+            .derived(key, None, |_| panic!("{key} was not carried"))
+            .unwrap();
+        let made = direct.derived(key, None, |_| Err(EnvError::Invalid("absent".into())));
+        let made = match made {
+            Ok(v) => v,
+            Err(_) => {
+                for g in glossy {
+                    prepare_env(&direct, None, g).unwrap();
+                }
+                direct.derived(key, None, |_| unreachable!()).unwrap()
+            }
+        };
+        let e = rel(&carried, &made);
+        assert!(e < 1e-12, "{key}: {e:.2e}");
+    }
+    assert_ne!(mix.content_id, ea.content_id);
 }

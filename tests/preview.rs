@@ -556,7 +556,8 @@ fn a_slow_precompute_does_not_block_its_caller() {
         ..closedlight::render::RenderSettings::default()
     };
     let t = std::time::Instant::now();
-    let mut job = closedlight::render::precompute::EnvJob::start(env.clone(), settings.clone());
+    let mut job =
+        closedlight::render::precompute::EnvJob::start(vec![env.clone()], settings.clone());
     let started = t.elapsed().as_secs_f64();
     assert!(job.serves(&settings));
     let first_poll = job.poll();
@@ -618,4 +619,76 @@ fn the_sky_keys_step_the_hour_beside_the_frames() {
         .map(|f| f["samples"].as_u64().unwrap())
         .collect();
     assert_eq!(samples, [1, 1, 1, 1, 2], "{stdout}");
+}
+
+#[test]
+fn maps_cross_fade_over_time_without_accumulating() {
+    // Two maps, a long period: every frame mixes the first and the second
+    // at a weight that grows with the wall clock, and none accumulates.
+    let maps = format!(
+        "{0}/assets/env/studio.exr,{0}/assets/env/forest.exr",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let out = xvfb_closedlight()
+        .args([
+            "view",
+            "--env",
+            &maps,
+            "--env-cycle",
+            "1000",
+            "--frames",
+            "4",
+            "--json",
+        ])
+        .args(["--size", "48x48", "--validation"])
+        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+        .output()
+        .expect("xvfb-run");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let line: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let frames = line["frames"].as_array().expect("frames");
+    let mix: Vec<(u64, f64)> = frames
+        .iter()
+        .map(|f| {
+            (
+                f["env_mix"][0].as_u64().unwrap(),
+                f["env_mix"][1].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(mix[0], (0, 0.0), "{stdout}");
+    assert!(
+        mix.windows(2).all(|w| w[0].0 == 0 && w[1].1 > w[0].1),
+        "{mix:?}"
+    );
+    assert!(frames.iter().all(|f| f["samples"] == 1), "{stdout}");
+    // One map, or a budgeted method, is refused in one line.
+    for (env, method, says) in [
+        (
+            format!("{}/assets/env/studio.exr", env!("CARGO_MANIFEST_DIR")),
+            "sh:2",
+            "two or more",
+        ),
+        (maps.clone(), "auto:1e-2", "measured on each map"),
+    ] {
+        let out = xvfb_closedlight()
+            .args([
+                "view",
+                "--env",
+                &env,
+                "--env-cycle",
+                "2",
+                "--env-method",
+                method,
+            ])
+            .args(["--frames", "1"])
+            .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+            .output()
+            .expect("xvfb-run");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(err.contains(says), "{err}");
+    }
 }

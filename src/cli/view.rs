@@ -55,6 +55,14 @@ pub struct ViewArgs {
         allow_negative_numbers = true
     )]
     pub env_spin: f64,
+    /// Cross-fade a sequence of maps, `--env a.exr,b.exr,...` (two or more, one cube size),
+    /// from one to the next every SECONDS of wall-clock time, and back to the first: each
+    /// frame mixes two neighbours and their precomputed data (every datum a frame reads is
+    /// linear in the map: docs/math.md section 5.8), so nothing is precomputed while it plays;
+    /// each map's data is made when the view starts. Budgeted methods (auto:EPS,
+    /// dct-auto:EPS) are refused: they are measured on one map.
+    #[arg(long, value_name = "SECONDS")]
+    pub env_cycle: Option<f64>,
     /// The frame rate to hold while the view moves: moving frames render at a fraction
     /// of the window's size (at least 1/4 of each side) chosen from the GPU time of the
     /// frames before, stretched to the window bilinearly; a still view renders at full
@@ -107,8 +115,21 @@ impl ViewArgs {
 
 /// `closedlight view`: the same scene in a window (see [`crate::preview`]).
 pub fn view(v: &ViewArgs) -> Result<()> {
-    let a = &v.render_args();
+    let mut a = v.render_args();
+    let cycled = match v.env_cycle {
+        Some(s) => {
+            let (first, rest) = cycle_maps(v, s)?;
+            a.light.env = Some(first);
+            Some((rest, s))
+        }
+        None => None,
+    };
+    let a = &a;
     let p = prepare(a)?;
+    let env_cycle = match cycled {
+        Some((paths, seconds)) => Some((cycle_envs(&p, &paths)?, seconds)),
+        None => None,
+    };
     let frames = (a.frames > 0).then_some(a.frames);
     if !(v.target_fps.is_finite() && v.target_fps >= 0.0) {
         bail!(
@@ -141,6 +162,7 @@ pub fn view(v: &ViewArgs) -> Result<()> {
             keys: v.keys.clone(),
             key_frames: v.key_frames.clone(),
             record_frames: v.json,
+            env_cycle,
             reload: a.scene.clone().map(|path| {
                 let args = a.clone();
                 crate::preview::Reload::new(path, Box::new(move || prepare(&args).map(|p| p.scene)))
@@ -159,4 +181,66 @@ pub fn view(v: &ViewArgs) -> Result<()> {
         println!("{line}");
     }
     Ok(())
+}
+
+/// `--env-cycle`'s maps: `--env`'s comma-separated list, split into the
+/// first and the rest, with the period checked.
+fn cycle_maps(v: &ViewArgs, seconds: f64) -> Result<(PathBuf, Vec<PathBuf>)> {
+    if !(seconds.is_finite() && seconds > 0.0) {
+        bail!("--env-cycle must be a number of seconds > 0, got {seconds}");
+    }
+    let list = v
+        .light
+        .env
+        .as_ref()
+        .map(|p| p.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut paths: Vec<PathBuf> = list
+        .split(',')
+        .filter(|s| !s.is_empty())
+        .map(PathBuf::from)
+        .collect();
+    if paths.len() < 2 {
+        bail!("--env-cycle needs two or more maps: --env a.exr,b.exr,...");
+    }
+    let first = paths.remove(0);
+    Ok((first, paths))
+}
+
+/// The maps after the first, loaded at the first's cube size and
+/// intensity, each (and the first) with the data of the view's methods
+/// made.
+fn cycle_envs(
+    p: &super::Prepared,
+    paths: &[PathBuf],
+) -> Result<Vec<closedlight::env::Environment>> {
+    let s = &p.settings;
+    if let Some(m) = s.env_method.filter(|m| m.is_budgeted()) {
+        bail!(
+            "--env-cycle: {m} is measured on each map, and a cross-fade has no map to measure; use a fixed method"
+        );
+    }
+    let (Some(first), Some(env)) = (
+        p.scene
+            .environment
+            .as_ref()
+            .filter(|_| s.env_method.is_some()),
+        p.env.as_ref(),
+    ) else {
+        bail!("--env-cycle needs an environment method (not --env-method none)");
+    };
+    // The first map's data too: a mix carries what both its maps hold.
+    closedlight::technique::data::prepare_env(env, s.env_method, s.env_phong_method)?;
+    paths
+        .iter()
+        .map(|path| {
+            let r = closedlight::scene::EnvironmentRef {
+                source: closedlight::env::EnvSource::Equirect(path.clone()),
+                ..first.clone()
+            };
+            let env = r.load(closedlight::env::cache::Cache::from_env())?;
+            closedlight::technique::data::prepare_env(&env, s.env_method, s.env_phong_method)?;
+            Ok(env)
+        })
+        .collect()
 }

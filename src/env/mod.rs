@@ -11,6 +11,7 @@ pub mod cubemap;
 pub mod dct;
 pub mod importance;
 pub mod load;
+pub mod mix;
 pub mod prefilter;
 pub mod rotation;
 pub mod sh;

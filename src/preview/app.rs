@@ -32,6 +32,8 @@ pub(super) struct App {
     /// made, and the one asked for since, made after it.
     pub map_job: Option<closedlight::render::precompute::MapJob>,
     pub next_map: Option<closedlight::env::EnvSource>,
+    /// The maps cross-faded over time (`--env-cycle`).
+    pub cycle: Option<super::cycle::Cycle>,
     pub settings: RenderSettings,
     pub frames_left: Option<usize>,
     pub validation: bool,
@@ -193,6 +195,7 @@ impl App {
                 denoise: settings.denoise.to_string(),
                 env_rotation_deg: settings.env_rotation_deg,
                 scale: settings.width as f64 / extent.width as f64,
+                env_mix: self.cycle.as_ref().map(|c| c.at),
                 sky_hour: match self.scene.environment.as_ref().map(|e| &e.source) {
                     Some(closedlight::env::EnvSource::Sky(sky)) => Some(sky.hour),
                     _ => None,
@@ -285,6 +288,7 @@ impl App {
     fn advance(&mut self) -> Result<()> {
         self.finish_env_job(false);
         self.finish_map_job(false);
+        self.advance_cycle()?;
         if self.drawn > 0
             && let Some(k) = self.script.pop_front()
         {

@@ -53,6 +53,13 @@ impl App {
             .as_ref()
             .map_or_else(|| self.settings.clone(), |j| j.settings.clone());
         self.controls.key(key, &mut next)?;
+        if self.cycle.is_some() && next.env_method.is_some_and(|m| m.is_budgeted()) {
+            self.note = format!(
+                "{}: a budgeted method is measured on each map, and a cross-fade has no map to measure",
+                next.env_method.map_or(String::new(), |m| m.to_string())
+            );
+            return Ok(());
+        }
         let same_env = (next.env_method, next.env_phong_method)
             == (self.settings.env_method, self.settings.env_phong_method);
         match &self.env {
@@ -60,7 +67,12 @@ impl App {
                 match self.env_job.as_mut().filter(|j| j.serves(&next)) {
                     Some(job) => job.settings = next,
                     None => {
-                        let job = EnvJob::start(env.clone(), next);
+                        // A cross-fade mixes its maps' data: each map makes it.
+                        let envs = self
+                            .cycle
+                            .as_ref()
+                            .map_or_else(|| vec![env.clone()], |c| c.maps.clone());
+                        let job = EnvJob::start(envs, next);
                         self.note = format!(
                             "preparing {} (the previous methods draw until it is ready)",
                             job.what()

@@ -20,6 +20,7 @@
 
 mod app;
 pub mod controls;
+mod cycle;
 mod jobs;
 mod overlay;
 mod reload;
@@ -35,6 +36,7 @@ use closedlight::render::{RenderSettings, Renderer};
 use closedlight::scene::Scene;
 use controls::Controls;
 use std::path::PathBuf;
+use std::sync::Arc;
 use winit::event_loop::EventLoop;
 use winit::raw_window_handle::HasDisplayHandle;
 
@@ -59,6 +61,9 @@ pub struct PreviewOptions {
     pub record_frames: bool,
     /// Reload the scene when this file changes.
     pub reload: Option<Reload>,
+    /// The maps after the first cross-faded in turn, and the seconds from
+    /// one to the next (`--env-cycle`).
+    pub env_cycle: Option<(Vec<Environment>, f64)>,
 }
 
 /// What a preview run did.
@@ -91,6 +96,8 @@ pub struct FrameRecord {
     pub scale: f64,
     /// The sky's hour, where the environment is a sky (`--sky`; `[`, `]` step it).
     pub sky_hour: Option<f64>,
+    /// The cross-faded maps' pair and the second's weight (`--env-cycle`).
+    pub env_mix: Option<(usize, f64)>,
 }
 
 impl PreviewStats {
@@ -134,7 +141,9 @@ pub fn run(
         key_frames,
         record_frames,
         reload,
+        env_cycle,
     } = options;
+    let env = env.map(Arc::new);
     if let Some(d) = &key_frames {
         std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
     }
@@ -179,10 +188,17 @@ pub fn run(
         gpu,
         renderer,
         scene,
-        env: env.map(std::sync::Arc::new),
+        env: env.clone(),
         env_job: None,
         map_job: None,
         next_map: None,
+        cycle: env_cycle.map(|(maps, seconds)| {
+            let first = env.clone().into_iter();
+            cycle::Cycle::new(
+                first.chain(maps.into_iter().map(Arc::new)).collect(),
+                seconds,
+            )
+        }),
         settings,
         frames_left: frames,
         validation,

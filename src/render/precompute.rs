@@ -19,11 +19,16 @@ pub struct EnvJob {
 }
 
 impl EnvJob {
-    /// Starts making `settings`' environment data for `env`; returns at once.
-    pub fn start(env: Arc<Environment>, settings: RenderSettings) -> Self {
+    /// Starts making `settings`' environment data for each of `envs` (the
+    /// map, or every map of a cross-faded sequence); returns at once.
+    pub fn start(envs: Vec<Arc<Environment>>, settings: RenderSettings) -> Self {
         let (diffuse, glossy) = (settings.env_method, settings.env_phong_method);
         let job = std::thread::spawn(move || {
-            crate::technique::data::prepare_env(&env, diffuse, glossy).map_err(|e| e.to_string())
+            for env in &envs {
+                crate::technique::data::prepare_env(env, diffuse, glossy)
+                    .map_err(|e| e.to_string())?;
+            }
+            Ok(())
         });
         EnvJob {
             settings,

@@ -190,6 +190,12 @@ impl EnvMethod {
         methods::find(ENV_METHODS, self.technique().name()).expect("every technique is registered")
     }
 
+    /// Whether it is chosen by measurements on the map (an error budget),
+    /// which a cross-fade of maps cannot mix.
+    pub fn is_budgeted(self) -> bool {
+        matches!(self, EnvMethod::Auto(_) | EnvMethod::DctAuto(_))
+    }
+
     /// Whether it is a Monte Carlo estimator.
     pub fn is_monte_carlo(self) -> bool {
         self.technique().is_monte_carlo()
