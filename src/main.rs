@@ -92,8 +92,10 @@ enum Command {
         /// its map changes: the daylight sky at three hours, the cube, each method's own
         /// precompute (the SH projection also on the GPU), the lighting pass and the error
         /// against that sky's env-reference, the frame's cost when the map changes every frame,
-        /// every 10th and never, and the paper's model against Monte Carlo at each; --size,
-        /// default 128x128; with --out DIR, dynamic-env.svg/.png; needs Vulkan).
+        /// every 10th and never, and the paper's model against Monte Carlo at each; the glossy
+        /// methods on a sphere the same way; --size, default 128x128 (the glossy rows at half);
+        /// with --out DIR, dynamic-env.svg/.png; --quick, one sky and two glossy rows; needs
+        /// Vulkan, 2 minutes on lavapipe).
         #[arg(default_value = "all")]
         table: String,
         /// Random configurations per d^2/A bucket (area tables) or random normals (env-error);
@@ -127,7 +129,8 @@ enum Command {
         /// with --quick).
         #[arg(long)]
         frames: Option<usize>,
-        /// gpu-error: the subset a test runs (one scene per area family, the demo, the Lambertian
+        /// dynamic-env: one sky and two glossy rows (a test's run). gpu-error: the subset a
+        /// test runs (one scene per area family, the demo, the Lambertian
         /// sphere and the glossy sphere at s = 64 under the studio map, each method's gpu-timings
         /// parameters, 64x64): under two minutes on lavapipe.
         #[arg(long)]

@@ -23,7 +23,7 @@ use crate::env::sky::Sky;
 use crate::reference::image::{EnvLight, frame_error, reference_image};
 use crate::render::env_compute::EnvCompute;
 use crate::render::{Readback, RenderSettings};
-use crate::technique::EnvMethod;
+use crate::technique::{EnvMethod, EnvPhongMethod};
 use std::io::Write;
 use std::time::Instant;
 
@@ -46,8 +46,10 @@ enum Own {
     /// The SH projection, on the GPU's compute passes.
     ShGpu,
     /// The data the method's technique makes from the map (an irradiance
-    /// cube's convolution), by `technique::data::prepare_env`.
+    /// cube's convolution, a glossy bake), by `technique::data::prepare_env`.
     Derived,
+    /// The SH projection (CPU) and what the technique makes from it.
+    ShAndDerived,
 }
 
 /// The study's rows: the method and where its precompute comes from.
@@ -67,11 +69,29 @@ const STUDY: &[(&str, Own)] = &[
     ("dct-paper-mean:8", Own::Dct),
 ];
 
+/// The glossy rows (the sphere's glossy term alone, at half the size: its
+/// reference sums every texel at every pixel), and whether `--quick`
+/// keeps them.
+const GLOSSY: &[(&str, Own, bool)] = &[
+    ("prefiltered:16", Own::Derived, false),
+    ("prefiltered:32", Own::Derived, false),
+    ("blocks:4", Own::Derived, true),
+    ("blocks:8", Own::Derived, false),
+    ("sh:8", Own::ShAndDerived, true),
+    ("mc:64", Own::Derived, false),
+    ("mc:256", Own::Derived, false),
+];
+/// The glossy sphere's shininess.
+pub const GLOSSY_S: u32 = 64;
+
 /// One method's measurement over the skies.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct DynamicRow {
-    /// The method, and where its SH comes from when it has any.
+    /// The method, and where its SH comes from when it has any (glossy
+    /// methods: `glossy NAME`).
     pub method: String,
+    /// A glossy environment method (the sphere's term).
+    pub glossy: bool,
     /// The cube from the model (CPU), median over the skies, ms.
     pub cube_ms: f64,
     /// The method's own precompute from the cube, median, ms.
@@ -107,18 +127,104 @@ fn ms_since(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
 
-/// Measures every row of [`STUDY`] at `size`.
-pub fn measure(size: (u32, u32), validation: bool) -> Result<Vec<DynamicRow>, ReportError> {
+/// What one change of the map costs before any method: the cube, and
+/// the DCT and SH parts every DCT or SH method shares; the environment
+/// made from it, and the same with the GPU's SH coefficients.
+struct Change {
+    cube_ms: f64,
+    dct_ms: f64,
+    sh_cpu_ms: f64,
+    sh_gpu_ms: f64,
+    env: Environment,
+    gpu_env: Environment,
+}
+
+fn change(sky: Sky, compute: &EnvCompute, gpu: &crate::gpu::Gpu) -> Result<Change, ReportError> {
+    let t = Instant::now();
+    let cube = sky.cubemap(crate::env::DEFAULT_CUBE_SIZE);
+    let cube_ms = ms_since(t);
+    // All three DCT images (each DCT method reads one or two) and the
+    // faces' exact parts that env-dct takes for uncut faces.
+    let t = Instant::now();
+    let dct = crate::env::dct::all_images(&cube);
+    let moments = crate::shading::env_reference::face_moments(&cube);
+    let dct_ms = ms_since(t);
+    drop((dct, moments));
+    let t = Instant::now();
+    drop(crate::env::sh::sh_project(&cube));
+    let sh_cpu_ms = ms_since(t);
+    // Its wall time, the upload and readback included: what a change
+    // costs the frame on this machine (lavapipe's timestamps are not).
+    let t = Instant::now();
+    let (gpu_sh, _) = compute.sh_project(&cube)?;
+    let sh_gpu_ms = ms_since(t);
+    super::validated(gpu)?;
+    eprintln!(
+        "{sky}: cube {cube_ms:.1} ms, DCT {dct_ms:.1} ms, SH {sh_cpu_ms:.1} ms (CPU), {sh_gpu_ms:.1} ms (GPU)"
+    );
+    Ok(Change {
+        cube_ms,
+        dct_ms,
+        sh_cpu_ms,
+        sh_gpu_ms,
+        // The GPU rows' frames read the GPU's coefficients.
+        gpu_env: Environment::from_cubemap(cube.clone(), &sky.to_string()).with_sh(gpu_sh),
+        env: Environment::from_cubemap(cube, &sky.to_string()),
+    })
+}
+
+/// The lighting pass's median over [`FRAMES`] frames after a warm-up, and
+/// the last frame.
+fn timed(
+    renderer: &mut crate::render::Renderer,
+    gpu: &crate::gpu::Gpu,
+    scene: &crate::scene::Scene,
+    env: &Environment,
+    settings: &RenderSettings,
+) -> Result<(f64, crate::render::Frame), ReportError> {
+    renderer.render(scene, Some(env), settings)?;
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..FRAMES {
+        let frame = renderer.render(scene, Some(env), settings)?;
+        times.push(frame.timings.map_or(f64::NAN, |t| t.lighting_ms));
+        last = Some(frame);
+    }
+    super::validated(gpu)?;
+    Ok((super::spread(times).0, last.expect("FRAMES > 0")))
+}
+
+/// The scenes: the bundled model for the diffuse rows (area light off, no
+/// glossy term: the reference is the exact irradiance times the albedo),
+/// a mirror-like sphere at `s = GLOSSY_S` for the glossy ones (albedo 0:
+/// the glossy term alone), each under `sky`.
+fn scenes(sky: Sky) -> Result<[crate::scene::Scene; 2], ReportError> {
+    let model = crate::scene::demo::bundled_model();
+    let mut diffuse = crate::scene::Scene::from_model(&model, None)?;
+    let mut glossy = super::gpu_error::scenes::phong_sphere_env_scene(&model, GLOSSY_S)?;
+    for s in [&mut diffuse, &mut glossy] {
+        s.environment = Some(crate::scene::EnvironmentRef {
+            source: crate::env::EnvSource::Sky(sky),
+            intensity: 1.0,
+            cube_size: crate::env::DEFAULT_CUBE_SIZE,
+        });
+    }
+    Ok([diffuse, glossy])
+}
+
+/// Measures every row of [`STUDY`] at `size` and of [`GLOSSY`] at half of
+/// it; `quick`: the first sky only, and the glossy rows marked quick.
+pub fn measure(
+    size: (u32, u32),
+    validation: bool,
+    quick: bool,
+) -> Result<Vec<DynamicRow>, ReportError> {
     let (gpu, mut renderer) = super::device(validation)?;
     let compute = EnvCompute::new(&gpu)?;
-    // Diffuse light alone (area light and glossy term off): the reference
-    // is the exact irradiance times the albedo.
-    let mut scene = crate::scene::Scene::from_model(&crate::scene::demo::bundled_model(), None)?;
     let base = RenderSettings {
         width: size.0,
         height: size.1,
         area_method: None,
-        env_phong_method: None,
         shadows: crate::technique::shadows::UNSHADOWED,
         readback: Readback {
             ldr: false,
@@ -127,85 +233,87 @@ pub fn measure(size: (u32, u32), validation: bool) -> Result<Vec<DynamicRow>, Re
         },
         ..RenderSettings::default()
     };
+    let glossy_rows: Vec<&(&str, Own, bool)> = GLOSSY.iter().filter(|r| !quick || r.2).collect();
+    let hours = if quick { &HOURS[..1] } else { &HOURS[..] };
     // Per row: (cube ms, own ms, shading ms, error) for each sky.
-    let mut per_row: Vec<Vec<(f64, f64, f64, f64)>> = vec![Vec::new(); STUDY.len()];
-    for hour in HOURS {
+    let mut per_row: Vec<Vec<(f64, f64, f64, f64)>> =
+        vec![Vec::new(); STUDY.len() + glossy_rows.len()];
+    for &hour in hours {
         let sky = Sky::new(hour, 3.0, 45.0, 172).map_err(crate::env::EnvError::Invalid)?;
-        let t = Instant::now();
-        let cube = sky.cubemap(crate::env::DEFAULT_CUBE_SIZE);
-        let cube_ms = ms_since(t);
-        // All three DCT images (each DCT method reads one or two) and the
-        // faces' exact parts that env-dct takes for uncut faces.
-        let t = Instant::now();
-        let dct = crate::env::dct::all_images(&cube);
-        let moments = crate::shading::env_reference::face_moments(&cube);
-        let dct_ms = ms_since(t);
-        drop((dct, moments));
-        let t = Instant::now();
-        let sh = crate::env::sh::sh_project(&cube);
-        let sh_cpu_ms = ms_since(t);
-        drop(sh);
-        // Its wall time, the upload and readback included: what a change
-        // costs the frame on this machine.
-        let t = Instant::now();
-        let (gpu_sh, gpu_time) = compute.sh_project(&cube)?;
-        let sh_gpu_ms = ms_since(t);
-        super::validated(&gpu)?;
-        // The GPU rows' frames read the GPU's coefficients.
-        let gpu_env = Environment::from_cubemap(cube.clone(), &sky.to_string()).with_sh(gpu_sh);
-        let env = Environment::from_cubemap(cube, &sky.to_string());
-        scene.environment = Some(crate::scene::EnvironmentRef {
-            source: crate::env::EnvSource::Sky(sky),
-            intensity: 1.0,
-            cube_size: crate::env::DEFAULT_CUBE_SIZE,
-        });
-        eprintln!(
-            "{sky}: cube {cube_ms:.1} ms, DCT {dct_ms:.1} ms, SH {sh_cpu_ms:.1} ms (CPU), {sh_gpu_ms:.1} ms (GPU, wall; its timestamps {:.1} ms)",
-            gpu_time.gpu_ms
-        );
+        let c = change(sky, &compute, &gpu)?;
+        let [diffuse_scene, glossy_scene] = scenes(sky)?;
+        let own_of = |own: Own, prepared_ms: f64| match own {
+            Own::Nothing => 0.0,
+            Own::Dct => c.dct_ms,
+            Own::ShCpu => c.sh_cpu_ms,
+            Own::ShGpu => c.sh_gpu_ms,
+            Own::Derived => prepared_ms,
+            Own::ShAndDerived => c.sh_cpu_ms + prepared_ms,
+        };
         let mut reference: Option<Vec<[f64; 3]>> = None;
         for (k, &(name, own)) in STUDY.iter().enumerate() {
-            let env = if own == Own::ShGpu { &gpu_env } else { &env };
+            let env = if own == Own::ShGpu {
+                &c.gpu_env
+            } else {
+                &c.env
+            };
             let method = EnvMethod::parse_frame(name)?
                 .ok_or_else(|| crate::env::EnvError::Invalid(format!("{name}: no method")))?;
             let t = Instant::now();
             crate::technique::data::prepare_env(env, Some(method), None)?;
-            let prepared_ms = ms_since(t);
-            let own_ms = match own {
-                Own::Nothing => 0.0,
-                Own::Dct => dct_ms,
-                Own::ShCpu => sh_cpu_ms,
-                Own::ShGpu => sh_gpu_ms,
-                Own::Derived => prepared_ms,
-            };
+            let own_ms = own_of(own, ms_since(t));
             let settings = RenderSettings {
                 env_method: Some(method),
+                env_phong_method: None,
                 ..base.clone()
             };
-            renderer.render(&scene, Some(env), &settings)?;
-            let mut times = Vec::new();
-            let mut last = None;
-            for _ in 0..FRAMES {
-                let frame = renderer.render(&scene, Some(env), &settings)?;
-                times.push(frame.timings.map_or(f64::NAN, |t| t.lighting_ms));
-                last = Some(frame);
-            }
-            super::validated(&gpu)?;
-            let frame = last.expect("FRAMES > 0");
+            let (ms, frame) = timed(&mut renderer, &gpu, &diffuse_scene, env, &settings)?;
             // Every row's G-buffer is the same (only the method differs).
             let r = reference.get_or_insert_with(|| {
                 let light = EnvLight::diffuse(env, EnvMethod::Reference);
-                reference_image(&frame, &scene, None, Some(light), None, None)
+                reference_image(&frame, &diffuse_scene, None, Some(light), None, None)
             });
             let (_, summary) = frame_error(&frame, r, name);
-            per_row[k].push((cube_ms, own_ms, super::spread(times).0, summary.rel_rms));
+            per_row[k].push((c.cube_ms, own_ms, ms, summary.rel_rms));
+        }
+        let mut reference: Option<Vec<[f64; 3]>> = None;
+        for (k, &&(name, own, _)) in glossy_rows.iter().enumerate() {
+            let method = EnvPhongMethod::parse_frame(name)?
+                .ok_or_else(|| crate::env::EnvError::Invalid(format!("{name}: no method")))?;
+            let t = Instant::now();
+            crate::technique::data::prepare_env(&c.env, None, Some(method))?;
+            let own_ms = own_of(own, ms_since(t));
+            let settings = RenderSettings {
+                width: (size.0 / 2).max(1),
+                height: (size.1 / 2).max(1),
+                env_method: None,
+                env_phong_method: Some(method),
+                ..base.clone()
+            };
+            let (ms, frame) = timed(&mut renderer, &gpu, &glossy_scene, &c.env, &settings)?;
+            let r = reference.get_or_insert_with(|| {
+                let light = EnvLight {
+                    env: &c.env,
+                    diffuse: None,
+                    glossy: Some(crate::technique::env_phong::REFERENCE),
+                    turn: crate::env::rotation::UNTURNED,
+                };
+                reference_image(&frame, &glossy_scene, None, Some(light), None, None)
+            });
+            let (_, summary) = frame_error(&frame, r, name);
+            per_row[STUDY.len() + k].push((c.cube_ms, own_ms, ms, summary.rel_rms));
         }
     }
-    Ok(STUDY
-        .iter()
+    let names = STUDY.iter().map(|&(n, o)| (label(n, o), false)).chain(
+        glossy_rows
+            .iter()
+            .map(|r| (format!("glossy {}", r.0), true)),
+    );
+    Ok(names
         .zip(per_row)
-        .map(|(&(name, own), v)| DynamicRow {
-            method: label(name, own),
+        .map(|((method, glossy), v)| DynamicRow {
+            method,
+            glossy,
             cube_ms: super::spread(v.iter().map(|x| x.0).collect()).0,
             own_ms: super::spread(v.iter().map(|x| x.1).collect()).0,
             shading_ms: super::spread(v.iter().map(|x| x.2).collect()).0,
@@ -221,7 +329,10 @@ pub fn panel(rows: &[DynamicRow], every: Option<usize>) -> Panel {
         .map(|r| PanelPoint {
             method: r.method.clone(),
             // The registry's family name, for the chart's fixed colours.
-            family: format!("env-{}", r.method.split(':').next().unwrap_or("")),
+            family: match r.method.strip_prefix("glossy ") {
+                Some(m) => format!("env-phong-{}", m.split(':').next().unwrap_or("")),
+                None => format!("env-{}", r.method.split(':').next().unwrap_or("")),
+            },
             gpu_ms: r.frame_ms(every),
             ratio_to_point: f64::NAN,
             rel_rms: r.error,
@@ -341,20 +452,46 @@ fn verdict(rows: &[DynamicRow], every: Option<usize>) -> String {
     )
 }
 
-/// The table, the verdicts and (with `out`) the chart.
+/// One Markdown table of `rows`.
+fn table(out: &mut dyn Write, rows: &[&DynamicRow]) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "| method | cube ms | own precompute ms | lighting ms | frame ms, every frame | every 10 | never | worst rel_rms |\n|---|---|---|---|---|---|---|---|"
+    )?;
+    for r in rows {
+        writeln!(
+            out,
+            "| {} | {:.1} | {:.2} | {:.2} | {:.1} | {:.2} | {:.2} | {:.2e} |",
+            r.method,
+            r.cube_ms,
+            r.own_ms,
+            r.shading_ms,
+            r.frame_ms(Some(1)),
+            r.frame_ms(Some(10)),
+            r.frame_ms(None),
+            r.error
+        )?;
+    }
+    writeln!(out)
+}
+
+/// The table, the verdicts and (with `out`) the chart; `quick`: one sky
+/// and two glossy rows (a test's run).
 pub fn dynamic_env_table(
     size: (u32, u32),
-    json: bool,
-    validation: bool,
+    (json, validation, quick): (bool, bool, bool),
     out_dir: Option<&std::path::Path>,
     out: &mut dyn Write,
 ) -> Result<(), ReportError> {
-    let rows = measure(size, validation)?;
+    let rows = measure(size, validation, quick)?;
+    let (diffuse, glossy): (Vec<DynamicRow>, Vec<DynamicRow>) =
+        rows.iter().cloned().partition(|r| !r.glossy);
     if json {
         for r in &rows {
             for every in RATES {
                 let line = serde_json::json!({
                     "method": r.method,
+                    "glossy": r.glossy,
                     "change_every": every,
                     "precompute_ms": r.precompute_ms(),
                     "cube_ms": r.cube_ms,
@@ -367,44 +504,43 @@ pub fn dynamic_env_table(
             }
         }
     } else {
+        let hours = if quick { &HOURS[..1] } else { &HOURS[..] };
         writeln!(
             out,
-            "\n## A changing environment: the sky at {HOURS:?}h, {}x{}\n",
+            "\n## A changing environment: the sky at {hours:?}h, diffuse at {}x{}\n",
             size.0, size.1
         )?;
-        writeln!(
-            out,
-            "| method | cube ms | own precompute ms | lighting ms | frame ms, every frame | every 10 | never | worst rel_rms |\n|---|---|---|---|---|---|---|---|"
-        )?;
-        for r in &rows {
-            writeln!(
-                out,
-                "| {} | {:.1} | {:.2} | {:.2} | {:.1} | {:.2} | {:.2} | {:.2e} |",
-                r.method,
-                r.cube_ms,
-                r.own_ms,
-                r.shading_ms,
-                r.frame_ms(Some(1)),
-                r.frame_ms(Some(10)),
-                r.frame_ms(None),
-                r.error
-            )?;
-        }
-        writeln!(out)?;
+        table(out, &diffuse.iter().collect::<Vec<_>>())?;
         for every in RATES {
-            let p = panel(&rows, every);
+            let p = panel(&diffuse, every);
             writeln!(
                 out,
                 "- {}: front {}; {}",
                 p.title,
                 p.front.join(", "),
-                verdict(&rows, every)
+                verdict(&diffuse, every)
             )?;
+        }
+        writeln!(
+            out,
+            "\n### Glossy: a sphere at s = {GLOSSY_S}, its glossy term alone, {}x{}\n",
+            (size.0 / 2).max(1),
+            (size.1 / 2).max(1)
+        )?;
+        table(out, &glossy.iter().collect::<Vec<_>>())?;
+        for every in RATES {
+            let p = panel(&glossy, every);
+            writeln!(out, "- {}: front {}", p.title, p.front.join(", "))?;
         }
     }
     if let Some(dir) = out_dir {
         std::fs::create_dir_all(dir)?;
-        let panels: Vec<Panel> = RATES.iter().map(|&e| panel(&rows, e)).collect();
+        let mut panels: Vec<Panel> = RATES.iter().map(|&e| panel(&diffuse, e)).collect();
+        for e in RATES {
+            let mut p = panel(&glossy, e);
+            p.title = format!("glossy: {}", p.title);
+            panels.push(p);
+        }
         draw(
             &panels,
             &dir.join("dynamic-env.svg"),

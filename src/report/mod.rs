@@ -335,7 +335,8 @@ fn frame_tables(
         "dynamic-env" => {
             let size = options.size.unwrap_or((128, 128));
             let dir = options.out.as_deref();
-            dynamic_env::dynamic_env_table(size, json, validation, dir, out)?;
+            let flags = (json, validation, options.quick);
+            dynamic_env::dynamic_env_table(size, flags, dir, out)?;
         }
         _ => return Ok(false),
     }
