@@ -12,7 +12,7 @@ use super::layout::*;
 use super::passes::{DenoiseCtx, DrawPush, FrameCtx, Stamp};
 use super::scene_gpu::{GpuTexture, SceneGpu, fingerprint, material_records, upload_texture};
 use super::shaders::*;
-use super::shadow::{SHADOW_DEPTH_FORMAT, SHADOW_FORMAT, SHADOW_SIZE, ShadowAtlas, casters};
+use super::shadow::{SHADOW_DEPTH_FORMAT, SHADOW_FORMAT, ShadowAtlas, casters};
 use super::targets::{AOV_FORMAT, DEPTH_FORMAT, GBUF_FORMATS, HDR_FORMAT, LDR_FORMAT, Targets};
 use super::{Frame, RenderError, RenderSettings, Variant};
 use crate::env::Environment;
@@ -411,7 +411,7 @@ impl Renderer {
         } else {
             Vec::new()
         };
-        self.ensure_shadow_atlas(shadow_casters.len())?;
+        self.ensure_shadow_atlas(&shadow_casters)?;
         self.ensure_sets(gbuffer_variant)?;
         if variant.denoise {
             self.ensure_denoiser(s.readback.gbuffer)?;
@@ -424,25 +424,9 @@ impl Renderer {
             (variant, gbuffer_variant, clip_to_camera),
             &shadow_casters,
             present,
-        )?;
+        )
+        .inspect_err(|_| self.shadows_unknown())?;
         self.read_frame(s, variant)
-    }
-
-    /// The shadow cubes of `count` casters (a 1x1 atlas for none), made
-    /// anew only when the count changed.
-    fn ensure_shadow_atlas(&mut self, count: usize) -> Result<(), RenderError> {
-        let size = if count == 0 { 1 } else { SHADOW_SIZE };
-        if self
-            .shadow
-            .as_ref()
-            .is_none_or(|a| a.casters != count || a.atlas.width != size)
-        {
-            self.sets = None;
-            self.shadow = None;
-            self.shadow = Some(ShadowAtlas::new(&self.gpu, count, size)?);
-            self.generation.4 += 1;
-        }
-        Ok(())
     }
 
     /// The denoiser's pipelines (first use) and its images for the

@@ -114,6 +114,31 @@ pub(super) struct ShadowAtlas {
     pub atlas: Image,
     pub depth: Image,
     pub casters: usize,
+    /// What the cubes hold ([`caster_key`]: the scene's geometry and the
+    /// casters), `None` when unknown.
+    pub made_for: Option<u64>,
+    /// Whether this frame keeps the last frame's cubes (they hold what it
+    /// would render: the view moved, or nothing did).
+    pub keep: bool,
+}
+
+/// What a frame's cubes depend on: the scene's geometry (its GPU
+/// fingerprint) and each caster's centre, axis and skip, FNV-1a over them.
+pub fn caster_key(geometry: u64, casters: &[ShadowCaster]) -> u64 {
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    let mix = |h: u64, v: u64| (h ^ v).wrapping_mul(PRIME);
+    casters
+        .iter()
+        .fold(mix(0xcbf2_9ce4_8422_2325, geometry), |h, c| {
+            let axis = c.axis.map_or([f64::NAN; 3], |a| a.to_array());
+            let h = c
+                .centre
+                .to_array()
+                .iter()
+                .chain(&axis)
+                .fold(h, |h, v| mix(h, v.to_bits()));
+            mix(h, c.skip as u64)
+        })
 }
 
 impl ShadowAtlas {
@@ -143,6 +168,8 @@ impl ShadowAtlas {
                 vk::ImageAspectFlags::DEPTH,
             )?,
             casters,
+            made_for: None,
+            keep: false,
         })
     }
 
@@ -166,6 +193,11 @@ impl ShadowAtlas {
         };
         // SAFETY: the caller's contract.
         unsafe {
+            if self.keep {
+                // Last frame's cubes, left in SHADER_READ_ONLY_OPTIMAL by
+                // it (and by a read-back); its submission has completed.
+                return;
+            }
             if casters.is_empty() {
                 barrier::transition(d, cmd, self.atlas.raw, all, UNDEFINED, SHADER_READ);
                 return;
@@ -374,6 +406,41 @@ pub fn light_visibility(
 }
 
 impl super::Renderer {
+    /// The shadow cubes of `casters` (a 1x1 atlas for none), made anew
+    /// only when their count changed, and rendered again only when the
+    /// scene's geometry or a caster changed since the last frame: a view
+    /// that only moves its camera keeps them.
+    pub(super) fn ensure_shadow_atlas(
+        &mut self,
+        casters: &[ShadowCaster],
+    ) -> Result<(), super::RenderError> {
+        let count = casters.len();
+        let size = if count == 0 { 1 } else { SHADOW_SIZE };
+        if self
+            .shadow
+            .as_ref()
+            .is_none_or(|a| a.casters != count || a.atlas.width != size)
+        {
+            self.sets = None;
+            self.shadow = None;
+            self.shadow = Some(ShadowAtlas::new(&self.gpu, count, size)?);
+            self.generation.4 += 1;
+        }
+        let geometry = self.scene.as_ref().map_or(0, |g| g.fingerprint);
+        let key = caster_key(geometry, casters);
+        let atlas = self.shadow.as_mut().expect("made above");
+        atlas.keep = count > 0 && atlas.made_for == Some(key);
+        atlas.made_for = Some(key);
+        Ok(())
+    }
+
+    /// After a frame that failed: what the cubes hold is not known.
+    pub(super) fn shadows_unknown(&mut self) {
+        if let Some(a) = self.shadow.as_mut() {
+            a.made_for = None;
+        }
+    }
+
     /// The last frame's shadow cubes, read back (tests: the twin of the
     /// lighting pass's visibility reads them); `None` without shadows.
     pub fn read_shadow_cubes(&self) -> Result<Option<ShadowCubes>, super::RenderError> {
