@@ -496,8 +496,13 @@ fn a_cross_fade_of_two_maps_is_the_map_of_their_cross_fade() {
         for g in glossy {
             prepare_env(e, None, g).unwrap();
         }
+        // Data the allow-list does not name (a budget's measurement, a
+        // datum of unknown linearity): not to be carried.
+        for key in ["measured-env-sh_2", "some-later-datum"] {
+            e.derived(key, None, |_| Ok(vec![[1.0; 3]])).unwrap();
+        }
     }
-    let linear = closedlight::technique::env::budget::linear_in_the_map;
+    let linear = closedlight::technique::data::linear_in_the_map;
     let mix = Environment::mix(&ea, &eb, t, &linear).unwrap();
     let direct = Environment::from_cubemap(mixed_cube, "a + b");
     let rel = |x: &[[f64; 3]], y: &[[f64; 3]]| {
@@ -520,7 +525,6 @@ fn a_cross_fade_of_two_maps_is_the_map_of_their_cross_fade() {
             rel(&mix.residual_dct.c, &direct.residual_dct.c),
         ),
         ("SH", rel(&mix.sh, &direct.sh)),
-        ("face means", rel(&mix.exact.mean, &direct.exact.mean)),
         (
             "irradiance map 8",
             rel(
@@ -550,6 +554,10 @@ fn a_cross_fade_of_two_maps_is_the_map_of_their_cross_fade() {
         };
         let e = rel(&carried, &made);
         assert!(e < 1e-12, "{key}: {e:.2e}");
+    }
+    for key in ["measured-env-sh_2", "some-later-datum"] {
+        let absent = mix.derived(key, None, |_| Err(EnvError::Invalid("absent".into())));
+        assert!(absent.is_err(), "{key} was mixed");
     }
     assert_ne!(mix.content_id, ea.content_id);
 }

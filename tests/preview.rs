@@ -664,6 +664,48 @@ fn maps_cross_fade_over_time_without_accumulating() {
         "{mix:?}"
     );
     assert!(frames.iter().all(|f| f["samples"] == 1), "{stdout}");
+    // While maps cycle, a key that steps to a budgeted method is refused
+    // and undone: `E` from view's sh:2 is env-auto; the `a` after it
+    // changes the area method and leaves the environment's.
+    let out = xvfb_closedlight()
+        .args([
+            "view",
+            "--env",
+            &maps,
+            "--env-cycle",
+            "1000",
+            "--frames",
+            "3",
+            "--json",
+        ])
+        .args(["--size", "32x32", "--keys", "E,a"])
+        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+        .output()
+        .expect("xvfb-run");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let frames = line["frames"].as_array().unwrap();
+    let env: Vec<&str> = frames
+        .iter()
+        .map(|f| f["env_method"].as_str().unwrap())
+        .collect();
+    let area: Vec<&str> = frames
+        .iter()
+        .map(|f| f["area_method"].as_str().unwrap())
+        .collect();
+    assert!(
+        env.iter().all(|m| *m == env[0]) && !env[0].contains("auto"),
+        "{env:?}"
+    );
+    assert!(
+        area[2] != area[1],
+        "the key after a refused one works: {area:?}"
+    );
     // One map, or a budgeted method, is refused in one line.
     for (env, method, says) in [
         (

@@ -871,15 +871,10 @@ fn shadow_cubes_are_kept_while_only_the_camera_moves() {
     // A frame keeps the last frame's distance cubes when the geometry and
     // every caster are the same (docs/rendering.md): the camera moved, or
     // nothing did. Each change is checked against frames whose cubes were
-    // certainly made anew (an unrelated scene rendered in between).
-    let size = (96, 72);
+    // certainly made anew (an unrelated scene rendered in between). One
+    // lock for the whole sequence: the file's other tests share the
+    // renderer.
     let base = scene(&format!("{CAMERA}{FLOOR}{SPHERE}{}", area_light(1.0)));
-    let first = frame(&base, Shadows::Pcss, size);
-    let kept = frame(&base, Shadows::Pcss, size);
-    assert!(first.beauty == kept.beauty, "the same scene, cubes kept");
-    if let (Some(a), Some(b)) = (first.timings, kept.timings) {
-        assert!(b.shadow_ms <= 0.1 * a.shadow_ms, "kept {b:?} made {a:?}");
-    }
     let mut turned = base.clone();
     turned.camera.position = glam::DVec3::new(3.0, 4.0, 5.0);
     let moved_light = scene(&format!(
@@ -892,22 +887,39 @@ fn shadow_cubes_are_kept_while_only_the_camera_moves() {
         area_light(1.0)
     ));
     let unrelated = scene(&format!("{CAMERA}{FLOOR}{}", area_light(2.0)));
-    for (what, s) in [
-        ("the camera moved", &turned),
-        ("the light moved", &moved_light),
-        ("the sphere moved", &moved_sphere),
-    ] {
-        frame(&base, Shadows::Pcss, size);
-        let after_base = frame(s, Shadows::Pcss, size);
-        frame(&unrelated, Shadows::Pcss, size);
-        let fresh = frame(s, Shadows::Pcss, size);
-        assert!(
-            after_base.beauty == fresh.beauty,
-            "{what}: as with cubes made anew"
-        );
-        assert!(
-            after_base.beauty != first.beauty,
-            "{what}: the frame changed"
-        );
-    }
+    let settings = RenderSettings {
+        width: 96,
+        height: 72,
+        area_method: Some(AreaMethod::PhongExact),
+        shadows: Shadows::Pcss,
+        ..RenderSettings::default()
+    };
+    gpu_common::with_renderer(|r| {
+        let mut frame = |s: &Scene| r.render(s, None, &settings).unwrap();
+        frame(&unrelated);
+        let first = frame(&base);
+        let kept = frame(&base);
+        assert!(first.beauty == kept.beauty, "the same scene, cubes kept");
+        if let (Some(a), Some(b)) = (first.timings, kept.timings) {
+            assert!(b.shadow_ms <= 0.1 * a.shadow_ms, "kept {b:?} made {a:?}");
+        }
+        for (what, s) in [
+            ("the camera moved", &turned),
+            ("the light moved", &moved_light),
+            ("the sphere moved", &moved_sphere),
+        ] {
+            frame(&base);
+            let after_base = frame(s);
+            frame(&unrelated);
+            let fresh = frame(s);
+            assert!(
+                after_base.beauty == fresh.beauty,
+                "{what}: as with cubes made anew"
+            );
+            assert!(
+                after_base.beauty != first.beauty,
+                "{what}: the frame changed"
+            );
+        }
+    });
 }

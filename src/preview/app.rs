@@ -192,6 +192,10 @@ impl App {
                 height: settings.height,
                 samples: settings.accumulate.map_or(1, |k| k + 1),
                 shadows: settings.shadows.to_string(),
+                area_method: settings
+                    .area_method
+                    .map_or("none".into(), |m| m.to_string()),
+                env_method: settings.env_method.map_or("none".into(), |m| m.to_string()),
                 denoise: settings.denoise.to_string(),
                 env_rotation_deg: settings.env_rotation_deg,
                 scale: settings.width as f64 / extent.width as f64,
@@ -251,7 +255,12 @@ impl App {
         // frame after it with the same ones is sample j = 0, 1, ... of
         // `render --spp` (its sub-pixel offset through the box filter, seed
         // + j) added to a running mean that sample 0 starts.
-        let key = format!("{settings:?} {:?} {}", self.scene.camera, self.reloads);
+        let key = format!(
+            "{settings:?} {:?} {} {:?}",
+            self.scene.camera,
+            self.reloads,
+            self.cycle.as_ref().map(|c| c.at)
+        );
         let k = match &self.still {
             Some((last, k)) if *last == key => *k + 1,
             _ => 0,
@@ -288,12 +297,14 @@ impl App {
     fn advance(&mut self) -> Result<()> {
         self.finish_env_job(false);
         self.finish_map_job(false);
-        self.advance_cycle()?;
         if self.drawn > 0
             && let Some(k) = self.script.pop_front()
         {
             self.press(&k, true)?;
         }
+        // After the keys: a mix of the maps with the data the keys' methods
+        // had made for each.
+        self.advance_cycle()?;
         if let Some(r) = self.reload.as_mut()
             && let Some(result) = r.poll()
         {
@@ -377,9 +388,12 @@ impl App {
                 jitter: [0.0; 2],
                 ..settings.clone()
             };
+            // A cycle's pair, not its weight: made again once a pair.
             let key = format!(
-                "{} {bgra} {:?} {methods:?}",
-                self.reloads, self.scene.camera
+                "{} {bgra} {:?} {methods:?} {:?}",
+                self.reloads,
+                self.scene.camera,
+                self.cycle.as_ref().map(|c| c.at.0)
             );
             if self.error_view.as_ref().is_none_or(|(k, _)| *k != key) {
                 let (img, note) = error_view(

@@ -45,6 +45,7 @@ pub fn keys_help() -> String {
 }
 
 /// What the keys change, beside the render settings.
+#[derive(Clone)]
 pub struct Controls {
     /// The area methods as on the command line (each GPU method, one with
     /// a parameter at the middle of its sweep, the started one in its place).

@@ -52,8 +52,12 @@ impl App {
             .env_job
             .as_ref()
             .map_or_else(|| self.settings.clone(), |j| j.settings.clone());
+        let before = self.controls.clone();
         self.controls.key(key, &mut next)?;
         if self.cycle.is_some() && next.env_method.is_some_and(|m| m.is_budgeted()) {
+            // The key undone: the controls would name it and every key
+            // after it would carry it.
+            self.controls = before;
             self.note = format!(
                 "{}: a budgeted method is measured on each map, and a cross-fade has no map to measure",
                 next.env_method.map_or(String::new(), |m| m.to_string())

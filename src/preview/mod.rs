@@ -88,6 +88,10 @@ pub struct FrameRecord {
     pub samples: u32,
     /// Its shadow mode, as the registry spells it.
     pub shadows: String,
+    /// Its area and environment methods, as the registry spells them
+    /// (`none`).
+    pub area_method: String,
+    pub env_method: String,
     /// The ratio's filter (`off`, `atrous:K`; it acts on `rt` shadows only).
     pub denoise: String,
     /// The environment's turn about +y, degrees (`--env-spin` moves it).

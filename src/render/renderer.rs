@@ -424,8 +424,8 @@ impl Renderer {
             (variant, gbuffer_variant, clip_to_camera),
             &shadow_casters,
             present,
-        )
-        .inspect_err(|_| self.shadows_unknown())?;
+        )?;
+        self.shadows_made();
         self.read_frame(s, variant)
     }
 

@@ -115,8 +115,10 @@ pub(super) struct ShadowAtlas {
     pub depth: Image,
     pub casters: usize,
     /// What the cubes hold ([`caster_key`]: the scene's geometry and the
-    /// casters), `None` when unknown.
+    /// casters), `None` when unknown; and what this frame renders into
+    /// them, theirs once it has been submitted.
     pub made_for: Option<u64>,
+    pub pending: Option<u64>,
     /// Whether this frame keeps the last frame's cubes (they hold what it
     /// would render: the view moved, or nothing did).
     pub keep: bool,
@@ -169,6 +171,7 @@ impl ShadowAtlas {
             )?,
             casters,
             made_for: None,
+            pending: None,
             keep: false,
         })
     }
@@ -430,14 +433,21 @@ impl super::Renderer {
         let key = caster_key(geometry, casters);
         let atlas = self.shadow.as_mut().expect("made above");
         atlas.keep = count > 0 && atlas.made_for == Some(key);
-        atlas.made_for = Some(key);
+        if !atlas.keep {
+            // Unknown until this frame's cubes are submitted: a frame that
+            // fails before then leaves them so.
+            atlas.made_for = None;
+            atlas.pending = Some(key);
+        }
         Ok(())
     }
 
-    /// After a frame that failed: what the cubes hold is not known.
-    pub(super) fn shadows_unknown(&mut self) {
-        if let Some(a) = self.shadow.as_mut() {
-            a.made_for = None;
+    /// After a frame was submitted: its cubes hold what it rendered.
+    pub(super) fn shadows_made(&mut self) {
+        if let Some(a) = self.shadow.as_mut()
+            && let Some(k) = a.pending.take()
+        {
+            a.made_for = Some(k);
         }
     }
 

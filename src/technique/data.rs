@@ -119,6 +119,18 @@ macro_rules! method_frame_data {
 }
 pub(crate) use method_frame_data;
 
+/// Whether the map's derived datum under `key` is linear in its texels,
+/// so that a cross-fade may mix it (`Environment::mix`, docs/math.md
+/// section 5.8): the glossy prefilter and block means, and the budgets'
+/// reference irradiance. An allow-list: a datum added later is made again
+/// on the mixed map until it is known linear; the budgets' measurements
+/// and choices never are.
+pub fn linear_in_the_map(key: &str) -> bool {
+    key.starts_with("phong-prefiltered-")
+        || key.starts_with("phong-blocks-")
+        || key == "budget-reference"
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

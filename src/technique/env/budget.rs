@@ -338,13 +338,6 @@ impl Environment {
     }
 }
 
-/// Whether the map's derived datum under `key` is linear in its texels
-/// (so a cross-fade may mix it, `Environment::mix`): every one but the
-/// budgets' measurements and choices, which are made on the map itself.
-pub fn linear_in_the_map(key: &str) -> bool {
-    !(key.starts_with("measured-") || key.starts_with("dct-auto-"))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
