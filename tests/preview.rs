@@ -34,6 +34,24 @@ fn cache_dir() -> std::path::PathBuf {
     .clone()
 }
 
+/// `closedlight view ARGS` under Xvfb with the shared cache, which must
+/// succeed: its JSON line (`--frames N --json`) and its stdout.
+fn view_json(args: &[&str]) -> (serde_json::Value, String) {
+    let out = xvfb_closedlight()
+        .arg("view")
+        .args(args)
+        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
+        .output()
+        .expect("xvfb-run (Debian package xvfb; .ci/run installs it)");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (serde_json::from_str(stdout.trim()).unwrap(), stdout)
+}
+
 #[test]
 fn preview_draws_frames_under_xvfb_with_validation() {
     let out = xvfb_closedlight()
@@ -590,24 +608,20 @@ fn the_sky_keys_step_the_hour_beside_the_frames() {
     // the one at 4.5h again, and a second `[` (4h, the sun down) is
     // refused in the overlay and changes nothing. Each new sky restarts
     // the still view's mean; the refused key does not.
-    let out = xvfb_closedlight()
-        .args([
-            "view", "--sky", "4.5", "--keys", "],[,[", "--frames", "5", "--json",
-        ])
-        .args([
-            "--size",
-            "48x48",
-            "--env-phong-method",
-            "none",
-            "--validation",
-        ])
-        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
-        .output()
-        .expect("xvfb-run");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
-    let line: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let (line, stdout) = view_json(&[
+        "--sky",
+        "4.5",
+        "--keys",
+        "],[,[",
+        "--frames",
+        "5",
+        "--json",
+        "--size",
+        "48x48",
+        "--env-phong-method",
+        "none",
+        "--validation",
+    ]);
     let frames = line["frames"].as_array().expect("frames");
     let hours: Vec<f64> = frames
         .iter()
@@ -629,25 +643,18 @@ fn maps_cross_fade_over_time_without_accumulating() {
         "{0}/assets/env/studio.exr,{0}/assets/env/forest.exr",
         env!("CARGO_MANIFEST_DIR")
     );
-    let out = xvfb_closedlight()
-        .args([
-            "view",
-            "--env",
-            &maps,
-            "--env-cycle",
-            "1000",
-            "--frames",
-            "4",
-            "--json",
-        ])
-        .args(["--size", "48x48", "--validation"])
-        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
-        .output()
-        .expect("xvfb-run");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
-    let line: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let (line, stdout) = view_json(&[
+        "--env",
+        &maps,
+        "--env-cycle",
+        "1000",
+        "--frames",
+        "4",
+        "--json",
+        "--size",
+        "48x48",
+        "--validation",
+    ]);
     let frames = line["frames"].as_array().expect("frames");
     let mix: Vec<(u64, f64)> = frames
         .iter()
@@ -667,28 +674,19 @@ fn maps_cross_fade_over_time_without_accumulating() {
     // While maps cycle, a key that steps to a budgeted method is refused
     // and undone: `E` from view's sh:2 is env-auto; the `a` after it
     // changes the area method and leaves the environment's.
-    let out = xvfb_closedlight()
-        .args([
-            "view",
-            "--env",
-            &maps,
-            "--env-cycle",
-            "1000",
-            "--frames",
-            "3",
-            "--json",
-        ])
-        .args(["--size", "32x32", "--keys", "E,a"])
-        .env("CLOSEDLIGHT_CACHE_DIR", cache_dir())
-        .output()
-        .expect("xvfb-run");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let line: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let (line, _) = view_json(&[
+        "--env",
+        &maps,
+        "--env-cycle",
+        "1000",
+        "--frames",
+        "3",
+        "--json",
+        "--size",
+        "32x32",
+        "--keys",
+        "E,a",
+    ]);
     let frames = line["frames"].as_array().unwrap();
     let env: Vec<&str> = frames
         .iter()

@@ -64,7 +64,7 @@ impl Cubemap {
 
 /// For every texel of an `m`-sized cubemap, the solid-angle-weighted mean of
 /// `n x n` samples of `f` at sub-texel directions.
-fn box_filter(m: usize, n: usize, f: impl Fn(DVec3) -> [f64; 3]) -> Vec<[f64; 3]> {
+pub(super) fn box_filter(m: usize, n: usize, f: impl Fn(DVec3) -> [f64; 3]) -> Vec<[f64; 3]> {
     let mut out = Vec::with_capacity(6 * m * m);
     let step = 2.0 / (m * n) as f64;
     for face in 0..6 {

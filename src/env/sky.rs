@@ -12,7 +12,7 @@
 //! position is that of local apparent solar time: noon is when the sun
 //! crosses the meridian (no longitude, time zone or equation of time).
 
-use super::cubemap::{Cubemap, face_point, texel_edge, texel_of};
+use super::cubemap::{Cubemap, texel_of};
 use glam::DVec3;
 use std::f64::consts::PI;
 
@@ -166,31 +166,7 @@ impl Sky {
     /// exactly (each texel's share over its solid angle).
     pub fn cubemap(&self, m: usize) -> Cubemap {
         let dome = self.dome();
-        let n = DOME_SAMPLES;
-        let step = 2.0 / (m * n) as f64;
-        let mut texels = Vec::with_capacity(6 * m * m);
-        for face in 0..6 {
-            for row in 0..m {
-                for col in 0..m {
-                    let mut sum = [0.0; 3];
-                    let mut wsum = 0.0;
-                    for b in 0..n {
-                        let t = texel_edge(row, m) + (b as f64 + 0.5) * step;
-                        for a in 0..n {
-                            let s = texel_edge(col, m) + (a as f64 + 0.5) * step;
-                            let q = face_point(face, s, t);
-                            let w = q.length_squared().powf(-1.5);
-                            let v = dome.radiance(q.normalize());
-                            for c in 0..3 {
-                                sum[c] += w * v[c];
-                            }
-                            wsum += w;
-                        }
-                    }
-                    texels.push(sum.map(|x| x / wsum));
-                }
-            }
-        }
+        let texels = super::cubemap::box_filter(m, DOME_SAMPLES, |d| dome.radiance(d));
         let mut cube = Cubemap::from_texels(m, texels);
         let flux = self
             .sun_radiance()

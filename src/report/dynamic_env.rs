@@ -17,7 +17,7 @@
 //! counted (the lighting pass's time starts with it on the GPU).
 
 use super::ReportError;
-use super::gpu_error::plot::{Panel, PanelPoint, draw};
+use super::gpu_error::plot::{Panel, PanelPoint, draw, mark_front};
 use crate::env::Environment;
 use crate::env::sky::Sky;
 use crate::reference::image::{EnvLight, frame_error, reference_image};
@@ -339,20 +339,7 @@ pub fn panel(rows: &[DynamicRow], every: Option<usize>) -> Panel {
             on_front: false,
         })
         .collect();
-    points.sort_by(|a, b| {
-        a.gpu_ms
-            .total_cmp(&b.gpu_ms)
-            .then(a.rel_rms.total_cmp(&b.rel_rms))
-    });
-    let mut best = f64::INFINITY;
-    let mut front = Vec::new();
-    for p in &mut points {
-        if p.rel_rms < best {
-            best = p.rel_rms;
-            p.on_front = true;
-            front.push(p.method.clone());
-        }
-    }
+    let front = mark_front(&mut points);
     Panel {
         family: None,
         title: match every {

@@ -43,6 +43,27 @@ impl Panel {
     }
 }
 
+/// Sorts `points` by time (ties by error) and marks the Pareto front: each
+/// point more accurate than every faster one. The front's methods, by
+/// increasing time.
+pub fn mark_front(points: &mut [PanelPoint]) -> Vec<String> {
+    points.sort_by(|a, b| {
+        a.gpu_ms
+            .total_cmp(&b.gpu_ms)
+            .then(a.rel_rms.total_cmp(&b.rel_rms))
+    });
+    let mut best = f64::INFINITY;
+    let mut front = Vec::new();
+    for p in points.iter_mut() {
+        if p.rel_rms < best {
+            best = p.rel_rms;
+            p.on_front = true;
+            front.push(p.method.clone());
+        }
+    }
+    front
+}
+
 fn median(v: Vec<f64>) -> f64 {
     crate::report::spread(v).0
 }
@@ -84,20 +105,7 @@ pub fn panels(results: &[ResultRow]) -> Vec<Panel> {
                 on_front: false,
             })
             .collect();
-        points.sort_by(|a, b| {
-            a.gpu_ms
-                .total_cmp(&b.gpu_ms)
-                .then(a.rel_rms.total_cmp(&b.rel_rms))
-        });
-        let mut best = f64::INFINITY;
-        let mut front = Vec::new();
-        for p in &mut points {
-            if p.rel_rms < best {
-                best = p.rel_rms;
-                p.on_front = true;
-                front.push(p.method.clone());
-            }
-        }
+        let front = mark_front(&mut points);
         out.push(Panel {
             family: Some(family),
             title: family.title().to_string(),
