@@ -141,6 +141,7 @@ fn set_of(name: &str) -> Option<&'static str> {
         "denoise.frag" => Some("denoise"),
         "sh_project.comp" => Some("sh_project"),
         "sh_reduce.comp" => Some("sh_reduce"),
+        "cube_from_equirect.comp" => Some("cube_from_equirect"),
         _ => None,
     }
 }

@@ -8,6 +8,7 @@ use closedlight::env::{EnvSource, Environment};
 use closedlight::gpu::{Gpu, GpuOptions};
 use closedlight::methods::defaults::{self, RENDER_SHADOWS};
 use closedlight::render::capture::{write_exr, write_png};
+use closedlight::render::env_compute::EnvCompute;
 use closedlight::render::{Accumulation, Readback, RenderSettings, Renderer, render_accumulated};
 use closedlight::scene::Scene;
 use closedlight::technique::AreaMethod;
@@ -261,7 +262,9 @@ pub struct Prepared {
     pub load_ms: f64,
 }
 
-pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
+/// `gather`, where given, makes a new equirect's cube (the GPU's pass; see
+/// `Environment::load_with`).
+pub fn prepare(a: &RenderArgs, gather: Option<closedlight::env::Gather>) -> Result<Prepared> {
     if !(a.look.exposure.is_finite() && a.look.exposure.abs() <= 64.0) {
         bail!(
             "--exposure {}: EV stops must be finite, within +-64",
@@ -322,7 +325,7 @@ pub fn prepare(a: &RenderArgs) -> Result<Prepared> {
     // (No glossy term without an environment method: see above.)
     let env = match (&scene.environment, env_method) {
         (Some(e), Some(_)) => {
-            let env = e.load(Cache::from_env())?;
+            let env = e.load_with(Cache::from_env(), gather)?;
             for w in &env.warnings {
                 eprintln!("closedlight: warning: {w}");
             }
@@ -385,6 +388,27 @@ fn readback_for(out: &Path, aov: bool) -> Readback {
     }
 }
 
+/// [`prepare`], a new equirect's cube made on `gpu` (docs/math.md section
+/// 7.1); the compute pipelines are made only where a cube must be.
+fn prepare_on(a: &RenderArgs, gpu: &std::sync::Arc<Gpu>) -> Result<Prepared> {
+    let compute = std::cell::OnceCell::new();
+    let gather = |img: &closedlight::env::load::HdrImage, m: usize| {
+        let made = compute
+            .get_or_init(|| EnvCompute::new(gpu))
+            .as_ref()
+            .map_err(|e| e.to_string())
+            .and_then(|c| c.cube_from_equirect(img, m).map_err(|e| e.to_string()));
+        made.unwrap_or_else(|e| {
+            eprintln!(
+                "closedlight: warning: the GPU's resample failed ({e}); resampling on the CPU"
+            );
+            None
+        })
+        .map(|(cube, _)| cube)
+    };
+    prepare(a, Some(&gather))
+}
+
 pub fn run(a: &RenderArgs) -> Result<()> {
     let ext = a
         .out
@@ -403,17 +427,17 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.footprint.is_some() && a.error_vs.as_deref() != Some("exact") {
         bail!("--footprint measures against --error-vs exact");
     }
+    let gpu = Gpu::new(&GpuOptions {
+        validation: a.validation,
+        ..Default::default()
+    })?;
     let Prepared {
         scene,
         env,
         settings,
         load_ms: scene_ms,
-    } = prepare(a)?;
+    } = prepare_on(a, &gpu)?;
     let (width, height) = (settings.width, settings.height);
-    let gpu = Gpu::new(&GpuOptions {
-        validation: a.validation,
-        ..Default::default()
-    })?;
     let mut renderer = Renderer::new(&gpu)?;
     if a.frames == 0 {
         bail!("--frames must be at least 1");

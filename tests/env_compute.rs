@@ -95,6 +95,123 @@ fn the_gpu_sh_projection_is_its_twins_and_the_cpus() {
     }
 }
 
+/// `sqrt(sum (a - b)^2 / sum b^2)` over texels and channels.
+fn rel_rms(a: &Cubemap, b: &Cubemap) -> f64 {
+    let (mut e, mut n) = (0.0, 0.0);
+    for (x, y) in a.texels.iter().flatten().zip(b.texels.iter().flatten()) {
+        e += (x - y) * (x - y);
+        n += y * y;
+    }
+    (e / n).sqrt()
+}
+
+/// `sum_t L_t max(0, n.m_t)` in the green channel (`m_t` the texel's
+/// vector moment): the cube's irradiance at `n` but for the texels the
+/// horizon cuts, the same for both cubes compared.
+fn green_irradiance(c: &Cubemap, n: glam::DVec3) -> f64 {
+    c.texels
+        .iter()
+        .zip(&c.moment)
+        .map(|(l, m)| l[1] * n.dot(*m).max(0.0))
+        .sum()
+}
+
+#[test]
+fn the_gpu_cube_from_an_equirect_is_its_twin_and_near_the_flux_exact_one() {
+    use closedlight::env::load::HdrImage;
+    use closedlight::env::resample::{cube_from_equirect_texel, gather_side};
+    let gpu = gpu();
+    let compute = EnvCompute::new(&gpu).unwrap();
+    // A random 96 x 48 map with a "sun" of 1e4 (a source texel brighter
+    // than the rest by 4 orders), and the forest (its flux-exact cube from
+    // the shared cache).
+    let mut rng = closedlight::rng::Rng::new(11);
+    let mut texels: Vec<[f32; 3]> = (0..96 * 48)
+        .map(|_| [rng.uniform() as f32, 2.0 * rng.uniform() as f32, 0.5])
+        .collect();
+    texels[20 * 96 + 33] = [1e4; 3];
+    let random = HdrImage {
+        width: 96,
+        height: 48,
+        texels,
+        clamped_negative: 0,
+    };
+    let forest = Environment::load(
+        &EnvSource::Equirect(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/env/forest.exr"),
+        ),
+        64,
+        Some(map_cache::cache()),
+        &mut |_, _, _| {},
+    )
+    .unwrap();
+    let forest_img = forest.source_image().unwrap();
+    for (what, img, m) in [("random 96x48", &random, 8), ("forest", &*forest_img, 64)] {
+        let (got, time) = compute.cube_from_equirect(img, m).unwrap().unwrap();
+        let msgs = gpu.validation_messages();
+        assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+        let n = gather_side(img.width, img.height, m);
+        let twin = Cubemap::from_texels(
+            m,
+            (0..6 * m * m)
+                .map(|i| cube_from_equirect_texel(img, m, i, n))
+                .collect(),
+        );
+        // f32 against f64, the same boxes and sums: a box's edges are
+        // phi and theta in f32, to about 4e-7 rad near 2 pi, so a
+        // sub-cell's share of a source texel moves by that over the box's
+        // width (3e-3 rad for the forest at n = 11), 1.2e-4 of a texel's
+        // flux. A sun shows it most: measured 2.8e-5 (random, with its
+        // sun) and 1.7e-4 (forest: its brightest texels are off by 1e-4).
+        let to_twin = rel_rms(&got, &twin);
+        println!(
+            "{what}: {n} x {n} sub-cells, GPU against its twin {to_twin:.1e} RMS, {:.1} ms",
+            time.gpu_ms
+        );
+        assert!(to_twin < 5e-4, "{what}: {to_twin:.2e} from its twin");
+    }
+    // Against the flux-exact cube (docs/math.md section 7.1): the boxes
+    // move flux by up to half a source texel, so texels differ where the
+    // map has edges, and integrals hardly: measured 8.7e-4 relative RMS
+    // over texels, total flux 1.2e-5 and irradiance 2.7e-5 (worst of six
+    // normals) at n = 11. The bounds are about twice those.
+    let (got, _) = compute
+        .cube_from_equirect(&forest_img, 64)
+        .unwrap()
+        .unwrap();
+    let exact = &forest.cube;
+    let texel_rms = rel_rms(&got, exact);
+    let flux = |c: &Cubemap| -> f64 {
+        c.texels
+            .iter()
+            .zip(&c.solid_angle)
+            .map(|(l, a)| l[1] * a)
+            .sum()
+    };
+    let flux_err = (flux(&got) - flux(exact)).abs() / flux(exact);
+    let normals = [
+        glam::DVec3::X,
+        glam::DVec3::NEG_X,
+        glam::DVec3::Y,
+        glam::DVec3::NEG_Y,
+        glam::DVec3::Z,
+        glam::DVec3::new(0.3, 0.5, -0.8).normalize(),
+    ];
+    let irr_err = normals
+        .iter()
+        .map(|&n| {
+            let (a, b) = (green_irradiance(&got, n), green_irradiance(exact, n));
+            (a - b).abs() / b
+        })
+        .fold(0.0, f64::max);
+    println!(
+        "forest against flux-exact: texels {texel_rms:.1e} RMS, flux {flux_err:.1e}, irradiance {irr_err:.1e}"
+    );
+    assert!(texel_rms < 2e-3, "{texel_rms:.2e}");
+    assert!(flux_err < 3e-5, "{flux_err:.2e}");
+    assert!(irr_err < 6e-5, "{irr_err:.2e}");
+}
+
 #[test]
 fn report_dynamic_env_prints_its_rows() {
     // 32x32 (the glossy rows at 16x16), one sky, validation on: every

@@ -125,7 +125,7 @@ pub fn view(v: &ViewArgs) -> Result<()> {
         None => None,
     };
     let a = &a;
-    let p = prepare(a)?;
+    let p = prepare(a, None)?;
     let env_cycle = match cycled {
         Some((paths, seconds)) => Some((cycle_envs(&p, &paths)?, seconds)),
         None => None,
@@ -165,7 +165,10 @@ pub fn view(v: &ViewArgs) -> Result<()> {
             env_cycle,
             reload: a.scene.clone().map(|path| {
                 let args = a.clone();
-                crate::preview::Reload::new(path, Box::new(move || prepare(&args).map(|p| p.scene)))
+                crate::preview::Reload::new(
+                    path,
+                    Box::new(move || prepare(&args, None).map(|p| p.scene)),
+                )
             }),
         },
     )?;

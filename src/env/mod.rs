@@ -10,9 +10,11 @@ pub mod cache;
 pub mod cubemap;
 pub mod dct;
 pub mod importance;
+mod keys;
 pub mod load;
 pub mod mix;
 pub mod prefilter;
+pub mod resample;
 pub mod rotation;
 pub mod sh;
 pub mod sky;
@@ -25,7 +27,7 @@ use cache::Cache;
 use cubemap::Cubemap;
 use dct::DctImage;
 use glam::DVec3;
-use sha2::{Digest, Sha256};
+use keys::{content_id, env_key, flatten, irradiance_key, read_source, unflatten};
 use std::collections::HashMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -107,44 +109,16 @@ pub struct Environment {
 /// What [`Environment::load`] reports as it goes: `(stage, done, total)`.
 pub type Progress<'a> = &'a mut dyn FnMut(&str, u64, u64);
 
+/// An equirect's cube made elsewhere ([`Environment::load_with`]), or
+/// `None` to resample it flux-exactly.
+pub type Gather<'a> = &'a dyn Fn(&load::HdrImage, usize) -> Option<Cubemap>;
+
 fn source_paths(source: &EnvSource) -> Vec<&Path> {
     match source {
         EnvSource::Equirect(p) => vec![p],
         EnvSource::Faces(ps) => ps.iter().map(|p| p.as_path()).collect(),
         EnvSource::Sky(_) => Vec::new(),
     }
-}
-
-/// Reads the source file(s); returns their bytes and the combined SHA-256
-/// (a sky's: that of its parameters' [`sky::Sky::key`]).
-fn read_source(source: &EnvSource) -> Result<(Vec<Vec<u8>>, String), EnvError> {
-    let mut hasher = Sha256::new();
-    if let EnvSource::Sky(sky) = source {
-        hasher.update(sky.key().as_bytes());
-    }
-    let mut all = Vec::new();
-    for p in source_paths(source) {
-        let bytes = std::fs::read(p).map_err(|e| {
-            EnvError::from(crate::image_io::ImageError::Io {
-                path: p.to_path_buf(),
-                reason: e.to_string(),
-            })
-        })?;
-        hasher.update(Sha256::digest(&bytes));
-        all.push(bytes);
-    }
-    Ok((
-        all,
-        hasher
-            .finalize()
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect(),
-    ))
-}
-
-fn env_key(hash: &str, m: usize) -> String {
-    format!("env-{}-m{m}", hash.get(..32).unwrap_or("mem"))
 }
 
 /// An irradiance map size `irradiance_map` builds: `1..=MAX_IRRADIANCE_SIZE`.
@@ -155,26 +129,6 @@ fn check_irradiance_size(r: usize) -> Result<(), EnvError> {
         )));
     }
     Ok(())
-}
-
-fn irradiance_key(hash: &str, m: usize, r: usize) -> String {
-    format!("irr-{}-m{m}-r{r}", hash.get(..32).unwrap_or("mem"))
-}
-
-/// FNV-1a over a cube's size and the bits of its texels.
-fn content_id(cube: &Cubemap) -> u64 {
-    let start = (0xcbf2_9ce4_8422_2325u64 ^ cube.size as u64).wrapping_mul(0x0000_0100_0000_01b3);
-    cube.texels.iter().flatten().fold(start, |h, v| {
-        (h ^ v.to_bits()).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
-fn flatten(v: &[[f64; 3]]) -> Vec<f64> {
-    v.iter().flatten().copied().collect()
-}
-
-fn unflatten(v: &[f64]) -> Vec<[f64; 3]> {
-    v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
 }
 
 fn build_cubemap(
@@ -214,16 +168,40 @@ impl Environment {
         cache: Option<Cache>,
         progress: Progress,
     ) -> Result<Self, EnvError> {
+        Self::load_with(source, cube_size, cache, progress, None)
+    }
+
+    /// [`Environment::load`], an equirect's cube made by `gather` (the GPU's
+    /// pass, `crate::render::env_compute`; docs/math.md section 7.1) rather
+    /// than flux-exactly where it gives one. A gathered cube has its own
+    /// hash (`keys::gathered_hash`), so its cache files are its own.
+    pub fn load_with(
+        source: &EnvSource,
+        cube_size: usize,
+        cache: Option<Cache>,
+        progress: Progress,
+        gather: Option<Gather>,
+    ) -> Result<Self, EnvError> {
         if cube_size == 0 || cube_size > MAX_CUBE_SIZE {
             return Err(EnvError::Invalid(format!(
                 "cube size must be 1..={MAX_CUBE_SIZE}, got {cube_size}"
             )));
         }
         let m = cube_size;
-        let (bytes, hash) = read_source(source)?;
-        let key = env_key(&hash, m);
+        let (bytes, source_hash) = read_source(source)?;
+        let gather = gather.filter(|_| matches!(source, EnvSource::Equirect(_)));
+        // A gathered cube is looked for first, then the flux-exact one (a
+        // map too large for the GPU is resampled on the CPU).
+        let hashes = match gather {
+            Some(_) => vec![keys::gathered_hash(&source_hash), source_hash.clone()],
+            None => vec![source_hash.clone()],
+        };
         let n3 = 6 * m * m * 3;
-        if let Some(arrays) = cache.as_ref().and_then(|c| c.load(&key)) {
+        let found = hashes.iter().find_map(|h| {
+            let arrays = cache.as_ref()?.load(&env_key(h, m))?;
+            Some((h.clone(), arrays))
+        });
+        if let Some((hash, arrays)) = found {
             let parts = (
                 cache::get(&arrays, "texels", n3),
                 cache::get(&arrays, "radiance_dct", n3),
@@ -259,7 +237,11 @@ impl Environment {
             .collect::<Result<Vec<_>, _>>()?;
         let clamped: usize = images.iter().map(|i| i.clamped_negative).sum();
         progress("resample", 1, 4);
-        let cube = build_cubemap(source, &images, m)?;
+        let (cube, hash) = match gather.and_then(|g| g(&images[0], m)) {
+            Some(cube) => (cube, hashes[0].clone()),
+            None => (build_cubemap(source, &images, m)?, source_hash),
+        };
+        let key = env_key(&hash, m);
         progress("dct", 2, 4);
         let dcts = dct::all_images(&cube);
         progress("sh", 3, 4);

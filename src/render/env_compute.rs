@@ -1,12 +1,15 @@
 //! The environment's precomputes as GPU compute passes (docs/math.md
 //! section 5.7), for a map that changes: each pass's f64 twin is its CPU
 //! oracle (`tests/env_compute.rs`), and the CPU path stays for `eval`,
-//! the references and the cache. So far: the SH projection
-//! (`shaders/sh_project.comp`, `shaders/sh_reduce.comp`).
+//! the references and the cache. So far: the cube from an equirect
+//! (`shaders/cube_from_equirect.comp`, docs/math.md section 7.1) and the
+//! SH projection (`shaders/sh_project.comp`, `shaders/sh_reduce.comp`).
 
-use super::layout::{ShProjectBinding, ShReduceBinding, stage_set_layout};
+use super::layout::{CubeFromEquirectBinding, ShProjectBinding, ShReduceBinding, stage_set_layout};
 use super::shaders::spirv_words;
 use crate::env::cubemap::Cubemap;
+use crate::env::load::HdrImage;
+use crate::env::resample::gather_side;
 use crate::gpu::{Buffer, DescriptorPool, Gpu, GpuError, Pipeline, QueryPool, Resource, write_set};
 use crate::shading::env_sh::{SH_MAX_ORDER, sh_count};
 use ash::vk;
@@ -15,6 +18,11 @@ use std::sync::Arc;
 
 const SH_PROJECT_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sh_project.comp.spv"));
 const SH_REDUCE_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sh_reduce.comp.spv"));
+const CUBE_FROM_EQUIRECT_COMP: &[u8] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/cube_from_equirect.comp.spv"));
+/// The largest equirect the GPU gathers from (texels; 16 bytes each in its
+/// buffer): larger maps are resampled on the CPU.
+pub const MAX_GPU_EQUIRECT: usize = 4096 * 2048;
 /// Invocations a workgroup (`local_size_x` of the shaders).
 const WORKGROUP: u32 = 64;
 
@@ -32,6 +40,7 @@ pub struct EnvCompute {
     gpu: Arc<Gpu>,
     sh_project: Pipeline,
     sh_reduce: Pipeline,
+    cube_from_equirect: Pipeline,
 }
 
 impl EnvCompute {
@@ -54,11 +63,110 @@ impl EnvCompute {
             &stage_set_layout(ShReduceBinding::ALL.map(|b| (b.binding(), b.kind())), stage),
             4,
         )?;
+        let cube_from_equirect = Pipeline::compute(
+            gpu,
+            "cube from equirect",
+            &spirv_words(CUBE_FROM_EQUIRECT_COMP),
+            &stage_set_layout(
+                CubeFromEquirectBinding::ALL.map(|b| (b.binding(), b.kind())),
+                stage,
+            ),
+            16,
+        )?;
         Ok(EnvCompute {
             gpu: gpu.clone(),
             sh_project,
             sh_reduce,
+            cube_from_equirect,
         })
+    }
+
+    /// `img` gathered into faces of `m` (`crate::env::resample`'s route in
+    /// f32, at its `gather_side`), and the GPU time of the pass. `None`
+    /// for a map over [`MAX_GPU_EQUIRECT`] texels.
+    pub fn cube_from_equirect(
+        &self,
+        img: &HdrImage,
+        m: usize,
+    ) -> Result<Option<(Cubemap, ComputeTime)>, GpuError> {
+        if img.width * img.height > MAX_GPU_EQUIRECT {
+            return Ok(None);
+        }
+        let gpu = &self.gpu;
+        let n = gather_side(img.width, img.height, m);
+        let texels: Vec<[f32; 4]> = img.texels.iter().map(|t| [t[0], t[1], t[2], 0.0]).collect();
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let input = Buffer::with_data(gpu, "equirect", storage, &texels)?;
+        let count = 6 * m * m;
+        let out = Buffer::new(
+            gpu,
+            "equirect cube",
+            (count * 16) as u64,
+            storage,
+            MemoryLocation::GpuToCpu,
+        )?;
+        let pool = DescriptorPool::new(gpu, "equirect sets", 1)?;
+        let set = pool.allocate(self.cube_from_equirect.set_layout)?;
+        let ty = vk::DescriptorType::STORAGE_BUFFER;
+        // SAFETY: a fresh set, not in use; the buffers outlive the submission.
+        unsafe {
+            write_set(
+                gpu,
+                set,
+                &[
+                    (
+                        CubeFromEquirectBinding::Equirect.binding(),
+                        ty,
+                        Resource::Buffer(input.raw),
+                    ),
+                    (
+                        CubeFromEquirectBinding::EquirectCube.binding(),
+                        ty,
+                        Resource::Buffer(out.raw),
+                    ),
+                ],
+            );
+        }
+        let push = [m, n, img.width, img.height].map(|v| v as i32);
+        let gpu_ms = self.timed(|d, cmd| {
+            // SAFETY: recording; the set and buffers outlive the wait.
+            unsafe {
+                dispatch(d, cmd, &self.cube_from_equirect, set, &push, count as u32);
+                shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
+            }
+        })?;
+        let words: &[[f32; 4]] = bytemuck::cast_slice(&out.mapped()[..count * 16]);
+        let cube = Cubemap::from_texels(
+            m,
+            words
+                .iter()
+                .map(|c| [c[0] as f64, c[1] as f64, c[2] as f64])
+                .collect(),
+        );
+        Ok(Some((cube, ComputeTime { gpu_ms })))
+    }
+
+    /// Records `record` between two timestamps, submits and waits; the
+    /// GPU time between them, ms.
+    fn timed(&self, record: impl FnOnce(&ash::Device, vk::CommandBuffer)) -> Result<f64, GpuError> {
+        let gpu = &self.gpu;
+        let queries = QueryPool::timestamps(gpu, "compute timestamps", 2)?;
+        let d = &gpu.device;
+        gpu.submit_and_wait(|cmd| {
+            // SAFETY: the command buffer is recording; the pool lives until
+            // the wait returns.
+            unsafe {
+                d.cmd_reset_query_pool(cmd, queries.raw, 0, 2);
+                d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries.raw, 0);
+            }
+            record(d, cmd);
+            // SAFETY: as above.
+            unsafe {
+                d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries.raw, 1);
+            }
+        })?;
+        let ns = queries.read_ns()?;
+        Ok((ns[1] - ns[0]) * 1e-6)
     }
 
     /// The SH coefficients of `cube` to [`SH_MAX_ORDER`] (index `l^2 + l +
@@ -129,37 +237,33 @@ impl EnvCompute {
                 ],
             );
         }
-        let queries = QueryPool::timestamps(gpu, "sh timestamps", 2)?;
-        let d = &gpu.device;
-        gpu.submit_and_wait(|cmd| {
-            // SAFETY: the command buffer is recording; every object used
-            // lives until the wait returns.
+        let rows_i = rows as i32;
+        let gpu_ms = self.timed(|d, cmd| {
+            // SAFETY: recording; the sets and buffers outlive the wait.
             unsafe {
-                d.cmd_reset_query_pool(cmd, queries.raw, 0, 2);
-                d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries.raw, 0);
-                dispatch(d, cmd, &self.sh_project, project_set, m as i32, rows as u32);
+                dispatch(
+                    d,
+                    cmd,
+                    &self.sh_project,
+                    project_set,
+                    &[m as i32],
+                    rows as u32,
+                );
                 shader_writes_visible(d, cmd, vk::PipelineStageFlags2::COMPUTE_SHADER);
-                dispatch(d, cmd, &self.sh_reduce, reduce_set, rows as i32, n as u32);
+                dispatch(d, cmd, &self.sh_reduce, reduce_set, &[rows_i], n as u32);
                 shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
-                d.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, queries.raw, 1);
             }
         })?;
-        let ns = queries.read_ns()?;
         let words: &[[f32; 4]] = bytemuck::cast_slice(&out.mapped()[..n * 16]);
         let coeffs = words
             .iter()
             .map(|c| [c[0] as f64, c[1] as f64, c[2] as f64])
             .collect();
-        Ok((
-            coeffs,
-            ComputeTime {
-                gpu_ms: (ns[1] - ns[0]) * 1e-6,
-            },
-        ))
+        Ok((coeffs, ComputeTime { gpu_ms }))
     }
 }
 
-/// Binds `pipeline` and `set`, pushes the one `i32` constant and dispatches
+/// Binds `pipeline` and `set`, pushes the `i32` constants and dispatches
 /// enough workgroups for `invocations`.
 ///
 /// # Safety
@@ -169,7 +273,7 @@ unsafe fn dispatch(
     cmd: vk::CommandBuffer,
     pipeline: &Pipeline,
     set: vk::DescriptorSet,
-    constant: i32,
+    constants: &[i32],
     invocations: u32,
 ) {
     // SAFETY: the caller's contract.
@@ -188,7 +292,7 @@ unsafe fn dispatch(
             pipeline.layout,
             vk::ShaderStageFlags::COMPUTE,
             0,
-            &constant.to_le_bytes(),
+            bytemuck::cast_slice(constants),
         );
         d.cmd_dispatch(cmd, invocations.div_ceil(WORKGROUP), 1, 1);
     }

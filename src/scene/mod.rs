@@ -80,7 +80,23 @@ impl EnvironmentRef {
         &self,
         cache: Option<crate::env::cache::Cache>,
     ) -> Result<crate::env::Environment, crate::env::EnvError> {
-        crate::env::Environment::load(&self.source, self.cube_size, cache, &mut |_, _, _| {})
+        self.load_with(cache, None)
+    }
+
+    /// [`EnvironmentRef::load`], a new equirect's cube made by `gather`
+    /// where given (`crate::env::Environment::load_with`).
+    pub fn load_with(
+        &self,
+        cache: Option<crate::env::cache::Cache>,
+        gather: Option<crate::env::Gather>,
+    ) -> Result<crate::env::Environment, crate::env::EnvError> {
+        crate::env::Environment::load_with(
+            &self.source,
+            self.cube_size,
+            cache,
+            &mut |_, _, _| {},
+            gather,
+        )
     }
 }
 
