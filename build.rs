@@ -142,6 +142,7 @@ fn set_of(name: &str) -> Option<&'static str> {
         "sh_project.comp" => Some("sh_project"),
         "sh_reduce.comp" => Some("sh_reduce"),
         "cube_from_equirect.comp" => Some("cube_from_equirect"),
+        "prefilter.comp" => Some("prefilter"),
         _ => None,
     }
 }

@@ -3,6 +3,7 @@
 
 use anyhow::{Context, Result, bail};
 use closedlight::env::cache::Cache;
+use closedlight::env::prefilter_plan::gpu_rule_holds;
 use closedlight::env::sky::Sky;
 use closedlight::env::{EnvSource, Environment};
 use closedlight::gpu::{Gpu, GpuOptions};
@@ -81,6 +82,14 @@ pub struct RenderArgs {
     /// emission.RGB.
     #[arg(long)]
     pub aov: bool,
+    /// Where a new map's precomputes run (docs/math.md sections 7.1 and
+    /// 14.2.1): `auto` makes its cube on the GPU and bakes
+    /// `env-phong-prefiltered` there unless the device is the CPU
+    /// (lavapipe, where the CPU's bake is the faster), `gpu` both on the
+    /// GPU, `cpu` neither (the flux-exact cube and the CPU's bake, what
+    /// `eval` and the references use). Each route's data is cached apart.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "gpu", "cpu"])]
+    pub precompute: String,
     /// Print one JSON line with the GPU time of each pass (ms), the scene + environment
     /// load time (`load_ms`, CPU) and the triangle count.
     #[arg(long)]
@@ -388,25 +397,48 @@ fn readback_for(out: &Path, aov: bool) -> Readback {
     }
 }
 
-/// [`prepare`], a new equirect's cube made on `gpu` (docs/math.md section
-/// 7.1); the compute pipelines are made only where a cube must be.
+/// [`prepare`], with a new map's precomputes on `gpu` as `--precompute`
+/// says (docs/math.md sections 7.1 and 14.2.1); the compute pipelines are
+/// made only where something must be.
 fn prepare_on(a: &RenderArgs, gpu: &std::sync::Arc<Gpu>) -> Result<Prepared> {
     let compute = std::cell::OnceCell::new();
-    let gather = |img: &closedlight::env::load::HdrImage, m: usize| {
-        let made = compute
+    let compute = || {
+        compute
             .get_or_init(|| EnvCompute::new(gpu))
             .as_ref()
             .map_err(|e| e.to_string())
-            .and_then(|c| c.cube_from_equirect(img, m).map_err(|e| e.to_string()));
-        made.unwrap_or_else(|e| {
-            eprintln!(
-                "closedlight: warning: the GPU's resample failed ({e}); resampling on the CPU"
-            );
-            None
-        })
-        .map(|(cube, _)| cube)
     };
-    prepare(a, Some(&gather))
+    let warn = |what: &str, e: String| {
+        eprintln!("closedlight: warning: the GPU's {what} failed ({e}); made on the CPU");
+    };
+    let gather = |img: &closedlight::env::load::HdrImage, m: usize| {
+        compute()
+            .and_then(|c| c.cube_from_equirect(img, m).map_err(|e| e.to_string()))
+            .unwrap_or_else(|e| {
+                warn("resample", e);
+                None
+            })
+            .map(|(cube, _)| cube)
+    };
+    let mode = a.precompute.as_str();
+    let p = prepare(
+        a,
+        (mode != "cpu").then_some(&gather as closedlight::env::Gather),
+    )?;
+    let bake = mode == "gpu" || (mode == "auto" && !gpu.cpu_device);
+    if let (true, Some(env), Some(EnvPhongMethod::Prefiltered(r))) =
+        (bake, &p.env, p.settings.env_phong_method)
+        && gpu_rule_holds(env.cube.size)
+        && let Err(e) = closedlight::technique::env_phong::bake_on(env, r, &|cube, r| {
+            let c = compute().map_err(closedlight::env::EnvError::Invalid)?;
+            c.prefilter(cube, r)
+                .map(|(data, _)| data)
+                .map_err(|e| closedlight::env::EnvError::Invalid(e.to_string()))
+        })
+    {
+        warn("glossy prefilter", e.to_string());
+    }
+    Ok(p)
 }
 
 pub fn run(a: &RenderArgs) -> Result<()> {

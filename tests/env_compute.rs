@@ -170,6 +170,29 @@ fn the_gpu_cube_from_an_equirect_is_its_twin_and_near_the_flux_exact_one() {
         );
         assert!(to_twin < 5e-4, "{what}: {to_twin:.2e} from its twin");
     }
+    // The widest map the GPU takes, 2048 x 1024, on the face that holds
+    // the pole (+y), where a sub-cell's box spans a whole row: no loop
+    // ends early (lavapipe's limit would leave a texel short).
+    let mut rng = closedlight::rng::Rng::new(12);
+    let wide = HdrImage {
+        width: 2048,
+        height: 1024,
+        texels: (0..2048 * 1024)
+            .map(|_| [rng.uniform() as f32, 1.0, 0.5])
+            .collect(),
+        clamped_negative: 0,
+    };
+    let (got, _) = compute.cube_from_equirect(&wide, 64).unwrap().unwrap();
+    let n = gather_side(2048, 1024, 64);
+    let face = 2 * 64 * 64..3 * 64 * 64;
+    let worst = face
+        .map(|i| {
+            let t = cube_from_equirect_texel(&wide, 64, i, n);
+            (got.texels[i][0] - t[0]).abs() / t[0]
+        })
+        .fold(0.0, f64::max);
+    println!("2048 x 1024, +y face: {n} x {n} sub-cells, worst texel {worst:.1e} from its twin");
+    assert!(worst < 1e-3, "{worst:.2e}");
     // Against the flux-exact cube (docs/math.md section 7.1): the boxes
     // move flux by up to half a source texel, so texels differ where the
     // map has edges, and integrals hardly: measured 8.7e-4 relative RMS
@@ -210,6 +233,59 @@ fn the_gpu_cube_from_an_equirect_is_its_twin_and_near_the_flux_exact_one() {
     assert!(texel_rms < 2e-3, "{texel_rms:.2e}");
     assert!(flux_err < 3e-5, "{flux_err:.2e}");
     assert!(irr_err < 6e-5, "{irr_err:.2e}");
+}
+
+/// Each prefiltered level's worst texel relative to the level's largest
+/// (green channel), and the level.
+fn worst_level(a: &[[f64; 3]], b: &[[f64; 3]], r: usize) -> (f64, usize) {
+    use closedlight::shading::env_phong::{
+        PREFILTER_LEVELS, prefilter_level_offset, prefilter_level_size,
+    };
+    (0..PREFILTER_LEVELS)
+        .map(|j| {
+            let o = prefilter_level_offset(r, j);
+            let n = 6 * prefilter_level_size(r, j).pow(2);
+            let top = b[o..o + n].iter().map(|t| t[1]).fold(0.0, f64::max);
+            let e = (o..o + n)
+                .map(|i| (a[i][1] - b[i][1]).abs())
+                .fold(0.0, f64::max);
+            (e / top, j)
+        })
+        .fold((0.0, 0), |w, x| if x.0 > w.0 { x } else { w })
+}
+
+#[test]
+fn the_gpu_prefilter_is_its_twin_and_the_cpus_bake() {
+    use closedlight::env::prefilter::prefilter;
+    use closedlight::env::prefilter_plan::prefilter_twin;
+    let gpu = gpu();
+    let compute = EnvCompute::new(&gpu).unwrap();
+    // Faces of 64, the smallest the GPU's rule holds on, and R = 2: the
+    // levels' 24 to 96 texels (lavapipe runs this pass at about a fifth of
+    // the CPU's speed; R = 32 takes it a minute). Every level's rule and
+    // chunking is the same at any R.
+    let sky = Sky::new(16.5, 3.0, 45.0, 172).unwrap().cubemap(64);
+    for (what, cube) in [("random 64", random_cube(64, 3)), ("sky 64", sky)] {
+        let r = 2;
+        let (got, time) = compute.prefilter(&cube, r).unwrap();
+        let msgs = gpu.validation_messages();
+        assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+        let (twin, oracle) = (prefilter_twin(&cube, r), prefilter(&cube, r));
+        let ((to_twin, j_twin), (to_oracle, j_oracle)) =
+            (worst_level(&got, &twin, r), worst_level(&got, &oracle, r));
+        println!(
+            "{what}: GPU against its twin {to_twin:.1e} (level {j_twin}), against the CPU's bake {to_oracle:.1e} (level {j_oracle}), {:.0} ms",
+            time.gpu_ms
+        );
+        // f32 against f64, the same nodes and sums in chunks of tiles:
+        // measured 1.5e-5 (random) and 1.3e-5 (the sky, its sun 1e5 over
+        // texels of 1 to 10) of a level's largest texel, at R = 8.
+        assert!(to_twin < 1e-4, "{what}: {to_twin:.2e} from its twin");
+        // The twin's rule against the CPU's bake: the same Gauss nodes,
+        // but the merged levels' points at the face-plane centre, not the
+        // moment direction (1.3e-3 and 1.7e-3 measured at level 0).
+        assert!(to_oracle < 2.5e-3, "{what}: {to_oracle:.2e} from the CPU");
+    }
 }
 
 #[test]
@@ -286,4 +362,96 @@ fn report_dynamic_env_prints_its_rows() {
     // Measured on this sky at 32x32: 4.9 times (22 times at 128x128 over
     // three skies, docs/results.md).
     assert!(paper > 3.0 * dct, "paper {paper}, dct {dct}");
+}
+
+/// `render --precompute`: `gpu` makes the cube and the glossy bake on the
+/// GPU, each cached under its own key, and renders what `cpu` renders to
+/// within the two routes' differences; `auto` on lavapipe (a CPU device)
+/// gathers the cube there and bakes on the CPU.
+#[test]
+fn render_makes_a_new_maps_precomputes_where_it_is_told() {
+    let dir = std::env::temp_dir().join(format!("closedlight-precompute-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let forest = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/env/forest.exr");
+    let render = |mode: &str, cache: &std::path::Path| {
+        let out = dir.join(format!("{mode}.png"));
+        let run = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+            .args([
+                "render",
+                "--size",
+                "24x24",
+                "--spp",
+                "1",
+                "--validation",
+                "--quiet",
+            ])
+            .args(["--env-phong-method", "prefiltered:2", "--precompute", mode])
+            .arg("--env")
+            .arg(&forest)
+            .arg("--out")
+            .arg(&out)
+            .env("CLOSEDLIGHT_CACHE_DIR", cache)
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{mode}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        image::open(&out).unwrap().to_rgb8()
+    };
+    let names = |d: &std::path::Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let (gpu_cache, auto_cache) = (dir.join("gpu"), dir.join("auto"));
+    let on_gpu = render("gpu", &gpu_cache);
+    let on_cpu = render("cpu", &map_cache::dir());
+    render("auto", &auto_cache);
+    let (g, a) = (names(&gpu_cache), names(&auto_cache));
+    println!("gpu: {g:?}\nauto: {a:?}");
+    let prefixed = |v: &[String], p: &str| v.iter().filter(|n| n.starts_with(p)).count();
+    assert_eq!(
+        (
+            prefixed(&g, "env-"),
+            prefixed(&g, "phong-prefiltered-gpu-r2-"),
+            g.len()
+        ),
+        (1, 1, 2),
+        "{g:?}"
+    );
+    assert_eq!(
+        (
+            prefixed(&a, "env-"),
+            prefixed(&a, "phong-prefiltered-r2-"),
+            a.len()
+        ),
+        (1, 1, 2),
+        "{a:?}"
+    );
+    // The gathered cube's hash is its own: not the flux-exact cube's file.
+    let flux = names(&map_cache::dir());
+    assert!(
+        !flux.contains(&g[0]),
+        "{} is the flux-exact cube's key",
+        g[0]
+    );
+    // The cubes differ by 8.3e-4 RMS and the bakes by 1.5e-3 of a level's
+    // largest texel (the tests above): a few 8-bit levels at most.
+    let diffs: Vec<i32> = on_gpu
+        .as_raw()
+        .iter()
+        .zip(on_cpu.as_raw())
+        .map(|(&a, &b)| (a as i32 - b as i32).abs())
+        .collect();
+    let mean = diffs.iter().sum::<i32>() as f64 / diffs.len() as f64;
+    let worst = *diffs.iter().max().unwrap();
+    println!("gpu against cpu: mean {mean:.3}, worst {worst} (8-bit levels)");
+    assert!(mean < 0.5 && worst <= 4, "mean {mean}, worst {worst}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -96,6 +96,8 @@ impl ViewArgs {
             env_phong_method: self.env_phong_method.clone(),
             aov: false,
             timings: false,
+            // The preview makes its maps on threads, on the CPU.
+            precompute: "cpu".into(),
             error_vs: None,
             error_out: None,
             footprint: None,

@@ -14,6 +14,7 @@ mod keys;
 pub mod load;
 pub mod mix;
 pub mod prefilter;
+pub mod prefilter_plan;
 pub mod resample;
 pub mod rotation;
 pub mod sh;
@@ -427,6 +428,12 @@ impl Environment {
                 .sum::<f64>()
                 / 4.0
         })
+    }
+
+    /// The data [`Environment::derived`] made under `key` in this process,
+    /// if it did.
+    pub fn derived_made(&self, key: &str) -> Option<Arc<Vec<[f64; 3]>>> {
+        self.derived.lock().unwrap().get(key).cloned()
     }
 
     /// RGB data derived from this map under `key` (unique per kind and

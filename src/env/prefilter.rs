@@ -155,11 +155,18 @@ fn texel_gauss(cube: &Cubemap, i: usize, d: DVec3, s: i32, rule: &[(f64, f64)]) 
 
 /// The most Gauss-Legendre nodes a side the prefilter gives a texel before
 /// it takes the polar rule.
-const MAX_GAUSS: usize = 16;
+pub const MAX_GAUSS: usize = 16;
 
 /// The lobe's largest second-order variation over a texel of angular
 /// radius `rho` that a point rule may ignore: `s rho^2 <= POINT_RULE`.
-const POINT_RULE: f64 = 0.01;
+pub const POINT_RULE: f64 = 0.01;
+
+/// The same for a Gauss-Legendre rule of `q` nodes a side:
+/// `s (rho/q)^2 <= GAUSS_RULE`. 0.04, not `POINT_RULE`: on a random map of
+/// faces 64 the levels it sets (with `q` halved) hold the 0.01 rule's to
+/// 6.8e-6 of their largest texel (`prefilter_plan`'s test), at a quarter
+/// of the nodes.
+pub const GAUSS_RULE: f64 = 0.04;
 
 /// `cos(min(pi, a + b))`: the cosine a direction must reach to be within
 /// angle `b` of a cone of half-angle `a`.
@@ -191,7 +198,7 @@ fn prefilter_level(cube: &Cubemap, r: usize, j: usize) -> Vec<[f64; 3]> {
     }
     let coarse = merged(cube, src);
     let rho_fine = std::f64::consts::SQRT_2 / cube.size as f64;
-    let q_want = (s as f64 * rho_fine * rho_fine / POINT_RULE).sqrt().ceil() as usize;
+    let q_want = (s as f64 * rho_fine * rho_fine / GAUSS_RULE).sqrt().ceil() as usize;
     let q = q_want.clamp(1, MAX_GAUSS);
     // Lobes too narrow for 16 x 16 nodes a texel: each texel by the polar
     // rule, exact along great semicircles (with n = d: no horizon).
@@ -330,6 +337,34 @@ mod tests {
                 let got =
                     env_phong_prefiltered(d, s, &data, size)[1] * (s as f64 + 1.0) / (2.0 * PI);
                 assert!(rel(got, data[o + i][1]) < 1e-9);
+            }
+        }
+    }
+
+    /// On faces of 64 the narrow levels take the Gauss rule at
+    /// `GAUSS_RULE` (up to 16 nodes a side), not the polar rule: against
+    /// the reference at texel centres, to 1e-4.
+    #[test]
+    fn narrow_levels_on_faces_of_64_are_the_unclipped_lobe() {
+        let cube = random_cube(64, 9);
+        let size = 8;
+        let data = prefilter(&cube, size);
+        for j in [8, 11, 14] {
+            let m = prefilter_level_size(size, j);
+            let o = prefilter_level_offset(size, j);
+            let s = 1u32 << j;
+            for i in [5, 6 * m * m / 2 + 3, 6 * m * m - 2] {
+                let h = 1.0 / m as f64;
+                let (face, rest) = (i / (m * m), i % (m * m));
+                let d = face_point(
+                    face,
+                    texel_edge(rest % m, m) + h,
+                    texel_edge(rest / m, m) + h,
+                )
+                .normalize();
+                let want = env_phong_reference(d, d, s, &cube)[1] * (s as f64 + 1.0) / (2.0 * PI);
+                let e = rel(data[o + i][1], want);
+                assert!(e < 1e-4, "level {j} texel {i}: {e:.2e}");
             }
         }
     }

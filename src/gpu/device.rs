@@ -65,6 +65,9 @@ pub struct Gpu {
     /// Nanoseconds per timestamp tick.
     pub timestamp_period_ns: f64,
     pub device_name: String,
+    /// The device is the CPU (`VK_PHYSICAL_DEVICE_TYPE_CPU`: lavapipe), where
+    /// compute passes share the cores a CPU precompute would use.
+    pub cpu_device: bool,
     /// The driver's name and version string (`VkPhysicalDeviceDriverProperties`),
     /// e.g. "llvmpipe: Mesa 22.3.6 (LLVM 15.0.6)".
     pub driver: String,
@@ -384,6 +387,7 @@ impl Gpu {
             fault: Mutex::new(None),
             timestamp_period_ns: props.limits.timestamp_period as f64,
             device_name,
+            cpu_device: props.device_type == vk::PhysicalDeviceType::CPU,
             driver: driver_text(&instance, physical),
             independent_blend,
         };

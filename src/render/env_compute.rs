@@ -5,26 +5,38 @@
 //! (`shaders/cube_from_equirect.comp`, docs/math.md section 7.1) and the
 //! SH projection (`shaders/sh_project.comp`, `shaders/sh_reduce.comp`).
 
-use super::layout::{CubeFromEquirectBinding, ShProjectBinding, ShReduceBinding, stage_set_layout};
+use super::layout::{
+    CubeFromEquirectBinding, PrefilterBinding, ShProjectBinding, ShReduceBinding, stage_set_layout,
+};
 use super::shaders::spirv_words;
 use crate::env::cubemap::Cubemap;
 use crate::env::load::HdrImage;
+use crate::env::prefilter_plan::{level_plans, mips, tile_chunks, tiles};
 use crate::env::resample::gather_side;
 use crate::gpu::{Buffer, DescriptorPool, Gpu, GpuError, Pipeline, QueryPool, Resource, write_set};
+use crate::shading::env_phong::{PREFILTER_LEVELS, prefilter_level_offset};
 use crate::shading::env_sh::{SH_MAX_ORDER, sh_count};
+use crate::shading::quadrature::gauss_legendre;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 use std::sync::Arc;
 
 const SH_PROJECT_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sh_project.comp.spv"));
 const SH_REDUCE_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sh_reduce.comp.spv"));
+const PREFILTER_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/prefilter.comp.spv"));
 const CUBE_FROM_EQUIRECT_COMP: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/cube_from_equirect.comp.spv"));
-/// The largest equirect the GPU gathers from (texels; 16 bytes each in its
-/// buffer): larger maps are resampled on the CPU.
-pub const MAX_GPU_EQUIRECT: usize = 4096 * 2048;
-/// Invocations a workgroup (`local_size_x` of the shaders).
+/// The widest equirect the GPU gathers from: a sub-cell at the pole loops
+/// over a whole row, and wider maps would take lavapipe's loop limit
+/// (docs/math.md section 7.1); they are resampled on the CPU.
+pub const MAX_GPU_EQUIRECT_WIDTH: usize = 2048;
+/// Invocations a workgroup (`local_size_x` of the shaders but the
+/// prefilter's).
 const WORKGROUP: u32 = 64;
+/// The prefilter's workgroup: one of llvmpipe's 8-wide vectors, so that its
+/// loop limit (section 14.2.1 of docs/math.md) counts one invocation's
+/// loops, not a workgroup's.
+const PREFILTER_WORKGROUP: u32 = 8;
 
 /// What a compute precompute returns beside its data: the GPU time of its
 /// passes (timestamps), ms. On lavapipe these read the work on a device's
@@ -41,6 +53,7 @@ pub struct EnvCompute {
     sh_project: Pipeline,
     sh_reduce: Pipeline,
     cube_from_equirect: Pipeline,
+    prefilter: Pipeline,
 }
 
 impl EnvCompute {
@@ -73,23 +86,34 @@ impl EnvCompute {
             ),
             16,
         )?;
+        let prefilter = Pipeline::compute(
+            gpu,
+            "prefilter",
+            &spirv_words(PREFILTER_COMP),
+            &stage_set_layout(
+                PrefilterBinding::ALL.map(|b| (b.binding(), b.kind())),
+                stage,
+            ),
+            40,
+        )?;
         Ok(EnvCompute {
             gpu: gpu.clone(),
             sh_project,
             sh_reduce,
             cube_from_equirect,
+            prefilter,
         })
     }
 
     /// `img` gathered into faces of `m` (`crate::env::resample`'s route in
     /// f32, at its `gather_side`), and the GPU time of the pass. `None`
-    /// for a map over [`MAX_GPU_EQUIRECT`] texels.
+    /// for a map wider than [`MAX_GPU_EQUIRECT_WIDTH`].
     pub fn cube_from_equirect(
         &self,
         img: &HdrImage,
         m: usize,
     ) -> Result<Option<(Cubemap, ComputeTime)>, GpuError> {
-        if img.width * img.height > MAX_GPU_EQUIRECT {
+        if img.width > MAX_GPU_EQUIRECT_WIDTH {
             return Ok(None);
         }
         let gpu = &self.gpu;
@@ -131,7 +155,14 @@ impl EnvCompute {
         let gpu_ms = self.timed(|d, cmd| {
             // SAFETY: recording; the set and buffers outlive the wait.
             unsafe {
-                dispatch(d, cmd, &self.cube_from_equirect, set, &push, count as u32);
+                dispatch(
+                    d,
+                    cmd,
+                    &self.cube_from_equirect,
+                    set,
+                    &push,
+                    (count as u32, WORKGROUP),
+                );
                 shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
             }
         })?;
@@ -144,6 +175,130 @@ impl EnvCompute {
                 .collect(),
         );
         Ok(Some((cube, ComputeTime { gpu_ms })))
+    }
+
+    /// The data of `env-phong-prefiltered:R` for `cube`
+    /// (`crate::env::prefilter_plan`'s rule in f32; the layout of
+    /// `crate::env::prefilter::prefilter`), and the GPU time of its passes.
+    pub fn prefilter(
+        &self,
+        cube: &Cubemap,
+        r: usize,
+    ) -> Result<(Vec<[f64; 3]>, ComputeTime), GpuError> {
+        let gpu = &self.gpu;
+        let plans = level_plans(cube.size, r);
+        let mut sizes: Vec<usize> = plans.iter().map(|p| p.src).collect();
+        sizes.dedup();
+        let vec4 = |v: &[f64]| {
+            [
+                v[0] as f32,
+                v[1] as f32,
+                v[2] as f32,
+                *v.get(3).unwrap_or(&0.0) as f32,
+            ]
+        };
+        let (mut mip_data, mut mip_off) = (Vec::new(), Vec::new());
+        for (size, mip) in sizes.iter().zip(mips(cube, &sizes)) {
+            mip_off.push((*size, mip_data.len()));
+            mip_data.extend(mip.iter().map(|t| vec4(t)));
+        }
+        let (mut tile_data, mut rule_data, mut push) = (Vec::new(), Vec::new(), Vec::new());
+        for (j, plan) in plans.iter().enumerate() {
+            let mip = mip_off
+                .iter()
+                .find(|(s, _)| *s == plan.src)
+                .map_or(0, |m| m.1);
+            for (k0, k1) in tile_chunks(plan) {
+                let p = [
+                    j,
+                    plan.size,
+                    plan.src,
+                    plan.q,
+                    mip,
+                    tile_data.len(),
+                    rule_data.len(),
+                    prefilter_level_offset(r, j),
+                    k0,
+                    k1,
+                ];
+                push.push((p.map(|v| v as i32), 6 * plan.size * plan.size));
+            }
+            tile_data.extend(tiles(plan.src, plan.reach_cos).iter().map(|t| vec4(t)));
+            rule_data.extend(
+                gauss_legendre(plan.q)
+                    .iter()
+                    .map(|&(x, w)| vec4(&[x, w, 0.0])),
+            );
+        }
+        let count = prefilter_level_offset(r, PREFILTER_LEVELS);
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let mips_buf = Buffer::with_data(gpu, "prefilter mips", storage, &mip_data)?;
+        let tiles_buf = Buffer::with_data(gpu, "prefilter tiles", storage, &tile_data)?;
+        let rules_buf = Buffer::with_data(gpu, "prefilter rules", storage, &rule_data)?;
+        let out = Buffer::new(
+            gpu,
+            "prefiltered levels",
+            (count * 16) as u64,
+            storage,
+            MemoryLocation::GpuToCpu,
+        )?;
+        let pool = DescriptorPool::new(gpu, "prefilter sets", 1)?;
+        let set = pool.allocate(self.prefilter.set_layout)?;
+        let ty = vk::DescriptorType::STORAGE_BUFFER;
+        // SAFETY: a fresh set, not in use; the buffers outlive the submission.
+        unsafe {
+            write_set(
+                gpu,
+                set,
+                &[
+                    (
+                        PrefilterBinding::PrefilterMips.binding(),
+                        ty,
+                        Resource::Buffer(mips_buf.raw),
+                    ),
+                    (
+                        PrefilterBinding::PrefilterTiles.binding(),
+                        ty,
+                        Resource::Buffer(tiles_buf.raw),
+                    ),
+                    (
+                        PrefilterBinding::PrefilterRules.binding(),
+                        ty,
+                        Resource::Buffer(rules_buf.raw),
+                    ),
+                    (
+                        PrefilterBinding::PrefilterOut.binding(),
+                        ty,
+                        Resource::Buffer(out.raw),
+                    ),
+                ],
+            );
+        }
+        let gpu_ms = self.timed(|d, cmd| {
+            // SAFETY: recording; the set and buffers outlive the wait. A
+            // level's chunks add to what the one before wrote: a barrier
+            // between each.
+            unsafe {
+                for (p, n) in &push {
+                    dispatch(
+                        d,
+                        cmd,
+                        &self.prefilter,
+                        set,
+                        p,
+                        (*n as u32, PREFILTER_WORKGROUP),
+                    );
+                    shader_writes_visible(d, cmd, vk::PipelineStageFlags2::COMPUTE_SHADER);
+                }
+                shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
+            }
+        })?;
+        let words: &[[f32; 4]] = bytemuck::cast_slice(&out.mapped()[..count * 16]);
+        let data = words
+            .iter()
+            .map(|c| [c[0] as f64, c[1] as f64, c[2] as f64])
+            .collect();
+        Ok((data, ComputeTime { gpu_ms }))
     }
 
     /// Records `record` between two timestamps, submits and waits; the
@@ -247,10 +402,17 @@ impl EnvCompute {
                     &self.sh_project,
                     project_set,
                     &[m as i32],
-                    rows as u32,
+                    (rows as u32, WORKGROUP),
                 );
                 shader_writes_visible(d, cmd, vk::PipelineStageFlags2::COMPUTE_SHADER);
-                dispatch(d, cmd, &self.sh_reduce, reduce_set, &[rows_i], n as u32);
+                dispatch(
+                    d,
+                    cmd,
+                    &self.sh_reduce,
+                    reduce_set,
+                    &[rows_i],
+                    (n as u32, WORKGROUP),
+                );
                 shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
             }
         })?;
@@ -264,7 +426,7 @@ impl EnvCompute {
 }
 
 /// Binds `pipeline` and `set`, pushes the `i32` constants and dispatches
-/// enough workgroups for `invocations`.
+/// enough workgroups of `workgroup` for `invocations`.
 ///
 /// # Safety
 /// `cmd` must be recording and everything bound must outlive it.
@@ -274,7 +436,7 @@ unsafe fn dispatch(
     pipeline: &Pipeline,
     set: vk::DescriptorSet,
     constants: &[i32],
-    invocations: u32,
+    (invocations, workgroup): (u32, u32),
 ) {
     // SAFETY: the caller's contract.
     unsafe {
@@ -294,7 +456,7 @@ unsafe fn dispatch(
             0,
             bytemuck::cast_slice(constants),
         );
-        d.cmd_dispatch(cmd, invocations.div_ceil(WORKGROUP), 1, 1);
+        d.cmd_dispatch(cmd, invocations.div_ceil(workgroup), 1, 1);
     }
 }
 
@@ -311,7 +473,8 @@ unsafe fn shader_writes_visible(
     let access = if next == vk::PipelineStageFlags2::HOST {
         vk::AccessFlags2::HOST_READ
     } else {
-        vk::AccessFlags2::SHADER_STORAGE_READ
+        // Read, and written again (the prefilter's chunks add in place).
+        vk::AccessFlags2::SHADER_STORAGE_READ | vk::AccessFlags2::SHADER_STORAGE_WRITE
     };
     let barrier = [vk::MemoryBarrier2::default()
         .src_stage_mask(vk::PipelineStageFlags2::COMPUTE_SHADER)

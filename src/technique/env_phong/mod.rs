@@ -9,6 +9,7 @@
 mod blocks;
 mod monte_carlo;
 mod prefiltered;
+pub use prefiltered::bake_on;
 mod reference;
 mod reference_source;
 mod sh;

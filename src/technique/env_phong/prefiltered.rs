@@ -13,11 +13,33 @@ use std::sync::Arc;
 
 pub struct Prefiltered;
 
+fn gpu_key(r: usize) -> String {
+    format!("phong-prefiltered-gpu-r{r}")
+}
+
+/// The levels of `env-phong-prefiltered:R`: the GPU's bake where
+/// [`bake_on`] made it for this map, else the CPU's.
 fn cubes(env: &Environment, r: usize) -> Result<Arc<Vec<[f64; 3]>>, EnvError> {
+    if let Some(v) = env.derived_made(&gpu_key(r)) {
+        return Ok(v);
+    }
     let len = prefilter_level_offset(r, PREFILTER_LEVELS);
     env.derived(&format!("phong-prefiltered-r{r}"), Some(len), |cube| {
         Ok(prefilter(cube, r))
     })
+}
+
+/// A bake of `env-phong-prefiltered:R`'s levels from a cube and `R`.
+pub type Bake<'a> =
+    &'a dyn Fn(&crate::env::cubemap::Cubemap, usize) -> Result<Vec<[f64; 3]>, EnvError>;
+
+/// Makes `env-phong-prefiltered:R`'s levels for `env` by `bake` (the GPU's
+/// pass, `crate::render::env_compute`; docs/math.md section 14.2.1), kept
+/// and cached under their own key, so that this map's frames read them.
+pub fn bake_on(env: &Environment, r: usize, bake: Bake) -> Result<(), EnvError> {
+    let len = prefilter_level_offset(r, PREFILTER_LEVELS);
+    env.derived(&gpu_key(r), Some(len), |cube| bake(cube, r))
+        .map(|_| ())
 }
 
 impl EnvPhongTechnique for Prefiltered {
