@@ -278,12 +278,12 @@ fn the_gpu_prefilter_is_its_twin_and_the_cpus_bake() {
             time.gpu_ms
         );
         // f32 against f64, the same nodes and sums in chunks of tiles:
-        // measured 1.5e-5 (random) and 1.3e-5 (the sky, its sun 1e5 over
-        // texels of 1 to 10) of a level's largest texel, at R = 8.
+        // measured 5.4e-6 (random) and 2.3e-6 (the sky, its sun 1e5 over
+        // texels of 1 to 10) of a level's largest texel.
         assert!(to_twin < 1e-4, "{what}: {to_twin:.2e} from its twin");
         // The twin's rule against the CPU's bake: the same Gauss nodes,
         // but the merged levels' points at the face-plane centre, not the
-        // moment direction (1.3e-3 and 1.7e-3 measured at level 0).
+        // moment direction (8.9e-4 and 1.5e-3 measured, at level 0).
         assert!(to_oracle < 2.5e-3, "{what}: {to_oracle:.2e} from the CPU");
     }
 }
