@@ -9,9 +9,7 @@
 #include "generated/layout.glsl"
 #include "inc/cubemap.glsl"
 
-// One workgroup, one 8-wide vector of llvmpipe: its loop limit counts a
-// workgroup's iterations (src/render/env_compute.rs).
-layout(local_size_x = 8) in;
+layout(local_size_x = 64) in;
 
 layout(std430, set = 0, binding = B_PREFILTER_MIPS) readonly buffer Mips {
     vec4 mips[];

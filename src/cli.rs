@@ -87,7 +87,12 @@ pub struct RenderArgs {
     /// `env-phong-prefiltered` there unless the device is the CPU
     /// (lavapipe, where the CPU's bake is the faster), `gpu` both on the
     /// GPU, `cpu` neither (the flux-exact cube and the CPU's bake, what
-    /// `eval` and the references use). Each route's data is cached apart.
+    /// `eval`, `view` and the references use). Each route's data is cached
+    /// apart, and a map's flux-exact cube, once cached, is used by every
+    /// route. The CPU makes what the GPU's passes do not take: cubes below
+    /// 64 for the bake, cubes over 836 a side (a dispatch's workgroups) for
+    /// the cube, and on lavapipe maps wider than 32 times the cube size
+    /// (its loop limit, section 14.2.1).
     #[arg(long, default_value = "auto", value_parser = ["auto", "gpu", "cpu"])]
     pub precompute: String,
     /// Print one JSON line with the GPU time of each pass (ms), the scene + environment
@@ -397,39 +402,58 @@ fn readback_for(out: &Path, aov: bool) -> Readback {
     }
 }
 
-/// [`prepare`], with a new map's precomputes on `gpu` as `--precompute`
-/// says (docs/math.md sections 7.1 and 14.2.1); the compute pipelines are
-/// made only where something must be.
-fn prepare_on(a: &RenderArgs, gpu: &std::sync::Arc<Gpu>) -> Result<Prepared> {
+/// [`prepare`], with a new map's precomputes on the GPU as `--precompute`
+/// says (docs/math.md sections 7.1 and 14.2.1), and the device: made only
+/// once the arguments and the scene have been read (or where a map needs
+/// it), so that their errors come first; the compute pipelines only where
+/// something must be made.
+fn prepare_on(a: &RenderArgs) -> Result<(Prepared, std::sync::Arc<Gpu>)> {
+    let options = GpuOptions {
+        validation: a.validation,
+        ..Default::default()
+    };
+    let device = std::cell::OnceCell::new();
+    let device = || -> std::result::Result<&std::sync::Arc<Gpu>, String> {
+        device
+            .get_or_init(|| Gpu::new(&options).map_err(|e| e.to_string()))
+            .as_ref()
+            .map_err(Clone::clone)
+    };
     let compute = std::cell::OnceCell::new();
     let compute = || {
         compute
-            .get_or_init(|| EnvCompute::new(gpu))
+            .get_or_init(|| device().and_then(|g| EnvCompute::new(g).map_err(|e| e.to_string())))
             .as_ref()
-            .map_err(|e| e.to_string())
+            .map_err(Clone::clone)
     };
     let warn = |what: &str, e: String| {
         eprintln!("closedlight: warning: the GPU's {what} failed ({e}); made on the CPU");
     };
+    // No device ends the load (the render cannot go on); a pass that fails
+    // is made on the CPU.
     let gather = |img: &closedlight::env::load::HdrImage, m: usize| {
-        compute()
+        device().map_err(closedlight::env::EnvError::Invalid)?;
+        Ok(compute()
             .and_then(|c| c.cube_from_equirect(img, m).map_err(|e| e.to_string()))
             .unwrap_or_else(|e| {
                 warn("resample", e);
                 None
             })
-            .map(|(cube, _)| cube)
+            .map(|(cube, _)| cube))
     };
     let mode = a.precompute.as_str();
     let p = prepare(
         a,
         (mode != "cpu").then_some(&gather as closedlight::env::Gather),
     )?;
+    let gpu = match device() {
+        Ok(g) => g.clone(),
+        Err(_) => Gpu::new(&options)?,
+    };
     let bake = mode == "gpu" || (mode == "auto" && !gpu.cpu_device);
-    if let (true, Some(env), Some(EnvPhongMethod::Prefiltered(r))) =
-        (bake, &p.env, p.settings.env_phong_method)
+    if let (true, Some(env), Some(method)) = (bake, &p.env, p.settings.env_phong_method)
         && gpu_rule_holds(env.cube.size)
-        && let Err(e) = closedlight::technique::env_phong::bake_on(env, r, &|cube, r| {
+        && let Err(e) = closedlight::technique::env_phong::bake_on(env, method, &|cube, r| {
             let c = compute().map_err(closedlight::env::EnvError::Invalid)?;
             c.prefilter(cube, r)
                 .map(|(data, _)| data)
@@ -438,7 +462,7 @@ fn prepare_on(a: &RenderArgs, gpu: &std::sync::Arc<Gpu>) -> Result<Prepared> {
     {
         warn("glossy prefilter", e.to_string());
     }
-    Ok(p)
+    Ok((p, gpu))
 }
 
 pub fn run(a: &RenderArgs) -> Result<()> {
@@ -459,16 +483,15 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.footprint.is_some() && a.error_vs.as_deref() != Some("exact") {
         bail!("--footprint measures against --error-vs exact");
     }
-    let gpu = Gpu::new(&GpuOptions {
-        validation: a.validation,
-        ..Default::default()
-    })?;
-    let Prepared {
-        scene,
-        env,
-        settings,
-        load_ms: scene_ms,
-    } = prepare_on(a, &gpu)?;
+    let (
+        Prepared {
+            scene,
+            env,
+            settings,
+            load_ms: scene_ms,
+        },
+        gpu,
+    ) = prepare_on(a)?;
     let (width, height) = (settings.width, settings.height);
     let mut renderer = Renderer::new(&gpu)?;
     if a.frames == 0 {

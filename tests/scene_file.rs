@@ -207,21 +207,38 @@ fn the_cli_reports_bad_inputs_in_one_line_without_panicking() {
 fn no_vulkan_driver_is_a_one_line_error_naming_the_fix() {
     let dir = std::env::temp_dir().join(format!("closedlight-novk-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
-        .args(["render", "--env-method", "none", "--out"])
-        .arg(dir.join("x.png"))
-        .env("VK_ICD_FILENAMES", dir.join("no-such-icd.json"))
-        .env("VK_DRIVER_FILES", dir.join("no-such-icd.json"))
-        .env("CLOSEDLIGHT_CACHE_DIR", dir.join("cache"))
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert_eq!(stderr.lines().count(), 1, "{stderr}");
-    assert!(
-        stderr.contains("mesa-vulkan-drivers") && !stderr.contains("panicked"),
-        "{stderr}"
-    );
+    let studio = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/env/studio.exr");
+    // Without a map, and with a new map that would be made on the GPU: the
+    // missing driver is one line, before any of the map is made on the CPU
+    // instead (the flux-exact resample alone takes 5.5 s here).
+    for args in [
+        vec!["--env-method".into(), "none".into()],
+        vec!["--env".into(), studio.into_os_string()],
+    ] {
+        let t = std::time::Instant::now();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_closedlight"))
+            .arg("render")
+            .args(&args)
+            .arg("--out")
+            .arg(dir.join("x.png"))
+            .env("VK_ICD_FILENAMES", dir.join("no-such-icd.json"))
+            .env("VK_DRIVER_FILES", dir.join("no-such-icd.json"))
+            .env("CLOSEDLIGHT_CACHE_DIR", dir.join("cache"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("mesa-vulkan-drivers") && !stderr.contains("panicked"),
+            "{args:?}: {stderr}"
+        );
+        assert!(
+            t.elapsed().as_secs_f64() < 3.0,
+            "{args:?}: {:?}",
+            t.elapsed()
+        );
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -110,9 +110,9 @@ pub struct Environment {
 /// What [`Environment::load`] reports as it goes: `(stage, done, total)`.
 pub type Progress<'a> = &'a mut dyn FnMut(&str, u64, u64);
 
-/// An equirect's cube made elsewhere ([`Environment::load_with`]), or
-/// `None` to resample it flux-exactly.
-pub type Gather<'a> = &'a dyn Fn(&load::HdrImage, usize) -> Option<Cubemap>;
+/// An equirect's cube made elsewhere ([`Environment::load_with`]), `None`
+/// to resample it flux-exactly, or an error that ends the load (no device).
+pub type Gather<'a> = &'a dyn Fn(&load::HdrImage, usize) -> Result<Option<Cubemap>, EnvError>;
 
 fn source_paths(source: &EnvSource) -> Vec<&Path> {
     match source {
@@ -238,7 +238,11 @@ impl Environment {
             .collect::<Result<Vec<_>, _>>()?;
         let clamped: usize = images.iter().map(|i| i.clamped_negative).sum();
         progress("resample", 1, 4);
-        let (cube, hash) = match gather.and_then(|g| g(&images[0], m)) {
+        let gathered = match gather {
+            Some(g) => g(&images[0], m)?,
+            None => None,
+        };
+        let (cube, hash) = match gathered {
             Some(cube) => (cube, hashes[0].clone()),
             None => (build_cubemap(source, &images, m)?, source_hash),
         };

@@ -21,8 +21,10 @@ use std::f64::consts::PI;
 
 pub use super::prefilter::{GAUSS_RULE, POINT_RULE as RULE};
 /// The most Gauss-Legendre nodes a side a texel takes: the CPU's
-/// `MAX_GAUSS`, 16, so that one tile's node loops (8 x 8 texels of 272
-/// iterations) stay within [`LOOP_BUDGET`].
+/// `MAX_GAUSS`, 16. One tile's loops at 16 (8 x 8 texels of 272 node
+/// iterations, 17481 in all) are then over [`LOOP_BUDGET`], so such a level
+/// goes a tile a dispatch; on faces of 64 the narrowest level takes 15
+/// (15433), under the 20000 where levels were seen to go wrong.
 pub const MAX_GPU_GAUSS: usize = super::prefilter::MAX_GAUSS;
 /// The loop iterations one invocation may run, as [`tile_chunks`] counts
 /// them: lavapipe ends an invocation's loops silently after 65535 in all

@@ -17,10 +17,8 @@ use std::f64::consts::PI;
 
 /// Sub-cells a side per source texel's width at a face's centre.
 pub const SUBCELLS_PER_SOURCE: f64 = 2.0;
-/// The most sub-cells a side a cube texel takes: 24, so that a texel's
-/// loops (about 12 iterations a sub-cell, and a row of the source at the
-/// pole) stay well within lavapipe's limit of 65535 an invocation
-/// (`crate::env::prefilter_plan::LOOP_BUDGET`).
+/// The most sub-cells a side a cube texel takes (a map up to 32 times
+/// wider than the cube's face, what lavapipe gathers, takes at most 21).
 pub const MAX_GATHER_SIDE: usize = 24;
 
 /// Sub-cells a side for an `w x h` equirect gathered into faces of `m`:

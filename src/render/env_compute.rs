@@ -26,17 +26,15 @@ const SH_REDUCE_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sh_reduc
 const PREFILTER_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/prefilter.comp.spv"));
 const CUBE_FROM_EQUIRECT_COMP: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/cube_from_equirect.comp.spv"));
-/// The widest equirect the GPU gathers from: a sub-cell at the pole loops
-/// over a whole row, and wider maps would take lavapipe's loop limit
-/// (docs/math.md section 7.1); they are resampled on the CPU.
-pub const MAX_GPU_EQUIRECT_WIDTH: usize = 2048;
-/// Invocations a workgroup (`local_size_x` of the shaders but the
-/// prefilter's).
+/// On lavapipe, the widest equirect the GPU gathers from, in cube face
+/// sizes: sub-cells near the pole loop over much of a row, and lavapipe
+/// ends an invocation's loops after 65535 iterations (docs/math.md
+/// sections 7.1 and 14.2.1). The tests run 16 and 32 (1024 and 2048 wide
+/// into faces of 64); a wider map, or a smaller cube, is resampled on the
+/// CPU there. Other devices have no such limit.
+pub const MAX_LAVAPIPE_WIDTH_PER_FACE: usize = 32;
+/// Invocations a workgroup (`local_size_x` of the shaders).
 const WORKGROUP: u32 = 64;
-/// The prefilter's workgroup: one of llvmpipe's 8-wide vectors, so that its
-/// loop limit (section 14.2.1 of docs/math.md) counts one invocation's
-/// loops, not a workgroup's.
-const PREFILTER_WORKGROUP: u32 = 8;
 
 /// What a compute precompute returns beside its data: the GPU time of its
 /// passes (timestamps), ms. On lavapipe these read the work on a device's
@@ -107,13 +105,17 @@ impl EnvCompute {
 
     /// `img` gathered into faces of `m` (`crate::env::resample`'s route in
     /// f32, at its `gather_side`), and the GPU time of the pass. `None`
-    /// for a map wider than [`MAX_GPU_EQUIRECT_WIDTH`].
+    /// where the GPU does not take it: on lavapipe a map wider than
+    /// [`MAX_LAVAPIPE_WIDTH_PER_FACE`] times `m`, and anywhere more texels
+    /// than a dispatch's 65535 workgroups hold (`m` above 836).
     pub fn cube_from_equirect(
         &self,
         img: &HdrImage,
         m: usize,
     ) -> Result<Option<(Cubemap, ComputeTime)>, GpuError> {
-        if img.width > MAX_GPU_EQUIRECT_WIDTH {
+        let count = 6 * m * m;
+        let too_wide = self.gpu.cpu_device && img.width > MAX_LAVAPIPE_WIDTH_PER_FACE * m;
+        if too_wide || count.div_ceil(WORKGROUP as usize) > 65535 {
             return Ok(None);
         }
         let gpu = &self.gpu;
@@ -121,7 +123,6 @@ impl EnvCompute {
         let texels: Vec<[f32; 4]> = img.texels.iter().map(|t| [t[0], t[1], t[2], 0.0]).collect();
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let input = Buffer::with_data(gpu, "equirect", storage, &texels)?;
-        let count = 6 * m * m;
         let out = Buffer::new(
             gpu,
             "equirect cube",
@@ -280,14 +281,7 @@ impl EnvCompute {
             // between each.
             unsafe {
                 for (p, n) in &push {
-                    dispatch(
-                        d,
-                        cmd,
-                        &self.prefilter,
-                        set,
-                        p,
-                        (*n as u32, PREFILTER_WORKGROUP),
-                    );
+                    dispatch(d, cmd, &self.prefilter, set, p, (*n as u32, WORKGROUP));
                     shader_writes_visible(d, cmd, vk::PipelineStageFlags2::COMPUTE_SHADER);
                 }
                 shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);

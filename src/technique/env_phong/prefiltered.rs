@@ -33,13 +33,17 @@ fn cubes(env: &Environment, r: usize) -> Result<Arc<Vec<[f64; 3]>>, EnvError> {
 pub type Bake<'a> =
     &'a dyn Fn(&crate::env::cubemap::Cubemap, usize) -> Result<Vec<[f64; 3]>, EnvError>;
 
-/// Makes `env-phong-prefiltered:R`'s levels for `env` by `bake` (the GPU's
-/// pass, `crate::render::env_compute`; docs/math.md section 14.2.1), kept
-/// and cached under their own key, so that this map's frames read them.
-pub fn bake_on(env: &Environment, r: usize, bake: Bake) -> Result<(), EnvError> {
+/// Makes the levels of `method`, if it is `env-phong-prefiltered:R`, for
+/// `env` by `bake` (the GPU's pass, `crate::render::env_compute`;
+/// docs/math.md section 14.2.1), kept and cached under their own key, so
+/// that this map's frames read them; whether it did.
+pub fn bake_on(env: &Environment, method: EnvPhongMethod, bake: Bake) -> Result<bool, EnvError> {
+    let EnvPhongMethod::Prefiltered(r) = method else {
+        return Ok(false);
+    };
     let len = prefilter_level_offset(r, PREFILTER_LEVELS);
     env.derived(&gpu_key(r), Some(len), |cube| bake(cube, r))
-        .map(|_| ())
+        .map(|_| true)
 }
 
 impl EnvPhongTechnique for Prefiltered {
