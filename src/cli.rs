@@ -90,9 +90,10 @@ pub struct RenderArgs {
     /// `eval`, `view` and the references use). Each route's data is cached
     /// apart, and a map's flux-exact cube, once cached, is used by every
     /// route. The CPU makes what the GPU's passes do not take: cubes below
-    /// 64 for the bake, cubes over 836 a side (a dispatch's workgroups) for
-    /// the cube, and on lavapipe maps wider than 32 times the cube size
-    /// (its loop limit, section 14.2.1).
+    /// 57 a side for the bake (its Gauss rule), cubes over 836 a side and
+    /// maps over the device's largest storage buffer for the cube, and on
+    /// lavapipe (its loop limit, section 14.2.1) maps not 2:1 or wider than
+    /// 2048 or 32 times the cube size.
     #[arg(long, default_value = "auto", value_parser = ["auto", "gpu", "cpu"])]
     pub precompute: String,
     /// Print one JSON line with the GPU time of each pass (ms), the scene + environment
@@ -446,10 +447,7 @@ fn prepare_on(a: &RenderArgs) -> Result<(Prepared, std::sync::Arc<Gpu>)> {
         a,
         (mode != "cpu").then_some(&gather as closedlight::env::Gather),
     )?;
-    let gpu = match device() {
-        Ok(g) => g.clone(),
-        Err(_) => Gpu::new(&options)?,
-    };
+    let gpu = device().map_err(|e| anyhow::anyhow!(e))?.clone();
     let bake = mode == "gpu" || (mode == "auto" && !gpu.cpu_device);
     if let (true, Some(env), Some(method)) = (bake, &p.env, p.settings.env_phong_method)
         && gpu_rule_holds(env.cube.size)
@@ -483,17 +481,6 @@ pub fn run(a: &RenderArgs) -> Result<()> {
     if a.footprint.is_some() && a.error_vs.as_deref() != Some("exact") {
         bail!("--footprint measures against --error-vs exact");
     }
-    let (
-        Prepared {
-            scene,
-            env,
-            settings,
-            load_ms: scene_ms,
-        },
-        gpu,
-    ) = prepare_on(a)?;
-    let (width, height) = (settings.width, settings.height);
-    let mut renderer = Renderer::new(&gpu)?;
     if a.frames == 0 {
         bail!("--frames must be at least 1");
     }
@@ -505,6 +492,18 @@ pub fn run(a: &RenderArgs) -> Result<()> {
             .map_err(|e: String| anyhow::anyhow!("--filter: {e}"))?,
         progress: !a.quiet,
     };
+    let (
+        Prepared {
+            scene,
+            env,
+            settings,
+            load_ms: scene_ms,
+        },
+        gpu,
+    ) = prepare_on(a)?;
+    let (width, height) = (settings.width, settings.height);
+    let mut renderer = Renderer::new(&gpu)?;
+
     let mut all = Vec::new();
     let mut frame = None;
     for _ in 0..a.frames {

@@ -170,9 +170,9 @@ fn the_gpu_cube_from_an_equirect_is_its_twin_and_near_the_flux_exact_one() {
         );
         assert!(to_twin < 5e-4, "{what}: {to_twin:.2e} from its twin");
     }
-    // The widest map the GPU takes, 2048 x 1024, on the face that holds
-    // the pole (+y), where a sub-cell's box spans a whole row: no loop
-    // ends early (lavapipe's limit would leave a texel short).
+    // The widest map lavapipe gathers into faces of 64, 2048 x 1024, on
+    // the face that holds the pole (+y), where a sub-cell's box spans a
+    // whole row: no loop ends early (its limit would leave a texel short).
     let mut rng = closedlight::rng::Rng::new(12);
     let wide = HdrImage {
         width: 2048,

@@ -17,7 +17,7 @@ use std::f64::consts::PI;
 
 /// Sub-cells a side per source texel's width at a face's centre.
 pub const SUBCELLS_PER_SOURCE: f64 = 2.0;
-/// The most sub-cells a side a cube texel takes (a map up to 32 times
+/// The most sub-cells a side a cube texel takes (a 2:1 map up to 32 times
 /// wider than the cube's face, what lavapipe gathers, takes at most 21).
 pub const MAX_GATHER_SIDE: usize = 24;
 

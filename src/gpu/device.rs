@@ -68,6 +68,9 @@ pub struct Gpu {
     /// The device is the CPU (`VK_PHYSICAL_DEVICE_TYPE_CPU`: lavapipe), where
     /// compute passes share the cores a CPU precompute would use.
     pub cpu_device: bool,
+    /// `maxStorageBufferRange`: the largest storage buffer a shader may
+    /// bind, bytes.
+    pub max_storage_buffer_range: u64,
     /// The driver's name and version string (`VkPhysicalDeviceDriverProperties`),
     /// e.g. "llvmpipe: Mesa 22.3.6 (LLVM 15.0.6)".
     pub driver: String,
@@ -386,6 +389,7 @@ impl Gpu {
             log: partial.log.clone(),
             fault: Mutex::new(None),
             timestamp_period_ns: props.limits.timestamp_period as f64,
+            max_storage_buffer_range: props.limits.max_storage_buffer_range as u64,
             device_name,
             cpu_device: props.device_type == vk::PhysicalDeviceType::CPU,
             driver: driver_text(&instance, physical),

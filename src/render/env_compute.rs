@@ -26,12 +26,14 @@ const SH_REDUCE_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sh_reduc
 const PREFILTER_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/prefilter.comp.spv"));
 const CUBE_FROM_EQUIRECT_COMP: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/cube_from_equirect.comp.spv"));
-/// On lavapipe, the widest equirect the GPU gathers from, in cube face
-/// sizes: sub-cells near the pole loop over much of a row, and lavapipe
-/// ends an invocation's loops after 65535 iterations (docs/math.md
-/// sections 7.1 and 14.2.1). The tests run 16 and 32 (1024 and 2048 wide
-/// into faces of 64); a wider map, or a smaller cube, is resampled on the
-/// CPU there. Other devices have no such limit.
+/// On lavapipe, the widest equirect the GPU gathers from, and the widest
+/// in cube face sizes: sub-cells near the pole loop over much of a row
+/// (a pole texel's loops grow with the width times the sub-cells a side),
+/// and lavapipe ends an invocation's loops after 65535 iterations
+/// (docs/math.md sections 7.1 and 14.2.1). The tests run 1024 and 2048
+/// wide into faces of 64, 2:1 maps; anything else is resampled on the CPU
+/// there. Other devices have no such limit.
+pub const MAX_LAVAPIPE_WIDTH: usize = 2048;
 pub const MAX_LAVAPIPE_WIDTH_PER_FACE: usize = 32;
 /// Invocations a workgroup (`local_size_x` of the shaders).
 const WORKGROUP: u32 = 64;
@@ -106,16 +108,24 @@ impl EnvCompute {
     /// `img` gathered into faces of `m` (`crate::env::resample`'s route in
     /// f32, at its `gather_side`), and the GPU time of the pass. `None`
     /// where the GPU does not take it: on lavapipe a map wider than
-    /// [`MAX_LAVAPIPE_WIDTH_PER_FACE`] times `m`, and anywhere more texels
-    /// than a dispatch's 65535 workgroups hold (`m` above 836).
+    /// [`MAX_LAVAPIPE_WIDTH`], or than [`MAX_LAVAPIPE_WIDTH_PER_FACE`] times
+    /// `m`, or not 2:1; anywhere a map over the device's
+    /// `maxStorageBufferRange`, or more texels than a dispatch's 65535
+    /// workgroups hold (`m` above 836).
     pub fn cube_from_equirect(
         &self,
         img: &HdrImage,
         m: usize,
     ) -> Result<Option<(Cubemap, ComputeTime)>, GpuError> {
         let count = 6 * m * m;
-        let too_wide = self.gpu.cpu_device && img.width > MAX_LAVAPIPE_WIDTH_PER_FACE * m;
-        if too_wide || count.div_ceil(WORKGROUP as usize) > 65535 {
+        let (w, h) = (img.width, img.height);
+        let lavapipe_limit =
+            w > MAX_LAVAPIPE_WIDTH || w > MAX_LAVAPIPE_WIDTH_PER_FACE * m || 2 * h != w;
+        let buffer = (w * h * 16) as u64 > self.gpu.max_storage_buffer_range;
+        if (self.gpu.cpu_device && lavapipe_limit)
+            || buffer
+            || count.div_ceil(WORKGROUP as usize) > 65535
+        {
             return Ok(None);
         }
         let gpu = &self.gpu;
