@@ -14,9 +14,9 @@ use std::path::PathBuf;
 
 /// Bumped whenever what is cached, or how it is computed, changes (2: the
 /// flux-exact equirect resampling, docs/math.md section 7; 3: the measured
-/// budgets of docs/math.md section 5.5; 4: the glossy prefilter's Gauss
-/// rule at `GAUSS_RULE`, section 14.2).
-pub const FORMAT_VERSION: u32 = 4;
+/// budgets of docs/math.md section 5.5; 4 and 5: the glossy prefilter's
+/// Gauss rules, section 14.2).
+pub const FORMAT_VERSION: u32 = 5;
 const MAGIC: &[u8; 8] = b"CLCACHE\0";
 
 #[derive(Clone, Debug)]

@@ -168,6 +168,31 @@ pub const POINT_RULE: f64 = 0.01;
 /// of the nodes.
 pub const GAUSS_RULE: f64 = 0.04;
 
+/// Past [`NARROW_FROM`] nodes a side, the Gauss rule's bound is
+/// `NARROW_RULE`: a Gauss rule of `q` is exact to degree `2q - 1`, so many
+/// nodes need less margin than a few. Measured on a random map of faces
+/// 64, 0.16 at every level held the 0.04 rule's levels of 4 nodes and
+/// more to 2.5e-5 of their largest texel, but not those it left with 1 or
+/// 2 (3.1e-3): hence the two bounds (docs/math.md section 14.2).
+pub const NARROW_RULE: f64 = 0.16;
+/// See [`NARROW_RULE`].
+pub const NARROW_FROM: usize = 4;
+
+/// Gauss-Legendre nodes a side for the lobe `s` over full-size texels of
+/// angular half-diagonal `rho`: the least `q` with `s (rho/q)^2 <=
+/// GAUSS_RULE`, or, where that is over [`NARROW_FROM`], the least with
+/// `NARROW_RULE`, at least `NARROW_FROM`. The polar rule's test is the
+/// first (`q` over [`MAX_GAUSS`]).
+pub fn gauss_nodes(s: f64, rho: f64) -> usize {
+    let q = |rule: f64| (s * rho * rho / rule).sqrt().ceil() as usize;
+    let wide = q(GAUSS_RULE);
+    if wide <= NARROW_FROM {
+        wide
+    } else {
+        q(NARROW_RULE).max(NARROW_FROM)
+    }
+}
+
 /// `cos(min(pi, a + b))`: the cosine a direction must reach to be within
 /// angle `b` of a cone of half-angle `a`.
 fn cos_sum(a: f64, b: f64) -> f64 {
@@ -199,7 +224,7 @@ fn prefilter_level(cube: &Cubemap, r: usize, j: usize) -> Vec<[f64; 3]> {
     let coarse = merged(cube, src);
     let rho_fine = std::f64::consts::SQRT_2 / cube.size as f64;
     let q_want = (s as f64 * rho_fine * rho_fine / GAUSS_RULE).sqrt().ceil() as usize;
-    let q = q_want.clamp(1, MAX_GAUSS);
+    let q = gauss_nodes(s as f64, rho_fine).clamp(1, MAX_GAUSS);
     // Lobes too narrow for 16 x 16 nodes a texel: each texel by the polar
     // rule, exact along great semicircles (with n = d: no horizon).
     let polar = q_want > MAX_GAUSS;
@@ -341,15 +366,15 @@ mod tests {
         }
     }
 
-    /// On faces of 64 the narrow levels take the Gauss rule at
-    /// `GAUSS_RULE` (up to 16 nodes a side), not the polar rule: against
-    /// the reference at texel centres, to 1e-4.
+    /// On faces of 64 the narrow levels take the Gauss rule of
+    /// [`gauss_nodes`] (8 nodes a side at most), not the polar rule:
+    /// against the reference at texel centres, to 1e-4 (8e-7 measured).
     #[test]
     fn narrow_levels_on_faces_of_64_are_the_unclipped_lobe() {
         let cube = random_cube(64, 9);
         let size = 8;
         let data = prefilter(&cube, size);
-        for j in [8, 11, 14] {
+        for j in [8, 11, 12, 13, 14] {
             let m = prefilter_level_size(size, j);
             let o = prefilter_level_offset(size, j);
             let s = 1u32 << j;
@@ -364,6 +389,7 @@ mod tests {
                 .normalize();
                 let want = env_phong_reference(d, d, s, &cube)[1] * (s as f64 + 1.0) / (2.0 * PI);
                 let e = rel(data[o + i][1], want);
+                println!("level {j} texel {i}: {e:.1e} from the reference");
                 assert!(e < 1e-4, "level {j} texel {i}: {e:.2e}");
             }
         }

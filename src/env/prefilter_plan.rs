@@ -21,10 +21,10 @@ use std::f64::consts::PI;
 
 pub use super::prefilter::{GAUSS_RULE, POINT_RULE as RULE};
 /// The most Gauss-Legendre nodes a side a texel takes: the CPU's
-/// `MAX_GAUSS`, 16. One tile's loops at 16 (8 x 8 texels of 272 node
-/// iterations, 17481 in all) are then over [`LOOP_BUDGET`], so such a level
-/// goes a tile a dispatch; on faces of 64 the narrowest level takes 15
-/// (15433), under the 20000 where levels were seen to go wrong.
+/// `MAX_GAUSS`, 16. One tile's loops at 12 and more (8 x 8 texels of
+/// `q + q^2` node iterations) are over [`LOOP_BUDGET`], so such a level
+/// goes a tile a dispatch (17481 at 16, under the 20000 where levels were
+/// seen to go wrong); on faces of 64 the narrowest level takes 8 (4681).
 pub const MAX_GPU_GAUSS: usize = super::prefilter::MAX_GAUSS;
 /// The loop iterations one invocation may run, as [`tile_chunks`] counts
 /// them: lavapipe ends an invocation's loops silently after 65535 in all
@@ -53,19 +53,21 @@ pub struct LevelPlan {
     pub reach_cos: f64,
 }
 
-/// The nodes a side the rule wants on full-size texels of faces `m` at
-/// `s`: `ceil(sqrt(s rho^2 / GAUSS_RULE))`, `rho = sqrt 2/m`.
+/// The nodes a side the CPU's bake takes on full-size texels of faces `m`
+/// at `s` (`super::prefilter::gauss_nodes`, `rho = sqrt 2/m`).
 fn wanted_q(m: usize, s: f64) -> usize {
-    let rho = std::f64::consts::SQRT_2 / m as f64;
-    (s * rho * rho / GAUSS_RULE).sqrt().ceil() as usize
+    super::prefilter::gauss_nodes(s, std::f64::consts::SQRT_2 / m as f64)
 }
 
-/// Whether the GPU's rule holds on faces of `m`: the narrowest level wants
-/// at most [`MAX_GPU_GAUSS`] nodes a side, where the CPU's bake takes the
-/// same Gauss rule. Faces of 64 and more qualify; smaller ones are baked on
-/// the CPU, whose polar rule integrates lobes much narrower than a texel.
+/// Whether the GPU's rule holds on faces of `m`: the CPU's bake takes no
+/// polar rule there (its narrowest level wants at most [`MAX_GPU_GAUSS`]
+/// nodes a side by `GAUSS_RULE`). Faces of 57 and more qualify; smaller
+/// ones are baked on the CPU, whose polar rule integrates lobes much
+/// narrower than a texel.
 pub fn gpu_rule_holds(m: usize) -> bool {
-    wanted_q(m, (1u64 << (PREFILTER_LEVELS - 1)) as f64) <= MAX_GPU_GAUSS
+    let rho = std::f64::consts::SQRT_2 / m as f64;
+    let s = (1u64 << (PREFILTER_LEVELS - 1)) as f64;
+    (s * rho * rho / GAUSS_RULE).sqrt().ceil() as usize <= MAX_GPU_GAUSS
 }
 
 /// The plan of `env-phong-prefiltered:R` on a map of faces `m`: per level,
