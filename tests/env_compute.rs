@@ -22,6 +22,20 @@ fn random_cube(m: usize, seed: u64) -> Cubemap {
     Cubemap::from_texels(m, texels)
 }
 
+/// The bundled forest map at faces of 64, flux-exact, from the shared
+/// map cache.
+fn forest() -> Environment {
+    Environment::load(
+        &EnvSource::Equirect(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/env/forest.exr"),
+        ),
+        64,
+        Some(map_cache::cache()),
+        &mut |_, _, _| {},
+    )
+    .unwrap()
+}
+
 fn gpu() -> Arc<Gpu> {
     Gpu::new(&GpuOptions {
         validation: true,
@@ -46,15 +60,7 @@ fn rel_max(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
 fn the_gpu_sh_projection_is_its_twins_and_the_cpus() {
     let gpu = gpu();
     let compute = EnvCompute::new(&gpu).unwrap();
-    let forest = Environment::load(
-        &EnvSource::Equirect(
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/env/forest.exr"),
-        ),
-        64,
-        Some(map_cache::cache()),
-        &mut |_, _, _| {},
-    )
-    .unwrap();
+    let forest = forest();
     let sky = Sky::new(16.5, 3.0, 45.0, 172).unwrap().cubemap(32);
     // (what, cube, the bound against the CPU projection; see below).
     let cases: [(&str, Cubemap, f64); 3] = [
@@ -136,15 +142,7 @@ fn the_gpu_cube_from_an_equirect_is_its_twin_and_near_the_flux_exact_one() {
         texels,
         clamped_negative: 0,
     };
-    let forest = Environment::load(
-        &EnvSource::Equirect(
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/env/forest.exr"),
-        ),
-        64,
-        Some(map_cache::cache()),
-        &mut |_, _, _| {},
-    )
-    .unwrap();
+    let forest = forest();
     let forest_img = forest.source_image().unwrap();
     for (what, img, m) in [("random 96x48", &random, 8), ("forest", &*forest_img, 64)] {
         let (got, time) = compute.cube_from_equirect(img, m).unwrap().unwrap();

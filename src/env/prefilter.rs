@@ -326,6 +326,18 @@ mod tests {
 
     use crate::geometry::cube::random_test_cube as random_cube;
 
+    /// The direction of texel `i`'s centre in a cube of faces `m`.
+    fn centre(m: usize, i: usize) -> glam::DVec3 {
+        let h = 1.0 / m as f64;
+        let (face, rest) = (i / (m * m), i % (m * m));
+        face_point(
+            face,
+            texel_edge(rest % m, m) + h,
+            texel_edge(rest / m, m) + h,
+        )
+        .normalize()
+    }
+
     fn rel(a: f64, b: f64) -> f64 {
         (a - b).abs() / b.abs().max(1e-300)
     }
@@ -344,14 +356,7 @@ mod tests {
             let o = prefilter_level_offset(size, j);
             let s = 1u32 << j;
             for i in [0, 6 * m * m / 3, 6 * m * m - 1] {
-                let h = 1.0 / m as f64;
-                let (face, rest) = (i / (m * m), i % (m * m));
-                let d = face_point(
-                    face,
-                    texel_edge(rest % m, m) + h,
-                    texel_edge(rest / m, m) + h,
-                )
-                .normalize();
+                let d = centre(m, i);
                 let want = env_phong_reference(d, d, s, &cube)[1] * (s as f64 + 1.0) / (2.0 * PI);
                 assert!(
                     rel(data[o + i][1], want) < 2e-3,
@@ -379,14 +384,7 @@ mod tests {
             let o = prefilter_level_offset(size, j);
             let s = 1u32 << j;
             for i in [5, 6 * m * m / 2 + 3, 6 * m * m - 2] {
-                let h = 1.0 / m as f64;
-                let (face, rest) = (i / (m * m), i % (m * m));
-                let d = face_point(
-                    face,
-                    texel_edge(rest % m, m) + h,
-                    texel_edge(rest / m, m) + h,
-                )
-                .normalize();
+                let d = centre(m, i);
                 let want = env_phong_reference(d, d, s, &cube)[1] * (s as f64 + 1.0) / (2.0 * PI);
                 let e = rel(data[o + i][1], want);
                 println!("level {j} texel {i}: {e:.1e} from the reference");

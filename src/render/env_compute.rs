@@ -140,28 +140,15 @@ impl EnvCompute {
             storage,
             MemoryLocation::GpuToCpu,
         )?;
-        let pool = DescriptorPool::new(gpu, "equirect sets", 1)?;
-        let set = pool.allocate(self.cube_from_equirect.set_layout)?;
-        let ty = vk::DescriptorType::STORAGE_BUFFER;
-        // SAFETY: a fresh set, not in use; the buffers outlive the submission.
-        unsafe {
-            write_set(
-                gpu,
-                set,
-                &[
-                    (
-                        CubeFromEquirectBinding::Equirect.binding(),
-                        ty,
-                        Resource::Buffer(input.raw),
-                    ),
-                    (
-                        CubeFromEquirectBinding::EquirectCube.binding(),
-                        ty,
-                        Resource::Buffer(out.raw),
-                    ),
-                ],
-            );
-        }
+        let (_pool, set) = storage_set(
+            gpu,
+            "equirect sets",
+            &self.cube_from_equirect,
+            &[
+                (CubeFromEquirectBinding::Equirect.binding(), &input),
+                (CubeFromEquirectBinding::EquirectCube.binding(), &out),
+            ],
+        )?;
         let push = [m, n, img.width, img.height].map(|v| v as i32);
         let gpu_ms = self.timed(|d, cmd| {
             // SAFETY: recording; the set and buffers outlive the wait.
@@ -177,14 +164,7 @@ impl EnvCompute {
                 shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
             }
         })?;
-        let words: &[[f32; 4]] = bytemuck::cast_slice(&out.mapped()[..count * 16]);
-        let cube = Cubemap::from_texels(
-            m,
-            words
-                .iter()
-                .map(|c| [c[0] as f64, c[1] as f64, c[2] as f64])
-                .collect(),
-        );
+        let cube = Cubemap::from_texels(m, read_rgb(&out, count));
         Ok(Some((cube, ComputeTime { gpu_ms })))
     }
 
@@ -253,38 +233,17 @@ impl EnvCompute {
             storage,
             MemoryLocation::GpuToCpu,
         )?;
-        let pool = DescriptorPool::new(gpu, "prefilter sets", 1)?;
-        let set = pool.allocate(self.prefilter.set_layout)?;
-        let ty = vk::DescriptorType::STORAGE_BUFFER;
-        // SAFETY: a fresh set, not in use; the buffers outlive the submission.
-        unsafe {
-            write_set(
-                gpu,
-                set,
-                &[
-                    (
-                        PrefilterBinding::PrefilterMips.binding(),
-                        ty,
-                        Resource::Buffer(mips_buf.raw),
-                    ),
-                    (
-                        PrefilterBinding::PrefilterTiles.binding(),
-                        ty,
-                        Resource::Buffer(tiles_buf.raw),
-                    ),
-                    (
-                        PrefilterBinding::PrefilterRules.binding(),
-                        ty,
-                        Resource::Buffer(rules_buf.raw),
-                    ),
-                    (
-                        PrefilterBinding::PrefilterOut.binding(),
-                        ty,
-                        Resource::Buffer(out.raw),
-                    ),
-                ],
-            );
-        }
+        let (_pool, set) = storage_set(
+            gpu,
+            "prefilter sets",
+            &self.prefilter,
+            &[
+                (PrefilterBinding::PrefilterMips.binding(), &mips_buf),
+                (PrefilterBinding::PrefilterTiles.binding(), &tiles_buf),
+                (PrefilterBinding::PrefilterRules.binding(), &rules_buf),
+                (PrefilterBinding::PrefilterOut.binding(), &out),
+            ],
+        )?;
         let gpu_ms = self.timed(|d, cmd| {
             // SAFETY: recording; the set and buffers outlive the wait. A
             // level's chunks add to what the one before wrote: a barrier
@@ -297,11 +256,7 @@ impl EnvCompute {
                 shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
             }
         })?;
-        let words: &[[f32; 4]] = bytemuck::cast_slice(&out.mapped()[..count * 16]);
-        let data = words
-            .iter()
-            .map(|c| [c[0] as f64, c[1] as f64, c[2] as f64])
-            .collect();
+        let data = read_rgb(&out, count);
         Ok((data, ComputeTime { gpu_ms }))
     }
 
@@ -357,45 +312,24 @@ impl EnvCompute {
             storage,
             MemoryLocation::GpuToCpu,
         )?;
-        let pool = DescriptorPool::new(gpu, "sh sets", 2)?;
-        let project_set = pool.allocate(self.sh_project.set_layout)?;
-        let reduce_set = pool.allocate(self.sh_reduce.set_layout)?;
-        let ty = vk::DescriptorType::STORAGE_BUFFER;
-        // SAFETY: fresh sets, not in use; the buffers outlive the submission.
-        unsafe {
-            write_set(
-                gpu,
-                project_set,
-                &[
-                    (
-                        ShProjectBinding::ShCube.binding(),
-                        ty,
-                        Resource::Buffer(input.raw),
-                    ),
-                    (
-                        ShProjectBinding::ShRows.binding(),
-                        ty,
-                        Resource::Buffer(partial.raw),
-                    ),
-                ],
-            );
-            write_set(
-                gpu,
-                reduce_set,
-                &[
-                    (
-                        ShReduceBinding::ShRowsIn.binding(),
-                        ty,
-                        Resource::Buffer(partial.raw),
-                    ),
-                    (
-                        ShReduceBinding::ShCoeffs.binding(),
-                        ty,
-                        Resource::Buffer(out.raw),
-                    ),
-                ],
-            );
-        }
+        let (_project_pool, project_set) = storage_set(
+            gpu,
+            "sh project set",
+            &self.sh_project,
+            &[
+                (ShProjectBinding::ShCube.binding(), &input),
+                (ShProjectBinding::ShRows.binding(), &partial),
+            ],
+        )?;
+        let (_reduce_pool, reduce_set) = storage_set(
+            gpu,
+            "sh reduce set",
+            &self.sh_reduce,
+            &[
+                (ShReduceBinding::ShRowsIn.binding(), &partial),
+                (ShReduceBinding::ShCoeffs.binding(), &out),
+            ],
+        )?;
         let rows_i = rows as i32;
         let gpu_ms = self.timed(|d, cmd| {
             // SAFETY: recording; the sets and buffers outlive the wait.
@@ -420,13 +354,45 @@ impl EnvCompute {
                 shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
             }
         })?;
-        let words: &[[f32; 4]] = bytemuck::cast_slice(&out.mapped()[..n * 16]);
-        let coeffs = words
-            .iter()
-            .map(|c| [c[0] as f64, c[1] as f64, c[2] as f64])
-            .collect();
+        let coeffs = read_rgb(&out, n);
         Ok((coeffs, ComputeTime { gpu_ms }))
     }
+}
+
+/// A set of `pipeline`'s layout from a pool of its own, its storage
+/// bindings written: `(binding, buffer)`. The pool must outlive the set's
+/// use.
+fn storage_set(
+    gpu: &Arc<Gpu>,
+    name: &str,
+    pipeline: &Pipeline,
+    bindings: &[(u32, &Buffer)],
+) -> Result<(DescriptorPool, vk::DescriptorSet), GpuError> {
+    let pool = DescriptorPool::new(gpu, name, 1)?;
+    let set = pool.allocate(pipeline.set_layout)?;
+    let writes: Vec<_> = bindings
+        .iter()
+        .map(|(b, buf)| {
+            (
+                *b,
+                vk::DescriptorType::STORAGE_BUFFER,
+                Resource::Buffer(buf.raw),
+            )
+        })
+        .collect();
+    // SAFETY: a fresh set, not in use; the caller keeps the buffers alive
+    // while it is.
+    unsafe { write_set(gpu, set, &writes) };
+    Ok((pool, set))
+}
+
+/// The first `n` vec4s a pass wrote to `out`, their RGB in f64.
+fn read_rgb(out: &Buffer, n: usize) -> Vec<[f64; 3]> {
+    let words: &[[f32; 4]] = bytemuck::cast_slice(&out.mapped()[..n * 16]);
+    words
+        .iter()
+        .map(|c| [c[0] as f64, c[1] as f64, c[2] as f64])
+        .collect()
 }
 
 /// Binds `pipeline` and `set`, pushes the `i32` constants and dispatches
