@@ -145,9 +145,29 @@ void main() {
     // repeated every iteration (8% of the lighting pass with 16 lights on
     // lavapipe, `report gpu-timings`).
     uint area_count = frame.counts.x;
-    for (uint li = 0u; li < area_count; li++) {
-        accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), p, n, ng, r, spec, px, e_area, s_area);
+#if AREA_METHOD == AREA_LAMBERT_AUTO || AREA_METHOD == AREA_PHONG_AUTO
+    // An area budget's lights in three loops, as the frame chose their
+    // forms (docs/math.md section 15.1): exact at every pixel, E by the
+    // paper's model at every pixel (each loop's form a constant, so that
+    // no pixel runs code for another: lavapipe runs both sides of every
+    // branch, even one the whole draw agrees on), then each as its record
+    // says.
+    uint exact_end = frame.area_forms.x;
+    uint paper_end = exact_end + frame.area_forms.y;
+    for (uint li = 0u; li < exact_end; li++) {
+        accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), AUTO_EXACT, p, n, ng, r, spec, px, e_area, s_area);
     }
+    for (uint li = exact_end; li < paper_end; li++) {
+        accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), AUTO_PAPER, p, n, ng, r, spec, px, e_area, s_area);
+    }
+    for (uint li = paper_end; li < area_count; li++) {
+        accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), -1, p, n, ng, r, spec, px, e_area, s_area);
+    }
+#else
+    for (uint li = 0u; li < area_count; li++) {
+        accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), 0, p, n, ng, r, spec, px, e_area, s_area);
+    }
+#endif
 #endif
 #if POINT_LIGHTS
     uint punctual_count = frame.counts.w;

@@ -43,7 +43,7 @@ void main() {
     vec3 s_area = vec3(0.0);
 #if AREA_METHOD != AREA_NONE || TEXTURED_METHOD != TEXTURED_NONE
     if (kind == PROBE_RECT) {
-        accumulate_area(record + 3, 0, p, n, n, r, spec, px, e_area, s_area);
+        accumulate_area(record + 3, 0, -1, p, n, n, r, spec, px, e_area, s_area);
     }
 #endif
     // A truncated expansion (DCT, SH) can ring below zero where the map is

@@ -73,7 +73,7 @@ enum Command {
         /// Which tables: `area-error` (error vs exact at several d^2/A and CPU time per
         /// evaluation), `stiff` (f32 error on the stiff cases), `trinomial-f32`, `env-error`
         /// (environment methods vs the exact texel sum on the bundled maps), `all` (those four), or
-        /// `gpu-timings` (GPU time per pass of every method at 1024x1024 on the demo scene, median
+        /// `gpu-timings` (GPU time per pass of every method at 1024x1024 (--size) on the demo scene, median
         /// of --count frames; needs Vulkan, takes minutes on lavapipe), or `gpu-stiff` (every GPU
         /// closed form through the lighting shader on stiff and random inputs against its f64
         /// twin: worst and median error, NaN/Inf/negative counts per method and regime; needs
@@ -135,7 +135,8 @@ enum Command {
         /// parameters, 64x64): under two minutes on lavapipe.
         #[arg(long)]
         quick: bool,
-        /// gpu-error, denoise, preview, dynamic-env: image size WxH (gpu-error: default 256x256,
+        /// gpu-timings, gpu-error, denoise, preview, dynamic-env: image size WxH (gpu-timings:
+        /// default 1024x1024; gpu-error: default 256x256,
         /// 64x64 with --quick; its picture panel 48x48; denoise and dynamic-env: 128x128;
         /// preview: 512x512). The glossy panels
         /// render at a quarter of it each way (their f64 reference is every cube texel at every

@@ -19,7 +19,11 @@ use closedlight::shading::Emitter;
 use closedlight::technique::AreaMethod;
 use glam::DVec3;
 
-fn frame(scene: &Scene, m: AreaMethod) -> Frame {
+/// `m`'s frame of `scene`, its forms chosen per light and frame where
+/// `per_light` (the default), else per pixel.
+fn frame_by(scene: &Scene, m: AreaMethod, per_light: bool) -> Frame {
+    let mut omit = closedlight::render::Omissions::ALL;
+    omit.per_light_budgets = per_light;
     gpu_common::render_with(
         scene,
         None,
@@ -31,16 +35,26 @@ fn frame(scene: &Scene, m: AreaMethod) -> Frame {
             env_phong_method: None,
             shadows: Shadows::Off,
             readback: closedlight::render::Readback::ALL,
+            omit,
             ..RenderSettings::default()
         },
     )
 }
 
+fn frame(scene: &Scene, m: AreaMethod) -> Frame {
+    frame_by(scene, m, true)
+}
+
 /// The demo's sphere and floor, no map: under the demo's own light
 /// (`far = false`; near: d^2/A about 4 over the sphere) or under sixteen
 /// small lights 4 to 4.6 above it (d^2/A 300 to 2000), far enough for the
-/// cheap forms at the looser budgets.
+/// cheap forms at the looser budgets where each pixel chooses.
 fn scene(far: bool) -> Scene {
+    scene_of(far, 1.0)
+}
+
+/// As [`scene`], the far lights' edges times `shrink` (their power kept).
+fn scene_of(far: bool, shrink: f64) -> Scene {
     let mut scene = closedlight::scene::demo::scene().unwrap();
     scene.environment = None;
     if far {
@@ -52,9 +66,9 @@ fn scene(far: bool) -> Scene {
                 scene.lights.push(
                     Emitter::new(
                         DVec3::new(x, y, z),
-                        DVec3::new(0.15, 0.0, 0.0),
-                        DVec3::new(0.0, 0.0, 0.12),
-                        [300.0, 290.0, 280.0],
+                        DVec3::new(0.15 * shrink, 0.0, 0.0),
+                        DVec3::new(0.0, 0.0, 0.12 * shrink),
+                        [300.0, 290.0, 280.0].map(|l| l / (shrink * shrink)),
                     )
                     .unwrap(),
                 );
@@ -66,15 +80,27 @@ fn scene(far: bool) -> Scene {
 
 /// The worst pixel error of `m`'s frame against `exact`'s f64 oracle.
 fn worst(scene: &Scene, m: AreaMethod, exact: AreaMethod) -> (f64, Frame) {
-    let f = frame(scene, m);
+    worst_by(scene, m, exact, true)
+}
+
+fn worst_by(scene: &Scene, m: AreaMethod, exact: AreaMethod, per_light: bool) -> (f64, Frame) {
+    let f = frame_by(scene, m, per_light);
     let reference = reference_image(&f, scene, Some(exact), None, None, None);
     (frame_error(&f, &reference, "exact").1.rel_max, f)
 }
 
 #[test]
 fn every_pixel_is_within_the_budget_of_the_exact_method() {
-    for (name, far) in [("near", false), ("far", true)] {
-        let scene = scene(far);
+    // The forms chosen per light and frame (the default) on the near, far
+    // and tiny-light scenes; chosen per pixel on the far one, where its
+    // pixels take cheap forms.
+    for (name, far, shrink, per_light) in [
+        ("near", false, 1.0, true),
+        ("far", true, 1.0, true),
+        ("tiny", true, 0.05, true),
+        ("far, per pixel", true, 1.0, false),
+    ] {
+        let scene = scene_of(far, shrink);
         for (exact, auto) in [
             (
                 AreaMethod::LambertExact,
@@ -82,6 +108,13 @@ fn every_pixel_is_within_the_budget_of_the_exact_method() {
             ),
             (AreaMethod::PhongExact, AreaMethod::PhongAuto),
         ] {
+            // The tiny lights' S: phong-exact's own frame is 2.9e-2 off
+            // its f64 oracle there (at s = 40 on the sphere's side, about
+            // 1e-3 too much S; docs/math.md section 15.1), so the budget is
+            // checked on E alone.
+            if name == "tiny" && exact == AreaMethod::PhongExact {
+                continue;
+            }
             let (f32_err, _) = worst(&scene, exact, exact);
             // The exact methods' own frames (measured: 4.2e-5 and 3.1e-5
             // near; 1.0e-4 and 4.3e-4 under the sixteen small far lights).
@@ -91,7 +124,7 @@ fn every_pixel_is_within_the_budget_of_the_exact_method() {
             );
             for p in 2..=5 {
                 let eps = 10f64.powi(-p);
-                let (e, _) = worst(&scene, auto(p as usize), exact);
+                let (e, _) = worst_by(&scene, auto(p as usize), exact, per_light);
                 eprintln!(
                     "{name} {}: worst {e:.2e} (exact frame {f32_err:.2e})",
                     auto(p as usize)
@@ -108,13 +141,13 @@ fn every_pixel_is_within_the_budget_of_the_exact_method() {
 
 #[test]
 fn far_lights_take_the_cheap_forms_at_a_loose_budget() {
-    // At 1e-2 the sixteen far lights' E is by the point form on most of
-    // the frame, so the frame differs from lambert-exact's (and from the
-    // tightest budget's, which keeps the exact form).
+    // Chosen per pixel, at 1e-2 the sixteen far lights' E is by the point
+    // form on most of the frame, so the frame differs from lambert-exact's
+    // (and from the tightest budget's, which keeps the exact form).
     let scene = scene(true);
     let exact = frame(&scene, AreaMethod::LambertExact);
-    let loose = frame(&scene, AreaMethod::LambertAuto(2));
-    let tight = frame(&scene, AreaMethod::LambertAuto(6));
+    let loose = frame_by(&scene, AreaMethod::LambertAuto(2), false);
+    let tight = frame_by(&scene, AreaMethod::LambertAuto(6), false);
     let differs = |a: &Frame, b: &Frame| {
         a.beauty
             .iter()
@@ -133,6 +166,63 @@ fn far_lights_take_the_cheap_forms_at_a_loose_budget() {
         "{} of {n}",
         differs(&exact, &tight)
     );
+}
+
+#[test]
+fn a_frame_shades_a_whole_light_by_one_form() {
+    // Per light and frame (docs/math.md section 15.1), from the objects'
+    // boxes: the tiny lights' E is within 1e-2 by the paper's model over
+    // every box, so each takes it at every pixel, and lambert-auto:2's
+    // frame is lambert-paper-mean's; the demo's near light varies over the
+    // view, which lavapipe (a CPU device) shades exactly, so the frame is
+    // lambert-exact's. Same pixels to f32 rounding (1e-6 relative; the
+    // forms are the same functions at other call sites).
+    use closedlight::render::scene_gpu::mesh_bounds;
+    use closedlight::technique::area::choice::{FrameForm, LightChoice};
+    let same = |a: &Frame, b: &Frame| {
+        a.beauty
+            .iter()
+            .zip(&b.beauty)
+            .map(|(x, y)| {
+                (0..3)
+                    .map(|c| (x[c] - y[c]).abs() as f64 / (y[c].abs() as f64 + 1e-12))
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max)
+    };
+    let choices = |scene: &Scene| -> Vec<LightChoice> {
+        let boxes: Vec<_> = scene
+            .objects
+            .iter()
+            .filter_map(|o| mesh_bounds(&o.mesh))
+            .collect();
+        scene
+            .lights
+            .iter()
+            .map(|l| AreaMethod::LambertAuto(2).light_choice(l, &boxes))
+            .collect()
+    };
+    let tiny = scene_of(true, 0.05);
+    assert!(choices(&tiny).iter().all(|c| *c == LightChoice::PAPER_E));
+    let auto = frame(&tiny, AreaMethod::LambertAuto(2));
+    let paper = frame(
+        &tiny,
+        AreaMethod::LambertPaper(closedlight::shading::DistanceModel::Mean),
+    );
+    let exact = frame(&tiny, AreaMethod::LambertExact);
+    let d = same(&auto, &paper);
+    assert!(d < 1e-6, "tiny: {d:e} from lambert-paper-mean");
+    assert!(
+        same(&auto, &exact) > 1e-5,
+        "tiny: the paper's model is the exact form's"
+    );
+    let near = scene(false);
+    assert_eq!(choices(&near)[0].e, FrameForm::Varies);
+    let d = same(
+        &frame(&near, AreaMethod::LambertAuto(2)),
+        &frame(&near, AreaMethod::LambertExact),
+    );
+    assert!(d < 1e-6, "near: {d:e} from lambert-exact");
 }
 
 #[test]

@@ -35,11 +35,14 @@ vec3 ratio_s_unshadowed = vec3(0.0);
 bool ratio_blocked = false;
 #endif
 
-// Rectangle light `li`, its 4 vec4s at area_lights[o]: corner, edge1,
-// edge2, (radiance, textured data base + 1 or 0). An untextured light
-// takes AREA_METHOD's scalar kernels; a textured one TEXTURED_METHOD's
-// per-channel kernels (docs/math.md section 17), its data at the base.
-void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, ivec2 px,
+// Rectangle light `li`, its 4 vec4s at area_lights[o]: (corner, the
+// budgets' forms for it), edge1, edge2, (radiance, textured data base + 1
+// or 0). An untextured light takes AREA_METHOD's scalar kernels; a
+// textured one TEXTURED_METHOD's per-channel kernels (docs/math.md
+// section 17), its data at the base. choice: the budgets' forms for it
+// (a constant where the frame's loop decided them, so that the compiler
+// folds the others away; -1: the record's).
+void accumulate_area(int o, int li, int choice, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, ivec2 px,
                      inout vec3 e_area, inout vec3 s_area) {
     vec3 corner = area_lights[o].xyz;
     vec3 e1 = area_lights[o + 1].xyz;
@@ -71,7 +74,7 @@ void accumulate_area(int o, int li, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, 
         {
             float e_k;
             float s_k;
-            area_kernels(corner, e1, e2, p, n, r, spec, e_k, s_k);
+            area_kernels(corner, e1, e2, p, n, r, spec, choice < 0 ? int(area_lights[o].w + 0.5) : choice, e_k, s_k);
             e_kernel = vec3(e_k);
             s_kernel = vec3(s_k);
         }

@@ -97,34 +97,69 @@ float phong_point_bound(vec3 c, float h, vec3 e1, vec3 e2, vec3 n, vec3 r, int s
     return max(1.0 / lower - 1.0, 1.0 - 1.0 / upper);
 }
 
+// The forms a frame chose for a light (the word's bits 0-1 for E, 2-3 for
+// S; docs/math.md section 15.1; twin: technique::area::choice): one form at
+// every pixel wherever a bound over all the light reaches decided it,
+// the pixel's own choice where not. The word is the same at every pixel,
+// so its branches do not diverge.
+const int AUTO_EXACT = 0;
+const int AUTO_PAPER = 1;
+const int AUTO_PER_PIXEL = 2;
+
+// The point form of E.
+const int AUTO_POINT = 3;
+
 // E / I by the point form, the paper's mean-distance model or exactly,
-// whichever is cheapest within eps.
-float lambert_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, float eps) {
+// whichever is cheapest within eps where the pixel chooses; by the form
+// the frame chose where it did. The bounds sit inside the per-pixel
+// branch (naga lowers && to both operands), and each form has one call
+// site.
+float lambert_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, float eps, int choice) {
+    int form = choice & 3;
     vec3 c = centre_from(corner, e1, e2, p);
     float h = light_height(corner, e1, e2, p);
     if (!(h > 0.0)) {
         return 0.0;
     }
-    if (point_bound(c, h, e1, e2, n) <= eps) {
+    if (form == AUTO_PER_PIXEL) {
+        if (point_bound(c, h, e1, e2, n) <= eps) {
+            form = AUTO_POINT;
+        } else if (lambert_paper_bound(c, h, e1, e2) <= eps) {
+            form = AUTO_PAPER;
+        } else {
+            form = AUTO_EXACT;
+        }
+    }
+    float e;
+    if (form == AUTO_POINT) {
         float d2 = dot(c, c);
-        return h * max(dot(n, c), 0.0) / (d2 * d2);
+        e = h * max(dot(n, c), 0.0) / (d2 * d2);
+    } else if (form == AUTO_PAPER) {
+        e = lambert_paper_at(c, h, e1, e2, n, true);
+    } else {
+        e = lambert_exact(corner, e1, e2, p, n);
     }
-    if (lambert_paper_bound(c, h, e1, e2) <= eps) {
-        return lambert_paper_at(c, h, e1, e2, n, true);
-    }
-    return lambert_exact(corner, e1, e2, p, n);
+    return e;
 }
 
-// S / I by the point form within eps, else exactly.
-float phong_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s, float eps) {
+// S / I by the point form within eps where the pixel chooses, else
+// exactly (a frame never chooses the point form for a whole light).
+float phong_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s, float eps, int choice) {
+    int form = (choice >> 2) & 3;
     vec3 c = centre_from(corner, e1, e2, p);
     float h = light_height(corner, e1, e2, p);
     if (!(h > 0.0)) {
         return 0.0;
     }
-    if (phong_point_bound(c, h, e1, e2, n, r, s) <= eps) {
-        float d = length(c);
-        return h / (d * d * d) * powi_(max(dot(r, c) / d, 0.0), s);
+    if (form == AUTO_PER_PIXEL) {
+        form = phong_point_bound(c, h, e1, e2, n, r, s) <= eps ? AUTO_POINT : AUTO_EXACT;
     }
-    return phong_exact(corner, e1, e2, p, n, r, s);
+    float lobe;
+    if (form == AUTO_POINT) {
+        float d = length(c);
+        lobe = h / (d * d * d) * powi_(max(dot(r, c) / d, 0.0), s);
+    } else {
+        lobe = phong_exact(corner, e1, e2, p, n, r, s);
+    }
+    return lobe;
 }

@@ -20,6 +20,7 @@ layout(std430, set = 0, binding = B_FRAME) readonly buffer Frame {
     uvec4 data_base;      // the first vec4 in env_data of each frame-data slot the frame laid out (index: DATA_* in generated/methods.glsl, from DATA_SLOTS in src/methods/table.rs)
     uvec4 shadow_params;  // ray-traced shadows: x: samples per light, y: the first triangle's vec4 in bvh_data, z: triangles, w: environment samples
     vec4 env_rotation;    // x, y: cosine and sine of the map's turn about +y (docs/math.md section 5.6); z, w: 0
+    uvec4 area_forms;     // x: rectangles an area budget shades exactly at every pixel (first in the buffer); y: those after them by the paper's model; the rest as their records say (docs/math.md section 15.1)
 } frame;
 
 // World direction w in the environment map's own frame (turned back by

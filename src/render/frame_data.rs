@@ -88,6 +88,7 @@ impl Renderer {
         rects: &[Emitter],
         punctual: &[PunctualLight],
         textured_as_mean: bool,
+        choices: &[f32],
     ) {
         let v4 = |v: glam::DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
         let mut lights: Vec<[f32; 4]> = Vec::with_capacity(LIGHT_VEC4S);
@@ -105,8 +106,12 @@ impl Renderer {
                     }
                 });
             }
+            // The corner's w: the area budget's forms for this light
+            // (technique::area::choice), 0 for every other method.
+            let mut corner = v4(l.corner());
+            corner[3] = choices.get(i).copied().unwrap_or(0.0);
             lights.extend([
-                v4(l.corner()),
+                corner,
                 v4(l.edge1()),
                 v4(l.edge2()),
                 [rad[0] as f32, rad[1] as f32, rad[2] as f32, base as f32],
@@ -389,9 +394,13 @@ pub(in crate::render) struct FrameUniform {
     /// x, y: the cosine and sine of the map's turn about +y
     /// (`crate::env::rotation`); z, w: 0.
     pub env_rotation: [f32; 4],
+    /// x: the rectangles first in the buffer that an area budget shades
+    /// exactly at every pixel; y: those after them by the paper's model;
+    /// the rest choose as their records say (docs/math.md section 15.1).
+    pub area_forms: [u32; 4],
 }
 
-const _: () = assert!(std::mem::size_of::<FrameUniform>() == 208);
+const _: () = assert!(std::mem::size_of::<FrameUniform>() == 224);
 
 /// The frame block of a frame of `scene` (`lights` rectangles shaded,
 /// with a map if `has_env`) in variant `variant`.
@@ -469,6 +478,8 @@ pub(super) fn frame_uniform(
             let (c, s) = crate::env::rotation::rotation_cos_sin(s.env_rotation_deg);
             [c as f32, s as f32, 0.0, 0.0]
         },
+        // Set by the renderer once it has ordered the lights.
+        area_forms: [0; 4],
     }
 }
 

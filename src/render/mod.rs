@@ -125,6 +125,11 @@ pub struct Omissions {
     /// object's bounding box comes near any rectangle light's plane
     /// ([`near_light_planes`]).
     pub planar_forms: bool,
+    /// Per frame, an area budget's form chosen per light wherever a bound
+    /// over every object's box the light may reach decides it
+    /// (docs/math.md section 15.1), the exact form on a CPU device where
+    /// it does not; `false`: every pixel chooses for itself.
+    pub per_light_budgets: bool,
 }
 
 impl Omissions {
@@ -134,6 +139,7 @@ impl Omissions {
         light_culling: true,
         horizon_early_out: true,
         planar_forms: true,
+        per_light_budgets: true,
     };
     pub const NONE: Omissions = Omissions {
         specular: false,
@@ -141,6 +147,7 @@ impl Omissions {
         light_culling: false,
         horizon_early_out: false,
         planar_forms: false,
+        per_light_budgets: false,
     };
 }
 
@@ -231,6 +238,57 @@ pub fn shaded_lights(
         })
         .cloned()
         .collect()
+}
+
+/// Each shaded light's area-budget forms in a frame, as its record's word
+/// (`technique::area::choice`; docs/math.md section 15.1): from the
+/// light's reach over `bounds` where `s.omit.per_light_budgets`, a form
+/// that varies over the view taken per pixel where `per_pixel_device`,
+/// else exactly; per pixel for every light where not. Every method but
+/// the budgets ignores the word.
+pub fn light_choices(
+    s: &RenderSettings,
+    lights: &[crate::shading::light::Emitter],
+    bounds: &[scene_gpu::Bounds],
+    per_pixel_device: bool,
+) -> Vec<f32> {
+    use crate::technique::area::choice::LightChoice;
+    lights
+        .iter()
+        .map(|l| match s.area_method {
+            Some(m) if s.omit.per_light_budgets => {
+                m.light_choice(l, bounds).resolved(per_pixel_device).word()
+            }
+            _ => LightChoice::PER_PIXEL.word(),
+        })
+        .collect()
+}
+
+/// `lights` and their `words` ([`light_choices`]) in the order the
+/// lighting pass's loops take them: those shaded exactly at every pixel,
+/// then those by the paper's model at every pixel, then the rest (each by
+/// its own word), stably; and the first two groups' sizes (the frame
+/// block's `area_forms`).
+pub fn order_by_form(
+    lights: Vec<crate::shading::light::Emitter>,
+    words: Vec<f32>,
+) -> (Vec<crate::shading::light::Emitter>, Vec<f32>, [u32; 2]) {
+    use crate::technique::area::choice::LightChoice;
+    let group = |w: f32| {
+        if w == LightChoice::EXACT.word() {
+            0
+        } else if w == LightChoice::PAPER_E.word() {
+            1
+        } else {
+            2
+        }
+    };
+    let mut both: Vec<_> = lights.into_iter().zip(words).collect();
+    both.sort_by_key(|(_, w)| group(*w));
+    let count = |g| both.iter().filter(|(_, w)| group(*w) == g).count() as u32;
+    let counts = [count(0), count(1)];
+    let (lights, words) = both.into_iter().unzip();
+    (lights, words, counts)
 }
 
 /// Whether some box of `bounds` may hold a point the exact shaders take by

@@ -129,7 +129,11 @@ fn records(inputs: &[ProbeInput], lobe: bool, kind: Kind, base: u32) -> Vec<[f32
         out[o + 1] = v4(input.n, input.shininess as f32);
         out[o + 2] = v4(input.r, if lobe { 1.0 } else { 0.0 });
         if let Some(l) = input.light {
-            out[o + 3] = v4(l.corner, 0.0);
+            // One point: the budgets choose per pixel, as their f64 twins do.
+            out[o + 3] = v4(
+                l.corner,
+                crate::technique::area::choice::LightChoice::PER_PIXEL.word(),
+            );
             out[o + 4] = v4(l.edge1, 0.0);
             out[o + 5] = v4(l.edge2, 0.0);
             let r = l.radiance;
@@ -212,6 +216,7 @@ impl Renderer {
             data_base: self.data_base.map(|b| b.unwrap_or(0)),
             // The probe's directions are the map's own.
             env_rotation: [1.0, 0.0, 0.0, 0.0],
+            area_forms: [0; 4],
         };
         self.uniforms.write(&[uniform]);
         let pool = DescriptorPool::new(&gpu, "probe descriptors", 1)?;

@@ -380,11 +380,13 @@ impl Renderer {
         }
         let bounds = self.scene.as_ref().map_or(&[][..], |g| &g.bounds[..]);
         let lights = super::shaded_lights(&scene.lights, bounds, s.omit.light_culling);
+        let choices = super::light_choices(s, &lights, bounds, !gpu.cpu_device);
+        let (lights, choices, area_forms) = super::order_by_form(lights, choices);
         self.write_env(env, s, variant, &lights)?;
         let baseline = s
             .area_method
             .is_some_and(crate::technique::AreaMethod::is_baseline);
-        self.write_lights(&lights, &scene.punctual_lights, baseline);
+        self.write_lights(&lights, &scene.punctual_lights, baseline, &choices);
         self.write_background(env, s)?;
         let mut uniform = frame_uniform(
             scene,
@@ -396,6 +398,7 @@ impl Renderer {
             self.data_base,
             depth,
         );
+        uniform.area_forms = [area_forms[0], area_forms[1], 0, 0];
         if let (Some(b), n @ 1.., true) = (
             self.scene.as_ref().and_then(|g| g.bvh.as_ref()),
             s.shadows.rays(),

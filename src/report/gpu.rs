@@ -28,6 +28,9 @@ enum RowScene {
     /// `Ring(16)` plus 16 lights above it that face away from everything
     /// (what per-frame culling removes).
     RingAway(usize),
+    /// `Ring(n)` with each light 5 mm square, its power kept: far enough
+    /// against its size for the budgets' per-light forms at 1e-2.
+    RingSmall(usize),
 }
 
 /// One row: a label and what it renders.
@@ -76,7 +79,7 @@ impl Row {
 /// The scene of `kind`, made from the demo.
 fn row_scene(demo: &Scene, kind: RowScene) -> Scene {
     let mut scene = demo.clone();
-    let ring = |n: usize, scene: &mut Scene| {
+    let ring = |n: usize, side: f64, scene: &mut Scene| {
         let one = demo.lights[0].clone();
         let power = one.radiance().unwrap_or_default();
         scene.lights.clear();
@@ -85,14 +88,14 @@ fn row_scene(demo: &Scene, kind: RowScene) -> Scene {
             let centre = DVec3::new(2.5 * phi.cos(), 2.5, 2.5 * phi.sin());
             // Facing the sphere's centre; the same area each, radiance / n.
             let axis = -centre.normalize();
-            let e1 = axis.cross(DVec3::Y).normalize() * 1.0;
-            let e2 = e1.cross(axis).normalize() * 1.0;
+            let e1 = axis.cross(DVec3::Y).normalize() * side;
+            let e2 = e1.cross(axis).normalize() * side;
             let (e1, e2) = if e1.cross(e2).dot(axis) > 0.0 {
                 (e1, e2)
             } else {
                 (e2, e1)
             };
-            let rad = power.map(|p| p * 1.5 / n as f64);
+            let rad = power.map(|p| p * 1.5 / (n as f64 * side * side));
             scene.lights.push(
                 Emitter::new(centre - 0.5 * (e1 + e2), e1, e2, rad)
                     .expect("the report's fixed lights are valid"),
@@ -106,9 +109,10 @@ fn row_scene(demo: &Scene, kind: RowScene) -> Scene {
                 o.material.specular = [0.0; 3];
             }
         }
-        RowScene::Ring(n) => ring(n, &mut scene),
+        RowScene::Ring(n) => ring(n, 1.0, &mut scene),
+        RowScene::RingSmall(n) => ring(n, 0.005, &mut scene),
         RowScene::RingAway(n) => {
-            ring(n, &mut scene);
+            ring(n, 1.0, &mut scene);
             for k in 0..n {
                 let x = -4.0 + 8.0 * k as f64 / n as f64;
                 // At y = 6, emitting upwards: every object lies behind it.
@@ -278,6 +282,17 @@ fn timing_rows() -> Vec<Row> {
     }
     for &m in &autos {
         rows.push(Row::new(format!("lights: 64 x {m}"), Some(m), None).scene(RowScene::Ring(64)));
+    }
+    // Lights small against their distance: where a budget shades a whole
+    // light by a cheap form (docs/math.md section 15.1).
+    for m in [lambert, phong]
+        .into_iter()
+        .chain(autos.iter().copied().map(Some))
+    {
+        rows.push(
+            Row::new(format!("lights: 64 small x {}", name(m)), m, None)
+                .scene(RowScene::RingSmall(64)),
+        );
     }
     rows.extend(omission_rows(lambert, phong));
     rows

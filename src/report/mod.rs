@@ -389,9 +389,10 @@ pub fn run(which: &str, options: &ReportOptions, out: &mut dyn Write) -> Result<
     }
     if which == "gpu-timings" {
         // Not part of `all`: it needs a Vulkan device and takes minutes at 1024^2.
+        let (width, height) = options.size.unwrap_or((1024, 1024));
         let timing = gpu::TimingOptions {
-            width: 1024,
-            height: 1024,
+            width,
+            height,
             frames: count.clamp(1, 100),
             json: options.json,
             rows: options.rows.clone(),

@@ -9,6 +9,7 @@ use super::area_lambert::{DistanceModel, centre_from, lambert_exact, lambert_pap
 use super::area_phong::phong_exact;
 use super::light::LightGeom;
 use super::real::{Real, V3};
+use glam::DVec3;
 
 /// "No bound": the cheap form may be anything off.
 fn unbounded<T: Real>() -> T {
@@ -177,6 +178,85 @@ pub fn phong_auto<T: Real>(g: &LightGeom<T>, p: V3<T>, n: V3<T>, r: V3<T>, s: u3
         return h / (d * d * d) * lobe;
     }
     phong_exact(g, p, n, r, s)
+}
+
+/// Where a light may reach a set of points: over the points of some
+/// boxes in front of its plane (`h > 0`), the range of the distance `d`
+/// to its centre and the least height. What an auto method's per-light,
+/// per-frame choice bounds the per-point bounds by (docs/math.md section
+/// 15.1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reach {
+    pub d_min: f64,
+    pub d_max: f64,
+    pub h_min: f64,
+}
+
+/// The reach of the light `(corner, e1, e2)` (one-sided, emitting along
+/// `e1 x e2`) over the box `lo..hi`, or `None` where no point of it is in
+/// front. Conservative: `d_min` is the whole box's distance to the
+/// centre, `d_max` its farthest corner's and `h_min` its lowest corner's
+/// height (0 where the box meets the plane).
+pub fn box_reach(corner: DVec3, e1: DVec3, e2: DVec3, lo: DVec3, hi: DVec3) -> Option<Reach> {
+    let nl = e1.cross(e2).normalize();
+    let centre = corner + 0.5 * (e1 + e2);
+    let (mut h_lo, mut h_hi, mut d_max) = (f64::INFINITY, f64::NEG_INFINITY, 0f64);
+    for k in 0..8 {
+        let q = DVec3::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        );
+        let h = nl.dot(q - corner);
+        (h_lo, h_hi, d_max) = (h_lo.min(h), h_hi.max(h), d_max.max((q - centre).length()));
+    }
+    (h_hi > 0.0).then(|| Reach {
+        d_min: (centre.clamp(lo, hi) - centre).length(),
+        d_max,
+        h_min: h_lo.max(0.0),
+    })
+}
+
+/// The light's `rho` (half its longer diagonal) and `m2 = (|e1|^2 +
+/// |e2|^2)/12`, as the per-point bounds take them.
+fn rho_m2(e1: DVec3, e2: DVec3) -> (f64, f64) {
+    (
+        0.5 * (e1 + e2).length().max((e1 - e2).length()),
+        (e1.length_squared() + e2.length_squared()) / 12.0,
+    )
+}
+
+/// The largest [`lambert_paper_bound`] (mean model) at any point of
+/// `reach`: `(r_max/dbar)^2 = (d + rho)^2/(d^2 + m2)` rises to `d =
+/// m2/rho` and falls after it, and `(r_min/dbar)^2` is at least the larger
+/// of `h_min^2/(d_max^2 + m2)` and `(d_min - rho)^2/(d_min^2 + m2)` (the
+/// second rises with `d` past `rho`).
+pub fn paper_bound_over(e1: DVec3, e2: DVec3, r: &Reach) -> f64 {
+    let (rho, m2) = rho_m2(e1, e2);
+    let a = |d: f64| (d + rho).powi(2) / (d * d + m2);
+    let a_max = a((m2 / rho).clamp(r.d_min, r.d_max));
+    let b_min = (r.h_min * r.h_min / (r.d_max * r.d_max + m2))
+        .max((r.d_min - rho).max(0.0).powi(2) / (r.d_min * r.d_min + m2));
+    (a_max * a_max - 1.0).max(1.0 - b_min * b_min)
+}
+
+/// The least any cheap form of `E` may be bounded by at a point of
+/// `reach` where the light is above the horizon: [`point_bound`] is at
+/// least `2 m2/d^2` (its `X` is, and `X/(1 - X) >= X`), and
+/// [`lambert_paper_bound`] at least `(r_max/dbar)^4 - 1`, least at an end
+/// of the distances.
+pub fn cheap_e_bound_least(e1: DVec3, e2: DVec3, r: &Reach) -> f64 {
+    let (rho, m2) = rho_m2(e1, e2);
+    let a = |d: f64| (d + rho).powi(2) / (d * d + m2);
+    let a_min = a(r.d_min).min(a(r.d_max));
+    (2.0 * m2 / (r.d_max * r.d_max)).min(a_min * a_min - 1.0)
+}
+
+/// The least [`phong_point_bound`] at a point of `reach`: its lower end
+/// is at most `(d/r_max)^3`, so the bound is at least `(1 + rho/d)^3 - 1`.
+pub fn lobe_point_bound_least(e1: DVec3, e2: DVec3, r: &Reach) -> f64 {
+    let (rho, _) = rho_m2(e1, e2);
+    (1.0 + rho / r.d_max).powi(3) - 1.0
 }
 
 #[cfg(test)]
@@ -399,5 +479,82 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_reachs_bounds_hold_at_every_point_of_it() {
+        // Random lights and boxes (some straddling the light's plane, some
+        // near, some far): at random points of each box in front of the
+        // light, with random normals and reflections, every per-point bound
+        // is at most paper_bound_over and, where the light is above the
+        // horizon, at least the least bounds; so a frame's per-light form
+        // never takes a cheap form a pixel's own rule would refuse, and
+        // never refuses one it would take. The box's corners are sampled
+        // too, where the extremes lie.
+        let mut rng = Rng::new(1515);
+        let (mut checked, mut tight) = (0, 0f64);
+        for case in 0..400 {
+            let side = 10f64.powf(rng.range(-3.0, 0.0));
+            let corner = DVec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(2.0, 3.0),
+                rng.range(-1.0, 1.0),
+            );
+            let e1 = rng.unit_vector() * side * rng.range(0.3, 1.0);
+            let e2 = e1.cross(rng.unit_vector()).normalize() * side * rng.range(0.3, 1.0);
+            let centre = DVec3::new(
+                rng.range(-3.0, 3.0),
+                rng.range(-3.0, 1.5),
+                rng.range(-3.0, 3.0),
+            );
+            let half = DVec3::new(
+                rng.range(0.05, 2.0),
+                rng.range(0.05, 2.0),
+                rng.range(0.05, 2.0),
+            );
+            let (lo, hi) = (centre - half, centre + half);
+            let Some(reach) = box_reach(corner, e1, e2, lo, hi) else {
+                continue;
+            };
+            let light = crate::shading::Emitter::new(corner, e1, e2, [1.0; 3]).unwrap();
+            let g = light.geom::<f64>();
+            let upper = paper_bound_over(e1, e2, &reach);
+            let (least_e, least_s) = (
+                cheap_e_bound_least(e1, e2, &reach),
+                lobe_point_bound_least(e1, e2, &reach),
+            );
+            for k in 0..64 {
+                let q = if k < 8 {
+                    DVec3::new(
+                        if k & 1 == 0 { lo.x } else { hi.x },
+                        if k & 2 == 0 { lo.y } else { hi.y },
+                        if k & 4 == 0 { lo.z } else { hi.z },
+                    )
+                } else {
+                    lo + (hi - lo) * DVec3::new(rng.uniform(), rng.uniform(), rng.uniform())
+                };
+                let (c, h) = centre_and_height(&g, V3::from_d(q));
+                if !(h > 0.0) {
+                    continue;
+                }
+                let (n, r) = (V3::from_d(rng.unit_vector()), V3::from_d(rng.unit_vector()));
+                let paper = lambert_paper_bound(c, h, g.edge1, g.edge2, DistanceModel::Mean);
+                assert!(
+                    paper <= upper * (1.0 + 1e-12),
+                    "case {case}: {paper:e} > {upper:e}"
+                );
+                tight = tight.max(paper / upper);
+                let point = point_bound(c, h, g.edge1, g.edge2, n);
+                if point > 0.0 {
+                    assert!(point.min(paper) >= least_e * (1.0 - 1e-12), "case {case}");
+                }
+                let lobe = phong_point_bound(c, h, g.edge1, g.edge2, n, r, 24);
+                assert!(lobe >= least_s * (1.0 - 1e-12), "case {case}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 5000, "{checked}");
+        // The box's own points come near the bound it states.
+        assert!(tight > 0.5, "{tight}");
     }
 }

@@ -6,10 +6,13 @@
 //! [`crate::shading::error_bounds::phong_auto`]. `phong-auto` shades with
 //! `lambert-auto` of the same budget.
 
+use super::choice::{LightChoice, irradiance_form, lobe_form};
 use super::{AreaMethod, AreaTechnique, KernelArgs, Quantity, kernels};
 use crate::geometry::real::Real;
+use crate::shading::error_bounds::Reach;
 use crate::shading::error_bounds::{budget, lambert_auto, phong_auto};
 use crate::technique::bounds::StiffBound;
+use glam::DVec3;
 
 pub struct LambertAuto;
 pub struct PhongAuto;
@@ -54,6 +57,12 @@ impl AreaTechnique for LambertAuto {
     fn stiff_bounds(&self) -> &'static [StiffBound] {
         super::lambert_exact::STIFF_BOUNDS
     }
+    fn light_choice(&self, p: Option<usize>, e1: DVec3, e2: DVec3, reach: &[Reach]) -> LightChoice {
+        LightChoice {
+            e: irradiance_form(budget(p.unwrap_or(1)), e1, e2, reach),
+            ..LightChoice::EXACT
+        }
+    }
     kernels!(lambert_kernel);
 }
 
@@ -78,6 +87,14 @@ impl AreaTechnique for PhongAuto {
     /// Its exact form's, as `lambert-auto`'s.
     fn stiff_bounds(&self) -> &'static [StiffBound] {
         super::phong_exact::STIFF_BOUNDS
+    }
+    /// `E` as `lambert-auto`'s of the same budget.
+    fn light_choice(&self, p: Option<usize>, e1: DVec3, e2: DVec3, reach: &[Reach]) -> LightChoice {
+        let eps = budget(p.unwrap_or(1));
+        LightChoice {
+            e: irradiance_form(eps, e1, e2, reach),
+            s: lobe_form(eps, e1, e2, reach),
+        }
     }
     kernels!(phong_kernel);
 }

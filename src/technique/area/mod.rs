@@ -14,6 +14,7 @@
 //! quantity ([`Quantity::reference`]).
 
 mod auto;
+pub mod choice;
 mod lambert_exact;
 mod lambert_paper;
 mod monte_carlo;
@@ -123,6 +124,18 @@ pub trait AreaTechnique: Sync {
     /// their mean radiance), and no reference measures its error.
     fn is_baseline(&self) -> bool {
         false
+    }
+    /// Its forms for one light (edges `e1`, `e2`) in a frame under its
+    /// parameter, from where the light may reach (docs/math.md section
+    /// 15.1): one form, exact, but for the budgets.
+    fn light_choice(
+        &self,
+        _param: Option<usize>,
+        _e1: DVec3,
+        _e2: DVec3,
+        _reach: &[crate::shading::error_bounds::Reach],
+    ) -> choice::LightChoice {
+        choice::LightChoice::EXACT
     }
 }
 
@@ -263,6 +276,21 @@ impl AreaMethod {
                 }
             }
         }
+    }
+
+    /// Its forms for `light` in a frame whose objects lie in `boxes`
+    /// (world-space bounds), before [`choice::LightChoice::resolved`].
+    pub fn light_choice(
+        self,
+        light: &crate::shading::Emitter,
+        boxes: &[(DVec3, DVec3)],
+    ) -> choice::LightChoice {
+        let (c, e1, e2) = (light.corner(), light.edge1(), light.edge2());
+        let reach: Vec<_> = boxes
+            .iter()
+            .filter_map(|&(lo, hi)| crate::shading::error_bounds::box_reach(c, e1, e2, lo, hi))
+            .collect();
+        self.technique().light_choice(self.param(), e1, e2, &reach)
     }
 
     /// The exact method of the same quantity: its reference.
