@@ -254,6 +254,38 @@ float phong_small_light(vec3 rel, vec3 e1, vec3 e2, vec3 n, vec3 r, float s, flo
     return h * sum / area;
 }
 
+// Below this fraction of the most the light could give the point, S is
+// taken as 0 (docs/math.md section 4.2).
+const float PHONG_NEGLIGIBLE = 1e-6;
+
+// Whether S/I is at most PHONG_NEGLIGIBLE of the most the light could give:
+// every direction to the light lies within alpha = asin(rho/d) of its
+// centre's, so with theta the angle from R to the centre, S <= Omega
+// cos^s(theta - alpha), Omega = 4 pi sin^2(alpha/2) the cone's solid
+// angle, and the most is min(Omega, 2 pi/(s + 1)). 1e-4 rad off theta for
+// its f32 error. rel = corner - p. Twin: phong_negligible in
+// src/shading/lobe_cutoff.rs.
+bool phong_negligible(vec3 rel, vec3 e1, vec3 e2, vec3 r, int s) {
+    vec3 c = rel + 0.5 * (e1 + e2);
+    float d = length(c);
+    float rho = 0.5 * max(length(e1 + e2), length(e1 - e2));
+    if (!(rho < 0.999 * d)) {
+        return false;
+    }
+    float alpha = asin(rho / d);
+    float x = acos(clamp(dot(r, c) / d, -1.0, 1.0)) - alpha - 1e-4;
+    if (!(x > 0.0)) {
+        return false;
+    }
+    if (x >= 0.5 * PI) {
+        return true;
+    }
+    float sin_half = sin(0.5 * alpha);
+    float omega = 4.0 * PI * sin_half * sin_half;
+    float peak = min(omega, 2.0 * PI / float(s + 1));
+    return float(s) * log(cos(x)) + log(omega) <= log(PHONG_NEGLIGIBLE * peak);
+}
+
 // phong_exact takes phong_planar_df where lambert_exact takes lambert_planar,
 // first for a light wider than this fraction of its centre's distance, and
 // for a narrower one where phong_small_light does not apply.
@@ -316,7 +348,13 @@ float phong_exact_df(DfV3 v0, vec3 e1, vec3 e2, vec3 n, vec3 r, int s, float h, 
     if (small >= 0.0) {
         result = small;
     } else if (h > 0.0) {
-        result = phong_recurrence(rel, e1, e2, n, r, s);
+        // A negligible lobe skips the recurrence: its loops stop where no
+        // pixel of a SIMD group needs them (lavapipe runs a branch's
+        // straight code for every pixel, but a loop only while a pixel
+        // is in it).
+        if (!phong_negligible(rel, e1, e2, r, s)) {
+            result = phong_recurrence(rel, e1, e2, n, r, s);
+        }
     }
     return result;
 }

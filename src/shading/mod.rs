@@ -39,6 +39,7 @@ pub mod env_sh;
 pub mod error_bounds;
 pub mod light;
 pub mod light_texture;
+pub mod lobe_cutoff;
 pub mod ltc;
 pub mod ltc_fit;
 pub mod moments;
