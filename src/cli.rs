@@ -372,6 +372,7 @@ pub fn prepare(a: &RenderArgs, gather: Option<closedlight::env::Gather>) -> Resu
         seed: a.seed,
         readback: readback_for(&a.out, a.aov),
         omit: Default::default(),
+        budgets_per_pixel: false,
         accumulate: None,
         jitter: [0.0; 2],
         denoise: a

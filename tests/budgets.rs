@@ -22,8 +22,6 @@ use glam::DVec3;
 /// `m`'s frame of `scene`, its forms chosen per light and frame where
 /// `per_light` (the default), else per pixel.
 fn frame_by(scene: &Scene, m: AreaMethod, per_light: bool) -> Frame {
-    let mut omit = closedlight::render::Omissions::ALL;
-    omit.per_light_budgets = per_light;
     gpu_common::render_with(
         scene,
         None,
@@ -35,7 +33,7 @@ fn frame_by(scene: &Scene, m: AreaMethod, per_light: bool) -> Frame {
             env_phong_method: None,
             shadows: Shadows::Off,
             readback: closedlight::render::Readback::ALL,
-            omit,
+            budgets_per_pixel: !per_light,
             ..RenderSettings::default()
         },
     )
@@ -109,9 +107,10 @@ fn every_pixel_is_within_the_budget_of_the_exact_method() {
             (AreaMethod::PhongExact, AreaMethod::PhongAuto),
         ] {
             // The tiny lights' S: phong-exact's own frame is 2.9e-2 off
-            // its f64 oracle there (at s = 40 on the sphere's side, about
-            // 1e-3 too much S; docs/math.md section 15.1), so the budget is
-            // checked on E alone.
+            // its f64 oracle at a tenth of the far lights' size (at s = 40
+            // on the sphere's side, about 1e-3 too much S; docs/math.md
+            // section 15.1), so the tiny scene checks lambert-auto alone
+            // (phong-auto's per-light path is that E and phong-exact's S).
             if name == "tiny" && exact == AreaMethod::PhongExact {
                 continue;
             }
@@ -174,8 +173,9 @@ fn a_frame_shades_a_whole_light_by_one_form() {
     // boxes: the tiny lights' E is within 1e-2 by the paper's model over
     // every box, so each takes it at every pixel, and lambert-auto:2's
     // frame is lambert-paper-mean's; the demo's near light varies over the
-    // view, which lavapipe (a CPU device) shades exactly, so the frame is
-    // lambert-exact's. Same pixels to f32 rounding (1e-6 relative; the
+    // view, which lavapipe (a CPU device, where this suite runs) shades
+    // exactly, so the frame is lambert-exact's (a GPU would choose per
+    // pixel there). Same pixels to f32 rounding (1e-6 relative; the
     // forms are the same functions at other call sites).
     use closedlight::render::scene_gpu::mesh_bounds;
     use closedlight::technique::area::choice::{FrameForm, LightChoice};

@@ -35,9 +35,10 @@ vec3 ratio_s_unshadowed = vec3(0.0);
 bool ratio_blocked = false;
 #endif
 
-// Rectangle light `li`, its 4 vec4s at area_lights[o]: (corner, the
-// budgets' forms for it), edge1, edge2, (radiance, textured data base + 1
-// or 0). An untextured light takes AREA_METHOD's scalar kernels; a
+// Rectangle light `li` of the frame's loops, its 4 vec4s at
+// area_lights[o]: (corner, the budgets' forms for it), (edge1, its shadow
+// slot and ray seed: its place among the shaded lights, which the loops
+// may reorder), edge2, (radiance, textured data base + 1 or 0). An untextured light takes AREA_METHOD's scalar kernels; a
 // textured one TEXTURED_METHOD's per-channel kernels (docs/math.md
 // section 17), its data at the base. choice: the budgets' forms for it
 // (a constant where the frame's loop decided them, so that the compiler
@@ -48,6 +49,7 @@ void accumulate_area(int o, int li, int choice, vec3 p, vec3 n, vec3 ng, vec3 r,
     vec3 e1 = area_lights[o + 1].xyz;
     vec3 e2 = area_lights[o + 2].xyz;
     vec4 rad = area_lights[o + 3];
+    int slot = int(area_lights[o + 1].w + 0.5);
     vec3 d = cross(e1, e2);
     vec3 intensity = rad.rgb * length(d);
 #if HORIZON_EARLY_OUT
@@ -82,13 +84,13 @@ void accumulate_area(int o, int li, int choice, vec3 p, vec3 n, vec3 ng, vec3 r,
                    || max(max(s_kernel.x, s_kernel.y), s_kernel.z) > 0.0;
 #if SHADOWS == SHADOW_PCSS
         if (lit) {
-            float vis = light_visibility(li, corner + 0.5 * (e1 + e2), e1, e2, p, n, shadow_angle(px));
+            float vis = light_visibility(slot, corner + 0.5 * (e1 + e2), e1, e2, p, n, shadow_angle(px));
             e_kernel *= vis;
             s_kernel *= vis;
         }
 #elif SHADOWS == SHADOW_RT
         if (lit) {
-            vec2 vis = area_visibility(corner, e1, e2, p, ng, n, r, spec.w, px, uint(li));
+            vec2 vis = area_visibility(corner, e1, e2, p, ng, n, r, spec.w, px, uint(slot));
 #if DENOISE
             ratio_e_unshadowed += intensity * e_kernel;
             ratio_s_unshadowed += intensity * s_kernel;

@@ -88,7 +88,7 @@ impl Renderer {
         rects: &[Emitter],
         punctual: &[PunctualLight],
         textured_as_mean: bool,
-        choices: &[f32],
+        records: &[(f32, u32)],
     ) {
         let v4 = |v: glam::DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
         let mut lights: Vec<[f32; 4]> = Vec::with_capacity(LIGHT_VEC4S);
@@ -107,12 +107,15 @@ impl Renderer {
                 });
             }
             // The corner's w: the area budget's forms for this light
-            // (technique::area::choice), 0 for every other method.
-            let mut corner = v4(l.corner());
-            corner[3] = choices.get(i).copied().unwrap_or(0.0);
+            // (technique::area::choice), 0 for every other method; the
+            // first edge's w: its shadow slot and ray seed (its index
+            // among the shaded lights, which the loops may reorder).
+            let (word, slot) = records.get(i).copied().unwrap_or((0.0, i as u32));
+            let (mut corner, mut edge1) = (v4(l.corner()), v4(l.edge1()));
+            (corner[3], edge1[3]) = (word, slot as f32);
             lights.extend([
                 corner,
-                v4(l.edge1()),
+                edge1,
                 v4(l.edge2()),
                 [rad[0] as f32, rad[1] as f32, rad[2] as f32, base as f32],
             ]);

@@ -87,6 +87,11 @@ pub struct RenderSettings {
     /// Work left out because the scene does not need it (all on by
     /// default; `report gpu-timings` turns each off to measure it).
     pub omit: Omissions,
+    /// The area budgets (`lambert-auto`, `phong-auto`) choose their form at
+    /// every pixel, not per light and frame where a bound over the view
+    /// decides it (docs/math.md section 15.1): for measuring and testing
+    /// the per-pixel choice on a device that would not take it.
+    pub budgets_per_pixel: bool,
     /// Accumulate: `Some(k)` blends this frame into the mean of the `k`
     /// frames the HDR image holds (the renderer's last `k` frames, of the
     /// same scene, settings and size, each with its own seed; fewer, and
@@ -125,11 +130,6 @@ pub struct Omissions {
     /// object's bounding box comes near any rectangle light's plane
     /// ([`near_light_planes`]).
     pub planar_forms: bool,
-    /// Per frame, an area budget's form chosen per light wherever a bound
-    /// over every object's box the light may reach decides it
-    /// (docs/math.md section 15.1), the exact form on a CPU device where
-    /// it does not; `false`: every pixel chooses for itself.
-    pub per_light_budgets: bool,
 }
 
 impl Omissions {
@@ -139,7 +139,6 @@ impl Omissions {
         light_culling: true,
         horizon_early_out: true,
         planar_forms: true,
-        per_light_budgets: true,
     };
     pub const NONE: Omissions = Omissions {
         specular: false,
@@ -147,7 +146,6 @@ impl Omissions {
         light_culling: false,
         horizon_early_out: false,
         planar_forms: false,
-        per_light_budgets: false,
     };
 }
 
@@ -177,6 +175,7 @@ impl Default for RenderSettings {
             seed: 1,
             readback: Readback::ALL,
             omit: Omissions::ALL,
+            budgets_per_pixel: false,
             accumulate: None,
             jitter: [0.0; 2],
             denoise: Denoise::Off,
@@ -242,7 +241,7 @@ pub fn shaded_lights(
 
 /// Each shaded light's area-budget forms in a frame, as its record's word
 /// (`technique::area::choice`; docs/math.md section 15.1): from the
-/// light's reach over `bounds` where `s.omit.per_light_budgets`, a form
+/// light's reach over `bounds` unless `s.budgets_per_pixel`, a form
 /// that varies over the view taken per pixel where `per_pixel_device`,
 /// else exactly; per pixel for every light where not. Every method but
 /// the budgets ignores the word.
@@ -256,7 +255,7 @@ pub fn light_choices(
     lights
         .iter()
         .map(|l| match s.area_method {
-            Some(m) if s.omit.per_light_budgets => {
+            Some(m) if !s.budgets_per_pixel => {
                 m.light_choice(l, bounds).resolved(per_pixel_device).word()
             }
             _ => LightChoice::PER_PIXEL.word(),
@@ -264,15 +263,14 @@ pub fn light_choices(
         .collect()
 }
 
-/// `lights` and their `words` ([`light_choices`]) in the order the
-/// lighting pass's loops take them: those shaded exactly at every pixel,
+/// The order the lighting pass's loops take the shaded lights in, given
+/// their `words` ([`light_choices`]): those shaded exactly at every pixel,
 /// then those by the paper's model at every pixel, then the rest (each by
-/// its own word), stably; and the first two groups' sizes (the frame
-/// block's `area_forms`).
-pub fn order_by_form(
-    lights: Vec<crate::shading::light::Emitter>,
-    words: Vec<f32>,
-) -> (Vec<crate::shading::light::Emitter>, Vec<f32>, [u32; 2]) {
+/// its own word), stably. Returns each position's index in the shaded
+/// list, and the first two groups' sizes (the frame block's
+/// `area_forms`). A light's shadow slot and ray seed stay its index in the
+/// shaded list (its record carries it), so the order changes neither.
+pub fn order_by_form(words: &[f32]) -> (Vec<usize>, [u32; 2]) {
     use crate::technique::area::choice::LightChoice;
     let group = |w: f32| {
         if w == LightChoice::EXACT.word() {
@@ -283,12 +281,30 @@ pub fn order_by_form(
             2
         }
     };
-    let mut both: Vec<_> = lights.into_iter().zip(words).collect();
-    both.sort_by_key(|(_, w)| group(*w));
-    let count = |g| both.iter().filter(|(_, w)| group(*w) == g).count() as u32;
-    let counts = [count(0), count(1)];
-    let (lights, words) = both.into_iter().unzip();
-    (lights, words, counts)
+    let mut order: Vec<usize> = (0..words.len()).collect();
+    order.sort_by_key(|&i| group(words[i]));
+    let count = |g| words.iter().filter(|&&w| group(w) == g).count() as u32;
+    (order, [count(0), count(1)])
+}
+
+/// The shaded lights in the lighting pass's loop order ([`order_by_form`]),
+/// each with its record's (word, shadow slot): the shadow casters stay in
+/// the shaded order, which each record names as its slot.
+pub fn in_loop_order(
+    s: &RenderSettings,
+    shaded: &[crate::shading::light::Emitter],
+    bounds: &[scene_gpu::Bounds],
+    per_pixel_device: bool,
+) -> (
+    Vec<crate::shading::light::Emitter>,
+    Vec<(f32, u32)>,
+    [u32; 2],
+) {
+    let words = light_choices(s, shaded, bounds, per_pixel_device);
+    let (order, counts) = order_by_form(&words);
+    let lights = order.iter().map(|&i| shaded[i].clone()).collect();
+    let records = order.iter().map(|&i| (words[i], i as u32)).collect();
+    (lights, records, counts)
 }
 
 /// Whether some box of `bounds` may hold a point the exact shaders take by

@@ -379,14 +379,14 @@ impl Renderer {
             g.materials.write(&material_records(scene));
         }
         let bounds = self.scene.as_ref().map_or(&[][..], |g| &g.bounds[..]);
-        let lights = super::shaded_lights(&scene.lights, bounds, s.omit.light_culling);
-        let choices = super::light_choices(s, &lights, bounds, !gpu.cpu_device);
-        let (lights, choices, area_forms) = super::order_by_form(lights, choices);
+        let shaded = super::shaded_lights(&scene.lights, bounds, s.omit.light_culling);
+        let (lights, records, area_forms) =
+            super::in_loop_order(s, &shaded, bounds, !gpu.cpu_device);
         self.write_env(env, s, variant, &lights)?;
         let baseline = s
             .area_method
             .is_some_and(crate::technique::AreaMethod::is_baseline);
-        self.write_lights(&lights, &scene.punctual_lights, baseline, &choices);
+        self.write_lights(&lights, &scene.punctual_lights, baseline, &records);
         self.write_background(env, s)?;
         let mut uniform = frame_uniform(
             scene,
@@ -410,7 +410,7 @@ impl Renderer {
         }
         self.uniforms.write(&[uniform]);
         let shadow_casters = if shadow_mode.renders_cubes() {
-            casters(&lights, &scene.punctual_lights)
+            casters(&shaded, &scene.punctual_lights)
         } else {
             Vec::new()
         };

@@ -417,6 +417,7 @@ fn measure(
                 // Timings only: no copies to the CPU in the measured frames.
                 readback: crate::render::Readback::NONE,
                 omit: row.omit,
+                budgets_per_pixel: false,
                 accumulate: None,
                 jitter: [0.0; 2],
                 denoise: crate::render::Denoise::Off,

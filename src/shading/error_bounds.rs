@@ -485,9 +485,9 @@ mod tests {
     fn a_reachs_bounds_hold_at_every_point_of_it() {
         // Random lights and boxes (some straddling the light's plane, some
         // near, some far): at random points of each box in front of the
-        // light, with random normals and reflections, every per-point bound
-        // is at most paper_bound_over and, where the light is above the
-        // horizon, at least the least bounds; so a frame's per-light form
+        // light, with random normals and reflections, the paper's bound is
+        // at most paper_bound_over and, where the light is above the
+        // horizon, every cheap form's bound is at least the least bounds; so a frame's per-light form
         // never takes a cheap form a pixel's own rule would refuse, and
         // never refuses one it would take. The box's corners are sampled
         // too, where the extremes lie.

@@ -90,6 +90,7 @@ pub fn render(
         seed: 7,
         readback: closedlight::render::Readback::ALL,
         omit: Default::default(),
+        budgets_per_pixel: false,
         accumulate: None,
         jitter: [0.0; 2],
         denoise: Default::default(),
