@@ -38,11 +38,12 @@ bool ratio_blocked = false;
 // Rectangle light `li` of the frame's loops, its 4 vec4s at
 // area_lights[o]: (corner, the budgets' forms for it), (edge1, its shadow
 // slot and ray seed: its place among the shaded lights, which the loops
-// may reorder), edge2, (radiance, textured data base + 1 or 0). An untextured light takes AREA_METHOD's scalar kernels; a
-// textured one TEXTURED_METHOD's per-channel kernels (docs/math.md
-// section 17), its data at the base. choice: the budgets' forms for it
-// (a constant where the frame's loop decided them, so that the compiler
-// folds the others away; -1: the record's).
+// may reorder), edge2, (radiance, textured data base + 1 or 0). An
+// untextured light takes AREA_METHOD's scalar kernels; a textured one
+// TEXTURED_METHOD's per-channel kernels (docs/math.md section 17), its
+// data at the base. choice: the budgets' forms for it (a constant where
+// the frame's loop decided them, so that the compiler folds the others
+// away; -1: the record's).
 void accumulate_area(int o, int li, int choice, vec3 p, vec3 n, vec3 ng, vec3 r, vec4 spec, ivec2 px,
                      inout vec3 e_area, inout vec3 s_area) {
     vec3 corner = area_lights[o].xyz;

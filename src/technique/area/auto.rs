@@ -57,6 +57,9 @@ impl AreaTechnique for LambertAuto {
     fn stiff_bounds(&self) -> &'static [StiffBound] {
         super::lambert_exact::STIFF_BOUNDS
     }
+    fn chooses_per_light(&self) -> bool {
+        true
+    }
     fn light_choice(&self, p: Option<usize>, e1: DVec3, e2: DVec3, reach: &[Reach]) -> LightChoice {
         LightChoice {
             e: irradiance_form(budget(p.unwrap_or(1)), e1, e2, reach),
@@ -87,6 +90,9 @@ impl AreaTechnique for PhongAuto {
     /// Its exact form's, as `lambert-auto`'s.
     fn stiff_bounds(&self) -> &'static [StiffBound] {
         super::phong_exact::STIFF_BOUNDS
+    }
+    fn chooses_per_light(&self) -> bool {
+        true
     }
     /// `E` as `lambert-auto`'s of the same budget.
     fn light_choice(&self, p: Option<usize>, e1: DVec3, e2: DVec3, reach: &[Reach]) -> LightChoice {

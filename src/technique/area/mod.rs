@@ -125,6 +125,11 @@ pub trait AreaTechnique: Sync {
     fn is_baseline(&self) -> bool {
         false
     }
+    /// Whether its forms depend on where a light may reach (the budgets):
+    /// a frame bounds the reach only for such a method.
+    fn chooses_per_light(&self) -> bool {
+        false
+    }
     /// Its forms for one light (edges `e1`, `e2`) in a frame under its
     /// parameter, from where the light may reach (docs/math.md section
     /// 15.1): one form, exact, but for the budgets.
@@ -285,6 +290,9 @@ impl AreaMethod {
         light: &crate::shading::Emitter,
         boxes: &[(DVec3, DVec3)],
     ) -> choice::LightChoice {
+        if !self.technique().chooses_per_light() {
+            return choice::LightChoice::EXACT;
+        }
         let (c, e1, e2) = (light.corner(), light.edge1(), light.edge2());
         let reach: Vec<_> = boxes
             .iter()
