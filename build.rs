@@ -143,6 +143,7 @@ fn set_of(name: &str) -> Option<&'static str> {
         "sh_reduce.comp" => Some("sh_reduce"),
         "cube_from_equirect.comp" => Some("cube_from_equirect"),
         "prefilter.comp" => Some("prefilter"),
+        "irradiance_map.comp" => Some("irradiance_map"),
         _ => None,
     }
 }

@@ -287,6 +287,56 @@ fn the_gpu_prefilter_is_its_twin_and_the_cpus_bake() {
 }
 
 #[test]
+fn the_gpu_irradiance_cube_is_its_twin_and_near_the_exact_one() {
+    // The direct sum (docs/math.md section 5.7) on a random map at faces of
+    // 16 (6 x 256 texels: one dispatch), on the sky with its sun and on the
+    // forest at faces of 64 (24576 source texels: three dispatches of at
+    // most 8192, lavapipe's loop limit), into cubes of 8 and 16.
+    use closedlight::env::irradiance_direct::irradiance_twin;
+    let gpu = gpu();
+    let compute = EnvCompute::new(&gpu).unwrap();
+    let forest = forest();
+    let sky = Sky::new(16.5, 3.0, 45.0, 172).unwrap().cubemap(64);
+    for (what, cube, r, exact) in [
+        ("random 16", random_cube(16, 5), 8, None),
+        ("sky 64", sky, 8, None),
+        ("forest 64", forest.cube.clone(), 16, Some(&forest)),
+    ] {
+        let (got, time) = compute
+            .irradiance_map(&cube, r)
+            .unwrap()
+            .expect("r is small");
+        let msgs = gpu.validation_messages();
+        assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+        let twin = irradiance_twin(&cube, r);
+        let to_twin = rel_max(&got, &twin) * (got.len() as f64).sqrt();
+        println!(
+            "{what} into {r}: GPU against its twin {to_twin:.1e} of the RMS texel, {:.1} ms",
+            time.gpu_ms
+        );
+        // f32 sums of 1536 to 24576 products against f64, in chunks:
+        // a few 1e-7 relative per term.
+        assert!(to_twin < 1e-5, "{what}: {to_twin:.2e} from its twin");
+        if let Some(env) = exact {
+            // The route's own error: the texels the horizon cuts are taken
+            // as max(0, d.m_t), never above their clipped integral.
+            let grid = Cubemap::uniform(r, [0.0; 3]);
+            let reference: Vec<[f64; 3]> = (0..6 * r * r)
+                .map(|i| env.reference(grid.texel_direction(i)))
+                .collect();
+            let below = twin
+                .iter()
+                .zip(&reference)
+                .all(|(a, b)| (0..3).all(|c| a[c] <= b[c] * (1.0 + 1e-12)));
+            let off = rel_max(&twin, &reference) * (twin.len() as f64).sqrt();
+            println!("{what}: twin against the exact texel sum {off:.1e} of the RMS texel");
+            assert!(below, "{what}: the direct sum above the exact one");
+            assert!(off < 2e-3, "{what}: {off:.2e} from the exact sum");
+        }
+    }
+}
+
+#[test]
 fn report_dynamic_env_prints_its_rows() {
     // 32x32 (the glossy rows at 16x16), one sky, validation on: every
     // method at every rate, the frame's cost as the sum the docs state,

@@ -10,6 +10,7 @@ pub mod cache;
 pub mod cubemap;
 pub mod dct;
 pub mod importance;
+pub mod irradiance_direct;
 mod keys;
 pub mod load;
 pub mod mix;

@@ -2,11 +2,14 @@
 //! section 5.7), for a map that changes: each pass's f64 twin is its CPU
 //! oracle (`tests/env_compute.rs`), and the CPU path stays for `eval`,
 //! the references and the cache. So far: the cube from an equirect
-//! (`shaders/cube_from_equirect.comp`, docs/math.md section 7.1) and the
-//! SH projection (`shaders/sh_project.comp`, `shaders/sh_reduce.comp`).
+//! (`shaders/cube_from_equirect.comp`, docs/math.md section 7.1), the
+//! SH projection (`shaders/sh_project.comp`, `shaders/sh_reduce.comp`),
+//! the glossy prefilter (`shaders/prefilter.comp`, section 14.2.1) and the
+//! irradiance cube by direct sum (`shaders/irradiance_map.comp`).
 
 use super::layout::{
-    CubeFromEquirectBinding, PrefilterBinding, ShProjectBinding, ShReduceBinding, stage_set_layout,
+    CubeFromEquirectBinding, IrradianceMapBinding, PrefilterBinding, ShProjectBinding,
+    ShReduceBinding, stage_set_layout,
 };
 use super::shaders::spirv_words;
 use crate::env::cubemap::Cubemap;
@@ -24,6 +27,8 @@ use std::sync::Arc;
 const SH_PROJECT_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sh_project.comp.spv"));
 const SH_REDUCE_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sh_reduce.comp.spv"));
 const PREFILTER_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/prefilter.comp.spv"));
+const IRRADIANCE_MAP_COMP: &[u8] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/irradiance_map.comp.spv"));
 const CUBE_FROM_EQUIRECT_COMP: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/cube_from_equirect.comp.spv"));
 /// On lavapipe, the widest equirect the GPU gathers from, and the widest
@@ -47,6 +52,9 @@ pub struct ComputeTime {
     pub gpu_ms: f64,
 }
 
+/// A pass's texels (rgb) and the GPU time of its dispatches.
+pub type Made = (Vec<[f64; 3]>, ComputeTime);
+
 /// The compute pipelines of the environment's precomputes, made once.
 pub struct EnvCompute {
     gpu: Arc<Gpu>,
@@ -54,6 +62,7 @@ pub struct EnvCompute {
     sh_reduce: Pipeline,
     cube_from_equirect: Pipeline,
     prefilter: Pipeline,
+    irradiance_map: Pipeline,
 }
 
 impl EnvCompute {
@@ -96,13 +105,71 @@ impl EnvCompute {
             ),
             40,
         )?;
+        let irradiance_map = Pipeline::compute(
+            gpu,
+            "irradiance map",
+            &spirv_words(IRRADIANCE_MAP_COMP),
+            &stage_set_layout(
+                IrradianceMapBinding::ALL.map(|b| (b.binding(), b.kind())),
+                stage,
+            ),
+            16,
+        )?;
         Ok(EnvCompute {
             gpu: gpu.clone(),
             sh_project,
             sh_reduce,
             cube_from_equirect,
             prefilter,
+            irradiance_map,
         })
+    }
+
+    /// The `r`-sized irradiance cube of `cube` by direct sum
+    /// (`crate::env::irradiance_direct`'s route in f32: every source
+    /// texel's exact vector moment against each output texel's centre),
+    /// and the GPU time of its dispatches. `None` where one dispatch's
+    /// 65535 workgroups do not hold the output texels (`r` above 836).
+    pub fn irradiance_map(
+        &self,
+        cube: &Cubemap,
+        r: usize,
+    ) -> Result<Option<Made>, GpuError> {
+        use crate::env::irradiance_direct::irradiance_chunks;
+        let count = 6 * r * r;
+        if count.div_ceil(WORKGROUP as usize) > 65535 {
+            return Ok(None);
+        }
+        let gpu = &self.gpu;
+        let texels: Vec<[f32; 4]> = cube
+            .moment
+            .iter()
+            .zip(&cube.texels)
+            .flat_map(|(m, l)| {
+                [
+                    [m.x as f32, m.y as f32, m.z as f32, 0.0],
+                    [l[0] as f32, l[1] as f32, l[2] as f32, 0.0],
+                ]
+            })
+            .collect();
+        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let input = Buffer::with_data(gpu, "irradiance texels", storage, &texels)?;
+        let out = self.readback("irradiance cube", count)?;
+        let (_pool, set) = storage_set(
+            gpu,
+            "irradiance sets",
+            &self.irradiance_map,
+            &[
+                (IrradianceMapBinding::IrradianceTexels.binding(), &input),
+                (IrradianceMapBinding::IrradianceOut.binding(), &out),
+            ],
+        )?;
+        let pushes: Vec<(Vec<i32>, u32)> = irradiance_chunks(cube.size)
+            .into_iter()
+            .map(|(t0, t1)| (vec![r as i32, t0 as i32, t1 as i32, 0], count as u32))
+            .collect();
+        let gpu_ms = self.dispatches(&self.irradiance_map, set, &pushes)?;
+        Ok(Some((read_rgb(&out, count), ComputeTime { gpu_ms })))
     }
 
     /// `img` gathered into faces of `m` (`crate::env::resample`'s route in
@@ -133,13 +200,7 @@ impl EnvCompute {
         let texels: Vec<[f32; 4]> = img.texels.iter().map(|t| [t[0], t[1], t[2], 0.0]).collect();
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let input = Buffer::with_data(gpu, "equirect", storage, &texels)?;
-        let out = Buffer::new(
-            gpu,
-            "equirect cube",
-            (count * 16) as u64,
-            storage,
-            MemoryLocation::GpuToCpu,
-        )?;
+        let out = self.readback("equirect cube", count)?;
         let (_pool, set) = storage_set(
             gpu,
             "equirect sets",
@@ -150,20 +211,11 @@ impl EnvCompute {
             ],
         )?;
         let push = [m, n, img.width, img.height].map(|v| v as i32);
-        let gpu_ms = self.timed(|d, cmd| {
-            // SAFETY: recording; the set and buffers outlive the wait.
-            unsafe {
-                dispatch(
-                    d,
-                    cmd,
-                    &self.cube_from_equirect,
-                    set,
-                    &push,
-                    (count as u32, WORKGROUP),
-                );
-                shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
-            }
-        })?;
+        let gpu_ms = self.dispatches(
+            &self.cube_from_equirect,
+            set,
+            &[(push.to_vec(), count as u32)],
+        )?;
         let cube = Cubemap::from_texels(m, read_rgb(&out, count));
         Ok(Some((cube, ComputeTime { gpu_ms })))
     }
@@ -226,13 +278,7 @@ impl EnvCompute {
         let mips_buf = Buffer::with_data(gpu, "prefilter mips", storage, &mip_data)?;
         let tiles_buf = Buffer::with_data(gpu, "prefilter tiles", storage, &tile_data)?;
         let rules_buf = Buffer::with_data(gpu, "prefilter rules", storage, &rule_data)?;
-        let out = Buffer::new(
-            gpu,
-            "prefiltered levels",
-            (count * 16) as u64,
-            storage,
-            MemoryLocation::GpuToCpu,
-        )?;
+        let out = self.readback("prefiltered levels", count)?;
         let (_pool, set) = storage_set(
             gpu,
             "prefilter sets",
@@ -244,20 +290,46 @@ impl EnvCompute {
                 (PrefilterBinding::PrefilterOut.binding(), &out),
             ],
         )?;
-        let gpu_ms = self.timed(|d, cmd| {
-            // SAFETY: recording; the set and buffers outlive the wait. A
-            // level's chunks add to what the one before wrote: a barrier
-            // between each.
+        // A level's chunks add to what the one before wrote.
+        let push: Vec<(Vec<i32>, u32)> =
+            push.iter().map(|(p, n)| (p.to_vec(), *n as u32)).collect();
+        let gpu_ms = self.dispatches(&self.prefilter, set, &push)?;
+        let data = read_rgb(&out, count);
+        Ok((data, ComputeTime { gpu_ms }))
+    }
+
+    /// Dispatches `pipeline` with `set` once per push (its constants and
+    /// invocations, workgroups of [`WORKGROUP`]), each after the one
+    /// before has written (a dispatch may add to what the last wrote),
+    /// then makes the writes visible to the host; the GPU time, ms.
+    fn dispatches(
+        &self,
+        pipeline: &Pipeline,
+        set: vk::DescriptorSet,
+        pushes: &[(Vec<i32>, u32)],
+    ) -> Result<f64, GpuError> {
+        self.timed(|d, cmd| {
+            // SAFETY: recording; the caller's set and buffers outlive the
+            // wait; a barrier between dispatches.
             unsafe {
-                for (p, n) in &push {
-                    dispatch(d, cmd, &self.prefilter, set, p, (*n as u32, WORKGROUP));
+                for (p, n) in pushes {
+                    dispatch(d, cmd, pipeline, set, p, (*n, WORKGROUP));
                     shader_writes_visible(d, cmd, vk::PipelineStageFlags2::COMPUTE_SHADER);
                 }
                 shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
             }
-        })?;
-        let data = read_rgb(&out, count);
-        Ok((data, ComputeTime { gpu_ms }))
+        })
+    }
+
+    /// A storage buffer of `count` vec4s the host reads back.
+    fn readback(&self, name: &str, count: usize) -> Result<Buffer, GpuError> {
+        Buffer::new(
+            &self.gpu,
+            name,
+            (count * 16) as u64,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            MemoryLocation::GpuToCpu,
+        )
     }
 
     /// Records `record` between two timestamps, submits and waits; the
@@ -305,13 +377,7 @@ impl EnvCompute {
             storage,
             MemoryLocation::GpuOnly,
         )?;
-        let out = Buffer::new(
-            gpu,
-            "sh coefficients",
-            (n * 16) as u64,
-            storage,
-            MemoryLocation::GpuToCpu,
-        )?;
+        let out = self.readback("sh coefficients", n)?;
         let (_project_pool, project_set) = storage_set(
             gpu,
             "sh project set",
