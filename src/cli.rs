@@ -3,13 +3,10 @@
 
 use anyhow::{Context, Result, bail};
 use closedlight::env::cache::Cache;
-use closedlight::env::prefilter_plan::gpu_rule_holds;
 use closedlight::env::sky::Sky;
 use closedlight::env::{EnvSource, Environment};
-use closedlight::gpu::{Gpu, GpuOptions};
 use closedlight::methods::defaults::{self, RENDER_SHADOWS};
 use closedlight::render::capture::{write_exr, write_png};
-use closedlight::render::env_compute::EnvCompute;
 use closedlight::render::{Accumulation, Readback, RenderSettings, Renderer, render_accumulated};
 use closedlight::scene::Scene;
 use closedlight::technique::AreaMethod;
@@ -17,6 +14,7 @@ use closedlight::technique::{EnvMethod, EnvPhongMethod, Shadows, TexturedMethod}
 use std::path::{Path, PathBuf};
 
 mod error_vs;
+mod precompute;
 mod view;
 use error_vs::error_vs;
 pub use view::{ViewArgs, view};
@@ -87,9 +85,11 @@ pub struct RenderArgs {
     /// `env-phong-prefiltered` there unless the device is the CPU
     /// (lavapipe, where the CPU's bake is the faster), `gpu` both on the
     /// GPU, `cpu` neither (the flux-exact cube and the CPU's bake, what
-    /// `eval`, `view` and the references use). Each route's data is cached
-    /// apart, and a map's flux-exact cube, once cached, is used by every
-    /// route. The CPU makes what the GPU's passes do not take: cubes below
+    /// `eval`, `view` and the references use). `env-irradiance-map:R`'s
+    /// cube is made on the GPU by direct sum (section 5.7, within 1.7e-4 of
+    /// the exact one, kept in memory only) under the same rule. Each
+    /// route's data is cached apart, and a map's flux-exact cube, once
+    /// cached, is used by every route. The CPU makes what the GPU's passes do not take: cubes below
     /// 57 a side for the bake (its Gauss rule), cubes over 836 a side and
     /// maps over the device's largest storage buffer for the cube, and on
     /// lavapipe (its loop limit, section 14.2.1) maps not 2:1 or wider than
@@ -404,66 +404,6 @@ fn readback_for(out: &Path, aov: bool) -> Readback {
     }
 }
 
-/// [`prepare`], with a new map's precomputes on the GPU as `--precompute`
-/// says (docs/math.md sections 7.1 and 14.2.1), and the device: made only
-/// once the arguments and the scene have been read (or where a map needs
-/// it), so that their errors come first; the compute pipelines only where
-/// something must be made.
-fn prepare_on(a: &RenderArgs) -> Result<(Prepared, std::sync::Arc<Gpu>)> {
-    let options = GpuOptions {
-        validation: a.validation,
-        ..Default::default()
-    };
-    let device = std::cell::OnceCell::new();
-    let device = || -> std::result::Result<&std::sync::Arc<Gpu>, String> {
-        device
-            .get_or_init(|| Gpu::new(&options).map_err(|e| e.to_string()))
-            .as_ref()
-            .map_err(Clone::clone)
-    };
-    let compute = std::cell::OnceCell::new();
-    let compute = || {
-        compute
-            .get_or_init(|| device().and_then(|g| EnvCompute::new(g).map_err(|e| e.to_string())))
-            .as_ref()
-            .map_err(Clone::clone)
-    };
-    let warn = |what: &str, e: String| {
-        eprintln!("closedlight: warning: the GPU's {what} failed ({e}); made on the CPU");
-    };
-    // No device ends the load (the render cannot go on); a pass that fails
-    // is made on the CPU.
-    let gather = |img: &closedlight::env::load::HdrImage, m: usize| {
-        device().map_err(closedlight::env::EnvError::Invalid)?;
-        Ok(compute()
-            .and_then(|c| c.cube_from_equirect(img, m).map_err(|e| e.to_string()))
-            .unwrap_or_else(|e| {
-                warn("resample", e);
-                None
-            })
-            .map(|(cube, _)| cube))
-    };
-    let mode = a.precompute.as_str();
-    let p = prepare(
-        a,
-        (mode != "cpu").then_some(&gather as closedlight::env::Gather),
-    )?;
-    let gpu = device().map_err(|e| anyhow::anyhow!(e))?.clone();
-    let bake = mode == "gpu" || (mode == "auto" && !gpu.cpu_device);
-    if let (true, Some(env), Some(method)) = (bake, &p.env, p.settings.env_phong_method)
-        && gpu_rule_holds(env.cube.size)
-        && let Err(e) = closedlight::technique::env_phong::bake_on(env, method, &|cube, r| {
-            let c = compute().map_err(closedlight::env::EnvError::Invalid)?;
-            c.prefilter(cube, r)
-                .map(|(data, _)| data)
-                .map_err(|e| closedlight::env::EnvError::Invalid(e.to_string()))
-        })
-    {
-        warn("glossy prefilter", e.to_string());
-    }
-    Ok((p, gpu))
-}
-
 pub fn run(a: &RenderArgs) -> Result<()> {
     let ext = a
         .out
@@ -501,7 +441,7 @@ pub fn run(a: &RenderArgs) -> Result<()> {
             load_ms: scene_ms,
         },
         gpu,
-    ) = prepare_on(a)?;
+    ) = precompute::prepare_on(a)?;
     let (width, height) = (settings.width, settings.height);
     let mut renderer = Renderer::new(&gpu)?;
 

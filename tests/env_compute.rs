@@ -334,6 +334,28 @@ fn the_gpu_irradiance_cube_is_its_twin_and_near_the_exact_one() {
             assert!(off < 2e-3, "{what}: {off:.2e} from the exact sum");
         }
     }
+    // What `render --precompute gpu` does: the frame then reads the GPU's
+    // cube, not the exact one, and a second call makes nothing.
+    use closedlight::technique::EnvMethod;
+    use closedlight::technique::env::make_on;
+    let method = EnvMethod::IrradianceMap(8);
+    let exact = forest.gpu_data(method).unwrap();
+    let made = make_on(&forest, method, &|cube, r| {
+        Ok(compute.irradiance_map(cube, r).unwrap().unwrap().0)
+    })
+    .unwrap();
+    assert!(made);
+    let again = make_on(&forest, method, &|_, _| panic!("made twice"));
+    assert!(again.unwrap());
+    let read = forest.gpu_data(method).unwrap();
+    let gpu_cube = compute.irradiance_map(&forest.cube, 8).unwrap().unwrap().0;
+    assert!(
+        read.iter()
+            .zip(&gpu_cube)
+            .all(|(a, b)| (0..3).all(|c| a[c] == b[c] as f32)),
+        "the frame does not read the GPU's cube"
+    );
+    assert!(read != exact, "the GPU's cube is the exact one to the bit");
 }
 
 #[test]

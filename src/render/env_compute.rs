@@ -130,11 +130,7 @@ impl EnvCompute {
     /// texel's exact vector moment against each output texel's centre),
     /// and the GPU time of its dispatches. `None` where one dispatch's
     /// 65535 workgroups do not hold the output texels (`r` above 836).
-    pub fn irradiance_map(
-        &self,
-        cube: &Cubemap,
-        r: usize,
-    ) -> Result<Option<Made>, GpuError> {
+    pub fn irradiance_map(&self, cube: &Cubemap, r: usize) -> Result<Option<Made>, GpuError> {
         use crate::env::irradiance_direct::irradiance_chunks;
         let count = 6 * r * r;
         if count.div_ceil(WORKGROUP as usize) > 65535 {

@@ -10,6 +10,35 @@ use crate::env::{EnvError, Environment};
 
 pub struct IrradianceMap;
 
+fn gpu_key(r: usize) -> String {
+    format!("irradiance-map-gpu-r{r}")
+}
+
+/// The irradiance cube of `env-irradiance-map:R`: the GPU's direct sum
+/// where [`make_on`] made it for this map (within 1.7e-4 of the RMS texel
+/// below the exact sum; docs/math.md section 5.7), else the exact one.
+fn map(env: &Environment, r: usize) -> Result<std::sync::Arc<Vec<[f64; 3]>>, EnvError> {
+    match env.derived_made(&gpu_key(r)) {
+        Some(v) => Ok(v),
+        None => env.irradiance_map(r, &mut |_, _, _| {}),
+    }
+}
+
+/// How a caller makes an `r`-sized irradiance cube of a cube on its device.
+pub type Make<'a> =
+    &'a dyn Fn(&crate::env::cubemap::Cubemap, usize) -> Result<Vec<[f64; 3]>, EnvError>;
+
+/// Makes the irradiance cube of `method`, if it is `env-irradiance-map:R`,
+/// for `env` by `make` (`render --precompute gpu`), kept in memory only:
+/// the disk cache holds the exact cube. Whether it made one.
+pub fn make_on(env: &Environment, method: EnvMethod, make: Make) -> Result<bool, EnvError> {
+    let EnvMethod::IrradianceMap(r) = method else {
+        return Ok(false);
+    };
+    env.derived(&gpu_key(r), None, |cube| make(cube, r))
+        .map(|_| true)
+}
+
 /// `E(n)` read bilinearly from the `r`-sized `map`.
 fn lookup<'a>(r: usize, map: std::sync::Arc<Vec<[f64; 3]>>) -> Eval<'a> {
     Box::new(move |n, _| clamped(sample_bilinear(r, &map, n)))
@@ -24,7 +53,7 @@ impl EnvTechnique for IrradianceMap {
     }
     fn prepare<'a>(&self, env: &'a Environment, p: Option<usize>) -> Result<Eval<'a>, EnvError> {
         let r = p.unwrap_or(1);
-        Ok(lookup(r, env.irradiance_map(r, &mut |_, _, _| {})?))
+        Ok(lookup(r, map(env, r)?))
     }
     fn prepare_at<'a>(
         &self,
@@ -36,9 +65,7 @@ impl EnvTechnique for IrradianceMap {
         Ok(lookup(r, env.irradiance_map_at(r, normals)?))
     }
     fn gpu_data(&self, env: &Environment, p: Option<usize>) -> Result<Vec<[f32; 4]>, EnvError> {
-        Ok(rgb_vec4(
-            &env.irradiance_map(p.unwrap_or(1), &mut |_, _, _| {})?,
-        ))
+        Ok(rgb_vec4(&map(env, p.unwrap_or(1))?))
     }
     fn coefficients(&self, p: usize) -> Coefficients {
         Coefficients::Count(6 * p * p)

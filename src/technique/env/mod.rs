@@ -17,6 +17,7 @@ mod dct_auto;
 mod dct_paper;
 mod dct_plain;
 mod irradiance_map;
+pub use irradiance_map::make_on;
 mod monte_carlo;
 mod reference;
 mod reference_source;

@@ -1,0 +1,85 @@
+//! `render`'s precomputes of a new map on the GPU (`--precompute`;
+//! docs/math.md sections 5.7, 7.1 and 14.2.1).
+
+use super::{Prepared, RenderArgs, prepare};
+use anyhow::Result;
+use closedlight::env::prefilter_plan::gpu_rule_holds;
+use closedlight::gpu::{Gpu, GpuOptions};
+use closedlight::render::env_compute::EnvCompute;
+
+/// [`prepare`], with a new map's precomputes on the GPU as `--precompute`
+/// says (docs/math.md sections 7.1 and 14.2.1), and the device: made only
+/// once the arguments and the scene have been read (or where a map needs
+/// it), so that their errors come first; the compute pipelines only where
+/// something must be made.
+pub(super) fn prepare_on(a: &RenderArgs) -> Result<(Prepared, std::sync::Arc<Gpu>)> {
+    let options = GpuOptions {
+        validation: a.validation,
+        ..Default::default()
+    };
+    let device = std::cell::OnceCell::new();
+    let device = || -> std::result::Result<&std::sync::Arc<Gpu>, String> {
+        device
+            .get_or_init(|| Gpu::new(&options).map_err(|e| e.to_string()))
+            .as_ref()
+            .map_err(Clone::clone)
+    };
+    let compute = std::cell::OnceCell::new();
+    let compute = || {
+        compute
+            .get_or_init(|| device().and_then(|g| EnvCompute::new(g).map_err(|e| e.to_string())))
+            .as_ref()
+            .map_err(Clone::clone)
+    };
+    let warn = |what: &str, e: String| {
+        eprintln!("closedlight: warning: the GPU's {what} failed ({e}); made on the CPU");
+    };
+    // No device ends the load (the render cannot go on); a pass that fails
+    // is made on the CPU.
+    let gather = |img: &closedlight::env::load::HdrImage, m: usize| {
+        device().map_err(closedlight::env::EnvError::Invalid)?;
+        Ok(compute()
+            .and_then(|c| c.cube_from_equirect(img, m).map_err(|e| e.to_string()))
+            .unwrap_or_else(|e| {
+                warn("resample", e);
+                None
+            })
+            .map(|(cube, _)| cube))
+    };
+    let mode = a.precompute.as_str();
+    let p = prepare(
+        a,
+        (mode != "cpu").then_some(&gather as closedlight::env::Gather),
+    )?;
+    let gpu = device().map_err(|e| anyhow::anyhow!(e))?.clone();
+    let bake = mode == "gpu" || (mode == "auto" && !gpu.cpu_device);
+    if let (true, Some(env), Some(method)) = (bake, &p.env, p.settings.env_phong_method)
+        && gpu_rule_holds(env.cube.size)
+        && let Err(e) = closedlight::technique::env_phong::bake_on(env, method, &|cube, r| {
+            let c = compute().map_err(closedlight::env::EnvError::Invalid)?;
+            c.prefilter(cube, r)
+                .map(|(data, _)| data)
+                .map_err(|e| closedlight::env::EnvError::Invalid(e.to_string()))
+        })
+    {
+        warn("glossy prefilter", e.to_string());
+    }
+    // The irradiance cube by the GPU's direct sum where asked (`gpu`):
+    // lavapipe's is slower than the CPU's exact sum, so `auto` leaves it
+    // to a GPU.
+    if let (true, Some(env), Some(method)) = (bake, &p.env, p.settings.env_method)
+        && let Err(e) = closedlight::technique::env::make_on(env, method, &|cube, r| {
+            let c = compute().map_err(closedlight::env::EnvError::Invalid)?;
+            match c.irradiance_map(cube, r) {
+                Ok(Some((data, _))) => Ok(data),
+                Ok(None) => Err(closedlight::env::EnvError::Invalid(format!(
+                    "an irradiance cube of {r} is more than a dispatch holds"
+                ))),
+                Err(e) => Err(closedlight::env::EnvError::Invalid(e.to_string())),
+            }
+        })
+    {
+        warn("irradiance cube", e.to_string());
+    }
+    Ok((p, gpu))
+}
