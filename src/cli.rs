@@ -85,11 +85,13 @@ pub struct RenderArgs {
     /// `env-phong-prefiltered` there unless the device is the CPU
     /// (lavapipe, where the CPU's bake is the faster), `gpu` both on the
     /// GPU, `cpu` neither (the flux-exact cube and the CPU's bake, what
-    /// `eval`, `view` and the references use). `env-irradiance-map:R`'s
-    /// cube is made on the GPU by direct sum (section 5.7, within 1.7e-4 of
-    /// the exact one, kept in memory only) under the same rule. Each
-    /// route's data is cached apart, and a map's flux-exact cube, once
-    /// cached, is used by every route. The CPU makes what the GPU's passes do not take: cubes below
+    /// `eval`, `view` and the references use). With `gpu`,
+    /// `env-irradiance-map:R`'s cube is made on the GPU by direct sum
+    /// (section 5.7; 1.7e-4 of the RMS texel below the exact one on the
+    /// forest), kept in memory only and so made again every run; `auto`
+    /// and `cpu` take the exact cube, cached. Each route's data is cached
+    /// apart, and a map's flux-exact cube, once cached, is used by every
+    /// route. The CPU makes what the GPU's passes do not take: cubes below
     /// 57 a side for the bake (its Gauss rule), cubes over 836 a side and
     /// maps over the device's largest storage buffer for the cube, and on
     /// lavapipe (its loop limit, section 14.2.1) maps not 2:1 or wider than

@@ -64,10 +64,11 @@ pub(super) fn prepare_on(a: &RenderArgs) -> Result<(Prepared, std::sync::Arc<Gpu
     {
         warn("glossy prefilter", e.to_string());
     }
-    // The irradiance cube by the GPU's direct sum where asked (`gpu`):
-    // lavapipe's is slower than the CPU's exact sum, so `auto` leaves it
-    // to a GPU.
-    if let (true, Some(env), Some(method)) = (bake, &p.env, p.settings.env_method)
+    // The irradiance cube by the GPU's direct sum where asked (`gpu`
+    // only): it is kept in memory, so made again every run, while `auto`
+    // reads the exact cube from the disk cache after the first (and
+    // lavapipe's direct sum is slower than the CPU's exact one).
+    if let (true, Some(env), Some(method)) = (mode == "gpu", &p.env, p.settings.env_method)
         && let Err(e) = closedlight::technique::env::make_on(env, method, &|cube, r| {
             let c = compute().map_err(closedlight::env::EnvError::Invalid)?;
             match c.irradiance_map(cube, r) {

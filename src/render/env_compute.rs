@@ -129,11 +129,16 @@ impl EnvCompute {
     /// (`crate::env::irradiance_direct`'s route in f32: every source
     /// texel's exact vector moment against each output texel's centre),
     /// and the GPU time of its dispatches. `None` where one dispatch's
-    /// 65535 workgroups do not hold the output texels (`r` above 836).
+    /// 65535 workgroups do not hold the output texels (`r` above 836), or
+    /// the source texels (32 bytes each) are over the device's
+    /// `maxStorageBufferRange`.
     pub fn irradiance_map(&self, cube: &Cubemap, r: usize) -> Result<Option<Made>, GpuError> {
         use crate::env::irradiance_direct::irradiance_chunks;
         let count = 6 * r * r;
-        if count.div_ceil(WORKGROUP as usize) > 65535 {
+        let input_bytes = (cube.texels.len() * 32) as u64;
+        if count.div_ceil(WORKGROUP as usize) > 65535
+            || input_bytes > self.gpu.max_storage_buffer_range
+        {
             return Ok(None);
         }
         let gpu = &self.gpu;

@@ -15,8 +15,10 @@ fn gpu_key(r: usize) -> String {
 }
 
 /// The irradiance cube of `env-irradiance-map:R`: the GPU's direct sum
-/// where [`make_on`] made it for this map (within 1.7e-4 of the RMS texel
-/// below the exact sum; docs/math.md section 5.7), else the exact one.
+/// where [`make_on`] made it for this map (below the exact sum; 1.7e-4 of
+/// the RMS texel on the forest, docs/math.md section 5.7), else the exact
+/// one. `prepare_at` (a budget's measurement) reads the exact one: no
+/// budget takes a map that `make_on` made.
 fn map(env: &Environment, r: usize) -> Result<std::sync::Arc<Vec<[f64; 3]>>, EnvError> {
     match env.derived_made(&gpu_key(r)) {
         Some(v) => Ok(v),
@@ -30,11 +32,19 @@ pub type Make<'a> =
 
 /// Makes the irradiance cube of `method`, if it is `env-irradiance-map:R`,
 /// for `env` by `make` (`render --precompute gpu`), kept in memory only:
-/// the disk cache holds the exact cube. Whether it made one.
+/// the disk cache holds the exact cube. Whether the map now has one
+/// (made here or before); an `R` outside `1..=MAX_IRRADIANCE_SIZE` is an
+/// error, as for the exact cube.
 pub fn make_on(env: &Environment, method: EnvMethod, make: Make) -> Result<bool, EnvError> {
     let EnvMethod::IrradianceMap(r) = method else {
         return Ok(false);
     };
+    if r == 0 || r > crate::env::MAX_IRRADIANCE_SIZE {
+        return Err(EnvError::Invalid(format!(
+            "an irradiance map of {r} a side is outside 1..={}",
+            crate::env::MAX_IRRADIANCE_SIZE
+        )));
+    }
     env.derived(&gpu_key(r), None, |cube| make(cube, r))
         .map(|_| true)
 }
