@@ -111,55 +111,49 @@ const int AUTO_POINT = 3;
 
 // E / I by the point form, the paper's mean-distance model or exactly,
 // whichever is cheapest within eps where the pixel chooses; by the form
-// the frame chose where it did. The bounds sit inside the per-pixel
-// branch (naga lowers && to both operands), and each form has one call
-// site.
+// the frame chose where it did. The exact form computes its own height, so
+// the centre and height are taken only for the others; the bounds sit
+// inside the per-pixel branch (naga lowers && to both operands), and each
+// form has one call site.
 float lambert_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, float eps, int choice) {
     int form = choice & 3;
-    vec3 c = centre_from(corner, e1, e2, p);
-    float h = light_height(corner, e1, e2, p);
-    if (!(h > 0.0)) {
-        return 0.0;
-    }
-    if (form == AUTO_PER_PIXEL) {
-        if (point_bound(c, h, e1, e2, n) <= eps) {
-            form = AUTO_POINT;
-        } else if (lambert_paper_bound(c, h, e1, e2) <= eps) {
-            form = AUTO_PAPER;
-        } else {
-            form = AUTO_EXACT;
+    if (form != AUTO_EXACT) {
+        vec3 c = centre_from(corner, e1, e2, p);
+        float h = light_height(corner, e1, e2, p);
+        if (!(h > 0.0)) {
+            return 0.0;
+        }
+        if (form == AUTO_PER_PIXEL) {
+            if (point_bound(c, h, e1, e2, n) <= eps) {
+                form = AUTO_POINT;
+            } else if (lambert_paper_bound(c, h, e1, e2) <= eps) {
+                form = AUTO_PAPER;
+            }
+        }
+        if (form == AUTO_POINT) {
+            float d2 = dot(c, c);
+            return h * max(dot(n, c), 0.0) / (d2 * d2);
+        }
+        if (form == AUTO_PAPER) {
+            return lambert_paper_at(c, h, e1, e2, n, true);
         }
     }
-    float e;
-    if (form == AUTO_POINT) {
-        float d2 = dot(c, c);
-        e = h * max(dot(n, c), 0.0) / (d2 * d2);
-    } else if (form == AUTO_PAPER) {
-        e = lambert_paper_at(c, h, e1, e2, n, true);
-    } else {
-        e = lambert_exact(corner, e1, e2, p, n);
-    }
-    return e;
+    return lambert_exact(corner, e1, e2, p, n);
 }
 
 // S / I by the point form within eps where the pixel chooses, else
 // exactly (a frame never chooses the point form for a whole light).
 float phong_auto(vec3 corner, vec3 e1, vec3 e2, vec3 p, vec3 n, vec3 r, int s, float eps, int choice) {
-    int form = (choice >> 2) & 3;
-    vec3 c = centre_from(corner, e1, e2, p);
-    float h = light_height(corner, e1, e2, p);
-    if (!(h > 0.0)) {
-        return 0.0;
+    if (((choice >> 2) & 3) == AUTO_PER_PIXEL) {
+        vec3 c = centre_from(corner, e1, e2, p);
+        float h = light_height(corner, e1, e2, p);
+        if (!(h > 0.0)) {
+            return 0.0;
+        }
+        if (phong_point_bound(c, h, e1, e2, n, r, s) <= eps) {
+            float d = length(c);
+            return h / (d * d * d) * powi_(max(dot(r, c) / d, 0.0), s);
+        }
     }
-    if (form == AUTO_PER_PIXEL) {
-        form = phong_point_bound(c, h, e1, e2, n, r, s) <= eps ? AUTO_POINT : AUTO_EXACT;
-    }
-    float lobe;
-    if (form == AUTO_POINT) {
-        float d = length(c);
-        lobe = h / (d * d * d) * powi_(max(dot(r, c) / d, 0.0), s);
-    } else {
-        lobe = phong_exact(corner, e1, e2, p, n, r, s);
-    }
-    return lobe;
+    return phong_exact(corner, e1, e2, p, n, r, s);
 }

@@ -67,54 +67,37 @@ pub struct EnvCompute {
 
 impl EnvCompute {
     pub fn new(gpu: &Arc<Gpu>) -> Result<EnvCompute, GpuError> {
-        let stage = vk::ShaderStageFlags::COMPUTE;
-        let sh_project = Pipeline::compute(
-            gpu,
-            "sh project",
-            &spirv_words(SH_PROJECT_COMP),
-            &stage_set_layout(
-                ShProjectBinding::ALL.map(|b| (b.binding(), b.kind())),
-                stage,
-            ),
-            4,
-        )?;
-        let sh_reduce = Pipeline::compute(
-            gpu,
-            "sh reduce",
-            &spirv_words(SH_REDUCE_COMP),
-            &stage_set_layout(ShReduceBinding::ALL.map(|b| (b.binding(), b.kind())), stage),
-            4,
-        )?;
-        let cube_from_equirect = Pipeline::compute(
-            gpu,
+        // One compute pipeline: its name, SPIR-V, binding enum (from
+        // shaders/layout.txt) and push-constant bytes.
+        macro_rules! pipeline {
+            ($name:expr, $spv:expr, $bindings:ty, $push:expr) => {
+                Pipeline::compute(
+                    gpu,
+                    $name,
+                    &spirv_words($spv),
+                    &stage_set_layout(
+                        <$bindings>::ALL.map(|b| (b.binding(), b.kind())),
+                        vk::ShaderStageFlags::COMPUTE,
+                    ),
+                    $push,
+                )?
+            };
+        }
+        let sh_project = pipeline!("sh project", SH_PROJECT_COMP, ShProjectBinding, 4);
+        let sh_reduce = pipeline!("sh reduce", SH_REDUCE_COMP, ShReduceBinding, 4);
+        let cube_from_equirect = pipeline!(
             "cube from equirect",
-            &spirv_words(CUBE_FROM_EQUIRECT_COMP),
-            &stage_set_layout(
-                CubeFromEquirectBinding::ALL.map(|b| (b.binding(), b.kind())),
-                stage,
-            ),
-            16,
-        )?;
-        let prefilter = Pipeline::compute(
-            gpu,
-            "prefilter",
-            &spirv_words(PREFILTER_COMP),
-            &stage_set_layout(
-                PrefilterBinding::ALL.map(|b| (b.binding(), b.kind())),
-                stage,
-            ),
-            40,
-        )?;
-        let irradiance_map = Pipeline::compute(
-            gpu,
+            CUBE_FROM_EQUIRECT_COMP,
+            CubeFromEquirectBinding,
+            16
+        );
+        let prefilter = pipeline!("prefilter", PREFILTER_COMP, PrefilterBinding, 40);
+        let irradiance_map = pipeline!(
             "irradiance map",
-            &spirv_words(IRRADIANCE_MAP_COMP),
-            &stage_set_layout(
-                IrradianceMapBinding::ALL.map(|b| (b.binding(), b.kind())),
-                stage,
-            ),
-            16,
-        )?;
+            IRRADIANCE_MAP_COMP,
+            IrradianceMapBinding,
+            16
+        );
         Ok(EnvCompute {
             gpu: gpu.clone(),
             sh_project,
