@@ -152,17 +152,26 @@ void main() {
     // no pixel runs code for another: lavapipe runs both sides of every
     // branch, even one the whole draw agrees on), then each as its record
     // says.
+    // A loop the frame leaves empty is not compiled (AREA_LOOPS, a bit a
+    // loop; the preprocessor has no % or &): lavapipe runs an empty loop's
+    // body once, every lane masked off.
     uint exact_end = frame.area_forms.x;
     uint paper_end = exact_end + frame.area_forms.y;
+#if AREA_LOOPS == 1 || AREA_LOOPS == 3 || AREA_LOOPS == 5 || AREA_LOOPS == 7
     for (uint li = 0u; li < exact_end; li++) {
         accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), AUTO_EXACT, p, n, ng, r, spec, px, e_area, s_area);
     }
+#endif
+#if AREA_LOOPS == 2 || AREA_LOOPS == 3 || AREA_LOOPS == 6 || AREA_LOOPS == 7
     for (uint li = exact_end; li < paper_end; li++) {
         accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), AUTO_PAPER, p, n, ng, r, spec, px, e_area, s_area);
     }
+#endif
+#if AREA_LOOPS >= 4
     for (uint li = paper_end; li < area_count; li++) {
         accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), -1, p, n, ng, r, spec, px, e_area, s_area);
     }
+#endif
 #else
     for (uint li = 0u; li < area_count; li++) {
         accumulate_area(int(li) * AREA_LIGHT_VEC4S, int(li), 0, p, n, ng, r, spec, px, e_area, s_area);

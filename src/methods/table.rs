@@ -273,6 +273,11 @@ pub const FRAME_DEFINES: &[FrameDefine] = &[
         values: SWITCH,
     },
     FrameDefine {
+        name: "AREA_LOOPS",
+        meaning: "which of an area budget's three light loops the lighting pass has (bit 0: exact at every pixel, 1: the paper's model at every pixel, 2: each light as its record says): lavapipe runs an empty loop's body once, masked off",
+        values: &[1, 2, 4, 7],
+    },
+    FrameDefine {
         name: "DENOISE",
         meaning: "the lighting pass writes the ray-traced shadows' terms with and without their ratios, for the denoiser",
         values: SWITCH,

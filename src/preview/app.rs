@@ -188,6 +188,7 @@ impl App {
         if self.record_frames {
             self.records.push(super::FrameRecord {
                 timings: frame.timings,
+                frame_ms: None,
                 width: settings.width,
                 height: settings.height,
                 samples: settings.accumulate.map_or(1, |k| k + 1),
@@ -207,6 +208,13 @@ impl App {
             });
         }
         let now = std::time::Instant::now();
+        let frame_ms = self
+            .frame_clock
+            .back()
+            .map(|then| now.duration_since(*then).as_secs_f64() * 1e3);
+        if let Some(r) = self.records.last_mut().filter(|_| self.record_frames) {
+            r.frame_ms = frame_ms;
+        }
         self.frame_clock.push_back(now);
         while self.frame_clock.len() > 30 {
             self.frame_clock.pop_front();

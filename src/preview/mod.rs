@@ -82,6 +82,11 @@ pub struct PreviewStats {
 pub struct FrameRecord {
     /// The GPU time of each pass (timestamps), where the device has them.
     pub timings: Option<closedlight::render::Timings>,
+    /// Wall-clock ms from the end of the frame before to the end of this
+    /// one (`None` for the first): the passes, and what the budget counts
+    /// as the frame's overhead (recording, the overlay, the copy into the
+    /// window and the present).
+    pub frame_ms: Option<f64>,
     pub width: u32,
     pub height: u32,
     /// The samples a pixel its image averages (1 while the view moves).

@@ -287,6 +287,18 @@ pub fn order_by_form(words: &[f32]) -> (Vec<usize>, [u32; 2]) {
     (order, [count(0), count(1)])
 }
 
+/// The lighting pass's `AREA_LOOPS` for a frame whose first two loops
+/// take `forms` of its `lights` ([`order_by_form`]): a bit for each loop
+/// that has a light (exact, the paper's model, as each record says).
+pub fn area_loops(forms: [u32; 2], lights: usize) -> u32 {
+    let rest = lights as u32 - forms[0] - forms[1];
+    [forms[0], forms[1], rest]
+        .iter()
+        .enumerate()
+        .map(|(bit, &n)| ((n > 0) as u32) << bit)
+        .sum()
+}
+
 /// The shaded lights in the lighting pass's loop order ([`order_by_form`]),
 /// each with its record's (word, shadow slot): the shadow casters stay in
 /// the shaded order, which each record names as its slot.
@@ -467,4 +479,31 @@ fn check_frame(
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::technique::area::choice::LightChoice;
+
+    #[test]
+    fn loops_take_the_lights_by_form_and_compile_only_those_with_a_light() {
+        let (exact, paper, mixed) = (
+            LightChoice::EXACT.word(),
+            LightChoice::PAPER_E.word(),
+            LightChoice::PER_PIXEL.word(),
+        );
+        // Exact first, then the paper's model, then the rest, stably.
+        let (order, forms) = super::order_by_form(&[mixed, exact, paper, exact]);
+        assert_eq!((order, forms), (vec![1, 3, 2, 0], [2, 1]));
+        assert_eq!(super::area_loops(forms, 4), 0b111);
+        // A frame of exact lights has the first loop alone; of the
+        // paper's model the second; none, no loop.
+        let (_, forms) = super::order_by_form(&[exact, exact]);
+        assert_eq!(super::area_loops(forms, 2), 0b001);
+        let (_, forms) = super::order_by_form(&[paper]);
+        assert_eq!(super::area_loops(forms, 1), 0b010);
+        let (_, forms) = super::order_by_form(&[mixed, paper]);
+        assert_eq!(super::area_loops(forms, 2), 0b110);
+        assert_eq!(super::area_loops([0, 0], 0), 0);
+    }
 }

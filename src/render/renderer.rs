@@ -328,7 +328,6 @@ impl Renderer {
             variant.fused_tonemap = !s.readback.hdr && !variant.denoise;
         }
         super::check_frame(scene, s, variant, (&self.gpu.device_name, env.is_some()))?;
-        self.lighting_pipeline(variant)?;
         let gbuffer_variant = gbuffer_variant(scene, variant);
         self.gbuffer_pipeline(gbuffer_variant)?;
         let gpu = self.gpu.clone();
@@ -382,6 +381,12 @@ impl Renderer {
         let shaded = super::shaded_lights(&scene.lights, bounds, s.omit.light_culling);
         let (lights, records, area_forms) =
             super::in_loop_order(s, &shaded, bounds, !gpu.cpu_device);
+        if s.area_method
+            .is_some_and(|m| m.technique().chooses_per_light())
+        {
+            variant.area_loops = super::area_loops(area_forms, lights.len());
+        }
+        self.lighting_pipeline(variant)?;
         self.write_env(env, s, variant, &lights)?;
         let baseline = s
             .area_method

@@ -64,6 +64,15 @@ pub struct Variant {
     /// (`DENOISE`; ray-traced shadows with [`RenderSettings::denoise`]
     /// on), its image into the denoiser's input instead of the HDR target.
     pub denoise: bool,
+    /// Which of an area budget's three light loops the lighting pass has
+    /// (`AREA_LOOPS`: bit 0 the lights exact at every pixel, 1 those by the
+    /// paper's model, 2 those each pixel or record decides; docs/math.md
+    /// section 15.1). Set per frame from the lights' choices
+    /// ([`super::in_loop_order`]), so that a frame compiles no loop it
+    /// leaves empty: lavapipe runs an empty loop's body once with every
+    /// lane masked off, which cost a two-light frame 1.6x its exact
+    /// method's lighting pass. 0 for every other method.
+    pub area_loops: u32,
     /// The lighting pass blends into the HDR image's running mean
     /// ([`RenderSettings::accumulate`]; pipeline state only, no define).
     pub accumulate: bool,
@@ -136,6 +145,7 @@ impl Variant {
             accumulate: s.accumulate.is_some(),
             aov: s.readback.gbuffer,
             denoise: false,
+            area_loops: 0,
             probe: false,
         };
         if let (Some(m), Some(env)) = (s.env_method, env) {
@@ -200,6 +210,7 @@ impl Variant {
             "FUSED_TONEMAP" => self.fused_tonemap as u32,
             "AOV" => self.aov as u32,
             "DENOISE" => self.denoise as u32,
+            "AREA_LOOPS" => self.area_loops,
             _ => return None,
         })
     }
