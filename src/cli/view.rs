@@ -70,6 +70,15 @@ pub struct ViewArgs {
     /// frame at the window's size.
     #[arg(long, value_name = "F", default_value_t = 30.0)]
     pub target_fps: f64,
+    /// The motion tier: the error level a moving frame may take, 0 or 1e-1 .. 1e-6. While
+    /// the camera, the scene or the map moves, an exact area method (or a tighter budget) is
+    /// shaded by its family's budget at this level (lambert-auto:EPS, phong-auto:EPS: within
+    /// EPS of the exact method by their bounds; on a CPU device a light takes a cheaper form
+    /// only where its bound holds over the whole view) and rt:N shadows by one ray; the
+    /// still view keeps the methods given (docs/rendering.md, "The preview's frame
+    /// budget"). 0, or --target-fps 0: moving frames keep them too.
+    #[arg(long, value_name = "EPS", default_value = closedlight::render::budget::MOTION_ERROR)]
+    pub motion_error: String,
     /// Enable the Vulkan validation layer; any message it reports ends the preview with an error.
     #[arg(long)]
     pub validation: bool,
@@ -151,6 +160,8 @@ pub fn view(v: &ViewArgs) -> Result<()> {
             v.orbit
         );
     }
+    let motion_p = closedlight::render::budget::parse_motion_error(&v.motion_error)
+        .map_err(|e| anyhow::anyhow!(e))?;
     let stats = crate::preview::run(
         p.scene,
         p.env,
@@ -161,6 +172,7 @@ pub fn view(v: &ViewArgs) -> Result<()> {
             orbit_degrees: v.orbit,
             env_spin: v.env_spin,
             target_fps: v.target_fps,
+            motion_p,
             keys: v.keys.clone(),
             key_frames: v.key_frames.clone(),
             record_frames: v.json,

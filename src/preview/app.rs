@@ -80,6 +80,12 @@ pub(super) struct App {
     pub still: Option<(String, u32)>,
     /// When the view last became still (its first accumulated frame).
     pub still_since: Option<std::time::Instant>,
+    /// The last frame's camera, reloads, map pair and turn: the motion
+    /// tier takes a frame only when these moved since the frame before
+    /// (not on the first frame, nor on a key's frame).
+    pub last_view: Option<String>,
+    /// Whether the latest frame rendered at the motion tier.
+    pub tiered: bool,
 }
 
 /// Frames the preview averages at most: past this the mean changes by
@@ -200,6 +206,11 @@ impl App {
                 denoise: settings.denoise.to_string(),
                 env_rotation_deg: settings.env_rotation_deg,
                 scale: settings.width as f64 / extent.width as f64,
+                tier: self
+                    .budget
+                    .motion_p
+                    .filter(|_| self.tiered)
+                    .map(|p| format!("1e-{p}")),
                 env_mix: self.cycle.as_ref().map(|c| c.at),
                 sky_hour: match self.scene.environment.as_ref().map(|e| &e.source) {
                     Some(closedlight::env::EnvSource::Sky(sky)) => Some(sky.hour),
@@ -282,9 +293,22 @@ impl App {
             1 => self.still_since = Some(std::time::Instant::now()),
             _ => {}
         }
+        let view = format!(
+            "{:?} {} {:?} {}",
+            self.scene.camera,
+            self.reloads,
+            self.cycle.as_ref().map(|c| c.at),
+            settings.env_rotation_deg
+        );
+        let view_moved = self.last_view.as_ref().is_some_and(|v| *v != view);
+        self.last_view = Some(view);
         if moving {
+            if view_moved {
+                settings = self.budget.moving(&settings);
+            }
             (settings.width, settings.height) = self.budget.size(extent.width, extent.height);
         }
+        self.tiered = settings.area_method != full.area_method || settings.shadows != full.shadows;
         if let Some(j) = k.checked_sub(1) {
             settings.accumulate = Some(j.min(MAX_ACCUMULATED));
             settings.seed = settings.seed.wrapping_add(j);

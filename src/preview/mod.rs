@@ -53,6 +53,8 @@ pub struct PreviewOptions {
     pub env_spin: f64,
     /// The frame rate moving frames aim at (0: every frame at the window's size).
     pub target_fps: f64,
+    /// The motion tier `1e-P` as `P` (`view --motion-error`; `None`: off).
+    pub motion_p: Option<usize>,
     /// Keys to play, one a frame from the second frame on.
     pub keys: Vec<String>,
     /// Write each presented frame to this folder.
@@ -103,6 +105,9 @@ pub struct FrameRecord {
     pub env_rotation_deg: f64,
     /// The fraction of the window's width it rendered at (the frame budget's).
     pub scale: f64,
+    /// The motion tier it rendered at (`1e-2`; `None` when still, off, or
+    /// where the tier changed none of its methods).
+    pub tier: Option<String>,
     /// The sky's hour, where the environment is a sky (`--sky`; `[`, `]` step it).
     pub sky_hour: Option<f64>,
     /// The cross-faded maps' pair and the second's weight (`--env-cycle`).
@@ -146,6 +151,7 @@ pub fn run(
         orbit_degrees,
         env_spin,
         target_fps,
+        motion_p,
         keys,
         key_frames,
         record_frames,
@@ -194,6 +200,8 @@ pub fn run(
         text: None,
         still: None,
         still_since: None,
+        last_view: None,
+        tiered: false,
         gpu,
         renderer,
         scene,
@@ -214,7 +222,8 @@ pub fn run(
         orbit_degrees,
         env_spin,
         spun_at: None,
-        budget: closedlight::render::budget::FrameBudget::new(target_fps),
+        budget: closedlight::render::budget::FrameBudget::new(target_fps)
+            .with_motion_tier(motion_p),
         started: None,
         seconds: 0.0,
         state: None,

@@ -162,18 +162,22 @@ pub(super) fn write_presented(
 }
 
 /// The overlay's line on the frame budget: the size rendered against the
-/// window's, and the rate aimed at (none without a budget).
+/// window's, the rate aimed at and the motion tier (none without a
+/// budget, which turns the tier off too).
 pub(super) fn budget_line(
     budget: &closedlight::render::budget::FrameBudget,
     (w, h): (u32, u32),
     extent: ash::vk::Extent2D,
 ) -> Option<String> {
     let budget_ms = budget.pass_budget_ms()?;
+    let tier = budget
+        .motion_p
+        .map_or("no tier".to_string(), |p| format!("tier 1e-{p}"));
     Some(format!(
-        "target {:.0} fps ({budget_ms:.1} ms of passes): {w}x{h} of {}x{} (scale {:.2} moving)",
+        "target {:.0} fps ({budget_ms:.1} ms of passes): {w}x{h} of {}x{} (moving: scale {:.2}, {tier})",
         budget.target_fps,
         extent.width,
         extent.height,
-        budget.scale()
+        budget.scale(),
     ))
 }

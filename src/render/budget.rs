@@ -12,6 +12,45 @@
 //! budget over that cost; measured frames correct what the model misses
 //! (the shadow pass, fixed costs).
 
+use super::RenderSettings;
+
+/// The motion tier's default error level, as `view --motion-error` spells it.
+pub const MOTION_ERROR: &str = "1e-2";
+
+/// `view --motion-error`: `0` (no tier: a moving frame keeps the still
+/// frame's methods) or `1e-P`, `P` in 1 ..= 6 (the area budgets' levels),
+/// returned as `P`.
+pub fn parse_motion_error(s: &str) -> Result<Option<usize>, String> {
+    let bad = || format!("--motion-error must be 0 or a power of ten 1e-1 .. 1e-6, got {s:?}");
+    let x: f64 = s.trim().parse().map_err(|_| bad())?;
+    if x == 0.0 {
+        return Ok(None);
+    }
+    let p = -x.log10().round();
+    if !(1.0..=6.0).contains(&p) || (x / 10f64.powf(-p) - 1.0).abs() > 1e-9 {
+        return Err(bad());
+    }
+    Ok(Some(p as usize))
+}
+
+/// A moving frame's settings at the motion tier `1e-p` (`view
+/// --motion-error`; docs/rendering.md, "The preview's frame budget"): the
+/// area method by its family's error budget at `1e-p`
+/// ([`crate::technique::AreaMethod::within`]: each light by the cheapest
+/// form whose bound holds over the whole view, so a frame is within `1e-p`
+/// of the exact method's by the budgets' measure), and ray-traced shadows
+/// at one ray ([`crate::technique::shadows::Shadows::for_motion`]). The
+/// environment's methods are kept: a budgeted one (`env-auto:EPS`) is
+/// measured on the map at its own level, and the defaults are already the
+/// cheapest per pixel.
+pub fn motion_settings(s: &RenderSettings, p: usize) -> RenderSettings {
+    RenderSettings {
+        area_method: s.area_method.map(|m| m.within(p)),
+        shadows: s.shadows.for_motion(),
+        ..s.clone()
+    }
+}
+
 /// The smallest fraction of the window's width and height a moving frame
 /// renders at: below it the picture is too coarse to steer by.
 pub const MIN_SCALE: f64 = 0.25;
@@ -33,6 +72,9 @@ pub const SMOOTHING: f64 = 0.25;
 pub struct FrameBudget {
     /// Frames a second (0: no budget, every frame at the window's size).
     pub target_fps: f64,
+    /// The motion tier, `1e-P` as `P` (`None`: a moving frame keeps the
+    /// still frame's methods).
+    pub motion_p: Option<usize>,
     scale: f64,
     /// The smoothed passes' time of a full-size frame, ms.
     cost: Option<f64>,
@@ -42,8 +84,27 @@ impl FrameBudget {
     pub fn new(target_fps: f64) -> Self {
         FrameBudget {
             target_fps,
+            motion_p: None,
             scale: 1.0,
             cost: None,
+        }
+    }
+
+    /// With the motion tier `1e-p` ([`motion_settings`]).
+    pub fn with_motion_tier(self, p: Option<usize>) -> Self {
+        FrameBudget {
+            motion_p: p,
+            ..self
+        }
+    }
+
+    /// A moving frame's settings: the still frame's at the motion tier
+    /// (the size is the caller's, [`FrameBudget::size`]); the still
+    /// frame's without a budget (`--target-fps 0` turns both off).
+    pub fn moving(&self, s: &RenderSettings) -> RenderSettings {
+        match self.motion_p {
+            Some(p) if self.target_fps > 0.0 => motion_settings(s, p),
+            _ => s.clone(),
         }
     }
 
@@ -92,6 +153,50 @@ impl FrameBudget {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_motion_tier_loosens_the_area_budget_and_the_rays_alone() {
+        // What each method becomes is its technique's (AreaMethod::within,
+        // Shadows::for_motion, tested there); the tier takes both and
+        // keeps the rest of the still frame's settings.
+        let still = RenderSettings {
+            area_method: crate::technique::AreaMethod::parse_frame(crate::methods::defaults::AREA)
+                .unwrap(),
+            shadows: crate::technique::shadows::Shadows::parse_frame(
+                crate::methods::defaults::RENDER_SHADOWS,
+            )
+            .unwrap(),
+            ..RenderSettings::default()
+        };
+        let moving = motion_settings(&still, 2);
+        assert_eq!(moving.area_method, still.area_method.map(|m| m.within(2)));
+        assert_ne!(
+            moving.area_method, still.area_method,
+            "the default is exact"
+        );
+        assert_eq!(moving.shadows, still.shadows.for_motion());
+        assert_ne!(moving.shadows, still.shadows, "rt:4 takes one ray");
+        assert_eq!(
+            (moving.env_method, moving.seed),
+            (still.env_method, still.seed)
+        );
+        // Off without a frame budget, and with --motion-error 0.
+        let budget = |fps, p| {
+            FrameBudget::new(fps)
+                .with_motion_tier(p)
+                .moving(&still)
+                .area_method
+        };
+        assert_eq!(budget(30.0, Some(2)), moving.area_method);
+        assert_eq!(budget(0.0, Some(2)), still.area_method);
+        assert_eq!(budget(30.0, None), still.area_method);
+        assert_eq!(parse_motion_error("1e-2"), Ok(Some(2)));
+        assert_eq!(parse_motion_error("0.001"), Ok(Some(3)));
+        assert_eq!(parse_motion_error("0"), Ok(None));
+        for bad in ["2e-2", "1", "1e-7", "-1e-2", "NaN", "x"] {
+            assert!(parse_motion_error(bad).is_err(), "{bad}");
+        }
+    }
 
     /// A device whose passes take `full` ms at the window's size, with a
     /// repeating noise of `noise` (fractions), `frames` moving frames:

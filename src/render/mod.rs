@@ -289,8 +289,15 @@ pub fn order_by_form(words: &[f32]) -> (Vec<usize>, [u32; 2]) {
 
 /// The lighting pass's `AREA_LOOPS` for a frame whose first two loops
 /// take `forms` of its `lights` ([`order_by_form`]): a bit for each loop
-/// that has a light (exact, the paper's model, as each record says).
-pub fn area_loops(forms: [u32; 2], lights: usize) -> u32 {
+/// that has a light (exact, the paper's model, as each record says); 0
+/// where the area method does not choose per light (it has one loop).
+pub fn area_loops(s: &RenderSettings, forms: [u32; 2], lights: usize) -> u32 {
+    if !s
+        .area_method
+        .is_some_and(|m| m.technique().chooses_per_light())
+    {
+        return 0;
+    }
     let rest = lights as u32 - forms[0] - forms[1];
     [forms[0], forms[1], rest]
         .iter()
@@ -493,17 +500,29 @@ mod tests {
             LightChoice::PER_PIXEL.word(),
         );
         // Exact first, then the paper's model, then the rest, stably.
+        // The default (exact) method, and its budget at 1e-2.
+        let exact_method = super::RenderSettings {
+            area_method: crate::technique::AreaMethod::parse_frame(crate::methods::defaults::AREA)
+                .unwrap(),
+            ..Default::default()
+        };
+        let auto = super::RenderSettings {
+            area_method: exact_method.area_method.map(|m| m.within(2)),
+            ..Default::default()
+        };
         let (order, forms) = super::order_by_form(&[mixed, exact, paper, exact]);
         assert_eq!((order, forms), (vec![1, 3, 2, 0], [2, 1]));
-        assert_eq!(super::area_loops(forms, 4), 0b111);
+        assert_eq!(super::area_loops(&auto, forms, 4), 0b111);
         // A frame of exact lights has the first loop alone; of the
         // paper's model the second; none, no loop.
         let (_, forms) = super::order_by_form(&[exact, exact]);
-        assert_eq!(super::area_loops(forms, 2), 0b001);
+        assert_eq!(super::area_loops(&auto, forms, 2), 0b001);
         let (_, forms) = super::order_by_form(&[paper]);
-        assert_eq!(super::area_loops(forms, 1), 0b010);
+        assert_eq!(super::area_loops(&auto, forms, 1), 0b010);
         let (_, forms) = super::order_by_form(&[mixed, paper]);
-        assert_eq!(super::area_loops(forms, 2), 0b110);
-        assert_eq!(super::area_loops([0, 0], 0), 0);
+        assert_eq!(super::area_loops(&auto, forms, 2), 0b110);
+        assert_eq!(super::area_loops(&auto, [0, 0], 0), 0);
+        // A method with one loop: none of the three.
+        assert_eq!(super::area_loops(&exact_method, [2, 0], 2), 0);
     }
 }

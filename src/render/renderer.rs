@@ -381,11 +381,7 @@ impl Renderer {
         let shaded = super::shaded_lights(&scene.lights, bounds, s.omit.light_culling);
         let (lights, records, area_forms) =
             super::in_loop_order(s, &shaded, bounds, !gpu.cpu_device);
-        if s.area_method
-            .is_some_and(|m| m.technique().chooses_per_light())
-        {
-            variant.area_loops = super::area_loops(area_forms, lights.len());
-        }
+        variant.area_loops = super::area_loops(s, area_forms, lights.len());
         self.lighting_pipeline(variant)?;
         self.write_env(env, s, variant, &lights)?;
         let baseline = s

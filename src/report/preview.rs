@@ -3,13 +3,17 @@
 //! `view`'s default methods, offscreen, in a `W x H` window:
 //!
 //! - moving: frames rendered as `view --target-fps F` renders them while
-//!   the view moves (one sample at pixel centres, at the size
+//!   the view moves (one sample at pixel centres, at `view`'s motion tier
+//!   [`MOTION_ERROR`], at the size
 //!   [`FrameBudget`] chooses from the GPU time of the frame before), until
 //!   the size settles; their passes' GPU time, and their error against the
 //!   converged still picture: the moving frame stretched to the window as
 //!   the preview's blit stretches it (bilinear, edges clamped) against the
 //!   mean of [`STILL_SAMPLES`] still samples, the relative RMS of
 //!   luminance over the pixels a surface covers;
+//! - the tier alone: a full-size frame at the motion tier, its passes'
+//!   time against the still frame's and its error against that frame
+//!   (one sample each at pixel centres, so the difference is the tier's);
 //! - still: the wall time of 4 (`render`'s default) and
 //!   [`STILL_SAMPLES`] accumulated samples at the window's size, and the
 //!   error of 1 and 4 samples against [`STILL_SAMPLES`] (how far from
@@ -20,7 +24,7 @@
 
 use super::ReportError;
 use crate::env::cache::Cache;
-use crate::render::budget::FrameBudget;
+use crate::render::budget::{FrameBudget, MOTION_ERROR, motion_settings, parse_motion_error};
 use crate::render::{
     Accumulation, Frame, PixelFilter, RenderSettings, Shadows, render_accumulated,
 };
@@ -109,6 +113,11 @@ pub fn preview_table(
 ) -> Result<(), ReportError> {
     let (gpu, mut renderer) = crate::report::device(validation)?;
     let base = view_defaults(size);
+    let tier_p = parse_motion_error(MOTION_ERROR)
+        .ok()
+        .flatten()
+        .expect("the default tier parses");
+    let tier = motion_settings(&base, tier_p);
     if !json {
         writeln!(
             out,
@@ -117,9 +126,9 @@ pub fn preview_table(
         )?;
         writeln!(
             out,
-            "| scene | moving size | moving passes (ms) | moving error | full-size frame (ms) | 4 still samples (s) | {STILL_SAMPLES} still samples (s) | error after 1 | after 4 |"
+            "| scene | moving size | moving passes (ms) | moving error | full-size frame (ms) | tier {MOTION_ERROR} full size (ms) | tier's error | 4 still samples (s) | {STILL_SAMPLES} still samples (s) | error after 1 | after 4 |"
         )?;
-        writeln!(out, "|---|---|---|---|---|---|---|---|---|")?;
+        writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|")?;
     }
     for (name, scene) in super::default_scenes()? {
         let env = match &scene.environment {
@@ -137,17 +146,27 @@ pub fn preview_table(
         };
         // Warm: the variants compiled, the map's data made.
         let first = renderer.render(&scene, env, &base)?;
-        let full_ms = renderer
-            .render(&scene, env, &base)?
-            .timings
-            .map_or(f64::NAN, |t| t.total_ms);
+        let ms = |f: &Frame| f.timings.map_or(f64::NAN, |t| t.total_ms);
+        // Interleaved, two each: the tier's cost against the still frame's.
+        renderer.render(&scene, env, &tier)?;
+        let (mut full, mut tiered) = (Vec::new(), Vec::new());
+        let mut tier_frame = None;
+        for _ in 0..2 {
+            full.push(ms(&renderer.render(&scene, env, &base)?));
+            let f = renderer.render(&scene, env, &tier)?;
+            tiered.push(ms(&f));
+            tier_frame = Some(f);
+        }
+        let full_ms = full.iter().copied().fold(f64::INFINITY, f64::min);
+        let tier_ms = tiered.iter().copied().fold(f64::INFINITY, f64::min);
+        let tier_error = rel_rms(&tier_frame.expect("rendered").beauty, &first);
         let t = Instant::now();
         let four = accumulated(&mut renderer, 4)?;
         let four_s = t.elapsed().as_secs_f64();
         let t = Instant::now();
         let converged = accumulated(&mut renderer, STILL_SAMPLES)?;
         let converged_s = t.elapsed().as_secs_f64();
-        let mut budget = FrameBudget::new(target_fps);
+        let mut budget = FrameBudget::new(target_fps).with_motion_tier(Some(tier_p));
         let mut moving = first;
         let mut times = Vec::new();
         for _ in 0..MOVING_FRAMES {
@@ -158,7 +177,7 @@ pub fn preview_table(
                 &RenderSettings {
                     width: w,
                     height: h,
-                    ..base.clone()
+                    ..budget.moving(&base)
                 },
             )?;
             let ms = moving.timings.map_or(f64::NAN, |t| t.total_ms);
@@ -176,12 +195,12 @@ pub fn preview_table(
             writeln!(
                 out,
                 "{}",
-                serde_json::json!({"scene": name, "width": size.0, "height": size.1, "target_fps": target_fps, "moving_width": moving_size.0, "moving_height": moving_size.1, "moving_passes_ms": moving_ms, "moving_error": moving_error, "full_frame_ms": full_ms, "still4_s": four_s, "still_samples": STILL_SAMPLES, "still_s": converged_s, "error_after_1": one, "error_after_4": after4})
+                serde_json::json!({"scene": name, "width": size.0, "height": size.1, "target_fps": target_fps, "moving_width": moving_size.0, "moving_height": moving_size.1, "moving_passes_ms": moving_ms, "moving_error": moving_error, "full_frame_ms": full_ms, "tier": MOTION_ERROR, "tier_frame_ms": tier_ms, "tier_error": tier_error, "still4_s": four_s, "still_samples": STILL_SAMPLES, "still_s": converged_s, "error_after_1": one, "error_after_4": after4})
             )?;
         } else {
             writeln!(
                 out,
-                "| {name} | {}x{} | {moving_ms:.1} | {moving_error:.3} | {full_ms:.0} | {four_s:.2} | {converged_s:.2} | {one:.4} | {after4:.4} |",
+                "| {name} | {}x{} | {moving_ms:.1} | {moving_error:.3} | {full_ms:.0} | {tier_ms:.0} | {tier_error:.1e} | {four_s:.2} | {converged_s:.2} | {one:.4} | {after4:.4} |",
                 moving_size.0, moving_size.1
             )?;
         }
@@ -190,7 +209,7 @@ pub fn preview_table(
     if !json {
         writeln!(
             out,
-            "\nMoving error: the moving frame stretched to the window against the mean of {STILL_SAMPLES} still samples (relative RMS of luminance over covered pixels); \"error after k\": k still samples against the same. Times: GPU passes (timestamps) for frames, wall clock for the accumulated renders; one run."
+            "\nMoving error: the moving frame (at the motion tier {MOTION_ERROR}) stretched to the window against the mean of {STILL_SAMPLES} still samples (relative RMS of luminance over covered pixels); the tier's error: a full-size frame at the tier against the still frame's first sample; \"error after k\": k still samples against the mean. Times: GPU passes (timestamps) for frames (full-size: the least of two, interleaved), wall clock for the accumulated renders; one run."
         )?;
     }
     Ok(())

@@ -104,3 +104,51 @@ impl AreaTechnique for PhongAuto {
     }
     kernels!(phong_kernel);
 }
+
+impl super::AreaMethod {
+    /// The method that stands in for this one where a frame may be `1e-p`
+    /// off (the preview's motion tier, `render::budget::motion_settings`):
+    /// an exact method, or a tighter budget, gives its family's budget at
+    /// `1e-p`, which shades a light by a cheaper form only where the bound
+    /// allows it over the whole view and costs what the exact method costs
+    /// elsewhere (docs/math.md section 15.1). Every other method (the
+    /// paper's models, LTC, Monte Carlo, the point baseline) is kept: none
+    /// of them has a bound to loosen.
+    pub fn within(self, p: usize) -> AreaMethod {
+        use super::AreaMethod;
+        match self {
+            AreaMethod::LambertExact => AreaMethod::LambertAuto(p),
+            AreaMethod::LambertAuto(q) => AreaMethod::LambertAuto(q.min(p)),
+            AreaMethod::PhongExact => AreaMethod::PhongAuto(p),
+            AreaMethod::PhongAuto(q) => AreaMethod::PhongAuto(q.min(p)),
+            m => m,
+        }
+    }
+}
+
+#[cfg(test)]
+mod motion_tests {
+    use super::super::AreaMethod;
+
+    #[test]
+    fn within_loosens_the_exact_forms_and_the_budgets_alone() {
+        let within = |m: &str| {
+            let m = AreaMethod::parse_frame(m).unwrap().unwrap();
+            m.within(2).to_string()
+        };
+        assert_eq!(within("phong-exact"), "phong-auto:1e-2");
+        assert_eq!(within("lambert-exact"), "lambert-auto:1e-2");
+        // A tighter budget is loosened, a looser one kept.
+        assert_eq!(within("phong-auto:1e-4"), "phong-auto:1e-2");
+        assert_eq!(within("lambert-auto:1e-1"), "lambert-auto:1e-1");
+        // No bound to loosen: kept.
+        for m in [
+            "lambert-paper-mean",
+            "phong-ltc",
+            "phong-paper-stable-mean",
+            "point",
+        ] {
+            assert_eq!(within(m), m);
+        }
+    }
+}

@@ -123,6 +123,18 @@ impl Shadows {
         }
     }
 
+    /// The mode of a moving preview frame (the motion tier): one ray a
+    /// light and pixel for `rt:N`, the others as they are. This is not
+    /// within an error level: one ray's estimate is noisy (the denoiser
+    /// filters it), and the still view, which keeps `rt:N` and adds its
+    /// frames up, converges as before.
+    pub fn for_motion(self) -> Shadows {
+        match self {
+            Shadows::Rt(_) => Shadows::Rt(1),
+            m => m,
+        }
+    }
+
     /// Its reference: the exact visibility (every mode's).
     pub fn reference(self) -> Shadows {
         Shadows::Exact
@@ -218,6 +230,10 @@ mod tests {
             assert_eq!(Shadows::parse_frame(s), Ok(v), "{s}");
         }
         assert_eq!(Shadows::Rt(64).to_string(), "rt:64");
+        // A moving preview frame: one ray; the other modes kept.
+        assert_eq!(Shadows::Rt(16).for_motion(), Shadows::Rt(1));
+        assert_eq!(Shadows::Pcss.for_motion(), Shadows::Pcss);
+        assert_eq!(Shadows::Off.for_motion(), Shadows::Off);
         for bad in [
             "on",
             "rt:0",
