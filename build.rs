@@ -144,6 +144,8 @@ fn set_of(name: &str) -> Option<&'static str> {
         "cube_from_equirect.comp" => Some("cube_from_equirect"),
         "prefilter.comp" => Some("prefilter"),
         "irradiance_map.comp" => Some("irradiance_map"),
+        "dct_rows.comp" => Some("dct_rows"),
+        "dct_cols.comp" => Some("dct_cols"),
         _ => None,
     }
 }

@@ -101,6 +101,51 @@ fn the_gpu_sh_projection_is_its_twins_and_the_cpus() {
     }
 }
 
+#[test]
+fn the_gpu_dct_tables_are_their_twins_and_the_cpus() {
+    use closedlight::env::dct::{all_images, all_images_separable};
+    let gpu = gpu();
+    let compute = EnvCompute::new(&gpu).unwrap();
+    let forest = forest();
+    let sky = Sky::new(16.5, 3.0, 45.0, 172).unwrap().cubemap(32);
+    let cases: [(&str, Cubemap); 3] = [
+        ("random 8", random_cube(8, 7)),
+        ("sky 32 (a sun of 1e5 over texels of 1 to 10)", sky),
+        ("forest 64", forest.cube.clone()),
+    ];
+    for (what, cube) in &cases {
+        let (got, time) = compute.dct_tables(cube).unwrap().expect("M <= 836");
+        let msgs = gpu.validation_messages();
+        assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+        // The twin is rustdct's transform to 1e-13 (src/env/dct.rs), so
+        // one bound serves both: the f32 passes add M terms a row, then M
+        // rows, as a random walk sqrt(2 M) eps of the sum of the terms'
+        // sizes, 1.4e-6 of the norm's scale at M = 64; the largest
+        // coefficient is the face's mean, of that scale. Measured: at
+        // most 1.7e-7 of the norm (the sky), the residual (a difference of
+        // two tables) no worse than the others; the bound 2e-6.
+        let twin = all_images_separable(cube);
+        let oracle = all_images(cube);
+        for (n, image) in ["radiance", "folded", "folded residual"].iter().enumerate() {
+            let to_twin = rel_max(&got[n].c, &twin[n].c);
+            let to_oracle = rel_max(&got[n].c, &oracle[n].c);
+            println!(
+                "{what}, {image}: GPU against its twin {to_twin:.1e}, against rustdct {to_oracle:.1e}"
+            );
+            assert_eq!(got[n].k, cube.size);
+            assert!(
+                to_twin < 2e-6,
+                "{what} {image}: {to_twin:.2e} from its twin"
+            );
+            assert!(
+                to_oracle < 2e-6,
+                "{what} {image}: {to_oracle:.2e} from rustdct"
+            );
+        }
+        println!("  {:.2} ms", time.gpu_ms);
+    }
+}
+
 /// `sqrt(sum (a - b)^2 / sum b^2)` over texels and channels.
 fn rel_rms(a: &Cubemap, b: &Cubemap) -> f64 {
     let (mut e, mut n) = (0.0, 0.0);
@@ -386,8 +431,8 @@ fn report_dynamic_env_prints_its_rows() {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    // --quick: 13 diffuse methods and 2 glossy ones, on one sky.
-    assert_eq!(rows.len(), 15 * 3, "15 methods x 3 rates:\n{stdout}");
+    // --quick: 16 diffuse methods and 2 glossy ones, on one sky.
+    assert_eq!(rows.len(), 18 * 3, "18 methods x 3 rates:\n{stdout}");
     let glossy = rows.iter().filter(|r| r["glossy"] == true).count();
     assert_eq!(glossy, 2 * 3, "{stdout}");
     let get = |m: &str, every: Option<u64>, f: &str| -> f64 {
@@ -418,6 +463,15 @@ fn report_dynamic_env_prints_its_rows() {
         get("sh:2 (SH on the CPU)", Some(1), "error"),
     );
     assert!((gpu - cpu).abs() <= 1e-4 * cpu, "GPU {gpu} CPU {cpu}");
+    // So do the frames from the GPU's DCT tables (2e-7 of their norm from
+    // rustdct's, the_gpu_dct_tables_are_their_twins_and_the_cpus).
+    for m in ["dct:4", "dct:8", "dct-paper-mean:8"] {
+        let (gpu, cpu) = (
+            get(&format!("{m} (DCT on the GPU)"), Some(1), "error"),
+            get(m, Some(1), "error"),
+        );
+        assert!((gpu - cpu).abs() <= 1e-4 * cpu, "{m}: GPU {gpu} CPU {cpu}");
+    }
     // Monte Carlo's error falls with N (fixed seeds); the paper's
     // constant-distance model is biased well above env-dct at the same K.
     let mc: Vec<f64> = ["mc:16", "mc:64", "mc:256", "mc:4096"]

@@ -95,6 +95,90 @@ pub fn all_images(cube: &Cubemap) -> [FaceCoefficients; 3] {
     .map(|image| dct_coefficients(cube, image))
 }
 
+/// One texel's three images' values as the GPU's passes sum them: the
+/// radiance `L`, the folded `L / |q|^4` and the weight `1 / |q|^4` (the
+/// last in its first channel).
+type Triple = [[f64; 3]; 3];
+
+/// Pass 1 of the DCT tables' two separable passes (`shaders/dct_rows.comp`,
+/// docs/math.md section 5.7): row `row` of face `face` of the three
+/// images summed against `cos(pi i (col + 1/2) / M)`.
+pub fn dct_row_sums(cube: &Cubemap, face: usize, row: usize, i: usize) -> Triple {
+    let m = cube.size;
+    let k = std::f64::consts::PI * i as f64 / m as f64;
+    let mut s = [[0.0; 3]; 3];
+    for col in 0..m {
+        let c = (k * (col as f64 + 0.5)).cos();
+        let w = 1.0 / cube_point_length4(col, row, m);
+        let l = cube.texels[cube.index(face, col, row)];
+        for ch in 0..3 {
+            s[0][ch] += c * l[ch];
+            s[1][ch] += c * w * l[ch];
+        }
+        s[2][0] += c * w;
+    }
+    s
+}
+
+/// Pass 2 (`shaders/dct_cols.comp`): pass 1's sums of frequency `i` on
+/// face `face` (`rows[(face * M + row) * M + i]`) summed down the rows
+/// against `cos(pi j (row + 1/2) / M)`, scaled to the series' `c_ij`.
+pub fn dct_col_sums(rows: &[Triple], m: usize, face: usize, j: usize, i: usize) -> Triple {
+    let k = std::f64::consts::PI * j as f64 / m as f64;
+    let alpha2 = |n: usize| if n == 0 { 1.0 } else { 2.0 } / m as f64;
+    let mut s = [[0.0; 3]; 3];
+    for row in 0..m {
+        let c = (k * (row as f64 + 0.5)).cos();
+        let r = &rows[(face * m + row) * m + i];
+        for (image, v) in s.iter_mut().enumerate() {
+            for ch in 0..3 {
+                v[ch] += c * r[image][ch];
+            }
+        }
+    }
+    s.map(|v| v.map(|x| x * alpha2(i) * alpha2(j)))
+}
+
+/// The three images' tables as [`all_images`] gives them, from the two
+/// passes' tables of the radiance, the folded image and the weight
+/// (`tables[(face * M + j) * M + i]`): the residual's is the folded's
+/// minus each face's mean radiance (solid-angle weighted) times the
+/// weight's, the DCT being linear.
+pub fn from_separable(cube: &Cubemap, tables: &[Triple]) -> [FaceCoefficients; 3] {
+    let m = cube.size;
+    let means: Vec<[f64; 3]> = (0..6).map(|f| cube.face_mean(f)).collect();
+    let image = |n: usize| FaceCoefficients {
+        k: m,
+        c: tables.iter().map(|t| t[n]).collect(),
+    };
+    let residual = FaceCoefficients {
+        k: m,
+        c: tables
+            .iter()
+            .enumerate()
+            .map(|(at, t)| {
+                let mean = means[at / (m * m)];
+                std::array::from_fn(|ch| t[1][ch] - mean[ch] * t[2][0])
+            })
+            .collect(),
+    };
+    [image(0), image(1), residual]
+}
+
+/// [`all_images`] by the GPU's route in f64: the twins of its two passes
+/// ([`dct_row_sums`], [`dct_col_sums`]), then [`from_separable`].
+pub fn all_images_separable(cube: &Cubemap) -> [FaceCoefficients; 3] {
+    let m = cube.size;
+    let cells = 6 * m * m;
+    let rows: Vec<Triple> = (0..cells)
+        .map(|r| dct_row_sums(cube, r / (m * m), (r / m) % m, r % m))
+        .collect();
+    let tables: Vec<Triple> = (0..cells)
+        .map(|r| dct_col_sums(&rows, m, r / (m * m), (r / m) % m, r % m))
+        .collect();
+    from_separable(cube, &tables)
+}
+
 /// The leading `k x k` block of every face (`k <= coeffs.k`).
 pub fn truncate(coeffs: &FaceCoefficients, k: usize) -> FaceCoefficients {
     let m = coeffs.k;
@@ -115,6 +199,30 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
     use std::f64::consts::PI;
+
+    #[test]
+    fn the_separable_route_is_rustdcts_transform() {
+        // The GPU's route (direct sums, rows then columns, the residual
+        // from the folded and weight tables) against rustdct's transform
+        // of each image (independent: its own algorithm, the residual
+        // formed texel by texel): to f64 rounding.
+        let m = 8;
+        let mut rng = Rng::new(7);
+        let texels = (0..6 * m * m)
+            .map(|_| [rng.uniform(), 3.0 * rng.uniform(), rng.uniform()])
+            .collect();
+        let cube = Cubemap::from_texels(m, texels);
+        let want = all_images(&cube);
+        let got = all_images_separable(&cube);
+        for (w, g) in want.iter().zip(&got) {
+            let worst =
+                w.c.iter()
+                    .zip(&g.c)
+                    .flat_map(|(a, b)| (0..3).map(move |ch| (a[ch] - b[ch]).abs()))
+                    .fold(0.0, f64::max);
+            assert!(worst < 1e-13, "{worst}");
+        }
+    }
 
     #[test]
     fn cosine_series_passes_through_the_texels() {

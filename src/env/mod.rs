@@ -16,6 +16,7 @@ pub mod load;
 pub mod mix;
 pub mod prefilter;
 pub mod prefilter_plan;
+mod replace;
 pub mod resample;
 pub mod rotation;
 pub mod sh;
@@ -364,18 +365,6 @@ impl Environment {
             source_image: Mutex::new(None),
             row_sums: std::sync::OnceLock::new(),
         }
-    }
-
-    /// This environment with SH coefficients made elsewhere (the GPU's
-    /// projection, `crate::render::env_compute`), its fingerprint changed
-    /// with them: the renderer keys its GPU copies by it.
-    pub fn with_sh(mut self, sh: Vec<[f64; 3]>) -> Self {
-        assert_eq!(sh.len(), self.sh.len(), "SH coefficient count");
-        self.content_id = sh.iter().flatten().fold(self.content_id, |h, v| {
-            (h ^ v.to_bits()).wrapping_mul(0x0000_0100_0000_01b3)
-        });
-        self.sh = sh;
-        self
     }
 
     /// The cache files that hold this environment's data, with their sizes.

@@ -4,12 +4,15 @@
 //! the references and the cache. So far: the cube from an equirect
 //! (`shaders/cube_from_equirect.comp`, docs/math.md section 7.1), the
 //! SH projection (`shaders/sh_project.comp`, `shaders/sh_reduce.comp`),
-//! the glossy prefilter (`shaders/prefilter.comp`, section 14.2.1) and the
-//! irradiance cube by direct sum (`shaders/irradiance_map.comp`).
+//! the glossy prefilter (`shaders/prefilter.comp`, section 14.2.1), the
+//! irradiance cube by direct sum (`shaders/irradiance_map.comp`) and the
+//! faces' DCT tables ([`dct`]).
+
+mod dct;
 
 use super::layout::{
-    CubeFromEquirectBinding, IrradianceMapBinding, PrefilterBinding, ShProjectBinding,
-    ShReduceBinding, stage_set_layout,
+    CubeFromEquirectBinding, DctColsBinding, DctRowsBinding, IrradianceMapBinding,
+    PrefilterBinding, ShProjectBinding, ShReduceBinding, stage_set_layout,
 };
 use super::shaders::spirv_words;
 use crate::env::cubemap::Cubemap;
@@ -29,6 +32,8 @@ const SH_REDUCE_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sh_reduc
 const PREFILTER_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/prefilter.comp.spv"));
 const IRRADIANCE_MAP_COMP: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/irradiance_map.comp.spv"));
+const DCT_ROWS_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/dct_rows.comp.spv"));
+const DCT_COLS_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/dct_cols.comp.spv"));
 const CUBE_FROM_EQUIRECT_COMP: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/cube_from_equirect.comp.spv"));
 /// On lavapipe, the widest equirect the GPU gathers from, and the widest
@@ -52,6 +57,10 @@ pub struct ComputeTime {
     pub gpu_ms: f64,
 }
 
+/// One dispatch of [`EnvCompute::chain`]: a pipeline, its set, its
+/// push constants and its invocations.
+type Step<'a> = (&'a Pipeline, vk::DescriptorSet, &'a [i32], u32);
+
 /// A pass's texels (rgb) and the GPU time of its dispatches.
 pub type Made = (Vec<[f64; 3]>, ComputeTime);
 
@@ -63,6 +72,8 @@ pub struct EnvCompute {
     cube_from_equirect: Pipeline,
     prefilter: Pipeline,
     irradiance_map: Pipeline,
+    dct_rows: Pipeline,
+    dct_cols: Pipeline,
 }
 
 impl EnvCompute {
@@ -98,8 +109,12 @@ impl EnvCompute {
             IrradianceMapBinding,
             16
         );
+        let dct_rows = pipeline!("dct rows", DCT_ROWS_COMP, DctRowsBinding, 4);
+        let dct_cols = pipeline!("dct cols", DCT_COLS_COMP, DctColsBinding, 4);
         Ok(EnvCompute {
             gpu: gpu.clone(),
+            dct_rows,
+            dct_cols,
             sh_project,
             sh_reduce,
             cube_from_equirect,
@@ -292,12 +307,23 @@ impl EnvCompute {
         set: vk::DescriptorSet,
         pushes: &[(Vec<i32>, u32)],
     ) -> Result<f64, GpuError> {
+        let steps: Vec<Step> = pushes
+            .iter()
+            .map(|(p, n)| (pipeline, set, &p[..], *n))
+            .collect();
+        self.chain(&steps)
+    }
+
+    /// Dispatches each step (a pipeline, its set, its constants and
+    /// invocations) after the one before has written, then makes the
+    /// writes visible to the host; the GPU time, ms.
+    fn chain(&self, steps: &[Step]) -> Result<f64, GpuError> {
         self.timed(|d, cmd| {
-            // SAFETY: recording; the caller's set and buffers outlive the
+            // SAFETY: recording; the caller's sets and buffers outlive the
             // wait; a barrier between dispatches.
             unsafe {
-                for (p, n) in pushes {
-                    dispatch(d, cmd, pipeline, set, p, (*n, WORKGROUP));
+                for &(pipeline, set, p, n) in steps {
+                    dispatch(d, cmd, pipeline, set, p, (n, WORKGROUP));
                     shader_writes_visible(d, cmd, vk::PipelineStageFlags2::COMPUTE_SHADER);
                 }
                 shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
@@ -380,30 +406,11 @@ impl EnvCompute {
                 (ShReduceBinding::ShCoeffs.binding(), &out),
             ],
         )?;
-        let rows_i = rows as i32;
-        let gpu_ms = self.timed(|d, cmd| {
-            // SAFETY: recording; the sets and buffers outlive the wait.
-            unsafe {
-                dispatch(
-                    d,
-                    cmd,
-                    &self.sh_project,
-                    project_set,
-                    &[m as i32],
-                    (rows as u32, WORKGROUP),
-                );
-                shader_writes_visible(d, cmd, vk::PipelineStageFlags2::COMPUTE_SHADER);
-                dispatch(
-                    d,
-                    cmd,
-                    &self.sh_reduce,
-                    reduce_set,
-                    &[rows_i],
-                    (n as u32, WORKGROUP),
-                );
-                shader_writes_visible(d, cmd, vk::PipelineStageFlags2::HOST);
-            }
-        })?;
+        let (m_i, rows_i) = (m as i32, rows as i32);
+        let gpu_ms = self.chain(&[
+            (&self.sh_project, project_set, &[m_i], rows as u32),
+            (&self.sh_reduce, reduce_set, &[rows_i], n as u32),
+        ])?;
         let coeffs = read_rgb(&out, n);
         Ok((coeffs, ComputeTime { gpu_ms }))
     }

@@ -39,8 +39,11 @@ pub const RATES: [Option<usize>; 3] = [Some(1), Some(10), None];
 enum Own {
     /// It reads the cube (Monte Carlo).
     Nothing,
-    /// The DCT tables of the six faces.
+    /// The DCT tables of the six faces (and the faces' exact moments
+    /// `env-dct` takes for uncut faces), on the CPU.
     Dct,
+    /// The DCT tables on the GPU's compute passes, the moments on the CPU.
+    DctGpu,
     /// The SH projection, on the CPU in f64.
     ShCpu,
     /// The SH projection, on the GPU's compute passes.
@@ -64,9 +67,12 @@ const STUDY: &[(&str, Own)] = &[
     ("irradiance-map:16", Own::Derived),
     ("irradiance-map:32", Own::Derived),
     ("dct:4", Own::Dct),
+    ("dct:4", Own::DctGpu),
     ("dct:8", Own::Dct),
+    ("dct:8", Own::DctGpu),
     ("dct-plain:8", Own::Dct),
     ("dct-paper-mean:8", Own::Dct),
+    ("dct-paper-mean:8", Own::DctGpu),
 ];
 
 /// The glossy rows (the sphere's glossy term alone, at half the size: its
@@ -119,6 +125,7 @@ fn label(method: &str, own: Own) -> String {
     match own {
         Own::ShCpu => format!("{method} (SH on the CPU)"),
         Own::ShGpu => format!("{method} (SH on the GPU)"),
+        Own::DctGpu => format!("{method} (DCT on the GPU)"),
         _ => method.to_string(),
     }
 }
@@ -133,6 +140,7 @@ fn ms_since(t: Instant) -> f64 {
 struct Change {
     cube_ms: f64,
     dct_ms: f64,
+    dct_gpu_ms: f64,
     sh_cpu_ms: f64,
     sh_gpu_ms: f64,
     env: Environment,
@@ -150,6 +158,14 @@ fn change(sky: Sky, compute: &EnvCompute, gpu: &crate::gpu::Gpu) -> Result<Chang
     let moments = crate::shading::env_reference::face_moments(&cube);
     let dct_ms = ms_since(t);
     drop((dct, moments));
+    // The GPU's tables (wall time, the upload and readback included), and
+    // the moments still on the CPU.
+    let t = Instant::now();
+    let (gpu_dct, _) = compute
+        .dct_tables(&cube)?
+        .ok_or_else(|| crate::env::EnvError::Invalid("the GPU's DCT refused the cube".into()))?;
+    std::hint::black_box(crate::shading::env_reference::face_moments(&cube));
+    let dct_gpu_ms = ms_since(t);
     let t = Instant::now();
     drop(crate::env::sh::sh_project(&cube));
     let sh_cpu_ms = ms_since(t);
@@ -160,15 +176,18 @@ fn change(sky: Sky, compute: &EnvCompute, gpu: &crate::gpu::Gpu) -> Result<Chang
     let sh_gpu_ms = ms_since(t);
     super::validated(gpu)?;
     eprintln!(
-        "{sky}: cube {cube_ms:.1} ms, DCT {dct_ms:.1} ms, SH {sh_cpu_ms:.1} ms (CPU), {sh_gpu_ms:.1} ms (GPU)"
+        "{sky}: cube {cube_ms:.1} ms, DCT {dct_ms:.1} ms (CPU), {dct_gpu_ms:.1} ms (GPU), SH {sh_cpu_ms:.1} ms (CPU), {sh_gpu_ms:.1} ms (GPU)"
     );
     Ok(Change {
         cube_ms,
         dct_ms,
+        dct_gpu_ms,
         sh_cpu_ms,
         sh_gpu_ms,
-        // The GPU rows' frames read the GPU's coefficients.
-        gpu_env: Environment::from_cubemap(cube.clone(), &sky.to_string()).with_sh(gpu_sh),
+        // The GPU rows' frames read the GPU's coefficients and tables.
+        gpu_env: Environment::from_cubemap(cube.clone(), &sky.to_string())
+            .with_sh(gpu_sh)
+            .with_dcts(gpu_dct),
         env: Environment::from_cubemap(cube, &sky.to_string()),
     })
 }
@@ -247,12 +266,13 @@ pub fn measure(
             Own::Dct => c.dct_ms,
             Own::ShCpu => c.sh_cpu_ms,
             Own::ShGpu => c.sh_gpu_ms,
+            Own::DctGpu => c.dct_gpu_ms,
             Own::Derived => prepared_ms,
             Own::ShAndDerived => c.sh_cpu_ms + prepared_ms,
         };
         let mut reference: Option<Vec<[f64; 3]>> = None;
         for (k, &(name, own)) in STUDY.iter().enumerate() {
-            let env = if own == Own::ShGpu {
+            let env = if matches!(own, Own::ShGpu | Own::DctGpu) {
                 &c.gpu_env
             } else {
                 &c.env
