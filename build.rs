@@ -146,6 +146,7 @@ fn set_of(name: &str) -> Option<&'static str> {
         "irradiance_map.comp" => Some("irradiance_map"),
         "dct_rows.comp" => Some("dct_rows"),
         "dct_cols.comp" => Some("dct_cols"),
+        "block_means.comp" => Some("block_means"),
         _ => None,
     }
 }

@@ -146,6 +146,47 @@ fn the_gpu_dct_tables_are_their_twins_and_the_cpus() {
     }
 }
 
+#[test]
+fn the_gpu_block_means_are_their_twins() {
+    use closedlight::shading::env_phong::block_means;
+    let gpu = gpu();
+    let compute = EnvCompute::new(&gpu).unwrap();
+    let forest = forest();
+    let sky = Sky::new(16.5, 3.0, 45.0, 172).unwrap().cubemap(32);
+    let cases: [(&str, &Cubemap, &[usize]); 3] = [
+        ("random 8", &random_cube(8, 7), &[1, 2, 8]),
+        ("sky 32 (a sun of 1e5)", &sky, &[4, 16]),
+        ("forest 64", &forest.cube, &[4, 8, 16]),
+    ];
+    for (what, cube, ks) in cases {
+        for &k in ks {
+            let (got, time) = compute.block_means(cube, k).unwrap().expect("k divides M");
+            let msgs = gpu.validation_messages();
+            assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+            // The twin is the CPU's block means (the same sums in the same
+            // order, in f64). A block here adds N = (M/K)^2 <= 256 terms:
+            // as a random walk sqrt(N) eps = 1e-6 of its mean, at worst N
+            // eps = 1.5e-5 (eps = 6e-8, f32's half spacing). Measured: at
+            // most 1.0e-6 (forest, K = 4: the random walk's); the bound
+            // 1e-5, under the worst case.
+            let twin = block_means(cube, k).unwrap();
+            let worst = got
+                .iter()
+                .zip(&twin)
+                .flat_map(|(g, t)| (0..3).map(move |c| (g[c] - t[c]).abs() / t[c].abs().max(1e-30)))
+                .fold(0.0, f64::max);
+            println!(
+                "{what}, K = {k}: GPU against its twin {worst:.1e}, {:.2} ms",
+                time.gpu_ms
+            );
+            assert!(worst < 1e-5, "{what} K = {k}: {worst:.2e}");
+        }
+    }
+    // A K that does not divide the face: refused, as the CPU refuses it.
+    assert!(compute.block_means(&forest.cube, 5).unwrap().is_none());
+    assert!(block_means(&forest.cube, 5).is_err());
+}
+
 /// `sqrt(sum (a - b)^2 / sum b^2)` over texels and channels.
 fn rel_rms(a: &Cubemap, b: &Cubemap) -> f64 {
     let (mut e, mut n) = (0.0, 0.0);

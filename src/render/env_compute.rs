@@ -5,14 +5,15 @@
 //! (`shaders/cube_from_equirect.comp`, docs/math.md section 7.1), the
 //! SH projection (`shaders/sh_project.comp`, `shaders/sh_reduce.comp`),
 //! the glossy prefilter (`shaders/prefilter.comp`, section 14.2.1), the
-//! irradiance cube by direct sum (`shaders/irradiance_map.comp`) and the
-//! faces' DCT tables ([`dct`]).
+//! irradiance cube by direct sum (`shaders/irradiance_map.comp`), the
+//! faces' DCT tables ([`dct`]) and the glossy blocks' means ([`blocks`]).
 
+mod blocks;
 mod dct;
 
 use super::layout::{
-    CubeFromEquirectBinding, DctColsBinding, DctRowsBinding, IrradianceMapBinding,
-    PrefilterBinding, ShProjectBinding, ShReduceBinding, stage_set_layout,
+    BlockMeansBinding, CubeFromEquirectBinding, DctColsBinding, DctRowsBinding,
+    IrradianceMapBinding, PrefilterBinding, ShProjectBinding, ShReduceBinding, stage_set_layout,
 };
 use super::shaders::spirv_words;
 use crate::env::cubemap::Cubemap;
@@ -32,6 +33,7 @@ const SH_REDUCE_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/sh_reduc
 const PREFILTER_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/prefilter.comp.spv"));
 const IRRADIANCE_MAP_COMP: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/irradiance_map.comp.spv"));
+const BLOCK_MEANS_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/block_means.comp.spv"));
 const DCT_ROWS_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/dct_rows.comp.spv"));
 const DCT_COLS_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/dct_cols.comp.spv"));
 const CUBE_FROM_EQUIRECT_COMP: &[u8] =
@@ -74,6 +76,7 @@ pub struct EnvCompute {
     irradiance_map: Pipeline,
     dct_rows: Pipeline,
     dct_cols: Pipeline,
+    block_means: Pipeline,
 }
 
 impl EnvCompute {
@@ -111,10 +114,12 @@ impl EnvCompute {
         );
         let dct_rows = pipeline!("dct rows", DCT_ROWS_COMP, DctRowsBinding, 4);
         let dct_cols = pipeline!("dct cols", DCT_COLS_COMP, DctColsBinding, 4);
+        let block_means = pipeline!("block means", BLOCK_MEANS_COMP, BlockMeansBinding, 8);
         Ok(EnvCompute {
             gpu: gpu.clone(),
             dct_rows,
             dct_cols,
+            block_means,
             sh_project,
             sh_reduce,
             cube_from_equirect,

@@ -384,26 +384,27 @@ pub fn block_means(cube: &Cubemap, k: usize) -> Result<Vec<[f64; 3]>, String> {
             "env-phong-blocks:{k}: K must divide the cube face size {m}"
         ));
     }
-    let b = m / k;
-    let mut out = vec![[0.0; 3]; 6 * k * k];
-    for face in 0..6 {
-        for row in 0..k {
-            for col in 0..k {
-                let (mut sum, mut w) = ([0.0; 3], 0.0);
-                for tr in row * b..(row + 1) * b {
-                    for tc in col * b..(col + 1) * b {
-                        let i = cube.index(face, tc, tr);
-                        for ch in 0..3 {
-                            sum[ch] += cube.texels[i][ch] * cube.solid_angle[i];
-                        }
-                        w += cube.solid_angle[i];
-                    }
-                }
-                out[(face * k + row) * k + col] = sum.map(|x| x / w);
+    Ok((0..6 * k * k)
+        .map(|r| block_mean(cube, r / (k * k), (r / k) % k, r % k, k))
+        .collect())
+}
+
+/// One block's mean (twin of `block_mean` in `shaders/block_means.comp`):
+/// block `(row, col)` of face `face` in a `k x k` grid, its texels read
+/// row by row.
+pub fn block_mean(cube: &Cubemap, face: usize, row: usize, col: usize, k: usize) -> [f64; 3] {
+    let b = cube.size / k;
+    let (mut sum, mut w) = ([0.0; 3], 0.0);
+    for tr in row * b..(row + 1) * b {
+        for tc in col * b..(col + 1) * b {
+            let i = cube.index(face, tc, tr);
+            for ch in 0..3 {
+                sum[ch] += cube.texels[i][ch] * cube.solid_angle[i];
             }
+            w += cube.solid_angle[i];
         }
     }
-    Ok(out)
+    sum.map(|x| x / w)
 }
 
 /// `env-phong-blocks:K` (twin of `env_phong_blocks` in
