@@ -160,6 +160,15 @@ fn a_frame_remakes_only_what_changed() {
     };
     renderer.render(&scene, None, &phong).unwrap();
     assert_eq!(stats(&renderer), (2, 2, 1, 3, 2));
+    // Warming the motion tier's frame makes its variant and nothing else;
+    // its frame then compiles nothing (the preview warms it in its first
+    // frame, so that the first moving one does not stall).
+    let tier = closedlight::render::budget::motion_settings(&phong, 2);
+    assert_ne!(tier.area_method, phong.area_method);
+    renderer.warm(&scene, None, &tier).unwrap();
+    assert_eq!(stats(&renderer), (2, 2, 1, 3, 3));
+    renderer.render(&scene, None, &tier).unwrap();
+    assert_eq!(stats(&renderer).4, 3);
     assert!(messages(&log).is_empty());
 }
 

@@ -188,6 +188,13 @@ impl App {
             }),
         )?;
         self.timings = frame.timings;
+        if self.drawn == 0 {
+            // The motion tier's pipelines, before the fps clock starts:
+            // otherwise the first moving frame compiles them.
+            let tier = self.budget.moving(&settings);
+            self.renderer
+                .warm(&self.scene, self.env.as_deref(), &tier)?;
+        }
         if let Some(t) = frame.timings.filter(|_| moving) {
             self.budget.update(t.total_ms);
         }

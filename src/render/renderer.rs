@@ -26,6 +26,8 @@ use ash::vk;
 use std::collections::HashMap;
 use std::sync::Arc;
 
+mod lights;
+
 /// vec4s in the light buffer: room for every light the shader accepts.
 pub(super) const LIGHT_VEC4S: usize = (MAX_AREA_LIGHTS * AREA_LIGHT_VEC4S) as usize;
 
@@ -377,12 +379,7 @@ impl Renderer {
         if let Some(g) = self.scene.as_mut() {
             g.materials.write(&material_records(scene));
         }
-        let bounds = self.scene.as_ref().map_or(&[][..], |g| &g.bounds[..]);
-        let shaded = super::shaded_lights(&scene.lights, bounds, s.omit.light_culling);
-        let (lights, records, area_forms) =
-            super::in_loop_order(s, &shaded, bounds, !gpu.cpu_device);
-        variant.area_loops = super::area_loops(s, area_forms, lights.len());
-        self.lighting_pipeline(variant)?;
+        let (shaded, (lights, records, area_forms)) = self.light_order(scene, s, &mut variant)?;
         self.write_env(env, s, variant, &lights)?;
         let baseline = s
             .area_method

@@ -13,11 +13,7 @@ impl EnvCompute {
     /// weighted mean of its texels in f32, and the GPU time of the pass.
     /// `None` where `k` does not divide the face size, or a block's
     /// `(M/K)^2` texels are over lavapipe's 65535 loop iterations.
-    pub fn block_means(
-        &self,
-        cube: &Cubemap,
-        k: usize,
-    ) -> Result<Option<super::Made>, GpuError> {
+    pub fn block_means(&self, cube: &Cubemap, k: usize) -> Result<Option<super::Made>, GpuError> {
         let m = cube.size;
         if k == 0 || !m.is_multiple_of(k) || (m / k) * (m / k) > 65535 {
             return Ok(None);
