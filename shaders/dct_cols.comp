@@ -19,15 +19,23 @@ layout(push_constant) uniform Push {
     int m;
 } pc;
 
+// As dct_rows.comp's.
+float dct_cos(int i, int c, int m) {
+    int n = (i * (2 * c + 1)) % (4 * m);
+    if (n > 2 * m) {
+        n -= 4 * m;
+    }
+    return cos(3.14159265358979 * float(n) / float(2 * m));
+}
+
 float alpha2(int k, int m) {
     return (k == 0 ? 1.0 : 2.0) / float(m);
 }
 
 void dct_col_sums(int face, int j, int i, int m) {
     vec4 s[3] = vec4[3](vec4(0.0), vec4(0.0), vec4(0.0));
-    float k = 3.14159265358979 * float(j) / float(m);
     for (int row = 0; row < m; row++) {
-        float c = cos(k * (float(row) + 0.5));
+        float c = dct_cos(j, row, m);
         int at = 3 * ((face * m + row) * m + i);
         s[0] += c * rows[at];
         s[1] += c * rows[at + 1];

@@ -28,13 +28,23 @@ float cube_point_length4(int col, int row, int m) {
     return q2 * q2;
 }
 
+// cos(pi i (2 c + 1) / (2 m)), its argument reduced in integers to
+// (-pi, pi], where Vulkan bounds cos's error (an f32 argument up to pi m
+// is not).
+float dct_cos(int i, int c, int m) {
+    int n = (i * (2 * c + 1)) % (4 * m);
+    if (n > 2 * m) {
+        n -= 4 * m;
+    }
+    return cos(3.14159265358979 * float(n) / float(2 * m));
+}
+
 void dct_row_sums(int face, int row, int i, int m) {
     vec3 radiance = vec3(0.0);
     vec3 folded = vec3(0.0);
     float weight = 0.0;
-    float k = 3.14159265358979 * float(i) / float(m);
     for (int col = 0; col < m; col++) {
-        float c = cos(k * (float(col) + 0.5));
+        float c = dct_cos(i, col, m);
         float w = 1.0 / cube_point_length4(col, row, m);
         vec3 l = texels[(face * m + row) * m + col].rgb;
         radiance += c * l;

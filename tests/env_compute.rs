@@ -122,8 +122,9 @@ fn the_gpu_dct_tables_are_their_twins_and_the_cpus() {
         // rows, as a random walk sqrt(2 M) eps of the sum of the terms'
         // sizes, 1.4e-6 of the norm's scale at M = 64; the largest
         // coefficient is the face's mean, of that scale. Measured: at
-        // most 1.7e-7 of the norm (the sky), the residual (a difference of
-        // two tables) no worse than the others; the bound 2e-6.
+        // most 4.9e-8 of the norm (the random cube's residual, a
+        // difference of two tables); 1.7e-7 before the shaders reduced
+        // the cosine's argument. The bound 2e-6.
         let twin = all_images_separable(cube);
         let oracle = all_images(cube);
         for (n, image) in ["radiance", "folded", "folded residual"].iter().enumerate() {
@@ -504,7 +505,7 @@ fn report_dynamic_env_prints_its_rows() {
         get("sh:2 (SH on the CPU)", Some(1), "error"),
     );
     assert!((gpu - cpu).abs() <= 1e-4 * cpu, "GPU {gpu} CPU {cpu}");
-    // So do the frames from the GPU's DCT tables (2e-7 of their norm from
+    // So do the frames from the GPU's DCT tables (5e-8 of their norm from
     // rustdct's, the_gpu_dct_tables_are_their_twins_and_the_cpus).
     for m in ["dct:4", "dct:8", "dct-paper-mean:8"] {
         let (gpu, cpu) = (

@@ -100,15 +100,25 @@ pub fn all_images(cube: &Cubemap) -> [FaceCoefficients; 3] {
 /// last in its first channel).
 type Triple = [[f64; 3]; 3];
 
+/// `cos(pi i (2 c + 1) / (2 m))` (twin of `dct_cos` in the DCT passes'
+/// shaders, which reduce the argument in integers to `(-pi, pi]`, where
+/// Vulkan bounds `cos`'s error).
+pub fn dct_cos(i: usize, c: usize, m: usize) -> f64 {
+    let mut n = ((i * (2 * c + 1)) % (4 * m)) as i64;
+    if n > 2 * m as i64 {
+        n -= 4 * m as i64;
+    }
+    (std::f64::consts::PI * n as f64 / (2 * m) as f64).cos()
+}
+
 /// Pass 1 of the DCT tables' two separable passes (`shaders/dct_rows.comp`,
 /// docs/math.md section 5.7): row `row` of face `face` of the three
 /// images summed against `cos(pi i (col + 1/2) / M)`.
 pub fn dct_row_sums(cube: &Cubemap, face: usize, row: usize, i: usize) -> Triple {
     let m = cube.size;
-    let k = std::f64::consts::PI * i as f64 / m as f64;
     let mut s = [[0.0; 3]; 3];
     for col in 0..m {
-        let c = (k * (col as f64 + 0.5)).cos();
+        let c = dct_cos(i, col, m);
         let w = 1.0 / cube_point_length4(col, row, m);
         let l = cube.texels[cube.index(face, col, row)];
         for ch in 0..3 {
@@ -124,11 +134,10 @@ pub fn dct_row_sums(cube: &Cubemap, face: usize, row: usize, i: usize) -> Triple
 /// face `face` (`rows[(face * M + row) * M + i]`) summed down the rows
 /// against `cos(pi j (row + 1/2) / M)`, scaled to the series' `c_ij`.
 pub fn dct_col_sums(rows: &[Triple], m: usize, face: usize, j: usize, i: usize) -> Triple {
-    let k = std::f64::consts::PI * j as f64 / m as f64;
     let alpha2 = |n: usize| if n == 0 { 1.0 } else { 2.0 } / m as f64;
     let mut s = [[0.0; 3]; 3];
     for row in 0..m {
-        let c = (k * (row as f64 + 0.5)).cos();
+        let c = dct_cos(j, row, m);
         let r = &rows[(face * m + row) * m + i];
         for (image, v) in s.iter_mut().enumerate() {
             for ch in 0..3 {
@@ -199,6 +208,18 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
     use std::f64::consts::PI;
+
+    #[test]
+    fn the_reduced_cosine_is_the_cosine() {
+        for m in [1, 3, 8, 64] {
+            for i in 0..m {
+                for c in 0..m {
+                    let want = (PI * i as f64 * (c as f64 + 0.5) / m as f64).cos();
+                    assert!((dct_cos(i, c, m) - want).abs() < 1e-12, "{i} {c} {m}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn the_separable_route_is_rustdcts_transform() {

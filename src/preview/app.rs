@@ -191,9 +191,11 @@ impl App {
         if self.drawn == 0 {
             // The motion tier's pipelines, before the fps clock starts:
             // otherwise the first moving frame compiles them.
+            // Only a head start: a failure is the moving frame's to report.
             let tier = self.budget.moving(&settings);
-            self.renderer
-                .warm(&self.scene, self.env.as_deref(), &tier)?;
+            if let Err(e) = self.renderer.warm(&self.scene, self.env.as_deref(), &tier) {
+                eprintln!("closedlight: warning: the motion tier's pipelines: {e}");
+            }
         }
         if let Some(t) = frame.timings.filter(|_| moving) {
             self.budget.update(t.total_ms);

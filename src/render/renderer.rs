@@ -323,13 +323,7 @@ impl Renderer {
         s: &RenderSettings,
         present: Option<Present>,
     ) -> Result<Frame, RenderError> {
-        let mut variant = Variant::for_frame(scene, env, s)?;
-        // Without independent blending the AOVs would blend as the image does.
-        if variant.accumulate && variant.aov && !self.gpu.independent_blend {
-            variant.accumulate = false;
-            variant.fused_tonemap = !s.readback.hdr && !variant.denoise;
-        }
-        super::check_frame(scene, s, variant, (&self.gpu.device_name, env.is_some()))?;
+        let mut variant = self.frame_variant(scene, env, s)?;
         let gbuffer_variant = gbuffer_variant(scene, variant);
         self.gbuffer_pipeline(gbuffer_variant)?;
         let gpu = self.gpu.clone();

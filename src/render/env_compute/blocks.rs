@@ -11,11 +11,19 @@ impl EnvCompute {
     /// `env-phong-blocks:K`'s block means of `cube` (the order of
     /// `crate::shading::env_phong::block_means`), each the solid-angle-
     /// weighted mean of its texels in f32, and the GPU time of the pass.
-    /// `None` where `k` does not divide the face size, or a block's
-    /// `(M/K)^2` texels are over lavapipe's 65535 loop iterations.
+    /// `None` where `k` does not divide the face size, a block's `(M/K)^2`
+    /// texels are over lavapipe's 65535 loop iterations, the `6 K^2`
+    /// blocks over one dispatch's 65535 workgroups, or the texels over the
+    /// device's `maxStorageBufferRange`.
     pub fn block_means(&self, cube: &Cubemap, k: usize) -> Result<Option<super::Made>, GpuError> {
         let m = cube.size;
-        if k == 0 || !m.is_multiple_of(k) || (m / k) * (m / k) > 65535 {
+        let bytes = (cube.texels.len() * 16) as u64;
+        if k == 0
+            || !m.is_multiple_of(k)
+            || (m / k) * (m / k) > 65535
+            || (6 * k * k).div_ceil(super::WORKGROUP as usize) > 65535
+            || bytes > self.gpu.max_storage_buffer_range
+        {
             return Ok(None);
         }
         let gpu = &self.gpu;

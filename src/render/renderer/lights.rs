@@ -12,6 +12,25 @@ use crate::shading::light::Emitter;
 pub(super) type LightOrder = (Vec<Emitter>, Vec<(f32, u32)>, [u32; 2]);
 
 impl Renderer {
+    /// The lighting variant of a frame of `scene` at `s` before its lights
+    /// are ordered ([`Renderer::light_order`] sets its loops), checked
+    /// against the device and the frame.
+    pub(super) fn frame_variant(
+        &self,
+        scene: &Scene,
+        env: Option<&Environment>,
+        s: &RenderSettings,
+    ) -> Result<Variant, RenderError> {
+        let mut variant = Variant::for_frame(scene, env, s)?;
+        // Without independent blending the AOVs would blend as the image does.
+        if variant.accumulate && variant.aov && !self.gpu.independent_blend {
+            variant.accumulate = false;
+            variant.fused_tonemap = !s.readback.hdr && !variant.denoise;
+        }
+        crate::render::check_frame(scene, s, variant, (&self.gpu.device_name, env.is_some()))?;
+        Ok(variant)
+    }
+
     /// The shaded lights (culled, in the scene's order), and those lights in
     /// the lighting pass's loop order with each record's (word, shadow
     /// slot) and the first two loops' counts ([`crate::render::in_loop_order`]),
@@ -34,7 +53,7 @@ impl Renderer {
     /// Makes the pipelines a frame of `scene` at `s` would use, without
     /// rendering it: the preview warms its moving frames' (the motion
     /// tier's variant) during its first frame, which the frame rate does
-    /// not count, instead of stalling the first moving frame (325 ms on
+    /// not count, instead of stalling the first moving frame (377 ms on
     /// lavapipe). `scene` must be the one the last frame rendered (its
     /// lights' reach is the uploaded boxes); otherwise this does nothing.
     pub fn warm(
@@ -50,7 +69,7 @@ impl Renderer {
         {
             return Ok(());
         }
-        let mut variant = Variant::for_frame(scene, env, s)?;
+        let mut variant = self.frame_variant(scene, env, s)?;
         self.light_order(scene, s, &mut variant)?;
         self.gbuffer_pipeline(gbuffer_variant(scene, variant))?;
         Ok(())
