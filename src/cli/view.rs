@@ -65,7 +65,8 @@ pub struct ViewArgs {
     pub env_cycle: Option<f64>,
     /// The frame rate to hold while the view moves: moving frames render at a fraction
     /// of the window's size (at least 1/4 of each side) chosen from the GPU time of the
-    /// frames before, stretched to the window bilinearly; a still view renders at full
+    /// frames before (their passes may take the period less the measured rest of a
+    /// frame), stretched to the window bilinearly; a still view renders at full
     /// size and accumulates (docs/rendering.md, "The preview's frame budget"). 0: every
     /// frame at the window's size.
     #[arg(long, value_name = "F", default_value_t = 30.0)]

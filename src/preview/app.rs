@@ -197,48 +197,7 @@ impl App {
                 eprintln!("closedlight: warning: the motion tier's pipelines: {e}");
             }
         }
-        if let Some(t) = frame.timings.filter(|_| moving) {
-            self.budget.update(t.total_ms);
-        }
-        if self.record_frames {
-            self.records.push(super::FrameRecord {
-                timings: frame.timings,
-                frame_ms: None,
-                width: settings.width,
-                height: settings.height,
-                samples: settings.accumulate.map_or(1, |k| k + 1),
-                shadows: settings.shadows.to_string(),
-                area_method: settings
-                    .area_method
-                    .map_or("none".into(), |m| m.to_string()),
-                env_method: settings.env_method.map_or("none".into(), |m| m.to_string()),
-                denoise: settings.denoise.to_string(),
-                env_rotation_deg: settings.env_rotation_deg,
-                scale: settings.width as f64 / extent.width as f64,
-                tier: self
-                    .budget
-                    .motion_p
-                    .filter(|_| self.tiered)
-                    .map(|p| format!("1e-{p}")),
-                env_mix: self.cycle.as_ref().map(|c| c.at),
-                sky_hour: match self.scene.environment.as_ref().map(|e| &e.source) {
-                    Some(closedlight::env::EnvSource::Sky(sky)) => Some(sky.hour),
-                    _ => None,
-                },
-            });
-        }
-        let now = std::time::Instant::now();
-        let frame_ms = self
-            .frame_clock
-            .back()
-            .map(|then| now.duration_since(*then).as_secs_f64() * 1e3);
-        if let Some(r) = self.records.last_mut().filter(|_| self.record_frames) {
-            r.frame_ms = frame_ms;
-        }
-        self.frame_clock.push_back(now);
-        while self.frame_clock.len() > 30 {
-            self.frame_clock.pop_front();
-        }
+        self.account(&settings, extent, moving, frame.timings);
         if let Some(dir) = &self.key_frames {
             let mut layers: Vec<&image::RgbaImage> = Vec::new();
             if self.controls.error_view
@@ -250,6 +209,7 @@ impl App {
             let window = (extent.width, extent.height, linear);
             write_presented(dir, self.drawn, &frame, window, &layers)?;
         }
+        let state = self.state.as_mut().expect("checked above");
         swapchain::present(&gpu, state, index)?;
         if self.validation {
             let msgs = gpu.validation_messages();

@@ -18,6 +18,7 @@
 //! and `closedlight::render::precompute` (a method's environment data made
 //! beside the frames).
 
+mod account;
 mod app;
 pub mod controls;
 mod cycle;

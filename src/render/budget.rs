@@ -10,7 +10,9 @@
 //! samples are smoothed ([`SMOOTHING`]) so that a few milliseconds of
 //! noise do not remake the targets, and the scale is the square root of
 //! budget over that cost; measured frames correct what the model misses
-//! (the shadow pass, fixed costs).
+//! (the shadow pass, fixed costs). The budget is the frame's period less
+//! the rest of a moving frame (its wall-clock time less its passes',
+//! [`FrameBudget::note_frame`]).
 
 use super::RenderSettings;
 
@@ -59,9 +61,14 @@ pub const MIN_SCALE: f64 = 0.25;
 /// the size changes, so the scale moves in steps, not every frame.
 pub const SCALE_STEP: f64 = 1.0 / 16.0;
 
-/// The share of a frame's time the renderer's passes may take; the rest
-/// is the present, the overlay and the CPU's part of the frame.
+/// The share of a frame's time the renderer's passes may take until the
+/// rest (the present, the overlay and the CPU's part of the frame) has
+/// been measured ([`FrameBudget::note_frame`]).
 pub const PASS_SHARE: f64 = 0.8;
+
+/// The least share the passes keep however long the rest measures: past
+/// it, a smaller frame cannot make up for the rest.
+pub const MIN_PASS_SHARE: f64 = 0.5;
 
 /// The weight of each new frame in the smoothed full-size cost: a frame
 /// 15% off the mean moves it by 4%, one twice the mean by 25%.
@@ -78,6 +85,8 @@ pub struct FrameBudget {
     scale: f64,
     /// The smoothed passes' time of a full-size frame, ms.
     cost: Option<f64>,
+    /// The smoothed time of a moving frame beyond its passes, ms.
+    overhead: Option<f64>,
 }
 
 impl FrameBudget {
@@ -87,6 +96,7 @@ impl FrameBudget {
             motion_p: None,
             scale: 1.0,
             cost: None,
+            overhead: None,
         }
     }
 
@@ -113,9 +123,33 @@ impl FrameBudget {
         self.scale
     }
 
-    /// The passes' time a frame may take, ms (`None` without a budget).
+    /// The passes' time a frame may take, ms (`None` without a budget):
+    /// the frame's period less the measured rest of a moving frame, at
+    /// least [`MIN_PASS_SHARE`] of it; [`PASS_SHARE`] of it before a
+    /// frame has been measured.
     pub fn pass_budget_ms(&self) -> Option<f64> {
-        (self.target_fps > 0.0).then(|| 1000.0 / self.target_fps * PASS_SHARE)
+        (self.target_fps > 0.0).then(|| {
+            let period = 1000.0 / self.target_fps;
+            self.overhead.map_or(period * PASS_SHARE, |o| {
+                (period - o).max(period * MIN_PASS_SHARE)
+            })
+        })
+    }
+
+    /// A moving frame took `frame_ms` of wall-clock time from the end of
+    /// the frame before, `gpu_ms` of it in the passes (their timestamps):
+    /// the rest, smoothed as the cost is, each sample at most one period
+    /// (a stall, a pipeline compiled, moves it by a quarter period at
+    /// most).
+    pub fn note_frame(&mut self, frame_ms: f64, gpu_ms: f64) {
+        if self.target_fps <= 0.0 || !(frame_ms.is_finite() && gpu_ms.is_finite()) {
+            return;
+        }
+        let sample = (frame_ms - gpu_ms).clamp(0.0, 1000.0 / self.target_fps);
+        self.overhead = Some(match self.overhead {
+            Some(o) => o + SMOOTHING * (sample - o),
+            None => sample,
+        });
     }
 
     /// A moving frame rendered at the current scale took `gpu_ms` on the
@@ -234,7 +268,33 @@ mod tests {
         // Hopeless: the floor.
         run(&mut b, 1e6, &[0.0], 3);
         assert_eq!(b.scale(), MIN_SCALE);
+        // The measured rest of the frame sets the passes' share: 3 ms of
+        // 33.3 leaves 30.3; a stall counts one period at most; a rest over
+        // half the period leaves half.
+        let mut b = FrameBudget::new(30.0);
+        assert_eq!(b.pass_budget_ms(), Some(1000.0 / 30.0 * PASS_SHARE));
+        for _ in 0..40 {
+            b.note_frame(23.0, 20.0);
+        }
+        assert!((b.pass_budget_ms().unwrap() - (1000.0 / 30.0 - 3.0)).abs() < 1e-9);
+        b.note_frame(400.0, 20.0);
+        let after_stall = b.pass_budget_ms().unwrap();
+        assert!((after_stall - (1000.0 / 30.0 - 3.0 - 0.25 * (1000.0 / 30.0 - 3.0))).abs() < 1e-9);
+        for _ in 0..40 {
+            b.note_frame(45.0, 20.0);
+        }
+        assert!((b.pass_budget_ms().unwrap() - 1000.0 / 30.0 * MIN_PASS_SHARE).abs() < 1e-6);
+        // A rest of 10 ms settles a 106 ms frame a step lower than the
+        // default share (23.3 ms of passes: 0.4375, against 0.5).
+        let mut b = FrameBudget::new(30.0);
+        for _ in 0..40 {
+            b.note_frame(30.0, 20.0);
+        }
+        let scales = run(&mut b, 106.0, &[0.0], 10);
+        assert_eq!(scales[9], 0.4375, "{scales:?}");
         let mut none = FrameBudget::new(0.0);
+        none.note_frame(100.0, 1.0);
+        assert_eq!(none.pass_budget_ms(), None);
         none.update(1e6);
         assert_eq!((none.scale(), none.size(64, 48)), (1.0, (64, 48)));
     }
