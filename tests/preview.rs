@@ -496,17 +496,45 @@ fn the_frame_budget_shrinks_moving_frames_only() {
             .as_array()
             .expect("frames")
             .iter()
-            .map(|f| (f["width"].as_u64().unwrap(), f["height"].as_u64().unwrap()))
+            .map(|f| {
+                let size = (f["width"].as_u64().unwrap(), f["height"].as_u64().unwrap());
+                (size, f["tier"].as_str().map(str::to_string))
+            })
             .collect::<Vec<_>>()
     };
+    let sizes = |frames: &[((u64, u64), Option<String>)]| -> Vec<(u64, u64)> {
+        frames.iter().map(|f| f.0).collect()
+    };
+    let tiers = |frames: &[((u64, u64), Option<String>)]| -> Vec<Option<String>> {
+        frames.iter().map(|f| f.1.clone()).collect()
+    };
     let full = (128, 96);
+    // Moving: the first frame at full size and the given methods, the
+    // rest at the floor and the motion tier (view's default, 1e-2).
     let moving = run(&["--orbit", "5", "--target-fps", "100000"]);
-    assert_eq!(moving[0], full, "no frame measured yet: {moving:?}");
-    assert!(moving[1..].iter().all(|&s| s == (32, 24)), "{moving:?}");
+    assert_eq!(moving[0], (full, None), "no frame measured yet: {moving:?}");
+    assert!(
+        moving[1..]
+            .iter()
+            .all(|f| *f == ((32, 24), Some("1e-2".into()))),
+        "{moving:?}"
+    );
     let still = run(&["--target-fps", "100000"]);
-    assert!(still.iter().all(|&s| s == full), "{still:?}");
+    assert!(still.iter().all(|f| *f == (full, None)), "{still:?}");
+    // No budget: neither the size nor the tier.
     let unbudgeted = run(&["--orbit", "5", "--target-fps", "0"]);
-    assert!(unbudgeted.iter().all(|&s| s == full), "{unbudgeted:?}");
+    assert!(
+        unbudgeted.iter().all(|f| *f == (full, None)),
+        "{unbudgeted:?}"
+    );
+    // `m` steps the tier (1e-2 to 1e-3) from the frame after it.
+    let stepped = run(&["--orbit", "5", "--target-fps", "100000", "--keys", "m"]);
+    assert_eq!(sizes(&stepped)[1..], [(32, 24); 3]);
+    let want: Vec<Option<String>> = [None, Some("1e-3"), Some("1e-3"), Some("1e-3")]
+        .iter()
+        .map(|t| t.map(str::to_string))
+        .collect();
+    assert_eq!(tiers(&stepped), want, "{stepped:?}");
 }
 
 /// `report preview` (offscreen, no window): one row a bundled scene, the

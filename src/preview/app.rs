@@ -86,6 +86,8 @@ pub(super) struct App {
     pub last_view: Option<String>,
     /// Whether the latest frame rendered at the motion tier.
     pub tiered: bool,
+    /// The motion tier changed (`m`): the next frame makes its pipelines.
+    pub warm_tier: bool,
 }
 
 /// Frames the preview averages at most: past this the mean changes by
@@ -188,11 +190,15 @@ impl App {
             }),
         )?;
         self.timings = frame.timings;
-        if self.drawn == 0 {
-            // The motion tier's pipelines, before the fps clock starts:
-            // otherwise the first moving frame compiles them.
-            // Only a head start: a failure is the moving frame's to report.
-            let tier = self.budget.moving(&settings);
+        if self.drawn == 0 || std::mem::take(&mut self.warm_tier) {
+            // The motion tier's pipelines, in the first frame (before the
+            // fps clock starts) and the frame after `m`: otherwise the
+            // first moving frame compiles them. Only a head start: a
+            // failure is the moving frame's to report.
+            let tier = RenderSettings {
+                accumulate: None,
+                ..self.budget.moving(&settings)
+            };
             if let Err(e) = self.renderer.warm(&self.scene, self.env.as_deref(), &tier) {
                 eprintln!("closedlight: warning: the motion tier's pipelines: {e}");
             }

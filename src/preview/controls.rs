@@ -27,6 +27,10 @@ pub const KEYS: &[(&str, &str)] = &[
     ),
     ("b", "background: environment / black"),
     (
+        "m",
+        "motion tier: off, 1e-1, 1e-2, 1e-3 (the error a moving frame may take)",
+    ),
+    (
         "x",
         "error view: false-colour error against the exact reference, unshadowed",
     ),

@@ -48,6 +48,14 @@ impl App {
             self.step_sky(hours, scripted);
             return Ok(());
         }
+        if key == "m" {
+            // Moving frames only: the still view goes on accumulating.
+            let p = closedlight::render::budget::next_motion_tier(self.budget.motion_p);
+            self.budget = self.budget.with_motion_tier(p);
+            self.warm_tier = true;
+            self.note = p.map_or("motion tier off".into(), |p| format!("motion tier 1e-{p}"));
+            return Ok(());
+        }
         let mut next = self
             .env_job
             .as_ref()

@@ -203,6 +203,7 @@ pub fn run(
         still_since: None,
         last_view: None,
         tiered: false,
+        warm_tier: false,
         gpu,
         renderer,
         scene,

@@ -19,6 +19,16 @@ use super::RenderSettings;
 /// The motion tier's default error level, as `view --motion-error` spells it.
 pub const MOTION_ERROR: &str = "1e-2";
 
+/// The tier the preview's `m` key steps to from `p`: off, `1e-1`,
+/// `1e-2`, `1e-3`, off (a tier given as `1e-4` and below goes off).
+pub fn next_motion_tier(p: Option<usize>) -> Option<usize> {
+    match p {
+        None => Some(1),
+        Some(p) if p < 3 => Some(p + 1),
+        Some(_) => None,
+    }
+}
+
 /// `view --motion-error`: `0` (no tier: a moving frame keeps the still
 /// frame's methods) or `1e-P`, `P` in 1 ..= 6 (the area budgets' levels),
 /// returned as `P`.
@@ -224,6 +234,15 @@ mod tests {
         assert_eq!(budget(30.0, Some(2)), moving.area_method);
         assert_eq!(budget(0.0, Some(2)), still.area_method);
         assert_eq!(budget(30.0, None), still.area_method);
+        let mut p = None;
+        let stepped: Vec<_> = (0..5)
+            .map(|_| {
+                p = next_motion_tier(p);
+                p
+            })
+            .collect();
+        assert_eq!(stepped, [Some(1), Some(2), Some(3), None, Some(1)]);
+        assert_eq!(next_motion_tier(Some(5)), None);
         assert_eq!(parse_motion_error("1e-2"), Ok(Some(2)));
         assert_eq!(parse_motion_error("0.001"), Ok(Some(3)));
         assert_eq!(parse_motion_error("0"), Ok(None));
