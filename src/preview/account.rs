@@ -56,8 +56,19 @@ impl App {
         }
         // The rest of a moving frame, beside its passes: the budget's
         // share for them (the window redraws continuously, so the interval
-        // holds no idle time).
-        if let (Some(f), Some(t), true) = (frame_ms, timings, moving) {
+        // holds no idle time). Not from a frame that remade targets,
+        // uploads or pipelines (a new size, the first moving frame, a tier
+        // compiled): that CPU work is not the frame's steady rest.
+        let s = self.renderer.stats();
+        let made = (
+            s.target_builds,
+            s.scene_uploads,
+            s.env_buffer_builds,
+            s.descriptor_set_builds,
+            s.lighting_variants,
+        );
+        let steady = self.made_last.replace(made) == Some(made);
+        if let (Some(f), Some(t), true, true) = (frame_ms, timings, moving, steady) {
             self.budget.note_frame(f, t.total_ms);
         }
         self.frame_clock.push_back(now);

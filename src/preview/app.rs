@@ -88,6 +88,10 @@ pub(super) struct App {
     pub tiered: bool,
     /// The motion tier changed (`m`): the next frame makes its pipelines.
     pub warm_tier: bool,
+    /// The renderer's counts of what it made (targets, uploads, sets,
+    /// pipelines) after the last frame: a frame that changed them is not a
+    /// sample of the steady rest of a frame.
+    pub made_last: Option<(u64, u64, u64, u64, usize)>,
 }
 
 /// Frames the preview averages at most: past this the mean changes by

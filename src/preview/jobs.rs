@@ -53,7 +53,14 @@ impl App {
             let p = closedlight::render::budget::next_motion_tier(self.budget.motion_p);
             self.budget = self.budget.with_motion_tier(p);
             self.warm_tier = true;
-            self.note = p.map_or("motion tier off".into(), |p| format!("motion tier 1e-{p}"));
+            let off = if self.budget.target_fps > 0.0 {
+                ""
+            } else {
+                " (no tier applies without --target-fps)"
+            };
+            self.note = p.map_or("motion tier off".into(), |p| {
+                format!("motion tier 1e-{p}{off}")
+            });
             return Ok(());
         }
         let mut next = self

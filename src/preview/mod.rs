@@ -204,6 +204,7 @@ pub fn run(
         last_view: None,
         tiered: false,
         warm_tier: false,
+        made_last: None,
         gpu,
         renderer,
         scene,
