@@ -378,13 +378,8 @@ impl EnvCompute {
         let m = cube.size;
         let n = sh_count(SH_MAX_ORDER);
         let rows = 6 * m;
-        let texels: Vec<[f32; 4]> = cube
-            .texels
-            .iter()
-            .map(|t| [t[0] as f32, t[1] as f32, t[2] as f32, 0.0])
-            .collect();
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let input = Buffer::with_data(gpu, "sh cube", storage, &texels)?;
+        let input = Buffer::with_data(gpu, "sh cube", storage, &texel_vec4s(cube, None))?;
         let partial = Buffer::new(
             gpu,
             "sh rows",
@@ -393,23 +388,26 @@ impl EnvCompute {
             MemoryLocation::GpuOnly,
         )?;
         let out = self.readback("sh coefficients", n)?;
-        let (_project_pool, project_set) = storage_set(
+        let [(_p1, project_set), (_p2, reduce_set)] = chained_sets(
             gpu,
-            "sh project set",
-            &self.sh_project,
-            &[
-                (ShProjectBinding::ShCube.binding(), &input),
-                (ShProjectBinding::ShRows.binding(), &partial),
-            ],
-        )?;
-        let (_reduce_pool, reduce_set) = storage_set(
-            gpu,
-            "sh reduce set",
-            &self.sh_reduce,
-            &[
-                (ShReduceBinding::ShRowsIn.binding(), &partial),
-                (ShReduceBinding::ShCoeffs.binding(), &out),
-            ],
+            "sh sets",
+            (
+                (
+                    &self.sh_project,
+                    [
+                        ShProjectBinding::ShCube.binding(),
+                        ShProjectBinding::ShRows.binding(),
+                    ],
+                ),
+                (
+                    &self.sh_reduce,
+                    [
+                        ShReduceBinding::ShRowsIn.binding(),
+                        ShReduceBinding::ShCoeffs.binding(),
+                    ],
+                ),
+            ),
+            (&input, &partial, &out),
         )?;
         let (m_i, rows_i) = (m as i32, rows as i32);
         let gpu_ms = self.chain(&[
@@ -446,6 +444,44 @@ fn storage_set(
     // while it is.
     unsafe { write_set(gpu, set, &writes) };
     Ok((pool, set))
+}
+
+/// `cube`'s texels as the passes read them: RGB in f32, and `w`'s value
+/// for each texel (or 0) in the fourth channel.
+fn texel_vec4s(cube: &Cubemap, w: Option<&[f64]>) -> Vec<[f32; 4]> {
+    let w = |i: usize| w.map_or(0.0, |w| w[i] as f32);
+    cube.texels
+        .iter()
+        .enumerate()
+        .map(|(i, t)| [t[0] as f32, t[1] as f32, t[2] as f32, w(i)])
+        .collect()
+}
+
+/// A pass's pipeline and the bindings of what it reads and writes.
+type PassBindings<'a> = (&'a Pipeline, [u32; 2]);
+
+/// The sets of two passes chained through `mid`: the first reads `input`
+/// and writes `mid`, the second reads `mid` and writes `out`. The pools
+/// must outlive the sets' use.
+fn chained_sets(
+    gpu: &Arc<Gpu>,
+    name: &str,
+    (first, second): (PassBindings, PassBindings),
+    (input, mid, out): (&Buffer, &Buffer, &Buffer),
+) -> Result<[(DescriptorPool, vk::DescriptorSet); 2], GpuError> {
+    let a = storage_set(
+        gpu,
+        &format!("{name} 1"),
+        first.0,
+        &[(first.1[0], input), (first.1[1], mid)],
+    )?;
+    let b = storage_set(
+        gpu,
+        &format!("{name} 2"),
+        second.0,
+        &[(second.1[0], mid), (second.1[1], out)],
+    )?;
+    Ok([a, b])
 }
 
 /// The first `n` vec4s a pass wrote to `out`, their RGB in f64.

@@ -1,7 +1,7 @@
 //! The glossy blocks' means on the GPU (`shaders/block_means.comp`,
 //! docs/math.md section 5.7; twin `crate::shading::env_phong::block_mean`).
 
-use super::{ComputeTime, EnvCompute, read_rgb, storage_set};
+use super::{ComputeTime, EnvCompute, read_rgb, storage_set, texel_vec4s};
 use crate::env::cubemap::Cubemap;
 use crate::gpu::{Buffer, GpuError};
 use crate::render::layout::BlockMeansBinding;
@@ -28,12 +28,7 @@ impl EnvCompute {
         }
         let gpu = &self.gpu;
         // Each texel's exact solid angle in w (the cube's geometry).
-        let texels: Vec<[f32; 4]> = cube
-            .texels
-            .iter()
-            .zip(&cube.solid_angle)
-            .map(|(t, &w)| [t[0] as f32, t[1] as f32, t[2] as f32, w as f32])
-            .collect();
+        let texels = texel_vec4s(cube, Some(&cube.solid_angle));
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let input = Buffer::with_data(gpu, "block cube", storage, &texels)?;
         let n = 6 * k * k;

@@ -3,7 +3,7 @@
 //! separable passes (`shaders/dct_rows.comp`, `shaders/dct_cols.comp`;
 //! twins `crate::env::dct::{dct_row_sums, dct_col_sums}`).
 
-use super::{ComputeTime, EnvCompute, WORKGROUP, storage_set};
+use super::{ComputeTime, EnvCompute, WORKGROUP, chained_sets, texel_vec4s};
 use crate::env::cubemap::Cubemap;
 use crate::env::dct::from_separable;
 use crate::gpu::{Buffer, GpuError};
@@ -33,32 +33,30 @@ impl EnvCompute {
         if cells.div_ceil(WORKGROUP as usize) > 65535 || bytes > gpu.max_storage_buffer_range {
             return Ok(None);
         }
-        let texels: Vec<[f32; 4]> = cube
-            .texels
-            .iter()
-            .map(|t| [t[0] as f32, t[1] as f32, t[2] as f32, 0.0])
-            .collect();
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let input = Buffer::with_data(gpu, "dct cube", storage, &texels)?;
+        let input = Buffer::with_data(gpu, "dct cube", storage, &texel_vec4s(cube, None))?;
         let rows = Buffer::new(gpu, "dct rows", bytes, storage, MemoryLocation::GpuOnly)?;
         let out = self.readback("dct tables", cells * 3)?;
-        let (_rows_pool, rows_set) = storage_set(
+        let [(_p1, rows_set), (_p2, cols_set)] = chained_sets(
             gpu,
-            "dct rows set",
-            &self.dct_rows,
-            &[
-                (DctRowsBinding::DctCube.binding(), &input),
-                (DctRowsBinding::DctRows.binding(), &rows),
-            ],
-        )?;
-        let (_cols_pool, cols_set) = storage_set(
-            gpu,
-            "dct cols set",
-            &self.dct_cols,
-            &[
-                (DctColsBinding::DctRowsIn.binding(), &rows),
-                (DctColsBinding::DctOut.binding(), &out),
-            ],
+            "dct sets",
+            (
+                (
+                    &self.dct_rows,
+                    [
+                        DctRowsBinding::DctCube.binding(),
+                        DctRowsBinding::DctRows.binding(),
+                    ],
+                ),
+                (
+                    &self.dct_cols,
+                    [
+                        DctColsBinding::DctRowsIn.binding(),
+                        DctColsBinding::DctOut.binding(),
+                    ],
+                ),
+            ),
+            (&input, &rows, &out),
         )?;
         let (n, m_i) = (cells as u32, m as i32);
         let gpu_ms = self.chain(&[
