@@ -147,6 +147,10 @@ fn set_of(name: &str) -> Option<&'static str> {
         "dct_rows.comp" => Some("dct_rows"),
         "dct_cols.comp" => Some("dct_cols"),
         "block_means.comp" => Some("block_means"),
+        "alias_sums.comp" => Some("alias_sums"),
+        "alias_fixed.comp" => Some("alias_fixed"),
+        "alias_prefix.comp" => Some("alias_prefix"),
+        "alias_table.comp" => Some("alias_table"),
         _ => None,
     }
 }

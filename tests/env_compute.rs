@@ -621,3 +621,102 @@ fn render_makes_a_new_maps_precomputes_where_it_is_told() {
     assert!(mean < 0.5 && worst <= 4, "mean {mean}, worst {worst}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The GPU's importance table (docs/math.md section 12.3.1) is its twin's to
+/// the bit for the shares it made, those shares are the f64 ones to f32's
+/// accuracy, and its buckets, counted directly, draw each texel with the
+/// probability it states.
+#[test]
+fn the_gpu_importance_table_is_its_twins_and_draws_what_it_states() {
+    use closedlight::env::alias::{ONE, exact_shares, sweep_gpu_data, sweep_table};
+    use closedlight::env::importance::EnvSampler;
+    let gpu = gpu();
+    let compute = EnvCompute::new(&gpu).unwrap();
+    let forest = forest();
+    let sky = Sky::new(16.5, 3.0, 45.0, 172).unwrap().cubemap(32);
+    let black = Cubemap::from_texels(4, vec![[0.0; 3]; 96]);
+    let cases: [(&str, &Cubemap); 4] = [
+        ("random 8", &random_cube(8, 7)),
+        ("sky 32 (a sun of 1e5)", &sky),
+        ("forest 64", &forest.cube),
+        ("black 4 (by solid angle)", &black),
+    ];
+    for (what, cube) in cases {
+        let (got, time) = compute.alias_table(cube).unwrap().expect("M <= 836");
+        let msgs = gpu.validation_messages();
+        assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
+        let n = cube.texels.len();
+        // The bucket pass in integers, from the GPU's own shares: the twin
+        // must be met exactly (the aliases, the thresholds, which are
+        // exact in f32 here) but for the probabilities' one division,
+        // which Vulkan allows 2.5 ulp (3e-7): 1e-6.
+        let twin = sweep_gpu_data(cube, &sweep_table(&got.shares));
+        for (i, (g, t)) in got.data.chunks(2).zip(twin.chunks(2)).enumerate() {
+            assert_eq!(g[0][..3], t[0][..3], "{what}: texel {i}'s radiance");
+            assert_eq!(g[1], t[1], "{what}: bucket {i}");
+            assert!(
+                (g[0][3] - t[0][3]).abs() <= 1e-6 * t[0][3],
+                "{what}: texel {i}'s probability {} against {}",
+                g[0][3],
+                t[0][3]
+            );
+        }
+        // The shares against f64's: the weight, a block's sum (B =
+        // ceil(sqrt(n)) terms), the sum of the blocks (n / B) and the
+        // division each round in f32, at worst (2 sqrt(n) + 8) eps
+        // relative, 1.9e-5 at n = 24576 (eps = 6e-8); and the fraction
+        // is cut to 2^-32. Measured: at most 4.2e-7 (forest). The bound 2e-5.
+        let exact = exact_shares(cube);
+        let worst = got
+            .shares
+            .iter()
+            .zip(&exact)
+            .map(|(&g, &e)| g.abs_diff(e).saturating_sub(1) as f64 / e.max(1) as f64)
+            .fold(0.0, f64::max);
+        // What the buckets draw, counted over the buckets from the GPU's
+        // f32 thresholds and aliases, against the probabilities the GPU
+        // states: the table's own consistency, with no twin. Each f32
+        // threshold is within 2^-25 of a bucket of the exact one (6e-8), and
+        // each stated probability within 4 ulp (2.4e-7 of n P buckets), so
+        // texel t may be off by (k_t + 1) 6e-8 + 2.4e-7 n P_t buckets, k_t
+        // the buckets that give it. Measured: at most 0.20 of that.
+        let (mut drawn, mut givers) = (vec![0.0f64; n], vec![0usize; n]);
+        for k in 0..n {
+            let (threshold, alias) = (got.data[2 * k + 1][0] as f64, got.data[2 * k + 1][1]);
+            drawn[k] += threshold;
+            drawn[alias as usize] += 1.0 - threshold;
+            givers[alias as usize] += 1;
+        }
+        let stated: Vec<f64> = got.data.chunks(2).map(|t| t[0][3] as f64).collect();
+        let worst_drawn = (0..n)
+            .map(|t| {
+                let np = n as f64 * stated[t];
+                (drawn[t] - np).abs() / ((givers[t] + 1) as f64 * 6e-8 + 2.4e-7 * np)
+            })
+            .fold(0.0, f64::max);
+        // Against the frame's table, Vose's in f64 (the same
+        // distribution): total variation, the most any event's
+        // probability differs. The shares' 2e-5, and the sweep's end,
+        // which keeps what rounding left (at most the shares' miss, 5e-3
+        // buckets of 24576 for the forest). Measured: at most 2.0e-7.
+        let cpu = EnvSampler::new(cube);
+        let tv: f64 = stated
+            .iter()
+            .zip(&cpu.prob)
+            .map(|(g, c)| (g - c).abs())
+            .sum::<f64>()
+            / 2.0;
+        let sum: u64 = got.shares.iter().sum();
+        println!(
+            "{what}: shares {worst:.1e} from f64's (miss {:.1e} buckets), drawn {worst_drawn:.2} of its bound from stated, total variation {tv:.1e} from Vose's, {:.2} ms",
+            (sum as f64 - (n as u64 * ONE) as f64) / ONE as f64,
+            time.gpu_ms
+        );
+        assert!(worst < 2e-5, "{what}: shares {worst:.2e}");
+        assert!(
+            worst_drawn < 1.0,
+            "{what}: drawn {worst_drawn:.2} of its bound"
+        );
+        assert!(tv < 2e-5, "{what}: total variation {tv:.2e}");
+    }
+}

@@ -9,6 +9,8 @@
 //! the texel's side: `dw = ds dt / |q|^3`). The GPU's copy is
 //! [`EnvSampler::gpu_data`]; `env_visibility` in
 //! `shaders/inc/visibility.glsl` samples it as [`EnvSampler::sample`] does.
+//! The GPU's compute passes build the same distribution by the sweep
+//! ([`super::alias`], docs/math.md section 12.3.1), in the same layout.
 
 use crate::geometry::cube::{Cubemap, face_of, face_point};
 use glam::DVec3;

@@ -6,6 +6,7 @@
 //! data is its technique's (`crate::technique::env`), and
 //! `Environment::evaluate` gives the irradiance `E(n)` for an `EnvMethod`.
 
+pub mod alias;
 pub mod cache;
 pub mod cubemap;
 pub mod dct;

@@ -6,14 +6,19 @@
 //! SH projection (`shaders/sh_project.comp`, `shaders/sh_reduce.comp`),
 //! the glossy prefilter (`shaders/prefilter.comp`, section 14.2.1), the
 //! irradiance cube by direct sum (`shaders/irradiance_map.comp`), the
-//! faces' DCT tables ([`dct`]) and the glossy blocks' means ([`blocks`]).
+//! faces' DCT tables ([`dct`]), the glossy blocks' means ([`blocks`]) and
+//! the importance table of the shadow rays ([`alias`]).
 
+mod alias;
 mod blocks;
 mod dct;
 
+pub use alias::GpuAlias;
+
 use super::layout::{
-    BlockMeansBinding, CubeFromEquirectBinding, DctColsBinding, DctRowsBinding,
-    IrradianceMapBinding, PrefilterBinding, ShProjectBinding, ShReduceBinding, stage_set_layout,
+    AliasFixedBinding, AliasPrefixBinding, AliasSumsBinding, AliasTableBinding, BlockMeansBinding,
+    CubeFromEquirectBinding, DctColsBinding, DctRowsBinding, IrradianceMapBinding,
+    PrefilterBinding, ShProjectBinding, ShReduceBinding, stage_set_layout,
 };
 use super::shaders::spirv_words;
 use crate::env::cubemap::Cubemap;
@@ -36,6 +41,10 @@ const IRRADIANCE_MAP_COMP: &[u8] =
 const BLOCK_MEANS_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/block_means.comp.spv"));
 const DCT_ROWS_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/dct_rows.comp.spv"));
 const DCT_COLS_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/dct_cols.comp.spv"));
+const ALIAS_SUMS_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/alias_sums.comp.spv"));
+const ALIAS_FIXED_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/alias_fixed.comp.spv"));
+const ALIAS_PREFIX_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/alias_prefix.comp.spv"));
+const ALIAS_TABLE_COMP: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/alias_table.comp.spv"));
 const CUBE_FROM_EQUIRECT_COMP: &[u8] =
     include_bytes!(concat!(env!("OUT_DIR"), "/cube_from_equirect.comp.spv"));
 /// On lavapipe, the widest equirect the GPU gathers from, and the widest
@@ -77,6 +86,10 @@ pub struct EnvCompute {
     dct_rows: Pipeline,
     dct_cols: Pipeline,
     block_means: Pipeline,
+    alias_sums: Pipeline,
+    alias_fixed: Pipeline,
+    alias_prefix: Pipeline,
+    alias_table: Pipeline,
 }
 
 impl EnvCompute {
@@ -115,8 +128,16 @@ impl EnvCompute {
         let dct_rows = pipeline!("dct rows", DCT_ROWS_COMP, DctRowsBinding, 4);
         let dct_cols = pipeline!("dct cols", DCT_COLS_COMP, DctColsBinding, 4);
         let block_means = pipeline!("block means", BLOCK_MEANS_COMP, BlockMeansBinding, 8);
+        let alias_sums = pipeline!("alias sums", ALIAS_SUMS_COMP, AliasSumsBinding, 8);
+        let alias_fixed = pipeline!("alias fixed", ALIAS_FIXED_COMP, AliasFixedBinding, 8);
+        let alias_prefix = pipeline!("alias prefix", ALIAS_PREFIX_COMP, AliasPrefixBinding, 8);
+        let alias_table = pipeline!("alias table", ALIAS_TABLE_COMP, AliasTableBinding, 8);
         Ok(EnvCompute {
             gpu: gpu.clone(),
+            alias_sums,
+            alias_fixed,
+            alias_prefix,
+            alias_table,
             dct_rows,
             dct_cols,
             block_means,

@@ -174,9 +174,17 @@ fn change(sky: Sky, compute: &EnvCompute, gpu: &crate::gpu::Gpu) -> Result<Chang
     let t = Instant::now();
     let (gpu_sh, _) = compute.sh_project(&cube)?;
     let sh_gpu_ms = ms_since(t);
+    // The shadow rays' importance table (no row reads it: rt:N shadows
+    // are not an environment method), both routes, for the change line.
+    let t = Instant::now();
+    std::hint::black_box(crate::env::importance::EnvSampler::new(&cube).gpu_data());
+    let alias_ms = ms_since(t);
+    let t = Instant::now();
+    std::hint::black_box(compute.alias_table(&cube)?);
+    let alias_gpu_ms = ms_since(t);
     super::validated(gpu)?;
     eprintln!(
-        "{sky}: cube {cube_ms:.1} ms, DCT {dct_ms:.1} ms (CPU), {dct_gpu_ms:.1} ms (GPU), SH {sh_cpu_ms:.1} ms (CPU), {sh_gpu_ms:.1} ms (GPU)"
+        "{sky}: cube {cube_ms:.1} ms, DCT {dct_ms:.1} ms (CPU), {dct_gpu_ms:.1} ms (GPU), SH {sh_cpu_ms:.1} ms (CPU), {sh_gpu_ms:.1} ms (GPU), importance table {alias_ms:.1} ms (CPU), {alias_gpu_ms:.1} ms (GPU)"
     );
     Ok(Change {
         cube_ms,
