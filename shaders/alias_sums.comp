@@ -22,7 +22,10 @@ float texel_weight(vec4 t, bool by_area) {
     if (by_area) {
         return t.w;
     }
-    return max((t.r + t.g + t.b) / 3.0 * t.w, 0.0);
+    // Negative (or NaN) radiance counts as none: GLSL's max leaves NaN
+    // undefined, a comparison does not.
+    float w = (t.r + t.g + t.b) / 3.0 * t.w;
+    return w > 0.0 ? w : 0.0;
 }
 
 void main() {

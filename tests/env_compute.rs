@@ -647,9 +647,10 @@ fn the_gpu_importance_table_is_its_twins_and_draws_what_it_states() {
         assert!(msgs.is_empty(), "validation layer: {msgs:#?}");
         let n = cube.texels.len();
         // The bucket pass in integers, from the GPU's own shares: the twin
-        // must be met exactly (the aliases, the thresholds, which are
-        // exact in f32 here) but for the probabilities' one division,
-        // which Vulkan allows 2.5 ulp (3e-7): 1e-6.
+        // must be met exactly in the aliases and the thresholds (each a
+        // 32-bit fraction rounded to f32 once, by a correctly rounded
+        // conversion, on both sides), and in the probabilities but for
+        // their division, which Vulkan allows 2.5 ulp (3e-7): 1e-6.
         let twin = sweep_gpu_data(cube, &sweep_table(&got.shares));
         for (i, (g, t)) in got.data.chunks(2).zip(twin.chunks(2)).enumerate() {
             assert_eq!(g[0][..3], t[0][..3], "{what}: texel {i}'s radiance");
@@ -676,10 +677,12 @@ fn the_gpu_importance_table_is_its_twins_and_draws_what_it_states() {
         // What the buckets draw, counted over the buckets from the GPU's
         // f32 thresholds and aliases, against the probabilities the GPU
         // states: the table's own consistency, with no twin. Each f32
-        // threshold is within 2^-25 of a bucket of the exact one (6e-8), and
-        // each stated probability within 4 ulp (2.4e-7 of n P buckets), so
-        // texel t may be off by (k_t + 1) 6e-8 + 2.4e-7 n P_t buckets, k_t
-        // the buckets that give it. Measured: at most 0.20 of that.
+        // threshold is within 2^-25 of a bucket of the exact one (3e-8),
+        // and each stated probability within two roundings and a 2.5-ulp
+        // division of the exact one, 4.5 ulp of 2^-23 (under 6e-7 of n P
+        // buckets), so texel t may be off by (k_t + 1) 3e-8 + 6e-7 n P_t
+        // buckets, k_t the buckets that give it. Measured: at most 0.12 of
+        // that, on lavapipe, whose division is exact.
         let (mut drawn, mut givers) = (vec![0.0f64; n], vec![0usize; n]);
         for k in 0..n {
             let (threshold, alias) = (got.data[2 * k + 1][0] as f64, got.data[2 * k + 1][1]);
@@ -691,11 +694,11 @@ fn the_gpu_importance_table_is_its_twins_and_draws_what_it_states() {
         let worst_drawn = (0..n)
             .map(|t| {
                 let np = n as f64 * stated[t];
-                (drawn[t] - np).abs() / ((givers[t] + 1) as f64 * 6e-8 + 2.4e-7 * np)
+                (drawn[t] - np).abs() / ((givers[t] + 1) as f64 * 3e-8 + 6e-7 * np)
             })
             .fold(0.0, f64::max);
-        // Against the frame's table, Vose's in f64 (the same
-        // distribution): total variation, the most any event's
+        // Against the probabilities of the frame's table, Vose's in f64
+        // (the same distribution): total variation, the most any event's
         // probability differs. The shares' 2e-5, and the sweep's end,
         // which keeps what rounding left (at most the shares' miss, 5e-3
         // buckets of 24576 for the forest). Measured: at most 2.0e-7.

@@ -21,7 +21,7 @@ bool fixed_less(uvec2 a, uvec2 b) {
 
 // s (at least 0, under 2^32) in fixed point, the fraction toward zero.
 uvec2 to_fixed(float s) {
-    s = max(s, 0.0);
+    s = s > 0.0 ? s : 0.0;
     float whole = floor(s);
     return uvec2(uint((s - whole) * 4294967296.0), uint(whole));
 }

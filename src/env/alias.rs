@@ -24,7 +24,7 @@ pub const ONE: u64 = 1 << 32;
 
 /// A texel's weight: its mean radiance times its solid angle, or the solid
 /// angle alone where the map is black (`by_area`), in f32 as the GPU
-/// makes it; negative radiance counts as none.
+/// makes it; negative (or NaN) radiance counts as none.
 pub fn texel_weight(rgb: [f32; 3], solid_angle: f32, by_area: bool) -> f32 {
     if by_area {
         solid_angle
@@ -191,9 +191,9 @@ mod tests {
         let mut rng = Rng::new(seed);
         let s: Vec<f64> = (0..n)
             .map(|i| match i % 11 {
-                0 if i > 0 => 0.0,
-                1 => 1e-9 * rng.uniform(),
                 _ if i == n / 3 => 40.0,
+                0 => 0.0,
+                1 => 1e-9 * rng.uniform(),
                 _ => 2.0 * rng.uniform(),
             })
             .collect();
@@ -246,29 +246,57 @@ mod tests {
         table
     }
 
+    /// The closed form against the sequential sweep, bucket for bucket,
+    /// and what its buckets draw, counted over them, against `owned`.
+    fn check(q: &[u64], what: &str) -> Vec<AliasEntry> {
+        let table = sweep_table(q);
+        let seq = sequential_sweep(q);
+        for (i, (t, s)) in table.iter().zip(&seq).enumerate() {
+            assert_eq!((t.threshold, t.alias), *s, "{what}: bucket {i}");
+            assert!(t.threshold > 0 || q[i] == 0, "{what}: bucket {i}");
+        }
+        let owned: Vec<u64> = table.iter().map(|t| t.owned).collect();
+        assert_eq!(owned_by_buckets(&table), owned, "{what}");
+        table
+    }
+
     /// Where the shares add to `n` buckets the closed form is the
     /// sequential sweep, bucket for bucket, and every texel owns exactly
     /// its share: the table draws texel `t` with probability `q_t / (n
-    /// ONE)`, counted over the buckets, with integer equality.
+    /// ONE)`, counted over the buckets, with integer equality. The hand-made
+    /// cases hold a share of exactly one bucket among others, a heavy
+    /// texel whose `E` equals a light one's `D` (the excess spent to the
+    /// end of a light texel), no heavy texel, and one texel.
     #[test]
     fn the_closed_form_is_the_sweep_and_draws_each_share() {
-        for (n, seed) in [(1, 1), (7, 2), (500, 3), (6 * 16 * 16, 4)] {
+        let h = ONE / 2;
+        let hand: [(&str, Vec<u64>); 5] = [
+            ("a share of one bucket", vec![ONE, 2 * ONE, 0, ONE]),
+            ("E equal to D", vec![h, 2 * ONE - h, h, ONE + h, 0, 2 * ONE]),
+            ("no heavy texel", vec![ONE; 5]),
+            ("all on one texel", vec![0, 0, 3 * ONE]),
+            ("one texel", vec![ONE]),
+        ];
+        let random = [(7, 2), (500, 3), (6 * 16 * 16, 4)].map(|(n, seed)| {
             let q = shares(n, seed, true);
-            let table = sweep_table(&q);
-            let seq = sequential_sweep(&q);
-            for (i, (t, s)) in table.iter().zip(&seq).enumerate() {
-                assert_eq!((t.threshold, t.alias), *s, "n = {n}, bucket {i}");
-                assert_eq!(t.owned, q[i], "n = {n}, texel {i}");
-                assert!(t.threshold > 0 || q[i] == 0);
+            assert!(q.iter().any(|&v| v > 5 * ONE), "n = {n}: a heavy texel");
+            (format!("random, n = {n}"), q)
+        });
+        let cases = hand.into_iter().map(|(w, q)| (w.to_string(), q));
+        for (what, q) in cases.chain(random) {
+            assert_eq!(q.iter().sum::<u64>(), q.len() as u64 * ONE, "{what}");
+            let table = check(&q, &what);
+            for (i, t) in table.iter().enumerate() {
+                assert_eq!(t.owned, q[i], "{what}: texel {i}");
             }
-            assert_eq!(owned_by_buckets(&table), q, "n = {n}");
         }
     }
 
     /// Where the shares miss `n` buckets (over or under, as rounded
-    /// shares do), `owned` is still exactly what the buckets draw, the
-    /// buckets add to `n` whole ones, and only the sweep's end is off its
-    /// share, by no more than the miss.
+    /// shares do), the closed form is still the sequential sweep, `owned`
+    /// is exactly what the buckets draw, and only the sweep's end is off
+    /// its share: by the miss exactly, all of it gained (under) or lost
+    /// (over).
     #[test]
     fn rounded_shares_own_what_the_table_draws() {
         let n = 600;
@@ -280,12 +308,12 @@ mod tests {
         ] {
             let mut q = shares(n, seed, true);
             q[n / 3] = (q[n / 3] as i64 + miss) as u64;
-            let table = sweep_table(&q);
-            let owned: Vec<u64> = table.iter().map(|t| t.owned).collect();
-            assert_eq!(owned_by_buckets(&table), owned, "miss {miss}");
-            assert_eq!(owned.iter().sum::<u64>(), n as u64 * ONE, "miss {miss}");
-            let off: u64 = owned.iter().zip(&q).map(|(o, s)| o.abs_diff(*s)).sum();
-            assert!(off <= 2 * miss.unsigned_abs(), "miss {miss}: off {off}");
+            let table = check(&q, &format!("miss {miss}"));
+            let (gained, lost) = table.iter().zip(&q).fold((0, 0), |(g, l), (t, &s)| {
+                (g + t.owned.saturating_sub(s), l + s.saturating_sub(t.owned))
+            });
+            let want = if miss < 0 { (-miss, 0) } else { (0, miss) };
+            assert_eq!((gained as i64, lost as i64), want, "miss {miss}");
         }
     }
 

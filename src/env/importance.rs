@@ -44,7 +44,8 @@ impl EnvSampler {
         let n = cube.texels.len();
         let weight = |i: usize| {
             let l = cube.texels[i];
-            (l[0] + l[1] + l[2]) / 3.0 * cube.solid_angle[i]
+            // Negative (or NaN) radiance counts as none, as on the GPU.
+            ((l[0] + l[1] + l[2]) / 3.0 * cube.solid_angle[i]).max(0.0)
         };
         let mut w: Vec<f64> = (0..n).map(weight).collect();
         if !(w.iter().sum::<f64>() > 0.0) {

@@ -21,14 +21,16 @@ pub struct GpuAlias {
 
 impl EnvCompute {
     /// The importance table of `cube`'s texels, and the GPU time of its
-    /// passes. Blocks of `ceil(sqrt(n))` texels, so each invocation's loops
+    /// passes (`None` for an empty cube). Blocks of `ceil(sqrt(n))` texels, so each invocation's loops
     /// run at most that many times a block and as many blocks. `None` where
     /// the `n` texels are over one dispatch's 65535 workgroups (`M` above
     /// 836) or their buffer over the device's `maxStorageBufferRange`.
     pub fn alias_table(&self, cube: &Cubemap) -> Result<Option<(GpuAlias, ComputeTime)>, GpuError> {
         let gpu = &self.gpu;
         let n = cube.texels.len();
-        if n.div_ceil(WORKGROUP as usize) > 65535 || (n * 32) as u64 > gpu.max_storage_buffer_range
+        if n == 0
+            || n.div_ceil(WORKGROUP as usize) > 65535
+            || (n * 32) as u64 > gpu.max_storage_buffer_range
         {
             return Ok(None);
         }
