@@ -531,9 +531,10 @@ fn report_dynamic_env_prints_its_rows() {
 }
 
 /// `render --precompute`: `gpu` makes the cube and the glossy bake on the
-/// GPU, each cached under its own key, and renders what `cpu` renders to
-/// within the two routes' differences; `auto` on lavapipe (a CPU device)
-/// gathers the cube there and bakes on the CPU.
+/// GPU, each cached under its own key, and the DCT tables (`dct:4`) and
+/// the importance table (`rt:4` under the map) in memory, and renders what
+/// `cpu` renders to within the two routes' differences; `auto` on lavapipe
+/// (a CPU device) gathers the cube there and bakes on the CPU.
 #[test]
 fn render_makes_a_new_maps_precomputes_where_it_is_told() {
     let dir = std::env::temp_dir().join(format!("closedlight-precompute-{}", std::process::id()));
@@ -608,7 +609,10 @@ fn render_makes_a_new_maps_precomputes_where_it_is_told() {
         g[0]
     );
     // The cubes differ by 8.3e-4 RMS and the bakes by 1.5e-3 of a level's
-    // largest texel (the tests above): a few 8-bit levels at most.
+    // largest texel, the DCT tables by 5e-8 of their norm (the tests
+    // above), and the shadow rays draw the same distribution (2e-7 in
+    // total variation) through another table, so other directions at one
+    // sample: a few 8-bit levels at most. Measured: mean 0.11, worst 3.
     let diffs: Vec<i32> = on_gpu
         .as_raw()
         .iter()

@@ -82,5 +82,49 @@ pub(super) fn prepare_on(a: &RenderArgs) -> Result<(Prepared, std::sync::Arc<Gpu
     {
         warn("irradiance cube", e.to_string());
     }
+    let mut p = p;
+    if mode == "gpu"
+        && let Some(env) = p.env.take()
+    {
+        let c = compute().map_err(|e| anyhow::anyhow!(e))?;
+        p.env = Some(tables_on(env, &p.settings, c, &warn));
+    }
     Ok((p, gpu))
+}
+
+/// `env` with the tables its frame reads made on the GPU (`--precompute
+/// gpu`, after the bake, which the replacement keeps): the faces' DCT
+/// tables or the SH coefficients where the frame's environment method
+/// reads them (not a budget's: it measures on the CPU's, cached), and the
+/// shadow rays' importance table where the shadows trace rays. A pass
+/// that fails or refuses the cube leaves the CPU's data.
+fn tables_on(
+    env: closedlight::env::Environment,
+    s: &closedlight::render::RenderSettings,
+    c: &EnvCompute,
+    warn: &dyn Fn(&str, String),
+) -> closedlight::env::Environment {
+    use closedlight::technique::env::EnvTables;
+    let mut env = env;
+    let refused = |what: &str| warn(what, "the cube is more than a dispatch holds".into());
+    match s.env_method.map(|m| m.technique().tables()) {
+        Some(EnvTables::Dct) => match c.dct_tables(&env.cube) {
+            Ok(Some((tables, _))) => env = env.with_dcts(tables),
+            Ok(None) => refused("DCT tables"),
+            Err(e) => warn("DCT tables", e.to_string()),
+        },
+        Some(EnvTables::Sh) => match c.sh_project(&env.cube) {
+            Ok((sh, _)) => env = env.with_sh(sh),
+            Err(e) => warn("SH projection", e.to_string()),
+        },
+        _ => {}
+    }
+    if s.shadows.technique().traces_rays() {
+        match c.alias_table(&env.cube) {
+            Ok(Some((table, _))) => env = env.with_importance(table.data),
+            Ok(None) => refused("importance table"),
+            Err(e) => warn("importance table", e.to_string()),
+        }
+    }
+    env
 }

@@ -108,6 +108,8 @@ pub struct Environment {
     /// [`row_moment_sums`] of the cube, made on the first exact
     /// evaluation.
     row_sums: std::sync::OnceLock<Vec<[DVec3; 3]>>,
+    /// The shadow rays' importance table made elsewhere (`replace.rs`).
+    importance: Option<Arc<Vec<[f32; 4]>>>,
 }
 
 /// What [`Environment::load`] reports as it goes: `(stage, done, total)`.
@@ -365,6 +367,7 @@ impl Environment {
             derived: Mutex::new(HashMap::new()),
             source_image: Mutex::new(None),
             row_sums: std::sync::OnceLock::new(),
+            importance: None,
         }
     }
 

@@ -1,10 +1,13 @@
 //! An environment's data made elsewhere (the GPU's compute passes,
 //! `crate::render::env_compute`) put in place of the CPU's, the
 //! fingerprint the renderer keys its GPU copies by changed with it, and
-//! what was derived from the old data, and the disk cache, let go.
+//! what was derived from the old data, and the disk cache, let go. The
+//! cube stays, and so does what the cube alone gives.
 
 use super::Environment;
+use super::importance::{EnvSampler, SAMPLER_VEC4S};
 use crate::shading::env_dct::FaceCoefficients;
+use std::sync::Arc;
 
 /// `id` with every value of `values` mixed in (FNV-1a's step on the bits).
 fn mixed<'a>(id: u64, values: impl Iterator<Item = &'a f64>) -> u64 {
@@ -15,11 +18,38 @@ fn mixed<'a>(id: u64, values: impl Iterator<Item = &'a f64>) -> u64 {
 
 impl Environment {
     /// What was derived from the data being replaced goes (the budgets'
-    /// measurements, anything made through `derived`), and so does the
-    /// disk cache: the new data is not what is cached under the map's hash.
+    /// measurements), and so does the disk cache: the new data is not what
+    /// is cached under the map's hash. What the cube alone gives stays
+    /// (the glossy bakes and blocks, `crate::technique::env_phong`, and the
+    /// GPU's irradiance cubes, `crate::technique::env::irradiance_map`, by
+    /// their keys' prefixes): the cube is not replaced.
     fn forget_derived(&mut self) {
         self.cache = None;
-        self.derived.lock().unwrap().clear();
+        self.derived
+            .lock()
+            .unwrap()
+            .retain(|key, _| key.starts_with("phong-") || key.starts_with("irradiance-map-"));
+    }
+
+    /// This environment with the shadow rays' importance table made
+    /// elsewhere (the GPU's sweep), in [`EnvSampler::gpu_data`]'s layout.
+    /// Nothing is derived from it, so nothing else changes.
+    pub fn with_importance(mut self, data: Vec<[f32; 4]>) -> Self {
+        let len = self.cube.texels.len() * SAMPLER_VEC4S;
+        assert_eq!(data.len(), len, "importance table");
+        let values: Vec<f64> = data.iter().flatten().map(|&x| f64::from(x)).collect();
+        self.content_id = mixed(self.content_id, values.iter());
+        self.importance = Some(Arc::new(data));
+        self
+    }
+
+    /// The importance table the frame's shadow rays read: the one made
+    /// elsewhere, or Vose's from the cube.
+    pub fn importance_data(&self) -> Vec<[f32; 4]> {
+        match &self.importance {
+            Some(data) => data.to_vec(),
+            None => EnvSampler::new(&self.cube).gpu_data(),
+        }
     }
 
     /// This environment with SH coefficients made elsewhere (the GPU's
@@ -51,5 +81,49 @@ impl Environment {
         );
         (self.radiance_dct, self.folded_dct, self.residual_dct) = (radiance, folded, residual);
         self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::cube::Cubemap;
+
+    fn env() -> Environment {
+        let texels = (0..6 * 4 * 4).map(|i| [i as f64 * 0.1, 1.0, 0.5]).collect();
+        Environment::from_cubemap(Cubemap::from_texels(4, texels), "test")
+    }
+
+    /// New SH coefficients forget the budgets' measurements but keep what
+    /// the cube alone gives (a glossy block table, a GPU irradiance cube),
+    /// and change the fingerprint.
+    #[test]
+    fn replaced_tables_keep_what_the_cube_alone_gives() {
+        let e = env();
+        for key in ["phong-blocks-k1", "irradiance-map-gpu-r2", "measured-sh_2"] {
+            e.derived(key, None, |_| Ok(vec![[1.0; 3]])).unwrap();
+        }
+        let (id, sh) = (
+            e.content_id,
+            e.sh.iter().map(|c| c.map(|x| x * 2.0)).collect(),
+        );
+        let e = e.with_sh(sh);
+        assert_ne!(e.content_id, id);
+        assert!(e.derived_made("phong-blocks-k1").is_some());
+        assert!(e.derived_made("irradiance-map-gpu-r2").is_some());
+        assert!(e.derived_made("measured-sh_2").is_none());
+    }
+
+    /// The frame's importance table is Vose's from the cube until one is
+    /// given, then the one given, under a new fingerprint.
+    #[test]
+    fn the_importance_table_given_is_the_one_read() {
+        let e = env();
+        assert_eq!(e.importance_data(), EnvSampler::new(&e.cube).gpu_data());
+        let id = e.content_id;
+        let table = vec![[0.25, 0.5, 0.75, 1.0]; e.cube.texels.len() * SAMPLER_VEC4S];
+        let e = e.with_importance(table.clone());
+        assert_eq!(e.importance_data(), table);
+        assert_ne!(e.content_id, id);
     }
 }

@@ -15,6 +15,9 @@ pub struct Dct;
 pub(super) const DCT_STIFF: &[usize] = &[1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16];
 
 impl EnvTechnique for Dct {
+    fn tables(&self) -> super::EnvTables {
+        super::EnvTables::Dct
+    }
     fn name(&self) -> &'static str {
         "env-dct"
     }

@@ -26,6 +26,9 @@ impl DctPaper {
 }
 
 impl EnvTechnique for DctPaper {
+    fn tables(&self) -> super::EnvTables {
+        super::EnvTables::Dct
+    }
     fn name(&self) -> &'static str {
         match self.0 {
             DistanceModel::Centre => "env-dct-paper-centre",

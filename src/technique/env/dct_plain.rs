@@ -12,6 +12,9 @@ use crate::shading::env_dct::env_dct_plain;
 pub struct DctPlain;
 
 impl EnvTechnique for DctPlain {
+    fn tables(&self) -> super::EnvTables {
+        super::EnvTables::Dct
+    }
     fn name(&self) -> &'static str {
         "env-dct-plain"
     }

@@ -84,6 +84,23 @@ pub trait EnvTechnique: Sync {
     ) -> Result<Option<EnvMethod>, EnvError> {
         Ok(None)
     }
+    /// The map's tables its frame reads that the GPU's compute passes can
+    /// make in place of the CPU's (`render --precompute gpu`). None for
+    /// the budgets: they measure on the CPU's tables, cached for a static
+    /// map.
+    fn tables(&self) -> EnvTables {
+        EnvTables::Neither
+    }
+}
+
+/// See [`EnvTechnique::tables`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EnvTables {
+    /// The faces' DCT tables.
+    Dct,
+    /// The SH coefficients.
+    Sh,
+    Neither,
 }
 
 /// A truncated expansion (DCT, SH) can ring below zero where the map is

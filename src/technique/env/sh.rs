@@ -9,6 +9,9 @@ use crate::shading::env_sh::{sh_irradiance, sh_irradiance_gpu_coefficients};
 pub struct Sh;
 
 impl EnvTechnique for Sh {
+    fn tables(&self) -> super::EnvTables {
+        super::EnvTables::Sh
+    }
     fn name(&self) -> &'static str {
         "env-sh"
     }

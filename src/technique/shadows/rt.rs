@@ -32,6 +32,6 @@ impl ShadowTechnique for Rt {
     }
     /// Its one slot: the map's importance table.
     fn slot_data(&self, _: DataSlot, env: Option<&Environment>) -> Option<Vec<[f32; 4]>> {
-        env.map(|e| crate::env::importance::EnvSampler::new(&e.cube).gpu_data())
+        env.map(Environment::importance_data)
     }
 }
