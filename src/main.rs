@@ -90,7 +90,9 @@ enum Command {
         /// view's time and error after 1, 4 and 16 samples; --size, default 512x512; needs
         /// Vulkan, a few minutes on lavapipe), or `dynamic-env` (each environment method when
         /// its map changes: the daylight sky at three hours, the cube, each method's own
-        /// precompute (the SH projection also on the GPU), the lighting pass and the error
+        /// precompute (the SH projection, the DCT tables, an irradiance cube and a glossy bake
+        /// also on the GPU, each a row of its own; the shadow rays' importance table on both
+        /// routes, on stderr), the lighting pass and the error
         /// against that sky's env-reference, the frame's cost when the map changes every frame,
         /// every 10th and never, and the paper's model against Monte Carlo at each; the glossy
         /// methods on a sphere the same way; --size, default 128x128 (the glossy rows at half);

@@ -473,8 +473,8 @@ fn report_dynamic_env_prints_its_rows() {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    // --quick: 16 diffuse methods and 2 glossy ones, on one sky.
-    assert_eq!(rows.len(), 18 * 3, "18 methods x 3 rates:\n{stdout}");
+    // --quick: 17 diffuse methods and 2 glossy ones, on one sky.
+    assert_eq!(rows.len(), 19 * 3, "19 methods x 3 rates:\n{stdout}");
     let glossy = rows.iter().filter(|r| r["glossy"] == true).count();
     assert_eq!(glossy, 2 * 3, "{stdout}");
     let get = |m: &str, every: Option<u64>, f: &str| -> f64 {
@@ -514,6 +514,18 @@ fn report_dynamic_env_prints_its_rows() {
         );
         assert!((gpu - cpu).abs() <= 1e-4 * cpu, "{m}: GPU {gpu} CPU {cpu}");
     }
+    // The GPU's direct sum lies under the exact irradiance cube where the
+    // horizon cuts texels (1.7e-4 of the RMS texel on the forest,
+    // the_gpu_irradiance_cube_is_its_twin_and_near_the_exact_one; measured,
+    // not bounded, and more where the cut texel is the sun). Measured here
+    // (32x32): errors 1.22e-2 against 1.25e-2; 1.29e-2 against 1.30e-2 at
+    // 128x128 over three skies. The bound, 1e-3 apart, is a twelfth of the
+    // error: a GPU cube off the map would be far outside it.
+    let (gpu, cpu) = (
+        get("irradiance-map:16 (on the GPU)", Some(1), "error"),
+        get("irradiance-map:16", Some(1), "error"),
+    );
+    assert!((gpu - cpu).abs() <= 1e-3, "GPU {gpu} CPU {cpu}");
     // Monte Carlo's error falls with N (fixed seeds); the paper's
     // constant-distance model is biased well above env-dct at the same K.
     let mc: Vec<f64> = ["mc:16", "mc:64", "mc:256", "mc:4096"]

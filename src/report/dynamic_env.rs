@@ -5,7 +5,9 @@
 //! - the cube itself, made on the CPU (every method needs it);
 //! - each method's own precompute from that cube: the DCT tables (every
 //!   DCT method), the SH projection on the CPU and, in a row of its own, on
-//!   the GPU (docs/math.md section 5.7), an irradiance cube's convolution;
+//!   the GPU (docs/math.md section 5.7), an irradiance cube's convolution
+//!   (and, in a row of its own, the GPU's direct sum), a glossy bake (and
+//!   the GPU's);
 //!   nothing for Monte Carlo, which reads the cube;
 //! - the lighting pass's GPU time (median of [`FRAMES`] frames after a
 //!   warm-up), and the frame's relative RMS against that sky's own
@@ -53,6 +55,9 @@ enum Own {
     Derived,
     /// The SH projection (CPU) and what the technique makes from it.
     ShAndDerived,
+    /// The irradiance cube by the GPU's direct sum (docs/math.md section
+    /// 5.7), or the glossy bake on the GPU (section 14.2.1).
+    DerivedGpu,
 }
 
 /// The study's rows: the method and where its precompute comes from.
@@ -65,6 +70,7 @@ const STUDY: &[(&str, Own)] = &[
     ("sh:2", Own::ShGpu),
     ("sh:4", Own::ShGpu),
     ("irradiance-map:16", Own::Derived),
+    ("irradiance-map:16", Own::DerivedGpu),
     ("irradiance-map:32", Own::Derived),
     ("dct:4", Own::Dct),
     ("dct:4", Own::DctGpu),
@@ -80,6 +86,7 @@ const STUDY: &[(&str, Own)] = &[
 /// keeps them.
 const GLOSSY: &[(&str, Own, bool)] = &[
     ("prefiltered:16", Own::Derived, false),
+    ("prefiltered:16", Own::DerivedGpu, false),
     ("prefiltered:32", Own::Derived, false),
     ("blocks:4", Own::Derived, true),
     ("blocks:8", Own::Derived, false),
@@ -126,6 +133,7 @@ fn label(method: &str, own: Own) -> String {
         Own::ShCpu => format!("{method} (SH on the CPU)"),
         Own::ShGpu => format!("{method} (SH on the GPU)"),
         Own::DctGpu => format!("{method} (DCT on the GPU)"),
+        Own::DerivedGpu => format!("{method} (on the GPU)"),
         _ => method.to_string(),
     }
 }
@@ -275,12 +283,12 @@ pub fn measure(
             Own::ShCpu => c.sh_cpu_ms,
             Own::ShGpu => c.sh_gpu_ms,
             Own::DctGpu => c.dct_gpu_ms,
-            Own::Derived => prepared_ms,
+            Own::Derived | Own::DerivedGpu => prepared_ms,
             Own::ShAndDerived => c.sh_cpu_ms + prepared_ms,
         };
         let mut reference: Option<Vec<[f64; 3]>> = None;
         for (k, &(name, own)) in STUDY.iter().enumerate() {
-            let env = if matches!(own, Own::ShGpu | Own::DctGpu) {
+            let env = if matches!(own, Own::ShGpu | Own::DctGpu | Own::DerivedGpu) {
                 &c.gpu_env
             } else {
                 &c.env
@@ -288,6 +296,15 @@ pub fn measure(
             let method = EnvMethod::parse_frame(name)?
                 .ok_or_else(|| crate::env::EnvError::Invalid(format!("{name}: no method")))?;
             let t = Instant::now();
+            if own == Own::DerivedGpu {
+                crate::technique::env::make_on(env, method, &|cube, r| {
+                    compute
+                        .irradiance_map(cube, r)
+                        .map_err(|e| crate::env::EnvError::Invalid(e.to_string()))?
+                        .map(|(data, _)| data)
+                        .ok_or_else(|| crate::env::EnvError::Invalid("the GPU refused".into()))
+                })?;
+            }
             crate::technique::data::prepare_env(env, Some(method), None)?;
             let own_ms = own_of(own, ms_since(t));
             let settings = RenderSettings {
@@ -308,8 +325,21 @@ pub fn measure(
         for (k, &&(name, own, _)) in glossy_rows.iter().enumerate() {
             let method = EnvPhongMethod::parse_frame(name)?
                 .ok_or_else(|| crate::env::EnvError::Invalid(format!("{name}: no method")))?;
+            let env = if own == Own::DerivedGpu {
+                &c.gpu_env
+            } else {
+                &c.env
+            };
             let t = Instant::now();
-            crate::technique::data::prepare_env(&c.env, None, Some(method))?;
+            if own == Own::DerivedGpu {
+                crate::technique::env_phong::bake_on(env, method, &|cube, r| {
+                    compute
+                        .prefilter(cube, r)
+                        .map(|(data, _)| data)
+                        .map_err(|e| crate::env::EnvError::Invalid(e.to_string()))
+                })?;
+            }
+            crate::technique::data::prepare_env(env, None, Some(method))?;
             let own_ms = own_of(own, ms_since(t));
             let settings = RenderSettings {
                 width: (size.0 / 2).max(1),
@@ -318,7 +348,7 @@ pub fn measure(
                 env_phong_method: Some(method),
                 ..base.clone()
             };
-            let (ms, frame) = timed(&mut renderer, &gpu, &glossy_scene, &c.env, &settings)?;
+            let (ms, frame) = timed(&mut renderer, &gpu, &glossy_scene, env, &settings)?;
             let r = reference.get_or_insert_with(|| {
                 let light = EnvLight {
                     env: &c.env,
@@ -335,7 +365,7 @@ pub fn measure(
     let names = STUDY.iter().map(|&(n, o)| (label(n, o), false)).chain(
         glossy_rows
             .iter()
-            .map(|r| (format!("glossy {}", r.0), true)),
+            .map(|r| (format!("glossy {}", label(r.0, r.1)), true)),
     );
     Ok(names
         .zip(per_row)
