@@ -90,10 +90,10 @@ pub struct RenderArgs {
     /// (section 5.7; 1.7e-4 of the RMS texel below the exact one on the
     /// forest), kept in memory only and so made again every run; `auto`
     /// and `cpu` take the exact cube, cached. `gpu` also makes the tables
-    /// the frame reads there, in memory: the DCT tables or SH coefficients
-    /// of a fixed environment method (not a budget's, which measure on the
-    /// CPU's), and with `rt:N` the shadow rays' importance table (section
-    /// 12.3.1). Each route's data is cached
+    /// the frame reads there, in memory: the DCT tables, the SH
+    /// coefficients (`env-sh`, `env-phong-sh`; not beside a budget, which
+    /// measures on the CPU's), and with `rt:N` the shadow rays' importance
+    /// table (section 12.3.1). Each route's data is cached
     /// apart, and a map's flux-exact cube, once cached, is used by every
     /// route. The CPU makes what the GPU's passes do not take: cubes below
     /// 57 a side for the bake (its Gauss rule), cubes over 836 a side and

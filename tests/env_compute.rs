@@ -573,11 +573,10 @@ fn render_makes_a_new_maps_precomputes_where_it_is_told() {
             .env("CLOSEDLIGHT_CACHE_DIR", cache)
             .output()
             .unwrap();
-        assert!(
-            run.status.success(),
-            "{mode}: {}",
-            String::from_utf8_lossy(&run.stderr)
-        );
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(run.status.success(), "{mode}: {stderr}");
+        // No pass fell back to the CPU unseen (each says so on stderr).
+        assert!(!stderr.contains("warning: the GPU's"), "{mode}: {stderr}");
         image::open(&out).unwrap().to_rgb8()
     };
     let names = |d: &std::path::Path| -> Vec<String> {

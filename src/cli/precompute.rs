@@ -83,43 +83,65 @@ pub(super) fn prepare_on(a: &RenderArgs) -> Result<(Prepared, std::sync::Arc<Gpu
         warn("irradiance cube", e.to_string());
     }
     let mut p = p;
+    let wanted = wanted_tables(&p.settings);
     if mode == "gpu"
+        && wanted != (false, false, false)
         && let Some(env) = p.env.take()
     {
-        let c = compute().map_err(|e| anyhow::anyhow!(e))?;
-        p.env = Some(tables_on(env, &p.settings, c, &warn));
+        p.env = Some(match compute() {
+            Ok(c) => tables_on(env, wanted, c, &warn),
+            Err(e) => {
+                warn("tables", e);
+                env
+            }
+        });
     }
     Ok((p, gpu))
 }
 
-/// `env` with the tables its frame reads made on the GPU (`--precompute
-/// gpu`, after the bake, which the replacement keeps): the faces' DCT
-/// tables or the SH coefficients where the frame's environment method
-/// reads them (not a budget's: it measures on the CPU's, cached), and the
-/// shadow rays' importance table where the shadows trace rays. A pass
-/// that fails or refuses the cube leaves the CPU's data.
+/// Which of the map's tables the frame reads that the GPU's passes make
+/// (`--precompute gpu`): the faces' DCT tables where the environment
+/// method reads them, the SH coefficients where the environment or the
+/// glossy method does (not beside a budget, which measures on the CPU's
+/// tables, cached), and the shadow rays' importance table where the
+/// shadows trace rays.
+fn wanted_tables(s: &closedlight::render::RenderSettings) -> (bool, bool, bool) {
+    use closedlight::technique::env::EnvTables;
+    let diffuse = s.env_method.map(|m| m.technique().tables());
+    let glossy = s.env_phong_method.map(|m| m.technique().tables());
+    let budgeted = s.env_method.is_some_and(|m| m.is_budgeted());
+    (
+        diffuse == Some(EnvTables::Dct),
+        !budgeted && (diffuse == Some(EnvTables::Sh) || glossy == Some(EnvTables::Sh)),
+        s.shadows.technique().traces_rays(),
+    )
+}
+
+/// `env` with the tables [`wanted_tables`] names made on the GPU, after
+/// the bake (which the replacement keeps). A pass that fails or refuses
+/// the cube leaves the CPU's data.
 fn tables_on(
     env: closedlight::env::Environment,
-    s: &closedlight::render::RenderSettings,
+    (dct, sh, importance): (bool, bool, bool),
     c: &EnvCompute,
     warn: &dyn Fn(&str, String),
 ) -> closedlight::env::Environment {
-    use closedlight::technique::env::EnvTables;
     let mut env = env;
     let refused = |what: &str| warn(what, "the cube is more than a dispatch holds".into());
-    match s.env_method.map(|m| m.technique().tables()) {
-        Some(EnvTables::Dct) => match c.dct_tables(&env.cube) {
+    if dct {
+        match c.dct_tables(&env.cube) {
             Ok(Some((tables, _))) => env = env.with_dcts(tables),
             Ok(None) => refused("DCT tables"),
             Err(e) => warn("DCT tables", e.to_string()),
-        },
-        Some(EnvTables::Sh) => match c.sh_project(&env.cube) {
-            Ok((sh, _)) => env = env.with_sh(sh),
-            Err(e) => warn("SH projection", e.to_string()),
-        },
-        _ => {}
+        }
     }
-    if s.shadows.technique().traces_rays() {
+    if sh {
+        match c.sh_project(&env.cube) {
+            Ok((coefficients, _)) => env = env.with_sh(coefficients),
+            Err(e) => warn("SH projection", e.to_string()),
+        }
+    }
+    if importance {
         match c.alias_table(&env.cube) {
             Ok(Some((table, _))) => env = env.with_importance(table.data),
             Ok(None) => refused("importance table"),

@@ -109,7 +109,10 @@ pub struct Environment {
     /// evaluation.
     row_sums: std::sync::OnceLock<Vec<[DVec3; 3]>>,
     /// The shadow rays' importance table made elsewhere (`replace.rs`).
-    importance: Option<Arc<Vec<[f32; 4]>>>,
+    importance: Option<Vec<[f32; 4]>>,
+    /// Tables replaced by ones made elsewhere (`replace.rs`): what is
+    /// derived from them is not read from or written to the disk cache.
+    tables_replaced: bool,
 }
 
 /// What [`Environment::load`] reports as it goes: `(stage, done, total)`.
@@ -368,6 +371,7 @@ impl Environment {
             source_image: Mutex::new(None),
             row_sums: std::sync::OnceLock::new(),
             importance: None,
+            tables_replaced: false,
         }
     }
 
@@ -452,10 +456,11 @@ impl Environment {
             self.hash.get(..32).unwrap_or("mem"),
             self.cube.size
         );
-        let disk = self
-            .cache
-            .as_ref()
-            .filter(|_| on_disk.is_some() && !self.hash.is_empty());
+        let disk = self.cache.as_ref().filter(|_| {
+            on_disk.is_some()
+                && !self.hash.is_empty()
+                && (!self.tables_replaced || replace::from_cube_alone(key))
+        });
         let cached = disk
             .and_then(|c| c.load(&file_key))
             .and_then(|a| cache::get(&a, "data", 3 * on_disk.unwrap_or(0)).map(unflatten));

@@ -1,13 +1,23 @@
 //! An environment's data made elsewhere (the GPU's compute passes,
 //! `crate::render::env_compute`) put in place of the CPU's, the
 //! fingerprint the renderer keys its GPU copies by changed with it, and
-//! what was derived from the old data, and the disk cache, let go. The
-//! cube stays, and so does what the cube alone gives.
+//! what was derived from the old data let go and kept off the disk cache.
+//! The cube stays, and so does what the cube alone gives.
 
 use super::Environment;
 use super::importance::{EnvSampler, SAMPLER_VEC4S};
 use crate::shading::env_dct::FaceCoefficients;
-use std::sync::Arc;
+
+/// Whether the data `Environment::derived` keeps under `key` comes from the
+/// cube alone, by the key's prefix: the glossy bakes and blocks
+/// (`crate::technique::env_phong`: `phong-prefiltered-r`,
+/// `phong-prefiltered-gpu-r`, `phong-blocks-k`) and the GPU's irradiance
+/// cubes (`crate::technique::env::irradiance_map`: `irradiance-map-gpu-r`).
+/// Not the budgets' measurements (`measured-`, `dct-auto-`, `budget-`),
+/// which read the tables.
+pub(crate) fn from_cube_alone(key: &str) -> bool {
+    key.starts_with("phong-") || key.starts_with("irradiance-map-")
+}
 
 /// `id` with every value of `values` mixed in (FNV-1a's step on the bits).
 fn mixed<'a>(id: u64, values: impl Iterator<Item = &'a f64>) -> u64 {
@@ -18,17 +28,16 @@ fn mixed<'a>(id: u64, values: impl Iterator<Item = &'a f64>) -> u64 {
 
 impl Environment {
     /// What was derived from the data being replaced goes (the budgets'
-    /// measurements), and so does the disk cache: the new data is not what
-    /// is cached under the map's hash. What the cube alone gives stays
-    /// (the glossy bakes and blocks, `crate::technique::env_phong`, and the
-    /// GPU's irradiance cubes, `crate::technique::env::irradiance_map`, by
-    /// their keys' prefixes): the cube is not replaced.
+    /// measurements), and from now on is made without the disk cache: the
+    /// new data is not what is cached under the map's hash. What the cube
+    /// alone gives stays, in memory and on disk ([`from_cube_alone`]): the
+    /// cube is not replaced.
     fn forget_derived(&mut self) {
-        self.cache = None;
+        self.tables_replaced = true;
         self.derived
             .lock()
             .unwrap()
-            .retain(|key, _| key.starts_with("phong-") || key.starts_with("irradiance-map-"));
+            .retain(|key, _| from_cube_alone(key));
     }
 
     /// This environment with the shadow rays' importance table made
@@ -37,17 +46,18 @@ impl Environment {
     pub fn with_importance(mut self, data: Vec<[f32; 4]>) -> Self {
         let len = self.cube.texels.len() * SAMPLER_VEC4S;
         assert_eq!(data.len(), len, "importance table");
-        let values: Vec<f64> = data.iter().flatten().map(|&x| f64::from(x)).collect();
-        self.content_id = mixed(self.content_id, values.iter());
-        self.importance = Some(Arc::new(data));
+        self.content_id = data.iter().flatten().fold(self.content_id, |h, v| {
+            (h ^ u64::from(v.to_bits())).wrapping_mul(0x0000_0100_0000_01b3)
+        });
+        self.importance = Some(data);
         self
     }
 
-    /// The importance table the frame's shadow rays read: the one made
-    /// elsewhere, or Vose's from the cube.
+    /// The importance table the frame's shadow rays read (a copy, for the
+    /// frame's upload): the one made elsewhere, or Vose's from the cube.
     pub fn importance_data(&self) -> Vec<[f32; 4]> {
         match &self.importance {
-            Some(data) => data.to_vec(),
+            Some(data) => data.clone(),
             None => EnvSampler::new(&self.cube).gpu_data(),
         }
     }

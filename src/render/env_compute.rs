@@ -399,6 +399,12 @@ impl EnvCompute {
         let m = cube.size;
         let n = sh_count(SH_MAX_ORDER);
         let rows = 6 * m;
+        if (cube.texels.len() * 16) as u64 > gpu.max_storage_buffer_range {
+            return Err(GpuError::Alloc {
+                name: "sh cube".into(),
+                reason: "over the device's maxStorageBufferRange".into(),
+            });
+        }
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let input = Buffer::with_data(gpu, "sh cube", storage, &texel_vec4s(cube, None))?;
         let partial = Buffer::new(

@@ -315,7 +315,7 @@ pub fn measure(
             let (ms, frame) = timed(&mut renderer, &gpu, &diffuse_scene, env, &settings)?;
             // Every row's G-buffer is the same (only the method differs).
             let r = reference.get_or_insert_with(|| {
-                let light = EnvLight::diffuse(env, EnvMethod::Reference);
+                let light = EnvLight::diffuse(&c.env, EnvMethod::Reference);
                 reference_image(&frame, &diffuse_scene, None, Some(light), None, None)
             });
             let (_, summary) = frame_error(&frame, r, name);

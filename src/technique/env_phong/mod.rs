@@ -56,6 +56,11 @@ pub trait EnvPhongTechnique: Sync {
     fn driver_limit(&self, _param: Option<usize>, _device: &str) -> Option<String> {
         None
     }
+    /// The map's tables it reads that the GPU's passes can make (as
+    /// [`crate::technique::env::EnvTechnique::tables`]).
+    fn tables(&self) -> crate::technique::env::EnvTables {
+        crate::technique::env::EnvTables::Neither
+    }
 }
 
 /// Every glossy technique.

@@ -12,6 +12,9 @@ use crate::shading::env_sh::sh_scaled_coefficients;
 pub struct Sh;
 
 impl EnvPhongTechnique for Sh {
+    fn tables(&self) -> crate::technique::env::EnvTables {
+        crate::technique::env::EnvTables::Sh
+    }
     fn name(&self) -> &'static str {
         "env-phong-sh"
     }
