@@ -279,9 +279,17 @@ impl Controls {
         fps: f64,
         note: &str,
     ) -> Vec<String> {
+        // The motion tier may shade a moving frame by another area method
+        // than the one chosen: the line names the frame's.
+        let chosen = closedlight::technique::AreaMethod::parse_frame(self.area_name());
+        let area = match s.area_method {
+            Some(m) if chosen.ok().flatten() != Some(m) => {
+                format!("{m} (moving; {} when still)", self.area_name())
+            }
+            _ => self.area_name().to_string(),
+        };
         let mut v = vec![format!(
-            "area {}   textured {}   env {}   glossy {}",
-            self.area_name(),
+            "area {area}   textured {}   env {}   glossy {}",
             self.textured[self.textured_i],
             if self.has_env {
                 self.env_name()
@@ -443,5 +451,32 @@ mod tests {
             assert_eq!(got, gpu_set(table), "key {key}: {seen:?}");
             assert_eq!(seen[..n], seen[n..], "key {key} cycles");
         }
+    }
+
+    /// The overlay names the area method a frame was shaded by: the one
+    /// chosen when still, the motion tier's (and the chosen one) when a
+    /// moving frame took another.
+    #[test]
+    fn the_overlay_names_the_frames_area_method() {
+        let s = RenderSettings {
+            area_method: closedlight::technique::AreaMethod::parse_frame(
+                closedlight::methods::defaults::AREA,
+            )
+            .unwrap(),
+            ..RenderSettings::default()
+        };
+        let c = Controls::new(&s, true);
+        let chosen = c.area_name().to_string();
+        let first = |s: &RenderSettings| c.lines(s, None, 0.0, "").remove(0);
+        assert!(
+            first(&s).starts_with(&format!("area {chosen}   ")),
+            "{}",
+            first(&s)
+        );
+        let moving = closedlight::render::budget::motion_settings(&s, 2);
+        let tier = moving.area_method.expect("an area method").to_string();
+        assert_ne!(tier, chosen, "the default area method has a tier");
+        let want = format!("area {tier} (moving; {chosen} when still)   ");
+        assert!(first(&moving).starts_with(&want), "{}", first(&moving));
     }
 }
