@@ -29,6 +29,10 @@ use crate::technique::{EnvMethod, EnvPhongMethod};
 use std::io::Write;
 use std::time::Instant;
 
+mod change;
+
+use change::{change, derive_on_gpu};
+
 /// The hours of the June sky at 45 N the map takes in turn.
 pub const HOURS: [f64; 3] = [8.0, 12.5, 17.0];
 /// Timed frames per method and sky.
@@ -142,72 +146,6 @@ fn ms_since(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
 
-/// What one change of the map costs before any method: the cube, and
-/// the DCT and SH parts every DCT or SH method shares; the environment
-/// made from it, and the same with the GPU's SH coefficients.
-struct Change {
-    cube_ms: f64,
-    dct_ms: f64,
-    dct_gpu_ms: f64,
-    sh_cpu_ms: f64,
-    sh_gpu_ms: f64,
-    env: Environment,
-    gpu_env: Environment,
-}
-
-fn change(sky: Sky, compute: &EnvCompute, gpu: &crate::gpu::Gpu) -> Result<Change, ReportError> {
-    let t = Instant::now();
-    let cube = sky.cubemap(crate::env::DEFAULT_CUBE_SIZE);
-    let cube_ms = ms_since(t);
-    // All three DCT images (each DCT method reads one or two) and the
-    // faces' exact parts that env-dct takes for uncut faces.
-    let t = Instant::now();
-    let dct = crate::env::dct::all_images(&cube);
-    let moments = crate::shading::env_reference::face_moments(&cube);
-    let dct_ms = ms_since(t);
-    drop((dct, moments));
-    // The GPU's tables (wall time, the upload and readback included), and
-    // the moments still on the CPU.
-    let t = Instant::now();
-    let (gpu_dct, _) = compute
-        .dct_tables(&cube)?
-        .ok_or_else(|| crate::env::EnvError::Invalid("the GPU's DCT refused the cube".into()))?;
-    std::hint::black_box(crate::shading::env_reference::face_moments(&cube));
-    let dct_gpu_ms = ms_since(t);
-    let t = Instant::now();
-    drop(crate::env::sh::sh_project(&cube));
-    let sh_cpu_ms = ms_since(t);
-    // Its wall time, the upload and readback included: what a change
-    // costs the frame on this machine (lavapipe's timestamps are not).
-    let t = Instant::now();
-    let (gpu_sh, _) = compute.sh_project(&cube)?;
-    let sh_gpu_ms = ms_since(t);
-    // The shadow rays' importance table (no row reads it: rt:N shadows
-    // are not an environment method), both routes, for the change line.
-    let t = Instant::now();
-    std::hint::black_box(crate::env::importance::EnvSampler::new(&cube).gpu_data());
-    let alias_ms = ms_since(t);
-    let t = Instant::now();
-    std::hint::black_box(compute.alias_table(&cube)?);
-    let alias_gpu_ms = ms_since(t);
-    super::validated(gpu)?;
-    eprintln!(
-        "{sky}: cube {cube_ms:.1} ms, DCT {dct_ms:.1} ms (CPU), {dct_gpu_ms:.1} ms (GPU), SH {sh_cpu_ms:.1} ms (CPU), {sh_gpu_ms:.1} ms (GPU), importance table {alias_ms:.1} ms (CPU), {alias_gpu_ms:.1} ms (GPU)"
-    );
-    Ok(Change {
-        cube_ms,
-        dct_ms,
-        dct_gpu_ms,
-        sh_cpu_ms,
-        sh_gpu_ms,
-        // The GPU rows' frames read the GPU's coefficients and tables.
-        gpu_env: Environment::from_cubemap(cube.clone(), &sky.to_string())
-            .with_sh(gpu_sh)
-            .with_dcts(gpu_dct),
-        env: Environment::from_cubemap(cube, &sky.to_string()),
-    })
-}
-
 /// The lighting pass's median over [`FRAMES`] frames after a warm-up, and
 /// the last frame.
 fn timed(
@@ -297,13 +235,7 @@ pub fn measure(
                 .ok_or_else(|| crate::env::EnvError::Invalid(format!("{name}: no method")))?;
             let t = Instant::now();
             if own == Own::DerivedGpu {
-                crate::technique::env::make_on(env, method, &|cube, r| {
-                    compute
-                        .irradiance_map(cube, r)
-                        .map_err(|e| crate::env::EnvError::Invalid(e.to_string()))?
-                        .map(|(data, _)| data)
-                        .ok_or_else(|| crate::env::EnvError::Invalid("the GPU refused".into()))
-                })?;
+                derive_on_gpu(env, &compute, Some(method), None)?;
             }
             crate::technique::data::prepare_env(env, Some(method), None)?;
             let own_ms = own_of(own, ms_since(t));
@@ -332,12 +264,7 @@ pub fn measure(
             };
             let t = Instant::now();
             if own == Own::DerivedGpu {
-                crate::technique::env_phong::bake_on(env, method, &|cube, r| {
-                    compute
-                        .prefilter(cube, r)
-                        .map(|(data, _)| data)
-                        .map_err(|e| crate::env::EnvError::Invalid(e.to_string()))
-                })?;
+                derive_on_gpu(env, &compute, None, Some(method))?;
             }
             crate::technique::data::prepare_env(env, None, Some(method))?;
             let own_ms = own_of(own, ms_since(t));
