@@ -164,7 +164,7 @@ impl App {
             return Ok(());
         };
         let (settings, full, moving) = self.frame_settings(extent);
-        let copies = self.overlays(&full, (settings.width, settings.height), extent, bgra)?;
+        let copies = self.overlays(&full, &settings, extent, bgra)?;
         let gpu = self.gpu.clone();
         let state = self.state.as_mut().expect("checked above");
         let sc = state.swapchain.as_ref().expect("swapchain");
@@ -380,15 +380,16 @@ impl App {
 
     /// What is copied over the frame: the error view (remade when its key
     /// changes), then the text (remade every frame); (buffer, row length,
-    /// height). `settings` at the window's size, `rendered` the size the
-    /// frame renders at.
+    /// height). `settings` at the window's size (the error view's), `frame`
+    /// what the frame renders (its size, the motion tier's methods).
     fn overlays(
         &mut self,
         settings: &RenderSettings,
-        rendered: (u32, u32),
+        frame: &RenderSettings,
         extent: vk::Extent2D,
         bgra: bool,
     ) -> Result<Vec<(vk::Buffer, u32, u32)>> {
+        let rendered = (frame.width, frame.height);
         let gpu = self.gpu.clone();
         let mut copies: Vec<(vk::Buffer, u32, u32)> = Vec::new();
         if self.controls.error_view {
@@ -429,15 +430,11 @@ impl App {
             }
             _ => 0.0,
         };
-        // The overlay's size is the one rendered.
-        let shown = RenderSettings {
-            width: rendered.0,
-            height: rendered.1,
-            ..settings.clone()
-        };
+        // The overlay names what the frame rendered: its size, and the
+        // motion tier's methods on a moving frame.
         let lines = self
             .controls
-            .lines(&shown, self.timings.as_ref(), fps, &self.note)
+            .lines(frame, self.timings.as_ref(), fps, &self.note)
             .into_iter()
             .chain(budget_line(&self.budget, rendered, extent))
             .chain(self.still_since.map(|t| {

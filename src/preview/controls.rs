@@ -280,11 +280,12 @@ impl Controls {
         note: &str,
     ) -> Vec<String> {
         // The motion tier may shade a moving frame by another area method
-        // than the one chosen: the line names the frame's.
+        // than the one chosen: the line names the frame's (the still
+        // frames name the one chosen; the budget line names the tier).
         let chosen = closedlight::technique::AreaMethod::parse_frame(self.area_name());
         let area = match s.area_method {
             Some(m) if chosen.ok().flatten() != Some(m) => {
-                format!("{m} (moving; {} when still)", self.area_name())
+                format!("{m} (moving)")
             }
             _ => self.area_name().to_string(),
         };
@@ -454,8 +455,8 @@ mod tests {
     }
 
     /// The overlay names the area method a frame was shaded by: the one
-    /// chosen when still, the motion tier's (and the chosen one) when a
-    /// moving frame took another.
+    /// chosen when still, the motion tier's when a moving frame took
+    /// another.
     #[test]
     fn the_overlay_names_the_frames_area_method() {
         let s = RenderSettings {
@@ -476,7 +477,7 @@ mod tests {
         let moving = closedlight::render::budget::motion_settings(&s, 2);
         let tier = moving.area_method.expect("an area method").to_string();
         assert_ne!(tier, chosen, "the default area method has a tier");
-        let want = format!("area {tier} (moving; {chosen} when still)   ");
+        let want = format!("area {tier} (moving)   ");
         assert!(first(&moving).starts_with(&want), "{}", first(&moving));
     }
 }
