@@ -737,4 +737,10 @@ fn the_gpu_importance_table_is_its_twins_and_draws_what_it_states() {
         );
         assert!(tv < 2e-5, "{what}: total variation {tv:.2e}");
     }
+    // A map whose weights would overflow the passes' f32 sums is refused
+    // (the frame keeps Vose's, in f64).
+    let mut huge = vec![[1.0; 3]; 96];
+    huge[5] = [1e38; 3];
+    let huge = Cubemap::from_texels(4, huge);
+    assert!(compute.alias_table(&huge).unwrap().is_none());
 }

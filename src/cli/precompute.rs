@@ -150,3 +150,67 @@ fn tables_on(
     }
     env
 }
+
+#[cfg(test)]
+mod tests {
+    use super::wanted_tables;
+    use closedlight::render::RenderSettings;
+    use closedlight::technique::shadows::Shadows;
+    use closedlight::technique::{EnvMethod, EnvPhongMethod};
+
+    /// `--precompute gpu` replaces the tables the frame's methods read,
+    /// and SH beside a budget never (it measures on the CPU's tables).
+    #[test]
+    fn the_gpu_makes_the_tables_the_frame_reads_but_a_budgets() {
+        let with = |env, glossy, shadows| RenderSettings {
+            env_method: Some(env),
+            env_phong_method: glossy,
+            shadows,
+            ..RenderSettings::default()
+        };
+        let cases = [
+            // (DCT, SH, importance)
+            (
+                with(EnvMethod::Dct(4), None, Shadows::Rt(4)),
+                (true, false, true),
+            ),
+            (
+                with(EnvMethod::DctPlain(8), None, Shadows::Pcss),
+                (true, false, false),
+            ),
+            (
+                with(EnvMethod::Sh(2), None, Shadows::Off),
+                (false, true, false),
+            ),
+            (
+                with(EnvMethod::Mc(16), Some(EnvPhongMethod::Sh(8)), Shadows::Off),
+                (false, true, false),
+            ),
+            (
+                with(
+                    EnvMethod::Auto(2),
+                    Some(EnvPhongMethod::Sh(8)),
+                    Shadows::Rt(1),
+                ),
+                (false, false, true),
+            ),
+            (
+                with(
+                    EnvMethod::DctAuto(3),
+                    Some(EnvPhongMethod::Prefiltered(8)),
+                    Shadows::Off,
+                ),
+                (false, false, false),
+            ),
+        ];
+        for (s, want) in cases {
+            assert_eq!(
+                wanted_tables(&s),
+                want,
+                "{:?} {:?}",
+                s.env_method,
+                s.env_phong_method
+            );
+        }
+    }
+}

@@ -24,7 +24,9 @@ impl EnvCompute {
     /// passes (`None` for an empty cube). Blocks of `ceil(sqrt(n))` texels, so each invocation's loops
     /// run at most that many times a block and as many blocks. `None` where
     /// the `n` texels are over one dispatch's 65535 workgroups (`M` above
-    /// 836) or their buffer over the device's `maxStorageBufferRange`.
+    /// 836) or their buffer over the device's `maxStorageBufferRange`, and
+    /// where the weights' sum would overflow f32 (the passes add in f32;
+    /// Vose's, in f64, takes such a map).
     pub fn alias_table(&self, cube: &Cubemap) -> Result<Option<(GpuAlias, ComputeTime)>, GpuError> {
         let gpu = &self.gpu;
         let n = cube.texels.len();
@@ -32,6 +34,12 @@ impl EnvCompute {
             || n.div_ceil(WORKGROUP as usize) > 65535
             || (n * 32) as u64 > gpu.max_storage_buffer_range
         {
+            return Ok(None);
+        }
+        let total: f64 = (0..n)
+            .map(|i| cube.texels[i].iter().sum::<f64>() * cube.solid_angle[i])
+            .sum();
+        if !(total < 1e37) {
             return Ok(None);
         }
         let block = (n as f64).sqrt().ceil() as usize;
