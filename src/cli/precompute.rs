@@ -154,63 +154,57 @@ fn tables_on(
 #[cfg(test)]
 mod tests {
     use super::wanted_tables;
+    use closedlight::methods::{ENV_METHODS, ENV_PHONG_METHODS, defaults, spell};
     use closedlight::render::RenderSettings;
-    use closedlight::technique::shadows::Shadows;
+    use closedlight::technique::env::EnvTables;
+    use closedlight::technique::shadows::{Shadows, UNSHADOWED};
     use closedlight::technique::{EnvMethod, EnvPhongMethod};
 
-    /// `--precompute gpu` replaces the tables the frame's methods read,
-    /// and SH beside a budget never (it measures on the CPU's tables).
+    /// Every GPU method of a registry table, at its least parameter.
+    fn every<T>(
+        table: &[closedlight::methods::Entry],
+        parse: impl Fn(&str) -> Option<T>,
+    ) -> Vec<T> {
+        table
+            .iter()
+            .filter(|e| e.gpu.is_some())
+            .filter_map(|e| parse(&e.param.map_or(e.name.to_string(), |p| spell(e, p.min))))
+            .collect()
+    }
+
+    /// `--precompute gpu` replaces the tables the frame's methods read:
+    /// `render`'s defaults read the DCT tables and trace rays, `view`'s
+    /// read SH; and SH beside a budget never (it measures on the CPU's
+    /// tables), though a glossy method reads it.
     #[test]
     fn the_gpu_makes_the_tables_the_frame_reads_but_a_budgets() {
+        let env = |n: &str| EnvMethod::parse_frame(n).unwrap();
         let with = |env, glossy, shadows| RenderSettings {
-            env_method: Some(env),
+            env_method: env,
             env_phong_method: glossy,
             shadows,
             ..RenderSettings::default()
         };
-        let cases = [
-            // (DCT, SH, importance)
-            (
-                with(EnvMethod::Dct(4), None, Shadows::Rt(4)),
-                (true, false, true),
-            ),
-            (
-                with(EnvMethod::DctPlain(8), None, Shadows::Pcss),
-                (true, false, false),
-            ),
-            (
-                with(EnvMethod::Sh(2), None, Shadows::Off),
-                (false, true, false),
-            ),
-            (
-                with(EnvMethod::Mc(16), Some(EnvPhongMethod::Sh(8)), Shadows::Off),
-                (false, true, false),
-            ),
-            (
-                with(
-                    EnvMethod::Auto(2),
-                    Some(EnvPhongMethod::Sh(8)),
-                    Shadows::Rt(1),
-                ),
-                (false, false, true),
-            ),
-            (
-                with(
-                    EnvMethod::DctAuto(3),
-                    Some(EnvPhongMethod::Prefiltered(8)),
-                    Shadows::Off,
-                ),
-                (false, false, false),
-            ),
-        ];
-        for (s, want) in cases {
-            assert_eq!(
-                wanted_tables(&s),
-                want,
-                "{:?} {:?}",
-                s.env_method,
-                s.env_phong_method
-            );
+        let rays = Shadows::parse_frame(defaults::RENDER_SHADOWS).unwrap();
+        let view = Shadows::parse_frame(defaults::VIEW_SHADOWS).unwrap();
+        let render = with(env(defaults::RENDER_ENV), None, rays);
+        assert_eq!(wanted_tables(&render), (true, false, true));
+        let view = with(env(defaults::VIEW_ENV), None, view);
+        assert_eq!(wanted_tables(&view), (false, true, false));
+        let glossy_sh = every(ENV_PHONG_METHODS, |n| EnvPhongMethod::parse_gpu(n).ok())
+            .into_iter()
+            .find(|m| m.technique().tables() == EnvTables::Sh)
+            .expect("a glossy method reads SH");
+        let budgets: Vec<EnvMethod> = every(ENV_METHODS, |n| EnvMethod::parse_gpu(n).ok())
+            .into_iter()
+            .filter(|m| m.is_budgeted())
+            .collect();
+        assert!(!budgets.is_empty());
+        for b in budgets {
+            let s = with(Some(b), Some(glossy_sh), UNSHADOWED);
+            assert_eq!(wanted_tables(&s), (false, false, false), "{b}");
         }
+        let alone = with(None, Some(glossy_sh), UNSHADOWED);
+        assert_eq!(wanted_tables(&alone), (false, true, false));
     }
 }
