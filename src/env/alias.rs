@@ -45,14 +45,7 @@ pub fn to_fixed(s: f32) -> u64 {
 /// The shares of `cube`'s texels in f64, each `n w / W` in fixed point
 /// (rounded to nearest): what the GPU's f32 shares approximate.
 pub fn exact_shares(cube: &Cubemap) -> Vec<u64> {
-    let weight = |i: usize| {
-        let l = cube.texels[i];
-        ((l[0] + l[1] + l[2]) / 3.0 * cube.solid_angle[i]).max(0.0)
-    };
-    let mut w: Vec<f64> = (0..cube.texels.len()).map(weight).collect();
-    if !(w.iter().sum::<f64>() > 0.0) {
-        w = cube.solid_angle.clone();
-    }
+    let w = super::importance::texel_weights(cube);
     let scale = w.len() as f64 / w.iter().sum::<f64>();
     w.iter()
         .map(|x| (x * scale * ONE as f64).round() as u64)

@@ -38,19 +38,27 @@ pub struct EnvSample {
     pub pdf: f64,
 }
 
+/// Each texel's weight: its mean radiance times its solid angle, negative
+/// (or NaN) radiance counting as none, as on the GPU; a black cube's are
+/// the solid angles.
+pub fn texel_weights(cube: &Cubemap) -> Vec<f64> {
+    let weight = |i: usize| {
+        let l = cube.texels[i];
+        ((l[0] + l[1] + l[2]) / 3.0 * cube.solid_angle[i]).max(0.0)
+    };
+    let w: Vec<f64> = (0..cube.texels.len()).map(weight).collect();
+    if w.iter().sum::<f64>() > 0.0 {
+        w
+    } else {
+        cube.solid_angle.clone()
+    }
+}
+
 impl EnvSampler {
     /// The sampler of `cube`; a black cube is sampled by solid angle.
     pub fn new(cube: &Cubemap) -> EnvSampler {
         let n = cube.texels.len();
-        let weight = |i: usize| {
-            let l = cube.texels[i];
-            // Negative (or NaN) radiance counts as none, as on the GPU.
-            ((l[0] + l[1] + l[2]) / 3.0 * cube.solid_angle[i]).max(0.0)
-        };
-        let mut w: Vec<f64> = (0..n).map(weight).collect();
-        if !(w.iter().sum::<f64>() > 0.0) {
-            w = cube.solid_angle.clone();
-        }
+        let w = texel_weights(cube);
         let total: f64 = w.iter().sum();
         let prob: Vec<f64> = w.iter().map(|x| x / total).collect();
         // Vose: scaled probabilities split into small (< 1) and large.

@@ -36,10 +36,15 @@ impl EnvCompute {
         {
             return Ok(None);
         }
-        let total: f64 = (0..n)
-            .map(|i| cube.texels[i].iter().sum::<f64>() * cube.solid_angle[i])
-            .sum();
-        if !(total < 1e37) {
+        // The f32 sums of a texel's channels and of the weights must stay
+        // finite.
+        let total: f64 = crate::env::importance::texel_weights(cube).iter().sum();
+        let brightest = cube
+            .texels
+            .iter()
+            .flatten()
+            .fold(0.0, |a: f64, &b| a.max(b));
+        if !(total < 1e37 && brightest < 1e37) {
             return Ok(None);
         }
         let block = (n as f64).sqrt().ceil() as usize;
